@@ -1,0 +1,85 @@
+cmake_minimum_required(VERSION 3.25)
+project(comicpass VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Comic-book compositing filter for multi-layer EXR G-buffers")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+option(COMICPASS_BUILD_TESTS "Build the test suite" ON)
+option(COMICPASS_BUILD_BENCH "Build the Google Benchmark targets" ON)
+
+find_package(OpenImageIO 2.4 CONFIG REQUIRED)
+# Debian's OpenImageIO config names OpenCV's include folder, which exists
+# only when libopencv-dev is installed; comicpass does not use OpenCV.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
+  if(dirs)
+    list(FILTER dirs EXCLUDE REGEX "opencv")
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${dirs}")
+  endif()
+endforeach()
+find_package(OpenEXR 3.1 CONFIG REQUIRED)
+find_package(OpenColorIO 2.1 CONFIG REQUIRED PATHS /usr/share/cmake)
+# Debian bookworm installs OpenColorIO's CMake config in /usr/share/cmake,
+# one level shallower than the config expects, so its import prefix comes
+# out as "/" and the include path as "/include". Point the target at the
+# real header location.
+find_path(COMICPASS_OCIO_INCLUDE_DIR OpenColorIO/OpenColorIO.h REQUIRED)
+set_target_properties(OpenColorIO::OpenColorIO PROPERTIES
+  INTERFACE_INCLUDE_DIRECTORIES "${COMICPASS_OCIO_INCLUDE_DIR}")
+find_package(glm CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(tomlplusplus CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(comicpass_lib
+  src/params.cpp
+  src/looks.cpp
+  src/roles.cpp
+  src/renderers.cpp
+  src/gbuffer.cpp
+  src/gbuffer_reader.cpp
+  src/pipeline.cpp
+  src/frame_writer.cpp
+  src/passes/flat.cpp
+)
+add_library(comicpass::comicpass ALIAS comicpass_lib)
+set_target_properties(comicpass_lib PROPERTIES OUTPUT_NAME comicpass)
+target_include_directories(comicpass_lib PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(comicpass_lib
+  PUBLIC OpenImageIO::OpenImageIO glm::glm
+  PRIVATE OpenEXR::OpenEXR OpenColorIO::OpenColorIO tomlplusplus::tomlplusplus
+          Threads::Threads)
+target_compile_definitions(comicpass_lib PUBLIC
+  COMICPASS_VERSION="${PROJECT_VERSION}")
+target_compile_options(comicpass_lib PRIVATE -Wall -Wextra)
+
+add_executable(comicpass src/main.cpp src/cli.cpp)
+target_link_libraries(comicpass PRIVATE comicpass::comicpass CLI11::CLI11
+                      OpenColorIO::OpenColorIO OpenEXR::OpenEXR)
+target_compile_options(comicpass PRIVATE -Wall -Wextra)
+
+install(TARGETS comicpass comicpass_lib
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/comicpass DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES man/comicpass.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+
+if(COMICPASS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(COMICPASS_BUILD_BENCH)
+  find_package(benchmark CONFIG)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()

@@ -1,0 +1,41 @@
+// comicpass: write the comic frame to EXR, PNG, JPEG or TIFF, atomically.
+#pragma once
+
+#include <string>
+
+#include <OpenImageIO/typedesc.h>
+
+#include <comicpass/gbuffer.h>
+#include <comicpass/gbuffer_reader.h>
+#include <comicpass/pass.h>
+
+namespace comicpass {
+
+struct OutputOptions {
+    std::string path;                       ///< "-" for stdout (EXR)
+    OIIO::TypeDesc data_type = OIIO::TypeHalf;  ///< EXR only
+    std::string compression = "zip";        ///< EXR only
+    bool keep_layers = false;  ///< EXR: copy the input's layers and metadata
+    bool masks = false;        ///< EXR: add masks.<pass> channels
+};
+
+/// The file format for `path` ("openexr", "png", "jpeg", "tiff"); throws a
+/// usage Error for anything else.
+std::string output_format_for(const std::string& path);
+
+/// Write `frame`. Files are written to a temporary name in the same folder
+/// and renamed into place, so the output path never holds a partial file.
+/// `input` supplies the layers and metadata for keep_layers.
+void write_frame(const Frame& frame, const GBufferFile& input,
+                 const OutputOptions& options);
+
+/// The temporary file being written right now, or nullptr; a signal
+/// handler removes it so an interrupted run leaves nothing behind.
+const char* current_temp_file();
+
+/// Encode the frame as a complete EXR in memory (used for stdout).
+std::vector<unsigned char> encode_exr(const Frame& frame,
+                                      const GBufferFile& input,
+                                      const OutputOptions& options);
+
+}  // namespace comicpass

@@ -1,0 +1,123 @@
+// comicpass: open an EXR G-buffer, map renderer AOVs to roles, decode.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <comicpass/gbuffer.h>
+#include <comicpass/renderers.h>
+
+namespace comicpass {
+
+/// One channel of the input, with the layer/component split renderers use:
+/// "ViewLayer.Normal.X" is layer "ViewLayer.Normal", component "X".
+struct ChannelInfo {
+    std::string name;       ///< full name, with the part name for multi-part
+    std::string layer;      ///< everything before the last '.'; "" for root
+    std::string component;  ///< after the last '.'
+    int subimage = 0;       ///< EXR part
+    int channel = 0;        ///< index within the part
+    OIIO::TypeDesc format;
+};
+
+/// Which channels a role was found in.
+struct RoleBinding {
+    std::string layer;          ///< as found in the file
+    std::vector<int> channels;  ///< indices into GBufferFile::channels()
+    Space space = Space::World; ///< for position and normal
+    bool overridden = false;    ///< set by --aov rather than the preset
+};
+
+/// How the roles of one file map to its channels.
+struct AovMapping {
+    const RendererPreset* preset = nullptr;
+    bool auto_detected = true;
+    std::vector<std::optional<RoleBinding>> roles;  ///< indexed by Role
+    /// Why a role is unbound when a layer of the right name was found but
+    /// unusable ("layer 'Normal' has 2 channels (X, Y); expected 3").
+    std::vector<std::string> problems;  ///< indexed by Role
+
+    const std::optional<RoleBinding>& operator[](Role role) const
+    {
+        return roles[static_cast<int>(role)];
+    }
+    bool has(Role role) const { return (*this)[role].has_value(); }
+};
+
+/// Options that steer AOV mapping.
+struct MappingOptions {
+    std::string renderer;  ///< forced preset name, or "" to auto-detect
+    std::vector<std::pair<Role, std::string>> overrides;  ///< --aov
+};
+
+/// An opened G-buffer file. Opening reads only the headers; read() decodes
+/// the pixels of the roles asked for and nothing else.
+class GBufferFile {
+public:
+    /// Open `path`, or standard input when `path` is "-". Throws Error
+    /// naming the file for anything that is not a flat (non-deep) EXR.
+    static GBufferFile open(const std::string& path,
+                            size_t max_pixels = default_max_pixels);
+    /// Open an EXR held in memory; `name` is used in messages.
+    static GBufferFile open_memory(const std::string& name,
+                                   std::vector<unsigned char> bytes,
+                                   size_t max_pixels = default_max_pixels);
+
+    /// Every channel of one part in its native per-channel formats, for
+    /// copying layers through to the output (--keep-layers).
+    std::vector<unsigned char> read_native(int subimage) const;
+
+    /// Default refusal limit on data-window pixels: 16K x 16K, a 128 GiB
+    /// G-buffer at 32 float channels; anything larger is a corrupt header.
+    static constexpr size_t default_max_pixels = size_t(16384) * 16384;
+
+    GBufferFile(GBufferFile&&) noexcept;
+    GBufferFile& operator=(GBufferFile&&) noexcept;
+    ~GBufferFile();
+
+    const std::string& name() const { return m_name; }
+    const std::vector<ChannelInfo>& channels() const { return m_channels; }
+    /// Distinct layer names in file order ("" is the root layer).
+    std::vector<std::string> layers() const;
+    const OIIO::ImageSpec& spec(int subimage = 0) const
+    {
+        return m_specs[subimage];
+    }
+    int subimage_count() const { return int(m_specs.size()); }
+
+    /// Pick a renderer preset (forced or auto-detected) and bind every role
+    /// it can find. Missing roles are left unbound, not an error: the
+    /// pipeline decides what it needs.
+    AovMapping map_aovs(const MappingOptions& options) const;
+
+    /// Throw one Error listing every role of `required` that `mapping`
+    /// lacks, the channel names tried, and the layers the file has.
+    void check_roles(const AovMapping& mapping,
+                     const std::vector<Role>& required,
+                     const std::string& needed_by) const;
+
+    /// Decode the given roles. Every role must be bound in `mapping`.
+    /// Reads in strips of scanlines, so the only full-frame memory is the
+    /// roles' own planes.
+    GBuffer read(const AovMapping& mapping,
+                 const std::vector<Role>& roles) const;
+
+private:
+    GBufferFile() = default;
+    void load_headers(size_t max_pixels);
+
+    std::string m_name;
+    std::vector<unsigned char> m_bytes;  // only for in-memory input
+    std::unique_ptr<OIIO::Filesystem::IOProxy> m_proxy;
+    std::unique_ptr<OIIO::ImageInput> m_input;
+    std::vector<OIIO::ImageSpec> m_specs;
+    std::vector<ChannelInfo> m_channels;
+};
+
+}  // namespace comicpass

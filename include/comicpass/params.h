@@ -1,0 +1,173 @@
+// comicpass: the one parameter table. Every pass parameter is declared once,
+// with its type, default, range and doc; --set, --list-params, --help, look
+// files and the man page all read the same declarations.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace comicpass {
+
+enum class ParamType { Bool, Int, Float, Choice, Color, Vector };
+
+/// A parameter value. Choice parameters hold the index of the choice.
+using ParamValue = std::variant<bool, int, float, glm::vec3>;
+
+/// The declaration of one parameter.
+struct ParamDef {
+    std::string key;  ///< "outline.radius"
+    ParamType type = ParamType::Float;
+    ParamValue default_value;
+    double min = 0.0, max = 0.0;       ///< inclusive range (Int, Float)
+    std::vector<std::string> choices;  ///< for Choice
+    std::string doc;                   ///< one line
+
+    const char* type_name() const;
+    /// "0 .. 32", "square | circle", "RGB (sRGB display)", ...
+    std::string range_text() const;
+    /// The value as a user would type it: "2", "circle", "0,0,0".
+    std::string format(const ParamValue& value) const;
+    /// Parse `text` and range-check it. `source` ("--set", "look.toml:12")
+    /// goes into the Error thrown on a bad value.
+    ParamValue parse(std::string_view text, const std::string& source) const;
+    /// Range-check a typed value (from a look file).
+    ParamValue check(const ParamValue& value, const std::string& source) const;
+};
+
+/// Values for every declared parameter, each starting at its default.
+class ParamSet {
+public:
+    explicit ParamSet(const std::vector<ParamDef>& defs);
+
+    /// Set from text (`--set key=value`). Throws a usage Error naming the
+    /// key, the source, the valid range and the closest valid key.
+    void set(const std::string& key, std::string_view text,
+             const std::string& source);
+    /// Set a typed value (look files), with the same checks.
+    void set_value(const std::string& key, const ParamValue& value,
+                   const std::string& source);
+
+    const ParamValue& get(const std::string& key) const;
+    const ParamDef& def(const std::string& key) const;
+    /// Where the current value came from: "default", "--set", "look.toml:3".
+    const std::string& source(const std::string& key) const;
+    const std::vector<ParamDef>& defs() const { return m_defs; }
+
+private:
+    size_t index_of(const std::string& key, const std::string& source) const;
+
+    std::vector<ParamDef> m_defs;
+    std::map<std::string, size_t> m_index;
+    std::vector<ParamValue> m_values;
+    std::vector<std::string> m_sources;
+};
+
+/// The closest key of `candidates` to `key` by edit distance, for "did you
+/// mean" hints; "" if nothing is reasonably close.
+std::string closest_match(const std::string& key,
+                          const std::vector<std::string>& candidates);
+
+/// A pass's parameter declarations, bound to the members of its parameter
+/// struct `P`. Declaring a parameter here is the only place its default,
+/// range and doc are written.
+template<class P> class ParamTable {
+public:
+    explicit ParamTable(std::string pass) : m_pass(std::move(pass)) {}
+
+    ParamTable& real(float P::*member, const char* name, float def,
+                     float min, float max, const char* doc)
+    {
+        return add(member, {key(name), ParamType::Float, def, min, max, {},
+                            doc});
+    }
+    ParamTable& integer(int P::*member, const char* name, int def, int min,
+                        int max, const char* doc)
+    {
+        return add(member, {key(name), ParamType::Int, def, double(min),
+                            double(max), {}, doc});
+    }
+    ParamTable& flag(bool P::*member, const char* name, bool def,
+                     const char* doc)
+    {
+        return add(member, {key(name), ParamType::Bool, def, 0, 1, {}, doc});
+    }
+    /// A colour, given by users in sRGB display-referred terms.
+    ParamTable& color(glm::vec3 P::*member, const char* name, glm::vec3 def,
+                      const char* doc)
+    {
+        return add(member, {key(name), ParamType::Color, def, 0, 1, {}, doc});
+    }
+    /// A direction or other free 3-vector.
+    ParamTable& vector(glm::vec3 P::*member, const char* name, glm::vec3 def,
+                       const char* doc)
+    {
+        return add(member, {key(name), ParamType::Vector, def, 0, 0, {}, doc});
+    }
+    /// An enumeration; `choices` are the names of E's values 0, 1, 2 ...
+    template<class E>
+    ParamTable& choice(E P::*member, const char* name, E def,
+                       std::vector<std::string> choices, const char* doc)
+    {
+        m_defs.push_back({key(name), ParamType::Choice, int(def), 0,
+                          double(choices.size() - 1), std::move(choices),
+                          doc});
+        m_stores.push_back([member](P& p, const ParamValue& v) {
+            p.*member = E(std::get<int>(v));
+        });
+        return *this;
+    }
+
+    const std::vector<ParamDef>& defs() const { return m_defs; }
+
+    /// The parameter struct filled from `set`.
+    P resolve(const ParamSet& set) const
+    {
+        P params {};
+        for (size_t i = 0; i < m_defs.size(); ++i)
+            m_stores[i](params, set.get(m_defs[i].key));
+        return params;
+    }
+
+    /// The struct at default values (for tests and benchmarks).
+    P defaults() const
+    {
+        P params {};
+        for (size_t i = 0; i < m_defs.size(); ++i)
+            m_stores[i](params, m_defs[i].default_value);
+        return params;
+    }
+
+private:
+    std::string key(const char* name) const { return m_pass + "." + name; }
+
+    template<class T> ParamTable& add(T P::*member, ParamDef def)
+    {
+        m_defs.push_back(std::move(def));
+        m_stores.push_back([member](P& p, const ParamValue& v) {
+            p.*member = std::get<T>(v);
+        });
+        return *this;
+    }
+
+    std::string m_pass;
+    std::vector<ParamDef> m_defs;
+    std::vector<std::function<void(P&, const ParamValue&)>> m_stores;
+};
+
+/// Apply a look: a built-in name ("paper", "comic", "print") or a TOML
+/// file whose keys are parameter keys (`[outline] radius = 2`, or dotted
+/// `outline.radius = 2`). A top-level `passes = ["flat", "outline"]` sets
+/// the pass list when `passes` is non-null. Errors carry `file:line`.
+void apply_look(const std::string& name_or_path, ParamSet& params,
+                std::vector<std::string>* passes);
+
+/// Names of the built-in looks.
+std::vector<std::string> builtin_look_names();
+
+}  // namespace comicpass

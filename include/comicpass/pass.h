@@ -1,0 +1,99 @@
+// comicpass: the pass interface. A pass is a pure function over a region of
+// the G-buffer that composites into the frame being built.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/imageio.h>
+
+#include <comicpass/gbuffer.h>
+#include <comicpass/params.h>
+
+namespace comicpass {
+
+/// The comic frame under construction: premultiplied RGBA floats over the
+/// data window, plus one coverage mask per pass.
+class Frame {
+public:
+    Frame() = default;
+    Frame(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+          const std::vector<std::string>& mask_names);
+
+    const OIIO::ROI& data_window() const { return m_data_window; }
+    const OIIO::ROI& display_window() const { return m_display_window; }
+    int width() const { return m_data_window.width(); }
+    int height() const { return m_data_window.height(); }
+
+    float* rgba(int x, int y) { return m_rgba.data() + 4 * offset(x, y); }
+    const float* rgba(int x, int y) const
+    {
+        return m_rgba.data() + 4 * offset(x, y);
+    }
+    float* mask(int index, int x, int y)
+    {
+        return m_masks[index].data() + offset(x, y);
+    }
+    const std::vector<float>& rgba_pixels() const { return m_rgba; }
+    const std::vector<std::string>& mask_names() const { return m_mask_names; }
+    const std::vector<float>& mask_pixels(int index) const
+    {
+        return m_masks[index];
+    }
+
+private:
+    size_t offset(int x, int y) const
+    {
+        return size_t(y - m_data_window.ybegin) * size_t(width())
+               + size_t(x - m_data_window.xbegin);
+    }
+    OIIO::ROI m_data_window, m_display_window;
+    std::vector<float> m_rgba;
+    std::vector<std::string> m_mask_names;
+    std::vector<std::vector<float>> m_masks;
+};
+
+/// What a pass writes for one region: the frame, and its own mask.
+struct PassTarget {
+    Frame& frame;
+    int mask_index;
+};
+
+class Pass {
+public:
+    virtual ~Pass() = default;
+
+    /// Roles without which the pass cannot run.
+    virtual std::vector<Role> required_roles() const = 0;
+    /// Roles the pass uses when the file has them.
+    virtual std::vector<Role> optional_roles() const { return {}; }
+
+    /// Once per frame, before any region runs: resolve everything that does
+    /// not depend on the region (kernels, white points, lookup tables).
+    virtual void prepare(const GBuffer& gbuffer) { (void)gbuffer; }
+
+    /// Composite the pass into `target` over `roi`. It may read the G-buffer
+    /// anywhere (clamped to the data window) but the frame and mask only
+    /// inside `roi`, so regions are independent and the result does not
+    /// depend on how the frame was split.
+    virtual void run(const GBuffer& gbuffer, PassTarget target,
+                     const OIIO::ROI& roi) const = 0;
+};
+
+/// The description of one pass, for the registry.
+struct PassInfo {
+    std::string name;     ///< "outline"
+    std::string summary;  ///< one line for --help and the man page
+    const std::vector<ParamDef>* params;
+    std::function<std::unique_ptr<Pass>(const ParamSet&)> create;
+};
+
+/// Every pass, in the order a pipeline runs them.
+const std::vector<PassInfo>& pass_registry();
+
+/// The declarations of every parameter of every pass.
+const std::vector<ParamDef>& all_param_defs();
+
+}  // namespace comicpass

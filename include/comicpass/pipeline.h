@@ -1,0 +1,41 @@
+// comicpass: run an ordered list of passes over a G-buffer.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <comicpass/gbuffer.h>
+#include <comicpass/pass.h>
+
+namespace comicpass {
+
+class Pipeline {
+public:
+    /// Build the passes named in `pass_names` (run in registry order, each
+    /// once) from `params`. Throws a usage Error for an unknown pass name.
+    Pipeline(const std::vector<std::string>& pass_names,
+             const ParamSet& params);
+
+    /// The passes' required roles, merged.
+    std::vector<Role> required_roles() const;
+    /// The passes' optional roles, merged, minus the required ones.
+    std::vector<Role> optional_roles() const;
+    /// Which pass needs `role` first, for messages.
+    std::string needed_by(Role role) const;
+    const std::vector<std::string>& pass_names() const { return m_names; }
+
+    /// Prepare every pass, then run them over rows of the frame in
+    /// parallel on `threads` threads (0 = all cores). The frame is the same,
+    /// bit for bit, for any thread count.
+    Frame run(const GBuffer& gbuffer, int threads);
+
+    /// The default pass list.
+    static std::vector<std::string> default_passes();
+
+private:
+    std::vector<std::string> m_names;
+    std::vector<std::unique_ptr<Pass>> m_passes;
+};
+
+}  // namespace comicpass

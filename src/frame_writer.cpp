@@ -1,0 +1,307 @@
+// comicpass: write the comic frame, atomically.
+#include <comicpass/frame_writer.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <unistd.h>
+
+#include <Imath/half.h>
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+#include <OpenImageIO/strutil.h>
+
+#include <comicpass/error.h>
+
+namespace comicpass {
+
+using OIIO::Strutil::fmt::format;
+namespace Filesystem = OIIO::Filesystem;
+namespace Strutil = OIIO::Strutil;
+
+std::string
+output_format_for(const std::string& path)
+{
+    if (path == "-")
+        return "openexr";
+    std::string ext = Strutil::lower(Filesystem::extension(path, false));
+    if (ext == "exr")
+        return "openexr";
+    if (ext == "png")
+        return "png";
+    if (ext == "jpg" || ext == "jpeg")
+        return "jpeg";
+    if (ext == "tif" || ext == "tiff")
+        return "tiff";
+    fail(ErrorKind::Usage,
+         "-o {}: unsupported output extension '{}'; expected .exr, .png, "
+         ".jpg or .tif",
+         path, ext.empty() ? "(none)" : "." + ext);
+}
+
+namespace {
+
+// An interleaved native-format image ready for ImageOutput::write_image.
+struct NativeImage {
+    OIIO::ImageSpec spec;
+    std::vector<unsigned char> pixels;
+};
+
+inline float
+srgb_encode(float v)
+{
+    v = std::clamp(v, 0.0f, 1.0f);
+    return v <= 0.0031308f ? 12.92f * v
+                           : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+
+template<class T>
+void
+put(unsigned char* dst, T value)
+{
+    std::memcpy(dst, &value, sizeof(T));
+}
+
+void
+put_sample(unsigned char* dst, OIIO::TypeDesc fmt, float v)
+{
+    switch (fmt.basetype) {
+    case OIIO::TypeDesc::HALF: put(dst, Imath::half(v)); break;
+    case OIIO::TypeDesc::FLOAT: put(dst, v); break;
+    case OIIO::TypeDesc::UINT8:
+        put(dst, uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)));
+        break;
+    case OIIO::TypeDesc::UINT16:
+        put(dst, uint16_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)));
+        break;
+    default: break;
+    }
+}
+
+// Scene-linear EXR: the data window, RGBA, masks, and the kept layers.
+NativeImage
+build_exr(const Frame& frame, const GBufferFile& input,
+          const OutputOptions& options)
+{
+    NativeImage img;
+    OIIO::ImageSpec& spec = img.spec;
+    const OIIO::ROI dw = frame.data_window(), full = frame.display_window();
+    spec = OIIO::ImageSpec(dw.width(), dw.height(), 0, options.data_type);
+    spec.x = dw.xbegin;
+    spec.y = dw.ybegin;
+    spec.full_x = full.xbegin;
+    spec.full_y = full.ybegin;
+    spec.full_width = full.width();
+    spec.full_height = full.height();
+
+    std::vector<std::string> names = { "R", "G", "B", "A" };
+    std::vector<OIIO::TypeDesc> formats(4, options.data_type);
+    if (options.masks)
+        for (const std::string& m : frame.mask_names()) {
+            names.push_back("masks." + m);
+            formats.push_back(OIIO::TypeFloat);
+        }
+
+    // Input layers to carry through, from parts that cover the same pixels.
+    struct Kept {
+        int subimage;
+        size_t offset, stride, bytes;
+    };
+    std::vector<Kept> kept;
+    std::vector<std::vector<unsigned char>> part_pixels(
+        size_t(input.subimage_count()));
+    if (options.keep_layers) {
+        spec.extra_attribs = input.spec(0).extra_attribs;
+        for (int s = 0; s < input.subimage_count(); ++s) {
+            const OIIO::ImageSpec& in = input.spec(s);
+            if (OIIO::get_roi(in) != dw)
+                continue;
+            part_pixels[size_t(s)] = input.read_native(s);
+            size_t offset = 0;
+            for (int c = 0; c < in.nchannels; ++c) {
+                const ChannelInfo* info = nullptr;
+                for (const ChannelInfo& ci : input.channels())
+                    if (ci.subimage == s && ci.channel == c)
+                        info = &ci;
+                std::string name = info->name;
+                if (std::find(names.begin(), names.end(), name) != names.end())
+                    name = "input." + name;
+                names.push_back(name);
+                formats.push_back(in.channelformat(c));
+                kept.push_back({ s, offset, in.pixel_bytes(true),
+                                 in.channelformat(c).size() });
+                offset += in.channelformat(c).size();
+            }
+        }
+        spec.erase_attribute("oiio:subimages");
+        spec.erase_attribute("oiio:subimagename");
+    }
+    spec.nchannels = int(names.size());
+    spec.channelnames = names;
+    spec.channelformats = formats;
+    spec.alpha_channel = 3;
+    spec.attribute("compression", options.compression);
+    spec.attribute("Software", "comicpass " COMICPASS_VERSION);
+    spec.attribute("oiio:ColorSpace", "Linear");
+
+    const size_t pixel_bytes = spec.pixel_bytes(true);
+    const size_t npix = size_t(dw.npixels());
+    img.pixels.resize(pixel_bytes * npix);
+    const std::vector<float>& rgba = frame.rgba_pixels();
+    for (size_t i = 0; i < npix; ++i) {
+        unsigned char* dst = img.pixels.data() + i * pixel_bytes;
+        size_t off = 0;
+        for (int c = 0; c < 4; ++c) {
+            put_sample(dst + off, formats[size_t(c)], rgba[i * 4 + size_t(c)]);
+            off += formats[size_t(c)].size();
+        }
+        if (options.masks)
+            for (size_t m = 0; m < frame.mask_names().size(); ++m) {
+                put(dst + off, frame.mask_pixels(int(m))[i]);
+                off += sizeof(float);
+            }
+        for (const Kept& k : kept) {
+            std::memcpy(dst + off,
+                        part_pixels[size_t(k.subimage)].data() + i * k.stride
+                            + k.offset,
+                        k.bytes);
+            off += k.bytes;
+        }
+    }
+    return img;
+}
+
+// Display-referred image: the display window, sRGB-encoded, unassociated
+// alpha, as PNG/TIFF readers expect.
+NativeImage
+build_display(const Frame& frame, const std::string& format_name)
+{
+    NativeImage img;
+    const OIIO::ROI dw = frame.data_window(), full = frame.display_window();
+    const bool has_alpha = format_name != "jpeg";
+    const OIIO::TypeDesc type = format_name == "tiff" ? OIIO::TypeUInt16
+                                                      : OIIO::TypeUInt8;
+    const int nch = has_alpha ? 4 : 3;
+    img.spec = OIIO::ImageSpec(full.width(), full.height(), nch, type);
+    img.spec.attribute("Software", "comicpass " COMICPASS_VERSION);
+    img.spec.attribute("oiio:ColorSpace", "sRGB");
+    if (has_alpha)
+        img.spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (format_name == "jpeg")
+        img.spec.attribute("Compression", "jpeg:95");
+    const size_t pixel_bytes = img.spec.pixel_bytes();
+    img.pixels.assign(pixel_bytes * size_t(full.npixels()), 0);
+    for (int y = full.ybegin; y < full.yend; ++y) {
+        if (y < dw.ybegin || y >= dw.yend)
+            continue;  // outside the data window: transparent black
+        for (int x = std::max(full.xbegin, dw.xbegin);
+             x < std::min(full.xend, dw.xend); ++x) {
+            const float* p = frame.rgba(x, y);
+            float a = std::clamp(p[3], 0.0f, 1.0f);
+            // JPEG has no alpha: keep the premultiplied colour (over black).
+            float inv = (has_alpha && a > 0.0f) ? 1.0f / a : 1.0f;
+            unsigned char* dst
+                = img.pixels.data()
+                  + (size_t(y - full.ybegin) * size_t(full.width())
+                     + size_t(x - full.xbegin))
+                        * pixel_bytes;
+            for (int c = 0; c < 3; ++c)
+                put_sample(dst + c * type.size(), type,
+                           srgb_encode(p[c] * inv));
+            if (has_alpha)
+                put_sample(dst + 3 * type.size(), type, a);
+        }
+    }
+    return img;
+}
+
+NativeImage
+build_image(const Frame& frame, const GBufferFile& input,
+            const OutputOptions& options, const std::string& format_name)
+{
+    if (format_name != "openexr" && (options.keep_layers || options.masks))
+        fail(ErrorKind::Usage,
+             "-o {}: --keep-layers and --masks need an EXR output; found a "
+             "{} file name",
+             options.path, format_name);
+    return format_name == "openexr" ? build_exr(frame, input, options)
+                                    : build_display(frame, format_name);
+}
+
+void
+write_native(const NativeImage& img, const std::string& format_name,
+             const std::string& path, OIIO::Filesystem::IOProxy* proxy,
+             const std::string& shown_name)
+{
+    auto out = OIIO::ImageOutput::create(format_name, proxy);
+    if (!out)
+        fail(ErrorKind::Output, "{}: no {} writer in OpenImageIO: {}",
+             shown_name, format_name, OIIO::geterror());
+    if (!out->open(path, img.spec)
+        || !out->write_image(OIIO::TypeUnknown, img.pixels.data())
+        || !out->close())
+        fail(ErrorKind::Output, "{}: could not write the image: {}",
+             shown_name, out->geterror());
+}
+
+// The temporary file of the write in progress, removed by the signal
+// handler if the process is interrupted.
+std::atomic<const char*> g_temp_path { nullptr };
+
+}  // namespace
+
+const char*
+current_temp_file()
+{
+    return g_temp_path.load();
+}
+
+std::vector<unsigned char>
+encode_exr(const Frame& frame, const GBufferFile& input,
+           const OutputOptions& options)
+{
+    NativeImage img = build_image(frame, input, options, "openexr");
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput proxy(bytes);
+    write_native(img, "openexr", "stdout.exr", &proxy, "<stdout>");
+    return bytes;
+}
+
+void
+write_frame(const Frame& frame, const GBufferFile& input,
+            const OutputOptions& options)
+{
+    const std::string format_name = output_format_for(options.path);
+    NativeImage img = build_image(frame, input, options, format_name);
+
+    // Same folder, so the final rename is atomic; hidden, so a half-written
+    // file is never mistaken for a frame.
+    std::string dir = Filesystem::parent_path(options.path);
+    std::string temp = (dir.empty() ? std::string() : dir + "/") + "."
+                       + Filesystem::filename(options.path)
+                       + format(".comicpass-{}.tmp", ::getpid());
+    static std::string temp_holder;
+    temp_holder = temp;
+    g_temp_path = temp_holder.c_str();
+    try {
+        write_native(img, format_name, temp, nullptr, options.path);
+    } catch (...) {
+        Filesystem::remove(temp);
+        g_temp_path = nullptr;
+        throw;
+    }
+    if (std::rename(temp.c_str(), options.path.c_str()) != 0) {
+        int err = errno;
+        Filesystem::remove(temp);
+        g_temp_path = nullptr;
+        fail(ErrorKind::Output, "{}: could not move the finished file into "
+                                "place: {}",
+             options.path, std::strerror(err));
+    }
+    g_temp_path = nullptr;
+}
+
+}  // namespace comicpass

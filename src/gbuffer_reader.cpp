@@ -1,0 +1,614 @@
+// comicpass: open EXR G-buffers from any renderer, map AOVs, decode pixels.
+#include <comicpass/gbuffer_reader.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <iterator>
+
+#include <Imath/half.h>
+#include <OpenImageIO/strutil.h>
+
+#include <comicpass/error.h>
+
+namespace comicpass {
+
+using OIIO::Strutil::fmt::format;
+namespace Strutil = OIIO::Strutil;
+namespace Filesystem = OIIO::Filesystem;
+
+namespace {
+
+const unsigned char exr_magic[4] = { 0x76, 0x2f, 0x31, 0x01 };
+
+std::string
+hex_bytes(const unsigned char* bytes, size_t n)
+{
+    std::string out;
+    for (size_t i = 0; i < n; ++i)
+        out += format("{}{:02x}", i ? " " : "", bytes[i]);
+    return out;
+}
+
+// Name the format of a non-EXR file from its first bytes, for the message.
+std::string
+sniff_format(const unsigned char* b, size_t n)
+{
+    if (n >= 8 && std::memcmp(b, "\x89PNG", 4) == 0)
+        return "a PNG image";
+    if (n >= 3 && b[0] == 0xff && b[1] == 0xd8 && b[2] == 0xff)
+        return "a JPEG image";
+    if (n >= 4
+        && (std::memcmp(b, "II*\0", 4) == 0 || std::memcmp(b, "MM\0*", 4) == 0))
+        return "a TIFF image";
+    if (n >= 4 && std::memcmp(b, "8BPS", 4) == 0)
+        return "a Photoshop document";
+    return "not an image comicpass recognises";
+}
+
+void
+check_magic(const std::string& name, const unsigned char* b, size_t n)
+{
+    if (n == 0)
+        fail(ErrorKind::Input,
+             "{}: the file is empty (0 bytes); expected an OpenEXR G-buffer",
+             name);
+    if (n < 4 || std::memcmp(b, exr_magic, 4) != 0)
+        fail(ErrorKind::Input,
+             "{}: not an OpenEXR file: expected the EXR magic number "
+             "76 2f 31 01, found {} ({})",
+             name, hex_bytes(b, std::min<size_t>(n, 4)), sniff_format(b, n));
+}
+
+// Canonical component order inside a layer.
+int
+component_rank(const std::string& c)
+{
+    static const char* order[] = { "R", "G", "B", "A", "X", "Y", "Z", "W",
+                                   "U", "V", "r", "g", "b", "a", "x", "y",
+                                   "z", "w", "u", "v", "s", "t" };
+    for (int i = 0; i < int(std::size(order)); ++i)
+        if (c == order[i])
+            return i;
+    return 100;
+}
+
+// Known component sets, tried in order when a layer has more channels than
+// the role takes (Blender's UV layer is A, U, V).
+const std::vector<std::vector<std::string>>&
+component_sets()
+{
+    static const std::vector<std::vector<std::string>> sets = {
+        { "R", "G", "B" }, { "X", "Y", "Z" }, { "U", "V" }, { "r", "g", "b" },
+        { "x", "y", "z" }, { "u", "v" },      { "s", "t" }, { "0", "1", "2" },
+        { "Z" },           { "z" },           { "V" },      { "Y" },
+    };
+    return sets;
+}
+
+bool
+layer_matches(const std::string& layer, const std::string& wanted)
+{
+    if (wanted.empty())
+        return layer.empty();
+    if (Strutil::iequals(layer, wanted))
+        return true;
+    // "<ViewLayer>.<Pass>": the view-layer prefix is free.
+    return layer.size() > wanted.size()
+           && layer[layer.size() - wanted.size() - 1] == '.'
+           && Strutil::iends_with(layer, wanted);
+}
+
+}  // namespace
+
+GBufferFile::GBufferFile(GBufferFile&&) noexcept = default;
+GBufferFile& GBufferFile::operator=(GBufferFile&&) noexcept = default;
+GBufferFile::~GBufferFile() = default;
+
+GBufferFile
+GBufferFile::open(const std::string& path, size_t max_pixels)
+{
+    if (path == "-") {
+        std::vector<unsigned char> bytes(
+            (std::istreambuf_iterator<char>(std::cin)),
+            std::istreambuf_iterator<char>());
+        if (bytes.empty())
+            fail(ErrorKind::Input,
+                 "<stdin>: standard input is empty; expected an OpenEXR "
+                 "G-buffer");
+        return open_memory("<stdin>", std::move(bytes), max_pixels);
+    }
+    if (!Filesystem::exists(path))
+        fail(ErrorKind::Input, "{}: no such file", path);
+    if (Filesystem::is_directory(path))
+        fail(ErrorKind::Input,
+             "{}: is a directory; expected an OpenEXR file (for a frame "
+             "sequence give a pattern such as render.####.exr)",
+             path);
+    FILE* f = Filesystem::fopen(path, "rb");
+    if (!f)
+        fail(ErrorKind::Input, "{}: cannot be opened for reading: {}", path,
+             std::strerror(errno));
+    unsigned char head[8] = {};
+    size_t n = std::fread(head, 1, sizeof(head), f);
+    std::fclose(f);
+    check_magic(path, head, n);
+
+    GBufferFile file;
+    file.m_name = path;
+    file.m_input = OIIO::ImageInput::create("openexr");
+    if (!file.m_input)
+        fail(ErrorKind::Input, "{}: OpenImageIO has no OpenEXR reader: {}",
+             path, OIIO::geterror());
+    file.load_headers(max_pixels);
+    return file;
+}
+
+GBufferFile
+GBufferFile::open_memory(const std::string& name,
+                         std::vector<unsigned char> bytes, size_t max_pixels)
+{
+    check_magic(name, bytes.data(), bytes.size());
+    GBufferFile file;
+    file.m_name = name;
+    file.m_bytes = std::move(bytes);
+    file.m_proxy = std::make_unique<Filesystem::IOMemReader>(
+        file.m_bytes.data(), file.m_bytes.size());
+    file.m_input = OIIO::ImageInput::create("openexr", false, nullptr,
+                                            file.m_proxy.get());
+    if (!file.m_input)
+        fail(ErrorKind::Input, "{}: OpenImageIO has no OpenEXR reader: {}",
+             name, OIIO::geterror());
+    file.load_headers(max_pixels);
+    return file;
+}
+
+void
+GBufferFile::load_headers(size_t max_pixels)
+{
+    OIIO::ImageSpec first;
+    // With a proxy (set at create) the name is only used in OIIO messages.
+    if (!m_input->open(m_proxy ? std::string("memory.exr") : m_name, first)) {
+        std::string why = m_input->geterror();
+        fail(ErrorKind::Input,
+             "{}: not a readable OpenEXR file (the header is damaged or "
+             "truncated): {}",
+             m_name, why.empty() ? "unknown OpenEXR error" : why);
+    }
+    for (int s = 0; m_input->seek_subimage(s, 0); ++s) {
+        const OIIO::ImageSpec& spec = m_input->spec();
+        if (spec.deep)
+            fail(ErrorKind::Input,
+                 "{}: part {} is a deep EXR; comicpass needs flat (non-deep) "
+                 "images, so flatten it first (e.g. oiiotool --flatten)",
+                 m_name, s);
+        if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1)
+            fail(ErrorKind::Input,
+                 "{}: part {} has an empty or inverted data window "
+                 "({}x{}x{}); expected a positive 2D size",
+                 m_name, s, spec.width, spec.height, spec.depth);
+        size_t pixels = size_t(spec.width) * size_t(spec.height);
+        if (pixels > max_pixels)
+            fail(ErrorKind::Input,
+                 "{}: part {} claims a data window of {}x{} = {} pixels, "
+                 "more than the limit of {} (raise it with --max-pixels if "
+                 "the file is genuine)",
+                 m_name, s, spec.width, spec.height, pixels, max_pixels);
+        m_specs.push_back(spec);
+        std::string part = spec.get_string_attribute("oiio:subimagename");
+        for (int c = 0; c < spec.nchannels; ++c) {
+            ChannelInfo info;
+            info.name = spec.channelnames[c];
+            // In a multi-part file a bare channel name ("R") belongs to its
+            // part's layer, so "diffuse" + "R" reads as "diffuse.R".
+            if (!part.empty() && info.name.find('.') == std::string::npos
+                && first.get_int_attribute("oiio:subimages", 1) > 1)
+                info.name = part + "." + info.name;
+            size_t dot = info.name.rfind('.');
+            info.layer = dot == std::string::npos ? ""
+                                                  : info.name.substr(0, dot);
+            info.component = dot == std::string::npos
+                                 ? info.name
+                                 : info.name.substr(dot + 1);
+            info.subimage = s;
+            info.channel = c;
+            info.format = spec.channelformat(c);
+            m_channels.push_back(info);
+        }
+    }
+    if (m_specs.empty())
+        fail(ErrorKind::Input, "{}: the file holds no image parts", m_name);
+}
+
+std::vector<std::string>
+GBufferFile::layers() const
+{
+    std::vector<std::string> out;
+    for (const ChannelInfo& c : m_channels)
+        if (std::find(out.begin(), out.end(), c.layer) == out.end())
+            out.push_back(c.layer);
+    return out;
+}
+
+namespace {
+
+// Bind one role from one candidate, or explain why not in `problem`.
+std::optional<RoleBinding>
+bind_candidate(const std::vector<ChannelInfo>& channels,
+               const std::vector<std::string>& layers, Role role,
+               const AovCandidate& cand, std::string& problem)
+{
+    // Exact layer names win over view-layer suffix matches.
+    const std::string* layer = nullptr;
+    for (const std::string& l : layers)
+        if (Strutil::iequals(l, cand.layer) && (l.empty() == cand.layer.empty()))
+            layer = &l;
+    if (!layer)
+        for (const std::string& l : layers)
+            if (layer_matches(l, cand.layer)) {
+                layer = &l;
+                break;
+            }
+    if (!layer)
+        return std::nullopt;
+
+    std::vector<int> in_layer;
+    for (int i = 0; i < int(channels.size()); ++i)
+        if (channels[i].layer == *layer)
+            in_layer.push_back(i);
+    auto find_component = [&](const std::string& comp) -> int {
+        for (int i : in_layer)
+            if (channels[i].component == comp)
+                return i;
+        for (int i : in_layer)
+            if (Strutil::iequals(channels[i].component, comp))
+                return i;
+        return -1;
+    };
+    auto describe = [&] {
+        std::vector<std::string> names;
+        for (int i : in_layer)
+            names.push_back(channels[i].component);
+        return Strutil::join(names, ", ");
+    };
+
+    const size_t want = size_t(role_channel_count(role));
+    RoleBinding binding;
+    binding.layer = *layer;
+    binding.space = cand.space;
+    if (!cand.components.empty()) {
+        for (const std::string& comp : cand.components) {
+            int i = find_component(comp);
+            if (i < 0) {
+                problem = format("layer '{}' has channels ({}) but not {}",
+                                 *layer, describe(), comp);
+                return std::nullopt;
+            }
+            binding.channels.push_back(i);
+        }
+        return binding;
+    }
+    if (in_layer.size() == want) {
+        binding.channels = in_layer;
+        std::stable_sort(binding.channels.begin(), binding.channels.end(),
+                         [&](int a, int b) {
+                             return component_rank(channels[a].component)
+                                    < component_rank(channels[b].component);
+                         });
+        return binding;
+    }
+    if (in_layer.size() > want) {
+        for (const std::vector<std::string>& set : component_sets()) {
+            if (set.size() < want)
+                continue;
+            binding.channels.clear();
+            for (size_t k = 0; k < want; ++k) {
+                int i = find_component(set[k]);
+                if (i < 0)
+                    break;
+                binding.channels.push_back(i);
+            }
+            if (binding.channels.size() == want)
+                return binding;
+        }
+    }
+    problem = format("layer '{}' has {} channel{} ({}); {} needs {}", *layer,
+                     in_layer.size(), in_layer.size() == 1 ? "" : "s",
+                     describe(), role_name(role), want);
+    return std::nullopt;
+}
+
+}  // namespace
+
+AovMapping
+GBufferFile::map_aovs(const MappingOptions& options) const
+{
+    const std::vector<std::string> file_layers = layers();
+    auto map_with = [&](const RendererPreset& preset) {
+        AovMapping m;
+        m.preset = &preset;
+        m.roles.resize(role_count);
+        m.problems.resize(role_count);
+        for (const RoleSource& src : preset.roles) {
+            std::string problem;
+            for (const AovCandidate& cand : src.candidates) {
+                m.roles[int(src.role)] = bind_candidate(
+                    m_channels, file_layers, src.role, cand, problem);
+                if (m.roles[int(src.role)])
+                    break;
+            }
+            if (!m.roles[int(src.role)])
+                m.problems[int(src.role)] = problem;
+        }
+        return m;
+    };
+
+    AovMapping mapping;
+    if (!options.renderer.empty()) {
+        const RendererPreset* preset = find_renderer_preset(options.renderer);
+        if (!preset) {
+            std::vector<std::string> names;
+            for (const RendererPreset& p : renderer_presets())
+                names.push_back(p.name);
+            fail(ErrorKind::Usage,
+                 "--renderer: unknown renderer '{}'; expected one of: {}",
+                 options.renderer, Strutil::join(names, ", "));
+        }
+        mapping = map_with(*preset);
+        mapping.auto_detected = false;
+    } else {
+        // The preset that binds the most roles wins; ties go to the earlier
+        // (more specific) preset, so "generic" only wins alone.
+        int best = -1;
+        for (const RendererPreset& preset : renderer_presets()) {
+            AovMapping m = map_with(preset);
+            int bound = int(std::count_if(m.roles.begin(), m.roles.end(),
+                                          [](auto& r) { return r.has_value(); }));
+            if (bound > best) {
+                best = bound;
+                mapping = std::move(m);
+            }
+        }
+    }
+
+    for (const auto& [role, name] : options.overrides) {
+        std::string problem;
+        std::optional<RoleBinding> b
+            = bind_candidate(m_channels, file_layers, role, { name, {} },
+                             problem);
+        if (!b) {
+            // A single full channel name is accepted for one-channel roles.
+            for (int i = 0; i < int(m_channels.size()); ++i)
+                if (m_channels[i].name == name
+                    && role_channel_count(role) == 1) {
+                    b = RoleBinding { m_channels[i].layer, { i } };
+                    break;
+                }
+        }
+        if (!b)
+            fail(ErrorKind::Usage,
+                 "--aov {}={}: {}: {}; the file has layers: {}",
+                 role_name(role), name, m_name,
+                 problem.empty() ? format("no layer named '{}'", name)
+                                 : problem,
+                 Strutil::join(file_layers, ", "));
+        b->overridden = true;
+        mapping.roles[int(role)] = std::move(b);
+        mapping.problems[int(role)].clear();
+    }
+    return mapping;
+}
+
+void
+GBufferFile::check_roles(const AovMapping& mapping,
+                         const std::vector<Role>& required,
+                         const std::string& needed_by) const
+{
+    std::vector<std::string> lines;
+    for (Role role : required) {
+        if (mapping.has(role))
+            continue;
+        std::vector<std::string> tried;
+        std::string hint;
+        if (const RoleSource* src = mapping.preset->source(role)) {
+            for (const AovCandidate& c : src->candidates) {
+                std::string name = c.layer.empty() ? "<root>" : c.layer;
+                if (!c.components.empty())
+                    name += "." + Strutil::join(c.components, "/");
+                tried.push_back(name);
+            }
+            hint = src->enable_hint;
+        }
+        std::string line = format("  {} (needed by {}): looked for {}",
+                                  role_name(role), needed_by,
+                                  Strutil::join(tried, ", "));
+        if (!mapping.problems[int(role)].empty())
+            line += "; found " + mapping.problems[int(role)];
+        if (!hint.empty())
+            line += format("\n    to fix: {} in {}, or map it with --aov "
+                           "{}=LAYER",
+                           hint, mapping.preset->name, role_name(role));
+        lines.push_back(line);
+    }
+    if (lines.empty())
+        return;
+    std::vector<std::string> file_layers;
+    for (const std::string& l : layers())
+        file_layers.push_back(l.empty() ? "<root>" : l);
+    fail(ErrorKind::Input,
+         "{}: missing {} AOV{} for renderer preset '{}' ({}):\n{}\n"
+         "  the file has layers: {}",
+         m_name, lines.size(), lines.size() == 1 ? "" : "s",
+         mapping.preset->name,
+         mapping.auto_detected ? "auto-detected" : "forced by --renderer",
+         Strutil::join(lines, "\n"), Strutil::join(file_layers, ", "));
+}
+
+namespace {
+
+// Renderers write NaN and Inf; passes must never see them. Infinity (depth
+// of the background) becomes a large finite value, NaN becomes 0.
+inline float
+sanitize(float v)
+{
+    if (std::isnan(v))
+        return 0.0f;
+    return std::clamp(v, -1e30f, 1e30f);
+}
+
+float
+decode_sample(const unsigned char* p, OIIO::TypeDesc format)
+{
+    switch (format.basetype) {
+    case OIIO::TypeDesc::HALF: {
+        Imath::half h;
+        std::memcpy(&h, p, sizeof(h));
+        return sanitize(float(h));
+    }
+    case OIIO::TypeDesc::FLOAT: {
+        float f;
+        std::memcpy(&f, p, sizeof(f));
+        return sanitize(f);
+    }
+    case OIIO::TypeDesc::UINT: {
+        // Integer IDs keep their value (OIIO would normalise them to 0..1).
+        uint32_t u;
+        std::memcpy(&u, p, sizeof(u));
+        return float(u);
+    }
+    default: return 0.0f;
+    }
+}
+
+}  // namespace
+
+GBuffer
+GBufferFile::read(const AovMapping& mapping,
+                  const std::vector<Role>& roles) const
+{
+    // Every part used must cover the same pixels.
+    int first_part = -1;
+    for (Role role : roles) {
+        const RoleBinding& b = *mapping[role];
+        for (int ch : b.channels) {
+            int part = m_channels[ch].subimage;
+            if (first_part < 0)
+                first_part = part;
+            const OIIO::ImageSpec& a = m_specs[first_part];
+            const OIIO::ImageSpec& s = m_specs[part];
+            if (OIIO::get_roi(a) != OIIO::get_roi(s))
+                fail(ErrorKind::Input,
+                     "{}: parts {} and {} have different data windows "
+                     "({}x{}+{}+{} and {}x{}+{}+{}); expected every part "
+                     "used ({}) to cover the same pixels",
+                     m_name, first_part, part, a.width, a.height, a.x, a.y,
+                     s.width, s.height, s.x, s.y, role_name(role));
+        }
+    }
+    const OIIO::ImageSpec& base = m_specs[first_part < 0 ? 0 : first_part];
+    GBuffer gb(OIIO::get_roi(base), OIIO::get_roi_full(base));
+    gb.source = m_name;
+    gb.metadata = base.extra_attribs;
+    if (mapping.has(Role::Position))
+        gb.position_space = mapping[Role::Position]->space;
+    if (mapping.has(Role::Normal))
+        gb.normal_space = mapping[Role::Normal]->space;
+
+    // Per part: which (role, component) each wanted channel feeds.
+    struct Target {
+        int channel;  // index within the part
+        RolePlane* plane;
+        int component;
+    };
+    std::vector<std::vector<Target>> by_part(m_specs.size());
+    for (Role role : roles) {
+        RolePlane& plane = gb.allocate(role);
+        const RoleBinding& b = *mapping[role];
+        for (int k = 0; k < int(b.channels.size()); ++k) {
+            const ChannelInfo& ci = m_channels[b.channels[k]];
+            by_part[ci.subimage].push_back({ ci.channel, &plane, k });
+        }
+    }
+
+    const int width = gb.width();
+    for (int part = 0; part < int(m_specs.size()); ++part) {
+        std::vector<Target>& targets = by_part[part];
+        if (targets.empty())
+            continue;
+        const OIIO::ImageSpec& spec = m_specs[part];
+        int chbegin = spec.nchannels, chend = 0;
+        for (const Target& t : targets) {
+            chbegin = std::min(chbegin, t.channel);
+            chend = std::max(chend, t.channel + 1);
+        }
+        // Native layout of the channel range: per-channel byte offsets.
+        std::vector<size_t> offset(size_t(chend - chbegin));
+        size_t pixel_bytes = 0;
+        for (int c = chbegin; c < chend; ++c) {
+            offset[c - chbegin] = pixel_bytes;
+            pixel_bytes += spec.channelformat(c).size();
+        }
+        // Decode in strips: the only full-frame memory is the role planes.
+        // Tiled files are read in whole tile rows.
+        const bool tiled = spec.tile_width > 0;
+        const int strip = tiled ? std::max(1, 64 / spec.tile_height)
+                                      * spec.tile_height
+                                : 64;
+        std::vector<unsigned char> buf(pixel_bytes * size_t(width)
+                                       * size_t(strip));
+        for (int y0 = spec.y; y0 < spec.y + spec.height; y0 += strip) {
+            int y1 = std::min(y0 + strip, spec.y + spec.height);
+            bool ok = tiled ? m_input->read_tiles(part, 0, spec.x,
+                                                  spec.x + spec.width, y0, y1,
+                                                  spec.z, spec.z + 1, chbegin,
+                                                  chend, OIIO::TypeUnknown,
+                                                  buf.data())
+                            : m_input->read_scanlines(part, 0, y0, y1, 0,
+                                                      chbegin, chend,
+                                                      OIIO::TypeUnknown,
+                                                      buf.data());
+            if (!ok) {
+                std::string why = m_input->geterror();
+                fail(ErrorKind::Input,
+                     "{}: could not decode rows {}..{} of part {}; the file "
+                     "is probably truncated or corrupt: {}",
+                     m_name, y0, y1 - 1, part,
+                     why.empty() ? "unknown OpenEXR error" : why);
+            }
+            for (const Target& t : targets) {
+                const OIIO::TypeDesc fmt = spec.channelformat(t.channel);
+                const size_t off = offset[t.channel - chbegin];
+                float* dst = t.plane->pixels.data()
+                             + (size_t(y0 - spec.y) * size_t(width))
+                                   * size_t(t.plane->channels)
+                             + size_t(t.component);
+                const unsigned char* src = buf.data() + off;
+                const size_t n = size_t(y1 - y0) * size_t(width);
+                for (size_t i = 0; i < n; ++i)
+                    dst[i * size_t(t.plane->channels)]
+                        = decode_sample(src + i * pixel_bytes, fmt);
+            }
+        }
+    }
+    return gb;
+}
+
+std::vector<unsigned char>
+GBufferFile::read_native(int subimage) const
+{
+    const OIIO::ImageSpec& spec = m_specs[subimage];
+    std::vector<unsigned char> pixels(spec.image_bytes(true));
+    if (!m_input->read_image(subimage, 0, 0, spec.nchannels, OIIO::TypeUnknown,
+                             pixels.data())) {
+        std::string why = m_input->geterror();
+        fail(ErrorKind::Input,
+             "{}: could not decode part {} to copy its layers; the file is "
+             "probably truncated or corrupt: {}",
+             m_name, subimage, why.empty() ? "unknown OpenEXR error" : why);
+    }
+    return pixels;
+}
+
+}  // namespace comicpass

@@ -1,0 +1,150 @@
+// comicpass: look files (TOML) and the built-in looks.
+#include <comicpass/params.h>
+
+#include <fstream>
+#include <sstream>
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/strutil.h>
+#include <toml++/toml.h>
+
+#include <comicpass/error.h>
+
+namespace comicpass {
+
+using OIIO::Strutil::fmt::format;
+
+namespace {
+
+struct BuiltinLook {
+    const char* name;
+    const char* toml;
+};
+
+// The built-in looks are ordinary look files, so `--look paper` and a user's
+// copy of it behave the same.
+const BuiltinLook builtin_looks[] = {
+    { "comic", R"(# The improved defaults: every parameter at its default.
+)" },
+    { "paper", R"(# Flores, Alves & Armada, "Comic book shader implementation":
+# flat albedo base, as in the paper's deferred renderer.
+[flat]
+base = "albedo"
+)" },
+    { "print", R"(# Print: the flat albedo base, as a printed comic's colour plate.
+[flat]
+base = "albedo"
+)" },
+};
+
+void
+apply_table(const toml::table& table, const std::string& prefix,
+            const std::string& file, ParamSet& params,
+            std::vector<std::string>* passes)
+{
+    for (const auto& [k, node] : table) {
+        std::string key = prefix.empty() ? std::string(k.str())
+                                         : prefix + "." + std::string(k.str());
+        std::string where = format("{}:{}", file, node.source().begin.line);
+        if (const toml::table* sub = node.as_table()) {
+            apply_table(*sub, key, file, params, passes);
+            continue;
+        }
+        if (key == "passes") {
+            const toml::array* arr = node.as_array();
+            if (!arr || !arr->is_homogeneous(toml::node_type::string))
+                fail(ErrorKind::Usage,
+                     "{}: 'passes' must be an array of pass names, such as "
+                     "[\"flat\", \"outline\"]",
+                     where);
+            if (passes) {
+                passes->clear();
+                for (const auto& p : *arr)
+                    passes->push_back(std::string(*p.value<std::string>()));
+            }
+            continue;
+        }
+        if (auto v = node.value_exact<bool>()) {
+            params.set_value(key, *v, where);
+        } else if (auto v = node.value_exact<int64_t>()) {
+            params.set_value(key, int(*v), where);
+        } else if (auto v = node.value_exact<double>()) {
+            params.set_value(key, float(*v), where);
+        } else if (auto v = node.value_exact<std::string>()) {
+            params.set(key, *v, where);
+        } else if (const toml::array* arr = node.as_array()) {
+            glm::vec3 vec(0.0f);
+            bool ok = arr->size() == 3;
+            for (size_t i = 0; ok && i < 3; ++i) {
+                auto x = (*arr)[i].value<double>();
+                ok = x.has_value();
+                if (ok)
+                    vec[int(i)] = float(*x);
+            }
+            if (!ok)
+                fail(ErrorKind::Usage,
+                     "{}: '{}' is an array; expected 3 numbers such as "
+                     "[0.1, 0.1, 0.1]",
+                     where, key);
+            params.set_value(key, vec, where);
+        } else {
+            fail(ErrorKind::Usage,
+                 "{}: '{}' has an unsupported TOML type; expected a bool, "
+                 "number, string or array of 3 numbers",
+                 where, key);
+        }
+    }
+}
+
+void
+apply_toml(const std::string& text, const std::string& file, ParamSet& params,
+           std::vector<std::string>* passes)
+{
+    toml::table table;
+    try {
+        table = toml::parse(text, file);
+    } catch (const toml::parse_error& e) {
+        fail(ErrorKind::Usage, "{}:{}:{}: not a valid TOML look file: {}",
+             file, e.source().begin.line, e.source().begin.column,
+             e.description());
+    }
+    apply_table(table, "", file, params, passes);
+}
+
+}  // namespace
+
+std::vector<std::string>
+builtin_look_names()
+{
+    std::vector<std::string> names;
+    for (const BuiltinLook& l : builtin_looks)
+        names.push_back(l.name);
+    return names;
+}
+
+void
+apply_look(const std::string& name_or_path, ParamSet& params,
+           std::vector<std::string>* passes)
+{
+    if (OIIO::Filesystem::is_regular(name_or_path)) {
+        std::ifstream in(name_or_path, std::ios::binary);
+        std::stringstream text;
+        text << in.rdbuf();
+        if (!in)
+            fail(ErrorKind::Usage, "--look {}: cannot read the file",
+                 name_or_path);
+        apply_toml(text.str(), name_or_path, params, passes);
+        return;
+    }
+    for (const BuiltinLook& l : builtin_looks)
+        if (name_or_path == l.name) {
+            apply_toml(l.toml, format("look '{}'", l.name), params, passes);
+            return;
+        }
+    fail(ErrorKind::Usage,
+         "--look {}: no such file, and not a built-in look; expected a TOML "
+         "file or one of: {}",
+         name_or_path, OIIO::Strutil::join(builtin_look_names(), ", "));
+}
+
+}  // namespace comicpass

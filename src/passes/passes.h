@@ -1,0 +1,10 @@
+// comicpass: the registry entries of the built-in passes (internal).
+#pragma once
+
+#include <comicpass/pass.h>
+
+namespace comicpass {
+
+PassInfo flat_pass_info();
+
+}  // namespace comicpass

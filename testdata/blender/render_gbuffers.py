@@ -1,0 +1,219 @@
+"""Render the comicpass test G-buffers with Blender's Cycles on the CPU.
+
+Run headless (Blender 3.4 from Debian works; 4.x too):
+
+    blender -b --factory-startup -noaudio --python testdata/blender/render_gbuffers.py -- \
+        --scene shapes --width 320 --output testdata/blender/shapes.exr
+
+Scenes:
+  shapes  sphere, cube, torus and thin cylinders on a ground plane: thin
+          objects and touching objects, where position edges alone fail.
+  wide    a ground plane with 32 simple objects from near to far: the
+          "messy in large scenes" case of the paper.
+
+Every pass the comic passes use is written into one multilayer EXR, plus a
+Freestyle line pass (silhouette, border and crease, thickness 1) that serves as
+ground truth for outline quality. Everything is seeded, so a re-render gives
+the same scene (Cycles noise aside).
+"""
+import argparse
+import math
+import random
+import sys
+
+import bpy
+
+
+def parse_args():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scene", choices=["shapes", "wide"], required=True)
+    ap.add_argument("--width", type=int, default=320)
+    ap.add_argument("--samples", type=int, default=16)
+    ap.add_argument("--half", action="store_true",
+                    help="write half-float data instead of float")
+    ap.add_argument("--output", required=True)
+    return ap.parse_args(argv)
+
+
+def clear_scene():
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+
+
+def make_material(name, rgb, index, roughness=0.35, checker=False):
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    mat.pass_index = index
+    nodes = mat.node_tree.nodes
+    bsdf = nodes["Principled BSDF"]
+    bsdf.inputs["Base Color"].default_value = (*rgb, 1.0)
+    bsdf.inputs["Roughness"].default_value = roughness
+    bsdf.inputs["Specular"].default_value = 0.6
+    if checker:
+        # A UV checker, so albedo has texture detail and UV seams are visible.
+        tex = nodes.new("ShaderNodeTexChecker")
+        tex.inputs["Scale"].default_value = 8.0
+        tex.inputs["Color1"].default_value = (*rgb, 1.0)
+        tex.inputs["Color2"].default_value = tuple(c * 0.6 for c in rgb) + (1.0,)
+        uv = nodes.new("ShaderNodeTexCoord")
+        mat.node_tree.links.new(uv.outputs["UV"], tex.inputs["Vector"])
+        mat.node_tree.links.new(tex.outputs["Color"], bsdf.inputs["Base Color"])
+    return mat
+
+
+def add(kind, location, material, index, **kw):
+    ops = {
+        "sphere": bpy.ops.mesh.primitive_uv_sphere_add,
+        "cube": bpy.ops.mesh.primitive_cube_add,
+        "torus": bpy.ops.mesh.primitive_torus_add,
+        "cylinder": bpy.ops.mesh.primitive_cylinder_add,
+        "cone": bpy.ops.mesh.primitive_cone_add,
+        "plane": bpy.ops.mesh.primitive_plane_add,
+    }
+    ops[kind](location=location, **kw)
+    obj = bpy.context.active_object
+    obj.pass_index = index
+    obj.data.materials.append(material)
+    if kind in ("sphere", "torus", "cylinder", "cone"):
+        bpy.ops.object.shade_smooth()
+    return obj
+
+
+def look_at(obj, target):
+    from mathutils import Vector
+    direction = Vector(target) - obj.location
+    obj.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
+
+
+def build_shapes():
+    floor = make_material("floor", (0.8, 0.78, 0.7), 1, checker=True)
+    red = make_material("red", (0.8, 0.1, 0.08), 2)
+    blue = make_material("blue", (0.1, 0.25, 0.8), 3, checker=True)
+    yellow = make_material("yellow", (0.9, 0.75, 0.1), 4)
+    green = make_material("green", (0.15, 0.6, 0.2), 5)
+    add("plane", (0, 0, 0), floor, 1, size=12)
+    add("sphere", (-1.6, 0.2, 1.0), red, 2, radius=1.0, segments=48, ring_count=24)
+    add("cube", (1.2, -0.6, 0.75), blue, 3, size=1.5)
+    # The torus touches the cube: same depth on both sides of the contact,
+    # so only object IDs and normal creases can separate them.
+    torus = add("torus", (0.2, 1.6, 0.35), yellow, 4,
+                major_radius=0.9, minor_radius=0.35)
+    torus.rotation_euler = (0.0, 0.0, 0.4)
+    # Thin poles: a few pixels wide, where a wide kernel would draw ghosts.
+    for i, x in enumerate((-3.2, -2.7, 2.9, 3.4)):
+        add("cylinder", (x, 1.8 - 0.3 * i, 1.25), green, 5 + i,
+            radius=0.04 + 0.015 * i, depth=2.5, vertices=16)
+    cam = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
+    bpy.context.scene.collection.objects.link(cam)
+    cam.location = (0.0, -8.5, 4.0)
+    look_at(cam, (0.0, 0.6, 0.7))
+    cam.data.lens = 35
+    return cam
+
+
+def build_wide():
+    rng = random.Random(7)
+    floor = make_material("floor", (0.7, 0.72, 0.75), 1, checker=True)
+    add("plane", (0, 30, 0), floor, 1, size=90)
+    palette = [(0.8, 0.15, 0.1), (0.1, 0.3, 0.8), (0.9, 0.7, 0.1),
+               (0.2, 0.65, 0.25), (0.7, 0.3, 0.7), (0.9, 0.45, 0.1)]
+    mats = [make_material("m%d" % i, c, 2 + i, checker=(i % 2 == 0))
+            for i, c in enumerate(palette)]
+    kinds = ["sphere", "cube", "cylinder", "cone", "torus"]
+    for i in range(32):
+        # Rows recede from 2 m to about 45 m, with a lateral spread that
+        # grows with distance so the frame stays filled.
+        y = 2.0 + (i // 4) * 5.5 + rng.uniform(-1.0, 1.0)
+        x = rng.uniform(-0.5, 0.5) * (3.0 + y * 0.9)
+        s = rng.uniform(0.5, 1.1)
+        kind = kinds[i % len(kinds)]
+        mat = mats[i % len(mats)]
+        if kind == "sphere":
+            add(kind, (x, y, s), mat, 2 + i, radius=s, segments=32, ring_count=16)
+        elif kind == "cube":
+            o = add(kind, (x, y, s), mat, 2 + i, size=2 * s)
+            o.rotation_euler = (0, 0, rng.uniform(0, math.pi))
+        elif kind == "cylinder":
+            add(kind, (x, y, s * 1.5), mat, 2 + i, radius=s * 0.6, depth=3 * s)
+        elif kind == "cone":
+            add(kind, (x, y, s), mat, 2 + i, radius1=s, depth=2 * s)
+        else:
+            add(kind, (x, y, s * 0.35), mat, 2 + i,
+                major_radius=s, minor_radius=s * 0.35)
+    cam = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
+    bpy.context.scene.collection.objects.link(cam)
+    cam.location = (0.0, -5.0, 5.0)
+    look_at(cam, (0.0, 14.0, 0.0))
+    cam.data.lens = 28
+    cam.data.clip_end = 500
+    return cam
+
+
+def setup_render(args, cam):
+    scene = bpy.context.scene
+    scene.camera = cam
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = args.samples
+    scene.cycles.seed = 0
+    scene.cycles.use_denoising = False
+    scene.render.resolution_x = args.width
+    scene.render.resolution_y = args.width * 9 // 16
+    scene.render.resolution_percentage = 100
+    scene.render.film_transparent = True
+
+    world = bpy.data.worlds.new("world")
+    world.use_nodes = True
+    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.05, 0.06, 0.08, 1)
+    world.node_tree.nodes["Background"].inputs["Strength"].default_value = 1.0
+    scene.world = world
+
+    sun = bpy.data.objects.new("sun", bpy.data.lights.new("sun", "SUN"))
+    sun.data.energy = 3.5
+    sun.data.angle = math.radians(2.0)
+    sun.rotation_euler = (math.radians(50), math.radians(10), math.radians(35))
+    scene.collection.objects.link(sun)
+
+    vl = scene.view_layers[0]
+    vl.name = "ViewLayer"
+    for flag in ("use_pass_combined", "use_pass_z", "use_pass_normal",
+                 "use_pass_position", "use_pass_uv", "use_pass_object_index",
+                 "use_pass_material_index", "use_pass_diffuse_color",
+                 "use_pass_diffuse_direct", "use_pass_glossy_color",
+                 "use_pass_glossy_direct"):
+        setattr(vl, flag, True)
+
+    # Freestyle ground truth: lines drawn from the mesh itself.
+    scene.render.use_freestyle = True
+    scene.render.line_thickness_mode = "ABSOLUTE"
+    scene.render.line_thickness = 1.0
+    vl.use_freestyle = True
+    vl.freestyle_settings.as_render_pass = True
+    vl.freestyle_settings.crease_angle = math.radians(134.43)
+    lineset = vl.freestyle_settings.linesets[0] if vl.freestyle_settings.linesets \
+        else vl.freestyle_settings.linesets.new("lines")
+    lineset.select_by_visibility = True
+    lineset.select_by_edge_types = True
+    for edge in ("select_silhouette", "select_border", "select_crease"):
+        setattr(lineset, edge, True)
+    if lineset.linestyle is None:
+        lineset.linestyle = bpy.data.linestyles.new("lines")
+    lineset.linestyle.thickness = 1.0
+    lineset.linestyle.color = (0, 0, 0)
+
+    img = scene.render.image_settings
+    img.file_format = "OPEN_EXR_MULTILAYER"
+    img.color_depth = "16" if args.half else "32"
+    img.exr_codec = "ZIP"
+    scene.render.filepath = args.output
+
+
+def main():
+    args = parse_args()
+    clear_scene()
+    cam = build_shapes() if args.scene == "shapes" else build_wide()
+    setup_render(args, cam)
+    bpy.ops.render.render(write_still=True)
+
+
+main()
