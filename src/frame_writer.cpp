@@ -117,7 +117,7 @@ build_exr(const Frame& frame, const GBufferFile& input,
         spec.extra_attribs = input.spec(0).extra_attribs;
         for (int s = 0; s < input.subimage_count(); ++s) {
             const OIIO::ImageSpec& in = input.spec(s);
-            if (OIIO::get_roi(in) != dw)
+            if (pixel_window(OIIO::get_roi(in)) != dw)
                 continue;
             part_pixels[size_t(s)] = input.read_native(s);
             size_t offset = 0;

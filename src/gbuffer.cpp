@@ -4,7 +4,8 @@
 namespace comicpass {
 
 GBuffer::GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window)
-    : m_data_window(data_window), m_display_window(display_window)
+    : m_data_window(pixel_window(data_window))
+    , m_display_window(pixel_window(display_window))
 {
 }
 

@@ -168,9 +168,13 @@ GBufferFile::open_memory(const std::string& name,
 void
 GBufferFile::load_headers(size_t max_pixels)
 {
-    OIIO::ImageSpec first;
-    // With a proxy (set at create) the name is only used in OIIO messages.
-    if (!m_input->open(m_proxy ? std::string("memory.exr") : m_name, first)) {
+    OIIO::ImageSpec first, config;
+    // With a proxy, the name is only used in OIIO's own messages.
+    OIIO::Filesystem::IOProxy* proxy = m_proxy.get();
+    if (proxy)
+        config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
+    if (!m_input->open(proxy ? std::string("memory.exr") : m_name, first,
+                       config)) {
         std::string why = m_input->geterror();
         fail(ErrorKind::Input,
              "{}: not a readable OpenEXR file (the header is damaged or "
@@ -251,8 +255,16 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
                 layer = &l;
                 break;
             }
-    if (!layer)
+    if (!layer) {
+        // One-channel AOVs are often a bare root channel ("Z", "ID").
+        if (role_channel_count(role) == 1 && !cand.layer.empty()
+            && cand.components.empty())
+            for (int i = 0; i < int(channels.size()); ++i)
+                if (channels[i].layer.empty()
+                    && channels[i].component == cand.layer)
+                    return RoleBinding { "", { i }, cand.space };
         return std::nullopt;
+    }
 
     std::vector<int> in_layer;
     for (int i = 0; i < int(channels.size()); ++i)
@@ -498,7 +510,7 @@ GBufferFile::read(const AovMapping& mapping,
                 first_part = part;
             const OIIO::ImageSpec& a = m_specs[first_part];
             const OIIO::ImageSpec& s = m_specs[part];
-            if (OIIO::get_roi(a) != OIIO::get_roi(s))
+            if (pixel_window(OIIO::get_roi(a)) != pixel_window(OIIO::get_roi(s)))
                 fail(ErrorKind::Input,
                      "{}: parts {} and {} have different data windows "
                      "({}x{}+{}+{} and {}x{}+{}+{}); expected every part "

@@ -1,1 +1,42 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Synthetic G-buffers and renderer-layout writers, shared by the tests and
+# the benchmarks.
+add_library(comicpass_testkit STATIC synthetic.cpp)
+target_include_directories(comicpass_testkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(comicpass_testkit PUBLIC comicpass::comicpass
+                      OpenEXR::OpenEXR)
+
+add_executable(comicpass_tests
+  test_params.cpp
+  test_gbuffer_reader.cpp
+  test_pipeline.cpp
+)
+target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)
+target_compile_definitions(comicpass_tests PRIVATE
+  COMICPASS_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
+gtest_discover_tests(comicpass_tests DISCOVERY_TIMEOUT 60)
+
+# Fixture files for the command-line tests: synthetic G-buffers in every
+# renderer layout, and broken files.
+add_executable(comicpass_make_fixtures make_fixtures.cpp)
+target_link_libraries(comicpass_make_fixtures PRIVATE comicpass_testkit)
+set(FIXTURES ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
+add_test(NAME cli.make_fixtures
+         COMMAND comicpass_make_fixtures ${FIXTURES}
+                 ${PROJECT_SOURCE_DIR}/testdata/blender/shapes.exr)
+set_tests_properties(cli.make_fixtures PROPERTIES FIXTURES_SETUP cli_files)
+
+# cli_test(NAME EXIT_CODE STDERR_REGEX [NO_OUTPUT path] -- args...)
+set(CLI_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/cli/check.sh)
+function(cli_test name rc regex)
+  cmake_parse_arguments(ARG "" "NO_OUTPUT" "" ${ARGN})
+  add_test(NAME cli.${name}
+           COMMAND bash ${CLI_CHECK} ${rc} "${regex}" "${ARG_NO_OUTPUT}"
+                   $<TARGET_FILE:comicpass> ${ARG_UNPARSED_ARGUMENTS})
+  set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED cli_files
+                       WORKING_DIRECTORY ${FIXTURES})
+endfunction()
+
+include(cli/cli_tests.cmake)

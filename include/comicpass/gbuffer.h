@@ -13,6 +13,15 @@
 
 namespace comicpass {
 
+/// The pixel rectangle of a spec or ROI, without its channel range, so
+/// windows of parts with different channel counts compare equal.
+inline OIIO::ROI
+pixel_window(const OIIO::ROI& roi)
+{
+    return OIIO::ROI(roi.xbegin, roi.xend, roi.ybegin, roi.yend, roi.zbegin,
+                     roi.zend);
+}
+
 /// One role's pixels: `channels` interleaved floats per pixel, rows in
 /// data-window order.
 struct RolePlane {

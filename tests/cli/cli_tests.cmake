@@ -1,0 +1,120 @@
+# Command-line tests: exit codes, messages and "no partial output" for the
+# happy paths and for every error case. Run in the fixtures folder.
+set(SHAPES ${PROJECT_SOURCE_DIR}/testdata/blender/shapes.exr)
+set(WIDE ${PROJECT_SOURCE_DIR}/testdata/blender/wide.exr)
+
+# Happy paths on the Blender renders and on every synthetic layout.
+cli_test(blender_shapes_png 0 "wrote shapes.png" ${SHAPES} -o shapes.png)
+cli_test(blender_wide_exr 0 "wrote wide.exr" ${WIDE} -o wide.exr --masks)
+cli_test(blender_keep_layers 0 "wrote kept.exr" ${SHAPES} -o kept.exr
+         --keep-layers --masks --data-type float)
+foreach(layout blender multipart blender4 arnold generic tiled_half overscan)
+  cli_test(layout_${layout} 0 "wrote out_${layout}.exr"
+           sphere_${layout}.exr -o out_${layout}.exr)
+endforeach()
+foreach(tiny 1x1 1xN Nx1)
+  cli_test(tiny_${tiny} 0 "wrote out_${tiny}.png" tiny_${tiny}.exr
+           -o out_${tiny}.png)
+endforeach()
+cli_test(nan_inf 0 "wrote out_nan.exr" nan_inf.exr -o out_nan.exr)
+cli_test(flat_beauty 0 "wrote beauty.png" beauty_only.exr
+         --set flat.base=beauty -o beauty.png)
+cli_test(jpeg_and_tiff 0 "wrote out.jpg" ${SHAPES} -o out.jpg)
+cli_test(tiff 0 "wrote out.tif" ${SHAPES} -o out.tif)
+
+# Listings.
+cli_test(version 0 "comicpass [0-9.]+.*OpenImageIO 2\\.4.*OpenEXR 3\\.1.*OpenColorIO 2\\.1"
+         --version)
+cli_test(list_params 0 "flat\\.base +choice +albedo +albedo \\| beauty" --list-params)
+cli_test(list_aovs_blender 0
+         "renderer: blender \\(auto-detected\\).*normal +ViewLayer\\.Normal\\.X, ViewLayer\\.Normal\\.Y, ViewLayer\\.Normal\\.Z +\\[world space\\].*ViewLayer\\.Freestyle"
+         --list-aovs ${SHAPES})
+cli_test(list_aovs_arnold 0 "renderer: arnold \\(auto-detected\\).*object_id +ID"
+         --list-aovs sphere_arnold.exr)
+cli_test(list_aovs_forced 0 "renderer: generic \\(forced by --renderer\\)"
+         --list-aovs --renderer generic sphere_generic.exr)
+cli_test(help 0 "Parameters:.*flat\\.base.*Exit codes" --help)
+
+# Input errors: exit 1, the file named, no output left behind.
+cli_test(missing_file 1 "comicpass: nope\\.exr: no such file"
+         NO_OUTPUT o1.png nope.exr -o o1.png)
+cli_test(directory 1 "comicpass: a_directory\\.exr: is a directory"
+         NO_OUTPUT o2.png a_directory.exr -o o2.png)
+cli_test(empty_file 1 "comicpass: empty\\.exr: the file is empty \\(0 bytes\\)"
+         NO_OUTPUT o3.png empty.exr -o o3.png)
+cli_test(magic_only 1 "comicpass: magic_only\\.exr: not a readable OpenEXR file"
+         NO_OUTPUT o4.png magic_only.exr -o o4.png)
+cli_test(header_truncated 1 "comicpass: header_truncated\\.exr: not a readable OpenEXR file"
+         NO_OUTPUT o5.png header_truncated.exr -o o5.png)
+cli_test(pixels_truncated 1 "comicpass: pixels_truncated\\.exr: could not decode rows"
+         NO_OUTPUT o6.png pixels_truncated.exr -o o6.png)
+cli_test(png_named_exr 1 "comicpass: png_named\\.exr: not an OpenEXR file: expected the EXR magic number 76 2f 31 01, found 89 50 4e 47 \\(a PNG image\\)"
+         NO_OUTPUT o7.png png_named.exr -o o7.png)
+cli_test(random_bytes 1 "comicpass: random\\.exr: not an OpenEXR file"
+         NO_OUTPUT o8.png random.exr -o o8.png)
+cli_test(deep 1 "comicpass: deep\\.exr: part 0 is a deep EXR"
+         NO_OUTPUT o9.png deep.exr -o o9.png)
+cli_test(missing_role 1
+         "comicpass: no_albedo\\.exr: missing 1 AOV for renderer preset 'blender'.*albedo \\(needed by flat\\): looked for DiffCol, Diffuse Color.*Passes > Light > Diffuse > Color.*the file has layers: ViewLayer\\.Normal, ViewLayer\\.Position"
+         NO_OUTPUT o10.png no_albedo.exr -o o10.png)
+cli_test(beauty_only 1 "comicpass: beauty_only\\.exr: missing 1 AOV.*albedo"
+         NO_OUTPUT o11.png beauty_only.exr -o o11.png)
+cli_test(normal_2ch 0 "normal +- +\\(not found: layer 'ViewLayer\\.Normal' has 2 channels \\(X, Y\\); normal needs 3\\)"
+         normal_2ch.exr --list-aovs)
+cli_test(max_pixels 1 "claims a data window of 320x180 = 57600 pixels, more than the limit of 1000"
+         NO_OUTPUT o13.png ${SHAPES} --max-pixels 1000 -o o13.png)
+
+# Usage errors: exit 2.
+cli_test(bad_param 2 "comicpass: --set flat\\.bse=beauty: 'flat\\.bse' is not a parameter \\(did you mean 'flat\\.base'\\?\\)"
+         NO_OUTPUT o20.png ${SHAPES} --set flat.bse=beauty -o o20.png)
+cli_test(bad_choice 2 "bad value 'matte' for flat\\.base \\(choice\\).*expected albedo \\| beauty"
+         NO_OUTPUT o21.png ${SHAPES} --set flat.base=matte -o o21.png)
+cli_test(bad_pass 2 "unknown pass 'flta' \\(did you mean 'flat'\\?\\)"
+         NO_OUTPUT o22.png ${SHAPES} --passes flta -o o22.png)
+cli_test(bad_extension 2 "unsupported output extension '\\.bmp'"
+         NO_OUTPUT o23.bmp ${SHAPES} -o o23.bmp)
+cli_test(bad_renderer 2 "unknown renderer 'maya'; expected one of: blender, arnold"
+         ${SHAPES} --renderer maya --list-aovs)
+cli_test(bad_aov_role 2 "--aov colour=X: unknown role 'colour'"
+         ${SHAPES} --aov colour=X -o o24.png)
+cli_test(bad_look 2 "--look nosuch: no such file, and not a built-in look; expected a TOML file or one of: comic, paper, print"
+         ${SHAPES} --look nosuch -o o25.png)
+cli_test(no_output 2 "no output given" ${SHAPES})
+cli_test(unknown_flag 2 "comicpass: .*--bogus" ${SHAPES} --bogus)
+cli_test(output_is_input 2 "is the input file; comicpass never writes over its input"
+         sphere_blender.exr -o sphere_blender.exr)
+cli_test(masks_need_exr 2 "--keep-layers and --masks need an EXR output"
+         NO_OUTPUT o26.png ${SHAPES} --masks -o o26.png)
+
+# Output errors.
+cli_test(missing_folder 1 "the output folder 'no/such' does not exist"
+         ${SHAPES} -o no/such/out.png)
+cli_test(unwritable_folder 1 "comicpass: /proc/comicpass_test\\.png: (the output folder '/proc' is not writable|could not write the image)"
+         ${SHAPES} -o /proc/comicpass_test.png)
+
+# Bad look files report file:line.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_look.toml "# a look\n[flat]\nbase = \"albedo\"\nbsae = \"beauty\"\n")
+cli_test(look_file_line 2 "bad_look\\.toml:4: 'flat\\.bsae' is not a parameter \\(did you mean 'flat\\.base'\\?\\)"
+         ${SHAPES} --look ${CMAKE_CURRENT_BINARY_DIR}/bad_look.toml -o o27.png)
+
+# Pipes: stdin to stdout gives the same image as files.
+add_test(NAME cli.pipe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pipe.sh
+         $<TARGET_FILE:comicpass> ${SHAPES})
+set_tests_properties(cli.pipe PROPERTIES FIXTURES_REQUIRED cli_files
+                     WORKING_DIRECTORY ${FIXTURES})
+foreach(case "empty_stdin|/dev/null|standard input is empty"
+             "stdin_truncated|pixels_truncated.exr|<stdin>: could not decode rows")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 file)
+  list(GET parts 2 regex)
+  add_test(NAME cli.${name}
+           COMMAND bash ${CLI_CHECK} 1 "${regex}" "${FIXTURES}/${name}.exr"
+                   bash -c "$<TARGET_FILE:comicpass> - -o ${name}.exr < ${file}")
+  set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED cli_files
+                       WORKING_DIRECTORY ${FIXTURES})
+endforeach()
+
+# The man page is generated from the same tables as --help.
+add_test(NAME cli.man_page_current
+         COMMAND bash -c "diff -u ${PROJECT_SOURCE_DIR}/man/comicpass.1 <($<TARGET_FILE:comicpass> --print-man) && echo man page is current")

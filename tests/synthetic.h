@@ -1,0 +1,70 @@
+// comicpass tests: synthetic G-buffers from a tiny ray caster, and writers
+// that lay them out the way each renderer names its AOVs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include <comicpass/gbuffer.h>
+
+namespace comicpass::testkit {
+
+struct Primitive {
+    enum Kind { Sphere, Plane, Box, Cylinder } kind;
+    glm::vec3 a;        ///< centre (sphere, cylinder base), point (plane), min (box)
+    glm::vec3 b;        ///< normal (plane), max (box), unused otherwise
+    float radius = 0;   ///< sphere, cylinder
+    float height = 0;   ///< cylinder (along +Y)
+    glm::vec3 albedo { 0.8f, 0.2f, 0.1f };
+    int id = 1;
+};
+
+struct Camera {
+    glm::vec3 eye { 0, 0, 0 };
+    glm::vec3 target { 0, 0, -1 };
+    float fov_degrees = 40.0f;  ///< horizontal
+};
+
+struct Scene {
+    std::vector<Primitive> primitives;
+    Camera camera;
+    glm::vec3 light_dir = glm::normalize(glm::vec3(0.4f, 0.8f, 0.5f));
+    /// Rays per pixel edge; 1 gives an unfiltered G-buffer (like a raster
+    /// deferred renderer), >1 box-filters it like a path tracer does.
+    int supersample = 1;
+};
+
+/// Render every role. Background pixels have alpha 0, depth 1e30, position,
+/// normal and uv 0. Data window = display window = width x height at 0,0
+/// unless `origin` moves the data window.
+GBuffer render(const Scene& scene, int width, int height,
+               glm::ivec2 origin = { 0, 0 });
+
+/// A sphere of the given radius (in NDC-ish units of the frame) over
+/// background, centred.
+Scene sphere_scene(float radius = 1.0f);
+/// A ground plane seen at a grazing angle, to the horizon.
+Scene grazing_plane_scene();
+/// A thin vertical cylinder in front of a wall.
+Scene thin_cylinder_scene(float radius);
+
+/// How a writer names and stores channels.
+struct Layout {
+    std::string naming = "blender";  ///< blender, blender4, arnold, generic ...
+    bool multipart = false;
+    bool tiled = false;
+    bool half = false;
+    bool uint_ids = false;
+    std::vector<Role> roles;  ///< empty: every role the G-buffer has
+};
+
+/// Write `gb` as an EXR in the given layout.
+void write_exr(const GBuffer& gb, const std::string& path,
+               const Layout& layout);
+
+/// The AOV layer name a naming convention uses for a role.
+std::string layer_name(const std::string& naming, Role role);
+
+}  // namespace comicpass::testkit

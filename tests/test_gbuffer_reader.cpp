@@ -1,0 +1,205 @@
+// comicpass tests: reading G-buffers in every layout renderers write.
+#include <cmath>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include <comicpass/error.h>
+#include <comicpass/gbuffer_reader.h>
+
+#include "synthetic.h"
+
+using namespace comicpass;
+using namespace comicpass::testkit;
+
+namespace {
+
+std::string
+temp(const std::string& name)
+{
+    return ::testing::TempDir() + "/" + name;
+}
+
+GBuffer
+read_all(const std::string& path, const MappingOptions& options = {})
+{
+    GBufferFile file = GBufferFile::open(path);
+    AovMapping m = file.map_aovs(options);
+    std::vector<Role> roles;
+    for (Role r : all_roles())
+        if (m.has(r))
+            roles.push_back(r);
+    return file.read(m, roles);
+}
+
+void
+expect_same_planes(const GBuffer& a, const GBuffer& b, float tolerance = 0)
+{
+    ASSERT_EQ(a.data_window(), b.data_window());
+    ASSERT_EQ(a.display_window(), b.display_window());
+    for (Role r : all_roles()) {
+        ASSERT_EQ(a.has(r), b.has(r)) << role_name(r);
+        if (!a.has(r))
+            continue;
+        const auto& pa = a.plane(r).pixels;
+        const auto& pb = b.plane(r).pixels;
+        ASSERT_EQ(pa.size(), pb.size());
+        size_t bad = 0;
+        for (size_t i = 0; i < pa.size(); ++i)
+            if (!(std::abs(pa[i] - pb[i]) <= tolerance * std::max(1.0f, std::abs(pa[i]))))
+                ++bad;
+        EXPECT_EQ(bad, 0u) << role_name(r);
+    }
+}
+
+}  // namespace
+
+TEST(GBufferReader, SinglePartAndMultiPartGiveTheSameBuffer)
+{
+    GBuffer src = render(sphere_scene(), 48, 32);
+    write_exr(src, temp("single.exr"), { "blender" });
+    write_exr(src, temp("multi.exr"), { "blender", true });
+    GBuffer a = read_all(temp("single.exr"));
+    GBuffer b = read_all(temp("multi.exr"));
+    expect_same_planes(a, b);
+    expect_same_planes(a, src);
+}
+
+TEST(GBufferReader, EveryNamingConventionIsDetected)
+{
+    GBuffer src = render(sphere_scene(), 40, 30);
+    struct Case {
+        const char* naming;
+        const char* preset;
+    } cases[] = { { "blender", "blender" },
+                  { "blender4", "blender" },
+                  { "arnold", "arnold" },
+                  { "generic", "generic" } };
+    for (const Case& c : cases) {
+        std::string path = temp(std::string("naming_") + c.naming + ".exr");
+        write_exr(src, path, { c.naming });
+        GBufferFile file = GBufferFile::open(path);
+        AovMapping m = file.map_aovs({});
+        EXPECT_EQ(m.preset->name, c.preset) << c.naming;
+        for (Role r : all_roles())
+            EXPECT_TRUE(m.has(r)) << c.naming << " " << role_name(r)
+                                  << ": " << m.problems[int(r)];
+        expect_same_planes(read_all(path), src);
+    }
+}
+
+TEST(GBufferReader, HalfTiledAndUintChannels)
+{
+    GBuffer src = render(sphere_scene(), 50, 37);  // not a tile multiple
+    write_exr(src, temp("scan.exr"), { "arnold", false, false, false, true });
+    write_exr(src, temp("tiled.exr"), { "arnold", false, true, false, true });
+    write_exr(src, temp("half.exr"), { "arnold", false, true, true, true });
+    GBuffer scan = read_all(temp("scan.exr"));
+    expect_same_planes(scan, read_all(temp("tiled.exr")));
+    expect_same_planes(scan, read_all(temp("half.exr")), 1e-3f);
+    // Integer IDs keep their values rather than being normalised.
+    float max_id = 0;
+    for (float v : scan.plane(Role::ObjectId).pixels)
+        max_id = std::max(max_id, v);
+    EXPECT_EQ(max_id, 1.0f);
+}
+
+TEST(GBufferReader, DataAndDisplayWindowsAreKept)
+{
+    GBuffer src = render(sphere_scene(), 40, 30, { -6, -4 });
+    write_exr(src, temp("overscan.exr"), { "blender" });
+    GBuffer gb = read_all(temp("overscan.exr"));
+    EXPECT_EQ(gb.data_window(), OIIO::ROI(-6, 34, -4, 26));
+    EXPECT_EQ(gb.display_window(), OIIO::ROI(0, 40, 0, 30));
+    expect_same_planes(gb, src);
+    // at() addresses absolute coordinates.
+    EXPECT_EQ(gb.at(Role::Depth, -6, -4), gb.plane(Role::Depth).pixels.data());
+}
+
+TEST(GBufferReader, OnlyRequestedRolesAreDecoded)
+{
+    GBuffer src = render(sphere_scene(), 20, 20);
+    write_exr(src, temp("roles.exr"), { "blender" });
+    GBufferFile file = GBufferFile::open(temp("roles.exr"));
+    GBuffer gb = file.read(file.map_aovs({}), { Role::Normal });
+    EXPECT_TRUE(gb.has(Role::Normal));
+    for (Role r : all_roles())
+        if (r != Role::Normal)
+            EXPECT_FALSE(gb.has(r)) << role_name(r);
+}
+
+TEST(GBufferReader, MissingRolesAreListedTogether)
+{
+    GBuffer src = render(sphere_scene(), 20, 20);
+    write_exr(src, temp("partial.exr"),
+              { "blender", false, false, false, false, { Role::Beauty, Role::Alpha } });
+    GBufferFile file = GBufferFile::open(temp("partial.exr"));
+    AovMapping m = file.map_aovs({});
+    try {
+        file.check_roles(m, { Role::Position, Role::Normal, Role::Alpha }, "outline");
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        std::string msg = e.what();
+        EXPECT_EQ(e.kind(), ErrorKind::Input);
+        EXPECT_NE(msg.find("missing 2 AOVs"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("position (needed by outline): looked for Position"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("normal (needed by outline)"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("Passes > Data > Position"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("the file has layers: ViewLayer.Combined"), std::string::npos) << msg;
+    }
+}
+
+TEST(GBufferReader, AovOverrideRebindsARole)
+{
+    GBuffer src = render(sphere_scene(), 20, 20);
+    write_exr(src, temp("override.exr"), { "blender" });
+    GBufferFile file = GBufferFile::open(temp("override.exr"));
+    MappingOptions opt;
+    opt.overrides = { { Role::Albedo, "ViewLayer.Combined" } };
+    AovMapping m = file.map_aovs(opt);
+    EXPECT_TRUE(m[Role::Albedo]->overridden);
+    EXPECT_EQ(m[Role::Albedo]->layer, "ViewLayer.Combined");
+    opt.overrides = { { Role::Albedo, "NoSuchLayer" } };
+    EXPECT_THROW(file.map_aovs(opt), Error);
+}
+
+TEST(GBufferReader, NonFiniteValuesAreSanitised)
+{
+    GBuffer src = render(sphere_scene(), 16, 16);
+    for (Role r : all_roles()) {
+        RolePlane& p = const_cast<RolePlane&>(src.plane(r));
+        p.pixels[0] = std::nanf("");
+        p.pixels[1 % p.pixels.size()] = INFINITY;
+    }
+    write_exr(src, temp("nan.exr"), { "blender" });
+    GBuffer gb = read_all(temp("nan.exr"));
+    for (Role r : all_roles())
+        for (float v : gb.plane(r).pixels)
+            ASSERT_TRUE(std::isfinite(v)) << role_name(r);
+}
+
+TEST(GBufferReader, BlenderTestdataHasEveryRole)
+{
+    GBufferFile file = GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes.exr");
+    AovMapping m = file.map_aovs({});
+    EXPECT_EQ(m.preset->name, "blender");
+    EXPECT_TRUE(m.auto_detected);
+    for (Role r : all_roles())
+        EXPECT_TRUE(m.has(r)) << role_name(r);
+    EXPECT_EQ(m[Role::Normal]->space, Space::World);
+}
+
+TEST(GBufferReader, StdinStyleMemoryReadMatchesFile)
+{
+    GBuffer src = render(sphere_scene(), 24, 24);
+    write_exr(src, temp("mem.exr"), { "blender" });
+    std::ifstream in(temp("mem.exr"), std::ios::binary);
+    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), {});
+    GBufferFile file = GBufferFile::open_memory("<stdin>", bytes);
+    AovMapping m = file.map_aovs({});
+    GBuffer gb = file.read(m, { Role::Position, Role::Normal, Role::Uv });
+    expect_same_planes(gb, [&] {
+        GBufferFile f2 = GBufferFile::open(temp("mem.exr"));
+        return f2.read(f2.map_aovs({}), { Role::Position, Role::Normal, Role::Uv });
+    }());
+}
