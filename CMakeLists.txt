@@ -46,7 +46,10 @@ add_library(comicpass_lib
   src/gbuffer_reader.cpp
   src/pipeline.cpp
   src/frame_writer.cpp
+  src/kernel.cpp
+  src/noise.cpp
   src/passes/flat.cpp
+  src/passes/outline.cpp
 )
 add_library(comicpass::comicpass ALIAS comicpass_lib)
 set_target_properties(comicpass_lib PROPERTIES OUTPUT_NAME comicpass)

@@ -333,12 +333,12 @@ run(const Options& opt)
 
     GBufferFile file = GBufferFile::open(opt.input, opt.max_pixels);
     AovMapping mapping = file.map_aovs(mapping_options);
-    std::vector<Role> required = pipeline.required_roles();
-    std::vector<std::string> needers;
+    auto has = [&](Role r) { return mapping.has(r); };
+    std::vector<Role> required = pipeline.required_roles(has);
     file.check_roles(mapping, required,
-                     Strutil::join(pipeline.pass_names(), ", "));
+                     [&](Role r) { return pipeline.needed_by(r); });
     std::vector<Role> roles = required;
-    for (Role r : pipeline.optional_roles())
+    for (Role r : pipeline.optional_roles(has))
         if (mapping.has(r))
             roles.push_back(r);
     GBuffer gbuffer = file.read(mapping, roles);

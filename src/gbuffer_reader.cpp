@@ -416,7 +416,7 @@ GBufferFile::map_aovs(const MappingOptions& options) const
 void
 GBufferFile::check_roles(const AovMapping& mapping,
                          const std::vector<Role>& required,
-                         const std::string& needed_by) const
+                         const std::function<std::string(Role)>& needed_by) const
 {
     std::vector<std::string> lines;
     for (Role role : required) {
@@ -434,7 +434,7 @@ GBufferFile::check_roles(const AovMapping& mapping,
             hint = src->enable_hint;
         }
         std::string line = format("  {} (needed by {}): looked for {}",
-                                  role_name(role), needed_by,
+                                  role_name(role), needed_by(role),
                                   Strutil::join(tried, ", "));
         if (!mapping.problems[int(role)].empty())
             line += "; found " + mapping.problems[int(role)];

@@ -28,7 +28,8 @@ const std::vector<PassInfo>&
 pass_registry()
 {
     // Compositing order: base colour first, outlines last (on top).
-    static const std::vector<PassInfo> registry = { flat_pass_info() };
+    static const std::vector<PassInfo> registry = { flat_pass_info(),
+                                                    outline_pass_info() };
     return registry;
 }
 
@@ -91,18 +92,18 @@ merge(std::vector<Role>& into, const std::vector<Role>& roles)
 }  // namespace
 
 std::vector<Role>
-Pipeline::required_roles() const
+Pipeline::required_roles(const Pass::RoleQuery& has) const
 {
     std::vector<Role> roles;
     for (const auto& pass : m_passes)
-        merge(roles, pass->required_roles());
+        merge(roles, pass->required_roles(has));
     return roles;
 }
 
 std::vector<Role>
-Pipeline::optional_roles() const
+Pipeline::optional_roles(const Pass::RoleQuery& has) const
 {
-    std::vector<Role> required = required_roles(), roles;
+    std::vector<Role> required = required_roles(has), roles;
     for (const auto& pass : m_passes)
         for (Role r : pass->optional_roles())
             if (std::find(required.begin(), required.end(), r)
@@ -116,7 +117,7 @@ Pipeline::needed_by(Role role) const
 {
     std::vector<std::string> names;
     for (size_t i = 0; i < m_passes.size(); ++i) {
-        auto req = m_passes[i]->required_roles();
+        auto req = m_passes[i]->required_roles([](Role) { return true; });
         if (std::find(req.begin(), req.end(), role) != req.end())
             names.push_back(m_names[i]);
     }

@@ -136,7 +136,8 @@ TEST(GBufferReader, MissingRolesAreListedTogether)
     GBufferFile file = GBufferFile::open(temp("partial.exr"));
     AovMapping m = file.map_aovs({});
     try {
-        file.check_roles(m, { Role::Position, Role::Normal, Role::Alpha }, "outline");
+        file.check_roles(m, { Role::Position, Role::Normal, Role::Alpha },
+                         [](Role) { return std::string("outline"); });
         FAIL() << "no error";
     } catch (const Error& e) {
         std::string msg = e.what();

@@ -95,6 +95,7 @@ TEST(FlatPass, BeautyBaseUsesBeauty)
     params.set("flat.base", "beauty", "test");
     Pipeline p({ "flat" }, params);
     EXPECT_EQ(p.required_roles(), std::vector<Role> { Role::Beauty });
+    EXPECT_EQ(p.needed_by(Role::Beauty), "flat");
 }
 
 TEST(Pipeline, UnknownPassIsAUsageError)

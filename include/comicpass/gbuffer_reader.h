@@ -1,6 +1,7 @@
 // comicpass: open an EXR G-buffer, map renderer AOVs to roles, decode.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -100,7 +101,8 @@ public:
     /// lacks, the channel names tried, and the layers the file has.
     void check_roles(const AovMapping& mapping,
                      const std::vector<Role>& required,
-                     const std::string& needed_by) const;
+                     const std::function<std::string(Role)>& needed_by)
+        const;
 
     /// Decode the given roles. Every role must be bound in `mapping`.
     /// Reads in strips of scanlines, so the only full-frame memory is the

@@ -65,8 +65,12 @@ class Pass {
 public:
     virtual ~Pass() = default;
 
-    /// Roles without which the pass cannot run.
-    virtual std::vector<Role> required_roles() const = 0;
+    /// Tells a pass which roles the input file has, so a pass with
+    /// alternatives (position, or depth to rebuild it from) can choose.
+    using RoleQuery = std::function<bool(Role)>;
+
+    /// Roles without which the pass cannot run, given what the file has.
+    virtual std::vector<Role> required_roles(const RoleQuery& has) const = 0;
     /// Roles the pass uses when the file has them.
     virtual std::vector<Role> optional_roles() const { return {}; }
 

@@ -17,10 +17,13 @@ public:
     Pipeline(const std::vector<std::string>& pass_names,
              const ParamSet& params);
 
-    /// The passes' required roles, merged.
-    std::vector<Role> required_roles() const;
+    /// The passes' required roles, merged, given the roles a file has
+    /// (by default: as if it had every role).
+    std::vector<Role> required_roles(const Pass::RoleQuery& has
+                                     = [](Role) { return true; }) const;
     /// The passes' optional roles, merged, minus the required ones.
-    std::vector<Role> optional_roles() const;
+    std::vector<Role> optional_roles(const Pass::RoleQuery& has
+                                     = [](Role) { return true; }) const;
     /// Which pass needs `role` first, for messages.
     std::string needed_by(Role role) const;
     const std::vector<std::string>& pass_names() const { return m_names; }

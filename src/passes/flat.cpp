@@ -28,7 +28,7 @@ class FlatPass final : public Pass {
 public:
     explicit FlatPass(const FlatParams& params) : m_params(params) {}
 
-    std::vector<Role> required_roles() const override
+    std::vector<Role> required_roles(const RoleQuery&) const override
     {
         return { base_role() };
     }

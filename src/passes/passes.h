@@ -6,5 +6,6 @@
 namespace comicpass {
 
 PassInfo flat_pass_info();
+PassInfo outline_pass_info();
 
 }  // namespace comicpass

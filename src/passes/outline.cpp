@@ -1,0 +1,432 @@
+// comicpass: the outline pass. Paper section II: the maximum position
+// difference over a neighbourhood, through a smoothstep, is the alpha of the
+// outline colour. On top of the paper: a round kernel, coverage-weighted
+// antialiasing, depth-adaptive width and thresholds, lines kept on the near
+// side of an edge (no ghosts), normal-crease and ID edges, albedo-darkened
+// ink, and Perlin distortion anchored to the surface.
+#include "passes.h"
+
+#include <cmath>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <Imath/ImathMatrix.h>
+
+#include <comicpass/error.h>
+#include <comicpass/kernel.h>
+#include <comicpass/noise.h>
+
+#include "pass_util.h"
+
+namespace comicpass {
+
+namespace {
+
+enum class EdgeMetric { Distance, Plane };
+enum class LineSide { Near, Both };
+enum class InkMode { Static, Darken };
+enum class NoiseSpace { Screen, Surface };
+
+struct OutlineParams {
+    float radius, min_radius;
+    KernelShape kernel;
+    EdgeMetric metric;
+    float min_distance, max_distance;
+    LineSide side;
+    bool antialias;
+    bool depth_adaptive;
+    float near, far, far_width;
+    float normal_weight, crease_min, crease_max;
+    float object_weight, material_weight;
+    glm::vec3 color;
+    InkMode color_mode;
+    float darken;
+    float opacity;
+    float distortion, distortion_scale, distortion_frequency;
+    NoiseSpace distortion_space;
+    int seed, boil;
+    float fov;
+};
+
+const ParamTable<OutlineParams>&
+outline_table()
+{
+    using P = OutlineParams;
+    static const ParamTable<P> table
+        = ParamTable<P>("outline")
+              .real(&P::radius, "radius", 2.0f, 0.0f, 32.0f,
+                    "neighbourhood radius in pixels (the line width)")
+              .real(&P::min_radius, "min_radius", 1.0f, 0.0f, 32.0f,
+                    "depth-adaptive lines never get thinner than this (a "
+                    "1 px line stays solid rather than fading out)")
+              .choice(&P::kernel, "kernel", KernelShape::Circle,
+                      { "square", "circle" },
+                      "neighbourhood shape; the paper's square gives jagged "
+                      "diagonals")
+              .choice(&P::metric, "metric", EdgeMetric::Plane,
+                      { "distance", "plane" },
+                      "position difference: plain distance (paper), or "
+                      "distance off the tangent planes, which ignores "
+                      "surfaces seen at grazing angles")
+              .real(&P::min_distance, "min_distance", 0.04f, 0.0f, 1e6f,
+                    "position difference (scene units) where the line "
+                    "starts")
+              .real(&P::max_distance, "max_distance", 0.12f, 0.0f, 1e6f,
+                    "position difference (scene units) where the line is "
+                    "fully opaque")
+              .choice(&P::side, "side", LineSide::Near, { "near", "both" },
+                      "draw on the near side of a depth edge only (no ghost "
+                      "lines) or on both sides (paper)")
+              .flag(&P::antialias, "antialias", true,
+                    "coverage-weighted line edges instead of hard pixels")
+              .flag(&P::depth_adaptive, "depth_adaptive", true,
+                    "thinner lines and larger thresholds with depth")
+              .real(&P::near, "near", 5.0f, 1e-4f, 1e7f,
+                    "depth (scene units) at which width and thresholds are "
+                    "as given")
+              .real(&P::far, "far", 100.0f, 1e-4f, 1e7f,
+                    "depth beyond which width and thresholds stop changing")
+              .real(&P::far_width, "far_width", 0.5f, 0.0f, 1.0f,
+                    "line width at the far depth, as a fraction of radius")
+              .real(&P::normal_weight, "normal_weight", 1.0f, 0.0f, 1.0f,
+                    "opacity of lines at normal creases (0 turns them off)")
+              .real(&P::crease_min, "crease_min", 35.0f, 0.0f, 180.0f,
+                    "angle between neighbouring normals (degrees) where a "
+                    "crease line starts")
+              .real(&P::crease_max, "crease_max", 60.0f, 0.0f, 180.0f,
+                    "angle (degrees) where a crease line is fully opaque")
+              .real(&P::object_weight, "object_weight", 1.0f, 0.0f, 1.0f,
+                    "opacity of lines at object-ID boundaries")
+              .real(&P::material_weight, "material_weight", 0.0f, 0.0f, 1.0f,
+                    "opacity of lines at material-ID boundaries")
+              .color(&P::color, "color", glm::vec3(0.0f),
+                     "ink colour (static colour mode)")
+              .choice(&P::color_mode, "color_mode", InkMode::Static,
+                      { "static", "darken" },
+                      "a fixed ink colour, or a darker variant of the "
+                      "surface albedo (Lettier)")
+              .real(&P::darken, "darken", 0.3f, 0.0f, 1.0f,
+                    "albedo multiplier of the darken colour mode")
+              .real(&P::opacity, "opacity", 1.0f, 0.0f, 1.0f,
+                    "overall line opacity")
+              .real(&P::distortion, "distortion", 0.0f, 0.0f, 64.0f,
+                    "Perlin wobble of the lookups, in pixels (0 is off)")
+              .real(&P::distortion_scale, "distortion_scale", 24.0f, 0.1f,
+                    1e4f, "screen space: size of a noise feature in pixels")
+              .real(&P::distortion_frequency, "distortion_frequency", 4.0f,
+                    1e-4f, 1e4f,
+                    "surface space: noise features per UV unit (or per scene "
+                    "unit without UVs)")
+              .choice(&P::distortion_space, "distortion_space",
+                      NoiseSpace::Surface, { "screen", "surface" },
+                      "noise from pixel coordinates (paper; swims when the "
+                      "camera moves) or from the surface UV/position (sticks "
+                      "to objects)")
+              .integer(&P::seed, "seed", 0, 0, 1 << 30, "noise seed")
+              .integer(&P::boil, "boil", 0, 0, 10000,
+                       "re-seed the noise every N frames for a hand-drawn "
+                       "boil (0 is stable)")
+              .real(&P::fov, "fov", 39.6f, 1.0f, 179.0f,
+                    "horizontal field of view (degrees) for rebuilding "
+                    "positions from depth when the file has no camera "
+                    "matrix");
+    return table;
+}
+
+class OutlinePass final : public Pass {
+public:
+    explicit OutlinePass(const OutlineParams& params) : m_p(params)
+    {
+        if (m_p.max_distance < m_p.min_distance)
+            fail(ErrorKind::Usage,
+                 "outline.max_distance ({}) is below outline.min_distance "
+                 "({}); expected min_distance <= max_distance",
+                 m_p.max_distance, m_p.min_distance);
+        if (m_p.far < m_p.near)
+            fail(ErrorKind::Usage,
+                 "outline.far ({}) is below outline.near ({}); expected "
+                 "near <= far",
+                 m_p.far, m_p.near);
+    }
+
+    std::vector<Role> required_roles(const RoleQuery& has) const override
+    {
+        // Position, or depth to rebuild it from (the paper's proposed
+        // optimisation).
+        if (!has(Role::Position) && has(Role::Depth))
+            return { Role::Depth };
+        return { Role::Position };
+    }
+    std::vector<Role> optional_roles() const override
+    {
+        std::vector<Role> roles = { Role::Depth, Role::Alpha };
+        if (m_p.metric == EdgeMetric::Plane || m_p.normal_weight > 0)
+            roles.push_back(Role::Normal);
+        if (m_p.object_weight > 0)
+            roles.push_back(Role::ObjectId);
+        if (m_p.material_weight > 0)
+            roles.push_back(Role::MaterialId);
+        if (m_p.color_mode == InkMode::Darken)
+            roles.push_back(Role::Albedo);
+        if (m_p.distortion > 0 && m_p.distortion_space == NoiseSpace::Surface)
+            roles.push_back(Role::Uv);
+        return roles;
+    }
+
+    void prepare(const GBuffer& gb) override;
+    void run(const GBuffer& gb, PassTarget target,
+             const OIIO::ROI& roi) const override;
+
+    /// The taps in use after prepare (for tests).
+    const std::vector<Tap>& taps() const { return m_taps; }
+
+private:
+    float line_alpha(const GBuffer& gb, int x, int y) const;
+    glm::ivec2 distorted(const GBuffer& gb, int x, int y) const;
+    const float* position(const GBuffer& gb, int x, int y) const
+    {
+        if (m_rebuilt.empty())
+            return gb.at(Role::Position, x, y);
+        const OIIO::ROI& dw = gb.data_window();
+        return m_rebuilt.data()
+               + 3
+                     * (size_t(y - dw.ybegin) * size_t(dw.width())
+                        + size_t(x - dw.xbegin));
+    }
+    void rebuild_positions(const GBuffer& gb);
+
+    OutlineParams m_p;
+    // Resolved in prepare().
+    std::vector<Tap> m_taps;
+    std::vector<float> m_rebuilt;  // camera-space positions from depth
+    PerlinNoise m_noise;
+    glm::vec3 m_color {};
+    float m_cos_crease_min = 1, m_cos_crease_max = 1;
+    bool m_has_depth = false, m_has_normal = false, m_has_object = false,
+         m_has_material = false, m_has_uv = false;
+    float m_max_width_factor = 1;
+};
+
+void
+OutlinePass::prepare(const GBuffer& gb)
+{
+    m_has_depth = gb.has(Role::Depth);
+    m_has_normal = gb.has(Role::Normal);
+    m_has_object = gb.has(Role::ObjectId) && m_p.object_weight > 0;
+    m_has_material = gb.has(Role::MaterialId) && m_p.material_weight > 0;
+    m_has_uv = gb.has(Role::Uv);
+    // Near objects get up to twice the width; the kernel covers that.
+    m_max_width_factor = (m_p.depth_adaptive && m_has_depth) ? 2.0f : 1.0f;
+    m_taps = make_taps(m_p.kernel, m_p.radius * m_max_width_factor,
+                       m_p.antialias ? 0.5f : 0.0f);
+    const float deg = 3.14159265f / 180.0f;
+    m_cos_crease_min = std::cos(m_p.crease_min * deg);
+    m_cos_crease_max = std::cos(std::max(m_p.crease_max, m_p.crease_min + 0.01f)
+                                * deg);
+    m_color = display_color_to_linear(m_p.color);
+    // Boiling re-seeds per block of frames: a function of the frame number
+    // only, so any frame renders the same alone or in a sequence.
+    uint32_t seed = uint32_t(m_p.seed);
+    if (m_p.boil > 0)
+        seed += uint32_t(std::max(0, gb.frame) / m_p.boil) * 7919u;
+    m_noise = PerlinNoise(seed);
+    if (!gb.has(Role::Position))
+        rebuild_positions(gb);
+}
+
+void
+OutlinePass::rebuild_positions(const GBuffer& gb)
+{
+    // Camera space from depth: x = ndc_x * tan(fov/2) * z. The field of
+    // view comes from the EXR camera matrices when present.
+    float tan_half = std::tan(m_p.fov * 3.14159265f / 360.0f);
+    const OIIO::ParamValue* w2c = gb.metadata.find_pv("worldToCamera",
+                                                      OIIO::TypeMatrix, false);
+    if (!w2c)
+        w2c = gb.metadata.find_pv("worldtocamera", OIIO::TypeMatrix, false);
+    const OIIO::ParamValue* w2s = gb.metadata.find_pv("worldToNDC",
+                                                      OIIO::TypeMatrix, false);
+    if (!w2s)
+        w2s = gb.metadata.find_pv("worldtoscreen", OIIO::TypeMatrix, false);
+    if (w2c && w2s) {
+        Imath::M44f to_cam = *static_cast<const Imath::M44f*>(w2c->data());
+        Imath::M44f to_screen = *static_cast<const Imath::M44f*>(w2s->data());
+        Imath::M44f cam_to_screen = to_cam.inverse() * to_screen;
+        if (std::abs(cam_to_screen[0][0]) > 1e-6f)
+            tan_half = 1.0f / std::abs(cam_to_screen[0][0]);
+    }
+    const OIIO::ROI& dw = gb.data_window();
+    const OIIO::ROI& full = gb.display_window();
+    const float cx = full.xbegin + full.width() * 0.5f;
+    const float cy = full.ybegin + full.height() * 0.5f;
+    const float half_w = full.width() * 0.5f;
+    m_rebuilt.assign(gb.pixel_count() * 3, 0.0f);
+    float* out = m_rebuilt.data();
+    for (int y = dw.ybegin; y < dw.yend; ++y)
+        for (int x = dw.xbegin; x < dw.xend; ++x, out += 3) {
+            float z = *gb.at(Role::Depth, x, y);
+            if (z >= background_depth || z <= 0)
+                continue;
+            out[0] = (x + 0.5f - cx) / half_w * tan_half * z;
+            out[1] = -(y + 0.5f - cy) / half_w * tan_half * z;
+            out[2] = -z;
+        }
+}
+
+glm::ivec2
+OutlinePass::distorted(const GBuffer& gb, int x, int y) const
+{
+    if (m_p.distortion <= 0)
+        return { x, y };
+    float nx, ny;
+    if (m_p.distortion_space == NoiseSpace::Screen) {
+        float u = x / m_p.distortion_scale, v = y / m_p.distortion_scale;
+        nx = m_noise(u, v);
+        ny = m_noise(u + 31.7f, v + 17.3f);
+    } else if (m_has_uv) {
+        const float* uv = gb.at(Role::Uv, x, y);
+        float u = uv[0] * m_p.distortion_frequency,
+              v = uv[1] * m_p.distortion_frequency;
+        nx = m_noise(u, v);
+        ny = m_noise(u + 31.7f, v + 17.3f);
+    } else {
+        const float* p = position(gb, x, y);
+        float f = m_p.distortion_frequency;
+        nx = m_noise(p[0] * f, p[1] * f, p[2] * f);
+        ny = m_noise(p[0] * f + 31.7f, p[1] * f + 17.3f, p[2] * f);
+    }
+    const OIIO::ROI& dw = gb.data_window();
+    int dx = int(std::lround(nx * m_p.distortion));
+    int dy = int(std::lround(ny * m_p.distortion));
+    return { std::clamp(x + dx, dw.xbegin, dw.xend - 1),
+             std::clamp(y + dy, dw.ybegin, dw.yend - 1) };
+}
+
+float
+OutlinePass::line_alpha(const GBuffer& gb, int x, int y) const
+{
+    const BackgroundTest background(gb);
+    const glm::ivec2 c = distorted(gb, x, y);
+    const bool near_side = m_p.side == LineSide::Near && m_has_depth;
+    const bool c_bg = background(c.x, c.y);
+    // On the near side only, the background never carries a line: the
+    // silhouette is drawn inside the object.
+    if (c_bg && near_side)
+        return 0.0f;
+
+    const glm::vec3 pc = glm::make_vec3(position(gb, c.x, c.y));
+    const float dc = m_has_depth ? *gb.at(Role::Depth, c.x, c.y) : 0.0f;
+    const glm::vec3 nc = m_has_normal ? glm::make_vec3(gb.at(Role::Normal, c.x, c.y))
+                                      : glm::vec3(0.0f);
+    const float oc = m_has_object ? *gb.at(Role::ObjectId, c.x, c.y) : 0.0f;
+    const float mc = m_has_material ? *gb.at(Role::MaterialId, c.x, c.y) : 0.0f;
+
+    float width = 1.0f, scale = 1.0f;
+    if (m_p.depth_adaptive && m_has_depth && !c_bg) {
+        // Width falls off with log depth from 1 at `near` to far_width at
+        // `far`, and grows (up to 2x) nearer than `near`. Thresholds grow
+        // with depth, like the size of a pixel on the surface.
+        if (dc < m_p.near) {
+            width = std::min(m_max_width_factor, std::sqrt(m_p.near / dc));
+        } else if (m_p.far > m_p.near) {
+            float t = std::clamp(std::log(dc / m_p.near)
+                                     / std::log(m_p.far / m_p.near),
+                                 0.0f, 1.0f);
+            width = std::pow(std::max(m_p.far_width, 1e-3f), t);
+        }
+        scale = std::clamp(dc, m_p.near, m_p.far) / m_p.near;
+    }
+    const float reach = m_p.depth_adaptive
+                            ? std::max(m_p.radius * width,
+                                       std::min(m_p.min_radius, m_p.radius))
+                            : m_p.radius;
+    const float lo = m_p.min_distance * scale, hi = m_p.max_distance * scale;
+    const float fringe = m_p.antialias ? 0.5f : 0.0f;
+    const OIIO::ROI& dw = gb.data_window();
+
+    float best = 0.0f;
+    for (const Tap& tap : m_taps) {
+        // Taps are sorted by distance, so the weight only falls from here.
+        float w = m_p.antialias ? std::clamp(reach + fringe - tap.distance, 0.0f, 1.0f)
+                                : (tap.distance <= reach ? 1.0f : 0.0f);
+        if (w <= best)
+            break;
+        const int qx = std::clamp(c.x + tap.dx, dw.xbegin, dw.xend - 1);
+        const int qy = std::clamp(c.y + tap.dy, dw.ybegin, dw.yend - 1);
+        const bool q_bg = background(qx, qy);
+        float edge = 0.0f;
+        if (c_bg || q_bg) {
+            // Silhouette against the background; nothing between two
+            // background pixels.
+            edge = (c_bg && q_bg) ? 0.0f : 1.0f;
+        } else {
+            const float dq = m_has_depth ? *gb.at(Role::Depth, qx, qy) : 0.0f;
+            // A neighbour in front belongs to the other side of the edge.
+            const bool behind = !near_side || dq >= dc;
+            const glm::vec3 pq = glm::make_vec3(position(gb, qx, qy));
+            const glm::vec3 diff = pq - pc;
+            if (behind) {
+                float d;
+                if (m_p.metric == EdgeMetric::Plane && m_has_normal) {
+                    const glm::vec3 nq = glm::make_vec3(gb.at(Role::Normal, qx, qy));
+                    d = std::max(std::abs(glm::dot(diff, nc)),
+                                 std::abs(glm::dot(diff, nq)));
+                } else {
+                    d = glm::length(diff);
+                }
+                edge = smoothstep(lo, hi, d);
+                if (m_has_object && *gb.at(Role::ObjectId, qx, qy) != oc)
+                    edge = std::max(edge, m_p.object_weight);
+                if (m_has_material && *gb.at(Role::MaterialId, qx, qy) != mc)
+                    edge = std::max(edge, m_p.material_weight);
+            }
+            if (m_has_normal && m_p.normal_weight > 0) {
+                // Creases have no near side: both sides draw, each with
+                // half the width, so the line is centred on the crease.
+                const glm::vec3 nq = glm::make_vec3(gb.at(Role::Normal, qx, qy));
+                float crease = smoothstep(m_cos_crease_min, m_cos_crease_max,
+                                          glm::dot(nc, nq))
+                               * m_p.normal_weight;
+                float wc = m_p.antialias
+                               ? std::clamp(0.5f * reach + 1.0f - tap.distance,
+                                            0.0f, 1.0f)
+                               : (tap.distance <= 0.5f * reach + 0.5f ? 1.0f
+                                                                      : 0.0f);
+                best = std::max(best, crease * wc);
+            }
+        }
+        best = std::max(best, w * edge);
+    }
+    return best * m_p.opacity;
+}
+
+void
+OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) const
+{
+    const bool darken = m_p.color_mode == InkMode::Darken && gb.has(Role::Albedo);
+    for (int y = roi.ybegin; y < roi.yend; ++y)
+        for (int x = roi.xbegin; x < roi.xend; ++x) {
+            float a = line_alpha(gb, x, y);
+            *target.frame.mask(target.mask_index, x, y) = a;
+            if (a <= 0.0f)
+                continue;
+            glm::vec3 ink = m_color;
+            if (darken)
+                ink = glm::make_vec3(gb.at(Role::Albedo, x, y)) * m_p.darken;
+            composite_over(target.frame.rgba(x, y), ink, a);
+        }
+}
+
+}  // namespace
+
+PassInfo
+outline_pass_info()
+{
+    return { "outline",
+             "ink lines at position, normal-crease and ID edges (paper II)",
+             &outline_table().defs(), [](const ParamSet& set) {
+                 return std::make_unique<OutlinePass>(outline_table().resolve(set));
+             } };
+}
+
+}  // namespace comicpass

@@ -1,0 +1,106 @@
+// comicpass tests: outline quality against Blender's Freestyle lines, which
+// are drawn from the mesh itself (silhouettes, borders, creases; thickness
+// 1). Recall: Freestyle pixels with an outline pixel within 4 px.
+// Precision: outline pixels within 4 px of a Freestyle pixel.
+#include <cstdio>
+
+#include <gtest/gtest.h>
+#include <OpenImageIO/imagebuf.h>
+
+#include <comicpass/gbuffer_reader.h>
+#include <comicpass/pipeline.h>
+
+using namespace comicpass;
+
+namespace {
+
+constexpr int tolerance_px = 4;
+constexpr float outline_on = 0.5f;    // mask > 0.5 counts as a line pixel
+constexpr float freestyle_on = 0.25f; // Freestyle's 1 px strokes are antialiased
+
+struct Score {
+    double precision, recall;
+    size_t outline_pixels, freestyle_pixels;
+};
+
+// Fraction of `from` pixels with a `to` pixel within the tolerance disc.
+double
+fraction_near(const std::vector<bool>& from, const std::vector<bool>& to,
+              int w, int h, size_t& count)
+{
+    // Dilate `to` by the disc once, then count.
+    std::vector<bool> near(to.size(), false);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (!to[size_t(y * w + x)])
+                continue;
+            for (int dy = -tolerance_px; dy <= tolerance_px; ++dy)
+                for (int dx = -tolerance_px; dx <= tolerance_px; ++dx) {
+                    int xx = x + dx, yy = y + dy;
+                    if (dx * dx + dy * dy <= tolerance_px * tolerance_px
+                        && xx >= 0 && yy >= 0 && xx < w && yy < h)
+                        near[size_t(yy * w + xx)] = true;
+                }
+        }
+    size_t hits = 0;
+    count = 0;
+    for (size_t i = 0; i < from.size(); ++i)
+        if (from[i]) {
+            ++count;
+            hits += near[i];
+        }
+    return count ? double(hits) / double(count) : 1.0;
+}
+
+Score
+score_scene(const std::string& path, const std::vector<std::pair<std::string, std::string>>& sets = {})
+{
+    GBufferFile file = GBufferFile::open(path);
+    AovMapping mapping = file.map_aovs({});
+    ParamSet params(all_param_defs());
+    for (const auto& [k, v] : sets)
+        params.set(k, v, "test");
+    Pipeline pipeline({ "outline" }, params);
+    auto has = [&](Role r) { return mapping.has(r); };
+    std::vector<Role> roles = pipeline.required_roles(has);
+    for (Role r : pipeline.optional_roles(has))
+        if (mapping.has(r))
+            roles.push_back(r);
+    GBuffer gb = file.read(mapping, roles);
+    Frame frame = pipeline.run(gb, 0);
+
+    OIIO::ImageBuf fs(path);
+    int alpha = fs.spec().channelindex("ViewLayer.Freestyle.A");
+    EXPECT_GE(alpha, 0) << path << " has no Freestyle pass";
+    const int w = gb.width(), h = gb.height();
+    std::vector<bool> line(size_t(w * h)), truth(size_t(w * h));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            size_t i = size_t(y * w + x);
+            line[i] = frame.mask_pixels(0)[i] > outline_on;
+            truth[i] = fs.getchannel(x, y, 0, alpha) > freestyle_on;
+        }
+    Score s;
+    s.recall = fraction_near(truth, line, w, h, s.freestyle_pixels);
+    s.precision = fraction_near(line, truth, w, h, s.outline_pixels);
+    std::printf("%s: precision %.4f recall %.4f (outline %zu px, freestyle %zu px)\n",
+                path.c_str(), s.precision, s.recall, s.outline_pixels,
+                s.freestyle_pixels);
+    return s;
+}
+
+}  // namespace
+
+TEST(OutlineQuality, ShapesSceneAgainstFreestyle)
+{
+    Score s = score_scene(COMICPASS_TESTDATA "/blender/shapes.exr");
+    EXPECT_GE(s.recall, 0.97);
+    EXPECT_GE(s.precision, 0.95);
+}
+
+TEST(OutlineQuality, WideSceneAgainstFreestyle)
+{
+    Score s = score_scene(COMICPASS_TESTDATA "/blender/wide.exr");
+    EXPECT_GE(s.recall, 0.97);
+    EXPECT_GE(s.precision, 0.95);
+}
