@@ -16,11 +16,12 @@ make_taps(KernelShape shape, float radius, float margin)
         for (int dx = -r; dx <= r; ++dx) {
             if (dx == 0 && dy == 0)
                 continue;
-            float d = std::sqrt(float(dx * dx + dy * dy));
-            bool inside = shape == KernelShape::Square
-                              ? std::max(std::abs(dx), std::abs(dy)) <= reach
-                              : d <= reach;
-            if (inside)
+            // Each shape measures distance in its own norm, so a square
+            // kernel's antialiasing fringe is square too.
+            float d = shape == KernelShape::Square
+                          ? float(std::max(std::abs(dx), std::abs(dy)))
+                          : std::sqrt(float(dx * dx + dy * dy));
+            if (d <= reach)
                 taps.push_back({ dx, dy, d });
         }
     std::sort(taps.begin(), taps.end(), [](const Tap& a, const Tap& b) {

@@ -26,10 +26,25 @@ struct BuiltinLook {
 const BuiltinLook builtin_looks[] = {
     { "comic", R"(# The improved defaults: every parameter at its default.
 )" },
-    { "paper", R"(# Flores, Alves & Armada, "Comic book shader implementation":
-# flat albedo base, as in the paper's deferred renderer.
+    { "paper", R"(# Flores, Alves & Armada, "Comic book shader implementation": the
+# paper's settings, weaknesses included.
 [flat]
 base = "albedo"
+
+[outline]
+kernel = "square"          # II.B: a square, not a circle
+radius = 1
+metric = "distance"        # plain view-space position difference
+side = "both"
+antialias = false          # "the lack of antialiasing"
+depth_adaptive = false     # every fragment treated the same
+normal_weight = 0.0        # position edges only
+object_weight = 0.0
+color_mode = "static"      # a static outline colour for a grittier style
+color = [0.0, 0.0, 0.0]
+distortion = 1.5           # Perlin distortion of the lookups...
+distortion_space = "screen"  # ...from fragment coordinates
+distortion_scale = 24.0
 )" },
     { "print", R"(# Print: the flat albedo base, as a printed comic's colour plate.
 [flat]

@@ -13,6 +13,7 @@ add_executable(comicpass_tests
   test_gbuffer_reader.cpp
   test_pipeline.cpp
   test_outline_quality.cpp
+  test_outline.cpp
 )
 target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)
 target_compile_definitions(comicpass_tests PRIVATE

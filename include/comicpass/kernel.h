@@ -7,7 +7,8 @@ namespace comicpass {
 
 enum class KernelShape { Square, Circle };
 
-/// One neighbour offset and its distance from the centre.
+/// One neighbour offset and its distance from the centre, in the kernel's
+/// own norm (Chebyshev for the square, Euclidean for the circle).
 struct Tap {
     int dx, dy;
     float distance;

@@ -33,7 +33,7 @@ struct OutlineParams {
     EdgeMetric metric;
     float min_distance, max_distance;
     LineSide side;
-    bool antialias;
+    bool antialias, despeckle;
     bool depth_adaptive;
     float near, far, far_width;
     float normal_weight, crease_min, crease_max;
@@ -79,6 +79,8 @@ outline_table()
                       "lines) or on both sides (paper)")
               .flag(&P::antialias, "antialias", true,
                     "coverage-weighted line edges instead of hard pixels")
+              .flag(&P::despeckle, "despeckle", true,
+                    "drop isolated line pixels with no inked neighbour")
               .flag(&P::depth_adaptive, "depth_adaptive", true,
                     "thinner lines and larger thresholds with depth")
               .real(&P::near, "near", 5.0f, 1e-4f, 1e7f,
@@ -113,14 +115,13 @@ outline_table()
                     "Perlin wobble of the lookups, in pixels (0 is off)")
               .real(&P::distortion_scale, "distortion_scale", 24.0f, 0.1f,
                     1e4f, "screen space: size of a noise feature in pixels")
-              .real(&P::distortion_frequency, "distortion_frequency", 4.0f,
+              .real(&P::distortion_frequency, "distortion_frequency", 2.0f,
                     1e-4f, 1e4f,
-                    "surface space: noise features per UV unit (or per scene "
-                    "unit without UVs)")
+                    "surface space: noise features per scene unit")
               .choice(&P::distortion_space, "distortion_space",
                       NoiseSpace::Surface, { "screen", "surface" },
                       "noise from pixel coordinates (paper; swims when the "
-                      "camera moves) or from the surface UV/position (sticks "
+                      "camera moves) or from the surface position (sticks "
                       "to objects)")
               .integer(&P::seed, "seed", 0, 0, 1 << 30, "noise seed")
               .integer(&P::boil, "boil", 0, 0, 10000,
@@ -168,8 +169,6 @@ public:
             roles.push_back(Role::MaterialId);
         if (m_p.color_mode == InkMode::Darken)
             roles.push_back(Role::Albedo);
-        if (m_p.distortion > 0 && m_p.distortion_space == NoiseSpace::Surface)
-            roles.push_back(Role::Uv);
         return roles;
     }
 
@@ -203,7 +202,7 @@ private:
     glm::vec3 m_color {};
     float m_cos_crease_min = 1, m_cos_crease_max = 1;
     bool m_has_depth = false, m_has_normal = false, m_has_object = false,
-         m_has_material = false, m_has_uv = false;
+         m_has_material = false;
     float m_max_width_factor = 1;
 };
 
@@ -214,7 +213,6 @@ OutlinePass::prepare(const GBuffer& gb)
     m_has_normal = gb.has(Role::Normal);
     m_has_object = gb.has(Role::ObjectId) && m_p.object_weight > 0;
     m_has_material = gb.has(Role::MaterialId) && m_p.material_weight > 0;
-    m_has_uv = gb.has(Role::Uv);
     // Near objects get up to twice the width; the kernel covers that.
     m_max_width_factor = (m_p.depth_adaptive && m_has_depth) ? 2.0f : 1.0f;
     m_taps = make_taps(m_p.kernel, m_p.radius * m_max_width_factor,
@@ -283,15 +281,12 @@ OutlinePass::distorted(const GBuffer& gb, int x, int y) const
         float u = x / m_p.distortion_scale, v = y / m_p.distortion_scale;
         nx = m_noise(u, v);
         ny = m_noise(u + 31.7f, v + 17.3f);
-    } else if (m_has_uv) {
-        const float* uv = gb.at(Role::Uv, x, y);
-        float u = uv[0] * m_p.distortion_frequency,
-              v = uv[1] * m_p.distortion_frequency;
-        nx = m_noise(u, v);
-        ny = m_noise(u + 31.7f, v + 17.3f);
     } else {
+        // Anchored to the surface: the noise is a function of the point's
+        // position, so it moves with the object, not with the camera. UVs
+        // would do too, but they stretch on thin objects and break at seams.
         const float* p = position(gb, x, y);
-        float f = m_p.distortion_frequency;
+        const float f = m_p.distortion_frequency;
         nx = m_noise(p[0] * f, p[1] * f, p[2] * f);
         ny = m_noise(p[0] * f + 31.7f, p[1] * f + 17.3f, p[2] * f);
     }
@@ -365,25 +360,27 @@ OutlinePass::line_alpha(const GBuffer& gb, int x, int y) const
             const bool behind = !near_side || dq >= dc;
             const glm::vec3 pq = glm::make_vec3(position(gb, qx, qy));
             const glm::vec3 diff = pq - pc;
+            const glm::vec3 nq = m_has_normal
+                                     ? glm::make_vec3(gb.at(Role::Normal, qx, qy))
+                                     : glm::vec3(0.0f);
+            float d;
+            if (m_p.metric == EdgeMetric::Plane && m_has_normal)
+                d = std::max(std::abs(glm::dot(diff, nc)),
+                             std::abs(glm::dot(diff, nq)));
+            else
+                d = glm::length(diff);
             if (behind) {
-                float d;
-                if (m_p.metric == EdgeMetric::Plane && m_has_normal) {
-                    const glm::vec3 nq = glm::make_vec3(gb.at(Role::Normal, qx, qy));
-                    d = std::max(std::abs(glm::dot(diff, nc)),
-                                 std::abs(glm::dot(diff, nq)));
-                } else {
-                    d = glm::length(diff);
-                }
                 edge = smoothstep(lo, hi, d);
                 if (m_has_object && *gb.at(Role::ObjectId, qx, qy) != oc)
                     edge = std::max(edge, m_p.object_weight);
                 if (m_has_material && *gb.at(Role::MaterialId, qx, qy) != mc)
                     edge = std::max(edge, m_p.material_weight);
             }
-            if (m_has_normal && m_p.normal_weight > 0) {
-                // Creases have no near side: both sides draw, each with
-                // half the width, so the line is centred on the crease.
-                const glm::vec3 nq = glm::make_vec3(gb.at(Role::Normal, qx, qy));
+            // A crease joins two faces of one surface, so it has no near
+            // side: both sides draw, each with half the width, and the line
+            // is centred on it. A neighbour across a depth edge in front is
+            // another surface, not a crease.
+            if (m_has_normal && m_p.normal_weight > 0 && (behind || d < lo)) {
                 float crease = smoothstep(m_cos_crease_min, m_cos_crease_max,
                                           glm::dot(nc, nq))
                                * m_p.normal_weight;
@@ -403,10 +400,38 @@ OutlinePass::line_alpha(const GBuffer& gb, int x, int y) const
 void
 OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) const
 {
+    // Line alpha over the region plus a 1 px ring, so despeckling can see
+    // every neighbour without depending on how the frame was split.
+    const OIIO::ROI& dw = gb.data_window();
+    const int ring = m_p.despeckle ? 1 : 0;
+    const int x0 = std::max(dw.xbegin, roi.xbegin - ring),
+              x1 = std::min(dw.xend, roi.xend + ring);
+    const int y0 = std::max(dw.ybegin, roi.ybegin - ring),
+              y1 = std::min(dw.yend, roi.yend + ring);
+    const int w = x1 - x0;
+    std::vector<float> alpha(size_t(w) * size_t(y1 - y0));
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x)
+            alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)]
+                = line_alpha(gb, x, y);
+    auto at = [&](int x, int y) {
+        return alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)];
+    };
+
     const bool darken = m_p.color_mode == InkMode::Darken && gb.has(Role::Albedo);
     for (int y = roi.ybegin; y < roi.yend; ++y)
         for (int x = roi.xbegin; x < roi.xend; ++x) {
-            float a = line_alpha(gb, x, y);
+            float a = at(x, y);
+            if (a > 0.0f && m_p.despeckle) {
+                float neighbour = 0.0f;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx)
+                        if ((dx || dy) && x + dx >= x0 && x + dx < x1
+                            && y + dy >= y0 && y + dy < y1)
+                            neighbour = std::max(neighbour, at(x + dx, y + dy));
+                if (neighbour < 0.1f)
+                    a = 0.0f;
+            }
             *target.frame.mask(target.mask_index, x, y) = a;
             if (a <= 0.0f)
                 continue;

@@ -17,7 +17,7 @@ foreach(tiny 1x1 1xN Nx1)
            -o out_${tiny}.png)
 endforeach()
 cli_test(nan_inf 0 "wrote out_nan.exr" nan_inf.exr -o out_nan.exr)
-cli_test(flat_beauty 0 "wrote beauty.png" beauty_only.exr
+cli_test(flat_beauty 0 "wrote beauty.png" beauty_only.exr --passes flat
          --set flat.base=beauty -o beauty.png)
 cli_test(jpeg_and_tiff 0 "wrote out.jpg" ${SHAPES} -o out.jpg)
 cli_test(tiff 0 "wrote out.tif" ${SHAPES} -o out.tif)
@@ -33,6 +33,11 @@ cli_test(list_aovs_arnold 0 "renderer: arnold \\(auto-detected\\).*object_id +ID
          --list-aovs sphere_arnold.exr)
 cli_test(list_aovs_forced 0 "renderer: generic \\(forced by --renderer\\)"
          --list-aovs --renderer generic sphere_generic.exr)
+cli_test(list_params_outline 0 "outline\\.kernel +choice +circle +square \\| circle" --list-params)
+cli_test(look_paper 0 "wrote paper.png" ${SHAPES} --look paper -o paper.png)
+cli_test(outline_only_masks 0 "wrote lines.exr" ${WIDE} --passes outline --masks -o lines.exr)
+cli_test(outline_bad_range 2 "outline\\.max_distance \\(0\\.01\\) is below outline\\.min_distance"
+         ${SHAPES} --set outline.max_distance=0.01 -o o30.png)
 cli_test(help 0 "Parameters:.*flat\\.base.*Exit codes" --help)
 
 # Input errors: exit 1, the file named, no output left behind.
@@ -57,7 +62,7 @@ cli_test(deep 1 "comicpass: deep\\.exr: part 0 is a deep EXR"
 cli_test(missing_role 1
          "comicpass: no_albedo\\.exr: missing 1 AOV for renderer preset 'blender'.*albedo \\(needed by flat\\): looked for DiffCol, Diffuse Color.*Passes > Light > Diffuse > Color.*the file has layers: ViewLayer\\.Normal, ViewLayer\\.Position"
          NO_OUTPUT o10.png no_albedo.exr -o o10.png)
-cli_test(beauty_only 1 "comicpass: beauty_only\\.exr: missing 1 AOV.*albedo"
+cli_test(beauty_only 1 "comicpass: beauty_only\\.exr: missing 2 AOVs.*albedo \\(needed by flat\\).*position \\(needed by outline\\)"
          NO_OUTPUT o11.png beauty_only.exr -o o11.png)
 cli_test(normal_2ch 0 "normal +- +\\(not found: layer 'ViewLayer\\.Normal' has 2 channels \\(X, Y\\); normal needs 3\\)"
          normal_2ch.exr --list-aovs)

@@ -1,0 +1,299 @@
+// comicpass tests: the outline pass on synthetic G-buffers.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include <comicpass/kernel.h>
+#include <comicpass/pipeline.h>
+
+#include "synthetic.h"
+
+using namespace comicpass;
+using namespace comicpass::testkit;
+
+namespace {
+
+using Settings = std::vector<std::pair<std::string, std::string>>;
+
+std::vector<float>
+outline_mask(const GBuffer& gb, const Settings& sets = {}, int threads = 0)
+{
+    ParamSet params(all_param_defs());
+    for (const auto& [k, v] : sets)
+        params.set(k, v, "test");
+    Pipeline p({ "outline" }, params);
+    return p.run(gb, threads).mask_pixels(0);
+}
+
+float
+mask_at(const GBuffer& gb, const std::vector<float>& m, int x, int y)
+{
+    return m[size_t(y - gb.data_window().ybegin) * size_t(gb.width())
+             + size_t(x - gb.data_window().xbegin)];
+}
+
+// Shift every plane of `gb` right by `dx` pixels (filling with the
+// background), as if the surface moved across the screen.
+GBuffer
+shifted(const GBuffer& gb, int dx)
+{
+    GBuffer out(gb.data_window(), gb.display_window());
+    for (Role r : all_roles()) {
+        if (!gb.has(r))
+            continue;
+        RolePlane& p = out.allocate(r);
+        const int n = p.channels;
+        for (int y = 0; y < gb.height(); ++y)
+            for (int x = 0; x < gb.width(); ++x)
+                for (int c = 0; c < n; ++c) {
+                    int sx = x - dx;
+                    float v = (sx >= 0 && sx < gb.width())
+                                  ? gb.plane(r).pixels[size_t((y * gb.width() + sx) * n + c)]
+                                  : (r == Role::Depth ? 1e30f : 0.0f);
+                    p.pixels[size_t((y * gb.width() + x) * n + c)] = v;
+                }
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST(Outline, SphereSilhouetteFoundInteriorEmpty)
+{
+    GBuffer gb = render(sphere_scene(1.0f), 120, 90);
+    std::vector<float> m = outline_mask(gb);
+    // Scan the centre row: the line sits inside the silhouette, on the
+    // first sphere pixels, and nowhere else.
+    const int y = 45;
+    int first = -1, last = -1;
+    for (int x = 0; x < 120; ++x)
+        if (gb.at(Role::Alpha, x, y)[0] > 0.5f) {
+            if (first < 0)
+                first = x;
+            last = x;
+        }
+    ASSERT_GT(first, 0);
+    EXPECT_GT(mask_at(gb, m, first, y), 0.9f);
+    EXPECT_GT(mask_at(gb, m, last, y), 0.9f);
+    EXPECT_EQ(mask_at(gb, m, first - 1, y), 0.0f);  // background stays clean
+    for (int x = first + 4; x <= last - 4; ++x)
+        EXPECT_EQ(mask_at(gb, m, x, y), 0.0f) << x;
+    // Nothing in the empty corners.
+    EXPECT_EQ(mask_at(gb, m, 2, 2), 0.0f);
+}
+
+TEST(Outline, BackgroundNeverOutlinesItself)
+{
+    Scene empty;
+    GBuffer gb = render(empty, 40, 30);
+    for (float v : outline_mask(gb))
+        ASSERT_EQ(v, 0.0f);
+    for (float v : outline_mask(gb, { { "outline.side", "both" } }))
+        ASSERT_EQ(v, 0.0f);
+}
+
+TEST(Outline, GrazingPlaneInteriorHasNoLines)
+{
+    GBuffer gb = render(grazing_plane_scene(), 160, 90);
+    std::vector<float> m = outline_mask(gb, { { "outline.depth_adaptive", "true" } });
+    // Every plane pixel at least 3 px from the horizon (the silhouette)
+    // must be clean.
+    size_t interior = 0, lined = 0;
+    for (int y = 0; y < 90; ++y)
+        for (int x = 0; x < 160; ++x) {
+            bool inside = true;
+            for (int dy = -3; dy <= 3 && inside; ++dy)
+                inside = y + dy >= 0 && y + dy < 90
+                         && gb.at(Role::Alpha, x, y + dy)[0] > 0.5f;
+            if (!inside)
+                continue;
+            ++interior;
+            lined += mask_at(gb, m, x, y) > 0.01f;
+        }
+    EXPECT_GT(interior, 5000u);
+    EXPECT_EQ(lined, 0u);
+    // The paper's plain distance fills the far plane with lines: the
+    // grazing-angle weakness this fixes.
+    std::vector<float> paper = outline_mask(
+        gb, { { "outline.metric", "distance" }, { "outline.depth_adaptive", "false" } });
+    size_t paper_lined = 0;
+    for (size_t i = 0; i < paper.size(); ++i)
+        paper_lined += paper[i] > 0.5f;
+    EXPECT_GT(paper_lined, 500u);
+}
+
+TEST(Outline, KernelTapCounts)
+{
+    for (int r = 1; r <= 4; ++r) {
+        auto square = make_taps(KernelShape::Square, float(r));
+        auto circle = make_taps(KernelShape::Circle, float(r));
+        EXPECT_EQ(square.size() + 1, size_t((2 * r + 1) * (2 * r + 1))) << r;
+        EXPECT_LT(circle.size(), square.size()) << r;
+        for (size_t i = 1; i < circle.size(); ++i)
+            EXPECT_LE(circle[i - 1].distance, circle[i].distance);
+    }
+}
+
+TEST(Outline, NoGhostLinesOnThinObjects)
+{
+    // A cylinder about 3 px wide in front of a wall, with a wide kernel.
+    GBuffer gb = render(thin_cylinder_scene(0.06f), 160, 120);
+    std::vector<float> m = outline_mask(gb, { { "outline.radius", "6" } });
+    size_t on_cylinder = 0;
+    for (int y = 10; y < 110; ++y)
+        for (int x = 0; x < 160; ++x) {
+            bool cylinder = gb.at(Role::ObjectId, x, y)[0] == 2.0f;
+            if (cylinder) {
+                on_cylinder += mask_at(gb, m, x, y) > 0.5f;
+                continue;
+            }
+            // The wall must stay clean unless it touches the cylinder.
+            bool touches = false;
+            for (int dx = -1; dx <= 1; ++dx)
+                touches |= x + dx >= 0 && x + dx < 160
+                           && gb.at(Role::ObjectId, x + dx, y)[0] == 2.0f;
+            if (!touches)
+                ASSERT_LT(mask_at(gb, m, x, y), 0.05f) << "ghost at " << x << "," << y;
+        }
+    EXPECT_GT(on_cylinder, 100u);
+}
+
+TEST(Outline, AntialiasingGivesIntermediateAlphaOnDiagonals)
+{
+    Scene s;
+    s.camera = { { 0, 0, 5 }, { 0, 0, 0 }, 40.0f };
+    // A box rotated 30 degrees about the view axis is not representable
+    // here, so use a large sphere: its silhouette runs at every angle.
+    s.primitives.push_back({ Primitive::Sphere, { 0, 0, 0 }, {}, 1.2f, 0, { 1, 1, 1 }, 1 });
+    GBuffer gb = render(s, 120, 120);
+    std::vector<float> aa = outline_mask(gb);
+    std::vector<float> hard = outline_mask(gb, { { "outline.antialias", "false" } });
+    size_t partial = 0, hard_partial = 0;
+    for (size_t i = 0; i < aa.size(); ++i) {
+        partial += aa[i] > 0.05f && aa[i] < 0.95f;
+        hard_partial += hard[i] > 0.05f && hard[i] < 0.95f;
+    }
+    EXPECT_GT(partial, 50u);
+    EXPECT_EQ(hard_partial, 0u);
+}
+
+TEST(Outline, SquareKernelIsThePapersShape)
+{
+    GBuffer gb = render(sphere_scene(1.0f), 80, 60);
+    std::vector<float> sq = outline_mask(gb, { { "outline.kernel", "square" } });
+    std::vector<float> ci = outline_mask(gb, { { "outline.kernel", "circle" } });
+    EXPECT_NE(sq, ci);
+}
+
+TEST(Outline, DistortionZeroIsNoNoise)
+{
+    GBuffer gb = render(sphere_scene(1.0f), 80, 60);
+    std::vector<float> base = outline_mask(gb);
+    EXPECT_EQ(base, outline_mask(gb, { { "outline.distortion", "0" }, { "outline.seed", "99" } }));
+    EXPECT_EQ(base, outline_mask(gb, { { "outline.distortion", "0" },
+                                       { "outline.distortion_space", "screen" } }));
+    EXPECT_NE(base, outline_mask(gb, { { "outline.distortion", "3" } }));
+}
+
+TEST(Outline, SeedChangesTheWobbleAndIsRepeatable)
+{
+    GBuffer gb = render(sphere_scene(1.0f), 80, 60);
+    Settings a = { { "outline.distortion", "3" }, { "outline.distortion_space", "screen" },
+                   { "outline.distortion_scale", "8" }, { "outline.seed", "1" } };
+    Settings b = a;
+    b[3].second = "2";
+    EXPECT_EQ(outline_mask(gb, a), outline_mask(gb, a));
+    EXPECT_NE(outline_mask(gb, a), outline_mask(gb, b));
+}
+
+TEST(Outline, BoilReseedsByFrameOnly)
+{
+    GBuffer gb = render(sphere_scene(1.0f), 80, 60);
+    Settings s = { { "outline.distortion", "3" }, { "outline.boil", "2" } };
+    gb.frame = 4;
+    std::vector<float> f4 = outline_mask(gb, s);
+    gb.frame = 5;
+    EXPECT_EQ(f4, outline_mask(gb, s));  // same block of 2 frames
+    gb.frame = 6;
+    EXPECT_NE(f4, outline_mask(gb, s));
+    s[1].second = "0";  // stable: every frame the same
+    gb.frame = 4;
+    std::vector<float> stable = outline_mask(gb, s);
+    gb.frame = 6;
+    EXPECT_EQ(stable, outline_mask(gb, s));
+}
+
+TEST(Outline, SurfaceNoiseFollowsTheSurface)
+{
+    GBuffer gb = render(sphere_scene(1.0f), 100, 60);
+    const int dx = 9;
+    GBuffer moved = shifted(gb, dx);
+    for (const char* space : { "surface", "screen" }) {
+        Settings s = { { "outline.distortion", "3" }, { "outline.distortion_space", space },
+                       { "outline.distortion_scale", "6" } };
+        std::vector<float> a = outline_mask(gb, s), b = outline_mask(moved, s);
+        size_t differ = 0;
+        for (int y = 0; y < 60; ++y)
+            for (int x = 0; x + dx < 100; ++x)
+                differ += a[size_t(y * 100 + x)] != b[size_t(y * 100 + x + dx)];
+        if (std::string(space) == "surface")
+            EXPECT_EQ(differ, 0u) << "surface noise must move with the surface";
+        else
+            EXPECT_GT(differ, 0u) << "screen noise stays put (swims)";
+    }
+}
+
+TEST(Outline, PositionRebuiltFromDepthMatches)
+{
+    GBuffer gb = render(sphere_scene(1.0f), 100, 75);
+    GBuffer depth_only(gb.data_window(), gb.display_window());
+    for (Role r : { Role::Depth, Role::Normal, Role::Alpha, Role::ObjectId })
+        depth_only.allocate(r).pixels = gb.plane(r).pixels;
+    ParamSet params(all_param_defs());
+    params.set("outline.fov", "40", "test");
+    Pipeline p({ "outline" }, params);
+    auto has = [&](Role r) { return depth_only.has(r); };
+    EXPECT_EQ(p.required_roles(has), std::vector<Role> { Role::Depth });
+    std::vector<float> rebuilt = p.run(depth_only, 0).mask_pixels(0);
+    std::vector<float> direct = outline_mask(gb, { { "outline.fov", "40" } });
+    size_t differ = 0;
+    for (size_t i = 0; i < direct.size(); ++i)
+        differ += std::abs(direct[i] - rebuilt[i]) > 0.01f;
+    EXPECT_LT(differ, direct.size() / 200);
+}
+
+TEST(Outline, DarkenModeUsesTheAlbedo)
+{
+    GBuffer gb = render(sphere_scene(1.0f), 80, 60);
+    ParamSet params(all_param_defs());
+    params.set("outline.color_mode", "darken", "test");
+    params.set("outline.darken", "0.5", "test");
+    Pipeline p({ "outline" }, params);
+    Frame f = p.run(gb, 0);
+    // Find a fully inked pixel: its colour is half the albedo.
+    for (int y = 0; y < 60; ++y)
+        for (int x = 0; x < 80; ++x)
+            if (*f.mask(0, x, y) == 1.0f) {
+                EXPECT_NEAR(f.rgba(x, y)[0], 0.4f, 1e-5f);
+                EXPECT_NEAR(f.rgba(x, y)[1], 0.1f, 1e-5f);
+                return;
+            }
+    FAIL() << "no inked pixel";
+}
+
+TEST(Outline, ObjectIdsSeparateTouchingObjects)
+{
+    // Two boxes side by side at the same depth: no position edge between
+    // them, only the ID boundary.
+    Scene s;
+    s.camera = { { 0, 0, 5 }, { 0, 0, 0 }, 40.0f };
+    s.primitives.push_back({ Primitive::Box, { -1, -1, -0.5f }, { 0, 1, 0.5f }, 0, 0, { 1, 0, 0 }, 1 });
+    s.primitives.push_back({ Primitive::Box, { 0, -1, -0.5f }, { 1, 1, 0.5f }, 0, 0, { 0, 0, 1 }, 2 });
+    GBuffer gb = render(s, 100, 80);
+    auto line_at_seam = [&](const Settings& st) {
+        std::vector<float> m = outline_mask(gb, st);
+        return std::max(mask_at(gb, m, 49, 40), mask_at(gb, m, 50, 40));
+    };
+    EXPECT_GT(line_at_seam({}), 0.9f);
+    EXPECT_LT(line_at_seam({ { "outline.object_weight", "0" } }), 0.05f);
+}
