@@ -1,1 +1,4 @@
-
+# Google Benchmark: the passes alone, on an in-memory 1080p G-buffer.
+add_executable(comicpass_bench bench_passes.cpp)
+target_link_libraries(comicpass_bench PRIVATE comicpass_testkit
+                      benchmark::benchmark)

@@ -382,4 +382,48 @@ write_exr(const GBuffer& gb, const std::string& path, const Layout& layout)
     out->close();
 }
 
+namespace {
+
+// Fraction of `from` pixels with a `to` pixel within the tolerance disc.
+double
+fraction_near(const std::vector<bool>& from, const std::vector<bool>& to,
+              int w, int h, int tolerance, size_t& count)
+{
+    std::vector<bool> near(to.size(), false);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (!to[size_t(y * w + x)])
+                continue;
+            for (int dy = -tolerance; dy <= tolerance; ++dy)
+                for (int dx = -tolerance; dx <= tolerance; ++dx) {
+                    int xx = x + dx, yy = y + dy;
+                    if (dx * dx + dy * dy <= tolerance * tolerance && xx >= 0
+                        && yy >= 0 && xx < w && yy < h)
+                        near[size_t(yy * w + xx)] = true;
+                }
+        }
+    size_t hits = 0;
+    count = 0;
+    for (size_t i = 0; i < from.size(); ++i)
+        if (from[i]) {
+            ++count;
+            hits += near[i];
+        }
+    return count ? double(hits) / double(count) : 1.0;
+}
+
+}  // namespace
+
+LineScore
+score_lines(const std::vector<bool>& line, const std::vector<bool>& truth,
+            int width, int height, int tolerance)
+{
+    LineScore s;
+    s.recall = fraction_near(truth, line, width, height, tolerance,
+                             s.truth_pixels);
+    s.precision = fraction_near(line, truth, width, height, tolerance,
+                                s.line_pixels);
+    return s;
+}
+
 }  // namespace comicpass::testkit

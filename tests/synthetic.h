@@ -67,4 +67,15 @@ void write_exr(const GBuffer& gb, const std::string& path,
 /// The AOV layer name a naming convention uses for a role.
 std::string layer_name(const std::string& naming, Role role);
 
+/// Line quality against ground truth: recall is the fraction of truth
+/// pixels with a line pixel within `tolerance` px, precision the fraction of
+/// line pixels with a truth pixel within `tolerance` px.
+struct LineScore {
+    double precision = 0, recall = 0;
+    size_t line_pixels = 0, truth_pixels = 0;
+};
+LineScore score_lines(const std::vector<bool>& line,
+                      const std::vector<bool>& truth, int width, int height,
+                      int tolerance = 4);
+
 }  // namespace comicpass::testkit

@@ -10,49 +10,16 @@
 #include <comicpass/gbuffer_reader.h>
 #include <comicpass/pipeline.h>
 
+#include "synthetic.h"
+
 using namespace comicpass;
 
 namespace {
 
-constexpr int tolerance_px = 4;
 constexpr float outline_on = 0.5f;    // mask > 0.5 counts as a line pixel
 constexpr float freestyle_on = 0.25f; // Freestyle's 1 px strokes are antialiased
 
-struct Score {
-    double precision, recall;
-    size_t outline_pixels, freestyle_pixels;
-};
-
-// Fraction of `from` pixels with a `to` pixel within the tolerance disc.
-double
-fraction_near(const std::vector<bool>& from, const std::vector<bool>& to,
-              int w, int h, size_t& count)
-{
-    // Dilate `to` by the disc once, then count.
-    std::vector<bool> near(to.size(), false);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            if (!to[size_t(y * w + x)])
-                continue;
-            for (int dy = -tolerance_px; dy <= tolerance_px; ++dy)
-                for (int dx = -tolerance_px; dx <= tolerance_px; ++dx) {
-                    int xx = x + dx, yy = y + dy;
-                    if (dx * dx + dy * dy <= tolerance_px * tolerance_px
-                        && xx >= 0 && yy >= 0 && xx < w && yy < h)
-                        near[size_t(yy * w + xx)] = true;
-                }
-        }
-    size_t hits = 0;
-    count = 0;
-    for (size_t i = 0; i < from.size(); ++i)
-        if (from[i]) {
-            ++count;
-            hits += near[i];
-        }
-    return count ? double(hits) / double(count) : 1.0;
-}
-
-Score
+testkit::LineScore
 score_scene(const std::string& path, const std::vector<std::pair<std::string, std::string>>& sets = {})
 {
     GBufferFile file = GBufferFile::open(path);
@@ -80,12 +47,10 @@ score_scene(const std::string& path, const std::vector<std::pair<std::string, st
             line[i] = frame.mask_pixels(0)[i] > outline_on;
             truth[i] = fs.getchannel(x, y, 0, alpha) > freestyle_on;
         }
-    Score s;
-    s.recall = fraction_near(truth, line, w, h, s.freestyle_pixels);
-    s.precision = fraction_near(line, truth, w, h, s.outline_pixels);
+    testkit::LineScore s = testkit::score_lines(line, truth, w, h, 4);
     std::printf("%s: precision %.4f recall %.4f (outline %zu px, freestyle %zu px)\n",
-                path.c_str(), s.precision, s.recall, s.outline_pixels,
-                s.freestyle_pixels);
+                path.c_str(), s.precision, s.recall, s.line_pixels,
+                s.truth_pixels);
     return s;
 }
 
@@ -93,14 +58,14 @@ score_scene(const std::string& path, const std::vector<std::pair<std::string, st
 
 TEST(OutlineQuality, ShapesSceneAgainstFreestyle)
 {
-    Score s = score_scene(COMICPASS_TESTDATA "/blender/shapes.exr");
+    testkit::LineScore s = score_scene(COMICPASS_TESTDATA "/blender/shapes.exr");
     EXPECT_GE(s.recall, 0.97);
     EXPECT_GE(s.precision, 0.95);
 }
 
 TEST(OutlineQuality, WideSceneAgainstFreestyle)
 {
-    Score s = score_scene(COMICPASS_TESTDATA "/blender/wide.exr");
+    testkit::LineScore s = score_scene(COMICPASS_TESTDATA "/blender/wide.exr");
     EXPECT_GE(s.recall, 0.97);
     EXPECT_GE(s.precision, 0.95);
 }
