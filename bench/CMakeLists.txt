@@ -2,3 +2,6 @@
 add_executable(comicpass_bench bench_passes.cpp)
 target_link_libraries(comicpass_bench PRIVATE comicpass_testkit
                       benchmark::benchmark)
+
+add_executable(comicpass_score_lines score_lines.cpp)
+target_link_libraries(comicpass_score_lines PRIVATE comicpass_testkit)

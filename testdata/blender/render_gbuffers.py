@@ -76,6 +76,10 @@ def add(kind, location, material, index, **kw):
     obj.data.materials.append(material)
     if kind in ("sphere", "torus", "cylinder", "cone"):
         bpy.ops.object.shade_smooth()
+        # Hard edges stay hard, as in production models: caps and rims keep
+        # their crease in the normal pass, like the mesh Freestyle sees.
+        obj.data.use_auto_smooth = True
+        obj.data.auto_smooth_angle = math.radians(40.0)
     return obj
 
 
@@ -120,13 +124,25 @@ def build_wide():
     mats = [make_material("m%d" % i, c, 2 + i, checker=(i % 2 == 0))
             for i, c in enumerate(palette)]
     kinds = ["sphere", "cube", "cylinder", "cone", "torus"]
+    # Footprint radius of each kind at scale 1, to keep objects apart:
+    # Freestyle draws no intersection lines, so touching objects would make
+    # the ground truth incomplete.
+    footprint = {"sphere": 1.0, "cube": 1.42, "cylinder": 0.6, "cone": 1.0,
+                 "torus": 1.35}
+    placed = []
     for i in range(32):
+        kind = kinds[i % len(kinds)]
         # Rows recede from 2 m to about 45 m, with a lateral spread that
         # grows with distance so the frame stays filled.
-        y = 2.0 + (i // 4) * 5.5 + rng.uniform(-1.0, 1.0)
-        x = rng.uniform(-0.5, 0.5) * (3.0 + y * 0.9)
-        s = rng.uniform(0.5, 1.1)
-        kind = kinds[i % len(kinds)]
+        while True:
+            y = 2.0 + (i // 4) * 5.5 + rng.uniform(-1.0, 1.0)
+            x = rng.uniform(-0.5, 0.5) * (3.0 + y * 0.9)
+            s = rng.uniform(0.5, 1.1)
+            r = footprint[kind] * s
+            if all((x - px) ** 2 + (y - py) ** 2 > (r + pr + 0.3) ** 2
+                   for px, py, pr in placed):
+                break
+        placed.append((x, y, r))
         mat = mats[i % len(mats)]
         if kind == "sphere":
             add(kind, (x, y, s), mat, 2 + i, radius=s, segments=32, ring_count=16)
