@@ -34,6 +34,7 @@ set_target_properties(OpenColorIO::OpenColorIO PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES "${COMICPASS_OCIO_INCLUDE_DIR}")
 find_package(glm CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(tomlplusplus CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -49,6 +50,11 @@ add_library(comicpass_lib
   src/kernel.cpp
   src/noise.cpp
   src/passes/flat.cpp
+  src/camera.cpp
+  src/passes/lighting.cpp
+  src/passes/pattern.cpp
+  src/passes/shade.cpp
+  src/passes/dots.cpp
   src/passes/outline.cpp
 )
 add_library(comicpass::comicpass ALIAS comicpass_lib)
@@ -59,6 +65,7 @@ target_include_directories(comicpass_lib PUBLIC
 target_link_libraries(comicpass_lib
   PUBLIC OpenImageIO::OpenImageIO glm::glm
   PRIVATE OpenEXR::OpenEXR OpenColorIO::OpenColorIO tomlplusplus::tomlplusplus
+          Eigen3::Eigen
           Threads::Threads)
 target_compile_definitions(comicpass_lib PUBLIC
   COMICPASS_VERSION="${PROJECT_VERSION}")

@@ -88,9 +88,9 @@ apply_table(const toml::table& table, const std::string& prefix,
         } else if (auto v = node.value_exact<std::string>()) {
             params.set(key, *v, where);
         } else if (const toml::array* arr = node.as_array()) {
-            glm::vec3 vec(0.0f);
-            bool ok = arr->size() == 3;
-            for (size_t i = 0; ok && i < 3; ++i) {
+            glm::vec4 vec(0.0f);
+            bool ok = arr->size() == 3 || arr->size() == 4;
+            for (size_t i = 0; ok && i < arr->size(); ++i) {
                 auto x = (*arr)[i].value<double>();
                 ok = x.has_value();
                 if (ok)
@@ -98,10 +98,13 @@ apply_table(const toml::table& table, const std::string& prefix,
             }
             if (!ok)
                 fail(ErrorKind::Usage,
-                     "{}: '{}' is an array; expected 3 numbers such as "
+                     "{}: '{}' is an array; expected 3 or 4 numbers such as "
                      "[0.1, 0.1, 0.1]",
                      where, key);
-            params.set_value(key, vec, where);
+            if (arr->size() == 4)
+                params.set_value(key, vec, where);
+            else
+                params.set_value(key, glm::vec3(vec), where);
         } else {
             fail(ErrorKind::Usage,
                  "{}: '{}' has an unsupported TOML type; expected a bool, "

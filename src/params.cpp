@@ -23,6 +23,7 @@ ParamDef::type_name() const
     case ParamType::Choice: return "choice";
     case ParamType::Color: return "color";
     case ParamType::Vector: return "vector";
+    case ParamType::Vector4: return "vector4";
     }
     return "?";
 }
@@ -49,6 +50,9 @@ ParamDef::range_text() const
     case ParamType::Choice: return Strutil::join(choices, " | ");
     case ParamType::Color: return "R,G,B in 0 .. 1 (sRGB display), or #rrggbb";
     case ParamType::Vector: return "X,Y,Z";
+    case ParamType::Vector4:
+        return "A,B,C,D each in " + format_number(min) + " .. "
+               + format_number(max);
     }
     return "";
 }
@@ -66,6 +70,11 @@ ParamDef::format(const ParamValue& value) const
         const glm::vec3& v = std::get<glm::vec3>(value);
         return format_number(v.x) + "," + format_number(v.y) + ","
                + format_number(v.z);
+    }
+    case ParamType::Vector4: {
+        const glm::vec4& v = std::get<glm::vec4>(value);
+        return format_number(v.x) + "," + format_number(v.y) + ","
+               + format_number(v.z) + "," + format_number(v.w);
     }
     }
     return "";
@@ -172,6 +181,16 @@ ParamDef::parse(std::string_view text, const std::string& source) const
             bad_value(*this, text, source, "not three comma-separated numbers");
         return check(v, source);
     }
+    case ParamType::Vector4: {
+        std::vector<std::string> parts = Strutil::splits(std::string(text), ",");
+        glm::vec4 v;
+        bool ok = parts.size() == 4;
+        for (int i = 0; ok && i < 4; ++i)
+            ok = parse_float(parts[size_t(i)], v[i]);
+        if (!ok)
+            bad_value(*this, text, source, "not four comma-separated numbers");
+        return check(v, source);
+    }
     }
     bad_value(*this, text, source, "unknown type");
 }
@@ -185,6 +204,8 @@ ParamDef::check(const ParamValue& value, const std::string& source) const
                                  using T = std::decay_t<decltype(v)>;
                                  if constexpr (std::is_same_v<T, glm::vec3>)
                                      return OIIO::Strutil::fmt::format("{},{},{}", v.x, v.y, v.z);
+                                 else if constexpr (std::is_same_v<T, glm::vec4>)
+                                     return OIIO::Strutil::fmt::format("{},{},{},{}", v.x, v.y, v.z, v.w);
                                  else
                                      return OIIO::Strutil::fmt::format("{}", v);
                              },
@@ -228,6 +249,15 @@ ParamDef::check(const ParamValue& value, const std::string& source) const
                 reject("out of range");
         if (type == ParamType::Vector && v == glm::vec3(0.0f))
             reject("a zero vector has no direction");
+        return value;
+    }
+    case ParamType::Vector4: {
+        if (!std::holds_alternative<glm::vec4>(value))
+            reject("not four numbers");
+        glm::vec4 v = std::get<glm::vec4>(value);
+        for (int i = 0; i < 4; ++i)
+            if (!std::isfinite(v[i]) || v[i] < float(min) || v[i] > float(max))
+                reject("out of range");
         return value;
     }
     }

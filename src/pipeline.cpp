@@ -28,8 +28,9 @@ const std::vector<PassInfo>&
 pass_registry()
 {
     // Compositing order: base colour first, outlines last (on top).
-    static const std::vector<PassInfo> registry = { flat_pass_info(),
-                                                    outline_pass_info() };
+    static const std::vector<PassInfo> registry
+        = { flat_pass_info(), shade_pass_info(), dots_pass_info(),
+            outline_pass_info() };
     return registry;
 }
 

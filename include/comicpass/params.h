@@ -11,13 +11,14 @@
 #include <vector>
 
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 namespace comicpass {
 
-enum class ParamType { Bool, Int, Float, Choice, Color, Vector };
+enum class ParamType { Bool, Int, Float, Choice, Color, Vector, Vector4 };
 
 /// A parameter value. Choice parameters hold the index of the choice.
-using ParamValue = std::variant<bool, int, float, glm::vec3>;
+using ParamValue = std::variant<bool, int, float, glm::vec3, glm::vec4>;
 
 /// The declaration of one parameter.
 struct ParamDef {
@@ -108,6 +109,13 @@ public:
                        const char* doc)
     {
         return add(member, {key(name), ParamType::Vector, def, 0, 0, {}, doc});
+    }
+    /// Four numbers, each within [min, max] (screen angles, ...).
+    ParamTable& vector4(glm::vec4 P::*member, const char* name, glm::vec4 def,
+                        float min, float max, const char* doc)
+    {
+        return add(member, {key(name), ParamType::Vector4, def, min, max, {},
+                            doc});
     }
     /// An enumeration; `choices` are the names of E's values 0, 1, 2 ...
     template<class E>

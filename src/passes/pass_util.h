@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <glm/gtc/type_ptr.hpp>
 #include <glm/vec3.hpp>
 
 #include <comicpass/gbuffer.h>
@@ -27,6 +28,16 @@ display_color_to_linear(glm::vec3 c)
         c[i] = c[i] <= 0.04045f ? c[i] / 12.92f
                                 : std::pow((c[i] + 0.055f) / 1.055f, 2.4f);
     return c;
+}
+
+/// The sRGB encoding (linear to display), for separations made on
+/// display values.
+inline float
+srgb_encode(float v)
+{
+    v = std::clamp(v, 0.0f, 1.0f);
+    return v <= 0.0031308f ? 12.92f * v
+                           : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
 }
 
 /// "Over" of a straight colour with coverage `a` onto a premultiplied pixel.

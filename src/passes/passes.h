@@ -6,6 +6,8 @@
 namespace comicpass {
 
 PassInfo flat_pass_info();
+PassInfo shade_pass_info();
+PassInfo dots_pass_info();
 PassInfo outline_pass_info();
 
 }  // namespace comicpass

@@ -1,0 +1,109 @@
+// comicpass: light intensity for the shading passes.
+#include <algorithm>
+#include <cmath>
+
+#include <comicpass/error.h>
+
+#include "pass_util.h"
+#include "shade.h"
+
+namespace comicpass {
+
+bool
+Lighting::use_passes(const std::function<bool(Role)>& has, bool specular) const
+{
+    if (m_p.light == LightSource::Passes)
+        return true;
+    if (m_p.light == LightSource::Phong)
+        return false;
+    // auto: the renderer's passes carry its shadows and light colours.
+    return has(Role::DiffuseLight) && (!specular || has(Role::SpecularLight));
+}
+
+std::vector<Role>
+Lighting::required_roles(bool specular, const std::function<bool(Role)>& has) const
+{
+    if (use_passes(has, specular)) {
+        std::vector<Role> roles = { Role::DiffuseLight };
+        if (specular)
+            roles.push_back(Role::SpecularLight);
+        return roles;
+    }
+    std::vector<Role> roles = { Role::Normal };
+    if (specular)
+        roles.push_back(Role::Position);
+    return roles;
+}
+
+void
+Lighting::prepare(const GBuffer& gb, bool specular)
+{
+    m_passes = use_passes([&](Role r) { return gb.has(r); }, specular);
+    m_light = glm::normalize(m_p.light_dir);
+    if (m_passes) {
+        if (m_p.white == WhitePoint::Exposure) {
+            // Fixed: the same for every frame, so sequences never flicker.
+            m_white = std::exp2(-m_p.exposure);
+        } else {
+            // This frame's percentile of the lit pixels (stills only: it
+            // moves with the content).
+            std::vector<float> lit;
+            const OIIO::ROI& dw = gb.data_window();
+            const BackgroundTest bg(gb);
+            for (int y = dw.ybegin; y < dw.yend; ++y)
+                for (int x = dw.xbegin; x < dw.xend; ++x) {
+                    float l = luminance(gb.at(Role::DiffuseLight, x, y));
+                    if (!bg(x, y) && l > 0)
+                        lit.push_back(l);
+                }
+            m_white = 1.0f;
+            if (!lit.empty()) {
+                size_t k = std::min(lit.size() - 1,
+                                    size_t(double(lit.size()) * m_p.white_percentile / 100.0));
+                std::nth_element(lit.begin(), lit.begin() + long(k), lit.end());
+                m_white = std::max(lit[k], 1e-6f);
+            }
+        }
+        return;
+    }
+    if (!specular)
+        return;
+    if (m_p.camera == CameraSource::Manual) {
+        m_camera = { m_p.camera_position, "shade.camera_position", 0 };
+        return;
+    }
+    std::optional<CameraCentre> c = find_camera_centre(gb);
+    if (!c)
+        fail(ErrorKind::Processing,
+             "{}: shade.light=phong needs the camera for specular light, but "
+             "the file has no worldToCamera attribute and its position pass "
+             "does not fit a pinhole camera; set shade.camera=manual and "
+             "shade.camera_position=X,Y,Z",
+             gb.source);
+    m_camera = *c;
+}
+
+float
+Lighting::diffuse(const GBuffer& gb, int x, int y) const
+{
+    if (m_passes)
+        return luminance(gb.at(Role::DiffuseLight, x, y)) / m_white;
+    glm::vec3 n = glm::make_vec3(gb.at(Role::Normal, x, y));
+    return std::max(0.0f, glm::dot(n, m_light));
+}
+
+float
+Lighting::specular(const GBuffer& gb, int x, int y) const
+{
+    if (m_passes)
+        return luminance(gb.at(Role::SpecularLight, x, y)) / m_white;
+    glm::vec3 n = glm::make_vec3(gb.at(Role::Normal, x, y));
+    glm::vec3 p = glm::make_vec3(gb.at(Role::Position, x, y));
+    if (glm::dot(n, m_light) <= 0)
+        return 0.0f;
+    glm::vec3 v = glm::normalize(m_camera.position - p);
+    glm::vec3 r = glm::reflect(-m_light, n);
+    return std::pow(std::max(0.0f, glm::dot(r, v)), m_p.shininess);
+}
+
+}  // namespace comicpass

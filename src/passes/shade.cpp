@@ -1,0 +1,239 @@
+// comicpass: the shade pass. Paper section III: two-tone shading, where
+// light at or below a threshold switches to diagonal line hatching whose
+// width is smoothstep(1, 0.1, I / threshold)^(1 / growth). On top of the
+// paper: analytically antialiased lines, hatching laid out in UV, screen or
+// object space, a crosshatch layer, darkened-albedo ink, and N-band cel
+// shading.
+#include <cmath>
+
+#include <comicpass/error.h>
+
+#include "pass_util.h"
+#include "passes.h"
+#include "shade.h"
+
+namespace comicpass {
+
+const ParamTable<ShadeParams>&
+shade_table()
+{
+    using P = ShadeParams;
+    static const ParamTable<P> table
+        = ParamTable<P>("shade")
+              .choice(&P::light, "light", LightSource::Auto,
+                      { "auto", "passes", "phong" },
+                      "light from the renderer's direct diffuse/glossy passes, "
+                      "or Phong with shade.light_dir; auto picks passes when "
+                      "the file has them")
+              .vector(&P::light_dir, "light_dir", glm::vec3(0.3f, -0.5f, 0.8f),
+                      "Phong: direction towards the light, in the space of "
+                      "the normal pass")
+              .real(&P::shininess, "shininess", 32.0f, 1.0f, 10000.0f,
+                    "Phong: specular exponent")
+              .choice(&P::camera, "camera", CameraSource::Auto,
+                      { "auto", "manual" },
+                      "Phong specular: find the camera from the EXR header or "
+                      "by fitting the position pass, or use "
+                      "shade.camera_position")
+              .vector(&P::camera_position, "camera_position",
+                      glm::vec3(0.0f, 0.0f, 1.0f),
+                      "Phong specular: camera centre when shade.camera=manual")
+              .choice(&P::white, "white", WhitePoint::Exposure,
+                      { "exposure", "percentile" },
+                      "light passes are divided by a white point: fixed by "
+                      "shade.exposure (the same every frame: use for "
+                      "sequences) or this frame's percentile of lit pixels "
+                      "(stills)")
+              .real(&P::exposure, "exposure", 0.0f, -20.0f, 20.0f,
+                    "stops applied to the light passes (white point "
+                    "2^-exposure)")
+              .real(&P::white_percentile, "white_percentile", 95.0f, 1.0f,
+                    100.0f, "percentile of lit pixels taken as white")
+              .real(&P::threshold, "threshold", 0.35f, 0.0f, 10.0f,
+                    "diffuse intensity at or below which hatching starts")
+              .real(&P::growth, "growth", 1.0f, 0.01f, 100.0f,
+                    "how fast lines thicken in the dark (paper's growth "
+                    "factor)")
+              .real(&P::max_ink, "max_ink", 0.8f, 0.0f, 1.0f,
+                    "line width in full shadow, as a fraction of the period "
+                    "(1 is the paper's solid black)")
+              .choice(&P::space, "space", PatternSpace::Object,
+                      { "uv", "screen", "object" },
+                      "hatch layout: UV repeats (paper), constant pitch on "
+                      "screen, or on the surface with a per-object repeat "
+                      "giving a constant pitch")
+              .real(&P::density, "density", 40.0f, 0.01f, 100000.0f,
+                    "uv space: line repeats per UV unit")
+              .real(&P::pitch, "pitch", 6.0f, 1.0f, 1000.0f,
+                    "screen and object spaces: pixels per line period")
+              .flag(&P::flip, "flip", false,
+                    "hatch along the other diagonal (x + y instead of x - y)")
+              .flag(&P::antialias, "antialias", true,
+                    "box-filtered line coverage from the pattern's screen "
+                    "derivatives")
+              .color(&P::ink_color, "ink_color", glm::vec3(0.0f),
+                     "hatching ink (static ink mode)")
+              .choice(&P::ink_mode, "ink_mode", InkColorMode::Static,
+                      { "static", "darken" },
+                      "fixed ink colour, or a darker variant of the albedo")
+              .real(&P::darken, "darken", 0.3f, 0.0f, 1.0f,
+                    "albedo multiplier of the darken ink mode")
+              .flag(&P::crosshatch, "crosshatch", true,
+                    "add a perpendicular layer in the deepest shadow")
+              .real(&P::crosshatch_start, "crosshatch_start", 0.5f, 0.0f, 1.0f,
+                    "the crosshatch starts below this fraction of the "
+                    "threshold")
+              .integer(&P::bands, "bands", 0, 0, 16,
+                       "cel shading in N flat tones instead of hatching (0 "
+                       "or 1 is off)")
+              .real(&P::band_softness, "band_softness", 0.1f, 0.0f, 1.0f,
+                    "width of the antialiased step between bands, as a "
+                    "fraction of a band")
+              .real(&P::band_min, "band_min", 0.35f, 0.0f, 1.0f,
+                    "brightness of the darkest band");
+    return table;
+}
+
+namespace {
+
+/// Box-filtered coverage of lines of duty `width` centred on the integers
+/// of `s`, over a pixel `footprint` wide (in periods).
+float
+line_coverage(float s, float width, float footprint, bool antialias)
+{
+    if (width <= 0.0f)
+        return 0.0f;
+    if (width >= 1.0f)
+        return 1.0f;
+    const float h = 0.5f * width;
+    if (!antialias) {
+        float f = s - std::floor(s);
+        return (f < h || f >= 1.0f - h) ? 1.0f : 0.0f;
+    }
+    // Integral of the line indicator from 0 to s.
+    auto integral = [&](float t) {
+        float fl = std::floor(t), f = t - fl;
+        return fl * width + std::min(f, h) + std::max(0.0f, f - (1.0f - h));
+    };
+    const float fw = std::max(footprint, 1e-4f);
+    return std::clamp((integral(s + 0.5f * fw) - integral(s - 0.5f * fw)) / fw,
+                      0.0f, 1.0f);
+}
+
+class ShadePass final : public Pass {
+public:
+    explicit ShadePass(const ShadeParams& p) : m_p(p), m_light(p) {}
+
+    std::vector<Role> required_roles(const RoleQuery& has) const override
+    {
+        return m_light.required_roles(false, has);
+    }
+    std::vector<Role> optional_roles() const override
+    {
+        std::vector<Role> roles = { Role::Depth, Role::Alpha, Role::ObjectId };
+        if (m_p.bands < 2)
+            roles.push_back(Role::Uv);
+        if (m_p.ink_mode == InkColorMode::Darken)
+            roles.push_back(Role::Albedo);
+        return roles;
+    }
+
+    void prepare(const GBuffer& gb) override
+    {
+        m_light.prepare(gb, false);
+        m_field.prepare(gb, m_p.space, m_p.density, m_p.pitch);
+        m_ink = display_color_to_linear(m_p.ink_color);
+    }
+
+    /// Ink coverage of the hatching at one pixel, for intensity `I`.
+    float hatch(const GBuffer& gb, int x, int y, float I) const
+    {
+        if (I > m_p.threshold)
+            return 0.0f;
+        const PatternSample ps = m_field.at(gb, x, y);
+        auto layer = [&](float threshold, bool other_diagonal) {
+            if (threshold <= 0.0f || I > threshold)
+                return 0.0f;
+            float width = m_p.max_ink
+                          * std::pow(smoothstep(1.0f, 0.1f, I / threshold),
+                                     1.0f / m_p.growth);
+            // s = x - y (or x + y): lines along a diagonal of the pattern.
+            float sign = other_diagonal ? 1.0f : -1.0f;
+            float s = ps.st.x + sign * ps.st.y;
+            float fw = std::abs(ps.jacobian[0][0] + sign * ps.jacobian[0][1])
+                       + std::abs(ps.jacobian[1][0] + sign * ps.jacobian[1][1]);
+            return line_coverage(s, width, fw, m_p.antialias);
+        };
+        float c = layer(m_p.threshold, m_p.flip);
+        if (m_p.crosshatch) {
+            float c2 = layer(m_p.threshold * m_p.crosshatch_start, !m_p.flip);
+            c = 1.0f - (1.0f - c) * (1.0f - c2);
+        }
+        return c;
+    }
+
+    /// Brightness of the cel band for intensity `I`.
+    float band(float I) const
+    {
+        const int n = m_p.bands;
+        float q = std::clamp(I, 0.0f, 1.0f) * float(n);
+        float k = std::min(std::floor(q), float(n - 1));
+        float t = k;
+        if (k < float(n - 1)) {
+            float soft = std::clamp(m_p.band_softness, 1e-4f, 1.0f);
+            t += smoothstep(1.0f - soft, 1.0f, q - k);
+        }
+        return m_p.band_min + (1.0f - m_p.band_min) * t / float(n - 1);
+    }
+
+    void run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) const override
+    {
+        const BackgroundTest bg(gb);
+        const bool darken = m_p.ink_mode == InkColorMode::Darken && gb.has(Role::Albedo);
+        for (int y = roi.ybegin; y < roi.yend; ++y)
+            for (int x = roi.xbegin; x < roi.xend; ++x) {
+                float* mask = target.frame.mask(target.mask_index, x, y);
+                *mask = 0.0f;
+                if (bg(x, y))
+                    continue;
+                const float I = m_light.diffuse(gb, x, y);
+                float* rgba = target.frame.rgba(x, y);
+                if (m_p.bands >= 2) {
+                    float b = band(I);
+                    for (int c = 0; c < 3; ++c)
+                        rgba[c] *= b;
+                    *mask = 1.0f - b;
+                    continue;
+                }
+                float c = hatch(gb, x, y, I);
+                *mask = c;
+                if (c <= 0.0f)
+                    continue;
+                // Ink is premultiplied by the pixel's coverage, like the base.
+                glm::vec3 ink = darken ? glm::make_vec3(gb.at(Role::Albedo, x, y)) * m_p.darken
+                                       : m_ink * rgba[3];
+                for (int k = 0; k < 3; ++k)
+                    rgba[k] = rgba[k] * (1.0f - c) + ink[k] * c;
+            }
+    }
+
+private:
+    ShadeParams m_p;
+    Lighting m_light;
+    PatternField m_field;
+    glm::vec3 m_ink {};
+};
+
+}  // namespace
+
+PassInfo
+shade_pass_info()
+{
+    return { "shade",
+             "two-tone shading with line hatching, or cel bands (paper III)",
+             &shade_table().defs(), [](const ParamSet& set) {
+                 return std::make_unique<ShadePass>(shade_table().resolve(set));
+             } };
+}
+
+}  // namespace comicpass

@@ -1,0 +1,84 @@
+// comicpass: the shading parameters and light, shared by the shade and
+// dots passes (internal). Paper sections III and IV.
+#pragma once
+
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include <comicpass/camera.h>
+#include <comicpass/gbuffer.h>
+#include <comicpass/params.h>
+
+#include "pattern.h"
+
+namespace comicpass {
+
+enum class LightSource { Auto, Passes, Phong };
+enum class WhitePoint { Exposure, Percentile };
+enum class InkColorMode { Static, Darken };
+enum class CameraSource { Auto, Manual };
+
+struct ShadeParams {
+    LightSource light;
+    glm::vec3 light_dir;
+    float shininess;
+    CameraSource camera;
+    glm::vec3 camera_position;
+    WhitePoint white;
+    float exposure, white_percentile;
+    float threshold, growth, max_ink;
+    PatternSpace space;
+    float density, pitch;
+    bool flip, antialias;
+    glm::vec3 ink_color;
+    InkColorMode ink_mode;
+    float darken;
+    bool crosshatch;
+    float crosshatch_start;
+    int bands;
+    float band_softness, band_min;
+};
+
+/// The shade.* parameter table.
+const ParamTable<ShadeParams>& shade_table();
+
+/// Diffuse and specular intensity per pixel, from the renderer's light
+/// passes or from Phong with a given light, resolved once per frame.
+class Lighting {
+public:
+    explicit Lighting(const ShadeParams& params) : m_p(params) {}
+
+    /// Roles needed, given what the file has.
+    std::vector<Role> required_roles(bool specular,
+                                     const std::function<bool(Role)>& has) const;
+    void prepare(const GBuffer& gb, bool specular);
+
+    /// Diffuse intensity, 1 = white.
+    float diffuse(const GBuffer& gb, int x, int y) const;
+    /// Specular intensity, 1 = white.
+    float specular(const GBuffer& gb, int x, int y) const;
+
+    bool uses_passes() const { return m_passes; }
+    float white_point() const { return m_white; }
+    const std::string& camera_method() const { return m_camera.method; }
+    glm::vec3 camera_position() const { return m_camera.position; }
+
+private:
+    bool use_passes(const std::function<bool(Role)>& has, bool specular) const;
+
+    ShadeParams m_p;
+    bool m_passes = true;
+    float m_white = 1.0f;
+    glm::vec3 m_light {};
+    CameraCentre m_camera;
+};
+
+/// Rec.709 luminance of a linear colour.
+inline float
+luminance(const float* rgb)
+{
+    return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2];
+}
+
+}  // namespace comicpass
