@@ -336,7 +336,7 @@ run(const Options& opt)
     auto has = [&](Role r) { return mapping.has(r); };
     std::vector<Role> required = pipeline.required_roles(has);
     file.check_roles(mapping, required,
-                     [&](Role r) { return pipeline.needed_by(r); });
+                     [&](Role r) { return pipeline.needed_by(r, has); });
     std::vector<Role> roles = required;
     for (Role r : pipeline.optional_roles(has))
         if (mapping.has(r))

@@ -45,10 +45,32 @@ color = [0.0, 0.0, 0.0]
 distortion = 1.5           # Perlin distortion of the lookups...
 distortion_space = "screen"  # ...from fragment coordinates
 distortion_scale = 24.0
+
+[shade]
+space = "uv"               # hatching from the model's texture coordinates
+density = 40.0
+antialias = false
+max_ink = 1.0              # lines grow until the model is black
+crosshatch = false
+ink_mode = "static"
+ink_color = [0.0, 0.0, 0.0]
+
+[dots]
+space = "uv"
+density = 80.0
+mode = "fixed"             # fixed-radius dots, cut off where the light ends
+antialias = false
 )" },
-    { "print", R"(# Print: the flat albedo base, as a printed comic's colour plate.
-[flat]
-base = "albedo"
+    { "print", R"(# Print: the shaded frame as a four-colour Ben-Day halftone, with ink
+# outlines on top, as comics were printed.
+[dots]
+halftone = "cmyk"
+space = "screen"
+pitch = 4.0
+screen_angles = [15.0, 75.0, 0.0, 45.0]
+
+[shade]
+crosshatch = false
 )" },
 };
 

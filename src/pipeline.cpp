@@ -114,11 +114,11 @@ Pipeline::optional_roles(const Pass::RoleQuery& has) const
 }
 
 std::string
-Pipeline::needed_by(Role role) const
+Pipeline::needed_by(Role role, const Pass::RoleQuery& has) const
 {
     std::vector<std::string> names;
     for (size_t i = 0; i < m_passes.size(); ++i) {
-        auto req = m_passes[i]->required_roles([](Role) { return true; });
+        auto req = m_passes[i]->required_roles(has);
         if (std::find(req.begin(), req.end(), role) != req.end())
             names.push_back(m_names[i]);
     }

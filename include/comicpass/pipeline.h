@@ -25,7 +25,8 @@ public:
     std::vector<Role> optional_roles(const Pass::RoleQuery& has
                                      = [](Role) { return true; }) const;
     /// Which pass needs `role` first, for messages.
-    std::string needed_by(Role role) const;
+    std::string needed_by(Role role, const Pass::RoleQuery& has
+                                         = [](Role) { return true; }) const;
     const std::vector<std::string>& pass_names() const { return m_names; }
 
     /// Prepare every pass, then run them over rows of the frame in

@@ -62,7 +62,7 @@ cli_test(deep 1 "comicpass: deep\\.exr: part 0 is a deep EXR"
 cli_test(missing_role 1
          "comicpass: no_albedo\\.exr: missing 1 AOV for renderer preset 'blender'.*albedo \\(needed by flat\\): looked for DiffCol, Diffuse Color.*Passes > Light > Diffuse > Color.*the file has layers: ViewLayer\\.Normal, ViewLayer\\.Position"
          NO_OUTPUT o10.png no_albedo.exr -o o10.png)
-cli_test(beauty_only 1 "comicpass: beauty_only\\.exr: missing 2 AOVs.*albedo \\(needed by flat\\).*position \\(needed by outline\\)"
+cli_test(beauty_only 1 "comicpass: beauty_only\\.exr: missing 3 AOVs.*albedo \\(needed by flat\\).*normal \\(needed by shade, dots\\).*position \\(needed by dots, outline\\)"
          NO_OUTPUT o11.png beauty_only.exr -o o11.png)
 cli_test(normal_2ch 0 "normal +- +\\(not found: layer 'ViewLayer\\.Normal' has 2 channels \\(X, Y\\); normal needs 3\\)"
          normal_2ch.exr --list-aovs)
