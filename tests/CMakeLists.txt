@@ -14,6 +14,7 @@ add_executable(comicpass_tests
   test_pipeline.cpp
   test_outline_quality.cpp
   test_outline.cpp
+  test_shade.cpp
 )
 target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)
 target_compile_definitions(comicpass_tests PRIVATE

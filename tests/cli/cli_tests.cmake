@@ -123,3 +123,16 @@ endforeach()
 # The man page is generated from the same tables as --help.
 add_test(NAME cli.man_page_current
          COMMAND bash -c "diff -u ${PROJECT_SOURCE_DIR}/man/comicpass.1 <($<TARGET_FILE:comicpass> --print-man) && echo man page is current")
+
+# Golden images: every look on both Blender scenes. Tolerance: a pixel
+# fails when a channel differs by more than 2/255; the test fails when more
+# than 0.1% of pixels fail (float summation order may differ across
+# compilers, never across thread counts).
+foreach(scene shapes wide)
+  foreach(look paper comic print)
+    add_test(NAME cli.golden_${scene}_${look}
+             COMMAND bash -c "$<TARGET_FILE:comicpass> -q ${PROJECT_SOURCE_DIR}/testdata/blender/${scene}.exr --look ${look} -o golden_${scene}_${look}.png && idiff -fail 0.008 -failpercent 0.1 -warn 0.004 ${PROJECT_SOURCE_DIR}/testdata/golden/${scene}_${look}.png golden_${scene}_${look}.png")
+    set_tests_properties(cli.golden_${scene}_${look} PROPERTIES
+                         FIXTURES_REQUIRED cli_files WORKING_DIRECTORY ${FIXTURES})
+  endforeach()
+endforeach()
