@@ -38,6 +38,19 @@ find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(tomlplusplus CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
+# The default OCIO config, compiled into the library (OCIO 2.1 has no
+# built-in configs).
+set(COMICPASS_OCIO_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/src/ocio/default_config.ocio)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${COMICPASS_OCIO_CONFIG}
+          -DINPUT_NAME=src/ocio/default_config.ocio
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
+          -DSYMBOL=default_ocio_config
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${COMICPASS_OCIO_CONFIG} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "Embedding the default OCIO config")
+
 add_library(comicpass_lib
   src/params.cpp
   src/looks.cpp
@@ -50,6 +63,8 @@ add_library(comicpass_lib
   src/kernel.cpp
   src/noise.cpp
   src/passes/flat.cpp
+  src/color.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
   src/camera.cpp
   src/passes/lighting.cpp
   src/passes/pattern.cpp
@@ -63,8 +78,8 @@ target_include_directories(comicpass_lib PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(comicpass_lib
-  PUBLIC OpenImageIO::OpenImageIO glm::glm
-  PRIVATE OpenEXR::OpenEXR OpenColorIO::OpenColorIO tomlplusplus::tomlplusplus
+  PUBLIC OpenImageIO::OpenImageIO glm::glm OpenColorIO::OpenColorIO
+  PRIVATE OpenEXR::OpenEXR tomlplusplus::tomlplusplus
           Eigen3::Eigen
           Threads::Threads)
 target_compile_definitions(comicpass_lib PUBLIC

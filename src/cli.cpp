@@ -16,6 +16,7 @@
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/strutil.h>
 
+#include <comicpass/color.h>
 #include <comicpass/error.h>
 #include <comicpass/frame_writer.h>
 #include <comicpass/gbuffer_reader.h>
@@ -43,6 +44,11 @@ struct Options {
     bool masks = false;
     int frame = 1;
     size_t max_pixels = GBufferFile::default_max_pixels;
+    std::string ocio_config, working_space, param_space, output_space;
+    std::string display, view, ocio_look;
+    std::vector<std::string> colorspaces;
+    bool list_colorspaces = false;
+    bool print_ocio_config = false;
     bool list_aovs = false;
     bool list_params = false;
     bool print_man = false;
@@ -178,6 +184,27 @@ man_text()
         { "--masks", "EXR: add a float channel masks.<pass> per pass." },
         { "--frame N", "Frame number, for time-varying parameters." },
         { "--max-pixels N", "Refuse inputs whose data window has more pixels." },
+        { "--ocio-config FILE", "OpenColorIO config; default $OCIO, else the "
+                                "embedded config (Linear Rec.709, ACEScg, "
+                                "ACES2065-1, sRGB and Rec.1886 displays)." },
+        { "--working-space NAME", "Colour space the passes work in; default "
+                                  "the scene_linear role." },
+        { "--colorspace ROLE=NAME", "Input colour space of a colour role "
+                                    "(albedo, beauty, diffuse_light, "
+                                    "specular_light, specular_color); default "
+                                    "the file's oiio:ColorSpace, else "
+                                    "scene_linear. Data passes are never "
+                                    "converted." },
+        { "--param-colorspace NAME", "Space colour parameters are given in; "
+                                     "default the color_picking role (sRGB)." },
+        { "--output-space NAME", "EXR output colour space; default the working "
+                                 "space." },
+        { "--display NAME", "OCIO display for PNG, JPEG and TIFF; default the "
+                            "config's." },
+        { "--view NAME", "OCIO view; default the display's." },
+        { "--ocio-look NAMES", "OCIO look(s) applied before the view." },
+        { "--list-colorspaces", "Print the config in use and why, its colour "
+                                "spaces, roles, displays, views and looks." },
         { "--list-aovs", "Print the detected renderer, the role mapping and "
                          "every layer of INPUT." },
         { "--list-params", "Print every parameter with its default, range "
@@ -204,8 +231,9 @@ man_text()
     out += ".SH EXIT STATUS\n.TP\n0\nSuccess.\n.TP\n1\nInput, processing or "
            "output error.\n.TP\n2\nUsage error: bad option, parameter, "
            "look or name.\n.TP\n130, 143\nInterrupted by SIGINT or SIGTERM.\n";
-    out += ".SH ENVIRONMENT\n.TP\n.B OPENIMAGEIO_THREADS\nDefault thread "
-           "count of OpenImageIO.\n";
+    out += ".SH ENVIRONMENT\n.TP\n.B OCIO\nOpenColorIO config used when "
+           "\\fB\\-\\-ocio\\-config\\fR is not given.\n.TP\n"
+           ".B OPENIMAGEIO_THREADS\nDefault thread count of OpenImageIO.\n";
     out += ".SH EXAMPLES\n.nf\ncomicpass render.exr \\-o comic.png\n"
            "comicpass render.exr \\-\\-masks \\-o comic.exr\n"
            "comicpass \\- \\-o \\- < render.exr > comic.exr\n"
@@ -258,6 +286,41 @@ run(const Options& opt)
         std::cout << man_text();
         return 0;
     }
+    if (opt.print_ocio_config) {
+        std::cout << embedded_ocio_config();
+        return 0;
+    }
+
+    // Colour management first: a bad colour-space name is a usage error
+    // before any file is opened.
+    ColorOptions color_options;
+    color_options.config_path = opt.ocio_config;
+    color_options.working_space = opt.working_space;
+    color_options.param_space = opt.param_space;
+    color_options.output_space = opt.output_space;
+    color_options.display = opt.display;
+    color_options.view = opt.view;
+    color_options.look = opt.ocio_look;
+    for (const std::string& a : opt.colorspaces) {
+        auto [role_text, space] = split_assignment(a, "--colorspace");
+        std::optional<Role> role = role_from_name(role_text);
+        if (!role || !role_is_color(*role)) {
+            std::vector<Role> colour_roles;
+            for (Role r : all_roles())
+                if (role_is_color(r))
+                    colour_roles.push_back(r);
+            fail(ErrorKind::Usage, "--colorspace {}: '{}' is not a colour role "
+                                   "(data passes are never colour converted); "
+                                   "expected one of: {}",
+                 a, role_text, role_list(colour_roles));
+        }
+        color_options.input_spaces.emplace_back(*role, space);
+    }
+    const ColorManagement color(color_options);
+    if (opt.list_colorspaces) {
+        std::cout << color.describe();
+        return 0;
+    }
 
     // Parameters: defaults, then looks in order, then --set in order.
     ParamSet params(all_param_defs());
@@ -303,6 +366,7 @@ run(const Options& opt)
     out.compression = opt.compression;
     out.keep_layers = opt.keep_layers;
     out.masks = opt.masks;
+    out.threads = opt.threads;
     const std::string format_name = output_format_for(out.path);
     if ((out.keep_layers || out.masks) && format_name != "openexr")
         fail(ErrorKind::Usage, "-o {}: --keep-layers and --masks need an EXR "
@@ -343,16 +407,17 @@ run(const Options& opt)
             roles.push_back(r);
     GBuffer gbuffer = file.read(mapping, roles);
     gbuffer.frame = opt.frame;
+    color.convert_inputs(gbuffer, opt.threads);
 
-    Frame frame = pipeline.run(gbuffer, opt.threads);
+    Frame frame = pipeline.run(gbuffer, opt.threads, color);
     if (out.path == "-") {
-        std::vector<unsigned char> bytes = encode_exr(frame, file, out);
+        std::vector<unsigned char> bytes = encode_exr(frame, file, out, color);
         if (std::fwrite(bytes.data(), 1, bytes.size(), stdout) != bytes.size()
             || std::fflush(stdout) != 0)
             fail(ErrorKind::Output, "<stdout>: write failed: {}",
                  std::strerror(errno));
     } else {
-        write_frame(frame, file, out);
+        write_frame(frame, file, out, color);
         if (!opt.quiet)
             std::cerr << "comicpass: wrote " << out.path << "\n";
     }
@@ -395,6 +460,24 @@ run_cli(int argc, char** argv)
     app.add_option("--frame", opt.frame, "Frame number");
     app.add_option("--max-pixels", opt.max_pixels,
                    "Refuse inputs with more data-window pixels than this");
+    app.add_option("--ocio-config", opt.ocio_config,
+                   "OpenColorIO config (default: $OCIO, else the embedded one)");
+    app.add_option("--working-space", opt.working_space,
+                   "Colour space the passes work in (default: scene_linear)");
+    app.add_option("--colorspace", opt.colorspaces,
+                   "Input colour space of a colour role: ROLE=SPACE (repeatable)");
+    app.add_option("--param-colorspace", opt.param_space,
+                   "Space of colour parameters (default: color_picking role, sRGB)");
+    app.add_option("--output-space", opt.output_space,
+                   "EXR output colour space (default: the working space)");
+    app.add_option("--display", opt.display, "OCIO display for PNG/JPEG/TIFF");
+    app.add_option("--view", opt.view, "OCIO view for PNG/JPEG/TIFF");
+    app.add_option("--ocio-look", opt.ocio_look, "OCIO look(s) applied before the view");
+    app.add_flag("--list-colorspaces", opt.list_colorspaces,
+                 "Print the config's spaces, roles, displays, views and looks");
+    app.add_flag("--print-ocio-config", opt.print_ocio_config,
+                 "Print the embedded default OCIO config")
+        ->group("");
     app.add_flag("--list-aovs", opt.list_aovs,
                  "Print the renderer, role mapping and layers of INPUT");
     app.add_flag("--list-params", opt.list_params,

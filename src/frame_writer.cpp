@@ -50,14 +50,6 @@ struct NativeImage {
     std::vector<unsigned char> pixels;
 };
 
-inline float
-srgb_encode(float v)
-{
-    v = std::clamp(v, 0.0f, 1.0f);
-    return v <= 0.0031308f ? 12.92f * v
-                           : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
-}
-
 template<class T>
 void
 put(unsigned char* dst, T value)
@@ -84,7 +76,8 @@ put_sample(unsigned char* dst, OIIO::TypeDesc fmt, float v)
 // Scene-linear EXR: the data window, RGBA, masks, and the kept layers.
 NativeImage
 build_exr(const Frame& frame, const GBufferFile& input,
-          const OutputOptions& options)
+          const OutputOptions& options, const ColorManagement& color,
+          int threads)
 {
     NativeImage img;
     OIIO::ImageSpec& spec = img.spec;
@@ -145,12 +138,13 @@ build_exr(const Frame& frame, const GBufferFile& input,
     spec.alpha_channel = 3;
     spec.attribute("compression", options.compression);
     spec.attribute("Software", "comicpass " COMICPASS_VERSION);
-    spec.attribute("oiio:ColorSpace", "Linear");
+    spec.attribute("oiio:ColorSpace", color.output_space());
 
     const size_t pixel_bytes = spec.pixel_bytes(true);
     const size_t npix = size_t(dw.npixels());
     img.pixels.resize(pixel_bytes * npix);
-    const std::vector<float>& rgba = frame.rgba_pixels();
+    std::vector<float> rgba = frame.rgba_pixels();
+    color.working_to_output(rgba, dw.width(), threads);
     for (size_t i = 0; i < npix; ++i) {
         unsigned char* dst = img.pixels.data() + i * pixel_bytes;
         size_t off = 0;
@@ -174,10 +168,11 @@ build_exr(const Frame& frame, const GBufferFile& input,
     return img;
 }
 
-// Display-referred image: the display window, sRGB-encoded, unassociated
-// alpha, as PNG/TIFF readers expect.
+// Display-referred image: the display window, through the display/view
+// transform, with unassociated alpha, as PNG/TIFF readers expect.
 NativeImage
-build_display(const Frame& frame, const std::string& format_name)
+build_display(const Frame& frame, const std::string& format_name,
+              const ColorManagement& color, int threads)
 {
     NativeImage img;
     const OIIO::ROI dw = frame.data_window(), full = frame.display_window();
@@ -187,48 +182,51 @@ build_display(const Frame& frame, const std::string& format_name)
     const int nch = has_alpha ? 4 : 3;
     img.spec = OIIO::ImageSpec(full.width(), full.height(), nch, type);
     img.spec.attribute("Software", "comicpass " COMICPASS_VERSION);
-    img.spec.attribute("oiio:ColorSpace", "sRGB");
+    img.spec.attribute("oiio:ColorSpace", color.display_colorspace());
     if (has_alpha)
         img.spec.attribute("oiio:UnassociatedAlpha", 1);
     if (format_name == "jpeg")
         img.spec.attribute("Compression", "jpeg:95");
-    const size_t pixel_bytes = img.spec.pixel_bytes();
-    img.pixels.assign(pixel_bytes * size_t(full.npixels()), 0);
-    for (int y = full.ybegin; y < full.yend; ++y) {
-        if (y < dw.ybegin || y >= dw.yend)
-            continue;  // outside the data window: transparent black
-        for (int x = std::max(full.xbegin, dw.xbegin);
-             x < std::min(full.xend, dw.xend); ++x) {
+    // Unpremultiplied working-space colour over the display window
+    // (transparent black outside the data window), then the view.
+    std::vector<float> display(size_t(full.npixels()) * 4, 0.0f);
+    for (int y = std::max(full.ybegin, dw.ybegin); y < std::min(full.yend, dw.yend); ++y)
+        for (int x = std::max(full.xbegin, dw.xbegin); x < std::min(full.xend, dw.xend); ++x) {
             const float* p = frame.rgba(x, y);
             float a = std::clamp(p[3], 0.0f, 1.0f);
             // JPEG has no alpha: keep the premultiplied colour (over black).
             float inv = (has_alpha && a > 0.0f) ? 1.0f / a : 1.0f;
-            unsigned char* dst
-                = img.pixels.data()
-                  + (size_t(y - full.ybegin) * size_t(full.width())
-                     + size_t(x - full.xbegin))
-                        * pixel_bytes;
+            float* d = display.data()
+                       + 4 * (size_t(y - full.ybegin) * size_t(full.width())
+                              + size_t(x - full.xbegin));
             for (int c = 0; c < 3; ++c)
-                put_sample(dst + c * type.size(), type,
-                           srgb_encode(p[c] * inv));
-            if (has_alpha)
-                put_sample(dst + 3 * type.size(), type, a);
+                d[c] = p[c] * inv;
+            d[3] = a;
         }
+    color.working_to_display(display.data(), full.width(), full.height(), threads);
+    const size_t pixel_bytes = img.spec.pixel_bytes();
+    img.pixels.assign(pixel_bytes * size_t(full.npixels()), 0);
+    for (size_t i = 0; i < size_t(full.npixels()); ++i) {
+        unsigned char* dst = img.pixels.data() + i * pixel_bytes;
+        for (int c = 0; c < nch; ++c)
+            put_sample(dst + size_t(c) * type.size(), type, display[4 * i + size_t(c)]);
     }
     return img;
 }
 
 NativeImage
 build_image(const Frame& frame, const GBufferFile& input,
-            const OutputOptions& options, const std::string& format_name)
+            const OutputOptions& options, const std::string& format_name,
+            const ColorManagement& color)
 {
     if (format_name != "openexr" && (options.keep_layers || options.masks))
         fail(ErrorKind::Usage,
              "-o {}: --keep-layers and --masks need an EXR output; found a "
              "{} file name",
              options.path, format_name);
-    return format_name == "openexr" ? build_exr(frame, input, options)
-                                    : build_display(frame, format_name);
+    return format_name == "openexr"
+               ? build_exr(frame, input, options, color, options.threads)
+               : build_display(frame, format_name, color, options.threads);
 }
 
 void
@@ -261,9 +259,9 @@ current_temp_file()
 
 std::vector<unsigned char>
 encode_exr(const Frame& frame, const GBufferFile& input,
-           const OutputOptions& options)
+           const OutputOptions& options, const ColorManagement& color)
 {
-    NativeImage img = build_image(frame, input, options, "openexr");
+    NativeImage img = build_image(frame, input, options, "openexr", color);
     std::vector<unsigned char> bytes;
     OIIO::Filesystem::IOVecOutput proxy(bytes);
     write_native(img, "openexr", "stdout.exr", &proxy, "<stdout>");
@@ -272,10 +270,10 @@ encode_exr(const Frame& frame, const GBufferFile& input,
 
 void
 write_frame(const Frame& frame, const GBufferFile& input,
-            const OutputOptions& options)
+            const OutputOptions& options, const ColorManagement& color)
 {
     const std::string format_name = output_format_for(options.path);
-    NativeImage img = build_image(frame, input, options, format_name);
+    NativeImage img = build_image(frame, input, options, format_name, color);
 
     // Same folder, so the final rename is atomic; hidden, so a half-written
     // file is never mistaken for a frame.

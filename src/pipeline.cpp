@@ -126,10 +126,12 @@ Pipeline::needed_by(Role role, const Pass::RoleQuery& has) const
 }
 
 Frame
-Pipeline::run(const GBuffer& gbuffer, int threads)
+Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color)
 {
+    PrepareContext context;
+    context.param_color = [&](const glm::vec3& c) { return color.param_to_working(c); };
     for (auto& pass : m_passes)
-        pass->prepare(gbuffer);
+        pass->prepare(gbuffer, context);
 
     Frame frame(gbuffer.data_window(), gbuffer.display_window(), m_names);
     const OIIO::ROI dw = gbuffer.data_window();

@@ -15,6 +15,7 @@ add_executable(comicpass_tests
   test_outline_quality.cpp
   test_outline.cpp
   test_shade.cpp
+  test_color.cpp
 )
 target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)
 target_compile_definitions(comicpass_tests PRIVATE

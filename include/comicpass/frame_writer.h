@@ -5,6 +5,7 @@
 
 #include <OpenImageIO/typedesc.h>
 
+#include <comicpass/color.h>
 #include <comicpass/gbuffer.h>
 #include <comicpass/gbuffer_reader.h>
 #include <comicpass/pass.h>
@@ -17,6 +18,7 @@ struct OutputOptions {
     std::string compression = "zip";        ///< EXR only
     bool keep_layers = false;  ///< EXR: copy the input's layers and metadata
     bool masks = false;        ///< EXR: add masks.<pass> channels
+    int threads = 0;           ///< for the colour transforms
 };
 
 /// The file format for `path` ("openexr", "png", "jpeg", "tiff"); throws a
@@ -25,9 +27,11 @@ std::string output_format_for(const std::string& path);
 
 /// Write `frame`. Files are written to a temporary name in the same folder
 /// and renamed into place, so the output path never holds a partial file.
-/// `input` supplies the layers and metadata for keep_layers.
+/// `input` supplies the layers and metadata for keep_layers; `color`
+/// converts the working-space frame to the EXR output space or through the
+/// display/view transform for 8- and 16-bit formats.
 void write_frame(const Frame& frame, const GBufferFile& input,
-                 const OutputOptions& options);
+                 const OutputOptions& options, const ColorManagement& color);
 
 /// The temporary file being written right now, or nullptr; a signal
 /// handler removes it so an interrupted run leaves nothing behind.
@@ -36,6 +40,7 @@ const char* current_temp_file();
 /// Encode the frame as a complete EXR in memory (used for stdout).
 std::vector<unsigned char> encode_exr(const Frame& frame,
                                       const GBufferFile& input,
-                                      const OutputOptions& options);
+                                      const OutputOptions& options,
+                                      const ColorManagement& color);
 
 }  // namespace comicpass

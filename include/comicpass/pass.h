@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec3.hpp>
 #include <OpenImageIO/imageio.h>
 
 #include <comicpass/gbuffer.h>
@@ -55,6 +56,13 @@ private:
     std::vector<std::vector<float>> m_masks;
 };
 
+/// Per-run services a pass may use while preparing.
+struct PrepareContext {
+    /// A colour parameter (as the user typed it, in the parameter colour
+    /// space) converted to the working space.
+    std::function<glm::vec3(const glm::vec3&)> param_color;
+};
+
 /// What a pass writes for one region: the frame, and its own mask.
 struct PassTarget {
     Frame& frame;
@@ -76,7 +84,11 @@ public:
 
     /// Once per frame, before any region runs: resolve everything that does
     /// not depend on the region (kernels, white points, lookup tables).
-    virtual void prepare(const GBuffer& gbuffer) { (void)gbuffer; }
+    virtual void prepare(const GBuffer& gbuffer, const PrepareContext& context)
+    {
+        (void)gbuffer;
+        (void)context;
+    }
 
     /// Composite the pass into `target` over `roi`. It may read the G-buffer
     /// anywhere (clamped to the data window) but the frame and mask only

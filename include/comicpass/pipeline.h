@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include <comicpass/color.h>
 #include <comicpass/gbuffer.h>
 #include <comicpass/pass.h>
 
@@ -32,7 +33,10 @@ public:
     /// Prepare every pass, then run them over rows of the frame in
     /// parallel on `threads` threads (0 = all cores). The frame is the same,
     /// bit for bit, for any thread count.
-    Frame run(const GBuffer& gbuffer, int threads);
+    /// Colour parameters are converted by `color` (default: the config
+    /// chosen by $OCIO or the embedded one).
+    Frame run(const GBuffer& gbuffer, int threads,
+              const ColorManagement& color = default_color_management());
 
     /// The default pass list.
     static std::vector<std::string> default_passes();

@@ -101,12 +101,12 @@ public:
         return { Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha };
     }
 
-    void prepare(const GBuffer& gb) override
+    void prepare(const GBuffer& gb, const PrepareContext& context) override
     {
         if (m_p.halftone == Halftone::Off)
             m_light.prepare(gb, true);
         m_field.prepare(gb, m_p.space, m_p.density, m_p.pitch);
-        m_color = display_color_to_linear(m_p.color);
+        m_color = context.param_color(m_p.color);
         // Radius for a given area, by table: area(r) is monotonic.
         for (int i = 0; i < lut_size; ++i) {
             float target = float(i) / float(lut_size - 1), lo = 0, hi = 0.70710678f;
@@ -249,7 +249,7 @@ private:
                     paper *= glm::vec3(1.0f) - c * (glm::vec3(1.0f) - ink[size_t(i)]);
                     *mask = std::max(*mask, c);
                 }
-                glm::vec3 linear = display_color_to_linear(paper);
+                glm::vec3 linear = srgb_decode(paper);
                 for (int k = 0; k < 3; ++k)
                     rgba[k] = linear[k] * a;
             }

@@ -172,7 +172,7 @@ public:
         return roles;
     }
 
-    void prepare(const GBuffer& gb) override;
+    void prepare(const GBuffer& gb, const PrepareContext& context) override;
     void run(const GBuffer& gb, PassTarget target,
              const OIIO::ROI& roi) const override;
 
@@ -207,7 +207,7 @@ private:
 };
 
 void
-OutlinePass::prepare(const GBuffer& gb)
+OutlinePass::prepare(const GBuffer& gb, const PrepareContext& context)
 {
     m_has_depth = gb.has(Role::Depth);
     m_has_normal = gb.has(Role::Normal);
@@ -221,7 +221,7 @@ OutlinePass::prepare(const GBuffer& gb)
     m_cos_crease_min = std::cos(m_p.crease_min * deg);
     m_cos_crease_max = std::cos(std::max(m_p.crease_max, m_p.crease_min + 0.01f)
                                 * deg);
-    m_color = display_color_to_linear(m_p.color);
+    m_color = context.param_color(m_p.color);
     // Boiling re-seeds per block of frames: a function of the frame number
     // only, so any frame renders the same alone or in a sequence.
     uint32_t seed = uint32_t(m_p.seed);

@@ -19,10 +19,10 @@ smoothstep(float edge0, float edge1, float x)
     return t * t * (3.0f - 2.0f * t);
 }
 
-/// Colour parameters are given as sRGB display values (artists pick them
-/// on screens); passes composite in scene-linear Rec.709.
+/// The sRGB decoding (display to linear) of the halftone's separation
+/// space.
 inline glm::vec3
-display_color_to_linear(glm::vec3 c)
+srgb_decode(glm::vec3 c)
 {
     for (int i = 0; i < 3; ++i)
         c[i] = c[i] <= 0.04045f ? c[i] / 12.92f

@@ -138,11 +138,11 @@ public:
         return roles;
     }
 
-    void prepare(const GBuffer& gb) override
+    void prepare(const GBuffer& gb, const PrepareContext& context) override
     {
         m_light.prepare(gb, false);
         m_field.prepare(gb, m_p.space, m_p.density, m_p.pitch);
-        m_ink = display_color_to_linear(m_p.ink_color);
+        m_ink = context.param_color(m_p.ink_color);
     }
 
     /// Ink coverage of the hatching at one pixel, for intensity `I`.

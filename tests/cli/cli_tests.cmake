@@ -136,3 +136,34 @@ foreach(scene shapes wide)
                          FIXTURES_REQUIRED cli_files WORKING_DIRECTORY ${FIXTURES})
   endforeach()
 endforeach()
+
+# Colour management.
+add_test(NAME cli.ocio_embedded_config_valid
+         COMMAND bash -c "$<TARGET_FILE:comicpass> --print-ocio-config > embedded.ocio && ociocheck --iconfig embedded.ocio")
+set_tests_properties(cli.ocio_embedded_config_valid PROPERTIES
+                     PASS_REGULAR_EXPRESSION "Validation[^\n]*\n *passed"
+                     FIXTURES_REQUIRED cli_files WORKING_DIRECTORY ${FIXTURES})
+foreach(which embedded blender)
+  add_test(NAME cli.ocio_crosscheck_${which}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/ocio_crosscheck.sh
+                   $<TARGET_FILE:comicpass> ${SHAPES} ${which})
+  set_tests_properties(cli.ocio_crosscheck_${which} PROPERTIES SKIP_RETURN_CODE 77
+                       ENVIRONMENT "OCIO=")
+endforeach()
+cli_test(list_colorspaces 0 "config: the embedded comicpass default config.*Linear Rec\\.709 \\(sRGB\\).*ACES2065-1.*ACEScg.*Raw +\\[data\\].*scene_linear +Linear Rec\\.709 \\(sRGB\\).*sRGB - Display: Standard, Raw.*Rec\\.1886 / Rec\\.709 - Display: Standard, Raw"
+         --list-colorspaces)
+cli_test(bad_colorspace 2 "--colorspace albedo=Bogus: no such colour space or role in the OCIO config; expected one of: .*ACEScg"
+         NO_OUTPUT o40.png ${SHAPES} --colorspace albedo=Bogus -o o40.png)
+cli_test(data_role_colorspace 2 "'normal' is not a colour role \\(data passes are never colour converted\\)"
+         ${SHAPES} --colorspace normal=ACEScg -o o41.png)
+cli_test(bad_display 2 "--display Cinema: no such display in the OCIO config; expected one of: sRGB - Display, Rec\\.1886 / Rec\\.709 - Display"
+         ${SHAPES} --display Cinema -o o42.png)
+cli_test(bad_view 2 "--view Filmic: no such view for display 'sRGB - Display'; expected one of: Standard, Raw"
+         ${SHAPES} --view Filmic -o o43.png)
+cli_test(bad_ocio_look 2 "--ocio-look Sepia: no such look in the OCIO config; expected one of: Ink Contrast"
+         ${SHAPES} --ocio-look Sepia -o o44.png)
+cli_test(bad_ocio_config 2 "--ocio-config nope\\.ocio: not a usable OpenColorIO config"
+         ${SHAPES} --ocio-config nope.ocio -o o45.png)
+cli_test(ocio_look_and_rec1886 0 "wrote look\\.png" ${SHAPES} --ocio-look "Ink Contrast"
+         --display "Rec.1886 / Rec.709 - Display" -o look.png)
+cli_test(output_space_acescg 0 "wrote acescg\\.exr" ${SHAPES} --output-space ACEScg -o acescg.exr)

@@ -1,0 +1,91 @@
+// comicpass: colour management with OpenColorIO.
+#pragma once
+
+#include <map>
+#include <mutex>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/vec3.hpp>
+#include <OpenColorIO/OpenColorIO.h>
+
+#include <comicpass/gbuffer.h>
+#include <comicpass/roles.h>
+
+namespace comicpass {
+
+/// What the user asked for; every name is checked against the config.
+struct ColorOptions {
+    std::string config_path;    ///< --ocio-config; "" = $OCIO, then embedded
+    std::string working_space;  ///< --working-space; "" = scene_linear role
+    std::vector<std::pair<Role, std::string>> input_spaces;  ///< --colorspace
+    std::string param_space;    ///< --param-colorspace; "" = color_picking role
+    std::string output_space;   ///< --output-space (EXR); "" = working space
+    std::string display, view;  ///< "" = the config's defaults
+    std::string look;           ///< --ocio-look; "" = none
+};
+
+/// The embedded default config, as YAML.
+const char* embedded_ocio_config();
+
+/// One run's colour management: the config, the resolved names, and every
+/// processor, built once and reused for every frame.
+class ColorManagement {
+public:
+    /// Load the config and check every name. Throws a usage Error listing
+    /// the valid names when one is unknown.
+    explicit ColorManagement(const ColorOptions& options = {});
+
+    /// Which config is in use, and why.
+    const std::string& config_source() const { return m_source; }
+    /// --list-colorspaces: spaces, roles, displays, views, looks.
+    std::string describe() const;
+
+    const std::string& working_space() const { return m_working; }
+    const std::string& param_space() const { return m_param; }
+    const std::string& output_space() const { return m_output; }
+    const std::string& display() const { return m_display; }
+    const std::string& view() const { return m_view; }
+    /// The colour space name recorded in display-referred outputs.
+    std::string display_colorspace() const;
+
+    /// The input space of a colour role: --colorspace, else the file's
+    /// oiio:ColorSpace when the config knows it, else scene_linear.
+    std::string input_space(Role role, const std::string& file_colorspace) const;
+
+    /// Convert the colour roles of `gb` (albedo, beauty, light passes,
+    /// specular colour) to the working space, in place. Data roles are
+    /// never touched.
+    void convert_inputs(GBuffer& gb, int threads) const;
+
+    /// A colour parameter (given in the parameter space) in working space.
+    glm::vec3 param_to_working(const glm::vec3& c) const;
+
+    /// Working-space premultiplied RGBA, in place, to the EXR output space.
+    void working_to_output(std::vector<float>& rgba, int width, int threads) const;
+    /// Working-space *unpremultiplied* RGB(A) rows, in place, through the
+    /// display/view/look transform.
+    void working_to_display(float* rgba, int width, int height, int threads) const;
+
+private:
+    OCIO_NAMESPACE::ConstCPUProcessorRcPtr processor(const std::string& from,
+                                                     const std::string& to) const;
+
+    OCIO_NAMESPACE::ConstConfigRcPtr m_config;
+    std::string m_source;
+    std::string m_working, m_param, m_output, m_display, m_view, m_look;
+    std::vector<std::pair<Role, std::string>> m_input_overrides;
+    OCIO_NAMESPACE::ConstCPUProcessorRcPtr m_param_proc, m_output_proc, m_display_proc;
+    // Input processors by source space, created on first use; guarded
+    // because frames may be read on several threads.
+    mutable std::map<std::string, OCIO_NAMESPACE::ConstCPUProcessorRcPtr> m_input_procs;
+    mutable std::unique_ptr<std::mutex> m_mutex;
+};
+
+/// A shared instance with default options, for library users and tests
+/// that do not manage colour themselves.
+const ColorManagement& default_color_management();
+
+}  // namespace comicpass

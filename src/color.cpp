@@ -1,0 +1,314 @@
+// comicpass: colour management with OpenColorIO.
+#include <comicpass/color.h>
+
+#include <cstdlib>
+#include <sstream>
+
+#include <OpenImageIO/parallel.h>
+#include <OpenImageIO/strutil.h>
+
+#include <comicpass/error.h>
+
+namespace comicpass {
+
+namespace OCIO = OCIO_NAMESPACE;
+using OIIO::Strutil::fmt::format;
+namespace Strutil = OIIO::Strutil;
+
+extern const char* const default_ocio_config;
+
+const char*
+embedded_ocio_config()
+{
+    return default_ocio_config;
+}
+
+namespace {
+
+std::vector<std::string>
+colorspace_names(const OCIO::ConstConfigRcPtr& config)
+{
+    std::vector<std::string> names;
+    for (int i = 0; i < config->getNumColorSpaces(OCIO::SEARCH_REFERENCE_SPACE_ALL,
+                                                  OCIO::COLORSPACE_ALL);
+         ++i)
+        names.push_back(config->getColorSpaceNameByIndex(OCIO::SEARCH_REFERENCE_SPACE_ALL,
+                                                         OCIO::COLORSPACE_ALL, i));
+    return names;
+}
+
+// A colour space name or role, resolved to the canonical name; usage error
+// listing the valid names otherwise.
+std::string
+resolve_space(const OCIO::ConstConfigRcPtr& config, const std::string& name,
+              const std::string& flag)
+{
+    if (OCIO::ConstColorSpaceRcPtr cs = config->getColorSpace(name.c_str()))
+        return cs->getName();
+    fail(ErrorKind::Usage, "{}{}{}: no such colour space or role in the OCIO "
+                           "config; expected one of: {}",
+         flag, Strutil::ends_with(flag, "=") ? "" : " ", name,
+         Strutil::join(colorspace_names(config), ", "));
+}
+
+std::string
+role_space(const OCIO::ConstConfigRcPtr& config, const char* role)
+{
+    if (!config->hasRole(role))
+        return "";
+    OCIO::ConstColorSpaceRcPtr cs = config->getColorSpace(role);
+    return cs ? cs->getName() : "";
+}
+
+void
+apply(const OCIO::ConstCPUProcessorRcPtr& proc, float* pixels, int width,
+      int height, int channels, int threads)
+{
+    if (!proc || proc->isNoOp())
+        return;
+    // Rows in parallel; OCIO's CPU processors are thread-safe.
+    const int rows = 32;
+    OIIO::parallel_for(
+        0, (height + rows - 1) / rows,
+        [&](int64_t s) {
+            int y0 = int(s) * rows, n = std::min(rows, height - y0);
+            OCIO::PackedImageDesc desc(pixels + size_t(y0) * size_t(width) * size_t(channels),
+                                       width, n, channels);
+            proc->apply(desc);
+        },
+        OIIO::paropt(threads, OIIO::paropt::SplitDir::Y, 1));
+}
+
+}  // namespace
+
+ColorManagement::ColorManagement(const ColorOptions& options)
+    : m_input_overrides(options.input_spaces), m_mutex(std::make_unique<std::mutex>())
+{
+    try {
+        const char* env = std::getenv("OCIO");
+        if (!options.config_path.empty()) {
+            m_config = OCIO::Config::CreateFromFile(options.config_path.c_str());
+            m_source = format("{} (from --ocio-config)", options.config_path);
+        } else if (env && *env) {
+            m_config = OCIO::Config::CreateFromEnv();
+            m_source = format("{} (from $OCIO)", env);
+        } else {
+            std::istringstream yaml(default_ocio_config);
+            m_config = OCIO::Config::CreateFromStream(yaml);
+            m_source = "the embedded comicpass default config (no --ocio-config, "
+                       "$OCIO unset)";
+        }
+        m_config->validate();
+    } catch (const OCIO::Exception& e) {
+        std::string which = !options.config_path.empty() ? "--ocio-config " + options.config_path
+                                                         : "$OCIO";
+        fail(ErrorKind::Usage, "{}: not a usable OpenColorIO config: {}", which, e.what());
+    }
+
+    m_working = options.working_space.empty()
+                    ? role_space(m_config, OCIO::ROLE_SCENE_LINEAR)
+                    : resolve_space(m_config, options.working_space, "--working-space");
+    if (m_working.empty())
+        fail(ErrorKind::Usage, "{}: the config has no scene_linear role; give "
+                               "--working-space, one of: {}",
+             m_source, Strutil::join(colorspace_names(m_config), ", "));
+    for (const auto& [role, name] : m_input_overrides)
+        resolve_space(m_config, name, format("--colorspace {}=", role_name(role)));
+
+    // Colours typed by artists are display-referred sRGB unless told.
+    if (!options.param_space.empty())
+        m_param = resolve_space(m_config, options.param_space, "--param-colorspace");
+    else {
+        m_param = role_space(m_config, OCIO::ROLE_COLOR_PICKING);
+        for (const char* guess : { "sRGB - Texture", "sRGB", "srgb_tx" })
+            if (m_param.empty() && m_config->getColorSpace(guess))
+                m_param = m_config->getColorSpace(guess)->getName();
+        if (m_param.empty())
+            m_param = m_working;
+    }
+    m_output = options.output_space.empty()
+                   ? m_working
+                   : resolve_space(m_config, options.output_space, "--output-space");
+
+    // Display and view, checked against the config's lists.
+    std::vector<std::string> displays;
+    for (int i = 0; i < m_config->getNumDisplays(); ++i)
+        displays.push_back(m_config->getDisplay(i));
+    m_display = options.display.empty() ? m_config->getDefaultDisplay() : options.display;
+    if (std::find(displays.begin(), displays.end(), m_display) == displays.end())
+        fail(ErrorKind::Usage, "--display {}: no such display in the OCIO config; "
+                               "expected one of: {}",
+             m_display, Strutil::join(displays, ", "));
+    std::vector<std::string> views;
+    for (int i = 0; i < m_config->getNumViews(m_display.c_str()); ++i)
+        views.push_back(m_config->getView(m_display.c_str(), i));
+    m_view = options.view.empty() ? m_config->getDefaultView(m_display.c_str()) : options.view;
+    if (std::find(views.begin(), views.end(), m_view) == views.end())
+        fail(ErrorKind::Usage, "--view {}: no such view for display '{}'; expected "
+                               "one of: {}",
+             m_view, m_display, Strutil::join(views, ", "));
+    if (!options.look.empty()) {
+        for (const std::string& l : Strutil::splits(options.look, ","))
+            if (!m_config->getLook(Strutil::strip(l).c_str())) {
+                std::vector<std::string> looks;
+                for (int i = 0; i < m_config->getNumLooks(); ++i)
+                    looks.push_back(m_config->getLookNameByIndex(i));
+                fail(ErrorKind::Usage, "--ocio-look {}: no such look in the OCIO "
+                                       "config; expected one of: {}",
+                     l, looks.empty() ? "(the config has no looks)" : Strutil::join(looks, ", "));
+            }
+        m_look = options.look;
+    }
+
+    // Every processor this run needs, once.
+    try {
+        m_param_proc = processor(m_param, m_working);
+        m_output_proc = processor(m_working, m_output);
+        OCIO::DisplayViewTransformRcPtr dvt = OCIO::DisplayViewTransform::Create();
+        dvt->setSrc(m_working.c_str());
+        dvt->setDisplay(m_display.c_str());
+        dvt->setView(m_view.c_str());
+        OCIO::ConstProcessorRcPtr p;
+        if (m_look.empty()) {
+            p = m_config->getProcessor(dvt);
+        } else {
+            OCIO::LegacyViewingPipelineRcPtr vp = OCIO::LegacyViewingPipeline::Create();
+            vp->setDisplayViewTransform(dvt);
+            vp->setLooksOverrideEnabled(true);
+            vp->setLooksOverride(m_look.c_str());
+            p = vp->getProcessor(m_config, m_config->getCurrentContext());
+        }
+        m_display_proc = p->getDefaultCPUProcessor();
+    } catch (const OCIO::Exception& e) {
+        fail(ErrorKind::Usage, "{}: cannot build the colour transforms: {}", m_source, e.what());
+    }
+}
+
+OCIO::ConstCPUProcessorRcPtr
+ColorManagement::processor(const std::string& from, const std::string& to) const
+{
+    return m_config->getProcessor(from.c_str(), to.c_str())->getDefaultCPUProcessor();
+}
+
+std::string
+ColorManagement::display_colorspace() const
+{
+    const char* cs = m_config->getDisplayViewColorSpaceName(m_display.c_str(), m_view.c_str());
+    std::string name = cs ? cs : "";
+    if (name.empty() || name == "<USE_DISPLAY_NAME>")
+        name = m_display;
+    return name;
+}
+
+std::string
+ColorManagement::input_space(Role role, const std::string& file_colorspace) const
+{
+    for (const auto& [r, name] : m_input_overrides)
+        if (r == role)
+            return m_config->getColorSpace(name.c_str())->getName();
+    if (!file_colorspace.empty())
+        if (OCIO::ConstColorSpaceRcPtr cs = m_config->getColorSpace(file_colorspace.c_str()))
+            return cs->getName();
+    return role_space(m_config, OCIO::ROLE_SCENE_LINEAR);
+}
+
+void
+ColorManagement::convert_inputs(GBuffer& gb, int threads) const
+{
+    const std::string file_space = gb.metadata.get_string("oiio:ColorSpace");
+    for (Role role : all_roles()) {
+        if (!role_is_color(role) || !gb.has(role))
+            continue;
+        const std::string from = input_space(role, file_space);
+        if (from == m_working)
+            continue;
+        OCIO::ConstCPUProcessorRcPtr proc;
+        {
+            std::lock_guard<std::mutex> lock(*m_mutex);
+            auto it = m_input_procs.find(from);
+            if (it == m_input_procs.end())
+                it = m_input_procs.emplace(from, processor(from, m_working)).first;
+            proc = it->second;
+        }
+        RolePlane& plane = const_cast<RolePlane&>(gb.plane(role));
+        apply(proc, plane.pixels.data(), gb.width(), gb.height(), plane.channels, threads);
+    }
+}
+
+glm::vec3
+ColorManagement::param_to_working(const glm::vec3& c) const
+{
+    float rgb[3] = { c.x, c.y, c.z };
+    m_param_proc->applyRGB(rgb);
+    return { rgb[0], rgb[1], rgb[2] };
+}
+
+void
+ColorManagement::working_to_output(std::vector<float>& rgba, int width, int threads) const
+{
+    if (m_output_proc->isNoOp())
+        return;
+    // Transforms act on colour, not on coverage: unpremultiply around them.
+    const size_t n = rgba.size() / 4;
+    for (size_t i = 0; i < n; ++i) {
+        float a = rgba[4 * i + 3];
+        if (a > 0)
+            for (int c = 0; c < 3; ++c)
+                rgba[4 * i + size_t(c)] /= a;
+    }
+    apply(m_output_proc, rgba.data(), width, int(n / size_t(width)), 4, threads);
+    for (size_t i = 0; i < n; ++i) {
+        float a = rgba[4 * i + 3];
+        if (a > 0)
+            for (int c = 0; c < 3; ++c)
+                rgba[4 * i + size_t(c)] *= a;
+    }
+}
+
+void
+ColorManagement::working_to_display(float* rgba, int width, int height, int threads) const
+{
+    apply(m_display_proc, rgba, width, height, 4, threads);
+}
+
+const ColorManagement&
+default_color_management()
+{
+    static const ColorManagement instance;
+    return instance;
+}
+
+std::string
+ColorManagement::describe() const
+{
+    std::string out = format("config: {}\n", m_source);
+    out += format("working space: {}\nparameter colours: {}\nEXR output: {}\n"
+                  "display/view: {} / {}{}\n",
+                  m_working, m_param, m_output, m_display, m_view,
+                  m_look.empty() ? "" : " (look " + m_look + ")");
+    out += "colour spaces:\n";
+    for (const std::string& name : colorspace_names(m_config)) {
+        OCIO::ConstColorSpaceRcPtr cs = m_config->getColorSpace(name.c_str());
+        out += format("  {}{}\n", name, cs->isData() ? "  [data]" : "");
+    }
+    out += "roles:\n";
+    for (int i = 0; i < m_config->getNumRoles(); ++i)
+        out += format("  {:<24} {}\n", m_config->getRoleName(i),
+                      m_config->getRoleColorSpace(i));
+    out += "displays and views:\n";
+    for (int i = 0; i < m_config->getNumDisplays(); ++i) {
+        const char* d = m_config->getDisplay(i);
+        std::vector<std::string> views;
+        for (int v = 0; v < m_config->getNumViews(d); ++v)
+            views.push_back(m_config->getView(d, v));
+        out += format("  {}: {}\n", d, Strutil::join(views, ", "));
+    }
+    out += "looks:\n";
+    for (int i = 0; i < m_config->getNumLooks(); ++i)
+        out += format("  {}\n", m_config->getLookNameByIndex(i));
+    if (m_config->getNumLooks() == 0)
+        out += "  (none)\n";
+    return out;
+}
+
+}  // namespace comicpass
