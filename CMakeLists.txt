@@ -60,6 +60,7 @@ add_library(comicpass_lib
   src/gbuffer_reader.cpp
   src/pipeline.cpp
   src/frame_writer.cpp
+  src/batch.cpp
   src/kernel.cpp
   src/noise.cpp
   src/passes/flat.cpp

@@ -2,7 +2,10 @@
 // call; errors from anywhere below arrive here as comicpass::Error.
 #include "cli.h"
 
+#include <chrono>
 #include <csignal>
+#include <cstdlib>
+#include <thread>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -16,6 +19,7 @@
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/strutil.h>
 
+#include <comicpass/batch.h>
 #include <comicpass/color.h>
 #include <comicpass/error.h>
 #include <comicpass/frame_writer.h>
@@ -42,7 +46,13 @@ struct Options {
     std::string compression = "zip";
     bool keep_layers = false;
     bool masks = false;
-    int frame = 1;
+    int frame = -1;
+    std::string frames;
+    bool frames_clamp = false;
+    int jobs = 0;
+    bool keep_going = false;
+    bool skip_existing = false;
+    bool verbose = false;
     size_t max_pixels = GBufferFile::default_max_pixels;
     std::string ocio_config, working_space, param_space, output_space;
     std::string display, view, ocio_look;
@@ -182,7 +192,22 @@ man_text()
         { "--keep-layers", "EXR: also copy every input layer and the input "
                            "metadata." },
         { "--masks", "EXR: add a float channel masks.<pass> per pass." },
-        { "--frame N", "Frame number, for time-varying parameters." },
+        { "--frame N", "Frame number of a single input, for time-varying "
+                       "parameters; default the trailing digits of its name." },
+        { "--frames LIST", "Frames of a sequence, oiiotool style: 1-100, "
+                           "1-100x2, 1,5,10-20, 100-1. INPUT and OUTPUT are "
+                           "patterns: render.####.exr (# is 4 digits, @ is 1), "
+                           "render.%04d.exr, or render.1-100#.exr." },
+        { "--frames-clamp", "Drop requested frames past either end of the "
+                            "sequence instead of failing (farm chunks that "
+                            "overshoot)." },
+        { "--jobs N", "Frames processed at once; default one per core for "
+                      "sequences. --threads is per frame." },
+        { "--keep-going", "Report a bad frame and render the others; exit 1 "
+                          "at the end with a summary naming the failed frames." },
+        { "--skip-existing", "Leave frames whose output already exists (outputs "
+                             "are written atomically, so they are complete)." },
+        { "-v, --verbose", "Per-frame times and per-pass timings." },
         { "--max-pixels N", "Refuse inputs whose data window has more pixels." },
         { "--ocio-config FILE", "OpenColorIO config; default $OCIO, else the "
                                 "embedded config (Linear Rec.709, ACEScg, "
@@ -245,12 +270,84 @@ man_text()
     return out;
 }
 
+// Progress on stderr: a bar on a terminal, one line per frame otherwise
+// (farm logs), nothing with --quiet.
+class Progress {
+public:
+    Progress(int total, bool quiet, bool verbose)
+        : m_total(total)
+        , m_quiet(quiet)
+        , m_verbose(verbose)
+        , m_tty(::isatty(STDERR_FILENO))
+        , m_start(std::chrono::steady_clock::now())
+    {
+    }
+    void done(const FrameJob& job, const FrameReport& r, int n)
+    {
+        if (m_quiet)
+            return;
+        if (m_tty && !m_verbose)
+            return bar(n);
+        std::string line = format("comicpass: [{}/{}] frame {}: wrote {} ({:.2f} s)", n,
+                                  m_total, job.frame, job.output, r.seconds);
+        if (m_verbose)
+            for (const auto& [pass, secs] : r.pass_seconds)
+                line += format(" {} {:.3f}s", pass, secs);
+        print(line);
+    }
+    void skipped(const FrameJob& job, int n)
+    {
+        if (m_quiet)
+            return;
+        if (m_tty && !m_verbose)
+            return bar(n);
+        print(format("comicpass: [{}/{}] frame {}: {} exists, skipped", n, m_total, job.frame,
+                     job.output));
+    }
+    void failed(const FrameJob&, const std::string& error, int n)
+    {
+        // Errors are printed even with --quiet.
+        print("comicpass: " + error);
+        if (m_tty && !m_quiet && !m_verbose)
+            bar(n);
+    }
+    void finish()
+    {
+        if (m_tty && m_drawn)
+            std::cerr << "\n";
+    }
+
+private:
+    void print(const std::string& line)
+    {
+        if (m_tty && m_drawn)
+            std::cerr << "\r\033[K";
+        std::cerr << line << "\n";
+        m_drawn = false;
+    }
+    void bar(int n)
+    {
+        double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - m_start).count();
+        double fps = secs > 0 ? n / secs : 0;
+        int eta = fps > 0 ? int((m_total - n) / fps + 0.5) : 0;
+        const int width = 30;
+        int fill = m_total ? width * n / m_total : width;
+        std::cerr << format("\rcomicpass: [{}{}] {}/{} frames  {:.2f} fps  ETA {}:{:02d}",
+                            std::string(size_t(fill), '='), std::string(size_t(width - fill), ' '),
+                            n, m_total, fps, eta / 60, eta % 60)
+                  << std::flush;
+        m_drawn = true;
+    }
+    int m_total;
+    bool m_quiet, m_verbose, m_tty, m_drawn = false;
+    std::chrono::steady_clock::time_point m_start;
+};
+
 void
 on_signal(int sig)
 {
     // Only async-signal-safe calls: unlink and _exit.
-    if (const char* temp = current_temp_file())
-        ::unlink(temp);
+    remove_temp_files();
     ::_exit(128 + sig);
 }
 
@@ -263,13 +360,6 @@ split_assignment(const std::string& text, const char* flag)
     return { Strutil::strip(text.substr(0, eq)), text.substr(eq + 1) };
 }
 
-bool
-same_file(const std::string& a, const std::string& b)
-{
-    std::error_code ec;
-    return std::filesystem::exists(b, ec)
-           && std::filesystem::equivalent(a, b, ec);
-}
 
 int
 run(const Options& opt)
@@ -355,73 +445,90 @@ run(const Options& opt)
         std::cout << aovs_text(file, file.map_aovs(mapping_options));
         return 0;
     }
-
-    // Everything about the output is checked before any pixel is decoded.
     if (opt.output.empty())
         fail(ErrorKind::Usage, "no output given; expected -o FILE (.exr, "
                                ".png, .jpg, .tif) or -o - for stdout");
-    OutputOptions out;
-    out.path = opt.output;
-    out.data_type = opt.data_type == "float" ? OIIO::TypeFloat : OIIO::TypeHalf;
-    out.compression = opt.compression;
-    out.keep_layers = opt.keep_layers;
-    out.masks = opt.masks;
-    out.threads = opt.threads;
-    const std::string format_name = output_format_for(out.path);
-    if ((out.keep_layers || out.masks) && format_name != "openexr")
-        fail(ErrorKind::Usage, "-o {}: --keep-layers and --masks need an EXR "
-                               "output",
-             out.path);
-    if (out.path == "-") {
-        if (::isatty(STDOUT_FILENO))
-            fail(ErrorKind::Usage, "-o -: standard output is a terminal; "
-                                   "refusing to write binary EXR data to it "
-                                   "(redirect it to a file or a pipe)");
+
+    RenderSettings settings;
+    settings.passes = passes;
+    settings.params = &params;
+    settings.mapping = mapping_options;
+    settings.max_pixels = opt.max_pixels;
+    settings.output.data_type = opt.data_type == "float" ? OIIO::TypeFloat : OIIO::TypeHalf;
+    settings.output.compression = opt.compression;
+    settings.output.keep_layers = opt.keep_layers;
+    settings.output.masks = opt.masks;
+
+    // Frames to render. Everything about them is checked before any pixel
+    // is decoded.
+    const bool sequence = opt.input != "-"
+                          && (is_sequence_pattern(opt.input) || !opt.frames.empty());
+    std::vector<FrameJob> jobs;
+    if (sequence) {
+        jobs = expand_sequence(opt.input, opt.output, opt.frames, opt.frames_clamp,
+                               opt.keep_going);
     } else {
-        if (opt.input != "-" && same_file(opt.input, out.path))
-            fail(ErrorKind::Usage, "-o {}: is the input file; comicpass never "
-                                   "writes over its input",
-                 out.path);
-        std::string dir = OIIO::Filesystem::parent_path(out.path);
-        if (dir.empty())
-            dir = ".";
-        if (!OIIO::Filesystem::is_directory(dir))
-            fail(ErrorKind::Output, "{}: the output folder '{}' does not "
-                                    "exist",
-                 out.path, dir);
-        if (::access(dir.c_str(), W_OK) != 0)
-            fail(ErrorKind::Output, "{}: the output folder '{}' is not "
-                                    "writable: {}",
-                 out.path, dir, std::strerror(errno));
+        int frame = opt.frame >= 0 ? opt.frame
+                    : opt.input == "-" ? 1
+                                       : frame_number_from_name(opt.input);
+        jobs.push_back({ frame, opt.input, opt.output });
+    }
+    for (const FrameJob& job : jobs)
+        check_output_path(job.output, job.input, settings.output);
+
+    // Threads: CUE_THREADS on OpenCue hosts, else OpenImageIO's pool size
+    // (which follows OPENIMAGEIO_THREADS). Frames in flight share them.
+    int total = OIIO::get_int_attribute("threads", int(std::thread::hardware_concurrency()));
+    if (const char* cue = std::getenv("CUE_THREADS"))
+        total = std::max(1, std::atoi(cue));
+    int nframes = int(jobs.size());
+    int parallel = opt.jobs > 0 ? opt.jobs : std::min(nframes, std::max(1, total));
+    parallel = std::max(1, std::min(parallel, nframes));
+    settings.threads = opt.threads > 0 ? opt.threads : std::max(1, total / parallel);
+
+    if (!sequence) {
+        FrameReport report = render_frame(settings, color, jobs[0]);
+        if (!opt.quiet && jobs[0].output != "-") {
+            std::cerr << "comicpass: wrote " << jobs[0].output;
+            if (opt.verbose)
+                std::cerr << format(" in {:.3f} s", report.seconds);
+            std::cerr << "\n";
+            if (opt.verbose)
+                for (const auto& [pass, secs] : report.pass_seconds)
+                    std::cerr << format("comicpass:   {:<8} {:.3f} s (thread time)\n", pass, secs);
+        }
+        return 0;
     }
 
-    GBufferFile file = GBufferFile::open(opt.input, opt.max_pixels);
-    AovMapping mapping = file.map_aovs(mapping_options);
-    auto has = [&](Role r) { return mapping.has(r); };
-    std::vector<Role> required = pipeline.required_roles(has);
-    file.check_roles(mapping, required,
-                     [&](Role r) { return pipeline.needed_by(r, has); });
-    std::vector<Role> roles = required;
-    for (Role r : pipeline.optional_roles(has))
-        if (mapping.has(r))
-            roles.push_back(r);
-    GBuffer gbuffer = file.read(mapping, roles);
-    gbuffer.frame = opt.frame;
-    color.convert_inputs(gbuffer, opt.threads);
-
-    Frame frame = pipeline.run(gbuffer, opt.threads, color);
-    if (out.path == "-") {
-        std::vector<unsigned char> bytes = encode_exr(frame, file, out, color);
-        if (std::fwrite(bytes.data(), 1, bytes.size(), stdout) != bytes.size()
-            || std::fflush(stdout) != 0)
-            fail(ErrorKind::Output, "<stdout>: write failed: {}",
-                 std::strerror(errno));
-    } else {
-        write_frame(frame, file, out, color);
-        if (!opt.quiet)
-            std::cerr << "comicpass: wrote " << out.path << "\n";
+    Progress progress(nframes, opt.quiet, opt.verbose);
+    BatchObserver observer;
+    observer.frame_done = [&](const FrameJob& job, const FrameReport& r, int n, int) {
+        progress.done(job, r, n);
+    };
+    observer.frame_skipped = [&](const FrameJob& job, int n, int) { progress.skipped(job, n); };
+    observer.frame_failed = [&](const FrameJob& job, const std::string& error, int n, int) {
+        progress.failed(job, error, n);
+    };
+    BatchOptions batch;
+    batch.jobs = parallel;
+    batch.keep_going = opt.keep_going;
+    batch.skip_existing = opt.skip_existing;
+    BatchResult result = run_batch(settings, color, jobs, batch, observer);
+    progress.finish();
+    std::string summary = format("comicpass: {} frame{}: {} done, {} skipped, {} failed",
+                                 nframes, nframes == 1 ? "" : "s", result.done,
+                                 result.skipped, result.failed);
+    if (result.failed) {
+        std::vector<std::string> list;
+        for (int f : result.failed_frames)
+            list.push_back(std::to_string(f));
+        summary += " (frames " + Strutil::join(list, ", ") + ")";
     }
-    return 0;
+    int not_started = nframes - result.done - result.skipped - result.failed;
+    if (not_started > 0)
+        summary += format(", {} not started after the first failure", not_started);
+    std::cerr << summary << "\n";
+    return result.failed ? 1 : 0;
 }
 
 }  // namespace
@@ -457,7 +564,19 @@ run_cli(int argc, char** argv)
     app.add_flag("--keep-layers", opt.keep_layers,
                  "EXR: also copy the input layers and metadata");
     app.add_flag("--masks", opt.masks, "EXR: add masks.<pass> channels");
-    app.add_option("--frame", opt.frame, "Frame number");
+    app.add_option("--frame", opt.frame,
+                   "Frame number of a single input (default: from its name)");
+    app.add_option("--frames", opt.frames,
+                   "Frames of a sequence: 1-100, 1-100x2, 1,5,10-20, 100-1");
+    app.add_flag("--frames-clamp", opt.frames_clamp,
+                 "Drop requested frames past either end of the sequence");
+    app.add_option("--jobs", opt.jobs, "Frames processed at once (default: by cores)")
+        ->check(CLI::Range(1, 256));
+    app.add_flag("--keep-going", opt.keep_going,
+                 "Report bad frames and render the others (exit 1 at the end)");
+    app.add_flag("--skip-existing", opt.skip_existing,
+                 "Leave frames whose output exists (resume after a crash)");
+    app.add_flag("-v,--verbose", opt.verbose, "Per-frame and per-pass timings");
     app.add_option("--max-pixels", opt.max_pixels,
                    "Refuse inputs with more data-window pixels than this");
     app.add_option("--ocio-config", opt.ocio_config,

@@ -245,16 +245,50 @@ write_native(const NativeImage& img, const std::string& format_name,
              shown_name, out->geterror());
 }
 
-// The temporary file of the write in progress, removed by the signal
-// handler if the process is interrupted.
-std::atomic<const char*> g_temp_path { nullptr };
+// Temporary files of the writes in progress (several with --jobs), in
+// fixed slots so a signal handler can remove them without allocating.
+constexpr int temp_slots = 64;
+constexpr size_t temp_path_max = 4096;
+char g_temp_paths[temp_slots][temp_path_max];
+// 0: free, 1: claimed (path being copied), 2: holds a live temporary file.
+std::atomic<int> g_temp_state[temp_slots];
+
+class TempFileSlot {
+public:
+    explicit TempFileSlot(const std::string& path)
+    {
+        if (path.size() >= temp_path_max)
+            return;
+        for (int i = 0; i < temp_slots; ++i) {
+            int expected = 0;
+            if (g_temp_state[i].compare_exchange_strong(expected, 1)) {
+                std::memcpy(g_temp_paths[i], path.c_str(), path.size() + 1);
+                g_temp_state[i] = 2;
+                m_slot = i;
+                return;
+            }
+        }
+    }
+    ~TempFileSlot()
+    {
+        if (m_slot >= 0)
+            g_temp_state[m_slot] = 0;
+    }
+    TempFileSlot(const TempFileSlot&) = delete;
+    TempFileSlot& operator=(const TempFileSlot&) = delete;
+
+private:
+    int m_slot = -1;
+};
 
 }  // namespace
 
-const char*
-current_temp_file()
+void
+remove_temp_files()
 {
-    return g_temp_path.load();
+    for (int i = 0; i < temp_slots; ++i)
+        if (g_temp_state[i] == 2)
+            ::unlink(g_temp_paths[i]);
 }
 
 std::vector<unsigned char>
@@ -278,28 +312,24 @@ write_frame(const Frame& frame, const GBufferFile& input,
     // Same folder, so the final rename is atomic; hidden, so a half-written
     // file is never mistaken for a frame.
     std::string dir = Filesystem::parent_path(options.path);
+    static std::atomic<int> counter { 0 };
     std::string temp = (dir.empty() ? std::string() : dir + "/") + "."
                        + Filesystem::filename(options.path)
-                       + format(".comicpass-{}.tmp", ::getpid());
-    static std::string temp_holder;
-    temp_holder = temp;
-    g_temp_path = temp_holder.c_str();
+                       + format(".comicpass-{}-{}.tmp", ::getpid(), counter++);
+    TempFileSlot slot(temp);
     try {
         write_native(img, format_name, temp, nullptr, options.path);
     } catch (...) {
         Filesystem::remove(temp);
-        g_temp_path = nullptr;
         throw;
     }
     if (std::rename(temp.c_str(), options.path.c_str()) != 0) {
         int err = errno;
         Filesystem::remove(temp);
-        g_temp_path = nullptr;
         fail(ErrorKind::Output, "{}: could not move the finished file into "
                                 "place: {}",
              options.path, std::strerror(err));
     }
-    g_temp_path = nullptr;
 }
 
 }  // namespace comicpass

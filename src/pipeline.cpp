@@ -2,6 +2,8 @@
 #include <comicpass/pipeline.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 
 #include <OpenImageIO/parallel.h>
@@ -140,14 +142,20 @@ Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color)
     // on its own frame pixel, so the split cannot change the result.
     const int strip_rows = 16;
     const int strips = (dw.height() + strip_rows - 1) / strip_rows;
+    std::vector<std::atomic<int64_t>> nanos(m_passes.size());
     OIIO::parallel_for(
         0, strips,
         [&](int64_t s) {
             OIIO::ROI roi = dw;
             roi.ybegin = dw.ybegin + int(s) * strip_rows;
             roi.yend = std::min(roi.ybegin + strip_rows, dw.yend);
-            for (size_t i = 0; i < m_passes.size(); ++i)
+            for (size_t i = 0; i < m_passes.size(); ++i) {
+                auto t0 = std::chrono::steady_clock::now();
                 m_passes[i]->run(gbuffer, PassTarget { frame, int(i) }, roi);
+                nanos[i] += std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                std::chrono::steady_clock::now() - t0)
+                                .count();
+            }
             // Nothing non-finite leaves the pipeline.
             for (int y = roi.ybegin; y < roi.yend; ++y)
                 for (int x = roi.xbegin; x < roi.xend; ++x) {
@@ -158,6 +166,9 @@ Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color)
                 }
         },
         OIIO::paropt(threads, OIIO::paropt::SplitDir::Y, 1));
+    m_timings.clear();
+    for (size_t i = 0; i < m_passes.size(); ++i)
+        m_timings.emplace_back(m_names[i], double(nanos[i].load()) * 1e-9);
     return frame;
 }
 

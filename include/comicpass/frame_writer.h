@@ -33,9 +33,9 @@ std::string output_format_for(const std::string& path);
 void write_frame(const Frame& frame, const GBufferFile& input,
                  const OutputOptions& options, const ColorManagement& color);
 
-/// The temporary file being written right now, or nullptr; a signal
-/// handler removes it so an interrupted run leaves nothing behind.
-const char* current_temp_file();
+/// Remove the temporary files of every write in progress. Only
+/// async-signal-safe calls: a SIGINT/SIGTERM handler calls it.
+void remove_temp_files();
 
 /// Encode the frame as a complete EXR in memory (used for stdout).
 std::vector<unsigned char> encode_exr(const Frame& frame,

@@ -38,12 +38,19 @@ public:
     Frame run(const GBuffer& gbuffer, int threads,
               const ColorManagement& color = default_color_management());
 
+    /// Seconds each pass spent in the last run(), summed over threads.
+    const std::vector<std::pair<std::string, double>>& timings() const
+    {
+        return m_timings;
+    }
+
     /// The default pass list.
     static std::vector<std::string> default_passes();
 
 private:
     std::vector<std::string> m_names;
     std::vector<std::unique_ptr<Pass>> m_passes;
+    std::vector<std::pair<std::string, double>> m_timings;
 };
 
 }  // namespace comicpass

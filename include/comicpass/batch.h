@@ -1,0 +1,91 @@
+// comicpass: rendering frames, alone or as sequences in parallel.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <comicpass/color.h>
+#include <comicpass/frame_writer.h>
+#include <comicpass/gbuffer_reader.h>
+#include <comicpass/params.h>
+
+namespace comicpass {
+
+/// Everything resolved once per run and shared by every frame.
+struct RenderSettings {
+    std::vector<std::string> passes;
+    const ParamSet* params = nullptr;
+    MappingOptions mapping;
+    OutputOptions output;  ///< path is per frame
+    size_t max_pixels = GBufferFile::default_max_pixels;
+    int threads = 0;       ///< per frame
+};
+
+/// One frame of work.
+struct FrameJob {
+    int frame = 1;
+    std::string input;   ///< file, or "-" for stdin
+    std::string output;  ///< file, or "-" for stdout
+};
+
+/// How long one frame took, for progress and -v.
+struct FrameReport {
+    double seconds = 0;
+    std::vector<std::pair<std::string, double>> pass_seconds;
+};
+
+/// Check an output path before any work: extension, folder, not the
+/// input, not a terminal for "-". Throws Error.
+void check_output_path(const std::string& output, const std::string& input,
+                       const OutputOptions& options);
+
+/// Decode, run the passes and write one frame. Throws Error naming the
+/// file; never leaves a partial output.
+FrameReport render_frame(const RenderSettings& settings,
+                         const ColorManagement& color, const FrameJob& job);
+
+/// The frame number of a single file: trailing digits of its name
+/// ("shot.0042.exr" is 42), else 1.
+int frame_number_from_name(const std::string& path);
+
+/// True when `path` names a frame sequence (#, @, %0Nd, or a range).
+bool is_sequence_pattern(const std::string& path);
+
+/// Expand input and output patterns over `frames` (oiiotool syntax:
+/// "1-100", "1-100x2", "1,5,10-20", "100-1"; empty: the range in the
+/// input pattern, else the frames found on disk). Missing input frames are
+/// an error listing them, unless `clamp` drops frames past either end of
+/// what exists (farm chunks that overshoot) or `keep_missing` keeps them
+/// (to be reported as failures by --keep-going).
+std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
+                                      const std::string& output_pattern,
+                                      const std::string& frames, bool clamp,
+                                      bool keep_missing);
+
+struct BatchOptions {
+    int jobs = 1;               ///< frames in flight
+    bool keep_going = false;    ///< report bad frames and carry on
+    bool skip_existing = false; ///< leave finished outputs alone
+};
+
+struct BatchResult {
+    int done = 0, skipped = 0, failed = 0;
+    std::vector<int> failed_frames;
+};
+
+/// Events for progress display.
+struct BatchObserver {
+    std::function<void(const FrameJob&, const FrameReport&, int finished, int total)> frame_done;
+    std::function<void(const FrameJob&, int finished, int total)> frame_skipped;
+    std::function<void(const FrameJob&, const std::string& error, int finished, int total)> frame_failed;
+};
+
+/// Render `jobs` with up to `options.jobs` frames at once. Without
+/// keep_going the first failure stops new frames from starting; frames in
+/// flight finish (each is written whole or not at all).
+BatchResult run_batch(const RenderSettings& settings, const ColorManagement& color,
+                      const std::vector<FrameJob>& jobs, const BatchOptions& options,
+                      const BatchObserver& observer);
+
+}  // namespace comicpass

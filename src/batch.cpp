@@ -1,0 +1,301 @@
+// comicpass: frames alone and in sequences.
+#include <comicpass/batch.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+#include <regex>
+#include <thread>
+#include <unistd.h>
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/strutil.h>
+
+#include <comicpass/error.h>
+#include <comicpass/pipeline.h>
+
+namespace comicpass {
+
+using OIIO::Strutil::fmt::format;
+namespace Filesystem = OIIO::Filesystem;
+namespace Strutil = OIIO::Strutil;
+
+namespace {
+
+bool
+same_file(const std::string& a, const std::string& b)
+{
+    std::error_code ec;
+    return std::filesystem::exists(b, ec) && std::filesystem::equivalent(a, b, ec);
+}
+
+}  // namespace
+
+void
+check_output_path(const std::string& output, const std::string& input,
+                  const OutputOptions& options)
+{
+    const std::string format_name = output_format_for(output);
+    if ((options.keep_layers || options.masks) && format_name != "openexr")
+        fail(ErrorKind::Usage, "-o {}: --keep-layers and --masks need an EXR output",
+             output);
+    if (output == "-") {
+        if (::isatty(STDOUT_FILENO))
+            fail(ErrorKind::Usage, "-o -: standard output is a terminal; refusing to "
+                                   "write binary EXR data to it (redirect it to a "
+                                   "file or a pipe)");
+        return;
+    }
+    if (input != "-" && same_file(input, output))
+        fail(ErrorKind::Usage, "-o {}: is the input file; comicpass never writes over "
+                               "its input",
+             output);
+    std::string dir = Filesystem::parent_path(output);
+    if (dir.empty())
+        dir = ".";
+    if (!Filesystem::is_directory(dir))
+        fail(ErrorKind::Output, "{}: the output folder '{}' does not exist", output, dir);
+    if (::access(dir.c_str(), W_OK) != 0)
+        fail(ErrorKind::Output, "{}: the output folder '{}' is not writable: {}", output,
+             dir, std::strerror(errno));
+}
+
+FrameReport
+render_frame(const RenderSettings& settings, const ColorManagement& color,
+             const FrameJob& job)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    // Each frame builds its own passes: prepare() state is per frame, so
+    // frames in flight never share it.
+    Pipeline pipeline(settings.passes, *settings.params);
+    GBufferFile file = GBufferFile::open(job.input, settings.max_pixels);
+    AovMapping mapping = file.map_aovs(settings.mapping);
+    auto has = [&](Role r) { return mapping.has(r); };
+    std::vector<Role> roles = pipeline.required_roles(has);
+    file.check_roles(mapping, roles, [&](Role r) { return pipeline.needed_by(r, has); });
+    for (Role r : pipeline.optional_roles(has))
+        if (mapping.has(r))
+            roles.push_back(r);
+    GBuffer gbuffer = file.read(mapping, roles);
+    gbuffer.frame = job.frame;
+    color.convert_inputs(gbuffer, settings.threads);
+
+    Frame frame = pipeline.run(gbuffer, settings.threads, color);
+    OutputOptions out = settings.output;
+    out.path = job.output;
+    out.threads = settings.threads;
+    if (job.output == "-") {
+        std::vector<unsigned char> bytes = encode_exr(frame, file, out, color);
+        if (std::fwrite(bytes.data(), 1, bytes.size(), stdout) != bytes.size()
+            || std::fflush(stdout) != 0)
+            fail(ErrorKind::Output, "<stdout>: write failed: {}", std::strerror(errno));
+    } else {
+        write_frame(frame, file, out, color);
+    }
+    FrameReport report;
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    report.pass_seconds = pipeline.timings();
+    return report;
+}
+
+int
+frame_number_from_name(const std::string& path)
+{
+    static const std::regex trailing("([0-9]+)[^0-9/]*$");
+    std::smatch m;
+    std::string stem = Filesystem::filename(path);
+    if (std::regex_search(stem, m, trailing) && m[1].length() <= 9)
+        return std::stoi(m[1].str());
+    return 1;
+}
+
+namespace {
+
+// oiiotool's frame tokens: #### (4 digits), @ (1 digit each), %0Nd, with an
+// optional range before them ("render.1-100#.exr").
+const std::regex&
+frame_token()
+{
+    static const std::regex re("(-?[0-9]+(-[0-9]+)?([xy]-?[0-9]+)?(,[-0-9xy]+)*)?(#+|@+|%0?[0-9]*d)");
+    return re;
+}
+
+// A lone # is four digits, as in oiiotool; a run of several (####, the
+// way Nuke, Houdini and Blender users write it) is one digit per #, not
+// oiiotool's 4 per #, which would pad to 16 digits.
+std::string
+normalise_hashes(const std::string& pattern)
+{
+    static const std::regex run("##+");
+    std::string out;
+    std::sregex_iterator it(pattern.begin(), pattern.end(), run), end;
+    size_t last = 0;
+    for (; it != end; ++it) {
+        out += pattern.substr(last, size_t(it->position()) - last);
+        out += std::string(size_t(it->length()), '@');
+        last = size_t(it->position() + it->length());
+    }
+    return out + pattern.substr(last);
+}
+
+}  // namespace
+
+bool
+is_sequence_pattern(const std::string& path)
+{
+    std::string name = Filesystem::filename(path);
+    std::smatch m;
+    return std::regex_search(name, m, frame_token());
+}
+
+std::vector<FrameJob>
+expand_sequence(const std::string& input_pattern, const std::string& output_pattern,
+                const std::string& frames, bool clamp, bool keep_missing)
+{
+    std::string in_fmt, in_range, out_fmt, out_range;
+    if (!Filesystem::parse_pattern(normalise_hashes(input_pattern).c_str(), 0, in_fmt, in_range))
+        fail(ErrorKind::Usage, "{}: not a frame-sequence pattern; expected for example "
+                               "render.####.exr or render.%04d.exr",
+             input_pattern);
+    if (output_pattern == "-")
+        fail(ErrorKind::Usage, "-o -: a sequence cannot be written to stdout; give an "
+                               "output pattern such as comic.####.png");
+    if (!is_sequence_pattern(output_pattern)
+        || !Filesystem::parse_pattern(normalise_hashes(output_pattern).c_str(), 0, out_fmt,
+                                      out_range))
+        fail(ErrorKind::Usage, "-o {}: the input is a sequence ({}), so the output "
+                               "needs a frame token too, such as comic.####.png",
+             output_pattern, input_pattern);
+
+    std::vector<int> numbers;
+    std::string spec = !frames.empty() ? frames : in_range;
+    if (!spec.empty()) {
+        if (!Filesystem::enumerate_sequence(spec, numbers))
+            fail(ErrorKind::Usage, "--frames {}: not a frame list; expected forms such "
+                                   "as 1-100, 1-100x2, 1,5,10-20 or 100-1",
+                 spec);
+    } else {
+        std::vector<std::string> found;
+        if (!Filesystem::scan_for_matching_filenames(in_fmt, numbers, found) || numbers.empty())
+            fail(ErrorKind::Input, "{}: no frames of this sequence exist (looked for {})",
+                 input_pattern, in_fmt);
+    }
+    std::vector<std::string> inputs, outputs;
+    Filesystem::enumerate_file_sequence(in_fmt, numbers, inputs);
+    Filesystem::enumerate_file_sequence(out_fmt, numbers, outputs);
+
+    std::vector<FrameJob> jobs;
+    std::vector<int> missing;
+    for (size_t i = 0; i < numbers.size(); ++i) {
+        if (!Filesystem::exists(inputs[i]))
+            missing.push_back(numbers[i]);
+        jobs.push_back({ numbers[i], inputs[i], outputs[i] });
+    }
+    if (clamp && !missing.empty()) {
+        // Drop frames past either end of what exists: a farm chunk such as
+        // OpenCue's last one may overshoot the shot.
+        int lo = INT32_MAX, hi = INT32_MIN;
+        for (const FrameJob& j : jobs)
+            if (Filesystem::exists(j.input)) {
+                lo = std::min(lo, j.frame);
+                hi = std::max(hi, j.frame);
+            }
+        jobs.erase(std::remove_if(jobs.begin(), jobs.end(),
+                                  [&](const FrameJob& j) { return j.frame < lo || j.frame > hi; }),
+                   jobs.end());
+        missing.erase(std::remove_if(missing.begin(), missing.end(),
+                                     [&](int f) { return f < lo || f > hi; }),
+                      missing.end());
+        if (jobs.empty())
+            fail(ErrorKind::Input, "{}: none of the requested frames ({}) exist",
+                 input_pattern, spec.empty() ? "all" : spec);
+    }
+    if (!missing.empty() && !keep_missing) {
+        std::vector<std::string> list;
+        for (int f : missing)
+            list.push_back(std::to_string(f));
+        fail(ErrorKind::Input, "{}: {} of {} requested frames are missing: {} (nothing "
+                               "was rendered; --keep-going renders the others, "
+                               "--frames-clamp drops frames past the ends)",
+             input_pattern, missing.size(), numbers.size(), Strutil::join(list, ", "));
+    }
+    return jobs;
+}
+
+BatchResult
+run_batch(const RenderSettings& settings, const ColorManagement& color,
+          const std::vector<FrameJob>& jobs, const BatchOptions& options,
+          const BatchObserver& observer)
+{
+    BatchResult result;
+    std::mutex mutex;  // guards result and the observer calls
+    std::atomic<size_t> next { 0 };
+    std::atomic<bool> stop { false };
+    const int total = int(jobs.size());
+    int finished = 0;
+
+    auto worker = [&] {
+        for (;;) {
+            if (stop)
+                return;
+            size_t i = next++;
+            if (i >= jobs.size())
+                return;
+            const FrameJob& job = jobs[i];
+            if (options.skip_existing && job.output != "-" && Filesystem::exists(job.output)) {
+                std::lock_guard<std::mutex> lock(mutex);
+                ++result.skipped;
+                ++finished;
+                if (observer.frame_skipped)
+                    observer.frame_skipped(job, finished, total);
+                continue;
+            }
+            try {
+                FrameReport report = render_frame(settings, color, job);
+                std::lock_guard<std::mutex> lock(mutex);
+                ++result.done;
+                ++finished;
+                if (observer.frame_done)
+                    observer.frame_done(job, report, finished, total);
+            } catch (const Error& e) {
+                std::lock_guard<std::mutex> lock(mutex);
+                ++result.failed;
+                ++finished;
+                result.failed_frames.push_back(job.frame);
+                if (observer.frame_failed)
+                    observer.frame_failed(job, e.what(), finished, total);
+                if (!options.keep_going)
+                    stop = true;
+            } catch (const std::exception& e) {
+                std::lock_guard<std::mutex> lock(mutex);
+                ++result.failed;
+                ++finished;
+                result.failed_frames.push_back(job.frame);
+                if (observer.frame_failed)
+                    observer.frame_failed(job, format("{}: {}", job.input, e.what()), finished,
+                                          total);
+                if (!options.keep_going)
+                    stop = true;
+            }
+        }
+    };
+    const int n = std::max(1, std::min(options.jobs, total));
+    if (n == 1) {
+        worker();
+    } else {
+        std::vector<std::thread> threads;
+        for (int t = 0; t < n; ++t)
+            threads.emplace_back(worker);
+        for (std::thread& t : threads)
+            t.join();
+    }
+    std::sort(result.failed_frames.begin(), result.failed_frames.end());
+    return result;
+}
+
+}  // namespace comicpass
