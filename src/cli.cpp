@@ -527,7 +527,8 @@ run(const Options& opt)
     int not_started = nframes - result.done - result.skipped - result.failed;
     if (not_started > 0)
         summary += format(", {} not started after the first failure", not_started);
-    std::cerr << summary << "\n";
+    if (!opt.quiet || result.failed)
+        std::cerr << summary << "\n";
     return result.failed ? 1 : 0;
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <unistd.h>
 
 #include <Imath/half.h>
@@ -71,6 +72,28 @@ put_sample(unsigned char* dst, OIIO::TypeDesc fmt, float v)
         break;
     default: break;
     }
+}
+
+// OpenEXR stamps files with the current time unless told otherwise, which
+// would make two runs differ. Use the input's own date: its DateTime, or
+// Blender's "Date", else none at all ("" would still be stamped, so the
+// input file's modification time stands in).
+std::string
+reproducible_datetime(const GBufferFile& input)
+{
+    const OIIO::ImageSpec& in = input.spec(0);
+    std::string dt = in.get_string_attribute("DateTime");
+    if (dt.empty())
+        dt = Strutil::replace(in.get_string_attribute("Date"), "/", ":", true);
+    if (dt.empty() && input.name() != "<stdin>") {
+        std::time_t t = Filesystem::last_write_time(input.name());
+        char buf[32];
+        std::tm tm {};
+        gmtime_r(&t, &tm);
+        std::strftime(buf, sizeof(buf), "%Y:%m:%d %H:%M:%S", &tm);
+        dt = buf;
+    }
+    return dt.empty() ? "1970:01:01 00:00:00" : dt;
 }
 
 // Scene-linear EXR: the data window, RGBA, masks, and the kept layers.
@@ -139,6 +162,7 @@ build_exr(const Frame& frame, const GBufferFile& input,
     spec.attribute("compression", options.compression);
     spec.attribute("Software", "comicpass " COMICPASS_VERSION);
     spec.attribute("oiio:ColorSpace", color.output_space());
+    spec.attribute("DateTime", reproducible_datetime(input));
 
     const size_t pixel_bytes = spec.pixel_bytes(true);
     const size_t npix = size_t(dw.npixels());

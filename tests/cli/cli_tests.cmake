@@ -167,3 +167,35 @@ cli_test(bad_ocio_config 2 "--ocio-config nope\\.ocio: not a usable OpenColorIO 
 cli_test(ocio_look_and_rec1886 0 "wrote look\\.png" ${SHAPES} --ocio-look "Ink Contrast"
          --display "Rec.1886 / Rec.709 - Display" -o look.png)
 cli_test(output_space_acescg 0 "wrote acescg\\.exr" ${SHAPES} --output-space ACEScg -o acescg.exr)
+
+# Sequences and farms.
+add_test(NAME cli.sequence_resume_and_signals
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sequence.sh
+                 $<TARGET_FILE:comicpass> ${SHAPES} ${WIDE})
+find_program(NODE_EXECUTABLE NAMES node nodejs)
+if(NODE_EXECUTABLE)
+  add_test(NAME farm.flamenco_job_compiler
+           COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/farm/test_flamenco.js
+                   ${PROJECT_SOURCE_DIR}/farm/comicpass.js)
+else()
+  message(STATUS "node not found: the Flamenco job compiler test is skipped")
+endif()
+file(MAKE_DIRECTORY ${FIXTURES}/seq)
+foreach(f 1 2 3 5)
+  file(COPY_FILE ${PROJECT_SOURCE_DIR}/testdata/blender/shapes.exr ${FIXTURES}/seq/s.000${f}.exr)
+endforeach()
+cli_test(seq_missing_frames 1 "seq/s\\.####\\.exr: 2 of 6 requested frames are missing: 4, 6 \\(nothing was rendered"
+         NO_OUTPUT seq/c.0001.png "seq/s.####.exr" --frames 1-6 -o "seq/c.####.png")
+cli_test(seq_keep_going 1 "seq/s\\.0004\\.exr: no such file.*6 frames: 4 done, 0 skipped, 2 failed \\(frames 4, 6\\)"
+         "seq/s.####.exr" --frames 1-6 --keep-going -o "seq/k.####.png")
+cli_test(seq_clamp 0 "1 frame: 1 done, 0 skipped, 0 failed"
+         "seq/s.#.exr" --frames 5-9 --frames-clamp -o seq/cl.%04d.png)
+cli_test(seq_step_and_reverse 0 "\\[1/2\\] frame 5.*\\[2/2\\] frame 1"
+         seq/s.@@@@.exr --frames 5-1x4 --jobs 1 -o "seq/r.####.exr")
+cli_test(seq_range_in_pattern 0 "3 frames: 3 done" "seq/s.1-3#.exr" -o "seq/p.####.png")
+cli_test(seq_scan_disk 0 "4 frames: 4 done" "seq/s.####.exr" -o "seq/d.####.png")
+cli_test(seq_output_needs_token 2 "the input is a sequence \\(seq/s\\.####\\.exr\\), so the output needs a frame token"
+         "seq/s.####.exr" -o seq/one.png)
+cli_test(seq_bad_frames 2 "--frames 1-x: not a frame list; expected forms such as 1-100, 1-100x2, 1,5,10-20 or 100-1"
+         "seq/s.####.exr" --frames 1-x -o "seq/b.####.png")
+cli_test(seq_to_stdout 2 "a sequence cannot be written to stdout" "seq/s.####.exr" -o -)
