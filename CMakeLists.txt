@@ -12,6 +12,7 @@ endif()
 include(GNUInstallDirs)
 option(COMICPASS_BUILD_TESTS "Build the test suite" ON)
 option(COMICPASS_BUILD_BENCH "Build the Google Benchmark targets" ON)
+option(COMICPASS_FUZZ "Build the libFuzzer target (needs clang)" OFF)
 
 find_package(OpenImageIO 2.4 CONFIG REQUIRED)
 # Debian's OpenImageIO config names OpenCV's include folder, which exists

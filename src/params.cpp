@@ -227,7 +227,7 @@ ParamDef::check(const ParamValue& value, const std::string& source) const
         return value;
     }
     case ParamType::Float: {
-        float v;
+        float v = 0.0f;
         if (std::holds_alternative<float>(value))
             v = std::get<float>(value);
         else if (std::holds_alternative<int>(value))

@@ -44,3 +44,7 @@ function(cli_test name rc regex)
 endfunction()
 
 include(cli/cli_tests.cmake)
+
+if(COMICPASS_FUZZ)
+  add_subdirectory(fuzz)
+endif()
