@@ -34,6 +34,40 @@ same_file(const std::string& a, const std::string& b)
     return std::filesystem::exists(b, ec) && std::filesystem::equivalent(a, b, ec);
 }
 
+// MemAvailable from /proc/meminfo, or 0 when unknown.
+uint64_t
+available_memory()
+{
+    FILE* f = std::fopen("/proc/meminfo", "r");
+    if (!f)
+        return 0;
+    char line[256];
+    uint64_t kb = 0;
+    while (std::fgets(line, sizeof(line), f))
+        if (std::sscanf(line, "MemAvailable: %lu kB", &kb) == 1)
+            break;
+    std::fclose(f);
+    return kb * 1024;
+}
+
+// Refuse politely, before allocating, a frame that cannot fit.
+void
+check_memory(const GBufferFile& file, const std::vector<Role>& roles, size_t passes)
+{
+    const OIIO::ImageSpec& spec = file.spec(0);
+    const uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
+    uint64_t floats = 4 + passes;  // the frame and its masks
+    for (Role r : roles)
+        floats += uint64_t(role_channel_count(r));
+    const uint64_t need = pixels * floats * sizeof(float) * 5 / 4;  // + output buffers
+    const uint64_t have = available_memory();
+    if (have && need > have)
+        fail(ErrorKind::Input, "{}: a {}x{} frame needs about {:.1f} GiB to process, but only "
+                               "{:.1f} GiB of memory is available",
+             file.name(), spec.width, spec.height, double(need) / (1 << 30),
+             double(have) / (1 << 30));
+}
+
 }  // namespace
 
 void
@@ -81,6 +115,7 @@ render_frame(const RenderSettings& settings, const ColorManagement& color,
     for (Role r : pipeline.optional_roles(has))
         if (mapping.has(r))
             roles.push_back(r);
+    check_memory(file, roles, settings.passes.size());
     GBuffer gbuffer = file.read(mapping, roles);
     gbuffer.frame = job.frame;
     color.convert_inputs(gbuffer, settings.threads);

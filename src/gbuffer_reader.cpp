@@ -62,6 +62,74 @@ check_magic(const std::string& name, const unsigned char* b, size_t n)
              name, hex_bytes(b, std::min<size_t>(n, 4)), sniff_format(b, n));
 }
 
+// A header string fit for a one-line message: printable ASCII, clipped.
+std::string
+printable(const std::string& s)
+{
+    std::string out;
+    for (char c : s.substr(0, 40))
+        out += (c >= 32 && c < 127) ? c : '?';
+    return s.size() > 40 ? out + "..." : out;
+}
+
+// Walk the EXR header's attribute list and check every declared size
+// against the bytes that exist, before OpenEXR allocates anything: a corrupt
+// size field would otherwise make it allocate gigabytes for one attribute.
+// `read(offset, n, dst)` returns the bytes it could read.
+void
+check_header_sizes(const std::string& name, uint64_t total,
+                   const std::function<size_t(uint64_t, size_t, char*)>& read)
+{
+    char version[4];
+    if (read(4, 4, version) != 4)
+        return;  // OpenEXR reports the truncation itself
+    const bool multipart = (uint8_t(version[1]) & 0x10) != 0;
+    uint64_t pos = 8;
+    auto read_string = [&](std::string& out) {
+        out.clear();
+        char c;
+        while (read(pos, 1, &c) == 1) {
+            ++pos;
+            if (c == 0)
+                return true;
+            if (out.size() > 255)
+                fail(ErrorKind::Input, "{}: damaged EXR header: an attribute name or type "
+                                       "runs past 255 characters",
+                     name);
+            out += c;
+        }
+        return false;
+    };
+    for (int part = 0;; ++part) {
+        std::string attr, type;
+        int attributes = 0;
+        for (;;) {
+            if (!read_string(attr))
+                return;  // truncated: OpenEXR says so
+            if (attr.empty())
+                break;
+            if (!read_string(type))
+                return;
+            int32_t size = 0;
+            if (read(pos, 4, reinterpret_cast<char*>(&size)) != 4)
+                return;
+            pos += 4;
+            if (size < 0 || uint64_t(size) > total - std::min(total, pos))
+                fail(ErrorKind::Input,
+                     "{}: damaged EXR header: attribute '{}' ({}) claims {} bytes, but "
+                     "only {} bytes of the file are left",
+                     name, printable(attr), printable(type), size,
+                     total - std::min(total, pos));
+            pos += uint64_t(size);
+            ++attributes;
+        }
+        // Single-part files have one header; multi-part ones end with an
+        // empty header.
+        if (!multipart || attributes == 0)
+            return;
+    }
+}
+
 // Canonical component order inside a layer.
 int
 component_rank(const std::string& c)
@@ -133,8 +201,19 @@ GBufferFile::open(const std::string& path, size_t max_pixels)
              std::strerror(errno));
     unsigned char head[8] = {};
     size_t n = std::fread(head, 1, sizeof(head), f);
+    try {
+        check_magic(path, head, n);
+        uint64_t total = Filesystem::file_size(path);
+        check_header_sizes(path, total, [&](uint64_t offset, size_t count, char* dst) {
+            if (fseeko(f, off_t(offset), SEEK_SET) != 0)
+                return size_t(0);
+            return std::fread(dst, 1, count, f);
+        });
+    } catch (...) {
+        std::fclose(f);
+        throw;
+    }
     std::fclose(f);
-    check_magic(path, head, n);
 
     GBufferFile file;
     file.m_name = path;
@@ -151,6 +230,13 @@ GBufferFile::open_memory(const std::string& name,
                          std::vector<unsigned char> bytes, size_t max_pixels)
 {
     check_magic(name, bytes.data(), bytes.size());
+    check_header_sizes(name, bytes.size(), [&](uint64_t offset, size_t count, char* dst) {
+        if (offset >= bytes.size())
+            return size_t(0);
+        size_t n = std::min<size_t>(count, bytes.size() - size_t(offset));
+        std::memcpy(dst, bytes.data() + offset, n);
+        return n;
+    });
     GBufferFile file;
     file.m_name = name;
     file.m_bytes = std::move(bytes);

@@ -1,6 +1,7 @@
 // comicpass tests: write the fixture files the command-line tests read.
 // usage: comicpass_make_fixtures DIR BLENDER_EXR
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -9,6 +10,7 @@
 
 #include <OpenImageIO/deepdata.h>
 #include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
 #include "synthetic.h"
@@ -133,6 +135,103 @@ main(int argc, char** argv)
         out->write_image(OIIO::TypeUInt8, px.data());
         out->close();
         std::rename(at("png.tmp").c_str(), at("png_named.exr").c_str());
+    }
+    // A JPEG named .exr.
+    {
+        OIIO::ImageSpec spec(8, 8, 3, OIIO::TypeUInt8);
+        std::vector<unsigned char> px(8 * 8 * 3, 90);
+        auto out = OIIO::ImageOutput::create("jpeg");
+        out->open(at("jpg.tmp"), spec);
+        out->write_image(OIIO::TypeUInt8, px.data());
+        out->close();
+        std::rename(at("jpg.tmp").c_str(), at("jpeg_named.exr").c_str());
+    }
+    // A crop: the data window inside the display window.
+    {
+        GBuffer full = render(sphere_scene(), 64, 48);
+        GBuffer crop(OIIO::ROI(10, 50, 8, 40), full.display_window());
+        for (Role r : all_roles()) {
+            RolePlane& p = crop.allocate(r);
+            for (int y = 8; y < 40; ++y)
+                for (int x = 10; x < 50; ++x)
+                    for (int c = 0; c < p.channels; ++c)
+                        p.pixels[size_t(((y - 8) * 40 + (x - 10)) * p.channels + c)]
+                            = full.at(r, x, y)[c];
+        }
+        write_exr(crop, at("sphere_crop.exr"), {});
+    }
+    // Parts of different sizes: the albedo part is smaller than the rest.
+    {
+        write_exr(sphere, at("parts_a.exr"), { "blender", true });
+        GBuffer small = render(sphere_scene(), 32, 24);
+        Layout l { "blender", true };
+        // Rebuild: every part from `sphere` except DiffCol from `small`.
+        std::vector<OIIO::ImageSpec> specs;
+        std::vector<std::vector<float>> pixels;
+        auto add_part = [&](const GBuffer& gb, Role role, const std::string& name,
+                            std::vector<std::string> chans) {
+            OIIO::ImageSpec spec(gb.width(), gb.height(), int(chans.size()), OIIO::TypeFloat);
+            spec.channelnames = chans;
+            // Parts share the display window; only the data windows differ.
+            spec.full_width = sphere.width();
+            spec.full_height = sphere.height();
+            spec.attribute("oiio:subimagename", name);
+            specs.push_back(spec);
+            pixels.push_back(gb.plane(role).pixels);
+        };
+        add_part(sphere, Role::Position, "ViewLayer.Position", { "X", "Y", "Z" });
+        add_part(sphere, Role::Normal, "ViewLayer.Normal", { "X", "Y", "Z" });
+        add_part(small, Role::Albedo, "ViewLayer.DiffCol", { "R", "G", "B" });
+        auto out = OIIO::ImageOutput::create(at("mismatched_parts.exr"));
+        if (!out->open(at("mismatched_parts.exr"), int(specs.size()), specs.data()))
+            std::cerr << "mismatched_parts.exr: " << out->geterror() << "\n";
+        for (size_t i = 0; i < specs.size(); ++i) {
+            if (i)
+                out->open(at("mismatched_parts.exr"), specs[i], OIIO::ImageOutput::AppendSubimage);
+            out->write_image(OIIO::TypeFloat, pixels[i].data());
+        }
+        out->close();
+        (void)l;
+    }
+    // Headers patched after writing: a data window of 10^10 pixels, and an
+    // inverted one (xMax < xMin).
+    {
+        std::string bytes = read_bytes(at("sphere_blender.exr"));
+        size_t at_dw = bytes.find(std::string("dataWindow\0box2i\0", 17));
+        if (at_dw != std::string::npos) {
+            size_t box = at_dw + 17 + 4;  // after name, type and size
+            std::string huge = bytes;
+            int32_t big[4] = { 0, 0, 99999, 99999 };
+            std::memcpy(&huge[box], big, sizeof(big));
+            write_bytes("huge_window.exr", huge);
+            std::string inv = bytes;
+            int32_t bad[4] = { 50, 0, 10, 47 };
+            std::memcpy(&inv[box], bad, sizeof(bad));
+            write_bytes("inverted_window.exr", inv);
+        }
+    }
+    // A MIP-mapped tiled file (as maketx writes): the top level is used.
+    {
+        GBuffer gb = render(sphere_scene(), 64, 64);
+        OIIO::ImageSpec spec(64, 64, 3, OIIO::TypeFloat);
+        spec.channelnames = { "ViewLayer.DiffCol.R", "ViewLayer.DiffCol.G", "ViewLayer.DiffCol.B" };
+        std::vector<float> albedo = gb.plane(Role::Albedo).pixels;
+        OIIO::ImageBuf buf(spec, albedo.data());
+        OIIO::ImageSpec config;
+        config.tile_width = config.tile_height = 16;
+        config.attribute("maketx:filtername", "box");
+        OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, buf,
+                                         at("mipmapped.exr"), config);
+    }
+    // Luminance/chroma channels (Y, RY, BY), as some cameras write.
+    {
+        OIIO::ImageSpec spec(16, 16, 3, OIIO::TypeHalf);
+        spec.channelnames = { "Y", "RY", "BY" };
+        std::vector<float> px(16 * 16 * 3, 0.5f);
+        auto out = OIIO::ImageOutput::create(at("luma_chroma.exr"));
+        out->open(at("luma_chroma.exr"), spec);
+        out->write_image(OIIO::TypeFloat, px.data());
+        out->close();
     }
     OIIO::Filesystem::create_directory(at("a_directory.exr"));
     OIIO::Filesystem::create_directory(at("readonly"));

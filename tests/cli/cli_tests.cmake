@@ -49,7 +49,7 @@ cli_test(empty_file 1 "comicpass: empty\\.exr: the file is empty \\(0 bytes\\)"
          NO_OUTPUT o3.png empty.exr -o o3.png)
 cli_test(magic_only 1 "comicpass: magic_only\\.exr: not a readable OpenEXR file"
          NO_OUTPUT o4.png magic_only.exr -o o4.png)
-cli_test(header_truncated 1 "comicpass: header_truncated\\.exr: not a readable OpenEXR file"
+cli_test(header_truncated 1 "comicpass: header_truncated\\.exr: (not a readable OpenEXR file|damaged EXR header: attribute 'channels' \\(chlist\\) claims 1154 bytes, but only 32 bytes of the file are left)"
          NO_OUTPUT o5.png header_truncated.exr -o o5.png)
 cli_test(pixels_truncated 1 "comicpass: pixels_truncated\\.exr: could not decode rows"
          NO_OUTPUT o6.png pixels_truncated.exr -o o6.png)
@@ -199,3 +199,44 @@ cli_test(seq_output_needs_token 2 "the input is a sequence \\(seq/s\\.####\\.exr
 cli_test(seq_bad_frames 2 "--frames 1-x: not a frame list; expected forms such as 1-100, 1-100x2, 1,5,10-20 or 100-1"
          "seq/s.####.exr" --frames 1-x -o "seq/b.####.png")
 cli_test(seq_to_stdout 2 "a sequence cannot be written to stdout" "seq/s.####.exr" -o -)
+
+# More of the bad-input corpus (the fixtures come from make_fixtures.cpp).
+cli_test(jpeg_named_exr 1 "comicpass: jpeg_named\\.exr: not an OpenEXR file: expected the EXR magic number 76 2f 31 01, found ff d8 ff e0 \\(a JPEG image\\)"
+         NO_OUTPUT o50.png jpeg_named.exr -o o50.png)
+cli_test(mismatched_parts 1 "comicpass: mismatched_parts\\.exr: parts [0-9] and [0-9] have different data windows \\(32x24\\+0\\+0 and 64x48\\+0\\+0\\)"
+         NO_OUTPUT o51.png mismatched_parts.exr --passes flat,outline -o o51.png)
+cli_test(huge_window 1 "comicpass: huge_window\\.exr: (not a readable OpenEXR file|part 0 claims a data window)"
+         NO_OUTPUT o52.png huge_window.exr -o o52.png)
+cli_test(inverted_window 1 "comicpass: inverted_window\\.exr: not a readable OpenEXR file.*Invalid data window"
+         NO_OUTPUT o53.png inverted_window.exr -o o53.png)
+cli_test(mipmapped 0 "wrote out_mip\\.png" mipmapped.exr --passes flat -o out_mip.png)
+cli_test(crop_window 0 "wrote out_crop\\.exr" sphere_crop.exr -o out_crop.exr)
+cli_test(luma_chroma 1 "comicpass: luma_chroma\\.exr: missing 3 AOVs.*the file has layers: <root>"
+         NO_OUTPUT o54.png luma_chroma.exr -o o54.png)
+cli_test(damaged_attribute_size 1 "damaged EXR header: attribute .* claims 1971058921 bytes, but only [0-9]+ bytes of the file are left"
+         NO_OUTPUT o55.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/huge-attribute-size.exr -o o55.png)
+add_test(NAME cli.unreadable_file
+         COMMAND bash -c "if [ $(id -u) = 0 ]; then echo 'SKIP: root reads any file'; exit 77; fi; cp ${SHAPES} locked.exr && chmod 000 locked.exr && bash ${CLI_CHECK} 1 'comicpass: locked\\.exr: cannot be opened for reading: Permission denied' o56.png $<TARGET_FILE:comicpass> locked.exr -o o56.png")
+set_tests_properties(cli.unreadable_file PROPERTIES SKIP_RETURN_CODE 77
+                     FIXTURES_REQUIRED cli_files WORKING_DIRECTORY ${FIXTURES})
+add_test(NAME cli.stdin_closed_mid_file
+         COMMAND bash ${CLI_CHECK} 1 "<stdin>: (could not decode rows|not a readable OpenEXR file)" o57.exr
+                 bash -c "head -c 150000 ${SHAPES} | $<TARGET_FILE:comicpass> - -o o57.exr")
+set_tests_properties(cli.stdin_closed_mid_file PROPERTIES FIXTURES_REQUIRED cli_files
+                     WORKING_DIRECTORY ${FIXTURES})
+
+# Worst cases stay linear in pixels x taps: the widest kernel with every
+# edge source, distortion and the halftone, under a time limit.
+add_test(NAME cli.worst_case_time
+         COMMAND timeout 120 $<TARGET_FILE:comicpass> -q ${WIDE} --set outline.radius=32
+                 --set outline.distortion=8 --set outline.material_weight=1
+                 --set dots.halftone=cmyk --set shade.bands=16 -o worst.exr)
+set_tests_properties(cli.worst_case_time PROPERTIES FIXTURES_REQUIRED cli_files
+                     WORKING_DIRECTORY ${FIXTURES})
+
+# Determinism: every look, 1, 2 and 7 threads, bit for bit.
+foreach(scene shapes wide)
+  add_test(NAME cli.determinism_${scene}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.sh
+                   $<TARGET_FILE:comicpass> ${PROJECT_SOURCE_DIR}/testdata/blender/${scene}.exr)
+endforeach()
