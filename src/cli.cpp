@@ -59,6 +59,8 @@ struct Options {
     std::vector<std::string> colorspaces;
     bool list_colorspaces = false;
     bool print_ocio_config = false;
+    bool print_params_markdown = false;
+    bool list_renderers = false;
     bool list_aovs = false;
     bool list_params = false;
     bool print_man = false;
@@ -93,6 +95,43 @@ params_text()
         out += format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}\n", d.key, wk,
                       d.type_name(), wt, d.format(d.default_value), wd,
                       d.range_text(), wr, d.doc);
+    return out;
+}
+
+// The README's parameter reference, generated from the same table.
+std::string
+params_markdown()
+{
+    std::string out = "| parameter | type | default | range | description |\n"
+                      "| --- | --- | --- | --- | --- |\n";
+    for (const ParamDef& d : all_param_defs())
+        out += format("| `{}` | {} | `{}` | {} | {} |\n", d.key, d.type_name(),
+                      d.format(d.default_value),
+                      Strutil::replace(d.range_text(), "|", "\\|", true), d.doc);
+    return out;
+}
+
+// Every renderer preset: the AOVs looked for, their spaces, how to enable.
+std::string
+renderers_text()
+{
+    std::string out;
+    for (const RendererPreset& p : renderer_presets()) {
+        out += format("{}: {}\n", p.name, p.description);
+        for (const RoleSource& src : p.roles) {
+            std::vector<std::string> names;
+            for (const AovCandidate& c : src.candidates) {
+                std::string n = c.layer.empty() ? "<root>" : c.layer;
+                if (!c.components.empty())
+                    n += "." + Strutil::join(c.components, "/");
+                if (src.role == Role::Position || src.role == Role::Normal)
+                    n += format(" ({} space)", space_name(c.space));
+                names.push_back(n);
+            }
+            out += format("  {:<15} {}\n  {:<15} to fix: {}\n", role_name(src.role),
+                          Strutil::join(names, ", "), "", src.enable_hint);
+        }
+    }
     return out;
 }
 
@@ -234,6 +273,9 @@ man_text()
                          "every layer of INPUT." },
         { "--list-params", "Print every parameter with its default, range "
                            "and doc." },
+        { "--list-renderers", "Print every renderer preset: the AOV names looked "
+                              "for, their coordinate spaces and how to enable "
+                              "them." },
         { "-q, --quiet", "Print nothing but errors." },
         { "--version", "Print the versions of comicpass and its libraries." },
         { "-h, --help", "Print the help." },
@@ -374,6 +416,14 @@ run(const Options& opt)
     }
     if (opt.print_man) {
         std::cout << man_text();
+        return 0;
+    }
+    if (opt.print_params_markdown) {
+        std::cout << params_markdown();
+        return 0;
+    }
+    if (opt.list_renderers) {
+        std::cout << renderers_text();
         return 0;
     }
     if (opt.print_ocio_config) {
@@ -604,6 +654,11 @@ run_cli(int argc, char** argv)
                  "Print every parameter with default, range and doc");
     app.add_flag("--print-man", opt.print_man, "Print the man page (roff)")
         ->group("");
+    app.add_flag("--print-params-markdown", opt.print_params_markdown,
+                 "Print the parameter table as Markdown")
+        ->group("");
+    app.add_flag("--list-renderers", opt.list_renderers,
+                 "Print every renderer preset: AOV names, spaces, how to enable them");
     app.add_flag("-q,--quiet", opt.quiet, "Print nothing but errors");
     app.add_flag("--version", opt.version, "Print versions and exit");
     app.footer("Passes:\n" + passes_text() + "\nParameters:\n" + params_text()

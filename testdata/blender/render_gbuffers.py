@@ -18,10 +18,15 @@ the same scene (Cycles noise aside).
 """
 import argparse
 import math
+import os
 import random
 import sys
 
 import bpy
+
+# The same passes a user's scene gets from enable_passes.py.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from enable_passes import enable_passes  # noqa: E402
 
 
 def parse_args():
@@ -176,7 +181,6 @@ def setup_render(args, cam):
     scene.render.resolution_x = args.width
     scene.render.resolution_y = args.width * 9 // 16
     scene.render.resolution_percentage = 100
-    scene.render.film_transparent = True
 
     world = bpy.data.worlds.new("world")
     world.use_nodes = True
@@ -192,12 +196,7 @@ def setup_render(args, cam):
 
     vl = scene.view_layers[0]
     vl.name = "ViewLayer"
-    for flag in ("use_pass_combined", "use_pass_z", "use_pass_normal",
-                 "use_pass_position", "use_pass_uv", "use_pass_object_index",
-                 "use_pass_material_index", "use_pass_diffuse_color",
-                 "use_pass_diffuse_direct", "use_pass_glossy_color",
-                 "use_pass_glossy_direct"):
-        setattr(vl, flag, True)
+    enable_passes(scene, args.half)
 
     # Freestyle ground truth: lines drawn from the mesh itself.
     scene.render.use_freestyle = True
@@ -217,10 +216,6 @@ def setup_render(args, cam):
     lineset.linestyle.thickness = 1.0
     lineset.linestyle.color = (0, 0, 0)
 
-    img = scene.render.image_settings
-    img.file_format = "OPEN_EXR_MULTILAYER"
-    img.color_depth = "16" if args.half else "32"
-    img.exr_codec = "ZIP"
     scene.render.filepath = args.output
 
 

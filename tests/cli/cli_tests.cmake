@@ -240,3 +240,13 @@ foreach(scene shapes wide)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.sh
                    $<TARGET_FILE:comicpass> ${PROJECT_SOURCE_DIR}/testdata/blender/${scene}.exr)
 endforeach()
+
+# The Blender helper (needs Blender; skipped without it).
+add_test(NAME cli.blender_helper
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/blender_helper.sh
+                 $<TARGET_FILE:comicpass> ${PROJECT_SOURCE_DIR}/testdata/blender/enable_passes.py)
+set_tests_properties(cli.blender_helper PROPERTIES SKIP_RETURN_CODE 77)
+
+# The README's parameter reference is generated from the one table.
+add_test(NAME docs.readme_params_current
+         COMMAND bash -c "diff -u <(sed -n '/<!-- params -->/,/<!-- \\/params -->/p' ${PROJECT_SOURCE_DIR}/README.md | grep '^|') <($<TARGET_FILE:comicpass> --print-params-markdown) && echo README parameter table is current")
