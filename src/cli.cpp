@@ -301,12 +301,20 @@ man_text()
     out += ".SH ENVIRONMENT\n.TP\n.B OCIO\nOpenColorIO config used when "
            "\\fB\\-\\-ocio\\-config\\fR is not given.\n.TP\n"
            ".B OPENIMAGEIO_THREADS\nDefault thread count of OpenImageIO.\n";
-    out += ".SH EXAMPLES\n.nf\ncomicpass render.exr \\-o comic.png\n"
-           "comicpass render.exr \\-\\-masks \\-o comic.exr\n"
+    out += ".SH EXAMPLES\n.nf\n"
+           "# One frame to PNG.\n"
+           "comicpass render.0042.exr \\-o comic.0042.png\n"
+           "# A sequence to EXR with masks.\n"
+           "comicpass render.####.exr \\-\\-frames 1\\-240 \\-\\-masks \\-o comic.####.exr\n"
+           "# In a pipe.\n"
            "comicpass \\- \\-o \\- < render.exr > comic.exr\n"
-           "comicpass render.exr \\-\\-look paper \\-o paper.png\n"
-           "comicpass render.exr \\-\\-aov albedo=ViewLayer.DiffCol \\-o "
-           "comic.png\n"
+           "# With a studio OCIO config.\n"
+           "OCIO=/studio/config.ocio comicpass render.exr \\-\\-display sRGB \\-\\-view Filmic \\-o comic.png\n"
+           "# With a look file.\n"
+           "comicpass render.exr \\-\\-look mylook.toml \\-o comic.png\n"
+           "# Overriding an AOV name.\n"
+           "comicpass render.exr \\-\\-aov albedo=ViewLayer.Combined \\-o comic.png\n"
+           "# What the file holds.\n"
            "comicpass \\-\\-list\\-aovs render.exr\n.fi\n";
     out += ".SH SEE ALSO\n.BR oiiotool (1),\n.BR exrheader (1)\n";
     return out;
