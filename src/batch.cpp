@@ -119,8 +119,11 @@ render_frame(const RenderSettings& settings, const ColorManagement& color,
     GBuffer gbuffer = file.read(mapping, roles);
     gbuffer.frame = job.frame;
     color.convert_inputs(gbuffer, settings.threads);
+    // The passes read the light passes only as intensity.
+    gbuffer.reduce_to_luminance(Role::DiffuseLight);
+    gbuffer.reduce_to_luminance(Role::SpecularLight);
 
-    Frame frame = pipeline.run(gbuffer, settings.threads, color);
+    Frame frame = pipeline.run(gbuffer, settings.threads, color, settings.output.masks);
     OutputOptions out = settings.output;
     out.path = job.output;
     out.threads = settings.threads;

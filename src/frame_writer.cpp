@@ -98,7 +98,7 @@ reproducible_datetime(const GBufferFile& input)
 
 // Scene-linear EXR: the data window, RGBA, masks, and the kept layers.
 NativeImage
-build_exr(const Frame& frame, const GBufferFile& input,
+build_exr(Frame& frame, const GBufferFile& input,
           const OutputOptions& options, const ColorManagement& color,
           int threads)
 {
@@ -167,7 +167,9 @@ build_exr(const Frame& frame, const GBufferFile& input,
     const size_t pixel_bytes = spec.pixel_bytes(true);
     const size_t npix = size_t(dw.npixels());
     img.pixels.resize(pixel_bytes * npix);
-    std::vector<float> rgba = frame.rgba_pixels();
+    // In place: the frame is finished, and a copy would cost a full RGBA
+    // float frame of peak memory.
+    std::vector<float>& rgba = frame.rgba_pixels();
     color.working_to_output(rgba, dw.width(), threads);
     for (size_t i = 0; i < npix; ++i) {
         unsigned char* dst = img.pixels.data() + i * pixel_bytes;
@@ -195,7 +197,7 @@ build_exr(const Frame& frame, const GBufferFile& input,
 // Display-referred image: the display window, through the display/view
 // transform, with unassociated alpha, as PNG/TIFF readers expect.
 NativeImage
-build_display(const Frame& frame, const std::string& format_name,
+build_display(Frame& frame, const std::string& format_name,
               const ColorManagement& color, int threads)
 {
     NativeImage img;
@@ -212,8 +214,13 @@ build_display(const Frame& frame, const std::string& format_name,
     if (format_name == "jpeg")
         img.spec.attribute("Compression", "jpeg:95");
     // Unpremultiplied working-space colour over the display window
-    // (transparent black outside the data window), then the view.
-    std::vector<float> display(size_t(full.npixels()) * 4, 0.0f);
+    // (transparent black outside the data window), then the view. When the
+    // windows agree (the usual case) this happens in the frame itself.
+    std::vector<float> copy;
+    const bool in_place = dw == full;
+    if (!in_place)
+        copy.assign(size_t(full.npixels()) * 4, 0.0f);
+    std::vector<float>& display = in_place ? frame.rgba_pixels() : copy;
     for (int y = std::max(full.ybegin, dw.ybegin); y < std::min(full.yend, dw.yend); ++y)
         for (int x = std::max(full.xbegin, dw.xbegin); x < std::min(full.xend, dw.xend); ++x) {
             const float* p = frame.rgba(x, y);
@@ -223,8 +230,10 @@ build_display(const Frame& frame, const std::string& format_name,
             float* d = display.data()
                        + 4 * (size_t(y - full.ybegin) * size_t(full.width())
                               + size_t(x - full.xbegin));
-            for (int c = 0; c < 3; ++c)
-                d[c] = p[c] * inv;
+            float r = p[0] * inv, g = p[1] * inv, b = p[2] * inv;
+            d[0] = r;
+            d[1] = g;
+            d[2] = b;
             d[3] = a;
         }
     color.working_to_display(display.data(), full.width(), full.height(), threads);
@@ -239,7 +248,7 @@ build_display(const Frame& frame, const std::string& format_name,
 }
 
 NativeImage
-build_image(const Frame& frame, const GBufferFile& input,
+build_image(Frame& frame, const GBufferFile& input,
             const OutputOptions& options, const std::string& format_name,
             const ColorManagement& color)
 {
@@ -316,7 +325,7 @@ remove_temp_files()
 }
 
 std::vector<unsigned char>
-encode_exr(const Frame& frame, const GBufferFile& input,
+encode_exr(Frame& frame, const GBufferFile& input,
            const OutputOptions& options, const ColorManagement& color)
 {
     NativeImage img = build_image(frame, input, options, "openexr", color);
@@ -327,7 +336,7 @@ encode_exr(const Frame& frame, const GBufferFile& input,
 }
 
 void
-write_frame(const Frame& frame, const GBufferFile& input,
+write_frame(Frame& frame, const GBufferFile& input,
             const OutputOptions& options, const ColorManagement& color)
 {
     const std::string format_name = output_format_for(options.path);

@@ -18,4 +18,18 @@ GBuffer::allocate(Role role)
     return p;
 }
 
+void
+GBuffer::reduce_to_luminance(Role role)
+{
+    RolePlane& p = m_planes[static_cast<int>(role)];
+    if (p.channels != 3)
+        return;
+    std::vector<float> lum(pixel_count());
+    for (size_t i = 0; i < lum.size(); ++i)
+        lum[i] = 0.2126f * p.pixels[3 * i] + 0.7152f * p.pixels[3 * i + 1]
+                 + 0.0722f * p.pixels[3 * i + 2];
+    p.pixels = std::move(lum);
+    p.channels = 1;
+}
+
 }  // namespace comicpass

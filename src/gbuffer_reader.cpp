@@ -651,6 +651,7 @@ GBufferFile::read(const AovMapping& mapping,
         // Decode in strips: the only full-frame memory is the role planes.
         // Tiled files are read in whole tile rows.
         const bool tiled = spec.tile_width > 0;
+        // 64 rows: four ZIP blocks, which OpenEXR decodes in parallel.
         const int strip = tiled ? std::max(1, 64 / spec.tile_height)
                                       * spec.tile_height
                                 : 64;

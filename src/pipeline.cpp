@@ -16,12 +16,12 @@
 namespace comicpass {
 
 Frame::Frame(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
-             const std::vector<std::string>& mask_names)
+             const std::vector<std::string>& mask_names, bool store_masks)
     : m_data_window(data_window)
     , m_display_window(display_window)
     , m_rgba(size_t(data_window.npixels()) * 4, 0.0f)
     , m_mask_names(mask_names)
-    , m_masks(mask_names.size(),
+    , m_masks(store_masks ? mask_names.size() : 0,
               std::vector<float>(size_t(data_window.npixels()), 0.0f))
 {
 }
@@ -128,14 +128,15 @@ Pipeline::needed_by(Role role, const Pass::RoleQuery& has) const
 }
 
 Frame
-Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color)
+Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color,
+              bool store_masks)
 {
     PrepareContext context;
     context.param_color = [&](const glm::vec3& c) { return color.param_to_working(c); };
     for (auto& pass : m_passes)
         pass->prepare(gbuffer, context);
 
-    Frame frame(gbuffer.data_window(), gbuffer.display_window(), m_names);
+    Frame frame(gbuffer.data_window(), gbuffer.display_window(), m_names, store_masks);
     const OIIO::ROI dw = gbuffer.data_window();
     // Strips of rows; every pass runs on a strip before the next strip, so
     // the strip stays in cache. Each pixel depends only on the G-buffer and

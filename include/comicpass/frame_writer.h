@@ -29,8 +29,9 @@ std::string output_format_for(const std::string& path);
 /// and renamed into place, so the output path never holds a partial file.
 /// `input` supplies the layers and metadata for keep_layers; `color`
 /// converts the working-space frame to the EXR output space or through the
-/// display/view transform for 8- and 16-bit formats.
-void write_frame(const Frame& frame, const GBufferFile& input,
+/// display/view transform for 8- and 16-bit formats, in place: the frame
+/// is consumed.
+void write_frame(Frame& frame, const GBufferFile& input,
                  const OutputOptions& options, const ColorManagement& color);
 
 /// Remove the temporary files of every write in progress. Only
@@ -38,7 +39,7 @@ void write_frame(const Frame& frame, const GBufferFile& input,
 void remove_temp_files();
 
 /// Encode the frame as a complete EXR in memory (used for stdout).
-std::vector<unsigned char> encode_exr(const Frame& frame,
+std::vector<unsigned char> encode_exr(Frame& frame,
                                       const GBufferFile& input,
                                       const OutputOptions& options,
                                       const ColorManagement& color);

@@ -52,6 +52,10 @@ public:
     /// Allocate (zero-filled) and return the plane for `role`.
     RolePlane& allocate(Role role);
 
+    /// Replace a colour plane by its Rec.709 luminance (one channel), for
+    /// roles only ever read as intensity: saves two floats per pixel.
+    void reduce_to_luminance(Role role);
+
     /// Pointer to pixel (x, y), in absolute (data window) coordinates.
     const float* at(Role role, int x, int y) const
     {

@@ -20,8 +20,10 @@ namespace comicpass {
 class Frame {
 public:
     Frame() = default;
+    /// Masks are only stored when `store_masks` (they cost a float per
+    /// pixel per pass); mask_names are known either way.
     Frame(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
-          const std::vector<std::string>& mask_names);
+          const std::vector<std::string>& mask_names, bool store_masks = true);
 
     const OIIO::ROI& data_window() const { return m_data_window; }
     const OIIO::ROI& display_window() const { return m_display_window; }
@@ -33,11 +35,14 @@ public:
     {
         return m_rgba.data() + 4 * offset(x, y);
     }
+    bool has_masks() const { return !m_masks.empty(); }
     float* mask(int index, int x, int y)
     {
         return m_masks[index].data() + offset(x, y);
     }
     const std::vector<float>& rgba_pixels() const { return m_rgba; }
+    /// For writers that convert the finished frame in place.
+    std::vector<float>& rgba_pixels() { return m_rgba; }
     const std::vector<std::string>& mask_names() const { return m_mask_names; }
     const std::vector<float>& mask_pixels(int index) const
     {
@@ -67,6 +72,13 @@ struct PrepareContext {
 struct PassTarget {
     Frame& frame;
     int mask_index;
+
+    /// Record the pass's coverage at a pixel (masks start at 0).
+    void set_mask(int x, int y, float value) const
+    {
+        if (frame.has_masks())
+            *frame.mask(mask_index, x, y) = value;
+    }
 };
 
 class Pass {

@@ -36,7 +36,8 @@ public:
     /// Colour parameters are converted by `color` (default: the config
     /// chosen by $OCIO or the embedded one).
     Frame run(const GBuffer& gbuffer, int threads,
-              const ColorManagement& color = default_color_management());
+              const ColorManagement& color = default_color_management(),
+              bool store_masks = true);
 
     /// Seconds each pass spent in the last run(), summed over threads.
     const std::vector<std::pair<std::string, double>>& timings() const

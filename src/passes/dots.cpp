@@ -167,8 +167,6 @@ private:
         const bool has_ids = gb.has(Role::ObjectId);
         for (int y = roi.ybegin; y < roi.yend; ++y)
             for (int x = roi.xbegin; x < roi.xend; ++x) {
-                float* mask = target.frame.mask(target.mask_index, x, y);
-                *mask = 0.0f;
                 if (bg(x, y))
                     continue;
                 const PatternSample ps = m_field.at(gb, x, y);
@@ -200,7 +198,7 @@ private:
                 else
                     r = radius_for_area(tone_area(spec));
                 float c = dot_coverage(glm::length(local), r, footprint(ps));
-                *mask = c;
+                target.set_mask(x, y, c);
                 if (c <= 0.0f)
                     continue;
                 float* rgba = target.frame.rgba(x, y);
@@ -224,8 +222,6 @@ private:
         for (int y = roi.ybegin; y < roi.yend; ++y)
             for (int x = roi.xbegin; x < roi.xend; ++x) {
                 float* rgba = target.frame.rgba(x, y);
-                float* mask = target.frame.mask(target.mask_index, x, y);
-                *mask = 0.0f;
                 const float a = rgba[3];
                 if (a <= 0.0f)
                     continue;
@@ -240,6 +236,7 @@ private:
                 // Pattern sample for a surface-anchored screen.
                 PatternSample ps = m_field.at(gb, x, y);
                 glm::vec3 paper(1.0f);
+                float coverage = 0.0f;
                 for (int i = 0; i < 4; ++i) {
                     glm::vec2 st = rot[size_t(i)] * ps.st;
                     glm::mat2 J = rot[size_t(i)] * ps.jacobian;
@@ -247,8 +244,9 @@ private:
                     float c = dot_coverage(glm::length(local), radius_for_area(amount[i]),
                                            footprint({ st, J }));
                     paper *= glm::vec3(1.0f) - c * (glm::vec3(1.0f) - ink[size_t(i)]);
-                    *mask = std::max(*mask, c);
+                    coverage = std::max(coverage, c);
                 }
+                target.set_mask(x, y, coverage);
                 glm::vec3 linear = srgb_decode(paper);
                 for (int k = 0; k < 3; ++k)
                     rgba[k] = linear[k] * a;

@@ -50,7 +50,7 @@ public:
                 out[1] = c[1];
                 out[2] = c[2];
                 out[3] = alpha;
-                *target.frame.mask(target.mask_index, x, y) = alpha;
+                target.set_mask(x, y, alpha);
             }
         }
     }

@@ -52,7 +52,7 @@ Lighting::prepare(const GBuffer& gb, bool specular)
             const BackgroundTest bg(gb);
             for (int y = dw.ybegin; y < dw.yend; ++y)
                 for (int x = dw.xbegin; x < dw.xend; ++x) {
-                    float l = luminance(gb.at(Role::DiffuseLight, x, y));
+                    float l = light_intensity(gb, Role::DiffuseLight, x, y);
                     if (!bg(x, y) && l > 0)
                         lit.push_back(l);
                 }
@@ -87,7 +87,7 @@ float
 Lighting::diffuse(const GBuffer& gb, int x, int y) const
 {
     if (m_passes)
-        return luminance(gb.at(Role::DiffuseLight, x, y)) / m_white;
+        return light_intensity(gb, Role::DiffuseLight, x, y) / m_white;
     glm::vec3 n = glm::make_vec3(gb.at(Role::Normal, x, y));
     return std::max(0.0f, glm::dot(n, m_light));
 }
@@ -96,7 +96,7 @@ float
 Lighting::specular(const GBuffer& gb, int x, int y) const
 {
     if (m_passes)
-        return luminance(gb.at(Role::SpecularLight, x, y)) / m_white;
+        return light_intensity(gb, Role::SpecularLight, x, y) / m_white;
     glm::vec3 n = glm::make_vec3(gb.at(Role::Normal, x, y));
     glm::vec3 p = glm::make_vec3(gb.at(Role::Position, x, y));
     if (glm::dot(n, m_light) <= 0)

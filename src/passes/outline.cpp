@@ -432,7 +432,7 @@ OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) con
                 if (neighbour < 0.1f)
                     a = 0.0f;
             }
-            *target.frame.mask(target.mask_index, x, y) = a;
+            target.set_mask(x, y, a);
             if (a <= 0.0f)
                 continue;
             glm::vec3 ink = m_color;

@@ -192,8 +192,6 @@ public:
         const bool darken = m_p.ink_mode == InkColorMode::Darken && gb.has(Role::Albedo);
         for (int y = roi.ybegin; y < roi.yend; ++y)
             for (int x = roi.xbegin; x < roi.xend; ++x) {
-                float* mask = target.frame.mask(target.mask_index, x, y);
-                *mask = 0.0f;
                 if (bg(x, y))
                     continue;
                 const float I = m_light.diffuse(gb, x, y);
@@ -202,11 +200,11 @@ public:
                     float b = band(I);
                     for (int c = 0; c < 3; ++c)
                         rgba[c] *= b;
-                    *mask = 1.0f - b;
+                    target.set_mask(x, y, 1.0f - b);
                     continue;
                 }
                 float c = hatch(gb, x, y, I);
-                *mask = c;
+                target.set_mask(x, y, c);
                 if (c <= 0.0f)
                     continue;
                 // Ink is premultiplied by the pixel's coverage, like the base.

@@ -74,11 +74,15 @@ private:
     CameraCentre m_camera;
 };
 
-/// Rec.709 luminance of a linear colour.
+/// Rec.709 luminance of a light pass pixel, which may already have been
+/// reduced to luminance (GBuffer::reduce_to_luminance).
 inline float
-luminance(const float* rgb)
+light_intensity(const GBuffer& gb, Role role, int x, int y)
 {
-    return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2];
+    const float* v = gb.at(role, x, y);
+    if (gb.plane(role).channels == 1)
+        return v[0];
+    return 0.2126f * v[0] + 0.7152f * v[1] + 0.0722f * v[2];
 }
 
 }  // namespace comicpass
