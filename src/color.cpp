@@ -163,6 +163,7 @@ ColorManagement::ColorManagement(const ColorOptions& options)
     // Every processor this run needs, once.
     try {
         m_param_proc = processor(m_param, m_working);
+        m_param_inverse_proc = processor(m_working, m_param);
         m_output_proc = processor(m_working, m_output);
         OCIO::DisplayViewTransformRcPtr dvt = OCIO::DisplayViewTransform::Create();
         dvt->setSrc(m_working.c_str());
@@ -241,6 +242,20 @@ ColorManagement::param_to_working(const glm::vec3& c) const
     float rgb[3] = { c.x, c.y, c.z };
     m_param_proc->applyRGB(rgb);
     return { rgb[0], rgb[1], rgb[2] };
+}
+
+void
+ColorManagement::working_to_param(float* rgb, long count) const
+{
+    OCIO::PackedImageDesc desc(rgb, count, 1, 3);
+    m_param_inverse_proc->apply(desc);
+}
+
+void
+ColorManagement::param_to_working(float* rgb, long count) const
+{
+    OCIO::PackedImageDesc desc(rgb, count, 1, 3);
+    m_param_proc->apply(desc);
 }
 
 void

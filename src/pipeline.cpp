@@ -133,6 +133,7 @@ Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color,
 {
     PrepareContext context;
     context.param_color = [&](const glm::vec3& c) { return color.param_to_working(c); };
+    context.color = &color;
     for (auto& pass : m_passes)
         pass->prepare(gbuffer, context);
 
@@ -141,7 +142,7 @@ Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color,
     // Strips of rows; every pass runs on a strip before the next strip, so
     // the strip stays in cache. Each pixel depends only on the G-buffer and
     // on its own frame pixel, so the split cannot change the result.
-    const int strip_rows = 16;
+    const int strip_rows = m_region_rows;
     const int strips = (dw.height() + strip_rows - 1) / strip_rows;
     std::vector<std::atomic<int64_t>> nanos(m_passes.size());
     OIIO::parallel_for(

@@ -53,6 +53,21 @@ TEST(EveryPass, SameResultForAnyThreadCount)
     }
 }
 
+TEST(EveryPass, SameResultForAnyRegionSize)
+{
+    GBuffer gb = render(sphere_scene(), 83, 57);
+    for (const PassInfo& info : pass_registry()) {
+        ParamSet params(all_param_defs());
+        Pipeline reference({ info.name }, params);
+        Frame ref = reference.run(gb, 2);
+        for (int rows : { 1, 7, 64, 1000 }) {
+            Pipeline p({ info.name }, params);
+            p.set_region_rows(rows);
+            EXPECT_TRUE(bit_identical(ref, p.run(gb, 2))) << info.name << " with " << rows << " rows";
+        }
+    }
+}
+
 TEST(EveryPass, FiniteOutputOfTheRightSizeOnNonFiniteInput)
 {
     GBuffer gb = render(sphere_scene(), 33, 21, { -3, -2 });

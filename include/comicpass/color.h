@@ -63,6 +63,12 @@ public:
     /// A colour parameter (given in the parameter space) in working space.
     glm::vec3 param_to_working(const glm::vec3& c) const;
 
+    /// Packed RGB triples, in place, between the working space and the
+    /// parameter space (display-referred sRGB by default): the space the
+    /// CMYK halftone separates in.
+    void working_to_param(float* rgb, long count) const;
+    void param_to_working(float* rgb, long count) const;
+
     /// Working-space premultiplied RGBA, in place, to the EXR output space.
     void working_to_output(std::vector<float>& rgba, int width, int threads) const;
     /// Working-space *unpremultiplied* RGB(A) rows, in place, through the
@@ -77,7 +83,8 @@ private:
     std::string m_source;
     std::string m_working, m_param, m_output, m_display, m_view, m_look;
     std::vector<std::pair<Role, std::string>> m_input_overrides;
-    OCIO_NAMESPACE::ConstCPUProcessorRcPtr m_param_proc, m_output_proc, m_display_proc;
+    OCIO_NAMESPACE::ConstCPUProcessorRcPtr m_param_proc, m_param_inverse_proc, m_output_proc,
+        m_display_proc;
     // Input processors by source space, created on first use; guarded
     // because frames may be read on several threads.
     mutable std::map<std::string, OCIO_NAMESPACE::ConstCPUProcessorRcPtr> m_input_procs;

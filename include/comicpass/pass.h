@@ -62,10 +62,15 @@ private:
 };
 
 /// Per-run services a pass may use while preparing.
+class ColorManagement;
+
 struct PrepareContext {
     /// A colour parameter (as the user typed it, in the parameter colour
     /// space) converted to the working space.
     std::function<glm::vec3(const glm::vec3&)> param_color;
+    /// The run's colour management, for passes that convert pixels (it
+    /// outlives the frame).
+    const ColorManagement* color = nullptr;
 };
 
 /// What a pass writes for one region: the frame, and its own mask.

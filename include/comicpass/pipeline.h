@@ -1,6 +1,7 @@
 // comicpass: run an ordered list of passes over a G-buffer.
 #pragma once
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -45,6 +46,10 @@ public:
         return m_timings;
     }
 
+    /// Rows per region (default 16). The result does not depend on it;
+    /// tests check that.
+    void set_region_rows(int rows) { m_region_rows = std::max(1, rows); }
+
     /// The default pass list.
     static std::vector<std::string> default_passes();
 
@@ -52,6 +57,7 @@ private:
     std::vector<std::string> m_names;
     std::vector<std::unique_ptr<Pass>> m_passes;
     std::vector<std::pair<std::string, double>> m_timings;
+    int m_region_rows = 16;
 };
 
 }  // namespace comicpass

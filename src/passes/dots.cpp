@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 
+#include <comicpass/color.h>
 #include <comicpass/error.h>
 
 #include "pass_util.h"
@@ -61,7 +62,9 @@ dots_table()
               .color(&P::color, "color", glm::vec3(1.0f), "dot colour")
               .flag(&P::antialias, "antialias", true, "antialiased dot edges")
               .choice(&P::halftone, "halftone", Halftone::Off, { "off", "cmyk" },
-                      "replace the frame by a four-colour print halftone")
+                      "replace the frame by a four-colour print halftone, "
+                      "separated in the parameter colour space (sRGB by "
+                      "default) through OCIO")
               .vector4(&P::screen_angles, "screen_angles",
                        glm::vec4(15.0f, 75.0f, 0.0f, 45.0f), -360.0f, 360.0f,
                        "halftone screen angles in degrees for C, M, Y, K")
@@ -107,6 +110,7 @@ public:
             m_light.prepare(gb, true);
         m_field.prepare(gb, m_p.space, m_p.density, m_p.pitch);
         m_color = context.param_color(m_p.color);
+        m_cm = context.color;
         // Radius for a given area, by table: area(r) is monotonic.
         for (int i = 0; i < lut_size; ++i) {
             float target = float(i) / float(lut_size - 1), lo = 0, hi = 0.70710678f;
@@ -209,8 +213,9 @@ private:
 
     void run_halftone(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) const
     {
-        // Separation in sRGB display values, the space print separations
-        // are made from; inks are ideal C, M, Y and K on white paper.
+        // Separation in the parameter colour space through OCIO (sRGB
+        // display values by default: what print separations are made
+        // from); inks are ideal C, M, Y and K on white paper.
         const float deg = 3.14159265f / 180.0f;
         std::array<glm::mat2, 4> rot;
         for (int i = 0; i < 4; ++i) {
@@ -219,16 +224,32 @@ private:
         }
         const std::array<glm::vec3, 4> ink = { glm::vec3(0, 1, 1), glm::vec3(1, 0, 1),
                                                glm::vec3(1, 1, 0), glm::vec3(0, 0, 0) };
-        for (int y = roi.ybegin; y < roi.yend; ++y)
+        const int w = roi.width();
+        std::vector<float> row(size_t(w) * 3);
+        for (int y = roi.ybegin; y < roi.yend; ++y) {
+            // One row of unpremultiplied colour into the separation space.
+            for (int x = roi.xbegin; x < roi.xend; ++x) {
+                const float* rgba = target.frame.rgba(x, y);
+                const float a = rgba[3];
+                for (int k = 0; k < 3; ++k)
+                    row[size_t(x - roi.xbegin) * 3 + size_t(k)]
+                        = a > 0.0f ? rgba[k] / a : 0.0f;
+            }
+            if (m_cm)
+                m_cm->working_to_param(row.data(), w);
+            else
+                for (float& v : row)
+                    v = srgb_encode(v);
             for (int x = roi.xbegin; x < roi.xend; ++x) {
                 float* rgba = target.frame.rgba(x, y);
+                float* sep = &row[size_t(x - roi.xbegin) * 3];
                 const float a = rgba[3];
-                if (a <= 0.0f)
+                if (a <= 0.0f) {
+                    sep[0] = sep[1] = sep[2] = 0.0f;
                     continue;
-                glm::vec3 display;
-                for (int k = 0; k < 3; ++k)
-                    display[k] = srgb_encode(std::clamp(rgba[k] / a, 0.0f, 1.0f));
-                glm::vec3 cmy = glm::vec3(1.0f) - display;
+                }
+                glm::vec3 cmy = glm::vec3(1.0f)
+                                - glm::clamp(glm::vec3(sep[0], sep[1], sep[2]), 0.0f, 1.0f);
                 float K = std::min({ cmy.x, cmy.y, cmy.z }) * m_p.black;
                 glm::vec4 amount(0.0f, 0.0f, 0.0f, K);
                 for (int k = 0; k < 3; ++k)
@@ -247,10 +268,28 @@ private:
                     coverage = std::max(coverage, c);
                 }
                 target.set_mask(x, y, coverage);
-                glm::vec3 linear = srgb_decode(paper);
-                for (int k = 0; k < 3; ++k)
-                    rgba[k] = linear[k] * a;
+                sep[0] = paper.x;
+                sep[1] = paper.y;
+                sep[2] = paper.z;
             }
+            // Back to the working space, premultiplied again.
+            if (m_cm)
+                m_cm->param_to_working(row.data(), w);
+            else
+                for (int i = 0; i < w; ++i) {
+                    glm::vec3 v = srgb_decode(glm::make_vec3(&row[size_t(i) * 3]));
+                    row[size_t(i) * 3] = v.x;
+                    row[size_t(i) * 3 + 1] = v.y;
+                    row[size_t(i) * 3 + 2] = v.z;
+                }
+            for (int x = roi.xbegin; x < roi.xend; ++x) {
+                float* rgba = target.frame.rgba(x, y);
+                if (rgba[3] <= 0.0f)
+                    continue;
+                for (int k = 0; k < 3; ++k)
+                    rgba[k] = row[size_t(x - roi.xbegin) * 3 + size_t(k)] * rgba[3];
+            }
+        }
     }
 
     DotsParams m_p;
@@ -258,6 +297,7 @@ private:
     Lighting m_light;
     PatternField m_field;
     glm::vec3 m_color {};
+    const ColorManagement* m_cm = nullptr;
     std::array<float, lut_size> m_radius_for_area {};
 };
 

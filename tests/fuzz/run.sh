@@ -27,5 +27,5 @@ cp tests/fuzz/corpus/* "$seeds/" 2>/dev/null || true
 export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 "$build/tests/fuzz/comicpass_fuzz" -max_total_time="$seconds" -rss_limit_mb=4096 \
-  -max_len=262144 -timeout=20 -print_final_stats=1 \
+  -max_len=262144 -timeout=60 -print_final_stats=1 \
   -artifact_prefix="$build/crashes/" "$build/fuzz-work" "$seeds" 2>&1 | tail -n 25

@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# Whole-process comparisons on a 1920x1080 Blender G-buffer, side by side:
+# A, B, A, B over PAIRS pairs; medians and ratios; one line per target.
+#   bench/compare.sh [BUILD_DIR] [PAIRS]
+# The input is rendered by the testdata script when absent (set
+# COMICPASS_BENCH_INPUT to reuse one); COMICPASS_BENCH_8K=1 adds 8K.
+set -eu
+cd "$(dirname "$0")/.."
+build=${1:-build} pairs=${2:-5}
+comicpass=$PWD/$build/comicpass
+work=${COMICPASS_BENCH_DIR:-$(mktemp -d)}
+mkdir -p "$work"
+input=${COMICPASS_BENCH_INPUT:-$work/wide1080.exr}
+if [ ! -f "$input" ]; then
+  command -v blender >/dev/null || { echo "compare: needs blender to render $input"; exit 1; }
+  echo "rendering $input (1920x1080, all passes, float, ZIP)..."
+  blender -b --factory-startup -noaudio --python testdata/blender/render_gbuffers.py -- \
+    --scene wide --width 1920 --samples 4 --output "$input" >/dev/null 2>&1
+fi
+"$comicpass" --print-ocio-config > "$work/config.ocio"
+export OCIO=$work/config.ocio
+beauty="R=ViewLayer.Combined.R,G=ViewLayer.Combined.G,B=ViewLayer.Combined.B,A=ViewLayer.Combined.A"
+
+# run LABEL CMD...: prints "seconds peak_kb"
+run() { /usr/bin/time -f "%e %M" -o "$work/time.txt" "$@" >/dev/null 2>&1; cat "$work/time.txt"; }
+median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
+verdict() { awk -v r="$1" -v limit="$2" -v dir="$3" 'BEGIN { ok = (dir == "le") ? r <= limit : r >= limit; print ok ? "PASS" : "FAIL" }'; }
+
+pair() {  # pair NAME CMD_A :: CMD_B: medians of time and RSS of each
+  local name=$1; shift
+  local a=() b=() seen=0
+  for arg in "$@"; do
+    if [ "$arg" = "::" ] && [ $seen = 0 ]; then seen=1; continue; fi
+    if [ $seen = 0 ]; then a+=("$arg"); else b+=("$arg"); fi
+  done
+  ta=() tb=() ma=() mb=()
+  for _ in $(seq 1 "$pairs"); do
+    read -r t m < <(run "${a[@]}"); ta+=("$t"); ma+=("$m")
+    read -r t m < <(run "${b[@]}"); tb+=("$t"); mb+=("$m")
+  done
+  A_T=$(median "${ta[@]}") B_T=$(median "${tb[@]}") A_M=$(median "${ma[@]}") B_M=$(median "${mb[@]}")
+}
+
+pair exr "$comicpass" -q "$input" -o "$work/c.exr" :: \
+  oiiotool "$input" --ch "$beauty" -d half -o "$work/o.exr"
+r=$(echo "scale=3; $A_T / $B_T" | bc)
+echo "1. EXR out: comicpass ${A_T}s vs oiiotool ${B_T}s (median of $pairs): ratio $r (target <= 1.0) $(verdict "$r" 1.0 le)"
+mr=$(echo "scale=3; $A_M / $B_M" | bc)
+EXR_WALL=$A_T
+
+pair png "$comicpass" -q "$input" -o "$work/c.png" :: \
+  oiiotool "$input" --ch "R=ViewLayer.Combined.R,G=ViewLayer.Combined.G,B=ViewLayer.Combined.B" \
+    --ociodisplay "sRGB - Display" "Standard" -d uint8 -o "$work/o.png"
+r=$(echo "scale=3; $A_T / $B_T" | bc)
+echo "2. PNG out: comicpass ${A_T}s vs oiiotool ${B_T}s: ratio $r (target <= 1.0) $(verdict "$r" 1.0 le)"
+
+echo "3. memory at 1080p: comicpass $((A_M / 1024)) MiB vs oiiotool $((B_M / 1024)) MiB peak RSS: ratio $mr (target <= 0.6) $(verdict "$mr" 0.6 le)"
+big=("4k:3840x2160")
+[ "${COMICPASS_BENCH_8K:-0}" = 1 ] && big+=("8k:7680x4320")
+for b in "${big[@]}"; do
+  name=${b%%:*} size=${b#*:}
+  [ -f "$work/$name.exr" ] || oiiotool "$input" --resize:filter=box "$size" -o "$work/$name.exr"
+  read -r t m < <(run "$comicpass" -q "$work/$name.exr" -o "$work/c_$name.exr")
+  read -r ot om < <(run oiiotool "$work/$name.exr" --ch "$beauty" -d half -o "$work/o_$name.exr")
+  echo "   memory at $name: comicpass $((m / 1024)) MiB (${t}s), oiiotool $((om / 1024)) MiB (${ot}s)"
+done
+
+# 4. Passes alone, and the chain's share of the whole process.
+chain=$("$comicpass" -v "$input" -o "$work/v.exr" 2>&1 | awk '/thread time/ {s += $3} END {print s}')
+share=$(echo "scale=3; $chain / 2 / $EXR_WALL" | bc)
+echo "4. pass chain: ${chain}s of thread time on 2 threads, ${share} of the whole process (target <= 0.15) $(verdict "$share" 0.15 le)"
+if [ -x "$build/bench/comicpass_bench" ]; then
+  "$build/bench/comicpass_bench" --benchmark_filter='BM_(Chain|MemcpyFloor)' \
+    --benchmark_repetitions=3 --benchmark_report_aggregates_only=true 2>/dev/null \
+    | awk '/_median/ {print "   " $1, $2, $3, $NF}'
+fi
+
+# 5. The Blender compositor graph a user would build instead.
+if command -v blender >/dev/null; then
+  size=$(oiiotool --info "$input" | sed -E 's/.*: +([0-9]+) x +([0-9]+),.*/\1x\2/')
+  pair blender "$comicpass" -q "$input" -o "$work/c2.png" :: \
+    blender -b --factory-startup -noaudio --python bench/blender_comp_graph.py -- \
+      --input "$input" --size "$size" --output "$work/blender.png"
+  r=$(echo "scale=3; $B_T / $A_T" | bc)
+  echo "5. Blender compositor graph ${B_T}s vs comicpass ${A_T}s: comicpass ${r}x faster (target >= 3) $(verdict "$r" 3 ge)"
+else
+  echo "5. Blender compositor graph: skipped (blender is not installed)"
+fi
