@@ -109,12 +109,7 @@ render_frame(const RenderSettings& settings, const ColorManagement& color,
     Pipeline pipeline(settings.passes, *settings.params);
     GBufferFile file = GBufferFile::open(job.input, settings.max_pixels);
     AovMapping mapping = file.map_aovs(settings.mapping);
-    auto has = [&](Role r) { return mapping.has(r); };
-    std::vector<Role> roles = pipeline.required_roles(has);
-    file.check_roles(mapping, roles, [&](Role r) { return pipeline.needed_by(r, has); });
-    for (Role r : pipeline.optional_roles(has))
-        if (mapping.has(r))
-            roles.push_back(r);
+    std::vector<Role> roles = pipeline.roles_to_decode(file, mapping);
     check_memory(file, roles, settings.passes.size());
     GBuffer gbuffer = file.read(mapping, roles);
     gbuffer.frame = job.frame;

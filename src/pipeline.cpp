@@ -115,6 +115,18 @@ Pipeline::optional_roles(const Pass::RoleQuery& has) const
     return roles;
 }
 
+std::vector<Role>
+Pipeline::roles_to_decode(const GBufferFile& file, const AovMapping& mapping) const
+{
+    auto has = [&](Role r) { return mapping.has(r); };
+    std::vector<Role> roles = required_roles(has);
+    file.check_roles(mapping, roles, [&](Role r) { return needed_by(r, has); });
+    for (Role r : optional_roles(has))
+        if (mapping.has(r))
+            roles.push_back(r);
+    return roles;
+}
+
 std::string
 Pipeline::needed_by(Role role, const Pass::RoleQuery& has) const
 {
@@ -134,8 +146,11 @@ Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color,
     PrepareContext context;
     context.param_color = [&](const glm::vec3& c) { return color.param_to_working(c); };
     context.color = &color;
+    const auto prepare_start = std::chrono::steady_clock::now();
     for (auto& pass : m_passes)
         pass->prepare(gbuffer, context);
+    const double prepare_seconds
+        = std::chrono::duration<double>(std::chrono::steady_clock::now() - prepare_start).count();
 
     Frame frame(gbuffer.data_window(), gbuffer.display_window(), m_names, store_masks);
     const OIIO::ROI dw = gbuffer.data_window();
@@ -169,6 +184,7 @@ Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color,
         },
         OIIO::paropt(threads, OIIO::paropt::SplitDir::Y, 1));
     m_timings.clear();
+    m_timings.emplace_back("prepare", prepare_seconds);
     for (size_t i = 0; i < m_passes.size(); ++i)
         m_timings.emplace_back(m_names[i], double(nanos[i].load()) * 1e-9);
     return frame;

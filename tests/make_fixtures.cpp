@@ -164,7 +164,6 @@ main(int argc, char** argv)
     {
         write_exr(sphere, at("parts_a.exr"), { "blender", true });
         GBuffer small = render(sphere_scene(), 32, 24);
-        Layout l { "blender", true };
         // Rebuild: every part from `sphere` except DiffCol from `small`.
         std::vector<OIIO::ImageSpec> specs;
         std::vector<std::vector<float>> pixels;
@@ -191,7 +190,6 @@ main(int argc, char** argv)
             out->write_image(OIIO::TypeFloat, pixels[i].data());
         }
         out->close();
-        (void)l;
     }
     // Headers patched after writing: a data window of 10^10 pixels, and an
     // inverted one (xMax < xMin).

@@ -28,12 +28,7 @@ score_scene(const std::string& path, const std::vector<std::pair<std::string, st
     for (const auto& [k, v] : sets)
         params.set(k, v, "test");
     Pipeline pipeline({ "outline" }, params);
-    auto has = [&](Role r) { return mapping.has(r); };
-    std::vector<Role> roles = pipeline.required_roles(has);
-    for (Role r : pipeline.optional_roles(has))
-        if (mapping.has(r))
-            roles.push_back(r);
-    GBuffer gb = file.read(mapping, roles);
+    GBuffer gb = file.read(mapping, pipeline.roles_to_decode(file, mapping));
     Frame frame = pipeline.run(gb, 0);
 
     OIIO::ImageBuf fs(path);

@@ -8,6 +8,7 @@
 
 #include <comicpass/color.h>
 #include <comicpass/gbuffer.h>
+#include <comicpass/gbuffer_reader.h>
 #include <comicpass/pass.h>
 
 namespace comicpass {
@@ -26,6 +27,12 @@ public:
     /// The passes' optional roles, merged, minus the required ones.
     std::vector<Role> optional_roles(const Pass::RoleQuery& has
                                      = [](Role) { return true; }) const;
+    /// The roles to decode from `file`: every required role (a missing one
+    /// is an Error listing all that are missing, before any pixel is
+    /// read) and every optional role the file has.
+    std::vector<Role> roles_to_decode(const GBufferFile& file,
+                                      const AovMapping& mapping) const;
+
     /// Which pass needs `role` first, for messages.
     std::string needed_by(Role role, const Pass::RoleQuery& has
                                          = [](Role) { return true; }) const;
@@ -40,7 +47,8 @@ public:
               const ColorManagement& color = default_color_management(),
               bool store_masks = true);
 
-    /// Seconds each pass spent in the last run(), summed over threads.
+    /// Seconds of the last run(): "prepare" (all passes, serial), then each
+    /// pass's region work summed over threads.
     const std::vector<std::pair<std::string, double>>& timings() const
     {
         return m_timings;

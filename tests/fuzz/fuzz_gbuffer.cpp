@@ -24,13 +24,7 @@ LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
             "<fuzz>", std::vector<unsigned char>(data, data + size), 256 * 256);
         AovMapping mapping = file.map_aovs({});
         Pipeline pipeline(Pipeline::default_passes(), params);
-        auto has = [&](Role r) { return mapping.has(r); };
-        std::vector<Role> roles = pipeline.required_roles(has);
-        file.check_roles(mapping, roles, [&](Role r) { return pipeline.needed_by(r, has); });
-        for (Role r : pipeline.optional_roles(has))
-            if (mapping.has(r))
-                roles.push_back(r);
-        GBuffer gb = file.read(mapping, roles);
+        GBuffer gb = file.read(mapping, pipeline.roles_to_decode(file, mapping));
         color.convert_inputs(gb, 1);
         Frame frame = pipeline.run(gb, 1, color);
         OutputOptions out;
