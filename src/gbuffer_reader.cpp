@@ -72,6 +72,34 @@ printable(const std::string& s)
     return s.size() > 40 ? out + "..." : out;
 }
 
+// Channel types must be UINT (0), HALF (1) or FLOAT (2): OpenImageIO 2.4
+// aborts on any other value instead of reporting it (a fuzzer finding).
+void
+check_channel_list(const std::string& name, uint64_t start, uint64_t size,
+                   const std::function<size_t(uint64_t, size_t, char*)>& read)
+{
+    std::vector<char> list(size_t(std::min<uint64_t>(size, 1 << 20)));
+    if (read(start, list.size(), list.data()) != list.size())
+        return;  // truncated: OpenEXR reports it
+    size_t p = 0;
+    while (p < list.size() && list[p] != 0) {
+        size_t end = p;
+        while (end < list.size() && list[end] != 0)
+            ++end;
+        std::string channel(list.data() + p, end - p);
+        p = end + 1;
+        if (p + 16 > list.size())
+            return;
+        int32_t type;
+        std::memcpy(&type, list.data() + p, 4);
+        if (type < 0 || type > 2)
+            fail(ErrorKind::Input, "{}: damaged EXR header: channel '{}' has pixel type {}; "
+                                   "expected 0 (uint), 1 (half) or 2 (float)",
+                 name, printable(channel), type);
+        p += 16;
+    }
+}
+
 // Walk the EXR header's attribute list and check every declared size
 // against the bytes that exist, before OpenEXR allocates anything: a corrupt
 // size field would otherwise make it allocate gigabytes for one attribute.
@@ -120,6 +148,8 @@ check_header_sizes(const std::string& name, uint64_t total,
                      "only {} bytes of the file are left",
                      name, printable(attr), printable(type), size,
                      total - std::min(total, pos));
+            if (type == "chlist")
+                check_channel_list(name, pos, uint64_t(size), read);
             pos += uint64_t(size);
             ++attributes;
         }

@@ -250,3 +250,5 @@ set_tests_properties(cli.blender_helper PROPERTIES SKIP_RETURN_CODE 77)
 # The README's parameter reference is generated from the one table.
 add_test(NAME docs.readme_params_current
          COMMAND bash -c "diff -u <(sed -n '/<!-- params -->/,/<!-- \\/params -->/p' ${PROJECT_SOURCE_DIR}/README.md | grep '^|') <($<TARGET_FILE:comicpass> --print-params-markdown) && echo README parameter table is current")
+cli_test(bad_pixel_type 1 "damaged EXR header: channel .* has pixel type [0-9]+; expected 0 \\(uint\\), 1 \\(half\\) or 2 \\(float\\)"
+         NO_OUTPUT o58.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/bad-pixel-type.exr -o o58.png)
