@@ -78,6 +78,8 @@ void
 check_channel_list(const std::string& name, uint64_t start, uint64_t size,
                    const std::function<size_t(uint64_t, size_t, char*)>& read)
 {
+    if (size == 0)
+        return;
     std::vector<char> list(size_t(std::min<uint64_t>(size, 1 << 20)));
     if (read(start, list.size(), list.data()) != list.size())
         return;  // truncated: OpenEXR reports it
@@ -264,7 +266,8 @@ GBufferFile::open_memory(const std::string& name,
         if (offset >= bytes.size())
             return size_t(0);
         size_t n = std::min<size_t>(count, bytes.size() - size_t(offset));
-        std::memcpy(dst, bytes.data() + offset, n);
+        if (n > 0)
+            std::memcpy(dst, bytes.data() + offset, n);
         return n;
     });
     GBufferFile file;
