@@ -553,7 +553,8 @@ run(const Options& opt)
             std::cerr << "\n";
             if (opt.verbose)
                 for (const auto& [pass, secs] : report.pass_seconds)
-                    std::cerr << format("comicpass:   {:<8} {:.3f} s (thread time)\n", pass, secs);
+                    std::cerr << format("comicpass:   {:<8} {:.3f} s ({})\n", pass, secs,
+                                        pass == "prepare" ? "serial" : "thread time");
         }
         return 0;
     }
