@@ -58,6 +58,7 @@ add_library(comicpass_lib
   src/roles.cpp
   src/renderers.cpp
   src/gbuffer.cpp
+  src/survey.cpp
   src/gbuffer_reader.cpp
   src/pipeline.cpp
   src/frame_writer.cpp

@@ -50,17 +50,22 @@ available_memory()
     return kb * 1024;
 }
 
-// Refuse politely, before allocating, a frame that cannot fit.
-void
-check_memory(const GBufferFile& file, const std::vector<Role>& roles, size_t passes)
+// Bytes per pixel row of G-buffer, frame and masks.
+uint64_t
+row_bytes(const GBufferFile& file, const std::vector<Role>& roles, size_t passes)
 {
-    const OIIO::ImageSpec& spec = file.spec(0);
-    const uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
     uint64_t floats = 4 + passes;  // the frame and its masks
     for (Role r : roles)
         floats += uint64_t(role_channel_count(r));
-    const uint64_t need = pixels * floats * sizeof(float) * 5 / 4;  // + output buffers
+    return uint64_t(file.spec(0).width) * floats * sizeof(float);
+}
+
+// Refuse politely, before allocating, a frame that cannot fit.
+void
+check_memory(const GBufferFile& file, uint64_t need)
+{
     const uint64_t have = available_memory();
+    const OIIO::ImageSpec& spec = file.spec(0);
     if (have && need > have)
         fail(ErrorKind::Input, "{}: a {}x{} frame needs about {:.1f} GiB to process, but only "
                                "{:.1f} GiB of memory is available",
@@ -68,7 +73,70 @@ check_memory(const GBufferFile& file, const std::vector<Role>& roles, size_t pas
              double(have) / (1 << 30));
 }
 
+int
+round_up(int n, int multiple)
+{
+    return (n + multiple - 1) / multiple * multiple;
+}
+
+// The survey of a streamed frame: decodes the sample rows, with a row of
+// context either side, once, in bands of adjacent rows.
+class StreamSurvey final : public FrameSurvey {
+public:
+    StreamSurvey(const GBufferDecoder& decoder, const GBuffer& frame)
+        : m_decoder(decoder), m_frame(frame)
+    {
+    }
+    const GBuffer& frame() const override { return m_frame; }
+    void for_each_row(const std::function<void(const GBuffer&, int)>& fn) const override
+    {
+        if (m_bands.empty())
+            decode();
+        for (const Band& band : m_bands)
+            for (int y : band.rows)
+                fn(band.gb, y);
+    }
+
+private:
+    struct Band {
+        GBuffer gb;
+        std::vector<int> rows;
+    };
+    void decode() const
+    {
+        const OIIO::ROI& dw = m_frame.data_window();
+        std::vector<int> rows = sample_rows(dw);
+        for (size_t i = 0; i < rows.size();) {
+            size_t j = i + 1;
+            while (j < rows.size() && rows[j] - rows[j - 1] <= 2)
+                ++j;
+            const int b0 = std::max(dw.ybegin, rows[i] - 1);
+            const int b1 = std::min(dw.yend, rows[j - 1] + 2);
+            Band band { m_decoder.make_window(b1 - b0), { rows.begin() + long(i), rows.begin() + long(j) } };
+            band.gb.slide_rows(b0, b1);
+            m_decoder.read_rows(band.gb, b0, b1);
+            band.gb.frame = m_frame.frame;
+            m_bands.push_back(std::move(band));
+            i = j;
+        }
+    }
+    const GBufferDecoder& m_decoder;
+    const GBuffer& m_frame;
+    mutable std::vector<Band> m_bands;
+};
+
 }  // namespace
+
+bool
+use_strips(const RenderSettings& settings, uint64_t pixels)
+{
+    switch (settings.strips) {
+    case StripMode::Always: return true;
+    case StripMode::Never: return false;
+    case StripMode::Auto: break;
+    }
+    return pixels >= strip_threshold_pixels;
+}
 
 void
 check_output_path(const std::string& output, const std::string& input,
@@ -104,35 +172,92 @@ render_frame(const RenderSettings& settings, const ColorManagement& color,
              const FrameJob& job)
 {
     const auto t0 = std::chrono::steady_clock::now();
-    // Each frame builds its own passes: prepare() state is per frame, so
-    // frames in flight never share it.
-    Pipeline pipeline(settings.passes, *settings.params);
     GBufferFile file = GBufferFile::open(job.input, settings.max_pixels);
-    AovMapping mapping = file.map_aovs(settings.mapping);
-    std::vector<Role> roles = pipeline.roles_to_decode(file, mapping);
-    check_memory(file, roles, settings.passes.size());
-    GBuffer gbuffer = file.read(mapping, roles);
-    gbuffer.frame = job.frame;
-    color.convert_inputs(gbuffer, settings.threads);
-    // The passes read the light passes only as intensity.
-    gbuffer.reduce_to_luminance(Role::DiffuseLight);
-    gbuffer.reduce_to_luminance(Role::SpecularLight);
-
-    Frame frame = pipeline.run(gbuffer, settings.threads, color, settings.output.masks);
     OutputOptions out = settings.output;
     out.path = job.output;
     out.threads = settings.threads;
+    FrameReport report = render_file(file, settings, color, job.frame, out);
     if (job.output == "-") {
-        std::vector<unsigned char> bytes = encode_exr(frame, file, out, color);
+        const std::vector<unsigned char>& bytes = report.exr_bytes;
         if (std::fwrite(bytes.data(), 1, bytes.size(), stdout) != bytes.size()
             || std::fflush(stdout) != 0)
             fail(ErrorKind::Output, "<stdout>: write failed: {}", std::strerror(errno));
-    } else {
-        write_frame(frame, file, out, color);
     }
-    FrameReport report;
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return report;
+}
+
+FrameReport
+render_file(const GBufferFile& file, const RenderSettings& settings,
+            const ColorManagement& color, int frame_number, const OutputOptions& out)
+{
+    // Each frame builds its own passes: prepare() state is per frame, so
+    // frames in flight never share it.
+    Pipeline pipeline(settings.passes, *settings.params);
+    AovMapping mapping = file.map_aovs(settings.mapping);
+    std::vector<Role> roles = pipeline.roles_to_decode(file, mapping);
+    DecodeOptions decode;
+    // The passes read the light passes only as intensity.
+    decode.as_luminance = { Role::DiffuseLight, Role::SpecularLight };
+    const std::string file_space = file.spec(0).get_string_attribute("oiio:ColorSpace");
+    decode.convert = [&](Role role, float* pixels, int width, int rows, int channels) {
+        color.convert_input_rows(role, file_space, pixels, width, rows, channels,
+                                 settings.threads);
+    };
+    GBufferDecoder decoder = file.decoder(mapping, roles, decode);
+
+    const OIIO::ImageSpec& spec = file.spec(0);
+    const uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
+    const uint64_t bytes_per_row = row_bytes(file, roles, settings.passes.size());
+    std::unique_ptr<FrameWriter> writer;
+    if (!use_strips(settings, pixels)) {
+        check_memory(file, bytes_per_row * uint64_t(spec.height));
+        GBuffer gbuffer = decoder.read_all();
+        gbuffer.frame = frame_number;
+        pipeline.prepare(WholeFrameSurvey(gbuffer), color);
+        Frame frame(gbuffer.data_window(), gbuffer.display_window(), pipeline.pass_names(),
+                    out.masks);
+        pipeline.run_rows(gbuffer, frame, settings.threads);
+        gbuffer = GBuffer();  // before the output's buffers
+        writer = std::make_unique<FrameWriter>(file, out, color, frame.data_window(),
+                                               frame.display_window(), pipeline.pass_names());
+        writer->write(frame);
+    } else {
+        // Strips of rows, each with the rows the passes read around it: the
+        // memory is a window of rows, whatever the frame's size. The
+        // window's edges fall on 16-row EXR chunks, so no chunk is decoded
+        // twice.
+        GBuffer window = decoder.make_window(0);
+        window.frame = frame_number;
+        {
+            StreamSurvey survey(decoder, window);
+            pipeline.prepare(survey, color);
+        }
+        const OIIO::ROI dw = window.data_window();
+        const int halo = round_up(pipeline.halo(), 16);
+        const int strip = round_up(std::max(16, settings.strip_rows), 16);
+        check_memory(file, bytes_per_row * uint64_t(strip + 2 * halo));
+        window = decoder.make_window(strip + 2 * halo);
+        window.frame = frame_number;
+        Frame frame(dw, window.display_window(), pipeline.pass_names(), out.masks, strip);
+        writer = std::make_unique<FrameWriter>(file, out, color, dw, window.display_window(),
+                                               pipeline.pass_names());
+        for (int s0 = dw.ybegin; s0 < dw.yend; s0 += strip) {
+            const int s1 = std::min(s0 + strip, dw.yend);
+            const int b = std::min(dw.yend, s1 + halo);
+            const int first_new = window.slide_rows(std::max(dw.ybegin, s0 - halo), b);
+            decoder.read_rows(window, first_new, b);
+            frame.set_rows(s0, s1);
+            pipeline.run_rows(window, frame, settings.threads);
+            writer->write(frame);
+        }
+    }
+    writer->finish();
+    FrameReport report;
     report.pass_seconds = pipeline.timings();
+    report.strips = use_strips(settings, pixels);
+    if (out.path == "-")
+        report.exr_bytes = std::move(writer->bytes());
     return report;
 }
 

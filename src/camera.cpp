@@ -44,31 +44,33 @@ from_header(const GBuffer& gb)
 }  // namespace
 
 std::optional<CameraCentre>
-fit_camera_centre(const GBuffer& gb)
+fit_camera_centre(const FrameSurvey& survey)
 {
-    if (!gb.has(Role::Position))
+    const GBuffer& frame = survey.frame();
+    if (!frame.has(Role::Position))
         return std::nullopt;
-    const OIIO::ROI& dw = gb.data_window();
-    const bool has_depth = gb.has(Role::Depth);
-    // A fixed, evenly spread sample of geometry pixels.
+    const OIIO::ROI& dw = frame.data_window();
+    const bool has_depth = frame.has(Role::Depth);
+    // A fixed, evenly spread sample of geometry pixels from the survey rows.
     std::vector<Eigen::Vector3d> world;
     std::vector<Eigen::Vector2d> pixel;
     const size_t want = 4000;
-    const size_t step = std::max<size_t>(1, gb.pixel_count() / want);
-    for (size_t i = 0; i < gb.pixel_count(); i += step) {
-        int x = dw.xbegin + int(i % size_t(gb.width()));
-        int y = dw.ybegin + int(i / size_t(gb.width()));
-        if (has_depth) {
-            float z = *gb.at(Role::Depth, x, y);
-            if (z >= background_depth || z <= 0)
-                continue;
+    const size_t samples = FrameSurvey::sample_rows(dw).size() * size_t(dw.width());
+    const int step = int(std::max<size_t>(1, samples / want));
+    survey.for_each_row([&](const GBuffer& gb, int y) {
+        for (int x = dw.xbegin; x < dw.xend; x += step) {
+            if (has_depth) {
+                float z = *gb.at(Role::Depth, x, y);
+                if (z >= background_depth || z <= 0)
+                    continue;
+            }
+            const float* p = gb.at(Role::Position, x, y);
+            if (p[0] == 0 && p[1] == 0 && p[2] == 0)
+                continue;  // background in renderers that write no depth
+            world.emplace_back(p[0], p[1], p[2]);
+            pixel.emplace_back(x + 0.5, y + 0.5);
         }
-        const float* p = gb.at(Role::Position, x, y);
-        if (p[0] == 0 && p[1] == 0 && p[2] == 0)
-            continue;  // background in renderers that write no depth
-        world.emplace_back(p[0], p[1], p[2]);
-        pixel.emplace_back(x + 0.5, y + 0.5);
-    }
+    });
     if (world.size() < 12)
         return std::nullopt;
 
@@ -140,13 +142,14 @@ fit_camera_centre(const GBuffer& gb)
 }
 
 std::optional<CameraCentre>
-find_camera_centre(const GBuffer& gb)
+find_camera_centre(const FrameSurvey& survey)
 {
+    const GBuffer& gb = survey.frame();
     if (auto c = from_header(gb))
         return c;
     if (gb.position_space == Space::Camera && gb.has(Role::Position))
         return CameraCentre { { 0, 0, 0 }, "camera-space passes", 0 };
-    auto fit = fit_camera_centre(gb);
+    auto fit = fit_camera_centre(survey);
     // A fit that cannot reproject its own points is not a pinhole camera
     // (an orthographic or panoramic render, or garbage positions).
     if (fit && fit->rms_pixel_error < 2.0)

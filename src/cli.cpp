@@ -54,6 +54,8 @@ struct Options {
     bool skip_existing = false;
     bool verbose = false;
     size_t max_pixels = GBufferFile::default_max_pixels;
+    std::string strips = "auto";
+    int strip_rows = 128;
     std::string ocio_config, working_space, param_space, output_space;
     std::string display, view, ocio_look;
     std::vector<std::string> colorspaces;
@@ -248,6 +250,11 @@ man_text()
                              "are written atomically, so they are complete)." },
         { "-v, --verbose", "Per-frame times and per-pass timings." },
         { "--max-pixels N", "Refuse inputs whose data window has more pixels." },
+        { "--strips auto|always|never", "Stream the frame in strips of rows, so "
+                                        "memory does not grow with the frame; auto "
+                                        "streams frames of 4K and larger. The image "
+                                        "is the same either way." },
+        { "--strip-rows N", "Rows per strip when streaming (rounded up to 16)." },
         { "--ocio-config FILE", "OpenColorIO config; default $OCIO, else the "
                                 "embedded config (Linear Rec.709, ACEScg, "
                                 "ACES2065-1, sRGB and Rec.1886 displays)." },
@@ -512,6 +519,10 @@ run(const Options& opt)
     settings.params = &params;
     settings.mapping = mapping_options;
     settings.max_pixels = opt.max_pixels;
+    settings.strips = opt.strips == "always" ? StripMode::Always
+                      : opt.strips == "never" ? StripMode::Never
+                                              : StripMode::Auto;
+    settings.strip_rows = opt.strip_rows;
     settings.output.data_type = opt.data_type == "float" ? OIIO::TypeFloat : OIIO::TypeHalf;
     settings.output.compression = opt.compression;
     settings.output.keep_layers = opt.keep_layers;
@@ -549,7 +560,8 @@ run(const Options& opt)
         if (!opt.quiet && jobs[0].output != "-") {
             std::cerr << "comicpass: wrote " << jobs[0].output;
             if (opt.verbose)
-                std::cerr << format(" in {:.3f} s", report.seconds);
+                std::cerr << format(" in {:.3f} s ({})", report.seconds,
+                                    report.strips ? "streamed in strips" : "whole frame");
             std::cerr << "\n";
             if (opt.verbose)
                 for (const auto& [pass, secs] : report.pass_seconds)
@@ -639,6 +651,11 @@ run_cli(int argc, char** argv)
     app.add_flag("-v,--verbose", opt.verbose, "Per-frame and per-pass timings");
     app.add_option("--max-pixels", opt.max_pixels,
                    "Refuse inputs with more data-window pixels than this");
+    app.add_option("--strips", opt.strips,
+                   "Stream in strips of rows: auto (4K and larger), always, never")
+        ->check(CLI::IsMember({ "auto", "always", "never" }));
+    app.add_option("--strip-rows", opt.strip_rows, "Rows per strip when streaming")
+        ->check(CLI::Range(16, 65536));
     app.add_option("--ocio-config", opt.ocio_config,
                    "OpenColorIO config (default: $OCIO, else the embedded one)");
     app.add_option("--working-space", opt.working_space,

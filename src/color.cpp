@@ -217,23 +217,33 @@ void
 ColorManagement::convert_inputs(GBuffer& gb, int threads) const
 {
     const std::string file_space = gb.metadata.get_string("oiio:ColorSpace");
-    for (Role role : all_roles()) {
-        if (!role_is_color(role) || !gb.has(role))
-            continue;
-        const std::string from = input_space(role, file_space);
-        if (from == m_working)
-            continue;
-        OCIO::ConstCPUProcessorRcPtr proc;
-        {
-            std::lock_guard<std::mutex> lock(*m_mutex);
-            auto it = m_input_procs.find(from);
-            if (it == m_input_procs.end())
-                it = m_input_procs.emplace(from, processor(from, m_working)).first;
-            proc = it->second;
+    for (Role role : all_roles())
+        if (gb.has(role)) {
+            RolePlane& plane = const_cast<RolePlane&>(gb.plane(role));
+            convert_input_rows(role, file_space, plane.pixels.data(), gb.width(),
+                               gb.rows_end() - gb.rows_begin(), plane.channels, threads);
         }
-        RolePlane& plane = const_cast<RolePlane&>(gb.plane(role));
-        apply(proc, plane.pixels.data(), gb.width(), gb.height(), plane.channels, threads);
+}
+
+void
+ColorManagement::convert_input_rows(Role role, const std::string& file_colorspace,
+                                    float* pixels, int width, int rows, int channels,
+                                    int threads) const
+{
+    if (!role_is_color(role))
+        return;
+    const std::string from = input_space(role, file_colorspace);
+    if (from == m_working)
+        return;
+    OCIO::ConstCPUProcessorRcPtr proc;
+    {
+        std::lock_guard<std::mutex> lock(*m_mutex);
+        auto it = m_input_procs.find(from);
+        if (it == m_input_procs.end())
+            it = m_input_procs.emplace(from, processor(from, m_working)).first;
+        proc = it->second;
     }
+    apply(proc, pixels, width, rows, channels, threads);
 }
 
 glm::vec3
@@ -259,19 +269,19 @@ ColorManagement::param_to_working(float* rgb, long count) const
 }
 
 void
-ColorManagement::working_to_output(std::vector<float>& rgba, int width, int threads) const
+ColorManagement::working_to_output(float* rgba, int width, int height, int threads) const
 {
     if (m_output_proc->isNoOp())
         return;
     // Transforms act on colour, not on coverage: unpremultiply around them.
-    const size_t n = rgba.size() / 4;
+    const size_t n = size_t(width) * size_t(height);
     for (size_t i = 0; i < n; ++i) {
         float a = rgba[4 * i + 3];
         if (a > 0)
             for (int c = 0; c < 3; ++c)
                 rgba[4 * i + size_t(c)] /= a;
     }
-    apply(m_output_proc, rgba.data(), width, int(n / size_t(width)), 4, threads);
+    apply(m_output_proc, rgba, width, height, 4, threads);
     for (size_t i = 0; i < n; ++i) {
         float a = rgba[4 * i + 3];
         if (a > 0)

@@ -45,12 +45,6 @@ output_format_for(const std::string& path)
 
 namespace {
 
-// An interleaved native-format image ready for ImageOutput::write_image.
-struct NativeImage {
-    OIIO::ImageSpec spec;
-    std::vector<unsigned char> pixels;
-};
-
 template<class T>
 void
 put(unsigned char* dst, T value)
@@ -96,195 +90,15 @@ reproducible_datetime(const GBufferFile& input)
     return dt.empty() ? "1970:01:01 00:00:00" : dt;
 }
 
-// Scene-linear EXR: the data window, RGBA, masks, and the kept layers.
-NativeImage
-build_exr(Frame& frame, const GBufferFile& input,
-          const OutputOptions& options, const ColorManagement& color,
-          int threads)
-{
-    NativeImage img;
-    OIIO::ImageSpec& spec = img.spec;
-    const OIIO::ROI dw = frame.data_window(), full = frame.display_window();
-    spec = OIIO::ImageSpec(dw.width(), dw.height(), 0, options.data_type);
-    spec.x = dw.xbegin;
-    spec.y = dw.ybegin;
-    spec.full_x = full.xbegin;
-    spec.full_y = full.ybegin;
-    spec.full_width = full.width();
-    spec.full_height = full.height();
-
-    std::vector<std::string> names = { "R", "G", "B", "A" };
-    std::vector<OIIO::TypeDesc> formats(4, options.data_type);
-    if (options.masks)
-        for (const std::string& m : frame.mask_names()) {
-            names.push_back("masks." + m);
-            formats.push_back(OIIO::TypeFloat);
-        }
-
-    // Input layers to carry through, from parts that cover the same pixels.
-    struct Kept {
-        int subimage;
-        size_t offset, stride, bytes;
-    };
-    std::vector<Kept> kept;
-    std::vector<std::vector<unsigned char>> part_pixels(
-        size_t(input.subimage_count()));
-    if (options.keep_layers) {
-        spec.extra_attribs = input.spec(0).extra_attribs;
-        for (int s = 0; s < input.subimage_count(); ++s) {
-            const OIIO::ImageSpec& in = input.spec(s);
-            if (pixel_window(OIIO::get_roi(in)) != dw)
-                continue;
-            part_pixels[size_t(s)] = input.read_native(s);
-            size_t offset = 0;
-            for (int c = 0; c < in.nchannels; ++c) {
-                const ChannelInfo* info = nullptr;
-                for (const ChannelInfo& ci : input.channels())
-                    if (ci.subimage == s && ci.channel == c)
-                        info = &ci;
-                std::string name = info->name;
-                if (std::find(names.begin(), names.end(), name) != names.end())
-                    name = "input." + name;
-                names.push_back(name);
-                formats.push_back(in.channelformat(c));
-                kept.push_back({ s, offset, in.pixel_bytes(true),
-                                 in.channelformat(c).size() });
-                offset += in.channelformat(c).size();
-            }
-        }
-        spec.erase_attribute("oiio:subimages");
-        spec.erase_attribute("oiio:subimagename");
-    }
-    spec.nchannels = int(names.size());
-    spec.channelnames = names;
-    spec.channelformats = formats;
-    spec.alpha_channel = 3;
-    spec.attribute("compression", options.compression);
-    spec.attribute("Software", "comicpass " COMICPASS_VERSION);
-    spec.attribute("oiio:ColorSpace", color.output_space());
-    spec.attribute("DateTime", reproducible_datetime(input));
-
-    const size_t pixel_bytes = spec.pixel_bytes(true);
-    const size_t npix = size_t(dw.npixels());
-    img.pixels.resize(pixel_bytes * npix);
-    // In place: the frame is finished, and a copy would cost a full RGBA
-    // float frame of peak memory.
-    std::vector<float>& rgba = frame.rgba_pixels();
-    color.working_to_output(rgba, dw.width(), threads);
-    for (size_t i = 0; i < npix; ++i) {
-        unsigned char* dst = img.pixels.data() + i * pixel_bytes;
-        size_t off = 0;
-        for (int c = 0; c < 4; ++c) {
-            put_sample(dst + off, formats[size_t(c)], rgba[i * 4 + size_t(c)]);
-            off += formats[size_t(c)].size();
-        }
-        if (options.masks)
-            for (size_t m = 0; m < frame.mask_names().size(); ++m) {
-                put(dst + off, frame.mask_pixels(int(m))[i]);
-                off += sizeof(float);
-            }
-        for (const Kept& k : kept) {
-            std::memcpy(dst + off,
-                        part_pixels[size_t(k.subimage)].data() + i * k.stride
-                            + k.offset,
-                        k.bytes);
-            off += k.bytes;
-        }
-    }
-    return img;
-}
-
-// Display-referred image: the display window, through the display/view
-// transform, with unassociated alpha, as PNG/TIFF readers expect.
-NativeImage
-build_display(Frame& frame, const std::string& format_name,
-              const ColorManagement& color, int threads)
-{
-    NativeImage img;
-    const OIIO::ROI dw = frame.data_window(), full = frame.display_window();
-    const bool has_alpha = format_name != "jpeg";
-    const OIIO::TypeDesc type = format_name == "tiff" ? OIIO::TypeUInt16
-                                                      : OIIO::TypeUInt8;
-    const int nch = has_alpha ? 4 : 3;
-    img.spec = OIIO::ImageSpec(full.width(), full.height(), nch, type);
-    img.spec.attribute("Software", "comicpass " COMICPASS_VERSION);
-    img.spec.attribute("oiio:ColorSpace", color.display_colorspace());
-    if (has_alpha)
-        img.spec.attribute("oiio:UnassociatedAlpha", 1);
-    if (format_name == "jpeg")
-        img.spec.attribute("Compression", "jpeg:95");
-    // Unpremultiplied working-space colour over the display window
-    // (transparent black outside the data window), then the view. When the
-    // windows agree (the usual case) this happens in the frame itself.
-    std::vector<float> copy;
-    const bool in_place = dw == full;
-    if (!in_place)
-        copy.assign(size_t(full.npixels()) * 4, 0.0f);
-    std::vector<float>& display = in_place ? frame.rgba_pixels() : copy;
-    for (int y = std::max(full.ybegin, dw.ybegin); y < std::min(full.yend, dw.yend); ++y)
-        for (int x = std::max(full.xbegin, dw.xbegin); x < std::min(full.xend, dw.xend); ++x) {
-            const float* p = frame.rgba(x, y);
-            float a = std::clamp(p[3], 0.0f, 1.0f);
-            // JPEG has no alpha: keep the premultiplied colour (over black).
-            float inv = (has_alpha && a > 0.0f) ? 1.0f / a : 1.0f;
-            float* d = display.data()
-                       + 4 * (size_t(y - full.ybegin) * size_t(full.width())
-                              + size_t(x - full.xbegin));
-            float r = p[0] * inv, g = p[1] * inv, b = p[2] * inv;
-            d[0] = r;
-            d[1] = g;
-            d[2] = b;
-            d[3] = a;
-        }
-    color.working_to_display(display.data(), full.width(), full.height(), threads);
-    const size_t pixel_bytes = img.spec.pixel_bytes();
-    img.pixels.assign(pixel_bytes * size_t(full.npixels()), 0);
-    for (size_t i = 0; i < size_t(full.npixels()); ++i) {
-        unsigned char* dst = img.pixels.data() + i * pixel_bytes;
-        for (int c = 0; c < nch; ++c)
-            put_sample(dst + size_t(c) * type.size(), type, display[4 * i + size_t(c)]);
-    }
-    return img;
-}
-
-NativeImage
-build_image(Frame& frame, const GBufferFile& input,
-            const OutputOptions& options, const std::string& format_name,
-            const ColorManagement& color)
-{
-    if (format_name != "openexr" && (options.keep_layers || options.masks))
-        fail(ErrorKind::Usage,
-             "-o {}: --keep-layers and --masks need an EXR output; found a "
-             "{} file name",
-             options.path, format_name);
-    return format_name == "openexr"
-               ? build_exr(frame, input, options, color, options.threads)
-               : build_display(frame, format_name, color, options.threads);
-}
-
-void
-write_native(const NativeImage& img, const std::string& format_name,
-             const std::string& path, OIIO::Filesystem::IOProxy* proxy,
-             const std::string& shown_name)
-{
-    auto out = OIIO::ImageOutput::create(format_name, proxy);
-    if (!out)
-        fail(ErrorKind::Output, "{}: no {} writer in OpenImageIO: {}",
-             shown_name, format_name, OIIO::geterror());
-    if (!out->open(path, img.spec)
-        || !out->write_image(OIIO::TypeUnknown, img.pixels.data())
-        || !out->close())
-        fail(ErrorKind::Output, "{}: could not write the image: {}",
-             shown_name, out->geterror());
-}
+}  // namespace
 
 // Temporary files of the writes in progress (several with --jobs), in
 // fixed slots so a signal handler can remove them without allocating.
 constexpr int temp_slots = 64;
 constexpr size_t temp_path_max = 4096;
-char g_temp_paths[temp_slots][temp_path_max];
+static char g_temp_paths[temp_slots][temp_path_max];
 // 0: free, 1: claimed (path being copied), 2: holds a live temporary file.
-std::atomic<int> g_temp_state[temp_slots];
+static std::atomic<int> g_temp_state[temp_slots];
 
 class TempFileSlot {
 public:
@@ -314,6 +128,84 @@ private:
     int m_slot = -1;
 };
 
+namespace {
+
+// The output spec for the frame: the data window for EXR, the display
+// window for display-referred formats.
+OIIO::ImageSpec
+output_spec(const std::string& format_name, const GBufferFile& input,
+            const OutputOptions& options, const ColorManagement& color,
+            const OIIO::ROI& dw, const OIIO::ROI& full,
+            const std::vector<std::string>& mask_names,
+            std::vector<FrameWriter::KeptChannel>& kept)
+{
+    if (format_name != "openexr") {
+        if (options.keep_layers || options.masks)
+            fail(ErrorKind::Usage,
+                 "-o {}: --keep-layers and --masks need an EXR output; found a "
+                 "{} file name",
+                 options.path, format_name);
+        const bool has_alpha = format_name != "jpeg";
+        const OIIO::TypeDesc type = format_name == "tiff" ? OIIO::TypeUInt16
+                                                          : OIIO::TypeUInt8;
+        OIIO::ImageSpec spec(full.width(), full.height(), has_alpha ? 4 : 3, type);
+        spec.attribute("Software", "comicpass " COMICPASS_VERSION);
+        spec.attribute("oiio:ColorSpace", color.display_colorspace());
+        if (has_alpha)
+            spec.attribute("oiio:UnassociatedAlpha", 1);
+        if (format_name == "jpeg")
+            spec.attribute("Compression", "jpeg:95");
+        return spec;
+    }
+    OIIO::ImageSpec spec(dw.width(), dw.height(), 0, options.data_type);
+    spec.x = dw.xbegin;
+    spec.y = dw.ybegin;
+    spec.full_x = full.xbegin;
+    spec.full_y = full.ybegin;
+    spec.full_width = full.width();
+    spec.full_height = full.height();
+    std::vector<std::string> names = { "R", "G", "B", "A" };
+    std::vector<OIIO::TypeDesc> formats(4, options.data_type);
+    if (options.masks)
+        for (const std::string& m : mask_names) {
+            names.push_back("masks." + m);
+            formats.push_back(OIIO::TypeFloat);
+        }
+    // Input layers to carry through, from parts that cover the same pixels.
+    if (options.keep_layers) {
+        spec.extra_attribs = input.spec(0).extra_attribs;
+        for (int s = 0; s < input.subimage_count(); ++s) {
+            const OIIO::ImageSpec& in = input.spec(s);
+            if (pixel_window(OIIO::get_roi(in)) != dw)
+                continue;
+            size_t offset = 0;
+            for (int c = 0; c < in.nchannels; ++c) {
+                std::string name;
+                for (const ChannelInfo& ci : input.channels())
+                    if (ci.subimage == s && ci.channel == c)
+                        name = ci.name;
+                if (std::find(names.begin(), names.end(), name) != names.end())
+                    name = "input." + name;
+                names.push_back(name);
+                formats.push_back(in.channelformat(c));
+                kept.push_back({ s, offset, in.pixel_bytes(true), in.channelformat(c).size() });
+                offset += in.channelformat(c).size();
+            }
+        }
+        spec.erase_attribute("oiio:subimages");
+        spec.erase_attribute("oiio:subimagename");
+    }
+    spec.nchannels = int(names.size());
+    spec.channelnames = names;
+    spec.channelformats = formats;
+    spec.alpha_channel = 3;
+    spec.attribute("compression", options.compression);
+    spec.attribute("Software", "comicpass " COMICPASS_VERSION);
+    spec.attribute("oiio:ColorSpace", color.output_space());
+    spec.attribute("DateTime", reproducible_datetime(input));
+    return spec;
+}
+
 }  // namespace
 
 void
@@ -324,45 +216,198 @@ remove_temp_files()
             ::unlink(g_temp_paths[i]);
 }
 
-std::vector<unsigned char>
-encode_exr(Frame& frame, const GBufferFile& input,
-           const OutputOptions& options, const ColorManagement& color)
+FrameWriter::FrameWriter(const GBufferFile& input, const OutputOptions& options,
+                         const ColorManagement& color, const OIIO::ROI& data_window,
+                         const OIIO::ROI& display_window,
+                         const std::vector<std::string>& mask_names)
+    : m_input(input)
+    , m_options(options)
+    , m_color(color)
+    , m_format(output_format_for(options.path))
+    , m_dw(pixel_window(data_window))
+    , m_full(pixel_window(display_window))
+    , m_spec(output_spec(m_format, input, options, color, m_dw, m_full, mask_names, m_kept))
 {
-    NativeImage img = build_image(frame, input, options, "openexr", color);
-    std::vector<unsigned char> bytes;
-    OIIO::Filesystem::IOVecOutput proxy(bytes);
-    write_native(img, "openexr", "stdout.exr", &proxy, "<stdout>");
-    return bytes;
+    m_next_row = m_format == "openexr" ? m_dw.ybegin : m_full.ybegin;
+    if (options.path == "-") {
+        m_shown_name = "<stdout>";
+        m_proxy = std::make_unique<OIIO::Filesystem::IOVecOutput>(m_bytes);
+        m_open_path = "stdout.exr";
+    } else {
+        // Same folder, so the final rename is atomic; hidden, so a
+        // half-written file is never mistaken for a frame.
+        m_shown_name = options.path;
+        std::string dir = Filesystem::parent_path(options.path);
+        static std::atomic<int> counter { 0 };
+        m_temp = (dir.empty() ? std::string() : dir + "/") + "."
+                 + Filesystem::filename(options.path)
+                 + format(".comicpass-{}-{}.tmp", ::getpid(), counter++);
+        m_open_path = m_temp;
+        m_slot = std::make_unique<TempFileSlot>(m_temp);
+    }
+    m_out = OIIO::ImageOutput::create(m_format, m_proxy.get());
+    if (!m_out)
+        fail(ErrorKind::Output, "{}: no {} writer in OpenImageIO: {}", m_shown_name, m_format,
+             OIIO::geterror());
+    if (!m_out->open(m_open_path, m_spec)) {
+        std::string why = m_out->geterror();
+        discard();
+        fail(ErrorKind::Output, "{}: could not write the image: {}", m_shown_name, why);
+    }
+}
+
+FrameWriter::~FrameWriter()
+{
+    if (!m_finished)
+        discard();
 }
 
 void
-write_frame(Frame& frame, const GBufferFile& input,
-            const OutputOptions& options, const ColorManagement& color)
+FrameWriter::discard()
 {
-    const std::string format_name = output_format_for(options.path);
-    NativeImage img = build_image(frame, input, options, format_name, color);
+    if (m_out)
+        m_out->close();
+    m_out.reset();
+    if (!m_temp.empty())
+        Filesystem::remove(m_temp);
+    m_slot.reset();
+}
 
-    // Same folder, so the final rename is atomic; hidden, so a half-written
-    // file is never mistaken for a frame.
-    std::string dir = Filesystem::parent_path(options.path);
-    static std::atomic<int> counter { 0 };
-    std::string temp = (dir.empty() ? std::string() : dir + "/") + "."
-                       + Filesystem::filename(options.path)
-                       + format(".comicpass-{}-{}.tmp", ::getpid(), counter++);
-    TempFileSlot slot(temp);
-    try {
-        write_native(img, format_name, temp, nullptr, options.path);
-    } catch (...) {
-        Filesystem::remove(temp);
-        throw;
+void
+FrameWriter::emit(int y0, int y1, const unsigned char* native)
+{
+    if (y1 <= y0)
+        return;
+    const int y_origin = m_format == "openexr" ? 0 : m_full.ybegin;
+    if (!m_out->write_scanlines(y0 - y_origin, y1 - y_origin, 0, OIIO::TypeUnknown, native)) {
+        std::string why = m_out->geterror();
+        discard();
+        fail(ErrorKind::Output, "{}: could not write the image: {}", m_shown_name, why);
     }
-    if (std::rename(temp.c_str(), options.path.c_str()) != 0) {
+    m_next_row = y1;
+}
+
+void
+FrameWriter::write(Frame& frame)
+{
+    if (m_format == "openexr")
+        write_exr(frame);
+    else
+        write_display(frame, frame.rows_end());
+}
+
+void
+FrameWriter::write_exr(Frame& frame)
+{
+    const int y0 = frame.rows_begin(), y1 = frame.rows_end();
+    const int width = m_dw.width();
+    // In place: the strip is finished, and a copy would cost its size again.
+    m_color.working_to_output(frame.rgba_pixels().data(), width, y1 - y0, m_options.threads);
+    const size_t pixel_bytes = m_spec.pixel_bytes(true);
+    // Kept layers: the same rows of each input part, in native formats.
+    std::vector<std::vector<unsigned char>> part_rows(size_t(m_input.subimage_count()));
+    for (const FrameWriter::KeptChannel& k : m_kept)
+        if (part_rows[size_t(k.subimage)].empty())
+            part_rows[size_t(k.subimage)] = m_input.read_native(k.subimage, y0, y1);
+    const int nmasks = m_options.masks ? int(frame.mask_names().size()) : 0;
+    // Packed in blocks, so the native copy stays small whatever the strip.
+    const int block = 64;
+    for (int b0 = y0; b0 < y1; b0 += block) {
+        const int b1 = std::min(b0 + block, y1);
+        const size_t n = size_t(b1 - b0) * size_t(width);
+        m_native.resize(pixel_bytes * n);
+        const float* rgba = frame.rgba(m_dw.xbegin, b0);
+        for (size_t i = 0; i < n; ++i) {
+            unsigned char* dst = m_native.data() + i * pixel_bytes;
+            size_t off = 0;
+            for (int c = 0; c < 4; ++c) {
+                put_sample(dst + off, m_spec.channelformat(c), rgba[i * 4 + size_t(c)]);
+                off += m_spec.channelformat(c).size();
+            }
+            for (int m = 0; m < nmasks; ++m) {
+                put(dst + off, frame.mask(m, m_dw.xbegin, b0)[i]);
+                off += sizeof(float);
+            }
+            const size_t row_in_strip = size_t(b0 - y0) * size_t(width) + i;
+            for (const FrameWriter::KeptChannel& k : m_kept) {
+                std::memcpy(dst + off,
+                            part_rows[size_t(k.subimage)].data() + row_in_strip * k.stride
+                                + k.offset,
+                            k.bytes);
+                off += k.bytes;
+            }
+        }
+        emit(b0, b1, m_native.data());
+    }
+}
+
+void
+FrameWriter::write_display(Frame& frame, int until)
+{
+    // Display-referred: the display window, through the display/view
+    // transform, with unassociated alpha as PNG/TIFF readers expect;
+    // transparent black outside the data window. Rows are emitted in
+    // display order up to `until`.
+    const int width = m_full.width(), nch = m_spec.nchannels;
+    const bool has_alpha = nch == 4;
+    const OIIO::TypeDesc type = m_spec.format;
+    const size_t pixel_bytes = m_spec.pixel_bytes();
+    const int block = 64;
+    until = std::min(until, m_full.yend);
+    while (m_next_row < until) {
+        const int b0 = m_next_row, b1 = std::min(b0 + block, until);
+        const size_t n = size_t(b1 - b0) * size_t(width);
+        m_display.assign(n * 4, 0.0f);
+        for (int y = std::max(b0, m_dw.ybegin); y < std::min(b1, m_dw.yend); ++y) {
+            if (y < frame.rows_begin() || y >= frame.rows_end())
+                continue;
+            for (int x = std::max(m_full.xbegin, m_dw.xbegin);
+                 x < std::min(m_full.xend, m_dw.xend); ++x) {
+                const float* p = frame.rgba(x, y);
+                const float a = std::clamp(p[3], 0.0f, 1.0f);
+                // JPEG has no alpha: keep the premultiplied colour (over
+                // black).
+                const float inv = (has_alpha && a > 0.0f) ? 1.0f / a : 1.0f;
+                float* d = m_display.data()
+                           + 4 * (size_t(y - b0) * size_t(width) + size_t(x - m_full.xbegin));
+                d[0] = p[0] * inv;
+                d[1] = p[1] * inv;
+                d[2] = p[2] * inv;
+                d[3] = a;
+            }
+        }
+        m_color.working_to_display(m_display.data(), width, b1 - b0, m_options.threads);
+        m_native.resize(pixel_bytes * n);
+        for (size_t i = 0; i < n; ++i) {
+            unsigned char* dst = m_native.data() + i * pixel_bytes;
+            for (int c = 0; c < nch; ++c)
+                put_sample(dst + size_t(c) * type.size(), type, m_display[4 * i + size_t(c)]);
+        }
+        emit(b0, b1, m_native.data());
+    }
+}
+
+void
+FrameWriter::finish()
+{
+    if (m_format != "openexr") {
+        Frame none;
+        write_display(none, m_full.yend);
+    }
+    if (!m_out->close()) {
+        std::string why = m_out->geterror();
+        discard();
+        fail(ErrorKind::Output, "{}: could not write the image: {}", m_shown_name, why);
+    }
+    m_out.reset();
+    if (!m_temp.empty() && std::rename(m_temp.c_str(), m_options.path.c_str()) != 0) {
         int err = errno;
-        Filesystem::remove(temp);
-        fail(ErrorKind::Output, "{}: could not move the finished file into "
-                                "place: {}",
-             options.path, std::strerror(err));
+        discard();
+        fail(ErrorKind::Output, "{}: could not move the finished file into place: {}",
+             m_options.path, std::strerror(err));
     }
+    m_slot.reset();
+    m_finished = true;
 }
 
 }  // namespace comicpass

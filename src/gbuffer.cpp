@@ -1,21 +1,62 @@
 // comicpass: the in-memory G-buffer.
 #include <comicpass/gbuffer.h>
 
+#include <algorithm>
+#include <cstring>
+
 namespace comicpass {
 
 GBuffer::GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window)
     : m_data_window(pixel_window(data_window))
     , m_display_window(pixel_window(display_window))
+    , m_rows_begin(data_window.ybegin)
+    , m_rows_end(data_window.yend)
+    , m_capacity_rows(data_window.height())
+{
+}
+
+GBuffer::GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+                 int capacity_rows)
+    : m_data_window(pixel_window(data_window))
+    , m_display_window(pixel_window(display_window))
+    , m_rows_begin(data_window.ybegin)
+    , m_rows_end(data_window.ybegin)
+    , m_capacity_rows(std::clamp(capacity_rows, 0, data_window.height()))
 {
 }
 
 RolePlane&
-GBuffer::allocate(Role role)
+GBuffer::allocate(Role role, int channels, bool zero_fill)
 {
     RolePlane& p = m_planes[static_cast<int>(role)];
-    p.channels = role_channel_count(role);
-    p.pixels.assign(pixel_count() * size_t(p.channels), 0.0f);
+    p.channels = channels > 0 ? channels : role_channel_count(role);
+    const size_t n = size_t(m_capacity_rows) * size_t(width()) * size_t(p.channels);
+    if (zero_fill)
+        p.pixels.assign(n, 0.0f);
+    else
+        p.pixels = PixelVector(n);
     return p;
+}
+
+int
+GBuffer::slide_rows(int begin, int end)
+{
+    begin = std::max(begin, m_rows_begin);
+    end = std::clamp(end, begin, std::min(m_data_window.yend, begin + m_capacity_rows));
+    const int keep_begin = std::max(begin, m_rows_begin);
+    const int keep_end = std::min(end, m_rows_end);
+    if (keep_end > keep_begin && keep_begin > m_rows_begin)
+        for (RolePlane& p : m_planes) {
+            if (p.empty())
+                continue;
+            const size_t row = size_t(width()) * size_t(p.channels);
+            std::memmove(p.pixels.data(),
+                         p.pixels.data() + size_t(keep_begin - m_rows_begin) * row,
+                         size_t(keep_end - keep_begin) * row * sizeof(float));
+        }
+    m_rows_begin = begin;
+    m_rows_end = end;
+    return std::max(begin, keep_end);
 }
 
 void
@@ -24,10 +65,9 @@ GBuffer::reduce_to_luminance(Role role)
     RolePlane& p = m_planes[static_cast<int>(role)];
     if (p.channels != 3)
         return;
-    std::vector<float> lum(pixel_count());
+    PixelVector lum(p.pixels.size() / 3);
     for (size_t i = 0; i < lum.size(); ++i)
-        lum[i] = 0.2126f * p.pixels[3 * i] + 0.7152f * p.pixels[3 * i + 1]
-                 + 0.0722f * p.pixels[3 * i + 2];
+        lum[i] = luminance(p.pixels[3 * i], p.pixels[3 * i + 1], p.pixels[3 * i + 2]);
     p.pixels = std::move(lum);
     p.channels = 1;
 }

@@ -615,60 +615,104 @@ decode_sample(const unsigned char* p, OIIO::TypeDesc format)
 
 }  // namespace
 
-GBuffer
-GBufferFile::read(const AovMapping& mapping,
-                  const std::vector<Role>& roles) const
+GBufferDecoder
+GBufferFile::decoder(const AovMapping& mapping, const std::vector<Role>& roles,
+                     const DecodeOptions& options) const
 {
-    // Every part used must cover the same pixels.
+    return GBufferDecoder(*this, mapping, roles, options);
+}
+
+GBuffer
+GBufferFile::read(const AovMapping& mapping, const std::vector<Role>& roles,
+                  const DecodeOptions& options) const
+{
+    return decoder(mapping, roles, options).read_all();
+}
+
+GBufferDecoder::GBufferDecoder(const GBufferFile& file, const AovMapping& mapping,
+                               std::vector<Role> roles, DecodeOptions options)
+    : m_file(&file)
+    , m_mapping(&mapping)
+    , m_roles(std::move(roles))
+    , m_options(std::move(options))
+    , m_by_part(file.m_specs.size())
+{
+    // Every part used must cover the same pixels, and a role's channels
+    // must share a part (a layer always does).
     int first_part = -1;
-    for (Role role : roles) {
+    for (Role role : m_roles) {
         const RoleBinding& b = *mapping[role];
-        for (int ch : b.channels) {
-            int part = m_channels[ch].subimage;
+        for (int k = 0; k < int(b.channels.size()); ++k) {
+            const ChannelInfo& ci = file.m_channels[b.channels[k]];
+            const int part = ci.subimage;
+            const int role_part = file.m_channels[b.channels[0]].subimage;
+            if (part != role_part)
+                fail(ErrorKind::Input,
+                     "{}: the {} channels are split over parts {} and {}; "
+                     "expected them in one part",
+                     file.m_name, role_name(role), role_part, part);
             if (first_part < 0)
                 first_part = part;
-            const OIIO::ImageSpec& a = m_specs[first_part];
-            const OIIO::ImageSpec& s = m_specs[part];
+            const OIIO::ImageSpec& a = file.m_specs[first_part];
+            const OIIO::ImageSpec& s = file.m_specs[part];
             if (pixel_window(OIIO::get_roi(a)) != pixel_window(OIIO::get_roi(s)))
                 fail(ErrorKind::Input,
                      "{}: parts {} and {} have different data windows "
                      "({}x{}+{}+{} and {}x{}+{}+{}); expected every part "
                      "used ({}) to cover the same pixels",
-                     m_name, first_part, part, a.width, a.height, a.x, a.y,
+                     file.m_name, first_part, part, a.width, a.height, a.x, a.y,
                      s.width, s.height, s.x, s.y, role_name(role));
+            m_by_part[size_t(part)].push_back({ ci.channel, role, k });
         }
     }
-    const OIIO::ImageSpec& base = m_specs[first_part < 0 ? 0 : first_part];
-    GBuffer gb(OIIO::get_roi(base), OIIO::get_roi_full(base));
-    gb.source = m_name;
+    m_base_part = first_part < 0 ? 0 : first_part;
+}
+
+GBuffer
+GBufferDecoder::blank(int capacity_rows) const
+{
+    const OIIO::ImageSpec& base = m_file->m_specs[size_t(m_base_part)];
+    GBuffer gb(OIIO::get_roi(base), OIIO::get_roi_full(base), capacity_rows);
+    gb.source = m_file->m_name;
     gb.metadata = base.extra_attribs;
-    if (mapping.has(Role::Position))
-        gb.position_space = mapping[Role::Position]->space;
-    if (mapping.has(Role::Normal))
-        gb.normal_space = mapping[Role::Normal]->space;
-
-    // Per part: which (role, component) each wanted channel feeds.
-    struct Target {
-        int channel;  // index within the part
-        RolePlane* plane;
-        int component;
-    };
-    std::vector<std::vector<Target>> by_part(m_specs.size());
-    for (Role role : roles) {
-        RolePlane& plane = gb.allocate(role);
-        const RoleBinding& b = *mapping[role];
-        for (int k = 0; k < int(b.channels.size()); ++k) {
-            const ChannelInfo& ci = m_channels[b.channels[k]];
-            by_part[ci.subimage].push_back({ ci.channel, &plane, k });
-        }
+    if (m_mapping->has(Role::Position))
+        gb.position_space = (*m_mapping)[Role::Position]->space;
+    if (m_mapping->has(Role::Normal))
+        gb.normal_space = (*m_mapping)[Role::Normal]->space;
+    const auto& lum = m_options.as_luminance;
+    for (Role role : m_roles) {
+        const bool reduce = role_channel_count(role) == 3
+                            && std::find(lum.begin(), lum.end(), role) != lum.end();
+        gb.allocate(role, reduce ? 1 : 0, /*zero_fill=*/false);
     }
+    return gb;
+}
 
+GBuffer
+GBufferDecoder::make_window(int capacity_rows) const
+{
+    return blank(capacity_rows);
+}
+
+GBuffer
+GBufferDecoder::read_all() const
+{
+    GBuffer gb = blank(m_file->m_specs[size_t(m_base_part)].height);
+    const int end = gb.data_window().yend;
+    gb.slide_rows(gb.data_window().ybegin, end);
+    read_rows(gb, gb.data_window().ybegin, end);
+    return gb;
+}
+
+void
+GBufferDecoder::read_rows(GBuffer& gb, int y0, int y1) const
+{
     const int width = gb.width();
-    for (int part = 0; part < int(m_specs.size()); ++part) {
-        std::vector<Target>& targets = by_part[part];
+    for (int part = 0; part < int(m_by_part.size()); ++part) {
+        const std::vector<Target>& targets = m_by_part[size_t(part)];
         if (targets.empty())
             continue;
-        const OIIO::ImageSpec& spec = m_specs[part];
+        const OIIO::ImageSpec& spec = m_file->m_specs[size_t(part)];
         int chbegin = spec.nchannels, chend = 0;
         for (const Target& t : targets) {
             chbegin = std::min(chbegin, t.channel);
@@ -678,67 +722,108 @@ GBufferFile::read(const AovMapping& mapping,
         std::vector<size_t> offset(size_t(chend - chbegin));
         size_t pixel_bytes = 0;
         for (int c = chbegin; c < chend; ++c) {
-            offset[c - chbegin] = pixel_bytes;
+            offset[size_t(c - chbegin)] = pixel_bytes;
             pixel_bytes += spec.channelformat(c).size();
         }
-        // Decode in strips: the only full-frame memory is the role planes.
-        // Tiled files are read in whole tile rows.
+        // Blocks of 64 rows: four ZIP chunks, which OpenEXR decodes in
+        // parallel. Tiled files are read in whole tile rows, from the tile
+        // row that holds y0.
         const bool tiled = spec.tile_width > 0;
-        // 64 rows: four ZIP blocks, which OpenEXR decodes in parallel.
-        const int strip = tiled ? std::max(1, 64 / spec.tile_height)
-                                      * spec.tile_height
-                                : 64;
-        std::vector<unsigned char> buf(pixel_bytes * size_t(width)
-                                       * size_t(strip));
-        for (int y0 = spec.y; y0 < spec.y + spec.height; y0 += strip) {
-            int y1 = std::min(y0 + strip, spec.y + spec.height);
-            bool ok = tiled ? m_input->read_tiles(part, 0, spec.x,
-                                                  spec.x + spec.width, y0, y1,
-                                                  spec.z, spec.z + 1, chbegin,
-                                                  chend, OIIO::TypeUnknown,
-                                                  buf.data())
-                            : m_input->read_scanlines(part, 0, y0, y1, 0,
-                                                      chbegin, chend,
-                                                      OIIO::TypeUnknown,
-                                                      buf.data());
+        const int block = tiled ? std::max(1, 64 / spec.tile_height) * spec.tile_height : 64;
+        const int first = tiled ? spec.y + (y0 - spec.y) / spec.tile_height * spec.tile_height
+                                : y0;
+        std::vector<unsigned char> buf(pixel_bytes * size_t(width) * size_t(block));
+        std::vector<float> scratch;
+        for (int b0 = first; b0 < y1; b0 += block) {
+            const int b1 = std::min(b0 + block, spec.y + spec.height);
+            bool ok = tiled ? m_file->m_input->read_tiles(part, 0, spec.x, spec.x + spec.width,
+                                                          b0, b1, spec.z, spec.z + 1, chbegin,
+                                                          chend, OIIO::TypeUnknown, buf.data())
+                            : m_file->m_input->read_scanlines(part, 0, b0, b1, 0, chbegin,
+                                                              chend, OIIO::TypeUnknown,
+                                                              buf.data());
             if (!ok) {
-                std::string why = m_input->geterror();
+                std::string why = m_file->m_input->geterror();
                 fail(ErrorKind::Input,
                      "{}: could not decode rows {}..{} of part {}; the file "
                      "is probably truncated or corrupt: {}",
-                     m_name, y0, y1 - 1, part,
+                     m_file->m_name, b0, b1 - 1, part,
                      why.empty() ? "unknown OpenEXR error" : why);
             }
-            for (const Target& t : targets) {
-                const OIIO::TypeDesc fmt = spec.channelformat(t.channel);
-                const size_t off = offset[t.channel - chbegin];
-                float* dst = t.plane->pixels.data()
-                             + (size_t(y0 - spec.y) * size_t(width))
-                                   * size_t(t.plane->channels)
-                             + size_t(t.component);
-                const unsigned char* src = buf.data() + off;
-                const size_t n = size_t(y1 - y0) * size_t(width);
-                for (size_t i = 0; i < n; ++i)
-                    dst[i * size_t(t.plane->channels)]
-                        = decode_sample(src + i * pixel_bytes, fmt);
+            // The rows of this block that were asked for.
+            const int r0 = std::max(b0, y0), r1 = std::min(b1, y1);
+            const size_t n = size_t(r1 - r0) * size_t(width);
+            const unsigned char* block_start = buf.data()
+                                               + size_t(r0 - b0) * size_t(width) * pixel_bytes;
+            for (Role role : m_roles) {
+                RolePlane& plane = const_cast<RolePlane&>(gb.plane(role));
+                const int nch = role_channel_count(role);
+                // Colour roles (and luminance ones) go through a scratch
+                // block: converted, then stored or reduced. Data roles are
+                // decoded straight into their plane.
+                const bool staged = plane.channels != nch
+                                    || (role_is_color(role) && m_options.convert);
+                float* dst = staged ? nullptr : gb.at(role, gb.data_window().xbegin, r0);
+                if (staged) {
+                    scratch.resize(n * size_t(nch));
+                    dst = scratch.data();
+                }
+                bool any = false;
+                for (const Target& t : targets) {
+                    if (t.role != role)
+                        continue;
+                    any = true;
+                    const OIIO::TypeDesc fmt = spec.channelformat(t.channel);
+                    const unsigned char* src = block_start + offset[size_t(t.channel - chbegin)];
+                    for (size_t i = 0; i < n; ++i)
+                        dst[i * size_t(nch) + size_t(t.component)]
+                            = decode_sample(src + i * pixel_bytes, fmt);
+                }
+                if (!any || !staged)
+                    continue;
+                if (role_is_color(role) && m_options.convert)
+                    m_options.convert(role, scratch.data(), width, r1 - r0, nch);
+                float* out = gb.at(role, gb.data_window().xbegin, r0);
+                if (plane.channels == nch)
+                    std::memcpy(out, scratch.data(), n * size_t(nch) * sizeof(float));
+                else
+                    for (size_t i = 0; i < n; ++i)
+                        out[i] = luminance(scratch[3 * i], scratch[3 * i + 1], scratch[3 * i + 2]);
             }
         }
     }
-    return gb;
 }
 
 std::vector<unsigned char>
-GBufferFile::read_native(int subimage) const
+GBufferFile::read_native(int subimage, int y0, int y1) const
 {
-    const OIIO::ImageSpec& spec = m_specs[subimage];
-    std::vector<unsigned char> pixels(spec.image_bytes(true));
-    if (!m_input->read_image(subimage, 0, 0, spec.nchannels, OIIO::TypeUnknown,
-                             pixels.data())) {
+    const OIIO::ImageSpec& spec = m_specs[size_t(subimage)];
+    const size_t row_bytes = spec.scanline_bytes(true);
+    std::vector<unsigned char> pixels(row_bytes * size_t(y1 - y0));
+    bool ok;
+    if (spec.tile_width > 0) {
+        // Whole tile rows, then the rows asked for.
+        const int t0 = spec.y + (y0 - spec.y) / spec.tile_height * spec.tile_height;
+        const int t1 = std::min(spec.y + spec.height,
+                                spec.y + (y1 - spec.y + spec.tile_height - 1)
+                                             / spec.tile_height * spec.tile_height);
+        std::vector<unsigned char> tiles(row_bytes * size_t(t1 - t0));
+        ok = m_input->read_tiles(subimage, 0, spec.x, spec.x + spec.width, t0, t1, spec.z,
+                                 spec.z + 1, 0, spec.nchannels, OIIO::TypeUnknown,
+                                 tiles.data());
+        if (ok)
+            std::memcpy(pixels.data(), tiles.data() + size_t(y0 - t0) * row_bytes,
+                        pixels.size());
+    } else {
+        ok = m_input->read_scanlines(subimage, 0, y0, y1, 0, 0, spec.nchannels,
+                                     OIIO::TypeUnknown, pixels.data());
+    }
+    if (!ok) {
         std::string why = m_input->geterror();
         fail(ErrorKind::Input,
-             "{}: could not decode part {} to copy its layers; the file is "
+             "{}: could not decode rows {}..{} of part {} to copy its layers; the file is "
              "probably truncated or corrupt: {}",
-             m_name, subimage, why.empty() ? "unknown OpenEXR error" : why);
+             m_name, y0, y1 - 1, subimage, why.empty() ? "unknown OpenEXR error" : why);
     }
     return pixels;
 }

@@ -16,14 +16,31 @@
 namespace comicpass {
 
 Frame::Frame(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
-             const std::vector<std::string>& mask_names, bool store_masks)
+             const std::vector<std::string>& mask_names, bool store_masks,
+             int capacity_rows)
     : m_data_window(data_window)
     , m_display_window(display_window)
-    , m_rgba(size_t(data_window.npixels()) * 4, 0.0f)
+    , m_rows_begin(data_window.ybegin)
+    , m_rows_end(data_window.yend)
+    , m_capacity_rows(capacity_rows > 0 ? std::min(capacity_rows, data_window.height())
+                                        : data_window.height())
     , m_mask_names(mask_names)
-    , m_masks(store_masks ? mask_names.size() : 0,
-              std::vector<float>(size_t(data_window.npixels()), 0.0f))
 {
+    // Uninitialised: run_rows() clears each region on the thread that
+    // builds it, which is also where its pages are first touched.
+    const size_t pixels = size_t(m_capacity_rows) * size_t(data_window.width());
+    m_rgba = PixelVector(pixels * 4);
+    if (store_masks)
+        m_masks.assign(mask_names.size(), PixelVector(pixels));
+    if (capacity_rows > 0)
+        m_rows_end = m_rows_begin + m_capacity_rows;
+}
+
+void
+Frame::set_rows(int begin, int end)
+{
+    m_rows_begin = begin;
+    m_rows_end = std::min(end, begin + m_capacity_rows);
 }
 
 const std::vector<PassInfo>&
@@ -139,33 +156,64 @@ Pipeline::needed_by(Role role, const Pass::RoleQuery& has) const
     return OIIO::Strutil::join(names, ", ");
 }
 
-Frame
-Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color,
-              bool store_masks)
+void
+Pipeline::prepare(const FrameSurvey& survey, const ColorManagement& color)
 {
     PrepareContext context;
     context.param_color = [&](const glm::vec3& c) { return color.param_to_working(c); };
     context.color = &color;
-    const auto prepare_start = std::chrono::steady_clock::now();
+    const auto start = std::chrono::steady_clock::now();
     for (auto& pass : m_passes)
-        pass->prepare(gbuffer, context);
-    const double prepare_seconds
-        = std::chrono::duration<double>(std::chrono::steady_clock::now() - prepare_start).count();
+        pass->prepare(survey, context);
+    m_prepare_seconds
+        = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    m_pass_nanos.assign(m_passes.size(), 0);
+    update_timings();
+}
 
-    Frame frame(gbuffer.data_window(), gbuffer.display_window(), m_names, store_masks);
-    const OIIO::ROI dw = gbuffer.data_window();
-    // Strips of rows; every pass runs on a strip before the next strip, so
-    // the strip stays in cache. Each pixel depends only on the G-buffer and
-    // on its own frame pixel, so the split cannot change the result.
-    const int strip_rows = m_region_rows;
-    const int strips = (dw.height() + strip_rows - 1) / strip_rows;
+int
+Pipeline::halo() const
+{
+    int rows = 0;
+    for (const auto& pass : m_passes)
+        rows = std::max(rows, pass->halo());
+    return rows;
+}
+
+void
+Pipeline::update_timings()
+{
+    m_timings.clear();
+    m_timings.emplace_back("prepare", m_prepare_seconds);
+    for (size_t i = 0; i < m_passes.size(); ++i)
+        m_timings.emplace_back(m_names[i], double(m_pass_nanos[i]) * 1e-9);
+}
+
+void
+Pipeline::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
+{
+    OIIO::ROI strip = gbuffer.data_window();
+    strip.ybegin = frame.rows_begin();
+    strip.yend = frame.rows_end();
+    // Regions of rows; every pass runs on a region before the next region,
+    // so it stays in cache. Each pixel depends only on the G-buffer and on
+    // its own frame pixel, so the split cannot change the result.
+    const int region_rows = m_region_rows;
+    const int regions = (strip.height() + region_rows - 1) / region_rows;
     std::vector<std::atomic<int64_t>> nanos(m_passes.size());
     OIIO::parallel_for(
-        0, strips,
-        [&](int64_t s) {
-            OIIO::ROI roi = dw;
-            roi.ybegin = dw.ybegin + int(s) * strip_rows;
-            roi.yend = std::min(roi.ybegin + strip_rows, dw.yend);
+        0, regions,
+        [&](int64_t r) {
+            OIIO::ROI roi = strip;
+            roi.ybegin = strip.ybegin + int(r) * region_rows;
+            roi.yend = std::min(roi.ybegin + region_rows, strip.yend);
+            const size_t row_pixels = size_t(roi.width());
+            for (int y = roi.ybegin; y < roi.yend; ++y) {
+                std::fill_n(frame.rgba(roi.xbegin, y), 4 * row_pixels, 0.0f);
+                if (frame.has_masks())
+                    for (int m = 0; m < int(m_passes.size()); ++m)
+                        std::fill_n(frame.mask(m, roi.xbegin, y), row_pixels, 0.0f);
+            }
             for (size_t i = 0; i < m_passes.size(); ++i) {
                 auto t0 = std::chrono::steady_clock::now();
                 m_passes[i]->run(gbuffer, PassTarget { frame, int(i) }, roi);
@@ -174,19 +222,26 @@ Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color,
                                 .count();
             }
             // Nothing non-finite leaves the pipeline.
-            for (int y = roi.ybegin; y < roi.yend; ++y)
-                for (int x = roi.xbegin; x < roi.xend; ++x) {
-                    float* p = frame.rgba(x, y);
-                    for (int c = 0; c < 4; ++c)
-                        if (!std::isfinite(p[c]))
-                            p[c] = 0.0f;
-                }
+            for (int y = roi.ybegin; y < roi.yend; ++y) {
+                float* p = frame.rgba(roi.xbegin, y);
+                for (size_t i = 0; i < 4 * row_pixels; ++i)
+                    if (!std::isfinite(p[i]))
+                        p[i] = 0.0f;
+            }
         },
         OIIO::paropt(threads, OIIO::paropt::SplitDir::Y, 1));
-    m_timings.clear();
-    m_timings.emplace_back("prepare", prepare_seconds);
     for (size_t i = 0; i < m_passes.size(); ++i)
-        m_timings.emplace_back(m_names[i], double(nanos[i].load()) * 1e-9);
+        m_pass_nanos[i] += nanos[i].load();
+    update_timings();
+}
+
+Frame
+Pipeline::run(const GBuffer& gbuffer, int threads, const ColorManagement& color,
+              bool store_masks)
+{
+    prepare(WholeFrameSurvey(gbuffer), color);
+    Frame frame(gbuffer.data_window(), gbuffer.display_window(), m_names, store_masks);
+    run_rows(gbuffer, frame, threads);
     return frame;
 }
 

@@ -176,7 +176,7 @@ main(int argc, char** argv)
             spec.full_height = sphere.height();
             spec.attribute("oiio:subimagename", name);
             specs.push_back(spec);
-            pixels.push_back(gb.plane(role).pixels);
+            pixels.emplace_back(gb.plane(role).pixels.begin(), gb.plane(role).pixels.end());
         };
         add_part(sphere, Role::Position, "ViewLayer.Position", { "X", "Y", "Z" });
         add_part(sphere, Role::Normal, "ViewLayer.Normal", { "X", "Y", "Z" });
@@ -213,7 +213,7 @@ main(int argc, char** argv)
         GBuffer gb = render(sphere_scene(), 64, 64);
         OIIO::ImageSpec spec(64, 64, 3, OIIO::TypeFloat);
         spec.channelnames = { "ViewLayer.DiffCol.R", "ViewLayer.DiffCol.G", "ViewLayer.DiffCol.B" };
-        std::vector<float> albedo = gb.plane(Role::Albedo).pixels;
+        PixelVector albedo = gb.plane(Role::Albedo).pixels;
         OIIO::ImageBuf buf(spec, albedo.data());
         OIIO::ImageSpec config;
         config.tile_width = config.tile_height = 16;

@@ -1,6 +1,7 @@
 // comicpass tests: reading G-buffers in every layout renderers write.
 #include <cmath>
 #include <fstream>
+#include <cstring>
 
 #include <gtest/gtest.h>
 
@@ -203,4 +204,47 @@ TEST(GBufferReader, StdinStyleMemoryReadMatchesFile)
         GBufferFile f2 = GBufferFile::open(temp("mem.exr"));
         return f2.read(f2.map_aovs({}), { Role::Position, Role::Normal, Role::Uv });
     }());
+}
+
+TEST(GBufferReader, SlidingWindowRowsMatchTheWholeFrame)
+{
+    // Scanline and tiled (16x16 tiles): a window of 40 rows sliding by 24,
+    // decoding only its new rows, holds exactly the whole frame's values,
+    // with the light passes kept as luminance either way.
+    GBuffer src = render(sphere_scene(), 37, 101, { 3, -5 });
+    for (bool tiled : { false, true }) {
+        const std::string path = temp(tiled ? "slide_tiled.exr" : "slide.exr");
+        write_exr(src, path, { "blender", false, tiled });
+        GBufferFile file = GBufferFile::open(path);
+        AovMapping m = file.map_aovs({});
+        std::vector<Role> roles;
+        for (Role r : all_roles())
+            if (m.has(r))
+                roles.push_back(r);
+        DecodeOptions options;
+        options.as_luminance = { Role::DiffuseLight };
+        GBufferDecoder decoder = file.decoder(m, roles, options);
+        const GBuffer whole = decoder.read_all();
+        ASSERT_EQ(whole.plane(Role::DiffuseLight).channels, 1);
+        GBuffer window = decoder.make_window(40);
+        const OIIO::ROI dw = whole.data_window();
+        int checked_rows = 0;
+        for (int top = dw.ybegin; top < dw.yend; top += 24) {
+            const int end = std::min(dw.yend, top + 40);
+            const int first_new = window.slide_rows(top, end);
+            EXPECT_EQ(first_new, top == dw.ybegin ? top : std::min(end, top + 16));
+            decoder.read_rows(window, first_new, end);
+            ASSERT_EQ(window.rows_begin(), top);
+            ASSERT_EQ(window.rows_end(), end);
+            for (Role r : roles)
+                for (int y = top; y < end; ++y) {
+                    const size_t n = size_t(dw.width()) * size_t(whole.plane(r).channels);
+                    ASSERT_EQ(0, std::memcmp(window.at(r, dw.xbegin, y), whole.at(r, dw.xbegin, y),
+                                             n * sizeof(float)))
+                        << role_name(r) << " row " << y << (tiled ? " (tiled)" : "");
+                }
+            checked_rows += end - top;
+        }
+        EXPECT_GT(checked_rows, dw.height());
+    }
 }

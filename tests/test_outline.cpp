@@ -22,7 +22,8 @@ outline_mask(const GBuffer& gb, const Settings& sets = {}, int threads = 0)
     for (const auto& [k, v] : sets)
         params.set(k, v, "test");
     Pipeline p({ "outline" }, params);
-    return p.run(gb, threads).mask_pixels(0);
+    const Frame frame = p.run(gb, threads);
+    return { frame.mask_pixels(0).begin(), frame.mask_pixels(0).end() };
 }
 
 float
@@ -254,7 +255,8 @@ TEST(Outline, PositionRebuiltFromDepthMatches)
     Pipeline p({ "outline" }, params);
     auto has = [&](Role r) { return depth_only.has(r); };
     EXPECT_EQ(p.required_roles(has), std::vector<Role> { Role::Depth });
-    std::vector<float> rebuilt = p.run(depth_only, 0).mask_pixels(0);
+    const Frame frame = p.run(depth_only, 0);
+    std::vector<float> rebuilt(frame.mask_pixels(0).begin(), frame.mask_pixels(0).end());
     std::vector<float> direct = outline_mask(gb, { { "outline.fov", "40" } });
     size_t differ = 0;
     for (size_t i = 0; i < direct.size(); ++i)

@@ -351,7 +351,7 @@ TEST(Camera, CentreRecoveredFromBlenderPositionPass)
     for (const Case& c : cases) {
         GBufferFile file = GBufferFile::open(std::string(COMICPASS_TESTDATA "/blender/") + c.file);
         GBuffer gb = file.read(file.map_aovs({}), { Role::Position, Role::Depth });
-        auto centre = find_camera_centre(gb);
+        auto centre = find_camera_centre(WholeFrameSurvey(gb));
         ASSERT_TRUE(centre) << c.file;
         EXPECT_EQ(centre->method, "fit to the position pass");
         // Scene size: the diagonal of the positions' bounding box.

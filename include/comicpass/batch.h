@@ -13,6 +13,14 @@
 namespace comicpass {
 
 /// Everything resolved once per run and shared by every frame.
+/// Whether a frame is processed whole or streamed in strips of rows.
+enum class StripMode { Auto, Always, Never };
+
+/// Auto streams frames of at least this many pixels (4K UHD, a little
+/// under, for odd crops): below it a whole frame is small, and a streamed
+/// survey would decode part of the file twice.
+constexpr uint64_t strip_threshold_pixels = uint64_t(3800) * 2100;
+
 struct RenderSettings {
     std::vector<std::string> passes;
     const ParamSet* params = nullptr;
@@ -20,7 +28,12 @@ struct RenderSettings {
     OutputOptions output;  ///< path is per frame
     size_t max_pixels = GBufferFile::default_max_pixels;
     int threads = 0;       ///< per frame
+    StripMode strips = StripMode::Auto;
+    int strip_rows = 128;  ///< rows per strip when streaming
 };
+
+/// Whether `settings` stream a frame of `pixels` pixels.
+bool use_strips(const RenderSettings& settings, uint64_t pixels);
 
 /// One frame of work.
 struct FrameJob {
@@ -32,6 +45,8 @@ struct FrameJob {
 /// How long one frame took, for progress and -v.
 struct FrameReport {
     double seconds = 0;
+    bool strips = false;  ///< streamed in strips
+    std::vector<unsigned char> exr_bytes;  ///< render_file() to "-": the EXR
     std::vector<std::pair<std::string, double>> pass_seconds;
 };
 
@@ -39,6 +54,12 @@ struct FrameReport {
 /// input, not a terminal for "-". Throws Error.
 void check_output_path(const std::string& output, const std::string& input,
                        const OutputOptions& options);
+
+/// The same for an opened file, written to `output` (its path "-" leaves
+/// the EXR in the report instead of writing it to stdout).
+FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
+                        const ColorManagement& color, int frame_number,
+                        const OutputOptions& output);
 
 /// Decode, run the passes and write one frame. Throws Error naming the
 /// file; never leaves a partial output.

@@ -7,6 +7,7 @@
 #include <glm/vec3.hpp>
 
 #include <comicpass/gbuffer.h>
+#include <comicpass/survey.h>
 
 namespace comicpass {
 
@@ -19,13 +20,14 @@ struct CameraCentre {
 
 /// The camera centre in the space of the position/normal passes:
 /// 1. the EXR header (worldToCamera, or V-Ray/Redshift camera attributes),
-/// 2. a direct linear transform fitted to the position pass (each pixel's
-///    position and pixel coordinate are a 3D-2D correspondence),
+/// 2. a direct linear transform fitted to the position pass over the
+///    survey rows (each pixel's position and pixel coordinate are a 3D-2D
+///    correspondence),
 /// 3. the origin, when the passes are in camera space.
 /// nullopt when none applies (no header, no usable position pass).
-std::optional<CameraCentre> find_camera_centre(const GBuffer& gb);
+std::optional<CameraCentre> find_camera_centre(const FrameSurvey& survey);
 
 /// Only the DLT fit (for tests).
-std::optional<CameraCentre> fit_camera_centre(const GBuffer& gb);
+std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey);
 
 }  // namespace comicpass

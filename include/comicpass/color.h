@@ -59,6 +59,10 @@ public:
     /// specular colour) to the working space, in place. Data roles are
     /// never touched.
     void convert_inputs(GBuffer& gb, int threads) const;
+    /// The same for `rows` rows of one role, as the decoder stores them.
+    void convert_input_rows(Role role, const std::string& file_colorspace,
+                            float* pixels, int width, int rows, int channels,
+                            int threads) const;
 
     /// A colour parameter (given in the parameter space) in working space.
     glm::vec3 param_to_working(const glm::vec3& c) const;
@@ -69,8 +73,9 @@ public:
     void working_to_param(float* rgb, long count) const;
     void param_to_working(float* rgb, long count) const;
 
-    /// Working-space premultiplied RGBA, in place, to the EXR output space.
-    void working_to_output(std::vector<float>& rgba, int width, int threads) const;
+    /// Working-space premultiplied RGBA rows, in place, to the EXR output
+    /// space.
+    void working_to_output(float* rgba, int width, int height, int threads) const;
     /// Working-space *unpremultiplied* RGB(A) rows, in place, through the
     /// display/view/look transform.
     void working_to_display(float* rgba, int width, int height, int threads) const;

@@ -1,8 +1,12 @@
 // comicpass: write the comic frame to EXR, PNG, JPEG or TIFF, atomically.
 #pragma once
 
+#include <memory>
 #include <string>
+#include <vector>
 
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
 #include <OpenImageIO/typedesc.h>
 
 #include <comicpass/color.h>
@@ -25,23 +29,65 @@ struct OutputOptions {
 /// usage Error for anything else.
 std::string output_format_for(const std::string& path);
 
-/// Write `frame`. Files are written to a temporary name in the same folder
-/// and renamed into place, so the output path never holds a partial file.
-/// `input` supplies the layers and metadata for keep_layers; `color`
-/// converts the working-space frame to the EXR output space or through the
-/// display/view transform for 8- and 16-bit formats, in place: the frame
-/// is consumed.
-void write_frame(Frame& frame, const GBufferFile& input,
-                 const OutputOptions& options, const ColorManagement& color);
+class TempFileSlot;
+
+/// Writes a frame strip by strip, in row order, so a streamed frame is
+/// never whole in memory. Files are written to a hidden temporary name in
+/// the same folder and renamed into place by finish(), so the output path
+/// never holds a partial file; a writer destroyed before finish() removes
+/// its temporary file. `input` supplies the layers and metadata for
+/// keep_layers; `color` converts the working-space frame to the EXR output
+/// space, or through the display/view transform for 8- and 16-bit formats,
+/// in place: each strip written is consumed.
+class FrameWriter {
+public:
+    FrameWriter(const GBufferFile& input, const OutputOptions& options,
+                const ColorManagement& color, const OIIO::ROI& data_window,
+                const OIIO::ROI& display_window,
+                const std::vector<std::string>& mask_names);
+    ~FrameWriter();
+    FrameWriter(const FrameWriter&) = delete;
+    FrameWriter& operator=(const FrameWriter&) = delete;
+
+    /// Write the rows `frame` holds, which follow the rows written so far.
+    void write(Frame& frame);
+    /// Close the file and move it into place.
+    void finish();
+    /// For options.path "-": the complete EXR, after finish().
+    std::vector<unsigned char>& bytes() { return m_bytes; }
+
+    /// An input channel copied through by --keep-layers.
+    struct KeptChannel {
+        int subimage;
+        size_t offset, stride, bytes;
+    };
+
+private:
+    void write_exr(Frame& frame);
+    void write_display(Frame& frame, int until);
+    void emit(int y0, int y1, const unsigned char* native);
+    void discard();
+
+    const GBufferFile& m_input;
+    OutputOptions m_options;
+    const ColorManagement& m_color;
+    std::string m_format;
+    OIIO::ROI m_dw, m_full;
+    std::vector<KeptChannel> m_kept;
+    OIIO::ImageSpec m_spec;
+    std::string m_shown_name, m_open_path, m_temp;
+    std::vector<unsigned char> m_bytes;
+    std::unique_ptr<OIIO::Filesystem::IOProxy> m_proxy;
+    std::unique_ptr<TempFileSlot> m_slot;
+    std::unique_ptr<OIIO::ImageOutput> m_out;
+    int m_next_row = 0;
+    bool m_finished = false;
+    std::vector<unsigned char> m_native;  // one block in the file's formats
+    std::vector<float> m_display;         // one block of display RGBA
+};
 
 /// Remove the temporary files of every write in progress. Only
 /// async-signal-safe calls: a SIGINT/SIGTERM handler calls it.
 void remove_temp_files();
-
-/// Encode the frame as a complete EXR in memory (used for stdout).
-std::vector<unsigned char> encode_exr(Frame& frame,
-                                      const GBufferFile& input,
-                                      const OutputOptions& options,
-                                      const ColorManagement& color);
 
 }  // namespace comicpass

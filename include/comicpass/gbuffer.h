@@ -2,6 +2,8 @@
 #pragma once
 
 #include <array>
+#include <memory>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -22,21 +24,66 @@ pixel_window(const OIIO::ROI& roi)
                      roi.zend);
 }
 
+/// An allocator that leaves new elements uninitialised: planes are always
+/// written by the decoder before anything reads them, and zero-filling a
+/// full-frame plane first costs a pass over its memory for nothing.
+template<class T>
+struct UninitialisedAllocator : std::allocator<T> {
+    template<class U>
+    struct rebind {
+        using other = UninitialisedAllocator<U>;
+    };
+    UninitialisedAllocator() = default;
+    template<class U>
+    UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept
+    {
+    }
+    template<class U>
+    void construct(U* p) noexcept
+    {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template<class U, class... Args>
+    void construct(U* p, Args&&... args)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+using PixelVector = std::vector<float, UninitialisedAllocator<float>>;
+
+/// Rec.709 luminance, the intensity of a light pass.
+inline float
+luminance(float r, float g, float b)
+{
+    return 0.2126f * r + 0.7152f * g + 0.0722f * b;
+}
+
 /// One role's pixels: `channels` interleaved floats per pixel, rows in
 /// data-window order.
 struct RolePlane {
     int channels = 0;
-    std::vector<float> pixels;
+    PixelVector pixels;
     bool empty() const { return channels == 0; }
 };
 
 /// The decoded G-buffer. It holds only the roles the pipeline asked for:
 /// a 40-channel render costs memory only for what the passes read.
+///
+/// It holds either every row of the data window, or, when a large frame is
+/// streamed, a window of rows that slides down the frame (rows_begin() to
+/// rows_end()). Coordinates are always absolute; passes read only rows
+/// their halo allows around the region they run on.
 class GBuffer {
 public:
     GBuffer() = default;
-    /// An empty G-buffer with the given data and display windows.
+    /// An empty G-buffer with the given data and display windows, holding
+    /// every row.
     GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window);
+    /// One that will hold up to `capacity_rows` rows at a time, starting
+    /// with none (rows_begin() == rows_end() == the data window's top).
+    GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+            int capacity_rows);
 
     const OIIO::ROI& data_window() const { return m_data_window; }
     const OIIO::ROI& display_window() const { return m_display_window; }
@@ -49,8 +96,20 @@ public:
     {
         return m_planes[static_cast<int>(role)];
     }
-    /// Allocate (zero-filled) and return the plane for `role`.
-    RolePlane& allocate(Role role);
+    /// The rows held, [rows_begin(), rows_end()).
+    int rows_begin() const { return m_rows_begin; }
+    int rows_end() const { return m_rows_end; }
+    int capacity_rows() const { return m_capacity_rows; }
+
+    /// Allocate and return the plane for `role`, with the role's channel
+    /// count or `channels` (1 for light kept as luminance); zero-filled
+    /// unless the caller is about to write every pixel.
+    RolePlane& allocate(Role role, int channels = 0, bool zero_fill = true);
+
+    /// Move the window to rows [begin, end), keeping the rows it shares
+    /// with the old window. Returns the first row that holds no data yet
+    /// (rows from there to `end` must be decoded). Windows only move down.
+    int slide_rows(int begin, int end);
 
     /// Replace a colour plane by its Rec.709 luminance (one channel), for
     /// roles only ever read as intensity: saves two floats per pixel.
@@ -61,9 +120,13 @@ public:
     {
         const RolePlane& p = plane(role);
         return p.pixels.data()
-               + (size_t(y - m_data_window.ybegin) * size_t(width())
+               + (size_t(y - m_rows_begin) * size_t(width())
                   + size_t(x - m_data_window.xbegin))
                      * size_t(p.channels);
+    }
+    float* at(Role role, int x, int y)
+    {
+        return const_cast<float*>(std::as_const(*this).at(role, x, y));
     }
 
     /// Spaces of the position and normal planes (from the renderer preset).
@@ -79,6 +142,7 @@ public:
 private:
     OIIO::ROI m_data_window;
     OIIO::ROI m_display_window;
+    int m_rows_begin = 0, m_rows_end = 0, m_capacity_rows = 0;
     std::array<RolePlane, role_count> m_planes;
 };
 

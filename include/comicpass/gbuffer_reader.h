@@ -57,6 +57,52 @@ struct MappingOptions {
     std::vector<std::pair<Role, std::string>> overrides;  ///< --aov
 };
 
+/// How decoded pixels are stored.
+struct DecodeOptions {
+    /// Roles kept as one channel of Rec.709 luminance, because the passes
+    /// read them only as intensity (the light passes): a third of the
+    /// memory, and no full-frame RGB copy on the way.
+    std::vector<Role> as_luminance;
+    /// Called on each block of a colour role's rows, before it is stored
+    /// (or reduced to luminance): (role, pixels, width, rows, channels).
+    /// Converts to the working space; unset = store as decoded.
+    std::function<void(Role, float*, int, int, int)> convert;
+};
+
+class GBufferFile;
+
+/// Decodes a fixed set of roles of one file: the whole frame at once, or
+/// rows at a time into a sliding window (GBuffer::slide_rows).
+class GBufferDecoder {
+public:
+    /// Every row.
+    GBuffer read_all() const;
+    /// A G-buffer with planes for the roles, room for `capacity_rows` rows
+    /// and none decoded yet.
+    GBuffer make_window(int capacity_rows) const;
+    /// Decode rows [y0, y1) into `gb`, which must hold them (rows_begin()
+    /// <= y0, y1 <= rows_end()).
+    void read_rows(GBuffer& gb, int y0, int y1) const;
+
+private:
+    friend class GBufferFile;
+    GBufferDecoder(const GBufferFile& file, const AovMapping& mapping,
+                   std::vector<Role> roles, DecodeOptions options);
+    GBuffer blank(int capacity_rows) const;
+
+    struct Target {
+        int channel;  // index within the part
+        Role role;
+        int component;
+    };
+    const GBufferFile* m_file;
+    const AovMapping* m_mapping;
+    std::vector<Role> m_roles;
+    DecodeOptions m_options;
+    int m_base_part = 0;
+    std::vector<std::vector<Target>> m_by_part;
+};
+
 /// An opened G-buffer file. Opening reads only the headers; read() decodes
 /// the pixels of the roles asked for and nothing else.
 class GBufferFile {
@@ -70,9 +116,10 @@ public:
                                    std::vector<unsigned char> bytes,
                                    size_t max_pixels = default_max_pixels);
 
-    /// Every channel of one part in its native per-channel formats, for
-    /// copying layers through to the output (--keep-layers).
-    std::vector<unsigned char> read_native(int subimage) const;
+    /// Every channel of rows [y0, y1) of one part in its native
+    /// per-channel formats, for copying layers through to the output
+    /// (--keep-layers).
+    std::vector<unsigned char> read_native(int subimage, int y0, int y1) const;
 
     /// Default refusal limit on data-window pixels: 16K x 16K, a 128 GiB
     /// G-buffer at 32 float channels; anything larger is a corrupt header.
@@ -107,10 +154,16 @@ public:
     /// Decode the given roles. Every role must be bound in `mapping`.
     /// Reads in strips of scanlines, so the only full-frame memory is the
     /// roles' own planes.
-    GBuffer read(const AovMapping& mapping,
-                 const std::vector<Role>& roles) const;
+    GBuffer read(const AovMapping& mapping, const std::vector<Role>& roles,
+                 const DecodeOptions& options = {}) const;
+    /// A decoder for the given roles, for reading rows at a time. Checks
+    /// that every part used covers the same pixels. `mapping` must outlive
+    /// it.
+    GBufferDecoder decoder(const AovMapping& mapping, const std::vector<Role>& roles,
+                           const DecodeOptions& options = {}) const;
 
 private:
+    friend class GBufferDecoder;
     GBufferFile() = default;
     void load_headers(size_t max_pixels);
 

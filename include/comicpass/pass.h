@@ -12,18 +12,28 @@
 
 #include <comicpass/gbuffer.h>
 #include <comicpass/params.h>
+#include <comicpass/survey.h>
 
 namespace comicpass {
 
 /// The comic frame under construction: premultiplied RGBA floats over the
-/// data window, plus one coverage mask per pass.
+/// data window, plus one coverage mask per pass. Like GBuffer, it holds
+/// either every row or, when streaming, the strip being built.
 class Frame {
 public:
     Frame() = default;
     /// Masks are only stored when `store_masks` (they cost a float per
-    /// pixel per pass); mask_names are known either way.
+    /// pixel per pass); mask_names are known either way. Holds every row,
+    /// or up to `capacity_rows` (> 0) rows at a time, chosen by set_rows().
     Frame(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
-          const std::vector<std::string>& mask_names, bool store_masks = true);
+          const std::vector<std::string>& mask_names, bool store_masks = true,
+          int capacity_rows = 0);
+
+    /// Hold rows [begin, end) (at most the capacity); their contents are
+    /// unspecified until the pipeline clears them.
+    void set_rows(int begin, int end);
+    int rows_begin() const { return m_rows_begin; }
+    int rows_end() const { return m_rows_end; }
 
     const OIIO::ROI& data_window() const { return m_data_window; }
     const OIIO::ROI& display_window() const { return m_display_window; }
@@ -40,25 +50,24 @@ public:
     {
         return m_masks[index].data() + offset(x, y);
     }
-    const std::vector<float>& rgba_pixels() const { return m_rgba; }
-    /// For writers that convert the finished frame in place.
-    std::vector<float>& rgba_pixels() { return m_rgba; }
+    /// The rows held, in order; a whole frame's pixels when it holds every
+    /// row. Writers convert them in place.
+    const PixelVector& rgba_pixels() const { return m_rgba; }
+    PixelVector& rgba_pixels() { return m_rgba; }
     const std::vector<std::string>& mask_names() const { return m_mask_names; }
-    const std::vector<float>& mask_pixels(int index) const
-    {
-        return m_masks[index];
-    }
+    const PixelVector& mask_pixels(int index) const { return m_masks[index]; }
 
 private:
     size_t offset(int x, int y) const
     {
-        return size_t(y - m_data_window.ybegin) * size_t(width())
+        return size_t(y - m_rows_begin) * size_t(width())
                + size_t(x - m_data_window.xbegin);
     }
     OIIO::ROI m_data_window, m_display_window;
-    std::vector<float> m_rgba;
+    int m_rows_begin = 0, m_rows_end = 0, m_capacity_rows = 0;
+    PixelVector m_rgba;
     std::vector<std::string> m_mask_names;
-    std::vector<std::vector<float>> m_masks;
+    std::vector<PixelVector> m_masks;
 };
 
 /// Per-run services a pass may use while preparing.
@@ -100,17 +109,22 @@ public:
     virtual std::vector<Role> optional_roles() const { return {}; }
 
     /// Once per frame, before any region runs: resolve everything that does
-    /// not depend on the region (kernels, white points, lookup tables).
-    virtual void prepare(const GBuffer& gbuffer, const PrepareContext& context)
+    /// not depend on the region (kernels, white points, lookup tables),
+    /// from the frame's header and survey rows only.
+    virtual void prepare(const FrameSurvey& survey, const PrepareContext& context)
     {
-        (void)gbuffer;
+        (void)survey;
         (void)context;
     }
 
+    /// After prepare: how many rows above and below a region run() may read
+    /// from the G-buffer. A streamed frame holds that many extra rows.
+    virtual int halo() const { return 0; }
+
     /// Composite the pass into `target` over `roi`. It may read the G-buffer
-    /// anywhere (clamped to the data window) but the frame and mask only
-    /// inside `roi`, so regions are independent and the result does not
-    /// depend on how the frame was split.
+    /// within halo() rows of `roi` (clamped to the data window) but the
+    /// frame and mask only inside `roi`, so regions are independent and the
+    /// result does not depend on how the frame was split or streamed.
     virtual void run(const GBuffer& gbuffer, PassTarget target,
                      const OIIO::ROI& roi) const = 0;
 };

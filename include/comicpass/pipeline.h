@@ -10,6 +10,7 @@
 #include <comicpass/gbuffer.h>
 #include <comicpass/gbuffer_reader.h>
 #include <comicpass/pass.h>
+#include <comicpass/survey.h>
 
 namespace comicpass {
 
@@ -47,8 +48,17 @@ public:
               const ColorManagement& color = default_color_management(),
               bool store_masks = true);
 
-    /// Seconds of the last run(): "prepare" (all passes, serial), then each
-    /// pass's region work summed over threads.
+    /// The two halves of run(), for streaming. prepare() once per frame;
+    /// then halo() is the rows of G-buffer each strip needs above and
+    /// below; then run_rows() for each strip of `frame` (rows
+    /// frame.rows_begin() to rows_end()), with `gbuffer` holding at least
+    /// halo() rows more on each side (clamped to the data window).
+    void prepare(const FrameSurvey& survey, const ColorManagement& color);
+    int halo() const;
+    void run_rows(const GBuffer& gbuffer, Frame& frame, int threads);
+
+    /// Seconds of the last frame: "prepare" (all passes, serial), then
+    /// each pass's region work summed over threads.
     const std::vector<std::pair<std::string, double>>& timings() const
     {
         return m_timings;
@@ -62,9 +72,13 @@ public:
     static std::vector<std::string> default_passes();
 
 private:
+    void update_timings();
+
     std::vector<std::string> m_names;
     std::vector<std::unique_ptr<Pass>> m_passes;
     std::vector<std::pair<std::string, double>> m_timings;
+    double m_prepare_seconds = 0;
+    std::vector<int64_t> m_pass_nanos;
     int m_region_rows = 16;
 };
 

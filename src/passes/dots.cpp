@@ -104,11 +104,11 @@ public:
         return { Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha };
     }
 
-    void prepare(const GBuffer& gb, const PrepareContext& context) override
+    void prepare(const FrameSurvey& survey, const PrepareContext& context) override
     {
         if (m_p.halftone == Halftone::Off)
-            m_light.prepare(gb, true);
-        m_field.prepare(gb, m_p.space, m_p.density, m_p.pitch);
+            m_light.prepare(survey, true);
+        m_field.prepare(survey, m_p.space, m_p.density, m_p.pitch);
         m_color = context.param_color(m_p.color);
         m_cm = context.color;
         // Radius for a given area, by table: area(r) is monotonic.
@@ -122,6 +122,12 @@ public:
         }
     }
 
+    int halo() const override
+    {
+        return m_p.halftone == Halftone::Cmyk ? PatternField::halo
+                                              : std::max(PatternField::halo, max_centre_reach);
+    }
+
     void run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) const override
     {
         if (m_p.halftone == Halftone::Cmyk)
@@ -132,6 +138,10 @@ public:
 
 private:
     static constexpr int lut_size = 257;
+    /// How far (pixels, each axis) a dot's cell centre may be looked up: a
+    /// dot larger than 64 px across, or a cell smeared across the frame at
+    /// a grazing angle, is lit from its own pixel instead. Bounds the halo.
+    static constexpr int max_centre_reach = 32;
 
     /// Tone mode: the fraction of a cell a dot covers.
     float tone_area(float spec) const
@@ -179,8 +189,11 @@ private:
                 // -local, so the screen moves by J^-1 (-local).
                 int cx = x, cy = y;
                 float det = glm::determinant(ps.jacobian);
-                if (std::abs(det) > 1e-12f) {
-                    glm::vec2 d = glm::inverse(ps.jacobian) * (-local);
+                const glm::vec2 d = std::abs(det) > 1e-12f
+                                        ? glm::inverse(ps.jacobian) * (-local)
+                                        : glm::vec2(INFINITY);
+                if (std::abs(d.x) <= float(max_centre_reach)
+                    && std::abs(d.y) <= float(max_centre_reach)) {
                     int nx = std::clamp(x + int(std::lround(d.x)), dw.xbegin, dw.xend - 1);
                     int ny = std::clamp(y + int(std::lround(d.y)), dw.ybegin, dw.yend - 1);
                     bool same = !bg(nx, ny)

@@ -36,26 +36,28 @@ Lighting::required_roles(bool specular, const std::function<bool(Role)>& has) co
 }
 
 void
-Lighting::prepare(const GBuffer& gb, bool specular)
+Lighting::prepare(const FrameSurvey& survey, bool specular)
 {
-    m_passes = use_passes([&](Role r) { return gb.has(r); }, specular);
+    const GBuffer& frame = survey.frame();
+    m_passes = use_passes([&](Role r) { return frame.has(r); }, specular);
     m_light = glm::normalize(m_p.light_dir);
     if (m_passes) {
         if (m_p.white == WhitePoint::Exposure) {
             // Fixed: the same for every frame, so sequences never flicker.
             m_white = std::exp2(-m_p.exposure);
         } else {
-            // This frame's percentile of the lit pixels (stills only: it
-            // moves with the content).
+            // This frame's percentile of the lit pixels of the survey rows
+            // (stills only: it moves with the content).
             std::vector<float> lit;
-            const OIIO::ROI& dw = gb.data_window();
-            const BackgroundTest bg(gb);
-            for (int y = dw.ybegin; y < dw.yend; ++y)
+            const OIIO::ROI& dw = frame.data_window();
+            survey.for_each_row([&](const GBuffer& gb, int y) {
+                const BackgroundTest bg(gb);
                 for (int x = dw.xbegin; x < dw.xend; ++x) {
                     float l = light_intensity(gb, Role::DiffuseLight, x, y);
                     if (!bg(x, y) && l > 0)
                         lit.push_back(l);
                 }
+            });
             m_white = 1.0f;
             if (!lit.empty()) {
                 size_t k = std::min(lit.size() - 1,
@@ -72,14 +74,14 @@ Lighting::prepare(const GBuffer& gb, bool specular)
         m_camera = { m_p.camera_position, "shade.camera_position", 0 };
         return;
     }
-    std::optional<CameraCentre> c = find_camera_centre(gb);
+    std::optional<CameraCentre> c = find_camera_centre(survey);
     if (!c)
         fail(ErrorKind::Processing,
              "{}: shade.light=phong needs the camera for specular light, but "
              "the file has no worldToCamera attribute and its position pass "
              "does not fit a pinhole camera; set shade.camera=manual and "
              "shade.camera_position=X,Y,Z",
-             gb.source);
+             frame.source);
     m_camera = *c;
 }
 

@@ -172,7 +172,8 @@ public:
         return roles;
     }
 
-    void prepare(const GBuffer& gb, const PrepareContext& context) override;
+    void prepare(const FrameSurvey& survey, const PrepareContext& context) override;
+    int halo() const override;
     void run(const GBuffer& gb, PassTarget target,
              const OIIO::ROI& roi) const override;
 
@@ -182,22 +183,25 @@ public:
 private:
     float line_alpha(const GBuffer& gb, int x, int y) const;
     glm::ivec2 distorted(const GBuffer& gb, int x, int y) const;
-    const float* position(const GBuffer& gb, int x, int y) const
+    glm::vec3 position(const GBuffer& gb, int x, int y) const
     {
-        if (m_rebuilt.empty())
-            return gb.at(Role::Position, x, y);
-        const OIIO::ROI& dw = gb.data_window();
-        return m_rebuilt.data()
-               + 3
-                     * (size_t(y - dw.ybegin) * size_t(dw.width())
-                        + size_t(x - dw.xbegin));
+        if (!m_rebuild)
+            return glm::make_vec3(gb.at(Role::Position, x, y));
+        // Camera space from depth: x = ndc_x * tan(fov/2) * z.
+        const float z = *gb.at(Role::Depth, x, y);
+        if (z >= background_depth || z <= 0)
+            return glm::vec3(0.0f);
+        return { (x + 0.5f - m_centre_x) * m_depth_to_camera * z,
+                 -(y + 0.5f - m_centre_y) * m_depth_to_camera * z, -z };
     }
-    void rebuild_positions(const GBuffer& gb);
+    void prepare_rebuild(const GBuffer& frame);
 
     OutlineParams m_p;
     // Resolved in prepare().
     std::vector<Tap> m_taps;
-    std::vector<float> m_rebuilt;  // camera-space positions from depth
+    // Positions rebuilt from depth when the file has none.
+    bool m_rebuild = false;
+    float m_centre_x = 0, m_centre_y = 0, m_depth_to_camera = 0;
     PerlinNoise m_noise;
     glm::vec3 m_color {};
     float m_cos_crease_min = 1, m_cos_crease_max = 1;
@@ -207,8 +211,9 @@ private:
 };
 
 void
-OutlinePass::prepare(const GBuffer& gb, const PrepareContext& context)
+OutlinePass::prepare(const FrameSurvey& survey, const PrepareContext& context)
 {
+    const GBuffer& gb = survey.frame();
     m_has_depth = gb.has(Role::Depth);
     m_has_normal = gb.has(Role::Normal);
     m_has_object = gb.has(Role::ObjectId) && m_p.object_weight > 0;
@@ -228,15 +233,26 @@ OutlinePass::prepare(const GBuffer& gb, const PrepareContext& context)
     if (m_p.boil > 0)
         seed += uint32_t(std::max(0, gb.frame) / m_p.boil) * 7919u;
     m_noise = PerlinNoise(seed);
-    if (!gb.has(Role::Position))
-        rebuild_positions(gb);
+    m_rebuild = !gb.has(Role::Position);
+    if (m_rebuild)
+        prepare_rebuild(gb);
+}
+
+int
+OutlinePass::halo() const
+{
+    // The taps around the (distorted) centre, plus the despeckle ring.
+    int reach = 0;
+    for (const Tap& tap : m_taps)
+        reach = std::max(reach, std::abs(tap.dy));
+    const int distortion = m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0;
+    return reach + distortion + (m_p.despeckle ? 1 : 0);
 }
 
 void
-OutlinePass::rebuild_positions(const GBuffer& gb)
+OutlinePass::prepare_rebuild(const GBuffer& gb)
 {
-    // Camera space from depth: x = ndc_x * tan(fov/2) * z. The field of
-    // view comes from the EXR camera matrices when present.
+    // The field of view comes from the EXR camera matrices when present.
     float tan_half = std::tan(m_p.fov * 3.14159265f / 360.0f);
     const OIIO::ParamValue* w2c = gb.metadata.find_pv("worldToCamera",
                                                       OIIO::TypeMatrix, false);
@@ -253,22 +269,10 @@ OutlinePass::rebuild_positions(const GBuffer& gb)
         if (std::abs(cam_to_screen[0][0]) > 1e-6f)
             tan_half = 1.0f / std::abs(cam_to_screen[0][0]);
     }
-    const OIIO::ROI& dw = gb.data_window();
     const OIIO::ROI& full = gb.display_window();
-    const float cx = full.xbegin + full.width() * 0.5f;
-    const float cy = full.ybegin + full.height() * 0.5f;
-    const float half_w = full.width() * 0.5f;
-    m_rebuilt.assign(gb.pixel_count() * 3, 0.0f);
-    float* out = m_rebuilt.data();
-    for (int y = dw.ybegin; y < dw.yend; ++y)
-        for (int x = dw.xbegin; x < dw.xend; ++x, out += 3) {
-            float z = *gb.at(Role::Depth, x, y);
-            if (z >= background_depth || z <= 0)
-                continue;
-            out[0] = (x + 0.5f - cx) / half_w * tan_half * z;
-            out[1] = -(y + 0.5f - cy) / half_w * tan_half * z;
-            out[2] = -z;
-        }
+    m_centre_x = full.xbegin + full.width() * 0.5f;
+    m_centre_y = full.ybegin + full.height() * 0.5f;
+    m_depth_to_camera = tan_half / (full.width() * 0.5f);
 }
 
 glm::ivec2
@@ -285,14 +289,15 @@ OutlinePass::distorted(const GBuffer& gb, int x, int y) const
         // Anchored to the surface: the noise is a function of the point's
         // position, so it moves with the object, not with the camera. UVs
         // would do too, but they stretch on thin objects and break at seams.
-        const float* p = position(gb, x, y);
+        const glm::vec3 p = position(gb, x, y);
         const float f = m_p.distortion_frequency;
         nx = m_noise(p[0] * f, p[1] * f, p[2] * f);
         ny = m_noise(p[0] * f + 31.7f, p[1] * f + 17.3f, p[2] * f);
     }
     const OIIO::ROI& dw = gb.data_window();
-    int dx = int(std::lround(nx * m_p.distortion));
-    int dy = int(std::lround(ny * m_p.distortion));
+    // Clamped, so the lookups stay within halo().
+    int dx = int(std::lround(std::clamp(nx, -1.0f, 1.0f) * m_p.distortion));
+    int dy = int(std::lround(std::clamp(ny, -1.0f, 1.0f) * m_p.distortion));
     return { std::clamp(x + dx, dw.xbegin, dw.xend - 1),
              std::clamp(y + dy, dw.ybegin, dw.yend - 1) };
 }
@@ -309,7 +314,7 @@ OutlinePass::line_alpha(const GBuffer& gb, int x, int y) const
     if (c_bg && near_side)
         return 0.0f;
 
-    const glm::vec3 pc = glm::make_vec3(position(gb, c.x, c.y));
+    const glm::vec3 pc = position(gb, c.x, c.y);
     const float dc = m_has_depth ? *gb.at(Role::Depth, c.x, c.y) : 0.0f;
     const glm::vec3 nc = m_has_normal ? glm::make_vec3(gb.at(Role::Normal, c.x, c.y))
                                       : glm::vec3(0.0f);
@@ -358,7 +363,7 @@ OutlinePass::line_alpha(const GBuffer& gb, int x, int y) const
             const float dq = m_has_depth ? *gb.at(Role::Depth, qx, qy) : 0.0f;
             // A neighbour in front belongs to the other side of the edge.
             const bool behind = !near_side || dq >= dc;
-            const glm::vec3 pq = glm::make_vec3(position(gb, qx, qy));
+            const glm::vec3 pq = position(gb, qx, qy);
             const glm::vec3 diff = pq - pc;
             const glm::vec3 nq = m_has_normal
                                      ? glm::make_vec3(gb.at(Role::Normal, qx, qy))

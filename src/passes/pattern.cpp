@@ -55,26 +55,28 @@ PatternField::uv_derivative(const GBuffer& gb, int x, int y, int axis) const
 }
 
 void
-PatternField::prepare(const GBuffer& gb, PatternSpace space, float density,
+PatternField::prepare(const FrameSurvey& survey, PatternSpace space, float density,
                       float pitch)
 {
+    const GBuffer& frame = survey.frame();
     m_density = density;
     m_pitch = std::max(pitch, 1e-3f);
-    m_fallback = space != PatternSpace::Screen && !gb.has(Role::Uv);
+    m_fallback = space != PatternSpace::Screen && !frame.has(Role::Uv);
     m_space = m_fallback ? PatternSpace::Screen : space;
-    m_has_ids = gb.has(Role::ObjectId);
+    m_has_ids = frame.has(Role::ObjectId);
     m_object_density.clear();
     if (m_space != PatternSpace::Object)
         return;
 
     // Each object's UV scale on screen: the median UV change per pixel,
-    // over a fixed sample of its pixels.
+    // over the survey rows.
     std::map<float, std::vector<float>> scales;
-    const OIIO::ROI& dw = gb.data_window();
-    const BackgroundTest bg(gb);
-    const int step = std::max(1, int(std::sqrt(double(gb.pixel_count()) / 20000.0)));
+    const OIIO::ROI& dw = frame.data_window();
+    const size_t samples = FrameSurvey::sample_rows(dw).size() * size_t(dw.width());
+    const int step = int(std::max<size_t>(1, samples / 40000));
     std::vector<float> all;
-    for (int y = dw.ybegin; y < dw.yend; y += step)
+    survey.for_each_row([&](const GBuffer& gb, int y) {
+        const BackgroundTest bg(gb);
         for (int x = dw.xbegin; x < dw.xend; x += step) {
             if (bg(x, y))
                 continue;
@@ -86,6 +88,7 @@ PatternField::prepare(const GBuffer& gb, PatternSpace space, float density,
             scales[id].push_back(s);
             all.push_back(s);
         }
+    });
     auto median = [](std::vector<float>& v) {
         std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
         return v[v.size() / 2];

@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include <comicpass/gbuffer.h>
+#include <comicpass/survey.h>
 
 namespace comicpass {
 
@@ -30,8 +31,10 @@ public:
     /// `density`: repeats per UV unit (uv space); `pitch`: pixels per
     /// period (screen and object spaces). Without a UV pass every space
     /// falls back to screen, and `fallback()` says so.
-    void prepare(const GBuffer& gb, PatternSpace space, float density,
+    void prepare(const FrameSurvey& survey, PatternSpace space, float density,
                  float pitch);
+    /// Rows above and below a pixel that at() reads.
+    static constexpr int halo = 1;
     PatternSample at(const GBuffer& gb, int x, int y) const;
     /// The space actually used (screen when there were no UVs).
     PatternSpace space() const { return m_space; }

@@ -138,12 +138,13 @@ public:
         return roles;
     }
 
-    void prepare(const GBuffer& gb, const PrepareContext& context) override
+    void prepare(const FrameSurvey& survey, const PrepareContext& context) override
     {
-        m_light.prepare(gb, false);
-        m_field.prepare(gb, m_p.space, m_p.density, m_p.pitch);
+        m_light.prepare(survey, false);
+        m_field.prepare(survey, m_p.space, m_p.density, m_p.pitch);
         m_ink = context.param_color(m_p.ink_color);
     }
+    int halo() const override { return PatternField::halo; }
 
     /// Ink coverage of the hatching at one pixel, for intensity `I`.
     float hatch(const GBuffer& gb, int x, int y, float I) const

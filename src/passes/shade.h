@@ -52,7 +52,7 @@ public:
     /// Roles needed, given what the file has.
     std::vector<Role> required_roles(bool specular,
                                      const std::function<bool(Role)>& has) const;
-    void prepare(const GBuffer& gb, bool specular);
+    void prepare(const FrameSurvey& survey, bool specular);
 
     /// Diffuse intensity, 1 = white.
     float diffuse(const GBuffer& gb, int x, int y) const;
@@ -82,7 +82,7 @@ light_intensity(const GBuffer& gb, Role role, int x, int y)
     const float* v = gb.at(role, x, y);
     if (gb.plane(role).channels == 1)
         return v[0];
-    return 0.2126f * v[0] + 0.7152f * v[1] + 0.0722f * v[2];
+    return luminance(v[0], v[1], v[2]);
 }
 
 }  // namespace comicpass

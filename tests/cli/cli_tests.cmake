@@ -241,6 +241,12 @@ foreach(scene shapes wide)
                    $<TARGET_FILE:comicpass> ${PROJECT_SOURCE_DIR}/testdata/blender/${scene}.exr)
 endforeach()
 
+# Streaming in strips: the same bytes as the whole frame, on every layout.
+add_test(NAME cli.strips_match_whole_frame
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/strips.sh $<TARGET_FILE:comicpass>
+                 ${FIXTURES} ${PROJECT_SOURCE_DIR}/testdata/blender/shapes.exr)
+set_tests_properties(cli.strips_match_whole_frame PROPERTIES FIXTURES_REQUIRED cli_files)
+
 # The Blender helper (needs Blender; skipped without it).
 add_test(NAME cli.blender_helper
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/blender_helper.sh

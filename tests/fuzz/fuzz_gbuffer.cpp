@@ -1,13 +1,15 @@
 // comicpass fuzz target: arbitrary bytes through the in-memory EXR read
-// path (IOMemReader), AOV mapping, decoding and the full pass pipeline.
+// path (IOMemReader), AOV mapping, decoding, the full pass pipeline and the
+// EXR writer: the production render_file(), alternately on the whole frame
+// and streamed in 16-row strips.
 // The only acceptable outcome for bad bytes is a comicpass::Error.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
+#include <comicpass/batch.h>
 #include <comicpass/color.h>
 #include <comicpass/error.h>
-#include <comicpass/frame_writer.h>
 #include <comicpass/gbuffer_reader.h>
 #include <comicpass/pipeline.h>
 
@@ -22,15 +24,17 @@ LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         // Small images only: a header claiming more is refused up front.
         GBufferFile file = GBufferFile::open_memory(
             "<fuzz>", std::vector<unsigned char>(data, data + size), 256 * 256);
-        AovMapping mapping = file.map_aovs({});
-        Pipeline pipeline(Pipeline::default_passes(), params);
-        GBuffer gb = file.read(mapping, pipeline.roles_to_decode(file, mapping));
-        color.convert_inputs(gb, 1);
-        Frame frame = pipeline.run(gb, 1, color);
+        RenderSettings settings;
+        settings.passes = Pipeline::default_passes();
+        settings.params = &params;
+        settings.threads = 1;
+        settings.strips = size % 2 ? StripMode::Always : StripMode::Never;
+        settings.strip_rows = 16;
         OutputOptions out;
         out.path = "-";
         out.masks = true;
-        encode_exr(frame, file, out, color);
+        out.threads = 1;
+        render_file(file, settings, color, 1, out);
     } catch (const Error&) {
         // A clear error is the right answer to bad input.
     }
