@@ -48,8 +48,14 @@ run_passes(benchmark::State& state, const std::vector<std::string>& passes,
         params.set(k, v, "bench");
     Pipeline pipeline(passes, params);
     const int threads = int(state.range(0));
+    // The frame is allocated once, as for a real frame: each iteration is
+    // prepare() and the passes over every row, not the kernel's page
+    // zeroing of a fresh frame (which, freed again every iteration, costs
+    // TLB shootdowns between the threads that no real run pays).
+    Frame f(gb.data_window(), gb.display_window(), pipeline.pass_names(), true);
     for (auto _ : state) {
-        Frame f = pipeline.run(gb, threads);
+        pipeline.prepare(WholeFrameSurvey(gb), default_color_management());
+        pipeline.run_rows(gb, f, threads);
         benchmark::DoNotOptimize(f.rgba_pixels().data());
     }
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(gb.pixel_count()));

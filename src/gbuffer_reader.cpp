@@ -7,8 +7,11 @@
 #include <cstring>
 #include <iostream>
 #include <iterator>
+#include <thread>
+#include <type_traits>
 
 #include <Imath/half.h>
+#include <OpenImageIO/parallel.h>
 #include <OpenImageIO/strutil.h>
 
 #include <comicpass/error.h>
@@ -589,27 +592,34 @@ sanitize(float v)
     return std::clamp(v, -1e30f, 1e30f);
 }
 
-float
-decode_sample(const unsigned char* p, OIIO::TypeDesc format)
+// One channel of n interleaved native pixels (`pixel_bytes` apart) into
+// floats `stride` apart.
+template<class T>
+void
+decode_run(const unsigned char* src, size_t pixel_bytes, float* dst, size_t stride, size_t n)
+{
+    for (size_t i = 0; i < n; ++i) {
+        T v;
+        std::memcpy(&v, src + i * pixel_bytes, sizeof(T));
+        if constexpr (std::is_same_v<T, uint32_t>)
+            dst[i * stride] = float(v);  // IDs keep their value (OIIO would
+                                         // normalise them to 0..1)
+        else
+            dst[i * stride] = sanitize(float(v));
+    }
+}
+
+void
+decode_channel(const unsigned char* src, OIIO::TypeDesc format, size_t pixel_bytes, float* dst,
+               size_t stride, size_t n)
 {
     switch (format.basetype) {
-    case OIIO::TypeDesc::HALF: {
-        Imath::half h;
-        std::memcpy(&h, p, sizeof(h));
-        return sanitize(float(h));
-    }
-    case OIIO::TypeDesc::FLOAT: {
-        float f;
-        std::memcpy(&f, p, sizeof(f));
-        return sanitize(f);
-    }
-    case OIIO::TypeDesc::UINT: {
-        // Integer IDs keep their value (OIIO would normalise them to 0..1).
-        uint32_t u;
-        std::memcpy(&u, p, sizeof(u));
-        return float(u);
-    }
-    default: return 0.0f;
+    case OIIO::TypeDesc::HALF: decode_run<Imath::half>(src, pixel_bytes, dst, stride, n); break;
+    case OIIO::TypeDesc::FLOAT: decode_run<float>(src, pixel_bytes, dst, stride, n); break;
+    case OIIO::TypeDesc::UINT: decode_run<uint32_t>(src, pixel_bytes, dst, stride, n); break;
+    default:
+        for (size_t i = 0; i < n; ++i)
+            dst[i * stride] = 0.0f;
     }
 }
 
@@ -707,90 +717,134 @@ GBufferDecoder::read_all() const
 void
 GBufferDecoder::read_rows(GBuffer& gb, int y0, int y1) const
 {
+    for (int part = 0; part < int(m_by_part.size()); ++part)
+        if (!m_by_part[size_t(part)].empty() && y1 > y0)
+            read_part_rows(gb, part, y0, y1);
+}
+
+void
+GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
+{
     const int width = gb.width();
-    for (int part = 0; part < int(m_by_part.size()); ++part) {
-        const std::vector<Target>& targets = m_by_part[size_t(part)];
-        if (targets.empty())
-            continue;
-        const OIIO::ImageSpec& spec = m_file->m_specs[size_t(part)];
-        int chbegin = spec.nchannels, chend = 0;
-        for (const Target& t : targets) {
-            chbegin = std::min(chbegin, t.channel);
-            chend = std::max(chend, t.channel + 1);
-        }
-        // Native layout of the channel range: per-channel byte offsets.
-        std::vector<size_t> offset(size_t(chend - chbegin));
-        size_t pixel_bytes = 0;
-        for (int c = chbegin; c < chend; ++c) {
-            offset[size_t(c - chbegin)] = pixel_bytes;
-            pixel_bytes += spec.channelformat(c).size();
-        }
-        // Blocks of 64 rows: four ZIP chunks, which OpenEXR decodes in
-        // parallel. Tiled files are read in whole tile rows, from the tile
-        // row that holds y0.
-        const bool tiled = spec.tile_width > 0;
-        const int block = tiled ? std::max(1, 64 / spec.tile_height) * spec.tile_height : 64;
-        const int first = tiled ? spec.y + (y0 - spec.y) / spec.tile_height * spec.tile_height
-                                : y0;
-        std::vector<unsigned char> buf(pixel_bytes * size_t(width) * size_t(block));
+    const std::vector<Target>& targets = m_by_part[size_t(part)];
+    const OIIO::ImageSpec& spec = m_file->m_specs[size_t(part)];
+    int chbegin = spec.nchannels, chend = 0;
+    for (const Target& t : targets) {
+        chbegin = std::min(chbegin, t.channel);
+        chend = std::max(chend, t.channel + 1);
+    }
+    // Native layout of the channel range: per-channel byte offsets.
+    std::vector<size_t> offset(size_t(chend - chbegin));
+    size_t pixel_bytes = 0;
+    for (int c = chbegin; c < chend; ++c) {
+        offset[size_t(c - chbegin)] = pixel_bytes;
+        pixel_bytes += spec.channelformat(c).size();
+    }
+    // The roles this part feeds, and where each decodes to: colour roles
+    // (and luminance ones) go through a scratch block, converted, then
+    // stored or reduced; data roles go straight into their plane.
+    struct RoleOut {
+        Role role;
+        bool staged;
         std::vector<float> scratch;
-        for (int b0 = first; b0 < y1; b0 += block) {
-            const int b1 = std::min(b0 + block, spec.y + spec.height);
-            bool ok = tiled ? m_file->m_input->read_tiles(part, 0, spec.x, spec.x + spec.width,
-                                                          b0, b1, spec.z, spec.z + 1, chbegin,
-                                                          chend, OIIO::TypeUnknown, buf.data())
-                            : m_file->m_input->read_scanlines(part, 0, b0, b1, 0, chbegin,
-                                                              chend, OIIO::TypeUnknown,
-                                                              buf.data());
-            if (!ok) {
-                std::string why = m_file->m_input->geterror();
-                fail(ErrorKind::Input,
-                     "{}: could not decode rows {}..{} of part {}; the file "
-                     "is probably truncated or corrupt: {}",
-                     m_file->m_name, b0, b1 - 1, part,
-                     why.empty() ? "unknown OpenEXR error" : why);
+    };
+    std::vector<RoleOut> outs;
+    for (Role role : m_roles)
+        for (const Target& t : targets)
+            if (t.role == role) {
+                const bool staged = gb.plane(role).channels != role_channel_count(role)
+                                    || (role_is_color(role) && bool(m_options.convert));
+                outs.push_back({ role, staged, {} });
+                break;
             }
-            // The rows of this block that were asked for.
-            const int r0 = std::max(b0, y0), r1 = std::min(b1, y1);
-            const size_t n = size_t(r1 - r0) * size_t(width);
-            const unsigned char* block_start = buf.data()
-                                               + size_t(r0 - b0) * size_t(width) * pixel_bytes;
-            for (Role role : m_roles) {
-                RolePlane& plane = const_cast<RolePlane&>(gb.plane(role));
-                const int nch = role_channel_count(role);
-                // Colour roles (and luminance ones) go through a scratch
-                // block: converted, then stored or reduced. Data roles are
-                // decoded straight into their plane.
-                const bool staged = plane.channels != nch
-                                    || (role_is_color(role) && m_options.convert);
-                float* dst = staged ? nullptr : gb.at(role, gb.data_window().xbegin, r0);
-                if (staged) {
-                    scratch.resize(n * size_t(nch));
-                    dst = scratch.data();
+
+    // Blocks of 32 rows (two ZIP chunks, which OpenEXR decodes on its own
+    // threads); the next block decodes while this one is converted. Tiled
+    // files are read in whole tile rows, from the tile row that holds y0.
+    const bool tiled = spec.tile_width > 0;
+    const int block = tiled ? std::max(1, 32 / spec.tile_height) * spec.tile_height : 32;
+    const int first = tiled ? spec.y + (y0 - spec.y) / spec.tile_height * spec.tile_height : y0;
+    const int file_end = spec.y + spec.height;
+    struct Block {
+        int b0 = 0, b1 = 0;
+        std::vector<unsigned char> bytes;
+        bool ok = true;
+        std::string error;
+    };
+    auto decode_block = [&, this](Block& blk, int b0) {
+        blk.b0 = b0;
+        blk.b1 = std::min(b0 + block, file_end);
+        blk.bytes.resize(pixel_bytes * size_t(width) * size_t(block));
+        blk.ok = tiled ? m_file->m_input->read_tiles(part, 0, spec.x, spec.x + spec.width, blk.b0,
+                                                     blk.b1, spec.z, spec.z + 1, chbegin, chend,
+                                                     OIIO::TypeUnknown, blk.bytes.data())
+                       : m_file->m_input->read_scanlines(part, 0, blk.b0, blk.b1, 0, chbegin,
+                                                         chend, OIIO::TypeUnknown,
+                                                         blk.bytes.data());
+        if (!blk.ok)
+            blk.error = m_file->m_input->geterror();
+    };
+    Block current, next;
+    decode_block(current, first);
+    while (true) {
+        if (!current.ok)
+            fail(ErrorKind::Input,
+                 "{}: could not decode rows {}..{} of part {}; the file "
+                 "is probably truncated or corrupt: {}",
+                 m_file->m_name, current.b0, current.b1 - 1, part,
+                 current.error.empty() ? "unknown OpenEXR error" : current.error);
+        const bool more = current.b1 < y1;
+        std::thread prefetch;
+        if (more)
+            prefetch = std::thread(decode_block, std::ref(next), current.b1);
+        // The rows of this block that were asked for; rows in parallel.
+        const int r0 = std::max(current.b0, y0), r1 = std::min(current.b1, y1);
+        const unsigned char* block_start = current.bytes.data()
+                                           + size_t(r0 - current.b0) * size_t(width)
+                                                 * pixel_bytes;
+        for (RoleOut& out : outs)
+            if (out.staged)
+                out.scratch.resize(size_t(r1 - r0) * size_t(width)
+                                   * size_t(role_channel_count(out.role)));
+        try {
+            OIIO::parallel_for(r0, r1, [&](int64_t y) {
+                const size_t row = size_t(y - r0);
+                const unsigned char* src_row = block_start + row * size_t(width) * pixel_bytes;
+                for (RoleOut& out : outs) {
+                    const size_t nch = size_t(role_channel_count(out.role));
+                    float* dst = out.staged ? out.scratch.data() + row * size_t(width) * nch
+                                            : gb.at(out.role, gb.data_window().xbegin, int(y));
+                    for (const Target& t : targets)
+                        if (t.role == out.role)
+                            decode_channel(src_row + offset[size_t(t.channel - chbegin)],
+                                           spec.channelformat(t.channel), pixel_bytes,
+                                           dst + t.component, nch, size_t(width));
                 }
-                bool any = false;
-                for (const Target& t : targets) {
-                    if (t.role != role)
-                        continue;
-                    any = true;
-                    const OIIO::TypeDesc fmt = spec.channelformat(t.channel);
-                    const unsigned char* src = block_start + offset[size_t(t.channel - chbegin)];
-                    for (size_t i = 0; i < n; ++i)
-                        dst[i * size_t(nch) + size_t(t.component)]
-                            = decode_sample(src + i * pixel_bytes, fmt);
-                }
-                if (!any || !staged)
+            });
+            for (RoleOut& out : outs) {
+                if (!out.staged)
                     continue;
-                if (role_is_color(role) && m_options.convert)
-                    m_options.convert(role, scratch.data(), width, r1 - r0, nch);
-                float* out = gb.at(role, gb.data_window().xbegin, r0);
-                if (plane.channels == nch)
-                    std::memcpy(out, scratch.data(), n * size_t(nch) * sizeof(float));
+                const int nch = role_channel_count(out.role);
+                if (role_is_color(out.role) && m_options.convert)
+                    m_options.convert(out.role, out.scratch.data(), width, r1 - r0, nch);
+                float* dst = gb.at(out.role, gb.data_window().xbegin, r0);
+                const size_t n = size_t(r1 - r0) * size_t(width);
+                if (gb.plane(out.role).channels == nch)
+                    std::memcpy(dst, out.scratch.data(), n * size_t(nch) * sizeof(float));
                 else
                     for (size_t i = 0; i < n; ++i)
-                        out[i] = luminance(scratch[3 * i], scratch[3 * i + 1], scratch[3 * i + 2]);
+                        dst[i] = luminance(out.scratch[3 * i], out.scratch[3 * i + 1],
+                                           out.scratch[3 * i + 2]);
             }
+        } catch (...) {
+            if (prefetch.joinable())
+                prefetch.join();
+            throw;
         }
+        if (!more)
+            break;
+        prefetch.join();
+        std::swap(current, next);
     }
 }
 

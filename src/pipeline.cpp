@@ -189,6 +189,28 @@ Pipeline::update_timings()
         m_timings.emplace_back(m_names[i], double(m_pass_nanos[i]) * 1e-9);
 }
 
+namespace {
+
+// Run fn(0) ... fn(count - 1) on up to `threads` threads (0 = all), each
+// thread taking the next region when it finishes one: rows differ in cost
+// (sky against geometry), so fixed chunks would leave a thread idle.
+void
+for_each_region(int count, int threads, const std::function<void(int)>& fn)
+{
+    const int pool = OIIO::get_int_attribute("threads", 1);
+    const int workers = std::max(1, std::min(count, threads > 0 ? threads : pool));
+    std::atomic<int> next { 0 };
+    OIIO::parallel_for_chunked(
+        0, workers, 1,
+        [&](int64_t, int64_t) {
+            for (int r = next++; r < count; r = next++)
+                fn(r);
+        },
+        OIIO::paropt(workers, OIIO::paropt::SplitDir::Y, 1));
+}
+
+}  // namespace
+
 void
 Pipeline::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
 {
@@ -201,9 +223,7 @@ Pipeline::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
     const int region_rows = m_region_rows;
     const int regions = (strip.height() + region_rows - 1) / region_rows;
     std::vector<std::atomic<int64_t>> nanos(m_passes.size());
-    OIIO::parallel_for(
-        0, regions,
-        [&](int64_t r) {
+    for_each_region(regions, threads, [&](int r) {
             OIIO::ROI roi = strip;
             roi.ybegin = strip.ybegin + int(r) * region_rows;
             roi.yend = std::min(roi.ybegin + region_rows, strip.yend);
@@ -228,8 +248,7 @@ Pipeline::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
                     if (!std::isfinite(p[i]))
                         p[i] = 0.0f;
             }
-        },
-        OIIO::paropt(threads, OIIO::paropt::SplitDir::Y, 1));
+        });
     for (size_t i = 0; i < m_passes.size(); ++i)
         m_pass_nanos[i] += nanos[i].load();
     update_timings();

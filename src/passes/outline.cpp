@@ -414,7 +414,10 @@ OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) con
     const int y0 = std::max(dw.ybegin, roi.ybegin - ring),
               y1 = std::min(dw.yend, roi.yend + ring);
     const int w = x1 - x0;
-    std::vector<float> alpha(size_t(w) * size_t(y1 - y0));
+    // Per thread and kept: a fresh buffer per region is a large allocation
+    // (mmap and munmap, with page faults and TLB shootdowns every time).
+    thread_local std::vector<float> alpha;
+    alpha.resize(size_t(w) * size_t(y1 - y0));
     for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x)
             alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)]
