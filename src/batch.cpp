@@ -2,12 +2,14 @@
 #include <comicpass/batch.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <future>
 #include <mutex>
 #include <regex>
 #include <thread>
@@ -199,6 +201,7 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
     DecodeOptions decode;
     // The passes read the light passes only as intensity.
     decode.as_luminance = { Role::DiffuseLight, Role::SpecularLight };
+    decode.as_half = { Role::Albedo, Role::Normal };
     const std::string file_space = file.spec(0).get_string_attribute("oiio:ColorSpace");
     decode.convert = [&](Role role, float* pixels, int width, int rows, int channels) {
         color.convert_input_rows(role, file_space, pixels, width, rows, channels,
@@ -209,55 +212,65 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
     const OIIO::ImageSpec& spec = file.spec(0);
     const uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
     const uint64_t bytes_per_row = row_bytes(file, roles, settings.passes.size());
-    std::unique_ptr<FrameWriter> writer;
-    if (!use_strips(settings, pixels)) {
+    const bool streamed = use_strips(settings, pixels);
+    const int strip = round_up(std::max(16, settings.strip_rows), 16);
+    GBuffer gbuffer;
+    int halo = 0;
+    if (!streamed) {
         check_memory(file, bytes_per_row * uint64_t(spec.height));
-        GBuffer gbuffer = decoder.read_all();
+        gbuffer = decoder.read_all();
         gbuffer.frame = frame_number;
         pipeline.prepare(WholeFrameSurvey(gbuffer), color);
-        Frame frame(gbuffer.data_window(), gbuffer.display_window(), pipeline.pass_names(),
-                    out.masks);
-        pipeline.run_rows(gbuffer, frame, settings.threads);
-        gbuffer = GBuffer();  // before the output's buffers
-        writer = std::make_unique<FrameWriter>(file, out, color, frame.data_window(),
-                                               frame.display_window(), pipeline.pass_names());
-        writer->write(frame);
     } else {
         // Strips of rows, each with the rows the passes read around it: the
         // memory is a window of rows, whatever the frame's size. The
         // window's edges fall on 16-row EXR chunks, so no chunk is decoded
         // twice.
-        GBuffer window = decoder.make_window(0);
-        window.frame = frame_number;
+        GBuffer header = decoder.make_window(0);
+        header.frame = frame_number;
         {
-            StreamSurvey survey(decoder, window);
+            StreamSurvey survey(decoder, header);
             pipeline.prepare(survey, color);
         }
-        const OIIO::ROI dw = window.data_window();
-        const int halo = round_up(pipeline.halo(), 16);
-        const int strip = round_up(std::max(16, settings.strip_rows), 16);
+        halo = round_up(pipeline.halo(), 16);
         check_memory(file, bytes_per_row * uint64_t(strip + 2 * halo));
-        window = decoder.make_window(strip + 2 * halo);
-        window.frame = frame_number;
-        Frame frame(dw, window.display_window(), pipeline.pass_names(), out.masks, strip);
-        writer = std::make_unique<FrameWriter>(file, out, color, dw, window.display_window(),
-                                               pipeline.pass_names());
-        for (int s0 = dw.ybegin; s0 < dw.yend; s0 += strip) {
-            const int s1 = std::min(s0 + strip, dw.yend);
-            const int b = std::min(dw.yend, s1 + halo);
-            const int first_new = window.slide_rows(std::max(dw.ybegin, s0 - halo), b);
-            decoder.read_rows(window, first_new, b);
-            frame.set_rows(s0, s1);
-            pipeline.run_rows(window, frame, settings.threads);
-            writer->write(frame);
-        }
+        gbuffer = decoder.make_window(strip + 2 * halo);
+        gbuffer.frame = frame_number;
     }
-    writer->finish();
+    // Either way the comic frame is built a strip at a time, in two
+    // buffers: the passes fill one while the other is written.
+    const OIIO::ROI dw = gbuffer.data_window(), full = gbuffer.display_window();
+    std::array<Frame, 2> strips = { Frame(dw, full, pipeline.pass_names(), out.masks, strip),
+                                    Frame(dw, full, pipeline.pass_names(), out.masks, strip) };
+    FrameWriter writer(file, out, color, dw, full, pipeline.pass_names());
+    // --keep-layers reads the input as it writes: not beside the decoder.
+    const bool overlap = !(streamed && out.keep_layers);
+    std::future<void> writing;
+    for (int s0 = dw.ybegin, k = 0; s0 < dw.yend; s0 += strip, ++k) {
+        const int s1 = std::min(s0 + strip, dw.yend);
+        if (streamed) {
+            const int end = std::min(dw.yend, s1 + halo);
+            const int first_new = gbuffer.slide_rows(std::max(dw.ybegin, s0 - halo), end);
+            decoder.read_rows(gbuffer, first_new, end);
+        }
+        Frame& frame = strips[size_t(k % 2)];
+        frame.set_rows(s0, s1);
+        pipeline.run_rows(gbuffer, frame, settings.threads);
+        if (writing.valid())
+            writing.get();  // the other buffer, now free again
+        if (overlap)
+            writing = std::async(std::launch::async, [&writer, &frame] { writer.write(frame); });
+        else
+            writer.write(frame);
+    }
+    if (writing.valid())
+        writing.get();
+    writer.finish();
     FrameReport report;
     report.pass_seconds = pipeline.timings();
-    report.strips = use_strips(settings, pixels);
+    report.strips = streamed;
     if (out.path == "-")
-        report.exr_bytes = std::move(writer->bytes());
+        report.exr_bytes = std::move(writer.bytes());
     return report;
 }
 

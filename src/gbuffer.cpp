@@ -26,15 +26,18 @@ GBuffer::GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
 }
 
 RolePlane&
-GBuffer::allocate(Role role, int channels, bool zero_fill)
+GBuffer::allocate(Role role, int channels, bool zero_fill, bool half)
 {
     RolePlane& p = m_planes[static_cast<int>(role)];
     p.channels = channels > 0 ? channels : role_channel_count(role);
+    p.half = half;
     const size_t n = size_t(m_capacity_rows) * size_t(width()) * size_t(p.channels);
-    if (zero_fill)
-        p.pixels.assign(n, 0.0f);
+    p.pixels.clear();
+    p.halves.clear();
+    if (half)
+        p.halves = zero_fill ? HalfVector(n, Imath::half(0.0f)) : HalfVector(n);
     else
-        p.pixels = PixelVector(n);
+        p.pixels = zero_fill ? PixelVector(n, 0.0f) : PixelVector(n);
     return p;
 }
 
@@ -49,10 +52,12 @@ GBuffer::slide_rows(int begin, int end)
         for (RolePlane& p : m_planes) {
             if (p.empty())
                 continue;
-            const size_t row = size_t(width()) * size_t(p.channels);
-            std::memmove(p.pixels.data(),
-                         p.pixels.data() + size_t(keep_begin - m_rows_begin) * row,
-                         size_t(keep_end - keep_begin) * row * sizeof(float));
+            const size_t row = size_t(width()) * size_t(p.channels)
+                               * (p.half ? sizeof(Imath::half) : sizeof(float));
+            unsigned char* data = p.half ? reinterpret_cast<unsigned char*>(p.halves.data())
+                                         : reinterpret_cast<unsigned char*>(p.pixels.data());
+            std::memmove(data, data + size_t(keep_begin - m_rows_begin) * row,
+                         size_t(keep_end - keep_begin) * row);
         }
     m_rows_begin = begin;
     m_rows_end = end;
@@ -63,7 +68,7 @@ void
 GBuffer::reduce_to_luminance(Role role)
 {
     RolePlane& p = m_planes[static_cast<int>(role)];
-    if (p.channels != 3)
+    if (p.channels != 3 || p.half)
         return;
     PixelVector lum(p.pixels.size() / 3);
     for (size_t i = 0; i < lum.size(); ++i)

@@ -689,11 +689,14 @@ GBufferDecoder::blank(int capacity_rows) const
         gb.position_space = (*m_mapping)[Role::Position]->space;
     if (m_mapping->has(Role::Normal))
         gb.normal_space = (*m_mapping)[Role::Normal]->space;
-    const auto& lum = m_options.as_luminance;
+    auto listed = [](const std::vector<Role>& list, Role role) {
+        return role_channel_count(role) == 3
+               && std::find(list.begin(), list.end(), role) != list.end();
+    };
     for (Role role : m_roles) {
-        const bool reduce = role_channel_count(role) == 3
-                            && std::find(lum.begin(), lum.end(), role) != lum.end();
-        gb.allocate(role, reduce ? 1 : 0, /*zero_fill=*/false);
+        const bool reduce = listed(m_options.as_luminance, role);
+        const bool half = !reduce && listed(m_options.as_half, role);
+        gb.allocate(role, reduce ? 1 : 0, /*zero_fill=*/false, half);
     }
     return gb;
 }
@@ -752,7 +755,8 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
     for (Role role : m_roles)
         for (const Target& t : targets)
             if (t.role == role) {
-                const bool staged = gb.plane(role).channels != role_channel_count(role)
+                const RolePlane& plane = gb.plane(role);
+                const bool staged = plane.channels != role_channel_count(role) || plane.half
                                     || (role_is_color(role) && bool(m_options.convert));
                 outs.push_back({ role, staged, {} });
                 break;
@@ -827,9 +831,17 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
                 const int nch = role_channel_count(out.role);
                 if (role_is_color(out.role) && m_options.convert)
                     m_options.convert(out.role, out.scratch.data(), width, r1 - r0, nch);
-                float* dst = gb.at(out.role, gb.data_window().xbegin, r0);
+                RolePlane& plane = const_cast<RolePlane&>(gb.plane(out.role));
                 const size_t n = size_t(r1 - r0) * size_t(width);
-                if (gb.plane(out.role).channels == nch)
+                const size_t first = size_t(r0 - gb.rows_begin()) * size_t(width);
+                if (plane.half) {
+                    Imath::half* dst = plane.halves.data() + first * size_t(nch);
+                    for (size_t i = 0; i < n * size_t(nch); ++i)
+                        dst[i] = Imath::half(out.scratch[i]);
+                    continue;
+                }
+                float* dst = gb.at(out.role, gb.data_window().xbegin, r0);
+                if (plane.channels == nch)
                     std::memcpy(dst, out.scratch.data(), n * size_t(nch) * sizeof(float));
                 else
                     for (size_t i = 0; i < n; ++i)

@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/vec3.hpp>
+#include <Imath/half.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/paramlist.h>
 
@@ -51,6 +54,7 @@ struct UninitialisedAllocator : std::allocator<T> {
 };
 
 using PixelVector = std::vector<float, UninitialisedAllocator<float>>;
+using HalfVector = std::vector<Imath::half, UninitialisedAllocator<Imath::half>>;
 
 /// Rec.709 luminance, the intensity of a light pass.
 inline float
@@ -59,11 +63,14 @@ luminance(float r, float g, float b)
     return 0.2126f * r + 0.7152f * g + 0.0722f * b;
 }
 
-/// One role's pixels: `channels` interleaved floats per pixel, rows in
-/// data-window order.
+/// One role's pixels: `channels` interleaved values per pixel, rows in
+/// data-window order; floats, or halves for roles whose precision needs no
+/// more (albedo, normals), at half the memory.
 struct RolePlane {
     int channels = 0;
-    PixelVector pixels;
+    bool half = false;
+    PixelVector pixels;  ///< when !half
+    HalfVector halves;   ///< when half
     bool empty() const { return channels == 0; }
 };
 
@@ -104,7 +111,8 @@ public:
     /// Allocate and return the plane for `role`, with the role's channel
     /// count or `channels` (1 for light kept as luminance); zero-filled
     /// unless the caller is about to write every pixel.
-    RolePlane& allocate(Role role, int channels = 0, bool zero_fill = true);
+    RolePlane& allocate(Role role, int channels = 0, bool zero_fill = true,
+                        bool half = false);
 
     /// Move the window to rows [begin, end), keeping the rows it shares
     /// with the old window. Returns the first row that holds no data yet
@@ -115,14 +123,22 @@ public:
     /// roles only ever read as intensity: saves two floats per pixel.
     void reduce_to_luminance(Role role);
 
-    /// Pointer to pixel (x, y), in absolute (data window) coordinates.
+    /// A three-channel role at (x, y), float or half.
+    glm::vec3 vec3(Role role, int x, int y) const
+    {
+        const RolePlane& p = plane(role);
+        if (!p.half)
+            return glm::make_vec3(at(role, x, y));
+        const Imath::half* h = p.halves.data() + offset(x, y) * 3;
+        return { float(h[0]), float(h[1]), float(h[2]) };
+    }
+
+    /// Pointer to pixel (x, y) of a float plane, in absolute (data window)
+    /// coordinates.
     const float* at(Role role, int x, int y) const
     {
         const RolePlane& p = plane(role);
-        return p.pixels.data()
-               + (size_t(y - m_rows_begin) * size_t(width())
-                  + size_t(x - m_data_window.xbegin))
-                     * size_t(p.channels);
+        return p.pixels.data() + offset(x, y) * size_t(p.channels);
     }
     float* at(Role role, int x, int y)
     {
@@ -140,6 +156,11 @@ public:
     int frame = 1;
 
 private:
+    size_t offset(int x, int y) const
+    {
+        return size_t(y - m_rows_begin) * size_t(width()) + size_t(x - m_data_window.xbegin);
+    }
+
     OIIO::ROI m_data_window;
     OIIO::ROI m_display_window;
     int m_rows_begin = 0, m_rows_end = 0, m_capacity_rows = 0;

@@ -63,6 +63,9 @@ struct DecodeOptions {
     /// read them only as intensity (the light passes): a third of the
     /// memory, and no full-frame RGB copy on the way.
     std::vector<Role> as_luminance;
+    /// Three-channel roles stored as half floats (read through
+    /// GBuffer::vec3): albedo and normals need no more than half's 11 bits.
+    std::vector<Role> as_half;
     /// Called on each block of a colour role's rows, before it is stored
     /// (or reduced to luminance): (role, pixels, width, rows, channels).
     /// Converts to the working space; unset = store as decoded.

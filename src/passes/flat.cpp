@@ -43,7 +43,7 @@ public:
         const bool has_alpha = gb.has(Role::Alpha);
         for (int y = roi.ybegin; y < roi.yend; ++y) {
             for (int x = roi.xbegin; x < roi.xend; ++x) {
-                const float* c = gb.at(base, x, y);
+                const glm::vec3 c = gb.vec3(base, x, y);
                 float alpha = has_alpha ? *gb.at(Role::Alpha, x, y) : 1.0f;
                 float* out = target.frame.rgba(x, y);
                 out[0] = c[0];

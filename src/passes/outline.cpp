@@ -316,7 +316,7 @@ OutlinePass::line_alpha(const GBuffer& gb, int x, int y) const
 
     const glm::vec3 pc = position(gb, c.x, c.y);
     const float dc = m_has_depth ? *gb.at(Role::Depth, c.x, c.y) : 0.0f;
-    const glm::vec3 nc = m_has_normal ? glm::make_vec3(gb.at(Role::Normal, c.x, c.y))
+    const glm::vec3 nc = m_has_normal ? gb.vec3(Role::Normal, c.x, c.y)
                                       : glm::vec3(0.0f);
     const float oc = m_has_object ? *gb.at(Role::ObjectId, c.x, c.y) : 0.0f;
     const float mc = m_has_material ? *gb.at(Role::MaterialId, c.x, c.y) : 0.0f;
@@ -366,7 +366,7 @@ OutlinePass::line_alpha(const GBuffer& gb, int x, int y) const
             const glm::vec3 pq = position(gb, qx, qy);
             const glm::vec3 diff = pq - pc;
             const glm::vec3 nq = m_has_normal
-                                     ? glm::make_vec3(gb.at(Role::Normal, qx, qy))
+                                     ? gb.vec3(Role::Normal, qx, qy)
                                      : glm::vec3(0.0f);
             float d;
             if (m_p.metric == EdgeMetric::Plane && m_has_normal)
@@ -445,7 +445,7 @@ OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) con
                 continue;
             glm::vec3 ink = m_color;
             if (darken)
-                ink = glm::make_vec3(gb.at(Role::Albedo, x, y)) * m_p.darken;
+                ink = gb.vec3(Role::Albedo, x, y) * m_p.darken;
             composite_over(target.frame.rgba(x, y), ink, a);
         }
 }

@@ -209,7 +209,7 @@ public:
                 if (c <= 0.0f)
                     continue;
                 // Ink is premultiplied by the pixel's coverage, like the base.
-                glm::vec3 ink = darken ? glm::make_vec3(gb.at(Role::Albedo, x, y)) * m_p.darken
+                glm::vec3 ink = darken ? gb.vec3(Role::Albedo, x, y) * m_p.darken
                                        : m_ink * rgba[3];
                 for (int k = 0; k < 3; ++k)
                     rgba[k] = rgba[k] * (1.0f - c) + ink[k] * c;
