@@ -38,6 +38,9 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(tomlplusplus CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 # The default OCIO config, compiled into the library (OCIO 2.1 has no
 # built-in configs).
@@ -89,9 +92,14 @@ target_compile_definitions(comicpass_lib PUBLIC
   COMICPASS_VERSION="${PROJECT_VERSION}")
 target_compile_options(comicpass_lib PRIVATE -Wall -Wextra)
 
-add_executable(comicpass src/main.cpp src/cli.cpp)
+add_executable(comicpass src/main.cpp src/cli.cpp src/zlib_libdeflate.cpp)
 target_link_libraries(comicpass PRIVATE comicpass::comicpass CLI11::CLI11
-                      OpenColorIO::OpenColorIO OpenEXR::OpenEXR)
+                      OpenColorIO::OpenColorIO OpenEXR::OpenEXR
+                      PkgConfig::LIBDEFLATE ZLIB::ZLIB ${CMAKE_DL_LIBS})
+# OpenEXR's ZIP calls bind to the executable's libdeflate versions of
+# zlib's one-shot functions (src/zlib_libdeflate.cpp).
+target_link_options(comicpass PRIVATE
+  "LINKER:--export-dynamic-symbol=uncompress,--export-dynamic-symbol=compress2,--export-dynamic-symbol=compress")
 target_compile_options(comicpass PRIVATE -Wall -Wextra)
 
 install(TARGETS comicpass comicpass_lib

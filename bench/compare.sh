@@ -70,9 +70,18 @@ chain=$("$comicpass" -v "$input" -o "$work/v.exr" 2>&1 | awk '/thread time/ {s +
 share=$(echo "scale=3; $chain / 2 / $EXR_WALL" | bc)
 echo "4. pass chain: ${chain}s of thread time on 2 threads, ${share} of the whole process (target <= 0.15) $(verdict "$share" 0.15 le)"
 if [ -x "$build/bench/comicpass_bench" ]; then
-  "$build/bench/comicpass_bench" --benchmark_filter='BM_(Chain|MemcpyFloor)' \
-    --benchmark_repetitions=3 --benchmark_report_aggregates_only=true 2>/dev/null \
-    | awk '/_median/ {print "   " $1, $2, $3, $NF}'
+  # Repetitions interleaved at random, so 1 and 2 threads see the same
+  # machine; medians.
+  "$build/bench/comicpass_bench" --benchmark_filter='BM_(Chain|MemcpyFloor|Flat|Outline/./2$)' \
+    --benchmark_repetitions=7 --benchmark_enable_random_interleaving=true \
+    --benchmark_report_aggregates_only=true 2>/dev/null > "$work/bench.txt"
+  ms() { awk -v n="$1/real_time_median" '$1 == n {print $2}' "$work/bench.txt"; }
+  c1=$(ms BM_Chain/1) c2=$(ms BM_Chain/2) floor=$(ms BM_MemcpyFloor)
+  mpix() { echo "scale=2; 1920 * 1080 / 1000 / $1" | bc; }
+  echo "   per pass, Mpix/s on 1 thread: flat $(mpix "$(ms BM_Flat/1)"), outline r2 $(mpix "$(ms BM_Outline/1/2)"), chain $(mpix "$c1")"
+  scaling=$(echo "scale=2; $c1 / $c2" | bc)
+  echo "   chain 1 thread ${c1} ms, 2 threads ${c2} ms: 1->2 scaling ${scaling}x (target >= 1.8) $(verdict "$scaling" 1.8 ge)"
+  echo "   memcpy floor ${floor} ms: chain on 2 threads is $(echo "scale=1; $c2 / $floor" | bc)x the floor (aim <= 4)"
 fi
 
 # 5. The Blender compositor graph a user would build instead.

@@ -216,9 +216,16 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
     const int strip = round_up(std::max(16, settings.strip_rows), 16);
     GBuffer gbuffer;
     int halo = 0;
+    using Clock = std::chrono::steady_clock;
+    auto seconds_since = [](Clock::time_point t) {
+        return std::chrono::duration<double>(Clock::now() - t).count();
+    };
+    FrameReport report;
     if (!streamed) {
         check_memory(file, bytes_per_row * uint64_t(spec.height));
+        const auto decode_start = Clock::now();
         gbuffer = decoder.read_all();
+        report.decode_seconds = seconds_since(decode_start);
         gbuffer.frame = frame_number;
         pipeline.prepare(WholeFrameSurvey(gbuffer), color);
     } else {
@@ -249,24 +256,29 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
     for (int s0 = dw.ybegin, k = 0; s0 < dw.yend; s0 += strip, ++k) {
         const int s1 = std::min(s0 + strip, dw.yend);
         if (streamed) {
+            const auto decode_start = Clock::now();
             const int end = std::min(dw.yend, s1 + halo);
             const int first_new = gbuffer.slide_rows(std::max(dw.ybegin, s0 - halo), end);
             decoder.read_rows(gbuffer, first_new, end);
+            report.decode_seconds += seconds_since(decode_start);
         }
         Frame& frame = strips[size_t(k % 2)];
         frame.set_rows(s0, s1);
         pipeline.run_rows(gbuffer, frame, settings.threads);
+        const auto wait_start = Clock::now();
         if (writing.valid())
             writing.get();  // the other buffer, now free again
         if (overlap)
             writing = std::async(std::launch::async, [&writer, &frame] { writer.write(frame); });
         else
             writer.write(frame);
+        report.write_wait_seconds += seconds_since(wait_start);
     }
+    const auto finish_start = Clock::now();
     if (writing.valid())
         writing.get();
     writer.finish();
-    FrameReport report;
+    report.write_wait_seconds += seconds_since(finish_start);
     report.pass_seconds = pipeline.timings();
     report.strips = streamed;
     if (out.path == "-")

@@ -564,6 +564,11 @@ run(const Options& opt)
                                     report.strips ? "streamed in strips" : "whole frame");
             std::cerr << "\n";
             if (opt.verbose)
+                std::cerr << format("comicpass:   decode   {:.3f} s (wall)\n"
+                                    "comicpass:   write    {:.3f} s (wall, waiting for the "
+                                    "writer)\n",
+                                    report.decode_seconds, report.write_wait_seconds);
+            if (opt.verbose)
                 for (const auto& [pass, secs] : report.pass_seconds)
                     std::cerr << format("comicpass:   {:<8} {:.3f} s ({})\n", pass, secs,
                                         pass == "prepare" ? "serial" : "thread time");

@@ -46,6 +46,8 @@ struct FrameJob {
 struct FrameReport {
     double seconds = 0;
     bool strips = false;  ///< streamed in strips
+    double decode_seconds = 0;      ///< wall time spent decoding
+    double write_wait_seconds = 0;  ///< wall time spent waiting for the writer
     std::vector<unsigned char> exr_bytes;  ///< render_file() to "-": the EXR
     std::vector<std::pair<std::string, double>> pass_seconds;
 };
