@@ -72,7 +72,7 @@ echo "4. pass chain: ${chain}s of thread time on 2 threads, ${share} of the whol
 if [ -x "$build/bench/comicpass_bench" ]; then
   # Repetitions interleaved at random, so 1 and 2 threads see the same
   # machine; medians.
-  "$build/bench/comicpass_bench" --benchmark_filter='BM_(Chain|MemcpyFloor|Flat|Outline/./2$)' \
+  "$build/bench/comicpass_bench" --benchmark_filter='BM_(Chain|MemcpyFloor|Flat|Outline/1/2)' \
     --benchmark_repetitions=7 --benchmark_enable_random_interleaving=true \
     --benchmark_report_aggregates_only=true 2>/dev/null > "$work/bench.txt"
   ms() { awk -v n="$1/real_time_median" '$1 == n {print $2}' "$work/bench.txt"; }
