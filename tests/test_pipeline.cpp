@@ -124,3 +124,37 @@ TEST(Pipeline, UnknownPassIsAUsageError)
         EXPECT_NE(std::string(e.what()).find("did you mean 'flat'"), std::string::npos);
     }
 }
+
+TEST(Pipeline, CompactStorageStaysWithinHalfPrecisionOfFloat)
+{
+    // The CLI decodes light passes as luminance and albedo and normals as
+    // half floats. On both Blender renders (default look) that frame is
+    // within 2e-3 of the one from full float planes (half's step at 1.0 is
+    // 1e-3), and decoding light straight to luminance changes nothing.
+    for (const char* scene : { "shapes", "wide" }) {
+        GBufferFile file = GBufferFile::open(std::string(COMICPASS_TESTDATA "/blender/") + scene
+                                             + ".exr");
+        AovMapping mapping = file.map_aovs({});
+        ParamSet params(all_param_defs());
+        Pipeline pipeline(Pipeline::default_passes(), params);
+        std::vector<Role> roles = pipeline.roles_to_decode(file, mapping);
+        GBuffer full = file.read(mapping, roles);
+        full.reduce_to_luminance(Role::DiffuseLight);
+        full.reduce_to_luminance(Role::SpecularLight);
+        DecodeOptions compact;
+        compact.as_luminance = { Role::DiffuseLight, Role::SpecularLight };
+        GBuffer luminance = file.read(mapping, roles, compact);
+        compact.as_half = { Role::Albedo, Role::Normal };
+        GBuffer half = file.read(mapping, roles, compact);
+        ASSERT_TRUE(half.plane(Role::Albedo).half);
+        const Frame reference = pipeline.run(full, 2);
+        EXPECT_TRUE(bit_identical(reference, pipeline.run(luminance, 2))) << scene;
+        const Frame compact_frame = pipeline.run(half, 2);
+        float worst = 0;
+        for (size_t i = 0; i < reference.rgba_pixels().size(); ++i)
+            worst = std::max(worst, std::abs(reference.rgba_pixels()[i]
+                                             - compact_frame.rgba_pixels()[i]));
+        EXPECT_LE(worst, 2e-3f) << scene;
+        EXPECT_GT(worst, 0.0f) << scene << ": half storage was not in use";
+    }
+}
