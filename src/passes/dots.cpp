@@ -118,7 +118,7 @@ public:
                 float mid = 0.5f * (lo + hi);
                 (dot_area(mid) < target ? lo : hi) = mid;
             }
-            m_radius_for_area[size_t(i)] = 0.5f * (lo + hi);
+            m_radius_for_area[size_t(i)] = i == 0 ? 0.0f : 0.5f * (lo + hi);
         }
     }
 
@@ -174,8 +174,28 @@ private:
         return edge + (area - edge) * smoothstep(0.5f, 1.0f, fw);
     }
 
+    /// Whether no pixel a dot of `roi` could be lit from (its cell centre
+    /// is within max_centre_reach rows) has specular light above the
+    /// threshold: then every dot of the region has radius 0, and coverage 0
+    /// exactly. Most of a frame has no highlight; this scan of one plane is
+    /// far cheaper than the pattern lookups it saves.
+    bool no_highlight_near(const GBuffer& gb, const OIIO::ROI& roi) const
+    {
+        if (!m_light.uses_passes())
+            return false;  // Phong: the scan would cost as much as the dots
+        const OIIO::ROI& dw = gb.data_window();
+        for (int y = std::max(dw.ybegin, roi.ybegin - max_centre_reach);
+             y < std::min(dw.yend, roi.yend + max_centre_reach); ++y)
+            for (int x = dw.xbegin; x < dw.xend; ++x)
+                if (m_light.specular(gb, x, y) > m_p.spec_threshold)
+                    return false;
+        return true;
+    }
+
     void run_specular(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) const
     {
+        if (no_highlight_near(gb, roi))
+            return;  // the masks stay 0, the frame untouched
         const BackgroundTest bg(gb);
         const OIIO::ROI& dw = gb.data_window();
         const bool has_ids = gb.has(Role::ObjectId);
