@@ -91,6 +91,11 @@ target_link_libraries(comicpass_lib
 target_compile_definitions(comicpass_lib PUBLIC
   COMICPASS_VERSION="${PROJECT_VERSION}")
 target_compile_options(comicpass_lib PRIVATE -Wall -Wextra)
+if(COMICPASS_FUZZ)
+  # Coverage feedback from the library itself (the reader, the passes, the
+  # writer), not only from the fuzz target's own file.
+  target_compile_options(comicpass_lib PRIVATE -fsanitize=fuzzer-no-link)
+endif()
 
 add_executable(comicpass src/main.cpp src/cli.cpp src/zlib_libdeflate.cpp)
 target_link_libraries(comicpass PRIVATE comicpass::comicpass CLI11::CLI11
