@@ -811,43 +811,58 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
                 out.scratch.resize(size_t(r1 - r0) * size_t(width)
                                    * size_t(role_channel_count(out.role)));
         try {
-            OIIO::parallel_for(r0, r1, [&](int64_t y) {
-                const size_t row = size_t(y - r0);
-                const unsigned char* src_row = block_start + row * size_t(width) * pixel_bytes;
-                for (RoleOut& out : outs) {
-                    const size_t nch = size_t(role_channel_count(out.role));
-                    float* dst = out.staged ? out.scratch.data() + row * size_t(width) * nch
-                                            : gb.at(out.role, gb.data_window().xbegin, int(y));
-                    for (const Target& t : targets)
-                        if (t.role == out.role)
-                            decode_channel(src_row + offset[size_t(t.channel - chbegin)],
-                                           spec.channelformat(t.channel), pixel_bytes,
-                                           dst + t.component, nch, size_t(width));
-                }
-            });
-            for (RoleOut& out : outs) {
-                if (!out.staged)
-                    continue;
-                const int nch = role_channel_count(out.role);
-                if (role_is_color(out.role) && m_options.convert)
-                    m_options.convert(out.role, out.scratch.data(), width, r1 - r0, nch);
-                RolePlane& plane = const_cast<RolePlane&>(gb.plane(out.role));
-                const size_t n = size_t(r1 - r0) * size_t(width);
-                const size_t first = size_t(r0 - gb.rows_begin()) * size_t(width);
-                if (plane.half) {
-                    Imath::half* dst = plane.halves.data() + first * size_t(nch);
-                    for (size_t i = 0; i < n * size_t(nch); ++i)
-                        dst[i] = Imath::half(out.scratch[i]);
-                    continue;
-                }
-                float* dst = gb.at(out.role, gb.data_window().xbegin, r0);
-                if (plane.channels == nch)
-                    std::memcpy(dst, out.scratch.data(), n * size_t(nch) * sizeof(float));
-                else
-                    for (size_t i = 0; i < n; ++i)
-                        dst[i] = luminance(out.scratch[3 * i], out.scratch[3 * i + 1],
-                                           out.scratch[3 * i + 2]);
-            }
+            // One task per row (the default would keep a 32-row block on
+            // one thread).
+            const OIIO::paropt per_row(0, OIIO::paropt::SplitDir::Y, 1);
+            OIIO::parallel_for(
+                r0, r1,
+                [&](int64_t y) {
+                    const size_t row = size_t(y - r0);
+                    const unsigned char* src_row = block_start
+                                                   + row * size_t(width) * pixel_bytes;
+                    for (RoleOut& out : outs) {
+                        const size_t nch = size_t(role_channel_count(out.role));
+                        float* dst = out.staged
+                                         ? out.scratch.data() + row * size_t(width) * nch
+                                         : gb.at(out.role, gb.data_window().xbegin, int(y));
+                        for (const Target& t : targets)
+                            if (t.role == out.role)
+                                decode_channel(src_row + offset[size_t(t.channel - chbegin)],
+                                               spec.channelformat(t.channel), pixel_bytes,
+                                               dst + t.component, nch, size_t(width));
+                    }
+                },
+                per_row);
+            for (RoleOut& out : outs)
+                if (out.staged && role_is_color(out.role) && m_options.convert)
+                    m_options.convert(out.role, out.scratch.data(), width, r1 - r0,
+                                      role_channel_count(out.role));
+            OIIO::parallel_for(
+                r0, r1,
+                [&](int64_t y) {
+                    const size_t row = size_t(y - r0);
+                    for (RoleOut& out : outs) {
+                        if (!out.staged)
+                            continue;
+                        RolePlane& plane = const_cast<RolePlane&>(gb.plane(out.role));
+                        const size_t nch = size_t(role_channel_count(out.role));
+                        const float* src = out.scratch.data() + row * size_t(width) * nch;
+                        const size_t first = size_t(int(y) - gb.rows_begin()) * size_t(width);
+                        if (plane.half) {
+                            Imath::half* dst = plane.halves.data() + first * nch;
+                            for (size_t i = 0; i < size_t(width) * nch; ++i)
+                                dst[i] = Imath::half(src[i]);
+                        } else if (size_t(plane.channels) == nch) {
+                            std::memcpy(gb.at(out.role, gb.data_window().xbegin, int(y)), src,
+                                        size_t(width) * nch * sizeof(float));
+                        } else {
+                            float* dst = gb.at(out.role, gb.data_window().xbegin, int(y));
+                            for (size_t i = 0; i < size_t(width); ++i)
+                                dst[i] = luminance(src[3 * i], src[3 * i + 1], src[3 * i + 2]);
+                        }
+                    }
+                },
+                per_row);
         } catch (...) {
             if (prefetch.joinable())
                 prefetch.join();
