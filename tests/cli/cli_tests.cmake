@@ -256,5 +256,9 @@ set_tests_properties(cli.blender_helper PROPERTIES SKIP_RETURN_CODE 77)
 # The README's parameter reference is generated from the one table.
 add_test(NAME docs.readme_params_current
          COMMAND bash -c "diff -u <(sed -n '/<!-- params -->/,/<!-- \\/params -->/p' ${PROJECT_SOURCE_DIR}/README.md | grep '^|') <($<TARGET_FILE:comicpass> --print-params-markdown) && echo README parameter table is current")
+# A fuzzer's slow unit: a 655424x48 data window with a damaged display
+# window attribute; refused quickly and clearly, with no output.
+cli_test(fuzz_wide_window 1 "slow-wide-data-window\\.exr: missing 1 AOV.*diffuse_albedo.*has 2 channels"
+         NO_OUTPUT o59.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/slow-wide-data-window.exr -o o59.png)
 cli_test(bad_pixel_type 1 "damaged EXR header: channel .* has pixel type [0-9]+; expected 0 \\(uint\\), 1 \\(half\\) or 2 \\(float\\)"
          NO_OUTPUT o58.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/bad-pixel-type.exr -o o58.png)
