@@ -679,7 +679,7 @@ GBufferDecoder::GBufferDecoder(const GBufferFile& file, const AovMapping& mappin
 }
 
 GBuffer
-GBufferDecoder::blank(int capacity_rows) const
+GBufferDecoder::make_window(int capacity_rows) const
 {
     const OIIO::ImageSpec& base = m_file->m_specs[size_t(m_base_part)];
     GBuffer gb(OIIO::get_roi(base), OIIO::get_roi_full(base), capacity_rows);
@@ -702,15 +702,9 @@ GBufferDecoder::blank(int capacity_rows) const
 }
 
 GBuffer
-GBufferDecoder::make_window(int capacity_rows) const
-{
-    return blank(capacity_rows);
-}
-
-GBuffer
 GBufferDecoder::read_all() const
 {
-    GBuffer gb = blank(m_file->m_specs[size_t(m_base_part)].height);
+    GBuffer gb = make_window(m_file->m_specs[size_t(m_base_part)].height);
     const int end = gb.data_window().yend;
     gb.slide_rows(gb.data_window().ybegin, end);
     read_rows(gb, gb.data_window().ybegin, end);

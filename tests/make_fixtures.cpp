@@ -127,25 +127,19 @@ main(int argc, char** argv)
     for (char& c : noise)
         c = char(rng());
     write_bytes("random.exr", noise);
-    {
+    // A PNG and a JPEG named .exr.
+    auto write_misnamed = [&](const char* format, unsigned char value, const std::string& name) {
         OIIO::ImageSpec spec(8, 8, 3, OIIO::TypeUInt8);
-        std::vector<unsigned char> px(8 * 8 * 3, 128);
-        auto out = OIIO::ImageOutput::create("png");
-        out->open(at("png.tmp"), spec);
+        std::vector<unsigned char> px(8 * 8 * 3, value);
+        const std::string temp = at(std::string(format) + ".tmp");
+        auto out = OIIO::ImageOutput::create(format);
+        out->open(temp, spec);
         out->write_image(OIIO::TypeUInt8, px.data());
         out->close();
-        std::rename(at("png.tmp").c_str(), at("png_named.exr").c_str());
-    }
-    // A JPEG named .exr.
-    {
-        OIIO::ImageSpec spec(8, 8, 3, OIIO::TypeUInt8);
-        std::vector<unsigned char> px(8 * 8 * 3, 90);
-        auto out = OIIO::ImageOutput::create("jpeg");
-        out->open(at("jpg.tmp"), spec);
-        out->write_image(OIIO::TypeUInt8, px.data());
-        out->close();
-        std::rename(at("jpg.tmp").c_str(), at("jpeg_named.exr").c_str());
-    }
+        std::rename(temp.c_str(), at(name).c_str());
+    };
+    write_misnamed("png", 128, "png_named.exr");
+    write_misnamed("jpeg", 90, "jpeg_named.exr");
     // A crop: the data window inside the display window.
     {
         GBuffer full = render(sphere_scene(), 64, 48);

@@ -91,7 +91,6 @@ private:
     friend class GBufferFile;
     GBufferDecoder(const GBufferFile& file, const AovMapping& mapping,
                    std::vector<Role> roles, DecodeOptions options);
-    GBuffer blank(int capacity_rows) const;
     void read_part_rows(GBuffer& gb, int part, int y0, int y1) const;
 
     struct Target {
