@@ -2,9 +2,46 @@
 #include <comicpass/gbuffer.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
+#include <new>
+
+#if defined(__linux__)
+#    include <sys/mman.h>
+#endif
 
 namespace comicpass {
+
+namespace {
+// Huge pages are 2 MB on x86-64; a buffer of at least two is worth aligning.
+constexpr size_t huge_page_bytes = size_t(2) << 20;
+constexpr size_t huge_page_threshold = 2 * huge_page_bytes;
+}  // namespace
+
+void*
+allocate_pixel_memory(size_t bytes)
+{
+    if (bytes < huge_page_threshold)
+        return ::operator new(bytes);
+    const size_t rounded = (bytes + huge_page_bytes - 1) / huge_page_bytes * huge_page_bytes;
+    void* memory = std::aligned_alloc(huge_page_bytes, rounded);
+    if (!memory)
+        throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    // Advice only: where THP is off, this fails and 4 KB pages are used.
+    madvise(memory, rounded, MADV_HUGEPAGE);
+#endif
+    return memory;
+}
+
+void
+free_pixel_memory(void* memory, size_t bytes) noexcept
+{
+    if (bytes < huge_page_threshold)
+        ::operator delete(memory);
+    else
+        std::free(memory);
+}
 
 GBuffer::GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window)
     : m_data_window(pixel_window(data_window))

@@ -743,7 +743,7 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
     struct RoleOut {
         Role role;
         bool staged;
-        std::vector<float> scratch;
+        PixelVector scratch;
     };
     std::vector<RoleOut> outs;
     for (Role role : m_roles)
@@ -765,7 +765,7 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
     const int file_end = spec.y + spec.height;
     struct Block {
         int b0 = 0, b1 = 0;
-        std::vector<unsigned char> bytes;
+        std::vector<unsigned char, UninitialisedAllocator<unsigned char>> bytes;
         bool ok = true;
         std::string error;
     };

@@ -27,6 +27,13 @@ pixel_window(const OIIO::ROI& roi)
                      roi.zend);
 }
 
+/// Memory for pixel planes. Buffers of several MB are backed by transparent
+/// huge pages where the system offers them: first touching a 1080p frame's
+/// planes otherwise takes tens of thousands of page faults, which cost ~10%
+/// of a whole run on a virtual machine.
+void* allocate_pixel_memory(size_t bytes);
+void free_pixel_memory(void* memory, size_t bytes) noexcept;
+
 /// An allocator that leaves new elements uninitialised: planes are always
 /// written by the decoder before anything reads them, and zero-filling a
 /// full-frame plane first costs a pass over its memory for nothing.
@@ -41,6 +48,8 @@ struct UninitialisedAllocator : std::allocator<T> {
     UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept
     {
     }
+    T* allocate(size_t n) { return static_cast<T*>(allocate_pixel_memory(n * sizeof(T))); }
+    void deallocate(T* p, size_t n) noexcept { free_pixel_memory(p, n * sizeof(T)); }
     template<class U>
     void construct(U* p) noexcept
     {
