@@ -624,14 +624,17 @@ run_cli(int argc, char** argv)
     app.add_option("-o,--output", opt.output,
                    "Output image (.exr .png .jpg .tif), or - for EXR on stdout");
     app.add_option("--passes", opt.passes, "Comma-separated passes to run");
+    // Repeatable options take one value per occurrence, as in oiiotool:
+    // `--look paper in.exr` must not read in.exr as a second look.
     app.add_option("--set", opt.sets, "Set a parameter: KEY=VALUE (repeatable)")
-        ->take_all();
+        ->allow_extra_args(false);
     app.add_option("--look", opt.looks,
                    "Built-in look (" + Strutil::join(builtin_look_names(), ", ")
-                       + ") or TOML look file (repeatable)");
+                       + ") or TOML look file (repeatable)")
+        ->allow_extra_args(false);
     app.add_option("--renderer", opt.renderer,
                    "Force a renderer preset instead of auto-detection");
-    app.add_option("--aov", opt.aovs, "Map ROLE=LAYER (repeatable)");
+    app.add_option("--aov", opt.aovs, "Map ROLE=LAYER (repeatable)")->allow_extra_args(false);
     app.add_option("--threads", opt.threads, "Threads per frame (0 = all cores)")
         ->check(CLI::Range(0, 1024));
     app.add_option("--data-type", opt.data_type, "EXR channel type")
@@ -666,7 +669,8 @@ run_cli(int argc, char** argv)
     app.add_option("--working-space", opt.working_space,
                    "Colour space the passes work in (default: scene_linear)");
     app.add_option("--colorspace", opt.colorspaces,
-                   "Input colour space of a colour role: ROLE=SPACE (repeatable)");
+                   "Input colour space of a colour role: ROLE=SPACE (repeatable)")
+        ->allow_extra_args(false);
     app.add_option("--param-colorspace", opt.param_space,
                    "Space of colour parameters (default: color_picking role, sRGB)");
     app.add_option("--output-space", opt.output_space,
