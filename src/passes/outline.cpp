@@ -181,8 +181,33 @@ public:
     const std::vector<Tap>& taps() const { return m_taps; }
 
 private:
-    float line_alpha(const GBuffer& gb, int x, int y) const;
-    glm::ivec2 distorted(const GBuffer& gb, int x, int y) const;
+    /// What the edge test reads of one pixel, gathered once per tile so the
+    /// ~20 taps of every pixel read one record each instead of five planes
+    /// (and convert half normals once, not once per tap).
+    struct Sample {
+        glm::vec3 position;
+        float depth;
+        glm::vec3 normal;
+        float object, material;
+        bool background;
+    };
+    /// Samples of a tile of the frame plus the taps' reach around it, with
+    /// coordinates outside the data window clamped to its edge (so a tap
+    /// needs no clamping: the record at its offset is the clamped pixel's).
+    struct SampleTile {
+        std::vector<Sample> samples;
+        int x0 = 0, y0 = 0, stride = 0;
+        const Sample& at(int x, int y) const
+        {
+            return samples[size_t(y - y0) * size_t(stride) + size_t(x - x0)];
+        }
+    };
+    /// The farthest a tap reaches from its centre, in x or y.
+    int tap_reach() const;
+    void gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile) const;
+    float line_alpha(const GBuffer& gb, const SampleTile& tile,
+                     const std::vector<int>& tap_offsets, int x, int y) const;
+    glm::ivec2 distorted(const GBuffer& gb, const Sample& here, int x, int y) const;
     glm::vec3 position(const GBuffer& gb, int x, int y) const
     {
         if (!m_rebuild)
@@ -239,12 +264,19 @@ OutlinePass::prepare(const FrameSurvey& survey, const PrepareContext& context)
 }
 
 int
+OutlinePass::tap_reach() const
+{
+    int reach = 0;
+    for (const Tap& tap : m_taps)
+        reach = std::max({ reach, std::abs(tap.dx), std::abs(tap.dy) });
+    return reach;
+}
+
+int
 OutlinePass::halo() const
 {
     // The taps around the (distorted) centre, plus the despeckle ring.
-    int reach = 0;
-    for (const Tap& tap : m_taps)
-        reach = std::max(reach, std::abs(tap.dy));
+    const int reach = tap_reach();
     const int distortion = m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0;
     return reach + distortion + (m_p.despeckle ? 1 : 0);
 }
@@ -276,7 +308,7 @@ OutlinePass::prepare_rebuild(const GBuffer& gb)
 }
 
 glm::ivec2
-OutlinePass::distorted(const GBuffer& gb, int x, int y) const
+OutlinePass::distorted(const GBuffer& gb, const Sample& here, int x, int y) const
 {
     if (m_p.distortion <= 0)
         return { x, y };
@@ -289,7 +321,7 @@ OutlinePass::distorted(const GBuffer& gb, int x, int y) const
         // Anchored to the surface: the noise is a function of the point's
         // position, so it moves with the object, not with the camera. UVs
         // would do too, but they stretch on thin objects and break at seams.
-        const glm::vec3 p = position(gb, x, y);
+        const glm::vec3& p = here.position;
         const float f = m_p.distortion_frequency;
         nx = m_noise(p[0] * f, p[1] * f, p[2] * f);
         ny = m_noise(p[0] * f + 31.7f, p[1] * f + 17.3f, p[2] * f);
@@ -302,25 +334,48 @@ OutlinePass::distorted(const GBuffer& gb, int x, int y) const
              std::clamp(y + dy, dw.ybegin, dw.yend - 1) };
 }
 
-float
-OutlinePass::line_alpha(const GBuffer& gb, int x, int y) const
+void
+OutlinePass::gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile) const
 {
     const BackgroundTest background(gb);
-    const glm::ivec2 c = distorted(gb, x, y);
+    const OIIO::ROI& dw = gb.data_window();
+    tile.x0 = area.xbegin;
+    tile.y0 = area.ybegin;
+    tile.stride = area.width();
+    tile.samples.resize(size_t(area.width()) * size_t(area.height()));
+    Sample* out = tile.samples.data();
+    for (int y = area.ybegin; y < area.yend; ++y) {
+        const int sy = std::clamp(y, dw.ybegin, dw.yend - 1);
+        for (int x = area.xbegin; x < area.xend; ++x, ++out) {
+            const int sx = std::clamp(x, dw.xbegin, dw.xend - 1);
+            out->position = position(gb, sx, sy);
+            out->depth = m_has_depth ? *gb.at(Role::Depth, sx, sy) : 0.0f;
+            out->normal = m_has_normal ? gb.vec3(Role::Normal, sx, sy) : glm::vec3(0.0f);
+            out->object = m_has_object ? *gb.at(Role::ObjectId, sx, sy) : 0.0f;
+            out->material = m_has_material ? *gb.at(Role::MaterialId, sx, sy) : 0.0f;
+            out->background = background(sx, sy);
+        }
+    }
+}
+
+float
+OutlinePass::line_alpha(const GBuffer& gb, const SampleTile& tile,
+                        const std::vector<int>& tap_offsets, int x, int y) const
+{
+    const glm::ivec2 c = distorted(gb, tile.at(x, y), x, y);
+    const Sample& centre = tile.at(c.x, c.y);
     const bool near_side = m_p.side == LineSide::Near && m_has_depth;
-    const bool c_bg = background(c.x, c.y);
+    const bool c_bg = centre.background;
     // On the near side only, the background never carries a line: the
     // silhouette is drawn inside the object.
     if (c_bg && near_side)
         return 0.0f;
 
-    const glm::vec3 pc = position(gb, c.x, c.y);
-    const float dc = m_has_depth ? *gb.at(Role::Depth, c.x, c.y) : 0.0f;
-    const glm::vec3 nc = m_has_normal ? gb.vec3(Role::Normal, c.x, c.y)
-                                      : glm::vec3(0.0f);
-    const float oc = m_has_object ? *gb.at(Role::ObjectId, c.x, c.y) : 0.0f;
-    const float mc = m_has_material ? *gb.at(Role::MaterialId, c.x, c.y) : 0.0f;
-
+    const glm::vec3 pc = centre.position;
+    const float dc = centre.depth;
+    const glm::vec3 nc = centre.normal;
+    const float oc = centre.object;
+    const float mc = centre.material;
     float width = 1.0f, scale = 1.0f;
     if (m_p.depth_adaptive && m_has_depth && !c_bg) {
         // Width falls off with log depth from 1 at `near` to far_width at
@@ -342,32 +397,28 @@ OutlinePass::line_alpha(const GBuffer& gb, int x, int y) const
                             : m_p.radius;
     const float lo = m_p.min_distance * scale, hi = m_p.max_distance * scale;
     const float fringe = m_p.antialias ? 0.5f : 0.0f;
-    const OIIO::ROI& dw = gb.data_window();
 
     float best = 0.0f;
-    for (const Tap& tap : m_taps) {
+    for (size_t t = 0; t < m_taps.size(); ++t) {
+        const Tap& tap = m_taps[t];
         // Taps are sorted by distance, so the weight only falls from here.
         float w = m_p.antialias ? std::clamp(reach + fringe - tap.distance, 0.0f, 1.0f)
                                 : (tap.distance <= reach ? 1.0f : 0.0f);
         if (w <= best)
             break;
-        const int qx = std::clamp(c.x + tap.dx, dw.xbegin, dw.xend - 1);
-        const int qy = std::clamp(c.y + tap.dy, dw.ybegin, dw.yend - 1);
-        const bool q_bg = background(qx, qy);
+        const Sample& q = (&centre)[tap_offsets[t]];
+        const bool q_bg = q.background;
         float edge = 0.0f;
         if (c_bg || q_bg) {
             // Silhouette against the background; nothing between two
             // background pixels.
             edge = (c_bg && q_bg) ? 0.0f : 1.0f;
         } else {
-            const float dq = m_has_depth ? *gb.at(Role::Depth, qx, qy) : 0.0f;
+            const float dq = q.depth;
             // A neighbour in front belongs to the other side of the edge.
             const bool behind = !near_side || dq >= dc;
-            const glm::vec3 pq = position(gb, qx, qy);
-            const glm::vec3 diff = pq - pc;
-            const glm::vec3 nq = m_has_normal
-                                     ? gb.vec3(Role::Normal, qx, qy)
-                                     : glm::vec3(0.0f);
+            const glm::vec3 diff = q.position - pc;
+            const glm::vec3& nq = q.normal;
             float d;
             if (m_p.metric == EdgeMetric::Plane && m_has_normal)
                 d = std::max(std::abs(glm::dot(diff, nc)),
@@ -376,9 +427,9 @@ OutlinePass::line_alpha(const GBuffer& gb, int x, int y) const
                 d = glm::length(diff);
             if (behind) {
                 edge = smoothstep(lo, hi, d);
-                if (m_has_object && *gb.at(Role::ObjectId, qx, qy) != oc)
+                if (m_has_object && q.object != oc)
                     edge = std::max(edge, m_p.object_weight);
-                if (m_has_material && *gb.at(Role::MaterialId, qx, qy) != mc)
+                if (m_has_material && q.material != mc)
                     edge = std::max(edge, m_p.material_weight);
             }
             // A crease joins two faces of one surface, so it has no near
@@ -418,10 +469,25 @@ OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) con
     // (mmap and munmap, with page faults and TLB shootdowns every time).
     thread_local std::vector<float> alpha;
     alpha.resize(size_t(w) * size_t(y1 - y0));
-    for (int y = y0; y < y1; ++y)
-        for (int x = x0; x < x1; ++x)
-            alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)]
-                = line_alpha(gb, x, y);
+    // Columns of tiles whose samples (with the taps' reach around them)
+    // stay in the core's cache.
+    constexpr int tile_columns = 256;
+    const int margin = tap_reach() + (m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0);
+    const int stride = std::min(tile_columns, w) + 2 * margin;
+    std::vector<int> tap_offsets(m_taps.size());
+    for (size_t t = 0; t < m_taps.size(); ++t)
+        tap_offsets[t] = m_taps[t].dy * stride + m_taps[t].dx;
+    thread_local SampleTile tile;
+    for (int tx0 = x0; tx0 < x1; tx0 += tile_columns) {
+        const int tx1 = std::min(x1, tx0 + tile_columns);
+        gather(gb,
+               OIIO::ROI(tx0 - margin, tx0 - margin + stride, y0 - margin, y1 + margin),
+               tile);
+        for (int y = y0; y < y1; ++y)
+            for (int x = tx0; x < tx1; ++x)
+                alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)]
+                    = line_alpha(gb, tile, tap_offsets, x, y);
+    }
     auto at = [&](int x, int y) {
         return alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)];
     };
