@@ -174,34 +174,60 @@ private:
         return edge + (area - edge) * smoothstep(0.5f, 1.0f, fw);
     }
 
-    /// Whether no pixel a dot of `roi` could be lit from (its cell centre
-    /// is within max_centre_reach rows) has specular light above the
-    /// threshold: then every dot of the region has radius 0, and coverage 0
-    /// exactly. Most of a frame has no highlight; this scan of one plane is
-    /// far cheaper than the pattern lookups it saves.
-    bool no_highlight_near(const GBuffer& gb, const OIIO::ROI& roi) const
+    /// Marks, per column of `roi`, whether a dot there could be lit: some
+    /// pixel it could take its light from (its cell centre is at most
+    /// max_centre_reach pixels away on each axis) has specular light above
+    /// the threshold. Elsewhere every dot has radius 0 and coverage 0
+    /// exactly. Most of a frame has no highlight, and this scan of one
+    /// plane is far cheaper than the pattern lookups it saves. Returns
+    /// whether any column is marked.
+    bool columns_near_highlight(const GBuffer& gb, const OIIO::ROI& roi,
+                                std::vector<char>& near) const
     {
+        near.assign(size_t(roi.width()), 1);
         if (!m_light.uses_passes())
-            return false;  // Phong: the scan would cost as much as the dots
+            return true;  // Phong: the scan would cost as much as the dots
         const OIIO::ROI& dw = gb.data_window();
+        const int x0 = std::max(dw.xbegin, roi.xbegin - max_centre_reach),
+                  x1 = std::min(dw.xend, roi.xend + max_centre_reach);
+        std::vector<char> lit(size_t(x1 - x0), 0);
+        bool any = false;
         for (int y = std::max(dw.ybegin, roi.ybegin - max_centre_reach);
              y < std::min(dw.yend, roi.yend + max_centre_reach); ++y)
-            for (int x = dw.xbegin; x < dw.xend; ++x)
-                if (m_light.specular(gb, x, y) > m_p.spec_threshold)
-                    return false;
+            for (int x = x0; x < x1; ++x)
+                if (!lit[size_t(x - x0)] && m_light.specular(gb, x, y) > m_p.spec_threshold)
+                    lit[size_t(x - x0)] = any = 1;
+        if (!any)
+            return false;
+        // A column is near a highlight when a lit column is within reach:
+        // the distance to the nearest lit column on the left, then right.
+        int since_lit = max_centre_reach + 1;
+        std::vector<int> left(size_t(x1 - x0));
+        for (int x = x0; x < x1; ++x) {
+            since_lit = lit[size_t(x - x0)] ? 0 : since_lit + 1;
+            left[size_t(x - x0)] = since_lit;
+        }
+        since_lit = max_centre_reach + 1;
+        for (int x = x1 - 1; x >= x0; --x) {
+            since_lit = lit[size_t(x - x0)] ? 0 : since_lit + 1;
+            if (x >= roi.xbegin && x < roi.xend)
+                near[size_t(x - roi.xbegin)]
+                    = std::min(since_lit, left[size_t(x - x0)]) <= max_centre_reach;
+        }
         return true;
     }
 
     void run_specular(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) const
     {
-        if (no_highlight_near(gb, roi))
+        thread_local std::vector<char> near_highlight;
+        if (!columns_near_highlight(gb, roi, near_highlight))
             return;  // the masks stay 0, the frame untouched
         const BackgroundTest bg(gb);
         const OIIO::ROI& dw = gb.data_window();
         const bool has_ids = gb.has(Role::ObjectId);
         for (int y = roi.ybegin; y < roi.yend; ++y)
             for (int x = roi.xbegin; x < roi.xend; ++x) {
-                if (bg(x, y))
+                if (!near_highlight[size_t(x - roi.xbegin)] || bg(x, y))
                     continue;
                 const PatternSample ps = m_field.at(gb, x, y);
                 const glm::vec2 local = ps.st - glm::floor(ps.st) - glm::vec2(0.5f);

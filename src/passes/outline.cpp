@@ -11,6 +11,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <Imath/ImathMatrix.h>
+#include <OpenImageIO/simd.h>
 
 #include <comicpass/error.h>
 #include <comicpass/kernel.h>
@@ -181,33 +182,38 @@ public:
     const std::vector<Tap>& taps() const { return m_taps; }
 
 private:
-    /// What the edge test reads of one pixel, gathered once per tile so the
-    /// ~20 taps of every pixel read one record each instead of five planes
-    /// (and convert half normals once, not once per tap).
-    struct Sample {
-        glm::vec3 position;
-        float depth;
-        glm::vec3 normal;
-        float object, material;
-        bool background;
-    };
-    /// Samples of a tile of the frame plus the taps' reach around it, with
-    /// coordinates outside the data window clamped to its edge (so a tap
-    /// needs no clamping: the record at its offset is the clamped pixel's).
+    /// What the edge test reads of every pixel of a tile and of the taps'
+    /// reach around it, gathered once, one plane per field: a tap then
+    /// reads four neighbouring pixels' values with one load per field, and
+    /// half normals are converted once, not once per tap. Coordinates
+    /// outside the data window hold the clamped edge pixel's values, so taps
+    /// need no clamping.
     struct SampleTile {
-        std::vector<Sample> samples;
+        enum Field { Px, Py, Pz, Depth, Nx, Ny, Nz, Object, Material, Background, fields };
+        std::vector<float> values;  ///< `fields` planes of stride * rows
         int x0 = 0, y0 = 0, stride = 0;
-        const Sample& at(int x, int y) const
+        size_t plane = 0;
+        size_t index(int x, int y) const
         {
-            return samples[size_t(y - y0) * size_t(stride) + size_t(x - x0)];
+            return size_t(y - y0) * size_t(stride) + size_t(x - x0);
         }
+        const float* field(Field f) const { return values.data() + size_t(f) * plane; }
+    };
+    /// Where the line's thresholds and width stand at a centre pixel.
+    struct CentreSetup {
+        bool empty;  ///< background on the near side: no line at all
+        float reach, lo, hi;
     };
     /// The farthest a tap reaches from its centre, in x or y.
     int tap_reach() const;
     void gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile) const;
-    float line_alpha(const GBuffer& gb, const SampleTile& tile,
-                     const std::vector<int>& tap_offsets, int x, int y) const;
-    glm::ivec2 distorted(const GBuffer& gb, const Sample& here, int x, int y) const;
+    CentreSetup centre_setup(const SampleTile& tile, size_t centre) const;
+    /// The line alpha of the four pixels (x .. x+3, y); `lanes` of them are
+    /// in the frame.
+    OIIO::simd::vfloat4 line_alpha4(const GBuffer& gb, const SampleTile& tile,
+                                    const std::vector<int>& tap_offsets, int x, int y,
+                                    int lanes) const;
+    glm::ivec2 distorted(const SampleTile& tile, const OIIO::ROI& dw, int x, int y) const;
     glm::vec3 position(const GBuffer& gb, int x, int y) const
     {
         if (!m_rebuild)
@@ -308,7 +314,7 @@ OutlinePass::prepare_rebuild(const GBuffer& gb)
 }
 
 glm::ivec2
-OutlinePass::distorted(const GBuffer& gb, const Sample& here, int x, int y) const
+OutlinePass::distorted(const SampleTile& tile, const OIIO::ROI& dw, int x, int y) const
 {
     if (m_p.distortion <= 0)
         return { x, y };
@@ -321,12 +327,13 @@ OutlinePass::distorted(const GBuffer& gb, const Sample& here, int x, int y) cons
         // Anchored to the surface: the noise is a function of the point's
         // position, so it moves with the object, not with the camera. UVs
         // would do too, but they stretch on thin objects and break at seams.
-        const glm::vec3& p = here.position;
+        const size_t i = tile.index(x, y);
+        const glm::vec3 p(tile.field(SampleTile::Px)[i], tile.field(SampleTile::Py)[i],
+                          tile.field(SampleTile::Pz)[i]);
         const float f = m_p.distortion_frequency;
         nx = m_noise(p[0] * f, p[1] * f, p[2] * f);
         ny = m_noise(p[0] * f + 31.7f, p[1] * f + 17.3f, p[2] * f);
     }
-    const OIIO::ROI& dw = gb.data_window();
     // Clamped, so the lookups stay within halo().
     int dx = int(std::lround(std::clamp(nx, -1.0f, 1.0f) * m_p.distortion));
     int dy = int(std::lround(std::clamp(ny, -1.0f, 1.0f) * m_p.distortion));
@@ -342,40 +349,42 @@ OutlinePass::gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile) 
     tile.x0 = area.xbegin;
     tile.y0 = area.ybegin;
     tile.stride = area.width();
-    tile.samples.resize(size_t(area.width()) * size_t(area.height()));
-    Sample* out = tile.samples.data();
+    tile.plane = size_t(area.width()) * size_t(area.height());
+    tile.values.resize(SampleTile::fields * tile.plane);
+    float* v = tile.values.data();
+    const size_t n = tile.plane;
+    size_t i = 0;
     for (int y = area.ybegin; y < area.yend; ++y) {
         const int sy = std::clamp(y, dw.ybegin, dw.yend - 1);
-        for (int x = area.xbegin; x < area.xend; ++x, ++out) {
+        for (int x = area.xbegin; x < area.xend; ++x, ++i) {
             const int sx = std::clamp(x, dw.xbegin, dw.xend - 1);
-            out->position = position(gb, sx, sy);
-            out->depth = m_has_depth ? *gb.at(Role::Depth, sx, sy) : 0.0f;
-            out->normal = m_has_normal ? gb.vec3(Role::Normal, sx, sy) : glm::vec3(0.0f);
-            out->object = m_has_object ? *gb.at(Role::ObjectId, sx, sy) : 0.0f;
-            out->material = m_has_material ? *gb.at(Role::MaterialId, sx, sy) : 0.0f;
-            out->background = background(sx, sy);
+            const glm::vec3 p = position(gb, sx, sy);
+            const glm::vec3 nrm = m_has_normal ? gb.vec3(Role::Normal, sx, sy) : glm::vec3(0.0f);
+            v[SampleTile::Px * n + i] = p.x;
+            v[SampleTile::Py * n + i] = p.y;
+            v[SampleTile::Pz * n + i] = p.z;
+            v[SampleTile::Depth * n + i] = m_has_depth ? *gb.at(Role::Depth, sx, sy) : 0.0f;
+            v[SampleTile::Nx * n + i] = nrm.x;
+            v[SampleTile::Ny * n + i] = nrm.y;
+            v[SampleTile::Nz * n + i] = nrm.z;
+            v[SampleTile::Object * n + i] = m_has_object ? *gb.at(Role::ObjectId, sx, sy) : 0.0f;
+            v[SampleTile::Material * n + i]
+                = m_has_material ? *gb.at(Role::MaterialId, sx, sy) : 0.0f;
+            v[SampleTile::Background * n + i] = background(sx, sy) ? 1.0f : 0.0f;
         }
     }
 }
 
-float
-OutlinePass::line_alpha(const GBuffer& gb, const SampleTile& tile,
-                        const std::vector<int>& tap_offsets, int x, int y) const
+OutlinePass::CentreSetup
+OutlinePass::centre_setup(const SampleTile& tile, size_t centre) const
 {
-    const glm::ivec2 c = distorted(gb, tile.at(x, y), x, y);
-    const Sample& centre = tile.at(c.x, c.y);
     const bool near_side = m_p.side == LineSide::Near && m_has_depth;
-    const bool c_bg = centre.background;
+    const bool c_bg = tile.field(SampleTile::Background)[centre] != 0.0f;
     // On the near side only, the background never carries a line: the
     // silhouette is drawn inside the object.
     if (c_bg && near_side)
-        return 0.0f;
-
-    const glm::vec3 pc = centre.position;
-    const float dc = centre.depth;
-    const glm::vec3 nc = centre.normal;
-    const float oc = centre.object;
-    const float mc = centre.material;
+        return { true, 0, 0, 0 };
+    const float dc = tile.field(SampleTile::Depth)[centre];
     float width = 1.0f, scale = 1.0f;
     if (m_p.depth_adaptive && m_has_depth && !c_bg) {
         // Width falls off with log depth from 1 at `near` to far_width at
@@ -395,62 +404,150 @@ OutlinePass::line_alpha(const GBuffer& gb, const SampleTile& tile,
                             ? std::max(m_p.radius * width,
                                        std::min(m_p.min_radius, m_p.radius))
                             : m_p.radius;
-    const float lo = m_p.min_distance * scale, hi = m_p.max_distance * scale;
-    const float fringe = m_p.antialias ? 0.5f : 0.0f;
+    return { false, reach, m_p.min_distance * scale, m_p.max_distance * scale };
+}
 
-    float best = 0.0f;
-    for (size_t t = 0; t < m_taps.size(); ++t) {
-        const Tap& tap = m_taps[t];
-        // Taps are sorted by distance, so the weight only falls from here.
-        float w = m_p.antialias ? std::clamp(reach + fringe - tap.distance, 0.0f, 1.0f)
-                                : (tap.distance <= reach ? 1.0f : 0.0f);
-        if (w <= best)
-            break;
-        const Sample& q = (&centre)[tap_offsets[t]];
-        const bool q_bg = q.background;
-        float edge = 0.0f;
-        if (c_bg || q_bg) {
-            // Silhouette against the background; nothing between two
-            // background pixels.
-            edge = (c_bg && q_bg) ? 0.0f : 1.0f;
+namespace {
+
+using OIIO::simd::vbool4;
+using OIIO::simd::vfloat4;
+
+// std::max, std::clamp and the GLSL smoothstep lane by lane, with the same
+// comparisons, so a NaN propagates (or not) exactly as in scalar code.
+vfloat4
+max4(const vfloat4& a, const vfloat4& b)
+{
+    return OIIO::simd::select(a < b, b, a);
+}
+
+vfloat4
+clamp4(const vfloat4& v, const vfloat4& lo, const vfloat4& hi)
+{
+    return OIIO::simd::select(v < lo, lo, OIIO::simd::select(hi < v, hi, v));
+}
+
+vfloat4
+smoothstep4(const vfloat4& edge0, const vfloat4& edge1, const vfloat4& x)
+{
+    const vfloat4 t = clamp4((x - edge0) / (edge1 - edge0), vfloat4::Zero(), vfloat4::One());
+    return t * t * (vfloat4(3.0f) - vfloat4(2.0f) * t);
+}
+
+}  // namespace
+
+vfloat4
+OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
+                         const std::vector<int>& tap_offsets, int x, int y, int lanes) const
+{
+    using F = SampleTile::Field;
+    // The four centres: side by side, or wherever the noise moved them.
+    const bool contiguous = m_p.distortion <= 0;
+    size_t centre[4];
+    float reach_[4], lo_[4], hi_[4];
+    bool any_line = false;
+    vbool4 active = vbool4::False();
+    for (int l = 0; l < 4; ++l) {
+        if (contiguous) {
+            centre[l] = tile.index(x + l, y);
         } else {
-            const float dq = q.depth;
+            const glm::ivec2 c = l < lanes ? distorted(tile, gb.data_window(), x + l, y)
+                                           : glm::ivec2(x, y);
+            centre[l] = tile.index(c.x, c.y);
+        }
+        const CentreSetup setup = l < lanes ? centre_setup(tile, centre[l])
+                                            : CentreSetup { true, 0, 0, 0 };
+        reach_[l] = setup.reach;
+        lo_[l] = setup.lo;
+        hi_[l] = setup.hi;
+        active.setcomp(l, !setup.empty);
+        any_line |= !setup.empty;
+    }
+    if (!any_line)
+        return vfloat4::Zero();
+    // One load a field for four side-by-side pixels, else one per lane.
+    auto load = [&](F f, int offset) {
+        const float* plane = tile.field(f) + offset;
+        if (contiguous)
+            return vfloat4(plane + centre[0]);
+        return vfloat4(plane[centre[0]], plane[centre[1]], plane[centre[2]], plane[centre[3]]);
+    };
+    const vfloat4 reach(reach_), lo(lo_), hi(hi_);
+    const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One();
+    const vfloat4 fringe(m_p.antialias ? 0.5f : 0.0f);
+    const bool near_side = m_p.side == LineSide::Near && m_has_depth;
+    const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
+    const bool creases = m_has_normal && m_p.normal_weight > 0;
+    const vfloat4 pcx = load(F::Px, 0), pcy = load(F::Py, 0), pcz = load(F::Pz, 0);
+    const vfloat4 dc = load(F::Depth, 0);
+    const vfloat4 ncx = load(F::Nx, 0), ncy = load(F::Ny, 0), ncz = load(F::Nz, 0);
+    const vfloat4 oc = load(F::Object, 0), mc = load(F::Material, 0);
+    const vbool4 c_bg = load(F::Background, 0) != zero;
+    const vfloat4 object_weight(m_p.object_weight), material_weight(m_p.material_weight);
+    const vfloat4 crease_min(m_cos_crease_min), crease_max(m_cos_crease_max);
+    const vfloat4 normal_weight(m_p.normal_weight);
+
+    vfloat4 best = zero;
+    for (size_t t = 0; t < m_taps.size(); ++t) {
+        const vfloat4 distance(m_taps[t].distance);
+        // Taps are sorted by distance, so a pixel's weight only falls from
+        // here: a lane is done once it cannot gain.
+        const vfloat4 w = m_p.antialias
+                              ? clamp4(reach + fringe - distance, zero, one)
+                              : OIIO::simd::select(distance <= reach, one, zero);
+        active &= !(w <= best);
+        if (OIIO::simd::none(active))
+            break;
+        const int offset = tap_offsets[t];
+        const vbool4 q_bg = load(F::Background, offset) != zero;
+        // Silhouette against the background; nothing between two
+        // background pixels.
+        const vbool4 silhouette = c_bg | q_bg;
+        vfloat4 edge = OIIO::simd::select(c_bg & q_bg, zero, one);
+        vfloat4 lane_best = best;
+        if (OIIO::simd::any(active & (!silhouette))) {
+            const vfloat4 dq = load(F::Depth, offset);
             // A neighbour in front belongs to the other side of the edge.
-            const bool behind = !near_side || dq >= dc;
-            const glm::vec3 diff = q.position - pc;
-            const glm::vec3& nq = q.normal;
-            float d;
-            if (m_p.metric == EdgeMetric::Plane && m_has_normal)
-                d = std::max(std::abs(glm::dot(diff, nc)),
-                             std::abs(glm::dot(diff, nq)));
+            const vbool4 behind = near_side ? dq >= dc : vbool4::True();
+            const vfloat4 dx = load(F::Px, offset) - pcx, dy = load(F::Py, offset) - pcy,
+                          dz = load(F::Pz, offset) - pcz;
+            const vfloat4 nqx = load(F::Nx, offset), nqy = load(F::Ny, offset),
+                          nqz = load(F::Nz, offset);
+            vfloat4 d;
+            if (plane_metric)
+                d = max4(OIIO::simd::abs(dx * ncx + dy * ncy + dz * ncz),
+                         OIIO::simd::abs(dx * nqx + dy * nqy + dz * nqz));
             else
-                d = glm::length(diff);
-            if (behind) {
-                edge = smoothstep(lo, hi, d);
-                if (m_has_object && q.object != oc)
-                    edge = std::max(edge, m_p.object_weight);
-                if (m_has_material && q.material != mc)
-                    edge = std::max(edge, m_p.material_weight);
-            }
+                d = OIIO::simd::sqrt(dx * dx + dy * dy + dz * dz);
+            vfloat4 surface_edge = smoothstep4(lo, hi, d);
+            if (m_has_object)
+                surface_edge = OIIO::simd::select(load(F::Object, offset) != oc,
+                                                  max4(surface_edge, object_weight), surface_edge);
+            if (m_has_material)
+                surface_edge = OIIO::simd::select(load(F::Material, offset) != mc,
+                                                  max4(surface_edge, material_weight),
+                                                  surface_edge);
+            edge = OIIO::simd::select(silhouette, edge,
+                                      OIIO::simd::select(behind, surface_edge, zero));
             // A crease joins two faces of one surface, so it has no near
             // side: both sides draw, each with half the width, and the line
             // is centred on it. A neighbour across a depth edge in front is
             // another surface, not a crease.
-            if (m_has_normal && m_p.normal_weight > 0 && (behind || d < lo)) {
-                float crease = smoothstep(m_cos_crease_min, m_cos_crease_max,
-                                          glm::dot(nc, nq))
-                               * m_p.normal_weight;
-                float wc = m_p.antialias
-                               ? std::clamp(0.5f * reach + 1.0f - tap.distance,
-                                            0.0f, 1.0f)
-                               : (tap.distance <= 0.5f * reach + 0.5f ? 1.0f
-                                                                      : 0.0f);
-                best = std::max(best, crease * wc);
+            if (creases) {
+                const vfloat4 crease = smoothstep4(crease_min, crease_max,
+                                                   ncx * nqx + ncy * nqy + ncz * nqz)
+                                       * normal_weight;
+                const vfloat4 wc = m_p.antialias
+                                       ? clamp4(vfloat4(0.5f) * reach + one - distance, zero, one)
+                                       : OIIO::simd::select(distance <= vfloat4(0.5f) * reach
+                                                                             + vfloat4(0.5f),
+                                                            one, zero);
+                const vbool4 draws = (!silhouette) & (behind | (d < lo));
+                lane_best = OIIO::simd::select(draws, max4(best, crease * wc), best);
             }
         }
-        best = std::max(best, w * edge);
+        best = OIIO::simd::select(active, max4(lane_best, w * edge), best);
     }
-    return best * m_p.opacity;
+    return best * vfloat4(m_p.opacity);
 }
 
 void
@@ -470,10 +567,10 @@ OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) con
     thread_local std::vector<float> alpha;
     alpha.resize(size_t(w) * size_t(y1 - y0));
     // Columns of tiles whose samples (with the taps' reach around them)
-    // stay in the core's cache.
+    // stay in the core's cache; pixels four at a time.
     constexpr int tile_columns = 256;
     const int margin = tap_reach() + (m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0);
-    const int stride = std::min(tile_columns, w) + 2 * margin;
+    const int stride = (std::min(tile_columns, w) + 3) / 4 * 4 + 2 * margin;
     std::vector<int> tap_offsets(m_taps.size());
     for (size_t t = 0; t < m_taps.size(); ++t)
         tap_offsets[t] = m_taps[t].dy * stride + m_taps[t].dx;
@@ -484,9 +581,12 @@ OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) con
                OIIO::ROI(tx0 - margin, tx0 - margin + stride, y0 - margin, y1 + margin),
                tile);
         for (int y = y0; y < y1; ++y)
-            for (int x = tx0; x < tx1; ++x)
-                alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)]
-                    = line_alpha(gb, tile, tap_offsets, x, y);
+            for (int x = tx0; x < tx1; x += 4) {
+                const int lanes = std::min(4, tx1 - x);
+                const vfloat4 a = line_alpha4(gb, tile, tap_offsets, x, y, lanes);
+                for (int l = 0; l < lanes; ++l)
+                    alpha[size_t(y - y0) * size_t(w) + size_t(x + l - x0)] = a[l];
+            }
     }
     auto at = [&](int x, int y) {
         return alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)];
