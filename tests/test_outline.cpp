@@ -244,6 +244,31 @@ TEST(Outline, SurfaceNoiseFollowsTheSurface)
     }
 }
 
+TEST(Outline, SameLinesAtAnyColumnOffset)
+{
+    // The pass works four pixels at a time over tiles of 256 columns: a
+    // surface moved by 1..3 pixels lands on other lanes and tile edges, and
+    // a 601-wide frame ends in a partial group. The lines must move with it
+    // bit for bit.
+    const int width = 601, height = 70;
+    GBuffer gb = render(sphere_scene(1.0f), width, height);
+    for (const Settings& s :
+         { Settings {}, Settings { { "outline.antialias", "false" }, { "outline.kernel", "square" } },
+           Settings { { "outline.side", "both" }, { "outline.metric", "distance" } } })
+        for (int dx : { 1, 2, 3, 256 }) {
+            GBuffer moved = shifted(gb, dx);
+            std::vector<float> a = outline_mask(gb, s), b = outline_mask(moved, s);
+            size_t differ = 0, lines = 0;
+            for (int y = 0; y < height; ++y)
+                for (int x = 0; x + dx < width; ++x) {
+                    differ += a[size_t(y * width + x)] != b[size_t(y * width + x + dx)];
+                    lines += a[size_t(y * width + x)] > 0.5f;
+                }
+            EXPECT_EQ(differ, 0u) << "shifted by " << dx;
+            EXPECT_GT(lines, 100u);
+        }
+}
+
 TEST(Outline, PositionRebuiltFromDepthMatches)
 {
     GBuffer gb = render(sphere_scene(1.0f), 100, 75);
