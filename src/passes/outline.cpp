@@ -443,7 +443,7 @@ OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
     // The four centres: side by side, or wherever the noise moved them.
     const bool contiguous = m_p.distortion <= 0;
     size_t centre[4];
-    float reach_[4], lo_[4], hi_[4];
+    float lane_reach[4], lane_lo[4], lane_hi[4];
     bool any_line = false;
     vbool4 active = vbool4::False();
     for (int l = 0; l < 4; ++l) {
@@ -456,9 +456,9 @@ OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
         }
         const CentreSetup setup = l < lanes ? centre_setup(tile, centre[l])
                                             : CentreSetup { true, 0, 0, 0 };
-        reach_[l] = setup.reach;
-        lo_[l] = setup.lo;
-        hi_[l] = setup.hi;
+        lane_reach[l] = setup.reach;
+        lane_lo[l] = setup.lo;
+        lane_hi[l] = setup.hi;
         active.setcomp(l, !setup.empty);
         any_line |= !setup.empty;
     }
@@ -466,12 +466,13 @@ OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
         return vfloat4::Zero();
     // One load a field for four side-by-side pixels, else one per lane.
     auto load = [&](F f, int offset) {
-        const float* plane = tile.field(f) + offset;
+        const float* plane = tile.field(f);
+        auto at = [&](int lane) { return plane + (ptrdiff_t(centre[lane]) + offset); };
         if (contiguous)
-            return vfloat4(plane + centre[0]);
-        return vfloat4(plane[centre[0]], plane[centre[1]], plane[centre[2]], plane[centre[3]]);
+            return vfloat4(at(0));
+        return vfloat4(*at(0), *at(1), *at(2), *at(3));
     };
-    const vfloat4 reach(reach_), lo(lo_), hi(hi_);
+    const vfloat4 reach(lane_reach), lo(lane_lo), hi(lane_hi);
     const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One();
     const vfloat4 fringe(m_p.antialias ? 0.5f : 0.0f);
     const bool near_side = m_p.side == LineSide::Near && m_has_depth;
