@@ -37,8 +37,8 @@ cli_test(list_params_outline 0 "outline\\.kernel +choice +circle +square \\| cir
 cli_test(look_paper 0 "wrote paper.png" ${SHAPES} --look paper -o paper.png)
 # Repeatable options take one value each, wherever they stand (oiiotool
 # order: options before the input).
-cli_test(options_before_input 0 "wrote before.png" --look paper --set outline.radius=2
-         --aov albedo=ViewLayer.DiffCol ${SHAPES} -o before.png)
+cli_test(options_before_input 0 "wrote before.png" --look paper
+         --aov albedo=ViewLayer.DiffCol --set outline.radius=2 ${SHAPES} -o before.png)
 cli_test(outline_only_masks 0 "wrote lines.exr" ${WIDE} --passes outline --masks -o lines.exr)
 cli_test(outline_bad_range 2 "outline\\.max_distance \\(0\\.01\\) is below outline\\.min_distance"
          ${SHAPES} --set outline.max_distance=0.01 -o o30.png)
