@@ -66,9 +66,14 @@ for b in "${big[@]}"; do
 done
 
 # 4. Passes alone, and the chain's share of the whole process.
-chain=$("$comicpass" -v "$input" -o "$work/v.exr" 2>&1 | awk '/thread time/ {s += $3} END {print s}')
+# The chain's thread time, median of PAIRS runs like every other figure.
+chains=()
+for _ in $(seq 1 "$pairs"); do
+  chains+=("$("$comicpass" -v "$input" -o "$work/v.exr" 2>&1 | awk '/thread time/ {s += $3} END {print s}')")
+done
+chain=$(median "${chains[@]}")
 share=$(echo "scale=3; $chain / 2 / $EXR_WALL" | bc)
-echo "4. pass chain: ${chain}s of thread time on 2 threads, ${share} of the whole process (target <= 0.15) $(verdict "$share" 0.15 le)"
+echo "4. pass chain: ${chain}s of thread time on 2 threads (median of $pairs), ${share} of the whole process (target <= 0.15) $(verdict "$share" 0.15 le)"
 if [ -x "$build/bench/comicpass_bench" ]; then
   # Repetitions interleaved at random, so 1 and 2 threads see the same
   # machine; medians.
