@@ -239,6 +239,7 @@ private:
     bool m_has_depth = false, m_has_normal = false, m_has_object = false,
          m_has_material = false;
     float m_max_width_factor = 1;
+    float m_log_depth_range = 0;  ///< log(far / near)
 };
 
 void
@@ -251,6 +252,7 @@ OutlinePass::prepare(const FrameSurvey& survey, const PrepareContext& context)
     m_has_material = gb.has(Role::MaterialId) && m_p.material_weight > 0;
     // Near objects get up to twice the width; the kernel covers that.
     m_max_width_factor = (m_p.depth_adaptive && m_has_depth) ? 2.0f : 1.0f;
+    m_log_depth_range = std::log(m_p.far / m_p.near);
     m_taps = make_taps(m_p.kernel, m_p.radius * m_max_width_factor,
                        m_p.antialias ? 0.5f : 0.0f);
     const float deg = 3.14159265f / 180.0f;
@@ -393,9 +395,7 @@ OutlinePass::centre_setup(const SampleTile& tile, size_t centre) const
         if (dc < m_p.near) {
             width = std::min(m_max_width_factor, std::sqrt(m_p.near / dc));
         } else if (m_p.far > m_p.near) {
-            float t = std::clamp(std::log(dc / m_p.near)
-                                     / std::log(m_p.far / m_p.near),
-                                 0.0f, 1.0f);
+            float t = std::clamp(std::log(dc / m_p.near) / m_log_depth_range, 0.0f, 1.0f);
             width = std::pow(std::max(m_p.far_width, 1e-3f), t);
         }
         scale = std::clamp(dc, m_p.near, m_p.far) / m_p.near;
@@ -414,16 +414,27 @@ using OIIO::simd::vfloat4;
 
 // std::max, std::clamp and the GLSL smoothstep lane by lane, with the same
 // comparisons, so a NaN propagates (or not) exactly as in scalar code.
+// SSE's max(x, y) is x > y ? x : y and min(x, y) is x < y ? x : y: with the
+// operands in this order they are std::max and std::clamp in one
+// instruction each, where a select costs three.
 vfloat4
 max4(const vfloat4& a, const vfloat4& b)
 {
+#if OIIO_SIMD_SSE
+    return OIIO::simd::max(b, a);
+#else
     return OIIO::simd::select(a < b, b, a);
+#endif
 }
 
 vfloat4
 clamp4(const vfloat4& v, const vfloat4& lo, const vfloat4& hi)
 {
+#if OIIO_SIMD_SSE
+    return OIIO::simd::min(hi, OIIO::simd::max(lo, v));
+#else
     return OIIO::simd::select(v < lo, lo, OIIO::simd::select(hi < v, hi, v));
+#endif
 }
 
 vfloat4
@@ -464,6 +475,7 @@ OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
     }
     if (!any_line)
         return vfloat4::Zero();
+    const vbool4 has_line = active;
     // One load a field for four side-by-side pixels, else one per lane.
     auto load = [&](F f, int offset) {
         const float* plane = tile.field(f);
@@ -542,13 +554,17 @@ OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
                                        : OIIO::simd::select(distance <= vfloat4(0.5f) * reach
                                                                              + vfloat4(0.5f),
                                                             one, zero);
-                const vbool4 draws = (!silhouette) & (behind | (d < lo));
+                // Only active lanes: a crease's weight can exceed the
+                // line weight that retired a lane (at reach < 1).
+                const vbool4 draws = active & (!silhouette) & (behind | (d < lo));
                 lane_best = OIIO::simd::select(draws, max4(best, crease * wc), best);
             }
         }
-        best = OIIO::simd::select(active, max4(lane_best, w * edge), best);
+        // A retired lane's w * edge is at most w, so at most its best: no
+        // select needed (lanes without a line are zeroed at the end).
+        best = max4(lane_best, w * edge);
     }
-    return best * vfloat4(m_p.opacity);
+    return OIIO::simd::select(has_line, best * vfloat4(m_p.opacity), zero);
 }
 
 void
