@@ -53,8 +53,11 @@ run_passes(benchmark::State& state, const std::vector<std::string>& passes,
     // zeroing of a fresh frame (which, freed again every iteration, costs
     // TLB shootdowns between the threads that no real run pays).
     Frame f(gb.data_window(), gb.display_window(), pipeline.pass_names(), true);
+    // prepare() is the serial per-frame set-up from the survey rows, timed
+    // on its own by BM_Prepare; here, the passes over every row, as the
+    // CLI's per-pass "thread time" counts them.
+    pipeline.prepare(WholeFrameSurvey(gb), default_color_management());
     for (auto _ : state) {
-        pipeline.prepare(WholeFrameSurvey(gb), default_color_management());
         pipeline.run_rows(gb, f, threads);
         benchmark::DoNotOptimize(f.rgba_pixels().data());
     }
@@ -81,6 +84,17 @@ void
 BM_Chain(benchmark::State& state)
 {
     run_passes(state, Pipeline::default_passes(), {});
+}
+
+// The chain's serial per-frame set-up: pattern density, white point and
+// camera fit from the survey rows.
+void
+BM_Prepare(benchmark::State& state)
+{
+    const GBuffer& gb = frame_1080p();
+    Pipeline pipeline(Pipeline::default_passes(), ParamSet(all_param_defs()));
+    for (auto _ : state)
+        pipeline.prepare(WholeFrameSurvey(gb), default_color_management());
 }
 
 // The physical floor: copy the bytes the chain reads (the G-buffer planes)
@@ -111,6 +125,7 @@ BENCHMARK(BM_Outline)
     ->Args({ 2, 1 })->Args({ 2, 2 })->Args({ 2, 4 })
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Chain)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Prepare)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MemcpyFloor)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

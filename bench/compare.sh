@@ -77,7 +77,7 @@ echo "4. pass chain: ${chain}s of thread time on 2 threads (median of $pairs), $
 if [ -x "$build/bench/comicpass_bench" ]; then
   # Repetitions interleaved at random, so 1 and 2 threads see the same
   # machine; medians.
-  "$build/bench/comicpass_bench" --benchmark_filter='BM_(Chain|MemcpyFloor|Flat|Outline/1/2)' \
+  "$build/bench/comicpass_bench" --benchmark_filter='BM_(Chain|Prepare|MemcpyFloor|Flat|Outline/1/2)' \
     --benchmark_repetitions=7 --benchmark_enable_random_interleaving=true \
     --benchmark_report_aggregates_only=true 2>/dev/null > "$work/bench.txt"
   ms() { awk -v n="$1/real_time_median" '$1 == n {print $2}' "$work/bench.txt"; }
@@ -87,6 +87,7 @@ if [ -x "$build/bench/comicpass_bench" ]; then
   scaling=$(echo "scale=2; $c1 / $c2" | bc)
   echo "   chain 1 thread ${c1} ms, 2 threads ${c2} ms: 1->2 scaling ${scaling}x (target >= 1.8) $(verdict "$scaling" 1.8 ge)"
   echo "   memcpy floor ${floor} ms: chain on 2 threads is $(echo "scale=1; $c2 / $floor" | bc)x the floor (aim <= 4)"
+  echo "   serial set-up per frame (prepare, not in the chain's times): $(ms BM_Prepare) ms"
 fi
 
 # 5. The Blender compositor graph a user would build instead.
