@@ -437,10 +437,12 @@ clamp4(const vfloat4& v, const vfloat4& lo, const vfloat4& hi)
 #endif
 }
 
+/// smoothstep(edge0, edge0 + span, x), with span = edge1 - edge0 computed
+/// once by the caller (the same value, so the same result).
 vfloat4
-smoothstep4(const vfloat4& edge0, const vfloat4& edge1, const vfloat4& x)
+smoothstep4(const vfloat4& edge0, const vfloat4& span, const vfloat4& x)
 {
-    const vfloat4 t = clamp4((x - edge0) / (edge1 - edge0), vfloat4::Zero(), vfloat4::One());
+    const vfloat4 t = clamp4((x - edge0) / span, vfloat4::Zero(), vfloat4::One());
     return t * t * (vfloat4(3.0f) - vfloat4(2.0f) * t);
 }
 
@@ -496,17 +498,22 @@ OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
     const vfloat4 oc = load(F::Object, 0), mc = load(F::Material, 0);
     const vbool4 c_bg = load(F::Background, 0) != zero;
     const vfloat4 object_weight(m_p.object_weight), material_weight(m_p.material_weight);
-    const vfloat4 crease_min(m_cos_crease_min), crease_max(m_cos_crease_max);
+    const vfloat4 crease_min(m_cos_crease_min), crease_span(m_cos_crease_max - m_cos_crease_min);
     const vfloat4 normal_weight(m_p.normal_weight);
+    const vfloat4 span = hi - lo;
+    // The weights' tap-independent parts, summed in the scalar order:
+    // (reach + fringe) - distance, (0.5 reach + 1) - distance.
+    const vfloat4 line_reach = reach + fringe;
+    const vfloat4 crease_reach = m_p.antialias ? vfloat4(0.5f) * reach + one
+                                               : vfloat4(0.5f) * reach + vfloat4(0.5f);
 
     vfloat4 best = zero;
     for (size_t t = 0; t < m_taps.size(); ++t) {
         const vfloat4 distance(m_taps[t].distance);
         // Taps are sorted by distance, so a pixel's weight only falls from
         // here: a lane is done once it cannot gain.
-        const vfloat4 w = m_p.antialias
-                              ? clamp4(reach + fringe - distance, zero, one)
-                              : OIIO::simd::select(distance <= reach, one, zero);
+        const vfloat4 w = m_p.antialias ? clamp4(line_reach - distance, zero, one)
+                                        : OIIO::simd::select(distance <= reach, one, zero);
         active &= !(w <= best);
         if (OIIO::simd::none(active))
             break;
@@ -531,7 +538,7 @@ OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
                          OIIO::simd::abs(dx * nqx + dy * nqy + dz * nqz));
             else
                 d = OIIO::simd::sqrt(dx * dx + dy * dy + dz * dz);
-            vfloat4 surface_edge = smoothstep4(lo, hi, d);
+            vfloat4 surface_edge = smoothstep4(lo, span, d);
             if (m_has_object)
                 surface_edge = OIIO::simd::select(load(F::Object, offset) != oc,
                                                   max4(surface_edge, object_weight), surface_edge);
@@ -546,14 +553,12 @@ OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
             // is centred on it. A neighbour across a depth edge in front is
             // another surface, not a crease.
             if (creases) {
-                const vfloat4 crease = smoothstep4(crease_min, crease_max,
+                const vfloat4 crease = smoothstep4(crease_min, crease_span,
                                                    ncx * nqx + ncy * nqy + ncz * nqz)
                                        * normal_weight;
                 const vfloat4 wc = m_p.antialias
-                                       ? clamp4(vfloat4(0.5f) * reach + one - distance, zero, one)
-                                       : OIIO::simd::select(distance <= vfloat4(0.5f) * reach
-                                                                             + vfloat4(0.5f),
-                                                            one, zero);
+                                       ? clamp4(crease_reach - distance, zero, one)
+                                       : OIIO::simd::select(distance <= crease_reach, one, zero);
                 // Only active lanes: a crease's weight can exceed the
                 // line weight that retired a lane (at reach < 1).
                 const vbool4 draws = active & (!silhouette) & (behind | (d < lo));
