@@ -1,8 +1,10 @@
 // comicpass tests: the outline pass on synthetic G-buffers.
 #include <cmath>
+#include <cstring>
 
 #include <gtest/gtest.h>
 
+#include <comicpass/gbuffer_reader.h>
 #include <comicpass/kernel.h>
 #include <comicpass/pipeline.h>
 
@@ -323,4 +325,48 @@ TEST(Outline, ObjectIdsSeparateTouchingObjects)
     };
     EXPECT_GT(line_at_seam({}), 0.9f);
     EXPECT_LT(line_at_seam({ { "outline.object_weight", "0" } }), 0.05f);
+}
+
+TEST(Outline, BlenderMasksMatchTheScalarImplementationBitForBit)
+{
+    // The pass runs four pixels at a time over gathered tiles; its masks on
+    // both Blender renders must stay bit-identical to those of the plain
+    // scalar loop it replaced (commit 102806f, whose CLI output these
+    // hashes were checked against with cmp). Normals are decoded as half,
+    // as the CLI does. A deliberate change to the outline updates them.
+    struct Case {
+        const char* scene;
+        Settings sets;
+        uint64_t hash;
+    };
+    const Case cases[] = {
+        { "shapes", {}, 16276529491168375714ull },
+        { "wide", {}, 13165740146694740390ull },
+        { "wide", { { "outline.distortion", "2" } }, 17435804147620158321ull },
+        { "wide",
+          { { "outline.side", "both" }, { "outline.metric", "distance" },
+            { "outline.antialias", "false" } },
+          1942561434414309597ull },
+    };
+    for (const Case& c : cases) {
+        GBufferFile file = GBufferFile::open(std::string(COMICPASS_TESTDATA "/blender/") + c.scene
+                                             + ".exr");
+        AovMapping mapping = file.map_aovs({});
+        ParamSet params(all_param_defs());
+        for (const auto& [k, v] : c.sets)
+            params.set(k, v, "test");
+        Pipeline pipeline({ "outline" }, params);
+        DecodeOptions compact;
+        compact.as_half = { Role::Albedo, Role::Normal };
+        GBuffer gb = file.read(mapping, pipeline.roles_to_decode(file, mapping), compact);
+        const Frame frame = pipeline.run(gb, 2);
+        uint64_t hash = 1469598103934665603ull;  // FNV-1a over the float bits
+        for (float v : frame.mask_pixels(0)) {
+            uint32_t bits;
+            std::memcpy(&bits, &v, sizeof bits);
+            for (int b = 0; b < 4; ++b)
+                hash = (hash ^ ((bits >> (8 * b)) & 0xff)) * 1099511628211ull;
+        }
+        EXPECT_EQ(hash, c.hash) << c.scene << " with " << c.sets.size() << " settings";
+    }
 }
