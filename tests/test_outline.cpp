@@ -331,9 +331,9 @@ TEST(Outline, BlenderMasksMatchTheScalarImplementationBitForBit)
 {
     // The pass runs four pixels at a time over gathered tiles; its masks on
     // both Blender renders must stay bit-identical to those of the plain
-    // scalar loop it replaced (commit 102806f, whose CLI output these
-    // hashes were checked against with cmp). Normals are decoded as half,
-    // as the CLI does. A deliberate change to the outline updates them.
+    // scalar loop it replaced: this test passes unchanged on commit 6746ff1,
+    // the last scalar version. Normals are decoded as half, as the CLI
+    // does. A deliberate change to the outline updates the hashes.
     struct Case {
         const char* scene;
         Settings sets;
