@@ -190,7 +190,8 @@ private:
         const OIIO::ROI& dw = gb.data_window();
         const int x0 = std::max(dw.xbegin, roi.xbegin - max_centre_reach),
                   x1 = std::min(dw.xend, roi.xend + max_centre_reach);
-        std::vector<char> lit(size_t(x1 - x0), 0);
+        thread_local std::vector<char> lit;
+        lit.assign(size_t(x1 - x0), 0);
         bool any = false;
         for (int y = std::max(dw.ybegin, roi.ybegin - max_centre_reach);
              y < std::min(dw.yend, roi.yend + max_centre_reach); ++y)
@@ -202,7 +203,8 @@ private:
         // A column is near a highlight when a lit column is within reach:
         // the distance to the nearest lit column on the left, then right.
         int since_lit = max_centre_reach + 1;
-        std::vector<int> left(size_t(x1 - x0));
+        thread_local std::vector<int> left;
+        left.resize(size_t(x1 - x0));
         for (int x = x0; x < x1; ++x) {
             since_lit = lit[size_t(x - x0)] ? 0 : since_lit + 1;
             left[size_t(x - x0)] = since_lit;

@@ -593,7 +593,8 @@ OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) con
     constexpr int tile_columns = 256;
     const int margin = tap_reach() + (m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0);
     const int stride = (std::min(tile_columns, w) + 3) / 4 * 4 + 2 * margin;
-    std::vector<int> tap_offsets(m_taps.size());
+    thread_local std::vector<int> tap_offsets;
+    tap_offsets.resize(m_taps.size());
     for (size_t t = 0; t < m_taps.size(); ++t)
         tap_offsets[t] = m_taps[t].dy * stride + m_taps[t].dx;
     thread_local SampleTile tile;
