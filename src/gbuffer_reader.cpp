@@ -11,6 +11,10 @@
 #include <type_traits>
 
 #include <Imath/half.h>
+#include <OpenEXR/Iex.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfIO.h>
 #include <OpenImageIO/parallel.h>
 #include <OpenImageIO/strutil.h>
 
@@ -51,6 +55,10 @@ sniff_format(const unsigned char* b, size_t n)
     return "not an image comicpass recognises";
 }
 
+/// `read(offset, n, dst)` copies up to n bytes of the file at offset and
+/// returns how many it could.
+using ReadCallback = std::function<size_t(uint64_t, size_t, char*)>;
+
 void
 check_magic(const std::string& name, const unsigned char* b, size_t n)
 {
@@ -75,43 +83,12 @@ printable(const std::string& s)
     return s.size() > 40 ? out + "..." : out;
 }
 
-// Channel types must be UINT (0), HALF (1) or FLOAT (2): OpenImageIO 2.4
-// aborts on any other value instead of reporting it (a fuzzer finding).
-void
-check_channel_list(const std::string& name, uint64_t start, uint64_t size,
-                   const std::function<size_t(uint64_t, size_t, char*)>& read)
-{
-    if (size == 0)
-        return;
-    std::vector<char> list(size_t(std::min<uint64_t>(size, 1 << 20)));
-    if (read(start, list.size(), list.data()) != list.size())
-        return;  // truncated: OpenEXR reports it
-    size_t p = 0;
-    while (p < list.size() && list[p] != 0) {
-        size_t end = p;
-        while (end < list.size() && list[end] != 0)
-            ++end;
-        std::string channel(list.data() + p, end - p);
-        p = end + 1;
-        if (p + 16 > list.size())
-            return;
-        int32_t type;
-        std::memcpy(&type, list.data() + p, 4);
-        if (type < 0 || type > 2)
-            fail(ErrorKind::Input, "{}: damaged EXR header: channel '{}' has pixel type {}; "
-                                   "expected 0 (uint), 1 (half) or 2 (float)",
-                 name, printable(channel), type);
-        p += 16;
-    }
-}
-
 // Walk the EXR header's attribute list and check every declared size
 // against the bytes that exist, before OpenEXR allocates anything: a corrupt
 // size field would otherwise make it allocate gigabytes for one attribute.
 // `read(offset, n, dst)` returns the bytes it could read.
 void
-check_header_sizes(const std::string& name, uint64_t total,
-                   const std::function<size_t(uint64_t, size_t, char*)>& read)
+check_header_sizes(const std::string& name, uint64_t total, const ReadCallback& read)
 {
     char version[4];
     if (read(4, 4, version) != 4)
@@ -153,8 +130,6 @@ check_header_sizes(const std::string& name, uint64_t total,
                      "only {} bytes of the file are left",
                      name, printable(attr), printable(type), size,
                      total - std::min(total, pos));
-            if (type == "chlist")
-                check_channel_list(name, pos, uint64_t(size), read);
             pos += uint64_t(size);
             ++attributes;
         }
@@ -163,6 +138,73 @@ check_header_sizes(const std::string& name, uint64_t total,
         if (!multipart || attributes == 0)
             return;
     }
+}
+
+// An OpenEXR input stream over a read callback (a file or bytes in memory).
+class ReadCallbackStream final : public Imf::IStream {
+public:
+    ReadCallbackStream(const std::string& name, uint64_t total, const ReadCallback& read)
+        : Imf::IStream(name.c_str()), m_total(total), m_read(read)
+    {
+    }
+    bool read(char c[], int n) override
+    {
+        if (n < 0 || m_pos + uint64_t(n) > m_total
+            || m_read(m_pos, size_t(n), c) != size_t(n))
+            throw Iex::InputExc("Unexpected end of file.");
+        m_pos += uint64_t(n);
+        return m_pos < m_total;
+    }
+    uint64_t tellg() override { return m_pos; }
+    void seekg(uint64_t pos) override { m_pos = pos; }
+
+private:
+    uint64_t m_total, m_pos = 0;
+    const ReadCallback& m_read;
+};
+
+// Channel types must be UINT (0), HALF (1) or FLOAT (2): OpenImageIO 2.4
+// aborts on any other value instead of reporting it (fuzzer findings). The
+// headers are parsed by OpenEXR's own reader, as OpenImageIO will parse
+// them: OpenEXR reads a channel list up to its terminator whatever size the
+// attribute declares, so a walk of declared sizes can miss a list it sees.
+void
+check_channel_types(const std::string& name, uint64_t total, const ReadCallback& read)
+{
+    int32_t version = 0;
+    if (read(4, 4, reinterpret_cast<char*>(&version)) != 4)
+        return;  // OpenEXR reports the truncation itself
+    const bool multipart = (version & 0x1000) != 0;
+    ReadCallbackStream stream(name, total, read);
+    stream.seekg(8);
+    for (int part = 0;; ++part) {
+        Imf::Header header;
+        try {
+            header.readFrom(stream, version);
+        } catch (const std::exception&) {
+            return;  // damaged in another way: OpenImageIO reports it
+        }
+        if (header.readsNothing())
+            return;
+        for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
+            const int type = int(c.channel().type);
+            if (type < 0 || type > 2)
+                fail(ErrorKind::Input,
+                     "{}: damaged EXR header: channel '{}' of part {} has pixel type {}; "
+                     "expected 0 (uint), 1 (half) or 2 (float)",
+                     name, printable(c.name()), part, type);
+        }
+        if (!multipart)
+            return;
+    }
+}
+
+// Every check of the header before OpenImageIO sees the file.
+void
+check_header(const std::string& name, uint64_t total, const ReadCallback& read)
+{
+    check_header_sizes(name, total, read);
+    check_channel_types(name, total, read);
 }
 
 // Canonical component order inside a layer.
@@ -239,7 +281,7 @@ GBufferFile::open(const std::string& path, size_t max_pixels)
     try {
         check_magic(path, head, n);
         uint64_t total = Filesystem::file_size(path);
-        check_header_sizes(path, total, [&](uint64_t offset, size_t count, char* dst) {
+        check_header(path, total, [&](uint64_t offset, size_t count, char* dst) {
             if (fseeko(f, off_t(offset), SEEK_SET) != 0)
                 return size_t(0);
             return std::fread(dst, 1, count, f);
@@ -265,7 +307,7 @@ GBufferFile::open_memory(const std::string& name,
                          std::vector<unsigned char> bytes, size_t max_pixels)
 {
     check_magic(name, bytes.data(), bytes.size());
-    check_header_sizes(name, bytes.size(), [&](uint64_t offset, size_t count, char* dst) {
+    check_header(name, bytes.size(), [&](uint64_t offset, size_t count, char* dst) {
         if (offset >= bytes.size())
             return size_t(0);
         size_t n = std::min<size_t>(count, bytes.size() - size_t(offset));

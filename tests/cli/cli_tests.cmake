@@ -266,3 +266,9 @@ cli_test(fuzz_wide_window 1 "slow-wide-data-window\\.exr: missing 1 AOV.*diffuse
          NO_OUTPUT o59.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/slow-wide-data-window.exr -o o59.png)
 cli_test(bad_pixel_type 1 "damaged EXR header: channel .* has pixel type [0-9]+; expected 0 \\(uint\\), 1 \\(half\\) or 2 \\(float\\)"
          NO_OUTPUT o58.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/bad-pixel-type.exr -o o58.png)
+# A fuzzer's crash: a channel list whose entries run past the size its
+# attribute declares (OpenEXR reads to the terminator), hiding a pixel
+# type of 3 from a walk of declared sizes. OpenImageIO 2.4 aborts on it;
+# refused with the channel, part and type.
+cli_test(bad_pixel_type_past_list 1 "pixel-type-past-list-size\\.exr: damaged EXR header: channel '.*' of part 0 has pixel type 3; expected 0 \\(uint\\), 1 \\(half\\) or 2 \\(float\\)"
+         NO_OUTPUT o60.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/pixel-type-past-list-size.exr -o o60.png)
