@@ -86,7 +86,6 @@ printable(const std::string& s)
 // Walk the EXR header's attribute list and check every declared size
 // against the bytes that exist, before OpenEXR allocates anything: a corrupt
 // size field would otherwise make it allocate gigabytes for one attribute.
-// `read(offset, n, dst)` returns the bytes it could read.
 void
 check_header_sizes(const std::string& name, uint64_t total, const ReadCallback& read)
 {

@@ -204,6 +204,8 @@ private:
         bool empty;  ///< background on the near side: no line at all
         float reach, lo, hi;
     };
+    /// No line: its reach of 0 gives every tap a weight of 0.
+    static constexpr CentreSetup no_line { true, 0, 0, 0 };
     /// The farthest a tap reaches from its centre, in x or y.
     int tap_reach() const;
     void gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile) const;
@@ -385,7 +387,7 @@ OutlinePass::centre_setup(const SampleTile& tile, size_t centre) const
     // On the near side only, the background never carries a line: the
     // silhouette is drawn inside the object.
     if (c_bg && near_side)
-        return { true, 0, 0, 0 };
+        return no_line;
     const float dc = tile.field(SampleTile::Depth)[centre];
     float width = 1.0f, scale = 1.0f;
     if (m_p.depth_adaptive && m_has_depth && !c_bg) {
@@ -467,8 +469,7 @@ OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
                                            : glm::ivec2(x, y);
             centre[l] = tile.index(c.x, c.y);
         }
-        const CentreSetup setup = l < lanes ? centre_setup(tile, centre[l])
-                                            : CentreSetup { true, 0, 0, 0 };
+        const CentreSetup setup = l < lanes ? centre_setup(tile, centre[l]) : no_line;
         lane_reach[l] = setup.reach;
         lane_lo[l] = setup.lo;
         lane_hi[l] = setup.hi;
