@@ -55,28 +55,31 @@ add_custom_command(
   DEPENDS ${COMICPASS_OCIO_CONFIG} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
   COMMENT "Embedding the default OCIO config")
 
+# A pass is one file in src/passes/ (and one line of its registry.cpp).
+file(GLOB COMICPASS_PASS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/passes/*.cpp)
 add_library(comicpass_lib
   src/params.cpp
   src/looks.cpp
   src/roles.cpp
   src/renderers.cpp
+  src/warnings.cpp
   src/gbuffer.cpp
   src/survey.cpp
+  src/exr_guards.cpp
+  src/aov_mapping.cpp
   src/gbuffer_reader.cpp
-  src/pipeline.cpp
+  src/decoder.cpp
+  src/plan.cpp
+  src/frame.cpp
+  src/scheduler.cpp
   src/frame_writer.cpp
   src/batch.cpp
   src/kernel.cpp
   src/noise.cpp
-  src/passes/flat.cpp
   src/color.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
   src/camera.cpp
-  src/passes/lighting.cpp
-  src/passes/pattern.cpp
-  src/passes/shade.cpp
-  src/passes/dots.cpp
-  src/passes/outline.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
+  ${COMICPASS_PASS_SOURCES}
 )
 add_library(comicpass::comicpass ALIAS comicpass_lib)
 set_target_properties(comicpass_lib PROPERTIES OUTPUT_NAME comicpass)

@@ -9,7 +9,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include <comicpass/pipeline.h>
+#include <comicpass/color.h>
+#include <comicpass/plan.h>
+#include <comicpass/scheduler.h>
 
 #include "synthetic.h"
 
@@ -46,19 +48,21 @@ run_passes(benchmark::State& state, const std::vector<std::string>& passes,
     ParamSet params(all_param_defs());
     for (const auto& [k, v] : sets)
         params.set(k, v, "bench");
-    Pipeline pipeline(passes, params);
+    const Plan plan(passes, params);
     const int threads = int(state.range(0));
     // The frame is allocated once, as for a real frame: each iteration is
     // prepare() and the passes over every row, not the kernel's page
     // zeroing of a fresh frame (which, freed again every iteration, costs
     // TLB shootdowns between the threads that no real run pays).
-    Frame f(gb.data_window(), gb.display_window(), pipeline.pass_names(), true);
+    Frame f(gb.data_window(), gb.display_window(), plan.pass_names(), true);
     // prepare() is the serial per-frame set-up from the survey rows, timed
     // on its own by BM_Prepare; here, the passes over every row, as the
     // CLI's per-pass "thread time" counts them.
-    pipeline.prepare(WholeFrameSurvey(gb), default_color_management());
+    const WarningList warnings;
+    PreparedFrame prepared = plan.prepare(WholeFrameSurvey(gb), default_color_management(),
+                                          warnings);
     for (auto _ : state) {
-        pipeline.run_rows(gb, f, threads);
+        prepared.run_rows(gb, f, threads);
         benchmark::DoNotOptimize(f.rgba_pixels().data());
     }
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(gb.pixel_count()));
@@ -83,7 +87,7 @@ BM_Outline(benchmark::State& state)
 void
 BM_Chain(benchmark::State& state)
 {
-    run_passes(state, Pipeline::default_passes(), {});
+    run_passes(state, Plan::default_passes(), {});
 }
 
 // The chain's serial per-frame set-up: pattern density, white point and
@@ -92,9 +96,11 @@ void
 BM_Prepare(benchmark::State& state)
 {
     const GBuffer& gb = frame_1080p();
-    Pipeline pipeline(Pipeline::default_passes(), ParamSet(all_param_defs()));
+    const Plan plan(Plan::default_passes(), ParamSet(all_param_defs()));
+    const WarningList warnings;
     for (auto _ : state)
-        pipeline.prepare(WholeFrameSurvey(gb), default_color_management());
+        benchmark::DoNotOptimize(
+            plan.prepare(WholeFrameSurvey(gb), default_color_management(), warnings));
 }
 
 // The physical floor: copy the bytes the chain reads (the G-buffer planes)
@@ -106,7 +112,7 @@ BM_MemcpyFloor(benchmark::State& state)
     size_t bytes = 0;
     for (Role r : all_roles())
         bytes += gb.plane(r).pixels.size() * sizeof(float);
-    bytes += gb.pixel_count() * (4 + Pipeline::default_passes().size()) * sizeof(float);
+    bytes += gb.pixel_count() * (4 + Plan::default_passes().size()) * sizeof(float);
     std::vector<char> src(bytes, 1), dst(bytes);
     for (auto _ : state) {
         std::memcpy(dst.data(), src.data(), bytes);

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <future>
 #include <mutex>
+#include <optional>
 #include <regex>
 #include <thread>
 #include <unistd.h>
@@ -19,7 +20,8 @@
 #include <OpenImageIO/strutil.h>
 
 #include <comicpass/error.h>
-#include <comicpass/pipeline.h>
+#include <comicpass/plan.h>
+#include <comicpass/scheduler.h>
 
 namespace comicpass {
 
@@ -52,13 +54,13 @@ available_memory()
     return kb * 1024;
 }
 
-// Bytes per pixel row of G-buffer, frame and masks.
+// Bytes per pixel row of G-buffer, frame and masks (at most: floats).
 uint64_t
-row_bytes(const GBufferFile& file, const std::vector<Role>& roles, size_t passes)
+row_bytes(const GBufferFile& file, const std::vector<RoleRequest>& roles, size_t passes)
 {
     uint64_t floats = 4 + passes;  // the frame and its masks
-    for (Role r : roles)
-        floats += uint64_t(role_channel_count(r));
+    for (const RoleRequest& r : roles)
+        floats += uint64_t(role_channel_count(r.role));
     return uint64_t(file.spec(0).width) * floats * sizeof(float);
 }
 
@@ -193,28 +195,30 @@ FrameReport
 render_file(const GBufferFile& file, const RenderSettings& settings,
             const ColorManagement& color, int frame_number, const OutputOptions& out)
 {
-    // Each frame builds its own passes: prepare() state is per frame, so
-    // frames in flight never share it.
-    Pipeline pipeline(settings.passes, *settings.params);
+    // One plan serves every frame in flight; what prepare() resolves for
+    // this frame is this frame's own.
+    const Plan& plan = *settings.plan;
     AovMapping mapping = file.map_aovs(settings.mapping);
-    std::vector<Role> roles = pipeline.roles_to_decode(file, mapping);
-    DecodeOptions decode;
-    // The passes read the light passes only as intensity.
-    decode.as_luminance = { Role::DiffuseLight, Role::SpecularLight };
-    decode.as_half = { Role::Albedo, Role::Normal };
+    const std::vector<RoleRequest> roles = plan.roles_to_decode(file.name(), file.channels(),
+                                                                mapping);
     const std::string file_space = file.spec(0).get_string_attribute("oiio:ColorSpace");
-    decode.convert = [&](Role role, float* pixels, int width, int rows, int channels) {
-        color.convert_input_rows(role, file_space, pixels, width, rows, channels,
-                                 settings.threads);
+    GBufferDecoder decoder = file.decoder(
+        mapping, roles, [&](Role role, float* pixels, int width, int rows, int channels) {
+            color.convert_input_rows(role, file_space, pixels, width, rows, channels,
+                                     settings.threads);
+        });
+    auto decoded = [&](Role role) {
+        return std::any_of(roles.begin(), roles.end(),
+                           [&](const RoleRequest& r) { return r.role == role; });
     };
-    GBufferDecoder decoder = file.decoder(mapping, roles, decode);
 
     const OIIO::ImageSpec& spec = file.spec(0);
     const uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
-    const uint64_t bytes_per_row = row_bytes(file, roles, settings.passes.size());
+    const uint64_t bytes_per_row = row_bytes(file, roles, plan.size());
     const bool streamed = use_strips(settings, pixels);
     const int strip = round_up(std::max(16, settings.strip_rows), 16);
     GBuffer gbuffer;
+    std::optional<PreparedFrame> passes;
     int halo = 0;
     using Clock = std::chrono::steady_clock;
     auto seconds_since = [](Clock::time_point t) {
@@ -227,7 +231,7 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
         gbuffer = decoder.read_all();
         report.decode_seconds = seconds_since(decode_start);
         gbuffer.frame = frame_number;
-        pipeline.prepare(WholeFrameSurvey(gbuffer), color);
+        passes.emplace(plan.prepare(WholeFrameSurvey(gbuffer), color, *settings.warnings));
     } else {
         // Strips of rows, each with the rows the passes read around it: the
         // memory is a window of rows, whatever the frame's size. The
@@ -235,11 +239,8 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
         // twice.
         GBuffer header = decoder.make_window(0);
         header.frame = frame_number;
-        {
-            StreamSurvey survey(decoder, header);
-            pipeline.prepare(survey, color);
-        }
-        halo = round_up(pipeline.halo(), 16);
+        passes.emplace(plan.prepare(StreamSurvey(decoder, header), color, *settings.warnings));
+        halo = round_up(plan.halo_rows(decoded), 16);
         check_memory(file, bytes_per_row * uint64_t(strip + 2 * halo));
         gbuffer = decoder.make_window(strip + 2 * halo);
         gbuffer.frame = frame_number;
@@ -247,9 +248,9 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
     // Either way the comic frame is built a strip at a time, in two
     // buffers: the passes fill one while the other is written.
     const OIIO::ROI dw = gbuffer.data_window(), full = gbuffer.display_window();
-    std::array<Frame, 2> strips = { Frame(dw, full, pipeline.pass_names(), out.masks, strip),
-                                    Frame(dw, full, pipeline.pass_names(), out.masks, strip) };
-    FrameWriter writer(file, out, color, dw, full, pipeline.pass_names());
+    std::array<Frame, 2> strips = { Frame(dw, full, plan.pass_names(), out.masks, strip),
+                                    Frame(dw, full, plan.pass_names(), out.masks, strip) };
+    FrameWriter writer(file, out, color, dw, full, plan.pass_names());
     // --keep-layers reads the input as it writes: not beside the decoder.
     const bool overlap = !(streamed && out.keep_layers);
     std::future<void> writing;
@@ -264,7 +265,7 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
         }
         Frame& frame = strips[size_t(k % 2)];
         frame.set_rows(s0, s1);
-        pipeline.run_rows(gbuffer, frame, settings.threads);
+        passes->run_rows(gbuffer, frame, settings.threads);
         const auto wait_start = Clock::now();
         if (writing.valid())
             writing.get();  // the other buffer, now free again
@@ -279,7 +280,7 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
         writing.get();
     writer.finish();
     report.write_wait_seconds += seconds_since(finish_start);
-    report.pass_seconds = pipeline.timings();
+    report.pass_seconds = passes->timings();
     report.strips = streamed;
     if (out.path == "-")
         report.exr_bytes = std::move(writer.bytes());

@@ -9,9 +9,16 @@
 
 namespace comicpass {
 
-namespace {
+const Imath::M44f*
+header_matrix(const GBuffer& gb, std::initializer_list<const char*> names)
+{
+    for (const char* name : names)
+        if (const OIIO::ParamValue* pv = gb.metadata.find_pv(name, OIIO::TypeMatrix, false))
+            return static_cast<const Imath::M44f*>(pv->data());
+    return nullptr;
+}
 
-const float background_depth = 1e9f;
+namespace {
 
 std::optional<CameraCentre>
 from_header(const GBuffer& gb)
@@ -19,11 +26,10 @@ from_header(const GBuffer& gb)
     // OpenEXR's standard attribute (OIIO may lower-case it), then the
     // renderer-specific ones that carry a camera-to-world matrix.
     for (const char* name : { "worldToCamera", "worldtocamera" }) {
-        const OIIO::ParamValue* pv = gb.metadata.find_pv(name, OIIO::TypeMatrix, false);
-        if (!pv)
+        const Imath::M44f* w2c = header_matrix(gb, { name });
+        if (!w2c)
             continue;
-        Imath::M44f w2c = *static_cast<const Imath::M44f*>(pv->data());
-        Imath::M44f c2w = w2c.inverse();
+        Imath::M44f c2w = w2c->inverse();
         Imath::V3f c;
         c2w.multVecMatrix(Imath::V3f(0, 0, 0), c);
         return CameraCentre { { c.x, c.y, c.z }, std::string("header ") + name, 0 };
@@ -60,8 +66,7 @@ fit_camera_centre(const FrameSurvey& survey)
     survey.for_each_row([&](const GBuffer& gb, int y) {
         for (int x = dw.xbegin; x < dw.xend; x += step) {
             if (has_depth) {
-                float z = *gb.at(Role::Depth, x, y);
-                if (z >= background_depth || z <= 0)
+                if (is_background_depth(*gb.at(Role::Depth, x, y)))
                     continue;
             }
             const float* p = gb.at(Role::Position, x, y);

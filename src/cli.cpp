@@ -24,7 +24,7 @@
 #include <comicpass/error.h>
 #include <comicpass/frame_writer.h>
 #include <comicpass/gbuffer_reader.h>
-#include <comicpass/pipeline.h>
+#include <comicpass/plan.h>
 
 namespace comicpass {
 
@@ -418,6 +418,17 @@ split_assignment(const std::string& text, const char* flag)
 }
 
 
+// The flag that carries a library setting, as the start of a message:
+// "--passes: ", "--aov albedo=X: ".
+std::string
+flag_prefix(const Setting& setting)
+{
+    if (setting.empty())
+        return "";
+    const std::string flag = setting.key == "output" ? "-o" : "--" + setting.key;
+    return setting.value.empty() ? flag + ": " : flag + " " + setting.value + ": ";
+}
+
 int
 run(const Options& opt)
 {
@@ -479,7 +490,7 @@ run(const Options& opt)
 
     // Parameters: defaults, then looks in order, then --set in order.
     ParamSet params(all_param_defs());
-    std::vector<std::string> passes = Pipeline::default_passes();
+    std::vector<std::string> passes = Plan::default_passes();
     for (const std::string& look : opt.looks)
         apply_look(look, params, &passes);
     for (const std::string& s : opt.sets) {
@@ -488,7 +499,7 @@ run(const Options& opt)
     }
     if (!opt.passes.empty())
         passes = Strutil::splits(opt.passes, ",");
-    Pipeline pipeline(passes, params);
+    const Plan plan(passes, params);
 
     MappingOptions mapping_options;
     mapping_options.renderer = opt.renderer;
@@ -514,9 +525,14 @@ run(const Options& opt)
         fail(ErrorKind::Usage, "no output given; expected -o FILE (.exr, "
                                ".png, .jpg, .tif) or -o - for stdout");
 
+    // Each distinct fallback once, however many frames report it.
+    const WarningList warnings([quiet = opt.quiet](const std::string& line) {
+        if (!quiet)
+            std::cerr << "comicpass: warning: " << line << "\n";
+    });
     RenderSettings settings;
-    settings.passes = passes;
-    settings.params = &params;
+    settings.plan = &plan;
+    settings.warnings = &warnings;
     settings.mapping = mapping_options;
     settings.max_pixels = opt.max_pixels;
     settings.strips = opt.strips == "always" ? StripMode::Always
@@ -717,7 +733,7 @@ run_cli(int argc, char** argv)
         }
         return run(opt);
     } catch (const Error& e) {
-        std::cerr << "comicpass: " << e.what() << "\n";
+        std::cerr << "comicpass: " << flag_prefix(e.setting()) << e.what() << "\n";
         return e.exit_code();
     } catch (const std::bad_alloc&) {
         std::cerr << "comicpass: out of memory\n";

@@ -220,7 +220,7 @@ ColorManagement::convert_inputs(GBuffer& gb, int threads) const
     // Half planes only come from the decoder, which converts before storing.
     for (Role role : all_roles())
         if (gb.has(role) && !gb.plane(role).half) {
-            RolePlane& plane = const_cast<RolePlane&>(gb.plane(role));
+            RolePlane& plane = gb.plane(role);
             convert_input_rows(role, file_space, plane.pixels.data(), gb.width(),
                                gb.rows_end() - gb.rows_begin(), plane.channels, threads);
         }

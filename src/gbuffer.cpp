@@ -101,17 +101,4 @@ GBuffer::slide_rows(int begin, int end)
     return std::max(begin, keep_end);
 }
 
-void
-GBuffer::reduce_to_luminance(Role role)
-{
-    RolePlane& p = m_planes[static_cast<int>(role)];
-    if (p.channels != 3 || p.half)
-        return;
-    PixelVector lum(p.pixels.size() / 3);
-    for (size_t i = 0; i < lum.size(); ++i)
-        lum[i] = luminance(p.pixels[3 * i], p.pixels[3 * i + 1], p.pixels[3 * i + 2]);
-    p.pixels = std::move(lum);
-    p.channels = 1;
-}
-
 }  // namespace comicpass

@@ -63,8 +63,9 @@ antialias = false
 )" },
     { "print", R"(# Print: the shaded frame as a four-colour Ben-Day halftone, with ink
 # outlines on top, as comics were printed.
-[dots]
-halftone = "cmyk"
+passes = ["flat", "shade", "halftone", "outline"]
+
+[halftone]
 space = "screen"
 pitch = 4.0
 screen_angles = [15.0, 75.0, 0.0, 45.0]

@@ -11,7 +11,7 @@ target_link_libraries(comicpass_testkit PUBLIC comicpass::comicpass
 add_executable(comicpass_tests
   test_params.cpp
   test_gbuffer_reader.cpp
-  test_pipeline.cpp
+  test_plan.cpp
   test_outline_quality.cpp
   test_outline.cpp
   test_shade.cpp

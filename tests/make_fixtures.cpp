@@ -97,7 +97,7 @@ main(int argc, char** argv)
     // NaN and Inf in every pass.
     GBuffer bad = render(sphere_scene(), 32, 24);
     for (Role r : all_roles()) {
-        RolePlane& p = const_cast<RolePlane&>(bad.plane(r));
+        RolePlane& p = bad.plane(r);
         for (size_t i = 0; i < p.pixels.size(); i += 3)
             p.pixels[i] = (i / 3) % 3 == 0   ? std::nanf("")
                           : (i / 3) % 3 == 1 ? std::numeric_limits<float>::infinity()

@@ -1,6 +1,9 @@
 // comicpass tests: synthetic G-buffers and renderer-layout writers.
 #include "synthetic.h"
 
+#include <comicpass/color.h>
+#include <comicpass/scheduler.h>
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -164,7 +167,7 @@ render(const Scene& scene, int width, int height, glm::ivec2 origin)
                     add(Role::Alpha, glm::vec3(1));
                 }
             for (Role r : all_roles()) {
-                RolePlane& plane = const_cast<RolePlane&>(gb.plane(r));
+                RolePlane& plane = gb.plane(r);
                 float* dst = plane.pixels.data()
                              + (size_t(y - dw.ybegin) * size_t(width)
                                 + size_t(x - dw.xbegin))
@@ -424,6 +427,46 @@ score_lines(const std::vector<bool>& line, const std::vector<bool>& truth,
     s.precision = fraction_near(line, truth, width, height, tolerance,
                                 s.line_pixels);
     return s;
+}
+
+Frame
+run_plan(const Plan& plan, const GBuffer& gb, int threads, int region_rows,
+         const WarningSink* warnings)
+{
+    const WarningList ignored;
+    PreparedFrame passes = plan.prepare(WholeFrameSurvey(gb), default_color_management(),
+                                        warnings ? *warnings : ignored);
+    passes.set_region_rows(region_rows);
+    Frame frame(gb.data_window(), gb.display_window(), plan.pass_names(), true);
+    passes.run_rows(gb, frame, threads);
+    return frame;
+}
+
+Frame
+run_passes(const GBuffer& gb, const std::vector<std::string>& passes, int threads,
+           const std::vector<std::pair<std::string, std::string>>& sets)
+{
+    ParamSet params(all_param_defs());
+    for (const auto& [key, value] : sets)
+        params.set(key, value, "test");
+    return run_plan(Plan(passes, params), gb, threads);
+}
+
+GBuffer
+decode(const GBufferFile& file, const AovMapping& mapping, const std::vector<Role>& roles,
+       Storage storage)
+{
+    std::vector<RoleRequest> requests;
+    for (Role r : roles)
+        requests.push_back({ r, storage });
+    return file.decoder(mapping, requests).read_all();
+}
+
+GBuffer
+decode_for(const Plan& plan, const GBufferFile& file, const AovMapping& mapping)
+{
+    return file.decoder(mapping, plan.roles_to_decode(file.name(), file.channels(), mapping))
+        .read_all();
 }
 
 }  // namespace comicpass::testkit

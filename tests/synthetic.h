@@ -7,7 +7,10 @@
 
 #include <glm/glm.hpp>
 
+#include <comicpass/frame.h>
 #include <comicpass/gbuffer.h>
+#include <comicpass/gbuffer_reader.h>
+#include <comicpass/plan.h>
 
 namespace comicpass::testkit {
 
@@ -77,5 +80,21 @@ struct LineScore {
 LineScore score_lines(const std::vector<bool>& line,
                       const std::vector<bool>& truth, int width, int height,
                       int tolerance = 4);
+
+/// The frame `plan` makes of `gb`, as render_file() makes it: prepared
+/// from the whole-frame survey, then every row painted by the scheduler,
+/// in regions of `region_rows`. Fallbacks go to `warnings` when given.
+Frame run_plan(const Plan& plan, const GBuffer& gb, int threads, int region_rows = 16,
+               const WarningSink* warnings = nullptr);
+
+/// The frame of `passes` at their defaults with `sets` applied.
+Frame run_passes(const GBuffer& gb, const std::vector<std::string>& passes, int threads,
+                 const std::vector<std::pair<std::string, std::string>>& sets = {});
+
+/// Decode `roles` of `file`, all stored as `storage`.
+GBuffer decode(const GBufferFile& file, const AovMapping& mapping,
+               const std::vector<Role>& roles, Storage storage = Storage::Float);
+/// Decode what the plan asks of `file`, stored as the plan asks.
+GBuffer decode_for(const Plan& plan, const GBufferFile& file, const AovMapping& mapping);
 
 }  // namespace comicpass::testkit

@@ -30,7 +30,7 @@ read_all(const std::string& path, const MappingOptions& options = {})
     for (Role r : all_roles())
         if (m.has(r))
             roles.push_back(r);
-    return file.read(m, roles);
+    return decode(file, m, roles);
 }
 
 void
@@ -122,7 +122,7 @@ TEST(GBufferReader, OnlyRequestedRolesAreDecoded)
     GBuffer src = render(sphere_scene(), 20, 20);
     write_exr(src, temp("roles.exr"), { "blender" });
     GBufferFile file = GBufferFile::open(temp("roles.exr"));
-    GBuffer gb = file.read(file.map_aovs({}), { Role::Normal });
+    GBuffer gb = decode(file, file.map_aovs({}), { Role::Normal });
     EXPECT_TRUE(gb.has(Role::Normal));
     for (Role r : all_roles())
         if (r != Role::Normal)
@@ -137,8 +137,11 @@ TEST(GBufferReader, MissingRolesAreListedTogether)
     GBufferFile file = GBufferFile::open(temp("partial.exr"));
     AovMapping m = file.map_aovs({});
     try {
-        file.check_roles(m, { Role::Position, Role::Normal, Role::Alpha },
-                         [](Role) { return std::string("outline"); });
+        std::vector<MissingRole> missing;
+        for (Role r : { Role::Position, Role::Normal, Role::Alpha })
+            if (!m.has(r))
+                missing.push_back({ r, "outline" });
+        check_missing_roles(file.name(), file.channels(), m, missing);
         FAIL() << "no error";
     } catch (const Error& e) {
         std::string msg = e.what();
@@ -169,7 +172,7 @@ TEST(GBufferReader, NonFiniteValuesAreSanitised)
 {
     GBuffer src = render(sphere_scene(), 16, 16);
     for (Role r : all_roles()) {
-        RolePlane& p = const_cast<RolePlane&>(src.plane(r));
+        RolePlane& p = src.plane(r);
         p.pixels[0] = std::nanf("");
         p.pixels[1 % p.pixels.size()] = INFINITY;
     }
@@ -199,10 +202,10 @@ TEST(GBufferReader, StdinStyleMemoryReadMatchesFile)
     std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), {});
     GBufferFile file = GBufferFile::open_memory("<stdin>", bytes);
     AovMapping m = file.map_aovs({});
-    GBuffer gb = file.read(m, { Role::Position, Role::Normal, Role::Uv });
+    GBuffer gb = decode(file, m, { Role::Position, Role::Normal, Role::Uv });
     expect_same_planes(gb, [&] {
         GBufferFile f2 = GBufferFile::open(temp("mem.exr"));
-        return f2.read(f2.map_aovs({}), { Role::Position, Role::Normal, Role::Uv });
+        return decode(f2, f2.map_aovs({}), { Role::Position, Role::Normal, Role::Uv });
     }());
 }
 
@@ -218,12 +221,14 @@ TEST(GBufferReader, SlidingWindowRowsMatchTheWholeFrame)
         GBufferFile file = GBufferFile::open(path);
         AovMapping m = file.map_aovs({});
         std::vector<Role> roles;
+        std::vector<RoleRequest> requests;
         for (Role r : all_roles())
-            if (m.has(r))
+            if (m.has(r)) {
                 roles.push_back(r);
-        DecodeOptions options;
-        options.as_luminance = { Role::DiffuseLight };
-        GBufferDecoder decoder = file.decoder(m, roles, options);
+                requests.push_back(
+                    { r, r == Role::DiffuseLight ? Storage::Luminance : Storage::Float });
+            }
+        GBufferDecoder decoder = file.decoder(m, requests);
         const GBuffer whole = decoder.read_all();
         ASSERT_EQ(whole.plane(Role::DiffuseLight).channels, 1);
         GBuffer window = decoder.make_window(40);

@@ -6,7 +6,7 @@
 
 #include <comicpass/gbuffer_reader.h>
 #include <comicpass/kernel.h>
-#include <comicpass/pipeline.h>
+#include <comicpass/plan.h>
 
 #include "synthetic.h"
 
@@ -23,8 +23,7 @@ outline_mask(const GBuffer& gb, const Settings& sets = {}, int threads = 0)
     ParamSet params(all_param_defs());
     for (const auto& [k, v] : sets)
         params.set(k, v, "test");
-    Pipeline p({ "outline" }, params);
-    const Frame frame = p.run(gb, threads);
+    const Frame frame = run_plan(Plan({ "outline" }, params), gb, threads);
     return { frame.mask_pixels(0).begin(), frame.mask_pixels(0).end() };
 }
 
@@ -279,10 +278,12 @@ TEST(Outline, PositionRebuiltFromDepthMatches)
         depth_only.allocate(r).pixels = gb.plane(r).pixels;
     ParamSet params(all_param_defs());
     params.set("outline.fov", "40", "test");
-    Pipeline p({ "outline" }, params);
+    const Plan p({ "outline" }, params);
     auto has = [&](Role r) { return depth_only.has(r); };
-    EXPECT_EQ(p.required_roles(has), std::vector<Role> { Role::Depth });
-    const Frame frame = p.run(depth_only, 0);
+    const PassDeclaration d = p.declarations(has)[0];
+    EXPECT_EQ(d.roles[0].role, Role::Depth);
+    EXPECT_TRUE(d.roles[0].required);
+    const Frame frame = run_plan(p, depth_only, 0);
     std::vector<float> rebuilt(frame.mask_pixels(0).begin(), frame.mask_pixels(0).end());
     std::vector<float> direct = outline_mask(gb, { { "outline.fov", "40" } });
     size_t differ = 0;
@@ -297,8 +298,7 @@ TEST(Outline, DarkenModeUsesTheAlbedo)
     ParamSet params(all_param_defs());
     params.set("outline.color_mode", "darken", "test");
     params.set("outline.darken", "0.5", "test");
-    Pipeline p({ "outline" }, params);
-    Frame f = p.run(gb, 0);
+    Frame f = run_plan(Plan({ "outline" }, params), gb, 0);
     // Find a fully inked pixel: its colour is half the albedo.
     for (int y = 0; y < 60; ++y)
         for (int x = 0; x < 80; ++x)
@@ -355,11 +355,8 @@ TEST(Outline, BlenderMasksMatchTheScalarImplementationBitForBit)
         ParamSet params(all_param_defs());
         for (const auto& [k, v] : c.sets)
             params.set(k, v, "test");
-        Pipeline pipeline({ "outline" }, params);
-        DecodeOptions compact;
-        compact.as_half = { Role::Albedo, Role::Normal };
-        GBuffer gb = file.read(mapping, pipeline.roles_to_decode(file, mapping), compact);
-        const Frame frame = pipeline.run(gb, 2);
+        const Plan plan({ "outline" }, params);
+        const Frame frame = run_plan(plan, decode_for(plan, file, mapping), 2);
         uint64_t hash = 1469598103934665603ull;  // FNV-1a over the float bits
         for (float v : frame.mask_pixels(0)) {
             uint32_t bits;

@@ -8,7 +8,7 @@
 #include <OpenImageIO/imagebuf.h>
 
 #include <comicpass/gbuffer_reader.h>
-#include <comicpass/pipeline.h>
+#include <comicpass/plan.h>
 
 #include "synthetic.h"
 
@@ -27,9 +27,9 @@ score_scene(const std::string& path, const std::vector<std::pair<std::string, st
     ParamSet params(all_param_defs());
     for (const auto& [k, v] : sets)
         params.set(k, v, "test");
-    Pipeline pipeline({ "outline" }, params);
-    GBuffer gb = file.read(mapping, pipeline.roles_to_decode(file, mapping));
-    Frame frame = pipeline.run(gb, 0);
+    const Plan plan({ "outline" }, params);
+    GBuffer gb = testkit::decode_for(plan, file, mapping);
+    Frame frame = testkit::run_plan(plan, gb, 0);
 
     OIIO::ImageBuf fs(path);
     int alpha = fs.spec().channelindex("ViewLayer.Freestyle.A");

@@ -8,7 +8,7 @@
 
 #include <comicpass/camera.h>
 #include <comicpass/gbuffer_reader.h>
-#include <comicpass/pipeline.h>
+#include <comicpass/plan.h>
 
 #include "synthetic.h"
 
@@ -62,8 +62,7 @@ run(const GBuffer& gb, const std::vector<std::string>& passes, const Settings& s
     ParamSet params(all_param_defs());
     for (const auto& [k, v] : sets)
         params.set(k, v, "test");
-    Pipeline p(passes, params);
-    return p.run(gb, 0);
+    return run_plan(Plan(passes, params), gb, 0);
 }
 
 int
@@ -163,7 +162,7 @@ TEST(Shade, UvPatternFollowsTheSurface)
     // Shifting the UVs by exactly one period leaves the pattern unchanged.
     GBuffer a = card(100, 80, 100, [](int, int) { return 0.15f; });
     GBuffer b = a;
-    RolePlane& uv = const_cast<RolePlane&>(b.plane(Role::Uv));
+    RolePlane& uv = b.plane(Role::Uv);
     for (size_t i = 0; i < uv.pixels.size(); i += 2)
         uv.pixels[i] += 1.0f / 20.0f;
     Settings s = { { "shade.space", "uv" }, { "shade.density", "20" } };
@@ -174,7 +173,7 @@ TEST(Shade, UvPatternFollowsTheSurface)
     // And the dot grid too.
     GBuffer sa = card(100, 80, 100, [](int, int) { return 1.0f; }, [](int x, int) { return x / 100.0f; });
     GBuffer sb = sa;
-    RolePlane& uv2 = const_cast<RolePlane&>(sb.plane(Role::Uv));
+    RolePlane& uv2 = sb.plane(Role::Uv);
     for (size_t i = 1; i < uv2.pixels.size(); i += 2)
         uv2.pixels[i] += 1.0f / 25.0f;
     Settings d = { { "dots.space", "uv" }, { "dots.density", "25" } };
@@ -222,7 +221,7 @@ TEST(Shade, ScreenAndObjectPitchIsTheSameOnSmallAndLargeSpheres)
     s.primitives.push_back({ Primitive::Sphere, { 1.6f, 0, 0 }, {}, 2.0f, 0, { 1, 1, 1 }, 2 });
     GBuffer gb = render(s, 400, 240);
     // Constant shadow so only the pattern varies.
-    RolePlane& light = const_cast<RolePlane&>(gb.plane(Role::DiffuseLight));
+    RolePlane& light = gb.plane(Role::DiffuseLight);
     std::fill(light.pixels.begin(), light.pixels.end(), 0.12f);
     for (const char* space : { "screen", "object", "uv" }) {
         Frame f = run(gb, { "flat", "shade" },
@@ -322,15 +321,15 @@ TEST(Dots, NoDotsInTheDark)
         ASSERT_EQ(v, 0.0f);
 }
 
-TEST(Dots, CmykHalftoneReproducesTone)
+TEST(Halftone, CmykReproducesTone)
 {
     for (float grey : { 1.0f, 0.5f, 0.0f }) {
         GBuffer gb = card(160, 160, 160, [](int, int) { return 1.0f; });
-        RolePlane& albedo = const_cast<RolePlane&>(gb.plane(Role::Albedo));
+        RolePlane& albedo = gb.plane(Role::Albedo);
         // Linear value whose sRGB encoding is `grey`.
         float lin = grey <= 0.04045f ? grey / 12.92f : std::pow((grey + 0.055f) / 1.055f, 2.4f);
         std::fill(albedo.pixels.begin(), albedo.pixels.end(), lin);
-        Frame f = run(gb, { "flat", "dots" }, { { "dots.halftone", "cmyk" }, { "dots.space", "screen" } });
+        Frame f = run(gb, { "flat", "halftone" }, {});
         // Mean display value over the frame is the grey (K only, GCR 1).
         double sum = 0;
         for (int y = 0; y < 160; ++y)
@@ -350,7 +349,7 @@ TEST(Camera, CentreRecoveredFromBlenderPositionPass)
     } cases[] = { { "shapes.exr", { 0.0f, -8.5f, 4.0f } }, { "wide.exr", { 0.0f, -5.0f, 5.0f } } };
     for (const Case& c : cases) {
         GBufferFile file = GBufferFile::open(std::string(COMICPASS_TESTDATA "/blender/") + c.file);
-        GBuffer gb = file.read(file.map_aovs({}), { Role::Position, Role::Depth });
+        GBuffer gb = decode(file, file.map_aovs({}), { Role::Position, Role::Depth });
         auto centre = find_camera_centre(WholeFrameSurvey(gb));
         ASSERT_TRUE(centre) << c.file;
         EXPECT_EQ(centre->method, "fit to the position pass");

@@ -9,10 +9,10 @@
 #include <comicpass/frame_writer.h>
 #include <comicpass/gbuffer_reader.h>
 #include <comicpass/params.h>
+#include <comicpass/warnings.h>
 
 namespace comicpass {
 
-/// Everything resolved once per run and shared by every frame.
 /// Whether a frame is processed whole or streamed in strips of rows.
 enum class StripMode { Auto, Always, Never };
 
@@ -21,9 +21,12 @@ enum class StripMode { Auto, Always, Never };
 /// survey would decode part of the file twice.
 constexpr uint64_t strip_threshold_pixels = uint64_t(3800) * 2100;
 
+class Plan;
+
+/// Everything resolved once per run and shared by every frame.
 struct RenderSettings {
-    std::vector<std::string> passes;
-    const ParamSet* params = nullptr;
+    const Plan* plan = nullptr;  ///< the passes, built once for the run
+    const WarningSink* warnings = nullptr;  ///< where fallbacks are reported
     MappingOptions mapping;
     OutputOptions output;  ///< path is per frame
     size_t max_pixels = GBufferFile::default_max_pixels;

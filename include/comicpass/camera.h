@@ -1,8 +1,11 @@
 // comicpass: where the camera was, for view-dependent shading.
 #pragma once
 
+#include <initializer_list>
 #include <optional>
 #include <string>
+
+#include <Imath/ImathMatrix.h>
 
 #include <glm/vec3.hpp>
 
@@ -10,6 +13,11 @@
 #include <comicpass/survey.h>
 
 namespace comicpass {
+
+/// A 4x4 matrix attribute of the header under the first of `names` it has
+/// (OpenEXR's name, then the one OpenImageIO may give it: "worldToCamera",
+/// "worldtocamera"); null when it has none.
+const Imath::M44f* header_matrix(const GBuffer& gb, std::initializer_list<const char*> names);
 
 /// A camera centre and how it was found.
 struct CameraCentre {

@@ -65,12 +65,37 @@ struct UninitialisedAllocator : std::allocator<T> {
 using PixelVector = std::vector<float, UninitialisedAllocator<float>>;
 using HalfVector = std::vector<Imath::half, UninitialisedAllocator<Imath::half>>;
 
+/// Depth at or beyond this is the background (Blender writes 1e10).
+constexpr float background_depth = 1e9f;
+
+/// A depth that holds no geometry: at infinity, or 0, which some renderers
+/// write for empty pixels.
+inline bool
+is_background_depth(float z)
+{
+    return z >= background_depth || z <= 0.0f;
+}
+
 /// Rec.709 luminance, the intensity of a light pass.
 inline float
 luminance(float r, float g, float b)
 {
     return 0.2126f * r + 0.7152f * g + 0.0722f * b;
 }
+
+/// How a role's pixels are stored. When several passes read a role, the
+/// plan keeps the most precise storage any of them asks for.
+enum class Storage {
+    Luminance,  ///< one channel of Rec.709 luminance (light read as intensity)
+    Half,       ///< half floats, read through GBuffer::vec3 (11 bits suffice)
+    Float,      ///< floats, as decoded
+};
+
+/// A role to decode, and how to store it.
+struct RoleRequest {
+    Role role;
+    Storage storage = Storage::Float;
+};
 
 /// One role's pixels: `channels` interleaved values per pixel, rows in
 /// data-window order; floats, or halves for roles whose precision needs no
@@ -83,7 +108,7 @@ struct RolePlane {
     bool empty() const { return channels == 0; }
 };
 
-/// The decoded G-buffer. It holds only the roles the pipeline asked for:
+/// The decoded G-buffer. It holds only the roles the plan asked for:
 /// a 40-channel render costs memory only for what the passes read.
 ///
 /// It holds either every row of the data window, or, when a large frame is
@@ -112,6 +137,7 @@ public:
     {
         return m_planes[static_cast<int>(role)];
     }
+    RolePlane& plane(Role role) { return m_planes[static_cast<int>(role)]; }
     /// The rows held, [rows_begin(), rows_end()).
     int rows_begin() const { return m_rows_begin; }
     int rows_end() const { return m_rows_end; }
@@ -127,10 +153,6 @@ public:
     /// with the old window. Returns the first row that holds no data yet
     /// (rows from there to `end` must be decoded). Windows only move down.
     int slide_rows(int begin, int end);
-
-    /// Replace a colour plane by its Rec.709 luminance (one channel), for
-    /// roles only ever read as intensity: saves two floats per pixel.
-    void reduce_to_luminance(Role role);
 
     /// A three-channel role at (x, y), float or half.
     glm::vec3 vec3(Role role, int x, int y) const

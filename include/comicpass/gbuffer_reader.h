@@ -1,4 +1,5 @@
-// comicpass: open an EXR G-buffer, map renderer AOVs to roles, decode.
+// comicpass: open an EXR G-buffer (its headers, checked) and decode the
+// roles a plan asks for.
 #pragma once
 
 #include <functional>
@@ -11,66 +12,15 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <comicpass/aov_mapping.h>
 #include <comicpass/gbuffer.h>
-#include <comicpass/renderers.h>
 
 namespace comicpass {
 
-/// One channel of the input, with the layer/component split renderers use:
-/// "ViewLayer.Normal.X" is layer "ViewLayer.Normal", component "X".
-struct ChannelInfo {
-    std::string name;       ///< full name, with the part name for multi-part
-    std::string layer;      ///< everything before the last '.'; "" for root
-    std::string component;  ///< after the last '.'
-    int subimage = 0;       ///< EXR part
-    int channel = 0;        ///< index within the part
-    OIIO::TypeDesc format;
-};
-
-/// Which channels a role was found in.
-struct RoleBinding {
-    std::string layer;          ///< as found in the file
-    std::vector<int> channels;  ///< indices into GBufferFile::channels()
-    Space space = Space::World; ///< for position and normal
-    bool overridden = false;    ///< set by --aov rather than the preset
-};
-
-/// How the roles of one file map to its channels.
-struct AovMapping {
-    const RendererPreset* preset = nullptr;
-    bool auto_detected = true;
-    std::vector<std::optional<RoleBinding>> roles;  ///< indexed by Role
-    /// Why a role is unbound when a layer of the right name was found but
-    /// unusable ("layer 'Normal' has 2 channels (X, Y); expected 3").
-    std::vector<std::string> problems;  ///< indexed by Role
-
-    const std::optional<RoleBinding>& operator[](Role role) const
-    {
-        return roles[static_cast<int>(role)];
-    }
-    bool has(Role role) const { return (*this)[role].has_value(); }
-};
-
-/// Options that steer AOV mapping.
-struct MappingOptions {
-    std::string renderer;  ///< forced preset name, or "" to auto-detect
-    std::vector<std::pair<Role, std::string>> overrides;  ///< --aov
-};
-
-/// How decoded pixels are stored.
-struct DecodeOptions {
-    /// Roles kept as one channel of Rec.709 luminance, because the passes
-    /// read them only as intensity (the light passes): a third of the
-    /// memory, and no full-frame RGB copy on the way.
-    std::vector<Role> as_luminance;
-    /// Three-channel roles stored as half floats (read through
-    /// GBuffer::vec3): albedo and normals need no more than half's 11 bits.
-    std::vector<Role> as_half;
-    /// Called on each block of a colour role's rows, before it is stored
-    /// (or reduced to luminance): (role, pixels, width, rows, channels).
-    /// Converts to the working space; unset = store as decoded.
-    std::function<void(Role, float*, int, int, int)> convert;
-};
+/// Called on each block of a colour role's rows, before it is stored (or
+/// reduced to luminance): (role, pixels, width, rows, channels). Converts
+/// to the working space; unset = store as decoded.
+using ColorConversion = std::function<void(Role, float*, int, int, int)>;
 
 class GBufferFile;
 
@@ -90,7 +40,7 @@ public:
 private:
     friend class GBufferFile;
     GBufferDecoder(const GBufferFile& file, const AovMapping& mapping,
-                   std::vector<Role> roles, DecodeOptions options);
+                   std::vector<RoleRequest> roles, ColorConversion convert);
     void read_part_rows(GBuffer& gb, int part, int y0, int y1) const;
 
     struct Target {
@@ -100,14 +50,14 @@ private:
     };
     const GBufferFile* m_file;
     const AovMapping* m_mapping;
-    std::vector<Role> m_roles;
-    DecodeOptions m_options;
+    std::vector<RoleRequest> m_roles;
+    ColorConversion m_convert;
     int m_base_part = 0;
     std::vector<std::vector<Target>> m_by_part;
 };
 
-/// An opened G-buffer file. Opening reads only the headers; read() decodes
-/// the pixels of the roles asked for and nothing else.
+/// An opened G-buffer file. Opening reads only the headers; a decoder
+/// decodes the pixels of the roles asked for and nothing else.
 class GBufferFile {
 public:
     /// Open `path`, or standard input when `path` is "-". Throws Error
@@ -135,35 +85,26 @@ public:
     const std::string& name() const { return m_name; }
     const std::vector<ChannelInfo>& channels() const { return m_channels; }
     /// Distinct layer names in file order ("" is the root layer).
-    std::vector<std::string> layers() const;
+    std::vector<std::string> layers() const { return layer_names(m_channels); }
     const OIIO::ImageSpec& spec(int subimage = 0) const
     {
         return m_specs[subimage];
     }
     int subimage_count() const { return int(m_specs.size()); }
 
-    /// Pick a renderer preset (forced or auto-detected) and bind every role
-    /// it can find. Missing roles are left unbound, not an error: the
-    /// pipeline decides what it needs.
-    AovMapping map_aovs(const MappingOptions& options) const;
+    /// The file's roles under `options` (see comicpass::map_aovs).
+    AovMapping map_aovs(const MappingOptions& options) const
+    {
+        return comicpass::map_aovs(m_name, m_channels, options);
+    }
 
-    /// Throw one Error listing every role of `required` that `mapping`
-    /// lacks, the channel names tried, and the layers the file has.
-    void check_roles(const AovMapping& mapping,
-                     const std::vector<Role>& required,
-                     const std::function<std::string(Role)>& needed_by)
-        const;
-
-    /// Decode the given roles. Every role must be bound in `mapping`.
-    /// Reads in strips of scanlines, so the only full-frame memory is the
-    /// roles' own planes.
-    GBuffer read(const AovMapping& mapping, const std::vector<Role>& roles,
-                 const DecodeOptions& options = {}) const;
-    /// A decoder for the given roles, for reading rows at a time. Checks
-    /// that every part used covers the same pixels. `mapping` must outlive
-    /// it.
-    GBufferDecoder decoder(const AovMapping& mapping, const std::vector<Role>& roles,
-                           const DecodeOptions& options = {}) const;
+    /// A decoder of the given roles, each stored as requested, for reading
+    /// the whole frame or rows at a time; only the roles' own planes take
+    /// full-frame memory. Every role must be bound in `mapping`, which must
+    /// outlive the decoder. Checks that every part used covers the same
+    /// pixels.
+    GBufferDecoder decoder(const AovMapping& mapping, const std::vector<RoleRequest>& roles,
+                           const ColorConversion& convert = {}) const;
 
 private:
     friend class GBufferDecoder;

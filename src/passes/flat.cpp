@@ -1,7 +1,5 @@
 // comicpass: the flat pass, the comic frame's base colour.
-#include "passes.h"
-
-#include <comicpass/error.h>
+#include <comicpass/pass.h>
 
 namespace comicpass {
 
@@ -28,31 +26,31 @@ class FlatPass final : public Pass {
 public:
     explicit FlatPass(const FlatParams& params) : m_params(params) {}
 
-    std::vector<Role> required_roles(const RoleQuery&) const override
+    PassDeclaration declare(const RoleQuery&) const override
     {
-        return { base_role() };
+        // The albedo is flat comic colour: half precision is plenty.
+        const Storage base = base_role() == Role::Albedo ? Storage::Half : Storage::Float;
+        return { { { base_role(), base }, { Role::Alpha, Storage::Float, false } },
+                 0,
+                 Blend::Base };
     }
-    std::vector<Role> optional_roles() const override { return { Role::Alpha }; }
 
-    void run(const GBuffer& gb, PassTarget target,
-             const OIIO::ROI& roi) const override
+    std::unique_ptr<PassState> prepare(const FrameSurvey&, const PrepareContext&) const override
+    {
+        return std::make_unique<PassState>();
+    }
+
+    void run(const RunContext& context, const Layer& layer, const OIIO::ROI& roi) const override
     {
         // Renderers filter passes over the pixel, so the base colour is
         // already premultiplied by coverage, like the beauty.
+        const GBuffer& gb = context.gbuffer;
         const Role base = base_role();
         const bool has_alpha = gb.has(Role::Alpha);
-        for (int y = roi.ybegin; y < roi.yend; ++y) {
-            for (int x = roi.xbegin; x < roi.xend; ++x) {
-                const glm::vec3 c = gb.vec3(base, x, y);
-                float alpha = has_alpha ? *gb.at(Role::Alpha, x, y) : 1.0f;
-                float* out = target.frame.rgba(x, y);
-                out[0] = c[0];
-                out[1] = c[1];
-                out[2] = c[2];
-                out[3] = alpha;
-                target.set_mask(x, y, alpha);
-            }
-        }
+        for (int y = roi.ybegin; y < roi.yend; ++y)
+            for (int x = roi.xbegin; x < roi.xend; ++x)
+                layer.paint(x, y, gb.vec3(base, x, y),
+                            has_alpha ? *gb.at(Role::Alpha, x, y) : 1.0f);
     }
 
 private:

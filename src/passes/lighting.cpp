@@ -20,26 +20,33 @@ Lighting::use_passes(const std::function<bool(Role)>& has, bool specular) const
     return has(Role::DiffuseLight) && (!specular || has(Role::SpecularLight));
 }
 
-std::vector<Role>
-Lighting::required_roles(bool specular, const std::function<bool(Role)>& has) const
+std::vector<RoleUse>
+Lighting::roles(bool specular, const std::function<bool(Role)>& has) const
 {
+    // The passes read light only as intensity: a third of the memory.
     if (use_passes(has, specular)) {
-        std::vector<Role> roles = { Role::DiffuseLight };
+        std::vector<RoleUse> roles = { { Role::DiffuseLight, Storage::Luminance } };
         if (specular)
-            roles.push_back(Role::SpecularLight);
+            roles.push_back({ Role::SpecularLight, Storage::Luminance });
         return roles;
     }
-    std::vector<Role> roles = { Role::Normal };
+    std::vector<RoleUse> roles = { { Role::Normal, Storage::Half } };
     if (specular)
-        roles.push_back(Role::Position);
+        roles.push_back({ Role::Position, Storage::Float });
     return roles;
 }
 
 void
-Lighting::prepare(const FrameSurvey& survey, bool specular)
+Lighting::prepare(const FrameSurvey& survey, bool specular, const WarningSink& warnings)
 {
     const GBuffer& frame = survey.frame();
     m_passes = use_passes([&](Role r) { return frame.has(r); }, specular);
+    if (!m_passes && m_p.light == LightSource::Auto)
+        warnings.warn(frame.source,
+                      specular ? "no diffuse and specular light passes: lighting the dots with "
+                                 "Phong from shade.light_dir (set shade.light=phong to choose it)"
+                               : "no diffuse light pass: shading with Phong from "
+                                 "shade.light_dir (set shade.light=phong to choose it)");
     m_light = glm::normalize(m_p.light_dir);
     if (m_passes) {
         if (m_p.white == WhitePoint::Exposure) {

@@ -4,8 +4,6 @@
 // antialiasing, depth-adaptive width and thresholds, lines kept on the near
 // side of an edge (no ghosts), normal-crease and ID edges, albedo-darkened
 // ink, and Perlin distortion anchored to the surface.
-#include "passes.h"
-
 #include <cmath>
 
 #include <glm/glm.hpp>
@@ -13,6 +11,7 @@
 #include <Imath/ImathMatrix.h>
 #include <OpenImageIO/simd.h>
 
+#include <comicpass/camera.h>
 #include <comicpass/error.h>
 #include <comicpass/kernel.h>
 #include <comicpass/noise.h>
@@ -135,51 +134,34 @@ outline_table()
     return table;
 }
 
-class OutlinePass final : public Pass {
+/// The taps of the outline kernel: wide enough for depth-adaptive lines,
+/// which are up to twice as wide on near objects.
+std::vector<Tap>
+outline_taps(const OutlineParams& p, bool has_depth)
+{
+    const float width_factor = (p.depth_adaptive && has_depth) ? 2.0f : 1.0f;
+    return make_taps(p.kernel, p.radius * width_factor, p.antialias ? 0.5f : 0.0f);
+}
+
+/// The farthest a tap reaches from its centre, in x or y.
+int
+tap_reach(const std::vector<Tap>& taps)
+{
+    int reach = 0;
+    for (const Tap& tap : taps)
+        reach = std::max({ reach, std::abs(tap.dx), std::abs(tap.dy) });
+    return reach;
+}
+
+/// The outline of one frame: the parameters with everything prepare()
+/// resolved from the frame's header and survey.
+class OutlineFrame final : public PassState {
 public:
-    explicit OutlinePass(const OutlineParams& params) : m_p(params)
-    {
-        if (m_p.max_distance < m_p.min_distance)
-            fail(ErrorKind::Usage,
-                 "outline.max_distance ({}) is below outline.min_distance "
-                 "({}); expected min_distance <= max_distance",
-                 m_p.max_distance, m_p.min_distance);
-        if (m_p.far < m_p.near)
-            fail(ErrorKind::Usage,
-                 "outline.far ({}) is below outline.near ({}); expected "
-                 "near <= far",
-                 m_p.far, m_p.near);
-    }
+    explicit OutlineFrame(const OutlineParams& params) : m_p(params) {}
 
-    std::vector<Role> required_roles(const RoleQuery& has) const override
-    {
-        // Position, or depth to rebuild it from (the paper's proposed
-        // optimisation).
-        if (!has(Role::Position) && has(Role::Depth))
-            return { Role::Depth };
-        return { Role::Position };
-    }
-    std::vector<Role> optional_roles() const override
-    {
-        std::vector<Role> roles = { Role::Depth, Role::Alpha };
-        if (m_p.metric == EdgeMetric::Plane || m_p.normal_weight > 0)
-            roles.push_back(Role::Normal);
-        if (m_p.object_weight > 0)
-            roles.push_back(Role::ObjectId);
-        if (m_p.material_weight > 0)
-            roles.push_back(Role::MaterialId);
-        if (m_p.color_mode == InkMode::Darken)
-            roles.push_back(Role::Albedo);
-        return roles;
-    }
-
-    void prepare(const FrameSurvey& survey, const PrepareContext& context) override;
-    int halo() const override;
-    void run(const GBuffer& gb, PassTarget target,
-             const OIIO::ROI& roi) const override;
-
-    /// The taps in use after prepare (for tests).
-    const std::vector<Tap>& taps() const { return m_taps; }
+    void prepare(const FrameSurvey& survey, const PrepareContext& context);
+    void run(const GBuffer& gb, const Layer& layer, const OIIO::ROI& roi,
+             Scratch& scratch) const;
 
 private:
     /// What the edge test reads of every pixel of a tile and of the taps'
@@ -190,7 +172,7 @@ private:
     /// need no clamping.
     struct SampleTile {
         enum Field { Px, Py, Pz, Depth, Nx, Ny, Nz, Object, Material, Background, fields };
-        std::vector<float> values;  ///< `fields` planes of stride * rows
+        std::vector<float>& values;  ///< `fields` planes of stride * rows (scratch)
         int x0 = 0, y0 = 0, stride = 0;
         size_t plane = 0;
         size_t index(int x, int y) const
@@ -206,8 +188,6 @@ private:
     };
     /// No line: its reach of 0 gives every tap a weight of 0.
     static constexpr CentreSetup no_line { true, 0, 0, 0 };
-    /// The farthest a tap reaches from its centre, in x or y.
-    int tap_reach() const;
     void gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile) const;
     CentreSetup centre_setup(const SampleTile& tile, size_t centre) const;
     /// The line alpha of the four pixels (x .. x+3, y); `lanes` of them are
@@ -222,12 +202,12 @@ private:
             return glm::make_vec3(gb.at(Role::Position, x, y));
         // Camera space from depth: x = ndc_x * tan(fov/2) * z.
         const float z = *gb.at(Role::Depth, x, y);
-        if (z >= background_depth || z <= 0)
+        if (is_background_depth(z))
             return glm::vec3(0.0f);
         return { (x + 0.5f - m_centre_x) * m_depth_to_camera * z,
                  -(y + 0.5f - m_centre_y) * m_depth_to_camera * z, -z };
     }
-    void prepare_rebuild(const GBuffer& frame);
+    void prepare_rebuild(const GBuffer& frame, const WarningSink& warnings);
 
     OutlineParams m_p;
     // Resolved in prepare().
@@ -245,7 +225,7 @@ private:
 };
 
 void
-OutlinePass::prepare(const FrameSurvey& survey, const PrepareContext& context)
+OutlineFrame::prepare(const FrameSurvey& survey, const PrepareContext& context)
 {
     const GBuffer& gb = survey.frame();
     m_has_depth = gb.has(Role::Depth);
@@ -255,8 +235,7 @@ OutlinePass::prepare(const FrameSurvey& survey, const PrepareContext& context)
     // Near objects get up to twice the width; the kernel covers that.
     m_max_width_factor = (m_p.depth_adaptive && m_has_depth) ? 2.0f : 1.0f;
     m_log_depth_range = std::log(m_p.far / m_p.near);
-    m_taps = make_taps(m_p.kernel, m_p.radius * m_max_width_factor,
-                       m_p.antialias ? 0.5f : 0.0f);
+    m_taps = outline_taps(m_p, m_has_depth);
     const float deg = 3.14159265f / 180.0f;
     m_cos_crease_min = std::cos(m_p.crease_min * deg);
     m_cos_crease_max = std::cos(std::max(m_p.crease_max, m_p.crease_min + 0.01f)
@@ -268,49 +247,35 @@ OutlinePass::prepare(const FrameSurvey& survey, const PrepareContext& context)
     if (m_p.boil > 0)
         seed += uint32_t(std::max(0, gb.frame) / m_p.boil) * 7919u;
     m_noise = PerlinNoise(seed);
+    if (m_p.color_mode == InkMode::Darken && !gb.has(Role::Albedo))
+        context.warnings->warn(gb.source, "outline.color_mode=darken needs the albedo pass, "
+                                          "which the file lacks; inking with outline.color "
+                                          "instead");
     m_rebuild = !gb.has(Role::Position);
     if (m_rebuild)
-        prepare_rebuild(gb);
-}
-
-int
-OutlinePass::tap_reach() const
-{
-    int reach = 0;
-    for (const Tap& tap : m_taps)
-        reach = std::max({ reach, std::abs(tap.dx), std::abs(tap.dy) });
-    return reach;
-}
-
-int
-OutlinePass::halo() const
-{
-    // The taps around the (distorted) centre, plus the despeckle ring.
-    const int reach = tap_reach();
-    const int distortion = m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0;
-    return reach + distortion + (m_p.despeckle ? 1 : 0);
+        prepare_rebuild(gb, *context.warnings);
 }
 
 void
-OutlinePass::prepare_rebuild(const GBuffer& gb)
+OutlineFrame::prepare_rebuild(const GBuffer& gb, const WarningSink& warnings)
 {
     // The field of view comes from the EXR camera matrices when present.
     float tan_half = std::tan(m_p.fov * 3.14159265f / 360.0f);
-    const OIIO::ParamValue* w2c = gb.metadata.find_pv("worldToCamera",
-                                                      OIIO::TypeMatrix, false);
-    if (!w2c)
-        w2c = gb.metadata.find_pv("worldtocamera", OIIO::TypeMatrix, false);
-    const OIIO::ParamValue* w2s = gb.metadata.find_pv("worldToNDC",
-                                                      OIIO::TypeMatrix, false);
-    if (!w2s)
-        w2s = gb.metadata.find_pv("worldtoscreen", OIIO::TypeMatrix, false);
+    const Imath::M44f* w2c = header_matrix(gb, { "worldToCamera", "worldtocamera" });
+    const Imath::M44f* w2s = header_matrix(gb, { "worldToNDC", "worldtoscreen" });
+    bool from_header = false;
     if (w2c && w2s) {
-        Imath::M44f to_cam = *static_cast<const Imath::M44f*>(w2c->data());
-        Imath::M44f to_screen = *static_cast<const Imath::M44f*>(w2s->data());
-        Imath::M44f cam_to_screen = to_cam.inverse() * to_screen;
-        if (std::abs(cam_to_screen[0][0]) > 1e-6f)
+        Imath::M44f cam_to_screen = w2c->inverse() * *w2s;
+        from_header = std::abs(cam_to_screen[0][0]) > 1e-6f;
+        if (from_header)
             tan_half = 1.0f / std::abs(cam_to_screen[0][0]);
     }
+    if (!from_header)
+        warnings.warn(gb.source,
+                      OIIO::Strutil::fmt::format(
+                          "no position pass and no camera matrices in the header: "
+                          "rebuilding positions from depth with outline.fov={} degrees",
+                          m_p.fov));
     const OIIO::ROI& full = gb.display_window();
     m_centre_x = full.xbegin + full.width() * 0.5f;
     m_centre_y = full.ybegin + full.height() * 0.5f;
@@ -318,7 +283,7 @@ OutlinePass::prepare_rebuild(const GBuffer& gb)
 }
 
 glm::ivec2
-OutlinePass::distorted(const SampleTile& tile, const OIIO::ROI& dw, int x, int y) const
+OutlineFrame::distorted(const SampleTile& tile, const OIIO::ROI& dw, int x, int y) const
 {
     if (m_p.distortion <= 0)
         return { x, y };
@@ -346,7 +311,7 @@ OutlinePass::distorted(const SampleTile& tile, const OIIO::ROI& dw, int x, int y
 }
 
 void
-OutlinePass::gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile) const
+OutlineFrame::gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile) const
 {
     const BackgroundTest background(gb);
     const OIIO::ROI& dw = gb.data_window();
@@ -379,8 +344,8 @@ OutlinePass::gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile) 
     }
 }
 
-OutlinePass::CentreSetup
-OutlinePass::centre_setup(const SampleTile& tile, size_t centre) const
+OutlineFrame::CentreSetup
+OutlineFrame::centre_setup(const SampleTile& tile, size_t centre) const
 {
     const bool near_side = m_p.side == LineSide::Near && m_has_depth;
     const bool c_bg = tile.field(SampleTile::Background)[centre] != 0.0f;
@@ -451,7 +416,7 @@ smoothstep4(const vfloat4& edge0, const vfloat4& span, const vfloat4& x)
 }  // namespace
 
 vfloat4
-OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
+OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
                          const std::vector<int>& tap_offsets, int x, int y, int lanes) const
 {
     using F = SampleTile::Field;
@@ -574,7 +539,8 @@ OutlinePass::line_alpha4(const GBuffer& gb, const SampleTile& tile,
 }
 
 void
-OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) const
+OutlineFrame::run(const GBuffer& gb, const Layer& layer, const OIIO::ROI& roi,
+                  Scratch& scratch) const
 {
     // Line alpha over the region plus a 1 px ring, so despeckling can see
     // every neighbour without depending on how the frame was split.
@@ -585,20 +551,21 @@ OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) con
     const int y0 = std::max(dw.ybegin, roi.ybegin - ring),
               y1 = std::min(dw.yend, roi.yend + ring);
     const int w = x1 - x0;
-    // Per thread and kept: a fresh buffer per region is a large allocation
-    // (mmap and munmap, with page faults and TLB shootdowns every time).
-    thread_local std::vector<float> alpha;
+    // The scheduler's, kept from region to region: a fresh buffer per
+    // region is a large allocation (mmap and munmap, with page faults and
+    // TLB shootdowns every time).
+    std::vector<float>& alpha = scratch.floats(0);
     alpha.resize(size_t(w) * size_t(y1 - y0));
     // Columns of tiles whose samples (with the taps' reach around them)
     // stay in the core's cache; pixels four at a time.
     constexpr int tile_columns = 256;
-    const int margin = tap_reach() + (m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0);
+    const int margin = tap_reach(m_taps) + (m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0);
     const int stride = (std::min(tile_columns, w) + 3) / 4 * 4 + 2 * margin;
-    thread_local std::vector<int> tap_offsets;
+    std::vector<int>& tap_offsets = scratch.ints(0);
     tap_offsets.resize(m_taps.size());
     for (size_t t = 0; t < m_taps.size(); ++t)
         tap_offsets[t] = m_taps[t].dy * stride + m_taps[t].dx;
-    thread_local SampleTile tile;
+    SampleTile tile { scratch.floats(1) };
     for (int tx0 = x0; tx0 < x1; tx0 += tile_columns) {
         const int tx1 = std::min(x1, tx0 + tile_columns);
         gather(gb,
@@ -630,15 +597,73 @@ OutlinePass::run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) con
                 if (neighbour < 0.1f)
                     a = 0.0f;
             }
-            target.set_mask(x, y, a);
-            if (a <= 0.0f)
+            if (a <= 0.0f) {
+                layer.set_mask(x, y, a);
                 continue;
+            }
             glm::vec3 ink = m_color;
             if (darken)
                 ink = gb.vec3(Role::Albedo, x, y) * m_p.darken;
-            composite_over(target.frame.rgba(x, y), ink, a);
+            layer.paint(x, y, ink, a);
         }
 }
+
+class OutlinePass final : public Pass {
+public:
+    explicit OutlinePass(const OutlineParams& params) : m_p(params)
+    {
+        if (m_p.max_distance < m_p.min_distance)
+            fail(ErrorKind::Usage,
+                 "outline.max_distance ({}) is below outline.min_distance ({}); expected "
+                 "min_distance <= max_distance",
+                 m_p.max_distance, m_p.min_distance);
+        if (m_p.far < m_p.near)
+            fail(ErrorKind::Usage,
+                 "outline.far ({}) is below outline.near ({}); expected near <= far", m_p.far,
+                 m_p.near);
+    }
+
+    PassDeclaration declare(const RoleQuery& has) const override
+    {
+        PassDeclaration d;
+        // Position, or depth to rebuild it from (the paper's proposed
+        // optimisation).
+        d.roles.push_back({ !has(Role::Position) && has(Role::Depth) ? Role::Depth
+                                                                      : Role::Position });
+        for (Role r : { Role::Depth, Role::Alpha })
+            d.roles.push_back({ r, Storage::Float, false });
+        if (m_p.metric == EdgeMetric::Plane || m_p.normal_weight > 0)
+            d.roles.push_back({ Role::Normal, Storage::Half, false });
+        if (m_p.object_weight > 0)
+            d.roles.push_back({ Role::ObjectId, Storage::Float, false });
+        if (m_p.material_weight > 0)
+            d.roles.push_back({ Role::MaterialId, Storage::Float, false });
+        if (m_p.color_mode == InkMode::Darken)
+            d.roles.push_back({ Role::Albedo, Storage::Half, false });
+        // The taps around the (distorted) centre, plus the despeckle ring.
+        const int distortion = m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0;
+        d.halo_rows = tap_reach(outline_taps(m_p, has(Role::Depth))) + distortion
+                      + (m_p.despeckle ? 1 : 0);
+        d.blend = Blend::Over;
+        return d;
+    }
+
+    std::unique_ptr<PassState> prepare(const FrameSurvey& survey,
+                                       const PrepareContext& context) const override
+    {
+        auto frame = std::make_unique<OutlineFrame>(m_p);
+        frame->prepare(survey, context);
+        return frame;
+    }
+
+    void run(const RunContext& context, const Layer& layer, const OIIO::ROI& roi) const override
+    {
+        state_as<OutlineFrame>(context.state).run(context.gbuffer, layer, roi, context.scratch);
+    }
+
+private:
+    OutlineParams m_p;
+};
 
 }  // namespace
 

@@ -56,13 +56,17 @@ PatternField::uv_derivative(const GBuffer& gb, int x, int y, int axis) const
 
 void
 PatternField::prepare(const FrameSurvey& survey, PatternSpace space, float density,
-                      float pitch)
+                      float pitch, const std::string& setting, const WarningSink& warnings)
 {
     const GBuffer& frame = survey.frame();
     m_density = density;
     m_pitch = std::max(pitch, 1e-3f);
-    m_fallback = space != PatternSpace::Screen && !frame.has(Role::Uv);
-    m_space = m_fallback ? PatternSpace::Screen : space;
+    const bool fallback = space != PatternSpace::Screen && !frame.has(Role::Uv);
+    if (fallback)
+        warnings.warn(frame.source, setting + "=" + (space == PatternSpace::Uv ? "uv" : "object")
+                                        + " needs a UV pass, which the file lacks; laying the "
+                                          "pattern out in screen space instead");
+    m_space = fallback ? PatternSpace::Screen : space;
     m_has_ids = frame.has(Role::ObjectId);
     m_object_density.clear();
     if (m_space != PatternSpace::Object)

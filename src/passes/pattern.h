@@ -10,6 +10,7 @@
 
 #include <comicpass/gbuffer.h>
 #include <comicpass/survey.h>
+#include <comicpass/warnings.h>
 
 namespace comicpass {
 
@@ -30,22 +31,19 @@ class PatternField {
 public:
     /// `density`: repeats per UV unit (uv space); `pitch`: pixels per
     /// period (screen and object spaces). Without a UV pass every space
-    /// falls back to screen, and `fallback()` says so.
-    void prepare(const FrameSurvey& survey, PatternSpace space, float density,
-                 float pitch);
+    /// falls back to screen, and says so to `warnings`, naming `setting`
+    /// ("shade.space").
+    void prepare(const FrameSurvey& survey, PatternSpace space, float density, float pitch,
+                 const std::string& setting, const WarningSink& warnings);
     /// Rows above and below a pixel that at() reads.
     static constexpr int halo = 1;
     PatternSample at(const GBuffer& gb, int x, int y) const;
-    /// The space actually used (screen when there were no UVs).
-    PatternSpace space() const { return m_space; }
-    bool fallback() const { return m_fallback; }
 
 private:
     glm::vec2 uv_derivative(const GBuffer& gb, int x, int y, int axis) const;
     float object_density(float id) const;
 
     PatternSpace m_space = PatternSpace::Screen;
-    bool m_fallback = false;
     float m_density = 1, m_pitch = 1;
     bool m_has_ids = false;
     std::vector<std::pair<float, float>> m_object_density;  // sorted by id

@@ -9,7 +9,6 @@
 #include <comicpass/error.h>
 
 #include "pass_util.h"
-#include "passes.h"
 #include "shade.h"
 
 namespace comicpass {
@@ -120,38 +119,91 @@ line_coverage(float s, float width, float footprint, bool antialias)
                       0.0f, 1.0f);
 }
 
+/// What prepare() resolves for a frame.
+struct ShadeState final : PassState {
+    explicit ShadeState(const ShadeParams& p) : light(p) {}
+    Lighting light;
+    PatternField field;
+    glm::vec3 ink {};
+};
+
 class ShadePass final : public Pass {
 public:
-    explicit ShadePass(const ShadeParams& p) : m_p(p), m_light(p) {}
+    explicit ShadePass(const ShadeParams& p) : m_p(p) {}
 
-    std::vector<Role> required_roles(const RoleQuery& has) const override
+    PassDeclaration declare(const RoleQuery& has) const override
     {
-        return m_light.required_roles(false, has);
-    }
-    std::vector<Role> optional_roles() const override
-    {
-        std::vector<Role> roles = { Role::Depth, Role::Alpha, Role::ObjectId };
+        PassDeclaration d;
+        d.roles = Lighting(m_p).roles(false, has);
+        for (Role r : { Role::Depth, Role::Alpha, Role::ObjectId })
+            d.roles.push_back({ r, Storage::Float, false });
         if (m_p.bands < 2)
-            roles.push_back(Role::Uv);
+            d.roles.push_back({ Role::Uv, Storage::Float, false });
         if (m_p.ink_mode == InkColorMode::Darken)
-            roles.push_back(Role::Albedo);
-        return roles;
+            d.roles.push_back({ Role::Albedo, Storage::Half, false });
+        d.halo_rows = PatternField::halo;
+        // Bands scale the colour; hatching inks inside the base's coverage,
+        // with a fixed ink or the (premultiplied) darkened albedo.
+        d.blend = m_p.bands >= 2 ? Blend::Multiply
+                  : darkens(has) ? Blend::InkPremultiplied
+                                 : Blend::Ink;
+        return d;
     }
 
-    void prepare(const FrameSurvey& survey, const PrepareContext& context) override
+    std::unique_ptr<PassState> prepare(const FrameSurvey& survey,
+                                       const PrepareContext& context) const override
     {
-        m_light.prepare(survey, false);
-        m_field.prepare(survey, m_p.space, m_p.density, m_p.pitch);
-        m_ink = context.param_color(m_p.ink_color);
+        auto state = std::make_unique<ShadeState>(m_p);
+        state->light.prepare(survey, false, *context.warnings);
+        state->field.prepare(survey, m_p.space, m_p.density, m_p.pitch, "shade.space",
+                             *context.warnings);
+        state->ink = context.param_color(m_p.ink_color);
+        if (m_p.ink_mode == InkColorMode::Darken && !darkens(has_role(survey)))
+            context.warnings->warn(survey.frame().source,
+                                   "shade.ink_mode=darken needs the albedo pass, which the "
+                                   "file lacks; hatching with shade.ink_color instead");
+        return state;
     }
-    int halo() const override { return PatternField::halo; }
+
+    void run(const RunContext& context, const Layer& layer, const OIIO::ROI& roi) const override
+    {
+        const GBuffer& gb = context.gbuffer;
+        const ShadeState& state = state_as<ShadeState>(context.state);
+        const BackgroundTest bg(gb);
+        const bool darken = darkens([&](Role r) { return gb.has(r); });
+        for (int y = roi.ybegin; y < roi.yend; ++y)
+            for (int x = roi.xbegin; x < roi.xend; ++x) {
+                if (bg(x, y))
+                    continue;
+                const float I = state.light.diffuse(gb, x, y);
+                if (m_p.bands >= 2) {
+                    const float b = band(I);
+                    layer.paint(x, y, glm::vec3(b), 1.0f - b);
+                    continue;
+                }
+                const float c = hatch(state, gb, x, y, I);
+                if (c <= 0.0f) {
+                    layer.set_mask(x, y, c);
+                    continue;
+                }
+                // Ink is premultiplied by the pixel's coverage, like the base.
+                layer.paint(x, y, darken ? gb.vec3(Role::Albedo, x, y) * m_p.darken : state.ink,
+                            c);
+            }
+    }
+
+private:
+    bool darkens(const RoleQuery& has) const
+    {
+        return m_p.ink_mode == InkColorMode::Darken && has(Role::Albedo);
+    }
 
     /// Ink coverage of the hatching at one pixel, for intensity `I`.
-    float hatch(const GBuffer& gb, int x, int y, float I) const
+    float hatch(const ShadeState& state, const GBuffer& gb, int x, int y, float I) const
     {
         if (I > m_p.threshold)
             return 0.0f;
-        const PatternSample ps = m_field.at(gb, x, y);
+        const PatternSample ps = state.field.at(gb, x, y);
         auto layer = [&](float threshold, bool other_diagonal) {
             if (threshold <= 0.0f || I > threshold)
                 return 0.0f;
@@ -187,40 +239,7 @@ public:
         return m_p.band_min + (1.0f - m_p.band_min) * t / float(n - 1);
     }
 
-    void run(const GBuffer& gb, PassTarget target, const OIIO::ROI& roi) const override
-    {
-        const BackgroundTest bg(gb);
-        const bool darken = m_p.ink_mode == InkColorMode::Darken && gb.has(Role::Albedo);
-        for (int y = roi.ybegin; y < roi.yend; ++y)
-            for (int x = roi.xbegin; x < roi.xend; ++x) {
-                if (bg(x, y))
-                    continue;
-                const float I = m_light.diffuse(gb, x, y);
-                float* rgba = target.frame.rgba(x, y);
-                if (m_p.bands >= 2) {
-                    float b = band(I);
-                    for (int c = 0; c < 3; ++c)
-                        rgba[c] *= b;
-                    target.set_mask(x, y, 1.0f - b);
-                    continue;
-                }
-                float c = hatch(gb, x, y, I);
-                target.set_mask(x, y, c);
-                if (c <= 0.0f)
-                    continue;
-                // Ink is premultiplied by the pixel's coverage, like the base.
-                glm::vec3 ink = darken ? gb.vec3(Role::Albedo, x, y) * m_p.darken
-                                       : m_ink * rgba[3];
-                for (int k = 0; k < 3; ++k)
-                    rgba[k] = rgba[k] * (1.0f - c) + ink[k] * c;
-            }
-    }
-
-private:
     ShadeParams m_p;
-    Lighting m_light;
-    PatternField m_field;
-    glm::vec3 m_ink {};
 };
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <comicpass/camera.h>
 #include <comicpass/gbuffer.h>
 #include <comicpass/params.h>
+#include <comicpass/pass.h>
 
 #include "pattern.h"
 
@@ -49,10 +50,12 @@ class Lighting {
 public:
     explicit Lighting(const ShadeParams& params) : m_p(params) {}
 
-    /// Roles needed, given what the file has.
-    std::vector<Role> required_roles(bool specular,
-                                     const std::function<bool(Role)>& has) const;
-    void prepare(const FrameSurvey& survey, bool specular);
+    /// Roles read, given what the file has: the light passes as
+    /// luminance, or for Phong the normals (and positions for specular).
+    std::vector<RoleUse> roles(bool specular, const std::function<bool(Role)>& has) const;
+    /// Resolve the light source, white point and camera for one frame; a
+    /// fallback to Phong that the user did not ask for goes to `warnings`.
+    void prepare(const FrameSurvey& survey, bool specular, const WarningSink& warnings);
 
     /// Diffuse intensity, 1 = white.
     float diffuse(const GBuffer& gb, int x, int y) const;
@@ -60,9 +63,6 @@ public:
     float specular(const GBuffer& gb, int x, int y) const;
 
     bool uses_passes() const { return m_passes; }
-    float white_point() const { return m_white; }
-    const std::string& camera_method() const { return m_camera.method; }
-    glm::vec3 camera_position() const { return m_camera.position; }
 
 private:
     bool use_passes(const std::function<bool(Role)>& has, bool specular) const;
@@ -74,8 +74,8 @@ private:
     CameraCentre m_camera;
 };
 
-/// Rec.709 luminance of a light pass pixel, which may already have been
-/// reduced to luminance (GBuffer::reduce_to_luminance).
+/// Rec.709 luminance of a light pass pixel, which the decoder may already
+/// have stored as luminance (Storage::Luminance).
 inline float
 light_intensity(const GBuffer& gb, Role role, int x, int y)
 {

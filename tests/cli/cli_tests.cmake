@@ -234,7 +234,8 @@ set_tests_properties(cli.stdin_closed_mid_file PROPERTIES FIXTURES_REQUIRED cli_
 add_test(NAME cli.worst_case_time
          COMMAND timeout 120 $<TARGET_FILE:comicpass> -q ${WIDE} --set outline.radius=32
                  --set outline.distortion=8 --set outline.material_weight=1
-                 --set dots.halftone=cmyk --set shade.bands=16 -o worst.exr)
+                 --passes flat,shade,dots,halftone,outline --set shade.bands=16
+                 -o worst.exr)
 set_tests_properties(cli.worst_case_time PROPERTIES FIXTURES_REQUIRED cli_files
                      WORKING_DIRECTORY ${FIXTURES})
 

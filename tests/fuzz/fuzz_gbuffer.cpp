@@ -11,7 +11,7 @@
 #include <comicpass/color.h>
 #include <comicpass/error.h>
 #include <comicpass/gbuffer_reader.h>
-#include <comicpass/pipeline.h>
+#include <comicpass/plan.h>
 
 using namespace comicpass;
 
@@ -19,14 +19,15 @@ extern "C" int
 LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 {
     static const ColorManagement color;
-    static const ParamSet params(all_param_defs());
+    static const Plan plan(Plan::default_passes(), ParamSet(all_param_defs()));
+    static const WarningList warnings;
     try {
         // Small images only: a header claiming more is refused up front.
         GBufferFile file = GBufferFile::open_memory(
             "<fuzz>", std::vector<unsigned char>(data, data + size), 256 * 256);
         RenderSettings settings;
-        settings.passes = Pipeline::default_passes();
-        settings.params = &params;
+        settings.plan = &plan;
+        settings.warnings = &warnings;
         settings.threads = 1;
         settings.strips = size % 2 ? StripMode::Always : StripMode::Never;
         settings.strip_rows = 16;

@@ -1,0 +1,82 @@
+// comicpass: which channels of a file play which role, from a renderer
+// preset, auto-detected or forced, and the user's overrides.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <OpenImageIO/typedesc.h>
+
+#include <comicpass/renderers.h>
+#include <comicpass/roles.h>
+
+namespace comicpass {
+
+/// One channel of the input, with the layer/component split renderers use:
+/// "ViewLayer.Normal.X" is layer "ViewLayer.Normal", component "X".
+struct ChannelInfo {
+    std::string name;       ///< full name, with the part name for multi-part
+    std::string layer;      ///< everything before the last '.'; "" for root
+    std::string component;  ///< after the last '.'
+    int subimage = 0;       ///< EXR part
+    int channel = 0;        ///< index within the part
+    OIIO::TypeDesc format;
+};
+
+/// Distinct layer names in channel order ("" is the root layer).
+std::vector<std::string> layer_names(const std::vector<ChannelInfo>& channels);
+
+/// Which channels a role was found in.
+struct RoleBinding {
+    std::string layer;          ///< as found in the file
+    std::vector<int> channels;  ///< indices into the file's channel list
+    Space space = Space::World; ///< for position and normal
+    bool overridden = false;    ///< set by an override rather than the preset
+};
+
+/// How the roles of one file map to its channels.
+struct AovMapping {
+    const RendererPreset* preset = nullptr;
+    bool auto_detected = true;
+    std::vector<std::optional<RoleBinding>> roles;  ///< indexed by Role
+    /// Why a role is unbound when a layer of the right name was found but
+    /// unusable ("layer 'Normal' has 2 channels (X, Y); expected 3").
+    std::vector<std::string> problems;  ///< indexed by Role
+
+    const std::optional<RoleBinding>& operator[](Role role) const
+    {
+        return roles[static_cast<int>(role)];
+    }
+    bool has(Role role) const { return (*this)[role].has_value(); }
+};
+
+/// Options that steer AOV mapping.
+struct MappingOptions {
+    std::string renderer;  ///< forced preset name, or "" to auto-detect
+    std::vector<std::pair<Role, std::string>> overrides;  ///< role = layer
+};
+
+/// Pick a renderer preset (forced or auto-detected) and bind every role it
+/// can find among `channels` of the file `file_name`, then apply the
+/// overrides. Missing roles are left unbound, not an error: the plan
+/// decides what it needs.
+AovMapping map_aovs(const std::string& file_name, const std::vector<ChannelInfo>& channels,
+                    const MappingOptions& options);
+
+/// A role the plan needs and the passes that need it.
+struct MissingRole {
+    Role role;
+    std::string needed_by;  ///< "shade, dots"
+};
+
+/// Throw one Error listing every role of `missing`: the channel names the
+/// preset tried, what was found instead, how to enable the AOV in that
+/// renderer, and the layers the file has. Does nothing when it is empty.
+void check_missing_roles(const std::string& file_name,
+                         const std::vector<ChannelInfo>& channels,
+                         const AovMapping& mapping,
+                         const std::vector<MissingRole>& missing);
+
+}  // namespace comicpass

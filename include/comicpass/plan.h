@@ -1,0 +1,61 @@
+// comicpass: the per-run plan. It builds the passes once from the
+// parameters, gathers their declarations, and from them decides which
+// roles to decode and how to store them, how many rows a streamed strip
+// needs around it, and what to report when a file lacks a pass.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <comicpass/aov_mapping.h>
+#include <comicpass/gbuffer.h>
+#include <comicpass/pass.h>
+
+namespace comicpass {
+
+class ColorManagement;
+class PreparedFrame;
+
+class Plan {
+public:
+    /// Build the passes named in `pass_names` (run in registry order, each
+    /// once) from `params`. Throws a usage Error about the "passes"
+    /// setting for an unknown name or an empty list.
+    Plan(const std::vector<std::string>& pass_names, const ParamSet& params);
+    Plan(Plan&&) noexcept;
+    ~Plan();
+
+    /// The passes run when none are named: every registered pass that is
+    /// on by default, in registry order.
+    static std::vector<std::string> default_passes();
+
+    const std::vector<std::string>& pass_names() const { return m_names; }
+    size_t size() const { return m_passes.size(); }
+    const Pass& pass(size_t index) const { return *m_passes[index]; }
+
+    /// Each pass's declaration, given the roles the file has.
+    std::vector<PassDeclaration> declarations(const Pass::RoleQuery& has) const;
+
+    /// The roles to decode for a file whose roles are `mapping`: every
+    /// required role, and every optional role the file has, each with the
+    /// most precise storage a pass asks for. A missing required role is an
+    /// Error naming the file, every missing role, the passes that need it
+    /// and how to enable it, before any pixel is read.
+    std::vector<RoleRequest> roles_to_decode(const std::string& file_name,
+                                             const std::vector<ChannelInfo>& channels,
+                                             const AovMapping& mapping) const;
+
+    /// Rows of G-buffer a strip needs above and below it.
+    int halo_rows(const Pass::RoleQuery& has) const;
+
+    /// Prepare every pass for one frame (serially; see PreparedFrame).
+    PreparedFrame prepare(const FrameSurvey& survey, const ColorManagement& color,
+                          const WarningSink& warnings) const;
+
+private:
+    std::vector<std::string> m_names;
+    std::vector<std::unique_ptr<Pass>> m_passes;
+};
+
+}  // namespace comicpass
