@@ -100,7 +100,8 @@ if(COMICPASS_FUZZ)
   target_compile_options(comicpass_lib PRIVATE -fsanitize=fuzzer-no-link)
 endif()
 
-add_executable(comicpass src/main.cpp src/cli.cpp src/zlib_libdeflate.cpp)
+add_executable(comicpass src/main.cpp src/cli.cpp src/cli_options.cpp src/cli_text.cpp
+               src/zlib_libdeflate.cpp)
 target_link_libraries(comicpass PRIVATE comicpass::comicpass CLI11::CLI11
                       OpenColorIO::OpenColorIO OpenEXR::OpenEXR
                       PkgConfig::LIBDEFLATE ZLIB::ZLIB ${CMAKE_DL_LIBS})

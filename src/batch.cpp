@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <future>
@@ -17,6 +18,7 @@
 #include <unistd.h>
 
 #include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
 #include <OpenImageIO/strutil.h>
 
 #include <comicpass/error.h>
@@ -131,6 +133,25 @@ private:
 
 }  // namespace
 
+std::string
+strip_mode_name(StripMode mode)
+{
+    switch (mode) {
+    case StripMode::Always: return "always";
+    case StripMode::Never: return "never";
+    case StripMode::Auto: break;
+    }
+    return "auto";
+}
+
+StripMode
+strip_mode_from_name(const std::string& name)
+{
+    return name == "always" ? StripMode::Always
+           : name == "never" ? StripMode::Never
+                             : StripMode::Auto;
+}
+
 bool
 use_strips(const RenderSettings& settings, uint64_t pixels)
 {
@@ -146,21 +167,17 @@ void
 check_output_path(const std::string& output, const std::string& input,
                   const OutputOptions& options)
 {
-    const std::string format_name = output_format_for(output);
-    if ((options.keep_layers || options.masks) && format_name != "openexr")
-        fail(ErrorKind::Usage, "-o {}: --keep-layers and --masks need an EXR output",
-             output);
+    check_output_options(output, options);
     if (output == "-") {
         if (::isatty(STDOUT_FILENO))
-            fail(ErrorKind::Usage, "-o -: standard output is a terminal; refusing to "
-                                   "write binary EXR data to it (redirect it to a "
-                                   "file or a pipe)");
+            fail_setting(ErrorKind::Usage, { "output", "-" },
+                         "standard output is a terminal; refusing to write binary EXR data "
+                         "to it (redirect it to a file or a pipe)");
         return;
     }
     if (input != "-" && same_file(input, output))
-        fail(ErrorKind::Usage, "-o {}: is the input file; comicpass never writes over "
-                               "its input",
-             output);
+        fail_setting(ErrorKind::Usage, { "output", output },
+                     "is the input file; comicpass never writes over its input");
     std::string dir = Filesystem::parent_path(output);
     if (dir.empty())
         dir = ".";
@@ -347,22 +364,24 @@ expand_sequence(const std::string& input_pattern, const std::string& output_patt
                                "render.####.exr or render.%04d.exr",
              input_pattern);
     if (output_pattern == "-")
-        fail(ErrorKind::Usage, "-o -: a sequence cannot be written to stdout; give an "
-                               "output pattern such as comic.####.png");
+        fail_setting(ErrorKind::Usage, { "output", "-" },
+                     "a sequence cannot be written to stdout; give an output pattern such "
+                     "as comic.####.png");
     if (!is_sequence_pattern(output_pattern)
         || !Filesystem::parse_pattern(normalise_hashes(output_pattern).c_str(), 0, out_fmt,
                                       out_range))
-        fail(ErrorKind::Usage, "-o {}: the input is a sequence ({}), so the output "
-                               "needs a frame token too, such as comic.####.png",
-             output_pattern, input_pattern);
+        fail_setting(ErrorKind::Usage, { "output", output_pattern },
+                     "the input is a sequence ({}), so the output needs a frame token too, "
+                     "such as comic.####.png",
+                     input_pattern);
 
     std::vector<int> numbers;
     std::string spec = !frames.empty() ? frames : in_range;
     if (!spec.empty()) {
         if (!Filesystem::enumerate_sequence(spec, numbers))
-            fail(ErrorKind::Usage, "--frames {}: not a frame list; expected forms such "
-                                   "as 1-100, 1-100x2, 1,5,10-20 or 100-1",
-                 spec);
+            fail_setting(ErrorKind::Usage, { "frames", spec },
+                         "not a frame list; expected forms such as 1-100, 1-100x2, "
+                         "1,5,10-20 or 100-1");
     } else {
         std::vector<std::string> found;
         if (!Filesystem::scan_for_matching_filenames(in_fmt, numbers, found) || numbers.empty())
@@ -409,6 +428,29 @@ expand_sequence(const std::string& input_pattern, const std::string& output_patt
              input_pattern, missing.size(), numbers.size(), Strutil::join(list, ", "));
     }
     return jobs;
+}
+
+ThreadShare
+share_threads(int threads, int jobs, int frames)
+{
+    int total = OIIO::get_int_attribute("threads", int(std::thread::hardware_concurrency()));
+    if (const char* cue = std::getenv("CUE_THREADS"))
+        total = std::max(1, std::atoi(cue));
+    frames = std::max(1, frames);
+    ThreadShare share;
+    share.jobs = std::max(1, std::min(jobs > 0 ? jobs : std::min(frames, std::max(1, total)),
+                                      frames));
+    share.threads_per_frame = threads > 0 ? threads : std::max(1, total / share.jobs);
+    return share;
+}
+
+void
+limit_threads(int threads)
+{
+    if (threads > 0) {
+        OIIO::attribute("threads", threads);
+        OIIO::attribute("exr_threads", threads);
+    }
 }
 
 BatchResult

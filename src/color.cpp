@@ -41,14 +41,13 @@ colorspace_names(const OCIO::ConstConfigRcPtr& config)
 // listing the valid names otherwise.
 std::string
 resolve_space(const OCIO::ConstConfigRcPtr& config, const std::string& name,
-              const std::string& flag)
+              const Setting& setting)
 {
     if (OCIO::ConstColorSpaceRcPtr cs = config->getColorSpace(name.c_str()))
         return cs->getName();
-    fail(ErrorKind::Usage, "{}{}{}: no such colour space or role in the OCIO "
-                           "config; expected one of: {}",
-         flag, Strutil::ends_with(flag, "=") ? "" : " ", name,
-         Strutil::join(colorspace_names(config), ", "));
+    fail_setting(ErrorKind::Usage, setting,
+                 "no such colour space or role in the OCIO config; expected one of: {}",
+                 Strutil::join(colorspace_names(config), ", "));
 }
 
 std::string
@@ -100,24 +99,28 @@ ColorManagement::ColorManagement(const ColorOptions& options)
         }
         m_config->validate();
     } catch (const OCIO::Exception& e) {
-        std::string which = !options.config_path.empty() ? "--ocio-config " + options.config_path
-                                                         : "$OCIO";
-        fail(ErrorKind::Usage, "{}: not a usable OpenColorIO config: {}", which, e.what());
+        if (!options.config_path.empty())
+            fail_setting(ErrorKind::Usage, { "ocio_config", options.config_path },
+                         "not a usable OpenColorIO config: {}", e.what());
+        fail(ErrorKind::Usage, "$OCIO: not a usable OpenColorIO config: {}", e.what());
     }
 
     m_working = options.working_space.empty()
                     ? role_space(m_config, OCIO::ROLE_SCENE_LINEAR)
-                    : resolve_space(m_config, options.working_space, "--working-space");
+                    : resolve_space(m_config, options.working_space,
+                                    { "working_space", options.working_space });
     if (m_working.empty())
         fail(ErrorKind::Usage, "{}: the config has no scene_linear role; give "
                                "--working-space, one of: {}",
              m_source, Strutil::join(colorspace_names(m_config), ", "));
     for (const auto& [role, name] : m_input_overrides)
-        resolve_space(m_config, name, format("--colorspace {}=", role_name(role)));
+        resolve_space(m_config, name,
+                      { "colorspace", format("{}={}", role_name(role), name) });
 
     // Colours typed by artists are display-referred sRGB unless told.
     if (!options.param_space.empty())
-        m_param = resolve_space(m_config, options.param_space, "--param-colorspace");
+        m_param = resolve_space(m_config, options.param_space,
+                                { "param_colorspace", options.param_space });
     else {
         m_param = role_space(m_config, OCIO::ROLE_COLOR_PICKING);
         for (const char* guess : { "sRGB - Texture", "sRGB", "srgb_tx" })
@@ -128,7 +131,8 @@ ColorManagement::ColorManagement(const ColorOptions& options)
     }
     m_output = options.output_space.empty()
                    ? m_working
-                   : resolve_space(m_config, options.output_space, "--output-space");
+                   : resolve_space(m_config, options.output_space,
+                                   { "output_space", options.output_space });
 
     // Display and view, checked against the config's lists.
     std::vector<std::string> displays;
@@ -136,26 +140,27 @@ ColorManagement::ColorManagement(const ColorOptions& options)
         displays.push_back(m_config->getDisplay(i));
     m_display = options.display.empty() ? m_config->getDefaultDisplay() : options.display;
     if (std::find(displays.begin(), displays.end(), m_display) == displays.end())
-        fail(ErrorKind::Usage, "--display {}: no such display in the OCIO config; "
-                               "expected one of: {}",
-             m_display, Strutil::join(displays, ", "));
+        fail_setting(ErrorKind::Usage, { "display", m_display },
+                     "no such display in the OCIO config; expected one of: {}",
+                     Strutil::join(displays, ", "));
     std::vector<std::string> views;
     for (int i = 0; i < m_config->getNumViews(m_display.c_str()); ++i)
         views.push_back(m_config->getView(m_display.c_str(), i));
     m_view = options.view.empty() ? m_config->getDefaultView(m_display.c_str()) : options.view;
     if (std::find(views.begin(), views.end(), m_view) == views.end())
-        fail(ErrorKind::Usage, "--view {}: no such view for display '{}'; expected "
-                               "one of: {}",
-             m_view, m_display, Strutil::join(views, ", "));
+        fail_setting(ErrorKind::Usage, { "view", m_view },
+                     "no such view for display '{}'; expected one of: {}", m_display,
+                     Strutil::join(views, ", "));
     if (!options.look.empty()) {
         for (const std::string& l : Strutil::splits(options.look, ","))
             if (!m_config->getLook(Strutil::strip(l).c_str())) {
                 std::vector<std::string> looks;
                 for (int i = 0; i < m_config->getNumLooks(); ++i)
                     looks.push_back(m_config->getLookNameByIndex(i));
-                fail(ErrorKind::Usage, "--ocio-look {}: no such look in the OCIO "
-                                       "config; expected one of: {}",
-                     l, looks.empty() ? "(the config has no looks)" : Strutil::join(looks, ", "));
+                fail_setting(ErrorKind::Usage, { "ocio_look", l },
+                             "no such look in the OCIO config; expected one of: {}",
+                             looks.empty() ? "(the config has no looks)"
+                                           : Strutil::join(looks, ", "));
             }
         m_look = options.look;
     }

@@ -37,10 +37,20 @@ output_format_for(const std::string& path)
         return "jpeg";
     if (ext == "tif" || ext == "tiff")
         return "tiff";
-    fail(ErrorKind::Usage,
-         "-o {}: unsupported output extension '{}'; expected .exr, .png, "
-         ".jpg or .tif",
-         path, ext.empty() ? "(none)" : "." + ext);
+    fail_setting(ErrorKind::Usage, { "output", path },
+                 "unsupported output extension '{}'; expected .exr, .png, .jpg or .tif",
+                 ext.empty() ? "(none)" : "." + ext);
+}
+
+void
+check_output_options(const std::string& path, const OutputOptions& options)
+{
+    const std::string format_name = output_format_for(path);
+    if ((options.keep_layers || options.masks) && format_name != "openexr")
+        fail_setting(ErrorKind::Usage, { "output", path },
+                     "keeping the input's layers and adding masks need an EXR output; "
+                     "found a {} file name",
+                     format_name);
 }
 
 namespace {
@@ -140,11 +150,6 @@ output_spec(const std::string& format_name, const GBufferFile& input,
             std::vector<FrameWriter::KeptChannel>& kept)
 {
     if (format_name != "openexr") {
-        if (options.keep_layers || options.masks)
-            fail(ErrorKind::Usage,
-                 "-o {}: --keep-layers and --masks need an EXR output; found a "
-                 "{} file name",
-                 options.path, format_name);
         const bool has_alpha = format_name != "jpeg";
         const OIIO::TypeDesc type = format_name == "tiff" ? OIIO::TypeUInt16
                                                           : OIIO::TypeUInt8;
@@ -223,7 +228,7 @@ FrameWriter::FrameWriter(const GBufferFile& input, const OutputOptions& options,
     : m_input(input)
     , m_options(options)
     , m_color(color)
-    , m_format(output_format_for(options.path))
+    , m_format((check_output_options(options.path, options), output_format_for(options.path)))
     , m_dw(pixel_window(data_window))
     , m_full(pixel_window(display_window))
     , m_spec(output_spec(m_format, input, options, color, m_dw, m_full, mask_names, m_kept))

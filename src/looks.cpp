@@ -172,8 +172,7 @@ apply_look(const std::string& name_or_path, ParamSet& params,
         std::stringstream text;
         text << in.rdbuf();
         if (!in)
-            fail(ErrorKind::Usage, "--look {}: cannot read the file",
-                 name_or_path);
+            fail_setting(ErrorKind::Usage, { "look", name_or_path }, "cannot read the file");
         apply_toml(text.str(), name_or_path, params, passes);
         return;
     }
@@ -182,10 +181,9 @@ apply_look(const std::string& name_or_path, ParamSet& params,
             apply_toml(l.toml, format("look '{}'", l.name), params, passes);
             return;
         }
-    fail(ErrorKind::Usage,
-         "--look {}: no such file, and not a built-in look; expected a TOML "
-         "file or one of: {}",
-         name_or_path, OIIO::Strutil::join(builtin_look_names(), ", "));
+    fail_setting(ErrorKind::Usage, { "look", name_or_path },
+                 "no such file, and not a built-in look; expected a TOML file or one of: {}",
+                 OIIO::Strutil::join(builtin_look_names(), ", "));
 }
 
 }  // namespace comicpass

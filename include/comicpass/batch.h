@@ -16,6 +16,11 @@ namespace comicpass {
 /// Whether a frame is processed whole or streamed in strips of rows.
 enum class StripMode { Auto, Always, Never };
 
+/// "auto", "always", "never".
+std::string strip_mode_name(StripMode mode);
+/// The mode of a name strip_mode_name() gives; Auto for anything else.
+StripMode strip_mode_from_name(const std::string& name);
+
 /// Auto streams frames of at least this many pixels (4K UHD, a little
 /// under, for odd crops): below it a whole frame is small, and a streamed
 /// survey would decode part of the file twice.
@@ -88,6 +93,22 @@ std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
                                       const std::string& output_pattern,
                                       const std::string& frames, bool clamp,
                                       bool keep_missing);
+
+/// How a run's threads are shared: frames in flight and threads per frame.
+struct ThreadShare {
+    int jobs = 1;
+    int threads_per_frame = 1;
+};
+
+/// Share the host's threads among `frames` frames, given the requested
+/// threads per frame and frames at once (0 = choose). The host's threads
+/// are CUE_THREADS on OpenCue hosts, else OpenImageIO's pool size (which
+/// follows OPENIMAGEIO_THREADS), else the cores.
+ThreadShare share_threads(int threads, int jobs, int frames);
+
+/// Limit the thread pools (OpenImageIO's, and OpenEXR's decoding threads)
+/// to `threads`, when it is positive.
+void limit_threads(int threads);
 
 struct BatchOptions {
     int jobs = 1;               ///< frames in flight

@@ -29,6 +29,10 @@ struct OutputOptions {
 /// usage Error for anything else.
 std::string output_format_for(const std::string& path);
 
+/// Throw a usage Error when `options` ask for what only an EXR output at
+/// `path` can hold (the input's layers, masks).
+void check_output_options(const std::string& path, const OutputOptions& options);
+
 class TempFileSlot;
 
 /// Writes a frame strip by strip, in row order, so a streamed frame is

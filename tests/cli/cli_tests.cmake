@@ -92,7 +92,7 @@ cli_test(no_output 2 "no output given" ${SHAPES})
 cli_test(unknown_flag 2 "comicpass: .*--bogus" ${SHAPES} --bogus)
 cli_test(output_is_input 2 "is the input file; comicpass never writes over its input"
          sphere_blender.exr -o sphere_blender.exr)
-cli_test(masks_need_exr 2 "--keep-layers and --masks need an EXR output"
+cli_test(masks_need_exr 2 "-o o[0-9]*\\.png: keeping the input's layers and adding masks need an EXR output"
          NO_OUTPUT o26.png ${SHAPES} --masks -o o26.png)
 
 # Output errors.

@@ -1,0 +1,207 @@
+// comicpass: the command line's reference texts (--version, --list-*,
+// the man page), generated from the library's tables.
+#include "cli_text.h"
+
+#include <OpenColorIO/OpenColorIO.h>
+#include <OpenEXR/OpenEXRConfig.h>
+#include <OpenImageIO/imageio.h>
+#include <OpenImageIO/strutil.h>
+
+#include <comicpass/params.h>
+#include <comicpass/pass.h>
+#include <comicpass/renderers.h>
+
+#include "cli_options.h"
+
+namespace comicpass {
+
+using OIIO::Strutil::fmt::format;
+namespace Strutil = OIIO::Strutil;
+
+std::string
+roff_escape(std::string text)
+{
+    text = Strutil::replace(text, "\\", "\\e", true);
+    return Strutil::replace(text, "-", "\\-", true);
+}
+
+std::string
+version_text()
+{
+    return format("comicpass {}\n  OpenImageIO {}\n  OpenEXR {}\n  "
+                  "OpenColorIO {}\n",
+                  COMICPASS_VERSION, OIIO_VERSION_STRING,
+                  OPENEXR_VERSION_STRING, OCIO_NAMESPACE::GetVersion());
+}
+
+// One row per parameter, from the one table.
+std::string
+params_text()
+{
+    const auto& defs = all_param_defs();
+    size_t wk = 3, wt = 4, wd = 7, wr = 5;
+    for (const ParamDef& d : defs) {
+        wk = std::max(wk, d.key.size());
+        wt = std::max(wt, std::string(d.type_name()).size());
+        wd = std::max(wd, d.format(d.default_value).size());
+        wr = std::max(wr, d.range_text().size());
+    }
+    std::string out = format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}\n", "KEY", wk,
+                             "TYPE", wt, "DEFAULT", wd, "RANGE", wr, "DOC");
+    for (const ParamDef& d : defs)
+        out += format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}\n", d.key, wk,
+                      d.type_name(), wt, d.format(d.default_value), wd,
+                      d.range_text(), wr, d.doc);
+    return out;
+}
+
+// The README's parameter reference, generated from the same table.
+std::string
+params_markdown()
+{
+    std::string out = "| parameter | type | default | range | description |\n"
+                      "| --- | --- | --- | --- | --- |\n";
+    for (const ParamDef& d : all_param_defs())
+        out += format("| `{}` | {} | `{}` | {} | {} |\n", d.key, d.type_name(),
+                      d.format(d.default_value),
+                      Strutil::replace(d.range_text(), "|", "\\|", true), d.doc);
+    return out;
+}
+
+// Every renderer preset: the AOVs looked for, their spaces, how to enable.
+std::string
+renderers_text()
+{
+    std::string out;
+    for (const RendererPreset& p : renderer_presets()) {
+        out += format("{}: {}\n", p.name, p.description);
+        for (const RoleSource& src : p.roles) {
+            std::vector<std::string> names;
+            for (const AovCandidate& c : src.candidates) {
+                std::string n = c.layer.empty() ? "<root>" : c.layer;
+                if (!c.components.empty())
+                    n += "." + Strutil::join(c.components, "/");
+                if (src.role == Role::Position || src.role == Role::Normal)
+                    n += format(" ({} space)", space_name(c.space));
+                names.push_back(n);
+            }
+            out += format("  {:<15} {}\n  {:<15} to fix: {}\n", role_name(src.role),
+                          Strutil::join(names, ", "), "", src.enable_hint);
+        }
+    }
+    return out;
+}
+
+std::string
+passes_text()
+{
+    std::string out;
+    for (const PassInfo& p : pass_registry())
+        out += format("  {:<10} {}\n", p.name, p.summary);
+    return out;
+}
+
+std::string
+aovs_text(const GBufferFile& file, const AovMapping& mapping)
+{
+    std::string out = format("file: {}\n", file.name());
+    out += format("renderer: {} ({}) - {}\n", mapping.preset->name,
+                  mapping.auto_detected ? "auto-detected"
+                                        : "forced by --renderer",
+                  mapping.preset->description);
+    out += "roles:\n";
+    for (Role role : all_roles()) {
+        const auto& b = mapping[role];
+        if (!b) {
+            const std::string& why = mapping.problems[int(role)];
+            out += format("  {:<15} -  (not found{})\n", role_name(role),
+                          why.empty() ? "" : ": " + why);
+            continue;
+        }
+        std::vector<std::string> comps;
+        for (int ch : b->channels)
+            comps.push_back(file.channels()[size_t(ch)].name);
+        std::string space;
+        if (role == Role::Position || role == Role::Normal)
+            space = format("  [{} space]", space_name(b->space));
+        out += format("  {:<15} {}{}{}\n", role_name(role),
+                      Strutil::join(comps, ", "), space,
+                      b->overridden ? "  (--aov)" : "");
+    }
+    out += "layers:\n";
+    for (const std::string& layer : file.layers()) {
+        std::vector<std::string> comps;
+        std::string type;
+        for (const ChannelInfo& c : file.channels())
+            if (c.layer == layer) {
+                comps.push_back(c.component);
+                type = c.format.c_str();
+            }
+        out += format("  {:<28} {}  ({})\n",
+                      layer.empty() ? "<root>" : layer,
+                      Strutil::join(comps, ", "), type);
+    }
+    return out;
+}
+
+// The man page, generated from the same tables as --help.
+std::string
+man_text()
+{
+    std::string out;
+    const auto esc = roff_escape;
+    out += ".\\\" Generated by `comicpass --print-man`; do not edit.\n";
+    out += format(".TH COMICPASS 1 \"\" \"comicpass {}\" \"User Commands\"\n",
+                  COMICPASS_VERSION);
+    out += ".SH NAME\ncomicpass \\- comic\\-book compositing filter for "
+           "multi\\-layer OpenEXR G\\-buffers\n";
+    out += ".SH SYNOPSIS\n.B comicpass\n[\\fIOPTIONS\\fR] \\fIINPUT\\fR "
+           "\\fB\\-o\\fR \\fIOUTPUT\\fR\n.br\n.B comicpass \\-\\-list\\-aovs "
+           "\\fIINPUT\\fR\n.br\n.B comicpass \\-\\-list\\-params\n";
+    out += ".SH DESCRIPTION\nReads the G\\-buffer a renderer wrote (position, "
+           "normal, UV, depth, albedo, light passes, IDs) and composites a "
+           "comic\\-book frame from it: flat colour, outlines, hatching and "
+           "dots. INPUT may be \\fB\\-\\fR for standard input and OUTPUT "
+           "\\fB\\-\\fR for standard output (EXR), so comicpass can sit in a "
+           "pipe.\n";
+    out += ".SH OPTIONS\n";
+    out += man_options();
+    out += ".SH PASSES\n";
+    for (const PassInfo& p : pass_registry())
+        out += format(".TP\n.B {}\n{}\n", esc(p.name), esc(p.summary));
+    out += ".SH PARAMETERS\nSet with \\fB\\-\\-set KEY=VALUE\\fR or in a look "
+           "file.\n";
+    for (const ParamDef& d : all_param_defs())
+        out += format(".TP\n.B {}\n({}, default {}, range {}) {}\n",
+                      esc(d.key), d.type_name(), esc(d.format(d.default_value)),
+                      esc(d.range_text()), esc(d.doc));
+    out += ".SH LOOKS\nBuilt-in looks: "
+           + esc(Strutil::join(builtin_look_names(), ", "))
+           + ". A look file is TOML whose keys are parameter keys, "
+             "for example:\n.PP\n.nf\n[outline]\nradius = 2\n.fi\n";
+    out += ".SH EXIT STATUS\n.TP\n0\nSuccess.\n.TP\n1\nInput, processing or "
+           "output error.\n.TP\n2\nUsage error: bad option, parameter, "
+           "look or name.\n.TP\n130, 143\nInterrupted by SIGINT or SIGTERM.\n";
+    out += ".SH ENVIRONMENT\n.TP\n.B OCIO\nOpenColorIO config used when "
+           "\\fB\\-\\-ocio\\-config\\fR is not given.\n.TP\n"
+           ".B OPENIMAGEIO_THREADS\nDefault thread count of OpenImageIO.\n";
+    out += ".SH EXAMPLES\n.nf\n"
+           "# One frame to PNG.\n"
+           "comicpass render.0042.exr \\-o comic.0042.png\n"
+           "# A sequence to EXR with masks.\n"
+           "comicpass render.####.exr \\-\\-frames 1\\-240 \\-\\-masks \\-o comic.####.exr\n"
+           "# In a pipe.\n"
+           "comicpass \\- \\-o \\- < render.exr > comic.exr\n"
+           "# With a studio OCIO config.\n"
+           "OCIO=/studio/config.ocio comicpass render.exr \\-\\-display sRGB \\-\\-view Filmic \\-o comic.png\n"
+           "# With a look file.\n"
+           "comicpass render.exr \\-\\-look mylook.toml \\-o comic.png\n"
+           "# Overriding an AOV name.\n"
+           "comicpass render.exr \\-\\-aov albedo=ViewLayer.Combined \\-o comic.png\n"
+           "# What the file holds.\n"
+           "comicpass \\-\\-list\\-aovs render.exr\n.fi\n";
+    out += ".SH SEE ALSO\n.BR oiiotool (1),\n.BR exrheader (1)\n";
+    return out;
+}
+
+}  // namespace comicpass
