@@ -89,11 +89,11 @@ round_up(int n, int multiple)
 // context either side, once, in bands of adjacent rows.
 class StreamSurvey final : public FrameSurvey {
 public:
-    StreamSurvey(const GBufferDecoder& decoder, const GBuffer& frame)
-        : m_decoder(decoder), m_frame(frame)
+    StreamSurvey(const GBufferDecoder& decoder, const GBuffer& header)
+        : m_decoder(decoder), m_header(header)
     {
     }
-    const GBuffer& frame() const override { return m_frame; }
+    const GBuffer& header() const override { return m_header; }
     void for_each_row(const std::function<void(const GBuffer&, int)>& fn) const override
     {
         if (m_bands.empty())
@@ -110,7 +110,7 @@ private:
     };
     void decode() const
     {
-        const OIIO::ROI& dw = m_frame.data_window();
+        const OIIO::ROI& dw = m_header.data_window();
         std::vector<int> rows = sample_rows(dw);
         for (size_t i = 0; i < rows.size();) {
             size_t j = i + 1;
@@ -121,13 +121,13 @@ private:
             Band band { m_decoder.make_window(b1 - b0), { rows.begin() + long(i), rows.begin() + long(j) } };
             band.gb.slide_rows(b0, b1);
             m_decoder.read_rows(band.gb, b0, b1);
-            band.gb.frame = m_frame.frame;
+            band.gb.frame_number = m_header.frame_number;
             m_bands.push_back(std::move(band));
             i = j;
         }
     }
     const GBufferDecoder& m_decoder;
-    const GBuffer& m_frame;
+    const GBuffer& m_header;
     mutable std::vector<Band> m_bands;
 };
 
@@ -218,12 +218,10 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
     AovMapping mapping = file.map_aovs(settings.mapping);
     const std::vector<RoleRequest> roles = plan.roles_to_decode(file.name(), file.channels(),
                                                                 mapping);
-    const std::string file_space = file.spec(0).get_string_attribute("oiio:ColorSpace");
     GBufferDecoder decoder = file.decoder(
-        mapping, roles, [&](Role role, float* pixels, int width, int rows, int channels) {
-            color.convert_input_rows(role, file_space, pixels, width, rows, channels,
-                                     settings.threads);
-        });
+        mapping, roles,
+        color.input_converter(file.spec(0).get_string_attribute("oiio:ColorSpace"),
+                              settings.threads));
     auto decoded = [&](Role role) {
         return std::any_of(roles.begin(), roles.end(),
                            [&](const RoleRequest& r) { return r.role == role; });
@@ -247,7 +245,7 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
         const auto decode_start = Clock::now();
         gbuffer = decoder.read_all();
         report.decode_seconds = seconds_since(decode_start);
-        gbuffer.frame = frame_number;
+        gbuffer.frame_number = frame_number;
         passes.emplace(plan.prepare(WholeFrameSurvey(gbuffer), color, *settings.warnings));
     } else {
         // Strips of rows, each with the rows the passes read around it: the
@@ -255,12 +253,12 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
         // window's edges fall on 16-row EXR chunks, so no chunk is decoded
         // twice.
         GBuffer header = decoder.make_window(0);
-        header.frame = frame_number;
+        header.frame_number = frame_number;
         passes.emplace(plan.prepare(StreamSurvey(decoder, header), color, *settings.warnings));
         halo = round_up(plan.halo_rows(decoded), 16);
         check_memory(file, bytes_per_row * uint64_t(strip + 2 * halo));
         gbuffer = decoder.make_window(strip + 2 * halo);
-        gbuffer.frame = frame_number;
+        gbuffer.frame_number = frame_number;
     }
     // Either way the comic frame is built a strip at a time, in two
     // buffers: the passes fill one while the other is written.

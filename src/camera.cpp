@@ -52,7 +52,7 @@ from_header(const GBuffer& gb)
 std::optional<CameraCentre>
 fit_camera_centre(const FrameSurvey& survey)
 {
-    const GBuffer& frame = survey.frame();
+    const GBuffer& frame = survey.header();
     if (!frame.has(Role::Position))
         return std::nullopt;
     const OIIO::ROI& dw = frame.data_window();
@@ -149,7 +149,7 @@ fit_camera_centre(const FrameSurvey& survey)
 std::optional<CameraCentre>
 find_camera_centre(const FrameSurvey& survey)
 {
-    const GBuffer& gb = survey.frame();
+    const GBuffer& gb = survey.header();
     if (auto c = from_header(gb))
         return c;
     if (gb.position_space == Space::Camera && gb.has(Role::Position))

@@ -218,17 +218,13 @@ ColorManagement::input_space(Role role, const std::string& file_colorspace) cons
     return role_space(m_config, OCIO::ROLE_SCENE_LINEAR);
 }
 
-void
-ColorManagement::convert_inputs(GBuffer& gb, int threads) const
+std::function<void(Role, float*, int, int, int)>
+ColorManagement::input_converter(const std::string& file_colorspace, int threads) const
 {
-    const std::string file_space = gb.metadata.get_string("oiio:ColorSpace");
-    // Half planes only come from the decoder, which converts before storing.
-    for (Role role : all_roles())
-        if (gb.has(role) && !gb.plane(role).half) {
-            RolePlane& plane = gb.plane(role);
-            convert_input_rows(role, file_space, plane.pixels.data(), gb.width(),
-                               gb.rows_end() - gb.rows_begin(), plane.channels, threads);
-        }
+    return [this, file_colorspace, threads](Role role, float* pixels, int width, int rows,
+                                            int channels) {
+        convert_input_rows(role, file_colorspace, pixels, width, rows, channels, threads);
+    };
 }
 
 void

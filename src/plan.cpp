@@ -134,7 +134,7 @@ Plan::prepare(const FrameSurvey& survey, const ColorManagement& color,
         states.push_back(pass->prepare(survey, context));
     const double seconds
         = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const GBuffer& frame = survey.frame();
+    const GBuffer& frame = survey.header();
     return PreparedFrame(*this, declarations([&](Role r) { return frame.has(r); }),
                          std::move(states), seconds);
 }

@@ -15,6 +15,9 @@ add_executable(comicpass_tests
   test_outline_quality.cpp
   test_outline.cpp
   test_shade.cpp
+  test_dots.cpp
+  test_halftone.cpp
+  test_camera.cpp
   test_color.cpp
 )
 target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)

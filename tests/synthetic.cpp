@@ -1,6 +1,8 @@
 // comicpass tests: synthetic G-buffers and renderer-layout writers.
 #include "synthetic.h"
 
+#include <filesystem>
+
 #include <comicpass/color.h>
 #include <comicpass/scheduler.h>
 
@@ -427,6 +429,12 @@ score_lines(const std::vector<bool>& line, const std::vector<bool>& truth,
     s.precision = fraction_near(line, truth, width, height, tolerance,
                                 s.line_pixels);
     return s;
+}
+
+std::string
+temp_path(const std::string& name)
+{
+    return (std::filesystem::temp_directory_path() / name).string();
 }
 
 Frame

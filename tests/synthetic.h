@@ -81,6 +81,9 @@ LineScore score_lines(const std::vector<bool>& line,
                       const std::vector<bool>& truth, int width, int height,
                       int tolerance = 4);
 
+/// A path for a test's scratch file `name` in the test's temporary folder.
+std::string temp_path(const std::string& name);
+
 /// The frame `plan` makes of `gb`, as render_file() makes it: prepared
 /// from the whole-frame survey, then every row painted by the scheduler,
 /// in regions of `region_rows`. Fallbacks go to `warnings` when given.

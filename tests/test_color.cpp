@@ -27,17 +27,35 @@ TEST(Color, EmbeddedConfigDefaults)
     EXPECT_NEAR(white.y, 1.0f, 1e-4f);
 }
 
+namespace {
+
+// Decode every role of `file` at full precision, converted by `color` as
+// the CLI's decoder converts them.
+GBuffer
+decode_converted(const GBufferFile& file, const ColorManagement& color)
+{
+    const AovMapping mapping = file.map_aovs({});
+    std::vector<RoleRequest> roles;
+    for (Role r : all_roles())
+        if (mapping.has(r))
+            roles.push_back({ r, Storage::Float });
+    return file.decoder(mapping, roles, color.input_converter("", 0)).read_all();
+}
+
+}  // namespace
+
 TEST(Color, InputConversionTouchesColourRolesOnly)
 {
-    GBuffer original = render(sphere_scene(), 32, 24);
+    const std::string path = temp_path("color_roles.exr");
+    write_exr(render(sphere_scene(), 32, 24), path, { "blender" });
+    const GBufferFile file = GBufferFile::open(path);
+    const GBuffer original = decode_converted(file, ColorManagement());
     for (const char* space : { "ACEScg", "ACES2065-1", "sRGB - Texture", "Linear Rec.709 (sRGB)" }) {
-        GBuffer gb = original;
         ColorOptions opt;
         for (Role r : all_roles())
             if (role_is_color(r))
                 opt.input_spaces.emplace_back(r, space);
-        ColorManagement cm(opt);
-        cm.convert_inputs(gb, 0);
+        const GBuffer gb = decode_converted(file, ColorManagement(opt));
         for (Role r : all_roles()) {
             const auto& a = original.plane(r).pixels;
             const auto& b = gb.plane(r).pixels;
@@ -52,16 +70,14 @@ TEST(Color, InputConversionTouchesColourRolesOnly)
 
 TEST(Color, AcescgToRec709KnownValue)
 {
-    GBuffer gb(OIIO::ROI(0, 1, 0, 1), OIIO::ROI(0, 1, 0, 1));
-    RolePlane& albedo = gb.allocate(Role::Albedo);
-    albedo.pixels = { 1.0f, 0.0f, 0.0f };
+    float red[3] = { 1.0f, 0.0f, 0.0f };
     ColorOptions opt;
     opt.input_spaces = { { Role::Albedo, "ACEScg" } };
-    ColorManagement(opt).convert_inputs(gb, 0);
+    ColorManagement(opt).input_converter("", 0)(Role::Albedo, red, 1, 1, 3);
     // AP1 red in linear Rec.709 (Bradford-adapted), per the ACES matrices.
-    EXPECT_NEAR(gb.plane(Role::Albedo).pixels[0], 1.7051f, 2e-3f);
-    EXPECT_NEAR(gb.plane(Role::Albedo).pixels[1], -0.1302f, 2e-3f);
-    EXPECT_NEAR(gb.plane(Role::Albedo).pixels[2], -0.0240f, 2e-3f);
+    EXPECT_NEAR(red[0], 1.7051f, 2e-3f);
+    EXPECT_NEAR(red[1], -0.1302f, 2e-3f);
+    EXPECT_NEAR(red[2], -0.0240f, 2e-3f);
 }
 
 TEST(Color, FileColorSpaceIsUsedWhenKnown)

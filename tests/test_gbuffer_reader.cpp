@@ -15,12 +15,6 @@ using namespace comicpass::testkit;
 
 namespace {
 
-std::string
-temp(const std::string& name)
-{
-    return ::testing::TempDir() + "/" + name;
-}
-
 GBuffer
 read_all(const std::string& path, const MappingOptions& options = {})
 {
@@ -58,10 +52,10 @@ expect_same_planes(const GBuffer& a, const GBuffer& b, float tolerance = 0)
 TEST(GBufferReader, SinglePartAndMultiPartGiveTheSameBuffer)
 {
     GBuffer src = render(sphere_scene(), 48, 32);
-    write_exr(src, temp("single.exr"), { "blender" });
-    write_exr(src, temp("multi.exr"), { "blender", true });
-    GBuffer a = read_all(temp("single.exr"));
-    GBuffer b = read_all(temp("multi.exr"));
+    write_exr(src, temp_path("single.exr"), { "blender" });
+    write_exr(src, temp_path("multi.exr"), { "blender", true });
+    GBuffer a = read_all(temp_path("single.exr"));
+    GBuffer b = read_all(temp_path("multi.exr"));
     expect_same_planes(a, b);
     expect_same_planes(a, src);
 }
@@ -77,7 +71,7 @@ TEST(GBufferReader, EveryNamingConventionIsDetected)
                   { "arnold", "arnold" },
                   { "generic", "generic" } };
     for (const Case& c : cases) {
-        std::string path = temp(std::string("naming_") + c.naming + ".exr");
+        std::string path = temp_path(std::string("naming_") + c.naming + ".exr");
         write_exr(src, path, { c.naming });
         GBufferFile file = GBufferFile::open(path);
         AovMapping m = file.map_aovs({});
@@ -92,12 +86,12 @@ TEST(GBufferReader, EveryNamingConventionIsDetected)
 TEST(GBufferReader, HalfTiledAndUintChannels)
 {
     GBuffer src = render(sphere_scene(), 50, 37);  // not a tile multiple
-    write_exr(src, temp("scan.exr"), { "arnold", false, false, false, true });
-    write_exr(src, temp("tiled.exr"), { "arnold", false, true, false, true });
-    write_exr(src, temp("half.exr"), { "arnold", false, true, true, true });
-    GBuffer scan = read_all(temp("scan.exr"));
-    expect_same_planes(scan, read_all(temp("tiled.exr")));
-    expect_same_planes(scan, read_all(temp("half.exr")), 1e-3f);
+    write_exr(src, temp_path("scan.exr"), { "arnold", false, false, false, true });
+    write_exr(src, temp_path("tiled.exr"), { "arnold", false, true, false, true });
+    write_exr(src, temp_path("half.exr"), { "arnold", false, true, true, true });
+    GBuffer scan = read_all(temp_path("scan.exr"));
+    expect_same_planes(scan, read_all(temp_path("tiled.exr")));
+    expect_same_planes(scan, read_all(temp_path("half.exr")), 1e-3f);
     // Integer IDs keep their values rather than being normalised.
     float max_id = 0;
     for (float v : scan.plane(Role::ObjectId).pixels)
@@ -108,8 +102,8 @@ TEST(GBufferReader, HalfTiledAndUintChannels)
 TEST(GBufferReader, DataAndDisplayWindowsAreKept)
 {
     GBuffer src = render(sphere_scene(), 40, 30, { -6, -4 });
-    write_exr(src, temp("overscan.exr"), { "blender" });
-    GBuffer gb = read_all(temp("overscan.exr"));
+    write_exr(src, temp_path("overscan.exr"), { "blender" });
+    GBuffer gb = read_all(temp_path("overscan.exr"));
     EXPECT_EQ(gb.data_window(), OIIO::ROI(-6, 34, -4, 26));
     EXPECT_EQ(gb.display_window(), OIIO::ROI(0, 40, 0, 30));
     expect_same_planes(gb, src);
@@ -120,8 +114,8 @@ TEST(GBufferReader, DataAndDisplayWindowsAreKept)
 TEST(GBufferReader, OnlyRequestedRolesAreDecoded)
 {
     GBuffer src = render(sphere_scene(), 20, 20);
-    write_exr(src, temp("roles.exr"), { "blender" });
-    GBufferFile file = GBufferFile::open(temp("roles.exr"));
+    write_exr(src, temp_path("roles.exr"), { "blender" });
+    GBufferFile file = GBufferFile::open(temp_path("roles.exr"));
     GBuffer gb = decode(file, file.map_aovs({}), { Role::Normal });
     EXPECT_TRUE(gb.has(Role::Normal));
     for (Role r : all_roles())
@@ -132,9 +126,9 @@ TEST(GBufferReader, OnlyRequestedRolesAreDecoded)
 TEST(GBufferReader, MissingRolesAreListedTogether)
 {
     GBuffer src = render(sphere_scene(), 20, 20);
-    write_exr(src, temp("partial.exr"),
+    write_exr(src, temp_path("partial.exr"),
               { "blender", false, false, false, false, { Role::Beauty, Role::Alpha } });
-    GBufferFile file = GBufferFile::open(temp("partial.exr"));
+    GBufferFile file = GBufferFile::open(temp_path("partial.exr"));
     AovMapping m = file.map_aovs({});
     try {
         std::vector<MissingRole> missing;
@@ -157,8 +151,8 @@ TEST(GBufferReader, MissingRolesAreListedTogether)
 TEST(GBufferReader, AovOverrideRebindsARole)
 {
     GBuffer src = render(sphere_scene(), 20, 20);
-    write_exr(src, temp("override.exr"), { "blender" });
-    GBufferFile file = GBufferFile::open(temp("override.exr"));
+    write_exr(src, temp_path("override.exr"), { "blender" });
+    GBufferFile file = GBufferFile::open(temp_path("override.exr"));
     MappingOptions opt;
     opt.overrides = { { Role::Albedo, "ViewLayer.Combined" } };
     AovMapping m = file.map_aovs(opt);
@@ -176,8 +170,8 @@ TEST(GBufferReader, NonFiniteValuesAreSanitised)
         p.pixels[0] = std::nanf("");
         p.pixels[1 % p.pixels.size()] = INFINITY;
     }
-    write_exr(src, temp("nan.exr"), { "blender" });
-    GBuffer gb = read_all(temp("nan.exr"));
+    write_exr(src, temp_path("nan.exr"), { "blender" });
+    GBuffer gb = read_all(temp_path("nan.exr"));
     for (Role r : all_roles())
         for (float v : gb.plane(r).pixels)
             ASSERT_TRUE(std::isfinite(v)) << role_name(r);
@@ -197,14 +191,14 @@ TEST(GBufferReader, BlenderTestdataHasEveryRole)
 TEST(GBufferReader, StdinStyleMemoryReadMatchesFile)
 {
     GBuffer src = render(sphere_scene(), 24, 24);
-    write_exr(src, temp("mem.exr"), { "blender" });
-    std::ifstream in(temp("mem.exr"), std::ios::binary);
+    write_exr(src, temp_path("mem.exr"), { "blender" });
+    std::ifstream in(temp_path("mem.exr"), std::ios::binary);
     std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), {});
     GBufferFile file = GBufferFile::open_memory("<stdin>", bytes);
     AovMapping m = file.map_aovs({});
     GBuffer gb = decode(file, m, { Role::Position, Role::Normal, Role::Uv });
     expect_same_planes(gb, [&] {
-        GBufferFile f2 = GBufferFile::open(temp("mem.exr"));
+        GBufferFile f2 = GBufferFile::open(temp_path("mem.exr"));
         return decode(f2, f2.map_aovs({}), { Role::Position, Role::Normal, Role::Uv });
     }());
 }
@@ -216,7 +210,7 @@ TEST(GBufferReader, SlidingWindowRowsMatchTheWholeFrame)
     // with the light passes kept as luminance either way.
     GBuffer src = render(sphere_scene(), 37, 101, { 3, -5 });
     for (bool tiled : { false, true }) {
-        const std::string path = temp(tiled ? "slide_tiled.exr" : "slide.exr");
+        const std::string path = temp_path(tiled ? "slide_tiled.exr" : "slide.exr");
         write_exr(src, path, { "blender", false, tiled });
         GBufferFile file = GBufferFile::open(path);
         AovMapping m = file.map_aovs({});

@@ -212,16 +212,16 @@ TEST(Outline, BoilReseedsByFrameOnly)
 {
     GBuffer gb = render(sphere_scene(1.0f), 80, 60);
     Settings s = { { "outline.distortion", "3" }, { "outline.boil", "2" } };
-    gb.frame = 4;
+    gb.frame_number = 4;
     std::vector<float> f4 = outline_mask(gb, s);
-    gb.frame = 5;
+    gb.frame_number = 5;
     EXPECT_EQ(f4, outline_mask(gb, s));  // same block of 2 frames
-    gb.frame = 6;
+    gb.frame_number = 6;
     EXPECT_NE(f4, outline_mask(gb, s));
     s[1].second = "0";  // stable: every frame the same
-    gb.frame = 4;
+    gb.frame_number = 4;
     std::vector<float> stable = outline_mask(gb, s);
-    gb.frame = 6;
+    gb.frame_number = 6;
     EXPECT_EQ(stable, outline_mask(gb, s));
 }
 

@@ -1,4 +1,4 @@
-// comicpass tests: the shade (hatching, bands) and dots passes.
+// comicpass tests: the shade pass (two-tone hatching, cel bands, Phong).
 #include <cmath>
 #include <set>
 
@@ -10,88 +10,10 @@
 #include <comicpass/gbuffer_reader.h>
 #include <comicpass/plan.h>
 
-#include "synthetic.h"
+#include "shading_testkit.h"
 
 using namespace comicpass;
 using namespace comicpass::testkit;
-
-namespace {
-
-using Settings = std::vector<std::pair<std::string, std::string>>;
-
-/// A flat card filling the frame, UV = pixel / uv_pixels, white albedo,
-/// diffuse and specular light given per pixel.
-GBuffer
-card(int w, int h, float uv_pixels, const std::function<float(int, int)>& diffuse,
-     const std::function<float(int, int)>& specular = [](int, int) { return 0.0f; },
-     float id = 1)
-{
-    GBuffer gb(OIIO::ROI(0, w, 0, h), OIIO::ROI(0, w, 0, h));
-    gb.source = "<card>";
-    for (Role r : { Role::Uv, Role::Depth, Role::Albedo, Role::DiffuseLight,
-                    Role::SpecularLight, Role::ObjectId, Role::Alpha, Role::Normal,
-                    Role::Position })
-        gb.allocate(r);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            size_t i = size_t(y * w + x);
-            auto p = [&](Role r) -> float* {
-                return const_cast<float*>(gb.plane(r).pixels.data())
-                       + i * size_t(gb.plane(r).channels);
-            };
-            p(Role::Uv)[0] = (x + 0.5f) / uv_pixels;
-            p(Role::Uv)[1] = (y + 0.5f) / uv_pixels;
-            p(Role::Depth)[0] = 5.0f;
-            for (int c = 0; c < 3; ++c) {
-                p(Role::Albedo)[c] = 1.0f;
-                p(Role::DiffuseLight)[c] = diffuse(x, y);
-                p(Role::SpecularLight)[c] = specular(x, y);
-            }
-            p(Role::ObjectId)[0] = id;
-            p(Role::Alpha)[0] = 1.0f;
-            p(Role::Normal)[2] = 1.0f;
-            p(Role::Position)[0] = x * 0.01f;
-            p(Role::Position)[1] = -y * 0.01f;
-        }
-    return gb;
-}
-
-Frame
-run(const GBuffer& gb, const std::vector<std::string>& passes, const Settings& sets)
-{
-    ParamSet params(all_param_defs());
-    for (const auto& [k, v] : sets)
-        params.set(k, v, "test");
-    return run_plan(Plan(passes, params), gb, 0);
-}
-
-int
-mask_index(const Frame& f, const std::string& name)
-{
-    for (size_t i = 0; i < f.mask_names().size(); ++i)
-        if (f.mask_names()[i] == name)
-            return int(i);
-    return -1;
-}
-
-double
-mean_mask(const Frame& f, int mask, int x0, int x1, int y0, int y1)
-{
-    double sum = 0;
-    for (int y = y0; y < y1; ++y)
-        for (int x = x0; x < x1; ++x)
-            sum += f.mask_pixels(mask)[size_t(y * f.width() + x)];
-    return sum / double((x1 - x0) * (y1 - y0));
-}
-
-float
-paper_width(float I, float threshold, float growth)
-{
-    float t = std::clamp((I / threshold - 1.0f) / (0.1f - 1.0f), 0.0f, 1.0f);
-    return std::pow(t * t * (3 - 2 * t), 1.0f / growth);
-}
-
-}  // namespace
 
 TEST(Shade, LitPixelsKeepTheAlbedo)
 {
@@ -268,106 +190,6 @@ TEST(Shade, DarkenInkUsesTheAlbedo)
     EXPECT_NEAR(f.rgba(30, 30)[0], 0.5f, 1e-5f);  // full ink: albedo * 0.5
 }
 
-TEST(Dots, ToneModeAreaTracksIntensity)
-{
-    // Specular ramp in 16 columns; target area = gain * (spec - threshold).
-    GBuffer gb = card(512, 128, 128, [](int, int) { return 1.0f; },
-                      [](int x, int) { return 0.2f + float(x / 32) / 15.0f / 1.5f; });
-    Frame f = run(gb, { "flat", "dots" }, { { "dots.space", "screen" }, { "dots.pitch", "8" } });
-    int m = mask_index(f, "dots");
-    double err = 0;
-    for (int band = 0; band < 16; ++band) {
-        float target = std::clamp(float(band) / 15.0f, 0.0f, 1.0f);
-        err += std::abs(mean_mask(f, m, band * 32, band * 32 + 32, 0, 128) - target);
-    }
-    EXPECT_LE(err / 16, 0.05);
-}
-
-TEST(Dots, DotsAreWholeOrAbsent)
-{
-    // A highlight with a hard edge through the middle of a row of cells:
-    // the paper cuts dots at the edge; read at the cell centre they are
-    // whole or absent.
-    auto spec = [](int x, int) { return x < 53 ? 1.0f : 0.0f; };
-    GBuffer gb = card(100, 40, 100, [](int, int) { return 1.0f; }, spec);
-    Settings s = { { "dots.space", "screen" }, { "dots.pitch", "10" }, { "dots.mode", "fixed" },
-                   { "dots.radius", "0.4" }, { "dots.antialias", "false" } };
-    Frame f = run(gb, { "flat", "dots" }, s);
-    int m = mask_index(f, "dots");
-    // The cell spanning x = 50..59 has its centre lit (x = 55 is not, but
-    // the centre pixel 54/55 decides for the whole cell): every pixel of
-    // the cell's dot has the same state.
-    for (int cell = 0; cell < 10; ++cell) {
-        std::set<float> states;
-        for (int y = 0; y < 40; ++y)
-            for (int x = cell * 10; x < cell * 10 + 10; ++x) {
-                float dx = (x + 0.5f) / 10.0f - (cell + 0.5f), dy = (y + 0.5f) / 10.0f;
-                dy -= std::floor(dy) + 0.5f;
-                if (std::sqrt(dx * dx + dy * dy) < 0.35f)
-                    states.insert(f.mask_pixels(m)[size_t(y * 100 + x)]);
-            }
-        EXPECT_EQ(states.size(), 1u) << "cell " << cell << " is cut";
-    }
-    // The paper's behaviour (per-pixel light) would cut cell 5: check the
-    // edge really runs through it.
-    EXPECT_NE(spec(50, 0), spec(59, 0));
-}
-
-TEST(Dots, NoDotsInTheDark)
-{
-    GBuffer gb = card(64, 64, 64, [](int, int) { return 0.1f; }, [](int, int) { return 1.0f; });
-    Frame f = run(gb, { "flat", "dots" }, {});
-    for (float v : f.mask_pixels(mask_index(f, "dots")))
-        ASSERT_EQ(v, 0.0f);
-}
-
-TEST(Halftone, CmykReproducesTone)
-{
-    for (float grey : { 1.0f, 0.5f, 0.0f }) {
-        GBuffer gb = card(160, 160, 160, [](int, int) { return 1.0f; });
-        RolePlane& albedo = gb.plane(Role::Albedo);
-        // Linear value whose sRGB encoding is `grey`.
-        float lin = grey <= 0.04045f ? grey / 12.92f : std::pow((grey + 0.055f) / 1.055f, 2.4f);
-        std::fill(albedo.pixels.begin(), albedo.pixels.end(), lin);
-        Frame f = run(gb, { "flat", "halftone" }, {});
-        // Mean display value over the frame is the grey (K only, GCR 1).
-        double sum = 0;
-        for (int y = 0; y < 160; ++y)
-            for (int x = 0; x < 160; ++x) {
-                float v = f.rgba(x, y)[1];
-                sum += v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
-            }
-        EXPECT_NEAR(sum / (160 * 160), grey, 0.06) << grey;
-    }
-}
-
-TEST(Camera, CentreRecoveredFromBlenderPositionPass)
-{
-    struct Case {
-        const char* file;
-        glm::vec3 camera;  // from testdata/blender/render_gbuffers.py
-    } cases[] = { { "shapes.exr", { 0.0f, -8.5f, 4.0f } }, { "wide.exr", { 0.0f, -5.0f, 5.0f } } };
-    for (const Case& c : cases) {
-        GBufferFile file = GBufferFile::open(std::string(COMICPASS_TESTDATA "/blender/") + c.file);
-        GBuffer gb = decode(file, file.map_aovs({}), { Role::Position, Role::Depth });
-        auto centre = find_camera_centre(WholeFrameSurvey(gb));
-        ASSERT_TRUE(centre) << c.file;
-        EXPECT_EQ(centre->method, "fit to the position pass");
-        // Scene size: the diagonal of the positions' bounding box.
-        glm::vec3 lo(1e30f), hi(-1e30f);
-        for (size_t i = 0; i < gb.pixel_count(); ++i) {
-            if (gb.plane(Role::Depth).pixels[i] > 1e9f)
-                continue;
-            glm::vec3 p = glm::make_vec3(&gb.plane(Role::Position).pixels[3 * i]);
-            lo = glm::min(lo, p);
-            hi = glm::max(hi, p);
-        }
-        float size = glm::length(hi - lo);
-        EXPECT_LT(glm::length(centre->position - c.camera), 0.01f * size)
-            << c.file << ": found " << centre->position.x << "," << centre->position.y << ","
-            << centre->position.z << " size " << size;
-    }
-}
 
 TEST(Shade, PhongLightsFromTheNormalPass)
 {
@@ -397,3 +219,4 @@ TEST(Shade, PhongLightsFromTheNormalPass)
     EXPECT_EQ(centre, 0.0);
     EXPECT_GT(rim / rim_n, 0.02);
 }
+

@@ -1,6 +1,7 @@
 // comicpass: colour management with OpenColorIO.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <mutex>
 #include <memory>
@@ -55,14 +56,17 @@ public:
     /// oiio:ColorSpace when the config knows it, else scene_linear.
     std::string input_space(Role role, const std::string& file_colorspace) const;
 
-    /// Convert the colour roles of `gb` (albedo, beauty, light passes,
-    /// specular colour) to the working space, in place. Data roles are
+    /// Convert `rows` rows of one role, as the decoder stores them, from
+    /// its input space to the working space, in place. Data roles are
     /// never touched.
-    void convert_inputs(GBuffer& gb, int threads) const;
-    /// The same for `rows` rows of one role, as the decoder stores them.
     void convert_input_rows(Role role, const std::string& file_colorspace,
                             float* pixels, int width, int rows, int channels,
                             int threads) const;
+
+    /// convert_input_rows() for a file whose oiio:ColorSpace is
+    /// `file_colorspace`, as the decoder's conversion (ColorConversion).
+    std::function<void(Role, float*, int, int, int)>
+    input_converter(const std::string& file_colorspace, int threads) const;
 
     /// A colour parameter (given in the parameter space) in working space.
     glm::vec3 param_to_working(const glm::vec3& c) const;

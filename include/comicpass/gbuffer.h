@@ -184,7 +184,7 @@ public:
     /// Where the buffer came from, for messages: a file name or "<stdin>".
     std::string source;
     /// Frame number (from --frame or the file), for time-varying passes.
-    int frame = 1;
+    int frame_number = 1;
 
 private:
     size_t offset(int x, int y) const

@@ -19,7 +19,7 @@ public:
 
     /// Windows, metadata, frame number and which roles exist. Its pixels
     /// are not to be read: it may hold no rows at all.
-    virtual const GBuffer& frame() const = 0;
+    virtual const GBuffer& header() const = 0;
 
     /// Call fn(gb, y) for each sample row y, top to bottom, where gb
     /// holds rows y-1 to y+1 (those inside the data window).
@@ -35,7 +35,7 @@ public:
 class WholeFrameSurvey final : public FrameSurvey {
 public:
     explicit WholeFrameSurvey(const GBuffer& gb) : m_gb(gb) {}
-    const GBuffer& frame() const override { return m_gb; }
+    const GBuffer& header() const override { return m_gb; }
     void for_each_row(const std::function<void(const GBuffer&, int)>& fn) const override
     {
         for (int y : sample_rows(m_gb.data_window()))

@@ -39,7 +39,7 @@ Lighting::roles(bool specular, const std::function<bool(Role)>& has) const
 void
 Lighting::prepare(const FrameSurvey& survey, bool specular, const WarningSink& warnings)
 {
-    const GBuffer& frame = survey.frame();
+    const GBuffer& frame = survey.header();
     m_passes = use_passes([&](Role r) { return frame.has(r); }, specular);
     if (!m_passes && m_p.light == LightSource::Auto)
         warnings.warn(frame.source,

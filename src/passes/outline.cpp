@@ -227,7 +227,7 @@ private:
 void
 OutlineFrame::prepare(const FrameSurvey& survey, const PrepareContext& context)
 {
-    const GBuffer& gb = survey.frame();
+    const GBuffer& gb = survey.header();
     m_has_depth = gb.has(Role::Depth);
     m_has_normal = gb.has(Role::Normal);
     m_has_object = gb.has(Role::ObjectId) && m_p.object_weight > 0;
@@ -245,7 +245,7 @@ OutlineFrame::prepare(const FrameSurvey& survey, const PrepareContext& context)
     // only, so any frame renders the same alone or in a sequence.
     uint32_t seed = uint32_t(m_p.seed);
     if (m_p.boil > 0)
-        seed += uint32_t(std::max(0, gb.frame) / m_p.boil) * 7919u;
+        seed += uint32_t(std::max(0, gb.frame_number) / m_p.boil) * 7919u;
     m_noise = PerlinNoise(seed);
     if (m_p.color_mode == InkMode::Darken && !gb.has(Role::Albedo))
         context.warnings->warn(gb.source, "outline.color_mode=darken needs the albedo pass, "

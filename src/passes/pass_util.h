@@ -24,7 +24,7 @@ smoothstep(float edge0, float edge1, float x)
 inline Pass::RoleQuery
 has_role(const FrameSurvey& survey)
 {
-    const GBuffer& frame = survey.frame();
+    const GBuffer& frame = survey.header();
     return [&frame](Role role) { return frame.has(role); };
 }
 

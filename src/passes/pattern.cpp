@@ -58,7 +58,7 @@ void
 PatternField::prepare(const FrameSurvey& survey, PatternSpace space, float density,
                       float pitch, const std::string& setting, const WarningSink& warnings)
 {
-    const GBuffer& frame = survey.frame();
+    const GBuffer& frame = survey.header();
     m_density = density;
     m_pitch = std::max(pitch, 1e-3f);
     const bool fallback = space != PatternSpace::Screen && !frame.has(Role::Uv);

@@ -159,7 +159,7 @@ public:
                              *context.warnings);
         state->ink = context.param_color(m_p.ink_color);
         if (m_p.ink_mode == InkColorMode::Darken && !darkens(has_role(survey)))
-            context.warnings->warn(survey.frame().source,
+            context.warnings->warn(survey.header().source,
                                    "shade.ink_mode=darken needs the albedo pass, which the "
                                    "file lacks; hatching with shade.ink_color instead");
         return state;
