@@ -73,6 +73,7 @@ add_library(comicpass_lib
   src/frame.cpp
   src/scheduler.cpp
   src/frame_writer.cpp
+  src/render.cpp
   src/batch.cpp
   src/kernel.cpp
   src/noise.cpp

@@ -78,28 +78,6 @@ put_sample(unsigned char* dst, OIIO::TypeDesc fmt, float v)
     }
 }
 
-// OpenEXR stamps files with the current time unless told otherwise, which
-// would make two runs differ. Use the input's own date: its DateTime, or
-// Blender's "Date", else none at all ("" would still be stamped, so the
-// input file's modification time stands in).
-std::string
-reproducible_datetime(const GBufferFile& input)
-{
-    const OIIO::ImageSpec& in = input.spec(0);
-    std::string dt = in.get_string_attribute("DateTime");
-    if (dt.empty())
-        dt = Strutil::replace(in.get_string_attribute("Date"), "/", ":", true);
-    if (dt.empty() && input.name() != "<stdin>") {
-        std::time_t t = Filesystem::last_write_time(input.name());
-        char buf[32];
-        std::tm tm {};
-        gmtime_r(&t, &tm);
-        std::strftime(buf, sizeof(buf), "%Y:%m:%d %H:%M:%S", &tm);
-        dt = buf;
-    }
-    return dt.empty() ? "1970:01:01 00:00:00" : dt;
-}
-
 }  // namespace
 
 // Temporary files of the writes in progress (several with --jobs), in
@@ -143,7 +121,7 @@ namespace {
 // The output spec for the frame: the data window for EXR, the display
 // window for display-referred formats.
 OIIO::ImageSpec
-output_spec(const std::string& format_name, const GBufferFile& input,
+output_spec(const std::string& format_name, const InputHeader& input,
             const OutputOptions& options, const ColorManagement& color,
             const OIIO::ROI& dw, const OIIO::ROI& full,
             const std::vector<std::string>& mask_names,
@@ -178,17 +156,14 @@ output_spec(const std::string& format_name, const GBufferFile& input,
         }
     // Input layers to carry through, from parts that cover the same pixels.
     if (options.keep_layers) {
-        spec.extra_attribs = input.spec(0).extra_attribs;
-        for (int s = 0; s < input.subimage_count(); ++s) {
-            const OIIO::ImageSpec& in = input.spec(s);
+        spec.extra_attribs = input.metadata;
+        for (int s = 0; s < int(input.parts.size()); ++s) {
+            const OIIO::ImageSpec& in = input.parts[size_t(s)].spec;
             if (pixel_window(OIIO::get_roi(in)) != dw)
                 continue;
             size_t offset = 0;
             for (int c = 0; c < in.nchannels; ++c) {
-                std::string name;
-                for (const ChannelInfo& ci : input.channels())
-                    if (ci.subimage == s && ci.channel == c)
-                        name = ci.name;
+                std::string name = input.parts[size_t(s)].channel_names[size_t(c)];
                 if (std::find(names.begin(), names.end(), name) != names.end())
                     name = "input." + name;
                 names.push_back(name);
@@ -207,7 +182,7 @@ output_spec(const std::string& format_name, const GBufferFile& input,
     spec.attribute("compression", options.compression);
     spec.attribute("Software", "comicpass " COMICPASS_VERSION);
     spec.attribute("oiio:ColorSpace", color.output_space());
-    spec.attribute("DateTime", reproducible_datetime(input));
+    spec.attribute("DateTime", input.datetime);
     return spec;
 }
 
@@ -221,11 +196,12 @@ remove_temp_files()
             ::unlink(g_temp_paths[i]);
 }
 
-FrameWriter::FrameWriter(const GBufferFile& input, const OutputOptions& options,
-                         const ColorManagement& color, const OIIO::ROI& data_window,
-                         const OIIO::ROI& display_window,
+FrameWriter::FrameWriter(const InputHeader& input, NativeRows kept_rows,
+                         const OutputOptions& options, const ColorManagement& color,
+                         const OIIO::ROI& data_window, const OIIO::ROI& display_window,
                          const std::vector<std::string>& mask_names)
-    : m_input(input)
+    : m_kept_rows(std::move(kept_rows))
+    , m_parts(input.parts.size())
     , m_options(options)
     , m_color(color)
     , m_format((check_output_options(options.path, options), output_format_for(options.path)))
@@ -310,10 +286,10 @@ FrameWriter::write_exr(Frame& frame)
     m_color.working_to_output(frame.rgba_pixels().data(), width, y1 - y0, m_options.threads);
     const size_t pixel_bytes = m_spec.pixel_bytes(true);
     // Kept layers: the same rows of each input part, in native formats.
-    std::vector<std::vector<unsigned char>> part_rows(size_t(m_input.subimage_count()));
+    std::vector<std::vector<unsigned char>> part_rows(m_parts);
     for (const FrameWriter::KeptChannel& k : m_kept)
         if (part_rows[size_t(k.subimage)].empty())
-            part_rows[size_t(k.subimage)] = m_input.read_native(k.subimage, y0, y1);
+            part_rows[size_t(k.subimage)] = m_kept_rows(k.subimage, y0, y1);
     const int nmasks = m_options.masks ? int(frame.mask_names().size()) : 0;
     // Packed in blocks, so the native copy stays small whatever the strip.
     const int block = 64;

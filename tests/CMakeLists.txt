@@ -19,6 +19,8 @@ add_executable(comicpass_tests
   test_halftone.cpp
   test_camera.cpp
   test_color.cpp
+  test_batch.cpp
+  test_frame_writer.cpp
 )
 target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)
 target_compile_definitions(comicpass_tests PRIVATE

@@ -1,6 +1,7 @@
 // comicpass: write the comic frame to EXR, PNG, JPEG or TIFF, atomically.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,9 +11,8 @@
 #include <OpenImageIO/typedesc.h>
 
 #include <comicpass/color.h>
+#include <comicpass/frame.h>
 #include <comicpass/gbuffer.h>
-#include <comicpass/gbuffer_reader.h>
-#include <comicpass/pass.h>
 
 namespace comicpass {
 
@@ -33,19 +33,37 @@ std::string output_format_for(const std::string& path);
 /// `path` can hold (the input's layers, masks).
 void check_output_options(const std::string& path, const OutputOptions& options);
 
+/// What the writer takes from the input, read from its headers: its
+/// metadata, the date that makes the output reproducible, and its parts
+/// with their channels' full names (for --keep-layers).
+struct InputHeader {
+    OIIO::ParamValueList metadata;  ///< the first part's attributes
+    std::string datetime;           ///< "YYYY:MM:DD hh:mm:ss"
+    struct Part {
+        OIIO::ImageSpec spec;
+        std::vector<std::string> channel_names;  ///< with the part's layer prefix
+    };
+    std::vector<Part> parts;
+};
+
+/// Rows [y0, y1) of one input part, every channel in its native format,
+/// interleaved: what --keep-layers copies through.
+using NativeRows = std::function<std::vector<unsigned char>(int part, int y0, int y1)>;
+
 class TempFileSlot;
 
 /// Writes a frame strip by strip, in row order, so a streamed frame is
 /// never whole in memory. Files are written to a hidden temporary name in
 /// the same folder and renamed into place by finish(), so the output path
 /// never holds a partial file; a writer destroyed before finish() removes
-/// its temporary file. `input` supplies the layers and metadata for
-/// keep_layers; `color` converts the working-space frame to the EXR output
+/// its temporary file. `input` and `kept_rows` supply the layers and
+/// metadata for keep_layers (`kept_rows` may be empty otherwise); `color`
+/// converts the working-space frame to the EXR output
 /// space, or through the display/view transform for 8- and 16-bit formats,
 /// in place: each strip written is consumed.
 class FrameWriter {
 public:
-    FrameWriter(const GBufferFile& input, const OutputOptions& options,
+    FrameWriter(const InputHeader& input, NativeRows kept_rows, const OutputOptions& options,
                 const ColorManagement& color, const OIIO::ROI& data_window,
                 const OIIO::ROI& display_window,
                 const std::vector<std::string>& mask_names);
@@ -72,7 +90,8 @@ private:
     void emit(int y0, int y1, const unsigned char* native);
     void discard();
 
-    const GBufferFile& m_input;
+    NativeRows m_kept_rows;
+    size_t m_parts = 0;
     OutputOptions m_options;
     const ColorManagement& m_color;
     std::string m_format;

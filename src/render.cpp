@@ -1,0 +1,386 @@
+// comicpass: one frame: decode what the plan asks, run the passes strip by
+// strip, write the comic frame, whole or streamed.
+#include <comicpass/batch.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <future>
+#include <optional>
+#include <unistd.h>
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/strutil.h>
+
+#include <comicpass/error.h>
+#include <comicpass/plan.h>
+#include <comicpass/scheduler.h>
+
+namespace comicpass {
+
+namespace Filesystem = OIIO::Filesystem;
+namespace Strutil = OIIO::Strutil;
+
+namespace {
+
+bool
+same_file(const std::string& a, const std::string& b)
+{
+    std::error_code ec;
+    return std::filesystem::exists(b, ec) && std::filesystem::equivalent(a, b, ec);
+}
+
+// MemAvailable from /proc/meminfo, or 0 when unknown.
+uint64_t
+available_memory()
+{
+    FILE* f = std::fopen("/proc/meminfo", "r");
+    if (!f)
+        return 0;
+    char line[256];
+    uint64_t kb = 0;
+    while (std::fgets(line, sizeof(line), f))
+        if (std::sscanf(line, "MemAvailable: %lu kB", &kb) == 1)
+            break;
+    std::fclose(f);
+    return kb * 1024;
+}
+
+// Bytes per pixel row of G-buffer, frame and masks (at most: floats).
+uint64_t
+row_bytes(const GBufferFile& file, const std::vector<RoleRequest>& roles, size_t passes)
+{
+    uint64_t floats = 4 + passes;  // the frame and its masks
+    for (const RoleRequest& r : roles)
+        floats += uint64_t(role_channel_count(r.role));
+    return uint64_t(file.spec(0).width) * floats * sizeof(float);
+}
+
+// Refuse politely, before allocating, a frame that cannot fit.
+void
+check_memory(const GBufferFile& file, uint64_t need)
+{
+    const uint64_t have = available_memory();
+    const OIIO::ImageSpec& spec = file.spec(0);
+    if (have && need > have)
+        fail(ErrorKind::Input, "{}: a {}x{} frame needs about {:.1f} GiB to process, but only "
+                               "{:.1f} GiB of memory is available",
+             file.name(), spec.width, spec.height, double(need) / (1 << 30),
+             double(have) / (1 << 30));
+}
+
+// OpenEXR stamps files with the current time unless told otherwise, which
+// would make two runs differ. Use the input's own date: its DateTime, or
+// Blender's "Date", else none at all ("" would still be stamped, so the
+// input file's modification time stands in).
+std::string
+reproducible_datetime(const GBufferFile& input)
+{
+    const OIIO::ImageSpec& in = input.spec(0);
+    std::string dt = in.get_string_attribute("DateTime");
+    if (dt.empty())
+        dt = Strutil::replace(in.get_string_attribute("Date"), "/", ":", true);
+    if (dt.empty() && input.name() != "<stdin>") {
+        std::time_t t = Filesystem::last_write_time(input.name());
+        char buf[32];
+        std::tm tm {};
+        gmtime_r(&t, &tm);
+        std::strftime(buf, sizeof(buf), "%Y:%m:%d %H:%M:%S", &tm);
+        dt = buf;
+    }
+    return dt.empty() ? "1970:01:01 00:00:00" : dt;
+}
+
+// What the writer takes from the input's headers.
+InputHeader
+describe_input(const GBufferFile& file)
+{
+    InputHeader header;
+    header.metadata = file.spec(0).extra_attribs;
+    header.datetime = reproducible_datetime(file);
+    header.parts.resize(size_t(file.subimage_count()));
+    for (int s = 0; s < file.subimage_count(); ++s) {
+        header.parts[size_t(s)].spec = file.spec(s);
+        header.parts[size_t(s)].channel_names.resize(size_t(file.spec(s).nchannels));
+    }
+    for (const ChannelInfo& c : file.channels())
+        header.parts[size_t(c.subimage)].channel_names[size_t(c.channel)] = c.name;
+    return header;
+}
+
+int
+round_up(int n, int multiple)
+{
+    return (n + multiple - 1) / multiple * multiple;
+}
+
+// The survey of a streamed frame: decodes the sample rows, with a row of
+// context either side, once, in bands of adjacent rows.
+class StreamSurvey final : public FrameSurvey {
+public:
+    StreamSurvey(const GBufferDecoder& decoder, const GBuffer& header)
+        : m_decoder(decoder), m_header(header)
+    {
+    }
+    const GBuffer& header() const override { return m_header; }
+    void for_each_row(const std::function<void(const GBuffer&, int)>& fn) const override
+    {
+        if (m_bands.empty())
+            decode();
+        for (const Band& band : m_bands)
+            for (int y : band.rows)
+                fn(band.gb, y);
+    }
+
+private:
+    struct Band {
+        GBuffer gb;
+        std::vector<int> rows;
+    };
+    void decode() const
+    {
+        const OIIO::ROI& dw = m_header.data_window();
+        std::vector<int> rows = sample_rows(dw);
+        for (size_t i = 0; i < rows.size();) {
+            size_t j = i + 1;
+            while (j < rows.size() && rows[j] - rows[j - 1] <= 2)
+                ++j;
+            const int b0 = std::max(dw.ybegin, rows[i] - 1);
+            const int b1 = std::min(dw.yend, rows[j - 1] + 2);
+            Band band { m_decoder.make_window(b1 - b0), { rows.begin() + long(i), rows.begin() + long(j) } };
+            band.gb.slide_rows(b0, b1);
+            m_decoder.read_rows(band.gb, b0, b1);
+            band.gb.frame_number = m_header.frame_number;
+            m_bands.push_back(std::move(band));
+            i = j;
+        }
+    }
+    const GBufferDecoder& m_decoder;
+    const GBuffer& m_header;
+    mutable std::vector<Band> m_bands;
+};
+
+
+using Clock = std::chrono::steady_clock;
+
+double
+seconds_since(Clock::time_point t)
+{
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// One frame in progress: its decoder, the G-buffer (every row, or a window
+// sliding down the frame) and the passes prepared for it.
+class FrameRender {
+public:
+    FrameRender(const GBufferFile& file, const RenderSettings& settings,
+                const ColorManagement& color, int frame_number)
+        : m_file(file)
+        , m_settings(settings)
+        , m_color(color)
+        , m_mapping(file.map_aovs(settings.mapping))
+        , m_roles(settings.plan->roles_to_decode(file.name(), file.channels(), m_mapping))
+        , m_decoder(file.decoder(
+              m_mapping, m_roles,
+              color.input_converter(file.spec(0).get_string_attribute("oiio:ColorSpace"),
+                                    settings.threads)))
+        , m_frame_number(frame_number)
+        , m_strip_rows(round_up(std::max(16, settings.strip_rows), 16))
+    {
+        const OIIO::ImageSpec& spec = file.spec(0);
+        m_streamed = use_strips(settings, uint64_t(spec.width) * uint64_t(spec.height));
+    }
+
+    bool streamed() const { return m_streamed; }
+    int strip_rows() const { return m_strip_rows; }
+    const GBuffer& gbuffer() const { return m_gbuffer; }
+    PreparedFrame& passes() { return *m_passes; }
+    double decode_seconds() const { return m_decode_seconds; }
+
+    // Decode (whole) or survey (streamed) the frame and prepare the passes.
+    void start()
+    {
+        const uint64_t bytes_per_row = row_bytes(m_file, m_roles, m_settings.plan->size());
+        const Plan& plan = *m_settings.plan;
+        if (!m_streamed) {
+            check_memory(m_file, bytes_per_row * uint64_t(m_file.spec(0).height));
+            const auto start = Clock::now();
+            m_gbuffer = m_decoder.read_all();
+            m_decode_seconds += seconds_since(start);
+            m_gbuffer.frame_number = m_frame_number;
+            m_passes.emplace(
+                plan.prepare(WholeFrameSurvey(m_gbuffer), m_color, *m_settings.warnings));
+            return;
+        }
+        // Strips of rows, each with the rows the passes read around it: the
+        // memory is a window of rows, whatever the frame's size. The
+        // window's edges fall on 16-row EXR chunks, so no chunk is decoded
+        // twice.
+        GBuffer header = m_decoder.make_window(0);
+        header.frame_number = m_frame_number;
+        m_passes.emplace(
+            plan.prepare(StreamSurvey(m_decoder, header), m_color, *m_settings.warnings));
+        m_halo = round_up(plan.halo_rows([&](Role role) { return header.has(role); }), 16);
+        check_memory(m_file, bytes_per_row * uint64_t(m_strip_rows + 2 * m_halo));
+        m_gbuffer = m_decoder.make_window(m_strip_rows + 2 * m_halo);
+        m_gbuffer.frame_number = m_frame_number;
+    }
+
+    // Make the G-buffer hold rows [s0, s1) and the halo around them.
+    void hold_rows(int s0, int s1)
+    {
+        if (!m_streamed)
+            return;
+        const OIIO::ROI& dw = m_gbuffer.data_window();
+        const auto start = Clock::now();
+        const int end = std::min(dw.yend, s1 + m_halo);
+        const int first_new = m_gbuffer.slide_rows(std::max(dw.ybegin, s0 - m_halo), end);
+        m_decoder.read_rows(m_gbuffer, first_new, end);
+        m_decode_seconds += seconds_since(start);
+    }
+
+private:
+    const GBufferFile& m_file;
+    const RenderSettings& m_settings;
+    const ColorManagement& m_color;
+    const AovMapping m_mapping;
+    const std::vector<RoleRequest> m_roles;
+    GBufferDecoder m_decoder;
+    const int m_frame_number;
+    const int m_strip_rows;
+    bool m_streamed = false;
+    int m_halo = 0;
+    GBuffer m_gbuffer;
+    std::optional<PreparedFrame> m_passes;
+    double m_decode_seconds = 0;
+};
+
+}  // namespace
+
+std::string
+strip_mode_name(StripMode mode)
+{
+    switch (mode) {
+    case StripMode::Always: return "always";
+    case StripMode::Never: return "never";
+    case StripMode::Auto: break;
+    }
+    return "auto";
+}
+
+StripMode
+strip_mode_from_name(const std::string& name)
+{
+    return name == "always" ? StripMode::Always
+           : name == "never" ? StripMode::Never
+                             : StripMode::Auto;
+}
+
+bool
+use_strips(const RenderSettings& settings, uint64_t pixels)
+{
+    switch (settings.strips) {
+    case StripMode::Always: return true;
+    case StripMode::Never: return false;
+    case StripMode::Auto: break;
+    }
+    return pixels >= strip_threshold_pixels;
+}
+
+void
+check_output_path(const std::string& output, const std::string& input,
+                  const OutputOptions& options)
+{
+    check_output_options(output, options);
+    if (output == "-") {
+        if (::isatty(STDOUT_FILENO))
+            fail_setting(ErrorKind::Usage, { "output", "-" },
+                         "standard output is a terminal; refusing to write binary EXR data "
+                         "to it (redirect it to a file or a pipe)");
+        return;
+    }
+    if (input != "-" && same_file(input, output))
+        fail_setting(ErrorKind::Usage, { "output", output },
+                     "is the input file; comicpass never writes over its input");
+    std::string dir = Filesystem::parent_path(output);
+    if (dir.empty())
+        dir = ".";
+    if (!Filesystem::is_directory(dir))
+        fail(ErrorKind::Output, "{}: the output folder '{}' does not exist", output, dir);
+    if (::access(dir.c_str(), W_OK) != 0)
+        fail(ErrorKind::Output, "{}: the output folder '{}' is not writable: {}", output,
+             dir, std::strerror(errno));
+}
+
+FrameReport
+render_frame(const RenderSettings& settings, const ColorManagement& color,
+             const FrameJob& job)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    GBufferFile file = GBufferFile::open(job.input, settings.max_pixels);
+    OutputOptions out = settings.output;
+    out.path = job.output;
+    out.threads = settings.threads;
+    FrameReport report = render_file(file, settings, color, job.frame, out);
+    if (job.output == "-") {
+        const std::vector<unsigned char>& bytes = report.exr_bytes;
+        if (std::fwrite(bytes.data(), 1, bytes.size(), stdout) != bytes.size()
+            || std::fflush(stdout) != 0)
+            fail(ErrorKind::Output, "<stdout>: write failed: {}", std::strerror(errno));
+    }
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return report;
+}
+
+FrameReport
+render_file(const GBufferFile& file, const RenderSettings& settings,
+            const ColorManagement& color, int frame_number, const OutputOptions& out)
+{
+    FrameRender render(file, settings, color, frame_number);
+    render.start();
+    // The comic frame is built a strip at a time, in two buffers: the
+    // passes fill one while the other is written.
+    const Plan& plan = *settings.plan;
+    const OIIO::ROI dw = render.gbuffer().data_window(), full = render.gbuffer().display_window();
+    const int strip = render.strip_rows();
+    std::array<Frame, 2> strips = { Frame(dw, full, plan.pass_names(), out.masks, strip),
+                                    Frame(dw, full, plan.pass_names(), out.masks, strip) };
+    // OpenImageIO's reads with an explicit part are thread-safe, so the
+    // writer may read kept layers beside the decoder.
+    FrameWriter writer(
+        describe_input(file),
+        [&file](int part, int y0, int y1) { return file.read_native(part, y0, y1); }, out,
+        color, dw, full, plan.pass_names());
+    FrameReport report;
+    std::future<void> writing;
+    for (int s0 = dw.ybegin, k = 0; s0 < dw.yend; s0 += strip, ++k) {
+        const int s1 = std::min(s0 + strip, dw.yend);
+        render.hold_rows(s0, s1);
+        Frame& frame = strips[size_t(k % 2)];
+        frame.set_rows(s0, s1);
+        render.passes().run_rows(render.gbuffer(), frame, settings.threads);
+        const auto wait_start = Clock::now();
+        if (writing.valid())
+            writing.get();  // the other buffer, now free again
+        writing = std::async(std::launch::async, [&writer, &frame] { writer.write(frame); });
+        report.write_wait_seconds += seconds_since(wait_start);
+    }
+    const auto finish_start = Clock::now();
+    if (writing.valid())
+        writing.get();
+    writer.finish();
+    report.write_wait_seconds += seconds_since(finish_start);
+    report.decode_seconds = render.decode_seconds();
+    report.pass_seconds = render.passes().timings();
+    report.strips = render.streamed();
+    if (out.path == "-")
+        report.exr_bytes = std::move(writer.bytes());
+    return report;
+}
+
+}  // namespace comicpass
