@@ -7,6 +7,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <typeindex>
+#include <typeinfo>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -72,26 +74,83 @@ struct PassState {
     virtual ~PassState() = default;
 };
 
-/// The buffers a pass may reuse from region to region. The scheduler owns
-/// one per worker thread, so passes allocate nothing per region and hold
-/// no mutable state of their own.
+/// The buffers a pass may reuse from region to region, one object of each
+/// type a pass asks for (`scratch.get<OutlineScratch>()`). The scheduler
+/// owns one per worker thread, so passes allocate nothing per region and
+/// hold no mutable state of their own.
 class Scratch {
 public:
-    std::vector<float>& floats(int slot) { return m_floats[size_t(slot)]; }
-    std::vector<int>& ints(int slot) { return m_ints[size_t(slot)]; }
-    std::vector<char>& bytes(int slot) { return m_bytes[size_t(slot)]; }
+    template<class T>
+    T& get()
+    {
+        for (Slot& slot : m_slots)
+            if (slot.type == std::type_index(typeid(T)))
+                return *static_cast<T*>(slot.object.get());
+        m_slots.push_back({ std::type_index(typeid(T)), std::make_shared<T>() });
+        return *static_cast<T*>(m_slots.back().object.get());
+    }
 
 private:
-    static constexpr int slots = 4;
-    std::vector<float> m_floats[slots];
-    std::vector<int> m_ints[slots];
-    std::vector<char> m_bytes[slots];
+    struct Slot {
+        std::type_index type;
+        std::shared_ptr<void> object;
+    };
+    std::vector<Slot> m_slots;
 };
 
-/// Where a pass paints its layer for one region: the compositor, which
-/// applies the pass's declared blend to each pixel painted and records
-/// the coverage as its mask. A pixel not painted is left as it is (and
-/// its mask is 0).
+/// Paints one pass's layer with its blend fixed at compile time: the
+/// compositor's formula for each pixel painted, and the coverage as the
+/// pass's mask. A pixel not painted is left as it is (its mask is 0).
+template<Blend B>
+class Painter {
+public:
+    Painter(Frame& frame, int mask_index) : m_frame(frame), m_mask(mask_index) {}
+
+    void paint(int x, int y, const glm::vec3& l, float c) const
+    {
+        float* f = m_frame.rgba(x, y);
+        if constexpr (B == Blend::Base) {
+            f[0] = l[0];
+            f[1] = l[1];
+            f[2] = l[2];
+            f[3] = c;
+        } else if constexpr (B == Blend::Multiply) {
+            for (int k = 0; k < 3; ++k)
+                f[k] *= l[k];
+        } else if constexpr (B == Blend::Ink) {
+            for (int k = 0; k < 3; ++k)
+                f[k] = f[k] * (1.0f - c) + l[k] * f[3] * c;
+        } else if constexpr (B == Blend::InkPremultiplied) {
+            for (int k = 0; k < 3; ++k)
+                f[k] = f[k] * (1.0f - c) + l[k] * c;
+        } else if constexpr (B == Blend::Over) {
+            for (int k = 0; k < 3; ++k)
+                f[k] = f[k] * (1.0f - c) + l[k] * c;
+            f[3] = f[3] * (1.0f - c) + c;
+        } else {
+            static_assert(B == Blend::Recolour);
+            f[0] = l[0];
+            f[1] = l[1];
+            f[2] = l[2];
+        }
+        set_mask(x, y, c);
+    }
+    /// Record coverage without changing the frame (a pixel where the
+    /// pass's coverage is 0).
+    void set_mask(int x, int y, float coverage) const
+    {
+        if (m_frame.has_masks())
+            *m_frame.mask(m_mask, x, y) = coverage;
+    }
+
+private:
+    Frame& m_frame;
+    int m_mask;
+};
+
+/// Where a pass paints its layer for one region. paint_with() hands the
+/// pass a Painter for its declared blend, so the formula is chosen once
+/// per region, not per pixel.
 class Layer {
 public:
     Layer(Frame& frame, int mask_index, Blend blend)
@@ -99,56 +158,25 @@ public:
     {
     }
 
-    void paint(int x, int y, const glm::vec3& color, float coverage) const
+    /// Call fn(painter) with the Painter of the declared blend.
+    template<class Fn>
+    void paint_with(Fn&& fn) const
     {
-        composite(m_frame.rgba(x, y), color, coverage);
-        set_mask(x, y, coverage);
-    }
-    /// Record coverage without changing the frame (a pixel where the
-    /// pass's coverage is 0, or a Multiply whose factor is 1).
-    void set_mask(int x, int y, float coverage) const
-    {
-        if (m_frame.has_masks())
-            *m_frame.mask(m_mask, x, y) = coverage;
+        switch (m_blend) {
+        case Blend::Base: return fn(Painter<Blend::Base>(m_frame, m_mask));
+        case Blend::Multiply: return fn(Painter<Blend::Multiply>(m_frame, m_mask));
+        case Blend::Ink: return fn(Painter<Blend::Ink>(m_frame, m_mask));
+        case Blend::InkPremultiplied:
+            return fn(Painter<Blend::InkPremultiplied>(m_frame, m_mask));
+        case Blend::Over: return fn(Painter<Blend::Over>(m_frame, m_mask));
+        case Blend::Recolour: return fn(Painter<Blend::Recolour>(m_frame, m_mask));
+        }
     }
     /// For passes that declared reads_frame: the frame composited from the
     /// passes before this one.
     const float* below(int x, int y) const { return m_frame.rgba(x, y); }
 
 private:
-    void composite(float* f, const glm::vec3& l, float c) const
-    {
-        switch (m_blend) {
-        case Blend::Base:
-            f[0] = l[0];
-            f[1] = l[1];
-            f[2] = l[2];
-            f[3] = c;
-            return;
-        case Blend::Multiply:
-            for (int k = 0; k < 3; ++k)
-                f[k] *= l[k];
-            return;
-        case Blend::Ink:
-            for (int k = 0; k < 3; ++k)
-                f[k] = f[k] * (1.0f - c) + l[k] * f[3] * c;
-            return;
-        case Blend::InkPremultiplied:
-            for (int k = 0; k < 3; ++k)
-                f[k] = f[k] * (1.0f - c) + l[k] * c;
-            return;
-        case Blend::Over:
-            for (int k = 0; k < 3; ++k)
-                f[k] = f[k] * (1.0f - c) + l[k] * c;
-            f[3] = f[3] * (1.0f - c) + c;
-            return;
-        case Blend::Recolour:
-            f[0] = l[0];
-            f[1] = l[1];
-            f[2] = l[2];
-            return;
-        }
-    }
     Frame& m_frame;
     int m_mask;
     Blend m_blend;

@@ -54,6 +54,12 @@ dots_table()
     return table;
 }
 
+/// A region's buffers, the scheduler's (Scratch::get).
+struct DotsScratch {
+    std::vector<char> near_highlight, lit;
+    std::vector<int> lit_on_the_left;
+};
+
 /// What prepare() resolves for a frame.
 struct DotsState final : PassState {
     explicit DotsState(const ShadeParams& shade) : light(shade) {}
@@ -91,11 +97,12 @@ public:
     void run(const RunContext& context, const Layer& layer, const OIIO::ROI& roi) const override
     {
         const DotsState& state = state_as<DotsState>(context.state);
-        std::vector<char>& near_highlight = context.scratch.bytes(0);
-        if (!columns_near_highlight(state, context.gbuffer, roi, near_highlight,
-                                    context.scratch))
+        DotsScratch& scratch = context.scratch.get<DotsScratch>();
+        if (!columns_near_highlight(state, context.gbuffer, roi, scratch))
             return;  // the masks stay 0, the frame untouched
-        paint_dots(state, context.gbuffer, layer, roi, near_highlight);
+        layer.paint_with([&](const auto& painter) {
+            paint_dots(state, context.gbuffer, painter, roi, scratch.near_highlight);
+        });
     }
 
 private:
@@ -118,16 +125,16 @@ private:
     /// plane is far cheaper than the pattern lookups it saves. Returns
     /// whether any column is marked.
     bool columns_near_highlight(const DotsState& state, const GBuffer& gb,
-                                const OIIO::ROI& roi, std::vector<char>& near,
-                                Scratch& scratch) const
+                                const OIIO::ROI& roi, DotsScratch& scratch) const
     {
+        std::vector<char>& near = scratch.near_highlight;
         near.assign(size_t(roi.width()), 1);
         if (!state.light.uses_passes())
             return true;  // Phong: the scan would cost as much as the dots
         const OIIO::ROI& dw = gb.data_window();
         const int x0 = std::max(dw.xbegin, roi.xbegin - max_centre_reach),
                   x1 = std::min(dw.xend, roi.xend + max_centre_reach);
-        std::vector<char>& lit = scratch.bytes(1);
+        std::vector<char>& lit = scratch.lit;
         lit.assign(size_t(x1 - x0), 0);
         bool any = false;
         for (int y = std::max(dw.ybegin, roi.ybegin - max_centre_reach);
@@ -140,7 +147,7 @@ private:
         // A column is near a highlight when a lit column is within reach:
         // the distance to the nearest lit column on the left, then right.
         int since_lit = max_centre_reach + 1;
-        std::vector<int>& left = scratch.ints(0);
+        std::vector<int>& left = scratch.lit_on_the_left;
         left.resize(size_t(x1 - x0));
         for (int x = x0; x < x1; ++x) {
             since_lit = lit[size_t(x - x0)] ? 0 : since_lit + 1;
@@ -156,7 +163,8 @@ private:
         return true;
     }
 
-    void paint_dots(const DotsState& state, const GBuffer& gb, const Layer& layer,
+    template<class Painter>
+    void paint_dots(const DotsState& state, const GBuffer& gb, const Painter& painter,
                     const OIIO::ROI& roi, const std::vector<char>& near_highlight) const
     {
         const DotShape& shape = DotShape::instance();
@@ -200,10 +208,10 @@ private:
                     r = shape.radius_for_area(tone_area(spec));
                 float c = DotShape::coverage(glm::length(local), r, footprint(ps), m_p.antialias);
                 if (c <= 0.0f) {
-                    layer.set_mask(x, y, c);
+                    painter.set_mask(x, y, c);
                     continue;
                 }
-                layer.paint(x, y, state.color, c);
+                painter.paint(x, y, state.color, c);
             }
     }
 

@@ -47,10 +47,12 @@ public:
         const GBuffer& gb = context.gbuffer;
         const Role base = base_role();
         const bool has_alpha = gb.has(Role::Alpha);
-        for (int y = roi.ybegin; y < roi.yend; ++y)
-            for (int x = roi.xbegin; x < roi.xend; ++x)
-                layer.paint(x, y, gb.vec3(base, x, y),
-                            has_alpha ? *gb.at(Role::Alpha, x, y) : 1.0f);
+        layer.paint_with([&](const auto& painter) {
+            for (int y = roi.ybegin; y < roi.yend; ++y)
+                for (int x = roi.xbegin; x < roi.xend; ++x)
+                    painter.paint(x, y, gb.vec3(base, x, y),
+                                  has_alpha ? *gb.at(Role::Alpha, x, y) : 1.0f);
+        });
     }
 
 private:

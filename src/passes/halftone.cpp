@@ -44,6 +44,12 @@ halftone_table()
     return table;
 }
 
+/// A region's buffers, the scheduler's (Scratch::get): a row of colour in
+/// the separation space, and of dot coverage.
+struct HalftoneScratch {
+    std::vector<float> row, coverage;
+};
+
 struct HalftoneState final : PassState {
     PatternField field;
     const ColorManagement* color = nullptr;
@@ -88,8 +94,9 @@ public:
         // from); inks are ideal C, M, Y and K on white paper.
         const HalftoneState& state = state_as<HalftoneState>(context.state);
         const int w = roi.width();
-        std::vector<float>& row = context.scratch.floats(0);
-        std::vector<float>& coverage = context.scratch.floats(1);
+        HalftoneScratch& scratch = context.scratch.get<HalftoneScratch>();
+        std::vector<float>& row = scratch.row;
+        std::vector<float>& coverage = scratch.coverage;
         row.resize(size_t(w) * 3);
         coverage.resize(size_t(w));
         for (int y = roi.ybegin; y < roi.yend; ++y) {
@@ -116,14 +123,16 @@ public:
             }
             // Back to the working space, premultiplied again.
             state.color->param_to_working(row.data(), w);
-            for (int x = roi.xbegin; x < roi.xend; ++x) {
-                const float a = layer.below(x, y)[3];
-                if (a <= 0.0f)
-                    continue;
-                const float* c = &row[size_t(x - roi.xbegin) * 3];
-                layer.paint(x, y, glm::vec3(c[0] * a, c[1] * a, c[2] * a),
-                            coverage[size_t(x - roi.xbegin)]);
-            }
+            layer.paint_with([&](const auto& painter) {
+                for (int x = roi.xbegin; x < roi.xend; ++x) {
+                    const float a = layer.below(x, y)[3];
+                    if (a <= 0.0f)
+                        continue;
+                    const float* c = &row[size_t(x - roi.xbegin) * 3];
+                    painter.paint(x, y, glm::vec3(c[0] * a, c[1] * a, c[2] * a),
+                                  coverage[size_t(x - roi.xbegin)]);
+                }
+            });
         }
     }
 

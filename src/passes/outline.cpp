@@ -172,7 +172,7 @@ private:
     /// need no clamping.
     struct SampleTile {
         enum Field { Px, Py, Pz, Depth, Nx, Ny, Nz, Object, Material, Background, fields };
-        std::vector<float>& values;  ///< `fields` planes of stride * rows (scratch)
+        std::vector<float> values;  ///< `fields` planes of stride * rows
         int x0 = 0, y0 = 0, stride = 0;
         size_t plane = 0;
         size_t index(int x, int y) const
@@ -180,6 +180,13 @@ private:
             return size_t(y - y0) * size_t(stride) + size_t(x - x0);
         }
         const float* field(Field f) const { return values.data() + size_t(f) * plane; }
+    };
+    /// A region's buffers, the scheduler's (Scratch::get): they stay
+    /// allocated from region to region.
+    struct OutlineScratch {
+        std::vector<float> alpha;
+        std::vector<int> tap_offsets;
+        SampleTile tile;
     };
     /// Where the line's thresholds and width stand at a centre pixel.
     struct CentreSetup {
@@ -554,18 +561,19 @@ OutlineFrame::run(const GBuffer& gb, const Layer& layer, const OIIO::ROI& roi,
     // The scheduler's, kept from region to region: a fresh buffer per
     // region is a large allocation (mmap and munmap, with page faults and
     // TLB shootdowns every time).
-    std::vector<float>& alpha = scratch.floats(0);
+    OutlineScratch& buffers = scratch.get<OutlineScratch>();
+    std::vector<float>& alpha = buffers.alpha;
     alpha.resize(size_t(w) * size_t(y1 - y0));
     // Columns of tiles whose samples (with the taps' reach around them)
     // stay in the core's cache; pixels four at a time.
     constexpr int tile_columns = 256;
     const int margin = tap_reach(m_taps) + (m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0);
     const int stride = (std::min(tile_columns, w) + 3) / 4 * 4 + 2 * margin;
-    std::vector<int>& tap_offsets = scratch.ints(0);
+    std::vector<int>& tap_offsets = buffers.tap_offsets;
     tap_offsets.resize(m_taps.size());
     for (size_t t = 0; t < m_taps.size(); ++t)
         tap_offsets[t] = m_taps[t].dy * stride + m_taps[t].dx;
-    SampleTile tile { scratch.floats(1) };
+    SampleTile& tile = buffers.tile;
     for (int tx0 = x0; tx0 < x1; tx0 += tile_columns) {
         const int tx1 = std::min(x1, tx0 + tile_columns);
         gather(gb,
@@ -584,28 +592,30 @@ OutlineFrame::run(const GBuffer& gb, const Layer& layer, const OIIO::ROI& roi,
     };
 
     const bool darken = m_p.color_mode == InkMode::Darken && gb.has(Role::Albedo);
-    for (int y = roi.ybegin; y < roi.yend; ++y)
-        for (int x = roi.xbegin; x < roi.xend; ++x) {
-            float a = at(x, y);
-            if (a > 0.0f && m_p.despeckle) {
-                float neighbour = 0.0f;
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx)
-                        if ((dx || dy) && x + dx >= x0 && x + dx < x1
-                            && y + dy >= y0 && y + dy < y1)
-                            neighbour = std::max(neighbour, at(x + dx, y + dy));
-                if (neighbour < 0.1f)
-                    a = 0.0f;
+    layer.paint_with([&](const auto& painter) {
+        for (int y = roi.ybegin; y < roi.yend; ++y)
+            for (int x = roi.xbegin; x < roi.xend; ++x) {
+                float a = at(x, y);
+                if (a > 0.0f && m_p.despeckle) {
+                    float neighbour = 0.0f;
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx)
+                            if ((dx || dy) && x + dx >= x0 && x + dx < x1
+                                && y + dy >= y0 && y + dy < y1)
+                                neighbour = std::max(neighbour, at(x + dx, y + dy));
+                    if (neighbour < 0.1f)
+                        a = 0.0f;
+                }
+                if (a <= 0.0f) {
+                    painter.set_mask(x, y, a);
+                    continue;
+                }
+                glm::vec3 ink = m_color;
+                if (darken)
+                    ink = gb.vec3(Role::Albedo, x, y) * m_p.darken;
+                painter.paint(x, y, ink, a);
             }
-            if (a <= 0.0f) {
-                layer.set_mask(x, y, a);
-                continue;
-            }
-            glm::vec3 ink = m_color;
-            if (darken)
-                ink = gb.vec3(Role::Albedo, x, y) * m_p.darken;
-            layer.paint(x, y, ink, a);
-        }
+    });
 }
 
 class OutlinePass final : public Pass {

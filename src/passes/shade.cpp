@@ -171,25 +171,30 @@ public:
         const ShadeState& state = state_as<ShadeState>(context.state);
         const BackgroundTest bg(gb);
         const bool darken = darkens([&](Role r) { return gb.has(r); });
-        for (int y = roi.ybegin; y < roi.yend; ++y)
-            for (int x = roi.xbegin; x < roi.xend; ++x) {
-                if (bg(x, y))
-                    continue;
-                const float I = state.light.diffuse(gb, x, y);
-                if (m_p.bands >= 2) {
-                    const float b = band(I);
-                    layer.paint(x, y, glm::vec3(b), 1.0f - b);
-                    continue;
+        layer.paint_with([&](const auto& painter) {
+            for (int y = roi.ybegin; y < roi.yend; ++y)
+                for (int x = roi.xbegin; x < roi.xend; ++x) {
+                    if (bg(x, y))
+                        continue;
+                    const float I = state.light.diffuse(gb, x, y);
+                    if (m_p.bands >= 2) {
+                        const float b = band(I);
+                        painter.paint(x, y, glm::vec3(b), 1.0f - b);
+                        continue;
+                    }
+                    const float c = hatch(state, gb, x, y, I);
+                    if (c <= 0.0f) {
+                        painter.set_mask(x, y, c);
+                        continue;
+                    }
+                    // Ink is premultiplied by the pixel's coverage, like the
+                    // base.
+                    painter.paint(x, y,
+                                  darken ? gb.vec3(Role::Albedo, x, y) * m_p.darken
+                                         : state.ink,
+                                  c);
                 }
-                const float c = hatch(state, gb, x, y, I);
-                if (c <= 0.0f) {
-                    layer.set_mask(x, y, c);
-                    continue;
-                }
-                // Ink is premultiplied by the pixel's coverage, like the base.
-                layer.paint(x, y, darken ? gb.vec3(Role::Albedo, x, y) * m_p.darken : state.ink,
-                            c);
-            }
+        });
     }
 
 private:
