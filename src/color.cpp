@@ -2,8 +2,11 @@
 #include <comicpass/color.h>
 
 #include <cstdlib>
+#include <map>
+#include <mutex>
 #include <sstream>
 
+#include <OpenColorIO/OpenColorIO.h>
 #include <OpenImageIO/parallel.h>
 #include <OpenImageIO/strutil.h>
 
@@ -22,6 +25,18 @@ embedded_ocio_config()
 {
     return default_ocio_config;
 }
+
+// The OpenColorIO objects of a run: the config and every processor, built
+// once; input processors by source space, created on first use (guarded:
+// frames may be read on several threads).
+struct ColorManagement::Ocio {
+    OCIO::ConstConfigRcPtr config;
+    OCIO::ConstCPUProcessorRcPtr param, param_inverse, output, display;
+    std::map<std::string, OCIO::ConstCPUProcessorRcPtr> inputs;
+    std::mutex mutex;
+
+    OCIO::ConstCPUProcessorRcPtr processor(const std::string& from, const std::string& to) const;
+};
 
 namespace {
 
@@ -81,23 +96,23 @@ apply(const OCIO::ConstCPUProcessorRcPtr& proc, float* pixels, int width,
 }  // namespace
 
 ColorManagement::ColorManagement(const ColorOptions& options)
-    : m_input_overrides(options.input_spaces), m_mutex(std::make_unique<std::mutex>())
+    : m_input_overrides(options.input_spaces), m_ocio(std::make_shared<Ocio>())
 {
     try {
         const char* env = std::getenv("OCIO");
         if (!options.config_path.empty()) {
-            m_config = OCIO::Config::CreateFromFile(options.config_path.c_str());
+            m_ocio->config = OCIO::Config::CreateFromFile(options.config_path.c_str());
             m_source = format("{} (from --ocio-config)", options.config_path);
         } else if (env && *env) {
-            m_config = OCIO::Config::CreateFromEnv();
+            m_ocio->config = OCIO::Config::CreateFromEnv();
             m_source = format("{} (from $OCIO)", env);
         } else {
             std::istringstream yaml(default_ocio_config);
-            m_config = OCIO::Config::CreateFromStream(yaml);
+            m_ocio->config = OCIO::Config::CreateFromStream(yaml);
             m_source = "the embedded comicpass default config (no --ocio-config, "
                        "$OCIO unset)";
         }
-        m_config->validate();
+        m_ocio->config->validate();
     } catch (const OCIO::Exception& e) {
         if (!options.config_path.empty())
             fail_setting(ErrorKind::Usage, { "ocio_config", options.config_path },
@@ -106,57 +121,57 @@ ColorManagement::ColorManagement(const ColorOptions& options)
     }
 
     m_working = options.working_space.empty()
-                    ? role_space(m_config, OCIO::ROLE_SCENE_LINEAR)
-                    : resolve_space(m_config, options.working_space,
+                    ? role_space(m_ocio->config, OCIO::ROLE_SCENE_LINEAR)
+                    : resolve_space(m_ocio->config, options.working_space,
                                     { "working_space", options.working_space });
     if (m_working.empty())
         fail(ErrorKind::Usage, "{}: the config has no scene_linear role; give "
                                "--working-space, one of: {}",
-             m_source, Strutil::join(colorspace_names(m_config), ", "));
+             m_source, Strutil::join(colorspace_names(m_ocio->config), ", "));
     for (const auto& [role, name] : m_input_overrides)
-        resolve_space(m_config, name,
+        resolve_space(m_ocio->config, name,
                       { "colorspace", format("{}={}", role_name(role), name) });
 
     // Colours typed by artists are display-referred sRGB unless told.
     if (!options.param_space.empty())
-        m_param = resolve_space(m_config, options.param_space,
+        m_param = resolve_space(m_ocio->config, options.param_space,
                                 { "param_colorspace", options.param_space });
     else {
-        m_param = role_space(m_config, OCIO::ROLE_COLOR_PICKING);
+        m_param = role_space(m_ocio->config, OCIO::ROLE_COLOR_PICKING);
         for (const char* guess : { "sRGB - Texture", "sRGB", "srgb_tx" })
-            if (m_param.empty() && m_config->getColorSpace(guess))
-                m_param = m_config->getColorSpace(guess)->getName();
+            if (m_param.empty() && m_ocio->config->getColorSpace(guess))
+                m_param = m_ocio->config->getColorSpace(guess)->getName();
         if (m_param.empty())
             m_param = m_working;
     }
     m_output = options.output_space.empty()
                    ? m_working
-                   : resolve_space(m_config, options.output_space,
+                   : resolve_space(m_ocio->config, options.output_space,
                                    { "output_space", options.output_space });
 
     // Display and view, checked against the config's lists.
     std::vector<std::string> displays;
-    for (int i = 0; i < m_config->getNumDisplays(); ++i)
-        displays.push_back(m_config->getDisplay(i));
-    m_display = options.display.empty() ? m_config->getDefaultDisplay() : options.display;
+    for (int i = 0; i < m_ocio->config->getNumDisplays(); ++i)
+        displays.push_back(m_ocio->config->getDisplay(i));
+    m_display = options.display.empty() ? m_ocio->config->getDefaultDisplay() : options.display;
     if (std::find(displays.begin(), displays.end(), m_display) == displays.end())
         fail_setting(ErrorKind::Usage, { "display", m_display },
                      "no such display in the OCIO config; expected one of: {}",
                      Strutil::join(displays, ", "));
     std::vector<std::string> views;
-    for (int i = 0; i < m_config->getNumViews(m_display.c_str()); ++i)
-        views.push_back(m_config->getView(m_display.c_str(), i));
-    m_view = options.view.empty() ? m_config->getDefaultView(m_display.c_str()) : options.view;
+    for (int i = 0; i < m_ocio->config->getNumViews(m_display.c_str()); ++i)
+        views.push_back(m_ocio->config->getView(m_display.c_str(), i));
+    m_view = options.view.empty() ? m_ocio->config->getDefaultView(m_display.c_str()) : options.view;
     if (std::find(views.begin(), views.end(), m_view) == views.end())
         fail_setting(ErrorKind::Usage, { "view", m_view },
                      "no such view for display '{}'; expected one of: {}", m_display,
                      Strutil::join(views, ", "));
     if (!options.look.empty()) {
         for (const std::string& l : Strutil::splits(options.look, ","))
-            if (!m_config->getLook(Strutil::strip(l).c_str())) {
+            if (!m_ocio->config->getLook(Strutil::strip(l).c_str())) {
                 std::vector<std::string> looks;
-                for (int i = 0; i < m_config->getNumLooks(); ++i)
-                    looks.push_back(m_config->getLookNameByIndex(i));
+                for (int i = 0; i < m_ocio->config->getNumLooks(); ++i)
+                    looks.push_back(m_ocio->config->getLookNameByIndex(i));
                 fail_setting(ErrorKind::Usage, { "ocio_look", l },
                              "no such look in the OCIO config; expected one of: {}",
                              looks.empty() ? "(the config has no looks)"
@@ -167,39 +182,39 @@ ColorManagement::ColorManagement(const ColorOptions& options)
 
     // Every processor this run needs, once.
     try {
-        m_param_proc = processor(m_param, m_working);
-        m_param_inverse_proc = processor(m_working, m_param);
-        m_output_proc = processor(m_working, m_output);
+        m_ocio->param = m_ocio->processor(m_param, m_working);
+        m_ocio->param_inverse = m_ocio->processor(m_working, m_param);
+        m_ocio->output = m_ocio->processor(m_working, m_output);
         OCIO::DisplayViewTransformRcPtr dvt = OCIO::DisplayViewTransform::Create();
         dvt->setSrc(m_working.c_str());
         dvt->setDisplay(m_display.c_str());
         dvt->setView(m_view.c_str());
         OCIO::ConstProcessorRcPtr p;
         if (m_look.empty()) {
-            p = m_config->getProcessor(dvt);
+            p = m_ocio->config->getProcessor(dvt);
         } else {
             OCIO::LegacyViewingPipelineRcPtr vp = OCIO::LegacyViewingPipeline::Create();
             vp->setDisplayViewTransform(dvt);
             vp->setLooksOverrideEnabled(true);
             vp->setLooksOverride(m_look.c_str());
-            p = vp->getProcessor(m_config, m_config->getCurrentContext());
+            p = vp->getProcessor(m_ocio->config, m_ocio->config->getCurrentContext());
         }
-        m_display_proc = p->getDefaultCPUProcessor();
+        m_ocio->display = p->getDefaultCPUProcessor();
     } catch (const OCIO::Exception& e) {
         fail(ErrorKind::Usage, "{}: cannot build the colour transforms: {}", m_source, e.what());
     }
 }
 
 OCIO::ConstCPUProcessorRcPtr
-ColorManagement::processor(const std::string& from, const std::string& to) const
+ColorManagement::Ocio::processor(const std::string& from, const std::string& to) const
 {
-    return m_config->getProcessor(from.c_str(), to.c_str())->getDefaultCPUProcessor();
+    return config->getProcessor(from.c_str(), to.c_str())->getDefaultCPUProcessor();
 }
 
 std::string
 ColorManagement::display_colorspace() const
 {
-    const char* cs = m_config->getDisplayViewColorSpaceName(m_display.c_str(), m_view.c_str());
+    const char* cs = m_ocio->config->getDisplayViewColorSpaceName(m_display.c_str(), m_view.c_str());
     std::string name = cs ? cs : "";
     if (name.empty() || name == "<USE_DISPLAY_NAME>")
         name = m_display;
@@ -211,11 +226,11 @@ ColorManagement::input_space(Role role, const std::string& file_colorspace) cons
 {
     for (const auto& [r, name] : m_input_overrides)
         if (r == role)
-            return m_config->getColorSpace(name.c_str())->getName();
+            return m_ocio->config->getColorSpace(name.c_str())->getName();
     if (!file_colorspace.empty())
-        if (OCIO::ConstColorSpaceRcPtr cs = m_config->getColorSpace(file_colorspace.c_str()))
+        if (OCIO::ConstColorSpaceRcPtr cs = m_ocio->config->getColorSpace(file_colorspace.c_str()))
             return cs->getName();
-    return role_space(m_config, OCIO::ROLE_SCENE_LINEAR);
+    return role_space(m_ocio->config, OCIO::ROLE_SCENE_LINEAR);
 }
 
 std::function<void(Role, float*, int, int, int)>
@@ -239,10 +254,10 @@ ColorManagement::convert_input_rows(Role role, const std::string& file_colorspac
         return;
     OCIO::ConstCPUProcessorRcPtr proc;
     {
-        std::lock_guard<std::mutex> lock(*m_mutex);
-        auto it = m_input_procs.find(from);
-        if (it == m_input_procs.end())
-            it = m_input_procs.emplace(from, processor(from, m_working)).first;
+        std::lock_guard<std::mutex> lock(m_ocio->mutex);
+        auto it = m_ocio->inputs.find(from);
+        if (it == m_ocio->inputs.end())
+            it = m_ocio->inputs.emplace(from, m_ocio->processor(from, m_working)).first;
         proc = it->second;
     }
     apply(proc, pixels, width, rows, channels, threads);
@@ -252,7 +267,7 @@ glm::vec3
 ColorManagement::param_to_working(const glm::vec3& c) const
 {
     float rgb[3] = { c.x, c.y, c.z };
-    m_param_proc->applyRGB(rgb);
+    m_ocio->param->applyRGB(rgb);
     return { rgb[0], rgb[1], rgb[2] };
 }
 
@@ -260,20 +275,20 @@ void
 ColorManagement::working_to_param(float* rgb, long count) const
 {
     OCIO::PackedImageDesc desc(rgb, count, 1, 3);
-    m_param_inverse_proc->apply(desc);
+    m_ocio->param_inverse->apply(desc);
 }
 
 void
 ColorManagement::param_to_working(float* rgb, long count) const
 {
     OCIO::PackedImageDesc desc(rgb, count, 1, 3);
-    m_param_proc->apply(desc);
+    m_ocio->param->apply(desc);
 }
 
 void
 ColorManagement::working_to_output(float* rgba, int width, int height, int threads) const
 {
-    if (m_output_proc->isNoOp())
+    if (m_ocio->output->isNoOp())
         return;
     // Transforms act on colour, not on coverage: unpremultiply around them.
     const size_t n = size_t(width) * size_t(height);
@@ -283,7 +298,7 @@ ColorManagement::working_to_output(float* rgba, int width, int height, int threa
             for (int c = 0; c < 3; ++c)
                 rgba[4 * i + size_t(c)] /= a;
     }
-    apply(m_output_proc, rgba, width, height, 4, threads);
+    apply(m_ocio->output, rgba, width, height, 4, threads);
     for (size_t i = 0; i < n; ++i) {
         float a = rgba[4 * i + 3];
         if (a > 0)
@@ -295,7 +310,7 @@ ColorManagement::working_to_output(float* rgba, int width, int height, int threa
 void
 ColorManagement::working_to_display(float* rgba, int width, int height, int threads) const
 {
-    apply(m_display_proc, rgba, width, height, 4, threads);
+    apply(m_ocio->display, rgba, width, height, 4, threads);
 }
 
 const ColorManagement&
@@ -314,26 +329,26 @@ ColorManagement::describe() const
                   m_working, m_param, m_output, m_display, m_view,
                   m_look.empty() ? "" : " (look " + m_look + ")");
     out += "colour spaces:\n";
-    for (const std::string& name : colorspace_names(m_config)) {
-        OCIO::ConstColorSpaceRcPtr cs = m_config->getColorSpace(name.c_str());
+    for (const std::string& name : colorspace_names(m_ocio->config)) {
+        OCIO::ConstColorSpaceRcPtr cs = m_ocio->config->getColorSpace(name.c_str());
         out += format("  {}{}\n", name, cs->isData() ? "  [data]" : "");
     }
     out += "roles:\n";
-    for (int i = 0; i < m_config->getNumRoles(); ++i)
-        out += format("  {:<24} {}\n", m_config->getRoleName(i),
-                      m_config->getRoleColorSpace(i));
+    for (int i = 0; i < m_ocio->config->getNumRoles(); ++i)
+        out += format("  {:<24} {}\n", m_ocio->config->getRoleName(i),
+                      m_ocio->config->getRoleColorSpace(i));
     out += "displays and views:\n";
-    for (int i = 0; i < m_config->getNumDisplays(); ++i) {
-        const char* d = m_config->getDisplay(i);
+    for (int i = 0; i < m_ocio->config->getNumDisplays(); ++i) {
+        const char* d = m_ocio->config->getDisplay(i);
         std::vector<std::string> views;
-        for (int v = 0; v < m_config->getNumViews(d); ++v)
-            views.push_back(m_config->getView(d, v));
+        for (int v = 0; v < m_ocio->config->getNumViews(d); ++v)
+            views.push_back(m_ocio->config->getView(d, v));
         out += format("  {}: {}\n", d, Strutil::join(views, ", "));
     }
     out += "looks:\n";
-    for (int i = 0; i < m_config->getNumLooks(); ++i)
-        out += format("  {}\n", m_config->getLookNameByIndex(i));
-    if (m_config->getNumLooks() == 0)
+    for (int i = 0; i < m_ocio->config->getNumLooks(); ++i)
+        out += format("  {}\n", m_ocio->config->getLookNameByIndex(i));
+    if (m_ocio->config->getNumLooks() == 0)
         out += "  (none)\n";
     return out;
 }

@@ -116,6 +116,12 @@ private:
     int m_slot = -1;
 };
 
+/// An input channel copied through by --keep-layers.
+struct KeptChannel {
+    int subimage;
+    size_t offset, stride, bytes;
+};
+
 namespace {
 
 // The output spec for the frame: the data window for EXR, the display
@@ -125,7 +131,7 @@ output_spec(const std::string& format_name, const InputHeader& input,
             const OutputOptions& options, const ColorManagement& color,
             const OIIO::ROI& dw, const OIIO::ROI& full,
             const std::vector<std::string>& mask_names,
-            std::vector<FrameWriter::KeptChannel>& kept)
+            std::vector<KeptChannel>& kept)
 {
     if (format_name != "openexr") {
         const bool has_alpha = format_name != "jpeg";
@@ -188,6 +194,44 @@ output_spec(const std::string& format_name, const InputHeader& input,
 
 }  // namespace
 
+// The writer's state: the output spec, the file (or bytes for stdout)
+// and the rows written so far.
+class FrameWriter::Impl {
+public:
+    Impl(const InputHeader& input, NativeRows kept_rows, const OutputOptions& options,
+         const ColorManagement& color, const OIIO::ROI& data_window,
+         const OIIO::ROI& display_window, const std::vector<std::string>& mask_names);
+    ~Impl();
+
+    void write(Frame& frame);
+    void finish();
+
+    std::vector<unsigned char> m_bytes;  ///< the EXR, for stdout
+
+private:
+    void write_exr(Frame& frame);
+    void write_display(Frame& frame, int until);
+    void emit(int y0, int y1, const unsigned char* native);
+    void discard();
+
+    NativeRows m_kept_rows;
+    size_t m_parts = 0;
+    OutputOptions m_options;
+    const ColorManagement& m_color;
+    std::string m_format;
+    OIIO::ROI m_dw, m_full;
+    std::vector<KeptChannel> m_kept;
+    OIIO::ImageSpec m_spec;
+    std::string m_shown_name, m_open_path, m_temp;
+    std::unique_ptr<OIIO::Filesystem::IOProxy> m_proxy;
+    std::unique_ptr<TempFileSlot> m_slot;
+    std::unique_ptr<OIIO::ImageOutput> m_out;
+    int m_next_row = 0;
+    bool m_finished = false;
+    std::vector<unsigned char> m_native;  // one block in the file's formats
+    std::vector<float> m_display;         // one block of display RGBA
+};
+
 void
 remove_temp_files()
 {
@@ -196,7 +240,7 @@ remove_temp_files()
             ::unlink(g_temp_paths[i]);
 }
 
-FrameWriter::FrameWriter(const InputHeader& input, NativeRows kept_rows,
+FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
                          const OutputOptions& options, const ColorManagement& color,
                          const OIIO::ROI& data_window, const OIIO::ROI& display_window,
                          const std::vector<std::string>& mask_names)
@@ -237,14 +281,14 @@ FrameWriter::FrameWriter(const InputHeader& input, NativeRows kept_rows,
     }
 }
 
-FrameWriter::~FrameWriter()
+FrameWriter::Impl::~Impl()
 {
     if (!m_finished)
         discard();
 }
 
 void
-FrameWriter::discard()
+FrameWriter::Impl::discard()
 {
     if (m_out)
         m_out->close();
@@ -255,7 +299,7 @@ FrameWriter::discard()
 }
 
 void
-FrameWriter::emit(int y0, int y1, const unsigned char* native)
+FrameWriter::Impl::emit(int y0, int y1, const unsigned char* native)
 {
     if (y1 <= y0)
         return;
@@ -269,7 +313,7 @@ FrameWriter::emit(int y0, int y1, const unsigned char* native)
 }
 
 void
-FrameWriter::write(Frame& frame)
+FrameWriter::Impl::write(Frame& frame)
 {
     if (m_format == "openexr")
         write_exr(frame);
@@ -278,7 +322,7 @@ FrameWriter::write(Frame& frame)
 }
 
 void
-FrameWriter::write_exr(Frame& frame)
+FrameWriter::Impl::write_exr(Frame& frame)
 {
     const int y0 = frame.rows_begin(), y1 = frame.rows_end();
     const int width = m_dw.width();
@@ -287,7 +331,7 @@ FrameWriter::write_exr(Frame& frame)
     const size_t pixel_bytes = m_spec.pixel_bytes(true);
     // Kept layers: the same rows of each input part, in native formats.
     std::vector<std::vector<unsigned char>> part_rows(m_parts);
-    for (const FrameWriter::KeptChannel& k : m_kept)
+    for (const KeptChannel& k : m_kept)
         if (part_rows[size_t(k.subimage)].empty())
             part_rows[size_t(k.subimage)] = m_kept_rows(k.subimage, y0, y1);
     const int nmasks = m_options.masks ? int(frame.mask_names().size()) : 0;
@@ -310,7 +354,7 @@ FrameWriter::write_exr(Frame& frame)
                 off += sizeof(float);
             }
             const size_t row_in_strip = size_t(b0 - y0) * size_t(width) + i;
-            for (const FrameWriter::KeptChannel& k : m_kept) {
+            for (const KeptChannel& k : m_kept) {
                 std::memcpy(dst + off,
                             part_rows[size_t(k.subimage)].data() + row_in_strip * k.stride
                                 + k.offset,
@@ -323,7 +367,7 @@ FrameWriter::write_exr(Frame& frame)
 }
 
 void
-FrameWriter::write_display(Frame& frame, int until)
+FrameWriter::Impl::write_display(Frame& frame, int until)
 {
     // Display-referred: the display window, through the display/view
     // transform, with unassociated alpha as PNG/TIFF readers expect;
@@ -369,7 +413,7 @@ FrameWriter::write_display(Frame& frame, int until)
 }
 
 void
-FrameWriter::finish()
+FrameWriter::Impl::finish()
 {
     if (m_format != "openexr") {
         Frame none;
@@ -389,6 +433,35 @@ FrameWriter::finish()
     }
     m_slot.reset();
     m_finished = true;
+}
+
+FrameWriter::FrameWriter(const InputHeader& input, NativeRows kept_rows,
+                         const OutputOptions& options, const ColorManagement& color,
+                         const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+                         const std::vector<std::string>& mask_names)
+    : m_impl(std::make_unique<Impl>(input, std::move(kept_rows), options, color, data_window,
+                                    display_window, mask_names))
+{
+}
+
+FrameWriter::~FrameWriter() = default;
+
+void
+FrameWriter::write(Frame& frame)
+{
+    m_impl->write(frame);
+}
+
+void
+FrameWriter::finish()
+{
+    m_impl->finish();
+}
+
+std::vector<unsigned char>&
+FrameWriter::bytes()
+{
+    return m_impl->m_bytes;
 }
 
 }  // namespace comicpass

@@ -2,17 +2,12 @@
 #pragma once
 
 #include <functional>
-#include <map>
-#include <mutex>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
-#include <OpenColorIO/OpenColorIO.h>
-
-#include <comicpass/gbuffer.h>
 #include <comicpass/roles.h>
 
 namespace comicpass {
@@ -85,19 +80,11 @@ public:
     void working_to_display(float* rgba, int width, int height, int threads) const;
 
 private:
-    OCIO_NAMESPACE::ConstCPUProcessorRcPtr processor(const std::string& from,
-                                                     const std::string& to) const;
-
-    OCIO_NAMESPACE::ConstConfigRcPtr m_config;
+    struct Ocio;
     std::string m_source;
     std::string m_working, m_param, m_output, m_display, m_view, m_look;
     std::vector<std::pair<Role, std::string>> m_input_overrides;
-    OCIO_NAMESPACE::ConstCPUProcessorRcPtr m_param_proc, m_param_inverse_proc, m_output_proc,
-        m_display_proc;
-    // Input processors by source space, created on first use; guarded
-    // because frames may be read on several threads.
-    mutable std::map<std::string, OCIO_NAMESPACE::ConstCPUProcessorRcPtr> m_input_procs;
-    mutable std::unique_ptr<std::mutex> m_mutex;
+    std::shared_ptr<Ocio> m_ocio;  // shared: copies use the same processors
 };
 
 /// A shared instance with default options, for library users and tests

@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/typedesc.h>
 
@@ -50,8 +49,6 @@ struct InputHeader {
 /// interleaved: what --keep-layers copies through.
 using NativeRows = std::function<std::vector<unsigned char>(int part, int y0, int y1)>;
 
-class TempFileSlot;
-
 /// Writes a frame strip by strip, in row order, so a streamed frame is
 /// never whole in memory. Files are written to a hidden temporary name in
 /// the same folder and renamed into place by finish(), so the output path
@@ -76,37 +73,11 @@ public:
     /// Close the file and move it into place.
     void finish();
     /// For options.path "-": the complete EXR, after finish().
-    std::vector<unsigned char>& bytes() { return m_bytes; }
-
-    /// An input channel copied through by --keep-layers.
-    struct KeptChannel {
-        int subimage;
-        size_t offset, stride, bytes;
-    };
+    std::vector<unsigned char>& bytes();
 
 private:
-    void write_exr(Frame& frame);
-    void write_display(Frame& frame, int until);
-    void emit(int y0, int y1, const unsigned char* native);
-    void discard();
-
-    NativeRows m_kept_rows;
-    size_t m_parts = 0;
-    OutputOptions m_options;
-    const ColorManagement& m_color;
-    std::string m_format;
-    OIIO::ROI m_dw, m_full;
-    std::vector<KeptChannel> m_kept;
-    OIIO::ImageSpec m_spec;
-    std::string m_shown_name, m_open_path, m_temp;
-    std::vector<unsigned char> m_bytes;
-    std::unique_ptr<OIIO::Filesystem::IOProxy> m_proxy;
-    std::unique_ptr<TempFileSlot> m_slot;
-    std::unique_ptr<OIIO::ImageOutput> m_out;
-    int m_next_row = 0;
-    bool m_finished = false;
-    std::vector<unsigned char> m_native;  // one block in the file's formats
-    std::vector<float> m_display;         // one block of display RGBA
+    class Impl;
+    std::unique_ptr<Impl> m_impl;
 };
 
 /// Remove the temporary files of every write in progress. Only
