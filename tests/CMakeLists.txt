@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Synthetic G-buffers and renderer-layout writers, shared by the tests and
 # the benchmarks.
-add_library(comicpass_testkit STATIC synthetic.cpp)
+add_library(comicpass_testkit STATIC synthetic.cpp reference_outline.cpp)
 target_include_directories(comicpass_testkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(comicpass_testkit PUBLIC comicpass::comicpass
                       OpenEXR::OpenEXR)

@@ -8,6 +8,7 @@
 #include <comicpass/kernel.h>
 #include <comicpass/plan.h>
 
+#include "reference_outline.h"
 #include "synthetic.h"
 
 using namespace comicpass;
@@ -327,26 +328,26 @@ TEST(Outline, ObjectIdsSeparateTouchingObjects)
     EXPECT_LT(line_at_seam({ { "outline.object_weight", "0" } }), 0.05f);
 }
 
-TEST(Outline, BlenderMasksMatchTheScalarImplementationBitForBit)
+TEST(Outline, BlenderMasksMatchTheScalarReference)
 {
     // The pass runs four pixels at a time over gathered tiles; its masks on
-    // both Blender renders must stay bit-identical to those of the plain
-    // scalar loop it replaced: this test passes unchanged on commit 6746ff1,
-    // the last scalar version. Normals are decoded as half, as the CLI
-    // does. A deliberate change to the outline updates the hashes.
+    // both Blender renders (normals decoded as half, as the CLI does) stay
+    // within float rounding of the plain scalar outline in
+    // tests/reference_outline.cpp, and differ from it nowhere by more.
     struct Case {
         const char* scene;
         Settings sets;
-        uint64_t hash;
     };
     const Case cases[] = {
-        { "shapes", {}, 16276529491168375714ull },
-        { "wide", {}, 13165740146694740390ull },
-        { "wide", { { "outline.distortion", "2" } }, 17435804147620158321ull },
+        { "shapes", {} },
+        { "wide", {} },
+        { "wide", { { "outline.distortion", "2" } } },
+        { "wide", { { "outline.distortion", "3" }, { "outline.distortion_space", "screen" } } },
         { "wide",
           { { "outline.side", "both" }, { "outline.metric", "distance" },
-            { "outline.antialias", "false" } },
-          1942561434414309597ull },
+            { "outline.antialias", "false" } } },
+        { "shapes", { { "outline.kernel", "square" }, { "outline.radius", "3.5" },
+                      { "outline.material_weight", "1" }, { "outline.despeckle", "false" } } },
     };
     for (const Case& c : cases) {
         GBufferFile file = GBufferFile::open(std::string(COMICPASS_TESTDATA "/blender/") + c.scene
@@ -356,14 +357,29 @@ TEST(Outline, BlenderMasksMatchTheScalarImplementationBitForBit)
         for (const auto& [k, v] : c.sets)
             params.set(k, v, "test");
         const Plan plan({ "outline" }, params);
-        const Frame frame = run_plan(plan, decode_for(plan, file, mapping), 2);
-        uint64_t hash = 1469598103934665603ull;  // FNV-1a over the float bits
-        for (float v : frame.mask_pixels(0)) {
-            uint32_t bits;
-            std::memcpy(&bits, &v, sizeof bits);
-            for (int b = 0; b < 4; ++b)
-                hash = (hash ^ ((bits >> (8 * b)) & 0xff)) * 1099511628211ull;
+        const GBuffer gb = decode_for(plan, file, mapping);
+        const Frame frame = run_plan(plan, gb, 2);
+        const std::vector<float> reference = reference_outline_mask(gb, params);
+        ASSERT_EQ(reference.size(), frame.mask_pixels(0).size());
+        float worst = 0;
+        size_t inked = 0;
+        for (size_t i = 0; i < reference.size(); ++i) {
+            worst = std::max(worst, std::abs(reference[i] - frame.mask_pixels(0)[i]));
+            inked += reference[i] > 0.5f;
         }
-        EXPECT_EQ(hash, c.hash) << c.scene << " with " << c.sets.size() << " settings";
+        EXPECT_LE(worst, 1e-5f) << c.scene << " with " << c.sets.size() << " settings";
+        EXPECT_GT(inked, reference.size() / 100) << c.scene << ": the reference draws nothing";
     }
+}
+
+TEST(Outline, PositionsRebuiltFromDepthMatchTheScalarReference)
+{
+    GBuffer gb = render(sphere_scene(1.0f), 90, 70);
+    gb.plane(Role::Position) = RolePlane();
+    ParamSet params(all_param_defs());
+    params.set("outline.distortion", "1.5", "test");
+    const Frame frame = run_plan(Plan({ "outline" }, params), gb, 1);
+    const std::vector<float> reference = reference_outline_mask(gb, params);
+    for (size_t i = 0; i < reference.size(); ++i)
+        ASSERT_NEAR(reference[i], frame.mask_pixels(0)[i], 1e-5f) << "pixel " << i;
 }
