@@ -2,19 +2,19 @@
 // usage: comicpass_score_lines LINES.exr CHANNEL TRUTH.exr [DIAGNOSTIC.png]
 // The diagnostic image shows matched lines white, lines far from any
 // Freestyle pixel red, and Freestyle pixels with no line near blue.
-// Prints precision and recall at 4, 2 and 1 px tolerance (lines > 0.5, Freestyle
-// alpha > 0.25, as in tests/test_outline_quality.cpp).
+// Prints precision and recall at 4, 2 and 1 px tolerance (lines > 0.5,
+// Freestyle alpha > 0.25, as in tests/test_outline_quality.cpp).
 #include <cstdio>
 
 #include <OpenImageIO/imagebuf.h>
 
 #include "synthetic.h"
 
-int
-main(int argc, char** argv)
+int main(int argc, char** argv)
 {
     if (argc != 4 && argc != 5) {
-        std::fprintf(stderr, "usage: %s LINES.exr CHANNEL TRUTH.exr [DIAG.png]\n",
+        std::fprintf(stderr,
+                     "usage: %s LINES.exr CHANNEL TRUTH.exr [DIAG.png]\n",
                      argv[0]);
         return 2;
     }
@@ -22,7 +22,8 @@ main(int argc, char** argv)
     int lc = lines.spec().channelindex(argv[2]);
     int tc = truth.spec().channelindex("ViewLayer.Freestyle.A");
     if (lc < 0 || tc < 0) {
-        std::fprintf(stderr, "missing channel %s or ViewLayer.Freestyle.A\n", argv[2]);
+        std::fprintf(stderr, "missing channel %s or ViewLayer.Freestyle.A\n",
+                     argv[2]);
         return 1;
     }
     const int w = truth.spec().width, h = truth.spec().height;
@@ -34,7 +35,7 @@ main(int argc, char** argv)
         }
     // The 4 px figure is the target's; the tighter ones tell lines that sit
     // on the edge from lines that merely come near it.
-    for (int tol : { 4, 2, 1 }) {
+    for (int tol : {4, 2, 1}) {
         auto s = comicpass::testkit::score_lines(l, t, w, h, tol);
         std::printf("%s%dpx: precision %.4f recall %.4f", tol == 4 ? "" : "  ",
                     tol, s.precision, s.recall);
@@ -45,8 +46,8 @@ main(int argc, char** argv)
             for (int dy = -4; dy <= 4; ++dy)
                 for (int dx = -4; dx <= 4; ++dx) {
                     int xx = x + dx, yy = y + dy;
-                    if (dx * dx + dy * dy <= 16 && xx >= 0 && yy >= 0 && xx < w
-                        && yy < h && m[size_t(yy * w + xx)])
+                    if (dx * dx + dy * dy <= 16 && xx >= 0 && yy >= 0 &&
+                        xx < w && yy < h && m[size_t(yy * w + xx)])
                         return true;
                 }
             return false;
@@ -54,7 +55,7 @@ main(int argc, char** argv)
         OIIO::ImageBuf diag(OIIO::ImageSpec(w, h, 3, OIIO::TypeUInt8));
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) {
-                float c[3] = { 0, 0, 0 };
+                float c[3] = {0, 0, 0};
                 size_t i = size_t(y * w + x);
                 if (l[i]) {
                     bool ok = near(t, x, y);

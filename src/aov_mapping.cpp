@@ -13,8 +13,7 @@ namespace comicpass {
 using OIIO::Strutil::fmt::format;
 namespace Strutil = OIIO::Strutil;
 
-std::vector<std::string>
-layer_names(const std::vector<ChannelInfo>& channels)
+std::vector<std::string> layer_names(const std::vector<ChannelInfo>& channels)
 {
     std::vector<std::string> out;
     for (const ChannelInfo& c : channels)
@@ -26,12 +25,11 @@ layer_names(const std::vector<ChannelInfo>& channels)
 namespace {
 
 // Canonical component order inside a layer.
-int
-component_rank(const std::string& c)
+int component_rank(const std::string& c)
 {
-    static const char* order[] = { "R", "G", "B", "A", "X", "Y", "Z", "W",
-                                   "U", "V", "r", "g", "b", "a", "x", "y",
-                                   "z", "w", "u", "v", "s", "t" };
+    static const char* order[] = {"R", "G", "B", "A", "X", "Y", "Z", "W",
+                                  "U", "V", "r", "g", "b", "a", "x", "y",
+                                  "z", "w", "u", "v", "s", "t"};
     for (int i = 0; i < int(std::size(order)); ++i)
         if (c == order[i])
             return i;
@@ -40,30 +38,27 @@ component_rank(const std::string& c)
 
 // Known component sets, tried in order when a layer has more channels than
 // the role takes (Blender's UV layer is A, U, V).
-const std::vector<std::vector<std::string>>&
-component_sets()
+const std::vector<std::vector<std::string>>& component_sets()
 {
     static const std::vector<std::vector<std::string>> sets = {
-        { "R", "G", "B" }, { "X", "Y", "Z" }, { "U", "V" }, { "r", "g", "b" },
-        { "x", "y", "z" }, { "u", "v" },      { "s", "t" }, { "0", "1", "2" },
-        { "Z" },           { "z" },           { "V" },      { "Y" },
+        {"R", "G", "B"}, {"X", "Y", "Z"}, {"U", "V"}, {"r", "g", "b"},
+        {"x", "y", "z"}, {"u", "v"},      {"s", "t"}, {"0", "1", "2"},
+        {"Z"},           {"z"},           {"V"},      {"Y"},
     };
     return sets;
 }
 
-bool
-layer_matches(const std::string& layer, const std::string& wanted)
+bool layer_matches(const std::string& layer, const std::string& wanted)
 {
     if (wanted.empty())
         return layer.empty();
     if (Strutil::iequals(layer, wanted))
         return true;
     // "<ViewLayer>.<Pass>": the view-layer prefix is free.
-    return layer.size() > wanted.size()
-           && layer[layer.size() - wanted.size() - 1] == '.'
-           && Strutil::iends_with(layer, wanted);
+    return layer.size() > wanted.size() &&
+           layer[layer.size() - wanted.size() - 1] == '.' &&
+           Strutil::iends_with(layer, wanted);
 }
-
 
 // Bind one role from one candidate, or explain why not in `problem`.
 std::optional<RoleBinding>
@@ -74,7 +69,8 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
     // Exact layer names win over view-layer suffix matches.
     const std::string* layer = nullptr;
     for (const std::string& l : layers)
-        if (Strutil::iequals(l, cand.layer) && (l.empty() == cand.layer.empty()))
+        if (Strutil::iequals(l, cand.layer) &&
+            (l.empty() == cand.layer.empty()))
             layer = &l;
     if (!layer)
         for (const std::string& l : layers)
@@ -84,12 +80,12 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
             }
     if (!layer) {
         // One-channel AOVs are often a bare root channel ("Z", "ID").
-        if (role_channel_count(role) == 1 && !cand.layer.empty()
-            && cand.components.empty())
+        if (role_channel_count(role) == 1 && !cand.layer.empty() &&
+            cand.components.empty())
             for (int i = 0; i < int(channels.size()); ++i)
-                if (channels[i].layer.empty()
-                    && channels[i].component == cand.layer)
-                    return RoleBinding { "", { i }, cand.space };
+                if (channels[i].layer.empty() &&
+                    channels[i].component == cand.layer)
+                    return RoleBinding{"", {i}, cand.space};
         return std::nullopt;
     }
 
@@ -133,8 +129,8 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
         binding.channels = in_layer;
         std::stable_sort(binding.channels.begin(), binding.channels.end(),
                          [&](int a, int b) {
-                             return component_rank(channels[a].component)
-                                    < component_rank(channels[b].component);
+                             return component_rank(channels[a].component) <
+                                    component_rank(channels[b].component);
                          });
         return binding;
     }
@@ -159,12 +155,11 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
     return std::nullopt;
 }
 
-}  // namespace
+} // namespace
 
-
-AovMapping
-map_aovs(const std::string& file_name, const std::vector<ChannelInfo>& channels,
-         const MappingOptions& options)
+AovMapping map_aovs(const std::string& file_name,
+                    const std::vector<ChannelInfo>& channels,
+                    const MappingOptions& options)
 {
     const std::vector<std::string> file_layers = layer_names(channels);
     auto map_with = [&](const RendererPreset& preset) {
@@ -193,9 +188,9 @@ map_aovs(const std::string& file_name, const std::vector<ChannelInfo>& channels,
             std::vector<std::string> names;
             for (const RendererPreset& p : renderer_presets())
                 names.push_back(p.name);
-            fail_setting(ErrorKind::Usage, { "renderer", "" },
-                         "unknown renderer '{}'; expected one of: {}", options.renderer,
-                         Strutil::join(names, ", "));
+            fail_setting(ErrorKind::Usage, {"renderer", ""},
+                         "unknown renderer '{}'; expected one of: {}",
+                         options.renderer, Strutil::join(names, ", "));
         }
         mapping = map_with(*preset);
         mapping.auto_detected = false;
@@ -205,8 +200,9 @@ map_aovs(const std::string& file_name, const std::vector<ChannelInfo>& channels,
         int best = -1;
         for (const RendererPreset& preset : renderer_presets()) {
             AovMapping m = map_with(preset);
-            int bound = int(std::count_if(m.roles.begin(), m.roles.end(),
-                                          [](auto& r) { return r.has_value(); }));
+            int bound =
+                int(std::count_if(m.roles.begin(), m.roles.end(),
+                                  [](auto& r) { return r.has_value(); }));
             if (bound > best) {
                 best = bound;
                 mapping = std::move(m);
@@ -216,25 +212,23 @@ map_aovs(const std::string& file_name, const std::vector<ChannelInfo>& channels,
 
     for (const auto& [role, name] : options.overrides) {
         std::string problem;
-        std::optional<RoleBinding> b
-            = bind_candidate(channels, file_layers, role, { name, {} },
-                             problem);
+        std::optional<RoleBinding> b =
+            bind_candidate(channels, file_layers, role, {name, {}}, problem);
         if (!b) {
             // A single full channel name is accepted for one-channel roles.
             for (int i = 0; i < int(channels.size()); ++i)
-                if (channels[i].name == name
-                    && role_channel_count(role) == 1) {
-                    b = RoleBinding { channels[i].layer, { i } };
+                if (channels[i].name == name && role_channel_count(role) == 1) {
+                    b = RoleBinding{channels[i].layer, {i}};
                     break;
                 }
         }
         if (!b)
             fail_setting(ErrorKind::Usage,
-                 { "aov", format("{}={}", role_name(role), name) },
-                 "{}: {}; the file has layers: {}", file_name,
-                 problem.empty() ? format("no layer named '{}'", name)
-                                 : problem,
-                 Strutil::join(file_layers, ", "));
+                         {"aov", format("{}={}", role_name(role), name)},
+                         "{}: {}; the file has layers: {}", file_name,
+                         problem.empty() ? format("no layer named '{}'", name)
+                                         : problem,
+                         Strutil::join(file_layers, ", "));
         b->overridden = true;
         mapping.roles[int(role)] = std::move(b);
         mapping.problems[int(role)].clear();
@@ -242,9 +236,10 @@ map_aovs(const std::string& file_name, const std::vector<ChannelInfo>& channels,
     return mapping;
 }
 
-void
-check_missing_roles(const std::string& file_name, const std::vector<ChannelInfo>& channels,
-                    const AovMapping& mapping, const std::vector<MissingRole>& missing)
+void check_missing_roles(const std::string& file_name,
+                         const std::vector<ChannelInfo>& channels,
+                         const AovMapping& mapping,
+                         const std::vector<MissingRole>& missing)
 {
     std::vector<std::string> lines;
     for (const auto& [role, needed_by] : missing) {
@@ -259,9 +254,9 @@ check_missing_roles(const std::string& file_name, const std::vector<ChannelInfo>
             }
             hint = src->enable_hint;
         }
-        std::string line = format("  {} (needed by {}): looked for {}",
-                                  role_name(role), needed_by,
-                                  Strutil::join(tried, ", "));
+        std::string line =
+            format("  {} (needed by {}): looked for {}", role_name(role),
+                   needed_by, Strutil::join(tried, ", "));
         if (!mapping.problems[int(role)].empty())
             line += "; found " + mapping.problems[int(role)];
         if (!hint.empty())
@@ -284,4 +279,4 @@ check_missing_roles(const std::string& file_name, const std::vector<ChannelInfo>
          Strutil::join(lines, "\n"), Strutil::join(file_layers, ", "));
 }
 
-}  // namespace comicpass
+} // namespace comicpass

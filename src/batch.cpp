@@ -21,8 +21,7 @@ using OIIO::Strutil::fmt::format;
 namespace Filesystem = OIIO::Filesystem;
 namespace Strutil = OIIO::Strutil;
 
-int
-frame_number_from_name(const std::string& path)
+int frame_number_from_name(const std::string& path)
 {
     static const std::regex trailing("([0-9]+)[^0-9/]*$");
     std::smatch m;
@@ -36,18 +35,17 @@ namespace {
 
 // oiiotool's frame tokens: #### (4 digits), @ (1 digit each), %0Nd, with an
 // optional range before them ("render.1-100#.exr").
-const std::regex&
-frame_token()
+const std::regex& frame_token()
 {
-    static const std::regex re("(-?[0-9]+(-[0-9]+)?([xy]-?[0-9]+)?(,[-0-9xy]+)*)?(#+|@+|%0?[0-9]*d)");
+    static const std::regex re(
+        "(-?[0-9]+(-[0-9]+)?([xy]-?[0-9]+)?(,[-0-9xy]+)*)?(#+|@+|%0?[0-9]*d)");
     return re;
 }
 
 // A lone # is four digits, as in oiiotool; a run of several (####, the
 // way Nuke, Houdini and Blender users write it) is one digit per #, not
 // oiiotool's 4 per #, which would pad to 16 digits.
-std::string
-normalise_hashes(const std::string& pattern)
+std::string normalise_hashes(const std::string& pattern)
 {
     static const std::regex run("##+");
     std::string out;
@@ -61,34 +59,38 @@ normalise_hashes(const std::string& pattern)
     return out + pattern.substr(last);
 }
 
-}  // namespace
+} // namespace
 
-bool
-is_sequence_pattern(const std::string& path)
+bool is_sequence_pattern(const std::string& path)
 {
     std::string name = Filesystem::filename(path);
     std::smatch m;
     return std::regex_search(name, m, frame_token());
 }
 
-std::vector<FrameJob>
-expand_sequence(const std::string& input_pattern, const std::string& output_pattern,
-                const std::string& frames, bool clamp, bool keep_missing)
+std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
+                                      const std::string& output_pattern,
+                                      const std::string& frames, bool clamp,
+                                      bool keep_missing)
 {
     std::string in_fmt, in_range, out_fmt, out_range;
-    if (!Filesystem::parse_pattern(normalise_hashes(input_pattern).c_str(), 0, in_fmt, in_range))
-        fail(ErrorKind::Usage, "{}: not a frame-sequence pattern; expected for example "
-                               "render.####.exr or render.%04d.exr",
+    if (!Filesystem::parse_pattern(normalise_hashes(input_pattern).c_str(), 0,
+                                   in_fmt, in_range))
+        fail(ErrorKind::Usage,
+             "{}: not a frame-sequence pattern; expected for example "
+             "render.####.exr or render.%04d.exr",
              input_pattern);
     if (output_pattern == "-")
-        fail_setting(ErrorKind::Usage, { "output", "-" },
-                     "a sequence cannot be written to stdout; give an output pattern such "
+        fail_setting(ErrorKind::Usage, {"output", "-"},
+                     "a sequence cannot be written to stdout; give an output "
+                     "pattern such "
                      "as comic.####.png");
-    if (!is_sequence_pattern(output_pattern)
-        || !Filesystem::parse_pattern(normalise_hashes(output_pattern).c_str(), 0, out_fmt,
-                                      out_range))
-        fail_setting(ErrorKind::Usage, { "output", output_pattern },
-                     "the input is a sequence ({}), so the output needs a frame token too, "
+    if (!is_sequence_pattern(output_pattern) ||
+        !Filesystem::parse_pattern(normalise_hashes(output_pattern).c_str(), 0,
+                                   out_fmt, out_range))
+        fail_setting(ErrorKind::Usage, {"output", output_pattern},
+                     "the input is a sequence ({}), so the output needs a "
+                     "frame token too, "
                      "such as comic.####.png",
                      input_pattern);
 
@@ -96,13 +98,16 @@ expand_sequence(const std::string& input_pattern, const std::string& output_patt
     std::string spec = !frames.empty() ? frames : in_range;
     if (!spec.empty()) {
         if (!Filesystem::enumerate_sequence(spec, numbers))
-            fail_setting(ErrorKind::Usage, { "frames", spec },
-                         "not a frame list; expected forms such as 1-100, 1-100x2, "
-                         "1,5,10-20 or 100-1");
+            fail_setting(
+                ErrorKind::Usage, {"frames", spec},
+                "not a frame list; expected forms such as 1-100, 1-100x2, "
+                "1,5,10-20 or 100-1");
     } else {
         std::vector<std::string> found;
-        if (!Filesystem::scan_for_matching_filenames(in_fmt, numbers, found) || numbers.empty())
-            fail(ErrorKind::Input, "{}: no frames of this sequence exist (looked for {})",
+        if (!Filesystem::scan_for_matching_filenames(in_fmt, numbers, found) ||
+            numbers.empty())
+            fail(ErrorKind::Input,
+                 "{}: no frames of this sequence exist (looked for {})",
                  input_pattern, in_fmt);
     }
     std::vector<std::string> inputs, outputs;
@@ -114,7 +119,7 @@ expand_sequence(const std::string& input_pattern, const std::string& output_patt
     for (size_t i = 0; i < numbers.size(); ++i) {
         if (!Filesystem::exists(inputs[i]))
             missing.push_back(numbers[i]);
-        jobs.push_back({ numbers[i], inputs[i], outputs[i] });
+        jobs.push_back({numbers[i], inputs[i], outputs[i]});
     }
     if (clamp && !missing.empty()) {
         // Drop frames past either end of what exists: a farm chunk such as
@@ -126,43 +131,49 @@ expand_sequence(const std::string& input_pattern, const std::string& output_patt
                 hi = std::max(hi, j.frame);
             }
         jobs.erase(std::remove_if(jobs.begin(), jobs.end(),
-                                  [&](const FrameJob& j) { return j.frame < lo || j.frame > hi; }),
+                                  [&](const FrameJob& j) {
+                                      return j.frame < lo || j.frame > hi;
+                                  }),
                    jobs.end());
         missing.erase(std::remove_if(missing.begin(), missing.end(),
                                      [&](int f) { return f < lo || f > hi; }),
                       missing.end());
         if (jobs.empty())
-            fail(ErrorKind::Input, "{}: none of the requested frames ({}) exist",
-                 input_pattern, spec.empty() ? "all" : spec);
+            fail(ErrorKind::Input,
+                 "{}: none of the requested frames ({}) exist", input_pattern,
+                 spec.empty() ? "all" : spec);
     }
     if (!missing.empty() && !keep_missing) {
         std::vector<std::string> list;
         for (int f : missing)
             list.push_back(std::to_string(f));
-        fail(ErrorKind::Input, "{}: {} of {} requested frames are missing: {} (nothing "
-                               "was rendered; --keep-going renders the others, "
-                               "--frames-clamp drops frames past the ends)",
-             input_pattern, missing.size(), numbers.size(), Strutil::join(list, ", "));
+        fail(ErrorKind::Input,
+             "{}: {} of {} requested frames are missing: {} (nothing "
+             "was rendered; --keep-going renders the others, "
+             "--frames-clamp drops frames past the ends)",
+             input_pattern, missing.size(), numbers.size(),
+             Strutil::join(list, ", "));
     }
     return jobs;
 }
 
-ThreadShare
-share_threads(int threads, int jobs, int frames)
+ThreadShare share_threads(int threads, int jobs, int frames)
 {
-    int total = OIIO::get_int_attribute("threads", int(std::thread::hardware_concurrency()));
+    int total = OIIO::get_int_attribute(
+        "threads", int(std::thread::hardware_concurrency()));
     if (const char* cue = std::getenv("CUE_THREADS"))
         total = std::max(1, std::atoi(cue));
     frames = std::max(1, frames);
     ThreadShare share;
-    share.jobs = std::max(1, std::min(jobs > 0 ? jobs : std::min(frames, std::max(1, total)),
-                                      frames));
-    share.threads_per_frame = threads > 0 ? threads : std::max(1, total / share.jobs);
+    share.jobs = std::max(
+        1, std::min(jobs > 0 ? jobs : std::min(frames, std::max(1, total)),
+                    frames));
+    share.threads_per_frame =
+        threads > 0 ? threads : std::max(1, total / share.jobs);
     return share;
 }
 
-void
-limit_threads(int threads)
+void limit_threads(int threads)
 {
     if (threads > 0) {
         OIIO::attribute("threads", threads);
@@ -170,15 +181,16 @@ limit_threads(int threads)
     }
 }
 
-BatchResult
-run_batch(const RenderSettings& settings, const ColorManagement& color,
-          const std::vector<FrameJob>& jobs, const BatchOptions& options,
-          const BatchObserver& observer)
+BatchResult run_batch(const RenderSettings& settings,
+                      const ColorManagement& color,
+                      const std::vector<FrameJob>& jobs,
+                      const BatchOptions& options,
+                      const BatchObserver& observer)
 {
     BatchResult result;
-    std::mutex mutex;  // guards result and the observer calls
-    std::atomic<size_t> next { 0 };
-    std::atomic<bool> stop { false };
+    std::mutex mutex; // guards result and the observer calls
+    std::atomic<size_t> next{0};
+    std::atomic<bool> stop{false};
     const int total = int(jobs.size());
     int finished = 0;
 
@@ -190,7 +202,8 @@ run_batch(const RenderSettings& settings, const ColorManagement& color,
             if (i >= jobs.size())
                 return;
             const FrameJob& job = jobs[i];
-            if (options.skip_existing && job.output != "-" && Filesystem::exists(job.output)) {
+            if (options.skip_existing && job.output != "-" &&
+                Filesystem::exists(job.output)) {
                 std::lock_guard<std::mutex> lock(mutex);
                 ++result.skipped;
                 ++finished;
@@ -220,8 +233,9 @@ run_batch(const RenderSettings& settings, const ColorManagement& color,
                 ++finished;
                 result.failed_frames.push_back(job.frame);
                 if (observer.frame_failed)
-                    observer.frame_failed(job, format("{}: {}", job.input, e.what()), finished,
-                                          total);
+                    observer.frame_failed(job,
+                                          format("{}: {}", job.input, e.what()),
+                                          finished, total);
                 if (!options.keep_going)
                     stop = true;
             }
@@ -241,5 +255,4 @@ run_batch(const RenderSettings& settings, const ColorManagement& color,
     return result;
 }
 
-
-}  // namespace comicpass
+} // namespace comicpass

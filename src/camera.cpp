@@ -9,48 +9,48 @@
 
 namespace comicpass {
 
-const Imath::M44f*
-header_matrix(const GBuffer& gb, std::initializer_list<const char*> names)
+const Imath::M44f* header_matrix(const GBuffer& gb,
+                                 std::initializer_list<const char*> names)
 {
     for (const char* name : names)
-        if (const OIIO::ParamValue* pv = gb.metadata.find_pv(name, OIIO::TypeMatrix, false))
+        if (const OIIO::ParamValue* pv =
+                gb.metadata.find_pv(name, OIIO::TypeMatrix, false))
             return static_cast<const Imath::M44f*>(pv->data());
     return nullptr;
 }
 
 namespace {
 
-std::optional<CameraCentre>
-from_header(const GBuffer& gb)
+std::optional<CameraCentre> from_header(const GBuffer& gb)
 {
     // OpenEXR's standard attribute (OIIO may lower-case it), then the
     // renderer-specific ones that carry a camera-to-world matrix.
-    for (const char* name : { "worldToCamera", "worldtocamera" }) {
-        const Imath::M44f* w2c = header_matrix(gb, { name });
+    for (const char* name : {"worldToCamera", "worldtocamera"}) {
+        const Imath::M44f* w2c = header_matrix(gb, {name});
         if (!w2c)
             continue;
         Imath::M44f c2w = w2c->inverse();
         Imath::V3f c;
         c2w.multVecMatrix(Imath::V3f(0, 0, 0), c);
-        return CameraCentre { { c.x, c.y, c.z }, std::string("header ") + name, 0 };
+        return CameraCentre{{c.x, c.y, c.z}, std::string("header ") + name, 0};
     }
-    for (const char* name : { "vray/camera/transform", "rs/camera/transform",
-                              "cameraToWorld", "camera_to_world" }) {
-        const OIIO::ParamValue* pv = gb.metadata.find_pv(name, OIIO::TypeMatrix, false);
+    for (const char* name : {"vray/camera/transform", "rs/camera/transform",
+                             "cameraToWorld", "camera_to_world"}) {
+        const OIIO::ParamValue* pv =
+            gb.metadata.find_pv(name, OIIO::TypeMatrix, false);
         if (!pv)
             continue;
         const Imath::M44f& c2w = *static_cast<const Imath::M44f*>(pv->data());
         Imath::V3f c;
         c2w.multVecMatrix(Imath::V3f(0, 0, 0), c);
-        return CameraCentre { { c.x, c.y, c.z }, std::string("header ") + name, 0 };
+        return CameraCentre{{c.x, c.y, c.z}, std::string("header ") + name, 0};
     }
     return std::nullopt;
 }
 
-}  // namespace
+} // namespace
 
-std::optional<CameraCentre>
-fit_camera_centre(const FrameSurvey& survey)
+std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey)
 {
     const GBuffer& frame = survey.header();
     if (!frame.has(Role::Position))
@@ -61,7 +61,8 @@ fit_camera_centre(const FrameSurvey& survey)
     std::vector<Eigen::Vector3d> world;
     std::vector<Eigen::Vector2d> pixel;
     const size_t want = 4000;
-    const size_t samples = FrameSurvey::sample_rows(dw).size() * size_t(dw.width());
+    const size_t samples =
+        FrameSurvey::sample_rows(dw).size() * size_t(dw.width());
     const int step = int(std::max<size_t>(1, samples / want));
     survey.for_each_row([&](const GBuffer& gb, int y) {
         for (int x = dw.xbegin; x < dw.xend; x += step) {
@@ -71,7 +72,7 @@ fit_camera_centre(const FrameSurvey& survey)
             }
             const float* p = gb.at(Role::Position, x, y);
             if (p[0] == 0 && p[1] == 0 && p[2] == 0)
-                continue;  // background in renderers that write no depth
+                continue; // background in renderers that write no depth
             world.emplace_back(p[0], p[1], p[2]);
             pixel.emplace_back(x + 0.5, y + 0.5);
         }
@@ -141,19 +142,18 @@ fit_camera_centre(const FrameSurvey& survey)
         Eigen::Vector3d q = P * world[i].homogeneous();
         err += (q.hnormalized() - pixel[i]).squaredNorm();
     }
-    return CameraCentre { { float(C.x()), float(C.y()), float(C.z()) },
-                          "fit to the position pass",
-                          std::sqrt(err / double(world.size())) };
+    return CameraCentre{{float(C.x()), float(C.y()), float(C.z())},
+                        "fit to the position pass",
+                        std::sqrt(err / double(world.size()))};
 }
 
-std::optional<CameraCentre>
-find_camera_centre(const FrameSurvey& survey)
+std::optional<CameraCentre> find_camera_centre(const FrameSurvey& survey)
 {
     const GBuffer& gb = survey.header();
     if (auto c = from_header(gb))
         return c;
     if (gb.position_space == Space::Camera && gb.has(Role::Position))
-        return CameraCentre { { 0, 0, 0 }, "camera-space passes", 0 };
+        return CameraCentre{{0, 0, 0}, "camera-space passes", 0};
     auto fit = fit_camera_centre(survey);
     // A fit that cannot reproject its own points is not a pinhole camera
     // (an orthographic or panoramic render, or garbage positions).
@@ -162,4 +162,4 @@ find_camera_centre(const FrameSurvey& survey)
     return std::nullopt;
 }
 
-}  // namespace comicpass
+} // namespace comicpass

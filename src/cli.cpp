@@ -29,37 +29,35 @@ namespace Strutil = OIIO::Strutil;
 
 namespace {
 
-void
-on_signal(int sig)
+void on_signal(int sig)
 {
     // Only async-signal-safe calls: unlink and _exit.
     remove_temp_files();
     ::_exit(128 + sig);
 }
 
-std::pair<std::string, std::string>
-split_assignment(const std::string& text, const char* flag)
+std::pair<std::string, std::string> split_assignment(const std::string& text,
+                                                     const char* flag)
 {
     size_t eq = text.find('=');
     if (eq == std::string::npos || eq == 0)
         fail(ErrorKind::Usage, "{} {}: expected KEY=VALUE", flag, text);
-    return { Strutil::strip(text.substr(0, eq)), text.substr(eq + 1) };
+    return {Strutil::strip(text.substr(0, eq)), text.substr(eq + 1)};
 }
 
 // The flag that carries a library setting, as the start of a message:
 // "--passes: ", "--aov albedo=X: ".
-std::string
-flag_prefix(const Setting& setting)
+std::string flag_prefix(const Setting& setting)
 {
     if (setting.empty())
         return "";
     const std::string flag = flag_for_setting(setting.key);
-    return setting.value.empty() ? flag + ": " : flag + " " + setting.value + ": ";
+    return setting.value.empty() ? flag + ": "
+                                 : flag + " " + setting.value + ": ";
 }
 
 // The texts that need no input file; nullopt when none was asked for.
-std::optional<std::string>
-reference_text(const Options& opt)
+std::optional<std::string> reference_text(const Options& opt)
 {
     if (opt.version)
         return version_text();
@@ -76,8 +74,7 @@ reference_text(const Options& opt)
     return std::nullopt;
 }
 
-Role
-role_option(const std::string& text, const char* flag, bool colour_only)
+Role role_option(const std::string& text, const char* flag, bool colour_only)
 {
     std::optional<Role> role = role_from_name(text);
     if (role && (!colour_only || role_is_color(*role)))
@@ -87,15 +84,15 @@ role_option(const std::string& text, const char* flag, bool colour_only)
         if (!colour_only || role_is_color(r))
             expected.push_back(r);
     if (colour_only)
-        fail(ErrorKind::Usage, "{}: '{}' is not a colour role (data passes are never colour "
-                               "converted); expected one of: {}",
+        fail(ErrorKind::Usage,
+             "{}: '{}' is not a colour role (data passes are never colour "
+             "converted); expected one of: {}",
              flag, text, role_list(expected));
-    fail(ErrorKind::Usage, "{}: unknown role '{}'; expected one of: {}", flag, text,
-         role_list(expected));
+    fail(ErrorKind::Usage, "{}: unknown role '{}'; expected one of: {}", flag,
+         text, role_list(expected));
 }
 
-ColorOptions
-color_options(const Options& opt)
+ColorOptions color_options(const Options& opt)
 {
     ColorOptions c;
     c.config_path = opt.ocio_config;
@@ -115,8 +112,7 @@ color_options(const Options& opt)
 
 // Parameters: defaults, then looks in order, then --set in order; the pass
 // list: the default, a look's, or --passes.
-ParamSet
-parameters(const Options& opt, std::vector<std::string>& passes)
+ParamSet parameters(const Options& opt, std::vector<std::string>& passes)
 {
     ParamSet params(all_param_defs());
     passes = Plan::default_passes();
@@ -131,20 +127,20 @@ parameters(const Options& opt, std::vector<std::string>& passes)
     return params;
 }
 
-MappingOptions
-mapping_options(const Options& opt)
+MappingOptions mapping_options(const Options& opt)
 {
     MappingOptions m;
     m.renderer = opt.renderer;
     for (const std::string& a : opt.aovs) {
         auto [role, layer] = split_assignment(a, "--aov");
-        m.overrides.emplace_back(role_option(role, ("--aov " + a).c_str(), false), layer);
+        m.overrides.emplace_back(
+            role_option(role, ("--aov " + a).c_str(), false), layer);
     }
     return m;
 }
 
-RenderSettings
-render_settings(const Options& opt, const Plan& plan, const WarningSink& warnings)
+RenderSettings render_settings(const Options& opt, const Plan& plan,
+                               const WarningSink& warnings)
 {
     RenderSettings settings;
     settings.plan = &plan;
@@ -153,7 +149,8 @@ render_settings(const Options& opt, const Plan& plan, const WarningSink& warning
     settings.max_pixels = opt.max_pixels;
     settings.strips = strip_mode_from_name(opt.strips);
     settings.strip_rows = opt.strip_rows;
-    settings.output.data_type = opt.data_type == "float" ? OIIO::TypeFloat : OIIO::TypeHalf;
+    settings.output.data_type =
+        opt.data_type == "float" ? OIIO::TypeFloat : OIIO::TypeHalf;
     settings.output.compression = opt.compression;
     settings.output.keep_layers = opt.keep_layers;
     settings.output.masks = opt.masks;
@@ -161,27 +158,27 @@ render_settings(const Options& opt, const Plan& plan, const WarningSink& warning
 }
 
 // The frames to render, every output checked before any pixel is decoded.
-std::vector<FrameJob>
-frame_jobs(const Options& opt, bool sequence, const OutputOptions& output)
+std::vector<FrameJob> frame_jobs(const Options& opt, bool sequence,
+                                 const OutputOptions& output)
 {
     std::vector<FrameJob> jobs;
     if (sequence) {
-        jobs = expand_sequence(opt.input, opt.output, opt.frames, opt.frames_clamp,
-                               opt.keep_going);
+        jobs = expand_sequence(opt.input, opt.output, opt.frames,
+                               opt.frames_clamp, opt.keep_going);
     } else {
-        const int frame = opt.frame >= 0      ? opt.frame
-                          : opt.input == "-" ? 1
-                                             : frame_number_from_name(opt.input);
-        jobs.push_back({ frame, opt.input, opt.output });
+        const int frame = opt.frame >= 0 ? opt.frame
+                          : opt.input == "-"
+                              ? 1
+                              : frame_number_from_name(opt.input);
+        jobs.push_back({frame, opt.input, opt.output});
     }
     for (const FrameJob& job : jobs)
         check_output_path(job.output, job.input, output);
     return jobs;
 }
 
-int
-render_single(const Options& opt, const RenderSettings& settings, const ColorManagement& color,
-              const FrameJob& job)
+int render_single(const Options& opt, const RenderSettings& settings,
+                  const ColorManagement& color, const FrameJob& job)
 {
     const FrameReport report = render_frame(settings, color, job);
     if (opt.quiet || job.output == "-")
@@ -194,7 +191,8 @@ render_single(const Options& opt, const RenderSettings& settings, const ColorMan
     std::cerr << format(" in {:.3f} s ({})\n", report.seconds,
                         report.strips ? "streamed in strips" : "whole frame")
               << format("comicpass:   decode   {:.3f} s (wall)\n"
-                        "comicpass:   write    {:.3f} s (wall, waiting for the writer)\n",
+                        "comicpass:   write    {:.3f} s (wall, waiting for the "
+                        "writer)\n",
                         report.decode_seconds, report.write_wait_seconds);
     for (const auto& [pass, secs] : report.pass_seconds)
         std::cerr << format("comicpass:   {:<8} {:.3f} s ({})\n", pass, secs,
@@ -202,45 +200,47 @@ render_single(const Options& opt, const RenderSettings& settings, const ColorMan
     return 0;
 }
 
-int
-render_sequence(const Options& opt, const RenderSettings& settings,
-                const ColorManagement& color, const std::vector<FrameJob>& jobs, int parallel)
+int render_sequence(const Options& opt, const RenderSettings& settings,
+                    const ColorManagement& color,
+                    const std::vector<FrameJob>& jobs, int parallel)
 {
     const int nframes = int(jobs.size());
     Progress progress(nframes, opt.quiet, opt.verbose);
     BatchObserver observer;
-    observer.frame_done = [&](const FrameJob& job, const FrameReport& r, int n, int) {
-        progress.done(job, r, n);
+    observer.frame_done = [&](const FrameJob& job, const FrameReport& r, int n,
+                              int) { progress.done(job, r, n); };
+    observer.frame_skipped = [&](const FrameJob& job, int n, int) {
+        progress.skipped(job, n);
     };
-    observer.frame_skipped = [&](const FrameJob& job, int n, int) { progress.skipped(job, n); };
-    observer.frame_failed = [&](const FrameJob& job, const std::string& error, int n, int) {
-        progress.failed(job, error, n);
-    };
+    observer.frame_failed = [&](const FrameJob& job, const std::string& error,
+                                int n, int) { progress.failed(job, error, n); };
     BatchOptions batch;
     batch.jobs = parallel;
     batch.keep_going = opt.keep_going;
     batch.skip_existing = opt.skip_existing;
-    const BatchResult result = run_batch(settings, color, jobs, batch, observer);
+    const BatchResult result =
+        run_batch(settings, color, jobs, batch, observer);
     progress.finish();
-    std::string summary = format("comicpass: {} frame{}: {} done, {} skipped, {} failed",
-                                 nframes, nframes == 1 ? "" : "s", result.done,
-                                 result.skipped, result.failed);
+    std::string summary = format(
+        "comicpass: {} frame{}: {} done, {} skipped, {} failed", nframes,
+        nframes == 1 ? "" : "s", result.done, result.skipped, result.failed);
     if (result.failed) {
         std::vector<std::string> list;
         for (int f : result.failed_frames)
             list.push_back(std::to_string(f));
         summary += " (frames " + Strutil::join(list, ", ") + ")";
     }
-    const int not_started = nframes - result.done - result.skipped - result.failed;
+    const int not_started =
+        nframes - result.done - result.skipped - result.failed;
     if (not_started > 0)
-        summary += format(", {} not started after the first failure", not_started);
+        summary +=
+            format(", {} not started after the first failure", not_started);
     if (!opt.quiet || result.failed)
         std::cerr << summary << "\n";
     return result.failed ? 1 : 0;
 }
 
-int
-run(const Options& opt)
+int run(const Options& opt)
 {
     if (std::optional<std::string> text = reference_text(opt)) {
         std::cout << *text;
@@ -257,45 +257,50 @@ run(const Options& opt)
     const ParamSet params = parameters(opt, passes);
     const Plan plan(passes, params);
     if (opt.input.empty())
-        fail(ErrorKind::Usage, "no INPUT given; expected an EXR file or - for stdin (see "
-                               "--help)");
+        fail(ErrorKind::Usage,
+             "no INPUT given; expected an EXR file or - for stdin (see "
+             "--help)");
     if (opt.list_aovs) {
         GBufferFile file = GBufferFile::open(opt.input, opt.max_pixels);
         std::cout << aovs_text(file, file.map_aovs(mapping_options(opt)));
         return 0;
     }
     if (opt.output.empty())
-        fail(ErrorKind::Usage, "no output given; expected -o FILE (.exr, .png, .jpg, .tif) "
-                               "or -o - for stdout");
+        fail(ErrorKind::Usage,
+             "no output given; expected -o FILE (.exr, .png, .jpg, .tif) "
+             "or -o - for stdout");
     // Each distinct fallback once, however many frames report it.
     const WarningList warnings([quiet = opt.quiet](const std::string& line) {
         if (!quiet)
             std::cerr << "comicpass: warning: " << line << "\n";
     });
     RenderSettings settings = render_settings(opt, plan, warnings);
-    const bool sequence
-        = opt.input != "-" && (is_sequence_pattern(opt.input) || !opt.frames.empty());
-    const std::vector<FrameJob> jobs = frame_jobs(opt, sequence, settings.output);
-    const ThreadShare share = share_threads(opt.threads, opt.jobs, int(jobs.size()));
+    const bool sequence = opt.input != "-" && (is_sequence_pattern(opt.input) ||
+                                               !opt.frames.empty());
+    const std::vector<FrameJob> jobs =
+        frame_jobs(opt, sequence, settings.output);
+    const ThreadShare share =
+        share_threads(opt.threads, opt.jobs, int(jobs.size()));
     settings.threads = share.threads_per_frame;
     if (!sequence)
         return render_single(opt, settings, color, jobs[0]);
     return render_sequence(opt, settings, color, jobs, share.jobs);
 }
 
-}  // namespace
+} // namespace
 
-int
-run_cli(int argc, char** argv)
+int run_cli(int argc, char** argv)
 {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
     Options opt;
-    CLI::App app { "comicpass: comic-book frames from multi-layer EXR G-buffers", "comicpass" };
+    CLI::App app{"comicpass: comic-book frames from multi-layer EXR G-buffers",
+                 "comicpass"};
     add_options(app, opt);
-    app.footer("Passes:\n" + passes_text() + "\nParameters:\n" + params_text()
-               + "\nExit codes: 0 success, 1 input/processing/output error, 2 usage error.");
+    app.footer("Passes:\n" + passes_text() + "\nParameters:\n" + params_text() +
+               "\nExit codes: 0 success, 1 input/processing/output error, 2 "
+               "usage error.");
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -310,7 +315,8 @@ run_cli(int argc, char** argv)
         limit_threads(opt.threads);
         return run(opt);
     } catch (const Error& e) {
-        std::cerr << "comicpass: " << flag_prefix(e.setting()) << e.what() << "\n";
+        std::cerr << "comicpass: " << flag_prefix(e.setting()) << e.what()
+                  << "\n";
         return e.exit_code();
     } catch (const std::bad_alloc&) {
         std::cerr << "comicpass: out of memory\n";
@@ -321,4 +327,4 @@ run_cli(int argc, char** argv)
     }
 }
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -7,4 +7,4 @@ namespace comicpass {
 /// place that prints errors or chooses exit codes.
 int run_cli(int argc, char** argv);
 
-}  // namespace comicpass
+} // namespace comicpass

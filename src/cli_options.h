@@ -55,15 +55,18 @@ struct Options {
 /// One option: its flags, the name of its value ("" for a flag), its one
 /// description, the Options member it sets and the values it accepts.
 struct OptionDef {
-    using Target = std::variant<std::string Options::*, std::vector<std::string> Options::*,
-                                int Options::*, size_t Options::*, bool Options::*>;
-    std::string flags;  ///< "-o,--output"; "" for the positional input
-    std::string value;  ///< "FILE", or "" for a flag
+    using Target =
+        std::variant<std::string Options::*,
+                     std::vector<std::string> Options::*, int Options::*,
+                     size_t Options::*, bool Options::*>;
+    std::string flags; ///< "-o,--output"; "" for the positional input
+    std::string value; ///< "FILE", or "" for a flag
     std::string doc;
     Target target;
-    std::vector<std::string> choices = {};  ///< accepted values, when a closed set
-    int min = 0, max = 0;                   ///< accepted range of an int, when max > min
-    bool hidden = false;                    ///< for tools, not in --help or the man page
+    std::vector<std::string> choices =
+        {};               ///< accepted values, when a closed set
+    int min = 0, max = 0; ///< accepted range of an int, when max > min
+    bool hidden = false;  ///< for tools, not in --help or the man page
 };
 
 /// Every option, in the order --help and the man page list them.
@@ -79,4 +82,4 @@ std::string man_options();
 /// "output" is "-o").
 std::string flag_for_setting(const std::string& key);
 
-}  // namespace comicpass
+} // namespace comicpass

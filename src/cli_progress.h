@@ -17,11 +17,9 @@ namespace comicpass {
 class Progress {
 public:
     Progress(int total, bool quiet, bool verbose)
-        : m_total(total)
-        , m_quiet(quiet)
-        , m_verbose(verbose)
-        , m_tty(::isatty(STDERR_FILENO))
-        , m_start(std::chrono::steady_clock::now())
+        : m_total(total), m_quiet(quiet), m_verbose(verbose),
+          m_tty(::isatty(STDERR_FILENO)),
+          m_start(std::chrono::steady_clock::now())
     {
     }
     void done(const FrameJob& job, const FrameReport& r, int n)
@@ -30,8 +28,9 @@ public:
             return;
         if (m_tty && !m_verbose)
             return bar(n);
-        std::string line = OIIO::Strutil::fmt::format("comicpass: [{}/{}] frame {}: wrote {} ({:.2f} s)", n,
-                                  m_total, job.frame, job.output, r.seconds);
+        std::string line = OIIO::Strutil::fmt::format(
+            "comicpass: [{}/{}] frame {}: wrote {} ({:.2f} s)", n, m_total,
+            job.frame, job.output, r.seconds);
         if (m_verbose)
             for (const auto& [pass, secs] : r.pass_seconds)
                 line += OIIO::Strutil::fmt::format(" {} {:.3f}s", pass, secs);
@@ -43,8 +42,9 @@ public:
             return;
         if (m_tty && !m_verbose)
             return bar(n);
-        print(OIIO::Strutil::fmt::format("comicpass: [{}/{}] frame {}: {} exists, skipped", n, m_total, job.frame,
-                     job.output));
+        print(OIIO::Strutil::fmt::format(
+            "comicpass: [{}/{}] frame {}: {} exists, skipped", n, m_total,
+            job.frame, job.output));
     }
     void failed(const FrameJob&, const std::string& error, int n)
     {
@@ -69,14 +69,19 @@ private:
     }
     void bar(int n)
     {
-        double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - m_start).count();
+        double secs = std::chrono::duration<double>(
+                          std::chrono::steady_clock::now() - m_start)
+                          .count();
         double fps = secs > 0 ? n / secs : 0;
         int eta = fps > 0 ? int((m_total - n) / fps + 0.5) : 0;
         const int width = 30;
         int fill = m_total ? width * n / m_total : width;
-        std::cerr << OIIO::Strutil::fmt::format("\rcomicpass: [{}{}] {}/{} frames  {:.2f} fps  ETA {}:{:02d}",
-                            std::string(size_t(fill), '='), std::string(size_t(width - fill), ' '),
-                            n, m_total, fps, eta / 60, eta % 60)
+        std::cerr << OIIO::Strutil::fmt::format(
+                         "\rcomicpass: [{}{}] {}/{} frames  {:.2f} fps  ETA "
+                         "{}:{:02d}",
+                         std::string(size_t(fill), '='),
+                         std::string(size_t(width - fill), ' '), n, m_total,
+                         fps, eta / 60, eta % 60)
                   << std::flush;
         m_drawn = true;
     }
@@ -85,4 +90,4 @@ private:
     std::chrono::steady_clock::time_point m_start;
 };
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -18,15 +18,13 @@ namespace comicpass {
 using OIIO::Strutil::fmt::format;
 namespace Strutil = OIIO::Strutil;
 
-std::string
-roff_escape(std::string text)
+std::string roff_escape(std::string text)
 {
     text = Strutil::replace(text, "\\", "\\e", true);
     return Strutil::replace(text, "-", "\\-", true);
 }
 
-std::string
-version_text()
+std::string version_text()
 {
     return format("comicpass {}\n  OpenImageIO {}\n  OpenEXR {}\n  "
                   "OpenColorIO {}\n",
@@ -35,8 +33,7 @@ version_text()
 }
 
 // One row per parameter, from the one table.
-std::string
-params_text()
+std::string params_text()
 {
     const auto& defs = all_param_defs();
     size_t wk = 3, wt = 4, wd = 7, wr = 5;
@@ -56,21 +53,20 @@ params_text()
 }
 
 // The README's parameter reference, generated from the same table.
-std::string
-params_markdown()
+std::string params_markdown()
 {
     std::string out = "| parameter | type | default | range | description |\n"
                       "| --- | --- | --- | --- | --- |\n";
     for (const ParamDef& d : all_param_defs())
-        out += format("| `{}` | {} | `{}` | {} | {} |\n", d.key, d.type_name(),
-                      d.format(d.default_value),
-                      Strutil::replace(d.range_text(), "|", "\\|", true), d.doc);
+        out +=
+            format("| `{}` | {} | `{}` | {} | {} |\n", d.key, d.type_name(),
+                   d.format(d.default_value),
+                   Strutil::replace(d.range_text(), "|", "\\|", true), d.doc);
     return out;
 }
 
 // Every renderer preset: the AOVs looked for, their spaces, how to enable.
-std::string
-renderers_text()
+std::string renderers_text()
 {
     std::string out;
     for (const RendererPreset& p : renderer_presets()) {
@@ -85,15 +81,15 @@ renderers_text()
                     n += format(" ({} space)", space_name(c.space));
                 names.push_back(n);
             }
-            out += format("  {:<15} {}\n  {:<15} to fix: {}\n", role_name(src.role),
-                          Strutil::join(names, ", "), "", src.enable_hint);
+            out += format("  {:<15} {}\n  {:<15} to fix: {}\n",
+                          role_name(src.role), Strutil::join(names, ", "), "",
+                          src.enable_hint);
         }
     }
     return out;
 }
 
-std::string
-passes_text()
+std::string passes_text()
 {
     std::string out;
     for (const PassInfo& p : pass_registry())
@@ -101,14 +97,13 @@ passes_text()
     return out;
 }
 
-std::string
-aovs_text(const GBufferFile& file, const AovMapping& mapping)
+std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
 {
     std::string out = format("file: {}\n", file.name());
-    out += format("renderer: {} ({}) - {}\n", mapping.preset->name,
-                  mapping.auto_detected ? "auto-detected"
-                                        : "forced by --renderer",
-                  mapping.preset->description);
+    out +=
+        format("renderer: {} ({}) - {}\n", mapping.preset->name,
+               mapping.auto_detected ? "auto-detected" : "forced by --renderer",
+               mapping.preset->description);
     out += "roles:\n";
     for (Role role : all_roles()) {
         const auto& b = mapping[role];
@@ -137,16 +132,14 @@ aovs_text(const GBufferFile& file, const AovMapping& mapping)
                 comps.push_back(c.component);
                 type = c.format.c_str();
             }
-        out += format("  {:<28} {}  ({})\n",
-                      layer.empty() ? "<root>" : layer,
+        out += format("  {:<28} {}  ({})\n", layer.empty() ? "<root>" : layer,
                       Strutil::join(comps, ", "), type);
     }
     return out;
 }
 
 // The man page, generated from the same tables as --help.
-std::string
-man_text()
+std::string man_text()
 {
     std::string out;
     const auto esc = roff_escape;
@@ -172,13 +165,13 @@ man_text()
     out += ".SH PARAMETERS\nSet with \\fB\\-\\-set KEY=VALUE\\fR or in a look "
            "file.\n";
     for (const ParamDef& d : all_param_defs())
-        out += format(".TP\n.B {}\n({}, default {}, range {}) {}\n",
-                      esc(d.key), d.type_name(), esc(d.format(d.default_value)),
+        out += format(".TP\n.B {}\n({}, default {}, range {}) {}\n", esc(d.key),
+                      d.type_name(), esc(d.format(d.default_value)),
                       esc(d.range_text()), esc(d.doc));
-    out += ".SH LOOKS\nBuilt-in looks: "
-           + esc(Strutil::join(builtin_look_names(), ", "))
-           + ". A look file is TOML whose keys are parameter keys, "
-             "for example:\n.PP\n.nf\n[outline]\nradius = 2\n.fi\n";
+    out += ".SH LOOKS\nBuilt-in looks: " +
+           esc(Strutil::join(builtin_look_names(), ", ")) +
+           ". A look file is TOML whose keys are parameter keys, "
+           "for example:\n.PP\n.nf\n[outline]\nradius = 2\n.fi\n";
     out += ".SH EXIT STATUS\n.TP\n0\nSuccess.\n.TP\n1\nInput, processing or "
            "output error.\n.TP\n2\nUsage error: bad option, parameter, "
            "look or name.\n.TP\n130, 143\nInterrupted by SIGINT or SIGTERM.\n";
@@ -189,19 +182,22 @@ man_text()
            "# One frame to PNG.\n"
            "comicpass render.0042.exr \\-o comic.0042.png\n"
            "# A sequence to EXR with masks.\n"
-           "comicpass render.####.exr \\-\\-frames 1\\-240 \\-\\-masks \\-o comic.####.exr\n"
+           "comicpass render.####.exr \\-\\-frames 1\\-240 \\-\\-masks \\-o "
+           "comic.####.exr\n"
            "# In a pipe.\n"
            "comicpass \\- \\-o \\- < render.exr > comic.exr\n"
            "# With a studio OCIO config.\n"
-           "OCIO=/studio/config.ocio comicpass render.exr \\-\\-display sRGB \\-\\-view Filmic \\-o comic.png\n"
+           "OCIO=/studio/config.ocio comicpass render.exr \\-\\-display sRGB "
+           "\\-\\-view Filmic \\-o comic.png\n"
            "# With a look file.\n"
            "comicpass render.exr \\-\\-look mylook.toml \\-o comic.png\n"
            "# Overriding an AOV name.\n"
-           "comicpass render.exr \\-\\-aov albedo=ViewLayer.Combined \\-o comic.png\n"
+           "comicpass render.exr \\-\\-aov albedo=ViewLayer.Combined \\-o "
+           "comic.png\n"
            "# What the file holds.\n"
            "comicpass \\-\\-list\\-aovs render.exr\n.fi\n";
     out += ".SH SEE ALSO\n.BR oiiotool (1),\n.BR exrheader (1)\n";
     return out;
 }
 
-}  // namespace comicpass
+} // namespace comicpass

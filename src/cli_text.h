@@ -24,4 +24,4 @@ std::string man_text();
 /// Text made safe for roff.
 std::string roff_escape(std::string text);
 
-}  // namespace comicpass
+} // namespace comicpass

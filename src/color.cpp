@@ -20,11 +20,7 @@ namespace Strutil = OIIO::Strutil;
 
 extern const char* const default_ocio_config;
 
-const char*
-embedded_ocio_config()
-{
-    return default_ocio_config;
-}
+const char* embedded_ocio_config() { return default_ocio_config; }
 
 // The OpenColorIO objects of a run: the config and every processor, built
 // once; input processors by source space, created on first use (guarded:
@@ -35,38 +31,38 @@ struct ColorManagement::Ocio {
     std::map<std::string, OCIO::ConstCPUProcessorRcPtr> inputs;
     std::mutex mutex;
 
-    OCIO::ConstCPUProcessorRcPtr processor(const std::string& from, const std::string& to) const;
+    OCIO::ConstCPUProcessorRcPtr processor(const std::string& from,
+                                           const std::string& to) const;
 };
 
 namespace {
 
-std::vector<std::string>
-colorspace_names(const OCIO::ConstConfigRcPtr& config)
+std::vector<std::string> colorspace_names(const OCIO::ConstConfigRcPtr& config)
 {
     std::vector<std::string> names;
-    for (int i = 0; i < config->getNumColorSpaces(OCIO::SEARCH_REFERENCE_SPACE_ALL,
-                                                  OCIO::COLORSPACE_ALL);
+    for (int i = 0;
+         i < config->getNumColorSpaces(OCIO::SEARCH_REFERENCE_SPACE_ALL,
+                                       OCIO::COLORSPACE_ALL);
          ++i)
-        names.push_back(config->getColorSpaceNameByIndex(OCIO::SEARCH_REFERENCE_SPACE_ALL,
-                                                         OCIO::COLORSPACE_ALL, i));
+        names.push_back(config->getColorSpaceNameByIndex(
+            OCIO::SEARCH_REFERENCE_SPACE_ALL, OCIO::COLORSPACE_ALL, i));
     return names;
 }
 
 // A colour space name or role, resolved to the canonical name; usage error
 // listing the valid names otherwise.
-std::string
-resolve_space(const OCIO::ConstConfigRcPtr& config, const std::string& name,
-              const Setting& setting)
+std::string resolve_space(const OCIO::ConstConfigRcPtr& config,
+                          const std::string& name, const Setting& setting)
 {
     if (OCIO::ConstColorSpaceRcPtr cs = config->getColorSpace(name.c_str()))
         return cs->getName();
-    fail_setting(ErrorKind::Usage, setting,
-                 "no such colour space or role in the OCIO config; expected one of: {}",
-                 Strutil::join(colorspace_names(config), ", "));
+    fail_setting(
+        ErrorKind::Usage, setting,
+        "no such colour space or role in the OCIO config; expected one of: {}",
+        Strutil::join(colorspace_names(config), ", "));
 }
 
-std::string
-role_space(const OCIO::ConstConfigRcPtr& config, const char* role)
+std::string role_space(const OCIO::ConstConfigRcPtr& config, const char* role)
 {
     if (!config->hasRole(role))
         return "";
@@ -74,9 +70,8 @@ role_space(const OCIO::ConstConfigRcPtr& config, const char* role)
     return cs ? cs->getName() : "";
 }
 
-void
-apply(const OCIO::ConstCPUProcessorRcPtr& proc, float* pixels, int width,
-      int height, int channels, int threads)
+void apply(const OCIO::ConstCPUProcessorRcPtr& proc, float* pixels, int width,
+           int height, int channels, int threads)
 {
     if (!proc || proc->isNoOp())
         return;
@@ -86,14 +81,15 @@ apply(const OCIO::ConstCPUProcessorRcPtr& proc, float* pixels, int width,
         0, (height + rows - 1) / rows,
         [&](int64_t s) {
             int y0 = int(s) * rows, n = std::min(rows, height - y0);
-            OCIO::PackedImageDesc desc(pixels + size_t(y0) * size_t(width) * size_t(channels),
+            OCIO::PackedImageDesc desc(pixels + size_t(y0) * size_t(width) *
+                                                    size_t(channels),
                                        width, n, channels);
             proc->apply(desc);
         },
         OIIO::paropt(threads, OIIO::paropt::SplitDir::Y, 1));
 }
 
-}  // namespace
+} // namespace
 
 ColorManagement::ColorManagement(const ColorOptions& options)
     : m_input_overrides(options.input_spaces), m_ocio(std::make_shared<Ocio>())
@@ -101,7 +97,8 @@ ColorManagement::ColorManagement(const ColorOptions& options)
     try {
         const char* env = std::getenv("OCIO");
         if (!options.config_path.empty()) {
-            m_ocio->config = OCIO::Config::CreateFromFile(options.config_path.c_str());
+            m_ocio->config =
+                OCIO::Config::CreateFromFile(options.config_path.c_str());
             m_source = format("{} (from --ocio-config)", options.config_path);
         } else if (env && *env) {
             m_ocio->config = OCIO::Config::CreateFromEnv();
@@ -109,36 +106,39 @@ ColorManagement::ColorManagement(const ColorOptions& options)
         } else {
             std::istringstream yaml(default_ocio_config);
             m_ocio->config = OCIO::Config::CreateFromStream(yaml);
-            m_source = "the embedded comicpass default config (no --ocio-config, "
-                       "$OCIO unset)";
+            m_source =
+                "the embedded comicpass default config (no --ocio-config, "
+                "$OCIO unset)";
         }
         m_ocio->config->validate();
     } catch (const OCIO::Exception& e) {
         if (!options.config_path.empty())
-            fail_setting(ErrorKind::Usage, { "ocio_config", options.config_path },
+            fail_setting(ErrorKind::Usage, {"ocio_config", options.config_path},
                          "not a usable OpenColorIO config: {}", e.what());
-        fail(ErrorKind::Usage, "$OCIO: not a usable OpenColorIO config: {}", e.what());
+        fail(ErrorKind::Usage, "$OCIO: not a usable OpenColorIO config: {}",
+             e.what());
     }
 
     m_working = options.working_space.empty()
                     ? role_space(m_ocio->config, OCIO::ROLE_SCENE_LINEAR)
                     : resolve_space(m_ocio->config, options.working_space,
-                                    { "working_space", options.working_space });
+                                    {"working_space", options.working_space});
     if (m_working.empty())
-        fail(ErrorKind::Usage, "{}: the config has no scene_linear role; give "
-                               "--working-space, one of: {}",
+        fail(ErrorKind::Usage,
+             "{}: the config has no scene_linear role; give "
+             "--working-space, one of: {}",
              m_source, Strutil::join(colorspace_names(m_ocio->config), ", "));
     for (const auto& [role, name] : m_input_overrides)
         resolve_space(m_ocio->config, name,
-                      { "colorspace", format("{}={}", role_name(role), name) });
+                      {"colorspace", format("{}={}", role_name(role), name)});
 
     // Colours typed by artists are display-referred sRGB unless told.
     if (!options.param_space.empty())
         m_param = resolve_space(m_ocio->config, options.param_space,
-                                { "param_colorspace", options.param_space });
+                                {"param_colorspace", options.param_space});
     else {
         m_param = role_space(m_ocio->config, OCIO::ROLE_COLOR_PICKING);
-        for (const char* guess : { "sRGB - Texture", "sRGB", "srgb_tx" })
+        for (const char* guess : {"sRGB - Texture", "sRGB", "srgb_tx"})
             if (m_param.empty() && m_ocio->config->getColorSpace(guess))
                 m_param = m_ocio->config->getColorSpace(guess)->getName();
         if (m_param.empty())
@@ -147,35 +147,40 @@ ColorManagement::ColorManagement(const ColorOptions& options)
     m_output = options.output_space.empty()
                    ? m_working
                    : resolve_space(m_ocio->config, options.output_space,
-                                   { "output_space", options.output_space });
+                                   {"output_space", options.output_space});
 
     // Display and view, checked against the config's lists.
     std::vector<std::string> displays;
     for (int i = 0; i < m_ocio->config->getNumDisplays(); ++i)
         displays.push_back(m_ocio->config->getDisplay(i));
-    m_display = options.display.empty() ? m_ocio->config->getDefaultDisplay() : options.display;
-    if (std::find(displays.begin(), displays.end(), m_display) == displays.end())
-        fail_setting(ErrorKind::Usage, { "display", m_display },
+    m_display = options.display.empty() ? m_ocio->config->getDefaultDisplay()
+                                        : options.display;
+    if (std::find(displays.begin(), displays.end(), m_display) ==
+        displays.end())
+        fail_setting(ErrorKind::Usage, {"display", m_display},
                      "no such display in the OCIO config; expected one of: {}",
                      Strutil::join(displays, ", "));
     std::vector<std::string> views;
     for (int i = 0; i < m_ocio->config->getNumViews(m_display.c_str()); ++i)
         views.push_back(m_ocio->config->getView(m_display.c_str(), i));
-    m_view = options.view.empty() ? m_ocio->config->getDefaultView(m_display.c_str()) : options.view;
+    m_view = options.view.empty()
+                 ? m_ocio->config->getDefaultView(m_display.c_str())
+                 : options.view;
     if (std::find(views.begin(), views.end(), m_view) == views.end())
-        fail_setting(ErrorKind::Usage, { "view", m_view },
-                     "no such view for display '{}'; expected one of: {}", m_display,
-                     Strutil::join(views, ", "));
+        fail_setting(ErrorKind::Usage, {"view", m_view},
+                     "no such view for display '{}'; expected one of: {}",
+                     m_display, Strutil::join(views, ", "));
     if (!options.look.empty()) {
         for (const std::string& l : Strutil::splits(options.look, ","))
             if (!m_ocio->config->getLook(Strutil::strip(l).c_str())) {
                 std::vector<std::string> looks;
                 for (int i = 0; i < m_ocio->config->getNumLooks(); ++i)
                     looks.push_back(m_ocio->config->getLookNameByIndex(i));
-                fail_setting(ErrorKind::Usage, { "ocio_look", l },
-                             "no such look in the OCIO config; expected one of: {}",
-                             looks.empty() ? "(the config has no looks)"
-                                           : Strutil::join(looks, ", "));
+                fail_setting(
+                    ErrorKind::Usage, {"ocio_look", l},
+                    "no such look in the OCIO config; expected one of: {}",
+                    looks.empty() ? "(the config has no looks)"
+                                  : Strutil::join(looks, ", "));
             }
         m_look = options.look;
     }
@@ -185,7 +190,8 @@ ColorManagement::ColorManagement(const ColorOptions& options)
         m_ocio->param = m_ocio->processor(m_param, m_working);
         m_ocio->param_inverse = m_ocio->processor(m_working, m_param);
         m_ocio->output = m_ocio->processor(m_working, m_output);
-        OCIO::DisplayViewTransformRcPtr dvt = OCIO::DisplayViewTransform::Create();
+        OCIO::DisplayViewTransformRcPtr dvt =
+            OCIO::DisplayViewTransform::Create();
         dvt->setSrc(m_working.c_str());
         dvt->setDisplay(m_display.c_str());
         dvt->setView(m_view.c_str());
@@ -193,28 +199,33 @@ ColorManagement::ColorManagement(const ColorOptions& options)
         if (m_look.empty()) {
             p = m_ocio->config->getProcessor(dvt);
         } else {
-            OCIO::LegacyViewingPipelineRcPtr vp = OCIO::LegacyViewingPipeline::Create();
+            OCIO::LegacyViewingPipelineRcPtr vp =
+                OCIO::LegacyViewingPipeline::Create();
             vp->setDisplayViewTransform(dvt);
             vp->setLooksOverrideEnabled(true);
             vp->setLooksOverride(m_look.c_str());
-            p = vp->getProcessor(m_ocio->config, m_ocio->config->getCurrentContext());
+            p = vp->getProcessor(m_ocio->config,
+                                 m_ocio->config->getCurrentContext());
         }
         m_ocio->display = p->getDefaultCPUProcessor();
     } catch (const OCIO::Exception& e) {
-        fail(ErrorKind::Usage, "{}: cannot build the colour transforms: {}", m_source, e.what());
+        fail(ErrorKind::Usage, "{}: cannot build the colour transforms: {}",
+             m_source, e.what());
     }
 }
 
 OCIO::ConstCPUProcessorRcPtr
-ColorManagement::Ocio::processor(const std::string& from, const std::string& to) const
+ColorManagement::Ocio::processor(const std::string& from,
+                                 const std::string& to) const
 {
-    return config->getProcessor(from.c_str(), to.c_str())->getDefaultCPUProcessor();
+    return config->getProcessor(from.c_str(), to.c_str())
+        ->getDefaultCPUProcessor();
 }
 
-std::string
-ColorManagement::display_colorspace() const
+std::string ColorManagement::display_colorspace() const
 {
-    const char* cs = m_ocio->config->getDisplayViewColorSpaceName(m_display.c_str(), m_view.c_str());
+    const char* cs = m_ocio->config->getDisplayViewColorSpaceName(
+        m_display.c_str(), m_view.c_str());
     std::string name = cs ? cs : "";
     if (name.empty() || name == "<USE_DISPLAY_NAME>")
         name = m_display;
@@ -222,30 +233,34 @@ ColorManagement::display_colorspace() const
 }
 
 std::string
-ColorManagement::input_space(Role role, const std::string& file_colorspace) const
+ColorManagement::input_space(Role role,
+                             const std::string& file_colorspace) const
 {
     for (const auto& [r, name] : m_input_overrides)
         if (r == role)
             return m_ocio->config->getColorSpace(name.c_str())->getName();
     if (!file_colorspace.empty())
-        if (OCIO::ConstColorSpaceRcPtr cs = m_ocio->config->getColorSpace(file_colorspace.c_str()))
+        if (OCIO::ConstColorSpaceRcPtr cs =
+                m_ocio->config->getColorSpace(file_colorspace.c_str()))
             return cs->getName();
     return role_space(m_ocio->config, OCIO::ROLE_SCENE_LINEAR);
 }
 
 std::function<void(Role, float*, int, int, int)>
-ColorManagement::input_converter(const std::string& file_colorspace, int threads) const
+ColorManagement::input_converter(const std::string& file_colorspace,
+                                 int threads) const
 {
-    return [this, file_colorspace, threads](Role role, float* pixels, int width, int rows,
-                                            int channels) {
-        convert_input_rows(role, file_colorspace, pixels, width, rows, channels, threads);
+    return [this, file_colorspace, threads](Role role, float* pixels, int width,
+                                            int rows, int channels) {
+        convert_input_rows(role, file_colorspace, pixels, width, rows, channels,
+                           threads);
     };
 }
 
-void
-ColorManagement::convert_input_rows(Role role, const std::string& file_colorspace,
-                                    float* pixels, int width, int rows, int channels,
-                                    int threads) const
+void ColorManagement::convert_input_rows(Role role,
+                                         const std::string& file_colorspace,
+                                         float* pixels, int width, int rows,
+                                         int channels, int threads) const
 {
     if (!role_is_color(role))
         return;
@@ -257,36 +272,35 @@ ColorManagement::convert_input_rows(Role role, const std::string& file_colorspac
         std::lock_guard<std::mutex> lock(m_ocio->mutex);
         auto it = m_ocio->inputs.find(from);
         if (it == m_ocio->inputs.end())
-            it = m_ocio->inputs.emplace(from, m_ocio->processor(from, m_working)).first;
+            it =
+                m_ocio->inputs.emplace(from, m_ocio->processor(from, m_working))
+                    .first;
         proc = it->second;
     }
     apply(proc, pixels, width, rows, channels, threads);
 }
 
-glm::vec3
-ColorManagement::param_to_working(const glm::vec3& c) const
+glm::vec3 ColorManagement::param_to_working(const glm::vec3& c) const
 {
-    float rgb[3] = { c.x, c.y, c.z };
+    float rgb[3] = {c.x, c.y, c.z};
     m_ocio->param->applyRGB(rgb);
-    return { rgb[0], rgb[1], rgb[2] };
+    return {rgb[0], rgb[1], rgb[2]};
 }
 
-void
-ColorManagement::working_to_param(float* rgb, long count) const
+void ColorManagement::working_to_param(float* rgb, long count) const
 {
     OCIO::PackedImageDesc desc(rgb, count, 1, 3);
     m_ocio->param_inverse->apply(desc);
 }
 
-void
-ColorManagement::param_to_working(float* rgb, long count) const
+void ColorManagement::param_to_working(float* rgb, long count) const
 {
     OCIO::PackedImageDesc desc(rgb, count, 1, 3);
     m_ocio->param->apply(desc);
 }
 
-void
-ColorManagement::working_to_output(float* rgba, int width, int height, int threads) const
+void ColorManagement::working_to_output(float* rgba, int width, int height,
+                                        int threads) const
 {
     if (m_ocio->output->isNoOp())
         return;
@@ -307,21 +321,19 @@ ColorManagement::working_to_output(float* rgba, int width, int height, int threa
     }
 }
 
-void
-ColorManagement::working_to_display(float* rgba, int width, int height, int threads) const
+void ColorManagement::working_to_display(float* rgba, int width, int height,
+                                         int threads) const
 {
     apply(m_ocio->display, rgba, width, height, 4, threads);
 }
 
-const ColorManagement&
-default_color_management()
+const ColorManagement& default_color_management()
 {
     static const ColorManagement instance;
     return instance;
 }
 
-std::string
-ColorManagement::describe() const
+std::string ColorManagement::describe() const
 {
     std::string out = format("config: {}\n", m_source);
     out += format("working space: {}\nparameter colours: {}\nEXR output: {}\n"
@@ -330,7 +342,8 @@ ColorManagement::describe() const
                   m_look.empty() ? "" : " (look " + m_look + ")");
     out += "colour spaces:\n";
     for (const std::string& name : colorspace_names(m_ocio->config)) {
-        OCIO::ConstColorSpaceRcPtr cs = m_ocio->config->getColorSpace(name.c_str());
+        OCIO::ConstColorSpaceRcPtr cs =
+            m_ocio->config->getColorSpace(name.c_str());
         out += format("  {}{}\n", name, cs->isData() ? "  [data]" : "");
     }
     out += "roles:\n";
@@ -353,4 +366,4 @@ ColorManagement::describe() const
     return out;
 }
 
-}  // namespace comicpass
+} // namespace comicpass

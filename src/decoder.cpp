@@ -19,8 +19,7 @@ namespace {
 
 // Renderers write NaN and Inf; passes must never see them. Infinity (depth
 // of the background) becomes a large finite value, NaN becomes 0.
-inline float
-sanitize(float v)
+inline float sanitize(float v)
 {
     if (std::isnan(v))
         return 0.0f;
@@ -29,51 +28,55 @@ sanitize(float v)
 
 // One channel of n interleaved native pixels (`pixel_bytes` apart) into
 // floats `stride` apart.
-template<class T>
-void
-decode_run(const unsigned char* src, size_t pixel_bytes, float* dst, size_t stride, size_t n)
+template <class T>
+void decode_run(const unsigned char* src, size_t pixel_bytes, float* dst,
+                size_t stride, size_t n)
 {
     for (size_t i = 0; i < n; ++i) {
         T v;
         std::memcpy(&v, src + i * pixel_bytes, sizeof(T));
         if constexpr (std::is_same_v<T, uint32_t>)
-            dst[i * stride] = float(v);  // IDs keep their value (OIIO would
-                                         // normalise them to 0..1)
+            dst[i * stride] = float(v); // IDs keep their value (OIIO would
+                                        // normalise them to 0..1)
         else
             dst[i * stride] = sanitize(float(v));
     }
 }
 
-void
-decode_channel(const unsigned char* src, OIIO::TypeDesc format, size_t pixel_bytes, float* dst,
-               size_t stride, size_t n)
+void decode_channel(const unsigned char* src, OIIO::TypeDesc format,
+                    size_t pixel_bytes, float* dst, size_t stride, size_t n)
 {
     switch (format.basetype) {
-    case OIIO::TypeDesc::HALF: decode_run<Imath::half>(src, pixel_bytes, dst, stride, n); break;
-    case OIIO::TypeDesc::FLOAT: decode_run<float>(src, pixel_bytes, dst, stride, n); break;
-    case OIIO::TypeDesc::UINT: decode_run<uint32_t>(src, pixel_bytes, dst, stride, n); break;
+    case OIIO::TypeDesc::HALF:
+        decode_run<Imath::half>(src, pixel_bytes, dst, stride, n);
+        break;
+    case OIIO::TypeDesc::FLOAT:
+        decode_run<float>(src, pixel_bytes, dst, stride, n);
+        break;
+    case OIIO::TypeDesc::UINT:
+        decode_run<uint32_t>(src, pixel_bytes, dst, stride, n);
+        break;
     default:
         for (size_t i = 0; i < n; ++i)
             dst[i * stride] = 0.0f;
     }
 }
 
-}  // namespace
+} // namespace
 
-GBufferDecoder
-GBufferFile::decoder(const AovMapping& mapping, const std::vector<RoleRequest>& roles,
-                     const ColorConversion& convert) const
+GBufferDecoder GBufferFile::decoder(const AovMapping& mapping,
+                                    const std::vector<RoleRequest>& roles,
+                                    const ColorConversion& convert) const
 {
     return GBufferDecoder(*this, mapping, roles, convert);
 }
 
-GBufferDecoder::GBufferDecoder(const GBufferFile& file, const AovMapping& mapping,
-                               std::vector<RoleRequest> roles, ColorConversion convert)
-    : m_file(&file)
-    , m_mapping(&mapping)
-    , m_roles(std::move(roles))
-    , m_convert(std::move(convert))
-    , m_by_part(file.m_specs.size())
+GBufferDecoder::GBufferDecoder(const GBufferFile& file,
+                               const AovMapping& mapping,
+                               std::vector<RoleRequest> roles,
+                               ColorConversion convert)
+    : m_file(&file), m_mapping(&mapping), m_roles(std::move(roles)),
+      m_convert(std::move(convert)), m_by_part(file.m_specs.size())
 {
     // Every part used must cover the same pixels, and a role's channels
     // must share a part (a layer always does).
@@ -93,21 +96,21 @@ GBufferDecoder::GBufferDecoder(const GBufferFile& file, const AovMapping& mappin
                 first_part = part;
             const OIIO::ImageSpec& a = file.m_specs[first_part];
             const OIIO::ImageSpec& s = file.m_specs[part];
-            if (pixel_window(OIIO::get_roi(a)) != pixel_window(OIIO::get_roi(s)))
+            if (pixel_window(OIIO::get_roi(a)) !=
+                pixel_window(OIIO::get_roi(s)))
                 fail(ErrorKind::Input,
                      "{}: parts {} and {} have different data windows "
                      "({}x{}+{}+{} and {}x{}+{}+{}); expected every part "
                      "used ({}) to cover the same pixels",
                      file.m_name, first_part, part, a.width, a.height, a.x, a.y,
                      s.width, s.height, s.x, s.y, role_name(role));
-            m_by_part[size_t(part)].push_back({ ci.channel, role, k });
+            m_by_part[size_t(part)].push_back({ci.channel, role, k});
         }
     }
     m_base_part = first_part < 0 ? 0 : first_part;
 }
 
-GBuffer
-GBufferDecoder::make_window(int capacity_rows) const
+GBuffer GBufferDecoder::make_window(int capacity_rows) const
 {
     const OIIO::ImageSpec& base = m_file->m_specs[size_t(m_base_part)];
     GBuffer gb(OIIO::get_roi(base), OIIO::get_roi_full(base), capacity_rows);
@@ -127,8 +130,7 @@ GBufferDecoder::make_window(int capacity_rows) const
     return gb;
 }
 
-GBuffer
-GBufferDecoder::read_all() const
+GBuffer GBufferDecoder::read_all() const
 {
     GBuffer gb = make_window(m_file->m_specs[size_t(m_base_part)].height);
     const int end = gb.data_window().yend;
@@ -137,16 +139,14 @@ GBufferDecoder::read_all() const
     return gb;
 }
 
-void
-GBufferDecoder::read_rows(GBuffer& gb, int y0, int y1) const
+void GBufferDecoder::read_rows(GBuffer& gb, int y0, int y1) const
 {
     for (int part = 0; part < int(m_by_part.size()); ++part)
         if (!m_by_part[size_t(part)].empty() && y1 > y0)
             read_part_rows(gb, part, y0, y1);
 }
 
-void
-GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
+void GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
 {
     const int width = gb.width();
     const std::vector<Target>& targets = m_by_part[size_t(part)];
@@ -177,9 +177,10 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
             if (t.role == request.role) {
                 const Role role = request.role;
                 const RolePlane& plane = gb.plane(role);
-                const bool staged = plane.channels != role_channel_count(role) || plane.half
-                                    || (role_is_color(role) && bool(m_convert));
-                outs.push_back({ role, staged, {} });
+                const bool staged =
+                    plane.channels != role_channel_count(role) || plane.half ||
+                    (role_is_color(role) && bool(m_convert));
+                outs.push_back({role, staged, {}});
                 break;
             }
 
@@ -187,8 +188,11 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
     // threads); the next block decodes while this one is converted. Tiled
     // files are read in whole tile rows, from the tile row that holds y0.
     const bool tiled = spec.tile_width > 0;
-    const int block = tiled ? std::max(1, 32 / spec.tile_height) * spec.tile_height : 32;
-    const int first = tiled ? spec.y + (y0 - spec.y) / spec.tile_height * spec.tile_height : y0;
+    const int block =
+        tiled ? std::max(1, 32 / spec.tile_height) * spec.tile_height : 32;
+    const int first =
+        tiled ? spec.y + (y0 - spec.y) / spec.tile_height * spec.tile_height
+              : y0;
     const int file_end = spec.y + spec.height;
     struct Block {
         int b0 = 0, b1 = 0;
@@ -200,12 +204,13 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
         blk.b0 = b0;
         blk.b1 = std::min(b0 + block, file_end);
         blk.bytes.resize(pixel_bytes * size_t(width) * size_t(block));
-        blk.ok = tiled ? m_file->m_input->read_tiles(part, 0, spec.x, spec.x + spec.width, blk.b0,
-                                                     blk.b1, spec.z, spec.z + 1, chbegin, chend,
-                                                     OIIO::TypeUnknown, blk.bytes.data())
-                       : m_file->m_input->read_scanlines(part, 0, blk.b0, blk.b1, 0, chbegin,
-                                                         chend, OIIO::TypeUnknown,
-                                                         blk.bytes.data());
+        blk.ok = tiled ? m_file->m_input->read_tiles(
+                             part, 0, spec.x, spec.x + spec.width, blk.b0,
+                             blk.b1, spec.z, spec.z + 1, chbegin, chend,
+                             OIIO::TypeUnknown, blk.bytes.data())
+                       : m_file->m_input->read_scanlines(
+                             part, 0, blk.b0, blk.b1, 0, chbegin, chend,
+                             OIIO::TypeUnknown, blk.bytes.data());
         if (!blk.ok)
             blk.error = m_file->m_input->geterror();
     };
@@ -217,20 +222,21 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
                  "{}: could not decode rows {}..{} of part {}; the file "
                  "is probably truncated or corrupt: {}",
                  m_file->m_name, current.b0, current.b1 - 1, part,
-                 current.error.empty() ? "unknown OpenEXR error" : current.error);
+                 current.error.empty() ? "unknown OpenEXR error"
+                                       : current.error);
         const bool more = current.b1 < y1;
         std::thread prefetch;
         if (more)
             prefetch = std::thread(decode_block, std::ref(next), current.b1);
         // The rows of this block that were asked for; rows in parallel.
         const int r0 = std::max(current.b0, y0), r1 = std::min(current.b1, y1);
-        const unsigned char* block_start = current.bytes.data()
-                                           + size_t(r0 - current.b0) * size_t(width)
-                                                 * pixel_bytes;
+        const unsigned char* block_start =
+            current.bytes.data() +
+            size_t(r0 - current.b0) * size_t(width) * pixel_bytes;
         for (RoleOut& out : outs)
             if (out.staged)
-                out.scratch.resize(size_t(r1 - r0) * size_t(width)
-                                   * size_t(role_channel_count(out.role)));
+                out.scratch.resize(size_t(r1 - r0) * size_t(width) *
+                                   size_t(role_channel_count(out.role)));
         try {
             // One task per row (the default would keep a 32-row block on
             // one thread).
@@ -239,25 +245,29 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
                 r0, r1,
                 [&](int64_t y) {
                     const size_t row = size_t(y - r0);
-                    const unsigned char* src_row = block_start
-                                                   + row * size_t(width) * pixel_bytes;
+                    const unsigned char* src_row =
+                        block_start + row * size_t(width) * pixel_bytes;
                     for (RoleOut& out : outs) {
                         const size_t nch = size_t(role_channel_count(out.role));
-                        float* dst = out.staged
-                                         ? out.scratch.data() + row * size_t(width) * nch
-                                         : gb.at(out.role, gb.data_window().xbegin, int(y));
+                        float* dst =
+                            out.staged
+                                ? out.scratch.data() + row * size_t(width) * nch
+                                : gb.at(out.role, gb.data_window().xbegin,
+                                        int(y));
                         for (const Target& t : targets)
                             if (t.role == out.role)
-                                decode_channel(src_row + offset[size_t(t.channel - chbegin)],
-                                               spec.channelformat(t.channel), pixel_bytes,
-                                               dst + t.component, nch, size_t(width));
+                                decode_channel(
+                                    src_row +
+                                        offset[size_t(t.channel - chbegin)],
+                                    spec.channelformat(t.channel), pixel_bytes,
+                                    dst + t.component, nch, size_t(width));
                     }
                 },
                 per_row);
             for (RoleOut& out : outs)
                 if (out.staged && role_is_color(out.role) && m_convert)
                     m_convert(out.role, out.scratch.data(), width, r1 - r0,
-                                      role_channel_count(out.role));
+                              role_channel_count(out.role));
             OIIO::parallel_for(
                 r0, r1,
                 [&](int64_t y) {
@@ -267,19 +277,26 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
                             continue;
                         RolePlane& plane = gb.plane(out.role);
                         const size_t nch = size_t(role_channel_count(out.role));
-                        const float* src = out.scratch.data() + row * size_t(width) * nch;
-                        const size_t first = size_t(int(y) - gb.rows_begin()) * size_t(width);
+                        const float* src =
+                            out.scratch.data() + row * size_t(width) * nch;
+                        const size_t first =
+                            size_t(int(y) - gb.rows_begin()) * size_t(width);
                         if (plane.half) {
-                            Imath::half* dst = plane.halves.data() + first * nch;
+                            Imath::half* dst =
+                                plane.halves.data() + first * nch;
                             for (size_t i = 0; i < size_t(width) * nch; ++i)
                                 dst[i] = Imath::half(src[i]);
                         } else if (size_t(plane.channels) == nch) {
-                            std::memcpy(gb.at(out.role, gb.data_window().xbegin, int(y)), src,
+                            std::memcpy(gb.at(out.role, gb.data_window().xbegin,
+                                              int(y)),
+                                        src,
                                         size_t(width) * nch * sizeof(float));
                         } else {
-                            float* dst = gb.at(out.role, gb.data_window().xbegin, int(y));
+                            float* dst = gb.at(out.role,
+                                               gb.data_window().xbegin, int(y));
                             for (size_t i = 0; i < size_t(width); ++i)
-                                dst[i] = luminance(src[3 * i], src[3 * i + 1], src[3 * i + 2]);
+                                dst[i] = luminance(src[3 * i], src[3 * i + 1],
+                                                   src[3 * i + 2]);
                         }
                     }
                 },
@@ -296,4 +313,4 @@ GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
     }
 }
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -19,10 +19,9 @@ using OIIO::Strutil::fmt::format;
 
 namespace {
 
-const unsigned char exr_magic[4] = { 0x76, 0x2f, 0x31, 0x01 };
+const unsigned char exr_magic[4] = {0x76, 0x2f, 0x31, 0x01};
 
-std::string
-hex_bytes(const unsigned char* bytes, size_t n)
+std::string hex_bytes(const unsigned char* bytes, size_t n)
 {
     std::string out;
     for (size_t i = 0; i < n; ++i)
@@ -31,15 +30,14 @@ hex_bytes(const unsigned char* bytes, size_t n)
 }
 
 // Name the format of a non-EXR file from its first bytes, for the message.
-std::string
-sniff_format(const unsigned char* b, size_t n)
+std::string sniff_format(const unsigned char* b, size_t n)
 {
     if (n >= 8 && std::memcmp(b, "\x89PNG", 4) == 0)
         return "a PNG image";
     if (n >= 3 && b[0] == 0xff && b[1] == 0xd8 && b[2] == 0xff)
         return "a JPEG image";
-    if (n >= 4
-        && (std::memcmp(b, "II*\0", 4) == 0 || std::memcmp(b, "MM\0*", 4) == 0))
+    if (n >= 4 &&
+        (std::memcmp(b, "II*\0", 4) == 0 || std::memcmp(b, "MM\0*", 4) == 0))
         return "a TIFF image";
     if (n >= 4 && std::memcmp(b, "8BPS", 4) == 0)
         return "a Photoshop document";
@@ -48,8 +46,7 @@ sniff_format(const unsigned char* b, size_t n)
 
 /// `read(offset, n, dst)` copies up to n bytes of the file at offset and
 // A header string fit for a one-line message: printable ASCII, clipped.
-std::string
-printable(const std::string& s)
+std::string printable(const std::string& s)
 {
     std::string out;
     for (char c : s.substr(0, 40))
@@ -60,12 +57,12 @@ printable(const std::string& s)
 // Walk the EXR header's attribute list and check every declared size
 // against the bytes that exist, before OpenEXR allocates anything: a corrupt
 // size field would otherwise make it allocate gigabytes for one attribute.
-void
-check_header_sizes(const std::string& name, uint64_t total, const ReadCallback& read)
+void check_header_sizes(const std::string& name, uint64_t total,
+                        const ReadCallback& read)
 {
     char version[4];
     if (read(4, 4, version) != 4)
-        return;  // OpenEXR reports the truncation itself
+        return; // OpenEXR reports the truncation itself
     const bool multipart = (uint8_t(version[1]) & 0x10) != 0;
     uint64_t pos = 8;
     auto read_string = [&](std::string& out) {
@@ -76,8 +73,9 @@ check_header_sizes(const std::string& name, uint64_t total, const ReadCallback& 
             if (c == 0)
                 return true;
             if (out.size() > 255)
-                fail(ErrorKind::Input, "{}: damaged EXR header: an attribute name or type "
-                                       "runs past 255 characters",
+                fail(ErrorKind::Input,
+                     "{}: damaged EXR header: an attribute name or type "
+                     "runs past 255 characters",
                      name);
             out += c;
         }
@@ -88,7 +86,7 @@ check_header_sizes(const std::string& name, uint64_t total, const ReadCallback& 
         int attributes = 0;
         for (;;) {
             if (!read_string(attr))
-                return;  // truncated: OpenEXR says so
+                return; // truncated: OpenEXR says so
             if (attr.empty())
                 break;
             if (!read_string(type))
@@ -99,7 +97,8 @@ check_header_sizes(const std::string& name, uint64_t total, const ReadCallback& 
             pos += 4;
             if (size < 0 || uint64_t(size) > total - std::min(total, pos))
                 fail(ErrorKind::Input,
-                     "{}: damaged EXR header: attribute '{}' ({}) claims {} bytes, but "
+                     "{}: damaged EXR header: attribute '{}' ({}) claims {} "
+                     "bytes, but "
                      "only {} bytes of the file are left",
                      name, printable(attr), printable(type), size,
                      total - std::min(total, pos));
@@ -116,14 +115,15 @@ check_header_sizes(const std::string& name, uint64_t total, const ReadCallback& 
 // An OpenEXR input stream over a read callback (a file or bytes in memory).
 class ReadCallbackStream final : public Imf::IStream {
 public:
-    ReadCallbackStream(const std::string& name, uint64_t total, const ReadCallback& read)
+    ReadCallbackStream(const std::string& name, uint64_t total,
+                       const ReadCallback& read)
         : Imf::IStream(name.c_str()), m_total(total), m_read(read)
     {
     }
     bool read(char c[], int n) override
     {
-        if (n < 0 || m_pos + uint64_t(n) > m_total
-            || m_read(m_pos, size_t(n), c) != size_t(n))
+        if (n < 0 || m_pos + uint64_t(n) > m_total ||
+            m_read(m_pos, size_t(n), c) != size_t(n))
             throw Iex::InputExc("Unexpected end of file.");
         m_pos += uint64_t(n);
         return m_pos < m_total;
@@ -141,12 +141,12 @@ private:
 // headers are parsed by OpenEXR's own reader, as OpenImageIO will parse
 // them: OpenEXR reads a channel list up to its terminator whatever size the
 // attribute declares, so a walk of declared sizes can miss a list it sees.
-void
-check_channel_types(const std::string& name, uint64_t total, const ReadCallback& read)
+void check_channel_types(const std::string& name, uint64_t total,
+                         const ReadCallback& read)
 {
     int32_t version = 0;
     if (read(4, 4, reinterpret_cast<char*>(&version)) != 4)
-        return;  // OpenEXR reports the truncation itself
+        return; // OpenEXR reports the truncation itself
     const bool multipart = (version & 0x1000) != 0;
     ReadCallbackStream stream(name, total, read);
     stream.seekg(8);
@@ -155,15 +155,17 @@ check_channel_types(const std::string& name, uint64_t total, const ReadCallback&
         try {
             header.readFrom(stream, version);
         } catch (const std::exception&) {
-            return;  // damaged in another way: OpenImageIO reports it
+            return; // damaged in another way: OpenImageIO reports it
         }
         if (header.readsNothing())
             return;
-        for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
+        for (auto c = header.channels().begin(); c != header.channels().end();
+             ++c) {
             const int type = int(c.channel().type);
             if (type < 0 || type > 2)
                 fail(ErrorKind::Input,
-                     "{}: damaged EXR header: channel '{}' of part {} has pixel type {}; "
+                     "{}: damaged EXR header: channel '{}' of part {} has "
+                     "pixel type {}; "
                      "expected 0 (uint), 1 (half) or 2 (float)",
                      name, printable(c.name()), part, type);
         }
@@ -172,10 +174,9 @@ check_channel_types(const std::string& name, uint64_t total, const ReadCallback&
     }
 }
 
-}  // namespace
+} // namespace
 
-void
-check_magic(const std::string& name, const unsigned char* b, size_t n)
+void check_magic(const std::string& name, const unsigned char* b, size_t n)
 {
     if (n == 0)
         fail(ErrorKind::Input,
@@ -188,13 +189,12 @@ check_magic(const std::string& name, const unsigned char* b, size_t n)
              name, hex_bytes(b, std::min<size_t>(n, 4)), sniff_format(b, n));
 }
 
-
 // Every check of the header before OpenImageIO sees the file.
-void
-check_header(const std::string& name, uint64_t total, const ReadCallback& read)
+void check_header(const std::string& name, uint64_t total,
+                  const ReadCallback& read)
 {
     check_header_sizes(name, total, read);
     check_channel_types(name, total, read);
 }
 
-}  // namespace comicpass
+} // namespace comicpass

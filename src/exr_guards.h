@@ -20,6 +20,7 @@ void check_magic(const std::string& name, const unsigned char* bytes, size_t n);
 /// attribute sizes against the bytes that exist, and channel pixel types
 /// as OpenEXR itself parses them. A file OpenEXR can parse otherwise
 /// passes; its own reader reports truncation and other damage.
-void check_header(const std::string& name, uint64_t total, const ReadCallback& read);
+void check_header(const std::string& name, uint64_t total,
+                  const ReadCallback& read);
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -8,13 +8,12 @@ namespace comicpass {
 Frame::Frame(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
              const std::vector<std::string>& mask_names, bool store_masks,
              int capacity_rows)
-    : m_data_window(data_window)
-    , m_display_window(display_window)
-    , m_rows_begin(data_window.ybegin)
-    , m_rows_end(data_window.yend)
-    , m_capacity_rows(capacity_rows > 0 ? std::min(capacity_rows, data_window.height())
-                                        : data_window.height())
-    , m_mask_names(mask_names)
+    : m_data_window(data_window), m_display_window(display_window),
+      m_rows_begin(data_window.ybegin), m_rows_end(data_window.yend),
+      m_capacity_rows(capacity_rows > 0
+                          ? std::min(capacity_rows, data_window.height())
+                          : data_window.height()),
+      m_mask_names(mask_names)
 {
     // Uninitialised: run_rows() clears each region on the thread that
     // builds it, which is also where its pages are first touched.
@@ -26,11 +25,10 @@ Frame::Frame(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
         m_rows_end = m_rows_begin + m_capacity_rows;
 }
 
-void
-Frame::set_rows(int begin, int end)
+void Frame::set_rows(int begin, int end)
 {
     m_rows_begin = begin;
     m_rows_end = std::min(end, begin + m_capacity_rows);
 }
 
-}  // namespace comicpass
+} // namespace comicpass

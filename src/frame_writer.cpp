@@ -23,8 +23,7 @@ using OIIO::Strutil::fmt::format;
 namespace Filesystem = OIIO::Filesystem;
 namespace Strutil = OIIO::Strutil;
 
-std::string
-output_format_for(const std::string& path)
+std::string output_format_for(const std::string& path)
 {
     if (path == "-")
         return "openexr";
@@ -37,48 +36,51 @@ output_format_for(const std::string& path)
         return "jpeg";
     if (ext == "tif" || ext == "tiff")
         return "tiff";
-    fail_setting(ErrorKind::Usage, { "output", path },
-                 "unsupported output extension '{}'; expected .exr, .png, .jpg or .tif",
-                 ext.empty() ? "(none)" : "." + ext);
+    fail_setting(
+        ErrorKind::Usage, {"output", path},
+        "unsupported output extension '{}'; expected .exr, .png, .jpg or .tif",
+        ext.empty() ? "(none)" : "." + ext);
 }
 
-void
-check_output_options(const std::string& path, const OutputOptions& options)
+void check_output_options(const std::string& path, const OutputOptions& options)
 {
     const std::string format_name = output_format_for(path);
     if ((options.keep_layers || options.masks) && format_name != "openexr")
-        fail_setting(ErrorKind::Usage, { "output", path },
-                     "keeping the input's layers and adding masks need an EXR output; "
-                     "found a {} file name",
-                     format_name);
+        fail_setting(
+            ErrorKind::Usage, {"output", path},
+            "keeping the input's layers and adding masks need an EXR output; "
+            "found a {} file name",
+            format_name);
 }
 
 namespace {
 
-template<class T>
-void
-put(unsigned char* dst, T value)
+template <class T> void put(unsigned char* dst, T value)
 {
     std::memcpy(dst, &value, sizeof(T));
 }
 
-void
-put_sample(unsigned char* dst, OIIO::TypeDesc fmt, float v)
+void put_sample(unsigned char* dst, OIIO::TypeDesc fmt, float v)
 {
     switch (fmt.basetype) {
-    case OIIO::TypeDesc::HALF: put(dst, Imath::half(v)); break;
-    case OIIO::TypeDesc::FLOAT: put(dst, v); break;
+    case OIIO::TypeDesc::HALF:
+        put(dst, Imath::half(v));
+        break;
+    case OIIO::TypeDesc::FLOAT:
+        put(dst, v);
+        break;
     case OIIO::TypeDesc::UINT8:
         put(dst, uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)));
         break;
     case OIIO::TypeDesc::UINT16:
         put(dst, uint16_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)));
         break;
-    default: break;
+    default:
+        break;
     }
 }
 
-}  // namespace
+} // namespace
 
 // Temporary files of the writes in progress (several with --jobs), in
 // fixed slots so a signal handler can remove them without allocating.
@@ -126,18 +128,20 @@ namespace {
 
 // The output spec for the frame: the data window for EXR, the display
 // window for display-referred formats.
-OIIO::ImageSpec
-output_spec(const std::string& format_name, const InputHeader& input,
-            const OutputOptions& options, const ColorManagement& color,
-            const OIIO::ROI& dw, const OIIO::ROI& full,
-            const std::vector<std::string>& mask_names,
-            std::vector<KeptChannel>& kept)
+OIIO::ImageSpec output_spec(const std::string& format_name,
+                            const InputHeader& input,
+                            const OutputOptions& options,
+                            const ColorManagement& color, const OIIO::ROI& dw,
+                            const OIIO::ROI& full,
+                            const std::vector<std::string>& mask_names,
+                            std::vector<KeptChannel>& kept)
 {
     if (format_name != "openexr") {
         const bool has_alpha = format_name != "jpeg";
-        const OIIO::TypeDesc type = format_name == "tiff" ? OIIO::TypeUInt16
-                                                          : OIIO::TypeUInt8;
-        OIIO::ImageSpec spec(full.width(), full.height(), has_alpha ? 4 : 3, type);
+        const OIIO::TypeDesc type =
+            format_name == "tiff" ? OIIO::TypeUInt16 : OIIO::TypeUInt8;
+        OIIO::ImageSpec spec(full.width(), full.height(), has_alpha ? 4 : 3,
+                             type);
         spec.attribute("Software", "comicpass " COMICPASS_VERSION);
         spec.attribute("oiio:ColorSpace", color.display_colorspace());
         if (has_alpha)
@@ -153,7 +157,7 @@ output_spec(const std::string& format_name, const InputHeader& input,
     spec.full_y = full.ybegin;
     spec.full_width = full.width();
     spec.full_height = full.height();
-    std::vector<std::string> names = { "R", "G", "B", "A" };
+    std::vector<std::string> names = {"R", "G", "B", "A"};
     std::vector<OIIO::TypeDesc> formats(4, options.data_type);
     if (options.masks)
         for (const std::string& m : mask_names) {
@@ -169,12 +173,14 @@ output_spec(const std::string& format_name, const InputHeader& input,
                 continue;
             size_t offset = 0;
             for (int c = 0; c < in.nchannels; ++c) {
-                std::string name = input.parts[size_t(s)].channel_names[size_t(c)];
+                std::string name =
+                    input.parts[size_t(s)].channel_names[size_t(c)];
                 if (std::find(names.begin(), names.end(), name) != names.end())
                     name = "input." + name;
                 names.push_back(name);
                 formats.push_back(in.channelformat(c));
-                kept.push_back({ s, offset, in.pixel_bytes(true), in.channelformat(c).size() });
+                kept.push_back({s, offset, in.pixel_bytes(true),
+                                in.channelformat(c).size()});
                 offset += in.channelformat(c).size();
             }
         }
@@ -192,21 +198,22 @@ output_spec(const std::string& format_name, const InputHeader& input,
     return spec;
 }
 
-}  // namespace
+} // namespace
 
 // The writer's state: the output spec, the file (or bytes for stdout)
 // and the rows written so far.
 class FrameWriter::Impl {
 public:
-    Impl(const InputHeader& input, NativeRows kept_rows, const OutputOptions& options,
-         const ColorManagement& color, const OIIO::ROI& data_window,
-         const OIIO::ROI& display_window, const std::vector<std::string>& mask_names);
+    Impl(const InputHeader& input, NativeRows kept_rows,
+         const OutputOptions& options, const ColorManagement& color,
+         const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+         const std::vector<std::string>& mask_names);
     ~Impl();
 
     void write(Frame& frame);
     void finish();
 
-    std::vector<unsigned char> m_bytes;  ///< the EXR, for stdout
+    std::vector<unsigned char> m_bytes; ///< the EXR, for stdout
 
 private:
     void write_exr(Frame& frame);
@@ -228,12 +235,11 @@ private:
     std::unique_ptr<OIIO::ImageOutput> m_out;
     int m_next_row = 0;
     bool m_finished = false;
-    std::vector<unsigned char> m_native;  // one block in the file's formats
-    std::vector<float> m_display;         // one block of display RGBA
+    std::vector<unsigned char> m_native; // one block in the file's formats
+    std::vector<float> m_display;        // one block of display RGBA
 };
 
-void
-remove_temp_files()
+void remove_temp_files()
 {
     for (int i = 0; i < temp_slots; ++i)
         if (g_temp_state[i] == 2)
@@ -241,17 +247,18 @@ remove_temp_files()
 }
 
 FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
-                         const OutputOptions& options, const ColorManagement& color,
-                         const OIIO::ROI& data_window, const OIIO::ROI& display_window,
-                         const std::vector<std::string>& mask_names)
-    : m_kept_rows(std::move(kept_rows))
-    , m_parts(input.parts.size())
-    , m_options(options)
-    , m_color(color)
-    , m_format((check_output_options(options.path, options), output_format_for(options.path)))
-    , m_dw(pixel_window(data_window))
-    , m_full(pixel_window(display_window))
-    , m_spec(output_spec(m_format, input, options, color, m_dw, m_full, mask_names, m_kept))
+                        const OutputOptions& options,
+                        const ColorManagement& color,
+                        const OIIO::ROI& data_window,
+                        const OIIO::ROI& display_window,
+                        const std::vector<std::string>& mask_names)
+    : m_kept_rows(std::move(kept_rows)), m_parts(input.parts.size()),
+      m_options(options), m_color(color),
+      m_format((check_output_options(options.path, options),
+                output_format_for(options.path))),
+      m_dw(pixel_window(data_window)), m_full(pixel_window(display_window)),
+      m_spec(output_spec(m_format, input, options, color, m_dw, m_full,
+                         mask_names, m_kept))
 {
     m_next_row = m_format == "openexr" ? m_dw.ybegin : m_full.ybegin;
     if (options.path == "-") {
@@ -263,21 +270,22 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
         // half-written file is never mistaken for a frame.
         m_shown_name = options.path;
         std::string dir = Filesystem::parent_path(options.path);
-        static std::atomic<int> counter { 0 };
-        m_temp = (dir.empty() ? std::string() : dir + "/") + "."
-                 + Filesystem::filename(options.path)
-                 + format(".comicpass-{}-{}.tmp", ::getpid(), counter++);
+        static std::atomic<int> counter{0};
+        m_temp = (dir.empty() ? std::string() : dir + "/") + "." +
+                 Filesystem::filename(options.path) +
+                 format(".comicpass-{}-{}.tmp", ::getpid(), counter++);
         m_open_path = m_temp;
         m_slot = std::make_unique<TempFileSlot>(m_temp);
     }
     m_out = OIIO::ImageOutput::create(m_format, m_proxy.get());
     if (!m_out)
-        fail(ErrorKind::Output, "{}: no {} writer in OpenImageIO: {}", m_shown_name, m_format,
-             OIIO::geterror());
+        fail(ErrorKind::Output, "{}: no {} writer in OpenImageIO: {}",
+             m_shown_name, m_format, OIIO::geterror());
     if (!m_out->open(m_open_path, m_spec)) {
         std::string why = m_out->geterror();
         discard();
-        fail(ErrorKind::Output, "{}: could not write the image: {}", m_shown_name, why);
+        fail(ErrorKind::Output, "{}: could not write the image: {}",
+             m_shown_name, why);
     }
 }
 
@@ -287,8 +295,7 @@ FrameWriter::Impl::~Impl()
         discard();
 }
 
-void
-FrameWriter::Impl::discard()
+void FrameWriter::Impl::discard()
 {
     if (m_out)
         m_out->close();
@@ -298,22 +305,22 @@ FrameWriter::Impl::discard()
     m_slot.reset();
 }
 
-void
-FrameWriter::Impl::emit(int y0, int y1, const unsigned char* native)
+void FrameWriter::Impl::emit(int y0, int y1, const unsigned char* native)
 {
     if (y1 <= y0)
         return;
     const int y_origin = m_format == "openexr" ? 0 : m_full.ybegin;
-    if (!m_out->write_scanlines(y0 - y_origin, y1 - y_origin, 0, OIIO::TypeUnknown, native)) {
+    if (!m_out->write_scanlines(y0 - y_origin, y1 - y_origin, 0,
+                                OIIO::TypeUnknown, native)) {
         std::string why = m_out->geterror();
         discard();
-        fail(ErrorKind::Output, "{}: could not write the image: {}", m_shown_name, why);
+        fail(ErrorKind::Output, "{}: could not write the image: {}",
+             m_shown_name, why);
     }
     m_next_row = y1;
 }
 
-void
-FrameWriter::Impl::write(Frame& frame)
+void FrameWriter::Impl::write(Frame& frame)
 {
     if (m_format == "openexr")
         write_exr(frame);
@@ -321,13 +328,13 @@ FrameWriter::Impl::write(Frame& frame)
         write_display(frame, frame.rows_end());
 }
 
-void
-FrameWriter::Impl::write_exr(Frame& frame)
+void FrameWriter::Impl::write_exr(Frame& frame)
 {
     const int y0 = frame.rows_begin(), y1 = frame.rows_end();
     const int width = m_dw.width();
     // In place: the strip is finished, and a copy would cost its size again.
-    m_color.working_to_output(frame.rgba_pixels().data(), width, y1 - y0, m_options.threads);
+    m_color.working_to_output(frame.rgba_pixels().data(), width, y1 - y0,
+                              m_options.threads);
     const size_t pixel_bytes = m_spec.pixel_bytes(true);
     // Kept layers: the same rows of each input part, in native formats.
     std::vector<std::vector<unsigned char>> part_rows(m_parts);
@@ -346,7 +353,8 @@ FrameWriter::Impl::write_exr(Frame& frame)
             unsigned char* dst = m_native.data() + i * pixel_bytes;
             size_t off = 0;
             for (int c = 0; c < 4; ++c) {
-                put_sample(dst + off, m_spec.channelformat(c), rgba[i * 4 + size_t(c)]);
+                put_sample(dst + off, m_spec.channelformat(c),
+                           rgba[i * 4 + size_t(c)]);
                 off += m_spec.channelformat(c).size();
             }
             for (int m = 0; m < nmasks; ++m) {
@@ -356,8 +364,8 @@ FrameWriter::Impl::write_exr(Frame& frame)
             const size_t row_in_strip = size_t(b0 - y0) * size_t(width) + i;
             for (const KeptChannel& k : m_kept) {
                 std::memcpy(dst + off,
-                            part_rows[size_t(k.subimage)].data() + row_in_strip * k.stride
-                                + k.offset,
+                            part_rows[size_t(k.subimage)].data() +
+                                row_in_strip * k.stride + k.offset,
                             k.bytes);
                 off += k.bytes;
             }
@@ -366,8 +374,7 @@ FrameWriter::Impl::write_exr(Frame& frame)
     }
 }
 
-void
-FrameWriter::Impl::write_display(Frame& frame, int until)
+void FrameWriter::Impl::write_display(Frame& frame, int until)
 {
     // Display-referred: the display window, through the display/view
     // transform, with unassociated alpha as PNG/TIFF readers expect;
@@ -383,7 +390,8 @@ FrameWriter::Impl::write_display(Frame& frame, int until)
         const int b0 = m_next_row, b1 = std::min(b0 + block, until);
         const size_t n = size_t(b1 - b0) * size_t(width);
         m_display.assign(n * 4, 0.0f);
-        for (int y = std::max(b0, m_dw.ybegin); y < std::min(b1, m_dw.yend); ++y) {
+        for (int y = std::max(b0, m_dw.ybegin); y < std::min(b1, m_dw.yend);
+             ++y) {
             if (y < frame.rows_begin() || y >= frame.rows_end())
                 continue;
             for (int x = std::max(m_full.xbegin, m_dw.xbegin);
@@ -393,27 +401,29 @@ FrameWriter::Impl::write_display(Frame& frame, int until)
                 // JPEG has no alpha: keep the premultiplied colour (over
                 // black).
                 const float inv = (has_alpha && a > 0.0f) ? 1.0f / a : 1.0f;
-                float* d = m_display.data()
-                           + 4 * (size_t(y - b0) * size_t(width) + size_t(x - m_full.xbegin));
+                float* d =
+                    m_display.data() + 4 * (size_t(y - b0) * size_t(width) +
+                                            size_t(x - m_full.xbegin));
                 d[0] = p[0] * inv;
                 d[1] = p[1] * inv;
                 d[2] = p[2] * inv;
                 d[3] = a;
             }
         }
-        m_color.working_to_display(m_display.data(), width, b1 - b0, m_options.threads);
+        m_color.working_to_display(m_display.data(), width, b1 - b0,
+                                   m_options.threads);
         m_native.resize(pixel_bytes * n);
         for (size_t i = 0; i < n; ++i) {
             unsigned char* dst = m_native.data() + i * pixel_bytes;
             for (int c = 0; c < nch; ++c)
-                put_sample(dst + size_t(c) * type.size(), type, m_display[4 * i + size_t(c)]);
+                put_sample(dst + size_t(c) * type.size(), type,
+                           m_display[4 * i + size_t(c)]);
         }
         emit(b0, b1, m_native.data());
     }
 }
 
-void
-FrameWriter::Impl::finish()
+void FrameWriter::Impl::finish()
 {
     if (m_format != "openexr") {
         Frame none;
@@ -422,13 +432,16 @@ FrameWriter::Impl::finish()
     if (!m_out->close()) {
         std::string why = m_out->geterror();
         discard();
-        fail(ErrorKind::Output, "{}: could not write the image: {}", m_shown_name, why);
+        fail(ErrorKind::Output, "{}: could not write the image: {}",
+             m_shown_name, why);
     }
     m_out.reset();
-    if (!m_temp.empty() && std::rename(m_temp.c_str(), m_options.path.c_str()) != 0) {
+    if (!m_temp.empty() &&
+        std::rename(m_temp.c_str(), m_options.path.c_str()) != 0) {
         int err = errno;
         discard();
-        fail(ErrorKind::Output, "{}: could not move the finished file into place: {}",
+        fail(ErrorKind::Output,
+             "{}: could not move the finished file into place: {}",
              m_options.path, std::strerror(err));
     }
     m_slot.reset();
@@ -436,32 +449,22 @@ FrameWriter::Impl::finish()
 }
 
 FrameWriter::FrameWriter(const InputHeader& input, NativeRows kept_rows,
-                         const OutputOptions& options, const ColorManagement& color,
-                         const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+                         const OutputOptions& options,
+                         const ColorManagement& color,
+                         const OIIO::ROI& data_window,
+                         const OIIO::ROI& display_window,
                          const std::vector<std::string>& mask_names)
-    : m_impl(std::make_unique<Impl>(input, std::move(kept_rows), options, color, data_window,
-                                    display_window, mask_names))
+    : m_impl(std::make_unique<Impl>(input, std::move(kept_rows), options, color,
+                                    data_window, display_window, mask_names))
 {
 }
 
 FrameWriter::~FrameWriter() = default;
 
-void
-FrameWriter::write(Frame& frame)
-{
-    m_impl->write(frame);
-}
+void FrameWriter::write(Frame& frame) { m_impl->write(frame); }
 
-void
-FrameWriter::finish()
-{
-    m_impl->finish();
-}
+void FrameWriter::finish() { m_impl->finish(); }
 
-std::vector<unsigned char>&
-FrameWriter::bytes()
-{
-    return m_impl->m_bytes;
-}
+std::vector<unsigned char>& FrameWriter::bytes() { return m_impl->m_bytes; }
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -7,7 +7,7 @@
 #include <new>
 
 #if defined(__linux__)
-#    include <sys/mman.h>
+#include <sys/mman.h>
 #endif
 
 namespace comicpass {
@@ -16,14 +16,14 @@ namespace {
 // Huge pages are 2 MB on x86-64; a buffer of at least two is worth aligning.
 constexpr size_t huge_page_bytes = size_t(2) << 20;
 constexpr size_t huge_page_threshold = 2 * huge_page_bytes;
-}  // namespace
+} // namespace
 
-void*
-allocate_pixel_memory(size_t bytes)
+void* allocate_pixel_memory(size_t bytes)
 {
     if (bytes < huge_page_threshold)
         return ::operator new(bytes);
-    const size_t rounded = (bytes + huge_page_bytes - 1) / huge_page_bytes * huge_page_bytes;
+    const size_t rounded =
+        (bytes + huge_page_bytes - 1) / huge_page_bytes * huge_page_bytes;
     void* memory = std::aligned_alloc(huge_page_bytes, rounded);
     if (!memory)
         throw std::bad_alloc();
@@ -34,8 +34,7 @@ allocate_pixel_memory(size_t bytes)
     return memory;
 }
 
-void
-free_pixel_memory(void* memory, size_t bytes) noexcept
+void free_pixel_memory(void* memory, size_t bytes) noexcept
 {
     if (bytes < huge_page_threshold)
         ::operator delete(memory);
@@ -44,31 +43,29 @@ free_pixel_memory(void* memory, size_t bytes) noexcept
 }
 
 GBuffer::GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window)
-    : m_data_window(pixel_window(data_window))
-    , m_display_window(pixel_window(display_window))
-    , m_rows_begin(data_window.ybegin)
-    , m_rows_end(data_window.yend)
-    , m_capacity_rows(data_window.height())
+    : m_data_window(pixel_window(data_window)),
+      m_display_window(pixel_window(display_window)),
+      m_rows_begin(data_window.ybegin), m_rows_end(data_window.yend),
+      m_capacity_rows(data_window.height())
 {
 }
 
 GBuffer::GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
                  int capacity_rows)
-    : m_data_window(pixel_window(data_window))
-    , m_display_window(pixel_window(display_window))
-    , m_rows_begin(data_window.ybegin)
-    , m_rows_end(data_window.ybegin)
-    , m_capacity_rows(std::clamp(capacity_rows, 0, data_window.height()))
+    : m_data_window(pixel_window(data_window)),
+      m_display_window(pixel_window(display_window)),
+      m_rows_begin(data_window.ybegin), m_rows_end(data_window.ybegin),
+      m_capacity_rows(std::clamp(capacity_rows, 0, data_window.height()))
 {
 }
 
-RolePlane&
-GBuffer::allocate(Role role, int channels, bool zero_fill, bool half)
+RolePlane& GBuffer::allocate(Role role, int channels, bool zero_fill, bool half)
 {
     RolePlane& p = m_planes[static_cast<int>(role)];
     p.channels = channels > 0 ? channels : role_channel_count(role);
     p.half = half;
-    const size_t n = size_t(m_capacity_rows) * size_t(width()) * size_t(p.channels);
+    const size_t n =
+        size_t(m_capacity_rows) * size_t(width()) * size_t(p.channels);
     p.pixels.clear();
     p.halves.clear();
     if (half)
@@ -78,21 +75,22 @@ GBuffer::allocate(Role role, int channels, bool zero_fill, bool half)
     return p;
 }
 
-int
-GBuffer::slide_rows(int begin, int end)
+int GBuffer::slide_rows(int begin, int end)
 {
     begin = std::max(begin, m_rows_begin);
-    end = std::clamp(end, begin, std::min(m_data_window.yend, begin + m_capacity_rows));
+    end = std::clamp(end, begin,
+                     std::min(m_data_window.yend, begin + m_capacity_rows));
     const int keep_begin = std::max(begin, m_rows_begin);
     const int keep_end = std::min(end, m_rows_end);
     if (keep_end > keep_begin && keep_begin > m_rows_begin)
         for (RolePlane& p : m_planes) {
             if (p.empty())
                 continue;
-            const size_t row = size_t(width()) * size_t(p.channels)
-                               * (p.half ? sizeof(Imath::half) : sizeof(float));
-            unsigned char* data = p.half ? reinterpret_cast<unsigned char*>(p.halves.data())
-                                         : reinterpret_cast<unsigned char*>(p.pixels.data());
+            const size_t row = size_t(width()) * size_t(p.channels) *
+                               (p.half ? sizeof(Imath::half) : sizeof(float));
+            unsigned char* data =
+                p.half ? reinterpret_cast<unsigned char*>(p.halves.data())
+                       : reinterpret_cast<unsigned char*>(p.pixels.data());
             std::memmove(data, data + size_t(keep_begin - m_rows_begin) * row,
                          size_t(keep_end - keep_begin) * row);
         }
@@ -101,4 +99,4 @@ GBuffer::slide_rows(int begin, int end)
     return std::max(begin, keep_end);
 }
 
-}  // namespace comicpass
+} // namespace comicpass

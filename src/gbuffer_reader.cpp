@@ -22,8 +22,7 @@ GBufferFile::GBufferFile(GBufferFile&&) noexcept = default;
 GBufferFile& GBufferFile::operator=(GBufferFile&&) noexcept = default;
 GBufferFile::~GBufferFile() = default;
 
-GBufferFile
-GBufferFile::open(const std::string& path, size_t max_pixels)
+GBufferFile GBufferFile::open(const std::string& path, size_t max_pixels)
 {
     if (path == "-") {
         std::vector<unsigned char> bytes(
@@ -51,11 +50,12 @@ GBufferFile::open(const std::string& path, size_t max_pixels)
     try {
         check_magic(path, head, n);
         uint64_t total = Filesystem::file_size(path);
-        check_header(path, total, [&](uint64_t offset, size_t count, char* dst) {
-            if (fseeko(f, off_t(offset), SEEK_SET) != 0)
-                return size_t(0);
-            return std::fread(dst, 1, count, f);
-        });
+        check_header(path, total,
+                     [&](uint64_t offset, size_t count, char* dst) {
+                         if (fseeko(f, off_t(offset), SEEK_SET) != 0)
+                             return size_t(0);
+                         return std::fread(dst, 1, count, f);
+                     });
     } catch (...) {
         std::fclose(f);
         throw;
@@ -72,26 +72,27 @@ GBufferFile::open(const std::string& path, size_t max_pixels)
     return file;
 }
 
-GBufferFile
-GBufferFile::open_memory(const std::string& name,
-                         std::vector<unsigned char> bytes, size_t max_pixels)
+GBufferFile GBufferFile::open_memory(const std::string& name,
+                                     std::vector<unsigned char> bytes,
+                                     size_t max_pixels)
 {
     check_magic(name, bytes.data(), bytes.size());
-    check_header(name, bytes.size(), [&](uint64_t offset, size_t count, char* dst) {
-        if (offset >= bytes.size())
-            return size_t(0);
-        size_t n = std::min<size_t>(count, bytes.size() - size_t(offset));
-        if (n > 0)
-            std::memcpy(dst, bytes.data() + offset, n);
-        return n;
-    });
+    check_header(
+        name, bytes.size(), [&](uint64_t offset, size_t count, char* dst) {
+            if (offset >= bytes.size())
+                return size_t(0);
+            size_t n = std::min<size_t>(count, bytes.size() - size_t(offset));
+            if (n > 0)
+                std::memcpy(dst, bytes.data() + offset, n);
+            return n;
+        });
     GBufferFile file;
     file.m_name = name;
     file.m_bytes = std::move(bytes);
     file.m_proxy = std::make_unique<Filesystem::IOMemReader>(
         file.m_bytes.data(), file.m_bytes.size());
-    file.m_input = OIIO::ImageInput::create("openexr", false, nullptr,
-                                            file.m_proxy.get());
+    file.m_input =
+        OIIO::ImageInput::create("openexr", false, nullptr, file.m_proxy.get());
     if (!file.m_input)
         fail(ErrorKind::Input, "{}: OpenImageIO has no OpenEXR reader: {}",
              name, OIIO::geterror());
@@ -99,8 +100,7 @@ GBufferFile::open_memory(const std::string& name,
     return file;
 }
 
-void
-GBufferFile::load_headers(size_t max_pixels)
+void GBufferFile::load_headers(size_t max_pixels)
 {
     OIIO::ImageSpec first, config;
     // With a proxy, the name is only used in OIIO's own messages.
@@ -141,12 +141,12 @@ GBufferFile::load_headers(size_t max_pixels)
             info.name = spec.channelnames[c];
             // In a multi-part file a bare channel name ("R") belongs to its
             // part's layer, so "diffuse" + "R" reads as "diffuse.R".
-            if (!part.empty() && info.name.find('.') == std::string::npos
-                && first.get_int_attribute("oiio:subimages", 1) > 1)
+            if (!part.empty() && info.name.find('.') == std::string::npos &&
+                first.get_int_attribute("oiio:subimages", 1) > 1)
                 info.name = part + "." + info.name;
             size_t dot = info.name.rfind('.');
-            info.layer = dot == std::string::npos ? ""
-                                                  : info.name.substr(0, dot);
+            info.layer =
+                dot == std::string::npos ? "" : info.name.substr(0, dot);
             info.component = dot == std::string::npos
                                  ? info.name
                                  : info.name.substr(dot + 1);
@@ -160,8 +160,8 @@ GBufferFile::load_headers(size_t max_pixels)
         fail(ErrorKind::Input, "{}: the file holds no image parts", m_name);
 }
 
-std::vector<unsigned char>
-GBufferFile::read_native(int subimage, int y0, int y1) const
+std::vector<unsigned char> GBufferFile::read_native(int subimage, int y0,
+                                                    int y1) const
 {
     const OIIO::ImageSpec& spec = m_specs[size_t(subimage)];
     const size_t row_bytes = spec.scanline_bytes(true);
@@ -169,16 +169,19 @@ GBufferFile::read_native(int subimage, int y0, int y1) const
     bool ok;
     if (spec.tile_width > 0) {
         // Whole tile rows, then the rows asked for.
-        const int t0 = spec.y + (y0 - spec.y) / spec.tile_height * spec.tile_height;
-        const int t1 = std::min(spec.y + spec.height,
-                                spec.y + (y1 - spec.y + spec.tile_height - 1)
-                                             / spec.tile_height * spec.tile_height);
+        const int t0 =
+            spec.y + (y0 - spec.y) / spec.tile_height * spec.tile_height;
+        const int t1 =
+            std::min(spec.y + spec.height,
+                     spec.y + (y1 - spec.y + spec.tile_height - 1) /
+                                  spec.tile_height * spec.tile_height);
         std::vector<unsigned char> tiles(row_bytes * size_t(t1 - t0));
-        ok = m_input->read_tiles(subimage, 0, spec.x, spec.x + spec.width, t0, t1, spec.z,
-                                 spec.z + 1, 0, spec.nchannels, OIIO::TypeUnknown,
-                                 tiles.data());
+        ok = m_input->read_tiles(subimage, 0, spec.x, spec.x + spec.width, t0,
+                                 t1, spec.z, spec.z + 1, 0, spec.nchannels,
+                                 OIIO::TypeUnknown, tiles.data());
         if (ok)
-            std::memcpy(pixels.data(), tiles.data() + size_t(y0 - t0) * row_bytes,
+            std::memcpy(pixels.data(),
+                        tiles.data() + size_t(y0 - t0) * row_bytes,
                         pixels.size());
     } else {
         ok = m_input->read_scanlines(subimage, 0, y0, y1, 0, 0, spec.nchannels,
@@ -187,11 +190,13 @@ GBufferFile::read_native(int subimage, int y0, int y1) const
     if (!ok) {
         std::string why = m_input->geterror();
         fail(ErrorKind::Input,
-             "{}: could not decode rows {}..{} of part {} to copy its layers; the file is "
+             "{}: could not decode rows {}..{} of part {} to copy its layers; "
+             "the file is "
              "probably truncated or corrupt: {}",
-             m_name, y0, y1 - 1, subimage, why.empty() ? "unknown OpenEXR error" : why);
+             m_name, y0, y1 - 1, subimage,
+             why.empty() ? "unknown OpenEXR error" : why);
     }
     return pixels;
 }
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -6,8 +6,7 @@
 
 namespace comicpass {
 
-std::vector<Tap>
-make_taps(KernelShape shape, float radius, float margin)
+std::vector<Tap> make_taps(KernelShape shape, float radius, float margin)
 {
     std::vector<Tap> taps;
     const float reach = std::max(0.0f, radius + margin);
@@ -22,7 +21,7 @@ make_taps(KernelShape shape, float radius, float margin)
                           ? float(std::max(std::abs(dx), std::abs(dy)))
                           : std::sqrt(float(dx * dx + dy * dy));
             if (d <= reach)
-                taps.push_back({ dx, dy, d });
+                taps.push_back({dx, dy, d});
         }
     std::sort(taps.begin(), taps.end(), [](const Tap& a, const Tap& b) {
         if (a.distance != b.distance)
@@ -32,4 +31,4 @@ make_taps(KernelShape shape, float radius, float margin)
     return taps;
 }
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -24,9 +24,10 @@ struct BuiltinLook {
 // The built-in looks are ordinary look files, so `--look paper` and a user's
 // copy of it behave the same.
 const BuiltinLook builtin_looks[] = {
-    { "comic", R"(# The improved defaults: every parameter at its default.
-)" },
-    { "paper", R"(# Flores, Alves & Armada, "Comic book shader implementation": the
+    {"comic", R"(# The improved defaults: every parameter at its default.
+)"},
+    {"paper",
+     R"(# Flores, Alves & Armada, "Comic book shader implementation": the
 # paper's settings, weaknesses included.
 [flat]
 base = "albedo"
@@ -60,8 +61,9 @@ space = "uv"
 density = 80.0
 mode = "fixed"             # fixed-radius dots, cut off where the light ends
 antialias = false
-)" },
-    { "print", R"(# Print: the shaded frame as a four-colour Ben-Day halftone, with ink
+)"},
+    {"print",
+     R"(# Print: the shaded frame as a four-colour Ben-Day halftone, with ink
 # outlines on top, as comics were printed.
 passes = ["flat", "shade", "halftone", "outline"]
 
@@ -72,13 +74,12 @@ screen_angles = [15.0, 75.0, 0.0, 45.0]
 
 [shade]
 crosshatch = false
-)" },
+)"},
 };
 
-void
-apply_table(const toml::table& table, const std::string& prefix,
-            const std::string& file, ParamSet& params,
-            std::vector<std::string>* passes)
+void apply_table(const toml::table& table, const std::string& prefix,
+                 const std::string& file, ParamSet& params,
+                 std::vector<std::string>* passes)
 {
     for (const auto& [k, node] : table) {
         std::string key = prefix.empty() ? std::string(k.str())
@@ -137,25 +138,22 @@ apply_table(const toml::table& table, const std::string& prefix,
     }
 }
 
-void
-apply_toml(const std::string& text, const std::string& file, ParamSet& params,
-           std::vector<std::string>* passes)
+void apply_toml(const std::string& text, const std::string& file,
+                ParamSet& params, std::vector<std::string>* passes)
 {
     toml::table table;
     try {
         table = toml::parse(text, file);
     } catch (const toml::parse_error& e) {
-        fail(ErrorKind::Usage, "{}:{}:{}: not a valid TOML look file: {}",
-             file, e.source().begin.line, e.source().begin.column,
-             e.description());
+        fail(ErrorKind::Usage, "{}:{}:{}: not a valid TOML look file: {}", file,
+             e.source().begin.line, e.source().begin.column, e.description());
     }
     apply_table(table, "", file, params, passes);
 }
 
-}  // namespace
+} // namespace
 
-std::vector<std::string>
-builtin_look_names()
+std::vector<std::string> builtin_look_names()
 {
     std::vector<std::string> names;
     for (const BuiltinLook& l : builtin_looks)
@@ -163,16 +161,16 @@ builtin_look_names()
     return names;
 }
 
-void
-apply_look(const std::string& name_or_path, ParamSet& params,
-           std::vector<std::string>* passes)
+void apply_look(const std::string& name_or_path, ParamSet& params,
+                std::vector<std::string>* passes)
 {
     if (OIIO::Filesystem::is_regular(name_or_path)) {
         std::ifstream in(name_or_path, std::ios::binary);
         std::stringstream text;
         text << in.rdbuf();
         if (!in)
-            fail_setting(ErrorKind::Usage, { "look", name_or_path }, "cannot read the file");
+            fail_setting(ErrorKind::Usage, {"look", name_or_path},
+                         "cannot read the file");
         apply_toml(text.str(), name_or_path, params, passes);
         return;
     }
@@ -181,9 +179,10 @@ apply_look(const std::string& name_or_path, ParamSet& params,
             apply_toml(l.toml, format("look '{}'", l.name), params, passes);
             return;
         }
-    fail_setting(ErrorKind::Usage, { "look", name_or_path },
-                 "no such file, and not a built-in look; expected a TOML file or one of: {}",
+    fail_setting(ErrorKind::Usage, {"look", name_or_path},
+                 "no such file, and not a built-in look; expected a TOML file "
+                 "or one of: {}",
                  OIIO::Strutil::join(builtin_look_names(), ", "));
 }
 
-}  // namespace comicpass
+} // namespace comicpass

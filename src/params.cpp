@@ -13,68 +13,79 @@ namespace comicpass {
 using OIIO::Strutil::fmt::format;
 namespace Strutil = OIIO::Strutil;
 
-const char*
-ParamDef::type_name() const
+const char* ParamDef::type_name() const
 {
     switch (type) {
-    case ParamType::Bool: return "bool";
-    case ParamType::Int: return "int";
-    case ParamType::Float: return "float";
-    case ParamType::Choice: return "choice";
-    case ParamType::Color: return "color";
-    case ParamType::Vector: return "vector";
-    case ParamType::Vector4: return "vector4";
+    case ParamType::Bool:
+        return "bool";
+    case ParamType::Int:
+        return "int";
+    case ParamType::Float:
+        return "float";
+    case ParamType::Choice:
+        return "choice";
+    case ParamType::Color:
+        return "color";
+    case ParamType::Vector:
+        return "vector";
+    case ParamType::Vector4:
+        return "vector4";
     }
     return "?";
 }
 
 namespace {
 
-std::string
-format_number(double v)
+std::string format_number(double v)
 {
     std::string s = format("{:g}", v);
     return s;
 }
 
-}  // namespace
+} // namespace
 
-std::string
-ParamDef::range_text() const
+std::string ParamDef::range_text() const
 {
     switch (type) {
-    case ParamType::Bool: return "true | false";
+    case ParamType::Bool:
+        return "true | false";
     case ParamType::Int:
     case ParamType::Float:
         return format_number(min) + " .. " + format_number(max);
-    case ParamType::Choice: return Strutil::join(choices, " | ");
-    case ParamType::Color: return "R,G,B in 0 .. 1 (sRGB display), or #rrggbb";
-    case ParamType::Vector: return "X,Y,Z";
+    case ParamType::Choice:
+        return Strutil::join(choices, " | ");
+    case ParamType::Color:
+        return "R,G,B in 0 .. 1 (sRGB display), or #rrggbb";
+    case ParamType::Vector:
+        return "X,Y,Z";
     case ParamType::Vector4:
-        return "A,B,C,D each in " + format_number(min) + " .. "
-               + format_number(max);
+        return "A,B,C,D each in " + format_number(min) + " .. " +
+               format_number(max);
     }
     return "";
 }
 
-std::string
-ParamDef::format(const ParamValue& value) const
+std::string ParamDef::format(const ParamValue& value) const
 {
     switch (type) {
-    case ParamType::Bool: return std::get<bool>(value) ? "true" : "false";
-    case ParamType::Int: return std::to_string(std::get<int>(value));
-    case ParamType::Float: return format_number(std::get<float>(value));
-    case ParamType::Choice: return choices[size_t(std::get<int>(value))];
+    case ParamType::Bool:
+        return std::get<bool>(value) ? "true" : "false";
+    case ParamType::Int:
+        return std::to_string(std::get<int>(value));
+    case ParamType::Float:
+        return format_number(std::get<float>(value));
+    case ParamType::Choice:
+        return choices[size_t(std::get<int>(value))];
     case ParamType::Color:
     case ParamType::Vector: {
         const glm::vec3& v = std::get<glm::vec3>(value);
-        return format_number(v.x) + "," + format_number(v.y) + ","
-               + format_number(v.z);
+        return format_number(v.x) + "," + format_number(v.y) + "," +
+               format_number(v.z);
     }
     case ParamType::Vector4: {
         const glm::vec4& v = std::get<glm::vec4>(value);
-        return format_number(v.x) + "," + format_number(v.y) + ","
-               + format_number(v.z) + "," + format_number(v.w);
+        return format_number(v.x) + "," + format_number(v.y) + "," +
+               format_number(v.z) + "," + format_number(v.w);
     }
     }
     return "";
@@ -82,17 +93,15 @@ ParamDef::format(const ParamValue& value) const
 
 namespace {
 
-[[noreturn]] void
-bad_value(const ParamDef& def, std::string_view text,
-          const std::string& source, const char* why)
+[[noreturn]] void bad_value(const ParamDef& def, std::string_view text,
+                            const std::string& source, const char* why)
 {
     fail(ErrorKind::Usage,
          "{}: bad value '{}' for {} ({}): {}; expected {} ({})", source, text,
          def.key, def.type_name(), why, def.range_text(), def.doc);
 }
 
-bool
-parse_float(std::string_view text, float& out)
+bool parse_float(std::string_view text, float& out)
 {
     std::string_view t = Strutil::strip(text);
     if (t.empty())
@@ -103,8 +112,7 @@ parse_float(std::string_view text, float& out)
     return end && *end == 0 && std::isfinite(out);
 }
 
-bool
-parse_vec3(std::string_view text, glm::vec3& out, bool allow_hex)
+bool parse_vec3(std::string_view text, glm::vec3& out, bool allow_hex)
 {
     std::string_view t = Strutil::strip(text);
     if (allow_hex && t.size() == 7 && t[0] == '#') {
@@ -122,7 +130,7 @@ parse_vec3(std::string_view text, glm::vec3& out, bool allow_hex)
         return true;
     }
     std::vector<std::string> parts = Strutil::splits(std::string(t), ",");
-    if (parts.size() == 1 && allow_hex) {  // a grey level
+    if (parts.size() == 1 && allow_hex) { // a grey level
         float g;
         if (!parse_float(parts[0], g))
             return false;
@@ -137,10 +145,10 @@ parse_vec3(std::string_view text, glm::vec3& out, bool allow_hex)
     return true;
 }
 
-}  // namespace
+} // namespace
 
-ParamValue
-ParamDef::parse(std::string_view text, const std::string& source) const
+ParamValue ParamDef::parse(std::string_view text,
+                           const std::string& source) const
 {
     switch (type) {
     case ParamType::Bool: {
@@ -182,7 +190,8 @@ ParamDef::parse(std::string_view text, const std::string& source) const
         return check(v, source);
     }
     case ParamType::Vector4: {
-        std::vector<std::string> parts = Strutil::splits(std::string(text), ",");
+        std::vector<std::string> parts =
+            Strutil::splits(std::string(text), ",");
         glm::vec4 v;
         bool ok = parts.size() == 4;
         for (int i = 0; ok && i < 4; ++i)
@@ -195,21 +204,24 @@ ParamDef::parse(std::string_view text, const std::string& source) const
     bad_value(*this, text, source, "unknown type");
 }
 
-ParamValue
-ParamDef::check(const ParamValue& value, const std::string& source) const
+ParamValue ParamDef::check(const ParamValue& value,
+                           const std::string& source) const
 {
     auto reject = [&](const char* why) {
-        bad_value(*this, std::visit(
-                             [&](auto&& v) -> std::string {
-                                 using T = std::decay_t<decltype(v)>;
-                                 if constexpr (std::is_same_v<T, glm::vec3>)
-                                     return OIIO::Strutil::fmt::format("{},{},{}", v.x, v.y, v.z);
-                                 else if constexpr (std::is_same_v<T, glm::vec4>)
-                                     return OIIO::Strutil::fmt::format("{},{},{},{}", v.x, v.y, v.z, v.w);
-                                 else
-                                     return OIIO::Strutil::fmt::format("{}", v);
-                             },
-                             value),
+        bad_value(*this,
+                  std::visit(
+                      [&](auto&& v) -> std::string {
+                          using T = std::decay_t<decltype(v)>;
+                          if constexpr (std::is_same_v<T, glm::vec3>)
+                              return OIIO::Strutil::fmt::format("{},{},{}", v.x,
+                                                                v.y, v.z);
+                          else if constexpr (std::is_same_v<T, glm::vec4>)
+                              return OIIO::Strutil::fmt::format(
+                                  "{},{},{},{}", v.x, v.y, v.z, v.w);
+                          else
+                              return OIIO::Strutil::fmt::format("{}", v);
+                      },
+                      value),
                   source, why);
     };
     switch (type) {
@@ -244,8 +256,8 @@ ParamDef::check(const ParamValue& value, const std::string& source) const
             reject("not three numbers");
         glm::vec3 v = std::get<glm::vec3>(value);
         for (int i = 0; i < 3; ++i)
-            if (!std::isfinite(v[i])
-                || (type == ParamType::Color && (v[i] < 0.0f || v[i] > 1.0f)))
+            if (!std::isfinite(v[i]) ||
+                (type == ParamType::Color && (v[i] < 0.0f || v[i] > 1.0f)))
                 reject("out of range");
         if (type == ParamType::Vector && v == glm::vec3(0.0f))
             reject("a zero vector has no direction");
@@ -265,9 +277,7 @@ ParamDef::check(const ParamValue& value, const std::string& source) const
 }
 
 ParamSet::ParamSet(const std::vector<ParamDef>& defs)
-    : m_defs(defs)
-    , m_values(defs.size())
-    , m_sources(defs.size(), "default")
+    : m_defs(defs), m_values(defs.size()), m_sources(defs.size(), "default")
 {
     for (size_t i = 0; i < m_defs.size(); ++i) {
         m_index[m_defs[i].key] = i;
@@ -275,8 +285,8 @@ ParamSet::ParamSet(const std::vector<ParamDef>& defs)
     }
 }
 
-size_t
-ParamSet::index_of(const std::string& key, const std::string& source) const
+size_t ParamSet::index_of(const std::string& key,
+                          const std::string& source) const
 {
     auto it = m_index.find(key);
     if (it != m_index.end())
@@ -290,44 +300,39 @@ ParamSet::index_of(const std::string& key, const std::string& source) const
          "; see comicpass --list-params");
 }
 
-void
-ParamSet::set(const std::string& key, std::string_view text,
-              const std::string& source)
+void ParamSet::set(const std::string& key, std::string_view text,
+                   const std::string& source)
 {
     size_t i = index_of(key, source);
     m_values[i] = m_defs[i].parse(text, source);
     m_sources[i] = source;
 }
 
-void
-ParamSet::set_value(const std::string& key, const ParamValue& value,
-                    const std::string& source)
+void ParamSet::set_value(const std::string& key, const ParamValue& value,
+                         const std::string& source)
 {
     size_t i = index_of(key, source);
     m_values[i] = m_defs[i].check(value, source);
     m_sources[i] = source;
 }
 
-const ParamValue&
-ParamSet::get(const std::string& key) const
+const ParamValue& ParamSet::get(const std::string& key) const
 {
     return m_values[index_of(key, "internal")];
 }
 
-const ParamDef&
-ParamSet::def(const std::string& key) const
+const ParamDef& ParamSet::def(const std::string& key) const
 {
     return m_defs[index_of(key, "internal")];
 }
 
-const std::string&
-ParamSet::source(const std::string& key) const
+const std::string& ParamSet::source(const std::string& key) const
 {
     return m_sources[index_of(key, "internal")];
 }
 
-std::string
-closest_match(const std::string& key, const std::vector<std::string>& candidates)
+std::string closest_match(const std::string& key,
+                          const std::vector<std::string>& candidates)
 {
     auto distance = [](const std::string& a, const std::string& b) {
         std::vector<size_t> row(b.size() + 1);
@@ -338,8 +343,8 @@ closest_match(const std::string& key, const std::vector<std::string>& candidates
             row[0] = i;
             for (size_t j = 1; j <= b.size(); ++j) {
                 size_t up = row[j];
-                row[j] = std::min({ row[j] + 1, row[j - 1] + 1,
-                                    diag + (a[i - 1] == b[j - 1] ? 0 : 1) });
+                row[j] = std::min({row[j] + 1, row[j - 1] + 1,
+                                   diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
                 diag = up;
             }
         }
@@ -357,4 +362,4 @@ closest_match(const std::string& key, const std::vector<std::string>& candidates
     return best;
 }
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -14,8 +14,7 @@ namespace comicpass {
 
 namespace Strutil = OIIO::Strutil;
 
-std::vector<std::string>
-Plan::default_passes()
+std::vector<std::string> Plan::default_passes()
 {
     std::vector<std::string> names;
     for (const PassInfo& info : pass_registry())
@@ -26,8 +25,7 @@ Plan::default_passes()
 
 namespace {
 
-std::vector<std::string>
-registered_passes()
+std::vector<std::string> registered_passes()
 {
     std::vector<std::string> names;
     for (const PassInfo& info : pass_registry())
@@ -35,7 +33,7 @@ registered_passes()
     return names;
 }
 
-}  // namespace
+} // namespace
 
 Plan::Plan(const std::vector<std::string>& pass_names, const ParamSet& params)
 {
@@ -43,16 +41,19 @@ Plan::Plan(const std::vector<std::string>& pass_names, const ParamSet& params)
     for (const std::string& name : pass_names)
         if (std::find(known.begin(), known.end(), name) == known.end()) {
             const std::string near = closest_match(name, known);
-            fail_setting(ErrorKind::Usage, { "passes", "" },
-                         "unknown pass '{}'{}; expected a comma-separated list of: {}", name,
-                         near.empty() ? "" : " (did you mean '" + near + "'?)",
-                         Strutil::join(known, ", "));
+            fail_setting(
+                ErrorKind::Usage, {"passes", ""},
+                "unknown pass '{}'{}; expected a comma-separated list of: {}",
+                name, near.empty() ? "" : " (did you mean '" + near + "'?)",
+                Strutil::join(known, ", "));
         }
     if (pass_names.empty())
-        fail_setting(ErrorKind::Usage, { "passes", "" },
-                     "the list is empty; expected some of: {}", Strutil::join(known, ", "));
+        fail_setting(ErrorKind::Usage, {"passes", ""},
+                     "the list is empty; expected some of: {}",
+                     Strutil::join(known, ", "));
     for (const PassInfo& info : pass_registry())
-        if (std::find(pass_names.begin(), pass_names.end(), info.name) != pass_names.end()) {
+        if (std::find(pass_names.begin(), pass_names.end(), info.name) !=
+            pass_names.end()) {
             m_names.push_back(info.name);
             m_passes.push_back(info.create(params));
         }
@@ -71,11 +72,12 @@ Plan::declarations(const Pass::RoleQuery& has) const
 }
 
 std::vector<RoleRequest>
-Plan::roles_to_decode(const std::string& file_name, const std::vector<ChannelInfo>& channels,
+Plan::roles_to_decode(const std::string& file_name,
+                      const std::vector<ChannelInfo>& channels,
                       const AovMapping& mapping) const
 {
-    const std::vector<PassDeclaration> declared
-        = declarations([&](Role r) { return mapping.has(r); });
+    const std::vector<PassDeclaration> declared =
+        declarations([&](Role r) { return mapping.has(r); });
     // Required roles first, in pass order, then optional ones; each once,
     // with the most precise storage any pass asked for.
     std::vector<RoleRequest> roles;
@@ -86,7 +88,7 @@ Plan::roles_to_decode(const std::string& file_name, const std::vector<ChannelInf
                 r.storage = std::max(r.storage, use.storage);
                 return;
             }
-        roles.push_back({ use.role, use.storage });
+        roles.push_back({use.role, use.storage});
     };
     for (size_t i = 0; i < declared.size(); ++i)
         for (const RoleUse& use : declared[i].roles) {
@@ -96,10 +98,11 @@ Plan::roles_to_decode(const std::string& file_name, const std::vector<ChannelInf
                 add(use);
                 continue;
             }
-            auto known = std::find_if(missing.begin(), missing.end(),
-                                      [&](const MissingRole& m) { return m.role == use.role; });
+            auto known = std::find_if(
+                missing.begin(), missing.end(),
+                [&](const MissingRole& m) { return m.role == use.role; });
             if (known == missing.end())
-                missing.push_back({ use.role, m_names[i] });
+                missing.push_back({use.role, m_names[i]});
             else
                 known->needed_by += ", " + m_names[i];
         }
@@ -111,8 +114,7 @@ Plan::roles_to_decode(const std::string& file_name, const std::vector<ChannelInf
     return roles;
 }
 
-int
-Plan::halo_rows(const Pass::RoleQuery& has) const
+int Plan::halo_rows(const Pass::RoleQuery& has) const
 {
     int rows = 0;
     for (const PassDeclaration& d : declarations(has))
@@ -120,23 +122,27 @@ Plan::halo_rows(const Pass::RoleQuery& has) const
     return rows;
 }
 
-PreparedFrame
-Plan::prepare(const FrameSurvey& survey, const ColorManagement& color,
-              const WarningSink& warnings) const
+PreparedFrame Plan::prepare(const FrameSurvey& survey,
+                            const ColorManagement& color,
+                            const WarningSink& warnings) const
 {
     PrepareContext context;
-    context.param_color = [&](const glm::vec3& c) { return color.param_to_working(c); };
+    context.param_color = [&](const glm::vec3& c) {
+        return color.param_to_working(c);
+    };
     context.color = &color;
     context.warnings = &warnings;
     const auto start = std::chrono::steady_clock::now();
     std::vector<std::unique_ptr<PassState>> states;
     for (const auto& pass : m_passes)
         states.push_back(pass->prepare(survey, context));
-    const double seconds
-        = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
     const GBuffer& frame = survey.header();
-    return PreparedFrame(*this, declarations([&](Role r) { return frame.has(r); }),
+    return PreparedFrame(*this,
+                         declarations([&](Role r) { return frame.has(r); }),
                          std::move(states), seconds);
 }
 
-}  // namespace comicpass
+} // namespace comicpass

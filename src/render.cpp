@@ -28,16 +28,15 @@ namespace Strutil = OIIO::Strutil;
 
 namespace {
 
-bool
-same_file(const std::string& a, const std::string& b)
+bool same_file(const std::string& a, const std::string& b)
 {
     std::error_code ec;
-    return std::filesystem::exists(b, ec) && std::filesystem::equivalent(a, b, ec);
+    return std::filesystem::exists(b, ec) &&
+           std::filesystem::equivalent(a, b, ec);
 }
 
 // MemAvailable from /proc/meminfo, or 0 when unknown.
-uint64_t
-available_memory()
+uint64_t available_memory()
 {
     FILE* f = std::fopen("/proc/meminfo", "r");
     if (!f)
@@ -52,24 +51,24 @@ available_memory()
 }
 
 // Bytes per pixel row of G-buffer, frame and masks (at most: floats).
-uint64_t
-row_bytes(const GBufferFile& file, const std::vector<RoleRequest>& roles, size_t passes)
+uint64_t row_bytes(const GBufferFile& file,
+                   const std::vector<RoleRequest>& roles, size_t passes)
 {
-    uint64_t floats = 4 + passes;  // the frame and its masks
+    uint64_t floats = 4 + passes; // the frame and its masks
     for (const RoleRequest& r : roles)
         floats += uint64_t(role_channel_count(r.role));
     return uint64_t(file.spec(0).width) * floats * sizeof(float);
 }
 
 // Refuse politely, before allocating, a frame that cannot fit.
-void
-check_memory(const GBufferFile& file, uint64_t need)
+void check_memory(const GBufferFile& file, uint64_t need)
 {
     const uint64_t have = available_memory();
     const OIIO::ImageSpec& spec = file.spec(0);
     if (have && need > have)
-        fail(ErrorKind::Input, "{}: a {}x{} frame needs about {:.1f} GiB to process, but only "
-                               "{:.1f} GiB of memory is available",
+        fail(ErrorKind::Input,
+             "{}: a {}x{} frame needs about {:.1f} GiB to process, but only "
+             "{:.1f} GiB of memory is available",
              file.name(), spec.width, spec.height, double(need) / (1 << 30),
              double(have) / (1 << 30));
 }
@@ -78,8 +77,7 @@ check_memory(const GBufferFile& file, uint64_t need)
 // would make two runs differ. Use the input's own date: its DateTime, or
 // Blender's "Date", else none at all ("" would still be stamped, so the
 // input file's modification time stands in).
-std::string
-reproducible_datetime(const GBufferFile& input)
+std::string reproducible_datetime(const GBufferFile& input)
 {
     const OIIO::ImageSpec& in = input.spec(0);
     std::string dt = in.get_string_attribute("DateTime");
@@ -88,7 +86,7 @@ reproducible_datetime(const GBufferFile& input)
     if (dt.empty() && input.name() != "<stdin>") {
         std::time_t t = Filesystem::last_write_time(input.name());
         char buf[32];
-        std::tm tm {};
+        std::tm tm{};
         gmtime_r(&t, &tm);
         std::strftime(buf, sizeof(buf), "%Y:%m:%d %H:%M:%S", &tm);
         dt = buf;
@@ -97,8 +95,7 @@ reproducible_datetime(const GBufferFile& input)
 }
 
 // What the writer takes from the input's headers.
-InputHeader
-describe_input(const GBufferFile& file)
+InputHeader describe_input(const GBufferFile& file)
 {
     InputHeader header;
     header.metadata = file.spec(0).extra_attribs;
@@ -106,15 +103,16 @@ describe_input(const GBufferFile& file)
     header.parts.resize(size_t(file.subimage_count()));
     for (int s = 0; s < file.subimage_count(); ++s) {
         header.parts[size_t(s)].spec = file.spec(s);
-        header.parts[size_t(s)].channel_names.resize(size_t(file.spec(s).nchannels));
+        header.parts[size_t(s)].channel_names.resize(
+            size_t(file.spec(s).nchannels));
     }
     for (const ChannelInfo& c : file.channels())
-        header.parts[size_t(c.subimage)].channel_names[size_t(c.channel)] = c.name;
+        header.parts[size_t(c.subimage)].channel_names[size_t(c.channel)] =
+            c.name;
     return header;
 }
 
-int
-round_up(int n, int multiple)
+int round_up(int n, int multiple)
 {
     return (n + multiple - 1) / multiple * multiple;
 }
@@ -128,7 +126,8 @@ public:
     {
     }
     const GBuffer& header() const override { return m_header; }
-    void for_each_row(const std::function<void(const GBuffer&, int)>& fn) const override
+    void for_each_row(
+        const std::function<void(const GBuffer&, int)>& fn) const override
     {
         if (m_bands.empty())
             decode();
@@ -152,7 +151,8 @@ private:
                 ++j;
             const int b0 = std::max(dw.ybegin, rows[i] - 1);
             const int b1 = std::min(dw.yend, rows[j - 1] + 2);
-            Band band { m_decoder.make_window(b1 - b0), { rows.begin() + long(i), rows.begin() + long(j) } };
+            Band band{m_decoder.make_window(b1 - b0),
+                      {rows.begin() + long(i), rows.begin() + long(j)}};
             band.gb.slide_rows(b0, b1);
             m_decoder.read_rows(band.gb, b0, b1);
             band.gb.frame_number = m_header.frame_number;
@@ -165,11 +165,9 @@ private:
     mutable std::vector<Band> m_bands;
 };
 
-
 using Clock = std::chrono::steady_clock;
 
-double
-seconds_since(Clock::time_point t)
+double seconds_since(Clock::time_point t)
 {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
@@ -180,20 +178,21 @@ class FrameRender {
 public:
     FrameRender(const GBufferFile& file, const RenderSettings& settings,
                 const ColorManagement& color, int frame_number)
-        : m_file(file)
-        , m_settings(settings)
-        , m_color(color)
-        , m_mapping(file.map_aovs(settings.mapping))
-        , m_roles(settings.plan->roles_to_decode(file.name(), file.channels(), m_mapping))
-        , m_decoder(file.decoder(
+        : m_file(file), m_settings(settings), m_color(color),
+          m_mapping(file.map_aovs(settings.mapping)),
+          m_roles(settings.plan->roles_to_decode(file.name(), file.channels(),
+                                                 m_mapping)),
+          m_decoder(file.decoder(
               m_mapping, m_roles,
-              color.input_converter(file.spec(0).get_string_attribute("oiio:ColorSpace"),
-                                    settings.threads)))
-        , m_frame_number(frame_number)
-        , m_strip_rows(round_up(std::max(16, settings.strip_rows), 16))
+              color.input_converter(
+                  file.spec(0).get_string_attribute("oiio:ColorSpace"),
+                  settings.threads))),
+          m_frame_number(frame_number),
+          m_strip_rows(round_up(std::max(16, settings.strip_rows), 16))
     {
         const OIIO::ImageSpec& spec = file.spec(0);
-        m_streamed = use_strips(settings, uint64_t(spec.width) * uint64_t(spec.height));
+        m_streamed =
+            use_strips(settings, uint64_t(spec.width) * uint64_t(spec.height));
     }
 
     bool streamed() const { return m_streamed; }
@@ -205,16 +204,18 @@ public:
     // Decode (whole) or survey (streamed) the frame and prepare the passes.
     void start()
     {
-        const uint64_t bytes_per_row = row_bytes(m_file, m_roles, m_settings.plan->size());
+        const uint64_t bytes_per_row =
+            row_bytes(m_file, m_roles, m_settings.plan->size());
         const Plan& plan = *m_settings.plan;
         if (!m_streamed) {
-            check_memory(m_file, bytes_per_row * uint64_t(m_file.spec(0).height));
+            check_memory(m_file,
+                         bytes_per_row * uint64_t(m_file.spec(0).height));
             const auto start = Clock::now();
             m_gbuffer = m_decoder.read_all();
             m_decode_seconds += seconds_since(start);
             m_gbuffer.frame_number = m_frame_number;
-            m_passes.emplace(
-                plan.prepare(WholeFrameSurvey(m_gbuffer), m_color, *m_settings.warnings));
+            m_passes.emplace(plan.prepare(WholeFrameSurvey(m_gbuffer), m_color,
+                                          *m_settings.warnings));
             return;
         }
         // Strips of rows, each with the rows the passes read around it: the
@@ -223,10 +224,12 @@ public:
         // twice.
         GBuffer header = m_decoder.make_window(0);
         header.frame_number = m_frame_number;
-        m_passes.emplace(
-            plan.prepare(StreamSurvey(m_decoder, header), m_color, *m_settings.warnings));
-        m_halo = round_up(plan.halo_rows([&](Role role) { return header.has(role); }), 16);
-        check_memory(m_file, bytes_per_row * uint64_t(m_strip_rows + 2 * m_halo));
+        m_passes.emplace(plan.prepare(StreamSurvey(m_decoder, header), m_color,
+                                      *m_settings.warnings));
+        m_halo = round_up(
+            plan.halo_rows([&](Role role) { return header.has(role); }), 16);
+        check_memory(m_file,
+                     bytes_per_row * uint64_t(m_strip_rows + 2 * m_halo));
         m_gbuffer = m_decoder.make_window(m_strip_rows + 2 * m_halo);
         m_gbuffer.frame_number = m_frame_number;
     }
@@ -239,7 +242,8 @@ public:
         const OIIO::ROI& dw = m_gbuffer.data_window();
         const auto start = Clock::now();
         const int end = std::min(dw.yend, s1 + m_halo);
-        const int first_new = m_gbuffer.slide_rows(std::max(dw.ybegin, s0 - m_halo), end);
+        const int first_new =
+            m_gbuffer.slide_rows(std::max(dw.ybegin, s0 - m_halo), end);
         m_decoder.read_rows(m_gbuffer, first_new, end);
         m_decode_seconds += seconds_since(start);
     }
@@ -260,66 +264,71 @@ private:
     double m_decode_seconds = 0;
 };
 
-}  // namespace
+} // namespace
 
-std::string
-strip_mode_name(StripMode mode)
+std::string strip_mode_name(StripMode mode)
 {
     switch (mode) {
-    case StripMode::Always: return "always";
-    case StripMode::Never: return "never";
-    case StripMode::Auto: break;
+    case StripMode::Always:
+        return "always";
+    case StripMode::Never:
+        return "never";
+    case StripMode::Auto:
+        break;
     }
     return "auto";
 }
 
-StripMode
-strip_mode_from_name(const std::string& name)
+StripMode strip_mode_from_name(const std::string& name)
 {
-    return name == "always" ? StripMode::Always
+    return name == "always"  ? StripMode::Always
            : name == "never" ? StripMode::Never
                              : StripMode::Auto;
 }
 
-bool
-use_strips(const RenderSettings& settings, uint64_t pixels)
+bool use_strips(const RenderSettings& settings, uint64_t pixels)
 {
     switch (settings.strips) {
-    case StripMode::Always: return true;
-    case StripMode::Never: return false;
-    case StripMode::Auto: break;
+    case StripMode::Always:
+        return true;
+    case StripMode::Never:
+        return false;
+    case StripMode::Auto:
+        break;
     }
     return pixels >= strip_threshold_pixels;
 }
 
-void
-check_output_path(const std::string& output, const std::string& input,
-                  const OutputOptions& options)
+void check_output_path(const std::string& output, const std::string& input,
+                       const OutputOptions& options)
 {
     check_output_options(output, options);
     if (output == "-") {
         if (::isatty(STDOUT_FILENO))
-            fail_setting(ErrorKind::Usage, { "output", "-" },
-                         "standard output is a terminal; refusing to write binary EXR data "
+            fail_setting(ErrorKind::Usage, {"output", "-"},
+                         "standard output is a terminal; refusing to write "
+                         "binary EXR data "
                          "to it (redirect it to a file or a pipe)");
         return;
     }
     if (input != "-" && same_file(input, output))
-        fail_setting(ErrorKind::Usage, { "output", output },
-                     "is the input file; comicpass never writes over its input");
+        fail_setting(
+            ErrorKind::Usage, {"output", output},
+            "is the input file; comicpass never writes over its input");
     std::string dir = Filesystem::parent_path(output);
     if (dir.empty())
         dir = ".";
     if (!Filesystem::is_directory(dir))
-        fail(ErrorKind::Output, "{}: the output folder '{}' does not exist", output, dir);
+        fail(ErrorKind::Output, "{}: the output folder '{}' does not exist",
+             output, dir);
     if (::access(dir.c_str(), W_OK) != 0)
-        fail(ErrorKind::Output, "{}: the output folder '{}' is not writable: {}", output,
-             dir, std::strerror(errno));
+        fail(ErrorKind::Output,
+             "{}: the output folder '{}' is not writable: {}", output, dir,
+             std::strerror(errno));
 }
 
-FrameReport
-render_frame(const RenderSettings& settings, const ColorManagement& color,
-             const FrameJob& job)
+FrameReport render_frame(const RenderSettings& settings,
+                         const ColorManagement& color, const FrameJob& job)
 {
     const auto t0 = std::chrono::steady_clock::now();
     GBufferFile file = GBufferFile::open(job.input, settings.max_pixels);
@@ -329,33 +338,41 @@ render_frame(const RenderSettings& settings, const ColorManagement& color,
     FrameReport report = render_file(file, settings, color, job.frame, out);
     if (job.output == "-") {
         const std::vector<unsigned char>& bytes = report.exr_bytes;
-        if (std::fwrite(bytes.data(), 1, bytes.size(), stdout) != bytes.size()
-            || std::fflush(stdout) != 0)
-            fail(ErrorKind::Output, "<stdout>: write failed: {}", std::strerror(errno));
+        if (std::fwrite(bytes.data(), 1, bytes.size(), stdout) !=
+                bytes.size() ||
+            std::fflush(stdout) != 0)
+            fail(ErrorKind::Output, "<stdout>: write failed: {}",
+                 std::strerror(errno));
     }
-    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+            .count();
     return report;
 }
 
-FrameReport
-render_file(const GBufferFile& file, const RenderSettings& settings,
-            const ColorManagement& color, int frame_number, const OutputOptions& out)
+FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
+                        const ColorManagement& color, int frame_number,
+                        const OutputOptions& out)
 {
     FrameRender render(file, settings, color, frame_number);
     render.start();
     // The comic frame is built a strip at a time, in two buffers: the
     // passes fill one while the other is written.
     const Plan& plan = *settings.plan;
-    const OIIO::ROI dw = render.gbuffer().data_window(), full = render.gbuffer().display_window();
+    const OIIO::ROI dw = render.gbuffer().data_window(),
+                    full = render.gbuffer().display_window();
     const int strip = render.strip_rows();
-    std::array<Frame, 2> strips = { Frame(dw, full, plan.pass_names(), out.masks, strip),
-                                    Frame(dw, full, plan.pass_names(), out.masks, strip) };
+    std::array<Frame, 2> strips = {
+        Frame(dw, full, plan.pass_names(), out.masks, strip),
+        Frame(dw, full, plan.pass_names(), out.masks, strip)};
     // OpenImageIO's reads with an explicit part are thread-safe, so the
     // writer may read kept layers beside the decoder.
     FrameWriter writer(
         describe_input(file),
-        [&file](int part, int y0, int y1) { return file.read_native(part, y0, y1); }, out,
-        color, dw, full, plan.pass_names());
+        [&file](int part, int y0, int y1) {
+            return file.read_native(part, y0, y1);
+        },
+        out, color, dw, full, plan.pass_names());
     FrameReport report;
     std::future<void> writing;
     for (int s0 = dw.ybegin, k = 0; s0 < dw.yend; s0 += strip, ++k) {
@@ -366,8 +383,9 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
         render.passes().run_rows(render.gbuffer(), frame, settings.threads);
         const auto wait_start = Clock::now();
         if (writing.valid())
-            writing.get();  // the other buffer, now free again
-        writing = std::async(std::launch::async, [&writer, &frame] { writer.write(frame); });
+            writing.get(); // the other buffer, now free again
+        writing = std::async(std::launch::async,
+                             [&writer, &frame] { writer.write(frame); });
         report.write_wait_seconds += seconds_since(wait_start);
     }
     const auto finish_start = Clock::now();
@@ -383,4 +401,4 @@ render_file(const GBufferFile& file, const RenderSettings& settings,
     return report;
 }
 
-}  // namespace comicpass
+} // namespace comicpass

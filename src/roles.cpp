@@ -15,25 +15,24 @@ struct RoleInfo {
 };
 
 // Indexed by Role.
-constexpr std::array<RoleInfo, role_count> role_infos = { {
-    { Role::Position, "position", 3, false },
-    { Role::Normal, "normal", 3, false },
-    { Role::Uv, "uv", 2, false },
-    { Role::Depth, "depth", 1, false },
-    { Role::Albedo, "albedo", 3, true },
-    { Role::DiffuseLight, "diffuse_light", 3, true },
-    { Role::SpecularLight, "specular_light", 3, true },
-    { Role::SpecularColor, "specular_color", 3, true },
-    { Role::ObjectId, "object_id", 1, false },
-    { Role::MaterialId, "material_id", 1, false },
-    { Role::Beauty, "beauty", 3, true },
-    { Role::Alpha, "alpha", 1, false },
-} };
+constexpr std::array<RoleInfo, role_count> role_infos = {{
+    {Role::Position, "position", 3, false},
+    {Role::Normal, "normal", 3, false},
+    {Role::Uv, "uv", 2, false},
+    {Role::Depth, "depth", 1, false},
+    {Role::Albedo, "albedo", 3, true},
+    {Role::DiffuseLight, "diffuse_light", 3, true},
+    {Role::SpecularLight, "specular_light", 3, true},
+    {Role::SpecularColor, "specular_color", 3, true},
+    {Role::ObjectId, "object_id", 1, false},
+    {Role::MaterialId, "material_id", 1, false},
+    {Role::Beauty, "beauty", 3, true},
+    {Role::Alpha, "alpha", 1, false},
+}};
 
-}  // namespace
+} // namespace
 
-const std::vector<Role>&
-all_roles()
+const std::vector<Role>& all_roles()
 {
     static const std::vector<Role> roles = [] {
         std::vector<Role> r;
@@ -44,14 +43,12 @@ all_roles()
     return roles;
 }
 
-std::string_view
-role_name(Role role)
+std::string_view role_name(Role role)
 {
     return role_infos[static_cast<int>(role)].name;
 }
 
-std::optional<Role>
-role_from_name(std::string_view name)
+std::optional<Role> role_from_name(std::string_view name)
 {
     for (const RoleInfo& info : role_infos)
         if (name == info.name)
@@ -59,20 +56,17 @@ role_from_name(std::string_view name)
     return std::nullopt;
 }
 
-int
-role_channel_count(Role role)
+int role_channel_count(Role role)
 {
     return role_infos[static_cast<int>(role)].channels;
 }
 
-bool
-role_is_color(Role role)
+bool role_is_color(Role role)
 {
     return role_infos[static_cast<int>(role)].color;
 }
 
-std::string
-role_list(const std::vector<Role>& roles)
+std::string role_list(const std::vector<Role>& roles)
 {
     std::string out;
     for (Role r : roles) {
@@ -83,4 +77,4 @@ role_list(const std::vector<Role>& roles)
     return out;
 }
 
-}  // namespace comicpass
+} // namespace comicpass

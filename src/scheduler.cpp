@@ -11,27 +11,26 @@
 
 namespace comicpass {
 
-PreparedFrame::PreparedFrame(const Plan& plan, std::vector<PassDeclaration> declarations,
+PreparedFrame::PreparedFrame(const Plan& plan,
+                             std::vector<PassDeclaration> declarations,
                              std::vector<std::unique_ptr<PassState>> states,
                              double prepare_seconds)
-    : m_plan(&plan)
-    , m_declarations(std::move(declarations))
-    , m_states(std::move(states))
-    , m_prepare_seconds(prepare_seconds)
-    , m_pass_nanos(m_states.size(), 0)
+    : m_plan(&plan), m_declarations(std::move(declarations)),
+      m_states(std::move(states)), m_prepare_seconds(prepare_seconds),
+      m_pass_nanos(m_states.size(), 0)
 {
 }
 
 PreparedFrame::PreparedFrame(PreparedFrame&&) noexcept = default;
 PreparedFrame::~PreparedFrame() = default;
 
-std::vector<std::pair<std::string, double>>
-PreparedFrame::timings() const
+std::vector<std::pair<std::string, double>> PreparedFrame::timings() const
 {
     std::vector<std::pair<std::string, double>> out;
     out.emplace_back("prepare", m_prepare_seconds);
     for (size_t i = 0; i < m_states.size(); ++i)
-        out.emplace_back(m_plan->pass_names()[i], double(m_pass_nanos[i]) * 1e-9);
+        out.emplace_back(m_plan->pass_names()[i],
+                         double(m_pass_nanos[i]) * 1e-9);
     return out;
 }
 
@@ -40,10 +39,10 @@ namespace {
 // Run fn(region, worker) for regions 0 ... count - 1 on `workers` threads,
 // each thread taking the next region when it finishes one: rows differ in
 // cost (sky against geometry), so fixed chunks would leave a thread idle.
-void
-for_each_region(int count, int workers, const std::function<void(int, int)>& fn)
+void for_each_region(int count, int workers,
+                     const std::function<void(int, int)>& fn)
 {
-    std::atomic<int> next { 0 };
+    std::atomic<int> next{0};
     OIIO::parallel_for_chunked(
         0, workers, 1,
         [&](int64_t worker, int64_t) {
@@ -53,8 +52,7 @@ for_each_region(int count, int workers, const std::function<void(int, int)>& fn)
         OIIO::paropt(workers, OIIO::paropt::SplitDir::Y, 1));
 }
 
-void
-clear_region(Frame& frame, const OIIO::ROI& roi, int masks)
+void clear_region(Frame& frame, const OIIO::ROI& roi, int masks)
 {
     const size_t row_pixels = size_t(roi.width());
     for (int y = roi.ybegin; y < roi.yend; ++y) {
@@ -66,8 +64,7 @@ clear_region(Frame& frame, const OIIO::ROI& roi, int masks)
 }
 
 // Nothing non-finite leaves the passes.
-void
-zero_non_finite(Frame& frame, const OIIO::ROI& roi)
+void zero_non_finite(Frame& frame, const OIIO::ROI& roi)
 {
     const size_t values = 4 * size_t(roi.width());
     for (int y = roi.ybegin; y < roi.yend; ++y) {
@@ -78,17 +75,17 @@ zero_non_finite(Frame& frame, const OIIO::ROI& roi)
     }
 }
 
-}  // namespace
+} // namespace
 
-void
-PreparedFrame::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
+void PreparedFrame::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
 {
     OIIO::ROI strip = gbuffer.data_window();
     strip.ybegin = frame.rows_begin();
     strip.yend = frame.rows_end();
     const int regions = (strip.height() + m_region_rows - 1) / m_region_rows;
     const int pool = OIIO::get_int_attribute("threads", 1);
-    const int workers = std::max(1, std::min(regions, threads > 0 ? threads : pool));
+    const int workers =
+        std::max(1, std::min(regions, threads > 0 ? threads : pool));
     while (int(m_scratch.size()) < workers)
         m_scratch.push_back(std::make_unique<Scratch>());
     const size_t passes = m_states.size();
@@ -101,8 +98,9 @@ PreparedFrame::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
         Scratch& scratch = *m_scratch[size_t(worker)];
         for (size_t i = 0; i < passes; ++i) {
             const auto t0 = std::chrono::steady_clock::now();
-            const RunContext context { gbuffer, *m_states[i], scratch };
-            m_plan->pass(i).run(context, Layer(frame, int(i), m_declarations[i].blend), roi);
+            const RunContext context{gbuffer, *m_states[i], scratch};
+            m_plan->pass(i).run(
+                context, Layer(frame, int(i), m_declarations[i].blend), roi);
             nanos[i] += std::chrono::duration_cast<std::chrono::nanoseconds>(
                             std::chrono::steady_clock::now() - t0)
                             .count();
@@ -113,4 +111,4 @@ PreparedFrame::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
         m_pass_nanos[i] += nanos[i].load();
 }
 
-}  // namespace comicpass
+} // namespace comicpass

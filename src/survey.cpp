@@ -5,8 +5,7 @@
 
 namespace comicpass {
 
-std::vector<int>
-FrameSurvey::sample_rows(const OIIO::ROI& data_window)
+std::vector<int> FrameSurvey::sample_rows(const OIIO::ROI& data_window)
 {
     const int height = data_window.height();
     std::vector<int> rows;
@@ -20,8 +19,9 @@ FrameSurvey::sample_rows(const OIIO::ROI& data_window)
     const int chunks = (height + chunk - 1) / chunk;
     const int every = std::max(1, chunks / wanted);
     for (int j = 0; j < chunks; j += every)
-        rows.push_back(data_window.ybegin + std::min(j * chunk + chunk / 2, height - 1));
+        rows.push_back(data_window.ybegin +
+                       std::min(j * chunk + chunk / 2, height - 1));
     return rows;
 }
 
-}  // namespace comicpass
+} // namespace comicpass

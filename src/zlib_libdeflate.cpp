@@ -21,24 +21,30 @@
 namespace {
 
 struct FreeDecompressor {
-    void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+    void operator()(libdeflate_decompressor* d) const
+    {
+        libdeflate_free_decompressor(d);
+    }
 };
 struct FreeCompressor {
-    void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
+    void operator()(libdeflate_compressor* c) const
+    {
+        libdeflate_free_compressor(c);
+    }
 };
 
-libdeflate_decompressor*
-thread_decompressor()
+libdeflate_decompressor* thread_decompressor()
 {
     thread_local std::unique_ptr<libdeflate_decompressor, FreeDecompressor> d(
         libdeflate_alloc_decompressor());
     return d.get();
 }
 
-libdeflate_compressor*
-thread_compressor(int level)
+libdeflate_compressor* thread_compressor(int level)
 {
-    thread_local std::array<std::unique_ptr<libdeflate_compressor, FreeCompressor>, 10> c;
+    thread_local std::array<
+        std::unique_ptr<libdeflate_compressor, FreeCompressor>, 10>
+        c;
     auto& slot = c[size_t(level)];
     if (!slot)
         slot.reset(libdeflate_alloc_compressor(level));
@@ -47,40 +53,49 @@ thread_compressor(int level)
 
 using Compress2 = int (*)(Bytef*, uLongf*, const Bytef*, uLong, int);
 
-int
-zlib_compress2(Bytef* dest, uLongf* dest_len, const Bytef* source, uLong source_len, int level)
+int zlib_compress2(Bytef* dest, uLongf* dest_len, const Bytef* source,
+                   uLong source_len, int level)
 {
-    static const auto real = reinterpret_cast<Compress2>(dlsym(RTLD_NEXT, "compress2"));
-    return real ? real(dest, dest_len, source, source_len, level) : Z_STREAM_ERROR;
+    static const auto real =
+        reinterpret_cast<Compress2>(dlsym(RTLD_NEXT, "compress2"));
+    return real ? real(dest, dest_len, source, source_len, level)
+                : Z_STREAM_ERROR;
 }
 
-}  // namespace
+} // namespace
 
 extern "C" {
 
-int
-uncompress(Bytef* dest, uLongf* dest_len, const Bytef* source, uLong source_len)
+int uncompress(Bytef* dest, uLongf* dest_len, const Bytef* source,
+               uLong source_len)
 {
     libdeflate_decompressor* d = thread_decompressor();
     if (!d)
         return Z_MEM_ERROR;
     size_t actual = 0;
-    switch (libdeflate_zlib_decompress(d, source, source_len, dest, *dest_len, &actual)) {
-    case LIBDEFLATE_SUCCESS: *dest_len = uLongf(actual); return Z_OK;
-    case LIBDEFLATE_INSUFFICIENT_SPACE: return Z_BUF_ERROR;
-    default: return Z_DATA_ERROR;
+    switch (libdeflate_zlib_decompress(d, source, source_len, dest, *dest_len,
+                                       &actual)) {
+    case LIBDEFLATE_SUCCESS:
+        *dest_len = uLongf(actual);
+        return Z_OK;
+    case LIBDEFLATE_INSUFFICIENT_SPACE:
+        return Z_BUF_ERROR;
+    default:
+        return Z_DATA_ERROR;
     }
 }
 
-int
-compress2(Bytef* dest, uLongf* dest_len, const Bytef* source, uLong source_len, int level)
+int compress2(Bytef* dest, uLongf* dest_len, const Bytef* source,
+              uLong source_len, int level)
 {
     // zlib's levels are 0 (store) to 9; 0 and anything unusual stay zlib's.
     if (level == Z_DEFAULT_COMPRESSION)
         level = 6;
-    libdeflate_compressor* c = level >= 1 && level <= 9 ? thread_compressor(level) : nullptr;
+    libdeflate_compressor* c =
+        level >= 1 && level <= 9 ? thread_compressor(level) : nullptr;
     if (c) {
-        const size_t n = libdeflate_zlib_compress(c, source, source_len, dest, *dest_len);
+        const size_t n =
+            libdeflate_zlib_compress(c, source, source_len, dest, *dest_len);
         if (n > 0) {
             *dest_len = uLongf(n);
             return Z_OK;
@@ -90,10 +105,10 @@ compress2(Bytef* dest, uLongf* dest_len, const Bytef* source, uLong source_len, 
     return zlib_compress2(dest, dest_len, source, source_len, level);
 }
 
-int
-compress(Bytef* dest, uLongf* dest_len, const Bytef* source, uLong source_len)
+int compress(Bytef* dest, uLongf* dest_len, const Bytef* source,
+             uLong source_len)
 {
     return compress2(dest, dest_len, source, source_len, Z_DEFAULT_COMPRESSION);
 }
 
-}  // extern "C"
+} // extern "C"

@@ -20,7 +20,10 @@ struct Reference {
     const GBuffer& gb;
     const ParamSet& params;
 
-    float real(const char* key) const { return std::get<float>(params.get(key)); }
+    float real(const char* key) const
+    {
+        return std::get<float>(params.get(key));
+    }
     int choice(const char* key) const { return std::get<int>(params.get(key)); }
     bool flag(const char* key) const { return std::get<bool>(params.get(key)); }
 
@@ -46,8 +49,10 @@ struct Reference {
         if (is_background_depth(z))
             return glm::vec3(0.0f);
         float tan_half = std::tan(real("outline.fov") * 3.14159265f / 360.0f);
-        const Imath::M44f* w2c = header_matrix(gb, { "worldToCamera", "worldtocamera" });
-        const Imath::M44f* w2s = header_matrix(gb, { "worldToNDC", "worldtoscreen" });
+        const Imath::M44f* w2c =
+            header_matrix(gb, {"worldToCamera", "worldtocamera"});
+        const Imath::M44f* w2s =
+            header_matrix(gb, {"worldToNDC", "worldtoscreen"});
         if (w2c && w2s) {
             const Imath::M44f cam_to_screen = w2c->inverse() * *w2s;
             if (std::abs(cam_to_screen[0][0]) > 1e-6f)
@@ -57,14 +62,14 @@ struct Reference {
         const float cx = full.xbegin + full.width() * 0.5f;
         const float cy = full.ybegin + full.height() * 0.5f;
         const float k = tan_half / (full.width() * 0.5f);
-        return { (x + 0.5f - cx) * k * z, -(y + 0.5f - cy) * k * z, -z };
+        return {(x + 0.5f - cx) * k * z, -(y + 0.5f - cy) * k * z, -z};
     }
 
     glm::ivec2 distorted(const PerlinNoise& noise, int x, int y) const
     {
         const float amount = real("outline.distortion");
         if (amount <= 0)
-            return { x, y };
+            return {x, y};
         float nx, ny;
         if (choice("outline.distortion_space") == 0) {
             const float s = real("outline.distortion_scale");
@@ -79,21 +84,23 @@ struct Reference {
         const OIIO::ROI& dw = gb.data_window();
         const int dx = int(std::lround(std::clamp(nx, -1.0f, 1.0f) * amount));
         const int dy = int(std::lround(std::clamp(ny, -1.0f, 1.0f) * amount));
-        return { std::clamp(x + dx, dw.xbegin, dw.xend - 1),
-                 std::clamp(y + dy, dw.ybegin, dw.yend - 1) };
+        return {std::clamp(x + dx, dw.xbegin, dw.xend - 1),
+                std::clamp(y + dy, dw.ybegin, dw.yend - 1)};
     }
 
-    float line_alpha(const std::vector<Tap>& taps, const PerlinNoise& noise, int x,
-                     int y) const
+    float line_alpha(const std::vector<Tap>& taps, const PerlinNoise& noise,
+                     int x, int y) const
     {
-        const bool has_depth = gb.has(Role::Depth), has_normal = gb.has(Role::Normal);
+        const bool has_depth = gb.has(Role::Depth),
+                   has_normal = gb.has(Role::Normal);
         const float object_weight = real("outline.object_weight");
         const float material_weight = real("outline.material_weight");
         const bool has_object = gb.has(Role::ObjectId) && object_weight > 0;
-        const bool has_material = gb.has(Role::MaterialId) && material_weight > 0;
+        const bool has_material =
+            gb.has(Role::MaterialId) && material_weight > 0;
         const bool antialias = flag("outline.antialias");
-        const float radius = real("outline.radius"), near = real("outline.near"),
-                    far = real("outline.far");
+        const float radius = real("outline.radius"),
+                    near = real("outline.near"), far = real("outline.far");
         const glm::ivec2 c = distorted(noise, x, y);
         const bool near_side = choice("outline.side") == 0 && has_depth;
         const bool c_bg = background(c.x, c.y);
@@ -101,7 +108,8 @@ struct Reference {
             return 0.0f;
         const glm::vec3 pc = position(c.x, c.y);
         const float dc = has_depth ? *gb.at(Role::Depth, c.x, c.y) : 0.0f;
-        const glm::vec3 nc = has_normal ? gb.vec3(Role::Normal, c.x, c.y) : glm::vec3(0.0f);
+        const glm::vec3 nc =
+            has_normal ? gb.vec3(Role::Normal, c.x, c.y) : glm::vec3(0.0f);
 
         float width = 1.0f, scale = 1.0f;
         const bool adaptive = flag("outline.depth_adaptive");
@@ -109,25 +117,29 @@ struct Reference {
             if (dc < near)
                 width = std::min(2.0f, std::sqrt(near / dc));
             else if (far > near)
-                width = std::pow(std::max(real("outline.far_width"), 1e-3f),
-                                 std::clamp(std::log(dc / near) / std::log(far / near), 0.0f,
-                                            1.0f));
+                width = std::pow(
+                    std::max(real("outline.far_width"), 1e-3f),
+                    std::clamp(std::log(dc / near) / std::log(far / near), 0.0f,
+                               1.0f));
             scale = std::clamp(dc, near, far) / near;
         }
-        const float reach
-            = adaptive ? std::max(radius * width, std::min(real("outline.min_radius"), radius))
-                       : radius;
+        const float reach =
+            adaptive ? std::max(radius * width,
+                                std::min(real("outline.min_radius"), radius))
+                     : radius;
         const float lo = real("outline.min_distance") * scale;
         const float hi = real("outline.max_distance") * scale;
         const float deg = 3.14159265f / 180.0f;
         const float crease_min = real("outline.crease_min"),
-                    crease_max = std::max(real("outline.crease_max"), crease_min + 0.01f);
+                    crease_max = std::max(real("outline.crease_max"),
+                                          crease_min + 0.01f);
         const float normal_weight = real("outline.normal_weight");
         const OIIO::ROI& dw = gb.data_window();
         float best = 0.0f;
         for (const Tap& tap : taps) {
-            const float w = antialias ? std::clamp(reach + 0.5f - tap.distance, 0.0f, 1.0f)
-                                      : (tap.distance <= reach ? 1.0f : 0.0f);
+            const float w =
+                antialias ? std::clamp(reach + 0.5f - tap.distance, 0.0f, 1.0f)
+                          : (tap.distance <= reach ? 1.0f : 0.0f);
             // Taps are sorted by distance, so the weight only falls from here.
             if (w <= best)
                 break;
@@ -149,24 +161,25 @@ struct Reference {
                                     : glm::length(diff);
                 if (behind) {
                     edge = smoothstep(lo, hi, d);
-                    if (has_object
-                        && *gb.at(Role::ObjectId, qx, qy) != *gb.at(Role::ObjectId, c.x, c.y))
+                    if (has_object && *gb.at(Role::ObjectId, qx, qy) !=
+                                          *gb.at(Role::ObjectId, c.x, c.y))
                         edge = std::max(edge, object_weight);
-                    if (has_material
-                        && *gb.at(Role::MaterialId, qx, qy)
-                               != *gb.at(Role::MaterialId, c.x, c.y))
+                    if (has_material && *gb.at(Role::MaterialId, qx, qy) !=
+                                            *gb.at(Role::MaterialId, c.x, c.y))
                         edge = std::max(edge, material_weight);
                 }
                 // Creases draw on both sides, at half the width.
                 if (has_normal && normal_weight > 0 && (behind || d < lo)) {
                     const float crease = smoothstep(std::cos(crease_min * deg),
                                                     std::cos(crease_max * deg),
-                                                    glm::dot(nc, nq))
-                                         * normal_weight;
-                    const float wc = antialias
-                                         ? std::clamp(0.5f * reach + 1.0f - tap.distance, 0.0f,
-                                                      1.0f)
-                                         : (tap.distance <= 0.5f * reach + 0.5f ? 1.0f : 0.0f);
+                                                    glm::dot(nc, nq)) *
+                                         normal_weight;
+                    const float wc =
+                        antialias
+                            ? std::clamp(0.5f * reach + 1.0f - tap.distance,
+                                         0.0f, 1.0f)
+                            : (tap.distance <= 0.5f * reach + 0.5f ? 1.0f
+                                                                   : 0.0f);
                     best = std::max(best, crease * wc);
                 }
             }
@@ -176,17 +189,18 @@ struct Reference {
     }
 };
 
-}  // namespace
+} // namespace
 
-std::vector<float>
-reference_outline_mask(const GBuffer& gb, const ParamSet& params)
+std::vector<float> reference_outline_mask(const GBuffer& gb,
+                                          const ParamSet& params)
 {
-    const Reference ref { gb, params };
-    const bool adaptive = ref.flag("outline.depth_adaptive") && gb.has(Role::Depth);
-    const std::vector<Tap> taps
-        = make_taps(KernelShape(ref.choice("outline.kernel")),
-                    ref.real("outline.radius") * (adaptive ? 2.0f : 1.0f),
-                    ref.flag("outline.antialias") ? 0.5f : 0.0f);
+    const Reference ref{gb, params};
+    const bool adaptive =
+        ref.flag("outline.depth_adaptive") && gb.has(Role::Depth);
+    const std::vector<Tap> taps =
+        make_taps(KernelShape(ref.choice("outline.kernel")),
+                  ref.real("outline.radius") * (adaptive ? 2.0f : 1.0f),
+                  ref.flag("outline.antialias") ? 0.5f : 0.0f);
     uint32_t seed = uint32_t(std::get<int>(params.get("outline.seed")));
     const int boil = std::get<int>(params.get("outline.boil"));
     if (boil > 0)
@@ -197,8 +211,8 @@ reference_outline_mask(const GBuffer& gb, const ParamSet& params)
     std::vector<float> alpha(size_t(w) * size_t(h));
     for (int y = dw.ybegin; y < dw.yend; ++y)
         for (int x = dw.xbegin; x < dw.xend; ++x)
-            alpha[size_t(y - dw.ybegin) * size_t(w) + size_t(x - dw.xbegin)]
-                = ref.line_alpha(taps, noise, x, y);
+            alpha[size_t(y - dw.ybegin) * size_t(w) + size_t(x - dw.xbegin)] =
+                ref.line_alpha(taps, noise, x, y);
     if (!ref.flag("outline.despeckle"))
         return alpha;
     // A lone inked pixel (no neighbour above 0.1) is noise.
@@ -210,13 +224,15 @@ reference_outline_mask(const GBuffer& gb, const ParamSet& params)
             float neighbour = 0.0f;
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx)
-                    if ((dx || dy) && x + dx >= 0 && x + dx < w && y + dy >= 0 && y + dy < h)
-                        neighbour = std::max(neighbour,
-                                             alpha[size_t(y + dy) * size_t(w) + size_t(x + dx)]);
+                    if ((dx || dy) && x + dx >= 0 && x + dx < w &&
+                        y + dy >= 0 && y + dy < h)
+                        neighbour = std::max(
+                            neighbour,
+                            alpha[size_t(y + dy) * size_t(w) + size_t(x + dx)]);
             if (neighbour < 0.1f)
                 kept[size_t(y) * size_t(w) + size_t(x)] = 0.0f;
         }
     return kept;
 }
 
-}  // namespace comicpass::testkit
+} // namespace comicpass::testkit

@@ -12,6 +12,7 @@ namespace comicpass::testkit {
 /// The outline pass's mask over the whole data window of `gb`, computed
 /// pixel by pixel and tap by tap as the pass's documentation describes it,
 /// from the outline.* values of `params`.
-std::vector<float> reference_outline_mask(const GBuffer& gb, const ParamSet& params);
+std::vector<float> reference_outline_mask(const GBuffer& gb,
+                                          const ParamSet& params);
 
-}  // namespace comicpass::testkit
+} // namespace comicpass::testkit

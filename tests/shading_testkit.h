@@ -19,22 +19,25 @@ using Settings = std::vector<std::pair<std::string, std::string>>;
 
 /// A flat card filling the frame, UV = pixel / uv_pixels, white albedo,
 /// diffuse and specular light given per pixel.
-inline GBuffer
-card(int w, int h, float uv_pixels, const std::function<float(int, int)>& diffuse,
-     const std::function<float(int, int)>& specular = [](int, int) { return 0.0f; },
-     float id = 1)
+inline GBuffer card(
+    int w, int h, float uv_pixels,
+    const std::function<float(int, int)>& diffuse,
+    const std::function<float(int, int)>& specular = [](int,
+                                                        int) { return 0.0f; },
+    float id = 1)
 {
     GBuffer gb(OIIO::ROI(0, w, 0, h), OIIO::ROI(0, w, 0, h));
     gb.source = "<card>";
-    for (Role r : { Role::Uv, Role::Depth, Role::Albedo, Role::DiffuseLight,
-                    Role::SpecularLight, Role::ObjectId, Role::Alpha, Role::Normal,
-                    Role::Position })
+    for (Role r : {Role::Uv, Role::Depth, Role::Albedo, Role::DiffuseLight,
+                   Role::SpecularLight, Role::ObjectId, Role::Alpha,
+                   Role::Normal, Role::Position})
         gb.allocate(r);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             size_t i = size_t(y * w + x);
             auto p = [&](Role r) -> float* {
-                return gb.plane(r).pixels.data() + i * size_t(gb.plane(r).channels);
+                return gb.plane(r).pixels.data() +
+                       i * size_t(gb.plane(r).channels);
             };
             p(Role::Uv)[0] = (x + 0.5f) / uv_pixels;
             p(Role::Uv)[1] = (y + 0.5f) / uv_pixels;
@@ -53,8 +56,8 @@ card(int w, int h, float uv_pixels, const std::function<float(int, int)>& diffus
     return gb;
 }
 
-inline Frame
-run(const GBuffer& gb, const std::vector<std::string>& passes, const Settings& sets)
+inline Frame run(const GBuffer& gb, const std::vector<std::string>& passes,
+                 const Settings& sets)
 {
     ParamSet params(all_param_defs());
     for (const auto& [k, v] : sets)
@@ -62,8 +65,7 @@ run(const GBuffer& gb, const std::vector<std::string>& passes, const Settings& s
     return run_plan(Plan(passes, params), gb, 0);
 }
 
-inline int
-mask_index(const Frame& f, const std::string& name)
+inline int mask_index(const Frame& f, const std::string& name)
 {
     for (size_t i = 0; i < f.mask_names().size(); ++i)
         if (f.mask_names()[i] == name)
@@ -71,8 +73,8 @@ mask_index(const Frame& f, const std::string& name)
     return -1;
 }
 
-inline double
-mean_mask(const Frame& f, int mask, int x0, int x1, int y0, int y1)
+inline double mean_mask(const Frame& f, int mask, int x0, int x1, int y0,
+                        int y1)
 {
     double sum = 0;
     for (int y = y0; y < y1; ++y)
@@ -81,11 +83,10 @@ mean_mask(const Frame& f, int mask, int x0, int x1, int y0, int y1)
     return sum / double((x1 - x0) * (y1 - y0));
 }
 
-inline float
-paper_width(float I, float threshold, float growth)
+inline float paper_width(float I, float threshold, float growth)
 {
     float t = std::clamp((I / threshold - 1.0f) / (0.1f - 1.0f), 0.0f, 1.0f);
     return std::pow(t * t * (3 - 2 * t), 1.0f / growth);
 }
 
-}  // namespace comicpass::testkit
+} // namespace comicpass::testkit

@@ -20,15 +20,14 @@ namespace {
 
 struct Hit {
     float t = std::numeric_limits<float>::infinity();
-    glm::vec3 normal {};
-    glm::vec2 uv {};
+    glm::vec3 normal{};
+    glm::vec2 uv{};
     const Primitive* prim = nullptr;
 };
 
 constexpr float pi = 3.14159265358979f;
 
-void
-intersect(const Primitive& p, glm::vec3 o, glm::vec3 d, Hit& hit)
+void intersect(const Primitive& p, glm::vec3 o, glm::vec3 d, Hit& hit)
 {
     switch (p.kind) {
     case Primitive::Sphere: {
@@ -41,10 +40,11 @@ intersect(const Primitive& p, glm::vec3 o, glm::vec3 d, Hit& hit)
         if (t <= 1e-4f || t >= hit.t)
             return;
         glm::vec3 n = glm::normalize(o + t * d - p.a);
-        hit = { t, n,
-                { std::atan2(n.z, n.x) / (2 * pi) + 0.5f,
-                  std::asin(glm::clamp(n.y, -1.0f, 1.0f)) / pi + 0.5f },
-                &p };
+        hit = {t,
+               n,
+               {std::atan2(n.z, n.x) / (2 * pi) + 0.5f,
+                std::asin(glm::clamp(n.y, -1.0f, 1.0f)) / pi + 0.5f},
+               &p};
         return;
     }
     case Primitive::Plane: {
@@ -55,7 +55,7 @@ intersect(const Primitive& p, glm::vec3 o, glm::vec3 d, Hit& hit)
         if (t <= 1e-4f || t >= hit.t)
             return;
         glm::vec3 x = o + t * d;
-        hit = { t, p.b, { x.x, x.z }, &p };
+        hit = {t, p.b, {x.x, x.z}, &p};
         return;
     }
     case Primitive::Box: {
@@ -82,7 +82,7 @@ intersect(const Primitive& p, glm::vec3 o, glm::vec3 d, Hit& hit)
         glm::vec3 n(0);
         n[axis] = sign;
         glm::vec3 x = o + t0 * d - p.a;
-        hit = { t0, n, { x[(axis + 1) % 3], x[(axis + 2) % 3] }, &p };
+        hit = {t0, n, {x[(axis + 1) % 3], x[(axis + 2) % 3]}, &p};
         return;
     }
     case Primitive::Cylinder: {
@@ -97,16 +97,15 @@ intersect(const Primitive& p, glm::vec3 o, glm::vec3 d, Hit& hit)
         if (t <= 1e-4f || t >= hit.t || x.y < p.a.y || x.y > p.a.y + p.height)
             return;
         glm::vec3 n = glm::normalize(glm::vec3(x.x - p.a.x, 0, x.z - p.a.z));
-        hit = { t, n, { std::atan2(n.z, n.x) / (2 * pi) + 0.5f, x.y }, &p };
+        hit = {t, n, {std::atan2(n.z, n.x) / (2 * pi) + 0.5f, x.y}, &p};
         return;
     }
     }
 }
 
-}  // namespace
+} // namespace
 
-GBuffer
-render(const Scene& scene, int width, int height, glm::ivec2 origin)
+GBuffer render(const Scene& scene, int width, int height, glm::ivec2 origin)
 {
     OIIO::ROI dw(origin.x, origin.x + width, origin.y, origin.y + height);
     OIIO::ROI full(0, width, 0, height);
@@ -130,9 +129,9 @@ render(const Scene& scene, int width, int height, glm::ivec2 origin)
                 for (int sx = 0; sx < ss; ++sx) {
                     float px = (x + (sx + 0.5f) / ss) / width * 2 - 1;
                     float py = 1 - (y + (sy + 0.5f) / ss) / height * 2;
-                    glm::vec3 d = glm::normalize(
-                        fwd + px * tan_half * right
-                        + py * tan_half * float(height) / float(width) * up);
+                    glm::vec3 d = glm::normalize(fwd + px * tan_half * right +
+                                                 py * tan_half * float(height) /
+                                                     float(width) * up);
                     Hit hit;
                     for (const Primitive& p : scene.primitives)
                         intersect(p, cam.eye, d, hit);
@@ -145,15 +144,14 @@ render(const Scene& scene, int width, int height, glm::ivec2 origin)
                         continue;
                     }
                     glm::vec3 pos = cam.eye + hit.t * d;
-                    float diffuse = std::max(0.0f,
-                                             glm::dot(hit.normal,
-                                                      scene.light_dir));
+                    float diffuse =
+                        std::max(0.0f, glm::dot(hit.normal, scene.light_dir));
                     glm::vec3 refl = glm::reflect(-scene.light_dir, hit.normal);
-                    float spec = diffuse > 0
-                                     ? std::pow(std::max(0.0f,
-                                                         glm::dot(refl, -d)),
-                                                32.0f)
-                                     : 0.0f;
+                    float spec =
+                        diffuse > 0
+                            ? std::pow(std::max(0.0f, glm::dot(refl, -d)),
+                                       32.0f)
+                            : 0.0f;
                     add(Role::Position, pos);
                     add(Role::Normal, hit.normal);
                     add(Role::Uv, glm::vec3(hit.uv, 0));
@@ -170,10 +168,10 @@ render(const Scene& scene, int width, int height, glm::ivec2 origin)
                 }
             for (Role r : all_roles()) {
                 RolePlane& plane = gb.plane(r);
-                float* dst = plane.pixels.data()
-                             + (size_t(y - dw.ybegin) * size_t(width)
-                                + size_t(x - dw.xbegin))
-                                   * size_t(plane.channels);
+                float* dst = plane.pixels.data() +
+                             (size_t(y - dw.ybegin) * size_t(width) +
+                              size_t(x - dw.xbegin)) *
+                                 size_t(plane.channels);
                 for (int c = 0; c < plane.channels; ++c)
                     dst[c] = acc[int(r)][c];
             }
@@ -181,35 +179,37 @@ render(const Scene& scene, int width, int height, glm::ivec2 origin)
     return gb;
 }
 
-Scene
-sphere_scene(float radius)
+Scene sphere_scene(float radius)
 {
     Scene s;
-    s.camera = { { 0, 0, 0 }, { 0, 0, -1 }, 40.0f };
+    s.camera = {{0, 0, 0}, {0, 0, -1}, 40.0f};
     s.primitives.push_back(
-        { Primitive::Sphere, { 0, 0, -5 }, {}, radius, 0, { 0.8f, 0.2f, 0.1f }, 1 });
+        {Primitive::Sphere, {0, 0, -5}, {}, radius, 0, {0.8f, 0.2f, 0.1f}, 1});
     return s;
 }
 
-Scene
-grazing_plane_scene()
+Scene grazing_plane_scene()
 {
     Scene s;
-    s.camera = { { 0, 1.0f, 0 }, { 0, 0.7f, -10 }, 60.0f };
-    s.primitives.push_back({ Primitive::Plane, { 0, 0, 0 }, { 0, 1, 0 }, 0, 0,
-                             { 0.6f, 0.6f, 0.6f }, 1 });
+    s.camera = {{0, 1.0f, 0}, {0, 0.7f, -10}, 60.0f};
+    s.primitives.push_back(
+        {Primitive::Plane, {0, 0, 0}, {0, 1, 0}, 0, 0, {0.6f, 0.6f, 0.6f}, 1});
     return s;
 }
 
-Scene
-thin_cylinder_scene(float radius)
+Scene thin_cylinder_scene(float radius)
 {
     Scene s;
-    s.camera = { { 0, 1, 6 }, { 0, 1, 0 }, 40.0f };
-    s.primitives.push_back({ Primitive::Plane, { 0, 0, -2 }, { 0, 0, 1 }, 0, 0,
-                             { 0.7f, 0.7f, 0.7f }, 1 });
-    s.primitives.push_back({ Primitive::Cylinder, { 0, -1, 0 }, {}, radius,
-                             4.0f, { 0.1f, 0.6f, 0.2f }, 2 });
+    s.camera = {{0, 1, 6}, {0, 1, 0}, 40.0f};
+    s.primitives.push_back(
+        {Primitive::Plane, {0, 0, -2}, {0, 0, 1}, 0, 0, {0.7f, 0.7f, 0.7f}, 1});
+    s.primitives.push_back({Primitive::Cylinder,
+                            {0, -1, 0},
+                            {},
+                            radius,
+                            4.0f,
+                            {0.1f, 0.6f, 0.2f},
+                            2});
     return s;
 }
 
@@ -220,51 +220,56 @@ struct LayerSpec {
     std::vector<std::string> components;
 };
 
-std::vector<std::string>
-default_components(Role role, const std::string& naming)
+std::vector<std::string> default_components(Role role,
+                                            const std::string& naming)
 {
     switch (role) {
     case Role::Position:
-    case Role::Normal: return { "X", "Y", "Z" };
-    case Role::Uv: return naming == "blender" || naming == "blender4"
-                              ? std::vector<std::string> { "U", "V" }
-                              : std::vector<std::string> { "R", "G" };
-    case Role::Depth: return { "Z" };
+    case Role::Normal:
+        return {"X", "Y", "Z"};
+    case Role::Uv:
+        return naming == "blender" || naming == "blender4"
+                   ? std::vector<std::string>{"U", "V"}
+                   : std::vector<std::string>{"R", "G"};
+    case Role::Depth:
+        return {"Z"};
     case Role::ObjectId:
-    case Role::MaterialId: return { "X" };
-    case Role::Alpha: return { "A" };
-    default: return { "R", "G", "B" };
+    case Role::MaterialId:
+        return {"X"};
+    case Role::Alpha:
+        return {"A"};
+    default:
+        return {"R", "G", "B"};
     }
 }
 
-}  // namespace
+} // namespace
 
-std::string
-layer_name(const std::string& naming, Role role)
+std::string layer_name(const std::string& naming, Role role)
 {
     struct Row {
         Role role;
         const char *blender, *blender4, *arnold, *generic;
     };
     static const Row rows[] = {
-        { Role::Position, "ViewLayer.Position", "ViewLayer.Position", "P", "P" },
-        { Role::Normal, "ViewLayer.Normal", "ViewLayer.Normal", "N", "N" },
-        { Role::Uv, "ViewLayer.UV", "ViewLayer.UV", "uv", "uv" },
-        { Role::Depth, "ViewLayer.Depth", "ViewLayer.Depth", "", "" },
-        { Role::Albedo, "ViewLayer.DiffCol", "ViewLayer.Diffuse Color",
-          "diffuse_albedo", "albedo" },
-        { Role::DiffuseLight, "ViewLayer.DiffDir", "ViewLayer.Diffuse Direct",
-          "diffuse_direct", "diffuse_direct" },
-        { Role::SpecularLight, "ViewLayer.GlossDir", "ViewLayer.Glossy Direct",
-          "specular_direct", "specular_direct" },
-        { Role::SpecularColor, "ViewLayer.GlossCol", "ViewLayer.Glossy Color",
-          "specular_albedo", "specular_albedo" },
-        { Role::ObjectId, "ViewLayer.IndexOB", "ViewLayer.Object Index", "ID",
-          "object_id" },
-        { Role::MaterialId, "ViewLayer.IndexMA", "ViewLayer.Material Index",
-          "shader_id", "material_id" },
-        { Role::Beauty, "ViewLayer.Combined", "ViewLayer.Combined", "", "" },
-        { Role::Alpha, "ViewLayer.Combined", "ViewLayer.Combined", "", "" },
+        {Role::Position, "ViewLayer.Position", "ViewLayer.Position", "P", "P"},
+        {Role::Normal, "ViewLayer.Normal", "ViewLayer.Normal", "N", "N"},
+        {Role::Uv, "ViewLayer.UV", "ViewLayer.UV", "uv", "uv"},
+        {Role::Depth, "ViewLayer.Depth", "ViewLayer.Depth", "", ""},
+        {Role::Albedo, "ViewLayer.DiffCol", "ViewLayer.Diffuse Color",
+         "diffuse_albedo", "albedo"},
+        {Role::DiffuseLight, "ViewLayer.DiffDir", "ViewLayer.Diffuse Direct",
+         "diffuse_direct", "diffuse_direct"},
+        {Role::SpecularLight, "ViewLayer.GlossDir", "ViewLayer.Glossy Direct",
+         "specular_direct", "specular_direct"},
+        {Role::SpecularColor, "ViewLayer.GlossCol", "ViewLayer.Glossy Color",
+         "specular_albedo", "specular_albedo"},
+        {Role::ObjectId, "ViewLayer.IndexOB", "ViewLayer.Object Index", "ID",
+         "object_id"},
+        {Role::MaterialId, "ViewLayer.IndexMA", "ViewLayer.Material Index",
+         "shader_id", "material_id"},
+        {Role::Beauty, "ViewLayer.Combined", "ViewLayer.Combined", "", ""},
+        {Role::Alpha, "ViewLayer.Combined", "ViewLayer.Combined", "", ""},
     };
     for (const Row& r : rows)
         if (r.role == role)
@@ -275,8 +280,7 @@ layer_name(const std::string& naming, Role role)
     throw std::runtime_error("unknown naming " + naming);
 }
 
-void
-write_exr(const GBuffer& gb, const std::string& path, const Layout& layout)
+void write_exr(const GBuffer& gb, const std::string& path, const Layout& layout)
 {
     std::vector<Role> roles = layout.roles;
     if (roles.empty())
@@ -296,17 +300,17 @@ write_exr(const GBuffer& gb, const std::string& path, const Layout& layout)
         std::string layer = layer_name(layout.naming, r);
         std::vector<std::string> comps = default_components(r, layout.naming);
         // Arnold and generic write ID as a single bare channel name.
-        bool bare = (r == Role::ObjectId || r == Role::MaterialId)
-                    && (layout.naming == "arnold" || layout.naming == "generic");
+        bool bare = (r == Role::ObjectId || r == Role::MaterialId) &&
+                    (layout.naming == "arnold" || layout.naming == "generic");
         OIIO::TypeDesc fmt = layout.half ? OIIO::TypeHalf : OIIO::TypeFloat;
         if ((r == Role::ObjectId || r == Role::MaterialId) && layout.uint_ids)
             fmt = OIIO::TypeUInt;
         for (int c = 0; c < int(comps.size()); ++c) {
-            std::string name = bare ? layer
+            std::string name = bare            ? layer
                                : layer.empty() ? comps[size_t(c)]
                                                : layer + "." + comps[size_t(c)];
             std::string part = layer.empty() ? "rgba" : layer;
-            chans.push_back({ part, name, r, c, fmt });
+            chans.push_back({part, name, r, c, fmt});
         }
     }
     // Parts: one per layer when multipart, else a single part.
@@ -354,10 +358,11 @@ write_exr(const GBuffer& gb, const std::string& path, const Layout& layout)
 
     auto out = OIIO::ImageOutput::create(path);
     if (!out || !out->open(path, int(specs.size()), specs.data()))
-        throw std::runtime_error("cannot write " + path + ": "
-                                 + (out ? out->geterror() : OIIO::geterror()));
+        throw std::runtime_error("cannot write " + path + ": " +
+                                 (out ? out->geterror() : OIIO::geterror()));
     for (size_t s = 0; s < specs.size(); ++s) {
-        if (s > 0 && !out->open(path, specs[s], OIIO::ImageOutput::AppendSubimage))
+        if (s > 0 &&
+            !out->open(path, specs[s], OIIO::ImageOutput::AppendSubimage))
             throw std::runtime_error(out->geterror());
         const OIIO::ImageSpec& spec = specs[s];
         size_t pixel_bytes = spec.pixel_bytes(true);
@@ -366,8 +371,8 @@ write_exr(const GBuffer& gb, const std::string& path, const Layout& layout)
             size_t off = 0;
             for (const Chan* c : part_chans[s]) {
                 const RolePlane& plane = gb.plane(c->role);
-                float v = plane.pixels[i * size_t(plane.channels)
-                                       + size_t(c->component)];
+                float v = plane.pixels[i * size_t(plane.channels) +
+                                       size_t(c->component)];
                 unsigned char* dst = buf.data() + i * pixel_bytes + off;
                 if (c->format == OIIO::TypeHalf) {
                     Imath::half h(v);
@@ -390,9 +395,8 @@ write_exr(const GBuffer& gb, const std::string& path, const Layout& layout)
 namespace {
 
 // Fraction of `from` pixels with a `to` pixel within the tolerance disc.
-double
-fraction_near(const std::vector<bool>& from, const std::vector<bool>& to,
-              int w, int h, int tolerance, size_t& count)
+double fraction_near(const std::vector<bool>& from, const std::vector<bool>& to,
+                     int w, int h, int tolerance, size_t& count)
 {
     std::vector<bool> near(to.size(), false);
     for (int y = 0; y < h; ++y)
@@ -402,8 +406,8 @@ fraction_near(const std::vector<bool>& from, const std::vector<bool>& to,
             for (int dy = -tolerance; dy <= tolerance; ++dy)
                 for (int dx = -tolerance; dx <= tolerance; ++dx) {
                     int xx = x + dx, yy = y + dy;
-                    if (dx * dx + dy * dy <= tolerance * tolerance && xx >= 0
-                        && yy >= 0 && xx < w && yy < h)
+                    if (dx * dx + dy * dy <= tolerance * tolerance && xx >= 0 &&
+                        yy >= 0 && xx < w && yy < h)
                         near[size_t(yy * w + xx)] = true;
                 }
         }
@@ -417,42 +421,41 @@ fraction_near(const std::vector<bool>& from, const std::vector<bool>& to,
     return count ? double(hits) / double(count) : 1.0;
 }
 
-}  // namespace
+} // namespace
 
-LineScore
-score_lines(const std::vector<bool>& line, const std::vector<bool>& truth,
-            int width, int height, int tolerance)
+LineScore score_lines(const std::vector<bool>& line,
+                      const std::vector<bool>& truth, int width, int height,
+                      int tolerance)
 {
     LineScore s;
-    s.recall = fraction_near(truth, line, width, height, tolerance,
-                             s.truth_pixels);
-    s.precision = fraction_near(line, truth, width, height, tolerance,
-                                s.line_pixels);
+    s.recall =
+        fraction_near(truth, line, width, height, tolerance, s.truth_pixels);
+    s.precision =
+        fraction_near(line, truth, width, height, tolerance, s.line_pixels);
     return s;
 }
 
-std::string
-temp_path(const std::string& name)
+std::string temp_path(const std::string& name)
 {
     return (std::filesystem::temp_directory_path() / name).string();
 }
 
-Frame
-run_plan(const Plan& plan, const GBuffer& gb, int threads, int region_rows,
-         const WarningSink* warnings)
+Frame run_plan(const Plan& plan, const GBuffer& gb, int threads,
+               int region_rows, const WarningSink* warnings)
 {
     const WarningList ignored;
-    PreparedFrame passes = plan.prepare(WholeFrameSurvey(gb), default_color_management(),
-                                        warnings ? *warnings : ignored);
+    PreparedFrame passes =
+        plan.prepare(WholeFrameSurvey(gb), default_color_management(),
+                     warnings ? *warnings : ignored);
     passes.set_region_rows(region_rows);
     Frame frame(gb.data_window(), gb.display_window(), plan.pass_names(), true);
     passes.run_rows(gb, frame, threads);
     return frame;
 }
 
-Frame
-run_passes(const GBuffer& gb, const std::vector<std::string>& passes, int threads,
-           const std::vector<std::pair<std::string, std::string>>& sets)
+Frame run_passes(const GBuffer& gb, const std::vector<std::string>& passes,
+                 int threads,
+                 const std::vector<std::pair<std::string, std::string>>& sets)
 {
     ParamSet params(all_param_defs());
     for (const auto& [key, value] : sets)
@@ -460,21 +463,22 @@ run_passes(const GBuffer& gb, const std::vector<std::string>& passes, int thread
     return run_plan(Plan(passes, params), gb, threads);
 }
 
-GBuffer
-decode(const GBufferFile& file, const AovMapping& mapping, const std::vector<Role>& roles,
-       Storage storage)
+GBuffer decode(const GBufferFile& file, const AovMapping& mapping,
+               const std::vector<Role>& roles, Storage storage)
 {
     std::vector<RoleRequest> requests;
     for (Role r : roles)
-        requests.push_back({ r, storage });
+        requests.push_back({r, storage});
     return file.decoder(mapping, requests).read_all();
 }
 
-GBuffer
-decode_for(const Plan& plan, const GBufferFile& file, const AovMapping& mapping)
+GBuffer decode_for(const Plan& plan, const GBufferFile& file,
+                   const AovMapping& mapping)
 {
-    return file.decoder(mapping, plan.roles_to_decode(file.name(), file.channels(), mapping))
+    return file
+        .decoder(mapping,
+                 plan.roles_to_decode(file.name(), file.channels(), mapping))
         .read_all();
 }
 
-}  // namespace comicpass::testkit
+} // namespace comicpass::testkit

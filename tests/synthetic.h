@@ -16,18 +16,18 @@ namespace comicpass::testkit {
 
 struct Primitive {
     enum Kind { Sphere, Plane, Box, Cylinder } kind;
-    glm::vec3 a;        ///< centre (sphere, cylinder base), point (plane), min (box)
-    glm::vec3 b;        ///< normal (plane), max (box), unused otherwise
-    float radius = 0;   ///< sphere, cylinder
-    float height = 0;   ///< cylinder (along +Y)
-    glm::vec3 albedo { 0.8f, 0.2f, 0.1f };
+    glm::vec3 a; ///< centre (sphere, cylinder base), point (plane), min (box)
+    glm::vec3 b; ///< normal (plane), max (box), unused otherwise
+    float radius = 0; ///< sphere, cylinder
+    float height = 0; ///< cylinder (along +Y)
+    glm::vec3 albedo{0.8f, 0.2f, 0.1f};
     int id = 1;
 };
 
 struct Camera {
-    glm::vec3 eye { 0, 0, 0 };
-    glm::vec3 target { 0, 0, -1 };
-    float fov_degrees = 40.0f;  ///< horizontal
+    glm::vec3 eye{0, 0, 0};
+    glm::vec3 target{0, 0, -1};
+    float fov_degrees = 40.0f; ///< horizontal
 };
 
 struct Scene {
@@ -43,7 +43,7 @@ struct Scene {
 /// normal and uv 0. Data window = display window = width x height at 0,0
 /// unless `origin` moves the data window.
 GBuffer render(const Scene& scene, int width, int height,
-               glm::ivec2 origin = { 0, 0 });
+               glm::ivec2 origin = {0, 0});
 
 /// A sphere of the given radius (in NDC-ish units of the frame) over
 /// background, centred.
@@ -55,12 +55,12 @@ Scene thin_cylinder_scene(float radius);
 
 /// How a writer names and stores channels.
 struct Layout {
-    std::string naming = "blender";  ///< blender, blender4, arnold, generic ...
+    std::string naming = "blender"; ///< blender, blender4, arnold, generic ...
     bool multipart = false;
     bool tiled = false;
     bool half = false;
     bool uint_ids = false;
-    std::vector<Role> roles;  ///< empty: every role the G-buffer has
+    std::vector<Role> roles; ///< empty: every role the G-buffer has
 };
 
 /// Write `gb` as an EXR in the given layout.
@@ -87,17 +87,20 @@ std::string temp_path(const std::string& name);
 /// The frame `plan` makes of `gb`, as render_file() makes it: prepared
 /// from the whole-frame survey, then every row painted by the scheduler,
 /// in regions of `region_rows`. Fallbacks go to `warnings` when given.
-Frame run_plan(const Plan& plan, const GBuffer& gb, int threads, int region_rows = 16,
-               const WarningSink* warnings = nullptr);
+Frame run_plan(const Plan& plan, const GBuffer& gb, int threads,
+               int region_rows = 16, const WarningSink* warnings = nullptr);
 
 /// The frame of `passes` at their defaults with `sets` applied.
-Frame run_passes(const GBuffer& gb, const std::vector<std::string>& passes, int threads,
-                 const std::vector<std::pair<std::string, std::string>>& sets = {});
+Frame run_passes(
+    const GBuffer& gb, const std::vector<std::string>& passes, int threads,
+    const std::vector<std::pair<std::string, std::string>>& sets = {});
 
 /// Decode `roles` of `file`, all stored as `storage`.
 GBuffer decode(const GBufferFile& file, const AovMapping& mapping,
-               const std::vector<Role>& roles, Storage storage = Storage::Float);
+               const std::vector<Role>& roles,
+               Storage storage = Storage::Float);
 /// Decode what the plan asks of `file`, stored as the plan asks.
-GBuffer decode_for(const Plan& plan, const GBufferFile& file, const AovMapping& mapping);
+GBuffer decode_for(const Plan& plan, const GBufferFile& file,
+                   const AovMapping& mapping);
 
-}  // namespace comicpass::testkit
+} // namespace comicpass::testkit

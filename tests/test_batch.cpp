@@ -18,8 +18,8 @@ using namespace comicpass::testkit;
 namespace {
 
 // A folder of its own with frames `numbers` of a tiny sequence.
-std::string
-sequence_folder(const std::string& name, const std::vector<int>& numbers)
+std::string sequence_folder(const std::string& name,
+                            const std::vector<int>& numbers)
 {
     const std::string dir = temp_path(name);
     std::filesystem::remove_all(dir);
@@ -28,12 +28,12 @@ sequence_folder(const std::string& name, const std::vector<int>& numbers)
     for (int n : numbers) {
         char file[64];
         std::snprintf(file, sizeof file, "/render.%04d.exr", n);
-        write_exr(gb, dir + file, { "blender" });
+        write_exr(gb, dir + file, {"blender"});
     }
     return dir;
 }
 
-}  // namespace
+} // namespace
 
 TEST(Batch, FrameNumberFromTheTrailingDigits)
 {
@@ -44,41 +44,45 @@ TEST(Batch, FrameNumberFromTheTrailingDigits)
 
 TEST(Batch, SequencePatternsInEveryNotation)
 {
-    for (const char* p : { "r.####.exr", "r.#.exr", "r.@@@@.exr", "r.%04d.exr", "r.1-10#.exr" })
+    for (const char* p :
+         {"r.####.exr", "r.#.exr", "r.@@@@.exr", "r.%04d.exr", "r.1-10#.exr"})
         EXPECT_TRUE(is_sequence_pattern(p)) << p;
     EXPECT_FALSE(is_sequence_pattern("r.0001.exr"));
 }
 
 TEST(Batch, ExpandsFrameListsAndPadsAsThePatternSays)
 {
-    const std::string dir = sequence_folder("batch_expand", { 1, 3, 5 });
-    const std::vector<FrameJob> jobs = expand_sequence(dir + "/render.####.exr",
-                                                       dir + "/comic.####.png", "1-5x2",
-                                                       false, false);
+    const std::string dir = sequence_folder("batch_expand", {1, 3, 5});
+    const std::vector<FrameJob> jobs =
+        expand_sequence(dir + "/render.####.exr", dir + "/comic.####.png",
+                        "1-5x2", false, false);
     ASSERT_EQ(jobs.size(), 3u);
     EXPECT_EQ(jobs[1].frame, 3);
     EXPECT_EQ(jobs[1].input, dir + "/render.0003.exr");
     EXPECT_EQ(jobs[1].output, dir + "/comic.0003.png");
     // No list: the frames that exist.
-    EXPECT_EQ(expand_sequence(dir + "/render.####.exr", dir + "/c.####.exr", "", false, false)
+    EXPECT_EQ(expand_sequence(dir + "/render.####.exr", dir + "/c.####.exr", "",
+                              false, false)
                   .size(),
               3u);
 }
 
 TEST(Batch, MissingFramesAreListedUnlessClampedOrKept)
 {
-    const std::string dir = sequence_folder("batch_missing", { 2, 3, 4 });
+    const std::string dir = sequence_folder("batch_missing", {2, 3, 4});
     const std::string in = dir + "/render.####.exr", out = dir + "/c.####.exr";
     try {
         expand_sequence(in, out, "1-5", false, false);
         FAIL();
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("2 of 5 requested frames are missing: 1, 5"),
+        EXPECT_NE(std::string(e.what()).find(
+                      "2 of 5 requested frames are missing: 1, 5"),
                   std::string::npos)
             << e.what();
     }
-    EXPECT_EQ(expand_sequence(in, out, "1-5", true, false).size(), 3u);   // clamped
-    EXPECT_EQ(expand_sequence(in, out, "1-5", false, true).size(), 5u);   // kept
+    EXPECT_EQ(expand_sequence(in, out, "1-5", true, false).size(),
+              3u); // clamped
+    EXPECT_EQ(expand_sequence(in, out, "1-5", false, true).size(), 5u); // kept
     try {
         expand_sequence(in, out, "1-x", false, false);
         FAIL();
@@ -98,7 +102,7 @@ TEST(Batch, ThreadsAreSharedAmongFramesInFlight)
     share = share_threads(0, 2, 100);
     EXPECT_EQ(share.jobs, 2);
     EXPECT_EQ(share.threads_per_frame, 4);
-    share = share_threads(3, 0, 1);  // one frame: every thread asked for
+    share = share_threads(3, 0, 1); // one frame: every thread asked for
     EXPECT_EQ(share.jobs, 1);
     EXPECT_EQ(share.threads_per_frame, 3);
     ::unsetenv("CUE_THREADS");
@@ -106,24 +110,25 @@ TEST(Batch, ThreadsAreSharedAmongFramesInFlight)
 
 TEST(Batch, SequenceRendersEveryFrameAndSkipsFinishedOnes)
 {
-    const std::string dir = sequence_folder("batch_run", { 1, 2, 3 });
-    const Plan plan({ "flat", "outline" }, ParamSet(all_param_defs()));
+    const std::string dir = sequence_folder("batch_run", {1, 2, 3});
+    const Plan plan({"flat", "outline"}, ParamSet(all_param_defs()));
     const WarningList warnings;
     RenderSettings settings;
     settings.plan = &plan;
     settings.warnings = &warnings;
     settings.threads = 1;
-    const std::vector<FrameJob> jobs = expand_sequence(dir + "/render.####.exr",
-                                                       dir + "/comic.####.exr", "", false,
-                                                       false);
+    const std::vector<FrameJob> jobs = expand_sequence(
+        dir + "/render.####.exr", dir + "/comic.####.exr", "", false, false);
     BatchOptions options;
     options.jobs = 2;
-    BatchResult first = run_batch(settings, default_color_management(), jobs, options, {});
+    BatchResult first =
+        run_batch(settings, default_color_management(), jobs, options, {});
     EXPECT_EQ(first.done, 3);
     for (const FrameJob& job : jobs)
         EXPECT_TRUE(std::filesystem::exists(job.output)) << job.output;
     options.skip_existing = true;
-    BatchResult again = run_batch(settings, default_color_management(), jobs, options, {});
+    BatchResult again =
+        run_batch(settings, default_color_management(), jobs, options, {});
     EXPECT_EQ(again.done, 0);
     EXPECT_EQ(again.skipped, 3);
 }

@@ -19,11 +19,14 @@ TEST(Camera, CentreRecoveredFromBlenderPositionPass)
 {
     struct Case {
         const char* file;
-        glm::vec3 camera;  // from testdata/blender/render_gbuffers.py
-    } cases[] = { { "shapes.exr", { 0.0f, -8.5f, 4.0f } }, { "wide.exr", { 0.0f, -5.0f, 5.0f } } };
+        glm::vec3 camera; // from testdata/blender/render_gbuffers.py
+    } cases[] = {{"shapes.exr", {0.0f, -8.5f, 4.0f}},
+                 {"wide.exr", {0.0f, -5.0f, 5.0f}}};
     for (const Case& c : cases) {
-        GBufferFile file = GBufferFile::open(std::string(COMICPASS_TESTDATA "/blender/") + c.file);
-        GBuffer gb = decode(file, file.map_aovs({}), { Role::Position, Role::Depth });
+        GBufferFile file = GBufferFile::open(
+            std::string(COMICPASS_TESTDATA "/blender/") + c.file);
+        GBuffer gb =
+            decode(file, file.map_aovs({}), {Role::Position, Role::Depth});
         auto centre = find_camera_centre(WholeFrameSurvey(gb));
         ASSERT_TRUE(centre) << c.file;
         EXPECT_EQ(centre->method, "fit to the position pass");
@@ -32,14 +35,15 @@ TEST(Camera, CentreRecoveredFromBlenderPositionPass)
         for (size_t i = 0; i < gb.pixel_count(); ++i) {
             if (gb.plane(Role::Depth).pixels[i] > 1e9f)
                 continue;
-            glm::vec3 p = glm::make_vec3(&gb.plane(Role::Position).pixels[3 * i]);
+            glm::vec3 p =
+                glm::make_vec3(&gb.plane(Role::Position).pixels[3 * i]);
             lo = glm::min(lo, p);
             hi = glm::max(hi, p);
         }
         float size = glm::length(hi - lo);
         EXPECT_LT(glm::length(centre->position - c.camera), 0.01f * size)
-            << c.file << ": found " << centre->position.x << "," << centre->position.y << ","
-            << centre->position.z << " size " << size;
+            << c.file << ": found " << centre->position.x << ","
+            << centre->position.y << "," << centre->position.z << " size "
+            << size;
     }
 }
-

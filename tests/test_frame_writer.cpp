@@ -3,8 +3,8 @@
 #include <cstring>
 #include <filesystem>
 
-#include <gtest/gtest.h>
 #include <OpenImageIO/imagebuf.h>
+#include <gtest/gtest.h>
 
 #include <comicpass/color.h>
 #include <comicpass/error.h>
@@ -21,8 +21,7 @@ namespace {
 // x/6, held as two strips.
 const OIIO::ROI window(0, 6, 0, 4);
 
-void
-fill(Frame& frame)
+void fill(Frame& frame)
 {
     for (int y = frame.rows_begin(); y < frame.rows_end(); ++y)
         for (int x = 0; x < 6; ++x) {
@@ -35,11 +34,10 @@ fill(Frame& frame)
         }
 }
 
-void
-write_two_strips(FrameWriter& writer)
+void write_two_strips(FrameWriter& writer)
 {
-    Frame frame(window, window, { "flat" }, true, 2);
-    for (int y0 : { 0, 2 }) {
+    Frame frame(window, window, {"flat"}, true, 2);
+    for (int y0 : {0, 2}) {
         frame.set_rows(y0, y0 + 2);
         fill(frame);
         writer.write(frame);
@@ -47,19 +45,17 @@ write_two_strips(FrameWriter& writer)
     writer.finish();
 }
 
-InputHeader
-header_with_one_layer()
+InputHeader header_with_one_layer()
 {
     InputHeader input;
     input.datetime = "2026:01:02 03:04:05";
     OIIO::ImageSpec spec(6, 4, 1, OIIO::TypeFloat);
-    input.parts.push_back({ spec, { "depth.Z" } });
+    input.parts.push_back({spec, {"depth.Z"}});
     return input;
 }
 
 // The kept layer's rows: depth.Z = 100 y + x.
-std::vector<unsigned char>
-kept_rows(int, int y0, int y1)
+std::vector<unsigned char> kept_rows(int, int y0, int y1)
 {
     std::vector<float> values;
     for (int y = y0; y < y1; ++y)
@@ -70,7 +66,7 @@ kept_rows(int, int y0, int y1)
     return bytes;
 }
 
-}  // namespace
+} // namespace
 
 TEST(FrameWriter, ExrRoundTripsFrameMasksAndKeptLayers)
 {
@@ -81,14 +77,15 @@ TEST(FrameWriter, ExrRoundTripsFrameMasksAndKeptLayers)
     options.masks = true;
     options.keep_layers = true;
     FrameWriter writer(header_with_one_layer(), kept_rows, options,
-                       default_color_management(), window, window, { "flat" });
+                       default_color_management(), window, window, {"flat"});
     write_two_strips(writer);
     OIIO::ImageBuf out(path);
     ASSERT_TRUE(out.read()) << out.geterror();
     const OIIO::ImageSpec& spec = out.spec();
     ASSERT_EQ(spec.nchannels, 6);
     // EXR stores channels sorted by name: look them up.
-    const int mask = spec.channelindex("masks.flat"), depth = spec.channelindex("depth.Z");
+    const int mask = spec.channelindex("masks.flat"),
+              depth = spec.channelindex("depth.Z");
     ASSERT_GE(mask, 0);
     ASSERT_GE(depth, 0);
     EXPECT_EQ(spec.get_string_attribute("DateTime"), "2026:01:02 03:04:05");
@@ -106,8 +103,8 @@ TEST(FrameWriter, PngGoesThroughTheDisplayTransform)
     const std::string path = temp_path("writer_display.png");
     OutputOptions options;
     options.path = path;
-    FrameWriter writer(InputHeader(), {}, options, default_color_management(), window, window,
-                       { "flat" });
+    FrameWriter writer(InputHeader(), {}, options, default_color_management(),
+                       window, window, {"flat"});
     write_two_strips(writer);
     OIIO::ImageBuf out(path);
     ASSERT_TRUE(out.read()) << out.geterror();
@@ -123,16 +120,18 @@ TEST(FrameWriter, AWriterDestroyedUnfinishedLeavesNoFile)
     OutputOptions options;
     options.path = path;
     {
-        FrameWriter writer(InputHeader(), {}, options, default_color_management(), window,
-                           window, { "flat" });
-        Frame frame(window, window, { "flat" }, true, 2);
+        FrameWriter writer(InputHeader(), {}, options,
+                           default_color_management(), window, window,
+                           {"flat"});
+        Frame frame(window, window, {"flat"}, true, 2);
         frame.set_rows(0, 2);
         fill(frame);
         writer.write(frame);
     }
     EXPECT_FALSE(std::filesystem::exists(path));
     for (const auto& entry : std::filesystem::directory_iterator(temp_path("")))
-        EXPECT_EQ(entry.path().filename().string().find(".writer_partial.exr.comicpass"),
+        EXPECT_EQ(entry.path().filename().string().find(
+                      ".writer_partial.exr.comicpass"),
                   std::string::npos)
             << entry.path();
 }
@@ -143,8 +142,9 @@ TEST(FrameWriter, MasksNeedAnExrOutput)
     options.path = temp_path("writer_masks.png");
     options.masks = true;
     try {
-        FrameWriter writer(InputHeader(), {}, options, default_color_management(), window,
-                           window, { "flat" });
+        FrameWriter writer(InputHeader(), {}, options,
+                           default_color_management(), window, window,
+                           {"flat"});
         FAIL();
     } catch (const Error& e) {
         EXPECT_EQ(e.setting().key, "output");

@@ -1,7 +1,7 @@
 // comicpass tests: reading G-buffers in every layout renderers write.
 #include <cmath>
-#include <fstream>
 #include <cstring>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -15,8 +15,7 @@ using namespace comicpass::testkit;
 
 namespace {
 
-GBuffer
-read_all(const std::string& path, const MappingOptions& options = {})
+GBuffer read_all(const std::string& path, const MappingOptions& options = {})
 {
     GBufferFile file = GBufferFile::open(path);
     AovMapping m = file.map_aovs(options);
@@ -27,8 +26,7 @@ read_all(const std::string& path, const MappingOptions& options = {})
     return decode(file, m, roles);
 }
 
-void
-expect_same_planes(const GBuffer& a, const GBuffer& b, float tolerance = 0)
+void expect_same_planes(const GBuffer& a, const GBuffer& b, float tolerance = 0)
 {
     ASSERT_EQ(a.data_window(), b.data_window());
     ASSERT_EQ(a.display_window(), b.display_window());
@@ -41,19 +39,20 @@ expect_same_planes(const GBuffer& a, const GBuffer& b, float tolerance = 0)
         ASSERT_EQ(pa.size(), pb.size());
         size_t bad = 0;
         for (size_t i = 0; i < pa.size(); ++i)
-            if (!(std::abs(pa[i] - pb[i]) <= tolerance * std::max(1.0f, std::abs(pa[i]))))
+            if (!(std::abs(pa[i] - pb[i]) <=
+                  tolerance * std::max(1.0f, std::abs(pa[i]))))
                 ++bad;
         EXPECT_EQ(bad, 0u) << role_name(r);
     }
 }
 
-}  // namespace
+} // namespace
 
 TEST(GBufferReader, SinglePartAndMultiPartGiveTheSameBuffer)
 {
     GBuffer src = render(sphere_scene(), 48, 32);
-    write_exr(src, temp_path("single.exr"), { "blender" });
-    write_exr(src, temp_path("multi.exr"), { "blender", true });
+    write_exr(src, temp_path("single.exr"), {"blender"});
+    write_exr(src, temp_path("multi.exr"), {"blender", true});
     GBuffer a = read_all(temp_path("single.exr"));
     GBuffer b = read_all(temp_path("multi.exr"));
     expect_same_planes(a, b);
@@ -66,29 +65,32 @@ TEST(GBufferReader, EveryNamingConventionIsDetected)
     struct Case {
         const char* naming;
         const char* preset;
-    } cases[] = { { "blender", "blender" },
-                  { "blender4", "blender" },
-                  { "arnold", "arnold" },
-                  { "generic", "generic" } };
+    } cases[] = {{"blender", "blender"},
+                 {"blender4", "blender"},
+                 {"arnold", "arnold"},
+                 {"generic", "generic"}};
     for (const Case& c : cases) {
-        std::string path = temp_path(std::string("naming_") + c.naming + ".exr");
-        write_exr(src, path, { c.naming });
+        std::string path =
+            temp_path(std::string("naming_") + c.naming + ".exr");
+        write_exr(src, path, {c.naming});
         GBufferFile file = GBufferFile::open(path);
         AovMapping m = file.map_aovs({});
         EXPECT_EQ(m.preset->name, c.preset) << c.naming;
         for (Role r : all_roles())
-            EXPECT_TRUE(m.has(r)) << c.naming << " " << role_name(r)
-                                  << ": " << m.problems[int(r)];
+            EXPECT_TRUE(m.has(r)) << c.naming << " " << role_name(r) << ": "
+                                  << m.problems[int(r)];
         expect_same_planes(read_all(path), src);
     }
 }
 
 TEST(GBufferReader, HalfTiledAndUintChannels)
 {
-    GBuffer src = render(sphere_scene(), 50, 37);  // not a tile multiple
-    write_exr(src, temp_path("scan.exr"), { "arnold", false, false, false, true });
-    write_exr(src, temp_path("tiled.exr"), { "arnold", false, true, false, true });
-    write_exr(src, temp_path("half.exr"), { "arnold", false, true, true, true });
+    GBuffer src = render(sphere_scene(), 50, 37); // not a tile multiple
+    write_exr(src, temp_path("scan.exr"),
+              {"arnold", false, false, false, true});
+    write_exr(src, temp_path("tiled.exr"),
+              {"arnold", false, true, false, true});
+    write_exr(src, temp_path("half.exr"), {"arnold", false, true, true, true});
     GBuffer scan = read_all(temp_path("scan.exr"));
     expect_same_planes(scan, read_all(temp_path("tiled.exr")));
     expect_same_planes(scan, read_all(temp_path("half.exr")), 1e-3f);
@@ -101,8 +103,8 @@ TEST(GBufferReader, HalfTiledAndUintChannels)
 
 TEST(GBufferReader, DataAndDisplayWindowsAreKept)
 {
-    GBuffer src = render(sphere_scene(), 40, 30, { -6, -4 });
-    write_exr(src, temp_path("overscan.exr"), { "blender" });
+    GBuffer src = render(sphere_scene(), 40, 30, {-6, -4});
+    write_exr(src, temp_path("overscan.exr"), {"blender"});
     GBuffer gb = read_all(temp_path("overscan.exr"));
     EXPECT_EQ(gb.data_window(), OIIO::ROI(-6, 34, -4, 26));
     EXPECT_EQ(gb.display_window(), OIIO::ROI(0, 40, 0, 30));
@@ -114,9 +116,9 @@ TEST(GBufferReader, DataAndDisplayWindowsAreKept)
 TEST(GBufferReader, OnlyRequestedRolesAreDecoded)
 {
     GBuffer src = render(sphere_scene(), 20, 20);
-    write_exr(src, temp_path("roles.exr"), { "blender" });
+    write_exr(src, temp_path("roles.exr"), {"blender"});
     GBufferFile file = GBufferFile::open(temp_path("roles.exr"));
-    GBuffer gb = decode(file, file.map_aovs({}), { Role::Normal });
+    GBuffer gb = decode(file, file.map_aovs({}), {Role::Normal});
     EXPECT_TRUE(gb.has(Role::Normal));
     for (Role r : all_roles())
         if (r != Role::Normal)
@@ -126,39 +128,46 @@ TEST(GBufferReader, OnlyRequestedRolesAreDecoded)
 TEST(GBufferReader, MissingRolesAreListedTogether)
 {
     GBuffer src = render(sphere_scene(), 20, 20);
-    write_exr(src, temp_path("partial.exr"),
-              { "blender", false, false, false, false, { Role::Beauty, Role::Alpha } });
+    write_exr(
+        src, temp_path("partial.exr"),
+        {"blender", false, false, false, false, {Role::Beauty, Role::Alpha}});
     GBufferFile file = GBufferFile::open(temp_path("partial.exr"));
     AovMapping m = file.map_aovs({});
     try {
         std::vector<MissingRole> missing;
-        for (Role r : { Role::Position, Role::Normal, Role::Alpha })
+        for (Role r : {Role::Position, Role::Normal, Role::Alpha})
             if (!m.has(r))
-                missing.push_back({ r, "outline" });
+                missing.push_back({r, "outline"});
         check_missing_roles(file.name(), file.channels(), m, missing);
         FAIL() << "no error";
     } catch (const Error& e) {
         std::string msg = e.what();
         EXPECT_EQ(e.kind(), ErrorKind::Input);
         EXPECT_NE(msg.find("missing 2 AOVs"), std::string::npos) << msg;
-        EXPECT_NE(msg.find("position (needed by outline): looked for Position"), std::string::npos) << msg;
-        EXPECT_NE(msg.find("normal (needed by outline)"), std::string::npos) << msg;
-        EXPECT_NE(msg.find("Passes > Data > Position"), std::string::npos) << msg;
-        EXPECT_NE(msg.find("the file has layers: ViewLayer.Combined"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("position (needed by outline): looked for Position"),
+                  std::string::npos)
+            << msg;
+        EXPECT_NE(msg.find("normal (needed by outline)"), std::string::npos)
+            << msg;
+        EXPECT_NE(msg.find("Passes > Data > Position"), std::string::npos)
+            << msg;
+        EXPECT_NE(msg.find("the file has layers: ViewLayer.Combined"),
+                  std::string::npos)
+            << msg;
     }
 }
 
 TEST(GBufferReader, AovOverrideRebindsARole)
 {
     GBuffer src = render(sphere_scene(), 20, 20);
-    write_exr(src, temp_path("override.exr"), { "blender" });
+    write_exr(src, temp_path("override.exr"), {"blender"});
     GBufferFile file = GBufferFile::open(temp_path("override.exr"));
     MappingOptions opt;
-    opt.overrides = { { Role::Albedo, "ViewLayer.Combined" } };
+    opt.overrides = {{Role::Albedo, "ViewLayer.Combined"}};
     AovMapping m = file.map_aovs(opt);
     EXPECT_TRUE(m[Role::Albedo]->overridden);
     EXPECT_EQ(m[Role::Albedo]->layer, "ViewLayer.Combined");
-    opt.overrides = { { Role::Albedo, "NoSuchLayer" } };
+    opt.overrides = {{Role::Albedo, "NoSuchLayer"}};
     EXPECT_THROW(file.map_aovs(opt), Error);
 }
 
@@ -170,7 +179,7 @@ TEST(GBufferReader, NonFiniteValuesAreSanitised)
         p.pixels[0] = std::nanf("");
         p.pixels[1 % p.pixels.size()] = INFINITY;
     }
-    write_exr(src, temp_path("nan.exr"), { "blender" });
+    write_exr(src, temp_path("nan.exr"), {"blender"});
     GBuffer gb = read_all(temp_path("nan.exr"));
     for (Role r : all_roles())
         for (float v : gb.plane(r).pixels)
@@ -179,7 +188,8 @@ TEST(GBufferReader, NonFiniteValuesAreSanitised)
 
 TEST(GBufferReader, BlenderTestdataHasEveryRole)
 {
-    GBufferFile file = GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes.exr");
+    GBufferFile file =
+        GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes.exr");
     AovMapping m = file.map_aovs({});
     EXPECT_EQ(m.preset->name, "blender");
     EXPECT_TRUE(m.auto_detected);
@@ -191,15 +201,16 @@ TEST(GBufferReader, BlenderTestdataHasEveryRole)
 TEST(GBufferReader, StdinStyleMemoryReadMatchesFile)
 {
     GBuffer src = render(sphere_scene(), 24, 24);
-    write_exr(src, temp_path("mem.exr"), { "blender" });
+    write_exr(src, temp_path("mem.exr"), {"blender"});
     std::ifstream in(temp_path("mem.exr"), std::ios::binary);
     std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), {});
     GBufferFile file = GBufferFile::open_memory("<stdin>", bytes);
     AovMapping m = file.map_aovs({});
-    GBuffer gb = decode(file, m, { Role::Position, Role::Normal, Role::Uv });
+    GBuffer gb = decode(file, m, {Role::Position, Role::Normal, Role::Uv});
     expect_same_planes(gb, [&] {
         GBufferFile f2 = GBufferFile::open(temp_path("mem.exr"));
-        return decode(f2, f2.map_aovs({}), { Role::Position, Role::Normal, Role::Uv });
+        return decode(f2, f2.map_aovs({}),
+                      {Role::Position, Role::Normal, Role::Uv});
     }());
 }
 
@@ -208,10 +219,11 @@ TEST(GBufferReader, SlidingWindowRowsMatchTheWholeFrame)
     // Scanline and tiled (16x16 tiles): a window of 40 rows sliding by 24,
     // decoding only its new rows, holds exactly the whole frame's values,
     // with the light passes kept as luminance either way.
-    GBuffer src = render(sphere_scene(), 37, 101, { 3, -5 });
-    for (bool tiled : { false, true }) {
-        const std::string path = temp_path(tiled ? "slide_tiled.exr" : "slide.exr");
-        write_exr(src, path, { "blender", false, tiled });
+    GBuffer src = render(sphere_scene(), 37, 101, {3, -5});
+    for (bool tiled : {false, true}) {
+        const std::string path =
+            temp_path(tiled ? "slide_tiled.exr" : "slide.exr");
+        write_exr(src, path, {"blender", false, tiled});
         GBufferFile file = GBufferFile::open(path);
         AovMapping m = file.map_aovs({});
         std::vector<Role> roles;
@@ -219,8 +231,9 @@ TEST(GBufferReader, SlidingWindowRowsMatchTheWholeFrame)
         for (Role r : all_roles())
             if (m.has(r)) {
                 roles.push_back(r);
-                requests.push_back(
-                    { r, r == Role::DiffuseLight ? Storage::Luminance : Storage::Float });
+                requests.push_back({r, r == Role::DiffuseLight
+                                           ? Storage::Luminance
+                                           : Storage::Float});
             }
         GBufferDecoder decoder = file.decoder(m, requests);
         const GBuffer whole = decoder.read_all();
@@ -231,16 +244,20 @@ TEST(GBufferReader, SlidingWindowRowsMatchTheWholeFrame)
         for (int top = dw.ybegin; top < dw.yend; top += 24) {
             const int end = std::min(dw.yend, top + 40);
             const int first_new = window.slide_rows(top, end);
-            EXPECT_EQ(first_new, top == dw.ybegin ? top : std::min(end, top + 16));
+            EXPECT_EQ(first_new,
+                      top == dw.ybegin ? top : std::min(end, top + 16));
             decoder.read_rows(window, first_new, end);
             ASSERT_EQ(window.rows_begin(), top);
             ASSERT_EQ(window.rows_end(), end);
             for (Role r : roles)
                 for (int y = top; y < end; ++y) {
-                    const size_t n = size_t(dw.width()) * size_t(whole.plane(r).channels);
-                    ASSERT_EQ(0, std::memcmp(window.at(r, dw.xbegin, y), whole.at(r, dw.xbegin, y),
+                    const size_t n =
+                        size_t(dw.width()) * size_t(whole.plane(r).channels);
+                    ASSERT_EQ(0, std::memcmp(window.at(r, dw.xbegin, y),
+                                             whole.at(r, dw.xbegin, y),
                                              n * sizeof(float)))
-                        << role_name(r) << " row " << y << (tiled ? " (tiled)" : "");
+                        << role_name(r) << " row " << y
+                        << (tiled ? " (tiled)" : "");
                 }
             checked_rows += end - top;
         }

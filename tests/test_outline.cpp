@@ -18,27 +18,25 @@ namespace {
 
 using Settings = std::vector<std::pair<std::string, std::string>>;
 
-std::vector<float>
-outline_mask(const GBuffer& gb, const Settings& sets = {}, int threads = 0)
+std::vector<float> outline_mask(const GBuffer& gb, const Settings& sets = {},
+                                int threads = 0)
 {
     ParamSet params(all_param_defs());
     for (const auto& [k, v] : sets)
         params.set(k, v, "test");
-    const Frame frame = run_plan(Plan({ "outline" }, params), gb, threads);
-    return { frame.mask_pixels(0).begin(), frame.mask_pixels(0).end() };
+    const Frame frame = run_plan(Plan({"outline"}, params), gb, threads);
+    return {frame.mask_pixels(0).begin(), frame.mask_pixels(0).end()};
 }
 
-float
-mask_at(const GBuffer& gb, const std::vector<float>& m, int x, int y)
+float mask_at(const GBuffer& gb, const std::vector<float>& m, int x, int y)
 {
-    return m[size_t(y - gb.data_window().ybegin) * size_t(gb.width())
-             + size_t(x - gb.data_window().xbegin)];
+    return m[size_t(y - gb.data_window().ybegin) * size_t(gb.width()) +
+             size_t(x - gb.data_window().xbegin)];
 }
 
 // Shift every plane of `gb` right by `dx` pixels (filling with the
 // background), as if the surface moved across the screen.
-GBuffer
-shifted(const GBuffer& gb, int dx)
+GBuffer shifted(const GBuffer& gb, int dx)
 {
     GBuffer out(gb.data_window(), gb.display_window());
     for (Role r : all_roles()) {
@@ -50,16 +48,18 @@ shifted(const GBuffer& gb, int dx)
             for (int x = 0; x < gb.width(); ++x)
                 for (int c = 0; c < n; ++c) {
                     int sx = x - dx;
-                    float v = (sx >= 0 && sx < gb.width())
-                                  ? gb.plane(r).pixels[size_t((y * gb.width() + sx) * n + c)]
-                                  : (r == Role::Depth ? 1e30f : 0.0f);
+                    float v =
+                        (sx >= 0 && sx < gb.width())
+                            ? gb.plane(r)
+                                  .pixels[size_t((y * gb.width() + sx) * n + c)]
+                            : (r == Role::Depth ? 1e30f : 0.0f);
                     p.pixels[size_t((y * gb.width() + x) * n + c)] = v;
                 }
     }
     return out;
 }
 
-}  // namespace
+} // namespace
 
 TEST(Outline, SphereSilhouetteFoundInteriorEmpty)
 {
@@ -78,7 +78,7 @@ TEST(Outline, SphereSilhouetteFoundInteriorEmpty)
     ASSERT_GT(first, 0);
     EXPECT_GT(mask_at(gb, m, first, y), 0.9f);
     EXPECT_GT(mask_at(gb, m, last, y), 0.9f);
-    EXPECT_EQ(mask_at(gb, m, first - 1, y), 0.0f);  // background stays clean
+    EXPECT_EQ(mask_at(gb, m, first - 1, y), 0.0f); // background stays clean
     for (int x = first + 4; x <= last - 4; ++x)
         EXPECT_EQ(mask_at(gb, m, x, y), 0.0f) << x;
     // Nothing in the empty corners.
@@ -91,14 +91,15 @@ TEST(Outline, BackgroundNeverOutlinesItself)
     GBuffer gb = render(empty, 40, 30);
     for (float v : outline_mask(gb))
         ASSERT_EQ(v, 0.0f);
-    for (float v : outline_mask(gb, { { "outline.side", "both" } }))
+    for (float v : outline_mask(gb, {{"outline.side", "both"}}))
         ASSERT_EQ(v, 0.0f);
 }
 
 TEST(Outline, GrazingPlaneInteriorHasNoLines)
 {
     GBuffer gb = render(grazing_plane_scene(), 160, 90);
-    std::vector<float> m = outline_mask(gb, { { "outline.depth_adaptive", "true" } });
+    std::vector<float> m =
+        outline_mask(gb, {{"outline.depth_adaptive", "true"}});
     // Every plane pixel at least 3 px from the horizon (the silhouette)
     // must be clean.
     size_t interior = 0, lined = 0;
@@ -106,8 +107,8 @@ TEST(Outline, GrazingPlaneInteriorHasNoLines)
         for (int x = 0; x < 160; ++x) {
             bool inside = true;
             for (int dy = -3; dy <= 3 && inside; ++dy)
-                inside = y + dy >= 0 && y + dy < 90
-                         && gb.at(Role::Alpha, x, y + dy)[0] > 0.5f;
+                inside = y + dy >= 0 && y + dy < 90 &&
+                         gb.at(Role::Alpha, x, y + dy)[0] > 0.5f;
             if (!inside)
                 continue;
             ++interior;
@@ -117,8 +118,9 @@ TEST(Outline, GrazingPlaneInteriorHasNoLines)
     EXPECT_EQ(lined, 0u);
     // The paper's plain distance fills the far plane with lines: the
     // grazing-angle weakness this fixes.
-    std::vector<float> paper = outline_mask(
-        gb, { { "outline.metric", "distance" }, { "outline.depth_adaptive", "false" } });
+    std::vector<float> paper =
+        outline_mask(gb, {{"outline.metric", "distance"},
+                          {"outline.depth_adaptive", "false"}});
     size_t paper_lined = 0;
     for (size_t i = 0; i < paper.size(); ++i)
         paper_lined += paper[i] > 0.5f;
@@ -141,7 +143,7 @@ TEST(Outline, NoGhostLinesOnThinObjects)
 {
     // A cylinder about 3 px wide in front of a wall, with a wide kernel.
     GBuffer gb = render(thin_cylinder_scene(0.06f), 160, 120);
-    std::vector<float> m = outline_mask(gb, { { "outline.radius", "6" } });
+    std::vector<float> m = outline_mask(gb, {{"outline.radius", "6"}});
     size_t on_cylinder = 0;
     for (int y = 10; y < 110; ++y)
         for (int x = 0; x < 160; ++x) {
@@ -153,10 +155,11 @@ TEST(Outline, NoGhostLinesOnThinObjects)
             // The wall must stay clean unless it touches the cylinder.
             bool touches = false;
             for (int dx = -1; dx <= 1; ++dx)
-                touches |= x + dx >= 0 && x + dx < 160
-                           && gb.at(Role::ObjectId, x + dx, y)[0] == 2.0f;
+                touches |= x + dx >= 0 && x + dx < 160 &&
+                           gb.at(Role::ObjectId, x + dx, y)[0] == 2.0f;
             if (!touches)
-                ASSERT_LT(mask_at(gb, m, x, y), 0.05f) << "ghost at " << x << "," << y;
+                ASSERT_LT(mask_at(gb, m, x, y), 0.05f)
+                    << "ghost at " << x << "," << y;
         }
     EXPECT_GT(on_cylinder, 100u);
 }
@@ -164,13 +167,15 @@ TEST(Outline, NoGhostLinesOnThinObjects)
 TEST(Outline, AntialiasingGivesIntermediateAlphaOnDiagonals)
 {
     Scene s;
-    s.camera = { { 0, 0, 5 }, { 0, 0, 0 }, 40.0f };
+    s.camera = {{0, 0, 5}, {0, 0, 0}, 40.0f};
     // A box rotated 30 degrees about the view axis is not representable
     // here, so use a large sphere: its silhouette runs at every angle.
-    s.primitives.push_back({ Primitive::Sphere, { 0, 0, 0 }, {}, 1.2f, 0, { 1, 1, 1 }, 1 });
+    s.primitives.push_back(
+        {Primitive::Sphere, {0, 0, 0}, {}, 1.2f, 0, {1, 1, 1}, 1});
     GBuffer gb = render(s, 120, 120);
     std::vector<float> aa = outline_mask(gb);
-    std::vector<float> hard = outline_mask(gb, { { "outline.antialias", "false" } });
+    std::vector<float> hard =
+        outline_mask(gb, {{"outline.antialias", "false"}});
     size_t partial = 0, hard_partial = 0;
     for (size_t i = 0; i < aa.size(); ++i) {
         partial += aa[i] > 0.05f && aa[i] < 0.95f;
@@ -183,8 +188,8 @@ TEST(Outline, AntialiasingGivesIntermediateAlphaOnDiagonals)
 TEST(Outline, SquareKernelIsThePapersShape)
 {
     GBuffer gb = render(sphere_scene(1.0f), 80, 60);
-    std::vector<float> sq = outline_mask(gb, { { "outline.kernel", "square" } });
-    std::vector<float> ci = outline_mask(gb, { { "outline.kernel", "circle" } });
+    std::vector<float> sq = outline_mask(gb, {{"outline.kernel", "square"}});
+    std::vector<float> ci = outline_mask(gb, {{"outline.kernel", "circle"}});
     EXPECT_NE(sq, ci);
 }
 
@@ -192,17 +197,20 @@ TEST(Outline, DistortionZeroIsNoNoise)
 {
     GBuffer gb = render(sphere_scene(1.0f), 80, 60);
     std::vector<float> base = outline_mask(gb);
-    EXPECT_EQ(base, outline_mask(gb, { { "outline.distortion", "0" }, { "outline.seed", "99" } }));
-    EXPECT_EQ(base, outline_mask(gb, { { "outline.distortion", "0" },
-                                       { "outline.distortion_space", "screen" } }));
-    EXPECT_NE(base, outline_mask(gb, { { "outline.distortion", "3" } }));
+    EXPECT_EQ(base, outline_mask(gb, {{"outline.distortion", "0"},
+                                      {"outline.seed", "99"}}));
+    EXPECT_EQ(base, outline_mask(gb, {{"outline.distortion", "0"},
+                                      {"outline.distortion_space", "screen"}}));
+    EXPECT_NE(base, outline_mask(gb, {{"outline.distortion", "3"}}));
 }
 
 TEST(Outline, SeedChangesTheWobbleAndIsRepeatable)
 {
     GBuffer gb = render(sphere_scene(1.0f), 80, 60);
-    Settings a = { { "outline.distortion", "3" }, { "outline.distortion_space", "screen" },
-                   { "outline.distortion_scale", "8" }, { "outline.seed", "1" } };
+    Settings a = {{"outline.distortion", "3"},
+                  {"outline.distortion_space", "screen"},
+                  {"outline.distortion_scale", "8"},
+                  {"outline.seed", "1"}};
     Settings b = a;
     b[3].second = "2";
     EXPECT_EQ(outline_mask(gb, a), outline_mask(gb, a));
@@ -212,14 +220,14 @@ TEST(Outline, SeedChangesTheWobbleAndIsRepeatable)
 TEST(Outline, BoilReseedsByFrameOnly)
 {
     GBuffer gb = render(sphere_scene(1.0f), 80, 60);
-    Settings s = { { "outline.distortion", "3" }, { "outline.boil", "2" } };
+    Settings s = {{"outline.distortion", "3"}, {"outline.boil", "2"}};
     gb.frame_number = 4;
     std::vector<float> f4 = outline_mask(gb, s);
     gb.frame_number = 5;
-    EXPECT_EQ(f4, outline_mask(gb, s));  // same block of 2 frames
+    EXPECT_EQ(f4, outline_mask(gb, s)); // same block of 2 frames
     gb.frame_number = 6;
     EXPECT_NE(f4, outline_mask(gb, s));
-    s[1].second = "0";  // stable: every frame the same
+    s[1].second = "0"; // stable: every frame the same
     gb.frame_number = 4;
     std::vector<float> stable = outline_mask(gb, s);
     gb.frame_number = 6;
@@ -231,9 +239,10 @@ TEST(Outline, SurfaceNoiseFollowsTheSurface)
     GBuffer gb = render(sphere_scene(1.0f), 100, 60);
     const int dx = 9;
     GBuffer moved = shifted(gb, dx);
-    for (const char* space : { "surface", "screen" }) {
-        Settings s = { { "outline.distortion", "3" }, { "outline.distortion_space", space },
-                       { "outline.distortion_scale", "6" } };
+    for (const char* space : {"surface", "screen"}) {
+        Settings s = {{"outline.distortion", "3"},
+                      {"outline.distortion_space", space},
+                      {"outline.distortion_scale", "6"}};
         std::vector<float> a = outline_mask(gb, s), b = outline_mask(moved, s);
         size_t differ = 0;
         for (int y = 0; y < 60; ++y)
@@ -255,15 +264,19 @@ TEST(Outline, SameLinesAtAnyColumnOffset)
     const int width = 601, height = 70;
     GBuffer gb = render(sphere_scene(1.0f), width, height);
     for (const Settings& s :
-         { Settings {}, Settings { { "outline.antialias", "false" }, { "outline.kernel", "square" } },
-           Settings { { "outline.side", "both" }, { "outline.metric", "distance" } } })
-        for (int dx : { 1, 2, 3, 256 }) {
+         {Settings{},
+          Settings{{"outline.antialias", "false"},
+                   {"outline.kernel", "square"}},
+          Settings{{"outline.side", "both"}, {"outline.metric", "distance"}}})
+        for (int dx : {1, 2, 3, 256}) {
             GBuffer moved = shifted(gb, dx);
-            std::vector<float> a = outline_mask(gb, s), b = outline_mask(moved, s);
+            std::vector<float> a = outline_mask(gb, s),
+                               b = outline_mask(moved, s);
             size_t differ = 0, lines = 0;
             for (int y = 0; y < height; ++y)
                 for (int x = 0; x + dx < width; ++x) {
-                    differ += a[size_t(y * width + x)] != b[size_t(y * width + x + dx)];
+                    differ += a[size_t(y * width + x)] !=
+                              b[size_t(y * width + x + dx)];
                     lines += a[size_t(y * width + x)] > 0.5f;
                 }
             EXPECT_EQ(differ, 0u) << "shifted by " << dx;
@@ -275,18 +288,19 @@ TEST(Outline, PositionRebuiltFromDepthMatches)
 {
     GBuffer gb = render(sphere_scene(1.0f), 100, 75);
     GBuffer depth_only(gb.data_window(), gb.display_window());
-    for (Role r : { Role::Depth, Role::Normal, Role::Alpha, Role::ObjectId })
+    for (Role r : {Role::Depth, Role::Normal, Role::Alpha, Role::ObjectId})
         depth_only.allocate(r).pixels = gb.plane(r).pixels;
     ParamSet params(all_param_defs());
     params.set("outline.fov", "40", "test");
-    const Plan p({ "outline" }, params);
+    const Plan p({"outline"}, params);
     auto has = [&](Role r) { return depth_only.has(r); };
     const PassDeclaration d = p.declarations(has)[0];
     EXPECT_EQ(d.roles[0].role, Role::Depth);
     EXPECT_TRUE(d.roles[0].required);
     const Frame frame = run_plan(p, depth_only, 0);
-    std::vector<float> rebuilt(frame.mask_pixels(0).begin(), frame.mask_pixels(0).end());
-    std::vector<float> direct = outline_mask(gb, { { "outline.fov", "40" } });
+    std::vector<float> rebuilt(frame.mask_pixels(0).begin(),
+                               frame.mask_pixels(0).end());
+    std::vector<float> direct = outline_mask(gb, {{"outline.fov", "40"}});
     size_t differ = 0;
     for (size_t i = 0; i < direct.size(); ++i)
         differ += std::abs(direct[i] - rebuilt[i]) > 0.01f;
@@ -299,7 +313,7 @@ TEST(Outline, DarkenModeUsesTheAlbedo)
     ParamSet params(all_param_defs());
     params.set("outline.color_mode", "darken", "test");
     params.set("outline.darken", "0.5", "test");
-    Frame f = run_plan(Plan({ "outline" }, params), gb, 0);
+    Frame f = run_plan(Plan({"outline"}, params), gb, 0);
     // Find a fully inked pixel: its colour is half the albedo.
     for (int y = 0; y < 60; ++y)
         for (int x = 0; x < 80; ++x)
@@ -316,16 +330,18 @@ TEST(Outline, ObjectIdsSeparateTouchingObjects)
     // Two boxes side by side at the same depth: no position edge between
     // them, only the ID boundary.
     Scene s;
-    s.camera = { { 0, 0, 5 }, { 0, 0, 0 }, 40.0f };
-    s.primitives.push_back({ Primitive::Box, { -1, -1, -0.5f }, { 0, 1, 0.5f }, 0, 0, { 1, 0, 0 }, 1 });
-    s.primitives.push_back({ Primitive::Box, { 0, -1, -0.5f }, { 1, 1, 0.5f }, 0, 0, { 0, 0, 1 }, 2 });
+    s.camera = {{0, 0, 5}, {0, 0, 0}, 40.0f};
+    s.primitives.push_back(
+        {Primitive::Box, {-1, -1, -0.5f}, {0, 1, 0.5f}, 0, 0, {1, 0, 0}, 1});
+    s.primitives.push_back(
+        {Primitive::Box, {0, -1, -0.5f}, {1, 1, 0.5f}, 0, 0, {0, 0, 1}, 2});
     GBuffer gb = render(s, 100, 80);
     auto line_at_seam = [&](const Settings& st) {
         std::vector<float> m = outline_mask(gb, st);
         return std::max(mask_at(gb, m, 49, 40), mask_at(gb, m, 50, 40));
     };
     EXPECT_GT(line_at_seam({}), 0.9f);
-    EXPECT_LT(line_at_seam({ { "outline.object_weight", "0" } }), 0.05f);
+    EXPECT_LT(line_at_seam({{"outline.object_weight", "0"}}), 0.05f);
 }
 
 TEST(Outline, BlenderMasksMatchTheScalarReference)
@@ -339,24 +355,29 @@ TEST(Outline, BlenderMasksMatchTheScalarReference)
         Settings sets;
     };
     const Case cases[] = {
-        { "shapes", {} },
-        { "wide", {} },
-        { "wide", { { "outline.distortion", "2" } } },
-        { "wide", { { "outline.distortion", "3" }, { "outline.distortion_space", "screen" } } },
-        { "wide",
-          { { "outline.side", "both" }, { "outline.metric", "distance" },
-            { "outline.antialias", "false" } } },
-        { "shapes", { { "outline.kernel", "square" }, { "outline.radius", "3.5" },
-                      { "outline.material_weight", "1" }, { "outline.despeckle", "false" } } },
+        {"shapes", {}},
+        {"wide", {}},
+        {"wide", {{"outline.distortion", "2"}}},
+        {"wide",
+         {{"outline.distortion", "3"}, {"outline.distortion_space", "screen"}}},
+        {"wide",
+         {{"outline.side", "both"},
+          {"outline.metric", "distance"},
+          {"outline.antialias", "false"}}},
+        {"shapes",
+         {{"outline.kernel", "square"},
+          {"outline.radius", "3.5"},
+          {"outline.material_weight", "1"},
+          {"outline.despeckle", "false"}}},
     };
     for (const Case& c : cases) {
-        GBufferFile file = GBufferFile::open(std::string(COMICPASS_TESTDATA "/blender/") + c.scene
-                                             + ".exr");
+        GBufferFile file = GBufferFile::open(
+            std::string(COMICPASS_TESTDATA "/blender/") + c.scene + ".exr");
         AovMapping mapping = file.map_aovs({});
         ParamSet params(all_param_defs());
         for (const auto& [k, v] : c.sets)
             params.set(k, v, "test");
-        const Plan plan({ "outline" }, params);
+        const Plan plan({"outline"}, params);
         const GBuffer gb = decode_for(plan, file, mapping);
         const Frame frame = run_plan(plan, gb, 2);
         const std::vector<float> reference = reference_outline_mask(gb, params);
@@ -364,11 +385,14 @@ TEST(Outline, BlenderMasksMatchTheScalarReference)
         float worst = 0;
         size_t inked = 0;
         for (size_t i = 0; i < reference.size(); ++i) {
-            worst = std::max(worst, std::abs(reference[i] - frame.mask_pixels(0)[i]));
+            worst = std::max(worst,
+                             std::abs(reference[i] - frame.mask_pixels(0)[i]));
             inked += reference[i] > 0.5f;
         }
-        EXPECT_LE(worst, 1e-5f) << c.scene << " with " << c.sets.size() << " settings";
-        EXPECT_GT(inked, reference.size() / 100) << c.scene << ": the reference draws nothing";
+        EXPECT_LE(worst, 1e-5f)
+            << c.scene << " with " << c.sets.size() << " settings";
+        EXPECT_GT(inked, reference.size() / 100)
+            << c.scene << ": the reference draws nothing";
     }
 }
 
@@ -378,8 +402,9 @@ TEST(Outline, PositionsRebuiltFromDepthMatchTheScalarReference)
     gb.plane(Role::Position) = RolePlane();
     ParamSet params(all_param_defs());
     params.set("outline.distortion", "1.5", "test");
-    const Frame frame = run_plan(Plan({ "outline" }, params), gb, 1);
+    const Frame frame = run_plan(Plan({"outline"}, params), gb, 1);
     const std::vector<float> reference = reference_outline_mask(gb, params);
     for (size_t i = 0; i < reference.size(); ++i)
-        ASSERT_NEAR(reference[i], frame.mask_pixels(0)[i], 1e-5f) << "pixel " << i;
+        ASSERT_NEAR(reference[i], frame.mask_pixels(0)[i], 1e-5f)
+            << "pixel " << i;
 }

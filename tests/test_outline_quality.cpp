@@ -4,8 +4,8 @@
 // Precision: outline pixels within 4 px of a Freestyle pixel.
 #include <cstdio>
 
-#include <gtest/gtest.h>
 #include <OpenImageIO/imagebuf.h>
+#include <gtest/gtest.h>
 
 #include <comicpass/gbuffer_reader.h>
 #include <comicpass/plan.h>
@@ -16,18 +16,20 @@ using namespace comicpass;
 
 namespace {
 
-constexpr float outline_on = 0.5f;    // mask > 0.5 counts as a line pixel
-constexpr float freestyle_on = 0.25f; // Freestyle's 1 px strokes are antialiased
+constexpr float outline_on = 0.5f; // mask > 0.5 counts as a line pixel
+constexpr float freestyle_on =
+    0.25f; // Freestyle's 1 px strokes are antialiased
 
 testkit::LineScore
-score_scene(const std::string& path, const std::vector<std::pair<std::string, std::string>>& sets = {})
+score_scene(const std::string& path,
+            const std::vector<std::pair<std::string, std::string>>& sets = {})
 {
     GBufferFile file = GBufferFile::open(path);
     AovMapping mapping = file.map_aovs({});
     ParamSet params(all_param_defs());
     for (const auto& [k, v] : sets)
         params.set(k, v, "test");
-    const Plan plan({ "outline" }, params);
+    const Plan plan({"outline"}, params);
     GBuffer gb = testkit::decode_for(plan, file, mapping);
     Frame frame = testkit::run_plan(plan, gb, 0);
 
@@ -43,17 +45,18 @@ score_scene(const std::string& path, const std::vector<std::pair<std::string, st
             truth[i] = fs.getchannel(x, y, 0, alpha) > freestyle_on;
         }
     testkit::LineScore s = testkit::score_lines(line, truth, w, h, 4);
-    std::printf("%s: precision %.4f recall %.4f (outline %zu px, freestyle %zu px)\n",
-                path.c_str(), s.precision, s.recall, s.line_pixels,
-                s.truth_pixels);
+    std::printf(
+        "%s: precision %.4f recall %.4f (outline %zu px, freestyle %zu px)\n",
+        path.c_str(), s.precision, s.recall, s.line_pixels, s.truth_pixels);
     return s;
 }
 
-}  // namespace
+} // namespace
 
 TEST(OutlineQuality, ShapesSceneAgainstFreestyle)
 {
-    testkit::LineScore s = score_scene(COMICPASS_TESTDATA "/blender/shapes.exr");
+    testkit::LineScore s =
+        score_scene(COMICPASS_TESTDATA "/blender/shapes.exr");
     EXPECT_GE(s.recall, 0.97);
     EXPECT_GE(s.precision, 0.95);
 }

@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <comicpass/error.h>
-#include <comicpass/pass.h>
 #include <comicpass/params.h>
+#include <comicpass/pass.h>
 
 using namespace comicpass;
 
@@ -19,22 +19,20 @@ struct Demo {
     enum class Kernel { Square, Circle } kernel;
 };
 
-const ParamTable<Demo>&
-demo_table()
+const ParamTable<Demo>& demo_table()
 {
-    static const ParamTable<Demo> t
-        = ParamTable<Demo>("demo")
-              .real(&Demo::width, "width", 1.5f, 0.0f, 10.0f, "line width")
-              .integer(&Demo::radius, "radius", 2, 0, 16, "kernel radius")
-              .flag(&Demo::on, "on", true, "switch")
-              .color(&Demo::color, "color", { 0, 0, 0 }, "ink colour")
-              .choice(&Demo::kernel, "kernel", Demo::Kernel::Circle,
-                      { "square", "circle" }, "kernel shape");
+    static const ParamTable<Demo> t =
+        ParamTable<Demo>("demo")
+            .real(&Demo::width, "width", 1.5f, 0.0f, 10.0f, "line width")
+            .integer(&Demo::radius, "radius", 2, 0, 16, "kernel radius")
+            .flag(&Demo::on, "on", true, "switch")
+            .color(&Demo::color, "color", {0, 0, 0}, "ink colour")
+            .choice(&Demo::kernel, "kernel", Demo::Kernel::Circle,
+                    {"square", "circle"}, "kernel shape");
     return t;
 }
 
-std::string
-usage_error(const std::function<void()>& f)
+std::string usage_error(const std::function<void()>& f)
 {
     try {
         f();
@@ -47,7 +45,7 @@ usage_error(const std::function<void()>& f)
     return "";
 }
 
-}  // namespace
+} // namespace
 
 TEST(Params, DefaultsComeFromTheTable)
 {
@@ -81,7 +79,8 @@ TEST(Params, SetParsesEveryType)
 TEST(Params, OutOfRangeNamesKeySourceAndRange)
 {
     ParamSet set(demo_table().defs());
-    std::string msg = usage_error([&] { set.set("demo.radius", "40", "--set demo.radius=40"); });
+    std::string msg = usage_error(
+        [&] { set.set("demo.radius", "40", "--set demo.radius=40"); });
     EXPECT_NE(msg.find("--set demo.radius=40"), std::string::npos) << msg;
     EXPECT_NE(msg.find("0 .. 16"), std::string::npos) << msg;
     EXPECT_NE(msg.find("out of range"), std::string::npos) << msg;
@@ -96,8 +95,10 @@ TEST(Params, OutOfRangeNamesKeySourceAndRange)
 TEST(Params, UnknownKeySuggestsClosest)
 {
     ParamSet set(demo_table().defs());
-    std::string msg = usage_error([&] { set.set("demo.widht", "1", "look.toml:12"); });
-    EXPECT_NE(msg.find("look.toml:12: 'demo.widht' is not a parameter (did you mean 'demo.width'?)"),
+    std::string msg =
+        usage_error([&] { set.set("demo.widht", "1", "look.toml:12"); });
+    EXPECT_NE(msg.find("look.toml:12: 'demo.widht' is not a parameter (did you "
+                       "mean 'demo.width'?)"),
               std::string::npos)
         << msg;
     msg = usage_error([&] { set.set("zzzzzz.qqqqqq", "1", "--set"); });
@@ -133,11 +134,14 @@ TEST(Looks, FileKeysWithLineNumbers)
     EXPECT_EQ(set.def("flat.base").format(set.get("flat.base")), "beauty");
     EXPECT_EQ(set.source("flat.base"), path + ":3");
 
-    std::ofstream(path) << "passes = [\"flat\"]\n\n[flat]\nbase = \"albedo\"\nnope = 1\n";
+    std::ofstream(path)
+        << "passes = [\"flat\"]\n\n[flat]\nbase = \"albedo\"\nnope = 1\n";
     ParamSet set2(all_param_defs());
     std::vector<std::string> passes;
     std::string msg = usage_error([&] { apply_look(path, set2, &passes); });
-    EXPECT_NE(msg.find(path + ":5: 'flat.nope' is not a parameter"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(path + ":5: 'flat.nope' is not a parameter"),
+              std::string::npos)
+        << msg;
 }
 
 TEST(Looks, SyntaxErrorsHaveLineAndColumn)

@@ -16,8 +16,7 @@ using namespace comicpass::testkit;
 
 namespace {
 
-bool
-bit_identical(const Frame& a, const Frame& b)
+bool bit_identical(const Frame& a, const Frame& b)
 {
     if (a.rgba_pixels().size() != b.rgba_pixels().size())
         return false;
@@ -30,16 +29,17 @@ bit_identical(const Frame& a, const Frame& b)
     return true;
 }
 
-}  // namespace
+} // namespace
 
 // Rules every pass keeps, checked for each registered pass.
 TEST(EveryPass, SameResultForAnyThreadCount)
 {
-    GBuffer gb = render(sphere_scene(), 97, 61);  // odd sizes: ragged strips
+    GBuffer gb = render(sphere_scene(), 97, 61); // odd sizes: ragged strips
     for (const PassInfo& info : pass_registry()) {
-        Frame one = run_passes(gb, { info.name }, 1);
-        for (int threads : { 2, 7 })
-            EXPECT_TRUE(bit_identical(one, run_passes(gb, { info.name }, threads)))
+        Frame one = run_passes(gb, {info.name}, 1);
+        for (int threads : {2, 7})
+            EXPECT_TRUE(
+                bit_identical(one, run_passes(gb, {info.name}, threads)))
                 << info.name << " with " << threads << " threads";
     }
 }
@@ -48,9 +48,9 @@ TEST(EveryPass, SameResultForAnyRegionSize)
 {
     GBuffer gb = render(sphere_scene(), 83, 57);
     for (const PassInfo& info : pass_registry()) {
-        const Plan plan({ info.name }, ParamSet(all_param_defs()));
+        const Plan plan({info.name}, ParamSet(all_param_defs()));
         Frame ref = run_plan(plan, gb, 2);
-        for (int rows : { 1, 7, 64, 1000 })
+        for (int rows : {1, 7, 64, 1000})
             EXPECT_TRUE(bit_identical(ref, run_plan(plan, gb, 2, rows)))
                 << info.name << " with " << rows << " rows";
     }
@@ -58,7 +58,7 @@ TEST(EveryPass, SameResultForAnyRegionSize)
 
 TEST(EveryPass, FiniteOutputOfTheRightSizeOnNonFiniteInput)
 {
-    GBuffer gb = render(sphere_scene(), 33, 21, { -3, -2 });
+    GBuffer gb = render(sphere_scene(), 33, 21, {-3, -2});
     // A renderer's worst: NaN and huge values in every plane.
     for (Role r : all_roles()) {
         RolePlane& p = gb.plane(r);
@@ -66,7 +66,7 @@ TEST(EveryPass, FiniteOutputOfTheRightSizeOnNonFiniteInput)
             p.pixels[i] = (i % 2) ? 1e30f : -1e30f;
     }
     for (const PassInfo& info : pass_registry()) {
-        Frame f = run_passes(gb, { info.name }, 0);
+        Frame f = run_passes(gb, {info.name}, 0);
         EXPECT_EQ(f.data_window(), gb.data_window());
         EXPECT_EQ(f.display_window(), gb.display_window());
         for (float v : f.rgba_pixels())
@@ -77,7 +77,7 @@ TEST(EveryPass, FiniteOutputOfTheRightSizeOnNonFiniteInput)
 TEST(FlatPass, AlbedoBaseCopiesAlbedoAndAlpha)
 {
     GBuffer gb = render(sphere_scene(), 40, 30);
-    Frame f = run_passes(gb, { "flat" }, 0);
+    Frame f = run_passes(gb, {"flat"}, 0);
     int cx = 20, cy = 15;
     const float* c = f.rgba(cx, cy);
     const float* a = gb.at(Role::Albedo, cx, cy);
@@ -85,19 +85,19 @@ TEST(FlatPass, AlbedoBaseCopiesAlbedoAndAlpha)
     EXPECT_FLOAT_EQ(c[1], a[1]);
     EXPECT_FLOAT_EQ(c[2], a[2]);
     EXPECT_FLOAT_EQ(c[3], 1.0f);
-    EXPECT_FLOAT_EQ(f.rgba(0, 0)[3], 0.0f);  // background corner
+    EXPECT_FLOAT_EQ(f.rgba(0, 0)[3], 0.0f); // background corner
     EXPECT_FLOAT_EQ(*f.mask(0, cx, cy), 1.0f);
 }
 
 TEST(FlatPass, BeautyBaseUsesBeauty)
 {
     GBuffer gb = render(sphere_scene(), 40, 30);
-    Frame f = run_passes(gb, { "flat" }, 0, { { "flat.base", "beauty" } });
+    Frame f = run_passes(gb, {"flat"}, 0, {{"flat.base", "beauty"}});
     EXPECT_FLOAT_EQ(f.rgba(20, 15)[0], gb.at(Role::Beauty, 20, 15)[0]);
     ParamSet params(all_param_defs());
     params.set("flat.base", "beauty", "test");
-    const std::vector<PassDeclaration> d
-        = Plan({ "flat" }, params).declarations([](Role) { return true; });
+    const std::vector<PassDeclaration> d =
+        Plan({"flat"}, params).declarations([](Role) { return true; });
     ASSERT_EQ(d.size(), 1u);
     EXPECT_EQ(d[0].roles[0].role, Role::Beauty);
     EXPECT_TRUE(d[0].roles[0].required);
@@ -108,14 +108,16 @@ TEST(Plan, UnknownPassIsAUsageErrorAboutThePassesSetting)
 {
     ParamSet params(all_param_defs());
     try {
-        Plan p({ "flta" }, params);
+        Plan p({"flta"}, params);
         FAIL();
     } catch (const Error& e) {
         EXPECT_EQ(e.exit_code(), 2);
         EXPECT_EQ(e.setting().key, "passes");
-        EXPECT_NE(std::string(e.what()).find("did you mean 'flat'"), std::string::npos);
+        EXPECT_NE(std::string(e.what()).find("did you mean 'flat'"),
+                  std::string::npos);
         // Flags are the CLI's business, not the library's.
-        EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos) << e.what();
+        EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos)
+            << e.what();
     }
 }
 
@@ -123,7 +125,8 @@ TEST(Plan, StorageIsTheMostPreciseAnyPassAsksFor)
 {
     // flat reads the albedo as half; outline's darkened ink reads it too
     // (half); the light passes are read only as luminance.
-    GBufferFile file = GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes.exr");
+    GBufferFile file =
+        GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes.exr");
     const AovMapping mapping = file.map_aovs({});
     ParamSet params(all_param_defs());
     const Plan plan(Plan::default_passes(), params);
@@ -133,34 +136,38 @@ TEST(Plan, StorageIsTheMostPreciseAnyPassAsksFor)
                 return int(r.storage);
         return -1;
     };
-    const std::vector<RoleRequest> roles
-        = plan.roles_to_decode(file.name(), file.channels(), mapping);
+    const std::vector<RoleRequest> roles =
+        plan.roles_to_decode(file.name(), file.channels(), mapping);
     EXPECT_EQ(storage_of(roles, Role::Albedo), int(Storage::Half));
     EXPECT_EQ(storage_of(roles, Role::Normal), int(Storage::Half));
     EXPECT_EQ(storage_of(roles, Role::DiffuseLight), int(Storage::Luminance));
     EXPECT_EQ(storage_of(roles, Role::Position), int(Storage::Float));
-    EXPECT_EQ(storage_of(roles, Role::Beauty), -1);  // nobody reads it
+    EXPECT_EQ(storage_of(roles, Role::Beauty), -1); // nobody reads it
     // The beauty as flat's base is read at full precision.
     params.set("flat.base", "beauty", "test");
-    const std::vector<RoleRequest> beauty
-        = Plan({ "flat" }, params).roles_to_decode(file.name(), file.channels(), mapping);
+    const std::vector<RoleRequest> beauty =
+        Plan({"flat"}, params)
+            .roles_to_decode(file.name(), file.channels(), mapping);
     EXPECT_EQ(storage_of(beauty, Role::Beauty), int(Storage::Float));
 }
 
 TEST(Plan, MissingRolesNameEveryPassThatNeedsThem)
 {
     // Phong light without normals: shade and dots both need them.
-    GBufferFile file = GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes.exr");
+    GBufferFile file =
+        GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes.exr");
     MappingOptions options;
     AovMapping mapping = file.map_aovs(options);
     mapping.roles[int(Role::Normal)].reset();
     ParamSet params(all_param_defs());
     params.set("shade.light", "phong", "test");
     try {
-        Plan({ "shade", "dots" }, params).roles_to_decode(file.name(), file.channels(), mapping);
+        Plan({"shade", "dots"}, params)
+            .roles_to_decode(file.name(), file.channels(), mapping);
         FAIL();
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("normal (needed by shade, dots)"), std::string::npos)
+        EXPECT_NE(std::string(e.what()).find("normal (needed by shade, dots)"),
+                  std::string::npos)
             << e.what();
         EXPECT_NE(std::string(e.what()).find("shapes.exr"), std::string::npos);
     }
@@ -174,14 +181,17 @@ TEST(Plan, FallbacksAreReportedOnceToTheWarningSink)
     gb.plane(Role::Uv) = RolePlane();
     gb.plane(Role::DiffuseLight) = RolePlane();
     gb.source = "sphere.exr";
-    const Plan plan({ "flat", "shade" }, ParamSet(all_param_defs()));
+    const Plan plan({"flat", "shade"}, ParamSet(all_param_defs()));
     const WarningList warnings;
     run_plan(plan, gb, 1, 16, &warnings);
     run_plan(plan, gb, 2, 16, &warnings);
     const std::vector<std::string> lines = warnings.messages();
     ASSERT_EQ(lines.size(), 2u);
-    EXPECT_EQ(lines[0].rfind("sphere.exr: no diffuse light pass", 0), 0u) << lines[0];
-    EXPECT_NE(lines[1].find("shade.space=object needs a UV pass"), std::string::npos) << lines[1];
+    EXPECT_EQ(lines[0].rfind("sphere.exr: no diffuse light pass", 0), 0u)
+        << lines[0];
+    EXPECT_NE(lines[1].find("shade.space=object needs a UV pass"),
+              std::string::npos)
+        << lines[1];
 }
 
 TEST(Plan, CompactStorageStaysWithinHalfPrecisionOfFloat)
@@ -190,13 +200,13 @@ TEST(Plan, CompactStorageStaysWithinHalfPrecisionOfFloat)
     // half floats. On both Blender renders (default look) that frame is
     // within 2e-3 of the one from full float planes (half's step at 1.0 is
     // 1e-3), and decoding light straight to luminance changes nothing.
-    for (const char* scene : { "shapes", "wide" }) {
-        GBufferFile file = GBufferFile::open(std::string(COMICPASS_TESTDATA "/blender/") + scene
-                                             + ".exr");
+    for (const char* scene : {"shapes", "wide"}) {
+        GBufferFile file = GBufferFile::open(
+            std::string(COMICPASS_TESTDATA "/blender/") + scene + ".exr");
         AovMapping mapping = file.map_aovs({});
         const Plan plan(Plan::default_passes(), ParamSet(all_param_defs()));
-        std::vector<RoleRequest> roles = plan.roles_to_decode(file.name(), file.channels(),
-                                                              mapping);
+        std::vector<RoleRequest> roles =
+            plan.roles_to_decode(file.name(), file.channels(), mapping);
         std::vector<RoleRequest> floats = roles, luminance = roles;
         for (RoleRequest& r : floats)
             r.storage = Storage::Float;
@@ -213,8 +223,8 @@ TEST(Plan, CompactStorageStaysWithinHalfPrecisionOfFloat)
         const Frame compact_frame = run_plan(plan, half, 2);
         float worst = 0;
         for (size_t i = 0; i < reference.rgba_pixels().size(); ++i)
-            worst = std::max(worst, std::abs(reference.rgba_pixels()[i]
-                                             - compact_frame.rgba_pixels()[i]));
+            worst = std::max(worst, std::abs(reference.rgba_pixels()[i] -
+                                             compact_frame.rgba_pixels()[i]));
         EXPECT_LE(worst, 2e-3f) << scene;
         EXPECT_GT(worst, 0.0f) << scene << ": half storage was not in use";
     }

@@ -17,11 +17,11 @@ namespace comicpass {
 /// One channel of the input, with the layer/component split renderers use:
 /// "ViewLayer.Normal.X" is layer "ViewLayer.Normal", component "X".
 struct ChannelInfo {
-    std::string name;       ///< full name, with the part name for multi-part
-    std::string layer;      ///< everything before the last '.'; "" for root
-    std::string component;  ///< after the last '.'
-    int subimage = 0;       ///< EXR part
-    int channel = 0;        ///< index within the part
+    std::string name;      ///< full name, with the part name for multi-part
+    std::string layer;     ///< everything before the last '.'; "" for root
+    std::string component; ///< after the last '.'
+    int subimage = 0;      ///< EXR part
+    int channel = 0;       ///< index within the part
     OIIO::TypeDesc format;
 };
 
@@ -40,10 +40,10 @@ struct RoleBinding {
 struct AovMapping {
     const RendererPreset* preset = nullptr;
     bool auto_detected = true;
-    std::vector<std::optional<RoleBinding>> roles;  ///< indexed by Role
+    std::vector<std::optional<RoleBinding>> roles; ///< indexed by Role
     /// Why a role is unbound when a layer of the right name was found but
     /// unusable ("layer 'Normal' has 2 channels (X, Y); expected 3").
-    std::vector<std::string> problems;  ///< indexed by Role
+    std::vector<std::string> problems; ///< indexed by Role
 
     const std::optional<RoleBinding>& operator[](Role role) const
     {
@@ -54,21 +54,22 @@ struct AovMapping {
 
 /// Options that steer AOV mapping.
 struct MappingOptions {
-    std::string renderer;  ///< forced preset name, or "" to auto-detect
-    std::vector<std::pair<Role, std::string>> overrides;  ///< role = layer
+    std::string renderer; ///< forced preset name, or "" to auto-detect
+    std::vector<std::pair<Role, std::string>> overrides; ///< role = layer
 };
 
 /// Pick a renderer preset (forced or auto-detected) and bind every role it
 /// can find among `channels` of the file `file_name`, then apply the
 /// overrides. Missing roles are left unbound, not an error: the plan
 /// decides what it needs.
-AovMapping map_aovs(const std::string& file_name, const std::vector<ChannelInfo>& channels,
+AovMapping map_aovs(const std::string& file_name,
+                    const std::vector<ChannelInfo>& channels,
                     const MappingOptions& options);
 
 /// A role the plan needs and the passes that need it.
 struct MissingRole {
     Role role;
-    std::string needed_by;  ///< "shade, dots"
+    std::string needed_by; ///< "shade, dots"
 };
 
 /// Throw one Error listing every role of `missing`: the channel names the
@@ -79,4 +80,4 @@ void check_missing_roles(const std::string& file_name,
                          const AovMapping& mapping,
                          const std::vector<MissingRole>& missing);
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -30,14 +30,14 @@ class Plan;
 
 /// Everything resolved once per run and shared by every frame.
 struct RenderSettings {
-    const Plan* plan = nullptr;  ///< the passes, built once for the run
-    const WarningSink* warnings = nullptr;  ///< where fallbacks are reported
+    const Plan* plan = nullptr; ///< the passes, built once for the run
+    const WarningSink* warnings = nullptr; ///< where fallbacks are reported
     MappingOptions mapping;
-    OutputOptions output;  ///< path is per frame
+    OutputOptions output; ///< path is per frame
     size_t max_pixels = GBufferFile::default_max_pixels;
-    int threads = 0;       ///< per frame
+    int threads = 0; ///< per frame
     StripMode strips = StripMode::Auto;
-    int strip_rows = 128;  ///< rows per strip when streaming
+    int strip_rows = 128; ///< rows per strip when streaming
 };
 
 /// Whether `settings` stream a frame of `pixels` pixels.
@@ -46,17 +46,17 @@ bool use_strips(const RenderSettings& settings, uint64_t pixels);
 /// One frame of work.
 struct FrameJob {
     int frame = 1;
-    std::string input;   ///< file, or "-" for stdin
-    std::string output;  ///< file, or "-" for stdout
+    std::string input;  ///< file, or "-" for stdin
+    std::string output; ///< file, or "-" for stdout
 };
 
 /// How long one frame took, for progress and -v.
 struct FrameReport {
     double seconds = 0;
-    bool strips = false;  ///< streamed in strips
-    double decode_seconds = 0;      ///< wall time spent decoding
-    double write_wait_seconds = 0;  ///< wall time spent waiting for the writer
-    std::vector<unsigned char> exr_bytes;  ///< render_file() to "-": the EXR
+    bool strips = false;           ///< streamed in strips
+    double decode_seconds = 0;     ///< wall time spent decoding
+    double write_wait_seconds = 0; ///< wall time spent waiting for the writer
+    std::vector<unsigned char> exr_bytes; ///< render_file() to "-": the EXR
     std::vector<std::pair<std::string, double>> pass_seconds;
 };
 
@@ -123,16 +123,22 @@ struct BatchResult {
 
 /// Events for progress display.
 struct BatchObserver {
-    std::function<void(const FrameJob&, const FrameReport&, int finished, int total)> frame_done;
+    std::function<void(const FrameJob&, const FrameReport&, int finished,
+                       int total)>
+        frame_done;
     std::function<void(const FrameJob&, int finished, int total)> frame_skipped;
-    std::function<void(const FrameJob&, const std::string& error, int finished, int total)> frame_failed;
+    std::function<void(const FrameJob&, const std::string& error, int finished,
+                       int total)>
+        frame_failed;
 };
 
 /// Render `jobs` with up to `options.jobs` frames at once. Without
 /// keep_going the first failure stops new frames from starting; frames in
 /// flight finish (each is written whole or not at all).
-BatchResult run_batch(const RenderSettings& settings, const ColorManagement& color,
-                      const std::vector<FrameJob>& jobs, const BatchOptions& options,
+BatchResult run_batch(const RenderSettings& settings,
+                      const ColorManagement& color,
+                      const std::vector<FrameJob>& jobs,
+                      const BatchOptions& options,
                       const BatchObserver& observer);
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -17,13 +17,14 @@ namespace comicpass {
 /// A 4x4 matrix attribute of the header under the first of `names` it has
 /// (OpenEXR's name, then the one OpenImageIO may give it: "worldToCamera",
 /// "worldtocamera"); null when it has none.
-const Imath::M44f* header_matrix(const GBuffer& gb, std::initializer_list<const char*> names);
+const Imath::M44f* header_matrix(const GBuffer& gb,
+                                 std::initializer_list<const char*> names);
 
 /// A camera centre and how it was found.
 struct CameraCentre {
-    glm::vec3 position { 0.0f };
-    std::string method;  ///< "header worldToCamera", "fit to position pass", ...
-    double rms_pixel_error = 0;  ///< of the fit, when fitted
+    glm::vec3 position{0.0f};
+    std::string method; ///< "header worldToCamera", "fit to position pass", ...
+    double rms_pixel_error = 0; ///< of the fit, when fitted
 };
 
 /// The camera centre in the space of the position/normal passes:
@@ -38,4 +39,4 @@ std::optional<CameraCentre> find_camera_centre(const FrameSurvey& survey);
 /// Only the DLT fit (for tests).
 std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey);
 
-}  // namespace comicpass
+} // namespace comicpass

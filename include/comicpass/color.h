@@ -7,20 +7,20 @@
 #include <utility>
 #include <vector>
 
-#include <glm/vec3.hpp>
 #include <comicpass/roles.h>
+#include <glm/vec3.hpp>
 
 namespace comicpass {
 
 /// What the user asked for; every name is checked against the config.
 struct ColorOptions {
-    std::string config_path;    ///< --ocio-config; "" = $OCIO, then embedded
-    std::string working_space;  ///< --working-space; "" = scene_linear role
-    std::vector<std::pair<Role, std::string>> input_spaces;  ///< --colorspace
-    std::string param_space;    ///< --param-colorspace; "" = color_picking role
-    std::string output_space;   ///< --output-space (EXR); "" = working space
-    std::string display, view;  ///< "" = the config's defaults
-    std::string look;           ///< --ocio-look; "" = none
+    std::string config_path;   ///< --ocio-config; "" = $OCIO, then embedded
+    std::string working_space; ///< --working-space; "" = scene_linear role
+    std::vector<std::pair<Role, std::string>> input_spaces; ///< --colorspace
+    std::string param_space;   ///< --param-colorspace; "" = color_picking role
+    std::string output_space;  ///< --output-space (EXR); "" = working space
+    std::string display, view; ///< "" = the config's defaults
+    std::string look;          ///< --ocio-look; "" = none
 };
 
 /// The embedded default config, as YAML.
@@ -49,7 +49,8 @@ public:
 
     /// The input space of a colour role: --colorspace, else the file's
     /// oiio:ColorSpace when the config knows it, else scene_linear.
-    std::string input_space(Role role, const std::string& file_colorspace) const;
+    std::string input_space(Role role,
+                            const std::string& file_colorspace) const;
 
     /// Convert `rows` rows of one role, as the decoder stores them, from
     /// its input space to the working space, in place. Data roles are
@@ -74,21 +75,23 @@ public:
 
     /// Working-space premultiplied RGBA rows, in place, to the EXR output
     /// space.
-    void working_to_output(float* rgba, int width, int height, int threads) const;
+    void working_to_output(float* rgba, int width, int height,
+                           int threads) const;
     /// Working-space *unpremultiplied* RGB(A) rows, in place, through the
     /// display/view/look transform.
-    void working_to_display(float* rgba, int width, int height, int threads) const;
+    void working_to_display(float* rgba, int width, int height,
+                            int threads) const;
 
 private:
     struct Ocio;
     std::string m_source;
     std::string m_working, m_param, m_output, m_display, m_view, m_look;
     std::vector<std::pair<Role, std::string>> m_input_overrides;
-    std::shared_ptr<Ocio> m_ocio;  // shared: copies use the same processors
+    std::shared_ptr<Ocio> m_ocio; // shared: copies use the same processors
 };
 
 /// A shared instance with default options, for library users and tests
 /// that do not manage colour themselves.
 const ColorManagement& default_color_management();
 
-}  // namespace comicpass
+} // namespace comicpass

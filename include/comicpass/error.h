@@ -10,10 +10,10 @@ namespace comicpass {
 
 /// What went wrong, which also decides the process exit code.
 enum class ErrorKind {
-    Usage,       ///< bad flag, parameter, look file or name: exit 2
-    Input,       ///< unreadable or unsuitable input file: exit 1
-    Processing,  ///< a pass failed on valid input: exit 1
-    Output,      ///< the output could not be written: exit 1
+    Usage,      ///< bad flag, parameter, look file or name: exit 2
+    Input,      ///< unreadable or unsuitable input file: exit 1
+    Processing, ///< a pass failed on valid input: exit 1
+    Output,     ///< the output could not be written: exit 1
 };
 
 /// The run setting an error is about, in the library's own terms: key
@@ -31,7 +31,8 @@ struct Setting {
 class Error : public std::runtime_error {
 public:
     Error(ErrorKind kind, const std::string& message, Setting setting = {})
-        : std::runtime_error(message), m_kind(kind), m_setting(std::move(setting))
+        : std::runtime_error(message), m_kind(kind),
+          m_setting(std::move(setting))
     {
     }
     ErrorKind kind() const { return m_kind; }
@@ -46,19 +47,19 @@ private:
 };
 
 /// Throw an Error whose message is formatted with {fmt} syntax.
-template<typename... Args>
-[[noreturn]] void
-fail(ErrorKind kind, const char* format, const Args&... args)
+template <typename... Args>
+[[noreturn]] void fail(ErrorKind kind, const char* format, const Args&... args)
 {
     throw Error(kind, OIIO::Strutil::fmt::format(format, args...));
 }
 
 /// The same, about a setting (see Setting).
-template<typename... Args>
-[[noreturn]] void
-fail_setting(ErrorKind kind, Setting setting, const char* format, const Args&... args)
+template <typename... Args>
+[[noreturn]] void fail_setting(ErrorKind kind, Setting setting,
+                               const char* format, const Args&... args)
 {
-    throw Error(kind, OIIO::Strutil::fmt::format(format, args...), std::move(setting));
+    throw Error(kind, OIIO::Strutil::fmt::format(format, args...),
+                std::move(setting));
 }
 
-}  // namespace comicpass
+} // namespace comicpass

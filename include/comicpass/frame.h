@@ -54,8 +54,8 @@ public:
 private:
     size_t offset(int x, int y) const
     {
-        return size_t(y - m_rows_begin) * size_t(width())
-               + size_t(x - m_data_window.xbegin);
+        return size_t(y - m_rows_begin) * size_t(width()) +
+               size_t(x - m_data_window.xbegin);
     }
     OIIO::ROI m_data_window, m_display_window;
     int m_rows_begin = 0, m_rows_end = 0, m_capacity_rows = 0;
@@ -64,4 +64,4 @@ private:
     std::vector<PixelVector> m_masks;
 };
 
-}  // namespace comicpass
+} // namespace comicpass

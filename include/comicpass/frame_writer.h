@@ -16,12 +16,12 @@
 namespace comicpass {
 
 struct OutputOptions {
-    std::string path;                       ///< "-" for stdout (EXR)
-    OIIO::TypeDesc data_type = OIIO::TypeHalf;  ///< EXR only
-    std::string compression = "zip";        ///< EXR only
-    bool keep_layers = false;  ///< EXR: copy the input's layers and metadata
-    bool masks = false;        ///< EXR: add masks.<pass> channels
-    int threads = 0;           ///< for the colour transforms
+    std::string path;                          ///< "-" for stdout (EXR)
+    OIIO::TypeDesc data_type = OIIO::TypeHalf; ///< EXR only
+    std::string compression = "zip";           ///< EXR only
+    bool keep_layers = false; ///< EXR: copy the input's layers and metadata
+    bool masks = false;       ///< EXR: add masks.<pass> channels
+    int threads = 0;          ///< for the colour transforms
 };
 
 /// The file format for `path` ("openexr", "png", "jpeg", "tiff"); throws a
@@ -30,24 +30,27 @@ std::string output_format_for(const std::string& path);
 
 /// Throw a usage Error when `options` ask for what only an EXR output at
 /// `path` can hold (the input's layers, masks).
-void check_output_options(const std::string& path, const OutputOptions& options);
+void check_output_options(const std::string& path,
+                          const OutputOptions& options);
 
 /// What the writer takes from the input, read from its headers: its
 /// metadata, the date that makes the output reproducible, and its parts
 /// with their channels' full names (for --keep-layers).
 struct InputHeader {
-    OIIO::ParamValueList metadata;  ///< the first part's attributes
-    std::string datetime;           ///< "YYYY:MM:DD hh:mm:ss"
+    OIIO::ParamValueList metadata; ///< the first part's attributes
+    std::string datetime;          ///< "YYYY:MM:DD hh:mm:ss"
     struct Part {
         OIIO::ImageSpec spec;
-        std::vector<std::string> channel_names;  ///< with the part's layer prefix
+        std::vector<std::string>
+            channel_names; ///< with the part's layer prefix
     };
     std::vector<Part> parts;
 };
 
 /// Rows [y0, y1) of one input part, every channel in its native format,
 /// interleaved: what --keep-layers copies through.
-using NativeRows = std::function<std::vector<unsigned char>(int part, int y0, int y1)>;
+using NativeRows =
+    std::function<std::vector<unsigned char>(int part, int y0, int y1)>;
 
 /// Writes a frame strip by strip, in row order, so a streamed frame is
 /// never whole in memory. Files are written to a hidden temporary name in
@@ -60,9 +63,9 @@ using NativeRows = std::function<std::vector<unsigned char>(int part, int y0, in
 /// in place: each strip written is consumed.
 class FrameWriter {
 public:
-    FrameWriter(const InputHeader& input, NativeRows kept_rows, const OutputOptions& options,
-                const ColorManagement& color, const OIIO::ROI& data_window,
-                const OIIO::ROI& display_window,
+    FrameWriter(const InputHeader& input, NativeRows kept_rows,
+                const OutputOptions& options, const ColorManagement& color,
+                const OIIO::ROI& data_window, const OIIO::ROI& display_window,
                 const std::vector<std::string>& mask_names);
     ~FrameWriter();
     FrameWriter(const FrameWriter&) = delete;
@@ -84,4 +87,4 @@ private:
 /// async-signal-safe calls: a SIGINT/SIGTERM handler calls it.
 void remove_temp_files();
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -3,15 +3,15 @@
 
 #include <array>
 #include <memory>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include <glm/gtc/type_ptr.hpp>
-#include <glm/vec3.hpp>
 #include <Imath/half.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/paramlist.h>
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/vec3.hpp>
 
 #include <comicpass/renderers.h>
 #include <comicpass/roles.h>
@@ -20,8 +20,7 @@ namespace comicpass {
 
 /// The pixel rectangle of a spec or ROI, without its channel range, so
 /// windows of parts with different channel counts compare equal.
-inline OIIO::ROI
-pixel_window(const OIIO::ROI& roi)
+inline OIIO::ROI pixel_window(const OIIO::ROI& roi)
 {
     return OIIO::ROI(roi.xbegin, roi.xend, roi.ybegin, roi.yend, roi.zbegin,
                      roi.zend);
@@ -37,48 +36,49 @@ void free_pixel_memory(void* memory, size_t bytes) noexcept;
 /// An allocator that leaves new elements uninitialised: planes are always
 /// written by the decoder before anything reads them, and zero-filling a
 /// full-frame plane first costs a pass over its memory for nothing.
-template<class T>
-struct UninitialisedAllocator : std::allocator<T> {
-    template<class U>
-    struct rebind {
+template <class T> struct UninitialisedAllocator : std::allocator<T> {
+    template <class U> struct rebind {
         using other = UninitialisedAllocator<U>;
     };
     UninitialisedAllocator() = default;
-    template<class U>
+    template <class U>
     UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept
     {
     }
-    T* allocate(size_t n) { return static_cast<T*>(allocate_pixel_memory(n * sizeof(T))); }
-    void deallocate(T* p, size_t n) noexcept { free_pixel_memory(p, n * sizeof(T)); }
-    template<class U>
-    void construct(U* p) noexcept
+    T* allocate(size_t n)
+    {
+        return static_cast<T*>(allocate_pixel_memory(n * sizeof(T)));
+    }
+    void deallocate(T* p, size_t n) noexcept
+    {
+        free_pixel_memory(p, n * sizeof(T));
+    }
+    template <class U> void construct(U* p) noexcept
     {
         ::new (static_cast<void*>(p)) U;
     }
-    template<class U, class... Args>
-    void construct(U* p, Args&&... args)
+    template <class U, class... Args> void construct(U* p, Args&&... args)
     {
         ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
     }
 };
 
 using PixelVector = std::vector<float, UninitialisedAllocator<float>>;
-using HalfVector = std::vector<Imath::half, UninitialisedAllocator<Imath::half>>;
+using HalfVector =
+    std::vector<Imath::half, UninitialisedAllocator<Imath::half>>;
 
 /// Depth at or beyond this is the background (Blender writes 1e10).
 constexpr float background_depth = 1e9f;
 
 /// A depth that holds no geometry: at infinity, or 0, which some renderers
 /// write for empty pixels.
-inline bool
-is_background_depth(float z)
+inline bool is_background_depth(float z)
 {
     return z >= background_depth || z <= 0.0f;
 }
 
 /// Rec.709 luminance, the intensity of a light pass.
-inline float
-luminance(float r, float g, float b)
+inline float luminance(float r, float g, float b)
 {
     return 0.2126f * r + 0.7152f * g + 0.0722f * b;
 }
@@ -86,9 +86,9 @@ luminance(float r, float g, float b)
 /// How a role's pixels are stored. When several passes read a role, the
 /// plan keeps the most precise storage any of them asks for.
 enum class Storage {
-    Luminance,  ///< one channel of Rec.709 luminance (light read as intensity)
-    Half,       ///< half floats, read through GBuffer::vec3 (11 bits suffice)
-    Float,      ///< floats, as decoded
+    Luminance, ///< one channel of Rec.709 luminance (light read as intensity)
+    Half,      ///< half floats, read through GBuffer::vec3 (11 bits suffice)
+    Float,     ///< floats, as decoded
 };
 
 /// A role to decode, and how to store it.
@@ -103,8 +103,8 @@ struct RoleRequest {
 struct RolePlane {
     int channels = 0;
     bool half = false;
-    PixelVector pixels;  ///< when !half
-    HalfVector halves;   ///< when half
+    PixelVector pixels; ///< when !half
+    HalfVector halves;  ///< when half
     bool empty() const { return channels == 0; }
 };
 
@@ -161,7 +161,7 @@ public:
         if (!p.half)
             return glm::make_vec3(at(role, x, y));
         const Imath::half* h = p.halves.data() + offset(x, y) * 3;
-        return { float(h[0]), float(h[1]), float(h[2]) };
+        return {float(h[0]), float(h[1]), float(h[2])};
     }
 
     /// Pointer to pixel (x, y) of a float plane, in absolute (data window)
@@ -189,7 +189,8 @@ public:
 private:
     size_t offset(int x, int y) const
     {
-        return size_t(y - m_rows_begin) * size_t(width()) + size_t(x - m_data_window.xbegin);
+        return size_t(y - m_rows_begin) * size_t(width()) +
+               size_t(x - m_data_window.xbegin);
     }
 
     OIIO::ROI m_data_window;
@@ -198,4 +199,4 @@ private:
     std::array<RolePlane, role_count> m_planes;
 };
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -44,7 +44,7 @@ private:
     void read_part_rows(GBuffer& gb, int part, int y0, int y1) const;
 
     struct Target {
-        int channel;  // index within the part
+        int channel; // index within the part
         Role role;
         int component;
     };
@@ -103,7 +103,8 @@ public:
     /// full-frame memory. Every role must be bound in `mapping`, which must
     /// outlive the decoder. Checks that every part used covers the same
     /// pixels.
-    GBufferDecoder decoder(const AovMapping& mapping, const std::vector<RoleRequest>& roles,
+    GBufferDecoder decoder(const AovMapping& mapping,
+                           const std::vector<RoleRequest>& roles,
                            const ColorConversion& convert = {}) const;
 
 private:
@@ -112,11 +113,11 @@ private:
     void load_headers(size_t max_pixels);
 
     std::string m_name;
-    std::vector<unsigned char> m_bytes;  // only for in-memory input
+    std::vector<unsigned char> m_bytes; // only for in-memory input
     std::unique_ptr<OIIO::Filesystem::IOProxy> m_proxy;
     std::unique_ptr<OIIO::ImageInput> m_input;
     std::vector<OIIO::ImageSpec> m_specs;
     std::vector<ChannelInfo> m_channels;
 };
 
-}  // namespace comicpass
+} // namespace comicpass

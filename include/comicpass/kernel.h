@@ -18,6 +18,7 @@ struct Tap {
 /// distance (then by dy, dx, so the order is fixed). A square kernel at
 /// integer radius r has (2r+1)^2 - 1 taps; a circle keeps those within
 /// radius + `margin` (the antialiasing fringe).
-std::vector<Tap> make_taps(KernelShape shape, float radius, float margin = 0.0f);
+std::vector<Tap> make_taps(KernelShape shape, float radius,
+                           float margin = 0.0f);
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -19,4 +19,4 @@ private:
     std::array<uint8_t, 512> m_perm;
 };
 
-}  // namespace comicpass
+} // namespace comicpass

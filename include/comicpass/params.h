@@ -22,12 +22,12 @@ using ParamValue = std::variant<bool, int, float, glm::vec3, glm::vec4>;
 
 /// The declaration of one parameter.
 struct ParamDef {
-    std::string key;  ///< "outline.radius"
+    std::string key; ///< "outline.radius"
     ParamType type = ParamType::Float;
     ParamValue default_value;
-    double min = 0.0, max = 0.0;       ///< inclusive range (Int, Float)
-    std::vector<std::string> choices;  ///< for Choice
-    std::string doc;                   ///< one line
+    double min = 0.0, max = 0.0;      ///< inclusive range (Int, Float)
+    std::vector<std::string> choices; ///< for Choice
+    std::string doc;                  ///< one line
 
     const char* type_name() const;
     /// "0 .. 32", "square | circle", "RGB (sRGB display)", ...
@@ -77,21 +77,26 @@ std::string closest_match(const std::string& key,
 /// A pass's parameter declarations, bound to the members of its parameter
 /// struct `P`. Declaring a parameter here is the only place its default,
 /// range and doc are written.
-template<class P> class ParamTable {
+template <class P> class ParamTable {
 public:
     explicit ParamTable(std::string pass) : m_pass(std::move(pass)) {}
 
-    ParamTable& real(float P::*member, const char* name, float def,
-                     float min, float max, const char* doc)
+    ParamTable& real(float P::*member, const char* name, float def, float min,
+                     float max, const char* doc)
     {
-        return add(member, {key(name), ParamType::Float, def, min, max, {},
-                            doc});
+        return add(member,
+                   {key(name), ParamType::Float, def, min, max, {}, doc});
     }
     ParamTable& integer(int P::*member, const char* name, int def, int min,
                         int max, const char* doc)
     {
-        return add(member, {key(name), ParamType::Int, def, double(min),
-                            double(max), {}, doc});
+        return add(member, {key(name),
+                            ParamType::Int,
+                            def,
+                            double(min),
+                            double(max),
+                            {},
+                            doc});
     }
     ParamTable& flag(bool P::*member, const char* name, bool def,
                      const char* doc)
@@ -114,17 +119,16 @@ public:
     ParamTable& vector4(glm::vec4 P::*member, const char* name, glm::vec4 def,
                         float min, float max, const char* doc)
     {
-        return add(member, {key(name), ParamType::Vector4, def, min, max, {},
-                            doc});
+        return add(member,
+                   {key(name), ParamType::Vector4, def, min, max, {}, doc});
     }
     /// An enumeration; `choices` are the names of E's values 0, 1, 2 ...
-    template<class E>
+    template <class E>
     ParamTable& choice(E P::*member, const char* name, E def,
                        std::vector<std::string> choices, const char* doc)
     {
         m_defs.push_back({key(name), ParamType::Choice, int(def), 0,
-                          double(choices.size() - 1), std::move(choices),
-                          doc});
+                          double(choices.size() - 1), std::move(choices), doc});
         m_stores.push_back([member](P& p, const ParamValue& v) {
             p.*member = E(std::get<int>(v));
         });
@@ -136,7 +140,7 @@ public:
     /// The parameter struct filled from `set`.
     P resolve(const ParamSet& set) const
     {
-        P params {};
+        P params{};
         for (size_t i = 0; i < m_defs.size(); ++i)
             m_stores[i](params, set.get(m_defs[i].key));
         return params;
@@ -145,7 +149,7 @@ public:
     /// The struct at default values (for tests and benchmarks).
     P defaults() const
     {
-        P params {};
+        P params{};
         for (size_t i = 0; i < m_defs.size(); ++i)
             m_stores[i](params, m_defs[i].default_value);
         return params;
@@ -154,7 +158,7 @@ public:
 private:
     std::string key(const char* name) const { return m_pass + "." + name; }
 
-    template<class T> ParamTable& add(T P::*member, ParamDef def)
+    template <class T> ParamTable& add(T P::*member, ParamDef def)
     {
         m_defs.push_back(std::move(def));
         m_stores.push_back([member](P& p, const ParamValue& v) {
@@ -178,4 +182,4 @@ void apply_look(const std::string& name_or_path, ParamSet& params,
 /// Names of the built-in looks.
 std::vector<std::string> builtin_look_names();
 
-}  // namespace comicpass
+} // namespace comicpass

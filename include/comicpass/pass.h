@@ -25,19 +25,21 @@ namespace comicpass {
 struct RoleUse {
     Role role;
     Storage storage = Storage::Float;
-    bool required = true;  ///< false: used when the file has it
+    bool required = true; ///< false: used when the file has it
 };
 
 /// How a pass's layer is laid over the frame built by the passes before
 /// it. Each is a fixed formula of the layer's colour L and coverage c and
 /// the frame pixel F (premultiplied RGBA); c is also the pass's mask.
 enum class Blend {
-    Base,      ///< F = (L, c): the first layer, premultiplied colour and alpha
-    Multiply,  ///< F.rgb *= L (L is 1 where the pass does nothing)
-    Ink,       ///< F.rgb = F.rgb (1 - c) + L F.a c: ink painted inside F's coverage
-    InkPremultiplied,  ///< F.rgb = F.rgb (1 - c) + L c: L already carries coverage
-    Over,      ///< F = F (1 - c) + (L, 1) c: Porter-Duff over
-    Recolour,  ///< F.rgb = L: a pass that reads the frame and replaces its colour
+    Base,     ///< F = (L, c): the first layer, premultiplied colour and alpha
+    Multiply, ///< F.rgb *= L (L is 1 where the pass does nothing)
+    Ink, ///< F.rgb = F.rgb (1 - c) + L F.a c: ink painted inside F's coverage
+    InkPremultiplied, ///< F.rgb = F.rgb (1 - c) + L c: L already carries
+                      ///< coverage
+    Over,             ///< F = F (1 - c) + (L, 1) c: Porter-Duff over
+    Recolour, ///< F.rgb = L: a pass that reads the frame and replaces its
+              ///< colour
 };
 
 /// Everything a pass declares about itself before any pixel is decoded.
@@ -80,13 +82,12 @@ struct PassState {
 /// hold no mutable state of their own.
 class Scratch {
 public:
-    template<class T>
-    T& get()
+    template <class T> T& get()
     {
         for (Slot& slot : m_slots)
             if (slot.type == std::type_index(typeid(T)))
                 return *static_cast<T*>(slot.object.get());
-        m_slots.push_back({ std::type_index(typeid(T)), std::make_shared<T>() });
+        m_slots.push_back({std::type_index(typeid(T)), std::make_shared<T>()});
         return *static_cast<T*>(m_slots.back().object.get());
     }
 
@@ -101,10 +102,11 @@ private:
 /// Paints one pass's layer with its blend fixed at compile time: the
 /// compositor's formula for each pixel painted, and the coverage as the
 /// pass's mask. A pixel not painted is left as it is (its mask is 0).
-template<Blend B>
-class Painter {
+template <Blend B> class Painter {
 public:
-    Painter(Frame& frame, int mask_index) : m_frame(frame), m_mask(mask_index) {}
+    Painter(Frame& frame, int mask_index) : m_frame(frame), m_mask(mask_index)
+    {
+    }
 
     void paint(int x, int y, const glm::vec3& l, float c) const
     {
@@ -159,17 +161,21 @@ public:
     }
 
     /// Call fn(painter) with the Painter of the declared blend.
-    template<class Fn>
-    void paint_with(Fn&& fn) const
+    template <class Fn> void paint_with(Fn&& fn) const
     {
         switch (m_blend) {
-        case Blend::Base: return fn(Painter<Blend::Base>(m_frame, m_mask));
-        case Blend::Multiply: return fn(Painter<Blend::Multiply>(m_frame, m_mask));
-        case Blend::Ink: return fn(Painter<Blend::Ink>(m_frame, m_mask));
+        case Blend::Base:
+            return fn(Painter<Blend::Base>(m_frame, m_mask));
+        case Blend::Multiply:
+            return fn(Painter<Blend::Multiply>(m_frame, m_mask));
+        case Blend::Ink:
+            return fn(Painter<Blend::Ink>(m_frame, m_mask));
         case Blend::InkPremultiplied:
             return fn(Painter<Blend::InkPremultiplied>(m_frame, m_mask));
-        case Blend::Over: return fn(Painter<Blend::Over>(m_frame, m_mask));
-        case Blend::Recolour: return fn(Painter<Blend::Recolour>(m_frame, m_mask));
+        case Blend::Over:
+            return fn(Painter<Blend::Over>(m_frame, m_mask));
+        case Blend::Recolour:
+            return fn(Painter<Blend::Recolour>(m_frame, m_mask));
         }
     }
     /// For passes that declared reads_frame: the frame composited from the
@@ -204,8 +210,8 @@ public:
     /// not depend on the region (kernels, white points, lookup tables),
     /// from the frame's header and survey rows only. The pass itself is
     /// unchanged, so one pass serves every frame in flight.
-    virtual std::unique_ptr<PassState> prepare(const FrameSurvey& survey,
-                                               const PrepareContext& context) const = 0;
+    virtual std::unique_ptr<PassState>
+    prepare(const FrameSurvey& survey, const PrepareContext& context) const = 0;
 
     /// Paint the pass's layer over `roi`. It may read the G-buffer within
     /// the declared halo rows of `roi` (clamped to the data window), and
@@ -216,17 +222,15 @@ public:
 };
 
 /// The state a pass's own prepare() returned, as its own type.
-template<class State>
-const State&
-state_as(const PassState& state)
+template <class State> const State& state_as(const PassState& state)
 {
     return static_cast<const State&>(state);
 }
 
 /// The description of one pass, for the registry.
 struct PassInfo {
-    std::string name;     ///< "outline"
-    std::string summary;  ///< one line for --help and the man page
+    std::string name;    ///< "outline"
+    std::string summary; ///< one line for --help and the man page
     const std::vector<ParamDef>* params;
     std::function<std::unique_ptr<Pass>(const ParamSet&)> create;
     /// Part of the default pass list (a pass that replaces the others'
@@ -240,4 +244,4 @@ const std::vector<PassInfo>& pass_registry();
 /// The declarations of every parameter of every pass.
 const std::vector<ParamDef>& all_param_defs();
 
-}  // namespace comicpass
+} // namespace comicpass

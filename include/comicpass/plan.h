@@ -42,15 +42,17 @@ public:
     /// most precise storage a pass asks for. A missing required role is an
     /// Error naming the file, every missing role, the passes that need it
     /// and how to enable it, before any pixel is read.
-    std::vector<RoleRequest> roles_to_decode(const std::string& file_name,
-                                             const std::vector<ChannelInfo>& channels,
-                                             const AovMapping& mapping) const;
+    std::vector<RoleRequest>
+    roles_to_decode(const std::string& file_name,
+                    const std::vector<ChannelInfo>& channels,
+                    const AovMapping& mapping) const;
 
     /// Rows of G-buffer a strip needs above and below it.
     int halo_rows(const Pass::RoleQuery& has) const;
 
     /// Prepare every pass for one frame (serially; see PreparedFrame).
-    PreparedFrame prepare(const FrameSurvey& survey, const ColorManagement& color,
+    PreparedFrame prepare(const FrameSurvey& survey,
+                          const ColorManagement& color,
                           const WarningSink& warnings) const;
 
 private:
@@ -58,4 +60,4 @@ private:
     std::vector<std::unique_ptr<Pass>> m_passes;
 };
 
-}  // namespace comicpass
+} // namespace comicpass

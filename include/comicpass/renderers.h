@@ -17,22 +17,22 @@ const char* space_name(Space space);
 /// exact components to take from it. With no components, the layer's own
 /// channels are used in their canonical order (R,G,B / X,Y,Z / U,V).
 struct AovCandidate {
-    std::string layer;                    ///< "Normal", "N", "" (root layer)
-    std::vector<std::string> components;  ///< {"A"} for alpha in "Combined"
-    Space space = Space::World;  ///< for position and normal candidates
+    std::string layer;                   ///< "Normal", "N", "" (root layer)
+    std::vector<std::string> components; ///< {"A"} for alpha in "Combined"
+    Space space = Space::World;          ///< for position and normal candidates
 };
 
 /// Where a role comes from in one renderer's files.
 struct RoleSource {
     Role role;
-    std::vector<AovCandidate> candidates;  ///< tried in order
-    std::string enable_hint;  ///< how to turn the pass on in the renderer
+    std::vector<AovCandidate> candidates; ///< tried in order
+    std::string enable_hint; ///< how to turn the pass on in the renderer
 };
 
 /// A renderer's naming convention for AOVs.
 struct RendererPreset {
-    std::string name;         ///< "blender", "arnold", ...
-    std::string description;  ///< one line, with the versions covered
+    std::string name;        ///< "blender", "arnold", ...
+    std::string description; ///< one line, with the versions covered
     std::vector<RoleSource> roles;
 
     const RoleSource* source(Role role) const;
@@ -44,4 +44,4 @@ const std::vector<RendererPreset>& renderer_presets();
 /// The preset named `name`, or nullptr.
 const RendererPreset* find_renderer_preset(const std::string& name);
 
-}  // namespace comicpass
+} // namespace comicpass

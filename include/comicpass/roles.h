@@ -48,4 +48,4 @@ bool role_is_color(Role role);
 /// Comma-separated list of role names, for messages.
 std::string role_list(const std::vector<Role>& roles);
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -25,7 +25,8 @@ class Plan;
 class PreparedFrame {
 public:
     PreparedFrame(const Plan& plan, std::vector<PassDeclaration> declarations,
-                  std::vector<std::unique_ptr<PassState>> states, double prepare_seconds);
+                  std::vector<std::unique_ptr<PassState>> states,
+                  double prepare_seconds);
     PreparedFrame(PreparedFrame&&) noexcept;
     ~PreparedFrame();
 
@@ -53,4 +54,4 @@ private:
     int m_region_rows = 16;
 };
 
-}  // namespace comicpass
+} // namespace comicpass

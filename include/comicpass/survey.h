@@ -23,7 +23,8 @@ public:
 
     /// Call fn(gb, y) for each sample row y, top to bottom, where gb
     /// holds rows y-1 to y+1 (those inside the data window).
-    virtual void for_each_row(const std::function<void(const GBuffer&, int)>& fn) const = 0;
+    virtual void
+    for_each_row(const std::function<void(const GBuffer&, int)>& fn) const = 0;
 
     /// The sample rows of a data window: every row of a small frame, else
     /// about 34 rows spread evenly, each in the middle of a 16-row EXR
@@ -36,7 +37,8 @@ class WholeFrameSurvey final : public FrameSurvey {
 public:
     explicit WholeFrameSurvey(const GBuffer& gb) : m_gb(gb) {}
     const GBuffer& header() const override { return m_gb; }
-    void for_each_row(const std::function<void(const GBuffer&, int)>& fn) const override
+    void for_each_row(
+        const std::function<void(const GBuffer&, int)>& fn) const override
     {
         for (int y : sample_rows(m_gb.data_window()))
             fn(m_gb, y);
@@ -46,4 +48,4 @@ private:
     const GBuffer& m_gb;
 };
 
-}  // namespace comicpass
+} // namespace comicpass

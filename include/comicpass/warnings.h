@@ -16,7 +16,8 @@ public:
     virtual ~WarningSink() = default;
     /// `source`: the file concerned; `message`: what was substituted, why,
     /// and how to choose otherwise. Called from any thread.
-    virtual void warn(const std::string& source, const std::string& message) const = 0;
+    virtual void warn(const std::string& source,
+                      const std::string& message) const = 0;
 };
 
 /// Keeps each distinct warning once, in the order first reported: a
@@ -29,7 +30,8 @@ public:
         : m_on_first(std::move(on_first))
     {
     }
-    void warn(const std::string& source, const std::string& message) const override;
+    void warn(const std::string& source,
+              const std::string& message) const override;
     /// "source: message", each once.
     std::vector<std::string> messages() const;
 
@@ -39,4 +41,4 @@ private:
     mutable std::vector<std::string> m_messages;
 };
 
-}  // namespace comicpass
+} // namespace comicpass

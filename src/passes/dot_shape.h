@@ -11,8 +11,7 @@
 namespace comicpass {
 
 /// Area of a dot of radius r (in cells) clipped to its unit cell.
-inline float
-dot_area(float r)
+inline float dot_area(float r)
 {
     const float pi = 3.14159265f;
     if (r <= 0.5f)
@@ -37,7 +36,8 @@ public:
         float f = std::clamp(a, 0.0f, 1.0f) * float(lut_size - 1);
         int i = std::min(int(f), lut_size - 2);
         float t = f - float(i);
-        return m_radius_for_area[size_t(i)] * (1 - t) + m_radius_for_area[size_t(i + 1)] * t;
+        return m_radius_for_area[size_t(i)] * (1 - t) +
+               m_radius_for_area[size_t(i + 1)] * t;
     }
 
     /// Coverage of a dot of radius r at distance `dist` from its centre,
@@ -52,7 +52,8 @@ public:
         // A dot cannot cover more of a pixel than its own area, so a
         // vanishing dot vanishes instead of leaving a half-grey pixel.
         const float area = dot_area(r);
-        float edge = std::min(std::clamp(0.5f - (dist - r) / fw, 0.0f, 1.0f), area / (fw * fw));
+        float edge = std::min(std::clamp(0.5f - (dist - r) / fw, 0.0f, 1.0f),
+                              area / (fw * fw));
         return edge + (area - edge) * smoothstep(0.5f, 1.0f, fw);
     }
 
@@ -61,7 +62,8 @@ private:
     DotShape()
     {
         for (int i = 0; i < lut_size; ++i) {
-            float target = float(i) / float(lut_size - 1), lo = 0, hi = 0.70710678f;
+            float target = float(i) / float(lut_size - 1), lo = 0,
+                  hi = 0.70710678f;
             for (int it = 0; it < 40; ++it) {
                 float mid = 0.5f * (lo + hi);
                 (dot_area(mid) < target ? lo : hi) = mid;
@@ -69,7 +71,7 @@ private:
             m_radius_for_area[size_t(i)] = i == 0 ? 0.0f : 0.5f * (lo + hi);
         }
     }
-    std::array<float, lut_size> m_radius_for_area {};
+    std::array<float, lut_size> m_radius_for_area{};
 };
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -25,32 +25,31 @@ struct DotsParams {
     bool antialias;
 };
 
-const ParamTable<DotsParams>&
-dots_table()
+const ParamTable<DotsParams>& dots_table()
 {
     using P = DotsParams;
-    static const ParamTable<P> table
-        = ParamTable<P>("dots")
-              .choice(&P::space, "space", PatternSpace::Object,
-                      { "uv", "screen", "object" },
-                      "dot grid layout, as for shade.space")
-              .real(&P::density, "density", 80.0f, 0.01f, 100000.0f,
-                    "uv space: grid repeats per UV unit")
-              .real(&P::pitch, "pitch", 5.0f, 1.0f, 1000.0f,
-                    "screen and object spaces: pixels per grid cell")
-              .real(&P::radius, "radius", 0.35f, 0.0f, 0.7071f,
-                    "fixed mode: dot radius in cells")
-              .choice(&P::mode, "mode", DotMode::Tone, { "fixed", "tone" },
-                      "fixed-size dots where there is specular light, or dot "
-                      "area proportional to it")
-              .real(&P::spec_threshold, "spec_threshold", 0.2f, 0.0f, 100.0f,
-                    "specular intensity below which there are no dots (the "
-                    "glossy sheen of every surface stays clean)")
-              .real(&P::gain, "gain", 1.5f, 0.0f, 100.0f,
-                    "tone mode: dot area = gain * (specular - "
-                    "spec_threshold), clamped to 0..1")
-              .color(&P::color, "color", glm::vec3(1.0f), "dot colour")
-              .flag(&P::antialias, "antialias", true, "antialiased dot edges");
+    static const ParamTable<P> table =
+        ParamTable<P>("dots")
+            .choice(&P::space, "space", PatternSpace::Object,
+                    {"uv", "screen", "object"},
+                    "dot grid layout, as for shade.space")
+            .real(&P::density, "density", 80.0f, 0.01f, 100000.0f,
+                  "uv space: grid repeats per UV unit")
+            .real(&P::pitch, "pitch", 5.0f, 1.0f, 1000.0f,
+                  "screen and object spaces: pixels per grid cell")
+            .real(&P::radius, "radius", 0.35f, 0.0f, 0.7071f,
+                  "fixed mode: dot radius in cells")
+            .choice(&P::mode, "mode", DotMode::Tone, {"fixed", "tone"},
+                    "fixed-size dots where there is specular light, or dot "
+                    "area proportional to it")
+            .real(&P::spec_threshold, "spec_threshold", 0.2f, 0.0f, 100.0f,
+                  "specular intensity below which there are no dots (the "
+                  "glossy sheen of every surface stays clean)")
+            .real(&P::gain, "gain", 1.5f, 0.0f, 100.0f,
+                  "tone mode: dot area = gain * (specular - "
+                  "spec_threshold), clamped to 0..1")
+            .color(&P::color, "color", glm::vec3(1.0f), "dot colour")
+            .flag(&P::antialias, "antialias", true, "antialiased dot edges");
     return table;
 }
 
@@ -65,43 +64,49 @@ struct DotsState final : PassState {
     explicit DotsState(const ShadeParams& shade) : light(shade) {}
     Lighting light;
     PatternField field;
-    glm::vec3 color {};
+    glm::vec3 color{};
 };
 
 class DotsPass final : public Pass {
 public:
-    DotsPass(const DotsParams& p, const ShadeParams& shade) : m_p(p), m_shade(shade) {}
+    DotsPass(const DotsParams& p, const ShadeParams& shade)
+        : m_p(p), m_shade(shade)
+    {
+    }
 
     PassDeclaration declare(const RoleQuery& has) const override
     {
         PassDeclaration d;
         d.roles = Lighting(m_shade).roles(true, has);
-        for (Role r : { Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha })
-            d.roles.push_back({ r, Storage::Float, false });
+        for (Role r : {Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha})
+            d.roles.push_back({r, Storage::Float, false});
         d.halo_rows = std::max(PatternField::halo, max_centre_reach);
         d.blend = Blend::Ink;
         return d;
     }
 
-    std::unique_ptr<PassState> prepare(const FrameSurvey& survey,
-                                       const PrepareContext& context) const override
+    std::unique_ptr<PassState>
+    prepare(const FrameSurvey& survey,
+            const PrepareContext& context) const override
     {
         auto state = std::make_unique<DotsState>(m_shade);
         state->light.prepare(survey, true, *context.warnings);
-        state->field.prepare(survey, m_p.space, m_p.density, m_p.pitch, "dots.space",
-                             *context.warnings);
+        state->field.prepare(survey, m_p.space, m_p.density, m_p.pitch,
+                             "dots.space", *context.warnings);
         state->color = context.param_color(m_p.color);
         return state;
     }
 
-    void run(const RunContext& context, const Layer& layer, const OIIO::ROI& roi) const override
+    void run(const RunContext& context, const Layer& layer,
+             const OIIO::ROI& roi) const override
     {
         const DotsState& state = state_as<DotsState>(context.state);
         DotsScratch& scratch = context.scratch.get<DotsScratch>();
         if (!columns_near_highlight(state, context.gbuffer, roi, scratch))
-            return;  // the masks stay 0, the frame untouched
+            return; // the masks stay 0, the frame untouched
         layer.paint_with([&](const auto& painter) {
-            paint_dots(state, context.gbuffer, painter, roi, scratch.near_highlight);
+            paint_dots(state, context.gbuffer, painter, roi,
+                       scratch.near_highlight);
         });
     }
 
@@ -125,12 +130,13 @@ private:
     /// plane is far cheaper than the pattern lookups it saves. Returns
     /// whether any column is marked.
     bool columns_near_highlight(const DotsState& state, const GBuffer& gb,
-                                const OIIO::ROI& roi, DotsScratch& scratch) const
+                                const OIIO::ROI& roi,
+                                DotsScratch& scratch) const
     {
         std::vector<char>& near = scratch.near_highlight;
         near.assign(size_t(roi.width()), 1);
         if (!state.light.uses_passes())
-            return true;  // Phong: the scan would cost as much as the dots
+            return true; // Phong: the scan would cost as much as the dots
         const OIIO::ROI& dw = gb.data_window();
         const int x0 = std::max(dw.xbegin, roi.xbegin - max_centre_reach),
                   x1 = std::min(dw.xend, roi.xend + max_centre_reach);
@@ -140,7 +146,8 @@ private:
         for (int y = std::max(dw.ybegin, roi.ybegin - max_centre_reach);
              y < std::min(dw.yend, roi.yend + max_centre_reach); ++y)
             for (int x = x0; x < x1; ++x)
-                if (!lit[size_t(x - x0)] && state.light.specular(gb, x, y) > m_p.spec_threshold)
+                if (!lit[size_t(x - x0)] &&
+                    state.light.specular(gb, x, y) > m_p.spec_threshold)
                     lit[size_t(x - x0)] = any = 1;
         if (!any)
             return false;
@@ -157,15 +164,17 @@ private:
         for (int x = x1 - 1; x >= x0; --x) {
             since_lit = lit[size_t(x - x0)] ? 0 : since_lit + 1;
             if (x >= roi.xbegin && x < roi.xend)
-                near[size_t(x - roi.xbegin)]
-                    = std::min(since_lit, left[size_t(x - x0)]) <= max_centre_reach;
+                near[size_t(x - roi.xbegin)] =
+                    std::min(since_lit, left[size_t(x - x0)]) <=
+                    max_centre_reach;
         }
         return true;
     }
 
-    template<class Painter>
-    void paint_dots(const DotsState& state, const GBuffer& gb, const Painter& painter,
-                    const OIIO::ROI& roi, const std::vector<char>& near_highlight) const
+    template <class Painter>
+    void paint_dots(const DotsState& state, const GBuffer& gb,
+                    const Painter& painter, const OIIO::ROI& roi,
+                    const std::vector<char>& near_highlight) const
     {
         const DotShape& shape = DotShape::instance();
         const BackgroundTest bg(gb);
@@ -176,7 +185,8 @@ private:
                 if (!near_highlight[size_t(x - roi.xbegin)] || bg(x, y))
                     continue;
                 const PatternSample ps = state.field.at(gb, x, y);
-                const glm::vec2 local = ps.st - glm::floor(ps.st) - glm::vec2(0.5f);
+                const glm::vec2 local =
+                    ps.st - glm::floor(ps.st) - glm::vec2(0.5f);
                 // The pixel under this dot's cell centre: st moves by
                 // -local, so the screen moves by J^-1 (-local).
                 int cx = x, cy = y;
@@ -184,13 +194,15 @@ private:
                 const glm::vec2 d = std::abs(det) > 1e-12f
                                         ? glm::inverse(ps.jacobian) * (-local)
                                         : glm::vec2(INFINITY);
-                if (std::abs(d.x) <= float(max_centre_reach)
-                    && std::abs(d.y) <= float(max_centre_reach)) {
-                    int nx = std::clamp(x + int(std::lround(d.x)), dw.xbegin, dw.xend - 1);
-                    int ny = std::clamp(y + int(std::lround(d.y)), dw.ybegin, dw.yend - 1);
-                    bool same = !bg(nx, ny)
-                                && (!has_ids
-                                    || *gb.at(Role::ObjectId, nx, ny) == *gb.at(Role::ObjectId, x, y));
+                if (std::abs(d.x) <= float(max_centre_reach) &&
+                    std::abs(d.y) <= float(max_centre_reach)) {
+                    int nx = std::clamp(x + int(std::lround(d.x)), dw.xbegin,
+                                        dw.xend - 1);
+                    int ny = std::clamp(y + int(std::lround(d.y)), dw.ybegin,
+                                        dw.yend - 1);
+                    bool same = !bg(nx, ny) &&
+                                (!has_ids || *gb.at(Role::ObjectId, nx, ny) ==
+                                                 *gb.at(Role::ObjectId, x, y));
                     if (same) {
                         cx = nx;
                         cy = ny;
@@ -206,7 +218,8 @@ private:
                     r = spec > m_p.spec_threshold ? m_p.radius : 0.0f;
                 else
                     r = shape.radius_for_area(tone_area(spec));
-                float c = DotShape::coverage(glm::length(local), r, footprint(ps), m_p.antialias);
+                float c = DotShape::coverage(glm::length(local), r,
+                                             footprint(ps), m_p.antialias);
                 if (c <= 0.0f) {
                     painter.set_mask(x, y, c);
                     continue;
@@ -215,21 +228,19 @@ private:
             }
     }
 
-
     DotsParams m_p;
     ShadeParams m_shade;
 };
 
-}  // namespace
+} // namespace
 
-PassInfo
-dots_pass_info()
+PassInfo dots_pass_info()
 {
-    return { "dots", "specular light as dots on a grid (paper IV)", &dots_table().defs(),
-             [](const ParamSet& set) {
-                 return std::make_unique<DotsPass>(dots_table().resolve(set),
-                                                   shade_table().resolve(set));
-             } };
+    return {"dots", "specular light as dots on a grid (paper IV)",
+            &dots_table().defs(), [](const ParamSet& set) {
+                return std::make_unique<DotsPass>(dots_table().resolve(set),
+                                                  shade_table().resolve(set));
+            }};
 }
 
-}  // namespace comicpass
+} // namespace comicpass

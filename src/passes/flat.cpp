@@ -11,12 +11,11 @@ struct FlatParams {
     FlatBase base;
 };
 
-const ParamTable<FlatParams>&
-flat_table()
+const ParamTable<FlatParams>& flat_table()
 {
-    static const ParamTable<FlatParams> table
-        = ParamTable<FlatParams>("flat").choice(
-            &FlatParams::base, "base", FlatBase::Albedo, { "albedo", "beauty" },
+    static const ParamTable<FlatParams> table =
+        ParamTable<FlatParams>("flat").choice(
+            &FlatParams::base, "base", FlatBase::Albedo, {"albedo", "beauty"},
             "base colour: the diffuse albedo (flat comic colour) or the "
             "renderer's beauty image");
     return table;
@@ -29,18 +28,21 @@ public:
     PassDeclaration declare(const RoleQuery&) const override
     {
         // The albedo is flat comic colour: half precision is plenty.
-        const Storage base = base_role() == Role::Albedo ? Storage::Half : Storage::Float;
-        return { { { base_role(), base }, { Role::Alpha, Storage::Float, false } },
-                 0,
-                 Blend::Base };
+        const Storage base =
+            base_role() == Role::Albedo ? Storage::Half : Storage::Float;
+        return {{{base_role(), base}, {Role::Alpha, Storage::Float, false}},
+                0,
+                Blend::Base};
     }
 
-    std::unique_ptr<PassState> prepare(const FrameSurvey&, const PrepareContext&) const override
+    std::unique_ptr<PassState> prepare(const FrameSurvey&,
+                                       const PrepareContext&) const override
     {
         return std::make_unique<PassState>();
     }
 
-    void run(const RunContext& context, const Layer& layer, const OIIO::ROI& roi) const override
+    void run(const RunContext& context, const Layer& layer,
+             const OIIO::ROI& roi) const override
     {
         // Renderers filter passes over the pixel, so the base colour is
         // already premultiplied by coverage, like the beauty.
@@ -63,15 +65,14 @@ private:
     FlatParams m_params;
 };
 
-}  // namespace
+} // namespace
 
-PassInfo
-flat_pass_info()
+PassInfo flat_pass_info()
 {
-    return { "flat", "base colour from the albedo or beauty pass",
-             &flat_table().defs(), [](const ParamSet& set) {
-                 return std::make_unique<FlatPass>(flat_table().resolve(set));
-             } };
+    return {"flat", "base colour from the albedo or beauty pass",
+            &flat_table().defs(), [](const ParamSet& set) {
+                return std::make_unique<FlatPass>(flat_table().resolve(set));
+            }};
 }
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -22,25 +22,27 @@ struct HalftoneParams {
     float black;
 };
 
-const ParamTable<HalftoneParams>&
-halftone_table()
+const ParamTable<HalftoneParams>& halftone_table()
 {
     using P = HalftoneParams;
-    static const ParamTable<P> table
-        = ParamTable<P>("halftone")
-              .choice(&P::space, "space", PatternSpace::Screen, { "uv", "screen", "object" },
-                      "screen layout: fixed on the page (as printed), or on the surfaces "
-                      "as for shade.space")
-              .real(&P::density, "density", 80.0f, 0.01f, 100000.0f,
-                    "uv space: screen cells per UV unit")
-              .real(&P::pitch, "pitch", 4.0f, 1.0f, 1000.0f,
-                    "screen and object spaces: pixels per screen cell")
-              .flag(&P::antialias, "antialias", true, "antialiased dot edges")
-              .vector4(&P::screen_angles, "screen_angles", glm::vec4(15.0f, 75.0f, 0.0f, 45.0f),
-                       -360.0f, 360.0f, "screen angles in degrees for C, M, Y, K")
-              .real(&P::black, "black", 1.0f, 0.0f, 1.0f,
-                    "grey-component replacement: how much of the common C, M, Y "
-                    "becomes K");
+    static const ParamTable<P> table =
+        ParamTable<P>("halftone")
+            .choice(&P::space, "space", PatternSpace::Screen,
+                    {"uv", "screen", "object"},
+                    "screen layout: fixed on the page (as printed), or on the "
+                    "surfaces "
+                    "as for shade.space")
+            .real(&P::density, "density", 80.0f, 0.01f, 100000.0f,
+                  "uv space: screen cells per UV unit")
+            .real(&P::pitch, "pitch", 4.0f, 1.0f, 1000.0f,
+                  "screen and object spaces: pixels per screen cell")
+            .flag(&P::antialias, "antialias", true, "antialiased dot edges")
+            .vector4(&P::screen_angles, "screen_angles",
+                     glm::vec4(15.0f, 75.0f, 0.0f, 45.0f), -360.0f, 360.0f,
+                     "screen angles in degrees for C, M, Y, K")
+            .real(&P::black, "black", 1.0f, 0.0f, 1.0f,
+                  "grey-component replacement: how much of the common C, M, Y "
+                  "becomes K");
     return table;
 }
 
@@ -63,31 +65,33 @@ public:
     PassDeclaration declare(const RoleQuery&) const override
     {
         PassDeclaration d;
-        for (Role r : { Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha })
-            d.roles.push_back({ r, Storage::Float, false });
+        for (Role r : {Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha})
+            d.roles.push_back({r, Storage::Float, false});
         d.halo_rows = PatternField::halo;
         d.blend = Blend::Recolour;
         d.reads_frame = true;
         return d;
     }
 
-    std::unique_ptr<PassState> prepare(const FrameSurvey& survey,
-                                       const PrepareContext& context) const override
+    std::unique_ptr<PassState>
+    prepare(const FrameSurvey& survey,
+            const PrepareContext& context) const override
     {
         auto state = std::make_unique<HalftoneState>();
-        state->field.prepare(survey, m_p.space, m_p.density, m_p.pitch, "halftone.space",
-                             *context.warnings);
+        state->field.prepare(survey, m_p.space, m_p.density, m_p.pitch,
+                             "halftone.space", *context.warnings);
         state->color = context.color;
         const float deg = 3.14159265f / 180.0f;
         for (int i = 0; i < 4; ++i) {
             const float a = m_p.screen_angles[i] * deg;
-            state->rotation[size_t(i)]
-                = glm::mat2(std::cos(a), std::sin(a), -std::sin(a), std::cos(a));
+            state->rotation[size_t(i)] =
+                glm::mat2(std::cos(a), std::sin(a), -std::sin(a), std::cos(a));
         }
         return state;
     }
 
-    void run(const RunContext& context, const Layer& layer, const OIIO::ROI& roi) const override
+    void run(const RunContext& context, const Layer& layer,
+             const OIIO::ROI& roi) const override
     {
         // Separation in the parameter colour space through OCIO (sRGB
         // display values by default: what print separations are made
@@ -105,7 +109,8 @@ public:
                 const float* rgba = layer.below(x, y);
                 const float a = rgba[3];
                 for (int k = 0; k < 3; ++k)
-                    row[size_t(x - roi.xbegin) * 3 + size_t(k)] = a > 0.0f ? rgba[k] / a : 0.0f;
+                    row[size_t(x - roi.xbegin) * 3 + size_t(k)] =
+                        a > 0.0f ? rgba[k] / a : 0.0f;
             }
             state.color->working_to_param(row.data(), w);
             for (int x = roi.xbegin; x < roi.xend; ++x) {
@@ -114,9 +119,10 @@ public:
                     sep[0] = sep[1] = sep[2] = 0.0f;
                     continue;
                 }
-                const glm::vec3 paper
-                    = print(state, state.field.at(context.gbuffer, x, y),
-                            glm::vec3(sep[0], sep[1], sep[2]), coverage[size_t(x - roi.xbegin)]);
+                const glm::vec3 paper =
+                    print(state, state.field.at(context.gbuffer, x, y),
+                          glm::vec3(sep[0], sep[1], sep[2]),
+                          coverage[size_t(x - roi.xbegin)]);
                 sep[0] = paper.x;
                 sep[1] = paper.y;
                 sep[2] = paper.z;
@@ -140,13 +146,14 @@ private:
     /// The printed colour of one pixel of separation-space colour `sep`:
     /// C, M, Y and K screens over white paper. `coverage` is the largest
     /// dot coverage of the four, the pass's mask.
-    glm::vec3 print(const HalftoneState& state, const PatternSample& ps, const glm::vec3& sep,
-                    float& coverage) const
+    glm::vec3 print(const HalftoneState& state, const PatternSample& ps,
+                    const glm::vec3& sep, float& coverage) const
     {
-        static const std::array<glm::vec3, 4> ink = { glm::vec3(0, 1, 1), glm::vec3(1, 0, 1),
-                                                      glm::vec3(1, 1, 0), glm::vec3(0, 0, 0) };
+        static const std::array<glm::vec3, 4> ink = {
+            glm::vec3(0, 1, 1), glm::vec3(1, 0, 1), glm::vec3(1, 1, 0),
+            glm::vec3(0, 0, 0)};
         const glm::vec3 cmy = glm::vec3(1.0f) - glm::clamp(sep, 0.0f, 1.0f);
-        const float K = std::min({ cmy.x, cmy.y, cmy.z }) * m_p.black;
+        const float K = std::min({cmy.x, cmy.y, cmy.z}) * m_p.black;
         glm::vec4 amount(0.0f, 0.0f, 0.0f, K);
         for (int k = 0; k < 3; ++k)
             amount[k] = K < 1.0f ? (cmy[k] - K) / (1.0f - K) : 0.0f;
@@ -158,9 +165,9 @@ private:
             const glm::vec2 st = rot * ps.st;
             const glm::mat2 J = rot * ps.jacobian;
             const glm::vec2 local = st - glm::floor(st) - glm::vec2(0.5f);
-            const float c = DotShape::coverage(glm::length(local),
-                                               shape.radius_for_area(amount[i]),
-                                               footprint({ st, J }), m_p.antialias);
+            const float c = DotShape::coverage(
+                glm::length(local), shape.radius_for_area(amount[i]),
+                footprint({st, J}), m_p.antialias);
             paper *= glm::vec3(1.0f) - c * (glm::vec3(1.0f) - ink[size_t(i)]);
             coverage = std::max(coverage, c);
         }
@@ -170,18 +177,19 @@ private:
     HalftoneParams m_p;
 };
 
-}  // namespace
+} // namespace
 
-PassInfo
-halftone_pass_info()
+PassInfo halftone_pass_info()
 {
-    PassInfo info { "halftone",
-                    "the frame so far as a four-colour CMYK print halftone (look 'print')",
-                    &halftone_table().defs(), [](const ParamSet& set) {
-                        return std::make_unique<HalftonePass>(halftone_table().resolve(set));
-                    } };
+    PassInfo info{
+        "halftone",
+        "the frame so far as a four-colour CMYK print halftone (look 'print')",
+        &halftone_table().defs(), [](const ParamSet& set) {
+            return std::make_unique<HalftonePass>(
+                halftone_table().resolve(set));
+        }};
     info.on_by_default = false;
     return info;
 }
 
-}  // namespace comicpass
+} // namespace comicpass

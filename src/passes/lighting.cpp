@@ -9,8 +9,8 @@
 
 namespace comicpass {
 
-bool
-Lighting::use_passes(const std::function<bool(Role)>& has, bool specular) const
+bool Lighting::use_passes(const std::function<bool(Role)>& has,
+                          bool specular) const
 {
     if (m_p.light == LightSource::Passes)
         return true;
@@ -20,33 +20,36 @@ Lighting::use_passes(const std::function<bool(Role)>& has, bool specular) const
     return has(Role::DiffuseLight) && (!specular || has(Role::SpecularLight));
 }
 
-std::vector<RoleUse>
-Lighting::roles(bool specular, const std::function<bool(Role)>& has) const
+std::vector<RoleUse> Lighting::roles(bool specular,
+                                     const std::function<bool(Role)>& has) const
 {
     // The passes read light only as intensity: a third of the memory.
     if (use_passes(has, specular)) {
-        std::vector<RoleUse> roles = { { Role::DiffuseLight, Storage::Luminance } };
+        std::vector<RoleUse> roles = {{Role::DiffuseLight, Storage::Luminance}};
         if (specular)
-            roles.push_back({ Role::SpecularLight, Storage::Luminance });
+            roles.push_back({Role::SpecularLight, Storage::Luminance});
         return roles;
     }
-    std::vector<RoleUse> roles = { { Role::Normal, Storage::Half } };
+    std::vector<RoleUse> roles = {{Role::Normal, Storage::Half}};
     if (specular)
-        roles.push_back({ Role::Position, Storage::Float });
+        roles.push_back({Role::Position, Storage::Float});
     return roles;
 }
 
-void
-Lighting::prepare(const FrameSurvey& survey, bool specular, const WarningSink& warnings)
+void Lighting::prepare(const FrameSurvey& survey, bool specular,
+                       const WarningSink& warnings)
 {
     const GBuffer& frame = survey.header();
     m_passes = use_passes([&](Role r) { return frame.has(r); }, specular);
     if (!m_passes && m_p.light == LightSource::Auto)
-        warnings.warn(frame.source,
-                      specular ? "no diffuse and specular light passes: lighting the dots with "
-                                 "Phong from shade.light_dir (set shade.light=phong to choose it)"
-                               : "no diffuse light pass: shading with Phong from "
-                                 "shade.light_dir (set shade.light=phong to choose it)");
+        warnings.warn(
+            frame.source,
+            specular ? "no diffuse and specular light passes: lighting the "
+                       "dots with "
+                       "Phong from shade.light_dir (set shade.light=phong to "
+                       "choose it)"
+                     : "no diffuse light pass: shading with Phong from "
+                       "shade.light_dir (set shade.light=phong to choose it)");
     m_light = glm::normalize(m_p.light_dir);
     if (m_passes) {
         if (m_p.white == WhitePoint::Exposure) {
@@ -67,8 +70,9 @@ Lighting::prepare(const FrameSurvey& survey, bool specular, const WarningSink& w
             });
             m_white = 1.0f;
             if (!lit.empty()) {
-                size_t k = std::min(lit.size() - 1,
-                                    size_t(double(lit.size()) * m_p.white_percentile / 100.0));
+                size_t k = std::min(
+                    lit.size() - 1,
+                    size_t(double(lit.size()) * m_p.white_percentile / 100.0));
                 std::nth_element(lit.begin(), lit.begin() + long(k), lit.end());
                 m_white = std::max(lit[k], 1e-6f);
             }
@@ -78,7 +82,7 @@ Lighting::prepare(const FrameSurvey& survey, bool specular, const WarningSink& w
     if (!specular)
         return;
     if (m_p.camera == CameraSource::Manual) {
-        m_camera = { m_p.camera_position, "shade.camera_position", 0 };
+        m_camera = {m_p.camera_position, "shade.camera_position", 0};
         return;
     }
     std::optional<CameraCentre> c = find_camera_centre(survey);
@@ -92,8 +96,7 @@ Lighting::prepare(const FrameSurvey& survey, bool specular, const WarningSink& w
     m_camera = *c;
 }
 
-float
-Lighting::diffuse(const GBuffer& gb, int x, int y) const
+float Lighting::diffuse(const GBuffer& gb, int x, int y) const
 {
     if (m_passes)
         return light_intensity(gb, Role::DiffuseLight, x, y) / m_white;
@@ -101,8 +104,7 @@ Lighting::diffuse(const GBuffer& gb, int x, int y) const
     return std::max(0.0f, glm::dot(n, m_light));
 }
 
-float
-Lighting::specular(const GBuffer& gb, int x, int y) const
+float Lighting::specular(const GBuffer& gb, int x, int y) const
 {
     if (m_passes)
         return light_intensity(gb, Role::SpecularLight, x, y) / m_white;
@@ -115,4 +117,4 @@ Lighting::specular(const GBuffer& gb, int x, int y) const
     return std::pow(std::max(0.0f, glm::dot(r, v)), m_p.shininess);
 }
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -6,10 +6,10 @@
 // ink, and Perlin distortion anchored to the surface.
 #include <cmath>
 
-#include <glm/glm.hpp>
-#include <glm/gtc/type_ptr.hpp>
 #include <Imath/ImathMatrix.h>
 #include <OpenImageIO/simd.h>
+#include <glm/glm.hpp>
+#include <glm/gtc/type_ptr.hpp>
 
 #include <comicpass/camera.h>
 #include <comicpass/error.h>
@@ -48,108 +48,105 @@ struct OutlineParams {
     float fov;
 };
 
-const ParamTable<OutlineParams>&
-outline_table()
+const ParamTable<OutlineParams>& outline_table()
 {
     using P = OutlineParams;
-    static const ParamTable<P> table
-        = ParamTable<P>("outline")
-              .real(&P::radius, "radius", 2.0f, 0.0f, 32.0f,
-                    "neighbourhood radius in pixels (the line width)")
-              .real(&P::min_radius, "min_radius", 1.0f, 0.0f, 32.0f,
-                    "depth-adaptive lines never get thinner than this (a "
-                    "1 px line stays solid rather than fading out)")
-              .choice(&P::kernel, "kernel", KernelShape::Circle,
-                      { "square", "circle" },
-                      "neighbourhood shape; the paper's square gives jagged "
-                      "diagonals")
-              .choice(&P::metric, "metric", EdgeMetric::Plane,
-                      { "distance", "plane" },
-                      "position difference: plain distance (paper), or "
-                      "distance off the tangent planes, which ignores "
-                      "surfaces seen at grazing angles")
-              .real(&P::min_distance, "min_distance", 0.04f, 0.0f, 1e6f,
-                    "position difference (scene units) where the line "
-                    "starts")
-              .real(&P::max_distance, "max_distance", 0.12f, 0.0f, 1e6f,
-                    "position difference (scene units) where the line is "
-                    "fully opaque")
-              .choice(&P::side, "side", LineSide::Near, { "near", "both" },
-                      "draw on the near side of a depth edge only (no ghost "
-                      "lines) or on both sides (paper)")
-              .flag(&P::antialias, "antialias", true,
-                    "coverage-weighted line edges instead of hard pixels")
-              .flag(&P::despeckle, "despeckle", true,
-                    "drop isolated line pixels with no inked neighbour")
-              .flag(&P::depth_adaptive, "depth_adaptive", true,
-                    "thinner lines and larger thresholds with depth")
-              .real(&P::near, "near", 5.0f, 1e-4f, 1e7f,
-                    "depth (scene units) at which width and thresholds are "
-                    "as given")
-              .real(&P::far, "far", 100.0f, 1e-4f, 1e7f,
-                    "depth beyond which width and thresholds stop changing")
-              .real(&P::far_width, "far_width", 0.5f, 0.0f, 1.0f,
-                    "line width at the far depth, as a fraction of radius")
-              .real(&P::normal_weight, "normal_weight", 1.0f, 0.0f, 1.0f,
-                    "opacity of lines at normal creases (0 turns them off)")
-              .real(&P::crease_min, "crease_min", 35.0f, 0.0f, 180.0f,
-                    "angle between neighbouring normals (degrees) where a "
-                    "crease line starts")
-              .real(&P::crease_max, "crease_max", 60.0f, 0.0f, 180.0f,
-                    "angle (degrees) where a crease line is fully opaque")
-              .real(&P::object_weight, "object_weight", 1.0f, 0.0f, 1.0f,
-                    "opacity of lines at object-ID boundaries")
-              .real(&P::material_weight, "material_weight", 0.0f, 0.0f, 1.0f,
-                    "opacity of lines at material-ID boundaries")
-              .color(&P::color, "color", glm::vec3(0.0f),
-                     "ink colour (static colour mode)")
-              .choice(&P::color_mode, "color_mode", InkMode::Static,
-                      { "static", "darken" },
-                      "a fixed ink colour, or a darker variant of the "
-                      "surface albedo (Lettier)")
-              .real(&P::darken, "darken", 0.3f, 0.0f, 1.0f,
-                    "albedo multiplier of the darken colour mode")
-              .real(&P::opacity, "opacity", 1.0f, 0.0f, 1.0f,
-                    "overall line opacity")
-              .real(&P::distortion, "distortion", 0.0f, 0.0f, 64.0f,
-                    "Perlin wobble of the lookups, in pixels (0 is off)")
-              .real(&P::distortion_scale, "distortion_scale", 24.0f, 0.1f,
-                    1e4f, "screen space: size of a noise feature in pixels")
-              .real(&P::distortion_frequency, "distortion_frequency", 2.0f,
-                    1e-4f, 1e4f,
-                    "surface space: noise features per scene unit")
-              .choice(&P::distortion_space, "distortion_space",
-                      NoiseSpace::Surface, { "screen", "surface" },
-                      "noise from pixel coordinates (paper; swims when the "
-                      "camera moves) or from the surface position (sticks "
-                      "to objects)")
-              .integer(&P::seed, "seed", 0, 0, 1 << 30, "noise seed")
-              .integer(&P::boil, "boil", 0, 0, 10000,
-                       "re-seed the noise every N frames for a hand-drawn "
-                       "boil (0 is stable)")
-              .real(&P::fov, "fov", 39.6f, 1.0f, 179.0f,
-                    "horizontal field of view (degrees) for rebuilding "
-                    "positions from depth when the file has no camera "
-                    "matrix");
+    static const ParamTable<P> table =
+        ParamTable<P>("outline")
+            .real(&P::radius, "radius", 2.0f, 0.0f, 32.0f,
+                  "neighbourhood radius in pixels (the line width)")
+            .real(&P::min_radius, "min_radius", 1.0f, 0.0f, 32.0f,
+                  "depth-adaptive lines never get thinner than this (a "
+                  "1 px line stays solid rather than fading out)")
+            .choice(&P::kernel, "kernel", KernelShape::Circle,
+                    {"square", "circle"},
+                    "neighbourhood shape; the paper's square gives jagged "
+                    "diagonals")
+            .choice(&P::metric, "metric", EdgeMetric::Plane,
+                    {"distance", "plane"},
+                    "position difference: plain distance (paper), or "
+                    "distance off the tangent planes, which ignores "
+                    "surfaces seen at grazing angles")
+            .real(&P::min_distance, "min_distance", 0.04f, 0.0f, 1e6f,
+                  "position difference (scene units) where the line "
+                  "starts")
+            .real(&P::max_distance, "max_distance", 0.12f, 0.0f, 1e6f,
+                  "position difference (scene units) where the line is "
+                  "fully opaque")
+            .choice(&P::side, "side", LineSide::Near, {"near", "both"},
+                    "draw on the near side of a depth edge only (no ghost "
+                    "lines) or on both sides (paper)")
+            .flag(&P::antialias, "antialias", true,
+                  "coverage-weighted line edges instead of hard pixels")
+            .flag(&P::despeckle, "despeckle", true,
+                  "drop isolated line pixels with no inked neighbour")
+            .flag(&P::depth_adaptive, "depth_adaptive", true,
+                  "thinner lines and larger thresholds with depth")
+            .real(&P::near, "near", 5.0f, 1e-4f, 1e7f,
+                  "depth (scene units) at which width and thresholds are "
+                  "as given")
+            .real(&P::far, "far", 100.0f, 1e-4f, 1e7f,
+                  "depth beyond which width and thresholds stop changing")
+            .real(&P::far_width, "far_width", 0.5f, 0.0f, 1.0f,
+                  "line width at the far depth, as a fraction of radius")
+            .real(&P::normal_weight, "normal_weight", 1.0f, 0.0f, 1.0f,
+                  "opacity of lines at normal creases (0 turns them off)")
+            .real(&P::crease_min, "crease_min", 35.0f, 0.0f, 180.0f,
+                  "angle between neighbouring normals (degrees) where a "
+                  "crease line starts")
+            .real(&P::crease_max, "crease_max", 60.0f, 0.0f, 180.0f,
+                  "angle (degrees) where a crease line is fully opaque")
+            .real(&P::object_weight, "object_weight", 1.0f, 0.0f, 1.0f,
+                  "opacity of lines at object-ID boundaries")
+            .real(&P::material_weight, "material_weight", 0.0f, 0.0f, 1.0f,
+                  "opacity of lines at material-ID boundaries")
+            .color(&P::color, "color", glm::vec3(0.0f),
+                   "ink colour (static colour mode)")
+            .choice(&P::color_mode, "color_mode", InkMode::Static,
+                    {"static", "darken"},
+                    "a fixed ink colour, or a darker variant of the "
+                    "surface albedo (Lettier)")
+            .real(&P::darken, "darken", 0.3f, 0.0f, 1.0f,
+                  "albedo multiplier of the darken colour mode")
+            .real(&P::opacity, "opacity", 1.0f, 0.0f, 1.0f,
+                  "overall line opacity")
+            .real(&P::distortion, "distortion", 0.0f, 0.0f, 64.0f,
+                  "Perlin wobble of the lookups, in pixels (0 is off)")
+            .real(&P::distortion_scale, "distortion_scale", 24.0f, 0.1f, 1e4f,
+                  "screen space: size of a noise feature in pixels")
+            .real(&P::distortion_frequency, "distortion_frequency", 2.0f, 1e-4f,
+                  1e4f, "surface space: noise features per scene unit")
+            .choice(&P::distortion_space, "distortion_space",
+                    NoiseSpace::Surface, {"screen", "surface"},
+                    "noise from pixel coordinates (paper; swims when the "
+                    "camera moves) or from the surface position (sticks "
+                    "to objects)")
+            .integer(&P::seed, "seed", 0, 0, 1 << 30, "noise seed")
+            .integer(&P::boil, "boil", 0, 0, 10000,
+                     "re-seed the noise every N frames for a hand-drawn "
+                     "boil (0 is stable)")
+            .real(&P::fov, "fov", 39.6f, 1.0f, 179.0f,
+                  "horizontal field of view (degrees) for rebuilding "
+                  "positions from depth when the file has no camera "
+                  "matrix");
     return table;
 }
 
 /// The taps of the outline kernel: wide enough for depth-adaptive lines,
 /// which are up to twice as wide on near objects.
-std::vector<Tap>
-outline_taps(const OutlineParams& p, bool has_depth)
+std::vector<Tap> outline_taps(const OutlineParams& p, bool has_depth)
 {
     const float width_factor = (p.depth_adaptive && has_depth) ? 2.0f : 1.0f;
-    return make_taps(p.kernel, p.radius * width_factor, p.antialias ? 0.5f : 0.0f);
+    return make_taps(p.kernel, p.radius * width_factor,
+                     p.antialias ? 0.5f : 0.0f);
 }
 
 /// The farthest a tap reaches from its centre, in x or y.
-int
-tap_reach(const std::vector<Tap>& taps)
+int tap_reach(const std::vector<Tap>& taps)
 {
     int reach = 0;
     for (const Tap& tap : taps)
-        reach = std::max({ reach, std::abs(tap.dx), std::abs(tap.dy) });
+        reach = std::max({reach, std::abs(tap.dx), std::abs(tap.dy)});
     return reach;
 }
 
@@ -171,15 +168,30 @@ private:
     /// outside the data window hold the clamped edge pixel's values, so taps
     /// need no clamping.
     struct SampleTile {
-        enum Field { Px, Py, Pz, Depth, Nx, Ny, Nz, Object, Material, Background, fields };
-        std::vector<float> values;  ///< `fields` planes of stride * rows
+        enum Field {
+            Px,
+            Py,
+            Pz,
+            Depth,
+            Nx,
+            Ny,
+            Nz,
+            Object,
+            Material,
+            Background,
+            fields
+        };
+        std::vector<float> values; ///< `fields` planes of stride * rows
         int x0 = 0, y0 = 0, stride = 0;
         size_t plane = 0;
         size_t index(int x, int y) const
         {
             return size_t(y - y0) * size_t(stride) + size_t(x - x0);
         }
-        const float* field(Field f) const { return values.data() + size_t(f) * plane; }
+        const float* field(Field f) const
+        {
+            return values.data() + size_t(f) * plane;
+        }
     };
     /// A region's buffers, the scheduler's (Scratch::get): they stay
     /// allocated from region to region.
@@ -190,19 +202,21 @@ private:
     };
     /// Where the line's thresholds and width stand at a centre pixel.
     struct CentreSetup {
-        bool empty;  ///< background on the near side: no line at all
+        bool empty; ///< background on the near side: no line at all
         float reach, lo, hi;
     };
     /// No line: its reach of 0 gives every tap a weight of 0.
-    static constexpr CentreSetup no_line { true, 0, 0, 0 };
-    void gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile) const;
+    static constexpr CentreSetup no_line{true, 0, 0, 0};
+    void gather(const GBuffer& gb, const OIIO::ROI& area,
+                SampleTile& tile) const;
     CentreSetup centre_setup(const SampleTile& tile, size_t centre) const;
     /// The line alpha of the four pixels (x .. x+3, y); `lanes` of them are
     /// in the frame.
     OIIO::simd::vfloat4 line_alpha4(const GBuffer& gb, const SampleTile& tile,
-                                    const std::vector<int>& tap_offsets, int x, int y,
-                                    int lanes) const;
-    glm::ivec2 distorted(const SampleTile& tile, const OIIO::ROI& dw, int x, int y) const;
+                                    const std::vector<int>& tap_offsets, int x,
+                                    int y, int lanes) const;
+    glm::ivec2 distorted(const SampleTile& tile, const OIIO::ROI& dw, int x,
+                         int y) const;
     glm::vec3 position(const GBuffer& gb, int x, int y) const
     {
         if (!m_rebuild)
@@ -211,8 +225,8 @@ private:
         const float z = *gb.at(Role::Depth, x, y);
         if (is_background_depth(z))
             return glm::vec3(0.0f);
-        return { (x + 0.5f - m_centre_x) * m_depth_to_camera * z,
-                 -(y + 0.5f - m_centre_y) * m_depth_to_camera * z, -z };
+        return {(x + 0.5f - m_centre_x) * m_depth_to_camera * z,
+                -(y + 0.5f - m_centre_y) * m_depth_to_camera * z, -z};
     }
     void prepare_rebuild(const GBuffer& frame, const WarningSink& warnings);
 
@@ -223,16 +237,16 @@ private:
     bool m_rebuild = false;
     float m_centre_x = 0, m_centre_y = 0, m_depth_to_camera = 0;
     PerlinNoise m_noise;
-    glm::vec3 m_color {};
+    glm::vec3 m_color{};
     float m_cos_crease_min = 1, m_cos_crease_max = 1;
     bool m_has_depth = false, m_has_normal = false, m_has_object = false,
          m_has_material = false;
     float m_max_width_factor = 1;
-    float m_log_depth_range = 0;  ///< log(far / near)
+    float m_log_depth_range = 0; ///< log(far / near)
 };
 
-void
-OutlineFrame::prepare(const FrameSurvey& survey, const PrepareContext& context)
+void OutlineFrame::prepare(const FrameSurvey& survey,
+                           const PrepareContext& context)
 {
     const GBuffer& gb = survey.header();
     m_has_depth = gb.has(Role::Depth);
@@ -245,8 +259,8 @@ OutlineFrame::prepare(const FrameSurvey& survey, const PrepareContext& context)
     m_taps = outline_taps(m_p, m_has_depth);
     const float deg = 3.14159265f / 180.0f;
     m_cos_crease_min = std::cos(m_p.crease_min * deg);
-    m_cos_crease_max = std::cos(std::max(m_p.crease_max, m_p.crease_min + 0.01f)
-                                * deg);
+    m_cos_crease_max =
+        std::cos(std::max(m_p.crease_max, m_p.crease_min + 0.01f) * deg);
     m_color = context.param_color(m_p.color);
     // Boiling re-seeds per block of frames: a function of the frame number
     // only, so any frame renders the same alone or in a sequence.
@@ -255,21 +269,23 @@ OutlineFrame::prepare(const FrameSurvey& survey, const PrepareContext& context)
         seed += uint32_t(std::max(0, gb.frame_number) / m_p.boil) * 7919u;
     m_noise = PerlinNoise(seed);
     if (m_p.color_mode == InkMode::Darken && !gb.has(Role::Albedo))
-        context.warnings->warn(gb.source, "outline.color_mode=darken needs the albedo pass, "
-                                          "which the file lacks; inking with outline.color "
-                                          "instead");
+        context.warnings->warn(
+            gb.source, "outline.color_mode=darken needs the albedo pass, "
+                       "which the file lacks; inking with outline.color "
+                       "instead");
     m_rebuild = !gb.has(Role::Position);
     if (m_rebuild)
         prepare_rebuild(gb, *context.warnings);
 }
 
-void
-OutlineFrame::prepare_rebuild(const GBuffer& gb, const WarningSink& warnings)
+void OutlineFrame::prepare_rebuild(const GBuffer& gb,
+                                   const WarningSink& warnings)
 {
     // The field of view comes from the EXR camera matrices when present.
     float tan_half = std::tan(m_p.fov * 3.14159265f / 360.0f);
-    const Imath::M44f* w2c = header_matrix(gb, { "worldToCamera", "worldtocamera" });
-    const Imath::M44f* w2s = header_matrix(gb, { "worldToNDC", "worldtoscreen" });
+    const Imath::M44f* w2c =
+        header_matrix(gb, {"worldToCamera", "worldtocamera"});
+    const Imath::M44f* w2s = header_matrix(gb, {"worldToNDC", "worldtoscreen"});
     bool from_header = false;
     if (w2c && w2s) {
         Imath::M44f cam_to_screen = w2c->inverse() * *w2s;
@@ -278,22 +294,23 @@ OutlineFrame::prepare_rebuild(const GBuffer& gb, const WarningSink& warnings)
             tan_half = 1.0f / std::abs(cam_to_screen[0][0]);
     }
     if (!from_header)
-        warnings.warn(gb.source,
-                      OIIO::Strutil::fmt::format(
-                          "no position pass and no camera matrices in the header: "
-                          "rebuilding positions from depth with outline.fov={} degrees",
-                          m_p.fov));
+        warnings.warn(
+            gb.source,
+            OIIO::Strutil::fmt::format(
+                "no position pass and no camera matrices in the header: "
+                "rebuilding positions from depth with outline.fov={} degrees",
+                m_p.fov));
     const OIIO::ROI& full = gb.display_window();
     m_centre_x = full.xbegin + full.width() * 0.5f;
     m_centre_y = full.ybegin + full.height() * 0.5f;
     m_depth_to_camera = tan_half / (full.width() * 0.5f);
 }
 
-glm::ivec2
-OutlineFrame::distorted(const SampleTile& tile, const OIIO::ROI& dw, int x, int y) const
+glm::ivec2 OutlineFrame::distorted(const SampleTile& tile, const OIIO::ROI& dw,
+                                   int x, int y) const
 {
     if (m_p.distortion <= 0)
-        return { x, y };
+        return {x, y};
     float nx, ny;
     if (m_p.distortion_space == NoiseSpace::Screen) {
         float u = x / m_p.distortion_scale, v = y / m_p.distortion_scale;
@@ -304,7 +321,8 @@ OutlineFrame::distorted(const SampleTile& tile, const OIIO::ROI& dw, int x, int 
         // position, so it moves with the object, not with the camera. UVs
         // would do too, but they stretch on thin objects and break at seams.
         const size_t i = tile.index(x, y);
-        const glm::vec3 p(tile.field(SampleTile::Px)[i], tile.field(SampleTile::Py)[i],
+        const glm::vec3 p(tile.field(SampleTile::Px)[i],
+                          tile.field(SampleTile::Py)[i],
                           tile.field(SampleTile::Pz)[i]);
         const float f = m_p.distortion_frequency;
         nx = m_noise(p[0] * f, p[1] * f, p[2] * f);
@@ -313,12 +331,12 @@ OutlineFrame::distorted(const SampleTile& tile, const OIIO::ROI& dw, int x, int 
     // Clamped, so the lookups stay within halo().
     int dx = int(std::lround(std::clamp(nx, -1.0f, 1.0f) * m_p.distortion));
     int dy = int(std::lround(std::clamp(ny, -1.0f, 1.0f) * m_p.distortion));
-    return { std::clamp(x + dx, dw.xbegin, dw.xend - 1),
-             std::clamp(y + dy, dw.ybegin, dw.yend - 1) };
+    return {std::clamp(x + dx, dw.xbegin, dw.xend - 1),
+            std::clamp(y + dy, dw.ybegin, dw.yend - 1)};
 }
 
-void
-OutlineFrame::gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile) const
+void OutlineFrame::gather(const GBuffer& gb, const OIIO::ROI& area,
+                          SampleTile& tile) const
 {
     const BackgroundTest background(gb);
     const OIIO::ROI& dw = gb.data_window();
@@ -335,24 +353,28 @@ OutlineFrame::gather(const GBuffer& gb, const OIIO::ROI& area, SampleTile& tile)
         for (int x = area.xbegin; x < area.xend; ++x, ++i) {
             const int sx = std::clamp(x, dw.xbegin, dw.xend - 1);
             const glm::vec3 p = position(gb, sx, sy);
-            const glm::vec3 nrm = m_has_normal ? gb.vec3(Role::Normal, sx, sy) : glm::vec3(0.0f);
+            const glm::vec3 nrm =
+                m_has_normal ? gb.vec3(Role::Normal, sx, sy) : glm::vec3(0.0f);
             v[SampleTile::Px * n + i] = p.x;
             v[SampleTile::Py * n + i] = p.y;
             v[SampleTile::Pz * n + i] = p.z;
-            v[SampleTile::Depth * n + i] = m_has_depth ? *gb.at(Role::Depth, sx, sy) : 0.0f;
+            v[SampleTile::Depth * n + i] =
+                m_has_depth ? *gb.at(Role::Depth, sx, sy) : 0.0f;
             v[SampleTile::Nx * n + i] = nrm.x;
             v[SampleTile::Ny * n + i] = nrm.y;
             v[SampleTile::Nz * n + i] = nrm.z;
-            v[SampleTile::Object * n + i] = m_has_object ? *gb.at(Role::ObjectId, sx, sy) : 0.0f;
-            v[SampleTile::Material * n + i]
-                = m_has_material ? *gb.at(Role::MaterialId, sx, sy) : 0.0f;
-            v[SampleTile::Background * n + i] = background(sx, sy) ? 1.0f : 0.0f;
+            v[SampleTile::Object * n + i] =
+                m_has_object ? *gb.at(Role::ObjectId, sx, sy) : 0.0f;
+            v[SampleTile::Material * n + i] =
+                m_has_material ? *gb.at(Role::MaterialId, sx, sy) : 0.0f;
+            v[SampleTile::Background * n + i] =
+                background(sx, sy) ? 1.0f : 0.0f;
         }
     }
 }
 
-OutlineFrame::CentreSetup
-OutlineFrame::centre_setup(const SampleTile& tile, size_t centre) const
+OutlineFrame::CentreSetup OutlineFrame::centre_setup(const SampleTile& tile,
+                                                     size_t centre) const
 {
     const bool near_side = m_p.side == LineSide::Near && m_has_depth;
     const bool c_bg = tile.field(SampleTile::Background)[centre] != 0.0f;
@@ -369,16 +391,17 @@ OutlineFrame::centre_setup(const SampleTile& tile, size_t centre) const
         if (dc < m_p.near) {
             width = std::min(m_max_width_factor, std::sqrt(m_p.near / dc));
         } else if (m_p.far > m_p.near) {
-            float t = std::clamp(std::log(dc / m_p.near) / m_log_depth_range, 0.0f, 1.0f);
+            float t = std::clamp(std::log(dc / m_p.near) / m_log_depth_range,
+                                 0.0f, 1.0f);
             width = std::pow(std::max(m_p.far_width, 1e-3f), t);
         }
         scale = std::clamp(dc, m_p.near, m_p.far) / m_p.near;
     }
-    const float reach = m_p.depth_adaptive
-                            ? std::max(m_p.radius * width,
-                                       std::min(m_p.min_radius, m_p.radius))
-                            : m_p.radius;
-    return { false, reach, m_p.min_distance * scale, m_p.max_distance * scale };
+    const float reach =
+        m_p.depth_adaptive
+            ? std::max(m_p.radius * width, std::min(m_p.min_radius, m_p.radius))
+            : m_p.radius;
+    return {false, reach, m_p.min_distance * scale, m_p.max_distance * scale};
 }
 
 namespace {
@@ -391,8 +414,7 @@ using OIIO::simd::vfloat4;
 // SSE's max(x, y) is x > y ? x : y and min(x, y) is x < y ? x : y: with the
 // operands in this order they are std::max and std::clamp in one
 // instruction each, where a select costs three.
-vfloat4
-max4(const vfloat4& a, const vfloat4& b)
+vfloat4 max4(const vfloat4& a, const vfloat4& b)
 {
 #if OIIO_SIMD_SSE
     return OIIO::simd::max(b, a);
@@ -401,8 +423,7 @@ max4(const vfloat4& a, const vfloat4& b)
 #endif
 }
 
-vfloat4
-clamp4(const vfloat4& v, const vfloat4& lo, const vfloat4& hi)
+vfloat4 clamp4(const vfloat4& v, const vfloat4& lo, const vfloat4& hi)
 {
 #if OIIO_SIMD_SSE
     return OIIO::simd::min(hi, OIIO::simd::max(lo, v));
@@ -413,18 +434,18 @@ clamp4(const vfloat4& v, const vfloat4& lo, const vfloat4& hi)
 
 /// smoothstep(edge0, edge0 + span, x), with span = edge1 - edge0 computed
 /// once by the caller (the same value, so the same result).
-vfloat4
-smoothstep4(const vfloat4& edge0, const vfloat4& span, const vfloat4& x)
+vfloat4 smoothstep4(const vfloat4& edge0, const vfloat4& span, const vfloat4& x)
 {
-    const vfloat4 t = clamp4((x - edge0) / span, vfloat4::Zero(), vfloat4::One());
+    const vfloat4 t =
+        clamp4((x - edge0) / span, vfloat4::Zero(), vfloat4::One());
     return t * t * (vfloat4(3.0f) - vfloat4(2.0f) * t);
 }
 
-}  // namespace
+} // namespace
 
-vfloat4
-OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
-                         const std::vector<int>& tap_offsets, int x, int y, int lanes) const
+vfloat4 OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
+                                  const std::vector<int>& tap_offsets, int x,
+                                  int y, int lanes) const
 {
     using F = SampleTile::Field;
     // The four centres: side by side, or wherever the noise moved them.
@@ -437,11 +458,13 @@ OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
         if (contiguous) {
             centre[l] = tile.index(x + l, y);
         } else {
-            const glm::ivec2 c = l < lanes ? distorted(tile, gb.data_window(), x + l, y)
-                                           : glm::ivec2(x, y);
+            const glm::ivec2 c =
+                l < lanes ? distorted(tile, gb.data_window(), x + l, y)
+                          : glm::ivec2(x, y);
             centre[l] = tile.index(c.x, c.y);
         }
-        const CentreSetup setup = l < lanes ? centre_setup(tile, centre[l]) : no_line;
+        const CentreSetup setup =
+            l < lanes ? centre_setup(tile, centre[l]) : no_line;
         lane_reach[l] = setup.reach;
         lane_lo[l] = setup.lo;
         lane_hi[l] = setup.hi;
@@ -454,7 +477,9 @@ OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
     // One load a field for four side-by-side pixels, else one per lane.
     auto load = [&](F f, int offset) {
         const float* plane = tile.field(f);
-        auto at = [&](int lane) { return plane + (ptrdiff_t(centre[lane]) + offset); };
+        auto at = [&](int lane) {
+            return plane + (ptrdiff_t(centre[lane]) + offset);
+        };
         if (contiguous)
             return vfloat4(at(0));
         return vfloat4(*at(0), *at(1), *at(2), *at(3));
@@ -465,28 +490,34 @@ OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
     const bool near_side = m_p.side == LineSide::Near && m_has_depth;
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
     const bool creases = m_has_normal && m_p.normal_weight > 0;
-    const vfloat4 pcx = load(F::Px, 0), pcy = load(F::Py, 0), pcz = load(F::Pz, 0);
+    const vfloat4 pcx = load(F::Px, 0), pcy = load(F::Py, 0),
+                  pcz = load(F::Pz, 0);
     const vfloat4 dc = load(F::Depth, 0);
-    const vfloat4 ncx = load(F::Nx, 0), ncy = load(F::Ny, 0), ncz = load(F::Nz, 0);
+    const vfloat4 ncx = load(F::Nx, 0), ncy = load(F::Ny, 0),
+                  ncz = load(F::Nz, 0);
     const vfloat4 oc = load(F::Object, 0), mc = load(F::Material, 0);
     const vbool4 c_bg = load(F::Background, 0) != zero;
-    const vfloat4 object_weight(m_p.object_weight), material_weight(m_p.material_weight);
-    const vfloat4 crease_min(m_cos_crease_min), crease_span(m_cos_crease_max - m_cos_crease_min);
+    const vfloat4 object_weight(m_p.object_weight),
+        material_weight(m_p.material_weight);
+    const vfloat4 crease_min(m_cos_crease_min),
+        crease_span(m_cos_crease_max - m_cos_crease_min);
     const vfloat4 normal_weight(m_p.normal_weight);
     const vfloat4 span = hi - lo;
     // The weights' tap-independent parts, summed in the scalar order:
     // (reach + fringe) - distance, (0.5 reach + 1) - distance.
     const vfloat4 line_reach = reach + fringe;
-    const vfloat4 crease_reach = m_p.antialias ? vfloat4(0.5f) * reach + one
-                                               : vfloat4(0.5f) * reach + vfloat4(0.5f);
+    const vfloat4 crease_reach = m_p.antialias
+                                     ? vfloat4(0.5f) * reach + one
+                                     : vfloat4(0.5f) * reach + vfloat4(0.5f);
 
     vfloat4 best = zero;
     for (size_t t = 0; t < m_taps.size(); ++t) {
         const vfloat4 distance(m_taps[t].distance);
         // Taps are sorted by distance, so a pixel's weight only falls from
         // here: a lane is done once it cannot gain.
-        const vfloat4 w = m_p.antialias ? clamp4(line_reach - distance, zero, one)
-                                        : OIIO::simd::select(distance <= reach, one, zero);
+        const vfloat4 w =
+            m_p.antialias ? clamp4(line_reach - distance, zero, one)
+                          : OIIO::simd::select(distance <= reach, one, zero);
         active &= !(w <= best);
         if (OIIO::simd::none(active))
             break;
@@ -501,7 +532,8 @@ OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
             const vfloat4 dq = load(F::Depth, offset);
             // A neighbour in front belongs to the other side of the edge.
             const vbool4 behind = near_side ? dq >= dc : vbool4::True();
-            const vfloat4 dx = load(F::Px, offset) - pcx, dy = load(F::Py, offset) - pcy,
+            const vfloat4 dx = load(F::Px, offset) - pcx,
+                          dy = load(F::Py, offset) - pcy,
                           dz = load(F::Pz, offset) - pcz;
             const vfloat4 nqx = load(F::Nx, offset), nqy = load(F::Ny, offset),
                           nqz = load(F::Nz, offset);
@@ -513,29 +545,35 @@ OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
                 d = OIIO::simd::sqrt(dx * dx + dy * dy + dz * dz);
             vfloat4 surface_edge = smoothstep4(lo, span, d);
             if (m_has_object)
-                surface_edge = OIIO::simd::select(load(F::Object, offset) != oc,
-                                                  max4(surface_edge, object_weight), surface_edge);
+                surface_edge = OIIO::simd::select(
+                    load(F::Object, offset) != oc,
+                    max4(surface_edge, object_weight), surface_edge);
             if (m_has_material)
-                surface_edge = OIIO::simd::select(load(F::Material, offset) != mc,
-                                                  max4(surface_edge, material_weight),
-                                                  surface_edge);
-            edge = OIIO::simd::select(silhouette, edge,
-                                      OIIO::simd::select(behind, surface_edge, zero));
+                surface_edge = OIIO::simd::select(
+                    load(F::Material, offset) != mc,
+                    max4(surface_edge, material_weight), surface_edge);
+            edge = OIIO::simd::select(
+                silhouette, edge,
+                OIIO::simd::select(behind, surface_edge, zero));
             // A crease joins two faces of one surface, so it has no near
             // side: both sides draw, each with half the width, and the line
             // is centred on it. A neighbour across a depth edge in front is
             // another surface, not a crease.
             if (creases) {
-                const vfloat4 crease = smoothstep4(crease_min, crease_span,
-                                                   ncx * nqx + ncy * nqy + ncz * nqz)
-                                       * normal_weight;
-                const vfloat4 wc = m_p.antialias
-                                       ? clamp4(crease_reach - distance, zero, one)
-                                       : OIIO::simd::select(distance <= crease_reach, one, zero);
+                const vfloat4 crease =
+                    smoothstep4(crease_min, crease_span,
+                                ncx * nqx + ncy * nqy + ncz * nqz) *
+                    normal_weight;
+                const vfloat4 wc =
+                    m_p.antialias ? clamp4(crease_reach - distance, zero, one)
+                                  : OIIO::simd::select(distance <= crease_reach,
+                                                       one, zero);
                 // Only active lanes: a crease's weight can exceed the
                 // line weight that retired a lane (at reach < 1).
-                const vbool4 draws = active & (!silhouette) & (behind | (d < lo));
-                lane_best = OIIO::simd::select(draws, max4(best, crease * wc), best);
+                const vbool4 draws =
+                    active & (!silhouette) & (behind | (d < lo));
+                lane_best =
+                    OIIO::simd::select(draws, max4(best, crease * wc), best);
             }
         }
         // A retired lane's w * edge is at most w, so at most its best: no
@@ -545,9 +583,8 @@ OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
     return OIIO::simd::select(has_line, best * vfloat4(m_p.opacity), zero);
 }
 
-void
-OutlineFrame::run(const GBuffer& gb, const Layer& layer, const OIIO::ROI& roi,
-                  Scratch& scratch) const
+void OutlineFrame::run(const GBuffer& gb, const Layer& layer,
+                       const OIIO::ROI& roi, Scratch& scratch) const
 {
     // Line alpha over the region plus a 1 px ring, so despeckling can see
     // every neighbour without depending on how the frame was split.
@@ -567,7 +604,9 @@ OutlineFrame::run(const GBuffer& gb, const Layer& layer, const OIIO::ROI& roi,
     // Columns of tiles whose samples (with the taps' reach around them)
     // stay in the core's cache; pixels four at a time.
     constexpr int tile_columns = 256;
-    const int margin = tap_reach(m_taps) + (m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0);
+    const int margin =
+        tap_reach(m_taps) +
+        (m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0);
     const int stride = (std::min(tile_columns, w) + 3) / 4 * 4 + 2 * margin;
     std::vector<int>& tap_offsets = buffers.tap_offsets;
     tap_offsets.resize(m_taps.size());
@@ -577,21 +616,25 @@ OutlineFrame::run(const GBuffer& gb, const Layer& layer, const OIIO::ROI& roi,
     for (int tx0 = x0; tx0 < x1; tx0 += tile_columns) {
         const int tx1 = std::min(x1, tx0 + tile_columns);
         gather(gb,
-               OIIO::ROI(tx0 - margin, tx0 - margin + stride, y0 - margin, y1 + margin),
+               OIIO::ROI(tx0 - margin, tx0 - margin + stride, y0 - margin,
+                         y1 + margin),
                tile);
         for (int y = y0; y < y1; ++y)
             for (int x = tx0; x < tx1; x += 4) {
                 const int lanes = std::min(4, tx1 - x);
-                const vfloat4 a = line_alpha4(gb, tile, tap_offsets, x, y, lanes);
+                const vfloat4 a =
+                    line_alpha4(gb, tile, tap_offsets, x, y, lanes);
                 for (int l = 0; l < lanes; ++l)
-                    alpha[size_t(y - y0) * size_t(w) + size_t(x + l - x0)] = a[l];
+                    alpha[size_t(y - y0) * size_t(w) + size_t(x + l - x0)] =
+                        a[l];
             }
     }
     auto at = [&](int x, int y) {
         return alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)];
     };
 
-    const bool darken = m_p.color_mode == InkMode::Darken && gb.has(Role::Albedo);
+    const bool darken =
+        m_p.color_mode == InkMode::Darken && gb.has(Role::Albedo);
     layer.paint_with([&](const auto& painter) {
         for (int y = roi.ybegin; y < roi.yend; ++y)
             for (int x = roi.xbegin; x < roi.xend; ++x) {
@@ -600,9 +643,10 @@ OutlineFrame::run(const GBuffer& gb, const Layer& layer, const OIIO::ROI& roi,
                     float neighbour = 0.0f;
                     for (int dy = -1; dy <= 1; ++dy)
                         for (int dx = -1; dx <= 1; ++dx)
-                            if ((dx || dy) && x + dx >= x0 && x + dx < x1
-                                && y + dy >= y0 && y + dy < y1)
-                                neighbour = std::max(neighbour, at(x + dx, y + dy));
+                            if ((dx || dy) && x + dx >= x0 && x + dx < x1 &&
+                                y + dy >= y0 && y + dy < y1)
+                                neighbour =
+                                    std::max(neighbour, at(x + dx, y + dy));
                     if (neighbour < 0.1f)
                         a = 0.0f;
                 }
@@ -624,13 +668,15 @@ public:
     {
         if (m_p.max_distance < m_p.min_distance)
             fail(ErrorKind::Usage,
-                 "outline.max_distance ({}) is below outline.min_distance ({}); expected "
+                 "outline.max_distance ({}) is below outline.min_distance "
+                 "({}); expected "
                  "min_distance <= max_distance",
                  m_p.max_distance, m_p.min_distance);
         if (m_p.far < m_p.near)
             fail(ErrorKind::Usage,
-                 "outline.far ({}) is below outline.near ({}); expected near <= far", m_p.far,
-                 m_p.near);
+                 "outline.far ({}) is below outline.near ({}); expected near "
+                 "<= far",
+                 m_p.far, m_p.near);
     }
 
     PassDeclaration declare(const RoleQuery& has) const override
@@ -638,53 +684,58 @@ public:
         PassDeclaration d;
         // Position, or depth to rebuild it from (the paper's proposed
         // optimisation).
-        d.roles.push_back({ !has(Role::Position) && has(Role::Depth) ? Role::Depth
-                                                                      : Role::Position });
-        for (Role r : { Role::Depth, Role::Alpha })
-            d.roles.push_back({ r, Storage::Float, false });
+        d.roles.push_back({!has(Role::Position) && has(Role::Depth)
+                               ? Role::Depth
+                               : Role::Position});
+        for (Role r : {Role::Depth, Role::Alpha})
+            d.roles.push_back({r, Storage::Float, false});
         if (m_p.metric == EdgeMetric::Plane || m_p.normal_weight > 0)
-            d.roles.push_back({ Role::Normal, Storage::Half, false });
+            d.roles.push_back({Role::Normal, Storage::Half, false});
         if (m_p.object_weight > 0)
-            d.roles.push_back({ Role::ObjectId, Storage::Float, false });
+            d.roles.push_back({Role::ObjectId, Storage::Float, false});
         if (m_p.material_weight > 0)
-            d.roles.push_back({ Role::MaterialId, Storage::Float, false });
+            d.roles.push_back({Role::MaterialId, Storage::Float, false});
         if (m_p.color_mode == InkMode::Darken)
-            d.roles.push_back({ Role::Albedo, Storage::Half, false });
+            d.roles.push_back({Role::Albedo, Storage::Half, false});
         // The taps around the (distorted) centre, plus the despeckle ring.
-        const int distortion = m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0;
-        d.halo_rows = tap_reach(outline_taps(m_p, has(Role::Depth))) + distortion
-                      + (m_p.despeckle ? 1 : 0);
+        const int distortion =
+            m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0;
+        d.halo_rows = tap_reach(outline_taps(m_p, has(Role::Depth))) +
+                      distortion + (m_p.despeckle ? 1 : 0);
         d.blend = Blend::Over;
         return d;
     }
 
-    std::unique_ptr<PassState> prepare(const FrameSurvey& survey,
-                                       const PrepareContext& context) const override
+    std::unique_ptr<PassState>
+    prepare(const FrameSurvey& survey,
+            const PrepareContext& context) const override
     {
         auto frame = std::make_unique<OutlineFrame>(m_p);
         frame->prepare(survey, context);
         return frame;
     }
 
-    void run(const RunContext& context, const Layer& layer, const OIIO::ROI& roi) const override
+    void run(const RunContext& context, const Layer& layer,
+             const OIIO::ROI& roi) const override
     {
-        state_as<OutlineFrame>(context.state).run(context.gbuffer, layer, roi, context.scratch);
+        state_as<OutlineFrame>(context.state)
+            .run(context.gbuffer, layer, roi, context.scratch);
     }
 
 private:
     OutlineParams m_p;
 };
 
-}  // namespace
+} // namespace
 
-PassInfo
-outline_pass_info()
+PassInfo outline_pass_info()
 {
-    return { "outline",
-             "ink lines at position, normal-crease and ID edges (paper II)",
-             &outline_table().defs(), [](const ParamSet& set) {
-                 return std::make_unique<OutlinePass>(outline_table().resolve(set));
-             } };
+    return {"outline",
+            "ink lines at position, normal-crease and ID edges (paper II)",
+            &outline_table().defs(), [](const ParamSet& set) {
+                return std::make_unique<OutlinePass>(
+                    outline_table().resolve(set));
+            }};
 }
 
-}  // namespace comicpass
+} // namespace comicpass

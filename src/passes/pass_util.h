@@ -13,16 +13,14 @@
 namespace comicpass {
 
 /// GLSL smoothstep; edge0 > edge1 gives the falling curve the paper uses.
-inline float
-smoothstep(float edge0, float edge1, float x)
+inline float smoothstep(float edge0, float edge1, float x)
 {
     float t = std::clamp((x - edge0) / (edge1 - edge0), 0.0f, 1.0f);
     return t * t * (3.0f - 2.0f * t);
 }
 
 /// Which roles the frame a survey describes has, as a declaration's query.
-inline Pass::RoleQuery
-has_role(const FrameSurvey& survey)
+inline Pass::RoleQuery has_role(const FrameSurvey& survey)
 {
     const GBuffer& frame = survey.header();
     return [&frame](Role role) { return frame.has(role); };
@@ -34,9 +32,7 @@ has_role(const FrameSurvey& survey)
 class BackgroundTest {
 public:
     explicit BackgroundTest(const GBuffer& gb)
-        : m_gb(gb)
-        , m_depth(gb.has(Role::Depth))
-        , m_alpha(gb.has(Role::Alpha))
+        : m_gb(gb), m_depth(gb.has(Role::Depth)), m_alpha(gb.has(Role::Alpha))
     {
     }
     bool operator()(int x, int y) const
@@ -51,4 +47,4 @@ private:
     bool m_depth, m_alpha;
 };
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -13,22 +13,21 @@ namespace {
 
 // Neighbours on the same object and not background, so derivatives never
 // straddle a silhouette or a UV island of another object.
-bool
-same_surface(const GBuffer& gb, const BackgroundTest& bg, int x0, int y0,
-             int x1, int y1)
+bool same_surface(const GBuffer& gb, const BackgroundTest& bg, int x0, int y0,
+                  int x1, int y1)
 {
     if (bg(x1, y1) || bg(x0, y0))
         return false;
-    if (gb.has(Role::ObjectId)
-        && *gb.at(Role::ObjectId, x0, y0) != *gb.at(Role::ObjectId, x1, y1))
+    if (gb.has(Role::ObjectId) &&
+        *gb.at(Role::ObjectId, x0, y0) != *gb.at(Role::ObjectId, x1, y1))
         return false;
     return true;
 }
 
-}  // namespace
+} // namespace
 
-glm::vec2
-PatternField::uv_derivative(const GBuffer& gb, int x, int y, int axis) const
+glm::vec2 PatternField::uv_derivative(const GBuffer& gb, int x, int y,
+                                      int axis) const
 {
     // The smaller of the forward and backward differences: a UV seam or an
     // edge on one side does not blow up the footprint.
@@ -37,7 +36,7 @@ PatternField::uv_derivative(const GBuffer& gb, int x, int y, int axis) const
     const glm::vec2 c(gb.at(Role::Uv, x, y)[0], gb.at(Role::Uv, x, y)[1]);
     glm::vec2 best(0.0f);
     float best_len = INFINITY;
-    for (int dir : { 1, -1 }) {
+    for (int dir : {1, -1}) {
         int nx = x + (axis == 0 ? dir : 0), ny = y + (axis == 1 ? dir : 0);
         if (nx < dw.xbegin || nx >= dw.xend || ny < dw.ybegin || ny >= dw.yend)
             continue;
@@ -54,18 +53,21 @@ PatternField::uv_derivative(const GBuffer& gb, int x, int y, int axis) const
     return best;
 }
 
-void
-PatternField::prepare(const FrameSurvey& survey, PatternSpace space, float density,
-                      float pitch, const std::string& setting, const WarningSink& warnings)
+void PatternField::prepare(const FrameSurvey& survey, PatternSpace space,
+                           float density, float pitch,
+                           const std::string& setting,
+                           const WarningSink& warnings)
 {
     const GBuffer& frame = survey.header();
     m_density = density;
     m_pitch = std::max(pitch, 1e-3f);
     const bool fallback = space != PatternSpace::Screen && !frame.has(Role::Uv);
     if (fallback)
-        warnings.warn(frame.source, setting + "=" + (space == PatternSpace::Uv ? "uv" : "object")
-                                        + " needs a UV pass, which the file lacks; laying the "
-                                          "pattern out in screen space instead");
+        warnings.warn(frame.source,
+                      setting + "=" +
+                          (space == PatternSpace::Uv ? "uv" : "object") +
+                          " needs a UV pass, which the file lacks; laying the "
+                          "pattern out in screen space instead");
     m_space = fallback ? PatternSpace::Screen : space;
     m_has_ids = frame.has(Role::ObjectId);
     m_object_density.clear();
@@ -76,7 +78,8 @@ PatternField::prepare(const FrameSurvey& survey, PatternSpace space, float densi
     // over the survey rows.
     std::map<float, std::vector<float>> scales;
     const OIIO::ROI& dw = frame.data_window();
-    const size_t samples = FrameSurvey::sample_rows(dw).size() * size_t(dw.width());
+    const size_t samples =
+        FrameSurvey::sample_rows(dw).size() * size_t(dw.width());
     const int step = int(std::max<size_t>(1, samples / 40000));
     std::vector<float> all;
     survey.for_each_row([&](const GBuffer& gb, int y) {
@@ -84,8 +87,10 @@ PatternField::prepare(const FrameSurvey& survey, PatternSpace space, float densi
         for (int x = dw.xbegin; x < dw.xend; x += step) {
             if (bg(x, y))
                 continue;
-            glm::vec2 dx = uv_derivative(gb, x, y, 0), dy = uv_derivative(gb, x, y, 1);
-            float s = std::sqrt(std::max(1e-20f, std::abs(dx.x * dy.y - dx.y * dy.x)));
+            glm::vec2 dx = uv_derivative(gb, x, y, 0),
+                      dy = uv_derivative(gb, x, y, 1);
+            float s = std::sqrt(
+                std::max(1e-20f, std::abs(dx.x * dy.y - dx.y * dy.x)));
             if (!(s > 1e-9f) || !std::isfinite(s))
                 continue;
             float id = m_has_ids ? *gb.at(Role::ObjectId, x, y) : 0.0f;
@@ -103,8 +108,7 @@ PatternField::prepare(const FrameSurvey& survey, PatternSpace space, float densi
         m_object_density.emplace_back(id, 1.0f / (m_pitch * median(v)));
 }
 
-float
-PatternField::object_density(float id) const
+float PatternField::object_density(float id) const
 {
     auto it = std::lower_bound(m_object_density.begin(), m_object_density.end(),
                                std::make_pair(id, -INFINITY));
@@ -113,20 +117,20 @@ PatternField::object_density(float id) const
     return m_frame_density;
 }
 
-PatternSample
-PatternField::at(const GBuffer& gb, int x, int y) const
+PatternSample PatternField::at(const GBuffer& gb, int x, int y) const
 {
     if (m_space == PatternSpace::Screen) {
         float k = 1.0f / m_pitch;
-        return { glm::vec2(x + 0.5f, y + 0.5f) * k, glm::mat2(k, 0, 0, k) };
+        return {glm::vec2(x + 0.5f, y + 0.5f) * k, glm::mat2(k, 0, 0, k)};
     }
-    float density = m_space == PatternSpace::Uv
-                        ? m_density
-                        : object_density(m_has_ids ? *gb.at(Role::ObjectId, x, y) : 0.0f);
+    float density =
+        m_space == PatternSpace::Uv
+            ? m_density
+            : object_density(m_has_ids ? *gb.at(Role::ObjectId, x, y) : 0.0f);
     const float* uv = gb.at(Role::Uv, x, y);
     glm::vec2 dx = uv_derivative(gb, x, y, 0) * density;
     glm::vec2 dy = uv_derivative(gb, x, y, 1) * density;
-    return { glm::vec2(uv[0], uv[1]) * density, glm::mat2(dx, dy) };
+    return {glm::vec2(uv[0], uv[1]) * density, glm::mat2(dx, dy)};
 }
 
-}  // namespace comicpass
+} // namespace comicpass

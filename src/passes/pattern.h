@@ -33,8 +33,9 @@ public:
     /// period (screen and object spaces). Without a UV pass every space
     /// falls back to screen, and says so to `warnings`, naming `setting`
     /// ("shade.space").
-    void prepare(const FrameSurvey& survey, PatternSpace space, float density, float pitch,
-                 const std::string& setting, const WarningSink& warnings);
+    void prepare(const FrameSurvey& survey, PatternSpace space, float density,
+                 float pitch, const std::string& setting,
+                 const WarningSink& warnings);
     /// Rows above and below a pixel that at() reads.
     static constexpr int halo = 1;
     PatternSample at(const GBuffer& gb, int x, int y) const;
@@ -46,17 +47,18 @@ private:
     PatternSpace m_space = PatternSpace::Screen;
     float m_density = 1, m_pitch = 1;
     bool m_has_ids = false;
-    std::vector<std::pair<float, float>> m_object_density;  // sorted by id
+    std::vector<std::pair<float, float>> m_object_density; // sorted by id
     float m_frame_density = 1;
 };
 
 /// Pixel footprint of a pattern sample, in periods: how much st changes
 /// across one pixel, for box-filter antialiasing.
-inline float
-footprint(const PatternSample& s)
+inline float footprint(const PatternSample& s)
 {
-    return std::max(1e-4f, std::max(std::abs(s.jacobian[0][0]) + std::abs(s.jacobian[1][0]),
-                                    std::abs(s.jacobian[0][1]) + std::abs(s.jacobian[1][1])));
+    return std::max(
+        1e-4f,
+        std::max(std::abs(s.jacobian[0][0]) + std::abs(s.jacobian[1][0]),
+                 std::abs(s.jacobian[0][1]) + std::abs(s.jacobian[1][1])));
 }
 
-}  // namespace comicpass
+} // namespace comicpass

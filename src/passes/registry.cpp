@@ -12,17 +12,16 @@ namespace comicpass {
 COMICPASS_PASSES(COMICPASS_DECLARE)
 #undef COMICPASS_DECLARE
 
-const std::vector<PassInfo>&
-pass_registry()
+const std::vector<PassInfo>& pass_registry()
 {
 #define COMICPASS_ENTRY(name) name##_pass_info(),
-    static const std::vector<PassInfo> registry = { COMICPASS_PASSES(COMICPASS_ENTRY) };
+    static const std::vector<PassInfo> registry = {
+        COMICPASS_PASSES(COMICPASS_ENTRY)};
 #undef COMICPASS_ENTRY
     return registry;
 }
 
-const std::vector<ParamDef>&
-all_param_defs()
+const std::vector<ParamDef>& all_param_defs()
 {
     static const std::vector<ParamDef> defs = [] {
         std::vector<ParamDef> all;
@@ -33,4 +32,4 @@ all_param_defs()
     return defs;
 }
 
-}  // namespace comicpass
+} // namespace comicpass

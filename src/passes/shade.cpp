@@ -13,83 +13,82 @@
 
 namespace comicpass {
 
-const ParamTable<ShadeParams>&
-shade_table()
+const ParamTable<ShadeParams>& shade_table()
 {
     using P = ShadeParams;
-    static const ParamTable<P> table
-        = ParamTable<P>("shade")
-              .choice(&P::light, "light", LightSource::Auto,
-                      { "auto", "passes", "phong" },
-                      "light from the renderer's direct diffuse/glossy passes, "
-                      "or Phong with shade.light_dir; auto picks passes when "
-                      "the file has them")
-              .vector(&P::light_dir, "light_dir", glm::vec3(0.3f, -0.5f, 0.8f),
-                      "Phong: direction towards the light, in the space of "
-                      "the normal pass")
-              .real(&P::shininess, "shininess", 32.0f, 1.0f, 10000.0f,
-                    "Phong: specular exponent")
-              .choice(&P::camera, "camera", CameraSource::Auto,
-                      { "auto", "manual" },
-                      "Phong specular: find the camera from the EXR header or "
-                      "by fitting the position pass, or use "
-                      "shade.camera_position")
-              .vector(&P::camera_position, "camera_position",
-                      glm::vec3(0.0f, 0.0f, 1.0f),
-                      "Phong specular: camera centre when shade.camera=manual")
-              .choice(&P::white, "white", WhitePoint::Exposure,
-                      { "exposure", "percentile" },
-                      "light passes are divided by a white point: fixed by "
-                      "shade.exposure (the same every frame: use for "
-                      "sequences) or this frame's percentile of lit pixels "
-                      "(stills)")
-              .real(&P::exposure, "exposure", 0.0f, -20.0f, 20.0f,
-                    "stops applied to the light passes (white point "
-                    "2^-exposure)")
-              .real(&P::white_percentile, "white_percentile", 95.0f, 1.0f,
-                    100.0f, "percentile of lit pixels taken as white")
-              .real(&P::threshold, "threshold", 0.35f, 0.0f, 10.0f,
-                    "diffuse intensity at or below which hatching starts")
-              .real(&P::growth, "growth", 1.0f, 0.01f, 100.0f,
-                    "how fast lines thicken in the dark (paper's growth "
-                    "factor)")
-              .real(&P::max_ink, "max_ink", 0.8f, 0.0f, 1.0f,
-                    "line width in full shadow, as a fraction of the period "
-                    "(1 is the paper's solid black)")
-              .choice(&P::space, "space", PatternSpace::Object,
-                      { "uv", "screen", "object" },
-                      "hatch layout: UV repeats (paper), constant pitch on "
-                      "screen, or on the surface with a per-object repeat "
-                      "giving a constant pitch")
-              .real(&P::density, "density", 40.0f, 0.01f, 100000.0f,
-                    "uv space: line repeats per UV unit")
-              .real(&P::pitch, "pitch", 6.0f, 1.0f, 1000.0f,
-                    "screen and object spaces: pixels per line period")
-              .flag(&P::flip, "flip", false,
-                    "hatch along the other diagonal (x + y instead of x - y)")
-              .flag(&P::antialias, "antialias", true,
-                    "box-filtered line coverage from the pattern's screen "
-                    "derivatives")
-              .color(&P::ink_color, "ink_color", glm::vec3(0.0f),
-                     "hatching ink (static ink mode)")
-              .choice(&P::ink_mode, "ink_mode", InkColorMode::Static,
-                      { "static", "darken" },
-                      "fixed ink colour, or a darker variant of the albedo")
-              .real(&P::darken, "darken", 0.3f, 0.0f, 1.0f,
-                    "albedo multiplier of the darken ink mode")
-              .flag(&P::crosshatch, "crosshatch", true,
-                    "add a perpendicular layer in the deepest shadow")
-              .real(&P::crosshatch_start, "crosshatch_start", 0.5f, 0.0f, 1.0f,
-                    "the crosshatch starts below this fraction of the "
-                    "threshold")
-              .integer(&P::bands, "bands", 0, 0, 16,
-                       "cel shading in N flat tones instead of hatching (0 "
-                       "or 1 is off)")
-              .real(&P::band_softness, "band_softness", 0.1f, 0.0f, 1.0f,
-                    "width of the antialiased step between bands, as a "
-                    "fraction of a band")
-              .real(&P::band_min, "band_min", 0.35f, 0.0f, 1.0f,
-                    "brightness of the darkest band");
+    static const ParamTable<P> table =
+        ParamTable<P>("shade")
+            .choice(&P::light, "light", LightSource::Auto,
+                    {"auto", "passes", "phong"},
+                    "light from the renderer's direct diffuse/glossy passes, "
+                    "or Phong with shade.light_dir; auto picks passes when "
+                    "the file has them")
+            .vector(&P::light_dir, "light_dir", glm::vec3(0.3f, -0.5f, 0.8f),
+                    "Phong: direction towards the light, in the space of "
+                    "the normal pass")
+            .real(&P::shininess, "shininess", 32.0f, 1.0f, 10000.0f,
+                  "Phong: specular exponent")
+            .choice(&P::camera, "camera", CameraSource::Auto,
+                    {"auto", "manual"},
+                    "Phong specular: find the camera from the EXR header or "
+                    "by fitting the position pass, or use "
+                    "shade.camera_position")
+            .vector(&P::camera_position, "camera_position",
+                    glm::vec3(0.0f, 0.0f, 1.0f),
+                    "Phong specular: camera centre when shade.camera=manual")
+            .choice(&P::white, "white", WhitePoint::Exposure,
+                    {"exposure", "percentile"},
+                    "light passes are divided by a white point: fixed by "
+                    "shade.exposure (the same every frame: use for "
+                    "sequences) or this frame's percentile of lit pixels "
+                    "(stills)")
+            .real(&P::exposure, "exposure", 0.0f, -20.0f, 20.0f,
+                  "stops applied to the light passes (white point "
+                  "2^-exposure)")
+            .real(&P::white_percentile, "white_percentile", 95.0f, 1.0f, 100.0f,
+                  "percentile of lit pixels taken as white")
+            .real(&P::threshold, "threshold", 0.35f, 0.0f, 10.0f,
+                  "diffuse intensity at or below which hatching starts")
+            .real(&P::growth, "growth", 1.0f, 0.01f, 100.0f,
+                  "how fast lines thicken in the dark (paper's growth "
+                  "factor)")
+            .real(&P::max_ink, "max_ink", 0.8f, 0.0f, 1.0f,
+                  "line width in full shadow, as a fraction of the period "
+                  "(1 is the paper's solid black)")
+            .choice(&P::space, "space", PatternSpace::Object,
+                    {"uv", "screen", "object"},
+                    "hatch layout: UV repeats (paper), constant pitch on "
+                    "screen, or on the surface with a per-object repeat "
+                    "giving a constant pitch")
+            .real(&P::density, "density", 40.0f, 0.01f, 100000.0f,
+                  "uv space: line repeats per UV unit")
+            .real(&P::pitch, "pitch", 6.0f, 1.0f, 1000.0f,
+                  "screen and object spaces: pixels per line period")
+            .flag(&P::flip, "flip", false,
+                  "hatch along the other diagonal (x + y instead of x - y)")
+            .flag(&P::antialias, "antialias", true,
+                  "box-filtered line coverage from the pattern's screen "
+                  "derivatives")
+            .color(&P::ink_color, "ink_color", glm::vec3(0.0f),
+                   "hatching ink (static ink mode)")
+            .choice(&P::ink_mode, "ink_mode", InkColorMode::Static,
+                    {"static", "darken"},
+                    "fixed ink colour, or a darker variant of the albedo")
+            .real(&P::darken, "darken", 0.3f, 0.0f, 1.0f,
+                  "albedo multiplier of the darken ink mode")
+            .flag(&P::crosshatch, "crosshatch", true,
+                  "add a perpendicular layer in the deepest shadow")
+            .real(&P::crosshatch_start, "crosshatch_start", 0.5f, 0.0f, 1.0f,
+                  "the crosshatch starts below this fraction of the "
+                  "threshold")
+            .integer(&P::bands, "bands", 0, 0, 16,
+                     "cel shading in N flat tones instead of hatching (0 "
+                     "or 1 is off)")
+            .real(&P::band_softness, "band_softness", 0.1f, 0.0f, 1.0f,
+                  "width of the antialiased step between bands, as a "
+                  "fraction of a band")
+            .real(&P::band_min, "band_min", 0.35f, 0.0f, 1.0f,
+                  "brightness of the darkest band");
     return table;
 }
 
@@ -97,8 +96,7 @@ namespace {
 
 /// Box-filtered coverage of lines of duty `width` centred on the integers
 /// of `s`, over a pixel `footprint` wide (in periods).
-float
-line_coverage(float s, float width, float footprint, bool antialias)
+float line_coverage(float s, float width, float footprint, bool antialias)
 {
     if (width <= 0.0f)
         return 0.0f;
@@ -124,7 +122,7 @@ struct ShadeState final : PassState {
     explicit ShadeState(const ShadeParams& p) : light(p) {}
     Lighting light;
     PatternField field;
-    glm::vec3 ink {};
+    glm::vec3 ink{};
 };
 
 class ShadePass final : public Pass {
@@ -135,12 +133,12 @@ public:
     {
         PassDeclaration d;
         d.roles = Lighting(m_p).roles(false, has);
-        for (Role r : { Role::Depth, Role::Alpha, Role::ObjectId })
-            d.roles.push_back({ r, Storage::Float, false });
+        for (Role r : {Role::Depth, Role::Alpha, Role::ObjectId})
+            d.roles.push_back({r, Storage::Float, false});
         if (m_p.bands < 2)
-            d.roles.push_back({ Role::Uv, Storage::Float, false });
+            d.roles.push_back({Role::Uv, Storage::Float, false});
         if (m_p.ink_mode == InkColorMode::Darken)
-            d.roles.push_back({ Role::Albedo, Storage::Half, false });
+            d.roles.push_back({Role::Albedo, Storage::Half, false});
         d.halo_rows = PatternField::halo;
         // Bands scale the colour; hatching inks inside the base's coverage,
         // with a fixed ink or the (premultiplied) darkened albedo.
@@ -150,22 +148,25 @@ public:
         return d;
     }
 
-    std::unique_ptr<PassState> prepare(const FrameSurvey& survey,
-                                       const PrepareContext& context) const override
+    std::unique_ptr<PassState>
+    prepare(const FrameSurvey& survey,
+            const PrepareContext& context) const override
     {
         auto state = std::make_unique<ShadeState>(m_p);
         state->light.prepare(survey, false, *context.warnings);
-        state->field.prepare(survey, m_p.space, m_p.density, m_p.pitch, "shade.space",
-                             *context.warnings);
+        state->field.prepare(survey, m_p.space, m_p.density, m_p.pitch,
+                             "shade.space", *context.warnings);
         state->ink = context.param_color(m_p.ink_color);
         if (m_p.ink_mode == InkColorMode::Darken && !darkens(has_role(survey)))
-            context.warnings->warn(survey.header().source,
-                                   "shade.ink_mode=darken needs the albedo pass, which the "
-                                   "file lacks; hatching with shade.ink_color instead");
+            context.warnings->warn(
+                survey.header().source,
+                "shade.ink_mode=darken needs the albedo pass, which the "
+                "file lacks; hatching with shade.ink_color instead");
         return state;
     }
 
-    void run(const RunContext& context, const Layer& layer, const OIIO::ROI& roi) const override
+    void run(const RunContext& context, const Layer& layer,
+             const OIIO::ROI& roi) const override
     {
         const GBuffer& gb = context.gbuffer;
         const ShadeState& state = state_as<ShadeState>(context.state);
@@ -190,8 +191,9 @@ public:
                     // Ink is premultiplied by the pixel's coverage, like the
                     // base.
                     painter.paint(x, y,
-                                  darken ? gb.vec3(Role::Albedo, x, y) * m_p.darken
-                                         : state.ink,
+                                  darken
+                                      ? gb.vec3(Role::Albedo, x, y) * m_p.darken
+                                      : state.ink,
                                   c);
                 }
         });
@@ -204,7 +206,8 @@ private:
     }
 
     /// Ink coverage of the hatching at one pixel, for intensity `I`.
-    float hatch(const ShadeState& state, const GBuffer& gb, int x, int y, float I) const
+    float hatch(const ShadeState& state, const GBuffer& gb, int x, int y,
+                float I) const
     {
         if (I > m_p.threshold)
             return 0.0f;
@@ -212,14 +215,14 @@ private:
         auto layer = [&](float threshold, bool other_diagonal) {
             if (threshold <= 0.0f || I > threshold)
                 return 0.0f;
-            float width = m_p.max_ink
-                          * std::pow(smoothstep(1.0f, 0.1f, I / threshold),
-                                     1.0f / m_p.growth);
+            float width =
+                m_p.max_ink * std::pow(smoothstep(1.0f, 0.1f, I / threshold),
+                                       1.0f / m_p.growth);
             // s = x - y (or x + y): lines along a diagonal of the pattern.
             float sign = other_diagonal ? 1.0f : -1.0f;
             float s = ps.st.x + sign * ps.st.y;
-            float fw = std::abs(ps.jacobian[0][0] + sign * ps.jacobian[0][1])
-                       + std::abs(ps.jacobian[1][0] + sign * ps.jacobian[1][1]);
+            float fw = std::abs(ps.jacobian[0][0] + sign * ps.jacobian[0][1]) +
+                       std::abs(ps.jacobian[1][0] + sign * ps.jacobian[1][1]);
             return line_coverage(s, width, fw, m_p.antialias);
         };
         float c = layer(m_p.threshold, m_p.flip);
@@ -247,16 +250,15 @@ private:
     ShadeParams m_p;
 };
 
-}  // namespace
+} // namespace
 
-PassInfo
-shade_pass_info()
+PassInfo shade_pass_info()
 {
-    return { "shade",
-             "two-tone shading with line hatching, or cel bands (paper III)",
-             &shade_table().defs(), [](const ParamSet& set) {
-                 return std::make_unique<ShadePass>(shade_table().resolve(set));
-             } };
+    return {"shade",
+            "two-tone shading with line hatching, or cel bands (paper III)",
+            &shade_table().defs(), [](const ParamSet& set) {
+                return std::make_unique<ShadePass>(shade_table().resolve(set));
+            }};
 }
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -52,10 +52,12 @@ public:
 
     /// Roles read, given what the file has: the light passes as
     /// luminance, or for Phong the normals (and positions for specular).
-    std::vector<RoleUse> roles(bool specular, const std::function<bool(Role)>& has) const;
+    std::vector<RoleUse> roles(bool specular,
+                               const std::function<bool(Role)>& has) const;
     /// Resolve the light source, white point and camera for one frame; a
     /// fallback to Phong that the user did not ask for goes to `warnings`.
-    void prepare(const FrameSurvey& survey, bool specular, const WarningSink& warnings);
+    void prepare(const FrameSurvey& survey, bool specular,
+                 const WarningSink& warnings);
 
     /// Diffuse intensity, 1 = white.
     float diffuse(const GBuffer& gb, int x, int y) const;
@@ -70,14 +72,13 @@ private:
     ShadeParams m_p;
     bool m_passes = true;
     float m_white = 1.0f;
-    glm::vec3 m_light {};
+    glm::vec3 m_light{};
     CameraCentre m_camera;
 };
 
 /// Rec.709 luminance of a light pass pixel, which the decoder may already
 /// have stored as luminance (Storage::Luminance).
-inline float
-light_intensity(const GBuffer& gb, Role role, int x, int y)
+inline float light_intensity(const GBuffer& gb, Role role, int x, int y)
 {
     const float* v = gb.at(role, x, y);
     if (gb.plane(role).channels == 1)
@@ -85,4 +86,4 @@ light_intensity(const GBuffer& gb, Role role, int x, int y)
     return luminance(v[0], v[1], v[2]);
 }
 
-}  // namespace comicpass
+} // namespace comicpass

@@ -15,8 +15,7 @@
 
 using namespace comicpass;
 
-extern "C" int
-LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 {
     static const ColorManagement color;
     static const Plan plan(Plan::default_passes(), ParamSet(all_param_defs()));
