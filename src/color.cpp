@@ -94,6 +94,15 @@ void apply(const OCIO::ConstCPUProcessorRcPtr& proc, float* pixels, int width,
 ColorManagement::ColorManagement(const ColorOptions& options)
     : m_input_overrides(options.input_spaces), m_ocio(std::make_shared<Ocio>())
 {
+    load_config(options);
+    resolve_spaces(options);
+    resolve_display(options);
+    build_processors();
+}
+
+// The config: --ocio-config, else $OCIO, else the embedded one.
+void ColorManagement::load_config(const ColorOptions& options)
+{
     try {
         const char* env = std::getenv("OCIO");
         if (!options.config_path.empty()) {
@@ -118,7 +127,11 @@ ColorManagement::ColorManagement(const ColorOptions& options)
         fail(ErrorKind::Usage, "$OCIO: not a usable OpenColorIO config: {}",
              e.what());
     }
+}
 
+// The working, input, parameter and output spaces, each checked.
+void ColorManagement::resolve_spaces(const ColorOptions& options)
+{
     m_working = options.working_space.empty()
                     ? role_space(m_ocio->config, OCIO::ROLE_SCENE_LINEAR)
                     : resolve_space(m_ocio->config, options.working_space,
@@ -148,8 +161,11 @@ ColorManagement::ColorManagement(const ColorOptions& options)
                    ? m_working
                    : resolve_space(m_ocio->config, options.output_space,
                                    {"output_space", options.output_space});
+}
 
-    // Display and view, checked against the config's lists.
+// Display, view and looks, checked against the config's lists.
+void ColorManagement::resolve_display(const ColorOptions& options)
+{
     std::vector<std::string> displays;
     for (int i = 0; i < m_ocio->config->getNumDisplays(); ++i)
         displays.push_back(m_ocio->config->getDisplay(i));
@@ -184,8 +200,11 @@ ColorManagement::ColorManagement(const ColorOptions& options)
             }
         m_look = options.look;
     }
+}
 
-    // Every processor this run needs, once.
+// Every processor this run needs, once.
+void ColorManagement::build_processors()
+{
     try {
         m_ocio->param = m_ocio->processor(m_param, m_working);
         m_ocio->param_inverse = m_ocio->processor(m_working, m_param);

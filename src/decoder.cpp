@@ -146,171 +146,220 @@ void GBufferDecoder::read_rows(GBuffer& gb, int y0, int y1) const
             read_part_rows(gb, part, y0, y1);
 }
 
-void GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
-{
-    const int width = gb.width();
-    const std::vector<Target>& targets = m_by_part[size_t(part)];
-    const OIIO::ImageSpec& spec = m_file->m_specs[size_t(part)];
-    int chbegin = spec.nchannels, chend = 0;
-    for (const Target& t : targets) {
-        chbegin = std::min(chbegin, t.channel);
-        chend = std::max(chend, t.channel + 1);
+// One part's decode of a range of rows: the native layout of the channels
+// it reads, the roles they feed, and blocks of 32 rows (two ZIP chunks,
+// which OpenEXR decodes on its own threads), the next block decoded on a
+// thread of its own while this one is unpacked. Tiled files are read in
+// whole tile rows, from the tile row that holds the first row.
+class GBufferDecoder::PartDecode {
+public:
+    PartDecode(OIIO::ImageInput& input, const OIIO::ImageSpec& spec,
+               const std::string& name, int part,
+               const std::vector<Target>& targets,
+               const std::vector<RoleRequest>& roles, const GBuffer& gb,
+               bool converting)
+        : m_input(input), m_spec(spec), m_name(name), m_part(part),
+          m_targets(targets)
+    {
+        m_chbegin = spec.nchannels;
+        for (const Target& t : targets) {
+            m_chbegin = std::min(m_chbegin, t.channel);
+            m_chend = std::max(m_chend, t.channel + 1);
+        }
+        for (int c = m_chbegin; c < m_chend; ++c) {
+            m_offset.push_back(m_pixel_bytes);
+            m_pixel_bytes += spec.channelformat(c).size();
+        }
+        // Colour roles (and those stored as half or luminance) go through a
+        // staging block, converted, then stored; data roles go straight
+        // into their plane.
+        for (const RoleRequest& request : roles)
+            for (const Target& t : targets)
+                if (t.role == request.role) {
+                    const RolePlane& plane = gb.plane(t.role);
+                    const bool staged =
+                        plane.channels != role_channel_count(t.role) ||
+                        plane.half || (role_is_color(t.role) && converting);
+                    m_outs.push_back({t.role, staged, {}});
+                    break;
+                }
+        m_tiled = spec.tile_width > 0;
+        m_block = m_tiled
+                      ? std::max(1, 32 / spec.tile_height) * spec.tile_height
+                      : 32;
     }
-    // Native layout of the channel range: per-channel byte offsets.
-    std::vector<size_t> offset(size_t(chend - chbegin));
-    size_t pixel_bytes = 0;
-    for (int c = chbegin; c < chend; ++c) {
-        offset[size_t(c - chbegin)] = pixel_bytes;
-        pixel_bytes += spec.channelformat(c).size();
-    }
-    // The roles this part feeds, and where each decodes to: colour roles
-    // (and luminance ones) go through a scratch block, converted, then
-    // stored or reduced; data roles go straight into their plane.
-    struct RoleOut {
-        Role role;
-        bool staged;
-        PixelVector scratch;
-    };
-    std::vector<RoleOut> outs;
-    for (const RoleRequest& request : m_roles)
-        for (const Target& t : targets)
-            if (t.role == request.role) {
-                const Role role = request.role;
-                const RolePlane& plane = gb.plane(role);
-                const bool staged =
-                    plane.channels != role_channel_count(role) || plane.half ||
-                    (role_is_color(role) && bool(m_convert));
-                outs.push_back({role, staged, {}});
-                break;
-            }
 
-    // Blocks of 32 rows (two ZIP chunks, which OpenEXR decodes on its own
-    // threads); the next block decodes while this one is converted. Tiled
-    // files are read in whole tile rows, from the tile row that holds y0.
-    const bool tiled = spec.tile_width > 0;
-    const int block =
-        tiled ? std::max(1, 32 / spec.tile_height) * spec.tile_height : 32;
-    const int first =
-        tiled ? spec.y + (y0 - spec.y) / spec.tile_height * spec.tile_height
-              : y0;
-    const int file_end = spec.y + spec.height;
+    void run(GBuffer& gb, int y0, int y1, const ColorConversion& convert)
+    {
+        const int first = m_tiled ? m_spec.y + (y0 - m_spec.y) /
+                                                   m_spec.tile_height *
+                                                   m_spec.tile_height
+                                  : y0;
+        Block current, next;
+        read_block(current, first, gb.width());
+        while (true) {
+            check(current);
+            const bool more = current.b1 < y1;
+            std::thread prefetch;
+            if (more)
+                prefetch = std::thread(
+                    [&] { read_block(next, current.b1, gb.width()); });
+            try {
+                const int r0 = std::max(current.b0, y0),
+                          r1 = std::min(current.b1, y1);
+                unpack(current, gb, r0, r1);
+                for (RoleOut& out : m_outs)
+                    if (out.staged && role_is_color(out.role) && convert)
+                        convert(out.role, out.staging.data(), gb.width(),
+                                r1 - r0, role_channel_count(out.role));
+                store_staged(gb, r0, r1);
+            } catch (...) {
+                if (prefetch.joinable())
+                    prefetch.join();
+                throw;
+            }
+            if (!more)
+                return;
+            prefetch.join();
+            std::swap(current, next);
+        }
+    }
+
+private:
     struct Block {
         int b0 = 0, b1 = 0;
         std::vector<unsigned char, UninitialisedAllocator<unsigned char>> bytes;
         bool ok = true;
         std::string error;
     };
-    auto decode_block = [&, this](Block& blk, int b0) {
-        blk.b0 = b0;
-        blk.b1 = std::min(b0 + block, file_end);
-        blk.bytes.resize(pixel_bytes * size_t(width) * size_t(block));
-        blk.ok = tiled ? m_file->m_input->read_tiles(
-                             part, 0, spec.x, spec.x + spec.width, blk.b0,
-                             blk.b1, spec.z, spec.z + 1, chbegin, chend,
-                             OIIO::TypeUnknown, blk.bytes.data())
-                       : m_file->m_input->read_scanlines(
-                             part, 0, blk.b0, blk.b1, 0, chbegin, chend,
-                             OIIO::TypeUnknown, blk.bytes.data());
-        if (!blk.ok)
-            blk.error = m_file->m_input->geterror();
+    struct RoleOut {
+        Role role;
+        bool staged;
+        PixelVector staging;
     };
-    Block current, next;
-    decode_block(current, first);
-    while (true) {
-        if (!current.ok)
-            fail(ErrorKind::Input,
-                 "{}: could not decode rows {}..{} of part {}; the file "
-                 "is probably truncated or corrupt: {}",
-                 m_file->m_name, current.b0, current.b1 - 1, part,
-                 current.error.empty() ? "unknown OpenEXR error"
-                                       : current.error);
-        const bool more = current.b1 < y1;
-        std::thread prefetch;
-        if (more)
-            prefetch = std::thread(decode_block, std::ref(next), current.b1);
-        // The rows of this block that were asked for; rows in parallel.
-        const int r0 = std::max(current.b0, y0), r1 = std::min(current.b1, y1);
-        const unsigned char* block_start =
-            current.bytes.data() +
-            size_t(r0 - current.b0) * size_t(width) * pixel_bytes;
-        for (RoleOut& out : outs)
-            if (out.staged)
-                out.scratch.resize(size_t(r1 - r0) * size_t(width) *
-                                   size_t(role_channel_count(out.role)));
-        try {
-            // One task per row (the default would keep a 32-row block on
-            // one thread).
-            const OIIO::paropt per_row(0, OIIO::paropt::SplitDir::Y, 1);
-            OIIO::parallel_for(
-                r0, r1,
-                [&](int64_t y) {
-                    const size_t row = size_t(y - r0);
-                    const unsigned char* src_row =
-                        block_start + row * size_t(width) * pixel_bytes;
-                    for (RoleOut& out : outs) {
-                        const size_t nch = size_t(role_channel_count(out.role));
-                        float* dst =
-                            out.staged
-                                ? out.scratch.data() + row * size_t(width) * nch
-                                : gb.at(out.role, gb.data_window().xbegin,
-                                        int(y));
-                        for (const Target& t : targets)
-                            if (t.role == out.role)
-                                decode_channel(
-                                    src_row +
-                                        offset[size_t(t.channel - chbegin)],
-                                    spec.channelformat(t.channel), pixel_bytes,
-                                    dst + t.component, nch, size_t(width));
-                    }
-                },
-                per_row);
-            for (RoleOut& out : outs)
-                if (out.staged && role_is_color(out.role) && m_convert)
-                    m_convert(out.role, out.scratch.data(), width, r1 - r0,
-                              role_channel_count(out.role));
-            OIIO::parallel_for(
-                r0, r1,
-                [&](int64_t y) {
-                    const size_t row = size_t(y - r0);
-                    for (RoleOut& out : outs) {
-                        if (!out.staged)
-                            continue;
-                        RolePlane& plane = gb.plane(out.role);
-                        const size_t nch = size_t(role_channel_count(out.role));
-                        const float* src =
-                            out.scratch.data() + row * size_t(width) * nch;
-                        const size_t first =
-                            size_t(int(y) - gb.rows_begin()) * size_t(width);
-                        if (plane.half) {
-                            Imath::half* dst =
-                                plane.halves.data() + first * nch;
-                            for (size_t i = 0; i < size_t(width) * nch; ++i)
-                                dst[i] = Imath::half(src[i]);
-                        } else if (size_t(plane.channels) == nch) {
-                            std::memcpy(gb.at(out.role, gb.data_window().xbegin,
-                                              int(y)),
-                                        src,
-                                        size_t(width) * nch * sizeof(float));
-                        } else {
-                            float* dst = gb.at(out.role,
-                                               gb.data_window().xbegin, int(y));
-                            for (size_t i = 0; i < size_t(width); ++i)
-                                dst[i] = luminance(src[3 * i], src[3 * i + 1],
-                                                   src[3 * i + 2]);
-                        }
-                    }
-                },
-                per_row);
-        } catch (...) {
-            if (prefetch.joinable())
-                prefetch.join();
-            throw;
-        }
-        if (!more)
-            break;
-        prefetch.join();
-        std::swap(current, next);
+    // One task per row: OpenImageIO's default would keep a 32-row block on
+    // one thread.
+    static OIIO::paropt per_row()
+    {
+        return OIIO::paropt(0, OIIO::paropt::SplitDir::Y, 1);
     }
+
+    void read_block(Block& block, int b0, int width) const
+    {
+        block.b0 = b0;
+        block.b1 = std::min(b0 + m_block, m_spec.y + m_spec.height);
+        block.bytes.resize(m_pixel_bytes * size_t(width) * size_t(m_block));
+        block.ok =
+            m_tiled
+                ? m_input.read_tiles(
+                      m_part, 0, m_spec.x, m_spec.x + m_spec.width, block.b0,
+                      block.b1, m_spec.z, m_spec.z + 1, m_chbegin, m_chend,
+                      OIIO::TypeUnknown, block.bytes.data())
+                : m_input.read_scanlines(m_part, 0, block.b0, block.b1, 0,
+                                         m_chbegin, m_chend, OIIO::TypeUnknown,
+                                         block.bytes.data());
+        if (!block.ok)
+            block.error = m_input.geterror();
+    }
+
+    void check(const Block& block) const
+    {
+        if (!block.ok)
+            fail(ErrorKind::Input,
+                 "{}: could not decode rows {}..{} of part {}; the file is "
+                 "probably "
+                 "truncated or corrupt: {}",
+                 m_name, block.b0, block.b1 - 1, m_part,
+                 block.error.empty() ? "unknown OpenEXR error" : block.error);
+    }
+
+    // Rows [r0, r1) of the block into the planes, or their staging blocks.
+    void unpack(const Block& block, GBuffer& gb, int r0, int r1)
+    {
+        const size_t width = size_t(gb.width());
+        for (RoleOut& out : m_outs)
+            if (out.staged)
+                out.staging.resize(size_t(r1 - r0) * width *
+                                   size_t(role_channel_count(out.role)));
+        const unsigned char* start =
+            block.bytes.data() + size_t(r0 - block.b0) * width * m_pixel_bytes;
+        OIIO::parallel_for(
+            r0, r1,
+            [&](int64_t y) {
+                const size_t row = size_t(y - r0);
+                const unsigned char* src = start + row * width * m_pixel_bytes;
+                for (RoleOut& out : m_outs) {
+                    const size_t nch = size_t(role_channel_count(out.role));
+                    float* dst =
+                        out.staged
+                            ? out.staging.data() + row * width * nch
+                            : gb.at(out.role, gb.data_window().xbegin, int(y));
+                    for (const Target& t : m_targets)
+                        if (t.role == out.role)
+                            decode_channel(
+                                src + m_offset[size_t(t.channel - m_chbegin)],
+                                m_spec.channelformat(t.channel), m_pixel_bytes,
+                                dst + t.component, nch, width);
+                }
+            },
+            per_row());
+    }
+
+    // The staged rows into their planes: as half, as floats, or reduced
+    // to luminance.
+    void store_staged(GBuffer& gb, int r0, int r1) const
+    {
+        const size_t width = size_t(gb.width());
+        OIIO::parallel_for(
+            r0, r1,
+            [&](int64_t y) {
+                for (const RoleOut& out : m_outs) {
+                    if (!out.staged)
+                        continue;
+                    RolePlane& plane = gb.plane(out.role);
+                    const size_t nch = size_t(role_channel_count(out.role));
+                    const float* src =
+                        out.staging.data() + size_t(y - r0) * width * nch;
+                    if (plane.half) {
+                        const size_t first =
+                            size_t(int(y) - gb.rows_begin()) * width;
+                        Imath::half* h = plane.halves.data() + first * nch;
+                        for (size_t i = 0; i < width * nch; ++i)
+                            h[i] = Imath::half(src[i]);
+                        continue;
+                    }
+                    float* dst =
+                        gb.at(out.role, gb.data_window().xbegin, int(y));
+                    if (size_t(plane.channels) == nch)
+                        std::memcpy(dst, src, width * nch * sizeof(float));
+                    else
+                        for (size_t i = 0; i < width; ++i)
+                            dst[i] = luminance(src[3 * i], src[3 * i + 1],
+                                               src[3 * i + 2]);
+                }
+            },
+            per_row());
+    }
+
+    OIIO::ImageInput& m_input;
+    const OIIO::ImageSpec& m_spec;
+    const std::string& m_name;
+    const int m_part;
+    const std::vector<Target>& m_targets;
+    int m_chbegin = 0, m_chend = 0;
+    std::vector<size_t> m_offset; // per channel of the range, in a native pixel
+    size_t m_pixel_bytes = 0;
+    std::vector<RoleOut> m_outs;
+    bool m_tiled = false;
+    int m_block = 32;
+};
+
+void GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
+{
+    PartDecode decode(*m_file->m_input, m_file->m_specs[size_t(part)],
+                      m_file->m_name, part, m_by_part[size_t(part)], m_roles,
+                      gb, bool(m_convert));
+    decode.run(gb, y0, y1, m_convert);
 }
 
 } // namespace comicpass

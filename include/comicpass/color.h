@@ -83,6 +83,11 @@ public:
                             int threads) const;
 
 private:
+    void load_config(const ColorOptions& options);
+    void resolve_spaces(const ColorOptions& options);
+    void resolve_display(const ColorOptions& options);
+    void build_processors();
+
     struct Ocio;
     std::string m_source;
     std::string m_working, m_param, m_output, m_display, m_view, m_look;

@@ -42,6 +42,7 @@ private:
     GBufferDecoder(const GBufferFile& file, const AovMapping& mapping,
                    std::vector<RoleRequest> roles, ColorConversion convert);
     void read_part_rows(GBuffer& gb, int part, int y0, int y1) const;
+    class PartDecode;
 
     struct Target {
         int channel; // index within the part
