@@ -60,32 +60,47 @@ bool layer_matches(const std::string& layer, const std::string& wanted)
            Strutil::iends_with(layer, wanted);
 }
 
+// The layer a candidate names: an exact name wins over a view-layer
+// suffix match ("ViewLayer.Normal" for "Normal"); null when none.
+const std::string* find_layer(const std::vector<std::string>& layers,
+                              const std::string& wanted)
+{
+    // Of layers equal but for case, the last.
+    const std::string* exact = nullptr;
+    for (const std::string& l : layers)
+        if (Strutil::iequals(l, wanted) && l.empty() == wanted.empty())
+            exact = &l;
+    if (exact)
+        return exact;
+    for (const std::string& l : layers)
+        if (layer_matches(l, wanted))
+            return &l;
+    return nullptr;
+}
+
+// The index of the root-layer channel called `name`, or -1.
+int root_channel(const std::vector<ChannelInfo>& channels,
+                 const std::string& name)
+{
+    for (int i = 0; i < int(channels.size()); ++i)
+        if (channels[i].layer.empty() && channels[i].component == name)
+            return i;
+    return -1;
+}
+
 // Bind one role from one candidate, or explain why not in `problem`.
 std::optional<RoleBinding>
 bind_candidate(const std::vector<ChannelInfo>& channels,
                const std::vector<std::string>& layers, Role role,
                const AovCandidate& cand, std::string& problem)
 {
-    // Exact layer names win over view-layer suffix matches.
-    const std::string* layer = nullptr;
-    for (const std::string& l : layers)
-        if (Strutil::iequals(l, cand.layer) &&
-            (l.empty() == cand.layer.empty()))
-            layer = &l;
-    if (!layer)
-        for (const std::string& l : layers)
-            if (layer_matches(l, cand.layer)) {
-                layer = &l;
-                break;
-            }
+    const std::string* layer = find_layer(layers, cand.layer);
     if (!layer) {
         // One-channel AOVs are often a bare root channel ("Z", "ID").
         if (role_channel_count(role) == 1 && !cand.layer.empty() &&
             cand.components.empty())
-            for (int i = 0; i < int(channels.size()); ++i)
-                if (channels[i].layer.empty() &&
-                    channels[i].component == cand.layer)
-                    return RoleBinding{"", {i}, cand.space};
+            if (const int i = root_channel(channels, cand.layer); i >= 0)
+                return RoleBinding{"", {i}, cand.space};
         return std::nullopt;
     }
 

@@ -68,51 +68,104 @@ bool is_sequence_pattern(const std::string& path)
     return std::regex_search(name, m, frame_token());
 }
 
-std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
-                                      const std::string& output_pattern,
-                                      const std::string& frames, bool clamp,
-                                      bool keep_missing)
+namespace {
+
+// The printf-style name of a sequence pattern, and the range written in it.
+struct SequenceFormat {
+    std::string format, range;
+};
+
+SequenceFormat input_format(const std::string& pattern)
 {
-    std::string in_fmt, in_range, out_fmt, out_range;
-    if (!Filesystem::parse_pattern(normalise_hashes(input_pattern).c_str(), 0,
-                                   in_fmt, in_range))
+    SequenceFormat f;
+    if (!Filesystem::parse_pattern(normalise_hashes(pattern).c_str(), 0,
+                                   f.format, f.range))
         fail(ErrorKind::Usage,
              "{}: not a frame-sequence pattern; expected for example "
-             "render.####.exr or render.%04d.exr",
-             input_pattern);
-    if (output_pattern == "-")
+             "render.####.exr or "
+             "render.%04d.exr",
+             pattern);
+    return f;
+}
+
+SequenceFormat output_format(const std::string& pattern,
+                             const std::string& input_pattern)
+{
+    if (pattern == "-")
         fail_setting(ErrorKind::Usage, {"output", "-"},
                      "a sequence cannot be written to stdout; give an output "
-                     "pattern such "
-                     "as comic.####.png");
-    if (!is_sequence_pattern(output_pattern) ||
-        !Filesystem::parse_pattern(normalise_hashes(output_pattern).c_str(), 0,
-                                   out_fmt, out_range))
-        fail_setting(ErrorKind::Usage, {"output", output_pattern},
+                     "pattern such as "
+                     "comic.####.png");
+    SequenceFormat f;
+    if (!is_sequence_pattern(pattern) ||
+        !Filesystem::parse_pattern(normalise_hashes(pattern).c_str(), 0,
+                                   f.format, f.range))
+        fail_setting(ErrorKind::Usage, {"output", pattern},
                      "the input is a sequence ({}), so the output needs a "
                      "frame token too, "
                      "such as comic.####.png",
                      input_pattern);
+    return f;
+}
 
+// The frame numbers: the list given, else the pattern's range, else the
+// frames that exist.
+std::vector<int> frame_numbers(const std::string& spec,
+                               const std::string& input_pattern,
+                               const std::string& input_fmt)
+{
     std::vector<int> numbers;
-    std::string spec = !frames.empty() ? frames : in_range;
     if (!spec.empty()) {
         if (!Filesystem::enumerate_sequence(spec, numbers))
             fail_setting(
                 ErrorKind::Usage, {"frames", spec},
                 "not a frame list; expected forms such as 1-100, 1-100x2, "
                 "1,5,10-20 or 100-1");
-    } else {
-        std::vector<std::string> found;
-        if (!Filesystem::scan_for_matching_filenames(in_fmt, numbers, found) ||
-            numbers.empty())
-            fail(ErrorKind::Input,
-                 "{}: no frames of this sequence exist (looked for {})",
-                 input_pattern, in_fmt);
+        return numbers;
     }
+    std::vector<std::string> found;
+    if (!Filesystem::scan_for_matching_filenames(input_fmt, numbers, found) ||
+        numbers.empty())
+        fail(ErrorKind::Input,
+             "{}: no frames of this sequence exist (looked for {})",
+             input_pattern, input_fmt);
+    return numbers;
+}
+
+// Drop frames past either end of what exists: a farm chunk such as
+// OpenCue's last one may overshoot the shot.
+void clamp_to_existing(std::vector<FrameJob>& jobs, std::vector<int>& missing)
+{
+    int lo = INT32_MAX, hi = INT32_MIN;
+    for (const FrameJob& j : jobs)
+        if (Filesystem::exists(j.input)) {
+            lo = std::min(lo, j.frame);
+            hi = std::max(hi, j.frame);
+        }
+    auto outside = [&](int frame) { return frame < lo || frame > hi; };
+    jobs.erase(
+        std::remove_if(jobs.begin(), jobs.end(),
+                       [&](const FrameJob& j) { return outside(j.frame); }),
+        jobs.end());
+    missing.erase(std::remove_if(missing.begin(), missing.end(), outside),
+                  missing.end());
+}
+
+} // namespace
+
+std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
+                                      const std::string& output_pattern,
+                                      const std::string& frames, bool clamp,
+                                      bool keep_missing)
+{
+    const SequenceFormat in = input_format(input_pattern);
+    const SequenceFormat out = output_format(output_pattern, input_pattern);
+    const std::string spec = !frames.empty() ? frames : in.range;
+    const std::vector<int> numbers =
+        frame_numbers(spec, input_pattern, in.format);
     std::vector<std::string> inputs, outputs;
-    Filesystem::enumerate_file_sequence(in_fmt, numbers, inputs);
-    Filesystem::enumerate_file_sequence(out_fmt, numbers, outputs);
+    Filesystem::enumerate_file_sequence(in.format, numbers, inputs);
+    Filesystem::enumerate_file_sequence(out.format, numbers, outputs);
 
     std::vector<FrameJob> jobs;
     std::vector<int> missing;
@@ -122,22 +175,7 @@ std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
         jobs.push_back({numbers[i], inputs[i], outputs[i]});
     }
     if (clamp && !missing.empty()) {
-        // Drop frames past either end of what exists: a farm chunk such as
-        // OpenCue's last one may overshoot the shot.
-        int lo = INT32_MAX, hi = INT32_MIN;
-        for (const FrameJob& j : jobs)
-            if (Filesystem::exists(j.input)) {
-                lo = std::min(lo, j.frame);
-                hi = std::max(hi, j.frame);
-            }
-        jobs.erase(std::remove_if(jobs.begin(), jobs.end(),
-                                  [&](const FrameJob& j) {
-                                      return j.frame < lo || j.frame > hi;
-                                  }),
-                   jobs.end());
-        missing.erase(std::remove_if(missing.begin(), missing.end(),
-                                     [&](int f) { return f < lo || f > hi; }),
-                      missing.end());
+        clamp_to_existing(jobs, missing);
         if (jobs.empty())
             fail(ErrorKind::Input,
                  "{}: none of the requested frames ({}) exist", input_pattern,
@@ -148,9 +186,10 @@ std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
         for (int f : missing)
             list.push_back(std::to_string(f));
         fail(ErrorKind::Input,
-             "{}: {} of {} requested frames are missing: {} (nothing "
-             "was rendered; --keep-going renders the others, "
-             "--frames-clamp drops frames past the ends)",
+             "{}: {} of {} requested frames are missing: {} (nothing was "
+             "rendered; "
+             "--keep-going renders the others, --frames-clamp drops frames "
+             "past the ends)",
              input_pattern, missing.size(), numbers.size(),
              Strutil::join(list, ", "));
     }
@@ -181,78 +220,99 @@ void limit_threads(int threads)
     }
 }
 
+namespace {
+
+// One run of a sequence: workers take the next frame until none is left
+// or, without keep_going, a frame has failed.
+class BatchRun {
+public:
+    BatchRun(const RenderSettings& settings, const ColorManagement& color,
+             const std::vector<FrameJob>& jobs, const BatchOptions& options,
+             const BatchObserver& observer)
+        : m_settings(settings), m_color(color), m_jobs(jobs),
+          m_options(options), m_observer(observer)
+    {
+    }
+
+    BatchResult run()
+    {
+        const int n = std::max(1, std::min(m_options.jobs, int(m_jobs.size())));
+        if (n == 1) {
+            work();
+        } else {
+            std::vector<std::thread> threads;
+            for (int t = 0; t < n; ++t)
+                threads.emplace_back([this] { work(); });
+            for (std::thread& t : threads)
+                t.join();
+        }
+        std::sort(m_result.failed_frames.begin(), m_result.failed_frames.end());
+        return m_result;
+    }
+
+private:
+    void work()
+    {
+        for (size_t i = m_next++; i < m_jobs.size() && !m_stop; i = m_next++) {
+            const FrameJob& job = m_jobs[i];
+            if (m_options.skip_existing && job.output != "-" &&
+                Filesystem::exists(job.output)) {
+                std::lock_guard<std::mutex> lock(m_mutex);
+                ++m_result.skipped;
+                if (m_observer.frame_skipped)
+                    m_observer.frame_skipped(job, ++m_finished, total());
+                continue;
+            }
+            try {
+                const FrameReport report =
+                    render_frame(m_settings, m_color, job);
+                std::lock_guard<std::mutex> lock(m_mutex);
+                ++m_result.done;
+                if (m_observer.frame_done)
+                    m_observer.frame_done(job, report, ++m_finished, total());
+            } catch (const Error& e) {
+                failed(job, e);
+            } catch (const std::exception& e) {
+                failed(job, Error(ErrorKind::Processing,
+                                  format("{}: {}", job.input, e.what())));
+            }
+        }
+    }
+
+    void failed(const FrameJob& job, const Error& error)
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        ++m_result.failed;
+        m_result.failed_frames.push_back(job.frame);
+        if (m_observer.frame_failed)
+            m_observer.frame_failed(job, error, ++m_finished, total());
+        if (!m_options.keep_going)
+            m_stop = true;
+    }
+
+    int total() const { return int(m_jobs.size()); }
+
+    const RenderSettings& m_settings;
+    const ColorManagement& m_color;
+    const std::vector<FrameJob>& m_jobs;
+    const BatchOptions& m_options;
+    const BatchObserver& m_observer;
+    std::mutex m_mutex; // guards the result and the observer calls
+    BatchResult m_result;
+    int m_finished = 0;
+    std::atomic<size_t> m_next{0};
+    std::atomic<bool> m_stop{false};
+};
+
+} // namespace
+
 BatchResult run_batch(const RenderSettings& settings,
                       const ColorManagement& color,
                       const std::vector<FrameJob>& jobs,
                       const BatchOptions& options,
                       const BatchObserver& observer)
 {
-    BatchResult result;
-    std::mutex mutex; // guards result and the observer calls
-    std::atomic<size_t> next{0};
-    std::atomic<bool> stop{false};
-    const int total = int(jobs.size());
-    int finished = 0;
-
-    auto worker = [&] {
-        for (;;) {
-            if (stop)
-                return;
-            size_t i = next++;
-            if (i >= jobs.size())
-                return;
-            const FrameJob& job = jobs[i];
-            if (options.skip_existing && job.output != "-" &&
-                Filesystem::exists(job.output)) {
-                std::lock_guard<std::mutex> lock(mutex);
-                ++result.skipped;
-                ++finished;
-                if (observer.frame_skipped)
-                    observer.frame_skipped(job, finished, total);
-                continue;
-            }
-            try {
-                FrameReport report = render_frame(settings, color, job);
-                std::lock_guard<std::mutex> lock(mutex);
-                ++result.done;
-                ++finished;
-                if (observer.frame_done)
-                    observer.frame_done(job, report, finished, total);
-            } catch (const Error& e) {
-                std::lock_guard<std::mutex> lock(mutex);
-                ++result.failed;
-                ++finished;
-                result.failed_frames.push_back(job.frame);
-                if (observer.frame_failed)
-                    observer.frame_failed(job, e.what(), finished, total);
-                if (!options.keep_going)
-                    stop = true;
-            } catch (const std::exception& e) {
-                std::lock_guard<std::mutex> lock(mutex);
-                ++result.failed;
-                ++finished;
-                result.failed_frames.push_back(job.frame);
-                if (observer.frame_failed)
-                    observer.frame_failed(job,
-                                          format("{}: {}", job.input, e.what()),
-                                          finished, total);
-                if (!options.keep_going)
-                    stop = true;
-            }
-        }
-    };
-    const int n = std::max(1, std::min(options.jobs, total));
-    if (n == 1) {
-        worker();
-    } else {
-        std::vector<std::thread> threads;
-        for (int t = 0; t < n; ++t)
-            threads.emplace_back(worker);
-        for (std::thread& t : threads)
-            t.join();
-    }
-    std::sort(result.failed_frames.begin(), result.failed_frames.end());
-    return result;
+    return BatchRun(settings, color, jobs, options, observer).run();
 }
 
 } // namespace comicpass

@@ -212,8 +212,10 @@ int render_sequence(const Options& opt, const RenderSettings& settings,
     observer.frame_skipped = [&](const FrameJob& job, int n, int) {
         progress.skipped(job, n);
     };
-    observer.frame_failed = [&](const FrameJob& job, const std::string& error,
-                                int n, int) { progress.failed(job, error, n); };
+    observer.frame_failed = [&](const FrameJob& job, const Error& error, int n,
+                                int) {
+        progress.failed(job, flag_prefix(error.setting()) + error.what(), n);
+    };
     BatchOptions batch;
     batch.jobs = parallel;
     batch.keep_going = opt.keep_going;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <comicpass/color.h>
+#include <comicpass/error.h>
 #include <comicpass/frame_writer.h>
 #include <comicpass/gbuffer_reader.h>
 #include <comicpass/params.h>
@@ -127,7 +128,9 @@ struct BatchObserver {
                        int total)>
         frame_done;
     std::function<void(const FrameJob&, int finished, int total)> frame_skipped;
-    std::function<void(const FrameJob&, const std::string& error, int finished,
+    /// The frame's Error (a non-library exception arrives as a Processing
+    /// Error naming the input).
+    std::function<void(const FrameJob&, const Error& error, int finished,
                        int total)>
         frame_failed;
 };
