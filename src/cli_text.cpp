@@ -48,7 +48,7 @@ std::string params_text()
     for (const ParamDef& d : defs)
         out += format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}\n", d.key, wk,
                       d.type_name(), wt, d.format(d.default_value), wd,
-                      d.range_text(), wr, d.doc);
+                      d.range_text(), wr, d.doc_text());
     return out;
 }
 
@@ -58,10 +58,10 @@ std::string params_markdown()
     std::string out = "| parameter | type | default | range | description |\n"
                       "| --- | --- | --- | --- | --- |\n";
     for (const ParamDef& d : all_param_defs())
-        out +=
-            format("| `{}` | {} | `{}` | {} | {} |\n", d.key, d.type_name(),
-                   d.format(d.default_value),
-                   Strutil::replace(d.range_text(), "|", "\\|", true), d.doc);
+        out += format("| `{}` | {} | `{}` | {} | {} |\n", d.key, d.type_name(),
+                      d.format(d.default_value),
+                      Strutil::replace(d.range_text(), "|", "\\|", true),
+                      d.doc_text());
     return out;
 }
 
@@ -167,7 +167,7 @@ std::string man_text()
     for (const ParamDef& d : all_param_defs())
         out += format(".TP\n.B {}\n({}, default {}, range {}) {}\n", esc(d.key),
                       d.type_name(), esc(d.format(d.default_value)),
-                      esc(d.range_text()), esc(d.doc));
+                      esc(d.range_text()), esc(d.doc_text()));
     out += ".SH LOOKS\nBuilt-in looks: " +
            esc(Strutil::join(builtin_look_names(), ", ")) +
            ". A look file is TOML whose keys are parameter keys, "

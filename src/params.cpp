@@ -281,8 +281,15 @@ ParamSet::ParamSet(const std::vector<ParamDef>& defs)
 {
     for (size_t i = 0; i < m_defs.size(); ++i) {
         m_index[m_defs[i].key] = i;
+        if (!m_defs[i].former_key.empty())
+            m_index[m_defs[i].former_key] = i;
         m_values[i] = m_defs[i].default_value;
     }
+}
+
+std::string ParamDef::doc_text() const
+{
+    return former_key.empty() ? doc : doc + " (formerly " + former_key + ")";
 }
 
 size_t ParamSet::index_of(const std::string& key,

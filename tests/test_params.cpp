@@ -161,3 +161,24 @@ TEST(Looks, BuiltinsApplyCleanly)
         EXPECT_NO_THROW(apply_look(name, set, &passes)) << name;
     }
 }
+
+TEST(Params, RenamedParametersKeepTheirFormerKeys)
+{
+    // The scene's light moved from shade.* to its own group, light.*: look
+    // files and scripts that use the former keys keep working.
+    ParamSet params(all_param_defs());
+    params.set("shade.exposure", "2", "test");
+    params.set("shade.light", "phong", "test");
+    EXPECT_EQ(std::get<float>(params.get("light.exposure")), 2.0f);
+    EXPECT_EQ(std::get<int>(params.get("light.source")), 2);
+    EXPECT_EQ(params.def("shade.threshold").key, "light.threshold");
+    // Listed under the new key only, naming the former one.
+    size_t listed = 0;
+    for (const ParamDef& d : all_param_defs())
+        listed += d.key == "light.threshold" || d.key == "shade.threshold";
+    EXPECT_EQ(listed, 1u);
+    EXPECT_NE(params.def("light.threshold")
+                  .doc_text()
+                  .find("formerly shade.threshold"),
+              std::string::npos);
+}

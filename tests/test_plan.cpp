@@ -160,7 +160,7 @@ TEST(Plan, MissingRolesNameEveryPassThatNeedsThem)
     AovMapping mapping = file.map_aovs(options);
     mapping.roles[int(Role::Normal)].reset();
     ParamSet params(all_param_defs());
-    params.set("shade.light", "phong", "test");
+    params.set("light.source", "phong", "test");
     try {
         Plan({"shade", "dots"}, params)
             .roles_to_decode(file.name(), file.channels(), mapping);

@@ -211,7 +211,7 @@ TEST(Shade, PhongLightsFromTheNormalPass)
 {
     GBuffer gb = render(sphere_scene(1.0f), 80, 60);
     Frame f = run(gb, {"flat", "shade"},
-                  {{"shade.light", "phong"}, {"shade.light_dir", "0,0,1"}});
+                  {{"light.source", "phong"}, {"light.direction", "0,0,1"}});
     int m = mask_index(f, "shade");
     // Facing the light: lit; the rim, nearly perpendicular: hatched.
     double rim = 0, centre = 0;

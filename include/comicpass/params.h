@@ -28,6 +28,10 @@ struct ParamDef {
     double min = 0.0, max = 0.0;      ///< inclusive range (Int, Float)
     std::vector<std::string> choices; ///< for Choice
     std::string doc;                  ///< one line
+    std::string former_key; ///< its key before a rename, still accepted
+
+    /// The doc, with the former key when there is one.
+    std::string doc_text() const;
 
     const char* type_name() const;
     /// "0 .. 32", "square | circle", "RGB (sRGB display)", ...
@@ -85,7 +89,7 @@ public:
                      float max, const char* doc)
     {
         return add(member,
-                   {key(name), ParamType::Float, def, min, max, {}, doc});
+                   {key(name), ParamType::Float, def, min, max, {}, doc, {}});
     }
     ParamTable& integer(int P::*member, const char* name, int def, int min,
                         int max, const char* doc)
@@ -96,42 +100,60 @@ public:
                             double(min),
                             double(max),
                             {},
-                            doc});
+                            doc,
+                            {}});
     }
     ParamTable& flag(bool P::*member, const char* name, bool def,
                      const char* doc)
     {
-        return add(member, {key(name), ParamType::Bool, def, 0, 1, {}, doc});
+        return add(member,
+                   {key(name), ParamType::Bool, def, 0, 1, {}, doc, {}});
     }
     /// A colour, given by users in sRGB display-referred terms.
     ParamTable& color(glm::vec3 P::*member, const char* name, glm::vec3 def,
                       const char* doc)
     {
-        return add(member, {key(name), ParamType::Color, def, 0, 1, {}, doc});
+        return add(member,
+                   {key(name), ParamType::Color, def, 0, 1, {}, doc, {}});
     }
     /// A direction or other free 3-vector.
     ParamTable& vector(glm::vec3 P::*member, const char* name, glm::vec3 def,
                        const char* doc)
     {
-        return add(member, {key(name), ParamType::Vector, def, 0, 0, {}, doc});
+        return add(member,
+                   {key(name), ParamType::Vector, def, 0, 0, {}, doc, {}});
     }
     /// Four numbers, each within [min, max] (screen angles, ...).
     ParamTable& vector4(glm::vec4 P::*member, const char* name, glm::vec4 def,
                         float min, float max, const char* doc)
     {
         return add(member,
-                   {key(name), ParamType::Vector4, def, min, max, {}, doc});
+                   {key(name), ParamType::Vector4, def, min, max, {}, doc, {}});
     }
     /// An enumeration; `choices` are the names of E's values 0, 1, 2 ...
     template <class E>
     ParamTable& choice(E P::*member, const char* name, E def,
                        std::vector<std::string> choices, const char* doc)
     {
-        m_defs.push_back({key(name), ParamType::Choice, int(def), 0,
-                          double(choices.size() - 1), std::move(choices), doc});
+        m_defs.push_back({key(name),
+                          ParamType::Choice,
+                          int(def),
+                          0,
+                          double(choices.size() - 1),
+                          std::move(choices),
+                          doc,
+                          {}});
         m_stores.push_back([member](P& p, const ParamValue& v) {
             p.*member = E(std::get<int>(v));
         });
+        return *this;
+    }
+
+    /// The last parameter declared was called `key` before: look files and
+    /// scripts that use it keep working.
+    ParamTable& formerly(const char* key)
+    {
+        m_defs.back().former_key = key;
         return *this;
     }
 

@@ -6,8 +6,9 @@
 #include <cmath>
 
 #include "dot_shape.h"
+#include "lighting.h"
 #include "pass_util.h"
-#include "shade.h"
+#include "pattern.h"
 
 namespace comicpass {
 
@@ -61,7 +62,7 @@ struct DotsScratch {
 
 /// What prepare() resolves for a frame.
 struct DotsState final : PassState {
-    explicit DotsState(const ShadeParams& shade) : light(shade) {}
+    explicit DotsState(const LightParams& light) : light(light) {}
     Lighting light;
     PatternField field;
     glm::vec3 color{};
@@ -69,15 +70,15 @@ struct DotsState final : PassState {
 
 class DotsPass final : public Pass {
 public:
-    DotsPass(const DotsParams& p, const ShadeParams& shade)
-        : m_p(p), m_shade(shade)
+    DotsPass(const DotsParams& p, const LightParams& light)
+        : m_p(p), m_light(light)
     {
     }
 
     PassDeclaration declare(const RoleQuery& has) const override
     {
         PassDeclaration d;
-        d.roles = Lighting(m_shade).roles(true, has);
+        d.roles = Lighting(m_light).roles(true, has);
         for (Role r : {Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha})
             d.roles.push_back({r, Storage::Float, false});
         d.halo_rows = std::max(PatternField::halo, max_centre_reach);
@@ -89,7 +90,7 @@ public:
     prepare(const FrameSurvey& survey,
             const PrepareContext& context) const override
     {
-        auto state = std::make_unique<DotsState>(m_shade);
+        auto state = std::make_unique<DotsState>(m_light);
         state->light.prepare(survey, true, *context.warnings);
         state->field.prepare(survey, m_p.space, m_p.density, m_p.pitch,
                              "dots.space", *context.warnings);
@@ -210,7 +211,7 @@ private:
                 }
                 // Dots only where the surface is above the darkness
                 // threshold, as in the paper.
-                if (state.light.diffuse(gb, cx, cy) <= m_shade.threshold)
+                if (state.light.diffuse(gb, cx, cy) <= m_light.threshold)
                     continue;
                 const float spec = state.light.specular(gb, cx, cy);
                 float r = 0.0f;
@@ -229,7 +230,7 @@ private:
     }
 
     DotsParams m_p;
-    ShadeParams m_shade;
+    LightParams m_light;
 };
 
 } // namespace
@@ -239,7 +240,7 @@ PassInfo dots_pass_info()
     return {"dots", "specular light as dots on a grid (paper IV)",
             &dots_table().defs(), [](const ParamSet& set) {
                 return std::make_unique<DotsPass>(dots_table().resolve(set),
-                                                  shade_table().resolve(set));
+                                                  light_table().resolve(set));
             }};
 }
 

@@ -4,17 +4,66 @@
 
 #include <comicpass/error.h>
 
+#include "lighting.h"
 #include "pass_util.h"
-#include "shade.h"
 
 namespace comicpass {
+
+const ParamTable<LightParams>& light_table()
+{
+    using P = LightParams;
+    static const ParamTable<P> table =
+        ParamTable<P>("light")
+            .choice(&P::source, "source", LightSource::Auto,
+                    {"auto", "passes", "phong"},
+                    "light from the renderer's direct diffuse/glossy passes, "
+                    "or Phong with light.direction; auto picks passes when "
+                    "the file has them")
+            .formerly("shade.light")
+            .vector(&P::direction, "direction", glm::vec3(0.3f, -0.5f, 0.8f),
+                    "Phong: direction towards the light, in the space of "
+                    "the normal pass")
+            .formerly("shade.light_dir")
+            .real(&P::shininess, "shininess", 32.0f, 1.0f, 10000.0f,
+                  "Phong: specular exponent")
+            .formerly("shade.shininess")
+            .choice(&P::camera, "camera", CameraSource::Auto,
+                    {"auto", "manual"},
+                    "Phong specular: find the camera from the EXR header or "
+                    "by fitting the position pass, or use "
+                    "light.camera_position")
+            .formerly("shade.camera")
+            .vector(&P::camera_position, "camera_position",
+                    glm::vec3(0.0f, 0.0f, 1.0f),
+                    "Phong specular: camera centre when light.camera=manual")
+            .formerly("shade.camera_position")
+            .choice(&P::white, "white", WhitePoint::Exposure,
+                    {"exposure", "percentile"},
+                    "light passes are divided by a white point: fixed by "
+                    "light.exposure (the same every frame: use for "
+                    "sequences) or this frame's percentile of lit pixels "
+                    "(stills)")
+            .formerly("shade.white")
+            .real(&P::exposure, "exposure", 0.0f, -20.0f, 20.0f,
+                  "stops applied to the light passes (white point "
+                  "2^-exposure)")
+            .formerly("shade.exposure")
+            .real(&P::white_percentile, "white_percentile", 95.0f, 1.0f, 100.0f,
+                  "percentile of lit pixels taken as white")
+            .formerly("shade.white_percentile")
+            .real(&P::threshold, "threshold", 0.35f, 0.0f, 10.0f,
+                  "diffuse intensity at or below which a surface is in "
+                  "shadow: shade hatches it, dots leave it")
+            .formerly("shade.threshold");
+    return table;
+}
 
 bool Lighting::use_passes(const std::function<bool(Role)>& has,
                           bool specular) const
 {
-    if (m_p.light == LightSource::Passes)
+    if (m_p.source == LightSource::Passes)
         return true;
-    if (m_p.light == LightSource::Phong)
+    if (m_p.source == LightSource::Phong)
         return false;
     // auto: the renderer's passes carry its shadows and light colours.
     return has(Role::DiffuseLight) && (!specular || has(Role::SpecularLight));
@@ -41,16 +90,16 @@ void Lighting::prepare(const FrameSurvey& survey, bool specular,
 {
     const GBuffer& frame = survey.header();
     m_passes = use_passes([&](Role r) { return frame.has(r); }, specular);
-    if (!m_passes && m_p.light == LightSource::Auto)
+    if (!m_passes && m_p.source == LightSource::Auto)
         warnings.warn(
             frame.source,
             specular ? "no diffuse and specular light passes: lighting the "
                        "dots with "
-                       "Phong from shade.light_dir (set shade.light=phong to "
+                       "Phong from light.direction (set light.source=phong to "
                        "choose it)"
                      : "no diffuse light pass: shading with Phong from "
-                       "shade.light_dir (set shade.light=phong to choose it)");
-    m_light = glm::normalize(m_p.light_dir);
+                       "light.direction (set light.source=phong to choose it)");
+    m_light = glm::normalize(m_p.direction);
     if (m_passes) {
         if (m_p.white == WhitePoint::Exposure) {
             // Fixed: the same for every frame, so sequences never flicker.
@@ -82,16 +131,16 @@ void Lighting::prepare(const FrameSurvey& survey, bool specular,
     if (!specular)
         return;
     if (m_p.camera == CameraSource::Manual) {
-        m_camera = {m_p.camera_position, "shade.camera_position", 0};
+        m_camera = {m_p.camera_position, "light.camera_position", 0};
         return;
     }
     std::optional<CameraCentre> c = find_camera_centre(survey);
     if (!c)
         fail(ErrorKind::Processing,
-             "{}: shade.light=phong needs the camera for specular light, but "
+             "{}: light.source=phong needs the camera for specular light, but "
              "the file has no worldToCamera attribute and its position pass "
-             "does not fit a pinhole camera; set shade.camera=manual and "
-             "shade.camera_position=X,Y,Z",
+             "does not fit a pinhole camera; set light.camera=manual and "
+             "light.camera_position=X,Y,Z",
              frame.source);
     m_camera = *c;
 }

@@ -3,6 +3,8 @@
 // plus its name in the list below.
 #include <comicpass/pass.h>
 
+#include "lighting.h"
+
 // Compositing order: base colour first, outlines last (on top).
 #define COMICPASS_PASSES(X) X(flat) X(shade) X(dots) X(halftone) X(outline)
 
@@ -24,7 +26,9 @@ const std::vector<PassInfo>& pass_registry()
 const std::vector<ParamDef>& all_param_defs()
 {
     static const std::vector<ParamDef> defs = [] {
-        std::vector<ParamDef> all;
+        // The scene's light first: a group of its own that the shading
+        // passes read.
+        std::vector<ParamDef> all = light_table().defs();
         for (const PassInfo& info : pass_registry())
             all.insert(all.end(), info.params->begin(), info.params->end());
         return all;

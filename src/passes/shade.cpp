@@ -8,47 +8,35 @@
 
 #include <comicpass/error.h>
 
+#include "lighting.h"
 #include "pass_util.h"
-#include "shade.h"
+#include "pattern.h"
 
 namespace comicpass {
+
+namespace {
+
+enum class InkColorMode { Static, Darken };
+
+struct ShadeParams {
+    float growth, max_ink;
+    PatternSpace space;
+    float density, pitch;
+    bool flip, antialias;
+    glm::vec3 ink_color;
+    InkColorMode ink_mode;
+    float darken;
+    bool crosshatch;
+    float crosshatch_start;
+    int bands;
+    float band_softness, band_min;
+};
 
 const ParamTable<ShadeParams>& shade_table()
 {
     using P = ShadeParams;
     static const ParamTable<P> table =
         ParamTable<P>("shade")
-            .choice(&P::light, "light", LightSource::Auto,
-                    {"auto", "passes", "phong"},
-                    "light from the renderer's direct diffuse/glossy passes, "
-                    "or Phong with shade.light_dir; auto picks passes when "
-                    "the file has them")
-            .vector(&P::light_dir, "light_dir", glm::vec3(0.3f, -0.5f, 0.8f),
-                    "Phong: direction towards the light, in the space of "
-                    "the normal pass")
-            .real(&P::shininess, "shininess", 32.0f, 1.0f, 10000.0f,
-                  "Phong: specular exponent")
-            .choice(&P::camera, "camera", CameraSource::Auto,
-                    {"auto", "manual"},
-                    "Phong specular: find the camera from the EXR header or "
-                    "by fitting the position pass, or use "
-                    "shade.camera_position")
-            .vector(&P::camera_position, "camera_position",
-                    glm::vec3(0.0f, 0.0f, 1.0f),
-                    "Phong specular: camera centre when shade.camera=manual")
-            .choice(&P::white, "white", WhitePoint::Exposure,
-                    {"exposure", "percentile"},
-                    "light passes are divided by a white point: fixed by "
-                    "shade.exposure (the same every frame: use for "
-                    "sequences) or this frame's percentile of lit pixels "
-                    "(stills)")
-            .real(&P::exposure, "exposure", 0.0f, -20.0f, 20.0f,
-                  "stops applied to the light passes (white point "
-                  "2^-exposure)")
-            .real(&P::white_percentile, "white_percentile", 95.0f, 1.0f, 100.0f,
-                  "percentile of lit pixels taken as white")
-            .real(&P::threshold, "threshold", 0.35f, 0.0f, 10.0f,
-                  "diffuse intensity at or below which hatching starts")
             .real(&P::growth, "growth", 1.0f, 0.01f, 100.0f,
                   "how fast lines thicken in the dark (paper's growth "
                   "factor)")
@@ -92,8 +80,6 @@ const ParamTable<ShadeParams>& shade_table()
     return table;
 }
 
-namespace {
-
 /// Box-filtered coverage of lines of duty `width` centred on the integers
 /// of `s`, over a pixel `footprint` wide (in periods).
 float line_coverage(float s, float width, float footprint, bool antialias)
@@ -119,7 +105,7 @@ float line_coverage(float s, float width, float footprint, bool antialias)
 
 /// What prepare() resolves for a frame.
 struct ShadeState final : PassState {
-    explicit ShadeState(const ShadeParams& p) : light(p) {}
+    explicit ShadeState(const LightParams& p) : light(p) {}
     Lighting light;
     PatternField field;
     glm::vec3 ink{};
@@ -127,12 +113,15 @@ struct ShadeState final : PassState {
 
 class ShadePass final : public Pass {
 public:
-    explicit ShadePass(const ShadeParams& p) : m_p(p) {}
+    ShadePass(const ShadeParams& p, const LightParams& light)
+        : m_p(p), m_light(light)
+    {
+    }
 
     PassDeclaration declare(const RoleQuery& has) const override
     {
         PassDeclaration d;
-        d.roles = Lighting(m_p).roles(false, has);
+        d.roles = Lighting(m_light).roles(false, has);
         for (Role r : {Role::Depth, Role::Alpha, Role::ObjectId})
             d.roles.push_back({r, Storage::Float, false});
         if (m_p.bands < 2)
@@ -152,7 +141,7 @@ public:
     prepare(const FrameSurvey& survey,
             const PrepareContext& context) const override
     {
-        auto state = std::make_unique<ShadeState>(m_p);
+        auto state = std::make_unique<ShadeState>(m_light);
         state->light.prepare(survey, false, *context.warnings);
         state->field.prepare(survey, m_p.space, m_p.density, m_p.pitch,
                              "shade.space", *context.warnings);
@@ -209,7 +198,7 @@ private:
     float hatch(const ShadeState& state, const GBuffer& gb, int x, int y,
                 float I) const
     {
-        if (I > m_p.threshold)
+        if (I > m_light.threshold)
             return 0.0f;
         const PatternSample ps = state.field.at(gb, x, y);
         auto layer = [&](float threshold, bool other_diagonal) {
@@ -225,9 +214,10 @@ private:
                        std::abs(ps.jacobian[1][0] + sign * ps.jacobian[1][1]);
             return line_coverage(s, width, fw, m_p.antialias);
         };
-        float c = layer(m_p.threshold, m_p.flip);
+        float c = layer(m_light.threshold, m_p.flip);
         if (m_p.crosshatch) {
-            float c2 = layer(m_p.threshold * m_p.crosshatch_start, !m_p.flip);
+            float c2 =
+                layer(m_light.threshold * m_p.crosshatch_start, !m_p.flip);
             c = 1.0f - (1.0f - c) * (1.0f - c2);
         }
         return c;
@@ -248,6 +238,7 @@ private:
     }
 
     ShadeParams m_p;
+    LightParams m_light;
 };
 
 } // namespace
@@ -257,7 +248,8 @@ PassInfo shade_pass_info()
     return {"shade",
             "two-tone shading with line hatching, or cel bands (paper III)",
             &shade_table().defs(), [](const ParamSet& set) {
-                return std::make_unique<ShadePass>(shade_table().resolve(set));
+                return std::make_unique<ShadePass>(shade_table().resolve(set),
+                                                   light_table().resolve(set));
             }};
 }
 

@@ -1,8 +1,11 @@
-// comicpass: the shading parameters and light, shared by the shade and
-// dots passes (internal). Paper sections III and IV.
+// comicpass: the scene's light, read by the shading passes (shade, dots):
+// its parameters (light.*, a group of its own, so no pass reads another
+// pass's parameters) and the per-frame intensities (internal).
 #pragma once
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -11,45 +14,33 @@
 #include <comicpass/params.h>
 #include <comicpass/pass.h>
 
-#include "pattern.h"
-
 namespace comicpass {
 
 enum class LightSource { Auto, Passes, Phong };
 enum class WhitePoint { Exposure, Percentile };
-enum class InkColorMode { Static, Darken };
 enum class CameraSource { Auto, Manual };
 
-struct ShadeParams {
-    LightSource light;
-    glm::vec3 light_dir;
+struct LightParams {
+    LightSource source;
+    glm::vec3 direction;
     float shininess;
     CameraSource camera;
     glm::vec3 camera_position;
     WhitePoint white;
     float exposure, white_percentile;
-    float threshold, growth, max_ink;
-    PatternSpace space;
-    float density, pitch;
-    bool flip, antialias;
-    glm::vec3 ink_color;
-    InkColorMode ink_mode;
-    float darken;
-    bool crosshatch;
-    float crosshatch_start;
-    int bands;
-    float band_softness, band_min;
+    /// Diffuse intensity at or below which a surface is in shadow: the
+    /// paper's two-tone threshold (hatched by shade, without dots).
+    float threshold;
 };
 
-/// The shade.* parameter table.
-const ParamTable<ShadeParams>& shade_table();
+/// The light.* parameter table.
+const ParamTable<LightParams>& light_table();
 
 /// Diffuse and specular intensity per pixel, from the renderer's light
 /// passes or from Phong with a given light, resolved once per frame.
 class Lighting {
 public:
-    explicit Lighting(const ShadeParams& params) : m_p(params) {}
-
+    explicit Lighting(const LightParams& params) : m_p(params) {}
     /// Roles read, given what the file has: the light passes as
     /// luminance, or for Phong the normals (and positions for specular).
     std::vector<RoleUse> roles(bool specular,
@@ -69,7 +60,7 @@ public:
 private:
     bool use_passes(const std::function<bool(Role)>& has, bool specular) const;
 
-    ShadeParams m_p;
+    LightParams m_p;
     bool m_passes = true;
     float m_white = 1.0f;
     glm::vec3 m_light{};
