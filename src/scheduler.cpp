@@ -99,8 +99,8 @@ void PreparedFrame::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
         for (size_t i = 0; i < passes; ++i) {
             const auto t0 = std::chrono::steady_clock::now();
             const RunContext context{gbuffer, *m_states[i], scratch};
-            m_plan->pass(i).run(
-                context, Layer(frame, int(i), m_declarations[i].blend), roi);
+            m_plan->pass(i).run(context,
+                                Layer(frame, int(i), m_declarations[i]), roi);
             nanos[i] += std::chrono::duration_cast<std::chrono::nanoseconds>(
                             std::chrono::steady_clock::now() - t0)
                             .count();

@@ -229,3 +229,24 @@ TEST(Plan, CompactStorageStaysWithinHalfPrecisionOfFloat)
         EXPECT_GT(worst, 0.0f) << scene << ": half storage was not in use";
     }
 }
+
+TEST(Layer, OnlyAPassThatDeclaredItReadsTheFrameBelow)
+{
+    const OIIO::ROI window(0, 2, 0, 1);
+    Frame frame(window, window, {"example"});
+    frame.rgba(1, 0)[0] = 0.25f;
+    PassDeclaration declared;
+    declared.blend = Blend::Recolour;
+    EXPECT_THROW(Layer(frame, 0, declared).below(1, 0), std::logic_error);
+    declared.reads_frame = true;
+    const Layer layer(frame, 0, declared);
+    EXPECT_EQ(layer.below(1, 0)[0], 0.25f);
+    // Recolour keeps the alpha and records the coverage as the mask.
+    frame.rgba(1, 0)[3] = 0.5f;
+    layer.paint_with([](const auto& painter) {
+        painter.paint(1, 0, glm::vec3(1, 2, 3), 0.75f);
+    });
+    EXPECT_EQ(frame.rgba(1, 0)[2], 3.0f);
+    EXPECT_EQ(frame.rgba(1, 0)[3], 0.5f);
+    EXPECT_EQ(*frame.mask(0, 1, 0), 0.75f);
+}

@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <typeindex>
 #include <typeinfo>
@@ -32,14 +33,18 @@ struct RoleUse {
 /// it. Each is a fixed formula of the layer's colour L and coverage c and
 /// the frame pixel F (premultiplied RGBA); c is also the pass's mask.
 enum class Blend {
-    Base,     ///< F = (L, c): the first layer, premultiplied colour and alpha
-    Multiply, ///< F.rgb *= L (L is 1 where the pass does nothing)
-    Ink, ///< F.rgb = F.rgb (1 - c) + L F.a c: ink painted inside F's coverage
-    InkPremultiplied, ///< F.rgb = F.rgb (1 - c) + L c: L already carries
-                      ///< coverage
-    Over,             ///< F = F (1 - c) + (L, 1) c: Porter-Duff over
-    Recolour, ///< F.rgb = L: a pass that reads the frame and replaces its
-              ///< colour
+    /// F = (L, c): the first layer, premultiplied colour and alpha.
+    Base,
+    /// F.rgb *= L (L is 1 where the pass does nothing).
+    Multiply,
+    /// F.rgb = F.rgb (1 - c) + L F.a c: ink painted inside F's coverage.
+    Ink,
+    /// F.rgb = F.rgb (1 - c) + L c: L already carries the coverage.
+    InkPremultiplied,
+    /// F = F (1 - c) + (L, 1) c: Porter-Duff over.
+    Over,
+    /// F.rgb = L: a pass that reads the frame below and replaces its colour.
+    Recolour,
 };
 
 /// Everything a pass declares about itself before any pixel is decoded.
@@ -50,8 +55,8 @@ struct PassDeclaration {
     /// reads clamp at the data window, so columns need no halo.)
     int halo_rows = 0;
     Blend blend = Blend::Over;
-    /// run() reads the frame composited from the passes before it (their
-    /// layers are applied to the region first).
+    /// run() reads the frame composited from the passes before it
+    /// (Layer::below); a pass that does not declare it cannot.
     bool reads_frame = false;
 };
 
@@ -155,8 +160,9 @@ private:
 /// per region, not per pixel.
 class Layer {
 public:
-    Layer(Frame& frame, int mask_index, Blend blend)
-        : m_frame(frame), m_mask(mask_index), m_blend(blend)
+    Layer(Frame& frame, int mask_index, const PassDeclaration& declared)
+        : m_frame(frame), m_mask(mask_index), m_blend(declared.blend),
+          m_reads_frame(declared.reads_frame)
     {
     }
 
@@ -178,14 +184,22 @@ public:
             return fn(Painter<Blend::Recolour>(m_frame, m_mask));
         }
     }
-    /// For passes that declared reads_frame: the frame composited from the
-    /// passes before this one.
-    const float* below(int x, int y) const { return m_frame.rgba(x, y); }
+    /// The frame composited from the passes before this one, for a pass
+    /// that declared reads_frame; std::logic_error for any other, so a pass
+    /// cannot come to depend on another's output unseen.
+    const float* below(int x, int y) const
+    {
+        if (!m_reads_frame)
+            throw std::logic_error(
+                "Layer::below() by a pass that did not declare reads_frame");
+        return m_frame.rgba(x, y);
+    }
 
 private:
     Frame& m_frame;
     int m_mask;
     Blend m_blend;
+    bool m_reads_frame;
 };
 
 /// What run() gets besides its region and layer.
