@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -58,6 +59,14 @@ struct PassDeclaration {
     /// run() reads the frame composited from the passes before it
     /// (Layer::below); a pass that does not declare it cannot.
     bool reads_frame = false;
+
+    /// Read each of `optional` when the file has it, stored as `storage`.
+    void use_if_present(std::initializer_list<Role> optional,
+                        Storage storage = Storage::Float)
+    {
+        for (Role role : optional)
+            roles.push_back({role, storage, false});
+    }
 };
 
 class ColorManagement;

@@ -79,8 +79,7 @@ public:
     {
         PassDeclaration d;
         d.roles = Lighting(m_light).roles(true, has);
-        for (Role r : {Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha})
-            d.roles.push_back({r, Storage::Float, false});
+        d.use_if_present({Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha});
         d.halo_rows = std::max(PatternField::halo, max_centre_reach);
         d.blend = Blend::Ink;
         return d;

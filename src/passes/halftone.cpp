@@ -65,8 +65,7 @@ public:
     PassDeclaration declare(const RoleQuery&) const override
     {
         PassDeclaration d;
-        for (Role r : {Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha})
-            d.roles.push_back({r, Storage::Float, false});
+        d.use_if_present({Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha});
         d.halo_rows = PatternField::halo;
         d.blend = Blend::Recolour;
         d.reads_frame = true;

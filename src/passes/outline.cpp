@@ -687,16 +687,15 @@ public:
         d.roles.push_back({!has(Role::Position) && has(Role::Depth)
                                ? Role::Depth
                                : Role::Position});
-        for (Role r : {Role::Depth, Role::Alpha})
-            d.roles.push_back({r, Storage::Float, false});
+        d.use_if_present({Role::Depth, Role::Alpha});
         if (m_p.metric == EdgeMetric::Plane || m_p.normal_weight > 0)
-            d.roles.push_back({Role::Normal, Storage::Half, false});
+            d.use_if_present({Role::Normal}, Storage::Half);
         if (m_p.object_weight > 0)
-            d.roles.push_back({Role::ObjectId, Storage::Float, false});
+            d.use_if_present({Role::ObjectId});
         if (m_p.material_weight > 0)
-            d.roles.push_back({Role::MaterialId, Storage::Float, false});
+            d.use_if_present({Role::MaterialId});
         if (m_p.color_mode == InkMode::Darken)
-            d.roles.push_back({Role::Albedo, Storage::Half, false});
+            d.use_if_present({Role::Albedo}, Storage::Half);
         // The taps around the (distorted) centre, plus the despeckle ring.
         const int distortion =
             m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0;

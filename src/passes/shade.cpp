@@ -122,12 +122,11 @@ public:
     {
         PassDeclaration d;
         d.roles = Lighting(m_light).roles(false, has);
-        for (Role r : {Role::Depth, Role::Alpha, Role::ObjectId})
-            d.roles.push_back({r, Storage::Float, false});
+        d.use_if_present({Role::Depth, Role::Alpha, Role::ObjectId});
         if (m_p.bands < 2)
-            d.roles.push_back({Role::Uv, Storage::Float, false});
+            d.use_if_present({Role::Uv});
         if (m_p.ink_mode == InkColorMode::Darken)
-            d.roles.push_back({Role::Albedo, Storage::Half, false});
+            d.use_if_present({Role::Albedo}, Storage::Half);
         d.halo_rows = PatternField::halo;
         // Bands scale the colour; hatching inks inside the base's coverage,
         // with a fixed ink or the (premultiplied) darkened albedo.
