@@ -103,9 +103,12 @@ public:
         row.resize(size_t(w) * 3);
         coverage.resize(size_t(w));
         for (int y = roi.ybegin; y < roi.yend; ++y) {
+            // The row composited so far (frame rows are contiguous RGBA);
+            // painting recolours it but keeps its alpha.
+            const float* below = layer.below(roi.xbegin, y);
             // One row of unpremultiplied colour into the separation space.
             for (int x = roi.xbegin; x < roi.xend; ++x) {
-                const float* rgba = layer.below(x, y);
+                const float* rgba = below + 4 * size_t(x - roi.xbegin);
                 const float a = rgba[3];
                 for (int k = 0; k < 3; ++k)
                     row[size_t(x - roi.xbegin) * 3 + size_t(k)] =
@@ -114,7 +117,7 @@ public:
             state.color->working_to_param(row.data(), w);
             for (int x = roi.xbegin; x < roi.xend; ++x) {
                 float* sep = &row[size_t(x - roi.xbegin) * 3];
-                if (layer.below(x, y)[3] <= 0.0f) {
+                if (below[4 * size_t(x - roi.xbegin) + 3] <= 0.0f) {
                     sep[0] = sep[1] = sep[2] = 0.0f;
                     continue;
                 }
@@ -130,7 +133,7 @@ public:
             state.color->param_to_working(row.data(), w);
             layer.paint_with([&](const auto& painter) {
                 for (int x = roi.xbegin; x < roi.xend; ++x) {
-                    const float a = layer.below(x, y)[3];
+                    const float a = below[4 * size_t(x - roi.xbegin) + 3];
                     if (a <= 0.0f)
                         continue;
                     const float* c = &row[size_t(x - roi.xbegin) * 3];
