@@ -11,6 +11,7 @@
 #include <comicpass/camera.h>
 #include <comicpass/kernel.h>
 #include <comicpass/noise.h>
+#include <comicpass/survey.h>
 
 namespace comicpass::testkit {
 
@@ -19,6 +20,37 @@ namespace {
 struct Reference {
     const GBuffer& gb;
     const ParamSet& params;
+    // The depths and noise frequency in scene units, and whether the
+    // thresholds are fractions of the depth (outline.units=relative).
+    float near = 0, far = 0, frequency = 0;
+    bool relative = false;
+
+    Reference(const GBuffer& gb_, const ParamSet& params_)
+        : gb(gb_), params(params_)
+    {
+        near = real("outline.near");
+        far = real("outline.far");
+        frequency = real("outline.distortion_frequency");
+        relative = choice("outline.units") == 0 && gb.has(Role::Depth);
+        if (!relative)
+            return;
+        // The depth of the nearest tenth of the surfaces in the survey's
+        // sample rows.
+        std::vector<float> depths;
+        for (int y : FrameSurvey::sample_rows(gb.data_window()))
+            for (int x = gb.data_window().xbegin; x < gb.data_window().xend;
+                 ++x)
+                if (!background(x, y))
+                    depths.push_back(*gb.at(Role::Depth, x, y));
+        float reference = 1.0f;
+        if (!depths.empty()) {
+            std::sort(depths.begin(), depths.end());
+            reference = depths[depths.size() / 10];
+        }
+        near = real("outline.near_depth") * reference;
+        far = real("outline.far_depth") * reference;
+        frequency = real("outline.distortion_relative_frequency") / reference;
+    }
 
     float real(const char* key) const
     {
@@ -27,11 +59,13 @@ struct Reference {
     int choice(const char* key) const { return std::get<int>(params.get(key)); }
     bool flag(const char* key) const { return std::get<bool>(params.get(key)); }
 
+    // Empty: alpha below one half, or the depth of an empty pixel.
     bool background(int x, int y) const
     {
-        if (gb.has(Role::Depth))
-            return is_background_depth(*gb.at(Role::Depth, x, y));
-        return gb.has(Role::Alpha) && *gb.at(Role::Alpha, x, y) < 0.5f;
+        if (gb.has(Role::Alpha) && !(*gb.at(Role::Alpha, x, y) >= 0.5f))
+            return true;
+        return gb.has(Role::Depth) &&
+               is_background_depth(*gb.at(Role::Depth, x, y));
     }
 
     static float smoothstep(float e0, float e1, float x)
@@ -77,7 +111,7 @@ struct Reference {
             ny = noise(x / s + 31.7f, y / s + 17.3f);
         } else {
             const glm::vec3 p = position(x, y);
-            const float f = real("outline.distortion_frequency");
+            const float f = frequency;
             nx = noise(p[0] * f, p[1] * f, p[2] * f);
             ny = noise(p[0] * f + 31.7f, p[1] * f + 17.3f, p[2] * f);
         }
@@ -99,8 +133,7 @@ struct Reference {
         const bool has_material =
             gb.has(Role::MaterialId) && material_weight > 0;
         const bool antialias = flag("outline.antialias");
-        const float radius = real("outline.radius"),
-                    near = real("outline.near"), far = real("outline.far");
+        const float radius = real("outline.radius");
         const glm::ivec2 c = distorted(noise, x, y);
         const bool near_side = choice("outline.side") == 0 && has_depth;
         const bool c_bg = background(c.x, c.y);
@@ -127,8 +160,13 @@ struct Reference {
             adaptive ? std::max(radius * width,
                                 std::min(real("outline.min_radius"), radius))
                      : radius;
-        const float lo = real("outline.min_distance") * scale;
-        const float hi = real("outline.max_distance") * scale;
+        float lo = real("outline.min_distance") * scale;
+        float hi = real("outline.max_distance") * scale;
+        if (relative) {
+            const float depth = adaptive && !c_bg ? dc : near;
+            lo = real("outline.min_gap") * depth;
+            hi = real("outline.max_gap") * depth;
+        }
         const float deg = 3.14159265f / 180.0f;
         const float crease_min = real("outline.crease_min"),
                     crease_max = std::max(real("outline.crease_max"),

@@ -260,14 +260,17 @@ TEST(Outline, SameLinesAtAnyColumnOffset)
     // The pass works four pixels at a time over tiles of 256 columns: a
     // surface moved by 1..3 pixels lands on other lanes and tile edges, and
     // a 601-wide frame ends in a partial group. The lines must move with it
-    // bit for bit.
+    // bit for bit. (In scene units: with relative ones, the part of the
+    // sphere pushed out of the frame would move the median depth.)
     const int width = 601, height = 70;
     GBuffer gb = render(sphere_scene(1.0f), width, height);
-    for (const Settings& s :
-         {Settings{},
-          Settings{{"outline.antialias", "false"},
-                   {"outline.kernel", "square"}},
-          Settings{{"outline.side", "both"}, {"outline.metric", "distance"}}})
+    for (const Settings& s : {Settings{{"outline.units", "scene"}},
+                              Settings{{"outline.units", "scene"},
+                                       {"outline.antialias", "false"},
+                                       {"outline.kernel", "square"}},
+                              Settings{{"outline.units", "scene"},
+                                       {"outline.side", "both"},
+                                       {"outline.metric", "distance"}}})
         for (int dx : {1, 2, 3, 256}) {
             GBuffer moved = shifted(gb, dx);
             std::vector<float> a = outline_mask(gb, s),

@@ -20,9 +20,16 @@ constexpr float outline_on = 0.5f; // mask > 0.5 counts as a line pixel
 constexpr float freestyle_on =
     0.25f; // Freestyle's 1 px strokes are antialiased
 
-testkit::LineScore
-score_scene(const std::string& path,
-            const std::vector<std::pair<std::string, std::string>>& sets = {})
+using Settings = std::vector<std::pair<std::string, std::string>>;
+
+/// A frame's line pixels, as a row-major image.
+struct Lines {
+    std::vector<bool> on;
+    int width = 0, height = 0;
+};
+
+/// The outline pass's lines on the frame in `path`.
+Lines outline_lines(const std::string& path, const Settings& sets = {})
 {
     GBufferFile file = GBufferFile::open(path);
     AovMapping mapping = file.map_aovs({});
@@ -32,23 +39,46 @@ score_scene(const std::string& path,
     const Plan plan({"outline"}, params);
     GBuffer gb = testkit::decode_for(plan, file, mapping);
     Frame frame = testkit::run_plan(plan, gb, 0);
+    Lines lines{{}, gb.width(), gb.height()};
+    lines.on.resize(size_t(lines.width * lines.height));
+    for (size_t i = 0; i < lines.on.size(); ++i)
+        lines.on[i] = frame.mask_pixels(0)[i] > outline_on;
+    return lines;
+}
 
+/// Blender's Freestyle lines in `path`.
+Lines freestyle_lines(const std::string& path)
+{
     OIIO::ImageBuf fs(path);
-    int alpha = fs.spec().channelindex("ViewLayer.Freestyle.A");
+    const int alpha = fs.spec().channelindex("ViewLayer.Freestyle.A");
     EXPECT_GE(alpha, 0) << path << " has no Freestyle pass";
-    const int w = gb.width(), h = gb.height();
-    std::vector<bool> line(size_t(w * h)), truth(size_t(w * h));
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            size_t i = size_t(y * w + x);
-            line[i] = frame.mask_pixels(0)[i] > outline_on;
-            truth[i] = fs.getchannel(x, y, 0, alpha) > freestyle_on;
-        }
-    testkit::LineScore s = testkit::score_lines(line, truth, w, h, 4);
-    std::printf(
-        "%s: precision %.4f recall %.4f (outline %zu px, freestyle %zu px)\n",
-        path.c_str(), s.precision, s.recall, s.line_pixels, s.truth_pixels);
+    Lines lines{{}, fs.spec().width, fs.spec().height};
+    lines.on.resize(size_t(lines.width * lines.height));
+    for (int y = 0; y < lines.height; ++y)
+        for (int x = 0; x < lines.width; ++x)
+            lines.on[size_t(y * lines.width + x)] =
+                fs.getchannel(x, y, 0, alpha) > freestyle_on;
+    return lines;
+}
+
+testkit::LineScore score(const Lines& lines, const Lines& truth,
+                         const std::string& what, int tolerance = 4)
+{
+    EXPECT_EQ(lines.width, truth.width);
+    EXPECT_EQ(lines.height, truth.height);
+    testkit::LineScore s = testkit::score_lines(lines.on, truth.on, lines.width,
+                                                lines.height, tolerance);
+    std::printf("%s: precision %.4f recall %.4f at %d px (lines %zu px, "
+                "truth %zu px)\n",
+                what.c_str(), s.precision, s.recall, tolerance, s.line_pixels,
+                s.truth_pixels);
     return s;
+}
+
+testkit::LineScore score_scene(const std::string& path,
+                               const Settings& sets = {})
+{
+    return score(outline_lines(path, sets), freestyle_lines(path), path);
 }
 
 } // namespace
@@ -66,4 +96,69 @@ TEST(OutlineQuality, WideSceneAgainstFreestyle)
     testkit::LineScore s = score_scene(COMICPASS_TESTDATA "/blender/wide.exr");
     EXPECT_GE(s.recall, 0.97);
     EXPECT_GE(s.precision, 0.95);
+}
+
+TEST(OutlineQuality, SameLinesInCentimetres)
+{
+    // The shapes scene built 100 times larger (a scene in centimetres, as
+    // Maya and Houdini scenes are), rendered with the same camera: the
+    // same picture, so the same lines at the defaults. Both are scored
+    // against the metre frame's Freestyle lines, which are the picture's
+    // (Freestyle's own view map drops a few lines of the scaled scene).
+    const std::string metres = COMICPASS_TESTDATA "/blender/shapes.exr",
+                      centimetres = COMICPASS_TESTDATA "/blender/shapes_cm.exr";
+    const Lines m = outline_lines(metres), cm = outline_lines(centimetres);
+    const testkit::LineScore agree = score(cm, m, "centimetres vs metres", 1);
+    EXPECT_GE(agree.precision, 0.99);
+    EXPECT_GE(agree.recall, 0.99);
+    const Lines truth = freestyle_lines(metres);
+    for (const Lines* lines : {&m, &cm}) {
+        const testkit::LineScore s = score(*lines, truth, "against Freestyle");
+        EXPECT_GE(s.recall, 0.97);
+        EXPECT_GE(s.precision, 0.95);
+    }
+    // In scene units the metre-sized thresholds find nothing in
+    // centimetres: the failure the relative units exist for.
+    const Lines scene =
+        outline_lines(centimetres, {{"outline.units", "scene"}});
+    EXPECT_LT(score(scene, truth, "centimetres, units=scene").recall, 0.5);
+}
+
+TEST(OutlineQuality, SilhouetteOnAFilteredEdge)
+{
+    // OpenEXR's beach ball: all half, its depth filtered at the edge and
+    // its alpha ramping over ~40 px of motion blur, with Z = 0 where it is
+    // empty. The silhouette belongs where the ball covers half the pixel,
+    // not at the faint outer end of the blur where the depth first says
+    // "surface".
+    const std::string path =
+        COMICPASS_TESTDATA "/external/Beachball_singlepart.0001.exr";
+    GBufferFile file = GBufferFile::open(path);
+    AovMapping mapping = file.map_aovs({});
+    const Plan plan({"outline"}, ParamSet(all_param_defs()));
+    GBuffer gb = testkit::decode_for(plan, file, mapping);
+    ASSERT_TRUE(gb.has(Role::Alpha));
+    Frame frame = testkit::run_plan(plan, gb, 0);
+    const OIIO::ROI dw = gb.data_window();
+    const int w = dw.width();
+    auto alpha = [&](int x, int y) { return *gb.at(Role::Alpha, x, y); };
+    auto line = [&](int x, int y) {
+        return frame.mask_pixels(
+            0)[size_t(y - dw.ybegin) * size_t(w) + size_t(x - dw.xbegin)];
+    };
+    size_t edge = 0, inked = 0;
+    for (int y = dw.ybegin + 1; y < dw.yend - 1; ++y)
+        for (int x = dw.xbegin + 1; x < dw.xend - 1; ++x) {
+            if (alpha(x, y) < 0.5f)
+                continue;
+            if (std::min({alpha(x - 1, y), alpha(x + 1, y), alpha(x, y - 1),
+                          alpha(x, y + 1)}) >= 0.5f)
+                continue;
+            ++edge;
+            inked += line(x, y) > 0.5f;
+        }
+    std::printf("%s: %zu of %zu alpha-edge pixels inked\n", path.c_str(), inked,
+                edge);
+    ASSERT_GT(edge, 1000u);
+    EXPECT_GE(double(inked) / double(edge), 0.8);
 }

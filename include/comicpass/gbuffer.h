@@ -74,7 +74,7 @@ constexpr float background_depth = 1e9f;
 /// write for empty pixels.
 inline bool is_background_depth(float z)
 {
-    return z >= background_depth || z <= 0.0f;
+    return !(z > 0.0f && z < background_depth); // NaN included
 }
 
 /// Rec.709 luminance, the intensity of a light pass.

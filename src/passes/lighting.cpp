@@ -118,13 +118,9 @@ void Lighting::prepare(const FrameSurvey& survey, bool specular,
                 }
             });
             m_white = 1.0f;
-            if (!lit.empty()) {
-                size_t k = std::min(
-                    lit.size() - 1,
-                    size_t(double(lit.size()) * m_p.white_percentile / 100.0));
-                std::nth_element(lit.begin(), lit.begin() + long(k), lit.end());
-                m_white = std::max(lit[k], 1e-6f);
-            }
+            if (!lit.empty())
+                m_white = std::max(
+                    percentile(lit, m_p.white_percentile / 100.0), 1e-6f);
         }
         return;
     }

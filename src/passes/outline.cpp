@@ -26,11 +26,14 @@ enum class EdgeMetric { Distance, Plane };
 enum class LineSide { Near, Both };
 enum class InkMode { Static, Darken };
 enum class NoiseSpace { Screen, Surface };
+enum class DistanceUnits { Relative, Scene };
 
 struct OutlineParams {
     float radius, min_radius;
     KernelShape kernel;
     EdgeMetric metric;
+    DistanceUnits units;
+    float min_gap, max_gap, near_depth, far_depth;
     float min_distance, max_distance;
     LineSide side;
     bool antialias, despeckle;
@@ -42,7 +45,8 @@ struct OutlineParams {
     InkMode color_mode;
     float darken;
     float opacity;
-    float distortion, distortion_scale, distortion_frequency;
+    float distortion, distortion_scale, distortion_frequency,
+        distortion_relative_frequency;
     NoiseSpace distortion_space;
     int seed, boil;
     float fov;
@@ -67,12 +71,31 @@ const ParamTable<OutlineParams>& outline_table()
                     "position difference: plain distance (paper), or "
                     "distance off the tangent planes, which ignores "
                     "surfaces seen at grazing angles")
+            .choice(&P::units, "units", DistanceUnits::Relative,
+                    {"relative", "scene"},
+                    "distances relative to the frame's own depth (the same "
+                    "lines whether the scene is in metres, centimetres or "
+                    "millimetres), or in scene units (min_distance, "
+                    "max_distance, near, far, distortion_frequency)")
+            .real(&P::min_gap, "min_gap", 0.008f, 0.0f, 10.0f,
+                  "units=relative: position difference, as a fraction of "
+                  "the depth, where the line starts")
+            .real(&P::max_gap, "max_gap", 0.024f, 0.0f, 10.0f,
+                  "units=relative: position difference, as a fraction of "
+                  "the depth, where the line is fully opaque")
+            .real(&P::near_depth, "near_depth", 0.7f, 1e-4f, 1e4f,
+                  "units=relative: depth at which lines have their full "
+                  "width, as a multiple of the frame's near-surface depth "
+                  "(the depth of the nearest tenth of its surfaces)")
+            .real(&P::far_depth, "far_depth", 14.0f, 1e-4f, 1e4f,
+                  "units=relative: depth at which lines have far_width, as "
+                  "a multiple of the frame's near-surface depth")
             .real(&P::min_distance, "min_distance", 0.04f, 0.0f, 1e6f,
-                  "position difference (scene units) where the line "
-                  "starts")
+                  "units=scene: position difference (scene units) where "
+                  "the line starts")
             .real(&P::max_distance, "max_distance", 0.12f, 0.0f, 1e6f,
-                  "position difference (scene units) where the line is "
-                  "fully opaque")
+                  "units=scene: position difference (scene units) where "
+                  "the line is fully opaque")
             .choice(&P::side, "side", LineSide::Near, {"near", "both"},
                     "draw on the near side of a depth edge only (no ghost "
                     "lines) or on both sides (paper)")
@@ -81,12 +104,14 @@ const ParamTable<OutlineParams>& outline_table()
             .flag(&P::despeckle, "despeckle", true,
                   "drop isolated line pixels with no inked neighbour")
             .flag(&P::depth_adaptive, "depth_adaptive", true,
-                  "thinner lines and larger thresholds with depth")
+                  "thinner lines with depth (and with units=scene, larger "
+                  "thresholds between near and far)")
             .real(&P::near, "near", 5.0f, 1e-4f, 1e7f,
-                  "depth (scene units) at which width and thresholds are "
-                  "as given")
+                  "units=scene: depth (scene units) at which width and "
+                  "thresholds are as given")
             .real(&P::far, "far", 100.0f, 1e-4f, 1e7f,
-                  "depth beyond which width and thresholds stop changing")
+                  "units=scene: depth beyond which width and thresholds "
+                  "stop changing")
             .real(&P::far_width, "far_width", 0.5f, 0.0f, 1.0f,
                   "line width at the far depth, as a fraction of radius")
             .real(&P::normal_weight, "normal_weight", 1.0f, 0.0f, 1.0f,
@@ -115,7 +140,13 @@ const ParamTable<OutlineParams>& outline_table()
             .real(&P::distortion_scale, "distortion_scale", 24.0f, 0.1f, 1e4f,
                   "screen space: size of a noise feature in pixels")
             .real(&P::distortion_frequency, "distortion_frequency", 2.0f, 1e-4f,
-                  1e4f, "surface space: noise features per scene unit")
+                  1e4f,
+                  "surface space, units=scene: noise features per scene "
+                  "unit")
+            .real(&P::distortion_relative_frequency,
+                  "distortion_relative_frequency", 16.0f, 1e-4f, 1e5f,
+                  "surface space, units=relative: noise features per "
+                  "near-surface depth")
             .choice(&P::distortion_space, "distortion_space",
                     NoiseSpace::Surface, {"screen", "surface"},
                     "noise from pixel coordinates (paper; swims when the "
@@ -229,6 +260,9 @@ private:
                 -(y + 0.5f - m_centre_y) * m_depth_to_camera * z, -z};
     }
     void prepare_rebuild(const GBuffer& frame, const WarningSink& warnings);
+    /// Resolve the scene-unit distances of units=relative from the frame.
+    void resolve_relative_units(const FrameSurvey& survey,
+                                const WarningSink& warnings);
 
     OutlineParams m_p;
     // Resolved in prepare().
@@ -243,6 +277,8 @@ private:
          m_has_material = false;
     float m_max_width_factor = 1;
     float m_log_depth_range = 0; ///< log(far / near)
+    /// Thresholds are min_gap and max_gap times each pixel's depth.
+    bool m_relative_gaps = false;
 };
 
 void OutlineFrame::prepare(const FrameSurvey& survey,
@@ -250,6 +286,8 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
 {
     const GBuffer& gb = survey.header();
     m_has_depth = gb.has(Role::Depth);
+    if (m_p.units == DistanceUnits::Relative)
+        resolve_relative_units(survey, *context.warnings);
     m_has_normal = gb.has(Role::Normal);
     m_has_object = gb.has(Role::ObjectId) && m_p.object_weight > 0;
     m_has_material = gb.has(Role::MaterialId) && m_p.material_weight > 0;
@@ -276,6 +314,49 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
     m_rebuild = !gb.has(Role::Position);
     if (m_rebuild)
         prepare_rebuild(gb, *context.warnings);
+}
+
+/// The depth nearer than which a tenth of the surfaces in the survey's rows
+/// lie: the scene's scale, as the frame shows it. 0 when they show none.
+static float near_surface_depth(const FrameSurvey& survey)
+{
+    std::vector<float> depths;
+    const OIIO::ROI& dw = survey.header().data_window();
+    survey.for_each_row([&](const GBuffer& gb, int y) {
+        const BackgroundTest background(gb);
+        for (int x = dw.xbegin; x < dw.xend; ++x)
+            if (!background(x, y))
+                depths.push_back(*gb.at(Role::Depth, x, y));
+    });
+    return depths.empty() ? 0.0f : percentile(depths, 0.1);
+}
+
+void OutlineFrame::resolve_relative_units(const FrameSurvey& survey,
+                                          const WarningSink& warnings)
+{
+    const GBuffer& gb = survey.header();
+    if (!gb.has(Role::Depth)) {
+        warnings.warn(gb.source,
+                      "outline.units=relative measures distances against "
+                      "the depth pass, which the file lacks; using "
+                      "outline.min_distance and max_distance in scene units");
+        return;
+    }
+    // The scene's scale is the frame's own: the depth of its near surfaces
+    // (a low percentile: a near subject keeps its full-width lines however
+    // much floor or sky lies behind it). 1 for a frame of background only,
+    // where nothing is drawn.
+    float reference = near_surface_depth(survey);
+    if (!(reference > 0.0f))
+        reference = 1.0f;
+    m_p.near = m_p.near_depth * reference;
+    m_p.far = m_p.far_depth * reference;
+    m_p.distortion_frequency = m_p.distortion_relative_frequency / reference;
+    // Depth-adaptive thresholds are fractions of each pixel's depth; fixed
+    // ones, the same for every pixel, are those of the near depth.
+    m_relative_gaps = m_p.depth_adaptive;
+    m_p.min_distance = m_p.min_gap * m_p.near;
+    m_p.max_distance = m_p.max_gap * m_p.near;
 }
 
 void OutlineFrame::prepare_rebuild(const GBuffer& gb,
@@ -397,10 +478,17 @@ OutlineFrame::CentreSetup OutlineFrame::centre_setup(const SampleTile& tile,
         }
         scale = std::clamp(dc, m_p.near, m_p.far) / m_p.near;
     }
+
     const float reach =
         m_p.depth_adaptive
             ? std::max(m_p.radius * width, std::min(m_p.min_radius, m_p.radius))
             : m_p.radius;
+    if (m_relative_gaps) {
+        // A fraction of the depth at every depth: the ratio is the same in
+        // any scene unit. (A background centre only meets silhouettes.)
+        const float depth = c_bg ? m_p.near : dc;
+        return {false, reach, m_p.min_gap * depth, m_p.max_gap * depth};
+    }
     return {false, reach, m_p.min_distance * scale, m_p.max_distance * scale};
 }
 
@@ -677,6 +765,16 @@ public:
                  "outline.far ({}) is below outline.near ({}); expected near "
                  "<= far",
                  m_p.far, m_p.near);
+        if (m_p.max_gap < m_p.min_gap)
+            fail(ErrorKind::Usage,
+                 "outline.max_gap ({}) is below outline.min_gap ({}); "
+                 "expected min_gap <= max_gap",
+                 m_p.max_gap, m_p.min_gap);
+        if (m_p.far_depth < m_p.near_depth)
+            fail(ErrorKind::Usage,
+                 "outline.far_depth ({}) is below outline.near_depth ({}); "
+                 "expected near_depth <= far_depth",
+                 m_p.far_depth, m_p.near_depth);
     }
 
     PassDeclaration declare(const RoleQuery& has) const override

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/vec3.hpp>
@@ -26,9 +27,14 @@ inline Pass::RoleQuery has_role(const FrameSurvey& survey)
     return [&frame](Role role) { return frame.has(role); };
 }
 
-/// Which pixels hold no geometry: depth at infinity (or 0, which some
-/// renderers write for empty pixels), or no alpha when there is no depth.
-/// Without either, every pixel counts as geometry.
+/// Which pixels hold no geometry: coverage (alpha) below one half, or a
+/// depth that renderers write for empty pixels (0 or below, +Inf, NaN, or
+/// 1e9 and beyond, Blender's 1e10 included). Coverage comes first because
+/// renderers filter depth: at a silhouette the edge pixels' depth is
+/// averaged with the background's (towards 0, or towards 1e10), and their
+/// alpha says how much of them the object covers. An opaque render (alpha
+/// 1 everywhere, as Blender writes without a transparent film) leaves it to
+/// the depth. Without either, every pixel counts as geometry.
 class BackgroundTest {
 public:
     explicit BackgroundTest(const GBuffer& gb)
@@ -37,14 +43,24 @@ public:
     }
     bool operator()(int x, int y) const
     {
-        if (m_depth)
-            return is_background_depth(*m_gb.at(Role::Depth, x, y));
-        return m_alpha && *m_gb.at(Role::Alpha, x, y) < 0.5f;
+        if (m_alpha && !(*m_gb.at(Role::Alpha, x, y) >= 0.5f))
+            return true;
+        return m_depth && is_background_depth(*m_gb.at(Role::Depth, x, y));
     }
 
 private:
     const GBuffer& m_gb;
     bool m_depth, m_alpha;
 };
+
+/// The value below which `fraction` (0..1) of `values` lie; reorders them.
+/// `values` must not be empty.
+inline float percentile(std::vector<float>& values, double fraction)
+{
+    const size_t k =
+        std::min(values.size() - 1, size_t(double(values.size()) * fraction));
+    std::nth_element(values.begin(), values.begin() + long(k), values.end());
+    return values[k];
+}
 
 } // namespace comicpass

@@ -37,6 +37,9 @@ def parse_args():
     ap.add_argument("--samples", type=int, default=16)
     ap.add_argument("--half", action="store_true",
                     help="write half-float data instead of float")
+    ap.add_argument("--unit-scale", type=float, default=1.0,
+                    help="build the scene this many times larger (100: a "
+                    "scene in centimetres, as Maya and Houdini scenes are)")
     ap.add_argument("--output", required=True)
     return ap.parse_args(argv)
 
@@ -170,6 +173,18 @@ def build_wide():
     return cam
 
 
+def scale_scene(factor, cam):
+    """Everything `factor` times larger, camera included: the same picture
+    in other scene units."""
+    if factor == 1.0:
+        return
+    for obj in bpy.context.scene.objects:
+        obj.location = obj.location * factor
+        obj.scale = obj.scale * factor
+    cam.data.clip_start *= factor
+    cam.data.clip_end *= factor
+
+
 def setup_render(args, cam):
     scene = bpy.context.scene
     scene.camera = cam
@@ -223,6 +238,7 @@ def main():
     args = parse_args()
     clear_scene()
     cam = build_shapes() if args.scene == "shapes" else build_wide()
+    scale_scene(args.unit_scale, cam)
     setup_render(args, cam)
     bpy.ops.render.render(write_still=True)
 
