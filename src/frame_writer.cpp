@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -60,23 +61,52 @@ template <class T> void put(unsigned char* dst, T value)
     std::memcpy(dst, &value, sizeof(T));
 }
 
+// Every output sample is finite: a compositor downstream must never meet
+// NaN or Inf. NaN becomes 0 and the rest is clamped to the type's range
+// (beyond 65504 a half is Inf).
+float finite_in(float v, float max)
+{
+    return std::isnan(v) ? 0.0f : std::clamp(v, -max, max);
+}
+
 void put_sample(unsigned char* dst, OIIO::TypeDesc fmt, float v)
 {
     switch (fmt.basetype) {
     case OIIO::TypeDesc::HALF:
-        put(dst, Imath::half(v));
+        put(dst, Imath::half(finite_in(v, HALF_MAX)));
         break;
     case OIIO::TypeDesc::FLOAT:
-        put(dst, v);
+        put(dst, finite_in(v, FLT_MAX));
         break;
     case OIIO::TypeDesc::UINT8:
-        put(dst, uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)));
+        put(dst,
+            uint8_t(std::lround(std::max(finite_in(v, 1.0f), 0.0f) * 255.0f)));
         break;
     case OIIO::TypeDesc::UINT16:
-        put(dst, uint16_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)));
+        put(dst, uint16_t(std::lround(std::max(finite_in(v, 1.0f), 0.0f) *
+                                      65535.0f)));
         break;
     default:
         break;
+    }
+}
+
+/// Copy one kept input sample, made finite as put_sample() makes them;
+/// finite values, and IDs, stay bit for bit.
+void put_kept(unsigned char* dst, const unsigned char* src, OIIO::TypeDesc fmt)
+{
+    if (fmt.basetype == OIIO::TypeDesc::HALF) {
+        Imath::half h;
+        std::memcpy(&h, src, sizeof(h));
+        if (!h.isFinite())
+            h = Imath::half(finite_in(float(h), HALF_MAX));
+        put(dst, h);
+    } else if (fmt.basetype == OIIO::TypeDesc::FLOAT) {
+        float f;
+        std::memcpy(&f, src, sizeof(f));
+        put(dst, std::isfinite(f) ? f : finite_in(f, FLT_MAX));
+    } else {
+        std::memcpy(dst, src, fmt.size());
     }
 }
 
@@ -121,7 +151,8 @@ private:
 /// An input channel copied through by --keep-layers.
 struct KeptChannel {
     int subimage;
-    size_t offset, stride, bytes;
+    size_t offset, stride;
+    OIIO::TypeDesc format;
 };
 
 namespace {
@@ -179,8 +210,8 @@ OIIO::ImageSpec output_spec(const std::string& format_name,
                     name = "input." + name;
                 names.push_back(name);
                 formats.push_back(in.channelformat(c));
-                kept.push_back({s, offset, in.pixel_bytes(true),
-                                in.channelformat(c).size()});
+                kept.push_back(
+                    {s, offset, in.pixel_bytes(true), in.channelformat(c)});
                 offset += in.channelformat(c).size();
             }
         }
@@ -358,16 +389,17 @@ void FrameWriter::Impl::write_exr(Frame& frame)
                 off += m_spec.channelformat(c).size();
             }
             for (int m = 0; m < nmasks; ++m) {
-                put(dst + off, frame.mask(m, m_dw.xbegin, b0)[i]);
+                put_sample(dst + off, OIIO::TypeFloat,
+                           frame.mask(m, m_dw.xbegin, b0)[i]);
                 off += sizeof(float);
             }
             const size_t row_in_strip = size_t(b0 - y0) * size_t(width) + i;
             for (const KeptChannel& k : m_kept) {
-                std::memcpy(dst + off,
-                            part_rows[size_t(k.subimage)].data() +
-                                row_in_strip * k.stride + k.offset,
-                            k.bytes);
-                off += k.bytes;
+                put_kept(dst + off,
+                         part_rows[size_t(k.subimage)].data() +
+                             row_in_strip * k.stride + k.offset,
+                         k.format);
+                off += k.format.size();
             }
         }
         emit(b0, b1, m_native.data());
