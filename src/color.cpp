@@ -1,6 +1,7 @@
 // comicpass: colour management with OpenColorIO.
 #include <comicpass/color.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <mutex>
@@ -161,6 +162,76 @@ void ColorManagement::resolve_spaces(const ColorOptions& options)
                    ? m_working
                    : resolve_space(m_ocio->config, options.output_space,
                                    {"output_space", options.output_space});
+}
+
+namespace {
+
+// Colour spaces by their primaries: the ones renderers and cameras declare
+// in EXR headers, named as the embedded config and the ACES configs name
+// them.
+struct KnownPrimaries {
+    const char* space;
+    Chromaticities xy;
+};
+const KnownPrimaries known_primaries[] = {
+    {"ACES2065-1",
+     {0.7347f, 0.2653f, 0.0f, 1.0f, 0.0001f, -0.077f, 0.32168f, 0.33767f}},
+    {"ACEScg",
+     {0.713f, 0.293f, 0.165f, 0.830f, 0.128f, 0.044f, 0.32168f, 0.33767f}},
+    {"Linear Rec.709 (sRGB)",
+     {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f}},
+};
+
+bool same_primaries(const Chromaticities& a, const Chromaticities& b)
+{
+    for (size_t i = 0; i < a.size(); ++i)
+        if (!(std::abs(a[i] - b[i]) <= 2e-3f))
+            return false;
+    return true;
+}
+
+} // namespace
+
+FileColorSpace
+ColorManagement::file_space(const std::string& oiio_colorspace,
+                            const std::optional<Chromaticities>& xy) const
+{
+    const OCIO::ConstConfigRcPtr& config = m_ocio->config;
+    // OIIO labels every EXR "Linear" unless the file says otherwise.
+    if (!oiio_colorspace.empty() &&
+        !Strutil::iequals(oiio_colorspace, "Linear"))
+        if (OCIO::ConstColorSpaceRcPtr cs =
+                config->getColorSpace(oiio_colorspace.c_str()))
+            return {cs->getName(), ""};
+    if (!xy)
+        return {};
+    for (const KnownPrimaries& known : known_primaries)
+        if (same_primaries(*xy, known.xy)) {
+            if (OCIO::ConstColorSpaceRcPtr cs =
+                    config->getColorSpace(known.space))
+                return {cs->getName(), ""};
+            return {"", format("its chromaticities are those of {}, which "
+                               "the OCIO config lacks; reading colours as {}",
+                               known.space,
+                               role_space(config, OCIO::ROLE_SCENE_LINEAR))};
+        }
+    return {"", format("its chromaticities ({}) match no known colour space "
+                       "(ACES2065-1, ACEScg, Linear Rec.709); reading "
+                       "colours as {}; set the space with --colorspace",
+                       Strutil::join(*xy, ", "),
+                       role_space(config, OCIO::ROLE_SCENE_LINEAR))};
+}
+
+std::optional<Chromaticities> ColorManagement::output_chromaticities() const
+{
+    OCIO::ConstColorSpaceRcPtr out =
+        m_ocio->config->getColorSpace(m_output.c_str());
+    for (const KnownPrimaries& known : known_primaries)
+        if (OCIO::ConstColorSpaceRcPtr cs =
+                m_ocio->config->getColorSpace(known.space))
+            if (out && std::string(cs->getName()) == out->getName())
+                return known.xy;
+    return std::nullopt;
 }
 
 // Display, view and looks, checked against the config's lists.

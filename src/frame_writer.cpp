@@ -157,6 +157,34 @@ struct KeptChannel {
 
 namespace {
 
+// What an output always keeps of the input's header: how its pixels are
+// shaped, when and by whom it was made, its place in the edit and the
+// camera that saw it. (Everything else, --keep-layers keeps.)
+bool carried_attribute(const std::string& name)
+{
+    static const char* const carried[] = {
+        "PixelAspectRatio", "screenWindowCenter", "screenWindowWidth",
+        "framesPerSecond",  "smpte:TimeCode",     "smpte:KeyCode",
+        "Copyright",        "ImageDescription",   "utcOffset",
+        "longitude",        "latitude",           "altitude",
+    };
+    for (const char* c : carried)
+        if (OIIO::Strutil::iequals(name, c))
+            return true;
+    // Camera matrices and parameters, in any renderer's spelling
+    // (worldToCamera, worldToNDC, worldToScreen, cameraToWorld,
+    // cameraFov, arnold/camera/..., ...).
+    return OIIO::Strutil::istarts_with(name, "worldTo") ||
+           OIIO::Strutil::icontains(name, "camera");
+}
+
+void carry_metadata(const OIIO::ParamValueList& input, OIIO::ImageSpec& spec)
+{
+    for (const OIIO::ParamValue& p : input)
+        if (carried_attribute(p.name().string()))
+            spec.extra_attribs.add_or_replace(p);
+}
+
 // The output spec for the frame: the data window for EXR, the display
 // window for display-referred formats.
 OIIO::ImageSpec output_spec(const std::string& format_name,
@@ -173,6 +201,9 @@ OIIO::ImageSpec output_spec(const std::string& format_name,
             format_name == "tiff" ? OIIO::TypeUInt16 : OIIO::TypeUInt8;
         OIIO::ImageSpec spec(full.width(), full.height(), has_alpha ? 4 : 3,
                              type);
+        if (const OIIO::ParamValue* aspect =
+                input.metadata.find_pv("PixelAspectRatio", OIIO::TypeFloat))
+            spec.extra_attribs.add_or_replace(*aspect);
         spec.attribute("Software", "comicpass " COMICPASS_VERSION);
         spec.attribute("oiio:ColorSpace", color.display_colorspace());
         if (has_alpha)
@@ -217,7 +248,15 @@ OIIO::ImageSpec output_spec(const std::string& format_name,
         }
         spec.erase_attribute("oiio:subimages");
         spec.erase_attribute("oiio:subimagename");
+    } else {
+        carry_metadata(input.metadata, spec);
     }
+    // The primaries of what is written, which is the output space, not
+    // necessarily the input's.
+    spec.erase_attribute("chromaticities");
+    if (const std::optional<Chromaticities> xy = color.output_chromaticities())
+        spec.attribute("chromaticities",
+                       OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8), xy->data());
     spec.nchannels = int(names.size());
     spec.channelnames = names;
     spec.channelformats = formats;

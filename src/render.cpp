@@ -94,6 +94,28 @@ std::string reproducible_datetime(const GBufferFile& input)
     return dt.empty() ? "1970:01:01 00:00:00" : dt;
 }
 
+// The colour space the file's header declares (oiio:ColorSpace or
+// chromaticities), with a warning when it declares one that cannot be
+// honoured.
+std::string declared_colorspace(const GBufferFile& file,
+                                const ColorManagement& color,
+                                const WarningSink& warnings)
+{
+    const OIIO::ImageSpec& spec = file.spec(0);
+    std::optional<Chromaticities> xy;
+    const OIIO::ParamValue* attr = spec.find_attribute(
+        "chromaticities", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8));
+    if (attr) {
+        xy.emplace();
+        std::memcpy(xy->data(), attr->data(), sizeof(float) * xy->size());
+    }
+    const FileColorSpace space =
+        color.file_space(spec.get_string_attribute("oiio:ColorSpace"), xy);
+    if (!space.note.empty())
+        warnings.warn(file.name(), space.note);
+    return space.name;
+}
+
 // What the writer takes from the input's headers.
 InputHeader describe_input(const GBufferFile& file)
 {
@@ -185,7 +207,7 @@ public:
           m_decoder(file.decoder(
               m_mapping, m_roles,
               color.input_converter(
-                  file.spec(0).get_string_attribute("oiio:ColorSpace"),
+                  declared_colorspace(file, color, *settings.warnings),
                   settings.threads))),
           m_frame_number(frame_number),
           m_strip_rows(round_up(std::max(16, settings.strip_rows), 16))

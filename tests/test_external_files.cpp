@@ -8,6 +8,8 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <gtest/gtest.h>
 
+#include <OpenImageIO/imageio.h>
+
 #include <comicpass/batch.h>
 #include <comicpass/plan.h>
 
@@ -28,7 +30,8 @@ std::string external(const std::string& name)
 /// as the CLI does.
 void render(const std::string& input, const std::string& output,
             const std::vector<std::string>& passes, const Settings& sets,
-            OutputOptions options)
+            OutputOptions options,
+            const ColorManagement& color = default_color_management())
 {
     ParamSet params(all_param_defs());
     for (const auto& [key, value] : sets)
@@ -41,7 +44,7 @@ void render(const std::string& input, const std::string& output,
     settings.threads = 2;
     options.path = output;
     settings.output = options;
-    render_frame(settings, default_color_management(), {1, input, output});
+    render_frame(settings, color, {1, input, output});
 }
 
 /// Samples of `path` that are NaN or infinite, over every channel.
@@ -80,4 +83,95 @@ TEST(ExternalFiles, NonFiniteInputGivesFiniteOutput)
             // The input does have them: the test is not vacuous.
             EXPECT_GT(non_finite_samples(external(name)), 0u);
         }
+}
+
+TEST(ExternalFiles, ChromaticitiesAreTheInputColourSpace)
+{
+    // Carrots declares ACES AP0 primaries and nothing else: it reads as
+    // ACES2065-1, exactly as if that space were given, and not as the
+    // scene_linear default (Rec.709).
+    const std::string input = external("ScanLines_Carrots.exr");
+    auto beauty = [&](const std::string& name,
+                      const std::vector<std::pair<Role, std::string>>& spaces) {
+        ColorOptions options;
+        options.input_spaces = spaces;
+        const ColorManagement color(options);
+        const std::string out = testkit::temp_path("carrots_" + name + ".exr");
+        OutputOptions output;
+        output.data_type = OIIO::TypeFloat;
+        render(input, out, {"flat"}, {{"flat.base", "beauty"}}, output, color);
+        OIIO::ImageBuf buf(out);
+        EXPECT_TRUE(buf.read(0, 0, true, OIIO::TypeFloat));
+        return buf;
+    };
+    const OIIO::ImageBuf declared = beauty("declared", {}),
+                         aces = beauty("aces", {{Role::Beauty, "ACES2065-1"}}),
+                         rec709 =
+                             beauty("rec709",
+                                    {{Role::Beauty, "Linear Rec.709 (sRGB)"}});
+    EXPECT_EQ(OIIO::ImageBufAlgo::compare(declared, aces, 0, 0).nfail, 0u);
+    EXPECT_GT(OIIO::ImageBufAlgo::compare(declared, rec709, 1e-3f, 1e-3f).nfail,
+              1000u);
+    // The output says what it holds: the working space's primaries.
+    const OIIO::ParamValue* xy = declared.spec().find_attribute(
+        "chromaticities", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8));
+    ASSERT_NE(xy, nullptr);
+    EXPECT_FLOAT_EQ(xy->get_float_indexed(0), 0.64f);   // Rec.709 red x
+    EXPECT_FLOAT_EQ(xy->get_float_indexed(7), 0.3290f); // D65 white y
+}
+
+TEST(ExternalFiles, OutputKeepsTheInputsDescriptiveMetadata)
+{
+    // A frame with the header a production renderer and pipeline give it.
+    const std::string input = testkit::temp_path("metadata_in.exr");
+    {
+        OIIO::ImageSpec spec(8, 6, 4, OIIO::TypeHalf);
+        spec.attribute("PixelAspectRatio", 2.0f);
+        const int fps[2] = {24000, 1001};
+        spec.attribute("framesPerSecond", OIIO::TypeRational, fps);
+        const unsigned int timecode[2] = {0x01020304u, 0u};
+        spec.attribute("smpte:TimeCode", OIIO::TypeTimeCode, timecode);
+        spec.attribute("Copyright", "Studio X");
+        spec.attribute("ImageDescription", "take 3");
+        spec.attribute("DateTime", "2026:12:01 10:00:00");
+        const float w2c[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1, 2, 3, 1};
+        spec.attribute("worldToCamera", OIIO::TypeMatrix44, w2c);
+        spec.attribute("worldToNDC", OIIO::TypeMatrix44, w2c);
+        spec.attribute("arnold/camera/fov", 54.0f);   // a renderer's camera
+        spec.attribute("studio/shot", "sq010_sh020"); // not carried
+        std::vector<float> pixels(8 * 6 * 4, 0.5f);
+        auto out = OIIO::ImageOutput::create(input);
+        ASSERT_TRUE(out && out->open(input, spec));
+        ASSERT_TRUE(out->write_image(OIIO::TypeFloat, pixels.data()));
+        out->close();
+    }
+    const std::string output = testkit::temp_path("metadata_out.exr");
+    render(input, output, {"flat"}, {{"flat.base", "beauty"}}, {});
+    OIIO::ImageBuf buf(output);
+    ASSERT_TRUE(buf.read());
+    const OIIO::ImageSpec& spec = buf.spec();
+    EXPECT_FLOAT_EQ(spec.get_float_attribute("PixelAspectRatio"), 2.0f);
+    const OIIO::ParamValue* fps =
+        spec.find_attribute("framesPerSecond", OIIO::TypeRational);
+    ASSERT_NE(fps, nullptr);
+    EXPECT_EQ(static_cast<const int*>(fps->data())[0], 24000);
+    EXPECT_EQ(static_cast<const int*>(fps->data())[1], 1001);
+    const OIIO::ParamValue* tc =
+        spec.find_attribute("smpte:TimeCode", OIIO::TypeTimeCode);
+    ASSERT_NE(tc, nullptr);
+    EXPECT_EQ(static_cast<const unsigned int*>(tc->data())[0], 0x01020304u);
+    EXPECT_EQ(spec.get_string_attribute("Copyright"), "Studio X");
+    EXPECT_EQ(spec.get_string_attribute("ImageDescription"), "take 3");
+    EXPECT_EQ(spec.get_string_attribute("DateTime"), "2026:12:01 10:00:00");
+    for (const char* matrix : {"worldToCamera", "worldToNDC"}) {
+        const OIIO::ParamValue* m =
+            spec.find_attribute(matrix, OIIO::TypeMatrix44);
+        ASSERT_NE(m, nullptr) << matrix;
+        const float* values = static_cast<const float*>(m->data());
+        EXPECT_FLOAT_EQ(values[12], 1.0f) << matrix;
+        EXPECT_FLOAT_EQ(values[14], 3.0f) << matrix;
+    }
+    EXPECT_FLOAT_EQ(spec.get_float_attribute("arnold/camera/fov"), 54.0f);
+    EXPECT_EQ(spec.find_attribute("studio/shot"), nullptr)
+        << "only --keep-layers keeps the rest of the header";
 }

@@ -1,8 +1,10 @@
 // comicpass: colour management with OpenColorIO.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,6 +23,16 @@ struct ColorOptions {
     std::string output_space;  ///< --output-space (EXR); "" = working space
     std::string display, view; ///< "" = the config's defaults
     std::string look;          ///< --ocio-look; "" = none
+};
+
+/// CIE xy of the red, green and blue primaries and the white point, as
+/// EXR's `chromaticities` attribute holds them.
+using Chromaticities = std::array<float, 8>;
+
+/// The colour space a file's header declares.
+struct FileColorSpace {
+    std::string name; ///< a config space, or "" for scene_linear
+    std::string note; ///< why the header's declaration was not used
 };
 
 /// The embedded default config, as YAML.
@@ -47,8 +59,20 @@ public:
     /// The colour space name recorded in display-referred outputs.
     std::string display_colorspace() const;
 
+    /// The colour space a file's header declares: its oiio:ColorSpace when
+    /// the config knows it and it says more than OIIO's generic "Linear",
+    /// else its `chromaticities` when they are those of a space the config
+    /// has (AP0: ACES2065-1, AP1: ACEScg, Rec.709: Linear Rec.709), else "".
+    FileColorSpace
+    file_space(const std::string& oiio_colorspace,
+               const std::optional<Chromaticities>& chromaticities) const;
+
+    /// The chromaticities of the EXR output space, when it is one whose
+    /// primaries are known.
+    std::optional<Chromaticities> output_chromaticities() const;
+
     /// The input space of a colour role: --colorspace, else the file's
-    /// oiio:ColorSpace when the config knows it, else scene_linear.
+    /// space (file_space()) when the config knows it, else scene_linear.
     std::string input_space(Role role,
                             const std::string& file_colorspace) const;
 
