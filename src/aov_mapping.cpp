@@ -22,6 +22,16 @@ std::vector<std::string> layer_names(const std::vector<ChannelInfo>& channels)
     return out;
 }
 
+std::vector<std::string>
+shown_layer_names(const std::vector<ChannelInfo>& channels)
+{
+    std::vector<std::string> out = layer_names(channels);
+    for (std::string& l : out)
+        if (l.empty())
+            l = "<root>";
+    return out;
+}
+
 namespace {
 
 // Canonical component order inside a layer.
@@ -88,6 +98,20 @@ int root_channel(const std::vector<ChannelInfo>& channels,
     return -1;
 }
 
+// A layer's name in a message: quoted, or <root>.
+std::string shown_layer(const std::string& layer)
+{
+    return layer.empty() ? std::string("<root>") : "'" + layer + "'";
+}
+
+// A colour role read from one luminance channel: a grey image (Y) is
+// grey colour, its one channel in all three places.
+bool grey_binds(Role role) { return role_is_color(role); }
+RoleBinding grey_binding(const std::string& layer, int channel, Space space)
+{
+    return RoleBinding{layer, {channel, channel, channel}, space};
+}
+
 // Bind one role from one candidate, or explain why not in `problem`.
 std::optional<RoleBinding>
 bind_candidate(const std::vector<ChannelInfo>& channels,
@@ -96,11 +120,15 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
 {
     const std::string* layer = find_layer(layers, cand.layer);
     if (!layer) {
-        // One-channel AOVs are often a bare root channel ("Z", "ID").
-        if (role_channel_count(role) == 1 && !cand.layer.empty() &&
-            cand.components.empty())
-            if (const int i = root_channel(channels, cand.layer); i >= 0)
-                return RoleBinding{"", {i}, cand.space};
+        // One-channel AOVs are often a bare root channel ("Z", "ID"); a
+        // root luminance channel ("Y") serves as grey colour.
+        if (!cand.layer.empty() && cand.components.empty())
+            if (const int i = root_channel(channels, cand.layer); i >= 0) {
+                if (role_channel_count(role) == 1)
+                    return RoleBinding{"", {i}, cand.space};
+                if (grey_binds(role))
+                    return grey_binding("", i, cand.space);
+            }
         return std::nullopt;
     }
 
@@ -131,15 +159,21 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
     if (!cand.components.empty()) {
         for (const std::string& comp : cand.components) {
             int i = find_component(comp);
+            if (i < 0 && grey_binds(role) && want == 3)
+                if (const int y = find_component("Y"); y >= 0)
+                    return grey_binding(*layer, y, cand.space);
             if (i < 0) {
-                problem = format("layer '{}' has channels ({}) but not {}",
-                                 *layer, describe(), comp);
+                problem = format("layer {} has channels ({}) but not {}",
+                                 shown_layer(*layer), describe(), comp);
                 return std::nullopt;
             }
             binding.channels.push_back(i);
         }
         return binding;
     }
+    if (in_layer.size() == 1 && want == 3 && grey_binds(role) &&
+        Strutil::iequals(channels[in_layer[0]].component, "Y"))
+        return grey_binding(*layer, in_layer[0], cand.space);
     if (in_layer.size() == want) {
         binding.channels = in_layer;
         std::stable_sort(binding.channels.begin(), binding.channels.end(),
@@ -164,16 +198,56 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
                 return binding;
         }
     }
-    problem = format("layer '{}' has {} channel{} ({}); {} needs {}", *layer,
-                     in_layer.size(), in_layer.size() == 1 ? "" : "s",
-                     describe(), role_name(role), want);
+    problem = format("layer {} has {} channel{} ({}); {} needs {}",
+                     shown_layer(*layer), in_layer.size(),
+                     in_layer.size() == 1 ? "" : "s", describe(),
+                     role_name(role), want);
     return std::nullopt;
+}
+
+} // namespace
+
+namespace {
+
+// A header attribute or Software word only `preset` writes, or "".
+std::string header_mark(const RendererPreset& preset,
+                        const OIIO::ParamValueList& metadata)
+{
+    for (const OIIO::ParamValue& p : metadata) {
+        const std::string name = p.name().string();
+        for (const std::string& mark : preset.header_marks)
+            if (mark.back() == '/' ? Strutil::istarts_with(name, mark)
+                                   : Strutil::iequals(name, mark))
+                return format("attribute '{}'", name);
+        if (Strutil::iequals(name, "Software") &&
+            p.type() == OIIO::TypeString) {
+            const std::string software = p.get_string();
+            for (const std::string& word : preset.software_marks)
+                if (Strutil::icontains(software, word))
+                    return format("Software '{}'", software);
+        }
+    }
+    return "";
+}
+
+// How well a mapping fits: roles found in layers of the preset's own
+// names (root R, G, B, A, Z fit every preset alike), then roles found.
+std::pair<int, int> fit(const AovMapping& m)
+{
+    int named = 0, bound = 0;
+    for (const std::optional<RoleBinding>& r : m.roles)
+        if (r) {
+            ++bound;
+            named += !r->layer.empty();
+        }
+    return {named, bound};
 }
 
 } // namespace
 
 AovMapping map_aovs(const std::string& file_name,
                     const std::vector<ChannelInfo>& channels,
+                    const OIIO::ParamValueList& metadata,
                     const MappingOptions& options)
 {
     const std::vector<std::string> file_layers = layer_names(channels);
@@ -209,19 +283,64 @@ AovMapping map_aovs(const std::string& file_name,
         }
         mapping = map_with(*preset);
         mapping.auto_detected = false;
+        mapping.detection = "forced by --renderer";
     } else {
-        // The preset that binds the most roles wins; ties go to the earlier
-        // (more specific) preset, so "generic" only wins alone.
-        int best = -1;
+        // The header names the renderer; failing that, the layer names
+        // that fit one preset best; failing that, generic names.
+        std::vector<std::pair<const RendererPreset*, std::string>> marked;
+        for (const RendererPreset& preset : renderer_presets())
+            if (std::string mark = header_mark(preset, metadata); !mark.empty())
+                marked.emplace_back(&preset, mark);
+        std::pair<int, int> best{-1, -1};
+        const RendererPreset* runner_up = nullptr;
+        std::pair<int, int> runner_up_fit{-1, -1};
         for (const RendererPreset& preset : renderer_presets()) {
+            const bool is_marked =
+                std::any_of(marked.begin(), marked.end(),
+                            [&](const auto& m) { return m.first == &preset; });
+            if (!marked.empty() && !is_marked)
+                continue;
             AovMapping m = map_with(preset);
-            int bound =
-                int(std::count_if(m.roles.begin(), m.roles.end(),
-                                  [](auto& r) { return r.has_value(); }));
-            if (bound > best) {
-                best = bound;
+            const std::pair<int, int> f = fit(m);
+            if (f > best) {
+                runner_up = mapping.preset;
+                runner_up_fit = best;
+                best = f;
                 mapping = std::move(m);
+            } else if (f > runner_up_fit) {
+                runner_up = &preset;
+                runner_up_fit = f;
             }
+        }
+        if (!marked.empty()) {
+            std::string mark;
+            for (const auto& [preset, why] : marked)
+                if (preset == mapping.preset)
+                    mark = why;
+            mapping.detection = format("from the header: {}", mark);
+            if (marked.size() > 1)
+                mapping.detection +=
+                    format("; {} renderers are named there, this one fits "
+                           "the layers best",
+                           marked.size());
+        } else if (best.first == 0) {
+            mapping = map_with(*find_renderer_preset("generic"));
+            mapping.detection =
+                "no renderer named in the header and no layer names "
+                "particular to one: generic names";
+        } else {
+            mapping.detection =
+                format("from the layer names: {} role{} in layers of its names",
+                       best.first, best.first == 1 ? "" : "s");
+            if (runner_up && runner_up_fit.first == best.first)
+                mapping.detection +=
+                    format(", as many as {} (ties go to the preset that "
+                           "binds more roles, then to the earlier one)",
+                           runner_up->name);
+            else if (runner_up)
+                mapping.detection +=
+                    format(" (next: {} with {})", runner_up->name,
+                           runner_up_fit.first);
         }
     }
 
@@ -243,7 +362,7 @@ AovMapping map_aovs(const std::string& file_name,
                          "{}: {}; the file has layers: {}", file_name,
                          problem.empty() ? format("no layer named '{}'", name)
                                          : problem,
-                         Strutil::join(file_layers, ", "));
+                         Strutil::join(shown_layer_names(channels), ", "));
         b->overridden = true;
         mapping.roles[int(role)] = std::move(b);
         mapping.problems[int(role)].clear();
@@ -282,9 +401,7 @@ void check_missing_roles(const std::string& file_name,
     }
     if (lines.empty())
         return;
-    std::vector<std::string> file_layers;
-    for (const std::string& l : layer_names(channels))
-        file_layers.push_back(l.empty() ? "<root>" : l);
+    const std::vector<std::string> file_layers = shown_layer_names(channels);
     fail(ErrorKind::Input,
          "{}: missing {} AOV{} for renderer preset '{}' ({}):\n{}\n"
          "  the file has layers: {}",

@@ -100,10 +100,10 @@ std::string passes_text()
 std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
 {
     std::string out = format("file: {}\n", file.name());
-    out +=
-        format("renderer: {} ({}) - {}\n", mapping.preset->name,
-               mapping.auto_detected ? "auto-detected" : "forced by --renderer",
-               mapping.preset->description);
+    out += format("renderer: {} ({}) - {}\n", mapping.preset->name,
+                  mapping.auto_detected ? "auto-detected: " + mapping.detection
+                                        : mapping.detection,
+                  mapping.preset->description);
     out += "roles:\n";
     for (Role role : all_roles()) {
         const auto& b = mapping[role];
@@ -125,16 +125,30 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
     }
     out += "layers:\n";
     for (const std::string& layer : file.layers()) {
-        std::vector<std::string> comps;
+        // Channels in runs of one type: "R, G, B, A (half), Z (float)".
+        std::vector<std::string> runs, comps;
         std::string type;
-        for (const ChannelInfo& c : file.channels())
-            if (c.layer == layer) {
-                comps.push_back(c.component);
-                type = c.format.c_str();
+        for (const ChannelInfo& c : file.channels()) {
+            if (c.layer != layer)
+                continue;
+            const std::string t = c.format.c_str();
+            if (t != type && !comps.empty()) {
+                runs.push_back(
+                    format("{} ({})", Strutil::join(comps, ", "), type));
+                comps.clear();
             }
-        out += format("  {:<28} {}  ({})\n", layer.empty() ? "<root>" : layer,
-                      Strutil::join(comps, ", "), type);
+            type = t;
+            comps.push_back(c.component);
+        }
+        runs.push_back(format("{} ({})", Strutil::join(comps, ", "), type));
+        out += format("  {:<28} {}\n", layer.empty() ? "<root>" : layer,
+                      Strutil::join(runs, ", "));
     }
+    for (int s = 0; s < file.subimage_count(); ++s)
+        if (file.spec(s).deep)
+            out += format("note: part {} is deep: comicpass reads flat "
+                          "images, so flatten it first (oiiotool --flatten)\n",
+                          s);
     return out;
 }
 

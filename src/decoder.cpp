@@ -68,6 +68,7 @@ GBufferDecoder GBufferFile::decoder(const AovMapping& mapping,
                                     const std::vector<RoleRequest>& roles,
                                     const ColorConversion& convert) const
 {
+    check_flat();
     return GBufferDecoder(*this, mapping, roles, convert);
 }
 

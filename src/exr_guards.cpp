@@ -9,6 +9,8 @@
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfRgbaFile.h>
+#include <OpenEXR/ImfStdIO.h>
 #include <OpenImageIO/strutil.h>
 
 #include <comicpass/error.h>
@@ -136,17 +138,41 @@ private:
     const ReadCallback& m_read;
 };
 
+// Whether a part's subsampled channels are those of a luminance/chroma
+// image: RY and BY, with Y (and A, if any) at full resolution.
+bool is_luminance_chroma(const Imf::ChannelList& channels)
+{
+    bool y = false, ry = false, by = false;
+    for (auto c = channels.begin(); c != channels.end(); ++c) {
+        const std::string n = c.name();
+        const bool full =
+            c.channel().xSampling == 1 && c.channel().ySampling == 1;
+        if (n == "Y" || n == "A")
+            y |= n == "Y" && full;
+        else if (n == "RY" || n == "BY")
+            (n == "RY" ? ry : by) = true;
+        if (!full && n != "RY" && n != "BY")
+            return false;
+        if (n != "Y" && n != "A" && n != "RY" && n != "BY")
+            return false;
+    }
+    return y && ry && by;
+}
+
 // Channel types must be UINT (0), HALF (1) or FLOAT (2): OpenImageIO 2.4
 // aborts on any other value instead of reporting it (fuzzer findings). The
 // headers are parsed by OpenEXR's own reader, as OpenImageIO will parse
 // them: OpenEXR reads a channel list up to its terminator whatever size the
 // attribute declares, so a walk of declared sizes can miss a list it sees.
-void check_channel_types(const std::string& name, uint64_t total,
-                         const ReadCallback& read)
+// Subsampled channels are refused by OpenImageIO: only a luminance/chroma
+// image, which OpenEXR reconstructs, may have them.
+HeaderFacts check_channels(const std::string& name, uint64_t total,
+                           const ReadCallback& read)
 {
+    HeaderFacts facts;
     int32_t version = 0;
     if (read(4, 4, reinterpret_cast<char*>(&version)) != 4)
-        return; // OpenEXR reports the truncation itself
+        return facts; // OpenEXR reports the truncation itself
     const bool multipart = (version & 0x1000) != 0;
     ReadCallbackStream stream(name, total, read);
     stream.seekg(8);
@@ -155,10 +181,10 @@ void check_channel_types(const std::string& name, uint64_t total,
         try {
             header.readFrom(stream, version);
         } catch (const std::exception&) {
-            return; // damaged in another way: OpenImageIO reports it
+            return facts; // damaged in another way: OpenImageIO reports it
         }
         if (header.readsNothing())
-            return;
+            return facts;
         for (auto c = header.channels().begin(); c != header.channels().end();
              ++c) {
             const int type = int(c.channel().type);
@@ -169,12 +195,69 @@ void check_channel_types(const std::string& name, uint64_t total,
                      "expected 0 (uint), 1 (half) or 2 (float)",
                      name, printable(c.name()), part, type);
         }
+        for (auto c = header.channels().begin(); c != header.channels().end();
+             ++c) {
+            const Imf::Channel& ch = c.channel();
+            if (ch.xSampling == 1 && ch.ySampling == 1)
+                continue;
+            if (!multipart && is_luminance_chroma(header.channels())) {
+                facts.luminance_chroma = true;
+                break;
+            }
+            fail(ErrorKind::Input,
+                 "{}: channel '{}' of part {} is subsampled ({}x{}); "
+                 "expected full-resolution channels (sampling 1x1), or a "
+                 "single-part luminance/chroma image (Y, RY, BY)",
+                 name, printable(c.name()), part, ch.xSampling, ch.ySampling);
+        }
         if (!multipart)
-            return;
+            return facts;
     }
 }
 
 } // namespace
+
+std::vector<unsigned char> luminance_chroma_to_rgba(const std::string& name,
+                                                    uint64_t total,
+                                                    const ReadCallback& read)
+{
+    try {
+        ReadCallbackStream in_stream(name, total, read);
+        Imf::RgbaInputFile in(in_stream);
+        const Imath::Box2i dw = in.dataWindow();
+        const size_t width = size_t(dw.max.x - dw.min.x + 1);
+        const size_t height = size_t(dw.max.y - dw.min.y + 1);
+        std::vector<Imf::Rgba> pixels(width * height);
+        // The frame buffer is addressed in data-window coordinates.
+        in.setFrameBuffer(pixels.data() - dw.min.x -
+                              ptrdiff_t(dw.min.y) * ptrdiff_t(width),
+                          1, width);
+        in.readPixels(dw.min.y, dw.max.y);
+
+        Imf::Header header = in.header();
+        header.channels() = Imf::ChannelList();
+        header.compression() = Imf::ZIP_COMPRESSION;
+        if (header.hasTileDescription())
+            header.erase("tiles");
+        // The stream holds the file in memory.
+        Imf::StdOSStream out_stream;
+        {
+            const bool alpha = (in.channels() & Imf::WRITE_A) != 0;
+            Imf::RgbaOutputFile out(out_stream, header,
+                                    alpha ? Imf::WRITE_RGBA : Imf::WRITE_RGB);
+            out.setFrameBuffer(pixels.data() - dw.min.x -
+                                   ptrdiff_t(dw.min.y) * ptrdiff_t(width),
+                               1, width);
+            out.writePixels(int(height));
+        }
+        const std::string s = out_stream.str();
+        return std::vector<unsigned char>(s.begin(), s.end());
+    } catch (const std::exception& e) {
+        fail(ErrorKind::Input,
+             "{}: could not read the luminance/chroma image: {}", name,
+             e.what());
+    }
+}
 
 void check_magic(const std::string& name, const unsigned char* b, size_t n)
 {
@@ -190,11 +273,11 @@ void check_magic(const std::string& name, const unsigned char* b, size_t n)
 }
 
 // Every check of the header before OpenImageIO sees the file.
-void check_header(const std::string& name, uint64_t total,
-                  const ReadCallback& read)
+HeaderFacts check_header(const std::string& name, uint64_t total,
+                         const ReadCallback& read)
 {
     check_header_sizes(name, total, read);
-    check_channel_types(name, total, read);
+    return check_channels(name, total, read);
 }
 
 } // namespace comicpass

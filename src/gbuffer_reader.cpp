@@ -47,20 +47,25 @@ GBufferFile GBufferFile::open(const std::string& path, size_t max_pixels)
              std::strerror(errno));
     unsigned char head[8] = {};
     size_t n = std::fread(head, 1, sizeof(head), f);
+    std::vector<unsigned char> converted;
     try {
         check_magic(path, head, n);
-        uint64_t total = Filesystem::file_size(path);
-        check_header(path, total,
-                     [&](uint64_t offset, size_t count, char* dst) {
-                         if (fseeko(f, off_t(offset), SEEK_SET) != 0)
-                             return size_t(0);
-                         return std::fread(dst, 1, count, f);
-                     });
+        const uint64_t total = Filesystem::file_size(path);
+        const ReadCallback read = [&](uint64_t offset, size_t count,
+                                      char* dst) {
+            if (fseeko(f, off_t(offset), SEEK_SET) != 0)
+                return size_t(0);
+            return std::fread(dst, 1, count, f);
+        };
+        if (check_header(path, total, read).luminance_chroma)
+            converted = luminance_chroma_to_rgba(path, total, read);
     } catch (...) {
         std::fclose(f);
         throw;
     }
     std::fclose(f);
+    if (!converted.empty())
+        return open_memory(path, std::move(converted), max_pixels);
 
     GBufferFile file;
     file.m_name = path;
@@ -77,15 +82,16 @@ GBufferFile GBufferFile::open_memory(const std::string& name,
                                      size_t max_pixels)
 {
     check_magic(name, bytes.data(), bytes.size());
-    check_header(
-        name, bytes.size(), [&](uint64_t offset, size_t count, char* dst) {
-            if (offset >= bytes.size())
-                return size_t(0);
-            size_t n = std::min<size_t>(count, bytes.size() - size_t(offset));
-            if (n > 0)
-                std::memcpy(dst, bytes.data() + offset, n);
-            return n;
-        });
+    const ReadCallback read = [&](uint64_t offset, size_t count, char* dst) {
+        if (offset >= bytes.size())
+            return size_t(0);
+        size_t n = std::min<size_t>(count, bytes.size() - size_t(offset));
+        if (n > 0)
+            std::memcpy(dst, bytes.data() + offset, n);
+        return n;
+    };
+    if (check_header(name, bytes.size(), read).luminance_chroma)
+        bytes = luminance_chroma_to_rgba(name, bytes.size(), read);
     GBufferFile file;
     file.m_name = name;
     file.m_bytes = std::move(bytes);
@@ -107,8 +113,7 @@ void GBufferFile::load_headers(size_t max_pixels)
     OIIO::Filesystem::IOProxy* proxy = m_proxy.get();
     if (proxy)
         config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-    if (!m_input->open(proxy ? std::string("memory.exr") : m_name, first,
-                       config)) {
+    if (!m_input->open(m_name, first, config)) {
         std::string why = m_input->geterror();
         fail(ErrorKind::Input,
              "{}: not a readable OpenEXR file (the header is damaged or "
@@ -117,11 +122,6 @@ void GBufferFile::load_headers(size_t max_pixels)
     }
     for (int s = 0; m_input->seek_subimage(s, 0); ++s) {
         const OIIO::ImageSpec& spec = m_input->spec();
-        if (spec.deep)
-            fail(ErrorKind::Input,
-                 "{}: part {} is a deep EXR; comicpass needs flat (non-deep) "
-                 "images, so flatten it first (e.g. oiiotool --flatten)",
-                 m_name, s);
         if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1)
             fail(ErrorKind::Input,
                  "{}: part {} has an empty or inverted data window "
@@ -158,6 +158,16 @@ void GBufferFile::load_headers(size_t max_pixels)
     }
     if (m_specs.empty())
         fail(ErrorKind::Input, "{}: the file holds no image parts", m_name);
+}
+
+void GBufferFile::check_flat() const
+{
+    for (size_t s = 0; s < m_specs.size(); ++s)
+        if (m_specs[s].deep)
+            fail(ErrorKind::Input,
+                 "{}: part {} is a deep EXR; comicpass needs flat (non-deep) "
+                 "images, so flatten it first (e.g. oiiotool --flatten)",
+                 m_name, s);
 }
 
 std::vector<unsigned char> GBufferFile::read_native(int subimage, int y0,

@@ -376,6 +376,7 @@ FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
                         const ColorManagement& color, int frame_number,
                         const OutputOptions& out)
 {
+    file.check_flat(); // before the roles: a deep file's are all "missing"
     FrameRender render(file, settings, color, frame_number);
     render.start();
     // The comic frame is built a strip at a time, in two buffers: the

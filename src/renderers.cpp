@@ -67,7 +67,9 @@ RendererPreset blender_preset()
                 {Role::Alpha,
                  {C{"Combined", {"A"}}, C{"Image", {"A"}}},
                  data + "Combined, and Film > Transparent"},
-            }};
+            },
+            {"BlenderMultiChannel", "cycles/"},
+            {"Blender"}};
 }
 
 // Arnold (driver_exr). AOV names: Arnold User Guide, "AOVs" (RGBA, P, N, Z,
@@ -106,7 +108,9 @@ RendererPreset arnold_preset()
                  {C{"RGBA", {"R", "G", "B"}}, C{"", {"R", "G", "B"}}},
                  hint + "RGBA"},
                 {Role::Alpha, {C{"RGBA", {"A"}}, C{"", {"A"}}}, hint + "RGBA"},
-            }};
+            },
+            {"arnold/"},
+            {"Arnold", "MtoA", "HtoA", "KtoA", "C4DtoA"}};
 }
 
 // Karma (Houdini Solaris). AOV names: Houdini docs, "Karma render
@@ -140,7 +144,11 @@ RendererPreset karma_preset()
              {C{"C", {"R", "G", "B"}}, C{"", {"R", "G", "B"}}},
              hint + "C"},
             {Role::Alpha, {C{"C", {"A"}}, C{"", {"A"}}}, hint + "C"},
-        }};
+        },
+        // husk writes its statistics as renderTime(_s) and
+        // renderMemory(_s); Karma's own attributes start karma:.
+        {"renderTime_s", "renderMemory_s", "karma:", "husk/"},
+        {"Karma", "husk"}};
 }
 
 // RenderMan (PxrDisplay / d_openexr). AOV names: RenderMan docs, "Denoiser
@@ -176,52 +184,63 @@ RendererPreset renderman_preset()
             {Role::MaterialId, {C{"__materialid", {}}}, hint + "__materialid"},
             {Role::Beauty, {C{"Ci", {}}, C{"", {"R", "G", "B"}}}, hint + "Ci"},
             {Role::Alpha, {C{"a", {}}, C{"", {"A"}}}, hint + "a"},
-        }};
+        },
+        {"rman/", "PixarRenderMan"},
+        {"RenderMan", "PRMan"}};
 }
 
 // V-Ray render elements. Names: V-Ray docs, "Render Elements" (VRayDiffuse
 // Filter, VRayLighting, VRaySpecular, VRayReflectionFilter, VRayNormals,
-// VRayZDepth, VRayObjectID, VRayMtlID, VRayWorldPosition via Sampler Info).
-// VRayNormals is camera space; the Sampler Info point is world space.
+// VRayZDepth, VRayObjectID, VRayMtlID, VRayWorldPosition via Sampler Info)
+// as V-Ray for 3ds Max names them, then V-Ray for Maya's default element
+// names (diffuse is the diffuse filter, an albedo; lighting, specular,
+// normals, zDepth or Z, reflectionFilter, objectID, materialID).
+// Normals are camera space; the Sampler Info point is world space.
 RendererPreset vray_preset()
 {
     const std::string hint = "add the V-Ray render element ";
-    return {
-        "vray",
-        "V-Ray 5+ render elements",
-        {
-            {Role::Position,
-             {C{"VRayWorldPosition", {}, World},
-              C{"VRaySamplerInfo", {}, World}},
-             hint + "Sampler Info (point, world space)"},
-            {Role::Normal,
-             {C{"VRayNormals", {}, Camera}},
-             hint + "VRayNormals"},
-            {Role::Uv,
-             {C{"VRayUVW", {}}, C{"uv", {}}},
-             hint + "Sampler Info (UVW)"},
-            {Role::Depth,
-             {C{"VRayZDepth", {}}},
-             hint + "VRayZDepth (with clamp off)"},
-            {Role::Albedo,
-             {C{"VRayDiffuseFilter", {}}},
-             hint + "VRayDiffuseFilter"},
-            {Role::DiffuseLight,
-             {C{"VRayLighting", {}}},
-             hint + "VRayLighting"},
-            {Role::SpecularLight,
-             {C{"VRaySpecular", {}}, C{"VRayReflection", {}}},
-             hint + "VRaySpecular"},
-            {Role::SpecularColor,
-             {C{"VRayReflectionFilter", {}}},
-             hint + "VRayReflectionFilter"},
-            {Role::ObjectId, {C{"VRayObjectID", {}}}, hint + "VRayObjectID"},
-            {Role::MaterialId, {C{"VRayMtlID", {}}}, hint + "VRayMtlID"},
-            {Role::Beauty,
-             {C{"", {"R", "G", "B"}}},
-             "enable the RGB color output"},
-            {Role::Alpha, {C{"", {"A"}}}, "enable the Alpha output"},
-        }};
+    return {"vray",
+            "V-Ray 5+ render elements",
+            {
+                {Role::Position,
+                 {C{"VRayWorldPosition", {}, World},
+                  C{"VRaySamplerInfo", {}, World}, C{"samplerInfo", {}, World}},
+                 hint + "Sampler Info (point, world space)"},
+                {Role::Normal,
+                 {C{"VRayNormals", {}, Camera}, C{"normals", {}, Camera}},
+                 hint + "VRayNormals (Maya: Normals)"},
+                {Role::Uv,
+                 {C{"VRayUVW", {}}, C{"uv", {}}},
+                 hint + "Sampler Info (UVW)"},
+                {Role::Depth,
+                 {C{"VRayZDepth", {}}, C{"zDepth", {}}, C{"Z", {}}},
+                 hint + "VRayZDepth (with clamp off)"},
+                {Role::Albedo,
+                 {C{"VRayDiffuseFilter", {}}, C{"diffuse", {}}},
+                 hint + "VRayDiffuseFilter (Maya: Diffuse)"},
+                {Role::DiffuseLight,
+                 {C{"VRayLighting", {}}, C{"lighting", {}}},
+                 hint + "VRayLighting (Maya: Lighting)"},
+                {Role::SpecularLight,
+                 {C{"VRaySpecular", {}}, C{"VRayReflection", {}},
+                  C{"specular", {}}},
+                 hint + "VRaySpecular (Maya: Specular)"},
+                {Role::SpecularColor,
+                 {C{"VRayReflectionFilter", {}}, C{"reflectionFilter", {}}},
+                 hint + "VRayReflectionFilter"},
+                {Role::ObjectId,
+                 {C{"VRayObjectID", {}}, C{"objectID", {}}, C{"renderID", {}}},
+                 hint + "VRayObjectID"},
+                {Role::MaterialId,
+                 {C{"VRayMtlID", {}}, C{"materialID", {}}},
+                 hint + "VRayMtlID"},
+                {Role::Beauty,
+                 {C{"", {"R", "G", "B"}}},
+                 "enable the RGB color output"},
+                {Role::Alpha, {C{"", {"A"}}}, "enable the Alpha output"},
+            },
+            {"vrayInfo/", "vray/"},
+            {"V-Ray", "VRay"}};
 }
 
 // Unreal Engine Movie Render Queue, "Deferred Rendering" with the
@@ -266,7 +285,9 @@ RendererPreset unreal_preset()
             {Role::Alpha,
              {C{"FinalImage", {"A"}}, C{"", {"A"}}},
              "enable Accumulate Alpha"},
-        }};
+        },
+        {"unreal/"},
+        {"Unreal"}};
 }
 
 // The lowest common denominator: the short AOV names most pipelines use.
@@ -291,8 +312,10 @@ RendererPreset generic_preset()
             {Role::Albedo,
              {C{"albedo", {}}, C{"diffuse_albedo", {}}, C{"basecolor", {}}},
              hint + "albedo"},
+            // Not "diffuse": it is light in Arnold but the albedo filter in
+            // V-Ray, and an albedo read as light would shade everything.
             {Role::DiffuseLight,
-             {C{"diffuse_direct", {}}, C{"diffuse", {}}},
+             {C{"diffuse_direct", {}}},
              hint + "diffuse_direct"},
             {Role::SpecularLight,
              {C{"specular_direct", {}}, C{"specular", {}}},
@@ -313,7 +336,9 @@ RendererPreset generic_preset()
             {Role::Alpha,
              {C{"", {"A"}}, C{"rgba", {"A"}}, C{"beauty", {"A"}}},
              "write the beauty alpha as A"},
-        }};
+        },
+        {},
+        {}};
 }
 
 } // namespace

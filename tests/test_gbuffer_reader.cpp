@@ -3,6 +3,10 @@
 #include <cstring>
 #include <fstream>
 
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <comicpass/error.h>
@@ -263,4 +267,108 @@ TEST(GBufferReader, SlidingWindowRowsMatchTheWholeFrame)
         }
         EXPECT_GT(checked_rows, dw.height());
     }
+}
+
+TEST(GBufferReader, LuminanceChromaReadsAsColour)
+{
+    // OpenEXR's Flowers: Y at full resolution, RY and BY at half. OpenEXR's
+    // RGBA interface rebuilds RGB, whose luminance must be the file's Y.
+    const std::string path =
+        COMICPASS_TESTDATA "/external/LuminanceChroma_Flowers.exr";
+    GBufferFile file = GBufferFile::open(path);
+    const AovMapping m = file.map_aovs({});
+    ASSERT_TRUE(m.has(Role::Beauty));
+    const GBuffer gb = decode(file, m, {Role::Beauty});
+
+    Imf::InputFile raw(path.c_str());
+    const Imath::Box2i dw = raw.header().dataWindow();
+    const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+    std::vector<Imath::half> y(size_t(w) * size_t(h));
+    Imf::FrameBuffer fb;
+    fb.insert("Y", Imf::Slice(Imf::HALF,
+                              reinterpret_cast<char*>(y.data() - dw.min.x -
+                                                      dw.min.y * w),
+                              sizeof(Imath::half), sizeof(Imath::half) * w));
+    raw.setFrameBuffer(fb);
+    raw.readPixels(dw.min.y, dw.max.y);
+
+    double error = 0, total = 0;
+    size_t coloured = 0;
+    for (int py = dw.min.y; py <= dw.max.y; ++py)
+        for (int px = dw.min.x; px <= dw.max.x; ++px) {
+            const glm::vec3 rgb = gb.vec3(Role::Beauty, px, py);
+            const float luma = luminance(rgb.r, rgb.g, rgb.b);
+            const float expected =
+                float(y[size_t((py - dw.min.y) * w + (px - dw.min.x))]);
+            error += std::abs(luma - expected);
+            total += expected;
+            coloured += std::abs(rgb.r - rgb.b) > 0.05f * expected;
+        }
+    EXPECT_LT(error / total, 0.02) << "luminance of the rebuilt RGB vs Y";
+    EXPECT_GT(coloured, size_t(w) * size_t(h) / 4) << "it is not grey";
+}
+
+TEST(GBufferReader, OneLuminanceChannelIsAGreyBeauty)
+{
+    const std::string path = temp_path("grey_y.exr");
+    {
+        OIIO::ImageSpec spec(4, 3, 1, OIIO::TypeHalf);
+        spec.channelnames = {"Y"};
+        std::vector<float> pixels(12);
+        for (size_t i = 0; i < pixels.size(); ++i)
+            pixels[i] = float(i) / 16;
+        auto out = OIIO::ImageOutput::create(path);
+        ASSERT_TRUE(out && out->open(path, spec));
+        ASSERT_TRUE(out->write_image(OIIO::TypeFloat, pixels.data()));
+        out->close();
+    }
+    for (const MappingOptions& options :
+         {MappingOptions{}, MappingOptions{"", {{Role::Beauty, "Y"}}}}) {
+        GBufferFile file = GBufferFile::open(path);
+        const AovMapping m = file.map_aovs(options);
+        ASSERT_TRUE(m.has(Role::Beauty));
+        const GBuffer gb = decode(file, m, {Role::Beauty});
+        for (int i = 0; i < 12; ++i) {
+            const glm::vec3 c = gb.vec3(Role::Beauty, i % 4, i / 4);
+            EXPECT_FLOAT_EQ(c.r, float(i) / 16);
+            EXPECT_FLOAT_EQ(c.g, c.r);
+            EXPECT_FLOAT_EQ(c.b, c.r);
+        }
+    }
+}
+
+TEST(GBufferReader, RendererDetectedFromTheHeaderThenTheLayers)
+{
+    struct Case {
+        const char* file;
+        const char* preset;
+        const char* why;
+    };
+    for (const Case& c : {
+             // Karma's root RGBA fits every preset: husk's statistics
+             // name it.
+             Case{"/external/capi_karma_cpu_solaris_one_crypto.exr", "karma",
+                  "renderMemory_s"},
+             // Arnold Cryptomatte layers look like no preset's names.
+             Case{"/external/capi_arnold_three_crypto.exr", "arnold",
+                  "arnold/"},
+             Case{"/blender/shapes.exr", "blender", "BlenderMultiChannel"},
+             // A photograph: nothing to go on, so generic advice.
+             Case{"/external/ScanLines_Carrots.exr", "generic",
+                  "no renderer named"},
+         }) {
+        GBufferFile file =
+            GBufferFile::open(COMICPASS_TESTDATA + std::string(c.file));
+        const AovMapping m = file.map_aovs({});
+        EXPECT_EQ(m.preset->name, c.preset) << c.file;
+        EXPECT_NE(m.detection.find(c.why), std::string::npos)
+            << c.file << ": " << m.detection;
+    }
+    // Without a header mark, the layers decide: Arnold's names.
+    GBuffer gb = render(sphere_scene(), 16, 12);
+    const std::string path = temp_path("arnold_names.exr");
+    write_exr(gb, path, Layout{"arnold"});
+    const AovMapping m = GBufferFile::open(path).map_aovs({});
+    EXPECT_EQ(m.preset->name, "arnold");
+    EXPECT_NE(m.detection.find("layer names"), std::string::npos);
 }

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include <OpenImageIO/paramlist.h>
 #include <OpenImageIO/typedesc.h>
 
 #include <comicpass/renderers.h>
@@ -27,6 +28,9 @@ struct ChannelInfo {
 
 /// Distinct layer names in channel order ("" is the root layer).
 std::vector<std::string> layer_names(const std::vector<ChannelInfo>& channels);
+/// The same, as messages show them: the root layer as "<root>".
+std::vector<std::string>
+shown_layer_names(const std::vector<ChannelInfo>& channels);
 
 /// Which channels a role was found in.
 struct RoleBinding {
@@ -40,6 +44,9 @@ struct RoleBinding {
 struct AovMapping {
     const RendererPreset* preset = nullptr;
     bool auto_detected = true;
+    /// Why this preset: "from the header: attribute 'arnold/AA_samples'",
+    /// "from layer names: ...", or "forced by --renderer".
+    std::string detection;
     std::vector<std::optional<RoleBinding>> roles; ///< indexed by Role
     /// Why a role is unbound when a layer of the right name was found but
     /// unusable ("layer 'Normal' has 2 channels (X, Y); expected 3").
@@ -62,8 +69,14 @@ struct MappingOptions {
 /// can find among `channels` of the file `file_name`, then apply the
 /// overrides. Missing roles are left unbound, not an error: the plan
 /// decides what it needs.
+/// Auto-detection reads the header first (attributes and Software words
+/// only one renderer writes), then the layer names: the preset with the
+/// most roles in layers of its own names wins, ties going to the one
+/// binding more roles in all, then to the earlier preset. A file whose
+/// layers say nothing particular (root R, G, B, A, Z) gets "generic".
 AovMapping map_aovs(const std::string& file_name,
                     const std::vector<ChannelInfo>& channels,
+                    const OIIO::ParamValueList& metadata,
                     const MappingOptions& options);
 
 /// A role the plan needs and the passes that need it.

@@ -62,7 +62,8 @@ private:
 class GBufferFile {
 public:
     /// Open `path`, or standard input when `path` is "-". Throws Error
-    /// naming the file for anything that is not a flat (non-deep) EXR.
+    /// naming the file for anything that is not an EXR. Deep parts can be
+    /// listed, not decoded (decoder() refuses them).
     static GBufferFile open(const std::string& path,
                             size_t max_pixels = default_max_pixels);
     /// Open an EXR held in memory; `name` is used in messages.
@@ -96,17 +97,21 @@ public:
     /// The file's roles under `options` (see comicpass::map_aovs).
     AovMapping map_aovs(const MappingOptions& options) const
     {
-        return comicpass::map_aovs(m_name, m_channels, options);
+        return comicpass::map_aovs(m_name, m_channels, m_specs[0].extra_attribs,
+                                   options);
     }
 
     /// A decoder of the given roles, each stored as requested, for reading
     /// the whole frame or rows at a time; only the roles' own planes take
     /// full-frame memory. Every role must be bound in `mapping`, which must
     /// outlive the decoder. Checks that every part used covers the same
-    /// pixels.
+    /// pixels, and that no part is deep.
     GBufferDecoder decoder(const AovMapping& mapping,
                            const std::vector<RoleRequest>& roles,
                            const ColorConversion& convert = {}) const;
+
+    /// Throw an Error naming the first deep part, if any.
+    void check_flat() const;
 
 private:
     friend class GBufferDecoder;

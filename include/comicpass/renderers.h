@@ -34,6 +34,11 @@ struct RendererPreset {
     std::string name;        ///< "blender", "arnold", ...
     std::string description; ///< one line, with the versions covered
     std::vector<RoleSource> roles;
+    /// Header attributes only this renderer writes: names, or prefixes
+    /// ending in '/' ("arnold/"), compared ignoring case.
+    std::vector<std::string> header_marks;
+    /// Words of the `Software` attribute that name it ("Blender").
+    std::vector<std::string> software_marks;
 
     const RoleSource* source(Role role) const;
 };

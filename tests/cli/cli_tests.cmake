@@ -27,9 +27,9 @@ cli_test(version 0 "comicpass [0-9.]+.*OpenImageIO 2\\.4.*OpenEXR 3\\.1.*OpenCol
          --version)
 cli_test(list_params 0 "flat\\.base +choice +albedo +albedo \\| beauty" --list-params)
 cli_test(list_aovs_blender 0
-         "renderer: blender \\(auto-detected\\).*normal +ViewLayer\\.Normal\\.X, ViewLayer\\.Normal\\.Y, ViewLayer\\.Normal\\.Z +\\[world space\\].*ViewLayer\\.Freestyle"
+         "renderer: blender \\(auto-detected: from the header: attribute .BlenderMultiChannel.\\).*normal +ViewLayer\\.Normal\\.X, ViewLayer\\.Normal\\.Y, ViewLayer\\.Normal\\.Z +\\[world space\\].*ViewLayer\\.Freestyle"
          --list-aovs ${SHAPES})
-cli_test(list_aovs_arnold 0 "renderer: arnold \\(auto-detected\\).*object_id +ID"
+cli_test(list_aovs_arnold 0 "renderer: arnold \\(auto-detected: from the layer names.*object_id +ID"
          --list-aovs sphere_arnold.exr)
 cli_test(list_aovs_forced 0 "renderer: generic \\(forced by --renderer\\)"
          --list-aovs --renderer generic sphere_generic.exr)
@@ -273,3 +273,49 @@ cli_test(bad_pixel_type 1 "damaged EXR header: channel .* has pixel type [0-9]+;
 # refused with the channel, part and type.
 cli_test(bad_pixel_type_past_list 1 "pixel-type-past-list-size\\.exr: damaged EXR header: channel '.*' of part 0 has pixel type 3; expected 0 \\(uint\\), 1 \\(half\\) or 2 \\(float\\)"
          NO_OUTPUT o60.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/pixel-type-past-list-size.exr -o o60.png)
+
+# Files nobody on the team made (testdata/external, see its README): each
+# gives a comic frame or a clear exit-1 message naming what to enable.
+set(EXT ${PROJECT_SOURCE_DIR}/testdata/external)
+# Photographs and test images: no G-buffer, so the default look asks for
+# the passes in generic terms (no renderer is named by them); the flat pass
+# over the beauty makes a frame of any of them.
+foreach(name Beachball_singlepart.0001 DisplayWindow_t16
+        LuminanceChroma_Flowers ScanLines_Carrots TestImages_AllHalfValues
+        TestImages_BrightRingsNanInf gaffer_deepFloatPoints
+        gaffer_channelTestMultiViewSinglePart)
+  cli_test(external_${name}_needs_passes 1
+           "comicpass: .*${name}\\.exr: missing [0-9] AOVs for renderer preset 'generic'.*to fix: write an AOV named"
+           NO_OUTPUT ext_${name}.png ${EXT}/${name}.exr -o ext_${name}.png)
+  cli_test(external_${name}_flat 0 "wrote ext_${name}_flat.png"
+           ${EXT}/${name}.exr --passes flat --set flat.base=beauty
+           -o ext_${name}_flat.png)
+endforeach()
+cli_test(external_beachball_outline 0 "wrote ext_beachball_outline.png"
+         ${EXT}/Beachball_singlepart.0001.exr --passes flat,outline
+         --set flat.base=beauty -o ext_beachball_outline.png)
+cli_test(external_luminance_chroma_listed 0
+         "<root> +R, G, B \\(half\\)"
+         --list-aovs ${EXT}/LuminanceChroma_Flowers.exr)
+cli_test(external_deep 1
+         "v2_LowResLeftView_Balls\\.exr: part 0 is a deep EXR.*oiiotool --flatten"
+         NO_OUTPUT ext_deep.png ${EXT}/v2_LowResLeftView_Balls.exr -o ext_deep.png)
+cli_test(external_deep_listed 0
+         "<root> +R, G, B, A \\(half\\), Z \\(float\\).*note: part 0 is deep"
+         --list-aovs ${EXT}/v2_LowResLeftView_Balls.exr)
+# Renderers named by their headers, their advice in the message.
+foreach(name capi_arnold_three_crypto crypto_multichannel
+        crypto_sidecar_manifest crypto_special_chars gaffer_arnoldCombinedID)
+  cli_test(external_${name} 1
+           "comicpass: .*${name}\\.exr: missing [0-9] AOVs for renderer preset 'arnold'.*add the Arnold AOV"
+           NO_OUTPUT ext_${name}.png ${EXT}/${name}.exr -o ext_${name}.png)
+endforeach()
+foreach(name capi_karma_cpu_solaris_one_crypto
+        capi_karma_cpu_solaris_one_crypto_16bit)
+  cli_test(external_${name} 1
+           "comicpass: .*${name}\\.exr: missing [0-9] AOVs for renderer preset 'karma'.*add the Karma AOV"
+           NO_OUTPUT ext_${name}.png ${EXT}/${name}.exr -o ext_${name}.png)
+endforeach()
+cli_test(external_karma_detected 0
+         "renderer: karma \\(auto-detected: from the header: attribute 'render(Time|Memory)_s'\\)"
+         --list-aovs ${EXT}/capi_karma_cpu_solaris_one_crypto.exr)
