@@ -62,6 +62,7 @@ add_library(comicpass_lib
   src/looks.cpp
   src/roles.cpp
   src/renderers.cpp
+  src/cryptomatte.cpp
   src/warnings.cpp
   src/gbuffer.cpp
   src/survey.cpp

@@ -1,5 +1,6 @@
 // comicpass: map a file's channels to roles through renderer presets.
 #include <comicpass/aov_mapping.h>
+#include <comicpass/cryptomatte.h>
 
 #include <algorithm>
 #include <iterator>
@@ -243,6 +244,42 @@ std::pair<int, int> fit(const AovMapping& m)
     return {named, bound};
 }
 
+// Object and material IDs from Cryptomatte where the file has no index
+// pass: the rank-0 ID of the matte named for them ("object" before
+// "asset"), its float bits exact.
+void bind_cryptomattes(const std::vector<ChannelInfo>& channels,
+                       const OIIO::ParamValueList& metadata,
+                       AovMapping& mapping)
+{
+    const std::vector<Cryptomatte> mattes =
+        find_cryptomattes(channels, metadata);
+    for (Role role : {Role::ObjectId, Role::MaterialId}) {
+        if (mapping.has(role))
+            continue;
+        const Cryptomatte* chosen = nullptr;
+        for (const Cryptomatte& matte : mattes)
+            if (cryptomatte_role(matte) == role &&
+                (!chosen || Strutil::icontains(matte.name, "object")))
+                chosen = &matte;
+        if (!chosen)
+            continue;
+        if (!chosen->full_float) {
+            mapping.warnings.push_back(format(
+                "Cryptomatte '{}' is stored as 16-bit half, which destroys "
+                "its ID hashes; it is not used as {} (write Cryptomatte as "
+                "32-bit float)",
+                chosen->name, role_name(role)));
+            continue;
+        }
+        RoleBinding binding;
+        binding.layer = channels[size_t(chosen->id_channel)].layer;
+        binding.channels = {chosen->id_channel};
+        binding.cryptomatte = chosen->name;
+        mapping.roles[int(role)] = std::move(binding);
+        mapping.problems[int(role)].clear();
+    }
+}
+
 } // namespace
 
 AovMapping map_aovs(const std::string& file_name,
@@ -343,6 +380,8 @@ AovMapping map_aovs(const std::string& file_name,
                            runner_up_fit.first);
         }
     }
+
+    bind_cryptomattes(channels, metadata, mapping);
 
     for (const auto& [role, name] : options.overrides) {
         std::string problem;

@@ -7,6 +7,7 @@
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/strutil.h>
 
+#include <comicpass/cryptomatte.h>
 #include <comicpass/params.h>
 #include <comicpass/pass.h>
 #include <comicpass/renderers.h>
@@ -119,10 +120,34 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
         std::string space;
         if (role == Role::Position || role == Role::Normal)
             space = format("  [{} space]", space_name(b->space));
+        std::string origin = b->overridden ? "  (--aov)" : "";
+        if (!b->cryptomatte.empty())
+            origin = format("  (Cryptomatte '{}', rank-0 ID: the file has "
+                            "no index pass)",
+                            b->cryptomatte);
         out += format("  {:<15} {}{}{}\n", role_name(role),
-                      Strutil::join(comps, ", "), space,
-                      b->overridden ? "  (--aov)" : "");
+                      Strutil::join(comps, ", "), space, origin);
     }
+    const std::vector<Cryptomatte> mattes =
+        find_cryptomattes(file.channels(), file.spec(0).extra_attribs);
+    if (!mattes.empty())
+        out += "cryptomattes:\n";
+    for (const Cryptomatte& m : mattes) {
+        std::string manifest = "no manifest";
+        if (!m.manifest.empty())
+            manifest = "embedded manifest";
+        else if (!m.manifest_file.empty())
+            manifest = format("manifest in {}", m.manifest_file);
+        out += format("  {:<28} {} rank{}, {}, {}{}{}\n", m.name, m.ranks,
+                      m.ranks == 1 ? "" : "s",
+                      m.full_float ? "32-bit" : "16-bit (hashes destroyed)",
+                      manifest, m.key.empty() ? ", no header" : "",
+                      m.hash.empty() || m.hash == "MurmurHash3_32"
+                          ? ""
+                          : ", hash " + m.hash);
+    }
+    for (const std::string& warning : mapping.warnings)
+        out += format("warning: {}\n", warning);
     out += "layers:\n";
     for (const std::string& layer : file.layers()) {
         // Channels in runs of one type: "R, G, B, A (half), Z (float)".

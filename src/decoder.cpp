@@ -3,6 +3,7 @@
 #include <comicpass/gbuffer_reader.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <thread>
@@ -26,11 +27,22 @@ inline float sanitize(float v)
     return std::clamp(v, -1e30f, 1e30f);
 }
 
+// An ID keeps its exact bits: a Cryptomatte hash is a float anywhere in
+// the finite range, and two IDs that differ must stay different. Only the
+// non-finite, which no renderer writes as an ID, are made finite: NaN
+// (equal to nothing) becomes 0, an infinity the largest float.
+inline float exact_id(float v)
+{
+    if (std::isnan(v))
+        return 0.0f;
+    return std::isinf(v) ? std::copysign(FLT_MAX, v) : v;
+}
+
 // One channel of n interleaved native pixels (`pixel_bytes` apart) into
-// floats `stride` apart.
+// floats `stride` apart; `id` for identifiers (exact_id), else sanitize.
 template <class T>
 void decode_run(const unsigned char* src, size_t pixel_bytes, float* dst,
-                size_t stride, size_t n)
+                size_t stride, size_t n, bool id)
 {
     for (size_t i = 0; i < n; ++i) {
         T v;
@@ -39,22 +51,23 @@ void decode_run(const unsigned char* src, size_t pixel_bytes, float* dst,
             dst[i * stride] = float(v); // IDs keep their value (OIIO would
                                         // normalise them to 0..1)
         else
-            dst[i * stride] = sanitize(float(v));
+            dst[i * stride] = id ? exact_id(float(v)) : sanitize(float(v));
     }
 }
 
 void decode_channel(const unsigned char* src, OIIO::TypeDesc format,
-                    size_t pixel_bytes, float* dst, size_t stride, size_t n)
+                    size_t pixel_bytes, float* dst, size_t stride, size_t n,
+                    bool id)
 {
     switch (format.basetype) {
     case OIIO::TypeDesc::HALF:
-        decode_run<Imath::half>(src, pixel_bytes, dst, stride, n);
+        decode_run<Imath::half>(src, pixel_bytes, dst, stride, n, id);
         break;
     case OIIO::TypeDesc::FLOAT:
-        decode_run<float>(src, pixel_bytes, dst, stride, n);
+        decode_run<float>(src, pixel_bytes, dst, stride, n, id);
         break;
     case OIIO::TypeDesc::UINT:
-        decode_run<uint32_t>(src, pixel_bytes, dst, stride, n);
+        decode_run<uint32_t>(src, pixel_bytes, dst, stride, n, id);
         break;
     default:
         for (size_t i = 0; i < n; ++i)
@@ -291,6 +304,8 @@ private:
                 const unsigned char* src = start + row * width * m_pixel_bytes;
                 for (RoleOut& out : m_outs) {
                     const size_t nch = size_t(role_channel_count(out.role));
+                    const bool id = out.role == Role::ObjectId ||
+                                    out.role == Role::MaterialId;
                     float* dst =
                         out.staged
                             ? out.staging.data() + row * width * nch
@@ -300,7 +315,7 @@ private:
                             decode_channel(
                                 src + m_offset[size_t(t.channel - m_chbegin)],
                                 m_spec.channelformat(t.channel), m_pixel_bytes,
-                                dst + t.component, nch, width);
+                                dst + t.component, nch, width, id);
                 }
             },
             per_row());

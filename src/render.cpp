@@ -212,6 +212,8 @@ public:
           m_frame_number(frame_number),
           m_strip_rows(round_up(std::max(16, settings.strip_rows), 16))
     {
+        for (const std::string& warning : m_mapping.warnings)
+            settings.warnings->warn(file.name(), warning);
         const OIIO::ImageSpec& spec = file.spec(0);
         m_streamed =
             use_strips(settings, uint64_t(spec.width) * uint64_t(spec.height));

@@ -38,6 +38,7 @@ struct RoleBinding {
     std::vector<int> channels;  ///< indices into the file's channel list
     Space space = Space::World; ///< for position and normal
     bool overridden = false;    ///< set by an override rather than the preset
+    std::string cryptomatte{};  ///< the Cryptomatte whose rank-0 ID this is
 };
 
 /// How the roles of one file map to its channels.
@@ -51,6 +52,9 @@ struct AovMapping {
     /// Why a role is unbound when a layer of the right name was found but
     /// unusable ("layer 'Normal' has 2 channels (X, Y); expected 3").
     std::vector<std::string> problems; ///< indexed by Role
+    /// What the mapping had to leave aside, to be reported as warnings
+    /// ("Cryptomatte 'X' is 16-bit: ...").
+    std::vector<std::string> warnings;
 
     const std::optional<RoleBinding>& operator[](Role role) const
     {
