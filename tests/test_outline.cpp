@@ -411,3 +411,26 @@ TEST(Outline, PositionsRebuiltFromDepthMatchTheScalarReference)
         ASSERT_NEAR(reference[i], frame.mask_pixels(0)[i], 1e-5f)
             << "pixel " << i;
 }
+
+TEST(Outline, MissingNormalsAreReportedOnlyWhenTheyMatter)
+{
+    GBuffer gb = render(sphere_scene(), 40, 30);
+    gb.plane(Role::Normal) = RolePlane();
+    gb.source = "no_normals.exr";
+    auto warnings_for = [&](const Settings& sets) {
+        ParamSet params(all_param_defs());
+        for (const auto& [k, v] : sets)
+            params.set(k, v, "test");
+        const Plan plan({"outline"}, params);
+        const WarningList warnings;
+        run_plan(plan, gb, 1, 16, &warnings);
+        return warnings.messages();
+    };
+    const std::vector<std::string> lines = warnings_for({});
+    ASSERT_EQ(lines.size(), 1u);
+    EXPECT_NE(lines[0].find("no normal pass"), std::string::npos) << lines[0];
+    // Creases off and the paper's plain distance: nothing is lost.
+    EXPECT_TRUE(warnings_for({{"outline.normal_weight", "0"},
+                              {"outline.metric", "distance"}})
+                    .empty());
+}

@@ -289,6 +289,13 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
     if (m_p.units == DistanceUnits::Relative)
         resolve_relative_units(survey, *context.warnings);
     m_has_normal = gb.has(Role::Normal);
+    if (!m_has_normal &&
+        (m_p.normal_weight > 0 || m_p.metric == EdgeMetric::Plane))
+        context.warnings->warn(
+            gb.source,
+            "the file has no normal pass, so the outline draws no crease "
+            "lines and measures plain distance (outline.metric=distance); "
+            "enable the normal pass for both");
     m_has_object = gb.has(Role::ObjectId) && m_p.object_weight > 0;
     m_has_material = gb.has(Role::MaterialId) && m_p.material_weight > 0;
     // Near objects get up to twice the width; the kernel covers that.
