@@ -248,6 +248,9 @@ OIIO::ImageSpec output_spec(const std::string& format_name,
         }
         spec.erase_attribute("oiio:subimages");
         spec.erase_attribute("oiio:subimagename");
+        // The writer counts its own chunks.
+        spec.erase_attribute("chunkCount");
+        spec.erase_attribute("openexr:chunkCount");
     } else {
         carry_metadata(input.metadata, spec);
     }
@@ -266,6 +269,31 @@ OIIO::ImageSpec output_spec(const std::string& format_name,
     spec.attribute("oiio:ColorSpace", color.output_space());
     spec.attribute("DateTime", input.datetime);
     return spec;
+}
+
+// The input parts --keep-layers keeps as parts of their own: those over
+// other pixels than the frame's, which cannot share its channels. Each
+// keeps its name, view, windows, channels and attributes.
+std::vector<std::pair<int, OIIO::ImageSpec>>
+separate_parts(const InputHeader& input, const OutputOptions& options,
+               const OIIO::ROI& dw)
+{
+    std::vector<std::pair<int, OIIO::ImageSpec>> parts;
+    if (!options.keep_layers)
+        return parts;
+    for (int s = 0; s < int(input.parts.size()); ++s) {
+        OIIO::ImageSpec spec = input.parts[size_t(s)].spec;
+        if (pixel_window(OIIO::get_roi(spec)) == dw)
+            continue;
+        spec.erase_attribute("oiio:subimages");
+        spec.erase_attribute("chunkCount");
+        spec.erase_attribute("openexr:chunkCount");
+        spec.attribute("compression", options.compression);
+        if (spec.get_string_attribute("oiio:subimagename").empty())
+            spec.attribute("oiio:subimagename", format("part{}", s));
+        parts.emplace_back(s, std::move(spec));
+    }
+    return parts;
 }
 
 } // namespace
@@ -288,6 +316,7 @@ public:
 private:
     void write_exr(Frame& frame);
     void write_display(Frame& frame, int until);
+    void write_separate_parts();
     void emit(int y0, int y1, const unsigned char* native);
     void discard();
 
@@ -299,6 +328,8 @@ private:
     OIIO::ROI m_dw, m_full;
     std::vector<KeptChannel> m_kept;
     OIIO::ImageSpec m_spec;
+    /// Kept input parts written after the frame: input part, output spec.
+    std::vector<std::pair<int, OIIO::ImageSpec>> m_separate;
     std::string m_shown_name, m_open_path, m_temp;
     std::unique_ptr<OIIO::Filesystem::IOProxy> m_proxy;
     std::unique_ptr<TempFileSlot> m_slot;
@@ -328,8 +359,17 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
                 output_format_for(options.path))),
       m_dw(pixel_window(data_window)), m_full(pixel_window(display_window)),
       m_spec(output_spec(m_format, input, options, color, m_dw, m_full,
-                         mask_names, m_kept))
+                         mask_names, m_kept)),
+      m_separate(separate_parts(input, options, m_dw))
 {
+    if (!m_separate.empty()) {
+        // A multi-part file: every part needs a name, and a unique one.
+        std::string name = "rgba";
+        for (const auto& [part, spec] : m_separate)
+            if (spec.get_string_attribute("oiio:subimagename") == name)
+                name = "comicpass";
+        m_spec.attribute("oiio:subimagename", name);
+    }
     m_next_row = m_format == "openexr" ? m_dw.ybegin : m_full.ybegin;
     if (options.path == "-") {
         m_shown_name = "<stdout>";
@@ -351,7 +391,10 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
     if (!m_out)
         fail(ErrorKind::Output, "{}: no {} writer in OpenImageIO: {}",
              m_shown_name, m_format, OIIO::geterror());
-    if (!m_out->open(m_open_path, m_spec)) {
+    std::vector<OIIO::ImageSpec> specs = {m_spec};
+    for (const auto& [part, spec] : m_separate)
+        specs.push_back(spec);
+    if (!m_out->open(m_open_path, int(specs.size()), specs.data())) {
         std::string why = m_out->geterror();
         discard();
         fail(ErrorKind::Output, "{}: could not write the image: {}",
@@ -494,12 +537,51 @@ void FrameWriter::Impl::write_display(Frame& frame, int until)
     }
 }
 
+void FrameWriter::Impl::write_separate_parts()
+{
+    for (const auto& [part, spec] : m_separate) {
+        if (!m_out->open(m_open_path, spec,
+                         OIIO::ImageOutput::AppendSubimage)) {
+            std::string why = m_out->geterror();
+            discard();
+            fail(ErrorKind::Output, "{}: could not write the image: {}",
+                 m_shown_name, why);
+        }
+        const size_t pixel_bytes = spec.pixel_bytes(true);
+        const size_t width = size_t(spec.width);
+        for (int y0 = spec.y; y0 < spec.y + spec.height; y0 += 64) {
+            const int y1 = std::min(y0 + 64, spec.y + spec.height);
+            std::vector<unsigned char> rows = m_kept_rows(part, y0, y1);
+            // Finite, as every output sample is; the rest bit for bit.
+            const size_t n = size_t(y1 - y0) * width;
+            size_t offset = 0;
+            for (int c = 0; c < spec.nchannels; ++c) {
+                const OIIO::TypeDesc type = spec.channelformat(c);
+                for (size_t i = 0; i < n; ++i) {
+                    unsigned char* sample =
+                        rows.data() + i * pixel_bytes + offset;
+                    put_kept(sample, sample, type);
+                }
+                offset += type.size();
+            }
+            if (!m_out->write_scanlines(y0, y1, 0, OIIO::TypeUnknown,
+                                        rows.data())) {
+                std::string why = m_out->geterror();
+                discard();
+                fail(ErrorKind::Output, "{}: could not write the image: {}",
+                     m_shown_name, why);
+            }
+        }
+    }
+}
+
 void FrameWriter::Impl::finish()
 {
     if (m_format != "openexr") {
         Frame none;
         write_display(none, m_full.yend);
     }
+    write_separate_parts();
     if (!m_out->close()) {
         std::string why = m_out->geterror();
         discard();

@@ -117,10 +117,11 @@ std::string declared_colorspace(const GBufferFile& file,
 }
 
 // What the writer takes from the input's headers.
-InputHeader describe_input(const GBufferFile& file)
+InputHeader describe_input(const GBufferFile& file,
+                           const OIIO::ParamValueList& frame_metadata)
 {
     InputHeader header;
-    header.metadata = file.spec(0).extra_attribs;
+    header.metadata = frame_metadata;
     header.datetime = reproducible_datetime(file);
     header.parts.resize(size_t(file.subimage_count()));
     for (int s = 0; s < file.subimage_count(); ++s) {
@@ -393,7 +394,9 @@ FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
     // OpenImageIO's reads with an explicit part are thread-safe, so the
     // writer may read kept layers beside the decoder.
     FrameWriter writer(
-        describe_input(file),
+        // The header of the part the frame was made from (its view, its
+        // name), not necessarily the file's first.
+        describe_input(file, render.gbuffer().metadata),
         [&file](int part, int y0, int y1) {
             return file.read_native(part, y0, y1);
         },

@@ -3,6 +3,7 @@
 // files), run end to end as a user runs them.
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -174,4 +175,69 @@ TEST(ExternalFiles, OutputKeepsTheInputsDescriptiveMetadata)
     EXPECT_FLOAT_EQ(spec.get_float_attribute("arnold/camera/fov"), 54.0f);
     EXPECT_EQ(spec.find_attribute("studio/shot"), nullptr)
         << "only --keep-layers keeps the rest of the header";
+}
+
+TEST(ExternalFiles, KeepLayersKeepsEveryPart)
+{
+    // OpenEXR's multi-part beach ball: ten parts over three data windows,
+    // two views. With --keep-layers every part survives: those over the
+    // frame's pixels as its layers, the others as parts of their own, with
+    // their names, views, windows and pixels; the frame's part says the
+    // view it was made from.
+    const std::string input = external("Beachball_multipart.0001.exr");
+    const std::string output = testkit::temp_path("kept_parts.exr");
+    OutputOptions options;
+    options.keep_layers = true;
+    ParamSet params(all_param_defs());
+    params.set("flat.base", "beauty", "test");
+    const Plan plan({"flat"}, params);
+    const WarningList warnings;
+    RenderSettings settings;
+    settings.plan = &plan;
+    settings.warnings = &warnings;
+    settings.mapping.overrides = {{Role::Beauty, "rgba_left"},
+                                  {Role::Alpha, "rgba_left.A"}};
+    settings.output = options;
+    settings.output.path = output;
+    render_frame(settings, default_color_management(), {1, input, output});
+
+    auto out = OIIO::ImageInput::open(output);
+    auto in = OIIO::ImageInput::open(input);
+    ASSERT_TRUE(out && in);
+    std::map<std::string, int> out_parts;
+    for (int s = 0; out->seek_subimage(s, 0); ++s)
+        out_parts[out->spec().get_string_attribute("oiio:subimagename")] = s;
+    ASSERT_TRUE(out->seek_subimage(0, 0));
+    EXPECT_EQ(out->spec().get_string_attribute("view"), "left");
+    const OIIO::ImageSpec frame = out->spec();
+    int separate = 0;
+    for (int s = 0; in->seek_subimage(s, 0); ++s) {
+        const OIIO::ImageSpec part = in->spec();
+        const std::string name = part.get_string_attribute("oiio:subimagename");
+        auto pixels = [](const OIIO::ImageSpec& spec) {
+            OIIO::ROI roi = OIIO::get_roi(spec);
+            roi.chbegin = roi.chend = 0;
+            return roi;
+        };
+        if (pixels(part) == pixels(frame)) {
+            // Named as the reader names them: a bare channel by its part.
+            for (const std::string& c : part.channelnames) {
+                const std::string full =
+                    c.find('.') == std::string::npos ? name + "." + c : c;
+                EXPECT_GE(frame.channelindex(full), 0) << full;
+            }
+            continue;
+        }
+        ++separate;
+        ASSERT_EQ(out_parts.count(name), 1u) << name << " was dropped";
+        OIIO::ImageBuf a(input), b(output);
+        ASSERT_TRUE(a.read(s, 0, true) && b.read(out_parts[name], 0, true));
+        EXPECT_EQ(b.spec().channelnames, part.channelnames) << name;
+        EXPECT_EQ(pixels(b.spec()), pixels(part)) << name;
+        EXPECT_EQ(b.spec().get_string_attribute("view"),
+                  part.get_string_attribute("view"))
+            << name;
+        EXPECT_EQ(OIIO::ImageBufAlgo::compare(a, b, 0, 0).nfail, 0u) << name;
+    }
+    EXPECT_EQ(separate, 7);
 }
