@@ -127,10 +127,22 @@ ParamSet parameters(const Options& opt, std::vector<std::string>& passes)
     return params;
 }
 
+std::vector<std::string> view_list(const Options& opt)
+{
+    std::vector<std::string> views;
+    for (const std::string& v : Strutil::splits(opt.views, ","))
+        if (!Strutil::strip(v).empty())
+            views.emplace_back(Strutil::strip(v));
+    return views;
+}
+
 MappingOptions mapping_options(const Options& opt)
 {
     MappingOptions m;
     m.renderer = opt.renderer;
+    // --list-aovs maps the first view asked for.
+    if (const std::vector<std::string> views = view_list(opt); !views.empty())
+        m.view = views.front();
     for (const std::string& a : opt.aovs) {
         auto [role, layer] = split_assignment(a, "--aov");
         m.overrides.emplace_back(
@@ -146,6 +158,8 @@ RenderSettings render_settings(const Options& opt, const Plan& plan,
     settings.plan = &plan;
     settings.warnings = &warnings;
     settings.mapping = mapping_options(opt);
+    settings.mapping.view.clear(); // render_frame() goes through the views
+    settings.views = view_list(opt);
     settings.max_pixels = opt.max_pixels;
     settings.strips = strip_mode_from_name(opt.strips);
     settings.strip_rows = opt.strip_rows;

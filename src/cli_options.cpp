@@ -51,6 +51,12 @@ const std::vector<OptionDef>& option_table()
          "Force a renderer preset instead of detecting it.", &O::renderer},
         {"--aov", "ROLE=LAYER",
          "Map a role to a layer of the file (repeatable).", &O::aovs},
+        {"--views", "NAMES",
+         "Multi-view (stereo) files: the views to render, comma-separated; "
+         "default every view, into one multi-part EXR with a part per view, "
+         "or one file per view when the output name has %V (view name) or "
+         "%v (its first letter).",
+         &O::views},
         {"--threads",
          "N",
          "Threads per frame; 0 uses every core.",

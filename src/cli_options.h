@@ -21,6 +21,7 @@ struct Options {
     std::vector<std::string> looks;
     std::string renderer;
     std::vector<std::string> aovs;
+    std::string views;
     int threads = 0;
     std::string data_type;
     std::string compression;

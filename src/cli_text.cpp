@@ -148,13 +148,27 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
     }
     for (const std::string& warning : mapping.warnings)
         out += format("warning: {}\n", warning);
+    if (!file.views().empty())
+        out += format(
+            "views: {} (default){}{}; mapped: {}\n", file.views().front(),
+            file.views().size() > 1 ? ", " : "",
+            Strutil::join(std::vector<std::string>(file.views().begin() + 1,
+                                                   file.views().end()),
+                          ", "),
+            mapping.view);
     out += "layers:\n";
-    for (const std::string& layer : file.layers()) {
+    // Each layer of each view apart: views never merge.
+    std::vector<std::pair<std::string, std::string>> layers;
+    for (const ChannelInfo& c : file.channels())
+        if (std::find(layers.begin(), layers.end(),
+                      std::make_pair(c.layer, c.view)) == layers.end())
+            layers.emplace_back(c.layer, c.view);
+    for (const auto& [layer, view] : layers) {
         // Channels in runs of one type: "R, G, B, A (half), Z (float)".
         std::vector<std::string> runs, comps;
         std::string type;
         for (const ChannelInfo& c : file.channels()) {
-            if (c.layer != layer)
+            if (c.layer != layer || c.view != view)
                 continue;
             const std::string t = c.format.c_str();
             if (t != type && !comps.empty()) {
@@ -166,8 +180,10 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
             comps.push_back(c.component);
         }
         runs.push_back(format("{} ({})", Strutil::join(comps, ", "), type));
-        out += format("  {:<28} {}\n", layer.empty() ? "<root>" : layer,
-                      Strutil::join(runs, ", "));
+        std::string shown = layer.empty() ? "<root>" : layer;
+        if (!view.empty())
+            shown += " [" + view + "]";
+        out += format("  {:<28} {}\n", shown, Strutil::join(runs, ", "));
     }
     for (int s = 0; s < file.subimage_count(); ++s)
         if (file.spec(s).deep)

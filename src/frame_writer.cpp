@@ -271,16 +271,18 @@ OIIO::ImageSpec output_spec(const std::string& format_name,
     return spec;
 }
 
-// The input parts --keep-layers keeps as parts of their own: those over
-// other pixels than the frame's, which cannot share its channels. Each
-// keeps its name, view, windows, channels and attributes.
-std::vector<std::pair<int, OIIO::ImageSpec>>
-separate_parts(const InputHeader& input, const OutputOptions& options,
-               const OIIO::ROI& dw)
+// The parts written after the frame's: the input parts --keep-layers keeps
+// as parts of their own (those over other pixels than the frame's, which
+// cannot share its channels; each keeps its name, view, windows, channels
+// and attributes), then the caller's (other views).
+std::vector<ExtraPart> separate_parts(const InputHeader& input,
+                                      const NativeRows& kept_rows,
+                                      const OutputOptions& options,
+                                      const OIIO::ROI& dw)
 {
-    std::vector<std::pair<int, OIIO::ImageSpec>> parts;
+    std::vector<ExtraPart> parts;
     if (!options.keep_layers)
-        return parts;
+        return options.extra_parts;
     for (int s = 0; s < int(input.parts.size()); ++s) {
         OIIO::ImageSpec spec = input.parts[size_t(s)].spec;
         if (pixel_window(OIIO::get_roi(spec)) == dw)
@@ -291,8 +293,12 @@ separate_parts(const InputHeader& input, const OutputOptions& options,
         spec.attribute("compression", options.compression);
         if (spec.get_string_attribute("oiio:subimagename").empty())
             spec.attribute("oiio:subimagename", format("part{}", s));
-        parts.emplace_back(s, std::move(spec));
+        parts.push_back({std::move(spec), [kept_rows, s](int y0, int y1) {
+                             return kept_rows(s, y0, y1);
+                         }});
     }
+    parts.insert(parts.end(), options.extra_parts.begin(),
+                 options.extra_parts.end());
     return parts;
 }
 
@@ -328,8 +334,8 @@ private:
     OIIO::ROI m_dw, m_full;
     std::vector<KeptChannel> m_kept;
     OIIO::ImageSpec m_spec;
-    /// Kept input parts written after the frame: input part, output spec.
-    std::vector<std::pair<int, OIIO::ImageSpec>> m_separate;
+    /// Parts written after the frame's.
+    std::vector<ExtraPart> m_separate;
     std::string m_shown_name, m_open_path, m_temp;
     std::unique_ptr<OIIO::Filesystem::IOProxy> m_proxy;
     std::unique_ptr<TempFileSlot> m_slot;
@@ -360,13 +366,15 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
       m_dw(pixel_window(data_window)), m_full(pixel_window(display_window)),
       m_spec(output_spec(m_format, input, options, color, m_dw, m_full,
                          mask_names, m_kept)),
-      m_separate(separate_parts(input, options, m_dw))
+      m_separate(separate_parts(input, m_kept_rows, options, m_dw))
 {
+    if (!options.view.empty())
+        m_spec.attribute("view", options.view);
     if (!m_separate.empty()) {
         // A multi-part file: every part needs a name, and a unique one.
-        std::string name = "rgba";
-        for (const auto& [part, spec] : m_separate)
-            if (spec.get_string_attribute("oiio:subimagename") == name)
+        std::string name = options.view.empty() ? "rgba" : options.view;
+        for (const ExtraPart& part : m_separate)
+            if (part.spec.get_string_attribute("oiio:subimagename") == name)
                 name = "comicpass";
         m_spec.attribute("oiio:subimagename", name);
     }
@@ -392,8 +400,8 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
         fail(ErrorKind::Output, "{}: no {} writer in OpenImageIO: {}",
              m_shown_name, m_format, OIIO::geterror());
     std::vector<OIIO::ImageSpec> specs = {m_spec};
-    for (const auto& [part, spec] : m_separate)
-        specs.push_back(spec);
+    for (const ExtraPart& part : m_separate)
+        specs.push_back(part.spec);
     if (!m_out->open(m_open_path, int(specs.size()), specs.data())) {
         std::string why = m_out->geterror();
         discard();
@@ -539,7 +547,8 @@ void FrameWriter::Impl::write_display(Frame& frame, int until)
 
 void FrameWriter::Impl::write_separate_parts()
 {
-    for (const auto& [part, spec] : m_separate) {
+    for (const ExtraPart& part : m_separate) {
+        const OIIO::ImageSpec& spec = part.spec;
         if (!m_out->open(m_open_path, spec,
                          OIIO::ImageOutput::AppendSubimage)) {
             std::string why = m_out->geterror();
@@ -551,7 +560,7 @@ void FrameWriter::Impl::write_separate_parts()
         const size_t width = size_t(spec.width);
         for (int y0 = spec.y; y0 < spec.y + spec.height; y0 += 64) {
             const int y1 = std::min(y0 + 64, spec.y + spec.height);
-            std::vector<unsigned char> rows = m_kept_rows(part, y0, y1);
+            std::vector<unsigned char> rows = part.rows(y0, y1);
             // Finite, as every output sample is; the rest bit for bit.
             const size_t n = size_t(y1 - y0) * width;
             size_t offset = 0;

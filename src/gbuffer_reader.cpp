@@ -2,6 +2,7 @@
 // the headers, list the parts and channels.
 #include <comicpass/gbuffer_reader.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -17,6 +18,7 @@
 namespace comicpass {
 
 namespace Filesystem = OIIO::Filesystem;
+namespace Strutil = OIIO::Strutil;
 
 GBufferFile::GBufferFile(GBufferFile&&) noexcept = default;
 GBufferFile& GBufferFile::operator=(GBufferFile&&) noexcept = default;
@@ -135,29 +137,121 @@ void GBufferFile::load_headers(size_t max_pixels)
                  "the file is genuine)",
                  m_name, s, spec.width, spec.height, pixels, max_pixels);
         m_specs.push_back(spec);
-        std::string part = spec.get_string_attribute("oiio:subimagename");
-        for (int c = 0; c < spec.nchannels; ++c) {
-            ChannelInfo info;
-            info.name = spec.channelnames[c];
-            // In a multi-part file a bare channel name ("R") belongs to its
-            // part's layer, so "diffuse" + "R" reads as "diffuse.R".
-            if (!part.empty() && info.name.find('.') == std::string::npos &&
-                first.get_int_attribute("oiio:subimages", 1) > 1)
-                info.name = part + "." + info.name;
-            size_t dot = info.name.rfind('.');
-            info.layer =
-                dot == std::string::npos ? "" : info.name.substr(0, dot);
-            info.component = dot == std::string::npos
-                                 ? info.name
-                                 : info.name.substr(dot + 1);
-            info.subimage = s;
-            info.channel = c;
-            info.format = spec.channelformat(c);
-            m_channels.push_back(info);
-        }
+        add_channels(s, first.get_int_attribute("oiio:subimages", 1) > 1);
     }
     if (m_specs.empty())
         fail(ErrorKind::Input, "{}: the file holds no image parts", m_name);
+}
+
+// The views of a multi-view file: single-part files list them in
+// multiView (the first is the default view); multi-part files name each
+// part's view.
+void GBufferFile::add_views(const OIIO::ImageSpec& spec)
+{
+    if (const OIIO::ParamValue* list = spec.find_attribute("multiView"))
+        if (list->type().basetype == OIIO::TypeDesc::STRING)
+            for (int i = 0;
+                 i < int(list->type().basevalues()) * list->nvalues(); ++i)
+                if (std::find(m_views.begin(), m_views.end(),
+                              list->get_string_indexed(i)) == m_views.end())
+                    m_views.push_back(list->get_string_indexed(i));
+    const std::string view = spec.get_string_attribute("view");
+    if (!view.empty() &&
+        std::find(m_views.begin(), m_views.end(), view) == m_views.end())
+        m_views.push_back(view);
+}
+
+void GBufferFile::add_channels(int s, bool multipart)
+{
+    const OIIO::ImageSpec& spec = m_specs[size_t(s)];
+    add_views(spec);
+    const std::string part = spec.get_string_attribute("oiio:subimagename");
+    const std::string part_view = spec.get_string_attribute("view");
+    for (int c = 0; c < spec.nchannels; ++c) {
+        ChannelInfo info;
+        const std::string raw = spec.channelnames[size_t(c)];
+        const size_t dot = raw.rfind('.');
+        const std::string raw_layer =
+            dot == std::string::npos ? "" : raw.substr(0, dot);
+        info.component = dot == std::string::npos ? raw : raw.substr(dot + 1);
+        if (multipart && !part_view.empty()) {
+            // A part of one view: its channels are that view's, named as a
+            // single-part multi-view file names them.
+            info.view = part_view;
+            info.layer = raw_layer;
+            info.name = (raw_layer.empty() ? "" : raw_layer + ".") + part_view +
+                        "." + info.component;
+        } else {
+            // In a multi-part file a bare channel name ("R") belongs to its
+            // part's layer, so "diffuse" + "R" reads as "diffuse.R".
+            info.name = multipart && !part.empty() && raw_layer.empty()
+                            ? part + "." + raw
+                            : raw;
+            const size_t last = info.name.rfind('.');
+            info.layer =
+                last == std::string::npos ? "" : info.name.substr(0, last);
+            if (!m_views.empty() && !multipart) {
+                // Single part: "layer.view.component", "view.component",
+                // or the default view's channels without a view.
+                const size_t before = info.layer.rfind('.');
+                const std::string maybe = before == std::string::npos
+                                              ? info.layer
+                                              : info.layer.substr(before + 1);
+                if (std::find(m_views.begin(), m_views.end(), maybe) !=
+                    m_views.end()) {
+                    info.view = maybe;
+                    info.layer = before == std::string::npos
+                                     ? ""
+                                     : info.layer.substr(0, before);
+                } else {
+                    info.view = m_views.front();
+                }
+            }
+        }
+        info.subimage = s;
+        info.channel = c;
+        info.format = spec.channelformat(c);
+        m_channels.push_back(info);
+    }
+}
+
+AovMapping GBufferFile::map_aovs(const MappingOptions& options) const
+{
+    if (m_views.empty()) {
+        if (!options.view.empty())
+            fail_setting(ErrorKind::Usage, {"views", options.view},
+                         "{}: has no views; expected a multi-view file for "
+                         "view '{}'",
+                         m_name, options.view);
+        return comicpass::map_aovs(m_name, m_channels, m_specs[0].extra_attribs,
+                                   options);
+    }
+    const std::string view =
+        options.view.empty() ? m_views.front() : options.view;
+    if (std::find(m_views.begin(), m_views.end(), view) == m_views.end())
+        fail_setting(ErrorKind::Usage, {"views", view},
+                     "{}: has no view '{}'; expected one of: {}", m_name, view,
+                     Strutil::join(m_views, ", "));
+    // The view's channels and those every view shares, mapped as a file of
+    // their own; the bindings then index the whole file.
+    std::vector<ChannelInfo> own;
+    std::vector<int> index;
+    for (int i = 0; i < int(m_channels.size()); ++i)
+        if (m_channels[size_t(i)].view == view ||
+            m_channels[size_t(i)].view.empty()) {
+            own.push_back(m_channels[size_t(i)]);
+            index.push_back(i);
+        }
+    // The header of the view's first part (its renderer attributes).
+    const int part = own.empty() ? 0 : own.front().subimage;
+    AovMapping mapping = comicpass::map_aovs(
+        m_name, own, m_specs[size_t(part)].extra_attribs, options);
+    for (std::optional<RoleBinding>& b : mapping.roles)
+        if (b)
+            for (int& c : b->channels)
+                c = index[size_t(c)];
+    mapping.view = view;
+    return mapping;
 }
 
 void GBufferFile::check_flat() const

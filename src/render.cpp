@@ -352,6 +352,81 @@ void check_output_path(const std::string& output, const std::string& input,
              std::strerror(errno));
 }
 
+std::string view_output_path(const std::string& pattern,
+                             const std::string& view)
+{
+    std::string path = OIIO::Strutil::replace(pattern, "%V", view, true);
+    return OIIO::Strutil::replace(path, "%v", view.substr(0, 1), true);
+}
+
+namespace {
+
+// The views of `file` to render: those asked for (each checked), else all.
+std::vector<std::string> views_to_render(const GBufferFile& file,
+                                         const std::vector<std::string>& asked)
+{
+    if (asked.empty())
+        return file.views();
+    for (const std::string& view : asked)
+        if (std::find(file.views().begin(), file.views().end(), view) ==
+            file.views().end())
+            fail_setting(
+                ErrorKind::Usage, {"views", OIIO::Strutil::join(asked, ",")},
+                "{}: has no view '{}'; expected {}", file.name(), view,
+                file.views().empty()
+                    ? std::string("a multi-view file")
+                    : "one of: " + OIIO::Strutil::join(file.views(), ", "));
+    return asked;
+}
+
+// Every view of a multi-view frame: one file each for a %V output, else
+// the first view's frame with the others' as parts after it.
+FrameReport render_views(const GBufferFile& file,
+                         const RenderSettings& settings,
+                         const ColorManagement& color, const FrameJob& job,
+                         const std::vector<std::string>& views)
+{
+    RenderSettings view_settings = settings;
+    OutputOptions out = settings.output;
+    out.threads = settings.threads;
+    if (job.output != view_output_path(job.output, "x")) {
+        FrameReport report;
+        for (const std::string& view : views) {
+            view_settings.mapping.view = view;
+            out.path = view_output_path(job.output, view);
+            out.view = view;
+            report = render_file(file, view_settings, color, job.frame, out);
+        }
+        return report;
+    }
+    // The other views first, each an EXR in memory (its frame, and the
+    // layers kept with it), written as parts after the first view's.
+    OutputOptions other = out;
+    other.path = "-";
+    other.extra_parts.clear();
+    for (size_t v = 1; v < views.size(); ++v) {
+        view_settings.mapping.view = views[v];
+        other.view = views[v];
+        auto frame = std::make_shared<GBufferFile>(GBufferFile::open_memory(
+            views[v], render_file(file, view_settings, color, job.frame, other)
+                          .exr_bytes));
+        OIIO::ImageSpec spec = frame->spec(0);
+        spec.attribute("oiio:subimagename", views[v]);
+        spec.attribute("view", views[v]);
+        spec.erase_attribute("oiio:subimages");
+        spec.erase_attribute("openexr:chunkCount");
+        out.extra_parts.push_back({spec, [frame](int y0, int y1) {
+                                       return frame->read_native(0, y0, y1);
+                                   }});
+    }
+    view_settings.mapping.view = views[0];
+    out.view = views[0];
+    out.path = job.output;
+    return render_file(file, view_settings, color, job.frame, out);
+}
+
+} // namespace
+
 FrameReport render_frame(const RenderSettings& settings,
                          const ColorManagement& color, const FrameJob& job)
 {
@@ -360,7 +435,31 @@ FrameReport render_frame(const RenderSettings& settings,
     OutputOptions out = settings.output;
     out.path = job.output;
     out.threads = settings.threads;
-    FrameReport report = render_file(file, settings, color, job.frame, out);
+    const std::vector<std::string> views =
+        views_to_render(file, settings.views);
+    const bool per_view_names = job.output != view_output_path(job.output, "x");
+    FrameReport report;
+    if (!views.empty() &&
+        (per_view_names ||
+         (views.size() > 1 && output_format_for(job.output) == "openexr")))
+        report = render_views(file, settings, color, job, views);
+    else {
+        RenderSettings one = settings;
+        if (!views.empty()) {
+            one.mapping.view = views[0];
+            out.view = views[0];
+        }
+        if (views.size() > 1)
+            settings.warnings->warn(
+                file.name(),
+                OIIO::Strutil::fmt::format(
+                    "a {} file holds one view: rendering '{}' of {}; name "
+                    "the output with %V for a file per view, or choose "
+                    "with --views",
+                    output_format_for(job.output), views[0],
+                    OIIO::Strutil::join(views, ", ")));
+        report = render_file(file, one, color, job.frame, out);
+    }
     if (job.output == "-") {
         const std::vector<unsigned char>& bytes = report.exr_bytes;
         if (std::fwrite(bytes.data(), 1, bytes.size(), stdout) !=

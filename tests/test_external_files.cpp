@@ -1,9 +1,11 @@
 // comicpass tests: files nobody on the team made (testdata/external: the
 // OpenEXR sample images, Cryptomatte samples, Arnold, Karma and Gaffer
 // files), run end to end as a user runs them.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -195,12 +197,12 @@ TEST(ExternalFiles, KeepLayersKeepsEveryPart)
     RenderSettings settings;
     settings.plan = &plan;
     settings.warnings = &warnings;
-    settings.mapping.overrides = {{Role::Beauty, "rgba_left"},
-                                  {Role::Alpha, "rgba_left.A"}};
+    settings.views = {"left"};
     settings.output = options;
     settings.output.path = output;
     render_frame(settings, default_color_management(), {1, input, output});
 
+    const GBufferFile reader = GBufferFile::open(input);
     auto out = OIIO::ImageInput::open(output);
     auto in = OIIO::ImageInput::open(input);
     ASSERT_TRUE(out && in);
@@ -220,12 +222,11 @@ TEST(ExternalFiles, KeepLayersKeepsEveryPart)
             return roi;
         };
         if (pixels(part) == pixels(frame)) {
-            // Named as the reader names them: a bare channel by its part.
-            for (const std::string& c : part.channelnames) {
-                const std::string full =
-                    c.find('.') == std::string::npos ? name + "." + c : c;
-                EXPECT_GE(frame.channelindex(full), 0) << full;
-            }
+            // Named as the reader names them (a view's channels in the
+            // single-part multi-view convention: left.R, forward.left.u).
+            for (const ChannelInfo& c : reader.channels())
+                if (c.subimage == s)
+                    EXPECT_GE(frame.channelindex(c.name), 0) << c.name;
             continue;
         }
         ++separate;
@@ -240,4 +241,102 @@ TEST(ExternalFiles, KeepLayersKeepsEveryPart)
         EXPECT_EQ(OIIO::ImageBufAlgo::compare(a, b, 0, 0).nfail, 0u) << name;
     }
     EXPECT_EQ(separate, 7);
+}
+
+namespace {
+
+/// Render `input` to `output` as the CLI does with `--views views`.
+void render_views(const std::string& input, const std::string& output,
+                  const std::vector<std::string>& views)
+{
+    const Plan plan(Plan::default_passes(), ParamSet(all_param_defs()));
+    const WarningList warnings;
+    RenderSettings settings;
+    settings.plan = &plan;
+    settings.warnings = &warnings;
+    settings.views = views;
+    settings.output.path = output;
+    render_frame(settings, default_color_management(), {1, input, output});
+}
+
+OIIO::ImageBuf read_part(const std::string& path, int part)
+{
+    OIIO::ImageBuf buf(path);
+    EXPECT_TRUE(buf.read(part, 0, true, OIIO::TypeFloat)) << buf.geterror();
+    return buf;
+}
+
+} // namespace
+
+TEST(ExternalFiles, StereoRendersEveryViewIntoItsOwnPart)
+{
+    // A Blender stereo render (multi-view multilayer EXR): both views by
+    // default, as a multi-part EXR with a part per view, each the frame that
+    // view alone gives; with %V, one file per view, the same pixels.
+    const std::string input = COMICPASS_TESTDATA "/blender/shapes_stereo.exr";
+    const std::string both = testkit::temp_path("stereo_both.exr");
+    render_views(input, both, {});
+    auto in = OIIO::ImageInput::open(both);
+    ASSERT_TRUE(in);
+    std::vector<std::string> views;
+    for (int s = 0; in->seek_subimage(s, 0); ++s)
+        views.push_back(in->spec().get_string_attribute("view"));
+    EXPECT_EQ(views, (std::vector<std::string>{"left", "right"}));
+    const std::string per_view = testkit::temp_path("stereo_%V.exr");
+    render_views(input, per_view, {});
+    for (int v = 0; v < 2; ++v) {
+        const std::string alone =
+            testkit::temp_path("stereo_" + views[size_t(v)] + "_alone.exr");
+        render_views(input, alone, {views[size_t(v)]});
+        const OIIO::ImageBuf part = read_part(both, v),
+                             single = read_part(alone, 0),
+                             named = read_part(
+                                 view_output_path(per_view, views[size_t(v)]),
+                                 0);
+        EXPECT_EQ(OIIO::ImageBufAlgo::compare(part, single, 0, 0).nfail, 0u)
+            << views[size_t(v)];
+        EXPECT_EQ(OIIO::ImageBufAlgo::compare(named, single, 0, 0).nfail, 0u)
+            << views[size_t(v)];
+        EXPECT_EQ(single.spec().get_string_attribute("view"), views[size_t(v)]);
+    }
+    // The two eyes see different pictures.
+    EXPECT_GT(OIIO::ImageBufAlgo::compare(read_part(both, 0),
+                                          read_part(both, 1), 0.01f, 0.01f)
+                  .nfail,
+              100u);
+}
+
+TEST(ExternalFiles, LayersOfDifferentViewsNeverMerge)
+{
+    // Single part (views in channel names, the default view's without) and
+    // one part per view (a view attribute per part).
+    for (const char* name : {"Beachball_singlepart.0001.exr",
+                             "gaffer_channelTestMultiViewPartPerView.exr",
+                             "gaffer_channelTestMultiViewSinglePart.exr"}) {
+        GBufferFile file = GBufferFile::open(external(name));
+        ASSERT_EQ(file.views().size(), 2u) << name;
+        std::vector<int> seen;
+        for (const std::string& view : file.views()) {
+            MappingOptions options;
+            options.view = view;
+            const AovMapping m = file.map_aovs(options);
+            ASSERT_TRUE(m.has(Role::Beauty)) << name << " " << view;
+            for (int c : m[Role::Beauty]->channels) {
+                EXPECT_EQ(file.channels()[size_t(c)].view, view) << name;
+                seen.push_back(c);
+            }
+        }
+        std::sort(seen.begin(), seen.end());
+        EXPECT_EQ(std::unique(seen.begin(), seen.end()), seen.end())
+            << name << ": two views share a beauty channel";
+        // Within a view, one layer has each component once.
+        for (const std::string& view : file.views()) {
+            std::set<std::string> names;
+            for (const ChannelInfo& c : file.channels())
+                if (c.view == view)
+                    EXPECT_TRUE(
+                        names.insert(c.layer + "." + c.component).second)
+                        << name << ": " << c.name;
+        }
+    }
 }

@@ -16,11 +16,18 @@
 namespace comicpass {
 
 /// One channel of the input, with the layer/component split renderers use:
-/// "ViewLayer.Normal.X" is layer "ViewLayer.Normal", component "X".
+/// "ViewLayer.Normal.X" is layer "ViewLayer.Normal", component "X". In a
+/// multi-view file the view is not part of the layer: "forward.left.u" is
+/// layer "forward", view "left", component "u".
 struct ChannelInfo {
-    std::string name;      ///< full name, with the part name for multi-part
-    std::string layer;     ///< everything before the last '.'; "" for root
+    /// Full name, unique in the file: with the part name for a bare channel
+    /// of a multi-part file, and with the view in the single-part
+    /// multi-view convention ("forward.left.u", "left.R") for a part that
+    /// holds one view.
+    std::string name;
+    std::string layer;     ///< before the view and component; "" for root
     std::string component; ///< after the last '.'
+    std::string view;      ///< "" in a file without views, or shared
     int subimage = 0;      ///< EXR part
     int channel = 0;       ///< index within the part
     OIIO::TypeDesc format;
@@ -48,6 +55,7 @@ struct AovMapping {
     /// Why this preset: "from the header: attribute 'arnold/AA_samples'",
     /// "from layer names: ...", or "forced by --renderer".
     std::string detection;
+    std::string view; ///< the view mapped, in a multi-view file
     std::vector<std::optional<RoleBinding>> roles; ///< indexed by Role
     /// Why a role is unbound when a layer of the right name was found but
     /// unusable ("layer 'Normal' has 2 channels (X, Y); expected 3").
@@ -67,6 +75,9 @@ struct AovMapping {
 struct MappingOptions {
     std::string renderer; ///< forced preset name, or "" to auto-detect
     std::vector<std::pair<Role, std::string>> overrides; ///< role = layer
+    /// In a multi-view file, the view to map ("" is the default view, the
+    /// first of the file's views).
+    std::string view;
 };
 
 /// Pick a renderer preset (forced or auto-detected) and bind every role it

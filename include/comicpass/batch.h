@@ -39,6 +39,8 @@ struct RenderSettings {
     int threads = 0; ///< per frame
     StripMode strips = StripMode::Auto;
     int strip_rows = 128; ///< rows per strip when streaming
+    /// Multi-view files: the views to render; empty renders every view.
+    std::vector<std::string> views;
 };
 
 /// Whether `settings` stream a frame of `pixels` pixels.
@@ -72,8 +74,15 @@ FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
                         const ColorManagement& color, int frame_number,
                         const OutputOptions& output);
 
+/// The output path of one view: %V is replaced by the view's name, %v by
+/// its first letter (oiiotool's convention).
+std::string view_output_path(const std::string& pattern,
+                             const std::string& view);
+
 /// Decode, run the passes and write one frame. Throws Error naming the
-/// file; never leaves a partial output.
+/// file; never leaves a partial output. A multi-view file gives every view
+/// (or settings.views): one file per view when the output name has %V or
+/// %v, else one multi-part EXR with a part per view.
 FrameReport render_frame(const RenderSettings& settings,
                          const ColorManagement& color, const FrameJob& job);
 

@@ -15,6 +15,14 @@
 
 namespace comicpass {
 
+/// A finished image written as a part after the frame's: another view's
+/// comic frame, or a kept input part over other pixels.
+struct ExtraPart {
+    OIIO::ImageSpec spec; ///< windows, channels, name, view, attributes
+    /// Rows [y0, y1), every channel in its native format, interleaved.
+    std::function<std::vector<unsigned char>(int y0, int y1)> rows;
+};
+
 struct OutputOptions {
     std::string path;                          ///< "-" for stdout (EXR)
     OIIO::TypeDesc data_type = OIIO::TypeHalf; ///< EXR only
@@ -22,6 +30,11 @@ struct OutputOptions {
     bool keep_layers = false; ///< EXR: copy the input's layers and metadata
     bool masks = false;       ///< EXR: add masks.<pass> channels
     int threads = 0;          ///< for the colour transforms
+    /// EXR: the view the frame shows (its part's name and view), for a
+    /// multi-view output; "" otherwise.
+    std::string view;
+    /// EXR: parts to write after the frame's, making a multi-part file.
+    std::vector<ExtraPart> extra_parts;
 };
 
 /// The file format for `path` ("openexr", "png", "jpeg", "tiff"); throws a

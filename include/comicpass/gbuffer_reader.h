@@ -94,12 +94,15 @@ public:
     }
     int subimage_count() const { return int(m_specs.size()); }
 
-    /// The file's roles under `options` (see comicpass::map_aovs).
-    AovMapping map_aovs(const MappingOptions& options) const
-    {
-        return comicpass::map_aovs(m_name, m_channels, m_specs[0].extra_attribs,
-                                   options);
-    }
+    /// The views of a multi-view file, the default first; empty for a
+    /// file without views.
+    const std::vector<std::string>& views() const { return m_views; }
+
+    /// The file's roles under `options` (see comicpass::map_aovs): in a
+    /// multi-view file, among the channels of options.view (or the default
+    /// view) and those all views share. Throws a usage Error for a view
+    /// the file lacks.
+    AovMapping map_aovs(const MappingOptions& options) const;
 
     /// A decoder of the given roles, each stored as requested, for reading
     /// the whole frame or rows at a time; only the roles' own planes take
@@ -117,6 +120,8 @@ private:
     friend class GBufferDecoder;
     GBufferFile() = default;
     void load_headers(size_t max_pixels);
+    void add_views(const OIIO::ImageSpec& spec);
+    void add_channels(int subimage, bool multipart);
 
     std::string m_name;
     std::vector<unsigned char> m_bytes; // only for in-memory input
@@ -124,6 +129,7 @@ private:
     std::unique_ptr<OIIO::ImageInput> m_input;
     std::vector<OIIO::ImageSpec> m_specs;
     std::vector<ChannelInfo> m_channels;
+    std::vector<std::string> m_views;
 };
 
 } // namespace comicpass

@@ -40,6 +40,9 @@ def parse_args():
     ap.add_argument("--unit-scale", type=float, default=1.0,
                     help="build the scene this many times larger (100: a "
                     "scene in centimetres, as Maya and Houdini scenes are)")
+    ap.add_argument("--stereo", action="store_true",
+                    help="render the left and right views of a stereo camera "
+                    "into one multi-view EXR")
     ap.add_argument("--output", required=True)
     return ap.parse_args(argv)
 
@@ -231,6 +234,13 @@ def setup_render(args, cam):
     lineset.linestyle.thickness = 1.0
     lineset.linestyle.color = (0, 0, 0)
 
+    if args.stereo:
+        # Stereo 3D views in one multi-view multilayer EXR, as a studio's
+        # stereo render is: ViewLayer.Combined.left.R, ...
+        scene.render.use_multiview = True
+        scene.render.views_format = "STEREO_3D"
+        scene.render.image_settings.views_format = "MULTIVIEW"
+        cam.data.stereo.interocular_distance = 0.3
     scene.render.filepath = args.output
 
 

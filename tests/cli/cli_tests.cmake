@@ -283,7 +283,8 @@ set(EXT ${PROJECT_SOURCE_DIR}/testdata/external)
 foreach(name Beachball_singlepart.0001 DisplayWindow_t16
         LuminanceChroma_Flowers ScanLines_Carrots TestImages_AllHalfValues
         TestImages_BrightRingsNanInf gaffer_deepFloatPoints
-        gaffer_channelTestMultiViewSinglePart)
+        gaffer_channelTestMultiViewSinglePart Beachball_multipart.0001
+        MultiView_Adjuster gaffer_channelTestMultiViewPartPerView)
   cli_test(external_${name}_needs_passes 1
            "comicpass: .*${name}\\.exr: missing [0-9] AOVs for renderer preset 'generic'.*to fix: write an AOV named"
            NO_OUTPUT ext_${name}.png ${EXT}/${name}.exr -o ext_${name}.png)
@@ -301,7 +302,7 @@ cli_test(external_deep 1
          "v2_LowResLeftView_Balls\\.exr: part 0 is a deep EXR.*oiiotool --flatten"
          NO_OUTPUT ext_deep.png ${EXT}/v2_LowResLeftView_Balls.exr -o ext_deep.png)
 cli_test(external_deep_listed 0
-         "<root> +R, G, B, A \\(half\\), Z \\(float\\).*note: part 0 is deep"
+         "<root>( \\[left\\])? +R, G, B, A \\(half\\), Z \\(float\\).*note: part 0 is deep"
          --list-aovs ${EXT}/v2_LowResLeftView_Balls.exr)
 # Renderers named by their headers, their advice in the message.
 foreach(name capi_arnold_three_crypto crypto_multichannel
@@ -319,3 +320,19 @@ endforeach()
 cli_test(external_karma_detected 0
          "renderer: karma \\(auto-detected: from the header: attribute 'render(Time|Memory)_s'\\)"
          --list-aovs ${EXT}/capi_karma_cpu_solaris_one_crypto.exr)
+# Multi-view files: every view, one part each; a file per view with %V.
+cli_test(external_views_listed 0
+         "views: right \\(default\\), left; mapped: right.*<root> \\[left\\] +R, G, B, A, Z"
+         --list-aovs ${EXT}/Beachball_singlepart.0001.exr)
+cli_test(external_view_unknown 2
+         "--views center: .*Beachball_singlepart\\.0001\\.exr: has no view 'center'; expected one of: right, left"
+         NO_OUTPUT ext_view_unknown.png ${EXT}/Beachball_singlepart.0001.exr
+         --passes flat --set flat.base=beauty --views center
+         -o ext_view_unknown.png)
+cli_test(stereo_per_view_files 0 "wrote stereo_%V\\.png"
+         ${PROJECT_SOURCE_DIR}/testdata/blender/shapes_stereo.exr
+         -o stereo_%V.png)
+cli_test(stereo_png_one_view 0
+         "warning: .*holds one view: rendering 'left' of left, right.*wrote stereo_one\\.png"
+         ${PROJECT_SOURCE_DIR}/testdata/blender/shapes_stereo.exr
+         -o stereo_one.png)
