@@ -197,7 +197,9 @@ int render_single(const Options& opt, const RenderSettings& settings,
     const FrameReport report = render_frame(settings, color, job);
     if (opt.quiet || job.output == "-")
         return 0;
-    std::cerr << "comicpass: wrote " << job.output;
+    std::cerr << "comicpass: wrote "
+              << (report.outputs.empty() ? job.output
+                                         : Strutil::join(report.outputs, ", "));
     if (!opt.verbose) {
         std::cerr << "\n";
         return 0;

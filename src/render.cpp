@@ -391,12 +391,15 @@ FrameReport render_views(const GBufferFile& file,
     out.threads = settings.threads;
     if (job.output != view_output_path(job.output, "x")) {
         FrameReport report;
+        std::vector<std::string> outputs;
         for (const std::string& view : views) {
             view_settings.mapping.view = view;
             out.path = view_output_path(job.output, view);
             out.view = view;
             report = render_file(file, view_settings, color, job.frame, out);
+            outputs.push_back(out.path);
         }
+        report.outputs = outputs;
         return report;
     }
     // The other views first, each an EXR in memory (its frame, and the

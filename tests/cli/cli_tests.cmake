@@ -329,7 +329,7 @@ cli_test(external_view_unknown 2
          NO_OUTPUT ext_view_unknown.png ${EXT}/Beachball_singlepart.0001.exr
          --passes flat --set flat.base=beauty --views center
          -o ext_view_unknown.png)
-cli_test(stereo_per_view_files 0 "wrote stereo_%V\\.png"
+cli_test(stereo_per_view_files 0 "wrote stereo_left\\.png, stereo_right\\.png"
          ${PROJECT_SOURCE_DIR}/testdata/blender/shapes_stereo.exr
          -o stereo_%V.png)
 cli_test(stereo_png_one_view 0
