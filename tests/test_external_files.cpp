@@ -340,3 +340,36 @@ TEST(ExternalFiles, LayersOfDifferentViewsNeverMerge)
         }
     }
 }
+
+TEST(ExternalFiles, UnknownPrimariesAreReported)
+{
+    // Chromaticities of no space the config knows: read as scene_linear,
+    // and said so.
+    const std::string input = testkit::temp_path("odd_primaries.exr");
+    {
+        OIIO::ImageSpec spec(4, 4, 3, OIIO::TypeHalf);
+        const float xy[8] = {0.68f, 0.32f, 0.265f,  0.69f,
+                             0.15f, 0.06f, 0.3127f, 0.329f}; // P3-D65
+        spec.attribute("chromaticities",
+                       OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8), xy);
+        std::vector<float> pixels(4 * 4 * 3, 0.25f);
+        auto out = OIIO::ImageOutput::create(input);
+        ASSERT_TRUE(out && out->open(input, spec));
+        ASSERT_TRUE(out->write_image(OIIO::TypeFloat, pixels.data()));
+        out->close();
+    }
+    ParamSet params(all_param_defs());
+    params.set("flat.base", "beauty", "test");
+    const Plan plan({"flat"}, params);
+    const WarningList warnings;
+    RenderSettings settings;
+    settings.plan = &plan;
+    settings.warnings = &warnings;
+    const std::string output = testkit::temp_path("odd_primaries_out.exr");
+    settings.output.path = output;
+    render_frame(settings, default_color_management(), {1, input, output});
+    const std::vector<std::string> lines = warnings.messages();
+    ASSERT_EQ(lines.size(), 1u);
+    EXPECT_NE(lines[0].find("match no known colour space"), std::string::npos)
+        << lines[0];
+}

@@ -1,8 +1,10 @@
 // comicpass tests: the plan and the scheduler: rules every pass must keep,
 // and what the plan resolves from the passes' declarations.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
+#include <OpenImageIO/strutil.h>
 #include <gtest/gtest.h>
 
 #include <comicpass/error.h>
@@ -249,4 +251,52 @@ TEST(Layer, OnlyAPassThatDeclaredItReadsTheFrameBelow)
     EXPECT_EQ(frame.rgba(1, 0)[2], 3.0f);
     EXPECT_EQ(frame.rgba(1, 0)[3], 0.5f);
     EXPECT_EQ(*frame.mask(0, 1, 0), 0.75f);
+}
+
+TEST(Plan, EverySubstitutionIsReported)
+{
+    // Each pass that substitutes something for a missing pass says so,
+    // naming what it did instead.
+    struct Case {
+        std::vector<std::string> passes;
+        std::vector<Role> missing;
+        std::vector<std::pair<std::string, std::string>> sets;
+        const char* says;
+    };
+    for (const Case& c : {
+             Case{{"outline"},
+                  {Role::Albedo},
+                  {{"outline.color_mode", "darken"}},
+                  "outline.color_mode=darken needs the albedo pass"},
+             Case{{"shade"},
+                  {Role::Albedo},
+                  {{"shade.ink_mode", "darken"}},
+                  "needs the albedo"},
+             Case{{"outline"},
+                  {Role::Depth},
+                  {},
+                  "outline.units=relative measures distances against the "
+                  "depth pass"},
+             Case{{"outline"},
+                  {Role::Position},
+                  {},
+                  "rebuilding positions from depth"},
+         }) {
+        GBuffer gb = render(sphere_scene(), 40, 30);
+        for (Role r : c.missing)
+            gb.plane(r) = RolePlane();
+        gb.source = "sphere.exr";
+        ParamSet params(all_param_defs());
+        for (const auto& [k, v] : c.sets)
+            params.set(k, v, "test");
+        const Plan plan(c.passes, params);
+        const WarningList warnings;
+        run_plan(plan, gb, 1, 16, &warnings);
+        const std::vector<std::string> lines = warnings.messages();
+        EXPECT_TRUE(std::any_of(lines.begin(), lines.end(),
+                                [&](const std::string& l) {
+                                    return l.find(c.says) != std::string::npos;
+                                }))
+            << c.says << " in: " << OIIO::Strutil::join(lines, " | ");
+    }
 }

@@ -336,3 +336,11 @@ cli_test(stereo_png_one_view 0
          "warning: .*holds one view: rendering 'left' of left, right.*wrote stereo_one\\.png"
          ${PROJECT_SOURCE_DIR}/testdata/blender/shapes_stereo.exr
          -o stereo_one.png)
+# Warnings: once each on stderr, silenced by --quiet.
+cli_test(external_crypto_16bit_warning 0
+         "comicpass: warning: .*capi_karma_cpu_solaris_one_crypto_16bit\\.exr: Cryptomatte 'CryptoObject' is stored as 16-bit half"
+         ${EXT}/capi_karma_cpu_solaris_one_crypto_16bit.exr --passes flat
+         --set flat.base=beauty -o ext_crypto16.png)
+cli_test(external_quiet_silences_warnings 0 "^ ?$"
+         ${EXT}/capi_karma_cpu_solaris_one_crypto_16bit.exr --passes flat
+         --set flat.base=beauty -q -o ext_crypto16_quiet.png)
