@@ -433,9 +433,13 @@ void check_missing_roles(const std::string& file_name,
         if (!mapping.problems[int(role)].empty())
             line += "; found " + mapping.problems[int(role)];
         if (!hint.empty())
-            line += format("\n    to fix: {} in {}, or map it with --aov "
+            line += format("\n    to fix: {}{}, or map it with --aov "
                            "{}=LAYER",
-                           hint, mapping.preset->name, role_name(role));
+                           hint,
+                           mapping.preset->name == "generic"
+                               ? std::string(" in your renderer")
+                               : " in " + mapping.preset->name,
+                           role_name(role));
         lines.push_back(line);
     }
     if (lines.empty())

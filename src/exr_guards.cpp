@@ -11,6 +11,7 @@
 #include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfRgbaFile.h>
 #include <OpenEXR/ImfStdIO.h>
+#include <OpenEXR/ImfTileDescriptionAttribute.h>
 #include <OpenImageIO/strutil.h>
 
 #include <comicpass/error.h>
@@ -104,7 +105,16 @@ void check_header_sizes(const std::string& name, uint64_t total,
                      "only {} bytes of the file are left",
                      name, printable(attr), printable(type), size,
                      total - std::min(total, pos));
-            pos += uint64_t(size);
+            if (type == "chlist") {
+                // OpenEXR reads a channel list to its terminator, whatever
+                // size it declares: walk it the same way, so the next
+                // attribute is read where OpenEXR will read it.
+                std::string channel;
+                while (read_string(channel) && !channel.empty())
+                    pos += 16; // pixel type, pLinear, reserved, sampling
+            } else {
+                pos += uint64_t(size);
+            }
             ++attributes;
         }
         // Single-part files have one header; multi-part ones end with an
@@ -138,6 +148,43 @@ private:
     const ReadCallback& m_read;
 };
 
+// A part's chunk offset table, which OpenEXR allocates (and zeroes) from
+// the data window before reading a pixel, must fit in the file: a few
+// hundred bytes claiming 2^31 rows would otherwise cost gigabytes. The
+// fewest chunks a window can have: 256 rows each (DWAB, the most) for
+// scanlines, its level-0 tiles for tiled parts.
+void check_chunk_table(const std::string& name, uint64_t total, int part,
+                       const Imf::Header& header, size_t max_pixels)
+{
+    const Imath::Box2i dw = header.dataWindow();
+    const int64_t width = int64_t(dw.max.x) - dw.min.x + 1;
+    const int64_t height = int64_t(dw.max.y) - dw.min.y + 1;
+    if (width <= 0 || height <= 0)
+        return; // OpenImageIO reports an empty window itself
+    // Refused before OpenImageIO sizes its buffers by it.
+    if (uint64_t(width) * uint64_t(height) > max_pixels)
+        fail(ErrorKind::Input,
+             "{}: part {} claims a data window of {}x{} = {} pixels, more "
+             "than the limit of {} (raise it with --max-pixels if the file "
+             "is genuine)",
+             name, part, width, height, uint64_t(width) * uint64_t(height),
+             max_pixels);
+    int64_t chunks = (height + 255) / 256;
+    if (header.hasTileDescription()) {
+        const Imf::TileDescription& tiles = header.tileDescription();
+        if (tiles.xSize == 0 || tiles.ySize == 0)
+            return; // OpenEXR refuses it itself
+        chunks = ((width + tiles.xSize - 1) / tiles.xSize) *
+                 ((height + tiles.ySize - 1) / tiles.ySize);
+    }
+    if (uint64_t(chunks) > total / 8)
+        fail(ErrorKind::Input,
+             "{}: damaged EXR header: part {} claims a {}x{} data window, "
+             "at least {} chunks, whose offset table alone is more than the "
+             "file's {} bytes",
+             name, part, width, height, chunks, total);
+}
+
 // Whether a part's subsampled channels are those of a luminance/chroma
 // image: RY and BY, with Y (and A, if any) at full resolution.
 bool is_luminance_chroma(const Imf::ChannelList& channels)
@@ -167,7 +214,7 @@ bool is_luminance_chroma(const Imf::ChannelList& channels)
 // Subsampled channels are refused by OpenImageIO: only a luminance/chroma
 // image, which OpenEXR reconstructs, may have them.
 HeaderFacts check_channels(const std::string& name, uint64_t total,
-                           const ReadCallback& read)
+                           const ReadCallback& read, size_t max_pixels)
 {
     HeaderFacts facts;
     int32_t version = 0;
@@ -185,6 +232,7 @@ HeaderFacts check_channels(const std::string& name, uint64_t total,
         }
         if (header.readsNothing())
             return facts;
+        check_chunk_table(name, total, part, header, max_pixels);
         for (auto c = header.channels().begin(); c != header.channels().end();
              ++c) {
             const int type = int(c.channel().type);
@@ -274,10 +322,10 @@ void check_magic(const std::string& name, const unsigned char* b, size_t n)
 
 // Every check of the header before OpenImageIO sees the file.
 HeaderFacts check_header(const std::string& name, uint64_t total,
-                         const ReadCallback& read)
+                         const ReadCallback& read, size_t max_pixels)
 {
     check_header_sizes(name, total, read);
-    return check_channels(name, total, read);
+    return check_channels(name, total, read, max_pixels);
 }
 
 } // namespace comicpass

@@ -30,8 +30,11 @@ struct HeaderFacts {
 /// OpenEXR itself parses them, and subsampled channels (only a
 /// luminance/chroma image may have them). A file OpenEXR can parse
 /// otherwise passes; its own reader reports truncation and other damage.
+/// Data windows of more than `max_pixels` pixels, and those whose chunk
+/// offset table could not fit in the file, are refused here, before any
+/// reader allocates by them.
 HeaderFacts check_header(const std::string& name, uint64_t total,
-                         const ReadCallback& read);
+                         const ReadCallback& read, size_t max_pixels);
 
 /// A luminance/chroma file as an RGBA EXR in memory (half, ZIP, the same
 /// header attributes), converted by OpenEXR's RGBA interface.

@@ -20,6 +20,42 @@ namespace comicpass {
 namespace Filesystem = OIIO::Filesystem;
 namespace Strutil = OIIO::Strutil;
 
+namespace {
+
+// Bytes in memory as an OpenImageIO input. OIIO 2.4's IOMemReader copies
+// past the end of its buffer when asked to read beyond it (a truncated
+// chunk table points there): this one reads what exists.
+class MemoryReader final : public Filesystem::IOProxy {
+public:
+    // The bytes stay where they are when their vector is moved.
+    explicit MemoryReader(const std::vector<unsigned char>& bytes)
+        : IOProxy("", Read), m_data(bytes.data()), m_size(bytes.size())
+    {
+    }
+    const char* proxytype() const override { return "comicpass-memory"; }
+    size_t read(void* buf, size_t size) override
+    {
+        const size_t n = pread(buf, size, m_pos);
+        m_pos += int64_t(n);
+        return n;
+    }
+    size_t pread(void* buf, size_t size, int64_t offset) override
+    {
+        if (offset < 0 || uint64_t(offset) >= m_size)
+            return 0;
+        const size_t n = std::min(size, m_size - size_t(offset));
+        std::memcpy(buf, m_data + offset, n);
+        return n;
+    }
+    size_t size() const override { return m_size; }
+
+private:
+    const unsigned char* m_data;
+    size_t m_size;
+};
+
+} // namespace
+
 GBufferFile::GBufferFile(GBufferFile&&) noexcept = default;
 GBufferFile& GBufferFile::operator=(GBufferFile&&) noexcept = default;
 GBufferFile::~GBufferFile() = default;
@@ -59,7 +95,7 @@ GBufferFile GBufferFile::open(const std::string& path, size_t max_pixels)
                 return size_t(0);
             return std::fread(dst, 1, count, f);
         };
-        if (check_header(path, total, read).luminance_chroma)
+        if (check_header(path, total, read, max_pixels).luminance_chroma)
             converted = luminance_chroma_to_rgba(path, total, read);
     } catch (...) {
         std::fclose(f);
@@ -92,13 +128,12 @@ GBufferFile GBufferFile::open_memory(const std::string& name,
             std::memcpy(dst, bytes.data() + offset, n);
         return n;
     };
-    if (check_header(name, bytes.size(), read).luminance_chroma)
+    if (check_header(name, bytes.size(), read, max_pixels).luminance_chroma)
         bytes = luminance_chroma_to_rgba(name, bytes.size(), read);
     GBufferFile file;
     file.m_name = name;
     file.m_bytes = std::move(bytes);
-    file.m_proxy = std::make_unique<Filesystem::IOMemReader>(
-        file.m_bytes.data(), file.m_bytes.size());
+    file.m_proxy = std::make_unique<MemoryReader>(file.m_bytes);
     file.m_input =
         OIIO::ImageInput::create("openexr", false, nullptr, file.m_proxy.get());
     if (!file.m_input)

@@ -138,8 +138,10 @@ void apply_table(const toml::table& table, const std::string& prefix,
     }
 }
 
-void apply_toml(const std::string& text, const std::string& file,
-                ParamSet& params, std::vector<std::string>* passes)
+} // namespace
+
+void apply_look_text(const std::string& text, const std::string& file,
+                     ParamSet& params, std::vector<std::string>* passes)
 {
     toml::table table;
     try {
@@ -150,8 +152,6 @@ void apply_toml(const std::string& text, const std::string& file,
     }
     apply_table(table, "", file, params, passes);
 }
-
-} // namespace
 
 std::vector<std::string> builtin_look_names()
 {
@@ -171,12 +171,13 @@ void apply_look(const std::string& name_or_path, ParamSet& params,
         if (!in)
             fail_setting(ErrorKind::Usage, {"look", name_or_path},
                          "cannot read the file");
-        apply_toml(text.str(), name_or_path, params, passes);
+        apply_look_text(text.str(), name_or_path, params, passes);
         return;
     }
     for (const BuiltinLook& l : builtin_looks)
         if (name_or_path == l.name) {
-            apply_toml(l.toml, format("look '{}'", l.name), params, passes);
+            apply_look_text(l.toml, format("look '{}'", l.name), params,
+                            passes);
             return;
         }
     fail_setting(ErrorKind::Usage, {"look", name_or_path},

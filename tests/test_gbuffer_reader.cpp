@@ -434,3 +434,27 @@ TEST(GBufferReader, CryptomatteStandsInForMissingIndexPasses)
         GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes.exr");
     EXPECT_TRUE(blender.map_aovs({})[Role::ObjectId]->cryptomatte.empty());
 }
+
+TEST(GBufferReader, BytesInMemoryAreNeverReadPastTheirEnd)
+{
+    // A fuzzer find: chunk offsets pointing past the end of a file read
+    // from memory (stdin) made OIIO 2.4's memory reader copy beyond its
+    // buffer. It must be a clear error.
+    std::ifstream in(COMICPASS_TESTDATA
+                     "/../tests/fuzz/corpus/oiio-memreader-overread.exr",
+                     std::ios::binary);
+    const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                           std::istreambuf_iterator<char>());
+    ASSERT_FALSE(bytes.empty());
+    EXPECT_THROW(
+        {
+            GBufferFile file = GBufferFile::open_memory("<stdin>", bytes);
+            const AovMapping m = file.map_aovs({});
+            std::vector<Role> roles;
+            for (Role r : all_roles())
+                if (m.has(r))
+                    roles.push_back(r);
+            decode(file, m, roles);
+        },
+        Error);
+}

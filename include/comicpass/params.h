@@ -201,6 +201,10 @@ private:
 void apply_look(const std::string& name_or_path, ParamSet& params,
                 std::vector<std::string>* passes);
 
+/// apply_look() of a look file's text; `file` names it in messages.
+void apply_look_text(const std::string& text, const std::string& file,
+                     ParamSet& params, std::vector<std::string>* passes);
+
 /// Names of the built-in looks.
 std::vector<std::string> builtin_look_names();
 

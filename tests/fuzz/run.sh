@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
-# Build the libFuzzer target with clang, AddressSanitizer and UBSan, and fuzz
-# for SECONDS (default 60), seeded with the test data and the corpus.
+# Build the libFuzzer targets with clang, AddressSanitizer and UBSan, and
+# fuzz each stage for its share of SECONDS (default 60): header guards and
+# AOV mapping 25 %, decoding 25 %, the pipeline on tiny frames 35 %, look
+# files 15 %. Seeded with small synthetic G-buffers in every layout, the
+# third-party files of testdata/external, the committed corpus, and EXR and
+# TOML dictionaries.
 #   tests/fuzz/run.sh [SECONDS] [BUILD_DIR]
 # A long run (30 minutes and more) is worth it after any change to the
 # reader:  tests/fuzz/run.sh 1800
@@ -15,17 +19,36 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
     -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 fi
-cmake --build "$build" -j2 --target comicpass_fuzz comicpass_make_fixtures >/dev/null
-# Seeds: small synthetic G-buffers in every layout, the broken files of the
-# CLI corpus, and the committed corpus.
+stages="header decode pipeline look"
+targets="comicpass_make_fixtures"
+for s in $stages; do targets="$targets comicpass_fuzz_$s"; done
+cmake --build "$build" -j2 --target $targets >/dev/null
 seeds=$build/fuzz-seeds
-rm -rf "$seeds" && mkdir -p "$seeds" "$build/crashes" "$build/fuzz-work"
+rm -rf "$seeds" && mkdir -p "$seeds/exr" "$seeds/look" "$build/crashes"
 "$build/tests/comicpass_make_fixtures" "$seeds/fixtures" testdata/blender/shapes.exr >/dev/null
-find "$seeds/fixtures" -type f -size -200k -exec cp {} "$seeds/" \;
+find "$seeds/fixtures" testdata/external -type f -name '*.exr' -size -64k \
+  -exec cp {} "$seeds/exr/" \;
 rm -rf "$seeds/fixtures"
-cp tests/fuzz/corpus/* "$seeds/" 2>/dev/null || true
-export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1
+cp tests/fuzz/corpus/* "$seeds/exr/" 2>/dev/null || true
+cp tests/fuzz/looks/* "$seeds/look/"
+export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:quarantine_size_mb=16
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-"$build/tests/fuzz/comicpass_fuzz" -max_total_time="$seconds" -rss_limit_mb=4096 \
-  -max_len=262144 -timeout=60 -print_final_stats=1 \
-  -artifact_prefix="$build/crashes/" "$build/fuzz-work" "$seeds" 2>&1 | tail -n 25
+status=0
+for s in $stages; do
+  case $s in
+    header) share=25 dict=exr seed=exr ;;
+    decode) share=25 dict=exr seed=exr ;;
+    pipeline) share=35 dict=exr seed=exr ;;
+    look) share=15 dict=look seed=look ;;
+  esac
+  t=$(( seconds * share / 100 )); [ "$t" -ge 1 ] || t=1
+  mkdir -p "$build/fuzz-work/$s"
+  echo "== $s: $t s"
+  "$build/tests/fuzz/comicpass_fuzz_$s" -max_total_time="$t" -rss_limit_mb=4096 \
+    -max_len=65536 -timeout=30 -print_final_stats=1 \
+    -dict="tests/fuzz/dict/$dict.dict" -artifact_prefix="$build/crashes/$s-" \
+    "$build/fuzz-work/$s" "$seeds/$seed" > "$build/fuzz-$s.log" 2>&1 || status=1
+  grep -E "stat::number_of_executed_units|stat::average_exec_per_sec|ERROR|SUMMARY" \
+    "$build/fuzz-$s.log" | sed "s/^/$s: /"
+  [ "$status" = 0 ] || { tail -n 40 "$build/fuzz-$s.log"; exit 1; }
+done

@@ -1,7 +1,8 @@
-// comicpass fuzz target: arbitrary bytes through the in-memory EXR read
-// path (IOMemReader), AOV mapping, decoding, the full pass pipeline and the
-// EXR writer: the production render_file(), alternately on the whole frame
-// and streamed in 16-row strips.
+// comicpass fuzz target, stage 3: arbitrary bytes through the in-memory
+// EXR read path (IOMemReader), AOV mapping, decoding, the full pass
+// pipeline and the EXR writer on tiny frames (64 x 64 at most): the
+// production render_file(), alternately on the whole frame and streamed in
+// 16-row strips.
 // The only acceptable outcome for bad bytes is a comicpass::Error.
 #include <cstddef>
 #include <cstdint>
@@ -21,9 +22,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
     static const Plan plan(Plan::default_passes(), ParamSet(all_param_defs()));
     static const WarningList warnings;
     try {
-        // Small images only: a header claiming more is refused up front.
+        // Tiny images only: a header claiming more is refused up front.
         GBufferFile file = GBufferFile::open_memory(
-            "<fuzz>", std::vector<unsigned char>(data, data + size), 256 * 256);
+            "<fuzz>", std::vector<unsigned char>(data, data + size), 64 * 64);
         RenderSettings settings;
         settings.plan = &plan;
         settings.warnings = &warnings;
