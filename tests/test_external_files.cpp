@@ -29,25 +29,34 @@ std::string external(const std::string& name)
     return COMICPASS_TESTDATA "/external/" + name;
 }
 
+/// What a test renders beyond the file: the CLI's choices.
+struct RunChoices {
+    OutputOptions options;
+    const ColorManagement* color = &default_color_management();
+    std::vector<std::string> views;        ///< --views
+    const WarningList* warnings = nullptr; ///< where warnings go, if kept
+};
+
 /// Render `input` with `passes` and `sets` to a scratch file `output`,
 /// as the CLI does.
 void render(const std::string& input, const std::string& output,
             const std::vector<std::string>& passes, const Settings& sets,
-            OutputOptions options,
-            const ColorManagement& color = default_color_management())
+            const RunChoices& run)
 {
     ParamSet params(all_param_defs());
     for (const auto& [key, value] : sets)
         params.set(key, value, "test");
     const Plan plan(passes, params);
-    const WarningList warnings;
+    const WarningList ignored;
     RenderSettings settings;
     settings.plan = &plan;
-    settings.warnings = &warnings;
+    settings.warnings = run.warnings ? run.warnings : &ignored;
     settings.threads = 2;
+    settings.views = run.views;
+    OutputOptions options = run.options;
     options.path = output;
     settings.output = options;
-    render_frame(settings, color, {1, input, output});
+    render_frame(settings, *run.color, {1, input, output});
 }
 
 /// Samples of `path` that are NaN or infinite, over every channel.
@@ -81,7 +90,7 @@ TEST(ExternalFiles, NonFiniteInputGivesFiniteOutput)
             options.keep_layers = true;
             options.masks = true;
             render(external(name), out, {"flat"}, {{"flat.base", "beauty"}},
-                   options);
+                   {options});
             EXPECT_EQ(non_finite_samples(out), 0u) << name << " " << type;
             // The input does have them: the test is not vacuous.
             EXPECT_GT(non_finite_samples(external(name)), 0u);
@@ -102,7 +111,8 @@ TEST(ExternalFiles, ChromaticitiesAreTheInputColourSpace)
         const std::string out = testkit::temp_path("carrots_" + name + ".exr");
         OutputOptions output;
         output.data_type = OIIO::TypeFloat;
-        render(input, out, {"flat"}, {{"flat.base", "beauty"}}, output, color);
+        render(input, out, {"flat"}, {{"flat.base", "beauty"}},
+               {output, &color});
         OIIO::ImageBuf buf(out);
         EXPECT_TRUE(buf.read(0, 0, true, OIIO::TypeFloat));
         return buf;
@@ -188,19 +198,10 @@ TEST(ExternalFiles, KeepLayersKeepsEveryPart)
     // view it was made from.
     const std::string input = external("Beachball_multipart.0001.exr");
     const std::string output = testkit::temp_path("kept_parts.exr");
-    OutputOptions options;
-    options.keep_layers = true;
-    ParamSet params(all_param_defs());
-    params.set("flat.base", "beauty", "test");
-    const Plan plan({"flat"}, params);
-    const WarningList warnings;
-    RenderSettings settings;
-    settings.plan = &plan;
-    settings.warnings = &warnings;
-    settings.views = {"left"};
-    settings.output = options;
-    settings.output.path = output;
-    render_frame(settings, default_color_management(), {1, input, output});
+    RunChoices run;
+    run.options.keep_layers = true;
+    run.views = {"left"};
+    render(input, output, {"flat"}, {{"flat.base", "beauty"}}, run);
 
     const GBufferFile reader = GBufferFile::open(input);
     auto out = OIIO::ImageInput::open(output);
@@ -245,18 +246,14 @@ TEST(ExternalFiles, KeepLayersKeepsEveryPart)
 
 namespace {
 
-/// Render `input` to `output` as the CLI does with `--views views`.
+/// Render `input` to `output` at the defaults, as the CLI does with
+/// `--views views`.
 void render_views(const std::string& input, const std::string& output,
                   const std::vector<std::string>& views)
 {
-    const Plan plan(Plan::default_passes(), ParamSet(all_param_defs()));
-    const WarningList warnings;
-    RenderSettings settings;
-    settings.plan = &plan;
-    settings.warnings = &warnings;
-    settings.views = views;
-    settings.output.path = output;
-    render_frame(settings, default_color_management(), {1, input, output});
+    RunChoices run;
+    run.views = views;
+    render(input, output, Plan::default_passes(), {}, run);
 }
 
 OIIO::ImageBuf read_part(const std::string& path, int part)
@@ -358,16 +355,11 @@ TEST(ExternalFiles, UnknownPrimariesAreReported)
         ASSERT_TRUE(out->write_image(OIIO::TypeFloat, pixels.data()));
         out->close();
     }
-    ParamSet params(all_param_defs());
-    params.set("flat.base", "beauty", "test");
-    const Plan plan({"flat"}, params);
     const WarningList warnings;
-    RenderSettings settings;
-    settings.plan = &plan;
-    settings.warnings = &warnings;
-    const std::string output = testkit::temp_path("odd_primaries_out.exr");
-    settings.output.path = output;
-    render_frame(settings, default_color_management(), {1, input, output});
+    RunChoices run;
+    run.warnings = &warnings;
+    render(input, testkit::temp_path("odd_primaries_out.exr"), {"flat"},
+           {{"flat.base", "beauty"}}, run);
     const std::vector<std::string> lines = warnings.messages();
     ASSERT_EQ(lines.size(), 1u);
     EXPECT_NE(lines[0].find("match no known colour space"), std::string::npos)
