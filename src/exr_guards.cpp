@@ -57,6 +57,42 @@ std::string printable(const std::string& s)
     return s.size() > 40 ? out + "..." : out;
 }
 
+// The bytes OpenEXR reads for a value of a fixed-size attribute type, or 0
+// for the others (which it reads by their declared size).
+int fixed_value_size(const std::string& type)
+{
+    static const std::pair<const char*, int> sizes[] = {
+        {"int", 4},
+        {"float", 4},
+        {"double", 8},
+        {"v2i", 8},
+        {"v2f", 8},
+        {"v2d", 16},
+        {"v3i", 12},
+        {"v3f", 12},
+        {"v3d", 24},
+        {"box2i", 16},
+        {"box2f", 16},
+        {"m33f", 36},
+        {"m33d", 72},
+        {"m44f", 64},
+        {"m44d", 128},
+        {"compression", 1},
+        {"lineOrder", 1},
+        {"envmap", 1},
+        {"deepImageState", 1},
+        {"chromaticities", 32},
+        {"keycode", 28},
+        {"timecode", 8},
+        {"rational", 8},
+        {"tiledesc", 9},
+    };
+    for (const auto& [name, bytes] : sizes)
+        if (type == name)
+            return bytes;
+    return 0;
+}
+
 // Walk the EXR header's attribute list and check every declared size
 // against the bytes that exist, before OpenEXR allocates anything: a corrupt
 // size field would otherwise make it allocate gigabytes for one attribute.
@@ -105,13 +141,27 @@ void check_header_sizes(const std::string& name, uint64_t total,
                      "only {} bytes of the file are left",
                      name, printable(attr), printable(type), size,
                      total - std::min(total, pos));
+            // OpenEXR reads a value of a fixed-size type, a channel list
+            // and a preview by their type, whatever size they declare:
+            // walk them the same way, so the next attribute is read where
+            // OpenEXR will read it.
             if (type == "chlist") {
-                // OpenEXR reads a channel list to its terminator, whatever
-                // size it declares: walk it the same way, so the next
-                // attribute is read where OpenEXR will read it.
                 std::string channel;
                 while (read_string(channel) && !channel.empty())
                     pos += 16; // pixel type, pLinear, reserved, sampling
+            } else if (type == "preview") {
+                uint32_t wh[2] = {0, 0};
+                if (read(pos, 8, reinterpret_cast<char*>(wh)) != 8)
+                    return;
+                const uint64_t pixels = uint64_t(wh[0]) * wh[1] * 4;
+                if (pixels > total - std::min(total, pos + 8))
+                    fail(ErrorKind::Input,
+                         "{}: damaged EXR header: a {}x{} preview image "
+                         "claims more bytes than the file has",
+                         name, wh[0], wh[1]);
+                pos += 8 + pixels;
+            } else if (const int fixed = fixed_value_size(type); fixed > 0) {
+                pos += uint64_t(fixed);
             } else {
                 pos += uint64_t(size);
             }
