@@ -160,7 +160,9 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
     if (!cand.components.empty()) {
         for (const std::string& comp : cand.components) {
             int i = find_component(comp);
-            if (i < 0 && grey_binds(role) && want == 3)
+            // Y without X and Z is luminance, not a vector's component.
+            if (i < 0 && grey_binds(role) && want == 3 &&
+                find_component("X") < 0 && find_component("Z") < 0)
                 if (const int y = find_component("Y"); y >= 0)
                     return grey_binding(*layer, y, cand.space);
             if (i < 0) {
