@@ -361,6 +361,12 @@ std::string view_output_path(const std::string& pattern,
 
 namespace {
 
+// Whether an output name makes a file per view (has %V or %v).
+bool has_view_pattern(const std::string& path)
+{
+    return path != view_output_path(path, "x");
+}
+
 // The views of `file` to render: those asked for (each checked), else all.
 std::vector<std::string> views_to_render(const GBufferFile& file,
                                          const std::vector<std::string>& asked)
@@ -389,7 +395,7 @@ FrameReport render_views(const GBufferFile& file,
     RenderSettings view_settings = settings;
     OutputOptions out = settings.output;
     out.threads = settings.threads;
-    if (job.output != view_output_path(job.output, "x")) {
+    if (has_view_pattern(job.output)) {
         FrameReport report;
         std::vector<std::string> outputs;
         for (const std::string& view : views) {
@@ -440,7 +446,7 @@ FrameReport render_frame(const RenderSettings& settings,
     out.threads = settings.threads;
     const std::vector<std::string> views =
         views_to_render(file, settings.views);
-    const bool per_view_names = job.output != view_output_path(job.output, "x");
+    const bool per_view_names = has_view_pattern(job.output);
     FrameReport report;
     if (!views.empty() &&
         (per_view_names ||
