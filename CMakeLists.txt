@@ -37,6 +37,7 @@ find_package(glm CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(tomlplusplus CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -63,6 +64,7 @@ add_library(comicpass_lib
   src/roles.cpp
   src/renderers.cpp
   src/cryptomatte.cpp
+  src/object_looks.cpp
   src/warnings.cpp
   src/gbuffer.cpp
   src/survey.cpp
@@ -90,7 +92,7 @@ target_include_directories(comicpass_lib PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(comicpass_lib
   PUBLIC OpenImageIO::OpenImageIO glm::glm OpenColorIO::OpenColorIO
-  PRIVATE OpenEXR::OpenEXR tomlplusplus::tomlplusplus
+  PRIVATE OpenEXR::OpenEXR tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
           Eigen3::Eigen
           Threads::Threads)
 target_compile_definitions(comicpass_lib PUBLIC

@@ -253,8 +253,8 @@ void bind_cryptomattes(const std::vector<ChannelInfo>& channels,
                        const OIIO::ParamValueList& metadata,
                        AovMapping& mapping)
 {
-    const std::vector<Cryptomatte> mattes =
-        find_cryptomattes(channels, metadata);
+    mapping.cryptomattes = find_cryptomattes(channels, metadata);
+    const std::vector<Cryptomatte>& mattes = mapping.cryptomattes;
     for (Role role : {Role::ObjectId, Role::MaterialId}) {
         if (mapping.has(role))
             continue;

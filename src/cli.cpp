@@ -111,19 +111,29 @@ ColorOptions color_options(const Options& opt)
 }
 
 // Parameters: defaults, then looks in order, then --set in order; the pass
-// list: the default, a look's, or --passes.
-ParamSet parameters(const Options& opt, std::vector<std::string>& passes)
+// list: the default, a look's, or --passes. Object looks: the look files',
+// then --set-for's, each checked.
+ParamSet parameters(const Options& opt, std::vector<std::string>& passes,
+                    std::vector<ObjectLook>& object_looks)
 {
     ParamSet params(all_param_defs());
     passes = Plan::default_passes();
     for (const std::string& look : opt.looks)
-        apply_look(look, params, &passes);
+        apply_look(look, params, &passes, &object_looks);
     for (const std::string& s : opt.sets) {
         auto [key, value] = split_assignment(s, "--set");
         params.set(key, value, "--set " + s);
     }
     if (!opt.passes.empty())
         passes = Strutil::splits(opt.passes, ",");
+    for (size_t i = 0; i + 1 < opt.set_for.size(); i += 2) {
+        const std::string source =
+            format("--set-for {} {}", opt.set_for[i], opt.set_for[i + 1]);
+        add_object_setting(object_looks,
+                           parse_object_selector(opt.set_for[i], source),
+                           opt.set_for[i + 1], source);
+    }
+    check_object_looks(object_looks, params, passes);
     return params;
 }
 
@@ -152,10 +162,14 @@ MappingOptions mapping_options(const Options& opt)
 }
 
 RenderSettings render_settings(const Options& opt, const Plan& plan,
+                               const ParamSet& params,
+                               std::vector<ObjectLook> object_looks,
                                const WarningSink& warnings)
 {
     RenderSettings settings;
     settings.plan = &plan;
+    settings.params = &params;
+    settings.object_looks = std::move(object_looks);
     settings.warnings = &warnings;
     settings.mapping = mapping_options(opt);
     settings.mapping.view.clear(); // render_frame() goes through the views
@@ -272,7 +286,8 @@ int run(const Options& opt)
         return 0;
     }
     std::vector<std::string> passes;
-    const ParamSet params = parameters(opt, passes);
+    std::vector<ObjectLook> object_looks;
+    const ParamSet params = parameters(opt, passes, object_looks);
     const Plan plan(passes, params);
     if (opt.input.empty())
         fail(ErrorKind::Usage,
@@ -292,7 +307,8 @@ int run(const Options& opt)
         if (!quiet)
             std::cerr << "comicpass: warning: " << line << "\n";
     });
-    RenderSettings settings = render_settings(opt, plan, warnings);
+    RenderSettings settings =
+        render_settings(opt, plan, params, std::move(object_looks), warnings);
     const bool sequence = opt.input != "-" && (is_sequence_pattern(opt.input) ||
                                                !opt.frames.empty());
     const std::vector<FrameJob> jobs =

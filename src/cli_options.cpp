@@ -42,6 +42,18 @@ const std::vector<OptionDef>& option_table()
          &O::passes},
         {"--set", "KEY=VALUE", "Set a parameter (repeatable); see PARAMETERS.",
          &O::sets},
+        {"--set-for",
+         "SELECTOR KEY=VALUE",
+         "Set a parameter (or passes=LIST) for some objects only "
+         "(repeatable): SELECTOR is object:NAME, material:NAME or "
+         "asset:NAME, by Cryptomatte name, glob patterns allowed (object:"
+         "'pole.*'); see OBJECT LOOKS.",
+         &O::set_for,
+         {},
+         0,
+         0,
+         false,
+         2},
         {"--look", "NAME|FILE",
          "Apply a built-in look (" + Strutil::join(builtin_look_names(), ", ") +
              ") or a TOML look file (repeatable, applied in order, before "
@@ -250,7 +262,7 @@ CLI::Option* add_one(CLI::App& app, Options& options, const OptionDef& def)
                 // oiiotool: `--look paper in.exr` must not read in.exr as a
                 // second look.
                 if constexpr (std::is_same_v<Field, std::vector<std::string>>)
-                    opt->allow_extra_args(false);
+                    opt->allow_extra_args(false)->type_size(def.values);
                 return opt;
             }
         },

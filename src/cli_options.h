@@ -18,6 +18,7 @@ struct Options {
     std::string output;
     std::string passes;
     std::vector<std::string> sets;
+    std::vector<std::string> set_for; ///< SELECTOR, KEY=VALUE, SELECTOR, ...
     std::vector<std::string> looks;
     std::string renderer;
     std::vector<std::string> aovs;
@@ -68,6 +69,7 @@ struct OptionDef {
         {};               ///< accepted values, when a closed set
     int min = 0, max = 0; ///< accepted range of an int, when max > min
     bool hidden = false;  ///< for tools, not in --help or the man page
+    int values = 1;       ///< values per occurrence (a repeatable option)
 };
 
 /// Every option, in the order --help and the man page list them.

@@ -8,6 +8,7 @@
 #include <OpenImageIO/strutil.h>
 
 #include <comicpass/cryptomatte.h>
+#include <comicpass/error.h>
 #include <comicpass/params.h>
 #include <comicpass/pass.h>
 #include <comicpass/renderers.h>
@@ -128,23 +129,33 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
         out += format("  {:<15} {}{}{}\n", role_name(role),
                       Strutil::join(comps, ", "), space, origin);
     }
-    const std::vector<Cryptomatte> mattes =
-        find_cryptomattes(file.channels(), file.spec(0).extra_attribs);
-    if (!mattes.empty())
+    if (!mapping.cryptomattes.empty())
         out += "cryptomattes:\n";
-    for (const Cryptomatte& m : mattes) {
+    for (const Cryptomatte& m : mapping.cryptomattes) {
         std::string manifest = "no manifest";
-        if (!m.manifest.empty())
-            manifest = "embedded manifest";
-        else if (!m.manifest_file.empty())
-            manifest = format("manifest in {}", m.manifest_file);
-        out += format("  {:<28} {} rank{}, {}, {}{}{}\n", m.name, m.ranks,
+        std::string names;
+        try {
+            const CryptomatteManifest read =
+                read_cryptomatte_manifest(m, file.name());
+            if (!read.ids.empty()) {
+                manifest = format("{} name{} in {}", read.ids.size(),
+                                  read.ids.size() == 1 ? "" : "s",
+                                  read.source == "embedded"
+                                      ? std::string("the embedded manifest")
+                                      : m.manifest_file);
+                names = format("    names: {}\n", read.names_text());
+            }
+        } catch (const Error& e) {
+            manifest = format("manifest unreadable ({})", e.what());
+        }
+        out += format("  {:<28} {} rank{}, {}, {}{}{}\n{}", m.name, m.ranks,
                       m.ranks == 1 ? "" : "s",
                       m.full_float ? "32-bit" : "16-bit (hashes destroyed)",
                       manifest, m.key.empty() ? ", no header" : "",
                       m.hash.empty() || m.hash == "MurmurHash3_32"
                           ? ""
-                          : ", hash " + m.hash);
+                          : ", hash " + m.hash,
+                      names);
     }
     for (const std::string& warning : mapping.warnings)
         out += format("warning: {}\n", warning);
@@ -227,6 +238,27 @@ std::string man_text()
            esc(Strutil::join(builtin_look_names(), ", ")) +
            ". A look file is TOML whose keys are parameter keys, "
            "for example:\n.PP\n.nf\n[outline]\nradius = 2\n.fi\n";
+    out += ".SH OBJECT LOOKS\nAny parameter, and the pass list, can be "
+           "changed for some objects only, chosen by their Cryptomatte names "
+           "(line sets). On the command line: \\fB\\-\\-set\\-for "
+           "SELECTOR KEY=VALUE\\fR, where SELECTOR is "
+           "\\fBobject:\\fR\\fINAME\\fR, \\fBmaterial:\\fR\\fINAME\\fR "
+           "or \\fBasset:\\fR\\fINAME\\fR and KEY=VALUE is a parameter or "
+           "passes=LIST. NAME is a glob pattern (* ? [...]; * also matches /) "
+           "matched against the Cryptomatte manifest, embedded or in its "
+           "sidecar file; an exact name also works without a manifest. In a "
+           "look file, arrays of tables:\n.PP\n.nf\n[[objects]]\n"
+           "match = [\"/characters/*\", \"Suzanne\"]\n"
+           "passes = [\"flat\", \"outline\"]\n"
+           "outline.color = [0.9, 0.1, 0.05]\n.fi\n.PP\n"
+           "and [[materials]], [[assets]]. Each object look starts from the "
+           "run's look; where looks overlap, later ones win. Each combination "
+           "of looks is a pass of the whole frame, laid over the run's look "
+           "by the objects' Cryptomatte coverage, so edges stay "
+           "antialiased; pixels no look covers are unchanged. A selector "
+           "that matches nothing, or a file without that Cryptomatte, is a "
+           "warning. \\fB\\-\\-list\\-aovs\\fR lists each "
+           "Cryptomatte's names.\n";
     out += ".SH EXIT STATUS\n.TP\n0\nSuccess.\n.TP\n1\nInput, processing or "
            "output error.\n.TP\n2\nUsage error: bad option, parameter, "
            "look or name.\n.TP\n130, 143\nInterrupted by SIGINT or SIGTERM.\n";
@@ -246,6 +278,10 @@ std::string man_text()
            "\\-\\-view Filmic \\-o comic.png\n"
            "# With a look file.\n"
            "comicpass render.exr \\-\\-look mylook.toml \\-o comic.png\n"
+           "# A red outline on one object, no hatching on a material.\n"
+           "comicpass render.exr \\-\\-set\\-for object:Suzanne "
+           "outline.color=1,0,0 \\-\\-set\\-for 'material:skin*' "
+           "passes=flat,outline \\-o comic.png\n"
            "# Overriding an AOV name.\n"
            "comicpass render.exr \\-\\-aov albedo=ViewLayer.Combined \\-o "
            "comic.png\n"

@@ -285,6 +285,14 @@ AovMapping GBufferFile::map_aovs(const MappingOptions& options) const
         if (b)
             for (int& c : b->channels)
                 c = index[size_t(c)];
+    for (Cryptomatte& matte : mapping.cryptomattes) {
+        matte.id_channel = index[size_t(matte.id_channel)];
+        matte.coverage_channel = index[size_t(matte.coverage_channel)];
+        for (auto& [id, coverage] : matte.rank_channels) {
+            id = index[size_t(id)];
+            coverage = index[size_t(coverage)];
+        }
+    }
     mapping.view = view;
     return mapping;
 }
@@ -302,8 +310,34 @@ void GBufferFile::check_flat() const
 std::vector<unsigned char> GBufferFile::read_native(int subimage, int y0,
                                                     int y1) const
 {
+    return read_channel_rows(subimage, y0, y1, 0,
+                             m_specs[size_t(subimage)].nchannels,
+                             OIIO::TypeUnknown, "to copy its layers");
+}
+
+std::vector<float> GBufferFile::read_float_channels(int subimage, int y0,
+                                                    int y1, int chbegin,
+                                                    int chend) const
+{
+    const std::vector<unsigned char> bytes = read_channel_rows(
+        subimage, y0, y1, chbegin, chend, OIIO::TypeFloat, "for its mattes");
+    std::vector<float> values(bytes.size() / sizeof(float));
+    std::memcpy(values.data(), bytes.data(), bytes.size());
+    return values;
+}
+
+std::vector<unsigned char>
+GBufferFile::read_channel_rows(int subimage, int y0, int y1, int chbegin,
+                               int chend, OIIO::TypeDesc format,
+                               const char* purpose) const
+{
     const OIIO::ImageSpec& spec = m_specs[size_t(subimage)];
-    const size_t row_bytes = spec.scanline_bytes(true);
+    size_t pixel_bytes = 0;
+    for (int c = chbegin; c < chend; ++c)
+        pixel_bytes += format == OIIO::TypeUnknown
+                           ? spec.channelformat(c).size()
+                           : format.size();
+    const size_t row_bytes = pixel_bytes * size_t(spec.width);
     std::vector<unsigned char> pixels(row_bytes * size_t(y1 - y0));
     bool ok;
     if (spec.tile_width > 0) {
@@ -316,23 +350,22 @@ std::vector<unsigned char> GBufferFile::read_native(int subimage, int y0,
                                   spec.tile_height * spec.tile_height);
         std::vector<unsigned char> tiles(row_bytes * size_t(t1 - t0));
         ok = m_input->read_tiles(subimage, 0, spec.x, spec.x + spec.width, t0,
-                                 t1, spec.z, spec.z + 1, 0, spec.nchannels,
-                                 OIIO::TypeUnknown, tiles.data());
+                                 t1, spec.z, spec.z + 1, chbegin, chend, format,
+                                 tiles.data());
         if (ok)
             std::memcpy(pixels.data(),
                         tiles.data() + size_t(y0 - t0) * row_bytes,
                         pixels.size());
     } else {
-        ok = m_input->read_scanlines(subimage, 0, y0, y1, 0, 0, spec.nchannels,
-                                     OIIO::TypeUnknown, pixels.data());
+        ok = m_input->read_scanlines(subimage, 0, y0, y1, 0, chbegin, chend,
+                                     format, pixels.data());
     }
     if (!ok) {
         std::string why = m_input->geterror();
         fail(ErrorKind::Input,
-             "{}: could not decode rows {}..{} of part {} to copy its layers; "
-             "the file is "
+             "{}: could not decode rows {}..{} of part {} {}; the file is "
              "probably truncated or corrupt: {}",
-             m_name, y0, y1 - 1, subimage,
+             m_name, y0, y1 - 1, subimage, purpose,
              why.empty() ? "unknown OpenEXR error" : why);
     }
     return pixels;

@@ -18,6 +18,7 @@
 #include <OpenImageIO/strutil.h>
 
 #include <comicpass/error.h>
+#include <comicpass/object_looks.h>
 #include <comicpass/plan.h>
 #include <comicpass/scheduler.h>
 
@@ -195,16 +196,81 @@ double seconds_since(Clock::time_point t)
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+// The roles every plan decodes, each once, in the most precise storage any
+// of them asks for.
+std::vector<RoleRequest> roles_of_plans(const std::vector<const Plan*>& plans,
+                                        const GBufferFile& file,
+                                        const AovMapping& mapping)
+{
+    std::vector<RoleRequest> roles;
+    for (const Plan* plan : plans)
+        for (const RoleRequest& r :
+             plan->roles_to_decode(file.name(), file.channels(), mapping)) {
+            auto same = std::find_if(
+                roles.begin(), roles.end(),
+                [&](const RoleRequest& known) { return known.role == r.role; });
+            if (same == roles.end())
+                roles.push_back(r);
+            else
+                same->storage = std::max(same->storage, r.storage);
+        }
+    return roles;
+}
+
+// Lay each object look's frame over the run's look by its coverage:
+// F = F (1 - sum w) + sum w_v F_v, for the colour and each mask the run's
+// look has (a pass an object look lacks has mask 0 there). Pixels no object
+// look covers keep their bits.
+void mix_object_looks(Frame& frame, const std::vector<Frame>& variants,
+                      const std::vector<PixelVector>& weights,
+                      const std::vector<std::vector<int>>& mask_of_variant)
+{
+    const int x0 = frame.data_window().xbegin, y0 = frame.rows_begin();
+    const size_t pixels = size_t(frame.width()) * size_t(frame.rows_end() - y0);
+    float* rgba = frame.rgba(x0, y0);
+    const size_t masks = frame.has_masks() ? frame.mask_names().size() : 0;
+    for (size_t i = 0; i < pixels; ++i) {
+        float total = 0.0f;
+        for (const PixelVector& w : weights)
+            total += w[i];
+        if (total <= 0.0f)
+            continue;
+        const float keep = std::max(0.0f, 1.0f - total);
+        for (int c = 0; c < 4; ++c)
+            rgba[4 * i + size_t(c)] *= keep;
+        for (size_t k = 0; k < masks; ++k)
+            frame.mask(int(k), x0, y0)[i] *= keep;
+        for (size_t v = 0; v < variants.size(); ++v) {
+            const float w = weights[v][i];
+            if (w <= 0.0f)
+                continue;
+            const float* src = variants[v].rgba(x0, y0) + 4 * i;
+            for (int c = 0; c < 4; ++c)
+                rgba[4 * i + size_t(c)] += w * src[c];
+            for (size_t k = 0; k < masks; ++k)
+                if (const int vk = mask_of_variant[v][k]; vk >= 0)
+                    frame.mask(int(k), x0, y0)[i] +=
+                        w * variants[v].mask_pixels(vk)[i];
+        }
+    }
+}
+
 // One frame in progress: its decoder, the G-buffer (every row, or a window
-// sliding down the frame) and the passes prepared for it.
+// sliding down the frame) and the passes prepared for it: the run's plan,
+// and one per combination of object looks the frame has.
 class FrameRender {
 public:
     FrameRender(const GBufferFile& file, const RenderSettings& settings,
                 const ColorManagement& color, int frame_number)
         : m_file(file), m_settings(settings), m_color(color),
           m_mapping(file.map_aovs(settings.mapping)),
-          m_roles(settings.plan->roles_to_decode(file.name(), file.channels(),
-                                                 m_mapping)),
+          m_mix(settings.object_looks.empty()
+                    ? ObjectLookMix()
+                    : ObjectLookMix(file, m_mapping, settings.object_looks,
+                                    *settings.params,
+                                    settings.plan->pass_names(),
+                                    *settings.warnings)),
+          m_roles(roles_of_plans(plans(), file, m_mapping)),
           m_decoder(file.decoder(
               m_mapping, m_roles,
               color.input_converter(
@@ -223,15 +289,24 @@ public:
     bool streamed() const { return m_streamed; }
     int strip_rows() const { return m_strip_rows; }
     const GBuffer& gbuffer() const { return m_gbuffer; }
-    PreparedFrame& passes() { return *m_passes; }
     double decode_seconds() const { return m_decode_seconds; }
 
-    // Decode (whole) or survey (streamed) the frame and prepare the passes.
-    void start()
+    // The run's plan, then the object looks'.
+    std::vector<const Plan*> plans() const
     {
-        const uint64_t bytes_per_row =
-            row_bytes(m_file, m_roles, m_settings.plan->size());
-        const Plan& plan = *m_settings.plan;
+        std::vector<const Plan*> all = {m_settings.plan};
+        for (size_t v = 0; v < m_mix.size(); ++v)
+            all.push_back(&m_mix.plan(v));
+        return all;
+    }
+
+    // Decode (whole) or survey (streamed) the frame and prepare the passes.
+    void start(bool masks)
+    {
+        size_t passes = 0;
+        for (const Plan* plan : plans())
+            passes += plan->size();
+        const uint64_t bytes_per_row = row_bytes(m_file, m_roles, passes);
         if (!m_streamed) {
             check_memory(m_file,
                          bytes_per_row * uint64_t(m_file.spec(0).height));
@@ -239,8 +314,7 @@ public:
             m_gbuffer = m_decoder.read_all();
             m_decode_seconds += seconds_since(start);
             m_gbuffer.frame_number = m_frame_number;
-            m_passes.emplace(plan.prepare(WholeFrameSurvey(m_gbuffer), m_color,
-                                          *m_settings.warnings));
+            prepare(WholeFrameSurvey(m_gbuffer), masks);
             return;
         }
         // Strips of rows, each with the rows the passes read around it: the
@@ -249,10 +323,13 @@ public:
         // twice.
         GBuffer header = m_decoder.make_window(0);
         header.frame_number = m_frame_number;
-        m_passes.emplace(plan.prepare(StreamSurvey(m_decoder, header), m_color,
-                                      *m_settings.warnings));
-        m_halo = round_up(
-            plan.halo_rows([&](Role role) { return header.has(role); }), 16);
+        prepare(StreamSurvey(m_decoder, header), masks);
+        int halo = 0;
+        for (const Plan* plan : plans())
+            halo = std::max(halo, plan->halo_rows([&](Role role) {
+                return header.has(role);
+            }));
+        m_halo = round_up(halo, 16);
         check_memory(m_file,
                      bytes_per_row * uint64_t(m_strip_rows + 2 * m_halo));
         m_gbuffer = m_decoder.make_window(m_strip_rows + 2 * m_halo);
@@ -273,11 +350,70 @@ public:
         m_decode_seconds += seconds_since(start);
     }
 
+    // Paint the rows `frame` holds: the run's look, then each object look
+    // where its objects are, mixed in by their coverage.
+    void run_rows(Frame& frame, int threads)
+    {
+        m_passes[0].run_rows(m_gbuffer, frame, threads);
+        if (m_mix.empty())
+            return;
+        m_mix.coverage(frame.rows_begin(), frame.rows_end(), m_weights);
+        for (size_t v = 0; v < m_mix.size(); ++v) {
+            Frame& look = m_look_frames[v];
+            look.set_rows(frame.rows_begin(), frame.rows_end());
+            // A strip without the look's objects needs none of its passes.
+            if (std::any_of(m_weights[v].begin(), m_weights[v].end(),
+                            [](float w) { return w > 0.0f; }))
+                m_passes[v + 1].run_rows(m_gbuffer, look, threads);
+            else
+                m_weights[v].assign(m_weights[v].size(), 0.0f);
+        }
+        mix_object_looks(frame, m_look_frames, m_weights, m_mask_of_look);
+    }
+
+    // Seconds per pass of the run's look, and of the object looks in all.
+    std::vector<std::pair<std::string, double>> timings() const
+    {
+        std::vector<std::pair<std::string, double>> t = m_passes[0].timings();
+        double looks = 0;
+        for (size_t v = 1; v < m_passes.size(); ++v)
+            for (const auto& entry : m_passes[v].timings())
+                looks += entry.second;
+        if (m_passes.size() > 1)
+            t.emplace_back("objects", looks);
+        return t;
+    }
+
 private:
+    void prepare(const FrameSurvey& survey, bool masks)
+    {
+        const OIIO::ROI dw = survey.header().data_window(),
+                        full = survey.header().display_window();
+        const std::vector<std::string>& names = m_settings.plan->pass_names();
+        for (const Plan* plan : plans()) {
+            m_passes.push_back(
+                plan->prepare(survey, m_color, *m_settings.warnings));
+            if (plan == m_settings.plan)
+                continue;
+            m_look_frames.emplace_back(dw, full, plan->pass_names(), masks,
+                                       m_strip_rows);
+            std::vector<int> mask_of;
+            for (const std::string& name : names) {
+                auto at = std::find(plan->pass_names().begin(),
+                                    plan->pass_names().end(), name);
+                mask_of.push_back(at == plan->pass_names().end()
+                                      ? -1
+                                      : int(at - plan->pass_names().begin()));
+            }
+            m_mask_of_look.push_back(std::move(mask_of));
+        }
+    }
+
     const GBufferFile& m_file;
     const RenderSettings& m_settings;
     const ColorManagement& m_color;
     const AovMapping m_mapping;
+    const ObjectLookMix m_mix;
     const std::vector<RoleRequest> m_roles;
     GBufferDecoder m_decoder;
     const int m_frame_number;
@@ -285,7 +421,10 @@ private:
     bool m_streamed = false;
     int m_halo = 0;
     GBuffer m_gbuffer;
-    std::optional<PreparedFrame> m_passes;
+    std::vector<PreparedFrame> m_passes; // the run's plan first
+    std::vector<Frame> m_look_frames;    // one per object look combination
+    std::vector<std::vector<int>> m_mask_of_look; // run's mask -> look's
+    std::vector<PixelVector> m_weights;
     double m_decode_seconds = 0;
 };
 
@@ -489,7 +628,7 @@ FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
 {
     file.check_flat(); // before the roles: a deep file's are all "missing"
     FrameRender render(file, settings, color, frame_number);
-    render.start();
+    render.start(out.masks);
     // The comic frame is built a strip at a time, in two buffers: the
     // passes fill one while the other is written.
     const Plan& plan = *settings.plan;
@@ -516,7 +655,7 @@ FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
         render.hold_rows(s0, s1);
         Frame& frame = strips[size_t(k % 2)];
         frame.set_rows(s0, s1);
-        render.passes().run_rows(render.gbuffer(), frame, settings.threads);
+        render.run_rows(frame, settings.threads);
         const auto wait_start = Clock::now();
         if (writing.valid())
             writing.get(); // the other buffer, now free again
@@ -530,7 +669,7 @@ FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
     writer.finish();
     report.write_wait_seconds += seconds_since(finish_start);
     report.decode_seconds = render.decode_seconds();
-    report.pass_seconds = render.passes().timings();
+    report.pass_seconds = render.timings();
     report.strips = render.streamed();
     if (out.path == "-")
         report.exr_bytes = std::move(writer.bytes());

@@ -22,6 +22,7 @@ add_executable(comicpass_tests
   test_batch.cpp
   test_frame_writer.cpp
   test_external_files.cpp
+  test_object_looks.cpp
 )
 target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)
 target_compile_definitions(comicpass_tests PRIVATE

@@ -8,36 +8,13 @@
 #include <vector>
 
 #include <OpenImageIO/paramlist.h>
-#include <OpenImageIO/typedesc.h>
 
+#include <comicpass/channels.h>
+#include <comicpass/cryptomatte.h>
 #include <comicpass/renderers.h>
 #include <comicpass/roles.h>
 
 namespace comicpass {
-
-/// One channel of the input, with the layer/component split renderers use:
-/// "ViewLayer.Normal.X" is layer "ViewLayer.Normal", component "X". In a
-/// multi-view file the view is not part of the layer: "forward.left.u" is
-/// layer "forward", view "left", component "u".
-struct ChannelInfo {
-    /// Full name, unique in the file: with the part name for a bare channel
-    /// of a multi-part file, and with the view in the single-part
-    /// multi-view convention ("forward.left.u", "left.R") for a part that
-    /// holds one view.
-    std::string name;
-    std::string layer;     ///< before the view and component; "" for root
-    std::string component; ///< after the last '.'
-    std::string view;      ///< "" in a file without views, or shared
-    int subimage = 0;      ///< EXR part
-    int channel = 0;       ///< index within the part
-    OIIO::TypeDesc format;
-};
-
-/// Distinct layer names in channel order ("" is the root layer).
-std::vector<std::string> layer_names(const std::vector<ChannelInfo>& channels);
-/// The same, as messages show them: the root layer as "<root>".
-std::vector<std::string>
-shown_layer_names(const std::vector<ChannelInfo>& channels);
 
 /// Which channels a role was found in.
 struct RoleBinding {
@@ -63,6 +40,9 @@ struct AovMapping {
     /// What the mapping had to leave aside, to be reported as warnings
     /// ("Cryptomatte 'X' is 16-bit: ...").
     std::vector<std::string> warnings;
+    /// The Cryptomattes among the mapped channels (of the view mapped),
+    /// their channel indices into the file's channel list.
+    std::vector<Cryptomatte> cryptomattes;
 
     const std::optional<RoleBinding>& operator[](Role role) const
     {

@@ -9,6 +9,7 @@
 #include <comicpass/error.h>
 #include <comicpass/frame_writer.h>
 #include <comicpass/gbuffer_reader.h>
+#include <comicpass/object_looks.h>
 #include <comicpass/params.h>
 #include <comicpass/warnings.h>
 
@@ -32,6 +33,10 @@ class Plan;
 /// Everything resolved once per run and shared by every frame.
 struct RenderSettings {
     const Plan* plan = nullptr; ///< the passes, built once for the run
+    /// The parameters the plan was built from; needed with object_looks.
+    const ParamSet* params = nullptr;
+    /// Per-object looks (look files' [[objects]], --set-for), in order.
+    std::vector<ObjectLook> object_looks;
     const WarningSink* warnings = nullptr; ///< where fallbacks are reported
     MappingOptions mapping;
     OutputOptions output; ///< path is per frame

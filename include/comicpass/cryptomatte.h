@@ -1,13 +1,17 @@
 // comicpass: Cryptomatte layers, as every current renderer writes IDs.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include <OpenImageIO/paramlist.h>
 
-#include <comicpass/aov_mapping.h>
+#include <comicpass/channels.h>
+#include <comicpass/roles.h>
 
 namespace comicpass {
 
@@ -22,6 +26,9 @@ struct Cryptomatte {
     int ranks = 0;             ///< rank layers found (<name>00, <name>01, ...)
     int id_channel = -1;       ///< rank 0's ID: <name>00.R (or .red)
     int coverage_channel = -1; ///< rank 0's coverage: <name>00.G
+    /// Every rank's (ID, coverage) channels, rank 0 first: <name>00.R and
+    /// .G, <name>00.B and .A, <name>01.R and .G, ...
+    std::vector<std::pair<int, int>> rank_channels;
     /// 32-bit float: the hashes are intact. At 16 bits they are not.
     bool full_float = true;
     std::string manifest;      ///< embedded JSON manifest, if any
@@ -36,6 +43,33 @@ struct Cryptomatte {
 std::vector<Cryptomatte>
 find_cryptomattes(const std::vector<ChannelInfo>& channels,
                   const OIIO::ParamValueList& metadata);
+
+/// The ID a Cryptomatte gives `name`, as the bits of its float:
+/// MurmurHash3_x86_32 of the UTF-8 bytes (seed 0), with the exponent's
+/// lowest bit flipped when the exponent is all zeros or all ones, so that
+/// no ID is a denormal, an infinity or a NaN (specification 1.2).
+uint32_t cryptomatte_hash(std::string_view name);
+
+/// A Cryptomatte's names and their IDs, in the manifest's order.
+struct CryptomatteManifest {
+    std::vector<std::pair<std::string, uint32_t>> ids;
+    std::string source; ///< "embedded", or the sidecar file's path
+    /// The first `most` names, comma-separated, then "... (N in all)".
+    std::string names_text(size_t most = 12) const;
+};
+
+/// Parse a manifest: a JSON object of names and 8-digit hexadecimal IDs,
+/// {"ring": "956d4cbd", ...}. Throws an input Error naming `where` and
+/// what was found.
+CryptomatteManifest parse_cryptomatte_manifest(std::string_view json,
+                                               const std::string& where);
+
+/// The manifest of `matte` in the file `exr_path`: the embedded one, else
+/// its sidecar file (manif_file, relative to the EXR's folder; to the
+/// current folder for standard input). Empty ids when the file has none.
+/// Throws an input Error for one that cannot be read or parsed.
+CryptomatteManifest read_cryptomatte_manifest(const Cryptomatte& matte,
+                                              const std::string& exr_path);
 
 /// The ID role a Cryptomatte can stand for, by its name: object_id for
 /// "object" or "asset", material_id for "material"; none otherwise.

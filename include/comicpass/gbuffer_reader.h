@@ -75,6 +75,10 @@ public:
     /// per-channel formats, for copying layers through to the output
     /// (--keep-layers).
     std::vector<unsigned char> read_native(int subimage, int y0, int y1) const;
+    /// Channels [chbegin, chend) of rows [y0, y1) of one part as 32-bit
+    /// floats, pixel-interleaved (Cryptomatte ranks, bits kept exact).
+    std::vector<float> read_float_channels(int subimage, int y0, int y1,
+                                           int chbegin, int chend) const;
 
     /// Default refusal limit on data-window pixels: 16K x 16K, a 128 GiB
     /// G-buffer at 32 float channels; anything larger is a corrupt header.
@@ -122,6 +126,10 @@ private:
     void load_headers(size_t max_pixels);
     void add_views(const OIIO::ImageSpec& spec);
     void add_channels(int subimage, bool multipart);
+    std::vector<unsigned char> read_channel_rows(int subimage, int y0, int y1,
+                                                 int chbegin, int chend,
+                                                 OIIO::TypeDesc format,
+                                                 const char* purpose) const;
 
     std::string m_name;
     std::vector<unsigned char> m_bytes; // only for in-memory input

@@ -194,16 +194,24 @@ private:
     std::vector<std::function<void(P&, const ParamValue&)>> m_stores;
 };
 
+struct ObjectLook;
+
 /// Apply a look: a built-in name ("paper", "comic", "print") or a TOML
 /// file whose keys are parameter keys (`[outline] radius = 2`, or dotted
 /// `outline.radius = 2`). A top-level `passes = ["flat", "outline"]` sets
-/// the pass list when `passes` is non-null. Errors carry `file:line`.
+/// the pass list when `passes` is non-null. Arrays of tables `[[objects]]`,
+/// `[[materials]]` and `[[assets]]`, each with `match = "NAME"` (or a list
+/// of names; glob patterns allowed) and the parameters (and `passes`) it
+/// changes, are per-object looks (see object_looks.h), added to
+/// `object_looks`; without it they are an error. Errors carry `file:line`.
 void apply_look(const std::string& name_or_path, ParamSet& params,
-                std::vector<std::string>* passes);
+                std::vector<std::string>* passes,
+                std::vector<ObjectLook>* object_looks = nullptr);
 
 /// apply_look() of a look file's text; `file` names it in messages.
 void apply_look_text(const std::string& text, const std::string& file,
-                     ParamSet& params, std::vector<std::string>* passes);
+                     ParamSet& params, std::vector<std::string>* passes,
+                     std::vector<ObjectLook>* object_looks = nullptr);
 
 /// Names of the built-in looks.
 std::vector<std::string> builtin_look_names();

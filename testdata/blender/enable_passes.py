@@ -30,6 +30,9 @@ PASSES = (
     "use_pass_diffuse_direct",  # diffuse_light
     "use_pass_glossy_color",    # specular_color
     "use_pass_glossy_direct",   # specular_light
+    "use_pass_cryptomatte_object",    # IDs and mattes by object name
+    "use_pass_cryptomatte_material",  # ... by material name
+    "use_pass_cryptomatte_asset",     # ... by top-level parent
 )
 
 

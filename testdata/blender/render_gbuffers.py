@@ -72,7 +72,7 @@ def make_material(name, rgb, index, roughness=0.35, checker=False):
     return mat
 
 
-def add(kind, location, material, index, **kw):
+def add(kind, name, location, material, index, **kw):
     ops = {
         "sphere": bpy.ops.mesh.primitive_uv_sphere_add,
         "cube": bpy.ops.mesh.primitive_cube_add,
@@ -83,6 +83,7 @@ def add(kind, location, material, index, **kw):
     }
     ops[kind](location=location, **kw)
     obj = bpy.context.active_object
+    obj.name = name  # Cryptomatte names: what per-object looks select
     obj.pass_index = index
     obj.data.materials.append(material)
     if kind in ("sphere", "torus", "cylinder", "cone"):
@@ -106,17 +107,17 @@ def build_shapes():
     blue = make_material("blue", (0.1, 0.25, 0.8), 3, checker=True)
     yellow = make_material("yellow", (0.9, 0.75, 0.1), 4)
     green = make_material("green", (0.15, 0.6, 0.2), 5)
-    add("plane", (0, 0, 0), floor, 1, size=12)
-    add("sphere", (-1.6, 0.2, 1.0), red, 2, radius=1.0, segments=48, ring_count=24)
-    add("cube", (1.2, -0.6, 0.75), blue, 3, size=1.5)
+    add("plane", "floor", (0, 0, 0), floor, 1, size=12)
+    add("sphere", "ball", (-1.6, 0.2, 1.0), red, 2, radius=1.0, segments=48, ring_count=24)
+    add("cube", "box", (1.2, -0.6, 0.75), blue, 3, size=1.5)
     # The torus touches the cube: same depth on both sides of the contact,
     # so only object IDs and normal creases can separate them.
-    torus = add("torus", (0.2, 1.6, 0.35), yellow, 4,
+    torus = add("torus", "ring", (0.2, 1.6, 0.35), yellow, 4,
                 major_radius=0.9, minor_radius=0.35)
     torus.rotation_euler = (0.0, 0.0, 0.4)
     # Thin poles: a few pixels wide, where a wide kernel would draw ghosts.
     for i, x in enumerate((-3.2, -2.7, 2.9, 3.4)):
-        add("cylinder", (x, 1.8 - 0.3 * i, 1.25), green, 5 + i,
+        add("cylinder", "pole.%d" % (i + 1), (x, 1.8 - 0.3 * i, 1.25), green, 5 + i,
             radius=0.04 + 0.015 * i, depth=2.5, vertices=16)
     cam = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
     bpy.context.scene.collection.objects.link(cam)
@@ -129,7 +130,7 @@ def build_shapes():
 def build_wide():
     rng = random.Random(7)
     floor = make_material("floor", (0.7, 0.72, 0.75), 1, checker=True)
-    add("plane", (0, 30, 0), floor, 1, size=90)
+    add("plane", "floor", (0, 30, 0), floor, 1, size=90)
     palette = [(0.8, 0.15, 0.1), (0.1, 0.3, 0.8), (0.9, 0.7, 0.1),
                (0.2, 0.65, 0.25), (0.7, 0.3, 0.7), (0.9, 0.45, 0.1)]
     mats = [make_material("m%d" % i, c, 2 + i, checker=(i % 2 == 0))
@@ -155,17 +156,18 @@ def build_wide():
                 break
         placed.append((x, y, r))
         mat = mats[i % len(mats)]
+        name = "%s.%02d" % (kind, i)
         if kind == "sphere":
-            add(kind, (x, y, s), mat, 2 + i, radius=s, segments=32, ring_count=16)
+            add(kind, name, (x, y, s), mat, 2 + i, radius=s, segments=32, ring_count=16)
         elif kind == "cube":
-            o = add(kind, (x, y, s), mat, 2 + i, size=2 * s)
+            o = add(kind, name, (x, y, s), mat, 2 + i, size=2 * s)
             o.rotation_euler = (0, 0, rng.uniform(0, math.pi))
         elif kind == "cylinder":
-            add(kind, (x, y, s * 1.5), mat, 2 + i, radius=s * 0.6, depth=3 * s)
+            add(kind, name, (x, y, s * 1.5), mat, 2 + i, radius=s * 0.6, depth=3 * s)
         elif kind == "cone":
-            add(kind, (x, y, s), mat, 2 + i, radius1=s, depth=2 * s)
+            add(kind, name, (x, y, s), mat, 2 + i, radius1=s, depth=2 * s)
         else:
-            add(kind, (x, y, s * 0.35), mat, 2 + i,
+            add(kind, name, (x, y, s * 0.35), mat, 2 + i,
                 major_radius=s, minor_radius=s * 0.35)
     cam = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
     bpy.context.scene.collection.objects.link(cam)
