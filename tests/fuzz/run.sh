@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Build the libFuzzer targets with clang, AddressSanitizer and UBSan, and
 # fuzz each stage for its share of SECONDS (default 60): header guards and
-# AOV mapping 25 %, decoding 25 %, the pipeline on tiny frames 35 %, look
-# files 15 %. Seeded with small synthetic G-buffers in every layout, the
-# third-party files of testdata/external, the committed corpus, and EXR and
-# TOML dictionaries.
+# AOV mapping 25 %, decoding 25 %, the pipeline on tiny frames 30 %, look
+# files 10 %, Cryptomatte manifests 10 %. Seeded with small synthetic
+# G-buffers in every layout, the third-party files of testdata/external,
+# the committed corpus, look files and manifests, and EXR, TOML and JSON
+# dictionaries.
 #   tests/fuzz/run.sh [SECONDS] [BUILD_DIR]
 # A long run (30 minutes and more) is worth it after any change to the
 # reader:  tests/fuzz/run.sh 1800
@@ -19,18 +20,19 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
     -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 fi
-stages="header decode pipeline look"
+stages="header decode pipeline look manifest"
 targets="comicpass_make_fixtures"
 for s in $stages; do targets="$targets comicpass_fuzz_$s"; done
 cmake --build "$build" -j2 --target $targets >/dev/null
 seeds=$build/fuzz-seeds
-rm -rf "$seeds" && mkdir -p "$seeds/exr" "$seeds/look" "$build/crashes"
+rm -rf "$seeds" && mkdir -p "$seeds/exr" "$seeds/look" "$seeds/manifest" "$build/crashes"
 "$build/tests/comicpass_make_fixtures" "$seeds/fixtures" testdata/blender/shapes.exr >/dev/null
 find "$seeds/fixtures" testdata/external -type f -name '*.exr' -size -64k \
   -exec cp {} "$seeds/exr/" \;
 rm -rf "$seeds/fixtures"
 cp tests/fuzz/corpus/* "$seeds/exr/" 2>/dev/null || true
-cp tests/fuzz/looks/* "$seeds/look/"
+cp tests/fuzz/looks/* testdata/looks/*.toml "$seeds/look/"
+cp tests/fuzz/manifests/* "$seeds/manifest/"
 export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:quarantine_size_mb=16
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 status=0
@@ -38,8 +40,9 @@ for s in $stages; do
   case $s in
     header) share=25 dict=exr seed=exr ;;
     decode) share=25 dict=exr seed=exr ;;
-    pipeline) share=35 dict=exr seed=exr ;;
-    look) share=15 dict=look seed=look ;;
+    pipeline) share=30 dict=exr seed=exr ;;
+    look) share=10 dict=look seed=look ;;
+    manifest) share=10 dict=json seed=manifest ;;
   esac
   t=$(( seconds * share / 100 )); [ "$t" -ge 1 ] || t=1
   mkdir -p "$build/fuzz-work/$s"
