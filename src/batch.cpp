@@ -33,6 +33,15 @@ int frame_number_from_name(const std::string& path)
 
 namespace {
 
+// Whether a frame's outputs are all there already (none known: no).
+bool all_exist(const std::vector<std::string>& paths)
+{
+    return !paths.empty() &&
+           std::all_of(paths.begin(), paths.end(), [](const std::string& p) {
+               return Filesystem::exists(p);
+           });
+}
+
 // oiiotool's frame tokens: #### (4 digits), @ (1 digit each), %0Nd, with an
 // optional range before them ("render.1-100#.exr").
 const std::regex& frame_token()
@@ -256,7 +265,7 @@ private:
         for (size_t i = m_next++; i < m_jobs.size() && !m_stop; i = m_next++) {
             const FrameJob& job = m_jobs[i];
             if (m_options.skip_existing && job.output != "-" &&
-                Filesystem::exists(job.output)) {
+                all_exist(frame_outputs(m_settings, job))) {
                 std::lock_guard<std::mutex> lock(m_mutex);
                 ++m_result.skipped;
                 if (m_observer.frame_skipped)

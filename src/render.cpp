@@ -575,6 +575,27 @@ FrameReport render_views(const GBufferFile& file,
 
 } // namespace
 
+std::vector<std::string> frame_outputs(const RenderSettings& settings,
+                                       const FrameJob& job)
+{
+    if (job.output == "-" || !has_view_pattern(job.output))
+        return {job.output};
+    std::vector<std::string> paths;
+    try {
+        const GBufferFile file =
+            GBufferFile::open(job.input, settings.max_pixels);
+        const std::vector<std::string> views =
+            views_to_render(file, settings.views);
+        if (views.empty()) // no views: the name is taken as it is
+            return {job.output};
+        for (const std::string& view : views)
+            paths.push_back(view_output_path(job.output, view));
+    } catch (const Error&) {
+        return {}; // rendering will say what is wrong with the input
+    }
+    return paths;
+}
+
 FrameReport render_frame(const RenderSettings& settings,
                          const ColorManagement& color, const FrameJob& job)
 {

@@ -132,3 +132,34 @@ TEST(Batch, SequenceRendersEveryFrameAndSkipsFinishedOnes)
     EXPECT_EQ(again.done, 0);
     EXPECT_EQ(again.skipped, 3);
 }
+
+TEST(Batch, SkipExistingCountsEveryViewsFile)
+{
+    // With %V a stereo frame is two files: it is finished when both are.
+    const auto dir = std::filesystem::temp_directory_path() / "batch_views";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const Plan plan({"flat", "outline"}, ParamSet(all_param_defs()));
+    const WarningList warnings;
+    RenderSettings settings;
+    settings.plan = &plan;
+    settings.warnings = &warnings;
+    settings.threads = 1;
+    const std::vector<FrameJob> jobs = {
+        {1, COMICPASS_TESTDATA "/blender/shapes_stereo.exr",
+         (dir / "comic_%V.exr").string()}};
+    EXPECT_EQ(frame_outputs(settings, jobs[0]),
+              (std::vector<std::string>{(dir / "comic_left.exr").string(),
+                                        (dir / "comic_right.exr").string()}));
+    BatchOptions options;
+    options.skip_existing = true;
+    const auto run = [&] {
+        return run_batch(settings, default_color_management(), jobs, options,
+                         {});
+    };
+    EXPECT_EQ(run().done, 1);
+    EXPECT_EQ(run().skipped, 1);
+    std::filesystem::remove(dir / "comic_right.exr");
+    EXPECT_EQ(run().done, 1);
+    EXPECT_TRUE(std::filesystem::exists(dir / "comic_right.exr"));
+}

@@ -86,6 +86,12 @@ FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
 std::string view_output_path(const std::string& pattern,
                              const std::string& view);
 
+/// The files render_frame() writes for `job`: its output, or with %V / %v
+/// one per view of the input (whose header is read to know them); empty
+/// when the input cannot be opened.
+std::vector<std::string> frame_outputs(const RenderSettings& settings,
+                                       const FrameJob& job);
+
 /// Decode, run the passes and write one frame. Throws Error naming the
 /// file; never leaves a partial output. A multi-view file gives every view
 /// (or settings.views): one file per view when the output name has %V or
