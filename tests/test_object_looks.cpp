@@ -40,15 +40,16 @@ std::string scratch(const std::string& name)
     return (dir / name).string();
 }
 
-struct Run {
+struct RenderChoices {
     std::vector<ObjectLook> looks;
     StripMode strips = StripMode::Never;
     int threads = 2;
+    bool keep_layers = false;
 };
 
 // The default look, with `run`'s object looks, as a float EXR with masks,
 // read back whole.
-OIIO::ImageBuf render(const std::string& name, const Run& run)
+OIIO::ImageBuf render(const std::string& name, const RenderChoices& run)
 {
     ParamSet params(all_param_defs());
     const std::vector<std::string> passes = Plan::default_passes();
@@ -64,6 +65,7 @@ OIIO::ImageBuf render(const std::string& name, const Run& run)
     settings.strip_rows = 16;
     settings.output.data_type = OIIO::TypeFloat;
     settings.output.masks = true;
+    settings.output.keep_layers = run.keep_layers;
     const std::string path = scratch(name + ".exr");
     render_frame(settings, default_color_management(),
                  {1, shapes_crypto, path});
@@ -396,4 +398,38 @@ TEST(ObjectLooks, LookFileAndCommandLineAgree)
                                         {"object:ring", "outline.radius=3"}})});
     for (size_t i = 0; i < size_t(320 * 180); ++i)
         ASSERT_TRUE(same_pixel(a, b, i)) << "pixel " << i;
+}
+
+TEST(ObjectLooks, KeepLayersCarriesCryptomattesUntouched)
+{
+    // Downstream, a compositor picks mattes from the comic frame: every
+    // Cryptomatte channel and attribute must arrive as the renderer wrote
+    // it, object looks or not.
+    RenderChoices run{looks_from({{"object:ring", "outline.color=1,0,0"}})};
+    run.keep_layers = true;
+    const OIIO::ImageBuf out = render("kept", run);
+    OIIO::ImageBuf in(shapes_crypto);
+    ASSERT_TRUE(in.read(0, 0, true, OIIO::TypeFloat));
+    size_t channels = 0, attributes = 0;
+    for (int c = 0; c < in.spec().nchannels; ++c) {
+        const std::string& name = in.spec().channel_name(c);
+        if (name.find("Crypto") == std::string::npos)
+            continue;
+        const int k = channel(out, name.c_str());
+        ASSERT_GE(k, 0);
+        for (size_t i = 0; i < size_t(320 * 180); ++i) {
+            const float a = at(in, i, c), b = at(out, i, k);
+            ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << name << " " << i;
+        }
+        ++channels;
+    }
+    for (const OIIO::ParamValue& p : in.spec().extra_attribs) {
+        if (p.name().string().rfind("cryptomatte/", 0) != 0)
+            continue;
+        EXPECT_EQ(out.spec().get_string_attribute(p.name()), p.get_string())
+            << p.name();
+        ++attributes;
+    }
+    EXPECT_EQ(channels, 36u); // 3 mattes x 3 rank layers x RGBA
+    EXPECT_EQ(attributes, 12u);
 }
