@@ -61,7 +61,7 @@ std::optional<std::string> reference_text(const Options& opt)
 {
     if (opt.version)
         return version_text();
-    if (opt.list_params)
+    if (opt.list_params && opt.looks.empty() && opt.sets.empty())
         return params_text();
     if (opt.print_man)
         return man_text();
@@ -289,6 +289,10 @@ int run(const Options& opt)
     std::vector<ObjectLook> object_looks;
     const ParamSet params = parameters(opt, passes, object_looks);
     const Plan plan(passes, params);
+    if (opt.list_params) { // what a look and --set make of the defaults
+        std::cout << params_text(&params);
+        return 0;
+    }
     if (opt.input.empty())
         fail(ErrorKind::Usage,
              "no INPUT given; expected an EXR file or - for stdin (see "

@@ -179,7 +179,8 @@ const std::vector<OptionDef>& option_table()
          "INPUT.",
          &O::list_aovs},
         {"--list-params", "",
-         "Print every parameter with its default, range and doc.",
+         "Print every parameter with its default, range and doc; with "
+         "--look or --set, the value they give and where it came from.",
          &O::list_params},
         {"--list-renderers", "",
          "Print every renderer preset: the AOV names looked for, their "

@@ -35,22 +35,37 @@ std::string version_text()
 }
 
 // One row per parameter, from the one table.
-std::string params_text()
+std::string params_text(const ParamSet* values)
 {
     const auto& defs = all_param_defs();
-    size_t wk = 3, wt = 4, wd = 7, wr = 5;
+    const auto value_of = [&](const ParamDef& d) {
+        return d.format(values ? values->get(d.key) : d.default_value);
+    };
+    size_t wk = 3, wt = 4, wd = 7, wr = 5, ws = 6;
     for (const ParamDef& d : defs) {
         wk = std::max(wk, d.key.size());
         wt = std::max(wt, std::string(d.type_name()).size());
-        wd = std::max(wd, d.format(d.default_value).size());
+        wd = std::max(wd, value_of(d).size());
         wr = std::max(wr, d.range_text().size());
+        if (values)
+            ws = std::max(ws, values->source(d.key).size());
     }
-    std::string out = format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}\n", "KEY", wk,
-                             "TYPE", wt, "DEFAULT", wd, "RANGE", wr, "DOC");
+    // With a look or --set, the values they give and where each came from.
+    const auto row = [&](const std::string& key, const std::string& type,
+                         const std::string& value, const std::string& source,
+                         const std::string& range, const std::string& doc) {
+        if (!values)
+            return format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}\n", key, wk, type,
+                          wt, value, wd, range, wr, doc);
+        return format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {:<{}}  {}\n", key, wk,
+                      type, wt, value, wd, source, ws, range, wr, doc);
+    };
+    std::string out = row("KEY", "TYPE", values ? "VALUE" : "DEFAULT", "SET BY",
+                          "RANGE", "DOC");
     for (const ParamDef& d : defs)
-        out += format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}\n", d.key, wk,
-                      d.type_name(), wt, d.format(d.default_value), wd,
-                      d.range_text(), wr, d.doc_text());
+        out += row(d.key, d.type_name(), value_of(d),
+                   values ? values->source(d.key) : "", d.range_text(),
+                   d.doc_text());
     return out;
 }
 

@@ -4,13 +4,15 @@
 #include <string>
 
 #include <comicpass/gbuffer_reader.h>
+#include <comicpass/params.h>
 
 namespace comicpass {
 
 /// --version: comicpass and its libraries.
 std::string version_text();
-/// --list-params: one row per parameter, from the parameter table.
-std::string params_text();
+/// --list-params: one row per parameter, from the parameter table; with
+/// `values` (a look or --set given), their values and where each came from.
+std::string params_text(const ParamSet* values = nullptr);
 /// The README's parameter reference (--print-params-markdown).
 std::string params_markdown();
 /// --list-renderers: every preset's AOV names, spaces and how to enable them.
