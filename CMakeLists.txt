@@ -122,6 +122,25 @@ install(TARGETS comicpass comicpass_lib
 install(DIRECTORY include/comicpass DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES man/comicpass.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 
+# The Blender add-on (hosts/blender/comicpass), as the zip Blender installs:
+# build/comicpass-blender-addon.zip.
+file(GLOB COMICPASS_ADDON_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/hosts/blender/comicpass/*.py)
+set(COMICPASS_ADDON_ZIP ${CMAKE_CURRENT_BINARY_DIR}/comicpass-blender-addon.zip)
+set(COMICPASS_ADDON_FILES)
+foreach(file ${COMICPASS_ADDON_SOURCES})
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR}/hosts/blender ${file})
+  list(APPEND COMICPASS_ADDON_FILES ${rel})
+endforeach()
+add_custom_command(OUTPUT ${COMICPASS_ADDON_ZIP}
+  COMMAND ${CMAKE_COMMAND} -E rm -f ${COMICPASS_ADDON_ZIP}
+  COMMAND ${CMAKE_COMMAND} -E tar cf ${COMICPASS_ADDON_ZIP} --format=zip
+          ${COMICPASS_ADDON_FILES}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/hosts/blender
+  DEPENDS ${COMICPASS_ADDON_SOURCES}
+  COMMENT "Zipping the Blender add-on")
+add_custom_target(comicpass_blender_addon ALL DEPENDS ${COMICPASS_ADDON_ZIP})
+
 if(COMICPASS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

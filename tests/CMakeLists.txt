@@ -55,3 +55,13 @@ include(cli/cli_tests.cmake)
 if(COMICPASS_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The Blender add-on, in headless Blender (skipped without Blender).
+foreach(case setup animation missing_executable unsaved_still bad_look
+        settings_persist convert_frames)
+  add_test(NAME blender.addon_${case}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/run.sh ${case}
+                   $<TARGET_FILE:comicpass> ${COMICPASS_ADDON_ZIP})
+  set_tests_properties(blender.addon_${case} PROPERTIES SKIP_RETURN_CODE 77
+                       TIMEOUT 300)
+endforeach()

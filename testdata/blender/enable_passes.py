@@ -13,40 +13,15 @@ Options after "--":
 Then render as usual (-a for the animation, -f N for one frame).
 """
 import argparse
+import os
 import sys
 
 import bpy
 
-# View layer pass flags comicpass reads (see `comicpass --list-renderers`).
-PASSES = (
-    "use_pass_combined",        # beauty and alpha
-    "use_pass_z",               # depth
-    "use_pass_normal",          # normal (world space)
-    "use_pass_position",        # position (world space), Blender 3.0+
-    "use_pass_uv",              # uv
-    "use_pass_object_index",    # object_id
-    "use_pass_material_index",  # material_id
-    "use_pass_diffuse_color",   # albedo
-    "use_pass_diffuse_direct",  # diffuse_light
-    "use_pass_glossy_color",    # specular_color
-    "use_pass_glossy_direct",   # specular_light
-    "use_pass_cryptomatte_object",    # IDs and mattes by object name
-    "use_pass_cryptomatte_material",  # ... by material name
-    "use_pass_cryptomatte_asset",     # ... by top-level parent
-)
-
-
-def enable_passes(scene, half=False):
-    """Enable the passes on every view layer and set the EXR output."""
-    for layer in scene.view_layers:
-        for flag in PASSES:
-            if hasattr(layer, flag):
-                setattr(layer, flag, True)
-    scene.render.film_transparent = True  # alpha 0 where there is no geometry
-    img = scene.render.image_settings
-    img.file_format = "OPEN_EXR_MULTILAYER"
-    img.color_depth = "16" if half else "32"
-    img.exr_codec = "ZIP"
+# The one list of passes, shared with the Blender add-on.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                "..", "..", "hosts", "blender"))
+from comicpass.passes import PASSES, enable_passes  # noqa: E402,F401
 
 
 def main():

@@ -1,0 +1,148 @@
+"""Running comicpass on a frame Blender wrote, with the scene's settings.
+
+Nothing here raises: every problem comes back as a message, so a comic
+frame can never break a render.
+"""
+import os
+import re
+import shutil
+import subprocess
+
+import bpy
+
+# Output properties' panel shows these of the chosen look.
+MAIN_PARAMETERS = (
+    "outline.radius",
+    "outline.color",
+    "shade.space",
+    "shade.pitch",
+    "dots.pitch",
+    "light.threshold",
+)
+
+
+class ComicpassError(Exception):
+    """A problem to report: comicpass's own message, or why it did not run."""
+
+
+def frame_path(pattern, frame):
+    """Blender's path conventions: // is the .blend file's folder, and the
+    last run of # is the frame number, zero-padded to its length."""
+    path = bpy.path.abspath(pattern)
+    runs = list(re.finditer(r"#+", path))
+    if runs:
+        last = runs[-1]
+        path = (path[:last.start()] + str(frame).zfill(len(last.group()))
+                + path[last.end():])
+    return os.path.normpath(path)
+
+
+def executable(settings):
+    """The comicpass program: a path (// allowed), or a name on PATH."""
+    name = settings.executable.strip() or "comicpass"
+    if os.sep in name or name.startswith("//"):
+        path = bpy.path.abspath(name)
+        if os.path.isfile(path) and os.access(path, os.X_OK):
+            return path
+        raise ComicpassError("comicpass executable '%s' not found or not "
+                             "executable (set it in Output Properties > "
+                             "Comicpass)" % path)
+    found = shutil.which(name)
+    if not found:
+        raise ComicpassError("comicpass executable '%s' is not on PATH (set "
+                             "its full path in Output Properties > "
+                             "Comicpass)" % name)
+    return found
+
+
+def blender_ocio_config():
+    """The OCIO config Blender itself uses: $OCIO, else its datafiles'."""
+    env = os.environ.get("OCIO")
+    if env and os.path.isfile(env):
+        return env
+    path = bpy.utils.system_resource("DATAFILES",
+                                     path="colormanagement/config.ocio")
+    return path if path and os.path.isfile(path) else None
+
+
+def look_arguments(settings):
+    """--look and --set of the scene's settings."""
+    args = []
+    look = settings.look.strip()
+    if look:
+        # A built-in name stays a name; anything else is a file.
+        if os.sep in look or look.startswith("//") or look.endswith(".toml"):
+            look = bpy.path.abspath(look)
+        args += ["--look", look]
+    for item in settings.parameters:
+        if item.key.strip():
+            args += ["--set", "%s=%s" % (item.key.strip(), item.value.strip())]
+    return args
+
+
+def command(scene, exr_path, frame, output_path):
+    """The command line for one frame."""
+    settings = scene.comicpass
+    cmd = [executable(settings), exr_path, "-o", output_path,
+           "--frame", str(frame)]
+    cmd += look_arguments(settings)
+    # Blender's colour management: its config, display, view and look.
+    config = blender_ocio_config()
+    if config:
+        cmd += ["--ocio-config", config]
+        if not output_path.lower().endswith(".exr"):
+            view = scene.view_settings
+            cmd += ["--display", scene.display_settings.display_device,
+                    "--view", view.view_transform]
+            if view.look and view.look != "None":
+                cmd += ["--ocio-look", view.look]
+    return cmd
+
+
+def run(scene, exr_path, frame, output_path=None):
+    """Make the comic frame of `exr_path`. Returns the path written; raises
+    ComicpassError with comicpass's own message when it fails."""
+    settings = scene.comicpass
+    out = output_path or frame_path(settings.output, frame)
+    if not os.path.isfile(exr_path):
+        raise ComicpassError("no rendered frame at '%s'" % exr_path)
+    try:
+        os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
+        cmd = command(scene, exr_path, frame, out)
+        done = subprocess.run(cmd, stdin=subprocess.DEVNULL,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              text=True, timeout=3600)
+    except ComicpassError:
+        raise
+    except (OSError, subprocess.SubprocessError) as e:
+        raise ComicpassError("comicpass could not run: %s" % e)
+    message = done.stderr.strip()
+    if done.returncode != 0:
+        raise ComicpassError(message or "comicpass failed with exit code %d"
+                             % done.returncode)
+    for line in message.splitlines():
+        if "warning:" in line:
+            print(line)
+    return out
+
+
+def look_values(settings):
+    """The look's main parameters as comicpass resolves them:
+    [(key, value, set by)], from `comicpass --look ... --list-params`."""
+    cmd = [executable(settings)] + look_arguments(settings) + ["--list-params"]
+    try:
+        done = subprocess.run(cmd, stdin=subprocess.DEVNULL,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError) as e:
+        raise ComicpassError("comicpass could not run: %s" % e)
+    if done.returncode != 0:
+        raise ComicpassError(done.stderr.strip())
+    rows = []
+    for line in done.stdout.splitlines()[1:]:
+        cells = re.split(r"\s{2,}", line.strip())
+        if cells and cells[0] in MAIN_PARAMETERS:
+            # KEY TYPE VALUE [SET BY] RANGE DOC
+            set_by = cells[3] if len(cells) > 5 else "default"
+            rows.append((cells[0], cells[2], set_by))
+    return rows

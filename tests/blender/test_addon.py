@@ -1,0 +1,213 @@
+"""Tests of the Blender add-on, run inside Blender, headless:
+
+    blender -b --factory-startup -noaudio --python-exit-code 1 \
+        --python tests/blender/test_addon.py -- \
+        --case CASE --comicpass build/comicpass \
+        --addon build/comicpass-blender-addon.zip --work DIR
+
+The add-on is installed from its zip into the user scripts folder that
+BLENDER_USER_SCRIPTS names (tests/blender/run.sh points it at a scratch
+folder), then enabled, as a user would. Each case raises on failure.
+"""
+import argparse
+import os
+import sys
+
+import addon_utils
+import bpy
+
+CASES = {}
+
+
+def case(fn):
+    CASES[fn.__name__] = fn
+    return fn
+
+
+def check(condition, what):
+    if not condition:
+        raise AssertionError(what)
+    print("ok: " + what)
+
+
+def small_scene(work):
+    """The default cube, tiny and quick, set up by the add-on."""
+    scene = bpy.context.scene
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = 2
+    scene.cycles.use_denoising = False
+    scene.render.resolution_x = 96
+    scene.render.resolution_y = 54
+    scene.render.resolution_percentage = 100
+    scene.render.filepath = os.path.join(work, "render.####.exr")
+    check(bpy.ops.comicpass.setup_passes() == {"FINISHED"}, "setup runs")
+    return scene
+
+
+@case
+def setup(args):
+    scene = bpy.context.scene
+    check(not scene.view_layers[0].use_pass_normal, "normal pass off before")
+    check(bpy.ops.comicpass.setup_passes() == {"FINISHED"}, "setup runs")
+    from comicpass.passes import PASSES
+    for layer in scene.view_layers:
+        for flag in PASSES:
+            if hasattr(layer, flag):
+                check(getattr(layer, flag), "%s: %s on" % (layer.name, flag))
+    img = scene.render.image_settings
+    check(img.file_format == "OPEN_EXR_MULTILAYER", "multilayer EXR output")
+    check(img.color_depth == "32", "full-float data passes")
+    check(scene.render.film_transparent, "transparent film")
+    # Reports what it changed: nothing, the second time.
+    from comicpass import passes
+    check(passes.enable_passes(scene) == [], "nothing left to change")
+
+
+@case
+def animation(args):
+    scene = small_scene(args.work)
+    settings = scene.comicpass
+    settings.auto_run = True
+    settings.executable = args.comicpass
+    settings.output = os.path.join(args.work, "comic", "####.png")
+    p = settings.parameters.add()
+    p.key, p.value = "outline.radius", "1.5"
+    scene.frame_start, scene.frame_end = 1, 2
+    bpy.ops.render.render(animation=True)
+    for frame in (1, 2):
+        exr = os.path.join(args.work, "render.%04d.exr" % frame)
+        png = os.path.join(args.work, "comic", "%04d.png" % frame)
+        check(os.path.isfile(exr), "frame %d rendered" % frame)
+        check(os.path.getsize(png) > 1000, "frame %d has its comic frame"
+              % frame)
+    from comicpass import handlers
+    check(handlers.state["last_error"] == "", "no error reported")
+
+
+@case
+def missing_executable(args):
+    scene = small_scene(args.work)
+    settings = scene.comicpass
+    settings.auto_run = True
+    settings.executable = os.path.join(args.work, "no", "comicpass")
+    settings.output = os.path.join(args.work, "comic", "####.png")
+    scene.frame_current = 3
+    # A still: Blender writes the output path as it is.
+    scene.render.filepath = os.path.join(args.work, "still_3.exr")
+    bpy.ops.render.render(write_still=True)
+    check(os.path.isfile(os.path.join(args.work, "still_3.exr")),
+          "the render still wrote its EXR")
+    check(not os.path.exists(os.path.join(args.work, "comic", "0003.png")),
+          "no comic frame")
+    from comicpass import handlers
+    error = handlers.state["last_error"]
+    check("not found" in error and "no/comicpass" in error,
+          "the error names the executable: " + error)
+    # The next frame tries again, and works once the executable is right.
+    settings.executable = args.comicpass
+    scene.frame_current = 4
+    scene.render.filepath = os.path.join(args.work, "still_4")  # + .exr
+    bpy.ops.render.render(write_still=True)
+    check(os.path.isfile(os.path.join(args.work, "comic", "0004.png")),
+          "the next frame converts")
+    check(handlers.state["last_error"] == "", "the error is cleared")
+
+
+@case
+def unsaved_still(args):
+    # F12 writes no file: the Render Result is saved for comicpass.
+    scene = small_scene(args.work)
+    settings = scene.comicpass
+    settings.auto_run = True
+    settings.executable = args.comicpass
+    settings.output = os.path.join(args.work, "comic", "####.png")
+    scene.frame_current = 7
+    bpy.ops.render.render()
+    check(os.path.getsize(os.path.join(args.work, "comic", "0007.png")) > 1000,
+          "the still has its comic frame")
+
+
+@case
+def bad_look(args):
+    scene = small_scene(args.work)
+    settings = scene.comicpass
+    settings.auto_run = True
+    settings.executable = args.comicpass
+    settings.look = "nosuchlook"
+    settings.output = os.path.join(args.work, "comic", "####.png")
+    scene.frame_current = 5
+    scene.render.filepath = os.path.join(args.work, "still_5.exr")
+    bpy.ops.render.render(write_still=True)
+    check(os.path.isfile(os.path.join(args.work, "still_5.exr")),
+          "the render still wrote its EXR")
+    from comicpass import handlers
+    error = handlers.state["last_error"]
+    check("nosuchlook" in error and "not a built-in look" in error,
+          "comicpass's own message is reported: " + error)
+
+
+@case
+def settings_persist(args):
+    scene = bpy.context.scene
+    settings = scene.comicpass
+    check(settings.output == "//comic/####.png", "default output")
+    check(settings.executable == "comicpass", "default executable")
+    settings.auto_run = True
+    settings.look = "paper"
+    settings.output = "//frames/comic_####.exr"
+    p = settings.parameters.add()
+    p.key, p.value = "outline.color", "0.2,0.1,0.1"
+    path = os.path.join(args.work, "scene.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.read_homefile(use_factory_startup=True)
+    check(not bpy.context.scene.comicpass.auto_run, "a new scene is fresh")
+    bpy.ops.wm.open_mainfile(filepath=path)
+    settings = bpy.context.scene.comicpass
+    check(settings.auto_run, "auto_run kept")
+    check(settings.look == "paper", "look kept")
+    check(settings.output == "//frames/comic_####.exr", "output kept")
+    check(len(settings.parameters) == 1
+          and settings.parameters[0].key == "outline.color"
+          and settings.parameters[0].value == "0.2,0.1,0.1",
+          "parameters kept")
+
+
+@case
+def convert_frames(args):
+    scene = small_scene(args.work)
+    scene.frame_start, scene.frame_end = 1, 2
+    bpy.ops.render.render(animation=True)  # auto_run off: EXRs only
+    settings = scene.comicpass
+    settings.executable = args.comicpass
+    settings.output = os.path.join(args.work, "later", "####.exr")
+    check(bpy.ops.comicpass.convert_frames() == {"FINISHED"}, "converts")
+    for frame in (1, 2):
+        check(os.path.isfile(os.path.join(args.work, "later",
+                                          "%04d.exr" % frame)),
+              "frame %d converted afterwards" % frame)
+    # The panel's look parameters come from comicpass itself.
+    from comicpass import runner
+    settings.look = "paper"
+    rows = dict((k, (v, s)) for k, v, s in runner.look_values(settings))
+    value, source = rows["outline.radius"]
+    check(value == "1" and source.startswith("look 'paper':"),
+          "the look's values and their source: %s" % (rows["outline.radius"],))
+
+
+def main():
+    argv = sys.argv[sys.argv.index("--") + 1:]
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--case", required=True, choices=sorted(CASES))
+    ap.add_argument("--comicpass", required=True)
+    ap.add_argument("--addon", required=True)
+    ap.add_argument("--work", required=True)
+    args = ap.parse_args(argv)
+    bpy.ops.preferences.addon_install(filepath=args.addon, overwrite=True)
+    addon_utils.enable("comicpass", default_set=True, handle_error=None)
+    check(hasattr(bpy.context.scene, "comicpass"), "add-on enabled")
+    CASES[args.case](args)
+    print("PASS: %s" % args.case)
+
+
+main()
