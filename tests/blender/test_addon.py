@@ -124,8 +124,11 @@ def unsaved_still(args):
     settings.output = os.path.join(args.work, "comic", "####.png")
     scene.frame_current = 7
     bpy.ops.render.render()
-    check(os.path.getsize(os.path.join(args.work, "comic", "0007.png")) > 1000,
-          "the still has its comic frame")
+    out = os.path.join(args.work, "comic", "0007.png")
+    check(os.path.getsize(out) > 1000, "the still has its comic frame")
+    image = bpy.data.images.get("Comicpass Result")
+    check(image is not None and bpy.path.abspath(image.filepath) == out
+          and image.size[0] == 96, "it is loaded as 'Comicpass Result'")
 
 
 @case

@@ -50,9 +50,9 @@ def report(message):
 
 
 def show_result(path):
-    """Load the comic frame as the image "Comicpass Result" (main thread)."""
-    if bpy.app.background:
-        return
+    """Load the comic frame as the image "Comicpass Result": from a timer
+    on the main thread in the UI; at once headless, where handlers run on
+    the main thread and no timer would run."""
 
     def load():
         try:
@@ -68,7 +68,10 @@ def show_result(path):
                   file=sys.stderr)
         return None
 
-    bpy.app.timers.register(load, first_interval=0.0)
+    if bpy.app.background:
+        load()
+    else:
+        bpy.app.timers.register(load, first_interval=0.0)
 
 
 def convert(scene, exr_path, frame):
