@@ -43,6 +43,13 @@ def parse_args():
     ap.add_argument("--stereo", action="store_true",
                     help="render the left and right views of a stereo camera "
                     "into one multi-view EXR")
+    ap.add_argument("--camera-move", choices=["orbit", "dolly"],
+                    help="render a sequence (OUTPUT with ####) with the "
+                    "camera moving: orbit 3 degrees a frame around the "
+                    "scene, or dolly in from 8 m to 4 m; each frame's "
+                    "world-to-NDC matrix is in its Note attribute")
+    ap.add_argument("--frames", type=int, default=6,
+                    help="frames of a --camera-move sequence")
     ap.add_argument("--output", required=True)
     return ap.parse_args(argv)
 
@@ -246,13 +253,66 @@ def setup_render(args, cam):
     scene.render.filepath = args.output
 
 
+TARGET = (0.0, 0.6, 0.7)  # what the shapes camera looks at
+
+
+def animate_camera(cam, move, frames):
+    """Keyframe a camera move over frames 1..frames, and write each frame's
+    world-to-NDC matrix (row-major, OpenGL clip convention) into the EXR's
+    Note attribute, so tests can reproject pixels between frames."""
+    from mathutils import Vector
+    scene = bpy.context.scene
+    target = Vector(TARGET)
+    start = cam.location - target
+    for f in range(1, frames + 1):
+        if move == "orbit":
+            angle = math.radians(3.0 * (f - 1))
+            offset = Vector((start.x * math.cos(angle) - start.y * math.sin(angle),
+                             start.x * math.sin(angle) + start.y * math.cos(angle),
+                             start.z))
+        else:  # dolly: 8 m to 4 m from the target
+            distance = 8.0 - 4.0 * (f - 1) / max(1, frames - 1)
+            offset = start.normalized() * distance
+        cam.location = target + offset
+        look_at(cam, TARGET)
+        cam.keyframe_insert("location", frame=f)
+        cam.keyframe_insert("rotation_euler", frame=f)
+    scene.frame_start, scene.frame_end = 1, frames
+    scene.render.use_stamp_note = True
+
+    def note_matrix(scene, depsgraph=None):
+        depsgraph = depsgraph or bpy.context.evaluated_depsgraph_get()
+        cam_eval = scene.camera.evaluated_get(depsgraph)
+        r = scene.render
+        projection = cam_eval.calc_matrix_camera(
+            depsgraph, x=r.resolution_x, y=r.resolution_y)
+        m = projection @ cam_eval.matrix_world.inverted()
+        r.stamp_note_text = "world_to_ndc " + " ".join(
+            "%.9g" % m[i][j] for i in range(4) for j in range(4))
+
+    bpy.app.handlers.frame_change_post.append(note_matrix)
+
+
 def main():
     args = parse_args()
     clear_scene()
     cam = build_shapes() if args.scene == "shapes" else build_wide()
     scale_scene(args.unit_scale, cam)
     setup_render(args, cam)
-    bpy.ops.render.render(write_still=True)
+    if args.camera_move:
+        # Kept small: no Freestyle, Cryptomatte or light passes (the tests
+        # of motion light with Phong, free of sampling noise that would
+        # change from frame to frame).
+        bpy.context.scene.render.use_freestyle = False
+        for layer in bpy.context.scene.view_layers:
+            for flag in ("cryptomatte_object", "cryptomatte_material",
+                         "cryptomatte_asset", "diffuse_direct",
+                         "glossy_direct", "glossy_color"):
+                setattr(layer, "use_pass_" + flag, False)
+        animate_camera(cam, args.camera_move, args.frames)
+        bpy.ops.render.render(animation=True)
+    else:
+        bpy.ops.render.render(write_still=True)
 
 
 main()
