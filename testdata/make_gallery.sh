@@ -16,7 +16,9 @@ frame() {  # frame NAME INPUT ARGS...: render, then flatten over white
   local name=$1 input=$2
   shift 2
   "$cp" -q "$input" "$@" -o "$work/$name.raw.png"
-  oiiotool "$work/$name.raw.png" --pattern constant:color=1,1,1,1 320x180 4 --over \
+  local size
+  size=$(oiiotool --info "$work/$name.raw.png" | sed -E 's/.*: +([0-9]+) x +([0-9]+),.*/\1x\2/')
+  oiiotool "$work/$name.raw.png" --pattern constant:color=1,1,1,1 "$size" 4 --over \
     --ch R,G,B -o "$work/$name.png"
 }
 row() {  # row OUTPUT FRAMES...: frames side by side, 4 px apart
@@ -37,8 +39,20 @@ frame print "$shapes" --look print
 frame wide_fixed "$wide" --set outline.depth_adaptive=false
 frame wide_adaptive "$wide"
 
+# A dolly from 8 m to 4 m (frames 1, 3, 6 of testdata/blender/motion),
+# Phong-lit: the default layout keeps its pitch and stays on the surfaces;
+# UV space's lines grow with the objects.
+for f in 1 3 6; do
+  frame "dolly_object_$f" "testdata/blender/motion/dolly_000$f.exr" \
+    --set light.source=phong --set light.threshold=0.7
+  frame "dolly_uv_$f" "testdata/blender/motion/dolly_000$f.exr" \
+    --set light.source=phong --set light.threshold=0.7 --set shade.space=uv
+done
+
 row before_after beauty comic
 row passes outlines hatching dots
 row looks paper comic print
 row depth_adaptive wide_fixed wide_adaptive
+row dolly_object dolly_object_1 dolly_object_3 dolly_object_6
+row dolly_uv dolly_uv_1 dolly_uv_3 dolly_uv_6
 ls -l "$out"

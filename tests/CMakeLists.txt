@@ -23,6 +23,7 @@ add_executable(comicpass_tests
   test_frame_writer.cpp
   test_external_files.cpp
   test_object_looks.cpp
+  test_motion.cpp
 )
 target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)
 target_compile_definitions(comicpass_tests PRIVATE

@@ -178,7 +178,8 @@ TEST(Plan, MissingRolesNameEveryPassThatNeedsThem)
 TEST(Plan, FallbacksAreReportedOnceToTheWarningSink)
 {
     // A G-buffer without UVs or light passes: shade falls back to Phong and
-    // to screen-space hatching, and says so, once however often it runs.
+    // to hatching laid on the position pass, and says so, once however
+    // often it runs.
     GBuffer gb = render(sphere_scene(), 40, 30);
     gb.plane(Role::Uv) = RolePlane();
     gb.plane(Role::DiffuseLight) = RolePlane();
@@ -191,7 +192,8 @@ TEST(Plan, FallbacksAreReportedOnceToTheWarningSink)
     ASSERT_EQ(lines.size(), 2u);
     EXPECT_EQ(lines[0].rfind("sphere.exr: no diffuse light pass", 0), 0u)
         << lines[0];
-    EXPECT_NE(lines[1].find("shade.space=object needs a UV pass"),
+    EXPECT_NE(lines[1].find("shade.space=object: the file has no UV pass; "
+                            "laying the pattern on the position pass"),
               std::string::npos)
         << lines[1];
 }

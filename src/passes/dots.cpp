@@ -79,7 +79,9 @@ public:
     {
         PassDeclaration d;
         d.roles = Lighting(m_light).roles(true, has);
-        d.use_if_present({Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha});
+        d.use_if_present({Role::ObjectId, Role::Depth, Role::Alpha});
+        for (const RoleUse& use : PatternField::optional_roles(m_p.space))
+            d.roles.push_back(use);
         d.halo_rows = std::max(PatternField::halo, max_centre_reach);
         d.blend = Blend::Ink;
         return d;
@@ -171,55 +173,65 @@ private:
         return true;
     }
 
+    /// Coverage at (x, y) of the dot of its cell in the layout `ps`.
+    float dot_coverage(const DotsState& state, const GBuffer& gb,
+                       const BackgroundTest& bg, const PatternSample& ps, int x,
+                       int y, bool has_ids) const
+    {
+        const OIIO::ROI& dw = gb.data_window();
+        const glm::vec2 local = ps.st - glm::floor(ps.st) - glm::vec2(0.5f);
+        // The pixel under this dot's cell centre: st moves by -local, so
+        // the screen moves by J^-1 (-local).
+        int cx = x, cy = y;
+        float det = glm::determinant(ps.jacobian);
+        const glm::vec2 d = std::abs(det) > 1e-12f
+                                ? glm::inverse(ps.jacobian) * (-local)
+                                : glm::vec2(INFINITY);
+        if (std::abs(d.x) <= float(max_centre_reach) &&
+            std::abs(d.y) <= float(max_centre_reach)) {
+            int nx =
+                std::clamp(x + int(std::lround(d.x)), dw.xbegin, dw.xend - 1);
+            int ny =
+                std::clamp(y + int(std::lround(d.y)), dw.ybegin, dw.yend - 1);
+            bool same =
+                !bg(nx, ny) && (!has_ids || *gb.at(Role::ObjectId, nx, ny) ==
+                                                *gb.at(Role::ObjectId, x, y));
+            if (same) {
+                cx = nx;
+                cy = ny;
+            }
+        }
+        // Dots only where the surface is above the darkness threshold, as
+        // in the paper.
+        if (state.light.diffuse(gb, cx, cy) <= m_light.threshold)
+            return 0.0f;
+        const float spec = state.light.specular(gb, cx, cy);
+        float r = 0.0f;
+        if (m_p.mode == DotMode::Fixed)
+            r = spec > m_p.spec_threshold ? m_p.radius : 0.0f;
+        else
+            r = DotShape::instance().radius_for_area(tone_area(spec));
+        return DotShape::coverage(glm::length(local), r, footprint(ps),
+                                  m_p.antialias);
+    }
+
     template <class Painter>
     void paint_dots(const DotsState& state, const GBuffer& gb,
                     const Painter& painter, const OIIO::ROI& roi,
                     const std::vector<char>& near_highlight) const
     {
-        const DotShape& shape = DotShape::instance();
         const BackgroundTest bg(gb);
-        const OIIO::ROI& dw = gb.data_window();
         const bool has_ids = gb.has(Role::ObjectId);
         for (int y = roi.ybegin; y < roi.yend; ++y)
             for (int x = roi.xbegin; x < roi.xend; ++x) {
                 if (!near_highlight[size_t(x - roi.xbegin)] || bg(x, y))
                     continue;
-                const PatternSample ps = state.field.at(gb, x, y);
-                const glm::vec2 local =
-                    ps.st - glm::floor(ps.st) - glm::vec2(0.5f);
-                // The pixel under this dot's cell centre: st moves by
-                // -local, so the screen moves by J^-1 (-local).
-                int cx = x, cy = y;
-                float det = glm::determinant(ps.jacobian);
-                const glm::vec2 d = std::abs(det) > 1e-12f
-                                        ? glm::inverse(ps.jacobian) * (-local)
-                                        : glm::vec2(INFINITY);
-                if (std::abs(d.x) <= float(max_centre_reach) &&
-                    std::abs(d.y) <= float(max_centre_reach)) {
-                    int nx = std::clamp(x + int(std::lround(d.x)), dw.xbegin,
-                                        dw.xend - 1);
-                    int ny = std::clamp(y + int(std::lround(d.y)), dw.ybegin,
-                                        dw.yend - 1);
-                    bool same = !bg(nx, ny) &&
-                                (!has_ids || *gb.at(Role::ObjectId, nx, ny) ==
-                                                 *gb.at(Role::ObjectId, x, y));
-                    if (same) {
-                        cx = nx;
-                        cy = ny;
-                    }
-                }
-                // Dots only where the surface is above the darkness
-                // threshold, as in the paper.
-                if (state.light.diffuse(gb, cx, cy) <= m_light.threshold)
-                    continue;
-                const float spec = state.light.specular(gb, cx, cy);
-                float r = 0.0f;
-                if (m_p.mode == DotMode::Fixed)
-                    r = spec > m_p.spec_threshold ? m_p.radius : 0.0f;
-                else
-                    r = shape.radius_for_area(tone_area(spec));
-                float c = DotShape::coverage(glm::length(local), r,
-                                             footprint(ps), m_p.antialias);
+                const PatternBlend blend = state.field.at(gb, x, y);
+                float c = 0.0f;
+                for (int i = 0; i < blend.count; ++i)
+                    c += blend.weights[size_t(i)] *
+                         dot_coverage(state, gb, bg, blend.layouts[size_t(i)],
+                                      x, y, has_ids);
                 if (c <= 0.0f) {
                     painter.set_mask(x, y, c);
                     continue;

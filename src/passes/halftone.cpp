@@ -65,7 +65,9 @@ public:
     PassDeclaration declare(const RoleQuery&) const override
     {
         PassDeclaration d;
-        d.use_if_present({Role::Uv, Role::ObjectId, Role::Depth, Role::Alpha});
+        d.use_if_present({Role::ObjectId, Role::Depth, Role::Alpha});
+        for (const RoleUse& use : PatternField::optional_roles(m_p.space))
+            d.roles.push_back(use);
         d.halo_rows = PatternField::halo;
         d.blend = Blend::Recolour;
         d.reads_frame = true;
@@ -121,10 +123,19 @@ public:
                     sep[0] = sep[1] = sep[2] = 0.0f;
                     continue;
                 }
-                const glm::vec3 paper =
-                    print(state, state.field.at(context.gbuffer, x, y),
-                          glm::vec3(sep[0], sep[1], sep[2]),
-                          coverage[size_t(x - roi.xbegin)]);
+                // The print of each layout of the screen, blended.
+                const PatternBlend blend =
+                    state.field.at(context.gbuffer, x, y);
+                glm::vec3 paper(0.0f);
+                float& mask = coverage[size_t(x - roi.xbegin)];
+                mask = 0.0f;
+                for (int i = 0; i < blend.count; ++i) {
+                    float c = 0.0f;
+                    paper += blend.weights[size_t(i)] *
+                             print(state, blend.layouts[size_t(i)],
+                                   glm::vec3(sep[0], sep[1], sep[2]), c);
+                    mask += blend.weights[size_t(i)] * c;
+                }
                 sep[0] = paper.x;
                 sep[1] = paper.y;
                 sep[2] = paper.z;

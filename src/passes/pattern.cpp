@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 #include "pass_util.h"
 
@@ -24,17 +23,25 @@ bool same_surface(const GBuffer& gb, const BackgroundTest& bg, int x0, int y0,
     return true;
 }
 
-} // namespace
-
-glm::vec2 PatternField::uv_derivative(const GBuffer& gb, int x, int y,
-                                      int axis) const
+// The change of `role`'s first N components one pixel along `axis`: the
+// smaller of the forward and backward differences, on the same surface,
+// so a UV seam or an edge on one side does not blow up the footprint.
+template <int N>
+glm::vec<N, float> surface_derivative(const GBuffer& gb,
+                                      const BackgroundTest& bg, Role role,
+                                      int x, int y, int axis)
 {
-    // The smaller of the forward and backward differences: a UV seam or an
-    // edge on one side does not blow up the footprint.
+    using V = glm::vec<N, float>;
     const OIIO::ROI& dw = gb.data_window();
-    const BackgroundTest bg(gb);
-    const glm::vec2 c(gb.at(Role::Uv, x, y)[0], gb.at(Role::Uv, x, y)[1]);
-    glm::vec2 best(0.0f);
+    const auto value = [&](int px, int py) {
+        const float* v = gb.at(role, px, py);
+        V out;
+        for (int k = 0; k < N; ++k)
+            out[k] = v[k];
+        return out;
+    };
+    const V c = value(x, y);
+    V best(0.0f);
     float best_len = INFINITY;
     for (int dir : {1, -1}) {
         int nx = x + (axis == 0 ? dir : 0), ny = y + (axis == 1 ? dir : 0);
@@ -42,15 +49,28 @@ glm::vec2 PatternField::uv_derivative(const GBuffer& gb, int x, int y,
             continue;
         if (!same_surface(gb, bg, x, y, nx, ny))
             continue;
-        glm::vec2 n(gb.at(Role::Uv, nx, ny)[0], gb.at(Role::Uv, nx, ny)[1]);
-        glm::vec2 d = (n - c) * float(dir);
-        float len = std::abs(d.x) + std::abs(d.y);
+        const V d = (value(nx, ny) - c) * float(dir);
+        float len = 0.0f;
+        for (int k = 0; k < N; ++k)
+            len += std::abs(d[k]);
         if (len < best_len) {
             best_len = len;
             best = d;
         }
     }
     return best;
+}
+
+} // namespace
+
+std::vector<RoleUse> PatternField::optional_roles(PatternSpace space)
+{
+    std::vector<RoleUse> roles = {{Role::Uv, Storage::Float, false}};
+    if (space == PatternSpace::Object) {
+        roles.push_back({Role::Position, Storage::Float, false});
+        roles.push_back({Role::Normal, Storage::Half, false});
+    }
+    return roles;
 }
 
 void PatternField::prepare(const FrameSurvey& survey, PatternSpace space,
@@ -61,76 +81,93 @@ void PatternField::prepare(const FrameSurvey& survey, PatternSpace space,
     const GBuffer& frame = survey.header();
     m_density = density;
     m_pitch = std::max(pitch, 1e-3f);
-    const bool fallback = space != PatternSpace::Screen && !frame.has(Role::Uv);
-    if (fallback)
-        warnings.warn(frame.source,
-                      setting + "=" +
-                          (space == PatternSpace::Uv ? "uv" : "object") +
-                          " needs a UV pass, which the file lacks; laying the "
-                          "pattern out in screen space instead");
-    m_space = fallback ? PatternSpace::Screen : space;
-    m_has_ids = frame.has(Role::ObjectId);
-    m_object_density.clear();
-    if (m_space != PatternSpace::Object)
+    m_space = space;
+    m_on_positions = false;
+    if (space == PatternSpace::Screen || frame.has(Role::Uv))
         return;
-
-    // Each object's UV scale on screen: the median UV change per pixel,
-    // over the survey rows.
-    std::map<float, std::vector<float>> scales;
-    const OIIO::ROI& dw = frame.data_window();
-    const size_t samples =
-        FrameSurvey::sample_rows(dw).size() * size_t(dw.width());
-    const int step = int(std::max<size_t>(1, samples / 40000));
-    std::vector<float> all;
-    survey.for_each_row([&](const GBuffer& gb, int y) {
-        const BackgroundTest bg(gb);
-        for (int x = dw.xbegin; x < dw.xend; x += step) {
-            if (bg(x, y))
-                continue;
-            glm::vec2 dx = uv_derivative(gb, x, y, 0),
-                      dy = uv_derivative(gb, x, y, 1);
-            float s = std::sqrt(
-                std::max(1e-20f, std::abs(dx.x * dy.y - dx.y * dy.x)));
-            if (!(s > 1e-9f) || !std::isfinite(s))
-                continue;
-            float id = m_has_ids ? *gb.at(Role::ObjectId, x, y) : 0.0f;
-            scales[id].push_back(s);
-            all.push_back(s);
-        }
-    });
-    auto median = [](std::vector<float>& v) {
-        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-        return v[v.size() / 2];
-    };
-    // UV units per pixel -> repeats per UV unit for `pitch` pixels/period.
-    m_frame_density = all.empty() ? 1.0f : 1.0f / (m_pitch * median(all));
-    for (auto& [id, v] : scales)
-        m_object_density.emplace_back(id, 1.0f / (m_pitch * median(v)));
+    if (space == PatternSpace::Object && frame.has(Role::Position)) {
+        m_on_positions = true;
+        warnings.warn(frame.source,
+                      setting +
+                          "=object: the file has no UV pass; laying the "
+                          "pattern on the position pass instead (planar "
+                          "projections blended by the normal), which sticks "
+                          "to the surface while the objects do not move");
+        return;
+    }
+    warnings.warn(frame.source,
+                  setting + "=" +
+                      (space == PatternSpace::Uv ? "uv needs a UV pass"
+                                                 : "object needs a UV or "
+                                                   "position pass") +
+                      ", which the file lacks; laying the pattern out in "
+                      "screen space instead");
+    m_space = PatternSpace::Screen;
 }
 
-float PatternField::object_density(float id) const
+void PatternField::add_octaves(PatternBlend& blend, const PatternSample& base,
+                               float weight) const
 {
-    auto it = std::lower_bound(m_object_density.begin(), m_object_density.end(),
-                               std::make_pair(id, -INFINITY));
-    if (it != m_object_density.end() && it->first == id)
-        return it->second;
-    return m_frame_density;
+    // Periods of the density-1 pattern per pixel; the density that makes
+    // them 1/pitch is 2^L. Octaves floor(L) and floor(L) + 1, the finer
+    // fading in as L grows: each is fixed to the surface, and their blend
+    // has a pitch within a few per cent of m_pitch.
+    float per_pixel = std::sqrt(std::abs(glm::determinant(base.jacobian)));
+    if (!(per_pixel > 1e-20f) || !std::isfinite(per_pixel))
+        per_pixel = 1.0f / m_pitch; // no derivative (a 1-pixel object)
+    const float level = -std::log2(m_pitch * per_pixel);
+    const float k = std::floor(level), t = level - k;
+    const float coarse = std::exp2(k);
+    blend.add({base.st * coarse, base.jacobian * coarse}, weight * (1.0f - t));
+    blend.add({base.st * (2.0f * coarse), base.jacobian * (2.0f * coarse)},
+              weight * t);
 }
 
-PatternSample PatternField::at(const GBuffer& gb, int x, int y) const
+PatternBlend PatternField::at(const GBuffer& gb, int x, int y) const
 {
+    PatternBlend blend;
     if (m_space == PatternSpace::Screen) {
         float k = 1.0f / m_pitch;
-        return {glm::vec2(x + 0.5f, y + 0.5f) * k, glm::mat2(k, 0, 0, k)};
+        blend.add({glm::vec2(x + 0.5f, y + 0.5f) * k, glm::mat2(k, 0, 0, k)},
+                  1.0f);
+        return blend;
     }
-    float density =
-        m_space == PatternSpace::Uv
-            ? m_density
-            : object_density(m_has_ids ? *gb.at(Role::ObjectId, x, y) : 0.0f);
-    const float* uv = gb.at(Role::Uv, x, y);
-    glm::vec2 dx = uv_derivative(gb, x, y, 0) * density;
-    glm::vec2 dy = uv_derivative(gb, x, y, 1) * density;
-    return {glm::vec2(uv[0], uv[1]) * density, glm::mat2(dx, dy)};
+    const BackgroundTest bg(gb);
+    if (!m_on_positions) {
+        const float* uv = gb.at(Role::Uv, x, y);
+        const PatternSample base{
+            glm::vec2(uv[0], uv[1]),
+            glm::mat2(surface_derivative<2>(gb, bg, Role::Uv, x, y, 0),
+                      surface_derivative<2>(gb, bg, Role::Uv, x, y, 1))};
+        if (m_space == PatternSpace::Uv)
+            blend.add({base.st * m_density, base.jacobian * m_density}, 1.0f);
+        else
+            add_octaves(blend, base, 1.0f);
+        return blend;
+    }
+    // Planar projections of the position along each axis, weighted by how
+    // squarely the surface faces it (sharpened, so mostly one at a time).
+    const glm::vec3 p = gb.vec3(Role::Position, x, y);
+    const glm::vec3 dx = surface_derivative<3>(gb, bg, Role::Position, x, y, 0),
+                    dy = surface_derivative<3>(gb, bg, Role::Position, x, y, 1);
+    glm::vec3 n =
+        gb.has(Role::Normal) ? gb.vec3(Role::Normal, x, y) : glm::cross(dx, dy);
+    glm::vec3 w = glm::pow(glm::abs(n), glm::vec3(4.0f));
+    const float sum = w.x + w.y + w.z;
+    w = sum > 0.0f && std::isfinite(sum) ? w / sum : glm::vec3(0, 0, 1);
+    float kept = 0.0f;
+    for (int a = 0; a < 3; ++a)
+        kept += w[a] >= 0.02f ? w[a] : 0.0f;
+    for (int a = 0; a < 3; ++a) {
+        if (w[a] < 0.02f)
+            continue;
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        add_octaves(blend,
+                    {glm::vec2(p[b], p[c]), glm::mat2(glm::vec2(dx[b], dx[c]),
+                                                      glm::vec2(dy[b], dy[c]))},
+                    w[a] / kept);
+    }
+    return blend;
 }
 
 } // namespace comicpass

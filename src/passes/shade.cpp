@@ -46,8 +46,9 @@ const ParamTable<ShadeParams>& shade_table()
             .choice(&P::space, "space", PatternSpace::Object,
                     {"uv", "screen", "object"},
                     "hatch layout: UV repeats (paper), constant pitch on "
-                    "screen, or on the surface with a per-object repeat "
-                    "giving a constant pitch")
+                    "screen, or on the surface (UVs, else the position "
+                    "pass) in self-similar octaves that keep the pitch at "
+                    "any distance")
             .real(&P::density, "density", 40.0f, 0.01f, 100000.0f,
                   "uv space: line repeats per UV unit")
             .real(&P::pitch, "pitch", 6.0f, 1.0f, 1000.0f,
@@ -124,7 +125,8 @@ public:
         d.roles = Lighting(m_light).roles(false, has);
         d.use_if_present({Role::Depth, Role::Alpha, Role::ObjectId});
         if (m_p.bands < 2)
-            d.use_if_present({Role::Uv});
+            for (const RoleUse& use : PatternField::optional_roles(m_p.space))
+                d.roles.push_back(use);
         if (m_p.ink_mode == InkColorMode::Darken)
             d.use_if_present({Role::Albedo}, Storage::Half);
         d.halo_rows = PatternField::halo;
@@ -193,13 +195,24 @@ private:
         return m_p.ink_mode == InkColorMode::Darken && has(Role::Albedo);
     }
 
-    /// Ink coverage of the hatching at one pixel, for intensity `I`.
+    /// Ink coverage of the hatching at one pixel, for intensity `I`: the
+    /// pattern's layouts blended.
     float hatch(const ShadeState& state, const GBuffer& gb, int x, int y,
                 float I) const
     {
         if (I > m_light.threshold)
             return 0.0f;
-        const PatternSample ps = state.field.at(gb, x, y);
+        const PatternBlend blend = state.field.at(gb, x, y);
+        float c = 0.0f;
+        for (int i = 0; i < blend.count; ++i)
+            c += blend.weights[size_t(i)] *
+                 hatch_layout(blend.layouts[size_t(i)], I);
+        return c;
+    }
+
+    /// Ink coverage of the hatching laid out as `ps`.
+    float hatch_layout(const PatternSample& ps, float I) const
+    {
         auto layer = [&](float threshold, bool other_diagonal) {
             if (threshold <= 0.0f || I > threshold)
                 return 0.0f;
