@@ -49,7 +49,6 @@ struct Reference {
         }
         near = real("outline.near_depth") * reference;
         far = real("outline.far_depth") * reference;
-        frequency = real("outline.distortion_relative_frequency") / reference;
     }
 
     float real(const char* key) const
@@ -111,9 +110,26 @@ struct Reference {
             ny = noise(x / s + 31.7f, y / s + 17.3f);
         } else {
             const glm::vec3 p = position(x, y);
-            const float f = frequency;
-            nx = noise(p[0] * f, p[1] * f, p[2] * f);
-            ny = noise(p[0] * f + 31.7f, p[1] * f + 17.3f, p[2] * f);
+            auto at = [&](float f, float& ox, float& oy) {
+                ox = noise(p[0] * f, p[1] * f, p[2] * f);
+                oy = noise(p[0] * f + 31.7f, p[1] * f + 17.3f, p[2] * f);
+            };
+            const float depth = relative ? *gb.at(Role::Depth, x, y) : 0.0f;
+            if (!(depth > 0.0f) || !std::isfinite(depth)) {
+                at(frequency, nx, ny);
+            } else {
+                // Octaves 2^k and 2^(k+1) by the log2 of
+                // relative_frequency / depth, amplitude kept.
+                const float level = std::log2(
+                    real("outline.distortion_relative_frequency") / depth);
+                const float k = std::floor(level), t = level - k;
+                float ax, ay, bx, by;
+                at(std::exp2(k), ax, ay);
+                at(std::exp2(k + 1.0f), bx, by);
+                const float norm = 1.0f / std::sqrt((1 - t) * (1 - t) + t * t);
+                nx = ((1 - t) * ax + t * bx) * norm;
+                ny = ((1 - t) * ay + t * by) * norm;
+            }
         }
         const OIIO::ROI& dw = gb.data_window();
         const int dx = int(std::lround(std::clamp(nx, -1.0f, 1.0f) * amount));

@@ -60,7 +60,8 @@ std::string motion_path(const std::string& move, int frame)
 // Frame `frame` of `move`, with the shade pass's ink under `sets`;
 // without its UV pass when `drop_uv`.
 MotionFrame render_motion(const std::string& move, int frame,
-                          const Settings& sets, bool drop_uv = false)
+                          const Settings& sets, bool drop_uv = false,
+                          const std::string& pass = "shade")
 {
     ParamSet params(all_param_defs());
     // Phong light (no sampling noise) low enough for hatching to cover
@@ -69,7 +70,7 @@ MotionFrame render_motion(const std::string& move, int frame,
     params.set("light.threshold", "0.7", "test");
     for (const auto& [key, value] : sets)
         params.set(key, value, "test");
-    const Plan plan({"flat", "shade"}, params);
+    const Plan plan({"flat", pass}, params);
     const GBufferFile file = GBufferFile::open(motion_path(move, frame));
     const AovMapping mapping = file.map_aovs({});
     std::vector<RoleRequest> roles =
@@ -89,7 +90,7 @@ MotionFrame render_motion(const std::string& move, int frame,
     if (drop_uv)
         gb.plane(Role::Uv) = RolePlane();
     const Frame comic = run_plan(plan, gb, 2);
-    const PixelVector& ink = comic.mask_pixels(mask_index(comic, "shade"));
+    const PixelVector& ink = comic.mask_pixels(mask_index(comic, pass));
     f.ink.assign(ink.begin(), ink.begin() + long(f.width * f.height));
 
     std::istringstream note(gb.metadata.get_string("Note"));
@@ -158,16 +159,24 @@ struct MotionScore {
     double pitch_ratio = 1; ///< screen pitch, last frame over first
 };
 
-MotionScore score(const std::string& move, const Settings& sets,
-                  bool drop_uv = false)
+// The mean temporal error of `pass`'s mask over the sequence.
+double sequence_error(const std::string& move, const Settings& sets,
+                      bool drop_uv, const std::string& pass)
 {
     std::vector<MotionFrame> frames;
     for (int f = 1; f <= 6; ++f)
-        frames.push_back(render_motion(move, f, sets, drop_uv));
-    MotionScore s;
+        frames.push_back(render_motion(move, f, sets, drop_uv, pass));
+    double error = 0;
     for (size_t f = 1; f < frames.size(); ++f)
-        s.error += temporal_error(frames[f - 1], frames[f]);
-    s.error /= double(frames.size() - 1);
+        error += temporal_error(frames[f - 1], frames[f]);
+    return error / double(frames.size() - 1);
+}
+
+MotionScore score(const std::string& move, const Settings& sets,
+                  bool drop_uv = false)
+{
+    MotionScore s;
+    s.error = sequence_error(move, sets, drop_uv, "shade");
     // The pitch: every surface in shadow, single lines of half the period.
     Settings even = sets;
     even.insert(even.end(), {{"light.threshold", "10"},
@@ -211,5 +220,30 @@ TEST(Motion, PatternsStayOnTheSurface)
             // The camera halves its distance to the objects (less to the
             // far floor): UV space's pitch grows with it.
             EXPECT_GT(uv.pitch_ratio, 1.3);
+    }
+}
+
+TEST(Motion, SurfaceWobbleStaysOnTheSurface)
+{
+    // Measured (session 6), outline mask temporal error:
+    //   orbit: no wobble 0.0212, surface 0.0235, screen 0.0237
+    //   dolly: no wobble 0.0244, surface 0.0289, screen 0.0289
+    //   (surface before its octaves, with a per-frame reference depth:
+    //   dolly 0.0367.) The lookups move by whole pixels, which is what
+    //   is left above no wobble.
+    for (const std::string move : {"orbit", "dolly"}) {
+        const double none = sequence_error(move, {}, false, "outline");
+        const double surface = sequence_error(
+            move, {{"outline.distortion", "1.5"}}, false, "outline");
+        const double screen =
+            sequence_error(move,
+                           {{"outline.distortion", "1.5"},
+                            {"outline.distortion_space", "screen"}},
+                           false, "outline");
+        std::printf("%s outline: temporal error no wobble %.4f, surface %.4f, "
+                    "screen %.4f\n",
+                    move.c_str(), none, surface, screen);
+        EXPECT_LE(surface, 1.05 * screen) << move;
+        EXPECT_LE(surface, 1.25 * none) << move;
     }
 }

@@ -145,8 +145,10 @@ const ParamTable<OutlineParams>& outline_table()
                   "unit")
             .real(&P::distortion_relative_frequency,
                   "distortion_relative_frequency", 16.0f, 1e-4f, 1e5f,
-                  "surface space, units=relative: noise features per "
-                  "near-surface depth")
+                  "surface space, units=relative: noise features per unit "
+                  "of each pixel's own depth, in octaves fixed to the "
+                  "surface (the same feature size on screen at any "
+                  "distance)")
             .choice(&P::distortion_space, "distortion_space",
                     NoiseSpace::Surface, {"screen", "surface"},
                     "noise from pixel coordinates (paper; swims when the "
@@ -279,6 +281,7 @@ private:
     float m_log_depth_range = 0; ///< log(far / near)
     /// Thresholds are min_gap and max_gap times each pixel's depth.
     bool m_relative_gaps = false;
+    bool m_relative_noise = false; ///< surface noise frequency from depth
 };
 
 void OutlineFrame::prepare(const FrameSurvey& survey,
@@ -358,7 +361,7 @@ void OutlineFrame::resolve_relative_units(const FrameSurvey& survey,
         reference = 1.0f;
     m_p.near = m_p.near_depth * reference;
     m_p.far = m_p.far_depth * reference;
-    m_p.distortion_frequency = m_p.distortion_relative_frequency / reference;
+    m_relative_noise = true; // per pixel, from its depth
     // Depth-adaptive thresholds are fractions of each pixel's depth; fixed
     // ones, the same for every pixel, are those of the near depth.
     m_relative_gaps = m_p.depth_adaptive;
@@ -412,9 +415,30 @@ glm::ivec2 OutlineFrame::distorted(const SampleTile& tile, const OIIO::ROI& dw,
         const glm::vec3 p(tile.field(SampleTile::Px)[i],
                           tile.field(SampleTile::Py)[i],
                           tile.field(SampleTile::Pz)[i]);
-        const float f = m_p.distortion_frequency;
-        nx = m_noise(p[0] * f, p[1] * f, p[2] * f);
-        ny = m_noise(p[0] * f + 31.7f, p[1] * f + 17.3f, p[2] * f);
+        const auto noise_at = [&](float f, float& ox, float& oy) {
+            ox = m_noise(p[0] * f, p[1] * f, p[2] * f);
+            oy = m_noise(p[0] * f + 31.7f, p[1] * f + 17.3f, p[2] * f);
+        };
+        const float depth = tile.field(SampleTile::Depth)[i];
+        if (!m_relative_noise || !(depth > 0.0f) || !std::isfinite(depth)) {
+            noise_at(m_p.distortion_frequency, nx, ny);
+        } else {
+            // Scale-free and still fixed to the surface: two octaves of
+            // the noise, 2^k and 2^(k+1) features per unit, blended by
+            // the continuous log2 of the frequency this depth asks for,
+            // so nothing depends on the frame as a whole (as a per-frame
+            // reference depth did, which swam on a dolly).
+            const float level =
+                std::log2(m_p.distortion_relative_frequency / depth);
+            const float k = std::floor(level), t = level - k;
+            float ax, ay, bx, by;
+            noise_at(std::exp2(k), ax, ay);
+            noise_at(std::exp2(k + 1.0f), bx, by);
+            // The blend of two independent noises keeps its amplitude.
+            const float norm = 1.0f / std::sqrt((1 - t) * (1 - t) + t * t);
+            nx = ((1 - t) * ax + t * bx) * norm;
+            ny = ((1 - t) * ay + t * by) * norm;
+        }
     }
     // Clamped, so the lookups stay within halo().
     int dx = int(std::lround(std::clamp(nx, -1.0f, 1.0f) * m_p.distortion));
