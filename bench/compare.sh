@@ -90,14 +90,30 @@ if [ -x "$build/bench/comicpass_bench" ]; then
   echo "   serial set-up per frame (prepare, not in the chain's times): $(ms BM_Prepare) ms"
 fi
 
-# 5. The Blender compositor graph a user would build instead.
+# 5. Decode against its floor: the file's chunks inflated by libdeflate
+# alone (bench/decode_floor.cpp), on 1 and 2 threads, beside the decode
+# time comicpass reports (-v, 2 threads), medians.
+if [ -x "$build/bench/comicpass_decode_floor" ]; then
+  "$build/bench/comicpass_decode_floor" "$input" "$pairs" > "$work/floor.txt"
+  f1=$(awk '$2 == 1 {print $3}' "$work/floor.txt")
+  f2=$(awk '$2 == 2 {print $3}' "$work/floor.txt")
+  decodes=()
+  for _ in $(seq 1 "$pairs"); do
+    decodes+=("$("$comicpass" -v "$input" -o "$work/v.exr" 2>&1 | awk '/decode/ {print $3}')")
+  done
+  decode=$(median "${decodes[@]}")
+  r=$(echo "scale=2; $decode / $f2" | bc)
+  echo "5. decode ${decode}s vs floor ${f2}s on 2 threads (${f1}s on 1; $(sed -E 's/.*\((.*)\)/\1/' "$work/floor.txt" | head -n 1)): ${r}x the floor (target <= 1.3) $(verdict "$r" 1.3 le)"
+fi
+
+# 6. The Blender compositor graph a user would build instead.
 if command -v blender >/dev/null; then
   size=$(oiiotool --info "$input" | sed -E 's/.*: +([0-9]+) x +([0-9]+),.*/\1x\2/')
   pair blender "$comicpass" -q "$input" -o "$work/c2.png" :: \
     blender -b --factory-startup -noaudio --python bench/blender_comp_graph.py -- \
       --input "$input" --size "$size" --output "$work/blender.png"
   r=$(echo "scale=3; $B_T / $A_T" | bc)
-  echo "5. Blender compositor graph ${B_T}s vs comicpass ${A_T}s: comicpass ${r}x faster (target >= 3) $(verdict "$r" 3 ge)"
+  echo "6. Blender compositor graph ${B_T}s vs comicpass ${A_T}s: comicpass ${r}x faster (target >= 3) $(verdict "$r" 3 ge)"
 else
-  echo "5. Blender compositor graph: skipped (blender is not installed)"
+  echo "6. Blender compositor graph: skipped (blender is not installed)"
 fi
