@@ -92,7 +92,7 @@ target_include_directories(comicpass_lib PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(comicpass_lib
   PUBLIC OpenImageIO::OpenImageIO glm::glm OpenColorIO::OpenColorIO
-  PRIVATE OpenEXR::OpenEXR tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+  PRIVATE OpenEXR::OpenEXR OpenEXR::OpenEXRCore tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
           Eigen3::Eigen
           Threads::Threads)
 target_compile_definitions(comicpass_lib PUBLIC

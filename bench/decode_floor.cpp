@@ -76,8 +76,9 @@ std::vector<Chunk> read_chunks(const char* path)
             for (int j = 0; j < (h + int(ty) - 1) / int(ty); ++j)
                 for (int i = 0; i < (w + int(tx) - 1) / int(tx); ++i) {
                     exr_chunk_info_t info;
-                    check(exr_read_tile_chunk_info(ctx, part, i, j, 0, 0, &info),
-                          "tile info");
+                    check(
+                        exr_read_tile_chunk_info(ctx, part, i, j, 0, 0, &info),
+                        "tile info");
                     infos.push_back(info);
                 }
         } else {

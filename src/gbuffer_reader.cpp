@@ -13,6 +13,7 @@
 
 #include <comicpass/error.h>
 
+#include "exr_core.h"
 #include "exr_guards.h"
 
 namespace comicpass {
@@ -55,6 +56,41 @@ private:
 };
 
 } // namespace
+
+std::unique_ptr<GBufferFile::CoreReader>
+GBufferFile::CoreReader::open(const std::string& path,
+                              const unsigned char* bytes, size_t size)
+{
+    auto reader = std::make_unique<CoreReader>();
+    reader->bytes = bytes;
+    reader->size = size;
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    // Problems are reported by the result codes, never printed.
+    init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {
+    };
+    if (bytes) {
+        init.user_data = reader.get();
+        init.read_fn = [](exr_const_context_t, void* user, void* buffer,
+                          uint64_t count, uint64_t offset,
+                          exr_stream_error_func_ptr_t) -> int64_t {
+            const auto* r = static_cast<const CoreReader*>(user);
+            if (offset >= r->size)
+                return 0;
+            const size_t n = std::min<uint64_t>(count, r->size - offset);
+            std::memcpy(buffer, r->bytes + offset, n);
+            return int64_t(n);
+        };
+        init.size_fn = [](exr_const_context_t, void* user) -> int64_t {
+            return int64_t(static_cast<const CoreReader*>(user)->size);
+        };
+    }
+    if (exr_start_read(&reader->context, path.c_str(), &init) !=
+        EXR_ERR_SUCCESS) {
+        reader->context = nullptr;
+        return nullptr;
+    }
+    return reader;
+}
 
 GBufferFile::GBufferFile(GBufferFile&&) noexcept = default;
 GBufferFile& GBufferFile::operator=(GBufferFile&&) noexcept = default;
@@ -176,6 +212,8 @@ void GBufferFile::load_headers(size_t max_pixels)
     }
     if (m_specs.empty())
         fail(ErrorKind::Input, "{}: the file holds no image parts", m_name);
+    m_core = CoreReader::open(
+        m_name, m_bytes.empty() ? nullptr : m_bytes.data(), m_bytes.size());
 }
 
 // The views of a multi-view file: single-part files list them in

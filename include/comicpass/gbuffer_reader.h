@@ -120,6 +120,11 @@ public:
     /// Throw an Error naming the first deep part, if any.
     void check_flat() const;
 
+    /// The file as OpenEXR's Core C API reads it, for chunk-parallel
+    /// decoding (src/exr_core.h); null when it cannot, and OpenImageIO
+    /// decodes.
+    struct CoreReader;
+
 private:
     friend class GBufferDecoder;
     GBufferFile() = default;
@@ -135,6 +140,7 @@ private:
     std::vector<unsigned char> m_bytes; // only for in-memory input
     std::unique_ptr<OIIO::Filesystem::IOProxy> m_proxy;
     std::unique_ptr<OIIO::ImageInput> m_input;
+    std::unique_ptr<CoreReader> m_core;
     std::vector<OIIO::ImageSpec> m_specs;
     std::vector<ChannelInfo> m_channels;
     std::vector<std::string> m_views;
