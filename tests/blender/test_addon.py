@@ -45,6 +45,19 @@ def small_scene(work):
     return scene
 
 
+def converting_scene(args, frame, executable=None):
+    """small_scene() converting each frame to work/comic/####.png, for a
+    still of `frame` written to work/still_FRAME.exr."""
+    scene = small_scene(args.work)
+    settings = scene.comicpass
+    settings.auto_run = True
+    settings.executable = executable or args.comicpass
+    settings.output = os.path.join(args.work, "comic", "####.png")
+    scene.frame_current = frame
+    scene.render.filepath = os.path.join(args.work, "still_%d.exr" % frame)
+    return scene
+
+
 @case
 def setup(args):
     scene = bpy.context.scene
@@ -87,14 +100,9 @@ def animation(args):
 
 @case
 def missing_executable(args):
-    scene = small_scene(args.work)
-    settings = scene.comicpass
-    settings.auto_run = True
-    settings.executable = os.path.join(args.work, "no", "comicpass")
-    settings.output = os.path.join(args.work, "comic", "####.png")
-    scene.frame_current = 3
     # A still: Blender writes the output path as it is.
-    scene.render.filepath = os.path.join(args.work, "still_3.exr")
+    scene = converting_scene(args, 3, os.path.join(args.work, "no", "comicpass"))
+    settings = scene.comicpass
     bpy.ops.render.render(write_still=True)
     check(os.path.isfile(os.path.join(args.work, "still_3.exr")),
           "the render still wrote its EXR")
@@ -117,12 +125,7 @@ def missing_executable(args):
 @case
 def unsaved_still(args):
     # F12 writes no file: the Render Result is saved for comicpass.
-    scene = small_scene(args.work)
-    settings = scene.comicpass
-    settings.auto_run = True
-    settings.executable = args.comicpass
-    settings.output = os.path.join(args.work, "comic", "####.png")
-    scene.frame_current = 7
+    converting_scene(args, 7)
     bpy.ops.render.render()
     out = os.path.join(args.work, "comic", "0007.png")
     check(os.path.getsize(out) > 1000, "the still has its comic frame")
@@ -133,14 +136,7 @@ def unsaved_still(args):
 
 @case
 def bad_look(args):
-    scene = small_scene(args.work)
-    settings = scene.comicpass
-    settings.auto_run = True
-    settings.executable = args.comicpass
-    settings.look = "nosuchlook"
-    settings.output = os.path.join(args.work, "comic", "####.png")
-    scene.frame_current = 5
-    scene.render.filepath = os.path.join(args.work, "still_5.exr")
+    converting_scene(args, 5).comicpass.look = "nosuchlook"
     bpy.ops.render.render(write_still=True)
     check(os.path.isfile(os.path.join(args.work, "still_5.exr")),
           "the render still wrote its EXR")

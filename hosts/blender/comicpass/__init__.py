@@ -28,14 +28,20 @@ import bpy  # noqa: E402,F401
 
 from . import handlers, operators, passes, runner, settings, ui  # noqa: E402,F401
 
-_MODULES = (settings, operators, ui, handlers)
+# Operators and UI are classes only; settings add scene.comicpass, the
+# handlers hook into rendering.
+_CLASSES = operators.CLASSES + ui.CLASSES
 
 
 def register():
-    for module in _MODULES:
-        module.register()
+    settings.register()
+    for cls in _CLASSES:
+        bpy.utils.register_class(cls)
+    handlers.register()
 
 
 def unregister():
-    for module in reversed(_MODULES):
-        module.unregister()
+    handlers.unregister()
+    for cls in reversed(_CLASSES):
+        bpy.utils.unregister_class(cls)
+    settings.unregister()

@@ -118,12 +118,3 @@ CLASSES = (COMICPASS_OT_setup_passes, COMICPASS_OT_convert_frames,
            COMICPASS_OT_parameter_add, COMICPASS_OT_parameter_remove,
            COMICPASS_OT_report_error)
 
-
-def register():
-    for cls in CLASSES:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(CLASSES):
-        bpy.utils.unregister_class(cls)

@@ -77,12 +77,3 @@ class COMICPASS_PT_output(bpy.types.Panel):
 
 CLASSES = (COMICPASS_UL_parameters, COMICPASS_PT_output)
 
-
-def register():
-    for cls in CLASSES:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(CLASSES):
-        bpy.utils.unregister_class(cls)
