@@ -399,7 +399,8 @@ private:
     // and unpacked buffers (megabytes each) are allocated once, not per
     // chunk.
     struct Pipeline {
-        exr_decode_pipeline_t decode = EXR_DECODE_PIPELINE_INITIALIZER;
+        exr_decode_pipeline_t
+            decode{}; // EXR_DECODE_PIPELINE_INITIALIZER: all zero
         bool initialized = false;
     };
 
@@ -452,7 +453,7 @@ private:
         if (r != EXR_ERR_SUCCESS && p->initialized) {
             // A failed pipeline is not reused.
             exr_decoding_destroy(ctx, &decode);
-            decode = EXR_DECODE_PIPELINE_INITIALIZER;
+            decode = exr_decode_pipeline_t{};
             p->initialized = false;
         }
         give_back(p);
