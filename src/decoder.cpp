@@ -80,7 +80,236 @@ void decode_channel(const unsigned char* src, OIIO::TypeDesc format,
     }
 }
 
+// Rows of one part's channels [chbegin, chend) through OpenEXR's Core C
+// API, pixel-interleaved in the layout OpenImageIO's reads give (native
+// formats, or all as `format`): the chunks that hold the rows decoded side
+// by side on the thread pool, only those channels unpacked, decode
+// pipelines (and their megabyte buffers) kept from chunk to chunk.
+class CoreRows {
+public:
+    CoreRows(const GBufferFile::CoreReader& core, const OIIO::ImageSpec& spec,
+             int part, int chbegin, int chend, OIIO::TypeDesc format)
+        : m_context(core.context), m_spec(spec), m_part(part)
+    {
+        for (int c = chbegin; c < chend; ++c) {
+            m_offset.push_back(m_pixel_bytes);
+            m_pixel_bytes += format == OIIO::TypeUnknown
+                                 ? spec.channelformat(c).size()
+                                 : format.size();
+        }
+        m_as_float = format == OIIO::TypeFloat;
+        // Each channel's Core index, by name; every one must be there, at
+        // full resolution.
+        const exr_attr_chlist_t* list = nullptr;
+        if (chend <= chbegin ||
+            exr_get_channels(m_context, part, &list) != EXR_ERR_SUCCESS ||
+            !list)
+            return;
+        std::vector<int> index(size_t(chend - chbegin), -1);
+        for (int c = chbegin; c < chend; ++c) {
+            const std::string& name = spec.channelnames[size_t(c)];
+            for (int k = 0; k < list->num_channels; ++k) {
+                const exr_attr_chlist_entry_t& e = list->entries[k];
+                if (name == std::string(e.name.str, size_t(e.name.length)) &&
+                    e.x_sampling == 1 && e.y_sampling == 1)
+                    index[size_t(c - chbegin)] = k;
+            }
+            if (index[size_t(c - chbegin)] < 0)
+                return;
+        }
+        m_channel = std::move(index);
+    }
+    CoreRows(const CoreRows&) = delete;
+    CoreRows& operator=(const CoreRows&) = delete;
+    ~CoreRows()
+    {
+        for (const std::unique_ptr<Pipeline>& p : m_pipelines)
+            if (p->initialized)
+                exr_decoding_destroy(m_context, &p->decode);
+    }
+
+    /// Core reads every channel asked for.
+    bool usable() const { return !m_channel.empty(); }
+    size_t pixel_bytes() const { return m_pixel_bytes; }
+
+    /// Rows [y0, y1), the part's whole width, into `out`; false with
+    /// `error` set when a chunk cannot be read or decoded.
+    bool read(int y0, int y1, unsigned char* out, std::string& error) const
+    {
+        const int width = m_spec.width;
+        const size_t row_bytes = m_pixel_bytes * size_t(width);
+        const bool tiled = m_spec.tile_width > 0;
+        struct Piece {
+            exr_chunk_info_t info;
+            int x0, y0; // its first pixel
+        };
+        std::vector<Piece> pieces;
+        exr_result_t rv = EXR_ERR_SUCCESS;
+        if (!tiled) {
+            int32_t lines = 1;
+            rv = exr_get_scanlines_per_chunk(m_context, m_part, &lines);
+            lines = std::max(1, lines);
+            const int first = m_spec.y + (y0 - m_spec.y) / lines * lines;
+            for (int y = first; rv == EXR_ERR_SUCCESS && y < y1; y += lines) {
+                Piece p{{}, m_spec.x, y};
+                rv =
+                    exr_read_scanline_chunk_info(m_context, m_part, y, &p.info);
+                pieces.push_back(p);
+            }
+        } else {
+            const int tw = m_spec.tile_width, th = m_spec.tile_height;
+            for (int ty = (y0 - m_spec.y) / th;
+                 rv == EXR_ERR_SUCCESS && m_spec.y + ty * th < y1; ++ty)
+                for (int tx = 0; rv == EXR_ERR_SUCCESS && tx * tw < width;
+                     ++tx) {
+                    Piece p{{}, m_spec.x + tx * tw, m_spec.y + ty * th};
+                    rv = exr_read_tile_chunk_info(m_context, m_part, tx, ty, 0,
+                                                  0, &p.info);
+                    pieces.push_back(p);
+                }
+        }
+        if (rv != EXR_ERR_SUCCESS) {
+            error = exr_get_default_error_message(rv);
+            return false;
+        }
+        std::atomic<exr_result_t> failed{EXR_ERR_SUCCESS};
+        OIIO::parallel_for(
+            int64_t(0), int64_t(pieces.size()),
+            [&](int64_t i) {
+                const Piece& p = pieces[size_t(i)];
+                const int w = p.info.width, h = p.info.height;
+                if (w <= 0 || h <= 0 || p.x0 - m_spec.x + w > width)
+                    return failed.store(EXR_ERR_CORRUPT_CHUNK);
+                // Straight into `out` when it holds all the chunk's rows,
+                // else through a buffer of its own.
+                const bool direct =
+                    !tiled && p.y0 >= y0 && p.y0 + h <= y1 && w == width;
+                std::vector<unsigned char> own;
+                unsigned char* base;
+                size_t line;
+                if (direct) {
+                    base = out + size_t(p.y0 - y0) * row_bytes;
+                    line = row_bytes;
+                } else {
+                    line = m_pixel_bytes * size_t(w);
+                    own.resize(line * size_t(h));
+                    base = own.data();
+                }
+                const exr_result_t r = decode_chunk(p.info, base, line);
+                if (r != EXR_ERR_SUCCESS)
+                    return failed.store(r);
+                if (direct)
+                    return;
+                for (int y = std::max(p.y0, y0); y < std::min(p.y0 + h, y1);
+                     ++y)
+                    std::memcpy(out + size_t(y - y0) * row_bytes +
+                                    size_t(p.x0 - m_spec.x) * m_pixel_bytes,
+                                own.data() + size_t(y - p.y0) * line, line);
+            },
+            OIIO::paropt(0, OIIO::paropt::SplitDir::Y, 1));
+        if (failed.load() != EXR_ERR_SUCCESS) {
+            error = exr_get_default_error_message(failed.load());
+            return false;
+        }
+        return true;
+    }
+
+private:
+    struct Pipeline {
+        exr_decode_pipeline_t decode{}; // EXR_DECODE_PIPELINE_INITIALIZER
+        bool initialized = false;
+    };
+
+    Pipeline* take_pipeline() const
+    {
+        std::lock_guard<std::mutex> lock(m_pipelines_mutex);
+        if (m_free_pipelines.empty()) {
+            m_pipelines.push_back(std::make_unique<Pipeline>());
+            return m_pipelines.back().get();
+        }
+        Pipeline* p = m_free_pipelines.back();
+        m_free_pipelines.pop_back();
+        return p;
+    }
+
+    void give_back(Pipeline* p) const
+    {
+        std::lock_guard<std::mutex> lock(m_pipelines_mutex);
+        m_free_pipelines.push_back(p);
+    }
+
+    // One chunk's channels into `base` (`line` bytes a row).
+    exr_result_t decode_chunk(const exr_chunk_info_t& info, unsigned char* base,
+                              size_t line) const
+    {
+        Pipeline* p = take_pipeline();
+        exr_decode_pipeline_t& decode = p->decode;
+        exr_result_t r =
+            p->initialized
+                ? exr_decoding_update(m_context, m_part, &info, &decode)
+                : exr_decoding_initialize(m_context, m_part, &info, &decode);
+        p->initialized = p->initialized || r == EXR_ERR_SUCCESS;
+        if (r == EXR_ERR_SUCCESS) {
+            for (int k = 0; k < decode.channel_count; ++k) {
+                exr_coding_channel_info_t& ch = decode.channels[k];
+                ch.decode_to_ptr = nullptr; // skipped
+                for (size_t c = 0; c < m_channel.size(); ++c)
+                    if (m_channel[c] == k) {
+                        ch.decode_to_ptr = base + m_offset[c];
+                        ch.user_pixel_stride = int32_t(m_pixel_bytes);
+                        ch.user_line_stride = int32_t(line);
+                        ch.user_bytes_per_element =
+                            m_as_float ? 4 : ch.bytes_per_element;
+                        ch.user_data_type = m_as_float
+                                                ? uint16_t(EXR_PIXEL_FLOAT)
+                                                : ch.data_type;
+                    }
+            }
+            r = exr_decoding_choose_default_routines(m_context, m_part,
+                                                     &decode);
+            if (r == EXR_ERR_SUCCESS)
+                r = exr_decoding_run(m_context, m_part, &decode);
+        }
+        if (r != EXR_ERR_SUCCESS && p->initialized) {
+            // A failed pipeline is not reused.
+            exr_decoding_destroy(m_context, &decode);
+            decode = exr_decode_pipeline_t{};
+            p->initialized = false;
+        }
+        give_back(p);
+        return r;
+    }
+
+    exr_context_t m_context;
+    const OIIO::ImageSpec& m_spec;
+    int m_part;
+    std::vector<int> m_channel;   // Core index per channel of the range
+    std::vector<size_t> m_offset; // per channel, in an output pixel
+    size_t m_pixel_bytes = 0;
+    bool m_as_float = false;
+    mutable std::mutex m_pipelines_mutex;
+    mutable std::vector<std::unique_ptr<Pipeline>> m_pipelines;
+    mutable std::vector<Pipeline*> m_free_pipelines;
+};
+
 } // namespace
+
+std::vector<unsigned char>
+read_rows_through_core(const GBufferFile::CoreReader& core,
+                       const OIIO::ImageSpec& spec, int part, int y0, int y1,
+                       int chbegin, int chend, OIIO::TypeDesc format,
+                       std::string& error, bool& usable)
+{
+    CoreRows rows(core, spec, part, chbegin, chend, format);
+    usable = rows.usable();
+    if (!usable)
+        return {};
+    std::vector<unsigned char> out(rows.pixel_bytes() * size_t(spec.width) *
+                                   size_t(y1 - y0));
+    if (!rows.read(y0, y1, out.data(), error))
+        out.clear();
+    return out;
+}
 
 GBufferDecoder GBufferFile::decoder(const AovMapping& mapping,
                                     const std::vector<RoleRequest>& roles,
@@ -206,7 +435,12 @@ public:
         m_block = m_tiled
                       ? std::max(1, 32 / spec.tile_height) * spec.tile_height
                       : 32;
-        bind_core(core);
+        if (core) {
+            auto reader = std::make_unique<CoreRows>(
+                *core, spec, part, m_chbegin, m_chend, OIIO::TypeUnknown);
+            if (reader->usable())
+                m_core = std::move(reader);
+        }
     }
 
     void run(GBuffer& gb, int y0, int y1, const ColorConversion& convert)
@@ -264,39 +498,14 @@ private:
         return OIIO::paropt(0, OIIO::paropt::SplitDir::Y, 1);
     }
 
-    // The Core C channel of each channel of the range, when Core reads
-    // this part and every channel of the range, at full resolution.
-    void bind_core(const GBufferFile::CoreReader* core)
-    {
-        if (!core || m_chend <= m_chbegin)
-            return;
-        const exr_attr_chlist_t* list = nullptr;
-        if (exr_get_channels(core->context, m_part, &list) != EXR_ERR_SUCCESS ||
-            !list)
-            return;
-        std::vector<int> index(size_t(m_chend - m_chbegin), -1);
-        for (int c = m_chbegin; c < m_chend; ++c) {
-            const std::string& name = m_spec.channelnames[size_t(c)];
-            for (int k = 0; k < list->num_channels; ++k) {
-                const exr_attr_chlist_entry_t& e = list->entries[k];
-                if (name == std::string(e.name.str, size_t(e.name.length)) &&
-                    e.x_sampling == 1 && e.y_sampling == 1)
-                    index[size_t(c - m_chbegin)] = k;
-            }
-            if (index[size_t(c - m_chbegin)] < 0)
-                return;
-        }
-        m_core = core;
-        m_core_channel = std::move(index);
-    }
-
     void read_block(Block& block, int b0, int width) const
     {
         block.b0 = b0;
         block.b1 = std::min(b0 + m_block, m_spec.y + m_spec.height);
         block.bytes.resize(m_pixel_bytes * size_t(width) * size_t(m_block));
         if (m_core) {
-            read_block_core(block, width);
+            block.ok = m_core->read(block.b0, block.b1, block.bytes.data(),
+                                    block.error);
             return;
         }
         block.ok =
@@ -310,154 +519,6 @@ private:
                                          block.bytes.data());
         if (!block.ok)
             block.error = m_input.geterror();
-    }
-
-    // The block's rows through Core C: each chunk that holds some of them
-    // decoded on a thread of its own, only the channels of the range, in
-    // the same interleaved native layout as OpenImageIO's read.
-    void read_block_core(Block& block, int width) const
-    {
-        const exr_context_t ctx = m_core->context;
-        const size_t row_bytes = m_pixel_bytes * size_t(width);
-        struct Piece {
-            exr_chunk_info_t info;
-            int x0, y0; // its first pixel
-        };
-        std::vector<Piece> pieces;
-        exr_result_t rv = EXR_ERR_SUCCESS;
-        if (!m_tiled) {
-            int32_t lines = 1;
-            rv = exr_get_scanlines_per_chunk(ctx, m_part, &lines);
-            lines = std::max(1, lines);
-            const int first = m_spec.y + (block.b0 - m_spec.y) / lines * lines;
-            for (int y = first; rv == EXR_ERR_SUCCESS && y < block.b1;
-                 y += lines) {
-                Piece p{{}, m_spec.x, y};
-                rv = exr_read_scanline_chunk_info(ctx, m_part, y, &p.info);
-                pieces.push_back(p);
-            }
-        } else {
-            const int tw = m_spec.tile_width, th = m_spec.tile_height;
-            for (int ty = (block.b0 - m_spec.y) / th;
-                 rv == EXR_ERR_SUCCESS && m_spec.y + ty * th < block.b1; ++ty)
-                for (int tx = 0; rv == EXR_ERR_SUCCESS && tx * tw < width;
-                     ++tx) {
-                    Piece p{{}, m_spec.x + tx * tw, m_spec.y + ty * th};
-                    rv = exr_read_tile_chunk_info(ctx, m_part, tx, ty, 0, 0,
-                                                  &p.info);
-                    pieces.push_back(p);
-                }
-        }
-        if (rv != EXR_ERR_SUCCESS) {
-            block.ok = false;
-            block.error = exr_get_default_error_message(rv);
-            return;
-        }
-        std::atomic<exr_result_t> failed{EXR_ERR_SUCCESS};
-        OIIO::parallel_for(
-            int64_t(0), int64_t(pieces.size()),
-            [&](int64_t i) {
-                const Piece& p = pieces[size_t(i)];
-                const int w = p.info.width, h = p.info.height;
-                if (w <= 0 || h <= 0 || p.x0 - m_spec.x + w > width)
-                    return failed.store(EXR_ERR_CORRUPT_CHUNK);
-                // Straight into the block when it holds all the chunk's
-                // rows, else through a chunk of its own.
-                const bool direct = !m_tiled && p.y0 >= block.b0 &&
-                                    p.y0 + h <= block.b1 && w == width;
-                std::vector<unsigned char> own;
-                unsigned char* base;
-                size_t line;
-                if (direct) {
-                    base = block.bytes.data() +
-                           size_t(p.y0 - block.b0) * row_bytes;
-                    line = row_bytes;
-                } else {
-                    line = m_pixel_bytes * size_t(w);
-                    own.resize(line * size_t(h));
-                    base = own.data();
-                }
-                const exr_result_t r = decode_chunk(ctx, p.info, base, line);
-                if (r != EXR_ERR_SUCCESS)
-                    return failed.store(r);
-                if (direct)
-                    return;
-                for (int y = std::max(p.y0, block.b0);
-                     y < std::min(p.y0 + h, block.b1); ++y)
-                    std::memcpy(block.bytes.data() +
-                                    size_t(y - block.b0) * row_bytes +
-                                    size_t(p.x0 - m_spec.x) * m_pixel_bytes,
-                                own.data() + size_t(y - p.y0) * line, line);
-            },
-            OIIO::paropt(0, OIIO::paropt::SplitDir::Y, 1));
-        block.ok = failed.load() == EXR_ERR_SUCCESS;
-        if (!block.ok)
-            block.error = exr_get_default_error_message(failed.load());
-    }
-
-    // A decode pipeline of Core C, kept from chunk to chunk: its packed
-    // and unpacked buffers (megabytes each) are allocated once, not per
-    // chunk.
-    struct Pipeline {
-        exr_decode_pipeline_t
-            decode{}; // EXR_DECODE_PIPELINE_INITIALIZER: all zero
-        bool initialized = false;
-    };
-
-    Pipeline* take_pipeline() const
-    {
-        std::lock_guard<std::mutex> lock(m_pipelines_mutex);
-        if (m_free_pipelines.empty()) {
-            m_pipelines.push_back(std::make_unique<Pipeline>());
-            return m_pipelines.back().get();
-        }
-        Pipeline* p = m_free_pipelines.back();
-        m_free_pipelines.pop_back();
-        return p;
-    }
-
-    void give_back(Pipeline* p) const
-    {
-        std::lock_guard<std::mutex> lock(m_pipelines_mutex);
-        m_free_pipelines.push_back(p);
-    }
-
-    // One chunk's channels of the range into `base` (`line` bytes a row).
-    exr_result_t decode_chunk(exr_context_t ctx, const exr_chunk_info_t& info,
-                              unsigned char* base, size_t line) const
-    {
-        Pipeline* p = take_pipeline();
-        exr_decode_pipeline_t& decode = p->decode;
-        exr_result_t r =
-            p->initialized
-                ? exr_decoding_update(ctx, m_part, &info, &decode)
-                : exr_decoding_initialize(ctx, m_part, &info, &decode);
-        p->initialized = p->initialized || r == EXR_ERR_SUCCESS;
-        if (r == EXR_ERR_SUCCESS) {
-            for (int k = 0; k < decode.channel_count; ++k) {
-                exr_coding_channel_info_t& ch = decode.channels[k];
-                ch.decode_to_ptr = nullptr; // skipped
-                for (size_t c = 0; c < m_core_channel.size(); ++c)
-                    if (m_core_channel[c] == k) {
-                        ch.decode_to_ptr = base + m_offset[c];
-                        ch.user_pixel_stride = int32_t(m_pixel_bytes);
-                        ch.user_line_stride = int32_t(line);
-                        ch.user_bytes_per_element = ch.bytes_per_element;
-                        ch.user_data_type = ch.data_type;
-                    }
-            }
-            r = exr_decoding_choose_default_routines(ctx, m_part, &decode);
-            if (r == EXR_ERR_SUCCESS)
-                r = exr_decoding_run(ctx, m_part, &decode);
-        }
-        if (r != EXR_ERR_SUCCESS && p->initialized) {
-            // A failed pipeline is not reused.
-            exr_decoding_destroy(ctx, &decode);
-            decode = exr_decode_pipeline_t{};
-            p->initialized = false;
-        }
-        give_back(p);
-        return r;
     }
 
     void check(const Block& block) const
@@ -552,19 +613,7 @@ private:
     std::vector<RoleOut> m_outs;
     bool m_tiled = false;
     int m_block = 32;
-    const GBufferFile::CoreReader* m_core = nullptr;
-    std::vector<int> m_core_channel; // per channel of the range
-    mutable std::mutex m_pipelines_mutex;
-    mutable std::vector<std::unique_ptr<Pipeline>> m_pipelines;
-    mutable std::vector<Pipeline*> m_free_pipelines;
-
-public:
-    ~PartDecode()
-    {
-        for (const std::unique_ptr<Pipeline>& p : m_pipelines)
-            if (p->initialized)
-                exr_decoding_destroy(m_core->context, &p->decode);
-    }
+    std::unique_ptr<CoreRows> m_core; // null: OpenImageIO decodes
 };
 
 void GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const

@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <openexr.h>
 
@@ -31,5 +32,16 @@ struct GBufferFile::CoreReader {
     static std::unique_ptr<CoreReader>
     open(const std::string& path, const unsigned char* bytes, size_t size);
 };
+
+/// Rows [y0, y1) of channels [chbegin, chend) of part `part` through
+/// Core C, pixel-interleaved as OpenImageIO's reads give them (native
+/// formats for TypeUnknown, else all as `format`). `usable` is false when
+/// Core cannot read those channels (the caller reads them another way);
+/// an empty result with `error` set when a chunk is damaged.
+std::vector<unsigned char>
+read_rows_through_core(const GBufferFile::CoreReader& core,
+                       const OIIO::ImageSpec& spec, int part, int y0, int y1,
+                       int chbegin, int chend, OIIO::TypeDesc format,
+                       std::string& error, bool& usable);
 
 } // namespace comicpass

@@ -370,6 +370,20 @@ GBufferFile::read_channel_rows(int subimage, int y0, int y1, int chbegin,
                                const char* purpose) const
 {
     const OIIO::ImageSpec& spec = m_specs[size_t(subimage)];
+    if (m_core) {
+        std::string error;
+        bool usable = false;
+        std::vector<unsigned char> rows =
+            read_rows_through_core(*m_core, spec, subimage, y0, y1, chbegin,
+                                   chend, format, error, usable);
+        if (usable && error.empty())
+            return rows;
+        if (usable)
+            fail(ErrorKind::Input,
+                 "{}: could not decode rows {}..{} of part {} {}; the file is "
+                 "probably truncated or corrupt: {}",
+                 m_name, y0, y1 - 1, subimage, purpose, error);
+    }
     size_t pixel_bytes = 0;
     for (int c = chbegin; c < chend; ++c)
         pixel_bytes += format == OIIO::TypeUnknown
