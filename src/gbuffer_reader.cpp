@@ -370,19 +370,24 @@ GBufferFile::read_channel_rows(int subimage, int y0, int y1, int chbegin,
                                const char* purpose) const
 {
     const OIIO::ImageSpec& spec = m_specs[size_t(subimage)];
+    const auto failed = [&](const std::string& why) {
+        fail(ErrorKind::Input,
+             "{}: could not decode rows {}..{} of part {} {}; the file is "
+             "probably truncated or corrupt: {}",
+             m_name, y0, y1 - 1, subimage, purpose,
+             why.empty() ? "unknown OpenEXR error" : why);
+    };
+    // Core C when it can read these channels, else OpenImageIO.
     if (m_core) {
-        std::string error;
+        std::string why;
         bool usable = false;
         std::vector<unsigned char> rows =
             read_rows_through_core(*m_core, spec, subimage, y0, y1, chbegin,
-                                   chend, format, error, usable);
-        if (usable && error.empty())
-            return rows;
+                                   chend, format, why, usable);
+        if (usable && !why.empty())
+            failed(why);
         if (usable)
-            fail(ErrorKind::Input,
-                 "{}: could not decode rows {}..{} of part {} {}; the file is "
-                 "probably truncated or corrupt: {}",
-                 m_name, y0, y1 - 1, subimage, purpose, error);
+            return rows;
     }
     size_t pixel_bytes = 0;
     for (int c = chbegin; c < chend; ++c)
@@ -412,14 +417,8 @@ GBufferFile::read_channel_rows(int subimage, int y0, int y1, int chbegin,
         ok = m_input->read_scanlines(subimage, 0, y0, y1, 0, chbegin, chend,
                                      format, pixels.data());
     }
-    if (!ok) {
-        std::string why = m_input->geterror();
-        fail(ErrorKind::Input,
-             "{}: could not decode rows {}..{} of part {} {}; the file is "
-             "probably truncated or corrupt: {}",
-             m_name, y0, y1 - 1, subimage, purpose,
-             why.empty() ? "unknown OpenEXR error" : why);
-    }
+    if (!ok)
+        failed(m_input->geterror());
     return pixels;
 }
 

@@ -156,6 +156,7 @@ struct ObjectLookMix::Matte {
     int chbegin = 0, chend = 0; // the part's channels holding every rank
     std::vector<std::pair<int, int>> ranks; // (ID, coverage) within them
     std::unordered_map<uint32_t, uint32_t> looks_of_id;
+    CryptomatteManifest manifest; // read once, whatever looks name it
 };
 
 ObjectLookMix::ObjectLookMix() = default;
@@ -237,11 +238,11 @@ ObjectLookMix::ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
                 for (auto [id, cov] : crypto->rank_channels)
                     m.ranks.emplace_back(channels[size_t(id)].channel - lo,
                                          channels[size_t(cov)].channel - lo);
+                m.manifest = read_cryptomatte_manifest(*crypto, file.name());
                 m_mattes.push_back(std::move(m));
             }
             Matte& matte = m_mattes[it->second];
-            const CryptomatteManifest manifest =
-                read_cryptomatte_manifest(*crypto, file.name());
+            const CryptomatteManifest& manifest = matte.manifest;
             const uint32_t bit = 1u << g;
             size_t matched = 0;
             for (const auto& [name, id] : manifest.ids)
