@@ -51,7 +51,8 @@ std::string ParamDef::range_text() const
         return "true | false";
     case ParamType::Int:
     case ParamType::Float:
-        return format_number(min) + " .. " + format_number(max);
+        return format_number(min) + " .. " + format_number(max) +
+               (pixel_size ? " px" : "");
     case ParamType::Choice:
         return Strutil::join(choices, " | ");
     case ParamType::Color:
@@ -285,6 +286,35 @@ ParamSet::ParamSet(const std::vector<ParamDef>& defs)
             m_index[m_defs[i].former_key] = i;
         m_values[i] = m_defs[i].default_value;
     }
+}
+
+float ParamSet::pixel_scale() const
+{
+    const auto mode = m_index.find("size.mode");
+    if (m_frame_height <= 0 || mode == m_index.end() ||
+        PixelSizes(std::get<int>(m_values[mode->second])) !=
+            PixelSizes::Reference)
+        return 1.0f;
+    const int reference =
+        std::get<int>(m_values[m_index.at("size.reference_height")]);
+    return float(m_frame_height) / float(reference);
+}
+
+const ParamTable<SizeParams>& size_table()
+{
+    using P = SizeParams;
+    static const ParamTable<P> table =
+        ParamTable<P>("size")
+            .choice(&P::mode, "mode", PixelSizes::Reference,
+                    {"reference", "pixels"},
+                    "pixel sizes (widths, pitches, reaches) are for a frame "
+                    "size.reference_height lines high and scale with the "
+                    "frame's height, so a proxy looks like the final frame "
+                    "downscaled; or they are pixels at any resolution")
+            .integer(&P::reference_height, "reference_height", 1080, 1, 65536,
+                     "frame height (display window lines) at which pixel "
+                     "sizes are as given");
+    return table;
 }
 
 std::string ParamDef::doc_text() const

@@ -255,6 +255,37 @@ void mix_object_looks(Frame& frame, const std::vector<Frame>& variants,
     }
 }
 
+// The run's settings with the passes built for one file's frame height:
+// pixel sizes are given for size.reference_height lines, so a frame of
+// another height gets its own plan. The run's plan when the scale is 1.
+class SizedForFrame {
+public:
+    SizedForFrame(const RenderSettings& run, const GBufferFile& file)
+        : m_settings(run)
+    {
+        if (!run.params)
+            return; // a plan built without a ParamSet: as given
+        m_params.emplace(*run.params);
+        m_params->set_frame_height(file.spec(0).full_height);
+        // Object looks resolve their parameters on these, so they scale
+        // too, whatever the run's plan needs.
+        m_settings.params = &*m_params;
+        if (m_params->pixel_scale() != 1.0f) {
+            m_plan = std::make_unique<Plan>(run.plan->pass_names(), *m_params);
+            m_settings.plan = m_plan.get();
+        }
+    }
+    SizedForFrame(const SizedForFrame&) = delete;
+    SizedForFrame& operator=(const SizedForFrame&) = delete;
+
+    const RenderSettings& settings() const { return m_settings; }
+
+private:
+    std::optional<ParamSet> m_params;
+    std::unique_ptr<Plan> m_plan;
+    RenderSettings m_settings;
+};
+
 // One frame in progress: its decoder, the G-buffer (every row, or a window
 // sliding down the frame) and the passes prepared for it: the run's plan,
 // and one per combination of object looks the frame has.
@@ -643,11 +674,14 @@ FrameReport render_frame(const RenderSettings& settings,
     return report;
 }
 
-FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
+FrameReport render_file(const GBufferFile& file,
+                        const RenderSettings& run_settings,
                         const ColorManagement& color, int frame_number,
                         const OutputOptions& out)
 {
     file.check_flat(); // before the roles: a deep file's are all "missing"
+    const SizedForFrame sized(run_settings, file);
+    const RenderSettings& settings = sized.settings();
     FrameRender render(file, settings, color, frame_number);
     render.start(out.masks);
     // The comic frame is built a strip at a time, in two buffers: the

@@ -15,7 +15,8 @@ shapes=testdata/blender/shapes.exr wide=testdata/blender/wide.exr
 frame() {  # frame NAME INPUT ARGS...: render, then flatten over white
   local name=$1 input=$2
   shift 2
-  "$cp" -q "$input" "$@" -o "$work/$name.raw.png"
+  # The small frames at the looks' pixel sizes, as a full frame looks.
+  "$cp" -q "$input" --set size.mode=pixels "$@" -o "$work/$name.raw.png"
   local size
   size=$(oiiotool --info "$work/$name.raw.png" | sed -E 's/.*: +([0-9]+) x +([0-9]+),.*/\1x\2/')
   oiiotool "$work/$name.raw.png" --pattern constant:color=1,1,1,1 "$size" 4 --over \

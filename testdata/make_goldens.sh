@@ -5,10 +5,14 @@
 set -eu
 cd "$(dirname "$0")/.."
 build=${1:-build}
+# The looks at their pixel sizes (as tests/cli/cli_tests.cmake runs them),
+# and the comic look as a 1080-line frame's proxy.
 for scene in shapes wide; do
   for look in paper comic print; do
     "$build/comicpass" -q "testdata/blender/$scene.exr" --look "$look" \
-      -o "testdata/golden/${scene}_${look}.png"
+      --set size.mode=pixels -o "testdata/golden/${scene}_${look}.png"
   done
 done
+"$build/comicpass" -q testdata/blender/shapes.exr --look comic \
+  -o testdata/golden/shapes_comic_proxy.png
 ls -l testdata/golden

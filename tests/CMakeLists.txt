@@ -57,6 +57,23 @@ if(COMICPASS_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
+# The same look at any resolution: Blender renders a proxy and a full frame
+# of one scene (skipped without Blender), then the comparisons run on them.
+set(RESOLUTION_FRAMES ${CMAKE_CURRENT_BINARY_DIR}/resolution_frames)
+add_test(NAME blender.render_resolution_pair
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/render_resolution_pair.sh
+                 ${RESOLUTION_FRAMES})
+set_tests_properties(blender.render_resolution_pair PROPERTIES
+                     FIXTURES_SETUP resolution_frames SKIP_RETURN_CODE 77
+                     TIMEOUT 300)
+add_executable(comicpass_resolution_tests test_resolution.cpp)
+target_link_libraries(comicpass_resolution_tests PRIVATE comicpass_testkit
+                      GTest::gtest_main)
+target_compile_definitions(comicpass_resolution_tests PRIVATE
+  COMICPASS_RESOLUTION_FRAMES="${RESOLUTION_FRAMES}")
+gtest_discover_tests(comicpass_resolution_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES FIXTURES_REQUIRED resolution_frames)
+
 # The Blender add-on, in headless Blender (skipped without Blender).
 foreach(case setup animation missing_executable unsaved_still bad_look
         settings_persist convert_frames)

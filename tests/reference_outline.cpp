@@ -192,8 +192,8 @@ struct Reference {
         float best = 0.0f;
         for (const Tap& tap : taps) {
             const float w =
-                antialias ? std::clamp(reach + 0.5f - tap.distance, 0.0f, 1.0f)
-                          : (tap.distance <= reach ? 1.0f : 0.0f);
+                antialias ? std::clamp(reach + 1.0f - tap.distance, 0.0f, 1.0f)
+                          : (tap.distance <= reach + 0.5f ? 1.0f : 0.0f);
             // Taps are sorted by distance, so the weight only falls from here.
             if (w <= best)
                 break;
@@ -254,7 +254,7 @@ std::vector<float> reference_outline_mask(const GBuffer& gb,
     const std::vector<Tap> taps =
         make_taps(KernelShape(ref.choice("outline.kernel")),
                   ref.real("outline.radius") * (adaptive ? 2.0f : 1.0f),
-                  ref.flag("outline.antialias") ? 0.5f : 0.0f);
+                  ref.flag("outline.antialias") ? 1.0f : 0.5f);
     uint32_t seed = uint32_t(std::get<int>(params.get("outline.seed")));
     const int boil = std::get<int>(params.get("outline.boil"));
     if (boil > 0)

@@ -47,11 +47,14 @@ struct RenderChoices {
     bool keep_layers = false;
 };
 
-// The default look, with `run`'s object looks, as a float EXR with masks,
-// read back whole.
+// The default look at pixel sizes, with `run`'s object looks, as a float EXR
+// with masks, read back whole.
 OIIO::ImageBuf render(const std::string& name, const RenderChoices& run)
 {
     ParamSet params(all_param_defs());
+    // The 180-line frame at the look's pixel sizes: lines solid enough for
+    // their colour to be checked.
+    params.set("size.mode", "pixels", "test");
     const std::vector<std::string> passes = Plan::default_passes();
     const Plan plan(passes, params);
     const WarningList warnings;

@@ -117,11 +117,16 @@ TEST(OutlineQuality, SameLinesInCentimetres)
         EXPECT_GE(s.recall, 0.97);
         EXPECT_GE(s.precision, 0.95);
     }
-    // In scene units the metre-sized thresholds find nothing in
-    // centimetres: the failure the relative units exist for.
+    // In scene units the metre-sized depths are wrong in centimetres, the
+    // failure the relative units exist for: every surface is beyond
+    // outline.far (100), so every line has the far width, and the lines
+    // have well under the ink of the picture's (relative units: 3292 px,
+    // scene: 2116 px).
     const Lines scene =
         outline_lines(centimetres, {{"outline.units", "scene"}});
-    EXPECT_LT(score(scene, truth, "centimetres, units=scene").recall, 0.5);
+    const testkit::LineScore thin =
+        score(scene, truth, "centimetres, units=scene");
+    EXPECT_LT(double(thin.line_pixels), 0.75 * double(agree.line_pixels));
 }
 
 TEST(OutlineQuality, SilhouetteOnAFilteredEdge)

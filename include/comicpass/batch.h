@@ -33,7 +33,9 @@ class Plan;
 /// Everything resolved once per run and shared by every frame.
 struct RenderSettings {
     const Plan* plan = nullptr; ///< the passes, built once for the run
-    /// The parameters the plan was built from; needed with object_looks.
+    /// The parameters the plan was built from; needed with object_looks,
+    /// and for pixel sizes to scale with the frame height (without them the
+    /// plan runs as built).
     const ParamSet* params = nullptr;
     /// Per-object looks (look files' [[objects]], --set-for), in order.
     std::vector<ObjectLook> object_looks;

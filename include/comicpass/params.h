@@ -29,6 +29,9 @@ struct ParamDef {
     std::vector<std::string> choices; ///< for Choice
     std::string doc;                  ///< one line
     std::string former_key; ///< its key before a rename, still accepted
+    /// A length in pixels of a frame size.reference_height lines high: it
+    /// scales with the frame's height unless size.mode=pixels.
+    bool pixel_size = false;
 
     /// The doc, with the former key when there is one.
     std::string doc_text() const;
@@ -64,6 +67,15 @@ public:
     const std::string& source(const std::string& key) const;
     const std::vector<ParamDef>& defs() const { return m_defs; }
 
+    /// Resolve the values for a frame `height` lines high (its display
+    /// window): pixel-size parameters are then scaled by pixel_scale().
+    /// 0 (the default) resolves them as given.
+    void set_frame_height(int height) { m_frame_height = height; }
+    int frame_height() const { return m_frame_height; }
+    /// What pixel-size parameters are multiplied by: the frame height over
+    /// size.reference_height with size.mode=reference, else 1.
+    float pixel_scale() const;
+
 private:
     size_t index_of(const std::string& key, const std::string& source) const;
 
@@ -71,6 +83,7 @@ private:
     std::map<std::string, size_t> m_index;
     std::vector<ParamValue> m_values;
     std::vector<std::string> m_sources;
+    int m_frame_height = 0;
 };
 
 /// The closest key of `candidates` to `key` by edit distance, for "did you
@@ -149,6 +162,14 @@ public:
         return *this;
     }
 
+    /// The last parameter declared is a length in pixels at the reference
+    /// resolution (see ParamSet::pixel_scale).
+    ParamTable& pixel_size()
+    {
+        m_defs.back().pixel_size = true;
+        return *this;
+    }
+
     /// The last parameter declared was called `key` before: look files and
     /// scripts that use it keep working.
     ParamTable& formerly(const char* key)
@@ -159,12 +180,19 @@ public:
 
     const std::vector<ParamDef>& defs() const { return m_defs; }
 
-    /// The parameter struct filled from `set`.
+    /// The parameter struct filled from `set`, pixel sizes scaled to the
+    /// frame `set` is resolved for.
     P resolve(const ParamSet& set) const
     {
         P params{};
-        for (size_t i = 0; i < m_defs.size(); ++i)
-            m_stores[i](params, set.get(m_defs[i].key));
+        const float scale = set.pixel_scale();
+        for (size_t i = 0; i < m_defs.size(); ++i) {
+            const ParamValue& value = set.get(m_defs[i].key);
+            if (m_defs[i].pixel_size && scale != 1.0f)
+                m_stores[i](params, std::get<float>(value) * scale);
+            else
+                m_stores[i](params, value);
+        }
         return params;
     }
 
@@ -193,6 +221,15 @@ private:
     std::vector<ParamDef> m_defs;
     std::vector<std::function<void(P&, const ParamValue&)>> m_stores;
 };
+
+/// How pixel sizes (outline widths, pattern pitches, ...) relate to the
+/// frame: the "size" group, read by ParamSet::pixel_scale.
+enum class PixelSizes { Reference, Pixels };
+struct SizeParams {
+    PixelSizes mode;
+    int reference_height;
+};
+const ParamTable<SizeParams>& size_table();
 
 struct ObjectLook;
 

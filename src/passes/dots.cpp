@@ -24,6 +24,7 @@ struct DotsParams {
     float spec_threshold, gain;
     glm::vec3 color;
     bool antialias;
+    float reach;
 };
 
 const ParamTable<DotsParams>& dots_table()
@@ -38,6 +39,7 @@ const ParamTable<DotsParams>& dots_table()
                   "uv space: grid repeats per UV unit")
             .real(&P::pitch, "pitch", 5.0f, 1.0f, 1000.0f,
                   "screen and object spaces: pixels per grid cell")
+            .pixel_size()
             .real(&P::radius, "radius", 0.35f, 0.0f, 0.7071f,
                   "fixed mode: dot radius in cells")
             .choice(&P::mode, "mode", DotMode::Tone, {"fixed", "tone"},
@@ -50,7 +52,13 @@ const ParamTable<DotsParams>& dots_table()
                   "tone mode: dot area = gain * (specular - "
                   "spec_threshold), clamped to 0..1")
             .color(&P::color, "color", glm::vec3(1.0f), "dot colour")
-            .flag(&P::antialias, "antialias", true, "antialiased dot edges");
+            .flag(&P::antialias, "antialias", true, "antialiased dot edges")
+            .real(&P::reach, "reach", 32.0f, 1.0f, 1000.0f,
+                  "how far (pixels, each axis) a dot takes its light from its "
+                  "cell centre; a larger dot, or a cell smeared across the "
+                  "frame at a grazing angle, is lit from its own pixel "
+                  "(bounds the rows held around a strip)")
+            .pixel_size();
     return table;
 }
 
@@ -71,7 +79,8 @@ struct DotsState final : PassState {
 class DotsPass final : public Pass {
 public:
     DotsPass(const DotsParams& p, const LightParams& light)
-        : m_p(p), m_light(light)
+        : m_p(p), m_light(light),
+          max_centre_reach(std::max(1, int(std::ceil(p.reach))))
     {
     }
 
@@ -113,11 +122,6 @@ public:
     }
 
 private:
-    /// How far (pixels, each axis) a dot's cell centre may be looked up: a
-    /// dot larger than 64 px across, or a cell smeared across the frame at
-    /// a grazing angle, is lit from its own pixel instead. Bounds the halo.
-    static constexpr int max_centre_reach = 32;
-
     /// Tone mode: the fraction of a cell a dot covers.
     float tone_area(float spec) const
     {
@@ -242,6 +246,9 @@ private:
 
     DotsParams m_p;
     LightParams m_light;
+    /// How far (whole pixels, each axis) a dot's cell centre may be looked
+    /// up (dots.reach). Bounds the halo.
+    const int max_centre_reach;
 };
 
 } // namespace

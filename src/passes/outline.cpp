@@ -59,9 +59,11 @@ const ParamTable<OutlineParams>& outline_table()
         ParamTable<P>("outline")
             .real(&P::radius, "radius", 2.0f, 0.0f, 32.0f,
                   "neighbourhood radius in pixels (the line width)")
+            .pixel_size()
             .real(&P::min_radius, "min_radius", 1.0f, 0.0f, 32.0f,
                   "depth-adaptive lines never get thinner than this (a "
                   "1 px line stays solid rather than fading out)")
+            .pixel_size()
             .choice(&P::kernel, "kernel", KernelShape::Circle,
                     {"square", "circle"},
                     "neighbourhood shape; the paper's square gives jagged "
@@ -137,8 +139,10 @@ const ParamTable<OutlineParams>& outline_table()
                   "overall line opacity")
             .real(&P::distortion, "distortion", 0.0f, 0.0f, 64.0f,
                   "Perlin wobble of the lookups, in pixels (0 is off)")
+            .pixel_size()
             .real(&P::distortion_scale, "distortion_scale", 24.0f, 0.1f, 1e4f,
                   "screen space: size of a noise feature in pixels")
+            .pixel_size()
             .real(&P::distortion_frequency, "distortion_frequency", 2.0f, 1e-4f,
                   1e4f,
                   "surface space, units=scene: noise features per scene "
@@ -165,13 +169,22 @@ const ParamTable<OutlineParams>& outline_table()
     return table;
 }
 
+/// How far past the line's reach a neighbour still inks a pixel. A
+/// neighbour at centre distance d across an edge puts the edge d - 1/2
+/// from the pixel's centre, and a line `reach` wide on the pixel's side
+/// covers min(1, reach + 1 - d) of it (antialiased), or all of it when its
+/// centre is within reach (d <= reach + 1/2): so a line of any width, a
+/// sub-pixel one too, inks `reach` pixels across, and a frame at half the
+/// resolution has half the width where the full one had its all.
+float line_fringe(bool antialias) { return antialias ? 1.0f : 0.5f; }
+
 /// The taps of the outline kernel: wide enough for depth-adaptive lines,
 /// which are up to twice as wide on near objects.
 std::vector<Tap> outline_taps(const OutlineParams& p, bool has_depth)
 {
     const float width_factor = (p.depth_adaptive && has_depth) ? 2.0f : 1.0f;
     return make_taps(p.kernel, p.radius * width_factor,
-                     p.antialias ? 0.5f : 0.0f);
+                     line_fringe(p.antialias));
 }
 
 /// The farthest a tap reaches from its centre, in x or y.
@@ -605,7 +618,7 @@ vfloat4 OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
     };
     const vfloat4 reach(lane_reach), lo(lane_lo), hi(lane_hi);
     const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One();
-    const vfloat4 fringe(m_p.antialias ? 0.5f : 0.0f);
+    const vfloat4 fringe(line_fringe(m_p.antialias));
     const bool near_side = m_p.side == LineSide::Near && m_has_depth;
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
     const bool creases = m_has_normal && m_p.normal_weight > 0;
@@ -635,8 +648,9 @@ vfloat4 OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
         // Taps are sorted by distance, so a pixel's weight only falls from
         // here: a lane is done once it cannot gain.
         const vfloat4 w =
-            m_p.antialias ? clamp4(line_reach - distance, zero, one)
-                          : OIIO::simd::select(distance <= reach, one, zero);
+            m_p.antialias
+                ? clamp4(line_reach - distance, zero, one)
+                : OIIO::simd::select(distance <= line_reach, one, zero);
         active &= !(w <= best);
         if (OIIO::simd::none(active))
             break;

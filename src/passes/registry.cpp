@@ -26,9 +26,11 @@ const std::vector<PassInfo>& pass_registry()
 const std::vector<ParamDef>& all_param_defs()
 {
     static const std::vector<ParamDef> defs = [] {
-        // The scene's light first: a group of its own that the shading
-        // passes read.
-        std::vector<ParamDef> all = light_table().defs();
+        // How pixel sizes scale with the frame, then the scene's light:
+        // groups of their own that the passes read.
+        std::vector<ParamDef> all = size_table().defs();
+        all.insert(all.end(), light_table().defs().begin(),
+                   light_table().defs().end());
         for (const PassInfo& info : pass_registry())
             all.insert(all.end(), info.params->begin(), info.params->end());
         return all;

@@ -128,18 +128,26 @@ endforeach()
 add_test(NAME cli.man_page_current
          COMMAND bash -c "diff -u ${PROJECT_SOURCE_DIR}/man/comicpass.1 <($<TARGET_FILE:comicpass> --print-man) && echo man page is current")
 
-# Golden images: every look on both Blender scenes. Tolerance: a pixel
-# fails when a channel differs by more than 2/255; the test fails when more
-# than 0.1% of pixels fail (float summation order may differ across
-# compilers, never across thread counts).
+# Golden images: every look on both Blender scenes, at the looks' pixel
+# sizes (the 180-line frames as if they were the reference height), and
+# the comic look as a proxy of a 1080-line frame (pixel sizes scaled by
+# 1/6: sub-pixel lines, fine hatching). Tolerance: a pixel fails when a
+# channel differs by more than 2/255; the test fails when more than 0.1% of
+# pixels fail (float summation order may differ across compilers, never
+# across thread counts).
+function(golden_test name scene)
+  list(JOIN ARGN " " args)
+  add_test(NAME cli.golden_${name}
+           COMMAND bash -c "$<TARGET_FILE:comicpass> -q ${PROJECT_SOURCE_DIR}/testdata/blender/${scene}.exr ${args} -o golden_${name}.png && idiff -fail 0.008 -failpercent 0.1 -warn 0.004 ${PROJECT_SOURCE_DIR}/testdata/golden/${name}.png golden_${name}.png")
+  set_tests_properties(cli.golden_${name} PROPERTIES
+                       FIXTURES_REQUIRED cli_files WORKING_DIRECTORY ${FIXTURES})
+endfunction()
 foreach(scene shapes wide)
   foreach(look paper comic print)
-    add_test(NAME cli.golden_${scene}_${look}
-             COMMAND bash -c "$<TARGET_FILE:comicpass> -q ${PROJECT_SOURCE_DIR}/testdata/blender/${scene}.exr --look ${look} -o golden_${scene}_${look}.png && idiff -fail 0.008 -failpercent 0.1 -warn 0.004 ${PROJECT_SOURCE_DIR}/testdata/golden/${scene}_${look}.png golden_${scene}_${look}.png")
-    set_tests_properties(cli.golden_${scene}_${look} PROPERTIES
-                         FIXTURES_REQUIRED cli_files WORKING_DIRECTORY ${FIXTURES})
+    golden_test(${scene}_${look} ${scene} --look ${look} --set size.mode=pixels)
   endforeach()
 endforeach()
+golden_test(shapes_comic_proxy shapes --look comic)
 
 # Colour management.
 add_test(NAME cli.ocio_embedded_config_valid
