@@ -61,6 +61,33 @@ Lines freestyle_lines(const std::string& path)
     return lines;
 }
 
+/// Freestyle's lines in `path`, and where objects meet: Freestyle draws no
+/// intersections (an eye in its socket, a head on its neck, a leg on the
+/// floor), but a comic's inker does. Of two 4-neighbours with different
+/// object indices (Blender's IndexOB pass), the nearer is a line pixel.
+Lines freestyle_and_contact_lines(const std::string& path)
+{
+    Lines lines = freestyle_lines(path);
+    OIIO::ImageBuf in(path);
+    const int id = in.spec().channelindex("ViewLayer.IndexOB.X"),
+              z = in.spec().channelindex("ViewLayer.Depth.Z");
+    EXPECT_GE(id, 0) << path << " has no object index pass";
+    EXPECT_GE(z, 0) << path << " has no depth pass";
+    for (int y = 0; y < lines.height; ++y)
+        for (int x = 0; x < lines.width; ++x)
+            for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
+                const int qx = x + dx, qy = y + dy;
+                if (qx >= lines.width || qy >= lines.height ||
+                    in.getchannel(x, y, 0, id) == in.getchannel(qx, qy, 0, id))
+                    continue;
+                const bool p_nearer =
+                    in.getchannel(x, y, 0, z) <= in.getchannel(qx, qy, 0, z);
+                lines.on[size_t(p_nearer ? y * lines.width + x
+                                         : qy * lines.width + qx)] = true;
+            }
+    return lines;
+}
+
 testkit::LineScore score(const Lines& lines, const Lines& truth,
                          const std::string& what, int tolerance = 4)
 {
@@ -97,6 +124,42 @@ TEST(OutlineQuality, WideSceneAgainstFreestyle)
     EXPECT_GE(s.recall, 0.97);
     EXPECT_GE(s.precision, 0.95);
 }
+
+// The scenes of the kinds that matter for comics, each scored against its
+// Freestyle lines and contact lines at 4 px and at 2 px with the default
+// look.
+struct SceneTarget {
+    const char* scene;
+    double precision4, recall4, precision2, recall2;
+};
+
+class ComicScenes : public ::testing::TestWithParam<SceneTarget> {};
+
+TEST_P(ComicScenes, AgainstFreestyle)
+{
+    const SceneTarget& t = GetParam();
+    const std::string path =
+        std::string(COMICPASS_TESTDATA "/blender/") + t.scene + ".exr";
+    const Lines lines = outline_lines(path),
+                truth = freestyle_and_contact_lines(path);
+    const testkit::LineScore at4 = score(lines, truth, path + " 4 px", 4);
+    const testkit::LineScore at2 = score(lines, truth, path + " 2 px", 2);
+    score(lines, truth, path + " 1 px", 1); // for the README's table
+    EXPECT_GE(at4.precision, t.precision4);
+    EXPECT_GE(at4.recall, t.recall4);
+    EXPECT_GE(at2.precision, t.precision2);
+    EXPECT_GE(at2.recall, t.recall2);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    OutlineQuality, ComicScenes,
+    ::testing::Values(SceneTarget{"head", 0.97, 0.97, 0.95, 0.95},
+                      SceneTarget{"interior", 0.97, 0.97, 0.95, 0.95},
+                      SceneTarget{"railing", 0.97, 0.97, 0.95, 0.95},
+                      SceneTarget{"crowd", 0.97, 0.97, 0.95, 0.95}),
+    [](const ::testing::TestParamInfo<SceneTarget>& info) {
+        return std::string(info.param.scene);
+    });
 
 TEST(OutlineQuality, SameLinesInCentimetres)
 {

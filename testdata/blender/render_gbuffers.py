@@ -6,10 +6,17 @@ Run headless (Blender 3.4 from Debian works; 4.x too):
         --scene shapes --width 320 --output testdata/blender/shapes.exr
 
 Scenes:
-  shapes  sphere, cube, torus and thin cylinders on a ground plane: thin
-          objects and touching objects, where position edges alone fail.
-  wide    a ground plane with 32 simple objects from near to far: the
-          "messy in large scenes" case of the paper.
+  shapes    sphere, cube, torus and thin cylinders on a ground plane: thin
+            objects and touching objects, where position edges alone fail.
+  wide      a ground plane with 32 simple objects from near to far: the
+            "messy in large scenes" case of the paper.
+  head      a character-like bust (a sculpted subdivided head: brows, eye
+            sockets, nose, lips, ears; neck and shoulders): inner contours
+            with small depth gaps.
+  interior  a room: walls, floor, a table, chairs, a bookshelf full of
+            books, a rug: many parallel planes and contacts.
+  railing   a balcony railing of thin posts and wires before a far wall.
+  crowd     forty figures (body, head) from 3 m to 40 m.
 
 Every pass the comic passes use is written into one multilayer EXR, plus a
 Freestyle line pass (silhouette, border and crease, thickness 1) that serves as
@@ -32,7 +39,7 @@ from enable_passes import enable_passes  # noqa: E402
 def parse_args():
     argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
     ap = argparse.ArgumentParser()
-    ap.add_argument("--scene", choices=["shapes", "wide"], required=True)
+    ap.add_argument("--scene", choices=sorted(SCENES), required=True)
     ap.add_argument("--width", type=int, default=320)
     ap.add_argument("--samples", type=int, default=16)
     ap.add_argument("--half", action="store_true",
@@ -185,6 +192,206 @@ def build_wide():
     return cam
 
 
+def new_camera(location, target, lens, clip_end=100.0):
+    cam = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
+    bpy.context.scene.collection.objects.link(cam)
+    cam.location = location
+    look_at(cam, target)
+    cam.data.lens = lens
+    cam.data.clip_end = clip_end
+    return cam
+
+
+def build_head():
+    """A bust: a head sculpted from a subdivided sphere (brow ridge, eye
+    sockets, nose, cheekbones, lips, chin, ears) on a neck and shoulders.
+    The inner occluding contours of a character's face (the nose against the
+    cheek, the brow over the socket, the ear against the skull) have small
+    depth gaps where the normal turns."""
+    import bmesh
+    from mathutils import Vector
+    skin = make_material("skin", (0.85, 0.6, 0.45), 2)
+    cloth = make_material("cloth", (0.2, 0.3, 0.55), 3, checker=True)
+    floor = make_material("floor", (0.7, 0.7, 0.72), 1)
+    eye = make_material("eye", (0.95, 0.95, 0.92), 4)
+    add("plane", "floor", (0, 0, 0), floor, 1, size=20)
+    head = add("sphere", "head", (0, 0, 1.7), skin, 2, radius=0.5,
+               segments=96, ring_count=64)
+    head.data.use_auto_smooth = False
+    # Features as Gaussian pushes of the surface: (centre relative to the
+    # head, width, push along (dx, dy, dz)). The face looks down -y.
+    features = [
+        ((0.0, -0.45, 0.17), 0.16, (0.0, -0.07, 0.02)),    # brow ridge
+        ((0.17, -0.42, 0.06), 0.085, (0.0, 0.09, 0.0)),    # eye socket
+        ((-0.17, -0.42, 0.06), 0.085, (0.0, 0.09, 0.0)),
+        ((0.0, -0.5, -0.02), 0.055, (0.0, -0.2, -0.03)),   # nose bridge
+        ((0.0, -0.5, -0.1), 0.06, (0.0, -0.2, -0.02)),     # nose tip
+        ((0.2, -0.38, -0.12), 0.1, (0.03, -0.05, 0.0)),    # cheekbone
+        ((-0.2, -0.38, -0.12), 0.1, (-0.03, -0.05, 0.0)),
+        ((0.0, -0.47, -0.24), 0.06, (0.0, -0.06, 0.0)),    # lips
+        ((0.0, -0.35, -0.42), 0.12, (0.0, -0.12, -0.08)),  # chin and jaw
+        ((0.0, 0.0, -0.45), 0.3, (0.0, 0.05, -0.12)),      # jaw under
+        ((0.48, 0.02, -0.02), 0.07, (0.16, 0.03, 0.0)),    # ears
+        ((-0.48, 0.02, -0.02), 0.07, (-0.16, 0.03, 0.0)),
+    ]
+    bm = bmesh.new()
+    bm.from_mesh(head.data)
+    for v in bm.verts:
+        p = v.co.copy()
+        push = Vector((0.0, 0.0, 0.0))
+        for centre, width, offset in features:
+            d2 = (p - Vector(centre)).length_squared
+            push += Vector(offset) * math.exp(-d2 / (width * width))
+        v.co = Vector((p.x * 0.9, p.y, p.z * 1.15)) + push
+    bm.to_mesh(head.data)
+    bm.free()
+    sub = head.modifiers.new("subdivision", "SUBSURF")
+    sub.levels = sub.render_levels = 1
+    for side in (-1, 1):
+        add("sphere", "eye.%s" % ("l" if side < 0 else "r"),
+            (0.155 * side, -0.36, 1.77), eye, 4, radius=0.07,
+            segments=24, ring_count=12)
+    neck = add("cylinder", "neck", (0, 0.02, 1.05), skin, 5, radius=0.19,
+               depth=0.6, vertices=48)
+    neck.data.use_auto_smooth = False
+    torso = add("sphere", "torso", (0, 0.05, 0.55), cloth, 3, radius=0.75,
+                segments=48, ring_count=24)
+    torso.scale = (1.6, 0.9, 0.75)
+    # Three-quarter view, a little above eye level.
+    return new_camera((2.0, -3.9, 2.1), (0.0, 0.0, 1.35), 55)
+
+
+def build_interior():
+    """A room: floor, walls, a table and chairs, a bookshelf of many
+    parallel books, a rug and a window frame."""
+    rng = random.Random(11)
+    wood = make_material("wood", (0.55, 0.35, 0.2), 2, checker=True)
+    wall = make_material("wall", (0.85, 0.82, 0.75), 1)
+    floor = make_material("floor", (0.6, 0.55, 0.5), 3, checker=True)
+    rug = make_material("rug", (0.6, 0.15, 0.15), 4)
+    index = [10]
+
+    def box(name, center, size, mat):
+        o = add("cube", name, center, mat, index[0], size=1.0)
+        o.scale = size
+        index[0] += 1
+        return o
+
+    box("floor", (0, 0, -0.05), (8, 8, 0.1), floor)
+    box("wall.back", (0, 3.05, 1.5), (8, 0.1, 3), wall)
+    box("wall.left", (-3.05, 0, 1.5), (0.1, 8, 3), wall)
+    box("rug", (0.3, 0.2, 0.01), (2.6, 1.8, 0.02), rug)
+    # Table: top and four legs.
+    box("table.top", (0.3, 0.4, 0.75), (1.6, 0.9, 0.05), wood)
+    for i, (dx, dy) in enumerate(((-0.7, -0.38), (0.7, -0.38), (-0.7, 0.38), (0.7, 0.38))):
+        box("table.leg.%d" % i, (0.3 + dx, 0.4 + dy, 0.365), (0.06, 0.06, 0.73), wood)
+    # Two chairs: seat, back, legs.
+    for c, (cx, cy, rot) in enumerate(((0.3, -0.45, 0.0), (-0.75, 0.5, 1.3))):
+        parts = [("seat", (0, 0, 0.45), (0.45, 0.45, 0.04)),
+                 ("back", (0, -0.21, 0.72), (0.45, 0.03, 0.5))]
+        parts += [("leg.%d" % i, (dx, dy, 0.22), (0.04, 0.04, 0.44))
+                  for i, (dx, dy) in enumerate(((-0.2, -0.2), (0.2, -0.2), (-0.2, 0.2), (0.2, 0.2)))]
+        for name, (px, py, pz), size in parts:
+            ca, sa = math.cos(rot), math.sin(rot)
+            o = box("chair.%d.%s" % (c, name),
+                    (cx + px * ca - py * sa, cy + px * sa + py * ca, pz), size, wood)
+            o.rotation_euler = (0, 0, rot)
+    # Bookshelf against the back wall: sides, shelves, books.
+    shelf_x = 1.9
+    for i, x in enumerate((shelf_x - 0.6, shelf_x + 0.6)):
+        box("shelf.side.%d" % i, (x, 2.8, 1.0), (0.03, 0.35, 2.0), wood)
+    for k in range(5):
+        z = 0.05 + k * 0.48
+        box("shelf.board.%d" % k, (shelf_x, 2.8, z), (1.2, 0.35, 0.03), wood)
+        if k == 4:
+            break
+        x = shelf_x - 0.57
+        n = 0
+        while x < shelf_x + 0.5:
+            w = rng.uniform(0.03, 0.07)
+            h = rng.uniform(0.25, 0.4)
+            colour = (rng.uniform(0.2, 0.9), rng.uniform(0.2, 0.8), rng.uniform(0.2, 0.7))
+            book = make_material("book.%d.%d" % (k, n), colour, 20 + n % 8)
+            box("book.%d.%d" % (k, n), (x + w / 2, 2.8, z + 0.015 + h / 2), (w, 0.25, h), book)
+            x += w + 0.005
+            n += 1
+    # Window frame in the left wall: four bars.
+    for name, c, size in (("top", (-2.98, 0.5, 2.2), (0.06, 1.4, 0.06)),
+                          ("bottom", (-2.98, 0.5, 1.0), (0.06, 1.4, 0.06)),
+                          ("front", (-2.98, -0.2, 1.6), (0.06, 0.06, 1.26)),
+                          ("rear", (-2.98, 1.2, 1.6), (0.06, 0.06, 1.26)),
+                          ("mullion", (-2.98, 0.5, 1.6), (0.04, 0.04, 1.14))):
+        box("window." + name, c, size, wood)
+    return new_camera((2.6, -3.2, 1.7), (-0.3, 1.2, 0.8), 24)
+
+
+def build_railing():
+    """A balcony railing: thin posts, a hand rail, three wires, a floor, and
+    a far wall behind: lines a few pixels apart, and objects a pixel wide."""
+    metal = make_material("metal", (0.2, 0.22, 0.25), 2, roughness=0.25)
+    wire = make_material("wire", (0.5, 0.5, 0.55), 3, roughness=0.2)
+    deck = make_material("deck", (0.55, 0.45, 0.35), 1, checker=True)
+    far = make_material("far", (0.45, 0.55, 0.7), 4, checker=True)
+    add("plane", "deck", (0, 0, 0), deck, 1, size=12)
+    wall = add("cube", "far.wall", (0, 25, 5), far, 4, size=1.0)
+    wall.scale = (60, 1, 10)
+    n = 0
+    for i in range(11):
+        x = -3.0 + 0.6 * i
+        add("cylinder", "post.%02d" % i, (x, 1.0, 0.5), metal, 10 + i,
+            radius=0.025, depth=1.0, vertices=12)
+        n += 1
+    rail = add("cylinder", "rail", (0, 1.0, 1.02), metal, 30, radius=0.04,
+               depth=6.4, vertices=16)
+    rail.rotation_euler = (0, math.radians(90), 0)
+    for k, z in enumerate((0.25, 0.5, 0.75)):
+        w = add("cylinder", "wire.%d" % k, (0, 1.0, z), wire, 31 + k,
+                radius=0.006, depth=6.2, vertices=8)
+        w.rotation_euler = (0, math.radians(90), 0)
+    # A planter on the deck, in front of the railing.
+    pot = make_material("pot", (0.7, 0.35, 0.2), 5)
+    add("cylinder", "pot", (1.1, -0.3, 0.25), pot, 40, radius=0.3, depth=0.5, vertices=32)
+    return new_camera((-1.2, -2.6, 1.5), (0.6, 1.0, 0.6), 28, clip_end=200)
+
+
+def build_crowd():
+    """Forty figures, each a body and a head, from 3 m to 40 m: overlapping
+    silhouettes of one kind at every depth."""
+    rng = random.Random(3)
+    ground = make_material("ground", (0.6, 0.62, 0.58), 1, checker=True)
+    add("plane", "ground", (0, 25, 0), ground, 1, size=80)
+    coats = [make_material("coat.%d" % i, c, 2 + i) for i, c in enumerate(
+        ((0.7, 0.2, 0.15), (0.15, 0.3, 0.7), (0.2, 0.55, 0.25), (0.75, 0.6, 0.15),
+         (0.45, 0.25, 0.6)))]
+    skin = make_material("skin", (0.85, 0.62, 0.5), 8)
+    placed = []
+    for i in range(40):
+        while True:
+            y = 3.0 + 37.0 * (i / 39.0) ** 1.3 + rng.uniform(-0.5, 0.5)
+            x = rng.uniform(-0.5, 0.5) * (2.5 + y * 0.8)
+            if all((x - px) ** 2 + (y - py) ** 2 > 0.8 ** 2 for px, py in placed):
+                break
+        placed.append((x, y))
+        h = rng.uniform(1.55, 1.9)
+        body = add("cylinder", "person.%02d.body" % i, (x, y, h * 0.42),
+                   coats[i % len(coats)], 10 + 2 * i, radius=0.22,
+                   depth=h * 0.84, vertices=24)
+        body.scale = (1.0, 0.7, 1.0)
+        add("sphere", "person.%02d.head" % i, (x, y, h * 0.84 + 0.12), skin,
+            11 + 2 * i, radius=0.12, segments=24, ring_count=12)
+    return new_camera((0.5, -1.5, 1.7), (0.0, 20.0, 1.0), 35, clip_end=300)
+
+
+SCENES = {
+    "shapes": lambda: build_shapes(),
+    "wide": lambda: build_wide(),
+    "head": lambda: build_head(),
+    "interior": lambda: build_interior(),
+    "railing": lambda: build_railing(),
+    "crowd": lambda: build_crowd(),
+}
+
+
 def scale_scene(factor, cam):
     """Everything `factor` times larger, camera included: the same picture
     in other scene units."""
@@ -296,7 +503,7 @@ def animate_camera(cam, move, frames):
 def main():
     args = parse_args()
     clear_scene()
-    cam = build_shapes() if args.scene == "shapes" else build_wide()
+    cam = SCENES[args.scene]()
     scale_scene(args.unit_scale, cam)
     setup_render(args, cam)
     if args.camera_move:
