@@ -98,11 +98,12 @@ struct Reference {
         return {(x + 0.5f - cx) * k * z, -(y + 0.5f - cy) * k * z, -z};
     }
 
-    glm::ivec2 distorted(const PerlinNoise& noise, int x, int y) const
+    // The wobble's offset of the centre (x, y).
+    glm::vec2 wobble(const PerlinNoise& noise, int x, int y) const
     {
         const float amount = real("outline.distortion");
         if (amount <= 0)
-            return {x, y};
+            return {0.0f, 0.0f};
         float nx, ny;
         if (choice("outline.distortion_space") == 0) {
             const float s = real("outline.distortion_scale");
@@ -131,15 +132,35 @@ struct Reference {
                 ny = ((1 - t) * ay + t * by) * norm;
             }
         }
-        const OIIO::ROI& dw = gb.data_window();
-        const int dx = int(std::lround(std::clamp(nx, -1.0f, 1.0f) * amount));
-        const int dy = int(std::lround(std::clamp(ny, -1.0f, 1.0f) * amount));
-        return {std::clamp(x + dx, dw.xbegin, dw.xend - 1),
-                std::clamp(y + dy, dw.ybegin, dw.yend - 1)};
+        return {std::clamp(nx, -1.0f, 1.0f) * amount,
+                std::clamp(ny, -1.0f, 1.0f) * amount};
     }
 
+    // The alpha at (x, y): at the wobbled point, bilinear between the four
+    // pixels around it (corners in the order 00, 10, 01, 11).
     float line_alpha(const std::vector<Tap>& taps, const PerlinNoise& noise,
                      int x, int y) const
+    {
+        const glm::vec2 d = wobble(noise, x, y);
+        const int ix = x + int(std::floor(d.x)), iy = y + int(std::floor(d.y));
+        const float fx = d.x - std::floor(d.x), fy = d.y - std::floor(d.y);
+        const OIIO::ROI& dw = gb.data_window();
+        float alpha = 0.0f;
+        for (int corner = 0; corner < 4; ++corner) {
+            const int cx = corner & 1, cy = corner >> 1;
+            const float weight = (cx ? fx : 1.0f - fx) * (cy ? fy : 1.0f - fy);
+            if (weight == 0.0f)
+                continue;
+            alpha +=
+                weight *
+                alpha_at(taps, {std::clamp(ix + cx, dw.xbegin, dw.xend - 1),
+                                std::clamp(iy + cy, dw.ybegin, dw.yend - 1)});
+        }
+        return alpha;
+    }
+
+    // The line alpha with its centre at pixel c.
+    float alpha_at(const std::vector<Tap>& taps, const glm::ivec2& c) const
     {
         const bool has_depth = gb.has(Role::Depth),
                    has_normal = gb.has(Role::Normal);
@@ -150,7 +171,6 @@ struct Reference {
             gb.has(Role::MaterialId) && material_weight > 0;
         const bool antialias = flag("outline.antialias");
         const float radius = real("outline.radius");
-        const glm::ivec2 c = distorted(noise, x, y);
         const bool near_side = choice("outline.side") == 0 && has_depth;
         const bool c_bg = background(c.x, c.y);
         if (c_bg && near_side)

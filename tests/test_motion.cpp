@@ -225,12 +225,14 @@ TEST(Motion, PatternsStayOnTheSurface)
 
 TEST(Motion, SurfaceWobbleStaysOnTheSurface)
 {
-    // Measured (session 6), outline mask temporal error:
-    //   orbit: no wobble 0.0212, surface 0.0235, screen 0.0237
-    //   dolly: no wobble 0.0244, surface 0.0289, screen 0.0289
-    //   (surface before its octaves, with a per-frame reference depth:
-    //   dolly 0.0367.) The lookups move by whole pixels, which is what
-    //   is left above no wobble.
+    // Measured (session 7), outline mask temporal error:
+    //   orbit: no wobble 0.0226, surface 0.0227, screen 0.0227
+    //   dolly: no wobble 0.0271, surface 0.0275, screen 0.0294
+    //   (session 6, lookups moved by whole pixels: orbit surface 0.0251,
+    //   dolly 0.0317; before the octaves, with a per-frame reference
+    //   depth: dolly 0.0367.) The lookups are bilinear between the four
+    //   pixels around the wobbled point, so a line moves as smoothly as the
+    //   noise.
     for (const std::string move : {"orbit", "dolly"}) {
         const double none = sequence_error(move, {}, false, "outline");
         const double surface = sequence_error(
@@ -240,10 +242,10 @@ TEST(Motion, SurfaceWobbleStaysOnTheSurface)
                            {{"outline.distortion", "1.5"},
                             {"outline.distortion_space", "screen"}},
                            false, "outline");
-        std::printf("%s outline: temporal error no wobble %.4f, surface %.4f, "
-                    "screen %.4f\n",
+        std::printf("%s outline: temporal error no wobble %.5f, surface %.5f, "
+                    "screen %.5f\n",
                     move.c_str(), none, surface, screen);
-        EXPECT_LE(surface, 1.05 * screen) << move;
-        EXPECT_LE(surface, 1.25 * none) << move;
+        EXPECT_LE(surface, 1.01 * screen) << move;
+        EXPECT_LE(surface, 1.03 * none) << move;
     }
 }

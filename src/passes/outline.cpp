@@ -187,6 +187,13 @@ std::vector<Tap> outline_taps(const OutlineParams& p, bool has_depth)
                      line_fringe(p.antialias));
 }
 
+/// How far (whole pixels, x or y) the wobble moves a centre, with the
+/// pixel after it that the bilinear lookup reads.
+int wobble_reach(const OutlineParams& p)
+{
+    return p.distortion > 0 ? int(std::ceil(p.distortion)) + 1 : 0;
+}
+
 /// The farthest a tap reaches from its centre, in x or y.
 int tap_reach(const std::vector<Tap>& taps)
 {
@@ -256,13 +263,22 @@ private:
     void gather(const GBuffer& gb, const OIIO::ROI& area,
                 SampleTile& tile) const;
     CentreSetup centre_setup(const SampleTile& tile, size_t centre) const;
-    /// The line alpha of the four pixels (x .. x+3, y); `lanes` of them are
-    /// in the frame.
-    OIIO::simd::vfloat4 line_alpha4(const GBuffer& gb, const SampleTile& tile,
-                                    const std::vector<int>& tap_offsets, int x,
-                                    int y, int lanes) const;
-    glm::ivec2 distorted(const SampleTile& tile, const OIIO::ROI& dw, int x,
-                         int y) const;
+    /// The line alpha at four centre pixels (tile indices); `lanes` of
+    /// them are in the frame. `contiguous`: the centres are side by side.
+    OIIO::simd::vfloat4 line_alpha4(const SampleTile& tile,
+                                    const std::vector<int>& tap_offsets,
+                                    const size_t centre[4], bool contiguous,
+                                    int lanes) const;
+    /// The line alpha of the four pixels (x .. x+3, y): at the pixels, or
+    /// with the wobble at the points the noise moves them to, bilinear
+    /// between the four pixels around each point, so a line moves
+    /// smoothly as the noise does, not a whole pixel at a time.
+    OIIO::simd::vfloat4 pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
+                                     const std::vector<int>& tap_offsets, int x,
+                                     int y, int lanes) const;
+    /// How far the wobble moves the centre (x, y): an offset of at most
+    /// outline.distortion pixels on each axis.
+    glm::vec2 wobble(const SampleTile& tile, int x, int y) const;
     glm::vec3 position(const GBuffer& gb, int x, int y) const
     {
         if (!m_rebuild)
@@ -410,11 +426,10 @@ void OutlineFrame::prepare_rebuild(const GBuffer& gb,
     m_depth_to_camera = tan_half / (full.width() * 0.5f);
 }
 
-glm::ivec2 OutlineFrame::distorted(const SampleTile& tile, const OIIO::ROI& dw,
-                                   int x, int y) const
+glm::vec2 OutlineFrame::wobble(const SampleTile& tile, int x, int y) const
 {
     if (m_p.distortion <= 0)
-        return {x, y};
+        return {0.0f, 0.0f};
     float nx, ny;
     if (m_p.distortion_space == NoiseSpace::Screen) {
         float u = x / m_p.distortion_scale, v = y / m_p.distortion_scale;
@@ -454,10 +469,8 @@ glm::ivec2 OutlineFrame::distorted(const SampleTile& tile, const OIIO::ROI& dw,
         }
     }
     // Clamped, so the lookups stay within halo().
-    int dx = int(std::lround(std::clamp(nx, -1.0f, 1.0f) * m_p.distortion));
-    int dy = int(std::lround(std::clamp(ny, -1.0f, 1.0f) * m_p.distortion));
-    return {std::clamp(x + dx, dw.xbegin, dw.xend - 1),
-            std::clamp(y + dy, dw.ybegin, dw.yend - 1)};
+    return {std::clamp(nx, -1.0f, 1.0f) * m_p.distortion,
+            std::clamp(ny, -1.0f, 1.0f) * m_p.distortion};
 }
 
 void OutlineFrame::gather(const GBuffer& gb, const OIIO::ROI& area,
@@ -575,26 +588,61 @@ vfloat4 smoothstep4(const vfloat4& edge0, const vfloat4& span, const vfloat4& x)
 
 } // namespace
 
-vfloat4 OutlineFrame::line_alpha4(const GBuffer& gb, const SampleTile& tile,
-                                  const std::vector<int>& tap_offsets, int x,
-                                  int y, int lanes) const
+vfloat4 OutlineFrame::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
+                                   const std::vector<int>& tap_offsets, int x,
+                                   int y, int lanes) const
+{
+    size_t centre[4];
+    if (m_p.distortion <= 0) {
+        for (int l = 0; l < 4; ++l)
+            centre[l] = tile.index(x + l, y);
+        return line_alpha4(tile, tap_offsets, centre, true, lanes);
+    }
+    const OIIO::ROI& dw = gb.data_window();
+    int ix[4], iy[4];
+    float fx[4], fy[4];
+    for (int l = 0; l < 4; ++l) {
+        // The whole and fractional offsets of the offset alone, so they are
+        // the same wherever the surface is in the frame.
+        const glm::vec2 d =
+            l < lanes ? wobble(tile, x + l, y) : glm::vec2(0.0f);
+        const glm::vec2 whole = glm::floor(d);
+        ix[l] = x + l + int(whole.x);
+        iy[l] = y + int(whole.y);
+        fx[l] = d.x - whole.x;
+        fy[l] = d.y - whole.y;
+    }
+    // The corners in a fixed order, each clamped to the data window.
+    vfloat4 alpha = vfloat4::Zero();
+    for (int corner = 0; corner < 4; ++corner) {
+        const int cx = corner & 1, cy = corner >> 1;
+        float weight[4];
+        for (int l = 0; l < 4; ++l) {
+            weight[l] =
+                (cx ? fx[l] : 1.0f - fx[l]) * (cy ? fy[l] : 1.0f - fy[l]);
+            centre[l] =
+                tile.index(std::clamp(ix[l] + cx, dw.xbegin, dw.xend - 1),
+                           std::clamp(iy[l] + cy, dw.ybegin, dw.yend - 1));
+        }
+        if (weight[0] == 0 && weight[1] == 0 && weight[2] == 0 &&
+            weight[3] == 0)
+            continue; // a whole-pixel offset: this corner adds nothing
+        alpha += vfloat4(weight) *
+                 line_alpha4(tile, tap_offsets, centre, false, lanes);
+    }
+    return alpha;
+}
+
+vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
+                                  const std::vector<int>& tap_offsets,
+                                  const size_t centre[4], bool contiguous,
+                                  int lanes) const
 {
     using F = SampleTile::Field;
-    // The four centres: side by side, or wherever the noise moved them.
-    const bool contiguous = m_p.distortion <= 0;
-    size_t centre[4];
     float lane_reach[4], lane_lo[4], lane_hi[4];
     bool any_line = false;
     vbool4 active = vbool4::False();
     for (int l = 0; l < 4; ++l) {
-        if (contiguous) {
-            centre[l] = tile.index(x + l, y);
-        } else {
-            const glm::ivec2 c =
-                l < lanes ? distorted(tile, gb.data_window(), x + l, y)
-                          : glm::ivec2(x, y);
-            centre[l] = tile.index(c.x, c.y);
-        }
         const CentreSetup setup =
             l < lanes ? centre_setup(tile, centre[l]) : no_line;
         lane_reach[l] = setup.reach;
@@ -737,9 +785,7 @@ void OutlineFrame::run(const GBuffer& gb, const Layer& layer,
     // Columns of tiles whose samples (with the taps' reach around them)
     // stay in the core's cache; pixels four at a time.
     constexpr int tile_columns = 256;
-    const int margin =
-        tap_reach(m_taps) +
-        (m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0);
+    const int margin = tap_reach(m_taps) + wobble_reach(m_p);
     const int stride = (std::min(tile_columns, w) + 3) / 4 * 4 + 2 * margin;
     std::vector<int>& tap_offsets = buffers.tap_offsets;
     tap_offsets.resize(m_taps.size());
@@ -756,7 +802,7 @@ void OutlineFrame::run(const GBuffer& gb, const Layer& layer,
             for (int x = tx0; x < tx1; x += 4) {
                 const int lanes = std::min(4, tx1 - x);
                 const vfloat4 a =
-                    line_alpha4(gb, tile, tap_offsets, x, y, lanes);
+                    pixel_alpha4(gb, tile, tap_offsets, x, y, lanes);
                 for (int l = 0; l < lanes; ++l)
                     alpha[size_t(y - y0) * size_t(w) + size_t(x + l - x0)] =
                         a[l];
@@ -840,10 +886,8 @@ public:
         if (m_p.color_mode == InkMode::Darken)
             d.use_if_present({Role::Albedo}, Storage::Half);
         // The taps around the (distorted) centre, plus the despeckle ring.
-        const int distortion =
-            m_p.distortion > 0 ? int(std::ceil(m_p.distortion)) : 0;
         d.halo_rows = tap_reach(outline_taps(m_p, has(Role::Depth))) +
-                      distortion + (m_p.despeckle ? 1 : 0);
+                      wobble_reach(m_p) + (m_p.despeckle ? 1 : 0);
         d.blend = Blend::Over;
         return d;
     }
