@@ -50,10 +50,21 @@ for f in 1 3 6; do
     --set light.source=phong --set light.threshold=0.7 --set shade.space=uv
 done
 
+# An orbit, 3° a frame (all six frames of testdata/blender/motion/orbit),
+# cut to the ball and the box and shown at twice the size: the hatching
+# turns with the objects instead of sliding over them.
+for f in 1 2 3 4 5 6; do
+  frame "orbit_$f" "testdata/blender/motion/orbit_000$f.exr" \
+    --set light.source=phong --set light.threshold=0.7
+  oiiotool "$work/orbit_$f.png" --cut 120x72+64+36 --resize:filter=box 240x144 \
+    -o "$work/orbit_zoom_$f.png"
+done
+
 row before_after beauty comic
 row passes outlines hatching dots
 row looks paper comic print
 row depth_adaptive wide_fixed wide_adaptive
 row dolly_object dolly_object_1 dolly_object_3 dolly_object_6
 row dolly_uv dolly_uv_1 dolly_uv_3 dolly_uv_6
+row orbit orbit_zoom_1 orbit_zoom_2 orbit_zoom_3 orbit_zoom_4 orbit_zoom_5 orbit_zoom_6
 ls -l "$out"

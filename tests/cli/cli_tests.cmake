@@ -382,3 +382,12 @@ cli_test(object_looks_manifest_listed 0
 cli_test(object_looks_sidecar_listed 0
          "crypto_asset +3 ranks, 32-bit, 8 names in sidecar_manifest\\.crypto_asset\\.json"
          --list-aovs ${EXT}/crypto_sidecar_manifest.exr)
+
+# A frame rendered alone, as a farm task renders it, is the same frame of a
+# sequence run, bit for bit (boil and the noise seed depend on the frame
+# number only; nothing is carried from frame to frame), with two frames in
+# flight at once.
+add_test(NAME cli.sequence_frame_equals_single_frame
+         COMMAND bash -c "set -e; mkdir -p alone; $<TARGET_FILE:comicpass> -q '${PROJECT_SOURCE_DIR}/testdata/blender/motion/orbit_####.exr' --frames 1-6 --jobs 2 --set outline.distortion=1.5 --set outline.boil=2 --data-type float --masks -o alone/seq_####.exr; $<TARGET_FILE:comicpass> -q '${PROJECT_SOURCE_DIR}/testdata/blender/motion/orbit_0003.exr' --set outline.distortion=1.5 --set outline.boil=2 --data-type float --masks -o alone/single_0003.exr; idiff -fail 0 -failpercent 0 alone/seq_0003.exr alone/single_0003.exr; ! idiff -fail 0 -failpercent 0 alone/seq_0002.exr alone/single_0003.exr > /dev/null")
+set_tests_properties(cli.sequence_frame_equals_single_frame PROPERTIES
+                     FIXTURES_REQUIRED cli_files WORKING_DIRECTORY ${FIXTURES})
