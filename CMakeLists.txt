@@ -72,6 +72,7 @@ add_library(comicpass_lib
   src/aov_mapping.cpp
   src/gbuffer_reader.cpp
   src/decoder.cpp
+  src/exr_zip.cpp
   src/plan.cpp
   src/frame.cpp
   src/scheduler.cpp
@@ -93,7 +94,7 @@ target_include_directories(comicpass_lib PUBLIC
 target_link_libraries(comicpass_lib
   PUBLIC OpenImageIO::OpenImageIO glm::glm OpenColorIO::OpenColorIO
   PRIVATE OpenEXR::OpenEXR OpenEXR::OpenEXRCore tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-          Eigen3::Eigen
+          Eigen3::Eigen PkgConfig::LIBDEFLATE
           Threads::Threads)
 target_compile_definitions(comicpass_lib PUBLIC
   COMICPASS_VERSION="${PROJECT_VERSION}")

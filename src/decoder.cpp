@@ -14,10 +14,12 @@
 
 #include <Imath/half.h>
 #include <OpenImageIO/parallel.h>
+#include <libdeflate.h>
 
 #include <comicpass/error.h>
 
 #include "exr_core.h"
+#include "exr_zip.h"
 
 namespace comicpass {
 
@@ -85,6 +87,13 @@ void decode_channel(const unsigned char* src, OIIO::TypeDesc format,
 // formats, or all as `format`): the chunks that hold the rows decoded side
 // by side on the thread pool, only those channels unpacked, decode
 // pipelines (and their megabyte buffers) kept from chunk to chunk.
+struct FreeInflater {
+    void operator()(libdeflate_decompressor* d) const
+    {
+        libdeflate_free_decompressor(d);
+    }
+};
+
 class CoreRows {
 public:
     CoreRows(const GBufferFile::CoreReader& core, const OIIO::ImageSpec& spec,
@@ -98,6 +107,11 @@ public:
                                  : format.size();
         }
         m_as_float = format == OIIO::TypeFloat;
+        exr_compression_t compression = EXR_COMPRESSION_NONE;
+        m_zip = exr_get_compression(m_context, part, &compression) ==
+                    EXR_ERR_SUCCESS &&
+                (compression == EXR_COMPRESSION_ZIP ||
+                 compression == EXR_COMPRESSION_ZIPS);
         // Each channel's Core index, by name; every one must be there, at
         // full resolution.
         const exr_attr_chlist_t* list = nullptr;
@@ -218,7 +232,39 @@ private:
     struct Pipeline {
         exr_decode_pipeline_t decode{}; // EXR_DECODE_PIPELINE_INITIALIZER
         bool initialized = false;
+        // ZIP chunks: inflated here, then unfiltered into Core's buffer.
+        std::unique_ptr<libdeflate_decompressor, FreeInflater> inflater;
+        std::vector<uint8_t> inflated;
     };
+
+    // OpenEXR's ZIP and ZIPS decompression, done by libdeflate and a
+    // 16-bytes-at-a-time unfilter (src/exr_zip.cpp) instead of Core 3.1's
+    // byte loops: the same bytes.
+    static exr_result_t decompress_zip(exr_decode_pipeline_t* decode)
+    {
+        const uint64_t packed = decode->chunk.packed_size,
+                       unpacked = decode->chunk.unpacked_size;
+        if (packed == 0)
+            return EXR_ERR_SUCCESS;
+        if (packed == unpacked) { // stored as it is (Core shares the buffer)
+            if (decode->unpacked_buffer != decode->packed_buffer)
+                std::memcpy(decode->unpacked_buffer, decode->packed_buffer,
+                            unpacked);
+            return EXR_ERR_SUCCESS;
+        }
+        Pipeline& p = *static_cast<Pipeline*>(decode->decoding_user_data);
+        if (!p.inflater)
+            p.inflater.reset(libdeflate_alloc_decompressor());
+        if (!p.inflater)
+            return EXR_ERR_OUT_OF_MEMORY;
+        return undo_exr_zip(p.inflater.get(),
+                            static_cast<const uint8_t*>(decode->packed_buffer),
+                            packed,
+                            static_cast<uint8_t*>(decode->unpacked_buffer),
+                            unpacked, p.inflated)
+                   ? EXR_ERR_SUCCESS
+                   : EXR_ERR_CORRUPT_CHUNK;
+    }
 
     Pipeline* take_pipeline() const
     {
@@ -267,6 +313,10 @@ private:
             }
             r = exr_decoding_choose_default_routines(m_context, m_part,
                                                      &decode);
+            if (r == EXR_ERR_SUCCESS && m_zip && decode.decompress_fn) {
+                decode.decoding_user_data = p;
+                decode.decompress_fn = &decompress_zip;
+            }
             if (r == EXR_ERR_SUCCESS)
                 r = exr_decoding_run(m_context, m_part, &decode);
         }
@@ -287,6 +337,7 @@ private:
     std::vector<size_t> m_offset; // per channel, in an output pixel
     size_t m_pixel_bytes = 0;
     bool m_as_float = false;
+    bool m_zip = false; // ZIP or ZIPS: decompress_zip()
     mutable std::mutex m_pipelines_mutex;
     mutable std::vector<std::unique_ptr<Pipeline>> m_pipelines;
     mutable std::vector<Pipeline*> m_free_pipelines;
