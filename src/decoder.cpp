@@ -82,11 +82,6 @@ void decode_channel(const unsigned char* src, OIIO::TypeDesc format,
     }
 }
 
-// Rows of one part's channels [chbegin, chend) through OpenEXR's Core C
-// API, pixel-interleaved in the layout OpenImageIO's reads give (native
-// formats, or all as `format`): the chunks that hold the rows decoded side
-// by side on the thread pool, only those channels unpacked, decode
-// pipelines (and their megabyte buffers) kept from chunk to chunk.
 struct FreeInflater {
     void operator()(libdeflate_decompressor* d) const
     {
@@ -94,6 +89,11 @@ struct FreeInflater {
     }
 };
 
+// Rows of one part's channels [chbegin, chend) through OpenEXR's Core C
+// API, pixel-interleaved in the layout OpenImageIO's reads give (native
+// formats, or all as `format`): the chunks that hold the rows decoded side
+// by side on the thread pool, only those channels unpacked, decode
+// pipelines (and their megabyte buffers) kept from chunk to chunk.
 class CoreRows {
 public:
     CoreRows(const GBufferFile::CoreReader& core, const OIIO::ImageSpec& spec,
