@@ -82,6 +82,23 @@ void decode_channel(const unsigned char* src, OIIO::TypeDesc format,
     }
 }
 
+// OpenEXR Core's buffers for a chunk (packed, unpacked, scratch: megabytes
+// each for a wide G-buffer, a few pipelines a frame) in pixel memory, so on
+// huge pages: as 4 KB pages they were most of a frame's page faults.
+void* core_buffer_alloc(exr_transcoding_pipeline_buffer_id_t, size_t bytes)
+{
+    try {
+        return allocate_pixel_memory(bytes);
+    } catch (const std::bad_alloc&) {
+        return nullptr; // Core reports EXR_ERR_OUT_OF_MEMORY
+    }
+}
+
+void core_buffer_free(exr_transcoding_pipeline_buffer_id_t, void* memory)
+{
+    free_pixel_memory(memory);
+}
+
 struct FreeInflater {
     void operator()(libdeflate_decompressor* d) const
     {
@@ -234,7 +251,7 @@ private:
         bool initialized = false;
         // ZIP chunks: inflated here, then unfiltered into Core's buffer.
         std::unique_ptr<libdeflate_decompressor, FreeInflater> inflater;
-        std::vector<uint8_t> inflated;
+        std::vector<uint8_t, UninitialisedAllocator<uint8_t>> inflated;
     };
 
     // OpenEXR's ZIP and ZIPS decompression, done by libdeflate and a
@@ -257,11 +274,13 @@ private:
             p.inflater.reset(libdeflate_alloc_decompressor());
         if (!p.inflater)
             return EXR_ERR_OUT_OF_MEMORY;
+        if (p.inflated.size() < unpacked)
+            p.inflated.resize(unpacked);
         return undo_exr_zip(p.inflater.get(),
                             static_cast<const uint8_t*>(decode->packed_buffer),
-                            packed,
+                            packed, p.inflated.data(),
                             static_cast<uint8_t*>(decode->unpacked_buffer),
-                            unpacked, p.inflated)
+                            unpacked)
                    ? EXR_ERR_SUCCESS
                    : EXR_ERR_CORRUPT_CHUNK;
     }
@@ -294,6 +313,10 @@ private:
             p->initialized
                 ? exr_decoding_update(m_context, m_part, &info, &decode)
                 : exr_decoding_initialize(m_context, m_part, &info, &decode);
+        if (r == EXR_ERR_SUCCESS && !p->initialized) {
+            decode.alloc_fn = &core_buffer_alloc;
+            decode.free_fn = &core_buffer_free;
+        }
         p->initialized = p->initialized || r == EXR_ERR_SUCCESS;
         if (r == EXR_ERR_SUCCESS) {
             for (int k = 0; k < decode.channel_count; ++k) {

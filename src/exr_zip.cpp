@@ -120,18 +120,15 @@ void undo_exr_zip_filter(const uint8_t* d, size_t size, uint8_t* out)
 }
 
 bool undo_exr_zip(libdeflate_decompressor* inflater, const uint8_t* packed,
-                  size_t packed_size, uint8_t* out, size_t out_size,
-                  std::vector<uint8_t>& scratch)
+                  size_t packed_size, uint8_t* scratch, uint8_t* out,
+                  size_t out_size)
 {
-    if (scratch.size() < out_size)
-        scratch.resize(out_size);
     size_t got = 0;
-    if (libdeflate_zlib_decompress(inflater, packed, packed_size,
-                                   scratch.data(), out_size,
-                                   &got) != LIBDEFLATE_SUCCESS ||
+    if (libdeflate_zlib_decompress(inflater, packed, packed_size, scratch,
+                                   out_size, &got) != LIBDEFLATE_SUCCESS ||
         got != out_size)
         return false;
-    undo_exr_zip_filter(scratch.data(), out_size, out);
+    undo_exr_zip_filter(scratch, out_size, out);
     return true;
 }
 

@@ -4,7 +4,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <vector>
 
 struct libdeflate_decompressor;
 
@@ -18,11 +17,11 @@ namespace comicpass {
 void undo_exr_zip_filter(const uint8_t* inflated, size_t size, uint8_t* out);
 
 /// A whole ZIP/ZIPS chunk: inflate the zlib stream `packed` into
-/// `scratch` with libdeflate, then undo the filter into `out`, which must
-/// fill exactly `out_size` bytes. False for a stream that is corrupt or of
-/// another size.
+/// `scratch` (`out_size` bytes) with libdeflate, then undo the filter into
+/// `out`, which must fill exactly `out_size` bytes. False for a stream that
+/// is corrupt or of another size.
 bool undo_exr_zip(libdeflate_decompressor* inflater, const uint8_t* packed,
-                  size_t packed_size, uint8_t* out, size_t out_size,
-                  std::vector<uint8_t>& scratch);
+                  size_t packed_size, uint8_t* scratch, uint8_t* out,
+                  size_t out_size);
 
 } // namespace comicpass

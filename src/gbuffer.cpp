@@ -20,8 +20,12 @@ constexpr size_t huge_page_threshold = 2 * huge_page_bytes;
 
 void* allocate_pixel_memory(size_t bytes)
 {
-    if (bytes < huge_page_threshold)
-        return ::operator new(bytes);
+    if (bytes < huge_page_threshold) {
+        void* memory = std::malloc(std::max<size_t>(bytes, 1));
+        if (!memory)
+            throw std::bad_alloc();
+        return memory;
+    }
     const size_t rounded =
         (bytes + huge_page_bytes - 1) / huge_page_bytes * huge_page_bytes;
     void* memory = std::aligned_alloc(huge_page_bytes, rounded);
@@ -34,13 +38,7 @@ void* allocate_pixel_memory(size_t bytes)
     return memory;
 }
 
-void free_pixel_memory(void* memory, size_t bytes) noexcept
-{
-    if (bytes < huge_page_threshold)
-        ::operator delete(memory);
-    else
-        std::free(memory);
-}
+void free_pixel_memory(void* memory) noexcept { std::free(memory); }
 
 GBuffer::GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window)
     : m_data_window(pixel_window(data_window)),

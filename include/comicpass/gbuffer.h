@@ -26,12 +26,13 @@ inline OIIO::ROI pixel_window(const OIIO::ROI& roi)
                      roi.zend);
 }
 
-/// Memory for pixel planes. Buffers of several MB are backed by transparent
-/// huge pages where the system offers them: first touching a 1080p frame's
-/// planes otherwise takes tens of thousands of page faults, which cost ~10%
-/// of a whole run on a virtual machine.
+/// Memory for pixel planes and decode buffers. Buffers of several MB are
+/// backed by transparent huge pages where the system offers them: first
+/// touching a 1080p frame's planes otherwise takes tens of thousands of
+/// page faults, which cost ~10% of a whole run on a virtual machine.
+/// Uninitialised; freed by free_pixel_memory whatever its size.
 void* allocate_pixel_memory(size_t bytes);
-void free_pixel_memory(void* memory, size_t bytes) noexcept;
+void free_pixel_memory(void* memory) noexcept;
 
 /// An allocator that leaves new elements uninitialised: planes are always
 /// written by the decoder before anything reads them, and zero-filling a
@@ -49,10 +50,7 @@ template <class T> struct UninitialisedAllocator : std::allocator<T> {
     {
         return static_cast<T*>(allocate_pixel_memory(n * sizeof(T)));
     }
-    void deallocate(T* p, size_t n) noexcept
-    {
-        free_pixel_memory(p, n * sizeof(T));
-    }
+    void deallocate(T* p, size_t) noexcept { free_pixel_memory(p); }
     template <class U> void construct(U* p) noexcept
     {
         ::new (static_cast<void*>(p)) U;
