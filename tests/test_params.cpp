@@ -182,3 +182,60 @@ TEST(Params, RenamedParametersKeepTheirFormerKeys)
                   .find("formerly shade.threshold"),
               std::string::npos);
 }
+
+namespace {
+struct SizedParams {
+    float width, opacity;
+};
+const ParamTable<SizedParams>& sized_table()
+{
+    static const ParamTable<SizedParams> table =
+        ParamTable<SizedParams>("test")
+            .real(&SizedParams::width, "width", 2.0f, 0.0f, 32.0f, "px")
+            .pixel_size()
+            .real(&SizedParams::opacity, "opacity", 0.5f, 0.0f, 1.0f, "-");
+    return table;
+}
+} // namespace
+
+TEST(Params, PixelSizesScaleWithTheFrameHeight)
+{
+    std::vector<ParamDef> defs = size_table().defs();
+    defs.insert(defs.end(), sized_table().defs().begin(),
+                sized_table().defs().end());
+    ParamSet params(defs);
+    // No frame yet (--list-params, validation): as given.
+    EXPECT_EQ(params.pixel_scale(), 1.0f);
+    EXPECT_EQ(sized_table().resolve(params).width, 2.0f);
+    // A 540-line proxy of the 1080-line reference: half the pixels; what
+    // is not a pixel size stays.
+    params.set_frame_height(540);
+    EXPECT_EQ(params.pixel_scale(), 0.5f);
+    EXPECT_EQ(sized_table().resolve(params).width, 1.0f);
+    EXPECT_EQ(sized_table().resolve(params).opacity, 0.5f);
+    params.set_frame_height(2160);
+    EXPECT_EQ(sized_table().resolve(params).width, 4.0f);
+    // Another reference; or pixels at any height.
+    params.set("size.reference_height", "720", "test");
+    EXPECT_EQ(sized_table().resolve(params).width, 6.0f);
+    params.set("size.mode", "pixels", "test");
+    EXPECT_EQ(params.pixel_scale(), 1.0f);
+    EXPECT_EQ(sized_table().resolve(params).width, 2.0f);
+    // Listed with their unit.
+    EXPECT_EQ(params.def("test.width").range_text(), "0 .. 32 px");
+    EXPECT_EQ(params.def("test.opacity").range_text(), "0 .. 1");
+}
+
+TEST(Params, EveryPixelSizeIsDeclaredAsOne)
+{
+    // The sizes the README names as scaling with the frame, and no others.
+    std::vector<std::string> pixel_sizes;
+    for (const ParamDef& d : all_param_defs())
+        if (d.pixel_size)
+            pixel_sizes.push_back(d.key);
+    EXPECT_EQ(pixel_sizes,
+              (std::vector<std::string>{
+                  "shade.pitch", "dots.pitch", "dots.reach", "halftone.pitch",
+                  "outline.radius", "outline.min_radius", "outline.distortion",
+                  "outline.distortion_scale"}));
+}

@@ -71,7 +71,6 @@ public:
     /// window): pixel-size parameters are then scaled by pixel_scale().
     /// 0 (the default) resolves them as given.
     void set_frame_height(int height) { m_frame_height = height; }
-    int frame_height() const { return m_frame_height; }
     /// What pixel-size parameters are multiplied by: the frame height over
     /// size.reference_height with size.mode=reference, else 1.
     float pixel_scale() const;
