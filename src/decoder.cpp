@@ -7,6 +7,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -136,6 +137,18 @@ public:
             exr_get_channels(m_context, part, &list) != EXR_ERR_SUCCESS ||
             !list)
             return;
+        // OpenEXR Core 3.1 cannot decode DWAA and DWAB ("not yet
+        // implemented"), and decodes B44 and B44A parts' float and uint
+        // channels wrongly; OpenEXR's C++ library, which OpenImageIO uses,
+        // gets them right, so such parts go through OpenImageIO.
+        if (compression == EXR_COMPRESSION_DWAA ||
+            compression == EXR_COMPRESSION_DWAB)
+            return;
+        if (compression == EXR_COMPRESSION_B44 ||
+            compression == EXR_COMPRESSION_B44A)
+            for (int k = 0; k < list->num_channels; ++k)
+                if (list->entries[k].pixel_type != EXR_PIXEL_HALF)
+                    return;
         std::vector<int> index(size_t(chend - chbegin), -1);
         for (int c = chbegin; c < chend; ++c) {
             const std::string& name = spec.channelnames[size_t(c)];
@@ -149,6 +162,15 @@ public:
                 return;
         }
         m_channel = std::move(index);
+        // Lines straight from Core's decompressed chunk need every channel
+        // of the part at full resolution (a subsampled one changes the
+        // layout of alternate lines), scanlines, and little-endian bytes.
+        bool full_resolution = true;
+        for (int k = 0; k < list->num_channels; ++k)
+            full_resolution &= list->entries[k].x_sampling == 1 &&
+                               list->entries[k].y_sampling == 1;
+        m_lines = full_resolution && spec.tile_width == 0 &&
+                  __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
     }
     CoreRows(const CoreRows&) = delete;
     CoreRows& operator=(const CoreRows&) = delete;
@@ -162,6 +184,81 @@ public:
     /// Core reads every channel asked for.
     bool usable() const { return !m_channel.empty(); }
     size_t pixel_bytes() const { return m_pixel_bytes; }
+    /// read_lines() can be used.
+    bool lines() const { return m_lines; }
+    int lines_per_chunk() const
+    {
+        int32_t lines = 1;
+        exr_get_scanlines_per_chunk(m_context, m_part, &lines);
+        return std::max(1, lines);
+    }
+
+    /// Called with each line y of a chunk and, for each channel of the
+    /// range, where its values of that line start (native values, one after
+    /// another); lines of several chunks at once, from the thread pool.
+    using LineSink = std::function<void(int y, const unsigned char* const*)>;
+
+    /// Rows [y0, y1) of a scanline part handed to `sink` straight from each
+    /// chunk's decompressed bytes, without unpacking them into pixels
+    /// first; false with `error` set when a chunk cannot be read.
+    bool read_lines(int y0, int y1, const LineSink& sink,
+                    std::string& error) const
+    {
+        const int lines = lines_per_chunk();
+        std::vector<exr_chunk_info_t> chunks;
+        for (int y = m_spec.y + (y0 - m_spec.y) / lines * lines; y < y1;
+             y += lines) {
+            chunks.emplace_back();
+            const exr_result_t rv = exr_read_scanline_chunk_info(
+                m_context, m_part, y, &chunks.back());
+            if (rv != EXR_ERR_SUCCESS) {
+                error = exr_get_default_error_message(rv);
+                return false;
+            }
+        }
+        std::atomic<exr_result_t> failed{EXR_ERR_SUCCESS};
+        const size_t nch = m_channel.size();
+        OIIO::parallel_for(
+            int64_t(0), int64_t(chunks.size()),
+            [&](int64_t i) {
+                const exr_chunk_info_t& info = chunks[size_t(i)];
+                if (info.width != m_spec.width || info.height <= 0)
+                    return failed.store(EXR_ERR_CORRUPT_CHUNK);
+                const ChunkVisitor visit =
+                    [&](const exr_decode_pipeline_t& decode) {
+                        // A line holds each channel's values in turn.
+                        std::vector<size_t> at(size_t(decode.channel_count));
+                        size_t line_bytes = 0;
+                        for (int k = 0; k < decode.channel_count; ++k) {
+                            at[size_t(k)] = line_bytes;
+                            line_bytes +=
+                                size_t(decode.channels[k].width) *
+                                size_t(decode.channels[k].bytes_per_element);
+                        }
+                        const auto* bytes = static_cast<const unsigned char*>(
+                            decode.unpacked_buffer);
+                        std::vector<const unsigned char*> channel(nch);
+                        for (int y = std::max(info.start_y, y0);
+                             y < std::min(info.start_y + info.height, y1);
+                             ++y) {
+                            const unsigned char* line =
+                                bytes + size_t(y - info.start_y) * line_bytes;
+                            for (size_t c = 0; c < nch; ++c)
+                                channel[c] = line + at[size_t(m_channel[c])];
+                            sink(y, channel.data());
+                        }
+                    };
+                const exr_result_t r = decode_chunk(info, nullptr, 0, &visit);
+                if (r != EXR_ERR_SUCCESS)
+                    failed.store(r);
+            },
+            OIIO::paropt(0, OIIO::paropt::SplitDir::Y, 1));
+        if (failed.load() != EXR_ERR_SUCCESS) {
+            error = exr_get_default_error_message(failed.load());
+            return false;
+        }
+        return true;
+    }
 
     /// Rows [y0, y1), the part's whole width, into `out`; false with
     /// `error` set when a chunk cannot be read or decoded.
@@ -303,10 +400,18 @@ private:
         m_free_pipelines.push_back(p);
     }
 
-    // One chunk's channels into `base` (`line` bytes a row).
+    using ChunkVisitor = std::function<void(const exr_decode_pipeline_t&)>;
+
+    // One chunk's channels into `base` (`line` bytes a row); or, with
+    // `visit`, only decompressed, and handed to it before the pipeline's
+    // buffers are reused.
     exr_result_t decode_chunk(const exr_chunk_info_t& info, unsigned char* base,
-                              size_t line) const
+                              size_t line,
+                              const ChunkVisitor* visit = nullptr) const
     {
+        // Core needs somewhere to unpack to when choosing its routines; a
+        // visited chunk is never unpacked.
+        unsigned char unused[4];
         Pipeline* p = take_pipeline();
         exr_decode_pipeline_t& decode = p->decode;
         exr_result_t r =
@@ -324,7 +429,7 @@ private:
                 ch.decode_to_ptr = nullptr; // skipped
                 for (size_t c = 0; c < m_channel.size(); ++c)
                     if (m_channel[c] == k) {
-                        ch.decode_to_ptr = base + m_offset[c];
+                        ch.decode_to_ptr = visit ? unused : base + m_offset[c];
                         ch.user_pixel_stride = int32_t(m_pixel_bytes);
                         ch.user_line_stride = int32_t(line);
                         ch.user_bytes_per_element =
@@ -340,8 +445,12 @@ private:
                 decode.decoding_user_data = p;
                 decode.decompress_fn = &decompress_zip;
             }
+            if (visit)
+                decode.unpack_and_convert_fn = nullptr;
             if (r == EXR_ERR_SUCCESS)
                 r = exr_decoding_run(m_context, m_part, &decode);
+            if (r == EXR_ERR_SUCCESS && visit)
+                (*visit)(decode);
         }
         if (r != EXR_ERR_SUCCESS && p->initialized) {
             // A failed pipeline is not reused.
@@ -360,7 +469,8 @@ private:
     std::vector<size_t> m_offset; // per channel, in an output pixel
     size_t m_pixel_bytes = 0;
     bool m_as_float = false;
-    bool m_zip = false; // ZIP or ZIPS: decompress_zip()
+    bool m_zip = false;   // ZIP or ZIPS: decompress_zip()
+    bool m_lines = false; // read_lines() can be used
     mutable std::mutex m_pipelines_mutex;
     mutable std::vector<std::unique_ptr<Pipeline>> m_pipelines;
     mutable std::vector<Pipeline*> m_free_pipelines;
@@ -519,6 +629,10 @@ public:
 
     void run(GBuffer& gb, int y0, int y1, const ColorConversion& convert)
     {
+        if (m_core && m_core->lines()) {
+            run_lines(gb, y0, y1, convert);
+            return;
+        }
         const int first = m_tiled ? m_spec.y + (y0 - m_spec.y) /
                                                    m_spec.tile_height *
                                                    m_spec.tile_height
@@ -598,12 +712,77 @@ private:
     void check(const Block& block) const
     {
         if (!block.ok)
-            fail(ErrorKind::Input,
-                 "{}: could not decode rows {}..{} of part {}; the file is "
-                 "probably "
-                 "truncated or corrupt: {}",
-                 m_name, block.b0, block.b1 - 1, m_part,
-                 block.error.empty() ? "unknown OpenEXR error" : block.error);
+            fail_rows(block.b0, block.b1, block.error);
+    }
+
+    [[noreturn]] void fail_rows(int b0, int b1, const std::string& error) const
+    {
+        fail(ErrorKind::Input,
+             "{}: could not decode rows {}..{} of part {}; the file is "
+             "probably truncated or corrupt: {}",
+             m_name, b0, b1 - 1, m_part,
+             error.empty() ? "unknown OpenEXR error" : error);
+    }
+
+    // Scanline parts through Core: blocks of whole chunks, each chunk's
+    // lines unpacked into the planes (or the staging blocks) straight from
+    // its decompressed bytes by the task that decoded it, so the channels
+    // are copied once; staged roles are converted and stored a block at a
+    // time.
+    void run_lines(GBuffer& gb, int y0, int y1, const ColorConversion& convert)
+    {
+        const int per_chunk = m_core->lines_per_chunk();
+        const int block_rows = std::max(per_chunk, 64) / per_chunk * per_chunk;
+        const size_t width = size_t(gb.width());
+        for (int b0 = y0; b0 < y1;) {
+            const int chunk0 =
+                m_spec.y + (b0 - m_spec.y) / per_chunk * per_chunk;
+            const int b1 = std::min(y1, chunk0 + block_rows);
+            for (RoleOut& out : m_outs)
+                if (out.staged)
+                    out.staging.resize(size_t(b1 - b0) * width *
+                                       size_t(role_channel_count(out.role)));
+            std::string error;
+            if (!m_core->read_lines(
+                    b0, b1,
+                    [&](int y, const unsigned char* const* channel) {
+                        unpack_row(gb, y, b0, [&](int c) {
+                            return std::pair(channel[c - m_chbegin],
+                                             m_spec.channelformat(c).size());
+                        });
+                    },
+                    error))
+                fail_rows(b0, b1, error);
+            for (RoleOut& out : m_outs)
+                if (out.staged && role_is_color(out.role) && convert)
+                    convert(out.role, out.staging.data(), gb.width(), b1 - b0,
+                            role_channel_count(out.role));
+            store_staged(gb, b0, b1);
+            b0 = b1;
+        }
+    }
+
+    // Row y into the planes, or their staging blocks (which start at row
+    // r0): `source(channel)` gives where the channel's first value of the
+    // row is and how many bytes apart its values are.
+    template <class Source>
+    void unpack_row(GBuffer& gb, int y, int r0, const Source& source)
+    {
+        const size_t width = size_t(gb.width());
+        for (RoleOut& out : m_outs) {
+            const size_t nch = size_t(role_channel_count(out.role));
+            const bool id =
+                out.role == Role::ObjectId || out.role == Role::MaterialId;
+            float* dst = out.staged
+                             ? out.staging.data() + size_t(y - r0) * width * nch
+                             : gb.at(out.role, gb.data_window().xbegin, y);
+            for (const Target& t : m_targets)
+                if (t.role == out.role) {
+                    const auto [src, stride] = source(t.channel);
+                    decode_channel(src, m_spec.channelformat(t.channel), stride,
+                                   dst + t.component, nch, width, id);
+                }
+        }
     }
 
     // Rows [r0, r1) of the block into the planes, or their staging blocks.
@@ -619,23 +798,12 @@ private:
         OIIO::parallel_for(
             r0, r1,
             [&](int64_t y) {
-                const size_t row = size_t(y - r0);
-                const unsigned char* src = start + row * width * m_pixel_bytes;
-                for (RoleOut& out : m_outs) {
-                    const size_t nch = size_t(role_channel_count(out.role));
-                    const bool id = out.role == Role::ObjectId ||
-                                    out.role == Role::MaterialId;
-                    float* dst =
-                        out.staged
-                            ? out.staging.data() + row * width * nch
-                            : gb.at(out.role, gb.data_window().xbegin, int(y));
-                    for (const Target& t : m_targets)
-                        if (t.role == out.role)
-                            decode_channel(
-                                src + m_offset[size_t(t.channel - m_chbegin)],
-                                m_spec.channelformat(t.channel), m_pixel_bytes,
-                                dst + t.component, nch, width, id);
-                }
+                const unsigned char* src =
+                    start + size_t(y - r0) * width * m_pixel_bytes;
+                unpack_row(gb, int(y), r0, [&](int c) {
+                    return std::pair(src + m_offset[size_t(c - m_chbegin)],
+                                     m_pixel_bytes);
+                });
             },
             per_row());
     }

@@ -351,7 +351,7 @@ void write_exr(const GBuffer& gb, const std::string& path, const Layout& layout)
             spec.tile_width = spec.tile_height = 32;
             spec.tile_depth = 1;
         }
-        spec.attribute("compression", "zip");
+        spec.attribute("compression", layout.compression);
         specs.push_back(spec);
         part_chans.push_back(pc);
     }

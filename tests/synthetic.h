@@ -60,7 +60,8 @@ struct Layout {
     bool tiled = false;
     bool half = false;
     bool uint_ids = false;
-    std::vector<Role> roles; ///< empty: every role the G-buffer has
+    std::vector<Role> roles;         ///< empty: every role the G-buffer has
+    std::string compression = "zip"; ///< OpenEXR compression name
 };
 
 /// Write `gb` as an EXR in the given layout.

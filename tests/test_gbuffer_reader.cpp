@@ -204,6 +204,58 @@ TEST(GBufferReader, BlenderTestdataHasEveryRole)
     EXPECT_EQ(m[Role::Normal]->space, Space::World);
 }
 
+TEST(GBufferReader, EveryCompressionDecodesAsOpenExrDoes)
+{
+    // The reader decodes scanline chunks itself (Core's decompression, its
+    // own ZIP unfilter and line unpacking): every compression, in float and
+    // half, gives the uncompressed file's planes where the compression is
+    // lossless, and OpenEXR's own C++ decoding (through OpenImageIO) of the
+    // same file where it is lossy.
+    const GBuffer src = render(sphere_scene(), 70, 37);
+    const std::vector<Role> roles = {Role::Position, Role::Normal, Role::Depth,
+                                     Role::ObjectId, Role::Uv};
+    for (const bool half : {false, true}) {
+        Layout layout{"blender"};
+        layout.half = half;
+        layout.uint_ids = true;
+        layout.compression = "none";
+        write_exr(src, temp_path("none.exr"), layout);
+        GBufferFile plain = GBufferFile::open(temp_path("none.exr"));
+        const GBuffer want = decode(plain, plain.map_aovs({}), roles);
+        for (const char* compression : {"rle", "zips", "zip", "piz", "pxr24",
+                                        "b44", "b44a", "dwaa", "dwab"}) {
+            SCOPED_TRACE(std::string(compression) +
+                         (half ? " half" : " float"));
+            layout.compression = compression;
+            const std::string path =
+                temp_path(std::string("c_") + compression + ".exr");
+            write_exr(src, path, layout);
+            GBufferFile file = GBufferFile::open(path);
+            const GBuffer got = decode(file, file.map_aovs({}), roles);
+            const std::string c = compression;
+            const bool lossy = c == "pxr24" || c == "dwaa" || c == "dwab" ||
+                               ((c == "b44" || c == "b44a") && half);
+            if (!lossy) {
+                expect_same_planes(got, want);
+                continue;
+            }
+            // Depth, the way OpenEXR's C++ library decodes it.
+            OIIO::ImageBuf ref(path);
+            ASSERT_TRUE(ref.read(0, 0, true, OIIO::TypeFloat));
+            const int z = ref.spec().channelindex("ViewLayer.Depth.Z");
+            ASSERT_GE(z, 0);
+            size_t differ = 0;
+            for (int y = 0; y < 37; ++y)
+                for (int x = 0; x < 70; ++x) {
+                    const float r = ref.getchannel(x, y, 0, z);
+                    const float g = *got.at(Role::Depth, x, y);
+                    differ += !(r == g || (r > 1e30f && g >= 1e30f));
+                }
+            EXPECT_EQ(differ, 0u);
+        }
+    }
+}
+
 TEST(GBufferReader, StdinStyleMemoryReadMatchesFile)
 {
     GBuffer src = render(sphere_scene(), 24, 24);
