@@ -126,9 +126,15 @@ def missing_executable(args):
 def unsaved_still(args):
     # F12 writes no file: the Render Result is saved for comicpass.
     converting_scene(args, 7)
+    import glob
+    import tempfile
+    saved = os.path.join(tempfile.gettempdir(), "comicpass-*")
+    before = set(glob.glob(saved))
     bpy.ops.render.render()
     out = os.path.join(args.work, "comic", "0007.png")
     check(os.path.getsize(out) > 1000, "the still has its comic frame")
+    check(set(glob.glob(saved)) == before,
+          "the Render Result saved for comicpass is removed after it")
     image = bpy.data.images.get("Comicpass Result")
     check(image is not None and bpy.path.abspath(image.filepath) == out
           and image.size[0] == 96, "it is loaded as 'Comicpass Result'")

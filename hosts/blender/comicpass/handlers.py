@@ -12,6 +12,7 @@ reading the scene, and leave reports and image loading to a timer on the
 main thread.
 """
 import os
+import shutil
 import sys
 import tempfile
 
@@ -134,16 +135,21 @@ def on_render_complete(scene, *args):
                "Properties > Comicpass" % (frame,
                                           scene.render.image_settings.file_format))
         return
+    folder = tempfile.mkdtemp(prefix="comicpass-")
     try:
-        image = bpy.data.images["Render Result"]
-        folder = tempfile.mkdtemp(prefix="comicpass-")
-        exr = os.path.join(folder, "render.%04d.exr" % frame)
-        image.save_render(exr, scene=scene)
-    except Exception as e:
-        report("frame %d: could not save the render to convert it: %s"
-               % (frame, e))
-        return
-    out = convert(scene, exr, frame)
+        try:
+            image = bpy.data.images["Render Result"]
+            exr = os.path.join(folder, "render.%04d.exr" % frame)
+            image.save_render(exr, scene=scene)
+        except Exception as e:
+            report("frame %d: could not save the render to convert it: %s"
+                   % (frame, e))
+            return
+        out = convert(scene, exr, frame)
+    finally:
+        # The saved render was only comicpass's input: one per F12 would
+        # pile up in the temporary folder.
+        shutil.rmtree(folder, ignore_errors=True)
     if out:
         show_result(out)
 
