@@ -219,8 +219,9 @@ TEST(GBufferReader, EveryCompressionDecodesAsOpenExrDoes)
         layout.half = half;
         layout.uint_ids = true;
         layout.compression = "none";
-        write_exr(src, temp_path("none.exr"), layout);
-        GBufferFile plain = GBufferFile::open(temp_path("none.exr"));
+        write_exr(src, temp_path("compression_none.exr"), layout);
+        GBufferFile plain =
+            GBufferFile::open(temp_path("compression_none.exr"));
         const GBuffer want = decode(plain, plain.map_aovs({}), roles);
         for (const char* compression : {"rle", "zips", "zip", "piz", "pxr24",
                                         "b44", "b44a", "dwaa", "dwab"}) {
@@ -228,7 +229,7 @@ TEST(GBufferReader, EveryCompressionDecodesAsOpenExrDoes)
                          (half ? " half" : " float"));
             layout.compression = compression;
             const std::string path =
-                temp_path(std::string("c_") + compression + ".exr");
+                temp_path(std::string("compression_") + compression + ".exr");
             write_exr(src, path, layout);
             GBufferFile file = GBufferFile::open(path);
             const GBuffer got = decode(file, file.map_aovs({}), roles);
