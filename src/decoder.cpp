@@ -235,6 +235,12 @@ public:
                                 size_t(decode.channels[k].width) *
                                 size_t(decode.channels[k].bytes_per_element);
                         }
+                        // Never past what Core decompressed (its size is
+                        // the header's, and Core checks the chunk fills it).
+                        if (!decode.unpacked_buffer ||
+                            line_bytes * size_t(info.height) >
+                                decode.chunk.unpacked_size)
+                            return EXR_ERR_CORRUPT_CHUNK;
                         const auto* bytes = static_cast<const unsigned char*>(
                             decode.unpacked_buffer);
                         std::vector<const unsigned char*> channel(nch);
@@ -247,6 +253,7 @@ public:
                                 channel[c] = line + at[size_t(m_channel[c])];
                             sink(y, channel.data());
                         }
+                        return EXR_ERR_SUCCESS;
                     };
                 const exr_result_t r = decode_chunk(info, nullptr, 0, &visit);
                 if (r != EXR_ERR_SUCCESS)
@@ -400,7 +407,8 @@ private:
         m_free_pipelines.push_back(p);
     }
 
-    using ChunkVisitor = std::function<void(const exr_decode_pipeline_t&)>;
+    using ChunkVisitor =
+        std::function<exr_result_t(const exr_decode_pipeline_t&)>;
 
     // One chunk's channels into `base` (`line` bytes a row); or, with
     // `visit`, only decompressed, and handed to it before the pipeline's
@@ -450,7 +458,7 @@ private:
             if (r == EXR_ERR_SUCCESS)
                 r = exr_decoding_run(m_context, m_part, &decode);
             if (r == EXR_ERR_SUCCESS && visit)
-                (*visit)(decode);
+                r = (*visit)(decode);
         }
         if (r != EXR_ERR_SUCCESS && p->initialized) {
             // A failed pipeline is not reused.
