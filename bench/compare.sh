@@ -24,6 +24,15 @@ beauty="R=ViewLayer.Combined.R,G=ViewLayer.Combined.G,B=ViewLayer.Combined.B,A=V
 # run LABEL CMD...: prints "seconds peak_kb"
 run() { /usr/bin/time -f "%e %M" -o "$work/time.txt" "$@" >/dev/null 2>&1; cat "$work/time.txt"; }
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
+# verbose_median AWK: the median over PAIRS runs of `comicpass -v` of the
+# figure AWK prints from its report.
+verbose_median() {
+  local figures=()
+  for _ in $(seq 1 "$pairs"); do
+    figures+=("$("$comicpass" -v "$input" -o "$work/v.exr" 2>&1 | awk "$1")")
+  done
+  median "${figures[@]}"
+}
 verdict() { awk -v r="$1" -v limit="$2" -v dir="$3" 'BEGIN { ok = (dir == "le") ? r <= limit : r >= limit; print ok ? "PASS" : "FAIL" }'; }
 
 pair() {  # pair NAME CMD_A :: CMD_B: medians of time and RSS of each
@@ -67,11 +76,7 @@ done
 
 # 4. Passes alone, and the chain's share of the whole process.
 # The chain's thread time, median of PAIRS runs like every other figure.
-chains=()
-for _ in $(seq 1 "$pairs"); do
-  chains+=("$("$comicpass" -v "$input" -o "$work/v.exr" 2>&1 | awk '/thread time/ {s += $3} END {print s}')")
-done
-chain=$(median "${chains[@]}")
+chain=$(verbose_median '/thread time/ {s += $3} END {print s}')
 share=$(echo "scale=3; $chain / 2 / $EXR_WALL" | bc)
 echo "4. pass chain: ${chain}s of thread time on 2 threads (median of $pairs), ${share} of the whole process (target <= 0.15) $(verdict "$share" 0.15 le)"
 if [ -x "$build/bench/comicpass_bench" ]; then
@@ -97,11 +102,7 @@ if [ -x "$build/bench/comicpass_decode_floor" ]; then
   "$build/bench/comicpass_decode_floor" "$input" "$pairs" > "$work/floor.txt"
   f1=$(awk '$2 == 1 {print $3}' "$work/floor.txt")
   f2=$(awk '$2 == 2 {print $3}' "$work/floor.txt")
-  decodes=()
-  for _ in $(seq 1 "$pairs"); do
-    decodes+=("$("$comicpass" -v "$input" -o "$work/v.exr" 2>&1 | awk '/decode/ {print $3}')")
-  done
-  decode=$(median "${decodes[@]}")
+  decode=$(verbose_median '/decode/ {print $3}')
   r=$(echo "scale=2; $decode / $f2" | bc)
   echo "5. decode ${decode}s vs floor ${f2}s on 2 threads (${f1}s on 1; $(sed -E 's/.*\((.*)\)/\1/' "$work/floor.txt" | head -n 1)): ${r}x the floor (target <= 1.3) $(verdict "$r" 1.3 le)"
 fi

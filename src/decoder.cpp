@@ -169,6 +169,10 @@ public:
         for (int k = 0; k < list->num_channels; ++k)
             full_resolution &= list->entries[k].x_sampling == 1 &&
                                list->entries[k].y_sampling == 1;
+        int32_t lines = 1;
+        if (exr_get_scanlines_per_chunk(m_context, m_part, &lines) ==
+            EXR_ERR_SUCCESS)
+            m_lines_per_chunk = std::max(1, int(lines));
         m_lines = full_resolution && spec.tile_width == 0 &&
                   __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
     }
@@ -186,12 +190,7 @@ public:
     size_t pixel_bytes() const { return m_pixel_bytes; }
     /// read_lines() can be used.
     bool lines() const { return m_lines; }
-    int lines_per_chunk() const
-    {
-        int32_t lines = 1;
-        exr_get_scanlines_per_chunk(m_context, m_part, &lines);
-        return std::max(1, lines);
-    }
+    int lines_per_chunk() const { return m_lines_per_chunk; }
 
     /// Called with each line y of a chunk and, for each channel of the
     /// range, where its values of that line start (native values, one after
@@ -281,9 +280,7 @@ public:
         std::vector<Piece> pieces;
         exr_result_t rv = EXR_ERR_SUCCESS;
         if (!tiled) {
-            int32_t lines = 1;
-            rv = exr_get_scanlines_per_chunk(m_context, m_part, &lines);
-            lines = std::max(1, lines);
+            const int lines = m_lines_per_chunk;
             const int first = m_spec.y + (y0 - m_spec.y) / lines * lines;
             for (int y = first; rv == EXR_ERR_SUCCESS && y < y1; y += lines) {
                 Piece p{{}, m_spec.x, y};
@@ -479,6 +476,7 @@ private:
     bool m_as_float = false;
     bool m_zip = false;   // ZIP or ZIPS: decompress_zip()
     bool m_lines = false; // read_lines() can be used
+    int m_lines_per_chunk = 1;
     mutable std::mutex m_pipelines_mutex;
     mutable std::vector<std::unique_ptr<Pipeline>> m_pipelines;
     mutable std::vector<Pipeline*> m_free_pipelines;
@@ -607,8 +605,9 @@ public:
             m_chend = std::max(m_chend, t.channel + 1);
         }
         for (int c = m_chbegin; c < m_chend; ++c) {
+            m_format.push_back(spec.channelformat(c));
             m_offset.push_back(m_pixel_bytes);
-            m_pixel_bytes += spec.channelformat(c).size();
+            m_pixel_bytes += m_format.back().size();
         }
         // Colour roles (and those stored as half or luminance) go through a
         // staging block, converted, then stored; data roles go straight
@@ -755,8 +754,9 @@ private:
                     b0, b1,
                     [&](int y, const unsigned char* const* channel) {
                         unpack_row(gb, y, b0, [&](int c) {
-                            return std::pair(channel[c - m_chbegin],
-                                             m_spec.channelformat(c).size());
+                            return std::pair(
+                                channel[c - m_chbegin],
+                                m_format[size_t(c - m_chbegin)].size());
                         });
                     },
                     error))
@@ -787,8 +787,8 @@ private:
             for (const Target& t : m_targets)
                 if (t.role == out.role) {
                     const auto [src, stride] = source(t.channel);
-                    decode_channel(src, m_spec.channelformat(t.channel), stride,
-                                   dst + t.component, nch, width, id);
+                    decode_channel(src, m_format[size_t(t.channel - m_chbegin)],
+                                   stride, dst + t.component, nch, width, id);
                 }
         }
     }
@@ -858,6 +858,7 @@ private:
     const int m_part;
     const std::vector<Target>& m_targets;
     int m_chbegin = 0, m_chend = 0;
+    std::vector<OIIO::TypeDesc> m_format; // per channel of the range
     std::vector<size_t> m_offset; // per channel of the range, in a native pixel
     size_t m_pixel_bytes = 0;
     std::vector<RoleOut> m_outs;
