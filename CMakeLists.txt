@@ -39,6 +39,8 @@ find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(tomlplusplus CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(fmt CONFIG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
@@ -69,6 +71,9 @@ add_library(comicpass_lib
   src/gbuffer.cpp
   src/survey.cpp
   src/exr_guards.cpp
+  src/exr_header.cpp
+  src/parallel.cpp
+  src/display_output_oiio.cpp
   src/aov_mapping.cpp
   src/gbuffer_reader.cpp
   src/decoder.cpp
@@ -92,8 +97,8 @@ target_include_directories(comicpass_lib PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(comicpass_lib
-  PUBLIC OpenImageIO::OpenImageIO glm::glm OpenColorIO::OpenColorIO
-  PRIVATE OpenEXR::OpenEXR OpenEXR::OpenEXRCore tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+  PUBLIC glm::glm OpenColorIO::OpenColorIO OpenEXR::OpenEXR fmt::fmt
+  PRIVATE OpenImageIO::OpenImageIO OpenEXR::OpenEXRCore TBB::tbb tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
           Eigen3::Eigen PkgConfig::LIBDEFLATE
           Threads::Threads)
 target_compile_definitions(comicpass_lib PUBLIC

@@ -5,14 +5,15 @@
 #include <algorithm>
 #include <iterator>
 
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 #include <comicpass/error.h>
 
+#include "text.h"
+
 namespace comicpass {
 
-using OIIO::Strutil::fmt::format;
-namespace Strutil = OIIO::Strutil;
+using fmt::format;
 
 std::vector<std::string> layer_names(const std::vector<ChannelInfo>& channels)
 {
@@ -63,12 +64,12 @@ bool layer_matches(const std::string& layer, const std::string& wanted)
 {
     if (wanted.empty())
         return layer.empty();
-    if (Strutil::iequals(layer, wanted))
+    if (text::iequals(layer, wanted))
         return true;
     // "<ViewLayer>.<Pass>": the view-layer prefix is free.
     return layer.size() > wanted.size() &&
            layer[layer.size() - wanted.size() - 1] == '.' &&
-           Strutil::iends_with(layer, wanted);
+           text::iends_with(layer, wanted);
 }
 
 // The layer a candidate names: an exact name wins over a view-layer
@@ -79,7 +80,7 @@ const std::string* find_layer(const std::vector<std::string>& layers,
     // Of layers equal but for case, the last.
     const std::string* exact = nullptr;
     for (const std::string& l : layers)
-        if (Strutil::iequals(l, wanted) && l.empty() == wanted.empty())
+        if (text::iequals(l, wanted) && l.empty() == wanted.empty())
             exact = &l;
     if (exact)
         return exact;
@@ -142,7 +143,7 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
             if (channels[i].component == comp)
                 return i;
         for (int i : in_layer)
-            if (Strutil::iequals(channels[i].component, comp))
+            if (text::iequals(channels[i].component, comp))
                 return i;
         return -1;
     };
@@ -150,7 +151,7 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
         std::vector<std::string> names;
         for (int i : in_layer)
             names.push_back(channels[i].component);
-        return Strutil::join(names, ", ");
+        return text::join(names, ", ");
     };
 
     const size_t want = size_t(role_channel_count(role));
@@ -175,7 +176,7 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
         return binding;
     }
     if (in_layer.size() == 1 && want == 3 && grey_binds(role) &&
-        Strutil::iequals(channels[in_layer[0]].component, "Y"))
+        text::iequals(channels[in_layer[0]].component, "Y"))
         return grey_binding(*layer, in_layer[0], cand.space);
     if (in_layer.size() == want) {
         binding.channels = in_layer;
@@ -213,20 +214,17 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
 namespace {
 
 // A header attribute or Software word only `preset` writes, or "".
-std::string header_mark(const RendererPreset& preset,
-                        const OIIO::ParamValueList& metadata)
+std::string header_mark(const RendererPreset& preset, const Metadata& metadata)
 {
-    for (const OIIO::ParamValue& p : metadata) {
-        const std::string name = p.name().string();
+    for (const auto& [name, value] : metadata.strings()) {
         for (const std::string& mark : preset.header_marks)
-            if (mark.back() == '/' ? Strutil::istarts_with(name, mark)
-                                   : Strutil::iequals(name, mark))
+            if (mark.back() == '/' ? text::istarts_with(name, mark)
+                                   : text::iequals(name, mark))
                 return format("attribute '{}'", name);
-        if (Strutil::iequals(name, "Software") &&
-            p.type() == OIIO::TypeString) {
-            const std::string software = p.get_string();
+        if (text::iequals(name, "Software")) {
+            const std::string& software = value;
             for (const std::string& word : preset.software_marks)
-                if (Strutil::icontains(software, word))
+                if (text::icontains(software, word))
                     return format("Software '{}'", software);
         }
     }
@@ -250,8 +248,7 @@ std::pair<int, int> fit(const AovMapping& m)
 // pass: the rank-0 ID of the matte named for them ("object" before
 // "asset"), its float bits exact.
 void bind_cryptomattes(const std::vector<ChannelInfo>& channels,
-                       const OIIO::ParamValueList& metadata,
-                       AovMapping& mapping)
+                       const Metadata& metadata, AovMapping& mapping)
 {
     mapping.cryptomattes = find_cryptomattes(channels, metadata);
     const std::vector<Cryptomatte>& mattes = mapping.cryptomattes;
@@ -261,7 +258,7 @@ void bind_cryptomattes(const std::vector<ChannelInfo>& channels,
         const Cryptomatte* chosen = nullptr;
         for (const Cryptomatte& matte : mattes)
             if (cryptomatte_role(matte) == role &&
-                (!chosen || Strutil::icontains(matte.name, "object")))
+                (!chosen || text::icontains(matte.name, "object")))
                 chosen = &matte;
         if (!chosen)
             continue;
@@ -286,8 +283,7 @@ void bind_cryptomattes(const std::vector<ChannelInfo>& channels,
 
 AovMapping map_aovs(const std::string& file_name,
                     const std::vector<ChannelInfo>& channels,
-                    const OIIO::ParamValueList& metadata,
-                    const MappingOptions& options)
+                    const Metadata& metadata, const MappingOptions& options)
 {
     const std::vector<std::string> file_layers = layer_names(channels);
     auto map_with = [&](const RendererPreset& preset) {
@@ -318,7 +314,7 @@ AovMapping map_aovs(const std::string& file_name,
                 names.push_back(p.name);
             fail_setting(ErrorKind::Usage, {"renderer", ""},
                          "unknown renderer '{}'; expected one of: {}",
-                         options.renderer, Strutil::join(names, ", "));
+                         options.renderer, text::join(names, ", "));
         }
         mapping = map_with(*preset);
         mapping.auto_detected = false;
@@ -403,7 +399,7 @@ AovMapping map_aovs(const std::string& file_name,
                          "{}: {}; the file has layers: {}", file_name,
                          problem.empty() ? format("no layer named '{}'", name)
                                          : problem,
-                         Strutil::join(shown_layer_names(channels), ", "));
+                         text::join(shown_layer_names(channels), ", "));
         b->overridden = true;
         mapping.roles[int(role)] = std::move(b);
         mapping.problems[int(role)].clear();
@@ -424,14 +420,14 @@ void check_missing_roles(const std::string& file_name,
             for (const AovCandidate& c : src->candidates) {
                 std::string name = c.layer.empty() ? "<root>" : c.layer;
                 if (!c.components.empty())
-                    name += "." + Strutil::join(c.components, "/");
+                    name += "." + text::join(c.components, "/");
                 tried.push_back(name);
             }
             hint = src->enable_hint;
         }
         std::string line =
             format("  {} (needed by {}): looked for {}", role_name(role),
-                   needed_by, Strutil::join(tried, ", "));
+                   needed_by, text::join(tried, ", "));
         if (!mapping.problems[int(role)].empty())
             line += "; found " + mapping.problems[int(role)];
         if (!hint.empty())
@@ -453,7 +449,7 @@ void check_missing_roles(const std::string& file_name,
          file_name, lines.size(), lines.size() == 1 ? "" : "s",
          mapping.preset->name,
          mapping.auto_detected ? "auto-detected" : "forced by --renderer",
-         Strutil::join(lines, "\n"), Strutil::join(file_layers, ", "));
+         text::join(lines, "\n"), text::join(file_layers, ", "));
 }
 
 } // namespace comicpass

@@ -5,27 +5,29 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <mutex>
+#include <optional>
 #include <regex>
 #include <thread>
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 #include <comicpass/error.h>
 
+#include "parallel.h"
+#include "text.h"
+
 namespace comicpass {
 
-using OIIO::Strutil::fmt::format;
-namespace Filesystem = OIIO::Filesystem;
-namespace Strutil = OIIO::Strutil;
+using fmt::format;
 
 int frame_number_from_name(const std::string& path)
 {
     static const std::regex trailing("([0-9]+)[^0-9/]*$");
     std::smatch m;
-    std::string stem = Filesystem::filename(path);
+    std::string stem = std::filesystem::path(path).filename().string();
     if (std::regex_search(stem, m, trailing) && m[1].length() <= 9)
         return std::stoi(m[1].str());
     return 1;
@@ -38,7 +40,8 @@ bool all_exist(const std::vector<std::string>& paths)
 {
     return !paths.empty() &&
            std::all_of(paths.begin(), paths.end(), [](const std::string& p) {
-               return Filesystem::exists(p);
+               std::error_code ec;
+               return std::filesystem::exists(p, ec);
            });
 }
 
@@ -72,29 +75,62 @@ std::string normalise_hashes(const std::string& pattern)
 
 bool is_sequence_pattern(const std::string& path)
 {
-    std::string name = Filesystem::filename(path);
+    std::string name = std::filesystem::path(path).filename().string();
     std::smatch m;
     return std::regex_search(name, m, frame_token());
 }
 
 namespace {
 
-// The printf-style name of a sequence pattern, and the range written in it.
+// A sequence pattern taken apart: the text around its frame token, the
+// token's zero padding (oiiotool's: # is 4 digits, @ one, %0Nd N) and the
+// frame range written before the token ("render.1-100#.exr").
 struct SequenceFormat {
-    std::string format, range;
+    std::string prefix, suffix, range;
+    int padding = 0;
+
+    /// The file name of `frame`, as printf's %0Nd writes the number.
+    std::string path(int frame) const
+    {
+        return prefix + format("{:0{}d}", frame, padding) + suffix;
+    }
+    /// The pattern as messages show it: render.%04d.exr.
+    std::string shown() const
+    {
+        return prefix + (padding > 0 ? format("%0{}d", padding) : "%d") +
+               suffix;
+    }
 };
+
+std::optional<SequenceFormat> parse_sequence(const std::string& pattern)
+{
+    std::smatch m;
+    const std::string normal = normalise_hashes(pattern);
+    if (!std::regex_search(normal, m, frame_token()))
+        return std::nullopt;
+    SequenceFormat f;
+    f.prefix = m.prefix().str();
+    f.suffix = m.suffix().str();
+    f.range = m[1].str();
+    const std::string token = m[5].str();
+    if (token[0] == '%')
+        f.padding = token.size() > 2 ? std::atoi(token.c_str() + 1) : 0;
+    else
+        for (char c : token)
+            f.padding += c == '#' ? 4 : 1;
+    return f;
+}
 
 SequenceFormat input_format(const std::string& pattern)
 {
-    SequenceFormat f;
-    if (!Filesystem::parse_pattern(normalise_hashes(pattern).c_str(), 0,
-                                   f.format, f.range))
+    std::optional<SequenceFormat> f = parse_sequence(pattern);
+    if (!f)
         fail(ErrorKind::Usage,
              "{}: not a frame-sequence pattern; expected for example "
              "render.####.exr or "
              "render.%04d.exr",
              pattern);
-    return f;
+    return *f;
 }
 
 SequenceFormat output_format(const std::string& pattern,
@@ -105,39 +141,97 @@ SequenceFormat output_format(const std::string& pattern,
                      "a sequence cannot be written to stdout; give an output "
                      "pattern such as "
                      "comic.####.png");
-    SequenceFormat f;
-    if (!is_sequence_pattern(pattern) ||
-        !Filesystem::parse_pattern(normalise_hashes(pattern).c_str(), 0,
-                                   f.format, f.range))
+    std::optional<SequenceFormat> f = parse_sequence(pattern);
+    if (!is_sequence_pattern(pattern) || !f)
         fail_setting(ErrorKind::Usage, {"output", pattern},
                      "the input is a sequence ({}), so the output needs a "
                      "frame token too, "
                      "such as comic.####.png",
                      input_pattern);
-    return f;
+    return *f;
+}
+
+// A frame list as oiiotool reads one: comma-separated ranges, each N,
+// A-B (counting down when B < A), A-BxS (every S-th frame) or A-ByS (the
+// frames A-BxS leaves out); false when `spec` is not one.
+bool parse_frame_list(const std::string& spec, std::vector<int>& numbers)
+{
+    static const std::regex range(
+        "(-?[0-9]+)(?:-(-?[0-9]+)(?:([xy])(-?[0-9]+))?)?");
+    for (const std::string& piece : text::splits(spec, ",")) {
+        std::smatch m;
+        if (!std::regex_match(piece, m, range))
+            return false;
+        const long first = std::stol(m[1].str());
+        const long last = m[2].matched ? std::stol(m[2].str()) : first;
+        long step = m[4].matched ? std::labs(std::stol(m[4].str())) : 1;
+        if (step == 0 || std::labs(last - first) > 10000000)
+            return false;
+        const bool complement = m[3].matched && m[3].str() == "y";
+        const long dir = last >= first ? 1 : -1;
+        for (long i = 0, f = first; dir > 0 ? f <= last : f >= last;
+             ++i, f += dir) {
+            const bool on_step = i % step == 0;
+            if (on_step != complement)
+                numbers.push_back(int(f));
+        }
+    }
+    return true;
+}
+
+// The frame numbers of the files in the pattern's folder that match it.
+std::vector<int> existing_frames(const SequenceFormat& f)
+{
+    const std::filesystem::path where(f.prefix);
+    std::string folder = where.parent_path().string();
+    const std::string name_prefix = where.filename().string();
+    const auto literal = [](const std::string& text) {
+        std::string out;
+        for (char c : text) {
+            if (std::strchr(".^$|()[]{}*+?\\", c))
+                out += '\\';
+            out += c;
+        }
+        return out;
+    };
+    const std::regex matches(
+        literal(name_prefix) +
+        (f.padding > 0 ? "(-?[0-9]{" + std::to_string(f.padding) + ",})"
+                       : std::string("(-?[0-9]+)")) +
+        literal(f.suffix));
+    std::vector<int> numbers;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(
+             std::filesystem::path(folder.empty() ? "." : folder), ec)) {
+        std::smatch m;
+        const std::string name = entry.path().filename().string();
+        if (std::regex_match(name, m, matches) && m[1].length() <= 9)
+            numbers.push_back(std::stoi(m[1].str()));
+    }
+    std::sort(numbers.begin(), numbers.end());
+    return numbers;
 }
 
 // The frame numbers: the list given, else the pattern's range, else the
 // frames that exist.
 std::vector<int> frame_numbers(const std::string& spec,
                                const std::string& input_pattern,
-                               const std::string& input_fmt)
+                               const SequenceFormat& input)
 {
     std::vector<int> numbers;
     if (!spec.empty()) {
-        if (!Filesystem::enumerate_sequence(spec, numbers))
+        if (!parse_frame_list(spec, numbers))
             fail_setting(
                 ErrorKind::Usage, {"frames", spec},
                 "not a frame list; expected forms such as 1-100, 1-100x2, "
                 "1,5,10-20 or 100-1");
         return numbers;
     }
-    std::vector<std::string> found;
-    if (!Filesystem::scan_for_matching_filenames(input_fmt, numbers, found) ||
-        numbers.empty())
+    numbers = existing_frames(input);
+    if (numbers.empty())
         fail(ErrorKind::Input,
              "{}: no frames of this sequence exist (looked for {})",
-             input_pattern, input_fmt);
+             input_pattern, input.shown());
     return numbers;
 }
 
@@ -147,7 +241,7 @@ void clamp_to_existing(std::vector<FrameJob>& jobs, std::vector<int>& missing)
 {
     int lo = INT32_MAX, hi = INT32_MIN;
     for (const FrameJob& j : jobs)
-        if (Filesystem::exists(j.input)) {
+        if (std::error_code ec; std::filesystem::exists(j.input, ec)) {
             lo = std::min(lo, j.frame);
             hi = std::max(hi, j.frame);
         }
@@ -170,16 +264,17 @@ std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
     const SequenceFormat in = input_format(input_pattern);
     const SequenceFormat out = output_format(output_pattern, input_pattern);
     const std::string spec = !frames.empty() ? frames : in.range;
-    const std::vector<int> numbers =
-        frame_numbers(spec, input_pattern, in.format);
+    const std::vector<int> numbers = frame_numbers(spec, input_pattern, in);
     std::vector<std::string> inputs, outputs;
-    Filesystem::enumerate_file_sequence(in.format, numbers, inputs);
-    Filesystem::enumerate_file_sequence(out.format, numbers, outputs);
+    for (int n : numbers) {
+        inputs.push_back(in.path(n));
+        outputs.push_back(out.path(n));
+    }
 
     std::vector<FrameJob> jobs;
     std::vector<int> missing;
     for (size_t i = 0; i < numbers.size(); ++i) {
-        if (!Filesystem::exists(inputs[i]))
+        if (std::error_code ec; !std::filesystem::exists(inputs[i], ec))
             missing.push_back(numbers[i]);
         jobs.push_back({numbers[i], inputs[i], outputs[i]});
     }
@@ -200,15 +295,14 @@ std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
              "--keep-going renders the others, --frames-clamp drops frames "
              "past the ends)",
              input_pattern, missing.size(), numbers.size(),
-             Strutil::join(list, ", "));
+             text::join(list, ", "));
     }
     return jobs;
 }
 
 ThreadShare share_threads(int threads, int jobs, int frames)
 {
-    int total = OIIO::get_int_attribute(
-        "threads", int(std::thread::hardware_concurrency()));
+    int total = thread_limit();
     if (const char* cue = std::getenv("CUE_THREADS"))
         total = std::max(1, std::atoi(cue));
     frames = std::max(1, frames);
@@ -221,13 +315,7 @@ ThreadShare share_threads(int threads, int jobs, int frames)
     return share;
 }
 
-void limit_threads(int threads)
-{
-    if (threads > 0) {
-        OIIO::attribute("threads", threads);
-        OIIO::attribute("exr_threads", threads);
-    }
-}
+void limit_threads(int threads) { set_thread_limit(threads); }
 
 namespace {
 

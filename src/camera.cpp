@@ -9,24 +9,23 @@
 
 namespace comicpass {
 
-const Imath::M44f* header_matrix(const GBuffer& gb,
-                                 std::initializer_list<const char*> names)
+std::optional<Imath::M44f>
+header_matrix(const GBuffer& gb, std::initializer_list<const char*> names)
 {
     for (const char* name : names)
-        if (const OIIO::ParamValue* pv =
-                gb.metadata.find_pv(name, OIIO::TypeMatrix, false))
-            return static_cast<const Imath::M44f*>(pv->data());
-    return nullptr;
+        if (std::optional<Imath::M44f> m = gb.metadata.matrix(name))
+            return m;
+    return std::nullopt;
 }
 
 namespace {
 
 std::optional<CameraCentre> from_header(const GBuffer& gb)
 {
-    // OpenEXR's standard attribute (OIIO may lower-case it), then the
+    // OpenEXR's standard attribute (found in any case), then the
     // renderer-specific ones that carry a camera-to-world matrix.
-    for (const char* name : {"worldToCamera", "worldtocamera"}) {
-        const Imath::M44f* w2c = header_matrix(gb, {name});
+    for (const char* name : {"worldToCamera"}) {
+        const std::optional<Imath::M44f> w2c = header_matrix(gb, {name});
         if (!w2c)
             continue;
         Imath::M44f c2w = w2c->inverse();
@@ -36,13 +35,11 @@ std::optional<CameraCentre> from_header(const GBuffer& gb)
     }
     for (const char* name : {"vray/camera/transform", "rs/camera/transform",
                              "cameraToWorld", "camera_to_world"}) {
-        const OIIO::ParamValue* pv =
-            gb.metadata.find_pv(name, OIIO::TypeMatrix, false);
-        if (!pv)
+        const std::optional<Imath::M44f> c2w = header_matrix(gb, {name});
+        if (!c2w)
             continue;
-        const Imath::M44f& c2w = *static_cast<const Imath::M44f*>(pv->data());
         Imath::V3f c;
-        c2w.multVecMatrix(Imath::V3f(0, 0, 0), c);
+        c2w->multVecMatrix(Imath::V3f(0, 0, 0), c);
         return CameraCentre{{c.x, c.y, c.z}, std::string("header ") + name, 0};
     }
     return std::nullopt;
@@ -55,7 +52,7 @@ std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey)
     const GBuffer& frame = survey.header();
     if (!frame.has(Role::Position))
         return std::nullopt;
-    const OIIO::ROI& dw = frame.data_window();
+    const Region& dw = frame.data_window();
     const bool has_depth = frame.has(Role::Depth);
     // A fixed, evenly spread sample of geometry pixels from the survey rows.
     std::vector<Eigen::Vector3d> world;

@@ -9,7 +9,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 #include <comicpass/batch.h>
 #include <comicpass/color.h>
@@ -21,11 +21,11 @@
 #include "cli_options.h"
 #include "cli_progress.h"
 #include "cli_text.h"
+#include "text.h"
 
 namespace comicpass {
 
-using OIIO::Strutil::fmt::format;
-namespace Strutil = OIIO::Strutil;
+using fmt::format;
 
 namespace {
 
@@ -42,7 +42,7 @@ std::pair<std::string, std::string> split_assignment(const std::string& text,
     size_t eq = text.find('=');
     if (eq == std::string::npos || eq == 0)
         fail(ErrorKind::Usage, "{} {}: expected KEY=VALUE", flag, text);
-    return {Strutil::strip(text.substr(0, eq)), text.substr(eq + 1)};
+    return {text::strip(text.substr(0, eq)), text.substr(eq + 1)};
 }
 
 // The flag that carries a library setting, as the start of a message:
@@ -125,7 +125,7 @@ ParamSet parameters(const Options& opt, std::vector<std::string>& passes,
         params.set(key, value, "--set " + s);
     }
     if (!opt.passes.empty())
-        passes = Strutil::splits(opt.passes, ",");
+        passes = text::splits(opt.passes, ",");
     for (size_t i = 0; i + 1 < opt.set_for.size(); i += 2) {
         const std::string source =
             format("--set-for {} {}", opt.set_for[i], opt.set_for[i + 1]);
@@ -140,9 +140,9 @@ ParamSet parameters(const Options& opt, std::vector<std::string>& passes,
 std::vector<std::string> view_list(const Options& opt)
 {
     std::vector<std::string> views;
-    for (const std::string& v : Strutil::splits(opt.views, ","))
-        if (!Strutil::strip(v).empty())
-            views.emplace_back(Strutil::strip(v));
+    for (const std::string& v : text::splits(opt.views, ","))
+        if (!text::strip(v).empty())
+            views.emplace_back(text::strip(v));
     return views;
 }
 
@@ -178,7 +178,7 @@ RenderSettings render_settings(const Options& opt, const Plan& plan,
     settings.strips = strip_mode_from_name(opt.strips);
     settings.strip_rows = opt.strip_rows;
     settings.output.data_type =
-        opt.data_type == "float" ? OIIO::TypeFloat : OIIO::TypeHalf;
+        opt.data_type == "float" ? SampleType::Float : SampleType::Half;
     settings.output.compression = opt.compression;
     settings.output.keep_layers = opt.keep_layers;
     settings.output.masks = opt.masks;
@@ -213,7 +213,7 @@ int render_single(const Options& opt, const RenderSettings& settings,
         return 0;
     std::cerr << "comicpass: wrote "
               << (report.outputs.empty() ? job.output
-                                         : Strutil::join(report.outputs, ", "));
+                                         : text::join(report.outputs, ", "));
     if (!opt.verbose) {
         std::cerr << "\n";
         return 0;
@@ -260,7 +260,7 @@ int render_sequence(const Options& opt, const RenderSettings& settings,
         std::vector<std::string> list;
         for (int f : result.failed_frames)
             list.push_back(std::to_string(f));
-        summary += " (frames " + Strutil::join(list, ", ") + ")";
+        summary += " (frames " + text::join(list, ", ") + ")";
     }
     const int not_started =
         nframes - result.done - result.skipped - result.failed;

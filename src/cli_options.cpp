@@ -3,22 +3,23 @@
 
 #include "cli_text.h"
 
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 #include <comicpass/batch.h>
 #include <comicpass/frame_writer.h>
 #include <comicpass/gbuffer_reader.h>
 #include <comicpass/params.h>
 
+#include "text.h"
+
 namespace comicpass {
 
-using OIIO::Strutil::fmt::format;
-namespace Strutil = OIIO::Strutil;
+using fmt::format;
 
 Options::Options()
 {
     const OutputOptions output;
-    data_type = output.data_type == OIIO::TypeFloat ? "float" : "half";
+    data_type = output.data_type == SampleType::Float ? "float" : "half";
     compression = output.compression;
     const RenderSettings render;
     max_pixels = render.max_pixels;
@@ -55,7 +56,7 @@ const std::vector<OptionDef>& option_table()
          false,
          2},
         {"--look", "NAME|FILE",
-         "Apply a built-in look (" + Strutil::join(builtin_look_names(), ", ") +
+         "Apply a built-in look (" + text::join(builtin_look_names(), ", ") +
              ") or a TOML look file (repeatable, applied in order, before "
              "--set).",
          &O::looks},
@@ -224,7 +225,7 @@ namespace {
 // none of its own.
 std::string cli11_name(const OptionDef& def)
 {
-    return def.flags.empty() ? Strutil::lower(def.value) : def.flags;
+    return def.flags.empty() ? text::lower(def.value) : def.flags;
 }
 
 // The default worth showing: a non-empty string or a positive number.
@@ -297,7 +298,7 @@ std::string man_options()
     for (const OptionDef& def : option_table()) {
         if (def.hidden || def.flags.empty())
             continue;
-        std::string head = Strutil::replace(def.flags, ",", ", ", true);
+        std::string head = text::replace(def.flags, ",", ", ");
         if (!def.value.empty())
             head += " " + def.value;
         const std::string value = default_text(def, defaults);
@@ -312,9 +313,9 @@ std::string man_options()
 std::string flag_for_setting(const std::string& key)
 {
     // The option's first spelling: "-o" rather than "--output".
-    const std::string long_flag = "--" + Strutil::replace(key, "_", "-", true);
+    const std::string long_flag = "--" + text::replace(key, "_", "-");
     for (const OptionDef& def : option_table()) {
-        const std::vector<std::string> flags = Strutil::splits(def.flags, ",");
+        const std::vector<std::string> flags = text::splits(def.flags, ",");
         if (std::find(flags.begin(), flags.end(), long_flag) != flags.end())
             return flags.front();
     }

@@ -6,7 +6,7 @@
 #include <string>
 #include <unistd.h>
 
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 #include <comicpass/batch.h>
 
@@ -28,12 +28,12 @@ public:
             return;
         if (m_tty && !m_verbose)
             return bar(n);
-        std::string line = OIIO::Strutil::fmt::format(
-            "comicpass: [{}/{}] frame {}: wrote {} ({:.2f} s)", n, m_total,
-            job.frame, job.output, r.seconds);
+        std::string line =
+            fmt::format("comicpass: [{}/{}] frame {}: wrote {} ({:.2f} s)", n,
+                        m_total, job.frame, job.output, r.seconds);
         if (m_verbose)
             for (const auto& [pass, secs] : r.pass_seconds)
-                line += OIIO::Strutil::fmt::format(" {} {:.3f}s", pass, secs);
+                line += fmt::format(" {} {:.3f}s", pass, secs);
         print(line);
     }
     void skipped(const FrameJob& job, int n)
@@ -42,9 +42,8 @@ public:
             return;
         if (m_tty && !m_verbose)
             return bar(n);
-        print(OIIO::Strutil::fmt::format(
-            "comicpass: [{}/{}] frame {}: {} exists, skipped", n, m_total,
-            job.frame, job.output));
+        print(fmt::format("comicpass: [{}/{}] frame {}: {} exists, skipped", n,
+                          m_total, job.frame, job.output));
     }
     void failed(const FrameJob&, const std::string& error, int n)
     {
@@ -76,7 +75,7 @@ private:
         int eta = fps > 0 ? int((m_total - n) / fps + 0.5) : 0;
         const int width = 30;
         int fill = m_total ? width * n / m_total : width;
-        std::cerr << OIIO::Strutil::fmt::format(
+        std::cerr << fmt::format(
                          "\rcomicpass: [{}{}] {}/{} frames  {:.2f} fps  ETA "
                          "{}:{:02d}",
                          std::string(size_t(fill), '='),

@@ -4,8 +4,8 @@
 
 #include <OpenColorIO/OpenColorIO.h>
 #include <OpenEXR/OpenEXRConfig.h>
-#include <OpenImageIO/imageio.h>
-#include <OpenImageIO/strutil.h>
+#include <OpenImageIO/oiioversion.h>
+#include <fmt/format.h>
 
 #include <comicpass/cryptomatte.h>
 #include <comicpass/error.h>
@@ -14,16 +14,16 @@
 #include <comicpass/renderers.h>
 
 #include "cli_options.h"
+#include "text.h"
 
 namespace comicpass {
 
-using OIIO::Strutil::fmt::format;
-namespace Strutil = OIIO::Strutil;
+using fmt::format;
 
 std::string roff_escape(std::string text)
 {
-    text = Strutil::replace(text, "\\", "\\e", true);
-    return Strutil::replace(text, "-", "\\-", true);
+    text = text::replace(text, "\\", "\\e");
+    return text::replace(text, "-", "\\-");
 }
 
 std::string version_text()
@@ -77,8 +77,7 @@ std::string params_markdown()
     for (const ParamDef& d : all_param_defs())
         out += format("| `{}` | {} | `{}` | {} | {} |\n", d.key, d.type_name(),
                       d.format(d.default_value),
-                      Strutil::replace(d.range_text(), "|", "\\|", true),
-                      d.doc_text());
+                      text::replace(d.range_text(), "|", "\\|"), d.doc_text());
     return out;
 }
 
@@ -93,13 +92,13 @@ std::string renderers_text()
             for (const AovCandidate& c : src.candidates) {
                 std::string n = c.layer.empty() ? "<root>" : c.layer;
                 if (!c.components.empty())
-                    n += "." + Strutil::join(c.components, "/");
+                    n += "." + text::join(c.components, "/");
                 if (src.role == Role::Position || src.role == Role::Normal)
                     n += format(" ({} space)", space_name(c.space));
                 names.push_back(n);
             }
             out += format("  {:<15} {}\n  {:<15} to fix: {}\n",
-                          role_name(src.role), Strutil::join(names, ", "), "",
+                          role_name(src.role), text::join(names, ", "), "",
                           src.enable_hint);
         }
     }
@@ -142,7 +141,7 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
                             "no index pass)",
                             b->cryptomatte);
         out += format("  {:<15} {}{}{}\n", role_name(role),
-                      Strutil::join(comps, ", "), space, origin);
+                      text::join(comps, ", "), space, origin);
     }
     if (!mapping.cryptomattes.empty())
         out += "cryptomattes:\n";
@@ -175,13 +174,13 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
     for (const std::string& warning : mapping.warnings)
         out += format("warning: {}\n", warning);
     if (!file.views().empty())
-        out += format(
-            "views: {} (default){}{}; mapped: {}\n", file.views().front(),
-            file.views().size() > 1 ? ", " : "",
-            Strutil::join(std::vector<std::string>(file.views().begin() + 1,
-                                                   file.views().end()),
-                          ", "),
-            mapping.view);
+        out +=
+            format("views: {} (default){}{}; mapped: {}\n",
+                   file.views().front(), file.views().size() > 1 ? ", " : "",
+                   text::join(std::vector<std::string>(file.views().begin() + 1,
+                                                       file.views().end()),
+                              ", "),
+                   mapping.view);
     out += "layers:\n";
     // Each layer of each view apart: views never merge.
     std::vector<std::pair<std::string, std::string>> layers;
@@ -196,23 +195,23 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
         for (const ChannelInfo& c : file.channels()) {
             if (c.layer != layer || c.view != view)
                 continue;
-            const std::string t = c.format.c_str();
+            const std::string t = sample_type_name(c.format);
             if (t != type && !comps.empty()) {
                 runs.push_back(
-                    format("{} ({})", Strutil::join(comps, ", "), type));
+                    format("{} ({})", text::join(comps, ", "), type));
                 comps.clear();
             }
             type = t;
             comps.push_back(c.component);
         }
-        runs.push_back(format("{} ({})", Strutil::join(comps, ", "), type));
+        runs.push_back(format("{} ({})", text::join(comps, ", "), type));
         std::string shown = layer.empty() ? "<root>" : layer;
         if (!view.empty())
             shown += " [" + view + "]";
-        out += format("  {:<28} {}\n", shown, Strutil::join(runs, ", "));
+        out += format("  {:<28} {}\n", shown, text::join(runs, ", "));
     }
-    for (int s = 0; s < file.subimage_count(); ++s)
-        if (file.spec(s).deep)
+    for (int s = 0; s < file.part_count(); ++s)
+        if (file.part(s).deep)
             out += format("note: part {} is deep: comicpass reads flat "
                           "images, so flatten it first (oiiotool --flatten)\n",
                           s);
@@ -250,7 +249,7 @@ std::string man_text()
                       d.type_name(), esc(d.format(d.default_value)),
                       esc(d.range_text()), esc(d.doc_text()));
     out += ".SH LOOKS\nBuilt-in looks: " +
-           esc(Strutil::join(builtin_look_names(), ", ")) +
+           esc(text::join(builtin_look_names(), ", ")) +
            ". A look file is TOML whose keys are parameter keys, "
            "for example:\n.PP\n.nf\n[outline]\nradius = 2\n.fi\n";
     out += ".SH OBJECT LOOKS\nAny parameter, and the pass list, can be "

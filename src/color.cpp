@@ -8,16 +8,17 @@
 #include <sstream>
 
 #include <OpenColorIO/OpenColorIO.h>
-#include <OpenImageIO/parallel.h>
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 #include <comicpass/error.h>
+
+#include "parallel.h"
+#include "text.h"
 
 namespace comicpass {
 
 namespace OCIO = OCIO_NAMESPACE;
-using OIIO::Strutil::fmt::format;
-namespace Strutil = OIIO::Strutil;
+using fmt::format;
 
 extern const char* const default_ocio_config;
 
@@ -60,7 +61,7 @@ std::string resolve_space(const OCIO::ConstConfigRcPtr& config,
     fail_setting(
         ErrorKind::Usage, setting,
         "no such colour space or role in the OCIO config; expected one of: {}",
-        Strutil::join(colorspace_names(config), ", "));
+        text::join(colorspace_names(config), ", "));
 }
 
 std::string role_space(const OCIO::ConstConfigRcPtr& config, const char* role)
@@ -78,7 +79,7 @@ void apply(const OCIO::ConstCPUProcessorRcPtr& proc, float* pixels, int width,
         return;
     // Rows in parallel; OCIO's CPU processors are thread-safe.
     const int rows = 32;
-    OIIO::parallel_for(
+    parallel_for(
         0, (height + rows - 1) / rows,
         [&](int64_t s) {
             int y0 = int(s) * rows, n = std::min(rows, height - y0);
@@ -87,7 +88,7 @@ void apply(const OCIO::ConstCPUProcessorRcPtr& proc, float* pixels, int width,
                                        width, n, channels);
             proc->apply(desc);
         },
-        OIIO::paropt(threads, OIIO::paropt::SplitDir::Y, 1));
+        threads);
 }
 
 } // namespace
@@ -141,7 +142,7 @@ void ColorManagement::resolve_spaces(const ColorOptions& options)
         fail(ErrorKind::Usage,
              "{}: the config has no scene_linear role; give "
              "--working-space, one of: {}",
-             m_source, Strutil::join(colorspace_names(m_ocio->config), ", "));
+             m_source, text::join(colorspace_names(m_ocio->config), ", "));
     for (const auto& [role, name] : m_input_overrides)
         resolve_space(m_ocio->config, name,
                       {"colorspace", format("{}={}", role_name(role), name)});
@@ -197,9 +198,8 @@ ColorManagement::file_space(const std::string& oiio_colorspace,
                             const std::optional<Chromaticities>& xy) const
 {
     const OCIO::ConstConfigRcPtr& config = m_ocio->config;
-    // OIIO labels every EXR "Linear" unless the file says otherwise.
-    if (!oiio_colorspace.empty() &&
-        !Strutil::iequals(oiio_colorspace, "Linear"))
+    // OpenImageIO-written files say "Linear" when they know no better.
+    if (!oiio_colorspace.empty() && !text::iequals(oiio_colorspace, "Linear"))
         if (OCIO::ConstColorSpaceRcPtr cs =
                 config->getColorSpace(oiio_colorspace.c_str()))
             return {cs->getName(), ""};
@@ -218,7 +218,7 @@ ColorManagement::file_space(const std::string& oiio_colorspace,
     return {"", format("its chromaticities ({}) match no known colour space "
                        "(ACES2065-1, ACEScg, Linear Rec.709); reading "
                        "colours as {}; set the space with --colorspace",
-                       Strutil::join(*xy, ", "),
+                       text::join(*xy, ", "),
                        role_space(config, OCIO::ROLE_SCENE_LINEAR))};
 }
 
@@ -246,7 +246,7 @@ void ColorManagement::resolve_display(const ColorOptions& options)
         displays.end())
         fail_setting(ErrorKind::Usage, {"display", m_display},
                      "no such display in the OCIO config; expected one of: {}",
-                     Strutil::join(displays, ", "));
+                     text::join(displays, ", "));
     std::vector<std::string> views;
     for (int i = 0; i < m_ocio->config->getNumViews(m_display.c_str()); ++i)
         views.push_back(m_ocio->config->getView(m_display.c_str(), i));
@@ -256,10 +256,10 @@ void ColorManagement::resolve_display(const ColorOptions& options)
     if (std::find(views.begin(), views.end(), m_view) == views.end())
         fail_setting(ErrorKind::Usage, {"view", m_view},
                      "no such view for display '{}'; expected one of: {}",
-                     m_display, Strutil::join(views, ", "));
+                     m_display, text::join(views, ", "));
     if (!options.look.empty()) {
-        for (const std::string& l : Strutil::splits(options.look, ","))
-            if (!m_ocio->config->getLook(Strutil::strip(l).c_str())) {
+        for (const std::string& l : text::splits(options.look, ","))
+            if (!m_ocio->config->getLook(text::strip(l).c_str())) {
                 std::vector<std::string> looks;
                 for (int i = 0; i < m_ocio->config->getNumLooks(); ++i)
                     looks.push_back(m_ocio->config->getLookNameByIndex(i));
@@ -267,7 +267,7 @@ void ColorManagement::resolve_display(const ColorOptions& options)
                     ErrorKind::Usage, {"ocio_look", l},
                     "no such look in the OCIO config; expected one of: {}",
                     looks.empty() ? "(the config has no looks)"
-                                  : Strutil::join(looks, ", "));
+                                  : text::join(looks, ", "));
             }
         m_look = options.look;
     }
@@ -446,7 +446,7 @@ std::string ColorManagement::describe() const
         std::vector<std::string> views;
         for (int v = 0; v < m_ocio->config->getNumViews(d); ++v)
             views.push_back(m_ocio->config->getView(d, v));
-        out += format("  {}: {}\n", d, Strutil::join(views, ", "));
+        out += format("  {}: {}\n", d, text::join(views, ", "));
     }
     out += "looks:\n";
     for (int i = 0; i < m_ocio->config->getNumLooks(); ++i)

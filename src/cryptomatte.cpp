@@ -4,18 +4,19 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/strutil.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <comicpass/error.h>
 
-namespace comicpass {
+#include "text.h"
 
-namespace Strutil = OIIO::Strutil;
+namespace comicpass {
 
 namespace {
 
@@ -27,7 +28,7 @@ int find_channel(const std::vector<ChannelInfo>& channels,
     for (const char* name : names)
         for (int i = 0; i < int(channels.size()); ++i)
             if (channels[size_t(i)].layer == layer &&
-                Strutil::iequals(channels[size_t(i)].component, name))
+                text::iequals(channels[size_t(i)].component, name))
                 return i;
     return -1;
 }
@@ -41,7 +42,7 @@ bool has_layer(const std::vector<ChannelInfo>& channels,
 
 std::string rank_layer(const std::string& name, int rank)
 {
-    return Strutil::fmt::format("{}{:02d}", name, rank);
+    return fmt::format("{}{:02d}", name, rank);
 }
 
 // The rank layers of `matte.name`, if its rank 0 exists.
@@ -66,7 +67,7 @@ bool bind_channels(const std::vector<ChannelInfo>& channels, Cryptomatte& matte)
         ++matte.ranks;
     }
     matte.full_float =
-        channels[size_t(matte.id_channel)].format == OIIO::TypeFloat;
+        channels[size_t(matte.id_channel)].format == SampleType::Float;
     return true;
 }
 
@@ -74,34 +75,34 @@ bool bind_channels(const std::vector<ChannelInfo>& channels, Cryptomatte& matte)
 
 std::vector<Cryptomatte>
 find_cryptomattes(const std::vector<ChannelInfo>& channels,
-                  const OIIO::ParamValueList& metadata)
+                  const Metadata& metadata)
 {
     std::vector<Cryptomatte> found;
     // Declared: cryptomatte/<key>/name, hash, conversion, manifest,
     // manif_file.
-    for (const OIIO::ParamValue& p : metadata) {
-        const std::string attr = p.name().string();
-        if (!Strutil::istarts_with(attr, "cryptomatte/") ||
-            !Strutil::iends_with(attr, "/name") || p.type() != OIIO::TypeString)
+    for (const auto& [attr, value] : metadata.strings()) {
+        if (!text::istarts_with(attr, "cryptomatte/") ||
+            !text::iends_with(attr, "/name") || attr.size() < 17 ||
+            !metadata.exr().findTypedAttribute<Imf::StringAttribute>(attr))
             continue;
         Cryptomatte matte;
         matte.key = attr.substr(12, attr.size() - 12 - 5);
-        matte.name = p.get_string();
+        matte.name = value;
         const std::string prefix = "cryptomatte/" + matte.key + "/";
-        matte.hash = metadata.get_string(prefix + "hash");
-        matte.conversion = metadata.get_string(prefix + "conversion");
-        matte.manifest = metadata.get_string(prefix + "manifest");
-        matte.manifest_file = metadata.get_string(prefix + "manif_file");
+        matte.hash = metadata.string(prefix + "hash");
+        matte.conversion = metadata.string(prefix + "conversion");
+        matte.manifest = metadata.string(prefix + "manifest");
+        matte.manifest_file = metadata.string(prefix + "manif_file");
         if (bind_channels(channels, matte))
             found.push_back(std::move(matte));
     }
     // Undeclared: <base>00 layers whose base says what they are.
     for (const std::string& layer : layer_names(channels)) {
-        if (layer.size() < 3 || !Strutil::iends_with(layer, "00"))
+        if (layer.size() < 3 || !text::iends_with(layer, "00"))
             continue;
         Cryptomatte matte;
         matte.name = layer.substr(0, layer.size() - 2);
-        if (!Strutil::icontains(matte.name, "crypto") ||
+        if (!text::icontains(matte.name, "crypto") ||
             std::any_of(found.begin(), found.end(), [&](const Cryptomatte& c) {
                 return c.name == matte.name;
             }))
@@ -160,13 +161,12 @@ std::string CryptomatteManifest::names_text(size_t most) const
     std::vector<std::string> names;
     for (const auto& entry : ids) {
         if (names.size() == most) {
-            names.push_back(
-                Strutil::fmt::format("... ({} in all)", ids.size()));
+            names.push_back(fmt::format("... ({} in all)", ids.size()));
             break;
         }
         names.push_back("'" + entry.first + "'"); // names may hold commas
     }
-    return Strutil::join(names, ", ");
+    return text::join(names, ", ");
 }
 
 CryptomatteManifest parse_cryptomatte_manifest(std::string_view json,
@@ -182,11 +182,10 @@ CryptomatteManifest parse_cryptomatte_manifest(std::string_view json,
     try {
         doc = nlohmann::ordered_json::parse(json.begin(), json.end());
     } catch (const nlohmann::json::exception& e) {
-        bad(Strutil::fmt::format("the manifest is not valid JSON ({})",
-                                 e.what()));
+        bad(fmt::format("the manifest is not valid JSON ({})", e.what()));
     }
     if (!doc.is_object())
-        bad(Strutil::fmt::format("the manifest is a JSON {}", doc.type_name()));
+        bad(fmt::format("the manifest is a JSON {}", doc.type_name()));
     CryptomatteManifest manifest;
     for (const auto& [name, value] : doc.items()) {
         const std::string* hex = value.get_ptr<const std::string*>();
@@ -201,8 +200,7 @@ CryptomatteManifest parse_cryptomatte_manifest(std::string_view json,
             }
         }
         if (!ok || used != hex->size())
-            bad(Strutil::fmt::format("the ID of '{}' is {}", name,
-                                     value.dump()));
+            bad(fmt::format("the ID of '{}' is {}", name, value.dump()));
         manifest.ids.emplace_back(name, uint32_t(id));
     }
     return manifest;
@@ -212,7 +210,7 @@ CryptomatteManifest read_cryptomatte_manifest(const Cryptomatte& matte,
                                               const std::string& exr_path)
 {
     const std::string where =
-        Strutil::fmt::format("{}: Cryptomatte '{}'", exr_path, matte.name);
+        fmt::format("{}: Cryptomatte '{}'", exr_path, matte.name);
     if (!matte.manifest.empty()) {
         CryptomatteManifest m =
             parse_cryptomatte_manifest(matte.manifest, where + " manifest");
@@ -221,9 +219,10 @@ CryptomatteManifest read_cryptomatte_manifest(const Cryptomatte& matte,
     }
     if (matte.manifest_file.empty())
         return {};
-    std::string folder = exr_path == "<stdin>"
-                             ? std::string()
-                             : OIIO::Filesystem::parent_path(exr_path);
+    std::string folder =
+        exr_path == "<stdin>"
+            ? std::string()
+            : std::filesystem::path(exr_path).parent_path().string();
     const std::string path = folder.empty()
                                  ? matte.manifest_file
                                  : folder + "/" + matte.manifest_file;
@@ -242,10 +241,10 @@ CryptomatteManifest read_cryptomatte_manifest(const Cryptomatte& matte,
 
 std::optional<Role> cryptomatte_role(const Cryptomatte& matte)
 {
-    if (Strutil::icontains(matte.name, "object") ||
-        Strutil::icontains(matte.name, "asset"))
+    if (text::icontains(matte.name, "object") ||
+        text::icontains(matte.name, "asset"))
         return Role::ObjectId;
-    if (Strutil::icontains(matte.name, "material"))
+    if (text::icontains(matte.name, "material"))
         return Role::MaterialId;
     return std::nullopt;
 }

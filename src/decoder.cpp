@@ -14,13 +14,13 @@
 #include <type_traits>
 
 #include <Imath/half.h>
-#include <OpenImageIO/parallel.h>
 #include <libdeflate.h>
 
 #include <comicpass/error.h>
 
 #include "exr_core.h"
 #include "exr_zip.h"
+#include "parallel.h"
 
 namespace comicpass {
 
@@ -56,30 +56,26 @@ void decode_run(const unsigned char* src, size_t pixel_bytes, float* dst,
         T v;
         std::memcpy(&v, src + i * pixel_bytes, sizeof(T));
         if constexpr (std::is_same_v<T, uint32_t>)
-            dst[i * stride] = float(v); // IDs keep their value (OIIO would
-                                        // normalise them to 0..1)
+            dst[i * stride] = float(v); // IDs keep their value, not 0..1
         else
             dst[i * stride] = id ? exact_id(float(v)) : sanitize(float(v));
     }
 }
 
-void decode_channel(const unsigned char* src, OIIO::TypeDesc format,
+void decode_channel(const unsigned char* src, SampleType format,
                     size_t pixel_bytes, float* dst, size_t stride, size_t n,
                     bool id)
 {
-    switch (format.basetype) {
-    case OIIO::TypeDesc::HALF:
+    switch (format) {
+    case SampleType::Half:
         decode_run<Imath::half>(src, pixel_bytes, dst, stride, n, id);
         break;
-    case OIIO::TypeDesc::FLOAT:
+    case SampleType::Float:
         decode_run<float>(src, pixel_bytes, dst, stride, n, id);
         break;
-    case OIIO::TypeDesc::UINT:
+    case SampleType::Uint:
         decode_run<uint32_t>(src, pixel_bytes, dst, stride, n, id);
         break;
-    default:
-        for (size_t i = 0; i < n; ++i)
-            dst[i * stride] = 0.0f;
     }
 }
 
@@ -109,22 +105,21 @@ struct FreeInflater {
 
 // Rows of one part's channels [chbegin, chend) through OpenEXR's Core C
 // API, pixel-interleaved in the layout OpenImageIO's reads give (native
-// formats, or all as `format`): the chunks that hold the rows decoded side
+// formats, or all as `as`): the chunks that hold the rows decoded side
 // by side on the thread pool, only those channels unpacked, decode
 // pipelines (and their megabyte buffers) kept from chunk to chunk.
 class CoreRows {
 public:
-    CoreRows(const GBufferFile::CoreReader& core, const OIIO::ImageSpec& spec,
-             int part, int chbegin, int chend, OIIO::TypeDesc format)
-        : m_context(core.context), m_spec(spec), m_part(part)
+    CoreRows(const GBufferFile::CoreReader& core, const PartHeader& header,
+             int part, int chbegin, int chend, std::optional<SampleType> as)
+        : m_context(core.context), m_header(header), m_part(part)
     {
         for (int c = chbegin; c < chend; ++c) {
             m_offset.push_back(m_pixel_bytes);
-            m_pixel_bytes += format == OIIO::TypeUnknown
-                                 ? spec.channelformat(c).size()
-                                 : format.size();
+            m_pixel_bytes +=
+                sample_bytes(as ? *as : header.channels[size_t(c)].type);
         }
-        m_as_float = format == OIIO::TypeFloat;
+        m_as_float = as == SampleType::Float;
         exr_compression_t compression = EXR_COMPRESSION_NONE;
         m_zip = exr_get_compression(m_context, part, &compression) ==
                     EXR_ERR_SUCCESS &&
@@ -139,8 +134,8 @@ public:
             return;
         // OpenEXR Core 3.1 cannot decode DWAA and DWAB ("not yet
         // implemented"), and decodes B44 and B44A parts' float and uint
-        // channels wrongly; OpenEXR's C++ library, which OpenImageIO uses,
-        // gets them right, so such parts go through OpenImageIO.
+        // channels wrongly; OpenEXR's C++ library gets them right, so such
+        // parts go through it.
         if (compression == EXR_COMPRESSION_DWAA ||
             compression == EXR_COMPRESSION_DWAB)
             return;
@@ -151,7 +146,7 @@ public:
                     return;
         std::vector<int> index(size_t(chend - chbegin), -1);
         for (int c = chbegin; c < chend; ++c) {
-            const std::string& name = spec.channelnames[size_t(c)];
+            const std::string& name = header.channels[size_t(c)].name;
             for (int k = 0; k < list->num_channels; ++k) {
                 const exr_attr_chlist_entry_t& e = list->entries[k];
                 if (name == std::string(e.name.str, size_t(e.name.length)) &&
@@ -173,7 +168,7 @@ public:
         if (exr_get_scanlines_per_chunk(m_context, m_part, &lines) ==
             EXR_ERR_SUCCESS)
             m_lines_per_chunk = std::max(1, int(lines));
-        m_lines = full_resolution && spec.tile_width == 0 &&
+        m_lines = full_resolution && header.tile_width == 0 &&
                   __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
     }
     CoreRows(const CoreRows&) = delete;
@@ -205,8 +200,9 @@ public:
     {
         const int lines = lines_per_chunk();
         std::vector<exr_chunk_info_t> chunks;
-        for (int y = m_spec.y + (y0 - m_spec.y) / lines * lines; y < y1;
-             y += lines) {
+        for (int y = m_header.data_window.ybegin +
+                     (y0 - m_header.data_window.ybegin) / lines * lines;
+             y < y1; y += lines) {
             chunks.emplace_back();
             const exr_result_t rv = exr_read_scanline_chunk_info(
                 m_context, m_part, y, &chunks.back());
@@ -217,48 +213,44 @@ public:
         }
         std::atomic<exr_result_t> failed{EXR_ERR_SUCCESS};
         const size_t nch = m_channel.size();
-        OIIO::parallel_for(
-            int64_t(0), int64_t(chunks.size()),
-            [&](int64_t i) {
-                const exr_chunk_info_t& info = chunks[size_t(i)];
-                if (info.width != m_spec.width || info.height <= 0)
-                    return failed.store(EXR_ERR_CORRUPT_CHUNK);
-                const ChunkVisitor visit =
-                    [&](const exr_decode_pipeline_t& decode) {
-                        // A line holds each channel's values in turn.
-                        std::vector<size_t> at(size_t(decode.channel_count));
-                        size_t line_bytes = 0;
-                        for (int k = 0; k < decode.channel_count; ++k) {
-                            at[size_t(k)] = line_bytes;
-                            line_bytes +=
-                                size_t(decode.channels[k].width) *
-                                size_t(decode.channels[k].bytes_per_element);
-                        }
-                        // Never past what Core decompressed (its size is
-                        // the header's, and Core checks the chunk fills it).
-                        if (!decode.unpacked_buffer ||
-                            line_bytes * size_t(info.height) >
-                                decode.chunk.unpacked_size)
-                            return EXR_ERR_CORRUPT_CHUNK;
-                        const auto* bytes = static_cast<const unsigned char*>(
-                            decode.unpacked_buffer);
-                        std::vector<const unsigned char*> channel(nch);
-                        for (int y = std::max(info.start_y, y0);
-                             y < std::min(info.start_y + info.height, y1);
-                             ++y) {
-                            const unsigned char* line =
-                                bytes + size_t(y - info.start_y) * line_bytes;
-                            for (size_t c = 0; c < nch; ++c)
-                                channel[c] = line + at[size_t(m_channel[c])];
-                            sink(y, channel.data());
-                        }
-                        return EXR_ERR_SUCCESS;
-                    };
-                const exr_result_t r = decode_chunk(info, nullptr, 0, &visit);
-                if (r != EXR_ERR_SUCCESS)
-                    failed.store(r);
-            },
-            OIIO::paropt(0, OIIO::paropt::SplitDir::Y, 1));
+        parallel_for(int64_t(0), int64_t(chunks.size()), [&](int64_t i) {
+            const exr_chunk_info_t& info = chunks[size_t(i)];
+            if (info.width != m_header.width() || info.height <= 0)
+                return failed.store(EXR_ERR_CORRUPT_CHUNK);
+            const ChunkVisitor visit =
+                [&](const exr_decode_pipeline_t& decode) {
+                    // A line holds each channel's values in turn.
+                    std::vector<size_t> at(size_t(decode.channel_count));
+                    size_t line_bytes = 0;
+                    for (int k = 0; k < decode.channel_count; ++k) {
+                        at[size_t(k)] = line_bytes;
+                        line_bytes +=
+                            size_t(decode.channels[k].width) *
+                            size_t(decode.channels[k].bytes_per_element);
+                    }
+                    // Never past what Core decompressed (its size is
+                    // the header's, and Core checks the chunk fills it).
+                    if (!decode.unpacked_buffer ||
+                        line_bytes * size_t(info.height) >
+                            decode.chunk.unpacked_size)
+                        return EXR_ERR_CORRUPT_CHUNK;
+                    const auto* bytes = static_cast<const unsigned char*>(
+                        decode.unpacked_buffer);
+                    std::vector<const unsigned char*> channel(nch);
+                    for (int y = std::max(info.start_y, y0);
+                         y < std::min(info.start_y + info.height, y1); ++y) {
+                        const unsigned char* line =
+                            bytes + size_t(y - info.start_y) * line_bytes;
+                        for (size_t c = 0; c < nch; ++c)
+                            channel[c] = line + at[size_t(m_channel[c])];
+                        sink(y, channel.data());
+                    }
+                    return EXR_ERR_SUCCESS;
+                };
+            const exr_result_t r = decode_chunk(info, nullptr, 0, &visit);
+            if (r != EXR_ERR_SUCCESS)
+                failed.store(r);
+        });
         if (failed.load() != EXR_ERR_SUCCESS) {
             error = exr_get_default_error_message(failed.load());
             return false;
@@ -270,9 +262,9 @@ public:
     /// `error` set when a chunk cannot be read or decoded.
     bool read(int y0, int y1, unsigned char* out, std::string& error) const
     {
-        const int width = m_spec.width;
+        const int width = m_header.width();
         const size_t row_bytes = m_pixel_bytes * size_t(width);
-        const bool tiled = m_spec.tile_width > 0;
+        const bool tiled = m_header.tile_width > 0;
         struct Piece {
             exr_chunk_info_t info;
             int x0, y0; // its first pixel
@@ -281,20 +273,26 @@ public:
         exr_result_t rv = EXR_ERR_SUCCESS;
         if (!tiled) {
             const int lines = m_lines_per_chunk;
-            const int first = m_spec.y + (y0 - m_spec.y) / lines * lines;
+            const int first =
+                m_header.data_window.ybegin +
+                (y0 - m_header.data_window.ybegin) / lines * lines;
             for (int y = first; rv == EXR_ERR_SUCCESS && y < y1; y += lines) {
-                Piece p{{}, m_spec.x, y};
+                Piece p{{}, m_header.data_window.xbegin, y};
                 rv =
                     exr_read_scanline_chunk_info(m_context, m_part, y, &p.info);
                 pieces.push_back(p);
             }
         } else {
-            const int tw = m_spec.tile_width, th = m_spec.tile_height;
-            for (int ty = (y0 - m_spec.y) / th;
-                 rv == EXR_ERR_SUCCESS && m_spec.y + ty * th < y1; ++ty)
+            const int tw = m_header.tile_width, th = m_header.tile_height;
+            for (int ty = (y0 - m_header.data_window.ybegin) / th;
+                 rv == EXR_ERR_SUCCESS &&
+                 m_header.data_window.ybegin + ty * th < y1;
+                 ++ty)
                 for (int tx = 0; rv == EXR_ERR_SUCCESS && tx * tw < width;
                      ++tx) {
-                    Piece p{{}, m_spec.x + tx * tw, m_spec.y + ty * th};
+                    Piece p{{},
+                            m_header.data_window.xbegin + tx * tw,
+                            m_header.data_window.ybegin + ty * th};
                     rv = exr_read_tile_chunk_info(m_context, m_part, tx, ty, 0,
                                                   0, &p.info);
                     pieces.push_back(p);
@@ -305,40 +303,38 @@ public:
             return false;
         }
         std::atomic<exr_result_t> failed{EXR_ERR_SUCCESS};
-        OIIO::parallel_for(
-            int64_t(0), int64_t(pieces.size()),
-            [&](int64_t i) {
-                const Piece& p = pieces[size_t(i)];
-                const int w = p.info.width, h = p.info.height;
-                if (w <= 0 || h <= 0 || p.x0 - m_spec.x + w > width)
-                    return failed.store(EXR_ERR_CORRUPT_CHUNK);
-                // Straight into `out` when it holds all the chunk's rows,
-                // else through a buffer of its own.
-                const bool direct =
-                    !tiled && p.y0 >= y0 && p.y0 + h <= y1 && w == width;
-                std::vector<unsigned char> own;
-                unsigned char* base;
-                size_t line;
-                if (direct) {
-                    base = out + size_t(p.y0 - y0) * row_bytes;
-                    line = row_bytes;
-                } else {
-                    line = m_pixel_bytes * size_t(w);
-                    own.resize(line * size_t(h));
-                    base = own.data();
-                }
-                const exr_result_t r = decode_chunk(p.info, base, line);
-                if (r != EXR_ERR_SUCCESS)
-                    return failed.store(r);
-                if (direct)
-                    return;
-                for (int y = std::max(p.y0, y0); y < std::min(p.y0 + h, y1);
-                     ++y)
-                    std::memcpy(out + size_t(y - y0) * row_bytes +
-                                    size_t(p.x0 - m_spec.x) * m_pixel_bytes,
-                                own.data() + size_t(y - p.y0) * line, line);
-            },
-            OIIO::paropt(0, OIIO::paropt::SplitDir::Y, 1));
+        parallel_for(int64_t(0), int64_t(pieces.size()), [&](int64_t i) {
+            const Piece& p = pieces[size_t(i)];
+            const int w = p.info.width, h = p.info.height;
+            if (w <= 0 || h <= 0 ||
+                p.x0 - m_header.data_window.xbegin + w > width)
+                return failed.store(EXR_ERR_CORRUPT_CHUNK);
+            // Straight into `out` when it holds all the chunk's rows,
+            // else through a buffer of its own.
+            const bool direct =
+                !tiled && p.y0 >= y0 && p.y0 + h <= y1 && w == width;
+            std::vector<unsigned char> own;
+            unsigned char* base;
+            size_t line;
+            if (direct) {
+                base = out + size_t(p.y0 - y0) * row_bytes;
+                line = row_bytes;
+            } else {
+                line = m_pixel_bytes * size_t(w);
+                own.resize(line * size_t(h));
+                base = own.data();
+            }
+            const exr_result_t r = decode_chunk(p.info, base, line);
+            if (r != EXR_ERR_SUCCESS)
+                return failed.store(r);
+            if (direct)
+                return;
+            for (int y = std::max(p.y0, y0); y < std::min(p.y0 + h, y1); ++y)
+                std::memcpy(out + size_t(y - y0) * row_bytes +
+                                size_t(p.x0 - m_header.data_window.xbegin) *
+                                    m_pixel_bytes,
+                            own.data() + size_t(y - p.y0) * line, line);
+        });
         if (failed.load() != EXR_ERR_SUCCESS) {
             error = exr_get_default_error_message(failed.load());
             return false;
@@ -468,7 +464,7 @@ private:
     }
 
     exr_context_t m_context;
-    const OIIO::ImageSpec& m_spec;
+    const PartHeader& m_header;
     int m_part;
     std::vector<int> m_channel;   // Core index per channel of the range
     std::vector<size_t> m_offset; // per channel, in an output pixel
@@ -486,15 +482,15 @@ private:
 
 std::vector<unsigned char>
 read_rows_through_core(const GBufferFile::CoreReader& core,
-                       const OIIO::ImageSpec& spec, int part, int y0, int y1,
-                       int chbegin, int chend, OIIO::TypeDesc format,
+                       const PartHeader& header, int part, int y0, int y1,
+                       int chbegin, int chend, std::optional<SampleType> as,
                        std::string& error, bool& usable)
 {
-    CoreRows rows(core, spec, part, chbegin, chend, format);
+    CoreRows rows(core, header, part, chbegin, chend, as);
     usable = rows.usable();
     if (!usable)
         return {};
-    std::vector<unsigned char> out(rows.pixel_bytes() * size_t(spec.width) *
+    std::vector<unsigned char> out(rows.pixel_bytes() * size_t(header.width()) *
                                    size_t(y1 - y0));
     if (!rows.read(y0, y1, out.data(), error))
         out.clear();
@@ -514,7 +510,7 @@ GBufferDecoder::GBufferDecoder(const GBufferFile& file,
                                std::vector<RoleRequest> roles,
                                ColorConversion convert)
     : m_file(&file), m_mapping(&mapping), m_roles(std::move(roles)),
-      m_convert(std::move(convert)), m_by_part(file.m_specs.size())
+      m_convert(std::move(convert)), m_by_part(file.m_parts.size())
 {
     // Every part used must cover the same pixels, and a role's channels
     // must share a part (a layer always does).
@@ -532,16 +528,16 @@ GBufferDecoder::GBufferDecoder(const GBufferFile& file,
                      file.m_name, role_name(role), role_part, part);
             if (first_part < 0)
                 first_part = part;
-            const OIIO::ImageSpec& a = file.m_specs[first_part];
-            const OIIO::ImageSpec& s = file.m_specs[part];
-            if (pixel_window(OIIO::get_roi(a)) !=
-                pixel_window(OIIO::get_roi(s)))
+            const Region& a = file.m_parts[size_t(first_part)].data_window;
+            const Region& s = file.m_parts[size_t(part)].data_window;
+            if (a != s)
                 fail(ErrorKind::Input,
                      "{}: parts {} and {} have different data windows "
                      "({}x{}+{}+{} and {}x{}+{}+{}); expected every part "
                      "used ({}) to cover the same pixels",
-                     file.m_name, first_part, part, a.width, a.height, a.x, a.y,
-                     s.width, s.height, s.x, s.y, role_name(role));
+                     file.m_name, first_part, part, a.width(), a.height(),
+                     a.xbegin, a.ybegin, s.width(), s.height(), s.xbegin,
+                     s.ybegin, role_name(role));
             m_by_part[size_t(part)].push_back({ci.channel, role, k});
         }
     }
@@ -550,10 +546,10 @@ GBufferDecoder::GBufferDecoder(const GBufferFile& file,
 
 GBuffer GBufferDecoder::make_window(int capacity_rows) const
 {
-    const OIIO::ImageSpec& base = m_file->m_specs[size_t(m_base_part)];
-    GBuffer gb(OIIO::get_roi(base), OIIO::get_roi_full(base), capacity_rows);
+    const PartHeader& base = m_file->m_parts[size_t(m_base_part)];
+    GBuffer gb(base.data_window, base.display_window, capacity_rows);
     gb.source = m_file->m_name;
-    gb.metadata = base.extra_attribs;
+    gb.metadata = base.metadata;
     if (m_mapping->has(Role::Position))
         gb.position_space = (*m_mapping)[Role::Position]->space;
     if (m_mapping->has(Role::Normal))
@@ -570,7 +566,7 @@ GBuffer GBufferDecoder::make_window(int capacity_rows) const
 
 GBuffer GBufferDecoder::read_all() const
 {
-    GBuffer gb = make_window(m_file->m_specs[size_t(m_base_part)].height);
+    GBuffer gb = make_window(m_file->m_parts[size_t(m_base_part)].height());
     const int end = gb.data_window().yend;
     gb.slide_rows(gb.data_window().ybegin, end);
     read_rows(gb, gb.data_window().ybegin, end);
@@ -591,23 +587,23 @@ void GBufferDecoder::read_rows(GBuffer& gb, int y0, int y1) const
 // whole tile rows, from the tile row that holds the first row.
 class GBufferDecoder::PartDecode {
 public:
-    PartDecode(OIIO::ImageInput& input, const GBufferFile::CoreReader* core,
-               const OIIO::ImageSpec& spec, const std::string& name, int part,
+    PartDecode(const GBufferFile& file, const GBufferFile::CoreReader* core,
+               const PartHeader& header, const std::string& name, int part,
                const std::vector<Target>& targets,
                const std::vector<RoleRequest>& roles, const GBuffer& gb,
                bool converting)
-        : m_input(input), m_spec(spec), m_name(name), m_part(part),
+        : m_file(file), m_header(header), m_name(name), m_part(part),
           m_targets(targets)
     {
-        m_chbegin = spec.nchannels;
+        m_chbegin = header.channel_count();
         for (const Target& t : targets) {
             m_chbegin = std::min(m_chbegin, t.channel);
             m_chend = std::max(m_chend, t.channel + 1);
         }
         for (int c = m_chbegin; c < m_chend; ++c) {
-            m_format.push_back(spec.channelformat(c));
+            m_format.push_back(header.channels[size_t(c)].type);
             m_offset.push_back(m_pixel_bytes);
-            m_pixel_bytes += m_format.back().size();
+            m_pixel_bytes += sample_bytes(m_format.back());
         }
         // Colour roles (and those stored as half or luminance) go through a
         // staging block, converted, then stored; data roles go straight
@@ -622,13 +618,13 @@ public:
                     m_outs.push_back({t.role, staged, {}});
                     break;
                 }
-        m_tiled = spec.tile_width > 0;
-        m_block = m_tiled
-                      ? std::max(1, 32 / spec.tile_height) * spec.tile_height
-                      : 32;
+        m_tiled = header.tile_width > 0;
+        m_block =
+            m_tiled ? std::max(1, 32 / header.tile_height) * header.tile_height
+                    : 32;
         if (core) {
             auto reader = std::make_unique<CoreRows>(
-                *core, spec, part, m_chbegin, m_chend, OIIO::TypeUnknown);
+                *core, header, part, m_chbegin, m_chend, std::nullopt);
             if (reader->usable())
                 m_core = std::move(reader);
         }
@@ -640,9 +636,10 @@ public:
             run_lines(gb, y0, y1, convert);
             return;
         }
-        const int first = m_tiled ? m_spec.y + (y0 - m_spec.y) /
-                                                   m_spec.tile_height *
-                                                   m_spec.tile_height
+        const int first = m_tiled ? m_header.data_window.ybegin +
+                                        (y0 - m_header.data_window.ybegin) /
+                                            m_header.tile_height *
+                                            m_header.tile_height
                                   : y0;
         Block current, next;
         read_block(current, first, gb.width());
@@ -686,34 +683,20 @@ private:
         bool staged;
         PixelVector staging;
     };
-    // One task per row: OpenImageIO's default would keep a 32-row block on
-    // one thread.
-    static OIIO::paropt per_row()
-    {
-        return OIIO::paropt(0, OIIO::paropt::SplitDir::Y, 1);
-    }
-
     void read_block(Block& block, int b0, int width) const
     {
         block.b0 = b0;
-        block.b1 = std::min(b0 + m_block, m_spec.y + m_spec.height);
+        block.b1 = std::min(b0 + m_block,
+                            m_header.data_window.ybegin + m_header.height());
         block.bytes.resize(m_pixel_bytes * size_t(width) * size_t(m_block));
         if (m_core) {
             block.ok = m_core->read(block.b0, block.b1, block.bytes.data(),
                                     block.error);
             return;
         }
-        block.ok =
-            m_tiled
-                ? m_input.read_tiles(
-                      m_part, 0, m_spec.x, m_spec.x + m_spec.width, block.b0,
-                      block.b1, m_spec.z, m_spec.z + 1, m_chbegin, m_chend,
-                      OIIO::TypeUnknown, block.bytes.data())
-                : m_input.read_scanlines(m_part, 0, block.b0, block.b1, 0,
-                                         m_chbegin, m_chend, OIIO::TypeUnknown,
-                                         block.bytes.data());
-        if (!block.ok)
-            block.error = m_input.geterror();
+        block.ok = m_file.read_rows_openexr(m_part, block.b0, block.b1,
+                                            m_chbegin, m_chend, std::nullopt,
+                                            block.bytes.data(), block.error);
     }
 
     void check(const Block& block) const
@@ -743,7 +726,8 @@ private:
         const size_t width = size_t(gb.width());
         for (int b0 = y0; b0 < y1;) {
             const int chunk0 =
-                m_spec.y + (b0 - m_spec.y) / per_chunk * per_chunk;
+                m_header.data_window.ybegin +
+                (b0 - m_header.data_window.ybegin) / per_chunk * per_chunk;
             const int b1 = std::min(y1, chunk0 + block_rows);
             for (RoleOut& out : m_outs)
                 if (out.staged)
@@ -756,7 +740,7 @@ private:
                         unpack_row(gb, y, b0, [&](int c) {
                             return std::pair(
                                 channel[c - m_chbegin],
-                                m_format[size_t(c - m_chbegin)].size());
+                                sample_bytes(m_format[size_t(c - m_chbegin)]));
                         });
                     },
                     error))
@@ -803,17 +787,14 @@ private:
                                    size_t(role_channel_count(out.role)));
         const unsigned char* start =
             block.bytes.data() + size_t(r0 - block.b0) * width * m_pixel_bytes;
-        OIIO::parallel_for(
-            r0, r1,
-            [&](int64_t y) {
-                const unsigned char* src =
-                    start + size_t(y - r0) * width * m_pixel_bytes;
-                unpack_row(gb, int(y), r0, [&](int c) {
-                    return std::pair(src + m_offset[size_t(c - m_chbegin)],
-                                     m_pixel_bytes);
-                });
-            },
-            per_row());
+        parallel_for(r0, r1, [&](int64_t y) {
+            const unsigned char* src =
+                start + size_t(y - r0) * width * m_pixel_bytes;
+            unpack_row(gb, int(y), r0, [&](int c) {
+                return std::pair(src + m_offset[size_t(c - m_chbegin)],
+                                 m_pixel_bytes);
+            });
+        });
     }
 
     // The staged rows into their planes: as half, as floats, or reduced
@@ -821,44 +802,40 @@ private:
     void store_staged(GBuffer& gb, int r0, int r1) const
     {
         const size_t width = size_t(gb.width());
-        OIIO::parallel_for(
-            r0, r1,
-            [&](int64_t y) {
-                for (const RoleOut& out : m_outs) {
-                    if (!out.staged)
-                        continue;
-                    RolePlane& plane = gb.plane(out.role);
-                    const size_t nch = size_t(role_channel_count(out.role));
-                    const float* src =
-                        out.staging.data() + size_t(y - r0) * width * nch;
-                    if (plane.half) {
-                        const size_t first =
-                            size_t(int(y) - gb.rows_begin()) * width;
-                        Imath::half* h = plane.halves.data() + first * nch;
-                        for (size_t i = 0; i < width * nch; ++i)
-                            h[i] = Imath::half(src[i]);
-                        continue;
-                    }
-                    float* dst =
-                        gb.at(out.role, gb.data_window().xbegin, int(y));
-                    if (size_t(plane.channels) == nch)
-                        std::memcpy(dst, src, width * nch * sizeof(float));
-                    else
-                        for (size_t i = 0; i < width; ++i)
-                            dst[i] = luminance(src[3 * i], src[3 * i + 1],
-                                               src[3 * i + 2]);
+        parallel_for(r0, r1, [&](int64_t y) {
+            for (const RoleOut& out : m_outs) {
+                if (!out.staged)
+                    continue;
+                RolePlane& plane = gb.plane(out.role);
+                const size_t nch = size_t(role_channel_count(out.role));
+                const float* src =
+                    out.staging.data() + size_t(y - r0) * width * nch;
+                if (plane.half) {
+                    const size_t first =
+                        size_t(int(y) - gb.rows_begin()) * width;
+                    Imath::half* h = plane.halves.data() + first * nch;
+                    for (size_t i = 0; i < width * nch; ++i)
+                        h[i] = Imath::half(src[i]);
+                    continue;
                 }
-            },
-            per_row());
+                float* dst = gb.at(out.role, gb.data_window().xbegin, int(y));
+                if (size_t(plane.channels) == nch)
+                    std::memcpy(dst, src, width * nch * sizeof(float));
+                else
+                    for (size_t i = 0; i < width; ++i)
+                        dst[i] = luminance(src[3 * i], src[3 * i + 1],
+                                           src[3 * i + 2]);
+            }
+        });
     }
 
-    OIIO::ImageInput& m_input;
-    const OIIO::ImageSpec& m_spec;
+    const GBufferFile& m_file;
+    const PartHeader& m_header;
     const std::string& m_name;
     const int m_part;
     const std::vector<Target>& m_targets;
     int m_chbegin = 0, m_chend = 0;
-    std::vector<OIIO::TypeDesc> m_format; // per channel of the range
+    std::vector<SampleType> m_format; // per channel of the range
     std::vector<size_t> m_offset; // per channel of the range, in a native pixel
     size_t m_pixel_bytes = 0;
     std::vector<RoleOut> m_outs;
@@ -869,8 +846,8 @@ private:
 
 void GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
 {
-    PartDecode decode(*m_file->m_input, m_file->m_core.get(),
-                      m_file->m_specs[size_t(part)], m_file->m_name, part,
+    PartDecode decode(*m_file, m_file->m_core.get(),
+                      m_file->m_parts[size_t(part)], m_file->m_name, part,
                       m_by_part[size_t(part)], m_roles, gb, bool(m_convert));
     decode.run(gb, y0, y1, m_convert);
 }

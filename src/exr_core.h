@@ -1,9 +1,10 @@
 // comicpass: an input file as OpenEXR's Core C API reads it (internal).
 // Decoding goes chunk by chunk on our own threads, unpacking only the
-// channels the plan reads, which OpenImageIO's reader cannot do.
+// channels the plan reads, which OpenEXR's C++ reader cannot do.
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,14 +35,14 @@ struct GBufferFile::CoreReader {
 };
 
 /// Rows [y0, y1) of channels [chbegin, chend) of part `part` through
-/// Core C, pixel-interleaved as OpenImageIO's reads give them (native
-/// formats for TypeUnknown, else all as `format`). `usable` is false when
+/// Core C, pixel-interleaved (each channel in its own type, or all as
+/// `as`). `usable` is false when
 /// Core cannot read those channels (the caller reads them another way);
 /// an empty result with `error` set when a chunk is damaged.
 std::vector<unsigned char>
 read_rows_through_core(const GBufferFile::CoreReader& core,
-                       const OIIO::ImageSpec& spec, int part, int y0, int y1,
-                       int chbegin, int chend, OIIO::TypeDesc format,
+                       const PartHeader& header, int part, int y0, int y1,
+                       int chbegin, int chend, std::optional<SampleType> as,
                        std::string& error, bool& usable);
 
 } // namespace comicpass

@@ -12,13 +12,13 @@
 #include <OpenEXR/ImfRgbaFile.h>
 #include <OpenEXR/ImfStdIO.h>
 #include <OpenEXR/ImfTileDescriptionAttribute.h>
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 #include <comicpass/error.h>
 
 namespace comicpass {
 
-using OIIO::Strutil::fmt::format;
+using fmt::format;
 
 namespace {
 

@@ -5,7 +5,7 @@
 
 namespace comicpass {
 
-Frame::Frame(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+Frame::Frame(const Region& data_window, const Region& display_window,
              const std::vector<std::string>& mask_names, bool store_masks,
              int capacity_rows)
     : m_data_window(data_window), m_display_window(display_window),

@@ -9,26 +9,38 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <unistd.h>
 
 #include <Imath/half.h>
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-#include <OpenImageIO/strutil.h>
+#include <OpenEXR/IexBaseExc.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfChromaticitiesAttribute.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfMultiPartOutputFile.h>
+#include <OpenEXR/ImfOutputPart.h>
+#include <OpenEXR/ImfPartType.h>
+#include <OpenEXR/ImfStandardAttributes.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <fmt/format.h>
 
 #include <comicpass/error.h>
 
+#include "display_output.h"
+#include "parallel.h"
+#include "text.h"
+
 namespace comicpass {
 
-using OIIO::Strutil::fmt::format;
-namespace Filesystem = OIIO::Filesystem;
-namespace Strutil = OIIO::Strutil;
+using fmt::format;
 
 std::string output_format_for(const std::string& path)
 {
     if (path == "-")
         return "openexr";
-    std::string ext = Strutil::lower(Filesystem::extension(path, false));
+    std::string ext = std::filesystem::path(path).extension().string();
+    ext = text::lower(ext.empty() ? ext : ext.substr(1));
     if (ext == "exr")
         return "openexr";
     if (ext == "png")
@@ -69,44 +81,40 @@ float finite_in(float v, float max)
     return std::isnan(v) ? 0.0f : std::clamp(v, -max, max);
 }
 
-void put_sample(unsigned char* dst, OIIO::TypeDesc fmt, float v)
+void put_sample(unsigned char* dst, SampleType type, float v)
 {
-    switch (fmt.basetype) {
-    case OIIO::TypeDesc::HALF:
+    if (type == SampleType::Half)
         put(dst, Imath::half(finite_in(v, HALF_MAX)));
-        break;
-    case OIIO::TypeDesc::FLOAT:
+    else
         put(dst, finite_in(v, FLT_MAX));
-        break;
-    case OIIO::TypeDesc::UINT8:
-        put(dst,
-            uint8_t(std::lround(std::max(finite_in(v, 1.0f), 0.0f) * 255.0f)));
-        break;
-    case OIIO::TypeDesc::UINT16:
-        put(dst, uint16_t(std::lround(std::max(finite_in(v, 1.0f), 0.0f) *
-                                      65535.0f)));
-        break;
-    default:
-        break;
-    }
+}
+
+// A display sample: 0..1 to 8 or 16 bits.
+void put_display(unsigned char* dst, int bits, float v)
+{
+    const float unit = std::max(finite_in(v, 1.0f), 0.0f);
+    if (bits == 16)
+        put(dst, uint16_t(std::lround(unit * 65535.0f)));
+    else
+        put(dst, uint8_t(std::lround(unit * 255.0f)));
 }
 
 /// Copy one kept input sample, made finite as put_sample() makes them;
 /// finite values, and IDs, stay bit for bit.
-void put_kept(unsigned char* dst, const unsigned char* src, OIIO::TypeDesc fmt)
+void put_kept(unsigned char* dst, const unsigned char* src, SampleType fmt)
 {
-    if (fmt.basetype == OIIO::TypeDesc::HALF) {
+    if (fmt == SampleType::Half) {
         Imath::half h;
         std::memcpy(&h, src, sizeof(h));
         if (!h.isFinite())
             h = Imath::half(finite_in(float(h), HALF_MAX));
         put(dst, h);
-    } else if (fmt.basetype == OIIO::TypeDesc::FLOAT) {
+    } else if (fmt == SampleType::Float) {
         float f;
         std::memcpy(&f, src, sizeof(f));
         put(dst, std::isfinite(f) ? f : finite_in(f, FLT_MAX));
     } else {
-        std::memcpy(dst, src, fmt.size());
+        std::memcpy(dst, src, sample_bytes(fmt));
     }
 }
 
@@ -152,7 +160,7 @@ private:
 struct KeptChannel {
     int subimage;
     size_t offset, stride;
-    OIIO::TypeDesc format;
+    SampleType format;
 };
 
 namespace {
@@ -163,112 +171,161 @@ namespace {
 bool carried_attribute(const std::string& name)
 {
     static const char* const carried[] = {
-        "PixelAspectRatio", "screenWindowCenter", "screenWindowWidth",
-        "framesPerSecond",  "smpte:TimeCode",     "smpte:KeyCode",
-        "Copyright",        "ImageDescription",   "utcOffset",
-        "longitude",        "latitude",           "altitude",
+        "pixelAspectRatio",
+        "screenWindowCenter",
+        "screenWindowWidth",
+        "framesPerSecond",
+        "timeCode",
+        "keyCode",
+        "owner",
+        "comments",
+        "utcOffset",
+        "longitude",
+        "latitude",
+        "altitude",
     };
     for (const char* c : carried)
-        if (OIIO::Strutil::iequals(name, c))
+        if (text::iequals(name, c))
             return true;
     // Camera matrices and parameters, in any renderer's spelling
     // (worldToCamera, worldToNDC, worldToScreen, cameraToWorld,
     // cameraFov, arnold/camera/..., ...).
-    return OIIO::Strutil::istarts_with(name, "worldTo") ||
-           OIIO::Strutil::icontains(name, "camera");
+    return text::istarts_with(name, "worldTo") ||
+           text::icontains(name, "camera");
 }
 
-void carry_metadata(const OIIO::ParamValueList& input, OIIO::ImageSpec& spec)
+// What a header says of its own part rather than of the picture: the
+// writer sets these itself.
+bool structural_attribute(const std::string& name)
 {
-    for (const OIIO::ParamValue& p : input)
-        if (carried_attribute(p.name().string()))
-            spec.extra_attribs.add_or_replace(p);
+    static const char* const own[] = {
+        "channels",       "compression",
+        "dataWindow",     "displayWindow",
+        "lineOrder",      "tiles",
+        "type",           "name",
+        "view",           "chunkCount",
+        "version",        "maxSamplesPerPixel",
+        "chromaticities", "dwaCompressionLevel",
+    };
+    for (const char* o : own)
+        if (name == o)
+            return true;
+    return false;
 }
 
-// The output spec for the frame: the data window for EXR, the display
-// window for display-referred formats.
-OIIO::ImageSpec output_spec(const std::string& format_name,
-                            const InputHeader& input,
-                            const OutputOptions& options,
-                            const ColorManagement& color, const OIIO::ROI& dw,
-                            const OIIO::ROI& full,
-                            const std::vector<std::string>& mask_names,
-                            std::vector<KeptChannel>& kept)
+Imath::Box2i box(const Region& r)
 {
-    if (format_name != "openexr") {
-        const bool has_alpha = format_name != "jpeg";
-        const OIIO::TypeDesc type =
-            format_name == "tiff" ? OIIO::TypeUInt16 : OIIO::TypeUInt8;
-        OIIO::ImageSpec spec(full.width(), full.height(), has_alpha ? 4 : 3,
-                             type);
-        if (const OIIO::ParamValue* aspect =
-                input.metadata.find_pv("PixelAspectRatio", OIIO::TypeFloat))
-            spec.extra_attribs.add_or_replace(*aspect);
-        spec.attribute("Software", "comicpass " COMICPASS_VERSION);
-        spec.attribute("oiio:ColorSpace", color.display_colorspace());
-        if (has_alpha)
-            spec.attribute("oiio:UnassociatedAlpha", 1);
-        if (format_name == "jpeg")
-            spec.attribute("Compression", "jpeg:95");
-        return spec;
-    }
-    OIIO::ImageSpec spec(dw.width(), dw.height(), 0, options.data_type);
-    spec.x = dw.xbegin;
-    spec.y = dw.ybegin;
-    spec.full_x = full.xbegin;
-    spec.full_y = full.ybegin;
-    spec.full_width = full.width();
-    spec.full_height = full.height();
-    std::vector<std::string> names = {"R", "G", "B", "A"};
-    std::vector<OIIO::TypeDesc> formats(4, options.data_type);
-    if (options.masks)
-        for (const std::string& m : mask_names) {
-            names.push_back("masks." + m);
-            formats.push_back(OIIO::TypeFloat);
+    return Imath::Box2i(Imath::V2i(r.xbegin, r.ybegin),
+                        Imath::V2i(r.xend - 1, r.yend - 1));
+}
+
+Imf::PixelType pixel_type(SampleType t)
+{
+    return t == SampleType::Half    ? Imf::HALF
+           : t == SampleType::Float ? Imf::FLOAT
+                                    : Imf::UINT;
+}
+
+// An EXR compression by the names oiiotool takes ("zip", "dwaa:45").
+void set_compression(Imf::Header& header, const std::string& name_and_level)
+{
+    const size_t colon = name_and_level.find(':');
+    const std::string name = text::lower(name_and_level.substr(0, colon));
+    static const std::pair<const char*, Imf::Compression> known[] = {
+        {"none", Imf::NO_COMPRESSION},   {"rle", Imf::RLE_COMPRESSION},
+        {"zips", Imf::ZIPS_COMPRESSION}, {"zip", Imf::ZIP_COMPRESSION},
+        {"piz", Imf::PIZ_COMPRESSION},   {"pxr24", Imf::PXR24_COMPRESSION},
+        {"b44", Imf::B44_COMPRESSION},   {"b44a", Imf::B44A_COMPRESSION},
+        {"dwaa", Imf::DWAA_COMPRESSION}, {"dwab", Imf::DWAB_COMPRESSION},
+    };
+    for (const auto& [n, c] : known)
+        if (name == n) {
+            header.compression() = c;
+            if (colon != std::string::npos &&
+                (c == Imf::DWAA_COMPRESSION || c == Imf::DWAB_COMPRESSION))
+                Imf::addDwaCompressionLevel(
+                    header,
+                    std::strtof(name_and_level.c_str() + colon + 1, nullptr));
+            return;
         }
-    // Input layers to carry through, from parts that cover the same pixels.
-    if (options.keep_layers) {
-        spec.extra_attribs = input.metadata;
+    std::vector<std::string> names;
+    for (const auto& k : known)
+        names.push_back(k.first);
+    fail_setting(ErrorKind::Usage, {"compression", name_and_level},
+                 "unknown EXR compression '{}'; expected one of: {}",
+                 name_and_level, text::join(names, ", "));
+}
+
+// A header for a part over `dw` in `full` with `source`'s attributes (all
+// of them, or only the carried ones), without channels.
+Imf::Header part_header(const Region& dw, const Region& full,
+                        const Metadata& source, bool every_attribute,
+                        const std::string& compression)
+{
+    Imf::Header header(box(full), box(dw));
+    for (auto it = source.exr().begin(); it != source.exr().end(); ++it) {
+        const std::string name = it.name();
+        if (!structural_attribute(name) &&
+            (every_attribute || carried_attribute(name)))
+            header.insert(name, it.attribute());
+    }
+    header.lineOrder() = Imf::INCREASING_Y;
+    set_compression(header, compression);
+    header.setType(Imf::SCANLINEIMAGE);
+    return header;
+}
+
+// The frame's header: the data window for EXR, with R, G, B, A, the masks
+// and the input layers to carry through (from parts that cover the same
+// pixels).
+Imf::Header frame_header(const InputHeader& input, const OutputOptions& options,
+                         const ColorManagement& color, const Region& dw,
+                         const Region& full,
+                         const std::vector<std::string>& mask_names,
+                         std::vector<KeptChannel>& kept,
+                         std::vector<PartHeader::Channel>& channels)
+{
+    Imf::Header header = part_header(dw, full, input.metadata,
+                                     options.keep_layers, options.compression);
+    for (const char* c : {"R", "G", "B", "A"})
+        channels.push_back({c, options.data_type});
+    if (options.masks)
+        for (const std::string& m : mask_names)
+            channels.push_back({"masks." + m, SampleType::Float});
+    if (options.keep_layers)
         for (int s = 0; s < int(input.parts.size()); ++s) {
-            const OIIO::ImageSpec& in = input.parts[size_t(s)].spec;
-            if (pixel_window(OIIO::get_roi(in)) != dw)
+            const PartHeader& in = input.parts[size_t(s)].header;
+            if (in.data_window != dw)
                 continue;
             size_t offset = 0;
-            for (int c = 0; c < in.nchannels; ++c) {
+            for (int c = 0; c < in.channel_count(); ++c) {
                 std::string name =
                     input.parts[size_t(s)].channel_names[size_t(c)];
-                if (std::find(names.begin(), names.end(), name) != names.end())
+                if (std::any_of(channels.begin(), channels.end(),
+                                [&](const PartHeader::Channel& o) {
+                                    return o.name == name;
+                                }))
                     name = "input." + name;
-                names.push_back(name);
-                formats.push_back(in.channelformat(c));
-                kept.push_back(
-                    {s, offset, in.pixel_bytes(true), in.channelformat(c)});
-                offset += in.channelformat(c).size();
+                const SampleType type = in.channels[size_t(c)].type;
+                channels.push_back({name, type});
+                kept.push_back({s, offset, in.pixel_bytes(), type});
+                offset += sample_bytes(type);
             }
         }
-        spec.erase_attribute("oiio:subimages");
-        spec.erase_attribute("oiio:subimagename");
-        // The writer counts its own chunks.
-        spec.erase_attribute("chunkCount");
-        spec.erase_attribute("openexr:chunkCount");
-    } else {
-        carry_metadata(input.metadata, spec);
-    }
+    for (const PartHeader::Channel& c : channels)
+        header.channels().insert(c.name, Imf::Channel(pixel_type(c.type)));
     // The primaries of what is written, which is the output space, not
     // necessarily the input's.
-    spec.erase_attribute("chromaticities");
     if (const std::optional<Chromaticities> xy = color.output_chromaticities())
-        spec.attribute("chromaticities",
-                       OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8), xy->data());
-    spec.nchannels = int(names.size());
-    spec.channelnames = names;
-    spec.channelformats = formats;
-    spec.alpha_channel = 3;
-    spec.attribute("compression", options.compression);
-    spec.attribute("Software", "comicpass " COMICPASS_VERSION);
-    spec.attribute("oiio:ColorSpace", color.output_space());
-    spec.attribute("DateTime", input.datetime);
-    return spec;
+        Imf::addChromaticities(
+            header, Imf::Chromaticities(Imath::V2f((*xy)[0], (*xy)[1]),
+                                        Imath::V2f((*xy)[2], (*xy)[3]),
+                                        Imath::V2f((*xy)[4], (*xy)[5]),
+                                        Imath::V2f((*xy)[6], (*xy)[7])));
+    header.insert("Software",
+                  Imf::StringAttribute("comicpass " COMICPASS_VERSION));
+    Imf::addCapDate(header, input.datetime);
+    return header;
 }
 
 // The parts written after the frame's: the input parts --keep-layers keeps
@@ -278,22 +335,18 @@ OIIO::ImageSpec output_spec(const std::string& format_name,
 std::vector<ExtraPart> separate_parts(const InputHeader& input,
                                       const NativeRows& kept_rows,
                                       const OutputOptions& options,
-                                      const OIIO::ROI& dw)
+                                      const Region& dw)
 {
     std::vector<ExtraPart> parts;
     if (!options.keep_layers)
         return options.extra_parts;
     for (int s = 0; s < int(input.parts.size()); ++s) {
-        OIIO::ImageSpec spec = input.parts[size_t(s)].spec;
-        if (pixel_window(OIIO::get_roi(spec)) == dw)
+        PartHeader header = input.parts[size_t(s)].header;
+        if (header.data_window == dw)
             continue;
-        spec.erase_attribute("oiio:subimages");
-        spec.erase_attribute("chunkCount");
-        spec.erase_attribute("openexr:chunkCount");
-        spec.attribute("compression", options.compression);
-        if (spec.get_string_attribute("oiio:subimagename").empty())
-            spec.attribute("oiio:subimagename", format("part{}", s));
-        parts.push_back({std::move(spec), [kept_rows, s](int y0, int y1) {
+        if (header.name.empty())
+            header.name = format("part{}", s);
+        parts.push_back({std::move(header), [kept_rows, s](int y0, int y1) {
                              return kept_rows(s, y0, y1);
                          }});
     }
@@ -302,15 +355,82 @@ std::vector<ExtraPart> separate_parts(const InputHeader& input,
     return parts;
 }
 
+// The EXR header of a part written after the frame's.
+Imf::Header separate_header(const PartHeader& part,
+                            const std::string& compression)
+{
+    Imf::Header header =
+        part_header(part.data_window, part.display_window, part.metadata,
+                    /*every_attribute=*/true, compression);
+    if (const std::optional<std::array<float, 8>> xy =
+            part.metadata.chromaticities())
+        Imf::addChromaticities(
+            header, Imf::Chromaticities(Imath::V2f((*xy)[0], (*xy)[1]),
+                                        Imath::V2f((*xy)[2], (*xy)[3]),
+                                        Imath::V2f((*xy)[4], (*xy)[5]),
+                                        Imath::V2f((*xy)[6], (*xy)[7])));
+    for (const PartHeader::Channel& c : part.channels)
+        header.channels().insert(c.name, Imf::Channel(pixel_type(c.type)));
+    header.setName(part.name);
+    if (!part.view.empty())
+        header.setView(part.view);
+    return header;
+}
+
+// An EXR written into memory, for stdout: OpenEXR seeks back to fill in
+// its chunk table, so a plain pipe will not do.
+class MemoryOutput final : public Imf::OStream {
+public:
+    explicit MemoryOutput(std::vector<unsigned char>& bytes)
+        : Imf::OStream("<stdout>"), m_bytes(bytes)
+    {
+    }
+    void write(const char c[], int n) override
+    {
+        if (m_pos + uint64_t(n) > m_bytes.size())
+            m_bytes.resize(m_pos + uint64_t(n));
+        std::memcpy(m_bytes.data() + m_pos, c, size_t(n));
+        m_pos += uint64_t(n);
+    }
+    uint64_t tellp() override { return m_pos; }
+    void seekp(uint64_t pos) override { m_pos = pos; }
+
+private:
+    std::vector<unsigned char>& m_bytes;
+    uint64_t m_pos = 0;
+};
+
+// Rows of interleaved samples as OpenEXR slices: pixel (x, y) of the rows
+// starting at `y0` is at pixels + ((y - y0) * width + x - x0) * pixel_bytes.
+Imf::FrameBuffer interleaved(const std::vector<PartHeader::Channel>& channels,
+                             unsigned char* pixels, int x0, int y0, int width)
+{
+    size_t pixel_bytes = 0;
+    for (const PartHeader::Channel& c : channels)
+        pixel_bytes += sample_bytes(c.type);
+    const size_t row_bytes = pixel_bytes * size_t(width);
+    char* origin = reinterpret_cast<char*>(pixels) -
+                   ptrdiff_t(x0) * ptrdiff_t(pixel_bytes) -
+                   ptrdiff_t(y0) * ptrdiff_t(row_bytes);
+    Imf::FrameBuffer frame;
+    size_t offset = 0;
+    for (const PartHeader::Channel& c : channels) {
+        frame.insert(c.name, Imf::Slice(pixel_type(c.type), origin + offset,
+                                        pixel_bytes, row_bytes));
+        offset += sample_bytes(c.type);
+    }
+    return frame;
+}
+
 } // namespace
 
-// The writer's state: the output spec, the file (or bytes for stdout)
-// and the rows written so far.
+// The writer's state: the output's parts (or display image), the file (or
+// bytes for stdout) and the rows written so far.
 class FrameWriter::Impl {
 public:
     Impl(const InputHeader& input, NativeRows kept_rows,
          const OutputOptions& options, const ColorManagement& color,
-         const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+         const Region& data_window, const Region& display_window,
          const std::vector<std::string>& mask_names);
     ~Impl();
 
@@ -320,10 +440,12 @@ public:
     std::vector<unsigned char> m_bytes; ///< the EXR, for stdout
 
 private:
+    void open_exr(const InputHeader& input,
+                  const std::vector<std::string>& mask_names);
     void write_exr(Frame& frame);
     void write_display(Frame& frame, int until);
     void write_separate_parts();
-    void emit(int y0, int y1, const unsigned char* native);
+    [[noreturn]] void failed(const std::string& why);
     void discard();
 
     NativeRows m_kept_rows;
@@ -331,15 +453,17 @@ private:
     OutputOptions m_options;
     const ColorManagement& m_color;
     std::string m_format;
-    OIIO::ROI m_dw, m_full;
+    Region m_dw, m_full;
     std::vector<KeptChannel> m_kept;
-    OIIO::ImageSpec m_spec;
+    std::vector<PartHeader::Channel> m_channels; // the frame part's
     /// Parts written after the frame's.
     std::vector<ExtraPart> m_separate;
     std::string m_shown_name, m_open_path, m_temp;
-    std::unique_ptr<OIIO::Filesystem::IOProxy> m_proxy;
     std::unique_ptr<TempFileSlot> m_slot;
-    std::unique_ptr<OIIO::ImageOutput> m_out;
+    std::unique_ptr<MemoryOutput> m_memory;
+    std::unique_ptr<Imf::MultiPartOutputFile> m_exr;
+    std::unique_ptr<DisplayOutput> m_display_out;
+    int m_display_bits = 8, m_display_channels = 4;
     int m_next_row = 0;
     bool m_finished = false;
     std::vector<unsigned char> m_native; // one block in the file's formats
@@ -355,59 +479,87 @@ void remove_temp_files()
 
 FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
                         const OutputOptions& options,
-                        const ColorManagement& color,
-                        const OIIO::ROI& data_window,
-                        const OIIO::ROI& display_window,
+                        const ColorManagement& color, const Region& data_window,
+                        const Region& display_window,
                         const std::vector<std::string>& mask_names)
     : m_kept_rows(std::move(kept_rows)), m_parts(input.parts.size()),
       m_options(options), m_color(color),
       m_format((check_output_options(options.path, options),
                 output_format_for(options.path))),
-      m_dw(pixel_window(data_window)), m_full(pixel_window(display_window)),
-      m_spec(output_spec(m_format, input, options, color, m_dw, m_full,
-                         mask_names, m_kept)),
+      m_dw(data_window), m_full(display_window),
       m_separate(separate_parts(input, m_kept_rows, options, m_dw))
 {
-    if (!options.view.empty())
-        m_spec.attribute("view", options.view);
-    if (!m_separate.empty()) {
-        // A multi-part file: every part needs a name, and a unique one.
-        std::string name = options.view.empty() ? "rgba" : options.view;
-        for (const ExtraPart& part : m_separate)
-            if (part.spec.get_string_attribute("oiio:subimagename") == name)
-                name = "comicpass";
-        m_spec.attribute("oiio:subimagename", name);
-    }
     m_next_row = m_format == "openexr" ? m_dw.ybegin : m_full.ybegin;
     if (options.path == "-") {
         m_shown_name = "<stdout>";
-        m_proxy = std::make_unique<OIIO::Filesystem::IOVecOutput>(m_bytes);
-        m_open_path = "stdout.exr";
+        m_memory = std::make_unique<MemoryOutput>(m_bytes);
     } else {
         // Same folder, so the final rename is atomic; hidden, so a
         // half-written file is never mistaken for a frame.
         m_shown_name = options.path;
-        std::string dir = Filesystem::parent_path(options.path);
+        const std::filesystem::path path(options.path);
+        const std::string dir = path.parent_path().string();
         static std::atomic<int> counter{0};
         m_temp = (dir.empty() ? std::string() : dir + "/") + "." +
-                 Filesystem::filename(options.path) +
+                 path.filename().string() +
                  format(".comicpass-{}-{}.tmp", ::getpid(), counter++);
         m_open_path = m_temp;
         m_slot = std::make_unique<TempFileSlot>(m_temp);
     }
-    m_out = OIIO::ImageOutput::create(m_format, m_proxy.get());
-    if (!m_out)
-        fail(ErrorKind::Output, "{}: no {} writer in OpenImageIO: {}",
-             m_shown_name, m_format, OIIO::geterror());
-    std::vector<OIIO::ImageSpec> specs = {m_spec};
-    for (const ExtraPart& part : m_separate)
-        specs.push_back(part.spec);
-    if (!m_out->open(m_open_path, int(specs.size()), specs.data())) {
-        std::string why = m_out->geterror();
+    try {
+        if (m_format == "openexr") {
+            open_exr(input, mask_names);
+        } else {
+            DisplayImage image;
+            image.path = m_open_path;
+            image.format = m_format;
+            image.width = m_full.width();
+            image.height = m_full.height();
+            image.channels = m_display_channels = m_format == "jpeg" ? 3 : 4;
+            image.bits = m_display_bits = m_format == "tiff" ? 16 : 8;
+            image.pixel_aspect =
+                input.parts.empty()
+                    ? 1.0f
+                    : input.parts[0].header.metadata.exr().pixelAspectRatio();
+            image.colorspace = color.display_colorspace();
+            image.software = "comicpass " COMICPASS_VERSION;
+            m_display_out = open_display_output(image);
+        }
+    } catch (const Error&) {
         discard();
-        fail(ErrorKind::Output, "{}: could not write the image: {}",
-             m_shown_name, why);
+        throw;
+    } catch (const std::exception& e) {
+        failed(e.what());
     }
+}
+
+void FrameWriter::Impl::open_exr(const InputHeader& input,
+                                 const std::vector<std::string>& mask_names)
+{
+    std::vector<Imf::Header> headers = {frame_header(input, m_options, m_color,
+                                                     m_dw, m_full, mask_names,
+                                                     m_kept, m_channels)};
+    if (!m_options.view.empty())
+        headers[0].setView(m_options.view);
+    for (const ExtraPart& part : m_separate)
+        headers.push_back(separate_header(part.header, m_options.compression));
+    if (!m_separate.empty()) {
+        // A multi-part file: every part needs a name, and a unique one.
+        std::string name = m_options.view.empty() ? "rgba" : m_options.view;
+        for (const ExtraPart& part : m_separate)
+            if (part.header.name == name)
+                name = "comicpass";
+        headers[0].setName(name);
+    }
+    const int threads =
+        m_options.threads > 0 ? m_options.threads : thread_limit();
+    if (m_memory)
+        m_exr = std::make_unique<Imf::MultiPartOutputFile>(
+            *m_memory, headers.data(), int(headers.size()), false, threads);
+    else
+        m_exr = std::make_unique<Imf::MultiPartOutputFile>(
+            m_open_path.c_str(), headers.data(), int(headers.size()), false,
+            threads);
 }
 
 FrameWriter::Impl::~Impl()
@@ -416,29 +568,25 @@ FrameWriter::Impl::~Impl()
         discard();
 }
 
-void FrameWriter::Impl::discard()
+void FrameWriter::Impl::failed(const std::string& why)
 {
-    if (m_out)
-        m_out->close();
-    m_out.reset();
-    if (!m_temp.empty())
-        Filesystem::remove(m_temp);
-    m_slot.reset();
+    discard();
+    fail(ErrorKind::Output, "{}: could not write the image: {}", m_shown_name,
+         why);
 }
 
-void FrameWriter::Impl::emit(int y0, int y1, const unsigned char* native)
+void FrameWriter::Impl::discard()
 {
-    if (y1 <= y0)
-        return;
-    const int y_origin = m_format == "openexr" ? 0 : m_full.ybegin;
-    if (!m_out->write_scanlines(y0 - y_origin, y1 - y_origin, 0,
-                                OIIO::TypeUnknown, native)) {
-        std::string why = m_out->geterror();
-        discard();
-        fail(ErrorKind::Output, "{}: could not write the image: {}",
-             m_shown_name, why);
+    // Closing an unfinished EXR part throws nothing but leaves a file with
+    // a partial chunk table, which is removed here.
+    try {
+        m_exr.reset();
+        m_display_out.reset();
+    } catch (...) {
     }
-    m_next_row = y1;
+    if (!m_temp.empty())
+        ::unlink(m_temp.c_str());
+    m_slot.reset();
 }
 
 void FrameWriter::Impl::write(Frame& frame)
@@ -456,13 +604,16 @@ void FrameWriter::Impl::write_exr(Frame& frame)
     // In place: the strip is finished, and a copy would cost its size again.
     m_color.working_to_output(frame.rgba_pixels().data(), width, y1 - y0,
                               m_options.threads);
-    const size_t pixel_bytes = m_spec.pixel_bytes(true);
+    size_t pixel_bytes = 0;
+    for (const PartHeader::Channel& c : m_channels)
+        pixel_bytes += sample_bytes(c.type);
     // Kept layers: the same rows of each input part, in native formats.
     std::vector<std::vector<unsigned char>> part_rows(m_parts);
     for (const KeptChannel& k : m_kept)
         if (part_rows[size_t(k.subimage)].empty())
             part_rows[size_t(k.subimage)] = m_kept_rows(k.subimage, y0, y1);
     const int nmasks = m_options.masks ? int(frame.mask_names().size()) : 0;
+    const size_t rgba_bytes = sample_bytes(m_options.data_type);
     // Packed in blocks, so the native copy stays small whatever the strip.
     const int block = 64;
     for (int b0 = y0; b0 < y1; b0 += block) {
@@ -474,12 +625,12 @@ void FrameWriter::Impl::write_exr(Frame& frame)
             unsigned char* dst = m_native.data() + i * pixel_bytes;
             size_t off = 0;
             for (int c = 0; c < 4; ++c) {
-                put_sample(dst + off, m_spec.channelformat(c),
+                put_sample(dst + off, m_options.data_type,
                            rgba[i * 4 + size_t(c)]);
-                off += m_spec.channelformat(c).size();
+                off += rgba_bytes;
             }
             for (int m = 0; m < nmasks; ++m) {
-                put_sample(dst + off, OIIO::TypeFloat,
+                put_sample(dst + off, SampleType::Float,
                            frame.mask(m, m_dw.xbegin, b0)[i]);
                 off += sizeof(float);
             }
@@ -489,10 +640,18 @@ void FrameWriter::Impl::write_exr(Frame& frame)
                          part_rows[size_t(k.subimage)].data() +
                              row_in_strip * k.stride + k.offset,
                          k.format);
-                off += k.format.size();
+                off += sample_bytes(k.format);
             }
         }
-        emit(b0, b1, m_native.data());
+        try {
+            Imf::OutputPart part(*m_exr, 0);
+            part.setFrameBuffer(interleaved(m_channels, m_native.data(),
+                                            m_dw.xbegin, b0, width));
+            part.writePixels(b1 - b0);
+        } catch (const std::exception& e) {
+            failed(e.what());
+        }
+        m_next_row = b1;
     }
 }
 
@@ -502,10 +661,10 @@ void FrameWriter::Impl::write_display(Frame& frame, int until)
     // transform, with unassociated alpha as PNG/TIFF readers expect;
     // transparent black outside the data window. Rows are emitted in
     // display order up to `until`.
-    const int width = m_full.width(), nch = m_spec.nchannels;
+    const int width = m_full.width(), nch = m_display_channels;
     const bool has_alpha = nch == 4;
-    const OIIO::TypeDesc type = m_spec.format;
-    const size_t pixel_bytes = m_spec.pixel_bytes();
+    const size_t sample = size_t(m_display_bits / 8);
+    const size_t pixel_bytes = sample * size_t(nch);
     const int block = 64;
     until = std::min(until, m_full.yend);
     while (m_next_row < until) {
@@ -538,47 +697,48 @@ void FrameWriter::Impl::write_display(Frame& frame, int until)
         for (size_t i = 0; i < n; ++i) {
             unsigned char* dst = m_native.data() + i * pixel_bytes;
             for (int c = 0; c < nch; ++c)
-                put_sample(dst + size_t(c) * type.size(), type,
-                           m_display[4 * i + size_t(c)]);
+                put_display(dst + size_t(c) * sample, m_display_bits,
+                            m_display[4 * i + size_t(c)]);
         }
-        emit(b0, b1, m_native.data());
+        try {
+            m_display_out->write_rows(b0 - m_full.ybegin, b1 - m_full.ybegin,
+                                      m_native.data());
+        } catch (const std::exception& e) {
+            failed(e.what());
+        }
+        m_next_row = b1;
     }
 }
 
 void FrameWriter::Impl::write_separate_parts()
 {
-    for (const ExtraPart& part : m_separate) {
-        const OIIO::ImageSpec& spec = part.spec;
-        if (!m_out->open(m_open_path, spec,
-                         OIIO::ImageOutput::AppendSubimage)) {
-            std::string why = m_out->geterror();
-            discard();
-            fail(ErrorKind::Output, "{}: could not write the image: {}",
-                 m_shown_name, why);
-        }
-        const size_t pixel_bytes = spec.pixel_bytes(true);
-        const size_t width = size_t(spec.width);
-        for (int y0 = spec.y; y0 < spec.y + spec.height; y0 += 64) {
-            const int y1 = std::min(y0 + 64, spec.y + spec.height);
+    for (size_t p = 0; p < m_separate.size(); ++p) {
+        const ExtraPart& part = m_separate[p];
+        const PartHeader& header = part.header;
+        const size_t pixel_bytes = header.pixel_bytes();
+        const size_t width = size_t(header.width());
+        const Region& dw = header.data_window;
+        for (int y0 = dw.ybegin; y0 < dw.yend; y0 += 64) {
+            const int y1 = std::min(y0 + 64, dw.yend);
             std::vector<unsigned char> rows = part.rows(y0, y1);
             // Finite, as every output sample is; the rest bit for bit.
             const size_t n = size_t(y1 - y0) * width;
             size_t offset = 0;
-            for (int c = 0; c < spec.nchannels; ++c) {
-                const OIIO::TypeDesc type = spec.channelformat(c);
+            for (const PartHeader::Channel& c : header.channels) {
                 for (size_t i = 0; i < n; ++i) {
                     unsigned char* sample =
                         rows.data() + i * pixel_bytes + offset;
-                    put_kept(sample, sample, type);
+                    put_kept(sample, sample, c.type);
                 }
-                offset += type.size();
+                offset += sample_bytes(c.type);
             }
-            if (!m_out->write_scanlines(y0, y1, 0, OIIO::TypeUnknown,
-                                        rows.data())) {
-                std::string why = m_out->geterror();
-                discard();
-                fail(ErrorKind::Output, "{}: could not write the image: {}",
-                     m_shown_name, why);
+            try {
+                Imf::OutputPart out(*m_exr, int(p) + 1);
+                out.setFrameBuffer(interleaved(header.channels, rows.data(),
+                                               dw.xbegin, y0, int(width)));
+                out.writePixels(y1 - y0);
+            } catch (const std::exception& e) {
+                failed(e.what());
             }
         }
     }
@@ -586,18 +746,21 @@ void FrameWriter::Impl::write_separate_parts()
 
 void FrameWriter::Impl::finish()
 {
-    if (m_format != "openexr") {
-        Frame none;
-        write_display(none, m_full.yend);
+    try {
+        if (m_format != "openexr") {
+            Frame none;
+            write_display(none, m_full.yend);
+            m_display_out->close();
+            m_display_out.reset();
+        } else {
+            write_separate_parts();
+            m_exr.reset();
+        }
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        failed(e.what());
     }
-    write_separate_parts();
-    if (!m_out->close()) {
-        std::string why = m_out->geterror();
-        discard();
-        fail(ErrorKind::Output, "{}: could not write the image: {}",
-             m_shown_name, why);
-    }
-    m_out.reset();
     if (!m_temp.empty() &&
         std::rename(m_temp.c_str(), m_options.path.c_str()) != 0) {
         int err = errno;
@@ -613,8 +776,8 @@ void FrameWriter::Impl::finish()
 FrameWriter::FrameWriter(const InputHeader& input, NativeRows kept_rows,
                          const OutputOptions& options,
                          const ColorManagement& color,
-                         const OIIO::ROI& data_window,
-                         const OIIO::ROI& display_window,
+                         const Region& data_window,
+                         const Region& display_window,
                          const std::vector<std::string>& mask_names)
     : m_impl(std::make_unique<Impl>(input, std::move(kept_rows), options, color,
                                     data_window, display_window, mask_names))

@@ -40,18 +40,16 @@ void* allocate_pixel_memory(size_t bytes)
 
 void free_pixel_memory(void* memory) noexcept { std::free(memory); }
 
-GBuffer::GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window)
-    : m_data_window(pixel_window(data_window)),
-      m_display_window(pixel_window(display_window)),
+GBuffer::GBuffer(const Region& data_window, const Region& display_window)
+    : m_data_window(data_window), m_display_window(display_window),
       m_rows_begin(data_window.ybegin), m_rows_end(data_window.yend),
       m_capacity_rows(data_window.height())
 {
 }
 
-GBuffer::GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+GBuffer::GBuffer(const Region& data_window, const Region& display_window,
                  int capacity_rows)
-    : m_data_window(pixel_window(data_window)),
-      m_display_window(pixel_window(display_window)),
+    : m_data_window(data_window), m_display_window(display_window),
       m_rows_begin(data_window.ybegin), m_rows_end(data_window.ybegin),
       m_capacity_rows(std::clamp(capacity_rows, 0, data_window.height()))
 {

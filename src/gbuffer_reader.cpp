@@ -6,53 +6,63 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <iterator>
 
-#include <OpenImageIO/strutil.h>
+#include <OpenEXR/IexBaseExc.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfInputPart.h>
+#include <OpenEXR/ImfMultiPartInputFile.h>
 
 #include <comicpass/error.h>
 
 #include "exr_core.h"
 #include "exr_guards.h"
+#include "text.h"
 
 namespace comicpass {
 
-namespace Filesystem = OIIO::Filesystem;
-namespace Strutil = OIIO::Strutil;
-
 namespace {
 
-// Bytes in memory as an OpenImageIO input. OIIO 2.4's IOMemReader copies
-// past the end of its buffer when asked to read beyond it (a truncated
-// chunk table points there): this one reads what exists.
-class MemoryReader final : public Filesystem::IOProxy {
+// Bytes in memory as an OpenEXR input stream; reads past the end (a
+// truncated chunk table points there) fail as a short file does.
+class MemoryStream final : public Imf::IStream {
 public:
-    // The bytes stay where they are when their vector is moved.
-    explicit MemoryReader(const std::vector<unsigned char>& bytes)
-        : IOProxy("", Read), m_data(bytes.data()), m_size(bytes.size())
+    MemoryStream(const std::string& name,
+                 const std::vector<unsigned char>& bytes)
+        : Imf::IStream(name.c_str()),
+          m_data(reinterpret_cast<const char*>(bytes.data())),
+          m_size(bytes.size())
     {
     }
-    const char* proxytype() const override { return "comicpass-memory"; }
-    size_t read(void* buf, size_t size) override
+    bool isMemoryMapped() const override { return true; }
+    char* readMemoryMapped(int n) override
     {
-        const size_t n = pread(buf, size, m_pos);
-        m_pos += int64_t(n);
-        return n;
+        const char* at = take(n);
+        return const_cast<char*>(at);
     }
-    size_t pread(void* buf, size_t size, int64_t offset) override
+    bool read(char c[], int n) override
     {
-        if (offset < 0 || uint64_t(offset) >= m_size)
-            return 0;
-        const size_t n = std::min(size, m_size - size_t(offset));
-        std::memcpy(buf, m_data + offset, n);
-        return n;
+        std::memcpy(c, take(n), size_t(n));
+        return m_pos < m_size;
     }
-    size_t size() const override { return m_size; }
+    uint64_t tellg() override { return m_pos; }
+    void seekg(uint64_t pos) override { m_pos = pos; }
 
 private:
-    const unsigned char* m_data;
-    size_t m_size;
+    const char* take(int n)
+    {
+        if (n < 0 || m_pos > m_size || uint64_t(n) > m_size - m_pos)
+            throw Iex::InputExc("Unexpected end of file.");
+        const char* at = m_data + m_pos;
+        m_pos += uint64_t(n);
+        return at;
+    }
+    const char* m_data;
+    uint64_t m_size;
+    uint64_t m_pos = 0;
 };
 
 } // namespace
@@ -108,14 +118,15 @@ GBufferFile GBufferFile::open(const std::string& path, size_t max_pixels)
                  "G-buffer");
         return open_memory("<stdin>", std::move(bytes), max_pixels);
     }
-    if (!Filesystem::exists(path))
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec))
         fail(ErrorKind::Input, "{}: no such file", path);
-    if (Filesystem::is_directory(path))
+    if (std::filesystem::is_directory(path, ec))
         fail(ErrorKind::Input,
              "{}: is a directory; expected an OpenEXR file (for a frame "
              "sequence give a pattern such as render.####.exr)",
              path);
-    FILE* f = Filesystem::fopen(path, "rb");
+    FILE* f = std::fopen(path.c_str(), "rb");
     if (!f)
         fail(ErrorKind::Input, "{}: cannot be opened for reading: {}", path,
              std::strerror(errno));
@@ -124,7 +135,7 @@ GBufferFile GBufferFile::open(const std::string& path, size_t max_pixels)
     std::vector<unsigned char> converted;
     try {
         check_magic(path, head, n);
-        const uint64_t total = Filesystem::file_size(path);
+        const uint64_t total = std::filesystem::file_size(path, ec);
         const ReadCallback read = [&](uint64_t offset, size_t count,
                                       char* dst) {
             if (fseeko(f, off_t(offset), SEEK_SET) != 0)
@@ -143,10 +154,6 @@ GBufferFile GBufferFile::open(const std::string& path, size_t max_pixels)
 
     GBufferFile file;
     file.m_name = path;
-    file.m_input = OIIO::ImageInput::create("openexr");
-    if (!file.m_input)
-        fail(ErrorKind::Input, "{}: OpenImageIO has no OpenEXR reader: {}",
-             path, OIIO::geterror());
     file.load_headers(max_pixels);
     return file;
 }
@@ -169,48 +176,45 @@ GBufferFile GBufferFile::open_memory(const std::string& name,
     GBufferFile file;
     file.m_name = name;
     file.m_bytes = std::move(bytes);
-    file.m_proxy = std::make_unique<MemoryReader>(file.m_bytes);
-    file.m_input =
-        OIIO::ImageInput::create("openexr", false, nullptr, file.m_proxy.get());
-    if (!file.m_input)
-        fail(ErrorKind::Input, "{}: OpenImageIO has no OpenEXR reader: {}",
-             name, OIIO::geterror());
     file.load_headers(max_pixels);
     return file;
 }
 
 void GBufferFile::load_headers(size_t max_pixels)
 {
-    OIIO::ImageSpec first, config;
-    // With a proxy, the name is only used in OIIO's own messages.
-    OIIO::Filesystem::IOProxy* proxy = m_proxy.get();
-    if (proxy)
-        config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-    if (!m_input->open(m_name, first, config)) {
-        std::string why = m_input->geterror();
+    m_exr_mutex = std::make_unique<std::mutex>();
+    try {
+        if (m_bytes.empty()) {
+            m_exr = std::make_unique<Imf::MultiPartInputFile>(m_name.c_str());
+        } else {
+            m_stream = std::make_unique<MemoryStream>(m_name, m_bytes);
+            m_exr = std::make_unique<Imf::MultiPartInputFile>(*m_stream);
+        }
+    } catch (const std::exception& e) {
         fail(ErrorKind::Input,
              "{}: not a readable OpenEXR file (the header is damaged or "
              "truncated): {}",
-             m_name, why.empty() ? "unknown OpenEXR error" : why);
+             m_name, e.what());
     }
-    for (int s = 0; m_input->seek_subimage(s, 0); ++s) {
-        const OIIO::ImageSpec& spec = m_input->spec();
-        if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1)
+    const bool multipart = m_exr->parts() > 1;
+    for (int s = 0; s < m_exr->parts(); ++s) {
+        PartHeader part = PartHeader::from_exr(m_exr->header(s));
+        if (part.width() <= 0 || part.height() <= 0)
             fail(ErrorKind::Input,
                  "{}: part {} has an empty or inverted data window "
-                 "({}x{}x{}); expected a positive 2D size",
-                 m_name, s, spec.width, spec.height, spec.depth);
-        size_t pixels = size_t(spec.width) * size_t(spec.height);
+                 "({}x{}); expected a positive 2D size",
+                 m_name, s, part.width(), part.height());
+        const size_t pixels = part.data_window.npixels();
         if (pixels > max_pixels)
             fail(ErrorKind::Input,
                  "{}: part {} claims a data window of {}x{} = {} pixels, "
                  "more than the limit of {} (raise it with --max-pixels if "
                  "the file is genuine)",
-                 m_name, s, spec.width, spec.height, pixels, max_pixels);
-        m_specs.push_back(spec);
-        add_channels(s, first.get_int_attribute("oiio:subimages", 1) > 1);
+                 m_name, s, part.width(), part.height(), pixels, max_pixels);
+        m_parts.push_back(std::move(part));
+        add_channels(s, multipart);
     }
-    if (m_specs.empty())
+    if (m_parts.empty())
         fail(ErrorKind::Input, "{}: the file holds no image parts", m_name);
     m_core = CoreReader::open(
         m_name, m_bytes.empty() ? nullptr : m_bytes.data(), m_bytes.size());
@@ -219,30 +223,25 @@ void GBufferFile::load_headers(size_t max_pixels)
 // The views of a multi-view file: single-part files list them in
 // multiView (the first is the default view); multi-part files name each
 // part's view.
-void GBufferFile::add_views(const OIIO::ImageSpec& spec)
+void GBufferFile::add_views(const PartHeader& part)
 {
-    if (const OIIO::ParamValue* list = spec.find_attribute("multiView"))
-        if (list->type().basetype == OIIO::TypeDesc::STRING)
-            for (int i = 0;
-                 i < int(list->type().basevalues()) * list->nvalues(); ++i)
-                if (std::find(m_views.begin(), m_views.end(),
-                              list->get_string_indexed(i)) == m_views.end())
-                    m_views.push_back(list->get_string_indexed(i));
-    const std::string view = spec.get_string_attribute("view");
-    if (!view.empty() &&
-        std::find(m_views.begin(), m_views.end(), view) == m_views.end())
-        m_views.push_back(view);
+    for (const std::string& v : part.metadata.string_list("multiView"))
+        if (std::find(m_views.begin(), m_views.end(), v) == m_views.end())
+            m_views.push_back(v);
+    if (!part.view.empty() &&
+        std::find(m_views.begin(), m_views.end(), part.view) == m_views.end())
+        m_views.push_back(part.view);
 }
 
 void GBufferFile::add_channels(int s, bool multipart)
 {
-    const OIIO::ImageSpec& spec = m_specs[size_t(s)];
-    add_views(spec);
-    const std::string part = spec.get_string_attribute("oiio:subimagename");
-    const std::string part_view = spec.get_string_attribute("view");
-    for (int c = 0; c < spec.nchannels; ++c) {
+    const PartHeader& header = m_parts[size_t(s)];
+    add_views(header);
+    const std::string& part = header.name;
+    const std::string& part_view = header.view;
+    for (int c = 0; c < header.channel_count(); ++c) {
         ChannelInfo info;
-        const std::string raw = spec.channelnames[size_t(c)];
+        const std::string raw = header.channels[size_t(c)].name;
         const size_t dot = raw.rfind('.');
         const std::string raw_layer =
             dot == std::string::npos ? "" : raw.substr(0, dot);
@@ -283,7 +282,7 @@ void GBufferFile::add_channels(int s, bool multipart)
         }
         info.subimage = s;
         info.channel = c;
-        info.format = spec.channelformat(c);
+        info.format = header.channels[size_t(c)].type;
         m_channels.push_back(info);
     }
 }
@@ -296,7 +295,7 @@ AovMapping GBufferFile::map_aovs(const MappingOptions& options) const
                          "{}: has no views; expected a multi-view file for "
                          "view '{}'",
                          m_name, options.view);
-        return comicpass::map_aovs(m_name, m_channels, m_specs[0].extra_attribs,
+        return comicpass::map_aovs(m_name, m_channels, m_parts[0].metadata,
                                    options);
     }
     const std::string view =
@@ -304,7 +303,7 @@ AovMapping GBufferFile::map_aovs(const MappingOptions& options) const
     if (std::find(m_views.begin(), m_views.end(), view) == m_views.end())
         fail_setting(ErrorKind::Usage, {"views", view},
                      "{}: has no view '{}'; expected one of: {}", m_name, view,
-                     Strutil::join(m_views, ", "));
+                     text::join(m_views, ", "));
     // The view's channels and those every view shares, mapped as a file of
     // their own; the bindings then index the whole file.
     std::vector<ChannelInfo> own;
@@ -318,7 +317,7 @@ AovMapping GBufferFile::map_aovs(const MappingOptions& options) const
     // The header of the view's first part (its renderer attributes).
     const int part = own.empty() ? 0 : own.front().subimage;
     AovMapping mapping = comicpass::map_aovs(
-        m_name, own, m_specs[size_t(part)].extra_attribs, options);
+        m_name, own, m_parts[size_t(part)].metadata, options);
     for (std::optional<RoleBinding>& b : mapping.roles)
         if (b)
             for (int& c : b->channels)
@@ -337,8 +336,8 @@ AovMapping GBufferFile::map_aovs(const MappingOptions& options) const
 
 void GBufferFile::check_flat() const
 {
-    for (size_t s = 0; s < m_specs.size(); ++s)
-        if (m_specs[s].deep)
+    for (size_t s = 0; s < m_parts.size(); ++s)
+        if (m_parts[s].deep)
             fail(ErrorKind::Input,
                  "{}: part {} is a deep EXR; comicpass needs flat (non-deep) "
                  "images, so flatten it first (e.g. oiiotool --flatten)",
@@ -349,8 +348,8 @@ std::vector<unsigned char> GBufferFile::read_native(int subimage, int y0,
                                                     int y1) const
 {
     return read_channel_rows(subimage, y0, y1, 0,
-                             m_specs[size_t(subimage)].nchannels,
-                             OIIO::TypeUnknown, "to copy its layers");
+                             m_parts[size_t(subimage)].channel_count(),
+                             std::nullopt, "to copy its layers");
 }
 
 std::vector<float> GBufferFile::read_float_channels(int subimage, int y0,
@@ -358,7 +357,7 @@ std::vector<float> GBufferFile::read_float_channels(int subimage, int y0,
                                                     int chend) const
 {
     const std::vector<unsigned char> bytes = read_channel_rows(
-        subimage, y0, y1, chbegin, chend, OIIO::TypeFloat, "for its mattes");
+        subimage, y0, y1, chbegin, chend, SampleType::Float, "for its mattes");
     std::vector<float> values(bytes.size() / sizeof(float));
     std::memcpy(values.data(), bytes.data(), bytes.size());
     return values;
@@ -366,10 +365,10 @@ std::vector<float> GBufferFile::read_float_channels(int subimage, int y0,
 
 std::vector<unsigned char>
 GBufferFile::read_channel_rows(int subimage, int y0, int y1, int chbegin,
-                               int chend, OIIO::TypeDesc format,
+                               int chend, std::optional<SampleType> as,
                                const char* purpose) const
 {
-    const OIIO::ImageSpec& spec = m_specs[size_t(subimage)];
+    const PartHeader& part = m_parts[size_t(subimage)];
     const auto failed = [&](const std::string& why) {
         fail(ErrorKind::Input,
              "{}: could not decode rows {}..{} of part {} {}; the file is "
@@ -377,13 +376,12 @@ GBufferFile::read_channel_rows(int subimage, int y0, int y1, int chbegin,
              m_name, y0, y1 - 1, subimage, purpose,
              why.empty() ? "unknown OpenEXR error" : why);
     };
-    // Core C when it can read these channels, else OpenImageIO.
+    // Core C when it can read these channels, else OpenEXR's C++ library.
+    std::string why;
     if (m_core) {
-        std::string why;
         bool usable = false;
-        std::vector<unsigned char> rows =
-            read_rows_through_core(*m_core, spec, subimage, y0, y1, chbegin,
-                                   chend, format, why, usable);
+        std::vector<unsigned char> rows = read_rows_through_core(
+            *m_core, part, subimage, y0, y1, chbegin, chend, as, why, usable);
         if (usable && !why.empty())
             failed(why);
         if (usable)
@@ -391,35 +389,51 @@ GBufferFile::read_channel_rows(int subimage, int y0, int y1, int chbegin,
     }
     size_t pixel_bytes = 0;
     for (int c = chbegin; c < chend; ++c)
-        pixel_bytes += format == OIIO::TypeUnknown
-                           ? spec.channelformat(c).size()
-                           : format.size();
-    const size_t row_bytes = pixel_bytes * size_t(spec.width);
-    std::vector<unsigned char> pixels(row_bytes * size_t(y1 - y0));
-    bool ok;
-    if (spec.tile_width > 0) {
-        // Whole tile rows, then the rows asked for.
-        const int t0 =
-            spec.y + (y0 - spec.y) / spec.tile_height * spec.tile_height;
-        const int t1 =
-            std::min(spec.y + spec.height,
-                     spec.y + (y1 - spec.y + spec.tile_height - 1) /
-                                  spec.tile_height * spec.tile_height);
-        std::vector<unsigned char> tiles(row_bytes * size_t(t1 - t0));
-        ok = m_input->read_tiles(subimage, 0, spec.x, spec.x + spec.width, t0,
-                                 t1, spec.z, spec.z + 1, chbegin, chend, format,
-                                 tiles.data());
-        if (ok)
-            std::memcpy(pixels.data(),
-                        tiles.data() + size_t(y0 - t0) * row_bytes,
-                        pixels.size());
-    } else {
-        ok = m_input->read_scanlines(subimage, 0, y0, y1, 0, chbegin, chend,
-                                     format, pixels.data());
-    }
-    if (!ok)
-        failed(m_input->geterror());
+        pixel_bytes += sample_bytes(as ? *as : part.channels[size_t(c)].type);
+    std::vector<unsigned char> pixels(pixel_bytes * size_t(part.width()) *
+                                      size_t(y1 - y0));
+    if (!read_rows_openexr(subimage, y0, y1, chbegin, chend, as, pixels.data(),
+                           why))
+        failed(why);
     return pixels;
+}
+
+bool GBufferFile::read_rows_openexr(int subimage, int y0, int y1, int chbegin,
+                                    int chend, std::optional<SampleType> as,
+                                    unsigned char* dst,
+                                    std::string& error) const
+{
+    const PartHeader& part = m_parts[size_t(subimage)];
+    size_t pixel_bytes = 0;
+    for (int c = chbegin; c < chend; ++c)
+        pixel_bytes += sample_bytes(as ? *as : part.channels[size_t(c)].type);
+    const size_t row_bytes = pixel_bytes * size_t(part.width());
+    // OpenEXR addresses a slice by pixel coordinates: the base is where
+    // pixel (0, 0) would be.
+    char* origin = reinterpret_cast<char*>(dst) -
+                   ptrdiff_t(part.data_window.xbegin) * ptrdiff_t(pixel_bytes) -
+                   ptrdiff_t(y0) * ptrdiff_t(row_bytes);
+    Imf::FrameBuffer frame;
+    size_t offset = 0;
+    for (int c = chbegin; c < chend; ++c) {
+        const SampleType type = as ? *as : part.channels[size_t(c)].type;
+        frame.insert(part.channels[size_t(c)].name,
+                     Imf::Slice(type == SampleType::Half    ? Imf::HALF
+                                : type == SampleType::Float ? Imf::FLOAT
+                                                            : Imf::UINT,
+                                origin + offset, pixel_bytes, row_bytes));
+        offset += sample_bytes(type);
+    }
+    try {
+        std::lock_guard<std::mutex> lock(*m_exr_mutex);
+        Imf::InputPart input(*m_exr, subimage);
+        input.setFrameBuffer(frame);
+        input.readPixels(y0, y1 - 1);
+    } catch (const std::exception& e) {
+        error = e.what();
+        return false;
+    }
+    return true;
 }
 
 } // namespace comicpass

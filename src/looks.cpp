@@ -3,20 +3,22 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 #include <toml++/toml.h>
 
 #include <comicpass/error.h>
 #include <comicpass/object_looks.h>
 
+#include "text.h"
+
 namespace comicpass {
 
-using OIIO::Strutil::fmt::format;
+using fmt::format;
 
 namespace {
 
@@ -245,7 +247,8 @@ void apply_look(const std::string& name_or_path, ParamSet& params,
                 std::vector<std::string>* passes,
                 std::vector<ObjectLook>* object_looks)
 {
-    if (OIIO::Filesystem::is_regular(name_or_path)) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(name_or_path, ec)) {
         std::ifstream in(name_or_path, std::ios::binary);
         std::stringstream text;
         text << in.rdbuf();
@@ -264,7 +267,7 @@ void apply_look(const std::string& name_or_path, ParamSet& params,
     fail_setting(ErrorKind::Usage, {"look", name_or_path},
                  "no such file, and not a built-in look; expected a TOML file "
                  "or one of: {}",
-                 OIIO::Strutil::join(builtin_look_names(), ", "));
+                 text::join(builtin_look_names(), ", "));
 }
 
 } // namespace comicpass

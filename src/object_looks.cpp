@@ -8,17 +8,18 @@
 #include <set>
 #include <unordered_map>
 
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 #include <comicpass/cryptomatte.h>
 #include <comicpass/error.h>
 #include <comicpass/gbuffer_reader.h>
 #include <comicpass/plan.h>
 
+#include "text.h"
+
 namespace comicpass {
 
-namespace Strutil = OIIO::Strutil;
-using Strutil::fmt::format;
+using fmt::format;
 
 namespace {
 
@@ -40,7 +41,7 @@ const Cryptomatte* matte_of_kind(const std::vector<Cryptomatte>& mattes,
                                  MatteKind kind)
 {
     for (const Cryptomatte& m : mattes)
-        if (Strutil::icontains(m.name, matte_kind_name(kind)))
+        if (text::icontains(m.name, matte_kind_name(kind)))
             return &m;
     return nullptr;
 }
@@ -72,7 +73,7 @@ ObjectSelector parse_object_selector(std::string_view text,
     const std::string kind(text.substr(0, std::min(colon, text.size())));
     for (MatteKind k : matte_kinds)
         if (colon != std::string_view::npos && colon + 1 < text.size() &&
-            Strutil::iequals(kind, matte_kind_name(k)))
+            text::iequals(kind, matte_kind_name(k)))
             return {k, std::string(text.substr(colon + 1))};
     fail(ErrorKind::Usage,
          "{}: '{}' is not an object selector; expected object:NAME, "
@@ -94,7 +95,7 @@ std::string ObjectLook::selectors_text() const
     std::vector<std::string> parts;
     for (const ObjectSelector& s : selectors)
         parts.push_back(s.text());
-    return Strutil::join(parts, ", ");
+    return text::join(parts, ", ");
 }
 
 void add_object_setting(std::vector<ObjectLook>& looks,
@@ -105,7 +106,7 @@ void add_object_setting(std::vector<ObjectLook>& looks,
     if (eq == std::string_view::npos || eq == 0)
         fail(ErrorKind::Usage, "{}: expected KEY=VALUE after the selector",
              source);
-    const std::string key = Strutil::strip(assignment.substr(0, eq));
+    const std::string key = text::strip(assignment.substr(0, eq));
     const std::string value(assignment.substr(eq + 1));
     ObjectLook* look = nullptr;
     for (auto it = looks.rbegin(); it != looks.rend() && !look; ++it)
@@ -116,7 +117,7 @@ void add_object_setting(std::vector<ObjectLook>& looks,
         look = &looks.back();
     }
     if (key == "passes")
-        look->passes = Strutil::splits(value, ",");
+        look->passes = text::splits(value, ",");
     else
         look->assignments.push_back({key, value, source});
 }
@@ -179,7 +180,7 @@ ObjectLookMix::ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
             frame_part = channels[size_t(b->channels[0])].subimage;
             break;
         }
-    const OIIO::ImageSpec& frame_spec = file.spec(frame_part);
+    const Region& frame_window = file.part(frame_part).data_window;
 
     std::map<std::string, size_t> matte_index; // by Cryptomatte name
     for (size_t g = 0; g < looks.size() && g < max_object_looks; ++g) {
@@ -220,18 +221,16 @@ ObjectLookMix::ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
                         lo = std::min(lo, channels[size_t(c)].channel);
                         hi = std::max(hi, channels[size_t(c)].channel);
                     }
-                const OIIO::ImageSpec& spec = file.spec(m.part);
-                if (!one_part || spec.x != frame_spec.x ||
-                    spec.y != frame_spec.y || spec.width != frame_spec.width ||
-                    spec.height != frame_spec.height) {
+                if (!one_part ||
+                    file.part(m.part).data_window != frame_window) {
                     fail(ErrorKind::Input,
                          "{}: Cryptomatte '{}' does not cover the frame's "
                          "pixels ({}x{} at {},{}) in one part, so the looks "
                          "for {} cannot be placed; expected its rank layers "
                          "in a part with the frame's data window",
-                         file.name(), crypto->name, frame_spec.width,
-                         frame_spec.height, frame_spec.x, frame_spec.y,
-                         selector.text());
+                         file.name(), crypto->name, frame_window.width(),
+                         frame_window.height(), frame_window.xbegin,
+                         frame_window.ybegin, selector.text());
                 }
                 m.chbegin = lo;
                 m.chend = hi + 1;
@@ -312,7 +311,7 @@ ObjectLookMix::ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
         std::vector<std::string> names = passes;
         apply_object_looks(looks, chosen, p, names);
         m_plans.push_back(std::make_unique<Plan>(names, p));
-        m_descriptions.push_back(Strutil::join(described, " + "));
+        m_descriptions.push_back(text::join(described, " + "));
         m_variant_masks.push_back(mask);
     }
 }
@@ -321,7 +320,7 @@ void ObjectLookMix::coverage(int y0, int y1,
                              std::vector<PixelVector>& weights) const
 {
     const int part = m_mattes.empty() ? 0 : m_mattes[0].part;
-    const size_t width = size_t(m_file->spec(part).width);
+    const size_t width = size_t(m_file->part(part).width());
     const size_t pixels = width * size_t(y1 - y0);
     weights.resize(m_plans.size());
     for (PixelVector& w : weights)

@@ -4,14 +4,15 @@
 #include <algorithm>
 #include <cmath>
 
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 #include <comicpass/error.h>
 
+#include "text.h"
+
 namespace comicpass {
 
-using OIIO::Strutil::fmt::format;
-namespace Strutil = OIIO::Strutil;
+using fmt::format;
 
 const char* ParamDef::type_name() const
 {
@@ -54,7 +55,7 @@ std::string ParamDef::range_text() const
         return format_number(min) + " .. " + format_number(max) +
                (pixel_size ? " px" : "");
     case ParamType::Choice:
-        return Strutil::join(choices, " | ");
+        return text::join(choices, " | ");
     case ParamType::Color:
         return "R,G,B in 0 .. 1 (sRGB display), or #rrggbb";
     case ParamType::Vector:
@@ -104,7 +105,7 @@ namespace {
 
 bool parse_float(std::string_view text, float& out)
 {
-    std::string_view t = Strutil::strip(text);
+    std::string_view t = text::strip(text);
     if (t.empty())
         return false;
     std::string s(t);
@@ -115,7 +116,7 @@ bool parse_float(std::string_view text, float& out)
 
 bool parse_vec3(std::string_view text, glm::vec3& out, bool allow_hex)
 {
-    std::string_view t = Strutil::strip(text);
+    std::string_view t = text::strip(text);
     if (allow_hex && t.size() == 7 && t[0] == '#') {
         unsigned v = 0;
         for (char c : t.substr(1)) {
@@ -130,7 +131,7 @@ bool parse_vec3(std::string_view text, glm::vec3& out, bool allow_hex)
         out = glm::vec3((v >> 16) & 255, (v >> 8) & 255, v & 255) / 255.0f;
         return true;
     }
-    std::vector<std::string> parts = Strutil::splits(std::string(t), ",");
+    std::vector<std::string> parts = text::splits(std::string(t), ",");
     if (parts.size() == 1 && allow_hex) { // a grey level
         float g;
         if (!parse_float(parts[0], g))
@@ -153,7 +154,7 @@ ParamValue ParamDef::parse(std::string_view text,
 {
     switch (type) {
     case ParamType::Bool: {
-        std::string t = Strutil::lower(Strutil::strip(text));
+        std::string t = text::lower(text::strip(text));
         if (t == "true" || t == "1" || t == "on" || t == "yes")
             return true;
         if (t == "false" || t == "0" || t == "off" || t == "no")
@@ -161,7 +162,7 @@ ParamValue ParamDef::parse(std::string_view text,
         bad_value(*this, text, source, "not a boolean");
     }
     case ParamType::Int: {
-        std::string t(Strutil::strip(text));
+        std::string t(text::strip(text));
         char* end = nullptr;
         long v = t.empty() ? 0 : std::strtol(t.c_str(), &end, 10);
         if (t.empty() || *end != 0)
@@ -177,9 +178,9 @@ ParamValue ParamDef::parse(std::string_view text,
         return check(v, source);
     }
     case ParamType::Choice: {
-        std::string t(Strutil::strip(text));
+        std::string t(text::strip(text));
         for (size_t i = 0; i < choices.size(); ++i)
-            if (Strutil::iequals(t, choices[i]))
+            if (text::iequals(t, choices[i]))
                 return int(i);
         bad_value(*this, text, source, "not one of the choices");
     }
@@ -191,8 +192,7 @@ ParamValue ParamDef::parse(std::string_view text,
         return check(v, source);
     }
     case ParamType::Vector4: {
-        std::vector<std::string> parts =
-            Strutil::splits(std::string(text), ",");
+        std::vector<std::string> parts = text::splits(std::string(text), ",");
         glm::vec4 v;
         bool ok = parts.size() == 4;
         for (int i = 0; ok && i < 4; ++i)
@@ -214,13 +214,12 @@ ParamValue ParamDef::check(const ParamValue& value,
                       [&](auto&& v) -> std::string {
                           using T = std::decay_t<decltype(v)>;
                           if constexpr (std::is_same_v<T, glm::vec3>)
-                              return OIIO::Strutil::fmt::format("{},{},{}", v.x,
-                                                                v.y, v.z);
+                              return fmt::format("{},{},{}", v.x, v.y, v.z);
                           else if constexpr (std::is_same_v<T, glm::vec4>)
-                              return OIIO::Strutil::fmt::format(
-                                  "{},{},{},{}", v.x, v.y, v.z, v.w);
+                              return fmt::format("{},{},{},{}", v.x, v.y, v.z,
+                                                 v.w);
                           else
-                              return OIIO::Strutil::fmt::format("{}", v);
+                              return fmt::format("{}", v);
                       },
                       value),
                   source, why);

@@ -4,15 +4,15 @@
 #include <algorithm>
 #include <chrono>
 
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 #include <comicpass/color.h>
 #include <comicpass/error.h>
 #include <comicpass/scheduler.h>
 
-namespace comicpass {
+#include "text.h"
 
-namespace Strutil = OIIO::Strutil;
+namespace comicpass {
 
 std::vector<std::string> Plan::default_passes()
 {
@@ -45,12 +45,12 @@ Plan::Plan(const std::vector<std::string>& pass_names, const ParamSet& params)
                 ErrorKind::Usage, {"passes", ""},
                 "unknown pass '{}'{}; expected a comma-separated list of: {}",
                 name, near.empty() ? "" : " (did you mean '" + near + "'?)",
-                Strutil::join(known, ", "));
+                text::join(known, ", "));
         }
     if (pass_names.empty())
         fail_setting(ErrorKind::Usage, {"passes", ""},
                      "the list is empty; expected some of: {}",
-                     Strutil::join(known, ", "));
+                     text::join(known, ", "));
     for (const PassInfo& info : pass_registry())
         if (std::find(pass_names.begin(), pass_names.end(), info.name) !=
             pass_names.end()) {

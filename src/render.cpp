@@ -12,20 +12,19 @@
 #include <filesystem>
 #include <future>
 #include <optional>
+#include <sys/stat.h>
 #include <unistd.h>
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 #include <comicpass/error.h>
 #include <comicpass/object_looks.h>
 #include <comicpass/plan.h>
 #include <comicpass/scheduler.h>
 
-namespace comicpass {
+#include "text.h"
 
-namespace Filesystem = OIIO::Filesystem;
-namespace Strutil = OIIO::Strutil;
+namespace comicpass {
 
 namespace {
 
@@ -58,34 +57,40 @@ uint64_t row_bytes(const GBufferFile& file,
     uint64_t floats = 4 + passes; // the frame and its masks
     for (const RoleRequest& r : roles)
         floats += uint64_t(role_channel_count(r.role));
-    return uint64_t(file.spec(0).width) * floats * sizeof(float);
+    return uint64_t(file.part(0).width()) * floats * sizeof(float);
 }
 
 // Refuse politely, before allocating, a frame that cannot fit.
 void check_memory(const GBufferFile& file, uint64_t need)
 {
     const uint64_t have = available_memory();
-    const OIIO::ImageSpec& spec = file.spec(0);
+    const PartHeader& part = file.part(0);
     if (have && need > have)
         fail(ErrorKind::Input,
              "{}: a {}x{} frame needs about {:.1f} GiB to process, but only "
              "{:.1f} GiB of memory is available",
-             file.name(), spec.width, spec.height, double(need) / (1 << 30),
+             file.name(), part.width(), part.height(), double(need) / (1 << 30),
              double(have) / (1 << 30));
 }
 
-// OpenEXR stamps files with the current time unless told otherwise, which
-// would make two runs differ. Use the input's own date: its DateTime, or
-// Blender's "Date", else none at all ("" would still be stamped, so the
-// input file's modification time stands in).
+// A file's modification time; 0 when it cannot be read.
+std::time_t file_time(const std::string& path)
+{
+    struct stat st;
+    return ::stat(path.c_str(), &st) == 0 ? st.st_mtime : 0;
+}
+
+// The output's date (capDate) is the input's own, so two runs give the
+// same file: its capDate, or Blender's "Date", else the input file's
+// modification time.
 std::string reproducible_datetime(const GBufferFile& input)
 {
-    const OIIO::ImageSpec& in = input.spec(0);
-    std::string dt = in.get_string_attribute("DateTime");
+    const Metadata& in = input.part(0).metadata;
+    std::string dt = in.string("capDate");
     if (dt.empty())
-        dt = Strutil::replace(in.get_string_attribute("Date"), "/", ":", true);
+        dt = text::replace(in.string("Date"), "/", ":");
     if (dt.empty() && input.name() != "<stdin>") {
-        std::time_t t = Filesystem::last_write_time(input.name());
+        std::time_t t = file_time(input.name());
         char buf[32];
         std::tm tm{};
         gmtime_r(&t, &tm);
@@ -102,16 +107,14 @@ std::string declared_colorspace(const GBufferFile& file,
                                 const ColorManagement& color,
                                 const WarningSink& warnings)
 {
-    const OIIO::ImageSpec& spec = file.spec(0);
+    const Metadata& header = file.part(0).metadata;
     std::optional<Chromaticities> xy;
-    const OIIO::ParamValue* attr = spec.find_attribute(
-        "chromaticities", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8));
-    if (attr) {
+    if (const std::optional<std::array<float, 8>> c = header.chromaticities()) {
         xy.emplace();
-        std::memcpy(xy->data(), attr->data(), sizeof(float) * xy->size());
+        std::copy(c->begin(), c->end(), xy->begin());
     }
     const FileColorSpace space =
-        color.file_space(spec.get_string_attribute("oiio:ColorSpace"), xy);
+        color.file_space(header.string("oiio:ColorSpace"), xy);
     if (!space.note.empty())
         warnings.warn(file.name(), space.note);
     return space.name;
@@ -119,16 +122,16 @@ std::string declared_colorspace(const GBufferFile& file,
 
 // What the writer takes from the input's headers.
 InputHeader describe_input(const GBufferFile& file,
-                           const OIIO::ParamValueList& frame_metadata)
+                           const Metadata& frame_metadata)
 {
     InputHeader header;
     header.metadata = frame_metadata;
     header.datetime = reproducible_datetime(file);
-    header.parts.resize(size_t(file.subimage_count()));
-    for (int s = 0; s < file.subimage_count(); ++s) {
-        header.parts[size_t(s)].spec = file.spec(s);
+    header.parts.resize(size_t(file.part_count()));
+    for (int s = 0; s < file.part_count(); ++s) {
+        header.parts[size_t(s)].header = file.part(s);
         header.parts[size_t(s)].channel_names.resize(
-            size_t(file.spec(s).nchannels));
+            size_t(file.part(s).channel_count()));
     }
     for (const ChannelInfo& c : file.channels())
         header.parts[size_t(c.subimage)].channel_names[size_t(c.channel)] =
@@ -167,7 +170,7 @@ private:
     };
     void decode() const
     {
-        const OIIO::ROI& dw = m_header.data_window();
+        const Region& dw = m_header.data_window();
         std::vector<int> rows = sample_rows(dw);
         for (size_t i = 0; i < rows.size();) {
             size_t j = i + 1;
@@ -266,7 +269,7 @@ public:
         if (!run.params)
             return; // a plan built without a ParamSet: as given
         m_params.emplace(*run.params);
-        m_params->set_frame_height(file.spec(0).full_height);
+        m_params->set_frame_height(file.part(0).display_window.height());
         // Object looks resolve their parameters on these, so they scale
         // too, whatever the run's plan needs.
         m_settings.params = &*m_params;
@@ -312,9 +315,8 @@ public:
     {
         for (const std::string& warning : m_mapping.warnings)
             settings.warnings->warn(file.name(), warning);
-        const OIIO::ImageSpec& spec = file.spec(0);
         m_streamed =
-            use_strips(settings, uint64_t(spec.width) * uint64_t(spec.height));
+            use_strips(settings, uint64_t(file.part(0).data_window.npixels()));
     }
 
     bool streamed() const { return m_streamed; }
@@ -340,7 +342,7 @@ public:
         const uint64_t bytes_per_row = row_bytes(m_file, m_roles, passes);
         if (!m_streamed) {
             check_memory(m_file,
-                         bytes_per_row * uint64_t(m_file.spec(0).height));
+                         bytes_per_row * uint64_t(m_file.part(0).height()));
             const auto start = Clock::now();
             m_gbuffer = m_decoder.read_all();
             m_decode_seconds += seconds_since(start);
@@ -372,7 +374,7 @@ public:
     {
         if (!m_streamed)
             return;
-        const OIIO::ROI& dw = m_gbuffer.data_window();
+        const Region& dw = m_gbuffer.data_window();
         const auto start = Clock::now();
         const int end = std::min(dw.yend, s1 + m_halo);
         const int first_new =
@@ -418,8 +420,8 @@ public:
 private:
     void prepare(const FrameSurvey& survey, bool masks)
     {
-        const OIIO::ROI dw = survey.header().data_window(),
-                        full = survey.header().display_window();
+        const Region dw = survey.header().data_window(),
+                     full = survey.header().display_window();
         const std::vector<std::string>& names = m_settings.plan->pass_names();
         for (const Plan* plan : plans()) {
             m_passes.push_back(
@@ -510,10 +512,10 @@ void check_output_path(const std::string& output, const std::string& input,
         fail_setting(
             ErrorKind::Usage, {"output", output},
             "is the input file; comicpass never writes over its input");
-    std::string dir = Filesystem::parent_path(output);
+    std::string dir = std::filesystem::path(output).parent_path().string();
     if (dir.empty())
         dir = ".";
-    if (!Filesystem::is_directory(dir))
+    if (std::error_code ec; !std::filesystem::is_directory(dir, ec))
         fail(ErrorKind::Output, "{}: the output folder '{}' does not exist",
              output, dir);
     if (::access(dir.c_str(), W_OK) != 0)
@@ -525,8 +527,8 @@ void check_output_path(const std::string& output, const std::string& input,
 std::string view_output_path(const std::string& pattern,
                              const std::string& view)
 {
-    std::string path = OIIO::Strutil::replace(pattern, "%V", view, true);
-    return OIIO::Strutil::replace(path, "%v", view.substr(0, 1), true);
+    std::string path = text::replace(pattern, "%V", view);
+    return text::replace(path, "%v", view.substr(0, 1));
 }
 
 namespace {
@@ -546,12 +548,11 @@ std::vector<std::string> views_to_render(const GBufferFile& file,
     for (const std::string& view : asked)
         if (std::find(file.views().begin(), file.views().end(), view) ==
             file.views().end())
-            fail_setting(
-                ErrorKind::Usage, {"views", OIIO::Strutil::join(asked, ",")},
-                "{}: has no view '{}'; expected {}", file.name(), view,
-                file.views().empty()
-                    ? std::string("a multi-view file")
-                    : "one of: " + OIIO::Strutil::join(file.views(), ", "));
+            fail_setting(ErrorKind::Usage, {"views", text::join(asked, ",")},
+                         "{}: has no view '{}'; expected {}", file.name(), view,
+                         file.views().empty()
+                             ? std::string("a multi-view file")
+                             : "one of: " + text::join(file.views(), ", "));
     return asked;
 }
 
@@ -589,12 +590,10 @@ FrameReport render_views(const GBufferFile& file,
         auto frame = std::make_shared<GBufferFile>(GBufferFile::open_memory(
             views[v], render_file(file, view_settings, color, job.frame, other)
                           .exr_bytes));
-        OIIO::ImageSpec spec = frame->spec(0);
-        spec.attribute("oiio:subimagename", views[v]);
-        spec.attribute("view", views[v]);
-        spec.erase_attribute("oiio:subimages");
-        spec.erase_attribute("openexr:chunkCount");
-        out.extra_parts.push_back({spec, [frame](int y0, int y1) {
+        PartHeader part = frame->part(0);
+        part.name = views[v];
+        part.view = views[v];
+        out.extra_parts.push_back({part, [frame](int y0, int y1) {
                                        return frame->read_native(0, y0, y1);
                                    }});
     }
@@ -652,12 +651,12 @@ FrameReport render_frame(const RenderSettings& settings,
         if (views.size() > 1)
             settings.warnings->warn(
                 file.name(),
-                OIIO::Strutil::fmt::format(
+                fmt::format(
                     "a {} file holds one view: rendering '{}' of {}; name "
                     "the output with %V for a file per view, or choose "
                     "with --views",
                     output_format_for(job.output), views[0],
-                    OIIO::Strutil::join(views, ", ")));
+                    text::join(views, ", ")));
         report = render_file(file, one, color, job.frame, out);
     }
     if (job.output == "-") {
@@ -687,8 +686,8 @@ FrameReport render_file(const GBufferFile& file,
     // The comic frame is built a strip at a time, in two buffers: the
     // passes fill one while the other is written.
     const Plan& plan = *settings.plan;
-    const OIIO::ROI dw = render.gbuffer().data_window(),
-                    full = render.gbuffer().display_window();
+    const Region dw = render.gbuffer().data_window(),
+                 full = render.gbuffer().display_window();
     const int strip = render.strip_rows();
     std::array<Frame, 2> strips = {
         Frame(dw, full, plan.pass_names(), out.masks, strip),

@@ -4,7 +4,9 @@
 // lighting directions are not).
 #include <comicpass/renderers.h>
 
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
+
+#include "text.h"
 
 namespace comicpass {
 
@@ -354,7 +356,7 @@ const std::vector<RendererPreset>& renderer_presets()
 const RendererPreset* find_renderer_preset(const std::string& name)
 {
     for (const RendererPreset& p : renderer_presets())
-        if (OIIO::Strutil::iequals(p.name, name))
+        if (text::iequals(p.name, name))
             return &p;
     return nullptr;
 }

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <functional>
 
-#include <OpenImageIO/parallel.h>
-
 #include <comicpass/plan.h>
+
+#include "parallel.h"
 
 namespace comicpass {
 
@@ -43,16 +43,16 @@ void for_each_region(int count, int workers,
                      const std::function<void(int, int)>& fn)
 {
     std::atomic<int> next{0};
-    OIIO::parallel_for_chunked(
-        0, workers, 1,
-        [&](int64_t worker, int64_t) {
+    parallel_for(
+        0, workers,
+        [&](int64_t worker) {
             for (int r = next++; r < count; r = next++)
                 fn(r, int(worker));
         },
-        OIIO::paropt(workers, OIIO::paropt::SplitDir::Y, 1));
+        workers);
 }
 
-void clear_region(Frame& frame, const OIIO::ROI& roi, int masks)
+void clear_region(Frame& frame, const Region& roi, int masks)
 {
     const size_t row_pixels = size_t(roi.width());
     for (int y = roi.ybegin; y < roi.yend; ++y) {
@@ -64,7 +64,7 @@ void clear_region(Frame& frame, const OIIO::ROI& roi, int masks)
 }
 
 // Nothing non-finite leaves the passes.
-void zero_non_finite(Frame& frame, const OIIO::ROI& roi)
+void zero_non_finite(Frame& frame, const Region& roi)
 {
     const size_t values = 4 * size_t(roi.width());
     for (int y = roi.ybegin; y < roi.yend; ++y) {
@@ -79,11 +79,11 @@ void zero_non_finite(Frame& frame, const OIIO::ROI& roi)
 
 void PreparedFrame::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
 {
-    OIIO::ROI strip = gbuffer.data_window();
+    Region strip = gbuffer.data_window();
     strip.ybegin = frame.rows_begin();
     strip.yend = frame.rows_end();
     const int regions = (strip.height() + m_region_rows - 1) / m_region_rows;
-    const int pool = OIIO::get_int_attribute("threads", 1);
+    const int pool = thread_limit();
     const int workers =
         std::max(1, std::min(regions, threads > 0 ? threads : pool));
     while (int(m_scratch.size()) < workers)
@@ -91,7 +91,7 @@ void PreparedFrame::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
     const size_t passes = m_states.size();
     std::vector<std::atomic<int64_t>> nanos(passes);
     for_each_region(regions, workers, [&](int r, int worker) {
-        OIIO::ROI roi = strip;
+        Region roi = strip;
         roi.ybegin = strip.ybegin + r * m_region_rows;
         roi.yend = std::min(roi.ybegin + m_region_rows, strip.yend);
         clear_region(frame, roi, int(passes));

@@ -5,7 +5,7 @@
 
 namespace comicpass {
 
-std::vector<int> FrameSurvey::sample_rows(const OIIO::ROI& data_window)
+std::vector<int> FrameSurvey::sample_rows(const Region& data_window)
 {
     const int height = data_window.height();
     std::vector<int> rows;

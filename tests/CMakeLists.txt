@@ -6,7 +6,7 @@ include(GoogleTest)
 add_library(comicpass_testkit STATIC synthetic.cpp reference_outline.cpp)
 target_include_directories(comicpass_testkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(comicpass_testkit PUBLIC comicpass::comicpass
-                      OpenEXR::OpenEXR)
+                      OpenEXR::OpenEXR OpenImageIO::OpenImageIO)
 
 add_executable(comicpass_tests
   test_params.cpp

@@ -143,7 +143,7 @@ int main(int argc, char** argv)
     // A crop: the data window inside the display window.
     {
         GBuffer full = render(sphere_scene(), 64, 48);
-        GBuffer crop(OIIO::ROI(10, 50, 8, 40), full.display_window());
+        GBuffer crop(Region(10, 50, 8, 40), full.display_window());
         for (Role r : all_roles()) {
             RolePlane& p = crop.allocate(r);
             for (int y = 8; y < 40; ++y)

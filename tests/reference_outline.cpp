@@ -82,16 +82,16 @@ struct Reference {
         if (is_background_depth(z))
             return glm::vec3(0.0f);
         float tan_half = std::tan(real("outline.fov") * 3.14159265f / 360.0f);
-        const Imath::M44f* w2c =
-            header_matrix(gb, {"worldToCamera", "worldtocamera"});
-        const Imath::M44f* w2s =
-            header_matrix(gb, {"worldToNDC", "worldtoscreen"});
+        const std::optional<Imath::M44f> w2c =
+            header_matrix(gb, {"worldToCamera"});
+        const std::optional<Imath::M44f> w2s =
+            header_matrix(gb, {"worldToNDC", "worldToScreen"});
         if (w2c && w2s) {
             const Imath::M44f cam_to_screen = w2c->inverse() * *w2s;
             if (std::abs(cam_to_screen[0][0]) > 1e-6f)
                 tan_half = 1.0f / std::abs(cam_to_screen[0][0]);
         }
-        const OIIO::ROI& full = gb.display_window();
+        const Region& full = gb.display_window();
         const float cx = full.xbegin + full.width() * 0.5f;
         const float cy = full.ybegin + full.height() * 0.5f;
         const float k = tan_half / (full.width() * 0.5f);
@@ -144,7 +144,7 @@ struct Reference {
         const glm::vec2 d = wobble(noise, x, y);
         const int ix = x + int(std::floor(d.x)), iy = y + int(std::floor(d.y));
         const float fx = d.x - std::floor(d.x), fy = d.y - std::floor(d.y);
-        const OIIO::ROI& dw = gb.data_window();
+        const Region& dw = gb.data_window();
         float alpha = 0.0f;
         for (int corner = 0; corner < 4; ++corner) {
             const int cx = corner & 1, cy = corner >> 1;
@@ -208,7 +208,7 @@ struct Reference {
                     crease_max = std::max(real("outline.crease_max"),
                                           crease_min + 0.01f);
         const float normal_weight = real("outline.normal_weight");
-        const OIIO::ROI& dw = gb.data_window();
+        const Region& dw = gb.data_window();
         float best = 0.0f;
         for (const Tap& tap : taps) {
             const float w =
@@ -280,7 +280,7 @@ std::vector<float> reference_outline_mask(const GBuffer& gb,
     if (boil > 0)
         seed += uint32_t(std::max(0, gb.frame_number) / boil) * 7919u;
     const PerlinNoise noise(seed);
-    const OIIO::ROI& dw = gb.data_window();
+    const Region& dw = gb.data_window();
     const int w = dw.width(), h = dw.height();
     std::vector<float> alpha(size_t(w) * size_t(h));
     for (int y = dw.ybegin; y < dw.yend; ++y)

@@ -26,7 +26,7 @@ inline GBuffer card(
                                                         int) { return 0.0f; },
     float id = 1)
 {
-    GBuffer gb(OIIO::ROI(0, w, 0, h), OIIO::ROI(0, w, 0, h));
+    GBuffer gb(Region(0, w, 0, h), Region(0, w, 0, h));
     gb.source = "<card>";
     for (Role r : {Role::Uv, Role::Depth, Role::Albedo, Role::DiffuseLight,
                    Role::SpecularLight, Role::ObjectId, Role::Alpha,

@@ -107,8 +107,8 @@ void intersect(const Primitive& p, glm::vec3 o, glm::vec3 d, Hit& hit)
 
 GBuffer render(const Scene& scene, int width, int height, glm::ivec2 origin)
 {
-    OIIO::ROI dw(origin.x, origin.x + width, origin.y, origin.y + height);
-    OIIO::ROI full(0, width, 0, height);
+    Region dw(origin.x, origin.x + width, origin.y, origin.y + height);
+    Region full(0, width, 0, height);
     GBuffer gb(dw, full);
     gb.source = "<synthetic>";
     for (Role r : all_roles())
@@ -322,7 +322,7 @@ void write_exr(const GBuffer& gb, const std::string& path, const Layout& layout)
     }
     std::vector<OIIO::ImageSpec> specs;
     std::vector<std::vector<const Chan*>> part_chans;
-    const OIIO::ROI dw = gb.data_window(), full = gb.display_window();
+    const Region dw = gb.data_window(), full = gb.display_window();
     for (const std::string& p : parts) {
         OIIO::ImageSpec spec(dw.width(), dw.height(), 0, OIIO::TypeFloat);
         spec.x = dw.xbegin;

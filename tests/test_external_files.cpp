@@ -80,18 +80,19 @@ TEST(ExternalFiles, NonFiniteInputGivesFiniteOutput)
     // channel may carry them on, the kept input layers included.
     for (const char* name :
          {"TestImages_BrightRingsNanInf.exr", "TestImages_AllHalfValues.exr"})
-        for (OIIO::TypeDesc type : {OIIO::TypeHalf, OIIO::TypeFloat}) {
+        for (SampleType type : {SampleType::Half, SampleType::Float}) {
             // A name per case: OIIO's image cache would serve a rewritten
             // file's old pixels.
             const std::string out = testkit::temp_path(
-                std::string("finite_") + type.c_str() + "_" + name);
+                std::string("finite_") + sample_type_name(type) + "_" + name);
             OutputOptions options;
             options.data_type = type;
             options.keep_layers = true;
             options.masks = true;
             render(external(name), out, {"flat"}, {{"flat.base", "beauty"}},
                    {options});
-            EXPECT_EQ(non_finite_samples(out), 0u) << name << " " << type;
+            EXPECT_EQ(non_finite_samples(out), 0u)
+                << name << " " << sample_type_name(type);
             // The input does have them: the test is not vacuous.
             EXPECT_GT(non_finite_samples(external(name)), 0u);
         }
@@ -110,7 +111,7 @@ TEST(ExternalFiles, ChromaticitiesAreTheInputColourSpace)
         const ColorManagement color(options);
         const std::string out = testkit::temp_path("carrots_" + name + ".exr");
         OutputOptions output;
-        output.data_type = OIIO::TypeFloat;
+        output.data_type = SampleType::Float;
         render(input, out, {"flat"}, {{"flat.base", "beauty"}},
                {output, &color});
         OIIO::ImageBuf buf(out);

@@ -19,7 +19,7 @@ namespace {
 
 // A 6x4 frame whose pixel (x, y) is (x/8, y/8, 0.5, 1), with one mask of
 // x/6, held as two strips.
-const OIIO::ROI window(0, 6, 0, 4);
+const Region window(0, 6, 0, 4);
 
 void fill(Frame& frame)
 {
@@ -49,8 +49,10 @@ InputHeader header_with_one_layer()
 {
     InputHeader input;
     input.datetime = "2026:01:02 03:04:05";
-    OIIO::ImageSpec spec(6, 4, 1, OIIO::TypeFloat);
-    input.parts.push_back({spec, {"depth.Z"}});
+    PartHeader part;
+    part.data_window = part.display_window = window;
+    part.channels = {{"Z", SampleType::Float}};
+    input.parts.push_back({part, {"depth.Z"}});
     return input;
 }
 
@@ -73,7 +75,7 @@ TEST(FrameWriter, ExrRoundTripsFrameMasksAndKeptLayers)
     const std::string path = temp_path("writer_roundtrip.exr");
     OutputOptions options;
     options.path = path;
-    options.data_type = OIIO::TypeFloat;
+    options.data_type = SampleType::Float;
     options.masks = true;
     options.keep_layers = true;
     FrameWriter writer(header_with_one_layer(), kept_rows, options,

@@ -112,8 +112,8 @@ TEST(GBufferReader, DataAndDisplayWindowsAreKept)
     GBuffer src = render(sphere_scene(), 40, 30, {-6, -4});
     write_exr(src, temp_path("overscan.exr"), {"blender"});
     GBuffer gb = read_all(temp_path("overscan.exr"));
-    EXPECT_EQ(gb.data_window(), OIIO::ROI(-6, 34, -4, 26));
-    EXPECT_EQ(gb.display_window(), OIIO::ROI(0, 40, 0, 30));
+    EXPECT_EQ(gb.data_window(), Region(-6, 34, -4, 26));
+    EXPECT_EQ(gb.display_window(), Region(0, 40, 0, 30));
     expect_same_planes(gb, src);
     // at() addresses absolute coordinates.
     EXPECT_EQ(gb.at(Role::Depth, -6, -4), gb.plane(Role::Depth).pixels.data());
@@ -298,7 +298,7 @@ TEST(GBufferReader, SlidingWindowRowsMatchTheWholeFrame)
         const GBuffer whole = decoder.read_all();
         ASSERT_EQ(whole.plane(Role::DiffuseLight).channels, 1);
         GBuffer window = decoder.make_window(40);
-        const OIIO::ROI dw = whole.data_window();
+        const Region dw = whole.data_window();
         int checked_rows = 0;
         for (int top = dw.ybegin; top < dw.yend; top += 24) {
             const int end = std::min(dw.yend, top + 40);

@@ -93,7 +93,7 @@ MotionFrame render_motion(const std::string& move, int frame,
     const PixelVector& ink = comic.mask_pixels(mask_index(comic, pass));
     f.ink.assign(ink.begin(), ink.begin() + long(f.width * f.height));
 
-    std::istringstream note(gb.metadata.get_string("Note"));
+    std::istringstream note(gb.metadata.string("Note"));
     std::string tag;
     note >> tag;
     EXPECT_EQ(tag, "world_to_ndc");

@@ -66,7 +66,7 @@ OIIO::ImageBuf render(const std::string& name, const RenderChoices& run)
     settings.threads = run.threads;
     settings.strips = run.strips;
     settings.strip_rows = 16;
-    settings.output.data_type = OIIO::TypeFloat;
+    settings.output.data_type = SampleType::Float;
     settings.output.masks = true;
     settings.output.keep_layers = run.keep_layers;
     const std::string path = scratch(name + ".exr");
@@ -98,7 +98,7 @@ std::vector<float> coverage_of(const std::vector<ObjectLook>& looks)
                             Plan::default_passes(), warnings);
     EXPECT_EQ(mix.size(), 1u);
     std::vector<PixelVector> weights;
-    mix.coverage(0, file.spec(0).height, weights);
+    mix.coverage(0, file.part(0).height(), weights);
     return {weights.at(0).begin(), weights.at(0).end()};
 }
 

@@ -207,7 +207,7 @@ TEST(OutlineQuality, SilhouetteOnAFilteredEdge)
     GBuffer gb = testkit::decode_for(plan, file, mapping);
     ASSERT_TRUE(gb.has(Role::Alpha));
     Frame frame = testkit::run_plan(plan, gb, 0);
-    const OIIO::ROI dw = gb.data_window();
+    const Region dw = gb.data_window();
     const int w = dw.width();
     auto alpha = [&](int x, int y) { return *gb.at(Role::Alpha, x, y); };
     auto line = [&](int x, int y) {

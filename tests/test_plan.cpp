@@ -236,7 +236,7 @@ TEST(Plan, CompactStorageStaysWithinHalfPrecisionOfFloat)
 
 TEST(Layer, OnlyAPassThatDeclaredItReadsTheFrameBelow)
 {
-    const OIIO::ROI window(0, 2, 0, 1);
+    const Region window(0, 2, 0, 1);
     Frame frame(window, window, {"example"});
     frame.rgba(1, 0)[0] = 0.25f;
     PassDeclaration declared;

@@ -50,7 +50,7 @@ Comic render(int width, const std::string& tag = "default",
     settings.plan = &plan;
     settings.params = &params;
     settings.warnings = &warnings;
-    settings.output.data_type = OIIO::TypeFloat;
+    settings.output.data_type = SampleType::Float;
     settings.output.masks = true;
     const std::string output = testkit::temp_path(
         "resolution_" + std::to_string(width) + "_" + tag + ".exr");

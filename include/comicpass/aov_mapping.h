@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include <OpenImageIO/paramlist.h>
+#include <comicpass/exr_header.h>
 
 #include <comicpass/channels.h>
 #include <comicpass/cryptomatte.h>
@@ -71,8 +71,7 @@ struct MappingOptions {
 /// layers say nothing particular (root R, G, B, A, Z) gets "generic".
 AovMapping map_aovs(const std::string& file_name,
                     const std::vector<ChannelInfo>& channels,
-                    const OIIO::ParamValueList& metadata,
-                    const MappingOptions& options);
+                    const Metadata& metadata, const MappingOptions& options);
 
 /// A role the plan needs and the passes that need it.
 struct MissingRole {

@@ -15,10 +15,10 @@
 namespace comicpass {
 
 /// A 4x4 matrix attribute of the header under the first of `names` it has
-/// (OpenEXR's name, then the one OpenImageIO may give it: "worldToCamera",
-/// "worldtocamera"); null when it has none.
-const Imath::M44f* header_matrix(const GBuffer& gb,
-                                 std::initializer_list<const char*> names);
+/// (any case: "worldToCamera" finds "worldtocamera"); none when it has
+/// none.
+std::optional<Imath::M44f>
+header_matrix(const GBuffer& gb, std::initializer_list<const char*> names);
 
 /// A camera centre and how it was found.
 struct CameraCentre {

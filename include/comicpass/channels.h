@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include <OpenImageIO/typedesc.h>
+#include <comicpass/exr_header.h>
 
 namespace comicpass {
 
@@ -23,7 +23,7 @@ struct ChannelInfo {
     std::string view;      ///< "" in a file without views, or shared
     int subimage = 0;      ///< EXR part
     int channel = 0;       ///< index within the part
-    OIIO::TypeDesc format;
+    SampleType format = SampleType::Float;
 };
 
 /// Distinct layer names in channel order ("" is the root layer).

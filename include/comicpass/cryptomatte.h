@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include <OpenImageIO/paramlist.h>
+#include <comicpass/exr_header.h>
 
 #include <comicpass/channels.h>
 #include <comicpass/roles.h>
@@ -42,7 +42,7 @@ struct Cryptomatte {
 /// red, green, blue, alpha.
 std::vector<Cryptomatte>
 find_cryptomattes(const std::vector<ChannelInfo>& channels,
-                  const OIIO::ParamValueList& metadata);
+                  const Metadata& metadata);
 
 /// The ID a Cryptomatte gives `name`, as the bits of its float:
 /// MurmurHash3_x86_32 of the UTF-8 bytes (seed 0), with the exponent's

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include <OpenImageIO/strutil.h>
+#include <fmt/format.h>
 
 namespace comicpass {
 
@@ -50,7 +50,7 @@ private:
 template <typename... Args>
 [[noreturn]] void fail(ErrorKind kind, const char* format, const Args&... args)
 {
-    throw Error(kind, OIIO::Strutil::fmt::format(format, args...));
+    throw Error(kind, fmt::format(format, args...));
 }
 
 /// The same, about a setting (see Setting).
@@ -58,8 +58,7 @@ template <typename... Args>
 [[noreturn]] void fail_setting(ErrorKind kind, Setting setting,
                                const char* format, const Args&... args)
 {
-    throw Error(kind, OIIO::Strutil::fmt::format(format, args...),
-                std::move(setting));
+    throw Error(kind, fmt::format(format, args...), std::move(setting));
 }
 
 } // namespace comicpass

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
+#include <comicpass/region.h>
 
 #include <comicpass/gbuffer.h>
 
@@ -19,7 +19,7 @@ public:
     /// Masks are only stored when `store_masks` (they cost a float per
     /// pixel per pass); mask_names are known either way. Holds every row,
     /// or up to `capacity_rows` (> 0) rows at a time, chosen by set_rows().
-    Frame(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+    Frame(const Region& data_window, const Region& display_window,
           const std::vector<std::string>& mask_names, bool store_masks = true,
           int capacity_rows = 0);
 
@@ -29,8 +29,8 @@ public:
     int rows_begin() const { return m_rows_begin; }
     int rows_end() const { return m_rows_end; }
 
-    const OIIO::ROI& data_window() const { return m_data_window; }
-    const OIIO::ROI& display_window() const { return m_display_window; }
+    const Region& data_window() const { return m_data_window; }
+    const Region& display_window() const { return m_display_window; }
     int width() const { return m_data_window.width(); }
     int height() const { return m_data_window.height(); }
 
@@ -57,7 +57,7 @@ private:
         return size_t(y - m_rows_begin) * size_t(width()) +
                size_t(x - m_data_window.xbegin);
     }
-    OIIO::ROI m_data_window, m_display_window;
+    Region m_data_window, m_display_window;
     int m_rows_begin = 0, m_rows_end = 0, m_capacity_rows = 0;
     PixelVector m_rgba;
     std::vector<std::string> m_mask_names;

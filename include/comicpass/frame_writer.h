@@ -6,10 +6,8 @@
 #include <string>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
-#include <OpenImageIO/typedesc.h>
-
 #include <comicpass/color.h>
+#include <comicpass/exr_header.h>
 #include <comicpass/frame.h>
 #include <comicpass/gbuffer.h>
 
@@ -18,15 +16,15 @@ namespace comicpass {
 /// A finished image written as a part after the frame's: another view's
 /// comic frame, or a kept input part over other pixels.
 struct ExtraPart {
-    OIIO::ImageSpec spec; ///< windows, channels, name, view, attributes
+    PartHeader header; ///< windows, channels, name, view, attributes
     /// Rows [y0, y1), every channel in its native format, interleaved.
     std::function<std::vector<unsigned char>(int y0, int y1)> rows;
 };
 
 struct OutputOptions {
-    std::string path;                          ///< "-" for stdout (EXR)
-    OIIO::TypeDesc data_type = OIIO::TypeHalf; ///< EXR only
-    std::string compression = "zip";           ///< EXR only
+    std::string path;                        ///< "-" for stdout (EXR)
+    SampleType data_type = SampleType::Half; ///< EXR only: half or float
+    std::string compression = "zip";         ///< EXR only
     bool keep_layers = false; ///< EXR: copy the input's layers and metadata
     bool masks = false;       ///< EXR: add masks.<pass> channels
     int threads = 0;          ///< for the colour transforms
@@ -50,10 +48,10 @@ void check_output_options(const std::string& path,
 /// metadata, the date that makes the output reproducible, and its parts
 /// with their channels' full names (for --keep-layers).
 struct InputHeader {
-    OIIO::ParamValueList metadata; ///< the first part's attributes
-    std::string datetime;          ///< "YYYY:MM:DD hh:mm:ss"
+    Metadata metadata;    ///< the first part's attributes
+    std::string datetime; ///< "YYYY:MM:DD hh:mm:ss"
     struct Part {
-        OIIO::ImageSpec spec;
+        PartHeader header;
         std::vector<std::string>
             channel_names; ///< with the part's layer prefix
     };
@@ -78,7 +76,7 @@ class FrameWriter {
 public:
     FrameWriter(const InputHeader& input, NativeRows kept_rows,
                 const OutputOptions& options, const ColorManagement& color,
-                const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+                const Region& data_window, const Region& display_window,
                 const std::vector<std::string>& mask_names);
     ~FrameWriter();
     FrameWriter(const FrameWriter&) = delete;

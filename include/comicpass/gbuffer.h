@@ -8,23 +8,15 @@
 #include <vector>
 
 #include <Imath/half.h>
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/paramlist.h>
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/vec3.hpp>
 
+#include <comicpass/exr_header.h>
+#include <comicpass/region.h>
 #include <comicpass/renderers.h>
 #include <comicpass/roles.h>
 
 namespace comicpass {
-
-/// The pixel rectangle of a spec or ROI, without its channel range, so
-/// windows of parts with different channel counts compare equal.
-inline OIIO::ROI pixel_window(const OIIO::ROI& roi)
-{
-    return OIIO::ROI(roi.xbegin, roi.xend, roi.ybegin, roi.yend, roi.zbegin,
-                     roi.zend);
-}
 
 /// Memory for pixel planes and decode buffers. Buffers of several MB are
 /// backed by transparent huge pages where the system offers them: first
@@ -118,14 +110,14 @@ public:
     GBuffer() = default;
     /// An empty G-buffer with the given data and display windows, holding
     /// every row.
-    GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window);
+    GBuffer(const Region& data_window, const Region& display_window);
     /// One that will hold up to `capacity_rows` rows at a time, starting
     /// with none (rows_begin() == rows_end() == the data window's top).
-    GBuffer(const OIIO::ROI& data_window, const OIIO::ROI& display_window,
+    GBuffer(const Region& data_window, const Region& display_window,
             int capacity_rows);
 
-    const OIIO::ROI& data_window() const { return m_data_window; }
-    const OIIO::ROI& display_window() const { return m_display_window; }
+    const Region& data_window() const { return m_data_window; }
+    const Region& display_window() const { return m_display_window; }
     int width() const { return m_data_window.width(); }
     int height() const { return m_data_window.height(); }
     size_t pixel_count() const { return size_t(width()) * size_t(height()); }
@@ -178,7 +170,7 @@ public:
     Space position_space = Space::World;
     Space normal_space = Space::World;
     /// The input's metadata (camera matrices, renderer attributes ...).
-    OIIO::ParamValueList metadata;
+    Metadata metadata;
     /// Where the buffer came from, for messages: a file name or "<stdin>".
     std::string source;
     /// Frame number (from --frame or the file), for time-varying passes.
@@ -191,8 +183,8 @@ private:
                size_t(x - m_data_window.xbegin);
     }
 
-    OIIO::ROI m_data_window;
-    OIIO::ROI m_display_window;
+    Region m_data_window;
+    Region m_display_window;
     int m_rows_begin = 0, m_rows_end = 0, m_capacity_rows = 0;
     std::array<RolePlane, role_count> m_planes;
 };

@@ -4,15 +4,16 @@
 
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include <OpenEXR/ImfForward.h>
 
 #include <comicpass/aov_mapping.h>
+#include <comicpass/exr_header.h>
 #include <comicpass/gbuffer.h>
 
 namespace comicpass {
@@ -92,11 +93,11 @@ public:
     const std::vector<ChannelInfo>& channels() const { return m_channels; }
     /// Distinct layer names in file order ("" is the root layer).
     std::vector<std::string> layers() const { return layer_names(m_channels); }
-    const OIIO::ImageSpec& spec(int subimage = 0) const
+    const PartHeader& part(int index = 0) const
     {
-        return m_specs[subimage];
+        return m_parts[size_t(index)];
     }
-    int subimage_count() const { return int(m_specs.size()); }
+    int part_count() const { return int(m_parts.size()); }
 
     /// The views of a multi-view file, the default first; empty for a
     /// file without views.
@@ -121,27 +122,35 @@ public:
     void check_flat() const;
 
     /// The file as OpenEXR's Core C API reads it, for chunk-parallel
-    /// decoding (src/exr_core.h); null when it cannot, and OpenImageIO
-    /// decodes.
+    /// decoding (src/exr_core.h); null when it cannot, and OpenEXR's C++
+    /// library decodes.
     struct CoreReader;
 
 private:
     friend class GBufferDecoder;
     GBufferFile() = default;
     void load_headers(size_t max_pixels);
-    void add_views(const OIIO::ImageSpec& spec);
+    void add_views(const PartHeader& part);
     void add_channels(int subimage, bool multipart);
+    /// Channels [chbegin, chend) of rows [y0, y1) of a part, pixel-
+    /// interleaved, each in its own type or all as `as`.
     std::vector<unsigned char> read_channel_rows(int subimage, int y0, int y1,
                                                  int chbegin, int chend,
-                                                 OIIO::TypeDesc format,
+                                                 std::optional<SampleType> as,
                                                  const char* purpose) const;
+    /// The same through OpenEXR's C++ library (the compressions and layouts
+    /// Core cannot read) into `dst`; false with `error` set on failure.
+    bool read_rows_openexr(int subimage, int y0, int y1, int chbegin, int chend,
+                           std::optional<SampleType> as, unsigned char* dst,
+                           std::string& error) const;
 
     std::string m_name;
     std::vector<unsigned char> m_bytes; // only for in-memory input
-    std::unique_ptr<OIIO::Filesystem::IOProxy> m_proxy;
-    std::unique_ptr<OIIO::ImageInput> m_input;
+    std::unique_ptr<Imf::IStream> m_stream;
+    std::unique_ptr<Imf::MultiPartInputFile> m_exr;
+    std::unique_ptr<std::mutex> m_exr_mutex; // OpenEXR's parts: one reader
     std::unique_ptr<CoreReader> m_core;
-    std::vector<OIIO::ImageSpec> m_specs;
+    std::vector<PartHeader> m_parts;
     std::vector<ChannelInfo> m_channels;
     std::vector<std::string> m_views;
 };

@@ -241,7 +241,7 @@ public:
     /// the layer only inside `roi`, so regions are independent and the
     /// result does not depend on how the frame was split or streamed.
     virtual void run(const RunContext& context, const Layer& layer,
-                     const OIIO::ROI& roi) const = 0;
+                     const Region& roi) const = 0;
 };
 
 /// The state a pass's own prepare() returned, as its own type.

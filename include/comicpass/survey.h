@@ -29,7 +29,7 @@ public:
     /// The sample rows of a data window: every row of a small frame, else
     /// about 34 rows spread evenly, each in the middle of a 16-row EXR
     /// chunk so a streamed survey decodes as few chunks as possible.
-    static std::vector<int> sample_rows(const OIIO::ROI& data_window);
+    static std::vector<int> sample_rows(const Region& data_window);
 };
 
 /// The survey of a fully decoded G-buffer.

@@ -109,7 +109,7 @@ public:
     }
 
     void run(const RunContext& context, const Layer& layer,
-             const OIIO::ROI& roi) const override
+             const Region& roi) const override
     {
         const DotsState& state = state_as<DotsState>(context.state);
         DotsScratch& scratch = context.scratch.get<DotsScratch>();
@@ -136,14 +136,13 @@ private:
     /// plane is far cheaper than the pattern lookups it saves. Returns
     /// whether any column is marked.
     bool columns_near_highlight(const DotsState& state, const GBuffer& gb,
-                                const OIIO::ROI& roi,
-                                DotsScratch& scratch) const
+                                const Region& roi, DotsScratch& scratch) const
     {
         std::vector<char>& near = scratch.near_highlight;
         near.assign(size_t(roi.width()), 1);
         if (!state.light.uses_passes())
             return true; // Phong: the scan would cost as much as the dots
-        const OIIO::ROI& dw = gb.data_window();
+        const Region& dw = gb.data_window();
         const int x0 = std::max(dw.xbegin, roi.xbegin - max_centre_reach),
                   x1 = std::min(dw.xend, roi.xend + max_centre_reach);
         std::vector<char>& lit = scratch.lit;
@@ -182,7 +181,7 @@ private:
                        const BackgroundTest& bg, const PatternSample& ps, int x,
                        int y, bool has_ids) const
     {
-        const OIIO::ROI& dw = gb.data_window();
+        const Region& dw = gb.data_window();
         const glm::vec2 local = ps.st - glm::floor(ps.st) - glm::vec2(0.5f);
         // The pixel under this dot's cell centre: st moves by -local, so
         // the screen moves by J^-1 (-local).
@@ -221,7 +220,7 @@ private:
 
     template <class Painter>
     void paint_dots(const DotsState& state, const GBuffer& gb,
-                    const Painter& painter, const OIIO::ROI& roi,
+                    const Painter& painter, const Region& roi,
                     const std::vector<char>& near_highlight) const
     {
         const BackgroundTest bg(gb);

@@ -42,7 +42,7 @@ public:
     }
 
     void run(const RunContext& context, const Layer& layer,
-             const OIIO::ROI& roi) const override
+             const Region& roi) const override
     {
         // Renderers filter passes over the pixel, so the base colour is
         // already premultiplied by coverage, like the beauty.

@@ -93,7 +93,7 @@ public:
     }
 
     void run(const RunContext& context, const Layer& layer,
-             const OIIO::ROI& roi) const override
+             const Region& roi) const override
     {
         // Separation in the parameter colour space through OCIO (sRGB
         // display values by default: what print separations are made

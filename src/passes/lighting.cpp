@@ -108,7 +108,7 @@ void Lighting::prepare(const FrameSurvey& survey, bool specular,
             // This frame's percentile of the lit pixels of the survey rows
             // (stills only: it moves with the content).
             std::vector<float> lit;
-            const OIIO::ROI& dw = frame.data_window();
+            const Region& dw = frame.data_window();
             survey.for_each_row([&](const GBuffer& gb, int y) {
                 const BackgroundTest bg(gb);
                 for (int x = dw.xbegin; x < dw.xend; ++x) {

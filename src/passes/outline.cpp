@@ -210,7 +210,7 @@ public:
     explicit OutlineFrame(const OutlineParams& params) : m_p(params) {}
 
     void prepare(const FrameSurvey& survey, const PrepareContext& context);
-    void run(const GBuffer& gb, const Layer& layer, const OIIO::ROI& roi,
+    void run(const GBuffer& gb, const Layer& layer, const Region& roi,
              Scratch& scratch) const;
 
 private:
@@ -260,8 +260,7 @@ private:
     };
     /// No line: its reach of 0 gives every tap a weight of 0.
     static constexpr CentreSetup no_line{true, 0, 0, 0};
-    void gather(const GBuffer& gb, const OIIO::ROI& area,
-                SampleTile& tile) const;
+    void gather(const GBuffer& gb, const Region& area, SampleTile& tile) const;
     CentreSetup centre_setup(const SampleTile& tile, size_t centre) const;
     /// The line alpha at four centre pixels (tile indices); `lanes` of
     /// them are in the frame. `contiguous`: the centres are side by side.
@@ -360,7 +359,7 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
 static float near_surface_depth(const FrameSurvey& survey)
 {
     std::vector<float> depths;
-    const OIIO::ROI& dw = survey.header().data_window();
+    const Region& dw = survey.header().data_window();
     survey.for_each_row([&](const GBuffer& gb, int y) {
         const BackgroundTest background(gb);
         for (int x = dw.xbegin; x < dw.xend; ++x)
@@ -403,9 +402,9 @@ void OutlineFrame::prepare_rebuild(const GBuffer& gb,
 {
     // The field of view comes from the EXR camera matrices when present.
     float tan_half = std::tan(m_p.fov * 3.14159265f / 360.0f);
-    const Imath::M44f* w2c =
-        header_matrix(gb, {"worldToCamera", "worldtocamera"});
-    const Imath::M44f* w2s = header_matrix(gb, {"worldToNDC", "worldtoscreen"});
+    const std::optional<Imath::M44f> w2c = header_matrix(gb, {"worldToCamera"});
+    const std::optional<Imath::M44f> w2s =
+        header_matrix(gb, {"worldToNDC", "worldToScreen"});
     bool from_header = false;
     if (w2c && w2s) {
         Imath::M44f cam_to_screen = w2c->inverse() * *w2s;
@@ -416,11 +415,11 @@ void OutlineFrame::prepare_rebuild(const GBuffer& gb,
     if (!from_header)
         warnings.warn(
             gb.source,
-            OIIO::Strutil::fmt::format(
+            fmt::format(
                 "no position pass and no camera matrices in the header: "
                 "rebuilding positions from depth with outline.fov={} degrees",
                 m_p.fov));
-    const OIIO::ROI& full = gb.display_window();
+    const Region& full = gb.display_window();
     m_centre_x = full.xbegin + full.width() * 0.5f;
     m_centre_y = full.ybegin + full.height() * 0.5f;
     m_depth_to_camera = tan_half / (full.width() * 0.5f);
@@ -473,11 +472,11 @@ glm::vec2 OutlineFrame::wobble(const SampleTile& tile, int x, int y) const
             std::clamp(ny, -1.0f, 1.0f) * m_p.distortion};
 }
 
-void OutlineFrame::gather(const GBuffer& gb, const OIIO::ROI& area,
+void OutlineFrame::gather(const GBuffer& gb, const Region& area,
                           SampleTile& tile) const
 {
     const BackgroundTest background(gb);
-    const OIIO::ROI& dw = gb.data_window();
+    const Region& dw = gb.data_window();
     tile.x0 = area.xbegin;
     tile.y0 = area.ybegin;
     tile.stride = area.width();
@@ -598,7 +597,7 @@ vfloat4 OutlineFrame::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
             centre[l] = tile.index(x + l, y);
         return line_alpha4(tile, tap_offsets, centre, true, lanes);
     }
-    const OIIO::ROI& dw = gb.data_window();
+    const Region& dw = gb.data_window();
     int ix[4], iy[4];
     float fx[4], fy[4];
     for (int l = 0; l < 4; ++l) {
@@ -764,12 +763,12 @@ vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
     return OIIO::simd::select(has_line, best * vfloat4(m_p.opacity), zero);
 }
 
-void OutlineFrame::run(const GBuffer& gb, const Layer& layer,
-                       const OIIO::ROI& roi, Scratch& scratch) const
+void OutlineFrame::run(const GBuffer& gb, const Layer& layer, const Region& roi,
+                       Scratch& scratch) const
 {
     // Line alpha over the region plus a 1 px ring, so despeckling can see
     // every neighbour without depending on how the frame was split.
-    const OIIO::ROI& dw = gb.data_window();
+    const Region& dw = gb.data_window();
     const int ring = m_p.despeckle ? 1 : 0;
     const int x0 = std::max(dw.xbegin, roi.xbegin - ring),
               x1 = std::min(dw.xend, roi.xend + ring);
@@ -795,8 +794,8 @@ void OutlineFrame::run(const GBuffer& gb, const Layer& layer,
     for (int tx0 = x0; tx0 < x1; tx0 += tile_columns) {
         const int tx1 = std::min(x1, tx0 + tile_columns);
         gather(gb,
-               OIIO::ROI(tx0 - margin, tx0 - margin + stride, y0 - margin,
-                         y1 + margin),
+               Region(tx0 - margin, tx0 - margin + stride, y0 - margin,
+                      y1 + margin),
                tile);
         for (int y = y0; y < y1; ++y)
             for (int x = tx0; x < tx1; x += 4) {
@@ -902,7 +901,7 @@ public:
     }
 
     void run(const RunContext& context, const Layer& layer,
-             const OIIO::ROI& roi) const override
+             const Region& roi) const override
     {
         state_as<OutlineFrame>(context.state)
             .run(context.gbuffer, layer, roi, context.scratch);

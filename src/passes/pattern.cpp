@@ -32,7 +32,7 @@ glm::vec<N, float> surface_derivative(const GBuffer& gb,
                                       int x, int y, int axis)
 {
     using V = glm::vec<N, float>;
-    const OIIO::ROI& dw = gb.data_window();
+    const Region& dw = gb.data_window();
     const auto value = [&](int px, int py) {
         const float* v = gb.at(role, px, py);
         V out;

@@ -157,7 +157,7 @@ public:
     }
 
     void run(const RunContext& context, const Layer& layer,
-             const OIIO::ROI& roi) const override
+             const Region& roi) const override
     {
         const GBuffer& gb = context.gbuffer;
         const ShadeState& state = state_as<ShadeState>(context.state);

@@ -1,0 +1,24 @@
+// comicpass: the parallel loops of the decoder, the colour transforms and
+// the pass scheduler, on oneTBB's shared worker pool.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+
+namespace comicpass {
+
+/// The most threads one loop uses when it is not told: the process limit
+/// set by set_thread_limit(), else the machine's hardware threads.
+int thread_limit();
+
+/// Cap the threads of every loop of the process (and OpenEXR's own pool,
+/// which its C++ writer compresses with); 0 leaves it as it is.
+void set_thread_limit(int threads);
+
+/// fn(i) for every i in [begin, end), each index a task of its own, on up
+/// to `threads` threads (0: thread_limit()). The calling thread takes
+/// part; an exception thrown by fn is rethrown here.
+void parallel_for(int64_t begin, int64_t end,
+                  const std::function<void(int64_t)>& fn, int threads = 0);
+
+} // namespace comicpass
