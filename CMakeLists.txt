@@ -73,7 +73,7 @@ add_library(comicpass_lib
   src/exr_guards.cpp
   src/exr_header.cpp
   src/parallel.cpp
-  src/display_output_oiio.cpp
+  src/display_output.cpp
   src/aov_mapping.cpp
   src/gbuffer_reader.cpp
   src/decoder.cpp
@@ -98,11 +98,24 @@ target_include_directories(comicpass_lib PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(comicpass_lib
   PUBLIC glm::glm OpenColorIO::OpenColorIO OpenEXR::OpenEXR fmt::fmt
-  PRIVATE OpenImageIO::OpenImageIO OpenEXR::OpenEXRCore TBB::tbb tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+  PRIVATE OpenEXR::OpenEXRCore TBB::tbb ${CMAKE_DL_LIBS} tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
           Eigen3::Eigen PkgConfig::LIBDEFLATE
           Threads::Threads)
+# OpenImageIO's headers only (simd.h, its version): the library is not
+# linked, so an EXR run never loads it (see src/display_output.h).
+target_include_directories(comicpass_lib SYSTEM PUBLIC
+  $<TARGET_PROPERTY:OpenImageIO::OpenImageIO,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_definitions(comicpass_lib PUBLIC
-  COMICPASS_VERSION="${PROJECT_VERSION}")
+  COMICPASS_VERSION="${PROJECT_VERSION}"
+  PRIVATE COMICPASS_INSTALL_LIBDIR="${CMAKE_INSTALL_LIBDIR}")
+
+# PNG, JPEG and TIFF output: OpenImageIO in a module loaded on first use,
+# built beside the executable and installed in <libdir>/comicpass.
+add_library(comicpass_oiio MODULE src/display_output_oiio.cpp)
+set_target_properties(comicpass_oiio PROPERTIES PREFIX ""
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(comicpass_oiio PRIVATE OpenImageIO::OpenImageIO)
+target_compile_options(comicpass_oiio PRIVATE -Wall -Wextra)
 target_compile_options(comicpass_lib PRIVATE -Wall -Wextra)
 if(COMICPASS_FUZZ)
   # Coverage feedback from the library itself (the reader, the passes, the
@@ -120,7 +133,10 @@ target_link_libraries(comicpass PRIVATE comicpass::comicpass CLI11::CLI11
 target_link_options(comicpass PRIVATE
   "LINKER:--export-dynamic-symbol=uncompress,--export-dynamic-symbol=compress2,--export-dynamic-symbol=compress")
 target_compile_options(comicpass PRIVATE -Wall -Wextra)
+add_dependencies(comicpass comicpass_oiio)
 
+install(TARGETS comicpass_oiio
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/comicpass)
 install(TARGETS comicpass comicpass_lib
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

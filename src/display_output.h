@@ -1,5 +1,7 @@
 // comicpass: the writer of display-referred images (PNG, JPEG, TIFF),
-// through OpenImageIO (internal).
+// OpenImageIO in a module of its own (comicpass_oiio.so) that is loaded
+// the first time such an image is written, so an EXR run never loads
+// OpenImageIO and its ~260 libraries (internal).
 #pragma once
 
 #include <memory>
@@ -27,7 +29,16 @@ public:
     virtual void close() = 0;
 };
 
-/// Open `image` for writing; throws std::runtime_error saying why not.
+/// Open `image` for writing through the module; throws std::runtime_error
+/// saying why not (the module missing, where it was looked for).
 std::unique_ptr<DisplayOutput> open_display_output(const DisplayImage& image);
+
+/// The module's entry point, by this name: a new writer, or null with the
+/// reason in `error` (`error_size` bytes).
+using OpenDisplayOutputFn = DisplayOutput* (*)(const DisplayImage* image,
+                                               char* error, size_t error_size);
+inline constexpr const char* display_module_entry =
+    "comicpass_open_display_output";
+inline constexpr const char* display_module_name = "comicpass_oiio.so";
 
 } // namespace comicpass

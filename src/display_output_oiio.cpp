@@ -1,6 +1,8 @@
-// comicpass: display-referred images written by OpenImageIO.
+// comicpass: display-referred images written by OpenImageIO: the module
+// comicpass_oiio.so, the only part of comicpass linked to OpenImageIO.
 #include "display_output.h"
 
+#include <cstdio>
 #include <stdexcept>
 
 #include <OpenImageIO/imageio.h>
@@ -56,9 +58,16 @@ private:
 
 } // namespace
 
-std::unique_ptr<DisplayOutput> open_display_output(const DisplayImage& image)
-{
-    return std::make_unique<OiioDisplayOutput>(image);
-}
-
 } // namespace comicpass
+
+extern "C" __attribute__((visibility("default"))) comicpass::DisplayOutput*
+comicpass_open_display_output(const comicpass::DisplayImage* image, char* error,
+                              size_t error_size)
+{
+    try {
+        return new comicpass::OiioDisplayOutput(*image);
+    } catch (const std::exception& e) {
+        std::snprintf(error, error_size, "%s", e.what());
+        return nullptr;
+    }
+}

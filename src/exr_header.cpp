@@ -2,6 +2,8 @@
 #include <comicpass/exr_header.h>
 
 #include <algorithm>
+#include <iterator>
+#include <tuple>
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfChromaticitiesAttribute.h>
@@ -86,16 +88,26 @@ size_t PartHeader::pixel_bytes() const
 
 namespace {
 
-// OpenImageIO's place for a component within its layer: R, G, B, A first.
-int component_rank(std::string_view component)
+// OpenImageIO's place for a component within its layer: colour, alpha and
+// depth first, in this order, the rest after by name; in a layer of X and
+// Y or Z (a position or a normal), X, Y, Z come right after colour.
+int component_rank(std::string_view component, bool xyz_layer)
 {
-    static const char* const first[][2] = {
-        {"R", "Red"}, {"G", "Green"}, {"B", "Blue"}, {"A", "Alpha"}};
-    for (int i = 0; i < 4; ++i)
-        if (text::iequals(component, first[i][0]) ||
-            text::iequals(component, first[i][1]))
-            return i;
-    return 4;
+    static const char* const usual[] = {
+        "R",    "Red",  "G",  "Green", "B",     "Blue", "Y",
+        "real", "imag", "A",  "Alpha", "AR",    "RA",   "AG",
+        "GA",   "AB",   "BA", "Z",     "Depth", "Zback"};
+    static const char* const xyz[] = {
+        "R",  "Red", "G",    "Green", "B",  "Blue",  "X",
+        "Y",  "Z",   "real", "imag",  "A",  "Alpha", "AR",
+        "RA", "AG",  "GA",   "AB",    "BA", "Depth", "Zback"};
+    const auto rank = [&](const auto& list) {
+        for (int i = 0; i < int(std::size(list)); ++i)
+            if (text::iequals(component, list[i]))
+                return i;
+        return int(std::size(list));
+    };
+    return xyz_layer ? rank(xyz) : rank(usual);
 }
 
 SampleType sample_type(Imf::PixelType t)
@@ -123,25 +135,35 @@ PartHeader PartHeader::from_exr(const Imf::Header& header)
     part.data_window = region(header.dataWindow());
     part.display_window = region(header.displayWindow());
     struct Ranked {
-        std::string layer;
-        int rank;
+        std::string layer; // with its dot: "diffuse.", "" for the root
+        std::string component;
         Channel channel;
+        int rank = 0;
     };
     std::vector<Ranked> ranked;
     for (auto it = header.channels().begin(); it != header.channels().end();
          ++it) {
         const std::string name = it.name();
         const size_t dot = name.rfind('.');
-        ranked.push_back(
-            {dot == std::string::npos ? "" : name.substr(0, dot),
-             component_rank(dot == std::string::npos ? name
-                                                     : name.substr(dot + 1)),
-             {name, sample_type(it.channel().type)}});
+        const size_t split = dot == std::string::npos ? 0 : dot + 1;
+        ranked.push_back({name.substr(0, split),
+                          name.substr(split),
+                          {name, sample_type(it.channel().type)}});
     }
-    std::stable_sort(
-        ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) {
-            return a.layer != b.layer ? a.layer < b.layer : a.rank < b.rank;
+    const auto in_layer = [&](const std::string& layer, const char* c) {
+        return std::any_of(ranked.begin(), ranked.end(), [&](const Ranked& r) {
+            return r.layer == layer && text::iequals(r.component, c);
         });
+    };
+    for (Ranked& r : ranked)
+        r.rank = component_rank(r.component, in_layer(r.layer, "X") &&
+                                                 (in_layer(r.layer, "Y") ||
+                                                  in_layer(r.layer, "Z")));
+    std::sort(ranked.begin(), ranked.end(),
+              [](const Ranked& a, const Ranked& b) {
+                  return std::tie(a.layer, a.rank, a.component) <
+                         std::tie(b.layer, b.rank, b.component);
+              });
     for (Ranked& r : ranked)
         part.channels.push_back(std::move(r.channel));
     if (header.hasTileDescription()) {

@@ -243,9 +243,8 @@ void set_compression(Imf::Header& header, const std::string& name_and_level)
             header.compression() = c;
             if (colon != std::string::npos &&
                 (c == Imf::DWAA_COMPRESSION || c == Imf::DWAB_COMPRESSION))
-                Imf::addDwaCompressionLevel(
-                    header,
-                    std::strtof(name_and_level.c_str() + colon + 1, nullptr));
+                header.dwaCompressionLevel() =
+                    std::strtof(name_and_level.c_str() + colon + 1, nullptr);
             return;
         }
     std::vector<std::string> names;

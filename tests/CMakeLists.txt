@@ -31,7 +31,11 @@ target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_mai
 target_include_directories(comicpass_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(comicpass_tests PRIVATE
   COMICPASS_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
-gtest_discover_tests(comicpass_tests DISCOVERY_TIMEOUT 60)
+# The display-image module is built beside the tool, not the tests.
+set(COMICPASS_TEST_ENV COMICPASS_MODULE_DIR=${PROJECT_BINARY_DIR})
+add_dependencies(comicpass_tests comicpass_oiio)
+gtest_discover_tests(comicpass_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES ENVIRONMENT "${COMICPASS_TEST_ENV}")
 
 # Fixture files for the command-line tests: synthetic G-buffers in every
 # renderer layout, and broken files.
@@ -75,7 +79,8 @@ target_link_libraries(comicpass_resolution_tests PRIVATE comicpass_testkit
 target_compile_definitions(comicpass_resolution_tests PRIVATE
   COMICPASS_RESOLUTION_FRAMES="${RESOLUTION_FRAMES}")
 gtest_discover_tests(comicpass_resolution_tests DISCOVERY_TIMEOUT 60
-                     PROPERTIES FIXTURES_REQUIRED resolution_frames)
+                     PROPERTIES FIXTURES_REQUIRED resolution_frames
+                                ENVIRONMENT "${COMICPASS_TEST_ENV}")
 
 # The Blender add-on, in headless Blender (skipped without Blender).
 foreach(case setup animation missing_executable unsaved_still bad_look

@@ -67,6 +67,42 @@ TEST(Batch, ExpandsFrameListsAndPadsAsThePatternSays)
               3u);
 }
 
+TEST(Batch, FrameListsReadAsOiiotoolReadsThem)
+{
+    const std::string dir = sequence_folder("batch_lists", {1});
+    const auto frames = [&](const std::string& list) {
+        std::vector<int> out;
+        for (const FrameJob& j :
+             expand_sequence(dir + "/render.%04d.exr", dir + "/c.@@.exr", list,
+                             false, true))
+            out.push_back(j.frame);
+        return out;
+    };
+    EXPECT_EQ(frames("7"), std::vector<int>({7}));
+    EXPECT_EQ(frames("1-4"), std::vector<int>({1, 2, 3, 4}));
+    EXPECT_EQ(frames("4-1"), std::vector<int>({4, 3, 2, 1}));
+    EXPECT_EQ(frames("1-10x3"), std::vector<int>({1, 4, 7, 10}));
+    EXPECT_EQ(frames("1-10y3"), std::vector<int>({2, 3, 5, 6, 8, 9}));
+    EXPECT_EQ(frames("1,5,10-12"), std::vector<int>({1, 5, 10, 11, 12}));
+    EXPECT_EQ(frames("-2-1"), std::vector<int>({-2, -1, 0, 1}));
+    // %04d pads as printf does, @@ is two digits, # four.
+    const std::vector<FrameJob> jobs = expand_sequence(
+        dir + "/render.%04d.exr", dir + "/c.@@.exr", "-3,12", false, true);
+    EXPECT_EQ(jobs[0].input, dir + "/render.-003.exr");
+    EXPECT_EQ(jobs[1].output, dir + "/c.12.exr");
+    EXPECT_EQ(
+        expand_sequence(dir + "/r.#.exr", dir + "/c.#.exr", "5", false, true)[0]
+            .input,
+        dir + "/r.0005.exr");
+    // The range written in the pattern, as oiiotool takes it.
+    EXPECT_EQ(expand_sequence(dir + "/render.2-3#.exr", dir + "/c.#.exr", "",
+                              false, true)
+                  .size(),
+              2u);
+    for (const char* bad : {"1-", "a", "1-5x0", "1,,2", "1-5z2"})
+        EXPECT_THROW(frames(bad), Error) << bad;
+}
+
 TEST(Batch, MissingFramesAreListedUnlessClampedOrKept)
 {
     const std::string dir = sequence_folder("batch_missing", {2, 3, 4});

@@ -70,7 +70,8 @@ struct PartHeader {
     };
     Region data_window, display_window;
     /// In the order OpenImageIO gives them: by layer, and within a layer
-    /// R, G, B, A first, then the rest as the file lists them.
+    /// colour, alpha and depth first (R, G, B, A, Z; X, Y, Z after colour
+    /// in a position or normal layer), then the rest by name.
     std::vector<Channel> channels;
     int tile_width = 0, tile_height = 0; ///< 0: scanlines
     bool deep = false;

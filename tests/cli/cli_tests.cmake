@@ -111,6 +111,11 @@ add_test(NAME cli.pipe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pipe.sh
          $<TARGET_FILE:comicpass> ${SHAPES})
 set_tests_properties(cli.pipe PROPERTIES FIXTURES_REQUIRED cli_files
                      WORKING_DIRECTORY ${FIXTURES})
+add_test(NAME cli.display_module_on_demand
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/module.sh
+                 $<TARGET_FILE:comicpass> ${SHAPES})
+set_tests_properties(cli.display_module_on_demand PROPERTIES
+                     FIXTURES_REQUIRED cli_files WORKING_DIRECTORY ${FIXTURES})
 foreach(case "empty_stdin|/dev/null|standard input is empty"
              "stdin_truncated|pixels_truncated.exr|<stdin>: could not decode rows")
   string(REPLACE "|" ";" parts "${case}")
