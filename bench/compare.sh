@@ -50,10 +50,42 @@ pair() {  # pair NAME CMD_A :: CMD_B: medians of time and RSS of each
   A_T=$(median "${ta[@]}") B_T=$(median "${tb[@]}") A_M=$(median "${ma[@]}") B_M=$(median "${mb[@]}")
 }
 
+# 0. Start-up: --version, and a small frame (384x216) EXR to EXR, where
+# loading libraries is most of the run.
+batch_seconds() {  # batch_seconds N CMD...: wall seconds of N runs in a row
+  local n=$1; shift
+  local t0 t1
+  t0=$(date +%s%N)
+  for _ in $(seq 1 "$n"); do "$@" >/dev/null 2>&1; done
+  t1=$(date +%s%N)
+  echo "scale=6; ($t1 - $t0) / 1000000000" | bc
+}
+versions=()
+for _ in $(seq 1 "$pairs"); do
+  versions+=("$(echo "scale=2; $(batch_seconds 20 "$comicpass" --version) * 1000 / 20" | bc)")
+done
+v=$(median "${versions[@]}")
+echo "0. start-up: comicpass --version ${v} ms (median of $pairs x 20 runs; target <= 20) $(verdict "$v" 20 le)"
+small=${COMICPASS_BENCH_SMALL:-$work/wide384.exr}
+if [ ! -f "$small" ] && command -v blender >/dev/null; then
+  blender -b --factory-startup -noaudio --python testdata/blender/render_gbuffers.py -- \
+    --scene wide --width 384 --samples 4 --output "$small" >/dev/null 2>&1
+fi
+if [ -f "$small" ]; then
+  sa=() sb=()
+  for _ in $(seq 1 "$pairs"); do
+    sa+=("$(batch_seconds 5 "$comicpass" -q "$small" -o "$work/s.exr")")
+    sb+=("$(batch_seconds 5 oiiotool "$small" --ch "$beauty" -d half -o "$work/so.exr")")
+  done
+  a=$(median "${sa[@]}") b=$(median "${sb[@]}")
+  r=$(echo "scale=3; $a / $b" | bc)
+  echo "   384x216 frame, EXR to EXR: comicpass $(echo "scale=1; $a * 200" | bc) ms vs oiiotool $(echo "scale=1; $b * 200" | bc) ms: ratio $r (target <= 0.15) $(verdict "$r" 0.15 le)"
+fi
+
 pair exr "$comicpass" -q "$input" -o "$work/c.exr" :: \
   oiiotool "$input" --ch "$beauty" -d half -o "$work/o.exr"
 r=$(echo "scale=3; $A_T / $B_T" | bc)
-echo "1. EXR out: comicpass ${A_T}s vs oiiotool ${B_T}s (median of $pairs): ratio $r (target <= 1.0) $(verdict "$r" 1.0 le)"
+echo "1. EXR out: comicpass ${A_T}s vs oiiotool ${B_T}s (median of $pairs): ratio $r (target <= 0.25) $(verdict "$r" 0.25 le)"
 mr=$(echo "scale=3; $A_M / $B_M" | bc)
 EXR_WALL=$A_T
 
@@ -61,9 +93,9 @@ pair png "$comicpass" -q "$input" -o "$work/c.png" :: \
   oiiotool "$input" --ch "R=ViewLayer.Combined.R,G=ViewLayer.Combined.G,B=ViewLayer.Combined.B" \
     --ociodisplay "sRGB - Display" "Standard" -d uint8 -o "$work/o.png"
 r=$(echo "scale=3; $A_T / $B_T" | bc)
-echo "2. PNG out: comicpass ${A_T}s vs oiiotool ${B_T}s: ratio $r (target <= 1.0) $(verdict "$r" 1.0 le)"
+echo "2. PNG out: comicpass ${A_T}s vs oiiotool ${B_T}s: ratio $r (target <= 0.3) $(verdict "$r" 0.3 le)"
 
-echo "3. memory at 1080p: comicpass $((A_M / 1024)) MiB vs oiiotool $((B_M / 1024)) MiB peak RSS: ratio $mr (target <= 0.6) $(verdict "$mr" 0.6 le)"
+echo "3. memory at 1080p: comicpass $((A_M / 1024)) MiB vs oiiotool $((B_M / 1024)) MiB peak RSS: ratio $mr (target <= 0.35) $(verdict "$mr" 0.35 le)"
 big=("4k:3840x2160")
 [ "${COMICPASS_BENCH_8K:-0}" = 1 ] && big+=("8k:7680x4320")
 for b in "${big[@]}"; do

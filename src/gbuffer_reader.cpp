@@ -6,9 +6,11 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <iostream>
 #include <iterator>
+#include <unistd.h>
 
 #include <OpenEXR/IexBaseExc.h>
 #include <OpenEXR/ImfFrameBuffer.h>
@@ -63,6 +65,49 @@ private:
     const char* m_data;
     uint64_t m_size;
     uint64_t m_pos = 0;
+};
+
+// A file's bytes for the header checks, which make thousands of small
+// reads (each attribute's name, type, size): served from a cached block
+// read with pread, not a seek and a read each (a syscall pair apiece).
+class CachedFileReader {
+public:
+    explicit CachedFileReader(int fd) : m_fd(fd) {}
+    size_t read(uint64_t offset, size_t count, char* dst)
+    {
+        if (count > block_bytes)
+            return pread_all(offset, count, dst);
+        if (offset < m_at || offset + count > m_at + m_cache.size()) {
+            m_cache.resize(block_bytes);
+            m_at = offset;
+            m_cache.resize(pread_all(offset, block_bytes, m_cache.data()));
+        }
+        const size_t skip = size_t(offset - m_at);
+        const size_t n =
+            std::min(count, m_cache.size() - std::min(skip, m_cache.size()));
+        std::memcpy(dst, m_cache.data() + skip, n);
+        return n;
+    }
+
+private:
+    static constexpr size_t block_bytes = size_t(256) << 10;
+    size_t pread_all(uint64_t offset, size_t count, char* dst) const
+    {
+        size_t done = 0;
+        while (done < count) {
+            const ssize_t n =
+                ::pread(m_fd, dst + done, count - done, off_t(offset + done));
+            if (n < 0 && errno == EINTR)
+                continue;
+            if (n <= 0)
+                break;
+            done += size_t(n);
+        }
+        return done;
+    }
+    int m_fd;
+    std::vector<char> m_cache;
+    uint64_t m_at = 0;
 };
 
 } // namespace
@@ -126,29 +171,29 @@ GBufferFile GBufferFile::open(const std::string& path, size_t max_pixels)
              "{}: is a directory; expected an OpenEXR file (for a frame "
              "sequence give a pattern such as render.####.exr)",
              path);
-    FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f)
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
         fail(ErrorKind::Input, "{}: cannot be opened for reading: {}", path,
              std::strerror(errno));
-    unsigned char head[8] = {};
-    size_t n = std::fread(head, 1, sizeof(head), f);
     std::vector<unsigned char> converted;
     try {
+        CachedFileReader file(fd);
+        unsigned char head[8] = {};
+        const size_t n =
+            file.read(0, sizeof(head), reinterpret_cast<char*>(head));
         check_magic(path, head, n);
         const uint64_t total = std::filesystem::file_size(path, ec);
         const ReadCallback read = [&](uint64_t offset, size_t count,
                                       char* dst) {
-            if (fseeko(f, off_t(offset), SEEK_SET) != 0)
-                return size_t(0);
-            return std::fread(dst, 1, count, f);
+            return file.read(offset, count, dst);
         };
         if (check_header(path, total, read, max_pixels).luminance_chroma)
             converted = luminance_chroma_to_rgba(path, total, read);
     } catch (...) {
-        std::fclose(f);
+        ::close(fd);
         throw;
     }
-    std::fclose(f);
+    ::close(fd);
     if (!converted.empty())
         return open_memory(path, std::move(converted), max_pixels);
 
