@@ -28,8 +28,8 @@ std::string roff_escape(std::string text)
 
 std::string version_text()
 {
-    return format("comicpass {}\n  OpenImageIO {}\n  OpenEXR {}\n  "
-                  "OpenColorIO {}\n",
+    return format("comicpass {}\n  OpenImageIO {} (the PNG, JPEG and TIFF "
+                  "module)\n  OpenEXR {}\n  OpenColorIO {}\n",
                   COMICPASS_VERSION, OIIO_VERSION_STRING,
                   OPENEXR_VERSION_STRING, OCIO_NAMESPACE::GetVersion());
 }
@@ -278,7 +278,12 @@ std::string man_text()
            "look or name.\n.TP\n130, 143\nInterrupted by SIGINT or SIGTERM.\n";
     out += ".SH ENVIRONMENT\n.TP\n.B OCIO\nOpenColorIO config used when "
            "\\fB\\-\\-ocio\\-config\\fR is not given.\n.TP\n"
-           ".B OPENIMAGEIO_THREADS\nDefault thread count of OpenImageIO.\n";
+           ".B OPENIMAGEIO_THREADS\nDefault thread count (as for OpenImageIO's "
+           "tools), when \\fB\\-\\-threads\\fR is not given.\n.TP\n"
+           ".B COMICPASS_MODULE_DIR\nFolder of comicpass_oiio.so, the module "
+           "that writes PNG, JPEG and TIFF (default: beside the executable, "
+           "then the installed library folder). EXR output needs no "
+           "module.\n";
     out += ".SH EXAMPLES\n.nf\n"
            "# One frame to PNG.\n"
            "comicpass render.0042.exr \\-o comic.0042.png\n"

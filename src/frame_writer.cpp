@@ -255,6 +255,16 @@ void set_compression(Imf::Header& header, const std::string& name_and_level)
                  name_and_level, text::join(names, ", "));
 }
 
+// The primaries and white point (x, y pairs) as the header's
+// chromaticities.
+void set_chromaticities(Imf::Header& header, const Chromaticities& xy)
+{
+    Imf::addChromaticities(
+        header, Imf::Chromaticities(
+                    Imath::V2f(xy[0], xy[1]), Imath::V2f(xy[2], xy[3]),
+                    Imath::V2f(xy[4], xy[5]), Imath::V2f(xy[6], xy[7])));
+}
+
 // A header for a part over `dw` in `full` with `source`'s attributes (all
 // of them, or only the carried ones), without channels.
 Imf::Header part_header(const Region& dw, const Region& full,
@@ -316,11 +326,7 @@ Imf::Header frame_header(const InputHeader& input, const OutputOptions& options,
     // The primaries of what is written, which is the output space, not
     // necessarily the input's.
     if (const std::optional<Chromaticities> xy = color.output_chromaticities())
-        Imf::addChromaticities(
-            header, Imf::Chromaticities(Imath::V2f((*xy)[0], (*xy)[1]),
-                                        Imath::V2f((*xy)[2], (*xy)[3]),
-                                        Imath::V2f((*xy)[4], (*xy)[5]),
-                                        Imath::V2f((*xy)[6], (*xy)[7])));
+        set_chromaticities(header, *xy);
     header.insert("Software",
                   Imf::StringAttribute("comicpass " COMICPASS_VERSION));
     Imf::addCapDate(header, input.datetime);
@@ -363,11 +369,7 @@ Imf::Header separate_header(const PartHeader& part,
                     /*every_attribute=*/true, compression);
     if (const std::optional<std::array<float, 8>> xy =
             part.metadata.chromaticities())
-        Imf::addChromaticities(
-            header, Imf::Chromaticities(Imath::V2f((*xy)[0], (*xy)[1]),
-                                        Imath::V2f((*xy)[2], (*xy)[3]),
-                                        Imath::V2f((*xy)[4], (*xy)[5]),
-                                        Imath::V2f((*xy)[6], (*xy)[7])));
+        set_chromaticities(header, *xy);
     for (const PartHeader::Channel& c : part.channels)
         header.channels().insert(c.name, Imf::Channel(pixel_type(c.type)));
     header.setName(part.name);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -43,9 +44,16 @@ tbb::task_arena& arena_for(int threads)
 
 int thread_limit()
 {
-    const int limit = configured_limit.load();
-    return limit > 0 ? limit
-                     : std::max(1, int(std::thread::hardware_concurrency()));
+    if (const int limit = configured_limit.load(); limit > 0)
+        return limit;
+    // Farm set-ups that cap OpenImageIO's pool for every tool cap this too.
+    static const int from_environment = [] {
+        const char* env = std::getenv("OPENIMAGEIO_THREADS");
+        return env ? std::atoi(env) : 0;
+    }();
+    return from_environment > 0
+               ? from_environment
+               : std::max(1, int(std::thread::hardware_concurrency()));
 }
 
 void set_thread_limit(int threads)

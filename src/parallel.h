@@ -8,7 +8,8 @@
 namespace comicpass {
 
 /// The most threads one loop uses when it is not told: the process limit
-/// set by set_thread_limit(), else the machine's hardware threads.
+/// set by set_thread_limit(), else $OPENIMAGEIO_THREADS, else the
+/// machine's hardware threads.
 int thread_limit();
 
 /// Cap the threads of every loop of the process (and OpenEXR's own pool,

@@ -127,11 +127,11 @@ struct ThreadShare {
 
 /// Share the host's threads among `frames` frames, given the requested
 /// threads per frame and frames at once (0 = choose). The host's threads
-/// are CUE_THREADS on OpenCue hosts, else OpenImageIO's pool size (which
-/// follows OPENIMAGEIO_THREADS), else the cores.
+/// are CUE_THREADS on OpenCue hosts, else OPENIMAGEIO_THREADS, else the
+/// cores.
 ThreadShare share_threads(int threads, int jobs, int frames);
 
-/// Limit the thread pools (OpenImageIO's, and OpenEXR's decoding threads)
+/// Limit the thread pools (oneTBB's, and OpenEXR's compression threads)
 /// to `threads`, when it is positive.
 void limit_threads(int threads);
 

@@ -27,15 +27,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
             decoder.read_all();
         } else {
             GBuffer window = decoder.make_window(16);
-            const OIIO::ROI& dw = window.data_window();
+            const Region& dw = window.data_window();
             for (int y = dw.ybegin; y < dw.yend; y += 16) {
                 const int end = std::min(dw.yend, y + 16);
                 const int first = window.slide_rows(y, end);
                 decoder.read_rows(window, first, end);
             }
         }
-        for (int part = 0; part < file.subimage_count(); ++part)
-            file.read_native(part, file.spec(part).y, file.spec(part).y + 1);
+        for (int part = 0; part < file.part_count(); ++part)
+            file.read_native(part, file.part(part).data_window.ybegin,
+                             file.part(part).data_window.ybegin + 1);
     } catch (const Error&) {
         // A clear error is the right answer to bad input.
     }

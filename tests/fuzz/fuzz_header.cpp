@@ -22,7 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
             file.map_aovs(options);
         }
         file.map_aovs({});
-        find_cryptomattes(file.channels(), file.spec(0).extra_attribs);
+        find_cryptomattes(file.channels(), file.part(0).metadata);
     } catch (const Error&) {
         // A clear error is the right answer to bad input.
     }
