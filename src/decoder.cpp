@@ -104,10 +104,10 @@ struct FreeInflater {
 };
 
 // Rows of one part's channels [chbegin, chend) through OpenEXR's Core C
-// API, pixel-interleaved in the layout OpenImageIO's reads give (native
-// formats, or all as `as`): the chunks that hold the rows decoded side
-// by side on the thread pool, only those channels unpacked, decode
-// pipelines (and their megabyte buffers) kept from chunk to chunk.
+// API, pixel-interleaved (native formats, or all as `as`): the chunks that
+// hold the rows decoded side by side on the thread pool, only those
+// channels unpacked, decode pipelines (and their megabyte buffers) kept
+// from chunk to chunk.
 class CoreRows {
 public:
     CoreRows(const GBufferFile::CoreReader& core, const PartHeader& header,
@@ -841,7 +841,7 @@ private:
     std::vector<RoleOut> m_outs;
     bool m_tiled = false;
     int m_block = 32;
-    std::unique_ptr<CoreRows> m_core; // null: OpenImageIO decodes
+    std::unique_ptr<CoreRows> m_core; // null: OpenEXR's C++ library decodes
 };
 
 void GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const

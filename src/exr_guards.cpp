@@ -1,5 +1,5 @@
 // comicpass: checks of an EXR file's first bytes and headers, made before
-// OpenImageIO or OpenEXR allocate anything on a hostile file's word.
+// OpenEXR allocates anything on a hostile file's word.
 #include "exr_guards.h"
 
 #include <algorithm>
@@ -210,8 +210,8 @@ void check_chunk_table(const std::string& name, uint64_t total, int part,
     const int64_t width = int64_t(dw.max.x) - dw.min.x + 1;
     const int64_t height = int64_t(dw.max.y) - dw.min.y + 1;
     if (width <= 0 || height <= 0)
-        return; // OpenImageIO reports an empty window itself
-    // Refused before OpenImageIO sizes its buffers by it.
+        return; // the reader reports an empty window itself
+    // Refused before OpenEXR sizes its buffers by it.
     if (uint64_t(width) * uint64_t(height) > max_pixels)
         fail(ErrorKind::Input,
              "{}: part {} claims a data window of {}x{} = {} pixels, more "
@@ -256,13 +256,13 @@ bool is_luminance_chroma(const Imf::ChannelList& channels)
     return y && ry && by;
 }
 
-// Channel types must be UINT (0), HALF (1) or FLOAT (2): OpenImageIO 2.4
-// aborts on any other value instead of reporting it (fuzzer findings). The
-// headers are parsed by OpenEXR's own reader, as OpenImageIO will parse
-// them: OpenEXR reads a channel list up to its terminator whatever size the
-// attribute declares, so a walk of declared sizes can miss a list it sees.
-// Subsampled channels are refused by OpenImageIO: only a luminance/chroma
-// image, which OpenEXR reconstructs, may have them.
+// Channel types must be UINT (0), HALF (1) or FLOAT (2): OpenImageIO 2.4,
+// which read these files in earlier versions, aborted on any other value
+// (fuzzer findings). The headers are parsed by OpenEXR's own reader, as the
+// reader will parse them: OpenEXR reads a channel list up to its terminator
+// whatever size the attribute declares, so a walk of declared sizes can
+// miss a list it sees. Subsampled channels are refused: only a
+// luminance/chroma image, which OpenEXR reconstructs, may have them.
 HeaderFacts check_channels(const std::string& name, uint64_t total,
                            const ReadCallback& read, size_t max_pixels)
 {
@@ -278,7 +278,7 @@ HeaderFacts check_channels(const std::string& name, uint64_t total,
         try {
             header.readFrom(stream, version);
         } catch (const std::exception&) {
-            return facts; // damaged in another way: OpenImageIO reports it
+            return facts; // damaged in another way: the reader reports it
         }
         if (header.readsNothing())
             return facts;
@@ -370,7 +370,7 @@ void check_magic(const std::string& name, const unsigned char* b, size_t n)
              name, hex_bytes(b, std::min<size_t>(n, 4)), sniff_format(b, n));
 }
 
-// Every check of the header before OpenImageIO sees the file.
+// Every check of the header before OpenEXR's readers see the file.
 HeaderFacts check_header(const std::string& name, uint64_t total,
                          const ReadCallback& read, size_t max_pixels)
 {

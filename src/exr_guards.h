@@ -25,7 +25,7 @@ struct HeaderFacts {
     bool luminance_chroma = false;
 };
 
-/// Every check of the headers before OpenImageIO sees the file: declared
+/// Every check of the headers before OpenEXR's readers see the file: declared
 /// attribute sizes against the bytes that exist, channel pixel types as
 /// OpenEXR itself parses them, and subsampled channels (only a
 /// luminance/chroma image may have them). A file OpenEXR can parse

@@ -105,7 +105,7 @@ namespace {
 
 bool parse_float(std::string_view text, float& out)
 {
-    std::string_view t = text::strip(text);
+    const std::string t = text::strip(text);
     if (t.empty())
         return false;
     std::string s(t);
@@ -116,7 +116,7 @@ bool parse_float(std::string_view text, float& out)
 
 bool parse_vec3(std::string_view text, glm::vec3& out, bool allow_hex)
 {
-    std::string_view t = text::strip(text);
+    const std::string t = text::strip(text);
     if (allow_hex && t.size() == 7 && t[0] == '#') {
         unsigned v = 0;
         for (char c : t.substr(1)) {

@@ -692,8 +692,9 @@ FrameReport render_file(const GBufferFile& file,
     std::array<Frame, 2> strips = {
         Frame(dw, full, plan.pass_names(), out.masks, strip),
         Frame(dw, full, plan.pass_names(), out.masks, strip)};
-    // OpenImageIO's reads with an explicit part are thread-safe, so the
-    // writer may read kept layers beside the decoder.
+    // The reader's decodes are thread-safe (Core's per chunk, the C++
+    // library's under the file's lock), so the writer may read kept layers
+    // beside the decoder.
     FrameWriter writer(
         // The header of the part the frame was made from (its view, its
         // name), not necessarily the file's first.

@@ -60,7 +60,8 @@ public:
     std::string display_colorspace() const;
 
     /// The colour space a file's header declares: its oiio:ColorSpace when
-    /// the config knows it and it says more than OIIO's generic "Linear",
+    /// the config knows it and it says more than OpenImageIO's generic
+    /// "Linear",
     /// else its `chromaticities` when they are those of a space the config
     /// has (AP0: ACES2065-1, AP1: ACEScg, Rec.709: Linear Rec.709), else "".
     FileColorSpace
