@@ -4,7 +4,10 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <map>
+#include <mutex>
 #include <new>
+#include <unordered_map>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -18,6 +21,68 @@ constexpr size_t huge_page_bytes = size_t(2) << 20;
 constexpr size_t huge_page_threshold = 2 * huge_page_bytes;
 } // namespace
 
+namespace {
+
+// Freed blocks of huge-page size, kept for the next frame of a sequence:
+// a frame's planes are the same sizes as the last frame's, and a block
+// handed back to the system is faulted in and zeroed by the kernel again
+// page by page (a seventh of a 1080p frame's CPU time on a virtual
+// machine). Bounded, so a run never holds much more than its peak.
+class BlockCache {
+public:
+    void* take(size_t bytes)
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        const auto it = m_free.find(bytes);
+        if (it == m_free.end())
+            return nullptr;
+        void* block = it->second;
+        m_free.erase(it);
+        m_free_bytes -= bytes;
+        m_live.emplace(block, bytes);
+        return block;
+    }
+    void track(void* block, size_t bytes)
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_live.emplace(block, bytes);
+    }
+    /// Keeps `block` for reuse if it is one of ours and there is room;
+    /// false when the caller should free it.
+    bool give_back(void* block)
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        const auto it = m_live.find(block);
+        if (it == m_live.end())
+            return false;
+        const size_t bytes = it->second;
+        m_live.erase(it);
+        if (m_free_bytes + bytes > max_cached_bytes) {
+            std::free(block);
+            return true;
+        }
+        m_free.emplace(bytes, block);
+        m_free_bytes += bytes;
+        return true;
+    }
+
+private:
+    static constexpr size_t max_cached_bytes = size_t(1) << 30;
+    std::mutex m_mutex;
+    std::unordered_map<void*, size_t> m_live;
+    std::multimap<size_t, void*> m_free;
+    size_t m_free_bytes = 0;
+};
+
+BlockCache& block_cache()
+{
+    // Never destroyed: blocks may be freed by static destructors after it.
+    static BlockCache* cache = new BlockCache;
+    return *cache;
+}
+
+} // namespace
+
 void* allocate_pixel_memory(size_t bytes)
 {
     if (bytes < huge_page_threshold) {
@@ -28,6 +93,8 @@ void* allocate_pixel_memory(size_t bytes)
     }
     const size_t rounded =
         (bytes + huge_page_bytes - 1) / huge_page_bytes * huge_page_bytes;
+    if (void* reused = block_cache().take(rounded))
+        return reused;
     void* memory = std::aligned_alloc(huge_page_bytes, rounded);
     if (!memory)
         throw std::bad_alloc();
@@ -35,10 +102,15 @@ void* allocate_pixel_memory(size_t bytes)
     // Advice only: where THP is off, this fails and 4 KB pages are used.
     madvise(memory, rounded, MADV_HUGEPAGE);
 #endif
+    block_cache().track(memory, rounded);
     return memory;
 }
 
-void free_pixel_memory(void* memory) noexcept { std::free(memory); }
+void free_pixel_memory(void* memory) noexcept
+{
+    if (memory && !block_cache().give_back(memory))
+        std::free(memory);
+}
 
 GBuffer::GBuffer(const Region& data_window, const Region& display_window)
     : m_data_window(data_window), m_display_window(display_window),
