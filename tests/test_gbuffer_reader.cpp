@@ -581,3 +581,23 @@ TEST(GBufferReader, ChannelsComeInOpenImageIOsOrder)
                                                "g.real",    "g.A",
                                                "x.Red"}));
 }
+
+TEST(GBufferReader, FreedPlaneMemoryIsReusedForTheNextFrame)
+{
+    // A sequence's frames have planes of the same sizes: a freed block of
+    // huge-page size comes back for the next request of its size (no new
+    // pages to fault in), not for another size; small ones go to malloc.
+    const size_t plane = size_t(1920) * 1080 * 3 * sizeof(float);
+    void* first = allocate_pixel_memory(plane);
+    std::memset(first, 0x5a, plane);
+    free_pixel_memory(first);
+    void* other = allocate_pixel_memory(plane * 2);
+    EXPECT_NE(other, first);
+    void* again = allocate_pixel_memory(plane);
+    EXPECT_EQ(again, first);
+    free_pixel_memory(again);
+    free_pixel_memory(other);
+    void* small = allocate_pixel_memory(1000);
+    free_pixel_memory(small);
+    free_pixel_memory(nullptr);
+}
