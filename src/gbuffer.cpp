@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <new>
@@ -33,9 +34,12 @@ public:
     void* take(size_t bytes)
     {
         std::lock_guard<std::mutex> lock(m_mutex);
-        const auto it = m_free.find(bytes);
-        if (it == m_free.end())
+        // The most recently freed of the size (equal keys are kept in
+        // insertion order): its pages are the likeliest still cached.
+        auto it = m_free.upper_bound(bytes);
+        if (it == m_free.begin() || std::prev(it)->first != bytes)
             return nullptr;
+        --it;
         void* block = it->second;
         m_free.erase(it);
         m_free_bytes -= bytes;
