@@ -10,6 +10,7 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <set>
 #include <unistd.h>
 
 #include <Imath/half.h>
@@ -210,7 +211,9 @@ bool structural_attribute(const std::string& name)
     for (const char* o : own)
         if (name == o)
             return true;
-    return false;
+    // OpenImageIO's own (oiio:ColorSpace): what the writer of the input
+    // said of its pixels, not of these.
+    return text::istarts_with(name, "oiio:");
 }
 
 Imath::Box2i box(const Region& r)
@@ -551,6 +554,22 @@ void FrameWriter::Impl::open_exr(const InputHeader& input,
             if (part.header.name == name)
                 name = "comicpass";
         headers[0].setName(name);
+        // The frame's and the other views' parts keep their names; a kept
+        // input part that has one of them (a part-per-view input keeps
+        // its "right" beside the right view's frame) becomes
+        // "<name>_input".
+        const size_t views_from = headers.size() - m_options.extra_parts.size();
+        std::set<std::string> taken = {name};
+        for (size_t i = views_from; i < headers.size(); ++i)
+            taken.insert(headers[i].name());
+        for (size_t i = 1; i < views_from; ++i) {
+            const std::string own = headers[i].name();
+            std::string unique = own;
+            for (int n = 1; taken.count(unique); ++n)
+                unique = own + "_input" + (n > 1 ? std::to_string(n) : "");
+            headers[i].setName(unique);
+            taken.insert(unique);
+        }
     }
     const int threads =
         m_options.threads > 0 ? m_options.threads : thread_limit();

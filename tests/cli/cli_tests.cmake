@@ -305,6 +305,11 @@ foreach(name Beachball_singlepart.0001 DisplayWindow_t16
            ${EXT}/${name}.exr --passes flat --set flat.base=beauty
            -o ext_${name}_flat.png)
 endforeach()
+# Layers kept from a part-per-view file: its part "right" and the right
+# view's frame both want the name (the kept part becomes right_input).
+cli_test(external_part_per_view_keep_layers 0 "wrote ext_ppv_keep.exr"
+         ${EXT}/gaffer_channelTestMultiViewPartPerView.exr --passes flat
+         --set flat.base=beauty --keep-layers -o ext_ppv_keep.exr)
 cli_test(external_beachball_outline 0 "wrote ext_beachball_outline.png"
          ${EXT}/Beachball_singlepart.0001.exr --passes flat,outline
          --set flat.base=beauty -o ext_beachball_outline.png)
