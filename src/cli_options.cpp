@@ -82,7 +82,9 @@ const std::vector<OptionDef>& option_table()
          "EXR channel type of R, G, B, A.",
          &O::data_type,
          {"half", "float"}},
-        {"--compression", "NAME", "EXR compression (zip, piz, dwaa, none ...).",
+        {"--compression", "NAME",
+         "EXR compression: none, rle, zip, zips, piz, pxr24, b44, b44a, "
+         "dwaa, dwab; zip:1-9 sets the ZIP level, dwaa:45 the DWA quality.",
          &O::compression},
         {"--keep-layers", "",
          "EXR: also copy every input layer and the input metadata.",

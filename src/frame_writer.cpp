@@ -10,6 +10,8 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <iterator>
+#include <optional>
 #include <set>
 #include <unistd.h>
 
@@ -56,6 +58,74 @@ std::string output_format_for(const std::string& path)
         ext.empty() ? "(none)" : "." + ext);
 }
 
+namespace {
+
+// An EXR compression as oiiotool names it: a method, and for ZIP a level
+// (1-9) or for DWA a quality ("zip:9", "dwaa:45").
+struct ExrCompression {
+    Imf::Compression method = Imf::ZIP_COMPRESSION;
+    std::optional<float> level;
+};
+
+ExrCompression parse_compression(const std::string& name_and_level)
+{
+    static const std::pair<const char*, Imf::Compression> known[] = {
+        {"none", Imf::NO_COMPRESSION},   {"rle", Imf::RLE_COMPRESSION},
+        {"zips", Imf::ZIPS_COMPRESSION}, {"zip", Imf::ZIP_COMPRESSION},
+        {"piz", Imf::PIZ_COMPRESSION},   {"pxr24", Imf::PXR24_COMPRESSION},
+        {"b44", Imf::B44_COMPRESSION},   {"b44a", Imf::B44A_COMPRESSION},
+        {"dwaa", Imf::DWAA_COMPRESSION}, {"dwab", Imf::DWAB_COMPRESSION},
+    };
+    const size_t colon = name_and_level.find(':');
+    const std::string name = text::lower(name_and_level.substr(0, colon));
+    const auto it =
+        std::find_if(std::begin(known), std::end(known),
+                     [&](const auto& k) { return name == k.first; });
+    if (it == std::end(known)) {
+        std::vector<std::string> names;
+        for (const auto& k : known)
+            names.push_back(k.first);
+        fail_setting(ErrorKind::Usage, {"compression", name_and_level},
+                     "unknown EXR compression '{}'; expected one of: {}",
+                     name_and_level, text::join(names, ", "));
+    }
+    ExrCompression c;
+    c.method = it->second;
+    if (colon == std::string::npos)
+        return c;
+    const bool zip =
+        c.method == Imf::ZIP_COMPRESSION || c.method == Imf::ZIPS_COMPRESSION;
+    const bool dwa =
+        c.method == Imf::DWAA_COMPRESSION || c.method == Imf::DWAB_COMPRESSION;
+    char* end = nullptr;
+    const std::string level = name_and_level.substr(colon + 1);
+    const float value = std::strtof(level.c_str(), &end);
+    const bool number = !level.empty() && end && *end == 0;
+    if (!(zip && number && value >= 1 && value <= 9 &&
+          value == std::floor(value)) &&
+        !(dwa && number && value > 0 && std::isfinite(value)))
+        fail_setting(ErrorKind::Usage, {"compression", name_and_level},
+                     "expected a level 1-9 after zip or zips (zip:9), a "
+                     "quality above 0 after dwaa or dwab (dwaa:45), and none "
+                     "after the other compressions; found '{}' after {}",
+                     level, name);
+    c.level = value;
+    return c;
+}
+
+void set_compression(Imf::Header& header, const std::string& name_and_level)
+{
+    const ExrCompression c = parse_compression(name_and_level);
+    header.compression() = c.method;
+    if (c.level &&
+        (c.method == Imf::ZIP_COMPRESSION || c.method == Imf::ZIPS_COMPRESSION))
+        header.zipCompressionLevel() = int(*c.level);
+    else if (c.level)
+        header.dwaCompressionLevel() = *c.level;
+}
+
+} // namespace
+
 void check_output_options(const std::string& path, const OutputOptions& options)
 {
     const std::string format_name = output_format_for(path);
@@ -65,6 +135,9 @@ void check_output_options(const std::string& path, const OutputOptions& options)
             "keeping the input's layers and adding masks need an EXR output; "
             "found a {} file name",
             format_name);
+    // Before any frame is rendered, not when the first is written.
+    if (format_name == "openexr")
+        parse_compression(options.compression);
 }
 
 namespace {
@@ -227,35 +300,6 @@ Imf::PixelType pixel_type(SampleType t)
     return t == SampleType::Half    ? Imf::HALF
            : t == SampleType::Float ? Imf::FLOAT
                                     : Imf::UINT;
-}
-
-// An EXR compression by the names oiiotool takes ("zip", "dwaa:45").
-void set_compression(Imf::Header& header, const std::string& name_and_level)
-{
-    const size_t colon = name_and_level.find(':');
-    const std::string name = text::lower(name_and_level.substr(0, colon));
-    static const std::pair<const char*, Imf::Compression> known[] = {
-        {"none", Imf::NO_COMPRESSION},   {"rle", Imf::RLE_COMPRESSION},
-        {"zips", Imf::ZIPS_COMPRESSION}, {"zip", Imf::ZIP_COMPRESSION},
-        {"piz", Imf::PIZ_COMPRESSION},   {"pxr24", Imf::PXR24_COMPRESSION},
-        {"b44", Imf::B44_COMPRESSION},   {"b44a", Imf::B44A_COMPRESSION},
-        {"dwaa", Imf::DWAA_COMPRESSION}, {"dwab", Imf::DWAB_COMPRESSION},
-    };
-    for (const auto& [n, c] : known)
-        if (name == n) {
-            header.compression() = c;
-            if (colon != std::string::npos &&
-                (c == Imf::DWAA_COMPRESSION || c == Imf::DWAB_COMPRESSION))
-                header.dwaCompressionLevel() =
-                    std::strtof(name_and_level.c_str() + colon + 1, nullptr);
-            return;
-        }
-    std::vector<std::string> names;
-    for (const auto& k : known)
-        names.push_back(k.first);
-    fail_setting(ErrorKind::Usage, {"compression", name_and_level},
-                 "unknown EXR compression '{}'; expected one of: {}",
-                 name_and_level, text::join(names, ", "));
 }
 
 // The primaries and white point (x, y pairs) as the header's
@@ -521,10 +565,7 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
             image.height = m_full.height();
             image.channels = m_display_channels = m_format == "jpeg" ? 3 : 4;
             image.bits = m_display_bits = m_format == "tiff" ? 16 : 8;
-            image.pixel_aspect =
-                input.parts.empty()
-                    ? 1.0f
-                    : input.parts[0].header.metadata.exr().pixelAspectRatio();
+            image.pixel_aspect = input.metadata.exr().pixelAspectRatio();
             image.colorspace = color.display_colorspace();
             image.software = "comicpass " COMICPASS_VERSION;
             m_display_out = open_display_output(image);

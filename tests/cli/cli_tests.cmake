@@ -106,6 +106,16 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_look.toml "# a look\n[flat]\nbase = \
 cli_test(look_file_line 2 "bad_look\\.toml:4: 'flat\\.bsae' is not a parameter \\(did you mean 'flat\\.base'\\?\\)"
          ${SHAPES} --look ${CMAKE_CURRENT_BINARY_DIR}/bad_look.toml -o o27.png)
 
+# EXR compressions by oiiotool's names, checked before any frame is made.
+cli_test(compression_unknown 2
+         "--compression lzw: unknown EXR compression 'lzw'; expected one of: none, rle, zips, zip, piz"
+         NO_OUTPUT o_lzw.exr ${SHAPES} --compression lzw -o o_lzw.exr)
+cli_test(compression_bad_level 2
+         "--compression zip:12: expected a level 1-9 after zip or zips .*found '12' after zip"
+         NO_OUTPUT o_zip12.exr ${SHAPES} --compression zip:12 -o o_zip12.exr)
+cli_test(compression_level 0 "wrote o_zip9.exr" ${SHAPES} --compression zip:9 -o o_zip9.exr)
+cli_test(compression_dwa_quality 0 "wrote o_dwaa.exr" ${SHAPES} --compression dwaa:45 -o o_dwaa.exr)
+
 # Pipes: stdin to stdout gives the same image as files.
 add_test(NAME cli.pipe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pipe.sh
          $<TARGET_FILE:comicpass> ${SHAPES})
