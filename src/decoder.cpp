@@ -688,7 +688,11 @@ private:
         block.b0 = b0;
         block.b1 = std::min(b0 + m_block,
                             m_header.data_window.ybegin + m_header.height());
-        block.bytes.resize(m_pixel_bytes * size_t(width) * size_t(m_block));
+        // Sized by the rows the part has, not the block: a tile taller than
+        // the part (a bad header can claim millions of rows) must not
+        // become an allocation of that size.
+        block.bytes.resize(m_pixel_bytes * size_t(width) *
+                           size_t(std::max(0, block.b1 - block.b0)));
         if (m_core) {
             block.ok = m_core->read(block.b0, block.b1, block.bytes.data(),
                                     block.error);
