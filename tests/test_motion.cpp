@@ -192,14 +192,21 @@ MotionScore score(const std::string& move, const Settings& sets,
 
 TEST(Motion, PatternsStayOnTheSurface)
 {
-    // Measured on this machine (session 6), temporal error / pitch ratio
+    // Measured on this machine (session 9), temporal error / pitch ratio
     // last over first frame:
-    //   orbit: object 0.0131 / 0.98, uv 0.0117 / 0.98, screen 0.0357
-    //   dolly: object 0.0394 / 0.97, uv 0.0314 / 1.37, screen 0.0872
-    //   (object space before the octaves: orbit 0.0183, dolly 0.0850 /
-    //   1.62 with a per-frame repeat per object.)
-    // A pitch held on screen must add lines as the camera nears, so the
-    // default stays a little above UV space, which lets its pitch grow.
+    //   orbit: object 0.0117 / 0.98 (no UV 0.0106 / 0.98), uv 0.0111 /
+    //   0.98, screen 0.0357
+    //   dolly: object 0.0366 / 0.93 (no UV 0.0350 / 1.05), uv 0.0306 /
+    //   1.37, screen 0.0872
+    //   (session 6, the octave level from the UV's area and one-sided
+    //   derivatives: orbit 0.0131, dolly 0.0394; before the octaves, a
+    //   per-frame repeat per object: orbit 0.0183, dolly 0.0850 / 1.62.
+    //   The UV's least stretch alone gives 0.0114 and 0.0348 but hatches
+    //   a floor seen at a grazing angle twice as densely across.)
+    // A pitch held on screen must add lines as the camera nears: from one
+    // octave to the next at least the ink fraction of the hatching changes,
+    // however the two are blended, where UV space only resamples as its
+    // pitch grows; so on the dolly the default stays above UV space.
     for (const std::string move : {"orbit", "dolly"}) {
         const MotionScore object = score(move, {});
         const MotionScore uv = score(move, {{"shade.space", "uv"}});
@@ -211,7 +218,8 @@ TEST(Motion, PatternsStayOnTheSurface)
                     move.c_str(), object.error, no_uv.error, uv.error,
                     screen.error, object.pitch_ratio, no_uv.pitch_ratio,
                     uv.pitch_ratio, screen.pitch_ratio);
-        EXPECT_LE(object.error, 1.3 * uv.error) << move;
+        EXPECT_LE(object.error, (move == "orbit" ? 1.08 : 1.25) * uv.error)
+            << move;
         EXPECT_LE(object.error, 0.5 * screen.error) << move;
         EXPECT_LE(no_uv.error, 0.6 * screen.error) << move;
         EXPECT_NEAR(object.pitch_ratio, 1.0, 0.3) << move;

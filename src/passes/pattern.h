@@ -73,9 +73,10 @@ public:
 
 private:
     /// The two octaves of `base` (coordinates at density 1 and their
-    /// derivatives) whose blend has a screen pitch near m_pitch.
+    /// derivatives) whose blend has a screen pitch near m_pitch where the
+    /// surface moves `per_pixel` periods of `base` per pixel.
     void add_octaves(PatternBlend& blend, const PatternSample& base,
-                     float weight) const;
+                     float per_pixel, float weight) const;
 
     PatternSpace m_space = PatternSpace::Screen;
     bool m_on_positions = false; ///< object space without UVs
