@@ -31,9 +31,11 @@ public:
         std::string line =
             fmt::format("comicpass: [{}/{}] frame {}: wrote {} ({:.2f} s)", n,
                         m_total, job.frame, job.output, r.seconds);
-        if (m_verbose)
+        if (m_verbose) {
+            line += fmt::format(" decode {:.3f}s", r.decode_seconds);
             for (const auto& [pass, secs] : r.pass_seconds)
                 line += fmt::format(" {} {:.3f}s", pass, secs);
+        }
         print(line);
     }
     void skipped(const FrameJob& job, int n)

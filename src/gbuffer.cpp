@@ -17,9 +17,13 @@
 namespace comicpass {
 
 namespace {
-// Huge pages are 2 MB on x86-64; a buffer of at least two is worth aligning.
+// Huge pages are 2 MB on x86-64. A buffer of half of one or more is
+// rounded up to whole ones and kept for reuse: OpenEXR Core's compressed
+// chunk buffers (1-2 MB for a wide G-buffer) are freed and allocated again
+// whenever a chunk is larger than the last, and on a virtual machine each
+// fresh 4 KB page costs a fault of ~10 us.
 constexpr size_t huge_page_bytes = size_t(2) << 20;
-constexpr size_t huge_page_threshold = 2 * huge_page_bytes;
+constexpr size_t huge_page_threshold = huge_page_bytes / 2;
 } // namespace
 
 namespace {

@@ -601,3 +601,20 @@ TEST(GBufferReader, FreedPlaneMemoryIsReusedForTheNextFrame)
     free_pixel_memory(small);
     free_pixel_memory(nullptr);
 }
+
+TEST(GBufferReader, ChunkBuffersOfSimilarSizesShareMemory)
+{
+    // OpenEXR Core frees a pipeline's compressed-chunk buffer and asks for
+    // a new one whenever a chunk is larger than the last (1-2 MB for a
+    // wide G-buffer): sizes within the same whole number of huge pages get
+    // the freed block back, so its pages are not faulted in again.
+    const size_t chunk = size_t(1300) << 10;
+    void* first = allocate_pixel_memory(chunk);
+    std::memset(first, 0x5a, chunk);
+    free_pixel_memory(first);
+    void* larger = allocate_pixel_memory(chunk + (size_t(500) << 10));
+    EXPECT_EQ(larger, first);
+    // The same pages, not a fresh mapping at the same address.
+    EXPECT_EQ(static_cast<unsigned char*>(larger)[chunk - 1], 0x5a);
+    free_pixel_memory(larger);
+}
