@@ -172,6 +172,9 @@ private:
     {
         const Region& dw = m_header.data_window();
         std::vector<int> rows = sample_rows(dw);
+        // Room for every band first: a GBuffer is copied, planes and all,
+        // when the vector grows (its metadata's move may throw).
+        m_bands.reserve(rows.size());
         for (size_t i = 0; i < rows.size();) {
             size_t j = i + 1;
             while (j < rows.size() && rows[j] - rows[j - 1] <= 2)
