@@ -194,10 +194,18 @@ public:
 
     /// Rows [y0, y1) of a scanline part handed to `sink` straight from each
     /// chunk's decompressed bytes, without unpacking them into pixels
-    /// first; false with `error` set when a chunk cannot be read.
-    bool read_lines(int y0, int y1, const LineSink& sink,
-                    std::string& error) const
+    /// first; false with `error` set when a chunk cannot be read. Only the
+    /// channels of the range `wanted` (indices into it) are given: the
+    /// others' pointers are null, and a ZIP chunk's filter is undone for
+    /// the wanted ones alone.
+    bool read_lines(int y0, int y1, const std::vector<int>& wanted,
+                    const LineSink& sink, std::string& error) const
     {
+        // The wanted channels in the order of their bytes in a line.
+        std::vector<std::pair<int, int>> in_line; // (Core index, range index)
+        for (int c : wanted)
+            in_line.emplace_back(m_channel[size_t(c)], c);
+        std::sort(in_line.begin(), in_line.end());
         const int lines = lines_per_chunk();
         std::vector<exr_chunk_info_t> chunks;
         for (int y = m_header.data_window.ybegin +
@@ -236,13 +244,52 @@ public:
                         return EXR_ERR_CORRUPT_CHUNK;
                     const auto* bytes = static_cast<const unsigned char*>(
                         decode.unpacked_buffer);
-                    std::vector<const unsigned char*> channel(nch);
-                    for (int y = std::max(info.start_y, y0);
-                         y < std::min(info.start_y + info.height, y1); ++y) {
-                        const unsigned char* line =
-                            bytes + size_t(y - info.start_y) * line_bytes;
-                        for (size_t c = 0; c < nch; ++c)
-                            channel[c] = line + at[size_t(m_channel[c])];
+                    std::vector<const unsigned char*> channel(nch, nullptr);
+                    const int first = std::max(info.start_y, y0),
+                              end = std::min(info.start_y + info.height, y1);
+                    const auto* pipeline =
+                        static_cast<const Pipeline*>(decode.decoding_user_data);
+                    if (!pipeline || !pipeline->filtered) {
+                        for (int y = first; y < end; ++y) {
+                            const unsigned char* line =
+                                bytes + size_t(y - info.start_y) * line_bytes;
+                            for (const auto& [k, c] : in_line)
+                                channel[size_t(c)] = line + at[size_t(k)];
+                            sink(y, channel.data());
+                        }
+                        return EXR_ERR_SUCCESS;
+                    }
+                    // A ZIP chunk left filtered: each line's wanted
+                    // channels unfiltered into a line of their own, the
+                    // rest only summed past.
+                    ZipUnfilter unfilter(bytes, decode.chunk.unpacked_size);
+                    std::vector<size_t> taken_at(in_line.size());
+                    size_t taken_bytes = 0;
+                    for (size_t w = 0; w < in_line.size(); ++w) {
+                        taken_at[w] = taken_bytes;
+                        const int k = in_line[w].first;
+                        taken_bytes +=
+                            size_t(decode.channels[k].width) *
+                            size_t(decode.channels[k].bytes_per_element);
+                    }
+                    std::vector<unsigned char> taken(taken_bytes);
+                    for (size_t w = 0; w < in_line.size(); ++w)
+                        channel[size_t(in_line[w].second)] =
+                            taken.data() + taken_at[w];
+                    unfilter.skip(size_t(first - info.start_y) * line_bytes);
+                    for (int y = first; y < end; ++y) {
+                        size_t pos = 0;
+                        for (size_t w = 0; w < in_line.size(); ++w) {
+                            const size_t k = size_t(in_line[w].first);
+                            const size_t n =
+                                (w + 1 < in_line.size() ? taken_at[w + 1]
+                                                        : taken_bytes) -
+                                taken_at[w];
+                            unfilter.skip(at[k] - pos);
+                            unfilter.take(n, taken.data() + taken_at[w]);
+                            pos = at[k] + n;
+                        }
+                        unfilter.skip(line_bytes - pos);
                         sink(y, channel.data());
                     }
                     return EXR_ERR_SUCCESS;
@@ -349,6 +396,10 @@ private:
         // ZIP chunks: inflated here, then unfiltered into Core's buffer.
         std::unique_ptr<libdeflate_decompressor, FreeInflater> inflater;
         std::vector<uint8_t, UninitialisedAllocator<uint8_t>> inflated;
+        // For read_lines(): a ZIP chunk is only inflated into Core's
+        // buffer, and its filter undone for the wanted channels as they
+        // are read (filtered: this chunk was).
+        bool leave_filtered = false, filtered = false;
     };
 
     // OpenEXR's ZIP and ZIPS decompression, done by libdeflate and a
@@ -371,6 +422,15 @@ private:
             p.inflater.reset(libdeflate_alloc_decompressor());
         if (!p.inflater)
             return EXR_ERR_OUT_OF_MEMORY;
+        if (p.leave_filtered) {
+            size_t got = 0;
+            p.filtered = libdeflate_zlib_decompress(
+                             p.inflater.get(), decode->packed_buffer, packed,
+                             decode->unpacked_buffer, unpacked,
+                             &got) == LIBDEFLATE_SUCCESS &&
+                         got == unpacked;
+            return p.filtered ? EXR_ERR_SUCCESS : EXR_ERR_CORRUPT_CHUNK;
+        }
         if (p.inflated.size() < unpacked)
             p.inflated.resize(unpacked);
         return undo_exr_zip(p.inflater.get(),
@@ -442,10 +502,11 @@ private:
             }
             r = exr_decoding_choose_default_routines(m_context, m_part,
                                                      &decode);
-            if (r == EXR_ERR_SUCCESS && m_zip && decode.decompress_fn) {
-                decode.decoding_user_data = p;
+            p->leave_filtered = visit != nullptr;
+            p->filtered = false;
+            decode.decoding_user_data = p;
+            if (r == EXR_ERR_SUCCESS && m_zip && decode.decompress_fn)
                 decode.decompress_fn = &decompress_zip;
-            }
             if (visit)
                 decode.unpack_and_convert_fn = nullptr;
             if (r == EXR_ERR_SUCCESS)
@@ -605,6 +666,11 @@ public:
             m_offset.push_back(m_pixel_bytes);
             m_pixel_bytes += sample_bytes(m_format.back());
         }
+        for (const Target& t : targets)
+            m_wanted.push_back(t.channel - m_chbegin);
+        std::sort(m_wanted.begin(), m_wanted.end());
+        m_wanted.erase(std::unique(m_wanted.begin(), m_wanted.end()),
+                       m_wanted.end());
         // Colour roles (and those stored as half or luminance) go through a
         // staging block, converted, then stored; data roles go straight
         // into their plane.
@@ -739,7 +805,7 @@ private:
                                        size_t(role_channel_count(out.role)));
             std::string error;
             if (!m_core->read_lines(
-                    b0, b1,
+                    b0, b1, m_wanted,
                     [&](int y, const unsigned char* const* channel) {
                         unpack_row(gb, y, b0, [&](int c) {
                             return std::pair(
@@ -840,6 +906,7 @@ private:
     const std::vector<Target>& m_targets;
     int m_chbegin = 0, m_chend = 0;
     std::vector<SampleType> m_format; // per channel of the range
+    std::vector<int> m_wanted;        // the channels of the range targets read
     std::vector<size_t> m_offset; // per channel of the range, in a native pixel
     size_t m_pixel_bytes = 0;
     std::vector<RoleOut> m_outs;

@@ -6,8 +6,12 @@
 // running sum is a prefix sum mod 256, which SSE2 does 16 bytes at a time
 // in four shifted adds; the second half's sum starts from the first half's
 // total (a SAD pass, at memory speed), so both halves run side by side and
-// are interleaved as they are summed.
+// are interleaved as they are summed. A reader that needs a few channels of
+// each line takes their bytes and skips the rest (ZipUnfilter), summing the
+// skipped differences without writing them.
 #include "exr_zip.h"
+
+#include <algorithm>
 
 #include <libdeflate.h>
 
@@ -22,9 +26,9 @@ namespace comicpass {
 
 namespace {
 
-/// The byte sum of d[0..n) minus 128 for each byte after the first, mod 256:
-/// the value of the running sum's last byte.
-uint8_t running_sum_end(const uint8_t* d, size_t n)
+/// The sum of d[0..n) less the bias 128 of each, mod 256: how far a
+/// running sum moves over them.
+uint8_t biased_sum(const uint8_t* d, size_t n)
 {
     uint64_t total = 0;
     size_t i = 0;
@@ -41,8 +45,7 @@ uint8_t running_sum_end(const uint8_t* d, size_t n)
 #endif
     for (; i < n; ++i)
         total += d[i];
-    // Every byte but the first carries the +128 bias.
-    return uint8_t(total - (n > 0 ? 128u * (n - 1) : 0u));
+    return uint8_t(total - 128u * n);
 }
 
 #if COMICPASS_SSE2
@@ -70,53 +73,75 @@ inline __m128i broadcast_last(__m128i v)
 
 } // namespace
 
-void undo_exr_zip_filter(const uint8_t* d, size_t size, uint8_t* out)
+ZipUnfilter::ZipUnfilter(const uint8_t* inflated, size_t size)
+    : m_a(inflated), m_b(inflated + (size + 1) / 2), m_half((size + 1) / 2),
+      m_odd(size / 2)
 {
-    if (size == 0)
-        return;
-    const size_t half = (size + 1) / 2; // the even bytes
-    const size_t odd = size - half;
-    const uint8_t* a = d;        // differences of out[0], out[2], ...
-    const uint8_t* b = d + half; // out[1], out[3], ...
-    // The first byte has no bias; the sum before the odd bytes is the
-    // whole first half's.
-    uint8_t sa = uint8_t(a[0]);
-    uint8_t sb = running_sum_end(a, half);
-    out[0] = sa;
-    size_t i = 1; // index into both halves: out[2i] = A[i], out[2i+1] = B[i]
-    if (odd > 0) {
-        sb = uint8_t(sb + b[0] - 128);
-        out[1] = sb;
-    }
-    // b[0] is done; B's running sum for index i uses b[i].
+    // out[2i] is sa after a[i], out[2i+1] sb after b[i], each byte adding
+    // its difference less the bias 128. sa starts from 128, which leaves
+    // the first byte as it is (it has no bias); sb from where sa ends.
+    m_sa = 128;
+    m_sb = uint8_t(128 + biased_sum(m_a, m_half));
+}
+
+void ZipUnfilter::take(size_t n, uint8_t* out)
+{
+    size_t i = m_i;
+    const size_t pairs = std::min(n / 2, m_odd - std::min(m_odd, i));
+    const size_t end = i + pairs;
+    uint8_t sa = m_sa, sb = m_sb;
+    uint8_t* o = out;
 #if COMICPASS_SSE2
     __m128i carry_a = _mm_set1_epi8(char(sa)),
             carry_b = _mm_set1_epi8(char(sb));
-    for (; i + 16 <= odd; i += 16) {
+    for (; i + 16 <= end; i += 16, o += 32) {
         const __m128i va = running_sum16(
-            _mm_loadu_si128(reinterpret_cast<const __m128i*>(a + i)), carry_a);
+            _mm_loadu_si128(reinterpret_cast<const __m128i*>(m_a + i)),
+            carry_a);
         const __m128i vb = running_sum16(
-            _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + i)), carry_b);
+            _mm_loadu_si128(reinterpret_cast<const __m128i*>(m_b + i)),
+            carry_b);
         carry_a = broadcast_last(va);
         carry_b = broadcast_last(vb);
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * i),
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(o),
                          _mm_unpacklo_epi8(va, vb));
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * i + 16),
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(o + 16),
                          _mm_unpackhi_epi8(va, vb));
     }
     sa = uint8_t(_mm_cvtsi128_si32(carry_a));
     sb = uint8_t(_mm_cvtsi128_si32(carry_b));
 #endif
-    for (; i < odd; ++i) {
-        sa = uint8_t(sa + a[i] - 128);
-        sb = uint8_t(sb + b[i] - 128);
-        out[2 * i] = sa;
-        out[2 * i + 1] = sb;
+    for (; i < end; ++i, o += 2) {
+        sa = uint8_t(sa + m_a[i] - 128);
+        sb = uint8_t(sb + m_b[i] - 128);
+        o[0] = sa;
+        o[1] = sb;
     }
-    for (; i < half; ++i) { // an odd size: one even byte more
-        sa = uint8_t(sa + a[i] - 128);
-        out[2 * i] = sa;
+    // An odd-sized chunk ends with an even byte that has no odd one.
+    if (n % 2 == 1 && i < m_half) {
+        sa = uint8_t(sa + m_a[i] - 128);
+        *o = sa;
+        ++i;
     }
+    m_i = i;
+    m_sa = sa;
+    m_sb = sb;
+}
+
+void ZipUnfilter::skip(size_t n)
+{
+    // Only the sums of the skipped differences: no bytes written.
+    const size_t pairs = std::min(n / 2, m_odd - std::min(m_odd, m_i));
+    m_sa = uint8_t(m_sa + biased_sum(m_a + m_i, pairs));
+    m_sb = uint8_t(m_sb + biased_sum(m_b + m_i, pairs));
+    m_i += pairs;
+}
+
+void undo_exr_zip_filter(const uint8_t* d, size_t size, uint8_t* out)
+{
+    if (size == 0)
+        return;
+    ZipUnfilter(d, size).take(size, out);
 }
 
 bool undo_exr_zip(libdeflate_decompressor* inflater, const uint8_t* packed,

@@ -9,6 +9,25 @@ struct libdeflate_decompressor;
 
 namespace comicpass {
 
+/// OpenEXR's ZIP filter undone in the order of the chunk's bytes, range by
+/// range: the next `n` bytes written to `out` (take) or passed over
+/// (skip), so a reader that needs a few channels of each line writes only
+/// theirs. `inflated` (`size` bytes) is as for undo_exr_zip_filter and must
+/// outlive it; every range but the last is of an even length.
+class ZipUnfilter {
+public:
+    ZipUnfilter(const uint8_t* inflated, size_t size);
+    void take(size_t n, uint8_t* out);
+    void skip(size_t n);
+
+private:
+    const uint8_t* m_a; // the even bytes' differences
+    const uint8_t* m_b; // the odd bytes'
+    size_t m_half, m_odd;
+    size_t m_i = 0; // pairs done
+    uint8_t m_sa = 0, m_sb = 0;
+};
+
 /// OpenEXR's ZIP filter undone: `inflated` (`size` bytes, the zlib stream
 /// inflated) holds the bytes' differences (each +128 from the one before,
 /// the first as it is), the even bytes' in its first half and the odd

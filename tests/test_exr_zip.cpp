@@ -61,3 +61,40 @@ TEST(ExrZip, ConstantImageRoundTrips)
     for (uint8_t b : out)
         ASSERT_EQ(b, 200);
 }
+
+TEST(ExrZip, RangesTakenAndSkippedGiveTheSameBytes)
+{
+    // A reader that wants a few channels of each line takes their ranges
+    // and skips the rest: every range taken holds what the whole unfilter
+    // puts there, whatever was skipped before it.
+    std::mt19937 rng(11);
+    for (size_t n : {0u, 2u, 31u, 64u, 1000u, 4097u, 65536u, 200001u}) {
+        std::vector<uint8_t> in(n);
+        for (uint8_t& b : in)
+            b = uint8_t(rng());
+        const std::vector<uint8_t> want = openexr_unfilter(in);
+        comicpass::ZipUnfilter unfilter(in.data(), n);
+        std::vector<uint8_t> got(n + 1, 0xab);
+        std::vector<bool> taken(n, false);
+        size_t pos = 0;
+        while (pos < n) {
+            size_t len = 2 * (size_t(rng()) % 40);
+            if (len == 0 || pos + len > n)
+                len = n - pos; // the last range may be odd
+            if (rng() % 2) {
+                unfilter.take(len, got.data() + pos);
+                std::fill(taken.begin() + long(pos),
+                          taken.begin() + long(pos + len), true);
+            } else {
+                unfilter.skip(len);
+            }
+            pos += len;
+        }
+        for (size_t i = 0; i < n; ++i)
+            if (taken[i])
+                ASSERT_EQ(got[i], want[i]) << "size " << n << " byte " << i;
+            else
+                ASSERT_EQ(got[i], 0xab) << "skipped byte written, " << i;
+        EXPECT_EQ(got[n], 0xab) << "wrote past the end, size " << n;
+    }
+}
