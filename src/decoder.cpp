@@ -788,11 +788,13 @@ private:
     // lines unpacked into the planes (or the staging blocks) straight from
     // its decompressed bytes by the task that decoded it, so the channels
     // are copied once; staged roles are converted and stored a block at a
-    // time.
+    // time. Blocks of 128 rows (8 ZIP chunks): fewer waits for the slowest
+    // chunk of a block than at 64 (1080p decode 0.238 -> 0.219 s), for 12 MB
+    // of staging at 1920 wide.
     void run_lines(GBuffer& gb, int y0, int y1, const ColorConversion& convert)
     {
         const int per_chunk = m_core->lines_per_chunk();
-        const int block_rows = std::max(per_chunk, 64) / per_chunk * per_chunk;
+        const int block_rows = std::max(per_chunk, 128) / per_chunk * per_chunk;
         const size_t width = size_t(gb.width());
         for (int b0 = y0; b0 < y1;) {
             const int chunk0 =
