@@ -87,7 +87,7 @@ pair exr "$comicpass" -q "$input" -o "$work/c.exr" :: \
 r=$(echo "scale=3; $A_T / $B_T" | bc)
 echo "1. EXR out: comicpass ${A_T}s vs oiiotool ${B_T}s (median of $pairs): ratio $r (target <= 0.25) $(verdict "$r" 0.25 le)"
 mr=$(echo "scale=3; $A_M / $B_M" | bc)
-EXR_WALL=$A_T
+EXR_WALL=$A_T EXR_A_M=$A_M EXR_B_M=$B_M
 
 pair png "$comicpass" -q "$input" -o "$work/c.png" :: \
   oiiotool "$input" --ch "R=ViewLayer.Combined.R,G=ViewLayer.Combined.G,B=ViewLayer.Combined.B" \
@@ -95,7 +95,7 @@ pair png "$comicpass" -q "$input" -o "$work/c.png" :: \
 r=$(echo "scale=3; $A_T / $B_T" | bc)
 echo "2. PNG out: comicpass ${A_T}s vs oiiotool ${B_T}s: ratio $r (target <= 0.3) $(verdict "$r" 0.3 le)"
 
-echo "3. memory at 1080p: comicpass $((A_M / 1024)) MiB vs oiiotool $((B_M / 1024)) MiB peak RSS: ratio $mr (target <= 0.35) $(verdict "$mr" 0.35 le)"
+echo "3. memory at 1080p, EXR out: comicpass $((EXR_A_M / 1024)) MiB vs oiiotool $((EXR_B_M / 1024)) MiB peak RSS: ratio $mr (target <= 0.35) $(verdict "$mr" 0.35 le)"
 big=("4k:3840x2160")
 [ "${COMICPASS_BENCH_8K:-0}" = 1 ] && big+=("8k:7680x4320")
 for b in "${big[@]}"; do
