@@ -1,6 +1,7 @@
 // comicpass: colour management with OpenColorIO.
 #include <comicpass/color.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -340,6 +341,13 @@ std::function<void(Role, float*, int, int, int)>
 ColorManagement::input_converter(const std::string& file_colorspace,
                                  int threads) const
 {
+    // None when every colour role is read in the working space already, so
+    // the decoder can store those roles as it unpacks them.
+    if (std::none_of(all_roles().begin(), all_roles().end(), [&](Role role) {
+            return role_is_color(role) &&
+                   input_space(role, file_colorspace) != m_working;
+        }))
+        return {};
     return [this, file_colorspace, threads](Role role, float* pixels, int width,
                                             int rows, int channels) {
         convert_input_rows(role, file_colorspace, pixels, width, rows, channels,

@@ -785,43 +785,71 @@ private:
     }
 
     // Scanline parts through Core: blocks of whole chunks, each chunk's
-    // lines unpacked into the planes (or the staging blocks) straight from
-    // its decompressed bytes by the task that decoded it, so the channels
-    // are copied once; staged roles are converted and stored a block at a
-    // time. Blocks of 128 rows (8 ZIP chunks): fewer waits for the slowest
-    // chunk of a block than at 64 (1080p decode 0.238 -> 0.219 s), for 12 MB
-    // of staging at 1920 wide.
+    // lines unpacked into the planes straight from its decompressed bytes
+    // by the task that decoded it, so the channels are copied once. Staged
+    // roles go through a row of the task's own when nothing is converted
+    // (1080p decode 0.215 -> 0.205 s, 7 MB less to fault in), else through
+    // staging blocks, converted and stored a block at a time. Blocks of 128
+    // rows (8 ZIP chunks): fewer waits for the slowest chunk of a block
+    // than at 64 (0.238 -> 0.219 s).
     void run_lines(GBuffer& gb, int y0, int y1, const ColorConversion& convert)
     {
         const int per_chunk = m_core->lines_per_chunk();
         const int block_rows = std::max(per_chunk, 128) / per_chunk * per_chunk;
         const size_t width = size_t(gb.width());
+        // Without a colour conversion, a staged row is stored by the task
+        // that unpacked it, from a row of its own, while it is in cache:
+        // no staging blocks to fault in, no pass over them.
+        std::vector<size_t> row_at(m_outs.size(), 0);
+        size_t row_floats = 0;
+        for (size_t i = 0; i < m_outs.size(); ++i)
+            if (m_outs[i].staged) {
+                row_at[i] = row_floats;
+                row_floats +=
+                    width * size_t(role_channel_count(m_outs[i].role));
+            }
         for (int b0 = y0; b0 < y1;) {
             const int chunk0 =
                 m_header.data_window.ybegin +
                 (b0 - m_header.data_window.ybegin) / per_chunk * per_chunk;
             const int b1 = std::min(y1, chunk0 + block_rows);
-            for (RoleOut& out : m_outs)
-                if (out.staged)
-                    out.staging.resize(size_t(b1 - b0) * width *
-                                       size_t(role_channel_count(out.role)));
+            if (convert)
+                for (RoleOut& out : m_outs)
+                    if (out.staged)
+                        out.staging.resize(
+                            size_t(b1 - b0) * width *
+                            size_t(role_channel_count(out.role)));
             std::string error;
             if (!m_core->read_lines(
                     b0, b1, m_wanted,
                     [&](int y, const unsigned char* const* channel) {
-                        unpack_row(gb, y, b0, [&](int c) {
+                        const auto source = [&](int c) {
                             return std::pair(
                                 channel[c - m_chbegin],
                                 sample_bytes(m_format[size_t(c - m_chbegin)]));
-                        });
+                        };
+                        if (convert) {
+                            unpack_row(gb, y, b0, source);
+                            return;
+                        }
+                        thread_local std::vector<float> row;
+                        row.resize(row_floats);
+                        const auto staged = [&](const RoleOut& out) {
+                            return row.data() +
+                                   row_at[size_t(&out - m_outs.data())];
+                        };
+                        unpack_row_to(gb, y, source, staged);
+                        store_staged_row(gb, y, staged);
                     },
                     error))
                 fail_rows(b0, b1, error);
-            for (RoleOut& out : m_outs)
-                if (out.staged && role_is_color(out.role) && convert)
-                    convert(out.role, out.staging.data(), gb.width(), b1 - b0,
-                            role_channel_count(out.role));
-            store_staged(gb, b0, b1);
+            if (convert) {
+                for (RoleOut& out : m_outs)
+                    if (out.staged && role_is_color(out.role))
+                        convert(out.role, out.staging.data(), gb.width(),
+                                b1 - b0, role_channel_count(out.role));
+                store_staged(gb, b0, b1);
+            }
             b0 = b1;
         }
     }
@@ -832,13 +860,25 @@ private:
     template <class Source>
     void unpack_row(GBuffer& gb, int y, int r0, const Source& source)
     {
+        unpack_row_to(gb, y, source, [&](RoleOut& out) {
+            return out.staging.data() +
+                   size_t(y - r0) * size_t(gb.width()) *
+                       size_t(role_channel_count(out.role));
+        });
+    }
+
+    // unpack_row() with the staged roles' row at `staged(out)`.
+    template <class Source, class Staged>
+    void unpack_row_to(GBuffer& gb, int y, const Source& source,
+                       const Staged& staged)
+    {
         const size_t width = size_t(gb.width());
         for (RoleOut& out : m_outs) {
             const size_t nch = size_t(role_channel_count(out.role));
             const bool id =
                 out.role == Role::ObjectId || out.role == Role::MaterialId;
             float* dst = out.staged
-                             ? out.staging.data() + size_t(y - r0) * width * nch
+                             ? staged(out)
                              : gb.at(out.role, gb.data_window().xbegin, y);
             for (const Target& t : m_targets)
                 if (t.role == out.role) {
@@ -875,30 +915,40 @@ private:
     {
         const size_t width = size_t(gb.width());
         parallel_for(r0, r1, [&](int64_t y) {
-            for (const RoleOut& out : m_outs) {
-                if (!out.staged)
-                    continue;
-                RolePlane& plane = gb.plane(out.role);
-                const size_t nch = size_t(role_channel_count(out.role));
-                const float* src =
-                    out.staging.data() + size_t(y - r0) * width * nch;
-                if (plane.half) {
-                    const size_t first =
-                        size_t(int(y) - gb.rows_begin()) * width;
-                    Imath::half* h = plane.halves.data() + first * nch;
-                    for (size_t i = 0; i < width * nch; ++i)
-                        h[i] = Imath::half(src[i]);
-                    continue;
-                }
-                float* dst = gb.at(out.role, gb.data_window().xbegin, int(y));
-                if (size_t(plane.channels) == nch)
-                    std::memcpy(dst, src, width * nch * sizeof(float));
-                else
-                    for (size_t i = 0; i < width; ++i)
-                        dst[i] = luminance(src[3 * i], src[3 * i + 1],
-                                           src[3 * i + 2]);
-            }
+            store_staged_row(gb, int(y), [&](const RoleOut& out) {
+                return out.staging.data() +
+                       size_t(y - r0) * width *
+                           size_t(role_channel_count(out.role));
+            });
         });
+    }
+
+    // Row y of the staged roles, at `staged(out)`, into their planes.
+    template <class Staged>
+    void store_staged_row(GBuffer& gb, int y, const Staged& staged) const
+    {
+        const size_t width = size_t(gb.width());
+        for (const RoleOut& out : m_outs) {
+            if (!out.staged)
+                continue;
+            RolePlane& plane = gb.plane(out.role);
+            const size_t nch = size_t(role_channel_count(out.role));
+            const float* src = staged(out);
+            if (plane.half) {
+                const size_t first = size_t(y - gb.rows_begin()) * width;
+                Imath::half* h = plane.halves.data() + first * nch;
+                for (size_t i = 0; i < width * nch; ++i)
+                    h[i] = Imath::half(src[i]);
+                continue;
+            }
+            float* dst = gb.at(out.role, gb.data_window().xbegin, y);
+            if (size_t(plane.channels) == nch)
+                std::memcpy(dst, src, width * nch * sizeof(float));
+            else
+                for (size_t i = 0; i < width; ++i)
+                    dst[i] =
+                        luminance(src[3 * i], src[3 * i + 1], src[3 * i + 2]);
+        }
     }
 
     const GBufferFile& m_file;

@@ -85,7 +85,8 @@ public:
                             int threads) const;
 
     /// convert_input_rows() for a file whose oiio:ColorSpace is
-    /// `file_colorspace`, as the decoder's conversion (ColorConversion).
+    /// `file_colorspace`, as the decoder's conversion (ColorConversion);
+    /// empty when every colour role is read in the working space.
     std::function<void(Role, float*, int, int, int)>
     input_converter(const std::string& file_colorspace, int threads) const;
 
