@@ -202,8 +202,9 @@ PatternBlend PatternField::at(const GBuffer& gb, int x, int y) const
         kept += w[a] >= 0.02f ? w[a] : 0.0f;
     // One level for every projection, from the surface's own pixel area
     // (which a projection would foreshorten): the position pass is smooth
-    // enough for it, and it holds the pitch on a floor seen at a grazing
-    // angle, where the least stretch lets it halve.
+    // enough for it, and it holds the pitch of a floor seen at a grazing
+    // angle (Blender dolly: pitch ratio 1.05, against 1.21 from the least
+    // stretch).
     const float per_pixel = std::sqrt(glm::length(glm::cross(dx, dy)));
     for (int a = 0; a < 3; ++a) {
         if (w[a] < 0.02f)
