@@ -33,7 +33,8 @@ rm -rf "$seeds/fixtures"
 cp tests/fuzz/corpus/* "$seeds/exr/" 2>/dev/null || true
 cp tests/fuzz/looks/* testdata/looks/*.toml "$seeds/look/"
 cp tests/fuzz/manifests/* "$seeds/manifest/"
-export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:quarantine_size_mb=16
+# intercept_tls_get_addr=0: see .ci/run (clang 14 leak-checker tracer deaths).
+export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:quarantine_size_mb=16:intercept_tls_get_addr=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 status=0
 for s in $stages; do
