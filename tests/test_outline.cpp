@@ -437,3 +437,118 @@ TEST(Outline, MissingNormalsAreReportedOnlyWhenTheyMatter)
                               {"outline.metric", "distance"}})
                     .empty());
 }
+
+namespace {
+
+// Looks that draw creases, and looks that draw none.
+const std::vector<Settings> crease_looks = {
+    {},
+    {{"outline.depth_adaptive", "false"}, {"outline.radius", "3"}},
+    {{"outline.side", "both"}, {"outline.material_weight", "1"}},
+};
+const std::vector<Settings> crease_free_looks = {
+    {{"outline.normal_weight", "0"}},
+    {{"outline.normal_weight", "0"}, {"outline.metric", "distance"}},
+    {{"outline.units", "scene"}, {"outline.normal_weight", "0"}},
+};
+
+// The outline pass's mask on `gb` against the scalar reference, under
+// each look: no pixel differs by more than float rounding, and the
+// reference inks something.
+void expect_outline_matches_reference(const GBuffer& gb, const char* what,
+                                      const std::vector<Settings>& looks)
+{
+    for (const Settings& sets : looks) {
+        ParamSet params(all_param_defs());
+        for (const auto& [k, v] : sets)
+            params.set(k, v, "test");
+        const std::vector<float> mask = outline_mask(gb, sets, 2);
+        const std::vector<float> reference = reference_outline_mask(gb, params);
+        ASSERT_EQ(reference.size(), mask.size());
+        size_t inked = 0, differing = 0;
+        for (size_t i = 0; i < reference.size(); ++i) {
+            inked += reference[i] > 0.0f;
+            differing += std::abs(reference[i] - mask[i]) > 1e-5f;
+        }
+        EXPECT_EQ(differing, 0u) << what << ", " << sets.size() << " settings";
+        EXPECT_GT(inked, reference.size() / 400)
+            << what << ", " << sets.size() << " settings";
+    }
+}
+
+Primitive ground()
+{
+    return {Primitive::Plane,   {0, 0, 0}, {0, 1, 0}, 0, 0,
+            {0.7f, 0.7f, 0.7f}, 1};
+}
+
+// A slope meeting the ground along z = -5 in a 45 degree crease, between
+// the angles where a crease line starts (35) and is opaque (60).
+Primitive slope()
+{
+    return {Primitive::Plane,
+            {0, 0, -5},
+            glm::normalize(glm::vec3(0, 1, 1)),
+            0,
+            0,
+            {0.7f, 0.7f, 0.7f},
+            1};
+}
+
+} // namespace
+
+TEST(Outline, QuietWindowsSkipOnlyWhatCannotInk)
+{
+    // The pass reads no taps for centres whose whole window provably inks
+    // nothing (no background, no ID boundary, no crease, every difference
+    // below the line's start). Frames made to defeat that proof still
+    // match the scalar reference: steps between parallel planes just below
+    // and above the threshold (the plane offsets differ, the normals do
+    // not), normals scaled to half and to 2.5 times unit length,
+    // non-finite positions and normals, and a shallow crease seen close
+    // up (where the windows' positions differ little).
+    Scene s;
+    s.camera = {{0, 3, 8}, {0, 0, 0}, 50.0f};
+    s.primitives.push_back(ground());
+    const float heights[] = {0.02f, 0.06f, 0.12f, 0.3f};
+    for (int i = 0; i < 4; ++i)
+        s.primitives.push_back({Primitive::Box,
+                                {-4.0f + 2.0f * float(i), 0, -1},
+                                {-2.8f + 2.0f * float(i), heights[i], 0.5f},
+                                0,
+                                0,
+                                {0.7f, 0.7f, 0.7f},
+                                1});
+    s.primitives.push_back(
+        {Primitive::Sphere, {0, 1, -3}, {}, 1.0f, 0, {0.8f, 0.3f, 0.2f}, 2});
+    s.primitives.push_back(slope());
+    GBuffer gb = render(s, 320, 200);
+    float* normals = gb.plane(Role::Normal).pixels.data();
+    float* positions = gb.plane(Role::Position).pixels.data();
+    for (int y = 0; y < gb.height(); ++y)
+        for (int x = 0; x < gb.width(); ++x) {
+            const size_t i = 3 * (size_t(y) * size_t(gb.width()) + size_t(x));
+            const float scale = x < 100 ? 0.5f : x > 150 ? 2.5f : 1.0f;
+            for (int c = 0; c < 3; ++c)
+                normals[i + size_t(c)] *= scale;
+        }
+    positions[3 * (120 * 320 + 40)] = std::nanf("");
+    normals[3 * (130 * 320 + 200) + 1] = INFINITY;
+    expect_outline_matches_reference(gb, "steps", crease_looks);
+    expect_outline_matches_reference(gb, "steps", crease_free_looks);
+    // The steps between parallel planes are lines in the reference, where
+    // no normal differs: the plane offsets alone must stop the skip.
+    const std::vector<float> mask =
+        outline_mask(gb, {{"outline.normal_weight", "0"}}, 1);
+    float step_line = 0;
+    for (int y = 70; y < 150; ++y)
+        for (int x = 0; x < gb.width(); ++x)
+            step_line = std::max(step_line, mask_at(gb, mask, x, y));
+    EXPECT_GT(step_line, 0.5f);
+
+    Scene close_up;
+    close_up.camera = {{0, 2.5f, -1}, {0, 0, -5}, 5.0f};
+    close_up.primitives = {ground(), slope()};
+    expect_outline_matches_reference(render(close_up, 320, 200), "crease",
+                                     crease_looks);
+}

@@ -156,6 +156,12 @@ public:
 
     /// Pointer to pixel (x, y) of a float plane, in absolute (data window)
     /// coordinates.
+    /// A half-stored role's values at (x, y).
+    const Imath::half* half_at(Role role, int x, int y) const
+    {
+        const RolePlane& p = plane(role);
+        return p.halves.data() + offset(x, y) * size_t(p.channels);
+    }
     const float* at(Role role, int x, int y) const
     {
         const RolePlane& p = plane(role);

@@ -4,7 +4,9 @@
 // antialiasing, depth-adaptive width and thresholds, lines kept on the near
 // side of an edge (no ghosts), normal-crease and ID edges, albedo-darkened
 // ink, and Perlin distortion anchored to the surface.
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Imath/ImathMatrix.h>
 #include <OpenImageIO/simd.h>
@@ -235,6 +237,7 @@ private:
             fields
         };
         std::vector<float> values; ///< `fields` planes of stride * rows
+        std::vector<int> columns;  ///< gather()'s
         int x0 = 0, y0 = 0, stride = 0;
         size_t plane = 0;
         size_t index(int x, int y) const
@@ -252,6 +255,9 @@ private:
         std::vector<float> alpha;
         std::vector<int> tap_offsets;
         SampleTile tile;
+        /// quiet_limits(): per group of four centres, per row.
+        std::vector<float> quiet;
+        std::vector<float> derived, column, window, rows, prefix, suffix;
     };
     /// Where the line's thresholds and width stand at a centre pixel.
     struct CentreSetup {
@@ -261,20 +267,33 @@ private:
     /// No line: its reach of 0 gives every tap a weight of 0.
     static constexpr CentreSetup no_line{true, 0, 0, 0};
     void gather(const GBuffer& gb, const Region& area, SampleTile& tile) const;
+    /// The centre's thresholds (its reach left 0: centre_reach(), dearer,
+    /// is only needed once a tap is to be read).
     CentreSetup centre_setup(const SampleTile& tile, size_t centre) const;
+    float centre_reach(const SampleTile& tile, size_t centre) const;
+    /// For each group of four side-by-side centres (x = the tile's first
+    /// centre column + 4 g, rows [y0, y1)) whose taps all reach less than
+    /// `reach` pixels on each axis: a distance below which every tap's
+    /// position difference is sure to lie, when no tap can meet anything
+    /// else that inks (background, another ID, a crease, a non-finite
+    /// value); +inf when one might. A group whose centres' line starts
+    /// beyond it gets no line, without a tap being read.
+    void quiet_limits(const SampleTile& tile, int reach, int y0, int y1,
+                      int groups, OutlineScratch& scratch) const;
     /// The line alpha at four centre pixels (tile indices); `lanes` of
     /// them are in the frame. `contiguous`: the centres are side by side.
+    /// `quiet_below`: quiet_limits()'s bound for them (+inf for none).
     OIIO::simd::vfloat4 line_alpha4(const SampleTile& tile,
                                     const std::vector<int>& tap_offsets,
                                     const size_t centre[4], bool contiguous,
-                                    int lanes) const;
+                                    int lanes, float quiet_below) const;
     /// The line alpha of the four pixels (x .. x+3, y): at the pixels, or
     /// with the wobble at the points the noise moves them to, bilinear
     /// between the four pixels around each point, so a line moves
     /// smoothly as the noise does, not a whole pixel at a time.
     OIIO::simd::vfloat4 pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
                                      const std::vector<int>& tap_offsets, int x,
-                                     int y, int lanes) const;
+                                     int y, int lanes, float quiet_below) const;
     /// How far the wobble moves the centre (x, y): an offset of at most
     /// outline.distortion pixels on each axis.
     glm::vec2 wobble(const SampleTile& tile, int x, int y) const;
@@ -475,37 +494,64 @@ glm::vec2 OutlineFrame::wobble(const SampleTile& tile, int x, int y) const
 void OutlineFrame::gather(const GBuffer& gb, const Region& area,
                           SampleTile& tile) const
 {
-    const BackgroundTest background(gb);
     const Region& dw = gb.data_window();
     tile.x0 = area.xbegin;
     tile.y0 = area.ybegin;
     tile.stride = area.width();
     tile.plane = size_t(area.width()) * size_t(area.height());
-    tile.values.resize(SampleTile::fields * tile.plane);
+    // Room for reading the last plane four values at a time.
+    tile.values.resize(SampleTile::fields * tile.plane + 3);
+    // The data window's column (from its first) each tile column reads.
+    tile.columns.resize(size_t(area.width()));
+    for (int x = area.xbegin; x < area.xend; ++x)
+        tile.columns[size_t(x - area.xbegin)] =
+            std::clamp(x, dw.xbegin, dw.xend - 1) - dw.xbegin;
+    const bool half_normals = m_has_normal && gb.plane(Role::Normal).half;
+    const bool has_alpha = gb.has(Role::Alpha);
     float* v = tile.values.data();
     const size_t n = tile.plane;
     size_t i = 0;
     for (int y = area.ybegin; y < area.yend; ++y) {
         const int sy = std::clamp(y, dw.ybegin, dw.yend - 1);
+        const auto row = [&](bool has, Role role) {
+            return has ? gb.at(role, dw.xbegin, sy) : nullptr;
+        };
+        const float* position_row = row(!m_rebuild, Role::Position);
+        const float* depth_row = row(m_has_depth, Role::Depth);
+        const float* normal_row =
+            row(m_has_normal && !half_normals, Role::Normal);
+        const Imath::half* half_normal_row =
+            half_normals ? gb.half_at(Role::Normal, dw.xbegin, sy) : nullptr;
+        const float* object_row = row(m_has_object, Role::ObjectId);
+        const float* material_row = row(m_has_material, Role::MaterialId);
+        const float* alpha_row = row(has_alpha, Role::Alpha);
         for (int x = area.xbegin; x < area.xend; ++x, ++i) {
-            const int sx = std::clamp(x, dw.xbegin, dw.xend - 1);
-            const glm::vec3 p = position(gb, sx, sy);
-            const glm::vec3 nrm =
-                m_has_normal ? gb.vec3(Role::Normal, sx, sy) : glm::vec3(0.0f);
+            const size_t c = size_t(tile.columns[size_t(x - area.xbegin)]);
+            const glm::vec3 p = position_row
+                                    ? glm::make_vec3(position_row + 3 * c)
+                                    : position(gb, dw.xbegin + int(c), sy);
+            glm::vec3 nrm(0.0f);
+            if (half_normal_row)
+                nrm = {float(half_normal_row[3 * c]),
+                       float(half_normal_row[3 * c + 1]),
+                       float(half_normal_row[3 * c + 2])};
+            else if (normal_row)
+                nrm = glm::make_vec3(normal_row + 3 * c);
+            const float depth = depth_row ? depth_row[c] : 0.0f;
+            const bool background =
+                BackgroundTest::of(alpha_row ? alpha_row + c : nullptr,
+                                   depth_row ? depth_row + c : nullptr);
             v[SampleTile::Px * n + i] = p.x;
             v[SampleTile::Py * n + i] = p.y;
             v[SampleTile::Pz * n + i] = p.z;
-            v[SampleTile::Depth * n + i] =
-                m_has_depth ? *gb.at(Role::Depth, sx, sy) : 0.0f;
+            v[SampleTile::Depth * n + i] = depth;
             v[SampleTile::Nx * n + i] = nrm.x;
             v[SampleTile::Ny * n + i] = nrm.y;
             v[SampleTile::Nz * n + i] = nrm.z;
-            v[SampleTile::Object * n + i] =
-                m_has_object ? *gb.at(Role::ObjectId, sx, sy) : 0.0f;
+            v[SampleTile::Object * n + i] = object_row ? object_row[c] : 0.0f;
             v[SampleTile::Material * n + i] =
-                m_has_material ? *gb.at(Role::MaterialId, sx, sy) : 0.0f;
-            v[SampleTile::Background * n + i] =
-                background(sx, sy) ? 1.0f : 0.0f;
+                material_row ? material_row[c] : 0.0f;
+            v[SampleTile::Background * n + i] = background ? 1.0f : 0.0f;
         }
     }
 }
@@ -520,11 +566,30 @@ OutlineFrame::CentreSetup OutlineFrame::centre_setup(const SampleTile& tile,
     if (c_bg && near_side)
         return no_line;
     const float dc = tile.field(SampleTile::Depth)[centre];
-    float width = 1.0f, scale = 1.0f;
-    if (m_p.depth_adaptive && m_has_depth && !c_bg) {
+    if (m_relative_gaps) {
+        // A fraction of the depth at every depth: the ratio is the same in
+        // any scene unit. (A background centre only meets silhouettes.)
+        const float depth = c_bg ? m_p.near : dc;
+        return {false, 0.0f, m_p.min_gap * depth, m_p.max_gap * depth};
+    }
+    // Depth-adaptive thresholds grow with depth, like the size of a pixel
+    // on the surface.
+    const float scale = m_p.depth_adaptive && m_has_depth && !c_bg
+                            ? std::clamp(dc, m_p.near, m_p.far) / m_p.near
+                            : 1.0f;
+    return {false, 0.0f, m_p.min_distance * scale, m_p.max_distance * scale};
+}
+
+float OutlineFrame::centre_reach(const SampleTile& tile, size_t centre) const
+{
+    if (!m_p.depth_adaptive)
+        return m_p.radius;
+    const bool c_bg = tile.field(SampleTile::Background)[centre] != 0.0f;
+    const float dc = tile.field(SampleTile::Depth)[centre];
+    float width = 1.0f;
+    if (m_has_depth && !c_bg) {
         // Width falls off with log depth from 1 at `near` to far_width at
-        // `far`, and grows (up to 2x) nearer than `near`. Thresholds grow
-        // with depth, like the size of a pixel on the surface.
+        // `far`, and grows (up to 2x) nearer than `near`.
         if (dc < m_p.near) {
             width = std::min(m_max_width_factor, std::sqrt(m_p.near / dc));
         } else if (m_p.far > m_p.near) {
@@ -532,20 +597,8 @@ OutlineFrame::CentreSetup OutlineFrame::centre_setup(const SampleTile& tile,
                                  0.0f, 1.0f);
             width = std::pow(std::max(m_p.far_width, 1e-3f), t);
         }
-        scale = std::clamp(dc, m_p.near, m_p.far) / m_p.near;
     }
-
-    const float reach =
-        m_p.depth_adaptive
-            ? std::max(m_p.radius * width, std::min(m_p.min_radius, m_p.radius))
-            : m_p.radius;
-    if (m_relative_gaps) {
-        // A fraction of the depth at every depth: the ratio is the same in
-        // any scene unit. (A background centre only meets silhouettes.)
-        const float depth = c_bg ? m_p.near : dc;
-        return {false, reach, m_p.min_gap * depth, m_p.max_gap * depth};
-    }
-    return {false, reach, m_p.min_distance * scale, m_p.max_distance * scale};
+    return std::max(m_p.radius * width, std::min(m_p.min_radius, m_p.radius));
 }
 
 namespace {
@@ -585,17 +638,227 @@ vfloat4 smoothstep4(const vfloat4& edge0, const vfloat4& span, const vfloat4& x)
     return t * t * (vfloat4(3.0f) - vfloat4(2.0f) * t);
 }
 
+/// out[i] = op(in[i], ..., in[i + k - 1]) for i in [0, n - k], where each
+/// element is `width` floats, reduced lane by lane: van Herk and
+/// Gil-Werman's running extremes within blocks of k, so three operations
+/// an element whatever the window's size.
+template <class Op>
+void window_reduce(const float* in, size_t n, size_t k, size_t width,
+                   float* out, std::vector<float>& prefix,
+                   std::vector<float>& suffix, Op op)
+{
+    prefix.resize(n * width);
+    suffix.resize(n * width);
+    for (size_t b = 0; b < n; b += k) {
+        const size_t e = std::min(n, b + k);
+        std::copy_n(in + b * width, width, prefix.data() + b * width);
+        for (size_t i = b + 1; i < e; ++i) {
+            const float* a = in + i * width;
+            float* g = prefix.data() + i * width;
+            const float* before = g - width;
+            for (size_t w = 0; w < width; ++w)
+                g[w] = op(before[w], a[w]);
+        }
+        std::copy_n(in + (e - 1) * width, width,
+                    suffix.data() + (e - 1) * width);
+        for (size_t i = e - 1; i-- > b;) {
+            const float* a = in + i * width;
+            float* h = suffix.data() + i * width;
+            const float* after = h + width;
+            for (size_t w = 0; w < width; ++w)
+                h[w] = op(after[w], a[w]);
+        }
+    }
+    for (size_t i = 0; i + k <= n; ++i) {
+        const float* h = suffix.data() + i * width;
+        const float* g = prefix.data() + (i + k - 1) * width;
+        float* o = out + i * width;
+        for (size_t w = 0; w < width; ++w)
+            o[w] = op(h[w], g[w]);
+    }
+}
+
+float norm3(float x, float y, float z)
+{
+    return std::sqrt(x * x + y * y + z * z);
+}
+
 } // namespace
+
+void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
+                                int y1, int groups,
+                                OutlineScratch& scratch) const
+{
+    using F = SampleTile::Field;
+    const size_t plane = tile.plane, stride = size_t(tile.stride),
+                 tile_rows = plane / stride, rows = size_t(y1 - y0);
+    const float *px = tile.field(F::Px), *py = tile.field(F::Py),
+                *pz = tile.field(F::Pz), *nx = tile.field(F::Nx),
+                *ny = tile.field(F::Ny), *nz = tile.field(F::Nz),
+                *object = tile.field(F::Object),
+                *material = tile.field(F::Material),
+                *background = tile.field(F::Background);
+    // Positions from the tile's middle, so the plane offsets below stay
+    // near the size of the tile rather than of the scene.
+    const size_t middle = tile_rows / 2 * stride + stride / 2;
+    glm::vec3 origin(px[middle], py[middle], pz[middle]);
+    if (!std::isfinite(origin.x + origin.y + origin.z))
+        origin = glm::vec3(0.0f);
+    // Per pixel: the offset of its tangent plane, s = (P - origin) . n,
+    // |n|^2, and whether it, or its pair with the next pixel across or
+    // down, could ink whatever the distances (a background pixel, an ID
+    // boundary, a value that is not finite: v - v is 0 only for a finite
+    // v). Four pixels at a time, over whole planes rounded up to fours
+    // (the tile's planes have room after the last).
+    const size_t padded = (plane + 3) / 4 * 4;
+    scratch.derived.resize(3 * padded);
+    float* offset = scratch.derived.data();
+    float* length2 = offset + padded;
+    float* inks = length2 + padded;
+    const vfloat4 ox(origin.x), oy(origin.y), oz(origin.z);
+    for (size_t i = 0; i < padded; i += 4) {
+        const vfloat4 x(px + i), y(py + i), z(pz + i), a(nx + i), b(ny + i),
+            c(nz + i);
+        ((x - ox) * a + (y - oy) * b + (z - oz) * c).store(offset + i);
+        (a * a + b * b + c * c).store(length2 + i);
+        const vfloat4 sum =
+            x + y + z + a + b + c + vfloat4(object + i) + vfloat4(material + i);
+        OIIO::simd::select((vfloat4(background + i) != vfloat4::Zero()) |
+                               !(sum - sum == vfloat4::Zero()),
+                           vfloat4::One(), vfloat4::Zero())
+            .store(inks + i);
+    }
+    const auto differ = [&](size_t i, size_t j) {
+        return (object[i] != object[j]) | (material[i] != material[j]) ? 1.0f
+                                                                       : 0.0f;
+    };
+    for (size_t r = 0; r < tile_rows; ++r)
+        for (size_t i = r * stride; i + 1 < (r + 1) * stride; ++i)
+            inks[i] = std::max(inks[i], differ(i, i + 1));
+    for (size_t i = 0; i + stride < plane; ++i)
+        inks[i] = std::max(inks[i], differ(i, i + stride));
+    // Each field's least and greatest value over every centre group's
+    // window: over each four columns of the tile, then the window's rows
+    // (2 reach + 1), then its columns (the 2 reach + 4 of four centres'
+    // taps, rounded out to whole fours: the tile's first column is the
+    // first group's first).
+    enum Stat {
+        PxLo,
+        PxHi,
+        PyLo,
+        PyHi,
+        PzLo,
+        PzHi,
+        NxLo,
+        NxHi,
+        NyLo,
+        NyHi,
+        NzLo,
+        NzHi,
+        OffsetLo,
+        OffsetHi,
+        Length2Lo,
+        InksHi,
+        stats
+    };
+    const size_t tile_groups = (stride + 3) / 4,
+                 across = (size_t(2 * reach + 4) + 3) / 4,
+                 tall = size_t(2 * reach + 1);
+    scratch.column.resize(tile_rows * tile_groups);
+    scratch.window.resize(rows * tile_groups);
+    scratch.rows.resize(stats * rows * size_t(groups));
+    const auto reduce = [&](Stat k, const float* in, auto op) {
+        for (size_t r = 0; r < tile_rows; ++r) {
+            const float* row = in + r * stride;
+            float* out = scratch.column.data() + r * tile_groups;
+            for (size_t g = 0; g < stride / 4; ++g)
+                out[g] = op(op(row[4 * g], row[4 * g + 1]),
+                            op(row[4 * g + 2], row[4 * g + 3]));
+            if (stride % 4 != 0) {
+                float v = row[stride / 4 * 4];
+                for (size_t x = stride / 4 * 4 + 1; x < stride; ++x)
+                    v = op(v, row[x]);
+                out[stride / 4] = v;
+            }
+        }
+        window_reduce(scratch.column.data(), tile_rows, tall, tile_groups,
+                      scratch.window.data(), scratch.prefix, scratch.suffix,
+                      op);
+        float* stat = scratch.rows.data() + size_t(k) * rows * size_t(groups);
+        for (size_t r = 0; r < rows; ++r) {
+            const float* w = scratch.window.data() + r * tile_groups;
+            for (size_t g = 0; g < size_t(groups); ++g) {
+                float v = w[g];
+                for (size_t j = 1; j < across; ++j)
+                    v = op(v, w[g + j]);
+                stat[r * size_t(groups) + g] = v;
+            }
+        }
+    };
+    const auto lo = [](float a, float b) { return std::min(a, b); };
+    const auto hi = [](float a, float b) { return std::max(a, b); };
+    const float* ranged[] = {px, py, pz, nx, ny, nz, offset};
+    for (int f = 0; f < 7; ++f) {
+        reduce(Stat(2 * f), ranged[f], lo);
+        reduce(Stat(2 * f + 1), ranged[f], hi);
+    }
+    reduce(Length2Lo, length2, lo);
+    reduce(InksHi, inks, hi);
+    const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
+    const bool creases = m_has_normal && m_p.normal_weight > 0;
+    scratch.quiet.resize(rows * size_t(groups));
+    for (size_t i = 0; i < rows * size_t(groups); ++i) {
+        const auto v = [&](Stat k) {
+            return scratch.rows[size_t(k) * rows * size_t(groups) + i];
+        };
+        float& quiet = scratch.quiet[i];
+        quiet = std::numeric_limits<float>::infinity();
+        if (v(InksHi) != 0.0f)
+            continue;
+        const auto far_from = [&](Stat low, float from) {
+            return std::max(std::abs(v(low) - from),
+                            std::abs(v(Stat(low + 1)) - from));
+        };
+        const float position_range =
+            norm3(v(PxHi) - v(PxLo), v(PyHi) - v(PyLo), v(PzHi) - v(PzLo));
+        const float normal_range =
+            norm3(v(NxHi) - v(NxLo), v(NyHi) - v(NyLo), v(NzHi) - v(NzLo));
+        const float reach_from_origin =
+            norm3(far_from(PxLo, origin.x), far_from(PyLo, origin.y),
+                  far_from(PzLo, origin.z));
+        const float longest_normal = norm3(
+            far_from(NxLo, 0.0f), far_from(NyLo, 0.0f), far_from(NzLo, 0.0f));
+        // Crease lines start where n_c . n_q falls to cos(crease_min); it
+        // is at least |n|^2 - |n_c - n_q|^2 / 2 for the shortest normal.
+        if (creases &&
+            !(v(Length2Lo) - 0.5f * normal_range * normal_range >
+              m_cos_crease_min +
+                  1e-3f * std::max(1.0f, longest_normal * longest_normal)))
+            continue;
+        // A tap's difference is at most |P_q - P_c| (times |n| off the
+        // tangent planes); off the planes it is also at most the spread of
+        // the plane offsets plus |P - origin| |n_c - n_q|, small on flat
+        // ground however wide the window spans it.
+        float bound = position_range;
+        if (plane_metric)
+            bound = std::min(position_range * longest_normal,
+                             v(OffsetHi) - v(OffsetLo) +
+                                 reach_from_origin * normal_range);
+        // Room for the rounding of the kernel's sums and of these.
+        quiet = bound * 1.001f + 1e-5f * (position_range + reach_from_origin) *
+                                     std::max(1.0f, longest_normal);
+    }
+}
 
 vfloat4 OutlineFrame::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
                                    const std::vector<int>& tap_offsets, int x,
-                                   int y, int lanes) const
+                                   int y, int lanes, float quiet_below) const
 {
     size_t centre[4];
     if (m_p.distortion <= 0) {
         for (int l = 0; l < 4; ++l)
             centre[l] = tile.index(x + l, y);
-        return line_alpha4(tile, tap_offsets, centre, true, lanes);
+        return line_alpha4(tile, tap_offsets, centre, true, lanes, quiet_below);
     }
     const Region& dw = gb.data_window();
     int ix[4], iy[4];
@@ -627,7 +890,8 @@ vfloat4 OutlineFrame::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
             weight[3] == 0)
             continue; // a whole-pixel offset: this corner adds nothing
         alpha += vfloat4(weight) *
-                 line_alpha4(tile, tap_offsets, centre, false, lanes);
+                 line_alpha4(tile, tap_offsets, centre, false, lanes,
+                             std::numeric_limits<float>::infinity());
     }
     return alpha;
 }
@@ -635,7 +899,7 @@ vfloat4 OutlineFrame::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
 vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
                                   const std::vector<int>& tap_offsets,
                                   const size_t centre[4], bool contiguous,
-                                  int lanes) const
+                                  int lanes, float quiet_below) const
 {
     using F = SampleTile::Field;
     float lane_reach[4], lane_lo[4], lane_hi[4];
@@ -652,6 +916,16 @@ vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
     }
     if (!any_line)
         return vfloat4::Zero();
+    // Every tap's difference below where each line starts, and nothing
+    // else to ink: each tap's edge is +0, and so is the alpha.
+    bool quiet = true;
+    for (int l = 0; l < lanes; ++l)
+        quiet &= !active[l] || quiet_below < lane_lo[l];
+    if (quiet)
+        return vfloat4::Zero();
+    for (int l = 0; l < lanes; ++l)
+        if (active[l])
+            lane_reach[l] = centre_reach(tile, centre[l]);
     const vbool4 has_line = active;
     // One load a field for four side-by-side pixels, else one per lane.
     auto load = [&](F f, int offset) {
@@ -791,17 +1065,26 @@ void OutlineFrame::run(const GBuffer& gb, const Layer& layer, const Region& roi,
     for (size_t t = 0; t < m_taps.size(); ++t)
         tap_offsets[t] = m_taps[t].dy * stride + m_taps[t].dx;
     SampleTile& tile = buffers.tile;
+    // Quiet windows are found around undistorted centres.
+    const bool find_quiet = m_p.distortion <= 0;
     for (int tx0 = x0; tx0 < x1; tx0 += tile_columns) {
         const int tx1 = std::min(x1, tx0 + tile_columns);
         gather(gb,
                Region(tx0 - margin, tx0 - margin + stride, y0 - margin,
                       y1 + margin),
                tile);
+        const int groups = (tx1 - tx0 + 3) / 4;
+        if (find_quiet)
+            quiet_limits(tile, margin, y0, y1, groups, buffers);
         for (int y = y0; y < y1; ++y)
             for (int x = tx0; x < tx1; x += 4) {
                 const int lanes = std::min(4, tx1 - x);
-                const vfloat4 a =
-                    pixel_alpha4(gb, tile, tap_offsets, x, y, lanes);
+                const float quiet_below =
+                    find_quiet ? buffers.quiet[size_t(y - y0) * size_t(groups) +
+                                               size_t((x - tx0) / 4)]
+                               : std::numeric_limits<float>::infinity();
+                const vfloat4 a = pixel_alpha4(gb, tile, tap_offsets, x, y,
+                                               lanes, quiet_below);
                 for (int l = 0; l < lanes; ++l)
                     alpha[size_t(y - y0) * size_t(w) + size_t(x + l - x0)] =
                         a[l];

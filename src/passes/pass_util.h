@@ -43,9 +43,15 @@ public:
     }
     bool operator()(int x, int y) const
     {
-        if (m_alpha && !(*m_gb.at(Role::Alpha, x, y) >= 0.5f))
-            return true;
-        return m_depth && is_background_depth(*m_gb.at(Role::Depth, x, y));
+        return of(m_alpha ? m_gb.at(Role::Alpha, x, y) : nullptr,
+                  m_depth ? m_gb.at(Role::Depth, x, y) : nullptr);
+    }
+    /// The rule, from a pixel's alpha and depth (null where the file has
+    /// none).
+    static bool of(const float* alpha, const float* depth)
+    {
+        return (alpha && !(*alpha >= 0.5f)) ||
+               (depth && is_background_depth(*depth));
     }
 
 private:
