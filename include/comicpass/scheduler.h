@@ -39,8 +39,10 @@ public:
     /// pass's region work summed over threads.
     std::vector<std::pair<std::string, double>> timings() const;
 
-    /// Rows per region (default 16). The result does not depend on it;
-    /// tests check that.
+    /// Rows per region (default 32: the outline gathers its taps' reach
+    /// above and below each region, so shorter regions gather more rows
+    /// twice, and taller ones outgrow the core's cache). The result does
+    /// not depend on it; tests check that.
     void set_region_rows(int rows) { m_region_rows = std::max(1, rows); }
 
 private:
@@ -51,7 +53,7 @@ private:
     std::vector<std::unique_ptr<Scratch>> m_scratch;
     double m_prepare_seconds = 0;
     std::vector<int64_t> m_pass_nanos;
-    int m_region_rows = 16;
+    int m_region_rows = 32;
 };
 
 } // namespace comicpass

@@ -141,18 +141,14 @@ void Lighting::prepare(const FrameSurvey& survey, bool specular,
     m_camera = *c;
 }
 
-float Lighting::diffuse(const GBuffer& gb, int x, int y) const
+float Lighting::phong_diffuse(const GBuffer& gb, int x, int y) const
 {
-    if (m_passes)
-        return light_intensity(gb, Role::DiffuseLight, x, y) / m_white;
     glm::vec3 n = gb.vec3(Role::Normal, x, y);
     return std::max(0.0f, glm::dot(n, m_light));
 }
 
-float Lighting::specular(const GBuffer& gb, int x, int y) const
+float Lighting::phong_specular(const GBuffer& gb, int x, int y) const
 {
-    if (m_passes)
-        return light_intensity(gb, Role::SpecularLight, x, y) / m_white;
     glm::vec3 n = gb.vec3(Role::Normal, x, y);
     glm::vec3 p = glm::make_vec3(gb.at(Role::Position, x, y));
     if (glm::dot(n, m_light) <= 0)

@@ -36,6 +36,16 @@ struct LightParams {
 /// The light.* parameter table.
 const ParamTable<LightParams>& light_table();
 
+/// Rec.709 luminance of a light pass pixel, which the decoder may already
+/// have stored as luminance (Storage::Luminance).
+inline float light_intensity(const GBuffer& gb, Role role, int x, int y)
+{
+    const float* v = gb.at(role, x, y);
+    if (gb.plane(role).channels == 1)
+        return v[0];
+    return luminance(v[0], v[1], v[2]);
+}
+
 /// Diffuse and specular intensity per pixel, from the renderer's light
 /// passes or from Phong with a given light, resolved once per frame.
 class Lighting {
@@ -50,15 +60,28 @@ public:
     void prepare(const FrameSurvey& survey, bool specular,
                  const WarningSink& warnings);
 
-    /// Diffuse intensity, 1 = white.
-    float diffuse(const GBuffer& gb, int x, int y) const;
+    /// Diffuse intensity, 1 = white. (Inline: the passes read it for most
+    /// pixels, and from the light passes it is a load and a divide.)
+    float diffuse(const GBuffer& gb, int x, int y) const
+    {
+        return m_passes
+                   ? light_intensity(gb, Role::DiffuseLight, x, y) / m_white
+                   : phong_diffuse(gb, x, y);
+    }
     /// Specular intensity, 1 = white.
-    float specular(const GBuffer& gb, int x, int y) const;
+    float specular(const GBuffer& gb, int x, int y) const
+    {
+        return m_passes
+                   ? light_intensity(gb, Role::SpecularLight, x, y) / m_white
+                   : phong_specular(gb, x, y);
+    }
 
     bool uses_passes() const { return m_passes; }
 
 private:
     bool use_passes(const std::function<bool(Role)>& has, bool specular) const;
+    float phong_diffuse(const GBuffer& gb, int x, int y) const;
+    float phong_specular(const GBuffer& gb, int x, int y) const;
 
     LightParams m_p;
     bool m_passes = true;
@@ -66,15 +89,5 @@ private:
     glm::vec3 m_light{};
     CameraCentre m_camera;
 };
-
-/// Rec.709 luminance of a light pass pixel, which the decoder may already
-/// have stored as luminance (Storage::Luminance).
-inline float light_intensity(const GBuffer& gb, Role role, int x, int y)
-{
-    const float* v = gb.at(role, x, y);
-    if (gb.plane(role).channels == 1)
-        return v[0];
-    return luminance(v[0], v[1], v[2]);
-}
 
 } // namespace comicpass

@@ -1100,6 +1100,10 @@ void OutlineFrame::run(const GBuffer& gb, const Layer& layer, const Region& roi,
         for (int y = roi.ybegin; y < roi.yend; ++y)
             for (int x = roi.xbegin; x < roi.xend; ++x) {
                 float a = at(x, y);
+                // Most pixels have no line, and the scheduler has cleared
+                // the region's mask to +0 already.
+                if (a == 0.0f && !std::signbit(a))
+                    continue;
                 if (a > 0.0f && m_p.despeckle) {
                     float neighbour = 0.0f;
                     for (int dy = -1; dy <= 1; ++dy)
