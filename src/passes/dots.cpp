@@ -3,6 +3,7 @@
 // threshold. On top of the paper: the specular light is read at each dot's
 // cell centre, so a dot is whole or absent (the paper's proposed fix); dot
 // area can follow the tone; antialiased edges; UV, screen or object space.
+#include <algorithm>
 #include <cmath>
 
 #include "dot_shape.h"
@@ -147,13 +148,11 @@ private:
                   x1 = std::min(dw.xend, roi.xend + max_centre_reach);
         std::vector<char>& lit = scratch.lit;
         lit.assign(size_t(x1 - x0), 0);
-        bool any = false;
         for (int y = std::max(dw.ybegin, roi.ybegin - max_centre_reach);
              y < std::min(dw.yend, roi.yend + max_centre_reach); ++y)
-            for (int x = x0; x < x1; ++x)
-                if (!lit[size_t(x - x0)] &&
-                    state.light.specular(gb, x, y) > m_p.spec_threshold)
-                    lit[size_t(x - x0)] = any = 1;
+            state.light.mark_specular_above(gb, y, x0, x1, m_p.spec_threshold,
+                                            lit.data());
+        const bool any = std::find(lit.begin(), lit.end(), 1) != lit.end();
         if (!any)
             return false;
         // A column is near a highlight when a lit column is within reach:

@@ -141,6 +141,21 @@ void Lighting::prepare(const FrameSurvey& survey, bool specular,
     m_camera = *c;
 }
 
+void Lighting::mark_specular_above(const GBuffer& gb, int y, int x0, int x1,
+                                   float threshold, char* lit) const
+{
+    const float* v = gb.at(Role::SpecularLight, x0, y);
+    const int n = x1 - x0;
+    // The same arithmetic as specular(), without its per-pixel lookups.
+    if (gb.plane(Role::SpecularLight).channels == 1) {
+        for (int i = 0; i < n; ++i)
+            lit[i] |= v[i] / m_white > threshold;
+        return;
+    }
+    for (int i = 0; i < n; ++i, v += 3)
+        lit[i] |= luminance(v[0], v[1], v[2]) / m_white > threshold;
+}
+
 float Lighting::phong_diffuse(const GBuffer& gb, int x, int y) const
 {
     glm::vec3 n = gb.vec3(Role::Normal, x, y);

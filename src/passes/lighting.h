@@ -77,6 +77,11 @@ public:
     }
 
     bool uses_passes() const { return m_passes; }
+    /// lit[x - x0] = 1 where specular(gb, x, y) > threshold, for x in
+    /// [x0, x1) of row y (others left as they are); from the light passes
+    /// only (uses_passes()). A row at a time, for scans of many pixels.
+    void mark_specular_above(const GBuffer& gb, int y, int x0, int x1,
+                             float threshold, char* lit) const;
 
 private:
     bool use_passes(const std::function<bool(Role)>& has, bool specular) const;

@@ -758,52 +758,68 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
         OffsetLo,
         OffsetHi,
         Length2Lo,
+        Length2Hi, // unused
+        InksLo,    // unused
         InksHi,
         stats
     };
     const size_t tile_groups = (stride + 3) / 4,
                  across = (size_t(2 * reach + 4) + 3) / 4,
                  tall = size_t(2 * reach + 1);
-    scratch.column.resize(tile_rows * tile_groups);
-    scratch.window.resize(rows * tile_groups);
+    scratch.column.resize(2 * tile_rows * tile_groups);
+    scratch.window.resize(2 * rows * tile_groups);
     scratch.rows.resize(stats * rows * size_t(groups));
-    const auto reduce = [&](Stat k, const float* in, auto op) {
-        for (size_t r = 0; r < tile_rows; ++r) {
-            const float* row = in + r * stride;
-            float* out = scratch.column.data() + r * tile_groups;
-            for (size_t g = 0; g < stride / 4; ++g)
-                out[g] = op(op(row[4 * g], row[4 * g + 1]),
-                            op(row[4 * g + 2], row[4 * g + 3]));
-            if (stride % 4 != 0) {
-                float v = row[stride / 4 * 4];
-                for (size_t x = stride / 4 * 4 + 1; x < stride; ++x)
-                    v = op(v, row[x]);
-                out[stride / 4] = v;
-            }
-        }
-        window_reduce(scratch.column.data(), tile_rows, tall, tile_groups,
-                      scratch.window.data(), scratch.prefix, scratch.suffix,
-                      op);
-        float* stat = scratch.rows.data() + size_t(k) * rows * size_t(groups);
-        for (size_t r = 0; r < rows; ++r) {
-            const float* w = scratch.window.data() + r * tile_groups;
-            for (size_t g = 0; g < size_t(groups); ++g) {
-                float v = w[g];
-                for (size_t j = 1; j < across; ++j)
-                    v = op(v, w[g + j]);
-                stat[r * size_t(groups) + g] = v;
-            }
-        }
-    };
     const auto lo = [](float a, float b) { return std::min(a, b); };
     const auto hi = [](float a, float b) { return std::max(a, b); };
-    const float* ranged[] = {px, py, pz, nx, ny, nz, offset};
-    for (int f = 0; f < 7; ++f) {
-        reduce(Stat(2 * f), ranged[f], lo);
-        reduce(Stat(2 * f + 1), ranged[f], hi);
+    const float* inputs[] = {px, py, pz, nx, ny, nz, offset, length2, inks};
+    for (int f = 0; f < stats / 2; ++f) {
+        const float* in = inputs[f];
+        float* column_lo = scratch.column.data();
+        float* column_hi = column_lo + tile_rows * tile_groups;
+        for (size_t r = 0; r < tile_rows; ++r) {
+            const float* row = in + r * stride;
+            float* out_lo = column_lo + r * tile_groups;
+            float* out_hi = column_hi + r * tile_groups;
+            size_t g = 0;
+            for (; 4 * g + 16 <= stride; g += 4) { // four groups at once
+                vfloat4 a(row + 4 * g), b(row + 4 * g + 4), c(row + 4 * g + 8),
+                    d(row + 4 * g + 12);
+                OIIO::simd::transpose(a, b, c, d);
+                OIIO::simd::min(OIIO::simd::min(a, b), OIIO::simd::min(c, d))
+                    .store(out_lo + g);
+                OIIO::simd::max(OIIO::simd::max(a, b), OIIO::simd::max(c, d))
+                    .store(out_hi + g);
+            }
+            for (; g < tile_groups; ++g) {
+                out_lo[g] = out_hi[g] = row[4 * g];
+                for (size_t x = 4 * g + 1; x < std::min(stride, 4 * g + 4);
+                     ++x) {
+                    out_lo[g] = std::min(out_lo[g], row[x]);
+                    out_hi[g] = std::max(out_hi[g], row[x]);
+                }
+            }
+        }
+        float* window_lo = scratch.window.data();
+        float* window_hi = window_lo + rows * tile_groups;
+        window_reduce(column_lo, tile_rows, tall, tile_groups, window_lo,
+                      scratch.prefix, scratch.suffix, lo);
+        window_reduce(column_hi, tile_rows, tall, tile_groups, window_hi,
+                      scratch.prefix, scratch.suffix, hi);
+        for (int side = 0; side < 2; ++side) {
+            const float* window = side ? window_hi : window_lo;
+            float* stat = scratch.rows.data() +
+                          size_t(2 * f + side) * rows * size_t(groups);
+            for (size_t r = 0; r < rows; ++r) {
+                const float* w = window + r * tile_groups;
+                float* out = stat + r * size_t(groups);
+                std::copy_n(w, groups, out);
+                for (size_t j = 1; j < across; ++j)
+                    for (size_t g = 0; g < size_t(groups); ++g)
+                        out[g] = side ? std::max(out[g], w[g + j])
+                                      : std::min(out[g], w[g + j]);
+            }
+        }
     }
-    reduce(Length2Lo, length2, lo);
-    reduce(InksHi, inks, hi);
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
     const bool creases = m_has_normal && m_p.normal_weight > 0;
     scratch.quiet.resize(rows * size_t(groups));
