@@ -23,17 +23,36 @@ bool same_surface(const GBuffer& gb, const BackgroundTest& bg, int x0, int y0,
     return true;
 }
 
+// Which of a pixel's four neighbours are on its surface (and in the data
+// window): same[axis][0] the next one along x (axis 0) or y (1), [1] the
+// one before. Found once for every derivative at the pixel.
+struct SurfaceNeighbours {
+    bool same[2][2];
+    SurfaceNeighbours(const GBuffer& gb, const BackgroundTest& bg, int x, int y)
+    {
+        const Region& dw = gb.data_window();
+        for (int axis = 0; axis < 2; ++axis)
+            for (int i = 0; i < 2; ++i) {
+                const int dir = i == 0 ? 1 : -1;
+                const int nx = x + (axis == 0 ? dir : 0),
+                          ny = y + (axis == 1 ? dir : 0);
+                same[axis][i] = nx >= dw.xbegin && nx < dw.xend &&
+                                ny >= dw.ybegin && ny < dw.yend &&
+                                same_surface(gb, bg, x, y, nx, ny);
+            }
+    }
+};
+
 // The change of `role`'s first N components one pixel along `axis`, from
 // neighbours on the same surface: the central difference, or the smaller
 // one-sided one where the two disagree by over 2x, so a UV seam or an edge
 // on one side does not blow up the footprint.
 template <int N>
 glm::vec<N, float> surface_derivative(const GBuffer& gb,
-                                      const BackgroundTest& bg, Role role,
-                                      int x, int y, int axis)
+                                      const SurfaceNeighbours& neighbours,
+                                      Role role, int x, int y, int axis)
 {
     using V = glm::vec<N, float>;
-    const Region& dw = gb.data_window();
     const auto value = [&](int px, int py) {
         const float* v = gb.at(role, px, py);
         V out;
@@ -45,12 +64,10 @@ glm::vec<N, float> surface_derivative(const GBuffer& gb,
     V side[2]{V(0.0f), V(0.0f)};
     float len[2]{INFINITY, INFINITY};
     for (int i = 0; i < 2; ++i) {
+        if (!neighbours.same[axis][i])
+            continue;
         const int dir = i == 0 ? 1 : -1;
         int nx = x + (axis == 0 ? dir : 0), ny = y + (axis == 1 ? dir : 0);
-        if (nx < dw.xbegin || nx >= dw.xend || ny < dw.ybegin || ny >= dw.yend)
-            continue;
-        if (!same_surface(gb, bg, x, y, nx, ny))
-            continue;
         side[i] = (value(nx, ny) - c) * float(dir);
         len[i] = 0.0f;
         for (int k = 0; k < N; ++k)
@@ -88,15 +105,15 @@ Stretch stretch_of(const glm::vec<N, float>& dx, const glm::vec<N, float>& dy)
 // area from frame to frame, so the foreshortening comes from the position
 // pass where there is one, which is smooth (Blender orbit: temporal error
 // 0.0117 against 0.0122 from the UV's area).
-float uv_per_pixel(const GBuffer& gb, const BackgroundTest& bg,
+float uv_per_pixel(const GBuffer& gb, const SurfaceNeighbours& neighbours,
                    const glm::mat2& uv_jacobian, int x, int y)
 {
     const float area = std::sqrt(std::abs(glm::determinant(uv_jacobian)));
     if (!gb.has(Role::Position))
         return area;
-    const Stretch surface =
-        stretch_of(surface_derivative<3>(gb, bg, Role::Position, x, y, 0),
-                   surface_derivative<3>(gb, bg, Role::Position, x, y, 1));
+    const Stretch surface = stretch_of(
+        surface_derivative<3>(gb, neighbours, Role::Position, x, y, 0),
+        surface_derivative<3>(gb, neighbours, Role::Position, x, y, 1));
     if (!(surface.least > 0.0f) || !std::isfinite(surface.most))
         return area;
     return stretch_of(uv_jacobian[0], uv_jacobian[1]).least *
@@ -173,25 +190,29 @@ PatternBlend PatternField::at(const GBuffer& gb, int x, int y) const
                   1.0f);
         return blend;
     }
-    const BackgroundTest bg(gb);
+    const SurfaceNeighbours neighbours(gb, BackgroundTest(gb), x, y);
     if (!m_on_positions) {
         const float* uv = gb.at(Role::Uv, x, y);
         const PatternSample base{
             glm::vec2(uv[0], uv[1]),
-            glm::mat2(surface_derivative<2>(gb, bg, Role::Uv, x, y, 0),
-                      surface_derivative<2>(gb, bg, Role::Uv, x, y, 1))};
+            glm::mat2(
+                surface_derivative<2>(gb, neighbours, Role::Uv, x, y, 0),
+                surface_derivative<2>(gb, neighbours, Role::Uv, x, y, 1))};
         if (m_space == PatternSpace::Uv)
             blend.add({base.st * m_density, base.jacobian * m_density}, 1.0f);
         else
-            add_octaves(blend, base, uv_per_pixel(gb, bg, base.jacobian, x, y),
+            add_octaves(blend, base,
+                        uv_per_pixel(gb, neighbours, base.jacobian, x, y),
                         1.0f);
         return blend;
     }
     // Planar projections of the position along each axis, weighted by how
     // squarely the surface faces it (sharpened, so mostly one at a time).
     const glm::vec3 p = gb.vec3(Role::Position, x, y);
-    const glm::vec3 dx = surface_derivative<3>(gb, bg, Role::Position, x, y, 0),
-                    dy = surface_derivative<3>(gb, bg, Role::Position, x, y, 1);
+    const glm::vec3 dx = surface_derivative<3>(gb, neighbours, Role::Position,
+                                               x, y, 0),
+                    dy = surface_derivative<3>(gb, neighbours, Role::Position,
+                                               x, y, 1);
     glm::vec3 n =
         gb.has(Role::Normal) ? gb.vec3(Role::Normal, x, y) : glm::cross(dx, dy);
     glm::vec3 w = glm::pow(glm::abs(n), glm::vec3(4.0f));
