@@ -678,11 +678,6 @@ void window_reduce(const float* in, size_t n, size_t k, size_t width,
     }
 }
 
-float norm3(float x, float y, float z)
-{
-    return std::sqrt(x * x + y * y + z * z);
-}
-
 } // namespace
 
 void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
@@ -768,7 +763,9 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
                  tall = size_t(2 * reach + 1);
     scratch.column.resize(2 * tile_rows * tile_groups);
     scratch.window.resize(2 * rows * tile_groups);
-    scratch.rows.resize(stats * rows * size_t(groups));
+    // Each stat's values for the rows' groups, in fours.
+    const size_t in_fours = (rows * size_t(groups) + 3) / 4 * 4;
+    scratch.rows.assign(stats * in_fours, 0.0f);
     const auto lo = [](float a, float b) { return std::min(a, b); };
     const auto hi = [](float a, float b) { return std::max(a, b); };
     const float* inputs[] = {px, py, pz, nx, ny, nz, offset, length2, inks};
@@ -807,8 +804,7 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
                       scratch.prefix, scratch.suffix, hi);
         for (int side = 0; side < 2; ++side) {
             const float* window = side ? window_hi : window_lo;
-            float* stat = scratch.rows.data() +
-                          size_t(2 * f + side) * rows * size_t(groups);
+            float* stat = scratch.rows.data() + size_t(2 * f + side) * in_fours;
             for (size_t r = 0; r < rows; ++r) {
                 const float* w = window + r * tile_groups;
                 float* out = stat + r * size_t(groups);
@@ -822,47 +818,58 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
     }
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
     const bool creases = m_has_normal && m_p.normal_weight > 0;
-    scratch.quiet.resize(rows * size_t(groups));
-    for (size_t i = 0; i < rows * size_t(groups); ++i) {
+    scratch.quiet.resize(in_fours);
+    using OIIO::simd::abs;
+    using OIIO::simd::max;
+    using OIIO::simd::min;
+    using OIIO::simd::sqrt;
+    const vfloat4 one = vfloat4::One();
+    const auto norm = [](const vfloat4& x, const vfloat4& y, const vfloat4& z) {
+        return sqrt(x * x + y * y + z * z);
+    };
+    for (size_t i = 0; i < in_fours; i += 4) { // four groups at a time
         const auto v = [&](Stat k) {
-            return scratch.rows[size_t(k) * rows * size_t(groups) + i];
+            return vfloat4(scratch.rows.data() + size_t(k) * in_fours + i);
         };
-        float& quiet = scratch.quiet[i];
-        quiet = std::numeric_limits<float>::infinity();
-        if (v(InksHi) != 0.0f)
-            continue;
         const auto far_from = [&](Stat low, float from) {
-            return std::max(std::abs(v(low) - from),
-                            std::abs(v(Stat(low + 1)) - from));
+            return max(abs(v(low) - vfloat4(from)),
+                       abs(v(Stat(low + 1)) - vfloat4(from)));
         };
-        const float position_range =
-            norm3(v(PxHi) - v(PxLo), v(PyHi) - v(PyLo), v(PzHi) - v(PzLo));
-        const float normal_range =
-            norm3(v(NxHi) - v(NxLo), v(NyHi) - v(NyLo), v(NzHi) - v(NzLo));
-        const float reach_from_origin =
-            norm3(far_from(PxLo, origin.x), far_from(PyLo, origin.y),
-                  far_from(PzLo, origin.z));
-        const float longest_normal = norm3(
+        const vfloat4 position_range =
+            norm(v(PxHi) - v(PxLo), v(PyHi) - v(PyLo), v(PzHi) - v(PzLo));
+        const vfloat4 normal_range =
+            norm(v(NxHi) - v(NxLo), v(NyHi) - v(NyLo), v(NzHi) - v(NzLo));
+        const vfloat4 reach_from_origin =
+            norm(far_from(PxLo, origin.x), far_from(PyLo, origin.y),
+                 far_from(PzLo, origin.z));
+        const vfloat4 longest_normal = norm(
             far_from(NxLo, 0.0f), far_from(NyLo, 0.0f), far_from(NzLo, 0.0f));
         // Crease lines start where n_c . n_q falls to cos(crease_min); it
         // is at least |n|^2 - |n_c - n_q|^2 / 2 for the shortest normal.
-        if (creases &&
-            !(v(Length2Lo) - 0.5f * normal_range * normal_range >
-              m_cos_crease_min +
-                  1e-3f * std::max(1.0f, longest_normal * longest_normal)))
-            continue;
+        vbool4 quiet = v(InksHi) == vfloat4::Zero();
+        if (creases)
+            quiet &=
+                v(Length2Lo) - vfloat4(0.5f) * normal_range * normal_range >
+                vfloat4(m_cos_crease_min) +
+                    vfloat4(1e-3f) * max(one, longest_normal * longest_normal);
         // A tap's difference is at most |P_q - P_c| (times |n| off the
         // tangent planes); off the planes it is also at most the spread of
         // the plane offsets plus |P - origin| |n_c - n_q|, small on flat
         // ground however wide the window spans it.
-        float bound = position_range;
+        vfloat4 bound = position_range;
         if (plane_metric)
-            bound = std::min(position_range * longest_normal,
-                             v(OffsetHi) - v(OffsetLo) +
-                                 reach_from_origin * normal_range);
+            bound = min(position_range * longest_normal,
+                        v(OffsetHi) - v(OffsetLo) +
+                            reach_from_origin * normal_range);
         // Room for the rounding of the kernel's sums and of these.
-        quiet = bound * 1.001f + 1e-5f * (position_range + reach_from_origin) *
-                                     std::max(1.0f, longest_normal);
+        const vfloat4 limit =
+            bound * vfloat4(1.001f) + vfloat4(1e-5f) *
+                                          (position_range + reach_from_origin) *
+                                          max(one, longest_normal);
+        // A NaN limit compares false with every lo: no skip.
+        OIIO::simd::select(quiet, limit,
+                           vfloat4(std::numeric_limits<float>::infinity()))
+            .store(scratch.quiet.data() + i);
     }
 }
 
