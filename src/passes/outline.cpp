@@ -724,8 +724,8 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
             .store(inks + i);
     }
     const auto differ = [&](size_t i, size_t j) {
-        return (object[i] != object[j]) | (material[i] != material[j]) ? 1.0f
-                                                                       : 0.0f;
+        return ((object[i] != object[j]) | (material[i] != material[j])) ? 1.0f
+                                                                         : 0.0f;
     };
     for (size_t r = 0; r < tile_rows; ++r)
         for (size_t i = r * stride; i + 1 < (r + 1) * stride; ++i)
