@@ -935,8 +935,8 @@ private:
             const size_t nch = size_t(role_channel_count(out.role));
             const float* src = staged(out);
             if (plane.half) {
-                const size_t first = size_t(y - gb.rows_begin()) * width;
-                Imath::half* h = plane.halves.data() + first * nch;
+                Imath::half* h =
+                    gb.half_at(out.role, gb.data_window().xbegin, y);
                 for (size_t i = 0; i < width * nch; ++i)
                     h[i] = Imath::half(src[i]);
                 continue;

@@ -162,6 +162,11 @@ public:
         const RolePlane& p = plane(role);
         return p.halves.data() + offset(x, y) * size_t(p.channels);
     }
+    Imath::half* half_at(Role role, int x, int y)
+    {
+        return const_cast<Imath::half*>(
+            std::as_const(*this).half_at(role, x, y));
+    }
     const float* at(Role role, int x, int y) const
     {
         const RolePlane& p = plane(role);

@@ -257,7 +257,7 @@ private:
         SampleTile tile;
         /// quiet_limits(): per group of four centres, per row.
         std::vector<float> quiet;
-        std::vector<float> derived, column, window, rows, prefix, suffix;
+        std::vector<float> derived, column, window, extremes, prefix, suffix;
     };
     /// Where the line's thresholds and width stand at a centre pixel.
     struct CentreSetup {
@@ -765,7 +765,8 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
     scratch.window.resize(2 * rows * tile_groups);
     // Each stat's values for the rows' groups, in fours.
     const size_t in_fours = (rows * size_t(groups) + 3) / 4 * 4;
-    scratch.rows.assign(stats * in_fours, 0.0f);
+    // (The last four's unused lanes hold whatever they held: never read.)
+    scratch.extremes.resize(stats * in_fours);
     const auto lo = [](float a, float b) { return std::min(a, b); };
     const auto hi = [](float a, float b) { return std::max(a, b); };
     const float* inputs[] = {px, py, pz, nx, ny, nz, offset, length2, inks};
@@ -804,7 +805,8 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
                       scratch.prefix, scratch.suffix, hi);
         for (int side = 0; side < 2; ++side) {
             const float* window = side ? window_hi : window_lo;
-            float* stat = scratch.rows.data() + size_t(2 * f + side) * in_fours;
+            float* stat =
+                scratch.extremes.data() + size_t(2 * f + side) * in_fours;
             for (size_t r = 0; r < rows; ++r) {
                 const float* w = window + r * tile_groups;
                 float* out = stat + r * size_t(groups);
@@ -829,7 +831,7 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
     };
     for (size_t i = 0; i < in_fours; i += 4) { // four groups at a time
         const auto v = [&](Stat k) {
-            return vfloat4(scratch.rows.data() + size_t(k) * in_fours + i);
+            return vfloat4(scratch.extremes.data() + size_t(k) * in_fours + i);
         };
         const auto far_from = [&](Stat low, float from) {
             return max(abs(v(low) - vfloat4(from)),
