@@ -141,10 +141,9 @@ void check_header_sizes(const std::string& name, uint64_t total,
                      "only {} bytes of the file are left",
                      name, printable(attr), printable(type), size,
                      total - std::min(total, pos));
-            // OpenEXR reads a value of a fixed-size type, a channel list
-            // and a preview by their type, whatever size they declare:
-            // walk them the same way, so the next attribute is read where
-            // OpenEXR will read it.
+            // OpenEXR reads a channel list and a preview by their type,
+            // whatever size they declare: walk them the same way, so the
+            // next attribute is read where OpenEXR will read it.
             if (type == "chlist") {
                 std::string channel;
                 while (read_string(channel) && !channel.empty())
@@ -161,6 +160,19 @@ void check_header_sizes(const std::string& name, uint64_t total,
                          name, wh[0], wh[1]);
                 pos += 8 + pixels;
             } else if (const int fixed = fixed_value_size(type); fixed > 0) {
+                // OpenEXR's C++ library reads the value's own size and
+                // ignores the declared one, but its Core library refuses
+                // the header, so the two would read the file differently
+                // (a fuzzed 'compression' of 0x05000001 bytes was read as
+                // uncompressed by one: its short DWAA tiles were then read
+                // past their end).
+                if (size != fixed)
+                    fail(ErrorKind::Input,
+                         "{}: damaged EXR header: attribute '{}' ({}) "
+                         "declares {} bytes; expected {}, the size of a {} "
+                         "value",
+                         name, printable(attr), printable(type), size, fixed,
+                         printable(type));
                 pos += uint64_t(fixed);
             } else {
                 pos += uint64_t(size);

@@ -39,12 +39,13 @@ public:
           m_size(bytes.size())
     {
     }
-    bool isMemoryMapped() const override { return true; }
-    char* readMemoryMapped(int n) override
-    {
-        const char* at = take(n);
-        return const_cast<char*>(at);
-    }
+    // Not memory-mapped, although it could be: OpenEXR's C++ library then
+    // reads a chunk in place, and it reads as many bytes as the chunk's
+    // pixels take whatever size the chunk declares, so a short chunk at the
+    // end of the file would be read past the end of these bytes. Copied
+    // into its own buffer, sized for the largest chunk, a short one is
+    // read within it.
+    bool isMemoryMapped() const override { return false; }
     bool read(char c[], int n) override
     {
         std::memcpy(c, take(n), size_t(n));

@@ -1,4 +1,5 @@
 // comicpass tests: reading G-buffers in every layout renderers write.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -514,6 +515,44 @@ TEST(GBufferReader, BytesInMemoryAreNeverReadPastTheirEnd)
             decode(file, m, roles);
         },
         Error);
+}
+
+TEST(GBufferReader, DeclaredAttributeSizesAreChecked)
+{
+    GBuffer src = render(sphere_scene(), 8, 8);
+    write_exr(src, temp_path("sizes.exr"), {"blender"});
+    std::ifstream in(temp_path("sizes.exr"), std::ios::binary);
+    const std::vector<unsigned char> good((std::istreambuf_iterator<char>(in)),
+                                          {});
+    const char tag[] = "compression\0compression";
+    const auto at = std::search(good.begin(), good.end(), tag,
+                                tag + sizeof(tag)); // with the final NUL
+    ASSERT_NE(at, good.end());
+    const size_t size_at = size_t(at - good.begin()) + sizeof(tag);
+    const auto refused_with = [&](int32_t declared) {
+        std::vector<unsigned char> bytes = good;
+        std::memcpy(&bytes[size_at], &declared, sizeof(declared));
+        try {
+            GBufferFile::open_memory("<stdin>", bytes);
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("opened");
+    };
+    EXPECT_EQ(refused_with(1), "opened");
+    // Within the file but not a compression value's size: OpenEXR's C++
+    // library would read one byte and go on, its Core library refuses.
+    EXPECT_NE(refused_with(3).find(
+                  "<stdin>: damaged EXR header: attribute 'compression' "
+                  "(compression) declares 3 bytes; expected 1, the size "
+                  "of a compression value"),
+              std::string::npos);
+    // More than the file has: refused before anything is allocated.
+    EXPECT_NE(
+        refused_with(0x70000000)
+            .find("attribute 'compression' (compression) claims 1879048192 "
+                  "bytes, but only"),
+        std::string::npos);
 }
 
 TEST(GBufferReader, HeaderAttributesAreFoundInAnyCaseAndType)

@@ -240,7 +240,7 @@ cli_test(mipmapped 0 "wrote out_mip\\.png" mipmapped.exr --passes flat -o out_mi
 cli_test(crop_window 0 "wrote out_crop\\.exr" sphere_crop.exr -o out_crop.exr)
 cli_test(luma_chroma 1 "comicpass: luma_chroma\\.exr: missing 3 AOVs.*the file has layers: <root>"
          NO_OUTPUT o54.png luma_chroma.exr -o o54.png)
-cli_test(damaged_attribute_size 1 "damaged EXR header: attribute .* claims 1971058921 bytes, but only [0-9]+ bytes of the file are left"
+cli_test(damaged_attribute_size 1 "damaged EXR header: attribute 'dataWindow' \\(box2i\\) declares 21 bytes; expected 16"
          NO_OUTPUT o55.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/huge-attribute-size.exr -o o55.png)
 add_test(NAME cli.unreadable_file
          COMMAND bash -c "if [ $(id -u) = 0 ]; then echo 'SKIP: root reads any file'; exit 77; fi; cp ${SHAPES} locked.exr && chmod 000 locked.exr && bash ${CLI_CHECK} 1 'comicpass: locked\\.exr: cannot be opened for reading: Permission denied' o56.png $<TARGET_FILE:comicpass> locked.exr -o o56.png")
@@ -296,6 +296,17 @@ cli_test(bad_pixel_type 1 "damaged EXR header: channel .* has pixel type [0-9]+;
 # refused with the channel, part and type.
 cli_test(bad_pixel_type_past_list 1 "pixel-type-past-list-size\\.exr: damaged EXR header: channel '.*' of part 0 has pixel type 3; expected 0 \\(uint\\), 1 \\(half\\) or 2 \\(float\\)"
          NO_OUTPUT o60.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/pixel-type-past-list-size.exr -o o60.png)
+# A fuzzer's crash: a 'compression' attribute declaring 1281 bytes, which
+# OpenEXR's C++ library reads as one byte (none) and its Core library
+# refuses; read as uncompressed, the file's short DWAA tiles were read past
+# the end of the bytes from stdin. Refused from a file and from stdin.
+cli_test(misdeclared_fixed_size 1 "fixed-size-attribute-misdeclared\\.exr: damaged EXR header: attribute 'compression' \\(compression\\) declares 1281 bytes; expected 1"
+         NO_OUTPUT o61.exr ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/fixed-size-attribute-misdeclared.exr -o o61.exr)
+add_test(NAME cli.misdeclared_fixed_size_stdin
+         COMMAND bash ${CLI_CHECK} 1 "<stdin>: damaged EXR header: attribute 'compression' \\(compression\\) declares 1281 bytes" o62.exr
+                 bash -c "$<TARGET_FILE:comicpass> - -o o62.exr < ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/fixed-size-attribute-misdeclared.exr")
+set_tests_properties(cli.misdeclared_fixed_size_stdin PROPERTIES FIXTURES_REQUIRED cli_files
+                     WORKING_DIRECTORY ${FIXTURES})
 
 # Files nobody on the team made (testdata/external, see its README): each
 # gives a comic frame or a clear exit-1 message naming what to enable.
