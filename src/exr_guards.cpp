@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <set>
 
 #include <OpenEXR/Iex.h>
 #include <OpenEXR/ImfChannelList.h>
@@ -122,12 +123,20 @@ void check_header_sizes(const std::string& name, uint64_t total,
     };
     for (int part = 0;; ++part) {
         std::string attr, type;
-        int attributes = 0;
+        std::set<std::string> seen;
         for (;;) {
             if (!read_string(attr))
                 return; // truncated: OpenEXR says so
             if (attr.empty())
                 break;
+            // OpenEXR's C++ library keeps the last of two attributes of one
+            // name, its Core library the first: a second dataWindow would
+            // have one decode the pixels the other sized the planes for.
+            if (!seen.insert(attr).second)
+                fail(ErrorKind::Input,
+                     "{}: damaged EXR header: part {} has two attributes "
+                     "named '{}'; expected each name once",
+                     name, part, printable(attr));
             if (!read_string(type))
                 return;
             int32_t size = 0;
@@ -177,11 +186,10 @@ void check_header_sizes(const std::string& name, uint64_t total,
             } else {
                 pos += uint64_t(size);
             }
-            ++attributes;
         }
         // Single-part files have one header; multi-part ones end with an
         // empty header.
-        if (!multipart || attributes == 0)
+        if (!multipart || seen.empty())
             return;
     }
 }

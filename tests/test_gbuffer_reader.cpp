@@ -553,6 +553,23 @@ TEST(GBufferReader, DeclaredAttributeSizesAreChecked)
             .find("attribute 'compression' (compression) claims 1879048192 "
                   "bytes, but only"),
         std::string::npos);
+    // A second dataWindow, shifted: OpenEXR's C++ library takes the last,
+    // its Core library the first, so the frame would be decoded shifted.
+    std::vector<unsigned char> twice = good;
+    const char window[] = "dataWindow\0box2i\0\x10\0\0\0"
+                          "\x04\0\0\0\0\0\0\0\x0b\0\0\0\x07\0\0\0";
+    twice.insert(twice.begin() + std::ptrdiff_t(size_at - sizeof(tag)), window,
+                 window + sizeof(window) - 1);
+    try {
+        GBufferFile::open_memory("<stdin>", twice);
+        ADD_FAILURE() << "a header with two dataWindow attributes opened";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find(
+                      "<stdin>: damaged EXR header: part 0 has two "
+                      "attributes named 'dataWindow'"),
+                  std::string::npos)
+            << e.what();
+    }
 }
 
 TEST(GBufferReader, HeaderAttributesAreFoundInAnyCaseAndType)

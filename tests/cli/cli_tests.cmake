@@ -293,7 +293,8 @@ cli_test(bad_pixel_type 1 "damaged EXR header: channel .* has pixel type [0-9]+;
 # A fuzzer's crash: a channel list whose entries run past the size its
 # attribute declares (OpenEXR reads to the terminator), hiding a pixel
 # type of 3 from a walk of declared sizes. OpenImageIO 2.4 aborts on it;
-# refused with the channel, part and type.
+# refused with the channel, part and type. (The fuzzer's file also had
+# attributes twice, refused first since; they were cut out to keep this.)
 cli_test(bad_pixel_type_past_list 1 "pixel-type-past-list-size\\.exr: damaged EXR header: channel '.*' of part 0 has pixel type 3; expected 0 \\(uint\\), 1 \\(half\\) or 2 \\(float\\)"
          NO_OUTPUT o60.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/pixel-type-past-list-size.exr -o o60.png)
 # A fuzzer's crash: a 'compression' attribute declaring 1281 bytes, which
