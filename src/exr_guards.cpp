@@ -17,6 +17,8 @@
 
 #include <comicpass/error.h>
 
+#include "text.h"
+
 namespace comicpass {
 
 using fmt::format;
@@ -49,15 +51,6 @@ std::string sniff_format(const unsigned char* b, size_t n)
 }
 
 /// `read(offset, n, dst)` copies up to n bytes of the file at offset and
-// A header string fit for a one-line message: printable ASCII, clipped.
-std::string printable(const std::string& s)
-{
-    std::string out;
-    for (char c : s.substr(0, 40))
-        out += (c >= 32 && c < 127) ? c : '?';
-    return s.size() > 40 ? out + "..." : out;
-}
-
 // The bytes OpenEXR reads for a value of a fixed-size attribute type, or 0
 // for the others (which it reads by their declared size).
 int fixed_value_size(const std::string& type)
@@ -136,7 +129,7 @@ void check_header_sizes(const std::string& name, uint64_t total,
                 fail(ErrorKind::Input,
                      "{}: damaged EXR header: part {} has two attributes "
                      "named '{}'; expected each name once",
-                     name, part, printable(attr));
+                     name, part, text::printable(attr));
             if (!read_string(type))
                 return;
             int32_t size = 0;
@@ -148,7 +141,7 @@ void check_header_sizes(const std::string& name, uint64_t total,
                      "{}: damaged EXR header: attribute '{}' ({}) claims {} "
                      "bytes, but "
                      "only {} bytes of the file are left",
-                     name, printable(attr), printable(type), size,
+                     name, text::printable(attr), text::printable(type), size,
                      total - std::min(total, pos));
             // OpenEXR reads a channel list and a preview by their type,
             // whatever size they declare: walk them the same way, so the
@@ -180,8 +173,8 @@ void check_header_sizes(const std::string& name, uint64_t total,
                          "{}: damaged EXR header: attribute '{}' ({}) "
                          "declares {} bytes; expected {}, the size of a {} "
                          "value",
-                         name, printable(attr), printable(type), size, fixed,
-                         printable(type));
+                         name, text::printable(attr), text::printable(type),
+                         size, fixed, text::printable(type));
                 pos += uint64_t(fixed);
             } else {
                 pos += uint64_t(size);
@@ -311,7 +304,7 @@ HeaderFacts check_channels(const std::string& name, uint64_t total,
                      "{}: damaged EXR header: channel '{}' of part {} has "
                      "pixel type {}; "
                      "expected 0 (uint), 1 (half) or 2 (float)",
-                     name, printable(c.name()), part, type);
+                     name, text::printable(c.name()), part, type);
         }
         for (auto c = header.channels().begin(); c != header.channels().end();
              ++c) {
@@ -326,7 +319,8 @@ HeaderFacts check_channels(const std::string& name, uint64_t total,
                  "{}: channel '{}' of part {} is subsampled ({}x{}); "
                  "expected full-resolution channels (sampling 1x1), or a "
                  "single-part luminance/chroma image (Y, RY, BY)",
-                 name, printable(c.name()), part, ch.xSampling, ch.ySampling);
+                 name, text::printable(c.name()), part, ch.xSampling,
+                 ch.ySampling);
         }
         if (!multipart)
             return facts;

@@ -264,6 +264,79 @@ void GBufferFile::load_headers(size_t max_pixels)
         fail(ErrorKind::Input, "{}: the file holds no image parts", m_name);
     m_core = CoreReader::open(
         m_name, m_bytes.empty() ? nullptr : m_bytes.data(), m_bytes.size());
+    if (m_core)
+        check_readers_agree();
+}
+
+// OpenEXR's two libraries parse a header each: the planes are sized and
+// placed by the C++ library's reading, Core decodes most chunks. A damaged
+// header the two read differently (the fuzzer found twin attributes and
+// misdeclared sizes; each is refused by a guard of its own) would be
+// decoded into the wrong place, so it is refused.
+void GBufferFile::check_readers_agree() const
+{
+    const exr_const_context_t core = m_core->context;
+    const auto disagree = [&](int part, const char* what,
+                              const std::string& cpp,
+                              const std::string& core_reading) {
+        fail(ErrorKind::Input,
+             "{}: damaged EXR header: OpenEXR's two readers disagree on {} "
+             "of part {} ({} and {}); expected one reading",
+             m_name, what, part, cpp, core_reading);
+    };
+    int parts = 0;
+    if (exr_get_count(core, &parts) != EXR_ERR_SUCCESS || parts != part_count())
+        disagree(0, "the number of parts", std::to_string(part_count()),
+                 std::to_string(parts));
+    const auto box = [](const Region& r) {
+        return fmt::format("{}x{}+{}+{}", r.width(), r.height(), r.xbegin,
+                           r.ybegin);
+    };
+    for (int s = 0; s < parts; ++s) {
+        const PartHeader& part = m_parts[size_t(s)];
+        exr_attr_box2i_t dw{};
+        exr_get_data_window(core, s, &dw);
+        const Region window(dw.min.x, dw.max.x + 1, dw.min.y, dw.max.y + 1);
+        if (window != part.data_window)
+            disagree(s, "the data window", box(part.data_window), box(window));
+        exr_storage_t storage = EXR_STORAGE_SCANLINE;
+        exr_get_storage(core, s, &storage);
+        uint32_t tile_w = 0, tile_h = 0;
+        if (storage == EXR_STORAGE_TILED || storage == EXR_STORAGE_DEEP_TILED)
+            exr_get_tile_descriptor(core, s, &tile_w, &tile_h, nullptr,
+                                    nullptr);
+        if (int64_t(tile_w) != part.tile_width ||
+            int64_t(tile_h) != part.tile_height)
+            disagree(s, "the tiles",
+                     fmt::format("{}x{}", part.tile_width, part.tile_height),
+                     fmt::format("{}x{}", tile_w, tile_h));
+        const exr_attr_chlist_t* list = nullptr;
+        std::vector<std::string> core_channels, cpp_channels;
+        if (exr_get_channels(core, s, &list) == EXR_ERR_SUCCESS && list)
+            for (int k = 0; k < list->num_channels; ++k) {
+                const exr_attr_chlist_entry_t& e = list->entries[k];
+                core_channels.push_back(fmt::format(
+                    "{}:{}", std::string(e.name.str, size_t(e.name.length)),
+                    int(e.pixel_type)));
+            }
+        for (const PartHeader::Channel& c : part.channels)
+            cpp_channels.push_back(fmt::format(
+                "{}:{}", c.name,
+                c.type == SampleType::Uint   ? int(EXR_PIXEL_UINT)
+                : c.type == SampleType::Half ? int(EXR_PIXEL_HALF)
+                                             : int(EXR_PIXEL_FLOAT)));
+        std::sort(core_channels.begin(), core_channels.end());
+        std::sort(cpp_channels.begin(), cpp_channels.end());
+        std::vector<std::string> differing;
+        std::set_symmetric_difference(
+            cpp_channels.begin(), cpp_channels.end(), core_channels.begin(),
+            core_channels.end(), std::back_inserter(differing));
+        if (!differing.empty())
+            disagree(s, "the channels",
+                     fmt::format("{} channels", cpp_channels.size()),
+                     fmt::format("{}, '{}' in one only", core_channels.size(),
+                                 text::printable(differing.front())));
+    }
 }
 
 // The views of a multi-view file: single-part files list them in

@@ -55,6 +55,16 @@ inline bool icontains(std::string_view s, std::string_view part)
 }
 
 /// `s` without leading and trailing white space.
+// A string from a file fit for a one-line message: printable ASCII,
+// clipped.
+inline std::string printable(std::string_view s)
+{
+    std::string out;
+    for (char c : s.substr(0, 40))
+        out += (c >= 32 && c < 127) ? c : '?';
+    return s.size() > 40 ? out + "..." : out;
+}
+
 inline std::string strip(std::string_view s)
 {
     const char* space = " \t\n\r\f\v";

@@ -570,6 +570,30 @@ TEST(GBufferReader, DeclaredAttributeSizesAreChecked)
                   std::string::npos)
             << e.what();
     }
+    // A channel list declaring a byte less than it has: the C++ library
+    // reads it to its terminator, Core by its size, and the two readings
+    // of the attributes after it differ. Refused whatever the difference.
+    const char list_tag[] = "channels\0chlist";
+    const auto list_at = std::search(good.begin(), good.end(), list_tag,
+                                     list_tag + sizeof(list_tag));
+    ASSERT_NE(list_at, good.end());
+    std::vector<unsigned char> short_list = good;
+    unsigned char* list_size =
+        &short_list[size_t(list_at - good.begin()) + sizeof(list_tag)];
+    int32_t declared = 0;
+    std::memcpy(&declared, list_size, sizeof(declared));
+    --declared;
+    std::memcpy(list_size, &declared, sizeof(declared));
+    try {
+        GBufferFile::open_memory("<stdin>", short_list);
+        ADD_FAILURE() << "a channel list a byte short opened";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find(
+                      "<stdin>: damaged EXR header: OpenEXR's two readers "
+                      "disagree on "),
+                  std::string::npos)
+            << e.what();
+    }
 }
 
 TEST(GBufferReader, HeaderAttributesAreFoundInAnyCaseAndType)

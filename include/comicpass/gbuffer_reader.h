@@ -130,6 +130,7 @@ private:
     friend class GBufferDecoder;
     GBufferFile() = default;
     void load_headers(size_t max_pixels);
+    void check_readers_agree() const;
     void add_views(const PartHeader& part);
     void add_channels(int subimage, bool multipart);
     /// Channels [chbegin, chend) of rows [y0, y1) of a part, pixel-
