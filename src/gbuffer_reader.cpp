@@ -299,6 +299,12 @@ void GBufferFile::check_readers_agree() const
         const Region window(dw.min.x, dw.max.x + 1, dw.min.y, dw.max.y + 1);
         if (window != part.data_window)
             disagree(s, "the data window", box(part.data_window), box(window));
+        exr_compression_t compression = EXR_COMPRESSION_LAST_TYPE;
+        exr_get_compression(core, s, &compression);
+        const int cpp_compression = int(m_exr->header(s).compression());
+        if (int(compression) != cpp_compression)
+            disagree(s, "the compression", std::to_string(cpp_compression),
+                     std::to_string(int(compression)));
         exr_storage_t storage = EXR_STORAGE_SCANLINE;
         exr_get_storage(core, s, &storage);
         uint32_t tile_w = 0, tile_h = 0;
