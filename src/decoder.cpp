@@ -795,7 +795,11 @@ private:
     void run_lines(GBuffer& gb, int y0, int y1, const ColorConversion& convert)
     {
         const int per_chunk = m_core->lines_per_chunk();
-        const int block_rows = std::max(per_chunk, 128) / per_chunk * per_chunk;
+        // Without a conversion a block is only a wait for its slowest
+        // chunk, so the whole range is one.
+        const int block_rows =
+            convert ? std::max(per_chunk, 128) / per_chunk * per_chunk
+                    : (y1 - y0) + per_chunk;
         const size_t width = size_t(gb.width());
         // Without a colour conversion, a staged row is stored by the task
         // that unpacked it, from a row of its own, while it is in cache:
