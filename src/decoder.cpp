@@ -165,11 +165,12 @@ public:
             full_resolution &= list->entries[k].x_sampling == 1 &&
                                list->entries[k].y_sampling == 1;
         int32_t lines = 1;
-        if (exr_get_scanlines_per_chunk(m_context, m_part, &lines) ==
-            EXR_ERR_SUCCESS)
+        if (header.tile_width > 0)
+            m_lines_per_chunk = std::max(1, header.tile_height);
+        else if (exr_get_scanlines_per_chunk(m_context, m_part, &lines) ==
+                 EXR_ERR_SUCCESS)
             m_lines_per_chunk = std::max(1, int(lines));
-        m_lines = full_resolution && header.tile_width == 0 &&
-                  __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+        m_lines = full_resolution && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
     }
     CoreRows(const CoreRows&) = delete;
     CoreRows& operator=(const CoreRows&) = delete;
@@ -187,17 +188,20 @@ public:
     bool lines() const { return m_lines; }
     int lines_per_chunk() const { return m_lines_per_chunk; }
 
-    /// Called with each line y of a chunk and, for each channel of the
-    /// range, where its values of that line start (native values, one after
-    /// another); lines of several chunks at once, from the thread pool.
-    using LineSink = std::function<void(int y, const unsigned char* const*)>;
+    /// Called with each line y of a chunk, the first pixel x0 and the
+    /// number of pixels n it holds of the row (the whole row for scanlines,
+    /// a tile's width for tiles) and, for each channel of the range, where
+    /// its values of that line start (native values, one after another);
+    /// lines of several chunks at once, from the thread pool.
+    using LineSink =
+        std::function<void(int y, int x0, int n, const unsigned char* const*)>;
 
-    /// Rows [y0, y1) of a scanline part handed to `sink` straight from each
-    /// chunk's decompressed bytes, without unpacking them into pixels
-    /// first; false with `error` set when a chunk cannot be read. Only the
-    /// channels of the range `wanted` (indices into it) are given: the
-    /// others' pointers are null, and a ZIP chunk's filter is undone for
-    /// the wanted ones alone.
+    /// Rows [y0, y1) handed to `sink` straight from each chunk's (scanline
+    /// block's or tile's) decompressed bytes, without unpacking them into
+    /// pixels first; false with `error` set when a chunk cannot be read.
+    /// Only the channels of the range `wanted` (indices into it) are given:
+    /// the others' pointers are null, and a ZIP chunk's filter is undone
+    /// for the wanted ones alone.
     bool read_lines(int y0, int y1, const std::vector<int>& wanted,
                     const LineSink& sink, std::string& error) const
     {
@@ -206,24 +210,15 @@ public:
         for (int c : wanted)
             in_line.emplace_back(m_channel[size_t(c)], c);
         std::sort(in_line.begin(), in_line.end());
-        const int lines = lines_per_chunk();
-        std::vector<exr_chunk_info_t> chunks;
-        for (int y = m_header.data_window.ybegin +
-                     (y0 - m_header.data_window.ybegin) / lines * lines;
-             y < y1; y += lines) {
-            chunks.emplace_back();
-            const exr_result_t rv = exr_read_scanline_chunk_info(
-                m_context, m_part, y, &chunks.back());
-            if (rv != EXR_ERR_SUCCESS) {
-                error = exr_get_default_error_message(rv);
-                return false;
-            }
-        }
+        std::vector<Piece> chunks;
+        if (!pieces(y0, y1, chunks, error))
+            return false;
         std::atomic<exr_result_t> failed{EXR_ERR_SUCCESS};
         const size_t nch = m_channel.size();
         parallel_for(int64_t(0), int64_t(chunks.size()), [&](int64_t i) {
-            const exr_chunk_info_t& info = chunks[size_t(i)];
-            if (info.width != m_header.width() || info.height <= 0)
+            const exr_chunk_info_t& info = chunks[size_t(i)].info;
+            const int x0 = chunks[size_t(i)].x0, start_y = chunks[size_t(i)].y0;
+            if (!fits(chunks[size_t(i)]))
                 return failed.store(EXR_ERR_CORRUPT_CHUNK);
             const ChunkVisitor visit =
                 [&](const exr_decode_pipeline_t& decode) {
@@ -245,17 +240,17 @@ public:
                     const auto* bytes = static_cast<const unsigned char*>(
                         decode.unpacked_buffer);
                     std::vector<const unsigned char*> channel(nch, nullptr);
-                    const int first = std::max(info.start_y, y0),
-                              end = std::min(info.start_y + info.height, y1);
+                    const int first = std::max(start_y, y0),
+                              end = std::min(start_y + info.height, y1);
                     const auto* pipeline =
                         static_cast<const Pipeline*>(decode.decoding_user_data);
                     if (!pipeline || !pipeline->filtered) {
                         for (int y = first; y < end; ++y) {
                             const unsigned char* line =
-                                bytes + size_t(y - info.start_y) * line_bytes;
+                                bytes + size_t(y - start_y) * line_bytes;
                             for (const auto& [k, c] : in_line)
                                 channel[size_t(c)] = line + at[size_t(k)];
-                            sink(y, channel.data());
+                            sink(y, x0, info.width, channel.data());
                         }
                         return EXR_ERR_SUCCESS;
                     }
@@ -276,7 +271,7 @@ public:
                     for (size_t w = 0; w < in_line.size(); ++w)
                         channel[size_t(in_line[w].second)] =
                             taken.data() + taken_at[w];
-                    unfilter.skip(size_t(first - info.start_y) * line_bytes);
+                    unfilter.skip(size_t(first - start_y) * line_bytes);
                     for (int y = first; y < end; ++y) {
                         size_t pos = 0;
                         for (size_t w = 0; w < in_line.size(); ++w) {
@@ -290,7 +285,7 @@ public:
                             pos = at[k] + n;
                         }
                         unfilter.skip(line_bytes - pos);
-                        sink(y, channel.data());
+                        sink(y, x0, info.width, channel.data());
                     }
                     return EXR_ERR_SUCCESS;
                 };
@@ -312,49 +307,14 @@ public:
         const int width = m_header.width();
         const size_t row_bytes = m_pixel_bytes * size_t(width);
         const bool tiled = m_header.tile_width > 0;
-        struct Piece {
-            exr_chunk_info_t info;
-            int x0, y0; // its first pixel
-        };
         std::vector<Piece> pieces;
-        exr_result_t rv = EXR_ERR_SUCCESS;
-        if (!tiled) {
-            const int lines = m_lines_per_chunk;
-            const int first =
-                m_header.data_window.ybegin +
-                (y0 - m_header.data_window.ybegin) / lines * lines;
-            for (int y = first; rv == EXR_ERR_SUCCESS && y < y1; y += lines) {
-                Piece p{{}, m_header.data_window.xbegin, y};
-                rv =
-                    exr_read_scanline_chunk_info(m_context, m_part, y, &p.info);
-                pieces.push_back(p);
-            }
-        } else {
-            const int tw = m_header.tile_width, th = m_header.tile_height;
-            for (int ty = (y0 - m_header.data_window.ybegin) / th;
-                 rv == EXR_ERR_SUCCESS &&
-                 m_header.data_window.ybegin + ty * th < y1;
-                 ++ty)
-                for (int tx = 0; rv == EXR_ERR_SUCCESS && tx * tw < width;
-                     ++tx) {
-                    Piece p{{},
-                            m_header.data_window.xbegin + tx * tw,
-                            m_header.data_window.ybegin + ty * th};
-                    rv = exr_read_tile_chunk_info(m_context, m_part, tx, ty, 0,
-                                                  0, &p.info);
-                    pieces.push_back(p);
-                }
-        }
-        if (rv != EXR_ERR_SUCCESS) {
-            error = exr_get_default_error_message(rv);
+        if (!this->pieces(y0, y1, pieces, error))
             return false;
-        }
         std::atomic<exr_result_t> failed{EXR_ERR_SUCCESS};
         parallel_for(int64_t(0), int64_t(pieces.size()), [&](int64_t i) {
             const Piece& p = pieces[size_t(i)];
             const int w = p.info.width, h = p.info.height;
-            if (w <= 0 || h <= 0 ||
-                p.x0 - m_header.data_window.xbegin + w > width)
+            if (!fits(p))
                 return failed.store(EXR_ERR_CORRUPT_CHUNK);
             // Straight into `out` when it holds all the chunk's rows,
             // else through a buffer of its own.
@@ -390,6 +350,56 @@ public:
     }
 
 private:
+    /// A chunk, and where its first pixel is (Core gives a tile's indices).
+    struct Piece {
+        exr_chunk_info_t info;
+        int x0, y0;
+    };
+
+    /// The chunks that hold rows [y0, y1): scanline blocks, or every tile
+    /// of the tile rows (level 0).
+    bool pieces(int y0, int y1, std::vector<Piece>& out,
+                std::string& error) const
+    {
+        const Region& dw = m_header.data_window;
+        exr_result_t rv = EXR_ERR_SUCCESS;
+        if (m_header.tile_width <= 0) {
+            const int lines = m_lines_per_chunk;
+            for (int y = dw.ybegin + (y0 - dw.ybegin) / lines * lines;
+                 rv == EXR_ERR_SUCCESS && y < y1; y += lines) {
+                out.push_back({{}, dw.xbegin, y});
+                rv = exr_read_scanline_chunk_info(m_context, m_part, y,
+                                                  &out.back().info);
+            }
+        } else {
+            const int tw = m_header.tile_width, th = m_header.tile_height;
+            for (int ty = (y0 - dw.ybegin) / th;
+                 rv == EXR_ERR_SUCCESS && dw.ybegin + ty * th < y1; ++ty)
+                for (int tx = 0; rv == EXR_ERR_SUCCESS && tx * tw < dw.width();
+                     ++tx) {
+                    out.push_back(
+                        {{}, dw.xbegin + tx * tw, dw.ybegin + ty * th});
+                    rv = exr_read_tile_chunk_info(m_context, m_part, tx, ty, 0,
+                                                  0, &out.back().info);
+                }
+        }
+        if (rv != EXR_ERR_SUCCESS)
+            error = exr_get_default_error_message(rv);
+        return rv == EXR_ERR_SUCCESS;
+    }
+
+    /// The chunk's pixels lie within the part's rows (a scanline block is
+    /// the whole width).
+    bool fits(const Piece& p) const
+    {
+        const int w = p.info.width, h = p.info.height;
+        if (w <= 0 || h <= 0)
+            return false;
+        if (m_header.tile_width <= 0)
+            return w == m_header.width();
+        return p.x0 - m_header.data_window.xbegin + w <= m_header.width();
+    }
+
     struct Pipeline {
         exr_decode_pipeline_t decode{}; // EXR_DECODE_PIPELINE_INITIALIZER
         bool initialized = false;
@@ -642,10 +652,11 @@ void GBufferDecoder::read_rows(GBuffer& gb, int y0, int y1) const
 }
 
 // One part's decode of a range of rows: the native layout of the channels
-// it reads, the roles they feed, and blocks of 32 rows (two ZIP chunks,
-// which OpenEXR decodes on its own threads), the next block decoded on a
-// thread of its own while this one is unpacked. Tiled files are read in
-// whole tile rows, from the tile row that holds the first row.
+// it reads and the roles they feed. Core's chunks are unpacked line by
+// line as they are decoded (run_lines); what Core cannot read goes
+// through OpenEXR's C++ library in blocks of 32 rows, the next block
+// decoded on a thread of its own while this one is unpacked. Tiled files
+// are read in whole tile rows, from the tile row that holds the first row.
 class GBufferDecoder::PartDecode {
 public:
     PartDecode(const GBufferFile& file, const GBufferFile::CoreReader* core,
@@ -784,9 +795,11 @@ private:
              error.empty() ? "unknown OpenEXR error" : error);
     }
 
-    // Scanline parts through Core: blocks of whole chunks, each chunk's
-    // lines unpacked into the planes straight from its decompressed bytes
-    // by the task that decoded it, so the channels are copied once. Staged
+    // Parts through Core: blocks of whole chunks (scanline blocks, or rows
+    // of tiles), each chunk's lines unpacked into the planes straight from
+    // its decompressed bytes by the task that decoded it, so the channels
+    // are copied once (tiles were decoded into pixels, copied into rows,
+    // then unpacked: 1080p tiled ZIP 0.35 -> 0.20 s). Staged
     // roles go through a row of the task's own when nothing is converted
     // (1080p decode 0.215 -> 0.205 s, 7 MB less to fault in), else through
     // staging blocks, converted and stored a block at a time. Blocks of 128
@@ -826,14 +839,15 @@ private:
             std::string error;
             if (!m_core->read_lines(
                     b0, b1, m_wanted,
-                    [&](int y, const unsigned char* const* channel) {
+                    [&](int y, int x0, int n,
+                        const unsigned char* const* channel) {
                         const auto source = [&](int c) {
                             return std::pair(
                                 channel[c - m_chbegin],
                                 sample_bytes(m_format[size_t(c - m_chbegin)]));
                         };
                         if (convert) {
-                            unpack_row(gb, y, b0, source);
+                            unpack_row(gb, y, x0, size_t(n), b0, source);
                             return;
                         }
                         thread_local std::vector<float> row;
@@ -842,8 +856,8 @@ private:
                             return row.data() +
                                    row_at[size_t(&out - m_outs.data())];
                         };
-                        unpack_row_to(gb, y, source, staged);
-                        store_staged_row(gb, y, staged);
+                        unpack_row_to(gb, y, x0, size_t(n), source, staged);
+                        store_staged_row(gb, y, x0, size_t(n), staged);
                     },
                     error))
                 fail_rows(b0, b1, error);
@@ -858,37 +872,37 @@ private:
         }
     }
 
-    // Row y into the planes, or their staging blocks (which start at row
-    // r0): `source(channel)` gives where the channel's first value of the
-    // row is and how many bytes apart its values are.
+    // Pixels [x0, x0 + n) of row y into the planes, or their staging
+    // blocks (which start at row r0): `source(channel)` gives where the
+    // channel's value at x0 is and how many bytes apart its values are.
     template <class Source>
-    void unpack_row(GBuffer& gb, int y, int r0, const Source& source)
+    void unpack_row(GBuffer& gb, int y, int x0, size_t n, int r0,
+                    const Source& source)
     {
-        unpack_row_to(gb, y, source, [&](RoleOut& out) {
+        const size_t offset = size_t(x0 - gb.data_window().xbegin);
+        unpack_row_to(gb, y, x0, n, source, [&](RoleOut& out) {
+            const size_t nch = size_t(role_channel_count(out.role));
             return out.staging.data() +
-                   size_t(y - r0) * size_t(gb.width()) *
-                       size_t(role_channel_count(out.role));
+                   (size_t(y - r0) * size_t(gb.width()) + offset) * nch;
         });
     }
 
-    // unpack_row() with the staged roles' row at `staged(out)`.
+    // unpack_row() with the staged roles' row at `staged(out)`, whose
+    // pixel x0 it is.
     template <class Source, class Staged>
-    void unpack_row_to(GBuffer& gb, int y, const Source& source,
-                       const Staged& staged)
+    void unpack_row_to(GBuffer& gb, int y, int x0, size_t n,
+                       const Source& source, const Staged& staged)
     {
-        const size_t width = size_t(gb.width());
         for (RoleOut& out : m_outs) {
             const size_t nch = size_t(role_channel_count(out.role));
             const bool id =
                 out.role == Role::ObjectId || out.role == Role::MaterialId;
-            float* dst = out.staged
-                             ? staged(out)
-                             : gb.at(out.role, gb.data_window().xbegin, y);
+            float* dst = out.staged ? staged(out) : gb.at(out.role, x0, y);
             for (const Target& t : m_targets)
                 if (t.role == out.role) {
                     const auto [src, stride] = source(t.channel);
                     decode_channel(src, m_format[size_t(t.channel - m_chbegin)],
-                                   stride, dst + t.component, nch, width, id);
+                                   stride, dst + t.component, nch, n, id);
                 }
         }
     }
@@ -906,10 +920,11 @@ private:
         parallel_for(r0, r1, [&](int64_t y) {
             const unsigned char* src =
                 start + size_t(y - r0) * width * m_pixel_bytes;
-            unpack_row(gb, int(y), r0, [&](int c) {
-                return std::pair(src + m_offset[size_t(c - m_chbegin)],
-                                 m_pixel_bytes);
-            });
+            unpack_row(
+                gb, int(y), gb.data_window().xbegin, width, r0, [&](int c) {
+                    return std::pair(src + m_offset[size_t(c - m_chbegin)],
+                                     m_pixel_bytes);
+                });
         });
     }
 
@@ -919,19 +934,22 @@ private:
     {
         const size_t width = size_t(gb.width());
         parallel_for(r0, r1, [&](int64_t y) {
-            store_staged_row(gb, int(y), [&](const RoleOut& out) {
-                return out.staging.data() +
-                       size_t(y - r0) * width *
-                           size_t(role_channel_count(out.role));
-            });
+            store_staged_row(gb, int(y), gb.data_window().xbegin, width,
+                             [&](const RoleOut& out) {
+                                 return out.staging.data() +
+                                        size_t(y - r0) * width *
+                                            size_t(
+                                                role_channel_count(out.role));
+                             });
         });
     }
 
-    // Row y of the staged roles, at `staged(out)`, into their planes.
+    // Pixels [x0, x0 + n) of row y of the staged roles, at `staged(out)`,
+    // into their planes.
     template <class Staged>
-    void store_staged_row(GBuffer& gb, int y, const Staged& staged) const
+    void store_staged_row(GBuffer& gb, int y, int x0, size_t n,
+                          const Staged& staged) const
     {
-        const size_t width = size_t(gb.width());
         for (const RoleOut& out : m_outs) {
             if (!out.staged)
                 continue;
@@ -939,17 +957,16 @@ private:
             const size_t nch = size_t(role_channel_count(out.role));
             const float* src = staged(out);
             if (plane.half) {
-                Imath::half* h =
-                    gb.half_at(out.role, gb.data_window().xbegin, y);
-                for (size_t i = 0; i < width * nch; ++i)
+                Imath::half* h = gb.half_at(out.role, x0, y);
+                for (size_t i = 0; i < n * nch; ++i)
                     h[i] = Imath::half(src[i]);
                 continue;
             }
-            float* dst = gb.at(out.role, gb.data_window().xbegin, y);
+            float* dst = gb.at(out.role, x0, y);
             if (size_t(plane.channels) == nch)
-                std::memcpy(dst, src, width * nch * sizeof(float));
+                std::memcpy(dst, src, n * nch * sizeof(float));
             else
-                for (size_t i = 0; i < width; ++i)
+                for (size_t i = 0; i < n; ++i)
                     dst[i] =
                         luminance(src[3 * i], src[3 * i + 1], src[3 * i + 2]);
         }
