@@ -529,15 +529,19 @@ TEST(GBufferReader, DeclaredAttributeSizesAreChecked)
                                 tag + sizeof(tag)); // with the final NUL
     ASSERT_NE(at, good.end());
     const size_t size_at = size_t(at - good.begin()) + sizeof(tag);
-    const auto refused_with = [&](int32_t declared) {
-        std::vector<unsigned char> bytes = good;
-        std::memcpy(&bytes[size_at], &declared, sizeof(declared));
+    // The error opening `bytes` gives, or "opened".
+    const auto error_of = [](const std::vector<unsigned char>& bytes) {
         try {
             GBufferFile::open_memory("<stdin>", bytes);
         } catch (const Error& e) {
             return std::string(e.what());
         }
         return std::string("opened");
+    };
+    const auto refused_with = [&](int32_t declared) {
+        std::vector<unsigned char> bytes = good;
+        std::memcpy(&bytes[size_at], &declared, sizeof(declared));
+        return error_of(bytes);
     };
     EXPECT_EQ(refused_with(1), "opened");
     // Within the file but not a compression value's size: OpenEXR's C++
@@ -560,16 +564,11 @@ TEST(GBufferReader, DeclaredAttributeSizesAreChecked)
                           "\x04\0\0\0\0\0\0\0\x0b\0\0\0\x07\0\0\0";
     twice.insert(twice.begin() + std::ptrdiff_t(size_at - sizeof(tag)), window,
                  window + sizeof(window) - 1);
-    try {
-        GBufferFile::open_memory("<stdin>", twice);
-        ADD_FAILURE() << "a header with two dataWindow attributes opened";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find(
-                      "<stdin>: damaged EXR header: part 0 has two "
-                      "attributes named 'dataWindow'"),
-                  std::string::npos)
-            << e.what();
-    }
+    const std::string twice_error = error_of(twice);
+    EXPECT_NE(twice_error.find("<stdin>: damaged EXR header: part 0 has two "
+                               "attributes named 'dataWindow'"),
+              std::string::npos)
+        << twice_error;
     // A channel list declaring a byte less than it has: the C++ library
     // reads it to its terminator, Core by its size, and the two readings
     // of the attributes after it differ. Refused whatever the difference.
@@ -584,16 +583,11 @@ TEST(GBufferReader, DeclaredAttributeSizesAreChecked)
     std::memcpy(&declared, list_size, sizeof(declared));
     --declared;
     std::memcpy(list_size, &declared, sizeof(declared));
-    try {
-        GBufferFile::open_memory("<stdin>", short_list);
-        ADD_FAILURE() << "a channel list a byte short opened";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find(
-                      "<stdin>: damaged EXR header: OpenEXR's two readers "
-                      "disagree on "),
-                  std::string::npos)
-            << e.what();
-    }
+    const std::string short_error = error_of(short_list);
+    EXPECT_NE(short_error.find("<stdin>: damaged EXR header: OpenEXR's two "
+                               "readers disagree on "),
+              std::string::npos)
+        << short_error;
 }
 
 TEST(GBufferReader, HeaderAttributesAreFoundInAnyCaseAndType)
