@@ -5,6 +5,7 @@
 #include <fstream>
 #include <set>
 
+#include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
@@ -110,6 +111,36 @@ TEST(GBufferReader, HalfTiledAndUintChannels)
     for (float v : scan.plane(Role::ObjectId).pixels)
         max_id = std::max(max_id, v);
     EXPECT_EQ(max_id, 1.0f);
+}
+
+TEST(GBufferReader, HalfValuesDecodeExactlyAndSanitised)
+{
+    // Every kind of half (NaN, infinities, signed zeros, subnormals, the
+    // largest, ordinary values) at every position of the 8-wide vector
+    // unpack and of the scalar tail (a row of 37): each decodes to its
+    // exact float, NaN to 0 and an infinity to +-1e30.
+    const float kinds[] = {std::nanf(""), INFINITY, -INFINITY, -0.0f,
+                           0.0f,          5.96e-8f, -6.1e-5f,  65504.0f,
+                           -65504.0f,     1.0f / 3, 2.5f};
+    GBuffer src = render(sphere_scene(), 37, 3);
+    PixelVector& p = src.plane(Role::Position).pixels;
+    for (size_t i = 0; i < p.size(); ++i)
+        p[i] = kinds[(i * 7 + i / 5) % std::size(kinds)];
+    Layout half{"blender"};
+    half.half = true;
+    write_exr(src, temp_path("half_kinds.exr"), half);
+    const GBuffer gb = read_all(temp_path("half_kinds.exr"));
+    const PixelVector& got = gb.plane(Role::Position).pixels;
+    ASSERT_EQ(got.size(), p.size());
+    for (size_t i = 0; i < p.size(); ++i) {
+        const float h = float(Imath::half(p[i]));
+        const float want = std::isnan(h) ? 0.0f : std::clamp(h, -1e30f, 1e30f);
+        uint32_t a, b;
+        std::memcpy(&a, &got[i], 4);
+        std::memcpy(&b, &want, 4);
+        ASSERT_EQ(a, b) << "value " << i << ": " << p[i] << " decoded as "
+                        << got[i] << ", expected " << want;
+    }
 }
 
 TEST(GBufferReader, DataAndDisplayWindowsAreKept)
