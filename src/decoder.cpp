@@ -16,6 +16,7 @@
 #include <Imath/half.h>
 #include <libdeflate.h>
 #if defined(__x86_64__)
+#include <cpuid.h>
 #include <immintrin.h>
 #endif
 
@@ -108,8 +109,23 @@ store_halves_f16c(const float* src, Imath::half* dst, size_t n)
     return i;
 }
 
-const bool cpu_has_f16c =
-    __builtin_cpu_supports("avx") && __builtin_cpu_supports("f16c");
+// AVX and F16C, with the OS saving the AVX registers (cpuid leaf 1, and
+// XCR0; clang 14's __builtin_cpu_supports knows no "f16c").
+bool detect_f16c()
+{
+    unsigned a = 0, b = 0, c = 0, d = 0;
+    if (!__get_cpuid(1, &a, &b, &c, &d))
+        return false;
+    const bool osxsave = c & (1u << 27), avx = c & (1u << 28),
+               f16c = c & (1u << 29);
+    if (!(osxsave && avx && f16c))
+        return false;
+    unsigned lo = 0, hi = 0;
+    __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+    return (lo & 6u) == 6u; // XMM and YMM state
+}
+
+const bool cpu_has_f16c = detect_f16c();
 #endif
 
 // n floats to halves (the staged roles stored as half).
