@@ -276,17 +276,21 @@ void GBufferFile::load_headers(size_t max_pixels)
 void GBufferFile::check_readers_agree() const
 {
     const exr_const_context_t core = m_core->context;
-    const auto disagree = [&](int part, const char* what,
-                              const std::string& cpp,
+    // `what`: "the data window of part 2", ...
+    const auto disagree = [&](const std::string& what, const std::string& cpp,
                               const std::string& core_reading) {
         fail(ErrorKind::Input,
              "{}: damaged EXR header: OpenEXR's two readers disagree on {} "
-             "of part {} ({} and {}); expected one reading",
-             m_name, what, part, cpp, core_reading);
+             "(its C++ library reads {}, its Core library {}); expected "
+             "one reading",
+             m_name, what, cpp, core_reading);
+    };
+    const auto of_part = [](const char* what, int part) {
+        return fmt::format("{} of part {}", what, part);
     };
     int parts = 0;
     if (exr_get_count(core, &parts) != EXR_ERR_SUCCESS || parts != part_count())
-        disagree(0, "the number of parts", std::to_string(part_count()),
+        disagree("the number of parts", std::to_string(part_count()),
                  std::to_string(parts));
     const auto box = [](const Region& r) {
         return fmt::format("{}x{}+{}+{}", r.width(), r.height(), r.xbegin,
@@ -298,12 +302,14 @@ void GBufferFile::check_readers_agree() const
         exr_get_data_window(core, s, &dw);
         const Region window(dw.min.x, dw.max.x + 1, dw.min.y, dw.max.y + 1);
         if (window != part.data_window)
-            disagree(s, "the data window", box(part.data_window), box(window));
+            disagree(of_part("the data window", s), box(part.data_window),
+                     box(window));
         exr_compression_t compression = EXR_COMPRESSION_LAST_TYPE;
         exr_get_compression(core, s, &compression);
         const int cpp_compression = int(m_exr->header(s).compression());
         if (int(compression) != cpp_compression)
-            disagree(s, "the compression", std::to_string(cpp_compression),
+            disagree(of_part("the compression", s),
+                     std::to_string(cpp_compression),
                      std::to_string(int(compression)));
         exr_storage_t storage = EXR_STORAGE_SCANLINE;
         exr_get_storage(core, s, &storage);
@@ -313,7 +319,7 @@ void GBufferFile::check_readers_agree() const
                                     nullptr);
         if (int64_t(tile_w) != part.tile_width ||
             int64_t(tile_h) != part.tile_height)
-            disagree(s, "the tiles",
+            disagree(of_part("the tiles", s),
                      fmt::format("{}x{}", part.tile_width, part.tile_height),
                      fmt::format("{}x{}", tile_w, tile_h));
         const exr_attr_chlist_t* list = nullptr;
@@ -338,7 +344,7 @@ void GBufferFile::check_readers_agree() const
             cpp_channels.begin(), cpp_channels.end(), core_channels.begin(),
             core_channels.end(), std::back_inserter(differing));
         if (!differing.empty())
-            disagree(s, "the channels",
+            disagree(of_part("the channels", s),
                      fmt::format("{} channels", cpp_channels.size()),
                      fmt::format("{}, '{}' in one only", core_channels.size(),
                                  text::printable(differing.front())));
