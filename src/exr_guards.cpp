@@ -165,7 +165,7 @@ void check_header_sizes(const std::string& name, uint64_t total,
                 // OpenEXR's C++ library reads the value's own size and
                 // ignores the declared one, but its Core library refuses
                 // the header, so the two would read the file differently
-                // (a fuzzed 'compression' of 0x05000001 bytes was read as
+                // (a fuzzed 'compression' declaring 1281 bytes was read as
                 // uncompressed by one: its short DWAA tiles were then read
                 // past their end).
                 if (size != fixed)
