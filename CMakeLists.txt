@@ -78,6 +78,7 @@ add_library(comicpass_lib
   src/gbuffer_reader.cpp
   src/decoder.cpp
   src/exr_zip.cpp
+  src/sample_unpack.cpp
   src/plan.cpp
   src/frame.cpp
   src/scheduler.cpp

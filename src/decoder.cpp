@@ -4,165 +4,26 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cfloat>
-#include <cmath>
 #include <cstring>
 #include <functional>
 #include <memory>
 #include <mutex>
 #include <thread>
-#include <type_traits>
+#include <tuple>
 
 #include <Imath/half.h>
 #include <libdeflate.h>
-#if defined(__x86_64__)
-#include <cpuid.h>
-#include <immintrin.h>
-#endif
 
 #include <comicpass/error.h>
 
 #include "exr_core.h"
 #include "exr_zip.h"
 #include "parallel.h"
+#include "sample_unpack.h"
 
 namespace comicpass {
 
 namespace {
-
-// Renderers write NaN and Inf; passes must never see them. Infinity (depth
-// of the background) becomes a large finite value, NaN becomes 0.
-inline float sanitize(float v)
-{
-    if (std::isnan(v))
-        return 0.0f;
-    return std::clamp(v, -1e30f, 1e30f);
-}
-
-// An ID keeps its exact bits: a Cryptomatte hash is a float anywhere in
-// the finite range, and two IDs that differ must stay different. Only the
-// non-finite, which no renderer writes as an ID, are made finite: NaN
-// (equal to nothing) becomes 0, an infinity the largest float.
-inline float exact_id(float v)
-{
-    if (std::isnan(v))
-        return 0.0f;
-    return std::isinf(v) ? std::copysign(FLT_MAX, v) : v;
-}
-
-// One channel of n interleaved native pixels (`pixel_bytes` apart) into
-// floats `stride` apart; `id` for identifiers (exact_id), else sanitize.
-template <class T>
-void decode_run(const unsigned char* src, size_t pixel_bytes, float* dst,
-                size_t stride, size_t n, bool id)
-{
-    for (size_t i = 0; i < n; ++i) {
-        T v;
-        std::memcpy(&v, src + i * pixel_bytes, sizeof(T));
-        if constexpr (std::is_same_v<T, uint32_t>)
-            dst[i * stride] = float(v); // IDs keep their value, not 0..1
-        else
-            dst[i * stride] = id ? exact_id(float(v)) : sanitize(float(v));
-    }
-}
-
-#if defined(__x86_64__)
-// Consecutive halves (not IDs) to sanitized floats `stride` apart, 8 at a
-// time with F16C; returns how many it did (a multiple of 8). The same
-// floats as decode_run(): a half converts exactly, NaN becomes 0 and an
-// infinity +-1e30. A half G-buffer's unpack was a table look-up, a test
-// and a clamp a value (1080p all-half decode 0.113 -> 0.093 s).
-__attribute__((target("avx,f16c"))) size_t
-decode_halves_f16c(const unsigned char* src, float* dst, size_t stride,
-                   size_t n)
-{
-    const __m256 least = _mm256_set1_ps(-1e30f), most = _mm256_set1_ps(1e30f);
-    size_t i = 0;
-    for (; i + 8 <= n; i += 8) {
-        __m256 v = _mm256_cvtph_ps(
-            _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + 2 * i)));
-        v = _mm256_and_ps(v, _mm256_cmp_ps(v, v, _CMP_ORD_Q)); // NaN -> 0
-        v = _mm256_min_ps(_mm256_max_ps(v, least), most);
-        if (stride == 1) {
-            _mm256_storeu_ps(dst + i, v);
-            continue;
-        }
-        alignas(32) float values[8];
-        _mm256_store_ps(values, v);
-        for (size_t k = 0; k < 8; ++k)
-            dst[(i + k) * stride] = values[k];
-    }
-    return i;
-}
-
-// Floats to halves, 8 at a time with F16C, rounding to nearest even as
-// Imath does; returns how many it did (a multiple of 8).
-__attribute__((target("avx,f16c"))) size_t
-store_halves_f16c(const float* src, Imath::half* dst, size_t n)
-{
-    size_t i = 0;
-    for (; i + 8 <= n; i += 8)
-        _mm_storeu_si128(
-            reinterpret_cast<__m128i*>(dst + i),
-            _mm256_cvtps_ph(_mm256_loadu_ps(src + i),
-                            _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC));
-    return i;
-}
-
-// AVX and F16C, with the OS saving the AVX registers (cpuid leaf 1, and
-// XCR0; clang 14's __builtin_cpu_supports knows no "f16c").
-bool detect_f16c()
-{
-    unsigned a = 0, b = 0, c = 0, d = 0;
-    if (!__get_cpuid(1, &a, &b, &c, &d))
-        return false;
-    const bool osxsave = c & (1u << 27), avx = c & (1u << 28),
-               f16c = c & (1u << 29);
-    if (!(osxsave && avx && f16c))
-        return false;
-    unsigned lo = 0, hi = 0;
-    __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
-    return (lo & 6u) == 6u; // XMM and YMM state
-}
-
-const bool cpu_has_f16c = detect_f16c();
-#endif
-
-// n floats to halves (the staged roles stored as half).
-void store_halves(const float* src, Imath::half* dst, size_t n)
-{
-    size_t i = 0;
-#if defined(__x86_64__)
-    if (cpu_has_f16c)
-        i = store_halves_f16c(src, dst, n);
-#endif
-    for (; i < n; ++i)
-        dst[i] = Imath::half(src[i]);
-}
-
-void decode_channel(const unsigned char* src, SampleType format,
-                    size_t pixel_bytes, float* dst, size_t stride, size_t n,
-                    bool id)
-{
-    switch (format) {
-    case SampleType::Half: {
-        size_t done = 0;
-#if defined(__x86_64__)
-        if (cpu_has_f16c && pixel_bytes == 2 && !id)
-            done = decode_halves_f16c(src, dst, stride, n);
-#endif
-        decode_run<Imath::half>(src + done * pixel_bytes, pixel_bytes,
-                                dst + done * stride, stride, n - done, id);
-        break;
-    }
-    case SampleType::Float:
-        decode_run<float>(src, pixel_bytes, dst, stride, n, id);
-        break;
-    case SampleType::Uint:
-        decode_run<uint32_t>(src, pixel_bytes, dst, stride, n, id);
-        break;
-    }
-}
 
 // OpenEXR Core's buffers for a chunk (packed, unpacked, scratch: megabytes
 // each for a wide G-buffer, a few pipelines a frame) in pixel memory, so on
@@ -774,10 +635,18 @@ public:
             for (const Target& t : targets)
                 if (t.role == request.role) {
                     const RolePlane& plane = gb.plane(t.role);
+                    const int channels = role_channel_count(t.role);
+                    const bool converted = role_is_color(t.role) && converting;
+                    // Planes of floats, halves or (of three) luminance.
+                    const bool kernel_plane =
+                        plane.channels == channels ||
+                        (plane.channels == 1 && channels == 3 && !plane.half);
+                    const bool halves = channels <= 3 && kernel_plane &&
+                                        all_half_components(t.role, channels);
                     const bool staged =
-                        plane.channels != role_channel_count(t.role) ||
-                        plane.half || (role_is_color(t.role) && converting);
-                    m_outs.push_back({t.role, staged, {}});
+                        converted ||
+                        (!halves && (plane.channels != channels || plane.half));
+                    m_outs.push_back({t.role, staged, halves, {}});
                     break;
                 }
         m_tiled = header.tile_width > 0;
@@ -843,6 +712,10 @@ private:
     struct RoleOut {
         Role role;
         bool staged;
+        // Each component from one half channel: the role is unpacked by
+        // the vector kernels, all its components at once, into its plane
+        // as it is stored (floats, halves or luminance).
+        bool half_components;
         PixelVector staging;
     };
     void read_block(Block& block, int b0, int width) const
@@ -982,12 +855,35 @@ private:
             const size_t nch = size_t(role_channel_count(out.role));
             const bool id =
                 out.role == Role::ObjectId || out.role == Role::MaterialId;
+            if (out.half_components) {
+                const unsigned char* runs[3] = {};
+                size_t stride = 0;
+                for (const Target& t : m_targets)
+                    if (t.role == out.role)
+                        std::tie(runs[t.component], stride) = source(t.channel);
+                const int channels = int(nch);
+                const RolePlane& plane = gb.plane(out.role);
+                if (out.staged)
+                    unpack::halves_to_floats(runs, stride, channels,
+                                             staged(out), n, id);
+                else if (plane.half)
+                    unpack::halves_to_halves(runs, stride, channels,
+                                             gb.half_at(out.role, x0, y), n);
+                else if (plane.channels == channels)
+                    unpack::halves_to_floats(runs, stride, channels,
+                                             gb.at(out.role, x0, y), n, id);
+                else
+                    unpack::halves_to_luminance(runs, stride,
+                                                gb.at(out.role, x0, y), n);
+                continue;
+            }
             float* dst = out.staged ? staged(out) : gb.at(out.role, x0, y);
             for (const Target& t : m_targets)
                 if (t.role == out.role) {
                     const auto [src, stride] = source(t.channel);
-                    decode_channel(src, m_format[size_t(t.channel - m_chbegin)],
-                                   stride, dst + t.component, nch, n, id);
+                    unpack::decode_channel(
+                        src, m_format[size_t(t.channel - m_chbegin)], stride,
+                        dst + t.component, nch, n, id);
                 }
         }
     }
@@ -1042,7 +938,7 @@ private:
             const size_t nch = size_t(role_channel_count(out.role));
             const float* src = staged(out);
             if (plane.half) {
-                store_halves(src, gb.half_at(out.role, x0, y), n * nch);
+                unpack::store_halves(src, gb.half_at(out.role, x0, y), n * nch);
                 continue;
             }
             float* dst = gb.at(out.role, x0, y);
@@ -1053,6 +949,22 @@ private:
                     dst[i] =
                         luminance(src[3 * i], src[3 * i + 1], src[3 * i + 2]);
         }
+    }
+
+    // Whether each of the role's `channels` components comes from exactly
+    // one half channel of this part.
+    bool all_half_components(Role role, int channels) const
+    {
+        std::vector<int> sources(size_t(channels), 0);
+        for (const Target& t : m_targets)
+            if (t.role == role) {
+                if (t.component < 0 || t.component >= channels ||
+                    m_format[size_t(t.channel - m_chbegin)] != SampleType::Half)
+                    return false;
+                ++sources[size_t(t.component)];
+            }
+        return std::all_of(sources.begin(), sources.end(),
+                           [](int n) { return n == 1; });
     }
 
     const GBufferFile& m_file;

@@ -25,9 +25,11 @@ add_executable(comicpass_tests
   test_object_looks.cpp
   test_motion.cpp
   test_exr_zip.cpp
+  test_sample_unpack.cpp
 )
 target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)
-# The reader's internals (src/exr_zip.h) are tested directly.
+# The reader's internals (src/exr_zip.h, src/sample_unpack.h) are tested
+# directly.
 target_include_directories(comicpass_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(comicpass_tests PRIVATE
   COMICPASS_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
