@@ -27,11 +27,16 @@ namespace {
 
 // OpenEXR Core's buffers for a chunk (packed, unpacked, scratch: megabytes
 // each for a wide G-buffer, a few pipelines a frame) in pixel memory, so on
-// huge pages: as 4 KB pages they were most of a frame's page faults.
+// huge pages: as 4 KB pages they were most of a frame's page faults. A
+// smaller one gets a whole huge page too: a packed ZIP chunk of a half
+// G-buffer is ~360 KB, and as malloc's it was mapped afresh, 90 faults a
+// chunk, whenever a chunk was larger than the pipeline's last (1,075 of a
+// 1080p run's 3,375 faults, all in the decode).
 void* core_buffer_alloc(exr_transcoding_pipeline_buffer_id_t, size_t bytes)
 {
+    constexpr size_t huge_page = size_t(2) << 20;
     try {
-        return allocate_pixel_memory(bytes);
+        return allocate_pixel_memory(std::max(bytes, huge_page));
     } catch (const std::bad_alloc&) {
         return nullptr; // Core reports EXR_ERR_OUT_OF_MEMORY
     }
