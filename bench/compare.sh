@@ -24,12 +24,12 @@ beauty="R=ViewLayer.Combined.R,G=ViewLayer.Combined.G,B=ViewLayer.Combined.B,A=V
 # run LABEL CMD...: prints "seconds peak_kb"
 run() { /usr/bin/time -f "%e %M" -o "$work/time.txt" "$@" >/dev/null 2>&1; cat "$work/time.txt"; }
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
-# verbose_median AWK: the median over PAIRS runs of `comicpass -v` of the
-# figure AWK prints from its report.
+# verbose_median AWK [FILE]: the median over PAIRS runs of `comicpass -v`
+# on FILE (the input by default) of the figure AWK prints from its report.
 verbose_median() {
-  local figures=()
+  local figures=() file=${2:-$input}
   for _ in $(seq 1 "$pairs"); do
-    figures+=("$("$comicpass" -v "$input" -o "$work/v.exr" 2>&1 | awk "$1")")
+    figures+=("$("$comicpass" -v "$file" -o "$work/v.exr" 2>&1 | awk "$1")")
   done
   median "${figures[@]}"
 }
@@ -129,14 +129,28 @@ fi
 
 # 5. Decode against its floor: the file's chunks inflated by libdeflate
 # alone (bench/decode_floor.cpp), on 1 and 2 threads, beside the decode
-# time comicpass reports (-v, 2 threads), medians.
-if [ -x "$build/bench/comicpass_decode_floor" ]; then
-  "$build/bench/comicpass_decode_floor" "$input" "$pairs" > "$work/floor.txt"
+# time comicpass reports (-v, 2 threads), medians; then the same frame in
+# the other layouts the target names (oiiotool's conversions, made once).
+decode_vs_floor() {  # decode_vs_floor FILE LABEL
+  "$build/bench/comicpass_decode_floor" "$1" "$pairs" > "$work/floor.txt"
+  local f1 f2 decode r
   f1=$(awk '$2 == 1 {print $3}' "$work/floor.txt")
   f2=$(awk '$2 == 2 {print $3}' "$work/floor.txt")
-  decode=$(verbose_median '/decode/ {print $3}')
+  decode=$(verbose_median '/decode/ {print $3}' "$1")
   r=$(echo "scale=2; $decode / $f2" | bc)
-  echo "5. decode ${decode}s vs floor ${f2}s on 2 threads (${f1}s on 1; $(sed -E 's/.*\((.*)\)/\1/' "$work/floor.txt" | head -n 1)): ${r}x the floor (target <= 1.3) $(verdict "$r" 1.3 le)"
+  echo "$2 ${decode}s vs floor ${f2}s on 2 threads (${f1}s on 1; $(sed -E 's/.*\((.*)\)/\1/' "$work/floor.txt" | head -n 1)): ${r}x the floor (target <= 1.3) $(verdict "$r" 1.3 le)"
+}
+if [ -x "$build/bench/comicpass_decode_floor" ]; then
+  decode_vs_floor "$input" "5. decode"
+  if command -v oiiotool >/dev/null; then
+    for layout in "tiled:--tile 64 64 --compression zip" "zips:--compression zips" \
+                  "half:-d half --compression zip"; do
+      name=${layout%%:*} variant=$work/decode_${layout%%:*}.exr
+      # shellcheck disable=SC2086 # the options are words
+      [ -f "$variant" ] || oiiotool "$input" ${layout#*:} -o "$variant"
+      decode_vs_floor "$variant" "   $name:"
+    done
+  fi
 fi
 
 # 6. The Blender compositor graph a user would build instead.
