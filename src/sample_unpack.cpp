@@ -127,6 +127,17 @@ COMICPASS_AVX2 size_t decode_strided(const unsigned char* src, float* dst,
     return i;
 }
 
+// Eight values of x0 y0 z0 x1 ...: each lane's pixel from `pixel`, and its
+// component y where `y_lanes` has its bit, z where `z_lanes` has.
+template <int y_lanes, int z_lanes>
+COMICPASS_AVX2 inline __m256 pick3(__m256 x, __m256 y, __m256 z, __m256i pixel)
+{
+    return _mm256_blend_ps(_mm256_blend_ps(_mm256_permutevar8x32_ps(x, pixel),
+                                           _mm256_permutevar8x32_ps(y, pixel),
+                                           y_lanes),
+                           _mm256_permutevar8x32_ps(z, pixel), z_lanes);
+}
+
 // Returns how many pixels it did, a multiple of 8.
 COMICPASS_AVX2 size_t floats_avx2(const unsigned char* const* src, int channels,
                                   float* dst, size_t n, float limit)
@@ -159,23 +170,9 @@ COMICPASS_AVX2 size_t floats_avx2(const unsigned char* const* src, int channels,
                      y = load8(src[1] + 2 * i, most),
                      z = load8(src[2] + 2 * i, most);
         float* o = dst + 3 * i;
-        _mm256_storeu_ps(
-            o, _mm256_blend_ps(
-                   _mm256_blend_ps(_mm256_permutevar8x32_ps(x, pixel0),
-                                   _mm256_permutevar8x32_ps(y, pixel0), 0x92),
-                   _mm256_permutevar8x32_ps(z, pixel0), 0x24));
-        _mm256_storeu_ps(
-            o + 8,
-            _mm256_blend_ps(_mm256_blend_ps(_mm256_permutevar8x32_ps(x, pixel1),
-                                            _mm256_permutevar8x32_ps(y, pixel1),
-                                            0x24),
-                            _mm256_permutevar8x32_ps(z, pixel1), 0x49));
-        _mm256_storeu_ps(
-            o + 16,
-            _mm256_blend_ps(_mm256_blend_ps(_mm256_permutevar8x32_ps(x, pixel2),
-                                            _mm256_permutevar8x32_ps(y, pixel2),
-                                            0x49),
-                            _mm256_permutevar8x32_ps(z, pixel2), 0x92));
+        _mm256_storeu_ps(o, pick3<0x92, 0x24>(x, y, z, pixel0));
+        _mm256_storeu_ps(o + 8, pick3<0x24, 0x49>(x, y, z, pixel1));
+        _mm256_storeu_ps(o + 16, pick3<0x49, 0x92>(x, y, z, pixel2));
     }
     return i;
 }
@@ -233,25 +230,20 @@ COMICPASS_AVX2 size_t halves_avx2(const unsigned char* const* src, int channels,
         return _mm_load_si128(
             reinterpret_cast<const __m128i*>(interleave3.at_[c][k]));
     };
-    const __m128i x0 = mask(0, 0), x1 = mask(0, 1), x2 = mask(0, 2),
-                  y0 = mask(1, 0), y1 = mask(1, 1), y2 = mask(1, 2),
-                  z0 = mask(2, 0), z1 = mask(2, 1), z2 = mask(2, 2);
+    const __m128i masks[3][3] = {{mask(0, 0), mask(0, 1), mask(0, 2)},
+                                 {mask(1, 0), mask(1, 1), mask(1, 2)},
+                                 {mask(2, 0), mask(2, 1), mask(2, 2)}};
     for (; i + 8 <= n; i += 8) {
         const __m128i x = load8_as_is(src[0] + 2 * i),
                       y = load8_as_is(src[1] + 2 * i),
                       z = load8_as_is(src[2] + 2 * i);
         auto* o = reinterpret_cast<__m128i*>(out + 6 * i);
-        _mm_storeu_si128(o, _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(x, x0),
-                                                      _mm_shuffle_epi8(y, y0)),
-                                         _mm_shuffle_epi8(z, z0)));
-        _mm_storeu_si128(o + 1,
-                         _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(x, x1),
-                                                   _mm_shuffle_epi8(y, y1)),
-                                      _mm_shuffle_epi8(z, z1)));
-        _mm_storeu_si128(o + 2,
-                         _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(x, x2),
-                                                   _mm_shuffle_epi8(y, y2)),
-                                      _mm_shuffle_epi8(z, z2)));
+        for (int k = 0; k < 3; ++k)
+            _mm_storeu_si128(
+                o + k,
+                _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(x, masks[0][k]),
+                                          _mm_shuffle_epi8(y, masks[1][k])),
+                             _mm_shuffle_epi8(z, masks[2][k])));
     }
     return i;
 }
