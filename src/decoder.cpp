@@ -27,16 +27,20 @@ namespace {
 
 // OpenEXR Core's buffers for a chunk (packed, unpacked, scratch: megabytes
 // each for a wide G-buffer, a few pipelines a frame) in pixel memory, so on
-// huge pages: as 4 KB pages they were most of a frame's page faults. A
-// smaller one gets a whole huge page too: a packed ZIP chunk of a half
-// G-buffer is ~360 KB, and as malloc's it was mapped afresh, 90 faults a
-// chunk, whenever a chunk was larger than the pipeline's last (1,075 of a
-// 1080p run's 3,375 faults, all in the decode).
+// huge pages: as 4 KB pages they were most of a frame's page faults. One
+// of 128 KB up (which malloc maps afresh, page by page, each time) gets a
+// whole huge page too: a packed ZIP chunk of a half G-buffer is ~360 KB,
+// and a new one was asked for whenever a chunk was larger than the
+// pipeline's last (1,075 of a 1080p run's 3,375 faults, all in the
+// decode). Smaller ones stay malloc's, reused from its heap: a small
+// frame's buffers would otherwise cost it megabytes.
 void* core_buffer_alloc(exr_transcoding_pipeline_buffer_id_t, size_t bytes)
 {
-    constexpr size_t huge_page = size_t(2) << 20;
+    constexpr size_t mapped_by_malloc = size_t(128) << 10, huge_page = size_t(2)
+                                                                       << 20;
     try {
-        return allocate_pixel_memory(std::max(bytes, huge_page));
+        return allocate_pixel_memory(
+            bytes >= mapped_by_malloc ? std::max(bytes, huge_page) : bytes);
     } catch (const std::bad_alloc&) {
         return nullptr; // Core reports EXR_ERR_OUT_OF_MEMORY
     }
