@@ -119,17 +119,27 @@ struct Reference {
             if (!(depth > 0.0f) || !std::isfinite(depth)) {
                 at(frequency, nx, ny);
             } else {
-                // Octaves 2^k and 2^(k+1) by the log2 of
-                // relative_frequency / depth, amplitude kept.
+                // Octaves 2^k within two of the log2 of
+                // relative_frequency / depth, weighted cos^2 over those
+                // four octaves, amplitude kept.
                 const float level = std::log2(
                     real("outline.distortion_relative_frequency") / depth);
-                const float k = std::floor(level), t = level - k;
-                float ax, ay, bx, by;
-                at(std::exp2(k), ax, ay);
-                at(std::exp2(k + 1.0f), bx, by);
-                const float norm = 1.0f / std::sqrt((1 - t) * (1 - t) + t * t);
-                nx = ((1 - t) * ax + t * bx) * norm;
-                ny = ((1 - t) * ay + t * by) * norm;
+                float sx = 0, sy = 0, sw = 0;
+                for (int k = int(std::floor(level)) - 2;
+                     k <= int(std::floor(level)) + 2; ++k) {
+                    const float s = float(k) - level;
+                    if (!(s > -2.0f && s < 2.0f))
+                        continue;
+                    const float w =
+                        std::pow(std::cos(float(M_PI) * s / 4.0f), 2.0f);
+                    float ax, ay;
+                    at(std::exp2(float(k)), ax, ay);
+                    sx += w * ax;
+                    sy += w * ay;
+                    sw += w * w;
+                }
+                nx = sx / std::sqrt(sw);
+                ny = sy / std::sqrt(sw);
             }
         }
         return {std::clamp(nx, -1.0f, 1.0f) * amount,

@@ -233,14 +233,16 @@ TEST(Motion, PatternsStayOnTheSurface)
 
 TEST(Motion, SurfaceWobbleStaysOnTheSurface)
 {
-    // Measured (session 7), outline mask temporal error:
-    //   orbit: no wobble 0.0226, surface 0.0227, screen 0.0227
-    //   dolly: no wobble 0.0271, surface 0.0275, screen 0.0294
-    //   (session 6, lookups moved by whole pixels: orbit surface 0.0251,
+    // Measured (session 12), outline mask temporal error:
+    //   orbit: no wobble 0.022630, surface 0.022636, screen 0.022654
+    //   dolly: no wobble 0.027051, surface 0.026868, screen 0.029388
+    //   (session 7, two octaves cross-faded: orbit surface 0.02266, dolly
+    //   0.02754; session 6, lookups moved by whole pixels: orbit 0.0251,
     //   dolly 0.0317; before the octaves, with a per-frame reference
     //   depth: dolly 0.0367.) The lookups are bilinear between the four
     //   pixels around the wobbled point, so a line moves as smoothly as the
-    //   noise.
+    //   noise, and the noise's octaves are weighted over four of them, so
+    //   each weight moves little as the depth changes.
     for (const std::string move : {"orbit", "dolly"}) {
         const double none = sequence_error(move, {}, false, "outline");
         const double surface = sequence_error(
@@ -254,6 +256,7 @@ TEST(Motion, SurfaceWobbleStaysOnTheSurface)
                     "screen %.5f\n",
                     move.c_str(), none, surface, screen);
         EXPECT_LE(surface, 1.01 * screen) << move;
-        EXPECT_LE(surface, 1.03 * none) << move;
+        // As stable as no wobble at all, to 0.1 %.
+        EXPECT_LE(surface, 1.001 * none) << move;
     }
 }
