@@ -27,7 +27,10 @@ row() {  # row OUTPUT FRAMES...: frames side by side, 4 px apart
   shift
   local files=()
   for f in "$@"; do files+=("$work/$f.png"); done
-  oiiotool "${files[@]}" --mosaic:pad=4 "${#files[@]}x1" -o "$out/$dst.png"
+  # No command history in the committed image: it names this machine's
+  # temporary files.
+  oiiotool --nosoftwareattrib "${files[@]}" --mosaic:pad=4 "${#files[@]}x1" \
+    --eraseattrib Software --eraseattrib Exif:ImageHistory -o "$out/$dst.png"
 }
 
 frame beauty "$shapes" --passes flat --set flat.base=beauty
