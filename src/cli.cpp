@@ -4,6 +4,7 @@
 // they printed, given the flag that carried their setting and an exit code.
 #include "cli.h"
 
+#include <algorithm>
 #include <csignal>
 #include <iostream>
 #include <unistd.h>
@@ -140,9 +141,18 @@ ParamSet parameters(const Options& opt, std::vector<std::string>& passes,
 std::vector<std::string> view_list(const Options& opt)
 {
     std::vector<std::string> views;
-    for (const std::string& v : text::splits(opt.views, ","))
-        if (!text::strip(v).empty())
-            views.emplace_back(text::strip(v));
+    for (const std::string& v : text::splits(opt.views, ",")) {
+        const std::string view(text::strip(v));
+        if (view.empty())
+            continue;
+        // A view twice would be rendered twice: two parts of one view in a
+        // multi-part output, or one file written over by the other.
+        if (std::find(views.begin(), views.end(), view) != views.end())
+            fail_setting(ErrorKind::Usage, {"views", opt.views},
+                         "view '{}' is named twice; expected each view once",
+                         view);
+        views.push_back(view);
+    }
     return views;
 }
 

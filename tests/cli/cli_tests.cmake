@@ -372,6 +372,11 @@ cli_test(external_view_unknown 2
 cli_test(stereo_per_view_files 0 "wrote stereo_left\\.png, stereo_right\\.png"
          ${PROJECT_SOURCE_DIR}/testdata/blender/shapes_stereo.exr
          -o stereo_%V.png)
+cli_test(stereo_view_named_twice 2
+         "--views left,right,left: view 'left' is named twice; expected each view once"
+         NO_OUTPUT stereo_twice.exr
+         ${PROJECT_SOURCE_DIR}/testdata/blender/shapes_stereo.exr
+         --views left,right,left -o stereo_twice.exr)
 cli_test(stereo_png_one_view 0
          "warning: .*holds one view: rendering 'left' of left, right.*wrote stereo_one\\.png"
          ${PROJECT_SOURCE_DIR}/testdata/blender/shapes_stereo.exr
