@@ -108,6 +108,8 @@ COMICPASS_AVX2 inline __m256 load8(const unsigned char* src, __m256 limit)
     return _mm256_min_ps(_mm256_max_ps(v, least), limit);
 }
 
+// One channel of consecutive halves into floats `stride` apart (a
+// component of a plane); returns how many it did, a multiple of 8.
 COMICPASS_AVX2 size_t decode_strided(const unsigned char* src, float* dst,
                                      size_t stride, size_t n, float limit)
 {
