@@ -50,7 +50,6 @@ std::string sniff_format(const unsigned char* b, size_t n)
     return "not an image comicpass recognises";
 }
 
-/// `read(offset, n, dst)` copies up to n bytes of the file at offset and
 // The bytes OpenEXR reads for a value of a fixed-size attribute type, or 0
 // for the others (which it reads by their declared size).
 int fixed_value_size(const std::string& type)

@@ -54,9 +54,8 @@ inline bool icontains(std::string_view s, std::string_view part)
                        }) != s.end();
 }
 
-/// `s` without leading and trailing white space.
-// A string from a file fit for a one-line message: printable ASCII,
-// clipped.
+/// A string from a file fit for a one-line message: printable ASCII,
+/// clipped to 40 characters.
 inline std::string printable(std::string_view s)
 {
     std::string out;
@@ -65,6 +64,7 @@ inline std::string printable(std::string_view s)
     return s.size() > 40 ? out + "..." : out;
 }
 
+/// `s` without leading and trailing white space.
 inline std::string strip(std::string_view s)
 {
     const char* space = " \t\n\r\f\v";
