@@ -3,11 +3,13 @@
 #include <comicpass/gbuffer_reader.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstring>
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <tuple>
 
@@ -650,8 +652,9 @@ public:
                     const bool kernel_plane =
                         plane.channels == channels ||
                         (plane.channels == 1 && channels == 3 && !plane.half);
-                    const bool halves = channels <= 3 && kernel_plane &&
-                                        all_half_components(t.role, channels);
+                    std::optional<HalfChannels> halves;
+                    if (channels <= 3 && kernel_plane)
+                        halves = half_channels_of(t.role, channels);
                     const bool staged =
                         converted ||
                         (!halves && (plane.channels != channels || plane.half));
@@ -718,13 +721,15 @@ private:
         bool ok = true;
         std::string error;
     };
+    /// The channel of each component of a role (up to three).
+    using HalfChannels = std::array<int, 3>;
     struct RoleOut {
         Role role;
         bool staged;
-        // Each component from one half channel: the role is unpacked by
-        // the vector kernels, all its components at once, into its plane
-        // as it is stored (floats, halves or luminance).
-        bool half_components;
+        // Where each component comes from one half channel: the role is
+        // unpacked by the vector kernels, all its components at once, into
+        // its plane as it is stored (floats, halves or luminance).
+        std::optional<HalfChannels> half_channels;
         PixelVector staging;
     };
     void read_block(Block& block, int b0, int width) const
@@ -864,13 +869,13 @@ private:
             const size_t nch = size_t(role_channel_count(out.role));
             const bool id =
                 out.role == Role::ObjectId || out.role == Role::MaterialId;
-            if (out.half_components) {
+            if (out.half_channels) {
+                const int channels = int(nch);
                 const unsigned char* runs[3] = {};
                 size_t stride = 0;
-                for (const Target& t : m_targets)
-                    if (t.role == out.role)
-                        std::tie(runs[t.component], stride) = source(t.channel);
-                const int channels = int(nch);
+                for (int c = 0; c < channels; ++c)
+                    std::tie(runs[c], stride) =
+                        source((*out.half_channels)[size_t(c)]);
                 const RolePlane& plane = gb.plane(out.role);
                 if (out.staged)
                     unpack::halves_to_floats(runs, stride, channels,
@@ -960,20 +965,24 @@ private:
         }
     }
 
-    // Whether each of the role's `channels` components comes from exactly
-    // one half channel of this part.
-    bool all_half_components(Role role, int channels) const
+    // The half channel of this part each of the role's `channels` (up to
+    // three) components comes from; none unless every component comes
+    // from exactly one.
+    std::optional<HalfChannels> half_channels_of(Role role, int channels) const
     {
-        std::vector<int> sources(size_t(channels), 0);
+        HalfChannels from{-1, -1, -1};
         for (const Target& t : m_targets)
             if (t.role == role) {
                 if (t.component < 0 || t.component >= channels ||
+                    from[size_t(t.component)] >= 0 ||
                     m_format[size_t(t.channel - m_chbegin)] != SampleType::Half)
-                    return false;
-                ++sources[size_t(t.component)];
+                    return std::nullopt;
+                from[size_t(t.component)] = t.channel;
             }
-        return std::all_of(sources.begin(), sources.end(),
-                           [](int n) { return n == 1; });
+        for (int c = 0; c < channels; ++c)
+            if (from[size_t(c)] < 0)
+                return std::nullopt;
+        return from;
     }
 
     const GBufferFile& m_file;
