@@ -11,7 +11,8 @@
 
 #include <comicpass/color.h>
 #include <comicpass/plan.h>
-#include <comicpass/scheduler.h>
+
+#include "pipeline/prepared_frame.h"
 
 #include "synthetic.h"
 

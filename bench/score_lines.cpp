@@ -3,7 +3,7 @@
 // The diagnostic image shows matched lines white, lines far from any
 // Freestyle pixel red, and Freestyle pixels with no line near blue.
 // Prints precision and recall at 4, 2 and 1 px tolerance (lines > 0.5,
-// Freestyle alpha > 0.25, as in tests/test_outline_quality.cpp).
+// Freestyle alpha > 0.25, as in tests/passes/test_outline_quality.cpp).
 #include <cstdio>
 
 #include <OpenImageIO/imagebuf.h>

@@ -3,34 +3,41 @@ include(GoogleTest)
 
 # Synthetic G-buffers and renderer-layout writers, shared by the tests and
 # the benchmarks.
-add_library(comicpass_testkit STATIC synthetic.cpp reference_outline.cpp)
-target_include_directories(comicpass_testkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(comicpass_testkit PUBLIC comicpass::comicpass
+add_library(comicpass_testkit STATIC testkit/synthetic.cpp
+            testkit/reference_outline.cpp)
+target_include_directories(comicpass_testkit PUBLIC
+                           ${CMAKE_CURRENT_SOURCE_DIR}/testkit)
+target_link_libraries(comicpass_testkit PUBLIC comicpass_internal
                       OpenEXR::OpenEXR OpenImageIO::OpenImageIO)
+comicpass_warnings(comicpass_testkit TESTS)
 
+# The unit tests, one folder per stage of src/.
 add_executable(comicpass_tests
-  test_params.cpp
-  test_gbuffer_reader.cpp
-  test_plan.cpp
-  test_outline_quality.cpp
-  test_outline.cpp
-  test_shade.cpp
-  test_dots.cpp
-  test_halftone.cpp
-  test_camera.cpp
-  test_color.cpp
-  test_batch.cpp
-  test_frame_writer.cpp
-  test_external_files.cpp
-  test_object_looks.cpp
-  test_motion.cpp
-  test_exr_zip.cpp
-  test_sample_unpack.cpp
+  params/test_params.cpp
+  color/test_color.cpp
+  exr/test_guards.cpp
+  exr/test_part_header.cpp
+  exr/test_zip.cpp
+  exr/test_sample_unpack.cpp
+  gbuffer/test_aov_mapping.cpp
+  gbuffer/test_cryptomatte.cpp
+  gbuffer/test_gbuffer_decoder.cpp
+  gbuffer/test_pixel_memory.cpp
+  gbuffer/test_camera.cpp
+  pipeline/test_plan.cpp
+  pipeline/test_batch.cpp
+  pipeline/test_object_looks.cpp
+  passes/test_outline_quality.cpp
+  passes/test_outline.cpp
+  passes/test_shade.cpp
+  passes/test_dots.cpp
+  passes/test_halftone.cpp
+  output/test_frame_writer.cpp
+  end_to_end/test_external_files.cpp
+  end_to_end/test_motion.cpp
 )
 target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)
-# The reader's internals (src/exr_zip.h, src/sample_unpack.h) are tested
-# directly.
-target_include_directories(comicpass_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+comicpass_warnings(comicpass_tests TESTS)
 target_compile_definitions(comicpass_tests PRIVATE
   COMICPASS_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
 # The display-image module is built beside the tool, not the tests.
@@ -41,7 +48,7 @@ gtest_discover_tests(comicpass_tests DISCOVERY_TIMEOUT 60
 
 # Fixture files for the command-line tests: synthetic G-buffers in every
 # renderer layout, and broken files.
-add_executable(comicpass_make_fixtures make_fixtures.cpp)
+add_executable(comicpass_make_fixtures testkit/make_fixtures.cpp)
 target_link_libraries(comicpass_make_fixtures PRIVATE comicpass_testkit)
 set(FIXTURES ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
 add_test(NAME cli.make_fixtures
@@ -75,7 +82,7 @@ add_test(NAME blender.render_resolution_pair
 set_tests_properties(blender.render_resolution_pair PROPERTIES
                      FIXTURES_SETUP resolution_frames SKIP_RETURN_CODE 77
                      TIMEOUT 300)
-add_executable(comicpass_resolution_tests test_resolution.cpp)
+add_executable(comicpass_resolution_tests end_to_end/test_resolution.cpp)
 target_link_libraries(comicpass_resolution_tests PRIVATE comicpass_testkit
                       GTest::gtest_main)
 target_compile_definitions(comicpass_resolution_tests PRIVATE

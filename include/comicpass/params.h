@@ -252,4 +252,8 @@ void apply_look_text(const std::string& text, const std::string& file,
 /// Names of the built-in looks.
 std::vector<std::string> builtin_look_names();
 
+/// The declarations of every parameter of every pass, in registry order:
+/// ParamSet(all_param_defs()) is a run's parameters at their defaults.
+const std::vector<ParamDef>& all_param_defs();
+
 } // namespace comicpass

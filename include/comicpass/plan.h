@@ -8,14 +8,22 @@
 #include <string>
 #include <vector>
 
-#include <comicpass/aov_mapping.h>
-#include <comicpass/gbuffer.h>
-#include <comicpass/pass.h>
+#include <comicpass/params.h>
+#include <comicpass/roles.h>
 
 namespace comicpass {
 
+// The stages the plan hands its work to; an embedding program only builds
+// a plan and gives it to render_frame() (comicpass/render.h).
+struct AovMapping;
 class ColorManagement;
+class Pass;
 class PreparedFrame;
+class WarningSink;
+struct ChannelInfo;
+struct FrameSurvey;
+struct PassDeclaration;
+struct RoleRequest;
 
 class Plan {
 public:
@@ -35,7 +43,7 @@ public:
     const Pass& pass(size_t index) const { return *m_passes[index]; }
 
     /// Each pass's declaration, given the roles the file has.
-    std::vector<PassDeclaration> declarations(const Pass::RoleQuery& has) const;
+    std::vector<PassDeclaration> declarations(const RoleQuery& has) const;
 
     /// The roles to decode for a file whose roles are `mapping`: every
     /// required role, and every optional role the file has, each with the
@@ -48,7 +56,7 @@ public:
                     const AovMapping& mapping) const;
 
     /// Rows of G-buffer a strip needs above and below it.
-    int halo_rows(const Pass::RoleQuery& has) const;
+    int halo_rows(const RoleQuery& has) const;
 
     /// Prepare every pass for one frame (serially; see PreparedFrame).
     PreparedFrame prepare(const FrameSurvey& survey,

@@ -1,6 +1,7 @@
 // comicpass: the semantic roles a G-buffer channel can play.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -47,5 +48,8 @@ bool role_is_color(Role role);
 
 /// Comma-separated list of role names, for messages.
 std::string role_list(const std::vector<Role>& roles);
+
+/// Whether the file a plan or pass is declared for has a role.
+using RoleQuery = std::function<bool(Role)>;
 
 } // namespace comicpass

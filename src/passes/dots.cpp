@@ -6,10 +6,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dot_shape.h"
-#include "lighting.h"
-#include "pass_util.h"
-#include "pattern.h"
+#include "passes/common/dot_shape.h"
+#include "passes/common/lighting.h"
+#include "passes/common/pass_util.h"
+#include "passes/common/pattern.h"
 
 namespace comicpass {
 
@@ -109,14 +109,14 @@ public:
         return state;
     }
 
-    void run(const RunContext& context, const Layer& layer,
+    void run(const RunContext& context, const PaintTarget& target,
              const Region& roi) const override
     {
         const DotsState& state = state_as<DotsState>(context.state);
         DotsScratch& scratch = context.scratch.get<DotsScratch>();
         if (!columns_near_highlight(state, context.gbuffer, roi, scratch))
             return; // the masks stay 0, the frame untouched
-        layer.paint_with([&](const auto& painter) {
+        target.paint_with([&](const auto& painter) {
             paint_dots(state, context.gbuffer, painter, roi,
                        scratch.near_highlight);
         });

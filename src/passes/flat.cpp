@@ -1,5 +1,5 @@
 // comicpass: the flat pass, the comic frame's base colour.
-#include <comicpass/pass.h>
+#include "passes/pass.h"
 
 namespace comicpass {
 
@@ -41,7 +41,7 @@ public:
         return std::make_unique<PassState>();
     }
 
-    void run(const RunContext& context, const Layer& layer,
+    void run(const RunContext& context, const PaintTarget& target,
              const Region& roi) const override
     {
         // Renderers filter passes over the pixel, so the base colour is
@@ -49,7 +49,7 @@ public:
         const GBuffer& gb = context.gbuffer;
         const Role base = base_role();
         const bool has_alpha = gb.has(Role::Alpha);
-        layer.paint_with([&](const auto& painter) {
+        target.paint_with([&](const auto& painter) {
             for (int y = roi.ybegin; y < roi.yend; ++y)
                 for (int x = roi.xbegin; x < roi.xend; ++x)
                     painter.paint(x, y, gb.vec3(base, x, y),

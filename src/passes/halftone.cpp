@@ -6,9 +6,9 @@
 
 #include <comicpass/color.h>
 
-#include "dot_shape.h"
-#include "pass_util.h"
-#include "pattern.h"
+#include "passes/common/dot_shape.h"
+#include "passes/common/pass_util.h"
+#include "passes/common/pattern.h"
 
 namespace comicpass {
 
@@ -92,7 +92,7 @@ public:
         return state;
     }
 
-    void run(const RunContext& context, const Layer& layer,
+    void run(const RunContext& context, const PaintTarget& target,
              const Region& roi) const override
     {
         // Separation in the parameter colour space through OCIO (sRGB
@@ -108,7 +108,7 @@ public:
         for (int y = roi.ybegin; y < roi.yend; ++y) {
             // The row composited so far (frame rows are contiguous RGBA);
             // painting recolours it but keeps its alpha.
-            const float* below = layer.below(roi.xbegin, y);
+            const float* below = target.below(roi.xbegin, y);
             // One row of unpremultiplied colour into the separation space.
             for (int x = roi.xbegin; x < roi.xend; ++x) {
                 const float* rgba = below + 4 * size_t(x - roi.xbegin);
@@ -143,7 +143,7 @@ public:
             }
             // Back to the working space, premultiplied again.
             state.color->param_to_working(row.data(), w);
-            layer.paint_with([&](const auto& painter) {
+            target.paint_with([&](const auto& painter) {
                 for (int x = roi.xbegin; x < roi.xend; ++x) {
                     const float a = below[4 * size_t(x - roi.xbegin) + 3];
                     if (a <= 0.0f)

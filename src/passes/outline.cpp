@@ -13,12 +13,13 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
-#include <comicpass/camera.h>
 #include <comicpass/error.h>
-#include <comicpass/kernel.h>
-#include <comicpass/noise.h>
 
-#include "pass_util.h"
+#include "gbuffer/camera.h"
+#include "passes/common/noise.h"
+#include "passes/common/taps.h"
+
+#include "passes/common/pass_util.h"
 
 namespace comicpass {
 
@@ -212,7 +213,7 @@ public:
     explicit OutlineFrame(const OutlineParams& params) : m_p(params) {}
 
     void prepare(const FrameSurvey& survey, const PrepareContext& context);
-    void run(const GBuffer& gb, const Layer& layer, const Region& roi,
+    void run(const GBuffer& gb, const PaintTarget& target, const Region& roi,
              Scratch& scratch) const;
 
 private:
@@ -1080,8 +1081,8 @@ vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
     return OIIO::simd::select(has_line, best * vfloat4(m_p.opacity), zero);
 }
 
-void OutlineFrame::run(const GBuffer& gb, const Layer& layer, const Region& roi,
-                       Scratch& scratch) const
+void OutlineFrame::run(const GBuffer& gb, const PaintTarget& target,
+                       const Region& roi, Scratch& scratch) const
 {
     // Line alpha over the region plus a 1 px ring, so despeckling can see
     // every neighbour without depending on how the frame was split.
@@ -1139,7 +1140,7 @@ void OutlineFrame::run(const GBuffer& gb, const Layer& layer, const Region& roi,
 
     const bool darken =
         m_p.color_mode == InkMode::Darken && gb.has(Role::Albedo);
-    layer.paint_with([&](const auto& painter) {
+    target.paint_with([&](const auto& painter) {
         for (int y = roi.ybegin; y < roi.yend; ++y)
             for (int x = roi.xbegin; x < roi.xend; ++x) {
                 float a = at(x, y);
@@ -1230,11 +1231,11 @@ public:
         return frame;
     }
 
-    void run(const RunContext& context, const Layer& layer,
+    void run(const RunContext& context, const PaintTarget& target,
              const Region& roi) const override
     {
         state_as<OutlineFrame>(context.state)
-            .run(context.gbuffer, layer, roi, context.scratch);
+            .run(context.gbuffer, target, roi, context.scratch);
     }
 
 private:

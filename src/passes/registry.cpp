@@ -1,9 +1,9 @@
 // comicpass: the registry of passes. Adding a pass is its own file in this
 // folder (CMake lists the folder) that defines `PassInfo NAME_pass_info()`,
 // plus its name in the list below.
-#include <comicpass/pass.h>
+#include "passes/pass.h"
 
-#include "lighting.h"
+#include "passes/common/lighting.h"
 
 // Compositing order: base colour first, outlines last (on top).
 #define COMICPASS_PASSES(X) X(flat) X(shade) X(dots) X(halftone) X(outline)

@@ -8,9 +8,9 @@
 
 #include <comicpass/error.h>
 
-#include "lighting.h"
-#include "pass_util.h"
-#include "pattern.h"
+#include "passes/common/lighting.h"
+#include "passes/common/pass_util.h"
+#include "passes/common/pattern.h"
 
 namespace comicpass {
 
@@ -156,14 +156,14 @@ public:
         return state;
     }
 
-    void run(const RunContext& context, const Layer& layer,
+    void run(const RunContext& context, const PaintTarget& target,
              const Region& roi) const override
     {
         const GBuffer& gb = context.gbuffer;
         const ShadeState& state = state_as<ShadeState>(context.state);
         const BackgroundTest bg(gb);
         const bool darken = darkens([&](Role r) { return gb.has(r); });
-        layer.paint_with([&](const auto& painter) {
+        target.paint_with([&](const auto& painter) {
             for (int y = roi.ybegin; y < roi.yend; ++y)
                 for (int x = roi.xbegin; x < roi.xend; ++x) {
                     if (bg(x, y))

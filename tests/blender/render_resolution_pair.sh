@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Render the shapes scene at 1280x720 and 640x360 (the same scene, camera
-# and samples) for the resolution tests (tests/test_resolution.cpp): a
+# and samples) for the resolution tests (tests/end_to_end/test_resolution.cpp): a
 # proxy frame and its full frame. Exit 77 (skip) without Blender.
 #   tests/blender/render_resolution_pair.sh OUT_DIR
 set -eu

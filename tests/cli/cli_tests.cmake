@@ -23,7 +23,13 @@ cli_test(jpeg_and_tiff 0 "wrote out.jpg" ${SHAPES} -o out.jpg)
 cli_test(tiff 0 "wrote out.tif" ${SHAPES} -o out.tif)
 
 # Listings.
-cli_test(version 0 "comicpass [0-9.]+.*OpenImageIO 2\\.4.*OpenEXR 3\\.1.*OpenColorIO 2\\.1"
+# The versions CMake found, dots escaped, in --version's order.
+set(version_regex "comicpass [0-9.]+")
+foreach(dep ${COMICPASS_DEP_VERSIONS})
+  string(REPLACE "." "\\." dep "${dep}")
+  string(APPEND version_regex ".*${dep}")
+endforeach()
+cli_test(version 0 "${version_regex}"
          --version)
 cli_test(list_params 0 "flat\\.base +choice +albedo +albedo \\| beauty" --list-params)
 cli_test(list_aovs_blender 0

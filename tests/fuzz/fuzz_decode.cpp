@@ -6,7 +6,8 @@
 #include <vector>
 
 #include <comicpass/error.h>
-#include <comicpass/gbuffer_reader.h>
+
+#include "gbuffer/gbuffer_file.h"
 
 using namespace comicpass;
 

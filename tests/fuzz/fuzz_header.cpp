@@ -5,9 +5,10 @@
 #include <cstdint>
 #include <vector>
 
-#include <comicpass/cryptomatte.h>
 #include <comicpass/error.h>
-#include <comicpass/gbuffer_reader.h>
+
+#include "gbuffer/cryptomatte.h"
+#include "gbuffer/gbuffer_file.h"
 
 using namespace comicpass;
 

@@ -7,8 +7,9 @@
 #include <fnmatch.h>
 #include <string>
 
-#include <comicpass/cryptomatte.h>
 #include <comicpass/error.h>
+
+#include "gbuffer/cryptomatte.h"
 
 using namespace comicpass;
 

@@ -8,11 +8,12 @@
 #include <cstdint>
 #include <vector>
 
-#include <comicpass/batch.h>
 #include <comicpass/color.h>
 #include <comicpass/error.h>
-#include <comicpass/gbuffer_reader.h>
 #include <comicpass/plan.h>
+#include <comicpass/render.h>
+
+#include "gbuffer/gbuffer_file.h"
 
 using namespace comicpass;
 

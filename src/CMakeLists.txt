@@ -1,0 +1,130 @@
+# libcomicpass, stage by stage (see docs/ARCHITECTURE.md). A pass is one
+# file in passes/ and one line of passes/registry.cpp.
+
+# The default OCIO config, compiled into the library (OCIO 2.1 has no
+# built-in configs).
+set(COMICPASS_OCIO_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/color/default_config.ocio)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${COMICPASS_OCIO_CONFIG}
+          -DINPUT_NAME=src/color/default_config.ocio
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
+          -DSYMBOL=default_ocio_config
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${COMICPASS_OCIO_CONFIG} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "Embedding the default OCIO config")
+
+# The display module's interface version: the project version and a digest
+# of the header both sides are built from.
+file(SHA256 ${CMAKE_CURRENT_SOURCE_DIR}/output/display_output.h display_abi)
+string(SUBSTRING ${display_abi} 0 16 display_abi)
+set(COMICPASS_MODULE_ABI "${PROJECT_VERSION}-${display_abi}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/output/display_output.h)
+
+file(GLOB COMICPASS_PASS_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/passes/*.cpp)
+add_library(comicpass_lib
+  params/params.cpp
+  params/look_files.cpp
+  color/color.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
+  exr/guards.cpp
+  exr/part_header.cpp
+  exr/zip.cpp
+  exr/sample_unpack.cpp
+  gbuffer/roles.cpp
+  gbuffer/renderer_presets.cpp
+  gbuffer/cryptomatte.cpp
+  gbuffer/aov_mapping.cpp
+  gbuffer/gbuffer.cpp
+  gbuffer/gbuffer_file.cpp
+  gbuffer/gbuffer_decoder.cpp
+  gbuffer/camera.cpp
+  pipeline/plan.cpp
+  pipeline/survey.cpp
+  pipeline/frame.cpp
+  pipeline/prepared_frame.cpp
+  pipeline/object_looks.cpp
+  pipeline/render_frame.cpp
+  pipeline/batch.cpp
+  passes/common/lighting.cpp
+  passes/common/noise.cpp
+  passes/common/pattern.cpp
+  passes/common/taps.cpp
+  ${COMICPASS_PASS_SOURCES}
+  output/display_output.cpp
+  output/frame_writer.cpp
+  util/parallel.cpp
+  util/warnings.cpp
+)
+add_library(comicpass::comicpass ALIAS comicpass_lib)
+set_target_properties(comicpass_lib PROPERTIES OUTPUT_NAME comicpass
+                      EXPORT_NAME comicpass)
+target_include_directories(comicpass_lib
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The public headers use GLM's vectors and fmt's formatting; everything
+# else is private. Header-only private dependencies are kept out of the
+# installed link interface (BUILD_INTERFACE).
+target_link_libraries(comicpass_lib
+  PUBLIC glm::glm fmt::fmt
+  PRIVATE OpenColorIO::OpenColorIO OpenEXR::OpenEXR OpenEXR::OpenEXRCore
+          TBB::tbb PkgConfig::LIBDEFLATE Threads::Threads ${CMAKE_DL_LIBS}
+          $<BUILD_INTERFACE:tomlplusplus::tomlplusplus>
+          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+          $<BUILD_INTERFACE:Eigen3::Eigen>)
+# OpenImageIO's headers only (simd.h, its version): the library is not
+# linked, so an EXR run never loads it (see output/display_output.h).
+target_include_directories(comicpass_lib SYSTEM PRIVATE
+  $<TARGET_PROPERTY:OpenImageIO::OpenImageIO,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(comicpass_lib
+  PUBLIC COMICPASS_VERSION="${PROJECT_VERSION}"
+  PRIVATE COMICPASS_INSTALL_LIBDIR="${CMAKE_INSTALL_LIBDIR}"
+          COMICPASS_MODULE_ABI="${COMICPASS_MODULE_ABI}")
+comicpass_warnings(comicpass_lib)
+if(COMICPASS_FUZZ)
+  # Coverage feedback from the library itself (the reader, the passes, the
+  # writer), not only from the fuzz target's own file.
+  target_compile_options(comicpass_lib PRIVATE -fsanitize=fuzzer-no-link)
+endif()
+
+# What the tool, the tests, the fuzzers and the benchmarks build against:
+# the library with its private headers and dependencies, and libdeflate's
+# zlib calls (exr/zlib_libdeflate.cpp), so each runs the ZIP codec the tool
+# ships. OpenEXR's calls bind to the executable's exported definitions.
+add_library(comicpass_zlib_libdeflate OBJECT exr/zlib_libdeflate.cpp)
+target_link_libraries(comicpass_zlib_libdeflate PRIVATE PkgConfig::LIBDEFLATE
+                      ZLIB::ZLIB)
+comicpass_warnings(comicpass_zlib_libdeflate)
+add_library(comicpass_internal INTERFACE)
+target_sources(comicpass_internal INTERFACE
+               $<TARGET_OBJECTS:comicpass_zlib_libdeflate>)
+target_include_directories(comicpass_internal INTERFACE
+  ${CMAKE_CURRENT_SOURCE_DIR}
+  $<TARGET_PROPERTY:OpenImageIO::OpenImageIO,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(comicpass_internal INTERFACE comicpass::comicpass
+  OpenEXR::OpenEXR OpenEXR::OpenEXRCore OpenColorIO::OpenColorIO TBB::tbb
+  PkgConfig::LIBDEFLATE ZLIB::ZLIB ${CMAKE_DL_LIBS})
+target_link_options(comicpass_internal INTERFACE
+  "LINKER:--export-dynamic-symbol=uncompress,--export-dynamic-symbol=compress2,--export-dynamic-symbol=compress")
+
+# PNG, JPEG and TIFF output: OpenImageIO in a module loaded on first use,
+# built beside the executable and installed in <libdir>/comicpass.
+add_library(comicpass_oiio MODULE output/display_output_oiio.cpp)
+set_target_properties(comicpass_oiio PROPERTIES PREFIX ""
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_include_directories(comicpass_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(comicpass_oiio PRIVATE
+  COMICPASS_MODULE_ABI="${COMICPASS_MODULE_ABI}")
+target_link_libraries(comicpass_oiio PRIVATE OpenImageIO::OpenImageIO)
+comicpass_warnings(comicpass_oiio)
+
+add_executable(comicpass app/main.cpp app/cli.cpp app/cli_options.cpp
+               app/cli_text.cpp)
+set_target_properties(comicpass PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(comicpass PRIVATE comicpass_internal CLI11::CLI11)
+comicpass_warnings(comicpass)
+add_dependencies(comicpass comicpass_oiio)

@@ -1,0 +1,379 @@
+// comicpass: the command line. It parses the options the option table
+// declares, turns them into the library's settings and dispatches; errors
+// from anywhere below arrive here as comicpass::Error, and only here are
+// they printed, given the flag that carried their setting and an exit code.
+#include "app/cli.h"
+
+#include <algorithm>
+#include <csignal>
+#include <iostream>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <comicpass/color.h>
+#include <comicpass/error.h>
+#include <comicpass/plan.h>
+#include <comicpass/render.h>
+
+#include "gbuffer/gbuffer_file.h"
+#include "output/frame_writer.h"
+
+#include "app/cli_options.h"
+#include "app/cli_progress.h"
+#include "app/cli_text.h"
+#include "util/text.h"
+
+namespace comicpass {
+
+using fmt::format;
+
+namespace {
+
+void on_signal(int sig)
+{
+    // Only async-signal-safe calls: unlink and _exit.
+    remove_temp_files();
+    ::_exit(128 + sig);
+}
+
+std::pair<std::string, std::string> split_assignment(const std::string& text,
+                                                     const char* flag)
+{
+    size_t eq = text.find('=');
+    if (eq == std::string::npos || eq == 0)
+        fail(ErrorKind::Usage, "{} {}: expected KEY=VALUE", flag, text);
+    return {text::strip(text.substr(0, eq)), text.substr(eq + 1)};
+}
+
+// The flag that carries a library setting, as the start of a message:
+// "--passes: ", "--aov albedo=X: ".
+std::string flag_prefix(const Setting& setting)
+{
+    if (setting.empty())
+        return "";
+    const std::string flag = flag_for_setting(setting.key);
+    return setting.value.empty() ? flag + ": "
+                                 : flag + " " + setting.value + ": ";
+}
+
+// The texts that need no input file; nullopt when none was asked for.
+std::optional<std::string> reference_text(const Options& opt)
+{
+    if (opt.version)
+        return version_text();
+    if (opt.list_params && opt.looks.empty() && opt.sets.empty())
+        return params_text();
+    if (opt.print_man)
+        return man_text();
+    if (opt.print_params_markdown)
+        return params_markdown();
+    if (opt.list_renderers)
+        return renderers_text();
+    if (opt.print_ocio_config)
+        return std::string(embedded_ocio_config());
+    return std::nullopt;
+}
+
+Role role_option(const std::string& text, const char* flag, bool colour_only)
+{
+    std::optional<Role> role = role_from_name(text);
+    if (role && (!colour_only || role_is_color(*role)))
+        return *role;
+    std::vector<Role> expected;
+    for (Role r : all_roles())
+        if (!colour_only || role_is_color(r))
+            expected.push_back(r);
+    if (colour_only)
+        fail(ErrorKind::Usage,
+             "{}: '{}' is not a colour role (data passes are never colour "
+             "converted); expected one of: {}",
+             flag, text, role_list(expected));
+    fail(ErrorKind::Usage, "{}: unknown role '{}'; expected one of: {}", flag,
+         text, role_list(expected));
+}
+
+ColorOptions color_options(const Options& opt)
+{
+    ColorOptions c;
+    c.config_path = opt.ocio_config;
+    c.working_space = opt.working_space;
+    c.param_space = opt.param_space;
+    c.output_space = opt.output_space;
+    c.display = opt.display;
+    c.view = opt.view;
+    c.look = opt.ocio_look;
+    for (const std::string& a : opt.colorspaces) {
+        auto [role, space] = split_assignment(a, "--colorspace");
+        c.input_spaces.emplace_back(
+            role_option(role, ("--colorspace " + a).c_str(), true), space);
+    }
+    return c;
+}
+
+// Parameters: defaults, then looks in order, then --set in order; the pass
+// list: the default, a look's, or --passes. Object looks: the look files',
+// then --set-for's, each checked.
+ParamSet parameters(const Options& opt, std::vector<std::string>& passes,
+                    std::vector<ObjectLook>& object_looks)
+{
+    ParamSet params(all_param_defs());
+    passes = Plan::default_passes();
+    for (const std::string& look : opt.looks)
+        apply_look(look, params, &passes, &object_looks);
+    for (const std::string& s : opt.sets) {
+        auto [key, value] = split_assignment(s, "--set");
+        params.set(key, value, "--set " + s);
+    }
+    if (!opt.passes.empty())
+        passes = text::splits(opt.passes, ",");
+    for (size_t i = 0; i + 1 < opt.set_for.size(); i += 2) {
+        const std::string source =
+            format("--set-for {} {}", opt.set_for[i], opt.set_for[i + 1]);
+        add_object_setting(object_looks,
+                           parse_object_selector(opt.set_for[i], source),
+                           opt.set_for[i + 1], source);
+    }
+    check_object_looks(object_looks, params, passes);
+    return params;
+}
+
+std::vector<std::string> view_list(const Options& opt)
+{
+    std::vector<std::string> views;
+    for (const std::string& v : text::splits(opt.views, ",")) {
+        const std::string view(text::strip(v));
+        if (view.empty())
+            continue;
+        // A view twice would be rendered twice: two parts of one view in a
+        // multi-part output, or one file written over by the other.
+        if (std::find(views.begin(), views.end(), view) != views.end())
+            fail_setting(ErrorKind::Usage, {"views", opt.views},
+                         "view '{}' is named twice; expected each view once",
+                         view);
+        views.push_back(view);
+    }
+    return views;
+}
+
+MappingOptions mapping_options(const Options& opt)
+{
+    MappingOptions m;
+    m.renderer = opt.renderer;
+    // --list-aovs maps the first view asked for.
+    if (const std::vector<std::string> views = view_list(opt); !views.empty())
+        m.view = views.front();
+    for (const std::string& a : opt.aovs) {
+        auto [role, layer] = split_assignment(a, "--aov");
+        m.overrides.emplace_back(
+            role_option(role, ("--aov " + a).c_str(), false), layer);
+    }
+    return m;
+}
+
+RenderSettings render_settings(const Options& opt, const Plan& plan,
+                               const ParamSet& params,
+                               std::vector<ObjectLook> object_looks,
+                               const WarningSink& warnings)
+{
+    RenderSettings settings;
+    settings.plan = &plan;
+    settings.params = &params;
+    settings.object_looks = std::move(object_looks);
+    settings.warnings = &warnings;
+    settings.mapping = mapping_options(opt);
+    settings.mapping.view.clear(); // render_frame() goes through the views
+    settings.views = view_list(opt);
+    settings.max_pixels = opt.max_pixels;
+    settings.strips = strip_mode_from_name(opt.strips);
+    settings.strip_rows = opt.strip_rows;
+    settings.output.data_type =
+        opt.data_type == "float" ? SampleType::Float : SampleType::Half;
+    settings.output.compression = opt.compression;
+    settings.output.keep_layers = opt.keep_layers;
+    settings.output.masks = opt.masks;
+    return settings;
+}
+
+// The frames to render, every output checked before any pixel is decoded.
+std::vector<FrameJob> frame_jobs(const Options& opt, bool sequence,
+                                 const OutputOptions& output)
+{
+    std::vector<FrameJob> jobs;
+    if (sequence) {
+        jobs = expand_sequence(opt.input, opt.output, opt.frames,
+                               opt.frames_clamp, opt.keep_going);
+    } else {
+        const int frame = opt.frame >= 0 ? opt.frame
+                          : opt.input == "-"
+                              ? 1
+                              : frame_number_from_name(opt.input);
+        jobs.push_back({frame, opt.input, opt.output});
+    }
+    for (const FrameJob& job : jobs)
+        check_output_path(job.output, job.input, output);
+    return jobs;
+}
+
+int render_single(const Options& opt, const RenderSettings& settings,
+                  const ColorManagement& color, const FrameJob& job)
+{
+    const FrameReport report = render_frame(settings, color, job);
+    if (opt.quiet || job.output == "-")
+        return 0;
+    std::cerr << "comicpass: wrote "
+              << (report.outputs.empty() ? job.output
+                                         : text::join(report.outputs, ", "));
+    if (!opt.verbose) {
+        std::cerr << "\n";
+        return 0;
+    }
+    std::cerr << format(" in {:.3f} s ({})\n", report.seconds,
+                        report.strips ? "streamed in strips" : "whole frame")
+              << format("comicpass:   decode   {:.3f} s (wall)\n"
+                        "comicpass:   write    {:.3f} s (wall, waiting for the "
+                        "writer)\n",
+                        report.decode_seconds, report.write_wait_seconds);
+    for (const auto& [pass, secs] : report.pass_seconds)
+        std::cerr << format("comicpass:   {:<8} {:.3f} s ({})\n", pass, secs,
+                            pass == "prepare" ? "serial" : "thread time");
+    return 0;
+}
+
+int render_sequence(const Options& opt, const RenderSettings& settings,
+                    const ColorManagement& color,
+                    const std::vector<FrameJob>& jobs, int parallel)
+{
+    const int nframes = int(jobs.size());
+    Progress progress(nframes, opt.quiet, opt.verbose);
+    BatchObserver observer;
+    observer.frame_done = [&](const FrameJob& job, const FrameReport& r, int n,
+                              int) { progress.done(job, r, n); };
+    observer.frame_skipped = [&](const FrameJob& job, int n, int) {
+        progress.skipped(job, n);
+    };
+    observer.frame_failed = [&](const FrameJob& job, const Error& error, int n,
+                                int) {
+        progress.failed(job, flag_prefix(error.setting()) + error.what(), n);
+    };
+    BatchOptions batch;
+    batch.jobs = parallel;
+    batch.keep_going = opt.keep_going;
+    batch.skip_existing = opt.skip_existing;
+    const BatchResult result =
+        run_batch(settings, color, jobs, batch, observer);
+    progress.finish();
+    std::string summary = format(
+        "comicpass: {} frame{}: {} done, {} skipped, {} failed", nframes,
+        nframes == 1 ? "" : "s", result.done, result.skipped, result.failed);
+    if (result.failed) {
+        std::vector<std::string> list;
+        for (int f : result.failed_frames)
+            list.push_back(std::to_string(f));
+        summary += " (frames " + text::join(list, ", ") + ")";
+    }
+    const int not_started =
+        nframes - result.done - result.skipped - result.failed;
+    if (not_started > 0)
+        summary +=
+            format(", {} not started after the first failure", not_started);
+    if (!opt.quiet || result.failed)
+        std::cerr << summary << "\n";
+    return result.failed ? 1 : 0;
+}
+
+int run(const Options& opt)
+{
+    if (std::optional<std::string> text = reference_text(opt)) {
+        std::cout << *text;
+        return 0;
+    }
+    // Colour management first: a bad colour-space name is a usage error
+    // before any file is opened.
+    const ColorManagement color(color_options(opt));
+    if (opt.list_colorspaces) {
+        std::cout << color.describe();
+        return 0;
+    }
+    std::vector<std::string> passes;
+    std::vector<ObjectLook> object_looks;
+    const ParamSet params = parameters(opt, passes, object_looks);
+    const Plan plan(passes, params);
+    if (opt.list_params) { // what a look and --set make of the defaults
+        std::cout << params_text(&params);
+        return 0;
+    }
+    if (opt.input.empty())
+        fail(ErrorKind::Usage,
+             "no INPUT given; expected an EXR file or - for stdin (see "
+             "--help)");
+    if (opt.list_aovs) {
+        GBufferFile file = GBufferFile::open(opt.input, opt.max_pixels);
+        std::cout << aovs_text(file, file.map_aovs(mapping_options(opt)));
+        return 0;
+    }
+    if (opt.output.empty())
+        fail(ErrorKind::Usage,
+             "no output given; expected -o FILE (.exr, .png, .jpg, .tif) "
+             "or -o - for stdout");
+    // Each distinct fallback once, however many frames report it.
+    const WarningList warnings([quiet = opt.quiet](const std::string& line) {
+        if (!quiet)
+            std::cerr << "comicpass: warning: " << line << "\n";
+    });
+    RenderSettings settings =
+        render_settings(opt, plan, params, std::move(object_looks), warnings);
+    const bool sequence = opt.input != "-" && (is_sequence_pattern(opt.input) ||
+                                               !opt.frames.empty());
+    const std::vector<FrameJob> jobs =
+        frame_jobs(opt, sequence, settings.output);
+    const ThreadShare share =
+        share_threads(opt.threads, opt.jobs, int(jobs.size()));
+    settings.threads = share.threads_per_frame;
+    if (!sequence)
+        return render_single(opt, settings, color, jobs[0]);
+    return render_sequence(opt, settings, color, jobs, share.jobs);
+}
+
+} // namespace
+
+int run_cli(int argc, char** argv)
+{
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+
+    Options opt;
+    CLI::App app{"comicpass: comic-book frames from multi-layer EXR G-buffers",
+                 "comicpass"};
+    add_options(app, opt);
+    app.footer("Passes:\n" + passes_text() + "\nParameters:\n" + params_text() +
+               "\nExit codes: 0 success, 1 input/processing/output error, 2 "
+               "usage error.");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "comicpass: " << e.what() << " (see comicpass --help)\n";
+        return 2;
+    }
+
+    try {
+        // Decoding threads inside OpenEXR follow --threads too.
+        limit_threads(opt.threads);
+        return run(opt);
+    } catch (const Error& e) {
+        std::cerr << "comicpass: " << flag_prefix(e.setting()) << e.what()
+                  << "\n";
+        return e.exit_code();
+    } catch (const std::bad_alloc&) {
+        std::cerr << "comicpass: out of memory\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "comicpass: internal error: " << e.what() << "\n";
+        return 1;
+    }
+}
+
+} // namespace comicpass

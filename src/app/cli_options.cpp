@@ -1,0 +1,328 @@
+// comicpass: the command line's option table.
+#include "app/cli_options.h"
+
+#include "app/cli_text.h"
+
+#include <fmt/format.h>
+
+#include <comicpass/params.h>
+#include <comicpass/render.h>
+
+#include "gbuffer/gbuffer_file.h"
+#include "output/frame_writer.h"
+
+#include "util/text.h"
+
+namespace comicpass {
+
+using fmt::format;
+
+Options::Options()
+{
+    const OutputOptions output;
+    data_type = output.data_type == SampleType::Float ? "float" : "half";
+    compression = output.compression;
+    const RenderSettings render;
+    max_pixels = render.max_pixels;
+    strips = strip_mode_name(render.strips);
+    strip_rows = render.strip_rows;
+}
+
+const std::vector<OptionDef>& option_table()
+{
+    using O = Options;
+    static const std::vector<OptionDef> table = {
+        {"", "INPUT",
+         "Input EXR G-buffer, a frame-sequence pattern, or - for stdin.",
+         &O::input},
+        {"-o,--output", "FILE",
+         "Output image; the extension picks the format (.exr, .png, .jpg, "
+         ".tif); - is EXR "
+         "on stdout.",
+         &O::output},
+        {"--passes", "LIST", "Comma-separated passes to run (see PASSES).",
+         &O::passes},
+        {"--set", "KEY=VALUE", "Set a parameter (repeatable); see PARAMETERS.",
+         &O::sets},
+        {"--set-for",
+         "SELECTOR KEY=VALUE",
+         "Set a parameter (or passes=LIST) for some objects only "
+         "(repeatable): SELECTOR is object:NAME, material:NAME or "
+         "asset:NAME, by Cryptomatte name, glob patterns allowed (object:"
+         "'pole.*'); see OBJECT LOOKS.",
+         &O::set_for,
+         {},
+         0,
+         0,
+         false,
+         2},
+        {"--look", "NAME|FILE",
+         "Apply a built-in look (" + text::join(builtin_look_names(), ", ") +
+             ") or a TOML look file (repeatable, applied in order, before "
+             "--set).",
+         &O::looks},
+        {"--renderer", "NAME",
+         "Force a renderer preset instead of detecting it.", &O::renderer},
+        {"--aov", "ROLE=LAYER",
+         "Map a role to a layer of the file (repeatable).", &O::aovs},
+        {"--views", "NAMES",
+         "Multi-view (stereo) files: the views to render, comma-separated; "
+         "default every view, into one multi-part EXR with a part per view, "
+         "or one file per view when the output name has %V (view name) or "
+         "%v (its first letter).",
+         &O::views},
+        {"--threads",
+         "N",
+         "Threads per frame; 0 uses every core.",
+         &O::threads,
+         {},
+         0,
+         1024},
+        {"--data-type",
+         "half|float",
+         "EXR channel type of R, G, B, A.",
+         &O::data_type,
+         {"half", "float"}},
+        {"--compression", "NAME",
+         "EXR compression: none, rle, zip, zips, piz, pxr24, b44, b44a, "
+         "dwaa, dwab; zip:1-9 sets the ZIP level, dwaa:45 the DWA quality.",
+         &O::compression},
+        {"--keep-layers", "",
+         "EXR: also copy every input layer and the input metadata.",
+         &O::keep_layers},
+        {"--masks", "", "EXR: add a float channel masks.<pass> per pass.",
+         &O::masks},
+        {"--frame", "N",
+         "Frame number of a single input, for time-varying parameters; default "
+         "the "
+         "trailing digits of its name.",
+         &O::frame},
+        {"--frames", "LIST",
+         "Frames of a sequence, oiiotool style: 1-100, 1-100x2, 1,5,10-20, "
+         "100-1. INPUT "
+         "and OUTPUT are patterns: render.####.exr (# is 4 digits, @ is 1), "
+         "render.%04d.exr, or render.1-100#.exr.",
+         &O::frames},
+        {"--frames-clamp", "",
+         "Drop requested frames past either end of the sequence instead of "
+         "failing (farm "
+         "chunks that overshoot).",
+         &O::frames_clamp},
+        {"--jobs",
+         "N",
+         "Frames processed at once; default one per core for sequences. "
+         "--threads is per "
+         "frame.",
+         &O::jobs,
+         {},
+         1,
+         256},
+        {"--keep-going", "",
+         "Report a bad frame and render the others; exit 1 at the end with a "
+         "summary "
+         "naming the failed frames.",
+         &O::keep_going},
+        {"--skip-existing", "",
+         "Leave frames whose output already exists (outputs are written "
+         "atomically, so "
+         "they are complete).",
+         &O::skip_existing},
+        {"-v,--verbose", "", "Per-frame times and per-pass timings.",
+         &O::verbose},
+        {"--max-pixels", "N",
+         "Refuse inputs whose data window has more pixels.", &O::max_pixels},
+        {"--strips",
+         "auto|always|never",
+         "Stream the frame in strips of rows, so memory does not grow with the "
+         "frame; "
+         "auto streams frames of 4K and larger. The image is the same either "
+         "way.",
+         &O::strips,
+         {"auto", "always", "never"}},
+        {"--strip-rows",
+         "N",
+         "Rows per strip when streaming (rounded up to 16).",
+         &O::strip_rows,
+         {},
+         16,
+         65536},
+        {"--ocio-config", "FILE",
+         "OpenColorIO config; default $OCIO, else the embedded config (Linear "
+         "Rec.709, "
+         "ACEScg, ACES2065-1, sRGB and Rec.1886 displays).",
+         &O::ocio_config},
+        {"--working-space", "NAME",
+         "Colour space the passes work in; default the scene_linear role.",
+         &O::working_space},
+        {"--colorspace", "ROLE=NAME",
+         "Input colour space of a colour role (albedo, beauty, diffuse_light, "
+         "specular_light, specular_color); default the file's oiio:ColorSpace, "
+         "else "
+         "scene_linear. Data passes are never converted.",
+         &O::colorspaces},
+        {"--param-colorspace", "NAME",
+         "Space colour parameters are given in; default the color_picking role "
+         "(sRGB).",
+         &O::param_space},
+        {"--output-space", "NAME",
+         "EXR output colour space; default the working space.",
+         &O::output_space},
+        {"--display", "NAME",
+         "OCIO display for PNG, JPEG and TIFF; default the config's.",
+         &O::display},
+        {"--view", "NAME", "OCIO view; default the display's.", &O::view},
+        {"--ocio-look", "NAMES", "OCIO look(s) applied before the view.",
+         &O::ocio_look},
+        {"--list-colorspaces", "",
+         "Print the config in use and why, its colour spaces, roles, displays, "
+         "views and "
+         "looks.",
+         &O::list_colorspaces},
+        {"--list-aovs", "",
+         "Print the detected renderer, the role mapping and every layer of "
+         "INPUT.",
+         &O::list_aovs},
+        {"--list-params", "",
+         "Print every parameter with its default, range and doc; with "
+         "--look or --set, the value they give and where it came from.",
+         &O::list_params},
+        {"--list-renderers", "",
+         "Print every renderer preset: the AOV names looked for, their "
+         "coordinate spaces "
+         "and how to enable them.",
+         &O::list_renderers},
+        {"-q,--quiet", "", "Print nothing but errors.", &O::quiet},
+        {"--version", "", "Print the versions of comicpass and its libraries.",
+         &O::version},
+        {"--print-ocio-config",
+         "",
+         "Print the embedded default OCIO config.",
+         &O::print_ocio_config,
+         {},
+         0,
+         0,
+         true},
+        {"--print-man",
+         "",
+         "Print the man page (roff).",
+         &O::print_man,
+         {},
+         0,
+         0,
+         true},
+        {"--print-params-markdown",
+         "",
+         "Print the parameter table as Markdown.",
+         &O::print_params_markdown,
+         {},
+         0,
+         0,
+         true},
+    };
+    return table;
+}
+
+namespace {
+
+// The name a flag is declared under, for CLI11: the positional input has
+// none of its own.
+std::string cli11_name(const OptionDef& def)
+{
+    return def.flags.empty() ? text::lower(def.value) : def.flags;
+}
+
+// The default worth showing: a non-empty string or a positive number.
+std::string default_text(const OptionDef& def, const Options& defaults)
+{
+    return std::visit(
+        [&](auto member) -> std::string {
+            const auto& field = defaults.*member;
+            using Field = std::decay_t<decltype(field)>;
+            if constexpr (std::is_same_v<Field, std::string>)
+                return field;
+            else if constexpr (std::is_arithmetic_v<Field> &&
+                               !std::is_same_v<Field, bool>)
+                return field > 0 ? std::to_string(field) : std::string();
+            else
+                return std::string();
+        },
+        def.target);
+}
+
+CLI::Option* add_one(CLI::App& app, Options& options, const OptionDef& def)
+{
+    const std::string name = cli11_name(def);
+    return std::visit(
+        [&](auto member) -> CLI::Option* {
+            auto& field = options.*member;
+            using Field = std::decay_t<decltype(field)>;
+            if constexpr (std::is_same_v<Field, bool>) {
+                return app.add_flag(name, field, def.doc);
+            } else {
+                CLI::Option* opt = app.add_option(name, field, def.doc);
+                // Show the library's default where there is one.
+                if (!default_text(def, options).empty())
+                    opt->capture_default_str();
+                // Repeatable options take one value per occurrence, as in
+                // oiiotool: `--look paper in.exr` must not read in.exr as a
+                // second look.
+                if constexpr (std::is_same_v<Field, std::vector<std::string>>)
+                    opt->allow_extra_args(false)->type_size(def.values);
+                return opt;
+            }
+        },
+        def.target);
+}
+
+} // namespace
+
+void add_options(CLI::App& app, Options& options)
+{
+    for (const OptionDef& def : option_table()) {
+        CLI::Option* opt = add_one(app, options, def);
+        if (!def.value.empty() && !def.flags.empty())
+            opt->type_name(def.value);
+        // The value name already lists the choices or says N: the checks'
+        // own descriptions would repeat them.
+        if (!def.choices.empty())
+            opt->check(CLI::IsMember(def.choices).description(""));
+        if (def.max > def.min)
+            opt->check(CLI::Range(def.min, def.max).description(""));
+        if (def.hidden)
+            opt->group("");
+    }
+}
+
+std::string man_options()
+{
+    const auto esc = roff_escape;
+    const Options defaults;
+    std::string out;
+    for (const OptionDef& def : option_table()) {
+        if (def.hidden || def.flags.empty())
+            continue;
+        std::string head = text::replace(def.flags, ",", ", ");
+        if (!def.value.empty())
+            head += " " + def.value;
+        const std::string value = default_text(def, defaults);
+        out += format(".TP\n.B {}\n{}{}\n", esc(head), esc(def.doc),
+                      value.empty() ? "" : esc(" Default: " + value + "."));
+    }
+    out +=
+        format(".TP\n.B {}\n{}\n", esc("-h, --help"), esc("Print the help."));
+    return out;
+}
+
+std::string flag_for_setting(const std::string& key)
+{
+    // The option's first spelling: "-o" rather than "--output".
+    const std::string long_flag = "--" + text::replace(key, "_", "-");
+    for (const OptionDef& def : option_table()) {
+        const std::vector<std::string> flags = text::splits(def.flags, ",");
+        if (std::find(flags.begin(), flags.end(), long_flag) != flags.end())
+            return flags.front();
+    }
+    return long_flag;
+}
+
+} // namespace comicpass

@@ -1,0 +1,394 @@
+// comicpass: checks of an EXR file's first bytes and headers, made before
+// OpenEXR allocates anything on a hostile file's word.
+#include "exr/guards.h"
+
+#include <algorithm>
+#include <cstring>
+#include <set>
+
+#include <OpenEXR/Iex.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfRgbaFile.h>
+#include <OpenEXR/ImfStdIO.h>
+#include <OpenEXR/ImfTileDescriptionAttribute.h>
+#include <fmt/format.h>
+
+#include <comicpass/error.h>
+
+#include "util/text.h"
+
+namespace comicpass {
+
+using fmt::format;
+
+namespace {
+
+const unsigned char exr_magic[4] = {0x76, 0x2f, 0x31, 0x01};
+
+std::string hex_bytes(const unsigned char* bytes, size_t n)
+{
+    std::string out;
+    for (size_t i = 0; i < n; ++i)
+        out += format("{}{:02x}", i ? " " : "", bytes[i]);
+    return out;
+}
+
+// Name the format of a non-EXR file from its first bytes, for the message.
+std::string sniff_format(const unsigned char* b, size_t n)
+{
+    if (n >= 8 && std::memcmp(b, "\x89PNG", 4) == 0)
+        return "a PNG image";
+    if (n >= 3 && b[0] == 0xff && b[1] == 0xd8 && b[2] == 0xff)
+        return "a JPEG image";
+    if (n >= 4 &&
+        (std::memcmp(b, "II*\0", 4) == 0 || std::memcmp(b, "MM\0*", 4) == 0))
+        return "a TIFF image";
+    if (n >= 4 && std::memcmp(b, "8BPS", 4) == 0)
+        return "a Photoshop document";
+    return "not an image comicpass recognises";
+}
+
+// The bytes OpenEXR reads for a value of a fixed-size attribute type, or 0
+// for the others (which it reads by their declared size).
+int fixed_value_size(const std::string& type)
+{
+    static const std::pair<const char*, int> sizes[] = {
+        {"int", 4},
+        {"float", 4},
+        {"double", 8},
+        {"v2i", 8},
+        {"v2f", 8},
+        {"v2d", 16},
+        {"v3i", 12},
+        {"v3f", 12},
+        {"v3d", 24},
+        {"box2i", 16},
+        {"box2f", 16},
+        {"m33f", 36},
+        {"m33d", 72},
+        {"m44f", 64},
+        {"m44d", 128},
+        {"compression", 1},
+        {"lineOrder", 1},
+        {"envmap", 1},
+        {"deepImageState", 1},
+        {"chromaticities", 32},
+        {"keycode", 28},
+        {"timecode", 8},
+        {"rational", 8},
+        {"tiledesc", 9},
+    };
+    for (const auto& [name, bytes] : sizes)
+        if (type == name)
+            return bytes;
+    return 0;
+}
+
+// Walk the EXR header's attribute list and check every declared size
+// against the bytes that exist, before OpenEXR allocates anything: a corrupt
+// size field would otherwise make it allocate gigabytes for one attribute.
+void check_header_sizes(const std::string& name, uint64_t total,
+                        const ReadCallback& read)
+{
+    char version[4];
+    if (read(4, 4, version) != 4)
+        return; // OpenEXR reports the truncation itself
+    const bool multipart = (uint8_t(version[1]) & 0x10) != 0;
+    uint64_t pos = 8;
+    auto read_string = [&](std::string& out) {
+        out.clear();
+        char c;
+        while (read(pos, 1, &c) == 1) {
+            ++pos;
+            if (c == 0)
+                return true;
+            if (out.size() > 255)
+                fail(ErrorKind::Input,
+                     "{}: damaged EXR header: an attribute name or type "
+                     "runs past 255 characters",
+                     name);
+            out += c;
+        }
+        return false;
+    };
+    for (int part = 0;; ++part) {
+        std::string attr, type;
+        std::set<std::string> seen;
+        for (;;) {
+            if (!read_string(attr))
+                return; // truncated: OpenEXR says so
+            if (attr.empty())
+                break;
+            // OpenEXR's C++ library keeps the last of two attributes of one
+            // name, its Core library the first: a second dataWindow would
+            // have one decode the pixels the other sized the planes for.
+            if (!seen.insert(attr).second)
+                fail(ErrorKind::Input,
+                     "{}: damaged EXR header: part {} has two attributes "
+                     "named '{}'; expected each name once",
+                     name, part, text::printable(attr));
+            if (!read_string(type))
+                return;
+            int32_t size = 0;
+            if (read(pos, 4, reinterpret_cast<char*>(&size)) != 4)
+                return;
+            pos += 4;
+            if (size < 0 || uint64_t(size) > total - std::min(total, pos))
+                fail(ErrorKind::Input,
+                     "{}: damaged EXR header: attribute '{}' ({}) claims {} "
+                     "bytes, but "
+                     "only {} bytes of the file are left",
+                     name, text::printable(attr), text::printable(type), size,
+                     total - std::min(total, pos));
+            // OpenEXR reads a channel list and a preview by their type,
+            // whatever size they declare: walk them the same way, so the
+            // next attribute is read where OpenEXR will read it.
+            if (type == "chlist") {
+                std::string channel;
+                while (read_string(channel) && !channel.empty())
+                    pos += 16; // pixel type, pLinear, reserved, sampling
+            } else if (type == "preview") {
+                uint32_t wh[2] = {0, 0};
+                if (read(pos, 8, reinterpret_cast<char*>(wh)) != 8)
+                    return;
+                const uint64_t pixels = uint64_t(wh[0]) * wh[1] * 4;
+                if (pixels > total - std::min(total, pos + 8))
+                    fail(ErrorKind::Input,
+                         "{}: damaged EXR header: a {}x{} preview image "
+                         "claims more bytes than the file has",
+                         name, wh[0], wh[1]);
+                pos += 8 + pixels;
+            } else if (const int fixed = fixed_value_size(type); fixed > 0) {
+                // OpenEXR's C++ library reads the value's own size and
+                // ignores the declared one, but its Core library refuses
+                // the header, so the two would read the file differently
+                // (a fuzzed 'compression' declaring 1281 bytes was read as
+                // uncompressed by one: its short DWAA tiles were then read
+                // past their end).
+                if (size != fixed)
+                    fail(ErrorKind::Input,
+                         "{}: damaged EXR header: attribute '{}' ({}) "
+                         "declares {} bytes; expected {}, the size of a {} "
+                         "value",
+                         name, text::printable(attr), text::printable(type),
+                         size, fixed, text::printable(type));
+                pos += uint64_t(fixed);
+            } else {
+                pos += uint64_t(size);
+            }
+        }
+        // Single-part files have one header; multi-part ones end with an
+        // empty header.
+        if (!multipart || seen.empty())
+            return;
+    }
+}
+
+// An OpenEXR input stream over a read callback (a file or bytes in memory).
+class ReadCallbackStream final : public Imf::IStream {
+public:
+    ReadCallbackStream(const std::string& name, uint64_t total,
+                       const ReadCallback& read)
+        : Imf::IStream(name.c_str()), m_total(total), m_read(read)
+    {
+    }
+    bool read(char c[], int n) override
+    {
+        if (n < 0 || m_pos + uint64_t(n) > m_total ||
+            m_read(m_pos, size_t(n), c) != size_t(n))
+            throw Iex::InputExc("Unexpected end of file.");
+        m_pos += uint64_t(n);
+        return m_pos < m_total;
+    }
+    uint64_t tellg() override { return m_pos; }
+    void seekg(uint64_t pos) override { m_pos = pos; }
+
+private:
+    uint64_t m_total, m_pos = 0;
+    const ReadCallback& m_read;
+};
+
+// A part's chunk offset table, which OpenEXR allocates (and zeroes) from
+// the data window before reading a pixel, must fit in the file: a few
+// hundred bytes claiming 2^31 rows would otherwise cost gigabytes. The
+// fewest chunks a window can have: 256 rows each (DWAB, the most) for
+// scanlines, its level-0 tiles for tiled parts.
+void check_chunk_table(const std::string& name, uint64_t total, int part,
+                       const Imf::Header& header, size_t max_pixels)
+{
+    const Imath::Box2i dw = header.dataWindow();
+    const int64_t width = int64_t(dw.max.x) - dw.min.x + 1;
+    const int64_t height = int64_t(dw.max.y) - dw.min.y + 1;
+    if (width <= 0 || height <= 0)
+        return; // the reader reports an empty window itself
+    // Refused before OpenEXR sizes its buffers by it.
+    if (uint64_t(width) * uint64_t(height) > max_pixels)
+        fail(ErrorKind::Input,
+             "{}: part {} claims a data window of {}x{} = {} pixels, more "
+             "than the limit of {} (raise it with --max-pixels if the file "
+             "is genuine)",
+             name, part, width, height, uint64_t(width) * uint64_t(height),
+             max_pixels);
+    int64_t chunks = (height + 255) / 256;
+    if (header.hasTileDescription()) {
+        const Imf::TileDescription& tiles = header.tileDescription();
+        if (tiles.xSize == 0 || tiles.ySize == 0)
+            return; // OpenEXR refuses it itself
+        chunks = ((width + tiles.xSize - 1) / tiles.xSize) *
+                 ((height + tiles.ySize - 1) / tiles.ySize);
+    }
+    if (uint64_t(chunks) > total / 8)
+        fail(ErrorKind::Input,
+             "{}: damaged EXR header: part {} claims a {}x{} data window, "
+             "at least {} chunks, whose offset table alone is more than the "
+             "file's {} bytes",
+             name, part, width, height, chunks, total);
+}
+
+// Whether a part's subsampled channels are those of a luminance/chroma
+// image: RY and BY, with Y (and A, if any) at full resolution.
+bool is_luminance_chroma(const Imf::ChannelList& channels)
+{
+    bool y = false, ry = false, by = false;
+    for (auto c = channels.begin(); c != channels.end(); ++c) {
+        const std::string n = c.name();
+        const bool full =
+            c.channel().xSampling == 1 && c.channel().ySampling == 1;
+        if (n == "Y" || n == "A")
+            y |= n == "Y" && full;
+        else if (n == "RY" || n == "BY")
+            (n == "RY" ? ry : by) = true;
+        if (!full && n != "RY" && n != "BY")
+            return false;
+        if (n != "Y" && n != "A" && n != "RY" && n != "BY")
+            return false;
+    }
+    return y && ry && by;
+}
+
+// Channel types must be UINT (0), HALF (1) or FLOAT (2): OpenImageIO 2.4,
+// which read these files in earlier versions, aborted on any other value
+// (fuzzer findings). The headers are parsed by OpenEXR's own reader, as the
+// reader will parse them: OpenEXR reads a channel list up to its terminator
+// whatever size the attribute declares, so a walk of declared sizes can
+// miss a list it sees. Subsampled channels are refused: only a
+// luminance/chroma image, which OpenEXR reconstructs, may have them.
+HeaderFacts check_channels(const std::string& name, uint64_t total,
+                           const ReadCallback& read, size_t max_pixels)
+{
+    HeaderFacts facts;
+    int32_t version = 0;
+    if (read(4, 4, reinterpret_cast<char*>(&version)) != 4)
+        return facts; // OpenEXR reports the truncation itself
+    const bool multipart = (version & 0x1000) != 0;
+    ReadCallbackStream stream(name, total, read);
+    stream.seekg(8);
+    for (int part = 0;; ++part) {
+        Imf::Header header;
+        try {
+            header.readFrom(stream, version);
+        } catch (const std::exception&) {
+            return facts; // damaged in another way: the reader reports it
+        }
+        if (header.readsNothing())
+            return facts;
+        check_chunk_table(name, total, part, header, max_pixels);
+        for (auto c = header.channels().begin(); c != header.channels().end();
+             ++c) {
+            const int type = int(c.channel().type);
+            if (type < 0 || type > 2)
+                fail(ErrorKind::Input,
+                     "{}: damaged EXR header: channel '{}' of part {} has "
+                     "pixel type {}; "
+                     "expected 0 (uint), 1 (half) or 2 (float)",
+                     name, text::printable(c.name()), part, type);
+        }
+        for (auto c = header.channels().begin(); c != header.channels().end();
+             ++c) {
+            const Imf::Channel& ch = c.channel();
+            if (ch.xSampling == 1 && ch.ySampling == 1)
+                continue;
+            if (!multipart && is_luminance_chroma(header.channels())) {
+                facts.luminance_chroma = true;
+                break;
+            }
+            fail(ErrorKind::Input,
+                 "{}: channel '{}' of part {} is subsampled ({}x{}); "
+                 "expected full-resolution channels (sampling 1x1), or a "
+                 "single-part luminance/chroma image (Y, RY, BY)",
+                 name, text::printable(c.name()), part, ch.xSampling,
+                 ch.ySampling);
+        }
+        if (!multipart)
+            return facts;
+    }
+}
+
+} // namespace
+
+std::vector<unsigned char> luminance_chroma_to_rgba(const std::string& name,
+                                                    uint64_t total,
+                                                    const ReadCallback& read)
+{
+    try {
+        ReadCallbackStream in_stream(name, total, read);
+        Imf::RgbaInputFile in(in_stream);
+        const Imath::Box2i dw = in.dataWindow();
+        const size_t width = size_t(dw.max.x - dw.min.x + 1);
+        const size_t height = size_t(dw.max.y - dw.min.y + 1);
+        std::vector<Imf::Rgba> pixels(width * height);
+        // The frame buffer is addressed in data-window coordinates.
+        in.setFrameBuffer(pixels.data() - dw.min.x -
+                              ptrdiff_t(dw.min.y) * ptrdiff_t(width),
+                          1, width);
+        in.readPixels(dw.min.y, dw.max.y);
+
+        Imf::Header header = in.header();
+        header.channels() = Imf::ChannelList();
+        header.compression() = Imf::ZIP_COMPRESSION;
+        if (header.hasTileDescription())
+            header.erase("tiles");
+        // The stream holds the file in memory.
+        Imf::StdOSStream out_stream;
+        {
+            const bool alpha = (in.channels() & Imf::WRITE_A) != 0;
+            Imf::RgbaOutputFile out(out_stream, header,
+                                    alpha ? Imf::WRITE_RGBA : Imf::WRITE_RGB);
+            out.setFrameBuffer(pixels.data() - dw.min.x -
+                                   ptrdiff_t(dw.min.y) * ptrdiff_t(width),
+                               1, width);
+            out.writePixels(int(height));
+        }
+        const std::string s = out_stream.str();
+        return std::vector<unsigned char>(s.begin(), s.end());
+    } catch (const std::exception& e) {
+        fail(ErrorKind::Input,
+             "{}: could not read the luminance/chroma image: {}", name,
+             e.what());
+    }
+}
+
+void check_magic(const std::string& name, const unsigned char* b, size_t n)
+{
+    if (n == 0)
+        fail(ErrorKind::Input,
+             "{}: the file is empty (0 bytes); expected an OpenEXR G-buffer",
+             name);
+    if (n < 4 || std::memcmp(b, exr_magic, 4) != 0)
+        fail(ErrorKind::Input,
+             "{}: not an OpenEXR file: expected the EXR magic number "
+             "76 2f 31 01, found {} ({})",
+             name, hex_bytes(b, std::min<size_t>(n, 4)), sniff_format(b, n));
+}
+
+// Every check of the header before OpenEXR's readers see the file.
+HeaderFacts check_header(const std::string& name, uint64_t total,
+                         const ReadCallback& read, size_t max_pixels)
+{
+    check_header_sizes(name, total, read);
+    return check_channels(name, total, read, max_pixels);
+}
+
+} // namespace comicpass

@@ -1,0 +1,204 @@
+// comicpass: an in-memory G-buffer, one plane per semantic role.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Imath/half.h>
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/vec3.hpp>
+
+#include <comicpass/roles.h>
+
+#include "exr/part_header.h"
+#include "gbuffer/renderer_presets.h"
+#include "util/region.h"
+
+namespace comicpass {
+
+/// Memory for pixel planes and decode buffers. Buffers of several MB are
+/// backed by transparent huge pages where the system offers them: first
+/// touching a 1080p frame's planes otherwise takes tens of thousands of
+/// page faults, which cost ~10% of a whole run on a virtual machine.
+/// Uninitialised; freed by free_pixel_memory whatever its size.
+void* allocate_pixel_memory(size_t bytes);
+void free_pixel_memory(void* memory) noexcept;
+
+/// An allocator that leaves new elements uninitialised: planes are always
+/// written by the decoder before anything reads them, and zero-filling a
+/// full-frame plane first costs a pass over its memory for nothing.
+template <class T> struct UninitialisedAllocator : std::allocator<T> {
+    template <class U> struct rebind {
+        using other = UninitialisedAllocator<U>;
+    };
+    UninitialisedAllocator() = default;
+    template <class U>
+    UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept
+    {
+    }
+    T* allocate(size_t n)
+    {
+        return static_cast<T*>(allocate_pixel_memory(n * sizeof(T)));
+    }
+    void deallocate(T* p, size_t) noexcept { free_pixel_memory(p); }
+    template <class U> void construct(U* p) noexcept
+    {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args> void construct(U* p, Args&&... args)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+using PixelVector = std::vector<float, UninitialisedAllocator<float>>;
+using HalfVector =
+    std::vector<Imath::half, UninitialisedAllocator<Imath::half>>;
+
+/// Depth at or beyond this is the background (Blender writes 1e10).
+constexpr float background_depth = 1e9f;
+
+/// A depth that holds no geometry: at infinity, or 0, which some renderers
+/// write for empty pixels.
+inline bool is_background_depth(float z)
+{
+    return !(z > 0.0f && z < background_depth); // NaN included
+}
+
+/// Rec.709 luminance, the intensity of a light pass.
+inline float luminance(float r, float g, float b)
+{
+    return 0.2126f * r + 0.7152f * g + 0.0722f * b;
+}
+
+/// How a role's pixels are stored. When several passes read a role, the
+/// plan keeps the most precise storage any of them asks for.
+enum class Storage {
+    Luminance, ///< one channel of Rec.709 luminance (light read as intensity)
+    Half,      ///< half floats, read through GBuffer::vec3 (11 bits suffice)
+    Float,     ///< floats, as decoded
+};
+
+/// A role to decode, and how to store it.
+struct RoleRequest {
+    Role role;
+    Storage storage = Storage::Float;
+};
+
+/// One role's pixels: `channels` interleaved values per pixel, rows in
+/// data-window order; floats, or halves for roles whose precision needs no
+/// more (albedo, normals), at half the memory.
+struct RolePlane {
+    int channels = 0;
+    bool half = false;
+    PixelVector pixels; ///< when !half
+    HalfVector halves;  ///< when half
+    bool empty() const { return channels == 0; }
+};
+
+/// The decoded G-buffer. It holds only the roles the plan asked for:
+/// a 40-channel render costs memory only for what the passes read.
+///
+/// It holds either every row of the data window, or, when a large frame is
+/// streamed, a window of rows that slides down the frame (rows_begin() to
+/// rows_end()). Coordinates are always absolute; passes read only rows
+/// their halo allows around the region they run on.
+class GBuffer {
+public:
+    GBuffer() = default;
+    /// An empty G-buffer with the given data and display windows, holding
+    /// every row.
+    GBuffer(const Region& data_window, const Region& display_window);
+    /// One that will hold up to `capacity_rows` rows at a time, starting
+    /// with none (rows_begin() == rows_end() == the data window's top).
+    GBuffer(const Region& data_window, const Region& display_window,
+            int capacity_rows);
+
+    const Region& data_window() const { return m_data_window; }
+    const Region& display_window() const { return m_display_window; }
+    int width() const { return m_data_window.width(); }
+    int height() const { return m_data_window.height(); }
+    size_t pixel_count() const { return size_t(width()) * size_t(height()); }
+
+    bool has(Role role) const { return !plane(role).empty(); }
+    const RolePlane& plane(Role role) const
+    {
+        return m_planes[static_cast<int>(role)];
+    }
+    RolePlane& plane(Role role) { return m_planes[static_cast<int>(role)]; }
+    /// The rows held, [rows_begin(), rows_end()).
+    int rows_begin() const { return m_rows_begin; }
+    int rows_end() const { return m_rows_end; }
+    int capacity_rows() const { return m_capacity_rows; }
+
+    /// Allocate and return the plane for `role`, with the role's channel
+    /// count or `channels` (1 for light kept as luminance); zero-filled
+    /// unless the caller is about to write every pixel.
+    RolePlane& allocate(Role role, int channels = 0, bool zero_fill = true,
+                        bool half = false);
+
+    /// Move the window to rows [begin, end), keeping the rows it shares
+    /// with the old window. Returns the first row that holds no data yet
+    /// (rows from there to `end` must be decoded). Windows only move down.
+    int slide_rows(int begin, int end);
+
+    /// A three-channel role at (x, y), float or half.
+    glm::vec3 vec3(Role role, int x, int y) const
+    {
+        const RolePlane& p = plane(role);
+        if (!p.half)
+            return glm::make_vec3(at(role, x, y));
+        const Imath::half* h = p.halves.data() + offset(x, y) * 3;
+        return {float(h[0]), float(h[1]), float(h[2])};
+    }
+
+    /// Pointer to pixel (x, y) of a float plane, in absolute (data window)
+    /// coordinates.
+    /// A half-stored role's values at (x, y).
+    const Imath::half* half_at(Role role, int x, int y) const
+    {
+        const RolePlane& p = plane(role);
+        return p.halves.data() + offset(x, y) * size_t(p.channels);
+    }
+    Imath::half* half_at(Role role, int x, int y)
+    {
+        return const_cast<Imath::half*>(
+            std::as_const(*this).half_at(role, x, y));
+    }
+    const float* at(Role role, int x, int y) const
+    {
+        const RolePlane& p = plane(role);
+        return p.pixels.data() + offset(x, y) * size_t(p.channels);
+    }
+    float* at(Role role, int x, int y)
+    {
+        return const_cast<float*>(std::as_const(*this).at(role, x, y));
+    }
+
+    /// Spaces of the position and normal planes (from the renderer preset).
+    Space position_space = Space::World;
+    Space normal_space = Space::World;
+    /// The input's metadata (camera matrices, renderer attributes ...).
+    Metadata metadata;
+    /// Where the buffer came from, for messages: a file name or "<stdin>".
+    std::string source;
+    /// Frame number (from --frame or the file), for time-varying passes.
+    int frame_number = 1;
+
+private:
+    size_t offset(int x, int y) const
+    {
+        return size_t(y - m_rows_begin) * size_t(width()) +
+               size_t(x - m_data_window.xbegin);
+    }
+
+    Region m_data_window;
+    Region m_display_window;
+    int m_rows_begin = 0, m_rows_end = 0, m_capacity_rows = 0;
+    std::array<RolePlane, role_count> m_planes;
+};
+
+} // namespace comicpass

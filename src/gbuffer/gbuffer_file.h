@@ -1,0 +1,155 @@
+// comicpass: open an EXR G-buffer (its headers, checked) and decode the
+// roles a plan asks for.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <OpenEXR/ImfForward.h>
+
+#include "exr/part_header.h"
+#include "gbuffer/aov_mapping.h"
+#include "gbuffer/gbuffer.h"
+
+namespace comicpass {
+
+/// Called on each block of a colour role's rows, before it is stored (or
+/// reduced to luminance): (role, pixels, width, rows, channels). Converts
+/// to the working space; unset = store as decoded.
+using ColorConversion = std::function<void(Role, float*, int, int, int)>;
+
+class GBufferFile;
+
+/// Decodes a fixed set of roles of one file: the whole frame at once, or
+/// rows at a time into a sliding window (GBuffer::slide_rows).
+class GBufferDecoder {
+public:
+    /// Every row.
+    GBuffer read_all() const;
+    /// A G-buffer with planes for the roles, room for `capacity_rows` rows
+    /// and none decoded yet.
+    GBuffer make_window(int capacity_rows) const;
+    /// Decode rows [y0, y1) into `gb`, which must hold them (rows_begin()
+    /// <= y0, y1 <= rows_end()).
+    void read_rows(GBuffer& gb, int y0, int y1) const;
+
+private:
+    friend class GBufferFile;
+    GBufferDecoder(const GBufferFile& file, const AovMapping& mapping,
+                   std::vector<RoleRequest> roles, ColorConversion convert);
+    void read_part_rows(GBuffer& gb, int part, int y0, int y1) const;
+    class PartDecode;
+
+    struct Target {
+        int channel; // index within the part
+        Role role;
+        int component;
+    };
+    const GBufferFile* m_file;
+    const AovMapping* m_mapping;
+    std::vector<RoleRequest> m_roles;
+    ColorConversion m_convert;
+    int m_base_part = 0;
+    std::vector<std::vector<Target>> m_by_part;
+};
+
+/// An opened G-buffer file. Opening reads only the headers; a decoder
+/// decodes the pixels of the roles asked for and nothing else.
+class GBufferFile {
+public:
+    /// Open `path`, or standard input when `path` is "-". Throws Error
+    /// naming the file for anything that is not an EXR. Deep parts can be
+    /// listed, not decoded (decoder() refuses them).
+    static GBufferFile open(const std::string& path,
+                            size_t max_pixels = default_max_pixels);
+    /// Open an EXR held in memory; `name` is used in messages.
+    static GBufferFile open_memory(const std::string& name,
+                                   std::vector<unsigned char> bytes,
+                                   size_t max_pixels = default_max_pixels);
+
+    /// Every channel of rows [y0, y1) of one part in its native
+    /// per-channel formats, for copying layers through to the output
+    /// (--keep-layers).
+    std::vector<unsigned char> read_native(int subimage, int y0, int y1) const;
+    /// Channels [chbegin, chend) of rows [y0, y1) of one part as 32-bit
+    /// floats, pixel-interleaved (Cryptomatte ranks, bits kept exact).
+    std::vector<float> read_float_channels(int subimage, int y0, int y1,
+                                           int chbegin, int chend) const;
+
+    GBufferFile(GBufferFile&&) noexcept;
+    GBufferFile& operator=(GBufferFile&&) noexcept;
+    ~GBufferFile();
+
+    const std::string& name() const { return m_name; }
+    const std::vector<ChannelInfo>& channels() const { return m_channels; }
+    /// Distinct layer names in file order ("" is the root layer).
+    std::vector<std::string> layers() const { return layer_names(m_channels); }
+    const PartHeader& part(int index = 0) const
+    {
+        return m_parts[size_t(index)];
+    }
+    int part_count() const { return int(m_parts.size()); }
+
+    /// The views of a multi-view file, the default first; empty for a
+    /// file without views.
+    const std::vector<std::string>& views() const { return m_views; }
+
+    /// The file's roles under `options` (see comicpass::map_aovs): in a
+    /// multi-view file, among the channels of options.view (or the default
+    /// view) and those all views share. Throws a usage Error for a view
+    /// the file lacks.
+    AovMapping map_aovs(const MappingOptions& options) const;
+
+    /// A decoder of the given roles, each stored as requested, for reading
+    /// the whole frame or rows at a time; only the roles' own planes take
+    /// full-frame memory. Every role must be bound in `mapping`, which must
+    /// outlive the decoder. Checks that every part used covers the same
+    /// pixels, and that no part is deep.
+    GBufferDecoder decoder(const AovMapping& mapping,
+                           const std::vector<RoleRequest>& roles,
+                           const ColorConversion& convert = {}) const;
+
+    /// Throw an Error naming the first deep part, if any.
+    void check_flat() const;
+
+    /// The file as OpenEXR's Core C API reads it, for chunk-parallel
+    /// decoding (exr/core_file.h); null when it cannot, and OpenEXR's C++
+    /// library decodes.
+    struct CoreReader;
+
+private:
+    friend class GBufferDecoder;
+    GBufferFile() = default;
+    void load_headers(size_t max_pixels);
+    void check_readers_agree() const;
+    void add_views(const PartHeader& part);
+    void add_channels(int subimage, bool multipart);
+    /// Channels [chbegin, chend) of rows [y0, y1) of a part, pixel-
+    /// interleaved, each in its own type or all as `as`.
+    std::vector<unsigned char> read_channel_rows(int subimage, int y0, int y1,
+                                                 int chbegin, int chend,
+                                                 std::optional<SampleType> as,
+                                                 const char* purpose) const;
+    /// The same through OpenEXR's C++ library (the compressions and layouts
+    /// Core cannot read) into `dst`; false with `error` set on failure.
+    bool read_rows_openexr(int subimage, int y0, int y1, int chbegin, int chend,
+                           std::optional<SampleType> as, unsigned char* dst,
+                           std::string& error) const;
+
+    std::string m_name;
+    std::vector<unsigned char> m_bytes; // only for in-memory input
+    std::unique_ptr<Imf::IStream> m_stream;
+    std::unique_ptr<Imf::MultiPartInputFile> m_exr;
+    std::unique_ptr<std::mutex> m_exr_mutex; // OpenEXR's parts: one reader
+    std::unique_ptr<CoreReader> m_core;
+    std::vector<PartHeader> m_parts;
+    std::vector<ChannelInfo> m_channels;
+    std::vector<std::string> m_views;
+};
+
+} // namespace comicpass

@@ -1,0 +1,91 @@
+// comicpass: write the comic frame to EXR, PNG, JPEG or TIFF, atomically.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <comicpass/color.h>
+#include <comicpass/options.h>
+
+#include "exr/part_header.h"
+#include "gbuffer/gbuffer.h"
+#include "pipeline/frame.h"
+
+namespace comicpass {
+
+/// A finished image written as a part after the frame's: another view's
+/// comic frame, or a kept input part over other pixels.
+struct ExtraPart {
+    PartHeader header; ///< windows, channels, name, view, attributes
+    /// Rows [y0, y1), every channel in its native format, interleaved.
+    std::function<std::vector<unsigned char>(int y0, int y1)> rows;
+};
+
+/// The file format for `path` ("openexr", "png", "jpeg", "tiff"); throws a
+/// usage Error for anything else.
+std::string output_format_for(const std::string& path);
+
+/// Throw a usage Error when `options` ask for what only an EXR output at
+/// `path` can hold (the input's layers, masks).
+void check_output_options(const std::string& path,
+                          const OutputOptions& options);
+
+/// What the writer takes from the input, read from its headers: its
+/// metadata, the date that makes the output reproducible, and its parts
+/// with their channels' full names (for --keep-layers).
+struct InputHeader {
+    Metadata metadata;    ///< the first part's attributes
+    std::string datetime; ///< "YYYY:MM:DD hh:mm:ss"
+    struct Part {
+        PartHeader header;
+        std::vector<std::string>
+            channel_names; ///< with the part's layer prefix
+    };
+    std::vector<Part> parts;
+};
+
+/// Rows [y0, y1) of one input part, every channel in its native format,
+/// interleaved: what --keep-layers copies through.
+using NativeRows =
+    std::function<std::vector<unsigned char>(int part, int y0, int y1)>;
+
+/// Writes a frame strip by strip, in row order, so a streamed frame is
+/// never whole in memory. Files are written to a hidden temporary name in
+/// the same folder and renamed into place by finish(), so the output path
+/// never holds a partial file; a writer destroyed before finish() removes
+/// its temporary file. `input` and `kept_rows` supply the layers and
+/// metadata for keep_layers (`kept_rows` may be empty otherwise); `color`
+/// converts the working-space frame to the EXR output
+/// space, or through the display/view transform for 8- and 16-bit formats,
+/// in place: each strip written is consumed. `view_parts` (EXR) are the
+/// other views' frames, written as parts after the frame's.
+class FrameWriter {
+public:
+    FrameWriter(const InputHeader& input, NativeRows kept_rows,
+                const OutputOptions& options, const ColorManagement& color,
+                const Region& data_window, const Region& display_window,
+                const std::vector<std::string>& mask_names,
+                const std::vector<ExtraPart>& view_parts = {});
+    ~FrameWriter();
+    FrameWriter(const FrameWriter&) = delete;
+    FrameWriter& operator=(const FrameWriter&) = delete;
+
+    /// Write the rows `frame` holds, which follow the rows written so far.
+    void write(Frame& frame);
+    /// Close the file and move it into place.
+    void finish();
+    /// For options.path "-": the complete EXR, after finish().
+    std::vector<unsigned char>& bytes();
+
+private:
+    class Impl;
+    std::unique_ptr<Impl> m_impl;
+};
+
+/// Remove the temporary files of every write in progress. Only
+/// async-signal-safe calls: a SIGINT/SIGTERM handler calls it.
+void remove_temp_files();
+
+} // namespace comicpass

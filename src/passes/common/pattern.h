@@ -1,0 +1,97 @@
+// comicpass: the coordinate field that hatching and dot patterns are laid
+// out in, with its screen-space derivatives for antialiasing (internal).
+#pragma once
+
+#include <array>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include <comicpass/warnings.h>
+
+#include "gbuffer/gbuffer.h"
+#include "passes/pass.h"
+#include "pipeline/survey.h"
+
+namespace comicpass {
+
+/// uv: the paper's UV repeat (density depends on each object's UV scale);
+/// screen: a constant pitch in pixels, not attached to surfaces;
+/// object: attached to the surface (its UVs, else planar projections of
+/// the position pass) and self-similar: two octaves of the pattern,
+/// densities 2^k and 2^(k+1), blended by the continuous log2 of each
+/// pixel's footprint, so the pitch on screen stays near `pitch` at any
+/// distance while every octave stays fixed to the surface, and nothing is
+/// chosen per frame (Benard et al., "Dynamic solid textures for real-time
+/// coherent stylization", I3D 2009).
+enum class PatternSpace { Uv, Screen, Object };
+
+/// Pattern coordinates at a pixel: one pattern period is one unit of st.
+struct PatternSample {
+    glm::vec2 st;
+    /// d st / d pixel: columns are the x and y derivatives.
+    glm::mat2 jacobian;
+};
+
+/// The pattern at a pixel as layouts to blend: a pass evaluates its
+/// pattern in each and sums the results by weight (the weights sum to 1).
+/// One layout in uv and screen spaces; in object space two octaves, of
+/// each of up to three planar projections without UVs.
+struct PatternBlend {
+    static constexpr int max_layouts = 6;
+    std::array<PatternSample, max_layouts> layouts{};
+    std::array<float, max_layouts> weights{};
+    int count = 0;
+
+    void add(const PatternSample& s, float weight)
+    {
+        layouts[size_t(count)] = s;
+        weights[size_t(count)] = weight;
+        ++count;
+    }
+};
+
+class PatternField {
+public:
+    /// The roles a pattern in `space` reads when the file has them (the
+    /// normal only weighs projections: half precision is plenty).
+    static std::vector<RoleUse> optional_roles(PatternSpace space);
+
+    /// `density`: repeats per UV unit (uv space); `pitch`: pixels per
+    /// period (screen and object spaces). Without a UV pass, object space
+    /// lays the pattern on the position pass (and says so), uv space and
+    /// an object space without positions fall back to screen; each
+    /// substitution is reported to `warnings`, naming `setting`
+    /// ("shade.space").
+    void prepare(const FrameSurvey& survey, PatternSpace space, float density,
+                 float pitch, const std::string& setting,
+                 const WarningSink& warnings);
+    /// Rows above and below a pixel that at() reads.
+    static constexpr int halo = 1;
+    PatternBlend at(const GBuffer& gb, int x, int y) const;
+
+private:
+    /// The two octaves of `base` (coordinates at density 1 and their
+    /// derivatives) whose blend has a screen pitch near m_pitch where the
+    /// surface moves `per_pixel` periods of `base` per pixel.
+    void add_octaves(PatternBlend& blend, const PatternSample& base,
+                     float per_pixel, float weight) const;
+
+    PatternSpace m_space = PatternSpace::Screen;
+    bool m_on_positions = false; ///< object space without UVs
+    float m_density = 1, m_pitch = 1;
+};
+
+/// Pixel footprint of a pattern sample, in periods: how much st changes
+/// across one pixel, for box-filter antialiasing.
+inline float footprint(const PatternSample& s)
+{
+    return std::max(
+        1e-4f,
+        std::max(std::abs(s.jacobian[0][0]) + std::abs(s.jacobian[1][0]),
+                 std::abs(s.jacobian[0][1]) + std::abs(s.jacobian[1][1])));
+}
+
+} // namespace comicpass

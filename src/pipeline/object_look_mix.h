@@ -1,0 +1,65 @@
+// comicpass: per-object looks as they apply to one frame: a plan per
+// combination of looks, and each pixel's coverage by each, from the
+// Cryptomatte ranks (internal).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <comicpass/object_looks.h>
+#include <comicpass/warnings.h>
+
+#include "gbuffer/aov_mapping.h"
+#include "gbuffer/gbuffer.h"
+
+namespace comicpass {
+
+class GBufferFile;
+class Plan;
+
+/// The object looks as they apply to one frame: a plan per combination of
+/// looks that some object of the file has, and each pixel's coverage by
+/// each combination, from the Cryptomatte ranks.
+class ObjectLookMix {
+public:
+    ObjectLookMix();
+    /// Resolve `looks` against the file's Cryptomattes and manifests.
+    /// Reports through `warnings` a look whose matte the file lacks and a
+    /// selector that matches no name. Throws an input Error for a manifest
+    /// that cannot be read.
+    ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
+                  const std::vector<ObjectLook>& looks, const ParamSet& params,
+                  const std::vector<std::string>& passes,
+                  const WarningSink& warnings);
+    ObjectLookMix(ObjectLookMix&&) noexcept;
+    ObjectLookMix& operator=(ObjectLookMix&&) noexcept;
+    ~ObjectLookMix();
+
+    /// No object look applies: the frame is the run's look alone.
+    bool empty() const { return m_plans.empty(); }
+    size_t size() const { return m_plans.size(); }
+    const Plan& plan(size_t variant) const { return *m_plans[variant]; }
+    /// "object:ring + material:blue", for -v.
+    const std::string& description(size_t variant) const
+    {
+        return m_descriptions[variant];
+    }
+
+    /// Each variant's coverage of rows [y0, y1) of the data window:
+    /// `weights[v]` gets width x rows values in [0, 1], and at each pixel
+    /// their sum is at most 1 (the rest is the run's look). Reads the
+    /// Cryptomatte ranks from the file.
+    void coverage(int y0, int y1, std::vector<PixelVector>& weights) const;
+
+private:
+    struct Matte; // a Cryptomatte used, and the looks each of its IDs has
+    const GBufferFile* m_file = nullptr;
+    std::vector<Matte> m_mattes;
+    std::vector<std::unique_ptr<Plan>> m_plans;
+    std::vector<std::string> m_descriptions;
+    std::vector<uint32_t> m_variant_masks; ///< looks of each variant, as bits
+};
+
+} // namespace comicpass

@@ -1,0 +1,152 @@
+// comicpass: the per-run plan, built from the passes' declarations.
+#include <comicpass/plan.h>
+
+#include "gbuffer/aov_mapping.h"
+#include "passes/pass.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include <fmt/format.h>
+
+#include <comicpass/color.h>
+#include <comicpass/error.h>
+
+#include "pipeline/prepared_frame.h"
+
+#include "util/text.h"
+
+namespace comicpass {
+
+std::vector<std::string> Plan::default_passes()
+{
+    std::vector<std::string> names;
+    for (const PassInfo& info : pass_registry())
+        if (info.on_by_default)
+            names.push_back(info.name);
+    return names;
+}
+
+namespace {
+
+std::vector<std::string> registered_passes()
+{
+    std::vector<std::string> names;
+    for (const PassInfo& info : pass_registry())
+        names.push_back(info.name);
+    return names;
+}
+
+} // namespace
+
+Plan::Plan(const std::vector<std::string>& pass_names, const ParamSet& params)
+{
+    const std::vector<std::string> known = registered_passes();
+    for (const std::string& name : pass_names)
+        if (std::find(known.begin(), known.end(), name) == known.end()) {
+            const std::string near = closest_match(name, known);
+            fail_setting(
+                ErrorKind::Usage, {"passes", ""},
+                "unknown pass '{}'{}; expected a comma-separated list of: {}",
+                name, near.empty() ? "" : " (did you mean '" + near + "'?)",
+                text::join(known, ", "));
+        }
+    if (pass_names.empty())
+        fail_setting(ErrorKind::Usage, {"passes", ""},
+                     "the list is empty; expected some of: {}",
+                     text::join(known, ", "));
+    for (const PassInfo& info : pass_registry())
+        if (std::find(pass_names.begin(), pass_names.end(), info.name) !=
+            pass_names.end()) {
+            m_names.push_back(info.name);
+            m_passes.push_back(info.create(params));
+        }
+}
+
+Plan::Plan(Plan&&) noexcept = default;
+Plan::~Plan() = default;
+
+std::vector<PassDeclaration>
+Plan::declarations(const Pass::RoleQuery& has) const
+{
+    std::vector<PassDeclaration> out;
+    for (const auto& pass : m_passes)
+        out.push_back(pass->declare(has));
+    return out;
+}
+
+std::vector<RoleRequest>
+Plan::roles_to_decode(const std::string& file_name,
+                      const std::vector<ChannelInfo>& channels,
+                      const AovMapping& mapping) const
+{
+    const std::vector<PassDeclaration> declared =
+        declarations([&](Role r) { return mapping.has(r); });
+    // Required roles first, in pass order, then optional ones; each once,
+    // with the most precise storage any pass asked for.
+    std::vector<RoleRequest> roles;
+    std::vector<MissingRole> missing;
+    auto add = [&](const RoleUse& use) {
+        for (RoleRequest& r : roles)
+            if (r.role == use.role) {
+                r.storage = std::max(r.storage, use.storage);
+                return;
+            }
+        roles.push_back({use.role, use.storage});
+    };
+    for (size_t i = 0; i < declared.size(); ++i)
+        for (const RoleUse& use : declared[i].roles) {
+            if (!use.required)
+                continue;
+            if (mapping.has(use.role)) {
+                add(use);
+                continue;
+            }
+            auto known = std::find_if(
+                missing.begin(), missing.end(),
+                [&](const MissingRole& m) { return m.role == use.role; });
+            if (known == missing.end())
+                missing.push_back({use.role, m_names[i]});
+            else
+                known->needed_by += ", " + m_names[i];
+        }
+    check_missing_roles(file_name, channels, mapping, missing);
+    for (const PassDeclaration& d : declared)
+        for (const RoleUse& use : d.roles)
+            if (!use.required && mapping.has(use.role))
+                add(use);
+    return roles;
+}
+
+int Plan::halo_rows(const Pass::RoleQuery& has) const
+{
+    int rows = 0;
+    for (const PassDeclaration& d : declarations(has))
+        rows = std::max(rows, d.halo_rows);
+    return rows;
+}
+
+PreparedFrame Plan::prepare(const FrameSurvey& survey,
+                            const ColorManagement& color,
+                            const WarningSink& warnings) const
+{
+    PrepareContext context;
+    context.param_color = [&](const glm::vec3& c) {
+        return color.param_to_working(c);
+    };
+    context.color = &color;
+    context.warnings = &warnings;
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::unique_ptr<PassState>> states;
+    for (const auto& pass : m_passes)
+        states.push_back(pass->prepare(survey, context));
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+    const GBuffer& frame = survey.header();
+    return PreparedFrame(*this,
+                         declarations([&](Role r) { return frame.has(r); }),
+                         std::move(states), seconds);
+}
+
+} // namespace comicpass

@@ -1,0 +1,114 @@
+// comicpass: run one frame's prepared passes over regions of rows.
+#include "pipeline/prepared_frame.h"
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+
+#include <comicpass/plan.h>
+
+#include "util/parallel.h"
+
+namespace comicpass {
+
+PreparedFrame::PreparedFrame(const Plan& plan,
+                             std::vector<PassDeclaration> declarations,
+                             std::vector<std::unique_ptr<PassState>> states,
+                             double prepare_seconds)
+    : m_plan(&plan), m_declarations(std::move(declarations)),
+      m_states(std::move(states)), m_prepare_seconds(prepare_seconds),
+      m_pass_nanos(m_states.size(), 0)
+{
+}
+
+PreparedFrame::PreparedFrame(PreparedFrame&&) noexcept = default;
+PreparedFrame::~PreparedFrame() = default;
+
+std::vector<std::pair<std::string, double>> PreparedFrame::timings() const
+{
+    std::vector<std::pair<std::string, double>> out;
+    out.emplace_back("prepare", m_prepare_seconds);
+    for (size_t i = 0; i < m_states.size(); ++i)
+        out.emplace_back(m_plan->pass_names()[i],
+                         double(m_pass_nanos[i]) * 1e-9);
+    return out;
+}
+
+namespace {
+
+// Run fn(region, worker) for regions 0 ... count - 1 on `workers` threads,
+// each thread taking the next region when it finishes one: rows differ in
+// cost (sky against geometry), so fixed chunks would leave a thread idle.
+void for_each_region(int count, int workers,
+                     const std::function<void(int, int)>& fn)
+{
+    std::atomic<int> next{0};
+    parallel_for(
+        0, workers,
+        [&](int64_t worker) {
+            for (int r = next++; r < count; r = next++)
+                fn(r, int(worker));
+        },
+        workers);
+}
+
+void clear_region(Frame& frame, const Region& roi, int masks)
+{
+    const size_t row_pixels = size_t(roi.width());
+    for (int y = roi.ybegin; y < roi.yend; ++y) {
+        std::fill_n(frame.rgba(roi.xbegin, y), 4 * row_pixels, 0.0f);
+        if (frame.has_masks())
+            for (int m = 0; m < masks; ++m)
+                std::fill_n(frame.mask(m, roi.xbegin, y), row_pixels, 0.0f);
+    }
+}
+
+// Nothing non-finite leaves the passes.
+void zero_non_finite(Frame& frame, const Region& roi)
+{
+    const size_t values = 4 * size_t(roi.width());
+    for (int y = roi.ybegin; y < roi.yend; ++y) {
+        float* p = frame.rgba(roi.xbegin, y);
+        for (size_t i = 0; i < values; ++i)
+            if (!std::isfinite(p[i]))
+                p[i] = 0.0f;
+    }
+}
+
+} // namespace
+
+void PreparedFrame::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
+{
+    Region strip = gbuffer.data_window();
+    strip.ybegin = frame.rows_begin();
+    strip.yend = frame.rows_end();
+    const int regions = (strip.height() + m_region_rows - 1) / m_region_rows;
+    const int pool = thread_limit();
+    const int workers =
+        std::max(1, std::min(regions, threads > 0 ? threads : pool));
+    while (int(m_scratch.size()) < workers)
+        m_scratch.push_back(std::make_unique<Scratch>());
+    const size_t passes = m_states.size();
+    std::vector<std::atomic<int64_t>> nanos(passes);
+    for_each_region(regions, workers, [&](int r, int worker) {
+        Region roi = strip;
+        roi.ybegin = strip.ybegin + r * m_region_rows;
+        roi.yend = std::min(roi.ybegin + m_region_rows, strip.yend);
+        clear_region(frame, roi, int(passes));
+        Scratch& scratch = *m_scratch[size_t(worker)];
+        for (size_t i = 0; i < passes; ++i) {
+            const auto t0 = std::chrono::steady_clock::now();
+            const RunContext context{gbuffer, *m_states[i], scratch};
+            m_plan->pass(i).run(
+                context, PaintTarget(frame, int(i), m_declarations[i]), roi);
+            nanos[i] += std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::steady_clock::now() - t0)
+                            .count();
+        }
+        zero_non_finite(frame, roi);
+    });
+    for (size_t i = 0; i < passes; ++i)
+        m_pass_nanos[i] += nanos[i].load();
+}
+
+} // namespace comicpass

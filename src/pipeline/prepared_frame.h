@@ -1,0 +1,59 @@
+// comicpass: one frame's prepared passes, and the scheduler that runs them
+// over regions of rows in parallel.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "gbuffer/gbuffer.h"
+#include "passes/pass.h"
+#include "pipeline/frame.h"
+
+namespace comicpass {
+
+class Plan;
+
+/// The plan's passes with their state for one frame. Regions of rows are
+/// the unit of work: every pass paints a region, in plan order, before
+/// the next region starts, so it stays in cache. Each pixel depends only
+/// on the G-buffer and on the layers below it at that pixel, so the frame
+/// is the same, bit for bit, for any thread count, region size or strip.
+class PreparedFrame {
+public:
+    PreparedFrame(const Plan& plan, std::vector<PassDeclaration> declarations,
+                  std::vector<std::unique_ptr<PassState>> states,
+                  double prepare_seconds);
+    PreparedFrame(PreparedFrame&&) noexcept;
+    ~PreparedFrame();
+
+    /// Paint rows frame.rows_begin() to rows_end() of `frame` on `threads`
+    /// threads (0 = all cores). `gbuffer` must hold those rows and the
+    /// plan's halo rows around them (clamped to the data window).
+    void run_rows(const GBuffer& gbuffer, Frame& frame, int threads);
+
+    /// Seconds of this frame: "prepare" (all passes, serial), then each
+    /// pass's region work summed over threads.
+    std::vector<std::pair<std::string, double>> timings() const;
+
+    /// Rows per region (default 32: the outline gathers its taps' reach
+    /// above and below each region, so shorter regions gather more rows
+    /// twice, and taller ones outgrow the core's cache). The result does
+    /// not depend on it; tests check that.
+    void set_region_rows(int rows) { m_region_rows = std::max(1, rows); }
+
+private:
+    const Plan* m_plan;
+    std::vector<PassDeclaration> m_declarations;
+    std::vector<std::unique_ptr<PassState>> m_states;
+    /// One per worker thread, kept from strip to strip.
+    std::vector<std::unique_ptr<Scratch>> m_scratch;
+    double m_prepare_seconds = 0;
+    std::vector<int64_t> m_pass_nanos;
+    int m_region_rows = 32;
+};
+
+} // namespace comicpass

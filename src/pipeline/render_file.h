@@ -1,0 +1,22 @@
+// comicpass: one opened file rendered to one output (internal: the CLI's
+// --list paths, the views and the fuzzer share it with render_frame()).
+#pragma once
+
+#include <vector>
+
+#include <comicpass/render.h>
+
+#include "gbuffer/gbuffer_file.h"
+#include "output/frame_writer.h"
+
+namespace comicpass {
+
+/// Render `file` to `output` (its path "-" leaves the EXR in the report
+/// instead of writing it to stdout); `view_parts` are other views' frames,
+/// written as parts after this one's (EXR).
+FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
+                        const ColorManagement& color, int frame_number,
+                        const OutputOptions& output,
+                        const std::vector<ExtraPart>& view_parts = {});
+
+} // namespace comicpass

@@ -1,0 +1,242 @@
+// comicpass tests: the parameter table, --set parsing and look files.
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include <comicpass/error.h>
+#include <comicpass/params.h>
+
+#include "passes/pass.h"
+
+using namespace comicpass;
+
+namespace {
+
+struct Demo {
+    float width;
+    int radius;
+    bool on;
+    glm::vec3 color;
+    enum class Kernel { Square, Circle } kernel;
+};
+
+const ParamTable<Demo>& demo_table()
+{
+    static const ParamTable<Demo> t =
+        ParamTable<Demo>("demo")
+            .real(&Demo::width, "width", 1.5f, 0.0f, 10.0f, "line width")
+            .integer(&Demo::radius, "radius", 2, 0, 16, "kernel radius")
+            .flag(&Demo::on, "on", true, "switch")
+            .color(&Demo::color, "color", {0, 0, 0}, "ink colour")
+            .choice(&Demo::kernel, "kernel", Demo::Kernel::Circle,
+                    {"square", "circle"}, "kernel shape");
+    return t;
+}
+
+std::string usage_error(const std::function<void()>& f)
+{
+    try {
+        f();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Usage);
+        EXPECT_EQ(e.exit_code(), 2);
+        return e.what();
+    }
+    ADD_FAILURE() << "no error thrown";
+    return "";
+}
+
+} // namespace
+
+TEST(Params, DefaultsComeFromTheTable)
+{
+    ParamSet set(demo_table().defs());
+    Demo d = demo_table().resolve(set);
+    EXPECT_FLOAT_EQ(d.width, 1.5f);
+    EXPECT_EQ(d.radius, 2);
+    EXPECT_TRUE(d.on);
+    EXPECT_EQ(d.kernel, Demo::Kernel::Circle);
+    EXPECT_EQ(set.source("demo.radius"), "default");
+}
+
+TEST(Params, SetParsesEveryType)
+{
+    ParamSet set(demo_table().defs());
+    set.set("demo.width", "2.25", "--set");
+    set.set("demo.radius", "7", "--set");
+    set.set("demo.on", "off", "--set");
+    set.set("demo.color", "#ff8000", "--set");
+    set.set("demo.kernel", "square", "--set");
+    Demo d = demo_table().resolve(set);
+    EXPECT_FLOAT_EQ(d.width, 2.25f);
+    EXPECT_EQ(d.radius, 7);
+    EXPECT_FALSE(d.on);
+    EXPECT_NEAR(d.color.g, 128.0f / 255.0f, 1e-6f);
+    EXPECT_EQ(d.kernel, Demo::Kernel::Square);
+    set.set("demo.color", "0.1, 0.2,0.3", "--set");
+    EXPECT_FLOAT_EQ(demo_table().resolve(set).color.b, 0.3f);
+}
+
+TEST(Params, OutOfRangeNamesKeySourceAndRange)
+{
+    ParamSet set(demo_table().defs());
+    std::string msg = usage_error(
+        [&] { set.set("demo.radius", "40", "--set demo.radius=40"); });
+    EXPECT_NE(msg.find("--set demo.radius=40"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("0 .. 16"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("out of range"), std::string::npos) << msg;
+    msg = usage_error([&] { set.set("demo.width", "wide", "--set"); });
+    EXPECT_NE(msg.find("not a number"), std::string::npos) << msg;
+    msg = usage_error([&] { set.set("demo.color", "1,2", "--set"); });
+    EXPECT_NE(msg.find("demo.color"), std::string::npos) << msg;
+    // The value is unchanged after a rejected set.
+    EXPECT_EQ(demo_table().resolve(set).radius, 2);
+}
+
+TEST(Params, UnknownKeySuggestsClosest)
+{
+    ParamSet set(demo_table().defs());
+    std::string msg =
+        usage_error([&] { set.set("demo.widht", "1", "look.toml:12"); });
+    EXPECT_NE(msg.find("look.toml:12: 'demo.widht' is not a parameter (did you "
+                       "mean 'demo.width'?)"),
+              std::string::npos)
+        << msg;
+    msg = usage_error([&] { set.set("zzzzzz.qqqqqq", "1", "--set"); });
+    EXPECT_EQ(msg.find("did you mean"), std::string::npos) << msg;
+}
+
+TEST(Params, FormatRoundTrips)
+{
+    for (const ParamDef& d : demo_table().defs()) {
+        ParamValue v = d.parse(d.format(d.default_value), "test");
+        EXPECT_EQ(d.format(v), d.format(d.default_value)) << d.key;
+    }
+    for (const ParamDef& d : all_param_defs()) {
+        ParamValue v = d.parse(d.format(d.default_value), "test");
+        EXPECT_EQ(d.format(v), d.format(d.default_value)) << d.key;
+        EXPECT_FALSE(d.doc.empty()) << d.key;
+    }
+}
+
+TEST(Params, EveryRegisteredKeyIsPassDotName)
+{
+    for (const PassInfo& pass : pass_registry())
+        for (const ParamDef& d : *pass.params)
+            EXPECT_EQ(d.key.rfind(pass.name + ".", 0), 0u) << d.key;
+}
+
+TEST(Looks, FileKeysWithLineNumbers)
+{
+    std::string path = ::testing::TempDir() + "/look.toml";
+    std::ofstream(path) << "# comment\n[flat]\nbase = \"beauty\"\n";
+    ParamSet set(all_param_defs());
+    apply_look(path, set, nullptr);
+    EXPECT_EQ(set.def("flat.base").format(set.get("flat.base")), "beauty");
+    EXPECT_EQ(set.source("flat.base"), path + ":3");
+
+    std::ofstream(path)
+        << "passes = [\"flat\"]\n\n[flat]\nbase = \"albedo\"\nnope = 1\n";
+    ParamSet set2(all_param_defs());
+    std::vector<std::string> passes;
+    std::string msg = usage_error([&] { apply_look(path, set2, &passes); });
+    EXPECT_NE(msg.find(path + ":5: 'flat.nope' is not a parameter"),
+              std::string::npos)
+        << msg;
+}
+
+TEST(Looks, SyntaxErrorsHaveLineAndColumn)
+{
+    std::string path = ::testing::TempDir() + "/broken.toml";
+    std::ofstream(path) << "[flat]\nbase = = 3\n";
+    ParamSet set(all_param_defs());
+    std::string msg = usage_error([&] { apply_look(path, set, nullptr); });
+    EXPECT_NE(msg.find(path + ":2:"), std::string::npos) << msg;
+}
+
+TEST(Looks, BuiltinsApplyCleanly)
+{
+    for (const std::string& name : builtin_look_names()) {
+        ParamSet set(all_param_defs());
+        std::vector<std::string> passes;
+        EXPECT_NO_THROW(apply_look(name, set, &passes)) << name;
+    }
+}
+
+TEST(Params, RenamedParametersKeepTheirFormerKeys)
+{
+    // The scene's light moved from shade.* to its own group, light.*: look
+    // files and scripts that use the former keys keep working.
+    ParamSet params(all_param_defs());
+    params.set("shade.exposure", "2", "test");
+    params.set("shade.light", "phong", "test");
+    EXPECT_EQ(std::get<float>(params.get("light.exposure")), 2.0f);
+    EXPECT_EQ(std::get<int>(params.get("light.source")), 2);
+    EXPECT_EQ(params.def("shade.threshold").key, "light.threshold");
+    // Listed under the new key only, naming the former one.
+    size_t listed = 0;
+    for (const ParamDef& d : all_param_defs())
+        listed += d.key == "light.threshold" || d.key == "shade.threshold";
+    EXPECT_EQ(listed, 1u);
+    EXPECT_NE(params.def("light.threshold")
+                  .doc_text()
+                  .find("formerly shade.threshold"),
+              std::string::npos);
+}
+
+namespace {
+struct SizedParams {
+    float width, opacity;
+};
+const ParamTable<SizedParams>& sized_table()
+{
+    static const ParamTable<SizedParams> table =
+        ParamTable<SizedParams>("test")
+            .real(&SizedParams::width, "width", 2.0f, 0.0f, 32.0f, "px")
+            .pixel_size()
+            .real(&SizedParams::opacity, "opacity", 0.5f, 0.0f, 1.0f, "-");
+    return table;
+}
+} // namespace
+
+TEST(Params, PixelSizesScaleWithTheFrameHeight)
+{
+    std::vector<ParamDef> defs = size_table().defs();
+    defs.insert(defs.end(), sized_table().defs().begin(),
+                sized_table().defs().end());
+    ParamSet params(defs);
+    // No frame yet (--list-params, validation): as given.
+    EXPECT_EQ(params.pixel_scale(), 1.0f);
+    EXPECT_EQ(sized_table().resolve(params).width, 2.0f);
+    // A 540-line proxy of the 1080-line reference: half the pixels; what
+    // is not a pixel size stays.
+    params.set_frame_height(540);
+    EXPECT_EQ(params.pixel_scale(), 0.5f);
+    EXPECT_EQ(sized_table().resolve(params).width, 1.0f);
+    EXPECT_EQ(sized_table().resolve(params).opacity, 0.5f);
+    params.set_frame_height(2160);
+    EXPECT_EQ(sized_table().resolve(params).width, 4.0f);
+    // Another reference; or pixels at any height.
+    params.set("size.reference_height", "720", "test");
+    EXPECT_EQ(sized_table().resolve(params).width, 6.0f);
+    params.set("size.mode", "pixels", "test");
+    EXPECT_EQ(params.pixel_scale(), 1.0f);
+    EXPECT_EQ(sized_table().resolve(params).width, 2.0f);
+    // Listed with their unit.
+    EXPECT_EQ(params.def("test.width").range_text(), "0 .. 32 px");
+    EXPECT_EQ(params.def("test.opacity").range_text(), "0 .. 1");
+}
+
+TEST(Params, EveryPixelSizeIsDeclaredAsOne)
+{
+    // The sizes the README names as scaling with the frame, and no others.
+    std::vector<std::string> pixel_sizes;
+    for (const ParamDef& d : all_param_defs())
+        if (d.pixel_size)
+            pixel_sizes.push_back(d.key);
+    EXPECT_EQ(pixel_sizes,
+              (std::vector<std::string>{
+                  "shade.pitch", "dots.pitch", "dots.reach", "halftone.pitch",
+                  "outline.radius", "outline.min_radius", "outline.distortion",
+                  "outline.distortion_scale"}));
+}

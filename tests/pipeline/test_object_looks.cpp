@@ -1,0 +1,441 @@
+// comicpass tests: Cryptomatte hashes and manifests, and per-object looks
+// chosen by Cryptomatte name, on a Blender frame with object, material and
+// asset mattes (testdata/blender/shapes_crypto.exr) and the third-party
+// Cryptomatte samples.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include <OpenImageIO/imagebuf.h>
+#include <gtest/gtest.h>
+
+#include <comicpass/error.h>
+#include <comicpass/object_looks.h>
+#include <comicpass/plan.h>
+#include <comicpass/render.h>
+
+#include "gbuffer/cryptomatte.h"
+#include "gbuffer/gbuffer_file.h"
+#include "pipeline/object_look_mix.h"
+
+using namespace comicpass;
+
+namespace {
+
+const std::string shapes_crypto =
+    COMICPASS_TESTDATA "/blender/shapes_crypto.exr";
+
+std::string error_of(const std::function<void()>& fn)
+{
+    try {
+        fn();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+std::string scratch(const std::string& name)
+{
+    const auto dir = std::filesystem::temp_directory_path() / "comicpass_looks";
+    std::filesystem::create_directories(dir);
+    return (dir / name).string();
+}
+
+struct RenderChoices {
+    std::vector<ObjectLook> looks;
+    StripMode strips = StripMode::Never;
+    int threads = 2;
+    bool keep_layers = false;
+};
+
+// The default look at pixel sizes, with `run`'s object looks, as a float EXR
+// with masks, read back whole.
+OIIO::ImageBuf render(const std::string& name, const RenderChoices& run)
+{
+    ParamSet params(all_param_defs());
+    // The 180-line frame at the look's pixel sizes: lines solid enough for
+    // their colour to be checked.
+    params.set("size.mode", "pixels", "test");
+    const std::vector<std::string> passes = Plan::default_passes();
+    const Plan plan(passes, params);
+    const WarningList warnings;
+    RenderSettings settings;
+    settings.plan = &plan;
+    settings.params = &params;
+    settings.object_looks = run.looks;
+    settings.warnings = &warnings;
+    settings.threads = run.threads;
+    settings.strips = run.strips;
+    settings.strip_rows = 16;
+    settings.output.data_type = SampleType::Float;
+    settings.output.masks = true;
+    settings.output.keep_layers = run.keep_layers;
+    const std::string path = scratch(name + ".exr");
+    render_frame(settings, default_color_management(),
+                 {1, shapes_crypto, path});
+    OIIO::ImageBuf out(path);
+    EXPECT_TRUE(out.read(0, 0, true, OIIO::TypeFloat)) << out.geterror();
+    return out;
+}
+
+std::vector<ObjectLook>
+looks_from(const std::vector<std::pair<std::string, std::string>>& settings)
+{
+    std::vector<ObjectLook> looks;
+    for (const auto& [selector, assignment] : settings)
+        add_object_setting(looks, parse_object_selector(selector, "test"),
+                           assignment, "test");
+    return looks;
+}
+
+// Each pixel's coverage by the first combination of `looks`.
+std::vector<float> coverage_of(const std::vector<ObjectLook>& looks)
+{
+    GBufferFile file = GBufferFile::open(shapes_crypto);
+    const AovMapping mapping = file.map_aovs({});
+    const ParamSet params(all_param_defs());
+    const WarningList warnings;
+    const ObjectLookMix mix(file, mapping, looks, params,
+                            Plan::default_passes(), warnings);
+    EXPECT_EQ(mix.size(), 1u);
+    std::vector<PixelVector> weights;
+    mix.coverage(0, file.part(0).height(), weights);
+    return {weights.at(0).begin(), weights.at(0).end()};
+}
+
+// One channel of the input file, by name.
+std::vector<float> input_channel(const std::string& channel)
+{
+    OIIO::ImageBuf in(shapes_crypto);
+    EXPECT_TRUE(in.read(0, 0, true, OIIO::TypeFloat));
+    const int c = in.spec().channelindex(channel);
+    EXPECT_GE(c, 0) << channel;
+    std::vector<float> values(size_t(in.spec().width * in.spec().height));
+    in.get_pixels(
+        OIIO::ROI(0, in.spec().width, 0, in.spec().height, 0, 1, c, c + 1),
+        OIIO::TypeFloat, values.data());
+    return values;
+}
+
+int channel(const OIIO::ImageBuf& buf, const char* name)
+{
+    const int c = buf.spec().channelindex(name);
+    EXPECT_GE(c, 0) << name;
+    return c;
+}
+
+float at(const OIIO::ImageBuf& buf, size_t pixel, int c)
+{
+    const int w = buf.spec().width;
+    return buf.getchannel(int(pixel) % w, int(pixel) / w, 0, c);
+}
+
+// Whether every channel of two pixels has the same bits.
+bool same_pixel(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, size_t pixel)
+{
+    for (int c = 0; c < a.spec().nchannels; ++c) {
+        const float x = at(a, pixel, c), y = at(b, pixel, c);
+        if (std::memcmp(&x, &y, sizeof x) != 0)
+            return false;
+    }
+    return true;
+}
+
+} // namespace
+
+TEST(Cryptomatte, EveryManifestNameHashesToItsId)
+{
+    // The manifests of six renderers' files (Blender, Arnold, Karma, the
+    // Cryptomatte samples, one in a sidecar file, UTF-8 and quotes in
+    // names) list each name's ID: MurmurHash3 of the name must give it.
+    size_t checked = 0;
+    for (const std::string& path :
+         {shapes_crypto,
+          std::string(COMICPASS_TESTDATA "/external/crypto_multichannel.exr"),
+          std::string(COMICPASS_TESTDATA "/external/crypto_special_chars.exr"),
+          std::string(COMICPASS_TESTDATA
+                      "/external/crypto_sidecar_manifest.exr"),
+          std::string(COMICPASS_TESTDATA
+                      "/external/capi_arnold_three_crypto.exr"),
+          std::string(COMICPASS_TESTDATA
+                      "/external/capi_karma_cpu_solaris_one_crypto.exr")}) {
+        GBufferFile file = GBufferFile::open(path);
+        const AovMapping mapping = file.map_aovs({});
+        ASSERT_FALSE(mapping.cryptomattes.empty()) << path;
+        for (const Cryptomatte& matte : mapping.cryptomattes) {
+            const CryptomatteManifest manifest =
+                read_cryptomatte_manifest(matte, path);
+            for (const auto& [name, id] : manifest.ids) {
+                EXPECT_EQ(cryptomatte_hash(name), id)
+                    << path << " " << matte.name << " '" << name << "'";
+                ++checked;
+            }
+        }
+    }
+    EXPECT_GE(checked, 440u);
+}
+
+TEST(Cryptomatte, SidecarManifestIsReadBesideTheExr)
+{
+    const std::string path =
+        COMICPASS_TESTDATA "/external/crypto_sidecar_manifest.exr";
+    GBufferFile file = GBufferFile::open(path);
+    const AovMapping mapping = file.map_aovs({});
+    ASSERT_EQ(mapping.cryptomattes.size(), 1u);
+    const CryptomatteManifest manifest =
+        read_cryptomatte_manifest(mapping.cryptomattes[0], path);
+    EXPECT_EQ(manifest.ids.size(), 8u);
+    EXPECT_NE(manifest.source.find("sidecar_manifest.crypto_asset.json"),
+              std::string::npos);
+    // Elsewhere, the sidecar is missing: the message says where it looked.
+    Cryptomatte moved = mapping.cryptomattes[0];
+    const std::string msg = error_of(
+        [&] { read_cryptomatte_manifest(moved, scratch("copied.exr")); });
+    EXPECT_NE(msg.find("sidecar file 'sidecar_manifest.crypto_asset.json'"),
+              std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find(scratch("sidecar_manifest.crypto_asset.json")),
+              std::string::npos)
+        << msg;
+}
+
+TEST(Cryptomatte, BadManifestsAreNamed)
+{
+    const auto msg = [](const char* json) {
+        return error_of([&] { parse_cryptomatte_manifest(json, "f.exr: M"); });
+    };
+    EXPECT_NE(
+        msg("{\"ring\": ").find("f.exr: M: the manifest is not valid JSON"),
+        std::string::npos);
+    EXPECT_NE(msg("[1, 2]").find("the manifest is a JSON array"),
+              std::string::npos);
+    EXPECT_NE(msg("{\"ring\": 12}").find("the ID of 'ring' is 12"),
+              std::string::npos);
+    EXPECT_NE(msg("{\"ring\": \"95zz\"}").find("the ID of 'ring' is \"95zz\""),
+              std::string::npos);
+    EXPECT_NE(msg("{\"ring\": \"1956d4cbd\"}").find("expected a JSON object"),
+              std::string::npos);
+    EXPECT_EQ(parse_cryptomatte_manifest("{\"ring\": \"956d4cbd\"}", "x")
+                  .ids.at(0)
+                  .second,
+              0x956d4cbdu);
+}
+
+TEST(ObjectLooks, SelectorsAndLookFileTables)
+{
+    const ObjectSelector s = parse_object_selector("material:/shop/*", "t");
+    EXPECT_EQ(s.kind, MatteKind::Material);
+    EXPECT_EQ(s.pattern, "/shop/*");
+    EXPECT_NE(error_of([] {
+                  parse_object_selector("ring", "--set-for");
+              }).find("expected object:NAME, material:NAME or asset:NAME"),
+              std::string::npos);
+    EXPECT_NE(error_of([] {
+                  parse_object_selector("object:", "--set-for");
+              }).find("is not an object selector"),
+              std::string::npos);
+
+    ParamSet params(all_param_defs());
+    std::vector<std::string> passes;
+    std::vector<ObjectLook> looks;
+    apply_look_text(R"(outline.radius = 2
+[[objects]]
+match = ["ring", "pole.*"]
+passes = ["flat", "outline"]
+outline.color = [1.0, 0.0, 0.0]
+[[materials]]
+match = "blue"
+[materials.shade]
+density = 20.0
+)",
+                    "look.toml", params, &passes, &looks);
+    ASSERT_EQ(looks.size(), 2u);
+    EXPECT_EQ(looks[0].selectors_text(), "object:ring, object:pole.*");
+    EXPECT_EQ(looks[0].source, "look.toml:2");
+    ASSERT_TRUE(looks[0].passes.has_value());
+    EXPECT_EQ(looks[0].passes->size(), 2u);
+    ASSERT_EQ(looks[0].assignments.size(), 1u);
+    EXPECT_EQ(looks[0].assignments[0].key, "outline.color");
+    EXPECT_EQ(looks[1].selectors_text(), "material:blue");
+    ASSERT_EQ(looks[1].assignments.size(), 1u);
+    EXPECT_EQ(looks[1].assignments[0].key, "shade.density");
+    // The run's own parameters are not the objects' ones.
+    EXPECT_EQ(params.source("outline.radius"), "look.toml:1");
+    EXPECT_EQ(params.source("outline.color"), "default");
+
+    const std::string no_match = error_of([&] {
+        apply_look_text("[[objects]]\nshade.density = 3.0\n", "l.toml", params,
+                        &passes, &looks);
+    });
+    EXPECT_NE(no_match.find("l.toml:1: a [[objects]] entry needs match"),
+              std::string::npos)
+        << no_match;
+    // A bad key is found when the looks are checked, before any file.
+    std::vector<ObjectLook> typo;
+    apply_look_text("[[objects]]\nmatch = \"ring\"\noutline.colr = 1.0\n",
+                    "t.toml", params, &passes, &typo);
+    const std::string bad_key = error_of(
+        [&] { check_object_looks(typo, params, Plan::default_passes()); });
+    EXPECT_NE(bad_key.find("t.toml:3"), std::string::npos) << bad_key;
+    EXPECT_NE(bad_key.find("did you mean 'outline.color'"), std::string::npos)
+        << bad_key;
+}
+
+TEST(ObjectLooks, CoverageFollowsTheObject)
+{
+    // The ring is object index 4 in the index pass, which Blender does not
+    // filter: inside it (all 3x3 neighbours 4) its Cryptomatte coverage is
+    // full, away from it (no 4 within 2 pixels: the pixel filter is 1.5
+    // pixels wide) it is zero.
+    const std::vector<float> w =
+        coverage_of(looks_from({{"object:ring", "outline.color="
+                                                "1,0,0"}}));
+    const std::vector<float> index = input_channel("ViewLayer.IndexOB.X");
+    const int width = 320, height = 180;
+    ASSERT_EQ(w.size(), size_t(width * height));
+    size_t inside = 0, outside = 0, ring = 0;
+    double total = 0;
+    for (int y = 1; y + 1 < height; ++y)
+        for (int x = 1; x + 1 < width; ++x) {
+            int near = 0, around = 0;
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dx = -2; dx <= 2; ++dx) {
+                    const int xx = std::clamp(x + dx, 0, width - 1),
+                              yy = std::clamp(y + dy, 0, height - 1);
+                    const bool is_ring = index[size_t(yy * width + xx)] == 4.0f;
+                    around += is_ring;
+                    near += is_ring && std::abs(dx) <= 1 && std::abs(dy) <= 1;
+                }
+            const float c = w[size_t(y * width + x)];
+            total += c;
+            ring += index[size_t(y * width + x)] == 4.0f;
+            if (near == 9) {
+                EXPECT_GE(c, 0.99f) << x << "," << y;
+                ++inside;
+            } else if (around == 0) {
+                EXPECT_EQ(c, 0.0f) << x << "," << y;
+                ++outside;
+            }
+        }
+    EXPECT_GT(inside, 500u);
+    EXPECT_GT(outside, 40000u);
+    EXPECT_NEAR(total, double(ring), 0.1 * double(ring));
+}
+
+TEST(ObjectLooks, RedOutlineOnOneObjectOnly)
+{
+    const OIIO::ImageBuf base = render("base", {});
+    const OIIO::ImageBuf red = render(
+        "red_ring", {looks_from({{"object:ring", "outline.color=1,0,0"}})});
+    const std::vector<float> w =
+        coverage_of(looks_from({{"object:ring", "outline.color=1,0,0"}}));
+    const int outline = channel(red, "masks.outline");
+    size_t changed = 0, red_ink = 0, ink = 0;
+    for (size_t i = 0; i < w.size(); ++i) {
+        const bool same = same_pixel(base, red, i);
+        if (w[i] == 0.0f) {
+            // Every pixel the ring does not cover keeps its bits.
+            ASSERT_TRUE(same) << "pixel " << i;
+            continue;
+        }
+        changed += !same;
+        if (w[i] >= 0.99f && at(red, i, outline) >= 0.9f) {
+            ++ink;
+            red_ink += at(red, i, 0) > 4 * at(red, i, 1) &&
+                       at(red, i, 0) > 4 * at(red, i, 2);
+        }
+    }
+    EXPECT_GT(changed, 60u);
+    EXPECT_GT(ink, 30u);
+    EXPECT_GE(double(red_ink), 0.95 * double(ink));
+}
+
+TEST(ObjectLooks, PassesAndParametersByMaterial)
+{
+    // No hatching on the blue material (the box): where the box is fully
+    // covered its shade mask is 0; in the run's look it hatches there.
+    const OIIO::ImageBuf base = render("base_material", {});
+    const std::vector<ObjectLook> looks =
+        looks_from({{"material:blue", "passes=flat,dots,outline"}});
+    const OIIO::ImageBuf plain = render("plain_box", {looks});
+    const std::vector<float> w = coverage_of(looks);
+    const int shade = channel(base, "masks.shade");
+    size_t box = 0, hatched_before = 0, hatched_after = 0;
+    for (size_t i = 0; i < w.size(); ++i) {
+        if (w[i] < 1.0f)
+            continue;
+        ++box;
+        hatched_before += at(base, i, shade) > 0.0f;
+        hatched_after += at(plain, i, shade) > 0.0f;
+    }
+    EXPECT_GT(box, 2000u);
+    EXPECT_GT(hatched_before, 80u);
+    EXPECT_EQ(hatched_after, 0u);
+}
+
+TEST(ObjectLooks, SameFrameStreamedOrWholeOnAnyThreads)
+{
+    // Coverage is read strip by strip when streaming: the frame must not
+    // depend on it, nor on the thread count.
+    const std::vector<ObjectLook> looks =
+        looks_from({{"object:ring", "outline.color=1,0,0"},
+                    {"material:blue", "passes=flat,outline"},
+                    {"object:b*", "shade.density=20"}});
+    const OIIO::ImageBuf whole = render("whole", {looks});
+    const OIIO::ImageBuf streamed =
+        render("streamed", {looks, StripMode::Always, 1});
+    for (size_t i = 0; i < size_t(320 * 180); ++i)
+        ASSERT_TRUE(same_pixel(whole, streamed, i)) << "pixel " << i;
+}
+
+TEST(ObjectLooks, LookFileAndCommandLineAgree)
+{
+    ParamSet params(all_param_defs());
+    std::vector<std::string> passes;
+    std::vector<ObjectLook> from_file;
+    apply_look_text("[[objects]]\nmatch = \"ring\"\noutline.color = [1, 0, 0]\n"
+                    "outline.radius = 3\n",
+                    "look.toml", params, &passes, &from_file);
+    const OIIO::ImageBuf a = render("from_file", {from_file});
+    const OIIO::ImageBuf b =
+        render("from_cli", {looks_from({{"object:ring", "outline.color=1,0,0"},
+                                        {"object:ring", "outline.radius=3"}})});
+    for (size_t i = 0; i < size_t(320 * 180); ++i)
+        ASSERT_TRUE(same_pixel(a, b, i)) << "pixel " << i;
+}
+
+TEST(ObjectLooks, KeepLayersCarriesCryptomattesUntouched)
+{
+    // Downstream, a compositor picks mattes from the comic frame: every
+    // Cryptomatte channel and attribute must arrive as the renderer wrote
+    // it, object looks or not.
+    RenderChoices run{looks_from({{"object:ring", "outline.color=1,0,0"}})};
+    run.keep_layers = true;
+    const OIIO::ImageBuf out = render("kept", run);
+    OIIO::ImageBuf in(shapes_crypto);
+    ASSERT_TRUE(in.read(0, 0, true, OIIO::TypeFloat));
+    size_t channels = 0, attributes = 0;
+    for (int c = 0; c < in.spec().nchannels; ++c) {
+        const std::string& name = in.spec().channel_name(c);
+        if (name.find("Crypto") == std::string::npos)
+            continue;
+        const int k = channel(out, name.c_str());
+        ASSERT_GE(k, 0);
+        for (size_t i = 0; i < size_t(320 * 180); ++i) {
+            const float a = at(in, i, c), b = at(out, i, k);
+            ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << name << " " << i;
+        }
+        ++channels;
+    }
+    for (const OIIO::ParamValue& p : in.spec().extra_attribs) {
+        if (p.name().string().rfind("cryptomatte/", 0) != 0)
+            continue;
+        EXPECT_EQ(out.spec().get_string_attribute(p.name()), p.get_string())
+            << p.name();
+        ++attributes;
+    }
+    EXPECT_EQ(channels, 36u); // 3 mattes x 3 rank layers x RGBA
+    EXPECT_EQ(attributes, 12u);
+}

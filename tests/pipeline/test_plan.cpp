@@ -1,0 +1,305 @@
+// comicpass tests: the plan and the scheduler: rules every pass must keep,
+// and what the plan resolves from the passes' declarations.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <OpenImageIO/strutil.h>
+#include <gtest/gtest.h>
+
+#include <comicpass/error.h>
+#include <comicpass/plan.h>
+
+#include "pipeline/prepared_frame.h"
+
+#include "synthetic.h"
+
+using namespace comicpass;
+using namespace comicpass::testkit;
+
+namespace {
+
+bool bit_identical(const Frame& a, const Frame& b)
+{
+    if (a.rgba_pixels().size() != b.rgba_pixels().size())
+        return false;
+    if (std::memcmp(a.rgba_pixels().data(), b.rgba_pixels().data(),
+                    a.rgba_pixels().size() * sizeof(float)) != 0)
+        return false;
+    for (size_t m = 0; m < a.mask_names().size(); ++m)
+        if (a.mask_pixels(int(m)) != b.mask_pixels(int(m)))
+            return false;
+    return true;
+}
+
+} // namespace
+
+// Rules every pass keeps, checked for each registered pass.
+TEST(EveryPass, SameResultForAnyThreadCount)
+{
+    GBuffer gb = render(sphere_scene(), 97, 61); // odd sizes: ragged strips
+    for (const PassInfo& info : pass_registry()) {
+        Frame one = run_passes(gb, {info.name}, 1);
+        for (int threads : {2, 7})
+            EXPECT_TRUE(
+                bit_identical(one, run_passes(gb, {info.name}, threads)))
+                << info.name << " with " << threads << " threads";
+    }
+}
+
+TEST(EveryPass, SameResultForAnyRegionSize)
+{
+    GBuffer gb = render(sphere_scene(), 83, 57);
+    for (const PassInfo& info : pass_registry()) {
+        const Plan plan({info.name}, ParamSet(all_param_defs()));
+        Frame ref = run_plan(plan, gb, 2);
+        for (int rows : {1, 7, 64, 1000})
+            EXPECT_TRUE(bit_identical(ref, run_plan(plan, gb, 2, rows)))
+                << info.name << " with " << rows << " rows";
+    }
+}
+
+TEST(EveryPass, FiniteOutputOfTheRightSizeOnNonFiniteInput)
+{
+    GBuffer gb = render(sphere_scene(), 33, 21, {-3, -2});
+    // A renderer's worst: NaN and huge values in every plane.
+    for (Role r : all_roles()) {
+        RolePlane& p = gb.plane(r);
+        for (size_t i = 0; i < p.pixels.size(); i += 7)
+            p.pixels[i] = (i % 2) ? 1e30f : -1e30f;
+    }
+    for (const PassInfo& info : pass_registry()) {
+        Frame f = run_passes(gb, {info.name}, 0);
+        EXPECT_EQ(f.data_window(), gb.data_window());
+        EXPECT_EQ(f.display_window(), gb.display_window());
+        for (float v : f.rgba_pixels())
+            ASSERT_TRUE(std::isfinite(v)) << info.name;
+    }
+}
+
+TEST(FlatPass, AlbedoBaseCopiesAlbedoAndAlpha)
+{
+    GBuffer gb = render(sphere_scene(), 40, 30);
+    Frame f = run_passes(gb, {"flat"}, 0);
+    int cx = 20, cy = 15;
+    const float* c = f.rgba(cx, cy);
+    const float* a = gb.at(Role::Albedo, cx, cy);
+    EXPECT_FLOAT_EQ(c[0], a[0]);
+    EXPECT_FLOAT_EQ(c[1], a[1]);
+    EXPECT_FLOAT_EQ(c[2], a[2]);
+    EXPECT_FLOAT_EQ(c[3], 1.0f);
+    EXPECT_FLOAT_EQ(f.rgba(0, 0)[3], 0.0f); // background corner
+    EXPECT_FLOAT_EQ(*f.mask(0, cx, cy), 1.0f);
+}
+
+TEST(FlatPass, BeautyBaseUsesBeauty)
+{
+    GBuffer gb = render(sphere_scene(), 40, 30);
+    Frame f = run_passes(gb, {"flat"}, 0, {{"flat.base", "beauty"}});
+    EXPECT_FLOAT_EQ(f.rgba(20, 15)[0], gb.at(Role::Beauty, 20, 15)[0]);
+    ParamSet params(all_param_defs());
+    params.set("flat.base", "beauty", "test");
+    const std::vector<PassDeclaration> d =
+        Plan({"flat"}, params).declarations([](Role) { return true; });
+    ASSERT_EQ(d.size(), 1u);
+    EXPECT_EQ(d[0].roles[0].role, Role::Beauty);
+    EXPECT_TRUE(d[0].roles[0].required);
+    EXPECT_EQ(d[0].blend, Blend::Base);
+}
+
+TEST(Plan, UnknownPassIsAUsageErrorAboutThePassesSetting)
+{
+    ParamSet params(all_param_defs());
+    try {
+        Plan p({"flta"}, params);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.exit_code(), 2);
+        EXPECT_EQ(e.setting().key, "passes");
+        EXPECT_NE(std::string(e.what()).find("did you mean 'flat'"),
+                  std::string::npos);
+        // Flags are the CLI's business, not the library's.
+        EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos)
+            << e.what();
+    }
+}
+
+TEST(Plan, StorageIsTheMostPreciseAnyPassAsksFor)
+{
+    // flat reads the albedo as half; outline's darkened ink reads it too
+    // (half); the light passes are read only as luminance.
+    GBufferFile file =
+        GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes.exr");
+    const AovMapping mapping = file.map_aovs({});
+    ParamSet params(all_param_defs());
+    const Plan plan(Plan::default_passes(), params);
+    auto storage_of = [](const std::vector<RoleRequest>& roles, Role role) {
+        for (const RoleRequest& r : roles)
+            if (r.role == role)
+                return int(r.storage);
+        return -1;
+    };
+    const std::vector<RoleRequest> roles =
+        plan.roles_to_decode(file.name(), file.channels(), mapping);
+    EXPECT_EQ(storage_of(roles, Role::Albedo), int(Storage::Half));
+    EXPECT_EQ(storage_of(roles, Role::Normal), int(Storage::Half));
+    EXPECT_EQ(storage_of(roles, Role::DiffuseLight), int(Storage::Luminance));
+    EXPECT_EQ(storage_of(roles, Role::Position), int(Storage::Float));
+    EXPECT_EQ(storage_of(roles, Role::Beauty), -1); // nobody reads it
+    // The beauty as flat's base is read at full precision.
+    params.set("flat.base", "beauty", "test");
+    const std::vector<RoleRequest> beauty =
+        Plan({"flat"}, params)
+            .roles_to_decode(file.name(), file.channels(), mapping);
+    EXPECT_EQ(storage_of(beauty, Role::Beauty), int(Storage::Float));
+}
+
+TEST(Plan, MissingRolesNameEveryPassThatNeedsThem)
+{
+    // Phong light without normals: shade and dots both need them.
+    GBufferFile file =
+        GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes.exr");
+    MappingOptions options;
+    AovMapping mapping = file.map_aovs(options);
+    mapping.roles[int(Role::Normal)].reset();
+    ParamSet params(all_param_defs());
+    params.set("light.source", "phong", "test");
+    try {
+        Plan({"shade", "dots"}, params)
+            .roles_to_decode(file.name(), file.channels(), mapping);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("normal (needed by shade, dots)"),
+                  std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("shapes.exr"), std::string::npos);
+    }
+}
+
+TEST(Plan, FallbacksAreReportedOnceToTheWarningSink)
+{
+    // A G-buffer without UVs or light passes: shade falls back to Phong and
+    // to hatching laid on the position pass, and says so, once however
+    // often it runs.
+    GBuffer gb = render(sphere_scene(), 40, 30);
+    gb.plane(Role::Uv) = RolePlane();
+    gb.plane(Role::DiffuseLight) = RolePlane();
+    gb.source = "sphere.exr";
+    const Plan plan({"flat", "shade"}, ParamSet(all_param_defs()));
+    const WarningList warnings;
+    run_plan(plan, gb, 1, 16, &warnings);
+    run_plan(plan, gb, 2, 16, &warnings);
+    const std::vector<std::string> lines = warnings.messages();
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0].rfind("sphere.exr: no diffuse light pass", 0), 0u)
+        << lines[0];
+    EXPECT_NE(lines[1].find("shade.space=object: the file has no UV pass; "
+                            "laying the pattern on the position pass"),
+              std::string::npos)
+        << lines[1];
+}
+
+TEST(Plan, CompactStorageStaysWithinHalfPrecisionOfFloat)
+{
+    // The plan decodes light passes as luminance and albedo and normals as
+    // half floats. On both Blender renders (default look) that frame is
+    // within 2e-3 of the one from full float planes (half's step at 1.0 is
+    // 1e-3), and decoding light straight to luminance changes nothing.
+    for (const char* scene : {"shapes", "wide"}) {
+        GBufferFile file = GBufferFile::open(
+            std::string(COMICPASS_TESTDATA "/blender/") + scene + ".exr");
+        AovMapping mapping = file.map_aovs({});
+        const Plan plan(Plan::default_passes(), ParamSet(all_param_defs()));
+        std::vector<RoleRequest> roles =
+            plan.roles_to_decode(file.name(), file.channels(), mapping);
+        std::vector<RoleRequest> floats = roles, luminance = roles;
+        for (RoleRequest& r : floats)
+            r.storage = Storage::Float;
+        for (RoleRequest& r : luminance)
+            r.storage = r.storage == Storage::Half ? Storage::Float : r.storage;
+        GBuffer full = file.decoder(mapping, floats).read_all();
+        GBuffer lum = file.decoder(mapping, luminance).read_all();
+        GBuffer half = file.decoder(mapping, roles).read_all();
+        ASSERT_TRUE(half.plane(Role::Albedo).half);
+        ASSERT_EQ(lum.plane(Role::DiffuseLight).channels, 1);
+        ASSERT_EQ(full.plane(Role::DiffuseLight).channels, 3);
+        const Frame reference = run_plan(plan, full, 2);
+        EXPECT_TRUE(bit_identical(reference, run_plan(plan, lum, 2))) << scene;
+        const Frame compact_frame = run_plan(plan, half, 2);
+        float worst = 0;
+        for (size_t i = 0; i < reference.rgba_pixels().size(); ++i)
+            worst = std::max(worst, std::abs(reference.rgba_pixels()[i] -
+                                             compact_frame.rgba_pixels()[i]));
+        EXPECT_LE(worst, 2e-3f) << scene;
+        EXPECT_GT(worst, 0.0f) << scene << ": half storage was not in use";
+    }
+}
+
+TEST(PaintTarget, OnlyAPassThatDeclaredItReadsTheFrameBelow)
+{
+    const Region window(0, 2, 0, 1);
+    Frame frame(window, window, {"example"});
+    frame.rgba(1, 0)[0] = 0.25f;
+    PassDeclaration declared;
+    declared.blend = Blend::Recolour;
+    EXPECT_THROW(PaintTarget(frame, 0, declared).below(1, 0), std::logic_error);
+    declared.reads_frame = true;
+    const PaintTarget target(frame, 0, declared);
+    EXPECT_EQ(target.below(1, 0)[0], 0.25f);
+    // Recolour keeps the alpha and records the coverage as the mask.
+    frame.rgba(1, 0)[3] = 0.5f;
+    target.paint_with([](const auto& painter) {
+        painter.paint(1, 0, glm::vec3(1, 2, 3), 0.75f);
+    });
+    EXPECT_EQ(frame.rgba(1, 0)[2], 3.0f);
+    EXPECT_EQ(frame.rgba(1, 0)[3], 0.5f);
+    EXPECT_EQ(*frame.mask(0, 1, 0), 0.75f);
+}
+
+TEST(Plan, EverySubstitutionIsReported)
+{
+    // Each pass that substitutes something for a missing pass says so,
+    // naming what it did instead.
+    struct Case {
+        std::vector<std::string> passes;
+        std::vector<Role> missing;
+        std::vector<std::pair<std::string, std::string>> sets;
+        const char* says;
+    };
+    for (const Case& c : {
+             Case{{"outline"},
+                  {Role::Albedo},
+                  {{"outline.color_mode", "darken"}},
+                  "outline.color_mode=darken needs the albedo pass"},
+             Case{{"shade"},
+                  {Role::Albedo},
+                  {{"shade.ink_mode", "darken"}},
+                  "needs the albedo"},
+             Case{{"outline"},
+                  {Role::Depth},
+                  {},
+                  "outline.units=relative measures distances against the "
+                  "depth pass"},
+             Case{{"outline"},
+                  {Role::Position},
+                  {},
+                  "rebuilding positions from depth"},
+         }) {
+        GBuffer gb = render(sphere_scene(), 40, 30);
+        for (Role r : c.missing)
+            gb.plane(r) = RolePlane();
+        gb.source = "sphere.exr";
+        ParamSet params(all_param_defs());
+        for (const auto& [k, v] : c.sets)
+            params.set(k, v, "test");
+        const Plan plan(c.passes, params);
+        const WarningList warnings;
+        run_plan(plan, gb, 1, 16, &warnings);
+        const std::vector<std::string> lines = warnings.messages();
+        EXPECT_TRUE(std::any_of(lines.begin(), lines.end(),
+                                [&](const std::string& l) {
+                                    return l.find(c.says) != std::string::npos;
+                                }))
+            << c.says << " in: " << OIIO::Strutil::join(lines, " | ");
+    }
+}
