@@ -54,7 +54,9 @@ add_library(comicpass_lib
   passes/common/taps.cpp
   ${COMICPASS_PASS_SOURCES}
   output/display_output.cpp
+  output/exr_header_out.cpp
   output/frame_writer.cpp
+  output/temp_files.cpp
   util/parallel.cpp
   util/warnings.cpp
 )

@@ -19,6 +19,7 @@ add_executable(comicpass_tests
   exr/test_part_header.cpp
   exr/test_zip.cpp
   exr/test_sample_unpack.cpp
+  exr/test_zlib_libdeflate.cpp
   gbuffer/test_aov_mapping.cpp
   gbuffer/test_cryptomatte.cpp
   gbuffer/test_gbuffer_decoder.cpp
@@ -33,6 +34,7 @@ add_executable(comicpass_tests
   passes/test_dots.cpp
   passes/test_halftone.cpp
   output/test_frame_writer.cpp
+  output/test_temp_files.cpp
   end_to_end/test_external_files.cpp
   end_to_end/test_motion.cpp
 )

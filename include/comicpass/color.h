@@ -46,8 +46,6 @@ public:
     /// the valid names when one is unknown.
     explicit ColorManagement(const ColorOptions& options = {});
 
-    /// Which config is in use, and why.
-    const std::string& config_source() const { return m_source; }
     /// --list-colorspaces: spaces, roles, displays, views, looks.
     std::string describe() const;
 

@@ -19,6 +19,7 @@
 
 #include "gbuffer/gbuffer_file.h"
 #include "output/frame_writer.h"
+#include "output/temp_files.h"
 
 #include "app/cli_options.h"
 #include "app/cli_progress.h"

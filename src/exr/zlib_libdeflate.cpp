@@ -9,7 +9,8 @@
 // search order, so OpenEXR (and any other library in the process) binds to
 // them instead of zlib's. The results are the same bytes for
 // decompression, and a valid zlib stream for compression; anything
-// libdeflate cannot do within the caller's buffer falls back to zlib.
+// libdeflate cannot do within the caller's buffer, and every stream it
+// refuses, goes to zlib itself, so each call's result code is zlib's.
 #include <dlfcn.h>
 
 #include <array>
@@ -52,6 +53,19 @@ libdeflate_compressor* thread_compressor(int level)
 }
 
 using Compress2 = int (*)(Bytef*, uLongf*, const Bytef*, uLong, int);
+using Uncompress = int (*)(Bytef*, uLongf*, const Bytef*, uLong);
+
+// zlib's own uncompress(), for the streams libdeflate refuses: only zlib
+// knows which of its codes a damaged or truncated stream gets (Z_BUF_ERROR
+// for one cut short once the output is full, Z_DATA_ERROR otherwise), and
+// what it leaves in *dest_len.
+int zlib_uncompress(Bytef* dest, uLongf* dest_len, const Bytef* source,
+                    uLong source_len)
+{
+    static const auto real =
+        reinterpret_cast<Uncompress>(dlsym(RTLD_NEXT, "uncompress"));
+    return real ? real(dest, dest_len, source, source_len) : Z_DATA_ERROR;
+}
 
 int zlib_compress2(Bytef* dest, uLongf* dest_len, const Bytef* source,
                    uLong source_len, int level)
@@ -73,16 +87,12 @@ int uncompress(Bytef* dest, uLongf* dest_len, const Bytef* source,
     if (!d)
         return Z_MEM_ERROR;
     size_t actual = 0;
-    switch (libdeflate_zlib_decompress(d, source, source_len, dest, *dest_len,
-                                       &actual)) {
-    case LIBDEFLATE_SUCCESS:
+    if (libdeflate_zlib_decompress(d, source, source_len, dest, *dest_len,
+                                   &actual) == LIBDEFLATE_SUCCESS) {
         *dest_len = uLongf(actual);
         return Z_OK;
-    case LIBDEFLATE_INSUFFICIENT_SPACE:
-        return Z_BUF_ERROR;
-    default:
-        return Z_DATA_ERROR;
     }
+    return zlib_uncompress(dest, dest_len, source, source_len);
 }
 
 int compress2(Bytef* dest, uLongf* dest_len, const Bytef* source,

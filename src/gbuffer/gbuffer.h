@@ -155,8 +155,6 @@ public:
         return {float(h[0]), float(h[1]), float(h[2])};
     }
 
-    /// Pointer to pixel (x, y) of a float plane, in absolute (data window)
-    /// coordinates.
     /// A half-stored role's values at (x, y).
     const Imath::half* half_at(Role role, int x, int y) const
     {
@@ -168,6 +166,8 @@ public:
         return const_cast<Imath::half*>(
             std::as_const(*this).half_at(role, x, y));
     }
+    /// Pointer to pixel (x, y) of a float plane, in absolute (data window)
+    /// coordinates.
     const float* at(Role role, int x, int y) const
     {
         const RolePlane& p = plane(role);

@@ -31,6 +31,9 @@
 #include <comicpass/error.h>
 
 #include "output/display_output.h"
+#include "output/exr_header_out.h"
+#include "output/samples.h"
+#include "output/temp_files.h"
 #include "util/parallel.h"
 #include "util/text.h"
 
@@ -58,74 +61,6 @@ std::string output_format_for(const std::string& path)
         ext.empty() ? "(none)" : "." + ext);
 }
 
-namespace {
-
-// An EXR compression as oiiotool names it: a method, and for ZIP a level
-// (1-9) or for DWA a quality ("zip:9", "dwaa:45").
-struct ExrCompression {
-    Imf::Compression method = Imf::ZIP_COMPRESSION;
-    std::optional<float> level;
-};
-
-ExrCompression parse_compression(const std::string& name_and_level)
-{
-    static const std::pair<const char*, Imf::Compression> known[] = {
-        {"none", Imf::NO_COMPRESSION},   {"rle", Imf::RLE_COMPRESSION},
-        {"zips", Imf::ZIPS_COMPRESSION}, {"zip", Imf::ZIP_COMPRESSION},
-        {"piz", Imf::PIZ_COMPRESSION},   {"pxr24", Imf::PXR24_COMPRESSION},
-        {"b44", Imf::B44_COMPRESSION},   {"b44a", Imf::B44A_COMPRESSION},
-        {"dwaa", Imf::DWAA_COMPRESSION}, {"dwab", Imf::DWAB_COMPRESSION},
-    };
-    const size_t colon = name_and_level.find(':');
-    const std::string name = text::lower(name_and_level.substr(0, colon));
-    const auto it =
-        std::find_if(std::begin(known), std::end(known),
-                     [&](const auto& k) { return name == k.first; });
-    if (it == std::end(known)) {
-        std::vector<std::string> names;
-        for (const auto& k : known)
-            names.push_back(k.first);
-        fail_setting(ErrorKind::Usage, {"compression", name_and_level},
-                     "unknown EXR compression '{}'; expected one of: {}",
-                     name_and_level, text::join(names, ", "));
-    }
-    ExrCompression c;
-    c.method = it->second;
-    if (colon == std::string::npos)
-        return c;
-    const bool zip =
-        c.method == Imf::ZIP_COMPRESSION || c.method == Imf::ZIPS_COMPRESSION;
-    const bool dwa =
-        c.method == Imf::DWAA_COMPRESSION || c.method == Imf::DWAB_COMPRESSION;
-    char* end = nullptr;
-    const std::string level = name_and_level.substr(colon + 1);
-    const float value = std::strtof(level.c_str(), &end);
-    const bool number = !level.empty() && end && *end == 0;
-    if (!(zip && number && value >= 1 && value <= 9 &&
-          value == std::floor(value)) &&
-        !(dwa && number && value > 0 && std::isfinite(value)))
-        fail_setting(ErrorKind::Usage, {"compression", name_and_level},
-                     "expected a level 1-9 after zip or zips (zip:9), a "
-                     "quality above 0 after dwaa or dwab (dwaa:45), and none "
-                     "after the other compressions; found '{}' after {}",
-                     level, name);
-    c.level = value;
-    return c;
-}
-
-void set_compression(Imf::Header& header, const std::string& name_and_level)
-{
-    const ExrCompression c = parse_compression(name_and_level);
-    header.compression() = c.method;
-    if (c.level &&
-        (c.method == Imf::ZIP_COMPRESSION || c.method == Imf::ZIPS_COMPRESSION))
-        header.zipCompressionLevel() = int(*c.level);
-    else if (c.level)
-        header.dwaCompressionLevel() = *c.level;
-}
-
-} // namespace
-
 void check_output_options(const std::string& path, const OutputOptions& options)
 {
     const std::string format_name = output_format_for(path);
@@ -137,340 +72,8 @@ void check_output_options(const std::string& path, const OutputOptions& options)
             format_name);
     // Before any frame is rendered, not when the first is written.
     if (format_name == "openexr")
-        parse_compression(options.compression);
+        check_compression(options.compression);
 }
-
-namespace {
-
-template <class T> void put(unsigned char* dst, T value)
-{
-    std::memcpy(dst, &value, sizeof(T));
-}
-
-// Every output sample is finite: a compositor downstream must never meet
-// NaN or Inf. NaN becomes 0 and the rest is clamped to the type's range
-// (beyond 65504 a half is Inf).
-float finite_in(float v, float max)
-{
-    return std::isnan(v) ? 0.0f : std::clamp(v, -max, max);
-}
-
-void put_sample(unsigned char* dst, SampleType type, float v)
-{
-    if (type == SampleType::Half)
-        put(dst, Imath::half(finite_in(v, HALF_MAX)));
-    else
-        put(dst, finite_in(v, FLT_MAX));
-}
-
-// A display sample: 0..1 to 8 or 16 bits.
-void put_display(unsigned char* dst, int bits, float v)
-{
-    const float unit = std::max(finite_in(v, 1.0f), 0.0f);
-    if (bits == 16)
-        put(dst, uint16_t(std::lround(unit * 65535.0f)));
-    else
-        put(dst, uint8_t(std::lround(unit * 255.0f)));
-}
-
-/// Copy one kept input sample, made finite as put_sample() makes them;
-/// finite values, and IDs, stay bit for bit.
-void put_kept(unsigned char* dst, const unsigned char* src, SampleType fmt)
-{
-    if (fmt == SampleType::Half) {
-        Imath::half h;
-        std::memcpy(&h, src, sizeof(h));
-        if (!h.isFinite())
-            h = Imath::half(finite_in(float(h), HALF_MAX));
-        put(dst, h);
-    } else if (fmt == SampleType::Float) {
-        float f;
-        std::memcpy(&f, src, sizeof(f));
-        put(dst, std::isfinite(f) ? f : finite_in(f, FLT_MAX));
-    } else {
-        std::memcpy(dst, src, sample_bytes(fmt));
-    }
-}
-
-} // namespace
-
-// Temporary files of the writes in progress (several with --jobs), in
-// fixed slots so a signal handler can remove them without allocating.
-constexpr int temp_slots = 64;
-constexpr size_t temp_path_max = 4096;
-static char g_temp_paths[temp_slots][temp_path_max];
-// 0: free, 1: claimed (path being copied), 2: holds a live temporary file.
-static std::atomic<int> g_temp_state[temp_slots];
-
-class TempFileSlot {
-public:
-    explicit TempFileSlot(const std::string& path)
-    {
-        if (path.size() >= temp_path_max)
-            return;
-        for (int i = 0; i < temp_slots; ++i) {
-            int expected = 0;
-            if (g_temp_state[i].compare_exchange_strong(expected, 1)) {
-                std::memcpy(g_temp_paths[i], path.c_str(), path.size() + 1);
-                g_temp_state[i] = 2;
-                m_slot = i;
-                return;
-            }
-        }
-    }
-    ~TempFileSlot()
-    {
-        if (m_slot >= 0)
-            g_temp_state[m_slot] = 0;
-    }
-    TempFileSlot(const TempFileSlot&) = delete;
-    TempFileSlot& operator=(const TempFileSlot&) = delete;
-
-private:
-    int m_slot = -1;
-};
-
-/// An input channel copied through by --keep-layers.
-struct KeptChannel {
-    int subimage;
-    size_t offset, stride;
-    SampleType format;
-};
-
-namespace {
-
-// What an output always keeps of the input's header: how its pixels are
-// shaped, when and by whom it was made, its place in the edit and the
-// camera that saw it. (Everything else, --keep-layers keeps.)
-bool carried_attribute(const std::string& name)
-{
-    static const char* const carried[] = {
-        "pixelAspectRatio",
-        "screenWindowCenter",
-        "screenWindowWidth",
-        "framesPerSecond",
-        "timeCode",
-        "keyCode",
-        "owner",
-        "comments",
-        "utcOffset",
-        "longitude",
-        "latitude",
-        "altitude",
-    };
-    for (const char* c : carried)
-        if (text::iequals(name, c))
-            return true;
-    // Camera matrices and parameters, in any renderer's spelling
-    // (worldToCamera, worldToNDC, worldToScreen, cameraToWorld,
-    // cameraFov, arnold/camera/..., ...).
-    return text::istarts_with(name, "worldTo") ||
-           text::icontains(name, "camera");
-}
-
-// What a header says of its own part rather than of the picture: the
-// writer sets these itself.
-bool structural_attribute(const std::string& name)
-{
-    static const char* const own[] = {
-        "channels",       "compression",
-        "dataWindow",     "displayWindow",
-        "lineOrder",      "tiles",
-        "type",           "name",
-        "view",           "chunkCount",
-        "version",        "maxSamplesPerPixel",
-        "chromaticities", "dwaCompressionLevel",
-    };
-    for (const char* o : own)
-        if (name == o)
-            return true;
-    // OpenImageIO's own (oiio:ColorSpace): what the writer of the input
-    // said of its pixels, not of these.
-    return text::istarts_with(name, "oiio:");
-}
-
-Imath::Box2i box(const Region& r)
-{
-    return Imath::Box2i(Imath::V2i(r.xbegin, r.ybegin),
-                        Imath::V2i(r.xend - 1, r.yend - 1));
-}
-
-Imf::PixelType pixel_type(SampleType t)
-{
-    return t == SampleType::Half    ? Imf::HALF
-           : t == SampleType::Float ? Imf::FLOAT
-                                    : Imf::UINT;
-}
-
-// The primaries and white point (x, y pairs) as the header's
-// chromaticities.
-void set_chromaticities(Imf::Header& header, const Chromaticities& xy)
-{
-    Imf::addChromaticities(
-        header, Imf::Chromaticities(
-                    Imath::V2f(xy[0], xy[1]), Imath::V2f(xy[2], xy[3]),
-                    Imath::V2f(xy[4], xy[5]), Imath::V2f(xy[6], xy[7])));
-}
-
-// A header for a part over `dw` in `full` with `source`'s attributes (all
-// of them, or only the carried ones), without channels.
-Imf::Header part_header(const Region& dw, const Region& full,
-                        const Metadata& source, bool every_attribute,
-                        const std::string& compression)
-{
-    Imf::Header header(box(full), box(dw));
-    for (auto it = source.exr().begin(); it != source.exr().end(); ++it) {
-        const std::string name = it.name();
-        if (!structural_attribute(name) &&
-            (every_attribute || carried_attribute(name)))
-            header.insert(name, it.attribute());
-    }
-    header.lineOrder() = Imf::INCREASING_Y;
-    set_compression(header, compression);
-    header.setType(Imf::SCANLINEIMAGE);
-    return header;
-}
-
-// The frame's header: the data window for EXR, with R, G, B, A, the masks
-// and the input layers to carry through (from parts that cover the same
-// pixels).
-Imf::Header frame_header(const InputHeader& input, const OutputOptions& options,
-                         const ColorManagement& color, const Region& dw,
-                         const Region& full,
-                         const std::vector<std::string>& mask_names,
-                         std::vector<KeptChannel>& kept,
-                         std::vector<PartHeader::Channel>& channels)
-{
-    Imf::Header header = part_header(dw, full, input.metadata,
-                                     options.keep_layers, options.compression);
-    for (const char* c : {"R", "G", "B", "A"})
-        channels.push_back({c, options.data_type});
-    if (options.masks)
-        for (const std::string& m : mask_names)
-            channels.push_back({"masks." + m, SampleType::Float});
-    if (options.keep_layers)
-        for (int s = 0; s < int(input.parts.size()); ++s) {
-            const PartHeader& in = input.parts[size_t(s)].header;
-            if (in.data_window != dw)
-                continue;
-            size_t offset = 0;
-            for (int c = 0; c < in.channel_count(); ++c) {
-                std::string name =
-                    input.parts[size_t(s)].channel_names[size_t(c)];
-                if (std::any_of(channels.begin(), channels.end(),
-                                [&](const PartHeader::Channel& o) {
-                                    return o.name == name;
-                                }))
-                    name = "input." + name;
-                const SampleType type = in.channels[size_t(c)].type;
-                channels.push_back({name, type});
-                kept.push_back({s, offset, in.pixel_bytes(), type});
-                offset += sample_bytes(type);
-            }
-        }
-    for (const PartHeader::Channel& c : channels)
-        header.channels().insert(c.name, Imf::Channel(pixel_type(c.type)));
-    // The primaries of what is written, which is the output space, not
-    // necessarily the input's.
-    if (const std::optional<Chromaticities> xy = color.output_chromaticities())
-        set_chromaticities(header, *xy);
-    header.insert("Software",
-                  Imf::StringAttribute("comicpass " COMICPASS_VERSION));
-    Imf::addCapDate(header, input.datetime);
-    return header;
-}
-
-// The parts written after the frame's: the input parts --keep-layers keeps
-// as parts of their own (those over other pixels than the frame's, which
-// cannot share its channels; each keeps its name, view, windows, channels
-// and attributes), then the caller's (other views).
-std::vector<ExtraPart> separate_parts(const InputHeader& input,
-                                      const NativeRows& kept_rows,
-                                      const OutputOptions& options,
-                                      const Region& dw,
-                                      const std::vector<ExtraPart>& view_parts)
-{
-    std::vector<ExtraPart> parts;
-    if (!options.keep_layers)
-        return view_parts;
-    for (int s = 0; s < int(input.parts.size()); ++s) {
-        PartHeader header = input.parts[size_t(s)].header;
-        if (header.data_window == dw)
-            continue;
-        if (header.name.empty())
-            header.name = format("part{}", s);
-        parts.push_back({std::move(header), [kept_rows, s](int y0, int y1) {
-                             return kept_rows(s, y0, y1);
-                         }});
-    }
-    parts.insert(parts.end(), view_parts.begin(), view_parts.end());
-    return parts;
-}
-
-// The EXR header of a part written after the frame's.
-Imf::Header separate_header(const PartHeader& part,
-                            const std::string& compression)
-{
-    Imf::Header header =
-        part_header(part.data_window, part.display_window, part.metadata,
-                    /*every_attribute=*/true, compression);
-    if (const std::optional<std::array<float, 8>> xy =
-            part.metadata.chromaticities())
-        set_chromaticities(header, *xy);
-    for (const PartHeader::Channel& c : part.channels)
-        header.channels().insert(c.name, Imf::Channel(pixel_type(c.type)));
-    header.setName(part.name);
-    if (!part.view.empty())
-        header.setView(part.view);
-    return header;
-}
-
-// An EXR written into memory, for stdout: OpenEXR seeks back to fill in
-// its chunk table, so a plain pipe will not do.
-class MemoryOutput final : public Imf::OStream {
-public:
-    explicit MemoryOutput(std::vector<unsigned char>& bytes)
-        : Imf::OStream("<stdout>"), m_bytes(bytes)
-    {
-    }
-    void write(const char c[], int n) override
-    {
-        if (m_pos + uint64_t(n) > m_bytes.size())
-            m_bytes.resize(m_pos + uint64_t(n));
-        std::memcpy(m_bytes.data() + m_pos, c, size_t(n));
-        m_pos += uint64_t(n);
-    }
-    uint64_t tellp() override { return m_pos; }
-    void seekp(uint64_t pos) override { m_pos = pos; }
-
-private:
-    std::vector<unsigned char>& m_bytes;
-    uint64_t m_pos = 0;
-};
-
-// Rows of interleaved samples as OpenEXR slices: pixel (x, y) of the rows
-// starting at `y0` is at pixels + ((y - y0) * width + x - x0) * pixel_bytes.
-Imf::FrameBuffer interleaved(const std::vector<PartHeader::Channel>& channels,
-                             unsigned char* pixels, int x0, int y0, int width)
-{
-    size_t pixel_bytes = 0;
-    for (const PartHeader::Channel& c : channels)
-        pixel_bytes += sample_bytes(c.type);
-    const size_t row_bytes = pixel_bytes * size_t(width);
-    char* origin = reinterpret_cast<char*>(pixels) -
-                   ptrdiff_t(x0) * ptrdiff_t(pixel_bytes) -
-                   ptrdiff_t(y0) * ptrdiff_t(row_bytes);
-    Imf::FrameBuffer frame;
-    size_t offset = 0;
-    for (const PartHeader::Channel& c : channels) {
-        frame.insert(c.name, Imf::Slice(pixel_type(c.type), origin + offset,
-                                        pixel_bytes, row_bytes));
-        offset += sample_bytes(c.type);
-    }
-    return frame;
-}
-
-} // namespace
 
 // The writer's state: the output's parts (or display image), the file (or
 // bytes for stdout) and the rows written so far.
@@ -509,7 +112,7 @@ private:
     /// Parts written after the frame's.
     std::vector<ExtraPart> m_separate;
     std::string m_shown_name, m_open_path, m_temp;
-    std::unique_ptr<TempFileSlot> m_slot;
+    std::unique_ptr<TempFileRegistration> m_registration;
     std::unique_ptr<MemoryOutput> m_memory;
     std::unique_ptr<Imf::MultiPartOutputFile> m_exr;
     std::unique_ptr<DisplayOutput> m_display_out;
@@ -519,13 +122,6 @@ private:
     std::vector<unsigned char> m_native; // one block in the file's formats
     std::vector<float> m_display;        // one block of display RGBA
 };
-
-void remove_temp_files()
-{
-    for (int i = 0; i < temp_slots; ++i)
-        if (g_temp_state[i] == 2)
-            ::unlink(g_temp_paths[i]);
-}
 
 FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
                         const OutputOptions& options,
@@ -545,17 +141,11 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
         m_shown_name = "<stdout>";
         m_memory = std::make_unique<MemoryOutput>(m_bytes);
     } else {
-        // Same folder, so the final rename is atomic; hidden, so a
-        // half-written file is never mistaken for a frame.
+        // Hidden, so a half-written file is never mistaken for a frame.
         m_shown_name = options.path;
-        const std::filesystem::path path(options.path);
-        const std::string dir = path.parent_path().string();
-        static std::atomic<int> counter{0};
-        m_temp = (dir.empty() ? std::string() : dir + "/") + "." +
-                 path.filename().string() +
-                 format(".comicpass-{}-{}.tmp", ::getpid(), counter++);
+        m_temp = temp_path_for(options.path);
         m_open_path = m_temp;
-        m_slot = std::make_unique<TempFileSlot>(m_temp);
+        m_registration = std::make_unique<TempFileRegistration>(m_temp);
     }
     try {
         if (m_format == "openexr") {
@@ -650,7 +240,7 @@ void FrameWriter::Impl::discard()
     }
     if (!m_temp.empty())
         ::unlink(m_temp.c_str());
-    m_slot.reset();
+    m_registration.reset();
 }
 
 void FrameWriter::Impl::write(Frame& frame)
@@ -833,7 +423,7 @@ void FrameWriter::Impl::finish()
              "{}: could not move the finished file into place: {}",
              m_options.path, std::strerror(err));
     }
-    m_slot.reset();
+    m_registration.reset();
     m_finished = true;
 }
 

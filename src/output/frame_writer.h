@@ -84,8 +84,4 @@ private:
     std::unique_ptr<Impl> m_impl;
 };
 
-/// Remove the temporary files of every write in progress. Only
-/// async-signal-safe calls: a SIGINT/SIGTERM handler calls it.
-void remove_temp_files();
-
 } // namespace comicpass

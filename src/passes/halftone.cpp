@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include <glm/gtc/constants.hpp>
+
 #include <comicpass/color.h>
 
 #include "passes/common/dot_shape.h"
@@ -83,7 +85,7 @@ public:
         state->field.prepare(survey, m_p.space, m_p.density, m_p.pitch,
                              "halftone.space", *context.warnings);
         state->color = context.color;
-        const float deg = 3.14159265f / 180.0f;
+        const float deg = glm::pi<float>() / 180.0f;
         for (int i = 0; i < 4; ++i) {
             const float a = m_p.screen_angles[i] * deg;
             state->rotation[size_t(i)] =

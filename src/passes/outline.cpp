@@ -11,6 +11,7 @@
 #include <Imath/ImathMatrix.h>
 #include <OpenImageIO/simd.h>
 #include <glm/glm.hpp>
+#include <glm/gtc/constants.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include <comicpass/error.h>
@@ -353,7 +354,7 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
     m_max_width_factor = (m_p.depth_adaptive && m_has_depth) ? 2.0f : 1.0f;
     m_log_depth_range = std::log(m_p.far / m_p.near);
     m_taps = outline_taps(m_p, m_has_depth);
-    const float deg = 3.14159265f / 180.0f;
+    const float deg = glm::pi<float>() / 180.0f;
     m_cos_crease_min = std::cos(m_p.crease_min * deg);
     m_cos_crease_max =
         std::cos(std::max(m_p.crease_max, m_p.crease_min + 0.01f) * deg);
@@ -421,7 +422,7 @@ void OutlineFrame::prepare_rebuild(const GBuffer& gb,
                                    const WarningSink& warnings)
 {
     // The field of view comes from the EXR camera matrices when present.
-    float tan_half = std::tan(m_p.fov * 3.14159265f / 360.0f);
+    float tan_half = std::tan(m_p.fov * glm::pi<float>() / 360.0f);
     const std::optional<Imath::M44f> w2c = header_matrix(gb, {"worldToCamera"});
     const std::optional<Imath::M44f> w2s =
         header_matrix(gb, {"worldToNDC", "worldToScreen"});
@@ -486,7 +487,7 @@ glm::vec2 OutlineFrame::wobble(const SampleTile& tile, int x, int y) const
             float sum_x = 0.0f, sum_y = 0.0f, sum_w2 = 0.0f;
             for (int k = int(std::ceil(level - 0.5f * band));
                  float(k) < level + 0.5f * band; ++k) {
-                const float c = std::cos(float(M_PI) * (float(k) - level) /
+                const float c = std::cos(glm::pi<float>() * (float(k) - level) /
                                          band),
                             w = c * c;
                 float ax, ay;

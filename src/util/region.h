@@ -23,10 +23,6 @@ struct Region {
         return width() > 0 && height() > 0 ? size_t(width()) * size_t(height())
                                            : 0;
     }
-    constexpr bool contains(int x, int y) const
-    {
-        return x >= xbegin && x < xend && y >= ybegin && y < yend;
-    }
     friend constexpr bool operator==(const Region& a, const Region& b)
     {
         return a.xbegin == b.xbegin && a.xend == b.xend &&

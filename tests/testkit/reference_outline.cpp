@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/constants.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include "gbuffer/camera.h"
@@ -81,7 +82,8 @@ struct Reference {
         const float z = *gb.at(Role::Depth, x, y);
         if (is_background_depth(z))
             return glm::vec3(0.0f);
-        float tan_half = std::tan(real("outline.fov") * 3.14159265f / 360.0f);
+        float tan_half =
+            std::tan(real("outline.fov") * glm::pi<float>() / 360.0f);
         const std::optional<Imath::M44f> w2c =
             header_matrix(gb, {"worldToCamera"});
         const std::optional<Imath::M44f> w2s =
@@ -131,7 +133,7 @@ struct Reference {
                     if (!(s > -2.0f && s < 2.0f))
                         continue;
                     const float w =
-                        std::pow(std::cos(float(M_PI) * s / 4.0f), 2.0f);
+                        std::pow(std::cos(glm::pi<float>() * s / 4.0f), 2.0f);
                     float ax, ay;
                     at(std::exp2(float(k)), ax, ay);
                     sx += w * ax;
@@ -213,7 +215,7 @@ struct Reference {
             lo = real("outline.min_gap") * depth;
             hi = real("outline.max_gap") * depth;
         }
-        const float deg = 3.14159265f / 180.0f;
+        const float deg = glm::pi<float>() / 180.0f;
         const float crease_min = real("outline.crease_min"),
                     crease_max = std::max(real("outline.crease_max"),
                                           crease_min + 0.01f);

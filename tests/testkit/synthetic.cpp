@@ -8,7 +8,9 @@
 #include "pipeline/prepared_frame.h"
 
 #include <cmath>
+
 #include <cstring>
+#include <glm/gtc/constants.hpp>
 #include <limits>
 #include <stdexcept>
 
@@ -26,7 +28,7 @@ struct Hit {
     const Primitive* prim = nullptr;
 };
 
-constexpr float pi = 3.14159265358979f;
+constexpr float pi = glm::pi<float>();
 
 void intersect(const Primitive& p, glm::vec3 o, glm::vec3 d, Hit& hit)
 {

@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 
+#include <glm/gtc/constants.hpp>
+
 #include "passes/common/pass_util.h"
 
 namespace comicpass {
@@ -13,7 +15,7 @@ namespace comicpass {
 /// Area of a dot of radius r (in cells) clipped to its unit cell.
 inline float dot_area(float r)
 {
-    const float pi = 3.14159265f;
+    const float pi = glm::pi<float>();
     if (r <= 0.5f)
         return pi * r * r;
     r = std::min(r, 0.70710678f);

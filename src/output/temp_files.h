@@ -1,0 +1,38 @@
+// comicpass: the temporary files of the writes in progress, which a signal
+// handler removes (internal). Every output is written under a hidden
+// temporary name in its folder and renamed into place when finished.
+#pragma once
+
+#include <string>
+
+namespace comicpass {
+
+/// The hidden temporary name an output at `path` is written under: in the
+/// same folder, so the final rename is atomic, and unique to this process
+/// and write.
+std::string temp_path_for(const std::string& path);
+
+/// Registers a temporary file for remove_temp_files() for its lifetime. It
+/// never fails for want of room: any number of writes at once (--jobs),
+/// any path length.
+class TempFileRegistration {
+public:
+    explicit TempFileRegistration(const std::string& path);
+    ~TempFileRegistration();
+    TempFileRegistration(const TempFileRegistration&) = delete;
+    TempFileRegistration& operator=(const TempFileRegistration&) = delete;
+
+    struct Entry; ///< one registered path (temp_files.cpp)
+
+private:
+    Entry* m_entry;
+};
+
+/// Remove the temporary files of every write in progress. Only
+/// async-signal-safe calls: a SIGINT/SIGTERM handler calls it.
+void remove_temp_files();
+
+/// How many temporary files are registered now (for tests).
+int registered_temp_files();
+
+} // namespace comicpass
