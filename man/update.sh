@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Regenerate the documents the option and parameter tables drive: the man
-# page and the README's parameter table. Run after changing a pass's
+# page and docs/PARAMETERS.md. Run after changing a pass's
 # parameters or an option; CI fails (cli.man_page_current,
-# docs.readme_params_current) until they match the binary.
+# docs.params_current) until they match the binary.
 #   man/update.sh [BUILD_DIR]   (default: build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,11 +11,11 @@ bin="${1:-build}/comicpass"
 table=$("$bin" --print-params-markdown)
 python3 - "$table" <<'PY'
 import re, sys
-path = "README.md"
+path = "docs/PARAMETERS.md"
 text = open(path).read()
 start, end = "<!-- params -->\n", "<!-- /params -->"
 a = text.index(start) + len(start)
 b = text.index(end)
 open(path, "w").write(text[:a] + sys.argv[1] + "\n" + text[b:])
 PY
-echo "updated man/comicpass.1 and the README parameter table"
+echo "updated man/comicpass.1 and docs/PARAMETERS.md"

@@ -102,3 +102,9 @@ foreach(case setup animation missing_executable unsaved_still bad_look
   set_tests_properties(blender.addon_${case} PROPERTIES SKIP_RETURN_CODE 77
                        TIMEOUT 300)
 endforeach()
+
+# The installed package: a ten-line program built against it.
+add_test(NAME install.consumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR}/testdata/blender/shapes.exr)
+set_tests_properties(install.consumer PROPERTIES TIMEOUT 300)

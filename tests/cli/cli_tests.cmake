@@ -287,9 +287,10 @@ add_test(NAME cli.blender_helper
                  $<TARGET_FILE:comicpass> ${PROJECT_SOURCE_DIR}/testdata/blender/enable_passes.py)
 set_tests_properties(cli.blender_helper PROPERTIES SKIP_RETURN_CODE 77)
 
-# The README's parameter reference is generated from the one table.
-add_test(NAME docs.readme_params_current
-         COMMAND bash -c "diff -u <(sed -n '/<!-- params -->/,/<!-- \\/params -->/p' ${PROJECT_SOURCE_DIR}/README.md | grep '^|') <($<TARGET_FILE:comicpass> --print-params-markdown) && echo README parameter table is current")
+# The parameter reference (docs/PARAMETERS.md) is generated from the one
+# table.
+add_test(NAME docs.params_current
+         COMMAND bash -c "diff -u <(sed -n '/<!-- params -->/,/<!-- \\/params -->/p' ${PROJECT_SOURCE_DIR}/docs/PARAMETERS.md | grep '^|') <($<TARGET_FILE:comicpass> --print-params-markdown) && echo docs/PARAMETERS.md is current")
 # A fuzzer's slow unit: a 655424x48 data window with a damaged display
 # window attribute; refused quickly and clearly, with no output.
 cli_test(fuzz_wide_window 1 "slow-wide-data-window\\.exr: missing 1 AOV.*diffuse_albedo.*has 2 channels"

@@ -17,8 +17,7 @@ seconds=${1:-60} build=${2:-build-fuzz}
 if [ ! -f "$build/CMakeCache.txt" ]; then
   CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCOMICPASS_FUZZ=ON -DCOMICPASS_BUILD_BENCH=OFF \
-    -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
-    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+    -DCOMICPASS_SANITIZE=address,undefined >/dev/null
 fi
 stages="header decode pipeline look manifest"
 targets="comicpass_make_fixtures"

@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.25)
+project(comicpass_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(comicpass 0.1 REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE comicpass::comicpass)

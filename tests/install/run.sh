@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Install the build to a temporary prefix, then build and run a program
+# that embeds comicpass through find_package(comicpass) against it: the
+# package config, the exported target and the public headers must be
+# enough on their own (no path into the source tree).
+#   tests/install/run.sh BUILD_DIR INPUT.exr
+set -eu
+build=$1 input=$2
+here=$(cd "$(dirname "$0")" && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cmake --install "$build" --prefix "$work/prefix" >/dev/null
+# Only the public headers are installed.
+extra=$(cd "$work/prefix/include/comicpass" && ls | grep -v -x -e render.h -e options.h \
+  -e plan.h -e params.h -e color.h -e roles.h -e error.h -e warnings.h -e object_looks.h || true)
+[ -z "$extra" ] || { echo "FAIL: private headers installed: $extra"; exit 1; }
+cmake -S "$here/consumer" -B "$work/consumer" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$work/prefix" >"$work/configure.log" 2>&1 \
+  || { cat "$work/configure.log"; exit 1; }
+cmake --build "$work/consumer" -j2 >"$work/build.log" 2>&1 \
+  || { cat "$work/build.log"; exit 1; }
+"$work/consumer/consumer" "$input" "$work/out.exr"
+# An EXR came out: its magic number.
+[ "$(head -c 4 "$work/out.exr" | od -An -tx1 | tr -d ' ')" = 762f3101 ] \
+  || { echo "FAIL: no EXR written"; exit 1; }
+echo "installed package builds and renders"
