@@ -29,6 +29,9 @@ add_library(comicpass_lib
   params/look_files.cpp
   color/color.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
+  exr/byte_source.cpp
+  exr/core_attributes.cpp
+  exr/core_file.cpp
   exr/guards.cpp
   exr/part_header.cpp
   exr/zip.cpp

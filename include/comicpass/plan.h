@@ -17,11 +17,11 @@ namespace comicpass {
 // a plan and gives it to render_frame() (comicpass/render.h).
 struct AovMapping;
 class ColorManagement;
+class FrameSurvey;
 class Pass;
 class PreparedFrame;
 class WarningSink;
 struct ChannelInfo;
-struct FrameSurvey;
 struct PassDeclaration;
 struct RoleRequest;
 

@@ -4,19 +4,18 @@
 
 #include <algorithm>
 #include <cstring>
+#include <functional>
 #include <set>
 
-#include <OpenEXR/Iex.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfRgbaFile.h>
 #include <OpenEXR/ImfStdIO.h>
-#include <OpenEXR/ImfTileDescriptionAttribute.h>
 #include <fmt/format.h>
 
 #include <comicpass/error.h>
 
+#include "exr/source_stream.h"
 #include "util/text.h"
 
 namespace comicpass {
@@ -24,6 +23,10 @@ namespace comicpass {
 using fmt::format;
 
 namespace {
+
+/// `read(offset, n, dst)` copies up to n bytes of the file at offset and
+/// returns how many it could.
+using ReadCallback = std::function<size_t(uint64_t, size_t, char*)>;
 
 const unsigned char exr_magic[4] = {0x76, 0x2f, 0x31, 0x01};
 
@@ -186,44 +189,22 @@ void check_header_sizes(const std::string& name, uint64_t total,
     }
 }
 
-// An OpenEXR input stream over a read callback (a file or bytes in memory).
-class ReadCallbackStream final : public Imf::IStream {
-public:
-    ReadCallbackStream(const std::string& name, uint64_t total,
-                       const ReadCallback& read)
-        : Imf::IStream(name.c_str()), m_total(total), m_read(read)
-    {
-    }
-    bool read(char c[], int n) override
-    {
-        if (n < 0 || m_pos + uint64_t(n) > m_total ||
-            m_read(m_pos, size_t(n), c) != size_t(n))
-            throw Iex::InputExc("Unexpected end of file.");
-        m_pos += uint64_t(n);
-        return m_pos < m_total;
-    }
-    uint64_t tellg() override { return m_pos; }
-    void seekg(uint64_t pos) override { m_pos = pos; }
-
-private:
-    uint64_t m_total, m_pos = 0;
-    const ReadCallback& m_read;
-};
-
-// A part's chunk offset table, which OpenEXR allocates (and zeroes) from
-// the data window before reading a pixel, must fit in the file: a few
-// hundred bytes claiming 2^31 rows would otherwise cost gigabytes. The
-// fewest chunks a window can have: 256 rows each (DWAB, the most) for
-// scanlines, its level-0 tiles for tiled parts.
-void check_chunk_table(const std::string& name, uint64_t total, int part,
-                       const Imf::Header& header, size_t max_pixels)
+// A part's chunk offset table, which OpenEXR Core allocates (and fills)
+// from the data window before the first chunk is read, must fit in the
+// file: a few hundred bytes claiming 2^31 rows would otherwise cost
+// gigabytes. Checked on Core's parse, before any chunk is read.
+void check_chunk_table(const std::string& name, uint64_t total,
+                       exr_const_context_t core, int part, size_t max_pixels)
 {
-    const Imath::Box2i dw = header.dataWindow();
+    exr_attr_box2i_t dw{};
+    exr_get_data_window(core, part, &dw);
     const int64_t width = int64_t(dw.max.x) - dw.min.x + 1;
     const int64_t height = int64_t(dw.max.y) - dw.min.y + 1;
     if (width <= 0 || height <= 0)
-        return; // the reader reports an empty window itself
-    // Refused before OpenEXR sizes its buffers by it.
+        fail(ErrorKind::Input,
+             "{}: part {} has an empty or inverted data window ({}x{}); "
+             "expected a positive 2D size",
+             name, part, width, height);
     if (uint64_t(width) * uint64_t(height) > max_pixels)
         fail(ErrorKind::Input,
              "{}: part {} claims a data window of {}x{} = {} pixels, more "
@@ -231,31 +212,30 @@ void check_chunk_table(const std::string& name, uint64_t total, int part,
              "is genuine)",
              name, part, width, height, uint64_t(width) * uint64_t(height),
              max_pixels);
-    int64_t chunks = (height + 255) / 256;
-    if (header.hasTileDescription()) {
-        const Imf::TileDescription& tiles = header.tileDescription();
-        if (tiles.xSize == 0 || tiles.ySize == 0)
-            return; // OpenEXR refuses it itself
-        chunks = ((width + tiles.xSize - 1) / tiles.xSize) *
-                 ((height + tiles.ySize - 1) / tiles.ySize);
-    }
-    if (uint64_t(chunks) > total / 8)
+    int32_t chunks = 0;
+    if (exr_get_chunk_count(core, part, &chunks) == EXR_ERR_SUCCESS &&
+        uint64_t(std::max(chunks, 0)) > total / 8)
         fail(ErrorKind::Input,
              "{}: damaged EXR header: part {} claims a {}x{} data window, "
-             "at least {} chunks, whose offset table alone is more than the "
-             "file's {} bytes",
+             "{} chunks, whose offset table alone is more than the file's "
+             "{} bytes",
              name, part, width, height, chunks, total);
+}
+
+std::string channel_name(const exr_attr_chlist_entry_t& e)
+{
+    return std::string(e.name.str, size_t(e.name.length));
 }
 
 // Whether a part's subsampled channels are those of a luminance/chroma
 // image: RY and BY, with Y (and A, if any) at full resolution.
-bool is_luminance_chroma(const Imf::ChannelList& channels)
+bool is_luminance_chroma(const exr_attr_chlist_t& list)
 {
     bool y = false, ry = false, by = false;
-    for (auto c = channels.begin(); c != channels.end(); ++c) {
-        const std::string n = c.name();
+    for (int k = 0; k < list.num_channels; ++k) {
+        const std::string n = channel_name(list.entries[k]);
         const bool full =
-            c.channel().xSampling == 1 && c.channel().ySampling == 1;
+            list.entries[k].x_sampling == 1 && list.entries[k].y_sampling == 1;
         if (n == "Y" || n == "A")
             y |= n == "Y" && full;
         else if (n == "RY" || n == "BY")
@@ -268,72 +248,78 @@ bool is_luminance_chroma(const Imf::ChannelList& channels)
     return y && ry && by;
 }
 
-// Channel types must be UINT (0), HALF (1) or FLOAT (2): OpenImageIO 2.4,
-// which read these files in earlier versions, aborted on any other value
-// (fuzzer findings). The headers are parsed by OpenEXR's own reader, as the
-// reader will parse them: OpenEXR reads a channel list up to its terminator
-// whatever size the attribute declares, so a walk of declared sizes can
-// miss a list it sees. Subsampled channels are refused: only a
-// luminance/chroma image, which OpenEXR reconstructs, may have them.
-HeaderFacts check_channels(const std::string& name, uint64_t total,
-                           const ReadCallback& read, size_t max_pixels)
+// Channel types must be UINT (0), HALF (1) or FLOAT (2), and subsampled
+// channels are refused: only a luminance/chroma image, which OpenEXR's
+// RGBA interface reconstructs, may have them.
+void check_channels(const std::string& name, exr_const_context_t core, int part,
+                    bool multipart, HeaderFacts& facts)
 {
-    HeaderFacts facts;
-    int32_t version = 0;
-    if (read(4, 4, reinterpret_cast<char*>(&version)) != 4)
-        return facts; // OpenEXR reports the truncation itself
-    const bool multipart = (version & 0x1000) != 0;
-    ReadCallbackStream stream(name, total, read);
-    stream.seekg(8);
-    for (int part = 0;; ++part) {
-        Imf::Header header;
-        try {
-            header.readFrom(stream, version);
-        } catch (const std::exception&) {
-            return facts; // damaged in another way: the reader reports it
-        }
-        if (header.readsNothing())
-            return facts;
-        check_chunk_table(name, total, part, header, max_pixels);
-        for (auto c = header.channels().begin(); c != header.channels().end();
-             ++c) {
-            const int type = int(c.channel().type);
-            if (type < 0 || type > 2)
-                fail(ErrorKind::Input,
-                     "{}: damaged EXR header: channel '{}' of part {} has "
-                     "pixel type {}; "
-                     "expected 0 (uint), 1 (half) or 2 (float)",
-                     name, text::printable(c.name()), part, type);
-        }
-        for (auto c = header.channels().begin(); c != header.channels().end();
-             ++c) {
-            const Imf::Channel& ch = c.channel();
-            if (ch.xSampling == 1 && ch.ySampling == 1)
-                continue;
-            if (!multipart && is_luminance_chroma(header.channels())) {
-                facts.luminance_chroma = true;
-                break;
-            }
+    const exr_attr_chlist_t* list = nullptr;
+    if (exr_get_channels(core, part, &list) != EXR_ERR_SUCCESS || !list)
+        fail(ErrorKind::Input, "{}: part {} has no channel list", name, part);
+    for (int k = 0; k < list->num_channels; ++k) {
+        const exr_attr_chlist_entry_t& e = list->entries[k];
+        if (int(e.pixel_type) < 0 || int(e.pixel_type) > 2)
             fail(ErrorKind::Input,
-                 "{}: channel '{}' of part {} is subsampled ({}x{}); "
-                 "expected full-resolution channels (sampling 1x1), or a "
-                 "single-part luminance/chroma image (Y, RY, BY)",
-                 name, text::printable(c.name()), part, ch.xSampling,
-                 ch.ySampling);
+                 "{}: damaged EXR header: channel '{}' of part {} has pixel "
+                 "type {}; expected 0 (uint), 1 (half) or 2 (float)",
+                 name, text::printable(channel_name(e)), part,
+                 int(e.pixel_type));
+    }
+    for (int k = 0; k < list->num_channels; ++k) {
+        const exr_attr_chlist_entry_t& e = list->entries[k];
+        if (e.x_sampling == 1 && e.y_sampling == 1)
+            continue;
+        if (!multipart && is_luminance_chroma(*list)) {
+            facts.luminance_chroma = true;
+            return;
         }
-        if (!multipart)
-            return facts;
+        fail(ErrorKind::Input,
+             "{}: channel '{}' of part {} is subsampled ({}x{}); expected "
+             "full-resolution channels (sampling 1x1), or a single-part "
+             "luminance/chroma image (Y, RY, BY)",
+             name, text::printable(channel_name(e)), part, e.x_sampling,
+             e.y_sampling);
     }
 }
 
+// A file's bytes for the size walk, which makes thousands of small reads
+// (each attribute's name, type, size): served from a cached block, not a
+// pread each.
+class CachedReader {
+public:
+    explicit CachedReader(const ByteSource& source) : m_source(source) {}
+    size_t operator()(uint64_t offset, size_t count, char* dst)
+    {
+        if (count > block_bytes)
+            return m_source.read(offset, count, dst);
+        if (offset < m_at || offset + count > m_at + m_cache.size()) {
+            m_cache.resize(block_bytes);
+            m_at = offset;
+            m_cache.resize(m_source.read(offset, block_bytes, m_cache.data()));
+        }
+        const size_t skip = size_t(offset - m_at);
+        const size_t n =
+            std::min(count, m_cache.size() - std::min(skip, m_cache.size()));
+        std::memcpy(dst, m_cache.data() + skip, n);
+        return n;
+    }
+
+private:
+    static constexpr size_t block_bytes = size_t(256) << 10;
+    const ByteSource& m_source;
+    std::vector<char> m_cache;
+    uint64_t m_at = 0;
+};
+
 } // namespace
 
-std::vector<unsigned char> luminance_chroma_to_rgba(const std::string& name,
-                                                    uint64_t total,
-                                                    const ReadCallback& read)
+std::vector<unsigned char>
+luminance_chroma_to_rgba(std::shared_ptr<const ByteSource> source)
 {
+    const std::string name = source->name();
     try {
-        ReadCallbackStream in_stream(name, total, read);
+        SourceStream in_stream(std::move(source));
         Imf::RgbaInputFile in(in_stream);
         const Imath::Box2i dw = in.dataWindow();
         const size_t width = size_t(dw.max.x - dw.min.x + 1);
@@ -383,12 +369,28 @@ void check_magic(const std::string& name, const unsigned char* b, size_t n)
              name, hex_bytes(b, std::min<size_t>(n, 4)), sniff_format(b, n));
 }
 
-// Every check of the header before OpenEXR's readers see the file.
-HeaderFacts check_header(const std::string& name, uint64_t total,
-                         const ReadCallback& read, size_t max_pixels)
+void check_declared_sizes(const ByteSource& source)
 {
-    check_header_sizes(name, total, read);
-    return check_channels(name, total, read, max_pixels);
+    CachedReader cached(source);
+    check_header_sizes(source.name(), source.size(),
+                       [&](uint64_t offset, size_t count, char* dst) {
+                           return cached(offset, count, dst);
+                       });
+}
+
+HeaderFacts check_parts(const std::string& name, uint64_t total,
+                        exr_const_context_t core, size_t max_pixels)
+{
+    HeaderFacts facts;
+    int parts = 0;
+    exr_get_count(core, &parts);
+    if (parts <= 0)
+        fail(ErrorKind::Input, "{}: the file holds no image parts", name);
+    for (int part = 0; part < parts; ++part) {
+        check_chunk_table(name, total, core, part, max_pixels);
+        check_channels(name, core, part, parts > 1, facts);
+    }
+    return facts;
 }
 
 } // namespace comicpass

@@ -1,23 +1,32 @@
-// comicpass: checks of an EXR file's first bytes and headers (internal).
+// comicpass: checks of an EXR file's bytes and headers against hostile
+// values, made through the file's one ByteSource before anything is
+// allocated on their word (internal). They refuse; they build nothing:
+// every header comicpass uses is OpenEXR Core's parse (exr/core_file.h).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
-#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
-namespace comicpass {
+#include <openexr.h>
 
-/// `read(offset, n, dst)` copies up to n bytes of the file at offset and
-/// returns how many it could.
-using ReadCallback = std::function<size_t(uint64_t, size_t, char*)>;
+#include "exr/byte_source.h"
+
+namespace comicpass {
 
 /// Throw an Error naming `name` unless its first `n` bytes start with the
 /// EXR magic number; the message says what the file looks like instead.
 void check_magic(const std::string& name, const unsigned char* bytes, size_t n);
 
-/// What the header checks found out about a file that passed them.
+/// Before Core parses the headers: every attribute's declared size against
+/// the bytes that exist, so a corrupt size field cannot make a reader
+/// allocate gigabytes for one attribute. A file that passes may still be
+/// damaged otherwise; Core reports that.
+void check_declared_sizes(const ByteSource& source);
+
+/// What the checks of the parsed headers found out about a file.
 struct HeaderFacts {
     /// A luminance/chroma image (Y with subsampled RY and BY, as cameras
     /// and OpenEXR's RGBA interface write them), which only OpenEXR's RGBA
@@ -25,21 +34,18 @@ struct HeaderFacts {
     bool luminance_chroma = false;
 };
 
-/// Every check of the headers before OpenEXR's readers see the file: declared
-/// attribute sizes against the bytes that exist, channel pixel types as
-/// OpenEXR itself parses them, and subsampled channels (only a
-/// luminance/chroma image may have them). A file OpenEXR can parse
-/// otherwise passes; its own reader reports truncation and other damage.
-/// Data windows of more than `max_pixels` pixels, and those whose chunk
-/// offset table could not fit in the file, are refused here, before any
-/// reader allocates by them.
-HeaderFacts check_header(const std::string& name, uint64_t total,
-                         const ReadCallback& read, size_t max_pixels);
+/// After Core parsed the headers, before any chunk is read: each part's
+/// data window (positive, at most `max_pixels`), its chunk offset table
+/// against the file's `total` bytes, its channels' pixel types, and
+/// subsampled channels (only a single-part luminance/chroma image may
+/// have them).
+HeaderFacts check_parts(const std::string& name, uint64_t total,
+                        exr_const_context_t core, size_t max_pixels);
 
 /// A luminance/chroma file as an RGBA EXR in memory (half, ZIP, the same
-/// header attributes), converted by OpenEXR's RGBA interface.
-std::vector<unsigned char> luminance_chroma_to_rgba(const std::string& name,
-                                                    uint64_t total,
-                                                    const ReadCallback& read);
+/// header attributes), converted by OpenEXR's RGBA interface from the
+/// file's bytes.
+std::vector<unsigned char>
+luminance_chroma_to_rgba(std::shared_ptr<const ByteSource> source);
 
 } // namespace comicpass

@@ -67,9 +67,9 @@ struct FreeInflater {
 // from chunk to chunk.
 class CoreRows {
 public:
-    CoreRows(const GBufferFile::CoreReader& core, const PartHeader& header,
-             int part, int chbegin, int chend, std::optional<SampleType> as)
-        : m_context(core.context), m_header(header), m_part(part)
+    CoreRows(const CoreFile& core, const PartHeader& header, int part,
+             int chbegin, int chend, std::optional<SampleType> as)
+        : m_context(core.context()), m_header(header), m_part(part)
     {
         for (int c = chbegin; c < chend; ++c) {
             m_offset.push_back(m_pixel_bytes);
@@ -491,7 +491,7 @@ private:
         return r;
     }
 
-    exr_context_t m_context;
+    exr_const_context_t m_context;
     const PartHeader& m_header;
     int m_part;
     std::vector<int> m_channel;   // Core index per channel of the range
@@ -509,10 +509,10 @@ private:
 } // namespace
 
 std::vector<unsigned char>
-read_rows_through_core(const GBufferFile::CoreReader& core,
-                       const PartHeader& header, int part, int y0, int y1,
-                       int chbegin, int chend, std::optional<SampleType> as,
-                       std::string& error, bool& usable)
+read_rows_through_core(const CoreFile& core, const PartHeader& header, int part,
+                       int y0, int y1, int chbegin, int chend,
+                       std::optional<SampleType> as, std::string& error,
+                       bool& usable)
 {
     CoreRows rows(core, header, part, chbegin, chend, as);
     usable = rows.usable();
@@ -616,7 +616,7 @@ void GBufferDecoder::read_rows(GBuffer& gb, int y0, int y1) const
 // are read in whole tile rows, from the tile row that holds the first row.
 class GBufferDecoder::PartDecode {
 public:
-    PartDecode(const GBufferFile& file, const GBufferFile::CoreReader* core,
+    PartDecode(const GBufferFile& file, const CoreFile* core,
                const PartHeader& header, const std::string& name, int part,
                const std::vector<Target>& targets,
                const std::vector<RoleRequest>& roles, const GBuffer& gb,

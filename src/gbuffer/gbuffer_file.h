@@ -10,7 +10,11 @@
 #include <utility>
 #include <vector>
 
-#include <OpenEXR/ImfForward.h>
+#include <OpenEXR/ImfMultiPartInputFile.h>
+
+#include "exr/byte_source.h"
+#include "exr/core_file.h"
+#include "exr/source_stream.h"
 
 #include "exr/part_header.h"
 #include "gbuffer/aov_mapping.h"
@@ -117,16 +121,14 @@ public:
     /// Throw an Error naming the first deep part, if any.
     void check_flat() const;
 
-    /// The file as OpenEXR's Core C API reads it, for chunk-parallel
-    /// decoding (exr/core_file.h); null when it cannot, and OpenEXR's C++
-    /// library decodes.
-    struct CoreReader;
-
 private:
     friend class GBufferDecoder;
     GBufferFile() = default;
-    void load_headers(size_t max_pixels);
-    void check_readers_agree() const;
+    /// Every open ends here: the guards, Core's parse and the headers, all
+    /// through the one `source`.
+    static GBufferFile open_source(std::shared_ptr<const ByteSource> source,
+                                   size_t max_pixels);
+    void load_headers();
     void add_views(const PartHeader& part);
     void add_channels(int subimage, bool multipart);
     /// Channels [chbegin, chend) of rows [y0, y1) of a part, pixel-
@@ -135,18 +137,24 @@ private:
                                                  int chbegin, int chend,
                                                  std::optional<SampleType> as,
                                                  const char* purpose) const;
-    /// The same through OpenEXR's C++ library (the compressions and layouts
-    /// Core cannot read) into `dst`; false with `error` set on failure.
+    /// The same through OpenEXR's C++ library (the compressions Core 3.1
+    /// cannot decode), from the part rewrapped by Core (rewrap_part), into
+    /// `dst`; false with `error` set on failure.
     bool read_rows_openexr(int subimage, int y0, int y1, int chbegin, int chend,
                            std::optional<SampleType> as, unsigned char* dst,
                            std::string& error) const;
 
+    /// A part rewrapped as a file of its own, opened by the C++ library.
+    struct Rewrapped {
+        Rewrapped(const CoreFile& core, int part);
+        SourceStream stream;
+        Imf::MultiPartInputFile file;
+    };
+
     std::string m_name;
-    std::vector<unsigned char> m_bytes; // only for in-memory input
-    std::unique_ptr<Imf::IStream> m_stream;
-    std::unique_ptr<Imf::MultiPartInputFile> m_exr;
-    std::unique_ptr<std::mutex> m_exr_mutex; // OpenEXR's parts: one reader
-    std::unique_ptr<CoreReader> m_core;
+    std::unique_ptr<CoreFile> m_core; // the one parse of the file
+    std::unique_ptr<std::mutex> m_rewrapped_mutex;
+    mutable std::vector<std::unique_ptr<Rewrapped>> m_rewrapped; // lazily
     std::vector<PartHeader> m_parts;
     std::vector<ChannelInfo> m_channels;
     std::vector<std::string> m_views;

@@ -295,14 +295,13 @@ add_test(NAME docs.params_current
 # window attribute; refused quickly and clearly, with no output.
 cli_test(fuzz_wide_window 1 "slow-wide-data-window\\.exr: missing 1 AOV.*diffuse_albedo.*has 2 channels"
          NO_OUTPUT o59.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/slow-wide-data-window.exr -o o59.png)
-cli_test(bad_pixel_type 1 "damaged EXR header: channel .* has pixel type [0-9]+; expected 0 \\(uint\\), 1 \\(half\\) or 2 \\(float\\)"
+cli_test(bad_pixel_type 1 "bad-pixel-type\\.exr: not a readable OpenEXR file \\(the header is damaged or truncated\\): 'channels' attribute not found"
          NO_OUTPUT o58.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/bad-pixel-type.exr -o o58.png)
 # A fuzzer's crash: a channel list whose entries run past the size its
-# attribute declares (OpenEXR reads to the terminator), hiding a pixel
-# type of 3 from a walk of declared sizes. OpenImageIO 2.4 aborts on it;
-# refused with the channel, part and type. (The fuzzer's file also had
-# attributes twice, refused first since; they were cut out to keep this.)
-cli_test(bad_pixel_type_past_list 1 "pixel-type-past-list-size\\.exr: damaged EXR header: channel '.*' of part 0 has pixel type 3; expected 0 \\(uint\\), 1 \\(half\\) or 2 \\(float\\)"
+# attribute declares, hiding a pixel type of 3 (OpenImageIO 2.4 aborted on
+# it). OpenEXR Core, the one parser, reads the list by its size and refuses
+# it. (The fuzzer's file also had attributes twice; they were cut out.)
+cli_test(bad_pixel_type_past_list 1 "pixel-type-past-list-size\\.exr: not a readable OpenEXR file \\(the header is damaged or truncated\\): 'channels' attribute not found"
          NO_OUTPUT o60.png ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/pixel-type-past-list-size.exr -o o60.png)
 # A fuzzer's crash: a 'compression' attribute declaring 1281 bytes, which
 # OpenEXR's C++ library reads as one byte (none) and its Core library

@@ -103,9 +103,13 @@ TEST(ExrGuards, DeclaredAttributeSizesAreChecked)
                                "attributes named 'dataWindow'"),
               std::string::npos)
         << twice_error;
-    // A channel list declaring a byte less than it has: the C++ library
-    // reads it to its terminator, Core by its size, and the two readings
-    // of the attributes after it differ. Refused whatever the difference.
+    // A channel list declaring a byte less than it has: OpenEXR's C++
+    // library read it to its terminator and Core by its size, so the two
+    // once read the attributes after it differently and the pixels were
+    // decoded where the other reading put them. With Core the one parser
+    // there is one reading: the attributes after the list are shifted by
+    // that reading, and every chunk is checked against it, so the decode
+    // refuses the file rather than placing a pixel anywhere else.
     const char list_tag[] = "channels\0chlist";
     const auto list_at = std::search(good.begin(), good.end(), list_tag,
                                      list_tag + sizeof(list_tag));
@@ -117,9 +121,26 @@ TEST(ExrGuards, DeclaredAttributeSizesAreChecked)
     std::memcpy(&declared, list_size, sizeof(declared));
     --declared;
     std::memcpy(list_size, &declared, sizeof(declared));
-    const std::string short_error = error_of(short_list);
-    EXPECT_NE(short_error.find("<stdin>: damaged EXR header: OpenEXR's two "
-                               "readers disagree on "),
-              std::string::npos)
-        << short_error;
+    ASSERT_EQ(error_of(short_list), "opened");
+    const auto decoded = [](const std::vector<unsigned char>& bytes) {
+        const GBufferFile file = GBufferFile::open_memory("<stdin>", bytes);
+        const AovMapping mapping = file.map_aovs({});
+        std::vector<Role> roles;
+        for (Role r : all_roles())
+            if (mapping.has(r))
+                roles.push_back(r);
+        return testkit::decode(file, mapping, roles);
+    };
+    EXPECT_EQ(decoded(good).data_window(),
+              GBufferFile::open_memory("<stdin>", good).part(0).data_window);
+    try {
+        decoded(short_list);
+        ADD_FAILURE() << "a chunk laid out by another reading was decoded";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Input);
+        EXPECT_NE(std::string(e.what()).find(
+                      "<stdin>: could not decode rows 0..63 of part 0"),
+                  std::string::npos)
+            << e.what();
+    }
 }
