@@ -49,6 +49,10 @@ add_library(comicpass_lib
   pipeline/frame.cpp
   pipeline/prepared_frame.cpp
   pipeline/object_looks.cpp
+  pipeline/object_look_mix.cpp
+  pipeline/input_description.cpp
+  pipeline/frame_render.cpp
+  pipeline/views.cpp
   pipeline/render_frame.cpp
   pipeline/batch.cpp
   passes/common/lighting.cpp

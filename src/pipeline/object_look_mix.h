@@ -16,8 +16,12 @@
 
 namespace comicpass {
 
+class Frame;
 class GBufferFile;
 class Plan;
+
+/// Looks are bits of a 32-bit mask: a combination is a set of looks.
+constexpr size_t max_object_looks = 32;
 
 /// The object looks as they apply to one frame: a plan per combination of
 /// looks that some object of the file has, and each pixel's coverage by
@@ -61,5 +65,13 @@ private:
     std::vector<std::string> m_descriptions;
     std::vector<uint32_t> m_variant_masks; ///< looks of each variant, as bits
 };
+
+/// Lay each object look's frame over the run's look by its coverage:
+/// F = F (1 - sum w) + sum w_v F_v, for the colour and each mask the run's
+/// look has (`mask_of_variant[v][m]`: variant v's mask for the run's mask m,
+/// or -1). Pixels no object look covers keep their bits.
+void mix_object_looks(Frame& frame, const std::vector<Frame>& variants,
+                      const std::vector<PixelVector>& weights,
+                      const std::vector<std::vector<int>>& mask_of_variant);
 
 } // namespace comicpass

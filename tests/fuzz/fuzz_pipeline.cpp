@@ -14,6 +14,7 @@
 #include <comicpass/render.h>
 
 #include "gbuffer/gbuffer_file.h"
+#include "pipeline/render_file.h"
 
 using namespace comicpass;
 

@@ -19,7 +19,8 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
     -DCOMICPASS_FUZZ=ON -DCOMICPASS_BUILD_BENCH=OFF \
     -DCOMICPASS_SANITIZE=address,undefined >/dev/null
 fi
-stages="header decode pipeline look manifest"
+# FUZZ_STAGES="header decode" fuzzes only those, each for all of SECONDS.
+stages=${FUZZ_STAGES:-"header decode pipeline look manifest"}
 targets="comicpass_make_fixtures"
 for s in $stages; do targets="$targets comicpass_fuzz_$s"; done
 cmake --build "$build" -j2 --target $targets >/dev/null
@@ -44,6 +45,7 @@ for s in $stages; do
     look) share=10 dict=look seed=look ;;
     manifest) share=10 dict=json seed=manifest ;;
   esac
+  [ -z "${FUZZ_STAGES:-}" ] || share=100
   t=$(( seconds * share / 100 )); [ "$t" -ge 1 ] || t=1
   mkdir -p "$build/fuzz-work/$s"
   echo "== $s: $t s"

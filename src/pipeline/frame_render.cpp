@@ -1,0 +1,268 @@
+// comicpass: one frame in progress: decoded whole or surveyed and
+// streamed, its passes and object looks run strip by strip.
+#include "pipeline/frame_render.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <functional>
+
+#include <comicpass/error.h>
+
+#include "pipeline/input_description.h"
+#include "util/stopwatch.h"
+
+namespace comicpass {
+
+namespace {
+
+// MemAvailable from /proc/meminfo, or 0 when unknown.
+uint64_t available_memory()
+{
+    FILE* f = std::fopen("/proc/meminfo", "r");
+    if (!f)
+        return 0;
+    char line[256];
+    uint64_t kb = 0;
+    while (std::fgets(line, sizeof(line), f))
+        if (std::sscanf(line, "MemAvailable: %lu kB", &kb) == 1)
+            break;
+    std::fclose(f);
+    return kb * 1024;
+}
+
+// Bytes per pixel row of G-buffer, frame and masks (at most: floats).
+uint64_t row_bytes(const GBufferFile& file,
+                   const std::vector<RoleRequest>& roles, size_t passes)
+{
+    uint64_t floats = 4 + passes; // the frame and its masks
+    for (const RoleRequest& r : roles)
+        floats += uint64_t(role_channel_count(r.role));
+    return uint64_t(file.part(0).width()) * floats * sizeof(float);
+}
+
+// Refuse politely, before allocating, a frame that cannot fit.
+void check_memory(const GBufferFile& file, uint64_t need)
+{
+    const uint64_t have = available_memory();
+    const PartHeader& part = file.part(0);
+    if (have && need > have)
+        fail(ErrorKind::Input,
+             "{}: a {}x{} frame needs about {:.1f} GiB to process, but only "
+             "{:.1f} GiB of memory is available",
+             file.name(), part.width(), part.height(), double(need) / (1 << 30),
+             double(have) / (1 << 30));
+}
+
+int round_up(int n, int multiple)
+{
+    return (n + multiple - 1) / multiple * multiple;
+}
+
+// The survey of a streamed frame: decodes the sample rows, with a row of
+// context either side, once, in bands of adjacent rows.
+class StreamSurvey final : public FrameSurvey {
+public:
+    StreamSurvey(const GBufferDecoder& decoder, const GBuffer& header)
+        : m_decoder(decoder), m_header(header)
+    {
+    }
+    const GBuffer& header() const override { return m_header; }
+    void for_each_row(
+        const std::function<void(const GBuffer&, int)>& fn) const override
+    {
+        if (m_bands.empty())
+            decode();
+        for (const Band& band : m_bands)
+            for (int y : band.rows)
+                fn(band.gb, y);
+    }
+
+private:
+    struct Band {
+        GBuffer gb;
+        std::vector<int> rows;
+    };
+    void decode() const
+    {
+        const Region& dw = m_header.data_window();
+        std::vector<int> rows = sample_rows(dw);
+        // Room for every band first: a GBuffer is copied, planes and all,
+        // when the vector grows (its metadata's move may throw).
+        m_bands.reserve(rows.size());
+        for (size_t i = 0; i < rows.size();) {
+            size_t j = i + 1;
+            while (j < rows.size() && rows[j] - rows[j - 1] <= 2)
+                ++j;
+            const int b0 = std::max(dw.ybegin, rows[i] - 1);
+            const int b1 = std::min(dw.yend, rows[j - 1] + 2);
+            Band band{m_decoder.make_window(b1 - b0),
+                      {rows.begin() + long(i), rows.begin() + long(j)}};
+            band.gb.slide_rows(b0, b1);
+            m_decoder.read_rows(band.gb, b0, b1);
+            band.gb.frame_number = m_header.frame_number;
+            m_bands.push_back(std::move(band));
+            i = j;
+        }
+    }
+    const GBufferDecoder& m_decoder;
+    const GBuffer& m_header;
+    mutable std::vector<Band> m_bands;
+};
+
+// The roles every plan decodes, each once, in the most precise storage any
+// of them asks for.
+std::vector<RoleRequest> roles_of_plans(const std::vector<const Plan*>& plans,
+                                        const GBufferFile& file,
+                                        const AovMapping& mapping)
+{
+    std::vector<RoleRequest> roles;
+    for (const Plan* plan : plans)
+        for (const RoleRequest& r :
+             plan->roles_to_decode(file.name(), file.channels(), mapping)) {
+            auto same = std::find_if(
+                roles.begin(), roles.end(),
+                [&](const RoleRequest& known) { return known.role == r.role; });
+            if (same == roles.end())
+                roles.push_back(r);
+            else
+                same->storage = std::max(same->storage, r.storage);
+        }
+    return roles;
+}
+
+} // namespace
+
+FrameRender::FrameRender(const GBufferFile& file,
+                         const RenderSettings& settings,
+                         const ColorManagement& color, int frame_number)
+    : m_file(file), m_settings(settings), m_color(color),
+      m_mapping(file.map_aovs(settings.mapping)),
+      m_mix(settings.object_looks.empty()
+                ? ObjectLookMix()
+                : ObjectLookMix(file, m_mapping, settings.object_looks,
+                                *settings.params, settings.plan->pass_names(),
+                                *settings.warnings)),
+      m_roles(roles_of_plans(plans(), file, m_mapping)),
+      m_decoder(
+          file.decoder(m_mapping, m_roles,
+                       color.input_converter(
+                           declared_colorspace(file, color, *settings.warnings),
+                           settings.threads))),
+      m_frame_number(frame_number),
+      m_strip_rows(round_up(std::max(16, settings.strip_rows), 16))
+{
+    for (const std::string& warning : m_mapping.warnings)
+        settings.warnings->warn(file.name(), warning);
+    m_streamed =
+        use_strips(settings, uint64_t(file.part(0).data_window.npixels()));
+}
+
+std::vector<const Plan*> FrameRender::plans() const
+{
+    std::vector<const Plan*> all = {m_settings.plan};
+    for (size_t v = 0; v < m_mix.size(); ++v)
+        all.push_back(&m_mix.plan(v));
+    return all;
+}
+
+void FrameRender::start(bool masks)
+{
+    size_t passes = 0;
+    for (const Plan* plan : plans())
+        passes += plan->size();
+    const uint64_t bytes_per_row = row_bytes(m_file, m_roles, passes);
+    if (!m_streamed) {
+        check_memory(m_file, bytes_per_row * uint64_t(m_file.part(0).height()));
+        const auto start = Clock::now();
+        m_gbuffer = m_decoder.read_all();
+        m_decode_seconds += seconds_since(start);
+        m_gbuffer.frame_number = m_frame_number;
+        prepare(WholeFrameSurvey(m_gbuffer), masks);
+        return;
+    }
+    // Strips of rows, each with the rows the passes read around it: the
+    // memory is a window of rows, whatever the frame's size. The
+    // window's edges fall on 16-row EXR chunks, so no chunk is decoded
+    // twice.
+    GBuffer header = m_decoder.make_window(0);
+    header.frame_number = m_frame_number;
+    prepare(StreamSurvey(m_decoder, header), masks);
+    int halo = 0;
+    for (const Plan* plan : plans())
+        halo = std::max(
+            halo, plan->halo_rows([&](Role role) { return header.has(role); }));
+    m_halo = round_up(halo, 16);
+    check_memory(m_file, bytes_per_row * uint64_t(m_strip_rows + 2 * m_halo));
+    m_gbuffer = m_decoder.make_window(m_strip_rows + 2 * m_halo);
+    m_gbuffer.frame_number = m_frame_number;
+}
+
+void FrameRender::hold_rows(int s0, int s1)
+{
+    if (!m_streamed)
+        return;
+    const Region& dw = m_gbuffer.data_window();
+    const auto start = Clock::now();
+    const int end = std::min(dw.yend, s1 + m_halo);
+    const int first_new =
+        m_gbuffer.slide_rows(std::max(dw.ybegin, s0 - m_halo), end);
+    m_decoder.read_rows(m_gbuffer, first_new, end);
+    m_decode_seconds += seconds_since(start);
+}
+
+void FrameRender::run_rows(Frame& frame, int threads)
+{
+    m_passes[0].run_rows(m_gbuffer, frame, threads);
+    if (m_mix.empty())
+        return;
+    m_mix.coverage(frame.rows_begin(), frame.rows_end(), m_weights);
+    for (size_t v = 0; v < m_mix.size(); ++v) {
+        Frame& look = m_look_frames[v];
+        look.set_rows(frame.rows_begin(), frame.rows_end());
+        // A strip without the look's objects needs none of its passes.
+        if (std::any_of(m_weights[v].begin(), m_weights[v].end(),
+                        [](float w) { return w > 0.0f; }))
+            m_passes[v + 1].run_rows(m_gbuffer, look, threads);
+        else
+            m_weights[v].assign(m_weights[v].size(), 0.0f);
+    }
+    mix_object_looks(frame, m_look_frames, m_weights, m_mask_of_look);
+}
+
+std::vector<std::pair<std::string, double>> FrameRender::timings() const
+{
+    std::vector<std::pair<std::string, double>> t = m_passes[0].timings();
+    double looks = 0;
+    for (size_t v = 1; v < m_passes.size(); ++v)
+        for (const auto& entry : m_passes[v].timings())
+            looks += entry.second;
+    if (m_passes.size() > 1)
+        t.emplace_back("objects", looks);
+    return t;
+}
+
+void FrameRender::prepare(const FrameSurvey& survey, bool masks)
+{
+    const Region dw = survey.header().data_window(),
+                 full = survey.header().display_window();
+    const std::vector<std::string>& names = m_settings.plan->pass_names();
+    for (const Plan* plan : plans()) {
+        m_passes.push_back(
+            plan->prepare(survey, m_color, *m_settings.warnings));
+        if (plan == m_settings.plan)
+            continue;
+        m_look_frames.emplace_back(dw, full, plan->pass_names(), masks,
+                                   m_strip_rows);
+        std::vector<int> mask_of;
+        for (const std::string& name : names) {
+            auto at = std::find(plan->pass_names().begin(),
+                                plan->pass_names().end(), name);
+            mask_of.push_back(at == plan->pass_names().end()
+                                  ? -1
+                                  : int(at - plan->pass_names().begin()));
+        }
+        m_mask_of_look.push_back(std::move(mask_of));
+    }
+}
+
+} // namespace comicpass

@@ -1,0 +1,107 @@
+// comicpass: one frame in progress (internal): its decoder, its G-buffer
+// (every row, or a window sliding down the frame) and the passes prepared
+// for it, the run's plan and one per combination of object looks.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <comicpass/color.h>
+#include <comicpass/params.h>
+#include <comicpass/plan.h>
+#include <comicpass/render.h>
+
+#include "gbuffer/gbuffer_file.h"
+#include "pipeline/frame.h"
+#include "pipeline/object_look_mix.h"
+#include "pipeline/prepared_frame.h"
+#include "pipeline/survey.h"
+
+namespace comicpass {
+
+// The run's settings with the passes built for one file's frame height:
+// pixel sizes are given for size.reference_height lines, so a frame of
+// another height gets its own plan. The run's plan when the scale is 1.
+class SizedForFrame {
+public:
+    SizedForFrame(const RenderSettings& run, const GBufferFile& file)
+        : m_settings(run)
+    {
+        if (!run.params)
+            return; // a plan built without a ParamSet: as given
+        m_params.emplace(*run.params);
+        m_params->set_frame_height(file.part(0).display_window.height());
+        // Object looks resolve their parameters on these, so they scale
+        // too, whatever the run's plan needs.
+        m_settings.params = &*m_params;
+        if (m_params->pixel_scale() != 1.0f) {
+            m_plan = std::make_unique<Plan>(run.plan->pass_names(), *m_params);
+            m_settings.plan = m_plan.get();
+        }
+    }
+    SizedForFrame(const SizedForFrame&) = delete;
+    SizedForFrame& operator=(const SizedForFrame&) = delete;
+
+    const RenderSettings& settings() const { return m_settings; }
+
+private:
+    std::optional<ParamSet> m_params;
+    std::unique_ptr<Plan> m_plan;
+    RenderSettings m_settings;
+};
+
+// One frame in progress: its decoder, the G-buffer (every row, or a window
+// sliding down the frame) and the passes prepared for it: the run's plan,
+// and one per combination of object looks the frame has.
+class FrameRender {
+public:
+    FrameRender(const GBufferFile& file, const RenderSettings& settings,
+                const ColorManagement& color, int frame_number);
+
+    bool streamed() const { return m_streamed; }
+    int strip_rows() const { return m_strip_rows; }
+    const GBuffer& gbuffer() const { return m_gbuffer; }
+    double decode_seconds() const { return m_decode_seconds; }
+
+    // The run's plan, then the object looks'.
+    std::vector<const Plan*> plans() const;
+
+    // Decode (whole) or survey (streamed) the frame and prepare the passes.
+    void start(bool masks);
+
+    // Make the G-buffer hold rows [s0, s1) and the halo around them.
+    void hold_rows(int s0, int s1);
+
+    // Paint the rows `frame` holds: the run's look, then each object look
+    // where its objects are, mixed in by their coverage.
+    void run_rows(Frame& frame, int threads);
+
+    // Seconds per pass of the run's look, and of the object looks in all.
+    std::vector<std::pair<std::string, double>> timings() const;
+
+private:
+    void prepare(const FrameSurvey& survey, bool masks);
+
+    const GBufferFile& m_file;
+    const RenderSettings& m_settings;
+    const ColorManagement& m_color;
+    const AovMapping m_mapping;
+    const ObjectLookMix m_mix;
+    const std::vector<RoleRequest> m_roles;
+    GBufferDecoder m_decoder;
+    const int m_frame_number;
+    const int m_strip_rows;
+    bool m_streamed = false;
+    int m_halo = 0;
+    GBuffer m_gbuffer;
+    std::vector<PreparedFrame> m_passes; // the run's plan first
+    std::vector<Frame> m_look_frames;    // one per object look combination
+    std::vector<std::vector<int>> m_mask_of_look; // run's mask -> look's
+    std::vector<PixelVector> m_weights;
+    double m_decode_seconds = 0;
+};
+
+} // namespace comicpass
