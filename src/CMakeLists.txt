@@ -32,6 +32,7 @@ add_library(comicpass_lib
   exr/byte_source.cpp
   exr/core_attributes.cpp
   exr/core_file.cpp
+  exr/core_rows.cpp
   exr/guards.cpp
   exr/part_header.cpp
   exr/zip.cpp
