@@ -22,7 +22,9 @@ set(COMICPASS_MODULE_ABI "${PROJECT_VERSION}-${display_abi}")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${CMAKE_CURRENT_SOURCE_DIR}/output/display_output.h)
 
-file(GLOB COMICPASS_PASS_SOURCES CONFIGURE_DEPENDS
+# Every pass: a file in passes/ (or a folder, as the outline has), plus
+# passes/common/.
+file(GLOB_RECURSE COMICPASS_PASS_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/passes/*.cpp)
 add_library(comicpass_lib
   params/params.cpp
@@ -56,10 +58,6 @@ add_library(comicpass_lib
   pipeline/views.cpp
   pipeline/render_frame.cpp
   pipeline/batch.cpp
-  passes/common/lighting.cpp
-  passes/common/noise.cpp
-  passes/common/pattern.cpp
-  passes/common/taps.cpp
   ${COMICPASS_PASS_SOURCES}
   output/display_output.cpp
   output/exr_header_out.cpp

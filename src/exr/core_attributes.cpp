@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include <OpenEXR/Iex.h>
 #include <OpenEXR/ImfBoxAttribute.h>
 #include <OpenEXR/ImfChannelListAttribute.h>
 #include <OpenEXR/ImfChromaticitiesAttribute.h>
@@ -189,11 +190,14 @@ Imf::Header header_from_core(exr_const_context_t context, int part)
                                        i, &a) != EXR_ERR_SUCCESS ||
             !a)
             continue;
-        // A name the empty header holds with another type (Core checks
-        // the required attributes' types; this is for the rest).
-        if (header.find(a->name) != header.end())
-            header.erase(a->name);
-        insert(header, *a);
+        // Inserting over one of the empty header's attributes replaces its
+        // value. Only those are there before (Core checks their types, so
+        // the types agree); erasing one instead would leak it (OpenEXR
+        // 3.1's Header::erase does not free the attribute).
+        try {
+            insert(header, *a);
+        } catch (const Iex::TypeExc&) {
+        }
     }
     return header;
 }

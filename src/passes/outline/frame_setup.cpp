@@ -1,0 +1,131 @@
+// comicpass: the outline per frame: what prepare() resolves from the
+// frame's header and survey (relative units, positions rebuilt from depth).
+#include "passes/outline/outline_frame.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Imath/ImathMatrix.h>
+#include <glm/gtc/constants.hpp>
+
+#include "gbuffer/camera.h"
+
+#include <comicpass/error.h>
+
+namespace comicpass::outline {
+
+void OutlineFrame::prepare(const FrameSurvey& survey,
+                           const PrepareContext& context)
+{
+    const GBuffer& gb = survey.header();
+    m_has_depth = gb.has(Role::Depth);
+    if (m_p.units == DistanceUnits::Relative)
+        resolve_relative_units(survey, *context.warnings);
+    m_has_normal = gb.has(Role::Normal);
+    if (!m_has_normal &&
+        (m_p.normal_weight > 0 || m_p.metric == EdgeMetric::Plane))
+        context.warnings->warn(
+            gb.source,
+            "the file has no normal pass, so the outline draws no crease "
+            "lines and measures plain distance (outline.metric=distance); "
+            "enable the normal pass for both");
+    m_has_object = gb.has(Role::ObjectId) && m_p.object_weight > 0;
+    m_has_material = gb.has(Role::MaterialId) && m_p.material_weight > 0;
+    // Near objects get up to twice the width; the kernel covers that.
+    m_max_width_factor = (m_p.depth_adaptive && m_has_depth) ? 2.0f : 1.0f;
+    m_log_depth_range = std::log(m_p.far / m_p.near);
+    m_taps = outline_taps(m_p, m_has_depth);
+    const float deg = glm::pi<float>() / 180.0f;
+    m_cos_crease_min = std::cos(m_p.crease_min * deg);
+    m_cos_crease_max =
+        std::cos(std::max(m_p.crease_max, m_p.crease_min + 0.01f) * deg);
+    m_color = context.param_color(m_p.color);
+    // Boiling re-seeds per block of frames: a function of the frame number
+    // only, so any frame renders the same alone or in a sequence.
+    uint32_t seed = uint32_t(m_p.seed);
+    if (m_p.boil > 0)
+        seed += uint32_t(std::max(0, gb.frame_number) / m_p.boil) * 7919u;
+    m_noise = PerlinNoise(seed);
+    if (m_p.color_mode == InkMode::Darken && !gb.has(Role::Albedo))
+        context.warnings->warn(
+            gb.source, "outline.color_mode=darken needs the albedo pass, "
+                       "which the file lacks; inking with outline.color "
+                       "instead");
+    m_rebuild = !gb.has(Role::Position);
+    if (m_rebuild)
+        prepare_rebuild(gb, *context.warnings);
+}
+
+/// The depth nearer than which a tenth of the surfaces in the survey's rows
+/// lie: the scene's scale, as the frame shows it. 0 when they show none.
+static float near_surface_depth(const FrameSurvey& survey)
+{
+    std::vector<float> depths;
+    const Region& dw = survey.header().data_window();
+    survey.for_each_row([&](const GBuffer& gb, int y) {
+        const BackgroundTest background(gb);
+        for (int x = dw.xbegin; x < dw.xend; ++x)
+            if (!background(x, y))
+                depths.push_back(*gb.at(Role::Depth, x, y));
+    });
+    return depths.empty() ? 0.0f : percentile(depths, 0.1);
+}
+
+void OutlineFrame::resolve_relative_units(const FrameSurvey& survey,
+                                          const WarningSink& warnings)
+{
+    const GBuffer& gb = survey.header();
+    if (!gb.has(Role::Depth)) {
+        warnings.warn(gb.source,
+                      "outline.units=relative measures distances against "
+                      "the depth pass, which the file lacks; using "
+                      "outline.min_distance and max_distance in scene units");
+        return;
+    }
+    // The scene's scale is the frame's own: the depth of its near surfaces
+    // (a low percentile: a near subject keeps its full-width lines however
+    // much floor or sky lies behind it). 1 for a frame of background only,
+    // where nothing is drawn.
+    float reference = near_surface_depth(survey);
+    if (!(reference > 0.0f))
+        reference = 1.0f;
+    m_p.near = m_p.near_depth * reference;
+    m_p.far = m_p.far_depth * reference;
+    m_relative_noise = true; // per pixel, from its depth
+    // Depth-adaptive thresholds are fractions of each pixel's depth; fixed
+    // ones, the same for every pixel, are those of the near depth.
+    m_relative_gaps = m_p.depth_adaptive;
+    m_p.min_distance = m_p.min_gap * m_p.near;
+    m_p.max_distance = m_p.max_gap * m_p.near;
+}
+
+void OutlineFrame::prepare_rebuild(const GBuffer& gb,
+                                   const WarningSink& warnings)
+{
+    // The field of view comes from the EXR camera matrices when present.
+    float tan_half = std::tan(m_p.fov * glm::pi<float>() / 360.0f);
+    const std::optional<Imath::M44f> w2c = header_matrix(gb, {"worldToCamera"});
+    const std::optional<Imath::M44f> w2s =
+        header_matrix(gb, {"worldToNDC", "worldToScreen"});
+    bool from_header = false;
+    if (w2c && w2s) {
+        Imath::M44f cam_to_screen = w2c->inverse() * *w2s;
+        from_header = std::abs(cam_to_screen[0][0]) > 1e-6f;
+        if (from_header)
+            tan_half = 1.0f / std::abs(cam_to_screen[0][0]);
+    }
+    if (!from_header)
+        warnings.warn(
+            gb.source,
+            fmt::format(
+                "no position pass and no camera matrices in the header: "
+                "rebuilding positions from depth with outline.fov={} degrees",
+                m_p.fov));
+    const Region& full = gb.display_window();
+    m_centre_x = full.xbegin + full.width() * 0.5f;
+    m_centre_y = full.ybegin + full.height() * 0.5f;
+    m_depth_to_camera = tan_half / (full.width() * 0.5f);
+}
+
+} // namespace comicpass::outline

@@ -1,0 +1,219 @@
+// comicpass: the outline pass's frame state (internal to passes/outline/):
+// its parameters, what prepare() resolves for a frame, and the pieces of
+// the line kernel, each in a file of its own: frame_setup.cpp (prepare,
+// relative units, positions from depth), wobble.cpp (the noise),
+// tile_gather.cpp (a tile's inputs and each centre's thresholds),
+// quiet_windows.cpp (groups of centres that provably ink nothing),
+// line_kernel.cpp (the line alpha, four pixels at a time, and run()).
+#pragma once
+
+#include <cmath>
+#include <cstdlib>
+#include <vector>
+
+#include <OpenImageIO/simd.h>
+#include <glm/glm.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "passes/common/noise.h"
+#include "passes/common/pass_util.h"
+#include "passes/common/taps.h"
+#include "passes/pass.h"
+
+namespace comicpass::outline {
+
+enum class EdgeMetric { Distance, Plane };
+enum class LineSide { Near, Both };
+enum class InkMode { Static, Darken };
+enum class NoiseSpace { Screen, Surface };
+enum class DistanceUnits { Relative, Scene };
+
+struct OutlineParams {
+    float radius, min_radius;
+    KernelShape kernel;
+    EdgeMetric metric;
+    DistanceUnits units;
+    float min_gap, max_gap, near_depth, far_depth;
+    float min_distance, max_distance;
+    LineSide side;
+    bool antialias, despeckle;
+    bool depth_adaptive;
+    float near, far, far_width;
+    float normal_weight, crease_min, crease_max;
+    float object_weight, material_weight;
+    glm::vec3 color;
+    InkMode color_mode;
+    float darken;
+    float opacity;
+    float distortion, distortion_scale, distortion_frequency,
+        distortion_relative_frequency;
+    NoiseSpace distortion_space;
+    int seed, boil;
+    float fov;
+};
+
+/// The parameter table of outline.*.
+const ParamTable<OutlineParams>& outline_table();
+
+/// How far past the line's reach a neighbour still inks a pixel. A
+/// neighbour at centre distance d across an edge puts the edge d - 1/2
+/// from the pixel's centre, and a line `reach` wide on the pixel's side
+/// covers min(1, reach + 1 - d) of it (antialiased), or all of it when its
+/// centre is within reach (d <= reach + 1/2): so a line of any width, a
+/// sub-pixel one too, inks `reach` pixels across, and a frame at half the
+/// resolution has half the width where the full one had its all.
+inline float line_fringe(bool antialias) { return antialias ? 1.0f : 0.5f; }
+
+/// The taps of the outline kernel: wide enough for depth-adaptive lines,
+/// which are up to twice as wide on near objects.
+inline std::vector<Tap> outline_taps(const OutlineParams& p, bool has_depth)
+{
+    const float width_factor = (p.depth_adaptive && has_depth) ? 2.0f : 1.0f;
+    return make_taps(p.kernel, p.radius * width_factor,
+                     line_fringe(p.antialias));
+}
+
+/// How far (whole pixels, x or y) the wobble moves a centre, with the
+/// pixel after it that the bilinear lookup reads.
+inline int wobble_reach(const OutlineParams& p)
+{
+    return p.distortion > 0 ? int(std::ceil(p.distortion)) + 1 : 0;
+}
+
+/// The farthest a tap reaches from its centre, in x or y.
+inline int tap_reach(const std::vector<Tap>& taps)
+{
+    int reach = 0;
+    for (const Tap& tap : taps)
+        reach = std::max({reach, std::abs(tap.dx), std::abs(tap.dy)});
+    return reach;
+}
+
+/// The outline of one frame: the parameters with everything prepare()
+
+/// resolved from the frame's header and survey.
+class OutlineFrame final : public PassState {
+public:
+    explicit OutlineFrame(const OutlineParams& params) : m_p(params) {}
+
+    void prepare(const FrameSurvey& survey, const PrepareContext& context);
+    void run(const GBuffer& gb, const PaintTarget& target, const Region& roi,
+             Scratch& scratch) const;
+
+private:
+    /// What the edge test reads of every pixel of a tile and of the taps'
+    /// reach around it, gathered once, one plane per field: a tap then
+    /// reads four neighbouring pixels' values with one load per field, and
+    /// half normals are converted once, not once per tap. Coordinates
+    /// outside the data window hold the clamped edge pixel's values, so taps
+    /// need no clamping.
+    struct SampleTile {
+        enum Field {
+            Px,
+            Py,
+            Pz,
+            Depth,
+            Nx,
+            Ny,
+            Nz,
+            Object,
+            Material,
+            Background,
+            fields
+        };
+        std::vector<float> values; ///< `fields` planes of stride * rows
+        std::vector<int> columns;  ///< gather()'s
+        int x0 = 0, y0 = 0, stride = 0;
+        size_t plane = 0;
+        size_t index(int x, int y) const
+        {
+            return size_t(y - y0) * size_t(stride) + size_t(x - x0);
+        }
+        const float* field(Field f) const
+        {
+            return values.data() + size_t(f) * plane;
+        }
+    };
+    /// A region's buffers, the scheduler's (Scratch::get): they stay
+    /// allocated from region to region.
+    struct OutlineScratch {
+        std::vector<float> alpha;
+        std::vector<int> tap_offsets;
+        SampleTile tile;
+        /// quiet_limits(): per group of four centres, per row.
+        std::vector<float> quiet;
+        std::vector<float> derived, column, window, extremes, prefix, suffix;
+    };
+    /// Where the line's thresholds and width stand at a centre pixel.
+    struct CentreSetup {
+        bool empty; ///< background on the near side: no line at all
+        float reach, lo, hi;
+    };
+    /// No line: its reach of 0 gives every tap a weight of 0.
+    static constexpr CentreSetup no_line{true, 0, 0, 0};
+    void gather(const GBuffer& gb, const Region& area, SampleTile& tile) const;
+    /// The centre's thresholds (its reach left 0: centre_reach(), dearer,
+    /// is only needed once a tap is to be read).
+    CentreSetup centre_setup(const SampleTile& tile, size_t centre) const;
+    float centre_reach(const SampleTile& tile, size_t centre) const;
+    /// For each group of four side-by-side centres (x = the tile's first
+    /// centre column + 4 g, rows [y0, y1)) whose taps all reach less than
+    /// `reach` pixels on each axis: a distance below which every tap's
+    /// position difference is sure to lie, when no tap can meet anything
+    /// else that inks (background, another ID, a crease, a non-finite
+    /// value); +inf when one might. A group whose centres' line starts
+    /// beyond it gets no line, without a tap being read.
+    void quiet_limits(const SampleTile& tile, int reach, int y0, int y1,
+                      int groups, OutlineScratch& scratch) const;
+    /// The line alpha at four centre pixels (tile indices); `lanes` of
+    /// them are in the frame. `contiguous`: the centres are side by side.
+    /// `quiet_below`: quiet_limits()'s bound for them (+inf for none).
+    OIIO::simd::vfloat4 line_alpha4(const SampleTile& tile,
+                                    const std::vector<int>& tap_offsets,
+                                    const size_t centre[4], bool contiguous,
+                                    int lanes, float quiet_below) const;
+    /// The line alpha of the four pixels (x .. x+3, y): at the pixels, or
+    /// with the wobble at the points the noise moves them to, bilinear
+    /// between the four pixels around each point, so a line moves
+    /// smoothly as the noise does, not a whole pixel at a time.
+    OIIO::simd::vfloat4 pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
+                                     const std::vector<int>& tap_offsets, int x,
+                                     int y, int lanes, float quiet_below) const;
+    /// How far the wobble moves the centre (x, y): an offset of at most
+    /// outline.distortion pixels on each axis.
+    glm::vec2 wobble(const SampleTile& tile, int x, int y) const;
+    glm::vec3 position(const GBuffer& gb, int x, int y) const
+    {
+        if (!m_rebuild)
+            return glm::make_vec3(gb.at(Role::Position, x, y));
+        // Camera space from depth: x = ndc_x * tan(fov/2) * z.
+        const float z = *gb.at(Role::Depth, x, y);
+        if (is_background_depth(z))
+            return glm::vec3(0.0f);
+        return {(x + 0.5f - m_centre_x) * m_depth_to_camera * z,
+                -(y + 0.5f - m_centre_y) * m_depth_to_camera * z, -z};
+    }
+    void prepare_rebuild(const GBuffer& frame, const WarningSink& warnings);
+    /// Resolve the scene-unit distances of units=relative from the frame.
+    void resolve_relative_units(const FrameSurvey& survey,
+                                const WarningSink& warnings);
+
+    OutlineParams m_p;
+    // Resolved in prepare().
+    std::vector<Tap> m_taps;
+    // Positions rebuilt from depth when the file has none.
+    bool m_rebuild = false;
+    float m_centre_x = 0, m_centre_y = 0, m_depth_to_camera = 0;
+    PerlinNoise m_noise;
+    glm::vec3 m_color{};
+    float m_cos_crease_min = 1, m_cos_crease_max = 1;
+    bool m_has_depth = false, m_has_normal = false, m_has_object = false,
+         m_has_material = false;
+    float m_max_width_factor = 1;
+    float m_log_depth_range = 0; ///< log(far / near)
+    /// Thresholds are min_gap and max_gap times each pixel's depth.
+    bool m_relative_gaps = false;
+    bool m_relative_noise = false; ///< surface noise frequency from depth
+};
+
+} // namespace comicpass::outline

@@ -1,0 +1,211 @@
+// comicpass: the outline's quiet windows: groups of four centres whose
+// whole window provably inks nothing, so no tap of theirs is read.
+#include "passes/outline/outline_frame.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "passes/common/simd4.h"
+#include "passes/common/window_extremes.h"
+
+#include <comicpass/error.h>
+
+namespace comicpass::outline {
+
+void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
+                                int y1, int groups,
+                                OutlineScratch& scratch) const
+{
+    using F = SampleTile::Field;
+    const size_t plane = tile.plane, stride = size_t(tile.stride),
+                 tile_rows = plane / stride, rows = size_t(y1 - y0);
+    const float *px = tile.field(F::Px), *py = tile.field(F::Py),
+                *pz = tile.field(F::Pz), *nx = tile.field(F::Nx),
+                *ny = tile.field(F::Ny), *nz = tile.field(F::Nz),
+                *object = tile.field(F::Object),
+                *material = tile.field(F::Material),
+                *background = tile.field(F::Background);
+    // Positions from the tile's middle, so the plane offsets below stay
+    // near the size of the tile rather than of the scene.
+    const size_t middle = tile_rows / 2 * stride + stride / 2;
+    glm::vec3 origin(px[middle], py[middle], pz[middle]);
+    if (!std::isfinite(origin.x + origin.y + origin.z))
+        origin = glm::vec3(0.0f);
+    // Per pixel: the offset of its tangent plane, s = (P - origin) . n,
+    // |n|^2, and whether it, or its pair with the next pixel across or
+    // down, could ink whatever the distances (a background pixel, an ID
+    // boundary, a value that is not finite: v - v is 0 only for a finite
+    // v). Four pixels at a time, over whole planes rounded up to fours
+    // (the tile's planes have room after the last).
+    const size_t padded = (plane + 3) / 4 * 4;
+    scratch.derived.resize(3 * padded);
+    float* offset = scratch.derived.data();
+    float* length2 = offset + padded;
+    float* inks = length2 + padded;
+    const vfloat4 ox(origin.x), oy(origin.y), oz(origin.z);
+    for (size_t i = 0; i < padded; i += 4) {
+        const vfloat4 x(px + i), y(py + i), z(pz + i), a(nx + i), b(ny + i),
+            c(nz + i);
+        ((x - ox) * a + (y - oy) * b + (z - oz) * c).store(offset + i);
+        (a * a + b * b + c * c).store(length2 + i);
+        const vfloat4 sum =
+            x + y + z + a + b + c + vfloat4(object + i) + vfloat4(material + i);
+        OIIO::simd::select((vfloat4(background + i) != vfloat4::Zero()) |
+                               !(sum - sum == vfloat4::Zero()),
+                           vfloat4::One(), vfloat4::Zero())
+            .store(inks + i);
+    }
+    const auto differ = [&](size_t i, size_t j) {
+        return ((object[i] != object[j]) | (material[i] != material[j])) ? 1.0f
+                                                                         : 0.0f;
+    };
+    for (size_t r = 0; r < tile_rows; ++r)
+        for (size_t i = r * stride; i + 1 < (r + 1) * stride; ++i)
+            inks[i] = std::max(inks[i], differ(i, i + 1));
+    for (size_t i = 0; i + stride < plane; ++i)
+        inks[i] = std::max(inks[i], differ(i, i + stride));
+    // Each field's least and greatest value over every centre group's
+    // window: over each four columns of the tile, then the window's rows
+    // (2 reach + 1), then its columns (the 2 reach + 4 of four centres'
+    // taps, rounded out to whole fours: the tile's first column is the
+    // first group's first).
+    enum Stat {
+        PxLo,
+        PxHi,
+        PyLo,
+        PyHi,
+        PzLo,
+        PzHi,
+        NxLo,
+        NxHi,
+        NyLo,
+        NyHi,
+        NzLo,
+        NzHi,
+        OffsetLo,
+        OffsetHi,
+        Length2Lo,
+        Length2Hi, // unused
+        InksLo,    // unused
+        InksHi,
+        stats
+    };
+    const size_t tile_groups = (stride + 3) / 4,
+                 across = (size_t(2 * reach + 4) + 3) / 4,
+                 tall = size_t(2 * reach + 1);
+    scratch.column.resize(2 * tile_rows * tile_groups);
+    scratch.window.resize(2 * rows * tile_groups);
+    // Each stat's values for the rows' groups, in fours.
+    const size_t in_fours = (rows * size_t(groups) + 3) / 4 * 4;
+    // (The last four's unused lanes hold whatever they held: never read.)
+    scratch.extremes.resize(stats * in_fours);
+    const auto lo = [](float a, float b) { return std::min(a, b); };
+    const auto hi = [](float a, float b) { return std::max(a, b); };
+    const float* inputs[] = {px, py, pz, nx, ny, nz, offset, length2, inks};
+    for (int f = 0; f < stats / 2; ++f) {
+        const float* in = inputs[f];
+        float* column_lo = scratch.column.data();
+        float* column_hi = column_lo + tile_rows * tile_groups;
+        for (size_t r = 0; r < tile_rows; ++r) {
+            const float* row = in + r * stride;
+            float* out_lo = column_lo + r * tile_groups;
+            float* out_hi = column_hi + r * tile_groups;
+            size_t g = 0;
+            for (; 4 * g + 16 <= stride; g += 4) { // four groups at once
+                vfloat4 a(row + 4 * g), b(row + 4 * g + 4), c(row + 4 * g + 8),
+                    d(row + 4 * g + 12);
+                OIIO::simd::transpose(a, b, c, d);
+                OIIO::simd::min(OIIO::simd::min(a, b), OIIO::simd::min(c, d))
+                    .store(out_lo + g);
+                OIIO::simd::max(OIIO::simd::max(a, b), OIIO::simd::max(c, d))
+                    .store(out_hi + g);
+            }
+            for (; g < tile_groups; ++g) {
+                out_lo[g] = out_hi[g] = row[4 * g];
+                for (size_t x = 4 * g + 1; x < std::min(stride, 4 * g + 4);
+                     ++x) {
+                    out_lo[g] = std::min(out_lo[g], row[x]);
+                    out_hi[g] = std::max(out_hi[g], row[x]);
+                }
+            }
+        }
+        float* window_lo = scratch.window.data();
+        float* window_hi = window_lo + rows * tile_groups;
+        window_reduce(column_lo, tile_rows, tall, tile_groups, window_lo,
+                      scratch.prefix, scratch.suffix, lo);
+        window_reduce(column_hi, tile_rows, tall, tile_groups, window_hi,
+                      scratch.prefix, scratch.suffix, hi);
+        for (int side = 0; side < 2; ++side) {
+            const float* window = side ? window_hi : window_lo;
+            float* stat =
+                scratch.extremes.data() + size_t(2 * f + side) * in_fours;
+            for (size_t r = 0; r < rows; ++r) {
+                const float* w = window + r * tile_groups;
+                float* out = stat + r * size_t(groups);
+                std::copy_n(w, groups, out);
+                for (size_t j = 1; j < across; ++j)
+                    for (size_t g = 0; g < size_t(groups); ++g)
+                        out[g] = side ? std::max(out[g], w[g + j])
+                                      : std::min(out[g], w[g + j]);
+            }
+        }
+    }
+    const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
+    const bool creases = m_has_normal && m_p.normal_weight > 0;
+    scratch.quiet.resize(in_fours);
+    using OIIO::simd::abs;
+    using OIIO::simd::max;
+    using OIIO::simd::min;
+    using OIIO::simd::sqrt;
+    const vfloat4 one = vfloat4::One();
+    const auto norm = [](const vfloat4& x, const vfloat4& y, const vfloat4& z) {
+        return sqrt(x * x + y * y + z * z);
+    };
+    for (size_t i = 0; i < in_fours; i += 4) { // four groups at a time
+        const auto v = [&](Stat k) {
+            return vfloat4(scratch.extremes.data() + size_t(k) * in_fours + i);
+        };
+        const auto far_from = [&](Stat low, float from) {
+            return max(abs(v(low) - vfloat4(from)),
+                       abs(v(Stat(low + 1)) - vfloat4(from)));
+        };
+        const vfloat4 position_range =
+            norm(v(PxHi) - v(PxLo), v(PyHi) - v(PyLo), v(PzHi) - v(PzLo));
+        const vfloat4 normal_range =
+            norm(v(NxHi) - v(NxLo), v(NyHi) - v(NyLo), v(NzHi) - v(NzLo));
+        const vfloat4 reach_from_origin =
+            norm(far_from(PxLo, origin.x), far_from(PyLo, origin.y),
+                 far_from(PzLo, origin.z));
+        const vfloat4 longest_normal = norm(
+            far_from(NxLo, 0.0f), far_from(NyLo, 0.0f), far_from(NzLo, 0.0f));
+        // Crease lines start where n_c . n_q falls to cos(crease_min); it
+        // is at least |n|^2 - |n_c - n_q|^2 / 2 for the shortest normal.
+        vbool4 quiet = v(InksHi) == vfloat4::Zero();
+        if (creases)
+            quiet &=
+                v(Length2Lo) - vfloat4(0.5f) * normal_range * normal_range >
+                vfloat4(m_cos_crease_min) +
+                    vfloat4(1e-3f) * max(one, longest_normal * longest_normal);
+        // A tap's difference is at most |P_q - P_c| (times |n| off the
+        // tangent planes); off the planes it is also at most the spread of
+        // the plane offsets plus |P - origin| |n_c - n_q|, small on flat
+        // ground however wide the window spans it.
+        vfloat4 bound = position_range;
+        if (plane_metric)
+            bound = min(position_range * longest_normal,
+                        v(OffsetHi) - v(OffsetLo) +
+                            reach_from_origin * normal_range);
+        // Room for the rounding of the kernel's sums and of these.
+        const vfloat4 limit =
+            bound * vfloat4(1.001f) + vfloat4(1e-5f) *
+                                          (position_range + reach_from_origin) *
+                                          max(one, longest_normal);
+        // A NaN limit compares false with every lo: no skip.
+        OIIO::simd::select(quiet, limit,
+                           vfloat4(std::numeric_limits<float>::infinity()))
+            .store(scratch.quiet.data() + i);
+    }
+}
+
+} // namespace comicpass::outline

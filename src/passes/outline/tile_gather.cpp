@@ -1,0 +1,123 @@
+// comicpass: the outline's tile: every input the taps read, gathered once
+// into one plane per field, and each centre's thresholds and reach.
+#include "passes/outline/outline_frame.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <comicpass/error.h>
+
+namespace comicpass::outline {
+
+void OutlineFrame::gather(const GBuffer& gb, const Region& area,
+                          SampleTile& tile) const
+{
+    const Region& dw = gb.data_window();
+    tile.x0 = area.xbegin;
+    tile.y0 = area.ybegin;
+    tile.stride = area.width();
+    tile.plane = size_t(area.width()) * size_t(area.height());
+    // Room for reading the last plane four values at a time.
+    tile.values.resize(SampleTile::fields * tile.plane + 3);
+    // The data window's column (from its first) each tile column reads.
+    tile.columns.resize(size_t(area.width()));
+    for (int x = area.xbegin; x < area.xend; ++x)
+        tile.columns[size_t(x - area.xbegin)] =
+            std::clamp(x, dw.xbegin, dw.xend - 1) - dw.xbegin;
+    const bool half_normals = m_has_normal && gb.plane(Role::Normal).half;
+    const bool has_alpha = gb.has(Role::Alpha);
+    float* v = tile.values.data();
+    const size_t n = tile.plane;
+    size_t i = 0;
+    for (int y = area.ybegin; y < area.yend; ++y) {
+        const int sy = std::clamp(y, dw.ybegin, dw.yend - 1);
+        const auto row = [&](bool has, Role role) {
+            return has ? gb.at(role, dw.xbegin, sy) : nullptr;
+        };
+        const float* position_row = row(!m_rebuild, Role::Position);
+        const float* depth_row = row(m_has_depth, Role::Depth);
+        const float* normal_row =
+            row(m_has_normal && !half_normals, Role::Normal);
+        const Imath::half* half_normal_row =
+            half_normals ? gb.half_at(Role::Normal, dw.xbegin, sy) : nullptr;
+        const float* object_row = row(m_has_object, Role::ObjectId);
+        const float* material_row = row(m_has_material, Role::MaterialId);
+        const float* alpha_row = row(has_alpha, Role::Alpha);
+        for (int x = area.xbegin; x < area.xend; ++x, ++i) {
+            const size_t c = size_t(tile.columns[size_t(x - area.xbegin)]);
+            const glm::vec3 p = position_row
+                                    ? glm::make_vec3(position_row + 3 * c)
+                                    : position(gb, dw.xbegin + int(c), sy);
+            glm::vec3 nrm(0.0f);
+            if (half_normal_row)
+                nrm = {float(half_normal_row[3 * c]),
+                       float(half_normal_row[3 * c + 1]),
+                       float(half_normal_row[3 * c + 2])};
+            else if (normal_row)
+                nrm = glm::make_vec3(normal_row + 3 * c);
+            const float depth = depth_row ? depth_row[c] : 0.0f;
+            const bool background =
+                BackgroundTest::of(alpha_row ? alpha_row + c : nullptr,
+                                   depth_row ? depth_row + c : nullptr);
+            v[SampleTile::Px * n + i] = p.x;
+            v[SampleTile::Py * n + i] = p.y;
+            v[SampleTile::Pz * n + i] = p.z;
+            v[SampleTile::Depth * n + i] = depth;
+            v[SampleTile::Nx * n + i] = nrm.x;
+            v[SampleTile::Ny * n + i] = nrm.y;
+            v[SampleTile::Nz * n + i] = nrm.z;
+            v[SampleTile::Object * n + i] = object_row ? object_row[c] : 0.0f;
+            v[SampleTile::Material * n + i] =
+                material_row ? material_row[c] : 0.0f;
+            v[SampleTile::Background * n + i] = background ? 1.0f : 0.0f;
+        }
+    }
+}
+
+OutlineFrame::CentreSetup OutlineFrame::centre_setup(const SampleTile& tile,
+                                                     size_t centre) const
+{
+    const bool near_side = m_p.side == LineSide::Near && m_has_depth;
+    const bool c_bg = tile.field(SampleTile::Background)[centre] != 0.0f;
+    // On the near side only, the background never carries a line: the
+    // silhouette is drawn inside the object.
+    if (c_bg && near_side)
+        return no_line;
+    const float dc = tile.field(SampleTile::Depth)[centre];
+    if (m_relative_gaps) {
+        // A fraction of the depth at every depth: the ratio is the same in
+        // any scene unit. (A background centre only meets silhouettes.)
+        const float depth = c_bg ? m_p.near : dc;
+        return {false, 0.0f, m_p.min_gap * depth, m_p.max_gap * depth};
+    }
+    // Depth-adaptive thresholds grow with depth, like the size of a pixel
+    // on the surface.
+    const float scale = m_p.depth_adaptive && m_has_depth && !c_bg
+                            ? std::clamp(dc, m_p.near, m_p.far) / m_p.near
+                            : 1.0f;
+    return {false, 0.0f, m_p.min_distance * scale, m_p.max_distance * scale};
+}
+
+float OutlineFrame::centre_reach(const SampleTile& tile, size_t centre) const
+{
+    if (!m_p.depth_adaptive)
+        return m_p.radius;
+    const bool c_bg = tile.field(SampleTile::Background)[centre] != 0.0f;
+    const float dc = tile.field(SampleTile::Depth)[centre];
+    float width = 1.0f;
+    if (m_has_depth && !c_bg) {
+        // Width falls off with log depth from 1 at `near` to far_width at
+        // `far`, and grows (up to 2x) nearer than `near`.
+        if (dc < m_p.near) {
+            width = std::min(m_max_width_factor, std::sqrt(m_p.near / dc));
+        } else if (m_p.far > m_p.near) {
+            float t = std::clamp(std::log(dc / m_p.near) / m_log_depth_range,
+                                 0.0f, 1.0f);
+            width = std::pow(std::max(m_p.far_width, 1e-3f), t);
+        }
+    }
+    return std::max(m_p.radius * width, std::min(m_p.min_radius, m_p.radius));
+}
+
+} // namespace comicpass::outline
