@@ -20,6 +20,7 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
 {
     const GBuffer& gb = survey.header();
     m_has_depth = gb.has(Role::Depth);
+    m_units = {m_p.near, m_p.far, m_p.min_distance, m_p.max_distance};
     if (m_p.units == DistanceUnits::Relative)
         resolve_relative_units(survey, *context.warnings);
     m_has_normal = gb.has(Role::Normal);
@@ -34,7 +35,7 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
     m_has_material = gb.has(Role::MaterialId) && m_p.material_weight > 0;
     // Near objects get up to twice the width; the kernel covers that.
     m_max_width_factor = (m_p.depth_adaptive && m_has_depth) ? 2.0f : 1.0f;
-    m_log_depth_range = std::log(m_p.far / m_p.near);
+    m_log_depth_range = std::log(m_units.far / m_units.near);
     m_taps = outline_taps(m_p, m_has_depth);
     const float deg = glm::pi<float>() / 180.0f;
     m_cos_crease_min = std::cos(m_p.crease_min * deg);
@@ -90,14 +91,14 @@ void OutlineFrame::resolve_relative_units(const FrameSurvey& survey,
     float reference = near_surface_depth(survey);
     if (!(reference > 0.0f))
         reference = 1.0f;
-    m_p.near = m_p.near_depth * reference;
-    m_p.far = m_p.far_depth * reference;
+    m_units.near = m_p.near_depth * reference;
+    m_units.far = m_p.far_depth * reference;
     m_relative_noise = true; // per pixel, from its depth
     // Depth-adaptive thresholds are fractions of each pixel's depth; fixed
     // ones, the same for every pixel, are those of the near depth.
     m_relative_gaps = m_p.depth_adaptive;
-    m_p.min_distance = m_p.min_gap * m_p.near;
-    m_p.max_distance = m_p.max_gap * m_p.near;
+    m_units.min_distance = m_p.min_gap * m_units.near;
+    m_units.max_distance = m_p.max_gap * m_units.near;
 }
 
 void OutlineFrame::prepare_rebuild(const GBuffer& gb,

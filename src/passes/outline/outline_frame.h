@@ -198,7 +198,14 @@ private:
     void resolve_relative_units(const FrameSurvey& survey,
                                 const WarningSink& warnings);
 
-    OutlineParams m_p;
+    const OutlineParams m_p; ///< as the user set them
+    /// The depths and distances the frame uses, in scene units: the user's
+    /// own (units=scene), or resolved from the frame's depth
+    /// (units=relative), never written over the user's.
+    struct SceneUnits {
+        float near, far, min_distance, max_distance;
+    };
+    SceneUnits m_units{};
     // Resolved in prepare().
     std::vector<Tap> m_taps;
     // Positions rebuilt from depth when the file has none.

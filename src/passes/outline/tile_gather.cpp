@@ -88,15 +88,15 @@ OutlineFrame::CentreSetup OutlineFrame::centre_setup(const SampleTile& tile,
     if (m_relative_gaps) {
         // A fraction of the depth at every depth: the ratio is the same in
         // any scene unit. (A background centre only meets silhouettes.)
-        const float depth = c_bg ? m_p.near : dc;
+        const float depth = c_bg ? m_units.near : dc;
         return {false, 0.0f, m_p.min_gap * depth, m_p.max_gap * depth};
     }
     // Depth-adaptive thresholds grow with depth, like the size of a pixel
     // on the surface.
     const float scale = m_p.depth_adaptive && m_has_depth && !c_bg
-                            ? std::clamp(dc, m_p.near, m_p.far) / m_p.near
+                            ? std::clamp(dc, m_units.near, m_units.far) / m_units.near
                             : 1.0f;
-    return {false, 0.0f, m_p.min_distance * scale, m_p.max_distance * scale};
+    return {false, 0.0f, m_units.min_distance * scale, m_units.max_distance * scale};
 }
 
 float OutlineFrame::centre_reach(const SampleTile& tile, size_t centre) const
@@ -109,10 +109,10 @@ float OutlineFrame::centre_reach(const SampleTile& tile, size_t centre) const
     if (m_has_depth && !c_bg) {
         // Width falls off with log depth from 1 at `near` to far_width at
         // `far`, and grows (up to 2x) nearer than `near`.
-        if (dc < m_p.near) {
-            width = std::min(m_max_width_factor, std::sqrt(m_p.near / dc));
-        } else if (m_p.far > m_p.near) {
-            float t = std::clamp(std::log(dc / m_p.near) / m_log_depth_range,
+        if (dc < m_units.near) {
+            width = std::min(m_max_width_factor, std::sqrt(m_units.near / dc));
+        } else if (m_units.far > m_units.near) {
+            float t = std::clamp(std::log(dc / m_units.near) / m_log_depth_range,
                                  0.0f, 1.0f);
             width = std::pow(std::max(m_p.far_width, 1e-3f), t);
         }
