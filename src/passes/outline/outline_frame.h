@@ -100,7 +100,7 @@ public:
     void run(const GBuffer& gb, const PaintTarget& target, const Region& roi,
              Scratch& scratch) const;
 
-private:
+    // The kernel's working types (the quiet-window helpers take them).
     /// What the edge test reads of every pixel of a tile and of the taps'
     /// reach around it, gathered once, one plane per field: a tap then
     /// reads four neighbouring pixels' values with one load per field, and
@@ -144,6 +144,8 @@ private:
         std::vector<float> quiet;
         std::vector<float> derived, column, window, extremes, prefix, suffix;
     };
+
+private:
     /// Where the line's thresholds and width stand at a centre pixel.
     struct CentreSetup {
         bool empty; ///< background on the near side: no line at all
@@ -165,6 +167,13 @@ private:
     /// beyond it gets no line, without a tap being read.
     void quiet_limits(const SampleTile& tile, int reach, int y0, int y1,
                       int groups, OutlineScratch& scratch) const;
+    /// quiet_limits()'s steps: the extremes of each field over every
+    /// group's window, then the bounds they prove.
+    void window_stats(const SampleTile& tile, int reach, size_t rows,
+                      int groups, const float* const* inputs, size_t in_fours,
+                      OutlineScratch& scratch) const;
+    void quiet_bounds(const glm::vec3& origin, size_t in_fours,
+                      OutlineScratch& scratch) const;
     /// The line alpha at four centre pixels (tile indices); `lanes` of
     /// them are in the frame. `contiguous`: the centres are side by side.
     /// `quiet_below`: quiet_limits()'s bound for them (+inf for none).

@@ -13,34 +13,55 @@
 
 namespace comicpass::outline {
 
-void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
-                                int y1, int groups,
-                                OutlineScratch& scratch) const
+namespace {
+
+using F = OutlineFrame::SampleTile::Field;
+
+// The fields whose extremes over a window bound what its taps can see.
+enum Stat {
+    PxLo,
+    PxHi,
+    PyLo,
+    PyHi,
+    PzLo,
+    PzHi,
+    NxLo,
+    NxHi,
+    NyLo,
+    NyHi,
+    NzLo,
+    NzHi,
+    OffsetLo,
+    OffsetHi,
+    Length2Lo,
+    Length2Hi, // unused
+    InksLo,    // unused
+    InksHi,
+    stats
+};
+
+// Per pixel of the tile: the offset of its tangent plane from `origin`,
+// s = (P - origin) . n, |n|^2, and whether it, or its pair with the next
+// pixel across or down, could ink whatever the distances (a background
+// pixel, an ID boundary, a value that is not finite: v - v is 0 only for
+// a finite v). Four pixels at a time, over whole planes rounded up to
+// fours (the tile's planes have room after the last). Returns the three
+// planes, one after another, `padded` floats each.
+float* derive_planes(const OutlineFrame::SampleTile& tile,
+                     const glm::vec3& origin, std::vector<float>& derived,
+                     size_t& padded)
 {
-    using F = SampleTile::Field;
     const size_t plane = tile.plane, stride = size_t(tile.stride),
-                 tile_rows = plane / stride, rows = size_t(y1 - y0);
+                 tile_rows = plane / stride;
     const float *px = tile.field(F::Px), *py = tile.field(F::Py),
                 *pz = tile.field(F::Pz), *nx = tile.field(F::Nx),
                 *ny = tile.field(F::Ny), *nz = tile.field(F::Nz),
                 *object = tile.field(F::Object),
                 *material = tile.field(F::Material),
                 *background = tile.field(F::Background);
-    // Positions from the tile's middle, so the plane offsets below stay
-    // near the size of the tile rather than of the scene.
-    const size_t middle = tile_rows / 2 * stride + stride / 2;
-    glm::vec3 origin(px[middle], py[middle], pz[middle]);
-    if (!std::isfinite(origin.x + origin.y + origin.z))
-        origin = glm::vec3(0.0f);
-    // Per pixel: the offset of its tangent plane, s = (P - origin) . n,
-    // |n|^2, and whether it, or its pair with the next pixel across or
-    // down, could ink whatever the distances (a background pixel, an ID
-    // boundary, a value that is not finite: v - v is 0 only for a finite
-    // v). Four pixels at a time, over whole planes rounded up to fours
-    // (the tile's planes have room after the last).
-    const size_t padded = (plane + 3) / 4 * 4;
-    scratch.derived.resize(3 * padded);
-    float* offset = scratch.derived.data();
+    padded = (plane + 3) / 4 * 4;
+    derived.resize(3 * padded);
+    float* offset = derived.data();
     float* length2 = offset + padded;
     float* inks = length2 + padded;
     const vfloat4 ox(origin.x), oy(origin.y), oz(origin.z);
@@ -65,71 +86,59 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
             inks[i] = std::max(inks[i], differ(i, i + 1));
     for (size_t i = 0; i + stride < plane; ++i)
         inks[i] = std::max(inks[i], differ(i, i + stride));
-    // Each field's least and greatest value over every centre group's
-    // window: over each four columns of the tile, then the window's rows
-    // (2 reach + 1), then its columns (the 2 reach + 4 of four centres'
-    // taps, rounded out to whole fours: the tile's first column is the
-    // first group's first).
-    enum Stat {
-        PxLo,
-        PxHi,
-        PyLo,
-        PyHi,
-        PzLo,
-        PzHi,
-        NxLo,
-        NxHi,
-        NyLo,
-        NyHi,
-        NzLo,
-        NzHi,
-        OffsetLo,
-        OffsetHi,
-        Length2Lo,
-        Length2Hi, // unused
-        InksLo,    // unused
-        InksHi,
-        stats
-    };
-    const size_t tile_groups = (stride + 3) / 4,
+    return offset;
+}
+
+// A row's least and greatest value over each four columns.
+void column_extremes(const float* row, size_t stride, size_t tile_groups,
+                     float* out_lo, float* out_hi)
+{
+    size_t g = 0;
+    for (; 4 * g + 16 <= stride; g += 4) { // four groups at once
+        vfloat4 a(row + 4 * g), b(row + 4 * g + 4), c(row + 4 * g + 8),
+            d(row + 4 * g + 12);
+        OIIO::simd::transpose(a, b, c, d);
+        OIIO::simd::min(OIIO::simd::min(a, b), OIIO::simd::min(c, d))
+            .store(out_lo + g);
+        OIIO::simd::max(OIIO::simd::max(a, b), OIIO::simd::max(c, d))
+            .store(out_hi + g);
+    }
+    for (; g < tile_groups; ++g) {
+        out_lo[g] = out_hi[g] = row[4 * g];
+        for (size_t x = 4 * g + 1; x < std::min(stride, 4 * g + 4); ++x) {
+            out_lo[g] = std::min(out_lo[g], row[x]);
+            out_hi[g] = std::max(out_hi[g], row[x]);
+        }
+    }
+}
+
+} // namespace
+
+// Each field's least and greatest value over every centre group's window:
+// over each four columns of the tile, then the window's rows (2 reach + 1),
+// then its columns (the 2 reach + 4 of four centres' taps, rounded out to
+// whole fours: the tile's first column is the first group's first).
+void OutlineFrame::window_stats(const SampleTile& tile, int reach, size_t rows,
+                                int groups, const float* const* inputs,
+                                size_t in_fours, OutlineScratch& scratch) const
+{
+    const size_t stride = size_t(tile.stride), tile_rows = tile.plane / stride,
+                 tile_groups = (stride + 3) / 4,
                  across = (size_t(2 * reach + 4) + 3) / 4,
                  tall = size_t(2 * reach + 1);
     scratch.column.resize(2 * tile_rows * tile_groups);
     scratch.window.resize(2 * rows * tile_groups);
-    // Each stat's values for the rows' groups, in fours.
-    const size_t in_fours = (rows * size_t(groups) + 3) / 4 * 4;
     // (The last four's unused lanes hold whatever they held: never read.)
     scratch.extremes.resize(stats * in_fours);
     const auto lo = [](float a, float b) { return std::min(a, b); };
     const auto hi = [](float a, float b) { return std::max(a, b); };
-    const float* inputs[] = {px, py, pz, nx, ny, nz, offset, length2, inks};
     for (int f = 0; f < stats / 2; ++f) {
-        const float* in = inputs[f];
         float* column_lo = scratch.column.data();
         float* column_hi = column_lo + tile_rows * tile_groups;
-        for (size_t r = 0; r < tile_rows; ++r) {
-            const float* row = in + r * stride;
-            float* out_lo = column_lo + r * tile_groups;
-            float* out_hi = column_hi + r * tile_groups;
-            size_t g = 0;
-            for (; 4 * g + 16 <= stride; g += 4) { // four groups at once
-                vfloat4 a(row + 4 * g), b(row + 4 * g + 4), c(row + 4 * g + 8),
-                    d(row + 4 * g + 12);
-                OIIO::simd::transpose(a, b, c, d);
-                OIIO::simd::min(OIIO::simd::min(a, b), OIIO::simd::min(c, d))
-                    .store(out_lo + g);
-                OIIO::simd::max(OIIO::simd::max(a, b), OIIO::simd::max(c, d))
-                    .store(out_hi + g);
-            }
-            for (; g < tile_groups; ++g) {
-                out_lo[g] = out_hi[g] = row[4 * g];
-                for (size_t x = 4 * g + 1; x < std::min(stride, 4 * g + 4);
-                     ++x) {
-                    out_lo[g] = std::min(out_lo[g], row[x]);
-                    out_hi[g] = std::max(out_hi[g], row[x]);
-                }
-            }
-        }
+        for (size_t r = 0; r < tile_rows; ++r)
+            column_extremes(inputs[f] + r * stride, stride, tile_groups,
+                            column_lo + r * tile_groups,
+                            column_hi + r * tile_groups);
         float* window_lo = scratch.window.data();
         float* window_hi = window_lo + rows * tile_groups;
         window_reduce(column_lo, tile_rows, tall, tile_groups, window_lo,
@@ -151,6 +160,14 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
             }
         }
     }
+}
+
+// From the window extremes, four groups at a time: the distance below
+// which every tap's difference is sure to lie, or +inf where a tap might
+// meet something else that inks.
+void OutlineFrame::quiet_bounds(const glm::vec3& origin, size_t in_fours,
+                                OutlineScratch& scratch) const
+{
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
     const bool creases = m_has_normal && m_p.normal_weight > 0;
     scratch.quiet.resize(in_fours);
@@ -206,6 +223,36 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
                            vfloat4(std::numeric_limits<float>::infinity()))
             .store(scratch.quiet.data() + i);
     }
+}
+
+void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
+                                int y1, int groups,
+                                OutlineScratch& scratch) const
+{
+    const size_t plane = tile.plane, stride = size_t(tile.stride),
+                 tile_rows = plane / stride, rows = size_t(y1 - y0);
+    // Positions from the tile's middle, so the plane offsets stay near the
+    // size of the tile rather than of the scene.
+    const size_t middle = tile_rows / 2 * stride + stride / 2;
+    glm::vec3 origin(tile.field(F::Px)[middle], tile.field(F::Py)[middle],
+                     tile.field(F::Pz)[middle]);
+    if (!std::isfinite(origin.x + origin.y + origin.z))
+        origin = glm::vec3(0.0f);
+    size_t padded = 0;
+    const float* offset = derive_planes(tile, origin, scratch.derived, padded);
+    const float* inputs[] = {tile.field(F::Px),
+                             tile.field(F::Py),
+                             tile.field(F::Pz),
+                             tile.field(F::Nx),
+                             tile.field(F::Ny),
+                             tile.field(F::Nz),
+                             offset,
+                             offset + padded,
+                             offset + 2 * padded};
+    // Each stat's values for the rows' groups, in fours.
+    const size_t in_fours = (rows * size_t(groups) + 3) / 4 * 4;
+    window_stats(tile, reach, rows, groups, inputs, in_fours, scratch);
+    quiet_bounds(origin, in_fours, scratch);
 }
 
 } // namespace comicpass::outline

@@ -93,10 +93,12 @@ OutlineFrame::CentreSetup OutlineFrame::centre_setup(const SampleTile& tile,
     }
     // Depth-adaptive thresholds grow with depth, like the size of a pixel
     // on the surface.
-    const float scale = m_p.depth_adaptive && m_has_depth && !c_bg
-                            ? std::clamp(dc, m_units.near, m_units.far) / m_units.near
-                            : 1.0f;
-    return {false, 0.0f, m_units.min_distance * scale, m_units.max_distance * scale};
+    const float scale =
+        m_p.depth_adaptive && m_has_depth && !c_bg
+            ? std::clamp(dc, m_units.near, m_units.far) / m_units.near
+            : 1.0f;
+    return {false, 0.0f, m_units.min_distance * scale,
+            m_units.max_distance * scale};
 }
 
 float OutlineFrame::centre_reach(const SampleTile& tile, size_t centre) const
@@ -112,8 +114,8 @@ float OutlineFrame::centre_reach(const SampleTile& tile, size_t centre) const
         if (dc < m_units.near) {
             width = std::min(m_max_width_factor, std::sqrt(m_units.near / dc));
         } else if (m_units.far > m_units.near) {
-            float t = std::clamp(std::log(dc / m_units.near) / m_log_depth_range,
-                                 0.0f, 1.0f);
+            float t = std::clamp(
+                std::log(dc / m_units.near) / m_log_depth_range, 0.0f, 1.0f);
             width = std::pow(std::max(m_p.far_width, 1e-3f), t);
         }
     }
