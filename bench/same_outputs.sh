@@ -10,7 +10,8 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$work/old" "$work/new"
 inputs=("$root"/testdata/blender/*.exr "$root"/testdata/blender/motion/*/*.exr
         "$root"/testdata/external/*.exr "$root"/tests/fuzz/corpus/*)
-variants=("" "--masks" "--strips always --threads 1 --strip-rows 16")
+variants=("" "--masks" "--strips always --threads 1 --strip-rows 16"
+          "--look $root/testdata/looks/line_sets.toml")
 runs=0 differ=0
 for input in "${inputs[@]}"; do
   [ -f "$input" ] || continue

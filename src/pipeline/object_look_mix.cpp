@@ -66,114 +66,143 @@ ObjectLookMix::ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
                              const WarningSink& warnings)
     : m_file(&file)
 {
-    const std::vector<ChannelInfo>& channels = file.channels();
     // The frame's data window: that of the part of its first role.
     int frame_part = 0;
     for (const std::optional<RoleBinding>& b : mapping.roles)
         if (b && !b->channels.empty()) {
-            frame_part = channels[size_t(b->channels[0])].subimage;
+            frame_part = file.channels()[size_t(b->channels[0])].subimage;
             break;
         }
     const Region& frame_window = file.part(frame_part).data_window;
-
     std::map<std::string, size_t> matte_index; // by Cryptomatte name
-    for (size_t g = 0; g < looks.size() && g < max_object_looks; ++g) {
+    for (size_t g = 0; g < looks.size() && g < max_object_looks; ++g)
         for (const ObjectSelector& selector : looks[g].selectors) {
             const Cryptomatte* crypto =
-                matte_of_kind(mapping.cryptomattes, selector.kind);
-            const char* kind = matte_kind_name(selector.kind);
-            if (!crypto) {
-                warnings.warn(
-                    file.name(),
-                    format("the look for {} ({}) is not used: the file has no "
-                           "{} Cryptomatte (enable the Cryptomatte {} pass in "
-                           "your renderer)",
-                           selector.text(), looks[g].source, kind, kind));
+                usable_matte(file, mapping, looks[g], selector, warnings);
+            if (!crypto)
                 continue;
-            }
-            if (!crypto->full_float) {
-                warnings.warn(file.name(),
-                              format("the look for {} ({}) is not used: "
-                                     "Cryptomatte '{}' is 16-bit, which "
-                                     "destroys its IDs (write it as 32-bit "
-                                     "float)",
-                                     selector.text(), looks[g].source,
-                                     crypto->name));
-                continue;
-            }
             auto [it, added] =
                 matte_index.emplace(crypto->name, m_mattes.size());
-            if (added) {
-                Matte m;
-                m.name = crypto->name;
-                m.part = channels[size_t(crypto->id_channel)].subimage;
-                int lo = INT32_MAX, hi = -1;
-                bool one_part = true;
-                for (auto [id, cov] : crypto->rank_channels)
-                    for (int c : {id, cov}) {
-                        one_part &= channels[size_t(c)].subimage == m.part;
-                        lo = std::min(lo, channels[size_t(c)].channel);
-                        hi = std::max(hi, channels[size_t(c)].channel);
-                    }
-                if (!one_part ||
-                    file.part(m.part).data_window != frame_window) {
-                    fail(ErrorKind::Input,
-                         "{}: Cryptomatte '{}' does not cover the frame's "
-                         "pixels ({}x{} at {},{}) in one part, so the looks "
-                         "for {} cannot be placed; expected its rank layers "
-                         "in a part with the frame's data window",
-                         file.name(), crypto->name, frame_window.width(),
-                         frame_window.height(), frame_window.xbegin,
-                         frame_window.ybegin, selector.text());
-                }
-                m.chbegin = lo;
-                m.chend = hi + 1;
-                for (auto [id, cov] : crypto->rank_channels)
-                    m.ranks.emplace_back(channels[size_t(id)].channel - lo,
-                                         channels[size_t(cov)].channel - lo);
-                m.manifest = read_cryptomatte_manifest(*crypto, file.name());
-                m_mattes.push_back(std::move(m));
-            }
-            Matte& matte = m_mattes[it->second];
-            const CryptomatteManifest& manifest = matte.manifest;
-            const uint32_t bit = 1u << g;
-            size_t matched = 0;
-            for (const auto& [name, id] : manifest.ids)
-                if (::fnmatch(selector.pattern.c_str(), name.c_str(), 0) == 0) {
-                    matte.looks_of_id[id] |= bit;
-                    ++matched;
-                }
-            if (matched)
-                continue;
-            if (manifest.ids.empty() && !is_glob(selector.pattern)) {
-                // No manifest: an exact name still finds its ID.
-                matte.looks_of_id[cryptomatte_hash(selector.pattern)] |= bit;
-                continue;
-            }
-            if (manifest.ids.empty()) {
-                warnings.warn(file.name(),
-                              format("the look for {} ({}) is not used: "
-                                     "Cryptomatte '{}' has no manifest, so "
-                                     "only exact names can be found in it",
-                                     selector.text(), looks[g].source,
-                                     crypto->name));
-                continue;
-            }
-            std::vector<std::string> names;
-            for (const auto& entry : manifest.ids)
-                names.push_back(entry.first);
-            const std::string near = closest_match(selector.pattern, names);
-            warnings.warn(
-                file.name(),
-                format("the look for {} ({}) matches no {} of Cryptomatte "
-                       "'{}'{}; its names are: {}",
-                       selector.text(), looks[g].source, kind, crypto->name,
-                       near.empty() ? ""
-                                    : format(" (did you mean '{}'?)", near),
-                       manifest.names_text()));
+            if (added)
+                m_mattes.push_back(
+                    make_matte(file, *crypto, frame_window, selector));
+            match_selector(file, m_mattes[it->second], *crypto, looks[g],
+                           selector, uint32_t(1) << g, warnings);
         }
-    }
+    build_plans(looks, params, passes, file.name());
+}
 
+const Cryptomatte* ObjectLookMix::usable_matte(const GBufferFile& file,
+                                               const AovMapping& mapping,
+                                               const ObjectLook& look,
+                                               const ObjectSelector& selector,
+                                               const WarningSink& warnings)
+{
+    const Cryptomatte* crypto =
+        matte_of_kind(mapping.cryptomattes, selector.kind);
+    const char* kind = matte_kind_name(selector.kind);
+    if (!crypto) {
+        warnings.warn(file.name(),
+                      format("the look for {} ({}) is not used: the file has "
+                             "no {} Cryptomatte (enable the Cryptomatte {} "
+                             "pass in your renderer)",
+                             selector.text(), look.source, kind, kind));
+        return nullptr;
+    }
+    if (!crypto->full_float) {
+        warnings.warn(file.name(),
+                      format("the look for {} ({}) is not used: Cryptomatte "
+                             "'{}' is 16-bit, which destroys its IDs (write "
+                             "it as 32-bit float)",
+                             selector.text(), look.source, crypto->name));
+        return nullptr;
+    }
+    return crypto;
+}
+
+ObjectLookMix::Matte ObjectLookMix::make_matte(const GBufferFile& file,
+                                               const Cryptomatte& crypto,
+                                               const Region& frame_window,
+                                               const ObjectSelector& selector)
+{
+    const std::vector<ChannelInfo>& channels = file.channels();
+    Matte m;
+    m.name = crypto.name;
+    m.part = channels[size_t(crypto.id_channel)].subimage;
+    int lo = INT32_MAX, hi = -1;
+    bool one_part = true;
+    for (auto [id, cov] : crypto.rank_channels)
+        for (int c : {id, cov}) {
+            one_part &= channels[size_t(c)].subimage == m.part;
+            lo = std::min(lo, channels[size_t(c)].channel);
+            hi = std::max(hi, channels[size_t(c)].channel);
+        }
+    if (!one_part || file.part(m.part).data_window != frame_window)
+        fail(ErrorKind::Input,
+             "{}: Cryptomatte '{}' does not cover the frame's pixels ({}x{} "
+             "at {},{}) in one part, so the looks for {} cannot be placed; "
+             "expected its rank layers in a part with the frame's data "
+             "window",
+             file.name(), crypto.name, frame_window.width(),
+             frame_window.height(), frame_window.xbegin, frame_window.ybegin,
+             selector.text());
+    m.chbegin = lo;
+    m.chend = hi + 1;
+    for (auto [id, cov] : crypto.rank_channels)
+        m.ranks.emplace_back(channels[size_t(id)].channel - lo,
+                             channels[size_t(cov)].channel - lo);
+    m.manifest = read_cryptomatte_manifest(crypto, file.name());
+    return m;
+}
+
+void ObjectLookMix::match_selector(const GBufferFile& file, Matte& matte,
+                                   const Cryptomatte& crypto,
+                                   const ObjectLook& look,
+                                   const ObjectSelector& selector, uint32_t bit,
+                                   const WarningSink& warnings)
+{
+    const CryptomatteManifest& manifest = matte.manifest;
+    size_t matched = 0;
+    for (const auto& [name, id] : manifest.ids)
+        if (::fnmatch(selector.pattern.c_str(), name.c_str(), 0) == 0) {
+            matte.looks_of_id[id] |= bit;
+            ++matched;
+        }
+    if (matched)
+        return;
+    if (manifest.ids.empty() && !is_glob(selector.pattern)) {
+        // No manifest: an exact name still finds its ID.
+        matte.looks_of_id[cryptomatte_hash(selector.pattern)] |= bit;
+        return;
+    }
+    if (manifest.ids.empty()) {
+        warnings.warn(file.name(),
+                      format("the look for {} ({}) is not used: Cryptomatte "
+                             "'{}' has no manifest, so only exact names can "
+                             "be found in it",
+                             selector.text(), look.source, crypto.name));
+        return;
+    }
+    std::vector<std::string> names;
+    for (const auto& entry : manifest.ids)
+        names.push_back(entry.first);
+    const std::string near = closest_match(selector.pattern, names);
+    warnings.warn(
+        file.name(),
+        format("the look for {} ({}) matches no {} of Cryptomatte '{}'{}; its "
+               "names are: {}",
+               selector.text(), look.source, matte_kind_name(selector.kind),
+               crypto.name,
+               near.empty() ? "" : format(" (did you mean '{}'?)", near),
+               manifest.names_text()));
+}
+
+// The plans of the combinations of looks that can occur.
+void ObjectLookMix::build_plans(const std::vector<ObjectLook>& looks,
+                                const ParamSet& params,
+                                const std::vector<std::string>& passes,
+                                const std::string& file_name)
+{
     // The combinations that can occur: a look set from each matte, joined.
     std::set<uint32_t> combos = {0};
     for (const Matte& m : m_mattes) {
@@ -190,7 +219,7 @@ ObjectLookMix::ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
                  "{}: the object looks overlap in more than {} combinations, "
                  "each a pass of the frame; expected fewer, or fewer "
                  "overlapping selectors",
-                 file.name(), max_combinations);
+                 file_name, max_combinations);
     }
     combos.erase(0);
     for (uint32_t mask : combos) {

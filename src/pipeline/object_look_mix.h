@@ -59,6 +59,29 @@ public:
 
 private:
     struct Matte; // a Cryptomatte used, and the looks each of its IDs has
+    /// The Cryptomatte a selector looks in, or null (with a warning) when
+    /// the file lacks it or it is 16-bit.
+    static const Cryptomatte* usable_matte(const GBufferFile& file,
+                                           const AovMapping& mapping,
+                                           const ObjectLook& look,
+                                           const ObjectSelector& selector,
+                                           const WarningSink& warnings);
+    /// A matte's rank channels and manifest; an input Error when it does
+    /// not cover the frame's pixels in one part.
+    static Matte make_matte(const GBufferFile& file, const Cryptomatte& crypto,
+                            const Region& frame_window,
+                            const ObjectSelector& selector);
+    /// Give look `bit` to every ID of `matte` the selector names (a warning
+    /// when none).
+    static void match_selector(const GBufferFile& file, Matte& matte,
+                               const Cryptomatte& crypto,
+                               const ObjectLook& look,
+                               const ObjectSelector& selector, uint32_t bit,
+                               const WarningSink& warnings);
+    void build_plans(const std::vector<ObjectLook>& looks,
+                     const ParamSet& params,
+                     const std::vector<std::string>& passes,
+                     const std::string& file_name);
     const GBufferFile* m_file = nullptr;
     std::vector<Matte> m_mattes;
     std::vector<std::unique_ptr<Plan>> m_plans;
