@@ -28,6 +28,8 @@ Options::Options()
     strip_rows = render.strip_rows;
 }
 
+// A declaration table, one entry per option: longer than a function is held
+// to, as the one place each option is declared.
 const std::vector<OptionDef>& option_table()
 {
     using O = Options;

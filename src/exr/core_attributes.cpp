@@ -72,7 +72,8 @@ void insert_opaque(Imf::Header& header, const exr_attribute_t& a)
     header.insert(a.name, value);
 }
 
-// One attribute into `header`: a switch over Core's types, one line each.
+// One attribute into `header`: a declaration table over Core's types, one
+// case each (longer than a function is held to, for that reason).
 void insert(Imf::Header& h, const exr_attribute_t& a)
 {
     using namespace Imf;

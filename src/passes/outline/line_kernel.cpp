@@ -58,6 +58,11 @@ vfloat4 OutlineFrame::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
     return alpha;
 }
 
+// One SIMD kernel, kept whole although longer than the 80 lines a function
+// is held to: the four lanes' taps, their early retirement and the line's
+// smoothstep share registers across the loop, and the result must stay
+// bit-identical to the scalar reference (tests/testkit/reference_outline);
+// split into functions, that state would pass through memory.
 vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
                                   const std::vector<int>& tap_offsets,
                                   const size_t centre[4], bool contiguous,
@@ -199,22 +204,12 @@ vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
     return OIIO::simd::select(has_line, best * vfloat4(m_p.opacity), zero);
 }
 
-void OutlineFrame::run(const GBuffer& gb, const PaintTarget& target,
-                       const Region& roi, Scratch& scratch) const
+const std::vector<float>&
+OutlineFrame::line_alphas(const GBuffer& gb, const Region& area,
+                          OutlineScratch& buffers) const
 {
-    // Line alpha over the region plus a 1 px ring, so despeckling can see
-    // every neighbour without depending on how the frame was split.
-    const Region& dw = gb.data_window();
-    const int ring = m_p.despeckle ? 1 : 0;
-    const int x0 = std::max(dw.xbegin, roi.xbegin - ring),
-              x1 = std::min(dw.xend, roi.xend + ring);
-    const int y0 = std::max(dw.ybegin, roi.ybegin - ring),
-              y1 = std::min(dw.yend, roi.yend + ring);
-    const int w = x1 - x0;
-    // The scheduler's, kept from region to region: a fresh buffer per
-    // region is a large allocation (mmap and munmap, with page faults and
-    // TLB shootdowns every time).
-    OutlineScratch& buffers = scratch.get<OutlineScratch>();
+    const int x0 = area.xbegin, x1 = area.xend, y0 = area.ybegin,
+              y1 = area.yend, w = area.width();
     std::vector<float>& alpha = buffers.alpha;
     alpha.resize(size_t(w) * size_t(y1 - y0));
     // Columns of tiles whose samples (with the taps' reach around them)
@@ -252,6 +247,27 @@ void OutlineFrame::run(const GBuffer& gb, const PaintTarget& target,
                         a[l];
             }
     }
+    return alpha;
+}
+
+void OutlineFrame::run(const GBuffer& gb, const PaintTarget& target,
+                       const Region& roi, Scratch& scratch) const
+{
+    // Line alpha over the region plus a 1 px ring, so despeckling can see
+    // every neighbour without depending on how the frame was split.
+    const Region& dw = gb.data_window();
+    const int ring = m_p.despeckle ? 1 : 0;
+    const int x0 = std::max(dw.xbegin, roi.xbegin - ring),
+              x1 = std::min(dw.xend, roi.xend + ring);
+    const int y0 = std::max(dw.ybegin, roi.ybegin - ring),
+              y1 = std::min(dw.yend, roi.yend + ring);
+    const int w = x1 - x0;
+    // The scheduler's, kept from region to region: a fresh buffer per
+    // region is a large allocation (mmap and munmap, with page faults and
+    // TLB shootdowns every time).
+    OutlineScratch& buffers = scratch.get<OutlineScratch>();
+    const std::vector<float>& alpha =
+        line_alphas(gb, Region(x0, x1, y0, y1), buffers);
     auto at = [&](int x, int y) {
         return alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)];
     };

@@ -11,6 +11,8 @@
 
 namespace comicpass::outline {
 
+// A declaration table, one entry per parameter (type, default, range, doc):
+// longer than a function is held to, as the one place each is declared.
 const ParamTable<OutlineParams>& outline_table()
 {
     using P = OutlineParams;

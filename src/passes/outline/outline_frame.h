@@ -188,6 +188,10 @@ private:
     OIIO::simd::vfloat4 pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
                                      const std::vector<int>& tap_offsets, int x,
                                      int y, int lanes, float quiet_below) const;
+    /// The line alpha of every pixel of `area`, row by row, in the
+    /// scratch's buffer: tile by tile, four pixels at a time.
+    const std::vector<float>& line_alphas(const GBuffer& gb, const Region& area,
+                                          OutlineScratch& buffers) const;
     /// How far the wobble moves the centre (x, y): an offset of at most
     /// outline.distortion pixels on each axis.
     glm::vec2 wobble(const SampleTile& tile, int x, int y) const;
