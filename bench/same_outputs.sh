@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs two comicpass binaries over every committed, external and fuzz-corpus
 # file, with the default look, --masks, forced strips on one thread and the
-# per-object looks of testdata/looks/line_sets.toml, and reports every run
+# per-object looks of testdata/looks/line_sets.toml, and --list-aovs, and
+# reports every run
 # whose output bytes, exit code or message differ. For refactors that must
 # not change a pixel.
 #   bench/same_outputs.sh OLD_BINARY NEW_BINARY [WORK_DIR]
@@ -12,7 +13,7 @@ mkdir -p "$work/old" "$work/new"
 inputs=("$root"/testdata/blender/*.exr "$root"/testdata/blender/motion/*/*.exr
         "$root"/testdata/external/*.exr "$root"/tests/fuzz/corpus/*)
 variants=("" "--masks" "--strips always --threads 1 --strip-rows 16"
-          "--look $root/testdata/looks/line_sets.toml")
+          "--look $root/testdata/looks/line_sets.toml" "--list-aovs")
 runs=0 differ=0
 for input in "${inputs[@]}"; do
   [ -f "$input" ] || continue
@@ -30,7 +31,7 @@ for input in "${inputs[@]}"; do
     done
     runs=$((runs + 1))
     same=1
-    for ext in rc err; do
+    for ext in rc err out; do
       cmp -s "$work/old/$key.$ext" "$work/new/$key.$ext" || same=0
     done
     if [ -f "$work/old/$key.exr" ] || [ -f "$work/new/$key.exr" ]; then

@@ -281,106 +281,135 @@ void bind_cryptomattes(const std::vector<ChannelInfo>& channels,
 
 } // namespace
 
-AovMapping map_aovs(const std::string& file_name,
-                    const std::vector<ChannelInfo>& channels,
-                    const Metadata& metadata, const MappingOptions& options)
-{
-    const std::vector<std::string> file_layers = layer_names(channels);
-    auto map_with = [&](const RendererPreset& preset) {
-        AovMapping m;
-        m.preset = &preset;
-        m.roles.resize(role_count);
-        m.problems.resize(role_count);
-        for (const RoleSource& src : preset.roles) {
-            std::string problem;
-            for (const AovCandidate& cand : src.candidates) {
-                m.roles[int(src.role)] = bind_candidate(
-                    channels, file_layers, src.role, cand, problem);
-                if (m.roles[int(src.role)])
-                    break;
-            }
-            if (!m.roles[int(src.role)])
-                m.problems[int(src.role)] = problem;
-        }
-        return m;
-    };
+namespace {
 
+// Every role the preset names, bound to the first of its candidates the
+// file has; the problems of those it has none of.
+AovMapping map_with_preset(const std::vector<ChannelInfo>& channels,
+                           const std::vector<std::string>& file_layers,
+                           const RendererPreset& preset)
+{
+    AovMapping m;
+    m.preset = &preset;
+    m.roles.resize(role_count);
+    m.problems.resize(role_count);
+    for (const RoleSource& src : preset.roles) {
+        std::string problem;
+        for (const AovCandidate& cand : src.candidates) {
+            m.roles[int(src.role)] =
+                bind_candidate(channels, file_layers, src.role, cand, problem);
+            if (m.roles[int(src.role)])
+                break;
+        }
+        if (!m.roles[int(src.role)])
+            m.problems[int(src.role)] = problem;
+    }
+    return m;
+}
+
+// The preset --renderer names; a usage Error for an unknown name.
+AovMapping forced_mapping(const std::vector<ChannelInfo>& channels,
+                          const std::vector<std::string>& file_layers,
+                          const std::string& renderer)
+{
+    const RendererPreset* preset = find_renderer_preset(renderer);
+    if (!preset) {
+        std::vector<std::string> names;
+        for (const RendererPreset& p : renderer_presets())
+            names.push_back(p.name);
+        fail_setting(ErrorKind::Usage, {"renderer", ""},
+                     "unknown renderer '{}'; expected one of: {}", renderer,
+                     text::join(names, ", "));
+    }
+    AovMapping mapping = map_with_preset(channels, file_layers, *preset);
+    mapping.auto_detected = false;
+    mapping.detection = "forced by --renderer";
+    return mapping;
+}
+
+// Why detection chose mapping.preset, for --list-aovs.
+std::string describe_detection(
+    const std::vector<std::pair<const RendererPreset*, std::string>>& marked,
+    const AovMapping& mapping, std::pair<int, int> best,
+    const RendererPreset* runner_up, std::pair<int, int> runner_up_fit)
+{
+    if (!marked.empty()) {
+        std::string mark;
+        for (const auto& [preset, why] : marked)
+            if (preset == mapping.preset)
+                mark = why;
+        std::string detection = format("from the header: {}", mark);
+        if (marked.size() > 1)
+            detection += format("; {} renderers are named there, this one "
+                                "fits the layers best",
+                                marked.size());
+        return detection;
+    }
+    std::string detection =
+        format("from the layer names: {} role{} in layers of its names",
+               best.first, best.first == 1 ? "" : "s");
+    if (runner_up && runner_up_fit.first == best.first)
+        detection += format(", as many as {} (ties go to the preset that "
+                            "binds more roles, then to the earlier one)",
+                            runner_up->name);
+    else if (runner_up)
+        detection +=
+            format(" (next: {} with {})", runner_up->name, runner_up_fit.first);
+    return detection;
+}
+
+// The header names the renderer; failing that, the layer names that fit
+// one preset best; failing that, generic names.
+AovMapping detected_mapping(const std::vector<ChannelInfo>& channels,
+                            const std::vector<std::string>& file_layers,
+                            const Metadata& metadata)
+{
+    std::vector<std::pair<const RendererPreset*, std::string>> marked;
+    for (const RendererPreset& preset : renderer_presets())
+        if (std::string mark = header_mark(preset, metadata); !mark.empty())
+            marked.emplace_back(&preset, mark);
     AovMapping mapping;
-    if (!options.renderer.empty()) {
-        const RendererPreset* preset = find_renderer_preset(options.renderer);
-        if (!preset) {
-            std::vector<std::string> names;
-            for (const RendererPreset& p : renderer_presets())
-                names.push_back(p.name);
-            fail_setting(ErrorKind::Usage, {"renderer", ""},
-                         "unknown renderer '{}'; expected one of: {}",
-                         options.renderer, text::join(names, ", "));
-        }
-        mapping = map_with(*preset);
-        mapping.auto_detected = false;
-        mapping.detection = "forced by --renderer";
-    } else {
-        // The header names the renderer; failing that, the layer names
-        // that fit one preset best; failing that, generic names.
-        std::vector<std::pair<const RendererPreset*, std::string>> marked;
-        for (const RendererPreset& preset : renderer_presets())
-            if (std::string mark = header_mark(preset, metadata); !mark.empty())
-                marked.emplace_back(&preset, mark);
-        std::pair<int, int> best{-1, -1};
-        const RendererPreset* runner_up = nullptr;
-        std::pair<int, int> runner_up_fit{-1, -1};
-        for (const RendererPreset& preset : renderer_presets()) {
-            const bool is_marked =
-                std::any_of(marked.begin(), marked.end(),
-                            [&](const auto& m) { return m.first == &preset; });
-            if (!marked.empty() && !is_marked)
-                continue;
-            AovMapping m = map_with(preset);
-            const std::pair<int, int> f = fit(m);
-            if (f > best) {
-                runner_up = mapping.preset;
-                runner_up_fit = best;
-                best = f;
-                mapping = std::move(m);
-            } else if (f > runner_up_fit) {
-                runner_up = &preset;
-                runner_up_fit = f;
-            }
-        }
-        if (!marked.empty()) {
-            std::string mark;
-            for (const auto& [preset, why] : marked)
-                if (preset == mapping.preset)
-                    mark = why;
-            mapping.detection = format("from the header: {}", mark);
-            if (marked.size() > 1)
-                mapping.detection +=
-                    format("; {} renderers are named there, this one fits "
-                           "the layers best",
-                           marked.size());
-        } else if (best.first == 0) {
-            mapping = map_with(*find_renderer_preset("generic"));
-            mapping.detection =
-                "no renderer named in the header and no layer names "
-                "particular to one: generic names";
-        } else {
-            mapping.detection =
-                format("from the layer names: {} role{} in layers of its names",
-                       best.first, best.first == 1 ? "" : "s");
-            if (runner_up && runner_up_fit.first == best.first)
-                mapping.detection +=
-                    format(", as many as {} (ties go to the preset that "
-                           "binds more roles, then to the earlier one)",
-                           runner_up->name);
-            else if (runner_up)
-                mapping.detection +=
-                    format(" (next: {} with {})", runner_up->name,
-                           runner_up_fit.first);
+    std::pair<int, int> best{-1, -1};
+    const RendererPreset* runner_up = nullptr;
+    std::pair<int, int> runner_up_fit{-1, -1};
+    for (const RendererPreset& preset : renderer_presets()) {
+        const bool is_marked =
+            std::any_of(marked.begin(), marked.end(),
+                        [&](const auto& m) { return m.first == &preset; });
+        if (!marked.empty() && !is_marked)
+            continue;
+        AovMapping m = map_with_preset(channels, file_layers, preset);
+        const std::pair<int, int> f = fit(m);
+        if (f > best) {
+            runner_up = mapping.preset;
+            runner_up_fit = best;
+            best = f;
+            mapping = std::move(m);
+        } else if (f > runner_up_fit) {
+            runner_up = &preset;
+            runner_up_fit = f;
         }
     }
+    if (marked.empty() && best.first == 0) {
+        mapping = map_with_preset(channels, file_layers,
+                                  *find_renderer_preset("generic"));
+        mapping.detection = "no renderer named in the header and no layer "
+                            "names particular to one: generic names";
+        return mapping;
+    }
+    mapping.detection =
+        describe_detection(marked, mapping, best, runner_up, runner_up_fit);
+    return mapping;
+}
 
-    bind_cryptomattes(channels, metadata, mapping);
-
+// --aov ROLE=LAYER: each role rebound to the layer (or, for a one-channel
+// role, the channel) named; a usage Error naming the file's layers when
+// there is none.
+void apply_overrides(const std::string& file_name,
+                     const std::vector<ChannelInfo>& channels,
+                     const std::vector<std::string>& file_layers,
+                     const MappingOptions& options, AovMapping& mapping)
+{
     for (const auto& [role, name] : options.overrides) {
         std::string problem;
         std::optional<RoleBinding> b =
@@ -404,6 +433,21 @@ AovMapping map_aovs(const std::string& file_name,
         mapping.roles[int(role)] = std::move(b);
         mapping.problems[int(role)].clear();
     }
+}
+
+} // namespace
+
+AovMapping map_aovs(const std::string& file_name,
+                    const std::vector<ChannelInfo>& channels,
+                    const Metadata& metadata, const MappingOptions& options)
+{
+    const std::vector<std::string> file_layers = layer_names(channels);
+    AovMapping mapping =
+        options.renderer.empty()
+            ? detected_mapping(channels, file_layers, metadata)
+            : forced_mapping(channels, file_layers, options.renderer);
+    bind_cryptomattes(channels, metadata, mapping);
+    apply_overrides(file_name, channels, file_layers, options, mapping);
     return mapping;
 }
 
