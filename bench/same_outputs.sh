@@ -2,9 +2,8 @@
 # Runs two comicpass binaries over every committed, external and fuzz-corpus
 # file, with the default look, --masks, forced strips on one thread and the
 # per-object looks of testdata/looks/line_sets.toml, and --list-aovs, and
-# reports every run
-# whose output bytes, exit code or message differ. For refactors that must
-# not change a pixel.
+# reports every run whose output bytes, exit code, listing or message
+# differ. For refactors that must not change a pixel.
 #   bench/same_outputs.sh OLD_BINARY NEW_BINARY [WORK_DIR]
 set -u
 old=$1 new=$2 work=${3:-$(mktemp -d)}

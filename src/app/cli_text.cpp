@@ -114,14 +114,12 @@ std::string passes_text()
     return out;
 }
 
-std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
+namespace {
+
+// --list-aovs: each role's channels (or why it was not found).
+std::string roles_text(const GBufferFile& file, const AovMapping& mapping)
 {
-    std::string out = format("file: {}\n", file.name());
-    out += format("renderer: {} ({}) - {}\n", mapping.preset->name,
-                  mapping.auto_detected ? "auto-detected: " + mapping.detection
-                                        : mapping.detection,
-                  mapping.preset->description);
-    out += "roles:\n";
+    std::string out = "roles:\n";
     for (Role role : all_roles()) {
         const auto& b = mapping[role];
         if (!b) {
@@ -144,8 +142,14 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
         out += format("  {:<15} {}{}{}\n", role_name(role),
                       text::join(comps, ", "), space, origin);
     }
-    if (!mapping.cryptomattes.empty())
-        out += "cryptomattes:\n";
+    return out;
+}
+
+// --list-aovs: each Cryptomatte, its ranks, depth and manifest.
+std::string cryptomattes_text(const GBufferFile& file,
+                              const AovMapping& mapping)
+{
+    std::string out = mapping.cryptomattes.empty() ? "" : "cryptomattes:\n";
     for (const Cryptomatte& m : mapping.cryptomattes) {
         std::string manifest = "no manifest";
         std::string names;
@@ -172,17 +176,13 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
                           : ", hash " + m.hash,
                       names);
     }
-    for (const std::string& warning : mapping.warnings)
-        out += format("warning: {}\n", warning);
-    if (!file.views().empty())
-        out +=
-            format("views: {} (default){}{}; mapped: {}\n",
-                   file.views().front(), file.views().size() > 1 ? ", " : "",
-                   text::join(std::vector<std::string>(file.views().begin() + 1,
-                                                       file.views().end()),
-                              ", "),
-                   mapping.view);
-    out += "layers:\n";
+    return out;
+}
+
+// --list-aovs: every layer of every view, its channels in runs of one type.
+std::string layers_text(const GBufferFile& file)
+{
+    std::string out = "layers:\n";
     // Each layer of each view apart: views never merge.
     std::vector<std::pair<std::string, std::string>> layers;
     for (const ChannelInfo& c : file.channels())
@@ -211,6 +211,31 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
             shown += " [" + view + "]";
         out += format("  {:<28} {}\n", shown, text::join(runs, ", "));
     }
+    return out;
+}
+
+} // namespace
+
+std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
+{
+    std::string out = format("file: {}\n", file.name());
+    out += format("renderer: {} ({}) - {}\n", mapping.preset->name,
+                  mapping.auto_detected ? "auto-detected: " + mapping.detection
+                                        : mapping.detection,
+                  mapping.preset->description);
+    out += roles_text(file, mapping);
+    out += cryptomattes_text(file, mapping);
+    for (const std::string& warning : mapping.warnings)
+        out += format("warning: {}\n", warning);
+    if (!file.views().empty())
+        out +=
+            format("views: {} (default){}{}; mapped: {}\n",
+                   file.views().front(), file.views().size() > 1 ? ", " : "",
+                   text::join(std::vector<std::string>(file.views().begin() + 1,
+                                                       file.views().end()),
+                              ", "),
+                   mapping.view);
+    out += layers_text(file);
     for (int s = 0; s < file.part_count(); ++s)
         if (file.part(s).deep)
             out += format("note: part {} is deep: comicpass reads flat "

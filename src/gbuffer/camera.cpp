@@ -47,16 +47,17 @@ std::optional<CameraCentre> from_header(const GBuffer& gb)
 
 } // namespace
 
-std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey)
+namespace {
+
+// A fixed, evenly spread sample of geometry pixels from the survey rows:
+// their world positions and pixel centres.
+void sample_geometry(const FrameSurvey& survey,
+                     std::vector<Eigen::Vector3d>& world,
+                     std::vector<Eigen::Vector2d>& pixel)
 {
     const GBuffer& frame = survey.header();
-    if (!frame.has(Role::Position))
-        return std::nullopt;
     const Region& dw = frame.data_window();
     const bool has_depth = frame.has(Role::Depth);
-    // A fixed, evenly spread sample of geometry pixels from the survey rows.
-    std::vector<Eigen::Vector3d> world;
-    std::vector<Eigen::Vector2d> pixel;
     const size_t want = 4000;
     const size_t samples =
         FrameSurvey::sample_rows(dw).size() * size_t(dw.width());
@@ -74,42 +75,38 @@ std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey)
             pixel.emplace_back(x + 0.5, y + 0.5);
         }
     });
-    if (world.size() < 12)
-        return std::nullopt;
+}
 
-    // Hartley normalisation keeps the DLT well conditioned.
-    auto normaliser3 = [&] {
-        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        for (auto& w : world)
-            mean += w;
-        mean /= double(world.size());
-        double d = 0;
-        for (auto& w : world)
-            d += (w - mean).norm();
-        double s = std::sqrt(3.0) / std::max(1e-12, d / double(world.size()));
-        Eigen::Matrix4d T = Eigen::Matrix4d::Identity() * s;
-        T(3, 3) = 1;
-        T.block<3, 1>(0, 3) = -s * mean;
-        return T;
-    };
-    auto normaliser2 = [&] {
-        Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-        for (auto& p : pixel)
-            mean += p;
-        mean /= double(pixel.size());
-        double d = 0;
-        for (auto& p : pixel)
-            d += (p - mean).norm();
-        double s = std::sqrt(2.0) / std::max(1e-12, d / double(pixel.size()));
-        Eigen::Matrix3d T = Eigen::Matrix3d::Identity() * s;
-        T(2, 2) = 1;
-        T.block<2, 1>(0, 2) = -s * mean;
-        return T;
-    };
-    const Eigen::Matrix4d T3 = normaliser3();
-    const Eigen::Matrix3d T2 = normaliser2();
+// Hartley normalisation of N-dimensional points, which keeps the DLT well
+// conditioned: centred, scaled to a mean distance of sqrt(N).
+template <int N>
+Eigen::Matrix<double, N + 1, N + 1>
+normaliser(const std::vector<Eigen::Matrix<double, N, 1>>& points)
+{
+    Eigen::Matrix<double, N, 1> mean = Eigen::Matrix<double, N, 1>::Zero();
+    for (auto& w : points)
+        mean += w;
+    mean /= double(points.size());
+    double d = 0;
+    for (auto& w : points)
+        d += (w - mean).norm();
+    double s =
+        std::sqrt(double(N)) / std::max(1e-12, d / double(points.size()));
+    Eigen::Matrix<double, N + 1, N + 1> T =
+        Eigen::Matrix<double, N + 1, N + 1>::Identity() * s;
+    T(N, N) = 1;
+    T.template block<N, 1>(0, N) = -s * mean;
+    return T;
+}
 
-    // A^T A accumulated directly: 12x12, whatever the sample size.
+// The 3x4 projection that best maps `world` to `pixel` (the direct linear
+// transform: A^T A accumulated directly, 12x12 whatever the sample size).
+Eigen::Matrix<double, 3, 4>
+projection_dlt(const std::vector<Eigen::Vector3d>& world,
+               const std::vector<Eigen::Vector2d>& pixel)
+{
+    const Eigen::Matrix4d T3 = normaliser<3>(world);
+    const Eigen::Matrix3d T2 = normaliser<2>(pixel);
     Eigen::Matrix<double, 12, 12> AtA = Eigen::Matrix<double, 12, 12>::Zero();
     for (size_t i = 0; i < world.size(); ++i) {
         Eigen::Vector4d X = T3 * world[i].homogeneous();
@@ -124,8 +121,21 @@ std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey)
     Eigen::Matrix<double, 3, 4> Pn;
     Pn << p.segment<4>(0).transpose(), p.segment<4>(4).transpose(),
         p.segment<4>(8).transpose();
-    Eigen::Matrix<double, 3, 4> P = T2.inverse() * Pn * T3;
+    return T2.inverse() * Pn * T3;
+}
 
+} // namespace
+
+std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey)
+{
+    if (!survey.header().has(Role::Position))
+        return std::nullopt;
+    std::vector<Eigen::Vector3d> world;
+    std::vector<Eigen::Vector2d> pixel;
+    sample_geometry(survey, world, pixel);
+    if (world.size() < 12)
+        return std::nullopt;
+    const Eigen::Matrix<double, 3, 4> P = projection_dlt(world, pixel);
     // The centre is the null space of P: C = -M^-1 p4.
     Eigen::Matrix3d M = P.block<3, 3>(0, 0);
     if (std::abs(M.determinant()) < 1e-300)
@@ -133,7 +143,6 @@ std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey)
     Eigen::Vector3d C = -M.inverse() * P.col(3);
     if (!C.allFinite())
         return std::nullopt;
-
     double err = 0;
     for (size_t i = 0; i < world.size(); ++i) {
         Eigen::Vector3d q = P * world[i].homogeneous();
