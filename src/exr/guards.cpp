@@ -53,8 +53,8 @@ std::string sniff_format(const unsigned char* b, size_t n)
     return "not an image comicpass recognises";
 }
 
-// The bytes OpenEXR reads for a value of a fixed-size attribute type, or 0
-// for the others (which it reads by their declared size).
+// The bytes a value of a fixed-size attribute type has, or 0 for the
+// others (sized by what they hold).
 int fixed_value_size(const std::string& type)
 {
     static const std::pair<const char*, int> sizes[] = {
@@ -89,105 +89,116 @@ int fixed_value_size(const std::string& type)
     return 0;
 }
 
-// Walk the EXR header's attribute list and check every declared size
-// against the bytes that exist, before OpenEXR allocates anything: a corrupt
-// size field would otherwise make it allocate gigabytes for one attribute.
-void check_header_sizes(const std::string& name, uint64_t total,
-                        const ReadCallback& read)
-{
-    char version[4];
-    if (read(4, 4, version) != 4)
-        return; // OpenEXR reports the truncation itself
-    const bool multipart = (uint8_t(version[1]) & 0x10) != 0;
-    uint64_t pos = 8;
-    auto read_string = [&](std::string& out) {
+// Walks the EXR header's attribute lists by their declared sizes, as
+// OpenEXR Core parses them, and checks each size against the bytes that
+// exist before Core allocates anything: a corrupt size field would otherwise
+// cost gigabytes for one attribute.
+class HeaderWalk {
+public:
+    HeaderWalk(const std::string& name, uint64_t total,
+               const ReadCallback& read)
+        : m_name(name), m_total(total), m_read(read)
+    {
+    }
+
+    void run()
+    {
+        char version[4];
+        if (m_read(4, 4, version) != 4)
+            return; // Core reports the truncation itself
+        const bool multipart = (uint8_t(version[1]) & 0x10) != 0;
+        m_pos = 8;
+        for (int part = 0;; ++part) {
+            const int attributes = walk_part(part);
+            // Single-part files have one header; multi-part ones end with
+            // an empty header.
+            if (attributes < 0 || !multipart || attributes == 0)
+                return;
+        }
+    }
+
+private:
+    // One part's attributes; how many, or -1 when the bytes run out.
+    int walk_part(int part)
+    {
+        std::string attr, type;
+        std::set<std::string> seen;
+        for (;;) {
+            if (!read_string(attr))
+                return -1; // truncated: Core says so
+            if (attr.empty())
+                return int(seen.size());
+            // A name twice is malformed, and readers differ on which they
+            // keep (OpenEXR's C++ library the last, Core the first).
+            if (!seen.insert(attr).second)
+                fail(ErrorKind::Input,
+                     "{}: damaged EXR header: part {} has two attributes "
+                     "named '{}'; expected each name once",
+                     m_name, part, text::printable(attr));
+            int32_t size = 0;
+            if (!read_string(type) ||
+                m_read(m_pos, 4, reinterpret_cast<char*>(&size)) != 4)
+                return -1;
+            m_pos += 4;
+            check_value(attr, type, size);
+            m_pos += uint64_t(size);
+        }
+    }
+
+    // An attribute's declared size against the file, its type's own size,
+    // and a preview's pixels against the bytes left.
+    void check_value(const std::string& attr, const std::string& type,
+                     int32_t size) const
+    {
+        const uint64_t left = m_total - std::min(m_total, m_pos);
+        if (size < 0 || uint64_t(size) > left)
+            fail(ErrorKind::Input,
+                 "{}: damaged EXR header: attribute '{}' ({}) claims {} "
+                 "bytes, but only {} bytes of the file are left",
+                 m_name, text::printable(attr), text::printable(type), size,
+                 left);
+        const int fixed = fixed_value_size(type);
+        if (fixed > 0 && size != fixed)
+            fail(ErrorKind::Input,
+                 "{}: damaged EXR header: attribute '{}' ({}) declares {} "
+                 "bytes; expected {}, the size of a {} value",
+                 m_name, text::printable(attr), text::printable(type), size,
+                 fixed, text::printable(type));
+        if (type == "preview") {
+            uint32_t wh[2] = {0, 0};
+            if (m_read(m_pos, 8, reinterpret_cast<char*>(wh)) == 8 &&
+                uint64_t(wh[0]) * wh[1] * 4 > left)
+                fail(ErrorKind::Input,
+                     "{}: damaged EXR header: a {}x{} preview image claims "
+                     "more bytes than the file has",
+                     m_name, wh[0], wh[1]);
+        }
+    }
+
+    // A NUL-terminated name or type name at the walk's position.
+    bool read_string(std::string& out)
+    {
         out.clear();
         char c;
-        while (read(pos, 1, &c) == 1) {
-            ++pos;
+        while (m_read(m_pos, 1, &c) == 1) {
+            ++m_pos;
             if (c == 0)
                 return true;
             if (out.size() > 255)
                 fail(ErrorKind::Input,
                      "{}: damaged EXR header: an attribute name or type "
                      "runs past 255 characters",
-                     name);
+                     m_name);
             out += c;
         }
         return false;
-    };
-    for (int part = 0;; ++part) {
-        std::string attr, type;
-        std::set<std::string> seen;
-        for (;;) {
-            if (!read_string(attr))
-                return; // truncated: OpenEXR says so
-            if (attr.empty())
-                break;
-            // OpenEXR's C++ library keeps the last of two attributes of one
-            // name, its Core library the first: a second dataWindow would
-            // have one decode the pixels the other sized the planes for.
-            if (!seen.insert(attr).second)
-                fail(ErrorKind::Input,
-                     "{}: damaged EXR header: part {} has two attributes "
-                     "named '{}'; expected each name once",
-                     name, part, text::printable(attr));
-            if (!read_string(type))
-                return;
-            int32_t size = 0;
-            if (read(pos, 4, reinterpret_cast<char*>(&size)) != 4)
-                return;
-            pos += 4;
-            if (size < 0 || uint64_t(size) > total - std::min(total, pos))
-                fail(ErrorKind::Input,
-                     "{}: damaged EXR header: attribute '{}' ({}) claims {} "
-                     "bytes, but "
-                     "only {} bytes of the file are left",
-                     name, text::printable(attr), text::printable(type), size,
-                     total - std::min(total, pos));
-            // OpenEXR reads a channel list and a preview by their type,
-            // whatever size they declare: walk them the same way, so the
-            // next attribute is read where OpenEXR will read it.
-            if (type == "chlist") {
-                std::string channel;
-                while (read_string(channel) && !channel.empty())
-                    pos += 16; // pixel type, pLinear, reserved, sampling
-            } else if (type == "preview") {
-                uint32_t wh[2] = {0, 0};
-                if (read(pos, 8, reinterpret_cast<char*>(wh)) != 8)
-                    return;
-                const uint64_t pixels = uint64_t(wh[0]) * wh[1] * 4;
-                if (pixels > total - std::min(total, pos + 8))
-                    fail(ErrorKind::Input,
-                         "{}: damaged EXR header: a {}x{} preview image "
-                         "claims more bytes than the file has",
-                         name, wh[0], wh[1]);
-                pos += 8 + pixels;
-            } else if (const int fixed = fixed_value_size(type); fixed > 0) {
-                // OpenEXR's C++ library reads the value's own size and
-                // ignores the declared one, but its Core library refuses
-                // the header, so the two would read the file differently
-                // (a fuzzed 'compression' declaring 1281 bytes was read as
-                // uncompressed by one: its short DWAA tiles were then read
-                // past their end).
-                if (size != fixed)
-                    fail(ErrorKind::Input,
-                         "{}: damaged EXR header: attribute '{}' ({}) "
-                         "declares {} bytes; expected {}, the size of a {} "
-                         "value",
-                         name, text::printable(attr), text::printable(type),
-                         size, fixed, text::printable(type));
-                pos += uint64_t(fixed);
-            } else {
-                pos += uint64_t(size);
-            }
-        }
-        // Single-part files have one header; multi-part ones end with an
-        // empty header.
-        if (!multipart || seen.empty())
-            return;
     }
-}
+
+    const std::string& m_name;
+    uint64_t m_total;
+    const ReadCallback& m_read;
+    uint64_t m_pos = 0;
+};
 
 // A part's chunk offset table, which OpenEXR Core allocates (and fills)
 // from the data window before the first chunk is read, must fit in the
@@ -372,10 +383,10 @@ void check_magic(const std::string& name, const unsigned char* b, size_t n)
 void check_declared_sizes(const ByteSource& source)
 {
     CachedReader cached(source);
-    check_header_sizes(source.name(), source.size(),
-                       [&](uint64_t offset, size_t count, char* dst) {
-                           return cached(offset, count, dst);
-                       });
+    const ReadCallback read = [&](uint64_t offset, size_t count, char* dst) {
+        return cached(offset, count, dst);
+    };
+    HeaderWalk(source.name(), source.size(), read).run();
 }
 
 HeaderFacts check_parts(const std::string& name, uint64_t total,
