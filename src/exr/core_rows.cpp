@@ -14,13 +14,11 @@ namespace {
 
 // OpenEXR Core's buffers for a chunk (packed, unpacked, scratch: megabytes
 // each for a wide G-buffer, a few pipelines a frame) in pixel memory, so on
-// huge pages: as 4 KB pages they were most of a frame's page faults. One
-// of 128 KB up (which malloc maps afresh, page by page, each time) gets a
-// whole huge page too: a packed ZIP chunk of a half G-buffer is ~360 KB,
-// and a new one was asked for whenever a chunk was larger than the
-// pipeline's last (1,075 of a 1080p run's 3,375 faults, all in the
-// decode). Smaller ones stay malloc's, reused from its heap: a small
-// frame's buffers would otherwise cost it megabytes.
+// huge pages, faulted in once rather than page by page. One of 128 KB up
+// (which malloc maps afresh, page by page, each time) gets a whole huge
+// page too, as Core asks for a new one whenever a chunk is larger than the
+// pipeline's last. Smaller ones stay malloc's, reused from its heap: a
+// small frame's buffers would otherwise cost it megabytes.
 void* core_buffer_alloc(exr_transcoding_pipeline_buffer_id_t, size_t bytes)
 {
     constexpr size_t mapped_by_malloc = size_t(128) << 10, huge_page = size_t(2)

@@ -22,7 +22,7 @@ namespace comicpass {
 /// Memory for pixel planes and decode buffers. Buffers of several MB are
 /// backed by transparent huge pages where the system offers them: first
 /// touching a 1080p frame's planes otherwise takes tens of thousands of
-/// page faults, which cost ~10% of a whole run on a virtual machine.
+/// page faults, a large share of a run on a virtual machine.
 /// Uninitialised; freed by free_pixel_memory whatever its size.
 void* allocate_pixel_memory(size_t bytes);
 void free_pixel_memory(void* memory) noexcept;

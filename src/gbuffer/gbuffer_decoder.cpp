@@ -269,13 +269,10 @@ private:
     // Parts through Core: blocks of whole chunks (scanline blocks, or rows
     // of tiles), each chunk's lines unpacked into the planes straight from
     // its decompressed bytes by the task that decoded it, so the channels
-    // are copied once (tiles were decoded into pixels, copied into rows,
-    // then unpacked: 1080p tiled ZIP 0.35 -> 0.20 s). Staged
-    // roles go through a row of the task's own when nothing is converted
-    // (1080p decode 0.215 -> 0.205 s, 7 MB less to fault in), else through
+    // are copied once. Staged roles go through a row of the task's own when
+    // nothing is converted (no staging blocks to fault in), else through
     // staging blocks, converted and stored a block at a time. Blocks of 128
-    // rows (8 ZIP chunks): fewer waits for the slowest chunk of a block
-    // than at 64 (0.238 -> 0.219 s).
+    // rows (8 ZIP chunks): fewer waits for the slowest chunk of a block.
     void run_lines(GBuffer& gb, int y0, int y1, const ColorConversion& convert)
     {
         const int per_chunk = m_core->lines_per_chunk();
