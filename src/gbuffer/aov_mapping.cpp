@@ -114,31 +114,22 @@ RoleBinding grey_binding(const std::string& layer, int channel, Space space)
     return RoleBinding{layer, {channel, channel, channel}, space};
 }
 
-// Bind one role from one candidate, or explain why not in `problem`.
-std::optional<RoleBinding>
-bind_candidate(const std::vector<ChannelInfo>& channels,
-               const std::vector<std::string>& layers, Role role,
-               const AovCandidate& cand, std::string& problem)
-{
-    const std::string* layer = find_layer(layers, cand.layer);
-    if (!layer) {
-        // One-channel AOVs are often a bare root channel ("Z", "ID"); a
-        // root luminance channel ("Y") serves as grey colour.
-        if (!cand.layer.empty() && cand.components.empty())
-            if (const int i = root_channel(channels, cand.layer); i >= 0) {
-                if (role_channel_count(role) == 1)
-                    return RoleBinding{"", {i}, cand.space};
-                if (grey_binds(role))
-                    return grey_binding("", i, cand.space);
-            }
-        return std::nullopt;
-    }
-
+// The channels of one layer, found by component name.
+struct LayerChannels {
+    const std::vector<ChannelInfo>& channels;
+    std::string layer;
     std::vector<int> in_layer;
-    for (int i = 0; i < int(channels.size()); ++i)
-        if (channels[i].layer == *layer)
-            in_layer.push_back(i);
-    auto find_component = [&](const std::string& comp) -> int {
+
+    LayerChannels(const std::vector<ChannelInfo>& all, const std::string& name)
+        : channels(all), layer(name)
+    {
+        for (int i = 0; i < int(channels.size()); ++i)
+            if (channels[i].layer == layer)
+                in_layer.push_back(i);
+    }
+    // The channel of component `comp` (exact case first), or -1.
+    int find(const std::string& comp) const
+    {
         for (int i : in_layer)
             if (channels[i].component == comp)
                 return i;
@@ -146,38 +137,69 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
             if (text::iequals(channels[i].component, comp))
                 return i;
         return -1;
-    };
-    auto describe = [&] {
+    }
+    std::string describe() const
+    {
         std::vector<std::string> names;
         for (int i : in_layer)
             names.push_back(channels[i].component);
         return text::join(names, ", ");
-    };
-
-    const size_t want = size_t(role_channel_count(role));
-    RoleBinding binding;
-    binding.layer = *layer;
-    binding.space = cand.space;
-    if (!cand.components.empty()) {
-        for (const std::string& comp : cand.components) {
-            int i = find_component(comp);
-            // Y without X and Z is luminance, not a vector's component.
-            if (i < 0 && grey_binds(role) && want == 3 &&
-                find_component("X") < 0 && find_component("Z") < 0)
-                if (const int y = find_component("Y"); y >= 0)
-                    return grey_binding(*layer, y, cand.space);
-            if (i < 0) {
-                problem = format("layer {} has channels ({}) but not {}",
-                                 shown_layer(*layer), describe(), comp);
-                return std::nullopt;
-            }
-            binding.channels.push_back(i);
-        }
-        return binding;
     }
+};
+
+// A candidate that is no layer: one-channel AOVs are often a bare root
+// channel ("Z", "ID"); a root luminance channel ("Y") serves as grey colour.
+std::optional<RoleBinding>
+root_binding(const std::vector<ChannelInfo>& channels, Role role,
+             const AovCandidate& cand)
+{
+    if (!cand.layer.empty() && cand.components.empty())
+        if (const int i = root_channel(channels, cand.layer); i >= 0) {
+            if (role_channel_count(role) == 1)
+                return RoleBinding{"", {i}, cand.space};
+            if (grey_binds(role))
+                return grey_binding("", i, cand.space);
+        }
+    return std::nullopt;
+}
+
+// The candidate's components, each by name.
+std::optional<RoleBinding> bind_components(const LayerChannels& layer,
+                                           Role role, const AovCandidate& cand,
+                                           std::string& problem)
+{
+    const size_t want = size_t(role_channel_count(role));
+    RoleBinding binding{layer.layer, {}, cand.space};
+    for (const std::string& comp : cand.components) {
+        int i = layer.find(comp);
+        // Y without X and Z is luminance, not a vector's component.
+        if (i < 0 && grey_binds(role) && want == 3 && layer.find("X") < 0 &&
+            layer.find("Z") < 0)
+            if (const int y = layer.find("Y"); y >= 0)
+                return grey_binding(layer.layer, y, cand.space);
+        if (i < 0) {
+            problem = format("layer {} has channels ({}) but not {}",
+                             shown_layer(layer.layer), layer.describe(), comp);
+            return std::nullopt;
+        }
+        binding.channels.push_back(i);
+    }
+    return binding;
+}
+
+// The whole layer: a lone Y as grey, exactly as many channels as the role
+// has (in their usual order), or the first known component set it holds.
+std::optional<RoleBinding> bind_layer(const LayerChannels& layer, Role role,
+                                      const AovCandidate& cand,
+                                      std::string& problem)
+{
+    const std::vector<ChannelInfo>& channels = layer.channels;
+    const std::vector<int>& in_layer = layer.in_layer;
+    const size_t want = size_t(role_channel_count(role));
+    RoleBinding binding{layer.layer, {}, cand.space};
     if (in_layer.size() == 1 && want == 3 && grey_binds(role) &&
         text::iequals(channels[in_layer[0]].component, "Y"))
-        return grey_binding(*layer, in_layer[0], cand.space);
+        return grey_binding(layer.layer, in_layer[0], cand.space);
     if (in_layer.size() == want) {
         binding.channels = in_layer;
         std::stable_sort(binding.channels.begin(), binding.channels.end(),
@@ -187,13 +209,13 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
                          });
         return binding;
     }
-    if (in_layer.size() > want) {
+    if (in_layer.size() > want)
         for (const std::vector<std::string>& set : component_sets()) {
             if (set.size() < want)
                 continue;
             binding.channels.clear();
             for (size_t k = 0; k < want; ++k) {
-                int i = find_component(set[k]);
+                int i = layer.find(set[k]);
                 if (i < 0)
                     break;
                 binding.channels.push_back(i);
@@ -201,12 +223,26 @@ bind_candidate(const std::vector<ChannelInfo>& channels,
             if (binding.channels.size() == want)
                 return binding;
         }
-    }
     problem = format("layer {} has {} channel{} ({}); {} needs {}",
-                     shown_layer(*layer), in_layer.size(),
-                     in_layer.size() == 1 ? "" : "s", describe(),
+                     shown_layer(layer.layer), in_layer.size(),
+                     in_layer.size() == 1 ? "" : "s", layer.describe(),
                      role_name(role), want);
     return std::nullopt;
+}
+
+// Bind one role from one candidate, or explain why not in `problem`.
+std::optional<RoleBinding>
+bind_candidate(const std::vector<ChannelInfo>& channels,
+               const std::vector<std::string>& layers, Role role,
+               const AovCandidate& cand, std::string& problem)
+{
+    const std::string* layer = find_layer(layers, cand.layer);
+    if (!layer)
+        return root_binding(channels, role, cand);
+    const LayerChannels found(channels, *layer);
+    return cand.components.empty()
+               ? bind_layer(found, role, cand, problem)
+               : bind_components(found, role, cand, problem);
 }
 
 } // namespace
