@@ -244,6 +244,67 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
     return out;
 }
 
+// The man page's fixed sections (roff), around the generated ones.
+const char* const man_object_looks =
+    ".SH OBJECT LOOKS\nAny parameter, and the pass list, can be "
+    "changed for some objects only, chosen by their Cryptomatte names "
+    "(line sets). On the command line: \\fB\\-\\-set\\-for "
+    "SELECTOR KEY=VALUE\\fR, where SELECTOR is "
+    "\\fBobject:\\fR\\fINAME\\fR, \\fBmaterial:\\fR\\fINAME\\fR "
+    "or \\fBasset:\\fR\\fINAME\\fR and KEY=VALUE is a parameter or "
+    "passes=LIST. NAME is a glob pattern (* ? [...]; * also matches /) "
+    "matched against the Cryptomatte manifest, embedded or in its "
+    "sidecar file; an exact name also works without a manifest. In a "
+    "look file, arrays of tables:\n.PP\n.nf\n[[objects]]\n"
+    "match = [\"/characters/*\", \"Suzanne\"]\n"
+    "passes = [\"flat\", \"outline\"]\n"
+    "outline.color = [0.9, 0.1, 0.05]\n.fi\n.PP\n"
+    "and [[materials]], [[assets]]. Each object look starts from the "
+    "run's look; where looks overlap, later ones win. Each combination "
+    "of looks is a pass of the whole frame, laid over the run's look "
+    "by the objects' Cryptomatte coverage, so edges stay "
+    "antialiased; pixels no look covers are unchanged. A selector "
+    "that matches nothing, or a file without that Cryptomatte, is a "
+    "warning. \\fB\\-\\-list\\-aovs\\fR lists each "
+    "Cryptomatte's names.\n";
+
+const char* const man_exit_and_environment =
+    ".SH EXIT STATUS\n.TP\n0\nSuccess.\n.TP\n1\nInput, processing or "
+    "output error.\n.TP\n2\nUsage error: bad option, parameter, "
+    "look or name.\n.TP\n130, 143\nInterrupted by SIGINT or SIGTERM.\n"
+    ".SH ENVIRONMENT\n.TP\n.B OCIO\nOpenColorIO config used when "
+    "\\fB\\-\\-ocio\\-config\\fR is not given.\n.TP\n"
+    ".B OPENIMAGEIO_THREADS\nDefault thread count (as for OpenImageIO's "
+    "tools), when \\fB\\-\\-threads\\fR is not given.\n.TP\n"
+    ".B COMICPASS_MODULE_DIR\nFolder of comicpass_oiio.so, the module "
+    "that writes PNG, JPEG and TIFF (default: beside the executable, "
+    "then the installed library folder). EXR output needs no "
+    "module.\n";
+
+const char* const man_examples =
+    ".SH EXAMPLES\n.nf\n"
+    "# One frame to PNG.\n"
+    "comicpass render.0042.exr \\-o comic.0042.png\n"
+    "# A sequence to EXR with masks.\n"
+    "comicpass render.####.exr \\-\\-frames 1\\-240 \\-\\-masks \\-o "
+    "comic.####.exr\n"
+    "# In a pipe.\n"
+    "comicpass \\- \\-o \\- < render.exr > comic.exr\n"
+    "# With a studio OCIO config.\n"
+    "OCIO=/studio/config.ocio comicpass render.exr \\-\\-display sRGB "
+    "\\-\\-view Filmic \\-o comic.png\n"
+    "# With a look file.\n"
+    "comicpass render.exr \\-\\-look mylook.toml \\-o comic.png\n"
+    "# A red outline on one object, no hatching on a material.\n"
+    "comicpass render.exr \\-\\-set\\-for object:Suzanne "
+    "outline.color=1,0,0 \\-\\-set\\-for 'material:skin*' "
+    "passes=flat,outline \\-o comic.png\n"
+    "# Overriding an AOV name.\n"
+    "comicpass render.exr \\-\\-aov albedo=ViewLayer.Combined \\-o "
+    "comic.png\n"
+    "# What the file holds.\n"
+    "comicpass \\-\\-list\\-aovs render.exr\n.fi\n";
+
 // The man page, generated from the same tables as --help.
 std::string man_text()
 {
@@ -278,60 +339,9 @@ std::string man_text()
            esc(text::join(builtin_look_names(), ", ")) +
            ". A look file is TOML whose keys are parameter keys, "
            "for example:\n.PP\n.nf\n[outline]\nradius = 2\n.fi\n";
-    out += ".SH OBJECT LOOKS\nAny parameter, and the pass list, can be "
-           "changed for some objects only, chosen by their Cryptomatte names "
-           "(line sets). On the command line: \\fB\\-\\-set\\-for "
-           "SELECTOR KEY=VALUE\\fR, where SELECTOR is "
-           "\\fBobject:\\fR\\fINAME\\fR, \\fBmaterial:\\fR\\fINAME\\fR "
-           "or \\fBasset:\\fR\\fINAME\\fR and KEY=VALUE is a parameter or "
-           "passes=LIST. NAME is a glob pattern (* ? [...]; * also matches /) "
-           "matched against the Cryptomatte manifest, embedded or in its "
-           "sidecar file; an exact name also works without a manifest. In a "
-           "look file, arrays of tables:\n.PP\n.nf\n[[objects]]\n"
-           "match = [\"/characters/*\", \"Suzanne\"]\n"
-           "passes = [\"flat\", \"outline\"]\n"
-           "outline.color = [0.9, 0.1, 0.05]\n.fi\n.PP\n"
-           "and [[materials]], [[assets]]. Each object look starts from the "
-           "run's look; where looks overlap, later ones win. Each combination "
-           "of looks is a pass of the whole frame, laid over the run's look "
-           "by the objects' Cryptomatte coverage, so edges stay "
-           "antialiased; pixels no look covers are unchanged. A selector "
-           "that matches nothing, or a file without that Cryptomatte, is a "
-           "warning. \\fB\\-\\-list\\-aovs\\fR lists each "
-           "Cryptomatte's names.\n";
-    out += ".SH EXIT STATUS\n.TP\n0\nSuccess.\n.TP\n1\nInput, processing or "
-           "output error.\n.TP\n2\nUsage error: bad option, parameter, "
-           "look or name.\n.TP\n130, 143\nInterrupted by SIGINT or SIGTERM.\n";
-    out += ".SH ENVIRONMENT\n.TP\n.B OCIO\nOpenColorIO config used when "
-           "\\fB\\-\\-ocio\\-config\\fR is not given.\n.TP\n"
-           ".B OPENIMAGEIO_THREADS\nDefault thread count (as for OpenImageIO's "
-           "tools), when \\fB\\-\\-threads\\fR is not given.\n.TP\n"
-           ".B COMICPASS_MODULE_DIR\nFolder of comicpass_oiio.so, the module "
-           "that writes PNG, JPEG and TIFF (default: beside the executable, "
-           "then the installed library folder). EXR output needs no "
-           "module.\n";
-    out += ".SH EXAMPLES\n.nf\n"
-           "# One frame to PNG.\n"
-           "comicpass render.0042.exr \\-o comic.0042.png\n"
-           "# A sequence to EXR with masks.\n"
-           "comicpass render.####.exr \\-\\-frames 1\\-240 \\-\\-masks \\-o "
-           "comic.####.exr\n"
-           "# In a pipe.\n"
-           "comicpass \\- \\-o \\- < render.exr > comic.exr\n"
-           "# With a studio OCIO config.\n"
-           "OCIO=/studio/config.ocio comicpass render.exr \\-\\-display sRGB "
-           "\\-\\-view Filmic \\-o comic.png\n"
-           "# With a look file.\n"
-           "comicpass render.exr \\-\\-look mylook.toml \\-o comic.png\n"
-           "# A red outline on one object, no hatching on a material.\n"
-           "comicpass render.exr \\-\\-set\\-for object:Suzanne "
-           "outline.color=1,0,0 \\-\\-set\\-for 'material:skin*' "
-           "passes=flat,outline \\-o comic.png\n"
-           "# Overriding an AOV name.\n"
-           "comicpass render.exr \\-\\-aov albedo=ViewLayer.Combined \\-o "
-           "comic.png\n"
-           "# What the file holds.\n"
-           "comicpass \\-\\-list\\-aovs render.exr\n.fi\n";
+    out += man_object_looks;
+    out += man_exit_and_environment;
+    out += man_examples;
     out += ".SH SEE ALSO\n.BR oiiotool (1),\n.BR exrheader (1)\n";
     return out;
 }
