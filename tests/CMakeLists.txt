@@ -8,7 +8,7 @@ add_library(comicpass_testkit STATIC testkit/synthetic.cpp
 target_include_directories(comicpass_testkit PUBLIC
                            ${CMAKE_CURRENT_SOURCE_DIR}/testkit)
 target_link_libraries(comicpass_testkit PUBLIC comicpass_internal
-                      OpenEXR::OpenEXR OpenImageIO::OpenImageIO)
+                      OpenEXR::OpenEXR OpenImageIO::OpenImageIO GTest::gtest)
 comicpass_warnings(comicpass_testkit TESTS)
 
 # The unit tests, one folder per stage of src/.

@@ -26,41 +26,6 @@
 using namespace comicpass;
 using namespace comicpass::testkit;
 
-namespace {
-
-GBuffer read_all(const std::string& path, const MappingOptions& options = {})
-{
-    GBufferFile file = GBufferFile::open(path);
-    AovMapping m = file.map_aovs(options);
-    std::vector<Role> roles;
-    for (Role r : all_roles())
-        if (m.has(r))
-            roles.push_back(r);
-    return decode(file, m, roles);
-}
-
-void expect_same_planes(const GBuffer& a, const GBuffer& b, float tolerance = 0)
-{
-    ASSERT_EQ(a.data_window(), b.data_window());
-    ASSERT_EQ(a.display_window(), b.display_window());
-    for (Role r : all_roles()) {
-        ASSERT_EQ(a.has(r), b.has(r)) << role_name(r);
-        if (!a.has(r))
-            continue;
-        const auto& pa = a.plane(r).pixels;
-        const auto& pb = b.plane(r).pixels;
-        ASSERT_EQ(pa.size(), pb.size());
-        size_t bad = 0;
-        for (size_t i = 0; i < pa.size(); ++i)
-            if (!(std::abs(pa[i] - pb[i]) <=
-                  tolerance * std::max(1.0f, std::abs(pa[i]))))
-                ++bad;
-        EXPECT_EQ(bad, 0u) << role_name(r);
-    }
-}
-
-} // namespace
-
 TEST(GBufferDecoder, SinglePartAndMultiPartGiveTheSameBuffer)
 {
     GBuffer src = render(sphere_scene(), 48, 32);

@@ -102,6 +102,12 @@ Frame run_passes(
 GBuffer decode(const GBufferFile& file, const AovMapping& mapping,
                const std::vector<Role>& roles,
                Storage storage = Storage::Float);
+/// Every role the file at `path` has, decoded as floats.
+GBuffer read_all(const std::string& path, const MappingOptions& options = {});
+/// The two G-buffers have the same windows, roles and values (within
+/// `tolerance`, relative above 1), as GoogleTest expectations.
+void expect_same_planes(const GBuffer& a, const GBuffer& b,
+                        float tolerance = 0);
 /// Decode what the plan asks of `file`, stored as the plan asks.
 GBuffer decode_for(const Plan& plan, const GBufferFile& file,
                    const AovMapping& mapping);
