@@ -55,10 +55,12 @@ GBufferFile GBufferFile::open_source(std::shared_ptr<const ByteSource> source,
     auto core = std::make_unique<CoreFile>(source);
     if (check_parts(source->name(), source->size(), core->context(), max_pixels)
             .luminance_chroma) {
-        // Read as RGBA, reconstructed by OpenEXR's RGBA interface; the
-        // converted bytes are then parsed by Core as any other file.
+        // Reconstructed as RGBA by OpenEXR's RGBA interface, from the part
+        // rewrapped by Core (so that library reads only a header Core
+        // wrote); the RGBA bytes are then parsed by Core as any file is.
         std::string name = source->name();
-        std::vector<unsigned char> rgba = luminance_chroma_to_rgba(source);
+        std::vector<unsigned char> rgba = luminance_chroma_to_rgba(
+            ByteSource::from_bytes(name, rewrap_part(*core, 0)));
         return open_source(ByteSource::from_bytes(name, std::move(rgba)),
                            max_pixels);
     }
