@@ -59,17 +59,53 @@ Imf::ChannelList channels(const exr_attr_chlist_t& list)
     return out;
 }
 
-// An attribute of a type Core keeps as bytes: the same bytes, by the C++
-// library's opaque attribute (which reads them from a stream).
+// An attribute as the bytes it has in the file, by the C++ library's
+// opaque attribute (which reads them from a stream): for a type Core keeps
+// as bytes, and for a value no C++ type can hold.
+void insert_bytes(Imf::Header& header, const exr_attribute_t& a,
+                  std::vector<unsigned char> bytes)
+{
+    const int size = int(bytes.size());
+    Imf::OpaqueAttribute value(a.type_name);
+    SourceStream stream(ByteSource::from_bytes(a.name, std::move(bytes)));
+    value.readValueFrom(stream, size, 2);
+    header.insert(a.name, value);
+}
+
 void insert_opaque(Imf::Header& header, const exr_attribute_t& a)
 {
     const exr_attr_opaquedata_t& o = *a.opaque;
     const auto* bytes = static_cast<const unsigned char*>(o.packed_data);
-    Imf::OpaqueAttribute value(a.type_name);
-    SourceStream stream(ByteSource::from_bytes(
-        a.name, std::vector<unsigned char>(bytes, bytes + o.size)));
-    value.readValueFrom(stream, o.size, 2);
-    header.insert(a.name, value);
+    insert_bytes(header, a, std::vector<unsigned char>(bytes, bytes + o.size));
+}
+
+// A one-byte enumerated value (compression, envmap, lineOrder) past the C++
+// enumeration's last is kept as its byte: Core checks only the standard
+// attributes' values, and a C++ enumeration holding another is undefined.
+bool kept_as_byte(Imf::Header& header, const exr_attribute_t& a, int last)
+{
+    if (a.uc <= last)
+        return false;
+    insert_bytes(header, a, {a.uc});
+    return true;
+}
+
+// A tile description whose level or rounding mode no C++ enumeration has,
+// kept as its nine bytes (two little-endian sizes and the packed modes).
+bool tiledesc_kept_as_bytes(Imf::Header& header, const exr_attribute_t& a)
+{
+    const exr_attr_tiledesc_t& t = *a.tiledesc;
+    if (EXR_GET_TILE_LEVEL_MODE(t) < EXR_TILE_LAST_TYPE &&
+        EXR_GET_TILE_ROUND_MODE(t) < EXR_TILE_ROUND_LAST_TYPE)
+        return false;
+    std::vector<unsigned char> bytes(9);
+    for (int k = 0; k < 4; ++k) {
+        bytes[size_t(k)] = (unsigned char)(t.x_size >> (8 * k));
+        bytes[size_t(4 + k)] = (unsigned char)(t.y_size >> (8 * k));
+    }
+    bytes[8] = t.level_and_round;
+    insert_bytes(header, a, std::move(bytes));
+    return true;
 }
 
 // One attribute into `header`: a declaration table over Core's types, one
@@ -98,10 +134,14 @@ void insert(Imf::Header& h, const exr_attribute_t& a)
                                Imath::V2f(c.white_x, c.white_y))));
     }
     case EXR_ATTR_COMPRESSION:
+        if (kept_as_byte(h, a, NUM_COMPRESSION_METHODS - 1))
+            return;
         return h.insert(n, CompressionAttribute(Compression(a.uc)));
     case EXR_ATTR_DOUBLE:
         return h.insert(n, DoubleAttribute(a.d));
     case EXR_ATTR_ENVMAP:
+        if (kept_as_byte(h, a, NUM_ENVMAPTYPES - 1))
+            return;
         return h.insert(n, EnvmapAttribute(Envmap(a.uc)));
     case EXR_ATTR_FLOAT:
         return h.insert(n, FloatAttribute(a.f));
@@ -119,6 +159,8 @@ void insert(Imf::Header& h, const exr_attribute_t& a)
                                         k.perfs_per_frame, k.perfs_per_count)));
     }
     case EXR_ATTR_LINEORDER:
+        if (kept_as_byte(h, a, NUM_LINEORDERS - 1))
+            return;
         return h.insert(n, LineOrderAttribute(LineOrder(a.uc)));
     case EXR_ATTR_M33F:
         return h.insert(n, M33fAttribute(matrix<Imath::M33f>(a.m33f->m, 3)));
@@ -146,6 +188,8 @@ void insert(Imf::Header& h, const exr_attribute_t& a)
         return h.insert(n, StringVectorAttribute(strings));
     }
     case EXR_ATTR_TILEDESC: {
+        if (tiledesc_kept_as_bytes(h, a))
+            return;
         const exr_attr_tiledesc_t& t = *a.tiledesc;
         return h.insert(
             n, TileDescriptionAttribute(TileDescription(
