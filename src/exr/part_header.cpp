@@ -7,6 +7,7 @@
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfChromaticitiesAttribute.h>
+#include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfMatrixAttribute.h>
 #include <OpenEXR/ImfPartType.h>
 #include <OpenEXR/ImfStandardAttributes.h>
@@ -17,13 +18,24 @@
 
 namespace comicpass {
 
+Metadata::Metadata()
+{
+    static const auto empty = std::make_shared<const Imf::Header>();
+    m_header = empty;
+}
+
+Metadata::Metadata(const Imf::Header& header)
+    : m_header(std::make_shared<const Imf::Header>(header))
+{
+}
+
 const Imf::Attribute* Metadata::find(std::string_view name) const
 {
     // The exact name first: a header may hold two that differ in case.
     if (const Imf::Attribute* a =
-            m_header.findTypedAttribute<Imf::Attribute>(std::string(name)))
+            m_header->findTypedAttribute<Imf::Attribute>(std::string(name)))
         return a;
-    for (auto it = m_header.begin(); it != m_header.end(); ++it)
+    for (auto it = m_header->begin(); it != m_header->end(); ++it)
         if (text::iequals(it.name(), name))
             return &it.attribute();
     return nullptr;
@@ -70,7 +82,7 @@ std::optional<std::array<float, 8>> Metadata::chromaticities() const
 std::vector<std::pair<std::string, std::string>> Metadata::strings() const
 {
     std::vector<std::pair<std::string, std::string>> out;
-    for (auto it = m_header.begin(); it != m_header.end(); ++it) {
+    for (auto it = m_header->begin(); it != m_header->end(); ++it) {
         const auto* s =
             dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
         out.emplace_back(it.name(), s ? s->value() : std::string());

@@ -4,13 +4,14 @@
 
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <Imath/ImathMatrix.h>
-#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfForward.h>
 
 #include <comicpass/options.h>
 
@@ -23,12 +24,13 @@ namespace comicpass {
 /// OpenEXR's own (capDate, owner, worldToNDC), not OpenImageIO's.
 class Metadata {
 public:
-    Metadata() = default;
-    explicit Metadata(Imf::Header header) : m_header(std::move(header)) {}
+    /// An empty header's attributes (OpenEXR's defaults).
+    Metadata();
+    explicit Metadata(const Imf::Header& header);
 
-    /// The header itself, for writing its attributes out again.
-    const Imf::Header& exr() const { return m_header; }
-    Imf::Header& exr() { return m_header; }
+    /// The header itself, for writing its attributes out again (include
+    /// <OpenEXR/ImfHeader.h> to use it).
+    const Imf::Header& exr() const { return *m_header; }
 
     /// The string attribute `name`; "" when there is none or it is not a
     /// string.
@@ -45,7 +47,8 @@ public:
 
 private:
     const Imf::Attribute* find(std::string_view name) const;
-    Imf::Header m_header;
+    // Shared, not copied, by the copies of a part header: it never changes.
+    std::shared_ptr<const Imf::Header> m_header;
 };
 
 /// One part of an EXR file.

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
