@@ -104,7 +104,13 @@ foreach(case setup animation missing_executable unsaved_still bad_look
 endforeach()
 
 # The installed package: a ten-line program built against it.
+# It is built with this build's compiler and sanitizers, which a static
+# libcomicpass needs at link time.
+if(COMICPASS_SANITIZE)
+  set(consumer_flags "-fsanitize=${COMICPASS_SANITIZE}")
+endif()
 add_test(NAME install.consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}
-                 ${PROJECT_SOURCE_DIR}/testdata/blender/shapes.exr)
+                 ${PROJECT_SOURCE_DIR}/testdata/blender/shapes.exr
+                 ${CMAKE_CXX_COMPILER} "${consumer_flags}")
 set_tests_properties(install.consumer PROPERTIES TIMEOUT 300)

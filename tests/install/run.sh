@@ -3,9 +3,11 @@
 # that embeds comicpass through find_package(comicpass) against it: the
 # package config, the exported target and the public headers must be
 # enough on their own (no path into the source tree).
-#   tests/install/run.sh BUILD_DIR INPUT.exr
+#   tests/install/run.sh BUILD_DIR INPUT.exr [CXX [FLAGS]]
+# CXX and FLAGS: the build's compiler and sanitizer flags, which a static
+# libcomicpass built with them needs when it is linked.
 set -eu
-build=$1 input=$2
+build=$1 input=$2 cxx=${3:-c++} flags=${4:-}
 here=$(cd "$(dirname "$0")" && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -15,7 +17,9 @@ extra=$(cd "$work/prefix/include/comicpass" && ls | grep -v -x -e render.h -e op
   -e plan.h -e params.h -e color.h -e roles.h -e error.h -e warnings.h -e object_looks.h || true)
 [ -z "$extra" ] || { echo "FAIL: private headers installed: $extra"; exit 1; }
 cmake -S "$here/consumer" -B "$work/consumer" -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$work/prefix" >"$work/configure.log" 2>&1 \
+  -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_CXX_COMPILER="$cxx" \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
+  >"$work/configure.log" 2>&1 \
   || { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/consumer" -j2 >"$work/build.log" 2>&1 \
   || { cat "$work/build.log"; exit 1; }
