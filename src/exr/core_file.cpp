@@ -29,28 +29,37 @@ int64_t source_size(exr_const_context_t, void* user)
     return int64_t(source_of(user).size());
 }
 
-// Core's messages are kept for the error, never printed.
+// Core's messages are never printed. While the headers are parsed (on the
+// opening thread alone) the last is kept for the error; later ones, from
+// chunks decoded on many threads at once, come back as result codes and
+// are not kept.
 void keep_message(exr_const_context_t context, exr_result_t,
                   const char* message)
 {
     void* user = nullptr;
-    if (exr_get_user_data(context, &user) == EXR_ERR_SUCCESS && user && message)
-        static_cast<CoreFile::Reading*>(user)->message = message;
+    if (exr_get_user_data(context, &user) != EXR_ERR_SUCCESS || !user ||
+        !message)
+        return;
+    auto* reading = static_cast<CoreFile::Reading*>(user);
+    if (reading->opening)
+        reading->message = message;
 }
 
 } // namespace
 
 CoreFile::CoreFile(std::shared_ptr<const ByteSource> source)
     : m_source(std::move(source)),
-      m_reading(std::make_unique<Reading>(Reading{m_source.get(), {}}))
+      m_reading(std::make_unique<Reading>(Reading{m_source.get(), {}, false}))
 {
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.user_data = m_reading.get();
     init.read_fn = &read_source;
     init.size_fn = &source_size;
     init.error_handler_fn = &keep_message;
+    m_reading->opening = true;
     const exr_result_t r =
         exr_start_read(&m_context, m_source->name().c_str(), &init);
+    m_reading->opening = false;
     if (r != EXR_ERR_SUCCESS) {
         if (m_context)
             exr_finish(&m_context);

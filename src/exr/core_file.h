@@ -36,6 +36,7 @@ public:
     struct Reading {
         const ByteSource* source;
         std::string message;
+        bool opening; ///< the headers are being parsed: keep Core's message
     };
 
 private:
