@@ -183,6 +183,8 @@ exr_result_t copy_chunks(exr_const_context_t in, int part, exr_context_t out)
 std::vector<unsigned char> rewrap_part(const CoreFile& core, int part)
 {
     std::vector<unsigned char> bytes;
+    // The part is at most the file: no reallocation while it is copied.
+    bytes.reserve(size_t(core.source().size()));
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.user_data = &bytes;
     init.write_fn = &write_memory;
@@ -194,6 +196,10 @@ std::vector<unsigned char> rewrap_part(const CoreFile& core, int part)
     int index = 0;
     exr_result_t r = exr_start_write(&out, core.source().name().c_str(),
                                      EXR_WRITE_FILE_DIRECTLY, &init);
+    // Names and types of up to 255 characters, as the file may have
+    // (Cryptomatte attribute and channel names often pass 31).
+    if (r == EXR_ERR_SUCCESS)
+        r = exr_set_longname_support(out, 1);
     if (r == EXR_ERR_SUCCESS)
         r = exr_add_part(out, nullptr, storage, &index);
     if (r == EXR_ERR_SUCCESS)
