@@ -177,6 +177,38 @@ TEST(GBufferDecoder, EveryCompressionDecodesAsOpenExrDoes)
     }
 }
 
+// A DWAA part is decoded by OpenEXR's C++ library from the part as Core
+// rewrites it, whose header must keep names past 31 characters (renderers'
+// Cryptomatte attributes have them).
+TEST(GBufferDecoder, RewrappedPartsKeepLongNames)
+{
+    const GBuffer src = render(sphere_scene(), 40, 24);
+    Layout layout{"blender"};
+    const std::string plain = temp_path("long_names_plain.exr");
+    write_exr(src, plain, layout);
+    OIIO::ImageBuf buf(plain);
+    ASSERT_TRUE(buf.read(0, 0, true, OIIO::TypeFloat));
+    buf.specmod().attribute(
+        "cryptomatte/0123456/a_name_well_past_31_characters", "value");
+    buf.specmod().attribute("compression", "dwaa");
+    const std::string path = temp_path("long_names_dwaa.exr");
+    ASSERT_TRUE(buf.write(path));
+    GBufferFile file = GBufferFile::open(path);
+    const GBuffer got = decode(file, file.map_aovs({}), {Role::Depth});
+    OIIO::ImageBuf ref(path);
+    ASSERT_TRUE(ref.read(0, 0, true, OIIO::TypeFloat));
+    const int z = ref.spec().channelindex("ViewLayer.Depth.Z");
+    ASSERT_GE(z, 0);
+    size_t differ = 0;
+    for (int y = 0; y < 24; ++y)
+        for (int x = 0; x < 40; ++x) {
+            const float r = ref.getchannel(x, y, 0, z);
+            const float g = *got.at(Role::Depth, x, y);
+            differ += !(r == g || (r > 1e30f && g >= 1e30f));
+        }
+    EXPECT_EQ(differ, 0u);
+}
+
 TEST(GBufferDecoder, StdinStyleMemoryReadMatchesFile)
 {
     GBuffer src = render(sphere_scene(), 24, 24);
