@@ -66,7 +66,7 @@ struct FrameReport {
     bool strips = false;           ///< streamed in strips
     double decode_seconds = 0;     ///< wall time spent decoding
     double write_wait_seconds = 0; ///< wall time spent waiting for the writer
-    std::vector<unsigned char> exr_bytes; ///< render_file() to "-": the EXR
+    std::vector<unsigned char> exr_bytes; ///< an output of "-": the EXR
     /// The files written, when a frame makes several (one per view).
     std::vector<std::string> outputs;
     std::vector<std::pair<std::string, double>> pass_seconds;
