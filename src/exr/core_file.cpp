@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include <fmt/format.h>
+
 #include <comicpass/error.h>
 
 #include "exr/core_attributes.h"
@@ -180,7 +182,8 @@ exr_result_t copy_chunks(exr_const_context_t in, int part, exr_context_t out)
 
 } // namespace
 
-std::vector<unsigned char> rewrap_part(const CoreFile& core, int part)
+std::vector<unsigned char> rewrap_part(const CoreFile& core, int part,
+                                       std::string& error)
 {
     std::vector<unsigned char> bytes;
     // The part is at most the file: no reallocation while it is copied.
@@ -211,12 +214,12 @@ std::vector<unsigned char> rewrap_part(const CoreFile& core, int part)
     const exr_result_t finished = out ? exr_finish(&out) : EXR_ERR_SUCCESS;
     if (r == EXR_ERR_SUCCESS)
         r = finished;
-    if (r != EXR_ERR_SUCCESS)
-        fail(ErrorKind::Input,
-             "{}: could not read the chunks of part {}; the file is probably "
-             "truncated or corrupt: {}",
-             core.source().name(), part, exr_get_default_error_message(r));
-    return bytes;
+    if (r == EXR_ERR_SUCCESS)
+        return bytes;
+    error = fmt::format("its chunks could not be copied for OpenEXR's C++ "
+                        "library to decode: {}",
+                        exr_get_default_error_message(r));
+    return {};
 }
 
 } // namespace comicpass

@@ -60,8 +60,9 @@ read_rows_through_core(const CoreFile& core, const PartHeader& header, int part,
 /// of its own: a header Core writes from its own parse, and the chunks'
 /// bytes as they are. OpenEXR's C++ library decodes the codecs Core 3.1
 /// cannot from it, so it only ever sees a header Core wrote, and cannot
-/// lay the pixels out otherwise than Core does. Throws an input Error for
-/// a chunk that cannot be read.
-std::vector<unsigned char> rewrap_part(const CoreFile& core, int part);
+/// lay the pixels out otherwise than Core does. Empty, with `error` saying
+/// why, when a chunk cannot be read.
+std::vector<unsigned char> rewrap_part(const CoreFile& core, int part,
+                                       std::string& error);
 
 } // namespace comicpass

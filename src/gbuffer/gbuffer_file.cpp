@@ -58,9 +58,14 @@ GBufferFile GBufferFile::open_source(std::shared_ptr<const ByteSource> source,
         // Reconstructed as RGBA by OpenEXR's RGBA interface, from the part
         // rewrapped by Core (so that library reads only a header Core
         // wrote); the RGBA bytes are then parsed by Core as any file is.
-        std::string name = source->name();
+        std::string name = source->name(), error;
+        std::vector<unsigned char> part = rewrap_part(*core, 0, error);
+        if (part.empty())
+            fail(ErrorKind::Input,
+                 "{}: could not read the luminance/chroma image: {}", name,
+                 error);
         std::vector<unsigned char> rgba = luminance_chroma_to_rgba(
-            ByteSource::from_bytes(name, rewrap_part(*core, 0)));
+            ByteSource::from_bytes(name, std::move(part)));
         return open_source(ByteSource::from_bytes(name, std::move(rgba)),
                            max_pixels);
     }
@@ -288,8 +293,13 @@ bool GBufferFile::read_rows_openexr(int subimage, int y0, int y1, int chbegin,
     try {
         std::lock_guard<std::mutex> lock(*m_rewrapped_mutex);
         std::unique_ptr<Rewrapped>& part_file = m_rewrapped[size_t(subimage)];
-        if (!part_file)
-            part_file = std::make_unique<Rewrapped>(*m_core, subimage);
+        if (!part_file) {
+            std::vector<unsigned char> bytes =
+                rewrap_part(*m_core, subimage, error);
+            if (bytes.empty())
+                return false;
+            part_file = std::make_unique<Rewrapped>(m_name, std::move(bytes));
+        }
         Imf::InputPart input(part_file->file, 0);
         input.setFrameBuffer(frame);
         input.readPixels(y0, y1 - 1);
@@ -303,10 +313,9 @@ bool GBufferFile::read_rows_openexr(int subimage, int y0, int y1, int chbegin,
     return true;
 }
 
-GBufferFile::Rewrapped::Rewrapped(const CoreFile& core, int part)
-    : stream(ByteSource::from_bytes(core.source().name(),
-                                    rewrap_part(core, part))),
-      file(stream)
+GBufferFile::Rewrapped::Rewrapped(const std::string& name,
+                                  std::vector<unsigned char> bytes)
+    : stream(ByteSource::from_bytes(name, std::move(bytes))), file(stream)
 {
 }
 

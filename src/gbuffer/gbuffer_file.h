@@ -146,7 +146,7 @@ private:
 
     /// A part rewrapped as a file of its own, opened by the C++ library.
     struct Rewrapped {
-        Rewrapped(const CoreFile& core, int part);
+        Rewrapped(const std::string& name, std::vector<unsigned char> bytes);
         SourceStream stream;
         Imf::MultiPartInputFile file;
     };
