@@ -103,6 +103,18 @@ foreach(case setup animation missing_executable unsaved_still bad_look
                        TIMEOUT 300)
 endforeach()
 
+# A real SLURM cluster on localhost (skipped where it cannot start: not
+# root, SLURM or munge not installed). Once, in the plain build: what it
+# tests is the scheduler's, and under the sanitizers its 1080p frames would
+# take minutes.
+if(NOT COMICPASS_SANITIZE)
+  add_test(NAME farm.slurm_cluster
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/farm/slurm.sh
+                   $<TARGET_FILE:comicpass> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(farm.slurm_cluster PROPERTIES SKIP_RETURN_CODE 77
+                       TIMEOUT 300 PROCESSORS 2)
+endif()
+
 # The installed package: a ten-line program built against it.
 # It is built with this build's compiler and sanitizers, which a static
 # libcomicpass needs at link time.
