@@ -4,6 +4,8 @@
 #   bench/compare.sh [BUILD_DIR] [PAIRS]
 # The input is rendered by the testdata script when absent (set
 # COMICPASS_BENCH_INPUT to reuse one); COMICPASS_BENCH_8K=1 adds 8K.
+# COMICPASS_BENCH_BASELINE=DIR (a folder holding another build's comicpass
+# and comicpass_oiio.so) adds 7, previews against that build.
 set -eu
 cd "$(dirname "$0")/.."
 build=${1:-build} pairs=${2:-5}
@@ -163,4 +165,22 @@ if command -v blender >/dev/null; then
   echo "6. Blender compositor graph ${B_T}s vs comicpass ${A_T}s: comicpass ${r}x faster (target >= 3) $(verdict "$r" 3 ge)"
 else
   echo "6. Blender compositor graph: skipped (blender is not installed)"
+fi
+
+# 7. Previews against another build: PNG at 384x216 and 1080p, and a
+# 24-frame PNG sequence (the small frame 24 times), side by side.
+baseline=${COMICPASS_BENCH_BASELINE:-}
+if [ -n "$baseline" ] && [ -f "$small" ]; then
+  old=$baseline/comicpass
+  pair preview "$comicpass" -q "$small" -o "$work/p.png" :: "$old" -q "$small" -o "$work/po.png"
+  echo "7. 384x216 to PNG: ${A_T}s, $((A_M / 1024)) MiB (before: ${B_T}s, $((B_M / 1024)) MiB; targets <= 0.1 s, <= 40 MiB) $(verdict "$A_T" 0.1 le) $(verdict "$((A_M / 1024))" 40 le)"
+  pair preview1080 "$comicpass" -q "$input" -o "$work/p.png" :: "$old" -q "$input" -o "$work/po.png"
+  r=$(echo "scale=3; $A_T / $B_T" | bc)
+  echo "   1080p to PNG: ${A_T}s vs ${B_T}s before: ratio $r (target <= 0.6) $(verdict "$r" 0.6 le)"
+  mkdir -p "$work/seq"
+  for i in $(seq -w 1 24); do ln -sf "$small" "$work/seq/s_00$i.exr"; done
+  pair sequence "$comicpass" -q "$work/seq/s_####.exr" --frames 1-24 -o "$work/seq/n_####.png" :: \
+    "$old" -q "$work/seq/s_####.exr" --frames 1-24 -o "$work/seq/o_####.png"
+  r=$(echo "scale=2; $B_T / $A_T" | bc)
+  echo "   24-frame PNG sequence: $(echo "scale=1; 24 / $A_T" | bc) vs $(echo "scale=1; 24 / $B_T" | bc) frames/s before: ${r}x (target >= 1.3) $(verdict "$r" 1.3 ge)"
 fi

@@ -60,6 +60,8 @@ add_library(comicpass_lib
   pipeline/batch.cpp
   ${COMICPASS_PASS_SOURCES}
   output/display_output.cpp
+  output/png_output.cpp
+  output/jpeg_output.cpp
   output/exr_header_out.cpp
   output/frame_writer.cpp
   output/temp_files.cpp
@@ -80,6 +82,7 @@ target_link_libraries(comicpass_lib
   PUBLIC glm::glm fmt::fmt
   PRIVATE OpenColorIO::OpenColorIO OpenEXR::OpenEXR OpenEXR::OpenEXRCore
           TBB::tbb PkgConfig::LIBDEFLATE Threads::Threads ${CMAKE_DL_LIBS}
+          PNG::PNG JPEG::JPEG
           $<BUILD_INTERFACE:tomlplusplus::tomlplusplus>
           $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
           $<BUILD_INTERFACE:Eigen3::Eigen>)
@@ -118,7 +121,7 @@ target_link_libraries(comicpass_internal INTERFACE comicpass::comicpass
 target_link_options(comicpass_internal INTERFACE
   "LINKER:--export-dynamic-symbol=uncompress,--export-dynamic-symbol=compress2,--export-dynamic-symbol=compress")
 
-# PNG, JPEG and TIFF output: OpenImageIO in a module loaded on first use,
+# TIFF output: OpenImageIO in a module loaded on first use,
 # built beside the executable and installed in <libdir>/comicpass.
 add_library(comicpass_oiio MODULE output/display_output_oiio.cpp)
 set_target_properties(comicpass_oiio PROPERTIES PREFIX ""

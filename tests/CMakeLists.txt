@@ -33,6 +33,7 @@ add_executable(comicpass_tests
   passes/test_shade.cpp
   passes/test_dots.cpp
   passes/test_halftone.cpp
+  output/test_display_writers.cpp
   output/test_frame_writer.cpp
   output/test_temp_files.cpp
   end_to_end/test_external_files.cpp

@@ -41,6 +41,10 @@ struct OutputOptions {
     std::string path;                        ///< "-" for stdout (EXR)
     SampleType data_type = SampleType::Half; ///< EXR only: half or float
     std::string compression = "zip";         ///< EXR only
+    /// PNG and TIFF: bits per sample, 8 or 16; 0 is the format's own
+    /// (8 for PNG, 16 for TIFF). JPEG is 8.
+    int display_bits = 0;
+    int jpeg_quality = 95;    ///< JPEG: 1-100
     bool keep_layers = false; ///< EXR: copy the input's layers and metadata
     bool masks = false;       ///< EXR: add masks.<pass> channels
     int threads = 0;          ///< for the colour transforms

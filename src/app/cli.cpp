@@ -192,6 +192,8 @@ RenderSettings render_settings(const Options& opt, const Plan& plan,
     settings.output.data_type =
         opt.data_type == "float" ? SampleType::Float : SampleType::Half;
     settings.output.compression = opt.compression;
+    settings.output.display_bits = opt.bits.empty() ? 0 : std::stoi(opt.bits);
+    settings.output.jpeg_quality = opt.quality;
     settings.output.keep_layers = opt.keep_layers;
     settings.output.masks = opt.masks;
     return settings;

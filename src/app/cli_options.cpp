@@ -3,6 +3,8 @@
 
 #include "app/cli_text.h"
 
+#include <set>
+
 #include <fmt/format.h>
 
 #include <comicpass/params.h>
@@ -22,6 +24,7 @@ Options::Options()
     const OutputOptions output;
     data_type = output.data_type == SampleType::Float ? "float" : "half";
     compression = output.compression;
+    quality = output.jpeg_quality;
     const RenderSettings render;
     max_pixels = render.max_pixels;
     strips = strip_mode_name(render.strips);
@@ -89,6 +92,13 @@ const std::vector<OptionDef>& option_table()
          "EXR compression: none, rle, zip, zips, piz, pxr24, b44, b44a, "
          "dwaa, dwab; zip:1-9 sets the ZIP level, dwaa:45 the DWA quality.",
          &O::compression},
+        {"--bits",
+         "8|16",
+         "PNG and TIFF bits per sample; default 8 for PNG, 16 for TIFF (JPEG "
+         "is 8).",
+         &O::bits,
+         {"8", "16"}},
+        {"--quality", "N", "JPEG quality.", &O::quality, {}, 1, 100},
         {"--keep-layers", "",
          "EXR: also copy every input layer and the input metadata.",
          &O::keep_layers},
@@ -278,12 +288,35 @@ CLI::Option* add_one(CLI::App& app, Options& options, const OptionDef& def)
 
 } // namespace
 
+// CLI11 takes the words after an option as its values even when they are
+// options themselves, so `--set-for object:ring -o out.png` would set
+// "object:ring -o" and then call out.png unexpected. An option's value
+// that is another option's name is reported as the value missing.
+CLI::Validator not_an_option(const OptionDef& def)
+{
+    std::set<std::string> names = {"-h", "--help"};
+    for (const OptionDef& other : option_table())
+        for (const std::string& flag : text::splits(other.flags, ","))
+            if (!flag.empty())
+                names.insert(flag);
+    return CLI::Validator(
+        [names, value = def.value](const std::string& word) {
+            const std::string name = word.substr(0, word.find('='));
+            if (!names.count(name))
+                return std::string();
+            return format("{} is missing: found the option {} where {} was "
+                          "expected",
+                          value, name, value);
+        },
+        "");
+}
+
 void add_options(CLI::App& app, Options& options)
 {
     for (const OptionDef& def : option_table()) {
         CLI::Option* opt = add_one(app, options, def);
         if (!def.value.empty() && !def.flags.empty())
-            opt->type_name(def.value);
+            opt->type_name(def.value)->check(not_an_option(def));
         // The value name already lists the choices or says N: the checks'
         // own descriptions would repeat them.
         if (!def.choices.empty())

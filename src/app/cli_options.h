@@ -26,6 +26,8 @@ struct Options {
     int threads = 0;
     std::string data_type;
     std::string compression;
+    std::string bits;
+    int quality = 0;
     bool keep_layers = false;
     bool masks = false;
     int frame = -1;

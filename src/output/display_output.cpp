@@ -77,10 +77,10 @@ LoadedModule load_module()
         return {open, ""};
     }
     return {nullptr,
-            fmt::format("PNG, JPEG and TIFF output needs comicpass's "
+            fmt::format("TIFF output needs comicpass's "
                         "OpenImageIO module, {}; looked for it at {} (set "
-                        "COMICPASS_MODULE_DIR to its folder; EXR output "
-                        "needs no module)",
+                        "COMICPASS_MODULE_DIR to its folder; EXR, PNG and "
+                        "JPEG output need no module)",
                         display_module_name, text::join(tried, ", "))};
 }
 
@@ -88,6 +88,10 @@ LoadedModule load_module()
 
 std::unique_ptr<DisplayOutput> open_display_output(const DisplayImage& image)
 {
+    if (image.format == "png")
+        return open_png_output(image);
+    if (image.format == "jpeg")
+        return open_jpeg_output(image);
     static const LoadedModule module = load_module();
     if (!module.open)
         throw std::runtime_error(module.error);

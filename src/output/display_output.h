@@ -1,7 +1,9 @@
-// comicpass: the writer of display-referred images (PNG, JPEG, TIFF),
-// OpenImageIO in a module of its own (comicpass_oiio.so) that is loaded
-// the first time such an image is written, so an EXR run never loads
-// OpenImageIO and its ~260 libraries (internal).
+// comicpass: the writers of display-referred images. PNG and JPEG, the
+// previews an artist looks at after every frame, are written with libpng
+// and libjpeg-turbo; every other format (TIFF) by OpenImageIO in a module
+// of its own (comicpass_oiio.so), loaded the first time such an image is
+// written, so neither an EXR run nor a preview loads OpenImageIO and its
+// ~260 libraries (internal).
 #pragma once
 
 #include <memory>
@@ -9,13 +11,14 @@
 
 namespace comicpass {
 
-/// What a display-referred image is: 8-bit PNG/JPEG or 16-bit TIFF,
-/// unassociated RGBA (RGB for JPEG), rows top down.
+/// What a display-referred image is: 8- or 16-bit PNG and TIFF, 8-bit
+/// JPEG, unassociated RGBA (RGB for JPEG), rows top down.
 struct DisplayImage {
     std::string path;   ///< where to write (the writer's temporary name)
     std::string format; ///< "png", "jpeg" or "tiff"
     int width = 0, height = 0, channels = 4;
-    int bits = 8; ///< 8, or 16 for TIFF
+    int bits = 8;     ///< 8 or 16 (not JPEG)
+    int quality = 95; ///< JPEG: libjpeg's quality, 1-100
     float pixel_aspect = 1.0f;
     std::string colorspace; ///< the display colour space, for readers
     std::string software;
@@ -29,9 +32,14 @@ public:
     virtual void close() = 0;
 };
 
-/// Open `image` for writing through the module; throws std::runtime_error
-/// saying why not (the module missing, where it was looked for).
+/// Open `image` for writing: PNG and JPEG directly, other formats through
+/// the module; throws std::runtime_error saying why not (the file cannot
+/// be created, the module is missing and where it was looked for).
 std::unique_ptr<DisplayOutput> open_display_output(const DisplayImage& image);
+
+/// The direct writers (png_output.cpp, jpeg_output.cpp).
+std::unique_ptr<DisplayOutput> open_png_output(const DisplayImage& image);
+std::unique_ptr<DisplayOutput> open_jpeg_output(const DisplayImage& image);
 
 /// The module's entry point, by this name: a new writer, or null with the
 /// reason in `error` (`error_size` bytes).

@@ -1,5 +1,6 @@
-// comicpass: display-referred images written by OpenImageIO: the module
-// comicpass_oiio.so, the only part of comicpass linked to OpenImageIO.
+// comicpass: display-referred images written by OpenImageIO (TIFF, and any
+// format without a direct writer): the module comicpass_oiio.so, the only
+// part of comicpass linked to OpenImageIO.
 #include "output/display_output.h"
 
 #include <cstdio>
@@ -22,8 +23,6 @@ public:
         spec.attribute("oiio:ColorSpace", image.colorspace);
         if (image.channels == 4)
             spec.attribute("oiio:UnassociatedAlpha", 1);
-        if (image.format == "jpeg")
-            spec.attribute("Compression", "jpeg:95");
         m_out = OIIO::ImageOutput::create(image.format);
         if (!m_out)
             throw std::runtime_error(

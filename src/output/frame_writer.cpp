@@ -71,6 +71,19 @@ void check_output_options(const std::string& path, const OutputOptions& options)
             "keeping the input's layers and adding masks need an EXR output; "
             "found a {} file name",
             format_name);
+    if (options.display_bits != 0 && options.display_bits != 8 &&
+        options.display_bits != 16)
+        fail_setting(ErrorKind::Usage,
+                     {"bits", std::to_string(options.display_bits)},
+                     "expected 8 or 16 bits per sample");
+    if (options.display_bits == 16 && format_name == "jpeg")
+        fail_setting(ErrorKind::Usage, {"output", path},
+                     "JPEG holds 8 bits per sample; found --bits 16 (write "
+                     ".png or .tif for 16 bits)");
+    if (options.jpeg_quality < 1 || options.jpeg_quality > 100)
+        fail_setting(ErrorKind::Usage,
+                     {"quality", std::to_string(options.jpeg_quality)},
+                     "expected a JPEG quality from 1 to 100");
     // Before any frame is rendered, not when the first is written.
     if (format_name == "openexr")
         check_compression(options.compression);
@@ -158,7 +171,11 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
             image.width = m_full.width();
             image.height = m_full.height();
             image.channels = m_display_channels = m_format == "jpeg" ? 3 : 4;
-            image.bits = m_display_bits = m_format == "tiff" ? 16 : 8;
+            image.bits = m_display_bits = options.display_bits
+                                              ? options.display_bits
+                                          : m_format == "tiff" ? 16
+                                                               : 8;
+            image.quality = options.jpeg_quality;
             image.pixel_aspect = input.metadata.exr().pixelAspectRatio();
             image.colorspace = color.display_colorspace();
             image.software = "comicpass " COMICPASS_VERSION;

@@ -80,6 +80,20 @@ cli_test(max_pixels 1 "claims a data window of 320x180 = 57600 pixels, more than
          NO_OUTPUT o13.png ${SHAPES} --max-pixels 1000 -o o13.png)
 
 # Usage errors: exit 2.
+# An option whose value is missing is named, not the word after it.
+cli_test(missing_value_pair 2
+         "comicpass: --set-for: SELECTOR KEY=VALUE is missing: found the option -o where SELECTOR KEY=VALUE was expected"
+         NO_OUTPUT mv1.png ${SHAPES} --set-for object:ring -o mv1.png)
+cli_test(missing_value_one 2
+         "comicpass: --look: NAME\\|FILE is missing: found the option --set where NAME\\|FILE was expected"
+         NO_OUTPUT mv2.png ${SHAPES} --look --set outline.radius=2 -o mv2.png)
+cli_test(missing_value_long_form 2 "--threads: N is missing: found the option --output"
+         NO_OUTPUT mv3.png ${SHAPES} --threads --output=mv3.png)
+cli_test(jpeg_sixteen_bits 2 "comicpass: -o o16.jpg: JPEG holds 8 bits per sample; found --bits 16"
+         NO_OUTPUT o16.jpg ${SHAPES} --bits 16 -o o16.jpg)
+cli_test(png_sixteen_bits 0 "wrote o16.png" ${SHAPES} --bits 16 -o o16.png)
+cli_test(jpeg_quality_range 2 "--quality: Value 101 not in range 1 to 100"
+         NO_OUTPUT oq.jpg ${SHAPES} --quality 101 -o oq.jpg)
 cli_test(bad_param 2 "comicpass: --set flat\\.bse=beauty: 'flat\\.bse' is not a parameter \\(did you mean 'flat\\.base'\\?\\)"
          NO_OUTPUT o20.png ${SHAPES} --set flat.bse=beauty -o o20.png)
 cli_test(bad_choice 2 "bad value 'matte' for flat\\.base \\(choice\\).*expected albedo \\| beauty"
