@@ -46,6 +46,7 @@ add_library(comicpass_lib
   gbuffer/gbuffer.cpp
   gbuffer/gbuffer_file.cpp
   gbuffer/gbuffer_decoder.cpp
+  gbuffer/index_probe.cpp
   gbuffer/camera.cpp
   pipeline/plan.cpp
   pipeline/survey.cpp

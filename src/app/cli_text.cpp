@@ -136,9 +136,8 @@ std::string roles_text(const GBufferFile& file, const AovMapping& mapping)
             space = format("  [{} space]", space_name(b->space));
         std::string origin = b->overridden ? "  (--aov)" : "";
         if (!b->cryptomatte.empty())
-            origin = format("  (Cryptomatte '{}', rank-0 ID: the file has "
-                            "no index pass)",
-                            b->cryptomatte);
+            origin = format("  (Cryptomatte '{}', rank-0 ID: {})",
+                            b->cryptomatte, b->cryptomatte_reason);
         out += format("  {:<15} {}{}{}\n", role_name(role),
                       text::join(comps, ", "), space, origin);
     }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -280,39 +281,42 @@ std::pair<int, int> fit(const AovMapping& m)
     return {named, bound};
 }
 
+// The Cryptomatte `role` reads its IDs from: one named for it ("object"
+// before "asset"); where no matte is named for either ID role, one named
+// by the user (V-Ray's uCryptoWildcard, "special_chars") stands in for
+// object IDs, so its edges are still drawn.
+const Cryptomatte* cryptomatte_for(const std::vector<Cryptomatte>& mattes,
+                                   Role role, std::string& reason)
+{
+    const Cryptomatte* chosen = nullptr;
+    bool any_classified = false;
+    for (const Cryptomatte& matte : mattes) {
+        const std::optional<Role> named = cryptomatte_role(matte);
+        any_classified |= named.has_value();
+        if (named == role && (!chosen || text::icontains(matte.name, "object")))
+            chosen = &matte;
+    }
+    reason = "the file has no index pass";
+    if (chosen || any_classified || role != Role::ObjectId)
+        return chosen;
+    for (const Cryptomatte& matte : mattes)
+        if (matte.full_float) {
+            reason = "the file has no index pass, and no Cryptomatte named "
+                     "for objects, assets or materials";
+            return &matte;
+        }
+    return mattes.empty() ? nullptr : &mattes.front();
+}
+
 // Object and material IDs from Cryptomatte where the file has no index
-// pass: the rank-0 ID of the matte named for them ("object" before
-// "asset"), its float bits exact.
+// pass.
 void bind_cryptomattes(const std::vector<ChannelInfo>& channels,
                        const Metadata& metadata, AovMapping& mapping)
 {
     mapping.cryptomattes = find_cryptomattes(channels, metadata);
-    const std::vector<Cryptomatte>& mattes = mapping.cryptomattes;
-    for (Role role : {Role::ObjectId, Role::MaterialId}) {
-        if (mapping.has(role))
-            continue;
-        const Cryptomatte* chosen = nullptr;
-        for (const Cryptomatte& matte : mattes)
-            if (cryptomatte_role(matte) == role &&
-                (!chosen || text::icontains(matte.name, "object")))
-                chosen = &matte;
-        if (!chosen)
-            continue;
-        if (!chosen->full_float) {
-            mapping.warnings.push_back(format(
-                "Cryptomatte '{}' is stored as 16-bit half, which destroys "
-                "its ID hashes; it is not used as {} (write Cryptomatte as "
-                "32-bit float)",
-                chosen->name, role_name(role)));
-            continue;
-        }
-        RoleBinding binding;
-        binding.layer = channels[size_t(chosen->id_channel)].layer;
-        binding.channels = {chosen->id_channel};
-        binding.cryptomatte = chosen->name;
-        mapping.roles[int(role)] = std::move(binding);
-        mapping.problems[int(role)].clear();
-    }
+    for (Role role : {Role::ObjectId, Role::MaterialId})
+        if (!mapping.has(role))
+            bind_id_cryptomatte(channels, role, mapping);
 }
 
 } // namespace
@@ -473,6 +477,32 @@ void apply_overrides(const std::string& file_name,
 
 } // namespace
 
+bool bind_id_cryptomatte(const std::vector<ChannelInfo>& channels, Role role,
+                         AovMapping& mapping, const std::string& why)
+{
+    std::string reason;
+    const Cryptomatte* chosen =
+        cryptomatte_for(mapping.cryptomattes, role, reason);
+    if (!chosen)
+        return false;
+    if (!chosen->full_float) {
+        mapping.warnings.push_back(
+            format("Cryptomatte '{}' is stored as 16-bit half, which destroys "
+                   "its ID hashes; it is not used as {} (write Cryptomatte as "
+                   "32-bit float)",
+                   chosen->name, role_name(role)));
+        return false;
+    }
+    RoleBinding binding;
+    binding.layer = channels[size_t(chosen->id_channel)].layer;
+    binding.channels = {chosen->id_channel};
+    binding.cryptomatte = chosen->name;
+    binding.cryptomatte_reason = why.empty() ? reason : why;
+    mapping.roles[int(role)] = std::move(binding);
+    mapping.problems[int(role)].clear();
+    return true;
+}
+
 AovMapping map_aovs(const std::string& file_name,
                     const std::vector<ChannelInfo>& channels,
                     const Metadata& metadata, const MappingOptions& options)
@@ -484,6 +514,16 @@ AovMapping map_aovs(const std::string& file_name,
             : forced_mapping(channels, file_layers, options.renderer);
     bind_cryptomattes(channels, metadata, mapping);
     apply_overrides(file_name, channels, file_layers, options, mapping);
+    // Index passes hold whole numbers; a Cryptomatte's IDs (bound by name
+    // with --aov too) are hashes, kept bit for bit.
+    std::set<int> hash_channels;
+    for (const Cryptomatte& matte : mapping.cryptomattes)
+        for (const auto& [id, coverage] : matte.rank_channels)
+            hash_channels.insert(id);
+    for (Role role : {Role::ObjectId, Role::MaterialId})
+        if (std::optional<RoleBinding>& b = mapping.roles[int(role)])
+            b->integer_ids = mapping.preset->integer_ids &&
+                             !hash_channels.count(b->channels.at(0));
     return mapping;
 }
 

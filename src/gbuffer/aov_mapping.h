@@ -25,6 +25,12 @@ struct RoleBinding {
     Space space = Space::World; ///< for position and normal
     bool overridden = false;    ///< set by an override rather than the preset
     std::string cryptomatte{};  ///< the Cryptomatte whose rank-0 ID this is
+    /// Why that Cryptomatte: "the file has no index pass".
+    std::string cryptomatte_reason{};
+    /// An index pass of whole numbers (not a Cryptomatte, nor Unreal's
+    /// colour IDs): decoded rounded, as a resized file needs (see
+    /// round_index_ids()).
+    bool integer_ids = false;
 };
 
 /// How the roles of one file map to its channels.
@@ -52,6 +58,13 @@ struct AovMapping {
     }
     bool has(Role role) const { return (*this)[role].has_value(); }
 };
+
+/// Bind `role` (object or material ID) to the rank-0 IDs of the file's
+/// Cryptomatte for it, if it has a full-float one; `why` (default: "the
+/// file has no index pass") is what --list-aovs gives as the reason. A
+/// 16-bit matte is refused with a warning in `mapping`.
+bool bind_id_cryptomatte(const std::vector<ChannelInfo>& channels, Role role,
+                         AovMapping& mapping, const std::string& why = "");
 
 /// Options that steer AOV mapping.
 

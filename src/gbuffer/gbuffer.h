@@ -96,6 +96,9 @@ struct RolePlane {
     bool half = false;
     PixelVector pixels; ///< when !half
     HalfVector halves;  ///< when half
+    /// The file's channels it was decoded from ("ViewLayer.IndexOB.X"),
+    /// for messages.
+    std::string source_channels;
     bool empty() const { return channels == 0; }
 };
 

@@ -1,12 +1,15 @@
 // comicpass: decode the roles a plan asks for, whole or rows at a time,
 // each stored as the plan asks.
 #include "gbuffer/gbuffer_file.h"
+#include "util/text.h"
 
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -86,7 +89,12 @@ GBuffer GBufferDecoder::make_window(int capacity_rows) const
         const bool triple = role_channel_count(role) == 3;
         const bool reduce = triple && storage == Storage::Luminance;
         const bool half = triple && storage == Storage::Half;
-        gb.allocate(role, reduce ? 1 : 0, /*zero_fill=*/false, half);
+        RolePlane& plane =
+            gb.allocate(role, reduce ? 1 : 0, /*zero_fill=*/false, half);
+        std::vector<std::string> names;
+        for (int c : (*m_mapping)[role]->channels)
+            names.push_back(m_file->m_channels[size_t(c)].name);
+        plane.source_channels = text::join(names, ", ");
     }
     return gb;
 }
@@ -105,6 +113,21 @@ void GBufferDecoder::read_rows(GBuffer& gb, int y0, int y1) const
     for (int part = 0; part < int(m_by_part.size()); ++part)
         if (!m_by_part[size_t(part)].empty() && y1 > y0)
             read_part_rows(gb, part, y0, y1);
+    for (const auto& [role, storage] : m_roles)
+        if ((*m_mapping)[role]->integer_ids)
+            for (int y = y0; y < y1; ++y)
+                round_index_ids(gb.at(role, gb.data_window().xbegin, y),
+                                size_t(gb.width()));
+}
+
+void round_index_ids(float* ids, size_t n)
+{
+    for (size_t i = 0; i < n; ++i) {
+        const float whole = std::nearbyint(ids[i]);
+        ids[i] = std::fabs(ids[i] - whole) <= index_id_tolerance
+                     ? whole
+                     : std::numeric_limits<float>::quiet_NaN();
+    }
 }
 
 // One part's decode of a range of rows: the native layout of the channels

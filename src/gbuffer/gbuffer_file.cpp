@@ -1,6 +1,7 @@
 // comicpass: open EXR G-buffers (a file, stdin or bytes in memory): check
 // the headers, list the parts and channels.
 #include "gbuffer/gbuffer_file.h"
+#include "gbuffer/index_probe.h"
 
 #include <algorithm>
 #include <cstring>
@@ -163,8 +164,10 @@ AovMapping GBufferFile::map_aovs(const MappingOptions& options) const
                          "{}: has no views; expected a multi-view file for "
                          "view '{}'",
                          m_name, options.view);
-        return comicpass::map_aovs(m_name, m_channels, m_parts[0].metadata,
-                                   options);
+        AovMapping mapping = comicpass::map_aovs(m_name, m_channels,
+                                                 m_parts[0].metadata, options);
+        drop_constant_index_passes(*this, mapping);
+        return mapping;
     }
     const std::string view =
         options.view.empty() ? m_views.front() : options.view;
@@ -199,6 +202,7 @@ AovMapping GBufferFile::map_aovs(const MappingOptions& options) const
         }
     }
     mapping.view = view;
+    drop_constant_index_passes(*this, mapping);
     return mapping;
 }
 

@@ -29,6 +29,19 @@ using ColorConversion = std::function<void(Role, float*, int, int, int)>;
 
 class GBufferFile;
 
+/// How far from a whole number an index pass's value may be and still be
+/// that index (see round_index_ids()).
+inline constexpr float index_id_tolerance = 0.1f;
+
+/// An index pass's IDs as the whole numbers they are. A pass resized with
+/// a filter that has negative lobes (oiiotool --resize, Nuke's Reformat)
+/// holds 0.99999994 where 1 was, and values between two indices where
+/// objects meet: within index_id_tolerance of a whole number a value is
+/// that index; further, it is no index at all, NaN, which the outline's ID
+/// edges skip (a position step must find the edge there) and every other
+/// ID comparison takes as a different object.
+void round_index_ids(float* ids, size_t n);
+
 /// Decodes a fixed set of roles of one file: the whole frame at once, or
 /// rows at a time into a sliding window (GBuffer::slide_rows).
 class GBufferDecoder {

@@ -289,7 +289,8 @@ RendererPreset unreal_preset()
              "enable Accumulate Alpha"},
         },
         {"unreal/"},
-        {"Unreal"}};
+        {"Unreal"},
+        /*integer_ids=*/false};
 }
 
 // The lowest common denominator: the short AOV names most pipelines use.

@@ -39,6 +39,9 @@ struct RendererPreset {
     std::vector<std::string> header_marks;
     /// Words of the `Software` attribute that name it ("Blender").
     std::vector<std::string> software_marks;
+    /// Its object and material index passes hold whole numbers (Unreal's
+    /// Object Ids are colours, not indices).
+    bool integer_ids = true;
 
     const RoleSource* source(Role role) const;
 };

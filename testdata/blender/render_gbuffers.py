@@ -57,6 +57,11 @@ def parse_args():
                     "world-to-NDC matrix is in its Note attribute")
     ap.add_argument("--frames", type=int, default=6,
                     help="frames of a --camera-move sequence")
+    ap.add_argument("--index-zero", action="store_true",
+                    help="leave every object's and material's pass index at "
+                    "0, as most users do: the index passes are then one "
+                    "value over the frame, and only Cryptomatte tells "
+                    "objects apart")
     ap.add_argument("--output", required=True)
     return ap.parse_args(argv)
 
@@ -505,6 +510,9 @@ def main():
     clear_scene()
     cam = SCENES[args.scene]()
     scale_scene(args.unit_scale, cam)
+    if args.index_zero:
+        for block in (*bpy.data.objects, *bpy.data.materials):
+            block.pass_index = 0
     setup_render(args, cam)
     if args.camera_move:
         # Kept small: no Freestyle, Cryptomatte or light passes (the tests

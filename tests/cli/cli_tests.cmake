@@ -37,6 +37,9 @@ cli_test(list_aovs_blender 0
          --list-aovs ${SHAPES})
 cli_test(list_aovs_arnold 0 "renderer: arnold \\(auto-detected: from the layer names.*object_id +ID"
          --list-aovs sphere_arnold.exr)
+cli_test(list_aovs_user_named_cryptomatte 0
+         "object_id +special_chars00\\.red +\\(Cryptomatte 'special_chars', rank-0 ID: the file has no index pass, and no Cryptomatte named for objects"
+         --list-aovs ${PROJECT_SOURCE_DIR}/testdata/external/crypto_special_chars.exr)
 cli_test(list_aovs_forced 0 "renderer: generic \\(forced by --renderer\\)"
          --list-aovs --renderer generic sphere_generic.exr)
 cli_test(list_params_outline 0 "outline\\.kernel +choice +circle +square \\| circle" --list-params)
@@ -141,6 +144,10 @@ add_test(NAME cli.pipe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pipe.sh
          $<TARGET_FILE:comicpass> ${SHAPES})
 set_tests_properties(cli.pipe PROPERTIES FIXTURES_REQUIRED cli_files
                      WORKING_DIRECTORY ${FIXTURES})
+add_test(NAME cli.resized_index_passes
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/resized_ids.sh
+                 $<TARGET_FILE:comicpass> ${SHAPES})
+set_tests_properties(cli.resized_index_passes PROPERTIES TIMEOUT 300)
 add_test(NAME cli.display_module_on_demand
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/module.sh
                  $<TARGET_FILE:comicpass> ${SHAPES})

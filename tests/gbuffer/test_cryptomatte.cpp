@@ -85,3 +85,70 @@ TEST(Cryptomatte, CryptomatteStandsInForMissingIndexPasses)
         GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes.exr");
     EXPECT_TRUE(blender.map_aovs({})[Role::ObjectId]->cryptomatte.empty());
 }
+
+TEST(Cryptomatte, AMatteNamedByTheUserGivesObjectIdsWhenNoneIsNamedForThem)
+{
+    // Arnold's test file whose only matte is "special_chars", as V-Ray's
+    // uCryptoWildcard would be.
+    GBufferFile file = GBufferFile::open(COMICPASS_TESTDATA
+                                         "/external/crypto_special_chars.exr");
+    const AovMapping m = file.map_aovs({});
+    ASSERT_TRUE(m.has(Role::ObjectId));
+    EXPECT_EQ(m[Role::ObjectId]->cryptomatte, "special_chars");
+    EXPECT_EQ(file.channels()[size_t(m[Role::ObjectId]->channels[0])].name,
+              "special_chars00.red");
+    EXPECT_NE(m[Role::ObjectId]->cryptomatte_reason.find(
+                  "no Cryptomatte named for objects, assets or materials"),
+              std::string::npos);
+    EXPECT_FALSE(m.has(Role::MaterialId));
+    // Where a matte is named for an ID role, a user-named one is not used:
+    // Arnold's asset matte alone gives the object IDs.
+    GBufferFile asset = GBufferFile::open(
+        COMICPASS_TESTDATA "/external/crypto_sidecar_manifest.exr");
+    const AovMapping a = asset.map_aovs({});
+    ASSERT_TRUE(a.has(Role::ObjectId));
+    EXPECT_EQ(a[Role::ObjectId]->cryptomatte, "crypto_asset");
+    EXPECT_EQ(a[Role::ObjectId]->cryptomatte_reason,
+              "the file has no index pass");
+}
+
+TEST(Cryptomatte, AnIndexPassLeftAtZeroGivesWayToTheCryptomatte)
+{
+    // Blender, Object and Material Index passes on, every pass index left
+    // at 0, Cryptomatte on: the index passes hold no edge.
+    GBufferFile file =
+        GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes_index0.exr");
+    const AovMapping m = file.map_aovs({});
+    ASSERT_TRUE(m.has(Role::ObjectId));
+    ASSERT_TRUE(m.has(Role::MaterialId));
+    EXPECT_EQ(m[Role::ObjectId]->cryptomatte, "ViewLayer.CryptoObject");
+    EXPECT_EQ(m[Role::MaterialId]->cryptomatte, "ViewLayer.CryptoMaterial");
+    ASSERT_EQ(m.warnings.size(), 2u);
+    EXPECT_EQ(m.warnings[0],
+              "ViewLayer.IndexOB.X is 0 on every row probed (8 across the "
+              "frame), as when every pass index is left at 0, so it carries "
+              "no edge; using Cryptomatte 'ViewLayer.CryptoObject' for "
+              "object_id instead");
+    // The same scene with pass indices set keeps its index passes.
+    GBufferFile set =
+        GBufferFile::open(COMICPASS_TESTDATA "/blender/shapes_crypto.exr");
+    const AovMapping s = set.map_aovs({});
+    EXPECT_TRUE(s[Role::ObjectId]->cryptomatte.empty());
+    EXPECT_TRUE(s.warnings.empty());
+    // --aov is the user's choice: not probed.
+    const AovMapping forced =
+        file.map_aovs({"", {{Role::ObjectId, "ViewLayer.IndexOB.X"}}});
+    EXPECT_TRUE(forced[Role::ObjectId]->cryptomatte.empty());
+}
+
+TEST(Cryptomatte, IndexIdsAreWholeNumbersAndValuesBetweenAreUnknown)
+{
+    std::vector<float> ids = {0.99999994f, 3.08f, 2.5f, -0.04f, 7.0f, 1.7f};
+    round_index_ids(ids.data(), ids.size());
+    EXPECT_EQ(ids[0], 1.0f);
+    EXPECT_EQ(ids[1], 3.0f);
+    EXPECT_TRUE(std::isnan(ids[2]));
+    EXPECT_EQ(ids[3], 0.0f);
+    EXPECT_EQ(ids[4], 7.0f);
+    EXPECT_TRUE(std::isnan(ids[5]));
+}

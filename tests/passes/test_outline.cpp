@@ -2,6 +2,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include <comicpass/plan.h>
@@ -437,6 +439,41 @@ TEST(Outline, MissingNormalsAreReportedOnlyWhenTheyMatter)
     EXPECT_TRUE(warnings_for({{"outline.normal_weight", "0"},
                               {"outline.metric", "distance"}})
                     .empty());
+}
+
+TEST(Outline, AnIdPassThatChangesEverywhereIsReported)
+{
+    GBuffer gb = render(sphere_scene(), 40, 30);
+    gb.source = "noisy_ids.exr";
+    const auto warnings_for = [&](GBuffer& frame) {
+        ParamSet params(all_param_defs());
+        const Plan plan({"outline"}, params);
+        const WarningList warnings;
+        run_plan(plan, frame, 1, 16, &warnings);
+        return warnings.messages();
+    };
+    // The sphere's one object against the background: no warning.
+    ASSERT_TRUE(gb.has(Role::ObjectId));
+    EXPECT_TRUE(warnings_for(gb).empty());
+    // A new ID every few pixels, as a filtered ID pass has.
+    RolePlane& ids = gb.plane(Role::ObjectId);
+    ids.source_channels = "ViewLayer.IndexOB.X";
+    for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 40; ++x)
+            *gb.at(Role::ObjectId, x, y) = float((x / 3 + y) % 7);
+    const std::vector<std::string> lines = warnings_for(gb);
+    ASSERT_EQ(lines.size(), 1u);
+    EXPECT_NE(lines[0].find("object-ID edges alone would ink at least 95% of "
+                            "the surfaces: the IDs of ViewLayer.IndexOB.X "
+                            "change"),
+              std::string::npos)
+        << lines[0];
+    // Unknown IDs (NaN, between two indices) draw no ID edge.
+    for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 40; ++x)
+            *gb.at(Role::ObjectId, x, y) =
+                (x + y) % 2 ? std::numeric_limits<float>::quiet_NaN() : 1.0f;
+    EXPECT_TRUE(warnings_for(gb).empty());
 }
 
 namespace {

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include <Imath/ImathMatrix.h>
+#include <fmt/format.h>
 #include <glm/gtc/constants.hpp>
 
 #include "gbuffer/camera.h"
@@ -56,6 +57,65 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
     m_rebuild = !gb.has(Role::Position);
     if (m_rebuild)
         prepare_rebuild(gb, *context.warnings);
+    warn_flooding_ids(survey, *context.warnings);
+}
+
+// An ID pass whose IDs change between neighbouring pixels almost
+// everywhere (filtered, resized without rounding, a per-pixel random
+// value) turns the frame to ink: each change is a line at least a pixel
+// wide. Estimated on the survey's rows, over the surfaces (a silhouette is
+// drawn whatever the IDs): the share of surface pixels whose ID differs
+// from a surface neighbour's to the right or below, both known. Objects
+// as small as a crowd's figures at 320 pixels give 10% or less.
+void OutlineFrame::warn_flooding_ids(const FrameSurvey& survey,
+                                     const WarningSink& warnings) const
+{
+    const Region& dw = survey.header().data_window();
+    const struct {
+        Role role;
+        bool used;
+        const char* kind;
+    } kinds[] = {{Role::ObjectId, m_has_object, "object-ID"},
+                 {Role::MaterialId, m_has_material, "material-ID"}};
+    for (const auto& k : kinds) {
+        if (!k.used)
+            continue;
+        size_t inked = 0, total = 0;
+        survey.for_each_row([&](const GBuffer& gb, int y) {
+            const BackgroundTest background(gb);
+            // The ID of a surface pixel; NaN (not known) elsewhere.
+            const auto id = [&](int x, int r) {
+                if (x >= dw.xend || r >= dw.yend || background(x, r))
+                    return std::numeric_limits<float>::quiet_NaN();
+                return *gb.at(k.role, x, r);
+            };
+            const auto differ = [](float a, float b) {
+                return a == a && b == b && a != b;
+            };
+            for (int x = dw.xbegin; x < dw.xend; ++x) {
+                if (background(x, y))
+                    continue;
+                const float here = id(x, y);
+                inked +=
+                    differ(here, id(x + 1, y)) || differ(here, id(x, y + 1));
+                ++total;
+            }
+        });
+        if (total == 0 || inked * 4 <= total)
+            continue;
+        const GBuffer& gb = survey.header();
+        warnings.warn(
+            gb.source,
+            fmt::format("{} edges alone would ink at least {:.0f}% of the "
+                        "surfaces: the IDs of {} change between neighbouring "
+                        "pixels "
+                        "almost everywhere, as a filtered ID pass's do; "
+                        "render it unfiltered, or set outline.{}_weight=0 "
+                        "to draw no lines from it",
+                        k.kind, 100.0 * double(inked) / double(total),
+                        gb.plane(k.role).source_channels,
+                        k.role == Role::ObjectId ? "object" : "material"));
+    }
 }
 
 /// The depth nearer than which a tenth of the surfaces in the survey's rows

@@ -165,13 +165,20 @@ vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
             else
                 d = OIIO::simd::sqrt(dx * dx + dy * dy + dz * dz);
             vfloat4 surface_edge = smoothstep4(lo, span, d);
+            // An ID that is not known (NaN: an index pass's value between
+            // two indices, see round_index_ids()) draws no ID edge: the
+            // position step above must find the edge there.
+            const auto id_edge = [&](F field, const vfloat4& centre_id) {
+                const vfloat4 q = load(field, offset);
+                return (q != centre_id) & (q == q) & (centre_id == centre_id);
+            };
             if (m_has_object)
                 surface_edge = OIIO::simd::select(
-                    load(F::Object, offset) != oc,
-                    max4(surface_edge, object_weight), surface_edge);
+                    id_edge(F::Object, oc), max4(surface_edge, object_weight),
+                    surface_edge);
             if (m_has_material)
                 surface_edge = OIIO::simd::select(
-                    load(F::Material, offset) != mc,
+                    id_edge(F::Material, mc),
                     max4(surface_edge, material_weight), surface_edge);
             edge = OIIO::simd::select(
                 silhouette, edge,
