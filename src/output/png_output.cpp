@@ -142,6 +142,10 @@ private:
         text[1].key = const_cast<char*>("oiio:ColorSpace");
         text[1].text = const_cast<char*>(m_image.colorspace.c_str());
         png_set_text(m_h.png, m_h.info, text, 2);
+        // Comic frames are flat colour and hard edges, which deflate
+        // packs best unfiltered; libpng's per-row filter search is also
+        // most of its time (docs/PERFORMANCE.md).
+        png_set_filter(m_h.png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
         png_write_info(m_h.png, m_h.info);
         if (m_image.bits == 16 && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__)
             png_set_swap(m_h.png);
