@@ -2,15 +2,39 @@
 #include "pipeline/views.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <memory>
+#include <unistd.h>
 
 #include <comicpass/error.h>
 
 #include "output/frame_writer.h"
+#include "output/temp_files.h"
 #include "pipeline/render_file.h"
 #include "util/text.h"
 
 namespace comicpass {
+
+namespace {
+
+// A view's frame on its way to the multi-part output: a hidden temporary
+// file, registered so a signal removes it, and removed with this.
+class ViewSpool {
+public:
+    explicit ViewSpool(std::string path)
+        : m_path(std::move(path)), m_registration(m_path)
+    {
+    }
+    ~ViewSpool() { ::unlink(m_path.c_str()); }
+    ViewSpool(const ViewSpool&) = delete;
+    ViewSpool& operator=(const ViewSpool&) = delete;
+
+private:
+    std::string m_path;
+    TempFileRegistration m_registration;
+};
+
+} // namespace
 
 std::string view_output_path(const std::string& pattern,
                              const std::string& view)
@@ -61,17 +85,30 @@ FrameReport render_views(const GBufferFile& file,
         report.outputs = outputs;
         return report;
     }
-    // The other views first, each an EXR in memory (its frame, and the
-    // layers kept with it), written as parts after the first view's.
-    OutputOptions other = out;
-    other.path = "-";
+    // The other views first, each streamed as the first one is, into a
+    // hidden temporary EXR beside the output (its frame, and the layers
+    // kept with it), then copied as parts after the first view's, 64 rows
+    // at a time: the memory is one view's, whatever the frame's size, for
+    // the disk space of the other views' frames. The spools are removed
+    // however the frame ends (and by the signal handler).
+    const std::string beside =
+        job.output == "-"
+            ? (std::filesystem::temp_directory_path() / "comicpass").string()
+            : job.output;
+    std::vector<std::unique_ptr<ViewSpool>> spools;
     std::vector<ExtraPart> view_parts;
     for (size_t v = 1; v < views.size(); ++v) {
         view_settings.mapping.view = views[v];
+        OutputOptions other = out;
         other.view = views[v];
-        auto frame = std::make_shared<GBufferFile>(GBufferFile::open_memory(
-            views[v], render_file(file, view_settings, color, job.frame, other)
-                          .exr_bytes));
+        other.path = temp_path_for(beside + "." + views[v]) + ".exr";
+        // Lossless and quick: the output's own compression is applied once,
+        // when the part is written.
+        other.compression = "zip:1";
+        spools.push_back(std::make_unique<ViewSpool>(other.path));
+        render_file(file, view_settings, color, job.frame, other);
+        auto frame = std::make_shared<GBufferFile>(
+            GBufferFile::open(other.path, settings.max_pixels));
         PartHeader part = frame->part(0);
         part.name = views[v];
         part.view = views[v];
