@@ -53,6 +53,28 @@ void check_memory(const GBufferFile& file, uint64_t need)
              double(have) / (1 << 30));
 }
 
+// The smallest region holding every pixel of `weights` (rows from y0 of
+// `window`'s width) above 0; no pixels when there is none.
+Region covered_box(const PixelVector& weights, const Region& window, int y0)
+{
+    const size_t width = size_t(window.width());
+    Region box(window.xend, window.xbegin, 0, 0);
+    bool any = false;
+    for (size_t i = 0; i < weights.size(); ++i) {
+        if (weights[i] <= 0.0f)
+            continue;
+        const int x = window.xbegin + int(i % width), y = y0 + int(i / width);
+        if (!any) {
+            box.ybegin = y;
+            any = true;
+        }
+        box.yend = y + 1;
+        box.xbegin = std::min(box.xbegin, x);
+        box.xend = std::max(box.xend, x + 1);
+    }
+    return any ? box : Region();
+}
+
 int round_up(int n, int multiple)
 {
     return (n + multiple - 1) / multiple * multiple;
@@ -219,12 +241,13 @@ void FrameRender::run_rows(Frame& frame, int threads)
     for (size_t v = 0; v < m_mix.size(); ++v) {
         Frame& look = m_look_frames[v];
         look.set_rows(frame.rows_begin(), frame.rows_end());
-        // A strip without the look's objects needs none of its passes.
-        if (std::any_of(m_weights[v].begin(), m_weights[v].end(),
-                        [](float w) { return w > 0.0f; }))
-            m_passes[v + 1].run_rows(m_gbuffer, look, threads);
-        else
-            m_weights[v].assign(m_weights[v].size(), 0.0f);
+        // Only the pixels the look's objects cover are mixed in, so only
+        // their box needs its passes (none in a strip without them): a
+        // look on a small object costs what the object covers.
+        const Region box =
+            covered_box(m_weights[v], frame.data_window(), frame.rows_begin());
+        if (box.npixels() > 0)
+            m_passes[v + 1].run_rows(m_gbuffer, look, threads, &box);
     }
     mix_object_looks(frame, m_look_frames, m_weights, m_mask_of_look);
 }

@@ -77,11 +77,20 @@ void zero_non_finite(Frame& frame, const Region& roi)
 
 } // namespace
 
-void PreparedFrame::run_rows(const GBuffer& gbuffer, Frame& frame, int threads)
+void PreparedFrame::run_rows(const GBuffer& gbuffer, Frame& frame, int threads,
+                             const Region* within)
 {
     Region strip = gbuffer.data_window();
     strip.ybegin = frame.rows_begin();
     strip.yend = frame.rows_end();
+    if (within) {
+        strip.xbegin = std::max(strip.xbegin, within->xbegin);
+        strip.xend = std::min(strip.xend, within->xend);
+        strip.ybegin = std::max(strip.ybegin, within->ybegin);
+        strip.yend = std::min(strip.yend, within->yend);
+        if (strip.xbegin >= strip.xend || strip.ybegin >= strip.yend)
+            return;
+    }
     const int regions = (strip.height() + m_region_rows - 1) / m_region_rows;
     const int pool = thread_limit();
     const int workers =

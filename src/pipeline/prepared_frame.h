@@ -32,8 +32,12 @@ public:
 
     /// Paint rows frame.rows_begin() to rows_end() of `frame` on `threads`
     /// threads (0 = all cores). `gbuffer` must hold those rows and the
-    /// plan's halo rows around them (clamped to the data window).
-    void run_rows(const GBuffer& gbuffer, Frame& frame, int threads);
+    /// plan's halo rows around them (clamped to the data window). With
+    /// `within`, only the pixels of those rows inside it are painted (an
+    /// object look's bounding box); the rest of the frame is left as it
+    /// was, and what is painted is what a whole run paints there.
+    void run_rows(const GBuffer& gbuffer, Frame& frame, int threads,
+                  const Region* within = nullptr);
 
     /// Seconds of this frame: "prepare" (all passes, serial), then each
     /// pass's region work summed over threads.

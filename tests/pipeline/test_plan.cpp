@@ -7,10 +7,13 @@
 #include <OpenImageIO/strutil.h>
 #include <gtest/gtest.h>
 
+#include <comicpass/color.h>
 #include <comicpass/error.h>
 #include <comicpass/plan.h>
+#include <comicpass/warnings.h>
 
 #include "pipeline/prepared_frame.h"
+#include "pipeline/survey.h"
 
 #include "synthetic.h"
 
@@ -56,6 +59,40 @@ TEST(EveryPass, SameResultForAnyRegionSize)
         for (int rows : {1, 7, 64, 1000})
             EXPECT_TRUE(bit_identical(ref, run_plan(plan, gb, 2, rows)))
                 << info.name << " with " << rows << " rows";
+    }
+}
+
+// An object look paints only its objects' box (PreparedFrame::run_rows
+// with a region): inside it, the pixels a whole run paints.
+TEST(EveryPass, AnyBoxPaintsWhatTheWholeFrameDoesThere)
+{
+    GBuffer gb = render(sphere_scene(), 83, 57);
+    const Region box(13, 51, 9, 40);
+    for (const PassInfo& info : pass_registry()) {
+        const Plan plan({info.name}, ParamSet(all_param_defs()));
+        const Frame whole = run_plan(plan, gb, 2);
+        const WarningList ignored;
+        PreparedFrame passes = plan.prepare(
+            WholeFrameSurvey(gb), default_color_management(), ignored);
+        Frame part(gb.data_window(), gb.display_window(), plan.pass_names(),
+                   true);
+        // Outside the box, what was there stays: a marker.
+        std::fill(part.rgba_pixels().begin(), part.rgba_pixels().end(), -7.0f);
+        passes.run_rows(gb, part, 2, &box);
+        size_t differ = 0, kept = 0;
+        for (int y = 0; y < 57; ++y)
+            for (int x = 0; x < 83; ++x)
+                for (int c = 0; c < 4; ++c) {
+                    const bool inside = x >= box.xbegin && x < box.xend &&
+                                        y >= box.ybegin && y < box.yend;
+                    const float a = part.rgba(x, y)[c], b = whole.rgba(x, y)[c];
+                    if (inside)
+                        differ += std::memcmp(&a, &b, sizeof a) != 0;
+                    else
+                        kept += a == -7.0f;
+                }
+        EXPECT_EQ(differ, 0u) << info.name;
+        EXPECT_EQ(kept, size_t(83 * 57 - box.npixels()) * 4) << info.name;
     }
 }
 
