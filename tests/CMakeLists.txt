@@ -104,6 +104,16 @@ foreach(case setup animation missing_executable unsaved_still bad_look
                        TIMEOUT 300)
 endforeach()
 
+# The add-on in a real window: Blender's full UI under Xvfb (skipped
+# without Blender or Xvfb).
+foreach(case panel_draws set_up_passes f12_result missing_executable)
+  add_test(NAME blender.addon_ui_${case}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_ui.sh ${case}
+                   $<TARGET_FILE:comicpass> ${COMICPASS_ADDON_ZIP})
+  set_tests_properties(blender.addon_ui_${case} PROPERTIES
+                       SKIP_RETURN_CODE 77 TIMEOUT 400)
+endforeach()
+
 # A real SLURM cluster on localhost (skipped where it cannot start: not
 # root, SLURM or munge not installed). Once, in the plain build: what it
 # tests is the scheduler's, and under the sanitizers its 1080p frames would

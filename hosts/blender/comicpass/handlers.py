@@ -42,7 +42,13 @@ def report(message):
 
     def show():
         try:
-            bpy.ops.comicpass.report_error("INVOKE_DEFAULT", message=message)
+            # A timer has no window in its context; the report goes to the
+            # main window's status bar.
+            window = bpy.context.window_manager.windows[0]
+            with bpy.context.temp_override(window=window,
+                                           screen=window.screen):
+                bpy.ops.comicpass.report_error("INVOKE_DEFAULT",
+                                               message=message)
         except Exception:  # no window to report in: the console has it
             pass
         return None

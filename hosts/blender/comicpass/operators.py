@@ -111,6 +111,19 @@ class COMICPASS_OT_report_error(bpy.types.Operator):
         return {"FINISHED"}
 
     def invoke(self, context, event):
+        # The handlers call this from Python, and Blender only prints the
+        # reports of an operator a script calls; those of one still running
+        # when the call returns go to the window, whose status bar shows
+        # them. So the report is made from modal(), at the first timer tick.
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.01, window=context.window)
+        wm.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        context.window_manager.event_timer_remove(self._timer)
         return self.execute(context)
 
 

@@ -53,7 +53,7 @@ class COMICPASS_PT_output(bpy.types.Panel):
         rows, problem = look_rows(settings)
         if problem:
             box.label(text=problem[:120], icon="ERROR")
-        grid = box.grid_flow(columns=3, even_columns=False)
+        grid = box.grid_flow(row_major=True, columns=3, even_columns=False)
         for key, value, set_by in rows:
             grid.label(text=key)
             grid.label(text=value)
