@@ -151,6 +151,16 @@ RolePlane& GBuffer::allocate(Role role, int channels, bool zero_fill, bool half)
     return p;
 }
 
+size_t GBuffer::add_extra(int channels)
+{
+    RolePlane p;
+    p.channels = channels;
+    p.pixels = PixelVector(size_t(m_capacity_rows) * size_t(width()) *
+                           size_t(channels));
+    m_extra.push_back(std::move(p));
+    return m_extra.size() - 1;
+}
+
 int GBuffer::slide_rows(int begin, int end)
 {
     begin = std::max(begin, m_rows_begin);
@@ -158,18 +168,22 @@ int GBuffer::slide_rows(int begin, int end)
                      std::min(m_data_window.yend, begin + m_capacity_rows));
     const int keep_begin = std::max(begin, m_rows_begin);
     const int keep_end = std::min(end, m_rows_end);
-    if (keep_end > keep_begin && keep_begin > m_rows_begin)
-        for (RolePlane& p : m_planes) {
-            if (p.empty())
-                continue;
-            const size_t row = size_t(width()) * size_t(p.channels) *
-                               (p.half ? sizeof(Imath::half) : sizeof(float));
-            unsigned char* data =
-                p.half ? reinterpret_cast<unsigned char*>(p.halves.data())
-                       : reinterpret_cast<unsigned char*>(p.pixels.data());
-            std::memmove(data, data + size_t(keep_begin - m_rows_begin) * row,
-                         size_t(keep_end - keep_begin) * row);
-        }
+    const auto slide = [&](RolePlane& p) {
+        const size_t row = size_t(width()) * size_t(p.channels) *
+                           (p.half ? sizeof(Imath::half) : sizeof(float));
+        unsigned char* data =
+            p.half ? reinterpret_cast<unsigned char*>(p.halves.data())
+                   : reinterpret_cast<unsigned char*>(p.pixels.data());
+        std::memmove(data, data + size_t(keep_begin - m_rows_begin) * row,
+                     size_t(keep_end - keep_begin) * row);
+    };
+    if (keep_end > keep_begin && keep_begin > m_rows_begin) {
+        for (RolePlane& p : m_planes)
+            if (!p.empty())
+                slide(p);
+        for (RolePlane& p : m_extra)
+            slide(p);
+    }
     m_rows_begin = begin;
     m_rows_end = end;
     return std::max(begin, keep_end);

@@ -181,6 +181,22 @@ public:
         return const_cast<float*>(std::as_const(*this).at(role, x, y));
     }
 
+    /// Float channels decoded beside the roles, unconverted and bit for
+    /// bit (an object look's Cryptomatte ranks, for its coverage): plane
+    /// `index` holds `channels` values per pixel, over the same rows.
+    size_t add_extra(int channels);
+    size_t extra_count() const { return m_extra.size(); }
+    int extra_channels(size_t index) const { return m_extra[index].channels; }
+    const float* extra_at(size_t index, int x, int y) const
+    {
+        const RolePlane& p = m_extra[index];
+        return p.pixels.data() + offset(x, y) * size_t(p.channels);
+    }
+    float* extra_at(size_t index, int x, int y)
+    {
+        return const_cast<float*>(std::as_const(*this).extra_at(index, x, y));
+    }
+
     /// Spaces of the position and normal planes (from the renderer preset).
     Space position_space = Space::World;
     Space normal_space = Space::World;
@@ -202,6 +218,7 @@ private:
     Region m_display_window;
     int m_rows_begin = 0, m_rows_end = 0, m_capacity_rows = 0;
     std::array<RolePlane, role_count> m_planes;
+    std::vector<RolePlane> m_extra;
 };
 
 } // namespace comicpass

@@ -27,20 +27,24 @@
 
 namespace comicpass {
 
-GBufferDecoder GBufferFile::decoder(const AovMapping& mapping,
-                                    const std::vector<RoleRequest>& roles,
-                                    const ColorConversion& convert) const
+GBufferDecoder
+GBufferFile::decoder(const AovMapping& mapping,
+                     const std::vector<RoleRequest>& roles,
+                     const ColorConversion& convert,
+                     const std::vector<ExtraChannels>& extras) const
 {
     check_flat();
-    return GBufferDecoder(*this, mapping, roles, convert);
+    return GBufferDecoder(*this, mapping, roles, convert, extras);
 }
 
 GBufferDecoder::GBufferDecoder(const GBufferFile& file,
                                const AovMapping& mapping,
                                std::vector<RoleRequest> roles,
-                               ColorConversion convert)
+                               ColorConversion convert,
+                               std::vector<ExtraChannels> extras)
     : m_file(&file), m_mapping(&mapping), m_roles(std::move(roles)),
-      m_convert(std::move(convert)), m_by_part(file.m_parts.size())
+      m_convert(std::move(convert)), m_by_part(file.m_parts.size()),
+      m_extras(std::move(extras))
 {
     // Every part used must cover the same pixels, and a role's channels
     // must share a part (a layer always does).
@@ -72,6 +76,16 @@ GBufferDecoder::GBufferDecoder(const GBufferFile& file,
         }
     }
     m_base_part = first_part < 0 ? 0 : first_part;
+    for (const ExtraChannels& e : m_extras) {
+        const Region& a = file.m_parts[size_t(m_base_part)].data_window;
+        const Region& s = file.m_parts[size_t(e.part)].data_window;
+        if (a != s)
+            fail(ErrorKind::Input,
+                 "{}: part {} has channels to decode beside the frame's but "
+                 "covers other pixels ({}x{}+{}+{}, the frame {}x{}+{}+{})",
+                 file.m_name, e.part, s.width(), s.height(), s.xbegin, s.ybegin,
+                 a.width(), a.height(), a.xbegin, a.ybegin);
+    }
 }
 
 GBuffer GBufferDecoder::make_window(int capacity_rows) const
@@ -96,6 +110,8 @@ GBuffer GBufferDecoder::make_window(int capacity_rows) const
             names.push_back(m_file->m_channels[size_t(c)].name);
         plane.source_channels = text::join(names, ", ");
     }
+    for (const ExtraChannels& e : m_extras)
+        gb.add_extra(e.chend - e.chbegin);
     return gb;
 }
 
@@ -110,9 +126,13 @@ GBuffer GBufferDecoder::read_all() const
 
 void GBufferDecoder::read_rows(GBuffer& gb, int y0, int y1) const
 {
-    for (int part = 0; part < int(m_by_part.size()); ++part)
-        if (!m_by_part[size_t(part)].empty() && y1 > y0)
+    for (int part = 0; part < int(m_by_part.size()); ++part) {
+        const bool extras =
+            std::any_of(m_extras.begin(), m_extras.end(),
+                        [&](const ExtraChannels& e) { return e.part == part; });
+        if ((!m_by_part[size_t(part)].empty() || extras) && y1 > y0)
             read_part_rows(gb, part, y0, y1);
+    }
     for (const auto& [role, storage] : m_roles)
         if ((*m_mapping)[role]->integer_ids)
             for (int y = y0; y < y1; ++y)
@@ -142,7 +162,7 @@ public:
                const PartHeader& header, const std::string& name, int part,
                const std::vector<Target>& targets,
                const std::vector<RoleRequest>& roles, const GBuffer& gb,
-               bool converting)
+               bool converting, const std::vector<ExtraChannels>& extras)
         : m_file(file), m_header(header), m_name(name), m_part(part),
           m_targets(targets)
     {
@@ -151,6 +171,12 @@ public:
             m_chbegin = std::min(m_chbegin, t.channel);
             m_chend = std::max(m_chend, t.channel + 1);
         }
+        for (size_t e = 0; e < extras.size(); ++e)
+            if (extras[e].part == part) {
+                m_extras.push_back({e, extras[e].chbegin, extras[e].chend});
+                m_chbegin = std::min(m_chbegin, extras[e].chbegin);
+                m_chend = std::max(m_chend, extras[e].chend);
+            }
         for (int c = m_chbegin; c < m_chend; ++c) {
             m_format.push_back(header.channels[size_t(c)].type);
             m_offset.push_back(m_pixel_bytes);
@@ -158,6 +184,9 @@ public:
         }
         for (const Target& t : targets)
             m_wanted.push_back(t.channel - m_chbegin);
+        for (const Extra& e : m_extras)
+            for (int c = e.chbegin; c < e.chend; ++c)
+                m_wanted.push_back(c - m_chbegin);
         std::sort(m_wanted.begin(), m_wanted.end());
         m_wanted.erase(std::unique(m_wanted.begin(), m_wanted.end()),
                        m_wanted.end());
@@ -419,6 +448,17 @@ private:
                         dst + t.component, nch, n, id);
                 }
         }
+        // Extra channels bit for bit, as IDs are.
+        for (const Extra& e : m_extras) {
+            float* dst = gb.extra_at(e.index, x0, y);
+            const size_t nch = size_t(e.chend - e.chbegin);
+            for (int c = e.chbegin; c < e.chend; ++c) {
+                const auto [src, stride] = source(c);
+                unpack::decode_channel(src, m_format[size_t(c - m_chbegin)],
+                                       stride, dst + (c - e.chbegin), nch, n,
+                                       true);
+            }
+        }
     }
 
     // Rows [r0, r1) of the block into the planes, or their staging blocks.
@@ -504,11 +544,18 @@ private:
         return from;
     }
 
+    // An extra plane of the G-buffer, and its channels in this part.
+    struct Extra {
+        size_t index;
+        int chbegin, chend;
+    };
+
     const GBufferFile& m_file;
     const PartHeader& m_header;
     const std::string& m_name;
     const int m_part;
     const std::vector<Target>& m_targets;
+    std::vector<Extra> m_extras;
     int m_chbegin = 0, m_chend = 0;
     std::vector<SampleType> m_format; // per channel of the range
     std::vector<int> m_wanted;        // the channels of the range targets read
@@ -524,7 +571,8 @@ void GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
 {
     PartDecode decode(*m_file, m_file->m_core.get(),
                       m_file->m_parts[size_t(part)], m_file->m_name, part,
-                      m_by_part[size_t(part)], m_roles, gb, bool(m_convert));
+                      m_by_part[size_t(part)], m_roles, gb, bool(m_convert),
+                      m_extras);
     decode.run(gb, y0, y1, m_convert);
 }
 

@@ -42,6 +42,13 @@ inline constexpr float index_id_tolerance = 0.1f;
 /// ID comparison takes as a different object.
 void round_index_ids(float* ids, size_t n);
 
+/// Float channels [chbegin, chend) of a part, decoded with the roles into
+/// a G-buffer's extra plane (GBuffer::add_extra), in the order asked.
+struct ExtraChannels {
+    int part = 0;
+    int chbegin = 0, chend = 0; ///< channel indices within the part
+};
+
 /// Decodes a fixed set of roles of one file: the whole frame at once, or
 /// rows at a time into a sliding window (GBuffer::slide_rows).
 class GBufferDecoder {
@@ -58,7 +65,8 @@ public:
 private:
     friend class GBufferFile;
     GBufferDecoder(const GBufferFile& file, const AovMapping& mapping,
-                   std::vector<RoleRequest> roles, ColorConversion convert);
+                   std::vector<RoleRequest> roles, ColorConversion convert,
+                   std::vector<ExtraChannels> extras);
     void read_part_rows(GBuffer& gb, int part, int y0, int y1) const;
     class PartDecode;
 
@@ -73,6 +81,7 @@ private:
     ColorConversion m_convert;
     int m_base_part = 0;
     std::vector<std::vector<Target>> m_by_part;
+    std::vector<ExtraChannels> m_extras;
 };
 
 /// An opened G-buffer file. Opening reads only the headers; a decoder
@@ -129,7 +138,8 @@ public:
     /// pixels, and that no part is deep.
     GBufferDecoder decoder(const AovMapping& mapping,
                            const std::vector<RoleRequest>& roles,
-                           const ColorConversion& convert = {}) const;
+                           const ColorConversion& convert = {},
+                           const std::vector<ExtraChannels>& extras = {}) const;
 
     /// Throw an Error naming the first deep part, if any.
     void check_flat() const;

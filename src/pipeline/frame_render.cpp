@@ -30,13 +30,17 @@ uint64_t available_memory()
     return kb * 1024;
 }
 
-// Bytes per pixel row of G-buffer, frame and masks (at most: floats).
+// Bytes per pixel row of G-buffer (its roles and extra channels), frame
+// and masks (at most: floats).
 uint64_t row_bytes(const GBufferFile& file,
-                   const std::vector<RoleRequest>& roles, size_t passes)
+                   const std::vector<RoleRequest>& roles,
+                   const std::vector<ExtraChannels>& extras, size_t passes)
 {
     uint64_t floats = 4 + passes; // the frame and its masks
     for (const RoleRequest& r : roles)
         floats += uint64_t(role_channel_count(r.role));
+    for (const ExtraChannels& e : extras)
+        floats += uint64_t(e.chend - e.chbegin);
     return uint64_t(file.part(0).width()) * floats * sizeof(float);
 }
 
@@ -169,7 +173,8 @@ FrameRender::FrameRender(const GBufferFile& file,
           file.decoder(m_mapping, m_roles,
                        color.input_converter(
                            declared_colorspace(file, color, *settings.warnings),
-                           settings.threads))),
+                           settings.threads),
+                       m_mix.matte_channels())),
       m_frame_number(frame_number),
       m_strip_rows(round_up(std::max(16, settings.strip_rows), 16))
 {
@@ -192,7 +197,8 @@ void FrameRender::start(bool masks)
     size_t passes = 0;
     for (const Plan* plan : plans())
         passes += plan->size();
-    const uint64_t bytes_per_row = row_bytes(m_file, m_roles, passes);
+    const uint64_t bytes_per_row =
+        row_bytes(m_file, m_roles, m_mix.matte_channels(), passes);
     if (!m_streamed) {
         check_memory(m_file, bytes_per_row * uint64_t(m_file.part(0).height()));
         const auto start = Clock::now();
@@ -237,7 +243,7 @@ void FrameRender::run_rows(Frame& frame, int threads)
     m_passes[0].run_rows(m_gbuffer, frame, threads);
     if (m_mix.empty())
         return;
-    m_mix.coverage(frame.rows_begin(), frame.rows_end(), m_weights);
+    m_mix.coverage(frame.rows_begin(), frame.rows_end(), m_weights, &m_gbuffer);
     for (size_t v = 0; v < m_mix.size(); ++v) {
         Frame& look = m_look_frames[v];
         look.set_rows(frame.rows_begin(), frame.rows_end());

@@ -239,8 +239,16 @@ void ObjectLookMix::build_plans(const std::vector<ObjectLook>& looks,
     }
 }
 
-void ObjectLookMix::coverage(int y0, int y1,
-                             std::vector<PixelVector>& weights) const
+std::vector<ExtraChannels> ObjectLookMix::matte_channels() const
+{
+    std::vector<ExtraChannels> extras;
+    for (const Matte& m : m_mattes)
+        extras.push_back({m.part, m.chbegin, m.chend});
+    return extras;
+}
+
+void ObjectLookMix::coverage(int y0, int y1, std::vector<PixelVector>& weights,
+                             const GBuffer* decoded) const
 {
     const int part = m_mattes.empty() ? 0 : m_mattes[0].part;
     const size_t width = size_t(m_file->part(part).width());
@@ -248,10 +256,20 @@ void ObjectLookMix::coverage(int y0, int y1,
     weights.resize(m_plans.size());
     for (PixelVector& w : weights)
         w.assign(pixels, 0.0f);
-    std::vector<std::vector<float>> values;
-    for (const Matte& m : m_mattes)
-        values.push_back(
+    std::vector<std::vector<float>> read;
+    read.reserve(m_mattes.size());
+    std::vector<const float*> values;
+    for (size_t mi = 0; mi < m_mattes.size(); ++mi) {
+        const Matte& m = m_mattes[mi];
+        if (decoded) {
+            values.push_back(
+                decoded->extra_at(mi, decoded->data_window().xbegin, y0));
+            continue;
+        }
+        read.push_back(
             m_file->read_float_channels(m.part, y0, y1, m.chbegin, m.chend));
+        values.push_back(read.back().data());
+    }
     std::unordered_map<uint32_t, size_t> variant_of_mask;
     for (size_t v = 0; v < m_variant_masks.size(); ++v)
         variant_of_mask[m_variant_masks[v]] = v;
@@ -273,8 +291,7 @@ void ObjectLookMix::coverage(int y0, int y1,
         joint.assign(1, {0u, 1.0f});
         for (size_t mi = 0; mi < m_mattes.size(); ++mi) {
             const Matte& m = m_mattes[mi];
-            const float* px =
-                values[mi].data() + i * size_t(m.chend - m.chbegin);
+            const float* px = values[mi] + i * size_t(m.chend - m.chbegin);
             local.clear();
             float matched = 0.0f;
             for (auto [id_offset, cov_offset] : m.ranks) {

@@ -13,6 +13,7 @@
 
 #include "gbuffer/aov_mapping.h"
 #include "gbuffer/gbuffer.h"
+#include "gbuffer/gbuffer_file.h"
 
 namespace comicpass {
 
@@ -54,8 +55,15 @@ public:
     /// Each variant's coverage of rows [y0, y1) of the data window:
     /// `weights[v]` gets width x rows values in [0, 1], and at each pixel
     /// their sum is at most 1 (the rest is the run's look). Reads the
-    /// Cryptomatte ranks from the file.
-    void coverage(int y0, int y1, std::vector<PixelVector>& weights) const;
+    /// Cryptomatte ranks from `decoded`'s extra planes, decoded with the
+    /// frame (matte_channels(), in that order, first), or without it
+    /// from the file.
+    void coverage(int y0, int y1, std::vector<PixelVector>& weights,
+                  const GBuffer* decoded = nullptr) const;
+
+    /// The channels of each matte the looks read, for the frame's decoder
+    /// to decode with the roles (GBufferDecoder's extras).
+    std::vector<ExtraChannels> matte_channels() const;
 
 private:
     struct Matte; // a Cryptomatte used, and the looks each of its IDs has
