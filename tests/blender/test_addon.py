@@ -9,38 +9,21 @@ The add-on is installed from its zip into the user scripts folder that
 BLENDER_USER_SCRIPTS names (tests/blender/run.sh points it at a scratch
 folder), then enabled, as a user would. Each case raises on failure.
 """
-import argparse
 import os
 import sys
 
-import addon_utils
 import bpy
 
-CASES = {}
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from addon_testkit import (Cases, check, install_addon,  # noqa: E402
+                           parse_args, quick_render_settings)
 
-
-def case(fn):
-    CASES[fn.__name__] = fn
-    return fn
-
-
-def check(condition, what):
-    if not condition:
-        raise AssertionError(what)
-    print("ok: " + what)
+case = CASES = Cases()
 
 
 def small_scene(work):
     """The default cube, tiny and quick, set up by the add-on."""
-    scene = bpy.context.scene
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.cycles.samples = 2
-    scene.cycles.use_denoising = False
-    scene.render.resolution_x = 96
-    scene.render.resolution_y = 54
-    scene.render.resolution_percentage = 100
-    scene.render.filepath = os.path.join(work, "render.####.exr")
+    scene = quick_render_settings(bpy.context.scene, work)
     check(bpy.ops.comicpass.setup_passes() == {"FINISHED"}, "setup runs")
     return scene
 
@@ -201,16 +184,8 @@ def convert_frames(args):
 
 
 def main():
-    argv = sys.argv[sys.argv.index("--") + 1:]
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--case", required=True, choices=sorted(CASES))
-    ap.add_argument("--comicpass", required=True)
-    ap.add_argument("--addon", required=True)
-    ap.add_argument("--work", required=True)
-    args = ap.parse_args(argv)
-    bpy.ops.preferences.addon_install(filepath=args.addon, overwrite=True)
-    addon_utils.enable("comicpass", default_set=True, handle_error=None)
-    check(hasattr(bpy.context.scene, "comicpass"), "add-on enabled")
+    args = parse_args(CASES)
+    install_addon(args.addon)
     CASES[args.case](args)
     print("PASS: %s" % args.case)
 

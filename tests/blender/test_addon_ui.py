@@ -13,27 +13,18 @@ steps run from timers once the window is up, as a user's clicks would;
 the result is written to WORK/result.txt (PASS, or FAIL and why), and
 Blender quits.
 """
-import argparse
 import os
 import sys
 import time
 import traceback
 
-import addon_utils
 import bpy
 
-CASES = {}
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from addon_testkit import (Cases, check, install_addon,  # noqa: E402
+                           parse_args, quick_render_settings)
 
-
-def case(fn):
-    CASES[fn.__name__] = fn
-    return fn
-
-
-def check(condition, what):
-    if not condition:
-        raise AssertionError(what)
-    print("ok: " + what, flush=True)
+case = CASES = Cases()
 
 
 def properties_area():
@@ -97,15 +88,7 @@ def watch_panel():
 
 
 def small_scene(args):
-    scene = bpy.context.scene
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.cycles.samples = 2
-    scene.cycles.use_denoising = False
-    scene.render.resolution_x = 96
-    scene.render.resolution_y = 54
-    scene.render.resolution_percentage = 100
-    scene.render.filepath = os.path.join(args.work, "render.####.exr")
+    scene = quick_render_settings(bpy.context.scene, args.work)
     settings = scene.comicpass
     settings.auto_run = True
     settings.executable = args.comicpass
@@ -194,15 +177,8 @@ def missing_executable(args):
 
 
 def main():
-    argv = sys.argv[sys.argv.index("--") + 1:]
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--case", choices=sorted(CASES), required=True)
-    ap.add_argument("--comicpass", required=True)
-    ap.add_argument("--addon", required=True)
-    ap.add_argument("--work", required=True)
-    args = ap.parse_args(argv)
-    bpy.ops.preferences.addon_install(filepath=args.addon, overwrite=True)
-    addon_utils.enable("comicpass", default_set=True, handle_error=None)
+    args = parse_args(CASES)
+    install_addon(args.addon)
     watch_panel()
     result = os.path.join(args.work, "result.txt")
     steps = CASES[args.case](args)
