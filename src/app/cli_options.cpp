@@ -292,15 +292,11 @@ CLI::Option* add_one(CLI::App& app, Options& options, const OptionDef& def)
 // options themselves, so `--set-for object:ring -o out.png` would set
 // "object:ring -o" and then call out.png unexpected. An option's value
 // that is another option's name is reported as the value missing.
-CLI::Validator not_an_option(const OptionDef& def)
+CLI::Validator not_an_option(const std::set<std::string>& names,
+                             const std::string& value)
 {
-    std::set<std::string> names = {"-h", "--help"};
-    for (const OptionDef& other : option_table())
-        for (const std::string& flag : text::splits(other.flags, ","))
-            if (!flag.empty())
-                names.insert(flag);
     return CLI::Validator(
-        [names, value = def.value](const std::string& word) {
+        [&names, value](const std::string& word) {
             const std::string name = word.substr(0, word.find('='));
             if (!names.count(name))
                 return std::string();
@@ -313,10 +309,20 @@ CLI::Validator not_an_option(const OptionDef& def)
 
 void add_options(CLI::App& app, Options& options)
 {
+    // Every option's spellings, for not_an_option() (kept for the process:
+    // the validators outlive this call).
+    static const std::set<std::string> names = [] {
+        std::set<std::string> all = {"-h", "--help"};
+        for (const OptionDef& def : option_table())
+            for (const std::string& flag : text::splits(def.flags, ","))
+                if (!flag.empty())
+                    all.insert(flag);
+        return all;
+    }();
     for (const OptionDef& def : option_table()) {
         CLI::Option* opt = add_one(app, options, def);
         if (!def.value.empty() && !def.flags.empty())
-            opt->type_name(def.value)->check(not_an_option(def));
+            opt->type_name(def.value)->check(not_an_option(names, def.value));
         // The value name already lists the choices or says N: the checks'
         // own descriptions would repeat them.
         if (!def.choices.empty())

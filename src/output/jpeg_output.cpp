@@ -5,16 +5,16 @@
 // same, pixel for pixel.
 #include "output/display_output.h"
 
-#include <cerrno>
 #include <csetjmp>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <jpeglib.h>
+
+#include "output/written_file.h"
 
 namespace comicpass {
 
@@ -86,16 +86,15 @@ std::vector<JOCTET> iptc_program(const std::string& software)
 }
 
 struct JpegHandles {
-    std::FILE* file = nullptr;
-    jpeg_compress_struct cinfo = {};
-    bool created = false;
+    explicit JpegHandles(const std::string& path) : file(path) {}
     ~JpegHandles()
     {
         if (created)
             jpeg_destroy_compress(&cinfo);
-        if (file)
-            std::fclose(file);
     }
+    WrittenFile file;
+    jpeg_compress_struct cinfo = {};
+    bool created = false;
 };
 
 class JpegOutput final : public DisplayOutput {
@@ -103,14 +102,10 @@ public:
     explicit JpegOutput(const DisplayImage& image)
         : m_row_bytes(size_t(image.width) * 3),
           m_exif(exif_software(image.software)),
-          m_iptc(iptc_program(image.software))
+          m_iptc(iptc_program(image.software)), m_h(image.path)
     {
         if (image.channels != 3 || image.bits != 8)
             throw std::runtime_error("JPEG holds 8-bit RGB only");
-        m_path = image.path;
-        m_h.file = std::fopen(image.path.c_str(), "wb");
-        if (!m_h.file)
-            throw std::runtime_error(image.path + ": " + std::strerror(errno));
         m_h.cinfo.err = jpeg_std_error(&m_error.manager);
         m_error.manager.error_exit = on_jpeg_error;
         if (!start(image))
@@ -130,10 +125,7 @@ public:
         if (!finish())
             throw std::runtime_error(std::string("libjpeg: ") +
                                      m_error.message);
-        std::FILE* file = m_h.file;
-        m_h.file = nullptr;
-        if (std::fclose(file) != 0)
-            throw std::runtime_error(m_path + ": " + std::strerror(errno));
+        m_h.file.close();
     }
 
 private:
@@ -146,7 +138,7 @@ private:
             return false;
         jpeg_create_compress(&c);
         m_h.created = true;
-        jpeg_stdio_dest(&c, m_h.file);
+        jpeg_stdio_dest(&c, m_h.file.get());
         c.image_width = JDIMENSION(image.width);
         c.image_height = JDIMENSION(image.height);
         c.input_components = 3;
@@ -188,7 +180,6 @@ private:
 
     size_t m_row_bytes;
     std::vector<JOCTET> m_exif, m_iptc;
-    std::string m_path;
     JpegErrorState m_error;
     JpegHandles m_h;
 };

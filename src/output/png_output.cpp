@@ -4,16 +4,15 @@
 // chunk its display calls for (color_chunk_for()).
 #include "output/display_output.h"
 
-#include <cerrno>
 #include <csetjmp>
 #include <cstdio>
-#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <png.h>
 
+#include "output/written_file.h"
 #include "util/text.h"
 
 namespace comicpass {
@@ -56,16 +55,15 @@ ColorChunk color_chunk_for(const std::string& display_colorspace)
 // The file and libpng's state, released however the writer ends (a
 // constructor that throws included).
 struct PngHandles {
-    std::FILE* file = nullptr;
-    png_structp png = nullptr;
-    png_infop info = nullptr;
+    explicit PngHandles(const std::string& path) : file(path) {}
     ~PngHandles()
     {
         if (png)
             png_destroy_write_struct(&png, info ? &info : nullptr);
-        if (file)
-            std::fclose(file);
     }
+    WrittenFile file;
+    png_structp png = nullptr;
+    png_infop info = nullptr;
 };
 
 // The rows libpng is handed: big-endian for 16 bits, as PNG stores them.
@@ -74,11 +72,9 @@ public:
     explicit PngOutput(const DisplayImage& image)
         : m_image(image),
           m_row_bytes(size_t(image.width) * size_t(image.channels) *
-                      size_t(image.bits / 8))
+                      size_t(image.bits / 8)),
+          m_h(image.path)
     {
-        m_h.file = std::fopen(image.path.c_str(), "wb");
-        if (!m_h.file)
-            throw std::runtime_error(image.path + ": " + std::strerror(errno));
         m_h.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &m_error,
                                           on_png_error, on_png_warning);
         if (m_h.png)
@@ -99,11 +95,7 @@ public:
     {
         if (!write_end())
             throw std::runtime_error(std::string("libpng: ") + m_error.message);
-        std::FILE* file = m_h.file;
-        m_h.file = nullptr;
-        if (std::fclose(file) != 0)
-            throw std::runtime_error(m_image.path + ": " +
-                                     std::strerror(errno));
+        m_h.file.close();
     }
 
 private:
@@ -113,7 +105,7 @@ private:
     {
         if (setjmp(png_jmpbuf(m_h.png)))
             return false;
-        png_init_io(m_h.png, m_h.file);
+        png_init_io(m_h.png, m_h.file.get());
         png_set_IHDR(m_h.png, m_h.info, png_uint_32(m_image.width),
                      png_uint_32(m_image.height), m_image.bits,
                      m_image.channels == 4 ? PNG_COLOR_TYPE_RGB_ALPHA
