@@ -500,6 +500,13 @@ bool bind_id_cryptomatte(const std::vector<ChannelInfo>& channels, Role role,
     binding.cryptomatte_reason = why.empty() ? reason : why;
     mapping.roles[int(role)] = std::move(binding);
     mapping.problems[int(role)].clear();
+    if (!cryptomatte_role(*chosen))
+        mapping.warnings.push_back(
+            format("Cryptomatte '{}' is named for neither objects, assets "
+                   "nor materials, and it is the file's only one: its IDs "
+                   "are used as {} for the ID lines (name it for objects to "
+                   "say so, or --aov {}=LAYER to choose)",
+                   chosen->name, role_name(role), role_name(role)));
     return true;
 }
 

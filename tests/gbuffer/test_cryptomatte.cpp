@@ -101,6 +101,11 @@ TEST(Cryptomatte, AMatteNamedByTheUserGivesObjectIdsWhenNoneIsNamedForThem)
                   "no Cryptomatte named for objects, assets or materials"),
               std::string::npos);
     EXPECT_FALSE(m.has(Role::MaterialId));
+    ASSERT_EQ(m.warnings.size(), 1u);
+    EXPECT_NE(m.warnings[0].find("Cryptomatte 'special_chars' is named for "
+                                 "neither objects, assets nor materials"),
+              std::string::npos)
+        << m.warnings[0];
     // Where a matte is named for an ID role, a user-named one is not used:
     // Arnold's asset matte alone gives the object IDs.
     GBufferFile asset = GBufferFile::open(
@@ -108,6 +113,7 @@ TEST(Cryptomatte, AMatteNamedByTheUserGivesObjectIdsWhenNoneIsNamedForThem)
     const AovMapping a = asset.map_aovs({});
     ASSERT_TRUE(a.has(Role::ObjectId));
     EXPECT_EQ(a[Role::ObjectId]->cryptomatte, "crypto_asset");
+    EXPECT_TRUE(a.warnings.empty());
     EXPECT_EQ(a[Role::ObjectId]->cryptomatte_reason,
               "the file has no index pass");
 }

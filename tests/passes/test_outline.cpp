@@ -468,12 +468,19 @@ TEST(Outline, AnIdPassThatChangesEverywhereIsReported)
                             "change"),
               std::string::npos)
         << lines[0];
-    // Unknown IDs (NaN, between two indices) draw no ID edge.
+    // Unknown IDs (NaN, between two indices) draw no ID edge, and are
+    // reported as what they are.
     for (int y = 0; y < 30; ++y)
         for (int x = 0; x < 40; ++x)
             *gb.at(Role::ObjectId, x, y) =
                 (x + y) % 2 ? std::numeric_limits<float>::quiet_NaN() : 1.0f;
-    EXPECT_TRUE(warnings_for(gb).empty());
+    const std::vector<std::string> unknown = warnings_for(gb);
+    ASSERT_EQ(unknown.size(), 1u);
+    EXPECT_NE(unknown[0].find("of the surface pixels of ViewLayer.IndexOB.X "
+                              "lie between two indices"),
+              std::string::npos)
+        << unknown[0];
+    EXPECT_EQ(unknown[0].find("would ink"), std::string::npos);
 }
 
 namespace {

@@ -80,7 +80,7 @@ void OutlineFrame::warn_flooding_ids(const FrameSurvey& survey,
     for (const auto& k : kinds) {
         if (!k.used)
             continue;
-        size_t inked = 0, total = 0;
+        size_t inked = 0, unknown = 0, total = 0;
         survey.for_each_row([&](const GBuffer& gb, int y) {
             const BackgroundTest background(gb);
             // The ID of a surface pixel; NaN (not known) elsewhere.
@@ -96,14 +96,26 @@ void OutlineFrame::warn_flooding_ids(const FrameSurvey& survey,
                 if (background(x, y))
                     continue;
                 const float here = id(x, y);
+                unknown += here != here;
                 inked +=
                     differ(here, id(x + 1, y)) || differ(here, id(x, y + 1));
                 ++total;
             }
         });
+        const GBuffer& gb = survey.header();
+        // An index pass's values between two indices (round_index_ids()):
+        // no ID line there, which a resized pass's user should know.
+        if (unknown * 200 > total)
+            warnings.warn(
+                gb.source,
+                fmt::format("{:.1f}% of the surface pixels of {} lie between "
+                            "two indices, as in a resized or filtered index "
+                            "pass: they draw no {} lines, so position and "
+                            "normal steps draw the edges there",
+                            100.0 * double(unknown) / double(total),
+                            gb.plane(k.role).source_channels, k.kind));
         if (total == 0 || inked * 4 <= total)
             continue;
-        const GBuffer& gb = survey.header();
         warnings.warn(
             gb.source,
             fmt::format("{} edges alone would ink at least {:.0f}% of the "

@@ -208,8 +208,9 @@ private:
     }
     void prepare_rebuild(const GBuffer& frame, const WarningSink& warnings);
     /// Resolve the scene-unit distances of units=relative from the frame.
-    /// Warn where one kind of ID edge alone would ink over a quarter of
-    /// the frame (see frame_setup.cpp).
+    /// Warn where an ID pass holds many unknown IDs (values between
+    /// indices), or one kind of ID edge alone would ink over a quarter of
+    /// the surfaces (see frame_setup.cpp).
     void warn_flooding_ids(const FrameSurvey& survey,
                            const WarningSink& warnings) const;
     void resolve_relative_units(const FrameSurvey& survey,
