@@ -597,3 +597,40 @@ TEST(Outline, QuietWindowsSkipOnlyWhatCannotInk)
     expect_outline_matches_reference(render(close_up, 320, 200), "crease",
                                      crease_looks);
 }
+
+// outline.light_weight: a sphere lit from its right. The line's width on
+// the dark (left) side against the lit (right) side, along the centre row:
+// the mask summed from each silhouette inwards.
+TEST(Outline, LightWeightThickensTheShadowSide)
+{
+    Scene scene = sphere_scene(1.0f);
+    scene.light_dir = glm::normalize(glm::vec3(1.0f, 0.0f, 0.25f));
+    const int w = 160, h = 120;
+    GBuffer gb = render(scene, w, h);
+    const int y = h / 2;
+    auto widths = [&](const std::vector<float>& m) {
+        float left = 0, right = 0;
+        for (int x = 0; x < w / 2; ++x) {
+            left += mask_at(gb, m, x, y);
+            right += mask_at(gb, m, w - 1 - x, y);
+        }
+        return std::pair(left, right);
+    };
+    const auto [plain_left, plain_right] = widths(outline_mask(gb));
+    EXPECT_NEAR(plain_left, plain_right, 0.05f * plain_right);
+    EXPECT_EQ(outline_mask(gb),
+              outline_mask(gb, {{"outline.light_weight", "0"}}));
+
+    const auto [dark, lit] =
+        widths(outline_mask(gb, {{"outline.light_weight", "1"}}));
+    EXPECT_GE(dark, 1.6f * lit) << dark << " vs " << lit;
+    EXPECT_GT(dark, plain_left);
+    EXPECT_LT(lit, plain_right);
+    // Half the effect lies between none and all of it.
+    const auto [half_dark, half_lit] =
+        widths(outline_mask(gb, {{"outline.light_weight", "0.5"}}));
+    EXPECT_GT(half_dark, plain_left);
+    EXPECT_LT(half_dark, dark);
+    EXPECT_LT(half_lit, plain_right);
+    EXPECT_GT(half_lit, lit);
+}

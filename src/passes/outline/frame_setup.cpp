@@ -54,6 +54,9 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
             gb.source, "outline.color_mode=darken needs the albedo pass, "
                        "which the file lacks; inking with outline.color "
                        "instead");
+    m_light_weighted = m_p.light_weight > 0;
+    if (m_light_weighted)
+        m_light.prepare(survey, false, *context.warnings);
     m_rebuild = !gb.has(Role::Position);
     if (m_rebuild)
         prepare_rebuild(gb, *context.warnings);

@@ -126,7 +126,11 @@ const ParamTable<OutlineParams>& outline_table()
             .real(&P::fov, "fov", 39.6f, 1.0f, 179.0f,
                   "horizontal field of view (degrees) for rebuilding "
                   "positions from depth when the file has no camera "
-                  "matrix");
+                  "matrix")
+            .real(&P::light_weight, "light_weight", 0.0f, 0.0f, 1.0f,
+                  "line weight from the light the shading reads: up to "
+                  "1.5x as wide in shadow and 0.6x in full light at 1 (0 "
+                  "is the same width everywhere)");
     return table;
 }
 
@@ -134,7 +138,8 @@ namespace {
 
 class OutlinePass final : public Pass {
 public:
-    explicit OutlinePass(const OutlineParams& params) : m_p(params)
+    OutlinePass(const OutlineParams& params, const LightParams& light)
+        : m_p(params), m_light(light)
     {
         if (m_p.max_distance < m_p.min_distance)
             fail(ErrorKind::Usage,
@@ -176,6 +181,9 @@ public:
             d.use_if_present({Role::MaterialId});
         if (m_p.color_mode == InkMode::Darken)
             d.use_if_present({Role::Albedo}, Storage::Half);
+        if (m_p.light_weight > 0)
+            for (const RoleUse& use : Lighting(m_light).roles(false, has))
+                d.roles.push_back(use);
         // The taps around the (distorted) centre, plus the despeckle ring.
         d.halo_rows = tap_reach(outline_taps(m_p, has(Role::Depth))) +
                       wobble_reach(m_p) + (m_p.despeckle ? 1 : 0);
@@ -187,7 +195,7 @@ public:
     prepare(const FrameSurvey& survey,
             const PrepareContext& context) const override
     {
-        auto frame = std::make_unique<OutlineFrame>(m_p);
+        auto frame = std::make_unique<OutlineFrame>(m_p, m_light);
         frame->prepare(survey, context);
         return frame;
     }
@@ -201,6 +209,7 @@ public:
 
 private:
     OutlineParams m_p;
+    LightParams m_light;
 };
 
 } // namespace
@@ -215,7 +224,8 @@ PassInfo outline_pass_info()
             "ink lines at position, normal-crease and ID edges (paper II)",
             &outline::outline_table().defs(), [](const ParamSet& set) {
                 return std::make_unique<outline::OutlinePass>(
-                    outline::outline_table().resolve(set));
+                    outline::outline_table().resolve(set),
+                    light_table().resolve(set));
             }};
 }
 

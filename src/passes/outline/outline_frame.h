@@ -15,6 +15,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "passes/common/lighting.h"
 #include "passes/common/noise.h"
 #include "passes/common/pass_util.h"
 #include "passes/common/taps.h"
@@ -50,7 +51,23 @@ struct OutlineParams {
     NoiseSpace distortion_space;
     int seed, boil;
     float fov;
+    float light_weight;
 };
+
+/// Line weight from the light at full outline.light_weight: this many
+/// times the width in full shadow, and line_weight_lit where the diffuse
+/// light is white, as an inker draws the side away from the light heavier.
+constexpr float line_weight_dark = 1.5f, line_weight_lit = 0.6f;
+
+/// The width factor for diffuse intensity `intensity` (1 = white) at
+/// outline.light_weight `amount`: 1 at amount 0.
+inline float light_width_factor(float intensity, float amount)
+{
+    const float t = smoothstep(0.0f, 1.0f, intensity);
+    const float full =
+        line_weight_dark + (line_weight_lit - line_weight_dark) * t;
+    return 1.0f + amount * (full - 1.0f);
+}
 
 /// The parameter table of outline.*.
 const ParamTable<OutlineParams>& outline_table();
@@ -68,7 +85,9 @@ inline float line_fringe(bool antialias) { return antialias ? 1.0f : 0.5f; }
 /// which are up to twice as wide on near objects.
 inline std::vector<Tap> outline_taps(const OutlineParams& p, bool has_depth)
 {
-    const float width_factor = (p.depth_adaptive && has_depth) ? 2.0f : 1.0f;
+    float width_factor = (p.depth_adaptive && has_depth) ? 2.0f : 1.0f;
+    if (p.light_weight > 0.0f)
+        width_factor *= light_width_factor(0.0f, p.light_weight);
     return make_taps(p.kernel, p.radius * width_factor,
                      line_fringe(p.antialias));
 }
@@ -94,7 +113,10 @@ inline int tap_reach(const std::vector<Tap>& taps)
 /// resolved from the frame's header and survey.
 class OutlineFrame final : public PassState {
 public:
-    explicit OutlineFrame(const OutlineParams& params) : m_p(params) {}
+    OutlineFrame(const OutlineParams& params, const LightParams& light)
+        : m_p(params), m_light(light)
+    {
+    }
 
     void prepare(const FrameSurvey& survey, const PrepareContext& context);
     void run(const GBuffer& gb, const PaintTarget& target, const Region& roi,
@@ -119,6 +141,7 @@ public:
             Object,
             Material,
             Background,
+            Weight, ///< the line width factor from the light
             fields
         };
         std::vector<float> values; ///< `fields` planes of stride * rows
@@ -217,6 +240,9 @@ private:
                                 const WarningSink& warnings);
 
     const OutlineParams m_p; ///< as the user set them
+    /// The light that weighs the line (outline.light_weight > 0 only).
+    Lighting m_light;
+    bool m_light_weighted = false;
     /// The depths and distances the frame uses, in scene units: the user's
     /// own (units=scene), or resolved from the frame's depth
     /// (units=relative), never written over the user's.

@@ -71,6 +71,12 @@ void OutlineFrame::gather(const GBuffer& gb, const Region& area,
             v[SampleTile::Material * n + i] =
                 material_row ? material_row[c] : 0.0f;
             v[SampleTile::Background * n + i] = background ? 1.0f : 0.0f;
+            v[SampleTile::Weight * n + i] =
+                m_light_weighted && !background
+                    ? light_width_factor(
+                          m_light.diffuse(gb, dw.xbegin + int(c), sy),
+                          m_p.light_weight)
+                    : 1.0f;
         }
     }
 }
@@ -103,8 +109,9 @@ OutlineFrame::CentreSetup OutlineFrame::centre_setup(const SampleTile& tile,
 
 float OutlineFrame::centre_reach(const SampleTile& tile, size_t centre) const
 {
+    const float light = tile.field(SampleTile::Weight)[centre];
     if (!m_p.depth_adaptive)
-        return m_p.radius;
+        return m_p.radius * light;
     const bool c_bg = tile.field(SampleTile::Background)[centre] != 0.0f;
     const float dc = tile.field(SampleTile::Depth)[centre];
     float width = 1.0f;
@@ -119,7 +126,8 @@ float OutlineFrame::centre_reach(const SampleTile& tile, size_t centre) const
             width = std::pow(std::max(m_p.far_width, 1e-3f), t);
         }
     }
-    return std::max(m_p.radius * width, std::min(m_p.min_radius, m_p.radius));
+    return std::max(m_p.radius * width * light,
+                    std::min(m_p.min_radius, m_p.radius));
 }
 
 } // namespace comicpass::outline
