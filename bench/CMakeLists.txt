@@ -6,6 +6,9 @@ target_link_libraries(comicpass_bench PRIVATE comicpass_testkit
 add_executable(comicpass_score_lines score_lines.cpp)
 target_link_libraries(comicpass_score_lines PRIVATE comicpass_testkit)
 
+add_executable(comicpass_colour_change colour_change.cpp)
+target_link_libraries(comicpass_colour_change PRIVATE comicpass_testkit)
+
 # The decode floor of an EXR: its chunks inflated by libdeflate alone.
 add_executable(comicpass_decode_floor decode_floor.cpp)
 target_link_libraries(comicpass_decode_floor PRIVATE OpenEXR::OpenEXRCore

@@ -52,6 +52,7 @@ add_library(comicpass_lib
   pipeline/survey.cpp
   pipeline/frame.cpp
   pipeline/prepared_frame.cpp
+  pipeline/light_denoise.cpp
   pipeline/object_looks.cpp
   pipeline/object_look_mix.cpp
   pipeline/input_description.cpp

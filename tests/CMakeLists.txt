@@ -28,6 +28,7 @@ add_executable(comicpass_tests
   pipeline/test_plan.cpp
   pipeline/test_batch.cpp
   pipeline/test_object_looks.cpp
+  pipeline/test_light_denoise.cpp
   passes/test_outline_quality.cpp
   passes/test_outline.cpp
   passes/test_shade.cpp
@@ -38,6 +39,7 @@ add_executable(comicpass_tests
   output/test_temp_files.cpp
   end_to_end/test_external_files.cpp
   end_to_end/test_motion.cpp
+  end_to_end/test_light_noise.cpp
 )
 target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)
 comicpass_warnings(comicpass_tests TESTS)

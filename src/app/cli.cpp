@@ -240,7 +240,9 @@ int render_single(const Options& opt, const RenderSettings& settings,
                         report.decode_seconds, report.write_wait_seconds);
     for (const auto& [pass, secs] : report.pass_seconds)
         std::cerr << format("comicpass:   {:<8} {:.3f} s ({})\n", pass, secs,
-                            pass == "prepare" ? "serial" : "thread time");
+                            pass == "prepare"   ? "serial"
+                            : pass == "denoise" ? "wall, the light passes"
+                                                : "thread time");
     return 0;
 }
 

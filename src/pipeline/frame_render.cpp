@@ -8,6 +8,7 @@
 
 #include <comicpass/error.h>
 
+#include "passes/common/lighting.h"
 #include "pipeline/input_description.h"
 #include "util/stopwatch.h"
 
@@ -156,6 +157,14 @@ std::vector<RoleRequest> roles_of_plans(const std::vector<const Plan*>& plans,
     return roles;
 }
 
+// light.denoise of the run's look (object looks share its smoothed light).
+float denoise_strength(const RenderSettings& settings)
+{
+    if (settings.params)
+        return light_table().resolve(*settings.params).denoise;
+    return light_table().resolve(ParamSet(all_param_defs())).denoise;
+}
+
 } // namespace
 
 FrameRender::FrameRender(const GBufferFile& file,
@@ -206,6 +215,12 @@ void FrameRender::start(bool masks)
         m_decode_seconds += seconds_since(start);
         m_gbuffer.frame_number = m_frame_number;
         prepare(WholeFrameSurvey(m_gbuffer), masks);
+        if (m_denoise.on()) {
+            m_denoise.attach(m_gbuffer);
+            m_denoise.keep_raw(m_gbuffer, m_gbuffer.rows_begin(),
+                               m_gbuffer.rows_end());
+            smooth_light();
+        }
         return;
     }
     // Strips of rows, each with the rows the passes read around it: the
@@ -219,10 +234,16 @@ void FrameRender::start(bool masks)
     for (const Plan* plan : plans())
         halo = std::max(
             halo, plan->halo_rows([&](Role role) { return header.has(role); }));
+    // The light's smoothing reads its own reach around every row the
+    // passes read.
+    if (m_denoise.on())
+        halo += LightDenoise::reach;
     m_halo = round_up(halo, 16);
     check_memory(m_file, bytes_per_row * uint64_t(m_strip_rows + 2 * m_halo));
     m_gbuffer = m_decoder.make_window(m_strip_rows + 2 * m_halo);
     m_gbuffer.frame_number = m_frame_number;
+    if (m_denoise.on())
+        m_denoise.attach(m_gbuffer);
 }
 
 void FrameRender::hold_rows(int s0, int s1)
@@ -236,6 +257,28 @@ void FrameRender::hold_rows(int s0, int s1)
         m_gbuffer.slide_rows(std::max(dw.ybegin, s0 - m_halo), end);
     m_decoder.read_rows(m_gbuffer, first_new, end);
     m_decode_seconds += seconds_since(start);
+    if (m_denoise.on()) {
+        m_denoise.keep_raw(m_gbuffer, first_new, end);
+        smooth_light();
+    }
+}
+
+void FrameRender::smooth_light()
+{
+    const Region& dw = m_gbuffer.data_window();
+    const int begin = std::max(
+        m_smoothed_end, m_gbuffer.rows_begin() == dw.ybegin
+                            ? dw.ybegin
+                            : m_gbuffer.rows_begin() + LightDenoise::reach);
+    const int end = m_gbuffer.rows_end() == dw.yend
+                        ? dw.yend
+                        : m_gbuffer.rows_end() - LightDenoise::reach;
+    if (end <= begin)
+        return;
+    const auto start = Clock::now();
+    m_denoise.smooth(m_gbuffer, begin, end, m_settings.threads);
+    m_smoothed_end = end;
+    m_denoise_seconds += seconds_since(start);
 }
 
 void FrameRender::run_rows(Frame& frame, int threads)
@@ -261,6 +304,8 @@ void FrameRender::run_rows(Frame& frame, int threads)
 std::vector<std::pair<std::string, double>> FrameRender::timings() const
 {
     std::vector<std::pair<std::string, double>> t = m_passes[0].timings();
+    if (m_denoise.on())
+        t.insert(t.begin() + 1, {"denoise", m_denoise_seconds});
     double looks = 0;
     for (size_t v = 1; v < m_passes.size(); ++v)
         for (const auto& entry : m_passes[v].timings())
@@ -274,6 +319,8 @@ void FrameRender::prepare(const FrameSurvey& survey, bool masks)
 {
     const Region dw = survey.header().data_window(),
                  full = survey.header().display_window();
+    m_denoise = LightDenoise(denoise_strength(m_settings), survey);
+    m_smoothed_end = dw.ybegin;
     const std::vector<std::string>& names = m_settings.plan->pass_names();
     for (const Plan* plan : plans()) {
         m_passes.push_back(

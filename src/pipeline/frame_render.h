@@ -16,6 +16,7 @@
 
 #include "gbuffer/gbuffer_file.h"
 #include "pipeline/frame.h"
+#include "pipeline/light_denoise.h"
 #include "pipeline/object_look_mix.h"
 #include "pipeline/prepared_frame.h"
 #include "pipeline/survey.h"
@@ -84,6 +85,9 @@ public:
 
 private:
     void prepare(const FrameSurvey& survey, bool masks);
+    // Smooth the light of the held rows that have all their raw
+    // neighbours and were not smoothed yet.
+    void smooth_light();
 
     const GBufferFile& m_file;
     const RenderSettings& m_settings;
@@ -102,6 +106,9 @@ private:
     std::vector<std::vector<int>> m_mask_of_look; // run's mask -> look's
     std::vector<PixelVector> m_weights;
     double m_decode_seconds = 0;
+    LightDenoise m_denoise;
+    int m_smoothed_end = 0; ///< rows above it hold smoothed light
+    double m_denoise_seconds = 0;
 };
 
 } // namespace comicpass

@@ -62,6 +62,13 @@ def parse_args():
                     "0, as most users do: the index passes are then one "
                     "value over the frame, and only Cryptomatte tells "
                     "objects apart")
+    ap.add_argument("--seed", type=int, default=0,
+                    help="Cycles' sampling seed: two seeds give the same "
+                    "frame with different noise")
+    ap.add_argument("--soft-light", action="store_true",
+                    help="a large area light and a bright sky instead of the "
+                    "sun: soft shadows whose light passes stay noisy at low "
+                    "sample counts, as production frames are")
     ap.add_argument("--output", required=True)
     return ap.parse_args(argv)
 
@@ -415,7 +422,7 @@ def setup_render(args, cam):
     scene.render.engine = "CYCLES"
     scene.cycles.device = "CPU"
     scene.cycles.samples = args.samples
-    scene.cycles.seed = 0
+    scene.cycles.seed = args.seed
     scene.cycles.use_denoising = False
     scene.render.resolution_x = args.width
     scene.render.resolution_y = args.width * 9 // 16
@@ -423,15 +430,25 @@ def setup_render(args, cam):
 
     world = bpy.data.worlds.new("world")
     world.use_nodes = True
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.05, 0.06, 0.08, 1)
-    world.node_tree.nodes["Background"].inputs["Strength"].default_value = 1.0
+    background = world.node_tree.nodes["Background"].inputs
     scene.world = world
-
-    sun = bpy.data.objects.new("sun", bpy.data.lights.new("sun", "SUN"))
-    sun.data.energy = 3.5
-    sun.data.angle = math.radians(2.0)
-    sun.rotation_euler = (math.radians(50), math.radians(10), math.radians(35))
-    scene.collection.objects.link(sun)
+    if args.soft_light:
+        background["Color"].default_value = (0.45, 0.55, 0.75, 1)
+        background["Strength"].default_value = 0.3
+        area = bpy.data.objects.new("area", bpy.data.lights.new("area", "AREA"))
+        area.data.energy = 300.0
+        area.data.size = 4.0
+        area.location = (5.0, -2.5, 4.0)
+        area.rotation_euler = (math.radians(55), math.radians(0), math.radians(63))
+        scene.collection.objects.link(area)
+    else:
+        background["Color"].default_value = (0.05, 0.06, 0.08, 1)
+        background["Strength"].default_value = 1.0
+        sun = bpy.data.objects.new("sun", bpy.data.lights.new("sun", "SUN"))
+        sun.data.energy = 3.5
+        sun.data.angle = math.radians(2.0)
+        sun.rotation_euler = (math.radians(50), math.radians(10), math.radians(35))
+        scene.collection.objects.link(sun)
 
     vl = scene.view_layers[0]
     vl.name = "ViewLayer"

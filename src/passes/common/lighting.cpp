@@ -6,6 +6,7 @@
 
 #include "passes/common/lighting.h"
 #include "passes/common/pass_util.h"
+#include "pipeline/light_denoise.h"
 
 namespace comicpass {
 
@@ -54,7 +55,13 @@ const ParamTable<LightParams>& light_table()
             .real(&P::threshold, "threshold", 0.35f, 0.0f, 10.0f,
                   "diffuse intensity at or below which a surface is in "
                   "shadow: shade hatches it, dots leave it")
-            .formerly("shade.threshold");
+            .formerly("shade.threshold")
+            .real(&P::denoise, "denoise", 1.0f, 0.0f, 4.0f,
+                  "smooth the renderer's light passes along their surfaces "
+                  "before any threshold reads them, so sampling noise does "
+                  "not turn to stipple: the light's tolerance, in multiples "
+                  "of the noise measured on the frame (0 is off; a clean "
+                  "frame measures none and is left as it is)");
     return table;
 }
 
@@ -77,6 +84,9 @@ std::vector<RoleUse> Lighting::roles(bool specular,
         std::vector<RoleUse> roles = {{Role::DiffuseLight, Storage::Luminance}};
         if (specular)
             roles.push_back({Role::SpecularLight, Storage::Luminance});
+        if (m_p.denoise > 0)
+            for (const RoleUse& use : LightDenoise::guide_roles())
+                roles.push_back(use);
         return roles;
     }
     std::vector<RoleUse> roles = {{Role::Normal, Storage::Half}};

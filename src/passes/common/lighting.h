@@ -32,6 +32,8 @@ struct LightParams {
     /// Diffuse intensity at or below which a surface is in shadow: the
     /// paper's two-tone threshold (hatched by shade, without dots).
     float threshold;
+    /// Strength of the edge-aware smoothing of the light passes (0: off).
+    float denoise;
 };
 
 /// The light.* parameter table.

@@ -1,0 +1,503 @@
+// comicpass: the light passes smoothed along their surfaces.
+#include "pipeline/light_denoise.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+
+#include "passes/common/pass_util.h"
+#include "passes/common/simd4.h"
+#include "util/parallel.h"
+
+namespace comicpass {
+
+namespace {
+
+constexpr std::array<int, 3> steps = {1, 2, 4};
+/// Rows of output a thread smooths at a time.
+constexpr int chunk_rows = 32;
+/// Columns of padding either side of a band, so no tap of four pixels at a
+/// time leaves it.
+constexpr int pad = 8;
+/// Neighbours on one surface: normals within about 25 degrees, albedo
+/// within 0.1 in every channel, depth within twice its slope (plus 0.4% of
+/// the depth a pixel).
+constexpr float min_normal_dot = 0.9f, max_albedo_step = 0.1f,
+                depth_slack = 0.004f;
+/// A tap's light counts for nothing beyond this many standard deviations
+/// of the noise (times light.denoise) from its centre's.
+constexpr float range_sigmas = 16.0f;
+
+const Role light_roles[] = {Role::DiffuseLight, Role::SpecularLight};
+
+/// A band of rows gathered from the G-buffer, one array per field, with
+/// `pad` columns either side that join nothing. `key` is the pixel's object
+/// ID, NaN where there is no surface (so it equals no key, its own
+/// included); depth_x and depth_y the depth step allowed per pixel along
+/// each axis; per light plane, its raw light, the inverse of its tolerance
+/// and two rounds' output.
+struct Band {
+    int g0 = 0, g1 = 0, stride = 0;
+    std::vector<float> key, depth, depth_x, depth_y, nx, ny, nz, ax, ay, az;
+    std::vector<float> light[2], inverse_tolerance[2], work[2][2];
+    size_t index(int x_from_dw, int y) const
+    {
+        return size_t(y - g0) * size_t(stride) + size_t(x_from_dw + pad);
+    }
+};
+
+// Whether two pixels of a G-buffer lie on one surface (for the survey).
+bool same_surface(const GBuffer& gb, const BackgroundTest& bg, int x0, int y0,
+                  int x1, int y1)
+{
+    if (bg(x0, y0) || bg(x1, y1))
+        return false;
+    if (gb.has(Role::ObjectId) &&
+        *gb.at(Role::ObjectId, x0, y0) != *gb.at(Role::ObjectId, x1, y1))
+        return false;
+    if (gb.has(Role::Normal) &&
+        glm::dot(gb.vec3(Role::Normal, x0, y0), gb.vec3(Role::Normal, x1, y1)) <
+            min_normal_dot)
+        return false;
+    return true;
+}
+
+} // namespace
+
+std::vector<RoleUse> LightDenoise::guide_roles()
+{
+    return {{Role::Depth, Storage::Float, false},
+            {Role::Alpha, Storage::Float, false},
+            {Role::ObjectId, Storage::Float, false},
+            {Role::Normal, Storage::Half, false},
+            {Role::Albedo, Storage::Half, false}};
+}
+
+// The noise of each light pass, from the survey's rows: the residual of
+// each surface pixel against the mean of its two neighbours along the row,
+// as a fraction of the light there. Its median is robust to the few
+// residuals that are the light's own edges; for Gaussian noise of standard
+// deviation s the residual's is s sqrt(3/2), and its median absolute value
+// 0.6745 times that.
+LightDenoise::LightDenoise(float strength, const FrameSurvey& survey)
+    : m_strength(strength)
+{
+    if (!(strength > 0))
+        return;
+    const GBuffer& header = survey.header();
+    const Region& dw = header.data_window();
+    for (Role role : light_roles) {
+        if (!header.has(role) || header.plane(role).channels != 1)
+            continue;
+        std::vector<float> lights, residuals;
+        survey.for_each_row([&](const GBuffer& gb, int y) {
+            const BackgroundTest bg(gb);
+            for (int x = dw.xbegin; x < dw.xend; ++x)
+                if (!bg(x, y))
+                    lights.push_back(*gb.at(role, x, y));
+        });
+        if (lights.empty())
+            continue;
+        const float floor = 0.05f * percentile(lights, 0.5);
+        if (!(floor > 0) || !std::isfinite(floor))
+            continue; // no light to speak of
+        survey.for_each_row([&](const GBuffer& gb, int y) {
+            const BackgroundTest bg(gb);
+            for (int x = dw.xbegin + 1; x + 1 < dw.xend; ++x) {
+                if (!same_surface(gb, bg, x, y, x - 1, y) ||
+                    !same_surface(gb, bg, x, y, x + 1, y))
+                    continue;
+                const float l = *gb.at(role, x - 1, y), c = *gb.at(role, x, y),
+                            r = *gb.at(role, x + 1, y);
+                const float mean = (l + c + r) / 3.0f;
+                const float residual = std::abs(c - 0.5f * (l + r));
+                if (std::isfinite(residual))
+                    residuals.push_back(residual / std::max(mean, floor));
+            }
+        });
+        if (residuals.empty())
+            continue;
+        const float noise =
+            percentile(residuals, 0.5) / 0.6745f / std::sqrt(1.5f);
+        if (noise > 0 && std::isfinite(noise))
+            m_planes.push_back({role, noise, floor});
+    }
+    if (m_planes.size() == 2)
+        m_planes[1].noise = std::min(m_planes[1].noise, m_planes[0].noise);
+}
+
+float LightDenoise::noise(Role role) const
+{
+    for (const Plane& p : m_planes)
+        if (p.role == role)
+            return p.noise;
+    return 0.0f;
+}
+
+void LightDenoise::attach(GBuffer& gb)
+{
+    for (Plane& p : m_planes)
+        p.raw = gb.add_extra(1);
+}
+
+void LightDenoise::keep_raw(GBuffer& gb, int begin, int end) const
+{
+    if (end <= begin)
+        return;
+    const Region& dw = gb.data_window();
+    const size_t n = size_t(end - begin) * size_t(gb.width());
+    for (const Plane& p : m_planes)
+        std::memcpy(gb.extra_at(p.raw, dw.xbegin, begin),
+                    gb.at(p.role, dw.xbegin, begin), n * sizeof(float));
+}
+
+void LightDenoise::smooth(GBuffer& gb, int begin, int end, int threads) const
+{
+    const int chunks = (end - begin + chunk_rows - 1) / chunk_rows;
+    if (chunks <= 0)
+        return;
+    parallel_for(
+        0, chunks,
+        [&](int64_t c) {
+            const int r0 = begin + int(c) * chunk_rows;
+            smooth_rows(gb, r0, std::min(end, r0 + chunk_rows));
+        },
+        threads);
+}
+
+namespace {
+
+// A pixel that is no surface: a NaN key, which joins nothing, and zeros.
+void clear_pixel(Band& band, size_t planes, size_t i)
+{
+    band.key[i] = NAN;
+    band.depth[i] = band.nx[i] = band.ny[i] = band.nz[i] = 0.0f;
+    band.ax[i] = band.ay[i] = band.az[i] = 0.0f;
+    for (size_t p = 0; p < planes; ++p)
+        band.light[p][i] = 0.0f;
+}
+
+// Row y of a three-channel role, one array per channel.
+void deinterleave(const GBuffer& gb, Role role, int y, float* const out[3])
+{
+    const Region& dw = gb.data_window();
+    const int w = dw.width();
+    if (gb.plane(role).half) {
+        const Imath::half* h = gb.half_at(role, dw.xbegin, y);
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c)
+                out[c][x] = float(h[3 * x + c]);
+        return;
+    }
+    const float* f = gb.at(role, dw.xbegin, y);
+    for (int x = 0; x < w; ++x)
+        for (int c = 0; c < 3; ++c)
+            out[c][x] = f[3 * x + c];
+}
+
+// Gather rows [g0, g1) of the guides and of each plane's raw light into
+// `band`.
+void gather_band(const GBuffer& gb, const std::vector<size_t>& raw, int g0,
+                 int g1, Band& band)
+{
+    const Region& dw = gb.data_window();
+    const int w = dw.width();
+    band.g0 = g0;
+    band.g1 = g1;
+    band.stride = (w + 3) / 4 * 4 + 2 * pad;
+    const size_t n = size_t(g1 - g0) * size_t(band.stride);
+    const size_t planes = raw.size();
+    // Every element is written below, and rounds write their rows; the
+    // padding keeps what it last held (zeros, or values of other bands'
+    // padding: finite, and never of the surface).
+    for (std::vector<float>* v :
+         {&band.key, &band.depth, &band.depth_x, &band.depth_y, &band.nx,
+          &band.ny, &band.nz, &band.ax, &band.ay, &band.az})
+        v->resize(n);
+    for (size_t p = 0; p < planes; ++p)
+        for (std::vector<float>* v :
+             {&band.light[p], &band.inverse_tolerance[p], &band.work[p][0],
+              &band.work[p][1]})
+            v->resize(n);
+    const bool has_depth = gb.has(Role::Depth), has_id = gb.has(Role::ObjectId),
+               has_normal = gb.has(Role::Normal),
+               has_albedo = gb.has(Role::Albedo),
+               has_alpha = gb.has(Role::Alpha);
+    for (int y = g0; y < g1; ++y) {
+        const float* depth =
+            has_depth ? gb.at(Role::Depth, dw.xbegin, y) : nullptr;
+        const float* alpha =
+            has_alpha ? gb.at(Role::Alpha, dw.xbegin, y) : nullptr;
+        const float* id =
+            has_id ? gb.at(Role::ObjectId, dw.xbegin, y) : nullptr;
+        const size_t row = band.index(0, y);
+        for (size_t i = row - pad; i < row; ++i)
+            clear_pixel(band, planes, i);
+        for (size_t i = row + size_t(w); i < row - pad + size_t(band.stride);
+             ++i)
+            clear_pixel(band, planes, i);
+        // Field by field, each loop simple enough to vectorise.
+        float* key = band.key.data() + row;
+        for (int x = 0; x < w; ++x) {
+            const bool background = BackgroundTest::of(
+                alpha ? alpha + x : nullptr, depth ? depth + x : nullptr);
+            key[x] = background ? NAN : id ? id[x] : 0.0f;
+        }
+        for (size_t p = 0; p < planes; ++p) {
+            const float* light = gb.extra_at(raw[p], dw.xbegin, y);
+            for (int x = 0; x < w; ++x)
+                if (!std::isfinite(light[x]))
+                    key[x] = NAN;
+        }
+        for (size_t p = 0; p < planes; ++p) {
+            const float* light = gb.extra_at(raw[p], dw.xbegin, y);
+            float* out = band.light[p].data() + row;
+            for (int x = 0; x < w; ++x)
+                out[x] = key[x] == key[x] ? light[x] : 0.0f;
+        }
+        float* z = band.depth.data() + row;
+        for (int x = 0; x < w; ++x)
+            z[x] = depth && key[x] == key[x] ? depth[x] : 0.0f;
+        float* n[3] = {band.nx.data() + row, band.ny.data() + row,
+                       band.nz.data() + row};
+        if (has_normal) {
+            deinterleave(gb, Role::Normal, y, n);
+            // Unit length, so the normal test means the same angle on any
+            // renderer's normals (and a pixel always joins itself).
+            for (int x = 0; x < w; ++x) {
+                const float length2 =
+                    n[0][x] * n[0][x] + n[1][x] * n[1][x] + n[2][x] * n[2][x];
+                const bool usable = length2 > 0 && length2 < INFINITY;
+                const float scale = usable ? 1.0f / std::sqrt(length2) : 0.0f;
+                n[0][x] *= scale;
+                n[1][x] *= scale;
+                n[2][x] = usable ? n[2][x] * scale : 1.0f;
+            }
+        } else {
+            std::fill(n[0], n[0] + w, 0.0f);
+            std::fill(n[1], n[1] + w, 0.0f);
+            std::fill(n[2], n[2] + w, 1.0f);
+        }
+        float* a[3] = {band.ax.data() + row, band.ay.data() + row,
+                       band.az.data() + row};
+        if (has_albedo)
+            deinterleave(gb, Role::Albedo, y, a);
+        else
+            for (float* channel : a)
+                std::fill(channel, channel + w, 0.0f);
+    }
+}
+
+// For rows [d0, d1) of the band, four pixels at a time: the depth step
+// allowed per pixel along each axis (twice the smaller one-sided
+// difference to a neighbour on the surface, so an edge on one side does
+// not count, plus a slack), and each plane's tolerance on light
+// differences, from the noise expected at the mean of the centre's 3x3
+// neighbours on its surface (one ID, one normal). Pixels off the surfaces
+// get zeros.
+template <size_t planes>
+void derive_band(Band& band, int d0, int d1, int width,
+                 const float* tolerance_scale, const float* floor)
+{
+    const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One(),
+                  infinity(INFINITY), normal_limit(min_normal_dot),
+                  slack(depth_slack), two(2.0f);
+    for (int y = d0; y < d1; ++y) {
+        const size_t row = band.index(0, y);
+        for (int x = 0; x < width; x += 4) {
+            const size_t i = row + size_t(x);
+            const vfloat4 key(&band.key[i]);
+            const vbool4 surface = key == key;
+            if (!OIIO::simd::any(surface))
+                continue; // never read
+            const vfloat4 z(&band.depth[i]), nx(&band.nx[i]), ny(&band.ny[i]),
+                nz(&band.nz[i]);
+            vfloat4 least[2] = {infinity, infinity}, sum[2] = {zero, zero},
+                    count = zero;
+            for (int dy = -1; dy <= 1; ++dy) {
+                if (y + dy < band.g0 || y + dy >= band.g1)
+                    continue;
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const size_t j = band.index(x + dx, y + dy);
+                    const vbool4 joins =
+                        (vfloat4(&band.key[j]) == key) &
+                        (nx * vfloat4(&band.nx[j]) + ny * vfloat4(&band.ny[j]) +
+                             nz * vfloat4(&band.nz[j]) >=
+                         normal_limit);
+                    for (size_t p = 0; p < planes; ++p)
+                        sum[p] += OIIO::simd::blend0(vfloat4(&band.light[p][j]),
+                                                     joins);
+                    count += OIIO::simd::blend0(one, joins);
+                    if ((dx == 0) != (dy == 0)) {
+                        vfloat4& axis = least[dx != 0 ? 0 : 1];
+                        axis = OIIO::simd::min(
+                            axis,
+                            OIIO::simd::select(
+                                joins,
+                                OIIO::simd::abs(vfloat4(&band.depth[j]) - z),
+                                infinity));
+                    }
+                }
+            }
+            const vfloat4 allowance = slack * z;
+            for (int axis = 0; axis < 2; ++axis)
+                OIIO::simd::blend0(
+                    two * OIIO::simd::select(least[axis] < infinity,
+                                             least[axis], zero) +
+                        allowance,
+                    surface)
+                    .store(axis == 0 ? &band.depth_x[i] : &band.depth_y[i]);
+            for (size_t p = 0; p < planes; ++p) {
+                const vfloat4 mean =
+                    max4(sum[p] / max4(count, one), vfloat4(floor[p]));
+                OIIO::simd::blend0(one / (vfloat4(tolerance_scale[p]) * mean),
+                                   surface)
+                    .store(&band.inverse_tolerance[p][i]);
+            }
+        }
+    }
+}
+
+// One round of the filter at `step` pixels, for rows [r0, r1): each plane's
+// `out` from its `in` (band arrays), four pixels at a time.
+template <size_t planes>
+void filter_round(const Band& band, int step, int r0, int r1,
+                  const float* const* in, float* const* out, int width)
+{
+    static constexpr float kernel[3] = {0.25f, 0.5f, 0.25f};
+    struct Tap {
+        ptrdiff_t offset;
+        float spatial, reach_x, reach_y;
+    };
+    const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One(),
+                  normal_limit(min_normal_dot), albedo_limit(max_albedo_step);
+    const vfloat4 centre_weight(kernel[1] * kernel[1]);
+    for (int y = r0; y < r1; ++y) {
+        Tap taps[8];
+        int count = 0;
+        for (int dy = -1; dy <= 1; ++dy) {
+            const int ty = y + dy * step;
+            if (ty < band.g0 || ty >= band.g1)
+                continue; // off the data window
+            for (int dx = -1; dx <= 1; ++dx)
+                if (dx != 0 || dy != 0)
+                    taps[count++] = {ptrdiff_t(band.index(dx * step, ty)) -
+                                         ptrdiff_t(band.index(0, y)),
+                                     kernel[dx + 1] * kernel[dy + 1],
+                                     float(std::abs(dx) * step),
+                                     float(std::abs(dy) * step)};
+        }
+        const size_t row = band.index(0, y);
+        for (int x = 0; x < width; x += 4) {
+            const size_t i = row + size_t(x);
+            const vfloat4 key(&band.key[i]);
+            const vbool4 surface = key == key;
+            if (!OIIO::simd::any(surface)) {
+                for (size_t p = 0; p < planes; ++p)
+                    vfloat4(in[p] + i).store(out[p] + i);
+                continue;
+            }
+            const vfloat4 z(&band.depth[i]), nx(&band.nx[i]), ny(&band.ny[i]),
+                nz(&band.nz[i]), ax(&band.ax[i]), ay(&band.ay[i]),
+                az(&band.az[i]), zx(&band.depth_x[i]), zy(&band.depth_y[i]);
+            vfloat4 centre[2], inverse[2], sum_w[2], sum_l[2];
+            for (size_t p = 0; p < planes; ++p) {
+                centre[p] = vfloat4(in[p] + i);
+                inverse[p] = vfloat4(&band.inverse_tolerance[p][i]);
+                sum_w[p] = centre_weight;
+                sum_l[p] = centre_weight * centre[p];
+            }
+            for (int t = 0; t < count; ++t) {
+                const size_t j = size_t(ptrdiff_t(i) + taps[t].offset);
+                const vfloat4 normal_dot = nx * vfloat4(&band.nx[j]) +
+                                           ny * vfloat4(&band.ny[j]) +
+                                           nz * vfloat4(&band.nz[j]);
+                const vfloat4 albedo_step =
+                    max4(max4(OIIO::simd::abs(vfloat4(&band.ax[j]) - ax),
+                              OIIO::simd::abs(vfloat4(&band.ay[j]) - ay)),
+                         OIIO::simd::abs(vfloat4(&band.az[j]) - az));
+                const vfloat4 depth_step =
+                    OIIO::simd::abs(vfloat4(&band.depth[j]) - z);
+                const vbool4 same =
+                    (vfloat4(&band.key[j]) == key) &
+                    (normal_dot >= normal_limit) &
+                    (albedo_step <= albedo_limit) &
+                    (depth_step <= zx * vfloat4(taps[t].reach_x) +
+                                       zy * vfloat4(taps[t].reach_y));
+                if (!OIIO::simd::any(same))
+                    continue;
+                const vfloat4 spatial(taps[t].spatial);
+                for (size_t p = 0; p < planes; ++p) {
+                    const vfloat4 l(in[p] + j);
+                    const vfloat4 d = (l - centre[p]) * inverse[p];
+                    const vfloat4 u = max4(zero, one - d * d);
+                    const vfloat4 w = OIIO::simd::blend0(spatial * u * u, same);
+                    sum_w[p] += w;
+                    sum_l[p] += w * l;
+                }
+            }
+            for (size_t p = 0; p < planes; ++p)
+                OIIO::simd::select(surface, sum_l[p] / sum_w[p], centre[p])
+                    .store(out[p] + i);
+        }
+    }
+}
+
+} // namespace
+
+void LightDenoise::smooth_rows(GBuffer& gb, int begin, int end) const
+{
+    thread_local Band band;
+    const Region& dw = gb.data_window();
+    std::vector<size_t> raw;
+    std::vector<float> tolerance_scale, floor;
+    for (const Plane& p : m_planes) {
+        raw.push_back(p.raw);
+        tolerance_scale.push_back(range_sigmas * m_strength * p.noise);
+        floor.push_back(p.floor);
+    }
+    // Each round's rows: what the rounds after it read around [begin, end).
+    int after = 0;
+    for (int s : steps)
+        after += s;
+    gather_band(gb, raw, std::max(dw.ybegin, begin - reach),
+                std::min(dw.yend, end + reach), band);
+    const size_t planes = m_planes.size();
+    const int d0 = std::max(dw.ybegin, begin - after),
+              d1 = std::min(dw.yend, end + after);
+    if (planes == 1)
+        derive_band<1>(band, d0, d1, dw.width(), tolerance_scale.data(),
+                       floor.data());
+    else
+        derive_band<2>(band, d0, d1, dw.width(), tolerance_scale.data(),
+                       floor.data());
+    const float* in[2] = {band.light[0].data(),
+                          planes > 1 ? band.light[1].data() : nullptr};
+    for (size_t r = 0; r < steps.size(); ++r) {
+        after -= steps[r];
+        float* next[2] = {band.work[0][r % 2].data(),
+                          planes > 1 ? band.work[1][r % 2].data() : nullptr};
+        const int r0 = std::max(dw.ybegin, begin - after),
+                  r1 = std::min(dw.yend, end + after);
+        if (planes == 1)
+            filter_round<1>(band, steps[r], r0, r1, in, next, dw.width());
+        else
+            filter_round<2>(band, steps[r], r0, r1, in, next, dw.width());
+        in[0] = next[0];
+        in[1] = next[1];
+    }
+    // Pixels off the surfaces keep their raw light.
+    for (size_t p = 0; p < planes; ++p)
+        for (int y = begin; y < end; ++y) {
+            float* out = gb.at(m_planes[p].role, dw.xbegin, y);
+            const float* raw_row = gb.extra_at(m_planes[p].raw, dw.xbegin, y);
+            const size_t row = band.index(0, y);
+            for (int x = 0; x < dw.width(); ++x)
+                out[x] = band.key[row + size_t(x)] == band.key[row + size_t(x)]
+                             ? in[p][row + size_t(x)]
+                             : raw_row[x];
+        }
+}
+
+} // namespace comicpass
