@@ -1,10 +1,13 @@
 // comicpass bench: score a line image against a Freestyle pass.
-// usage: comicpass_score_lines LINES.exr CHANNEL TRUTH.exr [DIAGNOSTIC.png]
+// usage: comicpass_score_lines [--contacts] LINES.exr CHANNEL TRUTH.exr
+//        [DIAGNOSTIC.png]
 // The diagnostic image shows matched lines white, lines far from any
 // Freestyle pixel red, and Freestyle pixels with no line near blue.
 // Prints precision and recall at 4, 2 and 1 px tolerance (lines > 0.5,
 // Freestyle alpha > 0.25, as in tests/passes/test_outline_quality.cpp).
 #include <cstdio>
+#include <string>
+#include <utility>
 
 #include <OpenImageIO/imagebuf.h>
 
@@ -12,6 +15,14 @@
 
 int main(int argc, char** argv)
 {
+    // --contacts (first): object-ID boundaries count as true lines too,
+    // as in tests/passes/test_outline_quality.cpp: Freestyle draws no
+    // intersections, an inker does.
+    const bool contacts = argc > 1 && std::string(argv[1]) == "--contacts";
+    if (contacts) {
+        ++argv;
+        --argc;
+    }
     if (argc != 4 && argc != 5) {
         std::fprintf(stderr,
                      "usage: %s LINES.exr CHANNEL TRUTH.exr [DIAG.png]\n",
@@ -33,6 +44,25 @@ int main(int argc, char** argv)
             l[size_t(y * w + x)] = lines.getchannel(x, y, 0, lc) > 0.5f;
             t[size_t(y * w + x)] = truth.getchannel(x, y, 0, tc) > 0.25f;
         }
+    const int id = truth.spec().channelindex("ViewLayer.IndexOB.X"),
+              z = truth.spec().channelindex("ViewLayer.Depth.Z");
+    if (contacts && (id < 0 || z < 0)) {
+        std::fprintf(stderr, "--contacts needs ViewLayer.IndexOB.X and "
+                             "ViewLayer.Depth.Z\n");
+        return 1;
+    }
+    for (int y = 0; contacts && y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
+                const int qx = x + dx, qy = y + dy;
+                if (qx >= w || qy >= h ||
+                    truth.getchannel(x, y, 0, id) ==
+                        truth.getchannel(qx, qy, 0, id))
+                    continue;
+                const bool p_nearer = truth.getchannel(x, y, 0, z) <=
+                                      truth.getchannel(qx, qy, 0, z);
+                t[size_t(p_nearer ? y * w + x : qy * w + qx)] = true;
+            }
     // The 4 px figure is the target's; the tighter ones tell lines that sit
     // on the edge from lines that merely come near it.
     for (int tol : {4, 2, 1}) {

@@ -273,6 +273,85 @@ def build_head():
     return new_camera((2.0, -3.9, 2.1), (0.0, 0.0, 1.35), 55)
 
 
+def build_figure():
+    """The bust of build_head seen from its side, with what a figure's
+    frame holds around it: a ring on the floor, a thin rod standing on it,
+    a box, a hand (palm and curled fingers) and a draped cloth with folds.
+    The cheek, ear, chin and fingers are occluding contours inside a
+    silhouette, with small depth gaps; the rod's foot and the hand's
+    fingertips are contacts."""
+    import bmesh
+    build_head()
+    gold = make_material("gold", (0.85, 0.65, 0.2), 6)
+    wood = make_material("wood", (0.5, 0.32, 0.18), 7, checker=True)
+    skin2 = make_material("hand", (0.8, 0.55, 0.42), 8)
+    cloth = make_material("drape", (0.55, 0.15, 0.2), 9)
+    ring = add("torus", "ring", (1.5, -1.9, 0.09), gold, 10,
+               major_radius=0.35, minor_radius=0.09)
+    ring.rotation_euler = (0.0, 0.0, 0.5)
+    add("cylinder", "rod", (0.7, -1.6, 0.9), wood, 11, radius=0.025,
+        depth=1.8, vertices=16)
+    box = add("cube", "box", (2.0, -0.5, 0.3), wood, 12, size=0.6)
+    box.rotation_euler = (0.0, 0.0, 0.6)
+    # A hand resting on the box: a flattened palm, four curled fingers of
+    # two segments each and a thumb.
+    palm = add("sphere", "palm", (1.85, -0.85, 0.68), skin2, 13,
+               radius=0.13, segments=32, ring_count=16)
+    palm.scale = (1.0, 1.25, 0.45)
+    for i in range(4):
+        x = 1.74 + 0.075 * i
+        for k, (dy, dz, rot) in enumerate(((-1.1, 0.66, 20), (-1.19, 0.62, 60))):
+            f = add("cylinder", "finger.%d.%d" % (i, k), (x, dy, dz), skin2,
+                    14 + 2 * i + k, radius=0.028, depth=0.1, vertices=16)
+            f.rotation_euler = (math.radians(90 - rot), 0.0, 0.0)
+    thumb = add("cylinder", "thumb", (2.0, -0.98, 0.66), skin2, 22,
+                radius=0.032, depth=0.13, vertices=16)
+    thumb.rotation_euler = (math.radians(70), 0.0, math.radians(-50))
+    # Cloth: a subdivided sheet draped over the floor in soft folds.
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=80, y_subdivisions=40,
+                                    size=1.0, location=(0.5, -2.3, 0.0))
+    drape = bpy.context.active_object
+    drape.name = "drape"
+    drape.pass_index = 23
+    drape.data.materials.append(cloth)
+    bm = bmesh.new()
+    bm.from_mesh(drape.data)
+    for v in bm.verts:
+        u, w = v.co.x, v.co.y  # -0.5 .. 0.5
+        v.co.x = u * 1.6
+        v.co.y = w * 0.8
+        v.co.z = 0.12 * (1.0 + math.sin(u * 14.0 + 0.8 * math.sin(w * 5.0))) \
+            * (0.6 + 0.4 * math.cos(w * 3.0))
+    bm.to_mesh(drape.data)
+    bm.free()
+    bpy.ops.object.shade_smooth()
+    # The face's right side, three-quarters from behind the cheek.
+    return new_camera((5.2, -4.6, 2.5), (0.6, -0.8, 0.8), 42)
+
+
+def build_monkey():
+    """Blender's Suzanne, subdivided twice: a face with deep features (ear
+    rims and bowls, brows over sockets, cheeks, muzzle and chin) whose
+    occluding contours lie inside its silhouette, turned three-quarters to
+    the camera, on a floor beside a thin rod standing on it."""
+    skin = make_material("fur", (0.6, 0.45, 0.3), 2)
+    floor = make_material("floor", (0.7, 0.7, 0.72), 1)
+    wood = make_material("wood", (0.5, 0.32, 0.18), 3)
+    add("plane", "floor", (0, 0, 0), floor, 1, size=20)
+    bpy.ops.mesh.primitive_monkey_add(location=(0, 0, 1.0), size=1.6)
+    monkey = bpy.context.active_object
+    monkey.name = "monkey"
+    monkey.pass_index = 2
+    monkey.data.materials.append(skin)
+    monkey.rotation_euler = (math.radians(-10), 0.0, math.radians(-35))
+    sub = monkey.modifiers.new("subdivision", "SUBSURF")
+    sub.levels = sub.render_levels = 2
+    bpy.ops.object.shade_smooth()
+    add("cylinder", "rod", (1.25, -0.6, 0.8), wood, 3, radius=0.03,
+        depth=1.6, vertices=16)
+    return new_camera((1.2, -4.2, 1.6), (0.1, 0.0, 0.95), 50)
+
+
 def build_interior():
     """A room: floor, walls, a table and chairs, a bookshelf of many
     parallel books, a rug and a window frame."""
@@ -398,6 +477,8 @@ SCENES = {
     "shapes": lambda: build_shapes(),
     "wide": lambda: build_wide(),
     "head": lambda: build_head(),
+    "figure": lambda: build_figure(),
+    "monkey": lambda: build_monkey(),
     "interior": lambda: build_interior(),
     "railing": lambda: build_railing(),
     "crowd": lambda: build_crowd(),

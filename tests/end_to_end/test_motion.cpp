@@ -261,3 +261,26 @@ TEST(Motion, SurfaceWobbleStaysOnTheSurface)
         EXPECT_LE(surface, 1.001 * none) << move;
     }
 }
+
+TEST(Motion, InnerContoursAndLightWeightDoNotFlicker)
+{
+    // The outline mask's temporal error with inner contours and line
+    // weight from the light (the defaults) against lines of one width at
+    // position, crease and ID edges only (before them): at most 5% more.
+    // Measured (session 15): orbit 0.02263 before, 0.02386 with contours
+    // alone (they add ink, and the error is per surface pixel), 0.02088
+    // with both (lit lines are thinner); dolly 0.02705, 0.02834, 0.02686.
+    for (const std::string move : {"orbit", "dolly"}) {
+        const double before = sequence_error(
+            move,
+            {{"outline.contour_weight", "0"}, {"outline.light_weight", "0"}},
+            false, "outline");
+        const double contours = sequence_error(
+            move, {{"outline.light_weight", "0"}}, false, "outline");
+        const double both = sequence_error(move, {}, false, "outline");
+        std::printf("%s outline: temporal error before %.5f, with contours "
+                    "%.5f, and light weight %.5f\n",
+                    move.c_str(), before, contours, both);
+        EXPECT_LE(both, 1.05 * before) << move;
+    }
+}

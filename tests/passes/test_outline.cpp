@@ -176,9 +176,12 @@ TEST(Outline, AntialiasingGivesIntermediateAlphaOnDiagonals)
     s.primitives.push_back(
         {Primitive::Sphere, {0, 0, 0}, {}, 1.2f, 0, {1, 1, 1}, 1});
     GBuffer gb = render(s, 120, 120);
-    std::vector<float> aa = outline_mask(gb);
-    std::vector<float> hard =
-        outline_mask(gb, {{"outline.antialias", "false"}});
+    // One width all round: lines weighed by the light reach further into
+    // the limb on its dark side, where the turning normals give faint
+    // crease values in both modes.
+    std::vector<float> aa = outline_mask(gb, {{"outline.light_weight", "0"}});
+    std::vector<float> hard = outline_mask(
+        gb, {{"outline.antialias", "false"}, {"outline.light_weight", "0"}});
     size_t partial = 0, hard_partial = 0;
     for (size_t i = 0; i < aa.size(); ++i) {
         partial += aa[i] > 0.05f && aa[i] < 0.95f;
@@ -297,7 +300,8 @@ TEST(Outline, PositionRebuiltFromDepthMatches)
 {
     GBuffer gb = render(sphere_scene(1.0f), 100, 75);
     GBuffer depth_only(gb.data_window(), gb.display_window());
-    for (Role r : {Role::Depth, Role::Normal, Role::Alpha, Role::ObjectId})
+    for (Role r : {Role::Depth, Role::Normal, Role::Alpha, Role::ObjectId,
+                   Role::DiffuseLight})
         depth_only.allocate(r).pixels = gb.plane(r).pixels;
     ParamSet params(all_param_defs());
     params.set("outline.fov", "40", "test");
@@ -616,10 +620,9 @@ TEST(Outline, LightWeightThickensTheShadowSide)
         }
         return std::pair(left, right);
     };
-    const auto [plain_left, plain_right] = widths(outline_mask(gb));
+    const auto [plain_left, plain_right] =
+        widths(outline_mask(gb, {{"outline.light_weight", "0"}}));
     EXPECT_NEAR(plain_left, plain_right, 0.05f * plain_right);
-    EXPECT_EQ(outline_mask(gb),
-              outline_mask(gb, {{"outline.light_weight", "0"}}));
 
     const auto [dark, lit] =
         widths(outline_mask(gb, {{"outline.light_weight", "1"}}));

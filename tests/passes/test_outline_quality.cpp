@@ -157,7 +157,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(SceneTarget{"head", 0.97, 0.97, 0.95, 0.95},
                       SceneTarget{"interior", 0.97, 0.97, 0.95, 0.95},
                       SceneTarget{"railing", 0.97, 0.97, 0.95, 0.95},
-                      SceneTarget{"crowd", 0.97, 0.97, 0.95, 0.95}),
+                      SceneTarget{"crowd", 0.97, 0.97, 0.95, 0.95},
+                      SceneTarget{"monkey", 0.97, 0.97, 0.95, 0.95},
+                      SceneTarget{"figure", 0.97, 0.97, 0.95, 0.95}),
     [](const ::testing::TestParamInfo<SceneTarget>& info) {
         return std::string(info.param.scene);
     });
@@ -185,12 +187,16 @@ TEST(OutlineQuality, SameLinesInCentimetres)
     // failure the relative units exist for: every surface is beyond
     // outline.far (100), so every line has the far width, and the lines
     // have well under the ink of the picture's (relative units: 3292 px,
-    // scene: 2116 px).
+    // scene: 2116 px; both with one width, not weighed by the light).
+    const Lines one_width =
+        outline_lines(centimetres, {{"outline.light_weight", "0"}});
     const Lines scene =
-        outline_lines(centimetres, {{"outline.units", "scene"}});
+        outline_lines(centimetres, {{"outline.units", "scene"},
+                                    {"outline.light_weight", "0"}});
     const testkit::LineScore thin =
         score(scene, truth, "centimetres, units=scene");
-    EXPECT_LT(double(thin.line_pixels), 0.75 * double(agree.line_pixels));
+    EXPECT_LT(double(thin.line_pixels),
+              0.75 * double(score(one_width, truth, "one width").line_pixels));
 }
 
 TEST(OutlineQuality, SilhouetteOnAFilteredEdge)

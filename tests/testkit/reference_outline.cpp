@@ -12,6 +12,7 @@
 #include "gbuffer/camera.h"
 #include "passes/common/noise.h"
 #include "passes/common/taps.h"
+#include "passes/outline/outline_frame.h"
 #include "pipeline/survey.h"
 
 namespace comicpass::testkit {
@@ -25,6 +26,10 @@ struct Reference {
     // thresholds are fractions of the depth (outline.units=relative).
     float near = 0, far = 0, frequency = 0;
     bool relative = false;
+    // Inner contours: drawn with normals in the positions' space, seen
+    // from the camera centre there.
+    bool contours = false;
+    glm::vec3 eye{0.0f};
 
     Reference(const GBuffer& gb_, const ParamSet& params_)
         : gb(gb_), params(params_)
@@ -33,6 +38,17 @@ struct Reference {
         far = real("outline.far");
         frequency = real("outline.distortion_frequency");
         relative = choice("outline.units") == 0 && gb.has(Role::Depth);
+        const Space positions =
+            gb.has(Role::Position) ? gb.position_space : Space::Camera;
+        if (real("outline.contour_weight") > 0 && gb.has(Role::Normal) &&
+            positions == gb.normal_space) {
+            if (!gb.has(Role::Position)) {
+                contours = true;
+            } else if (auto camera = find_camera_centre(WholeFrameSurvey(gb))) {
+                contours = true;
+                eye = camera->position;
+            }
+        }
         if (!relative)
             return;
         // The depth of the nearest tenth of the surfaces in the survey's
@@ -171,6 +187,32 @@ struct Reference {
         return alpha;
     }
 
+    // outline.light_weight's width factor at a pixel: from 1.5 in the
+    // dark to 0.6 in white light, by a smoothstep, at full weight.
+    float light_factor(int x, int y) const
+    {
+        const float amount = real("outline.light_weight");
+        if (amount <= 0.0f)
+            return 1.0f;
+        float intensity = 0.0f;
+        const int source = choice("light.source"); // auto, passes, phong
+        if (source != 2 && gb.has(Role::DiffuseLight)) {
+            const float* v = gb.at(Role::DiffuseLight, x, y);
+            const float l =
+                gb.plane(Role::DiffuseLight).channels == 1
+                    ? v[0]
+                    : 0.2126f * v[0] + 0.7152f * v[1] + 0.0722f * v[2];
+            intensity = l * std::exp2(real("light.exposure"));
+        } else {
+            const glm::vec3 d =
+                std::get<glm::vec3>(params.get("light.direction"));
+            intensity = std::max(
+                0.0f, glm::dot(gb.vec3(Role::Normal, x, y), glm::normalize(d)));
+        }
+        const float t = glm::smoothstep(0.0f, 1.0f, intensity);
+        return 1.0f + amount * (1.5f + (0.6f - 1.5f) * t - 1.0f);
+    }
+
     // The line alpha with its centre at pixel c.
     float alpha_at(const std::vector<Tap>& taps, const glm::ivec2& c) const
     {
@@ -204,10 +246,11 @@ struct Reference {
                                1.0f));
             scale = std::clamp(dc, near, far) / near;
         }
+        const float light = c_bg ? 1.0f : light_factor(c.x, c.y);
         const float reach =
-            adaptive ? std::max(radius * width,
+            adaptive ? std::max(radius * width * light,
                                 std::min(real("outline.min_radius"), radius))
-                     : radius;
+                     : radius * light;
         float lo = real("outline.min_distance") * scale;
         float hi = real("outline.max_distance") * scale;
         if (relative) {
@@ -253,6 +296,24 @@ struct Reference {
                     if (has_material && *gb.at(Role::MaterialId, qx, qy) !=
                                             *gb.at(Role::MaterialId, c.x, c.y))
                         edge = std::max(edge, material_weight);
+                    if (contours) {
+                        const auto facing = [&](int x, int y) {
+                            const glm::vec3 v = eye - position(x, y),
+                                            n = gb.vec3(Role::Normal, x, y);
+                            const float l = glm::length(v) * glm::length(n);
+                            return l > 0 ? glm::dot(v, n) / l : 1.0f;
+                        };
+                        // The neighbour behind faces the camera more,
+                        // across a small step.
+                        using namespace outline;
+                        const float contour =
+                            smoothstep(contour_jump_lo, contour_jump_hi,
+                                       facing(qx, qy) - facing(c.x, c.y)) *
+                            smoothstep(contour_gap_lo * lo, contour_gap_hi * lo,
+                                       d) *
+                            real("outline.contour_weight");
+                        edge = std::max(edge, contour);
+                    }
                 }
                 // Creases draw on both sides, at half the width.
                 if (has_normal && normal_weight > 0 && (behind || d < lo)) {
@@ -285,7 +346,8 @@ std::vector<float> reference_outline_mask(const GBuffer& gb,
         ref.flag("outline.depth_adaptive") && gb.has(Role::Depth);
     const std::vector<Tap> taps =
         make_taps(KernelShape(ref.choice("outline.kernel")),
-                  ref.real("outline.radius") * (adaptive ? 2.0f : 1.0f),
+                  ref.real("outline.radius") * (adaptive ? 2.0f : 1.0f) *
+                      (ref.real("outline.light_weight") > 0 ? 1.5f : 1.0f),
                   ref.flag("outline.antialias") ? 1.0f : 0.5f);
     uint32_t seed = uint32_t(std::get<int>(params.get("outline.seed")));
     const int boil = std::get<int>(params.get("outline.boil"));

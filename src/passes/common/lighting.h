@@ -80,6 +80,12 @@ public:
     }
 
     bool uses_passes() const { return m_passes; }
+    /// Whether a file with these roles has what diffuse() reads.
+    bool has_diffuse(const std::function<bool(Role)>& has) const
+    {
+        return use_passes(has, false) ? has(Role::DiffuseLight)
+                                      : has(Role::Normal);
+    }
     /// lit[x - x0] = 1 where specular(gb, x, y) > threshold, for x in
     /// [x0, x1) of row y (others left as they are); from the light passes
     /// only (uses_passes()). A row at a time, for scans of many pixels.

@@ -54,13 +54,57 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
             gb.source, "outline.color_mode=darken needs the albedo pass, "
                        "which the file lacks; inking with outline.color "
                        "instead");
-    m_light_weighted = m_p.light_weight > 0;
-    if (m_light_weighted)
-        m_light.prepare(survey, false, *context.warnings);
+    // The light's own fallbacks are the shading's to report; without light
+    // passes or normals, lines keep one width.
+    m_light_weighted =
+        m_p.light_weight > 0 &&
+        m_light.has_diffuse([&](Role role) { return gb.has(role); });
+    if (m_light_weighted) {
+        const WarningList said_by_the_shading;
+        m_light.prepare(survey, false, said_by_the_shading);
+    }
     m_rebuild = !gb.has(Role::Position);
     if (m_rebuild)
         prepare_rebuild(gb, *context.warnings);
+    prepare_contours(survey, *context.warnings);
     warn_flooding_ids(survey, *context.warnings);
+}
+
+// Inner contours need n . v: normals in the space of the positions, and
+// the camera's centre there (the origin for positions rebuilt from depth,
+// which are in camera space).
+void OutlineFrame::prepare_contours(const FrameSurvey& survey,
+                                    const WarningSink& warnings)
+{
+    const GBuffer& gb = survey.header();
+    m_contours = false;
+    if (m_p.contour_weight <= 0 || !m_has_normal)
+        return;
+    const Space positions = m_rebuild ? Space::Camera : gb.position_space;
+    if (positions != gb.normal_space) {
+        warnings.warn(gb.source,
+                      "the normal and position passes are in different "
+                      "spaces, so the outline cannot tell where a surface "
+                      "turns away from the camera: no inner contours "
+                      "(outline.contour_weight)");
+        return;
+    }
+    if (m_rebuild) {
+        m_eye = glm::vec3(0.0f);
+        m_contours = true;
+        return;
+    }
+    const std::optional<CameraCentre> camera = find_camera_centre(survey);
+    if (!camera) {
+        warnings.warn(gb.source,
+                      "no camera in the header and the position pass fits "
+                      "none, so the outline cannot tell where a surface "
+                      "turns away from the camera: no inner contours "
+                      "(outline.contour_weight)");
+        return;
+    }
+    m_eye = camera->position;
+    m_contours = true;
 }
 
 // An ID pass whose IDs change between neighbouring pixels almost

@@ -123,6 +123,11 @@ vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
         crease_span(m_cos_crease_max - m_cos_crease_min);
     const vfloat4 normal_weight(m_p.normal_weight);
     const vfloat4 span = hi - lo;
+    const vfloat4 facing_c = load(F::Facing, 0),
+                  contour_weight(m_p.contour_weight), jump_lo(contour_jump_lo),
+                  jump_span(contour_jump_hi - contour_jump_lo),
+                  gap_lo = vfloat4(contour_gap_lo) * lo,
+                  gap_span = vfloat4(contour_gap_hi - contour_gap_lo) * lo;
     // The weights' tap-independent parts, summed in the scalar order:
     // (reach + fringe) - distance, (0.5 reach + 1) - distance.
     const vfloat4 line_reach = reach + fringe;
@@ -180,6 +185,14 @@ vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
                 surface_edge = OIIO::simd::select(
                     id_edge(F::Material, mc),
                     max4(surface_edge, material_weight), surface_edge);
+            // The near sheet of an inner contour: the neighbour behind
+            // faces the camera more than the centre, across a small step.
+            if (m_contours)
+                surface_edge =
+                    max4(surface_edge,
+                         smoothstep4(jump_lo, jump_span,
+                                     load(F::Facing, offset) - facing_c) *
+                             smoothstep4(gap_lo, gap_span, d) * contour_weight);
             edge = OIIO::simd::select(
                 silhouette, edge,
                 OIIO::simd::select(behind, surface_edge, zero));

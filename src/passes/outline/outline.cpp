@@ -127,10 +127,16 @@ const ParamTable<OutlineParams>& outline_table()
                   "horizontal field of view (degrees) for rebuilding "
                   "positions from depth when the file has no camera "
                   "matrix")
-            .real(&P::light_weight, "light_weight", 0.0f, 0.0f, 1.0f,
-                  "line weight from the light the shading reads: up to "
-                  "1.5x as wide in shadow and 0.6x in full light at 1 (0 "
-                  "is the same width everywhere)");
+            .real(&P::light_weight, "light_weight", 1.0f, 0.0f, 1.0f,
+                  "line weight from the light the shading reads, as an "
+                  "inker weighs the side away from the light: up to 1.5x "
+                  "as wide in shadow and 0.6x in full light at 1 (0 is the "
+                  "same width everywhere)")
+            .real(&P::contour_weight, "contour_weight", 1.0f, 0.0f, 1.0f,
+                  "opacity of inner occluding contours: where the surface "
+                  "turns away from the camera over a depth step too small "
+                  "for a position line (an ear's rim, a cheek over the "
+                  "jaw, a fold of cloth); 0 turns them off");
     return table;
 }
 
@@ -181,9 +187,12 @@ public:
             d.use_if_present({Role::MaterialId});
         if (m_p.color_mode == InkMode::Darken)
             d.use_if_present({Role::Albedo}, Storage::Half);
+        // Lines are weighed by the light when there is one to read.
         if (m_p.light_weight > 0)
-            for (const RoleUse& use : Lighting(m_light).roles(false, has))
+            for (RoleUse use : Lighting(m_light).roles(false, has)) {
+                use.required = false;
                 d.roles.push_back(use);
+            }
         // The taps around the (distorted) centre, plus the despeckle ring.
         d.halo_rows = tap_reach(outline_taps(m_p, has(Role::Depth))) +
                       wobble_reach(m_p) + (m_p.despeckle ? 1 : 0);

@@ -52,7 +52,19 @@ struct OutlineParams {
     int seed, boil;
     float fov;
     float light_weight;
+    float contour_weight;
 };
+
+/// Inner occluding contours: where the surface turns away from the viewer
+/// (n . v falls towards 0) over a depth step too small for the position
+/// edge, such as an ear's rim over its bowl or a cheek over the jaw. A
+/// neighbour behind the centre whose n . v exceeds the centre's by
+/// contour_jump_lo is on another sheet of the surface, fully at
+/// contour_jump_hi; the position step must be at least contour_gap_lo of
+/// the line's start (fully at contour_gap_hi), so that bumps in the
+/// normals alone never draw.
+constexpr float contour_jump_lo = 0.1f, contour_jump_hi = 0.25f,
+                contour_gap_lo = 0.35f, contour_gap_hi = 0.8f;
 
 /// Line weight from the light at full outline.light_weight: this many
 /// times the width in full shadow, and line_weight_lit where the diffuse
@@ -142,6 +154,7 @@ public:
             Material,
             Background,
             Weight, ///< the line width factor from the light
+            Facing, ///< n . v: 1 facing the camera, 0 edge-on
             fields
         };
         std::vector<float> values; ///< `fields` planes of stride * rows
@@ -218,6 +231,8 @@ private:
     /// How far the wobble moves the centre (x, y): an offset of at most
     /// outline.distortion pixels on each axis.
     glm::vec2 wobble(const SampleTile& tile, int x, int y) const;
+    /// n . v at a surface point p (either vector of any length).
+    float facing(const glm::vec3& p, const glm::vec3& n) const;
     glm::vec3 position(const GBuffer& gb, int x, int y) const
     {
         if (!m_rebuild)
@@ -230,6 +245,8 @@ private:
                 -(y + 0.5f - m_centre_y) * m_depth_to_camera * z, -z};
     }
     void prepare_rebuild(const GBuffer& frame, const WarningSink& warnings);
+    void prepare_contours(const FrameSurvey& survey,
+                          const WarningSink& warnings);
     /// Resolve the scene-unit distances of units=relative from the frame.
     /// Warn where an ID pass holds many unknown IDs (values between
     /// indices), or one kind of ID edge alone would ink over a quarter of
@@ -240,6 +257,10 @@ private:
                                 const WarningSink& warnings);
 
     const OutlineParams m_p; ///< as the user set them
+    /// Inner contours are drawn (outline.contour_weight > 0, and normals
+    /// in the positions' space with a camera centre there: m_eye).
+    bool m_contours = false;
+    glm::vec3 m_eye{0.0f};
     /// The light that weighs the line (outline.light_weight > 0 only).
     Lighting m_light;
     bool m_light_weighted = false;

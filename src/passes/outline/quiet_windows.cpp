@@ -37,6 +37,8 @@ enum Stat {
     Length2Hi, // unused
     InksLo,    // unused
     InksHi,
+    FacingLo, // with inner contours only
+    FacingHi,
     stats
 };
 
@@ -132,7 +134,9 @@ void OutlineFrame::window_stats(const SampleTile& tile, int reach, size_t rows,
     scratch.extremes.resize(stats * in_fours);
     const auto lo = [](float a, float b) { return std::min(a, b); };
     const auto hi = [](float a, float b) { return std::max(a, b); };
-    for (int f = 0; f < stats / 2; ++f) {
+    // n . v is read only where inner contours are drawn.
+    const int fields = m_contours ? stats / 2 : stats / 2 - 1;
+    for (int f = 0; f < fields; ++f) {
         float* column_lo = scratch.column.data();
         float* column_hi = column_lo + tile_rows * tile_groups;
         for (size_t r = 0; r < tile_rows; ++r)
@@ -199,6 +203,10 @@ void OutlineFrame::quiet_bounds(const glm::vec3& origin, size_t in_fours,
         // Crease lines start where n_c . n_q falls to cos(crease_min); it
         // is at least |n|^2 - |n_c - n_q|^2 / 2 for the shortest normal.
         vbool4 quiet = v(InksHi) == vfloat4::Zero();
+        // An inner contour needs a neighbour facing the camera more than
+        // its centre by more than contour_jump_lo.
+        if (m_contours)
+            quiet &= v(FacingHi) - v(FacingLo) <= vfloat4(contour_jump_lo);
         if (creases)
             quiet &=
                 v(Length2Lo) - vfloat4(0.5f) * normal_range * normal_range >
@@ -248,7 +256,8 @@ void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
                              tile.field(F::Nz),
                              offset,
                              offset + padded,
-                             offset + 2 * padded};
+                             offset + 2 * padded,
+                             tile.field(F::Facing)};
     // Each stat's values for the rows' groups, in fours.
     const size_t in_fours = (rows * size_t(groups) + 3) / 4 * 4;
     window_stats(tile, reach, rows, groups, inputs, in_fours, scratch);

@@ -10,6 +10,13 @@
 
 namespace comicpass::outline {
 
+float OutlineFrame::facing(const glm::vec3& p, const glm::vec3& n) const
+{
+    const glm::vec3 view = m_eye - p;
+    const float lengths = glm::length(view) * glm::length(n);
+    return lengths > 0.0f ? glm::dot(view, n) / lengths : 1.0f;
+}
+
 void OutlineFrame::gather(const GBuffer& gb, const Region& area,
                           SampleTile& tile) const
 {
@@ -71,6 +78,7 @@ void OutlineFrame::gather(const GBuffer& gb, const Region& area,
             v[SampleTile::Material * n + i] =
                 material_row ? material_row[c] : 0.0f;
             v[SampleTile::Background * n + i] = background ? 1.0f : 0.0f;
+            v[SampleTile::Facing * n + i] = m_contours ? facing(p, nrm) : 0.0f;
             v[SampleTile::Weight * n + i] =
                 m_light_weighted && !background
                     ? light_width_factor(
