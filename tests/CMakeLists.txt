@@ -32,6 +32,7 @@ add_executable(comicpass_tests
   passes/test_outline_quality.cpp
   passes/test_outline.cpp
   passes/test_shade.cpp
+  passes/test_strokes.cpp
   passes/test_dots.cpp
   passes/test_halftone.cpp
   output/test_display_writers.cpp

@@ -15,10 +15,12 @@
 
 namespace comicpass {
 
-enum class ParamType { Bool, Int, Float, Choice, Color, Vector, Vector4 };
+enum class ParamType { Bool, Int, Float, Choice, Color, Vector, Vector4, Path };
 
-/// A parameter value. Choice parameters hold the index of the choice.
-using ParamValue = std::variant<bool, int, float, glm::vec3, glm::vec4>;
+/// A parameter value. Choice parameters hold the index of the choice; paths
+/// hold the file name as given ("" for none).
+using ParamValue =
+    std::variant<bool, int, float, glm::vec3, glm::vec4, std::string>;
 
 /// The declaration of one parameter.
 struct ParamDef {
@@ -141,6 +143,13 @@ public:
     {
         return add(member,
                    {key(name), ParamType::Vector4, def, min, max, {}, doc, {}});
+    }
+    /// A file to read, "" for none (the parameter's built-in data).
+    ParamTable& path(std::string P::*member, const char* name, const char* doc)
+    {
+        return add(
+            member,
+            {key(name), ParamType::Path, std::string(), 0, 0, {}, doc, {}});
     }
     /// An enumeration; `choices` are the names of E's values 0, 1, 2 ...
     template <class E>

@@ -31,6 +31,8 @@ const char* ParamDef::type_name() const
         return "vector";
     case ParamType::Vector4:
         return "vector4";
+    case ParamType::Path:
+        return "path";
     }
     return "?";
 }
@@ -63,6 +65,8 @@ std::string ParamDef::range_text() const
     case ParamType::Vector4:
         return "A,B,C,D each in " + format_number(min) + " .. " +
                format_number(max);
+    case ParamType::Path:
+        return "a file, or empty for the built-in";
     }
     return "";
 }
@@ -89,6 +93,8 @@ std::string ParamDef::format(const ParamValue& value) const
         return format_number(v.x) + "," + format_number(v.y) + "," +
                format_number(v.z) + "," + format_number(v.w);
     }
+    case ParamType::Path:
+        return std::get<std::string>(value);
     }
     return "";
 }
@@ -201,6 +207,8 @@ ParamValue ParamDef::parse(std::string_view text,
             bad_value(*this, text, source, "not four comma-separated numbers");
         return check(v, source);
     }
+    case ParamType::Path:
+        return std::string(text::strip(text));
     }
     bad_value(*this, text, source, "unknown type");
 }
@@ -272,6 +280,10 @@ ParamValue ParamDef::check(const ParamValue& value,
                 reject("out of range");
         return value;
     }
+    case ParamType::Path:
+        if (!std::holds_alternative<std::string>(value))
+            reject("not a file name");
+        return value;
     }
     return value;
 }

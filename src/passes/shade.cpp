@@ -5,20 +5,26 @@
 // object space, a crosshatch layer, darkened-albedo ink, and N-band cel
 // shading.
 #include <cmath>
+#include <memory>
+#include <string>
 
 #include <comicpass/error.h>
 
 #include "passes/common/lighting.h"
 #include "passes/common/pass_util.h"
 #include "passes/common/pattern.h"
+#include "passes/common/tonal_art_map.h"
 
 namespace comicpass {
 
 namespace {
 
 enum class InkColorMode { Static, Darken };
+enum class HatchStyle { Lines, Strokes };
 
 struct ShadeParams {
+    HatchStyle style;
+    std::string strokes;
     float growth, max_ink;
     PatternSpace space;
     float density, pitch;
@@ -37,6 +43,14 @@ const ParamTable<ShadeParams>& shade_table()
     using P = ShadeParams;
     static const ParamTable<P> table =
         ParamTable<P>("shade")
+            .choice(&P::style, "style", HatchStyle::Lines, {"lines", "strokes"},
+                    "hatching as antialiased straight lines, or as pen "
+                    "strokes from a tonal art map (tapered, bent, "
+                    "crosshatched in the dark; shade.strokes)")
+            .path(&P::strokes, "strokes",
+                  "style=strokes: a PNG tonal art map of your own, its "
+                  "tones side by side from the lightest (see the guide); "
+                  "empty is the bundled one")
             .real(&P::growth, "growth", 1.0f, 0.01f, 100.0f,
                   "how fast lines thicken in the dark (paper's growth "
                   "factor)")
@@ -105,6 +119,18 @@ float line_coverage(float s, float width, float footprint, bool antialias)
                       0.0f, 1.0f);
 }
 
+/// The tonal art map of style=strokes: the bundled one, or the user's,
+/// read once when the pass is made.
+std::shared_ptr<const TonalArtMap> stroke_map(const ShadeParams& p)
+{
+    if (p.style != HatchStyle::Strokes)
+        return nullptr;
+    if (p.strokes.empty())
+        return std::shared_ptr<const TonalArtMap>(&TonalArtMap::bundled(),
+                                                  [](const TonalArtMap*) {});
+    return std::make_shared<const TonalArtMap>(TonalArtMap::load(p.strokes));
+}
+
 /// What prepare() resolves for a frame.
 struct ShadeState final : PassState {
     explicit ShadeState(const LightParams& p) : light(p) {}
@@ -116,7 +142,7 @@ struct ShadeState final : PassState {
 class ShadePass final : public Pass {
 public:
     ShadePass(const ShadeParams& p, const LightParams& light)
-        : m_p(p), m_light(light)
+        : m_p(p), m_light(light), m_strokes(stroke_map(p))
     {
     }
 
@@ -203,34 +229,72 @@ private:
     {
         if (I > m_light.threshold)
             return 0.0f;
+        // The lines' widths depend on the light alone: once a pixel, not
+        // once a layout.
+        if (m_strokes)
+            return strokes(state.field.at(gb, x, y), I);
+        const float width = line_width(I, m_light.threshold);
+        const float cross_width =
+            m_p.crosshatch
+                ? line_width(I, m_light.threshold * m_p.crosshatch_start)
+                : 0.0f;
         const PatternBlend blend = state.field.at(gb, x, y);
         float c = 0.0f;
         for (int i = 0; i < blend.count; ++i)
             c += blend.weights[size_t(i)] *
-                 hatch_layout(blend.layouts[size_t(i)], I);
+                 hatch_layout(blend.layouts[size_t(i)], width, cross_width);
         return c;
     }
 
-    /// Ink coverage of the hatching laid out as `ps`.
-    float hatch_layout(const PatternSample& ps, float I) const
+    /// Ink of the tonal art map at one pixel: the paper's darkness picks
+    /// the tone, each layout's footprint the resolution.
+    float strokes(const PatternBlend& blend, float I) const
     {
-        auto layer = [&](float threshold, bool other_diagonal) {
-            if (threshold <= 0.0f || I > threshold)
+        const TonalArtMap& map = *m_strokes;
+        const float tone =
+            float(map.tones()) * line_width(I, m_light.threshold) / m_p.max_ink;
+        const float periods_per_tile =
+            float(map.size()) / TonalArtMap::texels_per_period;
+        float c = 0.0f;
+        for (int i = 0; i < blend.count; ++i) {
+            const PatternSample& ps = blend.layouts[size_t(i)];
+            const glm::vec2 st(m_p.flip ? -ps.st.x : ps.st.x, ps.st.y);
+            c += blend.weights[size_t(i)] *
+                 map.ink(tone, st / periods_per_tile,
+                         footprint(ps) * TonalArtMap::texels_per_period);
+        }
+        return c;
+    }
+
+    /// The paper's line width for intensity `I` under `threshold` (0 above
+    /// it).
+    float line_width(float I, float threshold) const
+    {
+        if (threshold <= 0.0f || I > threshold)
+            return 0.0f;
+        const float t = smoothstep(1.0f, 0.1f, I / threshold);
+        return m_p.max_ink *
+               (m_p.growth == 1.0f ? t : std::pow(t, 1.0f / m_p.growth));
+    }
+
+    /// Ink coverage of the hatching laid out as `ps`, its lines `width`
+    /// and the crosshatch's `cross_width` wide.
+    float hatch_layout(const PatternSample& ps, float width,
+                       float cross_width) const
+    {
+        auto layer = [&](float w, bool other_diagonal) {
+            if (w <= 0.0f)
                 return 0.0f;
-            float width =
-                m_p.max_ink * std::pow(smoothstep(1.0f, 0.1f, I / threshold),
-                                       1.0f / m_p.growth);
             // s = x - y (or x + y): lines along a diagonal of the pattern.
             float sign = other_diagonal ? 1.0f : -1.0f;
             float s = ps.st.x + sign * ps.st.y;
             float fw = std::abs(ps.jacobian[0][0] + sign * ps.jacobian[0][1]) +
                        std::abs(ps.jacobian[1][0] + sign * ps.jacobian[1][1]);
-            return line_coverage(s, width, fw, m_p.antialias);
+            return line_coverage(s, w, fw, m_p.antialias);
         };
-        float c = layer(m_light.threshold, m_p.flip);
+        float c = layer(width, m_p.flip);
         if (m_p.crosshatch) {
-            float c2 =
-                layer(m_light.threshold * m_p.crosshatch_start, !m_p.flip);
+            float c2 = layer(cross_width, !m_p.flip);
             c = 1.0f - (1.0f - c) * (1.0f - c2);
         }
         return c;
@@ -252,6 +316,7 @@ private:
 
     ShadeParams m_p;
     LightParams m_light;
+    std::shared_ptr<const TonalArtMap> m_strokes; ///< style=strokes
 };
 
 } // namespace

@@ -284,3 +284,17 @@ TEST(Motion, InnerContoursAndLightWeightDoNotFlicker)
         EXPECT_LE(both, 1.05 * before) << move;
     }
 }
+
+TEST(Motion, StrokesStayOnTheSurface)
+{
+    // The tonal art map's strokes in the same octaves as the hatching's
+    // lines: a temporal error at most 1.1 times the lines'.
+    for (const std::string move : {"orbit", "dolly"}) {
+        const double lines = sequence_error(move, {}, false, "shade");
+        const double strokes =
+            sequence_error(move, {{"shade.style", "strokes"}}, false, "shade");
+        std::printf("%s shade: temporal error lines %.5f, strokes %.5f\n",
+                    move.c_str(), lines, strokes);
+        EXPECT_LE(strokes, 1.1 * lines) << move;
+    }
+}
