@@ -31,16 +31,24 @@ constexpr float range_sigmas = 16.0f;
 
 const Role light_roles[] = {Role::DiffuseLight, Role::SpecularLight};
 
+/// The eight directions to a pixel's neighbours; d and d + 4 are opposite.
+constexpr int directions[8][2] = {{1, 0},  {1, 1},   {0, 1},  {-1, 1},
+                                  {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+
 /// A band of rows gathered from the G-buffer, one array per field, with
 /// `pad` columns either side that join nothing. `key` is the pixel's object
 /// ID, NaN where there is no surface (so it equals no key, its own
 /// included); depth_x and depth_y the depth step allowed per pixel along
 /// each axis; per light plane, its raw light, the inverse of its tolerance
-/// and two rounds' output.
+/// and two rounds' output. links[r][d] is 1 where the neighbour `steps[r]`
+/// pixels away in direction d is on the pixel's surface: for one pixel, the
+/// tests of same_surface's kind; further, every pixel on the way linked to
+/// the next (so a tap never jumps over an edge either).
 struct Band {
     int g0 = 0, g1 = 0, stride = 0;
     std::vector<float> key, depth, depth_x, depth_y, nx, ny, nz, ax, ay, az;
     std::vector<float> light[2], inverse_tolerance[2], work[2][2];
+    std::vector<uint8_t> links[3][8];
     size_t index(int x_from_dw, int y) const
     {
         return size_t(y - g0) * size_t(stride) + size_t(x_from_dw + pad);
@@ -220,6 +228,9 @@ void gather_band(const GBuffer& gb, const std::vector<size_t>& raw, int g0,
              {&band.light[p], &band.inverse_tolerance[p], &band.work[p][0],
               &band.work[p][1]})
             v->resize(n);
+    for (auto& round : band.links)
+        for (std::vector<uint8_t>& d : round)
+            d.resize(n);
     const bool has_depth = gb.has(Role::Depth), has_id = gb.has(Role::ObjectId),
                has_normal = gb.has(Role::Normal),
                has_albedo = gb.has(Role::Albedo),
@@ -359,35 +370,109 @@ void derive_band(Band& band, int d0, int d1, int width,
     }
 }
 
-// One round of the filter at `step` pixels, for rows [r0, r1): each plane's
-// `out` from its `in` (band arrays), four pixels at a time.
+// A four-lane mask as four bytes of 0 or 1, lane 0 first.
+constexpr std::array<std::array<uint8_t, 4>, 16> lane_bytes = [] {
+    std::array<std::array<uint8_t, 4>, 16> table{};
+    for (int bits = 0; bits < 16; ++bits)
+        for (int l = 0; l < 4; ++l)
+            table[size_t(bits)][size_t(l)] = uint8_t((bits >> l) & 1);
+    return table;
+}();
+
+// Rows [r0, r1) of links[0]: each pixel against its eight neighbours,
+// four pixels at a time over the whole padded row (padding links nothing).
+void link_neighbours(Band& band, int r0, int r1)
+{
+    const vfloat4 normal_limit(min_normal_dot), albedo_limit(max_albedo_step);
+    const int stride = band.stride;
+    for (int y = r0; y < r1; ++y) {
+        const size_t row = band.index(-pad, y);
+        for (int d = 0; d < 8; ++d) {
+            uint8_t* out = band.links[0][d].data() + row;
+            const int dx = directions[d][0], dy = directions[d][1];
+            if (y + dy < band.g0 || y + dy >= band.g1) {
+                std::fill(out, out + stride, uint8_t(0)); // off the window
+                continue;
+            }
+            const ptrdiff_t offset = ptrdiff_t(dy) * stride + dx;
+            const vfloat4 reach_x(float(std::abs(dx))),
+                reach_y(float(std::abs(dy)));
+            for (int x = 0; x < stride; x += 4) {
+                const size_t i = row + size_t(x);
+                // The first and last columns' neighbours off the band
+                // are padding too: treated as such.
+                if (x + dx < 0 || x + 3 + dx >= stride) {
+                    for (int l = 0; l < 4; ++l)
+                        out[x + l] = 0;
+                    continue;
+                }
+                const size_t j = size_t(ptrdiff_t(i) + offset);
+                const vfloat4 key(&band.key[i]);
+                const vfloat4 normal_dot =
+                    vfloat4(&band.nx[i]) * vfloat4(&band.nx[j]) +
+                    vfloat4(&band.ny[i]) * vfloat4(&band.ny[j]) +
+                    vfloat4(&band.nz[i]) * vfloat4(&band.nz[j]);
+                const vfloat4 albedo_step =
+                    max4(max4(OIIO::simd::abs(vfloat4(&band.ax[j]) -
+                                              vfloat4(&band.ax[i])),
+                              OIIO::simd::abs(vfloat4(&band.ay[j]) -
+                                              vfloat4(&band.ay[i]))),
+                         OIIO::simd::abs(vfloat4(&band.az[j]) -
+                                         vfloat4(&band.az[i])));
+                const vfloat4 depth_step = OIIO::simd::abs(
+                    vfloat4(&band.depth[j]) - vfloat4(&band.depth[i]));
+                const vbool4 same =
+                    (vfloat4(&band.key[j]) == key) &
+                    (normal_dot >= normal_limit) &
+                    (albedo_step <= albedo_limit) &
+                    (depth_step <= vfloat4(&band.depth_x[i]) * reach_x +
+                                       vfloat4(&band.depth_y[i]) * reach_y);
+                std::memcpy(out + x, &lane_bytes[same.bitmask()], 4);
+            }
+        }
+    }
+}
+
+// Rows [r0, r1) of links[r] from links[r - 1]: linked `hop` pixels on, and
+// on from there again.
+void chain_links(Band& band, size_t r, int hop, int r0, int r1)
+{
+    const int stride = band.stride;
+    for (int y = r0; y < r1; ++y) {
+        const size_t row = band.index(-pad, y);
+        for (int d = 0; d < 8; ++d) {
+            const int dx = directions[d][0] * hop, dy = directions[d][1] * hop;
+            uint8_t* out = band.links[r][d].data() + row;
+            const uint8_t* near = band.links[r - 1][d].data() + row;
+            if (y + dy < band.g0 || y + dy >= band.g1) {
+                std::fill(out, out + stride, uint8_t(0));
+                continue;
+            }
+            const uint8_t* far =
+                band.links[r - 1][d].data() + band.index(-pad, y + dy);
+            // Columns whose hop stays in the band, in one plain loop (it
+            // vectorises); the rest link nothing.
+            const int x0 = std::max(0, -dx), x1 = std::min(stride, stride - dx);
+            std::fill(out, out + x0, uint8_t(0));
+            for (int x = x0; x < x1; ++x)
+                out[x] = near[x] & far[x + dx];
+            std::fill(out + x1, out + stride, uint8_t(0));
+        }
+    }
+}
+
+// One round of the filter at `steps[r]` pixels, for rows [r0, r1): each
+// plane's `out` from its `in` (band arrays), four pixels at a time, over
+// the taps that links[r] keeps.
 template <size_t planes>
-void filter_round(const Band& band, int step, int r0, int r1,
+void filter_round(const Band& band, size_t r, int r0, int r1,
                   const float* const* in, float* const* out, int width)
 {
     static constexpr float kernel[3] = {0.25f, 0.5f, 0.25f};
-    struct Tap {
-        ptrdiff_t offset;
-        float spatial, reach_x, reach_y;
-    };
-    const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One(),
-                  normal_limit(min_normal_dot), albedo_limit(max_albedo_step);
+    const int step = steps[r];
+    const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One();
     const vfloat4 centre_weight(kernel[1] * kernel[1]);
     for (int y = r0; y < r1; ++y) {
-        Tap taps[8];
-        int count = 0;
-        for (int dy = -1; dy <= 1; ++dy) {
-            const int ty = y + dy * step;
-            if (ty < band.g0 || ty >= band.g1)
-                continue; // off the data window
-            for (int dx = -1; dx <= 1; ++dx)
-                if (dx != 0 || dy != 0)
-                    taps[count++] = {ptrdiff_t(band.index(dx * step, ty)) -
-                                         ptrdiff_t(band.index(0, y)),
-                                     kernel[dx + 1] * kernel[dy + 1],
-                                     float(std::abs(dx) * step),
-                                     float(std::abs(dy) * step)};
-        }
         const size_t row = band.index(0, y);
         for (int x = 0; x < width; x += 4) {
             const size_t i = row + size_t(x);
@@ -398,41 +483,30 @@ void filter_round(const Band& band, int step, int r0, int r1,
                     vfloat4(in[p] + i).store(out[p] + i);
                 continue;
             }
-            const vfloat4 z(&band.depth[i]), nx(&band.nx[i]), ny(&band.ny[i]),
-                nz(&band.nz[i]), ax(&band.ax[i]), ay(&band.ay[i]),
-                az(&band.az[i]), zx(&band.depth_x[i]), zy(&band.depth_y[i]);
-            vfloat4 centre[2], inverse[2], sum_w[2], sum_l[2];
+            vfloat4 centre[planes], inverse[planes], sum_w[planes],
+                sum_l[planes];
             for (size_t p = 0; p < planes; ++p) {
                 centre[p] = vfloat4(in[p] + i);
                 inverse[p] = vfloat4(&band.inverse_tolerance[p][i]);
                 sum_w[p] = centre_weight;
                 sum_l[p] = centre_weight * centre[p];
             }
-            for (int t = 0; t < count; ++t) {
-                const size_t j = size_t(ptrdiff_t(i) + taps[t].offset);
-                const vfloat4 normal_dot = nx * vfloat4(&band.nx[j]) +
-                                           ny * vfloat4(&band.ny[j]) +
-                                           nz * vfloat4(&band.nz[j]);
-                const vfloat4 albedo_step =
-                    max4(max4(OIIO::simd::abs(vfloat4(&band.ax[j]) - ax),
-                              OIIO::simd::abs(vfloat4(&band.ay[j]) - ay)),
-                         OIIO::simd::abs(vfloat4(&band.az[j]) - az));
-                const vfloat4 depth_step =
-                    OIIO::simd::abs(vfloat4(&band.depth[j]) - z);
-                const vbool4 same =
-                    (vfloat4(&band.key[j]) == key) &
-                    (normal_dot >= normal_limit) &
-                    (albedo_step <= albedo_limit) &
-                    (depth_step <= zx * vfloat4(taps[t].reach_x) +
-                                       zy * vfloat4(taps[t].reach_y));
-                if (!OIIO::simd::any(same))
+            for (int d = 0; d < 8; ++d) {
+                const vfloat4 linked(
+                    OIIO::simd::vint4(band.links[r][d].data() + i));
+                if (OIIO::simd::none(linked != zero))
                     continue;
-                const vfloat4 spatial(taps[t].spatial);
+                const int dx = directions[d][0], dy = directions[d][1];
+                const size_t j =
+                    size_t(ptrdiff_t(i) + ptrdiff_t(dy * step) * band.stride +
+                           dx * step);
+                const vfloat4 spatial =
+                    vfloat4(kernel[dx + 1] * kernel[dy + 1]) * linked;
                 for (size_t p = 0; p < planes; ++p) {
                     const vfloat4 l(in[p] + j);
-                    const vfloat4 d = (l - centre[p]) * inverse[p];
-                    const vfloat4 u = max4(zero, one - d * d);
-                    const vfloat4 w = OIIO::simd::blend0(spatial * u * u, same);
+                    const vfloat4 t = (l - centre[p]) * inverse[p];
+                    const vfloat4 u = max4(zero, one - t * t);
+                    const vfloat4 w = spatial * u * u;
                     sum_w[p] += w;
                     sum_l[p] += w * l;
                 }
@@ -457,33 +531,41 @@ void LightDenoise::smooth_rows(GBuffer& gb, int begin, int end) const
         tolerance_scale.push_back(range_sigmas * m_strength * p.noise);
         floor.push_back(p.floor);
     }
-    // Each round's rows: what the rounds after it read around [begin, end).
-    int after = 0;
-    for (int s : steps)
-        after += s;
-    gather_band(gb, raw, std::max(dw.ybegin, begin - reach),
-                std::min(dw.yend, end + reach), band);
+    // Round r smooths the rows the rounds after it read around [begin,
+    // end): `after[r]` more each side. Its links are found on those rows
+    // (each from the round before's, which reaches further), the first
+    // round's from the guides one row further still.
+    static_assert(steps[1] == 2 * steps[0] && steps[2] == 2 * steps[1],
+                  "each round's links chain two of the round before's");
+    const int after[3] = {steps[1] + steps[2], steps[2], 0};
+    static_assert(steps[1] + steps[2] + 1 == reach);
+    const auto rows = [&](int more) {
+        return std::pair(std::max(dw.ybegin, begin - more),
+                         std::min(dw.yend, end + more));
+    };
+    gather_band(gb, raw, rows(reach).first, rows(reach).second, band);
     const size_t planes = m_planes.size();
-    const int d0 = std::max(dw.ybegin, begin - after),
-              d1 = std::min(dw.yend, end + after);
+    const auto [d0, d1] = rows(after[0]);
     if (planes == 1)
         derive_band<1>(band, d0, d1, dw.width(), tolerance_scale.data(),
                        floor.data());
     else
         derive_band<2>(band, d0, d1, dw.width(), tolerance_scale.data(),
                        floor.data());
+    link_neighbours(band, d0, d1);
+    for (size_t r = 1; r < steps.size(); ++r)
+        chain_links(band, r, steps[r - 1], rows(after[r]).first,
+                    rows(after[r]).second);
     const float* in[2] = {band.light[0].data(),
                           planes > 1 ? band.light[1].data() : nullptr};
     for (size_t r = 0; r < steps.size(); ++r) {
-        after -= steps[r];
         float* next[2] = {band.work[0][r % 2].data(),
                           planes > 1 ? band.work[1][r % 2].data() : nullptr};
-        const int r0 = std::max(dw.ybegin, begin - after),
-                  r1 = std::min(dw.yend, end + after);
+        const auto [r0, r1] = rows(after[r]);
         if (planes == 1)
-            filter_round<1>(band, steps[r], r0, r1, in, next, dw.width());
+            filter_round<1>(band, r, r0, r1, in, next, dw.width());
         else
-            filter_round<2>(band, steps[r], r0, r1, in, next, dw.width());
+            filter_round<2>(band, r, r0, r1, in, next, dw.width());
         in[0] = next[0];
         in[1] = next[1];
     }

@@ -5,10 +5,13 @@
 // 2010, "Edge-avoiding a-trous wavelet transform for fast global
 // illumination filtering", the spatial core of SVGF): three rounds of a
 // 3x3 kernel at 1, 2 and 4 pixels, each tap kept only on the same surface
-// as its centre (background, object ID, normal, depth slope and albedo all
-// agree) and weighed by how far its light lies from the centre's, against
-// the noise the frame was measured to have. A clean frame measures almost
-// no noise, so it is left as it was.
+// as its centre and weighed by how far its light lies from the centre's,
+// against the noise the frame was measured to have. On the same surface
+// means linked all the way: each pixel on the way to the tap agrees with
+// the next (background, object ID, normal, depth slope and albedo), which
+// is found once a pixel for its eight neighbours and chained for the
+// longer steps. A clean frame measures almost no noise, so it is left as
+// it was.
 #pragma once
 
 #include <cstddef>
@@ -23,7 +26,7 @@ namespace comicpass {
 class LightDenoise {
 public:
     /// Rows above and below a row that its smoothed light depends on.
-    static constexpr int reach = 8;
+    static constexpr int reach = 7;
     /// What guides the filter, read when the file has it.
     static std::vector<RoleUse> guide_roles();
 
