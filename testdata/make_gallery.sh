@@ -63,6 +63,41 @@ for f in 1 2 3 4 5 6; do
     -o "$work/orbit_zoom_$f.png"
 done
 
+# The ink of session 15 on the committed frames: inner contours (the
+# monkey, without and with them), shading that ignores render noise (the
+# head at 8 samples, raw and smoothed, and at 512).
+frame contours_off testdata/blender/monkey.exr --set outline.contour_weight=0
+frame contours_on testdata/blender/monkey.exr
+frame noisy_raw testdata/blender/head_noisy.exr --set light.denoise=0
+frame noisy_smoothed testdata/blender/head_noisy.exr
+frame clean testdata/blender/head_clean.exr
+
+# 1080p crops at full size, so the real line and stroke quality shows: the
+# wide scene rendered here by Blender (too large to commit), 640x360 cut
+# from its middle.
+if command -v blender >/dev/null; then
+  big=$work/wide1080.exr
+  blender -b --factory-startup -noaudio --python testdata/blender/render_gbuffers.py -- \
+    --scene wide --width 1920 --samples 16 --output "$big" >/dev/null 2>&1
+  crop() {  # crop NAME ARGS...: the 1080p frame's comic, cut
+    local name=$1
+    shift
+    "$cp" -q "$big" "$@" -o "$work/$name.raw.png"
+    oiiotool "$work/$name.raw.png" --pattern constant:color=1,1,1,1 1920x1080 4 --over \
+      --ch R,G,B --cut 640x360+640+560 -o "$work/$name.png"
+  }
+  crop hd_default
+  crop hd_strokes --set shade.style=strokes
+  crop hd_one_width --set outline.light_weight=0
+  row hd_default hd_default
+  row hd_hatching hd_default hd_strokes
+  row hd_light_weight hd_one_width hd_default
+else
+  echo "make_gallery: no blender, so the 1080p crops are left as they are" >&2
+fi
+
+row contours contours_off contours_on
+row light_noise noisy_raw noisy_smoothed clean
 row before_after beauty comic
 row passes outlines hatching dots
 row looks paper comic print
