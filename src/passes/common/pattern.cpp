@@ -10,27 +10,24 @@ namespace comicpass {
 
 namespace {
 
-// Neighbours on the same object and not background, so derivatives never
-// straddle a silhouette or a UV island of another object.
-bool same_surface(const GBuffer& gb, const BackgroundTest& bg, int x0, int y0,
-                  int x1, int y1)
-{
-    if (bg(x1, y1) || bg(x0, y0))
-        return false;
-    if (gb.has(Role::ObjectId) &&
-        *gb.at(Role::ObjectId, x0, y0) != *gb.at(Role::ObjectId, x1, y1))
-        return false;
-    return true;
-}
-
-// Which of a pixel's four neighbours are on its surface (and in the data
-// window): same[axis][0] the next one along x (axis 0) or y (1), [1] the
-// one before. Found once for every derivative at the pixel.
+// Which of a pixel's four neighbours are on its surface (not background,
+// the same object, in the data window), so derivatives never straddle a
+// silhouette or a UV island of another object: same[axis][0] the next one along
+// x (axis 0) or y (1), [1] the one before. Found once for every derivative at
+// the pixel.
 struct SurfaceNeighbours {
     bool same[2][2];
     SurfaceNeighbours(const GBuffer& gb, const BackgroundTest& bg, int x, int y)
     {
         const Region& dw = gb.data_window();
+        // The centre's own test once, not once a neighbour.
+        if (bg(x, y)) {
+            for (auto& axis : same)
+                axis[0] = axis[1] = false;
+            return;
+        }
+        const bool ids = gb.has(Role::ObjectId);
+        const float id = ids ? *gb.at(Role::ObjectId, x, y) : 0.0f;
         for (int axis = 0; axis < 2; ++axis)
             for (int i = 0; i < 2; ++i) {
                 const int dir = i == 0 ? 1 : -1;
@@ -38,7 +35,8 @@ struct SurfaceNeighbours {
                           ny = y + (axis == 1 ? dir : 0);
                 same[axis][i] = nx >= dw.xbegin && nx < dw.xend &&
                                 ny >= dw.ybegin && ny < dw.yend &&
-                                same_surface(gb, bg, x, y, nx, ny);
+                                !bg(nx, ny) &&
+                                (!ids || *gb.at(Role::ObjectId, nx, ny) == id);
             }
     }
 };
@@ -175,7 +173,7 @@ void PatternField::add_octaves(PatternBlend& blend, const PatternSample& base,
         per_pixel = 1.0f / m_pitch; // no derivative (a 1-pixel object)
     const float level = -std::log2(m_pitch * per_pixel);
     const float k = std::floor(level), t = level - k;
-    const float coarse = std::exp2(k);
+    const float coarse = std::ldexp(1.0f, int(k)); // exp2 of a whole number
     blend.add({base.st * coarse, base.jacobian * coarse}, weight * (1.0f - t));
     blend.add({base.st * (2.0f * coarse), base.jacobian * (2.0f * coarse)},
               weight * t);
