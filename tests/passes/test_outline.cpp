@@ -626,6 +626,9 @@ TEST(Outline, LightWeightThickensTheShadowSide)
 
     const auto [dark, lit] =
         widths(outline_mask(gb, {{"outline.light_weight", "1"}}));
+    std::printf("light weight 1: dark side %.2f px, lit side %.2f px "
+                "(%.2fx); one width: %.2f and %.2f px\n",
+                dark, lit, dark / lit, plain_left, plain_right);
     EXPECT_GE(dark, 1.6f * lit) << dark << " vs " << lit;
     EXPECT_GT(dark, plain_left);
     EXPECT_LT(lit, plain_right);

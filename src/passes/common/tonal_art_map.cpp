@@ -129,14 +129,15 @@ float TonalArtMap::level_ink(int level, int lighter, int darker, float t,
 
 float TonalArtMap::ink(float tone, glm::vec2 uv, float texels) const
 {
-    if (!(tone > 0.0f))
-        return 0.0f;
+    if (!(tone > 0.0f) || !std::isfinite(uv.x + uv.y))
+        return 0.0f; // no ink, or no place on the tile
     int darker = std::min(int(std::ceil(tone)), m_tones) - 1;
     const float t = tone >= float(m_tones) ? 1.0f : tone - float(darker);
     const int lighter = darker - 1;
-    const float level = std::log2(std::max(texels, 1.0f));
-    const int l0 = std::min(int(level), levels() - 1),
-              l1 = std::min(l0 + 1, levels() - 1);
+    // Clamped as a float: an infinite footprint must not reach the int.
+    const float level = std::clamp(std::log2(std::max(texels, 1.0f)), 0.0f,
+                                   float(levels() - 1));
+    const int l0 = int(level), l1 = std::min(l0 + 1, levels() - 1);
     const float f = std::clamp(level - float(l0), 0.0f, 1.0f);
     const float a = level_ink(l0, lighter, darker, t, uv);
     if (l1 == l0 || f == 0.0f)
