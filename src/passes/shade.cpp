@@ -2,8 +2,8 @@
 // light at or below a threshold switches to diagonal line hatching whose
 // width is smoothstep(1, 0.1, I / threshold)^(1 / growth). On top of the
 // paper: analytically antialiased lines, hatching laid out in UV, screen or
-// object space, a crosshatch layer, darkened-albedo ink, and N-band cel
-// shading.
+// object space, a crosshatch layer, darkened-albedo ink, pen strokes from a
+// tonal art map (shade.style=strokes), and N-band cel shading.
 #include <cmath>
 #include <memory>
 #include <string>
@@ -229,10 +229,10 @@ private:
     {
         if (I > m_light.threshold)
             return 0.0f;
-        // The lines' widths depend on the light alone: once a pixel, not
-        // once a layout.
         if (m_strokes)
             return strokes(state.field.at(gb, x, y), I);
+        // The lines' widths depend on the light alone: once a pixel, not
+        // once a layout.
         const float width = line_width(I, m_light.threshold);
         const float cross_width =
             m_p.crosshatch
@@ -324,7 +324,8 @@ private:
 PassInfo shade_pass_info()
 {
     return {"shade",
-            "two-tone shading with line hatching, or cel bands (paper III)",
+            "two-tone shading with line hatching or pen strokes, or cel bands "
+            "(paper III)",
             &shade_table().defs(), [](const ParamSet& set) {
                 return std::make_unique<ShadePass>(shade_table().resolve(set),
                                                    light_table().resolve(set));
