@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <functional>
 
 #include "passes/common/pass_util.h"
 #include "passes/common/simd4.h"
@@ -95,11 +96,24 @@ LightDenoise::LightDenoise(float strength, const FrameSurvey& survey)
         return;
     const GBuffer& header = survey.header();
     const Region& dw = header.data_window();
+    // At most about 48 of the survey's rows (a small frame's survey is all
+    // of them): the median needs no more, and it keeps a small frame's
+    // run short. Which rows depends on the data window alone.
+    const size_t survey_rows = FrameSurvey::sample_rows(dw).size();
+    const size_t every = (survey_rows + 47) / 48;
+    const auto each_row =
+        [&](const std::function<void(const GBuffer&, int)>& fn) {
+            size_t n = 0;
+            survey.for_each_row([&](const GBuffer& gb, int y) {
+                if (n++ % every == 0)
+                    fn(gb, y);
+            });
+        };
     for (Role role : light_roles) {
         if (!header.has(role) || header.plane(role).channels != 1)
             continue;
         std::vector<float> lights, residuals;
-        survey.for_each_row([&](const GBuffer& gb, int y) {
+        each_row([&](const GBuffer& gb, int y) {
             const BackgroundTest bg(gb);
             for (int x = dw.xbegin; x < dw.xend; ++x)
                 if (!bg(x, y))
@@ -110,7 +124,7 @@ LightDenoise::LightDenoise(float strength, const FrameSurvey& survey)
         const float floor = 0.05f * percentile(lights, 0.5);
         if (!(floor > 0) || !std::isfinite(floor))
             continue; // no light to speak of
-        survey.for_each_row([&](const GBuffer& gb, int y) {
+        each_row([&](const GBuffer& gb, int y) {
             const BackgroundTest bg(gb);
             for (int x = dw.xbegin + 1; x + 1 < dw.xend; ++x) {
                 if (!same_surface(gb, bg, x, y, x - 1, y) ||
