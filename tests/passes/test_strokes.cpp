@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include <OpenImageIO/imagebuf.h>
 #include <gtest/gtest.h>
 
 #include <comicpass/error.h>
@@ -135,6 +136,18 @@ TEST(Strokes, BadMapsAreRefusedWithTheReason)
     const std::string strip = temp_path("strokes_three.png");
     TonalArtMap(3, 32, tones, "test").save_png(strip);
     EXPECT_EQ(TonalArtMap::load(strip).tones(), 3);
+    // A strip whose width is no whole number of square tiles, refused by
+    // its shape before a pixel is read.
+    const std::string odd_strip = temp_path("strokes_odd.png");
+    {
+        OIIO::ImageBuf img(OIIO::ImageSpec(100, 32, 1, OIIO::TypeUInt8));
+        ASSERT_TRUE(img.write(odd_strip));
+    }
+    e = error_of([&] { TonalArtMap::load(odd_strip); });
+    EXPECT_NE(e.find("100x32 pixels; expected a strip of 2 to 16 square "
+                     "tone tiles"),
+              std::string::npos)
+        << e;
     // Tiles that are not a power of two.
     e = error_of(
         [&] { TonalArtMap(3, 24, std::vector<float>(3 * 24 * 24), "odd"); });

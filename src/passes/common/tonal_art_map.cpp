@@ -156,20 +156,24 @@ TonalArtMap TonalArtMap::load(const std::string& path)
              "strip of tone tiles (shade.strokes)",
              path, image.message);
     image.format = PNG_FORMAT_GRAY;
-    const int width = int(image.width), height = int(image.height);
+    // The shape is checked before any pixel is read (or memory taken).
+    const png_uint_32 w = image.width, h = image.height;
+    if (h == 0 || h > png_uint_32(max_size) || w % h != 0 ||
+        w / h < png_uint_32(min_tones) || w / h > png_uint_32(max_tones)) {
+        png_image_free(&image);
+        fail(ErrorKind::Input,
+             "{}: {}x{} pixels; expected a strip of {} to {} square tone "
+             "tiles side by side, the lightest on the left, each at most {} "
+             "pixels (width a whole multiple of the height)",
+             path, w, h, min_tones, max_tones, max_size);
+    }
+    const int width = int(w), height = int(h);
     std::vector<png_byte> grey(size_t(width) * size_t(height));
     if (!png_image_finish_read(&image, nullptr, grey.data(), 0, nullptr)) {
         png_image_free(&image);
         fail(ErrorKind::Input, "{}: cannot decode the PNG: {}", path,
              image.message);
     }
-    if (height <= 0 || width % height != 0 || width / height < min_tones ||
-        width / height > max_tones)
-        fail(ErrorKind::Input,
-             "{}: {}x{} pixels; expected a strip of {} to {} square tone "
-             "tiles side by side, the lightest on the left (width a whole "
-             "multiple of the height)",
-             path, width, height, min_tones, max_tones);
     const int tones = width / height, size = height;
     std::vector<float> full(size_t(width) * size_t(height));
     for (int t = 0; t < tones; ++t)

@@ -18,7 +18,7 @@ namespace comicpass {
 class TonalArtMap {
 public:
     static constexpr int min_tones = 2, max_tones = 16;
-    static constexpr int min_size = 16, max_size = 4096;
+    static constexpr int min_size = 16, max_size = 1024;
     /// Texels of the full-resolution tile per pattern period (one hatch
     /// period, shade.pitch pixels on screen): a stroke drawn 1.5 texels
     /// wide is 1.5 px wide at the pattern's nominal pitch.
