@@ -17,7 +17,7 @@ namespace {
 
 constexpr std::array<int, 3> steps = {1, 2, 4};
 /// Rows of output a thread smooths at a time.
-constexpr int chunk_rows = 32;
+constexpr int chunk_rows = 24;
 /// Columns of padding either side of a band, so no tap of four pixels at a
 /// time leaves it.
 constexpr int pad = 8;
