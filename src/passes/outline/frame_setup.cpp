@@ -25,13 +25,6 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
     if (m_p.units == DistanceUnits::Relative)
         resolve_relative_units(survey, *context.warnings);
     m_has_normal = gb.has(Role::Normal);
-    if (!m_has_normal &&
-        (m_p.normal_weight > 0 || m_p.metric == EdgeMetric::Plane))
-        context.warnings->warn(
-            gb.source,
-            "the file has no normal pass, so the outline draws no crease "
-            "lines and measures plain distance (outline.metric=distance); "
-            "enable the normal pass for both");
     m_has_object = gb.has(Role::ObjectId) && m_p.object_weight > 0;
     m_has_material = gb.has(Role::MaterialId) && m_p.material_weight > 0;
     // Near objects get up to twice the width; the kernel covers that.
@@ -63,11 +56,39 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
         const WarningList said_by_the_shading;
         m_light.prepare(survey, false, said_by_the_shading);
     }
+    warn_missing_normals(gb, *context.warnings);
     m_rebuild = !gb.has(Role::Position);
     if (m_rebuild)
         prepare_rebuild(gb, *context.warnings);
     prepare_contours(survey, *context.warnings);
     warn_flooding_ids(survey, *context.warnings);
+}
+
+// Without a normal pass, what the outline does without, in one warning:
+// only what the look asked for.
+void OutlineFrame::warn_missing_normals(const GBuffer& gb,
+                                        const WarningSink& warnings) const
+{
+    if (m_has_normal)
+        return;
+    std::vector<std::string> lost;
+    if (m_p.normal_weight > 0)
+        lost.push_back("draws no crease lines");
+    if (m_p.metric == EdgeMetric::Plane)
+        lost.push_back("measures plain distance (outline.metric=distance)");
+    if (m_p.contour_weight > 0)
+        lost.push_back("draws no inner contours (outline.contour_weight)");
+    if (m_p.light_weight > 0 && !m_light_weighted)
+        lost.push_back("has no light to weigh its lines by "
+                       "(outline.light_weight)");
+    if (lost.empty())
+        return;
+    std::string what = lost[0];
+    for (size_t i = 1; i < lost.size(); ++i)
+        what += (i + 1 == lost.size() ? " and " : ", ") + lost[i];
+    warnings.warn(gb.source, "the file has no normal pass, so the outline " +
+                                 what + "; enable the normal pass for " +
+                                 (lost.size() > 1 ? "all" : "it"));
 }
 
 // Inner contours need n . v: normals in the space of the positions, and

@@ -247,6 +247,8 @@ private:
     void prepare_rebuild(const GBuffer& frame, const WarningSink& warnings);
     void prepare_contours(const FrameSurvey& survey,
                           const WarningSink& warnings);
+    void warn_missing_normals(const GBuffer& gb,
+                              const WarningSink& warnings) const;
     /// Resolve the scene-unit distances of units=relative from the frame.
     /// Warn where an ID pass holds many unknown IDs (values between
     /// indices), or one kind of ID edge alone would ink over a quarter of
