@@ -220,7 +220,7 @@ void deinterleave(const GBuffer& gb, Role role, int y, float* const out[3])
 
 // Gather rows [g0, g1) of the guides and of each plane's raw light into
 // `band`.
-void gather_band(const GBuffer& gb, const std::vector<size_t>& raw, int g0,
+void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
                  int g1, Band& band)
 {
     const Region& dw = gb.data_window();
@@ -229,7 +229,6 @@ void gather_band(const GBuffer& gb, const std::vector<size_t>& raw, int g0,
     band.g1 = g1;
     band.stride = (w + 3) / 4 * 4 + 2 * pad;
     const size_t n = size_t(g1 - g0) * size_t(band.stride);
-    const size_t planes = raw.size();
     // Every element is written below, and rounds write their rows; the
     // padding keeps what it last held (zeros, or values of other bands'
     // padding: finite, and never of the surface).
@@ -538,12 +537,13 @@ void LightDenoise::smooth_rows(GBuffer& gb, int begin, int end) const
 {
     thread_local Band band;
     const Region& dw = gb.data_window();
-    std::vector<size_t> raw;
-    std::vector<float> tolerance_scale, floor;
-    for (const Plane& p : m_planes) {
-        raw.push_back(p.raw);
-        tolerance_scale.push_back(range_sigmas * m_strength * p.noise);
-        floor.push_back(p.floor);
+    const size_t planes = m_planes.size();
+    std::array<size_t, 2> raw{};
+    std::array<float, 2> tolerance_scale{}, floor{};
+    for (size_t p = 0; p < planes; ++p) {
+        raw[p] = m_planes[p].raw;
+        tolerance_scale[p] = range_sigmas * m_strength * m_planes[p].noise;
+        floor[p] = m_planes[p].floor;
     }
     // Round r smooths the rows the rounds after it read around [begin,
     // end): `after[r]` more each side. Its links are found on those rows
@@ -557,8 +557,8 @@ void LightDenoise::smooth_rows(GBuffer& gb, int begin, int end) const
         return std::pair(std::max(dw.ybegin, begin - more),
                          std::min(dw.yend, end + more));
     };
-    gather_band(gb, raw, rows(reach).first, rows(reach).second, band);
-    const size_t planes = m_planes.size();
+    gather_band(gb, raw.data(), planes, rows(reach).first, rows(reach).second,
+                band);
     const auto [d0, d1] = rows(after[0]);
     if (planes == 1)
         derive_band<1>(band, d0, d1, dw.width(), tolerance_scale.data(),
