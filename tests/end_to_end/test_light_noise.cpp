@@ -44,20 +44,9 @@ std::vector<float> comic(const std::string& which, Settings sets,
                          const std::string& tag)
 {
     sets.push_back({"size.mode", "pixels"});
-    ParamSet params(all_param_defs());
-    for (const auto& [key, value] : sets)
-        params.set(key, value, "test");
-    const Plan plan(Plan::default_passes(), params);
-    const WarningList warnings;
-    RenderSettings settings;
-    settings.plan = &plan;
-    settings.params = &params;
-    settings.warnings = &warnings;
-    settings.output.data_type = SampleType::Float;
     const std::string output =
         testkit::temp_path("light_noise_" + tag + ".exr");
-    render_frame(settings, default_color_management(),
-                 {1, head(which), output});
+    testkit::render_default_look(head(which), output, sets);
     int channels = 0;
     const std::vector<float> rgba = read_float(output, channels);
     std::vector<float> rgb;
@@ -67,19 +56,36 @@ std::vector<float> comic(const std::string& which, Settings sets,
     return rgb;
 }
 
+/// Which pixels of the clean frame are surface (its depth finite), read
+/// once.
+const std::vector<bool>& surface_pixels()
+{
+    static const std::vector<bool> surface = [] {
+        int channels = 0;
+        const std::vector<float> gbuffer = read_float(head("clean"), channels);
+        const int depth = OIIO::ImageBuf(head("clean"))
+                              .spec()
+                              .channelindex("ViewLayer.Depth.Z");
+        EXPECT_GE(depth, 0);
+        std::vector<bool> on;
+        for (size_t i = 0; depth >= 0 && i < gbuffer.size();
+             i += size_t(channels)) {
+            const float z = gbuffer[i + size_t(depth)];
+            on.push_back(z > 0 && z < 1e9f);
+        }
+        return on;
+    }();
+    return surface;
+}
+
 /// Share of the clean frame's surface pixels where `a` and `b` differ by
 /// more than 0.1 in a channel.
 double changed(const std::vector<float>& a, const std::vector<float>& b)
 {
-    int channels = 0;
-    const std::vector<float> gbuffer = read_float(head("clean"), channels);
-    OIIO::ImageBuf spec_only(head("clean"));
-    const int depth = spec_only.spec().channelindex("ViewLayer.Depth.Z");
-    EXPECT_GE(depth, 0);
+    const std::vector<bool>& on = surface_pixels();
     long surface = 0, moved = 0;
-    for (size_t p = 0; p * 3 < a.size(); ++p) {
-        const float z = gbuffer[p * size_t(channels) + size_t(depth)];
-        if (!(z > 0 && z < 1e9f))
+    for (size_t p = 0; p * 3 < a.size() && p < on.size(); ++p) {
+        if (!on[p])
             continue;
         ++surface;
         float most = 0;
@@ -90,6 +96,16 @@ double changed(const std::vector<float>& a, const std::vector<float>& b)
     return double(moved) / double(surface);
 }
 
+/// The two looks the limits are for, and a look with the smoothing off.
+const std::pair<std::string, Settings> looks[] = {
+    {"default", {}}, {"cel", {{"shade.bands", "3"}}}};
+
+Settings unsmoothed(Settings look)
+{
+    look.push_back({"light.denoise", "0"});
+    return look;
+}
+
 } // namespace
 
 // The limits: error against the clean frame at most 1.2% for the
@@ -97,11 +113,8 @@ double changed(const std::vector<float>& a, const std::vector<float>& b)
 // frames err by 3.3% and 1.8%.
 TEST(LightNoise, SmoothedLightErrsLittleAgainstTheCleanFrame)
 {
-    for (const auto& [name, look] :
-         {std::pair<std::string, Settings>{"default", {}},
-          {"cel", {{"shade.bands", "3"}}}}) {
-        Settings raw = look;
-        raw.push_back({"light.denoise", "0"});
+    for (const auto& [name, look] : looks) {
+        const Settings raw = unsmoothed(look);
         const std::vector<float> clean = comic("clean", raw, name + "_clean");
         const double without =
             changed(comic("noisy", raw, name + "_raw"), clean);
@@ -119,14 +132,9 @@ TEST(LightNoise, SmoothedLightErrsLittleAgainstTheCleanFrame)
 // none in the default).
 TEST(LightNoise, CleanFrameUnchanged)
 {
-    for (const auto& [name, look] :
-         {std::pair<std::string, Settings>{"default", {}},
-          {"cel", {{"shade.bands", "3"}}}}) {
-        Settings off = look;
-        off.push_back({"light.denoise", "0"});
-        EXPECT_LE(changed(comic("clean", off, name + "_off"),
+    for (const auto& [name, look] : looks)
+        EXPECT_LE(changed(comic("clean", unsmoothed(look), name + "_off"),
                           comic("clean", look, name + "_on")),
                   0.005)
             << name;
-    }
 }

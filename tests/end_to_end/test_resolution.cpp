@@ -41,20 +41,9 @@ Comic render(int width, const std::string& tag = "default",
 {
     const std::string input =
         frames_dir + "/shapes_" + std::to_string(width) + ".exr";
-    ParamSet params(all_param_defs());
-    for (const auto& [key, value] : sets)
-        params.set(key, value, "test");
-    const Plan plan(Plan::default_passes(), params);
-    const WarningList warnings;
-    RenderSettings settings;
-    settings.plan = &plan;
-    settings.params = &params;
-    settings.warnings = &warnings;
-    settings.output.data_type = SampleType::Float;
-    settings.output.masks = true;
     const std::string output = testkit::temp_path(
         "resolution_" + std::to_string(width) + "_" + tag + ".exr");
-    render_frame(settings, default_color_management(), {1, input, output});
+    testkit::render_default_look(input, output, sets, true);
 
     OIIO::ImageBuf out(output);
     EXPECT_TRUE(out.read(0, 0, true, OIIO::TypeFloat)) << out.geterror();

@@ -439,10 +439,23 @@ TEST(Outline, MissingNormalsAreReportedOnlyWhenTheyMatter)
     const std::vector<std::string> lines = warnings_for({});
     ASSERT_EQ(lines.size(), 1u);
     EXPECT_NE(lines[0].find("no normal pass"), std::string::npos) << lines[0];
-    // Creases off and the paper's plain distance: nothing is lost.
+    EXPECT_NE(lines[0].find("no inner contours"), std::string::npos)
+        << lines[0];
+    // Creases and inner contours off and the paper's plain distance:
+    // nothing is lost.
     EXPECT_TRUE(warnings_for({{"outline.normal_weight", "0"},
+                              {"outline.contour_weight", "0"},
                               {"outline.metric", "distance"}})
                     .empty());
+    // Inner contours alone are reported too.
+    const std::vector<std::string> contours = warnings_for(
+        {{"outline.normal_weight", "0"}, {"outline.metric", "distance"}});
+    ASSERT_EQ(contours.size(), 1u);
+    EXPECT_NE(contours[0].find("so the outline draws no inner contours "
+                               "(outline.contour_weight); enable the normal "
+                               "pass for it"),
+              std::string::npos)
+        << contours[0];
 }
 
 TEST(Outline, AnIdPassThatChangesEverywhereIsReported)

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include <comicpass/color.h>
+#include <comicpass/render.h>
 
 #include "pipeline/prepared_frame.h"
 
@@ -465,6 +466,24 @@ Frame run_passes(const GBuffer& gb, const std::vector<std::string>& passes,
     for (const auto& [key, value] : sets)
         params.set(key, value, "test");
     return run_plan(Plan(passes, params), gb, threads);
+}
+
+void render_default_look(
+    const std::string& input, const std::string& output,
+    const std::vector<std::pair<std::string, std::string>>& sets, bool masks)
+{
+    ParamSet params(all_param_defs());
+    for (const auto& [key, value] : sets)
+        params.set(key, value, "test");
+    const Plan plan(Plan::default_passes(), params);
+    const WarningList warnings;
+    RenderSettings settings;
+    settings.plan = &plan;
+    settings.params = &params;
+    settings.warnings = &warnings;
+    settings.output.data_type = SampleType::Float;
+    settings.output.masks = masks;
+    render_frame(settings, default_color_management(), {1, input, output});
 }
 
 GBuffer decode(const GBufferFile& file, const AovMapping& mapping,

@@ -93,6 +93,14 @@ std::string temp_path(const std::string& name);
 Frame run_plan(const Plan& plan, const GBuffer& gb, int threads,
                int region_rows = 16, const WarningSink* warnings = nullptr);
 
+/// Render the file `input` to the float EXR `output` as the CLI does, with
+/// the default passes and `sets` applied (and a masks.<pass> channel per
+/// pass with `masks`).
+void render_default_look(
+    const std::string& input, const std::string& output,
+    const std::vector<std::pair<std::string, std::string>>& sets,
+    bool masks = false);
+
 /// The frame of `passes` at their defaults with `sets` applied.
 Frame run_passes(
     const GBuffer& gb, const std::vector<std::string>& passes, int threads,
