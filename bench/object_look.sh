@@ -10,7 +10,7 @@ build=${1:-build} pairs=${2:-7} object=${3:-pole.2}
 comicpass=$PWD/$build/comicpass
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-oiiotool testdata/blender/shapes_crypto.exr --resample 3840x2160 -o "$work/4k.exr"
+oiiotool testdata/blender/shapes_crypto.exr --resample:interp=0 3840x2160 -o "$work/4k.exr"
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 run() { /usr/bin/time -f "%e" -o "$work/t" "$@" >/dev/null 2>&1; cat "$work/t"; }
 look=(--set-for "object:$object" outline.radius=2.5 --set-for "object:$object" passes=flat,outline)

@@ -17,7 +17,7 @@ sizes=("4k:3840x2160")
 [ "${COMICPASS_BENCH_8K:-0}" = 1 ] && sizes+=("8k:7680x4320")
 for s in "${sizes[@]}"; do
   name=${s%%:*} size=${s#*:}
-  oiiotool testdata/blender/shapes_stereo.exr --resample "$size" -o "$work/$name.exr"
+  oiiotool testdata/blender/shapes_stereo.exr --resample:interp=0 "$size" -o "$work/$name.exr"
   for keep in "" --keep-layers; do
     one_t=() one_m=() two_t=() two_m=()
     for _ in $(seq 1 "$pairs"); do

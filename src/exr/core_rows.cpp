@@ -176,7 +176,12 @@ exr_result_t CoreRows::sink_filtered_lines(const exr_decode_pipeline_t& decode,
         taken_bytes += size_t(decode.channels[k].width) *
                        size_t(decode.channels[k].bytes_per_element);
     }
-    std::vector<unsigned char> taken(taken_bytes);
+    // A line of the wanted channels: a task's own, reused, as one of a wide
+    // G-buffer is past malloc's mapping threshold (fresh pages each chunk).
+    thread_local std::vector<unsigned char,
+                             UninitialisedAllocator<unsigned char>>
+        taken;
+    taken.resize(taken_bytes);
     std::vector<const unsigned char*> channel(m_channel.size(), nullptr);
     for (size_t w = 0; w < in_line.size(); ++w)
         channel[size_t(in_line[w].second)] = taken.data() + taken_at[w];

@@ -111,7 +111,7 @@ GBuffer GBufferDecoder::make_window(int capacity_rows) const
         plane.source_channels = text::join(names, ", ");
     }
     for (const ExtraChannels& e : m_extras)
-        gb.add_extra(e.chend - e.chbegin);
+        gb.add_extra(e.plane_channels());
     return gb;
 }
 
@@ -157,6 +157,14 @@ void round_index_ids(float* ids, size_t n)
 // decoded on a thread of its own while this one is unpacked. Tiled files
 // are read in whole tile rows, from the tile row that holds the first row.
 class GBufferDecoder::PartDecode {
+    // An extra plane of the G-buffer, its channels in this part, and how
+    // they are reduced (an empty function: they are not).
+    struct Extra {
+        size_t index;
+        int chbegin, chend;
+        const ExtraChannels::Reduce* reduce;
+    };
+
 public:
     PartDecode(const GBufferFile& file, const CoreFile* core,
                const PartHeader& header, const std::string& name, int part,
@@ -173,7 +181,8 @@ public:
         }
         for (size_t e = 0; e < extras.size(); ++e)
             if (extras[e].part == part) {
-                m_extras.push_back({e, extras[e].chbegin, extras[e].chend});
+                m_extras.push_back(
+                    {e, extras[e].chbegin, extras[e].chend, &extras[e].reduce});
                 m_chbegin = std::min(m_chbegin, extras[e].chbegin);
                 m_chend = std::max(m_chend, extras[e].chend);
             }
@@ -448,10 +457,14 @@ private:
                         dst + t.component, nch, n, id);
                 }
         }
-        // Extra channels bit for bit, as IDs are.
+        // Extra channels bit for bit, as IDs are, or reduced.
         for (const Extra& e : m_extras) {
-            float* dst = gb.extra_at(e.index, x0, y);
             const size_t nch = size_t(e.chend - e.chbegin);
+            if (*e.reduce) {
+                reduce_row(e, n, source, gb.extra_at(e.index, x0, y));
+                continue;
+            }
+            float* dst = gb.extra_at(e.index, x0, y);
             for (int c = e.chbegin; c < e.chend; ++c) {
                 const auto [src, stride] = source(c);
                 unpack::decode_channel(src, m_format[size_t(c - m_chbegin)],
@@ -459,6 +472,42 @@ private:
                                        true);
             }
         }
+    }
+
+    // A row of a reduced extra's channels, read where they were decoded
+    // when all are floats with one stride (they always are in a
+    // Cryptomatte), else through a row of floats of the task's own.
+    template <class Source>
+    void reduce_row(const Extra& e, size_t n, const Source& source,
+                    float* out) const
+    {
+        const size_t nch = size_t(e.chend - e.chbegin);
+        std::vector<const unsigned char*> channel(nch);
+        size_t stride = 0;
+        bool direct = true;
+        for (size_t c = 0; c < nch; ++c) {
+            const int at = e.chbegin + int(c);
+            const auto [src, step] = source(at);
+            channel[c] = src;
+            direct &= m_format[size_t(at - m_chbegin)] == SampleType::Float &&
+                      (c == 0 || step == stride);
+            stride = step;
+        }
+        if (direct) {
+            (*e.reduce)(channel.data(), stride, n, out);
+            return;
+        }
+        thread_local std::vector<float> floats;
+        floats.resize(n * nch);
+        for (size_t c = 0; c < nch; ++c) {
+            const int at = e.chbegin + int(c);
+            unpack::decode_channel(channel[c], m_format[size_t(at - m_chbegin)],
+                                   source(at).second, floats.data() + c * n, 1,
+                                   n, true);
+            channel[c] =
+                reinterpret_cast<const unsigned char*>(floats.data() + c * n);
+        }
+        (*e.reduce)(channel.data(), sizeof(float), n, out);
     }
 
     // Rows [r0, r1) of the block into the planes, or their staging blocks.
@@ -543,12 +592,6 @@ private:
                 return std::nullopt;
         return from;
     }
-
-    // An extra plane of the G-buffer, and its channels in this part.
-    struct Extra {
-        size_t index;
-        int chbegin, chend;
-    };
 
     const GBufferFile& m_file;
     const PartHeader& m_header;

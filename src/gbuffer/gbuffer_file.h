@@ -43,10 +43,25 @@ inline constexpr float index_id_tolerance = 0.1f;
 void round_index_ids(float* ids, size_t n);
 
 /// Float channels [chbegin, chend) of a part, decoded with the roles into
-/// a G-buffer's extra plane (GBuffer::add_extra), in the order asked.
+/// a G-buffer's extra plane (GBuffer::add_extra), in the order asked: as
+/// they are, or each pixel's reduced as it is decoded, so the plane holds
+/// only what is read of them (an object look's coverage, not its matte's
+/// ranks).
 struct ExtraChannels {
+    /// `n` pixels of the channels into `n` x reduced_channels values:
+    /// channel c's values are 32-bit floats (bit for bit, unaligned) from
+    /// `channel[c]` on, `stride` bytes apart.
+    using Reduce = std::function<void(const unsigned char* const* channel,
+                                      size_t stride, size_t n, float* out)>;
     int part = 0;
     int chbegin = 0, chend = 0; ///< channel indices within the part
+    Reduce reduce;              ///< none: the channels as they are
+    int reduced_channels = 0;
+    /// Values a pixel of the extra plane holds.
+    int plane_channels() const
+    {
+        return reduce ? reduced_channels : chend - chbegin;
+    }
 };
 
 /// Decodes a fixed set of roles of one file: the whole frame at once, or

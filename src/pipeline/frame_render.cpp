@@ -41,7 +41,7 @@ uint64_t row_bytes(const GBufferFile& file,
     for (const RoleRequest& r : roles)
         floats += uint64_t(role_channel_count(r.role));
     for (const ExtraChannels& e : extras)
-        floats += uint64_t(e.chend - e.chbegin);
+        floats += uint64_t(e.plane_channels());
     return uint64_t(file.part(0).width()) * floats * sizeof(float);
 }
 
@@ -56,28 +56,6 @@ void check_memory(const GBufferFile& file, uint64_t need)
              "{:.1f} GiB of memory is available",
              file.name(), part.width(), part.height(), double(need) / (1 << 30),
              double(have) / (1 << 30));
-}
-
-// The smallest region holding every pixel of `weights` (rows from y0 of
-// `window`'s width) above 0; no pixels when there is none.
-Region covered_box(const PixelVector& weights, const Region& window, int y0)
-{
-    const size_t width = size_t(window.width());
-    Region box(window.xend, window.xbegin, 0, 0);
-    bool any = false;
-    for (size_t i = 0; i < weights.size(); ++i) {
-        if (weights[i] <= 0.0f)
-            continue;
-        const int x = window.xbegin + int(i % width), y = y0 + int(i / width);
-        if (!any) {
-            box.ybegin = y;
-            any = true;
-        }
-        box.yend = y + 1;
-        box.xbegin = std::min(box.xbegin, x);
-        box.xend = std::max(box.xend, x + 1);
-    }
-    return any ? box : Region();
 }
 
 int round_up(int n, int multiple)
@@ -286,19 +264,20 @@ void FrameRender::run_rows(Frame& frame, int threads)
     m_passes[0].run_rows(m_gbuffer, frame, threads);
     if (m_mix.empty())
         return;
-    m_mix.coverage(frame.rows_begin(), frame.rows_end(), m_weights, &m_gbuffer);
+    const std::vector<Region> boxes = m_mix.coverage(
+        frame.rows_begin(), frame.rows_end(), m_weights, &m_gbuffer);
+    Region covered;
     for (size_t v = 0; v < m_mix.size(); ++v) {
         Frame& look = m_look_frames[v];
         look.set_rows(frame.rows_begin(), frame.rows_end());
         // Only the pixels the look's objects cover are mixed in, so only
         // their box needs its passes (none in a strip without them): a
         // look on a small object costs what the object covers.
-        const Region box =
-            covered_box(m_weights[v], frame.data_window(), frame.rows_begin());
-        if (box.npixels() > 0)
-            m_passes[v + 1].run_rows(m_gbuffer, look, threads, &box);
+        if (boxes[v].npixels() > 0)
+            m_passes[v + 1].run_rows(m_gbuffer, look, threads, &boxes[v]);
+        covered = covered.bounding(boxes[v]);
     }
-    mix_object_looks(frame, m_look_frames, m_weights, m_mask_of_look);
+    mix_object_looks(frame, m_look_frames, m_weights, m_mask_of_look, covered);
 }
 
 std::vector<std::pair<std::string, double>> FrameRender::timings() const

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fnmatch.h>
 #include <map>
+#include <memory>
 #include <set>
 #include <unordered_map>
 
@@ -45,6 +46,57 @@ const Cryptomatte* matte_of_kind(const std::vector<Cryptomatte>& mattes,
 
 } // namespace
 
+// A pixel of a matte, read as it is decoded: the coverage of each set of
+// looks its IDs have (a slot each), then the share no look has.
+struct MatteCoverage {
+    std::vector<std::pair<int, int>> ranks; // (ID, coverage) channels
+    size_t channels = 0;                    // of the ranks
+    std::unordered_map<uint32_t, uint32_t> slot_of_id;
+    std::vector<uint32_t> slot_looks; // each slot's looks, as bits
+
+    size_t values() const { return slot_looks.size() + 1; }
+
+    void operator()(const unsigned char* const* channel, size_t stride,
+                    size_t n, float* out) const
+    {
+        const size_t slots = slot_looks.size();
+        // Runs of one ID are the rule: its slot is looked up once.
+        uint32_t last_id = 0;
+        int64_t last_slot = -1;
+        bool known = false;
+        for (size_t i = 0; i < n; ++i, out += slots + 1) {
+            std::fill(out, out + slots, 0.0f);
+            float matched = 0.0f;
+            for (auto [id_channel, cov_channel] : ranks) {
+                float cov;
+                std::memcpy(&cov, channel[cov_channel] + i * stride,
+                            sizeof cov);
+                if (!(cov > 0.0f) || !(cov <= 1.0f))
+                    continue;
+                uint32_t id;
+                std::memcpy(&id, channel[id_channel] + i * stride, sizeof id);
+                if (!known || id != last_id) {
+                    const auto found = slot_of_id.find(id);
+                    last_slot =
+                        found == slot_of_id.end() ? -1 : int64_t(found->second);
+                    last_id = id;
+                    known = true;
+                }
+                if (last_slot < 0)
+                    continue;
+                out[last_slot] += cov;
+                matched += cov;
+            }
+            if (matched > 1.0f) {
+                for (size_t k = 0; k < slots; ++k)
+                    out[k] /= matched;
+                matched = 1.0f;
+            }
+            out[slots] = 1.0f - matched;
+        }
+    }
+};
+
 struct ObjectLookMix::Matte {
     std::string name;
     int part = 0;
@@ -52,6 +104,9 @@ struct ObjectLookMix::Matte {
     std::vector<std::pair<int, int>> ranks; // (ID, coverage) within them
     std::unordered_map<uint32_t, uint32_t> looks_of_id;
     CryptomatteManifest manifest; // read once, whatever looks name it
+    // Made once every look has its IDs; shared with the frame's decoder.
+    std::shared_ptr<const MatteCoverage> coverage;
+    std::vector<size_t> variant_of_slot;
 };
 
 ObjectLookMix::ObjectLookMix() = default;
@@ -90,6 +145,28 @@ ObjectLookMix::ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
                            selector, uint32_t(1) << g, warnings);
         }
     build_plans(looks, params, passes, file.name());
+    for (Matte& m : m_mattes)
+        finish_matte(m);
+}
+
+void ObjectLookMix::finish_matte(Matte& m) const
+{
+    auto read = std::make_shared<MatteCoverage>();
+    read->ranks = m.ranks;
+    read->channels = size_t(m.chend - m.chbegin);
+    std::set<uint32_t> looks;
+    for (const auto& entry : m.looks_of_id)
+        looks.insert(entry.second);
+    read->slot_looks.assign(looks.begin(), looks.end());
+    for (const auto& [id, bits] : m.looks_of_id)
+        read->slot_of_id[id] = uint32_t(
+            std::find(read->slot_looks.begin(), read->slot_looks.end(), bits) -
+            read->slot_looks.begin());
+    for (uint32_t bits : read->slot_looks)
+        m.variant_of_slot.push_back(size_t(
+            std::find(m_variant_masks.begin(), m_variant_masks.end(), bits) -
+            m_variant_masks.begin()));
+    m.coverage = std::move(read);
 }
 
 const Cryptomatte* ObjectLookMix::usable_matte(const GBufferFile& file,
@@ -242,17 +319,43 @@ void ObjectLookMix::build_plans(const std::vector<ObjectLook>& looks,
 std::vector<ExtraChannels> ObjectLookMix::matte_channels() const
 {
     std::vector<ExtraChannels> extras;
-    for (const Matte& m : m_mattes)
-        extras.push_back({m.part, m.chbegin, m.chend});
+    for (const Matte& m : m_mattes) {
+        std::shared_ptr<const MatteCoverage> read = m.coverage;
+        extras.push_back(
+            {m.part, m.chbegin, m.chend,
+             [read](const unsigned char* const* channel, size_t stride,
+                    size_t n, float* out) { (*read)(channel, stride, n, out); },
+             int(read->values())});
+    }
     return extras;
 }
 
-void ObjectLookMix::coverage(int y0, int y1, std::vector<PixelVector>& weights,
-                             const GBuffer* decoded) const
+std::vector<Region> ObjectLookMix::coverage(int y0, int y1,
+                                            std::vector<PixelVector>& weights,
+                                            const GBuffer* decoded) const
 {
     const int part = m_mattes.empty() ? 0 : m_mattes[0].part;
-    const size_t width = size_t(m_file->part(part).width());
+    const Region& window = m_file->part(part).data_window;
+    const size_t width = size_t(window.width());
     const size_t pixels = width * size_t(y1 - y0);
+    std::vector<Region> boxes(m_plans.size());
+    // Each row's span of a variant, then the rows' union.
+    std::vector<std::pair<size_t, size_t>> span(m_plans.size());
+    const auto start_row = [&] {
+        std::fill(span.begin(), span.end(), std::pair(width, size_t(0)));
+    };
+    const auto cover = [&](size_t v, size_t x) {
+        span[v].first = std::min(span[v].first, x);
+        span[v].second = std::max(span[v].second, x + 1);
+    };
+    const auto end_row = [&](size_t row) {
+        const int y = y0 + int(row);
+        for (size_t v = 0; v < span.size(); ++v)
+            if (span[v].first < span[v].second)
+                boxes[v] = boxes[v].bounding(
+                    Region(window.xbegin + int(span[v].first),
+                           window.xbegin + int(span[v].second), y, y + 1));
+    };
     weights.resize(m_plans.size());
     for (PixelVector& w : weights)
         w.assign(pixels, 0.0f);
@@ -266,9 +369,31 @@ void ObjectLookMix::coverage(int y0, int y1, std::vector<PixelVector>& weights,
                 decoded->extra_at(mi, decoded->data_window().xbegin, y0));
             continue;
         }
-        read.push_back(
-            m_file->read_float_channels(m.part, y0, y1, m.chbegin, m.chend));
+        const std::vector<float> ranks =
+            m_file->read_float_channels(m.part, y0, y1, m.chbegin, m.chend);
+        std::vector<const unsigned char*> channel;
+        for (size_t c = 0; c < m.coverage->channels; ++c)
+            channel.push_back(
+                reinterpret_cast<const unsigned char*>(ranks.data() + c));
+        read.emplace_back(pixels * m.coverage->values());
+        (*m.coverage)(channel.data(), m.coverage->channels * sizeof(float),
+                      pixels, read.back().data());
         values.push_back(read.back().data());
+    }
+    if (m_mattes.size() == 1) {
+        const Matte& m = m_mattes[0];
+        const size_t n = m.coverage->values();
+        for (size_t row = 0, i = 0; row < size_t(y1 - y0); ++row) {
+            start_row();
+            for (size_t x = 0; x < width; ++x, ++i)
+                for (size_t k = 0; k + 1 < n; ++k)
+                    if (const float w = values[0][i * n + k]; w > 0.0f) {
+                        weights[m.variant_of_slot[k]][i] = w;
+                        cover(m.variant_of_slot[k], x);
+                    }
+            end_row(row);
+        }
+        return boxes;
     }
     std::unordered_map<uint32_t, size_t> variant_of_mask;
     for (size_t v = 0; v < m_variant_masks.size(); ++v)
@@ -278,7 +403,7 @@ void ObjectLookMix::coverage(int y0, int y1, std::vector<PixelVector>& weights,
     // the IDs with looks (the rest has none); across mattes, the product,
     // as a matte says nothing of how it overlaps another.
     using Share = std::pair<uint32_t, float>;
-    std::vector<Share> joint, local, next;
+    std::vector<Share> joint, next;
     const auto add = [](std::vector<Share>& shares, uint32_t mask, float w) {
         for (Share& s : shares)
             if (s.first == mask) {
@@ -288,42 +413,34 @@ void ObjectLookMix::coverage(int y0, int y1, std::vector<PixelVector>& weights,
         shares.emplace_back(mask, w);
     };
     for (size_t i = 0; i < pixels; ++i) {
+        const size_t x = i % width;
+        if (x == 0)
+            start_row();
         joint.assign(1, {0u, 1.0f});
         for (size_t mi = 0; mi < m_mattes.size(); ++mi) {
-            const Matte& m = m_mattes[mi];
-            const float* px = values[mi] + i * size_t(m.chend - m.chbegin);
-            local.clear();
-            float matched = 0.0f;
-            for (auto [id_offset, cov_offset] : m.ranks) {
-                const float cov = px[cov_offset];
-                if (!(cov > 0.0f) || !(cov <= 1.0f))
-                    continue;
-                uint32_t id;
-                std::memcpy(&id, px + id_offset, sizeof id);
-                const auto found = m.looks_of_id.find(id);
-                if (found == m.looks_of_id.end())
-                    continue;
-                add(local, found->second, cov);
-                matched += cov;
-            }
-            if (local.empty())
+            const MatteCoverage& m = *m_mattes[mi].coverage;
+            const size_t n = m.values();
+            const float* px = values[mi] + i * n;
+            if (std::all_of(px, px + n - 1, [](float w) { return w <= 0.0f; }))
                 continue;
-            if (matched > 1.0f) {
-                for (Share& s : local)
-                    s.second /= matched;
-                matched = 1.0f;
-            }
-            add(local, 0u, 1.0f - matched);
             next.clear();
             for (const Share& a : joint)
-                for (const Share& b : local)
-                    add(next, a.first | b.first, a.second * b.second);
+                for (size_t k = 0; k < n; ++k)
+                    if (px[k] > 0.0f)
+                        add(next, a.first | (k + 1 < n ? m.slot_looks[k] : 0u),
+                            a.second * px[k]);
             joint.swap(next);
         }
         for (const Share& s : joint)
-            if (s.first && s.second > 0.0f)
-                weights[variant_of_mask.at(s.first)][i] += s.second;
+            if (s.first && s.second > 0.0f) {
+                const size_t v = variant_of_mask.at(s.first);
+                weights[v][i] += s.second;
+                cover(v, x);
+            }
+        if (x + 1 == width)
+            end_row(i / width);
     }
+    return boxes;
 }
 
 // Lay each object look's frame over the run's look by its coverage:
@@ -332,36 +449,40 @@ void ObjectLookMix::coverage(int y0, int y1, std::vector<PixelVector>& weights,
 // look covers keep their bits.
 void mix_object_looks(Frame& frame, const std::vector<Frame>& variants,
                       const std::vector<PixelVector>& weights,
-                      const std::vector<std::vector<int>>& mask_of_variant)
+                      const std::vector<std::vector<int>>& mask_of_variant,
+                      const Region& box)
 {
     const int x0 = frame.data_window().xbegin, y0 = frame.rows_begin();
-    const size_t pixels = size_t(frame.width()) * size_t(frame.rows_end() - y0);
+    const size_t width = size_t(frame.width());
     float* rgba = frame.rgba(x0, y0);
     const size_t masks = frame.has_masks() ? frame.mask_names().size() : 0;
-    for (size_t i = 0; i < pixels; ++i) {
-        float total = 0.0f;
-        for (const PixelVector& w : weights)
-            total += w[i];
-        if (total <= 0.0f)
-            continue;
-        const float keep = std::max(0.0f, 1.0f - total);
-        for (int c = 0; c < 4; ++c)
-            rgba[4 * i + size_t(c)] *= keep;
-        for (size_t k = 0; k < masks; ++k)
-            frame.mask(int(k), x0, y0)[i] *= keep;
-        for (size_t v = 0; v < variants.size(); ++v) {
-            const float w = weights[v][i];
-            if (w <= 0.0f)
+    for (int y = box.ybegin; y < box.yend; ++y)
+        for (size_t i = size_t(y - y0) * width + size_t(box.xbegin - x0),
+                    end = i + size_t(box.width());
+             i < end; ++i) {
+            float total = 0.0f;
+            for (const PixelVector& w : weights)
+                total += w[i];
+            if (total <= 0.0f)
                 continue;
-            const float* src = variants[v].rgba(x0, y0) + 4 * i;
+            const float keep = std::max(0.0f, 1.0f - total);
             for (int c = 0; c < 4; ++c)
-                rgba[4 * i + size_t(c)] += w * src[c];
+                rgba[4 * i + size_t(c)] *= keep;
             for (size_t k = 0; k < masks; ++k)
-                if (const int vk = mask_of_variant[v][k]; vk >= 0)
-                    frame.mask(int(k), x0, y0)[i] +=
-                        w * variants[v].mask_pixels(vk)[i];
+                frame.mask(int(k), x0, y0)[i] *= keep;
+            for (size_t v = 0; v < variants.size(); ++v) {
+                const float w = weights[v][i];
+                if (w <= 0.0f)
+                    continue;
+                const float* src = variants[v].rgba(x0, y0) + 4 * i;
+                for (int c = 0; c < 4; ++c)
+                    rgba[4 * i + size_t(c)] += w * src[c];
+                for (size_t k = 0; k < masks; ++k)
+                    if (const int vk = mask_of_variant[v][k]; vk >= 0)
+                        frame.mask(int(k), x0, y0)[i] +=
+                            w * variants[v].mask_pixels(vk)[i];
+            }
         }
-    }
 }
 
 } // namespace comicpass

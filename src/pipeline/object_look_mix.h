@@ -54,15 +54,19 @@ public:
 
     /// Each variant's coverage of rows [y0, y1) of the data window:
     /// `weights[v]` gets width x rows values in [0, 1], and at each pixel
-    /// their sum is at most 1 (the rest is the run's look). Reads the
-    /// Cryptomatte ranks from `decoded`'s extra planes, decoded with the
-    /// frame (matte_channels(), in that order, first), or without it
-    /// from the file.
-    void coverage(int y0, int y1, std::vector<PixelVector>& weights,
-                  const GBuffer* decoded = nullptr) const;
+    /// their sum is at most 1 (the rest is the run's look). Reads each
+    /// matte's coverage from `decoded`'s extra planes, decoded with the
+    /// frame (matte_channels(), in that order, first), or without it the
+    /// Cryptomatte ranks from the file.
+    /// Returns each variant's box of the pixels it covers (none: no
+    /// pixels).
+    std::vector<Region> coverage(int y0, int y1,
+                                 std::vector<PixelVector>& weights,
+                                 const GBuffer* decoded = nullptr) const;
 
     /// The channels of each matte the looks read, for the frame's decoder
-    /// to decode with the roles (GBufferDecoder's extras).
+    /// to decode with the roles (GBufferDecoder's extras), each pixel's
+    /// ranks reduced to its coverage by each set of looks and the rest.
     std::vector<ExtraChannels> matte_channels() const;
 
 private:
@@ -86,6 +90,9 @@ private:
                                const ObjectLook& look,
                                const ObjectSelector& selector, uint32_t bit,
                                const WarningSink& warnings);
+    /// The matte's reading of a pixel, once every look has its IDs and
+    /// the plans their variants.
+    void finish_matte(Matte& matte) const;
     void build_plans(const std::vector<ObjectLook>& looks,
                      const ParamSet& params,
                      const std::vector<std::string>& passes,
@@ -100,9 +107,11 @@ private:
 /// Lay each object look's frame over the run's look by its coverage:
 /// F = F (1 - sum w) + sum w_v F_v, for the colour and each mask the run's
 /// look has (`mask_of_variant[v][m]`: variant v's mask for the run's mask m,
-/// or -1). Pixels no object look covers keep their bits.
+/// or -1), over `box`, which holds every pixel an object look covers.
+/// Pixels no object look covers keep their bits.
 void mix_object_looks(Frame& frame, const std::vector<Frame>& variants,
                       const std::vector<PixelVector>& weights,
-                      const std::vector<std::vector<int>>& mask_of_variant);
+                      const std::vector<std::vector<int>>& mask_of_variant,
+                      const Region& box);
 
 } // namespace comicpass

@@ -23,6 +23,16 @@ struct Region {
         return width() > 0 && height() > 0 ? size_t(width()) * size_t(height())
                                            : 0;
     }
+    /// The smallest region holding both (an empty one adds nothing).
+    constexpr Region bounding(const Region& other) const
+    {
+        if (npixels() == 0)
+            return other;
+        if (other.npixels() == 0)
+            return *this;
+        return {std::min(xbegin, other.xbegin), std::max(xend, other.xend),
+                std::min(ybegin, other.ybegin), std::max(yend, other.yend)};
+    }
     friend constexpr bool operator==(const Region& a, const Region& b)
     {
         return a.xbegin == b.xbegin && a.xend == b.xend &&
