@@ -30,6 +30,3 @@ for s in "${sizes[@]}"; do
     echo "$name stereo${keep:+ $keep}: one view $((a / 1024)) MiB ($(median "${one_t[@]}") s), both views $((b / 1024)) MiB ($(median "${two_t[@]}") s): $(echo "scale=2; $b / $a" | bc)x (target <= 1.3)"
   done
 done
-  a=$(median "${one_m[@]}") b=$(median "${two_m[@]}")
-  echo "$name stereo: one view $((a / 1024)) MiB ($(median "${one_t[@]}") s), both views $((b / 1024)) MiB ($(median "${two_t[@]}") s): $(echo "scale=2; $b / $a" | bc)x (target <= 1.3)"
-done

@@ -4,6 +4,7 @@
 // paper: analytically antialiased lines, hatching laid out in UV, screen or
 // object space, a crosshatch layer, darkened-albedo ink, pen strokes from a
 // tonal art map (shade.style=strokes), and N-band cel shading.
+#include <array>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -13,6 +14,7 @@
 #include "passes/common/lighting.h"
 #include "passes/common/pass_util.h"
 #include "passes/common/pattern.h"
+#include "passes/common/simd4.h"
 #include "passes/common/tonal_art_map.h"
 
 namespace comicpass {
@@ -117,6 +119,27 @@ float line_coverage(float s, float width, float footprint, bool antialias)
     const float fw = std::max(footprint, 1e-4f);
     return std::clamp((integral(s + 0.5f * fw) - integral(s - 0.5f * fw)) / fw,
                       0.0f, 1.0f);
+}
+
+/// line_coverage() with antialiasing of four lines at once, operation for
+/// operation (the same bits).
+vfloat4 line_coverage4(const vfloat4& s, const vfloat4& width,
+                       const vfloat4& footprint)
+{
+    using OIIO::simd::select;
+    const vfloat4 h = vfloat4(0.5f) * width, zero = vfloat4::Zero();
+    const auto integral = [&](const vfloat4& t) {
+        const vfloat4 fl = floor4(t), f = t - fl;
+        return fl * width + OIIO::simd::min(h, f) +
+               max4(zero, f - (vfloat4::One() - h));
+    };
+    const vfloat4 fw = max4(footprint, vfloat4(1e-4f)),
+                  half_fw = vfloat4(0.5f) * fw;
+    const vfloat4 c =
+        clamp4((integral(s + half_fw) - integral(s - half_fw)) / fw, zero,
+               vfloat4::One());
+    return select(width <= zero, zero,
+                  select(width >= vfloat4::One(), vfloat4::One(), c));
 }
 
 /// The tonal art map of style=strokes: the bundled one, or the user's,
@@ -238,12 +261,48 @@ private:
             m_p.crosshatch
                 ? line_width(I, m_light.threshold * m_p.crosshatch_start)
                 : 0.0f;
-        const PatternBlend blend = state.field.at(gb, x, y);
-        float c = 0.0f;
+        return hatch_blend(state.field.at(gb, x, y), width, cross_width);
+    }
+
+    /// Ink coverage of the hatching laid out as `blend`, its lines `width`
+    /// and the crosshatch's `cross_width` wide: every layer of every layout
+    /// four lines at a time.
+    float hatch_blend(const PatternBlend& blend, float width,
+                      float cross_width) const
+    {
+        constexpr int most = 2 * PatternBlend::max_layouts;
+        const int layers = m_p.crosshatch ? 2 : 1, lines = blend.count * layers;
+        alignas(16) std::array<float, most> s{}, fw{}, w{}, c{};
         for (int i = 0; i < blend.count; ++i)
-            c += blend.weights[size_t(i)] *
-                 hatch_layout(blend.layouts[size_t(i)], width, cross_width);
-        return c;
+            for (int l = 0; l < layers; ++l) {
+                // s = x - y (or x + y): lines along a diagonal of the
+                // pattern, the crosshatch along the other.
+                const bool other_diagonal = (l == 1) != m_p.flip;
+                const float sign = other_diagonal ? 1.0f : -1.0f;
+                const PatternSample& ps = blend.layouts[size_t(i)];
+                const size_t k = size_t(i * layers + l);
+                s[k] = ps.st.x + sign * ps.st.y;
+                fw[k] = std::abs(ps.jacobian[0][0] + sign * ps.jacobian[0][1]) +
+                        std::abs(ps.jacobian[1][0] + sign * ps.jacobian[1][1]);
+                w[k] = l == 0 ? width : cross_width;
+            }
+        if (m_p.antialias)
+            for (int k = 0; k < lines; k += 4)
+                line_coverage4(vfloat4(&s[size_t(k)]), vfloat4(&w[size_t(k)]),
+                               vfloat4(&fw[size_t(k)]))
+                    .store(&c[size_t(k)]);
+        else
+            for (size_t k = 0; k < size_t(lines); ++k)
+                c[k] = line_coverage(s[k], w[k], fw[k], false);
+        float ink = 0.0f;
+        for (int i = 0; i < blend.count; ++i) {
+            float layout = c[size_t(i * layers)];
+            if (layers == 2)
+                layout =
+                    1.0f - (1.0f - layout) * (1.0f - c[size_t(i * layers + 1)]);
+            ink += blend.weights[size_t(i)] * layout;
+        }
+        return ink;
     }
 
     /// Ink of the tonal art map at one pixel: the paper's darkness picks
@@ -275,29 +334,6 @@ private:
         const float t = smoothstep(1.0f, 0.1f, I / threshold);
         return m_p.max_ink *
                (m_p.growth == 1.0f ? t : std::pow(t, 1.0f / m_p.growth));
-    }
-
-    /// Ink coverage of the hatching laid out as `ps`, its lines `width`
-    /// and the crosshatch's `cross_width` wide.
-    float hatch_layout(const PatternSample& ps, float width,
-                       float cross_width) const
-    {
-        auto layer = [&](float w, bool other_diagonal) {
-            if (w <= 0.0f)
-                return 0.0f;
-            // s = x - y (or x + y): lines along a diagonal of the pattern.
-            float sign = other_diagonal ? 1.0f : -1.0f;
-            float s = ps.st.x + sign * ps.st.y;
-            float fw = std::abs(ps.jacobian[0][0] + sign * ps.jacobian[0][1]) +
-                       std::abs(ps.jacobian[1][0] + sign * ps.jacobian[1][1]);
-            return line_coverage(s, w, fw, m_p.antialias);
-        };
-        float c = layer(width, m_p.flip);
-        if (m_p.crosshatch) {
-            float c2 = layer(cross_width, !m_p.flip);
-            c = 1.0f - (1.0f - c) * (1.0f - c2);
-        }
-        return c;
     }
 
     /// Brightness of the cel band for intensity `I`.

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "passes/common/pass_util.h"
 
@@ -84,15 +86,28 @@ glm::vec<N, float> surface_derivative(const GBuffer& gb,
 struct Stretch {
     float least, most;
 };
+// The squared stretches are half_sum -+ root.
 template <int N>
-Stretch stretch_of(const glm::vec<N, float>& dx, const glm::vec<N, float>& dy)
+std::pair<float, float> stretch_terms(const glm::vec<N, float>& dx,
+                                      const glm::vec<N, float>& dy)
 {
     const float a = glm::dot(dx, dx), b = glm::dot(dx, dy),
                 c = glm::dot(dy, dy);
-    const float root =
-        std::sqrt(std::max(0.0f, 0.25f * (a - c) * (a - c) + b * b));
-    return {std::sqrt(std::max(0.0f, 0.5f * (a + c) - root)),
-            std::sqrt(0.5f * (a + c) + root)};
+    return {0.5f * (a + c),
+            std::sqrt(std::max(0.0f, 0.25f * (a - c) * (a - c) + b * b))};
+}
+template <int N>
+Stretch stretch_of(const glm::vec<N, float>& dx, const glm::vec<N, float>& dy)
+{
+    const auto [half_sum, root] = stretch_terms(dx, dy);
+    return {std::sqrt(std::max(0.0f, half_sum - root)),
+            std::sqrt(half_sum + root)};
+}
+template <int N>
+float least_stretch(const glm::vec<N, float>& dx, const glm::vec<N, float>& dy)
+{
+    const auto [half_sum, root] = stretch_terms(dx, dy);
+    return std::sqrt(std::max(0.0f, half_sum - root));
 }
 
 // Periods of a density-1 UV pattern per pixel, for its octave level: the
@@ -106,16 +121,29 @@ Stretch stretch_of(const glm::vec<N, float>& dx, const glm::vec<N, float>& dy)
 float uv_per_pixel(const GBuffer& gb, const SurfaceNeighbours& neighbours,
                    const glm::mat2& uv_jacobian, int x, int y)
 {
-    const float area = std::sqrt(std::abs(glm::determinant(uv_jacobian)));
+    const auto area = [&] {
+        return std::sqrt(std::abs(glm::determinant(uv_jacobian)));
+    };
     if (!gb.has(Role::Position))
-        return area;
+        return area();
     const Stretch surface = stretch_of(
         surface_derivative<3>(gb, neighbours, Role::Position, x, y, 0),
         surface_derivative<3>(gb, neighbours, Role::Position, x, y, 1));
     if (!(surface.least > 0.0f) || !std::isfinite(surface.most))
-        return area;
-    return stretch_of(uv_jacobian[0], uv_jacobian[1]).least *
+        return area();
+    return least_stretch(uv_jacobian[0], uv_jacobian[1]) *
            std::sqrt(surface.most / surface.least);
+}
+
+// 2^k, exactly: the float's exponent field where it is a normal number.
+float power_of_two(int k)
+{
+    if (k < -126 || k > 127)
+        return std::ldexp(1.0f, k);
+    const uint32_t bits = uint32_t(k + 127) << 23;
+    float value;
+    std::memcpy(&value, &bits, sizeof value);
+    return value;
 }
 
 } // namespace
@@ -173,7 +201,7 @@ void PatternField::add_octaves(PatternBlend& blend, const PatternSample& base,
         per_pixel = 1.0f / m_pitch; // no derivative (a 1-pixel object)
     const float level = -std::log2(m_pitch * per_pixel);
     const float k = std::floor(level), t = level - k;
-    const float coarse = std::ldexp(1.0f, int(k)); // exp2 of a whole number
+    const float coarse = power_of_two(int(k));
     blend.add({base.st * coarse, base.jacobian * coarse}, weight * (1.0f - t));
     blend.add({base.st * (2.0f * coarse), base.jacobian * (2.0f * coarse)},
               weight * t);
@@ -213,7 +241,9 @@ PatternBlend PatternField::at(const GBuffer& gb, int x, int y) const
                                                x, y, 1);
     glm::vec3 n =
         gb.has(Role::Normal) ? gb.vec3(Role::Normal, x, y) : glm::cross(dx, dy);
-    glm::vec3 w = glm::pow(glm::abs(n), glm::vec3(4.0f));
+    const glm::vec3 n2 = n * n;
+    glm::vec3 w = n2 * n2; // |n|^4, without three calls of pow
+
     const float sum = w.x + w.y + w.z;
     w = sum > 0.0f && std::isfinite(sum) ? w / sum : glm::vec3(0, 0, 1);
     float kept = 0.0f;

@@ -32,6 +32,25 @@ inline vfloat4 clamp4(const vfloat4& v, const vfloat4& lo, const vfloat4& hi)
 #endif
 }
 
+/// std::floor lane by lane. SSE2 has no rounding instruction and
+/// OpenImageIO's floor() falls back to floorf() a lane: below 2^23 a float
+/// is truncated through an integer and stepped down where it was
+/// negative; from 2^23 up (and NaN, infinity) it is whole already. Only
+/// the sign of a zero can differ (floor(-0) is +0 here).
+inline vfloat4 floor4(const vfloat4& x)
+{
+#if OIIO_SIMD_SSE >= 4
+    return _mm_floor_ps(x);
+#elif OIIO_SIMD_SSE
+    const vfloat4 t(_mm_cvtepi32_ps(_mm_cvttps_epi32(x)));
+    const vfloat4 down = OIIO::simd::select(t > x, t - vfloat4::One(), t);
+    return OIIO::simd::select(OIIO::simd::abs(x) < vfloat4(8388608.0f), down,
+                              x);
+#else
+    return OIIO::simd::floor(x);
+#endif
+}
+
 /// smoothstep(edge0, edge0 + span, x), with span = edge1 - edge0 computed
 /// once by the caller (the same value, so the same result).
 inline vfloat4 smoothstep4(const vfloat4& edge0, const vfloat4& span,
