@@ -20,9 +20,12 @@ if [ ! -f "$input" ]; then
 fi
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 shade() { "$@" -v --passes flat,shade 2>&1 | awk '$2 == "shade" { print $3; exit }'; }
+# An OLD that smooths the light is told not to, as NEW is.
+old_args=()
+"$old" --list-params 2>/dev/null | grep -q '^light.denoise ' && old_args=(--set light.denoise=0)
 a=() b=() c=()
 for _ in $(seq 1 "$pairs"); do
-  a+=("$(shade "$old" "$input" -o "$work/old.png")")
+  a+=("$(shade "$old" "$input" -o "$work/old.png" "${old_args[@]}")")
   b+=("$(shade "$new" "$input" -o "$work/new.png" --set light.denoise=0)")
   c+=("$(shade "$new" "$input" -o "$work/strokes.png" --set light.denoise=0 --set shade.style=strokes)")
 done

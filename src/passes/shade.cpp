@@ -213,28 +213,29 @@ public:
         const BackgroundTest bg(gb);
         const bool darken = darkens([&](Role r) { return gb.has(r); });
         target.paint_with([&](const auto& painter) {
+            // Four pixels at a time, so the pattern's field is too.
+            std::array<PatternBlend, 4> blends;
             for (int y = roi.ybegin; y < roi.yend; ++y)
-                for (int x = roi.xbegin; x < roi.xend; ++x) {
-                    if (bg(x, y))
-                        continue;
-                    const float I = state.light.diffuse(gb, x, y);
-                    if (m_p.bands >= 2) {
-                        const float b = band(I);
-                        painter.paint(x, y, glm::vec3(b), 1.0f - b);
-                        continue;
+                for (int x0 = roi.xbegin; x0 < roi.xend; x0 += 4) {
+                    const int n = std::min(4, roi.xend - x0);
+                    std::array<float, 4> light{};
+                    std::array<bool, 4> surface{};
+                    bool hatched = false;
+                    for (int l = 0; l < n; ++l) {
+                        surface[size_t(l)] = !bg(x0 + l, y);
+                        if (!surface[size_t(l)])
+                            continue;
+                        light[size_t(l)] = state.light.diffuse(gb, x0 + l, y);
+                        hatched |= m_p.bands < 2 &&
+                                   !(light[size_t(l)] > m_light.threshold);
                     }
-                    const float c = hatch(state, gb, x, y, I);
-                    if (c <= 0.0f) {
-                        painter.set_mask(x, y, c);
-                        continue;
-                    }
-                    // Ink is premultiplied by the pixel's coverage, like the
-                    // base.
-                    painter.paint(x, y,
-                                  darken
-                                      ? gb.vec3(Role::Albedo, x, y) * m_p.darken
-                                      : state.ink,
-                                  c);
+                    if (hatched)
+                        state.field.at_run(gb, x0, y, n, blends);
+                    for (int l = 0; l < n; ++l)
+                        if (surface[size_t(l)])
+                            shade_pixel(painter, gb, state, x0 + l, y,
+                                        light[size_t(l)], blends[size_t(l)],
+                                        darken);
                 }
         });
     }
@@ -245,15 +246,36 @@ private:
         return m_p.ink_mode == InkColorMode::Darken && has(Role::Albedo);
     }
 
-    /// Ink coverage of the hatching at one pixel, for intensity `I`: the
-    /// pattern's layouts blended.
-    float hatch(const ShadeState& state, const GBuffer& gb, int x, int y,
-                float I) const
+    /// A surface pixel lit `I`, its pattern `blend` (where it is hatched).
+    template <class Painter>
+    void shade_pixel(const Painter& painter, const GBuffer& gb,
+                     const ShadeState& state, int x, int y, float I,
+                     const PatternBlend& blend, bool darken) const
+    {
+        if (m_p.bands >= 2) {
+            const float b = band(I);
+            painter.paint(x, y, glm::vec3(b), 1.0f - b);
+            return;
+        }
+        const float c = hatch(blend, I);
+        if (c <= 0.0f) {
+            painter.set_mask(x, y, c);
+            return;
+        }
+        // Ink is premultiplied by the pixel's coverage, like the base.
+        painter.paint(
+            x, y, darken ? gb.vec3(Role::Albedo, x, y) * m_p.darken : state.ink,
+            c);
+    }
+
+    /// Ink coverage of the hatching at a pixel of intensity `I` whose
+    /// pattern is `blend`: its layouts blended.
+    float hatch(const PatternBlend& blend, float I) const
     {
         if (I > m_light.threshold)
             return 0.0f;
         if (m_strokes)
-            return strokes(state.field.at(gb, x, y), I);
+            return strokes(blend, I);
         // The lines' widths depend on the light alone: once a pixel, not
         // once a layout.
         const float width = line_width(I, m_light.threshold);
@@ -261,7 +283,7 @@ private:
             m_p.crosshatch
                 ? line_width(I, m_light.threshold * m_p.crosshatch_start)
                 : 0.0f;
-        return hatch_blend(state.field.at(gb, x, y), width, cross_width);
+        return hatch_blend(blend, width, cross_width);
     }
 
     /// Ink coverage of the hatching laid out as `blend`, its lines `width`
@@ -272,7 +294,10 @@ private:
     {
         constexpr int most = 2 * PatternBlend::max_layouts;
         const int layers = m_p.crosshatch ? 2 : 1, lines = blend.count * layers;
-        alignas(16) std::array<float, most> s{}, fw{}, w{}, c{};
+        alignas(16) std::array<float, most> s, fw, w, c;
+        // The last four's unused lanes: no line.
+        for (int k = lines; k % 4 != 0; ++k)
+            s[size_t(k)] = fw[size_t(k)] = w[size_t(k)] = 0.0f;
         for (int i = 0; i < blend.count; ++i)
             for (int l = 0; l < layers; ++l) {
                 // s = x - y (or x + y): lines along a diagonal of the

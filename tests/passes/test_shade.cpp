@@ -1,5 +1,7 @@
 // comicpass tests: the shade pass (two-tone hatching, cel bands, Phong).
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <set>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -10,6 +12,8 @@
 
 #include "gbuffer/camera.h"
 #include "gbuffer/gbuffer_file.h"
+#include "passes/common/pattern.h"
+#include "pipeline/survey.h"
 
 #include "shading_testkit.h"
 
@@ -235,4 +239,50 @@ TEST(Shade, PhongLightsFromTheNormalPass)
     ASSERT_GT(centre_n, 0);
     EXPECT_EQ(centre, 0.0);
     EXPECT_GT(rim / rim_n, 0.02);
+}
+
+// Four pixels at a time the pattern's field is the field a pixel at a
+// time, bit for bit: on a Blender frame with UVs, positions, object IDs,
+// background and the frame's edges, from every starting column.
+TEST(Shade, PatternFieldFourAtATimeIsOneAtATime)
+{
+    const GBufferFile file = GBufferFile::open(std::string(COMICPASS_TESTDATA) +
+                                               "/blender/monkey.exr");
+    const AovMapping mapping = file.map_aovs({});
+    std::vector<RoleRequest> roles;
+    for (Role role :
+         {Role::Uv, Role::Position, Role::Alpha, Role::Depth, Role::ObjectId})
+        roles.push_back({role, Storage::Float});
+    const GBuffer gb = file.decoder(mapping, roles).read_all();
+    ASSERT_TRUE(gb.has(Role::Uv) && gb.has(Role::Position) &&
+                gb.has(Role::ObjectId));
+    PatternField field;
+    const WarningList warnings;
+    field.prepare(WholeFrameSurvey(gb), PatternSpace::Object, 1.0f, 6.0f,
+                  "shade.space", warnings);
+    const auto same_bits = [](const auto& a, const auto& b) {
+        static_assert(sizeof(a) == sizeof(b));
+        return std::memcmp(&a, &b, sizeof(a)) == 0;
+    };
+    const Region& dw = gb.data_window();
+    std::array<PatternBlend, 4> four;
+    size_t differ = 0, hatched_lanes = 0;
+    for (int y = dw.ybegin; y < dw.yend; ++y)
+        for (int x = dw.xbegin; x + 4 <= dw.xend; ++x) {
+            field.at_run(gb, x, y, 4, four);
+            for (int l = 0; l < 4; ++l) {
+                const PatternBlend one = field.at(gb, x + l, y);
+                const PatternBlend& lane = four[size_t(l)];
+                bool same = lane.count == one.count;
+                for (int i = 0; same && i < one.count; ++i)
+                    same = same_bits(lane.layouts[size_t(i)],
+                                     one.layouts[size_t(i)]) &&
+                           same_bits(lane.weights[size_t(i)],
+                                     one.weights[size_t(i)]);
+                differ += same ? 0 : 1;
+                hatched_lanes += one.count > 0 ? 1 : 0;
+            }
+        }
+    EXPECT_EQ(differ, 0u);
+    EXPECT_GT(hatched_lanes, size_t(dw.npixels())); // every pixel, 4 times
 }

@@ -5,8 +5,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 #include "passes/common/pass_util.h"
+#include "passes/common/simd4.h"
 
 namespace comicpass {
 
@@ -146,7 +148,159 @@ float power_of_two(int k)
     return value;
 }
 
+// Four pixels' SurfaceNeighbours and surface_derivative(), lane by lane
+// the same operations. A pixel's surface key is NaN on background (equal
+// to nothing) and its object ID (0 without IDs) elsewhere, so a neighbour
+// is on the centre's surface where the keys are equal.
+template <size_t N> using Lanes = std::array<vfloat4, N>;
+
+template <size_t N>
+Lanes<N> surface_derivative4(const Lanes<N>& centre, const Lanes<N>& next,
+                             const Lanes<N>& prev, const vbool4& next_same,
+                             const vbool4& prev_same)
+{
+    using OIIO::simd::select;
+    const vfloat4 zero = vfloat4::Zero(), infinite(INFINITY);
+    Lanes<N> side_next, side_prev;
+    vfloat4 len_next = zero, len_prev = zero;
+    for (size_t k = 0; k < N; ++k) {
+        side_next[k] = (next[k] - centre[k]) * vfloat4(1.0f);
+        side_prev[k] = (prev[k] - centre[k]) * vfloat4(-1.0f);
+        len_next = len_next + OIIO::simd::abs(side_next[k]);
+        len_prev = len_prev + OIIO::simd::abs(side_prev[k]);
+    }
+    len_next = select(next_same, len_next, infinite);
+    len_prev = select(prev_same, len_prev, infinite);
+    const vbool4 central = max4(len_next, len_prev) <=
+                           vfloat4(2.0f) * OIIO::simd::min(len_prev, len_next);
+    const vbool4 next_smaller = len_next <= len_prev;
+    Lanes<N> out;
+    for (size_t k = 0; k < N; ++k) {
+        const vfloat4 a = select(next_same, side_next[k], zero),
+                      b = select(prev_same, side_prev[k], zero);
+        out[k] = select(central, vfloat4(0.5f) * (a + b),
+                        select(next_smaller, a, b));
+    }
+    return out;
+}
+
+// A float role's first N components at x0 .. x0 + 3 of row py, where the
+// data window holds them (lanes outside it are never on the surface, so
+// what they load is not used).
+template <size_t N>
+Lanes<N> load_lanes(const GBuffer& gb, Role role, int x0, int py)
+{
+    const Region& dw = gb.data_window();
+    py = std::clamp(py, dw.ybegin, dw.yend - 1);
+    float lanes[N][4];
+    for (int l = 0; l < 4; ++l) {
+        const float* v =
+            gb.at(role, std::clamp(x0 + l, dw.xbegin, dw.xend - 1), py);
+        for (size_t k = 0; k < N; ++k)
+            lanes[k][l] = v[k];
+    }
+    Lanes<N> out;
+    for (size_t k = 0; k < N; ++k)
+        out[k] = vfloat4(lanes[k]);
+    return out;
+}
+
+template <size_t N> vfloat4 dot4(const Lanes<N>& a, const Lanes<N>& b)
+{
+    vfloat4 sum = a[0] * b[0];
+    for (size_t k = 1; k < N; ++k)
+        sum = sum + a[k] * b[k];
+    return sum;
+}
+
+// stretch_terms() of four maps.
+template <size_t N>
+std::pair<vfloat4, vfloat4> stretch_terms4(const Lanes<N>& dx,
+                                           const Lanes<N>& dy)
+{
+    const vfloat4 a = dot4(dx, dx), b = dot4(dx, dy), c = dot4(dy, dy);
+    return {vfloat4(0.5f) * (a + c),
+            OIIO::simd::sqrt(max4(vfloat4::Zero(),
+                                  vfloat4(0.25f) * (a - c) * (a - c) + b * b))};
+}
+
 } // namespace
+
+void PatternField::at_run(const GBuffer& gb, int x, int y, int n,
+                          std::array<PatternBlend, 4>& out) const
+{
+    const RolePlane &uv = gb.plane(Role::Uv),
+                    &position = gb.plane(Role::Position);
+    if (n == 4 && m_space == PatternSpace::Object && !m_on_positions &&
+        !uv.empty() && !uv.half && uv.channels == 2 && !position.empty() &&
+        !position.half && position.channels == 3) {
+        at_four_on_uvs(gb, x, y, out);
+        return;
+    }
+    for (int l = 0; l < n; ++l)
+        out[size_t(l)] = at(gb, x + l, y);
+}
+
+void PatternField::at_four_on_uvs(const GBuffer& gb, int x, int y,
+                                  std::array<PatternBlend, 4>& out) const
+{
+    using OIIO::simd::select;
+    const Region& dw = gb.data_window();
+    const BackgroundTest bg(gb);
+    const bool ids = gb.has(Role::ObjectId);
+    const auto key = [&](int px, int py) {
+        if (px < dw.xbegin || px >= dw.xend || py < dw.ybegin ||
+            py >= dw.yend || bg(px, py))
+            return std::numeric_limits<float>::quiet_NaN();
+        return ids ? *gb.at(Role::ObjectId, px, py) : 0.0f;
+    };
+    const auto keys = [&](int x0, int py) {
+        return vfloat4(key(x0, py), key(x0 + 1, py), key(x0 + 2, py),
+                       key(x0 + 3, py));
+    };
+    const vfloat4 centre = keys(x, y);
+    const vbool4 right = keys(x + 1, y) == centre,
+                 left = keys(x - 1, y) == centre,
+                 below = keys(x, y + 1) == centre,
+                 above = keys(x, y - 1) == centre;
+    const Lanes<2> uv = load_lanes<2>(gb, Role::Uv, x, y);
+    const Lanes<2> uv_dx = surface_derivative4<2>(
+        uv, load_lanes<2>(gb, Role::Uv, x + 1, y),
+        load_lanes<2>(gb, Role::Uv, x - 1, y), right, left);
+    const Lanes<2> uv_dy = surface_derivative4<2>(
+        uv, load_lanes<2>(gb, Role::Uv, x, y + 1),
+        load_lanes<2>(gb, Role::Uv, x, y - 1), below, above);
+    const Lanes<3> p = load_lanes<3>(gb, Role::Position, x, y);
+    const Lanes<3> p_dx = surface_derivative4<3>(
+        p, load_lanes<3>(gb, Role::Position, x + 1, y),
+        load_lanes<3>(gb, Role::Position, x - 1, y), right, left);
+    const Lanes<3> p_dy = surface_derivative4<3>(
+        p, load_lanes<3>(gb, Role::Position, x, y + 1),
+        load_lanes<3>(gb, Role::Position, x, y - 1), below, above);
+    // uv_per_pixel(), four at a time.
+    const auto [p_half, p_root] = stretch_terms4(p_dx, p_dy);
+    const vfloat4 least =
+                      OIIO::simd::sqrt(max4(vfloat4::Zero(), p_half - p_root)),
+                  most = OIIO::simd::sqrt(p_half + p_root);
+    const vbool4 usable = (least > vfloat4::Zero()) &
+                          ((most - most) == vfloat4::Zero()); // finite
+    const vfloat4 area = OIIO::simd::sqrt(
+        OIIO::simd::abs(uv_dx[0] * uv_dy[1] - uv_dy[0] * uv_dx[1]));
+    const auto [uv_half, uv_root] = stretch_terms4(uv_dx, uv_dy);
+    const vfloat4 uv_least =
+        OIIO::simd::sqrt(max4(vfloat4::Zero(), uv_half - uv_root));
+    const vfloat4 per_pixel =
+        select(usable, uv_least * OIIO::simd::sqrt(most / least), area);
+    for (int l = 0; l < 4; ++l) {
+        PatternBlend& blend = out[size_t(l)];
+        blend.count = 0;
+        add_octaves(blend,
+                    {glm::vec2(uv[0][l], uv[1][l]),
+                     glm::mat2(glm::vec2(uv_dx[0][l], uv_dx[1][l]),
+                               glm::vec2(uv_dy[0][l], uv_dy[1][l]))},
+                    per_pixel[l], 1.0f);
+    }
+}
 
 std::vector<RoleUse> PatternField::optional_roles(PatternSpace space)
 {

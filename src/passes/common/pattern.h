@@ -71,6 +71,11 @@ public:
     /// Rows above and below a pixel that at() reads.
     static constexpr int halo = 1;
     PatternBlend at(const GBuffer& gb, int x, int y) const;
+    /// at() of pixels x .. x + n - 1 (n <= 4) of row y into `out`, the
+    /// same bits: four at a time where the field is on a UV pass in
+    /// object space (the common case), else one by one.
+    void at_run(const GBuffer& gb, int x, int y, int n,
+                std::array<PatternBlend, 4>& out) const;
 
 private:
     /// The two octaves of `base` (coordinates at density 1 and their
@@ -78,6 +83,9 @@ private:
     /// surface moves `per_pixel` periods of `base` per pixel.
     void add_octaves(PatternBlend& blend, const PatternSample& base,
                      float per_pixel, float weight) const;
+    /// at_run() of four pixels in object space on UVs and positions.
+    void at_four_on_uvs(const GBuffer& gb, int x, int y,
+                        std::array<PatternBlend, 4>& out) const;
 
     PatternSpace m_space = PatternSpace::Screen;
     bool m_on_positions = false; ///< object space without UVs
