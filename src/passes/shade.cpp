@@ -212,9 +212,14 @@ public:
         const ShadeState& state = state_as<ShadeState>(context.state);
         const BackgroundTest bg(gb);
         const bool darken = darkens([&](Role r) { return gb.has(r); });
+        // Lines on UVs in object space, the usual hatching, go four pixels
+        // a time from the field to the ink.
+        const bool four_lines = m_p.bands < 2 && !m_strokes && m_p.antialias &&
+                                state.field.four_on_uvs(gb);
         target.paint_with([&](const auto& painter) {
             // Four pixels at a time, so the pattern's field is too.
             std::array<PatternBlend, 4> blends;
+            alignas(16) std::array<float, 4> ink{};
             for (int y = roi.ybegin; y < roi.yend; ++y)
                 for (int x0 = roi.xbegin; x0 < roi.xend; x0 += 4) {
                     const int n = std::min(4, roi.xend - x0);
@@ -228,6 +233,15 @@ public:
                         light[size_t(l)] = state.light.diffuse(gb, x0 + l, y);
                         hatched |= m_p.bands < 2 &&
                                    !(light[size_t(l)] > m_light.threshold);
+                    }
+                    if (hatched && four_lines && n == 4) {
+                        hatch_four(state.field.octaves_four(gb, x0, y), light)
+                            .store(ink.data());
+                        for (int l = 0; l < n; ++l)
+                            if (surface[size_t(l)])
+                                paint_hatch(painter, gb, state, x0 + l, y,
+                                            ink[size_t(l)], darken);
+                        continue;
                     }
                     if (hatched)
                         state.field.at_run(gb, x0, y, n, blends);
@@ -257,7 +271,15 @@ private:
             painter.paint(x, y, glm::vec3(b), 1.0f - b);
             return;
         }
-        const float c = hatch(blend, I);
+        paint_hatch(painter, gb, state, x, y, hatch(blend, I), darken);
+    }
+
+    /// Hatching ink `c` at a surface pixel.
+    template <class Painter>
+    void paint_hatch(const Painter& painter, const GBuffer& gb,
+                     const ShadeState& state, int x, int y, float c,
+                     bool darken) const
+    {
         if (c <= 0.0f) {
             painter.set_mask(x, y, c);
             return;
@@ -266,6 +288,47 @@ private:
         painter.paint(
             x, y, darken ? gb.vec3(Role::Albedo, x, y) * m_p.darken : state.ink,
             c);
+    }
+
+    /// hatch() of four pixels lit `light`, their pattern `o` (lines, with
+    /// antialiasing): each octave's lines four pixels at a time, the same
+    /// operations, so the same bits.
+    vfloat4 hatch_four(const PatternOctaves4& o,
+                       const std::array<float, 4>& light) const
+    {
+        alignas(16) std::array<float, 4> width{}, cross_width{};
+        for (size_t l = 0; l < 4; ++l) {
+            if (light[l] > m_light.threshold)
+                continue; // no ink
+            width[l] = line_width(light[l], m_light.threshold);
+            if (m_p.crosshatch)
+                cross_width[l] = line_width(light[l], m_light.threshold *
+                                                          m_p.crosshatch_start);
+        }
+        const vfloat4 one = vfloat4::One();
+        vfloat4 ink = vfloat4::Zero();
+        for (int octave = 0; octave < 2; ++octave) {
+            const vfloat4 scale =
+                octave == 0 ? o.coarse : vfloat4(2.0f) * o.coarse;
+            const vfloat4 weight =
+                octave == 0 ? one * (one - o.fine) : one * o.fine;
+            const vfloat4 sx = o.s * scale, sy = o.t * scale,
+                          j00 = o.ds_dx * scale, j01 = o.dt_dx * scale,
+                          j10 = o.ds_dy * scale, j11 = o.dt_dy * scale;
+            // hatch_blend()'s lines along a diagonal, and its crosshatch.
+            const auto line = [&](bool other_diagonal, const vfloat4& w) {
+                const vfloat4 sign(other_diagonal ? 1.0f : -1.0f);
+                return line_coverage4(sx + sign * sy, w,
+                                      OIIO::simd::abs(j00 + sign * j01) +
+                                          OIIO::simd::abs(j10 + sign * j11));
+            };
+            vfloat4 c = line(m_p.flip, vfloat4(width.data()));
+            if (m_p.crosshatch)
+                c = one - (one - c) * (one - line(!m_p.flip,
+                                                  vfloat4(cross_width.data())));
+            ink = ink + weight * c;
+        }
+        return ink;
     }
 
     /// Ink coverage of the hatching at a pixel of intensity `I` whose

@@ -8,11 +8,13 @@
 
 #include <gtest/gtest.h>
 
+#include <comicpass/color.h>
 #include <comicpass/plan.h>
 
 #include "gbuffer/camera.h"
 #include "gbuffer/gbuffer_file.h"
 #include "passes/common/pattern.h"
+#include "pipeline/prepared_frame.h"
 #include "pipeline/survey.h"
 
 #include "shading_testkit.h"
@@ -285,4 +287,45 @@ TEST(Shade, PatternFieldFourAtATimeIsOneAtATime)
         }
     EXPECT_EQ(differ, 0u);
     EXPECT_GT(hatched_lanes, size_t(dw.npixels())); // every pixel, 4 times
+}
+
+// Hatching four pixels at a time gives the bits of one at a time: a run
+// over boxes that start 1, 2 and 3 columns in (so a pixel falls in another
+// lane, or in the box's last pixels, which go one by one) paints what the
+// whole frame's run paints there, on a Blender frame with UVs.
+TEST(Shade, HatchingIsTheSameInEveryLane)
+{
+    const GBuffer gb =
+        read_all(std::string(COMICPASS_TESTDATA) + "/blender/monkey.exr");
+    ParamSet params(all_param_defs());
+    params.set("light.threshold", "0.8", "test"); // hatch most of it
+    const Plan plan({"flat", "shade"}, params);
+    const WarningList ignored;
+    const Region& dw = gb.data_window();
+    Frame whole(dw, gb.display_window(), plan.pass_names(), true);
+    plan.prepare(WholeFrameSurvey(gb), default_color_management(), ignored)
+        .run_rows(gb, whole, 1);
+    const int shade = mask_index(whole, "shade");
+    size_t inked = 0;
+    for (int start = 1; start <= 3; ++start) {
+        const Region box(dw.xbegin + start, dw.xend - 2 * start, dw.ybegin,
+                         dw.yend);
+        Frame part(dw, gb.display_window(), plan.pass_names(), true);
+        plan.prepare(WholeFrameSurvey(gb), default_color_management(), ignored)
+            .run_rows(gb, part, 1, &box);
+        size_t differ = 0;
+        for (int y = box.ybegin; y < box.yend; ++y)
+            for (int x = box.xbegin; x < box.xend; ++x) {
+                const size_t i = size_t(y - dw.ybegin) * size_t(dw.width()) +
+                                 size_t(x - dw.xbegin);
+                const float a = whole.mask_pixels(shade)[i],
+                            b = part.mask_pixels(shade)[i];
+                differ += std::memcmp(&a, &b, sizeof a) != 0 ||
+                          std::memcmp(whole.rgba(x, y), part.rgba(x, y),
+                                      4 * sizeof(float)) != 0;
+                inked += a > 0.0f && a < 1.0f;
+            }
+        EXPECT_EQ(differ, 0u) << "box from column " << start;
+    }
+    EXPECT_GT(inked, size_t(dw.npixels() / 10)); // antialiased ink, 3 times
 }

@@ -226,23 +226,41 @@ std::pair<vfloat4, vfloat4> stretch_terms4(const Lanes<N>& dx,
 
 } // namespace
 
-void PatternField::at_run(const GBuffer& gb, int x, int y, int n,
-                          std::array<PatternBlend, 4>& out) const
+bool PatternField::four_on_uvs(const GBuffer& gb) const
 {
     const RolePlane &uv = gb.plane(Role::Uv),
                     &position = gb.plane(Role::Position);
-    if (n == 4 && m_space == PatternSpace::Object && !m_on_positions &&
-        !uv.empty() && !uv.half && uv.channels == 2 && !position.empty() &&
-        !position.half && position.channels == 3) {
-        at_four_on_uvs(gb, x, y, out);
-        return;
-    }
-    for (int l = 0; l < n; ++l)
-        out[size_t(l)] = at(gb, x + l, y);
+    return m_space == PatternSpace::Object && !m_on_positions && !uv.empty() &&
+           !uv.half && uv.channels == 2 && !position.empty() &&
+           !position.half && position.channels == 3;
 }
 
-void PatternField::at_four_on_uvs(const GBuffer& gb, int x, int y,
-                                  std::array<PatternBlend, 4>& out) const
+void PatternField::at_run(const GBuffer& gb, int x, int y, int n,
+                          std::array<PatternBlend, 4>& out) const
+{
+    if (n < 4 || !four_on_uvs(gb)) {
+        for (int l = 0; l < n; ++l)
+            out[size_t(l)] = at(gb, x + l, y);
+        return;
+    }
+    const PatternOctaves4 o = octaves_four(gb, x, y);
+    for (int l = 0; l < 4; ++l) {
+        const PatternSample base{glm::vec2(o.s[l], o.t[l]),
+                                 glm::mat2(glm::vec2(o.ds_dx[l], o.dt_dx[l]),
+                                           glm::vec2(o.ds_dy[l], o.dt_dy[l]))};
+        const float coarse = o.coarse[l], t = o.fine[l];
+        PatternBlend& blend = out[size_t(l)];
+        blend.count = 0;
+        // add_octaves() with the octave found.
+        blend.add({base.st * coarse, base.jacobian * coarse},
+                  1.0f * (1.0f - t));
+        blend.add({base.st * (2.0f * coarse), base.jacobian * (2.0f * coarse)},
+                  1.0f * t);
+    }
+}
+
+PatternOctaves4 PatternField::octaves_four(const GBuffer& gb, int x,
+                                           int y) const
 {
     using OIIO::simd::select;
     const Region& dw = gb.data_window();
@@ -291,15 +309,14 @@ void PatternField::at_four_on_uvs(const GBuffer& gb, int x, int y,
         OIIO::simd::sqrt(max4(vfloat4::Zero(), uv_half - uv_root));
     const vfloat4 per_pixel =
         select(usable, uv_least * OIIO::simd::sqrt(most / least), area);
+    PatternOctaves4 o{uv[0],    uv[1],    uv_dx[0], uv_dx[1],
+                      uv_dy[0], uv_dy[1], {},       {}};
     for (int l = 0; l < 4; ++l) {
-        PatternBlend& blend = out[size_t(l)];
-        blend.count = 0;
-        add_octaves(blend,
-                    {glm::vec2(uv[0][l], uv[1][l]),
-                     glm::mat2(glm::vec2(uv_dx[0][l], uv_dx[1][l]),
-                               glm::vec2(uv_dy[0][l], uv_dy[1][l]))},
-                    per_pixel[l], 1.0f);
+        const auto [coarse, t] = octave(per_pixel[l]);
+        o.coarse[l] = coarse;
+        o.fine[l] = t;
     }
+    return o;
 }
 
 std::vector<RoleUse> PatternField::optional_roles(PatternSpace space)
@@ -344,8 +361,7 @@ void PatternField::prepare(const FrameSurvey& survey, PatternSpace space,
     m_space = PatternSpace::Screen;
 }
 
-void PatternField::add_octaves(PatternBlend& blend, const PatternSample& base,
-                               float per_pixel, float weight) const
+std::pair<float, float> PatternField::octave(float per_pixel) const
 {
     // The density that makes `per_pixel` periods of the density-1 pattern
     // 1/pitch is 2^L. Octaves floor(L) and floor(L) + 1, the finer fading
@@ -354,8 +370,14 @@ void PatternField::add_octaves(PatternBlend& blend, const PatternSample& base,
     if (!(per_pixel > 1e-20f) || !std::isfinite(per_pixel))
         per_pixel = 1.0f / m_pitch; // no derivative (a 1-pixel object)
     const float level = -std::log2(m_pitch * per_pixel);
-    const float k = std::floor(level), t = level - k;
-    const float coarse = power_of_two(int(k));
+    const float k = std::floor(level);
+    return {power_of_two(int(k)), level - k};
+}
+
+void PatternField::add_octaves(PatternBlend& blend, const PatternSample& base,
+                               float per_pixel, float weight) const
+{
+    const auto [coarse, t] = octave(per_pixel);
     blend.add({base.st * coarse, base.jacobian * coarse}, weight * (1.0f - t));
     blend.add({base.st * (2.0f * coarse), base.jacobian * (2.0f * coarse)},
               weight * t);

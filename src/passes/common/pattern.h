@@ -12,6 +12,7 @@
 #include <comicpass/warnings.h>
 
 #include "gbuffer/gbuffer.h"
+#include "passes/common/simd4.h"
 #include "passes/pass.h"
 #include "pipeline/survey.h"
 
@@ -53,6 +54,16 @@ struct PatternBlend {
     }
 };
 
+/// Four pixels' object-space pattern on UVs before its octaves are laid
+/// out: the UV and its derivatives (density 1), and each lane's coarser
+/// octave's scale and the finer one's weight (see add_octaves()).
+struct PatternOctaves4 {
+    vfloat4 s, t;         ///< the UV
+    vfloat4 ds_dx, dt_dx; ///< its change along x
+    vfloat4 ds_dy, dt_dy; ///< and along y
+    vfloat4 coarse, fine; ///< octave scale 2^k, and the weight of 2^(k+1)
+};
+
 class PatternField {
 public:
     /// The roles a pattern in `space` reads when the file has them (the
@@ -76,6 +87,13 @@ public:
     /// object space (the common case), else one by one.
     void at_run(const GBuffer& gb, int x, int y, int n,
                 std::array<PatternBlend, 4>& out) const;
+    /// Whether at_run() takes four pixels of `gb` at a time, and
+    /// octaves_four() can give them: object space on UVs and positions.
+    bool four_on_uvs(const GBuffer& gb) const;
+    /// Pixels x .. x + 3 of row y, where four_on_uvs(): the blend at()
+    /// gives is, per lane, octave scale c = coarse: {st c, J c} weighted
+    /// 1 - fine, and {st 2c, J 2c} weighted fine (the same bits).
+    PatternOctaves4 octaves_four(const GBuffer& gb, int x, int y) const;
 
 private:
     /// The two octaves of `base` (coordinates at density 1 and their
@@ -83,9 +101,9 @@ private:
     /// surface moves `per_pixel` periods of `base` per pixel.
     void add_octaves(PatternBlend& blend, const PatternSample& base,
                      float per_pixel, float weight) const;
-    /// at_run() of four pixels in object space on UVs and positions.
-    void at_four_on_uvs(const GBuffer& gb, int x, int y,
-                        std::array<PatternBlend, 4>& out) const;
+    /// The coarser octave's scale 2^k and the finer one's weight for a
+    /// surface moving `per_pixel` density-1 periods a pixel.
+    std::pair<float, float> octave(float per_pixel) const;
 
     PatternSpace m_space = PatternSpace::Screen;
     bool m_on_positions = false; ///< object space without UVs
