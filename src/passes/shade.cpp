@@ -212,10 +212,10 @@ public:
         const ShadeState& state = state_as<ShadeState>(context.state);
         const BackgroundTest bg(gb);
         const bool darken = darkens([&](Role r) { return gb.has(r); });
-        // Lines on UVs in object space, the usual hatching, go four pixels
-        // a time from the field to the ink.
+        // Lines in object space, the usual hatching, go four pixels at a
+        // time from the field to the ink.
         const bool four_lines = m_p.bands < 2 && !m_strokes && m_p.antialias &&
-                                state.field.four_on_uvs(gb);
+                                state.field.four_at_a_time(gb);
         target.paint_with([&](const auto& painter) {
             // Four pixels at a time, so the pattern's field is too.
             std::array<PatternBlend, 4> blends;
@@ -307,26 +307,36 @@ private:
         }
         const vfloat4 one = vfloat4::One();
         vfloat4 ink = vfloat4::Zero();
-        for (int octave = 0; octave < 2; ++octave) {
-            const vfloat4 scale =
-                octave == 0 ? o.coarse : vfloat4(2.0f) * o.coarse;
-            const vfloat4 weight =
-                octave == 0 ? one * (one - o.fine) : one * o.fine;
-            const vfloat4 sx = o.s * scale, sy = o.t * scale,
-                          j00 = o.ds_dx * scale, j01 = o.dt_dx * scale,
-                          j10 = o.ds_dy * scale, j11 = o.dt_dy * scale;
-            // hatch_blend()'s lines along a diagonal, and its crosshatch.
-            const auto line = [&](bool other_diagonal, const vfloat4& w) {
-                const vfloat4 sign(other_diagonal ? 1.0f : -1.0f);
-                return line_coverage4(sx + sign * sy, w,
-                                      OIIO::simd::abs(j00 + sign * j01) +
-                                          OIIO::simd::abs(j10 + sign * j11));
-            };
-            vfloat4 c = line(m_p.flip, vfloat4(width.data()));
-            if (m_p.crosshatch)
-                c = one - (one - c) * (one - line(!m_p.flip,
-                                                  vfloat4(cross_width.data())));
-            ink = ink + weight * c;
+        // A layout a pixel does not use has weight 0 there: it adds 0.
+        for (int a = 0; a < o.count; ++a) {
+            const PatternOctaves4::Layout& layout = o.layouts[size_t(a)];
+            for (int octave = 0; octave < 2; ++octave) {
+                const vfloat4 scale =
+                    octave == 0 ? o.coarse : vfloat4(2.0f) * o.coarse;
+                const vfloat4 weight = octave == 0
+                                           ? layout.weight * (one - o.fine)
+                                           : layout.weight * o.fine;
+                const vfloat4 sx = layout.s * scale, sy = layout.t * scale,
+                              j00 = layout.ds_dx * scale,
+                              j01 = layout.dt_dx * scale,
+                              j10 = layout.ds_dy * scale,
+                              j11 = layout.dt_dy * scale;
+                // hatch_blend()'s lines along a diagonal, and its
+                // crosshatch.
+                const auto line = [&](bool other_diagonal, const vfloat4& w) {
+                    const vfloat4 sign(other_diagonal ? 1.0f : -1.0f);
+                    return line_coverage4(
+                        sx + sign * sy, w,
+                        OIIO::simd::abs(j00 + sign * j01) +
+                            OIIO::simd::abs(j10 + sign * j11));
+                };
+                vfloat4 c = line(m_p.flip, vfloat4(width.data()));
+                if (m_p.crosshatch)
+                    c = one -
+                        (one - c) * (one - line(!m_p.flip,
+                                                vfloat4(cross_width.data())));
+                ink = ink + weight * c;
+            }
         }
         return ink;
     }

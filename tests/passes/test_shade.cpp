@@ -243,89 +243,112 @@ TEST(Shade, PhongLightsFromTheNormalPass)
     EXPECT_GT(rim / rim_n, 0.02);
 }
 
-// Four pixels at a time the pattern's field is the field a pixel at a
-// time, bit for bit: on a Blender frame with UVs, positions, object IDs,
-// background and the frame's edges, from every starting column.
-TEST(Shade, PatternFieldFourAtATimeIsOneAtATime)
+namespace {
+
+// The monkey frame, every role as floats; without its UV pass if asked
+// (so object space lays the pattern on the positions' projections).
+GBuffer monkey_frame(bool uvs)
 {
-    const GBufferFile file = GBufferFile::open(std::string(COMICPASS_TESTDATA) +
-                                               "/blender/monkey.exr");
-    const AovMapping mapping = file.map_aovs({});
-    std::vector<RoleRequest> roles;
-    for (Role role :
-         {Role::Uv, Role::Position, Role::Alpha, Role::Depth, Role::ObjectId})
-        roles.push_back({role, Storage::Float});
-    const GBuffer gb = file.decoder(mapping, roles).read_all();
-    ASSERT_TRUE(gb.has(Role::Uv) && gb.has(Role::Position) &&
-                gb.has(Role::ObjectId));
-    PatternField field;
-    const WarningList warnings;
-    field.prepare(WholeFrameSurvey(gb), PatternSpace::Object, 1.0f, 6.0f,
-                  "shade.space", warnings);
+    GBuffer gb =
+        read_all(std::string(COMICPASS_TESTDATA) + "/blender/monkey.exr");
+    EXPECT_TRUE(gb.has(Role::Uv) && gb.has(Role::Position) &&
+                gb.has(Role::ObjectId) && gb.has(Role::Normal));
+    if (!uvs)
+        gb.plane(Role::Uv) = RolePlane();
+    return gb;
+}
+
+// The blend of four pixels at a time against the blend of each alone,
+// from every starting column of `gb`: how many lanes differ in any bit.
+size_t lanes_unlike_one_at_a_time(const GBuffer& gb, const PatternField& field)
+{
     const auto same_bits = [](const auto& a, const auto& b) {
         static_assert(sizeof(a) == sizeof(b));
         return std::memcmp(&a, &b, sizeof(a)) == 0;
     };
     const Region& dw = gb.data_window();
     std::array<PatternBlend, 4> four;
-    size_t differ = 0, hatched_lanes = 0;
+    size_t differ = 0;
     for (int y = dw.ybegin; y < dw.yend; ++y)
         for (int x = dw.xbegin; x + 4 <= dw.xend; ++x) {
             field.at_run(gb, x, y, 4, four);
             for (int l = 0; l < 4; ++l) {
                 const PatternBlend one = field.at(gb, x + l, y);
                 const PatternBlend& lane = four[size_t(l)];
-                bool same = lane.count == one.count;
+                bool same = lane.count == one.count && one.count > 0;
                 for (int i = 0; same && i < one.count; ++i)
                     same = same_bits(lane.layouts[size_t(i)],
                                      one.layouts[size_t(i)]) &&
                            same_bits(lane.weights[size_t(i)],
                                      one.weights[size_t(i)]);
                 differ += same ? 0 : 1;
-                hatched_lanes += one.count > 0 ? 1 : 0;
             }
         }
-    EXPECT_EQ(differ, 0u);
-    EXPECT_GT(hatched_lanes, size_t(dw.npixels())); // every pixel, 4 times
+    return differ;
+}
+
+} // namespace
+
+// Four pixels at a time the pattern's field is the field a pixel at a
+// time, bit for bit: on a Blender frame with UVs, positions, normals,
+// object IDs, background and the frame's edges, from every starting
+// column; on its UVs and on its positions' projections.
+TEST(Shade, PatternFieldFourAtATimeIsOneAtATime)
+{
+    for (bool uvs : {true, false}) {
+        const GBuffer gb = monkey_frame(uvs);
+        PatternField field;
+        const WarningList warnings;
+        field.prepare(WholeFrameSurvey(gb), PatternSpace::Object, 1.0f, 6.0f,
+                      "shade.space", warnings);
+        ASSERT_TRUE(field.four_at_a_time(gb));
+        EXPECT_EQ(lanes_unlike_one_at_a_time(gb, field), 0u)
+            << (uvs ? "on UVs" : "on positions");
+    }
 }
 
 // Hatching four pixels at a time gives the bits of one at a time: a run
 // over boxes that start 1, 2 and 3 columns in (so a pixel falls in another
 // lane, or in the box's last pixels, which go one by one) paints what the
-// whole frame's run paints there, on a Blender frame with UVs.
+// whole frame's run paints there, on a Blender frame with UVs and without.
 TEST(Shade, HatchingIsTheSameInEveryLane)
 {
-    const GBuffer gb =
-        read_all(std::string(COMICPASS_TESTDATA) + "/blender/monkey.exr");
-    ParamSet params(all_param_defs());
-    params.set("light.threshold", "0.8", "test"); // hatch most of it
-    const Plan plan({"flat", "shade"}, params);
-    const WarningList ignored;
-    const Region& dw = gb.data_window();
-    Frame whole(dw, gb.display_window(), plan.pass_names(), true);
-    plan.prepare(WholeFrameSurvey(gb), default_color_management(), ignored)
-        .run_rows(gb, whole, 1);
-    const int shade = mask_index(whole, "shade");
-    size_t inked = 0;
-    for (int start = 1; start <= 3; ++start) {
-        const Region box(dw.xbegin + start, dw.xend - 2 * start, dw.ybegin,
-                         dw.yend);
-        Frame part(dw, gb.display_window(), plan.pass_names(), true);
+    for (bool uvs : {true, false}) {
+        const GBuffer gb = monkey_frame(uvs);
+        ParamSet params(all_param_defs());
+        params.set("light.threshold", "0.8", "test"); // hatch most of it
+        const Plan plan({"flat", "shade"}, params);
+        const WarningList ignored;
+        const Region& dw = gb.data_window();
+        Frame whole(dw, gb.display_window(), plan.pass_names(), true);
         plan.prepare(WholeFrameSurvey(gb), default_color_management(), ignored)
-            .run_rows(gb, part, 1, &box);
-        size_t differ = 0;
-        for (int y = box.ybegin; y < box.yend; ++y)
-            for (int x = box.xbegin; x < box.xend; ++x) {
-                const size_t i = size_t(y - dw.ybegin) * size_t(dw.width()) +
-                                 size_t(x - dw.xbegin);
-                const float a = whole.mask_pixels(shade)[i],
-                            b = part.mask_pixels(shade)[i];
-                differ += std::memcmp(&a, &b, sizeof a) != 0 ||
-                          std::memcmp(whole.rgba(x, y), part.rgba(x, y),
-                                      4 * sizeof(float)) != 0;
-                inked += a > 0.0f && a < 1.0f;
-            }
-        EXPECT_EQ(differ, 0u) << "box from column " << start;
+            .run_rows(gb, whole, 1);
+        const int shade = mask_index(whole, "shade");
+        size_t inked = 0;
+        for (int start = 1; start <= 3; ++start) {
+            const Region box(dw.xbegin + start, dw.xend - 2 * start, dw.ybegin,
+                             dw.yend);
+            Frame part(dw, gb.display_window(), plan.pass_names(), true);
+            plan.prepare(WholeFrameSurvey(gb), default_color_management(),
+                         ignored)
+                .run_rows(gb, part, 1, &box);
+            size_t differ = 0;
+            for (int y = box.ybegin; y < box.yend; ++y)
+                for (int x = box.xbegin; x < box.xend; ++x) {
+                    const size_t i =
+                        size_t(y - dw.ybegin) * size_t(dw.width()) +
+                        size_t(x - dw.xbegin);
+                    const float a = whole.mask_pixels(shade)[i],
+                                b = part.mask_pixels(shade)[i];
+                    differ += std::memcmp(&a, &b, sizeof a) != 0 ||
+                              std::memcmp(whole.rgba(x, y), part.rgba(x, y),
+                                          4 * sizeof(float)) != 0;
+                    inked += a > 0.0f && a < 1.0f;
+                }
+            EXPECT_EQ(differ, 0u) << "box from column " << start
+                                  << (uvs ? ", on UVs" : ", on positions");
+        }
+        // Antialiased ink on a tenth of the frame at least, three times.
+        EXPECT_GT(inked, size_t(dw.npixels() / 10));
     }
-    EXPECT_GT(inked, size_t(dw.npixels() / 10)); // antialiased ink, 3 times
 }

@@ -226,36 +226,45 @@ std::pair<vfloat4, vfloat4> stretch_terms4(const Lanes<N>& dx,
 
 } // namespace
 
-bool PatternField::four_on_uvs(const GBuffer& gb) const
+bool PatternField::four_at_a_time(const GBuffer& gb) const
 {
     const RolePlane &uv = gb.plane(Role::Uv),
                     &position = gb.plane(Role::Position);
-    return m_space == PatternSpace::Object && !m_on_positions && !uv.empty() &&
-           !uv.half && uv.channels == 2 && !position.empty() &&
-           !position.half && position.channels == 3;
+    const bool uvs =
+        !m_on_positions && !uv.empty() && !uv.half && uv.channels == 2;
+    return m_space == PatternSpace::Object && (uvs || m_on_positions) &&
+           !position.empty() && !position.half && position.channels == 3;
 }
 
 void PatternField::at_run(const GBuffer& gb, int x, int y, int n,
                           std::array<PatternBlend, 4>& out) const
 {
-    if (n < 4 || !four_on_uvs(gb)) {
+    if (n < 4 || !four_at_a_time(gb)) {
         for (int l = 0; l < n; ++l)
             out[size_t(l)] = at(gb, x + l, y);
         return;
     }
     const PatternOctaves4 o = octaves_four(gb, x, y);
     for (int l = 0; l < 4; ++l) {
-        const PatternSample base{glm::vec2(o.s[l], o.t[l]),
-                                 glm::mat2(glm::vec2(o.ds_dx[l], o.dt_dx[l]),
-                                           glm::vec2(o.ds_dy[l], o.dt_dy[l]))};
-        const float coarse = o.coarse[l], t = o.fine[l];
         PatternBlend& blend = out[size_t(l)];
         blend.count = 0;
-        // add_octaves() with the octave found.
-        blend.add({base.st * coarse, base.jacobian * coarse},
-                  1.0f * (1.0f - t));
-        blend.add({base.st * (2.0f * coarse), base.jacobian * (2.0f * coarse)},
-                  1.0f * t);
+        const float coarse = o.coarse[l], t = o.fine[l];
+        for (int a = 0; a < o.count; ++a) {
+            const PatternOctaves4::Layout& layout = o.layouts[size_t(a)];
+            const float weight = layout.weight[l];
+            if (!(weight > 0.0f))
+                continue;
+            const PatternSample base{
+                glm::vec2(layout.s[l], layout.t[l]),
+                glm::mat2(glm::vec2(layout.ds_dx[l], layout.dt_dx[l]),
+                          glm::vec2(layout.ds_dy[l], layout.dt_dy[l]))};
+            // add_octaves() with the octave found.
+            blend.add({base.st * coarse, base.jacobian * coarse},
+                      weight * (1.0f - t));
+            blend.add(
+                {base.st * (2.0f * coarse), base.jacobian * (2.0f * coarse)},
+                weight * t);
+        }
     }
 }
 
@@ -281,13 +290,6 @@ PatternOctaves4 PatternField::octaves_four(const GBuffer& gb, int x,
                  left = keys(x - 1, y) == centre,
                  below = keys(x, y + 1) == centre,
                  above = keys(x, y - 1) == centre;
-    const Lanes<2> uv = load_lanes<2>(gb, Role::Uv, x, y);
-    const Lanes<2> uv_dx = surface_derivative4<2>(
-        uv, load_lanes<2>(gb, Role::Uv, x + 1, y),
-        load_lanes<2>(gb, Role::Uv, x - 1, y), right, left);
-    const Lanes<2> uv_dy = surface_derivative4<2>(
-        uv, load_lanes<2>(gb, Role::Uv, x, y + 1),
-        load_lanes<2>(gb, Role::Uv, x, y - 1), below, above);
     const Lanes<3> p = load_lanes<3>(gb, Role::Position, x, y);
     const Lanes<3> p_dx = surface_derivative4<3>(
         p, load_lanes<3>(gb, Role::Position, x + 1, y),
@@ -295,6 +297,33 @@ PatternOctaves4 PatternField::octaves_four(const GBuffer& gb, int x,
     const Lanes<3> p_dy = surface_derivative4<3>(
         p, load_lanes<3>(gb, Role::Position, x, y + 1),
         load_lanes<3>(gb, Role::Position, x, y - 1), below, above);
+    PatternOctaves4 o;
+    const vfloat4 per_pixel = m_on_positions
+                                  ? projections_four(gb, x, y, p, p_dx, p_dy, o)
+                                  : uv_layout_four(gb, x, y, p_dx, p_dy, right,
+                                                   left, below, above, o);
+    for (int l = 0; l < 4; ++l) {
+        const auto [coarse, t] = octave(per_pixel[l]);
+        o.coarse[l] = coarse;
+        o.fine[l] = t;
+    }
+    return o;
+}
+
+vfloat4 PatternField::uv_layout_four(const GBuffer& gb, int x, int y,
+                                     const Lanes3& p_dx, const Lanes3& p_dy,
+                                     const vbool4& right, const vbool4& left,
+                                     const vbool4& below, const vbool4& above,
+                                     PatternOctaves4& o) const
+{
+    using OIIO::simd::select;
+    const Lanes<2> uv = load_lanes<2>(gb, Role::Uv, x, y);
+    const Lanes<2> uv_dx = surface_derivative4<2>(
+        uv, load_lanes<2>(gb, Role::Uv, x + 1, y),
+        load_lanes<2>(gb, Role::Uv, x - 1, y), right, left);
+    const Lanes<2> uv_dy = surface_derivative4<2>(
+        uv, load_lanes<2>(gb, Role::Uv, x, y + 1),
+        load_lanes<2>(gb, Role::Uv, x, y - 1), below, above);
     // uv_per_pixel(), four at a time.
     const auto [p_half, p_root] = stretch_terms4(p_dx, p_dy);
     const vfloat4 least =
@@ -307,16 +336,66 @@ PatternOctaves4 PatternField::octaves_four(const GBuffer& gb, int x,
     const auto [uv_half, uv_root] = stretch_terms4(uv_dx, uv_dy);
     const vfloat4 uv_least =
         OIIO::simd::sqrt(max4(vfloat4::Zero(), uv_half - uv_root));
-    const vfloat4 per_pixel =
-        select(usable, uv_least * OIIO::simd::sqrt(most / least), area);
-    PatternOctaves4 o{uv[0],    uv[1],    uv_dx[0], uv_dx[1],
-                      uv_dy[0], uv_dy[1], {},       {}};
-    for (int l = 0; l < 4; ++l) {
-        const auto [coarse, t] = octave(per_pixel[l]);
-        o.coarse[l] = coarse;
-        o.fine[l] = t;
+    o.layouts[0] = {uv[0],    uv[1],    uv_dx[0],      uv_dx[1],
+                    uv_dy[0], uv_dy[1], vfloat4::One()};
+    o.count = 1;
+    return select(usable, uv_least * OIIO::simd::sqrt(most / least), area);
+}
+
+vfloat4 PatternField::projections_four(const GBuffer& gb, int x, int y,
+                                       const Lanes3& p, const Lanes3& dx,
+                                       const Lanes3& dy,
+                                       PatternOctaves4& o) const
+{
+    using OIIO::simd::select;
+    // at()'s planar projections, four at a time.
+    const auto cross = [](const Lanes<3>& a, const Lanes<3>& b) {
+        return Lanes<3>{a[1] * b[2] - b[1] * a[2], a[2] * b[0] - b[2] * a[0],
+                        a[0] * b[1] - b[0] * a[1]};
+    };
+    Lanes<3> n;
+    if (gb.has(Role::Normal)) {
+        float lanes[3][4];
+        for (int l = 0; l < 4; ++l) {
+            const glm::vec3 v = gb.vec3(Role::Normal, x + l, y);
+            for (int k = 0; k < 3; ++k)
+                lanes[k][l] = v[k];
+        }
+        n = {vfloat4(lanes[0]), vfloat4(lanes[1]), vfloat4(lanes[2])};
+    } else {
+        n = cross(dx, dy);
     }
-    return o;
+    Lanes<3> w;
+    for (size_t k = 0; k < 3; ++k) {
+        const vfloat4 n2 = n[k] * n[k];
+        w[k] = n2 * n2;
+    }
+    const vfloat4 sum = w[0] + w[1] + w[2];
+    const vbool4 normalised =
+        (sum > vfloat4::Zero()) & ((sum - sum) == vfloat4::Zero());
+    const vfloat4 least(0.02f);
+    vfloat4 kept = vfloat4::Zero();
+    for (size_t k = 0; k < 3; ++k) {
+        w[k] = select(normalised, w[k] / sum, vfloat4(k == 2 ? 1.0f : 0.0f));
+        kept = kept + select(w[k] >= least, w[k], vfloat4::Zero());
+    }
+    o.count = 0;
+    for (size_t a = 0; a < 3; ++a) {
+        const vbool4 used = !(w[a] < least);
+        if (!OIIO::simd::any(used))
+            continue;
+        const size_t b = (a + 1) % 3, c = (a + 2) % 3;
+        o.layouts[size_t(o.count++)] = {
+            p[b],
+            p[c],
+            dx[b],
+            dx[c],
+            dy[b],
+            dy[c],
+            select(used, w[a] / kept, vfloat4::Zero())};
+    }
+    const Lanes<3> area = cross(dx, dy);
+    return OIIO::simd::sqrt(OIIO::simd::sqrt(dot4(area, area)));
 }
 
 std::vector<RoleUse> PatternField::optional_roles(PatternSpace space)

@@ -54,14 +54,21 @@ struct PatternBlend {
     }
 };
 
-/// Four pixels' object-space pattern on UVs before its octaves are laid
-/// out: the UV and its derivatives (density 1), and each lane's coarser
-/// octave's scale and the finer one's weight (see add_octaves()).
+/// Four pixels' object-space pattern before its octaves are laid out: one
+/// layout on UVs, or up to three planar projections of the positions, each
+/// with its coordinates at density 1, their derivatives and its weight (0
+/// where a pixel does not use it), and each lane's octave: the coarser
+/// octave's scale 2^k and the finer one's weight (see add_octaves()).
 struct PatternOctaves4 {
-    vfloat4 s, t;         ///< the UV
-    vfloat4 ds_dx, dt_dx; ///< its change along x
-    vfloat4 ds_dy, dt_dy; ///< and along y
-    vfloat4 coarse, fine; ///< octave scale 2^k, and the weight of 2^(k+1)
+    struct Layout {
+        vfloat4 s, t;         ///< the coordinates
+        vfloat4 ds_dx, dt_dx; ///< their change along x
+        vfloat4 ds_dy, dt_dy; ///< and along y
+        vfloat4 weight;
+    };
+    std::array<Layout, 3> layouts;
+    int count = 0;
+    vfloat4 coarse, fine;
 };
 
 class PatternField {
@@ -88,11 +95,13 @@ public:
     void at_run(const GBuffer& gb, int x, int y, int n,
                 std::array<PatternBlend, 4>& out) const;
     /// Whether at_run() takes four pixels of `gb` at a time, and
-    /// octaves_four() can give them: object space on UVs and positions.
-    bool four_on_uvs(const GBuffer& gb) const;
-    /// Pixels x .. x + 3 of row y, where four_on_uvs(): the blend at()
-    /// gives is, per lane, octave scale c = coarse: {st c, J c} weighted
-    /// 1 - fine, and {st 2c, J 2c} weighted fine (the same bits).
+    /// octaves_four() can give them: object space on a float position
+    /// pass, with UVs or without.
+    bool four_at_a_time(const GBuffer& gb) const;
+    /// Pixels x .. x + 3 of row y, where four_at_a_time(): the blend at()
+    /// gives is, per lane, for each layout of weight w > 0, with octave
+    /// scale c = coarse: {st c, J c} weighted w (1 - fine), then {st 2c,
+    /// J 2c} weighted w fine (the same bits).
     PatternOctaves4 octaves_four(const GBuffer& gb, int x, int y) const;
 
 private:
@@ -104,6 +113,17 @@ private:
     /// The coarser octave's scale 2^k and the finer one's weight for a
     /// surface moving `per_pixel` density-1 periods a pixel.
     std::pair<float, float> octave(float per_pixel) const;
+    using Lanes3 = std::array<vfloat4, 3>;
+    /// octaves_four()'s layouts into `o` from the UVs (which pixels'
+    /// neighbours are on their surface given), or from the positions `p`
+    /// and their derivatives; each returns the lanes' periods per pixel.
+    vfloat4 uv_layout_four(const GBuffer& gb, int x, int y, const Lanes3& p_dx,
+                           const Lanes3& p_dy, const vbool4& right,
+                           const vbool4& left, const vbool4& below,
+                           const vbool4& above, PatternOctaves4& o) const;
+    vfloat4 projections_four(const GBuffer& gb, int x, int y, const Lanes3& p,
+                             const Lanes3& dx, const Lanes3& dy,
+                             PatternOctaves4& o) const;
 
     PatternSpace m_space = PatternSpace::Screen;
     bool m_on_positions = false; ///< object space without UVs
