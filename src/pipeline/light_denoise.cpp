@@ -41,15 +41,16 @@ constexpr int directions[8][2] = {{1, 0},  {1, 1},   {0, 1},  {-1, 1},
 /// ID, NaN where there is no surface (so it equals no key, its own
 /// included); depth_x and depth_y the depth step allowed per pixel along
 /// each axis; per light plane, its raw light, the inverse of its tolerance
-/// and two rounds' output. links[r][d] is 1 where the neighbour `steps[r]`
-/// pixels away in direction d is on the pixel's surface: for one pixel, the
-/// tests of same_surface's kind; further, every pixel on the way linked to
-/// the next (so a tap never jumps over an edge either).
+/// and two rounds' output. Bit d of links[r] is set where the neighbour
+/// `steps[r]` pixels away in direction d is on the pixel's surface: for one
+/// pixel, the tests of same_surface's kind; further, every pixel on the way
+/// linked to the next (so a tap never jumps over an edge either). A byte a
+/// pixel a round, not one a direction: the band is read by every round.
 struct Band {
     int g0 = 0, g1 = 0, stride = 0;
     std::vector<float> key, depth, depth_x, depth_y, nx, ny, nz, ax, ay, az;
     std::vector<float> light[2], inverse_tolerance[2], work[2][2];
-    std::vector<uint8_t> links[3][8];
+    std::vector<uint8_t> links[3];
     size_t index(int x_from_dw, int y) const
     {
         return size_t(y - g0) * size_t(stride) + size_t(x_from_dw + pad);
@@ -241,9 +242,8 @@ void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
              {&band.light[p], &band.inverse_tolerance[p], &band.work[p][0],
               &band.work[p][1]})
             v->resize(n);
-    for (auto& round : band.links)
-        for (std::vector<uint8_t>& d : round)
-            d.resize(n);
+    for (std::vector<uint8_t>& round : band.links)
+        round.resize(n);
     const bool has_depth = gb.has(Role::Depth), has_id = gb.has(Role::ObjectId),
                has_normal = gb.has(Role::Normal),
                has_albedo = gb.has(Role::Albedo),
@@ -383,12 +383,12 @@ void derive_band(Band& band, int d0, int d1, int width,
     }
 }
 
-// A four-lane mask as four bytes of 0 or 1, lane 0 first.
-constexpr std::array<std::array<uint8_t, 4>, 16> lane_bytes = [] {
-    std::array<std::array<uint8_t, 4>, 16> table{};
-    for (int bits = 0; bits < 16; ++bits)
-        for (int l = 0; l < 4; ++l)
-            table[size_t(bits)][size_t(l)] = uint8_t((bits >> l) & 1);
+// A four-lane mask as four bytes of 0 or 1, lane 0 first, in a word.
+constexpr std::array<uint32_t, 16> lane_bytes = [] {
+    std::array<uint32_t, 16> table{};
+    for (uint32_t bits = 0; bits < 16; ++bits)
+        for (uint32_t l = 0; l < 4; ++l)
+            table[bits] |= ((bits >> l) & 1u) << (8 * l);
     return table;
 }();
 
@@ -400,48 +400,41 @@ void link_neighbours(Band& band, int r0, int r1)
     const int stride = band.stride;
     for (int y = r0; y < r1; ++y) {
         const size_t row = band.index(-pad, y);
-        for (int d = 0; d < 8; ++d) {
-            uint8_t* out = band.links[0][d].data() + row;
-            const int dx = directions[d][0], dy = directions[d][1];
-            if (y + dy < band.g0 || y + dy >= band.g1) {
-                std::fill(out, out + stride, uint8_t(0)); // off the window
-                continue;
-            }
-            const ptrdiff_t offset = ptrdiff_t(dy) * stride + dx;
-            const vfloat4 reach_x(float(std::abs(dx))),
-                reach_y(float(std::abs(dy)));
-            for (int x = 0; x < stride; x += 4) {
-                const size_t i = row + size_t(x);
-                // The first and last columns' neighbours off the band
-                // are padding too: treated as such.
-                if (x + dx < 0 || x + 3 + dx >= stride) {
-                    for (int l = 0; l < 4; ++l)
-                        out[x + l] = 0;
+        uint8_t* out = band.links[0].data() + row;
+        for (int x = 0; x < stride; x += 4) {
+            const size_t i = row + size_t(x);
+            const vfloat4 key(&band.key[i]), nx(&band.nx[i]), ny(&band.ny[i]),
+                nz(&band.nz[i]), ax(&band.ax[i]), ay(&band.ay[i]),
+                az(&band.az[i]), depth(&band.depth[i]),
+                depth_x(&band.depth_x[i]), depth_y(&band.depth_y[i]);
+            uint32_t word = 0;
+            for (int d = 0; d < 8; ++d) {
+                const int dx = directions[d][0], dy = directions[d][1];
+                // Off the window, and the first and last columns'
+                // neighbours off the band (padding too): no link.
+                if (y + dy < band.g0 || y + dy >= band.g1 || x + dx < 0 ||
+                    x + 3 + dx >= stride)
                     continue;
-                }
-                const size_t j = size_t(ptrdiff_t(i) + offset);
-                const vfloat4 key(&band.key[i]);
-                const vfloat4 normal_dot =
-                    vfloat4(&band.nx[i]) * vfloat4(&band.nx[j]) +
-                    vfloat4(&band.ny[i]) * vfloat4(&band.ny[j]) +
-                    vfloat4(&band.nz[i]) * vfloat4(&band.nz[j]);
+                const size_t j =
+                    size_t(ptrdiff_t(i) + ptrdiff_t(dy) * stride + dx);
+                const vfloat4 normal_dot = nx * vfloat4(&band.nx[j]) +
+                                           ny * vfloat4(&band.ny[j]) +
+                                           nz * vfloat4(&band.nz[j]);
                 const vfloat4 albedo_step =
-                    max4(max4(OIIO::simd::abs(vfloat4(&band.ax[j]) -
-                                              vfloat4(&band.ax[i])),
-                              OIIO::simd::abs(vfloat4(&band.ay[j]) -
-                                              vfloat4(&band.ay[i]))),
-                         OIIO::simd::abs(vfloat4(&band.az[j]) -
-                                         vfloat4(&band.az[i])));
-                const vfloat4 depth_step = OIIO::simd::abs(
-                    vfloat4(&band.depth[j]) - vfloat4(&band.depth[i]));
+                    max4(max4(OIIO::simd::abs(vfloat4(&band.ax[j]) - ax),
+                              OIIO::simd::abs(vfloat4(&band.ay[j]) - ay)),
+                         OIIO::simd::abs(vfloat4(&band.az[j]) - az));
+                const vfloat4 depth_step =
+                    OIIO::simd::abs(vfloat4(&band.depth[j]) - depth);
                 const vbool4 same =
                     (vfloat4(&band.key[j]) == key) &
                     (normal_dot >= normal_limit) &
                     (albedo_step <= albedo_limit) &
-                    (depth_step <= vfloat4(&band.depth_x[i]) * reach_x +
-                                       vfloat4(&band.depth_y[i]) * reach_y);
-                std::memcpy(out + x, &lane_bytes[same.bitmask()], 4);
+                    (depth_step <= depth_x * vfloat4(float(std::abs(dx))) +
+                                       depth_y * vfloat4(float(std::abs(dy))));
+                word |= lane_bytes[size_t(same.bitmask())] << d;
             }
+            std::memcpy(out + x, &word, 4);
         }
     }
 }
@@ -453,23 +446,21 @@ void chain_links(Band& band, size_t r, int hop, int r0, int r1)
     const int stride = band.stride;
     for (int y = r0; y < r1; ++y) {
         const size_t row = band.index(-pad, y);
+        uint8_t* out = band.links[r].data() + row;
+        const uint8_t* near = band.links[r - 1].data() + row;
+        std::fill(out, out + stride, uint8_t(0));
         for (int d = 0; d < 8; ++d) {
             const int dx = directions[d][0] * hop, dy = directions[d][1] * hop;
-            uint8_t* out = band.links[r][d].data() + row;
-            const uint8_t* near = band.links[r - 1][d].data() + row;
-            if (y + dy < band.g0 || y + dy >= band.g1) {
-                std::fill(out, out + stride, uint8_t(0));
+            if (y + dy < band.g0 || y + dy >= band.g1)
                 continue;
-            }
             const uint8_t* far =
-                band.links[r - 1][d].data() + band.index(-pad, y + dy);
+                band.links[r - 1].data() + band.index(-pad, y + dy);
+            const uint8_t bit = uint8_t(1u << d);
             // Columns whose hop stays in the band, in one plain loop (it
             // vectorises); the rest link nothing.
             const int x0 = std::max(0, -dx), x1 = std::min(stride, stride - dx);
-            std::fill(out, out + x0, uint8_t(0));
             for (int x = x0; x < x1; ++x)
-                out[x] = near[x] & far[x + dx];
-            std::fill(out + x1, out + stride, uint8_t(0));
+                out[x] |= near[x] & far[x + dx] & bit;
         }
     }
 }
@@ -506,7 +497,8 @@ void filter_round(const Band& band, size_t r, int r0, int r1,
             }
             for (int d = 0; d < 8; ++d) {
                 const vfloat4 linked(
-                    OIIO::simd::vint4(band.links[r][d].data() + i));
+                    (OIIO::simd::vint4(band.links[r].data() + i) >> d) &
+                    OIIO::simd::vint4(1));
                 if (OIIO::simd::none(linked != zero))
                     continue;
                 const int dx = directions[d][0], dy = directions[d][1];
