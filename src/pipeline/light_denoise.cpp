@@ -16,8 +16,10 @@ namespace comicpass {
 namespace {
 
 constexpr std::array<int, 3> steps = {1, 2, 4};
-/// Rows of output a thread smooths at a time.
-constexpr int chunk_rows = 24;
+/// Rows and columns of output a thread smooths at a time: a tile's band
+/// (its rows and columns and those the rounds read around them) stays in
+/// a core's cache.
+constexpr int chunk_rows = 64, tile_columns = 256;
 /// Columns of padding either side of a band, so no tap of four pixels at a
 /// time leaves it.
 constexpr int pad = 8;
@@ -48,12 +50,14 @@ constexpr int directions[8][2] = {{1, 0},  {1, 1},   {0, 1},  {-1, 1},
 /// pixel a round, not one a direction: the band is read by every round.
 struct Band {
     int g0 = 0, g1 = 0, stride = 0;
+    int x0 = 0; ///< its first column, from the data window's left
     std::vector<float> key, depth, depth_x, depth_y, nx, ny, nz, ax, ay, az;
     std::vector<float> light[2], inverse_tolerance[2], work[2][2];
     std::vector<uint8_t> links[3];
-    size_t index(int x_from_dw, int y) const
+    /// Column x of the band (from x0), row y.
+    size_t index(int x, int y) const
     {
-        return size_t(y - g0) * size_t(stride) + size_t(x_from_dw + pad);
+        return size_t(y - g0) * size_t(stride) + size_t(x + pad);
     }
 };
 
@@ -178,13 +182,17 @@ void LightDenoise::keep_raw(GBuffer& gb, int begin, int end) const
 void LightDenoise::smooth(GBuffer& gb, int begin, int end, int threads) const
 {
     const int chunks = (end - begin + chunk_rows - 1) / chunk_rows;
-    if (chunks <= 0)
+    const int width = gb.data_window().width();
+    const int tiles = (width + tile_columns - 1) / tile_columns;
+    if (chunks <= 0 || tiles <= 0)
         return;
     parallel_for(
-        0, chunks,
-        [&](int64_t c) {
-            const int r0 = begin + int(c) * chunk_rows;
-            smooth_rows(gb, r0, std::min(end, r0 + chunk_rows));
+        0, int64_t(chunks) * tiles,
+        [&](int64_t t) {
+            const int r0 = begin + int(t / tiles) * chunk_rows,
+                      x0 = int(t % tiles) * tile_columns;
+            smooth_tile(gb, r0, std::min(end, r0 + chunk_rows), x0,
+                        std::min(width, x0 + tile_columns));
         },
         threads);
 }
@@ -201,33 +209,35 @@ void clear_pixel(Band& band, size_t planes, size_t i)
         band.light[p][i] = 0.0f;
 }
 
-// Row y of a three-channel role, one array per channel.
-void deinterleave(const GBuffer& gb, Role role, int y, float* const out[3])
+// Columns [x0, x0 + w) (from the data window's left) of row y of a
+// three-channel role, one array per channel.
+void deinterleave(const GBuffer& gb, Role role, int x0, int w, int y,
+                  float* const out[3])
 {
     const Region& dw = gb.data_window();
-    const int w = dw.width();
     if (gb.plane(role).half) {
-        const Imath::half* h = gb.half_at(role, dw.xbegin, y);
+        const Imath::half* h = gb.half_at(role, dw.xbegin + x0, y);
         for (int x = 0; x < w; ++x)
             for (int c = 0; c < 3; ++c)
                 out[c][x] = float(h[3 * x + c]);
         return;
     }
-    const float* f = gb.at(role, dw.xbegin, y);
+    const float* f = gb.at(role, dw.xbegin + x0, y);
     for (int x = 0; x < w; ++x)
         for (int c = 0; c < 3; ++c)
             out[c][x] = f[3 * x + c];
 }
 
-// Gather rows [g0, g1) of the guides and of each plane's raw light into
-// `band`.
+// Gather rows [g0, g1), columns [x0, x1) (from the data window's left)
+// of the guides and of each plane's raw light into `band`.
 void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
-                 int g1, Band& band)
+                 int g1, int x0, int x1, Band& band)
 {
     const Region& dw = gb.data_window();
-    const int w = dw.width();
+    const int w = x1 - x0, left = dw.xbegin + x0;
     band.g0 = g0;
     band.g1 = g1;
+    band.x0 = x0;
     band.stride = (w + 3) / 4 * 4 + 2 * pad;
     const size_t n = size_t(g1 - g0) * size_t(band.stride);
     // Every element is written below, and rounds write their rows; the
@@ -249,12 +259,9 @@ void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
                has_albedo = gb.has(Role::Albedo),
                has_alpha = gb.has(Role::Alpha);
     for (int y = g0; y < g1; ++y) {
-        const float* depth =
-            has_depth ? gb.at(Role::Depth, dw.xbegin, y) : nullptr;
-        const float* alpha =
-            has_alpha ? gb.at(Role::Alpha, dw.xbegin, y) : nullptr;
-        const float* id =
-            has_id ? gb.at(Role::ObjectId, dw.xbegin, y) : nullptr;
+        const float* depth = has_depth ? gb.at(Role::Depth, left, y) : nullptr;
+        const float* alpha = has_alpha ? gb.at(Role::Alpha, left, y) : nullptr;
+        const float* id = has_id ? gb.at(Role::ObjectId, left, y) : nullptr;
         const size_t row = band.index(0, y);
         for (size_t i = row - pad; i < row; ++i)
             clear_pixel(band, planes, i);
@@ -269,13 +276,13 @@ void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
             key[x] = background ? NAN : id ? id[x] : 0.0f;
         }
         for (size_t p = 0; p < planes; ++p) {
-            const float* light = gb.extra_at(raw[p], dw.xbegin, y);
+            const float* light = gb.extra_at(raw[p], left, y);
             for (int x = 0; x < w; ++x)
                 if (!std::isfinite(light[x]))
                     key[x] = NAN;
         }
         for (size_t p = 0; p < planes; ++p) {
-            const float* light = gb.extra_at(raw[p], dw.xbegin, y);
+            const float* light = gb.extra_at(raw[p], left, y);
             float* out = band.light[p].data() + row;
             for (int x = 0; x < w; ++x)
                 out[x] = key[x] == key[x] ? light[x] : 0.0f;
@@ -286,7 +293,7 @@ void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
         float* n[3] = {band.nx.data() + row, band.ny.data() + row,
                        band.nz.data() + row};
         if (has_normal) {
-            deinterleave(gb, Role::Normal, y, n);
+            deinterleave(gb, Role::Normal, x0, w, y, n);
             // Unit length, so the normal test means the same angle on any
             // renderer's normals (and a pixel always joins itself).
             for (int x = 0; x < w; ++x) {
@@ -306,7 +313,7 @@ void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
         float* a[3] = {band.ax.data() + row, band.ay.data() + row,
                        band.az.data() + row};
         if (has_albedo)
-            deinterleave(gb, Role::Albedo, y, a);
+            deinterleave(gb, Role::Albedo, x0, w, y, a);
         else
             for (float* channel : a)
                 std::fill(channel, channel + w, 0.0f);
@@ -525,7 +532,8 @@ void filter_round(const Band& band, size_t r, int r0, int r1,
 
 } // namespace
 
-void LightDenoise::smooth_rows(GBuffer& gb, int begin, int end) const
+void LightDenoise::smooth_tile(GBuffer& gb, int begin, int end, int x0,
+                               int x1) const
 {
     thread_local Band band;
     const Region& dw = gb.data_window();
@@ -549,14 +557,18 @@ void LightDenoise::smooth_rows(GBuffer& gb, int begin, int end) const
         return std::pair(std::max(dw.ybegin, begin - more),
                          std::min(dw.yend, end + more));
     };
+    // The columns likewise: `reach` more each side, where the frame has
+    // them (what the first and last of those compute is never read).
+    const int b0 = std::max(0, x0 - reach),
+              b1 = std::min(dw.width(), x1 + reach), width = b1 - b0;
     gather_band(gb, raw.data(), planes, rows(reach).first, rows(reach).second,
-                band);
+                b0, b1, band);
     const auto [d0, d1] = rows(after[0]);
     if (planes == 1)
-        derive_band<1>(band, d0, d1, dw.width(), tolerance_scale.data(),
+        derive_band<1>(band, d0, d1, width, tolerance_scale.data(),
                        floor.data());
     else
-        derive_band<2>(band, d0, d1, dw.width(), tolerance_scale.data(),
+        derive_band<2>(band, d0, d1, width, tolerance_scale.data(),
                        floor.data());
     link_neighbours(band, d0, d1);
     for (size_t r = 1; r < steps.size(); ++r)
@@ -569,19 +581,20 @@ void LightDenoise::smooth_rows(GBuffer& gb, int begin, int end) const
                           planes > 1 ? band.work[1][r % 2].data() : nullptr};
         const auto [r0, r1] = rows(after[r]);
         if (planes == 1)
-            filter_round<1>(band, r, r0, r1, in, next, dw.width());
+            filter_round<1>(band, r, r0, r1, in, next, width);
         else
-            filter_round<2>(band, r, r0, r1, in, next, dw.width());
+            filter_round<2>(band, r, r0, r1, in, next, width);
         in[0] = next[0];
         in[1] = next[1];
     }
     // Pixels off the surfaces keep their raw light.
     for (size_t p = 0; p < planes; ++p)
         for (int y = begin; y < end; ++y) {
-            float* out = gb.at(m_planes[p].role, dw.xbegin, y);
-            const float* raw_row = gb.extra_at(m_planes[p].raw, dw.xbegin, y);
-            const size_t row = band.index(0, y);
-            for (int x = 0; x < dw.width(); ++x)
+            float* out = gb.at(m_planes[p].role, dw.xbegin + x0, y);
+            const float* raw_row =
+                gb.extra_at(m_planes[p].raw, dw.xbegin + x0, y);
+            const size_t row = band.index(x0 - b0, y);
+            for (int x = 0; x < x1 - x0; ++x)
                 out[x] = band.key[row + size_t(x)] == band.key[row + size_t(x)]
                              ? in[p][row + size_t(x)]
                              : raw_row[x];

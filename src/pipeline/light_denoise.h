@@ -61,8 +61,9 @@ private:
         float floor;    ///< the light below which noise is taken as constant
         size_t raw = 0; ///< the extra plane holding the raw light
     };
-    /// smooth() of rows [begin, end), every plane.
-    void smooth_rows(GBuffer& gb, int begin, int end) const;
+    /// smooth() of rows [begin, end), columns [x0, x1) from the data
+    /// window's left, every plane.
+    void smooth_tile(GBuffer& gb, int begin, int end, int x0, int x1) const;
 
     float m_strength = 0;
     std::vector<Plane> m_planes;
