@@ -268,27 +268,54 @@ void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
         for (size_t i = row + size_t(w); i < row - pad + size_t(band.stride);
              ++i)
             clear_pixel(band, planes, i);
-        // Field by field, each loop simple enough to vectorise.
+        // Four pixels at a time, then the last few one by one: the key,
+        // the light where it is a surface's and the depth.
         float* key = band.key.data() + row;
-        for (int x = 0; x < w; ++x) {
+        const int w4 = w / 4 * 4;
+        for (int x = 0; x < w4; x += 4) {
+            const vfloat4 zero = vfloat4::Zero(), nan(NAN);
+            vbool4 background = vbool4::False();
+            if (alpha)
+                background =
+                    background | !(vfloat4(alpha + x) >= vfloat4(0.5f));
+            const vfloat4 z = depth ? vfloat4(depth + x) : zero;
+            if (depth)
+                background = background |
+                             !((z > zero) & (z < vfloat4(background_depth)));
+            vfloat4 k = OIIO::simd::select(background, nan,
+                                           id ? vfloat4(id + x) : zero);
+            vfloat4 light[2];
+            for (size_t p = 0; p < planes; ++p) {
+                light[p] = vfloat4(gb.extra_at(raw[p], left, y) + x);
+                k = OIIO::simd::select((light[p] - light[p]) == zero, k, nan);
+            }
+            k.store(key + x);
+            const vbool4 surface = k == k;
+            for (size_t p = 0; p < planes; ++p)
+                OIIO::simd::select(surface, light[p], zero)
+                    .store(band.light[p].data() + row + size_t(x));
+            OIIO::simd::select(surface, z, zero)
+                .store(band.depth.data() + row + size_t(x));
+        }
+        for (int x = w4; x < w; ++x) {
             const bool background = BackgroundTest::of(
                 alpha ? alpha + x : nullptr, depth ? depth + x : nullptr);
             key[x] = background ? NAN : id ? id[x] : 0.0f;
         }
         for (size_t p = 0; p < planes; ++p) {
             const float* light = gb.extra_at(raw[p], left, y);
-            for (int x = 0; x < w; ++x)
+            for (int x = w4; x < w; ++x)
                 if (!std::isfinite(light[x]))
                     key[x] = NAN;
         }
         for (size_t p = 0; p < planes; ++p) {
             const float* light = gb.extra_at(raw[p], left, y);
             float* out = band.light[p].data() + row;
-            for (int x = 0; x < w; ++x)
+            for (int x = w4; x < w; ++x)
                 out[x] = key[x] == key[x] ? light[x] : 0.0f;
         }
         float* z = band.depth.data() + row;
-        for (int x = 0; x < w; ++x)
+        for (int x = w4; x < w; ++x)
             z[x] = depth && key[x] == key[x] ? depth[x] : 0.0f;
         float* n[3] = {band.nx.data() + row, band.ny.data() + row,
                        band.nz.data() + row};
@@ -296,7 +323,20 @@ void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
             deinterleave(gb, Role::Normal, x0, w, y, n);
             // Unit length, so the normal test means the same angle on any
             // renderer's normals (and a pixel always joins itself).
-            for (int x = 0; x < w; ++x) {
+            for (int x = 0; x < w4; x += 4) {
+                const vfloat4 nx(n[0] + x), ny(n[1] + x), nz(n[2] + x);
+                const vfloat4 length2 = nx * nx + ny * ny + nz * nz;
+                const vbool4 usable =
+                    (length2 > vfloat4::Zero()) & (length2 < vfloat4(INFINITY));
+                const vfloat4 scale = OIIO::simd::select(
+                    usable, vfloat4::One() / OIIO::simd::sqrt(length2),
+                    vfloat4::Zero());
+                (nx * scale).store(n[0] + x);
+                (ny * scale).store(n[1] + x);
+                OIIO::simd::select(usable, nz * scale, vfloat4::One())
+                    .store(n[2] + x);
+            }
+            for (int x = w4; x < w; ++x) {
                 const float length2 =
                     n[0][x] * n[0][x] + n[1][x] * n[1][x] + n[2][x] * n[2][x];
                 const bool usable = length2 > 0 && length2 < INFINITY;
