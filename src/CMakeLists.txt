@@ -67,6 +67,7 @@ add_library(comicpass_lib
   output/exr_header_out.cpp
   output/frame_writer.cpp
   output/temp_files.cpp
+  util/cpu.cpp
   util/parallel.cpp
   util/warnings.cpp
 )

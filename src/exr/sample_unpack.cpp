@@ -17,9 +17,9 @@
 #include <type_traits>
 
 #include "gbuffer/gbuffer.h"
+#include "util/cpu.h"
 
 #if defined(__x86_64__)
-#include <cpuid.h>
 #include <immintrin.h>
 #define COMICPASS_X86 1
 #else
@@ -74,27 +74,7 @@ void decode_run(const unsigned char* src, size_t pixel_bytes, float* dst,
 }
 
 #if COMICPASS_X86
-// AVX2 and F16C, with the OS saving the YMM registers (cpuid leaves 1 and
-// 7, and XCR0; clang 14's __builtin_cpu_supports knows no "f16c").
-bool detect_avx2_f16c()
-{
-    unsigned a = 0, b = 0, c = 0, d = 0;
-    if (!__get_cpuid(1, &a, &b, &c, &d))
-        return false;
-    const bool osxsave = c & (1u << 27), avx = c & (1u << 28),
-               f16c = c & (1u << 29);
-    if (!(osxsave && avx && f16c))
-        return false;
-    unsigned lo = 0, hi = 0;
-    __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
-    if ((lo & 6u) != 6u) // XMM and YMM state
-        return false;
-    if (!__get_cpuid_count(7, 0, &a, &b, &c, &d))
-        return false;
-    return b & (1u << 5);
-}
-
-const bool cpu_has_avx2_f16c = detect_avx2_f16c();
+const bool avx2_f16c = cpu_has_avx2_f16c();
 
 #define COMICPASS_AVX2 __attribute__((target("avx2,f16c")))
 
@@ -294,7 +274,7 @@ void decode_channel(const unsigned char* src, SampleType format,
     case SampleType::Half: {
         size_t done = 0;
 #if COMICPASS_X86
-        if (cpu_has_avx2_f16c && pixel_bytes == 2)
+        if (avx2_f16c && pixel_bytes == 2)
             done =
                 decode_strided(src, dst, stride, n, id ? id_limit : data_limit);
 #endif
@@ -317,7 +297,7 @@ void halves_to_floats(const unsigned char* const* src, size_t src_stride,
     const float limit = id ? id_limit : data_limit;
     size_t i = 0;
 #if COMICPASS_X86
-    if (cpu_has_avx2_f16c && src_stride == 2)
+    if (avx2_f16c && src_stride == 2)
         i = floats_avx2(src, channels, dst, n, limit);
 #endif
     for (; i < n; ++i)
@@ -331,7 +311,7 @@ void halves_to_halves(const unsigned char* const* src, size_t src_stride,
 {
     size_t i = 0;
 #if COMICPASS_X86
-    if (cpu_has_avx2_f16c && src_stride == 2)
+    if (avx2_f16c && src_stride == 2)
         i = halves_avx2(src, channels, dst, n);
 #endif
     for (; i < n; ++i)
@@ -345,7 +325,7 @@ void halves_to_luminance(const unsigned char* const* src, size_t src_stride,
 {
     size_t i = 0;
 #if COMICPASS_X86
-    if (cpu_has_avx2_f16c && src_stride == 2)
+    if (avx2_f16c && src_stride == 2)
         i = luminance_avx2(src, dst, n);
 #endif
     for (; i < n; ++i)
@@ -358,7 +338,7 @@ void store_halves(const float* src, Imath::half* dst, size_t n)
 {
     size_t i = 0;
 #if COMICPASS_X86
-    if (cpu_has_avx2_f16c)
+    if (avx2_f16c)
         i = store_halves_avx2(src, dst, n);
 #endif
     for (; i < n; ++i)

@@ -7,8 +7,13 @@
 #include <cstring>
 #include <functional>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include "passes/common/pass_util.h"
 #include "passes/common/simd4.h"
+#include "util/cpu.h"
 #include "util/parallel.h"
 
 namespace comicpass {
@@ -20,8 +25,8 @@ constexpr std::array<int, 3> steps = {1, 2, 4};
 /// (its rows and columns and those the rounds read around them) stays in
 /// a core's cache.
 constexpr int chunk_rows = 64, tile_columns = 256;
-/// Columns of padding either side of a band, so no tap of four pixels at a
-/// time leaves it.
+/// Columns of padding either side of a band's row (whose width is rounded
+/// up to eight), so no tap of four or eight pixels at a time leaves it.
 constexpr int pad = 8;
 /// Neighbours on one surface: normals within about 25 degrees, albedo
 /// within 0.1 in every channel, depth within twice its slope (plus 0.4% of
@@ -179,6 +184,12 @@ void LightDenoise::keep_raw(GBuffer& gb, int begin, int end) const
                     gb.at(p.role, dw.xbegin, begin), n * sizeof(float));
 }
 
+bool& LightDenoise::eight_lanes()
+{
+    static bool on = true;
+    return on;
+}
+
 void LightDenoise::smooth(GBuffer& gb, int begin, int end, int threads) const
 {
     const int chunks = (end - begin + chunk_rows - 1) / chunk_rows;
@@ -238,7 +249,7 @@ void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
     band.g0 = g0;
     band.g1 = g1;
     band.x0 = x0;
-    band.stride = (w + 3) / 4 * 4 + 2 * pad;
+    band.stride = (w + 7) / 8 * 8 + 2 * pad;
     const size_t n = size_t(g1 - g0) * size_t(band.stride);
     // Every element is written below, and rounds write their rows; the
     // padding keeps what it last held (zeros, or values of other bands'
@@ -570,6 +581,90 @@ void filter_round(const Band& band, size_t r, int r0, int r1,
     }
 }
 
+#if defined(__x86_64__)
+const bool avx2 = cpu_has_avx2_f16c();
+
+// filter_round() eight pixels at a time, on a CPU with AVX2: the same
+// operations lane by lane (no fused multiply-add), so the same bits.
+template <size_t planes>
+__attribute__((target("avx2"))) void
+filter_round_avx2(const Band& band, size_t r, int r0, int r1,
+                  const float* const* in, float* const* out, int width)
+{
+    static constexpr float kernel[3] = {0.25f, 0.5f, 0.25f};
+    const int step = steps[r];
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    const __m256 centre_weight = _mm256_set1_ps(kernel[1] * kernel[1]);
+    for (int y = r0; y < r1; ++y) {
+        const size_t row = band.index(0, y);
+        for (int x = 0; x < width; x += 8) {
+            const size_t i = row + size_t(x);
+            const __m256 key = _mm256_loadu_ps(&band.key[i]);
+            const __m256 surface = _mm256_cmp_ps(key, key, _CMP_EQ_OQ);
+            if (_mm256_movemask_ps(surface) == 0) {
+                for (size_t p = 0; p < planes; ++p)
+                    _mm256_storeu_ps(out[p] + i, _mm256_loadu_ps(in[p] + i));
+                continue;
+            }
+            __m256 centre[planes], inverse[planes], sum_w[planes],
+                sum_l[planes];
+            for (size_t p = 0; p < planes; ++p) {
+                centre[p] = _mm256_loadu_ps(in[p] + i);
+                inverse[p] = _mm256_loadu_ps(&band.inverse_tolerance[p][i]);
+                sum_w[p] = centre_weight;
+                sum_l[p] = _mm256_mul_ps(centre_weight, centre[p]);
+            }
+            const __m256i bits = _mm256_cvtepu8_epi32(_mm_loadl_epi64(
+                reinterpret_cast<const __m128i*>(band.links[r].data() + i)));
+            for (int d = 0; d < 8; ++d) {
+                const __m256 linked = _mm256_cvtepi32_ps(_mm256_and_si256(
+                    _mm256_srli_epi32(bits, d), _mm256_set1_epi32(1)));
+                if (_mm256_movemask_ps(
+                        _mm256_cmp_ps(linked, zero, _CMP_NEQ_UQ)) == 0)
+                    continue;
+                const int dx = directions[d][0], dy = directions[d][1];
+                const size_t j =
+                    size_t(ptrdiff_t(i) + ptrdiff_t(dy * step) * band.stride +
+                           dx * step);
+                const __m256 spatial = _mm256_mul_ps(
+                    _mm256_set1_ps(kernel[dx + 1] * kernel[dy + 1]), linked);
+                for (size_t p = 0; p < planes; ++p) {
+                    const __m256 l = _mm256_loadu_ps(in[p] + j);
+                    const __m256 t =
+                        _mm256_mul_ps(_mm256_sub_ps(l, centre[p]), inverse[p]);
+                    // max4(0, v): v > 0 ? v : 0
+                    const __m256 u = _mm256_max_ps(
+                        _mm256_sub_ps(one, _mm256_mul_ps(t, t)), zero);
+                    const __m256 w =
+                        _mm256_mul_ps(_mm256_mul_ps(spatial, u), u);
+                    sum_w[p] = _mm256_add_ps(sum_w[p], w);
+                    sum_l[p] = _mm256_add_ps(sum_l[p], _mm256_mul_ps(w, l));
+                }
+            }
+            for (size_t p = 0; p < planes; ++p)
+                _mm256_storeu_ps(
+                    out[p] + i,
+                    _mm256_blendv_ps(
+                        centre[p], _mm256_div_ps(sum_l[p], sum_w[p]), surface));
+        }
+    }
+}
+#endif
+
+// A round of the filter, eight pixels at a time where the CPU can.
+template <size_t planes>
+void filter_round_fastest(const Band& band, size_t r, int r0, int r1,
+                          const float* const* in, float* const* out, int width)
+{
+#if defined(__x86_64__)
+    if (avx2 && LightDenoise::eight_lanes()) {
+        filter_round_avx2<planes>(band, r, r0, r1, in, out, width);
+        return;
+    }
+#endif
+    filter_round<planes>(band, r, r0, r1, in, out, width);
+}
+
 } // namespace
 
 void LightDenoise::smooth_tile(GBuffer& gb, int begin, int end, int x0,
@@ -621,9 +716,9 @@ void LightDenoise::smooth_tile(GBuffer& gb, int begin, int end, int x0,
                           planes > 1 ? band.work[1][r % 2].data() : nullptr};
         const auto [r0, r1] = rows(after[r]);
         if (planes == 1)
-            filter_round<1>(band, r, r0, r1, in, next, width);
+            filter_round_fastest<1>(band, r, r0, r1, in, next, width);
         else
-            filter_round<2>(band, r, r0, r1, in, next, width);
+            filter_round_fastest<2>(band, r, r0, r1, in, next, width);
         in[0] = next[0];
         in[1] = next[1];
     }

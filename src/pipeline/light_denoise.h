@@ -54,6 +54,11 @@ public:
     /// split into strips or threads.
     void smooth(GBuffer& gb, int begin, int end, int threads) const;
 
+    /// Whether the filter's rounds go eight pixels at a time on a CPU with
+    /// AVX2 (on by default), else four at a time: the same bits either
+    /// way, which the tests check by turning it off.
+    static bool& eight_lanes();
+
 private:
     struct Plane {
         Role role;

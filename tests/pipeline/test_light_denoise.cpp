@@ -1,10 +1,13 @@
 // comicpass tests: the light passes' edge-aware smoothing on synthetic
 // G-buffers with noise of a known size.
 #include <cmath>
+#include <cstring>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
+#include "gbuffer/gbuffer_file.h"
 #include "pipeline/light_denoise.h"
 
 using namespace comicpass;
@@ -152,4 +155,47 @@ TEST(LightDenoise, SameBitsInPiecesAndOnAnyThreadCount)
         denoise.smooth(pieces, begin, end, 2);
     EXPECT_EQ(whole.plane(Role::DiffuseLight).pixels,
               pieces.plane(Role::DiffuseLight).pixels);
+}
+
+// Eight pixels at a time (AVX2) the rounds give the bits of four at a time,
+// on a noisy Blender frame two tiles wide (both light passes, object and
+// normal edges, background); and they do smooth it.
+TEST(LightDenoise, SameBitsFourOrEightAtATime)
+{
+    const std::string path =
+        std::string(COMICPASS_TESTDATA) + "/blender/head_noisy.exr";
+    // As a run decodes them: the light as luminance, the guides.
+    const GBufferFile file = GBufferFile::open(path);
+    const AovMapping mapping = file.map_aovs({});
+    std::vector<RoleRequest> roles = {
+        {Role::DiffuseLight, Storage::Luminance},
+        {Role::SpecularLight, Storage::Luminance}};
+    for (const RoleUse& use : LightDenoise::guide_roles())
+        roles.push_back({use.role, use.storage});
+    const auto decoded = [&] {
+        return file.decoder(mapping, roles).read_all();
+    };
+    const auto smoothed = [&](bool eight) {
+        GBuffer gb = decoded();
+        LightDenoise::eight_lanes() = eight;
+        LightDenoise denoise(1.0f, WholeFrameSurvey(gb));
+        EXPECT_TRUE(denoise.on());
+        denoise.attach(gb);
+        denoise.keep_raw(gb, gb.data_window().ybegin, gb.data_window().yend);
+        denoise.smooth(gb, gb.data_window().ybegin, gb.data_window().yend, 2);
+        LightDenoise::eight_lanes() = true;
+        return gb;
+    };
+    const GBuffer four = smoothed(false), eight = smoothed(true),
+                  raw = decoded();
+    for (Role role : {Role::DiffuseLight, Role::SpecularLight}) {
+        ASSERT_TRUE(four.has(role));
+        EXPECT_EQ(std::memcmp(four.plane(role).pixels.data(),
+                              eight.plane(role).pixels.data(),
+                              four.plane(role).pixels.size() * sizeof(float)),
+                  0)
+            << role_name(role);
+        EXPECT_NE(four.plane(role).pixels, raw.plane(role).pixels)
+            << role_name(role);
+    }
 }
