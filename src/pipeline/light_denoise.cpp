@@ -649,7 +649,92 @@ filter_round_avx2(const Band& band, size_t r, int r0, int r1,
         }
     }
 }
+
+// Eight of a band array's floats from i on; |a - b|.
+__attribute__((target("avx2"), always_inline)) inline __m256
+load8(const std::vector<float>& v, size_t i)
+{
+    return _mm256_loadu_ps(v.data() + i);
+}
+__attribute__((target("avx2"), always_inline)) inline __m256
+abs_difference8(__m256 a, __m256 b)
+{
+    return _mm256_and_ps(_mm256_sub_ps(a, b),
+                         _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff)));
+}
+
+// link_neighbours() eight pixels at a time, on a CPU with AVX2: the same
+// comparisons lane by lane (every group at either end of a row is
+// padding, which links nothing, in eights as in fours).
+__attribute__((target("avx2"))) void link_neighbours_avx2(Band& band, int r0,
+                                                          int r1)
+{
+    const __m256 normal_limit = _mm256_set1_ps(min_normal_dot),
+                 albedo_limit = _mm256_set1_ps(max_albedo_step);
+    const int stride = band.stride;
+    for (int y = r0; y < r1; ++y) {
+        const size_t row = band.index(-pad, y);
+        uint8_t* out = band.links[0].data() + row;
+        for (int x = 0; x < stride; x += 8) {
+            const size_t i = row + size_t(x);
+            const __m256 key = load8(band.key, i), nx = load8(band.nx, i),
+                         ny = load8(band.ny, i), nz = load8(band.nz, i),
+                         ax = load8(band.ax, i), ay = load8(band.ay, i),
+                         az = load8(band.az, i), depth = load8(band.depth, i),
+                         depth_x = load8(band.depth_x, i),
+                         depth_y = load8(band.depth_y, i);
+            uint64_t word = 0;
+            for (int d = 0; d < 8; ++d) {
+                const int dx = directions[d][0], dy = directions[d][1];
+                if (y + dy < band.g0 || y + dy >= band.g1 || x + dx < 0 ||
+                    x + 7 + dx >= stride)
+                    continue;
+                const size_t j =
+                    size_t(ptrdiff_t(i) + ptrdiff_t(dy) * stride + dx);
+                const __m256 normal_dot = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_mul_ps(nx, load8(band.nx, j)),
+                                  _mm256_mul_ps(ny, load8(band.ny, j))),
+                    _mm256_mul_ps(nz, load8(band.nz, j)));
+                // max4(a, b) is max(b, a) in SSE's order.
+                const __m256 albedo_step = _mm256_max_ps(
+                    abs_difference8(load8(band.az, j), az),
+                    _mm256_max_ps(abs_difference8(load8(band.ay, j), ay),
+                                  abs_difference8(load8(band.ax, j), ax)));
+                const __m256 depth_step =
+                    abs_difference8(load8(band.depth, j), depth);
+                const __m256 allowed = _mm256_add_ps(
+                    _mm256_mul_ps(depth_x, _mm256_set1_ps(float(std::abs(dx)))),
+                    _mm256_mul_ps(depth_y,
+                                  _mm256_set1_ps(float(std::abs(dy)))));
+                const __m256 same = _mm256_and_ps(
+                    _mm256_and_ps(
+                        _mm256_cmp_ps(load8(band.key, j), key, _CMP_EQ_OQ),
+                        _mm256_cmp_ps(normal_dot, normal_limit, _CMP_GE_OQ)),
+                    _mm256_and_ps(
+                        _mm256_cmp_ps(albedo_step, albedo_limit, _CMP_LE_OQ),
+                        _mm256_cmp_ps(depth_step, allowed, _CMP_LE_OQ)));
+                const unsigned mask = unsigned(_mm256_movemask_ps(same));
+                word |= (uint64_t(lane_bytes[mask & 15u]) |
+                         uint64_t(lane_bytes[mask >> 4]) << 32)
+                        << d;
+            }
+            std::memcpy(out + x, &word, 8);
+        }
+    }
+}
 #endif
+
+// The links of one pixel, eight pixels at a time where the CPU can.
+void link_neighbours_fastest(Band& band, int r0, int r1)
+{
+#if defined(__x86_64__)
+    if (avx2 && LightDenoise::eight_lanes()) {
+        link_neighbours_avx2(band, r0, r1);
+        return;
+    }
+#endif
+    link_neighbours(band, r0, r1);
+}
 
 // A round of the filter, eight pixels at a time where the CPU can.
 template <size_t planes>
@@ -705,7 +790,7 @@ void LightDenoise::smooth_tile(GBuffer& gb, int begin, int end, int x0,
     else
         derive_band<2>(band, d0, d1, width, tolerance_scale.data(),
                        floor.data());
-    link_neighbours(band, d0, d1);
+    link_neighbours_fastest(band, d0, d1);
     for (size_t r = 1; r < steps.size(); ++r)
         chain_links(band, r, steps[r - 1], rows(after[r]).first,
                     rows(after[r]).second);
