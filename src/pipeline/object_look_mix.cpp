@@ -17,6 +17,7 @@
 
 #include "gbuffer/cryptomatte.h"
 #include "gbuffer/gbuffer_file.h"
+#include "passes/common/simd4.h"
 #include "pipeline/frame.h"
 #include "util/text.h"
 
@@ -60,11 +61,16 @@ struct MatteCoverage {
                     size_t n, float* out) const
     {
         const size_t slots = slot_looks.size();
+        size_t i = 0;
+        if (slots == 1 && stride == sizeof(float) && !slot_of_id.empty() &&
+            slot_of_id.size() <= max_ids_four)
+            i = one_slot_four(channel, n, out);
+        out += i * (slots + 1);
         // Runs of one ID are the rule: its slot is looked up once.
         uint32_t last_id = 0;
         int64_t last_slot = -1;
         bool known = false;
-        for (size_t i = 0; i < n; ++i, out += slots + 1) {
+        for (; i < n; ++i, out += slots + 1) {
             std::fill(out, out + slots, 0.0f);
             float matched = 0.0f;
             for (auto [id_channel, cov_channel] : ranks) {
@@ -94,6 +100,54 @@ struct MatteCoverage {
             }
             out[slots] = 1.0f - matched;
         }
+    }
+
+    // A look's few IDs, matched four pixels at a time.
+    static constexpr size_t max_ids_four = 8;
+
+    // operator() of the first pixels, four at a time, where one set of
+    // looks has at most max_ids_four IDs and each channel's values lie
+    // side by side (the decoder's rows): with one slot its coverage is the
+    // share matched, so the same additions in the same order give the same
+    // bits. Returns how many pixels it did.
+    size_t one_slot_four(const unsigned char* const* channel, size_t n,
+                         float* out) const
+    {
+        using OIIO::simd::select;
+        using OIIO::simd::vint4;
+        int ids[max_ids_four];
+        size_t count = 0;
+        for (const auto& entry : slot_of_id) {
+            const uint32_t id = entry.first;
+            std::memcpy(&ids[count++], &id, sizeof id);
+        }
+        const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One();
+        size_t i = 0;
+        for (; i + 4 <= n; i += 4, out += 8) {
+            vfloat4 matched = zero;
+            for (auto [id_channel, cov_channel] : ranks) {
+                float cov_lanes[4];
+                int id_lanes[4];
+                std::memcpy(cov_lanes, channel[cov_channel] + i * 4, 16);
+                std::memcpy(id_lanes, channel[id_channel] + i * 4, 16);
+                const vfloat4 cov(cov_lanes);
+                const vint4 id(id_lanes);
+                OIIO::simd::vbool4 looked = id == vint4(ids[0]);
+                for (size_t k = 1; k < count; ++k)
+                    looked = looked | (id == vint4(ids[k]));
+                const OIIO::simd::vbool4 taken =
+                    (cov > zero) & (cov <= one) & looked;
+                matched = matched + select(taken, cov, zero);
+            }
+            const OIIO::simd::vbool4 over = matched > one;
+            const vfloat4 coverage = select(over, matched / matched, matched),
+                          rest = one - select(over, one, matched);
+            for (int l = 0; l < 4; ++l) {
+                out[2 * l] = coverage[l];
+                out[2 * l + 1] = rest[l];
+            }
+        }
+        return i;
     }
 };
 

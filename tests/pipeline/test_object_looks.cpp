@@ -283,6 +283,49 @@ density = 20.0
         << bad_key;
 }
 
+// A matte's coverage read as the frame is decoded (the decoder's rows,
+// four pixels at a time for a look with few IDs) is the coverage read
+// from the file a pixel at a time, bit for bit: one look on one object,
+// one on four, and two overlapping looks on two mattes.
+TEST(ObjectLooks, CoverageDecodedWithTheFrameIsTheFilesBitForBit)
+{
+    GBufferFile file = GBufferFile::open(shapes_crypto);
+    const AovMapping mapping = file.map_aovs({});
+    const ParamSet params(all_param_defs());
+    const WarningList warnings;
+    for (const auto& settings :
+         std::vector<std::vector<std::pair<std::string, std::string>>>{
+             {{"object:ring", "outline.color=1,0,0"}},
+             {{"object:pole.*", "outline.radius=4"}},
+             {{"object:ring", "shade.bands=3"},
+              {"material:blue", "outline.radius=4"}}}) {
+        const ObjectLookMix mix(file, mapping, looks_from(settings), params,
+                                Plan::default_passes(), warnings);
+        ASSERT_GE(mix.size(), 1u);
+        const GBuffer gb =
+            file.decoder(mapping, {{Role::Alpha, Storage::Float}}, {},
+                         mix.matte_channels())
+                .read_all();
+        const int height = file.part(0).height();
+        std::vector<PixelVector> from_file, decoded;
+        mix.coverage(0, height, from_file);
+        mix.coverage(0, height, decoded, &gb);
+        ASSERT_EQ(from_file.size(), decoded.size());
+        size_t covered = 0;
+        for (size_t v = 0; v < decoded.size(); ++v) {
+            ASSERT_EQ(from_file[v].size(), decoded[v].size());
+            EXPECT_EQ(std::memcmp(from_file[v].data(), decoded[v].data(),
+                                  decoded[v].size() * sizeof(float)),
+                      0)
+                << settings[0].first << ", variant " << v;
+            covered +=
+                size_t(std::count_if(decoded[v].begin(), decoded[v].end(),
+                                     [](float w) { return w > 0; }));
+        }
+        EXPECT_GT(covered, 100u) << settings[0].first;
+    }
+}
+
 TEST(ObjectLooks, CoverageFollowsTheObject)
 {
     // The ring is object index 4 in the index pass, which Blender does not
