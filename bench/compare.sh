@@ -9,7 +9,9 @@
 set -eu
 cd "$(dirname "$0")/.."
 build=${1:-build} pairs=${2:-5}
-comicpass=$PWD/$build/comicpass
+# BUILD_DIR from the repository, or absolute.
+case $build in /*) ;; *) build=$PWD/$build ;; esac
+comicpass=$build/comicpass
 work=${COMICPASS_BENCH_DIR:-$(mktemp -d)}
 mkdir -p "$work"
 input=${COMICPASS_BENCH_INPUT:-$work/wide1080.exr}

@@ -7,7 +7,9 @@
 set -eu
 cd "$(dirname "$0")/.."
 build=${1:-build} pairs=${2:-7} object=${3:-pole.2}
-comicpass=$PWD/$build/comicpass
+# BUILD_DIR from the repository, or absolute.
+case $build in /*) ;; *) build=$PWD/$build ;; esac
+comicpass=$build/comicpass
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 oiiotool testdata/blender/shapes_crypto.exr --resample:interp=0 3840x2160 -o "$work/4k.exr"

@@ -6,7 +6,9 @@
 set -eu
 cd "$(dirname "$0")/.."
 build=${1:-build} pairs=${2:-5}
-comicpass=$PWD/$build/comicpass
+# BUILD_DIR from the repository, or absolute.
+case $build in /*) ;; *) build=$PWD/$build ;; esac
+comicpass=$build/comicpass
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir "$work/in" "$work/a" "$work/b"

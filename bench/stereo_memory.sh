@@ -8,7 +8,9 @@
 set -eu
 cd "$(dirname "$0")/.."
 build=${1:-build} pairs=${2:-1}
-comicpass=$PWD/$build/comicpass
+# BUILD_DIR from the repository, or absolute.
+case $build in /*) ;; *) build=$PWD/$build ;; esac
+comicpass=$build/comicpass
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
