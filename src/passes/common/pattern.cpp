@@ -205,6 +205,22 @@ Lanes<N> load_lanes(const GBuffer& gb, Role role, int x0, int py)
     return out;
 }
 
+// A role's change along x and along y at four pixels, from the neighbours
+// on their surfaces (`neighbours`).
+template <size_t N>
+std::pair<Lanes<N>, Lanes<N>>
+surface_derivatives4(const GBuffer& gb, Role role, int x, int y,
+                     const PatternField::Neighbours4& neighbours,
+                     const Lanes<N>& centre)
+{
+    return {surface_derivative4<N>(centre, load_lanes<N>(gb, role, x + 1, y),
+                                   load_lanes<N>(gb, role, x - 1, y),
+                                   neighbours.right, neighbours.left),
+            surface_derivative4<N>(centre, load_lanes<N>(gb, role, x, y + 1),
+                                   load_lanes<N>(gb, role, x, y - 1),
+                                   neighbours.below, neighbours.above)};
+}
+
 template <size_t N> vfloat4 dot4(const Lanes<N>& a, const Lanes<N>& b)
 {
     vfloat4 sum = a[0] * b[0];
@@ -286,22 +302,16 @@ PatternOctaves4 PatternField::octaves_four(const GBuffer& gb, int x,
                        key(x0 + 3, py));
     };
     const vfloat4 centre = keys(x, y);
-    const vbool4 right = keys(x + 1, y) == centre,
-                 left = keys(x - 1, y) == centre,
-                 below = keys(x, y + 1) == centre,
-                 above = keys(x, y - 1) == centre;
+    const Neighbours4 neighbours{
+        keys(x + 1, y) == centre, keys(x - 1, y) == centre,
+        keys(x, y + 1) == centre, keys(x, y - 1) == centre};
     const Lanes<3> p = load_lanes<3>(gb, Role::Position, x, y);
-    const Lanes<3> p_dx = surface_derivative4<3>(
-        p, load_lanes<3>(gb, Role::Position, x + 1, y),
-        load_lanes<3>(gb, Role::Position, x - 1, y), right, left);
-    const Lanes<3> p_dy = surface_derivative4<3>(
-        p, load_lanes<3>(gb, Role::Position, x, y + 1),
-        load_lanes<3>(gb, Role::Position, x, y - 1), below, above);
+    const auto [p_dx, p_dy] =
+        surface_derivatives4<3>(gb, Role::Position, x, y, neighbours, p);
     PatternOctaves4 o;
-    const vfloat4 per_pixel = m_on_positions
-                                  ? projections_four(gb, x, y, p, p_dx, p_dy, o)
-                                  : uv_layout_four(gb, x, y, p_dx, p_dy, right,
-                                                   left, below, above, o);
+    const vfloat4 per_pixel =
+        m_on_positions ? projections_four(gb, x, y, p, p_dx, p_dy, o)
+                       : uv_layout_four(gb, x, y, p_dx, p_dy, neighbours, o);
     for (int l = 0; l < 4; ++l) {
         const auto [coarse, t] = octave(per_pixel[l]);
         o.coarse[l] = coarse;
@@ -312,18 +322,13 @@ PatternOctaves4 PatternField::octaves_four(const GBuffer& gb, int x,
 
 vfloat4 PatternField::uv_layout_four(const GBuffer& gb, int x, int y,
                                      const Lanes3& p_dx, const Lanes3& p_dy,
-                                     const vbool4& right, const vbool4& left,
-                                     const vbool4& below, const vbool4& above,
+                                     const Neighbours4& neighbours,
                                      PatternOctaves4& o) const
 {
     using OIIO::simd::select;
     const Lanes<2> uv = load_lanes<2>(gb, Role::Uv, x, y);
-    const Lanes<2> uv_dx = surface_derivative4<2>(
-        uv, load_lanes<2>(gb, Role::Uv, x + 1, y),
-        load_lanes<2>(gb, Role::Uv, x - 1, y), right, left);
-    const Lanes<2> uv_dy = surface_derivative4<2>(
-        uv, load_lanes<2>(gb, Role::Uv, x, y + 1),
-        load_lanes<2>(gb, Role::Uv, x, y - 1), below, above);
+    const auto [uv_dx, uv_dy] =
+        surface_derivatives4<2>(gb, Role::Uv, x, y, neighbours, uv);
     // uv_per_pixel(), four at a time.
     const auto [p_half, p_root] = stretch_terms4(p_dx, p_dy);
     const vfloat4 least =

@@ -73,6 +73,12 @@ struct PatternOctaves4 {
 
 class PatternField {
 public:
+    /// Which of four pixels' neighbours along x (next, previous) and y
+    /// (next, previous) are on each pixel's surface.
+    struct Neighbours4 {
+        vbool4 right, left, below, above;
+    };
+
     /// The roles a pattern in `space` reads when the file has them (the
     /// normal only weighs projections: half precision is plenty).
     static std::vector<RoleUse> optional_roles(PatternSpace space);
@@ -118,9 +124,8 @@ private:
     /// neighbours are on their surface given), or from the positions `p`
     /// and their derivatives; each returns the lanes' periods per pixel.
     vfloat4 uv_layout_four(const GBuffer& gb, int x, int y, const Lanes3& p_dx,
-                           const Lanes3& p_dy, const vbool4& right,
-                           const vbool4& left, const vbool4& below,
-                           const vbool4& above, PatternOctaves4& o) const;
+                           const Lanes3& p_dy, const Neighbours4& neighbours,
+                           PatternOctaves4& o) const;
     vfloat4 projections_four(const GBuffer& gb, int x, int y, const Lanes3& p,
                              const Lanes3& dx, const Lanes3& dy,
                              PatternOctaves4& o) const;
