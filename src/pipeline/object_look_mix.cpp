@@ -3,6 +3,7 @@
 #include "pipeline/object_look_mix.h"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <fnmatch.h>
 #include <map>
@@ -62,8 +63,7 @@ struct MatteCoverage {
     {
         const size_t slots = slot_looks.size();
         size_t i = 0;
-        if (slots == 1 && stride == sizeof(float) && !slot_of_id.empty() &&
-            slot_of_id.size() <= max_ids_four)
+        if (slots == 1 && stride == sizeof(float) && few_ids > 0)
             i = one_slot_four(channel, n, out);
         out += i * (slots + 1);
         // Runs of one ID are the rule: its slot is looked up once.
@@ -102,8 +102,11 @@ struct MatteCoverage {
         }
     }
 
-    // A look's few IDs, matched four pixels at a time.
+    // A look's few IDs (as int bits), matched four pixels at a time; none
+    // when it has more.
     static constexpr size_t max_ids_four = 8;
+    std::array<int, max_ids_four> ids{};
+    size_t few_ids = 0;
 
     // operator() of the first pixels, four at a time, where one set of
     // looks has at most max_ids_four IDs and each channel's values lie
@@ -115,12 +118,6 @@ struct MatteCoverage {
     {
         using OIIO::simd::select;
         using OIIO::simd::vint4;
-        int ids[max_ids_four];
-        size_t count = 0;
-        for (const auto& entry : slot_of_id) {
-            const uint32_t id = entry.first;
-            std::memcpy(&ids[count++], &id, sizeof id);
-        }
         const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One();
         size_t i = 0;
         for (; i + 4 <= n; i += 4, out += 8) {
@@ -133,7 +130,7 @@ struct MatteCoverage {
                 const vfloat4 cov(cov_lanes);
                 const vint4 id(id_lanes);
                 OIIO::simd::vbool4 looked = id == vint4(ids[0]);
-                for (size_t k = 1; k < count; ++k)
+                for (size_t k = 1; k < few_ids; ++k)
                     looked = looked | (id == vint4(ids[k]));
                 const OIIO::simd::vbool4 taken =
                     (cov > zero) & (cov <= one) & looked;
@@ -216,6 +213,9 @@ void ObjectLookMix::finish_matte(Matte& m) const
         read->slot_of_id[id] = uint32_t(
             std::find(read->slot_looks.begin(), read->slot_looks.end(), bits) -
             read->slot_looks.begin());
+    if (read->slot_of_id.size() <= MatteCoverage::max_ids_four)
+        for (const auto& entry : read->slot_of_id)
+            std::memcpy(&read->ids[read->few_ids++], &entry.first, sizeof(int));
     for (uint32_t bits : read->slot_looks)
         m.variant_of_slot.push_back(size_t(
             std::find(m_variant_masks.begin(), m_variant_masks.end(), bits) -
