@@ -46,6 +46,7 @@ add_library(comicpass_lib
   gbuffer/gbuffer.cpp
   gbuffer/gbuffer_file.cpp
   gbuffer/gbuffer_decoder.cpp
+  gbuffer/part_decode.cpp
   gbuffer/index_probe.cpp
   gbuffer/camera.cpp
   pipeline/plan.cpp
@@ -53,6 +54,8 @@ add_library(comicpass_lib
   pipeline/frame.cpp
   pipeline/prepared_frame.cpp
   pipeline/light_denoise.cpp
+  pipeline/light_denoise_avx2.cpp
+  pipeline/light_denoise_band.cpp
   pipeline/object_looks.cpp
   pipeline/object_look_mix.cpp
   pipeline/input_description.cpp
