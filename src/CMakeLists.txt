@@ -16,11 +16,14 @@ add_custom_command(
 
 # The display module's interface version: the project version and a digest
 # of the header both sides are built from.
-file(SHA256 ${CMAKE_CURRENT_SOURCE_DIR}/output/display_output.h display_abi)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/output/display_output.h display_header)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/output/output_file.h output_file_header)
+string(SHA256 display_abi "${display_header}${output_file_header}")
 string(SUBSTRING ${display_abi} 0 16 display_abi)
 set(COMICPASS_MODULE_ABI "${PROJECT_VERSION}-${display_abi}")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             ${CMAKE_CURRENT_SOURCE_DIR}/output/display_output.h)
+             ${CMAKE_CURRENT_SOURCE_DIR}/output/display_output.h
+             ${CMAKE_CURRENT_SOURCE_DIR}/output/output_file.h)
 
 # Every pass: a file in passes/ (or a folder, as the outline has), plus
 # passes/common/.
@@ -69,6 +72,7 @@ add_library(comicpass_lib
   output/jpeg_output.cpp
   output/exr_header_out.cpp
   output/frame_writer.cpp
+  output/output_file.cpp
   output/temp_files.cpp
   util/cpu.cpp
   util/parallel.cpp
@@ -129,7 +133,8 @@ target_link_options(comicpass_internal INTERFACE
 
 # TIFF output: OpenImageIO in a module loaded on first use,
 # built beside the executable and installed in <libdir>/comicpass.
-add_library(comicpass_oiio MODULE output/display_output_oiio.cpp)
+add_library(comicpass_oiio MODULE output/display_output_oiio.cpp
+            output/output_file.cpp)
 set_target_properties(comicpass_oiio PROPERTIES PREFIX ""
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_include_directories(comicpass_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

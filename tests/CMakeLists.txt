@@ -38,6 +38,7 @@ add_executable(comicpass_tests
   output/test_display_writers.cpp
   output/test_frame_writer.cpp
   output/test_temp_files.cpp
+  output/test_output_file.cpp
   end_to_end/test_external_files.cpp
   end_to_end/test_motion.cpp
   end_to_end/test_light_noise.cpp

@@ -51,6 +51,12 @@ struct OutputOptions {
     /// EXR: the view the frame shows (its part's name and view), for a
     /// multi-view output; "" otherwise.
     std::string view;
+    /// The finished file is flushed to the disk (fsync) before it is moved
+    /// into place, so a crash or power cut never leaves a frame that was
+    /// reported written but is empty. Off for scratch files.
+    bool sync = true;
+    /// What messages call the output; "" for its path.
+    std::string shown_name;
 };
 
 /// Default refusal limit on an input's data-window pixels: 16K x 16K, a

@@ -195,6 +195,7 @@ RenderSettings render_settings(const Options& opt, const Plan& plan,
     settings.output.display_bits = opt.bits.empty() ? 0 : std::stoi(opt.bits);
     settings.output.jpeg_quality = opt.quality;
     settings.output.keep_layers = opt.keep_layers;
+    settings.output.sync = !opt.no_sync;
     settings.output.masks = opt.masks;
     return settings;
 }

@@ -139,6 +139,11 @@ const std::vector<OptionDef>& option_table()
          "atomically, so "
          "they are complete).",
          &O::skip_existing},
+        {"--no-sync", "",
+         "Do not wait for each finished output to reach the disk (fsync) "
+         "before moving it into place: for scratch disks, where a crash may "
+         "lose frames.",
+         &O::no_sync},
         {"-v,--verbose", "", "Per-frame times and per-pass timings.",
          &O::verbose},
         {"--max-pixels", "N",

@@ -36,6 +36,7 @@ struct Options {
     int jobs = 0;
     bool keep_going = false;
     bool skip_existing = false;
+    bool no_sync = false;
     bool verbose = false;
     size_t max_pixels = 0;
     std::string strips;

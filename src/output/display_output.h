@@ -11,11 +11,13 @@
 
 namespace comicpass {
 
+class OutputFile;
+
 /// What a display-referred image is: 8- or 16-bit PNG and TIFF, 8-bit
 /// JPEG, unassociated RGBA (RGB for JPEG), rows top down.
 struct DisplayImage {
-    std::string path;   ///< where to write (the writer's temporary name)
-    std::string format; ///< "png", "jpeg" or "tiff"
+    OutputFile* file = nullptr; ///< where to write; the caller finishes it
+    std::string format;         ///< "png", "jpeg" or "tiff"
     int width = 0, height = 0, channels = 4;
     int bits = 8;     ///< 8 or 16 (not JPEG)
     int quality = 95; ///< JPEG: libjpeg's quality, 1-100
@@ -29,12 +31,13 @@ public:
     virtual ~DisplayOutput() = default;
     /// Rows [y0, y1) (0 at the top), interleaved samples of `bits` each.
     virtual void write_rows(int y0, int y1, const void* pixels) = 0;
+    /// The image's last bytes written to the file (not the file finished).
     virtual void close() = 0;
 };
 
 /// Open `image` for writing: PNG and JPEG directly, other formats through
-/// the module; throws std::runtime_error saying why not (the file cannot
-/// be created, the module is missing and where it was looked for).
+/// the module; throws std::runtime_error saying why not (a write failed,
+/// the module is missing and where it was looked for).
 std::unique_ptr<DisplayOutput> open_display_output(const DisplayImage& image);
 
 /// The direct writers (png_output.cpp, jpeg_output.cpp).

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <optional>
 
+#include <OpenEXR/IexBaseExc.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfChromaticitiesAttribute.h>
 #include <OpenEXR/ImfPartType.h>
@@ -288,6 +289,21 @@ void MemoryOutput::write(const char c[], int n)
         m_bytes.resize(m_pos + uint64_t(n));
     std::memcpy(m_bytes.data() + m_pos, c, size_t(n));
     m_pos += uint64_t(n);
+}
+
+ExrFileOutput::ExrFileOutput(OutputFile& file, const std::string& shown_name)
+    : Imf::OStream(shown_name.c_str()), m_file(file)
+{
+}
+
+void ExrFileOutput::write(const char c[], int n)
+{
+    try {
+        m_file.write(c, size_t(n));
+    } catch (const std::exception& e) {
+        // OpenEXR cleans up after its own exception type only.
+        throw Iex::IoExc(e.what());
+    }
 }
 
 Imf::FrameBuffer interleaved(const std::vector<PartHeader::Channel>& channels,

@@ -14,6 +14,7 @@
 #include <comicpass/options.h>
 
 #include "output/frame_writer.h"
+#include "output/output_file.h"
 
 namespace comicpass {
 
@@ -66,6 +67,20 @@ public:
 private:
     std::vector<unsigned char>& m_bytes;
     uint64_t m_pos = 0;
+};
+
+/// An EXR written to a file through OutputFile, so that what OpenEXR's
+/// destructors swallow (the chunk table written at close) is still
+/// reported: the file keeps its first failure for finish().
+class ExrFileOutput final : public Imf::OStream {
+public:
+    ExrFileOutput(OutputFile& file, const std::string& shown_name);
+    void write(const char c[], int n) override;
+    uint64_t tellp() override { return m_file.tell(); }
+    void seekp(uint64_t pos) override { m_file.seek(pos); }
+
+private:
+    OutputFile& m_file;
 };
 
 } // namespace comicpass

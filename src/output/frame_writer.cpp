@@ -33,6 +33,7 @@
 
 #include "output/display_output.h"
 #include "output/exr_header_out.h"
+#include "output/output_file.h"
 #include "output/samples.h"
 #include "output/temp_files.h"
 #include "util/parallel.h"
@@ -84,6 +85,10 @@ void check_output_options(const std::string& path, const OutputOptions& options)
         fail_setting(ErrorKind::Usage,
                      {"quality", std::to_string(options.jpeg_quality)},
                      "expected a JPEG quality from 1 to 100");
+    std::error_code ec;
+    if (path != "-" && std::filesystem::is_directory(path, ec))
+        fail_setting(ErrorKind::Usage, {"output", path},
+                     "is a folder; expected the name of a file to write");
     // Before any frame is rendered, not when the first is written.
     if (format_name == "openexr")
         check_compression(options.compression);
@@ -125,9 +130,11 @@ private:
     std::vector<PartHeader::Channel> m_channels; // the frame part's
     /// Parts written after the frame's.
     std::vector<ExtraPart> m_separate;
-    std::string m_shown_name, m_open_path, m_temp;
+    std::string m_shown_name, m_final, m_temp;
     std::unique_ptr<TempFileRegistration> m_registration;
-    std::unique_ptr<MemoryOutput> m_memory;
+    std::unique_ptr<OutputFile> m_file;
+    /// The EXR's, over m_file or m_bytes.
+    std::unique_ptr<Imf::OStream> m_stream;
     std::unique_ptr<Imf::MultiPartOutputFile> m_exr;
     std::unique_ptr<DisplayOutput> m_display_out;
     int m_display_bits = 8, m_display_channels = 4;
@@ -153,20 +160,29 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
     m_next_row = m_format == "openexr" ? m_dw.ybegin : m_full.ybegin;
     if (options.path == "-") {
         m_shown_name = "<stdout>";
-        m_memory = std::make_unique<MemoryOutput>(m_bytes);
+        m_stream = std::make_unique<MemoryOutput>(m_bytes);
     } else {
+        m_shown_name =
+            options.shown_name.empty() ? options.path : options.shown_name;
+        m_final = final_path(options.path);
         // Hidden, so a half-written file is never mistaken for a frame.
-        m_shown_name = options.path;
-        m_temp = temp_path_for(options.path);
-        m_open_path = m_temp;
+        m_temp = temp_path_for(m_final);
         m_registration = std::make_unique<TempFileRegistration>(m_temp);
+        try {
+            m_file = std::make_unique<OutputFile>(m_temp);
+        } catch (const std::exception& e) {
+            discard();
+            fail(ErrorKind::Output, "{}: cannot create a file in {}: {}",
+                 m_shown_name, folder_of(m_final), e.what());
+        }
+        m_stream = std::make_unique<ExrFileOutput>(*m_file, m_shown_name);
     }
     try {
         if (m_format == "openexr") {
             open_exr(input, mask_names);
         } else {
             DisplayImage image;
-            image.path = m_open_path;
+            image.file = m_file.get();
             image.format = m_format;
             image.width = m_full.width();
             image.height = m_full.height();
@@ -225,13 +241,8 @@ void FrameWriter::Impl::open_exr(const InputHeader& input,
     }
     const int threads =
         m_options.threads > 0 ? m_options.threads : thread_limit();
-    if (m_memory)
-        m_exr = std::make_unique<Imf::MultiPartOutputFile>(
-            *m_memory, headers.data(), int(headers.size()), false, threads);
-    else
-        m_exr = std::make_unique<Imf::MultiPartOutputFile>(
-            m_open_path.c_str(), headers.data(), int(headers.size()), false,
-            threads);
+    m_exr = std::make_unique<Imf::MultiPartOutputFile>(
+        *m_stream, headers.data(), int(headers.size()), false, threads);
 }
 
 FrameWriter::Impl::~Impl()
@@ -256,6 +267,7 @@ void FrameWriter::Impl::discard()
         m_display_out.reset();
     } catch (...) {
     }
+    m_file.reset();
     if (!m_temp.empty())
         ::unlink(m_temp.c_str());
     m_registration.reset();
@@ -426,22 +438,32 @@ void FrameWriter::Impl::finish()
             m_display_out.reset();
         } else {
             write_separate_parts();
+            // Writes the chunk tables, and swallows a failure to: the file
+            // keeps it for finish().
             m_exr.reset();
         }
+        if (m_file)
+            m_file->finish(m_options.sync);
     } catch (const Error&) {
         throw;
     } catch (const std::exception& e) {
         failed(e.what());
     }
-    if (!m_temp.empty() &&
-        std::rename(m_temp.c_str(), m_options.path.c_str()) != 0) {
+    if (m_temp.empty()) {
+        m_finished = true;
+        return;
+    }
+    keep_mode_of(m_final, m_temp);
+    if (std::rename(m_temp.c_str(), m_final.c_str()) != 0) {
         int err = errno;
         discard();
         fail(ErrorKind::Output,
-             "{}: could not move the finished file into place: {}",
-             m_options.path, std::strerror(err));
+             "{}: the finished file could not replace {}: {}", m_shown_name,
+             m_final, std::strerror(err));
     }
     m_registration.reset();
+    if (m_options.sync)
+        sync_folder(folder_of(m_final));
     m_finished = true;
 }
 

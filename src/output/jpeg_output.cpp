@@ -14,7 +14,7 @@
 
 #include <jpeglib.h>
 
-#include "output/written_file.h"
+#include "output/output_file.h"
 
 namespace comicpass {
 
@@ -24,6 +24,13 @@ struct JpegErrorState {
     jpeg_error_mgr manager;
     std::jmp_buf jump;
     char message[JMSG_LENGTH_MAX] = {};
+    char write_failure[256] = {}; ///< the file's failure, not libjpeg's
+
+    std::string why() const
+    {
+        return write_failure[0] ? write_failure
+                                : std::string("libjpeg: ") + message;
+    }
 };
 
 // libjpeg's default error_exit ends the process; this one returns to the
@@ -33,6 +40,52 @@ struct JpegErrorState {
     auto* state = reinterpret_cast<JpegErrorState*>(cinfo->err);
     (*cinfo->err->format_message)(cinfo, state->message);
     std::longjmp(state->jump, 1);
+}
+
+// libjpeg's output, a buffer at a time into the OutputFile.
+struct JpegDestination {
+    jpeg_destination_mgr manager;
+    OutputFile* file = nullptr;
+    JOCTET buffer[65536];
+};
+
+void on_jpeg_start(j_compress_ptr cinfo)
+{
+    auto* dest = reinterpret_cast<JpegDestination*>(cinfo->dest);
+    dest->manager.next_output_byte = dest->buffer;
+    dest->manager.free_in_buffer = sizeof(dest->buffer);
+}
+
+// A failure leaves the callback as libjpeg's error, after the exception
+// is gone.
+void write_jpeg_bytes(j_compress_ptr cinfo, size_t bytes)
+{
+    auto* dest = reinterpret_cast<JpegDestination*>(cinfo->dest);
+    auto* state = reinterpret_cast<JpegErrorState*>(cinfo->err);
+    bool failed = false;
+    try {
+        dest->file->write(dest->buffer, bytes);
+    } catch (const std::exception& e) {
+        std::snprintf(state->write_failure, sizeof(state->write_failure), "%s",
+                      e.what());
+        failed = true;
+    }
+    if (failed)
+        std::longjmp(state->jump, 1);
+}
+
+boolean on_jpeg_buffer_full(j_compress_ptr cinfo)
+{
+    write_jpeg_bytes(cinfo, sizeof(JpegDestination::buffer));
+    on_jpeg_start(cinfo);
+    return TRUE;
+}
+
+void on_jpeg_end(j_compress_ptr cinfo)
+{
+    auto* dest = reinterpret_cast<JpegDestination*>(cinfo->dest);
+    write_jpeg_bytes(cinfo,
+                     sizeof(dest->buffer) - dest->manager.free_in_buffer);
 }
 
 void put_le(std::vector<JOCTET>& out, uint32_t value, int bytes)
@@ -86,13 +139,11 @@ std::vector<JOCTET> iptc_program(const std::string& software)
 }
 
 struct JpegHandles {
-    explicit JpegHandles(const std::string& path) : file(path) {}
     ~JpegHandles()
     {
         if (created)
             jpeg_destroy_compress(&cinfo);
     }
-    WrittenFile file;
     jpeg_compress_struct cinfo = {};
     bool created = false;
 };
@@ -102,30 +153,30 @@ public:
     explicit JpegOutput(const DisplayImage& image)
         : m_row_bytes(size_t(image.width) * 3),
           m_exif(exif_software(image.software)),
-          m_iptc(iptc_program(image.software)), m_h(image.path)
+          m_iptc(iptc_program(image.software))
     {
+        m_destination.manager.init_destination = on_jpeg_start;
+        m_destination.manager.empty_output_buffer = on_jpeg_buffer_full;
+        m_destination.manager.term_destination = on_jpeg_end;
+        m_destination.file = image.file;
         if (image.channels != 3 || image.bits != 8)
             throw std::runtime_error("JPEG holds 8-bit RGB only");
         m_h.cinfo.err = jpeg_std_error(&m_error.manager);
         m_error.manager.error_exit = on_jpeg_error;
         if (!start(image))
-            throw std::runtime_error(std::string("libjpeg: ") +
-                                     m_error.message);
+            throw std::runtime_error(m_error.why());
     }
 
     void write_rows(int y0, int y1, const void* pixels) override
     {
         if (!write_jpeg_rows(y1 - y0, static_cast<const JOCTET*>(pixels)))
-            throw std::runtime_error(std::string("libjpeg: ") +
-                                     m_error.message);
+            throw std::runtime_error(m_error.why());
     }
 
     void close() override
     {
         if (!finish())
-            throw std::runtime_error(std::string("libjpeg: ") +
-                                     m_error.message);
-        m_h.file.close();
+            throw std::runtime_error(m_error.why());
     }
 
 private:
@@ -138,7 +189,7 @@ private:
             return false;
         jpeg_create_compress(&c);
         m_h.created = true;
-        jpeg_stdio_dest(&c, m_h.file.get());
+        c.dest = &m_destination.manager;
         c.image_width = JDIMENSION(image.width);
         c.image_height = JDIMENSION(image.height);
         c.input_components = 3;
@@ -181,6 +232,7 @@ private:
     size_t m_row_bytes;
     std::vector<JOCTET> m_exif, m_iptc;
     JpegErrorState m_error;
+    JpegDestination m_destination;
     JpegHandles m_h;
 };
 

@@ -12,7 +12,7 @@
 
 #include <png.h>
 
-#include "output/written_file.h"
+#include "output/output_file.h"
 #include "util/text.h"
 
 namespace comicpass {
@@ -23,6 +23,13 @@ namespace {
 // an exception once control is back in C++ frames with nothing to unwind.
 struct PngErrorState {
     char message[256] = {};
+    OutputFile* file = nullptr;
+    bool write_failed = false; ///< the file's failure, not libpng's
+
+    std::string why() const
+    {
+        return write_failed ? message : std::string("libpng: ") + message;
+    }
 };
 
 [[noreturn]] void on_png_error(png_structp png, png_const_charp message)
@@ -33,6 +40,24 @@ struct PngErrorState {
 }
 
 void on_png_warning(png_structp, png_const_charp) {}
+
+// libpng's writes, into the OutputFile; a failure leaves the callback as
+// libpng's error, after the exception is gone.
+void on_png_write(png_structp png, png_bytep data, size_t bytes)
+{
+    auto* state = static_cast<PngErrorState*>(png_get_error_ptr(png));
+    bool failed = false;
+    try {
+        state->file->write(data, bytes);
+    } catch (const std::exception& e) {
+        std::snprintf(state->message, sizeof(state->message), "%s", e.what());
+        failed = state->write_failed = true;
+    }
+    if (failed)
+        png_longjmp(png, 1);
+}
+
+void on_png_flush(png_structp) {}
 
 // What a PNG reader is told about the encoding: an sRGB display gets the
 // sRGB chunk, a Rec.1886 one its 2.4 gamma, anything else (Raw, a user's
@@ -52,16 +77,14 @@ ColorChunk color_chunk_for(const std::string& display_colorspace)
     return ColorChunk::None;
 }
 
-// The file and libpng's state, released however the writer ends (a
-// constructor that throws included).
+// libpng's state, released however the writer ends (a constructor that
+// throws included).
 struct PngHandles {
-    explicit PngHandles(const std::string& path) : file(path) {}
     ~PngHandles()
     {
         if (png)
             png_destroy_write_struct(&png, info ? &info : nullptr);
     }
-    WrittenFile file;
     png_structp png = nullptr;
     png_infop info = nullptr;
 };
@@ -73,7 +96,7 @@ public:
         : m_image(image),
           m_row_bytes(size_t(image.width) * size_t(image.channels) *
                       size_t(image.bits / 8)),
-          m_h(image.path)
+          m_error{{}, image.file, false}
     {
         m_h.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &m_error,
                                           on_png_error, on_png_warning);
@@ -82,20 +105,19 @@ public:
         if (!m_h.png || !m_h.info)
             throw std::runtime_error("libpng could not start a PNG");
         if (!write_header())
-            throw std::runtime_error(std::string("libpng: ") + m_error.message);
+            throw std::runtime_error(m_error.why());
     }
 
     void write_rows(int y0, int y1, const void* pixels) override
     {
         if (!write_png_rows(y1 - y0, static_cast<const unsigned char*>(pixels)))
-            throw std::runtime_error(std::string("libpng: ") + m_error.message);
+            throw std::runtime_error(m_error.why());
     }
 
     void close() override
     {
         if (!write_end())
-            throw std::runtime_error(std::string("libpng: ") + m_error.message);
-        m_h.file.close();
+            throw std::runtime_error(m_error.why());
     }
 
 private:
@@ -105,7 +127,7 @@ private:
     {
         if (setjmp(png_jmpbuf(m_h.png)))
             return false;
-        png_init_io(m_h.png, m_h.file.get());
+        png_set_write_fn(m_h.png, nullptr, on_png_write, on_png_flush);
         png_set_IHDR(m_h.png, m_h.info, png_uint_32(m_image.width),
                      png_uint_32(m_image.height), m_image.bits,
                      m_image.channels == 4 ? PNG_COLOR_TYPE_RGB_ALPHA

@@ -105,6 +105,11 @@ FrameReport render_views(const GBufferFile& file,
         // Lossless and quick: the output's own compression is applied once,
         // when the part is written.
         other.compression = "zip:1";
+        // Read back at once and removed: a crash loses nothing of it.
+        other.sync = false;
+        other.shown_name =
+            fmt::format("{} (its view '{}', spooled beside it)",
+                        job.output == "-" ? "<stdout>" : job.output, views[v]);
         spools.push_back(std::make_unique<ViewSpool>(other.path));
         render_file(file, view_settings, color, job.frame, other);
         auto frame = std::make_shared<GBufferFile>(

@@ -223,7 +223,8 @@ TEST(DisplayWriters, AFolderThatIsNotThereIsAnOutputErrorNamingTheFile)
         } catch (const Error& e) {
             EXPECT_EQ(e.exit_code(), 1);
             EXPECT_NE(std::string(e.what()).find(options.path +
-                                                 ": could not write the image"),
+                                                 ": cannot create a file in " +
+                                                 temp_path("no_such_folder")),
                       std::string::npos)
                 << e.what();
             EXPECT_NE(std::string(e.what()).find("No such file or directory"),
@@ -231,5 +232,43 @@ TEST(DisplayWriters, AFolderThatIsNotThereIsAnOutputErrorNamingTheFile)
                 << e.what();
         }
         EXPECT_FALSE(std::filesystem::exists(temp_path("no_such_folder")));
+    }
+}
+
+// A write cut short anywhere, its last bytes included (where OpenEXR's
+// and libtiff's closing writes had their failures ignored), is an output
+// error saying why, and the file that was there is kept; with room, the
+// file is the one written without a limit, byte for byte (TIFF included:
+// it carries no time of writing).
+TEST(DisplayWriters, EveryFormatReportsAWriteCutShortAndKeepsTheOldFile)
+{
+    for (const char* name : {"cut.exr", "cut.png", "cut.jpg", "cut.tif"}) {
+        OutputOptions options;
+        options.path = temp_path(std::string("whole_") + name);
+        write_frame(options);
+        const std::string whole = file_bytes(options.path);
+        ASSERT_GT(whole.size(), 100u) << name;
+        options.path = temp_path(name);
+        const size_t size = whole.size();
+        for (size_t limit :
+             {size_t(0), size / 3, size / 2, size - 64, size - 1, size}) {
+            std::ofstream(options.path, std::ios::binary) << "the old frame";
+            try {
+                const FileSizeLimit cut(limit);
+                write_frame(options);
+                EXPECT_EQ(limit, size) << name << " cut at " << limit;
+                EXPECT_EQ(file_bytes(options.path), whole) << name;
+            } catch (const Error& e) {
+                EXPECT_LT(limit, size) << name;
+                EXPECT_EQ(e.exit_code(), 1);
+                EXPECT_NE(std::string(e.what()).find(
+                              options.path +
+                              ": could not write the image: File too large"),
+                          std::string::npos)
+                    << e.what();
+                EXPECT_EQ(file_bytes(options.path), "the old frame")
+                    << name << " cut at " << limit;
+            }
+        }
     }
 }

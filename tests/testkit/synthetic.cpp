@@ -9,12 +9,14 @@
 #include "pipeline/prepared_frame.h"
 
 #include <cmath>
+#include <csignal>
 
 #include <cstring>
 #include <glm/gtc/constants.hpp>
 #include <gtest/gtest.h>
 #include <limits>
 #include <stdexcept>
+#include <sys/resource.h>
 
 #include <Imath/half.h>
 #include <OpenImageIO/imageio.h>
@@ -443,6 +445,25 @@ LineScore score_lines(const std::vector<bool>& line,
 std::string temp_path(const std::string& name)
 {
     return (std::filesystem::temp_directory_path() / name).string();
+}
+
+FileSizeLimit::FileSizeLimit(unsigned long long bytes)
+{
+    rlimit limit{};
+    ::getrlimit(RLIMIT_FSIZE, &limit);
+    m_saved_soft_limit = limit.rlim_cur;
+    m_saved_handler = std::signal(SIGXFSZ, SIG_IGN);
+    limit.rlim_cur = rlim_t(bytes);
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+}
+
+FileSizeLimit::~FileSizeLimit()
+{
+    rlimit limit{};
+    ::getrlimit(RLIMIT_FSIZE, &limit);
+    limit.rlim_cur = rlim_t(m_saved_soft_limit);
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+    std::signal(SIGXFSZ, m_saved_handler);
 }
 
 Frame run_plan(const Plan& plan, const GBuffer& gb, int threads,

@@ -87,6 +87,20 @@ LineScore score_lines(const std::vector<bool>& line,
 /// A path for a test's scratch file `name` in the test's temporary folder.
 std::string temp_path(const std::string& name);
 
+/// `ulimit -f` for a scope: writes past `bytes` fail with EFBIG (SIGXFSZ
+/// is ignored meanwhile), as they fail with ENOSPC on a full disk.
+class FileSizeLimit {
+public:
+    explicit FileSizeLimit(unsigned long long bytes);
+    ~FileSizeLimit();
+    FileSizeLimit(const FileSizeLimit&) = delete;
+    FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+
+private:
+    unsigned long long m_saved_soft_limit;
+    void (*m_saved_handler)(int);
+};
+
 /// The frame `plan` makes of `gb`, as render_file() makes it: prepared
 /// from the whole-frame survey, then every row painted by the scheduler,
 /// in regions of `region_rows`. Fallbacks go to `warnings` when given.
