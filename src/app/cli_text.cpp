@@ -155,6 +155,8 @@ std::string cryptomattes_text(const GBufferFile& file,
         try {
             const CryptomatteManifest read =
                 read_cryptomatte_manifest(m, file.name());
+            if (!read.ignored.empty())
+                manifest = read.ignored;
             if (!read.ids.empty()) {
                 manifest = format("{} name{} in {}", read.ids.size(),
                                   read.ids.size() == 1 ? "" : "s",

@@ -4,9 +4,10 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfStringAttribute.h>
@@ -69,6 +70,38 @@ bool bind_channels(const std::vector<ChannelInfo>& channels, Cryptomatte& matte)
     }
     matte.full_float =
         channels[size_t(matte.id_channel)].format == SampleType::Float;
+    return true;
+}
+
+// What a path that is not a regular file is, for a message.
+std::string file_kind(mode_t mode)
+{
+    if (S_ISDIR(mode))
+        return "a folder";
+    if (S_ISFIFO(mode))
+        return "a FIFO";
+    if (S_ISCHR(mode) || S_ISBLK(mode))
+        return "a device";
+    if (S_ISSOCK(mode))
+        return "a socket";
+    return "not a file";
+}
+
+// Up to `most` bytes of `fd`, to its end; false on a read error.
+bool read_at_most(int fd, size_t most, std::string& out)
+{
+    char buffer[65536];
+    while (out.size() < most) {
+        const ssize_t n =
+            ::read(fd, buffer, std::min(sizeof(buffer), most - out.size()));
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n < 0)
+            return false;
+        if (n == 0)
+            break;
+        out.append(buffer, size_t(n));
+    }
     return true;
 }
 
@@ -220,6 +253,23 @@ CryptomatteManifest read_cryptomatte_manifest(const Cryptomatte& matte,
     }
     if (matte.manifest_file.empty())
         return {};
+    const std::string attribute = "cryptomatte/" +
+                                  (matte.key.empty() ? "<key>" : matte.key) +
+                                  "/manif_file";
+    CryptomatteManifest ignored;
+    const auto ignore = [&](const std::string& why) {
+        ignored.ignored = fmt::format(
+            "the sidecar manifest '{}' ({}) is not read: {}; expected a file "
+            "beside the image, as the Cryptomatte specification has it",
+            matte.manifest_file, attribute, why);
+        return ignored;
+    };
+    const std::filesystem::path name(matte.manifest_file);
+    if (name.is_absolute())
+        return ignore("it is an absolute path");
+    for (const std::filesystem::path& part : name)
+        if (part == "..")
+            return ignore("it leads out of the image's folder ('..')");
     std::string folder =
         exr_path == "<stdin>"
             ? std::string()
@@ -227,15 +277,32 @@ CryptomatteManifest read_cryptomatte_manifest(const Cryptomatte& matte,
     const std::string path = folder.empty()
                                  ? matte.manifest_file
                                  : folder + "/" + matte.manifest_file;
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    if (!in)
+    // Non-blocking, so a FIFO is refused instead of waited on.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
         fail(ErrorKind::Input,
              "{} has its manifest in the sidecar file '{}', which cannot be "
              "read at '{}': {}; expected it beside the EXR",
              where, matte.manifest_file, path, std::strerror(errno));
-    CryptomatteManifest m = parse_cryptomatte_manifest(text.str(), path);
+    std::string text;
+    std::string refused;
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode))
+        refused = "it is " + file_kind(st.st_mode) + ", not a regular file";
+    else if (size_t(st.st_size) > max_manifest_bytes)
+        refused = fmt::format("it holds {} bytes; a manifest may hold at most "
+                              "{} MB",
+                              st.st_size, max_manifest_bytes >> 20);
+    else if (!read_at_most(fd, max_manifest_bytes + 1, text))
+        refused = std::string("reading it failed: ") + std::strerror(errno);
+    else if (text.size() > max_manifest_bytes)
+        refused = fmt::format("it holds more than {} MB, the most a manifest "
+                              "may hold",
+                              max_manifest_bytes >> 20);
+    ::close(fd);
+    if (!refused.empty())
+        return ignore(refused);
+    CryptomatteManifest m = parse_cryptomatte_manifest(text, path);
     m.source = path;
     return m;
 }

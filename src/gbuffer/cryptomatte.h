@@ -55,6 +55,10 @@ uint32_t cryptomatte_hash(std::string_view name);
 struct CryptomatteManifest {
     std::vector<std::pair<std::string, uint32_t>> ids;
     std::string source; ///< "embedded", or the sidecar file's path
+    /// Why the sidecar named was not read ("the sidecar manifest ... is
+    /// not read: ..."): it is not beside the image, not a regular file, or
+    /// too large. "" otherwise.
+    std::string ignored;
     /// The first `most` names, comma-separated, then "... (N in all)".
     std::string names_text(size_t most = 12) const;
 };
@@ -65,10 +69,17 @@ struct CryptomatteManifest {
 CryptomatteManifest parse_cryptomatte_manifest(std::string_view json,
                                                const std::string& where);
 
+/// The most a sidecar manifest may hold: a million names is ~30 MB.
+inline constexpr size_t max_manifest_bytes = size_t(64) << 20;
+
 /// The manifest of `matte` in the file `exr_path`: the embedded one, else
 /// its sidecar file (manif_file, relative to the EXR's folder; to the
 /// current folder for standard input). Empty ids when the file has none.
-/// Throws an input Error for one that cannot be read or parsed.
+/// As the specification puts sidecars beside the image, only a relative
+/// path that stays in the image's folder is followed, only to a regular
+/// file of at most max_manifest_bytes; any other is not read, and
+/// `ignored` says why. Throws an input Error for a sidecar that is not
+/// there or cannot be read or parsed.
 CryptomatteManifest read_cryptomatte_manifest(const Cryptomatte& matte,
                                               const std::string& exr_path);
 

@@ -14,6 +14,7 @@
 #include <comicpass/error.h>
 #include <comicpass/object_looks.h>
 
+#include "params/toml_nesting.h"
 #include "util/text.h"
 
 namespace comicpass {
@@ -21,6 +22,10 @@ namespace comicpass {
 using fmt::format;
 
 namespace {
+
+// Look files nest three tables deep at most ([[objects]], a pass, its
+// parameter); this is far beyond that and far short of the stack.
+constexpr int max_nesting = 64;
 
 struct BuiltinLook {
     const char* name;
@@ -209,6 +214,11 @@ void apply_look_text(const std::string& text, const std::string& file,
                      ParamSet& params, std::vector<std::string>* passes,
                      std::vector<ObjectLook>* object_looks)
 {
+    if (const TomlNesting n = toml_nesting(text); n.depth > max_nesting)
+        fail(ErrorKind::Usage,
+             "{}:{}: tables nested {} deep; a look file may nest them at "
+             "most {} deep (outline.radius = 3 is 2 deep)",
+             file, n.line, n.depth, max_nesting);
     toml::table table;
     try {
         table = toml::parse(text, file);

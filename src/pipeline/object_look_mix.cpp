@@ -189,9 +189,14 @@ ObjectLookMix::ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
                 continue;
             auto [it, added] =
                 matte_index.emplace(crypto->name, m_mattes.size());
-            if (added)
+            if (added) {
                 m_mattes.push_back(
                     make_matte(file, *crypto, frame_window, selector));
+                if (!m_mattes.back().manifest.ignored.empty())
+                    warnings.warn(file.name(),
+                                  format("Cryptomatte '{}': {}", crypto->name,
+                                         m_mattes.back().manifest.ignored));
+            }
             match_selector(file, m_mattes[it->second], *crypto, looks[g],
                            selector, uint32_t(1) << g, warnings);
         }

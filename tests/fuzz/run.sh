@@ -32,17 +32,29 @@ find "$seeds/fixtures" testdata/external -type f -name '*.exr' -size -64k \
 rm -rf "$seeds/fixtures"
 cp tests/fuzz/corpus/* "$seeds/exr/" 2>/dev/null || true
 cp tests/fuzz/looks/* testdata/looks/*.toml "$seeds/look/"
+# Deep nesting, near the look files' limit of 64 and far past it, up to the
+# 64 KB inputs are allowed: a dotted key, nested headers, nested arrays,
+# inline tables in an [[objects]] entry.
+deep() { local out="" i; for ((i = 0; i < $2; i++)); do out+=$1; done; printf '%s' "$out"; }
+for n in 63 65 30000; do
+  printf 'outline%s = 1\n' "$(deep .a "$n")" >"$seeds/look/deep_dotted_$n.toml"
+  printf '[outline]\n[outline%s]\nx = 1\n' "$(deep .a "$n")" >"$seeds/look/deep_header_$n.toml"
+done
+printf 'x = %s1%s\n' "$(deep '[' 300)" "$(deep ']' 300)" >"$seeds/look/deep_arrays.toml"
+printf '[[objects]]\nmatch = "a"\nshade = %s1%s\n' "$(deep '{a = ' 40)" "$(deep '}' 40)" >"$seeds/look/deep_inline.toml"
 cp tests/fuzz/manifests/* "$seeds/manifest/"
 # intercept_tls_get_addr=0: see .ci/run (clang 14 leak-checker tracer deaths).
 export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:quarantine_size_mb=16:intercept_tls_get_addr=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 status=0
 for s in $stages; do
+  extra=
   case $s in
     header) share=25 dict=exr seed=exr ;;
     decode) share=25 dict=exr seed=exr ;;
     pipeline) share=30 dict=exr seed=exr ;;
-    look) share=10 dict=look seed=look ;;
+    # Long inputs from the start, not grown a few bytes at a time.
+    look) share=10 dict=look seed=look extra=-len_control=0 ;;
     manifest) share=10 dict=json seed=manifest ;;
   esac
   [ -z "${FUZZ_STAGES:-}" ] || share=100
@@ -50,7 +62,7 @@ for s in $stages; do
   mkdir -p "$build/fuzz-work/$s"
   echo "== $s: $t s"
   "$build/tests/fuzz/comicpass_fuzz_$s" -max_total_time="$t" -rss_limit_mb=4096 \
-    -max_len=65536 -timeout=30 -print_final_stats=1 \
+    -max_len=65536 -timeout=30 -print_final_stats=1 $extra \
     -dict="tests/fuzz/dict/$dict.dict" -artifact_prefix="$build/crashes/$s-" \
     "$build/fuzz-work/$s" "$seeds/$seed" > "$build/fuzz-$s.log" 2>&1 || status=1
   grep -E "stat::number_of_executed_units|stat::average_exec_per_sec|ERROR|SUMMARY" \

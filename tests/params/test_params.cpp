@@ -6,6 +6,7 @@
 #include <comicpass/error.h>
 #include <comicpass/params.h>
 
+#include "params/toml_nesting.h"
 #include "passes/pass.h"
 
 using namespace comicpass;
@@ -152,6 +153,66 @@ TEST(Looks, SyntaxErrorsHaveLineAndColumn)
     ParamSet set(all_param_defs());
     std::string msg = usage_error([&] { apply_look(path, set, nullptr); });
     EXPECT_NE(msg.find(path + ":2:"), std::string::npos) << msg;
+}
+
+// A look file nested deeper than 64 is refused from its text, with the
+// line, before toml++ builds (and recursively frees) a table per segment;
+// 30,000 segments in 60 KB used to crash the tool. At 64 the nesting
+// passes and the key is checked as any other.
+TEST(Looks, DeepNestingIsRefusedWithItsLine)
+{
+    const auto dotted = [](int segments) {
+        std::string key = "outline";
+        for (int i = 1; i < segments; ++i)
+            key += ".a";
+        return key;
+    };
+    ParamSet set(all_param_defs());
+    for (const std::string& text :
+         {"# deep\n" + dotted(30000) + " = 1\n",
+          "[outline]\n[" + dotted(30000) + "]\n",
+          "[outline]\nx = " + std::string(30000, '[') + "\n",
+          "[[objects]]\n" + dotted(20000) + " = 1\n"}) {
+        const std::string msg = usage_error(
+            [&] { apply_look_text(text, "deep.toml", set, nullptr); });
+        EXPECT_NE(msg.find("deep.toml:2: tables nested "), std::string::npos)
+            << msg.substr(0, 200);
+        EXPECT_NE(msg.find("a look file may nest them at most 64 deep"),
+                  std::string::npos)
+            << msg.substr(0, 200);
+    }
+    const std::string at_limit = usage_error([&] {
+        apply_look_text(dotted(64) + " = 1\n", "at.toml", set, nullptr);
+    });
+    EXPECT_NE(at_limit.find("is not a parameter"), std::string::npos)
+        << at_limit.substr(0, 200);
+    const std::string past = usage_error([&] {
+        apply_look_text(dotted(65) + " = 1\n", "past.toml", set, nullptr);
+    });
+    EXPECT_NE(past.find("past.toml:1: tables nested 65 deep"),
+              std::string::npos)
+        << past.substr(0, 200);
+}
+
+// The depth read from the text is the depth of the tree toml++ parses,
+// for each way TOML nests, strings and comments not counted.
+TEST(Looks, NestingReadFromTheTextIsTheTreesDepth)
+{
+    const std::pair<const char*, int> cases[] = {
+        {"a = 1", 1},
+        {"a.b.c = 1", 3},
+        {"[x]\na.b = 1", 3},
+        {"[x.y]\n[[x.z]]\nw = 2", 4},
+        {"a = [[1], [2, [3]]]", 4},
+        {"a = [{b.c = {d = 1}}]", 5},
+        {"\"a.b.c\" = 1 # x.y.z = [[[", 1},
+        {"a = \"\"\"\n[q.r.s.t]\n\"\"\"\nb.c = 'x.y'", 2},
+        {"a = [\n  1,\n  [2],\n]\nb = {}", 3},
+    };
+    for (const auto& [text, depth] : cases) {
+        EXPECT_EQ(toml_nesting(text).depth, depth) << text;
+    }
+    EXPECT_EQ(toml_nesting("a = 1\n\nb.c.d = 1\n").line, 3);
 }
 
 TEST(Looks, BuiltinsApplyCleanly)

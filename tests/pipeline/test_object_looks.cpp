@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sys/stat.h>
 
 #include <OpenImageIO/imagebuf.h>
 #include <gtest/gtest.h>
@@ -199,6 +201,58 @@ TEST(Cryptomatte, SidecarManifestIsReadBesideTheExr)
     EXPECT_NE(msg.find(scratch("sidecar_manifest.crypto_asset.json")),
               std::string::npos)
         << msg;
+}
+
+// A sidecar is read only beside the image: not by an absolute path, not
+// out of its folder, not from a FIFO (which would block), a device (which
+// would never end), a folder or a file over 64 MB. Each is ignored, saying
+// why and naming the attribute; a sidecar in a folder below is read.
+TEST(Cryptomatte, SidecarsAreConfinedToTheImagesFolder)
+{
+    const std::string path =
+        COMICPASS_TESTDATA "/external/crypto_sidecar_manifest.exr";
+    GBufferFile file = GBufferFile::open(path);
+    const Cryptomatte matte = file.map_aovs({}).cryptomattes.at(0);
+    const std::string folder = scratch("sidecars");
+    std::filesystem::remove_all(folder);
+    std::filesystem::create_directories(folder + "/below");
+    std::filesystem::copy_file(COMICPASS_TESTDATA
+                               "/external/sidecar_manifest.crypto_asset.json",
+                               folder + "/below/manifest.json");
+    ASSERT_EQ(::mkfifo((folder + "/fifo.json").c_str(), 0600), 0);
+    std::filesystem::create_symlink("/dev/zero", folder + "/zero.json");
+    std::filesystem::create_directory(folder + "/folder.json");
+    std::filesystem::resize_file(
+        (std::ofstream(folder + "/huge.json"), folder + "/huge.json"),
+        max_manifest_bytes + 1);
+    const std::pair<const char*, const char*> refused[] = {
+        {"/etc/passwd", "it is an absolute path"},
+        {"../../../../etc/passwd", "it leads out of the image's folder ('..')"},
+        {"below/../../x.json", "it leads out of the image's folder ('..')"},
+        {"fifo.json", "it is a FIFO, not a regular file"},
+        {"zero.json", "it is a device, not a regular file"},
+        {"folder.json", "it is a folder, not a regular file"},
+        {"huge.json", "it holds 67108865 bytes; a manifest may hold at most "
+                      "64 MB"},
+    };
+    for (const auto& [name, why] : refused) {
+        Cryptomatte hostile = matte;
+        hostile.manifest_file = name;
+        const CryptomatteManifest m =
+            read_cryptomatte_manifest(hostile, folder + "/image.exr");
+        EXPECT_TRUE(m.ids.empty()) << name;
+        EXPECT_EQ(m.ignored,
+                  std::string("the sidecar manifest '") + name +
+                      "' (cryptomatte/28322e9/manif_file) is not read: " + why +
+                      "; expected a file beside the image, as the "
+                      "Cryptomatte specification has it");
+    }
+    Cryptomatte below = matte;
+    below.manifest_file = "below/manifest.json";
+    const CryptomatteManifest m =
+        read_cryptomatte_manifest(below, folder + "/image.exr");
+    EXPECT_EQ(m.ids.size(), 8u);
+    EXPECT_EQ(m.ignored, "");
 }
 
 TEST(Cryptomatte, BadManifestsAreNamed)
