@@ -76,6 +76,7 @@ add_library(comicpass_lib
   output/output_file.cpp
   output/temp_files.cpp
   util/cpu.cpp
+  util/files.cpp
   util/parallel.cpp
   util/warnings.cpp
 )

@@ -75,6 +75,7 @@ function(cli_test name rc regex)
 endfunction()
 
 include(cli/cli_tests.cmake)
+include(cli/nothing_lost.cmake)
 
 if(COMICPASS_FUZZ)
   add_subdirectory(fuzz)

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <csignal>
+#include <cstring>
 #include <iostream>
 #include <unistd.h>
 
@@ -34,9 +35,35 @@ namespace {
 
 void on_signal(int sig)
 {
-    // Only async-signal-safe calls: unlink and _exit.
+    // Only async-signal-safe calls: unlink, write and _exit.
     remove_temp_files();
+    const char* name = sig == SIGINT    ? "SIGINT"
+                       : sig == SIGTERM ? "SIGTERM"
+                       : sig == SIGHUP  ? "SIGHUP"
+                                        : "SIGQUIT";
+    const char* parts[] = {"comicpass: stopped by ", name,
+                           "; the outputs being written were removed\n"};
+    for (const char* part : parts)
+        if (::write(STDERR_FILENO, part, std::strlen(part)) < 0)
+            break;
     ::_exit(128 + sig);
+}
+
+// A closed terminal or session (HUP) and SIGQUIT end a run as TERM does.
+// Past `ulimit -f` (SIGXFSZ) and on a closed pipe (SIGPIPE), the write
+// fails instead, and is reported and cleaned up as any failed write.
+void handle_signals()
+{
+    struct sigaction stop {};
+    stop.sa_handler = on_signal;
+    sigemptyset(&stop.sa_mask);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT})
+        sigaction(sig, &stop, nullptr);
+    struct sigaction ignore {};
+    ignore.sa_handler = SIG_IGN;
+    sigemptyset(&ignore.sa_mask);
+    for (int sig : {SIGXFSZ, SIGPIPE})
+        sigaction(sig, &ignore, nullptr);
 }
 
 std::pair<std::string, std::string> split_assignment(const std::string& text,
@@ -346,8 +373,7 @@ int run(const Options& opt)
 
 int run_cli(int argc, char** argv)
 {
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
+    handle_signals();
 
     Options opt;
     CLI::App app{"comicpass: comic-book frames from multi-layer EXR G-buffers",

@@ -147,7 +147,8 @@ const std::vector<OptionDef>& option_table()
         {"-v,--verbose", "", "Per-frame times and per-pass timings.",
          &O::verbose},
         {"--max-pixels", "N",
-         "Refuse inputs whose data window has more pixels.", &O::max_pixels},
+         "Refuse inputs whose data or display window has more pixels.",
+         &O::max_pixels},
         {"--strips",
          "auto|always|never",
          "Stream the frame in strips of rows, so memory does not grow with the "

@@ -272,7 +272,9 @@ const char* const man_object_looks =
 const char* const man_exit_and_environment =
     ".SH EXIT STATUS\n.TP\n0\nSuccess.\n.TP\n1\nInput, processing or "
     "output error.\n.TP\n2\nUsage error: bad option, parameter, "
-    "look or name.\n.TP\n130, 143\nInterrupted by SIGINT or SIGTERM.\n"
+    "look or name.\n.TP\n129, 130, 131, 143\nStopped by SIGHUP, SIGINT, "
+    "SIGQUIT "
+    "or SIGTERM; the outputs being written are removed.\n"
     ".SH ENVIRONMENT\n.TP\n.B OCIO\nOpenColorIO config used when "
     "\\fB\\-\\-ocio\\-config\\fR is not given.\n.TP\n"
     ".B OPENIMAGEIO_THREADS\nDefault thread count (as for OpenImageIO's "

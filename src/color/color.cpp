@@ -13,6 +13,8 @@
 
 #include <comicpass/error.h>
 
+#include "util/files.h"
+
 #include "util/parallel.h"
 #include "util/text.h"
 
@@ -106,8 +108,18 @@ ColorManagement::ColorManagement(const ColorOptions& options)
 // The config: --ocio-config, else $OCIO, else the embedded one.
 void ColorManagement::load_config(const ColorOptions& options)
 {
+    const char* env = std::getenv("OCIO");
+    // OCIO would block on a FIFO, or read a folder as an empty config.
+    if (const std::string kind = special_file_kind(options.config_path);
+        !options.config_path.empty() && !kind.empty())
+        fail_setting(ErrorKind::Usage, {"ocio_config", options.config_path},
+                     "is {}; expected an OpenColorIO config file", kind);
+    if (const std::string kind = special_file_kind(env ? env : "");
+        options.config_path.empty() && env && *env && !kind.empty())
+        fail(ErrorKind::Usage,
+             "$OCIO ({}) is {}; expected an OpenColorIO config file", env,
+             kind);
     try {
-        const char* env = std::getenv("OCIO");
         if (!options.config_path.empty()) {
             m_ocio->config =
                 OCIO::Config::CreateFromFile(options.config_path.c_str());

@@ -21,6 +21,13 @@ public:
     /// messages.
     static std::shared_ptr<const ByteSource>
     from_bytes(std::string name, std::vector<unsigned char> bytes);
+    /// An EXR read from the stream `fd` (standard input) to its end,
+    /// checked as it arrives: the magic number in its first bytes, then
+    /// the header, whose windows must be within `max_pixels` and whose
+    /// parts bound how much more is read (exr/guards.h). Throws an input
+    /// Error naming `name` at the first thing wrong.
+    static std::shared_ptr<const ByteSource>
+    read_stream(std::string name, int fd, size_t max_pixels);
 
     ~ByteSource();
     ByteSource(const ByteSource&) = delete;
@@ -37,7 +44,10 @@ private:
     ByteSource() = default;
     std::string m_name;
     int m_fd = -1;
-    std::vector<unsigned char> m_bytes; // in-memory input
+    /// In-memory input, in blocks of block_bytes (one block for
+    /// from_bytes): a stream is kept as it was read, never copied whole.
+    std::vector<std::vector<unsigned char>> m_blocks;
+    size_t m_block_bytes = 0;
     uint64_t m_size = 0;
 };
 

@@ -200,6 +200,25 @@ private:
     uint64_t m_pos = 0;
 };
 
+} // namespace
+
+void check_window_pixels(const std::string& name, int part, const char* window,
+                         int64_t width, int64_t height, size_t max_pixels)
+{
+    if (width <= 0 || height <= 0)
+        return; // an empty data window is refused on its own; an empty
+                // display window means nothing is shown
+    if (uint64_t(width) * uint64_t(height) > max_pixels)
+        fail(ErrorKind::Input,
+             "{}: part {} claims a {} window of {}x{} = {} pixels, more "
+             "than the limit of {} (raise it with --max-pixels if the file "
+             "is genuine)",
+             name, part, window, width, height,
+             uint64_t(width) * uint64_t(height), max_pixels);
+}
+
+namespace {
+
 // A part's chunk offset table, which OpenEXR Core allocates (and fills)
 // from the data window before the first chunk is read, must fit in the
 // file: a few hundred bytes claiming 2^31 rows would otherwise cost
@@ -216,13 +235,13 @@ void check_chunk_table(const std::string& name, uint64_t total,
              "{}: part {} has an empty or inverted data window ({}x{}); "
              "expected a positive 2D size",
              name, part, width, height);
-    if (uint64_t(width) * uint64_t(height) > max_pixels)
-        fail(ErrorKind::Input,
-             "{}: part {} claims a data window of {}x{} = {} pixels, more "
-             "than the limit of {} (raise it with --max-pixels if the file "
-             "is genuine)",
-             name, part, width, height, uint64_t(width) * uint64_t(height),
-             max_pixels);
+    check_window_pixels(name, part, "data", width, height, max_pixels);
+    // PNG, JPEG and TIFF outputs are the display window's size.
+    exr_attr_box2i_t full{};
+    exr_get_display_window(core, part, &full);
+    check_window_pixels(name, part, "display",
+                        int64_t(full.max.x) - full.min.x + 1,
+                        int64_t(full.max.y) - full.min.y + 1, max_pixels);
     int32_t chunks = 0;
     if (exr_get_chunk_count(core, part, &chunks) == EXR_ERR_SUCCESS &&
         uint64_t(std::max(chunks, 0)) > total / 8)
@@ -364,6 +383,128 @@ luminance_chroma_to_rgba(std::shared_ptr<const ByteSource> source)
         fail(ErrorKind::Input,
              "{}: could not read the luminance/chroma image: {}", name,
              e.what());
+    }
+}
+
+namespace {
+
+// One part's header as a stream bound needs it.
+struct StreamPart {
+    int64_t width = 0, height = 0;
+    uint64_t pixel_bytes = 0; // every channel's sample, unsubsampled
+    bool tiled = false, deep = false;
+    int64_t tile_width = 0, tile_height = 0;
+};
+
+int32_t read_i32(const unsigned char* p)
+{
+    int32_t v;
+    std::memcpy(&v, p, 4);
+    return v;
+}
+
+// The bytes a part may take in the file: its chunks' data (never stored
+// larger than raw), their headers and offsets.
+uint64_t part_bytes(const StreamPart& p)
+{
+    const uint64_t pixels = uint64_t(p.width) * uint64_t(p.height);
+    uint64_t raw = pixels * p.pixel_bytes;
+    uint64_t chunks = uint64_t(p.height);
+    if (p.tiled) {
+        const uint64_t across =
+            uint64_t(p.width / std::max<int64_t>(p.tile_width, 1)) + 1;
+        const uint64_t down =
+            uint64_t(p.height / std::max<int64_t>(p.tile_height, 1)) + 1;
+        raw *= 4;
+        chunks = 4 * (across + 64) * (down + 64);
+    }
+    if (p.deep)
+        raw = pixels * (p.pixel_bytes + 4) * 256 + pixels * 8;
+    return raw + chunks * 48;
+}
+
+} // namespace
+
+uint64_t stream_size_bound(const std::string& name, const unsigned char* b,
+                           size_t n, size_t max_pixels)
+{
+    if (n < 8)
+        return 0;
+    const bool multipart = (b[5] & 0x10) != 0;
+    size_t pos = 8;
+    uint64_t bound = 0;
+    // A string up to its NUL; false when the bytes end first.
+    const auto string_at = [&](std::string& out) {
+        const void* end = std::memchr(b + pos, 0, n - pos);
+        if (!end)
+            return false;
+        out.assign(reinterpret_cast<const char*>(b + pos),
+                   static_cast<const unsigned char*>(end) - (b + pos));
+        pos = size_t(static_cast<const unsigned char*>(end) - b) + 1;
+        return true;
+    };
+    for (int part = 0;; ++part) {
+        StreamPart p;
+        bool windowed = false;
+        int attributes = 0;
+        for (std::string attr, type;; ++attributes) {
+            if (pos >= n || !string_at(attr))
+                return 0;
+            if (attr.empty())
+                break;
+            if (!string_at(type) || n - pos < 4)
+                return 0;
+            const int32_t size = read_i32(b + pos);
+            pos += 4;
+            if (size < 0 || uint64_t(size) > n - pos)
+                return 0; // the rest of the header is still to come
+            const unsigned char* v = b + pos;
+            if (type == "box2i" && size == 16 &&
+                (attr == "dataWindow" || attr == "displayWindow")) {
+                const int64_t w = int64_t(read_i32(v + 8)) - read_i32(v) + 1;
+                const int64_t h =
+                    int64_t(read_i32(v + 12)) - read_i32(v + 4) + 1;
+                check_window_pixels(name, part,
+                                    attr == "dataWindow" ? "data" : "display",
+                                    w, h, max_pixels);
+                if (attr == "dataWindow") {
+                    p.width = std::max<int64_t>(w, 0);
+                    p.height = std::max<int64_t>(h, 0);
+                    windowed = true;
+                }
+            } else if (type == "chlist" && attr == "channels") {
+                for (size_t at = 0; at < size_t(size) && v[at];) {
+                    const void* end = std::memchr(v + at, 0, size_t(size) - at);
+                    if (!end)
+                        break;
+                    at = size_t(static_cast<const unsigned char*>(end) - v) + 1;
+                    if (at + 16 > size_t(size))
+                        break;
+                    p.pixel_bytes += read_i32(v + at) == 1 ? 2 : 4;
+                    at += 16;
+                }
+            } else if (type == "tiledesc" && size >= 8) {
+                p.tiled = true;
+                p.tile_width = std::max<int32_t>(read_i32(v), 1);
+                p.tile_height = std::max<int32_t>(read_i32(v + 4), 1);
+            } else if (type == "string" && attr == "type") {
+                const std::string kind(reinterpret_cast<const char*>(v),
+                                       size_t(size));
+                p.tiled = p.tiled || kind.find("tile") != std::string::npos;
+                p.deep = kind.rfind("deep", 0) == 0;
+            }
+            pos += size_t(size);
+        }
+        if (attributes == 0 && multipart && part > 0)
+            return pos + bound + (uint64_t(1) << 20);
+        if (!windowed)
+            fail(ErrorKind::Input,
+                 "{}: damaged EXR header: part {} has no data window; "
+                 "expected a dataWindow attribute",
+                 name, part);
+        bound += part_bytes(p);
+        if (!multipart)
+            return pos + bound + (uint64_t(1) << 20);
     }
 }
 

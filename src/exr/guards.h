@@ -26,6 +26,21 @@ void check_magic(const std::string& name, const unsigned char* bytes, size_t n);
 /// damaged otherwise; Core reports that.
 void check_declared_sizes(const ByteSource& source);
 
+/// A data or display window against the limit on pixels: an input Error
+/// saying which window of which part, and how to raise the limit.
+void check_window_pixels(const std::string& name, int part, const char* window,
+                         int64_t width, int64_t height, size_t max_pixels);
+
+/// How large an EXR arriving on a stream may be, from its header alone:
+/// each part's raw pixels (tiled: four times, for every mip and rip
+/// level; deep: 256 samples a pixel), its chunk table and chunk headers,
+/// and some slack, since a compressed chunk is never stored larger than
+/// raw. Zero while `bytes` holds less than the whole header. Throws an
+/// input Error for a window past `max_pixels`, or a header that says
+/// nothing of a part's pixels.
+uint64_t stream_size_bound(const std::string& name, const unsigned char* bytes,
+                           size_t n, size_t max_pixels);
+
 /// What the checks of the parsed headers found out about a file.
 struct HeaderFacts {
     /// A luminance/chroma image (Y with subsampled RY and BY, as cameras

@@ -16,6 +16,7 @@
 
 #include <comicpass/error.h>
 
+#include "util/files.h"
 #include "util/text.h"
 
 namespace comicpass {
@@ -71,20 +72,6 @@ bool bind_channels(const std::vector<ChannelInfo>& channels, Cryptomatte& matte)
     matte.full_float =
         channels[size_t(matte.id_channel)].format == SampleType::Float;
     return true;
-}
-
-// What a path that is not a regular file is, for a message.
-std::string file_kind(mode_t mode)
-{
-    if (S_ISDIR(mode))
-        return "a folder";
-    if (S_ISFIFO(mode))
-        return "a FIFO";
-    if (S_ISCHR(mode) || S_ISBLK(mode))
-        return "a device";
-    if (S_ISSOCK(mode))
-        return "a socket";
-    return "not a file";
 }
 
 // Up to `most` bytes of `fd`, to its end; false on a read error.

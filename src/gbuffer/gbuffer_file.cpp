@@ -7,6 +7,7 @@
 #include <cstring>
 #include <iostream>
 #include <iterator>
+#include <unistd.h>
 
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfInputPart.h>
@@ -26,16 +27,10 @@ GBufferFile::~GBufferFile() = default;
 
 GBufferFile GBufferFile::open(const std::string& path, size_t max_pixels)
 {
-    if (path == "-") {
-        std::vector<unsigned char> bytes(
-            (std::istreambuf_iterator<char>(std::cin)),
-            std::istreambuf_iterator<char>());
-        if (bytes.empty())
-            fail(ErrorKind::Input,
-                 "<stdin>: standard input is empty; expected an OpenEXR "
-                 "G-buffer");
-        return open_memory("<stdin>", std::move(bytes), max_pixels);
-    }
+    if (path == "-")
+        return open_source(
+            ByteSource::read_stream("<stdin>", STDIN_FILENO, max_pixels),
+            max_pixels);
     return open_source(ByteSource::open_file(path), max_pixels);
 }
 

@@ -165,6 +165,7 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
         m_shown_name =
             options.shown_name.empty() ? options.path : options.shown_name;
         m_final = final_path(options.path);
+        remove_stale_temp_files(folder_of(m_final));
         // Hidden, so a half-written file is never mistaken for a frame.
         m_temp = temp_path_for(m_final);
         m_registration = std::make_unique<TempFileRegistration>(m_temp);

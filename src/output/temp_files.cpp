@@ -2,9 +2,15 @@
 #include "output/temp_files.h"
 
 #include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <regex>
+#include <set>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -29,6 +35,23 @@ std::atomic<TempFileRegistration::Entry*> g_entries{nullptr};
 
 } // namespace
 
+// This machine's name, as a temporary name carries it: a folder on a
+// network disk is shared by farm hosts whose PIDs mean nothing here.
+const std::string& host_name()
+{
+    static const std::string name = [] {
+        char buffer[256] = {};
+        if (::gethostname(buffer, sizeof(buffer) - 1) != 0 || !buffer[0])
+            return std::string("localhost");
+        std::string host = buffer;
+        for (char& c : host)
+            if (c == '/' || c == '-')
+                c = '_';
+        return host;
+    }();
+    return name;
+}
+
 std::string temp_path_for(const std::string& path)
 {
     static std::atomic<int> counter{0};
@@ -36,7 +59,50 @@ std::string temp_path_for(const std::string& path)
     const std::string dir = p.parent_path().string();
     return (dir.empty() ? std::string() : dir + "/") + "." +
            p.filename().string() +
-           fmt::format(".comicpass-{}-{}.tmp", ::getpid(), counter++);
+           fmt::format(".comicpass-{}-{}-{}.tmp", host_name(), ::getpid(),
+                       counter++);
+}
+
+bool is_stale_temp_file(const std::string& name, const std::string& host,
+                        bool (*running)(long pid))
+{
+    // .<output>.comicpass-<host>-<pid>-<n>.tmp, and a spool's .tmp.exr.
+    static const std::regex pattern(
+        R"(^\..+\.comicpass-([^-/]+)-([0-9]{1,10})-[0-9]+\.tmp(\.exr)?$)");
+    std::smatch m;
+    if (!std::regex_match(name, m, pattern) || m[1].str() != host)
+        return false;
+    return !running(std::stol(m[2].str()));
+}
+
+int remove_stale_temp_files(const std::string& folder)
+{
+    static std::mutex lock;
+    static std::set<std::string> swept;
+    {
+        const std::lock_guard<std::mutex> guard(lock);
+        if (!swept.insert(folder).second)
+            return 0;
+    }
+    const auto running = [](long pid) {
+        return ::kill(pid_t(pid), 0) == 0 || errno != ESRCH;
+    };
+    const auto now = std::filesystem::file_time_type::clock::now();
+    int removed = 0;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+        const std::string name = entry.path().filename().string();
+        if (name.size() < 2 || name[0] != '.' ||
+            name.find(".comicpass-") == std::string::npos)
+            continue;
+        std::error_code file_ec;
+        if (!entry.is_regular_file(file_ec) ||
+            now - entry.last_write_time(file_ec) < std::chrono::minutes(1) ||
+            file_ec || !is_stale_temp_file(name, host_name(), running))
+            continue;
+        removed += ::unlink(entry.path().c_str()) == 0;
+    }
+    return removed;
 }
 
 TempFileRegistration::TempFileRegistration(const std::string& path)

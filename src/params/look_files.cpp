@@ -15,6 +15,7 @@
 #include <comicpass/object_looks.h>
 
 #include "params/toml_nesting.h"
+#include "util/files.h"
 #include "util/text.h"
 
 namespace comicpass {
@@ -259,6 +260,10 @@ void apply_look(const std::string& name_or_path, ParamSet& params,
                 std::vector<std::string>* passes,
                 std::vector<ObjectLook>* object_looks)
 {
+    if (const std::string kind = special_file_kind(name_or_path); !kind.empty())
+        fail_setting(ErrorKind::Usage, {"look", name_or_path},
+                     "is {}; expected a TOML look file or one of: {}", kind,
+                     text::join(builtin_look_names(), ", "));
     std::error_code ec;
     if (std::filesystem::is_regular_file(name_or_path, ec)) {
         std::ifstream in(name_or_path, std::ios::binary);

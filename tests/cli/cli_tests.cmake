@@ -455,10 +455,3 @@ add_test(NAME cli.sequence_frame_equals_single_frame
          COMMAND bash -c "set -e; mkdir -p alone; $<TARGET_FILE:comicpass> -q '${PROJECT_SOURCE_DIR}/testdata/blender/motion/orbit_####.exr' --frames 1-6 --jobs 2 --set outline.distortion=1.5 --set outline.boil=2 --data-type float --masks -o alone/seq_####.exr; $<TARGET_FILE:comicpass> -q '${PROJECT_SOURCE_DIR}/testdata/blender/motion/orbit_0003.exr' --set outline.distortion=1.5 --set outline.boil=2 --data-type float --masks -o alone/single_0003.exr; idiff -fail 0 -failpercent 0 alone/seq_0003.exr alone/single_0003.exr; ! idiff -fail 0 -failpercent 0 alone/seq_0002.exr alone/single_0003.exr > /dev/null")
 set_tests_properties(cli.sequence_frame_equals_single_frame PROPERTIES
                      FIXTURES_REQUIRED cli_files WORKING_DIRECTORY ${FIXTURES})
-
-# Nothing lost: a full disk is reported for every format, and the frame
-# that was there is kept (needs root for its tmpfs; skipped otherwise).
-add_test(NAME cli.disk_full
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/disk_full.sh
-                 $<TARGET_FILE:comicpass> ${WIDE} ${CMAKE_CURRENT_BINARY_DIR}/disk_full)
-set_tests_properties(cli.disk_full PROPERTIES SKIP_RETURN_CODE 77)

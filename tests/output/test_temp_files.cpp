@@ -80,3 +80,26 @@ TEST(TempFiles, AFinishedWriteIsLeftAlone)
     ::unlink(kept.c_str());
     ::rmdir(dir.c_str());
 }
+
+// Only this naming scheme, only this host, only a process that is gone.
+TEST(TempFiles, StaleOnlyWhenItsHostsProcessIsGone)
+{
+    const auto gone = [](long) { return false; };
+    const auto alive = [](long) { return true; };
+    EXPECT_TRUE(
+        is_stale_temp_file(".out.exr.comicpass-vm-4428-0.tmp", "vm", gone));
+    EXPECT_TRUE(is_stale_temp_file(
+        ".out.exr.right.comicpass-vm-12-3.tmp.exr", "vm", gone)); // a spool
+    EXPECT_FALSE(
+        is_stale_temp_file(".out.exr.comicpass-vm-4428-0.tmp", "vm", alive));
+    EXPECT_FALSE(
+        is_stale_temp_file(".out.exr.comicpass-farm7-4428-0.tmp", "vm", gone));
+    EXPECT_FALSE(is_stale_temp_file("out.exr.comicpass-vm-4428-0.tmp", "vm",
+                                    gone)); // not hidden
+    EXPECT_FALSE(is_stale_temp_file(".out.exr.comicpass-vm-x-0.tmp", "vm",
+                                    gone)); // no PID
+    EXPECT_FALSE(is_stale_temp_file(".notes.txt", "vm", gone));
+    // The names this process writes under follow the scheme.
+    const std::string name = temp_path_for("frame.exr");
+    EXPECT_EQ(name.rfind(".frame.exr.comicpass-", 0), 0u) << name;
+}

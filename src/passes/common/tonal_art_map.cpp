@@ -6,12 +6,15 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <png.h>
 
 #include <comicpass/error.h>
+
+#include "util/files.h"
 
 namespace comicpass {
 
@@ -145,8 +148,33 @@ float TonalArtMap::ink(float tone, glm::vec2 uv, float texels) const
     return a + (level_ink(l1, lighter, darker, t, uv) - a) * f;
 }
 
+namespace {
+
+// libpng's simplified API says "Read Error" for a file that ends early.
+std::string png_reason(const char* message)
+{
+    const std::string said = message;
+    if (said == "Read Error")
+        return "the file ends early or cannot be read (libpng: Read Error)";
+    return "libpng: " + said;
+}
+
+} // namespace
+
 TonalArtMap TonalArtMap::load(const std::string& path)
 {
+    const std::string kind = special_file_kind(path);
+    if (!kind.empty())
+        fail(ErrorKind::Input,
+             "{}: is {}; expected a PNG strip of tone tiles (shade.strokes)",
+             path, kind);
+    std::error_code ec;
+    if (std::filesystem::exists(path, ec) &&
+        std::filesystem::file_size(path, ec) == 0)
+        fail(ErrorKind::Input,
+             "{}: the file is empty (0 bytes); expected a PNG strip of tone "
+             "tiles (shade.strokes)",
+             path);
     png_image image;
     std::memset(&image, 0, sizeof image);
     image.version = PNG_IMAGE_VERSION;
@@ -154,7 +182,7 @@ TonalArtMap TonalArtMap::load(const std::string& path)
         fail(ErrorKind::Input,
              "{}: cannot read it as a tonal art map: {}; expected a PNG "
              "strip of tone tiles (shade.strokes)",
-             path, image.message);
+             path, png_reason(image.message));
     image.format = PNG_FORMAT_GRAY;
     // The shape is checked before any pixel is read (or memory taken).
     const png_uint_32 w = image.width, h = image.height;
@@ -172,7 +200,7 @@ TonalArtMap TonalArtMap::load(const std::string& path)
     if (!png_image_finish_read(&image, nullptr, grey.data(), 0, nullptr)) {
         png_image_free(&image);
         fail(ErrorKind::Input, "{}: cannot decode the PNG: {}", path,
-             image.message);
+             png_reason(image.message));
     }
     const int tones = width / height, size = height;
     std::vector<float> full(size_t(width) * size_t(height));
