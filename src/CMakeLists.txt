@@ -31,7 +31,7 @@ file(GLOB_RECURSE COMICPASS_PASS_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/passes/*.cpp)
 add_library(comicpass_lib
   params/params.cpp
-  params/toml_nesting.cpp
+  params/toml_text.cpp
   params/look_files.cpp
   color/color.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp

@@ -14,7 +14,7 @@
 #include <comicpass/error.h>
 #include <comicpass/object_looks.h>
 
-#include "params/toml_nesting.h"
+#include "params/toml_text.h"
 #include "util/files.h"
 #include "util/text.h"
 
@@ -215,14 +215,15 @@ void apply_look_text(const std::string& text, const std::string& file,
                      ParamSet& params, std::vector<std::string>* passes,
                      std::vector<ObjectLook>* object_looks)
 {
-    if (const TomlNesting n = toml_nesting(text); n.depth > max_nesting)
+    const TomlNesting n = toml_nesting(text);
+    if (n.depth > max_nesting)
         fail(ErrorKind::Usage,
              "{}:{}: tables nested {} deep; a look file may nest them at "
              "most {} deep (outline.radius = 3 is 2 deep)",
              file, n.line, n.depth, max_nesting);
     toml::table table;
     try {
-        table = toml::parse(text, file);
+        table = toml::parse(toml_ascii(text, file), file);
     } catch (const toml::parse_error& e) {
         fail(ErrorKind::Usage, "{}:{}:{}: not a valid TOML look file: {}", file,
              e.source().begin.line, e.source().begin.column, e.description());

@@ -11,6 +11,7 @@
 #include <ctime>
 #include <filesystem>
 #include <future>
+#include <new>
 #include <optional>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -102,8 +103,11 @@ void check_output_path(const std::string& output, const std::string& input,
              std::strerror(errno));
 }
 
-FrameReport render_frame(const RenderSettings& settings,
-                         const ColorManagement& color, const FrameJob& job)
+namespace {
+
+FrameReport render_frame_unguarded(const RenderSettings& settings,
+                                   const ColorManagement& color,
+                                   const FrameJob& job)
 {
     const auto t0 = std::chrono::steady_clock::now();
     GBufferFile file = GBufferFile::open(job.input, settings.max_pixels);
@@ -147,6 +151,22 @@ FrameReport render_frame(const RenderSettings& settings,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
             .count();
     return report;
+}
+
+} // namespace
+
+FrameReport render_frame(const RenderSettings& settings,
+                         const ColorManagement& color, const FrameJob& job)
+{
+    try {
+        return render_frame_unguarded(settings, color, job);
+    } catch (const std::bad_alloc&) {
+        fail(ErrorKind::Processing,
+             "{}: out of memory rendering it; expected room for the frame: "
+             "stream it in strips (--strips always, fewer rows with "
+             "--strip-rows) or render fewer frames at once (--jobs)",
+             job.input == "-" ? "<stdin>" : job.input);
+    }
 }
 
 FrameReport render_file(const GBufferFile& file,

@@ -5,10 +5,12 @@
 # exits 0 with the frame byte for byte as written on a roomy disk, or
 # exits 1 saying "No space left on device" about the output, with the
 # frame that was there before left as it was and no temporary file left.
-# usage: disk_full.sh COMICPASS INPUT WORKDIR
+# A stereo input's other view is spooled beside the output first: its
+# failures name the output and the view.
+# usage: disk_full.sh COMICPASS INPUT STEREO_INPUT WORKDIR
 # Needs to mount a tmpfs (root): exits 77 (skipped) where it cannot.
 set -u
-comicpass=$1 input=$2 work=$3
+comicpass=$1 mono=$2 stereo=$3 work=$4
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
 disk="$work/disk"
@@ -21,9 +23,11 @@ fi
 trap 'umount "$disk"' EXIT
 page=4096
 status=0 runs=0 failures=0
-for ext in exr png jpg tif; do
+for kind in exr png jpg tif stereo.exr; do
+  ext=${kind#stereo.}
+  input=$mono; [ "$kind" = stereo.exr ] && input=$stereo
   # The frame, and the different frame it is to replace, on a roomy disk.
-  "$comicpass" "$input" -o "$work/new.$ext" >/dev/null 2>&1 || { echo "FAIL: $ext on a roomy disk"; exit 1; }
+  "$comicpass" "$input" -o "$work/new.$ext" >/dev/null 2>&1 || { echo "FAIL: $kind on a roomy disk"; exit 1; }
   "$comicpass" "$input" --look paper -o "$work/old.$ext" >/dev/null 2>&1 || exit 1
   new_size=$(stat -c %s "$work/new.$ext")
   for ((free = 0; free <= new_size + 4 * page; free += page)); do
@@ -36,14 +40,14 @@ for ext in exr png jpg tif; do
     out=$("$comicpass" "$input" -o "$disk/out.$ext" 2>&1)
     rc=$?
     runs=$((runs + 1))
-    what="free $free of $new_size bytes, .$ext"
+    what="free $free of $new_size bytes, $kind"
     if [ $rc = 0 ]; then
       if ! cmp -s "$disk/out.$ext" "$work/new.$ext"; then
         echo "FAIL ($what): exit 0 but the file is not the frame: $out"; status=1
       fi
     else
       failures=$((failures + 1))
-      if [ $rc != 1 ] || ! grep -q "out\.$ext: .*No space left on device" <<<"$out"; then
+      if [ $rc != 1 ] || ! grep -Eq "out\.$ext( \(its view '[a-z]+', spooled beside it\))?: could not write the image: No space left on device" <<<"$out"; then
         echo "FAIL ($what): exit $rc, expected 1 and 'No space left on device' about the output: $out"; status=1
       fi
       if ! cmp -s "$disk/out.$ext" "$work/old.$ext"; then

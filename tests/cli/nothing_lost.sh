@@ -134,5 +134,12 @@ case $case_name in
       [ -e "$kept" ] || { echo "FAIL: $kept was removed"; exit 1; }
     done
     echo "removed $left; kept a live process's, another host's and a young file" ;;
+  out_of_memory)
+    if ldd "$comicpass" | grep -q libasan || nm "$comicpass" 2>/dev/null | grep -q __asan_init; then
+      echo "SKIP: a sanitizer build reserves more address space than ulimit -v allows"; exit 77
+    fi
+    big_frame
+    expect 1 "comicpass: big\.exr: out of memory rendering it; expected room for the frame: stream it in strips \(--strips always" \
+      out.exr bash -c "ulimit -v 300000; '$comicpass' big.exr --strips never -o out.exr" ;;
   *) echo "unknown case $case_name"; exit 1 ;;
 esac

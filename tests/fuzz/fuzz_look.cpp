@@ -1,7 +1,8 @@
 // comicpass fuzz target: look files (TOML), their per-object looks
 // included, against the parameter table.
-// Bad text may only give an Error; and the nesting read from the text
-// (toml_nesting) must never be below the depth of the tree toml++ parses.
+// Bad text may only give an Error; the nesting read from the text
+// (toml_nesting) must never be below the depth of the tree toml++ parses,
+// and what toml++ is given (toml_ascii) must be ASCII.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -16,7 +17,7 @@
 #include <comicpass/params.h>
 #include <comicpass/plan.h>
 
-#include "params/toml_nesting.h"
+#include "params/toml_text.h"
 
 using namespace comicpass;
 
@@ -47,13 +48,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 {
     const std::string text(reinterpret_cast<const char*>(data), size);
     const TomlNesting bound = toml_nesting(text);
-    // Shallow enough for toml++ to build and free: the bound must hold.
+    // Shallow enough for toml++ to build and free: the bound must hold,
+    // and what toml++ is given must be ASCII.
     if (bound.depth <= 200) {
         try {
-            const toml::table tree = toml::parse(text);
+            const std::string ascii = toml_ascii(text, "<fuzz>.toml");
+            for (char c : ascii)
+                if (static_cast<unsigned char>(c) >= 0x80)
+                    std::abort();
+            const toml::table tree = toml::parse(ascii);
             if (tree_depth(tree) > bound.depth)
                 std::abort();
         } catch (const toml::parse_error&) {
+        } catch (const Error&) {
         }
     }
     try {

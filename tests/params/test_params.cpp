@@ -2,11 +2,12 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <toml++/toml.h>
 
 #include <comicpass/error.h>
 #include <comicpass/params.h>
 
-#include "params/toml_nesting.h"
+#include "params/toml_text.h"
 #include "passes/pass.h"
 
 using namespace comicpass;
@@ -213,6 +214,44 @@ TEST(Looks, NestingReadFromTheTextIsTheTreesDepth)
         EXPECT_EQ(toml_nesting(text).depth, depth) << text;
     }
     EXPECT_EQ(toml_nesting("a = 1\n\nb.c.d = 1\n").line, 3);
+}
+
+// toml++ 3.3 reaches __builtin_unreachable on characters such as U+039E
+// where it asks whether they are whitespace (found by the look fuzzer), so
+// it is given the same document in ASCII: strings keep their values
+// (escaped), comments lose their characters, and anywhere else such a
+// character is refused with its line.
+TEST(Looks, TomlIsParsedInAsciiWithTheSameValues)
+{
+    const std::pair<std::string, std::string> rewritten[] = {
+        {"a = \"Caf\xc3\xa9\"", R"(a = "Caf\u00E9")"},
+        {"a = 'C:\\x \"q\" \xce\x9e'", R"(a = "C:\\x \"q\" \u039E")"},
+        {"\"\xf0\x9f\x99\x82\" = 1 # d\xc3\xa9j\xc3\xa0",
+         R"("\U0001F642" = 1 # d?j?)"},
+        {R"(a = '''x''y''''')", R"(a = """x''y''""")"},
+        {"a = \"\"\"\"q\\\"\xc3\xa9\"\"\"\"", R"(a = """\"q\"\u00E9\"""")"},
+        {"a = ''\nb = \"\"", "a = \"\"\nb = \"\""},
+    };
+    for (const auto& [text, ascii] : rewritten) {
+        EXPECT_EQ(toml_ascii(text, "t.toml"), ascii) << text;
+        // The same document to toml++.
+        EXPECT_EQ(toml::parse(text), toml::parse(toml_ascii(text, "t.toml")))
+            << text;
+    }
+    const auto refused = [](const char* text) {
+        return usage_error([&] { toml_ascii(text, "k.toml"); });
+    };
+    EXPECT_EQ(refused("[outline]\nradius\xce\x9e = 3\n"),
+              "k.toml:2: a character that is not ASCII outside a string or "
+              "comment; expected keys of ASCII letters, digits, '-' and '_' "
+              "(quote any other key: \"name\" = 1)");
+    EXPECT_EQ(refused("a = \"\xc3(\""),
+              "k.toml:1: bytes that are not UTF-8; expected a look file in "
+              "UTF-8");
+    ParamSet set(all_param_defs());
+    EXPECT_NO_THROW(apply_look_text(
+        "# d\xc3\xa9j\xc3\xa0 vu\n[flat]\nbase = 'albedo' # \xc3\xa9\n",
+        "ok.toml", set, nullptr));
 }
 
 TEST(Looks, BuiltinsApplyCleanly)
