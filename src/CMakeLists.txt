@@ -145,7 +145,7 @@ target_compile_definitions(comicpass_oiio PRIVATE
 target_link_libraries(comicpass_oiio PRIVATE OpenImageIO::OpenImageIO)
 comicpass_warnings(comicpass_oiio)
 
-add_executable(comicpass app/main.cpp app/cli.cpp app/cli_options.cpp
+add_executable(comicpass app/main.cpp app/cli.cpp app/cli_args.cpp app/cli_options.cpp
                app/cli_text.cpp)
 set_target_properties(comicpass PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

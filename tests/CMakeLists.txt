@@ -76,6 +76,7 @@ endfunction()
 
 include(cli/cli_tests.cmake)
 include(cli/nothing_lost.cmake)
+include(cli/messages.cmake)
 
 if(COMICPASS_FUZZ)
   add_subdirectory(fuzz)

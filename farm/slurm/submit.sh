@@ -17,6 +17,7 @@ while [ $# -gt 0 ]; do
     --chunk) chunk=$2; shift 2 ;;
     --cpus) cpus=$2; shift 2 ;;
     --sbatch) sbatch_options+=("$2"); shift 2 ;;
+    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --) shift; break ;;
     -*) echo "submit.sh: unknown option $1; expected --chunk, --cpus or --sbatch before INPUT" >&2; exit 2 ;;
     *) break ;;

@@ -106,12 +106,16 @@ bool is_sequence_pattern(const std::string& path);
 /// "1-100", "1-100x2", "1,5,10-20", "100-1"; empty: the range in the
 /// input pattern, else the frames found on disk). Missing input frames are
 /// an error listing them, unless `clamp` drops frames past either end of
-/// what exists (farm chunks that overshoot) or `keep_missing` keeps them
-/// (to be reported as failures by --keep-going).
+/// what exists (farm chunks that overshoot; a chunk wholly past the ends
+/// gives no jobs) or `keep_missing` keeps them (to be reported as failures
+/// by --keep-going).
 std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
                                       const std::string& output_pattern,
                                       const std::string& frames, bool clamp,
                                       bool keep_missing);
+
+/// Frame numbers as ranges: {1, 2, 3, 7, 9, 10} is "1-3, 7, 9-10".
+std::string frame_ranges(const std::vector<int>& frames);
 
 /// How a run's threads are shared: frames in flight and threads per frame.
 struct ThreadShare {

@@ -22,6 +22,7 @@
 #include "output/frame_writer.h"
 #include "output/temp_files.h"
 
+#include "app/cli_args.h"
 #include "app/cli_options.h"
 #include "app/cli_progress.h"
 #include "app/cli_text.h"
@@ -152,7 +153,11 @@ ParamSet parameters(const Options& opt, std::vector<std::string>& passes,
         apply_look(look, params, &passes, &object_looks);
     for (const std::string& s : opt.sets) {
         auto [key, value] = split_assignment(s, "--set");
-        params.set(key, value, "--set " + s);
+        // As in a look file and --set-for: the pass list.
+        if (key == "passes")
+            passes = text::splits(value, ",");
+        else
+            params.set(key, value, "--set " + s);
     }
     if (!opt.passes.empty())
         passes = text::splits(opt.passes, ",");
@@ -361,6 +366,14 @@ int run(const Options& opt)
                                                !opt.frames.empty());
     const std::vector<FrameJob> jobs =
         frame_jobs(opt, sequence, settings.output);
+    if (jobs.empty()) {
+        if (!opt.quiet)
+            std::cerr << format("comicpass: {}: frames {} are all past the "
+                                "ends of the sequence (--frames-clamp): "
+                                "nothing to do\n",
+                                opt.input, opt.frames);
+        return 0;
+    }
     const ThreadShare share =
         share_threads(opt.threads, opt.jobs, int(jobs.size()));
     settings.threads = share.threads_per_frame;
@@ -382,6 +395,12 @@ int run_cli(int argc, char** argv)
     app.footer("Passes:\n" + passes_text() + "\nParameters:\n" + params_text() +
                "\nExit codes: 0 success, 1 input/processing/output error, 2 "
                "usage error.");
+    try {
+        check_arguments(std::vector<std::string>(argv + 1, argv + argc));
+    } catch (const Error& e) {
+        std::cerr << "comicpass: " << e.what() << "\n";
+        return e.exit_code();
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -179,8 +179,16 @@ ParamValue ParamDef::parse(std::string_view text,
     }
     case ParamType::Float: {
         float v;
-        if (!parse_float(text, v))
-            bad_value(*this, text, source, "not a number");
+        if (!parse_float(text, v)) {
+            // A number, but past a float's range (1e400, inf).
+            const std::string t = text::strip(text);
+            char* end = nullptr;
+            std::strtod(t.c_str(), &end);
+            const bool number =
+                !t.empty() && end && *end == 0 && !text::icontains(t, "nan");
+            bad_value(*this, text, source,
+                      number ? "out of range" : "not a number");
+        }
         return check(v, source);
     }
     case ParamType::Choice: {
@@ -188,7 +196,12 @@ ParamValue ParamDef::parse(std::string_view text,
         for (size_t i = 0; i < choices.size(); ++i)
             if (text::iequals(t, choices[i]))
                 return int(i);
-        bad_value(*this, text, source, "not one of the choices");
+        const std::string near = closest_match(text::lower(t), choices);
+        const std::string why =
+            near.empty()
+                ? "not one of the choices"
+                : "not one of the choices (did you mean '" + near + "'?)";
+        bad_value(*this, text, source, why.c_str());
     }
     case ParamType::Color:
     case ParamType::Vector: {
@@ -339,10 +352,17 @@ size_t ParamSet::index_of(const std::string& key,
     auto it = m_index.find(key);
     if (it != m_index.end())
         return it->second;
-    std::vector<std::string> keys;
-    for (const ParamDef& d : m_defs)
+    std::vector<std::string> keys, same_name;
+    for (const ParamDef& d : m_defs) {
         keys.push_back(d.key);
-    std::string near = closest_match(key, keys);
+        // "radius" for outline.radius: the pass left out.
+        if (d.key.size() > key.size() + 1 &&
+            d.key.compare(d.key.size() - key.size() - 1, std::string::npos,
+                          "." + key) == 0)
+            same_name.push_back(d.key);
+    }
+    std::string near = same_name.empty() ? closest_match(key, keys)
+                                         : text::join(same_name, "' or '");
     fail(ErrorKind::Usage, "{}: '{}' is not a parameter{}{}", source, key,
          near.empty() ? "" : " (did you mean '" + near + "'?)",
          "; see comicpass --list-params");

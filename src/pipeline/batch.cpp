@@ -256,6 +256,20 @@ void clamp_to_existing(std::vector<FrameJob>& jobs, std::vector<int>& missing)
 
 } // namespace
 
+std::string frame_ranges(const std::vector<int>& frames)
+{
+    std::vector<std::string> parts;
+    for (size_t i = 0; i < frames.size();) {
+        size_t j = i;
+        while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1)
+            ++j;
+        parts.push_back(j == i ? std::to_string(frames[i])
+                               : fmt::format("{}-{}", frames[i], frames[j]));
+        i = j + 1;
+    }
+    return text::join(parts, ", ");
+}
+
 std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
                                       const std::string& output_pattern,
                                       const std::string& frames, bool clamp,
@@ -280,23 +294,21 @@ std::vector<FrameJob> expand_sequence(const std::string& input_pattern,
     }
     if (clamp && !missing.empty()) {
         clamp_to_existing(jobs, missing);
-        if (jobs.empty())
+        // A farm chunk wholly past the shot's ends has nothing to do; a
+        // pattern that matches nothing is a mistake.
+        if (jobs.empty() && existing_frames(in).empty())
             fail(ErrorKind::Input,
-                 "{}: none of the requested frames ({}) exist", input_pattern,
-                 spec.empty() ? "all" : spec);
+                 "{}: no frames of this sequence exist (looked for {})",
+                 input_pattern, in.shown());
     }
-    if (!missing.empty() && !keep_missing) {
-        std::vector<std::string> list;
-        for (int f : missing)
-            list.push_back(std::to_string(f));
+    if (!missing.empty() && !keep_missing)
         fail(ErrorKind::Input,
              "{}: {} of {} requested frames are missing: {} (nothing was "
              "rendered; "
              "--keep-going renders the others, --frames-clamp drops frames "
              "past the ends)",
              input_pattern, missing.size(), numbers.size(),
-             text::join(list, ", "));
-    }
+             frame_ranges(missing));
     return jobs;
 }
 

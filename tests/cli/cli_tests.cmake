@@ -95,7 +95,7 @@ cli_test(missing_value_long_form 2 "--threads: N is missing: found the option --
 cli_test(jpeg_sixteen_bits 2 "comicpass: -o o16.jpg: JPEG holds 8 bits per sample; found --bits 16"
          NO_OUTPUT o16.jpg ${SHAPES} --bits 16 -o o16.jpg)
 cli_test(png_sixteen_bits 0 "wrote o16.png" ${SHAPES} --bits 16 -o o16.png)
-cli_test(jpeg_quality_range 2 "--quality: Value 101 not in range 1 to 100"
+cli_test(jpeg_quality_range 2 "comicpass: --quality 101: expected a whole number from 1 to 100"
          NO_OUTPUT oq.jpg ${SHAPES} --quality 101 -o oq.jpg)
 cli_test(bad_param 2 "comicpass: --set flat\\.bse=beauty: 'flat\\.bse' is not a parameter \\(did you mean 'flat\\.base'\\?\\)"
          NO_OUTPUT o20.png ${SHAPES} --set flat.bse=beauty -o o20.png)

@@ -88,8 +88,8 @@ TEST(TempFiles, StaleOnlyWhenItsHostsProcessIsGone)
     const auto alive = [](long) { return true; };
     EXPECT_TRUE(
         is_stale_temp_file(".out.exr.comicpass-vm-4428-0.tmp", "vm", gone));
-    EXPECT_TRUE(is_stale_temp_file(
-        ".out.exr.right.comicpass-vm-12-3.tmp.exr", "vm", gone)); // a spool
+    EXPECT_TRUE(is_stale_temp_file(".out.exr.right.comicpass-vm-12-3.tmp.exr",
+                                   "vm", gone)); // a spool
     EXPECT_FALSE(
         is_stale_temp_file(".out.exr.comicpass-vm-4428-0.tmp", "vm", alive));
     EXPECT_FALSE(

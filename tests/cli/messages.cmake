@@ -1,0 +1,54 @@
+# The command line's mistakes, each with a message of comicpass's own that
+# names the option and gives the fix (never the argument parser's).
+cli_test(msg_unknown_option 2
+         "^comicpass: --outptu: not an option \\(did you mean --output\\?\\); see comicpass --help $"
+         --outptu x.png)
+cli_test(msg_set_key_space_value 2
+         "^comicpass: --set outline\\.radius 3: --set takes KEY=VALUE: --set outline\\.radius=3 $"
+         NO_OUTPUT msg1.png ${SHAPES} --set outline.radius 3 -o msg1.png)
+cli_test(msg_aov_without_layer 2
+         "--aov albedo: --aov takes KEY=VALUE: --aov albedo=ViewLayer\\.DiffCol"
+         NO_OUTPUT msg2.png ${SHAPES} --aov albedo -o msg2.png)
+cli_test(msg_threads_not_a_number 2
+         "^comicpass: --threads abc: expected a whole number from 0 to 1024 $"
+         ${SHAPES} --threads abc)
+cli_test(msg_output_twice 2
+         "^comicpass: -o/--output is given twice \\(a\\.png, then b\\.png\\); expected it once $"
+         NO_OUTPUT a.png ${SHAPES} -o a.png -o b.png)
+cli_test(msg_two_inputs 2
+         "^comicpass: a\\.exr and b\\.exr: two inputs; comicpass renders one file, or one sequence given as a pattern"
+         a.exr b.exr)
+cli_test(msg_short_option_equals 2
+         "^comicpass: -o=x\\.png: a short option takes its value after a space: -o x\\.png $"
+         NO_OUTPUT =x.png ${SHAPES} -o=x.png)
+cli_test(msg_quiet_and_verbose 2
+         "^comicpass: -q/--quiet and -v/--verbose contradict each other; give one $"
+         ${SHAPES} --quiet --verbose)
+cli_test(msg_two_listings 2
+         "^comicpass: --list-aovs and --list-params: one listing at a time $"
+         --list-aovs --list-params ${SHAPES})
+cli_test(msg_value_missing 2 "^comicpass: -o: expected FILE after it $" ${SHAPES} -o)
+cli_test(msg_parameter_without_pass 2
+         "'radius' is not a parameter \\(did you mean 'dots\\.radius' or 'outline\\.radius'\\?\\)"
+         ${SHAPES} --set radius=3)
+cli_test(msg_choice_did_you_mean 2
+         "bad value 'pixel' for size\\.mode \\(choice\\): not one of the choices \\(did you mean 'pixels'\\?\\)"
+         ${SHAPES} --set size.mode=pixel)
+cli_test(msg_number_out_of_range 2
+         "bad value '1e400' for outline\\.radius \\(float\\): out of range; expected 0 \\.\\. 32 px"
+         ${SHAPES} --set outline.radius=1e400)
+cli_test(msg_set_passes 0 "wrote msg3\\.png" ${SHAPES} --set passes=flat,outline -o msg3.png)
+cli_test(msg_attached_values_still_work 0 "wrote msg4\\.png"
+         ${SHAPES} -omsg4.png --threads=2)
+
+# Logs a farm can read: a chunk wholly past the shot's end has nothing to
+# do and succeeds; missing frames are listed as ranges.
+set(ORBIT "${PROJECT_SOURCE_DIR}/testdata/blender/motion/orbit_####.exr")
+cli_test(chunk_past_the_end 0
+         "frames 11-20 are all past the ends of the sequence \\(--frames-clamp\\): nothing to do"
+         "${ORBIT}" --frames 11-20 --frames-clamp -o "past_####.png")
+cli_test(missing_frames_as_ranges 1
+         "orbit_####\\.exr: 14 of 20 requested frames are missing: 0, 7-19 \\(nothing was rendered"
+         "${ORBIT}" --frames 0-19 -o "missing_####.png")
+cli_test(no_frames_at_all 1 "no frames of this sequence exist"
+         "${PROJECT_SOURCE_DIR}/testdata/blender/motion/nothing_####.exr" --frames 1-5 --frames-clamp -o "none_####.png")
