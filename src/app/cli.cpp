@@ -5,6 +5,7 @@
 #include "app/cli.h"
 
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstring>
 #include <iostream>
@@ -34,6 +35,25 @@ using fmt::format;
 
 namespace {
 
+// A sequence's frames, for the summary a signal prints: lock-free, read
+// by the handler.
+std::atomic<int> g_frames_total{0}, g_frames_finished{0};
+
+// `n` in decimal into `out` (at least 12 bytes), without allocating.
+const char* decimal(int n, char* out)
+{
+    char digits[12];
+    int len = 0;
+    unsigned v = n < 0 ? 0u : unsigned(n);
+    do
+        digits[len++] = char('0' + v % 10);
+    while ((v /= 10) && len < 11);
+    for (int i = 0; i < len; ++i)
+        out[i] = digits[len - 1 - i];
+    out[len] = 0;
+    return out;
+}
+
 void on_signal(int sig)
 {
     // Only async-signal-safe calls: unlink, write and _exit.
@@ -42,8 +62,20 @@ void on_signal(int sig)
                        : sig == SIGTERM ? "SIGTERM"
                        : sig == SIGHUP  ? "SIGHUP"
                                         : "SIGQUIT";
-    const char* parts[] = {"comicpass: stopped by ", name,
-                           "; the outputs being written were removed\n"};
+    char finished[12], total[12], left[12];
+    const int all = g_frames_total.load(), done = g_frames_finished.load();
+    const char* parts[] = {
+        "comicpass: stopped by ",
+        name,
+        "; the outputs being written were removed",
+        all > 0 ? "; " : "",
+        all > 0 ? decimal(done, finished) : "",
+        all > 0 ? " of " : "",
+        all > 0 ? decimal(all, total) : "",
+        all > 0 ? " frames finished (kept), " : "",
+        all > 0 ? decimal(all - done, left) : "",
+        all > 0 ? " not (rerun with --skip-existing to finish them)" : "",
+        "\n"};
     for (const char* part : parts)
         if (::write(STDERR_FILENO, part, std::strlen(part)) < 0)
             break;
@@ -285,14 +317,20 @@ int render_sequence(const Options& opt, const RenderSettings& settings,
 {
     const int nframes = int(jobs.size());
     Progress progress(nframes, opt.quiet, opt.verbose);
+    g_frames_total = nframes;
     BatchObserver observer;
     observer.frame_done = [&](const FrameJob& job, const FrameReport& r, int n,
-                              int) { progress.done(job, r, n); };
+                              int) {
+        ++g_frames_finished;
+        progress.done(job, r, n);
+    };
     observer.frame_skipped = [&](const FrameJob& job, int n, int) {
+        ++g_frames_finished;
         progress.skipped(job, n);
     };
     observer.frame_failed = [&](const FrameJob& job, const Error& error, int n,
                                 int) {
+        ++g_frames_finished;
         progress.failed(job, flag_prefix(error.setting()) + error.what(), n);
     };
     BatchOptions batch;
@@ -306,10 +344,9 @@ int render_sequence(const Options& opt, const RenderSettings& settings,
         "comicpass: {} frame{}: {} done, {} skipped, {} failed", nframes,
         nframes == 1 ? "" : "s", result.done, result.skipped, result.failed);
     if (result.failed) {
-        std::vector<std::string> list;
-        for (int f : result.failed_frames)
-            list.push_back(std::to_string(f));
-        summary += " (frames " + text::join(list, ", ") + ")";
+        std::vector<int> failed = result.failed_frames;
+        std::sort(failed.begin(), failed.end());
+        summary += " (frames " + frame_ranges(failed) + ")";
     }
     const int not_started =
         nframes - result.done - result.skipped - result.failed;
@@ -358,7 +395,7 @@ int run(const Options& opt)
     // Each distinct fallback once, however many frames report it.
     const WarningList warnings([quiet = opt.quiet](const std::string& line) {
         if (!quiet)
-            std::cerr << "comicpass: warning: " << line << "\n";
+            StderrLines::print("comicpass: warning: " + line);
     });
     RenderSettings settings =
         render_settings(opt, plan, params, std::move(object_looks), warnings);
@@ -379,7 +416,15 @@ int run(const Options& opt)
     settings.threads = share.threads_per_frame;
     if (!sequence)
         return render_single(opt, settings, color, jobs[0]);
-    return render_sequence(opt, settings, color, jobs, share.jobs);
+    const int status = render_sequence(opt, settings, color, jobs, share.jobs);
+    // Each warning was printed once, with its first frame.
+    if (!opt.quiet)
+        for (const WarningList::Repeated& r : warnings.repeated())
+            std::cerr << format("comicpass: the warning \"{}\" applies to {} "
+                                "of the {} frames\n",
+                                text::ellipsis(r.message, 60), r.sources,
+                                jobs.size());
+    return status;
 }
 
 } // namespace

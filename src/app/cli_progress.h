@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <mutex>
 #include <string>
 #include <unistd.h>
 
@@ -11,6 +12,46 @@
 #include <comicpass/render.h>
 
 namespace comicpass {
+
+// Every line comicpass prints on stderr during a run goes through here, so
+// that a progress bar being drawn is cleared first, whichever thread
+// prints (a warning from a frame in flight).
+class StderrLines {
+public:
+    static void print(const std::string& line)
+    {
+        const std::lock_guard<std::mutex> lock(mutex());
+        if (drawn())
+            std::cerr << "\r\033[K";
+        std::cerr << line << "\n";
+        drawn() = false;
+    }
+    static void draw(const std::string& bar)
+    {
+        const std::lock_guard<std::mutex> lock(mutex());
+        std::cerr << "\r" << bar << std::flush;
+        drawn() = true;
+    }
+    static void end_bar()
+    {
+        const std::lock_guard<std::mutex> lock(mutex());
+        if (drawn())
+            std::cerr << "\n";
+        drawn() = false;
+    }
+
+private:
+    static std::mutex& mutex()
+    {
+        static std::mutex m;
+        return m;
+    }
+    static bool& drawn()
+    {
+        static bool d = false;
+        return d;
+    }
+};
 
 // Progress on stderr: a bar on a terminal, one line per frame otherwise
 // (farm logs), nothing with --quiet.
@@ -54,20 +95,10 @@ public:
         if (m_tty && !m_quiet && !m_verbose)
             bar(n);
     }
-    void finish()
-    {
-        if (m_tty && m_drawn)
-            std::cerr << "\n";
-    }
+    void finish() { StderrLines::end_bar(); }
 
 private:
-    void print(const std::string& line)
-    {
-        if (m_tty && m_drawn)
-            std::cerr << "\r\033[K";
-        std::cerr << line << "\n";
-        m_drawn = false;
-    }
+    void print(const std::string& line) { StderrLines::print(line); }
     void bar(int n)
     {
         double secs = std::chrono::duration<double>(
@@ -77,17 +108,14 @@ private:
         int eta = fps > 0 ? int((m_total - n) / fps + 0.5) : 0;
         const int width = 30;
         int fill = m_total ? width * n / m_total : width;
-        std::cerr << fmt::format(
-                         "\rcomicpass: [{}{}] {}/{} frames  {:.2f} fps  ETA "
-                         "{}:{:02d}",
-                         std::string(size_t(fill), '='),
-                         std::string(size_t(width - fill), ' '), n, m_total,
-                         fps, eta / 60, eta % 60)
-                  << std::flush;
-        m_drawn = true;
+        StderrLines::draw(fmt::format(
+            "comicpass: [{}{}] {}/{} frames  {:.2f} fps  ETA {}:{:02d}",
+            std::string(size_t(fill), '='),
+            std::string(size_t(width - fill), ' '), n, m_total, fps, eta / 60,
+            eta % 60));
     }
     int m_total;
-    bool m_quiet, m_verbose, m_tty, m_drawn = false;
+    bool m_quiet, m_verbose, m_tty;
     std::chrono::steady_clock::time_point m_start;
 };
 

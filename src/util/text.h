@@ -46,6 +46,13 @@ inline bool iends_with(std::string_view s, std::string_view suffix)
            iequals(s.substr(s.size() - suffix.size()), suffix);
 }
 
+/// The first `most` characters of `s`, and "..." when it is longer.
+inline std::string ellipsis(std::string_view s, size_t most)
+{
+    return s.size() <= most ? std::string(s)
+                            : std::string(s.substr(0, most)) + "...";
+}
+
 inline bool icontains(std::string_view s, std::string_view part)
 {
     return std::search(s.begin(), s.end(), part.begin(), part.end(),

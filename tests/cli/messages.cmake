@@ -52,3 +52,10 @@ cli_test(missing_frames_as_ranges 1
          "${ORBIT}" --frames 0-19 -o "missing_####.png")
 cli_test(no_frames_at_all 1 "no frames of this sequence exist"
          "${PROJECT_SOURCE_DIR}/testdata/blender/motion/nothing_####.exr" --frames 1-5 --frames-clamp -o "none_####.png")
+
+# A warning every frame of a sequence gives is printed once, with the count
+# of frames it applies to at the end.
+add_test(NAME cli.warning_once_per_run
+         COMMAND bash -c "set -e; rm -rf once && mkdir once; for i in 1 2 3; do cp '${PROJECT_SOURCE_DIR}/testdata/blender/shapes_index0.exr' once/in_000$i.exr; done; out=$($<TARGET_FILE:comicpass> 'once/in_####.exr' --frames 1-3 --jobs 1 -o 'once/out_####.png' 2>&1); echo \"$out\"; [ $(grep -c 'IndexOB.X is 0 on every row' <<<\"$out\") = 2 ]; grep -q 'the warning \"ViewLayer.IndexOB.X is 0 on every row probed (8 across the f...\" applies to 3 of the 3 frames' <<<\"$out\"")
+set_tests_properties(cli.warning_once_per_run PROPERTIES
+                     FIXTURES_REQUIRED cli_files WORKING_DIRECTORY ${FIXTURES})

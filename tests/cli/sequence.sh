@@ -48,7 +48,7 @@ echo "resumed: all 12 frames identical to the clean run"
 
 echo "== SIGTERM: exit 143, finished frames intact, no temporary files"
 mkdir term
-"$comicpass" -q in/shot.####.exr --jobs 1 --threads 1 -o term/comic.####.png &
+"$comicpass" -q in/shot.####.exr --jobs 1 --threads 1 -o term/comic.####.png 2>term.log &
 pid=$!
 for _ in $(seq 1 400); do
   [ "$(ls term/*.png 2>/dev/null | wc -l)" -ge 2 ] && break
@@ -59,5 +59,10 @@ set +e; wait "$pid"; rc=$?; set -e
 echo "exit code $rc"
 if [ "$rc" != 143 ] && [ "$rc" != 0 ]; then echo "FAIL: expected 143"; exit 1; fi
 if ls -a term | grep -q '\.tmp$'; then echo "FAIL: temporary file left"; exit 1; fi
+# A summary of what was done, even with -q (unless the run had finished).
+cat term.log
+if [ "$rc" = 143 ] && ! grep -Eq "^comicpass: stopped by SIGTERM; the outputs being written were removed; [0-9]+ of 12 frames finished \(kept\), [0-9]+ not \(rerun with --skip-existing to finish them\)$" term.log; then
+  echo "FAIL: no summary of the frames done"; exit 1
+fi
 for f in term/*.png; do cmp "ref/$(basename "$f")" "$f"; done
 echo "sequence checks passed"

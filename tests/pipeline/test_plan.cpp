@@ -340,3 +340,24 @@ TEST(Plan, EverySubstitutionIsReported)
             << c.says << " in: " << OIIO::Strutil::join(lines, " | ");
     }
 }
+
+// A message is kept once, with its first source, and counted for others.
+TEST(Warnings, EachMessageOnceWithTheCountOfItsSources)
+{
+    std::vector<std::string> printed;
+    const WarningList warnings(
+        [&](const std::string& line) { printed.push_back(line); });
+    for (const char* frame : {"f1.exr", "f2.exr", "f3.exr"}) {
+        warnings.warn(frame, "no normal pass");
+        warnings.warn(frame, "no normal pass");
+    }
+    warnings.warn("f2.exr", "a 16-bit Cryptomatte");
+    EXPECT_EQ(printed,
+              (std::vector<std::string>{"f1.exr: no normal pass",
+                                        "f2.exr: a 16-bit Cryptomatte"}));
+    EXPECT_EQ(warnings.messages(), printed);
+    const std::vector<WarningList::Repeated> repeated = warnings.repeated();
+    ASSERT_EQ(repeated.size(), 1u);
+    EXPECT_EQ(repeated[0].message, "no normal pass");
+    EXPECT_EQ(repeated[0].sources, 3u);
+}
