@@ -440,6 +440,12 @@ int run_cli(int argc, char** argv)
     app.footer("Passes:\n" + passes_text() + "\nParameters:\n" + params_text() +
                "\nExit codes: 0 success, 1 input/processing/output error, 2 "
                "usage error.");
+    for (int i = 1; i < argc; ++i)
+        if (std::strcmp(argv[i], "-h") == 0 ||
+            std::strcmp(argv[i], "--help") == 0) {
+            std::cout << help_text(passes_text());
+            return 0;
+        }
     try {
         check_arguments(std::vector<std::string>(argv + 1, argv + argc));
     } catch (const Error& e) {

@@ -340,6 +340,69 @@ void add_options(CLI::App& app, Options& options)
     }
 }
 
+namespace {
+
+// `text` in lines of at most `width` characters, each after `indent`
+// spaces but the first (which continues a line already `first` long).
+std::string wrapped(const std::string& text, size_t first, size_t indent,
+                    size_t width)
+{
+    std::string out, line;
+    size_t at = first;
+    for (const std::string& word : text::splits(text, " ")) {
+        if (word.empty())
+            continue;
+        if (!line.empty() && at + line.size() + 1 + word.size() > width) {
+            out += line + "\n" + std::string(indent, ' ');
+            line.clear();
+            at = indent;
+        }
+        line += (line.empty() ? "" : " ") + word;
+    }
+    return out + line + "\n";
+}
+
+} // namespace
+
+std::string help_text(const std::string& passes)
+{
+    constexpr size_t width = 80, column = 28;
+    const Options defaults;
+    std::string out =
+        "comicpass: comic-book frames from multi-layer EXR G-buffers\n\n"
+        "Usage: comicpass INPUT -o OUTPUT [OPTIONS]\n"
+        "       comicpass --list-aovs INPUT | --list-params | "
+        "--list-renderers\n"
+        "\nOptions:\n";
+    for (const OptionDef& def : option_table()) {
+        if (def.hidden || def.flags.empty())
+            continue;
+        std::string head = "  " + text::replace(def.flags, ",", ", ");
+        if (!def.value.empty())
+            head += " " + def.value;
+        std::string doc = def.doc;
+        if (const std::string value = default_text(def, defaults);
+            !value.empty())
+            doc += " Default: " + value + ".";
+        if (head.size() + 2 > column) // the doc on a line of its own
+            out += head + "\n" + std::string(column, ' ') +
+                   wrapped(doc, column, column, width);
+        else
+            out += head + std::string(column - head.size(), ' ') +
+                   wrapped(doc, column, column, width);
+    }
+    out +=
+        "  -h, --help" + std::string(column - 12, ' ') + "Print this help.\n";
+    out += "\nPasses:\n";
+    for (const std::string& line : text::splits(passes, "\n"))
+        if (line.size() > 13)
+            out += line.substr(0, 13) + wrapped(line.substr(13), 13, 13, width);
+    out += "\nParameters: comicpass --list-params, or man comicpass.\n"
+           "Exit codes: 0 success, 1 input/processing/output error, 2 usage "
+           "error.\n";
+    return out;
+}
+
 std::string man_options()
 {
     const auto esc = roff_escape;

@@ -81,6 +81,10 @@ const std::vector<OptionDef>& option_table();
 /// Declare every option of the table to `app`, bound to `options`.
 void add_options(CLI::App& app, Options& options);
 
+/// --help, from the same table, in 80 columns; `passes` lists the passes.
+/// The parameters are left to --list-params and the man page.
+std::string help_text(const std::string& passes);
+
 /// The man page's OPTIONS entries, from the same table.
 std::string man_options();
 

@@ -6,6 +6,7 @@
 #include <OpenEXR/OpenEXRConfig.h>
 #include <OpenImageIO/oiioversion.h>
 #include <fmt/format.h>
+#include <png.h>
 
 #include <comicpass/error.h>
 #include <comicpass/params.h>
@@ -29,9 +30,10 @@ std::string roff_escape(std::string text)
 
 std::string version_text()
 {
-    return format("comicpass {}\n  OpenImageIO {} (the PNG, JPEG and TIFF "
-                  "module)\n  OpenEXR {}\n  OpenColorIO {}\n",
-                  COMICPASS_VERSION, OIIO_VERSION_STRING,
+    return format("comicpass {}\n  OpenImageIO {} (the TIFF module; PNG and "
+                  "JPEG by libpng {} and libjpeg-turbo)\n  OpenEXR {}\n  "
+                  "OpenColorIO {}\n",
+                  COMICPASS_VERSION, OIIO_VERSION_STRING, PNG_LIBPNG_VER_STRING,
                   OPENEXR_VERSION_STRING, OCIO_NAMESPACE::GetVersion());
 }
 
@@ -280,9 +282,9 @@ const char* const man_exit_and_environment =
     ".B OPENIMAGEIO_THREADS\nDefault thread count (as for OpenImageIO's "
     "tools), when \\fB\\-\\-threads\\fR is not given.\n.TP\n"
     ".B COMICPASS_MODULE_DIR\nFolder of comicpass_oiio.so, the module "
-    "that writes PNG, JPEG and TIFF (default: beside the executable, "
-    "then the installed library folder). EXR output needs no "
-    "module.\n";
+    "that writes TIFF with OpenImageIO (default: beside the executable, "
+    "then the installed library folder). EXR, PNG and JPEG output need "
+    "no module.\n";
 
 const char* const man_examples =
     ".SH EXAMPLES\n.nf\n"

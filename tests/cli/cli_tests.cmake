@@ -51,7 +51,10 @@ cli_test(options_before_input 0 "wrote before.png" --look paper
 cli_test(outline_only_masks 0 "wrote lines.exr" ${WIDE} --passes outline --masks -o lines.exr)
 cli_test(outline_bad_range 2 "outline\\.max_distance \\(0\\.01\\) is below outline\\.min_distance"
          ${SHAPES} --set outline.max_distance=0.01 -o o30.png)
-cli_test(help 0 "Parameters:.*flat\\.base.*Exit codes" --help)
+cli_test(help 0 "^comicpass: comic-book frames.*-o, --output FILE +Output image.*--no-sync.*Passes:.*outline +ink lines.*Parameters: comicpass --list-params, or man comicpass\\..*Exit codes" --help)
+# --help fits 80 columns.
+add_test(NAME cli.help_fits_80_columns
+         COMMAND bash -c "$<TARGET_FILE:comicpass> --help | awk 'length($0) > 80 { print; bad = 1 } END { exit bad }'")
 
 # Input errors: exit 1, the file named, no output left behind.
 cli_test(missing_file 1 "comicpass: nope\\.exr: no such file"
