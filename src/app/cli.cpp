@@ -201,6 +201,15 @@ ParamSet parameters(const Options& opt, std::vector<std::string>& passes,
                            opt.set_for[i + 1], source);
     }
     check_object_looks(object_looks, params, passes);
+    // A setting that would be ignored is refused, so a typo in a farm
+    // script does not render a whole shot without it.
+    if (params.source("shade.strokes") != "default" &&
+        params.def("shade.style").format(params.get("shade.style")) !=
+            "strokes")
+        fail(ErrorKind::Usage,
+             "{}: shade.strokes is used only with shade.style=strokes; "
+             "expected --set shade.style=strokes as well",
+             params.source("shade.strokes"));
     return params;
 }
 
@@ -401,6 +410,11 @@ int run(const Options& opt)
         render_settings(opt, plan, params, std::move(object_looks), warnings);
     const bool sequence = opt.input != "-" && (is_sequence_pattern(opt.input) ||
                                                !opt.frames.empty());
+    if (sequence && opt.frame >= 0)
+        fail_setting(ErrorKind::Usage, {"frame", std::to_string(opt.frame)},
+                     "sets the frame number of a single input; with the "
+                     "sequence {}, choose frames with --frames {}",
+                     opt.input, opt.frame);
     const std::vector<FrameJob> jobs =
         frame_jobs(opt, sequence, settings.output);
     if (jobs.empty()) {

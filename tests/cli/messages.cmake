@@ -59,3 +59,11 @@ add_test(NAME cli.warning_once_per_run
          COMMAND bash -c "set -e; rm -rf once && mkdir once; for i in 1 2 3; do cp '${PROJECT_SOURCE_DIR}/testdata/blender/shapes_index0.exr' once/in_000$i.exr; done; out=$($<TARGET_FILE:comicpass> 'once/in_####.exr' --frames 1-3 --jobs 1 -o 'once/out_####.png' 2>&1); echo \"$out\"; [ $(grep -c 'IndexOB.X is 0 on every row' <<<\"$out\") = 2 ]; grep -q 'the warning \"ViewLayer.IndexOB.X is 0 on every row probed (8 across the f...\" applies to 3 of the 3 frames' <<<\"$out\"")
 set_tests_properties(cli.warning_once_per_run PROPERTIES
                      FIXTURES_REQUIRED cli_files WORKING_DIRECTORY ${FIXTURES})
+
+# Settings that would be ignored are refused.
+cli_test(msg_strokes_without_style 2
+         "^comicpass: --set shade\\.strokes=map\\.png: shade\\.strokes is used only with shade\\.style=strokes; expected --set shade\\.style=strokes as well $"
+         NO_OUTPUT msg5.png ${SHAPES} --set shade.strokes=map.png -o msg5.png)
+cli_test(msg_frame_with_a_pattern 2
+         "^comicpass: --frame 2: sets the frame number of a single input; with the sequence .*orbit_####\\.exr, choose frames with --frames 2 $"
+         "${ORBIT}" --frame 2 -o "msg6_####.png")
