@@ -125,7 +125,7 @@ std::optional<std::string> reference_text(const Options& opt)
     if (opt.version)
         return version_text();
     if (opt.list_params && opt.looks.empty() && opt.sets.empty())
-        return params_text();
+        return opt.json ? params_json() : params_text();
     if (opt.print_man)
         return man_text();
     if (opt.print_params_markdown)
@@ -385,7 +385,7 @@ int run(const Options& opt)
     const ParamSet params = parameters(opt, passes, object_looks);
     const Plan plan(passes, params);
     if (opt.list_params) { // what a look and --set make of the defaults
-        std::cout << params_text(&params);
+        std::cout << (opt.json ? params_json(&params) : params_text(&params));
         return 0;
     }
     if (opt.input.empty())

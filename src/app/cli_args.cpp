@@ -112,7 +112,7 @@ void check_arguments(const std::vector<std::string>& args)
     const auto all = spellings();
     std::map<const OptionDef*, std::string> given; // first value of each
     std::vector<std::string> inputs, listings;
-    bool quiet = false, verbose = false;
+    bool quiet = false, verbose = false, json = false;
     for (size_t i = 0; i < args.size(); ++i) {
         const std::string& word = args[i];
         if (word == "-" || word.empty() || word[0] != '-') {
@@ -192,6 +192,7 @@ void check_arguments(const std::vector<std::string>& args)
                          : std::string());
         }
         quiet = quiet || def.flags == "-q,--quiet";
+        json = json || def.flags == "--json";
         verbose = verbose || def.flags == "-v,--verbose";
         if (def.flags.rfind("--list-", 0) == 0)
             listings.push_back(def.flags);
@@ -207,6 +208,10 @@ void check_arguments(const std::vector<std::string>& args)
     if (listings.size() > 1)
         fail(ErrorKind::Usage, "{} and {}: one listing at a time", listings[0],
              listings[1]);
+    if (json && (listings.empty() || listings[0] != "--list-params"))
+        fail(ErrorKind::Usage,
+             "--json: prints --list-params as JSON, and nothing else yet; "
+             "expected --list-params --json");
 }
 
 } // namespace comicpass

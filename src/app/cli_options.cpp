@@ -204,6 +204,10 @@ const std::vector<OptionDef>& option_table()
          "Print every parameter with its default, range and doc; with "
          "--look or --set, the value they give and where it came from.",
          &O::list_params},
+        {"--json", "",
+         "With --list-params: print it as JSON (docs/JSON.md) for "
+         "pipelines.",
+         &O::json},
         {"--list-renderers", "",
          "Print every renderer preset: the AOV names looked for, their "
          "coordinate spaces "

@@ -50,6 +50,7 @@ struct Options {
     bool list_renderers = false;
     bool list_aovs = false;
     bool list_params = false;
+    bool json = false;
     bool print_man = false;
     bool version = false;
     bool quiet = false;

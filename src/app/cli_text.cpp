@@ -6,6 +6,7 @@
 #include <OpenEXR/OpenEXRConfig.h>
 #include <OpenImageIO/oiioversion.h>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <png.h>
 
 #include <comicpass/error.h>
@@ -70,6 +71,58 @@ std::string params_text(const ParamSet* values)
                    values ? values->source(d.key) : "", d.range_text(),
                    d.doc_text());
     return out;
+}
+
+namespace {
+
+// A value as JSON: booleans and numbers as such, a choice by its name,
+// colours and vectors as arrays, paths as strings.
+nlohmann::ordered_json json_value(const ParamDef& d, const ParamValue& v)
+{
+    if (d.type == ParamType::Choice)
+        return d.format(v);
+    return std::visit(
+        [](const auto& x) -> nlohmann::ordered_json {
+            using T = std::decay_t<decltype(x)>;
+            if constexpr (std::is_same_v<T, glm::vec3>)
+                return {x.x, x.y, x.z};
+            else if constexpr (std::is_same_v<T, glm::vec4>)
+                return {x.x, x.y, x.z, x.w};
+            else
+                return x;
+        },
+        v);
+}
+
+} // namespace
+
+std::string params_json(const ParamSet* values)
+{
+    nlohmann::ordered_json params = nlohmann::ordered_json::array();
+    for (const ParamDef& d : all_param_defs()) {
+        nlohmann::ordered_json p = {{"key", d.key},
+                                    {"type", d.type_name()},
+                                    {"default", json_value(d, d.default_value)},
+                                    {"doc", d.doc}};
+        if (d.type == ParamType::Int || d.type == ParamType::Float) {
+            p["min"] = d.min;
+            p["max"] = d.max;
+        }
+        if (d.type == ParamType::Choice)
+            p["choices"] = d.choices;
+        if (d.pixel_size)
+            p["unit"] = "px";
+        if (!d.former_key.empty())
+            p["former_key"] = d.former_key;
+        if (values) {
+            p["value"] = json_value(d, values->get(d.key));
+            p["set_by"] = values->source(d.key);
+        }
+        params.push_back(std::move(p));
+    }
+    const nlohmann::ordered_json out = {{"schema", "comicpass.params/1"},
+                                        {"params", std::move(params)}};
+    return out.dump(2) + "\n";
 }
 
 // The README's parameter reference, generated from the same table.

@@ -14,6 +14,8 @@ std::string version_text();
 /// --list-params: one row per parameter, from the parameter table; with
 /// `values` (a look or --set given), their values and where each came from.
 std::string params_text(const ParamSet* values = nullptr);
+/// --list-params --json: the same, as the schema docs/JSON.md describes.
+std::string params_json(const ParamSet* values = nullptr);
 /// The README's parameter reference (--print-params-markdown).
 std::string params_markdown();
 /// --list-renderers: every preset's AOV names, spaces and how to enable them.

@@ -67,3 +67,11 @@ cli_test(msg_strokes_without_style 2
 cli_test(msg_frame_with_a_pattern 2
          "^comicpass: --frame 2: sets the frame number of a single input; with the sequence .*orbit_####\\.exr, choose frames with --frames 2 $"
          "${ORBIT}" --frame 2 -o "msg6_####.png")
+
+# --list-params --json (docs/JSON.md): valid JSON, every parameter, the
+# value a --set gives and where it came from.
+add_test(NAME cli.list_params_json
+         COMMAND bash -c "$<TARGET_FILE:comicpass> --list-params --json --set outline.radius=3 | python3 -c \"import json, sys; d = json.load(sys.stdin); assert d['schema'] == 'comicpass.params/1'; p = {x['key']: x for x in d['params']}; assert len(p) == len(d['params']) > 50; r = p['outline.radius']; assert (r['type'], r['default'], r['value'], r['set_by'], r['unit'], r['min'], r['max']) == ('float', 2.0, 3.0, '--set outline.radius=3', 'px', 0.0, 32.0), r; m = p['size.mode']; assert m['choices'] == ['reference', 'pixels'] and m['default'] == 'reference', m; print(len(p), 'parameters')\"")
+cli_test(msg_json_without_list_params 2
+         "^comicpass: --json: prints --list-params as JSON, and nothing else yet; expected --list-params --json $"
+         --list-aovs --json ${SHAPES})
