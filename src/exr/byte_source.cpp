@@ -69,6 +69,7 @@ ByteSource::read_stream(std::string name, int fd, size_t max_pixels)
     source->m_block_bytes = block;
     std::vector<unsigned char> head; // the first block, until the bound
     uint64_t bound = 0, size = 0;
+    size_t tried = 4; // bytes of the head when the bound was last tried
     for (;;) {
         std::vector<unsigned char>& into =
             bound == 0 ? head : source->m_blocks.back();
@@ -100,8 +101,14 @@ ByteSource::read_stream(std::string name, int fd, size_t max_pixels)
                     source->m_name);
             if (head.size() >= 4 || n == 0)
                 check_magic(source->m_name, head.data(), head.size());
-            bound = stream_size_bound(source->m_name, head.data(), head.size(),
-                                      max_pixels);
+            // Each try walks the header from its start: tried again only
+            // once the bytes have doubled, so a header of many attributes
+            // arriving slowly costs twice its walk, not its walk per read.
+            if (head.size() >= 2 * tried || n == 0) {
+                bound = stream_size_bound(source->m_name, head.data(),
+                                          head.size(), max_pixels);
+                tried = head.size();
+            }
             if (bound == 0 && head.size() > max_header)
                 fail(ErrorKind::Input,
                      "{}: no complete EXR header in the first {} MB; "
