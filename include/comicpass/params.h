@@ -68,6 +68,12 @@ public:
     /// Where the current value came from: "default", "--set", "look.toml:3".
     const std::string& source(const std::string& key) const;
     const std::vector<ParamDef>& defs() const { return m_defs; }
+    /// Each setting made under a parameter's former key, for a warning:
+    /// "--set shade.light=phong: shade.light is now light.source".
+    const std::vector<std::string>& renamed_keys_used() const
+    {
+        return m_renamed;
+    }
 
     /// Resolve the values for a frame `height` lines high (its display
     /// window): pixel-size parameters are then scaled by pixel_scale().
@@ -79,11 +85,14 @@ public:
 
 private:
     size_t index_of(const std::string& key, const std::string& source) const;
+    void note_renamed(const std::string& key, size_t index,
+                      const std::string& source);
 
     std::vector<ParamDef> m_defs;
     std::map<std::string, size_t> m_index;
     std::vector<ParamValue> m_values;
     std::vector<std::string> m_sources;
+    std::vector<std::string> m_renamed;
     int m_frame_height = 0;
 };
 

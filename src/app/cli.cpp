@@ -201,6 +201,9 @@ ParamSet parameters(const Options& opt, std::vector<std::string>& passes,
                            opt.set_for[i + 1], source);
     }
     check_object_looks(object_looks, params, passes);
+    if (!opt.quiet)
+        for (const std::string& renamed : params.renamed_keys_used())
+            StderrLines::print("comicpass: warning: " + renamed);
     // A setting that would be ignored is refused, so a typo in a farm
     // script does not render a whole shot without it.
     if (params.source("shade.strokes") != "default" &&

@@ -368,10 +368,20 @@ size_t ParamSet::index_of(const std::string& key,
          "; see comicpass --list-params");
 }
 
+void ParamSet::note_renamed(const std::string& key, size_t i,
+                            const std::string& source)
+{
+    if (key != m_defs[i].key)
+        m_renamed.push_back(format("{}: {} is now {} (the former key is "
+                                   "still accepted)",
+                                   source, key, m_defs[i].key));
+}
+
 void ParamSet::set(const std::string& key, std::string_view text,
                    const std::string& source)
 {
     size_t i = index_of(key, source);
+    note_renamed(key, i, source);
     m_values[i] = m_defs[i].parse(text, source);
     m_sources[i] = source;
 }
@@ -380,6 +390,7 @@ void ParamSet::set_value(const std::string& key, const ParamValue& value,
                          const std::string& source)
 {
     size_t i = index_of(key, source);
+    note_renamed(key, i, source);
     m_values[i] = m_defs[i].check(value, source);
     m_sources[i] = source;
 }

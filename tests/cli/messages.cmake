@@ -75,3 +75,8 @@ add_test(NAME cli.list_params_json
 cli_test(msg_json_without_list_params 2
          "^comicpass: --json: prints --list-params as JSON, and nothing else yet; expected --list-params --json $"
          --list-aovs --json ${SHAPES})
+
+# A former key still works, with a warning naming the new one.
+cli_test(msg_former_key_warns 0
+         "^comicpass: warning: --set shade\\.light=phong: shade\\.light is now light\\.source \\(the former key is still accepted\\) comicpass: wrote msg7\\.png $"
+         ${SHAPES} --set shade.light=phong -o msg7.png)
