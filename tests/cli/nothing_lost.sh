@@ -14,9 +14,10 @@ with_manifest_file() {
 }
 # A 4K frame (a few seconds to render), for interrupting a run mid-write.
 big_frame() { oiiotool -q "$shapes" --resize 3840x2160 -o big.exr; }
-# Waits for a write to start, then sends $1 to the run in $2.
+# Waits (a minute at most: sanitizer builds are slow) for a write to
+# start, then sends $1 to the run in $2.
 signal_when_writing() {
-  for _ in $(seq 1 1000); do
+  for _ in $(seq 1 6000); do
     ls -a | grep -q '\.comicpass-' && break
     sleep 0.01
   done
