@@ -105,6 +105,41 @@ void value_not_an_option(const std::map<std::string, const OptionDef*>& all,
              flag, value_name, name, value_name);
 }
 
+// An option's value, and the words after it that it takes too (--set-for
+// SELECTOR KEY=VALUE), from args[i]; moves `i` past them.
+void check_values(const std::vector<std::string>& args, size_t& i,
+                  const OptionDef& def, const std::string& flag,
+                  const std::string& value,
+                  const std::map<std::string, const OptionDef*>& all)
+{
+    const auto example = assignment_examples().find(def.flags);
+    if (example != assignment_examples().end() &&
+        value.find('=') == std::string::npos) {
+        const bool next_is_value =
+            i + 1 < args.size() && !args[i + 1].empty() &&
+            args[i + 1][0] != '-' && !text::iends_with(args[i + 1], ".exr");
+        fail(ErrorKind::Usage, "{} {}{}: {} takes KEY=VALUE: {}", flag, value,
+             next_is_value ? " " + args[i + 1] : "", flag,
+             next_is_value ? flag + " " + value + "=" + args[i + 1]
+                           : example->second);
+    }
+    if (whole_number(def))
+        check_number(def, flag, value);
+    // --set-for SELECTOR KEY=VALUE: the words after the first.
+    for (int extra = 1; extra < def.values; ++extra) {
+        if (i + 1 >= args.size())
+            fail(ErrorKind::Usage, "{} {}: expected {} after it", flag, value,
+                 def.value);
+        const std::string& more = args[++i];
+        value_not_an_option(all, flag, def.value, more);
+        if (more.find('=') == std::string::npos)
+            fail(ErrorKind::Usage,
+                 "{} {} {}: {} takes {}: {} object:ring "
+                 "outline.radius=3",
+                 flag, value, more, flag, def.value, flag);
+    }
+}
+
 } // namespace
 
 void check_arguments(const std::vector<std::string>& args)
@@ -154,33 +189,7 @@ void check_arguments(const std::vector<std::string>& args)
                      def.value);
             if (!attached && eq == std::string::npos)
                 value_not_an_option(all, flag, def.value, value);
-            const auto example = assignment_examples().find(def.flags);
-            if (example != assignment_examples().end() &&
-                value.find('=') == std::string::npos) {
-                const bool next_is_value =
-                    i + 1 < args.size() && !args[i + 1].empty() &&
-                    args[i + 1][0] != '-' &&
-                    !text::iends_with(args[i + 1], ".exr");
-                fail(ErrorKind::Usage, "{} {}{}: {} takes KEY=VALUE: {}", flag,
-                     value, next_is_value ? " " + args[i + 1] : "", flag,
-                     next_is_value ? flag + " " + value + "=" + args[i + 1]
-                                   : example->second);
-            }
-            if (whole_number(def))
-                check_number(def, flag, value);
-            // --set-for SELECTOR KEY=VALUE: the words after the first.
-            for (int extra = 1; extra < def.values; ++extra) {
-                if (i + 1 >= args.size())
-                    fail(ErrorKind::Usage, "{} {}: expected {} after it", flag,
-                         value, def.value);
-                const std::string& more = args[++i];
-                value_not_an_option(all, flag, def.value, more);
-                if (more.find('=') == std::string::npos)
-                    fail(ErrorKind::Usage,
-                         "{} {} {}: {} takes {}: {} object:ring "
-                         "outline.radius=3",
-                         flag, value, more, flag, def.value, flag);
-            }
+            check_values(args, i, def, flag, value, all);
         }
         if (!repeatable(def)) {
             const auto [it, first] = given.emplace(&def, value);
