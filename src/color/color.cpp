@@ -258,7 +258,9 @@ void ColorManagement::resolve_display(const ColorOptions& options)
     if (std::find(displays.begin(), displays.end(), m_display) ==
         displays.end())
         fail_setting(ErrorKind::Usage, {"display", m_display},
-                     "no such display in the OCIO config; expected one of: {}",
+                     "no such display in the OCIO config{}; expected one of: "
+                     "{}",
+                     text::did_you_mean(m_display, displays),
                      text::join(displays, ", "));
     std::vector<std::string> views;
     for (int i = 0; i < m_ocio->config->getNumViews(m_display.c_str()); ++i)
@@ -268,8 +270,9 @@ void ColorManagement::resolve_display(const ColorOptions& options)
                  : options.view;
     if (std::find(views.begin(), views.end(), m_view) == views.end())
         fail_setting(ErrorKind::Usage, {"view", m_view},
-                     "no such view for display '{}'; expected one of: {}",
-                     m_display, text::join(views, ", "));
+                     "no such view for display '{}'{}; expected one of: {}",
+                     m_display, text::did_you_mean(m_view, views),
+                     text::join(views, ", "));
     if (!options.look.empty()) {
         for (const std::string& l : text::splits(options.look, ","))
             if (!m_ocio->config->getLook(text::strip(l).c_str())) {

@@ -358,7 +358,8 @@ AovMapping forced_mapping(const std::vector<ChannelInfo>& channels,
         for (const RendererPreset& p : renderer_presets())
             names.push_back(p.name);
         fail_setting(ErrorKind::Usage, {"renderer", ""},
-                     "unknown renderer '{}'; expected one of: {}", renderer,
+                     "unknown renderer '{}'{}; expected one of: {}", renderer,
+                     text::did_you_mean(renderer, names),
                      text::join(names, ", "));
     }
     AovMapping mapping = map_with_preset(channels, file_layers, *preset);

@@ -413,32 +413,7 @@ const std::string& ParamSet::source(const std::string& key) const
 std::string closest_match(const std::string& key,
                           const std::vector<std::string>& candidates)
 {
-    auto distance = [](const std::string& a, const std::string& b) {
-        std::vector<size_t> row(b.size() + 1);
-        for (size_t j = 0; j <= b.size(); ++j)
-            row[j] = j;
-        for (size_t i = 1; i <= a.size(); ++i) {
-            size_t diag = row[0];
-            row[0] = i;
-            for (size_t j = 1; j <= b.size(); ++j) {
-                size_t up = row[j];
-                row[j] = std::min({row[j] + 1, row[j - 1] + 1,
-                                   diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-                diag = up;
-            }
-        }
-        return row[b.size()];
-    };
-    std::string best;
-    size_t best_d = std::max<size_t>(3, key.size() / 3) + 1;
-    for (const std::string& c : candidates) {
-        size_t d = distance(key, c);
-        if (d < best_d) {
-            best_d = d;
-            best = c;
-        }
-    }
-    return best;
+    return text::closest(key, candidates);
 }
 
 } // namespace comicpass

@@ -125,4 +125,45 @@ std::string join(const Items& items, std::string_view sep)
     return out;
 }
 
+/// The candidate nearest `key` by edit distance, if near enough to be a
+/// slip of the keyboard; "" otherwise.
+inline std::string closest(const std::string& key,
+                           const std::vector<std::string>& candidates)
+{
+    auto distance = [](const std::string& a, const std::string& b) {
+        std::vector<size_t> row(b.size() + 1);
+        for (size_t j = 0; j <= b.size(); ++j)
+            row[j] = j;
+        for (size_t i = 1; i <= a.size(); ++i) {
+            size_t diag = row[0];
+            row[0] = i;
+            for (size_t j = 1; j <= b.size(); ++j) {
+                size_t up = row[j];
+                row[j] = std::min({row[j] + 1, row[j - 1] + 1,
+                                   diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+                diag = up;
+            }
+        }
+        return row[b.size()];
+    };
+    std::string best;
+    size_t best_d = std::max<size_t>(3, key.size() / 3) + 1;
+    for (const std::string& c : candidates) {
+        size_t d = distance(key, c);
+        if (d < best_d) {
+            best_d = d;
+            best = c;
+        }
+    }
+    return best;
+}
+
+/// " (did you mean 'x'?)" for the nearest candidate, or "".
+inline std::string did_you_mean(const std::string& key,
+                                const std::vector<std::string>& candidates)
+{
+    const std::string near = closest(key, candidates);
+    return near.empty() ? "" : " (did you mean '" + near + "'?)";
+}
+
 } // namespace comicpass::text

@@ -108,7 +108,7 @@ cli_test(bad_pass 2 "unknown pass 'flta' \\(did you mean 'flat'\\?\\)"
          NO_OUTPUT o22.png ${SHAPES} --passes flta -o o22.png)
 cli_test(bad_extension 2 "unsupported output extension '\\.bmp'"
          NO_OUTPUT o23.bmp ${SHAPES} -o o23.bmp)
-cli_test(bad_renderer 2 "unknown renderer 'maya'; expected one of: blender, arnold"
+cli_test(bad_renderer 2 "unknown renderer 'maya'( \\(did you mean '[a-z]+'\\?\\))?; expected one of: blender, arnold"
          ${SHAPES} --renderer maya --list-aovs)
 cli_test(bad_aov_role 2 "--aov colour=X: unknown role 'colour'"
          ${SHAPES} --aov colour=X -o o24.png)

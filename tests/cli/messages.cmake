@@ -80,3 +80,11 @@ cli_test(msg_json_without_list_params 2
 cli_test(msg_former_key_warns 0
          "^comicpass: warning: --set shade\\.light=phong: shade\\.light is now light\\.source \\(the former key is still accepted\\) comicpass: wrote msg7\\.png $"
          ${SHAPES} --set shade.light=phong -o msg7.png)
+
+# Names of renderers and OCIO displays get a "did you mean" too.
+cli_test(msg_renderer_did_you_mean 2
+         "^comicpass: --renderer: unknown renderer 'blendr' \\(did you mean 'blender'\\?\\); expected one of: blender,"
+         ${SHAPES} --renderer blendr -o msg8.png)
+cli_test(msg_display_did_you_mean 2
+         "no such display in the OCIO config \\(did you mean 'sRGB - Display'\\?\\)"
+         ${SHAPES} --display "sRGB - Displya" -o msg9.png)
