@@ -85,17 +85,18 @@ endif()
 # The same look at any resolution: Blender renders a proxy and a full frame
 # of one scene (skipped without Blender), then the comparisons run on them.
 set(RESOLUTION_FRAMES ${CMAKE_CURRENT_BINARY_DIR}/resolution_frames)
-add_test(NAME blender.render_resolution_pair
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/render_resolution_pair.sh
+add_test(NAME blender.render_resolution_frames
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/render_resolution_frames.sh
                  ${RESOLUTION_FRAMES})
-set_tests_properties(blender.render_resolution_pair PROPERTIES
+set_tests_properties(blender.render_resolution_frames PROPERTIES
                      FIXTURES_SETUP resolution_frames SKIP_RETURN_CODE 77
                      TIMEOUT 300)
 add_executable(comicpass_resolution_tests end_to_end/test_resolution.cpp)
 target_link_libraries(comicpass_resolution_tests PRIVATE comicpass_testkit
                       GTest::gtest_main)
 target_compile_definitions(comicpass_resolution_tests PRIVATE
-  COMICPASS_RESOLUTION_FRAMES="${RESOLUTION_FRAMES}")
+  COMICPASS_RESOLUTION_FRAMES="${RESOLUTION_FRAMES}"
+  COMICPASS_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
 gtest_discover_tests(comicpass_resolution_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES FIXTURES_REQUIRED resolution_frames
                                 ENVIRONMENT "${COMICPASS_TEST_ENV}")

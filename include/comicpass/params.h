@@ -34,6 +34,13 @@ struct ParamDef {
     /// A length in pixels of a frame size.reference_height lines high: it
     /// scales with the frame's height unless size.mode=pixels.
     bool pixel_size = false;
+    /// A pixel size's smallest drawable size: a smaller frame never draws
+    /// it below this many pixels (a line of a pixel, a dot or hatch period
+    /// a mark and a gap fit in), unless the value given is smaller still.
+    float smallest_drawn = 0.0f;
+
+    /// A pixel size as a frame drawn at `scale` of the reference draws it.
+    float drawn_size(float value, float scale) const;
 
     /// The doc, with the former key when there is one.
     std::string doc_text() const;
@@ -82,6 +89,20 @@ public:
     /// What pixel-size parameters are multiplied by: the frame height over
     /// size.reference_height with size.mode=reference, else 1.
     float pixel_scale() const;
+
+    /// A pixel size of the frame resolved for: the value given, and the
+    /// size it is drawn at (scaled, then held at its smallest drawable).
+    struct DrawnSize {
+        std::string key;
+        float given, drawn;
+        bool held; ///< drawn at its smallest drawable size, not scaled
+    };
+    std::vector<DrawnSize> drawn_sizes() const;
+    /// One line on the scale the frame is drawn at, for -v and
+    /// --list-aovs: "drawn at 0.167 of the 1080-line size (180 lines);
+    /// held at their smallest drawable sizes: outline.radius 1 px (0.33
+    /// scaled), ...", naming the sizes of the passes `passes` only.
+    std::string drawn_scale_text(const std::vector<std::string>& passes) const;
 
 private:
     size_t index_of(const std::string& key, const std::string& source) const;
@@ -180,10 +201,12 @@ public:
     }
 
     /// The last parameter declared is a length in pixels at the reference
-    /// resolution (see ParamSet::pixel_scale).
-    ParamTable& pixel_size()
+    /// resolution (see ParamSet::pixel_scale), never drawn smaller than
+    /// `smallest_drawn` pixels on a smaller frame (unless given smaller).
+    ParamTable& pixel_size(float smallest_drawn = 0.0f)
     {
         m_defs.back().pixel_size = true;
+        m_defs.back().smallest_drawn = smallest_drawn;
         return *this;
     }
 
@@ -206,7 +229,8 @@ public:
         for (size_t i = 0; i < m_defs.size(); ++i) {
             const ParamValue& value = set.get(m_defs[i].key);
             if (m_defs[i].pixel_size && scale != 1.0f)
-                m_stores[i](params, std::get<float>(value) * scale);
+                m_stores[i](params, m_defs[i].drawn_size(std::get<float>(value),
+                                                         scale));
             else
                 m_stores[i](params, value);
         }

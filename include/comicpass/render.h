@@ -70,6 +70,9 @@ struct FrameReport {
     /// The files written, when a frame makes several (one per view).
     std::vector<std::string> outputs;
     std::vector<std::pair<std::string, double>> pass_seconds;
+    /// The scale the look's pixel sizes were drawn at, and those held at
+    /// their smallest drawable sizes (ParamSet::drawn_scale_text).
+    std::string drawn_scale;
 };
 
 /// Check an output path before any work: extension, folder, not the

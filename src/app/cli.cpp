@@ -311,6 +311,7 @@ int render_single(const Options& opt, const RenderSettings& settings,
     }
     std::cerr << format(" in {:.3f} s ({})\n", report.seconds,
                         report.strips ? "streamed in strips" : "whole frame")
+              << format("comicpass:   scale    {}\n", report.drawn_scale)
               << format("comicpass:   decode   {:.3f} s (wall)\n"
                         "comicpass:   write    {:.3f} s (wall, waiting for the "
                         "writer)\n",
@@ -397,7 +398,8 @@ int run(const Options& opt)
              "--help)");
     if (opt.list_aovs) {
         GBufferFile file = GBufferFile::open(opt.input, opt.max_pixels);
-        std::cout << aovs_text(file, file.map_aovs(mapping_options(opt)));
+        std::cout << aovs_text(file, file.map_aovs(mapping_options(opt)),
+                               params, plan);
         return 0;
     }
     if (opt.output.empty())

@@ -78,6 +78,11 @@ public:
                 line += fmt::format(" {} {:.3f}s", pass, secs);
         }
         print(line);
+        // The scale once, and again where a frame of another size changes it.
+        if (m_verbose && r.drawn_scale != m_drawn_scale) {
+            m_drawn_scale = r.drawn_scale;
+            print("comicpass:   scale: " + m_drawn_scale);
+        }
     }
     void skipped(const FrameJob& job, int n)
     {
@@ -116,6 +121,7 @@ private:
     }
     int m_total;
     bool m_quiet, m_verbose, m_tty;
+    std::string m_drawn_scale;
     std::chrono::steady_clock::time_point m_start;
 };
 

@@ -112,6 +112,8 @@ std::string params_json(const ParamSet* values)
             p["choices"] = d.choices;
         if (d.pixel_size)
             p["unit"] = "px";
+        if (d.smallest_drawn > 0)
+            p["smallest_drawn"] = d.smallest_drawn;
         if (!d.former_key.empty())
             p["former_key"] = d.former_key;
         if (values) {
@@ -272,7 +274,8 @@ std::string layers_text(const GBufferFile& file)
 
 } // namespace
 
-std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
+std::string aovs_text(const GBufferFile& file, const AovMapping& mapping,
+                      const ParamSet& params, const Plan& plan)
 {
     std::string out = format("file: {}\n", file.name());
     out += format("renderer: {} ({}) - {}\n", mapping.preset->name,
@@ -292,6 +295,9 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping)
                               ", "),
                    mapping.view);
     out += layers_text(file);
+    ParamSet at_frame = params;
+    at_frame.set_frame_height(file.part(0).display_window.height());
+    out += format("scale: {}\n", at_frame.drawn_scale_text(plan.pass_names()));
     for (int s = 0; s < file.part_count(); ++s)
         if (file.part(s).deep)
             out += format("note: part {} is deep: comicpass reads flat "

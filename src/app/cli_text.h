@@ -4,6 +4,7 @@
 #include <string>
 
 #include <comicpass/params.h>
+#include <comicpass/plan.h>
 
 #include "gbuffer/gbuffer_file.h"
 
@@ -23,7 +24,8 @@ std::string renderers_text();
 /// The passes and their summaries, for --help.
 std::string passes_text();
 /// --list-aovs: the detected renderer, the role mapping and every layer.
-std::string aovs_text(const GBufferFile& file, const AovMapping& mapping);
+std::string aovs_text(const GBufferFile& file, const AovMapping& mapping,
+                      const ParamSet& params, const Plan& plan);
 /// --print-man: the man page, from the option, pass and parameter tables.
 std::string man_text();
 /// Text made safe for roff.

@@ -334,7 +334,9 @@ const ParamTable<SizeParams>& size_table()
                     "pixel sizes (widths, pitches, reaches) are for a frame "
                     "size.reference_height lines high and scale with the "
                     "frame's height, so a proxy looks like the final frame "
-                    "downscaled; or they are pixels at any resolution")
+                    "downscaled, but never below what a smaller frame can "
+                    "draw (lines of a pixel, hatching and dots of 3 px); or "
+                    "they are pixels at any resolution")
             .integer(&P::reference_height, "reference_height", 1080, 1, 65536,
                      "frame height (display window lines) at which pixel "
                      "sizes are as given");
@@ -343,7 +345,62 @@ const ParamTable<SizeParams>& size_table()
 
 std::string ParamDef::doc_text() const
 {
-    return former_key.empty() ? doc : doc + " (formerly " + former_key + ")";
+    std::string text = doc;
+    if (smallest_drawn > 0)
+        text +=
+            comicpass::format("; a smaller frame draws it at {} px at least",
+                              format_number(smallest_drawn));
+    return former_key.empty() ? text : text + " (formerly " + former_key + ")";
+}
+
+float ParamDef::drawn_size(float value, float scale) const
+{
+    // Held where scaling would make it too small to draw, but never made
+    // larger than the value given.
+    return std::max(value * scale, std::min(value, smallest_drawn));
+}
+
+std::vector<ParamSet::DrawnSize> ParamSet::drawn_sizes() const
+{
+    const float scale = pixel_scale();
+    std::vector<DrawnSize> sizes;
+    for (size_t i = 0; i < m_defs.size(); ++i) {
+        if (!m_defs[i].pixel_size)
+            continue;
+        const float given = std::get<float>(m_values[i]);
+        const float drawn = m_defs[i].drawn_size(given, scale);
+        sizes.push_back({m_defs[i].key, given, drawn, drawn != given * scale});
+    }
+    return sizes;
+}
+
+std::string
+ParamSet::drawn_scale_text(const std::vector<std::string>& passes) const
+{
+    const float scale = pixel_scale();
+    if (scale == 1.0f) {
+        if (m_frame_height > 0 &&
+            PixelSizes(std::get<int>(get("size.mode"))) == PixelSizes::Pixels)
+            return "pixel sizes as given (size.mode=pixels)";
+        return format("pixel sizes as given ({}-line frame, the reference)",
+                      m_frame_height);
+    }
+    std::string text =
+        format("pixel sizes drawn at {} of their {}-line size ({}-line frame)",
+               format_number(std::round(scale * 1000.0) / 1000.0),
+               std::get<int>(get("size.reference_height")), m_frame_height);
+    std::vector<std::string> held;
+    for (const DrawnSize& s : drawn_sizes())
+        if (s.held &&
+            std::find(passes.begin(), passes.end(),
+                      s.key.substr(0, s.key.find('.'))) != passes.end())
+            held.push_back(format(
+                "{} {} px ({} scaled)", s.key, format_number(s.drawn),
+                format_number(std::round(s.given * scale * 100.0) / 100.0)));
+    if (!held.empty())
+        text += "; held at their smallest drawable sizes: " +
+                text::join(held, ", ");
+    return text;
 }
 
 size_t ParamSet::index_of(const std::string& key,

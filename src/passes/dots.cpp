@@ -40,7 +40,7 @@ const ParamTable<DotsParams>& dots_table()
                   "uv space: grid repeats per UV unit")
             .real(&P::pitch, "pitch", 5.0f, 1.0f, 1000.0f,
                   "screen and object spaces: pixels per grid cell")
-            .pixel_size()
+            .pixel_size(3.0f)
             .real(&P::radius, "radius", 0.35f, 0.0f, 0.7071f,
                   "fixed mode: dot radius in cells")
             .choice(&P::mode, "mode", DotMode::Tone, {"fixed", "tone"},
@@ -59,7 +59,7 @@ const ParamTable<DotsParams>& dots_table()
                   "cell centre; a larger dot, or a cell smeared across the "
                   "frame at a grazing angle, is lit from its own pixel "
                   "(bounds the rows held around a strip)")
-            .pixel_size();
+            .pixel_size(4.0f);
     return table;
 }
 

@@ -38,7 +38,7 @@ const ParamTable<HalftoneParams>& halftone_table()
                   "uv space: screen cells per UV unit")
             .real(&P::pitch, "pitch", 4.0f, 1.0f, 1000.0f,
                   "screen and object spaces: pixels per screen cell")
-            .pixel_size()
+            .pixel_size(3.0f)
             .flag(&P::antialias, "antialias", true, "antialiased dot edges")
             .vector4(&P::screen_angles, "screen_angles",
                      glm::vec4(15.0f, 75.0f, 0.0f, 45.0f), -360.0f, 360.0f,

@@ -69,7 +69,7 @@ const ParamTable<ShadeParams>& shade_table()
                   "uv space: line repeats per UV unit")
             .real(&P::pitch, "pitch", 6.0f, 1.0f, 1000.0f,
                   "screen and object spaces: pixels per line period")
-            .pixel_size()
+            .pixel_size(3.0f)
             .flag(&P::flip, "flip", false,
                   "hatch along the other diagonal (x + y instead of x - y)")
             .flag(&P::antialias, "antialias", true,

@@ -201,6 +201,9 @@ FrameReport render_file(const GBufferFile& file,
         },
         out, color, dw, full, plan.pass_names(), view_parts);
     FrameReport report;
+    if (settings.params)
+        report.drawn_scale =
+            settings.params->drawn_scale_text(plan.pass_names());
     std::future<void> writing;
     for (int s0 = dw.ybegin, k = 0; s0 < dw.yend; s0 += strip, ++k) {
         const int s1 = std::min(s0 + strip, dw.yend);

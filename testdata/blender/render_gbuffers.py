@@ -69,6 +69,10 @@ def parse_args():
                     help="a large area light and a bright sky instead of the "
                     "sun: soft shadows whose light passes stay noisy at low "
                     "sample counts, as production frames are")
+    ap.add_argument("--no-freestyle", action="store_true",
+                    help="leave out the Freestyle line pass: a 4K frame for "
+                    "the resolution tests, which compare comic frames with "
+                    "each other, not with Freestyle")
     ap.add_argument("--output", required=True)
     return ap.parse_args(argv)
 
@@ -612,6 +616,8 @@ def main():
         for block in (*bpy.data.objects, *bpy.data.materials):
             block.pass_index = 0
     setup_render(args, cam)
+    if args.no_freestyle:
+        bpy.context.scene.render.use_freestyle = False
     if args.camera_move:
         # Kept small: no Freestyle, Cryptomatte or light passes (the tests
         # of motion light with Phong, free of sampling noise that would

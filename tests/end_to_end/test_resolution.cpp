@@ -1,8 +1,10 @@
-// comicpass tests: the same look at any resolution. The shapes scene is
-// rendered by Blender at 1280x720 and at 640x360 (the ctest fixture
-// tests/blender/render_resolution_pair.sh); with pixel sizes given for a
-// reference height, the comic frame of the proxy must match the full
-// frame's comic frame downscaled by 2, as a proxy render is meant to.
+// comicpass tests: the same look at any resolution, and a comic on a small
+// frame. Blender renders the shapes scene at 1280x720 and 640x360, and
+// three held-out scenes at 640x360 (the ctest fixture
+// tests/blender/render_resolution_frames.sh). With pixel sizes given for a
+// reference height, a frame at or above it must match a larger frame's
+// comic frame downscaled, as a proxy render is meant to; a frame below it
+// holds the sizes too small to draw, and its silhouettes must be inked.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -34,15 +36,19 @@ struct Comic {
     size_t index(int x, int y) const { return size_t(y) * size_t(width) + x; }
 };
 
-/// The default look (with `sets`, named `tag` in the scratch file) of the
-/// frame `width` px wide.
-Comic render(int width, const std::string& tag = "default",
-             const Settings& sets = {})
+std::string frame_path(const std::string& scene, int width)
 {
-    const std::string input =
-        frames_dir + "/shapes_" + std::to_string(width) + ".exr";
+    return frames_dir + "/" + scene + "_" + std::to_string(width) + ".exr";
+}
+
+/// The default look (with `sets`, named `tag` in the scratch file) of the
+/// frame `input`.
+Comic render_file(const std::string& input, const std::string& tag,
+                  const Settings& sets)
+{
     const std::string output = testkit::temp_path(
-        "resolution_" + std::to_string(width) + "_" + tag + ".exr");
+        "resolution_" + std::filesystem::path(input).stem().string() + "_" +
+        tag + ".exr");
     testkit::render_default_look(input, output, sets, true);
 
     OIIO::ImageBuf out(output);
@@ -72,6 +78,31 @@ Comic render(int width, const std::string& tag = "default",
     comic.shade = channel("masks.shade");
     comic.dots = channel("masks.dots");
     return comic;
+}
+
+/// The default look of the shapes frame `width` px wide.
+Comic render(int width, const std::string& tag = "default",
+             const Settings& sets = {})
+{
+    return render_file(frame_path("shapes", width), tag, sets);
+}
+
+/// `frame`'s line alpha > 0.5 against the Freestyle line pass of `input`,
+/// within 2 px (as bench/comicpass_score_lines scores it).
+testkit::LineScore silhouettes_inked(const Comic& frame,
+                                     const std::string& input)
+{
+    OIIO::ImageBuf truth(input);
+    const int c = truth.spec().channelindex("ViewLayer.Freestyle.A");
+    EXPECT_GE(c, 0) << input << " has no Freestyle pass";
+    std::vector<bool> lines(frame.outline.size()), drawn(lines.size());
+    for (int y = 0; y < frame.height; ++y)
+        for (int x = 0; x < frame.width; ++x) {
+            lines[frame.index(x, y)] = frame.outline[frame.index(x, y)] > 0.5f;
+            drawn[frame.index(x, y)] =
+                c >= 0 && truth.getchannel(x, y, 0, c) > 0.25f;
+        }
+    return testkit::score_lines(lines, drawn, frame.width, frame.height, 2);
 }
 
 /// `full` box-filtered to half its size (2x2 means).
@@ -157,8 +188,8 @@ Match compare(const Comic& proxy, const Comic& full_down, const char* what)
 
 bool have_frames()
 {
-    return std::filesystem::exists(frames_dir + "/shapes_1280.exr") &&
-           std::filesystem::exists(frames_dir + "/shapes_640.exr");
+    return std::filesystem::exists(frame_path("shapes", 1280)) &&
+           std::filesystem::exists(frame_path("shapes", 640));
 }
 
 } // namespace
@@ -167,9 +198,16 @@ TEST(Resolution, ProxyMatchesTheFullFrameDownscaled)
 {
     if (!have_frames())
         GTEST_SKIP() << "no Blender renders in " << frames_dir
-                     << " (tests/blender/render_resolution_pair.sh)";
-    const Match m = compare(render(640), downscaled(render(1280)),
-                            "640 vs 1280 downscaled, size.mode=reference");
+                     << " (tests/blender/render_resolution_frames.sh)";
+    // With the reference at 360 lines both frames are at or above it, as
+    // a 1920x1080 frame and its 3840x2160 original are with the default
+    // 1080: the proxy draws every size at the reference, the full frame at
+    // twice it (Resolution.FourKMatchesTheFrameAt1080 on the real pair).
+    const Settings at_360 = {{"size.reference_height", "360"}};
+    const Match m =
+        compare(render(640, "reference_360", at_360),
+                downscaled(render(1280, "reference_360", at_360)),
+                "640 vs 1280 downscaled, size.reference_height=360");
     EXPECT_LE(m.luminance_mad, 0.03);
     EXPECT_GE(m.outline_ratio, 0.85);
     EXPECT_LE(m.outline_ratio, 1.15);
@@ -177,6 +215,68 @@ TEST(Resolution, ProxyMatchesTheFullFrameDownscaled)
     EXPECT_LE(m.shade_ratio, 1.15);
     EXPECT_GE(m.lines.precision, 0.95);
     EXPECT_GE(m.lines.recall, 0.95);
+}
+
+TEST(Resolution, FourKMatchesTheFrameAt1080)
+{
+    if (!std::filesystem::exists(frame_path("shapes", 3840)))
+        GTEST_SKIP() << "no 3840x2160 render in " << frames_dir
+                     << " (COMICPASS_RESOLUTION_4K=1 "
+                        "tests/blender/render_resolution_frames.sh)";
+    const Match m = compare(render(1920), downscaled(render(3840)),
+                            "1920 vs 3840 downscaled, the defaults");
+    EXPECT_LE(m.luminance_mad, 0.03);
+    EXPECT_GE(m.outline_ratio, 0.85);
+    EXPECT_LE(m.outline_ratio, 1.15);
+    EXPECT_GE(m.lines.precision, 0.95);
+    EXPECT_GE(m.lines.recall, 0.95);
+}
+
+TEST(Resolution, ASmallFrameHoldsWhatIsTooSmallToDraw)
+{
+    if (!have_frames())
+        GTEST_SKIP() << "no Blender renders in " << frames_dir;
+    // At the default 1080-line reference a 360-line frame would draw 2 px
+    // lines 0.67 px wide and 6 px hatching at a 2 px period: it holds them
+    // at a pixel and 3 px, so it carries more ink than the full frame
+    // downscaled, and a line that is there is opaque.
+    const Comic proxy = render(640);
+    const Match m = compare(proxy, downscaled(render(1280)),
+                            "640 vs 1280 downscaled, the defaults");
+    EXPECT_GT(m.outline_ratio, 1.2);
+    const testkit::LineScore inked =
+        silhouettes_inked(proxy, frame_path("shapes", 640));
+    EXPECT_GE(inked.precision, 0.90);
+    EXPECT_GE(inked.recall, 0.90);
+    // As given at size.mode=pixels: held sizes are drawn sizes, no more.
+    const Comic pixels = render(640, "pixels_held",
+                                {{"size.mode", "pixels"},
+                                 {"outline.radius", "1"},
+                                 {"outline.min_radius", "1"},
+                                 {"shade.pitch", "3"}});
+    EXPECT_EQ(proxy.outline, pixels.outline);
+    EXPECT_EQ(proxy.shade, pixels.shade);
+}
+
+TEST(Resolution, SilhouettesAreInkedOnSmallHeldOutFrames)
+{
+    if (!have_frames())
+        GTEST_SKIP() << "no Blender renders in " << frames_dir;
+    // Scenes the held sizes were not chosen on, at 320x180 (testdata) and
+    // 640x360 (rendered by the fixture): the defaults ink Freestyle's
+    // silhouettes, at alpha > 0.5 within 2 px.
+    for (const std::string scene : {"crowd", "interior", "railing"})
+        for (const std::string& input :
+             {std::string(COMICPASS_TESTDATA "/blender/") + scene + ".exr",
+              frame_path(scene, 640)}) {
+            const Comic comic = render_file(input, "default", {});
+            const testkit::LineScore s = silhouettes_inked(comic, input);
+            std::printf("%s (%dx%d): precision %.4f recall %.4f at 2 px\n",
+                        input.c_str(), comic.width, comic.height, s.precision,
+                        s.recall);
+            EXPECT_GE(s.precision, 0.90) << input;
+            EXPECT_GE(s.recall, 0.90) << input;
+        }
 }
 
 TEST(Resolution, PixelSizesAreTheSameAtAnyResolution)
@@ -188,11 +288,14 @@ TEST(Resolution, PixelSizesAreTheSameAtAnyResolution)
     // the hatching keeps its pixel pitch, so it lies elsewhere than the
     // downscaled full frame's.
     const Settings pixels = {{"size.mode", "pixels"}};
+    const Settings at_360 = {{"size.reference_height", "360"}};
     const Match m = compare(render(640, "pixels", pixels),
                             downscaled(render(1280, "pixels", pixels)),
                             "640 vs 1280 downscaled, size.mode=pixels");
-    const Match scaled = compare(render(640), downscaled(render(1280)),
-                                 "640 vs 1280 downscaled, size.mode=reference");
+    const Match scaled =
+        compare(render(640, "reference_360", at_360),
+                downscaled(render(1280, "reference_360", at_360)),
+                "640 vs 1280 downscaled, size.reference_height=360");
     EXPECT_GT(m.outline_ratio, 1.6);
     EXPECT_GT(m.shade_mad, 1.5 * scaled.shade_mad);
 }

@@ -327,6 +327,59 @@ TEST(Params, PixelSizesScaleWithTheFrameHeight)
     EXPECT_EQ(params.def("test.opacity").range_text(), "0 .. 1");
 }
 
+namespace {
+struct HeldParams {
+    float width;
+};
+const ParamTable<HeldParams>& held_table()
+{
+    static const ParamTable<HeldParams> table =
+        ParamTable<HeldParams>("held")
+            .real(&HeldParams::width, "width", 2.0f, 0.0f, 32.0f, "px")
+            .pixel_size(1.0f);
+    return table;
+}
+} // namespace
+
+TEST(Params, APixelSizeIsHeldAtItsSmallestDrawableSize)
+{
+    std::vector<ParamDef> defs = size_table().defs();
+    defs.insert(defs.end(), held_table().defs().begin(),
+                held_table().defs().end());
+    ParamSet params(defs);
+    // 540 lines: 2 px scales to 1 px, which can be drawn.
+    params.set_frame_height(540);
+    EXPECT_EQ(held_table().resolve(params).width, 1.0f);
+    EXPECT_FALSE(params.drawn_sizes()[0].held);
+    // 180 lines: 0.33 px is held at a pixel.
+    params.set_frame_height(180);
+    EXPECT_EQ(held_table().resolve(params).width, 1.0f);
+    ASSERT_EQ(params.drawn_sizes().size(), 1u);
+    EXPECT_TRUE(params.drawn_sizes()[0].held);
+    EXPECT_EQ(params.drawn_sizes()[0].drawn, 1.0f);
+    EXPECT_EQ(params.drawn_scale_text({"held"}),
+              "pixel sizes drawn at 0.167 of their 1080-line size (180-line "
+              "frame); held at their smallest drawable sizes: held.width 1 px "
+              "(0.33 scaled)");
+    // Only the sizes of the passes run are named.
+    EXPECT_EQ(params.drawn_scale_text({"other"}),
+              "pixel sizes drawn at 0.167 of their 1080-line size (180-line "
+              "frame)");
+    // A value given below the smallest drawable size is never enlarged
+    // past it: held at what was given.
+    params.set("held.width", "0.5", "test");
+    EXPECT_EQ(held_table().resolve(params).width, 0.5f);
+    // Larger frames scale as before, up and down to the reference.
+    params.set("held.width", "2", "test");
+    params.set_frame_height(2160);
+    EXPECT_EQ(held_table().resolve(params).width, 4.0f);
+    params.set_frame_height(1080);
+    EXPECT_EQ(params.drawn_scale_text({"held"}),
+              "pixel sizes as given (1080-line frame, the reference)");
+    EXPECT_NE(params.def("held.width").doc_text().find("1 px at least"),
+              std::string::npos);
+}
+
 TEST(Params, EveryPixelSizeIsDeclaredAsOne)
 {
     // The sizes the README names as scaling with the frame, and no others.

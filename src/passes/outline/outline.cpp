@@ -20,11 +20,11 @@ const ParamTable<OutlineParams>& outline_table()
         ParamTable<P>("outline")
             .real(&P::radius, "radius", 2.0f, 0.0f, 32.0f,
                   "neighbourhood radius in pixels (the line width)")
-            .pixel_size()
+            .pixel_size(1.0f)
             .real(&P::min_radius, "min_radius", 1.0f, 0.0f, 32.0f,
                   "depth-adaptive lines never get thinner than this (a "
                   "1 px line stays solid rather than fading out)")
-            .pixel_size()
+            .pixel_size(1.0f)
             .choice(&P::kernel, "kernel", KernelShape::Circle,
                     {"square", "circle"},
                     "neighbourhood shape; the paper's square gives jagged "
