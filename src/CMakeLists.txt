@@ -54,6 +54,7 @@ add_library(comicpass_lib
   gbuffer/index_probe.cpp
   gbuffer/camera.cpp
   pipeline/plan.cpp
+  pipeline/paper.cpp
   pipeline/survey.cpp
   pipeline/frame.cpp
   pipeline/prepared_frame.cpp

@@ -19,6 +19,7 @@ struct AovMapping;
 class ColorManagement;
 class FrameSurvey;
 class Pass;
+class Paper;
 class PreparedFrame;
 class WarningSink;
 struct ChannelInfo;
@@ -41,6 +42,8 @@ public:
     const std::vector<std::string>& pass_names() const { return m_names; }
     size_t size() const { return m_passes.size(); }
     const Pass& pass(size_t index) const { return *m_passes[index]; }
+    /// What the frame shows where no surface is, under the passes' inks.
+    const Paper& paper() const { return *m_paper; }
 
     /// Each pass's declaration, given the roles the file has.
     std::vector<PassDeclaration> declarations(const RoleQuery& has) const;
@@ -66,6 +69,7 @@ public:
 private:
     std::vector<std::string> m_names;
     std::vector<std::unique_ptr<Pass>> m_passes;
+    std::unique_ptr<Paper> m_paper;
 };
 
 } // namespace comicpass

@@ -109,12 +109,15 @@ public:
     void finish();
 
     std::vector<unsigned char> m_bytes; ///< the EXR, for stdout
+    FrameWriter::OutsideFill m_outside;
 
 private:
     void open_exr(const InputHeader& input,
                   const std::vector<std::string>& mask_names);
     void write_exr(Frame& frame);
     void write_display(Frame& frame, int until);
+    // m_outside's pixels of display rows [b0, b1) in m_display.
+    void fill_outside(int b0, int b1);
     void write_separate_parts();
     [[noreturn]] void failed(const std::string& why);
     void discard();
@@ -340,6 +343,24 @@ void FrameWriter::Impl::write_exr(Frame& frame)
     }
 }
 
+void FrameWriter::Impl::fill_outside(int b0, int b1)
+{
+    const int width = m_full.width();
+    for (int y = b0; y < b1; ++y) {
+        float* row = m_display.data() + 4 * size_t(y - b0) * size_t(width);
+        auto fill = [&](int x0, int x1) {
+            if (x0 < x1)
+                m_outside(y, x0, x1, row + 4 * size_t(x0 - m_full.xbegin));
+        };
+        if (y < m_dw.ybegin || y >= m_dw.yend) {
+            fill(m_full.xbegin, m_full.xend);
+            continue;
+        }
+        fill(m_full.xbegin, std::min(m_full.xend, m_dw.xbegin));
+        fill(std::max(m_full.xbegin, m_dw.xend), m_full.xend);
+    }
+}
+
 void FrameWriter::Impl::write_display(Frame& frame, int until)
 {
     // Display-referred: the display window, through the display/view
@@ -356,6 +377,8 @@ void FrameWriter::Impl::write_display(Frame& frame, int until)
         const int b0 = m_next_row, b1 = std::min(b0 + block, until);
         const size_t n = size_t(b1 - b0) * size_t(width);
         m_display.assign(n * 4, 0.0f);
+        if (m_outside)
+            fill_outside(b0, b1);
         for (int y = std::max(b0, m_dw.ybegin); y < std::min(b1, m_dw.yend);
              ++y) {
             if (y < frame.rows_begin() || y >= frame.rows_end())
@@ -484,6 +507,11 @@ FrameWriter::FrameWriter(const InputHeader& input, NativeRows kept_rows,
 FrameWriter::~FrameWriter() = default;
 
 void FrameWriter::write(Frame& frame) { m_impl->write(frame); }
+
+void FrameWriter::set_outside_fill(OutsideFill fill)
+{
+    m_impl->m_outside = std::move(fill);
+}
 
 void FrameWriter::finish() { m_impl->finish(); }
 

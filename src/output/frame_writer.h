@@ -72,6 +72,13 @@ public:
     FrameWriter(const FrameWriter&) = delete;
     FrameWriter& operator=(const FrameWriter&) = delete;
 
+    /// Pixels [x0, x1) of display row y outside the data window, as
+    /// premultiplied working-space RGBA; display formats only.
+    using OutsideFill = std::function<void(int y, int x0, int x1, float* rgba)>;
+    /// What display images show outside the data window (by default
+    /// transparent black).
+    void set_outside_fill(OutsideFill fill);
+
     /// Write the rows `frame` holds, which follow the rows written so far.
     void write(Frame& frame);
     /// Close the file and move it into place.

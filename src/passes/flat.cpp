@@ -30,7 +30,9 @@ public:
         // The albedo is flat comic colour: half precision is plenty.
         const Storage base =
             base_role() == Role::Albedo ? Storage::Half : Storage::Float;
-        return {{{base_role(), base}, {Role::Alpha, Storage::Float, false}},
+        return {{{base_role(), base},
+                 {Role::Alpha, Storage::Float, false},
+                 {Role::Depth, Storage::Float, false}},
                 0,
                 Blend::Base};
     }
@@ -45,15 +47,30 @@ public:
              const Region& roi) const override
     {
         // Renderers filter passes over the pixel, so the base colour is
-        // already premultiplied by coverage, like the beauty.
+        // already premultiplied by coverage, like the beauty. An opaque
+        // film (alpha 1 everywhere) covers the pixels where its depth says
+        // there is no surface with the world, whose albedo is black: none
+        // of it is the comic's, so the paper shows there. (A resampled
+        // G-buffer's depth spreads the background's far value over edges
+        // whose alpha rings to 1: their albedo is not black, and they
+        // stay.)
         const GBuffer& gb = context.gbuffer;
         const Role base = base_role();
-        const bool has_alpha = gb.has(Role::Alpha);
+        const bool has_alpha = gb.has(Role::Alpha),
+                   has_depth = gb.has(Role::Depth);
         target.paint_with([&](const auto& painter) {
             for (int y = roi.ybegin; y < roi.yend; ++y)
-                for (int x = roi.xbegin; x < roi.xend; ++x)
-                    painter.paint(x, y, gb.vec3(base, x, y),
-                                  has_alpha ? *gb.at(Role::Alpha, x, y) : 1.0f);
+                for (int x = roi.xbegin; x < roi.xend; ++x) {
+                    const float coverage =
+                        has_alpha ? *gb.at(Role::Alpha, x, y) : 1.0f;
+                    const glm::vec3 colour = gb.vec3(base, x, y);
+                    if (coverage >= 1.0f && has_depth &&
+                        is_background_depth(*gb.at(Role::Depth, x, y)) &&
+                        (base != Role::Albedo || colour == glm::vec3(0.0f)))
+                        painter.paint(x, y, glm::vec3(0.0f), 0.0f);
+                    else
+                        painter.paint(x, y, colour, coverage);
+                }
         });
     }
 

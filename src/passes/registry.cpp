@@ -3,8 +3,6 @@
 // plus its name in the list below.
 #include "passes/pass.h"
 
-#include "passes/common/lighting.h"
-
 // Compositing order: base colour first, outlines last (on top).
 #define COMICPASS_PASSES(X) X(flat) X(shade) X(dots) X(halftone) X(outline)
 
@@ -21,21 +19,6 @@ const std::vector<PassInfo>& pass_registry()
         COMICPASS_PASSES(COMICPASS_ENTRY)};
 #undef COMICPASS_ENTRY
     return registry;
-}
-
-const std::vector<ParamDef>& all_param_defs()
-{
-    static const std::vector<ParamDef> defs = [] {
-        // How pixel sizes scale with the frame, then the scene's light:
-        // groups of their own that the passes read.
-        std::vector<ParamDef> all = size_table().defs();
-        all.insert(all.end(), light_table().defs().begin(),
-                   light_table().defs().end());
-        for (const PassInfo& info : pass_registry())
-            all.insert(all.end(), info.params->begin(), info.params->end());
-        return all;
-    }();
-    return defs;
 }
 
 } // namespace comicpass

@@ -179,7 +179,7 @@ std::vector<const Plan*> FrameRender::plans() const
     return all;
 }
 
-void FrameRender::start(bool masks)
+void FrameRender::start(bool masks, bool output_has_alpha)
 {
     size_t passes = 0;
     for (const Plan* plan : plans())
@@ -192,7 +192,7 @@ void FrameRender::start(bool masks)
         m_gbuffer = m_decoder.read_all();
         m_decode_seconds += seconds_since(start);
         m_gbuffer.frame_number = m_frame_number;
-        prepare(WholeFrameSurvey(m_gbuffer), masks);
+        prepare(WholeFrameSurvey(m_gbuffer), masks, output_has_alpha);
         if (m_denoise.on()) {
             m_denoise.attach(m_gbuffer);
             m_denoise.keep_raw(m_gbuffer, m_gbuffer.rows_begin(),
@@ -207,7 +207,7 @@ void FrameRender::start(bool masks)
     // twice.
     GBuffer header = m_decoder.make_window(0);
     header.frame_number = m_frame_number;
-    prepare(StreamSurvey(m_decoder, header), masks);
+    prepare(StreamSurvey(m_decoder, header), masks, output_has_alpha);
     int halo = 0;
     for (const Plan* plan : plans())
         halo = std::max(
@@ -262,8 +262,15 @@ void FrameRender::smooth_light()
 void FrameRender::run_rows(Frame& frame, int threads)
 {
     m_passes[0].run_rows(m_gbuffer, frame, threads);
-    if (m_mix.empty())
-        return;
+    if (!m_mix.empty())
+        mix_looks(frame, threads);
+    // Under the mixed frame, so an object look's edge lies on the paper as
+    // the run's look does.
+    m_paper.apply(frame, m_gbuffer, threads);
+}
+
+void FrameRender::mix_looks(Frame& frame, int threads)
+{
     const std::vector<Region> boxes = m_mix.coverage(
         frame.rows_begin(), frame.rows_end(), m_weights, &m_gbuffer);
     Region covered;
@@ -294,10 +301,14 @@ std::vector<std::pair<std::string, double>> FrameRender::timings() const
     return t;
 }
 
-void FrameRender::prepare(const FrameSurvey& survey, bool masks)
+void FrameRender::prepare(const FrameSurvey& survey, bool masks,
+                          bool output_has_alpha)
 {
     const Region dw = survey.header().data_window(),
                  full = survey.header().display_window();
+    m_paper = m_settings.plan->paper().prepare(
+        m_color, full.xbegin, full.ybegin, survey.header().has(Role::Beauty),
+        output_has_alpha, *m_settings.warnings, m_file.name());
     m_denoise = LightDenoise(denoise_strength(m_settings), survey);
     m_smoothed_end = dw.ybegin;
     const std::vector<std::string>& names = m_settings.plan->pass_names();

@@ -18,6 +18,7 @@
 #include "pipeline/frame.h"
 #include "pipeline/light_denoise.h"
 #include "pipeline/object_look_mix.h"
+#include "pipeline/paper.h"
 #include "pipeline/prepared_frame.h"
 #include "pipeline/survey.h"
 
@@ -70,8 +71,11 @@ public:
     // The run's plan, then the object looks'.
     std::vector<const Plan*> plans() const;
 
-    // Decode (whole) or survey (streamed) the frame and prepare the passes.
-    void start(bool masks);
+    // Decode (whole) or survey (streamed) the frame and prepare the passes
+    // and the paper (`output_has_alpha`: the format keeps transparency).
+    void start(bool masks, bool output_has_alpha);
+    // What the frame shows where no surface is (after start()).
+    const PreparedPaper& paper() const { return m_paper; }
 
     // Make the G-buffer hold rows [s0, s1) and the halo around them.
     void hold_rows(int s0, int s1);
@@ -84,7 +88,9 @@ public:
     std::vector<std::pair<std::string, double>> timings() const;
 
 private:
-    void prepare(const FrameSurvey& survey, bool masks);
+    void prepare(const FrameSurvey& survey, bool masks, bool output_has_alpha);
+    // Paint the object looks and mix them into `frame` by their coverage.
+    void mix_looks(Frame& frame, int threads);
     // Smooth the light of the held rows that have all their raw
     // neighbours and were not smoothed yet.
     void smooth_light();
@@ -102,7 +108,8 @@ private:
     int m_halo = 0;
     GBuffer m_gbuffer;
     std::vector<PreparedFrame> m_passes; // the run's plan first
-    std::vector<Frame> m_look_frames;    // one per object look combination
+    PreparedPaper m_paper;
+    std::vector<Frame> m_look_frames; // one per object look combination
     std::vector<std::vector<int>> m_mask_of_look; // run's mask -> look's
     std::vector<PixelVector> m_weights;
     double m_decode_seconds = 0;

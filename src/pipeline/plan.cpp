@@ -12,11 +12,29 @@
 #include <comicpass/color.h>
 #include <comicpass/error.h>
 
+#include "passes/common/lighting.h"
+#include "pipeline/paper.h"
 #include "pipeline/prepared_frame.h"
 
 #include "util/text.h"
 
 namespace comicpass {
+
+const std::vector<ParamDef>& all_param_defs()
+{
+    static const std::vector<ParamDef> defs = [] {
+        // How pixel sizes scale with the frame, the scene's light and the
+        // paper, groups of their own, then each pass's.
+        std::vector<ParamDef> all = size_table().defs();
+        for (const std::vector<ParamDef>* group :
+             {&light_table().defs(), &paper_table().defs()})
+            all.insert(all.end(), group->begin(), group->end());
+        for (const PassInfo& info : pass_registry())
+            all.insert(all.end(), info.params->begin(), info.params->end());
+        return all;
+    }();
+    return defs;
+}
 
 std::vector<std::string> Plan::default_passes()
 {
@@ -61,6 +79,7 @@ Plan::Plan(const std::vector<std::string>& pass_names, const ParamSet& params)
             m_names.push_back(info.name);
             m_passes.push_back(info.create(params));
         }
+    m_paper = std::make_unique<Paper>(params);
 }
 
 Plan::Plan(Plan&&) noexcept = default;
@@ -115,6 +134,9 @@ Plan::roles_to_decode(const std::string& file_name,
         for (const RoleUse& use : d.roles)
             if (!use.required && mapping.has(use.role))
                 add(use);
+    for (Role role : m_paper->roles())
+        if (mapping.has(role))
+            add({role, Storage::Float, false});
     return roles;
 }
 

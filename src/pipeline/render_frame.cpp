@@ -179,7 +179,8 @@ FrameReport render_file(const GBufferFile& file,
     const SizedForFrame sized(run_settings, file);
     const RenderSettings& settings = sized.settings();
     FrameRender render(file, settings, color, frame_number);
-    render.start(out.masks);
+    // JPEG keeps no alpha: it always gets paper.
+    render.start(out.masks, output_format_for(out.path) != "jpeg");
     // The comic frame is built a strip at a time, in two buffers: the
     // passes fill one while the other is written.
     const Plan& plan = *settings.plan;
@@ -200,6 +201,9 @@ FrameReport render_file(const GBufferFile& file,
             return file.read_native(part, y0, y1);
         },
         out, color, dw, full, plan.pass_names(), view_parts);
+    writer.set_outside_fill([&render](int y, int x0, int x1, float* rgba) {
+        render.paper().fill(y, x0, x1, rgba);
+    });
     FrameReport report;
     if (settings.params)
         report.drawn_scale =

@@ -4,6 +4,7 @@ Run headless (Blender 3.4 from Debian works; 4.x too):
 
     blender -b --factory-startup -noaudio --python testdata/blender/render_gbuffers.py -- \
         --scene shapes --width 320 --output testdata/blender/shapes.exr
+    (shapes_opaque.exr: --scene shapes --width 160 --half --opaque-film)
 
 Scenes:
   shapes    sphere, cube, torus and thin cylinders on a ground plane: thin
@@ -69,6 +70,10 @@ def parse_args():
                     help="a large area light and a bright sky instead of the "
                     "sun: soft shadows whose light passes stay noisy at low "
                     "sample counts, as production frames are")
+    ap.add_argument("--opaque-film", action="store_true",
+                    help="render the world behind the scene (Blender's "
+                    "default film) instead of a transparent film: alpha 1 "
+                    "everywhere, the sky in the beauty pass")
     ap.add_argument("--no-freestyle", action="store_true",
                     help="leave out the Freestyle line pass: a 4K frame for "
                     "the resolution tests, which compare comic frames with "
@@ -618,6 +623,8 @@ def main():
     setup_render(args, cam)
     if args.no_freestyle:
         bpy.context.scene.render.use_freestyle = False
+    if args.opaque_film:
+        bpy.context.scene.render.film_transparent = False
     if args.camera_move:
         # Kept small: no Freestyle, Cryptomatte or light passes (the tests
         # of motion light with Phong, free of sampling noise that would

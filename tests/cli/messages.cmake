@@ -88,3 +88,15 @@ cli_test(msg_renderer_did_you_mean 2
 cli_test(msg_display_did_you_mean 2
          "no such display in the OCIO config \\(did you mean 'sRGB - Display'\\?\\)"
          ${SHAPES} --display "sRGB - Displya" -o msg9.png)
+
+# Paper: a JPEG never has a black sky, and says so when transparency was
+# asked for; a texture that cannot be read names the parameter and file.
+cli_test(msg_paper_jpeg_has_no_alpha 0
+         "warning: .*shapes\\.exr: the output format has no alpha: the background is paper \\(paper\\.color\\) instead of transparent; write EXR, PNG or TIFF to keep it"
+         ${SHAPES} --set paper.background=transparent -o paper1.jpg)
+cli_test(msg_paper_texture_missing 1
+         "^comicpass: nope\\.png: no such file; expected a PNG image \\(grey or colour, 8 or 16 bits, at most 8192 pixels a side\\) to tile under the frame \\(paper\\.texture\\) $"
+         NO_OUTPUT paper2.png ${SHAPES} --set paper.texture=nope.png -o paper2.png)
+cli_test(msg_paper_background_choice 2
+         "paper\\.background.*'papr'.*did you mean 'paper'"
+         NO_OUTPUT paper3.png ${SHAPES} --set paper.background=papr -o paper3.png)
