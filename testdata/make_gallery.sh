@@ -96,6 +96,25 @@ else
   echo "make_gallery: no blender, so the 1080p crops are left as they are" >&2
 fi
 
+# The defaults on small frames (no size.mode=pixels), written to JPEG as a
+# preview is, each beside the same frame by the build BEFORE names (one
+# from before the small-frame sizes and the paper): made only with it.
+#   BEFORE=/path/to/old/comicpass testdata/make_gallery.sh
+if [ -n "${BEFORE:-}" ] && command -v blender >/dev/null; then
+  blender -b --factory-startup -noaudio --python testdata/blender/render_gbuffers.py -- \
+    --scene figure --width 640 --samples 16 --half --output "$work/figure640.exr" >/dev/null 2>&1
+  small() {  # small NAME BINARY INPUT: the defaults, 640 px wide
+    "$2" -q "$3" -o "$work/$1.jpg"
+    oiiotool "$work/$1.jpg" --resize:filter=box 640x360 -o "$work/$1.png"
+  }
+  small figure320_before "$BEFORE" testdata/blender/figure.exr
+  small figure320_after "$cp" testdata/blender/figure.exr
+  small figure640_before "$BEFORE" "$work/figure640.exr"
+  small figure640_after "$cp" "$work/figure640.exr"
+  row small_320 figure320_before figure320_after
+  row small_640 figure640_before figure640_after
+fi
+
 row contours contours_off contours_on
 row light_noise noisy_raw noisy_smoothed clean
 row before_after beauty comic
