@@ -61,6 +61,33 @@ def setup(args):
 
 
 @case
+def set_up_ids(args):
+    """Set Up Passes numbers the objects and materials left at index 0, so
+    a rendered frame's index passes carry edges and comicpass warns of
+    none."""
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.6, location=(1.6, 0, 0))
+    sphere = bpy.context.active_object
+    sphere.data.materials.append(bpy.data.materials.new("ball"))
+    bpy.data.objects["Cube"].pass_index = 2  # set by hand: kept
+    scene = small_scene(args.work)
+    meshes = [o for o in scene.objects if o.type == "MESH"]
+    ids = sorted(o.pass_index for o in meshes)
+    check(ids == [1, 2], "an index of its own for each object: %s" % ids)
+    materials = [s.material.pass_index for o in meshes
+                 for s in o.material_slots if s.material]
+    check(all(materials) and len(set(materials)) == len(materials),
+          "an index of its own for each material: %s" % materials)
+    scene.render.filepath = os.path.join(args.work, "ids.exr")
+    bpy.ops.render.render(write_still=True)
+    import subprocess
+    run = subprocess.run([args.comicpass, scene.render.filepath, "-o",
+                          os.path.join(args.work, "ids.png")],
+                         capture_output=True, text=True)
+    check(run.returncode == 0, "comicpass ran: %s" % run.stderr)
+    check("warning" not in run.stderr, "no warning: %s" % run.stderr)
+
+
+@case
 def animation(args):
     scene = small_scene(args.work)
     settings = scene.comicpass

@@ -9,14 +9,16 @@ from . import handlers, passes, runner
 
 
 class COMICPASS_OT_setup_passes(bpy.types.Operator):
-    """Enable the render passes comicpass reads on every view layer, and
-    multilayer EXR output with full-float data passes"""
+    """Enable the render passes comicpass reads on every view layer, give
+    objects and materials left at pass index 0 an index of their own, and
+    set multilayer EXR output with full-float data passes"""
     bl_idname = "comicpass.setup_passes"
     bl_label = "Set Up Passes"
     bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
         changed = passes.enable_passes(context.scene)
+        changed += passes.number_pass_indices(context.scene)
         for line in changed:
             print("comicpass: set %s" % line)
         if changed:

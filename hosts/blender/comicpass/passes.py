@@ -48,3 +48,35 @@ def enable_passes(scene, half=False):
             setattr(img, attr, value)
             changed.append("output: %s = %s" % (attr, value))
     return changed
+
+
+# Object types that render surfaces, and so have an object index.
+RENDERED_TYPES = {"MESH", "CURVE", "CURVES", "SURFACE", "META", "FONT",
+                  "VOLUME", "POINTCLOUD", "GPENCIL"}
+
+
+def number_pass_indices(scene):
+    """Give every rendered object and every material of the scene left at
+    pass index 0 (Blender's default) an index of its own, so the object and
+    material index passes carry the edges between them. Indices set by hand
+    are kept, and new ones avoid them. Returns what changed, as lines."""
+    changed = []
+    objects = sorted((o for o in scene.objects if o.type in RENDERED_TYPES),
+                     key=lambda o: o.name)
+    materials = sorted({slot.material for o in objects
+                        for slot in o.material_slots if slot.material},
+                       key=lambda m: m.name)
+    for kind, blocks in (("objects", objects), ("materials", materials)):
+        used = {b.pass_index for b in blocks if b.pass_index}
+        index, numbered = 1, 0
+        for block in blocks:
+            if block.pass_index:
+                continue
+            while index in used:
+                index += 1
+            block.pass_index = index
+            used.add(index)
+            numbered += 1
+        if numbered:
+            changed.append("%s: pass index for %d left at 0" % (kind, numbered))
+    return changed
