@@ -33,6 +33,12 @@ install(TARGETS comicpass_lib EXPORT comicpassTargets
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/comicpass DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES man/comicpass.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${COMICPASS_COMPLETION_DIR}/comicpass.bash
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+        RENAME comicpass)
+install(FILES ${COMICPASS_COMPLETION_DIR}/comicpass.zsh
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/zsh/site-functions
+        RENAME _comicpass)
 set(COMICPASS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/comicpass)
 install(EXPORT comicpassTargets NAMESPACE comicpass::
         DESTINATION ${COMICPASS_CMAKE_DIR})

@@ -48,6 +48,8 @@ public:
 
     /// --list-colorspaces: spaces, roles, displays, views, looks.
     std::string describe() const;
+    /// --list-colorspaces --json: the same, as docs/JSON.md describes.
+    std::string describe_json() const;
 
     const std::string& working_space() const { return m_working; }
     const std::string& param_space() const { return m_param; }

@@ -24,6 +24,7 @@
 #include "output/temp_files.h"
 
 #include "app/cli_args.h"
+#include "app/cli_completion.h"
 #include "app/cli_options.h"
 #include "app/cli_progress.h"
 #include "app/cli_text.h"
@@ -128,10 +129,12 @@ std::optional<std::string> reference_text(const Options& opt)
         return opt.json ? params_json() : params_text();
     if (opt.print_man)
         return man_text();
+    if (!opt.print_completion.empty())
+        return completion_script(opt.print_completion);
     if (opt.print_params_markdown)
         return params_markdown();
     if (opt.list_renderers)
-        return renderers_text();
+        return opt.json ? renderers_json() : renderers_text();
     if (opt.print_ocio_config)
         return std::string(embedded_ocio_config());
     return std::nullopt;
@@ -381,7 +384,7 @@ int run(const Options& opt)
     // before any file is opened.
     const ColorManagement color(color_options(opt));
     if (opt.list_colorspaces) {
-        std::cout << color.describe();
+        std::cout << (opt.json ? color.describe_json() : color.describe());
         return 0;
     }
     std::vector<std::string> passes;
@@ -398,8 +401,9 @@ int run(const Options& opt)
              "--help)");
     if (opt.list_aovs) {
         GBufferFile file = GBufferFile::open(opt.input, opt.max_pixels);
-        std::cout << aovs_text(file, file.map_aovs(mapping_options(opt)),
-                               params, plan);
+        const AovMapping mapping = file.map_aovs(mapping_options(opt));
+        std::cout << (opt.json ? aovs_json(file, mapping, params, plan)
+                               : aovs_text(file, mapping, params, plan));
         return 0;
     }
     if (opt.output.empty())

@@ -217,10 +217,11 @@ void check_arguments(const std::vector<std::string>& args)
     if (listings.size() > 1)
         fail(ErrorKind::Usage, "{} and {}: one listing at a time", listings[0],
              listings[1]);
-    if (json && (listings.empty() || listings[0] != "--list-params"))
+    if (json && listings.empty())
         fail(ErrorKind::Usage,
-             "--json: prints --list-params as JSON, and nothing else yet; "
-             "expected --list-params --json");
+             "--json: prints a listing as JSON, and nothing else; expected "
+             "--list-params, --list-aovs, --list-renderers or "
+             "--list-colorspaces with it");
 }
 
 } // namespace comicpass

@@ -205,8 +205,8 @@ const std::vector<OptionDef>& option_table()
          "--look or --set, the value they give and where it came from.",
          &O::list_params},
         {"--json", "",
-         "With --list-params: print it as JSON (docs/JSON.md) for "
-         "pipelines.",
+         "With a --list-* option: print the listing as JSON "
+         "(docs/JSON.md) for pipelines.",
          &O::json},
         {"--list-renderers", "",
          "Print every renderer preset: the AOV names looked for, their "
@@ -224,6 +224,12 @@ const std::vector<OptionDef>& option_table()
          0,
          0,
          true},
+        {"--print-completion",
+         "bash|zsh",
+         "Print the shell's completion script, generated from the option "
+         "and parameter tables (cmake --install puts both in place).",
+         &O::print_completion,
+         {"bash", "zsh"}},
         {"--print-man",
          "",
          "Print the man page (roff).",

@@ -52,6 +52,7 @@ struct Options {
     bool list_params = false;
     bool json = false;
     bool print_man = false;
+    std::string print_completion;
     bool version = false;
     bool quiet = false;
 

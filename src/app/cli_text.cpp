@@ -163,6 +163,33 @@ std::string renderers_text()
     return out;
 }
 
+std::string renderers_json()
+{
+    nlohmann::ordered_json renderers = nlohmann::ordered_json::array();
+    for (const RendererPreset& p : renderer_presets()) {
+        nlohmann::ordered_json roles = nlohmann::ordered_json::array();
+        for (const RoleSource& src : p.roles) {
+            nlohmann::ordered_json candidates = nlohmann::ordered_json::array();
+            for (const AovCandidate& c : src.candidates) {
+                nlohmann::ordered_json candidate = {
+                    {"layer", c.layer}, {"components", c.components}};
+                if (src.role == Role::Position || src.role == Role::Normal)
+                    candidate["space"] = space_name(c.space);
+                candidates.push_back(std::move(candidate));
+            }
+            roles.push_back({{"role", role_name(src.role)},
+                             {"candidates", std::move(candidates)},
+                             {"to_fix", src.enable_hint}});
+        }
+        renderers.push_back({{"name", p.name},
+                             {"description", p.description},
+                             {"roles", std::move(roles)}});
+    }
+    const nlohmann::ordered_json out = {{"schema", "comicpass.renderers/1"},
+                                        {"renderers", std::move(renderers)}};
+    return out.dump(2) + "\n";
+}
+
 std::string passes_text()
 {
     std::string out;
@@ -304,6 +331,107 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping,
                           "images, so flatten it first (oiiotool --flatten)\n",
                           s);
     return out;
+}
+
+std::string aovs_json(const GBufferFile& file, const AovMapping& mapping,
+                      const ParamSet& params, const Plan& plan)
+{
+    using Json = nlohmann::ordered_json;
+    Json roles = Json::array();
+    for (Role role : all_roles()) {
+        const auto& b = mapping[role];
+        Json r = {{"role", role_name(role)}};
+        if (!b) {
+            r["found"] = false;
+            r["problem"] = mapping.problems[int(role)];
+            roles.push_back(std::move(r));
+            continue;
+        }
+        std::vector<std::string> channels;
+        for (int ch : b->channels)
+            channels.push_back(file.channels()[size_t(ch)].name);
+        r["found"] = true;
+        r["channels"] = channels;
+        if (role == Role::Position || role == Role::Normal)
+            r["space"] = space_name(b->space);
+        r["source"] = !b->cryptomatte.empty() ? "cryptomatte"
+                      : b->overridden         ? "--aov"
+                                              : "preset";
+        if (!b->cryptomatte.empty()) {
+            r["cryptomatte"] = b->cryptomatte;
+            r["why"] = b->cryptomatte_reason;
+        }
+        roles.push_back(std::move(r));
+    }
+    Json cryptomattes = Json::array();
+    for (const Cryptomatte& m : mapping.cryptomattes) {
+        Json c = {{"name", m.name},
+                  {"ranks", m.ranks},
+                  {"full_float", m.full_float},
+                  {"hash", m.hash.empty() ? "MurmurHash3_32" : m.hash}};
+        try {
+            const CryptomatteManifest read =
+                read_cryptomatte_manifest(m, file.name());
+            c["manifest"] = read.ids.empty() ? Json(nullptr)
+                                             : Json(read.source == "embedded"
+                                                        ? "embedded"
+                                                        : m.manifest_file);
+            c["names"] = read.ids.size();
+            if (!read.ignored.empty())
+                c["manifest_ignored"] = read.ignored;
+        } catch (const Error& e) {
+            c["manifest"] = nullptr;
+            c["manifest_error"] = e.what();
+        }
+        cryptomattes.push_back(std::move(c));
+    }
+    Json layers = Json::array();
+    std::vector<std::pair<std::string, std::string>> seen;
+    for (const ChannelInfo& c : file.channels()) {
+        const auto key = std::make_pair(c.layer, c.view);
+        auto at = std::find(seen.begin(), seen.end(), key);
+        if (at == seen.end()) {
+            seen.push_back(key);
+            layers.push_back({{"layer", c.layer},
+                              {"view", c.view},
+                              {"channels", Json::array()}});
+            at = seen.end() - 1;
+        }
+        layers[size_t(at - seen.begin())]["channels"].push_back(
+            {{"name", c.component}, {"type", sample_type_name(c.format)}});
+    }
+    ParamSet at_frame = params;
+    at_frame.set_frame_height(file.part(0).display_window.height());
+    Json sizes = Json::array();
+    for (const ParamSet::DrawnSize& s : at_frame.drawn_sizes())
+        sizes.push_back({{"key", s.key},
+                         {"given", s.given},
+                         {"drawn", s.drawn},
+                         {"held", s.held}});
+    std::vector<int> deep;
+    for (int s = 0; s < file.part_count(); ++s)
+        if (file.part(s).deep)
+            deep.push_back(s);
+    const Json out = {{"schema", "comicpass.aovs/1"},
+                      {"file", file.name()},
+                      {"renderer",
+                       {{"name", mapping.preset->name},
+                        {"auto_detected", mapping.auto_detected},
+                        {"detection", mapping.detection},
+                        {"description", mapping.preset->description}}},
+                      {"roles", std::move(roles)},
+                      {"cryptomattes", std::move(cryptomattes)},
+                      {"warnings", mapping.warnings},
+                      {"views", file.views()},
+                      {"view", mapping.view},
+                      {"layers", std::move(layers)},
+                      {"scale",
+                       {{"frame_height", file.part(0).display_window.height()},
+                        {"pixel_scale", at_frame.pixel_scale()},
+                        {"text", at_frame.drawn_scale_text(plan.pass_names())},
+                        {"sizes", std::move(sizes)}}},
+                      {"deep_parts", deep}};
+    return out.dump(2) + "\n";
 }
 
 // The man page's fixed sections (roff), around the generated ones.

@@ -26,6 +26,11 @@ std::string passes_text();
 /// --list-aovs: the detected renderer, the role mapping and every layer.
 std::string aovs_text(const GBufferFile& file, const AovMapping& mapping,
                       const ParamSet& params, const Plan& plan);
+/// --list-aovs --json: the same, as docs/JSON.md describes.
+std::string aovs_json(const GBufferFile& file, const AovMapping& mapping,
+                      const ParamSet& params, const Plan& plan);
+/// --list-renderers --json.
+std::string renderers_json();
 /// --print-man: the man page, from the option, pass and parameter tables.
 std::string man_text();
 /// Text made safe for roff.

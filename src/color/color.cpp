@@ -10,6 +10,7 @@
 
 #include <OpenColorIO/OpenColorIO.h>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <comicpass/error.h>
 
@@ -477,6 +478,44 @@ std::string ColorManagement::describe() const
     if (m_ocio->config->getNumLooks() == 0)
         out += "  (none)\n";
     return out;
+}
+
+std::string ColorManagement::describe_json() const
+{
+    using Json = nlohmann::ordered_json;
+    const OCIO::ConstConfigRcPtr& config = m_ocio->config;
+    Json spaces = Json::array();
+    for (const std::string& name : colorspace_names(config))
+        spaces.push_back(
+            {{"name", name},
+             {"data", config->getColorSpace(name.c_str())->isData()}});
+    Json roles = Json::object();
+    for (int i = 0; i < config->getNumRoles(); ++i)
+        roles[config->getRoleName(i)] = config->getRoleColorSpace(i);
+    Json displays = Json::array();
+    for (int i = 0; i < config->getNumDisplays(); ++i) {
+        const char* d = config->getDisplay(i);
+        std::vector<std::string> views;
+        for (int v = 0; v < config->getNumViews(d); ++v)
+            views.push_back(config->getView(d, v));
+        displays.push_back({{"name", d}, {"views", views}});
+    }
+    std::vector<std::string> looks;
+    for (int i = 0; i < config->getNumLooks(); ++i)
+        looks.push_back(config->getLookNameByIndex(i));
+    const Json out = {{"schema", "comicpass.colorspaces/1"},
+                      {"config", m_source},
+                      {"working_space", m_working},
+                      {"parameter_space", m_param},
+                      {"exr_output", m_output},
+                      {"display", m_display},
+                      {"view", m_view},
+                      {"look", m_look},
+                      {"colorspaces", std::move(spaces)},
+                      {"roles", std::move(roles)},
+                      {"displays", std::move(displays)},
+                      {"looks", looks}};
+    return out.dump(2) + "\n";
 }
 
 } // namespace comicpass

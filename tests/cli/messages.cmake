@@ -72,9 +72,24 @@ cli_test(msg_frame_with_a_pattern 2
 # value a --set gives and where it came from.
 add_test(NAME cli.list_params_json
          COMMAND bash -c "$<TARGET_FILE:comicpass> --list-params --json --set outline.radius=3 | python3 -c \"import json, sys; d = json.load(sys.stdin); assert d['schema'] == 'comicpass.params/1'; p = {x['key']: x for x in d['params']}; assert len(p) == len(d['params']) > 50; r = p['outline.radius']; assert (r['type'], r['default'], r['value'], r['set_by'], r['unit'], r['min'], r['max']) == ('float', 2.0, 3.0, '--set outline.radius=3', 'px', 0.0, 32.0), r; m = p['size.mode']; assert m['choices'] == ['reference', 'pixels'] and m['default'] == 'reference', m; print(len(p), 'parameters')\"")
-cli_test(msg_json_without_list_params 2
-         "^comicpass: --json: prints --list-params as JSON, and nothing else yet; expected --list-params --json $"
-         --list-aovs --json ${SHAPES})
+cli_test(msg_json_without_a_listing 2
+         "^comicpass: --json: prints a listing as JSON, and nothing else; expected --list-params, --list-aovs, --list-renderers or --list-colorspaces with it $"
+         --json ${SHAPES} -o json.png)
+# The other listings as JSON: their schemas and what they must carry.
+add_test(NAME cli.list_aovs_json
+         COMMAND bash -c "$<TARGET_FILE:comicpass> --list-aovs --json ${PROJECT_SOURCE_DIR}/testdata/blender/shapes_crypto.exr | python3 -c \"import json, sys; d = json.load(sys.stdin); assert d['schema'] == 'comicpass.aovs/1'; assert d['renderer']['name'] == 'blender' and d['renderer']['auto_detected'], d['renderer']; r = {x['role']: x for x in d['roles']}; assert r['normal']['channels'] == ['ViewLayer.Normal.X', 'ViewLayer.Normal.Y', 'ViewLayer.Normal.Z'] and r['normal']['space'] == 'world', r['normal']; assert any(c['name'] == 'ViewLayer.CryptoObject' and c['ranks'] == 3 and c['names'] == 8 for c in d['cryptomattes']), d['cryptomattes']; s = d['scale']; assert s['frame_height'] == 180 and abs(s['pixel_scale'] - 1 / 6) < 1e-6, s; h = {x['key']: x for x in s['sizes']}; assert h['outline.radius']['held'] and h['outline.radius']['drawn'] == 1.0, h; assert any(l['layer'] == 'ViewLayer.Normal' for l in d['layers']); print(len(d['layers']), 'layers')\"")
+add_test(NAME cli.list_renderers_json
+         COMMAND bash -c "$<TARGET_FILE:comicpass> --list-renderers --json | python3 -c \"import json, sys; d = json.load(sys.stdin); assert d['schema'] == 'comicpass.renderers/1'; n = {x['name']: x for x in d['renderers']}; assert {'blender', 'arnold', 'karma'} <= set(n), list(n); roles = {r['role'] for r in n['blender']['roles']}; assert {'normal', 'albedo', 'depth'} <= roles, roles; print(len(n), 'renderers')\"")
+add_test(NAME cli.list_colorspaces_json
+         COMMAND bash -c "$<TARGET_FILE:comicpass> --list-colorspaces --json | python3 -c \"import json, sys; d = json.load(sys.stdin); assert d['schema'] == 'comicpass.colorspaces/1'; names = [c['name'] for c in d['colorspaces']]; assert d['working_space'] in names, d['working_space']; assert 'scene_linear' in d['roles'], d['roles']; assert d['display'] in [x['name'] for x in d['displays']]; print(len(names), 'colour spaces')\"")
+
+# Shell completion from the tables: bash (with bash-completion, as a
+# login shell has it) offers options, parameter keys and choice values;
+# the zsh script parses.
+add_test(NAME cli.completion_bash
+         COMMAND bash -c "set -e; s=$<TARGET_FILE_DIR:comicpass>/completion/comicpass.bash; c='${CMAKE_CURRENT_SOURCE_DIR}/cli/complete.sh'; [ \"$(bash $c $s 'comicpass --outp' comicpass --outp)\" = \"$(printf -- '--output\\n--output-space')\" ]; [ \"$(bash $c $s 'comicpass --set outline.ker' comicpass --set outline.ker)\" = outline.kernel= ]; [ \"$(bash $c $s 'comicpass --set outline.kernel=c' comicpass --set outline.kernel = c)\" = circle ]; [ \"$(bash $c $s 'comicpass --set paper.background=tr' comicpass --set paper.background = tr)\" = transparent ]; [ \"$(bash $c $s 'comicpass --renderer arn' comicpass --renderer arn)\" = arnold ]; echo completes")
+add_test(NAME cli.completion_zsh
+         COMMAND zsh -n $<TARGET_FILE_DIR:comicpass>/completion/comicpass.zsh)
 
 # A former key still works, with a warning naming the new one.
 cli_test(msg_former_key_warns 0

@@ -16,6 +16,15 @@ cmake --install "$build" --prefix "$work/prefix" >/dev/null
 extra=$(cd "$work/prefix/include/comicpass" && ls | grep -v -x -e render.h -e options.h \
   -e plan.h -e params.h -e color.h -e roles.h -e error.h -e warnings.h -e object_looks.h || true)
 [ -z "$extra" ] || { echo "FAIL: private headers installed: $extra"; exit 1; }
+# The man page and the shell completion, where man, bash-completion and
+# zsh look.
+for f in share/man/man1/comicpass.1 share/bash-completion/completions/comicpass \
+         share/zsh/site-functions/_comicpass; do
+  [ -s "$work/prefix/$f" ] || { echo "FAIL: $f not installed"; exit 1; }
+done
+grep -q '^complete -o filenames -F _comicpass comicpass$' \
+  "$work/prefix/share/bash-completion/completions/comicpass" \
+  || { echo "FAIL: the bash completion does not register itself"; exit 1; }
 cmake -S "$here/consumer" -B "$work/consumer" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \

@@ -3,6 +3,7 @@
 Nothing here raises: every problem comes back as a message, so a comic
 frame can never break a render.
 """
+import json
 import os
 import re
 import shutil
@@ -128,8 +129,10 @@ def run(scene, exr_path, frame, output_path=None):
 
 def look_values(settings):
     """The look's main parameters as comicpass resolves them:
-    [(key, value, set by)], from `comicpass --look ... --list-params`."""
-    cmd = [executable(settings)] + look_arguments(settings) + ["--list-params"]
+    [(key, value, set by)], from `comicpass --look ... --list-params
+    --json` (docs/JSON.md, schema comicpass.params/1)."""
+    cmd = ([executable(settings)] + look_arguments(settings)
+           + ["--list-params", "--json"])
     try:
         done = subprocess.run(cmd, stdin=subprocess.DEVNULL,
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -138,11 +141,31 @@ def look_values(settings):
         raise ComicpassError("comicpass could not run: %s" % e)
     if done.returncode != 0:
         raise ComicpassError(done.stderr.strip())
+    try:
+        listing = json.loads(done.stdout)
+    except ValueError as e:
+        raise ComicpassError("comicpass --list-params --json printed no "
+                             "JSON (%s); is %s comicpass 0.1 or later?"
+                             % (e, cmd[0]))
+    if listing.get("schema") != "comicpass.params/1":
+        raise ComicpassError("comicpass --list-params --json: schema %r; "
+                             "expected comicpass.params/1"
+                             % listing.get("schema"))
     rows = []
-    for line in done.stdout.splitlines()[1:]:
-        cells = re.split(r"\s{2,}", line.strip())
-        if cells and cells[0] in MAIN_PARAMETERS:
-            # KEY TYPE VALUE [SET BY] RANGE DOC
-            set_by = cells[3] if len(cells) > 5 else "default"
-            rows.append((cells[0], cells[2], set_by))
+    for p in listing["params"]:
+        if p["key"] in MAIN_PARAMETERS:
+            value = p.get("value", p["default"])
+            rows.append((p["key"], shown_value(value),
+                         p.get("set_by", "default")))
     return rows
+
+
+def shown_value(value):
+    """A JSON parameter value as --set takes it: 1.5, true, 0,0,0."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return "%g" % value
+    if isinstance(value, list):
+        return ",".join(shown_value(v) for v in value)
+    return str(value)
