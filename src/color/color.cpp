@@ -62,10 +62,14 @@ std::string resolve_space(const OCIO::ConstConfigRcPtr& config,
 {
     if (OCIO::ConstColorSpaceRcPtr cs = config->getColorSpace(name.c_str()))
         return cs->getName();
-    fail_setting(
-        ErrorKind::Usage, setting,
-        "no such colour space or role in the OCIO config; expected one of: {}",
-        text::join(colorspace_names(config), ", "));
+    std::vector<std::string> names = colorspace_names(config);
+    for (int i = 0; i < config->getNumRoles(); ++i)
+        names.push_back(config->getRoleName(i));
+    fail_setting(ErrorKind::Usage, setting,
+                 "no such colour space or role in the OCIO config{}; "
+                 "expected one of: {}",
+                 text::did_you_mean(name, names),
+                 text::join(colorspace_names(config), ", "));
 }
 
 std::string role_space(const OCIO::ConstConfigRcPtr& config, const char* role)

@@ -115,3 +115,6 @@ cli_test(msg_paper_texture_missing 1
 cli_test(msg_paper_background_choice 2
          "paper\\.background.*'papr'.*did you mean 'paper'"
          NO_OUTPUT paper3.png ${SHAPES} --set paper.background=papr -o paper3.png)
+cli_test(msg_colorspace_did_you_mean 2
+         "^comicpass: --working-space ACEScq: no such colour space or role in the OCIO config \\(did you mean 'ACEScg'\\?\\); expected one of: "
+         NO_OUTPUT cs.png ${SHAPES} --working-space ACEScq -o cs.png)
