@@ -35,6 +35,19 @@ public:
     Plan(Plan&&) noexcept;
     ~Plan();
 
+    /// A plan and the parameters it was made from.
+    struct Sized {
+        const ParamSet* params;
+        const Plan* plan;
+    };
+    /// This plan for a frame `height` display-window lines high: its pixel
+    /// sizes scaled (and held) for that height. The parameters and plan
+    /// are made the first time a height is asked for and kept for the
+    /// plan's life, so a sequence opens a pass's files once per frame
+    /// size, not per frame; the plan is this one where the sizes are as
+    /// given. Thread-safe.
+    Sized for_frame_height(int height) const;
+
     /// The passes run when none are named: every registered pass that is
     /// on by default, in registry order.
     static std::vector<std::string> default_passes();
@@ -70,6 +83,8 @@ private:
     std::vector<std::string> m_names;
     std::vector<std::unique_ptr<Pass>> m_passes;
     std::unique_ptr<Paper> m_paper;
+    struct SizedPlans;
+    std::unique_ptr<SizedPlans> m_sized; ///< by frame height
 };
 
 } // namespace comicpass

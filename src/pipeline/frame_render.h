@@ -3,8 +3,6 @@
 // for it, the run's plan and one per combination of object looks.
 #pragma once
 
-#include <memory>
-#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -24,9 +22,9 @@
 
 namespace comicpass {
 
-// The run's settings with the passes built for one file's frame height:
-// pixel sizes are given for size.reference_height lines, so a frame of
-// another height gets its own plan. The run's plan when the scale is 1.
+// The run's settings with the plan for one file's frame height: pixel
+// sizes are given for size.reference_height lines, so a frame of another
+// height has a plan of its own, made once a run (Plan::for_frame_height).
 class SizedForFrame {
 public:
     SizedForFrame(const RenderSettings& run, const GBufferFile& file)
@@ -34,24 +32,17 @@ public:
     {
         if (!run.params)
             return; // a plan built without a ParamSet: as given
-        m_params.emplace(*run.params);
-        m_params->set_frame_height(file.part(0).display_window.height());
+        const Plan::Sized sized =
+            run.plan->for_frame_height(file.part(0).display_window.height());
         // Object looks resolve their parameters on these, so they scale
         // too, whatever the run's plan needs.
-        m_settings.params = &*m_params;
-        if (m_params->pixel_scale() != 1.0f) {
-            m_plan = std::make_unique<Plan>(run.plan->pass_names(), *m_params);
-            m_settings.plan = m_plan.get();
-        }
+        m_settings.params = sized.params;
+        m_settings.plan = sized.plan;
     }
-    SizedForFrame(const SizedForFrame&) = delete;
-    SizedForFrame& operator=(const SizedForFrame&) = delete;
 
     const RenderSettings& settings() const { return m_settings; }
 
 private:
-    std::optional<ParamSet> m_params;
-    std::unique_ptr<Plan> m_plan;
     RenderSettings m_settings;
 };
 

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
+#include <mutex>
 
 #include <fmt/format.h>
 
@@ -80,10 +82,36 @@ Plan::Plan(const std::vector<std::string>& pass_names, const ParamSet& params)
             m_passes.push_back(info.create(params));
         }
     m_paper = std::make_unique<Paper>(params);
+    m_sized = std::make_unique<SizedPlans>(params);
 }
+
+// The plans of other frame heights, made on first use.
+struct Plan::SizedPlans {
+    explicit SizedPlans(const ParamSet& run) : params(run) {}
+    const ParamSet params; ///< what the run's plan was made from
+    std::mutex mutex;
+    struct Entry {
+        std::unique_ptr<ParamSet> params;
+        std::unique_ptr<Plan> plan; ///< null: the run's plan serves
+    };
+    std::map<int, Entry> by_height;
+};
 
 Plan::Plan(Plan&&) noexcept = default;
 Plan::~Plan() = default;
+
+Plan::Sized Plan::for_frame_height(int height) const
+{
+    std::lock_guard<std::mutex> lock(m_sized->mutex);
+    SizedPlans::Entry& entry = m_sized->by_height[height];
+    if (!entry.params) {
+        entry.params = std::make_unique<ParamSet>(m_sized->params);
+        entry.params->set_frame_height(height);
+        if (entry.params->pixel_scale() != 1.0f)
+            entry.plan = std::make_unique<Plan>(m_names, *entry.params);
+    }
+    return {entry.params.get(), entry.plan ? entry.plan.get() : this};
+}
 
 std::vector<PassDeclaration>
 Plan::declarations(const Pass::RoleQuery& has) const

@@ -144,6 +144,26 @@ TEST(FlatPass, BeautyBaseUsesBeauty)
     EXPECT_EQ(d[0].blend, Blend::Base);
 }
 
+TEST(Plan, EachFrameHeightGetsItsPlanOnceARun)
+{
+    ParamSet params(all_param_defs());
+    params.set("outline.radius", "3", "test");
+    const Plan plan(Plan::default_passes(), params);
+    // At the reference height the run's plan serves, with its values.
+    const Plan::Sized reference = plan.for_frame_height(1080);
+    EXPECT_EQ(reference.plan, &plan);
+    EXPECT_EQ(std::get<float>(reference.params->get("outline.radius")), 3.0f);
+    // Another height: a plan of its own, the same one every time it is
+    // asked for (a sequence's frames share it), scaled for that height.
+    const Plan::Sized proxy = plan.for_frame_height(360);
+    EXPECT_NE(proxy.plan, &plan);
+    EXPECT_EQ(plan.for_frame_height(360).plan, proxy.plan);
+    EXPECT_EQ(plan.for_frame_height(360).params, proxy.params);
+    EXPECT_FLOAT_EQ(proxy.params->pixel_scale(), 1.0f / 3.0f);
+    EXPECT_EQ(proxy.plan->pass_names(), plan.pass_names());
+    EXPECT_NE(plan.for_frame_height(720).plan, proxy.plan);
+}
+
 TEST(Plan, UnknownPassIsAUsageErrorAboutThePassesSetting)
 {
     ParamSet params(all_param_defs());
