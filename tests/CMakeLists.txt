@@ -34,6 +34,8 @@ add_executable(comicpass_tests
   passes/test_shade.cpp
   passes/test_strokes.cpp
   passes/test_dots.cpp
+  passes/test_flat.cpp
+  passes/test_pass.cpp
   passes/test_halftone.cpp
   output/test_display_writers.cpp
   output/test_frame_writer.cpp

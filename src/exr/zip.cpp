@@ -2,7 +2,7 @@
 //
 // OpenEXR 3.1 undoes its ZIP filter a byte at a time: a running sum (each
 // byte depends on the one before), then a second pass interleaving the two
-// halves. On a 1080p G-buffer that is as much CPU time as inflating. The
+// halves, as slow as inflating (docs/PERFORMANCE.md). The
 // running sum is a prefix sum mod 256, which SIMD does a vector at a time
 // in shifted adds; the second half's sum starts from the first half's
 // total (a SAD pass, at memory speed), so both halves run side by side and

@@ -3,8 +3,8 @@
 //
 // OpenEXR 3.1 compresses and decompresses every ZIP chunk through these
 // three zlib calls (OpenEXR 3.2 moved to libdeflate itself). Decoding a
-// 32-channel ZIP G-buffer is most of comicpass's run time, and libdeflate
-// inflates several times faster than zlib 1.2. These definitions are
+// ZIP G-buffer is most of comicpass's run time, and libdeflate inflates
+// faster than zlib 1.2 (docs/PERFORMANCE.md). These definitions are
 // exported from the executable, which comes first in the dynamic linker's
 // search order, so OpenEXR (and any other library in the process) binds to
 // them instead of zlib's. The results are the same bytes for

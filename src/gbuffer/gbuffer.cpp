@@ -20,8 +20,8 @@ namespace {
 // Huge pages are 2 MB on x86-64. A buffer of half of one or more is
 // rounded up to whole ones and kept for reuse: OpenEXR Core's compressed
 // chunk buffers (1-2 MB for a wide G-buffer) are freed and allocated again
-// whenever a chunk is larger than the last, and on a virtual machine each
-// fresh 4 KB page costs a fault of ~10 us.
+// whenever a chunk is larger than the last, and on a virtual machine every
+// fresh 4 KB page costs a page fault (docs/PERFORMANCE.md).
 constexpr size_t huge_page_bytes = size_t(2) << 20;
 constexpr size_t huge_page_threshold = huge_page_bytes / 2;
 } // namespace
@@ -31,8 +31,9 @@ namespace {
 // Freed blocks of huge-page size, kept for the next frame of a sequence:
 // a frame's planes are the same sizes as the last frame's, and a block
 // handed back to the system is faulted in and zeroed by the kernel again
-// page by page (a seventh of a 1080p frame's CPU time on a virtual
-// machine). Bounded, so a run never holds much more than its peak.
+// page by page, a large share of a frame's CPU time on a virtual machine
+// (docs/PERFORMANCE.md). Bounded, so a run never holds much more than its
+// peak.
 class BlockCache {
 public:
     void* take(size_t bytes)

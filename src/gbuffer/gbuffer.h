@@ -21,8 +21,8 @@ namespace comicpass {
 
 /// Memory for pixel planes and decode buffers. Buffers of several MB are
 /// backed by transparent huge pages where the system offers them: first
-/// touching a 1080p frame's planes otherwise takes tens of thousands of
-/// page faults, a large share of a run on a virtual machine.
+/// touching a frame's planes otherwise faults in every 4 KB page, a large
+/// share of a run on a virtual machine (docs/PERFORMANCE.md).
 /// Uninitialised; freed by free_pixel_memory whatever its size.
 void* allocate_pixel_memory(size_t bytes);
 void free_pixel_memory(void* memory) noexcept;

@@ -1,4 +1,5 @@
 // comicpass tests: the dots pass.
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -52,6 +53,7 @@ TEST(Dots, DotsAreWholeOrAbsent)
     // The cell spanning x = 50..59 has its centre lit (x = 55 is not, but
     // the centre pixel 54/55 decides for the whole cell): every pixel of
     // the cell's dot has the same state.
+    std::vector<float> state(10);
     for (int cell = 0; cell < 10; ++cell) {
         std::set<float> states;
         for (int y = 0; y < 40; ++y)
@@ -63,10 +65,16 @@ TEST(Dots, DotsAreWholeOrAbsent)
                     states.insert(f.mask_pixels(m)[size_t(y * 100 + x)]);
             }
         EXPECT_EQ(states.size(), 1u) << "cell " << cell << " is cut";
+        state[size_t(cell)] = states.empty() ? -1.0f : *states.begin();
     }
-    // The paper's behaviour (per-pixel light) would cut cell 5: check the
-    // edge really runs through it.
-    EXPECT_NE(spec(50, 0), spec(59, 0));
+    // The lit cells have whole dots, the dark ones none, and the cell the
+    // edge runs through (x = 50..59, which per-pixel light would cut) is
+    // one or the other.
+    for (int cell = 0; cell < 5; ++cell)
+        EXPECT_EQ(state[size_t(cell)], 1.0f) << "lit cell " << cell;
+    for (int cell = 6; cell < 10; ++cell)
+        EXPECT_EQ(state[size_t(cell)], 0.0f) << "dark cell " << cell;
+    EXPECT_TRUE(state[5] == 0.0f || state[5] == 1.0f) << state[5];
 }
 
 TEST(Dots, NoDotsInTheDark)
@@ -77,4 +85,13 @@ TEST(Dots, NoDotsInTheDark)
     Frame f = run(gb, {"flat", "dots"}, {});
     for (float v : f.mask_pixels(mask_index(f, "dots")))
         ASSERT_EQ(v, 0.0f);
+    // The same highlight on a lit card has its dots: the pass draws.
+    GBuffer lit = card(
+        64, 64, 64, [](int, int) { return 1.0f; },
+        [](int, int) { return 1.0f; });
+    Frame g = run(lit, {"flat", "dots"}, {});
+    const PixelVector& dots = g.mask_pixels(mask_index(g, "dots"));
+    EXPECT_GT(std::count_if(dots.begin(), dots.end(),
+                            [](float v) { return v > 0.5f; }),
+              64 * 64 / 10);
 }

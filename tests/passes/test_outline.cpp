@@ -199,7 +199,17 @@ TEST(Outline, SquareKernelIsThePapersShape)
     GBuffer gb = render(sphere_scene(1.0f), 80, 60);
     std::vector<float> sq = outline_mask(gb, {{"outline.kernel", "square"}});
     std::vector<float> ci = outline_mask(gb, {{"outline.kernel", "circle"}});
-    EXPECT_NE(sq, ci);
+    // The square holds the circle: its lines are at least as heavy at
+    // every pixel, and heavier in all (the corners reach further along
+    // the sphere's diagonal edges).
+    double square_ink = 0, circle_ink = 0;
+    for (size_t i = 0; i < sq.size(); ++i) {
+        ASSERT_GE(sq[i], ci[i] - 1e-6f) << "pixel " << i;
+        square_ink += sq[i];
+        circle_ink += ci[i];
+    }
+    EXPECT_GT(circle_ink, 50.0);
+    EXPECT_GT(square_ink, 1.05 * circle_ink);
 }
 
 TEST(Outline, DistortionZeroIsNoNoise)

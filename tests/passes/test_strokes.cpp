@@ -1,4 +1,5 @@
 // comicpass tests: shade.style=strokes, hatching from tonal art maps.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -87,6 +88,13 @@ TEST(Strokes, LitSurfacesGetNoStrokes)
     Frame f = run(gb, {"flat", "shade"}, {{"shade.style", "strokes"}});
     for (float v : f.mask_pixels(mask_index(f, "shade")))
         ASSERT_EQ(v, 0.0f);
+    // The same card in shadow gets strokes: the pass draws.
+    GBuffer dark = card(64, 64, 64, [](int, int) { return 0.1f; });
+    Frame g = run(dark, {"flat", "shade"}, {{"shade.style", "strokes"}});
+    const PixelVector& ink = g.mask_pixels(mask_index(g, "shade"));
+    EXPECT_GT(
+        std::count_if(ink.begin(), ink.end(), [](float v) { return v > 0.5f; }),
+        64 * 64 / 20);
 }
 
 TEST(Strokes, AUsersMapRoundTripsThroughItsPng)

@@ -114,36 +114,6 @@ TEST(EveryPass, FiniteOutputOfTheRightSizeOnNonFiniteInput)
     }
 }
 
-TEST(FlatPass, AlbedoBaseCopiesAlbedoAndAlpha)
-{
-    GBuffer gb = render(sphere_scene(), 40, 30);
-    Frame f = run_passes(gb, {"flat"}, 0);
-    int cx = 20, cy = 15;
-    const float* c = f.rgba(cx, cy);
-    const float* a = gb.at(Role::Albedo, cx, cy);
-    EXPECT_FLOAT_EQ(c[0], a[0]);
-    EXPECT_FLOAT_EQ(c[1], a[1]);
-    EXPECT_FLOAT_EQ(c[2], a[2]);
-    EXPECT_FLOAT_EQ(c[3], 1.0f);
-    EXPECT_FLOAT_EQ(f.rgba(0, 0)[3], 0.0f); // background corner
-    EXPECT_FLOAT_EQ(*f.mask(0, cx, cy), 1.0f);
-}
-
-TEST(FlatPass, BeautyBaseUsesBeauty)
-{
-    GBuffer gb = render(sphere_scene(), 40, 30);
-    Frame f = run_passes(gb, {"flat"}, 0, {{"flat.base", "beauty"}});
-    EXPECT_FLOAT_EQ(f.rgba(20, 15)[0], gb.at(Role::Beauty, 20, 15)[0]);
-    ParamSet params(all_param_defs());
-    params.set("flat.base", "beauty", "test");
-    const std::vector<PassDeclaration> d =
-        Plan({"flat"}, params).declarations([](Role) { return true; });
-    ASSERT_EQ(d.size(), 1u);
-    EXPECT_EQ(d[0].roles[0].role, Role::Beauty);
-    EXPECT_TRUE(d[0].roles[0].required);
-    EXPECT_EQ(d[0].blend, Blend::Base);
-}
-
 TEST(Plan, EachFrameHeightGetsItsPlanOnceARun)
 {
     ParamSet params(all_param_defs());
@@ -290,27 +260,6 @@ TEST(Plan, CompactStorageStaysWithinHalfPrecisionOfFloat)
         EXPECT_LE(worst, 2e-3f) << scene;
         EXPECT_GT(worst, 0.0f) << scene << ": half storage was not in use";
     }
-}
-
-TEST(PaintTarget, OnlyAPassThatDeclaredItReadsTheFrameBelow)
-{
-    const Region window(0, 2, 0, 1);
-    Frame frame(window, window, {"example"});
-    frame.rgba(1, 0)[0] = 0.25f;
-    PassDeclaration declared;
-    declared.blend = Blend::Recolour;
-    EXPECT_THROW(PaintTarget(frame, 0, declared).below(1, 0), std::logic_error);
-    declared.reads_frame = true;
-    const PaintTarget target(frame, 0, declared);
-    EXPECT_EQ(target.below(1, 0)[0], 0.25f);
-    // Recolour keeps the alpha and records the coverage as the mask.
-    frame.rgba(1, 0)[3] = 0.5f;
-    target.paint_with([](const auto& painter) {
-        painter.paint(1, 0, glm::vec3(1, 2, 3), 0.75f);
-    });
-    EXPECT_EQ(frame.rgba(1, 0)[2], 3.0f);
-    EXPECT_EQ(frame.rgba(1, 0)[3], 0.5f);
-    EXPECT_EQ(*frame.mask(0, 1, 0), 0.75f);
 }
 
 TEST(Plan, EverySubstitutionIsReported)

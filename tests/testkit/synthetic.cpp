@@ -544,9 +544,17 @@ void expect_same_planes(const GBuffer& a, const GBuffer& b, float tolerance)
         ASSERT_EQ(a.has(r), b.has(r)) << role_name(r);
         if (!a.has(r))
             continue;
-        const auto& pa = a.plane(r).pixels;
-        const auto& pb = b.plane(r).pixels;
-        ASSERT_EQ(pa.size(), pb.size());
+        ASSERT_EQ(a.plane(r).half, b.plane(r).half) << role_name(r);
+        // Float or half, whichever the plane holds (the other is empty).
+        std::vector<float> pa(a.plane(r).pixels.begin(),
+                              a.plane(r).pixels.end()),
+            pb(b.plane(r).pixels.begin(), b.plane(r).pixels.end());
+        for (Imath::half h : a.plane(r).halves)
+            pa.push_back(float(h));
+        for (Imath::half h : b.plane(r).halves)
+            pb.push_back(float(h));
+        ASSERT_EQ(pa.size(), pb.size()) << role_name(r);
+        EXPECT_FALSE(pa.empty()) << role_name(r) << " holds no pixels";
         size_t bad = 0;
         for (size_t i = 0; i < pa.size(); ++i)
             if (!(std::abs(pa[i] - pb[i]) <=
