@@ -12,7 +12,7 @@
 #include <comicpass/color.h>
 #include <comicpass/plan.h>
 
-#include "pipeline/prepared_frame.h"
+#include "pipeline/prepared_passes.h"
 
 #include "synthetic.h"
 
@@ -67,13 +67,13 @@ void run_passes(benchmark::State& state, const std::vector<std::string>& passes,
     // prepare() and the passes over every row, not the kernel's page
     // zeroing of a fresh frame (which, freed again every iteration, costs
     // TLB shootdowns between the threads that no real run pays).
-    Frame f(gb.data_window(), gb.display_window(), plan.pass_names(), true);
+    Canvas f(gb.data_window(), gb.display_window(), plan.pass_names(), true);
     // prepare() is the serial per-frame set-up from the survey rows, timed
     // on its own by BM_Prepare; here, the passes over every row, as the
     // CLI's per-pass "thread time" counts them.
     const WarningList warnings;
-    PreparedFrame prepared = plan.prepare(WholeFrameSurvey(gb),
-                                          default_color_management(), warnings);
+    PreparedPasses prepared = plan.prepare(
+        WholeGBufferSurvey(gb), default_color_management(), warnings);
     for (auto _ : state) {
         prepared.run_rows(gb, f, threads);
         benchmark::DoNotOptimize(f.rgba_pixels().data());
@@ -107,7 +107,7 @@ void BM_Prepare(benchmark::State& state)
     const WarningList warnings;
     for (auto _ : state)
         benchmark::DoNotOptimize(plan.prepare(
-            WholeFrameSurvey(gb), default_color_management(), warnings));
+            WholeGBufferSurvey(gb), default_color_management(), warnings));
 }
 
 // The physical floor: copy the bytes the chain reads (the G-buffer planes)

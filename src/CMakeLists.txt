@@ -55,16 +55,17 @@ add_library(comicpass_lib
   gbuffer/camera.cpp
   pipeline/plan.cpp
   pipeline/paper.cpp
-  pipeline/survey.cpp
-  pipeline/frame.cpp
-  pipeline/prepared_frame.cpp
+  gbuffer/survey.cpp
+  util/pixel_memory.cpp
+  canvas/canvas.cpp
+  pipeline/prepared_passes.cpp
   pipeline/light_denoise.cpp
   pipeline/light_denoise_avx2.cpp
   pipeline/light_denoise_band.cpp
   pipeline/object_looks.cpp
   pipeline/object_look_mix.cpp
   pipeline/input_description.cpp
-  pipeline/frame_render.cpp
+  pipeline/frame_renderer.cpp
   pipeline/views.cpp
   pipeline/render_frame.cpp
   pipeline/batch.cpp

@@ -17,10 +17,10 @@ namespace comicpass {
 // a plan and gives it to render_frame() (comicpass/render.h).
 struct AovMapping;
 class ColorManagement;
-class FrameSurvey;
+class GBufferSurvey;
 class Pass;
 class Paper;
-class PreparedFrame;
+class PreparedPasses;
 class WarningSink;
 struct ChannelInfo;
 struct PassDeclaration;
@@ -74,10 +74,10 @@ public:
     /// Rows of G-buffer a strip needs above and below it.
     int halo_rows(const RoleQuery& has) const;
 
-    /// Prepare every pass for one frame (serially; see PreparedFrame).
-    PreparedFrame prepare(const FrameSurvey& survey,
-                          const ColorManagement& color,
-                          const WarningSink& warnings) const;
+    /// Prepare every pass for one frame (serially; see PreparedPasses).
+    PreparedPasses prepare(const GBufferSurvey& survey,
+                           const ColorManagement& color,
+                           const WarningSink& warnings) const;
 
 private:
     std::vector<std::string> m_names;

@@ -16,7 +16,7 @@
 
 #include "exr/core_file.h"
 #include "exr/part_header.h"
-#include "gbuffer/gbuffer.h"
+#include "util/pixel_memory.h"
 
 namespace comicpass {
 

@@ -16,8 +16,8 @@
 #include <cstring>
 #include <type_traits>
 
-#include "gbuffer/gbuffer.h"
 #include "util/cpu.h"
+#include "util/luminance.h"
 
 #if defined(__x86_64__)
 #include <immintrin.h>

@@ -51,16 +51,16 @@ namespace {
 
 // A fixed, evenly spread sample of geometry pixels from the survey rows:
 // their world positions and pixel centres.
-void sample_geometry(const FrameSurvey& survey,
+void sample_geometry(const GBufferSurvey& survey,
                      std::vector<Eigen::Vector3d>& world,
                      std::vector<Eigen::Vector2d>& pixel)
 {
-    const GBuffer& frame = survey.header();
-    const Region& dw = frame.data_window();
-    const bool has_depth = frame.has(Role::Depth);
+    const GBuffer& header = survey.header();
+    const Region& dw = header.data_window();
+    const bool has_depth = header.has(Role::Depth);
     const size_t want = 4000;
     const size_t samples =
-        FrameSurvey::sample_rows(dw).size() * size_t(dw.width());
+        GBufferSurvey::sample_rows(dw).size() * size_t(dw.width());
     const int step = int(std::max<size_t>(1, samples / want));
     survey.for_each_row([&](const GBuffer& gb, int y) {
         for (int x = dw.xbegin; x < dw.xend; x += step) {
@@ -126,7 +126,7 @@ projection_dlt(const std::vector<Eigen::Vector3d>& world,
 
 } // namespace
 
-std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey)
+std::optional<CameraCentre> fit_camera_centre(const GBufferSurvey& survey)
 {
     if (!survey.header().has(Role::Position))
         return std::nullopt;
@@ -153,7 +153,7 @@ std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey)
                         std::sqrt(err / double(world.size()))};
 }
 
-std::optional<CameraCentre> find_camera_centre(const FrameSurvey& survey)
+std::optional<CameraCentre> find_camera_centre(const GBufferSurvey& survey)
 {
     const GBuffer& gb = survey.header();
     if (auto c = from_header(gb))

@@ -10,7 +10,7 @@
 #include <glm/vec3.hpp>
 
 #include "gbuffer/gbuffer.h"
-#include "pipeline/survey.h"
+#include "gbuffer/survey.h"
 
 namespace comicpass {
 
@@ -34,9 +34,9 @@ struct CameraCentre {
 ///    correspondence),
 /// 3. the origin, when the passes are in camera space.
 /// nullopt when none applies (no header, no usable position pass).
-std::optional<CameraCentre> find_camera_centre(const FrameSurvey& survey);
+std::optional<CameraCentre> find_camera_centre(const GBufferSurvey& survey);
 
 /// Only the DLT fit (for tests).
-std::optional<CameraCentre> fit_camera_centre(const FrameSurvey& survey);
+std::optional<CameraCentre> fit_camera_centre(const GBufferSurvey& survey);
 
 } // namespace comicpass

@@ -15,48 +15,11 @@
 
 #include "exr/part_header.h"
 #include "gbuffer/renderer_presets.h"
+#include "util/luminance.h"
+#include "util/pixel_memory.h"
 #include "util/region.h"
 
 namespace comicpass {
-
-/// Memory for pixel planes and decode buffers. Buffers of several MB are
-/// backed by transparent huge pages where the system offers them: first
-/// touching a frame's planes otherwise faults in every 4 KB page, a large
-/// share of a run on a virtual machine (docs/PERFORMANCE.md).
-/// Uninitialised; freed by free_pixel_memory whatever its size.
-void* allocate_pixel_memory(size_t bytes);
-void free_pixel_memory(void* memory) noexcept;
-
-/// An allocator that leaves new elements uninitialised: planes are always
-/// written by the decoder before anything reads them, and zero-filling a
-/// full-frame plane first costs a pass over its memory for nothing.
-template <class T> struct UninitialisedAllocator : std::allocator<T> {
-    template <class U> struct rebind {
-        using other = UninitialisedAllocator<U>;
-    };
-    UninitialisedAllocator() = default;
-    template <class U>
-    UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept
-    {
-    }
-    T* allocate(size_t n)
-    {
-        return static_cast<T*>(allocate_pixel_memory(n * sizeof(T)));
-    }
-    void deallocate(T* p, size_t) noexcept { free_pixel_memory(p); }
-    template <class U> void construct(U* p) noexcept
-    {
-        ::new (static_cast<void*>(p)) U;
-    }
-    template <class U, class... Args> void construct(U* p, Args&&... args)
-    {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
-};
-
-using PixelVector = std::vector<float, UninitialisedAllocator<float>>;
-using HalfVector =
-    std::vector<Imath::half, UninitialisedAllocator<Imath::half>>;
 
 /// Depth at or beyond this is the background (Blender writes 1e10).
 constexpr float background_depth = 1e9f;
@@ -66,12 +29,6 @@ constexpr float background_depth = 1e9f;
 inline bool is_background_depth(float z)
 {
     return !(z > 0.0f && z < background_depth); // NaN included
-}
-
-/// Rec.709 luminance, the intensity of a light pass.
-inline float luminance(float r, float g, float b)
-{
-    return 0.2126f * r + 0.7152f * g + 0.0722f * b;
 }
 
 /// How a role's pixels are stored. When several passes read a role, the

@@ -105,7 +105,7 @@ public:
          const std::vector<ExtraPart>& view_parts);
     ~Impl();
 
-    void write(Frame& frame);
+    void write(Canvas& frame);
     void finish();
 
     std::vector<unsigned char> m_bytes; ///< the EXR, for stdout
@@ -114,8 +114,8 @@ public:
 private:
     void open_exr(const InputHeader& input,
                   const std::vector<std::string>& mask_names);
-    void write_exr(Frame& frame);
-    void write_display(Frame& frame, int until);
+    void write_exr(Canvas& frame);
+    void write_display(Canvas& frame, int until);
     // m_outside's pixels of display rows [b0, b1) in m_display.
     void fill_outside(int b0, int b1);
     void write_separate_parts();
@@ -277,7 +277,7 @@ void FrameWriter::Impl::discard()
     m_registration.reset();
 }
 
-void FrameWriter::Impl::write(Frame& frame)
+void FrameWriter::Impl::write(Canvas& frame)
 {
     if (m_format == "openexr")
         write_exr(frame);
@@ -285,7 +285,7 @@ void FrameWriter::Impl::write(Frame& frame)
         write_display(frame, frame.rows_end());
 }
 
-void FrameWriter::Impl::write_exr(Frame& frame)
+void FrameWriter::Impl::write_exr(Canvas& frame)
 {
     const int y0 = frame.rows_begin(), y1 = frame.rows_end();
     const int width = m_dw.width();
@@ -361,7 +361,7 @@ void FrameWriter::Impl::fill_outside(int b0, int b1)
     }
 }
 
-void FrameWriter::Impl::write_display(Frame& frame, int until)
+void FrameWriter::Impl::write_display(Canvas& frame, int until)
 {
     // Display-referred: the display window, through the display/view
     // transform, with unassociated alpha as PNG/TIFF readers expect;
@@ -456,7 +456,7 @@ void FrameWriter::Impl::finish()
 {
     try {
         if (m_format != "openexr") {
-            Frame none;
+            Canvas none;
             write_display(none, m_full.yend);
             m_display_out->close();
             m_display_out.reset();
@@ -506,7 +506,7 @@ FrameWriter::FrameWriter(const InputHeader& input, NativeRows kept_rows,
 
 FrameWriter::~FrameWriter() = default;
 
-void FrameWriter::write(Frame& frame) { m_impl->write(frame); }
+void FrameWriter::write(Canvas& frame) { m_impl->write(frame); }
 
 void FrameWriter::set_outside_fill(OutsideFill fill)
 {

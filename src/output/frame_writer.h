@@ -9,9 +9,9 @@
 #include <comicpass/color.h>
 #include <comicpass/options.h>
 
+#include "canvas/canvas.h"
 #include "exr/part_header.h"
 #include "gbuffer/gbuffer.h"
-#include "pipeline/frame.h"
 
 namespace comicpass {
 
@@ -80,7 +80,7 @@ public:
     void set_outside_fill(OutsideFill fill);
 
     /// Write the rows `frame` holds, which follow the rows written so far.
-    void write(Frame& frame);
+    void write(Canvas& frame);
     /// Close the file and move it into place.
     void finish();
     /// For options.path "-": the complete EXR, after finish().

@@ -98,7 +98,7 @@ public:
     }
 
     std::unique_ptr<PassState>
-    prepare(const FrameSurvey& survey,
+    prepare(const GBufferSurvey& survey,
             const PrepareContext& context) const override
     {
         auto state = std::make_unique<DotsState>(m_light);

@@ -37,7 +37,7 @@ public:
                 Blend::Base};
     }
 
-    std::unique_ptr<PassState> prepare(const FrameSurvey&,
+    std::unique_ptr<PassState> prepare(const GBufferSurvey&,
                                        const PrepareContext&) const override
     {
         return std::make_unique<PassState>();

@@ -78,7 +78,7 @@ public:
     }
 
     std::unique_ptr<PassState>
-    prepare(const FrameSurvey& survey,
+    prepare(const GBufferSurvey& survey,
             const PrepareContext& context) const override
     {
         auto state = std::make_unique<HalftoneState>();

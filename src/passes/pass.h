@@ -18,9 +18,9 @@
 #include <comicpass/params.h>
 #include <comicpass/warnings.h>
 
+#include "canvas/canvas.h"
 #include "gbuffer/gbuffer.h"
-#include "pipeline/frame.h"
-#include "pipeline/survey.h"
+#include "gbuffer/survey.h"
 
 namespace comicpass {
 
@@ -119,7 +119,7 @@ private:
 /// pass's mask. A pixel not painted is left as it is (its mask is 0).
 template <Blend B> class Painter {
 public:
-    Painter(Frame& frame, int mask_index) : m_frame(frame), m_mask(mask_index)
+    Painter(Canvas& frame, int mask_index) : m_frame(frame), m_mask(mask_index)
     {
     }
 
@@ -161,7 +161,7 @@ public:
     }
 
 private:
-    Frame& m_frame;
+    Canvas& m_frame;
     int m_mask;
 };
 
@@ -170,7 +170,7 @@ private:
 /// once per region, not per pixel.
 class PaintTarget {
 public:
-    PaintTarget(Frame& frame, int mask_index, const PassDeclaration& declared)
+    PaintTarget(Canvas& frame, int mask_index, const PassDeclaration& declared)
         : m_frame(frame), m_mask(mask_index), m_blend(declared.blend),
           m_reads_frame(declared.reads_frame)
     {
@@ -206,7 +206,7 @@ public:
     }
 
 private:
-    Frame& m_frame;
+    Canvas& m_frame;
     int m_mask;
     Blend m_blend;
     bool m_reads_frame;
@@ -235,7 +235,8 @@ public:
     /// from the frame's header and survey rows only. The pass itself is
     /// unchanged, so one pass serves every frame in flight.
     virtual std::unique_ptr<PassState>
-    prepare(const FrameSurvey& survey, const PrepareContext& context) const = 0;
+    prepare(const GBufferSurvey& survey,
+            const PrepareContext& context) const = 0;
 
     /// Paint the pass's layer over `roi`. It may read the G-buffer within
     /// the declared halo rows of `roi` (clamped to the data window), and

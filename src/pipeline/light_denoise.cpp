@@ -60,7 +60,7 @@ std::vector<RoleUse> LightDenoise::guide_roles()
 // residuals that are the light's own edges; for Gaussian noise of standard
 // deviation s the residual's is s sqrt(3/2), and its median absolute value
 // 0.6745 times that.
-LightDenoise::LightDenoise(float strength, const FrameSurvey& survey)
+LightDenoise::LightDenoise(float strength, const GBufferSurvey& survey)
     : m_strength(strength)
 {
     if (!(strength > 0))
@@ -70,7 +70,7 @@ LightDenoise::LightDenoise(float strength, const FrameSurvey& survey)
     // At most about 48 of the survey's rows (a small frame's survey is all
     // of them): the median needs no more, and it keeps a small frame's
     // run short. Which rows depends on the data window alone.
-    const size_t survey_rows = FrameSurvey::sample_rows(dw).size();
+    const size_t survey_rows = GBufferSurvey::sample_rows(dw).size();
     const size_t every = (survey_rows + 47) / 48;
     const auto each_row =
         [&](const std::function<void(const GBuffer&, int)>& fn) {

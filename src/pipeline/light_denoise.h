@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "gbuffer/gbuffer.h"
+#include "gbuffer/survey.h"
 #include "passes/pass.h"
-#include "pipeline/survey.h"
 
 namespace comicpass {
 
@@ -35,7 +35,7 @@ public:
     /// For one frame at `strength` (light.denoise; 0 is off): the noise
     /// of each light pass the survey's G-buffer holds, measured on its
     /// rows.
-    LightDenoise(float strength, const FrameSurvey& survey);
+    LightDenoise(float strength, const GBufferSurvey& survey);
 
     bool on() const { return !m_planes.empty(); }
     /// The measured noise of `role`'s pass (its standard deviation as a

@@ -16,10 +16,10 @@
 #include <comicpass/error.h>
 #include <comicpass/plan.h>
 
+#include "canvas/canvas.h"
 #include "gbuffer/cryptomatte.h"
 #include "gbuffer/gbuffer_file.h"
 #include "passes/common/simd4.h"
-#include "pipeline/frame.h"
 #include "util/text.h"
 
 namespace comicpass {
@@ -506,7 +506,7 @@ std::vector<Region> ObjectLookMix::coverage(int y0, int y1,
 // F = F (1 - sum w) + sum w_v F_v, for the colour and each mask the run's
 // look has (a pass an object look lacks has mask 0 there). Pixels no object
 // look covers keep their bits.
-void mix_object_looks(Frame& frame, const std::vector<Frame>& variants,
+void mix_object_looks(Canvas& frame, const std::vector<Canvas>& variants,
                       const std::vector<PixelVector>& weights,
                       const std::vector<std::vector<int>>& mask_of_variant,
                       const Region& box)

@@ -17,7 +17,7 @@
 
 namespace comicpass {
 
-class Frame;
+class Canvas;
 class GBufferFile;
 class Plan;
 
@@ -109,7 +109,7 @@ private:
 /// look has (`mask_of_variant[v][m]`: variant v's mask for the run's mask m,
 /// or -1), over `box`, which holds every pixel an object look covers.
 /// Pixels no object look covers keep their bits.
-void mix_object_looks(Frame& frame, const std::vector<Frame>& variants,
+void mix_object_looks(Canvas& frame, const std::vector<Canvas>& variants,
                       const std::vector<PixelVector>& weights,
                       const std::vector<std::vector<int>>& mask_of_variant,
                       const Region& box);

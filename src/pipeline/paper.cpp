@@ -12,8 +12,8 @@
 #include <comicpass/error.h>
 #include <comicpass/warnings.h>
 
+#include "canvas/canvas.h"
 #include "gbuffer/gbuffer.h"
-#include "pipeline/frame.h"
 #include "util/files.h"
 #include "util/parallel.h"
 
@@ -210,7 +210,7 @@ glm::vec3 PreparedPaper::paper_at(int x, int y) const
     return m_tile.empty() ? m_color : m_color * grain_at(x, y);
 }
 
-void PreparedPaper::apply(Frame& frame, const GBuffer& gbuffer,
+void PreparedPaper::apply(Canvas& frame, const GBuffer& gbuffer,
                           int threads) const
 {
     const bool grain = m_grain > 0 && !m_tile.empty();

@@ -19,7 +19,7 @@ namespace comicpass {
 class ColorManagement;
 class GBuffer;
 class WarningSink;
-class Frame;
+class Canvas;
 
 enum class Background { Paper, Transparent, Renderer };
 
@@ -52,7 +52,7 @@ public:
 
     /// Put the background under rows frame.rows_begin() .. rows_end() (and
     /// the grain over the inks). `gbuffer` holds those rows.
-    void apply(Frame& frame, const GBuffer& gbuffer, int threads) const;
+    void apply(Canvas& frame, const GBuffer& gbuffer, int threads) const;
     /// Pixels [x0, x1) of display row y that the data window leaves out,
     /// as premultiplied RGBA (the paper, or transparent).
     void fill(int y, int x0, int x1, float* rgba) const;

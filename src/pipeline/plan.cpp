@@ -15,8 +15,9 @@
 #include <comicpass/error.h>
 
 #include "passes/common/lighting.h"
+#include "pipeline/light_denoise.h"
 #include "pipeline/paper.h"
-#include "pipeline/prepared_frame.h"
+#include "pipeline/prepared_passes.h"
 
 #include "util/text.h"
 
@@ -165,6 +166,17 @@ Plan::roles_to_decode(const std::string& file_name,
     for (Role role : m_paper->roles())
         if (mapping.has(role))
             add({role, Storage::Float, false});
+    // A light pass read from the file is smoothed along the surfaces
+    // first (pipeline/light_denoise), which reads its own guide roles.
+    const bool reads_light =
+        std::any_of(roles.begin(), roles.end(), [](const RoleRequest& r) {
+            return r.role == Role::DiffuseLight ||
+                   r.role == Role::SpecularLight;
+        });
+    if (reads_light && light_table().resolve(m_sized->params).denoise > 0)
+        for (const RoleUse& use : LightDenoise::guide_roles())
+            if (mapping.has(use.role))
+                add(use);
     return roles;
 }
 
@@ -176,9 +188,9 @@ int Plan::halo_rows(const Pass::RoleQuery& has) const
     return rows;
 }
 
-PreparedFrame Plan::prepare(const FrameSurvey& survey,
-                            const ColorManagement& color,
-                            const WarningSink& warnings) const
+PreparedPasses Plan::prepare(const GBufferSurvey& survey,
+                             const ColorManagement& color,
+                             const WarningSink& warnings) const
 {
     PrepareContext context;
     context.param_color = [&](const glm::vec3& c) {
@@ -193,10 +205,10 @@ PreparedFrame Plan::prepare(const FrameSurvey& survey,
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
             .count();
-    const GBuffer& frame = survey.header();
-    return PreparedFrame(*this,
-                         declarations([&](Role r) { return frame.has(r); }),
-                         std::move(states), seconds);
+    const GBuffer& header = survey.header();
+    return PreparedPasses(*this,
+                          declarations([&](Role r) { return header.has(r); }),
+                          std::move(states), seconds);
 }
 
 } // namespace comicpass

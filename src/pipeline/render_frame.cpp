@@ -23,7 +23,7 @@
 #include <comicpass/plan.h>
 
 #include "output/frame_writer.h"
-#include "pipeline/frame_render.h"
+#include "pipeline/frame_renderer.h"
 #include "pipeline/input_description.h"
 #include "pipeline/render_file.h"
 #include "pipeline/views.h"
@@ -178,7 +178,7 @@ FrameReport render_file(const GBufferFile& file,
     file.check_flat(); // before the roles: a deep file's are all "missing"
     const SizedForFrame sized(run_settings, file);
     const RenderSettings& settings = sized.settings();
-    FrameRender render(file, settings, color, frame_number);
+    FrameRenderer render(file, settings, color, frame_number);
     // JPEG keeps no alpha: it always gets paper.
     render.start(out.masks, output_format_for(out.path) != "jpeg");
     // The comic frame is built a strip at a time, in two buffers: the
@@ -187,9 +187,9 @@ FrameReport render_file(const GBufferFile& file,
     const Region dw = render.gbuffer().data_window(),
                  full = render.gbuffer().display_window();
     const int strip = render.strip_rows();
-    std::array<Frame, 2> strips = {
-        Frame(dw, full, plan.pass_names(), out.masks, strip),
-        Frame(dw, full, plan.pass_names(), out.masks, strip)};
+    std::array<Canvas, 2> strips = {
+        Canvas(dw, full, plan.pass_names(), out.masks, strip),
+        Canvas(dw, full, plan.pass_names(), out.masks, strip)};
     // The reader's decodes are thread-safe (Core's per chunk, the C++
     // library's under the file's lock), so the writer may read kept layers
     // beside the decoder.
@@ -212,7 +212,7 @@ FrameReport render_file(const GBufferFile& file,
     for (int s0 = dw.ybegin, k = 0; s0 < dw.yend; s0 += strip, ++k) {
         const int s1 = std::min(s0 + strip, dw.yend);
         render.hold_rows(s0, s1);
-        Frame& frame = strips[size_t(k % 2)];
+        Canvas& frame = strips[size_t(k % 2)];
         frame.set_rows(s0, s1);
         render.run_rows(frame, settings.threads);
         const auto wait_start = Clock::now();

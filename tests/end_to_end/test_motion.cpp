@@ -90,7 +90,7 @@ MotionFrame render_motion(const std::string& move, int frame,
         }
     if (drop_uv)
         gb.plane(Role::Uv) = RolePlane();
-    const Frame comic = run_plan(plan, gb, 2);
+    const Canvas comic = run_plan(plan, gb, 2);
     const PixelVector& ink = comic.mask_pixels(mask_index(comic, pass));
     f.ink.assign(ink.begin(), ink.begin() + long(f.width * f.height));
 

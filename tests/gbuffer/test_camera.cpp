@@ -28,7 +28,7 @@ TEST(Camera, CentreRecoveredFromBlenderPositionPass)
             std::string(COMICPASS_TESTDATA "/blender/") + c.file);
         GBuffer gb =
             decode(file, file.map_aovs({}), {Role::Position, Role::Depth});
-        auto centre = find_camera_centre(WholeFrameSurvey(gb));
+        auto centre = find_camera_centre(WholeGBufferSurvey(gb));
         ASSERT_TRUE(centre) << c.file;
         EXPECT_EQ(centre->method, "fit to the position pass");
         // Scene size: the diagonal of the positions' bounding box.

@@ -31,7 +31,7 @@ void write_frame(const OutputOptions& options,
                  bool opaque = false)
 {
     FrameWriter writer(InputHeader(), {}, options, color, window, window, {});
-    Frame frame(window, window, {}, false, 8);
+    Canvas frame(window, window, {}, false, 8);
     for (int y0 = 0; y0 < 24; y0 += 8) {
         frame.set_rows(y0, y0 + 8);
         for (int y = y0; y < y0 + 8; ++y)

@@ -22,7 +22,7 @@ namespace {
 // x/6, held as two strips.
 const Region window(0, 6, 0, 4);
 
-void fill(Frame& frame)
+void fill(Canvas& frame)
 {
     for (int y = frame.rows_begin(); y < frame.rows_end(); ++y)
         for (int x = 0; x < 6; ++x) {
@@ -37,7 +37,7 @@ void fill(Frame& frame)
 
 void write_two_strips(FrameWriter& writer)
 {
-    Frame frame(window, window, {"flat"}, true, 2);
+    Canvas frame(window, window, {"flat"}, true, 2);
     for (int y0 : {0, 2}) {
         frame.set_rows(y0, y0 + 2);
         fill(frame);
@@ -126,7 +126,7 @@ TEST(FrameWriter, AWriterDestroyedUnfinishedLeavesNoFile)
         FrameWriter writer(InputHeader(), {}, options,
                            default_color_management(), window, window,
                            {"flat"});
-        Frame frame(window, window, {"flat"}, true, 2);
+        Canvas frame(window, window, {"flat"}, true, 2);
         frame.set_rows(0, 2);
         fill(frame);
         writer.write(frame);

@@ -23,8 +23,8 @@ TEST(Dots, ToneModeAreaTracksIntensity)
     GBuffer gb = card(
         512, 128, 128, [](int, int) { return 1.0f; },
         [](int x, int) { return 0.2f + float(x / 32) / 15.0f / 1.5f; });
-    Frame f = run(gb, {"flat", "dots"},
-                  {{"dots.space", "screen"}, {"dots.pitch", "8"}});
+    Canvas f = run(gb, {"flat", "dots"},
+                   {{"dots.space", "screen"}, {"dots.pitch", "8"}});
     int m = mask_index(f, "dots");
     double err = 0;
     for (int band = 0; band < 16; ++band) {
@@ -48,7 +48,7 @@ TEST(Dots, DotsAreWholeOrAbsent)
                   {"dots.mode", "fixed"},
                   {"dots.radius", "0.4"},
                   {"dots.antialias", "false"}};
-    Frame f = run(gb, {"flat", "dots"}, s);
+    Canvas f = run(gb, {"flat", "dots"}, s);
     int m = mask_index(f, "dots");
     // The cell spanning x = 50..59 has its centre lit (x = 55 is not, but
     // the centre pixel 54/55 decides for the whole cell): every pixel of
@@ -82,14 +82,14 @@ TEST(Dots, NoDotsInTheDark)
     GBuffer gb = card(
         64, 64, 64, [](int, int) { return 0.1f; },
         [](int, int) { return 1.0f; });
-    Frame f = run(gb, {"flat", "dots"}, {});
+    Canvas f = run(gb, {"flat", "dots"}, {});
     for (float v : f.mask_pixels(mask_index(f, "dots")))
         ASSERT_EQ(v, 0.0f);
     // The same highlight on a lit card has its dots: the pass draws.
     GBuffer lit = card(
         64, 64, 64, [](int, int) { return 1.0f; },
         [](int, int) { return 1.0f; });
-    Frame g = run(lit, {"flat", "dots"}, {});
+    Canvas g = run(lit, {"flat", "dots"}, {});
     const PixelVector& dots = g.mask_pixels(mask_index(g, "dots"));
     EXPECT_GT(std::count_if(dots.begin(), dots.end(),
                             [](float v) { return v > 0.5f; }),

@@ -14,7 +14,7 @@ using namespace comicpass::testkit;
 TEST(FlatPass, AlbedoBaseCopiesAlbedoAndAlpha)
 {
     GBuffer gb = render(sphere_scene(), 40, 30);
-    Frame f = run_passes(gb, {"flat"}, 0);
+    Canvas f = run_passes(gb, {"flat"}, 0);
     int cx = 20, cy = 15;
     const float* c = f.rgba(cx, cy);
     const float* a = gb.at(Role::Albedo, cx, cy);
@@ -29,7 +29,7 @@ TEST(FlatPass, AlbedoBaseCopiesAlbedoAndAlpha)
 TEST(FlatPass, BeautyBaseUsesBeauty)
 {
     GBuffer gb = render(sphere_scene(), 40, 30);
-    Frame f = run_passes(gb, {"flat"}, 0, {{"flat.base", "beauty"}});
+    Canvas f = run_passes(gb, {"flat"}, 0, {{"flat.base", "beauty"}});
     EXPECT_FLOAT_EQ(f.rgba(20, 15)[0], gb.at(Role::Beauty, 20, 15)[0]);
     ParamSet params(all_param_defs());
     params.set("flat.base", "beauty", "test");
@@ -52,7 +52,7 @@ TEST(FlatPass, AnOpaqueFilmsEmptyPixelsAreNoSurface)
         for (int x = 0; x < 40; ++x)
             *gb.at(Role::Alpha, x, y) = 1.0f;
     gb.at(Role::Albedo, 1, 0)[0] = 0.5f; // far, but not black
-    Frame f = run_passes(gb, {"flat"}, 0);
+    Canvas f = run_passes(gb, {"flat"}, 0);
     EXPECT_EQ(f.rgba(0, 0)[3], 0.0f);
     EXPECT_EQ(f.rgba(0, 0)[0], 0.0f);
     EXPECT_EQ(f.rgba(1, 0)[3], 1.0f);

@@ -25,7 +25,7 @@ TEST(Halftone, CmykReproducesTone)
         float lin = grey <= 0.04045f ? grey / 12.92f
                                      : std::pow((grey + 0.055f) / 1.055f, 2.4f);
         std::fill(albedo.pixels.begin(), albedo.pixels.end(), lin);
-        Frame f = run(gb, {"flat", "halftone"}, {});
+        Canvas f = run(gb, {"flat", "halftone"}, {});
         // Mean display value over the frame is the grey (K only, GCR 1).
         double sum = 0;
         for (int y = 0; y < 160; ++y)

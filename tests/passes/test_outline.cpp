@@ -27,7 +27,7 @@ std::vector<float> outline_mask(const GBuffer& gb, const Settings& sets = {},
     ParamSet params(all_param_defs());
     for (const auto& [k, v] : sets)
         params.set(k, v, "test");
-    const Frame frame = run_plan(Plan({"outline"}, params), gb, threads);
+    const Canvas frame = run_plan(Plan({"outline"}, params), gb, threads);
     return {frame.mask_pixels(0).begin(), frame.mask_pixels(0).end()};
 }
 
@@ -320,7 +320,7 @@ TEST(Outline, PositionRebuiltFromDepthMatches)
     const PassDeclaration d = p.declarations(has)[0];
     EXPECT_EQ(d.roles[0].role, Role::Depth);
     EXPECT_TRUE(d.roles[0].required);
-    const Frame frame = run_plan(p, depth_only, 0);
+    const Canvas frame = run_plan(p, depth_only, 0);
     std::vector<float> rebuilt(frame.mask_pixels(0).begin(),
                                frame.mask_pixels(0).end());
     std::vector<float> direct = outline_mask(gb, {{"outline.fov", "40"}});
@@ -336,7 +336,7 @@ TEST(Outline, DarkenModeUsesTheAlbedo)
     ParamSet params(all_param_defs());
     params.set("outline.color_mode", "darken", "test");
     params.set("outline.darken", "0.5", "test");
-    Frame f = run_plan(Plan({"outline"}, params), gb, 0);
+    Canvas f = run_plan(Plan({"outline"}, params), gb, 0);
     // Find a fully inked pixel: its colour is half the albedo.
     for (int y = 0; y < 60; ++y)
         for (int x = 0; x < 80; ++x)
@@ -402,7 +402,7 @@ TEST(Outline, BlenderMasksMatchTheScalarReference)
             params.set(k, v, "test");
         const Plan plan({"outline"}, params);
         const GBuffer gb = decode_for(plan, file, mapping);
-        const Frame frame = run_plan(plan, gb, 2);
+        const Canvas frame = run_plan(plan, gb, 2);
         const std::vector<float> reference = reference_outline_mask(gb, params);
         ASSERT_EQ(reference.size(), frame.mask_pixels(0).size());
         float worst = 0;
@@ -425,7 +425,7 @@ TEST(Outline, PositionsRebuiltFromDepthMatchTheScalarReference)
     gb.plane(Role::Position) = RolePlane();
     ParamSet params(all_param_defs());
     params.set("outline.distortion", "1.5", "test");
-    const Frame frame = run_plan(Plan({"outline"}, params), gb, 1);
+    const Canvas frame = run_plan(Plan({"outline"}, params), gb, 1);
     const std::vector<float> reference = reference_outline_mask(gb, params);
     for (size_t i = 0; i < reference.size(); ++i)
         ASSERT_NEAR(reference[i], frame.mask_pixels(0)[i], 1e-5f)

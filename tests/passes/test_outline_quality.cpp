@@ -39,7 +39,7 @@ Lines outline_lines(const std::string& path, const Settings& sets = {})
         params.set(k, v, "test");
     const Plan plan({"outline"}, params);
     GBuffer gb = testkit::decode_for(plan, file, mapping);
-    Frame frame = testkit::run_plan(plan, gb, 0);
+    Canvas frame = testkit::run_plan(plan, gb, 0);
     Lines lines{{}, gb.width(), gb.height()};
     lines.on.resize(size_t(lines.width * lines.height));
     for (size_t i = 0; i < lines.on.size(); ++i)
@@ -213,7 +213,7 @@ TEST(OutlineQuality, SilhouetteOnAFilteredEdge)
     const Plan plan({"outline"}, ParamSet(all_param_defs()));
     GBuffer gb = testkit::decode_for(plan, file, mapping);
     ASSERT_TRUE(gb.has(Role::Alpha));
-    Frame frame = testkit::run_plan(plan, gb, 0);
+    Canvas frame = testkit::run_plan(plan, gb, 0);
     const Region dw = gb.data_window();
     const int w = dw.width();
     auto alpha = [&](int x, int y) { return *gb.at(Role::Alpha, x, y); };

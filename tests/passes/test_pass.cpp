@@ -11,7 +11,7 @@ using namespace comicpass;
 TEST(PaintTarget, OnlyAPassThatDeclaredItReadsTheFrameBelow)
 {
     const Region window(0, 2, 0, 1);
-    Frame frame(window, window, {"example"});
+    Canvas frame(window, window, {"example"});
     frame.rgba(1, 0)[0] = 0.25f;
     PassDeclaration declared;
     declared.blend = Blend::Recolour;

@@ -13,9 +13,9 @@
 
 #include "gbuffer/camera.h"
 #include "gbuffer/gbuffer_file.h"
+#include "gbuffer/survey.h"
 #include "passes/common/pattern.h"
-#include "pipeline/prepared_frame.h"
-#include "pipeline/survey.h"
+#include "pipeline/prepared_passes.h"
 
 #include "shading_testkit.h"
 
@@ -25,7 +25,7 @@ using namespace comicpass::testkit;
 TEST(Shade, LitPixelsKeepTheAlbedo)
 {
     GBuffer gb = card(64, 64, 64, [](int, int) { return 0.8f; });
-    Frame f = run(gb, {"flat", "shade"}, {});
+    Canvas f = run(gb, {"flat", "shade"}, {});
     int m = mask_index(f, "shade");
     for (float v : f.mask_pixels(m))
         ASSERT_EQ(v, 0.0f);
@@ -39,13 +39,13 @@ TEST(Shade, PaperLineWidthFormula)
     for (float I : {0.0f, 0.05f, 0.12f, 0.2f, 0.3f}) {
         for (float growth : {1.0f, 2.5f}) {
             GBuffer gb = card(200, 200, 200, [&](int, int) { return I; });
-            Frame f = run(gb, {"flat", "shade"},
-                          {{"shade.space", "uv"},
-                           {"shade.density", "4"},
-                           {"shade.antialias", "false"},
-                           {"shade.max_ink", "1"},
-                           {"shade.crosshatch", "false"},
-                           {"shade.growth", std::to_string(growth)}});
+            Canvas f = run(gb, {"flat", "shade"},
+                           {{"shade.space", "uv"},
+                            {"shade.density", "4"},
+                            {"shade.antialias", "false"},
+                            {"shade.max_ink", "1"},
+                            {"shade.crosshatch", "false"},
+                            {"shade.growth", std::to_string(growth)}});
             double cov = mean_mask(f, mask_index(f, "shade"), 0, 200, 0, 200);
             EXPECT_NEAR(cov, paper_width(I, 0.35f, growth), 0.03)
                 << "I=" << I << " growth=" << growth;
@@ -59,7 +59,7 @@ TEST(Shade, ToneFallsMonotonicallyAndIsZeroAboveThreshold)
     GBuffer gb =
         card(320, 96, 96, [](int x, int) { return float(x / 16) * 0.025f; });
     for (const char* space : {"uv", "screen", "object"}) {
-        Frame f = run(gb, {"flat", "shade"}, {{"shade.space", space}});
+        Canvas f = run(gb, {"flat", "shade"}, {{"shade.space", space}});
         int m = mask_index(f, "shade");
         double prev = 2.0;
         for (int band = 0; band < 20; ++band) {
@@ -83,7 +83,7 @@ TEST(Shade, AntialiasedThinLinesKeepTheirTone)
                   {"shade.density", "30"},
                   {"shade.crosshatch", "false"},
                   {"shade.max_ink", "1"}};
-    Frame f = run(gb, {"flat", "shade"}, s);
+    Canvas f = run(gb, {"flat", "shade"}, s);
     int m = mask_index(f, "shade");
     EXPECT_NEAR(mean_mask(f, m, 0, 240, 0, 240), paper_width(I, 0.35f, 1.0f),
                 0.01);
@@ -102,7 +102,7 @@ TEST(Shade, UvPatternFollowsTheSurface)
     for (size_t i = 0; i < uv.pixels.size(); i += 2)
         uv.pixels[i] += 1.0f / 20.0f;
     Settings s = {{"shade.space", "uv"}, {"shade.density", "20"}};
-    Frame fa = run(a, {"flat", "shade"}, s), fb = run(b, {"flat", "shade"}, s);
+    Canvas fa = run(a, {"flat", "shade"}, s), fb = run(b, {"flat", "shade"}, s);
     int m = mask_index(fa, "shade");
     for (size_t i = 0; i < fa.mask_pixels(m).size(); ++i)
         ASSERT_NEAR(fa.mask_pixels(m)[i], fb.mask_pixels(m)[i], 1e-4f);
@@ -115,7 +115,7 @@ TEST(Shade, UvPatternFollowsTheSurface)
     for (size_t i = 1; i < uv2.pixels.size(); i += 2)
         uv2.pixels[i] += 1.0f / 25.0f;
     Settings d = {{"dots.space", "uv"}, {"dots.density", "25"}};
-    Frame da = run(sa, {"flat", "dots"}, d), db = run(sb, {"flat", "dots"}, d);
+    Canvas da = run(sa, {"flat", "dots"}, d), db = run(sb, {"flat", "dots"}, d);
     int dm = mask_index(da, "dots");
     for (size_t i = 0; i < da.mask_pixels(dm).size(); ++i)
         ASSERT_NEAR(da.mask_pixels(dm)[i], db.mask_pixels(dm)[i], 1e-4f);
@@ -125,7 +125,7 @@ namespace {
 
 // Mean pixel period of the hatching along the centre row of the object
 // with id `id`: pixels between rising edges.
-double measured_period(const Frame& f, const GBuffer& gb, int mask, float id)
+double measured_period(const Canvas& f, const GBuffer& gb, int mask, float id)
 {
     std::vector<int> rises;
     for (int y = gb.height() / 2 - 3; y <= gb.height() / 2 + 3; ++y)
@@ -164,11 +164,11 @@ TEST(Shade, ScreenAndObjectPitchIsTheSameOnSmallAndLargeSpheres)
     RolePlane& light = gb.plane(Role::DiffuseLight);
     std::fill(light.pixels.begin(), light.pixels.end(), 0.12f);
     for (const char* space : {"screen", "object", "uv"}) {
-        Frame f = run(gb, {"flat", "shade"},
-                      {{"shade.space", space},
-                       {"shade.crosshatch", "false"},
-                       {"shade.density", "30"},
-                       {"shade.pitch", "8"}});
+        Canvas f = run(gb, {"flat", "shade"},
+                       {{"shade.space", space},
+                        {"shade.crosshatch", "false"},
+                        {"shade.density", "30"},
+                        {"shade.pitch", "8"}});
         int m = mask_index(f, "shade");
         double small = measured_period(f, gb, m, 1),
                large = measured_period(f, gb, m, 2);
@@ -184,8 +184,8 @@ TEST(Shade, ScreenAndObjectPitchIsTheSameOnSmallAndLargeSpheres)
 TEST(Shade, CrosshatchDarkensTheDeepestShadow)
 {
     GBuffer gb = card(100, 100, 100, [](int, int) { return 0.05f; });
-    Frame one = run(gb, {"flat", "shade"}, {{"shade.crosshatch", "false"}});
-    Frame two = run(gb, {"flat", "shade"}, {{"shade.crosshatch", "true"}});
+    Canvas one = run(gb, {"flat", "shade"}, {{"shade.crosshatch", "false"}});
+    Canvas two = run(gb, {"flat", "shade"}, {{"shade.crosshatch", "true"}});
     int m = mask_index(one, "shade");
     EXPECT_GT(mean_mask(two, m, 0, 100, 0, 100),
               mean_mask(one, m, 0, 100, 0, 100) + 0.05);
@@ -194,8 +194,8 @@ TEST(Shade, CrosshatchDarkensTheDeepestShadow)
 TEST(Shade, BandsGiveNFlatTones)
 {
     GBuffer gb = card(300, 10, 100, [](int x, int) { return x / 300.0f; });
-    Frame f = run(gb, {"flat", "shade"},
-                  {{"shade.bands", "3"}, {"shade.band_softness", "0"}});
+    Canvas f = run(gb, {"flat", "shade"},
+                   {{"shade.bands", "3"}, {"shade.band_softness", "0"}});
     std::set<int> levels;
     for (int x = 0; x < 300; ++x)
         levels.insert(int(std::lround(f.rgba(x, 5)[0] * 1000)));
@@ -207,18 +207,18 @@ TEST(Shade, BandsGiveNFlatTones)
 TEST(Shade, DarkenInkUsesTheAlbedo)
 {
     GBuffer gb = card(60, 60, 60, [](int, int) { return 0.0f; });
-    Frame f = run(gb, {"flat", "shade"},
-                  {{"shade.ink_mode", "darken"},
-                   {"shade.darken", "0.5"},
-                   {"shade.max_ink", "1"}});
+    Canvas f = run(gb, {"flat", "shade"},
+                   {{"shade.ink_mode", "darken"},
+                    {"shade.darken", "0.5"},
+                    {"shade.max_ink", "1"}});
     EXPECT_NEAR(f.rgba(30, 30)[0], 0.5f, 1e-5f); // full ink: albedo * 0.5
 }
 
 TEST(Shade, PhongLightsFromTheNormalPass)
 {
     GBuffer gb = render(sphere_scene(1.0f), 80, 60);
-    Frame f = run(gb, {"flat", "shade"},
-                  {{"light.source", "phong"}, {"light.direction", "0,0,1"}});
+    Canvas f = run(gb, {"flat", "shade"},
+                   {{"light.source", "phong"}, {"light.direction", "0,0,1"}});
     int m = mask_index(f, "shade");
     // Facing the light: lit; the rim, nearly perpendicular: hatched.
     double rim = 0, centre = 0;
@@ -299,7 +299,7 @@ TEST(Shade, PatternFieldFourAtATimeIsOneAtATime)
         const GBuffer gb = monkey_frame(uvs);
         PatternField field;
         const WarningList warnings;
-        field.prepare(WholeFrameSurvey(gb), PatternSpace::Object, 1.0f, 6.0f,
+        field.prepare(WholeGBufferSurvey(gb), PatternSpace::Object, 1.0f, 6.0f,
                       "shade.space", warnings);
         ASSERT_TRUE(field.four_at_a_time(gb));
         EXPECT_EQ(lanes_unlike_one_at_a_time(gb, field), 0u)
@@ -320,16 +320,17 @@ TEST(Shade, HatchingIsTheSameInEveryLane)
         const Plan plan({"flat", "shade"}, params);
         const WarningList ignored;
         const Region& dw = gb.data_window();
-        Frame whole(dw, gb.display_window(), plan.pass_names(), true);
-        plan.prepare(WholeFrameSurvey(gb), default_color_management(), ignored)
+        Canvas whole(dw, gb.display_window(), plan.pass_names(), true);
+        plan.prepare(WholeGBufferSurvey(gb), default_color_management(),
+                     ignored)
             .run_rows(gb, whole, 1);
         const int shade = mask_index(whole, "shade");
         size_t inked = 0;
         for (int start = 1; start <= 3; ++start) {
             const Region box(dw.xbegin + start, dw.xend - 2 * start, dw.ybegin,
                              dw.yend);
-            Frame part(dw, gb.display_window(), plan.pass_names(), true);
-            plan.prepare(WholeFrameSurvey(gb), default_color_management(),
+            Canvas part(dw, gb.display_window(), plan.pass_names(), true);
+            plan.prepare(WholeGBufferSurvey(gb), default_color_management(),
                          ignored)
                 .run_rows(gb, part, 1, &box);
             size_t differ = 0;

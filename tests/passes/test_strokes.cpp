@@ -68,8 +68,8 @@ TEST(Strokes, InkRisesAsTheLightFallsOverTenDeciles)
         return 0.35f * (1.0f - (float(x / 40) + 0.5f) / 10.0f);
     });
     for (const char* space : {"object", "uv", "screen"}) {
-        Frame f = run(gb, {"flat", "shade"},
-                      {{"shade.style", "strokes"}, {"shade.space", space}});
+        Canvas f = run(gb, {"flat", "shade"},
+                       {{"shade.style", "strokes"}, {"shade.space", space}});
         const int m = mask_index(f, "shade");
         double previous = 0.0;
         for (int decile = 0; decile < 10; ++decile) {
@@ -85,12 +85,12 @@ TEST(Strokes, InkRisesAsTheLightFallsOverTenDeciles)
 TEST(Strokes, LitSurfacesGetNoStrokes)
 {
     GBuffer gb = card(64, 64, 64, [](int, int) { return 0.5f; });
-    Frame f = run(gb, {"flat", "shade"}, {{"shade.style", "strokes"}});
+    Canvas f = run(gb, {"flat", "shade"}, {{"shade.style", "strokes"}});
     for (float v : f.mask_pixels(mask_index(f, "shade")))
         ASSERT_EQ(v, 0.0f);
     // The same card in shadow gets strokes: the pass draws.
     GBuffer dark = card(64, 64, 64, [](int, int) { return 0.1f; });
-    Frame g = run(dark, {"flat", "shade"}, {{"shade.style", "strokes"}});
+    Canvas g = run(dark, {"flat", "shade"}, {{"shade.style", "strokes"}});
     const PixelVector& ink = g.mask_pixels(mask_index(g, "shade"));
     EXPECT_GT(
         std::count_if(ink.begin(), ink.end(), [](float v) { return v > 0.5f; }),
@@ -113,9 +113,9 @@ TEST(Strokes, AUsersMapRoundTripsThroughItsPng)
     // And a frame hatched with it is the bundled map's, to the file's
     // 8 bits.
     GBuffer gb = card(96, 96, 96, [](int x, int) { return 0.004f * float(x); });
-    const Frame bundled =
+    const Canvas bundled =
         run(gb, {"flat", "shade"}, {{"shade.style", "strokes"}});
-    const Frame own =
+    const Canvas own =
         run(gb, {"flat", "shade"},
             {{"shade.style", "strokes"}, {"shade.strokes", path}});
     const int m = mask_index(own, "shade");

@@ -49,7 +49,7 @@ GBuffer noisy_gbuffer(float noise, unsigned seed = 7)
 // Smooth every row of `gb` in place, as a whole frame is.
 LightDenoise smooth_all(GBuffer& gb, float strength = 1.0f, int threads = 0)
 {
-    LightDenoise denoise(strength, WholeFrameSurvey(gb));
+    LightDenoise denoise(strength, WholeGBufferSurvey(gb));
     if (denoise.on()) {
         denoise.attach(gb);
         denoise.keep_raw(gb, 0, height);
@@ -82,7 +82,7 @@ TEST(LightDenoise, MeasuresTheNoiseOfTheFrame)
 {
     for (float noise : {0.03f, 0.1f}) {
         GBuffer gb = noisy_gbuffer(noise);
-        LightDenoise denoise(1.0f, WholeFrameSurvey(gb));
+        LightDenoise denoise(1.0f, WholeGBufferSurvey(gb));
         ASSERT_TRUE(denoise.on());
         EXPECT_NEAR(denoise.noise(Role::DiffuseLight), noise, 0.2f * noise);
         EXPECT_EQ(denoise.noise(Role::SpecularLight), 0.0f);
@@ -147,7 +147,7 @@ TEST(LightDenoise, SameBitsInPiecesAndOnAnyThreadCount)
               threads.plane(Role::DiffuseLight).pixels);
     // Rows in three calls, as strips are smoothed while a frame streams.
     GBuffer pieces = noisy_gbuffer(0.1f);
-    LightDenoise denoise(1.0f, WholeFrameSurvey(pieces));
+    LightDenoise denoise(1.0f, WholeGBufferSurvey(pieces));
     denoise.attach(pieces);
     denoise.keep_raw(pieces, 0, height);
     for (auto [begin, end] :
@@ -178,7 +178,7 @@ TEST(LightDenoise, SameBitsFourOrEightAtATime)
     const auto smoothed = [&](bool eight) {
         GBuffer gb = decoded();
         LightDenoise::eight_lanes() = eight;
-        LightDenoise denoise(1.0f, WholeFrameSurvey(gb));
+        LightDenoise denoise(1.0f, WholeGBufferSurvey(gb));
         EXPECT_TRUE(denoise.on());
         denoise.attach(gb);
         denoise.keep_raw(gb, gb.data_window().ybegin, gb.data_window().yend);

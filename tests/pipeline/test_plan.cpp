@@ -12,8 +12,8 @@
 #include <comicpass/plan.h>
 #include <comicpass/warnings.h>
 
-#include "pipeline/prepared_frame.h"
-#include "pipeline/survey.h"
+#include "gbuffer/survey.h"
+#include "pipeline/prepared_passes.h"
 
 #include "synthetic.h"
 
@@ -22,7 +22,7 @@ using namespace comicpass::testkit;
 
 namespace {
 
-bool bit_identical(const Frame& a, const Frame& b)
+bool bit_identical(const Canvas& a, const Canvas& b)
 {
     if (a.rgba_pixels().size() != b.rgba_pixels().size())
         return false;
@@ -42,7 +42,7 @@ TEST(EveryPass, SameResultForAnyThreadCount)
 {
     GBuffer gb = render(sphere_scene(), 97, 61); // odd sizes: ragged strips
     for (const PassInfo& info : pass_registry()) {
-        Frame one = run_passes(gb, {info.name}, 1);
+        Canvas one = run_passes(gb, {info.name}, 1);
         for (int threads : {2, 7})
             EXPECT_TRUE(
                 bit_identical(one, run_passes(gb, {info.name}, threads)))
@@ -55,14 +55,14 @@ TEST(EveryPass, SameResultForAnyRegionSize)
     GBuffer gb = render(sphere_scene(), 83, 57);
     for (const PassInfo& info : pass_registry()) {
         const Plan plan({info.name}, ParamSet(all_param_defs()));
-        Frame ref = run_plan(plan, gb, 2);
+        Canvas ref = run_plan(plan, gb, 2);
         for (int rows : {1, 7, 64, 1000})
             EXPECT_TRUE(bit_identical(ref, run_plan(plan, gb, 2, rows)))
                 << info.name << " with " << rows << " rows";
     }
 }
 
-// An object look paints only its objects' box (PreparedFrame::run_rows
+// An object look paints only its objects' box (PreparedPasses::run_rows
 // with a region): inside it, the pixels a whole run paints.
 TEST(EveryPass, AnyBoxPaintsWhatTheWholeFrameDoesThere)
 {
@@ -70,12 +70,12 @@ TEST(EveryPass, AnyBoxPaintsWhatTheWholeFrameDoesThere)
     const Region box(13, 51, 9, 40);
     for (const PassInfo& info : pass_registry()) {
         const Plan plan({info.name}, ParamSet(all_param_defs()));
-        const Frame whole = run_plan(plan, gb, 2);
+        const Canvas whole = run_plan(plan, gb, 2);
         const WarningList ignored;
-        PreparedFrame passes = plan.prepare(
-            WholeFrameSurvey(gb), default_color_management(), ignored);
-        Frame part(gb.data_window(), gb.display_window(), plan.pass_names(),
-                   true);
+        PreparedPasses passes = plan.prepare(
+            WholeGBufferSurvey(gb), default_color_management(), ignored);
+        Canvas part(gb.data_window(), gb.display_window(), plan.pass_names(),
+                    true);
         // Outside the box, what was there stays: a marker.
         std::fill(part.rgba_pixels().begin(), part.rgba_pixels().end(), -7.0f);
         passes.run_rows(gb, part, 2, &box);
@@ -106,7 +106,7 @@ TEST(EveryPass, FiniteOutputOfTheRightSizeOnNonFiniteInput)
             p.pixels[i] = (i % 2) ? 1e30f : -1e30f;
     }
     for (const PassInfo& info : pass_registry()) {
-        Frame f = run_passes(gb, {info.name}, 0);
+        Canvas f = run_passes(gb, {info.name}, 0);
         EXPECT_EQ(f.data_window(), gb.data_window());
         EXPECT_EQ(f.display_window(), gb.display_window());
         for (float v : f.rgba_pixels())
@@ -250,9 +250,9 @@ TEST(Plan, CompactStorageStaysWithinHalfPrecisionOfFloat)
         ASSERT_TRUE(half.plane(Role::Albedo).half);
         ASSERT_EQ(lum.plane(Role::DiffuseLight).channels, 1);
         ASSERT_EQ(full.plane(Role::DiffuseLight).channels, 3);
-        const Frame reference = run_plan(plan, full, 2);
+        const Canvas reference = run_plan(plan, full, 2);
         EXPECT_TRUE(bit_identical(reference, run_plan(plan, lum, 2))) << scene;
-        const Frame compact_frame = run_plan(plan, half, 2);
+        const Canvas compact_frame = run_plan(plan, half, 2);
         float worst = 0;
         for (size_t i = 0; i < reference.rgba_pixels().size(); ++i)
             worst = std::max(worst, std::abs(reference.rgba_pixels()[i] -

@@ -10,10 +10,10 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "gbuffer/camera.h"
+#include "gbuffer/survey.h"
 #include "passes/common/noise.h"
 #include "passes/common/taps.h"
-#include "passes/outline/outline_frame.h"
-#include "pipeline/survey.h"
+#include "passes/outline/outline_state.h"
 
 namespace comicpass::testkit {
 
@@ -44,7 +44,8 @@ struct Reference {
             positions == gb.normal_space) {
             if (!gb.has(Role::Position)) {
                 contours = true;
-            } else if (auto camera = find_camera_centre(WholeFrameSurvey(gb))) {
+            } else if (auto camera =
+                           find_camera_centre(WholeGBufferSurvey(gb))) {
                 contours = true;
                 eye = camera->position;
             }
@@ -54,7 +55,7 @@ struct Reference {
         // The depth of the nearest tenth of the surfaces in the survey's
         // sample rows.
         std::vector<float> depths;
-        for (int y : FrameSurvey::sample_rows(gb.data_window()))
+        for (int y : GBufferSurvey::sample_rows(gb.data_window()))
             for (int x = gb.data_window().xbegin; x < gb.data_window().xend;
                  ++x)
                 if (!background(x, y))

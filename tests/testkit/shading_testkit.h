@@ -56,8 +56,8 @@ inline GBuffer card(
     return gb;
 }
 
-inline Frame run(const GBuffer& gb, const std::vector<std::string>& passes,
-                 const Settings& sets)
+inline Canvas run(const GBuffer& gb, const std::vector<std::string>& passes,
+                  const Settings& sets)
 {
     ParamSet params(all_param_defs());
     for (const auto& [k, v] : sets)
@@ -65,7 +65,7 @@ inline Frame run(const GBuffer& gb, const std::vector<std::string>& passes,
     return run_plan(Plan(passes, params), gb, 0);
 }
 
-inline int mask_index(const Frame& f, const std::string& name)
+inline int mask_index(const Canvas& f, const std::string& name)
 {
     for (size_t i = 0; i < f.mask_names().size(); ++i)
         if (f.mask_names()[i] == name)
@@ -73,7 +73,7 @@ inline int mask_index(const Frame& f, const std::string& name)
     return -1;
 }
 
-inline double mean_mask(const Frame& f, int mask, int x0, int x1, int y0,
+inline double mean_mask(const Canvas& f, int mask, int x0, int x1, int y0,
                         int y1)
 {
     double sum = 0;

@@ -6,7 +6,7 @@
 #include <comicpass/color.h>
 #include <comicpass/render.h>
 
-#include "pipeline/prepared_frame.h"
+#include "pipeline/prepared_passes.h"
 
 #include <cmath>
 #include <csignal>
@@ -466,22 +466,23 @@ FileSizeLimit::~FileSizeLimit()
     std::signal(SIGXFSZ, m_saved_handler);
 }
 
-Frame run_plan(const Plan& plan, const GBuffer& gb, int threads,
-               int region_rows, const WarningSink* warnings)
+Canvas run_plan(const Plan& plan, const GBuffer& gb, int threads,
+                int region_rows, const WarningSink* warnings)
 {
     const WarningList ignored;
-    PreparedFrame passes =
-        plan.prepare(WholeFrameSurvey(gb), default_color_management(),
+    PreparedPasses passes =
+        plan.prepare(WholeGBufferSurvey(gb), default_color_management(),
                      warnings ? *warnings : ignored);
     passes.set_region_rows(region_rows);
-    Frame frame(gb.data_window(), gb.display_window(), plan.pass_names(), true);
+    Canvas frame(gb.data_window(), gb.display_window(), plan.pass_names(),
+                 true);
     passes.run_rows(gb, frame, threads);
     return frame;
 }
 
-Frame run_passes(const GBuffer& gb, const std::vector<std::string>& passes,
-                 int threads,
-                 const std::vector<std::pair<std::string, std::string>>& sets)
+Canvas run_passes(const GBuffer& gb, const std::vector<std::string>& passes,
+                  int threads,
+                  const std::vector<std::pair<std::string, std::string>>& sets)
 {
     ParamSet params(all_param_defs());
     for (const auto& [key, value] : sets)

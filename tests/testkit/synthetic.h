@@ -9,10 +9,10 @@
 
 #include <comicpass/plan.h>
 
+#include "canvas/canvas.h"
 #include "gbuffer/gbuffer.h"
 #include "gbuffer/gbuffer_file.h"
 #include "passes/pass.h"
-#include "pipeline/frame.h"
 
 namespace comicpass::testkit {
 
@@ -104,8 +104,8 @@ private:
 /// The frame `plan` makes of `gb`, as render_file() makes it: prepared
 /// from the whole-frame survey, then every row painted by the scheduler,
 /// in regions of `region_rows`. Fallbacks go to `warnings` when given.
-Frame run_plan(const Plan& plan, const GBuffer& gb, int threads,
-               int region_rows = 16, const WarningSink* warnings = nullptr);
+Canvas run_plan(const Plan& plan, const GBuffer& gb, int threads,
+                int region_rows = 16, const WarningSink* warnings = nullptr);
 
 /// Render the file `input` to the float EXR `output` as the CLI does, with
 /// the default passes and `sets` applied (and a masks.<pass> channel per
@@ -116,9 +116,10 @@ void render_default_look(
     bool masks = false);
 
 /// The frame of `passes` at their defaults with `sets` applied.
-Frame run_passes(
-    const GBuffer& gb, const std::vector<std::string>& passes, int threads,
-    const std::vector<std::pair<std::string, std::string>>& sets = {});
+Canvas
+run_passes(const GBuffer& gb, const std::vector<std::string>& passes,
+           int threads,
+           const std::vector<std::pair<std::string, std::string>>& sets = {});
 
 /// Decode `roles` of `file`, all stored as `storage`.
 GBuffer decode(const GBufferFile& file, const AovMapping& mapping,

@@ -6,7 +6,6 @@
 
 #include "passes/common/lighting.h"
 #include "passes/common/pass_util.h"
-#include "pipeline/light_denoise.h"
 
 namespace comicpass {
 
@@ -84,9 +83,7 @@ std::vector<RoleUse> Lighting::roles(bool specular,
         std::vector<RoleUse> roles = {{Role::DiffuseLight, Storage::Luminance}};
         if (specular)
             roles.push_back({Role::SpecularLight, Storage::Luminance});
-        if (m_p.denoise > 0)
-            for (const RoleUse& use : LightDenoise::guide_roles())
-                roles.push_back(use);
+        // The plan adds what the light smoothing reads (its guide roles).
         return roles;
     }
     std::vector<RoleUse> roles = {{Role::Normal, Storage::Half}};
@@ -95,14 +92,14 @@ std::vector<RoleUse> Lighting::roles(bool specular,
     return roles;
 }
 
-void Lighting::prepare(const FrameSurvey& survey, bool specular,
+void Lighting::prepare(const GBufferSurvey& survey, bool specular,
                        const WarningSink& warnings)
 {
-    const GBuffer& frame = survey.header();
-    m_passes = use_passes([&](Role r) { return frame.has(r); }, specular);
+    const GBuffer& header = survey.header();
+    m_passes = use_passes([&](Role r) { return header.has(r); }, specular);
     if (!m_passes && m_p.source == LightSource::Auto)
         warnings.warn(
-            frame.source,
+            header.source,
             specular ? "no diffuse and specular light passes: lighting the "
                        "dots with "
                        "Phong from light.direction (set light.source=phong to "
@@ -118,7 +115,7 @@ void Lighting::prepare(const FrameSurvey& survey, bool specular,
             // This frame's percentile of the lit pixels of the survey rows
             // (stills only: it moves with the content).
             std::vector<float> lit;
-            const Region& dw = frame.data_window();
+            const Region& dw = header.data_window();
             survey.for_each_row([&](const GBuffer& gb, int y) {
                 const BackgroundTest bg(gb);
                 for (int x = dw.xbegin; x < dw.xend; ++x) {
@@ -147,7 +144,7 @@ void Lighting::prepare(const FrameSurvey& survey, bool specular,
              "the file has no worldToCamera attribute and its position pass "
              "does not fit a pinhole camera; set light.camera=manual and "
              "light.camera_position=X,Y,Z",
-             frame.source);
+             header.source);
     m_camera = *c;
 }
 

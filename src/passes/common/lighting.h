@@ -60,7 +60,7 @@ public:
                                const std::function<bool(Role)>& has) const;
     /// Resolve the light source, white point and camera for one frame; a
     /// fallback to Phong that the user did not ask for goes to `warnings`.
-    void prepare(const FrameSurvey& survey, bool specular,
+    void prepare(const GBufferSurvey& survey, bool specular,
                  const WarningSink& warnings);
 
     /// Diffuse intensity, 1 = white. (Inline: the passes read it for most

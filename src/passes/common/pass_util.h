@@ -21,10 +21,10 @@ inline float smoothstep(float edge0, float edge1, float x)
 }
 
 /// Which roles the frame a survey describes has, as a declaration's query.
-inline Pass::RoleQuery has_role(const FrameSurvey& survey)
+inline Pass::RoleQuery has_role(const GBufferSurvey& survey)
 {
-    const GBuffer& frame = survey.header();
-    return [&frame](Role role) { return frame.has(role); };
+    const GBuffer& header = survey.header();
+    return [&header](Role role) { return header.has(role); };
 }
 
 /// Which pixels hold no geometry: coverage (alpha) below one half, or a

@@ -413,21 +413,21 @@ std::vector<RoleUse> PatternField::optional_roles(PatternSpace space)
     return roles;
 }
 
-void PatternField::prepare(const FrameSurvey& survey, PatternSpace space,
+void PatternField::prepare(const GBufferSurvey& survey, PatternSpace space,
                            float density, float pitch,
                            const std::string& setting,
                            const WarningSink& warnings)
 {
-    const GBuffer& frame = survey.header();
+    const GBuffer& header = survey.header();
     m_density = density;
     m_pitch = std::max(pitch, 1e-3f);
     m_space = space;
     m_on_positions = false;
-    if (space == PatternSpace::Screen || frame.has(Role::Uv))
+    if (space == PatternSpace::Screen || header.has(Role::Uv))
         return;
-    if (space == PatternSpace::Object && frame.has(Role::Position)) {
+    if (space == PatternSpace::Object && header.has(Role::Position)) {
         m_on_positions = true;
-        warnings.warn(frame.source,
+        warnings.warn(header.source,
                       setting +
                           "=object: the file has no UV pass; laying the "
                           "pattern on the position pass instead (planar "
@@ -435,7 +435,7 @@ void PatternField::prepare(const FrameSurvey& survey, PatternSpace space,
                           "to the surface while the objects do not move");
         return;
     }
-    warnings.warn(frame.source,
+    warnings.warn(header.source,
                   setting + "=" +
                       (space == PatternSpace::Uv ? "uv needs a UV pass"
                                                  : "object needs a UV or "

@@ -12,9 +12,9 @@
 #include <comicpass/warnings.h>
 
 #include "gbuffer/gbuffer.h"
+#include "gbuffer/survey.h"
 #include "passes/common/simd4.h"
 #include "passes/pass.h"
-#include "pipeline/survey.h"
 
 namespace comicpass {
 
@@ -89,7 +89,7 @@ public:
     /// an object space without positions fall back to screen; each
     /// substitution is reported to `warnings`, naming `setting`
     /// ("shade.space").
-    void prepare(const FrameSurvey& survey, PatternSpace space, float density,
+    void prepare(const GBufferSurvey& survey, PatternSpace space, float density,
                  float pitch, const std::string& setting,
                  const WarningSink& warnings);
     /// Rows above and below a pixel that at() reads.

@@ -1,6 +1,6 @@
 // comicpass: the outline per frame: what prepare() resolves from the
 // frame's header and survey (relative units, positions rebuilt from depth).
-#include "passes/outline/outline_frame.h"
+#include "passes/outline/outline_state.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +16,7 @@
 
 namespace comicpass::outline {
 
-void OutlineFrame::prepare(const FrameSurvey& survey,
+void OutlineState::prepare(const GBufferSurvey& survey,
                            const PrepareContext& context)
 {
     const GBuffer& gb = survey.header();
@@ -66,7 +66,7 @@ void OutlineFrame::prepare(const FrameSurvey& survey,
 
 // Without a normal pass, what the outline does without, in one warning:
 // only what the look asked for.
-void OutlineFrame::warn_missing_normals(const GBuffer& gb,
+void OutlineState::warn_missing_normals(const GBuffer& gb,
                                         const WarningSink& warnings) const
 {
     if (m_has_normal)
@@ -94,7 +94,7 @@ void OutlineFrame::warn_missing_normals(const GBuffer& gb,
 // Inner contours need n . v: normals in the space of the positions, and
 // the camera's centre there (the origin for positions rebuilt from depth,
 // which are in camera space).
-void OutlineFrame::prepare_contours(const FrameSurvey& survey,
+void OutlineState::prepare_contours(const GBufferSurvey& survey,
                                     const WarningSink& warnings)
 {
     const GBuffer& gb = survey.header();
@@ -135,7 +135,7 @@ void OutlineFrame::prepare_contours(const FrameSurvey& survey,
 // drawn whatever the IDs): the share of surface pixels whose ID differs
 // from a surface neighbour's to the right or below, both known. Objects
 // as small as a crowd's figures at 320 pixels give 10% or less.
-void OutlineFrame::warn_flooding_ids(const FrameSurvey& survey,
+void OutlineState::warn_flooding_ids(const GBufferSurvey& survey,
                                      const WarningSink& warnings) const
 {
     const Region& dw = survey.header().data_window();
@@ -200,7 +200,7 @@ void OutlineFrame::warn_flooding_ids(const FrameSurvey& survey,
 
 /// The depth nearer than which a tenth of the surfaces in the survey's rows
 /// lie: the scene's scale, as the frame shows it. 0 when they show none.
-static float near_surface_depth(const FrameSurvey& survey)
+static float near_surface_depth(const GBufferSurvey& survey)
 {
     std::vector<float> depths;
     const Region& dw = survey.header().data_window();
@@ -213,7 +213,7 @@ static float near_surface_depth(const FrameSurvey& survey)
     return depths.empty() ? 0.0f : percentile(depths, 0.1);
 }
 
-void OutlineFrame::resolve_relative_units(const FrameSurvey& survey,
+void OutlineState::resolve_relative_units(const GBufferSurvey& survey,
                                           const WarningSink& warnings)
 {
     const GBuffer& gb = survey.header();
@@ -241,7 +241,7 @@ void OutlineFrame::resolve_relative_units(const FrameSurvey& survey,
     m_units.max_distance = m_p.max_gap * m_units.near;
 }
 
-void OutlineFrame::prepare_rebuild(const GBuffer& gb,
+void OutlineState::prepare_rebuild(const GBuffer& gb,
                                    const WarningSink& warnings)
 {
     // The field of view comes from the EXR camera matrices when present.

@@ -1,6 +1,6 @@
 // comicpass: the outline's line kernel: the line alpha four centres at a
 // time over their taps, and run() over a region.
-#include "passes/outline/outline_frame.h"
+#include "passes/outline/outline_state.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 
 namespace comicpass::outline {
 
-vfloat4 OutlineFrame::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
+vfloat4 OutlineState::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
                                    const std::vector<int>& tap_offsets, int x,
                                    int y, int lanes, float quiet_below) const
 {
@@ -63,7 +63,7 @@ vfloat4 OutlineFrame::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
 // smoothstep share registers across the loop, and the result must stay
 // bit-identical to the scalar reference (tests/testkit/reference_outline);
 // split into functions, that state would pass through memory.
-vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
+vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
                                   const std::vector<int>& tap_offsets,
                                   const size_t centre[4], bool contiguous,
                                   int lanes, float quiet_below) const
@@ -225,7 +225,7 @@ vfloat4 OutlineFrame::line_alpha4(const SampleTile& tile,
 }
 
 const std::vector<float>&
-OutlineFrame::line_alphas(const GBuffer& gb, const Region& area,
+OutlineState::line_alphas(const GBuffer& gb, const Region& area,
                           OutlineScratch& buffers) const
 {
     const int x0 = area.xbegin, x1 = area.xend, y0 = area.ybegin,
@@ -270,7 +270,7 @@ OutlineFrame::line_alphas(const GBuffer& gb, const Region& area,
     return alpha;
 }
 
-void OutlineFrame::run(const GBuffer& gb, const PaintTarget& target,
+void OutlineState::run(const GBuffer& gb, const PaintTarget& target,
                        const Region& roi, Scratch& scratch) const
 {
     // Line alpha over the region plus a 1 px ring, so despeckling can see

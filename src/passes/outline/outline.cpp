@@ -4,8 +4,8 @@
 // antialiasing, depth-adaptive width and thresholds, lines kept on the near
 // side of an edge (no ghosts), normal-crease and ID edges, albedo-darkened
 // ink, and Perlin distortion anchored to the surface. This file holds the
-// parameter table and the pass; the frame's work is in outline_frame.h.
-#include "passes/outline/outline_frame.h"
+// parameter table and the pass; the frame's work is in outline_state.h.
+#include "passes/outline/outline_state.h"
 
 #include <comicpass/error.h>
 
@@ -201,10 +201,10 @@ public:
     }
 
     std::unique_ptr<PassState>
-    prepare(const FrameSurvey& survey,
+    prepare(const GBufferSurvey& survey,
             const PrepareContext& context) const override
     {
-        auto frame = std::make_unique<OutlineFrame>(m_p, m_light);
+        auto frame = std::make_unique<OutlineState>(m_p, m_light);
         frame->prepare(survey, context);
         return frame;
     }
@@ -212,7 +212,7 @@ public:
     void run(const RunContext& context, const PaintTarget& target,
              const Region& roi) const override
     {
-        state_as<OutlineFrame>(context.state)
+        state_as<OutlineState>(context.state)
             .run(context.gbuffer, target, roi, context.scratch);
     }
 

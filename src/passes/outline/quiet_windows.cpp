@@ -1,6 +1,6 @@
 // comicpass: the outline's quiet windows: groups of four centres whose
 // whole window provably inks nothing, so no tap of theirs is read.
-#include "passes/outline/outline_frame.h"
+#include "passes/outline/outline_state.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +15,7 @@ namespace comicpass::outline {
 
 namespace {
 
-using F = OutlineFrame::SampleTile::Field;
+using F = OutlineState::SampleTile::Field;
 
 // The fields whose extremes over a window bound what its taps can see.
 enum Stat {
@@ -49,7 +49,7 @@ enum Stat {
 // a finite v). Four pixels at a time, over whole planes rounded up to
 // fours (the tile's planes have room after the last). Returns the three
 // planes, one after another, `padded` floats each.
-float* derive_planes(const OutlineFrame::SampleTile& tile,
+float* derive_planes(const OutlineState::SampleTile& tile,
                      const glm::vec3& origin, std::vector<float>& derived,
                      size_t& padded)
 {
@@ -120,7 +120,7 @@ void column_extremes(const float* row, size_t stride, size_t tile_groups,
 // over each four columns of the tile, then the window's rows (2 reach + 1),
 // then its columns (the 2 reach + 4 of four centres' taps, rounded out to
 // whole fours: the tile's first column is the first group's first).
-void OutlineFrame::window_stats(const SampleTile& tile, int reach, size_t rows,
+void OutlineState::window_stats(const SampleTile& tile, int reach, size_t rows,
                                 int groups, const float* const* inputs,
                                 size_t in_fours, OutlineScratch& scratch) const
 {
@@ -169,7 +169,7 @@ void OutlineFrame::window_stats(const SampleTile& tile, int reach, size_t rows,
 // From the window extremes, four groups at a time: the distance below
 // which every tap's difference is sure to lie, or +inf where a tap might
 // meet something else that inks.
-void OutlineFrame::quiet_bounds(const glm::vec3& origin, size_t in_fours,
+void OutlineState::quiet_bounds(const glm::vec3& origin, size_t in_fours,
                                 OutlineScratch& scratch) const
 {
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
@@ -233,7 +233,7 @@ void OutlineFrame::quiet_bounds(const glm::vec3& origin, size_t in_fours,
     }
 }
 
-void OutlineFrame::quiet_limits(const SampleTile& tile, int reach, int y0,
+void OutlineState::quiet_limits(const SampleTile& tile, int reach, int y0,
                                 int y1, int groups,
                                 OutlineScratch& scratch) const
 {

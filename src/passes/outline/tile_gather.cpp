@@ -1,6 +1,6 @@
 // comicpass: the outline's tile: every input the taps read, gathered once
 // into one plane per field, and each centre's thresholds and reach.
-#include "passes/outline/outline_frame.h"
+#include "passes/outline/outline_state.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,14 +10,14 @@
 
 namespace comicpass::outline {
 
-float OutlineFrame::facing(const glm::vec3& p, const glm::vec3& n) const
+float OutlineState::facing(const glm::vec3& p, const glm::vec3& n) const
 {
     const glm::vec3 view = m_eye - p;
     const float lengths = glm::length(view) * glm::length(n);
     return lengths > 0.0f ? glm::dot(view, n) / lengths : 1.0f;
 }
 
-void OutlineFrame::gather(const GBuffer& gb, const Region& area,
+void OutlineState::gather(const GBuffer& gb, const Region& area,
                           SampleTile& tile) const
 {
     const Region& dw = gb.data_window();
@@ -89,7 +89,7 @@ void OutlineFrame::gather(const GBuffer& gb, const Region& area,
     }
 }
 
-OutlineFrame::CentreSetup OutlineFrame::centre_setup(const SampleTile& tile,
+OutlineState::CentreSetup OutlineState::centre_setup(const SampleTile& tile,
                                                      size_t centre) const
 {
     const bool near_side = m_p.side == LineSide::Near && m_has_depth;
@@ -115,7 +115,7 @@ OutlineFrame::CentreSetup OutlineFrame::centre_setup(const SampleTile& tile,
             m_units.max_distance * scale};
 }
 
-float OutlineFrame::centre_reach(const SampleTile& tile, size_t centre) const
+float OutlineState::centre_reach(const SampleTile& tile, size_t centre) const
 {
     const float light = tile.field(SampleTile::Weight)[centre];
     if (!m_p.depth_adaptive)

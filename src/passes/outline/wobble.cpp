@@ -1,6 +1,6 @@
 // comicpass: the outline's wobble: Perlin noise that moves each centre,
 // fixed to the surface or to the screen.
-#include "passes/outline/outline_frame.h"
+#include "passes/outline/outline_state.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 
 namespace comicpass::outline {
 
-glm::vec2 OutlineFrame::wobble(const SampleTile& tile, int x, int y) const
+glm::vec2 OutlineState::wobble(const SampleTile& tile, int x, int y) const
 {
     if (m_p.distortion <= 0)
         return {0.0f, 0.0f};

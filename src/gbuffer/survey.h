@@ -13,9 +13,9 @@ namespace comicpass {
 /// rows. The sample depends only on the data window, so a pass prepares
 /// identically whether the frame was decoded whole or is being streamed
 /// in strips (where a survey costs a decode of just those rows).
-class FrameSurvey {
+class GBufferSurvey {
 public:
-    virtual ~FrameSurvey() = default;
+    virtual ~GBufferSurvey() = default;
 
     /// Windows, metadata, frame number and which roles exist. Its pixels
     /// are not to be read: it may hold no rows at all.
@@ -33,9 +33,9 @@ public:
 };
 
 /// The survey of a fully decoded G-buffer.
-class WholeFrameSurvey final : public FrameSurvey {
+class WholeGBufferSurvey final : public GBufferSurvey {
 public:
-    explicit WholeFrameSurvey(const GBuffer& gb) : m_gb(gb) {}
+    explicit WholeGBufferSurvey(const GBuffer& gb) : m_gb(gb) {}
     const GBuffer& header() const override { return m_gb; }
     void for_each_row(
         const std::function<void(const GBuffer&, int)>& fn) const override

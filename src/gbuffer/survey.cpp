@@ -1,11 +1,11 @@
 // comicpass: which rows a frame survey samples.
-#include "pipeline/survey.h"
+#include "gbuffer/survey.h"
 
 #include <algorithm>
 
 namespace comicpass {
 
-std::vector<int> FrameSurvey::sample_rows(const Region& data_window)
+std::vector<int> GBufferSurvey::sample_rows(const Region& data_window)
 {
     const int height = data_window.height();
     std::vector<int> rows;

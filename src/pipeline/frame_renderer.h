@@ -12,13 +12,13 @@
 #include <comicpass/plan.h>
 #include <comicpass/render.h>
 
+#include "canvas/canvas.h"
 #include "gbuffer/gbuffer_file.h"
-#include "pipeline/frame.h"
+#include "gbuffer/survey.h"
 #include "pipeline/light_denoise.h"
 #include "pipeline/object_look_mix.h"
 #include "pipeline/paper.h"
-#include "pipeline/prepared_frame.h"
-#include "pipeline/survey.h"
+#include "pipeline/prepared_passes.h"
 
 namespace comicpass {
 
@@ -49,10 +49,10 @@ private:
 // One frame in progress: its decoder, the G-buffer (every row, or a window
 // sliding down the frame) and the passes prepared for it: the run's plan,
 // and one per combination of object looks the frame has.
-class FrameRender {
+class FrameRenderer {
 public:
-    FrameRender(const GBufferFile& file, const RenderSettings& settings,
-                const ColorManagement& color, int frame_number);
+    FrameRenderer(const GBufferFile& file, const RenderSettings& settings,
+                  const ColorManagement& color, int frame_number);
 
     bool streamed() const { return m_streamed; }
     int strip_rows() const { return m_strip_rows; }
@@ -73,15 +73,16 @@ public:
 
     // Paint the rows `frame` holds: the run's look, then each object look
     // where its objects are, mixed in by their coverage.
-    void run_rows(Frame& frame, int threads);
+    void run_rows(Canvas& frame, int threads);
 
     // Seconds per pass of the run's look, and of the object looks in all.
     std::vector<std::pair<std::string, double>> timings() const;
 
 private:
-    void prepare(const FrameSurvey& survey, bool masks, bool output_has_alpha);
+    void prepare(const GBufferSurvey& survey, bool masks,
+                 bool output_has_alpha);
     // Paint the object looks and mix them into `frame` by their coverage.
-    void mix_looks(Frame& frame, int threads);
+    void mix_looks(Canvas& frame, int threads);
     // Smooth the light of the held rows that have all their raw
     // neighbours and were not smoothed yet.
     void smooth_light();
@@ -98,9 +99,9 @@ private:
     bool m_streamed = false;
     int m_halo = 0;
     GBuffer m_gbuffer;
-    std::vector<PreparedFrame> m_passes; // the run's plan first
+    std::vector<PreparedPasses> m_passes; // the run's plan first
     PreparedPaper m_paper;
-    std::vector<Frame> m_look_frames; // one per object look combination
+    std::vector<Canvas> m_look_frames; // one per object look combination
     std::vector<std::vector<int>> m_mask_of_look; // run's mask -> look's
     std::vector<PixelVector> m_weights;
     double m_decode_seconds = 0;

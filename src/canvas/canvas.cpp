@@ -1,13 +1,13 @@
 // comicpass: the comic frame under construction.
-#include "pipeline/frame.h"
+#include "canvas/canvas.h"
 
 #include <algorithm>
 
 namespace comicpass {
 
-Frame::Frame(const Region& data_window, const Region& display_window,
-             const std::vector<std::string>& mask_names, bool store_masks,
-             int capacity_rows)
+Canvas::Canvas(const Region& data_window, const Region& display_window,
+               const std::vector<std::string>& mask_names, bool store_masks,
+               int capacity_rows)
     : m_data_window(data_window), m_display_window(display_window),
       m_rows_begin(data_window.ybegin), m_rows_end(data_window.yend),
       m_capacity_rows(capacity_rows > 0
@@ -25,7 +25,7 @@ Frame::Frame(const Region& data_window, const Region& display_window,
         m_rows_end = m_rows_begin + m_capacity_rows;
 }
 
-void Frame::set_rows(int begin, int end)
+void Canvas::set_rows(int begin, int end)
 {
     m_rows_begin = begin;
     m_rows_end = std::min(end, begin + m_capacity_rows);

@@ -1,4 +1,4 @@
-// comicpass: the comic frame under construction.
+// comicpass: the canvas the passes paint, the comic frame under construction.
 #pragma once
 
 #include <string>
@@ -13,15 +13,15 @@ namespace comicpass {
 /// The comic frame under construction: premultiplied RGBA floats over the
 /// data window, plus one coverage mask per pass. Like GBuffer, it holds
 /// either every row or, when streaming, the strip being built.
-class Frame {
+class Canvas {
 public:
-    Frame() = default;
+    Canvas() = default;
     /// Masks are only stored when `store_masks` (they cost a float per
     /// pixel per pass); mask_names are known either way. Holds every row,
     /// or up to `capacity_rows` (> 0) rows at a time, chosen by set_rows().
-    Frame(const Region& data_window, const Region& display_window,
-          const std::vector<std::string>& mask_names, bool store_masks = true,
-          int capacity_rows = 0);
+    Canvas(const Region& data_window, const Region& display_window,
+           const std::vector<std::string>& mask_names, bool store_masks = true,
+           int capacity_rows = 0);
 
     /// Hold rows [begin, end) (at most the capacity); their contents are
     /// unspecified until the scheduler clears them.

@@ -1,6 +1,6 @@
 // comicpass: one frame in progress: decoded whole or surveyed and
 // streamed, its passes and object looks run strip by strip.
-#include "pipeline/frame_render.h"
+#include "pipeline/frame_renderer.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -65,7 +65,7 @@ int round_up(int n, int multiple)
 
 // The survey of a streamed frame: decodes the sample rows, with a row of
 // context either side, once, in bands of adjacent rows.
-class StreamSurvey final : public FrameSurvey {
+class StreamSurvey final : public GBufferSurvey {
 public:
     StreamSurvey(const GBufferDecoder& decoder, const GBuffer& header)
         : m_decoder(decoder), m_header(header)
@@ -145,9 +145,9 @@ float denoise_strength(const RenderSettings& settings)
 
 } // namespace
 
-FrameRender::FrameRender(const GBufferFile& file,
-                         const RenderSettings& settings,
-                         const ColorManagement& color, int frame_number)
+FrameRenderer::FrameRenderer(const GBufferFile& file,
+                             const RenderSettings& settings,
+                             const ColorManagement& color, int frame_number)
     : m_file(file), m_settings(settings), m_color(color),
       m_mapping(file.map_aovs(settings.mapping)),
       m_mix(settings.object_looks.empty()
@@ -171,7 +171,7 @@ FrameRender::FrameRender(const GBufferFile& file,
         use_strips(settings, uint64_t(file.part(0).data_window.npixels()));
 }
 
-std::vector<const Plan*> FrameRender::plans() const
+std::vector<const Plan*> FrameRenderer::plans() const
 {
     std::vector<const Plan*> all = {m_settings.plan};
     for (size_t v = 0; v < m_mix.size(); ++v)
@@ -179,7 +179,7 @@ std::vector<const Plan*> FrameRender::plans() const
     return all;
 }
 
-void FrameRender::start(bool masks, bool output_has_alpha)
+void FrameRenderer::start(bool masks, bool output_has_alpha)
 {
     size_t passes = 0;
     for (const Plan* plan : plans())
@@ -192,7 +192,7 @@ void FrameRender::start(bool masks, bool output_has_alpha)
         m_gbuffer = m_decoder.read_all();
         m_decode_seconds += seconds_since(start);
         m_gbuffer.frame_number = m_frame_number;
-        prepare(WholeFrameSurvey(m_gbuffer), masks, output_has_alpha);
+        prepare(WholeGBufferSurvey(m_gbuffer), masks, output_has_alpha);
         if (m_denoise.on()) {
             m_denoise.attach(m_gbuffer);
             m_denoise.keep_raw(m_gbuffer, m_gbuffer.rows_begin(),
@@ -224,7 +224,7 @@ void FrameRender::start(bool masks, bool output_has_alpha)
         m_denoise.attach(m_gbuffer);
 }
 
-void FrameRender::hold_rows(int s0, int s1)
+void FrameRenderer::hold_rows(int s0, int s1)
 {
     if (!m_streamed)
         return;
@@ -241,7 +241,7 @@ void FrameRender::hold_rows(int s0, int s1)
     }
 }
 
-void FrameRender::smooth_light()
+void FrameRenderer::smooth_light()
 {
     const Region& dw = m_gbuffer.data_window();
     const int begin = std::max(
@@ -259,7 +259,7 @@ void FrameRender::smooth_light()
     m_denoise_seconds += seconds_since(start);
 }
 
-void FrameRender::run_rows(Frame& frame, int threads)
+void FrameRenderer::run_rows(Canvas& frame, int threads)
 {
     m_passes[0].run_rows(m_gbuffer, frame, threads);
     if (!m_mix.empty())
@@ -269,13 +269,13 @@ void FrameRender::run_rows(Frame& frame, int threads)
     m_paper.apply(frame, m_gbuffer, threads);
 }
 
-void FrameRender::mix_looks(Frame& frame, int threads)
+void FrameRenderer::mix_looks(Canvas& frame, int threads)
 {
     const std::vector<Region> boxes = m_mix.coverage(
         frame.rows_begin(), frame.rows_end(), m_weights, &m_gbuffer);
     Region covered;
     for (size_t v = 0; v < m_mix.size(); ++v) {
-        Frame& look = m_look_frames[v];
+        Canvas& look = m_look_frames[v];
         look.set_rows(frame.rows_begin(), frame.rows_end());
         // Only the pixels the look's objects cover are mixed in, so only
         // their box needs its passes (none in a strip without them): a
@@ -287,7 +287,7 @@ void FrameRender::mix_looks(Frame& frame, int threads)
     mix_object_looks(frame, m_look_frames, m_weights, m_mask_of_look, covered);
 }
 
-std::vector<std::pair<std::string, double>> FrameRender::timings() const
+std::vector<std::pair<std::string, double>> FrameRenderer::timings() const
 {
     std::vector<std::pair<std::string, double>> t = m_passes[0].timings();
     if (m_denoise.on())
@@ -301,8 +301,8 @@ std::vector<std::pair<std::string, double>> FrameRender::timings() const
     return t;
 }
 
-void FrameRender::prepare(const FrameSurvey& survey, bool masks,
-                          bool output_has_alpha)
+void FrameRenderer::prepare(const GBufferSurvey& survey, bool masks,
+                            bool output_has_alpha)
 {
     const Region dw = survey.header().data_window(),
                  full = survey.header().display_window();

@@ -1,5 +1,5 @@
 // comicpass: run one frame's prepared passes over regions of rows.
-#include "pipeline/prepared_frame.h"
+#include "pipeline/prepared_passes.h"
 
 #include <chrono>
 #include <cmath>
@@ -11,20 +11,20 @@
 
 namespace comicpass {
 
-PreparedFrame::PreparedFrame(const Plan& plan,
-                             std::vector<PassDeclaration> declarations,
-                             std::vector<std::unique_ptr<PassState>> states,
-                             double prepare_seconds)
+PreparedPasses::PreparedPasses(const Plan& plan,
+                               std::vector<PassDeclaration> declarations,
+                               std::vector<std::unique_ptr<PassState>> states,
+                               double prepare_seconds)
     : m_plan(&plan), m_declarations(std::move(declarations)),
       m_states(std::move(states)), m_prepare_seconds(prepare_seconds),
       m_pass_nanos(m_states.size(), 0)
 {
 }
 
-PreparedFrame::PreparedFrame(PreparedFrame&&) noexcept = default;
-PreparedFrame::~PreparedFrame() = default;
+PreparedPasses::PreparedPasses(PreparedPasses&&) noexcept = default;
+PreparedPasses::~PreparedPasses() = default;
 
-std::vector<std::pair<std::string, double>> PreparedFrame::timings() const
+std::vector<std::pair<std::string, double>> PreparedPasses::timings() const
 {
     std::vector<std::pair<std::string, double>> out;
     out.emplace_back("prepare", m_prepare_seconds);
@@ -52,7 +52,7 @@ void for_each_region(int count, int workers,
         workers);
 }
 
-void clear_region(Frame& frame, const Region& roi, int masks)
+void clear_region(Canvas& frame, const Region& roi, int masks)
 {
     const size_t row_pixels = size_t(roi.width());
     for (int y = roi.ybegin; y < roi.yend; ++y) {
@@ -64,7 +64,7 @@ void clear_region(Frame& frame, const Region& roi, int masks)
 }
 
 // Nothing non-finite leaves the passes.
-void zero_non_finite(Frame& frame, const Region& roi)
+void zero_non_finite(Canvas& frame, const Region& roi)
 {
     const size_t values = 4 * size_t(roi.width());
     for (int y = roi.ybegin; y < roi.yend; ++y) {
@@ -77,8 +77,8 @@ void zero_non_finite(Frame& frame, const Region& roi)
 
 } // namespace
 
-void PreparedFrame::run_rows(const GBuffer& gbuffer, Frame& frame, int threads,
-                             const Region* within)
+void PreparedPasses::run_rows(const GBuffer& gbuffer, Canvas& frame,
+                              int threads, const Region* within)
 {
     Region strip = gbuffer.data_window();
     strip.ybegin = frame.rows_begin();

@@ -9,9 +9,9 @@
 #include <utility>
 #include <vector>
 
+#include "canvas/canvas.h"
 #include "gbuffer/gbuffer.h"
 #include "passes/pass.h"
-#include "pipeline/frame.h"
 
 namespace comicpass {
 
@@ -22,13 +22,13 @@ class Plan;
 /// the next region starts, so it stays in cache. Each pixel depends only
 /// on the G-buffer and on the layers below it at that pixel, so the frame
 /// is the same, bit for bit, for any thread count, region size or strip.
-class PreparedFrame {
+class PreparedPasses {
 public:
-    PreparedFrame(const Plan& plan, std::vector<PassDeclaration> declarations,
-                  std::vector<std::unique_ptr<PassState>> states,
-                  double prepare_seconds);
-    PreparedFrame(PreparedFrame&&) noexcept;
-    ~PreparedFrame();
+    PreparedPasses(const Plan& plan, std::vector<PassDeclaration> declarations,
+                   std::vector<std::unique_ptr<PassState>> states,
+                   double prepare_seconds);
+    PreparedPasses(PreparedPasses&&) noexcept;
+    ~PreparedPasses();
 
     /// Paint rows frame.rows_begin() to rows_end() of `frame` on `threads`
     /// threads (0 = all cores). `gbuffer` must hold those rows and the
@@ -36,7 +36,7 @@ public:
     /// `within`, only the pixels of those rows inside it are painted (an
     /// object look's bounding box); the rest of the frame is left as it
     /// was, and what is painted is what a whole run paints there.
-    void run_rows(const GBuffer& gbuffer, Frame& frame, int threads,
+    void run_rows(const GBuffer& gbuffer, Canvas& frame, int threads,
                   const Region* within = nullptr);
 
     /// Seconds of this frame: "prepare" (all passes, serial), then each

@@ -123,14 +123,14 @@ inline int tap_reach(const std::vector<Tap>& taps)
 /// The outline of one frame: the parameters with everything prepare()
 
 /// resolved from the frame's header and survey.
-class OutlineFrame final : public PassState {
+class OutlineState final : public PassState {
 public:
-    OutlineFrame(const OutlineParams& params, const LightParams& light)
+    OutlineState(const OutlineParams& params, const LightParams& light)
         : m_p(params), m_light(light)
     {
     }
 
-    void prepare(const FrameSurvey& survey, const PrepareContext& context);
+    void prepare(const GBufferSurvey& survey, const PrepareContext& context);
     void run(const GBuffer& gb, const PaintTarget& target, const Region& roi,
              Scratch& scratch) const;
 
@@ -245,7 +245,7 @@ private:
                 -(y + 0.5f - m_centre_y) * m_depth_to_camera * z, -z};
     }
     void prepare_rebuild(const GBuffer& frame, const WarningSink& warnings);
-    void prepare_contours(const FrameSurvey& survey,
+    void prepare_contours(const GBufferSurvey& survey,
                           const WarningSink& warnings);
     void warn_missing_normals(const GBuffer& gb,
                               const WarningSink& warnings) const;
@@ -253,9 +253,9 @@ private:
     /// Warn where an ID pass holds many unknown IDs (values between
     /// indices), or one kind of ID edge alone would ink over a quarter of
     /// the surfaces (see frame_setup.cpp).
-    void warn_flooding_ids(const FrameSurvey& survey,
+    void warn_flooding_ids(const GBufferSurvey& survey,
                            const WarningSink& warnings) const;
-    void resolve_relative_units(const FrameSurvey& survey,
+    void resolve_relative_units(const GBufferSurvey& survey,
                                 const WarningSink& warnings);
 
     const OutlineParams m_p; ///< as the user set them

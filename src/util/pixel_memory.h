@@ -1,0 +1,52 @@
+// comicpass: memory for pixel planes and decode buffers, and the vectors
+// that hold them (internal).
+#pragma once
+
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include <Imath/half.h>
+
+namespace comicpass {
+
+/// Memory for pixel planes and decode buffers. Buffers of several MB are
+/// backed by transparent huge pages where the system offers them: first
+/// touching a frame's planes otherwise faults in every 4 KB page, a large
+/// share of a run on a virtual machine (docs/PERFORMANCE.md).
+/// Uninitialised; freed by free_pixel_memory whatever its size.
+void* allocate_pixel_memory(size_t bytes);
+void free_pixel_memory(void* memory) noexcept;
+
+/// An allocator that leaves new elements uninitialised: planes are always
+/// written by the decoder before anything reads them, and zero-filling a
+/// full-frame plane first costs a pass over its memory for nothing.
+template <class T> struct UninitialisedAllocator : std::allocator<T> {
+    template <class U> struct rebind {
+        using other = UninitialisedAllocator<U>;
+    };
+    UninitialisedAllocator() = default;
+    template <class U>
+    UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept
+    {
+    }
+    T* allocate(size_t n)
+    {
+        return static_cast<T*>(allocate_pixel_memory(n * sizeof(T)));
+    }
+    void deallocate(T* p, size_t) noexcept { free_pixel_memory(p); }
+    template <class U> void construct(U* p) noexcept
+    {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args> void construct(U* p, Args&&... args)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+using PixelVector = std::vector<float, UninitialisedAllocator<float>>;
+using HalfVector =
+    std::vector<Imath::half, UninitialisedAllocator<Imath::half>>;
+
+} // namespace comicpass
