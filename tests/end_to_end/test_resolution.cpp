@@ -186,6 +186,20 @@ Match compare(const Comic& proxy, const Comic& full_down, const char* what)
     return m;
 }
 
+/// A frame against the larger frame downscaled: the figures, a
+/// luminance MAD of 0.03 at most, line and hatching ink within 15 %, and
+/// line precision and recall of 0.95.
+void expect_downscaled_match(const Match& m)
+{
+    EXPECT_LE(m.luminance_mad, 0.03);
+    EXPECT_GE(m.outline_ratio, 0.85);
+    EXPECT_LE(m.outline_ratio, 1.15);
+    EXPECT_GE(m.shade_ratio, 0.85);
+    EXPECT_LE(m.shade_ratio, 1.15);
+    EXPECT_GE(m.lines.precision, 0.95);
+    EXPECT_GE(m.lines.recall, 0.95);
+}
+
 bool have_frames()
 {
     return std::filesystem::exists(frame_path("shapes", 1280)) &&
@@ -208,13 +222,7 @@ TEST(Resolution, ProxyMatchesTheFullFrameDownscaled)
         compare(render(640, "reference_360", at_360),
                 downscaled(render(1280, "reference_360", at_360)),
                 "640 vs 1280 downscaled, size.reference_height=360");
-    EXPECT_LE(m.luminance_mad, 0.03);
-    EXPECT_GE(m.outline_ratio, 0.85);
-    EXPECT_LE(m.outline_ratio, 1.15);
-    EXPECT_GE(m.shade_ratio, 0.85);
-    EXPECT_LE(m.shade_ratio, 1.15);
-    EXPECT_GE(m.lines.precision, 0.95);
-    EXPECT_GE(m.lines.recall, 0.95);
+    expect_downscaled_match(m);
 }
 
 TEST(Resolution, FourKMatchesTheFrameAt1080)
@@ -225,11 +233,7 @@ TEST(Resolution, FourKMatchesTheFrameAt1080)
                         "tests/blender/render_resolution_frames.sh)";
     const Match m = compare(render(1920), downscaled(render(3840)),
                             "1920 vs 3840 downscaled, the defaults");
-    EXPECT_LE(m.luminance_mad, 0.03);
-    EXPECT_GE(m.outline_ratio, 0.85);
-    EXPECT_LE(m.outline_ratio, 1.15);
-    EXPECT_GE(m.lines.precision, 0.95);
-    EXPECT_GE(m.lines.recall, 0.95);
+    expect_downscaled_match(m);
 }
 
 TEST(Resolution, ASmallFrameHoldsWhatIsTooSmallToDraw)
