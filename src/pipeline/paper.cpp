@@ -23,23 +23,23 @@ const ParamTable<PaperParams>& paper_table()
 {
     using P = PaperParams;
     static const ParamTable<P> table =
-        ParamTable<P>("paper")
+        ParamTable<P>("page")
             .choice(&P::background, "background", Background::Paper,
                     {"paper", "transparent", "renderer"},
-                    "where no surface covers a pixel: paper (paper.color, "
-                    "paper.texture), transparent for compositing (a format "
+                    "where no surface covers a pixel: paper (page.color, "
+                    "page.texture), transparent for compositing (a format "
                     "without alpha, JPEG, gets paper), or the renderer's "
                     "background (the beauty pass of an opaque-film render)")
             .color(&P::color, "color", glm::vec3(1.0f), "paper colour")
             .path(&P::texture, "texture",
                   "a PNG tiled from the frame's top-left corner under the "
-                  "inks (paper grain, a canvas), multiplying paper.color; "
+                  "inks (paper grain, a canvas), multiplying page.color; "
                   "empty for flat paper")
             .real(&P::texture_scale, "texel_size", 1.0f, 0.01f, 100.0f,
-                  "size of a texel of paper.texture in pixels")
+                  "size of a texel of page.texture in pixels")
             .pixel_size()
             .real(&P::grain, "grain", 1.0f, 0.0f, 1.0f,
-                  "how much of paper.texture shows through the colours and "
+                  "how much of page.texture shows through the colours and "
                   "inks, as on printed paper (0: only on bare paper)");
     return table;
 }
@@ -53,7 +53,7 @@ constexpr png_uint_32 max_texture_side = 8192;
 {
     fail(ErrorKind::Input,
          "{}: {}; expected a PNG image (grey or colour, 8 or 16 bits, at most "
-         "{} pixels a side) to tile under the frame (paper.texture)",
+         "{} pixels a side) to tile under the frame (page.texture)",
          path, problem, max_texture_side);
 }
 
@@ -169,16 +169,16 @@ PreparedPaper Paper::prepare(const ColorManagement& color, int x0, int y0,
     p.m_paper = m_params.background == Background::Paper;
     p.m_renderer = m_params.background == Background::Renderer;
     if (p.m_renderer && !has_beauty) {
-        warnings.warn(source, "has no beauty pass for paper.background="
+        warnings.warn(source, "has no beauty pass for page.background="
                               "renderer: the background is paper "
-                              "(paper.color) instead");
+                              "(page.color) instead");
         p.m_renderer = false;
         p.m_paper = true;
     }
     if (!p.m_paper && !output_has_alpha) {
         if (m_params.background == Background::Transparent)
             warnings.warn(source, "the output format has no alpha: the "
-                                  "background is paper (paper.color) "
+                                  "background is paper (page.color) "
                                   "instead of transparent; write EXR, PNG "
                                   "or TIFF to keep it");
         p.m_paper = true; // under the renderer's background, if any

@@ -87,7 +87,7 @@ add_test(NAME cli.list_colorspaces_json
 # login shell has it) offers options, parameter keys and choice values;
 # the zsh script parses.
 add_test(NAME cli.completion_bash
-         COMMAND bash -c "set -e; s=$<TARGET_FILE_DIR:comicpass>/completion/comicpass.bash; c='${CMAKE_CURRENT_SOURCE_DIR}/cli/complete.sh'; [ \"$(bash $c $s 'comicpass --outp' comicpass --outp)\" = \"$(printf -- '--output\\n--output-space')\" ]; [ \"$(bash $c $s 'comicpass --set outline.ker' comicpass --set outline.ker)\" = outline.kernel= ]; [ \"$(bash $c $s 'comicpass --set outline.kernel=c' comicpass --set outline.kernel = c)\" = circle ]; [ \"$(bash $c $s 'comicpass --set paper.background=tr' comicpass --set paper.background = tr)\" = transparent ]; [ \"$(bash $c $s 'comicpass --renderer arn' comicpass --renderer arn)\" = arnold ]; echo completes")
+         COMMAND bash -c "set -e; s=$<TARGET_FILE_DIR:comicpass>/completion/comicpass.bash; c='${CMAKE_CURRENT_SOURCE_DIR}/cli/complete.sh'; [ \"$(bash $c $s 'comicpass --outp' comicpass --outp)\" = \"$(printf -- '--output\\n--output-space')\" ]; [ \"$(bash $c $s 'comicpass --set outline.ker' comicpass --set outline.ker)\" = outline.kernel= ]; [ \"$(bash $c $s 'comicpass --set outline.kernel=c' comicpass --set outline.kernel = c)\" = circle ]; [ \"$(bash $c $s 'comicpass --set page.background=tr' comicpass --set page.background = tr)\" = transparent ]; [ \"$(bash $c $s 'comicpass --renderer arn' comicpass --renderer arn)\" = arnold ]; echo completes")
 add_test(NAME cli.completion_zsh
          COMMAND zsh -n $<TARGET_FILE_DIR:comicpass>/completion/comicpass.zsh)
 
@@ -107,14 +107,14 @@ cli_test(msg_display_did_you_mean 2
 # Paper: a JPEG never has a black sky, and says so when transparency was
 # asked for; a texture that cannot be read names the parameter and file.
 cli_test(msg_paper_jpeg_has_no_alpha 0
-         "warning: .*shapes\\.exr: the output format has no alpha: the background is paper \\(paper\\.color\\) instead of transparent; write EXR, PNG or TIFF to keep it"
-         ${SHAPES} --set paper.background=transparent -o paper1.jpg)
+         "warning: .*shapes\\.exr: the output format has no alpha: the background is paper \\(page\\.color\\) instead of transparent; write EXR, PNG or TIFF to keep it"
+         ${SHAPES} --set page.background=transparent -o paper1.jpg)
 cli_test(msg_paper_texture_missing 1
-         "^comicpass: nope\\.png: no such file; expected a PNG image \\(grey or colour, 8 or 16 bits, at most 8192 pixels a side\\) to tile under the frame \\(paper\\.texture\\) $"
-         NO_OUTPUT paper2.png ${SHAPES} --set paper.texture=nope.png -o paper2.png)
+         "^comicpass: nope\\.png: no such file; expected a PNG image \\(grey or colour, 8 or 16 bits, at most 8192 pixels a side\\) to tile under the frame \\(page\\.texture\\) $"
+         NO_OUTPUT paper2.png ${SHAPES} --set page.texture=nope.png -o paper2.png)
 cli_test(msg_paper_background_choice 2
-         "paper\\.background.*'papr'.*did you mean 'paper'"
-         NO_OUTPUT paper3.png ${SHAPES} --set paper.background=papr -o paper3.png)
+         "page\\.background.*'papr'.*did you mean 'paper'"
+         NO_OUTPUT paper3.png ${SHAPES} --set page.background=papr -o paper3.png)
 cli_test(msg_colorspace_did_you_mean 2
          "^comicpass: --working-space ACEScq: no such colour space or role in the OCIO config \\(did you mean 'ACEScg'\\?\\); expected one of: "
          NO_OUTPUT cs.png ${SHAPES} --working-space ACEScq -o cs.png)

@@ -389,7 +389,7 @@ TEST(Params, EveryPixelSizeIsDeclaredAsOne)
             pixel_sizes.push_back(d.key);
     EXPECT_EQ(pixel_sizes,
               (std::vector<std::string>{
-                  "paper.texel_size", "shade.pitch", "dots.pitch", "dots.reach",
+                  "page.texel_size", "shade.pitch", "dots.pitch", "dots.reach",
                   "halftone.pitch", "outline.radius", "outline.min_radius",
                   "outline.distortion", "outline.distortion_scale"}));
 }

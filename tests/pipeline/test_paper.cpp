@@ -70,7 +70,7 @@ void expect_rgba(const float* p, float r, float g, float b, float a,
     EXPECT_NEAR(p[3], a, tolerance) << what;
 }
 
-/// A PNG of 2x1 texels, white and sRGB 128 grey, for paper.texture.
+/// A PNG of 2x1 texels, white and sRGB 128 grey, for page.texture.
 std::string two_texels()
 {
     const std::string path = testkit::temp_path("paper_texels.png");
@@ -93,7 +93,7 @@ TEST(Paper, TheBackgroundIsWhitePaperAndTheSurfacesKeepTheirBits)
     const std::string input = sphere_file("paper_sphere");
     const Image paper = render(input, "paper_default.exr");
     const Image clear = render(input, "paper_transparent.exr",
-                               {{"paper.background", "transparent"}});
+                               {{"page.background", "transparent"}});
     // A corner is no surface: white paper, opaque; transparent keeps the
     // film's nothing.
     expect_rgba(paper.at(0, 0), 1, 1, 1, 1, 0, "paper corner");
@@ -122,7 +122,7 @@ TEST(Paper, AFormatWithoutAlphaGetsPaperEvenWhenTransparentIsAsked)
     const std::string input = sphere_file("paper_sphere_jpeg");
     for (const char* background : {"paper", "transparent"}) {
         const Image jpeg =
-            render(input, "paper.jpg", {{"paper.background", background}});
+            render(input, "paper.jpg", {{"page.background", background}});
         ASSERT_EQ(jpeg.channels, 3);
         // Never black: 8-bit white, give or take JPEG's rounding.
         for (int c = 0; c < 3; ++c)
@@ -145,11 +145,11 @@ TEST(Paper, AnOpaqueFilmShowsPaperOrItsOwnBackgroundNotABlackAlbedo)
     const Image paper = render(opaque_film, "opaque_paper.exr");
     expect_rgba(paper.at(0, 0), 1, 1, 1, 1, 0, "paper");
     const Image sky = render(opaque_film, "opaque_renderer.exr",
-                             {{"paper.background", "renderer"}});
+                             {{"page.background", "renderer"}});
     expect_rgba(sky.at(0, 0), beauty[0], beauty[1], beauty[2], 1, 1e-3f,
                 "the renderer's background");
     const Image clear = render(opaque_film, "opaque_clear.exr",
-                               {{"paper.background", "transparent"}});
+                               {{"page.background", "transparent"}});
     expect_rgba(clear.at(0, 0), 0, 0, 0, 0, 0, "transparent");
     // The floor in the bottom row is a surface: the same in all three.
     const int y = paper.height - 1, x = paper.width / 2;
@@ -163,12 +163,12 @@ TEST(Paper, ATextureTilesFromTheCornerAndItsGrainShowsThroughTheInks)
 {
     const std::string input = sphere_file("paper_sphere_texture");
     const std::string texture = two_texels();
-    const Settings textured = {{"paper.texture", texture},
+    const Settings textured = {{"page.texture", texture},
                                {"size.mode", "pixels"}};
     const Image plain = render(input, "texture_none.exr");
     const Image grain = render(input, "texture_grain.exr", textured);
     Settings paper_only = textured;
-    paper_only.push_back({"paper.grain", "0"});
+    paper_only.push_back({"page.grain", "0"});
     const Image bare = render(input, "texture_bare.exr", paper_only);
     // Background: white and grey texels by turns along the row.
     for (int x = 0; x < 4; ++x) {
@@ -185,10 +185,10 @@ TEST(Paper, ATextureTilesFromTheCornerAndItsGrainShowsThroughTheInks)
             EXPECT_NEAR(grain.at(cx + dx, cy)[c],
                         p * ((cx + dx) % 2 ? grey_linear : 1.0f), 1e-5f);
         }
-    // A texel of 2 px (size.mode=pixels, paper.texel_size=2): pairs,
+    // A texel of 2 px (size.mode=pixels, page.texel_size=2): pairs,
     // bilinear between the texels in linear light, wrapping around.
     Settings doubled = paper_only;
-    doubled.push_back({"paper.texel_size", "2"});
+    doubled.push_back({"page.texel_size", "2"});
     const Image wide = render(input, "texture_wide.exr", doubled);
     const float light = 0.75f + 0.25f * grey_linear,
                 dark = 0.25f + 0.75f * grey_linear;
@@ -206,7 +206,7 @@ TEST(Paper, ADisplayImageShowsPaperAroundItsDataWindow)
     ASSERT_EQ(png.channels, 4);
     expect_rgba(png.at(2, 2), 1, 1, 1, 1, 0, "outside the data window");
     const Image clear = render(input, "paper_window_clear.png",
-                               {{"paper.background", "transparent"}});
+                               {{"page.background", "transparent"}});
     expect_rgba(clear.at(2, 2), 0, 0, 0, 0, 0, "outside, transparent");
 }
 
@@ -215,7 +215,7 @@ TEST(Paper, ATextureThatIsNoPngIsAnErrorNamingIt)
     const std::string input = sphere_file("paper_sphere_bad");
     const std::string missing = testkit::temp_path("no_such_paper.png");
     try {
-        render(input, "paper_bad.exr", {{"paper.texture", missing}});
+        render(input, "paper_bad.exr", {{"page.texture", missing}});
         FAIL() << "no error for a missing texture";
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find(missing + ": no such file"),
