@@ -130,7 +130,7 @@ public:
     explicit ParamTable(std::string pass) : m_pass(std::move(pass)) {}
 
     ParamTable& real(float P::*member, const char* name, float def, float min,
-                     float max, const char* doc)
+                     float max, std::string doc)
     {
         return add(member,
                    {key(name), ParamType::Float, def, min, max, {}, doc, {}});
@@ -184,7 +184,7 @@ public:
     /// An enumeration; `choices` are the names of E's values 0, 1, 2 ...
     template <class E>
     ParamTable& choice(E P::*member, const char* name, E def,
-                       std::vector<std::string> choices, const char* doc)
+                       std::vector<std::string> choices, std::string doc)
     {
         m_defs.push_back({key(name),
                           ParamType::Choice,
@@ -207,6 +207,14 @@ public:
     {
         m_defs.back().pixel_size = true;
         m_defs.back().smallest_drawn = smallest_drawn;
+        return *this;
+    }
+
+    /// Declarations several tables share, made by `declare(table)` (the
+    /// pattern passes' layout, passes/common/pattern.h).
+    template <class F> ParamTable& with(F&& declare)
+    {
+        declare(*this);
         return *this;
     }
 

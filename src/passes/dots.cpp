@@ -33,14 +33,10 @@ const ParamTable<DotsParams>& dots_table()
     using P = DotsParams;
     static const ParamTable<P> table =
         ParamTable<P>("dots")
-            .choice(&P::space, "space", PatternSpace::Object,
-                    {"uv", "screen", "object"},
-                    "dot grid layout, as for shade.space")
-            .real(&P::density, "density", 80.0f, 0.01f, 100000.0f,
-                  "uv space: grid repeats per UV unit")
-            .real(&P::pitch, "pitch", 5.0f, 1.0f, 1000.0f,
-                  "screen and object spaces: pixels per grid cell")
-            .pixel_size(3.0f)
+            .with(pattern_layout(&P::space, &P::density, &P::pitch,
+                                 {PatternSpace::Object, 80.0f, 5.0f,
+                                  "dot grid layout, as for shade.space",
+                                  "grid repeats", "grid cell"}))
             .real(&P::radius, "radius", 0.35f, 0.0f, 0.7071f,
                   "fixed mode: dot radius in cells")
             .choice(&P::mode, "mode", DotMode::Tone, {"fixed", "tone"},

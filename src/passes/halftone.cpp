@@ -29,16 +29,12 @@ const ParamTable<HalftoneParams>& halftone_table()
     using P = HalftoneParams;
     static const ParamTable<P> table =
         ParamTable<P>("halftone")
-            .choice(&P::space, "space", PatternSpace::Screen,
-                    {"uv", "screen", "object"},
-                    "screen layout: fixed on the page (as printed), or on the "
-                    "surfaces "
-                    "as for shade.space")
-            .real(&P::density, "density", 80.0f, 0.01f, 100000.0f,
-                  "uv space: screen cells per UV unit")
-            .real(&P::pitch, "pitch", 4.0f, 1.0f, 1000.0f,
-                  "screen and object spaces: pixels per screen cell")
-            .pixel_size(3.0f)
+            .with(pattern_layout(&P::space, &P::density, &P::pitch,
+                                 {PatternSpace::Screen, 80.0f, 4.0f,
+                                  "screen layout: fixed on the page (as "
+                                  "printed), or on the surfaces as for "
+                                  "shade.space",
+                                  "screen cells", "screen cell"}))
             .flag(&P::antialias, "antialias", true, "antialiased dot edges")
             .vector4(&P::screen_angles, "screen_angles",
                      glm::vec4(15.0f, 75.0f, 0.0f, 45.0f), -360.0f, 360.0f,

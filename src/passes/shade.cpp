@@ -59,17 +59,14 @@ const ParamTable<ShadeParams>& shade_table()
             .real(&P::max_ink, "max_ink", 0.8f, 0.0f, 1.0f,
                   "line width in full shadow, as a fraction of the period "
                   "(1 is the paper's solid black)")
-            .choice(&P::space, "space", PatternSpace::Object,
-                    {"uv", "screen", "object"},
-                    "hatch layout: UV repeats (paper), constant pitch on "
-                    "screen, or on the surface (UVs, else the position "
-                    "pass) in self-similar octaves that keep the pitch at "
-                    "any distance")
-            .real(&P::density, "density", 40.0f, 0.01f, 100000.0f,
-                  "uv space: line repeats per UV unit")
-            .real(&P::pitch, "pitch", 6.0f, 1.0f, 1000.0f,
-                  "screen and object spaces: pixels per line period")
-            .pixel_size(3.0f)
+            .with(pattern_layout(
+                &P::space, &P::density, &P::pitch,
+                {PatternSpace::Object, 40.0f, 6.0f,
+                 "hatch layout: UV repeats (paper), constant pitch on "
+                 "screen, or on the surface (UVs, else the position pass) "
+                 "in self-similar octaves that keep the pitch at any "
+                 "distance",
+                 "line repeats", "line period"}))
             .flag(&P::flip, "flip", false,
                   "hatch along the other diagonal (x + y instead of x - y)")
             .flag(&P::antialias, "antialias", true,

@@ -29,6 +29,37 @@ namespace comicpass {
 /// coherent stylization", I3D 2009).
 enum class PatternSpace { Uv, Screen, Object };
 
+/// What one pass's layout parameters default to and how they are worded.
+struct PatternLayoutDefaults {
+    PatternSpace space;
+    float density;         ///< repeats per UV unit (uv space)
+    float pitch;           ///< pixels per period (screen and object spaces)
+    const char* space_doc; ///< the pass's own words for its layouts
+    const char* repeats;   ///< "line repeats": what density counts
+    const char* period;    ///< "line period": what a pitch spans
+};
+
+/// The layout parameters every pattern pass has, declared once: `space`
+/// (uv | screen | object), `density` and `pitch`, a pixel size never drawn
+/// below 3 px (a mark and a gap). Used as
+/// `ParamTable<P>("dots").with(pattern_layout(&P::space, ...))`.
+template <class P>
+auto pattern_layout(PatternSpace P::*space, float P::*density, float P::*pitch,
+                    const PatternLayoutDefaults& d)
+{
+    return [=](ParamTable<P>& table) {
+        table
+            .choice(space, "space", d.space, {"uv", "screen", "object"},
+                    d.space_doc)
+            .real(density, "density", d.density, 0.01f, 100000.0f,
+                  std::string("uv space: ") + d.repeats + " per UV unit")
+            .real(pitch, "pitch", d.pitch, 1.0f, 1000.0f,
+                  std::string("screen and object spaces: pixels per ") +
+                      d.period)
+            .pixel_size(3.0f);
+    };
+}
+
 /// Pattern coordinates at a pixel: one pattern period is one unit of st.
 struct PatternSample {
     glm::vec2 st;
