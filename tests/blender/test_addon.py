@@ -172,7 +172,7 @@ def settings_persist(args):
     settings.look = "paper"
     settings.output = "//frames/comic_####.exr"
     p = settings.parameters.add()
-    p.key, p.value = "outline.color", "0.2,0.1,0.1"
+    p.key, p.value = "outline.ink_color", "0.2,0.1,0.1"
     path = os.path.join(args.work, "scene.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
     bpy.ops.wm.read_homefile(use_factory_startup=True)
@@ -183,7 +183,7 @@ def settings_persist(args):
     check(settings.look == "paper", "look kept")
     check(settings.output == "//frames/comic_####.exr", "output kept")
     check(len(settings.parameters) == 1
-          and settings.parameters[0].key == "outline.color"
+          and settings.parameters[0].key == "outline.ink_color"
           and settings.parameters[0].value == "0.2,0.1,0.1",
           "parameters kept")
 

@@ -422,27 +422,27 @@ cli_test(external_quiet_silences_warnings 0 "^ ?$"
 # Per-object looks by Cryptomatte name (line sets).
 set(CRYPTO_SHAPES ${PROJECT_SOURCE_DIR}/testdata/blender/shapes_crypto.exr)
 cli_test(object_looks_set_for 0 "wrote object_looks\\.png"
-         ${CRYPTO_SHAPES} --set-for object:ring outline.color=1,0,0
+         ${CRYPTO_SHAPES} --set-for object:ring outline.ink_color=1,0,0
          --set-for "object:pole.*" passes=flat,outline -o object_looks.png)
 cli_test(object_looks_file 0 "wrote object_looks_file\\.png"
          --look ${PROJECT_SOURCE_DIR}/testdata/looks/line_sets.toml
          ${CRYPTO_SHAPES} -o object_looks_file.png)
 cli_test(object_looks_unmatched 0
-         "warning: .*shapes_crypto\\.exr: the look for object:rign \\(--set-for object:rign outline\\.color=1,0,0\\) matches no object of Cryptomatte 'ViewLayer\\.CryptoObject' \\(did you mean 'ring'\\?\\); its names are: 'floor', 'ball'"
-         ${CRYPTO_SHAPES} --set-for object:rign outline.color=1,0,0
+         "warning: .*shapes_crypto\\.exr: the look for object:rign \\(--set-for object:rign outline\\.ink_color=1,0,0\\) matches no object of Cryptomatte 'ViewLayer\\.CryptoObject' \\(did you mean 'ring'\\?\\); its names are: 'floor', 'ball'"
+         ${CRYPTO_SHAPES} --set-for object:rign outline.ink_color=1,0,0
          -o object_looks_unmatched.png)
 cli_test(object_looks_no_cryptomatte 0
          "warning: .*shapes\\.exr: the look for object:ring .* is not used: the file has no object Cryptomatte \\(enable the Cryptomatte object pass"
          ${PROJECT_SOURCE_DIR}/testdata/blender/shapes.exr
-         --set-for object:ring outline.color=1,0,0 -o object_looks_none.png)
+         --set-for object:ring outline.ink_color=1,0,0 -o object_looks_none.png)
 cli_test(object_looks_bad_selector 2
-         "--set-for ring outline\\.color=1,0,0: 'ring' is not an object selector; expected object:NAME, material:NAME or asset:NAME"
+         "--set-for ring outline\\.ink_color=1,0,0: 'ring' is not an object selector; expected object:NAME, material:NAME or asset:NAME"
          NO_OUTPUT object_looks_bad.png ${CRYPTO_SHAPES}
-         --set-for ring outline.color=1,0,0 -o object_looks_bad.png)
+         --set-for ring outline.ink_color=1,0,0 -o object_looks_bad.png)
 cli_test(object_looks_bad_key 2
-         "--set-for object:ring outline\\.colr=1: 'outline\\.colr' is not a parameter \\(did you mean 'outline\\.color'\\?\\)"
+         "--set-for object:ring outline\\.ink_colr=1: 'outline\\.ink_colr' is not a parameter \\(did you mean 'outline\\.ink_color'\\?\\)"
          NO_OUTPUT object_looks_key.png ${CRYPTO_SHAPES}
-         --set-for object:ring outline.colr=1 -o object_looks_key.png)
+         --set-for object:ring outline.ink_colr=1 -o object_looks_key.png)
 cli_test(object_looks_manifest_listed 0
          "ViewLayer\\.CryptoObject +3 ranks, 32-bit, 8 names in the embedded manifest.*names: 'floor', 'ball', 'box', 'ring', 'pole\\.1'"
          --list-aovs ${CRYPTO_SHAPES})

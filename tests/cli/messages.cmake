@@ -118,3 +118,9 @@ cli_test(msg_paper_background_choice 2
 cli_test(msg_colorspace_did_you_mean 2
          "^comicpass: --working-space ACEScq: no such colour space or role in the OCIO config \\(did you mean 'ACEScg'\\?\\); expected one of: "
          NO_OUTPUT cs.png ${SHAPES} --working-space ACEScq -o cs.png)
+# One concept, one name across passes: the outline's ink is ink_color and
+# ink_mode as the shade pass's is, its crease angles min_ and max_ as its
+# gaps are; the former keys still work, with a warning naming the new one.
+cli_test(msg_outline_color_is_ink_color 0
+         "^comicpass: warning: --set outline\\.color=1,0,0: outline\\.color is now outline\\.ink_color \\(the former key is still accepted\\) comicpass: warning: --set outline\\.crease_min=30: outline\\.crease_min is now outline\\.min_crease \\(the former key is still accepted\\) comicpass: wrote msg_ink\\.png $"
+         ${SHAPES} --set outline.color=1,0,0 --set outline.crease_min=30 -o msg_ink.png)

@@ -334,7 +334,7 @@ TEST(Outline, DarkenModeUsesTheAlbedo)
 {
     GBuffer gb = render(sphere_scene(1.0f), 80, 60);
     ParamSet params(all_param_defs());
-    params.set("outline.color_mode", "darken", "test");
+    params.set("outline.ink_mode", "darken", "test");
     params.set("outline.darken", "0.5", "test");
     Canvas f = run_plan(Plan({"outline"}, params), gb, 0);
     // Find a fully inked pixel: its colour is half the albedo.

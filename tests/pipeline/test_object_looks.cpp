@@ -298,7 +298,7 @@ TEST(ObjectLooks, SelectorsAndLookFileTables)
 [[objects]]
 match = ["ring", "pole.*"]
 passes = ["flat", "outline"]
-outline.color = [1.0, 0.0, 0.0]
+outline.ink_color = [1.0, 0.0, 0.0]
 [[materials]]
 match = "blue"
 [materials.shade]
@@ -311,13 +311,13 @@ density = 20.0
     ASSERT_TRUE(looks[0].passes.has_value());
     EXPECT_EQ(looks[0].passes->size(), 2u);
     ASSERT_EQ(looks[0].assignments.size(), 1u);
-    EXPECT_EQ(looks[0].assignments[0].key, "outline.color");
+    EXPECT_EQ(looks[0].assignments[0].key, "outline.ink_color");
     EXPECT_EQ(looks[1].selectors_text(), "material:blue");
     ASSERT_EQ(looks[1].assignments.size(), 1u);
     EXPECT_EQ(looks[1].assignments[0].key, "shade.density");
     // The run's own parameters are not the objects' ones.
     EXPECT_EQ(params.source("outline.radius"), "look.toml:1");
-    EXPECT_EQ(params.source("outline.color"), "default");
+    EXPECT_EQ(params.source("outline.ink_color"), "default");
 
     const std::string no_match = error_of([&] {
         apply_look_text("[[objects]]\nshade.density = 3.0\n", "l.toml", params,
@@ -328,12 +328,13 @@ density = 20.0
         << no_match;
     // A bad key is found when the looks are checked, before any file.
     std::vector<ObjectLook> typo;
-    apply_look_text("[[objects]]\nmatch = \"ring\"\noutline.colr = 1.0\n",
+    apply_look_text("[[objects]]\nmatch = \"ring\"\noutline.ink_colr = 1.0\n",
                     "t.toml", params, &passes, &typo);
     const std::string bad_key = error_of(
         [&] { check_object_looks(typo, params, Plan::default_passes()); });
     EXPECT_NE(bad_key.find("t.toml:3"), std::string::npos) << bad_key;
-    EXPECT_NE(bad_key.find("did you mean 'outline.color'"), std::string::npos)
+    EXPECT_NE(bad_key.find("did you mean 'outline.ink_color'"),
+              std::string::npos)
         << bad_key;
 }
 
@@ -349,7 +350,7 @@ TEST(ObjectLooks, CoverageDecodedWithTheFrameIsTheFilesBitForBit)
     const WarningList warnings;
     for (const auto& settings :
          std::vector<std::vector<std::pair<std::string, std::string>>>{
-             {{"object:ring", "outline.color=1,0,0"}},
+             {{"object:ring", "outline.ink_color=1,0,0"}},
              {{"object:pole.*", "outline.radius=4"}},
              {{"object:ring", "shade.bands=3"},
               {"material:blue", "outline.radius=4"}}}) {
@@ -387,7 +388,7 @@ TEST(ObjectLooks, CoverageFollowsTheObject)
     // full, away from it (no 4 within 2 pixels: the pixel filter is 1.5
     // pixels wide) it is zero.
     const std::vector<float> w =
-        coverage_of(looks_from({{"object:ring", "outline.color="
+        coverage_of(looks_from({{"object:ring", "outline.ink_color="
                                                 "1,0,0"}}));
     const std::vector<float> index = input_channel("ViewLayer.IndexOB.X");
     const int width = 320, height = 180;
@@ -425,9 +426,9 @@ TEST(ObjectLooks, RedOutlineOnOneObjectOnly)
 {
     const OIIO::ImageBuf base = render("base", {});
     const OIIO::ImageBuf red = render(
-        "red_ring", {looks_from({{"object:ring", "outline.color=1,0,0"}})});
+        "red_ring", {looks_from({{"object:ring", "outline.ink_color=1,0,0"}})});
     const std::vector<float> w =
-        coverage_of(looks_from({{"object:ring", "outline.color=1,0,0"}}));
+        coverage_of(looks_from({{"object:ring", "outline.ink_color=1,0,0"}}));
     const int outline = channel(red, "masks.outline");
     size_t changed = 0, red_ink = 0, ink = 0;
     for (size_t i = 0; i < w.size(); ++i) {
@@ -477,7 +478,7 @@ TEST(ObjectLooks, SameFrameStreamedOrWholeOnAnyThreads)
     // Coverage is read strip by strip when streaming: the frame must not
     // depend on it, nor on the thread count.
     const std::vector<ObjectLook> looks =
-        looks_from({{"object:ring", "outline.color=1,0,0"},
+        looks_from({{"object:ring", "outline.ink_color=1,0,0"},
                     {"material:blue", "passes=flat,outline"},
                     {"object:b*", "shade.density=20"}});
     const OIIO::ImageBuf whole = render("whole", {looks});
@@ -492,13 +493,14 @@ TEST(ObjectLooks, LookFileAndCommandLineAgree)
     ParamSet params(all_param_defs());
     std::vector<std::string> passes;
     std::vector<ObjectLook> from_file;
-    apply_look_text("[[objects]]\nmatch = \"ring\"\noutline.color = [1, 0, 0]\n"
-                    "outline.radius = 3\n",
-                    "look.toml", params, &passes, &from_file);
+    apply_look_text(
+        "[[objects]]\nmatch = \"ring\"\noutline.ink_color = [1, 0, 0]\n"
+        "outline.radius = 3\n",
+        "look.toml", params, &passes, &from_file);
     const OIIO::ImageBuf a = render("from_file", {from_file});
-    const OIIO::ImageBuf b =
-        render("from_cli", {looks_from({{"object:ring", "outline.color=1,0,0"},
-                                        {"object:ring", "outline.radius=3"}})});
+    const OIIO::ImageBuf b = render(
+        "from_cli", {looks_from({{"object:ring", "outline.ink_color=1,0,0"},
+                                 {"object:ring", "outline.radius=3"}})});
     for (size_t i = 0; i < size_t(320 * 180); ++i)
         ASSERT_TRUE(same_pixel(a, b, i)) << "pixel " << i;
 }
@@ -508,7 +510,7 @@ TEST(ObjectLooks, KeepLayersCarriesCryptomattesUntouched)
     // Downstream, a compositor picks mattes from the comic frame: every
     // Cryptomatte channel and attribute must arrive as the renderer wrote
     // it, object looks or not.
-    RenderChoices run{looks_from({{"object:ring", "outline.color=1,0,0"}})};
+    RenderChoices run{looks_from({{"object:ring", "outline.ink_color=1,0,0"}})};
     run.keep_layers = true;
     const OIIO::ImageBuf out = render("kept", run);
     OIIO::ImageBuf in(shapes_crypto);

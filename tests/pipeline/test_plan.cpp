@@ -275,8 +275,8 @@ TEST(Plan, EverySubstitutionIsReported)
     for (const Case& c : {
              Case{{"outline"},
                   {Role::Albedo},
-                  {{"outline.color_mode", "darken"}},
-                  "outline.color_mode=darken needs the albedo pass"},
+                  {{"outline.ink_mode", "darken"}},
+                  "outline.ink_mode=darken needs the albedo pass"},
              Case{{"shade"},
                   {Role::Albedo},
                   {{"shade.ink_mode", "darken"}},

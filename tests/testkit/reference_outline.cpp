@@ -260,8 +260,8 @@ struct Reference {
             hi = real("outline.max_gap") * depth;
         }
         const float deg = glm::pi<float>() / 180.0f;
-        const float crease_min = real("outline.crease_min"),
-                    crease_max = std::max(real("outline.crease_max"),
+        const float crease_min = real("outline.min_crease"),
+                    crease_max = std::max(real("outline.max_crease"),
                                           crease_min + 0.01f);
         const float normal_weight = real("outline.normal_weight");
         const Region& dw = gb.data_window();

@@ -14,7 +14,7 @@ import bpy
 # Output properties' panel shows these of the chosen look.
 MAIN_PARAMETERS = (
     "outline.radius",
-    "outline.color",
+    "outline.ink_color",
     "shade.space",
     "shade.pitch",
     "dots.pitch",

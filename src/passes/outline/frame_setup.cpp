@@ -32,20 +32,20 @@ void OutlineState::prepare(const GBufferSurvey& survey,
     m_log_depth_range = std::log(m_units.far / m_units.near);
     m_taps = outline_taps(m_p, m_has_depth);
     const float deg = glm::pi<float>() / 180.0f;
-    m_cos_crease_min = std::cos(m_p.crease_min * deg);
-    m_cos_crease_max =
-        std::cos(std::max(m_p.crease_max, m_p.crease_min + 0.01f) * deg);
-    m_color = context.param_color(m_p.color);
+    m_cos_min_crease = std::cos(m_p.min_crease * deg);
+    m_cos_max_crease =
+        std::cos(std::max(m_p.max_crease, m_p.min_crease + 0.01f) * deg);
+    m_color = context.param_color(m_p.ink_color);
     // Boiling re-seeds per block of frames: a function of the frame number
     // only, so any frame renders the same alone or in a sequence.
     uint32_t seed = uint32_t(m_p.seed);
     if (m_p.boil > 0)
         seed += uint32_t(std::max(0, gb.frame_number) / m_p.boil) * 7919u;
     m_noise = PerlinNoise(seed);
-    if (m_p.color_mode == InkMode::Darken && !gb.has(Role::Albedo))
+    if (m_p.ink_mode == InkMode::Darken && !gb.has(Role::Albedo))
         context.warnings->warn(
-            gb.source, "outline.color_mode=darken needs the albedo pass, "
-                       "which the file lacks; inking with outline.color "
+            gb.source, "outline.ink_mode=darken needs the albedo pass, "
+                       "which the file lacks; inking with outline.ink_color "
                        "instead");
     // The light's own fallbacks are the shading's to report; without light
     // passes or normals, lines keep one width.

@@ -119,8 +119,8 @@ vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
     const vbool4 c_bg = load(F::Background, 0) != zero;
     const vfloat4 object_weight(m_p.object_weight),
         material_weight(m_p.material_weight);
-    const vfloat4 crease_min(m_cos_crease_min),
-        crease_span(m_cos_crease_max - m_cos_crease_min);
+    const vfloat4 min_crease(m_cos_min_crease),
+        crease_span(m_cos_max_crease - m_cos_min_crease);
     const vfloat4 normal_weight(m_p.normal_weight);
     const vfloat4 span = hi - lo;
     const vfloat4 facing_c = load(F::Facing, 0),
@@ -202,7 +202,7 @@ vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
             // another surface, not a crease.
             if (creases) {
                 const vfloat4 crease =
-                    smoothstep4(crease_min, crease_span,
+                    smoothstep4(min_crease, crease_span,
                                 ncx * nqx + ncy * nqy + ncz * nqz) *
                     normal_weight;
                 const vfloat4 wc =
@@ -292,8 +292,7 @@ void OutlineState::run(const GBuffer& gb, const PaintTarget& target,
         return alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)];
     };
 
-    const bool darken =
-        m_p.color_mode == InkMode::Darken && gb.has(Role::Albedo);
+    const bool darken = m_p.ink_mode == InkMode::Darken && gb.has(Role::Albedo);
     target.paint_with([&](const auto& painter) {
         for (int y = roi.ybegin; y < roi.yend; ++y)
             for (int x = roi.xbegin; x < roi.xend; ++x) {

@@ -79,23 +79,27 @@ const ParamTable<OutlineParams>& outline_table()
                   "line width at the far depth, as a fraction of radius")
             .real(&P::normal_weight, "normal_weight", 1.0f, 0.0f, 1.0f,
                   "opacity of lines at normal creases (0 turns them off)")
-            .real(&P::crease_min, "crease_min", 35.0f, 0.0f, 180.0f,
+            .real(&P::min_crease, "min_crease", 35.0f, 0.0f, 180.0f,
                   "angle between neighbouring normals (degrees) where a "
                   "crease line starts")
-            .real(&P::crease_max, "crease_max", 60.0f, 0.0f, 180.0f,
+            .formerly("outline.crease_min")
+            .real(&P::max_crease, "max_crease", 60.0f, 0.0f, 180.0f,
                   "angle (degrees) where a crease line is fully opaque")
+            .formerly("outline.crease_max")
             .real(&P::object_weight, "object_weight", 1.0f, 0.0f, 1.0f,
                   "opacity of lines at object-ID boundaries")
             .real(&P::material_weight, "material_weight", 0.0f, 0.0f, 1.0f,
                   "opacity of lines at material-ID boundaries")
-            .color(&P::color, "color", glm::vec3(0.0f),
-                   "ink colour (static colour mode)")
-            .choice(&P::color_mode, "color_mode", InkMode::Static,
+            .color(&P::ink_color, "ink_color", glm::vec3(0.0f),
+                   "line ink (static ink mode), as shade.ink_color")
+            .formerly("outline.color")
+            .choice(&P::ink_mode, "ink_mode", InkMode::Static,
                     {"static", "darken"},
                     "a fixed ink colour, or a darker variant of the "
-                    "surface albedo (Lettier)")
+                    "surface albedo (Lettier), as shade.ink_mode")
+            .formerly("outline.color_mode")
             .real(&P::darken, "darken", 0.3f, 0.0f, 1.0f,
-                  "albedo multiplier of the darken colour mode")
+                  "albedo multiplier of the darken ink mode")
             .real(&P::opacity, "opacity", 1.0f, 0.0f, 1.0f,
                   "overall line opacity")
             .real(&P::distortion, "distortion", 0.0f, 0.0f, 64.0f,
@@ -185,7 +189,7 @@ public:
             d.use_if_present({Role::ObjectId});
         if (m_p.material_weight > 0)
             d.use_if_present({Role::MaterialId});
-        if (m_p.color_mode == InkMode::Darken)
+        if (m_p.ink_mode == InkMode::Darken)
             d.use_if_present({Role::Albedo}, Storage::Half);
         // Lines are weighed by the light when there is one to read.
         if (m_p.light_weight > 0)

@@ -40,10 +40,10 @@ struct OutlineParams {
     bool antialias, despeckle;
     bool depth_adaptive;
     float near, far, far_width;
-    float normal_weight, crease_min, crease_max;
+    float normal_weight, min_crease, max_crease;
     float object_weight, material_weight;
-    glm::vec3 color;
-    InkMode color_mode;
+    glm::vec3 ink_color;
+    InkMode ink_mode;
     float darken;
     float opacity;
     float distortion, distortion_scale, distortion_frequency,
@@ -280,7 +280,7 @@ private:
     float m_centre_x = 0, m_centre_y = 0, m_depth_to_camera = 0;
     PerlinNoise m_noise;
     glm::vec3 m_color{};
-    float m_cos_crease_min = 1, m_cos_crease_max = 1;
+    float m_cos_min_crease = 1, m_cos_max_crease = 1;
     bool m_has_depth = false, m_has_normal = false, m_has_object = false,
          m_has_material = false;
     float m_max_width_factor = 1;

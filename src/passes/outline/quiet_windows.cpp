@@ -200,7 +200,7 @@ void OutlineState::quiet_bounds(const glm::vec3& origin, size_t in_fours,
                  far_from(PzLo, origin.z));
         const vfloat4 longest_normal = norm(
             far_from(NxLo, 0.0f), far_from(NyLo, 0.0f), far_from(NzLo, 0.0f));
-        // Crease lines start where n_c . n_q falls to cos(crease_min); it
+        // Crease lines start where n_c . n_q falls to cos(min_crease); it
         // is at least |n|^2 - |n_c - n_q|^2 / 2 for the shortest normal.
         vbool4 quiet = v(InksHi) == vfloat4::Zero();
         // An inner contour needs a neighbour facing the camera more than
@@ -210,7 +210,7 @@ void OutlineState::quiet_bounds(const glm::vec3& origin, size_t in_fours,
         if (creases)
             quiet &=
                 v(Length2Lo) - vfloat4(0.5f) * normal_range * normal_range >
-                vfloat4(m_cos_crease_min) +
+                vfloat4(m_cos_min_crease) +
                     vfloat4(1e-3f) * max(one, longest_normal * longest_normal);
         // A tap's difference is at most |P_q - P_c| (times |n| off the
         // tangent planes); off the planes it is also at most the spread of
