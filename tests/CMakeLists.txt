@@ -66,15 +66,22 @@ add_test(NAME cli.make_fixtures
                  ${PROJECT_SOURCE_DIR}/testdata/blender/shapes.exr)
 set_tests_properties(cli.make_fixtures PROPERTIES FIXTURES_SETUP cli_files)
 
-# cli_test(NAME EXIT_CODE STDERR_REGEX [NO_OUTPUT path] -- args...)
+# cli_test(NAME EXIT_CODE STDERR_REGEX [NO_OUTPUT path] [ONE_COLOUR]
+#          -- args...): ONE_COLOUR for an input whose right picture is one
+# colour (a 1x1 frame, a constant test image), which check.sh would
+# otherwise call blank.
 set(CLI_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/cli/check.sh)
 function(cli_test name rc regex)
-  cmake_parse_arguments(ARG "" "NO_OUTPUT" "" ${ARGN})
+  cmake_parse_arguments(ARG "ONE_COLOUR" "NO_OUTPUT" "" ${ARGN})
   add_test(NAME cli.${name}
            COMMAND bash ${CLI_CHECK} ${rc} "${regex}" "${ARG_NO_OUTPUT}"
                    $<TARGET_FILE:comicpass> ${ARG_UNPARSED_ARGUMENTS})
   set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED cli_files
                        WORKING_DIRECTORY ${FIXTURES})
+  if(ARG_ONE_COLOUR)
+    set_tests_properties(cli.${name} PROPERTIES
+                         ENVIRONMENT "CLI_ONE_COLOUR=1")
+  endif()
 endfunction()
 
 include(cli/cli_tests.cmake)

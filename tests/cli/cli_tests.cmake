@@ -13,7 +13,7 @@ foreach(layout blender multipart blender4 arnold generic tiled_half overscan)
            sphere_${layout}.exr -o out_${layout}.exr)
 endforeach()
 foreach(tiny 1x1 1xN Nx1)
-  cli_test(tiny_${tiny} 0 "wrote out_${tiny}.png" tiny_${tiny}.exr
+  cli_test(tiny_${tiny} 0 "wrote out_${tiny}.png" ONE_COLOUR tiny_${tiny}.exr
            -o out_${tiny}.png)
 endforeach()
 cli_test(nan_inf 0 "wrote out_nan.exr" nan_inf.exr -o out_nan.exr)
@@ -353,13 +353,18 @@ foreach(name Beachball_singlepart.0001 DisplayWindow_t16
   cli_test(external_${name}_needs_passes 1
            "comicpass: .*${name}\\.exr: missing [0-9] AOVs for renderer preset 'generic'.*to fix: write an AOV named"
            NO_OUTPUT ext_${name}.png ${EXT}/${name}.exr -o ext_${name}.png)
-  cli_test(external_${name}_flat 0 "wrote ext_${name}_flat.png"
+  # Gaffer's channel tests are one colour by design.
+  set(one_colour)
+  if(name MATCHES "^gaffer_channelTest")
+    set(one_colour ONE_COLOUR)
+  endif()
+  cli_test(external_${name}_flat 0 "wrote ext_${name}_flat.png" ${one_colour}
            ${EXT}/${name}.exr --passes flat --set flat.base=beauty
            -o ext_${name}_flat.png)
 endforeach()
 # Layers kept from a part-per-view file: its part "right" and the right
 # view's frame both want the name (the kept part becomes right_input).
-cli_test(external_part_per_view_keep_layers 0 "wrote ext_ppv_keep.exr"
+cli_test(external_part_per_view_keep_layers 0 "wrote ext_ppv_keep.exr" ONE_COLOUR
          ${EXT}/gaffer_channelTestMultiViewPartPerView.exr --passes flat
          --set flat.base=beauty --keep-layers -o ext_ppv_keep.exr)
 cli_test(external_beachball_outline 0 "wrote ext_beachball_outline.png"

@@ -22,5 +22,6 @@ foreach(case deep_dotted_key deep_headers sidecar_out_of_folder sidecar_fifo
                    ${PROJECT_SOURCE_DIR}/testdata/external/crypto_sidecar_manifest.exr
                    ${CMAKE_CURRENT_BINARY_DIR}/nothing_lost)
   set_tests_properties(cli.nothing_lost_${case} PROPERTIES TIMEOUT 120
-                       ENVIRONMENT "OCIO=" SKIP_RETURN_CODE 77)
+                       ENVIRONMENT "OCIO=;CLI_ONE_COLOUR=1"
+                       SKIP_RETURN_CODE 77)
 endforeach()
