@@ -20,7 +20,6 @@
 #include <comicpass/render.h>
 
 #include "gbuffer/gbuffer_file.h"
-#include "output/frame_writer.h"
 #include "output/temp_files.h"
 
 #include "app/cli_args.h"

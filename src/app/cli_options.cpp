@@ -10,9 +10,6 @@
 #include <comicpass/params.h>
 #include <comicpass/render.h>
 
-#include "gbuffer/gbuffer_file.h"
-#include "output/frame_writer.h"
-
 #include "util/text.h"
 
 namespace comicpass {

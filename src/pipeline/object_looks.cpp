@@ -3,10 +3,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <fnmatch.h>
-#include <map>
-#include <set>
-#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -14,9 +10,6 @@
 #include <comicpass/plan.h>
 
 #include "pipeline/object_look_mix.h"
-
-#include "gbuffer/cryptomatte.h"
-#include "gbuffer/gbuffer_file.h"
 
 #include "util/text.h"
 

@@ -8,18 +8,14 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <future>
 #include <new>
-#include <optional>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
 
 #include <comicpass/error.h>
-#include <comicpass/object_looks.h>
 #include <comicpass/plan.h>
 
 #include "output/frame_writer.h"

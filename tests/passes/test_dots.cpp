@@ -3,14 +3,7 @@
 #include <cmath>
 #include <set>
 
-#include <glm/gtc/type_ptr.hpp>
-
 #include <gtest/gtest.h>
-
-#include <comicpass/plan.h>
-
-#include "gbuffer/camera.h"
-#include "gbuffer/gbuffer_file.h"
 
 #include "shading_testkit.h"
 

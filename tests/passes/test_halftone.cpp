@@ -1,15 +1,7 @@
 // comicpass tests: the halftone pass.
 #include <cmath>
-#include <set>
-
-#include <glm/gtc/type_ptr.hpp>
 
 #include <gtest/gtest.h>
-
-#include <comicpass/plan.h>
-
-#include "gbuffer/camera.h"
-#include "gbuffer/gbuffer_file.h"
 
 #include "shading_testkit.h"
 
