@@ -187,12 +187,19 @@ PreparedPaper Paper::prepare(const ColorManagement& color, int x0, int y0,
     p.m_x0 = x0;
     p.m_y0 = y0;
     if (m_texture) {
-        // Filtered in the working space: in linear light, as ink mixes.
-        PaperTexture working = *m_texture;
-        color.param_to_working(&working.texels[0].x,
-                               long(working.texels.size()));
-        p.m_tile = resample(working, m_params.texture_scale, p.m_tile_width,
-                            p.m_tile_height);
+        std::lock_guard<std::mutex> lock(m_tile_mutex);
+        if (!m_tile || m_tile_color != &color) {
+            // Filtered in the working space: in linear light, as ink mixes.
+            PaperTexture working = *m_texture;
+            color.param_to_working(&working.texels[0].x,
+                                   long(working.texels.size()));
+            auto tile = std::make_shared<PaperTexture>();
+            tile->texels = resample(working, m_params.texture_scale,
+                                    tile->width, tile->height);
+            m_tile = std::move(tile);
+            m_tile_color = &color;
+        }
+        p.m_tile = m_tile;
         p.m_grain = m_params.grain;
     }
     return p;
@@ -200,20 +207,20 @@ PreparedPaper Paper::prepare(const ColorManagement& color, int x0, int y0,
 
 glm::vec3 PreparedPaper::grain_at(int x, int y) const
 {
-    const int i = ((x - m_x0) % m_tile_width + m_tile_width) % m_tile_width,
-              j = ((y - m_y0) % m_tile_height + m_tile_height) % m_tile_height;
-    return m_tile[size_t(j) * size_t(m_tile_width) + size_t(i)];
+    const int w = m_tile->width, h = m_tile->height;
+    const int i = ((x - m_x0) % w + w) % w, j = ((y - m_y0) % h + h) % h;
+    return m_tile->texels[size_t(j) * size_t(w) + size_t(i)];
 }
 
 glm::vec3 PreparedPaper::paper_at(int x, int y) const
 {
-    return m_tile.empty() ? m_color : m_color * grain_at(x, y);
+    return m_tile ? m_color * grain_at(x, y) : m_color;
 }
 
 void PreparedPaper::apply(Canvas& frame, const GBuffer& gbuffer,
                           int threads) const
 {
-    const bool grain = m_grain > 0 && !m_tile.empty();
+    const bool grain = m_grain > 0 && m_tile;
     if (!m_paper && !m_renderer && !grain)
         return;
     const Region& dw = frame.data_window();

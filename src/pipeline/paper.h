@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -67,8 +68,9 @@ private:
     glm::vec3 m_color{1.0f};
     float m_grain = 0;
     int m_x0 = 0, m_y0 = 0; ///< the display window's origin: tile anchor
-    int m_tile_width = 0, m_tile_height = 0;
-    std::vector<glm::vec3> m_tile; ///< texture at the frame's scale, 0..1
+    /// The texture at the frame's scale in the working space; null for
+    /// none. Shared by every frame the plan prepares.
+    std::shared_ptr<const PaperTexture> m_tile;
 };
 
 /// The run's paper, built once from the parameters (the texture read).
@@ -93,6 +95,11 @@ public:
 private:
     PaperParams m_params;
     std::shared_ptr<const PaperTexture> m_texture;
+    // The texture converted and resampled, made by the first prepare():
+    // the same for every frame this plan (one frame height) draws.
+    mutable std::mutex m_tile_mutex;
+    mutable const ColorManagement* m_tile_color = nullptr;
+    mutable std::shared_ptr<const PaperTexture> m_tile;
 };
 
 } // namespace comicpass
