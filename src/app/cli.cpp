@@ -157,16 +157,10 @@ Role role_option(const std::string& text, const char* flag, bool colour_only)
          text, role_list(expected));
 }
 
+// The colour options, with the --colorspace pairs each checked.
 ColorOptions color_options(const Options& opt)
 {
-    ColorOptions c;
-    c.config_path = opt.ocio_config;
-    c.working_space = opt.working_space;
-    c.param_space = opt.param_space;
-    c.output_space = opt.output_space;
-    c.display = opt.display;
-    c.view = opt.view;
-    c.look = opt.ocio_look;
+    ColorOptions c = opt.color;
     for (const std::string& a : opt.colorspaces) {
         auto [role, space] = split_assignment(a, "--colorspace");
         c.input_spaces.emplace_back(
@@ -238,8 +232,7 @@ std::vector<std::string> view_list(const Options& opt)
 
 MappingOptions mapping_options(const Options& opt)
 {
-    MappingOptions m;
-    m.renderer = opt.renderer;
+    MappingOptions m = opt.render.mapping;
     // --list-aovs maps the first view asked for.
     if (const std::vector<std::string> views = view_list(opt); !views.empty())
         m.view = views.front();
@@ -251,12 +244,13 @@ MappingOptions mapping_options(const Options& opt)
     return m;
 }
 
+// The options' render settings, with what the run resolved.
 RenderSettings render_settings(const Options& opt, const Plan& plan,
                                const ParamSet& params,
                                std::vector<ObjectLook> object_looks,
                                const WarningSink& warnings)
 {
-    RenderSettings settings;
+    RenderSettings settings = opt.render;
     settings.plan = &plan;
     settings.params = &params;
     settings.object_looks = std::move(object_looks);
@@ -264,17 +258,6 @@ RenderSettings render_settings(const Options& opt, const Plan& plan,
     settings.mapping = mapping_options(opt);
     settings.mapping.view.clear(); // render_frame() goes through the views
     settings.views = view_list(opt);
-    settings.max_pixels = opt.max_pixels;
-    settings.strips = strip_mode_from_name(opt.strips);
-    settings.strip_rows = opt.strip_rows;
-    settings.output.data_type =
-        opt.data_type == "float" ? SampleType::Float : SampleType::Half;
-    settings.output.compression = opt.compression;
-    settings.output.display_bits = opt.bits.empty() ? 0 : std::stoi(opt.bits);
-    settings.output.jpeg_quality = opt.quality;
-    settings.output.keep_layers = opt.keep_layers;
-    settings.output.sync = !opt.no_sync;
-    settings.output.masks = opt.masks;
     return settings;
 }
 
@@ -285,7 +268,7 @@ std::vector<FrameJob> frame_jobs(const Options& opt, bool sequence,
     std::vector<FrameJob> jobs;
     if (sequence) {
         jobs = expand_sequence(opt.input, opt.output, opt.frames,
-                               opt.frames_clamp, opt.keep_going);
+                               opt.frames_clamp, opt.batch.keep_going);
     } else {
         const int frame = opt.frame >= 0 ? opt.frame
                           : opt.input == "-"
@@ -348,10 +331,8 @@ int render_sequence(const Options& opt, const RenderSettings& settings,
         ++g_frames_finished;
         progress.failed(job, flag_prefix(error.setting()) + error.what(), n);
     };
-    BatchOptions batch;
+    BatchOptions batch = opt.batch;
     batch.jobs = parallel;
-    batch.keep_going = opt.keep_going;
-    batch.skip_existing = opt.skip_existing;
     const BatchResult result =
         run_batch(settings, color, jobs, batch, observer);
     progress.finish();
@@ -399,7 +380,7 @@ int run(const Options& opt)
              "no INPUT given; expected an EXR file or - for stdin (see "
              "--help)");
     if (opt.list_aovs) {
-        GBufferFile file = GBufferFile::open(opt.input, opt.max_pixels);
+        GBufferFile file = GBufferFile::open(opt.input, opt.render.max_pixels);
         const AovMapping mapping = file.map_aovs(mapping_options(opt));
         std::cout << (opt.json ? aovs_json(file, mapping, params, plan)
                                : aovs_text(file, mapping, params, plan));

@@ -31,14 +31,14 @@ bool takes_value(const OptionDef& def) { return !def.value.empty(); }
 
 bool repeatable(const OptionDef& def)
 {
-    return std::holds_alternative<std::vector<std::string> Options::*>(
+    return std::holds_alternative<OptionDef::Field<std::vector<std::string>>>(
         def.target);
 }
 
 bool whole_number(const OptionDef& def)
 {
-    return std::holds_alternative<int Options::*>(def.target) ||
-           std::holds_alternative<size_t Options::*>(def.target);
+    return std::holds_alternative<OptionDef::Field<int>>(def.target) ||
+           std::holds_alternative<OptionDef::Field<size_t>>(def.target);
 }
 
 // "-o/--output" for messages.
@@ -85,7 +85,7 @@ void check_number(const OptionDef& def, const std::string& flag,
     }
     const bool in_range = def.max <= def.min || (n >= def.min && n <= def.max);
     if (used != value.size() || value.empty() || !in_range ||
-        (n < 0 && std::holds_alternative<size_t Options::*>(def.target)))
+        (n < 0 && std::holds_alternative<OptionDef::Field<size_t>>(def.target)))
         fail(ErrorKind::Usage, "{} {}: expected a whole number{}", flag, value,
              def.max > def.min ? " from " + std::to_string(def.min) + " to " +
                                      std::to_string(def.max)

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include <comicpass/error.h>
 #include <comicpass/params.h>
 #include <comicpass/render.h>
 
@@ -16,43 +17,35 @@ namespace comicpass {
 
 using fmt::format;
 
-Options::Options()
-{
-    const OutputOptions output;
-    data_type = output.data_type == SampleType::Float ? "float" : "half";
-    compression = output.compression;
-    quality = output.jpeg_quality;
-    const RenderSettings render;
-    max_pixels = render.max_pixels;
-    strips = strip_mode_name(render.strips);
-    strip_rows = render.strip_rows;
-}
-
 // A declaration table, one entry per option: longer than a function is held
 // to, as the one place each option is declared.
 const std::vector<OptionDef>& option_table()
 {
     using O = Options;
+    using R = RenderSettings;
+    using Out = OutputOptions;
+    using C = ColorOptions;
+    using B = BatchOptions;
     static const std::vector<OptionDef> table = {
         {"", "INPUT",
          "Input EXR G-buffer, a frame-sequence pattern, or - for stdin.",
-         &O::input},
+         &field<&O::input>},
         {"-o,--output", "FILE",
          "Output image; the extension picks the format (.exr, .png, .jpg, "
          ".tif); - is EXR "
          "on stdout.",
-         &O::output},
+         &field<&O::output>},
         {"--passes", "LIST", "Comma-separated passes to run (see PASSES).",
-         &O::passes},
+         &field<&O::passes>},
         {"--set", "KEY=VALUE", "Set a parameter (repeatable); see PARAMETERS.",
-         &O::sets},
+         &field<&O::sets>},
         {"--set-for",
          "SELECTOR KEY=VALUE",
          "Set a parameter (or passes=LIST) for some objects only "
          "(repeatable): SELECTOR is object:NAME, material:NAME or "
          "asset:NAME, by Cryptomatte name, glob patterns allowed (object:"
          "'pole.*'); see OBJECT LOOKS.",
-         &O::set_for,
+         &field<&O::set_for>,
          {},
          0,
          0,
@@ -62,67 +55,74 @@ const std::vector<OptionDef>& option_table()
          "Apply a built-in look (" + text::join(builtin_look_names(), ", ") +
              ") or a TOML look file (repeatable, applied in order, before "
              "--set).",
-         &O::looks},
+         &field<&O::looks>},
         {"--renderer", "NAME",
-         "Force a renderer preset instead of detecting it.", &O::renderer},
+         "Force a renderer preset instead of detecting it.",
+         &field<&O::render, &R::mapping, &MappingOptions::renderer>},
         {"--aov", "ROLE=LAYER",
-         "Map a role to a layer of the file (repeatable).", &O::aovs},
+         "Map a role to a layer of the file (repeatable).", &field<&O::aovs>},
         {"--views", "NAMES",
          "Multi-view (stereo) files: the views to render, comma-separated; "
          "default every view, into one multi-part EXR with a part per view, "
          "or one file per view when the output name has %V (view name) or "
          "%v (its first letter).",
-         &O::views},
+         &field<&O::views>},
         {"--threads",
          "N",
          "Threads per frame; 0 uses every core.",
-         &O::threads,
+         &field<&O::threads>,
          {},
          0,
          1024},
         {"--data-type",
          "half|float",
          "EXR channel type of R, G, B, A.",
-         &O::data_type,
+         &field<&O::render, &R::output, &Out::data_type>,
          {"half", "float"}},
         {"--compression", "NAME",
          "EXR compression: none, rle, zip, zips, piz, pxr24, b44, b44a, "
          "dwaa, dwab; zip:1-9 sets the ZIP level, dwaa:45 the DWA quality.",
-         &O::compression},
+         &field<&O::render, &R::output, &Out::compression>},
         {"--bits",
          "8|16",
          "PNG and TIFF bits per sample; default 8 for PNG, 16 for TIFF (JPEG "
          "is 8).",
-         &O::bits,
+         &field<&O::render, &R::output, &Out::display_bits>,
          {"8", "16"}},
-        {"--quality", "N", "JPEG quality.", &O::quality, {}, 1, 100},
+        {"--quality",
+         "N",
+         "JPEG quality.",
+         &field<&O::render, &R::output, &Out::jpeg_quality>,
+         {},
+         1,
+         100},
         {"--keep-layers", "",
          "EXR: also copy every input layer and the input metadata.",
-         &O::keep_layers},
+         &field<&O::render, &R::output, &Out::keep_layers>},
         {"--masks", "", "EXR: add a float channel masks.<pass> per pass.",
-         &O::masks},
+         &field<&O::render, &R::output, &Out::masks>},
         {"--frame", "N",
          "Frame number of a single input, for time-varying parameters; default "
          "the "
          "trailing digits of its name.",
-         &O::frame},
+         &field<&O::frame>},
         {"--frames", "LIST",
          "Frames of a sequence, oiiotool style: 1-100, 1-100x2, 1,5,10-20, "
          "100-1. INPUT "
          "and OUTPUT are patterns: render.####.exr (# is 4 digits, @ is 1), "
          "render.%04d.exr, or render.1-100#.exr.",
-         &O::frames},
+         &field<&O::frames>},
         {"--frames-clamp", "",
          "Drop requested frames past either end of the sequence instead of "
          "failing (farm "
          "chunks that overshoot).",
-         &O::frames_clamp},
+         &field<&O::frames_clamp>},
         {"--jobs",
          "N",
          "Frames processed at once; default one per core for sequences. "
          "--threads is per "
          "frame.",
-         &O::jobs,
+         &field<&O::jobs>,
          {},
          1,
          256},
@@ -130,34 +130,41 @@ const std::vector<OptionDef>& option_table()
          "Report a bad frame and render the others; exit 1 at the end with a "
          "summary "
          "naming the failed frames.",
-         &O::keep_going},
+         &field<&O::batch, &B::keep_going>},
         {"--skip-existing", "",
          "Leave frames whose output already exists (outputs are written "
          "atomically, so "
          "they are complete).",
-         &O::skip_existing},
-        {"--no-sync", "",
+         &field<&O::batch, &B::skip_existing>},
+        {"--no-sync",
+         "",
          "Do not wait for each finished output to reach the disk (fsync) "
          "before moving it into place: for scratch disks, where a crash may "
          "lose frames.",
-         &O::no_sync},
+         &field<&O::render, &R::output, &Out::sync>,
+         {},
+         0,
+         0,
+         false,
+         1,
+         true},
         {"-v,--verbose", "", "Per-frame times and per-pass timings.",
-         &O::verbose},
+         &field<&O::verbose>},
         {"--max-pixels", "N",
          "Refuse inputs whose data or display window has more pixels.",
-         &O::max_pixels},
+         &field<&O::render, &R::max_pixels>},
         {"--strips",
          "auto|always|never",
          "Stream the frame in strips of rows, so memory does not grow with the "
          "frame; "
          "auto streams frames of 4K and larger. The image is the same either "
          "way.",
-         &O::strips,
+         &field<&O::render, &R::strips>,
          {"auto", "always", "never"}},
         {"--strip-rows",
          "N",
          "Rows per strip when streaming (rounded up to 16).",
-         &O::strip_rows,
+         &field<&O::render, &R::strip_rows>,
          {},
          16,
          65536},
@@ -165,58 +172,59 @@ const std::vector<OptionDef>& option_table()
          "OpenColorIO config; default $OCIO, else the embedded config (Linear "
          "Rec.709, "
          "ACEScg, ACES2065-1, sRGB and Rec.1886 displays).",
-         &O::ocio_config},
+         &field<&O::color, &C::config_path>},
         {"--working-space", "NAME",
          "Colour space the passes work in; default the scene_linear role.",
-         &O::working_space},
+         &field<&O::color, &C::working_space>},
         {"--colorspace", "ROLE=NAME",
          "Input colour space of a colour role (albedo, beauty, diffuse_light, "
          "specular_light, specular_color); default the file's oiio:ColorSpace, "
          "else "
          "scene_linear. Data passes are never converted.",
-         &O::colorspaces},
+         &field<&O::colorspaces>},
         {"--param-colorspace", "NAME",
          "Space colour parameters are given in; default the color_picking role "
          "(sRGB).",
-         &O::param_space},
+         &field<&O::color, &C::param_space>},
         {"--output-space", "NAME",
          "EXR output colour space; default the working space.",
-         &O::output_space},
+         &field<&O::color, &C::output_space>},
         {"--display", "NAME",
          "OCIO display for PNG, JPEG and TIFF; default the config's.",
-         &O::display},
-        {"--view", "NAME", "OCIO view; default the display's.", &O::view},
+         &field<&O::color, &C::display>},
+        {"--view", "NAME", "OCIO view; default the display's.",
+         &field<&O::color, &C::view>},
         {"--ocio-look", "NAMES", "OCIO look(s) applied before the view.",
-         &O::ocio_look},
+         &field<&O::color, &C::look>},
         {"--list-colorspaces", "",
          "Print the config in use and why, its colour spaces, roles, displays, "
          "views and "
          "looks.",
-         &O::list_colorspaces},
+         &field<&O::list_colorspaces>},
         {"--list-aovs", "",
          "Print the detected renderer, the role mapping and every layer of "
          "INPUT.",
-         &O::list_aovs},
+         &field<&O::list_aovs>},
         {"--list-params", "",
          "Print every parameter with its default, range and doc; with "
          "--look or --set, the value they give and where it came from.",
-         &O::list_params},
+         &field<&O::list_params>},
         {"--json", "",
          "With a --list-* option: print the listing as JSON "
          "(docs/JSON.md) for pipelines.",
-         &O::json},
+         &field<&O::json>},
         {"--list-renderers", "",
          "Print every renderer preset: the AOV names looked for, their "
          "coordinate spaces "
          "and how to enable them.",
-         &O::list_renderers},
-        {"-q,--quiet", "", "Print nothing but errors.", &O::quiet},
+         &field<&O::list_renderers>},
+        {"-q,--quiet", "", "Print nothing but errors.", &field<&O::quiet>},
         {"--version", "", "Print the versions of comicpass and its libraries.",
-         &O::version},
+         &field<&O::version>},
         {"--print-ocio-config",
          "",
          "Print the embedded default OCIO config.",
-         &O::print_ocio_config,
+         &field<&O::print_ocio_config>,
          {},
          0,
          0,
@@ -225,12 +233,12 @@ const std::vector<OptionDef>& option_table()
          "bash|zsh",
          "Print the shell's completion script, generated from the option "
          "and parameter tables (cmake --install puts both in place).",
-         &O::print_completion,
+         &field<&O::print_completion>,
          {"bash", "zsh"}},
         {"--print-man",
          "",
          "Print the man page (roff).",
-         &O::print_man,
+         &field<&O::print_man>,
          {},
          0,
          0,
@@ -238,7 +246,7 @@ const std::vector<OptionDef>& option_table()
         {"--print-params-markdown",
          "",
          "Print the parameter table as Markdown.",
-         &O::print_params_markdown,
+         &field<&O::print_params_markdown>,
          {},
          0,
          0,
@@ -256,15 +264,40 @@ std::string cli11_name(const OptionDef& def)
     return def.flags.empty() ? text::lower(def.value) : def.flags;
 }
 
-// The default worth showing: a non-empty string or a positive number.
-std::string default_text(const OptionDef& def, const Options& defaults)
+// The enum fields an option may set: their values, and their names.
+std::vector<SampleType> every_value(SampleType)
+{
+    return {SampleType::Uint, SampleType::Half, SampleType::Float};
+}
+std::vector<StripMode> every_value(StripMode)
+{
+    return {StripMode::Auto, StripMode::Always, StripMode::Never};
+}
+std::string enum_name(SampleType type) { return sample_type_name(type); }
+std::string enum_name(StripMode mode) { return strip_mode_name(mode); }
+
+// An enum's value of `name`, one of the option's choices (CLI11 checked
+// it against them before this runs).
+template <class Enum> Enum enum_from_name(const std::string& name)
+{
+    for (Enum value : every_value(Enum{}))
+        if (enum_name(value) == name)
+            return value;
+    fail(ErrorKind::Usage, "{}: not a value this option takes", name);
+}
+
+// The default worth showing: a non-empty string, a positive number or an
+// enum's name.
+std::string default_text(const OptionDef& def, Options& defaults)
 {
     return std::visit(
-        [&](auto member) -> std::string {
-            const auto& field = defaults.*member;
+        [&](auto field_of) -> std::string {
+            const auto& field = field_of(defaults);
             using Field = std::decay_t<decltype(field)>;
             if constexpr (std::is_same_v<Field, std::string>)
                 return field;
+            else if constexpr (std::is_enum_v<Field>)
+                return enum_name(field);
             else if constexpr (std::is_arithmetic_v<Field> &&
                                !std::is_same_v<Field, bool>)
                 return field > 0 ? std::to_string(field) : std::string();
@@ -277,16 +310,30 @@ std::string default_text(const OptionDef& def, const Options& defaults)
 CLI::Option* add_one(CLI::App& app, Options& options, const OptionDef& def)
 {
     const std::string name = cli11_name(def);
+    const std::string shown_default = default_text(def, options);
     return std::visit(
-        [&](auto member) -> CLI::Option* {
-            auto& field = options.*member;
+        [&](auto field_of) -> CLI::Option* {
+            auto& field = field_of(options);
             using Field = std::decay_t<decltype(field)>;
             if constexpr (std::is_same_v<Field, bool>) {
+                if (def.clears)
+                    return app.add_flag_callback(
+                        name, [&field] { field = false; }, def.doc);
                 return app.add_flag(name, field, def.doc);
+            } else if constexpr (std::is_enum_v<Field>) {
+                // The choices check runs first: the name is one of them.
+                return app
+                    .add_option_function<std::string>(
+                        name,
+                        [&field](const std::string& word) {
+                            field = enum_from_name<Field>(word);
+                        },
+                        def.doc)
+                    ->default_str(shown_default);
             } else {
                 CLI::Option* opt = app.add_option(name, field, def.doc);
                 // Show the library's default where there is one.
-                if (!default_text(def, options).empty())
+                if (!shown_default.empty())
                     opt->capture_default_str();
                 // Repeatable options take one value per occurrence, as in
                 // oiiotool: `--look paper in.exr` must not read in.exr as a
@@ -374,7 +421,7 @@ std::string wrapped(const std::string& text, size_t first, size_t indent,
 std::string help_text(const std::string& passes)
 {
     constexpr size_t width = 80, column = 28;
-    const Options defaults;
+    Options defaults;
     std::string out =
         "comicpass: comic-book frames from multi-layer EXR G-buffers\n\n"
         "Usage: comicpass INPUT -o OUTPUT [OPTIONS]\n"
@@ -413,7 +460,7 @@ std::string help_text(const std::string& passes)
 std::string man_options()
 {
     const auto esc = roff_escape;
-    const Options defaults;
+    Options defaults;
     std::string out;
     for (const OptionDef& def : option_table()) {
         if (def.hidden || def.flags.empty())
