@@ -33,6 +33,7 @@ add_library(comicpass_lib
   params/params.cpp
   params/toml_text.cpp
   params/look_files.cpp
+  params/object_looks.cpp
   color/color.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
   exr/byte_source.cpp
@@ -59,10 +60,9 @@ add_library(comicpass_lib
   util/pixel_memory.cpp
   canvas/canvas.cpp
   pipeline/prepared_passes.cpp
-  pipeline/light_denoise.cpp
-  pipeline/light_denoise_avx2.cpp
-  pipeline/light_denoise_band.cpp
-  pipeline/object_looks.cpp
+  denoise/light_denoise.cpp
+  denoise/light_denoise_avx2.cpp
+  denoise/light_denoise_band.cpp
   pipeline/object_look_mix.cpp
   pipeline/input_description.cpp
   pipeline/frame_renderer.cpp

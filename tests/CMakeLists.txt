@@ -27,8 +27,9 @@ add_executable(comicpass_tests
   gbuffer/test_camera.cpp
   pipeline/test_plan.cpp
   pipeline/test_batch.cpp
+  params/test_object_looks.cpp
   pipeline/test_object_looks.cpp
-  pipeline/test_light_denoise.cpp
+  denoise/test_light_denoise.cpp
   passes/test_outline_quality.cpp
   passes/test_outline.cpp
   passes/test_shade.cpp
@@ -142,6 +143,10 @@ if(NOT COMICPASS_SANITIZE)
   set_tests_properties(farm.slurm_cluster PROPERTIES SKIP_RETURN_CODE 77
                        TIMEOUT 300 PROCESSORS 2)
 endif()
+
+# The stages include only the stages below them.
+add_test(NAME structure.layers
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${PROJECT_SOURCE_DIR}/src)
 
 # The installed package: a ten-line program built against it.
 # It is built with this build's compiler and sanitizers, which a static

@@ -4,9 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "util/pixel_memory.h"
 #include "util/region.h"
-
-#include "gbuffer/gbuffer.h"
 
 namespace comicpass {
 

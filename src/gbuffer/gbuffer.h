@@ -45,6 +45,13 @@ struct RoleRequest {
     Storage storage = Storage::Float;
 };
 
+/// One role a pass or stage reads.
+struct RoleUse {
+    Role role;
+    Storage storage = Storage::Float;
+    bool required = true; ///< false: used when the file has it
+};
+
 /// One role's pixels: `channels` interleaved values per pixel, rows in
 /// data-window order; floats, or halves for roles whose precision needs no
 /// more (albedo, normals), at half the memory.

@@ -24,13 +24,6 @@
 
 namespace comicpass {
 
-/// One role a pass reads.
-struct RoleUse {
-    Role role;
-    Storage storage = Storage::Float;
-    bool required = true; ///< false: used when the file has it
-};
-
 /// How a pass's layer is laid over the frame built by the passes before
 /// it. Each is a fixed formula of the layer's colour L and coverage c and
 /// the frame pixel F (premultiplied RGBA); c is also the pass's mask.

@@ -14,8 +14,8 @@
 #include "passes/common/lighting.h"
 #include "passes/common/pass_util.h"
 #include "passes/common/pattern.h"
-#include "passes/common/simd4.h"
 #include "passes/common/tonal_art_map.h"
+#include "util/simd4.h"
 
 namespace comicpass {
 

@@ -13,9 +13,9 @@
 #include <comicpass/render.h>
 
 #include "canvas/canvas.h"
+#include "denoise/light_denoise.h"
 #include "gbuffer/gbuffer_file.h"
 #include "gbuffer/survey.h"
-#include "pipeline/light_denoise.h"
 #include "pipeline/object_look_mix.h"
 #include "pipeline/paper.h"
 #include "pipeline/prepared_passes.h"

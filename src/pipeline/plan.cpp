@@ -14,8 +14,8 @@
 #include <comicpass/color.h>
 #include <comicpass/error.h>
 
+#include "denoise/light_denoise.h"
 #include "passes/common/lighting.h"
-#include "pipeline/light_denoise.h"
 #include "pipeline/paper.h"
 #include "pipeline/prepared_passes.h"
 
@@ -167,7 +167,7 @@ Plan::roles_to_decode(const std::string& file_name,
         if (mapping.has(role))
             add({role, Storage::Float, false});
     // A light pass read from the file is smoothed along the surfaces
-    // first (pipeline/light_denoise), which reads its own guide roles.
+    // first (denoise/light_denoise), which reads its own guide roles.
     const bool reads_light =
         std::any_of(roles.begin(), roles.end(), [](const RoleRequest& r) {
             return r.role == Role::DiffuseLight ||

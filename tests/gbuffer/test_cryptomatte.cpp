@@ -1,9 +1,13 @@
-// comicpass tests: Cryptomatte layers as object IDs.
+// comicpass tests: Cryptomatte layers as object IDs, their hashes and
+// manifests (in the header or a sidecar), on a Blender frame with object,
+// material and asset mattes and the third-party Cryptomatte samples.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <set>
+#include <sys/stat.h>
 
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
@@ -19,12 +23,30 @@
 
 #include <comicpass/error.h>
 
+#include "gbuffer/cryptomatte.h"
 #include "gbuffer/gbuffer_file.h"
 
 #include "synthetic.h"
 
 using namespace comicpass;
 using namespace comicpass::testkit;
+
+namespace {
+
+const std::string shapes_crypto =
+    COMICPASS_TESTDATA "/blender/shapes_crypto.exr";
+
+// A path in a folder of this file's own, so that a sidecar is looked for
+// where no test left one.
+std::string scratch(const std::string& name)
+{
+    const auto dir =
+        std::filesystem::temp_directory_path() / "comicpass_crypto";
+    std::filesystem::create_directories(dir);
+    return (dir / name).string();
+}
+
+} // namespace
 
 TEST(Cryptomatte, CryptomatteRankZeroIsTheIdBitForBit)
 {
@@ -157,4 +179,134 @@ TEST(Cryptomatte, IndexIdsAreWholeNumbersAndValuesBetweenAreUnknown)
     EXPECT_EQ(ids[3], 0.0f);
     EXPECT_EQ(ids[4], 7.0f);
     EXPECT_TRUE(std::isnan(ids[5]));
+}
+
+TEST(Cryptomatte, EveryManifestNameHashesToItsId)
+{
+    // The manifests of six renderers' files (Blender, Arnold, Karma, the
+    // Cryptomatte samples, one in a sidecar file, UTF-8 and quotes in
+    // names) list each name's ID: MurmurHash3 of the name must give it.
+    size_t checked = 0;
+    for (const std::string& path :
+         {shapes_crypto,
+          std::string(COMICPASS_TESTDATA "/external/crypto_multichannel.exr"),
+          std::string(COMICPASS_TESTDATA "/external/crypto_special_chars.exr"),
+          std::string(COMICPASS_TESTDATA
+                      "/external/crypto_sidecar_manifest.exr"),
+          std::string(COMICPASS_TESTDATA
+                      "/external/capi_arnold_three_crypto.exr"),
+          std::string(COMICPASS_TESTDATA
+                      "/external/capi_karma_cpu_solaris_one_crypto.exr")}) {
+        GBufferFile file = GBufferFile::open(path);
+        const AovMapping mapping = file.map_aovs({});
+        ASSERT_FALSE(mapping.cryptomattes.empty()) << path;
+        for (const Cryptomatte& matte : mapping.cryptomattes) {
+            const CryptomatteManifest manifest =
+                read_cryptomatte_manifest(matte, path);
+            for (const auto& [name, id] : manifest.ids) {
+                EXPECT_EQ(cryptomatte_hash(name), id)
+                    << path << " " << matte.name << " '" << name << "'";
+                ++checked;
+            }
+        }
+    }
+    EXPECT_GE(checked, 440u);
+}
+
+TEST(Cryptomatte, SidecarManifestIsReadBesideTheExr)
+{
+    const std::string path =
+        COMICPASS_TESTDATA "/external/crypto_sidecar_manifest.exr";
+    GBufferFile file = GBufferFile::open(path);
+    const AovMapping mapping = file.map_aovs({});
+    ASSERT_EQ(mapping.cryptomattes.size(), 1u);
+    const CryptomatteManifest manifest =
+        read_cryptomatte_manifest(mapping.cryptomattes[0], path);
+    EXPECT_EQ(manifest.ids.size(), 8u);
+    EXPECT_NE(manifest.source.find("sidecar_manifest.crypto_asset.json"),
+              std::string::npos);
+    // Elsewhere, the sidecar is missing: the message says where it looked.
+    Cryptomatte moved = mapping.cryptomattes[0];
+    const std::string msg = error_of(
+        [&] { read_cryptomatte_manifest(moved, scratch("copied.exr")); });
+    EXPECT_NE(msg.find("sidecar file 'sidecar_manifest.crypto_asset.json'"),
+              std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find(scratch("sidecar_manifest.crypto_asset.json")),
+              std::string::npos)
+        << msg;
+}
+
+// A sidecar is read only beside the image: not by an absolute path, not
+// out of its folder, not from a FIFO (which would block), a device (which
+// would never end), a folder or a file over 64 MB. Each is ignored, saying
+// why and naming the attribute; a sidecar in a folder below is read.
+TEST(Cryptomatte, SidecarsAreConfinedToTheImagesFolder)
+{
+    const std::string path =
+        COMICPASS_TESTDATA "/external/crypto_sidecar_manifest.exr";
+    GBufferFile file = GBufferFile::open(path);
+    const Cryptomatte matte = file.map_aovs({}).cryptomattes.at(0);
+    const std::string folder = scratch("sidecars");
+    std::filesystem::remove_all(folder);
+    std::filesystem::create_directories(folder + "/below");
+    std::filesystem::copy_file(COMICPASS_TESTDATA
+                               "/external/sidecar_manifest.crypto_asset.json",
+                               folder + "/below/manifest.json");
+    ASSERT_EQ(::mkfifo((folder + "/fifo.json").c_str(), 0600), 0);
+    std::filesystem::create_symlink("/dev/zero", folder + "/zero.json");
+    std::filesystem::create_directory(folder + "/folder.json");
+    std::filesystem::resize_file(
+        (std::ofstream(folder + "/huge.json"), folder + "/huge.json"),
+        max_manifest_bytes + 1);
+    const std::pair<const char*, const char*> refused[] = {
+        {"/etc/passwd", "it is an absolute path"},
+        {"../../../../etc/passwd", "it leads out of the image's folder ('..')"},
+        {"below/../../x.json", "it leads out of the image's folder ('..')"},
+        {"fifo.json", "it is a FIFO, not a regular file"},
+        {"zero.json", "it is a device, not a regular file"},
+        {"folder.json", "it is a folder, not a regular file"},
+        {"huge.json", "it holds 67108865 bytes; a manifest may hold at most "
+                      "64 MB"},
+    };
+    for (const auto& [name, why] : refused) {
+        Cryptomatte hostile = matte;
+        hostile.manifest_file = name;
+        const CryptomatteManifest m =
+            read_cryptomatte_manifest(hostile, folder + "/image.exr");
+        EXPECT_TRUE(m.ids.empty()) << name;
+        EXPECT_EQ(m.ignored,
+                  std::string("the sidecar manifest '") + name +
+                      "' (cryptomatte/28322e9/manif_file) is not read: " + why +
+                      "; expected a file beside the image, as the "
+                      "Cryptomatte specification has it");
+    }
+    Cryptomatte below = matte;
+    below.manifest_file = "below/manifest.json";
+    const CryptomatteManifest m =
+        read_cryptomatte_manifest(below, folder + "/image.exr");
+    EXPECT_EQ(m.ids.size(), 8u);
+    EXPECT_EQ(m.ignored, "");
+}
+
+TEST(Cryptomatte, BadManifestsAreNamed)
+{
+    const auto msg = [](const char* json) {
+        return error_of([&] { parse_cryptomatte_manifest(json, "f.exr: M"); });
+    };
+    EXPECT_NE(
+        msg("{\"ring\": ").find("f.exr: M: the manifest is not valid JSON"),
+        std::string::npos);
+    EXPECT_NE(msg("[1, 2]").find("the manifest is a JSON array"),
+              std::string::npos);
+    EXPECT_NE(msg("{\"ring\": 12}").find("the ID of 'ring' is 12"),
+              std::string::npos);
+    EXPECT_NE(msg("{\"ring\": \"95zz\"}").find("the ID of 'ring' is \"95zz\""),
+              std::string::npos);
+    EXPECT_NE(msg("{\"ring\": \"1956d4cbd\"}").find("expected a JSON object"),
+              std::string::npos);
+    EXPECT_EQ(parse_cryptomatte_manifest("{\"ring\": \"956d4cbd\"}", "x")
+                  .ids.at(0)
+                  .second,
+              0x956d4cbdu);
 }

@@ -16,21 +16,6 @@
 using namespace comicpass;
 using namespace comicpass::testkit;
 
-namespace {
-
-// The message of the Error `fn` throws, "" when it throws none.
-template <class Fn> std::string error_of(Fn&& fn)
-{
-    try {
-        fn();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
-}
-
-} // namespace
-
 TEST(Strokes, BundledMapNestsPixelForPixel)
 {
     // Every stroke of a tone is in every darker tone: no texel has less

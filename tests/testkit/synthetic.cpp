@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include <comicpass/color.h>
+#include <comicpass/error.h>
 #include <comicpass/render.h>
 
 #include "pipeline/prepared_passes.h"
@@ -445,6 +446,17 @@ LineScore score_lines(const std::vector<bool>& line,
 std::string temp_path(const std::string& name)
 {
     return (std::filesystem::temp_directory_path() / name).string();
+}
+
+std::string error_of(const std::function<void()>& fn)
+{
+    try {
+        fn();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << "no error thrown";
+    return "";
 }
 
 FileSizeLimit::FileSizeLimit(unsigned long long bytes)

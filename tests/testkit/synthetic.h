@@ -2,6 +2,7 @@
 // that lay them out the way each renderer names its AOVs.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,10 @@ LineScore score_lines(const std::vector<bool>& line,
 
 /// A path for a test's scratch file `name` in the test's temporary folder.
 std::string temp_path(const std::string& name);
+
+/// The message of the comicpass::Error `fn` throws; a test failure, and
+/// "", when it throws none.
+std::string error_of(const std::function<void()>& fn);
 
 /// `ulimit -f` for a scope: writes past `bytes` fail with EFBIG (SIGXFSZ
 /// is ignored meanwhile), as they fail with ENOSPC on a full disk.

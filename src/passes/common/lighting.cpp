@@ -6,6 +6,7 @@
 
 #include "passes/common/lighting.h"
 #include "passes/common/pass_util.h"
+#include "util/percentile.h"
 
 namespace comicpass {
 

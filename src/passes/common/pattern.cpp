@@ -8,7 +8,7 @@
 #include <limits>
 
 #include "passes/common/pass_util.h"
-#include "passes/common/simd4.h"
+#include "util/simd4.h"
 
 namespace comicpass {
 

@@ -13,8 +13,8 @@
 
 #include "gbuffer/gbuffer.h"
 #include "gbuffer/survey.h"
-#include "passes/common/simd4.h"
 #include "passes/pass.h"
+#include "util/simd4.h"
 
 namespace comicpass {
 

@@ -11,6 +11,7 @@
 #include <glm/gtc/constants.hpp>
 
 #include "gbuffer/camera.h"
+#include "util/percentile.h"
 
 #include <comicpass/error.h>
 

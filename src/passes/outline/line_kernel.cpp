@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "passes/common/simd4.h"
+#include "util/simd4.h"
 
 #include <comicpass/error.h>
 

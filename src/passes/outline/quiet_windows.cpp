@@ -6,8 +6,8 @@
 #include <cmath>
 #include <limits>
 
-#include "passes/common/simd4.h"
 #include "passes/common/window_extremes.h"
+#include "util/simd4.h"
 
 #include <comicpass/error.h>
 

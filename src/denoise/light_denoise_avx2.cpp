@@ -1,7 +1,7 @@
 // comicpass: the light smoothing's links and filter rounds eight pixels at
 // a time, for a CPU with AVX2 (chosen at run time; the same operations as
 // the four-lane ones, without fused multiply-adds, so the same bits).
-#include "pipeline/light_denoise_band.h"
+#include "denoise/light_denoise_band.h"
 
 #if defined(__x86_64__)
 

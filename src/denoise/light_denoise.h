@@ -19,7 +19,6 @@
 
 #include "gbuffer/gbuffer.h"
 #include "gbuffer/survey.h"
-#include "passes/pass.h"
 
 namespace comicpass {
 

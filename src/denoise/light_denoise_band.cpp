@@ -1,14 +1,14 @@
 // comicpass: the light smoothing's band, four pixels at a time.
-#include "pipeline/light_denoise_band.h"
+#include "denoise/light_denoise_band.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
-#include "passes/common/pass_util.h"
-#include "passes/common/simd4.h"
-#include "pipeline/light_denoise.h"
+#include "denoise/light_denoise.h"
+#include "gbuffer/background.h"
 #include "util/cpu.h"
+#include "util/simd4.h"
 
 namespace comicpass::denoise {
 

@@ -1,7 +1,7 @@
 // comicpass: the light smoothing's working band and the stages that walk
 // it: the guides gathered, the depth slopes and light tolerances derived,
 // the links along the surface found and chained, the filter's rounds
-// (internal to pipeline/light_denoise).
+// (internal to denoise/light_denoise).
 #pragma once
 
 #include <array>

@@ -1,21 +1,15 @@
-// comicpass: per-object looks, resolved against a file's Cryptomattes.
+// comicpass: per-object looks as declared: selectors, the assignments
+// each look makes, and the parameters a combination of looks gives. How
+// they are laid over a frame is pipeline/object_look_mix.
 #include <comicpass/object_looks.h>
 
 #include <algorithm>
-#include <cstring>
-
-#include <fmt/format.h>
 
 #include <comicpass/error.h>
-#include <comicpass/plan.h>
-
-#include "pipeline/object_look_mix.h"
 
 #include "util/text.h"
 
 namespace comicpass {
-
-using fmt::format;
 
 namespace {
 
@@ -107,23 +101,6 @@ void apply_object_looks(const std::vector<ObjectLook>& looks,
             a.apply(params);
         if (looks[i].passes)
             passes = *looks[i].passes;
-    }
-}
-
-void check_object_looks(const std::vector<ObjectLook>& looks,
-                        const ParamSet& params,
-                        const std::vector<std::string>& passes)
-{
-    if (looks.size() > max_object_looks)
-        fail(ErrorKind::Usage,
-             "{}: {} object looks; at most {} are supported (give several "
-             "names to one look instead)",
-             looks.back().source, looks.size(), max_object_looks);
-    for (size_t i = 0; i < looks.size(); ++i) {
-        ParamSet p = params;
-        std::vector<std::string> names = passes;
-        apply_object_looks(looks, {i}, p, names);
-        const Plan plan(names, p);
     }
 }
 

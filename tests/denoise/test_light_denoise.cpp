@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "denoise/light_denoise.h"
 #include "gbuffer/gbuffer_file.h"
-#include "pipeline/light_denoise.h"
 
 using namespace comicpass;
 

@@ -1,5 +1,5 @@
 // comicpass: the light passes smoothed along their surfaces.
-#include "pipeline/light_denoise.h"
+#include "denoise/light_denoise.h"
 
 #include <algorithm>
 #include <array>
@@ -7,9 +7,10 @@
 #include <cstring>
 #include <functional>
 
-#include "passes/common/pass_util.h"
-#include "pipeline/light_denoise_band.h"
+#include "denoise/light_denoise_band.h"
+#include "gbuffer/background.h"
 #include "util/parallel.h"
+#include "util/percentile.h"
 
 namespace comicpass {
 
