@@ -104,6 +104,14 @@ public:
     /// scaled), ...", naming the sizes of the passes `passes` only.
     std::string drawn_scale_text(const std::vector<std::string>& passes) const;
 
+    /// Whether `other`, a set of the same parameters, resolves every value
+    /// as this one does (wherever the values came from).
+    bool same_values(const ParamSet& other) const
+    {
+        return m_values == other.m_values &&
+               m_frame_height == other.m_frame_height;
+    }
+
 private:
     size_t index_of(const std::string& key, const std::string& source) const;
     void note_renamed(const std::string& key, size_t index,

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <comicpass/object_looks.h>
 #include <comicpass/params.h>
 #include <comicpass/roles.h>
 
@@ -48,11 +49,23 @@ public:
     /// given. Thread-safe.
     Sized for_frame_height(int height) const;
 
+    /// The plan of `params` (this plan's, as resolved for a frame) with
+    /// the object looks `chosen` of `looks` applied in order: the plan an
+    /// object look's pixels are drawn with. Made the first time these
+    /// values and passes are asked for and kept for this plan's life, so a
+    /// sequence builds each look's plan (and opens its files) once, not
+    /// once a frame. Thread-safe.
+    const Plan& for_object_looks(const ParamSet& params,
+                                 const std::vector<ObjectLook>& looks,
+                                 const std::vector<size_t>& chosen) const;
+
     /// The passes run when none are named: every registered pass that is
     /// on by default, in registry order.
     static std::vector<std::string> default_passes();
 
     const std::vector<std::string>& pass_names() const { return m_names; }
+    /// The parameters the plan was made from.
+    const ParamSet& params() const;
     size_t size() const { return m_passes.size(); }
     const Pass& pass(size_t index) const { return *m_passes[index]; }
     /// What the frame shows where no surface is, under the passes' inks.
@@ -84,7 +97,7 @@ private:
     std::vector<std::unique_ptr<Pass>> m_passes;
     std::unique_ptr<Paper> m_paper;
     struct SizedPlans;
-    std::unique_ptr<SizedPlans> m_sized; ///< by frame height
+    std::unique_ptr<SizedPlans> m_sized; ///< by frame height, object looks
 };
 
 } // namespace comicpass

@@ -153,7 +153,7 @@ FrameRenderer::FrameRenderer(const GBufferFile& file,
       m_mix(settings.object_looks.empty()
                 ? ObjectLookMix()
                 : ObjectLookMix(file, m_mapping, settings.object_looks,
-                                *settings.params, settings.plan->pass_names(),
+                                *settings.plan, *settings.params,
                                 *settings.warnings)),
       m_roles(roles_of_plans(plans(), file, m_mapping)),
       m_decoder(

@@ -167,8 +167,7 @@ ObjectLookMix::~ObjectLookMix() = default;
 
 ObjectLookMix::ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
                              const std::vector<ObjectLook>& looks,
-                             const ParamSet& params,
-                             const std::vector<std::string>& passes,
+                             const Plan& plan, const ParamSet& params,
                              const WarningSink& warnings)
     : m_file(&file)
 {
@@ -200,7 +199,7 @@ ObjectLookMix::ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
             match_selector(file, m_mattes[it->second], *crypto, looks[g],
                            selector, uint32_t(1) << g, warnings);
         }
-    build_plans(looks, params, passes, file.name());
+    build_plans(looks, plan, params, file.name());
     for (Matte& m : m_mattes)
         finish_matte(m);
 }
@@ -335,8 +334,7 @@ void ObjectLookMix::match_selector(const GBufferFile& file, Matte& matte,
 
 // The plans of the combinations of looks that can occur.
 void ObjectLookMix::build_plans(const std::vector<ObjectLook>& looks,
-                                const ParamSet& params,
-                                const std::vector<std::string>& passes,
+                                const Plan& plan, const ParamSet& params,
                                 const std::string& file_name)
 {
     // The combinations that can occur: a look set from each matte, joined.
@@ -366,10 +364,7 @@ void ObjectLookMix::build_plans(const std::vector<ObjectLook>& looks,
                 chosen.push_back(g);
                 described.push_back(looks[g].selectors_text());
             }
-        ParamSet p = params;
-        std::vector<std::string> names = passes;
-        apply_object_looks(looks, chosen, p, names);
-        m_plans.push_back(std::make_unique<Plan>(names, p));
+        m_plans.push_back(&plan.for_object_looks(params, looks, chosen));
         m_descriptions.push_back(text::join(described, " + "));
         m_variant_masks.push_back(mask);
     }

@@ -34,10 +34,11 @@ public:
     /// Reports through `warnings` a look whose matte the file lacks and a
     /// selector that matches no name. Throws an input Error for a manifest
     /// that cannot be read.
+    /// Each combination's plan is `plan`'s for_object_looks() of
+    /// `params`, the parameters `plan` was resolved with for the frame.
     ObjectLookMix(const GBufferFile& file, const AovMapping& mapping,
-                  const std::vector<ObjectLook>& looks, const ParamSet& params,
-                  const std::vector<std::string>& passes,
-                  const WarningSink& warnings);
+                  const std::vector<ObjectLook>& looks, const Plan& plan,
+                  const ParamSet& params, const WarningSink& warnings);
     ObjectLookMix(ObjectLookMix&&) noexcept;
     ObjectLookMix& operator=(ObjectLookMix&&) noexcept;
     ~ObjectLookMix();
@@ -93,13 +94,11 @@ private:
     /// The matte's reading of a pixel, once every look has its IDs and
     /// the plans their variants.
     void finish_matte(Matte& matte) const;
-    void build_plans(const std::vector<ObjectLook>& looks,
-                     const ParamSet& params,
-                     const std::vector<std::string>& passes,
-                     const std::string& file_name);
+    void build_plans(const std::vector<ObjectLook>& looks, const Plan& plan,
+                     const ParamSet& params, const std::string& file_name);
     const GBufferFile* m_file = nullptr;
     std::vector<Matte> m_mattes;
-    std::vector<std::unique_ptr<Plan>> m_plans;
+    std::vector<const Plan*> m_plans; ///< kept by the run's plan
     std::vector<std::string> m_descriptions;
     std::vector<uint32_t> m_variant_masks; ///< looks of each variant, as bits
 };

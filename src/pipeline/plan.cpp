@@ -96,6 +96,12 @@ struct Plan::SizedPlans {
         std::unique_ptr<Plan> plan; ///< null: the run's plan serves
     };
     std::map<int, Entry> by_height;
+    struct LookPlan {
+        std::vector<std::string> passes;
+        ParamSet params;
+        std::unique_ptr<Plan> plan;
+    };
+    std::vector<LookPlan> object_looks;
 };
 
 Plan::Plan(Plan&&) noexcept = default;
@@ -112,6 +118,25 @@ Plan::Sized Plan::for_frame_height(int height) const
             entry.plan = std::make_unique<Plan>(m_names, *entry.params);
     }
     return {entry.params.get(), entry.plan ? entry.plan.get() : this};
+}
+
+const ParamSet& Plan::params() const { return m_sized->params; }
+
+const Plan& Plan::for_object_looks(const ParamSet& params,
+                                   const std::vector<ObjectLook>& looks,
+                                   const std::vector<size_t>& chosen) const
+{
+    ParamSet changed = params;
+    std::vector<std::string> passes = m_names;
+    apply_object_looks(looks, chosen, changed, passes);
+    std::lock_guard<std::mutex> lock(m_sized->mutex);
+    for (const SizedPlans::LookPlan& made : m_sized->object_looks)
+        if (made.passes == passes && made.params.same_values(changed))
+            return *made.plan;
+    auto plan = std::make_unique<Plan>(passes, changed);
+    m_sized->object_looks.push_back(
+        {std::move(passes), std::move(changed), std::move(plan)});
+    return *m_sized->object_looks.back().plan;
 }
 
 std::vector<PassDeclaration>

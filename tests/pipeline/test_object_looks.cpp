@@ -86,9 +86,9 @@ std::vector<float> coverage_of(const std::vector<ObjectLook>& looks)
     GBufferFile file = GBufferFile::open(shapes_crypto);
     const AovMapping mapping = file.map_aovs({});
     const ParamSet params(all_param_defs());
+    const Plan plan(Plan::default_passes(), params);
     const WarningList warnings;
-    const ObjectLookMix mix(file, mapping, looks, params,
-                            Plan::default_passes(), warnings);
+    const ObjectLookMix mix(file, mapping, looks, plan, params, warnings);
     EXPECT_EQ(mix.size(), 1u);
     std::vector<PixelVector> weights;
     mix.coverage(0, file.part(0).height(), weights);
@@ -144,6 +144,7 @@ TEST(ObjectLooks, CoverageDecodedWithTheFrameIsTheFilesBitForBit)
     GBufferFile file = GBufferFile::open(shapes_crypto);
     const AovMapping mapping = file.map_aovs({});
     const ParamSet params(all_param_defs());
+    const Plan plan(Plan::default_passes(), params);
     const WarningList warnings;
     for (const auto& settings :
          std::vector<std::vector<std::pair<std::string, std::string>>>{
@@ -151,8 +152,8 @@ TEST(ObjectLooks, CoverageDecodedWithTheFrameIsTheFilesBitForBit)
              {{"object:pole.*", "outline.radius=4"}},
              {{"object:ring", "shade.bands=3"},
               {"material:blue", "outline.radius=4"}}}) {
-        const ObjectLookMix mix(file, mapping, looks_from(settings), params,
-                                Plan::default_passes(), warnings);
+        const ObjectLookMix mix(file, mapping, looks_from(settings), plan,
+                                params, warnings);
         ASSERT_GE(mix.size(), 1u);
         const GBuffer gb =
             file.decoder(mapping, {{Role::Alpha, Storage::Float}}, {},

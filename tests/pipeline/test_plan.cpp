@@ -9,6 +9,7 @@
 
 #include <comicpass/color.h>
 #include <comicpass/error.h>
+#include <comicpass/object_looks.h>
 #include <comicpass/plan.h>
 #include <comicpass/warnings.h>
 
@@ -132,6 +133,35 @@ TEST(Plan, EachFrameHeightGetsItsPlanOnceARun)
     EXPECT_FLOAT_EQ(proxy.params->pixel_scale(), 1.0f / 3.0f);
     EXPECT_EQ(proxy.plan->pass_names(), plan.pass_names());
     EXPECT_NE(plan.for_frame_height(720).plan, proxy.plan);
+}
+
+TEST(Plan, EachObjectLookGetsItsPlanOnceARun)
+{
+    const ParamSet params(all_param_defs());
+    const Plan plan(Plan::default_passes(), params);
+    std::vector<ObjectLook> looks;
+    add_object_setting(looks, parse_object_selector("object:ring", "t"),
+                       "outline.radius=4", "t");
+    add_object_setting(looks, parse_object_selector("object:pole", "t"),
+                       "passes=flat,outline", "t");
+    const Plan& ring = plan.for_object_looks(params, looks, {0});
+    EXPECT_EQ(std::get<float>(ring.params().get("outline.radius")), 4.0f);
+    // Asked again, by another frame: the same plan.
+    EXPECT_EQ(&plan.for_object_looks(params, looks, {0}), &ring);
+    // Another look of the same values (another selector): the same plan.
+    std::vector<ObjectLook> same;
+    add_object_setting(same, parse_object_selector("material:x", "u"),
+                       "outline.radius=4", "u");
+    EXPECT_EQ(&plan.for_object_looks(params, same, {0}), &ring);
+    // Other passes, other values, or the values of another frame height:
+    // a plan of their own.
+    const Plan& pole = plan.for_object_looks(params, looks, {1});
+    EXPECT_NE(&pole, &ring);
+    EXPECT_EQ(pole.pass_names(), (std::vector<std::string>{"flat", "outline"}));
+    EXPECT_NE(&plan.for_object_looks(params, looks, {0, 1}), &ring);
+    ParamSet proxy = params;
+    proxy.set_frame_height(360);
+    EXPECT_NE(&plan.for_object_looks(proxy, looks, {0}), &ring);
 }
 
 TEST(Plan, UnknownPassIsAUsageErrorAboutThePassesSetting)
