@@ -147,6 +147,11 @@ endif()
 # The stages include only the stages below them.
 add_test(NAME structure.layers
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${PROJECT_SOURCE_DIR}/src)
+# At most five functions over 80 lines, each saying why.
+add_test(NAME structure.function_sizes
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/function_sizes.sh
+                 ${PROJECT_SOURCE_DIR}/src)
+set_tests_properties(structure.function_sizes PROPERTIES SKIP_RETURN_CODE 77)
 
 # The installed package: a ten-line program built against it.
 # It is built with this build's compiler and sanitizers, which a static

@@ -6,8 +6,6 @@
 // objects it applies to, so edges stay antialiased.
 #pragma once
 
-#include <cstdint>
-#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>

@@ -140,18 +140,44 @@ void check_values(const std::vector<std::string>& args, size_t& i,
     }
 }
 
+// What the whole command line holds, for the checks of options together.
+struct Seen {
+    std::vector<std::string> inputs, listings;
+    bool quiet = false, verbose = false, json = false;
+};
+
+// Options that contradict each other, or want another with them.
+void check_together(const Seen& seen)
+{
+    if (seen.inputs.size() > 1)
+        fail(ErrorKind::Usage,
+             "{} and {}: two inputs; comicpass renders one file, or one "
+             "sequence given as a pattern (render.####.exr --frames 1-100)",
+             seen.inputs[0], seen.inputs[1]);
+    if (seen.quiet && seen.verbose)
+        fail(ErrorKind::Usage,
+             "-q/--quiet and -v/--verbose contradict each other; give one");
+    if (seen.listings.size() > 1)
+        fail(ErrorKind::Usage, "{} and {}: one listing at a time",
+             seen.listings[0], seen.listings[1]);
+    if (seen.json && seen.listings.empty())
+        fail(ErrorKind::Usage,
+             "--json: prints a listing as JSON, and nothing else; expected "
+             "--list-params, --list-aovs, --list-renderers or "
+             "--list-colorspaces with it");
+}
+
 } // namespace
 
 void check_arguments(const std::vector<std::string>& args)
 {
     const auto all = spellings();
     std::map<const OptionDef*, std::string> given; // first value of each
-    std::vector<std::string> inputs, listings;
-    bool quiet = false, verbose = false, json = false;
+    Seen seen;
     for (size_t i = 0; i < args.size(); ++i) {
         const std::string& word = args[i];
         if (word == "-" || word.empty() || word[0] != '-') {
-            inputs.push_back(word);
+            seen.inputs.push_back(word);
             continue;
         }
         if (word == "-h" || word == "--help")
@@ -200,28 +226,13 @@ void check_arguments(const std::vector<std::string>& args)
                          ? " (" + it->second + ", then " + value + ")"
                          : std::string());
         }
-        quiet = quiet || def.flags == "-q,--quiet";
-        json = json || def.flags == "--json";
-        verbose = verbose || def.flags == "-v,--verbose";
+        seen.quiet = seen.quiet || def.flags == "-q,--quiet";
+        seen.json = seen.json || def.flags == "--json";
+        seen.verbose = seen.verbose || def.flags == "-v,--verbose";
         if (def.flags.rfind("--list-", 0) == 0)
-            listings.push_back(def.flags);
+            seen.listings.push_back(def.flags);
     }
-    if (inputs.size() > 1)
-        fail(ErrorKind::Usage,
-             "{} and {}: two inputs; comicpass renders one file, or one "
-             "sequence given as a pattern (render.####.exr --frames 1-100)",
-             inputs[0], inputs[1]);
-    if (quiet && verbose)
-        fail(ErrorKind::Usage,
-             "-q/--quiet and -v/--verbose contradict each other; give one");
-    if (listings.size() > 1)
-        fail(ErrorKind::Usage, "{} and {}: one listing at a time", listings[0],
-             listings[1]);
-    if (json && listings.empty())
-        fail(ErrorKind::Usage,
-             "--json: prints a listing as JSON, and nothing else; expected "
-             "--list-params, --list-aovs, --list-renderers or "
-             "--list-colorspaces with it");
+    check_together(seen);
 }
 
 } // namespace comicpass

@@ -22,6 +22,7 @@
 namespace comicpass {
 
 using fmt::format;
+using Json = nlohmann::ordered_json;
 
 std::string roff_escape(std::string text)
 {
@@ -77,12 +78,12 @@ namespace {
 
 // A value as JSON: booleans and numbers as such, a choice by its name,
 // colours and vectors as arrays, paths as strings.
-nlohmann::ordered_json json_value(const ParamDef& d, const ParamValue& v)
+Json json_value(const ParamDef& d, const ParamValue& v)
 {
     if (d.type == ParamType::Choice)
         return d.format(v);
     return std::visit(
-        [](const auto& x) -> nlohmann::ordered_json {
+        [](const auto& x) -> Json {
             using T = std::decay_t<decltype(x)>;
             if constexpr (std::is_same_v<T, glm::vec3>)
                 return {x.x, x.y, x.z};
@@ -98,12 +99,12 @@ nlohmann::ordered_json json_value(const ParamDef& d, const ParamValue& v)
 
 std::string params_json(const ParamSet* values)
 {
-    nlohmann::ordered_json params = nlohmann::ordered_json::array();
+    Json params = Json::array();
     for (const ParamDef& d : all_param_defs()) {
-        nlohmann::ordered_json p = {{"key", d.key},
-                                    {"type", d.type_name()},
-                                    {"default", json_value(d, d.default_value)},
-                                    {"doc", d.doc}};
+        Json p = {{"key", d.key},
+                  {"type", d.type_name()},
+                  {"default", json_value(d, d.default_value)},
+                  {"doc", d.doc}};
         if (d.type == ParamType::Int || d.type == ParamType::Float) {
             p["min"] = d.min;
             p["max"] = d.max;
@@ -122,8 +123,8 @@ std::string params_json(const ParamSet* values)
         }
         params.push_back(std::move(p));
     }
-    const nlohmann::ordered_json out = {{"schema", "comicpass.params/1"},
-                                        {"params", std::move(params)}};
+    const Json out = {{"schema", "comicpass.params/1"},
+                      {"params", std::move(params)}};
     return out.dump(2) + "\n";
 }
 
@@ -165,14 +166,14 @@ std::string renderers_text()
 
 std::string renderers_json()
 {
-    nlohmann::ordered_json renderers = nlohmann::ordered_json::array();
+    Json renderers = Json::array();
     for (const RendererPreset& p : renderer_presets()) {
-        nlohmann::ordered_json roles = nlohmann::ordered_json::array();
+        Json roles = Json::array();
         for (const RoleSource& src : p.roles) {
-            nlohmann::ordered_json candidates = nlohmann::ordered_json::array();
+            Json candidates = Json::array();
             for (const AovCandidate& c : src.candidates) {
-                nlohmann::ordered_json candidate = {
-                    {"layer", c.layer}, {"components", c.components}};
+                Json candidate = {{"layer", c.layer},
+                                  {"components", c.components}};
                 if (src.role == Role::Position || src.role == Role::Normal)
                     candidate["space"] = space_name(c.space);
                 candidates.push_back(std::move(candidate));
@@ -185,8 +186,8 @@ std::string renderers_json()
                              {"description", p.description},
                              {"roles", std::move(roles)}});
     }
-    const nlohmann::ordered_json out = {{"schema", "comicpass.renderers/1"},
-                                        {"renderers", std::move(renderers)}};
+    const Json out = {{"schema", "comicpass.renderers/1"},
+                      {"renderers", std::move(renderers)}};
     return out.dump(2) + "\n";
 }
 
@@ -333,10 +334,11 @@ std::string aovs_text(const GBufferFile& file, const AovMapping& mapping,
     return out;
 }
 
-std::string aovs_json(const GBufferFile& file, const AovMapping& mapping,
-                      const ParamSet& params, const Plan& plan)
+namespace {
+
+// --list-aovs --json: each role, found or not, and where from.
+Json roles_json(const GBufferFile& file, const AovMapping& mapping)
 {
-    using Json = nlohmann::ordered_json;
     Json roles = Json::array();
     for (Role role : all_roles()) {
         const auto& b = mapping[role];
@@ -363,6 +365,12 @@ std::string aovs_json(const GBufferFile& file, const AovMapping& mapping,
         }
         roles.push_back(std::move(r));
     }
+    return roles;
+}
+
+// --list-aovs --json: each Cryptomatte and its manifest.
+Json cryptomattes_json(const GBufferFile& file, const AovMapping& mapping)
+{
     Json cryptomattes = Json::array();
     for (const Cryptomatte& m : mapping.cryptomattes) {
         Json c = {{"name", m.name},
@@ -385,6 +393,12 @@ std::string aovs_json(const GBufferFile& file, const AovMapping& mapping,
         }
         cryptomattes.push_back(std::move(c));
     }
+    return cryptomattes;
+}
+
+// --list-aovs --json: each layer of each view, and its channels.
+Json layers_json(const GBufferFile& file)
+{
     Json layers = Json::array();
     std::vector<std::pair<std::string, std::string>> seen;
     for (const ChannelInfo& c : file.channels()) {
@@ -400,6 +414,14 @@ std::string aovs_json(const GBufferFile& file, const AovMapping& mapping,
         layers[size_t(at - seen.begin())]["channels"].push_back(
             {{"name", c.component}, {"type", sample_type_name(c.format)}});
     }
+    return layers;
+}
+
+} // namespace
+
+std::string aovs_json(const GBufferFile& file, const AovMapping& mapping,
+                      const ParamSet& params, const Plan& plan)
+{
     ParamSet at_frame = params;
     at_frame.set_frame_height(file.part(0).display_window.height());
     Json sizes = Json::array();
@@ -419,12 +441,12 @@ std::string aovs_json(const GBufferFile& file, const AovMapping& mapping,
                         {"auto_detected", mapping.auto_detected},
                         {"detection", mapping.detection},
                         {"description", mapping.preset->description}}},
-                      {"roles", std::move(roles)},
-                      {"cryptomattes", std::move(cryptomattes)},
+                      {"roles", roles_json(file, mapping)},
+                      {"cryptomattes", cryptomattes_json(file, mapping)},
                       {"warnings", mapping.warnings},
                       {"views", file.views()},
                       {"view", mapping.view},
-                      {"layers", std::move(layers)},
+                      {"layers", layers_json(file)},
                       {"scale",
                        {{"frame_height", file.part(0).display_window.height()},
                         {"pixel_scale", at_frame.pixel_scale()},

@@ -2,7 +2,6 @@
 #include <comicpass/color.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <mutex>

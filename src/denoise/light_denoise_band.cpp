@@ -45,19 +45,19 @@ void deinterleave(const GBuffer& gb, Role role, int x0, int w, int y,
 
 } // namespace
 
-void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
-                 int g1, int x0, int x1, Band& band)
+namespace {
+
+// The band's planes sized for rows [g0, g1) of a tile `w` wide. Every
+// element is written by gather_band(), and rounds write their rows; the
+// padding keeps what it last held (zeros, or values of other bands'
+// padding: finite, and never of the surface).
+void size_band(Band& band, size_t planes, int g0, int g1, int x0, int w)
 {
-    const Region& dw = gb.data_window();
-    const int w = x1 - x0, left = dw.xbegin + x0;
     band.g0 = g0;
     band.g1 = g1;
     band.x0 = x0;
     band.stride = (w + 7) / 8 * 8 + 2 * pad;
     const size_t n = size_t(g1 - g0) * size_t(band.stride);
-    // Every element is written below, and rounds write their rows; the
-    // padding keeps what it last held (zeros, or values of other bands'
-    // padding: finite, and never of the surface).
     for (std::vector<float>* v :
          {&band.key, &band.depth, &band.depth_x, &band.depth_y, &band.nx,
           &band.ny, &band.nz, &band.ax, &band.ay, &band.az})
@@ -69,97 +69,118 @@ void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
             v->resize(n);
     for (std::vector<uint8_t>& round : band.links)
         round.resize(n);
-    const bool has_depth = gb.has(Role::Depth), has_id = gb.has(Role::ObjectId),
-               has_normal = gb.has(Role::Normal),
-               has_albedo = gb.has(Role::Albedo),
-               has_alpha = gb.has(Role::Alpha);
+}
+
+// Row y's key (the object ID, NaN off the surface), the light where it is
+// a surface's and the depth, into the band's row at `row`: four pixels at
+// a time, then the last few one by one.
+void gather_surface_row(const GBuffer& gb, const size_t* raw, size_t planes,
+                        int left, int w, int y, size_t row, Band& band)
+{
+    const float* depth =
+        gb.has(Role::Depth) ? gb.at(Role::Depth, left, y) : nullptr;
+    const float* alpha =
+        gb.has(Role::Alpha) ? gb.at(Role::Alpha, left, y) : nullptr;
+    const float* id =
+        gb.has(Role::ObjectId) ? gb.at(Role::ObjectId, left, y) : nullptr;
+    float* key = band.key.data() + row;
+    const int w4 = w / 4 * 4;
+    for (int x = 0; x < w4; x += 4) {
+        const vfloat4 zero = vfloat4::Zero(), nan(NAN);
+        vbool4 background = vbool4::False();
+        if (alpha)
+            background = background | !(vfloat4(alpha + x) >= vfloat4(0.5f));
+        const vfloat4 z = depth ? vfloat4(depth + x) : zero;
+        if (depth)
+            background =
+                background | !((z > zero) & (z < vfloat4(background_depth)));
+        vfloat4 k =
+            OIIO::simd::select(background, nan, id ? vfloat4(id + x) : zero);
+        vfloat4 light[2];
+        for (size_t p = 0; p < planes; ++p) {
+            light[p] = vfloat4(gb.extra_at(raw[p], left, y) + x);
+            k = OIIO::simd::select((light[p] - light[p]) == zero, k, nan);
+        }
+        k.store(key + x);
+        const vbool4 surface = k == k;
+        for (size_t p = 0; p < planes; ++p)
+            OIIO::simd::select(surface, light[p], zero)
+                .store(band.light[p].data() + row + size_t(x));
+        OIIO::simd::select(surface, z, zero)
+            .store(band.depth.data() + row + size_t(x));
+    }
+    for (int x = w4; x < w; ++x) {
+        const bool background = BackgroundTest::of(alpha ? alpha + x : nullptr,
+                                                   depth ? depth + x : nullptr);
+        key[x] = background ? NAN : id ? id[x] : 0.0f;
+    }
+    for (size_t p = 0; p < planes; ++p) {
+        const float* light = gb.extra_at(raw[p], left, y);
+        for (int x = w4; x < w; ++x)
+            if (!std::isfinite(light[x]))
+                key[x] = NAN;
+    }
+    for (size_t p = 0; p < planes; ++p) {
+        const float* light = gb.extra_at(raw[p], left, y);
+        float* out = band.light[p].data() + row;
+        for (int x = w4; x < w; ++x)
+            out[x] = key[x] == key[x] ? light[x] : 0.0f;
+    }
+    float* z = band.depth.data() + row;
+    for (int x = w4; x < w; ++x)
+        z[x] = depth && key[x] == key[x] ? depth[x] : 0.0f;
+}
+
+// The normals of `w` pixels made unit length, so the normal test means the
+// same angle on any renderer's normals (and a pixel always joins itself);
+// an unusable one becomes +Z.
+void unit_normals(float* const n[3], int w)
+{
+    const int w4 = w / 4 * 4;
+    for (int x = 0; x < w4; x += 4) {
+        const vfloat4 nx(n[0] + x), ny(n[1] + x), nz(n[2] + x);
+        const vfloat4 length2 = nx * nx + ny * ny + nz * nz;
+        const vbool4 usable =
+            (length2 > vfloat4::Zero()) & (length2 < vfloat4(INFINITY));
+        const vfloat4 scale = OIIO::simd::select(
+            usable, vfloat4::One() / OIIO::simd::sqrt(length2),
+            vfloat4::Zero());
+        (nx * scale).store(n[0] + x);
+        (ny * scale).store(n[1] + x);
+        OIIO::simd::select(usable, nz * scale, vfloat4::One()).store(n[2] + x);
+    }
+    for (int x = w4; x < w; ++x) {
+        const float length2 =
+            n[0][x] * n[0][x] + n[1][x] * n[1][x] + n[2][x] * n[2][x];
+        const bool usable = length2 > 0 && length2 < INFINITY;
+        const float scale = usable ? 1.0f / std::sqrt(length2) : 0.0f;
+        n[0][x] *= scale;
+        n[1][x] *= scale;
+        n[2][x] = usable ? n[2][x] * scale : 1.0f;
+    }
+}
+
+} // namespace
+
+void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
+                 int g1, int x0, int x1, Band& band)
+{
+    const Region& dw = gb.data_window();
+    const int w = x1 - x0, left = dw.xbegin + x0;
+    size_band(band, planes, g0, g1, x0, w);
     for (int y = g0; y < g1; ++y) {
-        const float* depth = has_depth ? gb.at(Role::Depth, left, y) : nullptr;
-        const float* alpha = has_alpha ? gb.at(Role::Alpha, left, y) : nullptr;
-        const float* id = has_id ? gb.at(Role::ObjectId, left, y) : nullptr;
         const size_t row = band.index(0, y);
         for (size_t i = row - pad; i < row; ++i)
             clear_pixel(band, planes, i);
         for (size_t i = row + size_t(w); i < row - pad + size_t(band.stride);
              ++i)
             clear_pixel(band, planes, i);
-        // Four pixels at a time, then the last few one by one: the key,
-        // the light where it is a surface's and the depth.
-        float* key = band.key.data() + row;
-        const int w4 = w / 4 * 4;
-        for (int x = 0; x < w4; x += 4) {
-            const vfloat4 zero = vfloat4::Zero(), nan(NAN);
-            vbool4 background = vbool4::False();
-            if (alpha)
-                background =
-                    background | !(vfloat4(alpha + x) >= vfloat4(0.5f));
-            const vfloat4 z = depth ? vfloat4(depth + x) : zero;
-            if (depth)
-                background = background |
-                             !((z > zero) & (z < vfloat4(background_depth)));
-            vfloat4 k = OIIO::simd::select(background, nan,
-                                           id ? vfloat4(id + x) : zero);
-            vfloat4 light[2];
-            for (size_t p = 0; p < planes; ++p) {
-                light[p] = vfloat4(gb.extra_at(raw[p], left, y) + x);
-                k = OIIO::simd::select((light[p] - light[p]) == zero, k, nan);
-            }
-            k.store(key + x);
-            const vbool4 surface = k == k;
-            for (size_t p = 0; p < planes; ++p)
-                OIIO::simd::select(surface, light[p], zero)
-                    .store(band.light[p].data() + row + size_t(x));
-            OIIO::simd::select(surface, z, zero)
-                .store(band.depth.data() + row + size_t(x));
-        }
-        for (int x = w4; x < w; ++x) {
-            const bool background = BackgroundTest::of(
-                alpha ? alpha + x : nullptr, depth ? depth + x : nullptr);
-            key[x] = background ? NAN : id ? id[x] : 0.0f;
-        }
-        for (size_t p = 0; p < planes; ++p) {
-            const float* light = gb.extra_at(raw[p], left, y);
-            for (int x = w4; x < w; ++x)
-                if (!std::isfinite(light[x]))
-                    key[x] = NAN;
-        }
-        for (size_t p = 0; p < planes; ++p) {
-            const float* light = gb.extra_at(raw[p], left, y);
-            float* out = band.light[p].data() + row;
-            for (int x = w4; x < w; ++x)
-                out[x] = key[x] == key[x] ? light[x] : 0.0f;
-        }
-        float* z = band.depth.data() + row;
-        for (int x = w4; x < w; ++x)
-            z[x] = depth && key[x] == key[x] ? depth[x] : 0.0f;
+        gather_surface_row(gb, raw, planes, left, w, y, row, band);
         float* n[3] = {band.nx.data() + row, band.ny.data() + row,
                        band.nz.data() + row};
-        if (has_normal) {
+        if (gb.has(Role::Normal)) {
             deinterleave(gb, Role::Normal, x0, w, y, n);
-            // Unit length, so the normal test means the same angle on any
-            // renderer's normals (and a pixel always joins itself).
-            for (int x = 0; x < w4; x += 4) {
-                const vfloat4 nx(n[0] + x), ny(n[1] + x), nz(n[2] + x);
-                const vfloat4 length2 = nx * nx + ny * ny + nz * nz;
-                const vbool4 usable =
-                    (length2 > vfloat4::Zero()) & (length2 < vfloat4(INFINITY));
-                const vfloat4 scale = OIIO::simd::select(
-                    usable, vfloat4::One() / OIIO::simd::sqrt(length2),
-                    vfloat4::Zero());
-                (nx * scale).store(n[0] + x);
-                (ny * scale).store(n[1] + x);
-                OIIO::simd::select(usable, nz * scale, vfloat4::One())
-                    .store(n[2] + x);
-            }
-            for (int x = w4; x < w; ++x) {
-                const float length2 =
-                    n[0][x] * n[0][x] + n[1][x] * n[1][x] + n[2][x] * n[2][x];
-                const bool usable = length2 > 0 && length2 < INFINITY;
-                const float scale = usable ? 1.0f / std::sqrt(length2) : 0.0f;
-                n[0][x] *= scale;
-                n[1][x] *= scale;
-                n[2][x] = usable ? n[2][x] * scale : 1.0f;
-            }
+            unit_normals(n, w);
         } else {
             std::fill(n[0], n[0] + w, 0.0f);
             std::fill(n[1], n[1] + w, 0.0f);
@@ -167,7 +188,7 @@ void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,
         }
         float* a[3] = {band.ax.data() + row, band.ay.data() + row,
                        band.az.data() + row};
-        if (has_albedo)
+        if (gb.has(Role::Albedo))
             deinterleave(gb, Role::Albedo, x0, w, y, a);
         else
             for (float* channel : a)

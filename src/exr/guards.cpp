@@ -394,6 +394,7 @@ struct StreamPart {
     uint64_t pixel_bytes = 0; // every channel's sample, unsubsampled
     bool tiled = false, deep = false;
     int64_t tile_width = 0, tile_height = 0;
+    bool windowed = false; // a dataWindow was read
 };
 
 int32_t read_i32(const unsigned char* p)
@@ -401,6 +402,48 @@ int32_t read_i32(const unsigned char* p)
     int32_t v;
     std::memcpy(&v, p, 4);
     return v;
+}
+
+// What one header attribute (`size` bytes at `v`) says of part `part`'s
+// size: its data window (checked against `max_pixels`), its channels, its
+// tiles or its type.
+void note_attribute(StreamPart& p, const std::string& attr,
+                    const std::string& type, const unsigned char* v,
+                    int32_t size, const std::string& name, int part,
+                    size_t max_pixels)
+{
+    if (type == "box2i" && size == 16 &&
+        (attr == "dataWindow" || attr == "displayWindow")) {
+        const int64_t w = int64_t(read_i32(v + 8)) - read_i32(v) + 1;
+        const int64_t h = int64_t(read_i32(v + 12)) - read_i32(v + 4) + 1;
+        check_window_pixels(name, part,
+                            attr == "dataWindow" ? "data" : "display", w, h,
+                            max_pixels);
+        if (attr == "dataWindow") {
+            p.width = std::max<int64_t>(w, 0);
+            p.height = std::max<int64_t>(h, 0);
+            p.windowed = true;
+        }
+    } else if (type == "chlist" && attr == "channels") {
+        for (size_t at = 0; at < size_t(size) && v[at];) {
+            const void* end = std::memchr(v + at, 0, size_t(size) - at);
+            if (!end)
+                break;
+            at = size_t(static_cast<const unsigned char*>(end) - v) + 1;
+            if (at + 16 > size_t(size))
+                break;
+            p.pixel_bytes += read_i32(v + at) == 1 ? 2 : 4;
+            at += 16;
+        }
+    } else if (type == "tiledesc" && size >= 8) {
+        p.tiled = true;
+        p.tile_width = std::max<int32_t>(read_i32(v), 1);
+        p.tile_height = std::max<int32_t>(read_i32(v + 4), 1);
+    } else if (type == "string" && attr == "type") {
+        const std::string kind(reinterpret_cast<const char*>(v), size_t(size));
+        p.tiled = p.tiled || kind.find("tile") != std::string::npos;
+        p.deep = kind.rfind("deep", 0) == 0;
+    }
 }
 
 // The bytes a part may take in the file: its chunks' data (never stored
@@ -445,7 +488,6 @@ uint64_t stream_size_bound(const std::string& name, const unsigned char* b,
     };
     for (int part = 0;; ++part) {
         StreamPart p;
-        bool windowed = false;
         int attributes = 0;
         for (std::string attr, type;; ++attributes) {
             if (pos >= n || !string_at(attr))
@@ -458,46 +500,13 @@ uint64_t stream_size_bound(const std::string& name, const unsigned char* b,
             pos += 4;
             if (size < 0 || uint64_t(size) > n - pos)
                 return 0; // the rest of the header is still to come
-            const unsigned char* v = b + pos;
-            if (type == "box2i" && size == 16 &&
-                (attr == "dataWindow" || attr == "displayWindow")) {
-                const int64_t w = int64_t(read_i32(v + 8)) - read_i32(v) + 1;
-                const int64_t h =
-                    int64_t(read_i32(v + 12)) - read_i32(v + 4) + 1;
-                check_window_pixels(name, part,
-                                    attr == "dataWindow" ? "data" : "display",
-                                    w, h, max_pixels);
-                if (attr == "dataWindow") {
-                    p.width = std::max<int64_t>(w, 0);
-                    p.height = std::max<int64_t>(h, 0);
-                    windowed = true;
-                }
-            } else if (type == "chlist" && attr == "channels") {
-                for (size_t at = 0; at < size_t(size) && v[at];) {
-                    const void* end = std::memchr(v + at, 0, size_t(size) - at);
-                    if (!end)
-                        break;
-                    at = size_t(static_cast<const unsigned char*>(end) - v) + 1;
-                    if (at + 16 > size_t(size))
-                        break;
-                    p.pixel_bytes += read_i32(v + at) == 1 ? 2 : 4;
-                    at += 16;
-                }
-            } else if (type == "tiledesc" && size >= 8) {
-                p.tiled = true;
-                p.tile_width = std::max<int32_t>(read_i32(v), 1);
-                p.tile_height = std::max<int32_t>(read_i32(v + 4), 1);
-            } else if (type == "string" && attr == "type") {
-                const std::string kind(reinterpret_cast<const char*>(v),
-                                       size_t(size));
-                p.tiled = p.tiled || kind.find("tile") != std::string::npos;
-                p.deep = kind.rfind("deep", 0) == 0;
-            }
+            note_attribute(p, attr, type, b + pos, size, name, part,
+                           max_pixels);
             pos += size_t(size);
         }
         if (attributes == 0 && multipart && part > 0)
             return pos + bound + (uint64_t(1) << 20);
-        if (!windowed)
+        if (!p.windowed)
             fail(ErrorKind::Input,
                  "{}: damaged EXR header: part {} has no data window; "
                  "expected a dataWindow attribute",

@@ -6,7 +6,7 @@
 
 #include <Imath/half.h>
 
-#include "exr/part_header.h"
+#include <comicpass/options.h>
 
 namespace comicpass::unpack {
 

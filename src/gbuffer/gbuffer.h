@@ -15,7 +15,6 @@
 
 #include "exr/part_header.h"
 #include "gbuffer/renderer_presets.h"
-#include "util/luminance.h"
 #include "util/pixel_memory.h"
 #include "util/region.h"
 

@@ -5,8 +5,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <iostream>
-#include <iterator>
 #include <unistd.h>
 
 #include <OpenEXR/ImfFrameBuffer.h>

@@ -2,7 +2,6 @@
 #include "gbuffer/index_probe.h"
 
 #include <algorithm>
-#include <cmath>
 #include <optional>
 
 #include <fmt/format.h>

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -19,6 +18,7 @@
 #include "exr/core_file.h"
 #include "exr/core_rows.h"
 #include "exr/sample_unpack.h"
+#include "util/luminance.h"
 #include "util/parallel.h"
 
 namespace comicpass {

@@ -2,16 +2,10 @@
 #include "output/frame_writer.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
-#include <cfloat>
-#include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
-#include <iterator>
-#include <optional>
 #include <set>
 #include <unistd.h>
 

@@ -11,7 +11,6 @@
 
 #include "canvas/canvas.h"
 #include "exr/part_header.h"
-#include "gbuffer/gbuffer.h"
 
 namespace comicpass {
 

@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "gbuffer/background.h"
 #include "passes/common/dot_shape.h"
 #include "passes/common/lighting.h"
-#include "passes/common/pass_util.h"
 #include "passes/common/pattern.h"
 
 namespace comicpass {

@@ -9,7 +9,6 @@
 #include <comicpass/color.h>
 
 #include "passes/common/dot_shape.h"
-#include "passes/common/pass_util.h"
 #include "passes/common/pattern.h"
 
 namespace comicpass {

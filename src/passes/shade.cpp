@@ -9,8 +9,6 @@
 #include <memory>
 #include <string>
 
-#include <comicpass/error.h>
-
 #include "passes/common/lighting.h"
 #include "passes/common/pass_util.h"
 #include "passes/common/pattern.h"

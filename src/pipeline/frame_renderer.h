@@ -8,7 +8,6 @@
 #include <vector>
 
 #include <comicpass/color.h>
-#include <comicpass/params.h>
 #include <comicpass/plan.h>
 #include <comicpass/render.h>
 

@@ -384,38 +384,48 @@ std::vector<ExtraChannels> ObjectLookMix::matte_channels() const
     return extras;
 }
 
-std::vector<Region> ObjectLookMix::coverage(int y0, int y1,
-                                            std::vector<PixelVector>& weights,
-                                            const GBuffer* decoded) const
+class ObjectLookMix::CoverageBoxes {
+public:
+    CoverageBoxes(const Region& window, int y0, size_t variants)
+        : m_window(window), m_y0(y0), m_boxes(variants), m_span(variants)
+    {
+    }
+    void start_row()
+    {
+        std::fill(m_span.begin(), m_span.end(),
+                  std::pair(size_t(m_window.width()), size_t(0)));
+    }
+    void cover(size_t variant, size_t x)
+    {
+        m_span[variant].first = std::min(m_span[variant].first, x);
+        m_span[variant].second = std::max(m_span[variant].second, x + 1);
+    }
+    void end_row(size_t row)
+    {
+        const int y = m_y0 + int(row);
+        for (size_t v = 0; v < m_span.size(); ++v)
+            if (m_span[v].first < m_span[v].second)
+                m_boxes[v] = m_boxes[v].bounding(
+                    Region(m_window.xbegin + int(m_span[v].first),
+                           m_window.xbegin + int(m_span[v].second), y, y + 1));
+    }
+    std::vector<Region> take() { return std::move(m_boxes); }
+
+private:
+    Region m_window;
+    int m_y0;
+    std::vector<Region> m_boxes;
+    /// The row's span of each variant: columns [first, second).
+    std::vector<std::pair<size_t, size_t>> m_span;
+};
+
+std::vector<const float*>
+ObjectLookMix::matte_values(int y0, int y1, size_t pixels,
+                            const GBuffer* decoded,
+                            std::vector<std::vector<float>>& read) const
 {
-    const int part = m_mattes.empty() ? 0 : m_mattes[0].part;
-    const Region& window = m_file->part(part).data_window;
-    const size_t width = size_t(window.width());
-    const size_t pixels = width * size_t(y1 - y0);
-    std::vector<Region> boxes(m_plans.size());
-    // Each row's span of a variant, then the rows' union.
-    std::vector<std::pair<size_t, size_t>> span(m_plans.size());
-    const auto start_row = [&] {
-        std::fill(span.begin(), span.end(), std::pair(width, size_t(0)));
-    };
-    const auto cover = [&](size_t v, size_t x) {
-        span[v].first = std::min(span[v].first, x);
-        span[v].second = std::max(span[v].second, x + 1);
-    };
-    const auto end_row = [&](size_t row) {
-        const int y = y0 + int(row);
-        for (size_t v = 0; v < span.size(); ++v)
-            if (span[v].first < span[v].second)
-                boxes[v] = boxes[v].bounding(
-                    Region(window.xbegin + int(span[v].first),
-                           window.xbegin + int(span[v].second), y, y + 1));
-    };
-    weights.resize(m_plans.size());
-    for (PixelVector& w : weights)
-        w.assign(pixels, 0.0f);
-    std::vector<std::vector<float>> read;
-    read.reserve(m_mattes.size());
     std::vector<const float*> values;
+    read.reserve(m_mattes.size());
     for (size_t mi = 0; mi < m_mattes.size(); ++mi) {
         const Matte& m = m_mattes[mi];
         if (decoded) {
@@ -434,25 +444,36 @@ std::vector<Region> ObjectLookMix::coverage(int y0, int y1,
                       pixels, read.back().data());
         values.push_back(read.back().data());
     }
-    if (m_mattes.size() == 1) {
-        const Matte& m = m_mattes[0];
-        const size_t n = m.coverage->values();
-        for (size_t row = 0, i = 0; row < size_t(y1 - y0); ++row) {
-            start_row();
-            for (size_t x = 0; x < width; ++x, ++i)
-                for (size_t k = 0; k + 1 < n; ++k)
-                    if (const float w = values[0][i * n + k]; w > 0.0f) {
-                        weights[m.variant_of_slot[k]][i] = w;
-                        cover(m.variant_of_slot[k], x);
-                    }
-            end_row(row);
-        }
-        return boxes;
+    return values;
+}
+
+void ObjectLookMix::cover_by_one_matte(const float* values, size_t width,
+                                       int rows,
+                                       std::vector<PixelVector>& weights,
+                                       CoverageBoxes& boxes) const
+{
+    const Matte& m = m_mattes[0];
+    const size_t n = m.coverage->values();
+    for (size_t row = 0, i = 0; row < size_t(rows); ++row) {
+        boxes.start_row();
+        for (size_t x = 0; x < width; ++x, ++i)
+            for (size_t k = 0; k + 1 < n; ++k)
+                if (const float w = values[i * n + k]; w > 0.0f) {
+                    weights[m.variant_of_slot[k]][i] = w;
+                    boxes.cover(m.variant_of_slot[k], x);
+                }
+        boxes.end_row(row);
     }
+}
+
+void ObjectLookMix::cover_by_mattes(const std::vector<const float*>& values,
+                                    size_t width, int rows,
+                                    std::vector<PixelVector>& weights,
+                                    CoverageBoxes& boxes) const
+{
     std::unordered_map<uint32_t, size_t> variant_of_mask;
     for (size_t v = 0; v < m_variant_masks.size(); ++v)
         variant_of_mask[m_variant_masks[v]] = v;
-
     // A pixel's share of each look combination: per matte, the coverage of
     // the IDs with looks (the rest has none); across mattes, the product,
     // as a matte says nothing of how it overlaps another.
@@ -466,10 +487,11 @@ std::vector<Region> ObjectLookMix::coverage(int y0, int y1,
             }
         shares.emplace_back(mask, w);
     };
+    const size_t pixels = width * size_t(rows);
     for (size_t i = 0; i < pixels; ++i) {
         const size_t x = i % width;
         if (x == 0)
-            start_row();
+            boxes.start_row();
         joint.assign(1, {0u, 1.0f});
         for (size_t mi = 0; mi < m_mattes.size(); ++mi) {
             const MatteCoverage& m = *m_mattes[mi].coverage;
@@ -489,12 +511,32 @@ std::vector<Region> ObjectLookMix::coverage(int y0, int y1,
             if (s.first && s.second > 0.0f) {
                 const size_t v = variant_of_mask.at(s.first);
                 weights[v][i] += s.second;
-                cover(v, x);
+                boxes.cover(v, x);
             }
         if (x + 1 == width)
-            end_row(i / width);
+            boxes.end_row(i / width);
     }
-    return boxes;
+}
+
+std::vector<Region> ObjectLookMix::coverage(int y0, int y1,
+                                            std::vector<PixelVector>& weights,
+                                            const GBuffer* decoded) const
+{
+    const int part = m_mattes.empty() ? 0 : m_mattes[0].part;
+    const Region& window = m_file->part(part).data_window;
+    const size_t width = size_t(window.width());
+    weights.resize(m_plans.size());
+    for (PixelVector& w : weights)
+        w.assign(width * size_t(y1 - y0), 0.0f);
+    CoverageBoxes boxes(window, y0, m_plans.size());
+    std::vector<std::vector<float>> read;
+    const std::vector<const float*> values =
+        matte_values(y0, y1, width * size_t(y1 - y0), decoded, read);
+    if (m_mattes.size() == 1)
+        cover_by_one_matte(values[0], width, y1 - y0, weights, boxes);
+    else
+        cover_by_mattes(values, width, y1 - y0, weights, boxes);
+    return boxes.take();
 }
 
 // Lay each object look's frame over the run's look by its coverage:

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <cstdint>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,7 +17,6 @@
 namespace comicpass {
 
 class Canvas;
-class GBufferFile;
 class Plan;
 
 /// Looks are bits of a 32-bit mask: a combination is a set of looks.
@@ -96,6 +94,25 @@ private:
     void finish_matte(Matte& matte) const;
     void build_plans(const std::vector<ObjectLook>& looks, const Plan& plan,
                      const ParamSet& params, const std::string& file_name);
+
+    /// Each variant's box of the pixels it covers, row by row.
+    class CoverageBoxes;
+    /// Each matte's coverage values for rows [y0, y1), `pixels` of them:
+    /// from `decoded`'s extra planes, else reduced from the file's ranks
+    /// into `read`.
+    std::vector<const float*>
+    matte_values(int y0, int y1, size_t pixels, const GBuffer* decoded,
+                 std::vector<std::vector<float>>& read) const;
+    /// coverage() by one matte: each pixel's shares are its slots'.
+    void cover_by_one_matte(const float* values, size_t width, int rows,
+                            std::vector<PixelVector>& weights,
+                            CoverageBoxes& boxes) const;
+    /// coverage() by several mattes: per pixel, the product of the
+    /// mattes' shares, summed by the combination of looks they make.
+    void cover_by_mattes(const std::vector<const float*>& values, size_t width,
+                         int rows, std::vector<PixelVector>& weights,
+                         CoverageBoxes& boxes) const;
+
     const GBufferFile* m_file = nullptr;
     std::vector<Matte> m_mattes;
     std::vector<const Plan*> m_plans; ///< kept by the run's plan

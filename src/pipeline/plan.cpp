@@ -5,7 +5,6 @@
 #include "passes/pass.h"
 
 #include <algorithm>
-#include <chrono>
 #include <map>
 #include <mutex>
 

@@ -1,7 +1,7 @@
 // comicpass: run one frame's prepared passes over regions of rows.
 #include "pipeline/prepared_passes.h"
 
-#include <chrono>
+#include <atomic>
 #include <cmath>
 #include <functional>
 

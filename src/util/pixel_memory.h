@@ -2,7 +2,6 @@
 // that hold them (internal).
 #pragma once
 
-#include <memory>
 #include <utility>
 #include <vector>
 

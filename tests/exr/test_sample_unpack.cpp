@@ -11,9 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "gbuffer/gbuffer.h"
-
 #include "exr/sample_unpack.h"
+#include "util/luminance.h"
 
 namespace {
 

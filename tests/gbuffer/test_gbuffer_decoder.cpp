@@ -20,6 +20,7 @@
 #include <comicpass/error.h>
 
 #include "gbuffer/gbuffer_file.h"
+#include "util/luminance.h"
 
 #include "synthetic.h"
 

@@ -4,8 +4,8 @@
 
 #include <comicpass/error.h>
 
+#include "gbuffer/background.h"
 #include "passes/common/lighting.h"
-#include "passes/common/pass_util.h"
 #include "util/percentile.h"
 
 namespace comicpass {

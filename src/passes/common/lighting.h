@@ -4,16 +4,16 @@
 #pragma once
 
 #include <functional>
-#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include <comicpass/params.h>
+#include <comicpass/warnings.h>
 
 #include "gbuffer/camera.h"
 #include "gbuffer/gbuffer.h"
-#include "passes/pass.h"
+#include "util/luminance.h"
 
 namespace comicpass {
 

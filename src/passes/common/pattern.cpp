@@ -1,5 +1,6 @@
 // comicpass: pattern coordinate fields.
 #include "passes/common/pattern.h"
+#include "gbuffer/background.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +8,6 @@
 #include <cstring>
 #include <limits>
 
-#include "passes/common/pass_util.h"
 #include "util/simd4.h"
 
 namespace comicpass {

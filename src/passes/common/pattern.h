@@ -9,11 +9,11 @@
 
 #include <glm/glm.hpp>
 
+#include <comicpass/params.h>
 #include <comicpass/warnings.h>
 
 #include "gbuffer/gbuffer.h"
 #include "gbuffer/survey.h"
-#include "passes/pass.h"
 #include "util/simd4.h"
 
 namespace comicpass {

@@ -13,8 +13,6 @@
 #include "gbuffer/camera.h"
 #include "util/percentile.h"
 
-#include <comicpass/error.h>
-
 namespace comicpass::outline {
 
 void OutlineState::prepare(const GBufferSurvey& survey,

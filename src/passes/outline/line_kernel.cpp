@@ -8,8 +8,6 @@
 
 #include "util/simd4.h"
 
-#include <comicpass/error.h>
-
 namespace comicpass::outline {
 
 vfloat4 OutlineState::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,

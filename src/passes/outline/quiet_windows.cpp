@@ -9,8 +9,6 @@
 #include "passes/common/window_extremes.h"
 #include "util/simd4.h"
 
-#include <comicpass/error.h>
-
 namespace comicpass::outline {
 
 namespace {

@@ -4,9 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-
-#include <comicpass/error.h>
 
 namespace comicpass::outline {
 

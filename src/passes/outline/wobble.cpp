@@ -4,11 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include <glm/gtc/constants.hpp>
-
-#include <comicpass/error.h>
 
 namespace comicpass::outline {
 
