@@ -75,6 +75,7 @@ add_library(comicpass_lib
   output/jpeg_output.cpp
   output/exr_header_out.cpp
   output/frame_writer.cpp
+  output/planes_exr.cpp
   output/output_file.cpp
   output/temp_files.cpp
   util/cpu.cpp

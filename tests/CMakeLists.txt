@@ -45,6 +45,7 @@ add_executable(comicpass_tests
   end_to_end/test_external_files.cpp
   end_to_end/test_motion.cpp
   end_to_end/test_light_noise.cpp
+  pipeline/test_memory.cpp
   pipeline/test_paper.cpp
 )
 target_link_libraries(comicpass_tests PRIVATE comicpass_testkit GTest::gtest_main)

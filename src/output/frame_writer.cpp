@@ -502,6 +502,27 @@ FrameWriter::~FrameWriter() = default;
 
 void FrameWriter::write(Canvas& frame) { m_impl->write(frame); }
 
+MemoryImage::MemoryImage(const ColorManagement& color,
+                         const Region& data_window, int threads,
+                         std::vector<float>& rgba)
+    : m_color(color), m_dw(data_window), m_threads(threads), m_rgba(rgba)
+{
+    m_rgba.assign(size_t(m_dw.width()) * size_t(m_dw.height()) * 4, 0.0f);
+}
+
+void MemoryImage::write(Canvas& frame)
+{
+    const int y0 = frame.rows_begin(), y1 = frame.rows_end();
+    const int width = m_dw.width();
+    // In place, as the EXR writer does: the strip is finished.
+    m_color.working_to_output(frame.rgba_pixels().data(), width, y1 - y0,
+                              m_threads);
+    const float* rgba = frame.rgba(m_dw.xbegin, y0);
+    std::copy(rgba, rgba + size_t(width) * size_t(y1 - y0) * 4,
+              m_rgba.begin() +
+                  std::ptrdiff_t(size_t(y0 - m_dw.ybegin) * size_t(width) * 4));
+}
+
 void FrameWriter::set_outside_fill(OutsideFill fill)
 {
     m_impl->m_outside = std::move(fill);

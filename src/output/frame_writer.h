@@ -50,6 +50,34 @@ struct InputHeader {
 using NativeRows =
     std::function<std::vector<unsigned char>(int part, int y0, int y1)>;
 
+/// Where a frame's finished strips go, in row order: a file (FrameWriter)
+/// or memory (MemoryImage).
+class StripSink {
+public:
+    virtual ~StripSink() = default;
+    /// Take the rows `frame` holds, which follow the rows taken so far;
+    /// the strip may be consumed.
+    virtual void write(Canvas& frame) = 0;
+    /// Every row has been taken.
+    virtual void finish() = 0;
+};
+
+/// The frame's premultiplied RGBA in the EXR output's colour space, kept
+/// in memory as floats: the pixels an EXR of the same frame holds.
+class MemoryImage : public StripSink {
+public:
+    MemoryImage(const ColorManagement& color, const Region& data_window,
+                int threads, std::vector<float>& rgba);
+    void write(Canvas& frame) override;
+    void finish() override {}
+
+private:
+    const ColorManagement& m_color;
+    Region m_dw;
+    int m_threads;
+    std::vector<float>& m_rgba;
+};
+
 /// Writes a frame strip by strip, in row order, so a streamed frame is
 /// never whole in memory. Files are written to a hidden temporary name in
 /// the same folder and renamed into place by finish(), so the output path
@@ -60,14 +88,14 @@ using NativeRows =
 /// space, or through the display/view transform for 8- and 16-bit formats,
 /// in place: each strip written is consumed. `view_parts` (EXR) are the
 /// other views' frames, written as parts after the frame's.
-class FrameWriter {
+class FrameWriter : public StripSink {
 public:
     FrameWriter(const InputHeader& input, NativeRows kept_rows,
                 const OutputOptions& options, const ColorManagement& color,
                 const Region& data_window, const Region& display_window,
                 const std::vector<std::string>& mask_names,
                 const std::vector<ExtraPart>& view_parts = {});
-    ~FrameWriter();
+    ~FrameWriter() override;
     FrameWriter(const FrameWriter&) = delete;
     FrameWriter& operator=(const FrameWriter&) = delete;
 
@@ -79,9 +107,9 @@ public:
     void set_outside_fill(OutsideFill fill);
 
     /// Write the rows `frame` holds, which follow the rows written so far.
-    void write(Canvas& frame);
+    void write(Canvas& frame) override;
     /// Close the file and move it into place.
-    void finish();
+    void finish() override;
     /// For options.path "-": the complete EXR, after finish().
     std::vector<unsigned char>& bytes();
 

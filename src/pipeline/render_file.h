@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include <comicpass/memory.h>
 #include <comicpass/render.h>
 
 #include "gbuffer/gbuffer_file.h"
@@ -18,5 +19,12 @@ FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
                         const ColorManagement& color, int frame_number,
                         const OutputOptions& output,
                         const std::vector<ExtraPart>& view_parts = {});
+
+/// Render `file` into memory (render_image()): `image` gets its windows,
+/// its pixels and the report.
+void render_file_to_memory(const GBufferFile& file,
+                           const RenderSettings& settings,
+                           const ColorManagement& color, int frame_number,
+                           RenderedImage& image);
 
 } // namespace comicpass

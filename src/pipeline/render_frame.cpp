@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <fmt/format.h>
 
 #include <comicpass/error.h>
+#include <comicpass/memory.h>
 #include <comicpass/plan.h>
 
 #include "output/frame_writer.h"
@@ -164,42 +166,20 @@ FrameReport render_frame(const RenderSettings& settings,
     }
 }
 
-FrameReport render_file(const GBufferFile& file,
-                        const RenderSettings& run_settings,
-                        const ColorManagement& color, int frame_number,
-                        const OutputOptions& out,
-                        const std::vector<ExtraPart>& view_parts)
+namespace {
+
+// The frame built a strip at a time, in two buffers: the passes fill one
+// while the other is taken by `sink`.
+void run_strips(FrameRenderer& render, const RenderSettings& settings,
+                bool masks, StripSink& sink, FrameReport& report)
 {
-    file.check_flat(); // before the roles: a deep file's are all "missing"
-    const SizedForFrame sized(run_settings, file);
-    const RenderSettings& settings = sized.settings();
-    FrameRenderer render(file, settings, color, frame_number);
-    // JPEG keeps no alpha: it always gets paper.
-    render.start(out.masks, output_format_for(out.path) != "jpeg");
-    // The comic frame is built a strip at a time, in two buffers: the
-    // passes fill one while the other is written.
     const Plan& plan = *settings.plan;
     const Region dw = render.gbuffer().data_window(),
                  full = render.gbuffer().display_window();
     const int strip = render.strip_rows();
     std::array<Canvas, 2> strips = {
-        Canvas(dw, full, plan.pass_names(), out.masks, strip),
-        Canvas(dw, full, plan.pass_names(), out.masks, strip)};
-    // The reader's decodes are thread-safe (Core's per chunk, the C++
-    // library's under the file's lock), so the writer may read kept layers
-    // beside the decoder.
-    FrameWriter writer(
-        // The header of the part the frame was made from (its view, its
-        // name), not necessarily the file's first.
-        describe_input(file, render.gbuffer().metadata),
-        [&file](int part, int y0, int y1) {
-            return file.read_native(part, y0, y1);
-        },
-        out, color, dw, full, plan.pass_names(), view_parts);
-    writer.set_outside_fill([&render](int y, int x0, int x1, float* rgba) {
-        render.paper().fill(y, x0, x1, rgba);
-    });
-    FrameReport report;
+        Canvas(dw, full, plan.pass_names(), masks, strip),
+        Canvas(dw, full, plan.pass_names(), masks, strip)};
     if (settings.params)
         report.drawn_scale =
             settings.params->drawn_scale_text(plan.pass_names());
@@ -214,20 +194,111 @@ FrameReport render_file(const GBufferFile& file,
         if (writing.valid())
             writing.get(); // the other buffer, now free again
         writing = std::async(std::launch::async,
-                             [&writer, &frame] { writer.write(frame); });
+                             [&sink, &frame] { sink.write(frame); });
         report.write_wait_seconds += seconds_since(wait_start);
     }
     const auto finish_start = Clock::now();
     if (writing.valid())
         writing.get();
-    writer.finish();
+    sink.finish();
     report.write_wait_seconds += seconds_since(finish_start);
     report.decode_seconds = render.decode_seconds();
     report.pass_seconds = render.timings();
     report.strips = render.streamed();
+}
+
+} // namespace
+
+FrameReport render_file(const GBufferFile& file,
+                        const RenderSettings& run_settings,
+                        const ColorManagement& color, int frame_number,
+                        const OutputOptions& out,
+                        const std::vector<ExtraPart>& view_parts)
+{
+    file.check_flat(); // before the roles: a deep file's are all "missing"
+    const SizedForFrame sized(run_settings, file);
+    const RenderSettings& settings = sized.settings();
+    FrameRenderer render(file, settings, color, frame_number);
+    // JPEG keeps no alpha: it always gets paper.
+    render.start(out.masks, output_format_for(out.path) != "jpeg");
+    // The reader's decodes are thread-safe (Core's per chunk, the C++
+    // library's under the file's lock), so the writer may read kept layers
+    // beside the decoder.
+    FrameWriter writer(
+        // The header of the part the frame was made from (its view, its
+        // name), not necessarily the file's first.
+        describe_input(file, render.gbuffer().metadata),
+        [&file](int part, int y0, int y1) {
+            return file.read_native(part, y0, y1);
+        },
+        out, color, render.gbuffer().data_window(),
+        render.gbuffer().display_window(), settings.plan->pass_names(),
+        view_parts);
+    writer.set_outside_fill([&render](int y, int x0, int x1, float* rgba) {
+        render.paper().fill(y, x0, x1, rgba);
+    });
+    FrameReport report;
+    run_strips(render, settings, out.masks, writer, report);
     if (out.path == "-")
         report.exr_bytes = std::move(writer.bytes());
     return report;
+}
+
+void render_file_to_memory(const GBufferFile& file,
+                           const RenderSettings& run_settings,
+                           const ColorManagement& color, int frame_number,
+                           RenderedImage& image)
+{
+    file.check_flat();
+    const SizedForFrame sized(run_settings, file);
+    const RenderSettings& settings = sized.settings();
+    FrameRenderer render(file, settings, color, frame_number);
+    render.start(false, true);
+    const Region dw = render.gbuffer().data_window(),
+                 full = render.gbuffer().display_window();
+    image.x = dw.xbegin;
+    image.y = dw.ybegin;
+    image.width = dw.width();
+    image.height = dw.height();
+    image.display_x = full.xbegin;
+    image.display_y = full.ybegin;
+    image.display_width = full.width();
+    image.display_height = full.height();
+    MemoryImage sink(color, dw, settings.threads, image.rgba);
+    run_strips(render, settings, false, sink, image.report);
+}
+
+RenderedImage render_image(const RenderSettings& settings,
+                           const ColorManagement& color, ImageSource source,
+                           int frame_number)
+{
+    const std::string name = !source.name.empty()   ? source.name
+                             : source.bytes.empty() ? source.path
+                                                    : "<memory>";
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        GBufferFile file =
+            source.bytes.empty()
+                ? GBufferFile::open(source.path, settings.max_pixels)
+                : GBufferFile::open_memory(name, std::move(source.bytes),
+                                           settings.max_pixels);
+        RenderSettings one = settings;
+        if (const std::vector<std::string> views =
+                views_to_render(file, settings.views);
+            !views.empty())
+            one.mapping.view = views[0];
+        RenderedImage image;
+        render_file_to_memory(file, one, color, frame_number, image);
+        image.report.seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                .count();
+        return image;
+    } catch (const std::bad_alloc&) {
+        fail(ErrorKind::Processing,
+             "{}: out of memory rendering it; expected room for the frame "
+             "and its G-buffer (stream it in strips: RenderSettings::strips)",
+             name);
+    }
 }
 
 } // namespace comicpass

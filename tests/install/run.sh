@@ -14,7 +14,7 @@ trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" >/dev/null
 # Only the public headers are installed.
 extra=$(cd "$work/prefix/include/comicpass" && ls | grep -v -x -e render.h -e options.h \
-  -e plan.h -e params.h -e color.h -e roles.h -e error.h -e warnings.h -e object_looks.h || true)
+  -e memory.h -e plan.h -e params.h -e color.h -e roles.h -e error.h -e warnings.h -e object_looks.h || true)
 [ -z "$extra" ] || { echo "FAIL: private headers installed: $extra"; exit 1; }
 # The man page and the shell completion, where man, bash-completion and
 # zsh look.
