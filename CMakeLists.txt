@@ -16,6 +16,10 @@ option(COMICPASS_BUILD_TESTS "Build the test suite" ON)
 option(COMICPASS_BUILD_BENCH "Build the Google Benchmark targets" ON)
 option(COMICPASS_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(COMICPASS_WERROR "Treat compiler warnings as errors" OFF)
+option(COMICPASS_PYTHON
+       "Build the Python module when Python 3 and pybind11 are found" ON)
+set(COMICPASS_PYTHON_DIR lib/python3/dist-packages CACHE STRING
+    "Where the Python package is installed, under the prefix")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)

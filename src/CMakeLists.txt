@@ -84,6 +84,8 @@ add_library(comicpass_lib
   util/warnings.cpp
 )
 add_library(comicpass::comicpass ALIAS comicpass_lib)
+# Position-independent, so the Python module (a shared object) can link it.
+set_target_properties(comicpass_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 set_target_properties(comicpass_lib PROPERTIES OUTPUT_NAME comicpass
                       EXPORT_NAME comicpass)
 target_include_directories(comicpass_lib
@@ -121,6 +123,8 @@ endif()
 # zlib calls (exr/zlib_libdeflate.cpp), so each runs the ZIP codec the tool
 # ships. OpenEXR's calls bind to the executable's exported definitions.
 add_library(comicpass_zlib_libdeflate OBJECT exr/zlib_libdeflate.cpp)
+set_target_properties(comicpass_zlib_libdeflate PROPERTIES
+                      POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(comicpass_zlib_libdeflate PRIVATE PkgConfig::LIBDEFLATE
                       ZLIB::ZLIB)
 comicpass_warnings(comicpass_zlib_libdeflate)
@@ -168,3 +172,44 @@ foreach(shell bash zsh)
 endforeach()
 add_custom_target(comicpass_completion ALL DEPENDS ${COMICPASS_COMPLETIONS})
 set(COMICPASS_COMPLETION_DIR ${COMICPASS_COMPLETION_DIR} PARENT_SCOPE)
+
+# The Python module: the package in python/comicpass (pure Python, with its
+# stubs) and its native part, _comicpass, built beside it in
+# <build>/python/comicpass, so PYTHONPATH=<build>/python imports the build.
+set(COMICPASS_PYTHON_BUILT OFF)
+if(COMICPASS_PYTHON)
+  # Debian's Python, the one Blender runs and python3-numpy and
+  # python3-pytest install into, before any other python3 on the PATH.
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG)
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(COMICPASS_PYTHON_BUILT ON)
+    set(COMICPASS_PYTHON_PACKAGE ${PROJECT_BINARY_DIR}/python/comicpass)
+    pybind11_add_module(comicpass_python MODULE NO_EXTRAS python/module.cpp
+                        app/cli_text.cpp app/cli_options.cpp
+                        app/cli_completion.cpp)
+    set_target_properties(comicpass_python PROPERTIES OUTPUT_NAME _comicpass
+      LIBRARY_OUTPUT_DIRECTORY ${COMICPASS_PYTHON_PACKAGE})
+    target_link_libraries(comicpass_python PRIVATE comicpass_internal
+                          CLI11::CLI11)
+    comicpass_warnings(comicpass_python)
+    file(GLOB COMICPASS_PYTHON_FILES CONFIGURE_DEPENDS
+         ${CMAKE_CURRENT_SOURCE_DIR}/python/comicpass/*)
+    foreach(f ${COMICPASS_PYTHON_FILES})
+      get_filename_component(name ${f} NAME)
+      configure_file(${f} ${COMICPASS_PYTHON_PACKAGE}/${name} COPYONLY)
+    endforeach()
+    install(TARGETS comicpass_python
+            LIBRARY DESTINATION ${COMICPASS_PYTHON_DIR}/comicpass)
+    install(FILES ${COMICPASS_PYTHON_FILES}
+            DESTINATION ${COMICPASS_PYTHON_DIR}/comicpass)
+  else()
+    message(STATUS "comicpass: no Python module (needs python3-dev and "
+                   "pybind11-dev)")
+  endif()
+endif()
+set(COMICPASS_PYTHON_BUILT ${COMICPASS_PYTHON_BUILT} PARENT_SCOPE)
+set(COMICPASS_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} PARENT_SCOPE)

@@ -154,6 +154,18 @@ add_test(NAME structure.function_sizes
                  ${PROJECT_SOURCE_DIR}/src)
 set_tests_properties(structure.function_sizes PROPERTIES SKIP_RETURN_CODE 77)
 
+# The Python module against the command line (pytest), with the build's
+# package on the path. Not under the sanitizers: an uninstrumented python3
+# cannot load an instrumented module (the sanitizer runtime must come
+# first), and .ci/run's sanitizer build leaves the module out.
+if(COMICPASS_PYTHON_BUILT AND NOT COMICPASS_SANITIZE)
+  add_test(NAME python.module
+           COMMAND ${COMICPASS_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.module PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;COMICPASS_BIN=$<TARGET_FILE:comicpass>;COMICPASS_TESTDATA=${PROJECT_SOURCE_DIR}/testdata")
+endif()
+
 # The installed package: a ten-line program built against it.
 # It is built with this build's compiler and sanitizers, which a static
 # libcomicpass needs at link time.
@@ -164,4 +176,5 @@ add_test(NAME install.consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR}/testdata/blender/shapes.exr
                  ${CMAKE_CXX_COMPILER} "${consumer_flags}")
-set_tests_properties(install.consumer PROPERTIES TIMEOUT 300)
+set_tests_properties(install.consumer PROPERTIES TIMEOUT 300
+                     ENVIRONMENT "PYTHON=${COMICPASS_PYTHON_EXECUTABLE}")

@@ -34,10 +34,11 @@ check passes canvas gbuffer util
 check output canvas exr gbuffer util
 check pipeline canvas denoise gbuffer output passes params color exr util
 check app pipeline canvas denoise gbuffer output passes params color exr util
+check python app pipeline canvas denoise gbuffer output passes params color exr util
 # Every folder of src/ is on a line above.
 for dir in "$src"/*/; do
     name=$(basename "$dir")
-    case " util exr color params gbuffer canvas denoise passes output pipeline app " in
+    case " util exr color params gbuffer canvas denoise passes output pipeline app python " in
     *" $name "*) ;;
     *)
         echo "layers: src/$name/ is a stage of no layer; add it to tests/layers.sh and docs/ARCHITECTURE.md" >&2

@@ -283,10 +283,16 @@ RenderedImage render_image(const RenderSettings& settings,
                 : GBufferFile::open_memory(name, std::move(source.bytes),
                                            settings.max_pixels);
         RenderSettings one = settings;
-        if (const std::vector<std::string> views =
-                views_to_render(file, settings.views);
-            !views.empty())
+        const std::vector<std::string> views =
+            views_to_render(file, settings.views);
+        if (!views.empty())
             one.mapping.view = views[0];
+        if (views.size() > 1 && settings.warnings)
+            settings.warnings->warn(
+                file.name(),
+                fmt::format("an image in memory holds one view: rendering "
+                            "'{}' of {}; choose one with the views setting",
+                            views[0], text::join(views, ", ")));
         RenderedImage image;
         render_file_to_memory(file, one, color, frame_number, image);
         image.report.seconds =

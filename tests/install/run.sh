@@ -4,6 +4,7 @@
 # package config, the exported target and the public headers must be
 # enough on their own (no path into the source tree).
 #   tests/install/run.sh BUILD_DIR INPUT.exr [CXX [FLAGS]]
+# $PYTHON: the python3 the build's module is for (default python3).
 # CXX and FLAGS: the build's compiler and sanitizer flags, which a static
 # libcomicpass built with them needs when it is linked.
 set -eu
@@ -36,4 +37,14 @@ cmake --build "$work/consumer" -j2 >"$work/build.log" 2>&1 \
 # An EXR came out: its magic number.
 [ "$(head -c 4 "$work/out.exr" | od -An -tx1 | tr -d ' ')" = 762f3101 ] \
   || { echo "FAIL: no EXR written"; exit 1; }
+# The Python package, where one was built: importable from the prefix.
+if [ -d "$work/prefix/lib/python3/dist-packages/comicpass" ]; then
+  PYTHONPATH="$work/prefix/lib/python3/dist-packages" "${PYTHON:-python3}" -c \
+    "import comicpass, sys; a = comicpass.render(sys.argv[1]); assert a.ndim == 3 and a.shape[2] == 4, a.shape" \
+    "$input" || { echo "FAIL: the installed Python package does not render"; exit 1; }
+  for f in __init__.py __init__.pyi py.typed; do
+    [ -f "$work/prefix/lib/python3/dist-packages/comicpass/$f" ] \
+      || { echo "FAIL: comicpass/$f not installed"; exit 1; }
+  done
+fi
 echo "installed package builds and renders"

@@ -1,0 +1,361 @@
+// comicpass: the Python module's native part (comicpass._comicpass). The
+// package's __init__.py gives it its Python face (warnings, JSON listings,
+// docstrings); this file turns Python arguments into a run's settings and
+// renders with the GIL released, the G-buffer's planes and the frame
+// passed through the buffer protocol.
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <comicpass/color.h>
+#include <comicpass/error.h>
+#include <comicpass/memory.h>
+#include <comicpass/plan.h>
+
+#include "app/cli_text.h"
+#include "gbuffer/gbuffer_file.h"
+#include "util/text.h"
+
+namespace py = pybind11;
+
+namespace comicpass {
+
+namespace {
+
+// A render's settings as Python gave them, resolved as the CLI resolves
+// its options: defaults, looks in order, then params; passes last.
+struct Run {
+    ParamSet params{all_param_defs()};
+    std::vector<std::string> passes = Plan::default_passes();
+    std::vector<ObjectLook> object_looks;
+    std::unique_ptr<Plan> plan;
+    WarningList warnings;
+    RenderSettings settings;
+};
+
+std::vector<std::string> names_of(const py::object& value, const char* what)
+{
+    if (value.is_none())
+        return {};
+    if (py::isinstance<py::str>(value))
+        return {value.cast<std::string>()};
+    try {
+        return value.cast<std::vector<std::string>>();
+    } catch (const py::cast_error&) {
+        fail(ErrorKind::Usage, "{}: expected a name or a list of names, not {}",
+             what, py::str(value.get_type()).cast<std::string>());
+    }
+}
+
+// A parameter's value as --set would take it: True is "true", (1, 0, 0)
+// is "1,0,0", a number its repr.
+std::string param_text(const py::handle& value)
+{
+    if (py::isinstance<py::bool_>(value))
+        return value.cast<bool>() ? "true" : "false";
+    if (py::isinstance<py::str>(value))
+        return value.cast<std::string>();
+    if (py::isinstance<py::sequence>(value)) {
+        std::vector<std::string> parts;
+        for (const py::handle item : value)
+            parts.push_back(param_text(item));
+        return text::join(parts, ",");
+    }
+    return py::repr(value).cast<std::string>();
+}
+
+Role role_of(const std::string& name, const char* what)
+{
+    if (const std::optional<Role> role = role_from_name(name))
+        return *role;
+    fail(ErrorKind::Usage, "{}: unknown role '{}'; expected one of: {}", what,
+         name, role_list(all_roles()));
+}
+
+// One ColorManagement per distinct set of options, for the module's life:
+// building one reads and checks the OCIO config.
+const ColorManagement& color_for(const py::dict& color)
+{
+    ColorOptions options;
+    for (const auto& [key, value] : color) {
+        const std::string k = key.cast<std::string>();
+        if (value.is_none())
+            continue;
+        if (k == "ocio_config")
+            options.config_path = value.cast<std::string>();
+        else if (k == "working_space")
+            options.working_space = value.cast<std::string>();
+        else if (k == "output_space")
+            options.output_space = value.cast<std::string>();
+        else if (k == "colorspaces")
+            for (const auto& [role, space] : value.cast<py::dict>())
+                options.input_spaces.emplace_back(
+                    role_of(role.cast<std::string>(), "colorspaces"),
+                    space.cast<std::string>());
+    }
+    std::string key = options.config_path + '\n' + options.working_space +
+                      '\n' + options.output_space;
+    for (const auto& [role, space] : options.input_spaces)
+        key += '\n' + std::string(role_name(role)) + '=' + space;
+    static std::mutex mutex;
+    static std::map<std::string, std::unique_ptr<ColorManagement>> made;
+    std::lock_guard<std::mutex> lock(mutex);
+    std::unique_ptr<ColorManagement>& c = made[key];
+    if (!c)
+        c = std::make_unique<ColorManagement>(options);
+    return *c;
+}
+
+void configure(Run& run, const py::object& look, const py::object& passes,
+               const py::object& params, const py::object& renderer,
+               const py::object& aovs, int threads,
+               const py::object& view = py::none())
+{
+    if (!view.is_none())
+        run.settings.views = {view.cast<std::string>()};
+    for (const std::string& l : names_of(look, "look"))
+        apply_look(l, run.params, &run.passes, &run.object_looks);
+    if (!params.is_none())
+        for (const auto& [key, value] : params.cast<py::dict>()) {
+            const std::string k = key.cast<std::string>();
+            const std::string source = "params['" + k + "']";
+            if (k == "passes")
+                run.passes = text::splits(param_text(value), ",");
+            else
+                run.params.set(k, param_text(value), source);
+        }
+    if (!passes.is_none()) {
+        run.passes = py::isinstance<py::str>(passes)
+                         ? text::splits(passes.cast<std::string>(), ",")
+                         : names_of(passes, "passes");
+    }
+    check_object_looks(run.object_looks, run.params, run.passes);
+    run.plan = std::make_unique<Plan>(run.passes, run.params);
+    run.settings.plan = run.plan.get();
+    run.settings.params = &run.params;
+    run.settings.object_looks = run.object_looks;
+    run.settings.warnings = &run.warnings;
+    run.settings.threads = threads;
+    if (!renderer.is_none())
+        run.settings.mapping.renderer = renderer.cast<std::string>();
+    if (!aovs.is_none())
+        for (const auto& [role, layer] : aovs.cast<py::dict>())
+            run.settings.mapping.overrides.emplace_back(
+                role_of(role.cast<std::string>(), "aovs"),
+                layer.cast<std::string>());
+}
+
+// The frame as a (H, W, 4) float32 array that owns its pixels, and the
+// warnings the render reported.
+py::tuple frame_result(RenderedImage image, const WarningList& warnings)
+{
+    auto* pixels = new std::vector<float>(std::move(image.rgba));
+    py::capsule owner(
+        pixels, [](void* p) { delete static_cast<std::vector<float>*>(p); });
+    const py::ssize_t h = image.height, w = image.width;
+    py::array_t<float> array({h, w, py::ssize_t(4)},
+                             {w * 4 * py::ssize_t(sizeof(float)),
+                              4 * py::ssize_t(sizeof(float)),
+                              py::ssize_t(sizeof(float))},
+                             pixels->data(), owner);
+    py::dict window;
+    window["data_window"] =
+        py::make_tuple(image.x, image.y, image.x + image.width - 1,
+                       image.y + image.height - 1);
+    window["display_window"] =
+        py::make_tuple(image.display_x, image.display_y,
+                       image.display_x + image.display_width - 1,
+                       image.display_y + image.display_height - 1);
+    window["seconds"] = image.report.seconds;
+    return py::make_tuple(array, warnings.messages(), window);
+}
+
+py::tuple render(const py::object& source, const py::object& look,
+                 const py::object& passes, const py::object& params,
+                 const py::object& renderer, const py::object& aovs,
+                 const py::object& view, int threads, int frame,
+                 const py::dict& color)
+{
+    Run run;
+    configure(run, look, passes, params, renderer, aovs, threads, view);
+    ImageSource input;
+    if (py::isinstance<py::bytes>(source) ||
+        py::isinstance<py::bytearray>(source) ||
+        py::isinstance<py::memoryview>(source)) {
+        const py::buffer_info b = py::buffer(source).request();
+        const auto* data = static_cast<const unsigned char*>(b.ptr);
+        input.bytes.assign(data, data + b.size * b.itemsize);
+        input.name = "<bytes>";
+    } else {
+        input.path = py::str(source).cast<std::string>();
+    }
+    const ColorManagement& colors = color_for(color);
+    RenderedImage image;
+    {
+        py::gil_scoped_release unlocked;
+        image = render_image(run.settings, colors, std::move(input), frame);
+    }
+    return frame_result(std::move(image), run.warnings);
+}
+
+HeaderValue header_value(const std::string& key, const py::handle& value)
+{
+    if (py::isinstance<py::str>(value))
+        return value.cast<std::string>();
+    if (py::isinstance<py::bool_>(value) || py::isinstance<py::int_>(value))
+        return value.cast<int>();
+    if (py::isinstance<py::float_>(value))
+        return value.cast<float>();
+    try {
+        const py::array_t<float, py::array::forcecast> floats =
+            py::array_t<float, py::array::forcecast>::ensure(value);
+        if (floats) {
+            const float* f = floats.data();
+            return std::vector<float>(f, f + floats.size());
+        }
+    } catch (const py::error_already_set&) {
+    }
+    fail(ErrorKind::Usage,
+         "metadata['{}']: expected a string, a number or a sequence of "
+         "numbers, not {}",
+         key, py::str(value.get_type()).cast<std::string>());
+}
+
+py::tuple render_planes(const py::dict& planes, const py::object& metadata,
+                        const std::string& name, const py::object& look,
+                        const py::object& passes, const py::object& params,
+                        const py::object& renderer, const py::object& aovs,
+                        int threads, int frame, const py::dict& color)
+{
+    Run run;
+    configure(run, look, passes, params, renderer, aovs, threads);
+    GBufferPlanes g;
+    // The arrays the planes point into, alive until the EXR is made; a
+    // float32 array is used as it is, strides and all.
+    std::vector<py::array_t<float>> arrays;
+    for (const auto& [key, value] : planes) {
+        const std::string channel = key.cast<std::string>();
+        auto array = py::array_t<float, py::array::forcecast>::ensure(value);
+        if (!array || array.ndim() != 2)
+            fail(ErrorKind::Usage,
+                 "{}: plane '{}': expected a 2-D array of floats (height, "
+                 "width){}",
+                 name, channel,
+                 array ? ", not " + std::to_string(array.ndim()) + "-D" : "");
+        const int h = int(array.shape(0)), w = int(array.shape(1));
+        if (g.channels.empty()) {
+            g.height = h;
+            g.width = w;
+        } else if (h != g.height || w != g.width)
+            fail(ErrorKind::Usage,
+                 "{}: plane '{}' is {}x{}; expected every plane {}x{} "
+                 "(width x height), as '{}' is",
+                 name, channel, w, h, g.width, g.height,
+                 g.channels.front().name);
+        g.channels.push_back(
+            {channel, array.data(), array.strides(1), array.strides(0)});
+        arrays.push_back(std::move(array));
+    }
+    if (!metadata.is_none())
+        for (const auto& [key, value] : metadata.cast<py::dict>())
+            g.metadata.emplace_back(
+                key.cast<std::string>(),
+                header_value(key.cast<std::string>(), value));
+    const ColorManagement& colors = color_for(color);
+    RenderedImage image;
+    {
+        py::gil_scoped_release unlocked;
+        image = render_image(run.settings, colors,
+                             {"", planes_exr(g, name), name}, frame);
+    }
+    return frame_result(std::move(image), run.warnings);
+}
+
+std::string list_aovs(const std::string& path, const py::object& renderer,
+                      const py::object& aovs)
+{
+    Run run;
+    configure(run, py::none(), py::none(), py::none(), renderer, aovs, 0);
+    GBufferFile file = GBufferFile::open(path);
+    const AovMapping mapping = file.map_aovs(run.settings.mapping);
+    return aovs_json(file, mapping, run.params, *run.plan);
+}
+
+py::object value_of(const ParamDef& def, const ParamValue& value)
+{
+    if (def.type == ParamType::Choice)
+        return py::str(def.format(value));
+    return std::visit(
+        [&](const auto& v) -> py::object {
+            using T = std::decay_t<decltype(v)>;
+            if constexpr (std::is_same_v<T, glm::vec3>)
+                return py::make_tuple(v.x, v.y, v.z);
+            else if constexpr (std::is_same_v<T, glm::vec4>)
+                return py::make_tuple(v.x, v.y, v.z, v.w);
+            else
+                return py::cast(v);
+        },
+        value);
+}
+
+// Each built-in look: the parameters it changes from the defaults and its
+// passes.
+py::dict looks()
+{
+    py::dict out;
+    for (const std::string& name : builtin_look_names()) {
+        ParamSet params(all_param_defs());
+        std::vector<std::string> passes = Plan::default_passes();
+        apply_look(name, params, &passes);
+        py::dict changed;
+        for (const ParamDef& def : params.defs())
+            if (params.source(def.key) != "default")
+                changed[py::str(def.key)] = value_of(def, params.get(def.key));
+        py::dict look;
+        look["params"] = changed;
+        look["passes"] = passes;
+        out[py::str(name)] = look;
+    }
+    return out;
+}
+
+} // namespace
+
+} // namespace comicpass
+
+PYBIND11_MODULE(_comicpass, m)
+{
+    using namespace comicpass;
+    m.doc() = "comicpass's native part; import comicpass instead.";
+    m.attr("__version__") = COMICPASS_VERSION;
+    static py::exception<Error> error(m, "Error");
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p)
+                std::rethrow_exception(p);
+        } catch (const Error& e) {
+            error(e.what());
+        }
+    });
+    m.def("render", &render, py::arg("source"), py::arg("look"),
+          py::arg("passes"), py::arg("params"), py::arg("renderer"),
+          py::arg("aovs"), py::arg("view"), py::arg("threads"),
+          py::arg("frame"), py::arg("color"));
+    m.def("render_planes", &render_planes, py::arg("planes"),
+          py::arg("metadata"), py::arg("name"), py::arg("look"),
+          py::arg("passes"), py::arg("params"), py::arg("renderer"),
+          py::arg("aovs"), py::arg("threads"), py::arg("frame"),
+          py::arg("color"));
+    m.def("list_aovs", &list_aovs, py::arg("path"), py::arg("renderer"),
+          py::arg("aovs"));
+    m.def("params_json", [] { return params_json(); });
+    m.def("params_markdown", [] { return params_markdown(); });
+    m.def("looks", &looks);
+}
