@@ -38,7 +38,9 @@ struct ImageSource {
 
 /// Decode, run the passes and keep the comic frame in memory. A multi-view
 /// input gives its first view of settings.views, else its default view.
-/// settings.output is not used. Throws Error naming the source.
+/// When settings.output.path is set, the frame is written there too, as
+/// render_frame() writes it, from the same render (its masks and kept
+/// layers included). Throws Error naming the source.
 RenderedImage render_image(const RenderSettings& settings,
                            const ColorManagement& color, ImageSource source,
                            int frame_number = 1);

@@ -514,13 +514,11 @@ void MemoryImage::write(Canvas& frame)
 {
     const int y0 = frame.rows_begin(), y1 = frame.rows_end();
     const int width = m_dw.width();
-    // In place, as the EXR writer does: the strip is finished.
-    m_color.working_to_output(frame.rgba_pixels().data(), width, y1 - y0,
-                              m_threads);
+    // A copy, converted: the strip stays as it was, for a file's writer.
     const float* rgba = frame.rgba(m_dw.xbegin, y0);
-    std::copy(rgba, rgba + size_t(width) * size_t(y1 - y0) * 4,
-              m_rgba.begin() +
-                  std::ptrdiff_t(size_t(y0 - m_dw.ybegin) * size_t(width) * 4));
+    float* rows = m_rgba.data() + size_t(y0 - m_dw.ybegin) * size_t(width) * 4;
+    std::copy(rgba, rgba + size_t(width) * size_t(y1 - y0) * 4, rows);
+    m_color.working_to_output(rows, width, y1 - y0, m_threads);
 }
 
 void FrameWriter::set_outside_fill(OutsideFill fill)

@@ -63,7 +63,8 @@ public:
 };
 
 /// The frame's premultiplied RGBA in the EXR output's colour space, kept
-/// in memory as floats: the pixels an EXR of the same frame holds.
+/// in memory as floats: the pixels an EXR of the same frame holds. Each
+/// strip is copied, not consumed.
 class MemoryImage : public StripSink {
 public:
     MemoryImage(const ColorManagement& color, const Region& data_window,

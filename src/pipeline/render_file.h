@@ -13,18 +13,14 @@
 namespace comicpass {
 
 /// Render `file` to `output` (its path "-" leaves the EXR in the report
-/// instead of writing it to stdout); `view_parts` are other views' frames,
-/// written as parts after this one's (EXR).
+/// instead of writing it to stdout; an empty path writes nothing);
+/// `view_parts` are other views' frames, written as parts after this
+/// one's (EXR). With `image`, the frame is also kept there: its windows
+/// and its pixels in the output colour space (render_image()).
 FrameReport render_file(const GBufferFile& file, const RenderSettings& settings,
                         const ColorManagement& color, int frame_number,
                         const OutputOptions& output,
-                        const std::vector<ExtraPart>& view_parts = {});
-
-/// Render `file` into memory (render_image()): `image` gets its windows,
-/// its pixels and the report.
-void render_file_to_memory(const GBufferFile& file,
-                           const RenderSettings& settings,
-                           const ColorManagement& color, int frame_number,
-                           RenderedImage& image);
+                        const std::vector<ExtraPart>& view_parts = {},
+                        RenderedImage* image = nullptr);
 
 } // namespace comicpass

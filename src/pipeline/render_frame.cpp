@@ -209,18 +209,68 @@ void run_strips(FrameRenderer& render, const RenderSettings& settings,
 
 } // namespace
 
+namespace {
+
+// Both sinks, the memory's first: it copies the strip, the file's writer
+// then consumes it.
+class BothSinks final : public StripSink {
+public:
+    BothSinks(StripSink& memory, StripSink& file)
+        : m_memory(memory), m_file(file)
+    {
+    }
+    void write(Canvas& frame) override
+    {
+        m_memory.write(frame);
+        m_file.write(frame);
+    }
+    void finish() override
+    {
+        m_memory.finish();
+        m_file.finish();
+    }
+
+private:
+    StripSink &m_memory, &m_file;
+};
+
+} // namespace
+
 FrameReport render_file(const GBufferFile& file,
                         const RenderSettings& run_settings,
                         const ColorManagement& color, int frame_number,
                         const OutputOptions& out,
-                        const std::vector<ExtraPart>& view_parts)
+                        const std::vector<ExtraPart>& view_parts,
+                        RenderedImage* image)
 {
     file.check_flat(); // before the roles: a deep file's are all "missing"
     const SizedForFrame sized(run_settings, file);
     const RenderSettings& settings = sized.settings();
     FrameRenderer render(file, settings, color, frame_number);
+    const bool to_file = !out.path.empty();
     // JPEG keeps no alpha: it always gets paper.
-    render.start(out.masks, output_format_for(out.path) != "jpeg");
+    render.start(to_file && out.masks,
+                 !to_file || output_format_for(out.path) != "jpeg");
+    const Region dw = render.gbuffer().data_window(),
+                 full = render.gbuffer().display_window();
+    std::unique_ptr<MemoryImage> memory;
+    if (image) {
+        image->x = dw.xbegin;
+        image->y = dw.ybegin;
+        image->width = dw.width();
+        image->height = dw.height();
+        image->display_x = full.xbegin;
+        image->display_y = full.ybegin;
+        image->display_width = full.width();
+        image->display_height = full.height();
+        memory = std::make_unique<MemoryImage>(color, dw, settings.threads,
+                                               image->rgba);
+    }
+    FrameReport report;
+    if (!to_file) {
+        run_strips(render, settings, false, *memory, report);
+        return report;
+    }
     // The reader's decodes are thread-safe (Core's per chunk, the C++
     // library's under the file's lock), so the writer may read kept layers
     // beside the decoder.
@@ -231,41 +281,19 @@ FrameReport render_file(const GBufferFile& file,
         [&file](int part, int y0, int y1) {
             return file.read_native(part, y0, y1);
         },
-        out, color, render.gbuffer().data_window(),
-        render.gbuffer().display_window(), settings.plan->pass_names(),
-        view_parts);
+        out, color, dw, full, settings.plan->pass_names(), view_parts);
     writer.set_outside_fill([&render](int y, int x0, int x1, float* rgba) {
         render.paper().fill(y, x0, x1, rgba);
     });
-    FrameReport report;
-    run_strips(render, settings, out.masks, writer, report);
+    if (memory) {
+        BothSinks both(*memory, writer);
+        run_strips(render, settings, out.masks, both, report);
+    } else {
+        run_strips(render, settings, out.masks, writer, report);
+    }
     if (out.path == "-")
         report.exr_bytes = std::move(writer.bytes());
     return report;
-}
-
-void render_file_to_memory(const GBufferFile& file,
-                           const RenderSettings& run_settings,
-                           const ColorManagement& color, int frame_number,
-                           RenderedImage& image)
-{
-    file.check_flat();
-    const SizedForFrame sized(run_settings, file);
-    const RenderSettings& settings = sized.settings();
-    FrameRenderer render(file, settings, color, frame_number);
-    render.start(false, true);
-    const Region dw = render.gbuffer().data_window(),
-                 full = render.gbuffer().display_window();
-    image.x = dw.xbegin;
-    image.y = dw.ybegin;
-    image.width = dw.width();
-    image.height = dw.height();
-    image.display_x = full.xbegin;
-    image.display_y = full.ybegin;
-    image.display_width = full.width();
-    image.display_height = full.height();
-    MemoryImage sink(color, dw, settings.threads, image.rgba);
-    run_strips(render, settings, false, sink, image.report);
 }
 
 RenderedImage render_image(const RenderSettings& settings,
@@ -293,8 +321,13 @@ RenderedImage render_image(const RenderSettings& settings,
                 fmt::format("an image in memory holds one view: rendering "
                             "'{}' of {}; choose one with the views setting",
                             views[0], text::join(views, ", ")));
+        OutputOptions out = settings.output;
+        out.threads = settings.threads;
+        if (!out.path.empty())
+            check_output_path(out.path, name, out);
         RenderedImage image;
-        render_file_to_memory(file, one, color, frame_number, image);
+        image.report =
+            render_file(file, one, color, frame_number, out, {}, &image);
         image.report.seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
                 .count();

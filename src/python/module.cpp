@@ -116,10 +116,13 @@ const ColorManagement& color_for(const py::dict& color)
 void configure(Run& run, const py::object& look, const py::object& passes,
                const py::object& params, const py::object& renderer,
                const py::object& aovs, int threads,
-               const py::object& view = py::none())
+               const py::object& view = py::none(),
+               const py::object& output = py::none())
 {
     if (!view.is_none())
         run.settings.views = {view.cast<std::string>()};
+    if (!output.is_none())
+        run.settings.output.path = py::str(output).cast<std::string>();
     for (const std::string& l : names_of(look, "look"))
         apply_look(l, run.params, &run.passes, &run.object_looks);
     if (!params.is_none())
@@ -180,11 +183,11 @@ py::tuple frame_result(RenderedImage image, const WarningList& warnings)
 py::tuple render(const py::object& source, const py::object& look,
                  const py::object& passes, const py::object& params,
                  const py::object& renderer, const py::object& aovs,
-                 const py::object& view, int threads, int frame,
-                 const py::dict& color)
+                 const py::object& view, const py::object& output, int threads,
+                 int frame, const py::dict& color)
 {
     Run run;
-    configure(run, look, passes, params, renderer, aovs, threads, view);
+    configure(run, look, passes, params, renderer, aovs, threads, view, output);
     ImageSource input;
     if (py::isinstance<py::bytes>(source) ||
         py::isinstance<py::bytearray>(source) ||
@@ -232,10 +235,12 @@ py::tuple render_planes(const py::dict& planes, const py::object& metadata,
                         const std::string& name, const py::object& look,
                         const py::object& passes, const py::object& params,
                         const py::object& renderer, const py::object& aovs,
-                        int threads, int frame, const py::dict& color)
+                        const py::object& output, int threads, int frame,
+                        const py::dict& color)
 {
     Run run;
-    configure(run, look, passes, params, renderer, aovs, threads);
+    configure(run, look, passes, params, renderer, aovs, threads, py::none(),
+              output);
     GBufferPlanes g;
     // The arrays the planes point into, alive until the EXR is made; a
     // float32 array is used as it is, strides and all.
@@ -341,18 +346,25 @@ PYBIND11_MODULE(_comicpass, m)
             if (p)
                 std::rethrow_exception(p);
         } catch (const Error& e) {
-            error(e.what());
+            // The setting at fault by its keyword, as the command line
+            // names it by its flag: "output=shot.gif: ...".
+            const Setting& at = e.setting();
+            const std::string prefix =
+                at.empty()         ? ""
+                : at.value.empty() ? at.key + ": "
+                                   : at.key + "=" + at.value + ": ";
+            error((prefix + e.what()).c_str());
         }
     });
     m.def("render", &render, py::arg("source"), py::arg("look"),
           py::arg("passes"), py::arg("params"), py::arg("renderer"),
-          py::arg("aovs"), py::arg("view"), py::arg("threads"),
-          py::arg("frame"), py::arg("color"));
+          py::arg("aovs"), py::arg("view"), py::arg("output"),
+          py::arg("threads"), py::arg("frame"), py::arg("color"));
     m.def("render_planes", &render_planes, py::arg("planes"),
           py::arg("metadata"), py::arg("name"), py::arg("look"),
           py::arg("passes"), py::arg("params"), py::arg("renderer"),
-          py::arg("aovs"), py::arg("threads"), py::arg("frame"),
-          py::arg("color"));
+          py::arg("aovs"), py::arg("output"), py::arg("threads"),
+          py::arg("frame"), py::arg("color"));
     m.def("list_aovs", &list_aovs, py::arg("path"), py::arg("renderer"),
           py::arg("aovs"));
     m.def("params_json", [] { return params_json(); });

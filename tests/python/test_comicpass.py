@@ -70,6 +70,17 @@ def test_render_is_the_cli_exr_bit_for_bit(tmp_path):
         assert np.array_equal(comicpass.render(f.read()), comicpass.render(SHAPES))
 
 
+def test_an_output_is_written_from_the_same_render(tmp_path):
+    png = tmp_path / "also.png"
+    rgba = comicpass.render(SHAPES, output=png)
+    assert np.array_equal(rgba, comicpass.render(SHAPES))
+    expected = tmp_path / "cli.png"
+    subprocess.run([BIN, SHAPES, "-o", str(expected), "-q"], check=True)
+    assert png.read_bytes() == expected.read_bytes()
+    with pytest.raises(comicpass.Error, match="also.gif"):
+        comicpass.render(SHAPES, output=tmp_path / "also.gif")
+
+
 def test_a_frame_draws_a_comic():
     rgba = comicpass.render(SHAPES)
     # Ink: near-black pixels on a surface, and white paper around it.

@@ -45,7 +45,8 @@ def _result(native):
 
 
 def render(source, *, look=None, passes=None, params=None, renderer=None,
-           aovs=None, view=None, threads=0, frame=1, ocio_config=None,
+           aovs=None, view=None, output=None, threads=0, frame=1,
+           ocio_config=None,
            working_space=None, output_space=None, colorspaces=None):
     """Render one EXR G-buffer: `source` is a path or the bytes of an EXR.
 
@@ -58,6 +59,8 @@ def render(source, *, look=None, passes=None, params=None, renderer=None,
     renderer: force a renderer preset; aovs: {role: layer} overrides.
     view: of a multi-view (stereo) file, the view to render; default its
       default view.
+    output: a file to write the frame to as well, as the command line's
+      -o writes it (.exr, .png, .jpg, .tif), from the same render.
     threads: threads for this frame, 0 for every core.
     frame: the frame number, for time-varying parameters.
     ocio_config, working_space, output_space, colorspaces ({role: space}):
@@ -69,15 +72,16 @@ def render(source, *, look=None, passes=None, params=None, renderer=None,
     if isinstance(source, _os.PathLike):
         source = _os.fspath(source)
     return _result(_comicpass.render(
-        source, look, passes, params, renderer, aovs, view, int(threads),
+        source, look, passes, params, renderer, aovs, view,
+        None if output is None else _os.fspath(output), int(threads),
         int(frame), _color(ocio_config, working_space, output_space,
                            colorspaces)))
 
 
 def render_planes(planes, *, metadata=None, name="<planes>", look=None,
                   passes=None, params=None, renderer=None, aovs=None,
-                  threads=0, frame=1, ocio_config=None, working_space=None,
-                  output_space=None, colorspaces=None):
+                  output=None, threads=0, frame=1, ocio_config=None,
+                  working_space=None, output_space=None, colorspaces=None):
     """Render a G-buffer held in memory.
 
     planes: {channel name: 2-D array (height, width)}, the names as an EXR
@@ -90,7 +94,7 @@ def render_planes(planes, *, metadata=None, name="<planes>", look=None,
     """
     return _result(_comicpass.render_planes(
         planes, metadata, name, look, passes, params, renderer, aovs,
-        int(threads), int(frame), _color(ocio_config, working_space,
+        None if output is None else _os.fspath(output), int(threads), int(frame), _color(ocio_config, working_space,
                                          output_space, colorspaces)))
 
 
