@@ -114,8 +114,8 @@ gtest_discover_tests(comicpass_resolution_tests DISCOVERY_TIMEOUT 60
                                 ENVIRONMENT "${COMICPASS_TEST_ENV}")
 
 # The Blender add-on, in headless Blender (skipped without Blender).
-foreach(case setup set_up_ids animation missing_executable unsaved_still bad_look
-        settings_persist convert_frames)
+foreach(case setup set_up_ids animation missing_executable unsaved_still
+        unsaved_still_executable bad_look settings_persist convert_frames)
   add_test(NAME blender.addon_${case}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/run.sh ${case}
                    $<TARGET_FILE:comicpass> ${COMICPASS_ADDON_ZIP})

@@ -94,6 +94,12 @@ const ColorManagement& color_for(const py::dict& color)
             options.working_space = value.cast<std::string>();
         else if (k == "output_space")
             options.output_space = value.cast<std::string>();
+        else if (k == "display")
+            options.display = value.cast<std::string>();
+        else if (k == "view")
+            options.view = value.cast<std::string>();
+        else if (k == "ocio_look")
+            options.look = value.cast<std::string>();
         else if (k == "colorspaces")
             for (const auto& [role, space] : value.cast<py::dict>())
                 options.input_spaces.emplace_back(
@@ -101,7 +107,8 @@ const ColorManagement& color_for(const py::dict& color)
                     space.cast<std::string>());
     }
     std::string key = options.config_path + '\n' + options.working_space +
-                      '\n' + options.output_space;
+                      '\n' + options.output_space + '\n' + options.display +
+                      '\n' + options.view + '\n' + options.look;
     for (const auto& [role, space] : options.input_spaces)
         key += '\n' + std::string(role_name(role)) + '=' + space;
     static std::mutex mutex;

@@ -132,22 +132,54 @@ def missing_executable(args):
     check(handlers.state["last_error"] == "", "the error is cleared")
 
 
-@case
-def unsaved_still(args):
-    # F12 writes no file: the Render Result is saved for comicpass.
-    converting_scene(args, 7)
+def f12_still(args, in_process):
+    """F12 writes no file: the Render Result is saved for comicpass, in a
+    scratch folder removed after it."""
+    scene = converting_scene(args, 7)
+    scene.comicpass.in_process = in_process
     import glob
     import tempfile
-    saved = os.path.join(tempfile.gettempdir(), "comicpass-*")
-    before = set(glob.glob(saved))
+    from comicpass import handlers
+    saved = [os.path.join(d, "comicpass-*")
+             for d in (tempfile.gettempdir(), handlers.scratch_folder())
+             if d]
+    before = set(p for s in saved for p in glob.glob(s))
     bpy.ops.render.render()
     out = os.path.join(args.work, "comic", "0007.png")
     check(os.path.getsize(out) > 1000, "the still has its comic frame")
-    check(set(glob.glob(saved)) == before,
+    check(set(p for s in saved for p in glob.glob(s)) == before,
           "the Render Result saved for comicpass is removed after it")
     image = bpy.data.images.get("Comicpass Result")
-    check(image is not None and bpy.path.abspath(image.filepath) == out
-          and image.size[0] == 96, "it is loaded as 'Comicpass Result'")
+    check(image is not None and tuple(image.size) == (96, 54),
+          "it is shown as 'Comicpass Result'")
+    return image, out
+
+
+@case
+def unsaved_still(args):
+    # The module imports (it is beside the executable): no process is run,
+    # and the frame is shown from its pixels, not read back from the file.
+    from comicpass import runner
+    image, out = f12_still(args, True)
+    check(runner.module(bpy.context.scene.comicpass) is not None,
+          "the module imports in Blender's Python")
+    check(image.source == "GENERATED", "shown from the module's pixels")
+    pixels = [0.0] * (96 * 54 * 4)
+    image.pixels.foreach_get(pixels)
+    check(max(pixels) > 0.5 and min(pixels) < 0.1,
+          "the shown frame has paper and ink")
+    # The same frame as the executable writes it: the PNG files agree.
+    from_module = open(out, "rb").read()
+    f12_still(args, False)
+    check(open(out, "rb").read() == from_module,
+          "the module's PNG is the executable's, byte for byte")
+
+
+@case
+def unsaved_still_executable(args):
+    image, out = f12_still(args, False)
+    check(image.source == "FILE" and bpy.path.abspath(image.filepath) == out,
+          "it is loaded from the comic frame written")
 
 
 @case

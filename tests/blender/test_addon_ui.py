@@ -149,6 +149,9 @@ def f12_result(args):
                      "no Comicpass Result image")
     image = bpy.data.images["Comicpass Result"]
     check(tuple(image.size) == (96, 54), "Comicpass Result is 96x54")
+    # The module imports beside the executable: rendered in process and
+    # shown from its pixels.
+    check(image.source == "GENERATED", "shown from the module's pixels")
     check(os.path.isfile(handlers.state["last_output"]),
           "the comic frame was written: %s" % handlers.state["last_output"])
     check(not handlers.state["last_error"], "no error")

@@ -15,6 +15,7 @@ import os
 import shutil
 import sys
 import tempfile
+import time
 
 import bpy
 from bpy.app.handlers import persistent
@@ -56,14 +57,39 @@ def report(message):
     bpy.app.timers.register(show, first_interval=0.0)
 
 
-def show_result(path):
-    """Load the comic frame as the image "Comicpass Result": from a timer
-    on the main thread in the UI; at once headless, where handlers run on
-    the main thread and no timer would run."""
+def show_pixels(pixels):
+    """The comic frame the module made, as the float image "Comicpass
+    Result": scene-linear premultiplied RGBA, as an EXR output holds it,
+    shown through the scene's view transform. No file is read back."""
+    height, width = pixels.shape[:2]
+    image = bpy.data.images.get("Comicpass Result")
+    if image is not None and (image.source != "GENERATED"
+                              or tuple(image.size) != (width, height)):
+        bpy.data.images.remove(image)
+        image = None
+    if image is None:
+        image = bpy.data.images.new("Comicpass Result", width, height,
+                                    alpha=True, float_buffer=True)
+    # Blender's rows go from the bottom.
+    image.pixels.foreach_set(pixels[::-1].ravel())
+    image.update()
+
+
+def show_result(path, pixels=None):
+    """Show the comic frame as the image "Comicpass Result": its pixels
+    when the module made them, else the file loaded. From a timer on the
+    main thread in the UI; at once headless, where handlers run on the
+    main thread and no timer would run."""
 
     def load():
         try:
+            if pixels is not None:
+                show_pixels(pixels)
+                return None
             image = bpy.data.images.get("Comicpass Result")
+            if image is not None and image.source != "FILE":
+                bpy.data.images.remove(image)
+                image = None
             if image is None:
                 image = bpy.data.images.load(path, check_existing=False)
                 image.name = "Comicpass Result"
@@ -71,7 +97,7 @@ def show_result(path):
                 image.filepath = path
                 image.reload()
         except Exception as e:
-            print("comicpass: could not load %s: %s" % (path, e),
+            print("comicpass: could not show %s: %s" % (path, e),
                   file=sys.stderr)
         return None
 
@@ -82,18 +108,27 @@ def show_result(path):
 
 
 def convert(scene, exr_path, frame):
-    """comicpass on one frame; never raises."""
+    """comicpass on one frame; never raises. Returns the path written and,
+    when the module made it, its pixels; (None, None) after a failure."""
     try:
-        out = runner.run(scene, exr_path, frame)
+        out, pixels = runner.run(scene, exr_path, frame)
         state["last_output"] = out
         state["last_error"] = ""
         print("comicpass: wrote %s" % out)
-        return out
+        return out, pixels
     except runner.ComicpassError as e:
         report("frame %d: %s" % (frame, e))
     except Exception as e:  # a bug here must not break the render either
         report("frame %d: unexpected error: %r" % (frame, e))
-    return None
+    return None, None
+
+
+def scratch_folder():
+    """Where the Render Result is saved for comicpass: a memory-backed
+    folder (/dev/shm) where there is one, as Blender's Python gives no
+    access to a Render Result's passes but through a file."""
+    shm = os.path.join(os.sep, "dev", "shm")
+    return shm if os.path.isdir(shm) and os.access(shm, os.W_OK) else None
 
 
 def written_frame(scene):
@@ -107,6 +142,20 @@ def written_frame(scene):
         still += render.file_extension
     existing = [p for p in (frame, still) if os.path.isfile(p)]
     return max(existing, key=os.path.getmtime) if existing else frame
+
+
+def save_scratch(image, path, scene, uncompressed):
+    """The Render Result as the scene's multilayer EXR, for comicpass
+    only: uncompressed in memory (ZIP takes most of the time from the end
+    of a render to its comic frame), the scene's codec left as it was."""
+    settings = scene.render.image_settings
+    codec = settings.exr_codec
+    try:
+        if uncompressed:
+            settings.exr_codec = "NONE"
+        image.save_render(path, scene=scene)
+    finally:
+        settings.exr_codec = codec
 
 
 @persistent
@@ -141,23 +190,28 @@ def on_render_complete(scene, *args):
                "Properties > Comicpass" % (frame,
                                           scene.render.image_settings.file_format))
         return
-    folder = tempfile.mkdtemp(prefix="comicpass-")
+    started = time.perf_counter()
+    memory = scratch_folder()
+    folder = tempfile.mkdtemp(prefix="comicpass-", dir=memory)
     try:
         try:
             image = bpy.data.images["Render Result"]
             exr = os.path.join(folder, "render.%04d.exr" % frame)
-            image.save_render(exr, scene=scene)
+            save_scratch(image, exr, scene, uncompressed=memory is not None)
         except Exception as e:
             report("frame %d: could not save the render to convert it: %s"
                    % (frame, e))
             return
-        out = convert(scene, exr, frame)
+        out, pixels = convert(scene, exr, frame)
     finally:
         # The saved render was only comicpass's input: one per F12 would
         # pile up in the temporary folder.
         shutil.rmtree(folder, ignore_errors=True)
     if out:
-        show_result(out)
+        show_result(out, pixels)
+        print("comicpass: the comic frame in %.3f s after the render (%s)"
+              % (time.perf_counter() - started,
+                 "in process" if pixels is not None else "executable"))
 
 
 HANDLERS = (

@@ -3,11 +3,13 @@
 Nothing here raises: every problem comes back as a message, so a comic
 frame can never break a render.
 """
+import importlib.util
 import json
 import os
 import re
 import shutil
 import subprocess
+import sys
 
 import bpy
 
@@ -68,17 +70,16 @@ def blender_ocio_config():
 
 def look_arguments(settings):
     """--look and --set of the scene's settings."""
-    args = []
-    look = settings.look.strip()
-    if look:
-        # A built-in name stays a name; anything else is a file.
-        if os.sep in look or look.startswith("//") or look.endswith(".toml"):
-            look = bpy.path.abspath(look)
-        args += ["--look", look]
-    for item in settings.parameters:
-        if item.key.strip():
-            args += ["--set", "%s=%s" % (item.key.strip(), item.value.strip())]
+    keywords = look_keywords(settings)
+    args = ["--look", keywords["look"]] if keywords["look"] else []
+    for key, value in keywords["params"].items():
+        args += ["--set", "%s=%s" % (key, value)]
     return args
+
+
+# The command line's flag for each colour keyword of color_keywords().
+COLOR_FLAGS = {"ocio_config": "--ocio-config", "display": "--display",
+               "display_view": "--view", "ocio_look": "--ocio-look"}
 
 
 def command(scene, exr_path, frame, output_path):
@@ -88,21 +89,127 @@ def command(scene, exr_path, frame, output_path):
            "--frame", str(frame)]
     cmd += look_arguments(settings)
     # Blender's colour management: its config, display, view and look.
-    config = blender_ocio_config()
-    if config:
-        cmd += ["--ocio-config", config]
-        if not output_path.lower().endswith(".exr"):
-            view = scene.view_settings
-            cmd += ["--display", scene.display_settings.display_device,
-                    "--view", view.view_transform]
-            if view.look and view.look != "None":
-                cmd += ["--ocio-look", view.look]
+    for key, value in color_keywords(scene, output_path).items():
+        cmd += [COLOR_FLAGS[key], value]
     return cmd
 
 
-def run(scene, exr_path, frame, output_path=None):
-    """Make the comic frame of `exr_path`. Returns the path written; raises
-    ComicpassError with comicpass's own message when it fails."""
+# The comicpass Python module, once found: the add-on itself is the
+# package named "comicpass" inside Blender, so the module is loaded from
+# its folder under a name of its own.
+MODULE_NAME = "comicpass_module"
+
+
+def module_folders(settings):
+    """Where the module may be: the folders on sys.path, then those beside
+    the executable (a build's python/, an install's
+    lib/python3/dist-packages)."""
+    folders = [p for p in sys.path if p]
+    try:
+        exe = os.path.dirname(os.path.realpath(executable(settings)))
+        folders += [os.path.join(exe, "python"),
+                    os.path.join(exe, "..", "lib", "python3", "dist-packages")]
+    except ComicpassError:
+        pass
+    return folders
+
+
+def module(settings):
+    """The comicpass Python module, or None when it does not import here
+    (then the executable is run)."""
+    if not settings.in_process:
+        return None
+    if MODULE_NAME in sys.modules:
+        return sys.modules[MODULE_NAME]
+    for folder in module_folders(settings):
+        package = os.path.join(folder, "comicpass")
+        init = os.path.join(package, "__init__.py")
+        if not os.path.isfile(init) or not any(
+                name.startswith("_comicpass.")
+                for name in os.listdir(package)):
+            continue  # the add-on's own folder, or no native part
+        spec = importlib.util.spec_from_file_location(
+            MODULE_NAME, init, submodule_search_locations=[package])
+        found = importlib.util.module_from_spec(spec)
+        sys.modules[MODULE_NAME] = found
+        try:
+            spec.loader.exec_module(found)
+        except Exception as e:  # built for another Python, numpy missing
+            del sys.modules[MODULE_NAME]
+            print("comicpass: the Python module in %s does not import (%s); "
+                  "running the executable instead" % (package, e))
+            continue
+        return found
+    return None
+
+
+def look_keywords(settings):
+    """look= and params= of the scene's settings, for the module."""
+    look = settings.look.strip()
+    # A built-in name stays a name; anything else is a file.
+    if look and (os.sep in look or look.startswith("//")
+                 or look.endswith(".toml")):
+        look = bpy.path.abspath(look)
+    params = {item.key.strip(): item.value.strip()
+              for item in settings.parameters if item.key.strip()}
+    return {"look": look or None, "params": params}
+
+
+def color_keywords(scene, output_path):
+    """Blender's colour management, as command() passes it."""
+    config = blender_ocio_config()
+    if not config:
+        return {}
+    keywords = {"ocio_config": config}
+    if not output_path.lower().endswith(".exr"):
+        view = scene.view_settings
+        keywords.update(display=scene.display_settings.display_device,
+                        display_view=view.view_transform)
+        if view.look and view.look != "None":
+            keywords["ocio_look"] = view.look
+    return keywords
+
+
+def render_in_process(comicpass, scene, source, frame, out):
+    """The comic frame of `source` (a path or an EXR's bytes) written to
+    `out` by the module, inside Blender; returns its pixels (a float32
+    array, rows from the top)."""
+    import warnings
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", comicpass.Warning)
+        try:
+            rgba = comicpass.render(source, frame=frame, output=out,
+                                    **look_keywords(scene.comicpass),
+                                    **color_keywords(scene, out))
+        except comicpass.Error as e:
+            raise ComicpassError(str(e))
+    for w in caught:
+        print("comicpass: warning: %s" % w.message)
+    return rgba
+
+
+def run(scene, exr_path, frame, output_path=None, source=None):
+    """Make the comic frame of `exr_path` (whose bytes `source` may hold
+    already). Returns (the path written, its pixels when the module made
+    them, else None); raises ComicpassError with comicpass's own message
+    when it fails."""
+    settings = scene.comicpass
+    out = output_path or frame_path(settings.output, frame)
+    comicpass = module(settings)
+    if comicpass is not None:
+        if source is None and not os.path.isfile(exr_path):
+            raise ComicpassError("no rendered frame at '%s'" % exr_path)
+        os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
+        return out, render_in_process(comicpass, scene,
+                                      exr_path if source is None else source,
+                                      frame, out)
+    return run_executable(scene, exr_path, frame, out), None
+
+
+def run_executable(scene, exr_path, frame, output_path=None):
+    """Make the comic frame of `exr_path` with the executable. Returns the
+    path written; raises ComicpassError with comicpass's own message when
+    it fails."""
     settings = scene.comicpass
     out = output_path or frame_path(settings.output, frame)
     if not os.path.isfile(exr_path):

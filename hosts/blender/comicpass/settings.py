@@ -32,6 +32,12 @@ class ComicpassSettings(bpy.types.PropertyGroup):
         ".tif through the scene's view transform, .exr scene-linear)",
         default="//comic/####.png",
         subtype="FILE_PATH")
+    in_process: BoolProperty(
+        name="In Process",
+        description="Render with comicpass's Python module inside Blender "
+        "when it imports (beside the executable, or on Python's path), "
+        "else run the executable",
+        default=True)
     executable: StringProperty(
         name="Executable",
         description="The comicpass program: a name on PATH or a full path",

@@ -47,6 +47,7 @@ class COMICPASS_PT_output(bpy.types.Panel):
         col.prop(settings, "look")
         col.prop(settings, "output")
         col.prop(settings, "executable")
+        col.prop(settings, "in_process")
 
         box = layout.box()
         box.label(text="Main Parameters of the Look")

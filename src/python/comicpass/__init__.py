@@ -32,9 +32,11 @@ class Warning(UserWarning):  # noqa: A001 - the module's own category
     and how to choose otherwise."""
 
 
-def _color(ocio_config, working_space, output_space, colorspaces):
+def _color(ocio_config, working_space, output_space, colorspaces,
+           display=None, view=None, ocio_look=None):
     return {"ocio_config": ocio_config, "working_space": working_space,
-            "output_space": output_space, "colorspaces": colorspaces}
+            "output_space": output_space, "colorspaces": colorspaces,
+            "display": display, "view": view, "ocio_look": ocio_look}
 
 
 def _result(native):
@@ -46,8 +48,9 @@ def _result(native):
 
 def render(source, *, look=None, passes=None, params=None, renderer=None,
            aovs=None, view=None, output=None, threads=0, frame=1,
-           ocio_config=None,
-           working_space=None, output_space=None, colorspaces=None):
+           ocio_config=None, working_space=None, output_space=None,
+           colorspaces=None, display=None, display_view=None,
+           ocio_look=None):
     """Render one EXR G-buffer: `source` is a path or the bytes of an EXR.
 
     look: a built-in look's name (see looks()) or a TOML look file, or a
@@ -63,8 +66,9 @@ def render(source, *, look=None, passes=None, params=None, renderer=None,
       -o writes it (.exr, .png, .jpg, .tif), from the same render.
     threads: threads for this frame, 0 for every core.
     frame: the frame number, for time-varying parameters.
-    ocio_config, working_space, output_space, colorspaces ({role: space}):
-      colour management, as the command line's options of those names.
+    ocio_config, working_space, output_space, colorspaces ({role: space}),
+      display, display_view, ocio_look: colour management, as the command
+      line's options of those names (display_view is --view).
 
     Returns a float32 array (height, width, 4) of the data window.
     The GIL is released while the frame renders.
@@ -75,13 +79,14 @@ def render(source, *, look=None, passes=None, params=None, renderer=None,
         source, look, passes, params, renderer, aovs, view,
         None if output is None else _os.fspath(output), int(threads),
         int(frame), _color(ocio_config, working_space, output_space,
-                           colorspaces)))
+                           colorspaces, display, display_view, ocio_look)))
 
 
 def render_planes(planes, *, metadata=None, name="<planes>", look=None,
                   passes=None, params=None, renderer=None, aovs=None,
                   output=None, threads=0, frame=1, ocio_config=None,
-                  working_space=None, output_space=None, colorspaces=None):
+                  working_space=None, output_space=None, colorspaces=None,
+                  display=None, display_view=None, ocio_look=None):
     """Render a G-buffer held in memory.
 
     planes: {channel name: 2-D array (height, width)}, the names as an EXR
@@ -94,8 +99,9 @@ def render_planes(planes, *, metadata=None, name="<planes>", look=None,
     """
     return _result(_comicpass.render_planes(
         planes, metadata, name, look, passes, params, renderer, aovs,
-        None if output is None else _os.fspath(output), int(threads), int(frame), _color(ocio_config, working_space,
-                                         output_space, colorspaces)))
+        None if output is None else _os.fspath(output), int(threads),
+        int(frame), _color(ocio_config, working_space, output_space,
+                           colorspaces, display, display_view, ocio_look)))
 
 
 def list_aovs(path, *, renderer=None, aovs=None):

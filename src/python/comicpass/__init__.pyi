@@ -35,6 +35,9 @@ def render(
     working_space: str | None = ...,
     output_space: str | None = ...,
     colorspaces: Mapping[str, str] | None = ...,
+    display: str | None = ...,
+    display_view: str | None = ...,
+    ocio_look: str | None = ...,
 ) -> npt.NDArray[np.float32]: ...
 def render_planes(
     planes: Mapping[str, npt.ArrayLike],
@@ -53,6 +56,9 @@ def render_planes(
     working_space: str | None = ...,
     output_space: str | None = ...,
     colorspaces: Mapping[str, str] | None = ...,
+    display: str | None = ...,
+    display_view: str | None = ...,
+    ocio_look: str | None = ...,
 ) -> npt.NDArray[np.float32]: ...
 def list_aovs(
     path: PathLike,
