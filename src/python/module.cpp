@@ -7,7 +7,6 @@
 #include <memory>
 #include <mutex>
 #include <string>
-#include <tuple>
 #include <vector>
 
 #include <pybind11/numpy.h>
@@ -356,10 +355,10 @@ PYBIND11_MODULE(_comicpass, m)
             // The setting at fault by its keyword, as the command line
             // names it by its flag: "output=shot.gif: ...".
             const Setting& at = e.setting();
-            const std::string prefix =
-                at.empty()         ? ""
-                : at.value.empty() ? at.key + ": "
-                                   : at.key + "=" + at.value + ": ";
+            const std::string prefix = at.empty() ? ""
+                                       : at.value.empty()
+                                           ? at.key + ": "
+                                           : at.key + "=" + at.value + ": ";
             error((prefix + e.what()).c_str());
         }
     });
