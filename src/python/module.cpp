@@ -82,32 +82,26 @@ Role role_of(const std::string& name, const char* what)
 // building one reads and checks the OCIO config.
 const ColorManagement& color_for(const py::dict& color)
 {
+    // The keywords the package passes, and the option each sets.
+    static const std::pair<const char*, std::string ColorOptions::*> names[] = {
+        {"ocio_config", &ColorOptions::config_path},
+        {"working_space", &ColorOptions::working_space},
+        {"output_space", &ColorOptions::output_space},
+        {"display", &ColorOptions::display},
+        {"view", &ColorOptions::view},
+        {"ocio_look", &ColorOptions::look}};
     ColorOptions options;
-    for (const auto& [key, value] : color) {
-        const std::string k = key.cast<std::string>();
-        if (value.is_none())
-            continue;
-        if (k == "ocio_config")
-            options.config_path = value.cast<std::string>();
-        else if (k == "working_space")
-            options.working_space = value.cast<std::string>();
-        else if (k == "output_space")
-            options.output_space = value.cast<std::string>();
-        else if (k == "display")
-            options.display = value.cast<std::string>();
-        else if (k == "view")
-            options.view = value.cast<std::string>();
-        else if (k == "ocio_look")
-            options.look = value.cast<std::string>();
-        else if (k == "colorspaces")
-            for (const auto& [role, space] : value.cast<py::dict>())
-                options.input_spaces.emplace_back(
-                    role_of(role.cast<std::string>(), "colorspaces"),
-                    space.cast<std::string>());
+    std::string key;
+    for (const auto& [name, member] : names) {
+        if (color.contains(name) && !color[name].is_none())
+            options.*member = color[name].cast<std::string>();
+        key += options.*member + '\n';
     }
-    std::string key = options.config_path + '\n' + options.working_space +
-                      '\n' + options.output_space + '\n' + options.display +
-                      '\n' + options.view + '\n' + options.look;
+    if (color.contains("colorspaces") && !color["colorspaces"].is_none())
+        for (const auto& [role, space] : color["colorspaces"].cast<py::dict>())
+            options.input_spaces.emplace_back(
+                role_of(role.cast<std::string>(), "colorspaces"),
+                space.cast<std::string>());
     for (const auto& [role, space] : options.input_spaces)
         key += '\n' + std::string(role_name(role)) + '=' + space;
     static std::mutex mutex;

@@ -65,6 +65,10 @@ def test_render_is_the_cli_exr_bit_for_bit(tmp_path):
                    "outline.radius=2", "--set", "outline.ink_color=1,0,0",
                    "--passes", "flat,outline")
     assert np.array_equal(rgba.view(np.uint32), expected.view(np.uint32))
+    # The colour options, as --output-space.
+    rgba = comicpass.render(SHAPES, output_space="ACEScg")
+    expected = cli(tmp_path, SHAPES, "--output-space", "ACEScg")
+    assert np.array_equal(rgba.view(np.uint32), expected.view(np.uint32))
     # The bytes of the file: the same frame.
     with open(SHAPES, "rb") as f:
         assert np.array_equal(comicpass.render(f.read()), comicpass.render(SHAPES))
