@@ -58,6 +58,7 @@ add_library(comicpass_lib
   pipeline/paper.cpp
   gbuffer/survey.cpp
   util/pixel_memory.cpp
+  util/png_read.cpp
   canvas/canvas.cpp
   pipeline/prepared_passes.cpp
   denoise/light_denoise.cpp

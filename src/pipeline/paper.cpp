@@ -3,10 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-
-#include <png.h>
 
 #include <comicpass/color.h>
 #include <comicpass/error.h>
@@ -14,8 +10,8 @@
 
 #include "canvas/canvas.h"
 #include "gbuffer/gbuffer.h"
-#include "util/files.h"
 #include "util/parallel.h"
+#include "util/png_read.h"
 
 namespace comicpass {
 
@@ -46,55 +42,31 @@ const ParamTable<PaperParams>& paper_table()
 
 namespace {
 
-constexpr png_uint_32 max_texture_side = 8192;
-
-[[noreturn]] void texture_error(const std::string& path,
-                                const std::string& problem)
-{
-    fail(ErrorKind::Input,
-         "{}: {}; expected a PNG image (grey or colour, 8 or 16 bits, at most "
-         "{} pixels a side) to tile under the frame (page.texture)",
-         path, problem, max_texture_side);
-}
+constexpr uint32_t max_texture_side = 8192;
 
 } // namespace
 
 PaperTexture PaperTexture::load(const std::string& path)
 {
-    const std::string kind = special_file_kind(path);
-    if (!kind.empty())
-        texture_error(path, "is " + kind);
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec))
-        texture_error(path, "no such file");
-    if (std::filesystem::file_size(path, ec) == 0)
-        texture_error(path, "the file is empty (0 bytes)");
-    png_image image;
-    std::memset(&image, 0, sizeof image);
-    image.version = PNG_IMAGE_VERSION;
-    if (!png_image_begin_read_from_file(&image, path.c_str()))
-        texture_error(path, std::string("cannot read it: ") + image.message);
-    image.format = PNG_FORMAT_RGB;
-    if (image.width == 0 || image.height == 0 ||
-        image.width > max_texture_side || image.height > max_texture_side) {
-        const png_uint_32 w = image.width, h = image.height;
-        png_image_free(&image);
-        texture_error(path,
-                      std::to_string(w) + "x" + std::to_string(h) + " pixels");
-    }
+    const std::string expected = fmt::format(
+        "a PNG image (grey or colour, 8 or 16 bits, at most {} pixels a side) "
+        "to tile under the frame (page.texture)",
+        max_texture_side);
+    const PngPixels rgb =
+        read_png(path, 3, expected, [&](uint32_t w, uint32_t h) -> std::string {
+            if (w > 0 && h > 0 && w <= max_texture_side &&
+                h <= max_texture_side)
+                return "";
+            return fmt::format("{}x{} pixels; expected {}", w, h, expected);
+        });
     PaperTexture texture;
-    texture.width = int(image.width);
-    texture.height = int(image.height);
-    std::vector<png_byte> rgb(PNG_IMAGE_SIZE(image));
-    if (!png_image_finish_read(&image, nullptr, rgb.data(), 0, nullptr)) {
-        png_image_free(&image);
-        texture_error(path,
-                      std::string("cannot decode the PNG: ") + image.message);
-    }
+    texture.width = rgb.width;
+    texture.height = rgb.height;
     texture.texels.resize(size_t(texture.width) * size_t(texture.height));
     for (size_t i = 0; i < texture.texels.size(); ++i)
-        texture.texels[i] =
-            glm::vec3(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]) / 255.0f;
+        texture.texels[i] = glm::vec3(rgb.bytes[3 * i], rgb.bytes[3 * i + 1],
+                                      rgb.bytes[3 * i + 2]) /
+                            255.0f;
     return texture;
 }
 

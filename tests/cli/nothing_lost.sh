@@ -89,7 +89,7 @@ case $case_name in
     # A good map, cut after its header: libpng's "Read Error" explained.
     oiiotool -q --create 256x64 1 --fill:color=0.5 0,0,256,64 -d uint8 -o whole.png
     head -c 120 whole.png >map.png
-    expect 1 "comicpass: map\.png: cannot (decode the PNG|read it as a tonal art map): the file ends early or cannot be read \(libpng: Read Error\)" \
+    expect 1 "comicpass: map\.png: cannot (decode the PNG|read it): the file ends early or cannot be read \(libpng: Read Error\)" \
       out.png "$comicpass" "$shapes" --set shade.style=strokes --set shade.strokes=map.png -o out.png ;;
   output_is_folder)
     mkdir out.png

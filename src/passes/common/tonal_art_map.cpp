@@ -6,7 +6,6 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
 
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
@@ -14,7 +13,7 @@
 
 #include <comicpass/error.h>
 
-#include "util/files.h"
+#include "util/png_read.h"
 
 namespace comicpass {
 
@@ -148,69 +147,32 @@ float TonalArtMap::ink(float tone, glm::vec2 uv, float texels) const
     return a + (level_ink(l1, lighter, darker, t, uv) - a) * f;
 }
 
-namespace {
-
-// libpng's simplified API says "Read Error" for a file that ends early.
-std::string png_reason(const char* message)
-{
-    const std::string said = message;
-    if (said == "Read Error")
-        return "the file ends early or cannot be read (libpng: Read Error)";
-    return "libpng: " + said;
-}
-
-} // namespace
-
 TonalArtMap TonalArtMap::load(const std::string& path)
 {
-    const std::string kind = special_file_kind(path);
-    if (!kind.empty())
-        fail(ErrorKind::Input,
-             "{}: is {}; expected a PNG strip of tone tiles (shade.strokes)",
-             path, kind);
-    std::error_code ec;
-    if (std::filesystem::exists(path, ec) &&
-        std::filesystem::file_size(path, ec) == 0)
-        fail(ErrorKind::Input,
-             "{}: the file is empty (0 bytes); expected a PNG strip of tone "
-             "tiles (shade.strokes)",
-             path);
-    png_image image;
-    std::memset(&image, 0, sizeof image);
-    image.version = PNG_IMAGE_VERSION;
-    if (!png_image_begin_read_from_file(&image, path.c_str()))
-        fail(ErrorKind::Input,
-             "{}: cannot read it as a tonal art map: {}; expected a PNG "
-             "strip of tone tiles (shade.strokes)",
-             path, png_reason(image.message));
-    image.format = PNG_FORMAT_GRAY;
-    // The shape is checked before any pixel is read (or memory taken).
-    const png_uint_32 w = image.width, h = image.height;
-    if (h == 0 || h > png_uint_32(max_size) || w % h != 0 ||
-        w / h < png_uint_32(min_tones) || w / h > png_uint_32(max_tones)) {
-        png_image_free(&image);
-        fail(ErrorKind::Input,
-             "{}: {}x{} pixels; expected a strip of {} to {} square tone "
-             "tiles side by side, the lightest on the left, each at most {} "
-             "pixels (width a whole multiple of the height)",
-             path, w, h, min_tones, max_tones, max_size);
-    }
-    const int width = int(w), height = int(h);
-    std::vector<png_byte> grey(size_t(width) * size_t(height));
-    if (!png_image_finish_read(&image, nullptr, grey.data(), 0, nullptr)) {
-        png_image_free(&image);
-        fail(ErrorKind::Input, "{}: cannot decode the PNG: {}", path,
-             png_reason(image.message));
-    }
+    const PngPixels grey = read_png(
+        path, 1, "a PNG strip of tone tiles (shade.strokes)",
+        [](uint32_t w, uint32_t h) -> std::string {
+            // The shape is checked before any pixel is read.
+            if (h > 0 && h <= uint32_t(max_size) && w % h == 0 &&
+                w / h >= uint32_t(min_tones) && w / h <= uint32_t(max_tones))
+                return "";
+            return fmt::format(
+                "{}x{} pixels; expected a strip of {} to {} square tone "
+                "tiles side by side, the lightest on the left, each at most "
+                "{} pixels (width a whole multiple of the height)",
+                w, h, min_tones, max_tones, max_size);
+        });
+    const int width = grey.width, height = grey.height;
     const int tones = width / height, size = height;
     std::vector<float> full(size_t(width) * size_t(height));
     for (int t = 0; t < tones; ++t)
         for (int y = 0; y < size; ++y)
             for (int x = 0; x < size; ++x)
                 full[(size_t(t) * size_t(size) + size_t(y)) * size_t(size) +
-                     size_t(x)] = 1.0f - float(grey[size_t(y) * size_t(width) +
-                                                    size_t(t * size + x)]) /
-                                             255.0f;
+                     size_t(x)] =
+                    1.0f - float(grey.bytes[size_t(y) * size_t(width) +
+                                            size_t(t * size + x)]) /
+                               255.0f;
     return TonalArtMap(tones, size, std::move(full), path);
 }
 
