@@ -113,14 +113,22 @@ gtest_discover_tests(comicpass_resolution_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES FIXTURES_REQUIRED resolution_frames
                                 ENVIRONMENT "${COMICPASS_TEST_ENV}")
 
-# The Blender add-on, in headless Blender (skipped without Blender).
+# The Blender add-on, in headless Blender (skipped without Blender). It
+# renders in process where the Python module is built beside the
+# executable (not in the sanitizer build), else with the executable;
+# COMICPASS_IN_PROCESS tells the tests which to expect.
+if(COMICPASS_PYTHON_BUILT AND NOT COMICPASS_SANITIZE)
+  set(COMICPASS_ADDON_ENV "COMICPASS_IN_PROCESS=1")
+else()
+  set(COMICPASS_ADDON_ENV "COMICPASS_IN_PROCESS=0")
+endif()
 foreach(case setup set_up_ids animation missing_executable unsaved_still
         unsaved_still_executable bad_look settings_persist convert_frames)
   add_test(NAME blender.addon_${case}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/run.sh ${case}
                    $<TARGET_FILE:comicpass> ${COMICPASS_ADDON_ZIP})
   set_tests_properties(blender.addon_${case} PROPERTIES SKIP_RETURN_CODE 77
-                       TIMEOUT 300)
+                       TIMEOUT 300 ENVIRONMENT "${COMICPASS_ADDON_ENV}")
 endforeach()
 
 # The add-on in a real window: Blender's full UI under Xvfb (skipped
@@ -130,7 +138,8 @@ foreach(case panel_draws set_up_passes f12_result missing_executable)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_ui.sh ${case}
                    $<TARGET_FILE:comicpass> ${COMICPASS_ADDON_ZIP})
   set_tests_properties(blender.addon_ui_${case} PROPERTIES
-                       SKIP_RETURN_CODE 77 TIMEOUT 400)
+                       SKIP_RETURN_CODE 77 TIMEOUT 400
+                       ENVIRONMENT "${COMICPASS_ADDON_ENV}")
 endforeach()
 
 # A real SLURM cluster on localhost (skipped where it cannot start: not

@@ -157,12 +157,17 @@ def f12_still(args, in_process):
 
 @case
 def unsaved_still(args):
-    # The module imports (it is beside the executable): no process is run,
-    # and the frame is shown from its pixels, not read back from the file.
+    # Where the module is built beside the executable, it imports: no
+    # process is run, and the frame is shown from its pixels, not read
+    # back from the file. Elsewhere the executable runs.
     from comicpass import runner
     image, out = f12_still(args, True)
-    check(runner.module(bpy.context.scene.comicpass) is not None,
-          "the module imports in Blender's Python")
+    module = runner.module(bpy.context.scene.comicpass)
+    if os.environ.get("COMICPASS_IN_PROCESS") != "1":
+        check(module is None and image.source == "FILE",
+              "without the module, the executable's frame is loaded")
+        return
+    check(module is not None, "the module imports in Blender's Python")
     check(image.source == "GENERATED", "shown from the module's pixels")
     pixels = [0.0] * (96 * 54 * 4)
     image.pixels.foreach_get(pixels)

@@ -149,9 +149,12 @@ def f12_result(args):
                      "no Comicpass Result image")
     image = bpy.data.images["Comicpass Result"]
     check(tuple(image.size) == (96, 54), "Comicpass Result is 96x54")
-    # The module imports beside the executable: rendered in process and
-    # shown from its pixels.
-    check(image.source == "GENERATED", "shown from the module's pixels")
+    # Where the module is built beside the executable: rendered in process
+    # and shown from its pixels.
+    in_process = os.environ.get("COMICPASS_IN_PROCESS") == "1"
+    check(image.source == ("GENERATED" if in_process else "FILE"),
+          "shown from the %s" % ("module's pixels" if in_process
+                                 else "file written"))
     check(os.path.isfile(handlers.state["last_output"]),
           "the comic frame was written: %s" % handlers.state["last_output"])
     check(not handlers.state["last_error"], "no error")
