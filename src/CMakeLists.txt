@@ -42,6 +42,7 @@ add_library(comicpass_lib
   exr/core_rows.cpp
   exr/guards.cpp
   exr/part_header.cpp
+  exr/planes_exr.cpp
   exr/zip.cpp
   exr/sample_unpack.cpp
   gbuffer/roles.cpp
@@ -76,7 +77,6 @@ add_library(comicpass_lib
   output/jpeg_output.cpp
   output/exr_header_out.cpp
   output/frame_writer.cpp
-  output/planes_exr.cpp
   output/output_file.cpp
   output/temp_files.cpp
   util/cpu.cpp

@@ -182,17 +182,23 @@ exr_result_t copy_chunks(exr_const_context_t in, int part, exr_context_t out)
 
 } // namespace
 
+exr_context_initializer_t memory_writer(std::vector<unsigned char>& bytes)
+{
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.user_data = &bytes;
+    init.write_fn = &write_memory;
+    init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {
+    };
+    return init;
+}
+
 std::vector<unsigned char> rewrap_part(const CoreFile& core, int part,
                                        std::string& error)
 {
     std::vector<unsigned char> bytes;
     // The part is at most the file: no reallocation while it is copied.
     bytes.reserve(size_t(core.source().size()));
-    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.user_data = &bytes;
-    init.write_fn = &write_memory;
-    init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {
-    };
+    exr_context_initializer_t init = memory_writer(bytes);
     exr_context_t out = nullptr;
     exr_storage_t storage = EXR_STORAGE_SCANLINE;
     exr_get_storage(core.context(), part, &storage);

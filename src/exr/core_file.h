@@ -65,4 +65,9 @@ read_rows_through_core(const CoreFile& core, const PartHeader& header, int part,
 std::vector<unsigned char> rewrap_part(const CoreFile& core, int part,
                                        std::string& error);
 
+/// Core's context settings for writing an EXR into `bytes`, grown as Core
+/// writes; Core's own messages are dropped (the caller reports its result
+/// codes).
+exr_context_initializer_t memory_writer(std::vector<unsigned char>& bytes);
+
 } // namespace comicpass
