@@ -4,8 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include <comicpass/color.h>
-#include <comicpass/error.h>
 #include <comicpass/warnings.h>
 
 #include "canvas/canvas.h"

@@ -159,25 +159,18 @@ void configure(Run& run, const py::object& look, const py::object& passes,
 // warnings the render reported.
 py::tuple frame_result(RenderedImage image, const WarningList& warnings)
 {
-    auto* pixels = new std::vector<float>(std::move(image.rgba));
+    auto owned = std::make_unique<std::vector<float>>(std::move(image.rgba));
+    std::vector<float>* pixels = owned.get();
     py::capsule owner(
         pixels, [](void* p) { delete static_cast<std::vector<float>*>(p); });
+    owned.release(); // the capsule has it
     const py::ssize_t h = image.height, w = image.width;
     py::array_t<float> array({h, w, py::ssize_t(4)},
                              {w * 4 * py::ssize_t(sizeof(float)),
                               4 * py::ssize_t(sizeof(float)),
                               py::ssize_t(sizeof(float))},
                              pixels->data(), owner);
-    py::dict window;
-    window["data_window"] =
-        py::make_tuple(image.x, image.y, image.x + image.width - 1,
-                       image.y + image.height - 1);
-    window["display_window"] =
-        py::make_tuple(image.display_x, image.display_y,
-                       image.display_x + image.display_width - 1,
-                       image.display_y + image.display_height - 1);
-    window["seconds"] = image.report.seconds;
-    return py::make_tuple(array, warnings.messages(), window);
+    return py::make_tuple(array, warnings.messages());
 }
 
 py::tuple render(const py::object& source, const py::object& look,

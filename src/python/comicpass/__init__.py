@@ -40,7 +40,7 @@ def _color(ocio_config, working_space, output_space, colorspaces,
 
 
 def _result(native):
-    rgba, warnings, _ = native
+    rgba, warnings = native
     for message in warnings:
         _warnings.warn(message, Warning, stacklevel=3)
     return rgba
