@@ -54,7 +54,7 @@ std::vector<std::string> names_of(const py::object& value, const char* what)
 }
 
 // A parameter's value as --set would take it: True is "true", (1, 0, 0)
-// is "1,0,0", a number its repr.
+// is "1,0,0", a number (a numpy scalar too) as str() writes it.
 std::string param_text(const py::handle& value)
 {
     if (py::isinstance<py::bool_>(value))
@@ -67,7 +67,7 @@ std::string param_text(const py::handle& value)
             parts.push_back(param_text(item));
         return text::join(parts, ",");
     }
-    return py::repr(value).cast<std::string>();
+    return py::str(value).cast<std::string>();
 }
 
 Role role_of(const std::string& name, const char* what)
@@ -209,9 +209,11 @@ HeaderValue header_value(const std::string& key, const py::handle& value)
         return value.cast<int>();
     if (py::isinstance<py::float_>(value))
         return value.cast<float>();
+    // Row by row, whatever the array's own order (a matrix's transpose).
+    using Floats =
+        py::array_t<float, py::array::c_style | py::array::forcecast>;
     try {
-        const py::array_t<float, py::array::forcecast> floats =
-            py::array_t<float, py::array::forcecast>::ensure(value);
+        const Floats floats = Floats::ensure(value);
         if (floats) {
             const float* f = floats.data();
             return std::vector<float>(f, f + floats.size());

@@ -99,6 +99,12 @@ def test_render_planes_is_render_of_the_file():
     from_planes = comicpass.render_planes(planes, metadata=metadata)
     assert np.array_equal(from_planes.view(np.uint32),
                           comicpass.render(SHAPES).view(np.uint32))
+    # Planes upside down in memory (negative strides), as a host that
+    # keeps its rows from the bottom hands them over: the same frame.
+    flipped = {k: np.flipud(np.flipud(v).copy()) for k, v in planes.items()}
+    assert flipped["ViewLayer.Depth.Z"].strides[0] < 0
+    assert np.array_equal(comicpass.render_planes(flipped, metadata=metadata),
+                          from_planes)
     # Contiguous copies, and float64 planes converted: the same frame.
     as_doubles = {k: np.ascontiguousarray(v, dtype=np.float64)
                   for k, v in planes.items()}
