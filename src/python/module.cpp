@@ -3,12 +3,16 @@
 // docstrings); this file turns Python arguments into a run's settings and
 // renders with the GIL released, the G-buffer's planes and the frame
 // passed through the buffer protocol.
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+
+#include <fmt/format.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -34,7 +38,7 @@ struct Run {
     ParamSet params{all_param_defs()};
     std::vector<std::string> passes = Plan::default_passes();
     std::vector<ObjectLook> object_looks;
-    std::unique_ptr<Plan> plan;
+    std::shared_ptr<const Plan> plan; ///< from plan_for()
     WarningList warnings;
     RenderSettings settings;
 };
@@ -113,6 +117,55 @@ const ColorManagement& color_for(const py::dict& color)
     return *c;
 }
 
+// The files a plan reads (a tonal art map, a paper texture) as they are on
+// disk: each path parameter's file, its size and modification time.
+std::string files_read(const ParamSet& params)
+{
+    std::string files;
+    for (const ParamDef& def : params.defs()) {
+        if (def.type != ParamType::Path)
+            continue;
+        const std::string path = def.format(params.get(def.key));
+        struct stat st {};
+        if (!path.empty() && ::stat(path.c_str(), &st) == 0)
+            files += fmt::format("{}\n{}\n{}.{}\n", path, st.st_size,
+                                 st.st_mtim.tv_sec, st.st_mtim.tv_nsec);
+    }
+    return files;
+}
+
+// The plan of `passes` and `params`, made once and found again by its
+// passes, values and files, as the CLI makes one per run: a sequence
+// rendered call by call opens a user's tonal art map once, and again only
+// when the file changes. The plans of the last few settings are kept; a
+// render holds its own plan while it draws.
+std::shared_ptr<const Plan> plan_for(const std::vector<std::string>& passes,
+                                     const ParamSet& params)
+{
+    struct Made {
+        std::vector<std::string> passes;
+        ParamSet params;
+        std::string files;
+        std::shared_ptr<const Plan> plan;
+    };
+    constexpr size_t kept = 8;
+    static std::mutex mutex;
+    static std::vector<Made> made; // the most recently used last
+    const std::string files = files_read(params);
+    std::lock_guard<std::mutex> lock(mutex);
+    for (auto it = made.begin(); it != made.end(); ++it)
+        if (it->passes == passes && it->params.same_values(params) &&
+            it->files == files) {
+            std::rotate(it, it + 1, made.end());
+            return made.back().plan;
+        }
+    made.push_back(
+        {passes, params, files, std::make_shared<Plan>(passes, params)});
+    if (made.size() > kept)
+        made.erase(made.begin());
+    return made.back().plan;
+}
+
 void configure(Run& run, const py::object& look, const py::object& passes,
                const py::object& params, const py::object& renderer,
                const py::object& aovs, int threads,
@@ -140,7 +193,7 @@ void configure(Run& run, const py::object& look, const py::object& passes,
                          : names_of(passes, "passes");
     }
     check_object_looks(run.object_looks, run.params, run.passes);
-    run.plan = std::make_unique<Plan>(run.passes, run.params);
+    run.plan = plan_for(run.passes, run.params);
     run.settings.plan = run.plan.get();
     run.settings.params = &run.params;
     run.settings.object_looks = run.object_looks;

@@ -85,6 +85,31 @@ def test_an_output_is_written_from_the_same_render(tmp_path):
         comicpass.render(SHAPES, output=tmp_path / "also.gif")
 
 
+def write_map(path, darkest):
+    """A tonal art map of four flat tones, to `darkest`."""
+    tiles = np.repeat(np.linspace(0.9, darkest, 4), 32)[None, :].repeat(32, 0)
+    buf = oiio.ImageBuf(oiio.ImageSpec(128, 32, 1, oiio.UINT8))
+    buf.set_pixels(oiio.ROI.All, (tiles * 255).astype(np.uint8)[:, :, None])
+    assert buf.write(path)
+
+
+def test_a_users_map_changed_on_disk_is_read_again(tmp_path):
+    # Frames rendered call by call share their plan, as a CLI run does,
+    # but a map rewritten between them is read again.
+    path = str(tmp_path / "map.png")
+    write_map(path, 0.5)
+    params = {"shade.style": "strokes", "shade.strokes": path}
+    first = comicpass.render(SHAPES, params=params)
+    assert np.array_equal(comicpass.render(SHAPES, params=params), first)
+    stat = os.stat(path)
+    write_map(path, 0.0)
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))
+    assert not np.array_equal(comicpass.render(SHAPES, params=params), first)
+    os.remove(path)
+    with pytest.raises(comicpass.Error, match="map.png"):
+        comicpass.render(SHAPES, params=params)
+
+
 def test_a_frame_draws_a_comic():
     rgba = comicpass.render(SHAPES)
     # Ink: near-black pixels on a surface, and white paper around it.
