@@ -8,8 +8,9 @@ status bar, and the next frame tries again: the render itself always
 finishes.
 
 Handlers may run on the render thread: they touch no Blender data beyond
-reading the scene, and leave reports and image loading to a timer on the
-main thread.
+reading the scene (and, while an F12 still is saved for comicpass, its EXR
+codec, set back at once), and leave reports and showing images to a timer
+on the main thread.
 """
 import os
 import shutil
