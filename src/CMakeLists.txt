@@ -100,8 +100,7 @@ target_link_libraries(comicpass_lib
   PUBLIC glm::glm fmt::fmt
   PRIVATE OpenColorIO::OpenColorIO OpenEXR::OpenEXR OpenEXR::OpenEXRCore
           TBB::tbb PkgConfig::LIBDEFLATE Threads::Threads ${CMAKE_DL_LIBS}
-          PNG::PNG JPEG::JPEG
-          $<BUILD_INTERFACE:tomlplusplus::tomlplusplus>
+          PNG::PNG JPEG::JPEG tomlplusplus::tomlplusplus
           $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
           $<BUILD_INTERFACE:Eigen3::Eigen>)
 # OpenImageIO's headers only (simd.h, its version): the library is not
@@ -175,7 +174,7 @@ add_custom_target(comicpass_completion ALL DEPENDS ${COMICPASS_COMPLETIONS})
 set(COMICPASS_COMPLETION_DIR ${COMICPASS_COMPLETION_DIR} PARENT_SCOPE)
 
 # The Python module: the package in python/comicpass (pure Python, with its
-# stubs) and its native part, _comicpass, built beside it in
+# type hints) and its native part, _comicpass, built beside it in
 # <build>/python/comicpass, so PYTHONPATH=<build>/python imports the build.
 set(COMICPASS_PYTHON_BUILT OFF)
 if(COMICPASS_PYTHON)

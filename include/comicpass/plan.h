@@ -100,4 +100,37 @@ private:
     std::unique_ptr<SizedPlans> m_sized; ///< by frame height, object looks
 };
 
+/// A setting as the user gave it: KEY=VALUE from --set, an entry of the
+/// Python module's params; the key "passes" sets the pass list.
+struct LookSetting {
+    std::string key, value;
+    std::string source; ///< what messages call it: "--set outline.radius=3"
+};
+
+/// A setting of some objects only (--set-for): a selector and KEY=VALUE.
+struct ObjectSetting {
+    std::string selector, assignment;
+    std::string source;
+};
+
+/// A run's look: its parameters, passes and object looks.
+struct RunLook {
+    ParamSet params{all_param_defs()};
+    std::vector<std::string> passes = Plan::default_passes();
+    std::vector<ObjectLook> object_looks;
+};
+
+/// A run's look resolved as the command line resolves it: the defaults,
+/// then `looks` in order (built-in names or look files), then `settings`
+/// in order, then `passes` when not empty, then `object_settings` added to
+/// the looks' object looks. Each object look's plan is built, so a bad key,
+/// value or pass is found before any file is read, and a setting that
+/// would be ignored (shade.strokes without shade.style=strokes) is refused.
+/// The former keys used are in params.renamed_keys_used(). Throws the
+/// usage Error of the first problem.
+RunLook resolve_look(const std::vector<std::string>& looks,
+                     const std::vector<LookSetting>& settings,
+                     const std::vector<std::string>& passes,
+                     const std::vector<ObjectSetting>& object_settings = {});
+
 } // namespace comicpass

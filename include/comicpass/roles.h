@@ -49,6 +49,12 @@ bool role_is_color(Role role);
 /// Comma-separated list of role names, for messages.
 std::string role_list(const std::vector<Role>& roles);
 
+/// The role named `name`, given by `what` ("--aov albedo=X", "aovs"); a
+/// colour role only when `colour_only`. Throws a usage Error listing the
+/// roles expected.
+Role role_named(std::string_view name, const std::string& what,
+                bool colour_only = false);
+
 /// Whether the file a plan or pass is declared for has a role.
 using RoleQuery = std::function<bool(Role)>;
 

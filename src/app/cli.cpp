@@ -139,77 +139,41 @@ std::optional<std::string> reference_text(const Options& opt)
     return std::nullopt;
 }
 
-Role role_option(const std::string& text, const char* flag, bool colour_only)
-{
-    std::optional<Role> role = role_from_name(text);
-    if (role && (!colour_only || role_is_color(*role)))
-        return *role;
-    std::vector<Role> expected;
-    for (Role r : all_roles())
-        if (!colour_only || role_is_color(r))
-            expected.push_back(r);
-    if (colour_only)
-        fail(ErrorKind::Usage,
-             "{}: '{}' is not a colour role (data passes are never colour "
-             "converted); expected one of: {}",
-             flag, text, role_list(expected));
-    fail(ErrorKind::Usage, "{}: unknown role '{}'; expected one of: {}", flag,
-         text, role_list(expected));
-}
-
 // The colour options, with the --colorspace pairs each checked.
 ColorOptions color_options(const Options& opt)
 {
     ColorOptions c = opt.color;
     for (const std::string& a : opt.colorspaces) {
         auto [role, space] = split_assignment(a, "--colorspace");
-        c.input_spaces.emplace_back(
-            role_option(role, ("--colorspace " + a).c_str(), true), space);
+        c.input_spaces.emplace_back(role_named(role, "--colorspace " + a, true),
+                                    space);
     }
     return c;
 }
 
-// Parameters: defaults, then looks in order, then --set in order; the pass
-// list: the default, a look's, or --passes. Object looks: the look files',
-// then --set-for's, each checked.
-ParamSet parameters(const Options& opt, std::vector<std::string>& passes,
-                    std::vector<ObjectLook>& object_looks)
+// The run's look: the look options, --set, --passes and --set-for, as the
+// library resolves them.
+RunLook run_look(const Options& opt)
 {
-    ParamSet params(all_param_defs());
-    passes = Plan::default_passes();
-    for (const std::string& look : opt.looks)
-        apply_look(look, params, &passes, &object_looks);
+    std::vector<LookSetting> sets;
     for (const std::string& s : opt.sets) {
         auto [key, value] = split_assignment(s, "--set");
-        // As in a look file and --set-for: the pass list.
-        if (key == "passes")
-            passes = text::splits(value, ",");
-        else
-            params.set(key, value, "--set " + s);
+        sets.push_back({key, value, "--set " + s});
     }
-    if (!opt.passes.empty())
-        passes = text::splits(opt.passes, ",");
-    for (size_t i = 0; i + 1 < opt.set_for.size(); i += 2) {
-        const std::string source =
-            format("--set-for {} {}", opt.set_for[i], opt.set_for[i + 1]);
-        add_object_setting(object_looks,
-                           parse_object_selector(opt.set_for[i], source),
-                           opt.set_for[i + 1], source);
-    }
-    check_object_looks(object_looks, params, passes);
+    std::vector<ObjectSetting> object_sets;
+    for (size_t i = 0; i + 1 < opt.set_for.size(); i += 2)
+        object_sets.push_back(
+            {opt.set_for[i], opt.set_for[i + 1],
+             format("--set-for {} {}", opt.set_for[i], opt.set_for[i + 1])});
+    RunLook look =
+        resolve_look(opt.looks, sets,
+                     opt.passes.empty() ? std::vector<std::string>()
+                                        : text::splits(opt.passes, ","),
+                     object_sets);
     if (!opt.quiet)
-        for (const std::string& renamed : params.renamed_keys_used())
+        for (const std::string& renamed : look.params.renamed_keys_used())
             StderrLines::print("comicpass: warning: " + renamed);
-    // A setting that would be ignored is refused, so a typo in a farm
-    // script does not render a whole shot without it.
-    if (params.source("shade.strokes") != "default" &&
-        params.def("shade.style").format(params.get("shade.style")) !=
-            "strokes")
-        fail(ErrorKind::Usage,
-             "{}: shade.strokes is used only with shade.style=strokes; "
-             "expected --set shade.style=strokes as well",
-             params.source("shade.strokes"));
-    return params;
+    return look;
 }
 
 std::vector<std::string> view_list(const Options& opt)
@@ -238,8 +202,7 @@ MappingOptions mapping_options(const Options& opt)
         m.view = views.front();
     for (const std::string& a : opt.aovs) {
         auto [role, layer] = split_assignment(a, "--aov");
-        m.overrides.emplace_back(
-            role_option(role, ("--aov " + a).c_str(), false), layer);
+        m.overrides.emplace_back(role_named(role, "--aov " + a), layer);
     }
     return m;
 }
@@ -367,10 +330,9 @@ int run(const Options& opt)
         std::cout << (opt.json ? color.describe_json() : color.describe());
         return 0;
     }
-    std::vector<std::string> passes;
-    std::vector<ObjectLook> object_looks;
-    const ParamSet params = parameters(opt, passes, object_looks);
-    const Plan plan(passes, params);
+    RunLook look = run_look(opt);
+    const ParamSet& params = look.params;
+    const Plan plan(look.passes, params);
     if (opt.list_params) { // what a look and --set make of the defaults
         std::cout << (opt.json ? params_json(&params) : params_text(&params));
         return 0;
@@ -395,8 +357,8 @@ int run(const Options& opt)
         if (!quiet)
             StderrLines::print("comicpass: warning: " + line);
     });
-    RenderSettings settings =
-        render_settings(opt, plan, params, std::move(object_looks), warnings);
+    RenderSettings settings = render_settings(
+        opt, plan, params, std::move(look.object_looks), warnings);
     const bool sequence = opt.input != "-" && (is_sequence_pattern(opt.input) ||
                                                !opt.frames.empty());
     if (sequence && opt.frame >= 0)

@@ -1,6 +1,8 @@
 // comicpass: role names and shapes.
 #include <comicpass/roles.h>
 
+#include <comicpass/error.h>
+
 #include <array>
 
 namespace comicpass {
@@ -75,6 +77,25 @@ std::string role_list(const std::vector<Role>& roles)
         out += role_name(r);
     }
     return out;
+}
+
+Role role_named(std::string_view name, const std::string& what,
+                bool colour_only)
+{
+    const std::optional<Role> role = role_from_name(name);
+    if (role && (!colour_only || role_is_color(*role)))
+        return *role;
+    std::vector<Role> expected;
+    for (Role r : all_roles())
+        if (!colour_only || role_is_color(r))
+            expected.push_back(r);
+    if (colour_only)
+        fail(ErrorKind::Usage,
+             "{}: '{}' is not a colour role (data passes are never colour "
+             "converted); expected one of: {}",
+             what, name, role_list(expected));
+    fail(ErrorKind::Usage, "{}: unknown role '{}'; expected one of: {}", what,
+         name, role_list(expected));
 }
 
 } // namespace comicpass

@@ -581,21 +581,4 @@ void mix_object_looks(Canvas& frame, const std::vector<Canvas>& variants,
         }
 }
 
-void check_object_looks(const std::vector<ObjectLook>& looks,
-                        const ParamSet& params,
-                        const std::vector<std::string>& passes)
-{
-    if (looks.size() > max_object_looks)
-        fail(ErrorKind::Usage,
-             "{}: {} object looks; at most {} are supported (give several "
-             "names to one look instead)",
-             looks.back().source, looks.size(), max_object_looks);
-    for (size_t i = 0; i < looks.size(); ++i) {
-        ParamSet p = params;
-        std::vector<std::string> names = passes;
-        apply_object_looks(looks, {i}, p, names);
-        const Plan plan(names, p);
-    }
-}
-
 } // namespace comicpass

@@ -15,6 +15,7 @@
 
 #include "denoise/light_denoise.h"
 #include "passes/common/lighting.h"
+#include "pipeline/object_look_mix.h"
 #include "pipeline/paper.h"
 #include "pipeline/prepared_passes.h"
 
@@ -233,6 +234,59 @@ PreparedPasses Plan::prepare(const GBufferSurvey& survey,
     return PreparedPasses(*this,
                           declarations([&](Role r) { return header.has(r); }),
                           std::move(states), seconds);
+}
+
+// Every look's plan built alone, so a bad key, value or pass name is
+// reported before any file is opened.
+void check_object_looks(const std::vector<ObjectLook>& looks,
+                        const ParamSet& params,
+                        const std::vector<std::string>& passes)
+{
+    if (looks.size() > max_object_looks)
+        fail(ErrorKind::Usage,
+             "{}: {} object looks; at most {} are supported (give several "
+             "names to one look instead)",
+             looks.back().source, looks.size(), max_object_looks);
+    for (size_t i = 0; i < looks.size(); ++i) {
+        ParamSet p = params;
+        std::vector<std::string> names = passes;
+        apply_object_looks(looks, {i}, p, names);
+        const Plan plan(names, p);
+    }
+}
+
+RunLook resolve_look(const std::vector<std::string>& looks,
+                     const std::vector<LookSetting>& settings,
+                     const std::vector<std::string>& passes,
+                     const std::vector<ObjectSetting>& object_settings)
+{
+    RunLook run;
+    for (const std::string& look : looks)
+        apply_look(look, run.params, &run.passes, &run.object_looks);
+    for (const LookSetting& s : settings) {
+        // As in a look file and --set-for: the pass list.
+        if (s.key == "passes")
+            run.passes = text::splits(s.value, ",");
+        else
+            run.params.set(s.key, s.value, s.source);
+    }
+    if (!passes.empty())
+        run.passes = passes;
+    for (const ObjectSetting& s : object_settings)
+        add_object_setting(run.object_looks,
+                           parse_object_selector(s.selector, s.source),
+                           s.assignment, s.source);
+    check_object_looks(run.object_looks, run.params, run.passes);
+    // A setting that would be ignored is refused, so a typo in a farm
+    // script does not render a whole shot without it.
+    const ParamSet& p = run.params;
+    if (p.source("shade.strokes") != "default" &&
+        p.def("shade.style").format(p.get("shade.style")) != "strokes")
+        fail(ErrorKind::Usage,
+             "{}: shade.strokes is used only with shade.style=strokes; "
+             "expected shade.style=strokes set as well",
+             p.source("shade.strokes"));
+    return run;
 }
 
 } // namespace comicpass

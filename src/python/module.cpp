@@ -32,12 +32,10 @@ namespace comicpass {
 
 namespace {
 
-// A render's settings as Python gave them, resolved as the CLI resolves
-// its options: defaults, looks in order, then params; passes last.
+// A render's settings as Python gave them, its look resolved as the
+// command line's is (resolve_look()).
 struct Run {
-    ParamSet params{all_param_defs()};
-    std::vector<std::string> passes = Plan::default_passes();
-    std::vector<ObjectLook> object_looks;
+    RunLook look;
     std::shared_ptr<const Plan> plan; ///< from plan_for()
     WarningList warnings;
     RenderSettings settings;
@@ -74,14 +72,6 @@ std::string param_text(const py::handle& value)
     return py::str(value).cast<std::string>();
 }
 
-Role role_of(const std::string& name, const char* what)
-{
-    if (const std::optional<Role> role = role_from_name(name))
-        return *role;
-    fail(ErrorKind::Usage, "{}: unknown role '{}'; expected one of: {}", what,
-         name, role_list(all_roles()));
-}
-
 // One ColorManagement per distinct set of options, for the module's life:
 // building one reads and checks the OCIO config.
 const ColorManagement& color_for(const py::dict& color)
@@ -104,7 +94,7 @@ const ColorManagement& color_for(const py::dict& color)
     if (color.contains("colorspaces") && !color["colorspaces"].is_none())
         for (const auto& [role, space] : color["colorspaces"].cast<py::dict>())
             options.input_spaces.emplace_back(
-                role_of(role.cast<std::string>(), "colorspaces"),
+                role_named(role.cast<std::string>(), "colorspaces", true),
                 space.cast<std::string>());
     for (const auto& [role, space] : options.input_spaces)
         key += '\n' + std::string(role_name(role)) + '=' + space;
@@ -176,27 +166,22 @@ void configure(Run& run, const py::object& look, const py::object& passes,
         run.settings.views = {view.cast<std::string>()};
     if (!output.is_none())
         run.settings.output.path = py::str(output).cast<std::string>();
-    for (const std::string& l : names_of(look, "look"))
-        apply_look(l, run.params, &run.passes, &run.object_looks);
+    std::vector<LookSetting> settings;
     if (!params.is_none())
         for (const auto& [key, value] : params.cast<py::dict>()) {
             const std::string k = key.cast<std::string>();
-            const std::string source = "params['" + k + "']";
-            if (k == "passes")
-                run.passes = text::splits(param_text(value), ",");
-            else
-                run.params.set(k, param_text(value), source);
+            settings.push_back({k, param_text(value), "params['" + k + "']"});
         }
-    if (!passes.is_none()) {
-        run.passes = py::isinstance<py::str>(passes)
+    std::vector<std::string> pass_names;
+    if (!passes.is_none())
+        pass_names = py::isinstance<py::str>(passes)
                          ? text::splits(passes.cast<std::string>(), ",")
                          : names_of(passes, "passes");
-    }
-    check_object_looks(run.object_looks, run.params, run.passes);
-    run.plan = plan_for(run.passes, run.params);
+    run.look = resolve_look(names_of(look, "look"), settings, pass_names);
+    run.plan = plan_for(run.look.passes, run.look.params);
     run.settings.plan = run.plan.get();
-    run.settings.params = &run.params;
-    run.settings.object_looks = run.object_looks;
+    run.settings.params = &run.look.params;
+    run.settings.object_looks = run.look.object_looks;
     run.settings.warnings = &run.warnings;
     run.settings.threads = threads;
     if (!renderer.is_none())
@@ -204,13 +189,13 @@ void configure(Run& run, const py::object& look, const py::object& passes,
     if (!aovs.is_none())
         for (const auto& [role, layer] : aovs.cast<py::dict>())
             run.settings.mapping.overrides.emplace_back(
-                role_of(role.cast<std::string>(), "aovs"),
+                role_named(role.cast<std::string>(), "aovs"),
                 layer.cast<std::string>());
 }
 
 // The frame as a (H, W, 4) float32 array that owns its pixels, and the
 // warnings the render reported.
-py::tuple frame_result(RenderedImage image, const WarningList& warnings)
+py::tuple frame_result(RenderedImage image, const Run& run)
 {
     auto owned = std::make_unique<std::vector<float>>(std::move(image.rgba));
     std::vector<float>* pixels = owned.get();
@@ -223,7 +208,11 @@ py::tuple frame_result(RenderedImage image, const WarningList& warnings)
                               4 * py::ssize_t(sizeof(float)),
                               py::ssize_t(sizeof(float))},
                              pixels->data(), owner);
-    return py::make_tuple(array, warnings.messages());
+    // The former keys used, then what the render substituted.
+    std::vector<std::string> warnings = run.look.params.renamed_keys_used();
+    for (const std::string& w : run.warnings.messages())
+        warnings.push_back(w);
+    return py::make_tuple(array, warnings);
 }
 
 py::tuple render(const py::object& source, const py::object& look,
@@ -251,7 +240,7 @@ py::tuple render(const py::object& source, const py::object& look,
         py::gil_scoped_release unlocked;
         image = render_image(run.settings, colors, std::move(input), frame);
     }
-    return frame_result(std::move(image), run.warnings);
+    return frame_result(std::move(image), run);
 }
 
 HeaderValue header_value(const std::string& key, const py::handle& value)
@@ -328,7 +317,7 @@ py::tuple render_planes(const py::dict& planes, const py::object& metadata,
         image = render_image(run.settings, colors,
                              {"", planes_exr(g, name), name}, frame);
     }
-    return frame_result(std::move(image), run.warnings);
+    return frame_result(std::move(image), run);
 }
 
 std::string list_aovs(const std::string& path, const py::object& renderer,
@@ -338,7 +327,7 @@ std::string list_aovs(const std::string& path, const py::object& renderer,
     configure(run, py::none(), py::none(), py::none(), renderer, aovs, 0);
     GBufferFile file = GBufferFile::open(path);
     const AovMapping mapping = file.map_aovs(run.settings.mapping);
-    return aovs_json(file, mapping, run.params, *run.plan);
+    return aovs_json(file, mapping, run.look.params, *run.plan);
 }
 
 py::object value_of(const ParamDef& def, const ParamValue& value)

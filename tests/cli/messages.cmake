@@ -62,7 +62,7 @@ set_tests_properties(cli.warning_once_per_run PROPERTIES
 
 # Settings that would be ignored are refused.
 cli_test(msg_strokes_without_style 2
-         "^comicpass: --set shade\\.strokes=map\\.png: shade\\.strokes is used only with shade\\.style=strokes; expected --set shade\\.style=strokes as well $"
+         "^comicpass: --set shade\\.strokes=map\\.png: shade\\.strokes is used only with shade\\.style=strokes; expected shade\\.style=strokes set as well $"
          NO_OUTPUT msg5.png ${SHAPES} --set shade.strokes=map.png -o msg5.png)
 cli_test(msg_frame_with_a_pattern 2
          "^comicpass: --frame 2: sets the frame number of a single input; with the sequence .*orbit_####\\.exr, choose frames with --frames 2 $"

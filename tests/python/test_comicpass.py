@@ -206,3 +206,12 @@ def test_fallbacks_are_python_warnings():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         comicpass.render(STEREO, view="left")  # chosen: no warning
+    # A former key still works, and says its new name.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        comicpass.render(SHAPES, params={"outline.color": (1, 0, 0)})
+    assert any("outline.ink_color" in str(w.message) for w in caught
+               if issubclass(w.category, comicpass.Warning))
+    # A setting that would be ignored is refused, as on the command line.
+    with pytest.raises(comicpass.Error, match="shade.style=strokes"):
+        comicpass.render(SHAPES, params={"shade.strokes": "map.png"})

@@ -1,4 +1,4 @@
-# Type stubs for comicpass (the functions' docs are in __init__.py).
+# Type hints for comicpass (the functions' docs are in __init__.py).
 import os
 from typing import Any, Mapping, Sequence, Union
 
