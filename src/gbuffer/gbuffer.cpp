@@ -48,6 +48,27 @@ size_t GBuffer::add_extra(int channels)
     return m_extra.size() - 1;
 }
 
+namespace {
+
+size_t row_bytes(const RolePlane& p, int width)
+{
+    return size_t(width) * size_t(p.channels) *
+           (p.half ? sizeof(Imath::half) : sizeof(float));
+}
+
+const unsigned char* bytes_of(const RolePlane& p)
+{
+    return p.half ? reinterpret_cast<const unsigned char*>(p.halves.data())
+                  : reinterpret_cast<const unsigned char*>(p.pixels.data());
+}
+
+unsigned char* bytes_of(RolePlane& p)
+{
+    return const_cast<unsigned char*>(bytes_of(std::as_const(p)));
+}
+
+} // namespace
+
 int GBuffer::slide_rows(int begin, int end)
 {
     begin = std::max(begin, m_rows_begin);
@@ -56,11 +77,8 @@ int GBuffer::slide_rows(int begin, int end)
     const int keep_begin = std::max(begin, m_rows_begin);
     const int keep_end = std::min(end, m_rows_end);
     const auto slide = [&](RolePlane& p) {
-        const size_t row = size_t(width()) * size_t(p.channels) *
-                           (p.half ? sizeof(Imath::half) : sizeof(float));
-        unsigned char* data =
-            p.half ? reinterpret_cast<unsigned char*>(p.halves.data())
-                   : reinterpret_cast<unsigned char*>(p.pixels.data());
+        const size_t row = row_bytes(p, width());
+        unsigned char* data = bytes_of(p);
         std::memmove(data, data + size_t(keep_begin - m_rows_begin) * row,
                      size_t(keep_end - keep_begin) * row);
     };
@@ -70,6 +88,32 @@ int GBuffer::slide_rows(int begin, int end)
                 slide(p);
         for (RolePlane& p : m_extra)
             slide(p);
+    }
+    m_rows_begin = begin;
+    m_rows_end = end;
+    return std::max(begin, keep_end);
+}
+
+int GBuffer::hold_rows_from(const GBuffer& previous, int begin, int end)
+{
+    begin = std::max(begin, previous.m_rows_begin);
+    end = std::clamp(end, begin,
+                     std::min(m_data_window.yend, begin + m_capacity_rows));
+    const int keep_begin = begin;
+    const int keep_end = std::min(end, previous.m_rows_end);
+    const auto copy = [&](RolePlane& to, const RolePlane& from) {
+        const size_t row = row_bytes(to, width());
+        std::memcpy(bytes_of(to),
+                    bytes_of(from) +
+                        size_t(keep_begin - previous.m_rows_begin) * row,
+                    size_t(keep_end - keep_begin) * row);
+    };
+    if (keep_end > keep_begin) {
+        for (size_t i = 0; i < m_planes.size(); ++i)
+            if (!m_planes[i].empty())
+                copy(m_planes[i], previous.m_planes[i]);
+        for (size_t i = 0; i < m_extra.size(); ++i)
+            copy(m_extra[i], previous.m_extra[i]);
     }
     m_rows_begin = begin;
     m_rows_end = end;

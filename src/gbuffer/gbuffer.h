@@ -110,6 +110,12 @@ public:
     /// with the old window. Returns the first row that holds no data yet
     /// (rows from there to `end` must be decoded). Windows only move down.
     int slide_rows(int begin, int end);
+    /// Hold rows [begin, end), copying those `previous` holds (a window of
+    /// the same frame, planes and capacity, higher up or level) rather
+    /// than keeping this one's own: the next strip's window is filled
+    /// while the passes still read `previous`. Returns the first row that
+    /// holds no data yet.
+    int hold_rows_from(const GBuffer& previous, int begin, int end);
 
     /// A three-channel role at (x, y), float or half.
     glm::vec3 vec3(Role role, int x, int y) const

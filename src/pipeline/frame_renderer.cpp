@@ -10,6 +10,7 @@
 
 #include "passes/common/lighting.h"
 #include "pipeline/input_description.h"
+#include "util/parallel.h"
 #include "util/stopwatch.h"
 
 namespace comicpass {
@@ -103,11 +104,16 @@ private:
             Band band{m_decoder.make_window(b1 - b0),
                       {rows.begin() + long(i), rows.begin() + long(j)}};
             band.gb.slide_rows(b0, b1);
-            m_decoder.read_rows(band.gb, b0, b1);
             band.gb.frame_number = m_header.frame_number;
             m_bands.push_back(std::move(band));
             i = j;
         }
+        // A band is a chunk or two: side by side, or one thread inflates
+        // them all while the others wait.
+        parallel_for(0, int64_t(m_bands.size()), [&](int64_t b) {
+            GBuffer& gb = m_bands[size_t(b)].gb;
+            m_decoder.read_rows(gb, gb.rows_begin(), gb.rows_end());
+        });
     }
     const GBufferDecoder& m_decoder;
     const GBuffer& m_header;
@@ -197,7 +203,7 @@ void FrameRenderer::start(bool masks, bool output_has_alpha)
             m_denoise.attach(m_gbuffer);
             m_denoise.keep_raw(m_gbuffer, m_gbuffer.rows_begin(),
                                m_gbuffer.rows_end());
-            smooth_light();
+            smooth_light(m_gbuffer);
         }
         return;
     }
@@ -217,49 +223,76 @@ void FrameRenderer::start(bool masks, bool output_has_alpha)
     if (m_denoise.on())
         halo += LightDenoise::reach;
     m_halo = round_up(halo, 16);
-    check_memory(m_file, bytes_per_row * uint64_t(m_strip_rows + 2 * m_halo));
-    m_gbuffer = m_decoder.make_window(m_strip_rows + 2 * m_halo);
-    m_gbuffer.frame_number = m_frame_number;
-    if (m_denoise.on())
-        m_denoise.attach(m_gbuffer);
+    check_memory(m_file,
+                 bytes_per_row * uint64_t(2 * (m_strip_rows + 2 * m_halo)));
+    for (GBuffer* window : {&m_gbuffer, &m_next}) {
+        *window = m_decoder.make_window(m_strip_rows + 2 * m_halo);
+        window->frame_number = m_frame_number;
+        if (m_denoise.on())
+            m_denoise.attach(*window);
+    }
 }
 
 void FrameRenderer::hold_rows(int s0, int s1)
 {
-    if (!m_streamed)
-        return;
-    const Region& dw = m_gbuffer.data_window();
+    if (m_streamed)
+        fill_window(m_gbuffer, nullptr, s0, s1);
+}
+
+void FrameRenderer::fill_window(GBuffer& window, const GBuffer* previous,
+                                int s0, int s1)
+{
+    const Region& dw = window.data_window();
     const auto start = Clock::now();
-    const int end = std::min(dw.yend, s1 + m_halo);
-    const int first_new =
-        m_gbuffer.slide_rows(std::max(dw.ybegin, s0 - m_halo), end);
-    m_decoder.read_rows(m_gbuffer, first_new, end);
+    const int begin = std::max(dw.ybegin, s0 - m_halo),
+              end = std::min(dw.yend, s1 + m_halo);
+    const int first_new = previous
+                              ? window.hold_rows_from(*previous, begin, end)
+                              : window.slide_rows(begin, end);
+    m_decoder.read_rows(window, first_new, end);
     m_decode_seconds += seconds_since(start);
     if (m_denoise.on()) {
-        m_denoise.keep_raw(m_gbuffer, first_new, end);
-        smooth_light();
+        m_denoise.keep_raw(window, first_new, end);
+        smooth_light(window);
     }
 }
 
-void FrameRenderer::smooth_light()
+void FrameRenderer::smooth_light(GBuffer& window)
 {
-    const Region& dw = m_gbuffer.data_window();
-    const int begin = std::max(
-        m_smoothed_end, m_gbuffer.rows_begin() == dw.ybegin
-                            ? dw.ybegin
-                            : m_gbuffer.rows_begin() + LightDenoise::reach);
-    const int end = m_gbuffer.rows_end() == dw.yend
+    const Region& dw = window.data_window();
+    const int begin = std::max(m_smoothed_end,
+                               window.rows_begin() == dw.ybegin
+                                   ? dw.ybegin
+                                   : window.rows_begin() + LightDenoise::reach);
+    const int end = window.rows_end() == dw.yend
                         ? dw.yend
-                        : m_gbuffer.rows_end() - LightDenoise::reach;
+                        : window.rows_end() - LightDenoise::reach;
     if (end <= begin)
         return;
     const auto start = Clock::now();
-    m_denoise.smooth(m_gbuffer, begin, end, m_settings.threads);
+    m_denoise.smooth(window, begin, end, m_settings.threads);
     m_smoothed_end = end;
     m_denoise_seconds += seconds_since(start);
 }
 
-void FrameRenderer::run_rows(Canvas& frame, int threads)
+void FrameRenderer::run_rows(Canvas& frame, int threads, int next_end)
+{
+    if (!m_streamed || next_end <= frame.rows_end()) {
+        paint(frame, threads);
+        return;
+    }
+    // The next strip's window is decoded and smoothed beside the passes,
+    // which read only this one: the decode's waits on the file and its
+    // serial ends fill with painting.
+    BackgroundTask next(
+        [&] { fill_window(m_next, &m_gbuffer, frame.rows_end(), next_end); },
+        threads);
+    paint(frame, threads);
+    next.wait();
+    std::swap(m_gbuffer, m_next);
+}
+
+void FrameRenderer::paint(Canvas& frame, int threads)
 {
     m_passes[0].run_rows(m_gbuffer, frame, threads);
     if (!m_mix.empty())

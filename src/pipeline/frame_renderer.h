@@ -71,8 +71,10 @@ public:
     void hold_rows(int s0, int s1);
 
     // Paint the rows `frame` holds: the run's look, then each object look
-    // where its objects are, mixed in by their coverage.
-    void run_rows(Canvas& frame, int threads);
+    // where its objects are, mixed in by their coverage. Streamed, with
+    // rows [frame.rows_end(), next_end) to come: the window for them is
+    // filled meanwhile, and held from then on (as by hold_rows()).
+    void run_rows(Canvas& frame, int threads, int next_end = 0);
 
     // Seconds per pass of the run's look, and of the object looks in all.
     std::vector<std::pair<std::string, double>> timings() const;
@@ -82,9 +84,15 @@ private:
                  bool output_has_alpha);
     // Paint the object looks and mix them into `frame` by their coverage.
     void mix_looks(Canvas& frame, int threads);
-    // Smooth the light of the held rows that have all their raw
+    // Make `window` hold rows [s0, s1) and the halo around them: the rows
+    // `previous` (the window before it) holds copied, the rest decoded,
+    // its light smoothed.
+    void fill_window(GBuffer& window, const GBuffer* previous, int s0, int s1);
+    // Smooth the light of the window's rows that have all their raw
     // neighbours and were not smoothed yet.
-    void smooth_light();
+    void smooth_light(GBuffer& window);
+    // run_rows()'s painting, on the held window.
+    void paint(Canvas& frame, int threads);
 
     const GBufferFile& m_file;
     const RenderSettings& m_settings;
@@ -98,6 +106,7 @@ private:
     bool m_streamed = false;
     int m_halo = 0;
     GBuffer m_gbuffer;
+    GBuffer m_next; ///< streamed: the next strip's window, being filled
     std::vector<PreparedPasses> m_passes; // the run's plan first
     PreparedPaper m_paper;
     std::vector<Canvas> m_look_frames; // one per object look combination

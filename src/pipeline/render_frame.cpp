@@ -183,12 +183,12 @@ void run_strips(FrameRenderer& render, const RenderSettings& settings,
         report.drawn_scale =
             settings.params->drawn_scale_text(plan.pass_names());
     std::future<void> writing;
+    render.hold_rows(dw.ybegin, std::min(dw.ybegin + strip, dw.yend));
     for (int s0 = dw.ybegin, k = 0; s0 < dw.yend; s0 += strip, ++k) {
         const int s1 = std::min(s0 + strip, dw.yend);
-        render.hold_rows(s0, s1);
         Canvas& frame = strips[size_t(k % 2)];
         frame.set_rows(s0, s1);
-        render.run_rows(frame, settings.threads);
+        render.run_rows(frame, settings.threads, std::min(s1 + strip, dw.yend));
         const auto wait_start = Clock::now();
         if (writing.valid())
             writing.get(); // the other buffer, now free again

@@ -15,6 +15,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 namespace comicpass {
 
@@ -91,6 +92,42 @@ void parallel_for(int64_t begin, int64_t end,
             },
             tbb::simple_partitioner());
     });
+}
+
+struct BackgroundTask::Impl {
+    tbb::task_arena* arena = nullptr;
+    tbb::task_group group;
+    bool waited = false;
+};
+
+BackgroundTask::BackgroundTask(const std::function<void()>& fn, int threads)
+{
+    const int n = threads > 0 ? threads : thread_limit();
+    if (n <= 1) {
+        fn();
+        return;
+    }
+    m_impl = std::make_unique<Impl>();
+    m_impl->arena = &arena_for(n);
+    m_impl->arena->execute([&] { m_impl->group.run(fn); });
+}
+
+void BackgroundTask::wait()
+{
+    if (!m_impl || m_impl->waited)
+        return;
+    m_impl->waited = true;
+    m_impl->arena->execute([&] { m_impl->group.wait(); });
+}
+
+BackgroundTask::~BackgroundTask()
+{
+    // Unwinding from the caller's own failure: the task must end before
+    // what it works on goes, and its own failure is not the news.
+    try {
+        wait();
+    } catch (...) {
+    }
 }
 
 } // namespace comicpass

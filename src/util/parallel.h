@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 
 namespace comicpass {
 
@@ -21,5 +22,23 @@ void set_thread_limit(int threads);
 /// part; an exception thrown by fn is rethrown here.
 void parallel_for(int64_t begin, int64_t end,
                   const std::function<void(int64_t)>& fn, int threads = 0);
+
+/// fn() started on the thread pool (the run's `threads`, 0: thread_limit())
+/// while the caller goes on with other work there, such as decoding the
+/// next strip while the passes paint this one; wait() takes part in it
+/// until it is done and rethrows what it threw. With one thread, fn runs
+/// at once, in the constructor.
+class BackgroundTask {
+public:
+    BackgroundTask(const std::function<void()>& fn, int threads = 0);
+    ~BackgroundTask();
+    BackgroundTask(const BackgroundTask&) = delete;
+    BackgroundTask& operator=(const BackgroundTask&) = delete;
+    void wait();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
 
 } // namespace comicpass

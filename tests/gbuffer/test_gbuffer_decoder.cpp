@@ -230,51 +230,60 @@ TEST(GBufferDecoder, SlidingWindowRowsMatchTheWholeFrame)
 {
     // Scanline and tiled (16x16 tiles): a window of 40 rows sliding by 24,
     // decoding only its new rows, holds exactly the whole frame's values,
-    // with the light passes kept as luminance either way.
+    // with the light passes kept as luminance either way; so do two
+    // windows taking turns, each copying the rows the other holds (as the
+    // next strip's window is filled while the passes read this one's).
     GBuffer src = render(sphere_scene(), 37, 101, {3, -5});
-    for (bool tiled : {false, true}) {
-        const std::string path =
-            temp_path(tiled ? "slide_tiled.exr" : "slide.exr");
-        write_exr(src, path, {"blender", false, tiled});
-        GBufferFile file = GBufferFile::open(path);
-        AovMapping m = file.map_aovs({});
-        std::vector<Role> roles;
-        std::vector<RoleRequest> requests;
-        for (Role r : all_roles())
-            if (m.has(r)) {
-                roles.push_back(r);
-                requests.push_back({r, r == Role::DiffuseLight
-                                           ? Storage::Luminance
-                                           : Storage::Float});
-            }
-        GBufferDecoder decoder = file.decoder(m, requests);
-        const GBuffer whole = decoder.read_all();
-        ASSERT_EQ(whole.plane(Role::DiffuseLight).channels, 1);
-        GBuffer window = decoder.make_window(40);
-        const Region dw = whole.data_window();
-        int checked_rows = 0;
-        for (int top = dw.ybegin; top < dw.yend; top += 24) {
-            const int end = std::min(dw.yend, top + 40);
-            const int first_new = window.slide_rows(top, end);
-            EXPECT_EQ(first_new,
-                      top == dw.ybegin ? top : std::min(end, top + 16));
-            decoder.read_rows(window, first_new, end);
-            ASSERT_EQ(window.rows_begin(), top);
-            ASSERT_EQ(window.rows_end(), end);
-            for (Role r : roles)
-                for (int y = top; y < end; ++y) {
-                    const size_t n =
-                        size_t(dw.width()) * size_t(whole.plane(r).channels);
-                    ASSERT_EQ(0, std::memcmp(window.at(r, dw.xbegin, y),
-                                             whole.at(r, dw.xbegin, y),
-                                             n * sizeof(float)))
-                        << role_name(r) << " row " << y
-                        << (tiled ? " (tiled)" : "");
+    for (const bool two_windows : {false, true})
+        for (bool tiled : {false, true}) {
+            const std::string path =
+                temp_path(tiled ? "slide_tiled.exr" : "slide.exr");
+            write_exr(src, path, {"blender", false, tiled});
+            GBufferFile file = GBufferFile::open(path);
+            AovMapping m = file.map_aovs({});
+            std::vector<Role> roles;
+            std::vector<RoleRequest> requests;
+            for (Role r : all_roles())
+                if (m.has(r)) {
+                    roles.push_back(r);
+                    requests.push_back({r, r == Role::DiffuseLight
+                                               ? Storage::Luminance
+                                               : Storage::Float});
                 }
-            checked_rows += end - top;
+            GBufferDecoder decoder = file.decoder(m, requests);
+            const GBuffer whole = decoder.read_all();
+            ASSERT_EQ(whole.plane(Role::DiffuseLight).channels, 1);
+            GBuffer windows[2] = {decoder.make_window(40),
+                                  decoder.make_window(40)};
+            const Region dw = whole.data_window();
+            int checked_rows = 0;
+            for (int top = dw.ybegin, k = 0; top < dw.yend; top += 24, ++k) {
+                const int end = std::min(dw.yend, top + 40);
+                GBuffer& window = windows[two_windows ? k % 2 : 0];
+                const int first_new =
+                    two_windows && k > 0
+                        ? window.hold_rows_from(windows[(k + 1) % 2], top, end)
+                        : window.slide_rows(top, end);
+                EXPECT_EQ(first_new,
+                          top == dw.ybegin ? top : std::min(end, top + 16));
+                decoder.read_rows(window, first_new, end);
+                ASSERT_EQ(window.rows_begin(), top);
+                ASSERT_EQ(window.rows_end(), end);
+                for (Role r : roles)
+                    for (int y = top; y < end; ++y) {
+                        const size_t n = size_t(dw.width()) *
+                                         size_t(whole.plane(r).channels);
+                        ASSERT_EQ(0, std::memcmp(window.at(r, dw.xbegin, y),
+                                                 whole.at(r, dw.xbegin, y),
+                                                 n * sizeof(float)))
+                            << role_name(r) << " row " << y
+                            << (tiled ? " (tiled)" : "")
+                            << (two_windows ? " (two windows)" : "");
+                    }
+                checked_rows += end - top;
+            }
+            EXPECT_GT(checked_rows, dw.height());
         }
-        EXPECT_GT(checked_rows, dw.height());
-    }
 }
 
 TEST(GBufferDecoder, LuminanceChromaReadsAsColour)
