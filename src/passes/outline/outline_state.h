@@ -153,12 +153,12 @@ public:
             Object,
             Material,
             Background,
-            Weight, ///< the line width factor from the light
             Facing, ///< n . v: 1 facing the camera, 0 edge-on
             fields
         };
-        std::vector<float> values; ///< `fields` planes of stride * rows
-        std::vector<int> columns;  ///< gather()'s
+        std::vector<float> values;       ///< `fields` planes of stride * rows
+        std::vector<int> columns;        ///< gather()'s
+        const GBuffer* source = nullptr; ///< what was gathered
         int x0 = 0, y0 = 0, stride = 0;
         size_t plane = 0;
         size_t index(int x, int y) const
@@ -194,6 +194,13 @@ private:
     /// is only needed once a tap is to be read).
     CentreSetup centre_setup(const SampleTile& tile, size_t centre) const;
     float centre_reach(const SampleTile& tile, size_t centre) const;
+    /// The line width factor from the light at a centre: read where a
+    /// centre's reach is, not gathered for every pixel a tap may read.
+    float light_weight(const SampleTile& tile, size_t centre) const;
+    /// The tile's n . v plane from its positions and normals (of any
+    /// length: the view from the eye and the normal are normalised), four
+    /// pixels at a time.
+    void gather_facing(SampleTile& tile) const;
     /// For each group of four side-by-side centres (x = the tile's first
     /// centre column + 4 g, rows [y0, y1)) whose taps all reach less than
     /// `reach` pixels on each axis: a distance below which every tap's
@@ -231,8 +238,6 @@ private:
     /// How far the wobble moves the centre (x, y): an offset of at most
     /// outline.distortion pixels on each axis.
     glm::vec2 wobble(const SampleTile& tile, int x, int y) const;
-    /// n . v at a surface point p (either vector of any length).
-    float facing(const glm::vec3& p, const glm::vec3& n) const;
     glm::vec3 position(const GBuffer& gb, int x, int y) const
     {
         if (!m_rebuild)

@@ -5,19 +5,15 @@
 #include <algorithm>
 #include <cmath>
 
-namespace comicpass::outline {
+#include "util/simd4.h"
 
-float OutlineState::facing(const glm::vec3& p, const glm::vec3& n) const
-{
-    const glm::vec3 view = m_eye - p;
-    const float lengths = glm::length(view) * glm::length(n);
-    return lengths > 0.0f ? glm::dot(view, n) / lengths : 1.0f;
-}
+namespace comicpass::outline {
 
 void OutlineState::gather(const GBuffer& gb, const Region& area,
                           SampleTile& tile) const
 {
     const Region& dw = gb.data_window();
+    tile.source = &gb;
     tile.x0 = area.xbegin;
     tile.y0 = area.ybegin;
     tile.stride = area.width();
@@ -75,15 +71,48 @@ void OutlineState::gather(const GBuffer& gb, const Region& area,
             v[SampleTile::Material * n + i] =
                 material_row ? material_row[c] : 0.0f;
             v[SampleTile::Background * n + i] = background ? 1.0f : 0.0f;
-            v[SampleTile::Facing * n + i] = m_contours ? facing(p, nrm) : 0.0f;
-            v[SampleTile::Weight * n + i] =
-                m_light_weighted && !background
-                    ? light_width_factor(
-                          m_light.diffuse(gb, dw.xbegin + int(c), sy),
-                          m_p.light_weight)
-                    : 1.0f;
         }
     }
+    gather_facing(tile);
+}
+
+void OutlineState::gather_facing(SampleTile& tile) const
+{
+    using F = SampleTile::Field;
+    float* out = tile.values.data() + size_t(F::Facing) * tile.plane;
+    if (!m_contours) {
+        std::fill_n(out, tile.plane, 0.0f);
+        return;
+    }
+    const float *px = tile.field(F::Px), *py = tile.field(F::Py),
+                *pz = tile.field(F::Pz), *nx = tile.field(F::Nx),
+                *ny = tile.field(F::Ny), *nz = tile.field(F::Nz);
+    const vfloat4 ex(m_eye.x), ey(m_eye.y), ez(m_eye.z);
+    // Fours past the plane's end read the next plane and write the room
+    // after the last (Facing is the last field).
+    for (size_t i = 0; i < tile.plane; i += 4) {
+        const vfloat4 vx = ex - vfloat4(px + i), vy = ey - vfloat4(py + i),
+                      vz = ez - vfloat4(pz + i);
+        const vfloat4 a(nx + i), b(ny + i), c(nz + i);
+        const vfloat4 lengths = OIIO::simd::sqrt(vx * vx + vy * vy + vz * vz) *
+                                OIIO::simd::sqrt(a * a + b * b + c * c);
+        OIIO::simd::select(lengths > vfloat4::Zero(),
+                           (vx * a + vy * b + vz * c) / lengths, vfloat4::One())
+            .store(out + i);
+    }
+}
+
+float OutlineState::light_weight(const SampleTile& tile, size_t centre) const
+{
+    if (!m_light_weighted || tile.field(SampleTile::Background)[centre] != 0.0f)
+        return 1.0f;
+    const Region& dw = tile.source->data_window();
+    const size_t stride = size_t(tile.stride);
+    const int x = tile.columns[centre % stride] + dw.xbegin;
+    const int y =
+        std::clamp(tile.y0 + int(centre / stride), dw.ybegin, dw.yend - 1);
+    return light_width_factor(m_light.diffuse(*tile.source, x, y),
+                              m_p.light_weight);
 }
 
 OutlineState::CentreSetup OutlineState::centre_setup(const SampleTile& tile,
@@ -114,7 +143,7 @@ OutlineState::CentreSetup OutlineState::centre_setup(const SampleTile& tile,
 
 float OutlineState::centre_reach(const SampleTile& tile, size_t centre) const
 {
-    const float light = tile.field(SampleTile::Weight)[centre];
+    const float light = light_weight(tile, centre);
     if (!m_p.depth_adaptive)
         return m_p.radius * light;
     const bool c_bg = tile.field(SampleTile::Background)[centre] != 0.0f;
