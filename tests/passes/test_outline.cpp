@@ -625,6 +625,40 @@ TEST(Outline, QuietWindowsSkipOnlyWhatCannotInk)
                                      crease_looks);
 }
 
+TEST(Outline, WideLinesNearTheCameraAreNotSkipped)
+{
+    // Most centres' taps stay within the width at the near depth, and the
+    // pass proves quiet windows over that smaller reach; a centre nearer
+    // than the near depth has wider lines, and its groups must be proved
+    // over the whole reach. A small card close to the camera, in front of
+    // boxes and ground far off, against the scalar reference, with wide
+    // lines and thin ones.
+    Scene s;
+    s.camera = {{0, 3, 8}, {0, 0, 0}, 50.0f};
+    s.primitives.push_back(ground());
+    for (int i = 0; i < 3; ++i)
+        s.primitives.push_back({Primitive::Box,
+                                {-4.0f + 3.0f * float(i), 0, -2},
+                                {-3.0f + 3.0f * float(i), 0.8f, -1},
+                                0,
+                                0,
+                                {0.7f, 0.7f, 0.7f},
+                                1});
+    // A card a unit from the camera, facing it: its flat inside is where
+    // the short windows prove quiet what the wide line inks.
+    s.primitives.push_back({Primitive::Box,
+                            {0.0f, 2.55f, 6.95f},
+                            {0.1f, 2.63f, 7.0f},
+                            0,
+                            0,
+                            {0.8f, 0.3f, 0.2f},
+                            2});
+    const GBuffer gb = render(s, 320, 200);
+    expect_outline_matches_reference(
+        gb, "near card",
+        {{}, {{"outline.radius", "3"}}, {{"outline.light_weight", "0"}}});
+}
+
 // outline.light_weight: a sphere lit from its right. The line's width on
 // the dark (left) side against the lit (right) side, along the centre row:
 // the mask summed from each silhouette inwards.

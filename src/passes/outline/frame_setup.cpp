@@ -30,6 +30,14 @@ void OutlineState::prepare(const GBufferSurvey& survey,
     m_max_width_factor = (m_p.depth_adaptive && m_has_depth) ? 2.0f : 1.0f;
     m_log_depth_range = std::log(m_units.far / m_units.near);
     m_taps = outline_taps(m_p, m_has_depth);
+    // A line as wide as at the near depth, the light's widest: its taps
+    // are nearer than its reach and fringe.
+    const float short_width =
+        m_p.radius * (m_p.light_weight > 0.0f
+                          ? light_width_factor(0.0f, m_p.light_weight)
+                          : 1.0f);
+    m_short_reach = std::max(
+        0, int(std::ceil(short_width + line_fringe(m_p.antialias))) - 1);
     const float deg = glm::pi<float>() / 180.0f;
     m_cos_min_crease = std::cos(m_p.min_crease * deg);
     m_cos_max_crease =

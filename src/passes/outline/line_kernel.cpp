@@ -12,13 +12,13 @@ namespace comicpass::outline {
 
 vfloat4 OutlineState::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
                                    const std::vector<int>& tap_offsets, int x,
-                                   int y, int lanes, float quiet_below) const
+                                   int y, int lanes, QuietBelow quiet) const
 {
     size_t centre[4];
     if (m_p.distortion <= 0) {
         for (int l = 0; l < 4; ++l)
             centre[l] = tile.index(x + l, y);
-        return line_alpha4(tile, tap_offsets, centre, true, lanes, quiet_below);
+        return line_alpha4(tile, tap_offsets, centre, true, lanes, quiet);
     }
     const Region& dw = gb.data_window();
     int ix[4], iy[4];
@@ -50,8 +50,7 @@ vfloat4 OutlineState::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
             weight[3] == 0)
             continue; // a whole-pixel offset: this corner adds nothing
         alpha += vfloat4(weight) *
-                 line_alpha4(tile, tap_offsets, centre, false, lanes,
-                             std::numeric_limits<float>::infinity());
+                 line_alpha4(tile, tap_offsets, centre, false, lanes, quiet);
     }
     return alpha;
 }
@@ -64,30 +63,19 @@ vfloat4 OutlineState::pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
 vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
                                   const std::vector<int>& tap_offsets,
                                   const size_t centre[4], bool contiguous,
-                                  int lanes, float quiet_below) const
+                                  int lanes, QuietBelow quiet) const
 {
     using F = SampleTile::Field;
-    float lane_reach[4], lane_lo[4], lane_hi[4];
-    bool any_line = false;
-    vbool4 active = vbool4::False();
-    for (int l = 0; l < 4; ++l) {
-        const CentreSetup setup =
-            l < lanes ? centre_setup(tile, centre[l]) : no_line;
-        lane_reach[l] = setup.reach;
-        lane_lo[l] = setup.lo;
-        lane_hi[l] = setup.hi;
-        active.setcomp(l, !setup.empty);
-        any_line |= !setup.empty;
-    }
-    if (!any_line)
+    const CentreSetups setups = centre_setups(tile, centre, contiguous, lanes);
+    // Every tap's difference below where the line starts, and nothing else
+    // to ink: each tap's edge is +0, and so is the alpha.
+    const vfloat4 quiet_below = OIIO::simd::select(
+        setups.wide, vfloat4(quiet.any_width), vfloat4(quiet.not_wide));
+    if (OIIO::simd::all(setups.empty | (quiet_below < setups.lo)))
         return vfloat4::Zero();
-    // Every tap's difference below where each line starts, and nothing
-    // else to ink: each tap's edge is +0, and so is the alpha.
-    bool quiet = true;
-    for (int l = 0; l < lanes; ++l)
-        quiet &= !active[l] || quiet_below < lane_lo[l];
-    if (quiet)
-        return vfloat4::Zero();
+    vbool4 active = !setups.empty;
+    // The reach, dearer, only once a tap is to be read.
+    float lane_reach[4] = {};
     for (int l = 0; l < lanes; ++l)
         if (active[l])
             lane_reach[l] = centre_reach(tile, centre[l]);
@@ -102,7 +90,7 @@ vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
             return vfloat4(at(0));
         return vfloat4(*at(0), *at(1), *at(2), *at(3));
     };
-    const vfloat4 reach(lane_reach), lo(lane_lo), hi(lane_hi);
+    const vfloat4 reach(lane_reach), lo = setups.lo, hi = setups.hi;
     const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One();
     const vfloat4 fringe(line_fringe(m_p.antialias));
     const bool near_side = m_p.side == LineSide::Near && m_has_depth;
@@ -120,6 +108,7 @@ vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
     const vfloat4 min_crease(m_cos_min_crease),
         crease_span(m_cos_max_crease - m_cos_min_crease);
     const vfloat4 normal_weight(m_p.normal_weight);
+    const bool flat_skips_crease = m_cos_max_crease - m_cos_min_crease < 0.0f;
     const vfloat4 span = hi - lo;
     const vfloat4 facing_c = load(F::Facing, 0),
                   contour_weight(m_p.contour_weight), jump_lo(contour_jump_lo),
@@ -167,7 +156,11 @@ vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
                          OIIO::simd::abs(dx * nqx + dy * nqy + dz * nqz));
             else
                 d = OIIO::simd::sqrt(dx * dx + dy * dy + dz * dz);
-            vfloat4 surface_edge = smoothstep4(lo, span, d);
+            // Most taps lie on the centre's own surface, below where every
+            // line starts: their smoothstep is +0, without its division.
+            vfloat4 surface_edge = OIIO::simd::any(active & !(d < lo))
+                                       ? smoothstep4(lo, span, d)
+                                       : zero;
             // An ID that is not known (NaN: an index pass's value between
             // two indices, see round_index_ids()) draws no ID edge: the
             // position step above must find the edge there.
@@ -185,12 +178,16 @@ vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
                     max4(surface_edge, material_weight), surface_edge);
             // The near sheet of an inner contour: the neighbour behind
             // faces the camera more than the centre, across a small step.
-            if (m_contours)
-                surface_edge =
-                    max4(surface_edge,
-                         smoothstep4(jump_lo, jump_span,
-                                     load(F::Facing, offset) - facing_c) *
-                             smoothstep4(gap_lo, gap_span, d) * contour_weight);
+            // (No lane's jump above contour_jump_lo: each lane's term is
+            // +0, or NaN, and max4() keeps surface_edge either way.)
+            if (m_contours) {
+                const vfloat4 jump = load(F::Facing, offset) - facing_c;
+                if (OIIO::simd::any(active & (jump > jump_lo)))
+                    surface_edge = max4(surface_edge,
+                                        smoothstep4(jump_lo, jump_span, jump) *
+                                            smoothstep4(gap_lo, gap_span, d) *
+                                            contour_weight);
+            }
             edge = OIIO::simd::select(
                 silhouette, edge,
                 OIIO::simd::select(behind, surface_edge, zero));
@@ -198,19 +195,23 @@ vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
             // side: both sides draw, each with half the width, and the line
             // is centred on it. A neighbour across a depth edge in front is
             // another surface, not a crease.
-            if (creases) {
+            // With the crease's span below 0 (the cosine falls as the
+            // angle grows), normals at or within min_crease of each other
+            // give +0: no lane that draws gains, and best stays.
+            const vfloat4 normals = ncx * nqx + ncy * nqy + ncz * nqz;
+            // Only active lanes: a crease's weight can exceed the line
+            // weight that retired a lane (at reach < 1).
+            const vbool4 draws = active & (!silhouette) & (behind | (d < lo));
+            if (creases &&
+                (!flat_skips_crease ||
+                 OIIO::simd::any(draws & !(normals >= min_crease)))) {
                 const vfloat4 crease =
-                    smoothstep4(min_crease, crease_span,
-                                ncx * nqx + ncy * nqy + ncz * nqz) *
+                    smoothstep4(min_crease, crease_span, normals) *
                     normal_weight;
                 const vfloat4 wc =
                     m_p.antialias ? clamp4(crease_reach - distance, zero, one)
                                   : OIIO::simd::select(distance <= crease_reach,
                                                        one, zero);
-                // Only active lanes: a crease's weight can exceed the
-                // line weight that retired a lane (at reach < 1).
-                const vbool4 draws =
-                    active & (!silhouette) & (behind | (d < lo));
                 lane_best =
                     OIIO::simd::select(draws, max4(best, crease * wc), best);
             }
@@ -241,7 +242,8 @@ OutlineState::line_alphas(const GBuffer& gb, const Region& area,
         tap_offsets[t] = m_taps[t].dy * stride + m_taps[t].dx;
     SampleTile& tile = buffers.tile;
     // Quiet windows are found around undistorted centres.
-    const bool find_quiet = m_p.distortion <= 0;
+    const bool find_quiet = m_p.distortion <= 0,
+               short_windows = find_quiet && m_short_reach < margin;
     for (int tx0 = x0; tx0 < x1; tx0 += tile_columns) {
         const int tx1 = std::min(x1, tx0 + tile_columns);
         gather(gb,
@@ -249,17 +251,25 @@ OutlineState::line_alphas(const GBuffer& gb, const Region& area,
                       y1 + margin),
                tile);
         const int groups = (tx1 - tx0 + 3) / 4;
+        const bool wide_bounds =
+            find_quiet &&
+            (!short_windows || has_wide_lines(tile, tx0, tx1, y0, y1));
         if (find_quiet)
-            quiet_limits(tile, margin, y0, y1, groups, buffers);
+            quiet_limits(tile, margin, y0, y1, groups, wide_bounds, buffers);
         for (int y = y0; y < y1; ++y)
             for (int x = tx0; x < tx1; x += 4) {
                 const int lanes = std::min(4, tx1 - x);
-                const float quiet_below =
-                    find_quiet ? buffers.quiet[size_t(y - y0) * size_t(groups) +
-                                               size_t((x - tx0) / 4)]
-                               : std::numeric_limits<float>::infinity();
-                const vfloat4 a = pixel_alpha4(gb, tile, tap_offsets, x, y,
-                                               lanes, quiet_below);
+                const size_t group =
+                    size_t(y - y0) * size_t(groups) + size_t((x - tx0) / 4);
+                constexpr float none = std::numeric_limits<float>::infinity();
+                // (A bound not computed is never read: no line is wide.)
+                const float any_width =
+                    wide_bounds ? buffers.quiet[group] : none;
+                const QuietBelow quiet{
+                    any_width,
+                    short_windows ? buffers.quiet_short[group] : any_width};
+                const vfloat4 a =
+                    pixel_alpha4(gb, tile, tap_offsets, x, y, lanes, quiet);
                 for (int l = 0; l < lanes; ++l)
                     alpha[size_t(y - y0) * size_t(w) + size_t(x + l - x0)] =
                         a[l];

@@ -176,23 +176,31 @@ public:
         std::vector<float> alpha;
         std::vector<int> tap_offsets;
         SampleTile tile;
-        /// quiet_limits(): per group of four centres, per row.
-        std::vector<float> quiet;
+        /// quiet_limits(): per group of four centres, per row, over the
+        /// widest window the taps reach, and over the window of lines
+        /// that are not wide (m_short_reach).
+        std::vector<float> quiet, quiet_short;
         std::vector<float> derived, column, window, extremes, prefix, suffix;
     };
 
 private:
-    /// Where the line's thresholds and width stand at a centre pixel.
-    struct CentreSetup {
-        bool empty; ///< background on the near side: no line at all
-        float reach, lo, hi;
+    /// Where the lines' thresholds stand at four centre pixels (tile
+    /// indices; side by side when `contiguous`, else as given); lanes from
+    /// `lanes` on are empty.
+    struct CentreSetups {
+        OIIO::simd::vbool4 empty; ///< no line at all (background, near side)
+        /// Nearer than the near depth: the line may be wider there, its
+        /// taps beyond m_short_reach.
+        OIIO::simd::vbool4 wide;
+        OIIO::simd::vfloat4 lo, hi; ///< 0 where empty
     };
-    /// No line: its reach of 0 gives every tap a weight of 0.
-    static constexpr CentreSetup no_line{true, 0, 0, 0};
+    CentreSetups centre_setups(const SampleTile& tile, const size_t centre[4],
+                               bool contiguous, int lanes) const;
+    /// Whether a centre of the tile's rows [y0, y1) and columns [x0, x1)
+    /// has a wide line (CentreSetups::wide).
+    bool has_wide_lines(const SampleTile& tile, int x0, int x1, int y0,
+                        int y1) const;
     void gather(const GBuffer& gb, const Region& area, SampleTile& tile) const;
-    /// The centre's thresholds (its reach left 0: centre_reach(), dearer,
-    /// is only needed once a tap is to be read).
-    CentreSetup centre_setup(const SampleTile& tile, size_t centre) const;
     float centre_reach(const SampleTile& tile, size_t centre) const;
     /// The line width factor from the light at a centre: read where a
     /// centre's reach is, not gathered for every pixel a tap may read.
@@ -202,35 +210,43 @@ private:
     /// pixels at a time.
     void gather_facing(SampleTile& tile) const;
     /// For each group of four side-by-side centres (x = the tile's first
-    /// centre column + 4 g, rows [y0, y1)) whose taps all reach less than
-    /// `reach` pixels on each axis: a distance below which every tap's
-    /// position difference is sure to lie, when no tap can meet anything
-    /// else that inks (background, another ID, a crease, a non-finite
-    /// value); +inf when one might. A group whose centres' line starts
-    /// beyond it gets no line, without a tap being read.
-    void quiet_limits(const SampleTile& tile, int reach, int y0, int y1,
-                      int groups, OutlineScratch& scratch) const;
+    /// centre column + 4 g, rows [y0, y1)) whose taps reach at most
+    /// m_short_reach pixels on each axis, and (when some centre has a
+    /// `wide` line, or no line is short) for those whose taps reach less
+    /// than `margin` (the tile's margin): a distance below
+    /// which every tap's position difference is sure to lie, when no tap
+    /// can meet anything else that inks (background, another ID, a crease,
+    /// a non-finite value); +inf when one might. A group whose centres'
+    /// line starts beyond it gets no line, without a tap being read.
+    void quiet_limits(const SampleTile& tile, int margin, int y0, int y1,
+                      int groups, bool wide, OutlineScratch& scratch) const;
     /// quiet_limits()'s steps: the extremes of each field over every
-    /// group's window, then the bounds they prove.
-    void window_stats(const SampleTile& tile, int reach, size_t rows,
+    /// group's window of `reach` (`inset` pixels inside the tile's
+    /// margin), then the bounds they prove.
+    void window_stats(const SampleTile& tile, int reach, int inset, size_t rows,
                       int groups, const float* const* inputs, size_t in_fours,
                       OutlineScratch& scratch) const;
     void quiet_bounds(const glm::vec3& origin, size_t in_fours,
-                      OutlineScratch& scratch) const;
+                      OutlineScratch& scratch,
+                      std::vector<float>& quiet_below) const;
+    /// quiet_limits()'s bounds for four centres (+inf for none): for
+    /// lines of any width, and for lines that are not wide.
+    struct QuietBelow {
+        float any_width, not_wide;
+    };
     /// The line alpha at four centre pixels (tile indices); `lanes` of
     /// them are in the frame. `contiguous`: the centres are side by side.
-    /// `quiet_below`: quiet_limits()'s bound for them (+inf for none).
     OIIO::simd::vfloat4 line_alpha4(const SampleTile& tile,
                                     const std::vector<int>& tap_offsets,
                                     const size_t centre[4], bool contiguous,
-                                    int lanes, float quiet_below) const;
+                                    int lanes, QuietBelow quiet) const;
     /// The line alpha of the four pixels (x .. x+3, y): at the pixels, or
     /// with the wobble at the points the noise moves them to, bilinear
     /// between the four pixels around each point, so a line moves
     /// smoothly as the noise does, not a whole pixel at a time.
     OIIO::simd::vfloat4 pixel_alpha4(const GBuffer& gb, const SampleTile& tile,
                                      const std::vector<int>& tap_offsets, int x,
-                                     int y, int lanes, float quiet_below) const;
+                                     int y, int lanes, QuietBelow quiet) const;
     /// The line alpha of every pixel of `area`, row by row, in the
     /// scratch's buffer: tile by tile, four pixels at a time.
     const std::vector<float>& line_alphas(const GBuffer& gb, const Region& area,
@@ -280,6 +296,9 @@ private:
     SceneUnits m_units{};
     // Resolved in prepare().
     std::vector<Tap> m_taps;
+    /// The reach (pixels on each axis) of every tap of a line no wider
+    /// than at the near depth, which most centres' lines are.
+    int m_short_reach = 0;
     // Positions rebuilt from depth when the file has none.
     bool m_rebuild = false;
     float m_centre_x = 0, m_centre_y = 0, m_depth_to_camera = 0;

@@ -117,17 +117,20 @@ void column_extremes(const float* row, size_t stride, size_t tile_groups,
 // Each field's least and greatest value over every centre group's window:
 // over each four columns of the tile, then the window's rows (2 reach + 1),
 // then its columns (the 2 reach + 4 of four centres' taps, rounded out to
-// whole fours: the tile's first column is the first group's first).
-void OutlineState::window_stats(const SampleTile& tile, int reach, size_t rows,
-                                int groups, const float* const* inputs,
-                                size_t in_fours, OutlineScratch& scratch) const
+// whole fours). The tile's first column is the first group's first less
+// the margin; a window of `reach` starts `inset` = margin - reach pixels
+// further in, on both axes.
+void OutlineState::window_stats(const SampleTile& tile, int reach, int inset,
+                                size_t rows, int groups,
+                                const float* const* inputs, size_t in_fours,
+                                OutlineScratch& scratch) const
 {
     const size_t stride = size_t(tile.stride), tile_rows = tile.plane / stride,
-                 tile_groups = (stride + 3) / 4,
-                 across = (size_t(2 * reach + 4) + 3) / 4,
-                 tall = size_t(2 * reach + 1);
+                 tile_groups = (stride + 3) / 4, first_four = size_t(inset) / 4,
+                 last_four = size_t(inset + 2 * reach + 3) / 4,
+                 tall = size_t(2 * reach + 1), windows = tile_rows - tall + 1;
     scratch.column.resize(2 * tile_rows * tile_groups);
-    scratch.window.resize(2 * rows * tile_groups);
+    scratch.window.resize(2 * windows * tile_groups);
     // (The last four's unused lanes hold whatever they held: never read.)
     scratch.extremes.resize(stats * in_fours);
     const auto lo = [](float a, float b) { return std::min(a, b); };
@@ -142,7 +145,7 @@ void OutlineState::window_stats(const SampleTile& tile, int reach, size_t rows,
                             column_lo + r * tile_groups,
                             column_hi + r * tile_groups);
         float* window_lo = scratch.window.data();
-        float* window_hi = window_lo + rows * tile_groups;
+        float* window_hi = window_lo + windows * tile_groups;
         window_reduce(column_lo, tile_rows, tall, tile_groups, window_lo,
                       scratch.prefix, scratch.suffix, lo);
         window_reduce(column_hi, tile_rows, tall, tile_groups, window_hi,
@@ -152,10 +155,10 @@ void OutlineState::window_stats(const SampleTile& tile, int reach, size_t rows,
             float* stat =
                 scratch.extremes.data() + size_t(2 * f + side) * in_fours;
             for (size_t r = 0; r < rows; ++r) {
-                const float* w = window + r * tile_groups;
+                const float* w = window + (r + size_t(inset)) * tile_groups;
                 float* out = stat + r * size_t(groups);
-                std::copy_n(w, groups, out);
-                for (size_t j = 1; j < across; ++j)
+                std::copy_n(w + first_four, groups, out);
+                for (size_t j = first_four + 1; j <= last_four; ++j)
                     for (size_t g = 0; g < size_t(groups); ++g)
                         out[g] = side ? std::max(out[g], w[g + j])
                                       : std::min(out[g], w[g + j]);
@@ -168,11 +171,12 @@ void OutlineState::window_stats(const SampleTile& tile, int reach, size_t rows,
 // which every tap's difference is sure to lie, or +inf where a tap might
 // meet something else that inks.
 void OutlineState::quiet_bounds(const glm::vec3& origin, size_t in_fours,
-                                OutlineScratch& scratch) const
+                                OutlineScratch& scratch,
+                                std::vector<float>& quiet_below) const
 {
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
     const bool creases = m_has_normal && m_p.normal_weight > 0;
-    scratch.quiet.resize(in_fours);
+    quiet_below.resize(in_fours);
     using OIIO::simd::abs;
     using OIIO::simd::max;
     using OIIO::simd::min;
@@ -227,12 +231,12 @@ void OutlineState::quiet_bounds(const glm::vec3& origin, size_t in_fours,
         // A NaN limit compares false with every lo: no skip.
         OIIO::simd::select(quiet, limit,
                            vfloat4(std::numeric_limits<float>::infinity()))
-            .store(scratch.quiet.data() + i);
+            .store(quiet_below.data() + i);
     }
 }
 
-void OutlineState::quiet_limits(const SampleTile& tile, int reach, int y0,
-                                int y1, int groups,
+void OutlineState::quiet_limits(const SampleTile& tile, int margin, int y0,
+                                int y1, int groups, bool wide,
                                 OutlineScratch& scratch) const
 {
     const size_t plane = tile.plane, stride = size_t(tile.stride),
@@ -258,8 +262,19 @@ void OutlineState::quiet_limits(const SampleTile& tile, int reach, int y0,
                              tile.field(F::Facing)};
     // Each stat's values for the rows' groups, in fours.
     const size_t in_fours = (rows * size_t(groups) + 3) / 4 * 4;
-    window_stats(tile, reach, rows, groups, inputs, in_fours, scratch);
-    quiet_bounds(origin, in_fours, scratch);
+    // Most centres' lines are no wider than at the near depth: over their
+    // smaller window more groups are quiet, and the wide window is needed
+    // only where a line is wide.
+    const bool short_windows = m_short_reach < margin;
+    if (short_windows) {
+        window_stats(tile, m_short_reach, margin - m_short_reach, rows, groups,
+                     inputs, in_fours, scratch);
+        quiet_bounds(origin, in_fours, scratch, scratch.quiet_short);
+    }
+    if (wide || !short_windows) {
+        window_stats(tile, margin, 0, rows, groups, inputs, in_fours, scratch);
+        quiet_bounds(origin, in_fours, scratch, scratch.quiet);
+    }
 }
 
 } // namespace comicpass::outline

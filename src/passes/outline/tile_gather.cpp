@@ -115,30 +115,72 @@ float OutlineState::light_weight(const SampleTile& tile, size_t centre) const
                               m_p.light_weight);
 }
 
-OutlineState::CentreSetup OutlineState::centre_setup(const SampleTile& tile,
-                                                     size_t centre) const
+OutlineState::CentreSetups OutlineState::centre_setups(const SampleTile& tile,
+                                                       const size_t centre[4],
+                                                       bool contiguous,
+                                                       int lanes) const
 {
+    const auto load = [&](SampleTile::Field f) {
+        const float* plane = tile.field(f);
+        if (contiguous)
+            return vfloat4(plane + centre[0]);
+        return vfloat4(plane[centre[0]], plane[centre[1]], plane[centre[2]],
+                       plane[centre[3]]);
+    };
+    const vfloat4 zero = vfloat4::Zero();
     const bool near_side = m_p.side == LineSide::Near && m_has_depth;
-    const bool c_bg = tile.field(SampleTile::Background)[centre] != 0.0f;
+    const vbool4 c_bg = load(SampleTile::Background) != zero;
     // On the near side only, the background never carries a line: the
     // silhouette is drawn inside the object.
-    if (c_bg && near_side)
-        return no_line;
-    const float dc = tile.field(SampleTile::Depth)[centre];
+    vbool4 empty = OIIO::simd::vint4(lanes) <= OIIO::simd::vint4(0, 1, 2, 3);
+    if (near_side)
+        empty |= c_bg;
+    const vfloat4 dc = load(SampleTile::Depth), near(m_units.near);
+    const bool adaptive = m_p.depth_adaptive && m_has_depth;
+    // centre_reach()'s widening nearer than `near` (a depth that is not a
+    // number is taken as wide).
+    const vbool4 wide =
+        adaptive ? (!empty) & (!c_bg) & (!(dc >= near)) : vbool4::False();
+    vfloat4 lo, hi;
     if (m_relative_gaps) {
         // A fraction of the depth at every depth: the ratio is the same in
         // any scene unit. (A background centre only meets silhouettes.)
-        const float depth = c_bg ? m_units.near : dc;
-        return {false, 0.0f, m_p.min_gap * depth, m_p.max_gap * depth};
+        const vfloat4 depth = OIIO::simd::select(c_bg, near, dc);
+        lo = vfloat4(m_p.min_gap) * depth;
+        hi = vfloat4(m_p.max_gap) * depth;
+    } else {
+        // Depth-adaptive thresholds grow with depth, like the size of a
+        // pixel on the surface (std::clamp's comparisons).
+        const vfloat4 far(m_units.far);
+        const vfloat4 scale =
+            adaptive ? OIIO::simd::select(
+                           c_bg, vfloat4::One(),
+                           OIIO::simd::select(
+                               dc < near, near,
+                               OIIO::simd::select(far < dc, far, dc)) /
+                               near)
+                     : vfloat4::One();
+        lo = vfloat4(m_units.min_distance) * scale;
+        hi = vfloat4(m_units.max_distance) * scale;
     }
-    // Depth-adaptive thresholds grow with depth, like the size of a pixel
-    // on the surface.
-    const float scale =
-        m_p.depth_adaptive && m_has_depth && !c_bg
-            ? std::clamp(dc, m_units.near, m_units.far) / m_units.near
-            : 1.0f;
-    return {false, 0.0f, m_units.min_distance * scale,
-            m_units.max_distance * scale};
+    return {empty, wide, OIIO::simd::select(empty, zero, lo),
+            OIIO::simd::select(empty, zero, hi)};
+}
+
+bool OutlineState::has_wide_lines(const SampleTile& tile, int x0, int x1,
+                                  int y0, int y1) const
+{
+    if (!m_p.depth_adaptive || !m_has_depth)
+        return false;
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; x += 4) {
+            const size_t centre[4] = {tile.index(x, y)};
+            if (OIIO::simd::any(
+                    centre_setups(tile, centre, true, std::min(4, x1 - x))
+                        .wide))
+                return true;
+        }
+    return false;
 }
 
 float OutlineState::centre_reach(const SampleTile& tile, size_t centre) const
