@@ -68,6 +68,7 @@ add_library(comicpass_lib
   pipeline/object_look_mix.cpp
   pipeline/input_description.cpp
   pipeline/frame_renderer.cpp
+  pipeline/survey_bands.cpp
   pipeline/views.cpp
   pipeline/render_frame.cpp
   pipeline/batch.cpp

@@ -99,25 +99,49 @@ int GBuffer::hold_rows_from(const GBuffer& previous, int begin, int end)
     begin = std::max(begin, previous.m_rows_begin);
     end = std::clamp(end, begin,
                      std::min(m_data_window.yend, begin + m_capacity_rows));
-    const int keep_begin = begin;
-    const int keep_end = std::min(end, previous.m_rows_end);
-    const auto copy = [&](RolePlane& to, const RolePlane& from) {
-        const size_t row = row_bytes(to, width());
-        std::memcpy(bytes_of(to),
-                    bytes_of(from) +
-                        size_t(keep_begin - previous.m_rows_begin) * row,
-                    size_t(keep_end - keep_begin) * row);
-    };
-    if (keep_end > keep_begin) {
-        for (size_t i = 0; i < m_planes.size(); ++i)
-            if (!m_planes[i].empty())
-                copy(m_planes[i], previous.m_planes[i]);
-        for (size_t i = 0; i < m_extra.size(); ++i)
-            copy(m_extra[i], previous.m_extra[i]);
-    }
     m_rows_begin = begin;
     m_rows_end = end;
+    const int keep_end = std::min(end, previous.m_rows_end);
+    if (keep_end > begin)
+        copy_rows_from(previous, begin, keep_end);
     return std::max(begin, keep_end);
+}
+
+void GBuffer::copy_rows_from(const GBuffer& from, int y0, int y1)
+{
+    const auto copy = [&](RolePlane& to, const RolePlane& source) {
+        const size_t row = row_bytes(to, width());
+        std::memcpy(bytes_of(to) + size_t(y0 - m_rows_begin) * row,
+                    bytes_of(source) + size_t(y0 - from.m_rows_begin) * row,
+                    size_t(y1 - y0) * row);
+    };
+    for (size_t i = 0; i < m_planes.size(); ++i)
+        if (!m_planes[i].empty())
+            copy(m_planes[i], from.m_planes[i]);
+    for (size_t i = 0; i < std::min(m_extra.size(), from.m_extra.size()); ++i)
+        copy(m_extra[i], from.m_extra[i]);
+}
+
+void GBuffer::release_rows_above(int end)
+{
+    // From the top each time: the pages a release left at its end are
+    // wholly inside the next, and released pages cost nothing again.
+    const int from = m_rows_begin;
+    end = std::min(end, m_rows_end);
+    if (end <= from)
+        return;
+    const auto release = [&](RolePlane& p) {
+        const size_t row = row_bytes(p, width());
+        unsigned char* data = bytes_of(p);
+        release_pixel_memory(data + size_t(from - m_rows_begin) * row,
+                             data + size_t(end - m_rows_begin) * row,
+                             size_t(m_capacity_rows) * row);
+    };
+    for (RolePlane& p : m_planes)
+        if (!p.empty())
+            release(p);
+    for (RolePlane& p : m_extra)
+        release(p);
 }
 
 } // namespace comicpass

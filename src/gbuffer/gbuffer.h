@@ -116,6 +116,13 @@ public:
     /// while the passes still read `previous`. Returns the first row that
     /// holds no data yet.
     int hold_rows_from(const GBuffer& previous, int begin, int end);
+    /// Copy rows [y0, y1), which both hold, from `from` (a G-buffer of the
+    /// same frame and planes): every plane, and the extras `from` has.
+    void copy_rows_from(const GBuffer& from, int y0, int y1);
+    /// Rows above `end` are read no more: their memory goes back to the
+    /// system (release_pixel_memory), so a frame held whole takes memory
+    /// only for the rows between decode and paint.
+    void release_rows_above(int end);
 
     /// A three-channel role at (x, y), float or half.
     glm::vec3 vec3(Role role, int x, int y) const

@@ -112,18 +112,21 @@ GBuffer GBufferDecoder::read_all() const
 
 void GBufferDecoder::read_rows(GBuffer& gb, int y0, int y1) const
 {
-    for (int part = 0; part < int(m_by_part.size()); ++part) {
-        const bool extras =
-            std::any_of(m_extras.begin(), m_extras.end(),
-                        [&](const ExtraChannels& e) { return e.part == part; });
-        if ((!m_by_part[size_t(part)].empty() || extras) && y1 > y0)
+    for (int part = 0; part < int(m_by_part.size()); ++part)
+        if (decodes_part(part) && y1 > y0)
             read_part_rows(gb, part, y0, y1);
-    }
     for (const auto& [role, storage] : m_roles)
         if ((*m_mapping)[role]->integer_ids)
             for (int y = y0; y < y1; ++y)
                 round_index_ids(gb.at(role, gb.data_window().xbegin, y),
                                 size_t(gb.width()));
+}
+
+bool GBufferDecoder::decodes_part(int part) const
+{
+    return !m_by_part[size_t(part)].empty() ||
+           std::any_of(m_extras.begin(), m_extras.end(),
+                       [&](const ExtraChannels& e) { return e.part == part; });
 }
 
 void round_index_ids(float* ids, size_t n)

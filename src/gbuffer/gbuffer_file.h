@@ -75,6 +75,12 @@ public:
     /// Decode rows [y0, y1) into `gb`, which must hold them (rows_begin()
     /// <= y0, y1 <= rows_end()).
     void read_rows(GBuffer& gb, int y0, int y1) const;
+    /// The rows of the file's chunks (scanline blocks or tile rows), from
+    /// the top of the data window: rows decoded in other runs than their
+    /// chunk's inflate it again. The tallest of the parts decoded.
+    int rows_per_chunk() const;
+    /// The part whose windows the G-buffer takes.
+    int base_part() const { return m_base_part; }
 
 private:
     friend class GBufferFile;
@@ -82,6 +88,8 @@ private:
                    std::vector<RoleRequest> roles, ColorConversion convert,
                    std::vector<ExtraChannels> extras);
     void read_part_rows(GBuffer& gb, int part, int y0, int y1) const;
+    /// Whether a role or an extra is decoded from the part.
+    bool decodes_part(int part) const;
     class PartDecode;
 
     struct Target {

@@ -483,6 +483,24 @@ private:
     std::unique_ptr<CoreRows> m_core; // null: OpenEXR's C++ library decodes
 };
 
+int GBufferDecoder::rows_per_chunk() const
+{
+    int rows = 1;
+    for (int part = 0; part < int(m_by_part.size()); ++part) {
+        if (!decodes_part(part))
+            continue;
+        const PartHeader& header = m_file->m_parts[size_t(part)];
+        int32_t lines = 1;
+        if (header.tile_width > 0)
+            lines = header.tile_height;
+        else if (exr_get_scanlines_per_chunk(m_file->m_core->context(), part,
+                                             &lines) != EXR_ERR_SUCCESS)
+            lines = 1;
+        rows = std::max(rows, int(lines));
+    }
+    return rows;
+}
+
 void GBufferDecoder::read_part_rows(GBuffer& gb, int part, int y0, int y1) const
 {
     PartDecode decode(*m_file, m_file->m_core.get(),

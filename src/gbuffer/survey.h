@@ -27,8 +27,8 @@ public:
     for_each_row(const std::function<void(const GBuffer&, int)>& fn) const = 0;
 
     /// The sample rows of a data window: every row of a small frame, else
-    /// about 34 rows spread evenly, each in the middle of a 16-row EXR
-    /// chunk so a streamed survey decodes as few chunks as possible.
+    /// about 34 rows spread evenly, two in each of 17 16-row EXR chunks so
+    /// a streamed survey decodes as few chunks as possible.
     static std::vector<int> sample_rows(const Region& data_window);
 };
 

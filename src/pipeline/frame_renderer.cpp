@@ -10,6 +10,7 @@
 
 #include "passes/common/lighting.h"
 #include "pipeline/input_description.h"
+#include "pipeline/survey_bands.h"
 #include "util/parallel.h"
 #include "util/stopwatch.h"
 
@@ -63,62 +64,6 @@ int round_up(int n, int multiple)
 {
     return (n + multiple - 1) / multiple * multiple;
 }
-
-// The survey of a streamed frame: decodes the sample rows, with a row of
-// context either side, once, in bands of adjacent rows.
-class StreamSurvey final : public GBufferSurvey {
-public:
-    StreamSurvey(const GBufferDecoder& decoder, const GBuffer& header)
-        : m_decoder(decoder), m_header(header)
-    {
-    }
-    const GBuffer& header() const override { return m_header; }
-    void for_each_row(
-        const std::function<void(const GBuffer&, int)>& fn) const override
-    {
-        if (m_bands.empty())
-            decode();
-        for (const Band& band : m_bands)
-            for (int y : band.rows)
-                fn(band.gb, y);
-    }
-
-private:
-    struct Band {
-        GBuffer gb;
-        std::vector<int> rows;
-    };
-    void decode() const
-    {
-        const Region& dw = m_header.data_window();
-        std::vector<int> rows = sample_rows(dw);
-        // Room for every band first: a GBuffer is copied, planes and all,
-        // when the vector grows (its metadata's move may throw).
-        m_bands.reserve(rows.size());
-        for (size_t i = 0; i < rows.size();) {
-            size_t j = i + 1;
-            while (j < rows.size() && rows[j] - rows[j - 1] <= 2)
-                ++j;
-            const int b0 = std::max(dw.ybegin, rows[i] - 1);
-            const int b1 = std::min(dw.yend, rows[j - 1] + 2);
-            Band band{m_decoder.make_window(b1 - b0),
-                      {rows.begin() + long(i), rows.begin() + long(j)}};
-            band.gb.slide_rows(b0, b1);
-            band.gb.frame_number = m_header.frame_number;
-            m_bands.push_back(std::move(band));
-            i = j;
-        }
-        // A band is a chunk or two: side by side, or one thread inflates
-        // them all while the others wait.
-        parallel_for(0, int64_t(m_bands.size()), [&](int64_t b) {
-            GBuffer& gb = m_bands[size_t(b)].gb;
-            m_decoder.read_rows(gb, gb.rows_begin(), gb.rows_end());
-        });
-    }
-    const GBufferDecoder& m_decoder;
-    const GBuffer& m_header;
-    mutable std::vector<Band> m_bands;
-};
 
 // The roles every plan decodes, each once, in the most precise storage any
 // of them asks for.
@@ -192,28 +137,13 @@ void FrameRenderer::start(bool masks, bool output_has_alpha)
         passes += plan->size();
     const uint64_t bytes_per_row =
         row_bytes(m_file, m_roles, m_mix.matte_channels(), passes);
-    if (!m_streamed) {
+    if (!m_streamed)
         check_memory(m_file, bytes_per_row * uint64_t(m_file.part(0).height()));
-        const auto start = Clock::now();
-        m_gbuffer = m_decoder.read_all();
-        m_decode_seconds += seconds_since(start);
-        m_gbuffer.frame_number = m_frame_number;
-        prepare(WholeGBufferSurvey(m_gbuffer), masks, output_has_alpha);
-        if (m_denoise.on()) {
-            m_denoise.attach(m_gbuffer);
-            m_denoise.keep_raw(m_gbuffer, m_gbuffer.rows_begin(),
-                               m_gbuffer.rows_end());
-            smooth_light(m_gbuffer);
-        }
-        return;
-    }
-    // Strips of rows, each with the rows the passes read around it: the
-    // memory is a window of rows, whatever the frame's size. The
-    // window's edges fall on 16-row EXR chunks, so no chunk is decoded
-    // twice.
-    GBuffer header = m_decoder.make_window(0);
-    header.frame_number = m_frame_number;
-    prepare(StreamSurvey(m_decoder, header), masks, output_has_alpha);
+    const auto survey_start = Clock::now();
+    m_survey.emplace(m_decoder, m_frame_number);
+    m_decode_seconds += seconds_since(survey_start);
+    prepare(*m_survey, masks, output_has_alpha);
+    const GBuffer& header = m_survey->header();
     int halo = 0;
     for (const Plan* plan : plans())
         halo = std::max(
@@ -222,14 +152,36 @@ void FrameRenderer::start(bool masks, bool output_has_alpha)
     // passes read.
     if (m_denoise.on())
         halo += LightDenoise::reach;
+    // On 16-row EXR chunks, so no chunk is decoded twice.
     m_halo = round_up(halo, 16);
-    check_memory(m_file,
-                 bytes_per_row * uint64_t(2 * (m_strip_rows + 2 * m_halo)));
+    const Region& dw = header.data_window();
+    if (!m_streamed) {
+        // Every row, decoded strip by strip ahead of the passes; the
+        // memory of rows behind them goes back (run_rows()). A small
+        // frame's survey has decoded it already.
+        m_gbuffer = m_survey->take_whole_frame();
+        m_decoded_end = m_gbuffer.rows_end() == dw.yend ? dw.yend : dw.ybegin;
+        if (m_decoded_end == dw.ybegin) {
+            m_gbuffer = m_decoder.make_window(dw.height());
+            m_gbuffer.slide_rows(dw.ybegin, dw.yend);
+        }
+    } else {
+        // Strips of rows, each with the rows the passes read around it:
+        // the memory is two windows of rows (the one painted, the next
+        // being filled), whatever the frame's size.
+        check_memory(m_file,
+                     bytes_per_row * uint64_t(2 * (m_strip_rows + 2 * m_halo)));
+        m_next = m_decoder.make_window(m_strip_rows + 2 * m_halo);
+        m_gbuffer = m_decoder.make_window(m_strip_rows + 2 * m_halo);
+    }
     for (GBuffer* window : {&m_gbuffer, &m_next}) {
-        *window = m_decoder.make_window(m_strip_rows + 2 * m_halo);
         window->frame_number = m_frame_number;
-        if (m_denoise.on())
+        if (m_denoise.on() && (m_streamed || window == &m_gbuffer))
             m_denoise.attach(*window);
+    }
+    if (m_decoded_end == dw.yend && m_denoise.on()) {
+        m_denoise.keep_raw(m_gbuffer, dw.ybegin, dw.yend);
+        smooth_light(m_gbuffer, dw.yend);
     }
 }
 
@@ -237,6 +189,23 @@ void FrameRenderer::hold_rows(int s0, int s1)
 {
     if (m_streamed)
         fill_window(m_gbuffer, nullptr, s0, s1);
+    else
+        decode_whole_through(s1 + m_halo);
+}
+
+void FrameRenderer::decode_whole_through(int end)
+{
+    end = std::min(end, m_gbuffer.data_window().yend);
+    if (end <= m_decoded_end)
+        return;
+    const auto start = Clock::now();
+    m_survey->decode_rows(m_gbuffer, m_decoded_end, end);
+    m_decode_seconds += seconds_since(start);
+    if (m_denoise.on()) {
+        m_denoise.keep_raw(m_gbuffer, m_decoded_end, end);
+        smooth_light(m_gbuffer, end);
+    }
+    m_decoded_end = end;
 }
 
 void FrameRenderer::fill_window(GBuffer& window, const GBuffer* previous,
@@ -249,24 +218,23 @@ void FrameRenderer::fill_window(GBuffer& window, const GBuffer* previous,
     const int first_new = previous
                               ? window.hold_rows_from(*previous, begin, end)
                               : window.slide_rows(begin, end);
-    m_decoder.read_rows(window, first_new, end);
+    m_survey->decode_rows(window, first_new, end);
     m_decode_seconds += seconds_since(start);
     if (m_denoise.on()) {
         m_denoise.keep_raw(window, first_new, end);
-        smooth_light(window);
+        smooth_light(window, window.rows_end());
     }
 }
 
-void FrameRenderer::smooth_light(GBuffer& window)
+void FrameRenderer::smooth_light(GBuffer& window, int decoded_end)
 {
     const Region& dw = window.data_window();
     const int begin = std::max(m_smoothed_end,
                                window.rows_begin() == dw.ybegin
                                    ? dw.ybegin
                                    : window.rows_begin() + LightDenoise::reach);
-    const int end = window.rows_end() == dw.yend
-                        ? dw.yend
-                        : window.rows_end() - LightDenoise::reach;
+    const int end =
+        decoded_end == dw.yend ? dw.yend : decoded_end - LightDenoise::reach;
     if (end <= begin)
         return;
     const auto start = Clock::now();
@@ -277,19 +245,30 @@ void FrameRenderer::smooth_light(GBuffer& window)
 
 void FrameRenderer::run_rows(Canvas& frame, int threads, int next_end)
 {
-    if (!m_streamed || next_end <= frame.rows_end()) {
+    if (next_end <= frame.rows_end()) {
         paint(frame, threads);
         return;
     }
-    // The next strip's window is decoded and smoothed beside the passes,
-    // which read only this one: the decode's waits on the file and its
-    // serial ends fill with painting.
+    // The next strip's rows are decoded and smoothed beside the passes,
+    // which read only rows already there: the decode's waits on the file
+    // and its serial ends fill with painting.
     BackgroundTask next(
-        [&] { fill_window(m_next, &m_gbuffer, frame.rows_end(), next_end); },
+        [&] {
+            if (m_streamed)
+                fill_window(m_next, &m_gbuffer, frame.rows_end(), next_end);
+            else
+                decode_whole_through(next_end + m_halo);
+        },
         threads);
     paint(frame, threads);
     next.wait();
-    std::swap(m_gbuffer, m_next);
+    if (m_streamed)
+        std::swap(m_gbuffer, m_next);
+    else
+        // Rows the next strip's passes no longer read give their memory
+        // back: a whole frame holds the survey's chunks and the rows in
+        // flight, not every row.
+        m_gbuffer.release_rows_above(frame.rows_end() - m_halo);
 }
 
 void FrameRenderer::paint(Canvas& frame, int threads)

@@ -3,6 +3,7 @@
 // for it, the run's plan and one per combination of object looks.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -14,10 +15,10 @@
 #include "canvas/canvas.h"
 #include "denoise/light_denoise.h"
 #include "gbuffer/gbuffer_file.h"
-#include "gbuffer/survey.h"
 #include "pipeline/object_look_mix.h"
 #include "pipeline/paper.h"
 #include "pipeline/prepared_passes.h"
+#include "pipeline/survey_bands.h"
 
 namespace comicpass {
 
@@ -84,13 +85,17 @@ private:
                  bool output_has_alpha);
     // Paint the object looks and mix them into `frame` by their coverage.
     void mix_looks(Canvas& frame, int threads);
+    // Decode the whole frame's rows down to `end` that are not decoded
+    // yet, and smooth their light.
+    void decode_whole_through(int end);
     // Make `window` hold rows [s0, s1) and the halo around them: the rows
     // `previous` (the window before it) holds copied, the rest decoded,
     // its light smoothed.
     void fill_window(GBuffer& window, const GBuffer* previous, int s0, int s1);
     // Smooth the light of the window's rows that have all their raw
-    // neighbours and were not smoothed yet.
-    void smooth_light(GBuffer& window);
+    // neighbours (rows to `decoded_end` hold data) and were not smoothed
+    // yet.
+    void smooth_light(GBuffer& window, int decoded_end);
     // run_rows()'s painting, on the held window.
     void paint(Canvas& frame, int threads);
 
@@ -107,6 +112,10 @@ private:
     int m_halo = 0;
     GBuffer m_gbuffer;
     GBuffer m_next; ///< streamed: the next strip's window, being filled
+    /// The survey's rows, decoded first and copied into the frame's as
+    /// its decode reaches them.
+    std::optional<SurveyBands> m_survey;
+    int m_decoded_end = 0;                ///< whole: rows above it are decoded
     std::vector<PreparedPasses> m_passes; // the run's plan first
     PreparedPaper m_paper;
     std::vector<Canvas> m_look_frames; // one per object look combination

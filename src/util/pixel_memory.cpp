@@ -2,6 +2,7 @@
 #include "util/pixel_memory.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <iterator>
 #include <map>
@@ -118,6 +119,25 @@ void free_pixel_memory(void* memory) noexcept
 {
     if (memory && !block_cache().give_back(memory))
         std::free(memory);
+}
+
+void release_pixel_memory(void* begin, void* end, size_t block_bytes) noexcept
+{
+#if defined(__linux__)
+    // Whole pages only, huge ones in a block of them: a part of one splits
+    // it into small pages.
+    const uintptr_t page =
+        block_bytes < huge_page_threshold ? 4096 : huge_page_bytes;
+    const uintptr_t first =
+        (reinterpret_cast<uintptr_t>(begin) + page - 1) / page * page;
+    const uintptr_t last = reinterpret_cast<uintptr_t>(end) / page * page;
+    if (last > first)
+        madvise(reinterpret_cast<void*>(first), last - first, MADV_DONTNEED);
+#else
+    (void)begin;
+    (void)end;
+    (void)block_bytes;
+#endif
 }
 
 } // namespace comicpass

@@ -16,6 +16,11 @@ namespace comicpass {
 /// Uninitialised; freed by free_pixel_memory whatever its size.
 void* allocate_pixel_memory(size_t bytes);
 void free_pixel_memory(void* memory) noexcept;
+/// The memory of [begin, end), inside a block of `block_bytes` from
+/// allocate_pixel_memory, whose contents are no longer read, handed back
+/// to the system while the block stays allocated: the pages wholly inside
+/// it (huge pages in a block of them). Read again, it holds zeros.
+void release_pixel_memory(void* begin, void* end, size_t block_bytes) noexcept;
 
 /// An allocator that leaves new elements uninitialised: planes are always
 /// written by the decoder before anything reads them, and zero-filling a
