@@ -108,6 +108,31 @@ COMICPASS_AVX2 size_t decode_strided(const unsigned char* src, float* dst,
     return i;
 }
 
+// One channel of consecutive floats into floats `stride` apart, NaN to 0
+// and clamped to +-limit as finite() does; returns how many it did, a
+// multiple of 8.
+COMICPASS_AVX2 size_t floats_strided(const unsigned char* src, float* dst,
+                                     size_t stride, size_t n, float limit)
+{
+    const __m256 most = _mm256_set1_ps(limit);
+    const __m256 least = _mm256_sub_ps(_mm256_setzero_ps(), most);
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        __m256 v = _mm256_loadu_ps(reinterpret_cast<const float*>(src) + i);
+        v = _mm256_and_ps(v, _mm256_cmp_ps(v, v, _CMP_ORD_Q));
+        v = _mm256_min_ps(_mm256_max_ps(v, least), most);
+        if (stride == 1) {
+            _mm256_storeu_ps(dst + i, v);
+            continue;
+        }
+        alignas(32) float values[8];
+        _mm256_store_ps(values, v);
+        for (size_t k = 0; k < 8; ++k)
+            dst[(i + k) * stride] = values[k];
+    }
+    return i;
+}
+
 // Eight values of x0 y0 z0 x1 ...: each lane's pixel from `pixel`, and its
 // component y where `y_lanes` has its bit, z where `z_lanes` has.
 template <int y_lanes, int z_lanes>
@@ -281,9 +306,17 @@ void decode_channel(const unsigned char* src, SampleType format,
                                 dst + done * stride, stride, n - done, id);
         break;
     }
-    case SampleType::Float:
-        decode_run<float>(src, pixel_bytes, dst, stride, n, id);
+    case SampleType::Float: {
+        size_t done = 0;
+#if COMICPASS_X86
+        if (avx2_f16c && pixel_bytes == 4)
+            done =
+                floats_strided(src, dst, stride, n, id ? id_limit : data_limit);
+#endif
+        decode_run<float>(src + done * pixel_bytes, pixel_bytes,
+                          dst + done * stride, stride, n - done, id);
         break;
+    }
     case SampleType::Uint:
         decode_run<uint32_t>(src, pixel_bytes, dst, stride, n, id);
         break;

@@ -180,6 +180,47 @@ TEST(SampleUnpack, DecodedChannelsAreStridedAndSanitised)
         }
 }
 
+TEST(SampleUnpack, DecodedFloatChannelsAreStridedAndSanitised)
+{
+    // Floats, eight at a time where the CPU can: NaN becomes 0 and the
+    // values beyond the limit (1e30 for data, FLT_MAX for identifiers) the
+    // limit, every other value its own bits, into every plane stride.
+    std::vector<float> values = {
+        0.0f,     -0.0f,   1.0f,     -1.0f,    1e30f,     -1e30f, 1.5e30f,
+        -1.5e30f, FLT_MAX, -FLT_MAX, INFINITY, -INFINITY, NAN,    -NAN,
+        FLT_MIN,  1e-40f,  -1e-40f,  0.5f,     3.0e38f,   -2.5f};
+    std::mt19937 random(7);
+    std::uniform_int_distribution<uint32_t> bits;
+    while (values.size() < 301) {
+        const uint32_t b = bits(random);
+        float v;
+        std::memcpy(&v, &b, sizeof v);
+        values.push_back(v);
+    }
+    for (size_t n :
+         {size_t(0), size_t(7), size_t(8), size_t(19), values.size()})
+        for (size_t stride : {size_t(1), size_t(3)})
+            for (bool id : {false, true}) {
+                std::vector<float> got(stride * n + 1, -7.0f);
+                unpack::decode_channel(
+                    reinterpret_cast<const unsigned char*>(values.data()),
+                    comicpass::SampleType::Float, 4, got.data(), stride, n, id);
+                const float limit = id ? FLT_MAX : 1e30f;
+                for (size_t i = 0; i < n; ++i) {
+                    const float v = values[i];
+                    const float want =
+                        std::isnan(v) ? 0.0f : std::clamp(v, -limit, limit);
+                    ASSERT_EQ(float_bits(got[stride * i]), float_bits(want))
+                        << "value " << i << " of " << n << ", stride " << stride
+                        << (id ? ", id" : "");
+                    if (stride > 1)
+                        ASSERT_EQ(got[stride * i + 1], -7.0f)
+                            << "wrote between components";
+                }
+                EXPECT_EQ(got.back(), -7.0f) << "wrote past the values";
+            }
+}
+
 TEST(SampleUnpack, StoredHalvesRoundAsImath)
 {
     // Every half's neighbourhood: the float itself and the floats just
