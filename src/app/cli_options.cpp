@@ -155,10 +155,9 @@ const std::vector<OptionDef>& option_table()
          &field<&O::render, &R::max_pixels>},
         {"--strips",
          "auto|always|never",
-         "Stream the frame in strips of rows, so memory does not grow with the "
-         "frame; "
-         "auto streams frames of 4K and larger. The image is the same either "
-         "way.",
+         "Stream the frame in strips of rows, decoded beside the passes, so "
+         "memory does not grow with the frame; auto streams frames of more "
+         "than 256 rows. The image is the same either way.",
          &field<&O::render, &R::strips>,
          {"auto", "always", "never"}},
         {"--strip-rows",

@@ -107,6 +107,17 @@ int GBuffer::hold_rows_from(const GBuffer& previous, int begin, int end)
     return std::max(begin, keep_end);
 }
 
+size_t GBuffer::bytes_per_row() const
+{
+    size_t bytes = 0;
+    for (const RolePlane& p : m_planes)
+        if (!p.empty())
+            bytes += row_bytes(p, width());
+    for (const RolePlane& p : m_extra)
+        bytes += row_bytes(p, width());
+    return bytes;
+}
+
 void GBuffer::copy_rows_from(const GBuffer& from, int y0, int y1)
 {
     const auto copy = [&](RolePlane& to, const RolePlane& source) {

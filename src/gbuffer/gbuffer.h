@@ -116,6 +116,8 @@ public:
     /// while the passes still read `previous`. Returns the first row that
     /// holds no data yet.
     int hold_rows_from(const GBuffer& previous, int begin, int end);
+    /// The bytes of one row of every plane and extra.
+    size_t bytes_per_row() const;
     /// Copy rows [y0, y1), which both hold, from `from` (a G-buffer of the
     /// same frame and planes): every plane, and the extras `from` has.
     void copy_rows_from(const GBuffer& from, int y0, int y1);

@@ -9,8 +9,7 @@ std::vector<int> GBufferSurvey::sample_rows(const Region& data_window)
 {
     const int height = data_window.height();
     std::vector<int> rows;
-    // Up to 256 rows a streamed decode of all of them is cheap.
-    if (height <= 256) {
+    if (height <= whole_frame_rows) {
         for (int y = data_window.ybegin; y < data_window.yend; ++y)
             rows.push_back(y);
         return rows;

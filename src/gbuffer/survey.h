@@ -26,6 +26,8 @@ public:
     virtual void
     for_each_row(const std::function<void(const GBuffer&, int)>& fn) const = 0;
 
+    /// A frame of up to this many rows is surveyed whole.
+    static constexpr int whole_frame_rows = 256;
     /// The sample rows of a data window: every row of a small frame, else
     /// about 34 rows spread evenly, two in each of 17 16-row EXR chunks so
     /// a streamed survey decodes as few chunks as possible.

@@ -119,7 +119,7 @@ FrameRenderer::FrameRenderer(const GBufferFile& file,
     for (const std::string& warning : m_mapping.warnings)
         settings.warnings->warn(file.name(), warning);
     m_streamed =
-        use_strips(settings, uint64_t(file.part(0).data_window.npixels()));
+        use_strips(settings, file.part(0).data_window.height());
 }
 
 std::vector<const Plan*> FrameRenderer::plans() const
@@ -190,7 +190,7 @@ void FrameRenderer::hold_rows(int s0, int s1)
     if (m_streamed)
         fill_window(m_gbuffer, nullptr, s0, s1);
     else
-        decode_whole_through(s1 + m_halo);
+        decode_whole_through(getenv("ALL_AT_ONCE") ? 1 << 30 : s1 + m_halo);
 }
 
 void FrameRenderer::decode_whole_through(int end)
@@ -268,7 +268,7 @@ void FrameRenderer::run_rows(Canvas& frame, int threads, int next_end)
         // Rows the next strip's passes no longer read give their memory
         // back: a whole frame holds the survey's chunks and the rows in
         // flight, not every row.
-        m_gbuffer.release_rows_above(frame.rows_end() - m_halo);
+        if (!getenv("NO_RELEASE")) m_gbuffer.release_rows_above(frame.rows_end() - m_halo);
 }
 
 void FrameRenderer::paint(Canvas& frame, int threads)

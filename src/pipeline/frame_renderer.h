@@ -110,12 +110,13 @@ private:
     const int m_strip_rows;
     bool m_streamed = false;
     int m_halo = 0;
-    GBuffer m_gbuffer;
-    GBuffer m_next; ///< streamed: the next strip's window, being filled
     /// The survey's rows, decoded first and copied into the frame's as
-    /// its decode reaches them.
+    /// its decode reaches them (before the G-buffer, which may hold the
+    /// survey's memory: SurveyBands::take_whole_frame()).
     std::optional<SurveyBands> m_survey;
-    int m_decoded_end = 0;                ///< whole: rows above it are decoded
+    GBuffer m_gbuffer;
+    GBuffer m_next;        ///< streamed: the next strip's window, being filled
+    int m_decoded_end = 0; ///< whole: rows above it are decoded
     std::vector<PreparedPasses> m_passes; // the run's plan first
     PreparedPaper m_paper;
     std::vector<Canvas> m_look_frames; // one per object look combination

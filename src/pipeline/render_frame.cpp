@@ -18,6 +18,7 @@
 #include <comicpass/memory.h>
 #include <comicpass/plan.h>
 
+#include "gbuffer/survey.h"
 #include "output/frame_writer.h"
 #include "pipeline/frame_renderer.h"
 #include "pipeline/input_description.h"
@@ -58,7 +59,7 @@ StripMode strip_mode_from_name(const std::string& name)
                              : StripMode::Auto;
 }
 
-bool use_strips(const RenderSettings& settings, uint64_t pixels)
+bool use_strips(const RenderSettings& settings, int rows)
 {
     switch (settings.strips) {
     case StripMode::Always:
@@ -68,7 +69,7 @@ bool use_strips(const RenderSettings& settings, uint64_t pixels)
     case StripMode::Auto:
         break;
     }
-    return pixels >= strip_threshold_pixels;
+    return rows > GBufferSurvey::whole_frame_rows;
 }
 
 void check_output_path(const std::string& output, const std::string& input,

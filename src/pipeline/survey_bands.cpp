@@ -38,9 +38,19 @@ SurveyBands::SurveyBands(const GBufferDecoder& decoder, int frame_number)
     // Room for every band first: a GBuffer is copied, planes and all, when
     // the vector grows (its metadata's move may throw).
     m_bands.reserve(ranges.size());
+    size_t rows_in_bands = 0;
+    for (const auto& [b0, b1] : ranges)
+        rows_in_bands += size_t(b1 - b0);
+    // With room for each plane's alignment.
+    m_arena.emplace(rows_in_bands * m_header.bytes_per_row() +
+                    ranges.size() * 64 * (role_count + 8));
     for (size_t i = 0; i < ranges.size(); ++i) {
+        // The band's planes only: whatever the decode allocates is not
+        // the arena's.
+        const PixelArena::Use use(*m_arena);
         Band band{decoder.make_window(ranges[i].second - ranges[i].first),
-                  std::move(rows_of[i])};
+                  std::move(rows_of[i]), 0};
+        band.memory_end = m_arena->used();
         band.gb.slide_rows(ranges[i].first, ranges[i].second);
         band.gb.frame_number = frame_number;
         m_bands.push_back(std::move(band));
@@ -79,13 +89,16 @@ void SurveyBands::decode_rows(GBuffer& to, int y0, int y1)
         m_decoder.read_rows(to, y, end);
         y = end;
     }
-    // The memory back to the system, not only to the heap, where it
-    // would stay counted to the process until the heap's top is free.
+    // A band's memory back to the system as the frame's decode passes it.
     while (m_first_kept < m_bands.size() &&
            m_bands[m_first_kept].gb.rows_end() <= y1) {
-        GBuffer& gb = m_bands[m_first_kept++].gb;
-        gb.release_rows_above(gb.rows_end());
-        gb = GBuffer();
+        Band& band = m_bands[m_first_kept++];
+        band.gb = GBuffer();
+        // From the arena's start: the pages a band shares with the next
+        // go with the next.
+        release_pixel_memory(m_arena->begin(),
+                             m_arena->begin() + band.memory_end,
+                             m_arena->size());
     }
 }
 

@@ -3,11 +3,13 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "gbuffer/gbuffer.h"
 #include "gbuffer/gbuffer_file.h"
 #include "gbuffer/survey.h"
+#include "util/pixel_memory.h"
 
 namespace comicpass {
 
@@ -32,16 +34,21 @@ public:
     /// go down the frame from one call to the next.
     void decode_rows(GBuffer& to, int y0, int y1);
     /// The whole frame, when the survey holds every row (a small frame):
-    /// its one band, handed over, or an empty G-buffer.
+    /// its one band, handed over (its memory stays this survey's, which
+    /// must outlive it), or an empty G-buffer.
     GBuffer take_whole_frame();
 
 private:
     struct Band {
         GBuffer gb; ///< rows [gb.rows_begin(), gb.rows_end()), whole chunks
         std::vector<int> rows; ///< the sample rows it holds
+        size_t memory_end;     ///< where its planes end in the arena
     };
     const GBufferDecoder& m_decoder;
     GBuffer m_header;
+    /// Every band's planes, in order: a band's are given back once the
+    /// frame's decode has passed it.
+    std::optional<PixelArena> m_arena;
     std::vector<Band> m_bands; ///< top to bottom
     size_t m_first_kept = 0;   ///< bands before it are freed
 };

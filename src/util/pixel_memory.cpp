@@ -9,6 +9,7 @@
 #include <mutex>
 #include <new>
 #include <unordered_map>
+#include <vector>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -92,8 +93,78 @@ BlockCache& block_cache()
 
 } // namespace
 
+namespace {
+
+// The arena allocations go to on this thread (PixelArena::Use).
+thread_local PixelArena* current_arena = nullptr;
+
+// Every live arena, for free_pixel_memory() to know its pointers.
+struct Arenas {
+    std::mutex mutex;
+    std::vector<const PixelArena*> live;
+};
+
+Arenas& arenas()
+{
+    static Arenas* all = new Arenas; // never destroyed, as the cache
+    return *all;
+}
+
+bool in_an_arena(const void* memory)
+{
+    Arenas& all = arenas();
+    std::lock_guard<std::mutex> lock(all.mutex);
+    const auto* p = static_cast<const unsigned char*>(memory);
+    return std::any_of(
+        all.live.begin(), all.live.end(), [&](const PixelArena* arena) {
+            return p >= arena->begin() && p < arena->begin() + arena->size();
+        });
+}
+
+} // namespace
+
+PixelArena::PixelArena(size_t bytes)
+    : m_block(static_cast<unsigned char*>(
+          allocate_pixel_memory(std::max(bytes, huge_page_threshold)))),
+      m_bytes(std::max(bytes, huge_page_threshold))
+{
+    Arenas& all = arenas();
+    std::lock_guard<std::mutex> lock(all.mutex);
+    all.live.push_back(this);
+}
+
+PixelArena::~PixelArena()
+{
+    {
+        Arenas& all = arenas();
+        std::lock_guard<std::mutex> lock(all.mutex);
+        all.live.erase(std::find(all.live.begin(), all.live.end(), this));
+    }
+    free_pixel_memory(m_block);
+}
+
+void* PixelArena::take(size_t bytes)
+{
+    constexpr size_t line = 64; // each plane on its own cache lines
+    const size_t start = (m_used + line - 1) / line * line;
+    if (start + bytes > m_bytes)
+        return nullptr;
+    m_used = start + bytes;
+    return m_block + start;
+}
+
+PixelArena::Use::Use(PixelArena& arena) : m_previous(current_arena)
+{
+    current_arena = &arena;
+}
+
+PixelArena::Use::~Use() { current_arena = m_previous; }
+
 void* allocate_pixel_memory(size_t bytes)
 {
+    if (current_arena)
+        if (void* memory = current_arena->take(bytes))
+            return memory;
     if (bytes < huge_page_threshold) {
         void* memory = std::malloc(std::max<size_t>(bytes, 1));
         if (!memory)
@@ -117,8 +188,11 @@ void* allocate_pixel_memory(size_t bytes)
 
 void free_pixel_memory(void* memory) noexcept
 {
-    if (memory && !block_cache().give_back(memory))
-        std::free(memory);
+    // An arena's first plane has the address of the arena's own block,
+    // which the cache knows: the arena is asked first.
+    if (!memory || in_an_arena(memory) || block_cache().give_back(memory))
+        return;
+    std::free(memory);
 }
 
 void release_pixel_memory(void* begin, void* end, size_t block_bytes) noexcept

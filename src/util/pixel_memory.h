@@ -2,6 +2,7 @@
 // that hold them (internal).
 #pragma once
 
+#include <cstddef>
 #include <utility>
 #include <vector>
 
@@ -21,6 +22,42 @@ void free_pixel_memory(void* memory) noexcept;
 /// to the system while the block stays allocated: the pages wholly inside
 /// it (huge pages in a block of them). Read again, it holds zeros.
 void release_pixel_memory(void* begin, void* end, size_t block_bytes) noexcept;
+
+/// Memory for many planes that live and die together (a frame's survey
+/// bands): one block of huge pages, handed out in order, so small planes
+/// do not each fault in their 4 KB pages (docs/PERFORMANCE.md). While a
+/// PixelArena::Use lives, its thread's allocate_pixel_memory() takes from
+/// the arena while it has room; freeing arena memory does nothing, the
+/// arena goes as a whole, after everything taken from it.
+class PixelArena {
+public:
+    explicit PixelArena(size_t bytes);
+    ~PixelArena();
+    PixelArena(const PixelArena&) = delete;
+    PixelArena& operator=(const PixelArena&) = delete;
+
+    class Use {
+    public:
+        explicit Use(PixelArena& arena);
+        ~Use();
+        Use(const Use&) = delete;
+        Use& operator=(const Use&) = delete;
+
+    private:
+        PixelArena* m_previous;
+    };
+
+    /// `bytes` from the arena, or null when it has no room left.
+    void* take(size_t bytes);
+    /// The arena's bytes handed out so far, from its start.
+    unsigned char* begin() const { return m_block; }
+    size_t used() const { return m_used; }
+    size_t size() const { return m_bytes; }
+
+private:
+    unsigned char* m_block = nullptr;
+    size_t m_bytes = 0, m_used = 0;
+};
 
 /// An allocator that leaves new elements uninitialised: planes are always
 /// written by the decoder before anything reads them, and zero-filling a
