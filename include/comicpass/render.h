@@ -23,11 +23,6 @@ std::string strip_mode_name(StripMode mode);
 /// The mode of a name strip_mode_name() gives; Auto for anything else.
 StripMode strip_mode_from_name(const std::string& name);
 
-/// Auto streams frames of at least this many pixels (4K UHD, a little
-/// under, for odd crops): below it a whole frame is small, and a streamed
-/// survey would decode part of the file twice.
-constexpr uint64_t strip_threshold_pixels = uint64_t(3800) * 2100;
-
 class Plan;
 
 /// Everything resolved once per run and shared by every frame.
@@ -50,8 +45,11 @@ struct RenderSettings {
     std::vector<std::string> views;
 };
 
-/// Whether `settings` stream a frame of `pixels` pixels.
-bool use_strips(const RenderSettings& settings, uint64_t pixels);
+/// Whether `settings` stream a frame of `rows` rows: auto streams a frame
+/// taller than its survey (GBufferSurvey::whole_frame_rows), which is then
+/// decoded strip by strip beside the passes, in two windows of rows,
+/// whatever its size; a shorter one is surveyed, so decoded, whole.
+bool use_strips(const RenderSettings& settings, int rows);
 
 /// One frame of work.
 struct FrameJob {

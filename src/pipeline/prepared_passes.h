@@ -56,7 +56,11 @@ private:
     std::vector<std::unique_ptr<Scratch>> m_scratch;
     double m_prepare_seconds = 0;
     std::vector<int64_t> m_pass_nanos;
-    int m_region_rows = 32;
+    /// Tall enough that the halo a region's passes read around it (the
+    /// outline's taps reach 7 rows each side at the defaults) is a small
+    /// part of what they gather, short enough that a 128-row strip still
+    /// makes a region for each of two threads.
+    int m_region_rows = 64;
 };
 
 } // namespace comicpass
