@@ -13,3 +13,6 @@ target_link_libraries(comicpass_colour_change PRIVATE comicpass_testkit)
 add_executable(comicpass_decode_floor decode_floor.cpp)
 target_link_libraries(comicpass_decode_floor PRIVATE OpenEXR::OpenEXRCore
                       PkgConfig::LIBDEFLATE Threads::Threads)
+
+# What memory costs when first written: 4 KB pages, huge pages, populated.
+add_executable(comicpass_first_touch first_touch.cpp)
