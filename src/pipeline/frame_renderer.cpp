@@ -118,8 +118,7 @@ FrameRenderer::FrameRenderer(const GBufferFile& file,
 {
     for (const std::string& warning : m_mapping.warnings)
         settings.warnings->warn(file.name(), warning);
-    m_streamed =
-        use_strips(settings, file.part(0).data_window.height());
+    m_streamed = use_strips(settings, file.part(0).data_window.height());
 }
 
 std::vector<const Plan*> FrameRenderer::plans() const
@@ -268,7 +267,8 @@ void FrameRenderer::run_rows(Canvas& frame, int threads, int next_end)
         // Rows the next strip's passes no longer read give their memory
         // back: a whole frame holds the survey's chunks and the rows in
         // flight, not every row.
-        if (!getenv("NO_RELEASE")) m_gbuffer.release_rows_above(frame.rows_end() - m_halo);
+        if (!getenv("NO_RELEASE"))
+            m_gbuffer.release_rows_above(frame.rows_end() - m_halo);
 }
 
 void FrameRenderer::paint(Canvas& frame, int threads)
