@@ -77,50 +77,37 @@ const bool avx2_f16c = cpu_has_avx2_f16c();
 
 #define COMICPASS_AVX2 __attribute__((target("avx2,f16c")))
 
-// Eight halves to floats, NaN to 0, clamped to +-limit.
-COMICPASS_AVX2 inline __m256 load8(const unsigned char* src, __m256 limit)
+// NaN to 0 and the rest clamped to +-limit, as finite() does.
+COMICPASS_AVX2 inline __m256 sanitise8(__m256 v, __m256 limit)
 {
-    __m256 v =
-        _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src)));
     v = _mm256_and_ps(v, _mm256_cmp_ps(v, v, _CMP_ORD_Q));
     const __m256 least = _mm256_sub_ps(_mm256_setzero_ps(), limit);
     return _mm256_min_ps(_mm256_max_ps(v, least), limit);
 }
 
-// One channel of consecutive halves into floats `stride` apart (a
-// component of a plane); returns how many it did, a multiple of 8.
-COMICPASS_AVX2 size_t decode_strided(const unsigned char* src, float* dst,
-                                     size_t stride, size_t n, float limit)
+// Eight halves to floats, sanitised.
+COMICPASS_AVX2 inline __m256 load8(const unsigned char* src, __m256 limit)
 {
-    const __m256 most = _mm256_set1_ps(limit);
-    size_t i = 0;
-    for (; i + 8 <= n; i += 8) {
-        const __m256 v = load8(src + 2 * i, most);
-        if (stride == 1) {
-            _mm256_storeu_ps(dst + i, v);
-            continue;
-        }
-        alignas(32) float values[8];
-        _mm256_store_ps(values, v);
-        for (size_t k = 0; k < 8; ++k)
-            dst[(i + k) * stride] = values[k];
-    }
-    return i;
+    return sanitise8(
+        _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src))),
+        limit);
 }
 
-// One channel of consecutive floats into floats `stride` apart, NaN to 0
-// and clamped to +-limit as finite() does; returns how many it did, a
-// multiple of 8.
-COMICPASS_AVX2 size_t floats_strided(const unsigned char* src, float* dst,
-                                     size_t stride, size_t n, float limit)
+// One channel of eight consecutive samples (halves or floats) into floats
+// `stride` apart (a component of a plane), sanitised; returns how many it
+// did, a multiple of 8.
+template <bool halves>
+COMICPASS_AVX2 size_t channel_strided(const unsigned char* src, float* dst,
+                                      size_t stride, size_t n, float limit)
 {
     const __m256 most = _mm256_set1_ps(limit);
-    const __m256 least = _mm256_sub_ps(_mm256_setzero_ps(), most);
     size_t i = 0;
     for (; i + 8 <= n; i += 8) {
-        __m256 v = _mm256_loadu_ps(reinterpret_cast<const float*>(src) + i);
-        v = _mm256_and_ps(v, _mm256_cmp_ps(v, v, _CMP_ORD_Q));
-        v = _mm256_min_ps(_mm256_max_ps(v, least), most);
+        const __m256 v =
+            halves ? load8(src + 2 * i, most)
+                   : sanitise8(_mm256_loadu_ps(
+                                   reinterpret_cast<const float*>(src) + i),
+                               most);
         if (stride == 1) {
             _mm256_storeu_ps(dst + i, v);
             continue;
@@ -151,7 +138,7 @@ COMICPASS_AVX2 size_t floats_avx2(const unsigned char* const* src, int channels,
     const __m256 most = _mm256_set1_ps(limit);
     size_t i = 0;
     if (channels == 1)
-        return decode_strided(src[0], dst, 1, n, limit);
+        return channel_strided<true>(src[0], dst, 1, n, limit);
     if (channels == 2) {
         for (; i + 8 <= n; i += 8) {
             const __m256 x = load8(src[0] + 2 * i, most),
@@ -299,8 +286,8 @@ void decode_channel(const unsigned char* src, SampleType format,
         size_t done = 0;
 #if COMICPASS_X86
         if (avx2_f16c && pixel_bytes == 2)
-            done =
-                decode_strided(src, dst, stride, n, id ? id_limit : data_limit);
+            done = channel_strided<true>(src, dst, stride, n,
+                                         id ? id_limit : data_limit);
 #endif
         decode_run<Imath::half>(src + done * pixel_bytes, pixel_bytes,
                                 dst + done * stride, stride, n - done, id);
@@ -310,8 +297,8 @@ void decode_channel(const unsigned char* src, SampleType format,
         size_t done = 0;
 #if COMICPASS_X86
         if (avx2_f16c && pixel_bytes == 4)
-            done =
-                floats_strided(src, dst, stride, n, id ? id_limit : data_limit);
+            done = channel_strided<false>(src, dst, stride, n,
+                                          id ? id_limit : data_limit);
 #endif
         decode_run<float>(src + done * pixel_bytes, pixel_bytes,
                           dst + done * stride, stride, n - done, id);
