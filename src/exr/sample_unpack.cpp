@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #include "util/cpu.h"
 #include "util/luminance.h"
@@ -277,33 +278,37 @@ COMICPASS_AVX2 size_t store_halves_avx2(const float* src, Imath::half* dst,
 
 } // namespace
 
+namespace {
+
+// decode_run() of half (T = Imath::half) or float samples, eight at a time
+// first where the CPU has AVX2 and the samples are consecutive.
+template <class T>
+void decode_samples(const unsigned char* src, size_t pixel_bytes, float* dst,
+                    size_t stride, size_t n, bool id)
+{
+    size_t done = 0;
+#if COMICPASS_X86
+    if (avx2_f16c && pixel_bytes == sizeof(T))
+        done = channel_strided<std::is_same_v<T, Imath::half>>(
+            src, dst, stride, n, id ? id_limit : data_limit);
+#endif
+    decode_run<T>(src + done * pixel_bytes, pixel_bytes, dst + done * stride,
+                  stride, n - done, id);
+}
+
+} // namespace
+
 void decode_channel(const unsigned char* src, SampleType format,
                     size_t pixel_bytes, float* dst, size_t stride, size_t n,
                     bool id)
 {
     switch (format) {
-    case SampleType::Half: {
-        size_t done = 0;
-#if COMICPASS_X86
-        if (avx2_f16c && pixel_bytes == 2)
-            done = channel_strided<true>(src, dst, stride, n,
-                                         id ? id_limit : data_limit);
-#endif
-        decode_run<Imath::half>(src + done * pixel_bytes, pixel_bytes,
-                                dst + done * stride, stride, n - done, id);
+    case SampleType::Half:
+        decode_samples<Imath::half>(src, pixel_bytes, dst, stride, n, id);
         break;
-    }
-    case SampleType::Float: {
-        size_t done = 0;
-#if COMICPASS_X86
-        if (avx2_f16c && pixel_bytes == 4)
-            done = channel_strided<false>(src, dst, stride, n,
-                                          id ? id_limit : data_limit);
-#endif
-        decode_run<float>(src + done * pixel_bytes, pixel_bytes,
-                          dst + done * stride, stride, n - done, id);
+    case SampleType::Float:
+        decode_samples<float>(src, pixel_bytes, dst, stride, n, id);
         break;
-    }
     case SampleType::Uint:
         decode_run<uint32_t>(src, pixel_bytes, dst, stride, n, id);
         break;
