@@ -159,8 +159,9 @@ void FrameRenderer::start(bool masks, bool output_has_alpha)
         // memory of rows behind them goes back (run_rows()). A small
         // frame's survey has decoded it already.
         m_gbuffer = m_survey->take_whole_frame();
-        m_decoded_end = m_gbuffer.rows_end() == dw.yend ? dw.yend : dw.ybegin;
-        if (m_decoded_end == dw.ybegin) {
+        const bool surveyed_whole = m_gbuffer.capacity_rows() > 0;
+        m_decoded_end = surveyed_whole ? dw.yend : dw.ybegin;
+        if (!surveyed_whole) {
             m_gbuffer = m_decoder.make_window(dw.height());
             m_gbuffer.slide_rows(dw.ybegin, dw.yend);
         }
@@ -189,7 +190,7 @@ void FrameRenderer::hold_rows(int s0, int s1)
     if (m_streamed)
         fill_window(m_gbuffer, nullptr, s0, s1);
     else
-        decode_whole_through(getenv("ALL_AT_ONCE") ? 1 << 30 : s1 + m_halo);
+        decode_whole_through(s1 + m_halo);
 }
 
 void FrameRenderer::decode_whole_through(int end)
@@ -267,8 +268,7 @@ void FrameRenderer::run_rows(Canvas& frame, int threads, int next_end)
         // Rows the next strip's passes no longer read give their memory
         // back: a whole frame holds the survey's chunks and the rows in
         // flight, not every row.
-        if (!getenv("NO_RELEASE"))
-            m_gbuffer.release_rows_above(frame.rows_end() - m_halo);
+        m_gbuffer.release_rows_above(frame.rows_end() - m_halo);
 }
 
 void FrameRenderer::paint(Canvas& frame, int threads)
