@@ -260,10 +260,12 @@ int render_single(const Options& opt, const RenderSettings& settings,
     std::cerr << format(" in {:.3f} s ({})\n", report.seconds,
                         report.strips ? "streamed in strips" : "whole frame")
               << format("comicpass:   scale    {}\n", report.drawn_scale)
-              << format("comicpass:   decode   {:.3f} s (wall)\n"
-                        "comicpass:   write    {:.3f} s (wall, waiting for the "
-                        "writer)\n",
-                        report.decode_seconds, report.write_wait_seconds);
+              << format(
+                     "comicpass:   decode   {:.3f} s (wall; beside the passes "
+                     "once the survey is read)\n"
+                     "comicpass:   write    {:.3f} s (wall, waiting for the "
+                     "writer)\n",
+                     report.decode_seconds, report.write_wait_seconds);
     for (const auto& [pass, secs] : report.pass_seconds)
         std::cerr << format("comicpass:   {:<8} {:.3f} s ({})\n", pass, secs,
                             pass == "prepare"   ? "serial"
