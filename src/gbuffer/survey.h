@@ -29,7 +29,7 @@ public:
     /// A frame of up to this many rows is surveyed whole.
     static constexpr int whole_frame_rows = 256;
     /// The sample rows of a data window: every row of a small frame, else
-    /// about 34 rows spread evenly, two in each of 17 16-row EXR chunks so
+    /// about 34 rows spread evenly, two in each of about 17 16-row chunks so
     /// a streamed survey decodes as few chunks as possible.
     static std::vector<int> sample_rows(const Region& data_window);
 };

@@ -54,3 +54,46 @@ TEST(PixelMemory, ChunkBuffersOfSimilarSizesShareMemory)
     EXPECT_EQ(static_cast<unsigned char*>(larger)[chunk - 1], 0x5a);
     free_pixel_memory(larger);
 }
+
+TEST(PixelMemory, AnArenaServesItsThreadWhileInUseAndOutlivesWhatItGave)
+{
+    // Planes taken while a Use lives come from the arena, one after
+    // another; freeing them is a no-op; past its room, and without a Use,
+    // memory is allocated as ever (and freed as ever); the arena's own
+    // block, freed with it, goes back to the cache.
+    PixelArena arena(size_t(4) << 20);
+    void *a = nullptr, *b = nullptr, *spill = nullptr;
+    {
+        const PixelArena::Use use(arena);
+        a = allocate_pixel_memory(size_t(1) << 20);
+        b = allocate_pixel_memory(size_t(300) << 10);
+        spill = allocate_pixel_memory(size_t(8) << 20);
+    }
+    void* outside = allocate_pixel_memory(size_t(300) << 10);
+    const auto in_arena = [&](const void* p) {
+        const auto* q = static_cast<const unsigned char*>(p);
+        return q >= arena.begin() && q < arena.begin() + arena.size();
+    };
+    EXPECT_EQ(a, static_cast<void*>(arena.begin()));
+    EXPECT_TRUE(in_arena(b));
+    EXPECT_GE(static_cast<unsigned char*>(b),
+              static_cast<unsigned char*>(a) + (size_t(1) << 20));
+    EXPECT_FALSE(in_arena(spill)) << "past the arena's room";
+    EXPECT_FALSE(in_arena(outside)) << "without a Use";
+    EXPECT_GE(arena.used(), (size_t(1) << 20) + (size_t(300) << 10));
+    // Written, given back to the system, read again as zeros.
+    std::memset(a, 0x7f, size_t(1) << 20);
+    release_pixel_memory(arena.begin(), arena.begin() + (size_t(2) << 20),
+                         arena.size());
+    EXPECT_EQ(static_cast<unsigned char*>(a)[0], 0);
+    // Freeing the first plane, which has the arena block's address, must
+    // not hand that block to the next request of its size.
+    free_pixel_memory(a);
+    free_pixel_memory(b);
+    free_pixel_memory(spill);
+    free_pixel_memory(outside);
+    void* next = allocate_pixel_memory(arena.size());
+    EXPECT_FALSE(in_arena(next))
+        << "the cache took the arena's block while the arena lives";
+    free_pixel_memory(next);
+}
