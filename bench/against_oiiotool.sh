@@ -45,7 +45,7 @@ for _ in $(seq 1 "$rounds"); do
 done
 for i in "${!names[@]}"; do
   # shellcheck disable=SC2086
-  T[$i]=$(median ${ms[$i]}) M[$i]=$(median ${kib[$i]})
+  T[i]=$(median ${ms[$i]}) M[i]=$(median ${kib[$i]})
 done
 echo "$(basename "$input"), $rounds rounds, medians:"
 for i in "${!names[@]}"; do
