@@ -82,13 +82,7 @@ vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
     const vbool4 has_line = active;
     // One load a field for four side-by-side pixels, else one per lane.
     auto load = [&](F f, int offset) {
-        const float* plane = tile.field(f);
-        auto at = [&](int lane) {
-            return plane + (ptrdiff_t(centre[lane]) + offset);
-        };
-        if (contiguous)
-            return vfloat4(at(0));
-        return vfloat4(*at(0), *at(1), *at(2), *at(3));
+        return tile.four(f, centre, contiguous, offset);
     };
     const vfloat4 reach(lane_reach), lo = setups.lo, hi = setups.hi;
     const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One();

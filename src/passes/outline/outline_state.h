@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <vector>
 
@@ -168,6 +169,19 @@ public:
         const float* field(Field f) const
         {
             return values.data() + size_t(f) * plane;
+        }
+        /// Field f of four centres (tile indices) `offset` apart from each:
+        /// one load where they are side by side (`contiguous`).
+        OIIO::simd::vfloat4 four(Field f, const size_t centre[4],
+                                 bool contiguous, ptrdiff_t offset = 0) const
+        {
+            const float* p = field(f);
+            const auto at = [&](int lane) {
+                return p + (ptrdiff_t(centre[lane]) + offset);
+            };
+            if (contiguous)
+                return OIIO::simd::vfloat4(at(0));
+            return OIIO::simd::vfloat4(*at(0), *at(1), *at(2), *at(3));
         }
     };
     /// A region's buffers, the scheduler's (Scratch::get): they stay

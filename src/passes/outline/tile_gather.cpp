@@ -121,11 +121,7 @@ OutlineState::CentreSetups OutlineState::centre_setups(const SampleTile& tile,
                                                        int lanes) const
 {
     const auto load = [&](SampleTile::Field f) {
-        const float* plane = tile.field(f);
-        if (contiguous)
-            return vfloat4(plane + centre[0]);
-        return vfloat4(plane[centre[0]], plane[centre[1]], plane[centre[2]],
-                       plane[centre[3]]);
+        return tile.four(f, centre, contiguous);
     };
     const vfloat4 zero = vfloat4::Zero();
     const bool near_side = m_p.side == LineSide::Near && m_has_depth;
