@@ -168,17 +168,20 @@ void FrameRenderer::start(bool masks, bool output_has_alpha)
     } else {
         // Strips of rows, each with the rows the passes read around it:
         // the memory is two windows of rows (the one painted, the next
-        // being filled), whatever the frame's size.
-        check_memory(m_file,
-                     bytes_per_row * uint64_t(2 * (m_strip_rows + 2 * m_halo)));
-        m_next = m_decoder.make_window(m_strip_rows + 2 * m_halo);
-        m_gbuffer = m_decoder.make_window(m_strip_rows + 2 * m_halo);
+        // being filled) and the survey's rows until the strips reach
+        // them, whatever the frame's size.
+        const int window_rows = m_strip_rows + 2 * m_halo;
+        check_memory(m_file, bytes_per_row *
+                                 uint64_t(2 * window_rows + m_survey->rows()));
+        m_gbuffer = m_decoder.make_window(window_rows);
+        m_next = m_decoder.make_window(window_rows);
+        m_next.frame_number = m_frame_number;
+        if (m_denoise.on())
+            m_denoise.attach(m_next);
     }
-    for (GBuffer* window : {&m_gbuffer, &m_next}) {
-        window->frame_number = m_frame_number;
-        if (m_denoise.on() && (m_streamed || window == &m_gbuffer))
-            m_denoise.attach(*window);
-    }
+    m_gbuffer.frame_number = m_frame_number;
+    if (m_denoise.on())
+        m_denoise.attach(m_gbuffer);
     if (m_decoded_end == dw.yend && m_denoise.on()) {
         m_denoise.keep_raw(m_gbuffer, dw.ybegin, dw.yend);
         smooth_light(m_gbuffer, dw.yend);

@@ -63,6 +63,14 @@ SurveyBands::SurveyBands(const GBufferDecoder& decoder, int frame_number)
     });
 }
 
+int SurveyBands::rows() const
+{
+    int rows = 0;
+    for (size_t b = m_first_kept; b < m_bands.size(); ++b)
+        rows += m_bands[b].gb.rows_end() - m_bands[b].gb.rows_begin();
+    return rows;
+}
+
 void SurveyBands::for_each_row(
     const std::function<void(const GBuffer&, int)>& fn) const
 {

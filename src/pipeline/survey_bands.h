@@ -25,6 +25,8 @@ public:
     SurveyBands(const GBufferDecoder& decoder, int frame_number);
 
     const GBuffer& header() const override { return m_header; }
+    /// The rows the bands hold, all of them before decode_rows().
+    int rows() const;
     /// Only before decode_rows(), which frees the bands it passes.
     void for_each_row(
         const std::function<void(const GBuffer&, int)>& fn) const override;
