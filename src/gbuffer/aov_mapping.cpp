@@ -453,8 +453,10 @@ void apply_overrides(const std::string& file_name,
 {
     for (const auto& [role, name] : options.overrides) {
         std::string problem;
+        // The root layer as the messages and --list-aovs name it.
+        const std::string layer = name == "<root>" ? std::string() : name;
         std::optional<RoleBinding> b =
-            bind_candidate(channels, file_layers, role, {name, {}}, problem);
+            bind_candidate(channels, file_layers, role, {layer, {}}, problem);
         if (!b) {
             // A single full channel name is accepted for one-channel roles.
             for (int i = 0; i < int(channels.size()); ++i)

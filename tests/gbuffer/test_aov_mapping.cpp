@@ -97,6 +97,22 @@ TEST(AovMapping, AovOverrideRebindsARole)
     EXPECT_THROW(file.map_aovs(opt), Error);
 }
 
+TEST(AovMapping, TheRootLayerIsNamedAsTheMessagesNameIt)
+{
+    // A beauty-only file's colour is in the root layer, which messages and
+    // --list-aovs call <root>: --aov albedo=<root> binds it.
+    GBufferFile file = GBufferFile::open(
+        COMICPASS_TESTDATA "/external/Beachball_singlepart.0001.exr");
+    MappingOptions opt;
+    opt.overrides = {{Role::Albedo, "<root>"}};
+    AovMapping m = file.map_aovs(opt);
+    ASSERT_TRUE(m.has(Role::Albedo));
+    EXPECT_TRUE(m[Role::Albedo]->overridden);
+    EXPECT_EQ(m[Role::Albedo]->layer, "");
+    ASSERT_EQ(m[Role::Albedo]->channels.size(), 3u);
+    EXPECT_EQ(file.channels()[size_t(m[Role::Albedo]->channels[0])].name, "R");
+}
+
 TEST(AovMapping, BlenderTestdataHasEveryRole)
 {
     GBufferFile file =
