@@ -26,11 +26,11 @@ include(Dependencies)
 include(Sanitizers)
 include(Warnings)
 
-# The library, the OpenImageIO module and the executable, stage by stage.
+# The library, the OpenImageIO and cairo modules and the executable, stage by stage.
 add_subdirectory(src)
 
 include(CMakePackageConfigHelpers)
-install(TARGETS comicpass_oiio
+install(TARGETS comicpass_oiio comicpass_pdf
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/comicpass)
 install(TARGETS comicpass RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS comicpass_lib EXPORT comicpassTargets

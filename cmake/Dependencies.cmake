@@ -37,6 +37,8 @@ find_package(PNG 1.6 REQUIRED)
 find_package(JPEG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+# PDF output (a module of its own): cairo's PDF surface.
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo-pdf)
 
 # The versions found, for the command-line tests' --version check.
 set(COMICPASS_DEP_VERSIONS

@@ -4,7 +4,8 @@ include(GoogleTest)
 # Synthetic G-buffers and renderer-layout writers, shared by the tests and
 # the benchmarks.
 add_library(comicpass_testkit STATIC testkit/synthetic.cpp
-            testkit/reference_outline.cpp)
+            testkit/reference_outline.cpp testkit/freestyle_lines.cpp
+            testkit/strokes_testkit.cpp)
 target_include_directories(comicpass_testkit PUBLIC
                            ${CMAKE_CURRENT_SOURCE_DIR}/testkit)
 target_link_libraries(comicpass_testkit PUBLIC comicpass_internal
@@ -38,6 +39,8 @@ add_executable(comicpass_tests
   passes/test_flat.cpp
   passes/test_pass.cpp
   passes/test_halftone.cpp
+  strokes/test_chain.cpp
+  output/test_vector_output.cpp
   output/test_display_writers.cpp
   output/test_frame_writer.cpp
   output/test_temp_files.cpp
@@ -54,7 +57,7 @@ target_compile_definitions(comicpass_tests PRIVATE
   COMICPASS_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
 # The display-image module is built beside the tool, not the tests.
 set(COMICPASS_TEST_ENV COMICPASS_MODULE_DIR=${PROJECT_BINARY_DIR})
-add_dependencies(comicpass_tests comicpass_oiio)
+add_dependencies(comicpass_tests comicpass_oiio comicpass_pdf)
 gtest_discover_tests(comicpass_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES ENVIRONMENT "${COMICPASS_TEST_ENV}")
 
@@ -103,7 +106,8 @@ add_test(NAME blender.render_resolution_frames
 set_tests_properties(blender.render_resolution_frames PROPERTIES
                      FIXTURES_SETUP resolution_frames SKIP_RETURN_CODE 77
                      TIMEOUT 300)
-add_executable(comicpass_resolution_tests end_to_end/test_resolution.cpp)
+add_executable(comicpass_resolution_tests end_to_end/test_resolution.cpp
+               end_to_end/test_stroke_scale.cpp)
 target_link_libraries(comicpass_resolution_tests PRIVATE comicpass_testkit
                       GTest::gtest_main)
 target_compile_definitions(comicpass_resolution_tests PRIVATE
@@ -123,7 +127,8 @@ else()
   set(COMICPASS_ADDON_ENV "COMICPASS_IN_PROCESS=0")
 endif()
 foreach(case setup set_up_ids animation missing_executable unsaved_still
-        unsaved_still_executable bad_look settings_persist convert_frames)
+        unsaved_still_executable bad_look settings_persist convert_frames
+        vector_output)
   add_test(NAME blender.addon_${case}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/run.sh ${case}
                    $<TARGET_FILE:comicpass> ${COMICPASS_ADDON_ZIP})

@@ -29,16 +29,17 @@ check color util
 check params util
 check gbuffer exr util
 check canvas util
+check strokes canvas util
 check denoise gbuffer util
 check passes canvas gbuffer util
-check output canvas exr gbuffer util
-check pipeline canvas denoise gbuffer output passes params color exr util
-check app pipeline canvas denoise gbuffer output passes params color exr util
-check python app pipeline canvas denoise gbuffer output passes params color exr util
+check output canvas strokes exr gbuffer util
+check pipeline canvas strokes denoise gbuffer output passes params color exr util
+check app pipeline canvas strokes denoise gbuffer output passes params color exr util
+check python app pipeline canvas strokes denoise gbuffer output passes params color exr util
 # Every folder of src/ is on a line above.
 for dir in "$src"/*/; do
     name=$(basename "$dir")
-    case " util exr color params gbuffer canvas denoise passes output pipeline app python " in
+    case " util exr color params gbuffer canvas strokes denoise passes output pipeline app python " in
     *" $name "*) ;;
     *)
         echo "layers: src/$name/ is a stage of no layer; add it to tests/layers.sh and docs/ARCHITECTURE.md" >&2

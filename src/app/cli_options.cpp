@@ -32,8 +32,8 @@ const std::vector<OptionDef>& option_table()
          &field<&O::input>},
         {"-o,--output", "FILE",
          "Output image; the extension picks the format (.exr, .png, .jpg, "
-         ".tif); - is EXR "
-         "on stdout.",
+         ".tif, or .svg and .pdf: the lines as vector strokes over the "
+         "rest of the frame); - is EXR on stdout.",
          &field<&O::output>},
         {"--passes", "LIST", "Comma-separated passes to run (see PASSES).",
          &field<&O::passes>},

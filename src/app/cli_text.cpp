@@ -491,14 +491,18 @@ const char* const man_exit_and_environment =
     ".B OPENIMAGEIO_THREADS\nDefault thread count (as for OpenImageIO's "
     "tools), when \\fB\\-\\-threads\\fR is not given.\n.TP\n"
     ".B COMICPASS_MODULE_DIR\nFolder of comicpass_oiio.so, the module "
-    "that writes TIFF with OpenImageIO (default: beside the executable, "
-    "then the installed library folder). EXR, PNG and JPEG output need "
-    "no module.\n";
+    "that writes TIFF with OpenImageIO, and comicpass_pdf.so, the one that "
+    "writes PDF with cairo (default: beside the executable, then the "
+    "installed library folder). EXR, PNG, JPEG and SVG output need no "
+    "module.\n";
 
 const char* const man_examples =
     ".SH EXAMPLES\n.nf\n"
     "# One frame to PNG.\n"
     "comicpass render.0042.exr \\-o comic.0042.png\n"
+    "# The lines as strokes an artist can edit, over the rest of the "
+    "frame.\n"
+    "comicpass render.0042.exr \\-o comic.0042.svg\n"
     "# A sequence to EXR with masks.\n"
     "comicpass render.####.exr \\-\\-frames 1\\-240 \\-\\-masks \\-o "
     "comic.####.exr\n"

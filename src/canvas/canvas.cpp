@@ -29,6 +29,15 @@ void Canvas::set_rows(int begin, int end)
 {
     m_rows_begin = begin;
     m_rows_end = std::min(end, begin + m_capacity_rows);
+    if (m_collect_edges)
+        m_edges.set_rows(m_rows_begin, m_rows_end);
+}
+
+void Canvas::collect_edges(bool raster_lines)
+{
+    m_collect_edges = true;
+    m_edges.raster_lines = raster_lines;
+    m_edges.set_rows(m_rows_begin, m_rows_end);
 }
 
 } // namespace comicpass

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "canvas/line_edges.h"
 #include "util/pixel_memory.h"
 #include "util/region.h"
 
@@ -50,6 +51,16 @@ public:
     const std::vector<std::string>& mask_names() const { return m_mask_names; }
     const PixelVector& mask_pixels(int index) const { return m_masks[index]; }
 
+    /// Keep the outline's edges of the rows held (for strokes), and say
+    /// whether its raster lines are painted too.
+    void collect_edges(bool raster_lines);
+    /// The edges of the rows held, or null when they are not collected.
+    LineEdges* edges() { return m_collect_edges ? &m_edges : nullptr; }
+    const LineEdges* edges() const
+    {
+        return m_collect_edges ? &m_edges : nullptr;
+    }
+
 private:
     size_t offset(int x, int y) const
     {
@@ -61,6 +72,8 @@ private:
     PixelVector m_rgba;
     std::vector<std::string> m_mask_names;
     std::vector<PixelVector> m_masks;
+    bool m_collect_edges = false;
+    LineEdges m_edges;
 };
 
 } // namespace comicpass

@@ -124,20 +124,4 @@ private:
 
 } // namespace comicpass
 
-extern "C" __attribute__((visibility("default"))) const char*
-comicpass_display_module_abi()
-{
-    return comicpass::display_module_abi;
-}
-
-extern "C" __attribute__((visibility("default"))) comicpass::DisplayOutput*
-comicpass_open_display_output(const comicpass::DisplayImage* image, char* error,
-                              size_t error_size)
-{
-    try {
-        return new comicpass::OiioDisplayOutput(*image);
-    } catch (const std::exception& e) {
-        std::snprintf(error, error_size, "%s", e.what());
-        return nullptr;
-    }
-}
+COMICPASS_DISPLAY_MODULE(comicpass::OiioDisplayOutput)

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <set>
 #include <unistd.h>
 
@@ -51,10 +52,12 @@ std::string output_format_for(const std::string& path)
         return "jpeg";
     if (ext == "tif" || ext == "tiff")
         return "tiff";
-    fail_setting(
-        ErrorKind::Usage, {"output", path},
-        "unsupported output extension '{}'; expected .exr, .png, .jpg or .tif",
-        ext.empty() ? "(none)" : "." + ext);
+    if (ext == "svg" || ext == "pdf")
+        return ext;
+    fail_setting(ErrorKind::Usage, {"output", path},
+                 "unsupported output extension '{}'; expected .exr, .png, "
+                 ".jpg, .tif, .svg or .pdf",
+                 ext.empty() ? "(none)" : "." + ext);
 }
 
 void check_output_options(const std::string& path, const OutputOptions& options)
@@ -71,10 +74,12 @@ void check_output_options(const std::string& path, const OutputOptions& options)
         fail_setting(ErrorKind::Usage,
                      {"bits", std::to_string(options.display_bits)},
                      "expected 8 or 16 bits per sample");
-    if (options.display_bits == 16 && format_name == "jpeg")
+    if (options.display_bits == 16 &&
+        (format_name == "jpeg" || is_vector_format(format_name)))
         fail_setting(ErrorKind::Usage, {"output", path},
-                     "JPEG holds 8 bits per sample; found --bits 16 (write "
-                     ".png or .tif for 16 bits)");
+                     "{} holds 8 bits per sample; found --bits 16 (write "
+                     ".png or .tif for 16 bits)",
+                     text::upper(format_name));
     if (options.jpeg_quality < 1 || options.jpeg_quality > 100)
         fail_setting(ErrorKind::Usage,
                      {"quality", std::to_string(options.jpeg_quality)},
@@ -96,7 +101,7 @@ public:
          const OutputOptions& options, const ColorManagement& color,
          const Region& data_window, const Region& display_window,
          const std::vector<std::string>& mask_names,
-         const std::vector<ExtraPart>& view_parts);
+         const std::vector<ExtraPart>& view_parts, const VectorSource* vector);
     ~Impl();
 
     void write(Canvas& frame);
@@ -134,6 +139,9 @@ private:
     std::unique_ptr<Imf::OStream> m_stream;
     std::unique_ptr<Imf::MultiPartOutputFile> m_exr;
     std::unique_ptr<DisplayOutput> m_display_out;
+    /// SVG and PDF: what the lines are drawn with, and the frame's edges.
+    std::optional<VectorSource> m_vector;
+    std::vector<EdgeCrossing> m_crossings;
     int m_display_bits = 8, m_display_channels = 4;
     int m_next_row = 0;
     bool m_finished = false;
@@ -146,7 +154,8 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
                         const ColorManagement& color, const Region& data_window,
                         const Region& display_window,
                         const std::vector<std::string>& mask_names,
-                        const std::vector<ExtraPart>& view_parts)
+                        const std::vector<ExtraPart>& view_parts,
+                        const VectorSource* vector)
     : m_kept_rows(std::move(kept_rows)), m_parts(input.parts.size()),
       m_options(options), m_view_parts(view_parts.size()), m_color(color),
       m_format((check_output_options(options.path, options),
@@ -154,6 +163,8 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
       m_dw(data_window), m_full(display_window),
       m_separate(separate_parts(input, m_kept_rows, options, m_dw, view_parts))
 {
+    if (vector && is_vector_format(m_format))
+        m_vector = *vector;
     m_next_row = m_format == "openexr" ? m_dw.ybegin : m_full.ybegin;
     if (options.path == "-") {
         m_shown_name = "<stdout>";
@@ -189,10 +200,12 @@ FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,
                                               ? options.display_bits
                                           : m_format == "tiff" ? 16
                                                                : 8;
+            image.lines_only = m_vector && m_vector->lines_only;
             image.quality = options.jpeg_quality;
             image.pixel_aspect = input.metadata.exr().pixelAspectRatio();
             image.colorspace = color.display_colorspace();
             image.software = "comicpass " COMICPASS_VERSION;
+            image.datetime = input.datetime;
             m_display_out = open_display_output(image);
         }
     } catch (const Error&) {
@@ -277,6 +290,10 @@ void FrameWriter::Impl::write(Canvas& frame)
         write_exr(frame);
     else
         write_display(frame, frame.rows_end());
+    if (const LineEdges* edges = frame.edges(); edges && m_vector)
+        for (int y = edges->rows_begin(); y < edges->rows_end(); ++y)
+            m_crossings.insert(m_crossings.end(), edges->row(y).begin(),
+                               edges->row(y).end());
 }
 
 void FrameWriter::Impl::write_exr(Canvas& frame)
@@ -452,6 +469,9 @@ void FrameWriter::Impl::finish()
         if (m_format != "openexr") {
             Canvas none;
             write_display(none, m_full.yend);
+            if (m_vector)
+                m_display_out->set_lines(vector_lines(m_crossings, m_dw, m_full,
+                                                      *m_vector, m_color));
             m_display_out->close();
             m_display_out.reset();
         } else {
@@ -491,10 +511,11 @@ FrameWriter::FrameWriter(const InputHeader& input, NativeRows kept_rows,
                          const Region& data_window,
                          const Region& display_window,
                          const std::vector<std::string>& mask_names,
-                         const std::vector<ExtraPart>& view_parts)
+                         const std::vector<ExtraPart>& view_parts,
+                         const VectorSource* vector)
     : m_impl(std::make_unique<Impl>(input, std::move(kept_rows), options, color,
                                     data_window, display_window, mask_names,
-                                    view_parts))
+                                    view_parts, vector))
 {
 }
 

@@ -11,6 +11,7 @@
 
 #include "canvas/canvas.h"
 #include "exr/part_header.h"
+#include "strokes/strokes.h"
 
 namespace comicpass {
 
@@ -22,8 +23,37 @@ struct ExtraPart {
     std::function<std::vector<unsigned char>(int y0, int y1)> rows;
 };
 
-/// The file format for `path` ("openexr", "png", "jpeg", "tiff"); throws a
-/// usage Error for anything else.
+struct VectorLines;
+
+/// What a vector output (SVG, PDF) draws its lines with: the strokes
+/// chained from the outline's edges (Canvas::collect_edges), in the ink.
+struct VectorSource {
+    StrokeParams strokes{};
+    glm::vec3 ink{0.0f}; ///< in the working space
+    float opacity = 1;
+    /// No pass but the outline paints: the file holds the lines alone.
+    bool lines_only = false;
+    /// The name of an object by its ID (its Cryptomatte name, where it has
+    /// one).
+    std::function<std::string(float)> object_name;
+};
+
+/// Whether `format` (output_format_for()) draws lines as vectors.
+inline bool is_vector_format(const std::string& format)
+{
+    return format == "svg" || format == "pdf";
+}
+
+/// The vector image's lines: the strokes of `crossings` (a frame's, in
+/// row order, over data window `dw`), in the display window `full`'s
+/// coordinates, grouped by object in the order they first appear.
+VectorLines vector_lines(const std::vector<EdgeCrossing>& crossings,
+                         const Region& dw, const Region& full,
+                         const VectorSource& source,
+                         const ColorManagement& color);
+
+/// The file format for `path` ("openexr", "png", "jpeg", "tiff", "svg",
+/// "pdf"); throws a usage Error for anything else.
 std::string output_format_for(const std::string& path);
 
 /// Throw a usage Error when `options` ask for what only an EXR output at
@@ -95,7 +125,8 @@ public:
                 const OutputOptions& options, const ColorManagement& color,
                 const Region& data_window, const Region& display_window,
                 const std::vector<std::string>& mask_names,
-                const std::vector<ExtraPart>& view_parts = {});
+                const std::vector<ExtraPart>& view_parts = {},
+                const VectorSource* vector = nullptr);
     ~FrameWriter() override;
     FrameWriter(const FrameWriter&) = delete;
     FrameWriter& operator=(const FrameWriter&) = delete;

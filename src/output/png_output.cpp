@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <png.h>
 
@@ -23,6 +24,7 @@ namespace {
 struct PngErrorState {
     char message[256] = {};
     OutputFile* file = nullptr;
+    std::vector<unsigned char>* memory = nullptr; ///< instead of `file`
     bool write_failed = false; ///< the file's failure, not libpng's
 
     std::string why() const
@@ -47,7 +49,10 @@ void on_png_write(png_structp png, png_bytep data, size_t bytes)
     auto* state = static_cast<PngErrorState*>(png_get_error_ptr(png));
     bool failed = false;
     try {
-        state->file->write(data, bytes);
+        if (state->memory)
+            state->memory->insert(state->memory->end(), data, data + bytes);
+        else
+            state->file->write(data, bytes);
     } catch (const std::exception& e) {
         std::snprintf(state->message, sizeof(state->message), "%s", e.what());
         failed = state->write_failed = true;
@@ -95,7 +100,7 @@ public:
         : m_image(image),
           m_row_bytes(size_t(image.width) * size_t(image.channels) *
                       size_t(image.bits / 8)),
-          m_error{{}, image.file, false}
+          m_error{{}, image.file, image.memory, false}
     {
         m_h.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &m_error,
                                           on_png_error, on_png_warning);

@@ -197,6 +197,9 @@ public:
                                    "not declare reads_frame");
         return m_frame.rgba(x, y);
     }
+    /// Where a pass that finds line edges (the outline) records those of
+    /// its region's rows, when the run draws strokes; null otherwise.
+    LineEdges* edges() const { return m_frame.edges(); }
 
 private:
     Canvas& m_frame;

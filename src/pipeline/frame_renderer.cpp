@@ -291,6 +291,10 @@ void FrameRenderer::mix_looks(Canvas& frame, int threads)
     Region covered;
     for (size_t v = 0; v < m_mix.size(); ++v) {
         Canvas& look = m_look_frames[v];
+        // Lines drawn as vectors are drawn from the run's edges: no look
+        // paints raster lines under them.
+        if (frame.edges() && !look.edges())
+            look.collect_edges(frame.edges()->raster_lines);
         look.set_rows(frame.rows_begin(), frame.rows_end());
         // Only the pixels the look's objects cover are mixed in, so only
         // their box needs its passes (none in a strip without them): a

@@ -57,6 +57,7 @@ public:
     bool streamed() const { return m_streamed; }
     int strip_rows() const { return m_strip_rows; }
     const GBuffer& gbuffer() const { return m_gbuffer; }
+    const AovMapping& mapping() const { return m_mapping; }
     double decode_seconds() const { return m_decode_seconds; }
 
     // The run's plan, then the object looks'.

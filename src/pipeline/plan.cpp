@@ -18,6 +18,7 @@
 #include "pipeline/object_look_mix.h"
 #include "pipeline/paper.h"
 #include "pipeline/prepared_passes.h"
+#include "strokes/strokes.h"
 
 #include "util/text.h"
 
@@ -30,7 +31,8 @@ const std::vector<ParamDef>& all_param_defs()
         // paper, groups of their own, then each pass's.
         std::vector<ParamDef> all = size_table().defs();
         for (const std::vector<ParamDef>* group :
-             {&light_table().defs(), &paper_table().defs()})
+             {&light_table().defs(), &paper_table().defs(),
+              &stroke_table().defs()})
             all.insert(all.end(), group->begin(), group->end());
         for (const PassInfo& info : pass_registry())
             all.insert(all.end(), info.params->begin(), info.params->end());

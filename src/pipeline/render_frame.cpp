@@ -23,6 +23,7 @@
 #include "pipeline/frame_renderer.h"
 #include "pipeline/input_description.h"
 #include "pipeline/render_file.h"
+#include "pipeline/vector_source.h"
 #include "pipeline/views.h"
 #include "util/stopwatch.h"
 #include "util/text.h"
@@ -171,7 +172,8 @@ namespace {
 // The frame built a strip at a time, in two buffers: the passes fill one
 // while the other is taken by `sink`.
 void run_strips(FrameRenderer& render, const RenderSettings& settings,
-                bool masks, StripSink& sink, FrameReport& report)
+                bool masks, bool vector_lines, StripSink& sink,
+                FrameReport& report)
 {
     const Plan& plan = *settings.plan;
     const Region dw = render.gbuffer().data_window(),
@@ -180,6 +182,11 @@ void run_strips(FrameRenderer& render, const RenderSettings& settings,
     std::array<Canvas, 2> strips = {
         Canvas(dw, full, plan.pass_names(), masks, strip),
         Canvas(dw, full, plan.pass_names(), masks, strip)};
+    // A vector output draws the outline's lines from its edges, not from
+    // raster lines in its image.
+    if (vector_lines)
+        for (Canvas& canvas : strips)
+            canvas.collect_edges(false);
     if (settings.params)
         report.drawn_scale =
             settings.params->drawn_scale_text(plan.pass_names());
@@ -268,12 +275,15 @@ FrameReport render_file(const GBufferFile& file,
     }
     FrameReport report;
     if (!to_file) {
-        run_strips(render, settings, false, *memory, report);
+        run_strips(render, settings, false, false, *memory, report);
         return report;
     }
     // The reader's decodes are thread-safe (Core's per chunk, the C++
     // library's under the file's lock), so the writer may read kept layers
     // beside the decoder.
+    std::optional<VectorSource> vector;
+    if (is_vector_format(output_format_for(out.path)))
+        vector = vector_source(file, render.mapping(), settings, color);
     FrameWriter writer(
         // The header of the part the frame was made from (its view, its
         // name), not necessarily the file's first.
@@ -281,15 +291,18 @@ FrameReport render_file(const GBufferFile& file,
         [&file](int part, int y0, int y1) {
             return file.read_native(part, y0, y1);
         },
-        out, color, dw, full, settings.plan->pass_names(), view_parts);
+        out, color, dw, full, settings.plan->pass_names(), view_parts,
+        vector ? &*vector : nullptr);
     writer.set_outside_fill([&render](int y, int x0, int x1, float* rgba) {
         render.paper().fill(y, x0, x1, rgba);
     });
     if (memory) {
         BothSinks both(*memory, writer);
-        run_strips(render, settings, out.masks, both, report);
+        run_strips(render, settings, out.masks, vector.has_value(), both,
+                   report);
     } else {
-        run_strips(render, settings, out.masks, writer, report);
+        run_strips(render, settings, out.masks, vector.has_value(), writer,
+                   report);
     }
     if (out.path == "-")
         report.exr_bytes = std::move(writer.bytes());

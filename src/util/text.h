@@ -26,6 +26,14 @@ inline std::string lower(std::string_view s)
     return out;
 }
 
+inline std::string upper(std::string_view s)
+{
+    std::string out(s);
+    for (char& c : out)
+        c = char(std::toupper(static_cast<unsigned char>(c)));
+    return out;
+}
+
 inline bool iequals(std::string_view a, std::string_view b)
 {
     return a.size() == b.size() &&

@@ -226,6 +226,32 @@ def settings_persist(args):
 
 
 @case
+def vector_output(args):
+    """The format menu sets the output's extension; an SVG and a PDF frame
+    hold the lines as strokes."""
+    scene = small_scene(args.work)
+    settings = scene.comicpass
+    settings.executable = args.comicpass
+    settings.output = os.path.join(args.work, "vector", "####.png")
+    settings.file_format = "SVG"
+    check(settings.output.endswith("####.svg"), "SVG: %s" % settings.output)
+    check(settings.file_format == "SVG", "the menu reads the extension")
+    scene.frame_start = scene.frame_end = 1
+    bpy.ops.render.render(animation=True)
+    check(bpy.ops.comicpass.convert_frames() == {"FINISHED"}, "converts")
+    svg = os.path.join(args.work, "vector", "0001.svg")
+    with open(svg) as f:
+        text = f.read()
+    check(text.startswith("<?xml") and "<path class=" in text,
+          "an SVG with stroke paths: %s" % svg)
+    settings.file_format = "PDF"
+    check(settings.output.endswith("####.pdf"), "PDF: %s" % settings.output)
+    check(bpy.ops.comicpass.convert_frames() == {"FINISHED"}, "converts")
+    with open(os.path.join(args.work, "vector", "0001.pdf"), "rb") as f:
+        check(f.read(5) == b"%PDF-", "a PDF")
+
+
+@case
 def convert_frames(args):
     scene = small_scene(args.work)
     scene.frame_start, scene.frame_end = 1, 2

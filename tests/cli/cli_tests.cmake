@@ -225,6 +225,13 @@ cli_test(ocio_look_and_rec1886 0 "wrote look\\.png" ${SHAPES} --ocio-look "Ink C
          --display "Rec.1886 / Rec.709 - Display" -o look.png)
 cli_test(output_space_acescg 0 "wrote acescg\\.exr" ${SHAPES} --output-space ACEScg -o acescg.exr)
 
+# SVG and PDF: librsvg, poppler and libxml2 read what is written.
+add_test(NAME cli.vector_outputs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/vector.sh
+                 $<TARGET_FILE:comicpass> ${SHAPES} ${WIDE})
+set_tests_properties(cli.vector_outputs PROPERTIES
+                     ENVIRONMENT "${COMICPASS_TEST_ENV}")
+
 # Sequences and farms.
 add_test(NAME cli.sequence_resume_and_signals
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sequence.sh

@@ -2,10 +2,14 @@
 // EXR read path (IOMemReader), AOV mapping, decoding, the full pass
 // pipeline and the EXR writer on tiny frames (64 x 64 at most): the
 // production render_file(), alternately on the whole frame and streamed in
-// 16-row strips.
+// 16-row strips, and every fourth input to an SVG (the outline's edges
+// chained into strokes and drawn as shapes).
 // The only acceptable outcome for bad bytes is a comicpass::Error.
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
 #include <vector>
 
 #include <comicpass/color.h>
@@ -34,8 +38,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         settings.strips = size % 2 ? StripMode::Always : StripMode::Never;
         settings.strip_rows = 16;
         OutputOptions out;
-        out.path = "-";
-        out.masks = true;
+        static const std::string svg =
+            (std::filesystem::temp_directory_path() /
+             ("comicpass_fuzz_" + std::to_string(::getpid()) + ".svg"))
+                .string();
+        out.path = size % 4 == 3 ? svg : "-";
+        out.masks = out.path == "-";
         out.threads = 1;
         render_file(file, settings, color, 1, out);
     } catch (const Error&) {

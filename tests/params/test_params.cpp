@@ -389,7 +389,8 @@ TEST(Params, EveryPixelSizeIsDeclaredAsOne)
             pixel_sizes.push_back(d.key);
     EXPECT_EQ(pixel_sizes,
               (std::vector<std::string>{
-                  "page.texel_size", "shade.pitch", "dots.pitch", "dots.reach",
-                  "halftone.pitch", "outline.radius", "outline.min_radius",
-                  "outline.distortion", "outline.distortion_scale"}));
+                  "page.texel_size", "stroke.taper", "stroke.min_length",
+                  "shade.pitch", "dots.pitch", "dots.reach", "halftone.pitch",
+                  "outline.radius", "outline.min_radius", "outline.distortion",
+                  "outline.distortion_scale"}));
 }

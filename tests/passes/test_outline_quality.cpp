@@ -11,6 +11,7 @@
 
 #include "gbuffer/gbuffer_file.h"
 
+#include "freestyle_lines.h"
 #include "synthetic.h"
 
 using namespace comicpass;
@@ -18,16 +19,12 @@ using namespace comicpass;
 namespace {
 
 constexpr float outline_on = 0.5f; // mask > 0.5 counts as a line pixel
-constexpr float freestyle_on =
-    0.25f; // Freestyle's 1 px strokes are antialiased
 
 using Settings = std::vector<std::pair<std::string, std::string>>;
 
-/// A frame's line pixels, as a row-major image.
-struct Lines {
-    std::vector<bool> on;
-    int width = 0, height = 0;
-};
+using testkit::freestyle_and_contact_lines;
+using testkit::freestyle_lines;
+using testkit::Lines;
 
 /// The outline pass's lines on the frame in `path`.
 Lines outline_lines(const std::string& path, const Settings& sets = {})
@@ -44,48 +41,6 @@ Lines outline_lines(const std::string& path, const Settings& sets = {})
     lines.on.resize(size_t(lines.width * lines.height));
     for (size_t i = 0; i < lines.on.size(); ++i)
         lines.on[i] = frame.mask_pixels(0)[i] > outline_on;
-    return lines;
-}
-
-/// Blender's Freestyle lines in `path`.
-Lines freestyle_lines(const std::string& path)
-{
-    OIIO::ImageBuf fs(path);
-    const int alpha = fs.spec().channelindex("ViewLayer.Freestyle.A");
-    EXPECT_GE(alpha, 0) << path << " has no Freestyle pass";
-    Lines lines{{}, fs.spec().width, fs.spec().height};
-    lines.on.resize(size_t(lines.width * lines.height));
-    for (int y = 0; y < lines.height; ++y)
-        for (int x = 0; x < lines.width; ++x)
-            lines.on[size_t(y * lines.width + x)] =
-                fs.getchannel(x, y, 0, alpha) > freestyle_on;
-    return lines;
-}
-
-/// Freestyle's lines in `path`, and where objects meet: Freestyle draws no
-/// intersections (an eye in its socket, a head on its neck, a leg on the
-/// floor), but a comic's inker does. Of two 4-neighbours with different
-/// object indices (Blender's IndexOB pass), the nearer is a line pixel.
-Lines freestyle_and_contact_lines(const std::string& path)
-{
-    Lines lines = freestyle_lines(path);
-    OIIO::ImageBuf in(path);
-    const int id = in.spec().channelindex("ViewLayer.IndexOB.X"),
-              z = in.spec().channelindex("ViewLayer.Depth.Z");
-    EXPECT_GE(id, 0) << path << " has no object index pass";
-    EXPECT_GE(z, 0) << path << " has no depth pass";
-    for (int y = 0; y < lines.height; ++y)
-        for (int x = 0; x < lines.width; ++x)
-            for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
-                const int qx = x + dx, qy = y + dy;
-                if (qx >= lines.width || qy >= lines.height ||
-                    in.getchannel(x, y, 0, id) == in.getchannel(qx, qy, 0, id))
-                    continue;
-                const bool p_nearer =
-                    in.getchannel(x, y, 0, z) <= in.getchannel(qx, qy, 0, z);
-                lines.on[size_t(p_nearer ? y * lines.width + x
-                                         : qy * lines.width + qx)] = true;
-            }
     return lines;
 }
 

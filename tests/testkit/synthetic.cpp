@@ -506,10 +506,18 @@ void render_default_look(
     const std::string& input, const std::string& output,
     const std::vector<std::pair<std::string, std::string>>& sets, bool masks)
 {
+    render_passes_to(input, output, Plan::default_passes(), sets, masks);
+}
+
+void render_passes_to(
+    const std::string& input, const std::string& output,
+    const std::vector<std::string>& passes,
+    const std::vector<std::pair<std::string, std::string>>& sets, bool masks)
+{
     ParamSet params(all_param_defs());
     for (const auto& [key, value] : sets)
         params.set(key, value, "test");
-    const Plan plan(Plan::default_passes(), params);
+    const Plan plan(passes, params);
     const WarningList warnings;
     RenderSettings settings;
     settings.plan = &plan;

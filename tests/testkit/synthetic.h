@@ -120,6 +120,13 @@ void render_default_look(
     const std::vector<std::pair<std::string, std::string>>& sets,
     bool masks = false);
 
+/// The same with `passes`, to any output format.
+void render_passes_to(
+    const std::string& input, const std::string& output,
+    const std::vector<std::string>& passes,
+    const std::vector<std::pair<std::string, std::string>>& sets = {},
+    bool masks = false);
+
 /// The frame of `passes` at their defaults with `sets` applied.
 Canvas
 run_passes(const GBuffer& gb, const std::vector<std::string>& passes,

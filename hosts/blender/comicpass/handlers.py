@@ -82,6 +82,9 @@ def show_result(path, pixels=None):
     main thread in the UI; at once headless, where handlers run on the
     main thread and no timer would run."""
 
+    if path.lower().endswith((".svg", ".pdf")):
+        return  # Blender opens no vector image: the file is the result
+
     def load():
         try:
             if pixels is not None:

@@ -46,6 +46,7 @@ class COMICPASS_PT_output(bpy.types.Panel):
         col.prop(settings, "auto_run")
         col.prop(settings, "look")
         col.prop(settings, "output")
+        col.prop(settings, "file_format")
         col.prop(settings, "executable")
         col.prop(settings, "in_process")
 

@@ -288,6 +288,11 @@ void OutlineState::run(const GBuffer& gb, const PaintTarget& target,
     // region is a large allocation (mmap and munmap, with page faults and
     // TLB shootdowns every time).
     OutlineScratch& buffers = scratch.get<OutlineScratch>();
+    if (LineEdges* edges = target.edges()) {
+        record_crossings(gb, roi, buffers, *edges);
+        if (!edges->raster_lines)
+            return; // drawn from the edges instead
+    }
     const std::vector<float>& alpha =
         line_alphas(gb, Region(x0, x1, y0, y1), buffers);
     auto at = [&](int x, int y) {

@@ -184,9 +184,20 @@ public:
             return OIIO::simd::vfloat4(*at(0), *at(1), *at(2), *at(3));
         }
     };
+    /// The edge between two neighbouring pixels, as one of them sees it.
+    struct PairEdge {
+        float strength;
+        EdgeKind kind;
+    };
+    /// Each pixel's line thresholds (CentreSetups), for the edges.
+    struct EdgeScratch {
+        std::vector<float> lo, hi;
+        std::vector<unsigned char> empty;
+    };
     /// A region's buffers, the scheduler's (Scratch::get): they stay
     /// allocated from region to region.
     struct OutlineScratch {
+        EdgeScratch edges;
         std::vector<float> alpha;
         std::vector<int> tap_offsets;
         SampleTile tile;
@@ -215,6 +226,29 @@ private:
     bool has_wide_lines(const SampleTile& tile, int x0, int x1, int y0,
                         int y1) const;
     void gather(const GBuffer& gb, const Region& area, SampleTile& tile) const;
+    /// The edges between each pixel of `roi` and its neighbours to the
+    /// right and below (edge_crossings.cpp), into `edges`' rows.
+    void record_crossings(const GBuffer& gb, const Region& roi,
+                          OutlineScratch& buffers, LineEdges& edges) const;
+    void gather_thresholds(const SampleTile& tile, EdgeScratch& scratch) const;
+    /// The edge that centre `c` draws towards its neighbour `q` (tile
+    /// indices): the kernel's terms for the one tap, with a crease at least
+    /// `wide_crease` (gradual_crease()).
+    PairEdge edge_towards(const SampleTile& tile, const EdgeScratch& scratch,
+                          size_t c, size_t q, float wide_crease) const;
+    /// The crease between neighbours `a` and `b` (b after a on its axis)
+    /// over the pixel beyond each, where their normals turn most.
+    float gradual_crease(const SampleTile& tile, size_t a, size_t b) const;
+    /// Whether neighbours `a` and `b`, on an edge of `kind`, are two
+    /// objects touching: other IDs, less apart in depth than a line's
+    /// step.
+    bool touching(const SampleTile& tile, const EdgeScratch& scratch, size_t a,
+                  size_t b, EdgeKind kind) const;
+    /// The angle (radians) between the normals of `front` and of `inner`,
+    /// its neighbour away from the edge.
+    float turn_rate(const SampleTile& tile, size_t front, size_t inner) const;
+    void tile_crossings(const SampleTile& tile, const EdgeScratch& scratch,
+                        int x0, int x1, int y0, int y1, LineEdges& edges) const;
     float centre_reach(const SampleTile& tile, size_t centre) const;
     /// The line width factor from the light at a centre: read where a
     /// centre's reach is, not gathered for every pixel a tap may read.

@@ -1,0 +1,32 @@
+// comicpass tests: the outline's edges and strokes of a frame, as a vector
+// output draws them.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <comicpass/plan.h>
+
+#include "gbuffer/gbuffer.h"
+#include "strokes/strokes.h"
+
+namespace comicpass::testkit {
+
+/// The outline's edges of the frame, as a vector output collects them:
+/// painted in strips of `strip_rows` (0: the whole frame) by `threads`
+/// threads, in regions of `region_rows`.
+std::vector<EdgeCrossing> frame_crossings(const GBuffer& gb, const Plan& plan,
+                                          int threads = 0, int region_rows = 64,
+                                          int strip_rows = 0);
+
+/// The strokes of the outline (with `sets`) of the file at `path`, at the
+/// look's pixel sizes for its height, as a run draws them.
+std::vector<Stroke>
+strokes_of(const std::string& path,
+           const std::vector<std::pair<std::string, std::string>>& sets = {});
+
+/// The ink a stroke lays: the area of its filled shape, in pixels.
+double ink_area(const Stroke& stroke, const StrokeParams& params);
+
+} // namespace comicpass::testkit
