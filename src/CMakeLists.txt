@@ -75,6 +75,8 @@ add_library(comicpass_lib
   ${COMICPASS_PASS_SOURCES}
   strokes/chain.cpp
   strokes/shape.cpp
+  strokes/raster.cpp
+  pipeline/brushed_strokes.cpp
   pipeline/vector_source.cpp
   output/display_output.cpp
   output/png_output.cpp

@@ -89,9 +89,16 @@ if command -v blender >/dev/null; then
   crop hd_default
   crop hd_strokes --set shade.style=strokes
   crop hd_one_width --set outline.light_weight=0
+  # The same frame with brushed strokes, and as an SVG drawn by librsvg.
+  "$cp" -q "$big" -o "$work/hd.svg"
+  rsvg-convert -o "$work/hd_svg.raw.png" "$work/hd.svg"
+  # (librsvg writes the opaque frame as RGB.)
+  oiiotool "$work/hd_svg.raw.png" --ch R,G,B --cut 640x360+640+560 -o "$work/hd_svg.png"
   row hd_default hd_default
   row hd_hatching hd_default hd_strokes
   row hd_light_weight hd_one_width hd_default
+  crop hd_brushed --set outline.style=strokes
+  row hd_vector hd_default hd_brushed hd_svg
 else
   echo "make_gallery: no blender, so the 1080p crops are left as they are" >&2
 fi

@@ -57,6 +57,8 @@ struct EdgeCrossing {
     /// How fast the front surface turns away across the edge: radians per
     /// pixel of the normal's turn towards the edge (0 flat).
     float curvature = 0;
+    /// The front pixel's position, in the G-buffer's space.
+    float surface[3] = {0, 0, 0};
 };
 
 /// The edges of the rows a canvas holds, one list per row in x order: each

@@ -53,13 +53,7 @@ PaperTexture PaperTexture::load(const std::string& path)
         "a PNG image (grey or colour, 8 or 16 bits, at most {} pixels a side) "
         "to tile under the frame (page.texture)",
         max_texture_side);
-    const PngPixels rgb =
-        read_png(path, 3, expected, [&](uint32_t w, uint32_t h) -> std::string {
-            if (w > 0 && h > 0 && w <= max_texture_side &&
-                h <= max_texture_side)
-                return "";
-            return fmt::format("{}x{} pixels; expected {}", w, h, expected);
-        });
+    const PngPixels rgb = read_png_at_most(path, 3, expected, max_texture_side);
     PaperTexture texture;
     texture.width = rgb.width;
     texture.height = rgb.height;

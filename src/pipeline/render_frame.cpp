@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <future>
 #include <new>
+#include <optional>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -20,6 +21,7 @@
 
 #include "gbuffer/survey.h"
 #include "output/frame_writer.h"
+#include "pipeline/brushed_strokes.h"
 #include "pipeline/frame_renderer.h"
 #include "pipeline/input_description.h"
 #include "pipeline/render_file.h"
@@ -241,6 +243,23 @@ private:
     StripSink &m_memory, &m_file;
 };
 
+// The frame kept in memory, in `image`, which is given its windows.
+std::unique_ptr<MemoryImage> memory_image(RenderedImage& image,
+                                          const Region& dw, const Region& full,
+                                          const ColorManagement& color,
+                                          int threads)
+{
+    image.x = dw.xbegin;
+    image.y = dw.ybegin;
+    image.width = dw.width();
+    image.height = dw.height();
+    image.display_x = full.xbegin;
+    image.display_y = full.ybegin;
+    image.display_width = full.width();
+    image.display_height = full.height();
+    return std::make_unique<MemoryImage>(color, dw, threads, image.rgba);
+}
+
 } // namespace
 
 FrameReport render_file(const GBufferFile& file,
@@ -260,29 +279,36 @@ FrameReport render_file(const GBufferFile& file,
                  !to_file || output_format_for(out.path) != "jpeg");
     const Region dw = render.gbuffer().data_window(),
                  full = render.gbuffer().display_window();
-    std::unique_ptr<MemoryImage> memory;
-    if (image) {
-        image->x = dw.xbegin;
-        image->y = dw.ybegin;
-        image->width = dw.width();
-        image->height = dw.height();
-        image->display_x = full.xbegin;
-        image->display_y = full.ybegin;
-        image->display_width = full.width();
-        image->display_height = full.height();
-        memory = std::make_unique<MemoryImage>(color, dw, settings.threads,
-                                               image->rgba);
-    }
+    std::unique_ptr<MemoryImage> memory =
+        image ? memory_image(*image, dw, full, color, settings.threads)
+              : nullptr;
     FrameReport report;
+    const std::vector<std::string>& passes = settings.plan->pass_names();
+    // Brushed strokes are drawn over the whole frame once every strip's
+    // edges are in (a vector output draws its own strokes).
+    const bool to_vector =
+        to_file && is_vector_format(output_format_for(out.path));
+    const bool brushed = !to_vector && settings.params &&
+                         draws_brushed_strokes(*settings.params, passes);
+    std::optional<BrushedStrokeSink> brush;
+    const auto brushed_into = [&](StripSink& sink, bool masks) -> StripSink& {
+        if (!brushed)
+            return sink;
+        brush.emplace(
+            dw, full, passes, masks,
+            stroke_brush(*settings.params, color, frame_number, passes), sink);
+        return *brush;
+    };
     if (!to_file) {
-        run_strips(render, settings, false, false, *memory, report);
+        run_strips(render, settings, false, brushed,
+                   brushed_into(*memory, false), report);
         return report;
     }
     // The reader's decodes are thread-safe (Core's per chunk, the C++
     // library's under the file's lock), so the writer may read kept layers
     // beside the decoder.
     std::optional<VectorSource> vector;
-    if (is_vector_format(output_format_for(out.path)))
+    if (to_vector)
         vector = vector_source(file, render.mapping(), settings, color);
     FrameWriter writer(
         // The header of the part the frame was made from (its view, its
@@ -298,11 +324,11 @@ FrameReport render_file(const GBufferFile& file,
     });
     if (memory) {
         BothSinks both(*memory, writer);
-        run_strips(render, settings, out.masks, vector.has_value(), both,
-                   report);
+        run_strips(render, settings, out.masks, to_vector || brushed,
+                   brushed_into(both, out.masks), report);
     } else {
-        run_strips(render, settings, out.masks, vector.has_value(), writer,
-                   report);
+        run_strips(render, settings, out.masks, to_vector || brushed,
+                   brushed_into(writer, out.masks), report);
     }
     if (out.path == "-")
         report.exr_bytes = std::move(writer.bytes());

@@ -305,6 +305,7 @@ Stroke stroke_of(const std::vector<EdgeCrossing>& crossings,
         p.depth = c.depth;
         p.light = c.light;
         p.curvature = c.curvature;
+        p.surface = glm::vec3(c.surface[0], c.surface[1], c.surface[2]);
         p.kind = c.kind;
         if (c.front < 2) {
             const float towards = c.front == 0 ? -1.0f : 1.0f;

@@ -38,7 +38,24 @@ const ParamTable<StrokeParams>& stroke_table()
                   "corner")
             .real(&P::tolerance, "tolerance", 0.1f, 0.0f, 10.0f,
                   "how far (px) simplifying a stroke's path may move its "
-                  "outline");
+                  "outline")
+            .real(&P::pressure, "pressure", 0.35f, 0.0f, 1.0f,
+                  "outline.style=strokes: how much a stroke's width varies "
+                  "along it, as a brush's pressure does (0: none); from "
+                  "noise fixed to the surface, so it does not flicker")
+            .real(&P::pressure_frequency, "pressure_frequency", 12.0f, 0.01f,
+                  1000.0f,
+                  "outline.style=strokes: the pressure's waves per unit of "
+                  "depth along the surface (higher: faster changes)")
+            .real(&P::curvature_weight, "curvature_weight", 0.5f, 0.0f, 10.0f,
+                  "outline.style=strokes: thinner where the surface turns "
+                  "away fast (a rim, a fold), as inkers draw them (0: no "
+                  "change)")
+            .path(&P::brush, "brush",
+                  "outline.style=strokes: a grey PNG laid along each "
+                  "stroke as a brush's texture (its height across the "
+                  "stroke, repeating along it at the same scale; white "
+                  "inks, black leaves paper); empty for solid strokes");
     return table;
 }
 
@@ -118,27 +135,42 @@ void half_circle(std::vector<glm::vec2>& out, glm::vec2 c, float r, float from)
 
 } // namespace
 
-std::vector<std::vector<glm::vec2>> stroke_shape(const Stroke& stroke,
-                                                 const StrokeParams& params)
+StrokeSides stroke_sides(const Stroke& stroke, const StrokeParams& params)
 {
     const std::vector<StrokePoint>& p = stroke.points;
     const size_t n = p.size();
-    if (n < 2)
-        return {};
-    const std::vector<float> widths = stroke_widths(stroke, params);
-    const std::vector<glm::vec2> normals = normals_of(stroke);
+    StrokeSides sides;
+    sides.widths = stroke_widths(stroke, params);
+    sides.normals = normals_of(stroke);
     // The line lies on its front side of the edge, as the raster line
     // does, (where the chain's steps are smoothed, in between) or centred
     // on it.
-    std::vector<glm::vec2> centres(n), left(n), right(n);
+    sides.centres.resize(n);
     for (size_t i = 0; i < n; ++i) {
         // (The smoothed direction is shorter at a step of the chain, and
         // fades to 0 where the line comes to be centred.)
         const float side =
-            std::clamp(glm::dot(p[i].inward, normals[i]) /
+            std::clamp(glm::dot(p[i].inward, sides.normals[i]) /
                            std::max(glm::length(p[i].inward), 0.5f),
                        -1.0f, 1.0f);
-        centres[i] = p[i].position + normals[i] * (side * 0.5f * widths[i]);
+        sides.centres[i] =
+            p[i].position + sides.normals[i] * (side * 0.5f * sides.widths[i]);
+    }
+    return sides;
+}
+
+std::vector<std::vector<glm::vec2>> stroke_shape(const Stroke& stroke,
+                                                 const StrokeParams& params)
+{
+    const size_t n = stroke.points.size();
+    if (n < 2)
+        return {};
+    const StrokeSides sides = stroke_sides(stroke, params);
+    const std::vector<float>& widths = sides.widths;
+    const std::vector<glm::vec2>&normals = sides.normals,
+          &centres = sides.centres;
+    std::vector<glm::vec2> left(n), right(n);
+    for (size_t i = 0; i < n; ++i) {
         const glm::vec2 offset = normals[i] * (0.5f * widths[i]);
         left[i] = centres[i] + offset;
         right[i] = centres[i] - offset;

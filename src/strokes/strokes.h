@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
 
 #include <comicpass/params.h>
 
@@ -25,6 +26,11 @@ struct StrokeParams {
     int smoothing;    ///< rounds of [1 2 1] smoothing of the chained points
     float corner; ///< degrees: a sharper turn ends one stroke, starts another
     float tolerance; ///< px: how far simplification may move the path
+    // Brushed strokes (outline.style=strokes) only:
+    float pressure;           ///< how much the width varies along a stroke
+    float pressure_frequency; ///< its waves per unit of depth on the surface
+    float curvature_weight;   ///< narrower where the surface turns away fast
+    std::string brush;        ///< a brush texture PNG, or ""
 };
 
 /// The parameter table of stroke.*.
@@ -38,6 +44,9 @@ struct StrokePoint {
     float depth = 0;
     float light = 1;
     float curvature = 0;
+    /// Where on the surface the line is drawn from (the front pixel's
+    /// position, in the G-buffer's space).
+    glm::vec3 surface{0.0f};
     /// Towards the side the line is drawn on (the front surface's), of
     /// length 1; 0 for a line centred on its edge.
     glm::vec2 inward{0.0f};
@@ -64,11 +73,25 @@ struct Stroke {
 std::vector<Stroke> chain_strokes(const std::vector<EdgeCrossing>& crossings,
                                   const Region& dw, const StrokeParams& params);
 
+/// A stroke's centre line (on the side of its edge the line is drawn on),
+/// the unit normals there (left of its direction, y down) and its widths.
+struct StrokeSides {
+    std::vector<glm::vec2> centres, normals;
+    std::vector<float> widths;
+};
+StrokeSides stroke_sides(const Stroke& stroke, const StrokeParams& params);
+
 /// The filled shape of a stroke: closed polygons (one for an open stroke,
 /// with round or tapered ends; two of opposite turn for a closed one, the
 /// ring between them), to be filled by the non-zero rule.
 std::vector<std::vector<glm::vec2>> stroke_shape(const Stroke& stroke,
                                                  const StrokeParams& params);
+
+/// The coverage (0 .. 1) of the union of `shapes` (closed polygons filled
+/// by the non-zero rule, in pixel coordinates) over the pixels of `area`,
+/// row by row: exact along each row, four samples down each pixel.
+void fill_shapes(const std::vector<std::vector<glm::vec2>>& shapes,
+                 const Region& area, std::vector<float>& coverage);
 
 /// The stroke's width at each of its points: the look's, narrower inside
 /// a shape, tapered towards its free ends.

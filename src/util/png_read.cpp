@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include <fmt/format.h>
 #include <png.h>
 
 #include <comicpass/error.h>
@@ -60,6 +61,17 @@ read_png(const std::string& path, int channels, const std::string& expected,
         refuse("cannot decode the PNG: " + png_reason(image.message));
     }
     return pixels;
+}
+
+PngPixels read_png_at_most(const std::string& path, int channels,
+                           const std::string& expected, uint32_t max_side)
+{
+    return read_png(
+        path, channels, expected, [&](uint32_t w, uint32_t h) -> std::string {
+            if (w > 0 && h > 0 && w <= max_side && h <= max_side)
+                return "";
+            return fmt::format("{}x{} pixels; expected {}", w, h, expected);
+        });
 }
 
 } // namespace comicpass

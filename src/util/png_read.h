@@ -27,4 +27,9 @@ PngPixels
 read_png(const std::string& path, int channels, const std::string& expected,
          const std::function<std::string(uint32_t, uint32_t)>& size_problem);
 
+/// read_png() of an image at most `max_side` pixels a side (and not
+/// empty): a larger one is refused as "WxH pixels; expected EXPECTED".
+PngPixels read_png_at_most(const std::string& path, int channels,
+                           const std::string& expected, uint32_t max_side);
+
 } // namespace comicpass

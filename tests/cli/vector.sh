@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SVG and PDF frames from the command line: valid XML, drawn by librsvg and
 # poppler, sequences by frame number, the same bytes alone and in a
-# sequence, the lines alone with --passes outline, and the refusals.
+# sequence, the lines alone with --passes outline, and the refusals; and
+# brushed strokes in a raster frame, the same however it is streamed.
 #   vector.sh COMICPASS SHAPES.exr WIDE.exr
 set -eu
 comicpass=$1 shapes=$2 wide=$3
@@ -44,6 +45,15 @@ for f in 1 2 3; do
   done
   xmllint --noout "seq/comic.000$f.svg"
 done
+
+echo "== brushed strokes in the raster: the same for any strips and threads"
+"$comicpass" -q "$wide" --set outline.style=strokes --strips always --strip-rows 16 \
+  --threads 1 --masks -o brushed_strips.exr
+"$comicpass" -q "$wide" --set outline.style=strokes --strips never --threads 2 \
+  --masks -o brushed_whole.exr
+cmp brushed_strips.exr brushed_whole.exr
+"$comicpass" -q "$wide" --masks -o field.exr
+if cmp -s field.exr brushed_whole.exr; then echo "FAIL: strokes drew the field"; exit 1; fi
 
 echo "== refusals, before any frame is drawn"
 expect_error() { # REGEX ARGS...

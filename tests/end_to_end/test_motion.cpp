@@ -16,6 +16,7 @@
 #include "gbuffer/gbuffer_file.h"
 
 #include "shading_testkit.h"
+#include "strokes_testkit.h"
 #include "synthetic.h"
 
 using namespace comicpass;
@@ -90,7 +91,7 @@ MotionFrame render_motion(const std::string& move, int frame,
         }
     if (drop_uv)
         gb.plane(Role::Uv) = RolePlane();
-    const Canvas comic = run_plan(plan, gb, 2);
+    const Canvas comic = run_plan_with_strokes(plan, params, gb, 2);
     const PixelVector& ink = comic.mask_pixels(mask_index(comic, pass));
     f.ink.assign(ink.begin(), ink.begin() + long(f.width * f.height));
 
@@ -294,6 +295,21 @@ TEST(Motion, StrokesStayOnTheSurface)
         const double strokes =
             sequence_error(move, {{"shade.style", "strokes"}}, false, "shade");
         std::printf("%s shade: temporal error lines %.5f, strokes %.5f\n",
+                    move.c_str(), lines, strokes);
+        EXPECT_LE(strokes, 1.1 * lines) << move;
+    }
+}
+
+TEST(Motion, BrushedStrokesAreAsStableAsTheLines)
+{
+    // The outline as brushed strokes, without boil: a temporal error at
+    // most 1.1 times the raster lines'.
+    for (const std::string move : {"orbit", "dolly"}) {
+        const double lines = sequence_error(move, {}, false, "outline");
+        const double strokes = sequence_error(
+            move, {{"outline.style", "strokes"}}, false, "outline");
+        std::printf("%s outline: temporal error lines %.5f, brushed strokes "
+                    "%.5f\n",
                     move.c_str(), lines, strokes);
         EXPECT_LE(strokes, 1.1 * lines) << move;
     }

@@ -3,7 +3,8 @@
 // pipeline and the EXR writer on tiny frames (64 x 64 at most): the
 // production render_file(), alternately on the whole frame and streamed in
 // 16-row strips, and every fourth input to an SVG (the outline's edges
-// chained into strokes and drawn as shapes).
+// chained into strokes and drawn as shapes), and every third with the outline
+// as brushed strokes.
 // The only acceptable outcome for bad bytes is a comicpass::Error.
 #include <cstddef>
 #include <cstdint>
@@ -26,6 +27,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 {
     static const ColorManagement color;
     static const Plan plan(Plan::default_passes(), ParamSet(all_param_defs()));
+    static const ParamSet brushed_params = [] {
+        ParamSet params(all_param_defs());
+        params.set("outline.style", "strokes", "fuzz");
+        return params;
+    }();
+    static const Plan brushed(Plan::default_passes(), brushed_params);
     static const WarningList warnings;
     try {
         // Tiny images only: a header claiming more is refused up front.
@@ -33,6 +40,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
             "<fuzz>", std::vector<unsigned char>(data, data + size), 64 * 64);
         RenderSettings settings;
         settings.plan = &plan;
+        if (size % 3 == 1) { // brushed strokes over the whole frame
+            settings.plan = &brushed;
+            settings.params = &brushed_params;
+        }
         settings.warnings = &warnings;
         settings.threads = 1;
         settings.strips = size % 2 ? StripMode::Always : StripMode::Never;

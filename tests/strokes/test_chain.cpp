@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include <OpenImageIO/imagebuf.h>
 #include <gtest/gtest.h>
 
 #include <comicpass/color.h>
@@ -254,4 +255,120 @@ TEST(LineStrokes, StableUnderASmallOrbit)
     for (size_t i = 1; i < lengths.size(); ++i)
         EXPECT_LE(std::abs(lengths[i] - lengths[i - 1]) / lengths[i - 1], 0.10)
             << "frames " << i << " to " << i + 1;
+}
+
+namespace {
+
+/// The outline's brushed strokes (outline.style=strokes, with `sets`) on
+/// `gb`: its mask, row-major.
+std::vector<float> brushed_ink(const GBuffer& gb, const Settings& sets)
+{
+    Settings all = {{"outline.style", "strokes"}};
+    all.insert(all.end(), sets.begin(), sets.end());
+    const ParamSet params = params_with(all);
+    const Plan plan({"outline"}, params);
+    const Canvas frame = testkit::run_plan_with_strokes(plan, params, gb, 2);
+    const PixelVector& mask = frame.mask_pixels(0);
+    return std::vector<float>(mask.begin(), mask.end());
+}
+
+/// Ink in row y: the width the line draws across it, in pixels.
+float row_ink(const std::vector<float>& ink, int width, int y)
+{
+    float sum = 0;
+    for (int x = 0; x < width; ++x)
+        sum += ink[size_t(y) * size_t(width) + size_t(x)];
+    return sum;
+}
+
+} // namespace
+
+TEST(LineStrokes, BrushedStrokesTaperAtTheirFreeEndOnly)
+{
+    // The growing step's line, brushed, without the pressure's waves: the
+    // ink across it where it starts freely, against its middle and where
+    // it leaves the frame.
+    const GBuffer gb = growing_step();
+    const int w = gb.width(), h = gb.height();
+    const std::vector<float> ink = brushed_ink(
+        gb, {{"stroke.pressure", "0"}, {"outline.light_weight", "0"}});
+    int top = 0;
+    while (top < h && row_ink(ink, w, top) < 0.05f)
+        ++top;
+    ASSERT_LT(top, h / 2) << "the line starts part-way down";
+    const float start = row_ink(ink, w, top + 1),
+                middle = row_ink(ink, w, (top + h) / 2),
+                bottom = row_ink(ink, w, h - 1);
+    std::printf("ink across the line: %.3f px at its free end (row %d), "
+                "%.3f in the middle, %.3f at the frame's edge\n",
+                double(start), top + 1, double(middle), double(bottom));
+    EXPECT_LT(start, 0.5f * middle);
+    EXPECT_NEAR(bottom / middle, 1.0f, 0.1f);
+}
+
+TEST(LineStrokes, BrushPressureFollowsTheSurfaceAndBoilsOnSteps)
+{
+    // A sphere: its silhouette's width varies along it, the same at a
+    // frame number of the same boil step, anew at the next.
+    GBuffer gb = testkit::render(testkit::sphere_scene(0.6f), 200, 150);
+    const Settings boil = {{"outline.boil", "2"}};
+    const auto at_frame = [&](int frame) {
+        gb.frame_number = frame;
+        return brushed_ink(gb, boil);
+    };
+    const std::vector<float> f2 = at_frame(2), f3 = at_frame(3),
+                             f4 = at_frame(4);
+    gb.frame_number = 2;
+    const std::vector<float> even = brushed_ink(gb, {{"stroke.pressure", "0"}});
+    double varied = 0, held = 0, boiled = 0;
+    for (size_t i = 0; i < f2.size(); ++i) {
+        varied += std::abs(f2[i] - even[i]);
+        held += std::abs(f2[i] - f3[i]);
+        boiled += std::abs(f2[i] - f4[i]);
+    }
+    std::printf("ink changed by the pressure %.1f px, frame 2 to 3 %.1f, "
+                "2 to 4 %.1f\n",
+                varied, held, boiled);
+    EXPECT_GT(varied, 20.0);
+    EXPECT_EQ(held, 0.0);
+    EXPECT_GT(boiled, 10.0);
+}
+
+TEST(LineStrokes, ABrushTextureIsLaidAlongTheStroke)
+{
+    // A brush of 8x4 texels, white but for two black columns: along the
+    // growing step's line, a gap every two widths of the line.
+    const std::string png = testkit::temp_path("brush_gap.png");
+    OIIO::ImageBuf brush(OIIO::ImageSpec(8, 4, 1, OIIO::TypeDesc::UINT8));
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 8; ++x) {
+            const float v = (x == 3 || x == 4) ? 0.0f : 1.0f;
+            brush.setpixel(x, y, &v, 1);
+        }
+    ASSERT_TRUE(brush.write(png)) << brush.geterror();
+    const GBuffer gb = growing_step();
+    const int w = gb.width(), h = gb.height();
+    const Settings solid = {{"stroke.pressure", "0"},
+                            {"outline.light_weight", "0"}};
+    Settings textured = solid;
+    textured.push_back({"stroke.brush", png});
+    const std::vector<float> plain = brushed_ink(gb, solid),
+                             laid = brushed_ink(gb, textured);
+    float least = 1e9f, most = 0, least_plain = 1e9f;
+    for (int y = h / 2; y < h - 4; ++y) {
+        least = std::min(least, row_ink(laid, w, y));
+        most = std::max(most, row_ink(laid, w, y));
+        least_plain = std::min(least_plain, row_ink(plain, w, y));
+    }
+    std::printf("ink across the line with the brush: %.3f to %.3f px; "
+                "without, at least %.3f\n",
+                double(least), double(most), double(least_plain));
+    EXPECT_LT(least, 0.2f * least_plain);
+    EXPECT_GT(most, 0.9f * least_plain);
+    // A brush that is not a PNG is refused, naming it.
+    EXPECT_NE(testkit::error_of([&] {
+                  brushed_ink(gb, {{"stroke.brush",
+                                    COMICPASS_TESTDATA "/blender/shapes.exr"}});
+              }).find("stroke.brush"),
+              std::string::npos);
 }

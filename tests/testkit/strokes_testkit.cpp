@@ -6,6 +6,7 @@
 #include <comicpass/color.h>
 
 #include "gbuffer/gbuffer_file.h"
+#include "pipeline/brushed_strokes.h"
 #include "pipeline/prepared_passes.h"
 #include "synthetic.h"
 
@@ -47,6 +48,28 @@ strokes_of(const std::string& path,
     const Plan::Sized sized = plan.for_frame_height(gb.height());
     return chain_strokes(frame_crossings(gb, *sized.plan), gb.data_window(),
                          stroke_table().resolve(*sized.params));
+}
+
+Canvas run_plan_with_strokes(const Plan& plan, const ParamSet& params,
+                             const GBuffer& gb, int threads)
+{
+    if (!draws_brushed_strokes(params, plan.pass_names()))
+        return run_plan(plan, gb, threads);
+    const WarningList warnings;
+    PreparedPasses passes = plan.prepare(WholeGBufferSurvey(gb),
+                                         default_color_management(), warnings);
+    Canvas frame(gb.data_window(), gb.display_window(), plan.pass_names(),
+                 true);
+    frame.collect_edges(false);
+    passes.run_rows(gb, frame, threads);
+    std::vector<EdgeCrossing> edges;
+    for (int y = frame.rows_begin(); y < frame.rows_end(); ++y)
+        edges.insert(edges.end(), frame.edges()->row(y).begin(),
+                     frame.edges()->row(y).end());
+    paint_strokes(frame, edges,
+                  stroke_brush(params, default_color_management(),
+                               gb.frame_number, plan.pass_names()));
+    return frame;
 }
 
 double ink_area(const Stroke& stroke, const StrokeParams& params)

@@ -8,6 +8,7 @@
 
 #include <comicpass/plan.h>
 
+#include "canvas/canvas.h"
 #include "gbuffer/gbuffer.h"
 #include "strokes/strokes.h"
 
@@ -25,6 +26,12 @@ std::vector<EdgeCrossing> frame_crossings(const GBuffer& gb, const Plan& plan,
 std::vector<Stroke>
 strokes_of(const std::string& path,
            const std::vector<std::pair<std::string, std::string>>& sets = {});
+
+/// run_plan(), with the outline's lines as brushed strokes where `params`
+/// ask for them (outline.style=strokes), painted as render_file() paints
+/// them: the edges of every row, then the strokes over the frame.
+Canvas run_plan_with_strokes(const Plan& plan, const ParamSet& params,
+                             const GBuffer& gb, int threads);
 
 /// The ink a stroke lays: the area of its filled shape, in pixels.
 double ink_area(const Stroke& stroke, const StrokeParams& params);

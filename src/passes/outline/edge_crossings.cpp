@@ -241,6 +241,9 @@ void OutlineState::tile_crossings(const SampleTile& tile,
                                      ? m_light.diffuse(*tile.source, fx, fy)
                                      : 1.0f;
                 crossing.curvature = turn_rate(tile, front, inner);
+                crossing.surface[0] = tile.field(F::Px)[front];
+                crossing.surface[1] = tile.field(F::Py)[front];
+                crossing.surface[2] = tile.field(F::Pz)[front];
                 row.push_back(crossing);
             }
     }

@@ -98,6 +98,13 @@ const ParamTable<OutlineParams>& outline_table()
                     "a fixed ink colour, or a darker variant of the "
                     "surface albedo (Lettier), as shade.ink_mode")
             .formerly("outline.color_mode")
+            .choice(&P::style, "style", LineStyle::Field, {"field", "strokes"},
+                    "lines as a field of ink over the pixels near an edge, "
+                    "or as brushed strokes chained along the edges: "
+                    "tapered at free ends, thinner inside a shape and where "
+                    "the surface turns away, the width varying along them "
+                    "(stroke.*; the frame is held whole to draw them; the "
+                    "static ink colour)")
             .real(&P::darken, "darken", 0.3f, 0.0f, 1.0f,
                   "albedo multiplier of the darken ink mode")
             .real(&P::opacity, "opacity", 1.0f, 0.0f, 1.0f,

@@ -27,6 +27,7 @@ namespace comicpass::outline {
 enum class EdgeMetric { Distance, Plane };
 enum class LineSide { Near, Both };
 enum class InkMode { Static, Darken };
+enum class LineStyle { Field, Strokes };
 enum class NoiseSpace { Screen, Surface };
 enum class DistanceUnits { Relative, Scene };
 
@@ -45,6 +46,9 @@ struct OutlineParams {
     float object_weight, material_weight;
     glm::vec3 ink_color;
     InkMode ink_mode;
+    /// Strokes: the lines are painted by the pipeline as brushed strokes
+    /// chained from the pass's edges (pipeline/brushed_strokes), not here.
+    LineStyle style;
     float darken;
     float opacity;
     float distortion, distortion_scale, distortion_frequency,
