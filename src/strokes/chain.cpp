@@ -33,19 +33,22 @@ uint64_t crack_key(const Region& dw, int x, int y, int axis)
            uint64_t(axis);
 }
 
-/// The crossings without the creases beside a line of another kind: a
-/// crease a pixel or two from a silhouette (where the normals turn fast at a
-/// rim) is inked into it by the raster lines, and as a stroke of its own
-/// would only be a sliver along it, cut into pieces by every junction the
-/// two share.
+/// The crossings without the lines beside a stronger line: a line inside
+/// a shape (a contour, a crease, an ID edge) a pixel or two from the
+/// shape's outline, where the normals turn fast at a rim, and a crease
+/// beside any other line, are inked into that line by the raster lines,
+/// and as strokes of their own would only be slivers along it, cut into
+/// pieces by every junction the two share. Of two creases side by side
+/// (a fold's edge pixels each holding their own mix of its two faces), the
+/// stronger is kept, the first of two as strong.
 std::vector<EdgeCrossing>
 beside_stronger_dropped(const std::vector<EdgeCrossing>& crossings,
                         const Region& dw)
 {
-    std::unordered_map<uint64_t, EdgeKind> kinds;
-    kinds.reserve(crossings.size());
+    std::unordered_map<uint64_t, const EdgeCrossing*> at;
+    at.reserve(crossings.size());
     for (const EdgeCrossing& c : crossings)
-        kinds.emplace(crack_key(dw, c.x, c.y, c.axis), c.kind);
+        at.emplace(crack_key(dw, c.x, c.y, c.axis), &c);
     std::vector<EdgeCrossing> kept;
     kept.reserve(crossings.size());
     for (const EdgeCrossing& c : crossings) {
@@ -61,12 +64,17 @@ beside_stronger_dropped(const std::vector<EdgeCrossing>& crossings,
             const int x = c.x + side * dx, y = c.y + side * dy;
             if (x < dw.xbegin || x >= dw.xend || y < dw.ybegin || y >= dw.yend)
                 continue;
-            const auto it = kinds.find(crack_key(dw, x, y, c.axis));
-            // Creases give way to any other line; other lines inside a
-            // shape to its outline.
-            beside |= it != kinds.end() &&
-                      (c.kind == EdgeKind::Crease ? it->second < c.kind
-                                                  : !is_interior(it->second));
+            const auto it = at.find(crack_key(dw, x, y, c.axis));
+            if (it == at.end())
+                continue;
+            const EdgeCrossing& other = *it->second;
+            if (c.kind != EdgeKind::Crease)
+                beside |= !is_interior(other.kind);
+            else if (other.kind != EdgeKind::Crease)
+                beside = true;
+            else if (side == -1 || side == 1)
+                beside |= other.strength > c.strength ||
+                          (other.strength == c.strength && side < 0);
         }
         if (!beside)
             kept.push_back(c);

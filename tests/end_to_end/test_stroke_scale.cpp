@@ -41,13 +41,13 @@ TEST_P(StrokeScale, ChainsNotFragments)
     EXPECT_GE(per_stroke, t.ink_per_stroke);
 }
 
-// The interior's bookshelf holds a hundred books a few pixels wide, each
+// (The interior's bookshelf holds a hundred books a few pixels wide, each
 // an object whose lines meet its neighbours' at junctions: its strokes
-// are short because its objects are (docs/STROKES.md).
+// are the shortest.)
 INSTANTIATE_TEST_SUITE_P(Strokes, StrokeScale,
                          ::testing::Values(ChainTarget{"crowd", 20.0},
                                            ChainTarget{"railing", 20.0},
-                                           ChainTarget{"interior", 12.0}),
+                                           ChainTarget{"interior", 20.0}),
                          [](const ::testing::TestParamInfo<ChainTarget>& info) {
                              return std::string(info.param.scene);
                          });

@@ -153,7 +153,7 @@ bool OutlineState::touching(const SampleTile& tile, const EdgeScratch& scratch,
     const float step =
         std::abs(tile.field(F::Depth)[a] - tile.field(F::Depth)[b]);
     return oa != ob && oa == oa && ob == ob &&
-           step < std::min(scratch.lo[a], scratch.lo[b]);
+           step < std::min(scratch.hi[a], scratch.hi[b]);
 }
 
 float OutlineState::turn_rate(const SampleTile& tile, size_t front,

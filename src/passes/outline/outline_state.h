@@ -244,8 +244,8 @@ private:
     /// over the pixel beyond each, where their normals turn most.
     float gradual_crease(const SampleTile& tile, size_t a, size_t b) const;
     /// Whether neighbours `a` and `b`, on an edge of `kind`, are two
-    /// objects touching: other IDs, less apart in depth than a line's
-    /// step.
+    /// objects touching: other IDs, less apart in depth than the step that
+    /// draws a full position line (so which is in front is not sure).
     bool touching(const SampleTile& tile, const EdgeScratch& scratch, size_t a,
                   size_t b, EdgeKind kind) const;
     /// The angle (radians) between the normals of `front` and of `inner`,
