@@ -74,6 +74,7 @@ add_library(comicpass_lib
   pipeline/batch.cpp
   ${COMICPASS_PASS_SOURCES}
   strokes/chain.cpp
+  strokes/refine.cpp
   strokes/shape.cpp
   strokes/raster.cpp
   pipeline/brushed_strokes.cpp
