@@ -16,6 +16,9 @@ namespace {
 
 /// The width a brush's pressure leaves at least, of the stroke's.
 constexpr float least_pressure = 0.2f;
+/// The largest noise coordinate the pressure reads (its lattice's
+/// integers stay ints).
+constexpr float noise_range = 1e7f;
 /// The narrowest a fast-turning surface makes a line, of its width.
 constexpr float least_turn_factor = 0.5f;
 
@@ -155,7 +158,14 @@ void paint_strokes(Canvas& frame, const std::vector<EdgeCrossing>& edges,
             const float scale =
                 p.pressure_frequency / std::max(point.depth, 1e-6f);
             const glm::vec3 at = point.surface * scale;
-            const float wave = std::clamp(noise(at.x, at.y, at.z), -1.0f, 1.0f);
+            // (Coordinates past any a frame holds, or not numbers, as a
+            // hostile file may give, get no wave.)
+            const bool usable = std::abs(at.x) < noise_range &&
+                                std::abs(at.y) < noise_range &&
+                                std::abs(at.z) < noise_range;
+            const float wave =
+                usable ? std::clamp(noise(at.x, at.y, at.z), -1.0f, 1.0f)
+                       : 0.0f;
             const float pressure =
                 std::max(least_pressure, 1.0f + p.pressure * wave);
             const float turn =

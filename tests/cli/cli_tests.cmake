@@ -225,6 +225,12 @@ cli_test(ocio_look_and_rec1886 0 "wrote look\\.png" ${SHAPES} --ocio-look "Ink C
          --display "Rec.1886 / Rec.709 - Display" -o look.png)
 cli_test(output_space_acescg 0 "wrote acescg\\.exr" ${SHAPES} --output-space ACEScg -o acescg.exr)
 
+# Positions past any frame's (a fuzzed file): brushed strokes' pressure
+# reads no noise there (UBSan saw the noise's lattice overflow an int).
+cli_test(brushed_hostile_positions 0 "wrote o63\\.png" ONE_COLOUR
+         ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/brushed-pressure-noise-out-of-range.exr
+         --set outline.style=strokes -o o63.png)
+
 # SVG and PDF: librsvg, poppler and libxml2 read what is written.
 add_test(NAME cli.vector_outputs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/vector.sh
