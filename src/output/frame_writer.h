@@ -36,6 +36,9 @@ struct VectorSource {
     /// The name of an object by its ID (its Cryptomatte name, where it has
     /// one).
     std::function<std::string(float)> object_name;
+    /// What is done to the chained strokes before they are drawn (the
+    /// brush's widths with outline.style=strokes); may be empty.
+    std::function<void(std::vector<Stroke>&)> shape_strokes;
 };
 
 /// Whether `format` (output_format_for()) draws lines as vectors.

@@ -19,8 +19,9 @@ VectorLines vector_lines(const std::vector<EdgeCrossing>& crossings,
     color.working_to_display(ink, 1, 1, 1);
     lines.ink = {ink[0], ink[1], ink[2]};
     lines.opacity = source.opacity;
-    const std::vector<Stroke> strokes =
-        chain_strokes(crossings, dw, source.strokes);
+    std::vector<Stroke> strokes = chain_strokes(crossings, dw, source.strokes);
+    if (source.shape_strokes)
+        source.shape_strokes(strokes);
     // Groups in the order their objects' first strokes come; each with a
     // path per kind, in the kinds' order.
     std::map<std::string, size_t> group_of;

@@ -140,18 +140,11 @@ StrokeBrush stroke_brush(const ParamSet& params, const ColorManagement& color,
     return brush;
 }
 
-void paint_strokes(Canvas& frame, const std::vector<EdgeCrossing>& edges,
-                   const StrokeBrush& brush)
+void brush_widths(std::vector<Stroke>& strokes, const StrokeBrush& brush)
 {
-    const Region& dw = frame.data_window();
-    std::vector<Stroke> strokes = chain_strokes(edges, dw, brush.strokes);
     const PerlinNoise noise(brush.seed);
     const StrokeParams& p = brush.strokes;
-    std::vector<std::vector<glm::vec2>> shapes;
-    std::vector<float> grain;
-    if (brush.texture)
-        grain.assign(size_t(dw.width()) * size_t(dw.height()), -1.0f);
-    for (Stroke& stroke : strokes) {
+    for (Stroke& stroke : strokes)
         for (StrokePoint& point : stroke.points) {
             // Waves of a size on screen whatever the depth: the surface's
             // coordinates in units of the depth.
@@ -174,6 +167,20 @@ void paint_strokes(Canvas& frame, const std::vector<EdgeCrossing>& edges,
             point.width *=
                 std::isfinite(pressure * turn) ? pressure * turn : 1.0f;
         }
+}
+
+void paint_strokes(Canvas& frame, const std::vector<EdgeCrossing>& edges,
+                   const StrokeBrush& brush)
+{
+    const Region& dw = frame.data_window();
+    std::vector<Stroke> strokes = chain_strokes(edges, dw, brush.strokes);
+    const StrokeParams& p = brush.strokes;
+    std::vector<std::vector<glm::vec2>> shapes;
+    std::vector<float> grain;
+    if (brush.texture)
+        grain.assign(size_t(dw.width()) * size_t(dw.height()), -1.0f);
+    brush_widths(strokes, brush);
+    for (Stroke& stroke : strokes) {
         for (std::vector<glm::vec2>& shape : stroke_shape(stroke, p))
             shapes.push_back(std::move(shape));
         if (brush.texture)

@@ -51,6 +51,10 @@ StrokeBrush stroke_brush(const ParamSet& params, const ColorManagement& color,
                          int frame_number,
                          const std::vector<std::string>& pass_names);
 
+/// Each point's width varied by the brush's pressure (noise at its point on
+/// the surface) and narrowed where the surface turns away fast.
+void brush_widths(std::vector<Stroke>& strokes, const StrokeBrush& brush);
+
 /// The strokes of `edges` (a frame's, in row order) painted over `frame`,
 /// which holds every row: each point's width varied by the pressure (noise
 /// at its point on the surface) and narrowed where the surface turns away

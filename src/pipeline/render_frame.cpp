@@ -309,7 +309,8 @@ FrameReport render_file(const GBufferFile& file,
     // beside the decoder.
     std::optional<VectorSource> vector;
     if (to_vector)
-        vector = vector_source(file, render.mapping(), settings, color);
+        vector = vector_source(file, render.mapping(), settings, color,
+                               frame_number);
     FrameWriter writer(
         // The header of the part the frame was made from (its view, its
         // name), not necessarily the file's first.

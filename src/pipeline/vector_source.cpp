@@ -12,6 +12,8 @@
 #include <comicpass/plan.h>
 #include <comicpass/warnings.h>
 
+#include "pipeline/brushed_strokes.h"
+
 namespace comicpass {
 
 namespace {
@@ -65,7 +67,7 @@ std::function<std::string(float)> object_names(const GBufferFile& file,
 
 VectorSource vector_source(const GBufferFile& file, const AovMapping& mapping,
                            const RenderSettings& settings,
-                           const ColorManagement& color)
+                           const ColorManagement& color, int frame_number)
 {
     const ParamSet defaults(all_param_defs());
     const ParamSet& params = settings.params ? *settings.params : defaults;
@@ -79,6 +81,14 @@ VectorSource vector_source(const GBufferFile& file, const AovMapping& mapping,
         others |= name != "outline";
     source.lines_only = !others;
     source.object_name = object_names(file, mapping, settings.warnings);
+    const std::vector<std::string>& passes = settings.plan->pass_names();
+    if (draws_brushed_strokes(params, passes)) {
+        StrokeBrush brush = stroke_brush(params, color, frame_number, passes);
+        brush.texture = nullptr;
+        source.shape_strokes = [brush](std::vector<Stroke>& strokes) {
+            brush_widths(strokes, brush);
+        };
+    }
     return source;
 }
 

@@ -182,3 +182,23 @@ TEST(VectorOutput, GroupsAreNamedByTheCryptomatte)
         << "the outline alone: no image under its lines";
     EXPECT_NE(text.find("class=\"silhouette\""), std::string::npos);
 }
+
+TEST(VectorOutput, BrushedStrokesShapeTheSvgToo)
+{
+    // outline.style=strokes gives the SVG's strokes the brush's widths;
+    // with no pressure and no narrowing they are the plain strokes.
+    const std::string input = COMICPASS_TESTDATA "/blender/head.exr";
+    const std::string plain = testkit::temp_path("head_plain.svg"),
+                      brushed = testkit::temp_path("head_brushed.svg"),
+                      flat = testkit::temp_path("head_flat_brush.svg");
+    testkit::render_passes_to(input, plain, {"outline"});
+    testkit::render_passes_to(input, brushed, {"outline"},
+                              {{"outline.style", "strokes"}});
+    testkit::render_passes_to(input, flat, {"outline"},
+                              {{"outline.style", "strokes"},
+                               {"stroke.pressure", "0"},
+                               {"stroke.curvature_weight", "0"}});
+    ASSERT_TRUE(run("xmllint --noout '" + brushed + "'"));
+    EXPECT_NE(read_text(brushed), read_text(plain));
+    EXPECT_EQ(read_text(flat), read_text(plain));
+}
