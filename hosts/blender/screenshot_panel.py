@@ -46,6 +46,8 @@ def main():
     item = scene.comicpass.parameters.add()
     item.key, item.value = "outline.radius", "2"
 
+    # Xvfb's pointer rests on the panel: no tooltip over the picture.
+    bpy.context.preferences.view.show_tooltips = False
     window = bpy.context.window_manager.windows[0]
     area = next(a for a in window.screen.areas if a.type == "PROPERTIES")
     area.spaces.active.context = "OUTPUT"
