@@ -121,7 +121,8 @@ bool draws_brushed_strokes(const ParamSet& params,
 
 StrokeBrush stroke_brush(const ParamSet& params, const ColorManagement& color,
                          int frame_number,
-                         const std::vector<std::string>& pass_names)
+                         const std::vector<std::string>& pass_names,
+                         bool with_texture)
 {
     StrokeBrush brush;
     brush.strokes = stroke_table().resolve(params);
@@ -134,10 +135,30 @@ StrokeBrush stroke_brush(const ParamSet& params, const ColorManagement& color,
     if (boil > 0)
         brush.seed += uint32_t(std::max(0, frame_number) / boil) * 7919u;
     brush.mask = index_of(pass_names, "outline");
-    if (!brush.strokes.brush.empty())
+    if (with_texture && !brush.strokes.brush.empty())
         brush.texture = std::make_shared<const BrushTexture>(
             BrushTexture::load(brush.strokes.brush));
     return brush;
+}
+
+void warn_of_what_strokes_leave_out(const ParamSet& params, bool vector_output,
+                                    bool object_looks,
+                                    const std::string& source,
+                                    const WarningSink& warnings)
+{
+    if (std::get<int>(params.get("outline.ink_mode")) == 1)
+        warnings.warn(source, "strokes are drawn in outline.ink_color: "
+                              "outline.ink_mode=darken is for the field of "
+                              "ink (outline.style=field) of a raster output");
+    if (vector_output && draws_brushed_strokes(params, {"outline"}) &&
+        !std::get<std::string>(params.get("stroke.brush")).empty())
+        warnings.warn(source, "stroke.brush is laid in raster outputs only: "
+                              "the strokes of an SVG or PDF are solid");
+    if (object_looks)
+        warnings.warn(source,
+                      "the strokes are drawn with the run's outline "
+                      "settings: object looks change the fills under them, "
+                      "not their lines");
 }
 
 void brush_widths(std::vector<Stroke>& strokes, const StrokeBrush& brush)

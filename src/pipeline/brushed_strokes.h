@@ -11,6 +11,7 @@
 
 #include <comicpass/color.h>
 #include <comicpass/params.h>
+#include <comicpass/warnings.h>
 
 #include "canvas/canvas.h"
 #include "output/frame_writer.h"
@@ -46,10 +47,20 @@ struct StrokeBrush {
 bool draws_brushed_strokes(const ParamSet& params,
                            const std::vector<std::string>& pass_names);
 
-/// The brush of `params` for frame `frame_number` of a sequence.
+/// The brush of `params` for frame `frame_number` of a sequence; its
+/// texture (stroke.brush) read only `with_texture` (a raster output's).
 StrokeBrush stroke_brush(const ParamSet& params, const ColorManagement& color,
                          int frame_number,
-                         const std::vector<std::string>& pass_names);
+                         const std::vector<std::string>& pass_names,
+                         bool with_texture = true);
+
+/// Warn on `warnings`, for `source`, of what strokes (a vector output's,
+/// or brushed ones) leave out of what `params` ask: outline.ink_mode=darken,
+/// a brush texture in a vector output, object looks' outline settings.
+void warn_of_what_strokes_leave_out(const ParamSet& params, bool vector_output,
+                                    bool object_looks,
+                                    const std::string& source,
+                                    const WarningSink& warnings);
 
 /// Each point's width varied by the brush's pressure (noise at its point on
 /// the surface) and narrowed where the surface turns away fast.

@@ -29,9 +29,20 @@
 #include "pipeline/views.h"
 #include "util/stopwatch.h"
 #include "util/text.h"
+
 namespace comicpass {
 
 namespace {
+
+// "a PNG", "an SVG", "an EXR": the format (output_format_for()) as a
+// message names it.
+std::string format_with_article(const std::string& format)
+{
+    if (format == "openexr")
+        return "an EXR";
+    const std::string name = text::upper(format);
+    return (name == "SVG" ? "an " : "a ") + name;
+}
 
 bool same_file(const std::string& a, const std::string& b)
 {
@@ -132,11 +143,11 @@ FrameReport render_frame_unguarded(const RenderSettings& settings,
             settings.warnings->warn(
                 file.name(),
                 fmt::format(
-                    "a {} file holds one view: rendering '{}' of {}; name "
+                    "{} file holds one view: rendering '{}' of {}; name "
                     "the output with %V for a file per view, or choose "
                     "with --views",
-                    output_format_for(job.output), views[0],
-                    text::join(views, ", ")));
+                    format_with_article(output_format_for(job.output)),
+                    views[0], text::join(views, ", ")));
         report = render_file(file, one, color, job.frame, out);
     }
     if (job.output == "-") {
@@ -290,6 +301,10 @@ FrameReport render_file(const GBufferFile& file,
         to_file && is_vector_format(output_format_for(out.path));
     const bool brushed = !to_vector && settings.params &&
                          draws_brushed_strokes(*settings.params, passes);
+    if ((to_vector || brushed) && settings.params && settings.warnings)
+        warn_of_what_strokes_leave_out(*settings.params, to_vector,
+                                       render.plans().size() > 1, file.name(),
+                                       *settings.warnings);
     std::optional<BrushedStrokeSink> brush;
     const auto brushed_into = [&](StripSink& sink, bool masks) -> StripSink& {
         if (!brushed)

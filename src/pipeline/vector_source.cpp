@@ -36,7 +36,9 @@ std::function<std::string(float)> object_names(const GBufferFile& file,
                                                const WarningSink* warnings)
 {
     const std::optional<RoleBinding>& ids = mapping[Role::ObjectId];
-    if (!ids || ids->cryptomatte.empty())
+    if (!ids) // one group for every line
+        return [](float) { return std::string("all objects"); };
+    if (ids->cryptomatte.empty())
         return id_text;
     auto names = std::make_shared<std::unordered_map<uint32_t, std::string>>();
     for (const Cryptomatte& matte : mapping.cryptomattes) {
@@ -83,8 +85,8 @@ VectorSource vector_source(const GBufferFile& file, const AovMapping& mapping,
     source.object_name = object_names(file, mapping, settings.warnings);
     const std::vector<std::string>& passes = settings.plan->pass_names();
     if (draws_brushed_strokes(params, passes)) {
-        StrokeBrush brush = stroke_brush(params, color, frame_number, passes);
-        brush.texture = nullptr;
+        const StrokeBrush brush =
+            stroke_brush(params, color, frame_number, passes, false);
         source.shape_strokes = [brush](std::vector<Stroke>& strokes) {
             brush_widths(strokes, brush);
         };

@@ -30,6 +30,13 @@ echo "== the lines alone"
 xmllint --noout lines.svg
 if grep -q '<image' lines.svg; then echo "FAIL: lines.svg has an image"; exit 1; fi
 
+echo "== a file without object IDs: one group of every line"
+ball="$(dirname "$shapes")/../external/Beachball_singlepart.0001.exr"
+"$comicpass" -q "$ball" --passes outline -o ball.svg 2>/dev/null
+xmllint --noout ball.svg
+grep -q 'inkscape:label="all objects"' ball.svg ||
+  { echo "FAIL: ball.svg's group is not 'all objects'"; exit 1; }
+
 echo "== a sequence, each frame as it is alone"
 mkdir in seq
 for f in 1 2 3; do
@@ -54,6 +61,20 @@ echo "== brushed strokes in the raster: the same for any strips and threads"
 cmp brushed_strips.exr brushed_whole.exr
 "$comicpass" -q "$wide" --masks -o field.exr
 if cmp -s field.exr brushed_whole.exr; then echo "FAIL: strokes drew the field"; exit 1; fi
+
+echo "== what strokes leave out is said, once"
+out=$("$comicpass" "$shapes" --set outline.ink_mode=darken --set outline.style=strokes \
+  --set stroke.brush=nope.png -o said.svg 2>&1)
+grep -q "warning: .*outline.ink_mode=darken is for the field of ink" <<<"$out" ||
+  { echo "FAIL: no warning of darken: $out"; exit 1; }
+grep -q "warning: .*stroke.brush is laid in raster outputs only" <<<"$out" ||
+  { echo "FAIL: no warning of the brush in an SVG: $out"; exit 1; }
+if "$comicpass" -q "$shapes" --set outline.style=strokes --set stroke.brush=nope.png \
+     -o nobrush.png 2>brush.err; then
+  echo "FAIL: a missing brush was not refused"; exit 1
+fi
+grep -q "nope.png" brush.err || { echo "FAIL: the brush's error: $(cat brush.err)"; exit 1; }
+[ ! -e nobrush.png ]
 
 echo "== refusals, before any frame is drawn"
 expect_error() { # REGEX ARGS...
