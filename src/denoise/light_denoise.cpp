@@ -199,6 +199,8 @@ void LightDenoise::smooth_tile(GBuffer& gb, int begin, int end, int x0,
     // them (what the first and last of those compute is never read).
     const int b0 = std::max(0, x0 - reach),
               b1 = std::min(dw.width(), x1 + reach), width = b1 - b0;
+    reserve_band(band, planes, chunk_rows + 2 * reach,
+                 tile_columns + 2 * reach);
     gather_band(gb, raw.data(), planes, rows(reach).first, rows(reach).second,
                 b0, b1, band);
     const auto [d0, d1] = rows(after[0]);

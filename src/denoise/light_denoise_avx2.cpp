@@ -82,7 +82,7 @@ filter_round_avx2(const Band& band, size_t r, int r0, int r1,
 
 // Eight of a band array's floats from i on; |a - b|.
 __attribute__((target("avx2"), always_inline)) inline __m256
-load8(const std::vector<float>& v, size_t i)
+load8(const ScratchVector<float>& v, size_t i)
 {
     return _mm256_loadu_ps(v.data() + i);
 }

@@ -47,6 +47,25 @@ void deinterleave(const GBuffer& gb, Role role, int x0, int w, int y,
 
 namespace {
 
+// f(vector) for each of the band's planes (the first `planes` light ones).
+template <class F> void for_each_band_plane(Band& band, size_t planes, F f)
+{
+    for (ScratchVector<float>* v :
+         {&band.key, &band.depth, &band.depth_x, &band.depth_y, &band.nx,
+          &band.ny, &band.nz, &band.ax, &band.ay, &band.az})
+        f(*v);
+    for (size_t p = 0; p < planes; ++p)
+        for (ScratchVector<float>* v :
+             {&band.light[p], &band.inverse_tolerance[p], &band.work[p][0],
+              &band.work[p][1]})
+            f(*v);
+    for (ScratchVector<uint8_t>& round : band.links)
+        f(round);
+}
+
+// A band's row stride for a tile `w` wide.
+int band_stride(int w) { return (w + 7) / 8 * 8 + 2 * pad; }
+
 // The band's planes sized for rows [g0, g1) of a tile `w` wide. Every
 // element is written by gather_band(), and rounds write their rows; the
 // padding keeps what it last held (zeros, or values of other bands'
@@ -56,20 +75,20 @@ void size_band(Band& band, size_t planes, int g0, int g1, int x0, int w)
     band.g0 = g0;
     band.g1 = g1;
     band.x0 = x0;
-    band.stride = (w + 7) / 8 * 8 + 2 * pad;
+    band.stride = band_stride(w);
     const size_t n = size_t(g1 - g0) * size_t(band.stride);
-    for (std::vector<float>* v :
-         {&band.key, &band.depth, &band.depth_x, &band.depth_y, &band.nx,
-          &band.ny, &band.nz, &band.ax, &band.ay, &band.az})
-        v->resize(n);
-    for (size_t p = 0; p < planes; ++p)
-        for (std::vector<float>* v :
-             {&band.light[p], &band.inverse_tolerance[p], &band.work[p][0],
-              &band.work[p][1]})
-            v->resize(n);
-    for (std::vector<uint8_t>& round : band.links)
-        round.resize(n);
+    for_each_band_plane(band, planes, [n](auto& v) { v.resize(n); });
 }
+
+} // namespace
+
+void reserve_band(Band& band, size_t planes, int rows, int w)
+{
+    const size_t n = size_t(rows) * size_t(band_stride(w));
+    for_each_band_plane(band, planes, [n](auto& v) { v.reserve(n); });
+}
+
+namespace {
 
 // Row y's key (the object ID, NaN off the surface), the light where it is
 // a surface's and the depth, into the band's row at `row`: four pixels at

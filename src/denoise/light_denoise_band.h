@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "gbuffer/gbuffer.h"
+#include "util/pixel_memory.h"
 
 namespace comicpass::denoise {
 
@@ -41,9 +42,9 @@ inline constexpr int directions[8][2] = {{1, 0},  {1, 1},   {0, 1},  {-1, 1},
 struct Band {
     int g0 = 0, g1 = 0, stride = 0;
     int x0 = 0; ///< its first column, from the data window's left
-    std::vector<float> key, depth, depth_x, depth_y, nx, ny, nz, ax, ay, az;
-    std::vector<float> light[2], inverse_tolerance[2], work[2][2];
-    std::vector<uint8_t> links[3];
+    ScratchVector<float> key, depth, depth_x, depth_y, nx, ny, nz, ax, ay, az;
+    ScratchVector<float> light[2], inverse_tolerance[2], work[2][2];
+    ScratchVector<uint8_t> links[3];
     /// Column x of the band (from x0), row y.
     size_t index(int x, int y) const
     {
@@ -60,6 +61,10 @@ inline constexpr std::array<uint32_t, 16> lane_bytes = [] {
     return table;
 }();
 
+/// Room in `band` for `rows` rows of a tile `w` wide, the largest it is
+/// given: its planes are then allocated once, not again each time a tile
+/// is larger than the last (which would leave the smaller ones behind).
+void reserve_band(Band& band, size_t planes, int rows, int w);
 /// Rows [g0, g1), columns [x0, x1) (from the data window's left) of the
 /// guides and of each plane's raw light (extra planes `raw`) into `band`.
 void gather_band(const GBuffer& gb, const size_t* raw, size_t planes, int g0,

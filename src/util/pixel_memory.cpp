@@ -91,6 +91,91 @@ BlockCache& block_cache()
     return *cache;
 }
 
+// Planes and scratch buffers from 64 KB to 8 MB (a strip's planes, a small
+// frame's, the passes' scratch) carved one after another from chunks of
+// huge pages, and kept by size when freed for the next frame's request of
+// the size: each would otherwise be a fresh mapping of 4 KB pages, faulted
+// in one by one on every frame, or, rounded up to whole huge pages, hold
+// memory it never uses (docs/PERFORMANCE.md). Chunks are never handed
+// back; past a bound, blocks come from allocate_pixel_memory.
+class BlockPool {
+public:
+    static constexpr size_t min_bytes = size_t(64) << 10;
+    /// Larger blocks take huge pages of their own.
+    static constexpr size_t max_bytes = size_t(8) << 20;
+
+    void* take(size_t bytes)
+    {
+        const size_t rounded = (bytes + granule - 1) / granule * granule;
+        std::lock_guard<std::mutex> lock(m_mutex);
+        std::vector<void*>& free = m_free[rounded];
+        void* block = nullptr;
+        if (!free.empty()) {
+            block = free.back();
+            free.pop_back();
+        } else {
+            if (m_chunks.empty() || m_chunk_used + rounded > chunk_bytes) {
+                if ((m_chunks.size() + 1) * chunk_bytes > max_pool_bytes)
+                    return nullptr;
+                void* chunk = std::aligned_alloc(huge_page_bytes, chunk_bytes);
+                if (!chunk)
+                    return nullptr;
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+                madvise(chunk, chunk_bytes, MADV_HUGEPAGE);
+#endif
+                m_chunks.push_back(static_cast<unsigned char*>(chunk));
+                m_chunk_used = 0;
+            }
+            block = m_chunks.back() + m_chunk_used;
+            m_chunk_used += rounded;
+        }
+        m_live.emplace(block, rounded);
+        return block;
+    }
+    /// Keeps `block` for its size's next request if it is one of ours;
+    /// false when the caller should free it.
+    bool give_back(void* block)
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        const auto it = m_live.find(block);
+        if (it == m_live.end())
+            return false;
+        m_free[it->second].push_back(block);
+        m_live.erase(it);
+        return true;
+    }
+
+private:
+    static constexpr size_t granule = size_t(16) << 10;
+    static constexpr size_t chunk_bytes = 2 * max_bytes;
+    static constexpr size_t max_pool_bytes = size_t(512) << 20;
+    std::mutex m_mutex;
+    std::vector<unsigned char*> m_chunks; ///< the last is being carved
+    size_t m_chunk_used = 0;
+    std::unordered_map<void*, size_t> m_live;
+    std::unordered_map<size_t, std::vector<void*>> m_free;
+};
+
+BlockPool& block_pool()
+{
+    static BlockPool* pool = new BlockPool; // never destroyed, as the cache
+    return *pool;
+}
+
+// Under AddressSanitizer, blocks carved from one chunk would hide overruns
+// from it: plane memory is allocate_pixel_memory's there.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool pack_plane_memory = false;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool pack_plane_memory = false;
+#else
+constexpr bool pack_plane_memory = true;
+#endif
+#else
+constexpr bool pack_plane_memory = true;
+#endif
+
 } // namespace
 
 namespace {
@@ -186,11 +271,26 @@ void* allocate_pixel_memory(size_t bytes)
     return memory;
 }
 
+bool plane_memory_is_packed() { return pack_plane_memory; }
+
+void* allocate_plane_memory(size_t bytes)
+{
+    if (current_arena)
+        if (void* memory = current_arena->take(bytes))
+            return memory;
+    if (pack_plane_memory && bytes >= BlockPool::min_bytes &&
+        bytes < BlockPool::max_bytes)
+        if (void* block = block_pool().take(bytes))
+            return block;
+    return allocate_pixel_memory(bytes);
+}
+
 void free_pixel_memory(void* memory) noexcept
 {
     // An arena's first plane has the address of the arena's own block,
     // which the cache knows: the arena is asked first.
-    if (!memory || in_an_arena(memory) || block_cache().give_back(memory))
+    if (!memory || in_an_arena(memory) || block_cache().give_back(memory) ||
+        (pack_plane_memory && block_pool().give_back(memory)))
         return;
     std::free(memory);
 }
@@ -198,10 +298,11 @@ void free_pixel_memory(void* memory) noexcept
 void release_pixel_memory(void* begin, void* end, size_t block_bytes) noexcept
 {
 #if defined(__linux__)
-    // Whole pages only, huge ones in a block of them: a part of one splits
-    // it into small pages.
-    const uintptr_t page =
-        block_bytes < huge_page_threshold ? 4096 : huge_page_bytes;
+    // Whole huge pages only: a part of one splits it into small pages. A
+    // block smaller than that (a small frame's plane, pooled) is kept.
+    if (block_bytes < huge_page_threshold)
+        return;
+    const uintptr_t page = huge_page_bytes;
     const uintptr_t first =
         (reinterpret_cast<uintptr_t>(begin) + page - 1) / page * page;
     const uintptr_t last = reinterpret_cast<uintptr_t>(end) / page * page;

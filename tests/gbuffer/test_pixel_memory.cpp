@@ -97,3 +97,35 @@ TEST(PixelMemory, AnArenaServesItsThreadWhileInUseAndOutlivesWhatItGave)
         << "the cache took the arena's block while the arena lives";
     free_pixel_memory(next);
 }
+
+TEST(PixelMemory, PlanesAndScratchArePackedIntoSharedHugePages)
+{
+    // Strip planes and the passes' scratch (64 KB to 8 MB) are packed one
+    // after another, not each rounded up to whole huge pages; a freed one
+    // comes back, with its pages, for the next request of its size only.
+    if (!plane_memory_is_packed())
+        GTEST_SKIP() << "not packed in this build (AddressSanitizer)";
+    const size_t plane = size_t(300) << 10;
+    auto* a = static_cast<unsigned char*>(allocate_plane_memory(plane));
+    auto* b = static_cast<unsigned char*>(allocate_plane_memory(plane));
+    ASSERT_GT(b, a);
+    EXPECT_LT(size_t(b - a), size_t(1) << 20) << "a block rounded up";
+    EXPECT_GE(size_t(b - a), plane);
+    std::memset(a, 0x5a, plane);
+    free_pixel_memory(a);
+    void* other = allocate_plane_memory(plane * 2);
+    EXPECT_NE(other, static_cast<void*>(a));
+    void* again = allocate_plane_memory(plane);
+    EXPECT_EQ(again, static_cast<void*>(a));
+    EXPECT_EQ(static_cast<unsigned char*>(again)[plane - 1], 0x5a);
+    // Below and above the packed sizes: as allocate_pixel_memory.
+    void* small = allocate_plane_memory(1000);
+    void* large = allocate_plane_memory(size_t(9) << 20);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(large) % (size_t(2) << 20), 0u);
+    for (void* p : {again, static_cast<void*>(b), other, small, large})
+        free_pixel_memory(p);
+    // A scratch vector is value-initialised, wherever its memory was.
+    ScratchVector<float> zeros(plane / sizeof(float));
+    EXPECT_TRUE(std::all_of(zeros.begin(), zeros.end(),
+                            [](float v) { return v == 0.0f; }));
+}

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "util/pixel_memory.h"
+
 namespace comicpass {
 
 /// out[i] = op(in[i], ..., in[i + k - 1]) for i in [0, n - k], where each
@@ -15,8 +17,8 @@ namespace comicpass {
 /// an element whatever the window's size.
 template <class Op>
 void window_reduce(const float* in, size_t n, size_t k, size_t width,
-                   float* out, std::vector<float>& prefix,
-                   std::vector<float>& suffix, Op op)
+                   float* out, ScratchVector<float>& prefix,
+                   ScratchVector<float>& suffix, Op op)
 {
     prefix.resize(n * width);
     suffix.resize(n * width);

@@ -217,13 +217,13 @@ vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
     return OIIO::simd::select(has_line, best * vfloat4(m_p.opacity), zero);
 }
 
-const std::vector<float>&
+const ScratchVector<float>&
 OutlineState::line_alphas(const GBuffer& gb, const Region& area,
                           OutlineScratch& buffers) const
 {
     const int x0 = area.xbegin, x1 = area.xend, y0 = area.ybegin,
               y1 = area.yend, w = area.width();
-    std::vector<float>& alpha = buffers.alpha;
+    ScratchVector<float>& alpha = buffers.alpha;
     alpha.resize(size_t(w) * size_t(y1 - y0));
     // Columns of tiles whose samples (with the taps' reach around them)
     // stay in the core's cache; pixels four at a time.
@@ -293,7 +293,7 @@ void OutlineState::run(const GBuffer& gb, const PaintTarget& target,
         if (!edges->raster_lines)
             return; // drawn from the edges instead
     }
-    const std::vector<float>& alpha =
+    const ScratchVector<float>& alpha =
         line_alphas(gb, Region(x0, x1, y0, y1), buffers);
     auto at = [&](int x, int y) {
         return alpha[size_t(y - y0) * size_t(w) + size_t(x - x0)];

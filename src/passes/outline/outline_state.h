@@ -21,6 +21,7 @@
 #include "passes/common/pass_util.h"
 #include "passes/common/taps.h"
 #include "passes/pass.h"
+#include "util/pixel_memory.h"
 
 namespace comicpass::outline {
 
@@ -161,7 +162,7 @@ public:
             Facing, ///< n . v: 1 facing the camera, 0 edge-on
             fields
         };
-        std::vector<float> values;       ///< `fields` planes of stride * rows
+        ScratchVector<float> values;     ///< `fields` planes of stride * rows
         std::vector<int> columns;        ///< gather()'s
         const GBuffer* source = nullptr; ///< what was gathered
         int x0 = 0, y0 = 0, stride = 0;
@@ -195,21 +196,21 @@ public:
     };
     /// Each pixel's line thresholds (CentreSetups), for the edges.
     struct EdgeScratch {
-        std::vector<float> lo, hi;
-        std::vector<unsigned char> empty;
+        ScratchVector<float> lo, hi;
+        ScratchVector<unsigned char> empty;
     };
     /// A region's buffers, the scheduler's (Scratch::get): they stay
     /// allocated from region to region.
     struct OutlineScratch {
         EdgeScratch edges;
-        std::vector<float> alpha;
+        ScratchVector<float> alpha;
         std::vector<int> tap_offsets;
         SampleTile tile;
         /// quiet_limits(): per group of four centres, per row, over the
         /// widest window the taps reach, and over the window of lines
         /// that are not wide (m_short_reach).
-        std::vector<float> quiet, quiet_short;
-        std::vector<float> derived, column, window, extremes, prefix, suffix;
+        ScratchVector<float> quiet, quiet_short;
+        ScratchVector<float> derived, column, window, extremes, prefix, suffix;
     };
 
 private:
@@ -280,7 +281,7 @@ private:
                       OutlineScratch& scratch) const;
     void quiet_bounds(const glm::vec3& origin, size_t in_fours,
                       OutlineScratch& scratch,
-                      std::vector<float>& quiet_below) const;
+                      ScratchVector<float>& quiet_below) const;
     /// quiet_limits()'s bounds for four centres (+inf for none): for
     /// lines of any width, and for lines that are not wide.
     struct QuietBelow {
@@ -301,8 +302,9 @@ private:
                                      int y, int lanes, QuietBelow quiet) const;
     /// The line alpha of every pixel of `area`, row by row, in the
     /// scratch's buffer: tile by tile, four pixels at a time.
-    const std::vector<float>& line_alphas(const GBuffer& gb, const Region& area,
-                                          OutlineScratch& buffers) const;
+    const ScratchVector<float>& line_alphas(const GBuffer& gb,
+                                            const Region& area,
+                                            OutlineScratch& buffers) const;
     /// How far the wobble moves the centre (x, y): an offset of at most
     /// outline.distortion pixels on each axis.
     glm::vec2 wobble(const SampleTile& tile, int x, int y) const;

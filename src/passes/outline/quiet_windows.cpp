@@ -48,7 +48,7 @@ enum Stat {
 // fours (the tile's planes have room after the last). Returns the three
 // planes, one after another, `padded` floats each.
 float* derive_planes(const OutlineState::SampleTile& tile,
-                     const glm::vec3& origin, std::vector<float>& derived,
+                     const glm::vec3& origin, ScratchVector<float>& derived,
                      size_t& padded)
 {
     const size_t plane = tile.plane, stride = size_t(tile.stride),
@@ -172,7 +172,7 @@ void OutlineState::window_stats(const SampleTile& tile, int reach, int inset,
 // meet something else that inks.
 void OutlineState::quiet_bounds(const glm::vec3& origin, size_t in_fours,
                                 OutlineScratch& scratch,
-                                std::vector<float>& quiet_below) const
+                                ScratchVector<float>& quiet_below) const
 {
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
     const bool creases = m_has_normal && m_p.normal_weight > 0;
