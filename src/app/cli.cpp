@@ -404,9 +404,13 @@ int run_cli(int argc, char** argv)
     CLI::App app{"comicpass: comic-book frames from multi-layer EXR G-buffers",
                  "comicpass"};
     add_options(app, opt);
-    app.footer("Passes:\n" + passes_text() + "\nParameters:\n" + params_text() +
+    // Built only if CLI11 prints its help: the parameter table's text costs
+    // every run a millisecond otherwise.
+    app.footer([] {
+        return "Passes:\n" + passes_text() + "\nParameters:\n" + params_text() +
                "\nExit codes: 0 success, 1 input/processing/output error, 2 "
-               "usage error.");
+               "usage error.";
+    });
     for (int i = 1; i < argc; ++i)
         if (std::strcmp(argv[i], "-h") == 0 ||
             std::strcmp(argv[i], "--help") == 0) {
