@@ -105,12 +105,13 @@ TEST(PixelMemory, PlanesAndScratchArePackedIntoSharedHugePages)
     // comes back, with its pages, for the next request of its size only.
     if (!plane_memory_is_packed())
         GTEST_SKIP() << "not packed in this build (AddressSanitizer)";
-    const size_t plane = size_t(300) << 10;
+    const size_t plane = size_t(300) << 10, packed = size_t(304) << 10;
     auto* a = static_cast<unsigned char*>(allocate_plane_memory(plane));
     auto* b = static_cast<unsigned char*>(allocate_plane_memory(plane));
-    ASSERT_GT(b, a);
-    EXPECT_LT(size_t(b - a), size_t(1) << 20) << "a block rounded up";
-    EXPECT_GE(size_t(b - a), plane);
+    auto* c = static_cast<unsigned char*>(allocate_plane_memory(plane));
+    // Three blocks straddle at most one chunk's end.
+    EXPECT_TRUE(b == a + packed || c == b + packed)
+        << "blocks not packed one after another (rounded up?)";
     std::memset(a, 0x5a, plane);
     free_pixel_memory(a);
     void* other = allocate_plane_memory(plane * 2);
@@ -122,7 +123,8 @@ TEST(PixelMemory, PlanesAndScratchArePackedIntoSharedHugePages)
     void* small = allocate_plane_memory(1000);
     void* large = allocate_plane_memory(size_t(9) << 20);
     EXPECT_EQ(reinterpret_cast<uintptr_t>(large) % (size_t(2) << 20), 0u);
-    for (void* p : {again, static_cast<void*>(b), other, small, large})
+    for (void* p : {again, static_cast<void*>(b), static_cast<void*>(c), other,
+                    small, large})
         free_pixel_memory(p);
     // A scratch vector is value-initialised, wherever its memory was.
     ScratchVector<float> zeros(plane / sizeof(float));
