@@ -7,7 +7,6 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <vector>
 
 #include "gbuffer/gbuffer.h"
 #include "util/pixel_memory.h"
