@@ -63,11 +63,14 @@ void OutputFile::flush()
 {
     if (m_buffer.empty())
         return;
-    // Emptied first: a failed flush is not retried by a later one.
-    std::vector<unsigned char> pending;
-    pending.swap(m_buffer);
-    m_buffer.reserve(buffer_bytes);
-    put(pending.data(), pending.size(), m_buffer_at);
+    // Emptied even when the write fails, so a failed flush is not retried
+    // by a later one; its memory is kept for the next (a new buffer each
+    // time would be a fresh megabyte of pages to fault in).
+    struct Empty {
+        std::vector<unsigned char>& buffer;
+        ~Empty() { buffer.clear(); }
+    } empty{m_buffer};
+    put(m_buffer.data(), m_buffer.size(), m_buffer_at);
 }
 
 void OutputFile::write(const void* data, size_t bytes)
