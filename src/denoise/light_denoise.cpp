@@ -11,6 +11,7 @@
 #include "gbuffer/background.h"
 #include "util/parallel.h"
 #include "util/percentile.h"
+#include "util/pixel_memory.h"
 
 namespace comicpass {
 
@@ -84,7 +85,13 @@ LightDenoise::LightDenoise(float strength, const GBufferSurvey& survey)
     for (Role role : light_roles) {
         if (!header.has(role) || header.plane(role).channels != 1)
             continue;
-        std::vector<float> lights, residuals;
+        // Sized once for the rows read: grown push by push, each survey
+        // statistic faulted in fresh pages several times over.
+        ScratchVector<float> lights, residuals;
+        const size_t most =
+            (survey_rows + every - 1) / every * size_t(dw.width());
+        lights.reserve(most);
+        residuals.reserve(most);
         each_row([&](const GBuffer& gb, int y) {
             const BackgroundTest bg(gb);
             for (int x = dw.xbegin; x < dw.xend; ++x)

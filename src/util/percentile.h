@@ -3,13 +3,13 @@
 #pragma once
 
 #include <algorithm>
-#include <vector>
+#include <cstddef>
 
 namespace comicpass {
 
-/// The value below which `fraction` (0..1) of `values` lie; reorders them.
-/// `values` must not be empty.
-inline float percentile(std::vector<float>& values, double fraction)
+/// The value below which `fraction` (0..1) of `values` (a vector of
+/// floats) lie; reorders them. `values` must not be empty.
+template <class Values> float percentile(Values& values, double fraction)
 {
     const size_t k =
         std::min(values.size() - 1, size_t(double(values.size()) * fraction));

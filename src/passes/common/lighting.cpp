@@ -7,6 +7,7 @@
 #include "gbuffer/background.h"
 #include "passes/common/lighting.h"
 #include "util/percentile.h"
+#include "util/pixel_memory.h"
 
 namespace comicpass {
 
@@ -115,8 +116,10 @@ void Lighting::prepare(const GBufferSurvey& survey, bool specular,
         } else {
             // This frame's percentile of the lit pixels of the survey rows
             // (stills only: it moves with the content).
-            std::vector<float> lit;
+            ScratchVector<float> lit;
             const Region& dw = header.data_window();
+            lit.reserve(GBufferSurvey::sample_rows(dw).size() *
+                        size_t(dw.width()));
             survey.for_each_row([&](const GBuffer& gb, int y) {
                 const BackgroundTest bg(gb);
                 for (int x = dw.xbegin; x < dw.xend; ++x) {

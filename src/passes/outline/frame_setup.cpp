@@ -12,6 +12,7 @@
 
 #include "gbuffer/camera.h"
 #include "util/percentile.h"
+#include "util/pixel_memory.h"
 
 namespace comicpass::outline {
 
@@ -209,8 +210,9 @@ void OutlineState::warn_flooding_ids(const GBufferSurvey& survey,
 /// lie: the scene's scale, as the frame shows it. 0 when they show none.
 static float near_surface_depth(const GBufferSurvey& survey)
 {
-    std::vector<float> depths;
+    ScratchVector<float> depths;
     const Region& dw = survey.header().data_window();
+    depths.reserve(GBufferSurvey::sample_rows(dw).size() * size_t(dw.width()));
     survey.for_each_row([&](const GBuffer& gb, int y) {
         const BackgroundTest background(gb);
         for (int x = dw.xbegin; x < dw.xend; ++x)
