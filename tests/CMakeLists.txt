@@ -25,6 +25,7 @@ add_executable(comicpass_tests
   gbuffer/test_cryptomatte.cpp
   gbuffer/test_gbuffer_decoder.cpp
   gbuffer/test_pixel_memory.cpp
+  util/test_parallel.cpp
   gbuffer/test_camera.cpp
   pipeline/test_plan.cpp
   pipeline/test_batch.cpp

@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstring>
 #include <iostream>
+#include <optional>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -27,6 +28,7 @@
 #include "app/cli_options.h"
 #include "app/cli_progress.h"
 #include "app/cli_text.h"
+#include "util/parallel.h"
 #include "util/text.h"
 
 namespace comicpass {
@@ -325,6 +327,12 @@ int run(const Options& opt)
         std::cout << *text;
         return 0;
     }
+    // A render's thread pools start while the config is read and the file
+    // opened.
+    std::optional<ThreadPoolStart> pool_start;
+    if (!opt.input.empty() && !opt.output.empty() && !opt.list_colorspaces &&
+        !opt.list_params && !opt.list_aovs)
+        pool_start.emplace();
     // Colour management first: a bad colour-space name is a usage error
     // before any file is opened.
     const ColorManagement color(color_options(opt));

@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <system_error>
 #include <thread>
 
 #include <OpenEXR/ImfThreading.h>
@@ -92,6 +93,41 @@ void parallel_for(int64_t begin, int64_t end,
             },
             tbb::simple_partitioner());
     });
+}
+
+struct ThreadPoolStart::Impl {
+    std::thread thread;
+};
+
+ThreadPoolStart::ThreadPoolStart()
+{
+    const int n = thread_limit();
+    if (n <= 1)
+        return;
+    // OpenEXR's pool is off unless asked for: its C++ writer would
+    // compress every chunk on the thread that writes.
+    if (Imf::globalThreadCount() == 0)
+        Imf::setGlobalThreadCount(n);
+    m_impl = std::make_unique<Impl>();
+    // A task for each thread asks oneTBB for every worker; they stay up
+    // for the loops that follow. Without a thread to spare, the first loop
+    // starts them, as it would have.
+    try {
+        m_impl->thread = std::thread([n] {
+            try {
+                parallel_for(0, n, [](int64_t) {}, n);
+            } catch (...) {
+            }
+        });
+    } catch (const std::system_error&) {
+        m_impl.reset();
+    }
+}
+
+ThreadPoolStart::~ThreadPoolStart()
+{
+    if (m_impl)
+        m_impl->thread.join();
 }
 
 struct BackgroundTask::Impl {

@@ -17,6 +17,24 @@ int thread_limit();
 /// which its C++ writer compresses with); 0 leaves it as it is.
 void set_thread_limit(int threads);
 
+/// A render's pools started: OpenEXR's, which its C++ writer compresses
+/// with, sized to thread_limit() unless set_thread_limit() sized it; and
+/// oneTBB's workers, on a thread of this object's, beside what the caller
+/// does next (reading the config, opening the file), where a run's first
+/// loop would otherwise wait for oneTBB to set itself up and start its
+/// threads. The destructor waits for that thread.
+class ThreadPoolStart {
+public:
+    ThreadPoolStart();
+    ~ThreadPoolStart();
+    ThreadPoolStart(const ThreadPoolStart&) = delete;
+    ThreadPoolStart& operator=(const ThreadPoolStart&) = delete;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
+
 /// fn(i) for every i in [begin, end), each index a task of its own, on up
 /// to `threads` threads (0: thread_limit()). The calling thread takes
 /// part; an exception thrown by fn is rethrown here.
