@@ -328,7 +328,11 @@ void FrameRenderer::prepare(const GBufferSurvey& survey, bool masks,
     m_paper = m_settings.plan->paper().prepare(
         m_color, full.xbegin, full.ybegin, survey.header().has(Role::Beauty),
         output_has_alpha, *m_settings.warnings, m_file.name());
-    m_denoise = LightDenoise(denoise_strength(m_settings), survey);
+    // The light's noise is measured beside the passes' own survey
+    // statistics: each reads the survey's rows alone.
+    BackgroundTask denoise(
+        [&] { m_denoise = LightDenoise(denoise_strength(m_settings), survey); },
+        m_settings.threads);
     m_smoothed_end = dw.ybegin;
     const std::vector<std::string>& names = m_settings.plan->pass_names();
     for (const Plan* plan : plans()) {
@@ -348,6 +352,7 @@ void FrameRenderer::prepare(const GBufferSurvey& survey, bool masks,
         }
         m_mask_of_look.push_back(std::move(mask_of));
     }
+    denoise.wait();
 }
 
 } // namespace comicpass
