@@ -1,6 +1,7 @@
 // comicpass: run one frame's prepared passes over regions of rows.
 #include "pipeline/prepared_passes.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <functional>
@@ -77,6 +78,12 @@ void zero_non_finite(Canvas& frame, const Region& roi)
 
 } // namespace
 
+int region_columns(int bands, int workers, int width)
+{
+    const int wanted = (2 * workers + bands - 1) / std::max(1, bands);
+    return std::clamp(wanted, 1, std::max(1, width / 128));
+}
+
 void PreparedPasses::run_rows(const GBuffer& gbuffer, Canvas& frame,
                               int threads, const Region* within)
 {
@@ -91,18 +98,32 @@ void PreparedPasses::run_rows(const GBuffer& gbuffer, Canvas& frame,
         if (strip.xbegin >= strip.xend || strip.ybegin >= strip.yend)
             return;
     }
-    const int regions = (strip.height() + m_region_rows - 1) / m_region_rows;
-    const int pool = thread_limit();
-    const int workers =
-        std::max(1, std::min(regions, threads > 0 ? threads : pool));
+    const int bands = (strip.height() + m_region_rows - 1) / m_region_rows;
+    const int most_workers = threads > 0 ? threads : thread_limit();
+    // A row's edges (LineEdges) are listed by the one region that paints
+    // the row: a frame that collects them is cut into bands only.
+    int columns = 1;
+    if (!frame.edges())
+        columns =
+            std::min(strip.width(),
+                     m_region_columns > 0
+                         ? m_region_columns
+                         : region_columns(bands, most_workers, strip.width()));
+    const int regions = bands * columns;
+    const int workers = std::max(1, std::min(regions, most_workers));
     while (int(m_scratch.size()) < workers)
         m_scratch.push_back(std::make_unique<Scratch>());
     const size_t passes = m_states.size();
     std::vector<std::atomic<int64_t>> nanos(passes);
     for_each_region(regions, workers, [&](int r, int worker) {
         Region roi = strip;
-        roi.ybegin = strip.ybegin + r * m_region_rows;
+        const int band = r / columns, column = r % columns;
+        roi.ybegin = strip.ybegin + band * m_region_rows;
         roi.yend = std::min(roi.ybegin + m_region_rows, strip.yend);
+        roi.xbegin =
+            strip.xbegin + int(int64_t(strip.width()) * column / columns);
+        roi.xend =
+            strip.xbegin + int(int64_t(strip.width()) * (column + 1) / columns);
         clear_region(frame, roi, int(passes));
         Scratch& scratch = *m_scratch[size_t(worker)];
         for (size_t i = 0; i < passes; ++i) {

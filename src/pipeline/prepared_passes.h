@@ -42,11 +42,15 @@ public:
     /// pass's region work summed over threads.
     std::vector<std::pair<std::string, double>> timings() const;
 
-    /// Rows per region (default 32: the outline gathers its taps' reach
+    /// Rows per region (default 64: the outline gathers its taps' reach
     /// above and below each region, so shorter regions gather more rows
     /// twice, and taller ones outgrow the core's cache). The result does
     /// not depend on it; tests check that.
     void set_region_rows(int rows) { m_region_rows = std::max(1, rows); }
+    /// Columns each band of rows is cut into; 0 (the default) chooses
+    /// (region_columns()). The result does not depend on it either. A
+    /// frame that collects its edges is cut into bands only.
+    void set_region_columns(int columns) { m_region_columns = columns; }
 
 private:
     const Plan* m_plan;
@@ -61,6 +65,15 @@ private:
     /// part of what they gather, short enough that a 128-row strip still
     /// makes a region for each of two threads.
     int m_region_rows = 64;
+    int m_region_columns = 0;
 };
+
+/// Columns each of a strip's `bands` bands of rows is cut into, for
+/// `workers` threads over `width` pixels: enough for two regions a worker,
+/// so a band of dense geometry beside a band of sky leaves no thread idle
+/// (a small frame's strip has two bands), and none narrower than 128
+/// pixels, so the halo the outline gathers each side of a region stays a
+/// small part of it.
+int region_columns(int bands, int workers, int width);
 
 } // namespace comicpass

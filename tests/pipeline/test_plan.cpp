@@ -51,16 +51,29 @@ TEST(EveryPass, SameResultForAnyThreadCount)
     }
 }
 
-TEST(EveryPass, SameResultForAnyRegionSize)
+TEST(EveryPass, SameResultForAnyRegionShape)
 {
     GBuffer gb = render(sphere_scene(), 83, 57);
     for (const PassInfo& info : pass_registry()) {
         const Plan plan({info.name}, ParamSet(all_param_defs()));
-        Canvas ref = run_plan(plan, gb, 2);
+        Canvas ref = run_plan(plan, gb, 2, 16, nullptr, 1);
         for (int rows : {1, 7, 64, 1000})
-            EXPECT_TRUE(bit_identical(ref, run_plan(plan, gb, 2, rows)))
-                << info.name << " with " << rows << " rows";
+            for (int columns : {1, 3, 83})
+                EXPECT_TRUE(bit_identical(
+                    ref, run_plan(plan, gb, 2, rows, nullptr, columns)))
+                    << info.name << " in regions of " << rows << " rows by "
+                    << columns << " columns";
     }
+}
+
+TEST(RegionColumns, TwoRegionsAWorkerNoneNarrowerThan128Pixels)
+{
+    // A 216-row frame's 128-row strip: two bands of 64 rows.
+    EXPECT_EQ(region_columns(2, 2, 384), 2);
+    EXPECT_EQ(region_columns(2, 16, 1920), 15); // 128 px each
+    EXPECT_EQ(region_columns(2, 16, 384), 3);
+    EXPECT_EQ(region_columns(8, 2, 1920), 1); // rows enough already
+    EXPECT_EQ(region_columns(1, 4, 100), 1);  // narrower than a column
 }
 
 // An object look paints only its objects' box (PreparedPasses::run_rows

@@ -479,13 +479,15 @@ FileSizeLimit::~FileSizeLimit()
 }
 
 Canvas run_plan(const Plan& plan, const GBuffer& gb, int threads,
-                int region_rows, const WarningSink* warnings)
+                int region_rows, const WarningSink* warnings,
+                int region_columns)
 {
     const WarningList ignored;
     PreparedPasses passes =
         plan.prepare(WholeGBufferSurvey(gb), default_color_management(),
                      warnings ? *warnings : ignored);
     passes.set_region_rows(region_rows);
+    passes.set_region_columns(region_columns);
     Canvas frame(gb.data_window(), gb.display_window(), plan.pass_names(),
                  true);
     passes.run_rows(gb, frame, threads);

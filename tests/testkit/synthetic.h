@@ -108,9 +108,11 @@ private:
 
 /// The frame `plan` makes of `gb`, as render_file() makes it: prepared
 /// from the whole-frame survey, then every row painted by the scheduler,
-/// in regions of `region_rows`. Fallbacks go to `warnings` when given.
+/// in regions of `region_rows` by `region_columns` (0: the scheduler's
+/// choice). Fallbacks go to `warnings` when given.
 Canvas run_plan(const Plan& plan, const GBuffer& gb, int threads,
-                int region_rows = 16, const WarningSink* warnings = nullptr);
+                int region_rows = 16, const WarningSink* warnings = nullptr,
+                int region_columns = 0);
 
 /// Render the file `input` to the float EXR `output` as the CLI does, with
 /// the default passes and `sets` applied (and a masks.<pass> channel per
