@@ -84,14 +84,20 @@ void parallel_for(int64_t begin, int64_t end,
             fn(i);
         return;
     }
+    // Isolated: a thread waiting for the loop's last indices takes no other
+    // work. Otherwise a worker running a BackgroundTask's loop could take
+    // the wait() of that same task, which a thread that found the arena's
+    // slots full handed to the arena, and wait on itself for ever.
     arena_for(n).execute([&] {
-        tbb::parallel_for(
-            tbb::blocked_range<int64_t>(begin, end, 1),
-            [&](const tbb::blocked_range<int64_t>& r) {
-                for (int64_t i = r.begin(); i < r.end(); ++i)
-                    fn(i);
-            },
-            tbb::simple_partitioner());
+        tbb::this_task_arena::isolate([&] {
+            tbb::parallel_for(
+                tbb::blocked_range<int64_t>(begin, end, 1),
+                [&](const tbb::blocked_range<int64_t>& r) {
+                    for (int64_t i = r.begin(); i < r.end(); ++i)
+                        fn(i);
+                },
+                tbb::simple_partitioner());
+        });
     });
 }
 
@@ -115,7 +121,8 @@ ThreadPoolStart::ThreadPoolStart()
     try {
         m_impl->thread = std::thread([n] {
             try {
-                parallel_for(0, n, [](int64_t) {}, n);
+                const auto nothing = [](int64_t) {};
+                parallel_for(0, n, nothing, n);
             } catch (...) {
             }
         });
