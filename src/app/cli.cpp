@@ -28,6 +28,7 @@
 #include "app/cli_options.h"
 #include "app/cli_progress.h"
 #include "app/cli_text.h"
+#include "exr/zip.h"
 #include "util/parallel.h"
 #include "util/text.h"
 
@@ -406,6 +407,7 @@ int run(const Options& opt)
 
 int run_cli(int argc, char** argv)
 {
+    give_libdeflate_pooled_memory();
     handle_signals();
 
     Options opt;

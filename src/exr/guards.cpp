@@ -315,7 +315,8 @@ void check_channels(const std::string& name, exr_const_context_t core, int part,
 
 // A file's bytes for the size walk, which makes thousands of small reads
 // (each attribute's name, type, size): served from a cached block, not a
-// pread each.
+// pread each. The block is as large as most headers: a larger one is
+// memory the walk first writes, a page fault for every 4 KB of it.
 class CachedReader {
 public:
     explicit CachedReader(const ByteSource& source) : m_source(source) {}
@@ -336,7 +337,7 @@ public:
     }
 
 private:
-    static constexpr size_t block_bytes = size_t(256) << 10;
+    static constexpr size_t block_bytes = size_t(16) << 10;
     const ByteSource& m_source;
     std::vector<char> m_cache;
     uint64_t m_at = 0;

@@ -18,6 +18,8 @@
 
 #include <libdeflate.h>
 
+#include "util/pixel_memory.h"
+
 #if defined(__SSE2__) && defined(__x86_64__)
 #define COMICPASS_SSE2 1
 #include <immintrin.h>
@@ -252,6 +254,11 @@ bool undo_exr_zip(libdeflate_decompressor* inflater, const uint8_t* packed,
         return false;
     undo_exr_zip_filter(scratch, out_size, out);
     return true;
+}
+
+void give_libdeflate_pooled_memory()
+{
+    libdeflate_set_memory_allocator(allocate_pooled_memory, free_pixel_memory);
 }
 
 } // namespace comicpass

@@ -43,4 +43,11 @@ bool undo_exr_zip(libdeflate_decompressor* inflater, const uint8_t* packed,
                   size_t packed_size, uint8_t* scratch, uint8_t* out,
                   size_t out_size);
 
+/// libdeflate's compressors and decompressors given their memory by
+/// allocate_pooled_memory(): a thread's compressor (hundreds of KB of
+/// tables) is otherwise fresh memory from malloc, faulted in 4 KB at a
+/// time on every thread that compresses (docs/PERFORMANCE.md). For the
+/// whole process: call once, before anything uses libdeflate.
+void give_libdeflate_pooled_memory();
+
 } // namespace comicpass

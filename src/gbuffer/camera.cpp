@@ -7,6 +7,8 @@
 #include <Eigen/Dense>
 #include <Imath/ImathMatrix.h>
 
+#include "util/pixel_memory.h"
+
 namespace comicpass {
 
 std::optional<Imath::M44f>
@@ -49,19 +51,24 @@ std::optional<CameraCentre> from_header(const GBuffer& gb)
 
 namespace {
 
+// Sized once, in plane memory: grown point by point, the sample faulted in
+// fresh pages several times over.
+template <int N> using Points = ScratchVector<Eigen::Matrix<double, N, 1>>;
+
 // A fixed, evenly spread sample of geometry pixels from the survey rows:
 // their world positions and pixel centres.
-void sample_geometry(const GBufferSurvey& survey,
-                     std::vector<Eigen::Vector3d>& world,
-                     std::vector<Eigen::Vector2d>& pixel)
+void sample_geometry(const GBufferSurvey& survey, Points<3>& world,
+                     Points<2>& pixel)
 {
     const GBuffer& header = survey.header();
     const Region& dw = header.data_window();
     const bool has_depth = header.has(Role::Depth);
     const size_t want = 4000;
-    const size_t samples =
-        GBufferSurvey::sample_rows(dw).size() * size_t(dw.width());
-    const int step = int(std::max<size_t>(1, samples / want));
+    const size_t rows = GBufferSurvey::sample_rows(dw).size();
+    const int step = int(std::max<size_t>(1, rows * size_t(dw.width()) / want));
+    const size_t most = rows * size_t((dw.width() + step - 1) / step);
+    world.reserve(most);
+    pixel.reserve(most);
     survey.for_each_row([&](const GBuffer& gb, int y) {
         for (int x = dw.xbegin; x < dw.xend; x += step) {
             if (has_depth) {
@@ -80,8 +87,7 @@ void sample_geometry(const GBufferSurvey& survey,
 // Hartley normalisation of N-dimensional points, which keeps the DLT well
 // conditioned: centred, scaled to a mean distance of sqrt(N).
 template <int N>
-Eigen::Matrix<double, N + 1, N + 1>
-normaliser(const std::vector<Eigen::Matrix<double, N, 1>>& points)
+Eigen::Matrix<double, N + 1, N + 1> normaliser(const Points<N>& points)
 {
     Eigen::Matrix<double, N, 1> mean = Eigen::Matrix<double, N, 1>::Zero();
     for (auto& w : points)
@@ -101,9 +107,8 @@ normaliser(const std::vector<Eigen::Matrix<double, N, 1>>& points)
 
 // The 3x4 projection that best maps `world` to `pixel` (the direct linear
 // transform: A^T A accumulated directly, 12x12 whatever the sample size).
-Eigen::Matrix<double, 3, 4>
-projection_dlt(const std::vector<Eigen::Vector3d>& world,
-               const std::vector<Eigen::Vector2d>& pixel)
+Eigen::Matrix<double, 3, 4> projection_dlt(const Points<3>& world,
+                                           const Points<2>& pixel)
 {
     const Eigen::Matrix4d T3 = normaliser<3>(world);
     const Eigen::Matrix3d T2 = normaliser<2>(pixel);
@@ -130,8 +135,8 @@ std::optional<CameraCentre> fit_camera_centre(const GBufferSurvey& survey)
 {
     if (!survey.header().has(Role::Position))
         return std::nullopt;
-    std::vector<Eigen::Vector3d> world;
-    std::vector<Eigen::Vector2d> pixel;
+    Points<3> world;
+    Points<2> pixel;
     sample_geometry(survey, world, pixel);
     if (world.size() < 12)
         return std::nullopt;

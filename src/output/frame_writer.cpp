@@ -32,6 +32,7 @@
 #include "output/samples.h"
 #include "output/temp_files.h"
 #include "util/parallel.h"
+#include "util/pixel_memory.h"
 #include "util/text.h"
 
 namespace comicpass {
@@ -145,8 +146,10 @@ private:
     int m_display_bits = 8, m_display_channels = 4;
     int m_next_row = 0;
     bool m_finished = false;
-    std::vector<unsigned char> m_native; // one block in the file's formats
-    std::vector<float> m_display;        // one block of display RGBA
+    // In plane memory: a block is up to 64 rows of the frame, fresh pages
+    // to fault in from malloc.
+    ScratchVector<unsigned char> m_native; // one block in the file's formats
+    ScratchVector<float> m_display;        // one block of display RGBA
 };
 
 FrameWriter::Impl::Impl(const InputHeader& input, NativeRows kept_rows,

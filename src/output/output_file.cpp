@@ -15,8 +15,10 @@ namespace comicpass {
 namespace {
 
 // Big enough that OpenEXR's small writes (headers, the offset tables) and
-// libpng's are gathered into few system calls.
-constexpr size_t buffer_bytes = size_t(1) << 20;
+// libpng's are gathered into few system calls; no bigger, since each 4 KB
+// of it is a page fault the first time it is written (a 1 MB buffer was
+// 256 of the 1080p frame's, docs/PERFORMANCE.md).
+constexpr size_t buffer_bytes = size_t(128) << 10;
 
 } // namespace
 

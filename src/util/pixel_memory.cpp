@@ -91,7 +91,7 @@ BlockCache& block_cache()
     return *cache;
 }
 
-// Planes and scratch buffers from 64 KB to 8 MB (a strip's planes, a small
+// Planes and scratch buffers from 16 KB to 8 MB (a strip's planes, a small
 // frame's, the passes' scratch) carved one after another from chunks of
 // huge pages, and kept by size when freed for the next frame's request of
 // the size: each would otherwise be a fresh mapping of 4 KB pages, faulted
@@ -100,7 +100,7 @@ BlockCache& block_cache()
 // back; past a bound, blocks come from allocate_pixel_memory.
 class BlockPool {
 public:
-    static constexpr size_t min_bytes = size_t(64) << 10;
+    static constexpr size_t min_bytes = size_t(16) << 10;
     /// Larger blocks take huge pages of their own.
     static constexpr size_t max_bytes = size_t(8) << 20;
 
@@ -272,6 +272,18 @@ void* allocate_pixel_memory(size_t bytes)
 }
 
 bool plane_memory_is_packed() { return pack_plane_memory; }
+
+void* allocate_pooled_memory(size_t bytes) noexcept
+{
+    PixelArena* const arena = std::exchange(current_arena, nullptr);
+    void* memory = nullptr;
+    try {
+        memory = allocate_plane_memory(bytes);
+    } catch (const std::bad_alloc&) {
+    }
+    current_arena = arena;
+    return memory;
+}
 
 void* allocate_plane_memory(size_t bytes)
 {

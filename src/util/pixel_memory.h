@@ -18,11 +18,14 @@ namespace comicpass {
 /// Uninitialised; freed by free_pixel_memory whatever its size.
 void* allocate_pixel_memory(size_t bytes);
 /// Memory for a plane or a pass's scratch buffer, allocated once a frame:
-/// from the PixelArena in use, else, from 64 KB to 8 MB, packed one after
+/// from the PixelArena in use, else, from 16 KB to 8 MB, packed one after
 /// another into shared huge pages (not each rounded up to whole ones) and
 /// kept for the next request of its size once freed, else as
 /// allocate_pixel_memory.
 void* allocate_plane_memory(size_t bytes);
+/// allocate_plane_memory() never from an arena, for memory that outlives
+/// a frame (a thread's compressor); nullptr where none is left.
+void* allocate_pooled_memory(size_t bytes) noexcept;
 /// Whether allocate_plane_memory packs blocks (not under AddressSanitizer,
 /// where blocks of one chunk would hide overruns from it).
 bool plane_memory_is_packed();

@@ -4,10 +4,13 @@
 
 #include <cstdint>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <zlib.h>
+
+#include "exr/zip.h"
 
 namespace {
 
@@ -87,4 +90,29 @@ TEST(ZlibLibdeflate, TheExecutablesCallsAreLibdeflatesAndAnswerAsZlib)
     damaged[packed_n / 3] ^= 0x5a;
     EXPECT_EQ(run(&uncompress, damaged, packed_n, raw.size()).code,
               run(zlib, damaged, packed_n, raw.size()).code);
+}
+
+TEST(ZlibFromLibdeflate, CompressorsInPooledMemoryRoundTripOnEveryThread)
+{
+    // The CLI gives libdeflate plane memory before anything compresses;
+    // each new thread then allocates its compressor and decompressor there.
+    comicpass::give_libdeflate_pooled_memory();
+    const std::vector<Bytef> raw = sample_bytes(200000);
+    std::vector<int> ok(3, 0);
+    std::vector<std::thread> threads;
+    for (size_t t = 0; t < ok.size(); ++t)
+        threads.emplace_back([&, t] {
+            uLongf packed_n = compressBound(uLong(raw.size()));
+            std::vector<Bytef> packed(packed_n);
+            std::vector<Bytef> back(raw.size());
+            uLongf back_n = uLongf(back.size());
+            ok[t] = compress2(packed.data(), &packed_n, raw.data(),
+                              uLong(raw.size()), int(4 + t)) == Z_OK &&
+                    uncompress(back.data(), &back_n, packed.data(), packed_n) ==
+                        Z_OK &&
+                    back == raw;
+        });
+    for (std::thread& t : threads)
+        t.join();
+    EXPECT_EQ(ok, std::vector<int>(ok.size(), 1));
 }

@@ -55,6 +55,25 @@ TEST(PixelMemory, ChunkBuffersOfSimilarSizesShareMemory)
     free_pixel_memory(larger);
 }
 
+TEST(PixelMemory, PooledMemoryIsNeverAnArenas)
+{
+    // What outlives a frame (libdeflate's compressors) is never taken from
+    // an arena, which goes with its frame; the arena serves the next plane.
+    PixelArena arena(size_t(4) << 20);
+    const auto in_arena = [&](const void* p) {
+        const auto* q = static_cast<const unsigned char*>(p);
+        return q >= arena.begin() && q < arena.begin() + arena.size();
+    };
+    const PixelArena::Use use(arena);
+    void* pooled = allocate_pooled_memory(size_t(300) << 10);
+    void* plane = allocate_plane_memory(size_t(300) << 10);
+    ASSERT_NE(pooled, nullptr);
+    EXPECT_FALSE(in_arena(pooled));
+    EXPECT_TRUE(in_arena(plane));
+    free_pixel_memory(pooled);
+    free_pixel_memory(plane);
+}
+
 TEST(PixelMemory, AnArenaServesItsThreadWhileInUseAndOutlivesWhatItGave)
 {
     // Planes taken while a Use lives come from the arena, one after
@@ -100,7 +119,7 @@ TEST(PixelMemory, AnArenaServesItsThreadWhileInUseAndOutlivesWhatItGave)
 
 TEST(PixelMemory, PlanesAndScratchArePackedIntoSharedHugePages)
 {
-    // Strip planes and the passes' scratch (64 KB to 8 MB) are packed one
+    // Strip planes and the passes' scratch (16 KB to 8 MB) are packed one
     // after another, not each rounded up to whole huge pages; a freed one
     // comes back, with its pages, for the next request of its size only.
     if (!plane_memory_is_packed())
@@ -119,6 +138,13 @@ TEST(PixelMemory, PlanesAndScratchArePackedIntoSharedHugePages)
     void* again = allocate_plane_memory(plane);
     EXPECT_EQ(again, static_cast<void*>(a));
     EXPECT_EQ(static_cast<unsigned char*>(again)[plane - 1], 0x5a);
+    // A worker's small scratch is packed too (malloc would give a thread
+    // arena's fresh 4 KB pages): carved in 16 KB granules from chunks of
+    // huge pages, where malloc's blocks are 16-byte aligned.
+    void* scratch = allocate_plane_memory(20000);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(scratch) % (size_t(16) << 10), 0u)
+        << "a 20 KB block not packed";
+    free_pixel_memory(scratch);
     // Below and above the packed sizes: as allocate_pixel_memory.
     void* small = allocate_plane_memory(1000);
     void* large = allocate_plane_memory(size_t(9) << 20);
