@@ -95,7 +95,7 @@ TEST(ZlibLibdeflate, TheExecutablesCallsAreLibdeflatesAndAnswerAsZlib)
 TEST(ZlibFromLibdeflate, CompressorsInPooledMemoryRoundTripOnEveryThread)
 {
     // The CLI gives libdeflate plane memory before anything compresses;
-    // each new thread then allocates its compressor and decompressor there.
+    // each new thread then allocates its compressor from it.
     comicpass::give_libdeflate_pooled_memory();
     const std::vector<Bytef> raw = sample_bytes(200000);
     std::vector<int> ok(3, 0);

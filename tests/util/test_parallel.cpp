@@ -50,7 +50,7 @@ TEST(ThreadPoolStart, KeepsAPoolSizeAlreadySet)
 {
     if (thread_limit() < 2)
         GTEST_SKIP() << "one hardware thread: nothing to start";
-    const ExrPoolSize three(thread_limit() + 1);
+    const ExrPoolSize set(thread_limit() + 1);
     const ThreadPoolStart start;
     EXPECT_EQ(Imf::globalThreadCount(), thread_limit() + 1);
 }
