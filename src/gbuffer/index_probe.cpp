@@ -2,6 +2,7 @@
 #include "gbuffer/index_probe.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <optional>
 
 #include <fmt/format.h>
@@ -20,6 +21,10 @@ std::vector<int> index_probe_rows(const Region& data_window)
         rows.push_back(
             data_window.ybegin +
             (height <= wanted ? i : (2 * i + 1) * height / (2 * wanted)));
+    const int middle = (data_window.ybegin + data_window.yend - 1) / 2;
+    std::stable_sort(rows.begin(), rows.end(), [middle](int a, int b) {
+        return std::abs(a - middle) < std::abs(b - middle);
+    });
     return rows;
 }
 
@@ -48,6 +53,9 @@ std::vector<ProbeResult> probe(const GBufferFile& file,
         if (std::none_of(results.begin(), results.end(),
                          [](const ProbeResult& r) { return r.constant; }))
             break;
+        // A window slides only down: a row above gets a window of its own.
+        if (y < gb.rows_begin())
+            gb = decoder.make_window(1);
         gb.slide_rows(y, y + 1);
         decoder.read_rows(gb, y, y + 1);
         for (size_t r = 0; r < roles.size(); ++r) {

@@ -19,7 +19,10 @@ class GBufferFile;
 void drop_constant_index_passes(const GBufferFile& file, AovMapping& mapping);
 
 /// The rows probed: eight, spread evenly down the data window (every row
-/// of a shorter one).
+/// of a shorter one), in the order probed: from the middle out. A frame's
+/// objects lie nearer its middle than its sky or floor, so the rows that
+/// end the probe (two values for every pass) come sooner, each a chunk
+/// inflated; a pass of one value is read on every row in any order.
 std::vector<int> index_probe_rows(const Region& data_window);
 
 } // namespace comicpass

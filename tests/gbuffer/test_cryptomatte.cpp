@@ -24,6 +24,7 @@
 #include <comicpass/error.h>
 
 #include "gbuffer/cryptomatte.h"
+#include "gbuffer/index_probe.h"
 #include "gbuffer/gbuffer_file.h"
 
 #include "synthetic.h"
@@ -138,6 +139,18 @@ TEST(Cryptomatte, AMatteNamedByTheUserGivesObjectIdsWhenNoneIsNamedForThem)
     EXPECT_TRUE(a.warnings.empty());
     EXPECT_EQ(a[Role::ObjectId]->cryptomatte_reason,
               "the file has no index pass");
+}
+
+TEST(Cryptomatte, IndexPassesAreProbedFromTheMiddleOut)
+{
+    // Eight rows spread down the frame (13, 40, ..., 202 of 216), the
+    // nearest its middle row (107) first: the rows that end the probe,
+    // where the objects are, come sooner.
+    EXPECT_EQ(index_probe_rows(Region(0, 384, 0, 216)),
+              (std::vector<int>{94, 121, 67, 148, 40, 175, 13, 202}));
+    // Every row of a window shorter than eight.
+    EXPECT_EQ(index_probe_rows(Region(0, 4, 10, 13)),
+              (std::vector<int>{11, 10, 12}));
 }
 
 TEST(Cryptomatte, AnIndexPassLeftAtZeroGivesWayToTheCryptomatte)
