@@ -24,8 +24,8 @@
 #include <comicpass/error.h>
 
 #include "gbuffer/cryptomatte.h"
-#include "gbuffer/index_probe.h"
 #include "gbuffer/gbuffer_file.h"
+#include "gbuffer/index_probe.h"
 
 #include "synthetic.h"
 
