@@ -659,6 +659,75 @@ TEST(Outline, WideLinesNearTheCameraAreNotSkipped)
         {{}, {{"outline.radius", "3"}}, {{"outline.light_weight", "0"}}});
 }
 
+TEST(Outline, InnerContoursAreNotSkipped)
+{
+    // Over a curved surface a group's window spans a wide range of n . v,
+    // so inner contours are ruled out per centre: no tap faces the camera
+    // more than it by contour_jump_lo, or no step reaches contour_gap_lo
+    // of where its line starts. Spheres of one object, each partly in
+    // front of the next, with lines wide enough that a window covers much
+    // of a sphere, against the scalar reference.
+    Scene spheres;
+    spheres.camera = {{0, 1, 6}, {0, 1, 0}, 40.0f};
+    spheres.primitives = {
+        {Primitive::Sphere, {0, 1, 0}, {}, 1.0f, 0, {0.8f, 0.3f, 0.2f}, 1},
+        {Primitive::Sphere,
+         {0.9f, 0.7f, 0.75f},
+         {},
+         0.55f,
+         0,
+         {0.8f, 0.3f, 0.2f},
+         1},
+        {Primitive::Sphere,
+         {-0.7f, 1.5f, 0.6f},
+         {},
+         0.45f,
+         0,
+         {0.8f, 0.3f, 0.2f},
+         1}};
+    expect_outline_matches_reference(
+        render(spheres, 320, 200), "spheres",
+        {{},
+         {{"outline.radius", "6"}},
+         {{"outline.radius", "6"}, {"outline.normal_weight", "0"}},
+         {{"outline.radius", "6"}, {"outline.metric", "distance"}}});
+
+    // A box 0.4 in front of a wall of the same object, seen from the side,
+    // with lines that start only at steps of a unit: around the box's
+    // side face (n . v 0.4 against the wall's 0.85) every step is below
+    // where a line starts, and the contour is drawn from the steps alone.
+    Scene box;
+    box.camera = {{3, 1.5f, 6}, {0, 0, -0.5f}, 40.0f};
+    box.primitives = {
+        ground(),
+        {Primitive::Plane, {0, 0, -1}, {0, 0, 1}, 0, 0, {0.7f, 0.7f, 0.7f}, 1},
+        {Primitive::Box,
+         {-0.5f, -0.5f, -0.6f},
+         {0.5f, 0.5f, 0},
+         0,
+         0,
+         {0.7f, 0.7f, 0.7f},
+         1}};
+    const GBuffer gb = render(box, 320, 200);
+    const Settings steps = {{"outline.units", "scene"},
+                            {"outline.min_distance", "1"},
+                            {"outline.max_distance", "3"},
+                            {"outline.depth_adaptive", "false"},
+                            {"outline.normal_weight", "0"}};
+    Settings plain_distance = steps;
+    plain_distance.push_back({"outline.metric", "distance"});
+    expect_outline_matches_reference(gb, "box before a wall",
+                                     {steps, plain_distance});
+    Settings no_contours = steps;
+    no_contours.push_back({"outline.contour_weight", "0"});
+    const std::vector<float> with = outline_mask(gb, steps, 1);
+    const std::vector<float> without = outline_mask(gb, no_contours, 1);
+    size_t contour_pixels = 0;
+    for (size_t i = 0; i < with.size(); ++i)
+        contour_pixels += with[i] > without[i] + 0.25f;
+    EXPECT_GT(contour_pixels, 30u);
+}
+
 // outline.light_weight: a sphere lit from its right. The line's width on
 // the dark (left) side against the lit (right) side, along the centre row:
 // the mask summed from each silhouette inwards.

@@ -69,11 +69,25 @@ vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
     const CentreSetups setups = centre_setups(tile, centre, contiguous, lanes);
     // Every tap's difference below where the line starts, and nothing else
     // to ink: each tap's edge is +0, and so is the alpha.
-    const vfloat4 quiet_below = OIIO::simd::select(
-        setups.wide, vfloat4(quiet.any_width), vfloat4(quiet.not_wide));
-    if (OIIO::simd::all(setups.empty | (quiet_below < setups.lo)))
+    const vfloat4 quiet_below =
+        OIIO::simd::select(setups.wide, vfloat4(quiet.any_width.below),
+                           vfloat4(quiet.not_wide.below));
+    vbool4 quiet_lanes = quiet_below < setups.lo;
+    // An inner contour also needs a tap facing the camera more than its
+    // centre by more than contour_jump_lo, across a step of more than
+    // contour_gap_lo of the line's start.
+    if (m_contours && OIIO::simd::any(quiet_lanes & !setups.empty)) {
+        const vfloat4 facing_top =
+            OIIO::simd::select(setups.wide, vfloat4(quiet.any_width.facing_top),
+                               vfloat4(quiet.not_wide.facing_top));
+        quiet_lanes &= (facing_top - tile.four(F::Facing, centre, contiguous) <=
+                        vfloat4(contour_jump_lo)) |
+                       (quiet_below < vfloat4(contour_gap_lo) * setups.lo);
+    }
+    if (OIIO::simd::all(setups.empty | quiet_lanes))
         return vfloat4::Zero();
-    vbool4 active = !setups.empty;
+    // A quiet lane's alpha is +0 too.
+    vbool4 active = !(setups.empty | quiet_lanes);
     // The reach, dearer, only once a tap is to be read.
     float lane_reach[4] = {};
     for (int l = 0; l < lanes; ++l)
@@ -256,12 +270,19 @@ OutlineState::line_alphas(const GBuffer& gb, const Region& area,
                 const size_t group =
                     size_t(y - y0) * size_t(groups) + size_t((x - tx0) / 4);
                 constexpr float none = std::numeric_limits<float>::infinity();
+                const auto window = [&](const ScratchVector<float>& below,
+                                        const ScratchVector<float>& facing) {
+                    return QuietWindow{below[group],
+                                       m_contours ? facing[group] : none};
+                };
                 // (A bound not computed is never read: no line is wide.)
-                const float any_width =
-                    wide_bounds ? buffers.quiet[group] : none;
+                const QuietWindow any_width =
+                    wide_bounds ? window(buffers.quiet, buffers.facing_top)
+                                : QuietWindow{none, none};
                 const QuietBelow quiet{
-                    any_width,
-                    short_windows ? buffers.quiet_short[group] : any_width};
+                    any_width, short_windows ? window(buffers.quiet_short,
+                                                      buffers.facing_top_short)
+                                             : any_width};
                 const vfloat4 a =
                     pixel_alpha4(gb, tile, tap_offsets, x, y, lanes, quiet);
                 for (int l = 0; l < lanes; ++l)

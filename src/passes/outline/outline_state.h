@@ -210,6 +210,8 @@ public:
         /// widest window the taps reach, and over the window of lines
         /// that are not wide (m_short_reach).
         ScratchVector<float> quiet, quiet_short;
+        /// With inner contours: the greatest n . v over the same windows.
+        ScratchVector<float> facing_top, facing_top_short;
         ScratchVector<float> derived, column, window, extremes, prefix, suffix;
     };
 
@@ -270,7 +272,10 @@ private:
     /// which every tap's position difference is sure to lie, when no tap
     /// can meet anything else that inks (background, another ID, a crease,
     /// a non-finite value); +inf when one might. A group whose centres'
-    /// line starts beyond it gets no line, without a tap being read.
+    /// line starts beyond it, and that can draw no inner contour (no tap
+    /// faces the camera more than its centre by contour_jump_lo, or no
+    /// step reaches contour_gap_lo of the line's start), gets no line,
+    /// without a tap being read.
     void quiet_limits(const SampleTile& tile, int margin, int y0, int y1,
                       int groups, bool wide, OutlineScratch& scratch) const;
     /// quiet_limits()'s steps: the extremes of each field over every
@@ -281,11 +286,17 @@ private:
                       OutlineScratch& scratch) const;
     void quiet_bounds(const glm::vec3& origin, size_t in_fours,
                       OutlineScratch& scratch,
-                      ScratchVector<float>& quiet_below) const;
-    /// quiet_limits()'s bounds for four centres (+inf for none): for
-    /// lines of any width, and for lines that are not wide.
+                      ScratchVector<float>& quiet_below,
+                      ScratchVector<float>& facing_top) const;
+    /// quiet_limits()'s bound for four centres (+inf for none) and the
+    /// greatest n . v over their window.
+    struct QuietWindow {
+        float below, facing_top;
+    };
+    /// Those of the window for lines of any width, and of the window for
+    /// lines that are not wide.
     struct QuietBelow {
-        float any_width, not_wide;
+        QuietWindow any_width, not_wide;
     };
     /// The line alpha at four centre pixels (tile indices); `lanes` of
     /// them are in the frame. `contiguous`: the centres are side by side.

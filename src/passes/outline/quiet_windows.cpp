@@ -35,7 +35,7 @@ enum Stat {
     Length2Hi, // unused
     InksLo,    // unused
     InksHi,
-    FacingLo, // with inner contours only
+    FacingLo, // unused (inner contours need only the greatest)
     FacingHi,
     stats
 };
@@ -172,11 +172,20 @@ void OutlineState::window_stats(const SampleTile& tile, int reach, int inset,
 // meet something else that inks.
 void OutlineState::quiet_bounds(const glm::vec3& origin, size_t in_fours,
                                 OutlineScratch& scratch,
-                                ScratchVector<float>& quiet_below) const
+                                ScratchVector<float>& quiet_below,
+                                ScratchVector<float>& facing_top) const
 {
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
     const bool creases = m_has_normal && m_p.normal_weight > 0;
     quiet_below.resize(in_fours);
+    // Inner contours are ruled out per centre, from its own n . v
+    // (line_alpha4()): on a curved surface the window's range of n . v is
+    // wide, while few taps face the camera much more than their centre.
+    if (m_contours) {
+        facing_top.resize(in_fours);
+        std::copy_n(scratch.extremes.data() + size_t(FacingHi) * in_fours,
+                    in_fours, facing_top.data());
+    }
     using OIIO::simd::abs;
     using OIIO::simd::max;
     using OIIO::simd::min;
@@ -205,10 +214,6 @@ void OutlineState::quiet_bounds(const glm::vec3& origin, size_t in_fours,
         // Crease lines start where n_c . n_q falls to cos(min_crease); it
         // is at least |n|^2 - |n_c - n_q|^2 / 2 for the shortest normal.
         vbool4 quiet = v(InksHi) == vfloat4::Zero();
-        // An inner contour needs a neighbour facing the camera more than
-        // its centre by more than contour_jump_lo.
-        if (m_contours)
-            quiet &= v(FacingHi) - v(FacingLo) <= vfloat4(contour_jump_lo);
         if (creases)
             quiet &=
                 v(Length2Lo) - vfloat4(0.5f) * normal_range * normal_range >
@@ -269,11 +274,13 @@ void OutlineState::quiet_limits(const SampleTile& tile, int margin, int y0,
     if (short_windows) {
         window_stats(tile, m_short_reach, margin - m_short_reach, rows, groups,
                      inputs, in_fours, scratch);
-        quiet_bounds(origin, in_fours, scratch, scratch.quiet_short);
+        quiet_bounds(origin, in_fours, scratch, scratch.quiet_short,
+                     scratch.facing_top_short);
     }
     if (wide || !short_windows) {
         window_stats(tile, margin, 0, rows, groups, inputs, in_fours, scratch);
-        quiet_bounds(origin, in_fours, scratch, scratch.quiet);
+        quiet_bounds(origin, in_fours, scratch, scratch.quiet,
+                     scratch.facing_top);
     }
 }
 
