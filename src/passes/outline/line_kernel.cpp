@@ -69,25 +69,11 @@ vfloat4 OutlineState::line_alpha4(const SampleTile& tile,
     const CentreSetups setups = centre_setups(tile, centre, contiguous, lanes);
     // Every tap's difference below where the line starts, and nothing else
     // to ink: each tap's edge is +0, and so is the alpha.
-    const vfloat4 quiet_below =
-        OIIO::simd::select(setups.wide, vfloat4(quiet.any_width.below),
-                           vfloat4(quiet.not_wide.below));
-    vbool4 quiet_lanes = quiet_below < setups.lo;
-    // An inner contour also needs a tap facing the camera more than its
-    // centre by more than contour_jump_lo, across a step of more than
-    // contour_gap_lo of the line's start.
-    if (m_contours && OIIO::simd::any(quiet_lanes & !setups.empty)) {
-        const vfloat4 facing_top =
-            OIIO::simd::select(setups.wide, vfloat4(quiet.any_width.facing_top),
-                               vfloat4(quiet.not_wide.facing_top));
-        quiet_lanes &= (facing_top - tile.four(F::Facing, centre, contiguous) <=
-                        vfloat4(contour_jump_lo)) |
-                       (quiet_below < vfloat4(contour_gap_lo) * setups.lo);
-    }
-    if (OIIO::simd::all(setups.empty | quiet_lanes))
+    const vbool4 quiet_lanes =
+        quiet_centres(tile, centre, contiguous, setups, quiet);
+    if (OIIO::simd::all(quiet_lanes))
         return vfloat4::Zero();
-    // A quiet lane's alpha is +0 too.
-    vbool4 active = !(setups.empty | quiet_lanes);
+    vbool4 active = !quiet_lanes;
     // The reach, dearer, only once a tap is to be read.
     float lane_reach[4] = {};
     for (int l = 0; l < lanes; ++l)
@@ -269,20 +255,21 @@ OutlineState::line_alphas(const GBuffer& gb, const Region& area,
                 const int lanes = std::min(4, tx1 - x);
                 const size_t group =
                     size_t(y - y0) * size_t(groups) + size_t((x - tx0) / 4);
-                constexpr float none = std::numeric_limits<float>::infinity();
                 const auto window = [&](const ScratchVector<float>& below,
-                                        const ScratchVector<float>& facing) {
-                    return QuietWindow{below[group],
-                                       m_contours ? facing[group] : none};
+                                        const ScratchVector<float>& stats) {
+                    return QuietWindow{below[group], stats.data() + group,
+                                       buffers.stat_stride};
                 };
                 // (A bound not computed is never read: no line is wide.)
                 const QuietWindow any_width =
-                    wide_bounds ? window(buffers.quiet, buffers.facing_top)
-                                : QuietWindow{none, none};
+                    wide_bounds ? window(buffers.quiet, buffers.extremes)
+                                : QuietWindow{};
                 const QuietBelow quiet{
-                    any_width, short_windows ? window(buffers.quiet_short,
-                                                      buffers.facing_top_short)
-                                             : any_width};
+                    any_width,
+                    short_windows
+                        ? window(buffers.quiet_short, buffers.extremes_short)
+                        : any_width,
+                    buffers.origin};
                 const vfloat4 a =
                     pixel_alpha4(gb, tile, tap_offsets, x, y, lanes, quiet);
                 for (int l = 0; l < lanes; ++l)

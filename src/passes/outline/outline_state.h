@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
+#include <limits>
 #include <vector>
 
 #include <OpenImageIO/simd.h>
@@ -210,9 +211,13 @@ public:
         /// widest window the taps reach, and over the window of lines
         /// that are not wide (m_short_reach).
         ScratchVector<float> quiet, quiet_short;
-        /// With inner contours: the greatest n . v over the same windows.
-        ScratchVector<float> facing_top, facing_top_short;
-        ScratchVector<float> derived, column, window, extremes, prefix, suffix;
+        /// The fields' extremes over the same windows (window_stats()),
+        /// `stat_stride` floats a field, and the positions' origin they
+        /// were taken from.
+        ScratchVector<float> extremes, extremes_short;
+        size_t stat_stride = 0;
+        glm::vec3 origin{0.0f};
+        ScratchVector<float> derived, column, window, prefix, suffix;
     };
 
 private:
@@ -283,21 +288,41 @@ private:
     /// margin), then the bounds they prove.
     void window_stats(const SampleTile& tile, int reach, int inset, size_t rows,
                       int groups, const float* const* inputs, size_t in_fours,
-                      OutlineScratch& scratch) const;
-    void quiet_bounds(const glm::vec3& origin, size_t in_fours,
                       OutlineScratch& scratch,
-                      ScratchVector<float>& quiet_below,
-                      ScratchVector<float>& facing_top) const;
-    /// quiet_limits()'s bound for four centres (+inf for none) and the
-    /// greatest n . v over their window.
+                      ScratchVector<float>& extremes) const;
+    void quiet_bounds(const glm::vec3& origin, size_t in_fours,
+                      const ScratchVector<float>& extremes,
+                      ScratchVector<float>& quiet_below) const;
+    /// One window of quiet_limits() for four centres: its bound (+inf for
+    /// none), and its fields' extremes (`stride` floats apart; null when
+    /// it was not computed).
     struct QuietWindow {
-        float below, facing_top;
+        float below = std::numeric_limits<float>::infinity();
+        const float* stats = nullptr;
+        size_t stride = 0;
     };
     /// Those of the window for lines of any width, and of the window for
-    /// lines that are not wide.
+    /// lines that are not wide, and the origin of their positions.
     struct QuietBelow {
         QuietWindow any_width, not_wide;
+        glm::vec3 origin{0.0f};
     };
+    /// Which of four centres (a group) provably ink nothing: the empty
+    /// ones, those below their window's bound (when no inner contour can
+    /// be drawn either), and, where the group's bound does not hold, those
+    /// whose own distance to the window's extremes proves it: a centre in
+    /// the middle of a curved window is much nearer every tap than the
+    /// window is wide, and its normal meets theirs at a smaller angle.
+    OIIO::simd::vbool4 quiet_centres(const SampleTile& tile,
+                                     const size_t centre[4], bool contiguous,
+                                     const CentreSetups& setups,
+                                     const QuietBelow& quiet) const;
+    /// quiet_centres()'s per-centre proof over `window`.
+    OIIO::simd::vbool4 quiet_by_centre(const SampleTile& tile,
+                                       const size_t centre[4], bool contiguous,
+                                       const CentreSetups& setups,
+                                       const QuietWindow& window,
+                                       const glm::vec3& origin) const;
     /// The line alpha at four centre pixels (tile indices); `lanes` of
     /// them are in the frame. `contiguous`: the centres are side by side.
     OIIO::simd::vfloat4 line_alpha4(const SampleTile& tile,

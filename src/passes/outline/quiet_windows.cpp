@@ -123,7 +123,8 @@ void column_extremes(const float* row, size_t stride, size_t tile_groups,
 void OutlineState::window_stats(const SampleTile& tile, int reach, int inset,
                                 size_t rows, int groups,
                                 const float* const* inputs, size_t in_fours,
-                                OutlineScratch& scratch) const
+                                OutlineScratch& scratch,
+                                ScratchVector<float>& extremes) const
 {
     const size_t stride = size_t(tile.stride), tile_rows = tile.plane / stride,
                  tile_groups = (stride + 3) / 4, first_four = size_t(inset) / 4,
@@ -132,7 +133,7 @@ void OutlineState::window_stats(const SampleTile& tile, int reach, int inset,
     scratch.column.resize(2 * tile_rows * tile_groups);
     scratch.window.resize(2 * windows * tile_groups);
     // (The last four's unused lanes hold whatever they held: never read.)
-    scratch.extremes.resize(stats * in_fours);
+    extremes.resize(stats * in_fours);
     const auto lo = [](float a, float b) { return std::min(a, b); };
     const auto hi = [](float a, float b) { return std::max(a, b); };
     // n . v is read only where inner contours are drawn.
@@ -152,8 +153,7 @@ void OutlineState::window_stats(const SampleTile& tile, int reach, int inset,
                       scratch.prefix, scratch.suffix, hi);
         for (int side = 0; side < 2; ++side) {
             const float* window = side ? window_hi : window_lo;
-            float* stat =
-                scratch.extremes.data() + size_t(2 * f + side) * in_fours;
+            float* stat = extremes.data() + size_t(2 * f + side) * in_fours;
             for (size_t r = 0; r < rows; ++r) {
                 const float* w = window + (r + size_t(inset)) * tile_groups;
                 float* out = stat + r * size_t(groups);
@@ -171,21 +171,12 @@ void OutlineState::window_stats(const SampleTile& tile, int reach, int inset,
 // which every tap's difference is sure to lie, or +inf where a tap might
 // meet something else that inks.
 void OutlineState::quiet_bounds(const glm::vec3& origin, size_t in_fours,
-                                OutlineScratch& scratch,
-                                ScratchVector<float>& quiet_below,
-                                ScratchVector<float>& facing_top) const
+                                const ScratchVector<float>& extremes,
+                                ScratchVector<float>& quiet_below) const
 {
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
     const bool creases = m_has_normal && m_p.normal_weight > 0;
     quiet_below.resize(in_fours);
-    // Inner contours are ruled out per centre, from its own n . v
-    // (line_alpha4()): on a curved surface the window's range of n . v is
-    // wide, while few taps face the camera much more than their centre.
-    if (m_contours) {
-        facing_top.resize(in_fours);
-        std::copy_n(scratch.extremes.data() + size_t(FacingHi) * in_fours,
-                    in_fours, facing_top.data());
-    }
     using OIIO::simd::abs;
     using OIIO::simd::max;
     using OIIO::simd::min;
@@ -196,7 +187,7 @@ void OutlineState::quiet_bounds(const glm::vec3& origin, size_t in_fours,
     };
     for (size_t i = 0; i < in_fours; i += 4) { // four groups at a time
         const auto v = [&](Stat k) {
-            return vfloat4(scratch.extremes.data() + size_t(k) * in_fours + i);
+            return vfloat4(extremes.data() + size_t(k) * in_fours + i);
         };
         const auto far_from = [&](Stat low, float from) {
             return max(abs(v(low) - vfloat4(from)),
@@ -271,17 +262,136 @@ void OutlineState::quiet_limits(const SampleTile& tile, int margin, int y0,
     // smaller window more groups are quiet, and the wide window is needed
     // only where a line is wide.
     const bool short_windows = m_short_reach < margin;
+    scratch.stat_stride = in_fours;
+    scratch.origin = origin;
     if (short_windows) {
         window_stats(tile, m_short_reach, margin - m_short_reach, rows, groups,
-                     inputs, in_fours, scratch);
-        quiet_bounds(origin, in_fours, scratch, scratch.quiet_short,
-                     scratch.facing_top_short);
+                     inputs, in_fours, scratch, scratch.extremes_short);
+        quiet_bounds(origin, in_fours, scratch.extremes_short,
+                     scratch.quiet_short);
     }
     if (wide || !short_windows) {
-        window_stats(tile, margin, 0, rows, groups, inputs, in_fours, scratch);
-        quiet_bounds(origin, in_fours, scratch, scratch.quiet,
-                     scratch.facing_top);
+        window_stats(tile, margin, 0, rows, groups, inputs, in_fours, scratch,
+                     scratch.extremes);
+        quiet_bounds(origin, in_fours, scratch.extremes, scratch.quiet);
     }
+}
+
+vbool4 OutlineState::quiet_centres(const SampleTile& tile,
+                                   const size_t centre[4], bool contiguous,
+                                   const CentreSetups& setups,
+                                   const QuietBelow& quiet) const
+{
+    const auto stat = [](const QuietWindow& window, Stat k) {
+        return window.stats ? window.stats[size_t(k) * window.stride]
+                            : std::numeric_limits<float>::infinity();
+    };
+    // The group's bound first: most groups are quiet by it alone.
+    const vfloat4 below =
+        OIIO::simd::select(setups.wide, vfloat4(quiet.any_width.below),
+                           vfloat4(quiet.not_wide.below));
+    vbool4 quiet_lanes = below < setups.lo;
+    // An inner contour also needs a tap facing the camera more than its
+    // centre by more than contour_jump_lo, across a step of more than
+    // contour_gap_lo of the line's start.
+    if (m_contours && OIIO::simd::any(quiet_lanes & !setups.empty)) {
+        const vfloat4 facing_top = OIIO::simd::select(
+            setups.wide, vfloat4(stat(quiet.any_width, FacingHi)),
+            vfloat4(stat(quiet.not_wide, FacingHi)));
+        quiet_lanes &= (facing_top - tile.four(F::Facing, centre, contiguous) <=
+                        vfloat4(contour_jump_lo)) |
+                       (below < vfloat4(contour_gap_lo) * setups.lo);
+    }
+    quiet_lanes |= setups.empty;
+    const vbool4 open = !quiet_lanes;
+    if (OIIO::simd::none(open))
+        return quiet_lanes;
+    // The wide window covers a narrow line's taps too.
+    const QuietWindow& window =
+        OIIO::simd::any(open & setups.wide) ? quiet.any_width : quiet.not_wide;
+    if (!window.stats || stat(window, InksHi) != 0.0f)
+        return quiet_lanes;
+    return quiet_lanes | (open & quiet_by_centre(tile, centre, contiguous,
+                                                 setups, window, quiet.origin));
+}
+
+vbool4 OutlineState::quiet_by_centre(const SampleTile& tile,
+                                     const size_t centre[4], bool contiguous,
+                                     const CentreSetups& setups,
+                                     const QuietWindow& window,
+                                     const glm::vec3& origin) const
+{
+    using OIIO::simd::abs;
+    using OIIO::simd::max;
+    using OIIO::simd::min;
+    using OIIO::simd::sqrt;
+    const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
+    const bool creases = m_has_normal && m_p.normal_weight > 0;
+    const auto v = [&](Stat k) {
+        return vfloat4(window.stats[size_t(k) * window.stride]);
+    };
+    const auto load = [&](F f) { return tile.four(f, centre, contiguous); };
+    const auto norm = [](const vfloat4& x, const vfloat4& y, const vfloat4& z) {
+        return sqrt(x * x + y * y + z * z);
+    };
+    const auto far_from = [&](Stat low, const vfloat4& from) {
+        return max(abs(v(low) - from), abs(v(Stat(low + 1)) - from));
+    };
+    const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One();
+    const vfloat4 longest_normal =
+        norm(far_from(NxLo, zero), far_from(NyLo, zero), far_from(NzLo, zero));
+    const vfloat4 ncx = load(F::Nx), ncy = load(F::Ny), ncz = load(F::Nz);
+    // n_c . n_q over the window's normals, axis by axis.
+    const auto dot_range = [&](const vfloat4& x, const vfloat4& y,
+                               const vfloat4& z, vfloat4& lo, vfloat4& hi) {
+        const vfloat4 x0 = x * v(NxLo), x1 = x * v(NxHi), y0 = y * v(NyLo),
+                      y1 = y * v(NyHi), z0 = z * v(NzLo), z1 = z * v(NzHi);
+        lo = min(x0, x1) + min(y0, y1) + min(z0, z1);
+        hi = max(x0, x1) + max(y0, y1) + max(z0, z1);
+    };
+    vbool4 quiet = vbool4::True();
+    if (creases) {
+        vfloat4 lo, hi;
+        dot_range(ncx, ncy, ncz, lo, hi);
+        quiet &=
+            lo > vfloat4(m_cos_min_crease) +
+                     vfloat4(1e-3f) * max(one, longest_normal * longest_normal);
+    }
+    // Each axis's farthest tap from the centre.
+    const vfloat4 pcx = load(F::Px), pcy = load(F::Py), pcz = load(F::Pz);
+    const vfloat4 mx = max(v(PxHi) - pcx, pcx - v(PxLo)),
+                  my = max(v(PyHi) - pcy, pcy - v(PyLo)),
+                  mz = max(v(PzHi) - pcz, pcz - v(PzLo));
+    const vfloat4 distance = norm(mx, my, mz);
+    vfloat4 bound = distance;
+    if (plane_metric) {
+        // Off the centre's tangent plane, and off each tap's: its offset
+        // (P_q - origin) . n_q less (P_c - origin) . n_q.
+        const vfloat4 off_centre =
+            abs(ncx) * mx + abs(ncy) * my + abs(ncz) * mz;
+        vfloat4 lo, hi;
+        dot_range(pcx - vfloat4(origin.x), pcy - vfloat4(origin.y),
+                  pcz - vfloat4(origin.z), lo, hi);
+        const vfloat4 off_tap = min(distance * longest_normal,
+                                    max(v(OffsetHi) - lo, hi - v(OffsetLo)));
+        bound = max(off_centre, off_tap);
+    }
+    // Room for the rounding of the kernel's sums and of these, as the
+    // group's bound has.
+    const vfloat4 position_range =
+        norm(v(PxHi) - v(PxLo), v(PyHi) - v(PyLo), v(PzHi) - v(PzLo));
+    const vfloat4 reach_from_origin = norm(far_from(PxLo, vfloat4(origin.x)),
+                                           far_from(PyLo, vfloat4(origin.y)),
+                                           far_from(PzLo, vfloat4(origin.z)));
+    const vfloat4 limit =
+        bound * vfloat4(1.001f) + vfloat4(1e-5f) *
+                                      (position_range + reach_from_origin) *
+                                      max(one, longest_normal);
+    quiet &= limit < setups.lo;
+    if (m_contours)
+        quiet &= (v(FacingHi) - load(F::Facing) <= vfloat4(contour_jump_lo)) |
+                 (limit < vfloat4(contour_gap_lo) * setups.lo);
+    return quiet;
 }
 
 } // namespace comicpass::outline
