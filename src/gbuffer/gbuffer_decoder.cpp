@@ -1,6 +1,7 @@
 // comicpass: decode the roles a plan asks for, whole or rows at a time,
 // each stored as the plan asks (a part's rows: part_decode.cpp).
 #include "gbuffer/gbuffer_file.h"
+#include "util/simd4.h"
 #include "util/text.h"
 
 #include <algorithm>
@@ -131,11 +132,37 @@ bool GBufferDecoder::decodes_part(int part) const
 
 void round_index_ids(float* ids, size_t n)
 {
-    for (size_t i = 0; i < n; ++i) {
-        const float whole = std::nearbyint(ids[i]);
-        ids[i] = std::fabs(ids[i] - whole) <= index_id_tolerance
-                     ? whole
-                     : std::numeric_limits<float>::quiet_NaN();
+    // Four at a time, without nearbyint() (a library call a value: x86-64's
+    // SSE2 has no rounding instruction): below 2^23, adding and taking
+    // away 2^23 rounds to the nearest whole number, halves to even, as
+    // nearbyint() does in the default rounding mode; from 2^23 up (and NaN,
+    // infinity) a float is whole already. The sign is put back bit for
+    // bit, so -0.3 gives -0 as nearbyint() does.
+    using OIIO::simd::bitcast_to_float;
+    using OIIO::simd::bitcast_to_int;
+    using OIIO::simd::vint4;
+    const vfloat4 two_to_23(8388608.0f), tolerance(index_id_tolerance),
+        unknown(std::numeric_limits<float>::quiet_NaN());
+    const vint4 sign_bit(int(0x80000000u));
+    const auto round4 = [&](const vfloat4& x) {
+        const vfloat4 magnitude = OIIO::simd::abs(x);
+        const vfloat4 rounded =
+            OIIO::simd::select(magnitude < two_to_23,
+                               (magnitude + two_to_23) - two_to_23, magnitude);
+        const vfloat4 whole = bitcast_to_float(bitcast_to_int(rounded) |
+                                               (bitcast_to_int(x) & sign_bit));
+        return OIIO::simd::select(OIIO::simd::abs(x - whole) <= tolerance,
+                                  whole, unknown);
+    };
+    size_t i = 0;
+    for (; i + 4 <= n; i += 4)
+        round4(vfloat4(ids + i)).store(ids + i);
+    if (i < n) {
+        float rest[4] = {};
+        std::copy_n(ids + i, n - i, rest);
+        const vfloat4 done = round4(vfloat4(rest));
+        for (size_t k = 0; i + k < n; ++k)
+            ids[i + k] = done[int(k)];
     }
 }
 

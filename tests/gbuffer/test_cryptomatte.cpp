@@ -192,6 +192,28 @@ TEST(Cryptomatte, IndexIdsAreWholeNumbersAndValuesBetweenAreUnknown)
     EXPECT_EQ(ids[3], 0.0f);
     EXPECT_EQ(ids[4], 7.0f);
     EXPECT_TRUE(std::isnan(ids[5]));
+    // Bit for bit what rounding with nearbyint() gives: halves, signed
+    // zeros, large and non-finite values, and a spread of others (an odd
+    // count, so the last few take the short way).
+    std::vector<float> values = {
+        0.5f,      1.5f,   2.5f,        -0.5f,      -1.5f, -0.0f,  0.0f,
+        0.05f,     -0.05f, 8388607.5f,  8388608.0f, 1e10f, -1e10f, INFINITY,
+        -INFINITY, NAN,    16777215.0f, 4.9f,       -3.1f, 1e-30f, 2.5000002f};
+    for (int i = 0; i < 4000; ++i)
+        values.push_back(float(i - 2000) * 0.0137f);
+    std::vector<float> rounded = values;
+    round_index_ids(rounded.data(), rounded.size());
+    for (size_t i = 0; i < values.size(); ++i) {
+        const float whole = std::nearbyint(values[i]);
+        const float expected = std::fabs(values[i] - whole) <= 0.1f
+                                   ? whole
+                                   : std::numeric_limits<float>::quiet_NaN();
+        if (std::isnan(expected))
+            EXPECT_TRUE(std::isnan(rounded[i])) << values[i];
+        else
+            EXPECT_EQ(std::memcmp(&rounded[i], &expected, sizeof(float)), 0)
+                << values[i] << " -> " << rounded[i];
+    }
 }
 
 TEST(Cryptomatte, EveryManifestNameHashesToItsId)
