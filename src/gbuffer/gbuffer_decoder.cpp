@@ -5,7 +5,6 @@
 #include "util/text.h"
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
