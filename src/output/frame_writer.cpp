@@ -255,6 +255,8 @@ void FrameWriter::Impl::open_exr(const InputHeader& input,
     }
     const int threads =
         m_options.threads > 0 ? m_options.threads : thread_limit();
+    // The command line has sized it already; a Python render has not.
+    size_exr_pool(threads);
     m_exr = std::make_unique<Imf::MultiPartOutputFile>(
         *m_stream, headers.data(), int(headers.size()), false, threads);
 }

@@ -105,15 +105,26 @@ struct ThreadPoolStart::Impl {
     std::thread thread;
 };
 
+void size_exr_pool(int threads)
+{
+    const int n = threads > 0 ? threads : thread_limit();
+    if (n <= 1)
+        return;
+    // Once, so renders on several threads at a time (Python's) do not
+    // race to size it.
+    static std::once_flag sized;
+    std::call_once(sized, [n] {
+        if (Imf::globalThreadCount() == 0)
+            Imf::setGlobalThreadCount(n);
+    });
+}
+
 ThreadPoolStart::ThreadPoolStart()
 {
     const int n = thread_limit();
     if (n <= 1)
         return;
-    // OpenEXR's pool is off unless asked for: its C++ writer would
-    // compress every chunk on the thread that writes.
-    if (Imf::globalThreadCount() == 0)
-        Imf::setGlobalThreadCount(n);
+    size_exr_pool(n);
     m_impl = std::make_unique<Impl>();
     // A task for each thread asks oneTBB for every worker; they stay up
     // for the loops that follow. Without a thread to spare, the first loop

@@ -17,8 +17,14 @@ int thread_limit();
 /// which its C++ writer compresses with); 0 leaves it as it is.
 void set_thread_limit(int threads);
 
-/// A render's pools started: OpenEXR's, which its C++ writer compresses
-/// with, sized to thread_limit() unless set_thread_limit() sized it; and
+/// OpenEXR's pool, which its C++ writer compresses with, sized to
+/// `threads` (0: thread_limit()) unless something sized it already
+/// (set_thread_limit(), an earlier call): it is off until sized, and the
+/// writer then compresses every chunk on the thread that writes. Safe
+/// from any thread.
+void size_exr_pool(int threads);
+
+/// A render's pools started: OpenEXR's (size_exr_pool()); and
 /// oneTBB's workers, on a thread of this object's, beside what the caller
 /// does next (reading the config, opening the file), where a run's first
 /// loop would otherwise wait for oneTBB to set itself up and start its

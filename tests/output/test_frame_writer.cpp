@@ -1,8 +1,10 @@
 // comicpass tests: the writer: EXR round trips of the frame, masks and
 // kept layers; display formats; never a partial file.
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
+#include <OpenEXR/ImfThreading.h>
 #include <OpenImageIO/imagebuf.h>
 #include <gtest/gtest.h>
 
@@ -99,6 +101,29 @@ TEST(FrameWriter, ExrRoundTripsFrameMasksAndKeptLayers)
             EXPECT_FLOAT_EQ(out.getchannel(x, y, 0, mask), float(x) / 6);
             EXPECT_FLOAT_EQ(out.getchannel(x, y, 0, depth), float(100 * y + x));
         }
+}
+
+TEST(FrameWriterDeathTest, AnExrWriterStartsOpenExrsPoolWhereNothingHad)
+{
+    // OpenEXR's C++ writer compresses on its pool, which is off until
+    // sized: the command line sizes it as it starts, a Python render does
+    // not, so the writer does. In a process of its own (the test binary
+    // run again for this test alone), where nothing has sized it yet.
+    GTEST_FLAG_SET(death_test_style, "threadsafe");
+    EXPECT_EXIT(
+        {
+            if (Imf::globalThreadCount() != 0)
+                std::_Exit(2);
+            OutputOptions options;
+            options.path = temp_path("writer_pool.exr");
+            options.threads = 2;
+            FrameWriter writer(InputHeader(), {}, options,
+                               default_color_management(), window, window,
+                               {"flat"});
+            write_two_strips(writer);
+            std::_Exit(Imf::globalThreadCount() == 2 ? 0 : 1);
+        },
+        ::testing::ExitedWithCode(0), "");
 }
 
 TEST(FrameWriter, PngGoesThroughTheDisplayTransform)
