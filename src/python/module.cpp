@@ -377,6 +377,13 @@ PYBIND11_MODULE(_comicpass, m)
     using namespace comicpass;
     m.doc() = "comicpass's native part; import comicpass instead.";
     m.attr("__version__") = COMICPASS_VERSION;
+    // numpy's C API looked up now, while the import keeps every other
+    // thread out. Looked up by the first render to make an array, it is
+    // a static's initialisation that imports numpy: with several Python
+    // threads rendering at once, the thread inside it gave up the GIL
+    // during that import, the next took the GIL and waited on the static,
+    // and neither went on.
+    py::array_t<float>(0);
     static py::exception<Error> error(m, "Error");
     py::register_exception_translator([](std::exception_ptr p) {
         try {

@@ -6,6 +6,8 @@ COMICPASS_TESTDATA the test data."""
 import json
 import os
 import subprocess
+import sys
+import textwrap
 import threading
 import warnings
 
@@ -194,6 +196,36 @@ def test_two_threads_give_the_frames_one_after_the_other_does():
         t.join()
     for a, b in zip(alone, together):
         assert np.array_equal(a.view(np.uint32), b.view(np.uint32))
+
+
+def test_first_renders_from_several_threads_at_once_finish():
+    # A fresh interpreter whose first renders of all come from four threads
+    # at once, numpy not yet imported: numpy's C API must be looked up at
+    # import, not by whichever render gets there first (two of them
+    # deadlocked in that lookup's static initialisation).
+    script = textwrap.dedent("""
+        import sys, threading
+        import comicpass
+        frames = [None] * 4
+        def run(i):
+            frames[i] = comicpass.render(sys.argv[1], threads=1)
+        threads = [threading.Thread(target=run, args=(i,)) for i in range(4)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        import numpy as np
+        same = all(np.array_equal(f.view(np.uint32), frames[0].view(np.uint32))
+                   for f in frames)
+        print("same" if same else "differ")
+    """)
+    try:
+        done = subprocess.run([sys.executable, "-c", script, SHAPES],
+                              capture_output=True, text=True, timeout=120)
+    except subprocess.TimeoutExpired:
+        pytest.fail("four first renders at once did not finish in 120 s")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "same"
 
 
 def test_fallbacks_are_python_warnings():
