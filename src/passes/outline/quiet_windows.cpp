@@ -112,6 +112,54 @@ void column_extremes(const float* row, size_t stride, size_t tile_groups,
     }
 }
 
+vfloat4 norm3(const vfloat4& x, const vfloat4& y, const vfloat4& z)
+{
+    return OIIO::simd::sqrt(x * x + y * y + z * z);
+}
+
+// What both proofs (a group's, a centre's) read of a window's extremes for
+// their bounds and the room the bounds' rounding needs: how far its
+// positions spread, how far they reach from the tile's origin, and its
+// longest normal. `v(stat)` is a stat's four values.
+struct WindowSpan {
+    vfloat4 position_range, reach_from_origin, longest_normal;
+};
+
+template <class Stats>
+WindowSpan window_span(const Stats& v, const glm::vec3& origin)
+{
+    using OIIO::simd::abs;
+    using OIIO::simd::max;
+    const auto far_from = [&](Stat low, float from) {
+        return max(abs(v(low) - vfloat4(from)),
+                   abs(v(Stat(low + 1)) - vfloat4(from)));
+    };
+    return {norm3(v(PxHi) - v(PxLo), v(PyHi) - v(PyLo), v(PzHi) - v(PzLo)),
+            norm3(far_from(PxLo, origin.x), far_from(PyLo, origin.y),
+                  far_from(PzLo, origin.z)),
+            norm3(far_from(NxLo, 0.0f), far_from(NyLo, 0.0f),
+                  far_from(NzLo, 0.0f))};
+}
+
+// A bound on the taps' differences, with room for the rounding of the
+// kernel's sums and of the bound's own.
+vfloat4 with_rounding_room(const vfloat4& bound, const WindowSpan& span)
+{
+    return bound * vfloat4(1.001f) +
+           vfloat4(1e-5f) * (span.position_range + span.reach_from_origin) *
+               OIIO::simd::max(vfloat4::One(), span.longest_normal);
+}
+
+// The n_c . n_q below which a crease might start: cos(min_crease), with
+// room for the rounding of the kernel's dot products.
+vfloat4 crease_start(float cos_min_crease, const WindowSpan& span)
+{
+    return vfloat4(cos_min_crease) +
+           vfloat4(1e-3f) *
+               OIIO::simd::max(vfloat4::One(),
+                               span.longest_normal * span.longest_normal);
+}
+
 } // namespace
 
 // Each field's least and greatest value over every centre group's window:
@@ -177,53 +225,30 @@ void OutlineState::quiet_bounds(const glm::vec3& origin, size_t in_fours,
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
     const bool creases = m_has_normal && m_p.normal_weight > 0;
     quiet_below.resize(in_fours);
-    using OIIO::simd::abs;
-    using OIIO::simd::max;
-    using OIIO::simd::min;
-    using OIIO::simd::sqrt;
-    const vfloat4 one = vfloat4::One();
-    const auto norm = [](const vfloat4& x, const vfloat4& y, const vfloat4& z) {
-        return sqrt(x * x + y * y + z * z);
-    };
     for (size_t i = 0; i < in_fours; i += 4) { // four groups at a time
         const auto v = [&](Stat k) {
             return vfloat4(extremes.data() + size_t(k) * in_fours + i);
         };
-        const auto far_from = [&](Stat low, float from) {
-            return max(abs(v(low) - vfloat4(from)),
-                       abs(v(Stat(low + 1)) - vfloat4(from)));
-        };
-        const vfloat4 position_range =
-            norm(v(PxHi) - v(PxLo), v(PyHi) - v(PyLo), v(PzHi) - v(PzLo));
+        const WindowSpan span = window_span(v, origin);
         const vfloat4 normal_range =
-            norm(v(NxHi) - v(NxLo), v(NyHi) - v(NyLo), v(NzHi) - v(NzLo));
-        const vfloat4 reach_from_origin =
-            norm(far_from(PxLo, origin.x), far_from(PyLo, origin.y),
-                 far_from(PzLo, origin.z));
-        const vfloat4 longest_normal = norm(
-            far_from(NxLo, 0.0f), far_from(NyLo, 0.0f), far_from(NzLo, 0.0f));
+            norm3(v(NxHi) - v(NxLo), v(NyHi) - v(NyLo), v(NzHi) - v(NzLo));
         // Crease lines start where n_c . n_q falls to cos(min_crease); it
         // is at least |n|^2 - |n_c - n_q|^2 / 2 for the shortest normal.
         vbool4 quiet = v(InksHi) == vfloat4::Zero();
         if (creases)
             quiet &=
                 v(Length2Lo) - vfloat4(0.5f) * normal_range * normal_range >
-                vfloat4(m_cos_min_crease) +
-                    vfloat4(1e-3f) * max(one, longest_normal * longest_normal);
+                crease_start(m_cos_min_crease, span);
         // A tap's difference is at most |P_q - P_c| (times |n| off the
         // tangent planes); off the planes it is also at most the spread of
         // the plane offsets plus |P - origin| |n_c - n_q|, small on flat
         // ground however wide the window spans it.
-        vfloat4 bound = position_range;
+        vfloat4 bound = span.position_range;
         if (plane_metric)
-            bound = min(position_range * longest_normal,
-                        v(OffsetHi) - v(OffsetLo) +
-                            reach_from_origin * normal_range);
-        // Room for the rounding of the kernel's sums and of these.
-        const vfloat4 limit =
-            bound * vfloat4(1.001f) + vfloat4(1e-5f) *
-                                          (position_range + reach_from_origin) *
-                                          max(one, longest_normal);
+            bound = OIIO::simd::min(span.position_range * span.longest_normal,
+                                    v(OffsetHi) - v(OffsetLo) +
+                                        span.reach_from_origin * normal_range);
+        const vfloat4 limit = with_rounding_room(bound, span);
         // A NaN limit compares false with every lo: no skip.
         OIIO::simd::select(quiet, limit,
                            vfloat4(std::numeric_limits<float>::infinity()))
@@ -324,22 +349,13 @@ vbool4 OutlineState::quiet_by_centre(const SampleTile& tile,
     using OIIO::simd::abs;
     using OIIO::simd::max;
     using OIIO::simd::min;
-    using OIIO::simd::sqrt;
     const bool plane_metric = m_p.metric == EdgeMetric::Plane && m_has_normal;
     const bool creases = m_has_normal && m_p.normal_weight > 0;
     const auto v = [&](Stat k) {
         return vfloat4(window.stats[size_t(k) * window.stride]);
     };
     const auto load = [&](F f) { return tile.four(f, centre, contiguous); };
-    const auto norm = [](const vfloat4& x, const vfloat4& y, const vfloat4& z) {
-        return sqrt(x * x + y * y + z * z);
-    };
-    const auto far_from = [&](Stat low, const vfloat4& from) {
-        return max(abs(v(low) - from), abs(v(Stat(low + 1)) - from));
-    };
-    const vfloat4 zero = vfloat4::Zero(), one = vfloat4::One();
-    const vfloat4 longest_normal =
-        norm(far_from(NxLo, zero), far_from(NyLo, zero), far_from(NzLo, zero));
+    const WindowSpan span = window_span(v, origin);
     const vfloat4 ncx = load(F::Nx), ncy = load(F::Ny), ncz = load(F::Nz);
     // n_c . n_q over the window's normals, axis by axis.
     const auto dot_range = [&](const vfloat4& x, const vfloat4& y,
@@ -353,16 +369,14 @@ vbool4 OutlineState::quiet_by_centre(const SampleTile& tile,
     if (creases) {
         vfloat4 lo, hi;
         dot_range(ncx, ncy, ncz, lo, hi);
-        quiet &=
-            lo > vfloat4(m_cos_min_crease) +
-                     vfloat4(1e-3f) * max(one, longest_normal * longest_normal);
+        quiet &= lo > crease_start(m_cos_min_crease, span);
     }
     // Each axis's farthest tap from the centre.
     const vfloat4 pcx = load(F::Px), pcy = load(F::Py), pcz = load(F::Pz);
     const vfloat4 mx = max(v(PxHi) - pcx, pcx - v(PxLo)),
                   my = max(v(PyHi) - pcy, pcy - v(PyLo)),
                   mz = max(v(PzHi) - pcz, pcz - v(PzLo));
-    const vfloat4 distance = norm(mx, my, mz);
+    const vfloat4 distance = norm3(mx, my, mz);
     vfloat4 bound = distance;
     if (plane_metric) {
         // Off the centre's tangent plane, and off each tap's: its offset
@@ -372,21 +386,11 @@ vbool4 OutlineState::quiet_by_centre(const SampleTile& tile,
         vfloat4 lo, hi;
         dot_range(pcx - vfloat4(origin.x), pcy - vfloat4(origin.y),
                   pcz - vfloat4(origin.z), lo, hi);
-        const vfloat4 off_tap = min(distance * longest_normal,
+        const vfloat4 off_tap = min(distance * span.longest_normal,
                                     max(v(OffsetHi) - lo, hi - v(OffsetLo)));
         bound = max(off_centre, off_tap);
     }
-    // Room for the rounding of the kernel's sums and of these, as the
-    // group's bound has.
-    const vfloat4 position_range =
-        norm(v(PxHi) - v(PxLo), v(PyHi) - v(PyLo), v(PzHi) - v(PzLo));
-    const vfloat4 reach_from_origin = norm(far_from(PxLo, vfloat4(origin.x)),
-                                           far_from(PyLo, vfloat4(origin.y)),
-                                           far_from(PzLo, vfloat4(origin.z)));
-    const vfloat4 limit =
-        bound * vfloat4(1.001f) + vfloat4(1e-5f) *
-                                      (position_range + reach_from_origin) *
-                                      max(one, longest_normal);
+    const vfloat4 limit = with_rounding_room(bound, span);
     quiet &= limit < setups.lo;
     if (m_contours)
         quiet &= (v(FacingHi) - load(F::Facing) <= vfloat4(contour_jump_lo)) |
